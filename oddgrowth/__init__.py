@@ -1,0 +1,45 @@
+"""oddgrowth: odd dipole screening with differential growth in disordered granular matter.
+
+Public API (imported lazily, so ``import oddgrowth`` stays fast):
+
+- :func:`displacement` ``(r, *, kappa, theta, nu, R, r_out) -> (d_r, d_theta)``: the stable solver;
+- :func:`solve`: the same, returning a :class:`Solution` with the regime and condition number;
+- :func:`paper_formula`: the paper's printed App. C formula (unstable, for comparison);
+- :class:`Scene`, :class:`Material`, :class:`SphereGrowth`: the validated model;
+- :func:`phi_sphere`: the growth (area) factor; :class:`ResonanceError`.
+
+Subpackages: ``oddgrowth.theory`` (model), ``oddgrowth.derivations`` (sympy),
+``oddgrowth.numerics`` (evaluation, MD), ``oddgrowth.paper_figs``.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+__version__ = "0.1.0"
+
+_EXPORTS = {
+    "displacement": "oddgrowth.numerics.bessel_solution",
+    "solve": "oddgrowth.numerics.bessel_solution",
+    "Solution": "oddgrowth.numerics.bessel_solution",
+    "paper_formula": "oddgrowth.numerics.paper_formula",
+    "Scene": "oddgrowth.theory.scene",
+    "Material": "oddgrowth.theory.material",
+    "SphereGrowth": "oddgrowth.theory.growth",
+    "phi_sphere": "oddgrowth.theory.growth",
+    "ResonanceError": "oddgrowth.theory.errors",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'oddgrowth' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + __all__)

@@ -1,0 +1,44 @@
+"""``oddgrowth demo``: the paper's two representative scenes, summarised and plotted."""
+
+from __future__ import annotations
+
+import json
+import os
+
+
+def add_parser(subparsers):
+    p = subparsers.add_parser("demo", help="solve the paper's two representative scenes and plot them")
+    p.add_argument("--out", default="oddgrowth_demo.png", help="PNG to write (default: ./oddgrowth_demo.png)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(run=run)
+    return p
+
+
+def run(args) -> int:
+    import numpy as np
+
+    from .paper_figs.representative import SCENES, plot, solve_scenes
+
+    directory = os.path.dirname(os.path.abspath(args.out))
+    if not os.path.isdir(directory):
+        raise ValueError(f"--out={args.out!r}: directory {directory!r} does not exist")
+    solutions = solve_scenes()
+    rows = []
+    for label, sol in solutions.items():
+        i_r, i_t = int(np.argmax(np.abs(sol.d_r))), int(np.argmax(np.abs(sol.d_theta)))
+        rows.append(dict(
+            scene=label, **SCENES[label], regime=sol.regime, condition=float(sol.condition),
+            max_abs_d_r=float(abs(sol.d_r[i_r])), r_at_max_d_r=float(sol.r[i_r]),
+            max_abs_d_theta=float(abs(sol.d_theta[i_t])), r_at_max_d_theta=float(sol.r[i_t]),
+        ))
+    path = plot(solutions, args.out)
+    if args.json:
+        print(json.dumps({"scenes": rows, "plot": os.path.abspath(path)}))
+        return 0
+    print("Flattened-sphere growth, R = 450, r_out = 75 (paper App. C, stable solver)")
+    print(f"{'scene':60s} {'regime':9s} {'max|d_r|':>10s} {'at r':>6s} {'max|d_theta|':>12s} {'at r':>6s}")
+    for row in rows:
+        print(f"{row['scene']:60s} {row['regime']:9s} {row['max_abs_d_r']:10.4g} {row['r_at_max_d_r']:6.1f} "
+              f"{row['max_abs_d_theta']:12.4g} {row['r_at_max_d_theta']:6.1f}")
+    print(f"plot: {os.path.abspath(path)}")
+    return 0

@@ -1,0 +1,81 @@
+"""``oddgrowth solve``: the displacement field of one scene, as a table or JSON."""
+
+from __future__ import annotations
+
+import json
+import math
+
+
+def _float(name):
+    def parse(text):
+        try:
+            value = float(text)
+        except ValueError:
+            raise ValueError(f"--{name}={text!r} is not a number") from None
+        if not math.isfinite(value):
+            raise ValueError(f"--{name}={text!r} is not finite; it must be a finite real number")
+        return value
+
+    return parse
+
+
+def _radii(text):
+    parts = [p.strip() for p in text.split(",")]
+    if not parts or any(p == "" for p in parts):
+        raise ValueError(f"--r={text!r} is not a comma-separated list of numbers")
+    return [_float("r")(p) for p in parts]
+
+
+def add_parser(subparsers):
+    p = subparsers.add_parser(
+        "solve",
+        help="displacement field of the flattened-sphere growth problem (paper App. C)",
+        description="Solve Lap d + lam grad(div d - phi) + kappa Rot(theta) d = 0, d(r_out) = 0, for r_out << R.",
+    )
+    p.add_argument("--kappa", type=str, required=True, help="screening strength >= 0 (1/length^2)")
+    p.add_argument("--theta", type=str, required=True, help="odd phase (radians)")
+    p.add_argument("--nu", type=str, required=True, help="Poisson ratio in (-1, 1)")
+    p.add_argument("--R", type=str, required=True, help="sphere radius of the growth field, > r_out/2")
+    p.add_argument("--r-out", type=str, required=True, dest="r_out", help="disk radius > 0")
+    p.add_argument("--r", type=str, default=None, help="comma-separated radii in [0, r_out]")
+    p.add_argument("--n", type=str, default="50", help="number of evenly spaced radii when --r is absent (default 50)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(run=run)
+    return p
+
+
+def run(args) -> int:
+    from .numerics.bessel_solution import solve
+    from .theory.scene import Scene
+
+    params = {name: _float(flag)(getattr(args, name)) for name, flag in
+              (("kappa", "kappa"), ("theta", "theta"), ("nu", "nu"), ("R", "R"), ("r_out", "r-out"))}
+    scene = Scene.from_params(**params)
+    if args.r is not None:
+        r = _radii(args.r)
+    else:
+        try:
+            n = int(args.n)
+        except ValueError:
+            raise ValueError(f"--n={args.n!r} is not an integer >= 2") from None
+        if n < 2:
+            raise ValueError(f"--n={n} must be an integer >= 2")
+        r = scene.grid(n)
+    sol = solve(r, **scene.params())
+    if args.json:
+        print(json.dumps({
+            "r": [float(x) for x in sol.r],
+            "d_r": [float(x) for x in sol.d_r],
+            "d_theta": [float(x) for x in sol.d_theta],
+            "regime": sol.regime,
+            "condition": float(sol.condition),
+            "params": scene.params(),
+        }))
+        return 0
+    p = scene.params()
+    print(f"# kappa={p['kappa']!r} theta={p['theta']!r} nu={p['nu']!r} R={p['R']!r} r_out={p['r_out']!r}")
+    print(f"# regime={sol.regime} condition={sol.condition:.3g}")
+    print(f"{'r':>14s} {'d_r':>24s} {'d_theta':>24s}")
+    for r_i, a, b in zip(sol.r, sol.d_r, sol.d_theta):
+        print(f"{r_i:14.8g} {a:24.16e} {b:24.16e}")
+    return 0

@@ -1,0 +1,20 @@
+"""The model: validated, immutable descriptions of a material, a growth field and a scene."""
+
+from .errors import ResonanceError
+from .growth import SphereGrowth, dphi_dr, phi_sphere, phi_sphere_leading, sphere_c
+from .material import Material, rotation
+
+__all__ = [
+    "Material",
+    "ResonanceError",
+    "SphereGrowth",
+    "dphi_dr",
+    "phi_sphere",
+    "phi_sphere_leading",
+    "rotation",
+    "sphere_c",
+]
+
+from .scene import Scene  # noqa: E402
+
+__all__ += ["Scene"]

@@ -1,0 +1,87 @@
+"""A scene: one material in one disk under one growth field.
+
+The scene is the unit a user solves, fits or simulates.  It is immutable and
+validated once, at construction.
+
+Examples
+--------
+>>> import math
+>>> scene = Scene.from_params(kappa=0.026, theta=math.pi / 6, nu=0.35, R=450.0, r_out=75.0)
+>>> d_r, d_theta = scene.displacement([0.0, 37.5, 75.0])
+>>> [round(float(x), 6) for x in d_r]
+[0.0, 0.01768, 0.0]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .growth import SphereGrowth
+from .material import Material
+
+__all__ = ["Scene"]
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Material + flattened-sphere growth on a disk of radius ``growth.r_out``.
+
+    Parameters
+    ----------
+    material : Material
+    growth : SphereGrowth
+        Holds ``R`` and ``r_out`` (``R > r_out/2``).
+    """
+
+    material: Material
+    growth: SphereGrowth
+
+    def __post_init__(self):
+        if not isinstance(self.material, Material):
+            raise TypeError(f"material={self.material!r} is not a Material")
+        if not isinstance(self.growth, SphereGrowth):
+            raise TypeError(f"growth={self.growth!r} is not a SphereGrowth")
+
+    @classmethod
+    def from_params(cls, *, kappa: float, theta: float, nu: float, R: float, r_out: float) -> "Scene":
+        return cls(Material(nu=nu, kappa=kappa, theta=theta), SphereGrowth(R=R, r_out=r_out))
+
+    @property
+    def r_out(self) -> float:
+        return self.growth.r_out
+
+    @property
+    def R(self) -> float:
+        return self.growth.R
+
+    def params(self) -> dict:
+        """Keyword arguments of the functional API: ``kappa, theta, nu, R, r_out``."""
+        m = self.material
+        return dict(kappa=m.kappa, theta=m.theta, nu=m.nu, R=self.R, r_out=self.r_out)
+
+    def grid(self, n: int = 50) -> np.ndarray:
+        """``n`` evenly spaced radii on ``[0, r_out]`` (both ends exact)."""
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+            raise ValueError(f"n={n!r} must be an integer >= 2")
+        r = np.linspace(0.0, self.r_out, int(n))
+        r[-1] = self.r_out
+        return r
+
+    def solve(self, r=None):
+        """:class:`~oddgrowth.numerics.bessel_solution.Solution` at ``r`` (default: 50 radii)."""
+        from ..numerics.bessel_solution import solve
+
+        return solve(self.grid() if r is None else r, **self.params())
+
+    def displacement(self, r):
+        """``(d_r, d_theta)`` at ``r`` (arrays shaped like ``r``); see :func:`oddgrowth.displacement`."""
+        sol = self.solve(r)
+        return sol.d_r, sol.d_theta
+
+    def paper_formula(self, r):
+        """The paper's printed App. C formula (unstable; for comparison)."""
+        from ..numerics.paper_formula import paper_formula
+
+        return paper_formula(r, **self.params())
