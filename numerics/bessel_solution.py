@@ -258,7 +258,9 @@ def _psi(u: np.ndarray, Z: complex) -> np.ndarray:
     if Z.real == 0.0:
         y = abs(Z.imag)
         return special.i1e(y * u) * np.exp(y * (u - 1.0)) / special.i1e(y)
-    return special.jve(1, Z * u) * np.exp(abs(Z.imag) * (u - 1.0)) / special.jve(1, Z)
+    psi = special.jve(1, Z * u) * np.exp(abs(Z.imag) * (u - 1.0)) / special.jve(1, Z)
+    # complex division w/w need not round to 1: impose Psi(r_out) = 1, i.e. d(r_out) = 0, exactly
+    return np.where(u == 1.0, 1.0, psi)
 
 
 def _j0_over_j1(u: np.ndarray, Z: complex):

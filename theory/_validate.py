@@ -63,7 +63,7 @@ def radii(r, r_out: float) -> np.ndarray:
     """Return ``r`` as a float array; every entry must be finite and in [0, r_out]."""
     arr = np.asarray(r, dtype=float)
     if arr.size and not np.all(np.isfinite(arr)):
-        bad = arr[~np.isfinite(arr)].flat[0]
+        bad = float(arr[~np.isfinite(arr)].flat[0])
         raise ValueError(f"r={bad!r} is not finite; r must lie in [0, r_out] = [0, {r_out!r}]")
     if arr.size and (arr.min() < 0 or arr.max() > r_out):
         bad = arr.min() if arr.min() < 0 else arr.max()

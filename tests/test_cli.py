@@ -1,0 +1,105 @@
+"""The command line: solve and demo, their output formats and their errors."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from oddgrowth.numerics.bessel_solution import displacement
+
+
+HERE = Path(__file__).resolve().parent
+
+
+def run_cli(*args, cwd=HERE):
+    # run outside the repository root, so that the installed package (not the source folder) is imported
+    return subprocess.run([sys.executable, "-m", "oddgrowth", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=120)
+
+
+SCENE = ["--kappa", "0.026", "--theta", repr(math.pi / 6), "--nu", "0.35", "--R", "450", "--r-out", "75"]
+
+
+def test_solve_json_matches_the_library():
+    out = run_cli("solve", *SCENE, "--r", "0,10,37.5,75", "--json")
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert set(doc) >= {"r", "d_r", "d_theta", "regime"}
+    d_r, d_t = displacement(np.array([0, 10, 37.5, 75.0]), kappa=0.026, theta=math.pi / 6, nu=0.35, R=450.0, r_out=75.0)
+    assert doc["r"] == [0.0, 10.0, 37.5, 75.0]
+    np.testing.assert_array_equal(doc["d_r"], d_r)
+    np.testing.assert_array_equal(doc["d_theta"], d_t)
+    assert doc["regime"] == "bessel"
+
+
+def test_solve_default_grid_and_table():
+    out = run_cli("solve", *SCENE)
+    assert out.returncode == 0, out.stderr
+    rows = [line for line in out.stdout.splitlines() if not line.startswith("#")]
+    assert len(rows) == 51  # header + 50 radii
+    assert "regime=bessel" in out.stdout
+    doc = json.loads(run_cli("solve", *SCENE, "--n", "7", "--json").stdout)
+    assert len(doc["r"]) == 7 and doc["r"][-1] == 75.0
+
+
+@pytest.mark.parametrize("change, message", [
+    (("--nu", "1.5"), "nu=1.5 is outside (-1, 1)"),
+    (("--kappa", "-2"), "kappa=-2.0 must be >= 0"),
+    (("--kappa", "inf"), "--kappa='inf' is not finite"),
+    (("--theta", "abc"), "--theta='abc' is not a number"),
+    (("--R", "10"), "R=10.0 must be > r_out/2 = 37.5"),
+    (("--r", "1,2,x"), "--r='x' is not a number"),
+    (("--r", "1,,2"), "--r='1,,2' is not a comma-separated list"),
+    (("--r", "0,76"), "r=76.0 is outside [0, r_out] = [0, 75.0]"),
+    (("--n", "1"), "--n=1 must be an integer >= 2"),
+    (("--kappa", "0.002610128114155359", "--theta", "0"), "resonance: J1(omega_p r_out) = 0"),
+])
+def test_solve_bad_input_is_one_line_exit_2(change, message):
+    args = list(SCENE)
+    for flag, value in zip(change[::2], change[1::2]):
+        if flag in args:
+            args[args.index(flag) + 1] = value
+        else:
+            args += [flag, value]
+    out = run_cli("solve", *args)
+    assert out.returncode == 2
+    assert out.stdout == ""
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in out.stderr
+    assert message in lines[0]
+
+
+def test_missing_arguments_and_unknown_verb():
+    out = run_cli("solve", "--kappa", "1")
+    assert out.returncode == 2 and "required" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+    out = run_cli("frobnicate")
+    assert out.returncode == 2 and "invalid choice" in out.stderr
+
+
+def test_demo_writes_png_and_summary(tmp_path):
+    out = run_cli("demo", "--out", str(tmp_path / "demo.png"), "--json")
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert [s["regime"] for s in doc["scenes"]] == ["elastic", "bessel"]
+    elastic = doc["scenes"][0]
+    # elastic maximum at r = r_out / sqrt(3): (1 + nu) r (r_out^2 - r^2) / (16 R^2)
+    r_star = 75 / math.sqrt(3)
+    assert elastic["max_abs_d_r"] == pytest.approx(0.9 * r_star * (75**2 - r_star**2) / (16 * 450**2), rel=1e-3)
+    assert elastic["max_abs_d_theta"] == 0.0 and doc["scenes"][1]["max_abs_d_theta"] > 0.05
+    png = tmp_path / "demo.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["demo.png"]  # no temporary file left
+
+
+def test_demo_default_path_and_bad_directory(tmp_path):
+    out = run_cli("demo", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "oddgrowth_demo.png").exists() and "plot:" in out.stdout
+    out = run_cli("demo", "--out", str(tmp_path / "missing" / "x.png"))
+    assert out.returncode == 2 and "does not exist" in out.stderr

@@ -1,0 +1,39 @@
+"""The install layout: one package, subpackages mapped from the top-level folders, no sympy in numerics."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+
+def _python(code, tmp_path):
+    # run from an empty folder so that the source tree is not on sys.path: only the install counts
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=60)
+
+
+def test_subpackages_import_from_the_install(tmp_path):
+    out = _python("import oddgrowth.theory, oddgrowth.numerics, oddgrowth.derivations, oddgrowth.paper_figs; "
+                  "import oddgrowth.numerics.md; print(oddgrowth.numerics.__name__)", tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "oddgrowth.numerics"
+
+
+def test_folders_are_not_installed_as_top_level_modules(tmp_path):
+    for name in ("theory", "numerics", "derivations", "paper_figs"):
+        out = _python(f"import {name}", tmp_path)
+        assert out.returncode != 0 and "ModuleNotFoundError" in out.stderr, name
+
+
+def test_numerics_does_not_import_sympy(tmp_path):
+    out = _python("import sys, oddgrowth.numerics, oddgrowth.theory; import oddgrowth; oddgrowth.displacement; "
+                  "print('sympy' in sys.modules)", tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "False"
+
+
+def test_lazy_top_level_api(tmp_path):
+    out = _python("import sys, oddgrowth; print('scipy' in sys.modules); oddgrowth.solve; "
+                  "print('scipy' in sys.modules, sorted(oddgrowth.__all__)[:3])", tmp_path)
+    assert out.returncode == 0, out.stderr
+    first, second = out.stdout.strip().splitlines()
+    assert first == "False" and second.startswith("True")
