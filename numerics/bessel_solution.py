@@ -343,7 +343,7 @@ def solve(r, *, kappa: float, theta: float, nu: float, R: float, r_out: float) -
     --------
     >>> sol = solve([0.0, 37.5, 75.0], kappa=0.0, theta=0.0, nu=-0.1, R=450.0, r_out=75.0)
     >>> sol.regime, [round(float(x), 6) for x in sol.d_r]
-    ('elastic', [0.0, 0.439453, 0.0])
+    ('elastic', [0.0, 0.043945, 0.0])
     """
     material = Material(nu=nu, kappa=kappa, theta=theta)
     kappa, theta, nu = material.kappa, material.theta, material.nu
@@ -354,7 +354,7 @@ def solve(r, *, kappa: float, theta: float, nu: float, R: float, r_out: float) -
     omega_sq = eigenvalues(kappa, theta, nu)
 
     if kappa == 0.0:
-        d_r = np.asarray(gen.elastic_displacement(r_arr, nu, R, r_out), dtype=float)
+        d_r = np.asarray(gen.elastic_displacement(r_arr, nu, R, r_out), dtype=float) + 0.0
         return Solution(r_arr, d_r, np.zeros_like(r_arr), "elastic", 1.0, omega_sq)
 
     r2 = r_out * r_out

@@ -38,7 +38,7 @@ def plot(solutions, path: str) -> str:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(9, 4.0), constrained_layout=True)
     for label, sol in solutions.items():
         axes[0].plot(sol.r, sol.d_r, label=label)
         axes[1].plot(sol.r, sol.d_theta, label=label)
@@ -46,7 +46,7 @@ def plot(solutions, path: str) -> str:
         ax.axhline(0.0, color="0.7", lw=0.8)
         ax.set_xlabel("r")
         ax.set_ylabel(name)
-    axes[0].legend(fontsize=7, loc="best")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncols=2, fontsize=8)
     fig.suptitle("Flattened-sphere growth, R = 450, r_out = 75 (theory)")
     directory = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(dir=directory, prefix=".oddgrowth-", suffix=".png")

@@ -44,8 +44,8 @@ def sphere_c(R: float, r_out: float) -> float:
 
     Examples
     --------
-    >>> round(sphere_c(450.0, 75.0), 12)
-    1.996525728067
+    >>> round(sphere_c(450.0, 75.0), 12)  # sqrt(4 - 1/36)
+    1.993043457184
     """
     r_out = _validate.positive("r_out", r_out)
     R = _validate.curvature_radius(R, r_out)
@@ -69,8 +69,8 @@ def phi_sphere(r, R: float, r_out: float) -> np.ndarray:
 
     Examples
     --------
-    >>> float(phi_sphere(0.0, 2.0, 1.0))  # 4 / c^2 = 4/3.75
-    1.0666666666666667
+    >>> round(float(phi_sphere(0.0, 2.0, 1.0)), 12)  # 4 / c^2 = 4/3.75
+    1.066666666667
     """
     c = sphere_c(R, r_out)
     x2 = (np.asarray(r, dtype=float) / R) ** 2
