@@ -1,0 +1,185 @@
+r"""FIRE minimisation of the elastic energy (Bitzek et al., PRL 97, 170201 (2006)).
+
+Each step is an MD step of the undamped elastic force followed by the FIRE
+velocity mixing and time-step control, with the power test on ``F . V``
+(jax-md issue 264 shows why not ``F . P``):
+
+1. semi-implicit Euler: ``v += dt F/m``, ``x += dt v``; new ``F``, ``E``;
+2. ``P = F . v``; mix ``v <- (1 - alpha) v + alpha |v| F/|F|``;
+3. if ``P > 0`` for more than ``n_min`` steps: ``dt <- min(f_inc dt, dt_max)``,
+   ``alpha <- f_alpha alpha``; if ``P <= 0``: ``v <- 0``, ``dt <- f_dec dt``,
+   ``alpha <- alpha_start``.
+
+Parameters (Bitzek et al. 2006): ``n_min = 5``, ``f_inc = 1.1``,
+``f_dec = 0.5``, ``alpha_start = 0.1``, ``f_alpha = 0.99``, ``dt_max = 10 dt_start``.
+
+**Uphill safeguard.**  A step whose elastic energy exceeds the previous one by
+more than the round-off allowance ``energy_rtol * |E|`` is rejected: the
+state keeps its positions and forces, ``v <- 0``, ``dt <- f_dec dt``,
+``alpha <- alpha_start`` (the same reset as ``P <= 0``; compare the half-step
+back-off of FIRE 2.0, Guenole et al. 2020).  So the energy never rises across an
+accepted step beyond round-off, and a too large ``dt_max`` cannot blow up.
+``energy_rtol = 1e-11``: each contact's energy carries a relative error of
+order ``eps |r|/delta`` ~ 1e-12 at ``P = 0.005`` (overlap ~3e-4), and the
+energy changes of the last steps before ``f_tol = 1e-6`` are below that, so a
+tighter allowance would reject steps on round-off noise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from . import neighbors
+from .forces import Disks, max_particle_force, total_force
+from .relax import RelaxResult, check_f_tol, check_max_iterations
+
+__all__ = ["FireParameters", "State", "init", "step", "run", "DEFAULT_MAX_ITERATIONS"]
+
+DEFAULT_MAX_ITERATIONS = 2_000_000
+ENERGY_RTOL = 1e-11
+
+
+@dataclass(frozen=True)
+class FireParameters:
+    """FIRE constants (Bitzek et al. 2006 values); ``dt_start`` in time units."""
+
+    dt_start: float = 0.01
+    dt_max_factor: float = 10.0
+    n_min: int = 5
+    f_inc: float = 1.1
+    f_dec: float = 0.5
+    alpha_start: float = 0.1
+    f_alpha: float = 0.99
+    energy_rtol: float = ENERGY_RTOL
+
+    def __post_init__(self):
+        if not self.dt_start > 0:
+            raise ValueError(f"dt_start={self.dt_start!r} must be > 0")
+        if not self.dt_max_factor >= 1:
+            raise ValueError(f"dt_max_factor={self.dt_max_factor!r} must be >= 1")
+        if not (0 < self.f_dec < 1 and self.f_inc > 1 and 0 < self.f_alpha < 1 and 0 < self.alpha_start < 1):
+            raise ValueError("FIRE parameters must satisfy 0<f_dec<1<f_inc, 0<f_alpha<1, 0<alpha_start<1")
+        if not self.energy_rtol >= 0:
+            raise ValueError(f"energy_rtol={self.energy_rtol!r} must be >= 0")
+
+    @property
+    def dt_max(self) -> float:
+        return self.dt_start * self.dt_max_factor
+
+
+@dataclass(frozen=True, eq=False)
+class State:
+    """FIRE state: positions, velocities, elastic forces and energy at ``positions``, controls."""
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    forces: np.ndarray
+    energy: float
+    nlist: neighbors.NeighborList
+    dt: float
+    alpha: float
+    n_positive: int = 0
+    iteration: int = 0
+    rejected: int = 0
+    accepted_last: bool = True
+
+    def to_arrays(self) -> dict:
+        out = {
+            "relax_kind": np.str_("fire"),
+            "relax_positions": self.positions,
+            "relax_velocities": self.velocities,
+            "relax_forces": self.forces,
+            "relax_energy": np.float64(self.energy),
+            "relax_dt": np.float64(self.dt),
+            "relax_alpha": np.float64(self.alpha),
+            "relax_n_positive": np.int64(self.n_positive),
+            "relax_iteration": np.int64(self.iteration),
+            "relax_rejected": np.int64(self.rejected),
+        }
+        out.update(self.nlist.to_arrays())
+        return out
+
+    @classmethod
+    def from_arrays(cls, a) -> "State":
+        return cls(
+            positions=np.array(a["relax_positions"], dtype=float),
+            velocities=np.array(a["relax_velocities"], dtype=float),
+            forces=np.array(a["relax_forces"], dtype=float),
+            energy=float(a["relax_energy"]),
+            nlist=neighbors.NeighborList.from_arrays(a),
+            dt=float(a["relax_dt"]),
+            alpha=float(a["relax_alpha"]),
+            n_positive=int(a["relax_n_positive"]),
+            iteration=int(a["relax_iteration"]),
+            rejected=int(a["relax_rejected"]),
+        )
+
+
+def init(positions, disks: Disks, params: FireParameters = FireParameters(),
+         skin: float = neighbors.DEFAULT_SKIN) -> State:
+    positions = np.array(positions, dtype=float)
+    nlist = neighbors.build(positions, disks.radii, skin)
+    forces, energy = total_force(positions, disks, nlist, damped=False, energy=True)
+    return State(positions, np.zeros_like(positions), forces, energy, nlist, params.dt_start, params.alpha_start)
+
+
+def step(state: State, disks: Disks, params: FireParameters = FireParameters()) -> State:
+    """One FIRE step (pure).  ``accepted_last`` tells whether the step was kept."""
+    dt = state.dt
+    v = state.velocities + (dt / disks.mass) * state.forces
+    x = state.positions + dt * v
+    nlist = neighbors.update(state.nlist, x)
+    forces, energy = total_force(x, disks, nlist, damped=False, energy=True)
+    if energy > state.energy + params.energy_rtol * abs(state.energy):
+        return replace(state, velocities=np.zeros_like(v), dt=dt * params.f_dec, alpha=params.alpha_start,
+                       n_positive=0, iteration=state.iteration + 1, rejected=state.rejected + 1, nlist=nlist,
+                       accepted_last=False)
+    power = float(np.vdot(forces, v))
+    alpha, n_positive = state.alpha, state.n_positive
+    if power > 0:
+        f_norm = np.sqrt(np.vdot(forces, forces))
+        v_norm = np.sqrt(np.vdot(v, v))
+        if f_norm > 0:
+            v = (1.0 - alpha) * v + (alpha * v_norm / f_norm) * forces
+        n_positive += 1
+        if n_positive > params.n_min:
+            dt = min(dt * params.f_inc, params.dt_max)
+            alpha *= params.f_alpha
+    else:
+        v = np.zeros_like(v)
+        dt *= params.f_dec
+        alpha = params.alpha_start
+        n_positive = 0
+    return State(x, v, forces, energy, nlist, dt, alpha, n_positive, state.iteration + 1, state.rejected, True)
+
+
+def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
+        callback=None, dt: float = 0.01, skin: float = neighbors.DEFAULT_SKIN, params: FireParameters | None = None,
+        **_ignored) -> RelaxResult:
+    """Minimise until ``max_i |F_i| < f_tol`` or ``max_iterations`` steps in total.
+
+    Examples
+    --------
+    >>> from oddgrowth.numerics.md.forces import Disks
+    >>> disks = Disks([0.5, 0.5], container_radius=2.0)
+    >>> res = run([[-0.45, 0.0], [0.45, 0.0]], disks, f_tol=1e-8)
+    >>> bool(res.converged)
+    True
+    """
+    f_tol = check_f_tol(f_tol)
+    max_iterations = check_max_iterations(max_iterations)
+    if params is None:
+        params = FireParameters(dt_start=dt)
+    if state is None:
+        state = init(positions, disks, params, skin)
+    evaluations = 1
+    while max_particle_force(state.forces) >= f_tol and state.iteration < max_iterations:
+        state = step(state, disks, params)
+        evaluations += 1
+        if callback is not None:
+            callback(state)
+    max_force = max_particle_force(state.forces)
+    return RelaxResult(state.positions, bool(max_force < f_tol), state.iteration, max_force, state.energy, "fire",
+                       evaluations, state)

@@ -1,0 +1,169 @@
+r"""Verlet neighbour list with a skin, built with :class:`scipy.spatial.cKDTree`.
+
+A pair ``(i, j)``, ``i < j``, is a candidate when, at build time,
+
+.. math::  |r_i - r_j| < R_i + R_j + \mathrm{skin}.
+
+**Rebuild criterion (exact).**  A pair missing from the list had
+``d_0 >= R_i^0 + R_j^0 + skin``.  After displacements ``u_i`` and radius
+changes ``g_i = R_i - R_i^0`` its distance is ``d >= d_0 - |u_i| - |u_j|`` and
+it touches only if ``d < R_i + R_j``.  Hence no contact is missed while
+
+.. math::  \max_i |u_i| + \max(0, \max_i g_i) \le \mathrm{skin}/2,
+
+and :func:`needs_rebuild` returns True as soon as this fails.  The pair list
+is sorted by ``(i, j)`` so that its content, and therefore the order of every
+force sum, depends only on the positions and radii at build time (this is
+what makes a resumed run bitwise identical to an uninterrupted one).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...theory import _validate
+from .forces import effective_radius
+
+__all__ = ["DEFAULT_SKIN", "NeighborList", "build", "needs_rebuild", "update", "brute_force_pairs"]
+
+#: Default skin (length units; ~0.27 of the mean paper radius 0.55): many MD steps between rebuilds
+#: in a relaxing packing while the candidate list stays ~1.2 times the contact list (BENCHMARKS.md).
+DEFAULT_SKIN = 0.15
+
+
+@dataclass(frozen=True, eq=False)
+class NeighborList:
+    """Candidate pairs plus the per-pair constants the force loop needs.
+
+    Attributes
+    ----------
+    i, j : int ndarray [m]
+        Pair indices, ``i < j``, sorted lexicographically.
+    radius_sum, r_eff : float ndarray [m]
+        ``R_i + R_j`` and ``R_i R_j/(R_i + R_j)`` at build time.
+    scatter : int ndarray [4m]
+        Indices ``(i, j, i + n, j + n)`` into the flat ``(x..., y...)`` force array.
+    reference_positions : ndarray [n, 2]; reference_radii : ndarray [n]
+        State at build time (for the rebuild criterion).
+    skin : float
+    builds : int
+        Number of builds so far (diagnostics).
+    """
+
+    i: np.ndarray
+    j: np.ndarray
+    radius_sum: np.ndarray
+    r_eff: np.ndarray
+    scatter: np.ndarray
+    reference_positions: np.ndarray
+    reference_radii: np.ndarray
+    skin: float
+    builds: int = 1
+
+    @property
+    def n_pairs(self) -> int:
+        return int(self.i.size)
+
+    def to_arrays(self, prefix: str = "nlist_") -> dict:
+        """Arrays that reconstruct this list exactly (see :func:`from_arrays`)."""
+        return {
+            prefix + "i": self.i,
+            prefix + "j": self.j,
+            prefix + "reference_positions": self.reference_positions,
+            prefix + "reference_radii": self.reference_radii,
+            prefix + "skin": np.float64(self.skin),
+            prefix + "builds": np.int64(self.builds),
+        }
+
+    @classmethod
+    def from_arrays(cls, arrays, prefix: str = "nlist_") -> "NeighborList":
+        return _assemble(
+            np.asarray(arrays[prefix + "i"], dtype=np.int64),
+            np.asarray(arrays[prefix + "j"], dtype=np.int64),
+            np.array(arrays[prefix + "reference_positions"], dtype=float),
+            np.array(arrays[prefix + "reference_radii"], dtype=float),
+            float(arrays[prefix + "skin"]),
+            int(arrays[prefix + "builds"]),
+        )
+
+
+def _assemble(i, j, positions, radii, skin, builds):
+    n = radii.size
+    positions = positions.copy()
+    radii = radii.copy()
+    positions.setflags(write=False)
+    radii.setflags(write=False)
+    return NeighborList(
+        i=i,
+        j=j,
+        radius_sum=radii[i] + radii[j],
+        r_eff=effective_radius(radii[i], radii[j]),
+        scatter=np.concatenate((i, j, i + n, j + n)),
+        reference_positions=positions,
+        reference_radii=radii,
+        skin=skin,
+        builds=builds,
+    )
+
+
+def build(positions, radii, skin: float = DEFAULT_SKIN, builds: int = 1) -> NeighborList:
+    """Build the list for ``positions`` ``[n, 2]`` and ``radii`` ``[n]``.
+
+    Examples
+    --------
+    >>> nl = build([[0.0, 0.0], [1.05, 0.0], [5.0, 0.0]], [0.5, 0.5, 0.5], skin=0.1)
+    >>> nl.i.tolist(), nl.j.tolist()
+    ([0], [1])
+    """
+    from scipy.spatial import cKDTree
+
+    positions = np.asarray(positions, dtype=float)
+    radii = np.asarray(radii, dtype=float)
+    skin = _validate.non_negative("skin", skin)
+    cutoff = 2.0 * radii.max() + skin
+    pairs = cKDTree(positions).query_pairs(cutoff, output_type="ndarray").astype(np.int64)
+    if pairs.size:
+        i = np.minimum(pairs[:, 0], pairs[:, 1])
+        j = np.maximum(pairs[:, 0], pairs[:, 1])
+        d = positions[i] - positions[j]
+        keep = np.einsum("ij,ij->i", d, d) < (radii[i] + radii[j] + skin) ** 2
+        i, j = i[keep], j[keep]
+        order = np.lexsort((j, i))
+        i, j = i[order], j[order]
+    else:
+        i = j = np.zeros(0, dtype=np.int64)
+    return _assemble(i, j, positions, radii, skin, builds)
+
+
+def needs_rebuild(nlist: NeighborList, positions, radii=None) -> bool:
+    """True when the exact criterion of the module docstring fails (or n changed)."""
+    positions = np.asarray(positions)
+    if positions.shape != nlist.reference_positions.shape:
+        return True
+    u = positions - nlist.reference_positions
+    max_disp = float(np.sqrt(np.max(u[:, 0] ** 2 + u[:, 1] ** 2))) if u.size else 0.0
+    growth = 0.0
+    if radii is not None and radii is not nlist.reference_radii:
+        growth = max(0.0, float(np.max(np.asarray(radii) - nlist.reference_radii)))
+    return max_disp + growth > 0.5 * nlist.skin
+
+
+def update(nlist: NeighborList, positions, radii=None) -> NeighborList:
+    """Return ``nlist`` if still valid, else a fresh list (radii: new ones, or the reference ones)."""
+    if radii is not None and radii is not nlist.reference_radii and not np.array_equal(radii, nlist.reference_radii):
+        return build(positions, radii, nlist.skin, nlist.builds + 1)
+    if needs_rebuild(nlist, positions):
+        return build(positions, nlist.reference_radii, nlist.skin, nlist.builds + 1)
+    return nlist
+
+
+def brute_force_pairs(positions, radii, skin: float = 0.0):
+    """All pairs with ``|r_ij| < R_i + R_j + skin`` by O(n^2) search (test oracle); sorted ``(i, j)``."""
+    positions = np.asarray(positions, dtype=float)
+    radii = np.asarray(radii, dtype=float)
+    i, j = np.triu_indices(positions.shape[0], k=1)
+    d = positions[i] - positions[j]
+    keep = np.einsum("ij,ij->i", d, d) < (radii[i] + radii[j] + skin) ** 2
+    return i[keep].astype(np.int64), j[keep].astype(np.int64)

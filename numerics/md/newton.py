@@ -1,0 +1,210 @@
+r"""Trust-region (Levenberg-Marquardt) Newton minimisation of the elastic energy.
+
+Each iteration solves, with the sparse contact Hessian ``H`` of
+:func:`~oddgrowth.numerics.md.forces.hessian` and a sparse LU factorisation,
+
+.. math::  (H + \lambda I)\, p = F, \qquad F = -\nabla E,
+
+caps the step so that no disk moves more than ``max_displacement``, and
+accepts it by the trust-region ratio ``rho = (E - E') / m`` with the model
+decrease ``m = F.p - p.H.p/2``: accepted if ``rho > 1e-4``; ``lambda`` is
+divided by 3 when ``rho > 0.75`` and multiplied by 4 on rejection or when
+``rho < 0.25``.  ``lambda >= 0`` makes the step a descent direction when
+``H + lambda I`` is positive definite; a non-descent step (``F.p <= 0``) is
+rejected.  The damping also regularises the zero modes (rattlers, the rigid
+rotation of the packing in its circular container), along which ``F`` has no
+component.
+
+**Round-off.**  Near ``f_tol = 1e-6`` the model decrease (~``|F|^2/k`` ~ 1e-14)
+falls below the round-off of ``E`` (``energy_rtol |E|``, see :mod:`.fire`);
+there the ratio is noise, and a step is accepted when it lowers the
+maximum per-disk force instead.  This is where the quadratic convergence of
+Newton's method pays off.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from . import fire, neighbors
+from .fire import ENERGY_RTOL
+from .forces import Disks, hessian, max_particle_force, mean_contact_force, total_force
+from .relax import RelaxResult, check_f_tol, check_max_iterations
+
+__all__ = ["State", "init", "step", "run", "DEFAULT_MAX_ITERATIONS", "DEFAULT_MAX_DISPLACEMENT"]
+
+DEFAULT_MAX_ITERATIONS = 20_000
+#: Largest displacement of any disk in one Newton step, in length units (~ a fifth of the
+#: smallest radius): contacts open and close within a step only a little, so the quadratic
+#: model stays meaningful.
+DEFAULT_MAX_DISPLACEMENT = 0.1
+#: Initial damping relative to the mean diagonal of H.
+LAMBDA_START = 1e-3
+LAMBDA_MIN = 1e-12
+#: FIRE pre-relaxation until max |F| < 1e-2 x mean contact force: then Newton converges in
+#: ~10-100 iterations (measured: P = 2 and 0.1, n = 500); switching earlier costs many rejected
+#: Newton trials, later costs FIRE's slow final approach.
+DEFAULT_SWITCH_RATIO = 1e-2
+SWITCH_CHECK_EVERY = 50
+
+
+@dataclass(frozen=True, eq=False)
+class State:
+    positions: np.ndarray
+    forces: np.ndarray
+    energy: float
+    nlist: neighbors.NeighborList
+    lam: float
+    iteration: int = 0
+    rejected: int = 0
+    force_evaluations: int = 1
+    prerelax_iterations: int = 0
+    accepted_last: bool = True
+
+    def to_arrays(self) -> dict:
+        out = {
+            "relax_kind": np.str_("newton"),
+            "relax_prerelax_iterations": np.int64(self.prerelax_iterations),
+            "relax_positions": self.positions,
+            "relax_forces": self.forces,
+            "relax_energy": np.float64(self.energy),
+            "relax_lam": np.float64(self.lam),
+            "relax_iteration": np.int64(self.iteration),
+            "relax_rejected": np.int64(self.rejected),
+            "relax_force_evaluations": np.int64(self.force_evaluations),
+        }
+        out.update(self.nlist.to_arrays())
+        return out
+
+    @classmethod
+    def from_arrays(cls, a) -> "State":
+        return cls(
+            positions=np.array(a["relax_positions"], dtype=float),
+            forces=np.array(a["relax_forces"], dtype=float),
+            energy=float(a["relax_energy"]),
+            nlist=neighbors.NeighborList.from_arrays(a),
+            lam=float(a["relax_lam"]),
+            iteration=int(a["relax_iteration"]),
+            rejected=int(a["relax_rejected"]),
+            force_evaluations=int(a["relax_force_evaluations"]),
+            prerelax_iterations=int(a["relax_prerelax_iterations"]),
+        )
+
+
+def init(positions, disks: Disks, skin: float = neighbors.DEFAULT_SKIN) -> State:
+    positions = np.array(positions, dtype=float)
+    nlist = neighbors.build(positions, disks.radii, skin)
+    forces, energy = total_force(positions, disks, nlist, damped=False, energy=True)
+    return State(positions, forces, energy, nlist, -1.0)
+
+
+def _flat(v):
+    return np.concatenate((v[:, 0], v[:, 1]))
+
+
+def _unflat(p, n):
+    return np.column_stack((p[:n], p[n:]))
+
+
+def step(state: State, disks: Disks, max_displacement: float = DEFAULT_MAX_DISPLACEMENT,
+         energy_rtol: float = ENERGY_RTOL) -> State:
+    """One damped-Newton trial (pure); ``accepted_last`` tells whether it was kept."""
+    from scipy import sparse
+    from scipy.sparse.linalg import splu
+
+    n = disks.n
+    h = hessian(state.positions, disks, state.nlist)
+    diag_mean = float(np.mean(np.abs(h.diagonal()))) or 1.0
+    lam = state.lam if state.lam > 0 else LAMBDA_START * diag_mean
+    lam = max(lam, LAMBDA_MIN * diag_mean)
+    f = _flat(state.forces)
+    a = (h + lam * sparse.identity(2 * n, format="csr")).tocsc()
+    try:
+        p = splu(a, permc_spec="COLAMD").solve(f)
+    except RuntimeError:  # exactly singular factor: more damping
+        return replace(state, lam=4.0 * lam, iteration=state.iteration + 1, rejected=state.rejected + 1,
+                       accepted_last=False)
+    moves = np.sqrt(p[:n] ** 2 + p[n:] ** 2)
+    biggest = float(moves.max()) if moves.size else 0.0
+    if biggest > max_displacement:
+        p *= max_displacement / biggest
+    descent = float(f @ p)
+    model = descent - 0.5 * float(p @ (h @ p))
+    if not (descent > 0 and np.all(np.isfinite(p))):
+        return replace(state, lam=4.0 * lam, iteration=state.iteration + 1, rejected=state.rejected + 1,
+                       accepted_last=False)
+    x = state.positions + _unflat(p, n)
+    nlist = neighbors.update(state.nlist, x)
+    forces, energy = total_force(x, disks, nlist, damped=False, energy=True)
+    noise = energy_rtol * abs(state.energy)
+    if model <= noise:
+        accept = max_particle_force(forces) < max_particle_force(state.forces) and energy <= state.energy + noise
+        rho = 1.0 if accept else 0.0
+    else:
+        rho = (state.energy - energy) / model
+        accept = rho > 1e-4
+    if accept:
+        lam = lam / 3.0 if rho > 0.75 else (4.0 * lam if rho < 0.25 else lam)
+        return State(x, forces, energy, nlist, lam, state.iteration + 1, state.rejected,
+                     state.force_evaluations + 1, state.prerelax_iterations, True)
+    return replace(state, lam=4.0 * lam, iteration=state.iteration + 1, rejected=state.rejected + 1,
+                   force_evaluations=state.force_evaluations + 1, accepted_last=False)
+
+
+def _switch_force(state, disks: Disks, switch_ratio: float) -> float:
+    return switch_ratio * mean_contact_force(state.positions, disks, state.nlist)
+
+
+def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
+        callback=None, skin: float = neighbors.DEFAULT_SKIN, max_displacement: float = DEFAULT_MAX_DISPLACEMENT,
+        switch_ratio: float = DEFAULT_SWITCH_RATIO, dt: float = 0.01, **_ignored) -> RelaxResult:
+    """Minimise until ``max_i |F_i| < f_tol`` or ``max_iterations`` iterations in total.
+
+    Far from equilibrium (after a compression step or growth) the contact network
+    changes and the quadratic model is poor, so the run starts with FIRE
+    (:mod:`.fire`) until ``max_i |F_i| < switch_ratio * <|F_contact|>`` (mean
+    disk-disk contact force, tested every ``SWITCH_CHECK_EVERY`` steps) and then
+    switches to Newton.  ``iterations`` counts FIRE steps plus Newton trials;
+    ``state.prerelax_iterations`` the FIRE part.
+
+    Examples
+    --------
+    >>> from oddgrowth.numerics.md.forces import Disks
+    >>> disks = Disks([0.5, 0.5], container_radius=2.0)
+    >>> res = run([[-0.45, 0.0], [0.45, 0.0]], disks, f_tol=1e-10)
+    >>> bool(res.converged)
+    True
+    """
+    f_tol = check_f_tol(f_tol)
+    max_iterations = check_max_iterations(max_iterations)
+    if state is None:
+        state = fire.init(positions, disks, fire.FireParameters(dt_start=dt), skin)
+    if isinstance(state, fire.State):
+        params = fire.FireParameters(dt_start=dt)
+        evaluations = state.iteration + 1
+        while True:
+            fmax = max_particle_force(state.forces)
+            if fmax < f_tol:
+                break
+            # The switch is tested only every SWITCH_CHECK_EVERY steps, from the current state
+            # alone, so that a run resumed from any checkpoint switches at the same step.
+            if state.iteration % SWITCH_CHECK_EVERY == 0 and fmax < _switch_force(state, disks, switch_ratio):
+                break
+            if state.iteration >= max_iterations:  # limit hit during the pre-relaxation
+                return RelaxResult(state.positions, False, state.iteration, fmax, state.energy, "newton",
+                                   evaluations, state)
+            state = fire.step(state, disks, params)
+            evaluations += 1
+            if callback is not None:
+                callback(state)
+        state = State(state.positions, state.forces, state.energy, state.nlist, -1.0, state.iteration, 0,
+                      evaluations, state.iteration)
+    while max_particle_force(state.forces) >= f_tol and state.iteration < max_iterations:
+        state = step(state, disks, max_displacement)
+        if callback is not None:
+            callback(state)
+    max_force = max_particle_force(state.forces)
+    return RelaxResult(state.positions, bool(max_force < f_tol), state.iteration, max_force, state.energy, "newton",
+                       state.force_evaluations, state)

@@ -1,0 +1,119 @@
+"""``oddgrowth simulate``: jam, grow and relax frictionless Hertzian disks (paper App. D).
+
+Exit status: 0 done; 2 bad arguments or input (one line on stderr);
+3 a relaxation or the compression did not converge (nothing saved as relaxed,
+the checkpoint is kept for ``--resume``).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+EXIT_NOT_CONVERGED = 3
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "simulate",
+        help="jam, grow and relax a packing of frictionless Hertzian disks; write an NPZ",
+        description=__doc__.splitlines()[0],
+    )
+    p.add_argument("--N", type=int, default=None, help="number of disks (>= 2; default: from --initial)")
+    p.add_argument("--pressure", type=float, default=None, help="target contact-virial pressure (> 0; paper 0.005..2)")
+    size = p.add_mutually_exclusive_group()
+    size.add_argument("--R-ratio", type=float, default=6.0, help="R / r_out, r_out the container radius (> 0.5; default 6 = 450/75)")
+    size.add_argument("--R", type=float, default=None, help="sphere radius R of the growth field (> r_out/2)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random placement (default 0)")
+    p.add_argument("--out", required=True, help="output NPZ (written atomically)")
+    p.add_argument("--f-tol", type=float, default=1e-6, help="max per-disk |F| at equilibrium (> 0; default 1e-6)")
+    p.add_argument("--relax", choices=("damped", "fire", "newton"), default="newton",
+                   help="relaxation method (default newton: FIRE then trust-region Newton)")
+    p.add_argument("--growth-exponent", type=float, default=0.5, help="radii scale by phi**a (default 0.5: phi is an area factor)")
+    p.add_argument("--wall-convention", choices=("concave", "lammps"), default="concave",
+                   help="wall effective radius: Rc R/(Rc-R) (concave, default) or 2Rc R/(2Rc-R) (LAMMPS wall/gran/region)")
+    p.add_argument("--Kn", type=float, default=2000.0, help="Hertz constant (default 2000)")
+    p.add_argument("--gamma-n", type=float, default=100.0, help="normal viscoelastic damping (default 100)")
+    p.add_argument("--dt", type=float, default=0.01, help="time step of damped dynamics / initial FIRE step (default 0.01)")
+    p.add_argument("--drag", type=float, default=0.0, help="global viscous drag of damped dynamics (default 0)")
+    p.add_argument("--pressure-rtol", type=float, default=1e-2, help="relative pressure tolerance of the compression (default 0.01)")
+    p.add_argument("--initial-packing-fraction", type=float, default=0.35, help="packing fraction of the random placement (default 0.35)")
+    p.add_argument("--max-iterations", type=int, default=None, help="iteration limit per relaxation (default: method's)")
+    p.add_argument("--initial", default=None, metavar="FILE",
+                   help="start the growth step from this relaxed packing (NPZ: positions, radii, container_radius [, center]; or an output)")
+    p.add_argument("--resume", action="store_true", help="continue from OUT.checkpoint.npz if it exists")
+    p.add_argument("--checkpoint-interval", type=float, default=60.0, help="seconds between checkpoints (default 60)")
+    p.add_argument("--progress-interval", type=float, default=10.0, help="seconds between progress lines on stderr (default 10)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import json
+    import os
+    import sys
+
+    from .numerics.md import protocol
+    from .numerics.md.relax import RelaxationError
+
+    n = args.N
+    if args.initial is not None:
+        if not os.path.exists(args.initial):
+            raise OSError(f"--initial={args.initial!r} does not exist")
+        positions, _radii, _rc, _center = protocol.load_initial(args.initial)
+        if n is None:
+            n = positions.shape[0]
+    if n is None:
+        raise ValueError("--N is required (>= 2) unless --initial is given")
+    if args.pressure is None and args.initial is None:
+        raise ValueError("--pressure is required (> 0) unless --initial is given")
+    if args.checkpoint_interval is not None and not args.checkpoint_interval >= 0:
+        raise ValueError(f"--checkpoint-interval={args.checkpoint_interval!r} must be >= 0")
+    params = protocol.SimulationParameters(
+        N=n,
+        pressure=args.pressure,
+        seed=args.seed,
+        R=args.R,
+        R_ratio=args.R_ratio,
+        f_tol=args.f_tol,
+        relax=args.relax,
+        growth_exponent=args.growth_exponent,
+        wall_convention=args.wall_convention,
+        Kn=args.Kn,
+        gamma_n=args.gamma_n,
+        dt=args.dt,
+        drag=args.drag,
+        pressure_rtol=args.pressure_rtol,
+        initial_packing_fraction=args.initial_packing_fraction,
+        max_iterations=args.max_iterations,
+    )
+    log = None if args.quiet else protocol.stderr_log
+    try:
+        summary = protocol.simulate(params, args.out, resume=args.resume, initial=args.initial,
+                                    checkpoint_interval=args.checkpoint_interval,
+                                    progress_interval=args.progress_interval, log=log)
+    except RelaxationError as exc:
+        print(f"oddgrowth: error: not converged: {str(exc).splitlines()[0]}", file=sys.stderr)
+        if args.json:
+            print(json.dumps({"converged": False, "error": str(exc).splitlines()[0], "out": None}))
+        return EXIT_NOT_CONVERGED
+    summary["converged"] = True
+    if args.json:
+        print(json.dumps(summary, sort_keys=True))
+    else:
+        rows = [
+            ("out", summary["out"]),
+            ("N", summary["N"]),
+            ("r_out", f"{summary['r_out']:.6g}"),
+            ("R", f"{summary['R']:.6g}"),
+            ("pressure before / after", f"{summary['pressure_before']:.6g} / {summary['pressure_after']:.6g}"),
+            ("max |F| before / after", f"{summary['max_force_before']:.3e} / {summary['max_force_after']:.3e}"),
+            ("relax method", summary["relax_method"]),
+            ("iterations compress / after", f"{summary['iterations_compress']} / {summary['iterations_after']}"),
+            ("area ratio", f"{summary['area_ratio']:.8f}"),
+            ("wall time total [s]", f"{summary['wall_time_total']:.1f}"),
+        ]
+        width = max(len(k) for k, _ in rows)
+        for key, value in rows:
+            print(f"{key:<{width}}  {value}")
+    return 0

@@ -1,0 +1,73 @@
+"""Verlet neighbour list (numerics/md/neighbors.py) against brute force."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from oddgrowth.numerics.md import forces, neighbors, packing
+
+
+def pair_set(i, j):
+    return set(zip(np.asarray(i).tolist(), np.asarray(j).tolist()))
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), skin=st.floats(0.0, 0.5))
+def test_build_equals_brute_force(seed, skin):
+    rng = np.random.default_rng(seed)
+    n = 150
+    radii = rng.choice(packing.PAPER_RADII, size=n)
+    pos = rng.uniform(-6, 6, size=(n, 2))
+    nl = neighbors.build(pos, radii, skin)
+    bi, bj = neighbors.brute_force_pairs(pos, radii, skin)
+    assert pair_set(nl.i, nl.j) == pair_set(bi, bj)
+    # Sorted, i < j: the canonical order that fixes the force-summation order.
+    assert np.all(nl.i < nl.j)
+    assert np.all(np.diff(nl.i * n + nl.j) > 0)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_contacts_never_missed_over_many_steps(seed):
+    rng = np.random.default_rng(seed)
+    n = 120
+    radii = packing.radii_cycle(n)
+    pos, rc = packing.place_random(radii, 0.4, rng)
+    pos, _ = packing.rescale(pos, forces.Disks(radii, rc), 0.75)
+    nl = neighbors.build(pos, radii, skin=0.2)
+    rebuilds = 0
+    for _step in range(400):
+        pos = pos + rng.normal(scale=0.01, size=pos.shape)
+        new = neighbors.update(nl, pos)
+        rebuilds += new is not nl
+        nl = new
+        ci, cj = neighbors.brute_force_pairs(pos, radii, 0.0)  # actual contacts
+        assert pair_set(ci, cj) <= pair_set(nl.i, nl.j)
+    assert rebuilds >= 3, "the walk must trigger rebuilds for the test to mean anything"
+    assert rebuilds < 400, "the skin must let the list be reused"
+
+
+def test_rebuild_criterion_is_half_skin_including_growth():
+    pos = np.array([[0.0, 0.0], [3.0, 0.0]])
+    nl = neighbors.build(pos, [0.5, 0.5], skin=0.2)
+    assert not neighbors.needs_rebuild(nl, pos + [[0.099, 0.0], [0.0, 0.0]])
+    assert neighbors.needs_rebuild(nl, pos + [[0.101, 0.0], [0.0, 0.0]])
+    assert neighbors.needs_rebuild(nl, pos + [[0.05, 0.0], [0.0, 0.0]], radii=np.array([0.56, 0.5]))
+    grown = neighbors.update(nl, pos, radii=np.array([0.56, 0.5]))
+    assert grown.builds == 2 and np.array_equal(grown.reference_radii, [0.56, 0.5])
+
+
+def test_round_trip_through_arrays_is_exact():
+    rng = np.random.default_rng(7)
+    pos = rng.uniform(-4, 4, size=(60, 2))
+    radii = rng.choice(packing.PAPER_RADII, size=60)
+    nl = neighbors.build(pos, radii, 0.15)
+    back = neighbors.NeighborList.from_arrays(nl.to_arrays())
+    for name in ("i", "j", "radius_sum", "r_eff", "scatter", "reference_positions", "reference_radii"):
+        assert np.array_equal(getattr(nl, name), getattr(back, name))
+    assert back.skin == nl.skin
+
+
+def test_negative_skin_rejected():
+    with pytest.raises(ValueError, match="skin=-0.1 must be >= 0"):
+        neighbors.build([[0.0, 0.0], [1.0, 0.0]], [0.5, 0.5], skin=-0.1)
