@@ -1,0 +1,118 @@
+r"""Axisymmetric reduction of ``Lap d + lam grad(div d - phi) + Gamma d = 0`` (paper Eq. 3).
+
+The ansatz ``d = d_r(r) e_r + d_theta(r) e_theta`` is written in Cartesian
+components, the operator is applied in Cartesian coordinates, and the result
+is projected back on ``(e_r, e_theta)``.  With ``v = (d_r, d_theta)``:
+
+.. math::  D\,L_1[v] + \Gamma v = \lambda\,\phi'(r)\,e_r,\qquad
+           D = \mathrm{diag}(1+\lambda, 1),\quad L_1 = \partial_r^2 + r^{-1}\partial_r - r^{-2},
+
+(``Gamma`` keeps the same matrix in the polar frame because it commutes with
+rotations).  Source: exactly ``lam phi'(r)`` with the paper's ``phi``; to
+leading order in ``r_out/R`` it is ``-lam r/R^2`` (paper App. C Eq. C1).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import sympy as sp
+
+from . import metric
+from .checks import Step, run_step
+from .energy import rotation
+from .symbols import R, kappa, lam_of_nu, r, r_out, theta
+
+__all__ = ["L1", "D_matrix", "polar_operator", "ode_residual", "source_exact", "source_leading", "derive"]
+
+lam = sp.Symbol("lambda", positive=True)  # kept symbolic here; lam = (1 + nu)/(1 - nu)
+
+
+def L1(f: sp.Expr) -> sp.Expr:
+    """``f'' + f'/r - f/r^2`` (the radial part of the vector Laplacian on e_r, e_theta components)."""
+    return sp.diff(f, r, 2) + sp.diff(f, r) / r - f / r**2
+
+
+def D_matrix(lam_value=lam) -> sp.Matrix:
+    return sp.diag(1 + lam_value, 1)
+
+
+def ode_residual(v: sp.Matrix, dphi: sp.Expr, lam_value=lam, Gamma=None) -> sp.Matrix:
+    """``D L1[v] + Gamma v - lam phi' e_r`` for a column ``v = (d_r, d_theta)``."""
+    Gamma = kappa * rotation(theta) if Gamma is None else Gamma
+    return D_matrix(lam_value) * v.applyfunc(L1) + Gamma * v - sp.Matrix([lam_value * dphi, 0])
+
+
+@functools.lru_cache(maxsize=None)
+def polar_operator():
+    """``(F_r, F_theta)`` of ``Lap d + lam grad(div d - phi) + Gamma d`` for the axisymmetric ansatz (Cartesian route)."""
+    x, y = sp.symbols("x y", real=True)
+    t = sp.Symbol("vartheta", real=True)
+    d_r, d_t, phi = sp.Function("d_r"), sp.Function("d_theta"), sp.Function("phi")
+    rho = sp.sqrt(x**2 + y**2)
+    dx = d_r(rho) * x / rho - d_t(rho) * y / rho
+    dy = d_r(rho) * y / rho + d_t(rho) * x / rho
+    div = sp.diff(dx, x) + sp.diff(dy, y)
+    lapv = lambda f: sp.diff(f, x, 2) + sp.diff(f, y, 2)  # noqa: E731
+    F = sp.Matrix([lapv(dx) + lam * sp.diff(div - phi(rho), x), lapv(dy) + lam * sp.diff(div - phi(rho), y)])
+    F = F + kappa * rotation(theta) * sp.Matrix([dx, dy])
+    Fr, Ft = (F[0] * x + F[1] * y) / rho, (-F[0] * y + F[1] * x) / rho
+
+    def to_polar(e):
+        e = e.replace(lambda a: a.is_Pow and a.base == x**2 + y**2, lambda a: r ** (2 * a.exp)).doit()
+        e = e.subs({x: r * sp.cos(t), y: r * sp.sin(t)})
+        return sp.trigsimp(sp.expand(e))
+
+    return to_polar(Fr), to_polar(Ft), d_r(r), d_t(r), phi(r)
+
+
+def source_exact() -> sp.Expr:
+    """``lam phi'(r) = -16 lam c^2 r / (R^2 (c^2 + (r/R)^2)^3)``, ``c^2 = (2 - r_out/R)(2 + r_out/R)`` (checked in :func:`derive`)."""
+    c2 = (2 - r_out / R) * (2 + r_out / R)
+    return -16 * lam_of_nu * c2 * r / (R**2 * (c2 + (r / R) ** 2) ** 3)
+
+
+def source_leading() -> sp.Expr:
+    """Leading order in ``r_out/R``: ``-lam r / R^2``."""
+    return -lam_of_nu * r / R**2
+
+
+def _body(step: Step) -> None:
+    Fr, Ft, d_r, d_t, phi = polar_operator()
+    v = sp.Matrix([d_r, d_t])
+    expected = ode_residual(v, sp.diff(phi, r))
+    step.symbolic_zero(
+        "polar: axisymmetric Eq. (3) is D L1[v] + Gamma v = lam phi'(r) e_r (Cartesian operator projected on e_r, e_theta)",
+        lambda: sp.Matrix([Fr, Ft]) - expected,
+        reduce=lambda e: sp.expand(e),
+    )
+    step.symbolic_true(
+        "polar: the projected equations do not depend on the polar angle",
+        lambda: not (Fr.has(sp.Symbol("vartheta", real=True)) or Ft.has(sp.Symbol("vartheta", real=True))),
+    )
+    eps, rho = metric.eps, metric.rho
+    exact = source_exact()
+    step.symbolic_zero(
+        "polar: exact source lam phi' = -16 lam c^2 r /(R^2 (c^2 + (r/R)^2)^3), c^2 = 4 - (r_out/R)^2",
+        lambda: exact - lam_of_nu * sp.diff(metric.phi_paper(metric.c_paper()), r),
+    )
+    series = sp.series(sp.cancel((exact / lam_of_nu).subs(R, r_out / eps).subs(r, rho * r_out) * r_out), eps, 0, 6).removeO()
+    step.symbolic_zero(
+        "polar: source = -lam r/R^2 [1 + (1/2 - 3 rho^2/4)(r_out/R)^2 + O((r_out/R)^4)], rho = r/r_out",
+        lambda: series - (-rho * eps**2 - eps**4 * rho * (sp.Rational(1, 2) - 3 * rho**2 / 4)),
+        reduce=sp.expand,
+    )
+    step.results["source_exact"] = exact
+    step.results["source_leading"] = source_leading()
+    step.results["ode_d_r"] = expected[0].subs(lam, lam_of_nu)
+    step.results["ode_d_theta"] = expected[1]
+
+
+def derive() -> Step:
+    """Run the axisymmetric reduction and its checks; see the module docstring."""
+    return run_step("polar", _body)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    for chk in derive().checks:
+        print(chk.passed, f"{chk.seconds:6.2f}", chk.name, chk.detail)

@@ -1,0 +1,37 @@
+"""``oddgrowth derive``: run every symbolic derivation and check of the paper (issue 3).
+
+Prints one row per check (name, method, verdict, seconds) and the errata;
+``--json`` prints one JSON object ``{"checks", "errata", "results"}``;
+``--write-errata [PATH]`` also regenerates ``docs/ERRATA.md``.  Exit status
+1 if any check fails.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+
+def add_parser(subparsers):
+    p = subparsers.add_parser("derive", help="run the sympy derivations and checks; report errata", description=__doc__.splitlines()[0])
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument(
+        "--write-errata", nargs="?", const="", default=None, metavar="PATH",
+        help="also write the errata as Markdown (default docs/ERRATA.md)",
+    )
+    p.set_defaults(run=run)
+    return p
+
+
+def run(args) -> int:
+    from .derivations import report as rep
+
+    result = rep.run_all()
+    if args.write_errata is not None:
+        path = rep.write_errata(result, args.write_errata or rep.ERRATA_PATH)
+        print(f"wrote {path}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(rep.to_json(result), indent=1))
+    else:
+        print(rep.render_table(result))
+    return 0 if result.passed else 1
