@@ -95,6 +95,7 @@ __all__ = [
     "displacement",
     "solve",
     "eigenvalues",
+    "evaluate_unchecked",
     "SERIES_RADIUS",
     "CONFLUENT_RATIO",
     "RESONANCE_CONDITION_LIMIT",
@@ -169,8 +170,12 @@ def eigenvalues(kappa: float, theta: float, nu: float) -> tuple[complex, complex
     as in the paper; the root of smaller magnitude of a real pair is taken as
     ``det / (larger root)``.
     """
-    trace, det = gen.screening_invariants(kappa, theta, nu)
-    disc = _discriminant(kappa, theta, nu)
+    trace, det = (float(x) for x in gen.screening_invariants(kappa, theta, nu))
+    return _eigenvalues(trace, det, trace * trace - 4.0 * det)
+
+
+def _eigenvalues(trace: float, det: float, disc: float) -> tuple[complex, complex]:
+    """Roots of ``x^2 - trace x + det`` given ``disc = trace^2 - 4 det`` (see :func:`eigenvalues`)."""
     if disc >= 0.0:
         root = math.sqrt(disc)
         if trace == 0.0:
@@ -180,12 +185,6 @@ def eigenvalues(kappa: float, theta: float, nu: float) -> tuple[complex, complex
         return (complex(small), complex(big)) if trace > 0 else (complex(big), complex(small))
     half_im = math.sqrt(-disc) / 2.0
     return complex(trace / 2.0, -half_im), complex(trace / 2.0, half_im)
-
-
-def _discriminant(kappa: float, theta: float, nu: float) -> float:
-    """``tr(A)^2 - 4 det(A) = kappa^2 [(3 - nu)^2 cos^2(theta)/4 - 2 (1 - nu)]``."""
-    trace, det = gen.screening_invariants(kappa, theta, nu)
-    return trace * trace - 4.0 * det
 
 
 def _geometric_columns(u: np.ndarray) -> np.ndarray:
@@ -234,8 +233,24 @@ def _series_alpha_beta(u: np.ndarray, trace_hat: float, det_hat: float):
     for m in range(2, n):
         power_sums[m] = trace_hat * power_sums[m - 1] - det_hat * power_sums[m - 2]
         symmetric[m] = trace_hat * symmetric[m - 1] - det_hat * symmetric[m - 2]
-    eta = _eta(u)
+    eta = _eta_cached(u)
     return eta @ (power_sums / 2.0), eta @ symmetric
+
+
+_ETA_CACHE: dict = {}
+_ETA_CACHE_SIZE = 8  # distinct radius grids kept (a fit evaluates one grid hundreds of times)
+
+
+def _eta_cached(u: np.ndarray) -> np.ndarray:
+    """:func:`_eta`, memoised on the bytes of ``u`` (the coefficients depend on the radii only)."""
+    key = (u.shape, u.tobytes())
+    eta = _ETA_CACHE.get(key)
+    if eta is None:
+        if len(_ETA_CACHE) >= _ETA_CACHE_SIZE:
+            _ETA_CACHE.pop(next(iter(_ETA_CACHE)))
+        eta = _ETA_CACHE[key] = _eta(u)
+        eta.setflags(write=False)
+    return eta
 
 
 def _oriented_sqrt(X: complex) -> complex:
@@ -346,60 +361,97 @@ def solve(r, *, kappa: float, theta: float, nu: float, R: float, r_out: float) -
     ('elastic', [0.0, 0.043945, 0.0])
     """
     material = Material(nu=nu, kappa=kappa, theta=theta)
-    kappa, theta, nu = material.kappa, material.theta, material.nu
     r_out = _validate.positive("r_out", r_out)
     R = _validate.curvature_radius(R, r_out)
     r_arr = _validate.radii(r, r_out)
-    u = r_arr / r_out
-    omega_sq = eigenvalues(kappa, theta, nu)
+    return evaluate_unchecked(r_arr, material.kappa, material.theta, material.nu, R, r_out)
+
+
+def modal_coefficients(u: np.ndarray, trace_hat: float, det_hat: float):
+    """``alpha(u)``, ``beta(u)`` of ``H(A r_out^2) e_r = alpha e_r + beta (A - m I) r_out^2 e_r``.
+
+    Parameters
+    ----------
+    u : ndarray
+        ``r / r_out`` in ``[0, 1]``.
+    trace_hat, det_hat : float
+        Trace and determinant of ``A r_out^2`` (``det_hat > 0`` unless ``kappa = 0``).
+
+    Returns
+    -------
+    alpha, beta : ndarray shaped like ``u``
+    regime : str
+        ``"series"``, ``"bessel"`` or ``"confluent"``.
+    conditions : tuple of two floats
+        ``1 + |Z J0(Z)/J1(Z)|`` for ``omega_m``, ``omega_p`` (1 in the series branch); the caller
+        decides what counts as resonant.  At an exact zero of ``J1`` the values are inf/nan.
+    """
+    disc_hat = trace_hat * trace_hat - 4.0 * det_hat
+    X1, X2 = _eigenvalues(trace_hat, det_hat, disc_hat)
+    if max(abs(X1), abs(X2)) <= SERIES_RADIUS:
+        alpha, beta = _series_alpha_beta(u, trace_hat, det_hat)
+        return alpha, beta, "series", (1.0, 1.0)
+    conditions = (_condition(X1), _condition(X2))
+    if not max(conditions) <= RESONANCE_CONDITION_LIMIT:
+        return None, None, "resonant", conditions
+    # X1 - X2 = -sqrt(disc) (principal root; imaginary for a complex pair), not by subtraction
+    delta = complex(0.0, -math.sqrt(-disc_hat)) if disc_hat < 0 else complex(-math.sqrt(disc_hat))
+    mean = trace_hat / 2.0
+    pair = X1.imag != 0.0  # complex-conjugate eigenvalues: H(conj X) = conj H(X) (real Taylor coefficients)
+    H1 = _h_at(u, X1)
+    H2 = None if pair else _h_at(u, X2)
+    alpha = H1.real if pair else 0.5 * (H1 + H2)
+    if abs(delta) <= CONFLUENT_RATIO * 2.0 * math.sqrt(abs(mean)):
+        regime = "confluent"
+        if pair:  # nodes come in conjugate pairs: 2 Re over the half with t > 0
+            beta = sum(2.0 * w * _dh_bessel(u, complex(mean + t * delta / 2.0)).real
+                       for t, w in zip(_GL_NODES, _GL_WEIGHTS) if t > 0)
+        else:
+            beta = sum(w * _dh_bessel(u, complex(mean + t * delta / 2.0)) for t, w in zip(_GL_NODES, _GL_WEIGHTS))
+    else:
+        regime = "bessel"
+        # (H1 - conj H1) / (X1 - conj X1) = Im H1 / Im X1
+        beta = H1.imag / X1.imag if pair else (H1 - H2) / delta
+    return np.real(alpha), np.real(beta), regime, conditions
+
+
+def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: float, r_out: float) -> Solution:
+    """:func:`solve` without argument checks, for inner loops (fitting) whose parameters are already valid.
+
+    ``r`` must be a float array in ``[0, r_out]``, ``kappa >= 0``, ``nu`` in (-1, 1),
+    ``R > r_out/2``; ``theta`` may be any finite real (only cos and sin enter).
+    """
+    u = r / r_out
+    trace, det = (float(x) for x in gen.screening_invariants(kappa, theta, nu))
+    disc = trace * trace - 4.0 * det
+    omega_sq = _eigenvalues(trace, det, disc)
 
     if kappa == 0.0:
-        d_r = np.asarray(gen.elastic_displacement(r_arr, nu, R, r_out), dtype=float) + 0.0
-        return Solution(r_arr, d_r, np.zeros_like(r_arr), "elastic", 1.0, omega_sq)
+        d_r = np.asarray(gen.elastic_displacement(r, nu, R, r_out), dtype=float) + 0.0
+        return Solution(r, d_r, np.zeros_like(r), "elastic", 1.0, omega_sq)
 
     r2 = r_out * r_out
-    X1, X2 = omega_sq[0] * r2, omega_sq[1] * r2
-    trace, det = gen.screening_invariants(kappa, theta, nu)
-    trace_hat, det_hat = trace * r2, det * r2 * r2
+    alpha, beta, regime, conditions = modal_coefficients(u, trace * r2, det * r2 * r2)
+    condition = max(conditions)
+    if not condition <= RESONANCE_CONDITION_LIMIT:
+        mode = "omega_m" if conditions[0] >= conditions[1] else "omega_p"
+        omega = cmath.sqrt(omega_sq[0] if mode == "omega_m" else omega_sq[1])
+        raise ResonanceError(
+            f"resonance: J1({mode} r_out) = 0 to working precision ({mode} r_out = {omega * r_out:.15g}, "
+            f"condition {condition:.3g} > {RESONANCE_CONDITION_LIMIT:.0e}); the boundary-value problem "
+            f"has no unique solution at kappa={kappa!r}, theta={theta!r}, nu={nu!r}, r_out={r_out!r}",
+            mode=mode,
+            omega=omega,
+            condition=condition,
+        )
 
-    if max(abs(X1), abs(X2)) <= SERIES_RADIUS:
-        regime, condition = "series", 1.0
-        alpha, beta = _series_alpha_beta(u, trace_hat, det_hat)
-    else:
-        conditions = (_condition(X1), _condition(X2))
-        condition = max(conditions)
-        if not condition <= RESONANCE_CONDITION_LIMIT:
-            mode = "omega_m" if conditions[0] >= conditions[1] else "omega_p"
-            omega = cmath.sqrt(omega_sq[0] if mode == "omega_m" else omega_sq[1])
-            raise ResonanceError(
-                f"resonance: J1({mode} r_out) = 0 to working precision ({mode} r_out = {omega * r_out:.15g}, "
-                f"condition {condition:.3g} > {RESONANCE_CONDITION_LIMIT:.0e}); the boundary-value problem "
-                f"has no unique solution at kappa={kappa!r}, theta={theta!r}, nu={nu!r}, r_out={r_out!r}",
-                mode=mode,
-                omega=omega,
-                condition=condition,
-            )
-        disc_hat = _discriminant(kappa, theta, nu) * r2 * r2
-        # X1 - X2 = -sqrt(disc) (principal root; imaginary for a complex pair), not by subtraction
-        delta = -cmath.sqrt(disc_hat) if disc_hat < 0 else complex(-math.sqrt(disc_hat))
-        mean = trace_hat / 2.0
-        H1, H2 = _h_at(u, X1), _h_at(u, X2)
-        alpha = 0.5 * (H1 + H2)
-        if abs(delta) <= CONFLUENT_RATIO * 2.0 * math.sqrt(abs(mean)):
-            regime = "confluent"
-            beta = sum(w * _dh_bessel(u, complex(mean + t * delta / 2.0)) for t, w in zip(_GL_NODES, _GL_WEIGHTS))
-        else:
-            regime = "bessel"
-            beta = (H1 - H2) / delta
-        alpha, beta = np.real(alpha), np.real(beta)
-
-    s = gen.response_prefactor(nu, R, r_out) * r2
-    col_r, col_t = gen.screening_column_centered(kappa, theta, nu)
-    d_r = s * (alpha + beta * col_r * r2)
-    d_theta = s * beta * col_t * r2
+    s = float(gen.response_prefactor(nu, R, r_out)) * r2
+    col_r, col_t = (float(x) for x in gen.screening_column_centered(kappa, theta, nu))
+    d_r = s * (alpha + beta * (col_r * r2))
+    d_theta = s * beta * (col_t * r2)
     # "+ 0.0" turns -0.0 into 0.0 (tidier tables and JSON; values unchanged)
-    return Solution(r_arr, np.asarray(d_r, dtype=float) + 0.0, np.asarray(d_theta, dtype=float) + 0.0, regime, condition,
-                    omega_sq)
+    return Solution(r, np.asarray(d_r, dtype=float) + 0.0, np.asarray(d_theta, dtype=float) + 0.0, regime,
+                    condition, omega_sq)
 
 
 def displacement(r, *, kappa: float, theta: float, nu: float, R: float, r_out: float):

@@ -17,6 +17,7 @@ VERBS = {
     "solve": "oddgrowth._cli_solve",
     "demo": "oddgrowth._cli_demo",
     "simulate": "oddgrowth._cli_simulate",
+    "derive": "oddgrowth._cli_derive",
 }
 
 
