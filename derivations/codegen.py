@@ -117,6 +117,13 @@ def render() -> str:
         "    return numpy.sqrt(numpy.asarray(x, dtype=complex))\n"
     )
     jac = lambda exprs, wrt: [[sp.factor(sp.diff(e, v)) for v in wrt] for e in exprs]  # noqa: E731
+    # Cartesian screening (kappa_e, kappa_o) = kappa (cos theta, sin theta): the invariants and the centered
+    # column are polynomials there, smooth through kappa = 0 (what the fitter differentiates)
+    k_e, k_o = sp.symbols("kappa_e kappa_o", real=True)
+    k_abs = sp.sqrt(k_e**2 + k_o**2)
+    to_cartesian = {kappa: k_abs, sp.cos(theta): k_e / k_abs, sp.sin(theta): k_o / k_abs}
+    centered = (sp.factor(sp.cancel(col[0] - tr / 2)), col[1])
+    cartesian = tuple(sp.factor(sp.cancel(sp.expand(e).subs(to_cartesian))) for e in (tr, det, *centered))
     parts = [
         coeff_block,
         csqrt_block,
@@ -138,6 +145,15 @@ def render() -> str:
             "screening_column_centered_jacobian", (kappa, theta, nu),
             jac((sp.factor(sp.cancel(col[0] - tr / 2)), col[1]), (kappa, theta, nu)),
             "Derivatives of ``screening_column_centered`` w.r.t. ``(kappa, theta, nu)``, 2x3 nested tuple.", nested=True,
+        ),
+        _function(
+            "screening_cartesian", (k_e, k_o, nu), cartesian,
+            "``(trace A, det A, (A - trace/2) e_r)`` in ``(kappa_e, kappa_o) = kappa (cos theta, sin theta)``: "
+            "``(kappa_e (3 - nu)/2, (kappa_e^2 + kappa_o^2)(1 - nu)/2, -(1 + nu) kappa_e/4, kappa_o)``.",
+        ),
+        _function(
+            "screening_cartesian_jacobian", (k_e, k_o, nu), jac(cartesian, (k_e, k_o, nu)),
+            "Derivatives of ``screening_cartesian`` w.r.t. ``(kappa_e, kappa_o, nu)``, 4x3 nested tuple.", nested=True,
         ),
         _function("response_prefactor", (nu, R, r_out), (s,), "``s = lam r_out / ((1 + lam) R^2) = (1 + nu) r_out / (2 R^2)`` (1/length)."),
         _function("response_prefactor_jacobian", (nu, R, r_out), (sp.diff(s, nu),), "``ds/dnu = r_out / (2 R^2)``."),
@@ -174,6 +190,8 @@ _NAMES = (
     "screening_column_jacobian",
     "screening_column_centered",
     "screening_column_centered_jacobian",
+    "screening_cartesian",
+    "screening_cartesian_jacobian",
     "response_prefactor",
     "response_prefactor_jacobian",
     "elastic_displacement",

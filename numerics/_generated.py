@@ -18,6 +18,8 @@ __all__ = [
     "screening_column_jacobian",
     "screening_column_centered",
     "screening_column_centered_jacobian",
+    "screening_cartesian",
+    "screening_cartesian_jacobian",
     "response_prefactor",
     "response_prefactor_jacobian",
     "elastic_displacement",
@@ -115,6 +117,19 @@ def screening_column_centered_jacobian(kappa, theta, nu):
     _x3 = _x0*kappa
     _zero = numpy.zeros(numpy.broadcast(kappa, theta, nu).shape)
     return ((-_x0*_x1 + _zero, _x1*_x2*kappa, -1/4*_x3 + _zero), (_x2 + _zero, _x3 + _zero, 0 + _zero))
+
+
+def screening_cartesian(kappa_e, kappa_o, nu):
+    """``(trace A, det A, (A - trace/2) e_r)`` in ``(kappa_e, kappa_o) = kappa (cos theta, sin theta)``: ``(kappa_e (3 - nu)/2, (kappa_e^2 + kappa_o^2)(1 - nu)/2, -(1 + nu) kappa_e/4, kappa_o)``."""
+    _zero = numpy.zeros(numpy.broadcast(kappa_e, kappa_o, nu).shape)
+    return (-1/2*kappa_e*(nu - 3) + _zero, -1/2*(kappa_e**2 + kappa_o**2)*(nu - 1), -1/4*kappa_e*(nu + 1) + _zero, kappa_o + _zero)
+
+
+def screening_cartesian_jacobian(kappa_e, kappa_o, nu):
+    """Derivatives of ``screening_cartesian`` w.r.t. ``(kappa_e, kappa_o, nu)``, 4x3 nested tuple."""
+    _x0 = nu - 1
+    _zero = numpy.zeros(numpy.broadcast(kappa_e, kappa_o, nu).shape)
+    return (((1/2)*(3 - nu) + _zero, 0 + _zero, -1/2*kappa_e + _zero), (-_x0*kappa_e + _zero, -_x0*kappa_o + _zero, -1/2*(kappa_e**2 + kappa_o**2) + _zero), (-1/4*(nu + 1) + _zero, 0 + _zero, -1/4*kappa_e + _zero), (0 + _zero, 1 + _zero, 0 + _zero))
 
 
 def response_prefactor(nu, R, r_out):

@@ -96,6 +96,8 @@ __all__ = [
     "solve",
     "eigenvalues",
     "evaluate_unchecked",
+    "modal_coefficients",
+    "modal_derivatives",
     "SERIES_RADIUS",
     "CONFLUENT_RATIO",
     "RESONANCE_CONDITION_LIMIT",
@@ -211,6 +213,19 @@ def _h_series_single(u: np.ndarray, X: complex) -> np.ndarray:
     return u * (u * u - 1.0) * (_geometric_columns(u) @ powers) / g
 
 
+def _dh_series_single(u: np.ndarray, X: complex) -> np.ndarray:
+    """``H'(X)`` from the same series: ``u (u^2 - 1) (e' g - e g') / g^2``."""
+    X = X.real if X.imag == 0.0 else X
+    k = np.arange(_N_SERIES)
+    powers = X**k
+    dpowers = np.concatenate([[0.0], k[1:] * X ** (k[1:] - 1)])
+    coeffs = _C[: _N_SERIES + 1]
+    g = np.polyval(coeffs[::-1], X)
+    dg = np.polyval((coeffs[1:] * np.arange(1, _N_SERIES + 1))[::-1], X)
+    cols = _geometric_columns(u)
+    return u * (u * u - 1.0) * ((cols @ dpowers) * g - (cols @ powers) * dg) / (g * g)
+
+
 def _eta(u: np.ndarray) -> np.ndarray:
     """Taylor coefficients ``eta_m(u)`` of ``H(X) = sum_m eta_m X^m``; shape ``u.shape + (N,)``.
 
@@ -235,6 +250,24 @@ def _series_alpha_beta(u: np.ndarray, trace_hat: float, det_hat: float):
         symmetric[m] = trace_hat * symmetric[m - 1] - det_hat * symmetric[m - 2]
     eta = _eta_cached(u)
     return eta @ (power_sums / 2.0), eta @ symmetric
+
+
+def _series_alpha_beta_derivatives(u: np.ndarray, trace_hat: float, det_hat: float):
+    """``d(alpha, beta)/d(T, D)`` of :func:`_series_alpha_beta`, by differentiating its recurrences."""
+    n = _N_SERIES
+    p, s = np.zeros(n), np.zeros(n)
+    p_T, p_D, s_T, s_D = (np.zeros(n) for _ in range(4))
+    p[0], p[1], p_T[1] = 2.0, trace_hat, 1.0
+    s[1] = 1.0
+    for m in range(2, n):
+        p[m] = trace_hat * p[m - 1] - det_hat * p[m - 2]
+        s[m] = trace_hat * s[m - 1] - det_hat * s[m - 2]
+        p_T[m] = p[m - 1] + trace_hat * p_T[m - 1] - det_hat * p_T[m - 2]
+        p_D[m] = trace_hat * p_D[m - 1] - p[m - 2] - det_hat * p_D[m - 2]
+        s_T[m] = s[m - 1] + trace_hat * s_T[m - 1] - det_hat * s_T[m - 2]
+        s_D[m] = trace_hat * s_D[m - 1] - s[m - 2] - det_hat * s_D[m - 2]
+    eta = _eta_cached(u)
+    return eta @ (p_T / 2.0), eta @ (p_D / 2.0), eta @ s_T, eta @ s_D
 
 
 _ETA_CACHE: dict = {}
@@ -413,6 +446,43 @@ def modal_coefficients(u: np.ndarray, trace_hat: float, det_hat: float):
         # (H1 - conj H1) / (X1 - conj X1) = Im H1 / Im X1
         beta = H1.imag / X1.imag if pair else (H1 - H2) / delta
     return np.real(alpha), np.real(beta), regime, conditions
+
+
+def modal_derivatives(u: np.ndarray, trace_hat: float, det_hat: float):
+    """``(alpha_T, alpha_D, beta_T, beta_D)``: derivatives of :func:`modal_coefficients` in trace and determinant.
+
+    Series branch: the recurrences differentiated exactly.  Separated eigenvalues (``delta = X1 - X2``),
+    from ``dX1 = (X1 dT - dD)/delta``, ``dX2 = (dD - X2 dT)/delta``:
+
+    ``alpha_T = (X1 H1' - X2 H2')/(2 delta)``,  ``alpha_D = -(H1' - H2')/(2 delta)``,
+    ``beta_T = (X1 H1' + X2 H2' - T beta)/delta^2``,  ``beta_D = -(H1' + H2' - 2 beta)/delta^2``
+
+    (the divided differences ``H[X1, X1, X2]`` etc. written out).  Near the double root
+    (the ``"confluent"`` regime) these lose ``(scale/delta)^2`` digits, so ``None`` is returned and the
+    caller differentiates numerically.
+    """
+    disc_hat = trace_hat * trace_hat - 4.0 * det_hat
+    X1, X2 = _eigenvalues(trace_hat, det_hat, disc_hat)
+    if max(abs(X1), abs(X2)) <= SERIES_RADIUS:
+        return _series_alpha_beta_derivatives(u, trace_hat, det_hat)
+    delta = complex(0.0, -math.sqrt(-disc_hat)) if disc_hat < 0 else complex(-math.sqrt(disc_hat))
+    if abs(delta) <= CONFLUENT_RATIO * 2.0 * math.sqrt(abs(trace_hat / 2.0)):
+        return None
+    pair = X1.imag != 0.0
+
+    def h_and_dh(X):
+        if abs(X) <= SERIES_RADIUS:
+            return _h_series_single(u, X), _dh_series_single(u, X)
+        return _h_bessel(u, X), _dh_bessel(u, X)
+
+    H1, dH1 = h_and_dh(X1)
+    H2, dH2 = (np.conj(H1), np.conj(dH1)) if pair else h_and_dh(X2)
+    beta = (H1 - H2) / delta
+    alpha_T = (X1 * dH1 - X2 * dH2) / (2.0 * delta)
+    alpha_D = -(dH1 - dH2) / (2.0 * delta)
+    beta_T = (X1 * dH1 + X2 * dH2 - trace_hat * beta) / (delta * delta)
+    beta_D = -(dH1 + dH2 - 2.0 * beta) / (delta * delta)
+    return tuple(np.real(x) for x in (alpha_T, alpha_D, beta_T, beta_D))
 
 
 def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: float, r_out: float) -> Solution:

@@ -18,6 +18,8 @@ VERBS = {
     "demo": "oddgrowth._cli_demo",
     "simulate": "oddgrowth._cli_simulate",
     "derive": "oddgrowth._cli_derive",
+    "profile": "oddgrowth._cli_profile",
+    "fit": "oddgrowth._cli_fit",
 }
 
 

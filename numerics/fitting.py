@@ -1,0 +1,503 @@
+r"""Fit the odd-screening theory to angle-averaged displacement profiles.
+
+Two models are fitted to the binned ``d_r`` and ``d_theta`` of one or more
+samples of the same scene (shared parameters, ``R`` and ``r_out`` given):
+
+``odd``
+    ``(kappa, theta, nu)``, the stable solution of paper App. C
+    (:func:`oddgrowth.numerics.bessel_solution.displacement`); bounds
+    ``kappa >= 0`` (reached exactly: ``kappa = 0`` is the elastic branch),
+    ``nu`` in ``(-1, 1)``, ``theta`` free and wrapped to ``(-pi, pi]`` at the end.
+``elastic``
+    ``nu`` alone: ``d_r = (1 + nu) r (r_out^2 - r^2)/(16 R^2)``, ``d_theta = 0``;
+    linear in ``1 + nu``, solved in closed form.
+
+Objective: ``chi2 = sum_bins [(model - data)/sigma]^2`` over both components.
+``sigma`` is by default the sector-bootstrap spread of the bin means
+(:func:`oddgrowth.numerics.profiles.sector_bootstrap`), which accounts for the
+spatially correlated (swirling) non-affine displacements; the naive per-bin
+standard errors treat grains as independent and are too small.
+
+Global strategy (deterministic): the landscape is multimodal (Bessel
+oscillations, resonances, the double root).  A grid over ``kappa r_out^2``
+(0 and a log grid) and ``theta`` is scanned with ``nu`` held at a reference
+value and the overall amplitude profiled out in closed form; the best
+:data:`N_REFINE` grid points and the elastic optimum start bounded
+trust-region least squares (``scipy.optimize.least_squares``, ``trf``) in
+``(kappa r_out^2, theta, nu)``.  Starts that end within :data:`AGREE_CHI2` of
+the best ``chi2`` are counted as agreeing.
+
+Uncertainties: ``cov = (J^T J)^+`` with ``J`` the weighted residual Jacobian at
+the optimum (central differences), multiplied by ``max(1, chi2/dof)``
+(``covariance_scaling`` in the result says so).  Model choice: lower BIC
+(``chi2 + k ln n``); AIC is reported too.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import optimize, special
+
+from ..theory.errors import ResonanceError
+from . import _generated as gen
+from .bessel_solution import modal_coefficients, modal_derivatives
+
+__all__ = ["Sample", "ModelFit", "FitResult", "fit_samples", "KAPPA_HAT_MAX"]
+
+#: Upper bound of ``kappa r_out^2``: ``omega r_out <= 100``, i.e. at most ~16
+#: wavelengths across the disk, more than 50 bins resolve.
+KAPPA_HAT_MAX = 1e4
+#: Global stage: grid over the eigenvalues of ``A r_out^2``, as ``sqrt(det)`` (log-spaced; ``kappa r_out^2``
+#: from ~0.3 to ~3000) times the ratio ``trace / sqrt(det) = cos(theta) (3 - nu)/sqrt(2 (1 - nu))``
+#: (|ratio| <= 5 covers |nu| <= 0.9 at every theta).
+#: Global stage (variable projection).  For real eigenvalues the field is a linear combination of two
+#: mode shapes, ``d = c1 b(X1; u) + c2 b(X2; u)`` per component, ``b(X; u) = J1(Z u) - u J1(Z)``,
+#: ``Z = sqrt(X) = omega r_out``; for a complex pair it lies in the span of ``Re b``, ``Im b``.  With the
+#: amplitudes free, chi2 over every pair of a 1-D grid of ``Z`` costs one Bessel evaluation per grid value
+#: and a 2x2 solve per pair.  chi2 oscillates in ``Z`` with minima ~pi apart: step ``GRID_Z_STEP`` (real
+#: and the real part of complex ``Z``) up to ``GRID_Z_MAX`` (``kappa r_out^2`` up to ~1000-5000).
+GRID_Z_STEP = 0.5
+GRID_Z_MAX = 35.0
+#: Imaginary ``Z = i y`` (both eigenvalues negative): non-oscillatory, a coarse grid suffices.
+GRID_Y = np.array([0.5, 1.0, 2.0, 3.5, 5.0, 7.5, 11.0, 16.0, 24.0, 35.0])
+#: Complex ``Z = a + ib``: real part on the ``GRID_Z_STEP`` grid up to ``GRID_Z_COMPLEX_MAX``, imaginary part
+#: coarse (the shapes vary smoothly with the decay rate b).
+GRID_Z_IMAG = np.array([0.3, 1.0, 2.2, 4.0])
+GRID_Z_COMPLEX_MAX = 25.0
+#: Candidate eigenvalue pairs passed from the pair scan to the 3-amplitude mapping.
+N_CANDIDATES = 8
+_GRID_Z_REAL = np.arange(GRID_Z_STEP, GRID_Z_MAX + 1e-9, GRID_Z_STEP)
+_GRID_Z_COMPLEX = (_GRID_Z_REAL[_GRID_Z_REAL <= GRID_Z_COMPLEX_MAX][:, None] + 1j * GRID_Z_IMAG[None, :]).ravel()
+_SHAPE_CACHE: dict = {}
+_SHAPE_CACHE_SIZE = 4  # radius grids kept: repeated fits on the same bins (bootstrap, ensembles) reuse them
+
+
+def _cached_mode_shapes(u: np.ndarray):
+    """The three families of grid mode shapes for radii ``u``, memoised on the bytes of ``u``."""
+    key = u.tobytes()
+    shapes = _SHAPE_CACHE.get(key)
+    if shapes is None:
+        if len(_SHAPE_CACHE) >= _SHAPE_CACHE_SIZE:
+            _SHAPE_CACHE.pop(next(iter(_SHAPE_CACHE)))
+        shapes = _SHAPE_CACHE[key] = (_mode_shapes(u, _GRID_Z_REAL, False), _mode_shapes(u, GRID_Y, True),
+                                      _mode_shapes(u, _GRID_Z_COMPLEX, False))
+    return shapes
+N_REFINE = 3
+#: Fewest bins accepted: more bins than odd-model parameters, so each component alone over-determines it.
+MIN_BINS = 4
+#: Local refinement tolerances (relative change of the parameters / of chi2): a chi2 change of
+#: 1e-8 chi2 is far below any statistically meaningful one (Delta chi2 ~ 1).
+XTOL, FTOL, GTOL = 1e-8, 1e-8, 1e-8
+MAX_NFEV = 60
+POLISH_NFEV = 400
+#: Starts whose final chi2 is within this of the best agree with the optimum.
+AGREE_CHI2 = 1e-3
+NU_BOUND = 1 - 1e-9
+#: A residual for parameters exactly at a resonance (no solution): large, finite.
+RESONANT_RESIDUAL = 1e8
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One sample's binned profile and the errors the fit uses (all shape ``[m]``)."""
+
+    r: np.ndarray
+    d_r: np.ndarray
+    d_theta: np.ndarray
+    sigma_r: np.ndarray
+    sigma_theta: np.ndarray
+    name: str = "sample"
+    n_particles: int = 0
+
+    def __post_init__(self):
+        arrays = [np.asarray(getattr(self, k), dtype=float) for k in ("r", "d_r", "d_theta", "sigma_r", "sigma_theta")]
+        if len({a.shape for a in arrays}) != 1 or arrays[0].ndim != 1:
+            raise ValueError(f"{self.name}: r, d_r, d_theta, sigma_r, sigma_theta must be 1-D of one length")
+        for key, a in zip(("r", "d_r", "d_theta", "sigma_r", "sigma_theta"), arrays):
+            if not np.all(np.isfinite(a)):
+                raise ValueError(f"{self.name}: {key} contains NaN or inf")
+            object.__setattr__(self, key, a)
+        if np.any(self.sigma_r <= 0) or np.any(self.sigma_theta <= 0):
+            raise ValueError(f"{self.name}: errors must be > 0 (a bin with zero spread cannot be weighted)")
+
+
+@dataclass(frozen=True)
+class ModelFit:
+    """One model's best fit."""
+
+    model: str
+    params: dict
+    stderr: dict
+    correlation: np.ndarray
+    chi2: float
+    dof: int
+    aic: float
+    bic: float
+    converged: bool
+    n_starts: int = 1
+    n_agree: int = 1
+    message: str = ""
+    warnings: list = field(default_factory=list)
+
+    @property
+    def chi2_dof(self) -> float:
+        return self.chi2 / self.dof if self.dof > 0 else math.nan
+
+    def to_dict(self) -> dict:
+        return {
+            **{k: float(v) for k, v in self.params.items()},
+            "params": {k: float(v) for k, v in self.params.items()},
+            "stderr": {k: float(v) for k, v in self.stderr.items()},
+            "correlation": np.asarray(self.correlation, dtype=float).tolist(),
+            "chi2": float(self.chi2), "dof": int(self.dof), "chi2_dof": float(self.chi2_dof),
+            "aic": float(self.aic), "bic": float(self.bic), "converged": bool(self.converged),
+            "n_starts": int(self.n_starts), "n_agree": int(self.n_agree), "message": self.message,
+            "warnings": list(self.warnings),
+        }
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """Both models, the preferred one and what the fit was based on."""
+
+    odd: ModelFit
+    elastic: ModelFit
+    model: str
+    n_points: int
+    n_bins: int
+    covariance_scaling: str
+    warnings: list
+    R: float = math.nan
+    r_out: float = math.nan
+
+    def to_dict(self) -> dict:
+        return {"model": self.model, "odd": self.odd.to_dict(), "elastic": self.elastic.to_dict(),
+                "n_points": self.n_points, "n_bins": self.n_bins, "R": self.R, "r_out": self.r_out,
+                "covariance_scaling": self.covariance_scaling, "warnings": list(self.warnings)}
+
+
+class _Problem:
+    """The weighted residuals of all samples, evaluated on one concatenated radius array."""
+
+    def __init__(self, samples, R, r_out):
+        self.R, self.r_out = float(R), float(r_out)
+        self.r = np.concatenate([s.r for s in samples])
+        self.u = self.r / float(r_out)
+        if self.r.size and (self.r.min() < 0 or self.r.max() > r_out):
+            raise ValueError(f"bin radii must lie in [0, r_out={r_out!r}]")
+        self.y = np.concatenate([np.concatenate([s.d_r, s.d_theta]) for s in samples])
+        self.w = np.concatenate([np.concatenate([1 / s.sigma_r, 1 / s.sigma_theta]) for s in samples])
+        self.sizes = [s.r.size for s in samples]
+        self.n = self.y.size
+
+    def _split(self, d_r, d_t):
+        """Interleave per-sample blocks: ``[d_r(sample 0), d_theta(sample 0), d_r(sample 1), ...]``."""
+        parts, start = [], 0
+        for m in self.sizes:
+            parts += [d_r[..., start:start + m], d_t[..., start:start + m]]
+            start += m
+        return np.concatenate(parts, axis=-1)
+
+    def model(self, kappa_e_hat, kappa_o_hat, nu):
+        """Model at Cartesian screening ``(kappa_e, kappa_o) r_out^2 = kappa r_out^2 (cos theta, sin theta)``.
+
+        ``d = S (alpha + beta c_r, beta c_t)`` with ``S = s r_out^2`` and ``c = (A - trace/2) e_r r_out^2``
+        (see :mod:`oddgrowth.numerics.bessel_solution`); raises ResonanceError at a resonance.
+        """
+        trace, det, c_r, c_t = (float(v) for v in gen.screening_cartesian(kappa_e_hat, kappa_o_hat, nu))
+        alpha, beta, _, conditions = modal_coefficients(self.u, trace, det)
+        if alpha is None:
+            raise ResonanceError("resonant parameters", mode="omega_m" if conditions[0] >= conditions[1] else "omega_p",
+                                 omega=math.nan, condition=max(conditions))
+        S = float(gen.response_prefactor(nu, self.R, self.r_out)) * self.r_out**2
+        return self._split(S * (alpha + beta * c_r), S * beta * c_t)
+
+    def model_jacobian(self, x):
+        """``d model / d (kappa_e_hat, kappa_o_hat, nu)``, shape ``[n, 3]``: analytic (chain rule through the
+        generated ``screening_cartesian_jacobian`` and :func:`modal_derivatives`), central differences in
+        the confluent regime where the analytic divided differences lose digits."""
+        ke, ko, nu = (float(v) for v in x)
+        trace, det, c_r, c_t = (float(v) for v in gen.screening_cartesian(ke, ko, nu))
+        derivs = modal_derivatives(self.u, trace, det)
+        if derivs is None:
+            return _central_jacobian(self.model, x)
+        alpha, beta, _, _ = modal_coefficients(self.u, trace, det)
+        a_T, a_D, b_T, b_D = derivs
+        J = np.array(gen.screening_cartesian_jacobian(ke, ko, nu), dtype=float)  # rows: trace, det, c_r, c_t
+        r2 = self.r_out**2
+        S = float(gen.response_prefactor(nu, self.R, self.r_out)) * r2
+        dS = np.array([0.0, 0.0, float(gen.response_prefactor_jacobian(nu, self.R, self.r_out)) * r2])
+        cols_r, cols_t = [], []
+        for k in range(3):
+            d_alpha = a_T * J[0, k] + a_D * J[1, k]
+            d_beta = b_T * J[0, k] + b_D * J[1, k]
+            cols_r.append(dS[k] * (alpha + beta * c_r) + S * (d_alpha + d_beta * c_r + beta * J[2, k]))
+            cols_t.append(dS[k] * beta * c_t + S * (d_beta * c_t + beta * J[3, k]))
+        return self._split(np.array(cols_r), np.array(cols_t)).T
+
+    def residual(self, x):
+        try:
+            return (self.model(*x) - self.y) * self.w
+        except ResonanceError:
+            return np.full(self.n, RESONANT_RESIDUAL)
+
+    def residual_jacobian(self, x):
+        try:
+            return self.model_jacobian(x) * self.w[:, None]
+        except ResonanceError:
+            return np.zeros((self.n, 3))
+
+
+def _central_jacobian(f, x, rel_step=1e-6):
+    """Central differences of ``f`` (returning ``[n]``) at ``x``; shape ``[n, len(x)]``."""
+    x = np.asarray(x, dtype=float)
+    cols = []
+    for i in range(x.size):
+        h = rel_step * max(abs(x[i]), 1.0)
+        hi, lo = x.copy(), x.copy()
+        hi[i] += h
+        lo[i] -= h
+        cols.append((f(*hi) - f(*lo)) / (2 * h))
+    return np.array(cols).T
+
+
+def _covariance(J, chi2, dof):
+    scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
+    cov = np.linalg.pinv(J.T @ J) * scale
+    sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(sd, sd)
+    return cov, sd, corr
+
+
+def _information(chi2, k, n):
+    return chi2 + 2 * k, chi2 + k * math.log(n)
+
+
+def fit_elastic(problem: _Problem) -> ModelFit:
+    """Closed-form weighted least squares for ``a = 1 + nu`` (``d_theta`` model is 0)."""
+    shape_parts, start = [], 0
+    base = gen.elastic_displacement(problem.r, 0.0, problem.R, problem.r_out)  # (1 + nu) = 1
+    for m in problem.sizes:
+        shape_parts += [base[start:start + m], np.zeros(m)]
+        start += m
+    f = np.concatenate(shape_parts) * problem.w
+    y = problem.y * problem.w
+    ff = float(f @ f)
+    a = float(f @ y) / ff
+    warnings = []
+    if not 0 < a < 2:
+        warnings.append(f"elastic: 1 + nu = {a:.4g} lies outside (0, 2); nu clipped to the bound")
+        a = min(max(a, 1 - NU_BOUND), 1 + NU_BOUND)
+    chi2 = float(np.sum((a * f - y) ** 2))
+    dof = problem.n - 1
+    scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
+    aic, bic = _information(chi2, 1, problem.n)
+    return ModelFit("elastic", {"nu": a - 1}, {"nu": math.sqrt(scale / ff)}, np.ones((1, 1)), chi2, dof, aic,
+                    bic, True, message="closed-form linear least squares", warnings=warnings)
+
+
+def _mode_shapes(u: np.ndarray, Zs: np.ndarray, imaginary: bool) -> np.ndarray:
+    """Unit-norm mode shapes ``b = J1(Z u) - u J1(Z)`` for every ``Z`` in ``Zs``; shape ``[len(Zs), len(u)]``.
+
+    ``b`` vanishes at ``u = 0`` and ``u = 1`` and never divides by ``J1(Z)`` (no resonance).  Real ``Zs``:
+    ``j1``; ``imaginary``: ``Z = i y`` with ``i1e`` (``I1`` scaled by ``exp(-y)``); complex: ``jve``
+    (scaled by ``exp(-|Im Z|)``).  Scale factors are irrelevant since amplitudes are free.
+    """
+    Z = np.asarray(Zs)[:, None]
+    if imaginary:
+        shapes = special.i1e(Z * u) * np.exp(Z * (u - 1.0)) - u * special.i1e(Z)
+    elif np.iscomplexobj(Z):
+        shapes = special.jve(1, Z * u) * np.exp(np.abs(Z.imag) * (u - 1.0)) - u * special.jve(1, Z)
+    else:
+        shapes = special.j1(Z * u) - u * special.j1(Z)
+    norms = np.sqrt(np.sum(np.abs(shapes) ** 2, axis=1, keepdims=True))
+    return shapes / np.where(norms > 0, norms, 1.0)
+
+
+def _pair_chi2(basis_r, basis_t, y_r, y_t, pairs):
+    """chi2 of the best 2-function fit of each component for each ``(i, j)`` in ``pairs`` (vectorised).
+
+    ``basis_*`` are weighted basis functions ``[k, m]``; returns ``[len(pairs)]``.
+    """
+    out = np.zeros(len(pairs))
+    i, j = pairs[:, 0], pairs[:, 1]
+    for basis, y in ((basis_r, y_r), (basis_t, y_t)):
+        gram = basis @ basis.T
+        proj = basis @ y
+        a, b, c = gram[i, i], gram[i, j], gram[j, j]
+        p, q = proj[i], proj[j]
+        det = a * c - b * b
+        with np.errstate(divide="ignore", invalid="ignore"):
+            explained = (c * p * p - 2 * b * p * q + a * q * q) / det
+        out += float(y @ y) - np.where(det > 1e-12 * a * c, explained, np.maximum(p * p / a, q * q / c))
+    return out
+
+
+def _grid_starts(problem: _Problem):
+    """Starting points for the local fits, best first: ``[(chi2, kappa_e_hat, kappa_o_hat, nu)]``.
+
+    1. Pair scan (see ``GRID_Z_STEP``): the ``N_CANDIDATES`` eigenvalue pairs of lowest relaxed chi2.
+    2. For each, the 3-amplitude relaxation ``d_r = a1 alpha + a2 beta``, ``d_theta = a3 beta`` at that
+       trace and determinant (``alpha``, ``beta`` from
+       :func:`~oddgrowth.numerics.bessel_solution.modal_coefficients`) is mapped back to parameters by
+       ``a1 = (1 + nu) r_out^3/(2 R^2)``, ``det = kappa_hat^2 (1 - nu)/2``,
+       ``trace = kappa_e_hat (3 - nu)/2`` and ``sign(kappa_o) = sign(a3)``.
+    """
+    u = problem.r / problem.r_out
+    rows_r, rows_t, start = [], [], 0
+    for m in problem.sizes:
+        rows_r.append(np.arange(start, start + m))
+        rows_t.append(np.arange(start + m, start + 2 * m))
+        start += 2 * m
+    rows_r, rows_t = np.concatenate(rows_r), np.concatenate(rows_t)
+    w_r, w_t = problem.w[rows_r], problem.w[rows_t]
+    y_r, y_t = problem.y[rows_r] * w_r, problem.y[rows_t] * w_t
+
+    candidates = []  # (relaxed chi2, trace_hat, det_hat)
+    real_shapes, imaginary_shapes, complex_shapes = _cached_mode_shapes(u)
+    # real pairs, both positive (Z real) or both negative (Z imaginary)
+    for Zs, imaginary, shapes in ((_GRID_Z_REAL, False, real_shapes), (GRID_Y, True, imaginary_shapes)):
+        i, j = np.triu_indices(len(Zs), k=1)
+        chi2 = _pair_chi2(shapes * w_r, shapes * w_t, y_r, y_t, np.stack([i, j], axis=1))
+        X = -(Zs**2) if imaginary else Zs**2
+        for k in np.argsort(chi2)[:N_CANDIDATES]:
+            candidates.append((chi2[k], X[i[k]] + X[j[k]], X[i[k]] * X[j[k]]))
+    # complex pairs Z = a + ib: the span of Re b, Im b, all grid points at once
+    shapes = complex_shapes  # [k, m] complex
+    chi2 = np.zeros(len(_GRID_Z_COMPLEX))
+    for w, y in ((w_r, y_r), (w_t, y_t)):
+        re, im = shapes.real * w, shapes.imag * w
+        a, b, c = np.sum(re * re, 1), np.sum(re * im, 1), np.sum(im * im, 1)
+        p, q = re @ y, im @ y
+        det = a * c - b * b
+        with np.errstate(divide="ignore", invalid="ignore"):
+            explained = np.where(det > 1e-12 * a * c, (c * p * p - 2 * b * p * q + a * q * q) / det, p * p / a)
+        chi2 += float(y @ y) - explained
+    X = _GRID_Z_COMPLEX**2
+    rows = [(chi2[k], 2 * X[k].real, abs(X[k]) ** 2) for k in np.argsort(chi2)[:N_CANDIDATES]]
+    rows.sort()
+    candidates += rows[:N_CANDIDATES]
+    candidates.sort()
+
+    yy = float(y_r @ y_r + y_t @ y_t)
+    scored = []
+    for _, trace_hat, det_hat in candidates[:N_CANDIDATES]:
+        alpha, beta, _, _ = modal_coefficients(u, trace_hat, det_hat)
+        if alpha is None:  # resonant
+            continue
+        a, b, c = alpha * w_r, beta * w_r, beta * w_t
+        gram = np.array([[a @ a, a @ b], [a @ b, b @ b]])
+        rhs = np.array([a @ y_r, b @ y_r])
+        try:
+            coef_r = np.linalg.solve(gram, rhs)
+        except np.linalg.LinAlgError:
+            continue
+        cc, cy = float(c @ c), float(c @ y_t)
+        coef_t = cy / cc if cc > 0 else 0.0
+        chi2 = yy - float(rhs @ coef_r) - coef_t * cy
+        nu = min(max(2 * problem.R**2 * coef_r[0] / problem.r_out**3 - 1, -0.95), 0.95)
+        kappa_hat = min(math.sqrt(2 * det_hat / (1 - nu)), KAPPA_HAT_MAX)
+        kappa_e = min(max(2 * trace_hat / (3 - nu), -kappa_hat), kappa_hat)
+        kappa_o = math.copysign(math.sqrt(max(kappa_hat**2 - kappa_e**2, 0.0)), coef_t if coef_t != 0 else 1.0)
+        scored.append((chi2, kappa_e, kappa_o, nu))
+    scored.sort()
+    return scored
+
+
+def fit_odd(problem: _Problem, elastic: ModelFit) -> ModelFit:
+    """Multi-start bounded least squares in the Cartesian screening ``(kappa_e, kappa_o) r_out^2`` and ``nu``.
+
+    The model is analytic in ``(kappa_e, kappa_o)`` (trace, determinant and the column of ``A`` are
+    polynomials in them), so ``kappa = 0`` is an ordinary interior point, and uncertainties are computed
+    there; ``kappa`` and ``theta`` and their errors follow by the polar transform.
+    """
+    lower = np.array([-KAPPA_HAT_MAX, -KAPPA_HAT_MAX, -NU_BOUND])
+    upper = np.array([KAPPA_HAT_MAX, KAPPA_HAT_MAX, NU_BOUND])
+    starts = [(0.0, 0.0, elastic.params["nu"])]
+    starts += [(ke, ko, nu) for _, ke, ko, nu in _grid_starts(problem)[:N_REFINE]]
+    runs = []
+    for x0 in starts:
+        x0 = np.clip(np.array(x0, dtype=float), lower * (1 - 1e-12), upper * (1 - 1e-12))
+        res = optimize.least_squares(problem.residual, x0, jac=problem.residual_jacobian, bounds=(lower, upper), method="trf",
+                                     x_scale="jac", xtol=XTOL, ftol=FTOL, gtol=GTOL, max_nfev=MAX_NFEV)
+        runs.append(res)
+    best = min(runs, key=lambda r: r.cost)
+    if not best.success:  # polish the best start: the cap above only bounds the cost of poor starts
+        best = optimize.least_squares(problem.residual, best.x, jac=problem.residual_jacobian, bounds=(lower, upper),
+                                      method="trf", x_scale="jac", xtol=XTOL, ftol=FTOL, gtol=GTOL,
+                                      max_nfev=POLISH_NFEV)
+        runs.append(best)
+    chi2 = 2 * float(best.cost)
+    n_agree = sum(2 * r.cost <= chi2 + AGREE_CHI2 * max(1.0, chi2) for r in runs)
+    ke, ko, nu = (float(v) for v in best.x)
+    dof = problem.n - 3
+    J = problem.residual_jacobian(best.x)
+    cov, sd, corr = _covariance(J, chi2, dof)
+    kappa_hat = math.hypot(ke, ko)
+    theta = math.atan2(ko, ke)
+    warnings = []
+    converged = bool(best.success and best.status > 0)
+    if not converged:
+        warnings.append(f"odd: the optimiser did not converge ({best.message})")
+    if kappa_hat > 0:
+        # polar transform of the (kappa_e, kappa_o) covariance
+        T = np.array([[ke / kappa_hat, ko / kappa_hat, 0.0], [-ko / kappa_hat**2, ke / kappa_hat**2, 0.0],
+                      [0.0, 0.0, 1.0]])
+        polar = T @ cov @ T.T
+        sd_kappa, sd_theta = math.sqrt(max(polar[0, 0], 0.0)), math.sqrt(max(polar[1, 1], 0.0))
+        psd = np.sqrt(np.clip(np.diag(polar), 0, None))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            corr_polar = polar / np.outer(psd, psd)
+    else:
+        sd_kappa, sd_theta, corr_polar = math.hypot(sd[0], sd[1]), math.inf, np.full((3, 3), np.nan)
+    if kappa_hat < 2 * sd_kappa:
+        warnings.append(f"odd: kappa r_out^2 = {kappa_hat:.3g} is within 2 standard errors of 0; theta is "
+                        "poorly determined (use kappa_e, kappa_o and their errors)")
+    if abs(nu) >= NU_BOUND * (1 - 1e-6):
+        warnings.append(f"odd: nu={nu:.6g} is at its bound")
+    if max(abs(ke), abs(ko)) >= KAPPA_HAT_MAX * (1 - 1e-9):
+        warnings.append(f"odd: kappa r_out^2 is at its upper bound {KAPPA_HAT_MAX:g}")
+    aic, bic = _information(chi2, 3, problem.n)
+    r2 = problem.r_out**2
+    return ModelFit(
+        "odd",
+        {"kappa": kappa_hat / r2, "theta": math.pi if theta == -math.pi else theta, "nu": nu,
+         "kappa_e": ke / r2, "kappa_o": ko / r2},
+        {"kappa": sd_kappa / r2, "theta": sd_theta, "nu": float(sd[2]), "kappa_e": float(sd[0]) / r2,
+         "kappa_o": float(sd[1]) / r2},
+        corr_polar, chi2, dof, aic, bic, converged, n_starts=len(runs), n_agree=int(n_agree),
+        message=str(best.message), warnings=warnings,
+    )
+
+
+def fit_samples(samples, *, R: float, r_out: float) -> FitResult:
+    """Fit both models jointly to ``samples`` (shared parameters).
+
+    Parameters
+    ----------
+    samples : sequence of Sample
+    R, r_out : float
+        Scene: sphere and disk radius.
+
+    Raises
+    ------
+    ValueError
+        Fewer data points than odd-model parameters, or bad samples.
+    """
+    samples = list(samples)
+    if not samples:
+        raise ValueError("no samples to fit")
+    problem = _Problem(samples, R, r_out)
+    n_bins = sum(problem.sizes)
+    if n_bins < MIN_BINS:
+        raise ValueError(f"{n_bins} bins; need at least {MIN_BINS} (more bins than the 3 parameters of the odd model)")
+    elastic = fit_elastic(problem)
+    odd = fit_odd(problem, elastic)
+    model = "odd" if odd.bic < elastic.bic else "elastic"
+    return FitResult(odd, elastic, model, problem.n, n_bins,
+                     "covariance multiplied by max(1, chi2/dof)", odd.warnings + elastic.warnings,
+                     R=float(R), r_out=float(r_out))

@@ -1,0 +1,83 @@
+"""Options shared by ``oddgrowth fit`` and ``oddgrowth profile``: inputs, scene, binning, errors."""
+
+from __future__ import annotations
+
+import math
+import os
+
+
+def add_input_arguments(p):
+    p.add_argument("inputs", nargs="+", metavar="INPUT",
+                   help="NPZ, wide CSV (x0,y0,x1,y1), tracking CSV (frame,particle,x,y) or LAMMPS dump (before)")
+    p.add_argument("--after", action="append", default=None, metavar="FILE",
+                   help="LAMMPS dump after growth, one per INPUT in order")
+    p.add_argument("--frame", type=int, default=None, help="LAMMPS snapshot index (default: the last)")
+    p.add_argument("--frames", default=None, metavar="A,B", help="the two frames of a tracking CSV")
+    p.add_argument("--R", type=str, default=None, help="sphere radius of the growth field (default: from the file)")
+    p.add_argument("--r-out", dest="r_out", type=str, default=None, help="disk radius (default: from the file)")
+    p.add_argument("--center", default=None, metavar="X,Y", help="growth centre (default: from the file)")
+    p.add_argument("--bins", type=str, default="50", help="number of equal-width radial bins (default 50)")
+    p.add_argument("--bootstrap", type=str, default="200",
+                   help="sector-bootstrap replicates for the errors; 0 = naive errors (default 200)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (default 0)")
+
+
+def _number(flag, text, *, positive=True):
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"--{flag}={text!r} is not a number") from None
+    if not math.isfinite(value) or (positive and value <= 0):
+        raise ValueError(f"--{flag}={text!r} must be a finite number{' > 0' if positive else ''}")
+    return value
+
+
+def _integer(flag, text, minimum):
+    try:
+        value = int(text)
+    except ValueError:
+        raise ValueError(f"--{flag}={text!r} is not an integer") from None
+    if value < minimum:
+        raise ValueError(f"--{flag}={value} must be >= {minimum}")
+    return value
+
+
+def parse_scene_options(args):
+    R = None if args.R is None else _number("R", args.R)
+    r_out = None if args.r_out is None else _number("r-out", args.r_out)
+    center = None
+    if args.center is not None:
+        parts = args.center.split(",")
+        if len(parts) != 2:
+            raise ValueError(f"--center={args.center!r} must be two numbers X,Y")
+        center = [_number("center", x, positive=False) for x in parts]
+    bins = _integer("bins", args.bins, 1)
+    bootstrap = _integer("bootstrap", args.bootstrap, 0)
+    if bootstrap == 1:
+        raise ValueError("--bootstrap=1 must be 0 (naive errors) or >= 2")
+    return R, r_out, center, bins, bootstrap
+
+
+def read_inputs(args):
+    """The datasets named on the command line (errors name the file)."""
+    from .numerics.readers import read_displacements
+
+    if args.after is not None and len(args.after) != len(args.inputs):
+        raise ValueError(f"--after given {len(args.after)} time(s) for {len(args.inputs)} INPUT(s); give one per INPUT")
+    frames = None
+    if args.frames is not None:
+        parts = args.frames.split(",")
+        if len(parts) != 2:
+            raise ValueError(f"--frames={args.frames!r} must be two frame numbers A,B")
+        frames = tuple(_integer("frames", x, -(10**12)) for x in parts)
+    out = []
+    for i, path in enumerate(args.inputs):
+        after = args.after[i] if args.after else None
+        out.append(read_displacements(path, after=after, frame=args.frame, frames=frames))
+    return out
+
+
+def check_output_path(path, flag):
+    directory = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(directory):
+        raise ValueError(f"{flag}={path!r}: directory {directory!r} does not exist")

@@ -1,0 +1,51 @@
+"""Plot a fit: binned data with error bars and both model curves, for d_r and d_theta.
+
+Only plots; the curves come from :func:`oddgrowth.numerics.pipeline.model_curves`.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+
+def plot_fit(fit, path: str) -> str:
+    """Write a two-panel PNG for ``fit`` (a :class:`~oddgrowth.numerics.pipeline.DataFit`) atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..numerics.pipeline import model_curves
+
+    curves = model_curves(fit)
+    fig, axes = plt.subplots(1, 2, figsize=(9, 4.0), constrained_layout=True)
+    for k, sample in enumerate(fit.samples):
+        p = sample.profile
+        label = sample.source if len(fit.samples) > 1 else "data"
+        for ax, y, err in ((axes[0], p.d_r, sample.sigma_r), (axes[1], p.d_theta, sample.sigma_theta)):
+            ax.errorbar(p.r, y, yerr=err, fmt="o", ms=3, lw=0.8, alpha=0.8, label=label if ax is axes[0] else None)
+    o, e = fit.joint.odd.params, fit.joint.elastic.params
+    odd_label = f"odd: kappa={o['kappa']:.3g}, theta={o['theta']:.3g}, nu={o['nu']:.3g}"
+    el_label = f"elastic: nu={e['nu']:.3g}"
+    for i, ax in enumerate(axes):
+        ax.plot(curves["r"], curves["odd"][i], "C3-", label=odd_label if i == 0 else None)
+        ax.plot(curves["r"], curves["elastic"][i], "k--", label=el_label if i == 0 else None)
+        ax.axhline(0.0, color="0.8", lw=0.8)
+        ax.set_xlabel("r")
+        ax.set_ylabel(("d_r", "d_theta")[i])
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncols=3, fontsize=8)
+    fig.suptitle(f"preferred model: {fit.joint.model} (errors: {fit.samples[0].sigma_method.split(',')[0]})",
+                 fontsize=9)
+    directory = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".oddgrowth-", suffix=".png")
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=110, format="png")
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path

@@ -1,0 +1,116 @@
+"""``oddgrowth fit`` and ``oddgrowth profile`` end to end: formats, outputs, errors."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from synthetic import synthetic_particles
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE / "data" / "readers"))
+from make_examples import lammps_dump_text, wide_csv_text  # noqa: E402
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "oddgrowth", *args], capture_output=True, text=True, cwd=HERE,
+                          timeout=300)
+
+
+@pytest.fixture(scope="module")
+def odd_npz(tmp_path_factory):
+    data = synthetic_particles(kappa=0.026, theta=math.pi / 6, nu=0.35, rng=np.random.default_rng(0))
+    path = tmp_path_factory.mktemp("fit") / "odd.npz"
+    np.savez(path, positions_before=data.positions_before, positions_after=data.positions_after,
+             center=data.center, r_out=data.r_out, R=data.R)
+    return path, data
+
+
+def test_fit_npz_json_and_plot(odd_npz, tmp_path):
+    path, _ = odd_npz
+    png = tmp_path / "fit.png"
+    out = run_cli("fit", str(path), "--json", "--plot", str(png), "--bootstrap", "50")
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc["model"] == "odd"
+    o = doc["odd"]
+    assert abs(o["kappa"] - 0.026) < 4 * o["stderr"]["kappa"] and abs(o["nu"] - 0.35) < 4 * o["stderr"]["nu"]
+    assert {"kappa", "theta", "nu"} <= set(o["stderr"]) and o["converged"] is True
+    assert doc["n_particles"] == 15000 and doc["n_bins"] == 50 and isinstance(doc["warnings"], list)
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fit.png"]
+
+
+def test_fit_table_output(odd_npz):
+    out = run_cli("fit", str(odd_npz[0]), "--bootstrap", "0")
+    assert out.returncode == 0, out.stderr
+    assert "preferred model (lower BIC): odd" in out.stdout and "warning: errors are naive" in out.stdout
+
+
+def test_fit_lammps_pair_and_wide_csv_need_the_scene(odd_npz, tmp_path):
+    _, data = odd_npz
+    ids = np.arange(1, data.n + 1)
+    box = [[-80.0, 80.0], [-80.0, 80.0], [-0.5, 0.5]]
+    before, after = tmp_path / "before.dump", tmp_path / "after.dump"
+    before.write_text(lammps_dump_text([(0, ids, data.positions_before, box)]))
+    after.write_text(lammps_dump_text([(100, ids[::-1], data.positions_after[::-1], box)]))
+    out = run_cli("fit", str(before), "--after", str(after), "--R", "450", "--r-out", "75", "--json",
+                  "--bootstrap", "0")
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["model"] == "odd"  # centre from the box: (0, 0)
+    csv = tmp_path / "wide.csv"
+    csv.write_text(wide_csv_text(data.positions_before, data.positions_after, ids))
+    out = run_cli("fit", str(csv), "--R", "450", "--r-out", "75")
+    assert out.returncode == 2 and "does not give center; pass --center X,Y" in out.stderr
+    out = run_cli("fit", str(csv), "--R", "450", "--r-out", "75", "--center", "0,0", "--json", "--bootstrap", "0")
+    assert out.returncode == 0 and json.loads(out.stdout)["model"] == "odd"
+
+
+def test_profile_csv_and_json(odd_npz, tmp_path):
+    target = tmp_path / "profile.csv"
+    out = run_cli("profile", str(odd_npz[0]), "--bins", "20", "--csv", str(target))
+    assert out.returncode == 0, out.stderr
+    rows = target.read_text().splitlines()
+    assert rows[0].startswith("sample,r_lo,r_hi,r_mean,count,d_r,se_r,sigma_r") and len(rows) == 21
+    doc = json.loads(run_cli("profile", str(odd_npz[0]), "--bins", "10", "--json", "--bootstrap", "0").stdout)
+    assert len(doc["samples"][0]["d_r"]) == 10 and doc["samples"][0]["sigma_method"].startswith("naive")
+
+
+def test_ensemble_fit(tmp_path):
+    paths = []
+    for i, sign in enumerate((1, 1, 1)):
+        d = synthetic_particles(kappa=0.026, theta=sign * math.pi / 6, nu=0.35, rng=np.random.default_rng(20 + i))
+        p = tmp_path / f"s{i}.npz"
+        np.savez(p, positions_before=d.positions_before, positions_after=d.positions_after, center=d.center,
+                 r_out=d.r_out, R=d.R)
+        paths.append(str(p))
+    doc = json.loads(run_cli("fit", *paths, "--json", "--bootstrap", "0").stdout)
+    assert doc["n_samples"] == 3 and doc["ensemble"]["n_positive"] == 3
+    assert [s["tangential_sign"] for s in doc["samples"]] == [1, 1, 1]
+
+
+@pytest.mark.parametrize("args, message", [
+    (["missing.npz"], "missing.npz"),
+    (["{npz}", "--after", "a.dump", "--after", "b.dump"], "--after given 2 time(s) for 1 INPUT(s)"),
+    (["{npz}", "--bins", "0"], "--bins=0 must be >= 1"),
+    (["{npz}", "--bins", "3"], "3 bins; need at least 4"),
+    (["{npz}", "--bootstrap", "1"], "--bootstrap=1 must be 0"),
+    (["{npz}", "--center", "1"], "--center='1' must be two numbers X,Y"),
+    (["{npz}", "--R", "-3"], "--R='-3' must be a finite number > 0"),
+    (["{npz}", "--R", "30"], "must be > r_out/2"),
+    (["{npz}", "--r-out", "0.5"], "bin(s) with >= 10 particles"),
+])
+def test_fit_bad_input(odd_npz, tmp_path, args, message):
+    args = [a.replace("{npz}", str(odd_npz[0])) for a in args]
+    png = tmp_path / "never.png"
+    out = run_cli("fit", *args, "--plot", str(png))
+    assert out.returncode == 2, out.stdout
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in out.stderr and message in lines[0]
+    assert not png.exists() and list(tmp_path.iterdir()) == []

@@ -1,0 +1,132 @@
+"""The fitter: recovery with honest uncertainties, model selection, hard cases, Jacobian, bad input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from oddgrowth.numerics import fitting
+from oddgrowth.numerics.bessel_solution import displacement
+from oddgrowth.numerics.fitting import Sample, fit_samples
+from oddgrowth.numerics.pipeline import fit_datasets
+from synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles
+
+R, RO = R_PAPER, R_OUT_PAPER
+THETA_DR = 0.5345268685837521  # double root at nu = 0.35: (3 - nu)^2 cos^2 = 8 (1 - nu)
+K_RES = 0.0026101281141553593  # J1(omega r_out) = 0 at theta = 0, nu = 0.35 (first zero)
+
+CASES = {
+    "paper odd fit": (0.026, math.pi / 6, 0.35),
+    "double root": (0.026, THETA_DR, 0.35),
+    "complex omega": (0.03, 1.3, 0.2),
+    "theta < 0, |theta| > pi/2": (0.02, -2.2, -0.3),
+    "tiny kappa": (2e-6, 0.7, -0.1),
+    "near resonance": (K_RES * 0.97, 0.05, 0.35),
+}
+
+
+def _mahalanobis(fit, truth):
+    """(x - x_true)^T C^-1 (x - x_true) in the Cartesian parameters (kappa_e, kappa_o, nu)."""
+    kappa, theta, nu = truth
+    o = fit.odd
+    x = np.array([o.params["kappa_e"], o.params["kappa_o"], o.params["nu"]])
+    t = np.array([kappa * math.cos(theta), kappa * math.sin(theta), nu])
+    sd = np.array([o.stderr["kappa_e"], o.stderr["kappa_o"], o.stderr["nu"]])
+    return x, t, sd
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_recovery_within_reported_uncertainty(name):
+    """Coverage over seeds: each Cartesian parameter within 2 stderr in most realisations.
+
+    Honest 2-sigma intervals cover 95.4 %; with 16 seeds we require >= 11 (expected ~15.3; the chance
+    of < 11 for a correct 95 % interval is below 1e-4), and no global failure (chi2/dof < 2).
+    """
+    truth = CASES[name]
+    hits, n = 0, 16
+    for seed in range(n):
+        data = synthetic_particles(kappa=truth[0], theta=truth[1], nu=truth[2], rng=np.random.default_rng(seed))
+        fit = fit_datasets([data], bootstrap=0).joint
+        assert fit.odd.chi2_dof < 2.0, (seed, fit.odd.params)
+        x, t, sd = _mahalanobis(fit, truth)
+        hits += bool(np.all(np.abs(x - t) <= 2 * sd))
+    assert hits >= 11, f"{name}: {hits}/{n} realisations within 2 sigma"
+
+
+def test_model_selection_elastic_vs_odd():
+    rng = np.random.default_rng(3)
+    elastic = fit_datasets([synthetic_particles(kappa=0.0, theta=0.0, nu=-0.1, rng=rng)], bootstrap=0).joint
+    odd = fit_datasets([synthetic_particles(kappa=0.026, theta=math.pi / 6, nu=0.35, rng=rng)], bootstrap=0).joint
+    assert elastic.model == "elastic" and odd.model == "odd"
+    assert elastic.elastic.params["nu"] == pytest.approx(-0.1, abs=4 * elastic.elastic.stderr["nu"])
+    assert odd.odd.bic < odd.elastic.bic - 100 and odd.odd.n_agree >= 2
+
+
+def test_exact_kappa_zero_is_reachable_and_stable():
+    r = (np.arange(50) + 0.5) * RO / 50
+    d_r, d_t = displacement(r, kappa=0.0, theta=0.0, nu=0.2, R=R, r_out=RO)
+    sample = Sample(r, d_r, d_t, np.full(50, 1e-4), np.full(50, 1e-4))
+    fit = fit_samples([sample], R=R, r_out=RO)
+    assert fit.odd.params["kappa"] < 1e-9 and fit.odd.chi2 < 1e-8
+    assert fit.elastic.params["nu"] == pytest.approx(0.2, abs=1e-10)
+    assert any("within 2 standard errors of 0" in w for w in fit.warnings)
+
+
+def test_noise_free_data_is_recovered_exactly():
+    r = (np.arange(50) + 0.5) * RO / 50
+    for truth in CASES.values():
+        d_r, d_t = displacement(r, kappa=truth[0], theta=truth[1], nu=truth[2], R=R, r_out=RO)
+        scale = max(np.max(np.abs(d_r)), np.max(np.abs(d_t)))
+        sample = Sample(r, d_r, d_t, np.full(50, 1e-3 * scale), np.full(50, 1e-3 * scale))
+        o = fit_samples([sample], R=R, r_out=RO).odd
+        assert o.params["kappa_e"] == pytest.approx(truth[0] * math.cos(truth[1]), abs=1e-6 * truth[0] + 1e-12)
+        assert o.params["kappa_o"] == pytest.approx(truth[0] * math.sin(truth[1]), abs=1e-6 * truth[0] + 1e-12)
+        assert o.params["nu"] == pytest.approx(truth[2], abs=1e-6)
+
+
+def test_analytic_jacobian_matches_finite_differences():
+    r = (np.arange(50) + 0.5) * RO / 50
+    problem = fitting._Problem([Sample(r, np.zeros(50), np.zeros(50), np.ones(50), np.ones(50))], R, RO)
+    for x in ((126.4, 73.0, 0.35), (0.0, 0.0, -0.1), (-20.0, 30.0, 0.9), (300.0, -50.0, -0.7), (1e-3, 2e-3, 0.5)):
+        J = problem.model_jacobian(np.array(x))
+        F = fitting._central_jacobian(problem.model, np.array(x), rel_step=1e-5)
+        assert np.max(np.abs(J - F)) <= 1e-6 * np.max(np.abs(F)), x
+
+
+def test_model_equals_the_solver():
+    r = (np.arange(50) + 0.5) * RO / 50
+    problem = fitting._Problem([Sample(r, np.zeros(50), np.zeros(50), np.ones(50), np.ones(50))], R, RO)
+    for kh, th, nu in ((146.0, 0.5, 0.35), (3.0, -2.0, 0.1), (0.0, 0.0, 0.3)):
+        m = problem.model(kh * math.cos(th), kh * math.sin(th), nu)
+        d_r, d_t = displacement(r, kappa=kh / RO**2, theta=th, nu=nu, R=R, r_out=RO)
+        np.testing.assert_allclose(m, np.concatenate([d_r, d_t]), rtol=1e-12, atol=1e-15)
+
+
+def test_ensemble_reports_handedness():
+    rng = np.random.default_rng(11)
+    same = [synthetic_particles(kappa=0.026, theta=math.pi / 6, nu=0.35, rng=rng, source=f"s{i}") for i in range(6)]
+    fit = fit_datasets(same, bootstrap=0)
+    assert fit.ensemble["n_positive"] == 6 and fit.ensemble["supports_nonzero_theta"]
+    mixed = [synthetic_particles(kappa=0.026, theta=s * math.pi / 6, nu=0.35, rng=rng, source=f"m{i}")
+             for i, s in enumerate((1, -1, 1, -1))]
+    fit = fit_datasets(mixed, bootstrap=0)
+    assert fit.ensemble["n_positive"] == 2 and fit.ensemble["n_negative"] == 2
+    assert not fit.ensemble["supports_nonzero_theta"]
+    assert any("disagree on handedness" in w for w in fit.warnings)
+    # the joint fit of opposite handedness has almost no odd part
+    assert abs(fit.joint.odd.params["kappa_o"]) < 0.3 * abs(fit.per_sample[0]["kappa_o"])
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(n_bins=3), "3 bins; need at least 4"),
+    (dict(sigma=0.0), "errors must be > 0"),
+    (dict(nan=True), "d_r contains NaN or inf"),
+])
+def test_bad_samples(kwargs, message):
+    m = kwargs.get("n_bins", 10)
+    r = np.linspace(1.0, 70.0, m)
+    d_r = np.full(m, np.nan) if kwargs.get("nan") else np.zeros(m)
+    with pytest.raises(ValueError, match=message):
+        fit_samples([Sample(r, d_r, np.zeros(m), np.full(m, kwargs.get("sigma", 1.0)), np.ones(m))], R=R, r_out=RO)

@@ -1,0 +1,91 @@
+"""Radial decomposition, binning and the sector bootstrap."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from oddgrowth.numerics.profiles import radial_components, radial_profile, sector_bootstrap
+from synthetic import synthetic_particles
+
+
+def test_components_of_pure_radial_and_pure_rotational_fields():
+    rng = np.random.default_rng(0)
+    center = np.array([3.0, -2.0])
+    before = center + rng.uniform(-5, 5, (200, 2))
+    rel = before - center
+    radial = before + 0.01 * rel  # d = 0.01 r e_r
+    rotated = before + 0.02 * np.stack([-rel[:, 1], rel[:, 0]], axis=1)  # d = 0.02 r e_theta
+    r = np.hypot(rel[:, 0], rel[:, 1])
+    inside = r <= 5.0
+    p = radial_components(before, radial, center, 5.0)
+    np.testing.assert_allclose(p.d_r, 0.01 * r[inside], rtol=1e-12)
+    np.testing.assert_allclose(p.d_theta, 0.0, atol=1e-15)
+    q = radial_components(before, rotated, center, 5.0)
+    np.testing.assert_allclose(q.d_theta, 0.02 * r[inside], rtol=1e-12)
+    np.testing.assert_allclose(q.d_r, 0.0, atol=1e-15)
+    assert p.n_outside == np.count_nonzero(~inside) > 0
+
+
+def test_bins_match_a_direct_computation():
+    rng = np.random.default_rng(1)
+    data = synthetic_particles(kappa=0.026, theta=0.5, nu=0.35, n=3000, rng=rng)
+    parts = radial_components(data.positions_before, data.positions_after, data.center, data.r_out)
+    prof = radial_profile(parts, data.r_out, bins=10, min_count=10)
+    edges = np.linspace(0, data.r_out, 11)
+    for k in range(prof.n_bins):
+        lo, hi = prof.edges[k]
+        sel = (parts.r >= lo) & ((parts.r < hi) | (hi == edges[-1]))
+        assert prof.count[k] == sel.sum()
+        assert prof.d_r[k] == pytest.approx(parts.d_r[sel].mean(), rel=1e-12)
+        assert prof.se_theta[k] == pytest.approx(parts.d_theta[sel].std(ddof=1) / np.sqrt(sel.sum()), rel=1e-10)
+        assert prof.r[k] == pytest.approx(parts.r[sel].mean(), rel=1e-12)
+
+
+def test_sparse_bins_are_dropped_and_too_few_bins_fail():
+    rng = np.random.default_rng(2)
+    data = synthetic_particles(kappa=0.0, theta=0.0, nu=0.1, n=200, rng=rng)
+    parts = radial_components(data.positions_before, data.positions_after, data.center, data.r_out)
+    prof = radial_profile(parts, data.r_out, bins=50, min_count=10)
+    assert prof.n_dropped_bins > 0 and np.all(prof.count >= 10)
+    with pytest.raises(ValueError, match="need at least 2"):
+        radial_profile(parts, data.r_out, bins=50, min_count=1000)
+    with pytest.raises(ValueError, match="bins=0 must be an integer >= 1"):
+        radial_profile(parts, data.r_out, bins=0)
+    with pytest.raises(ValueError, match="increasing list"):
+        radial_profile(parts, data.r_out, bins=[0.0, 5.0, 3.0])
+
+
+def _bin_means(data, bins=20):
+    parts = radial_components(data.positions_before, data.positions_after, data.center, data.r_out)
+    return parts, radial_profile(parts, data.r_out, bins=bins)
+
+
+def test_bootstrap_is_seeded_and_close_to_naive_for_independent_noise():
+    data = synthetic_particles(kappa=0.026, theta=0.5, nu=0.35, rng=np.random.default_rng(3))
+    parts, prof = _bin_means(data)
+    a = sector_bootstrap(parts, prof, n_boot=300, rng=np.random.default_rng(7))
+    b = sector_bootstrap(parts, prof, n_boot=300, rng=np.random.default_rng(7))
+    np.testing.assert_array_equal(a, b)
+    ratio = a.std(axis=0, ddof=1)[1] / prof.se_theta
+    # iid grains: sector resampling estimates the same error (300 replicates: ~10 % scatter per bin)
+    assert 0.75 < np.median(ratio) < 1.25
+
+
+def test_bootstrap_captures_correlated_swirls_that_naive_errors_miss():
+    """Across independent realisations with swirls (Gaussian vortices), the true scatter of the bin means
+    of d_theta is several times the naive error; the sector bootstrap of one realisation recovers most of
+    it (measured ~0.70 of the true scatter with 8 sectors: a documented underestimate)."""
+    truth = dict(kappa=0.026, theta=0.5, nu=0.35, swirl=1.5)
+    means, boot, naive = [], [], []
+    for seed in range(12):
+        data = synthetic_particles(**truth, rng=np.random.default_rng(100 + seed))
+        parts, prof = _bin_means(data)
+        means.append(prof.d_theta)
+        boot.append(sector_bootstrap(parts, prof, n_boot=200, rng=np.random.default_rng(seed)).std(axis=0, ddof=1)[1])
+        naive.append(prof.se_theta)
+    true_sd = np.std(means, axis=0, ddof=1)
+    inner = slice(3, -3)  # the swirl vanishes at r = 0 and r_out
+    assert np.median(true_sd[inner] / np.mean(naive, axis=0)[inner]) > 2.0
+    ratio = np.median(np.mean(boot, axis=0)[inner] / true_sd[inner])
+    assert 0.55 < ratio < 1.5, ratio
