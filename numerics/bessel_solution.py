@@ -449,7 +449,8 @@ def modal_coefficients(u: np.ndarray, trace_hat: float, det_hat: float):
 
 
 def modal_derivatives(u: np.ndarray, trace_hat: float, det_hat: float):
-    """``(alpha_T, alpha_D, beta_T, beta_D)``: derivatives of :func:`modal_coefficients` in trace and determinant.
+    """``(alpha, beta, alpha_T, alpha_D, beta_T, beta_D)``: :func:`modal_coefficients` and its derivatives in
+    trace and determinant (the values come along because the derivatives need them anyway).
 
     Series branch: the recurrences differentiated exactly.  Separated eigenvalues (``delta = X1 - X2``),
     from ``dX1 = (X1 dT - dD)/delta``, ``dX2 = (dD - X2 dT)/delta``:
@@ -464,7 +465,7 @@ def modal_derivatives(u: np.ndarray, trace_hat: float, det_hat: float):
     disc_hat = trace_hat * trace_hat - 4.0 * det_hat
     X1, X2 = _eigenvalues(trace_hat, det_hat, disc_hat)
     if max(abs(X1), abs(X2)) <= SERIES_RADIUS:
-        return _series_alpha_beta_derivatives(u, trace_hat, det_hat)
+        return (*_series_alpha_beta(u, trace_hat, det_hat), *_series_alpha_beta_derivatives(u, trace_hat, det_hat))
     delta = complex(0.0, -math.sqrt(-disc_hat)) if disc_hat < 0 else complex(-math.sqrt(disc_hat))
     if abs(delta) <= CONFLUENT_RATIO * 2.0 * math.sqrt(abs(trace_hat / 2.0)):
         return None
@@ -482,7 +483,8 @@ def modal_derivatives(u: np.ndarray, trace_hat: float, det_hat: float):
     alpha_D = -(dH1 - dH2) / (2.0 * delta)
     beta_T = (X1 * dH1 + X2 * dH2 - trace_hat * beta) / (delta * delta)
     beta_D = -(dH1 + dH2 - 2.0 * beta) / (delta * delta)
-    return tuple(np.real(x) for x in (alpha_T, alpha_D, beta_T, beta_D))
+    alpha = 0.5 * (H1 + H2)
+    return tuple(np.real(x) for x in (alpha, beta, alpha_T, alpha_D, beta_T, beta_D))
 
 
 def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: float, r_out: float) -> Solution:

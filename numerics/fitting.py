@@ -67,8 +67,8 @@ GRID_Y = np.array([0.5, 1.0, 2.0, 3.5, 5.0, 7.5, 11.0, 16.0, 24.0, 35.0])
 #: coarse (the shapes vary smoothly with the decay rate b).
 GRID_Z_IMAG = np.array([0.3, 1.0, 2.2, 4.0])
 GRID_Z_COMPLEX_MAX = 25.0
-#: Candidate eigenvalue pairs passed from the pair scan to the 3-amplitude mapping.
-N_CANDIDATES = 8
+#: Candidate eigenvalue pairs (local minima of the pair scan, best first) passed to the 3-amplitude mapping.
+N_CANDIDATES = 24
 _GRID_Z_REAL = np.arange(GRID_Z_STEP, GRID_Z_MAX + 1e-9, GRID_Z_STEP)
 _GRID_Z_COMPLEX = (_GRID_Z_REAL[_GRID_Z_REAL <= GRID_Z_COMPLEX_MAX][:, None] + 1j * GRID_Z_IMAG[None, :]).ravel()
 _SHAPE_CACHE: dict = {}
@@ -85,7 +85,10 @@ def _cached_mode_shapes(u: np.ndarray):
         shapes = _SHAPE_CACHE[key] = (_mode_shapes(u, _GRID_Z_REAL, False), _mode_shapes(u, GRID_Y, True),
                                       _mode_shapes(u, _GRID_Z_COMPLEX, False))
     return shapes
-N_REFINE = 3
+#: Local fits start from the elastic optimum, the N_REFINE best grid candidates by exact chi2 and the
+#: N_RELAXED best by relaxed chi2.
+N_REFINE = 2
+N_RELAXED = 2
 #: Fewest bins accepted: more bins than odd-model parameters, so each component alone over-determines it.
 MIN_BINS = 4
 #: Local refinement tolerances (relative change of the parameters / of chi2): a chi2 change of
@@ -141,6 +144,10 @@ class ModelFit:
     n_agree: int = 1
     message: str = ""
     warnings: list = field(default_factory=list)
+    #: covariance of the fitted parameters in ``covariance_names`` order (odd: the Cartesian
+    #: ``kappa_e, kappa_o, nu``, in which the model is smooth; elastic: ``nu``)
+    covariance: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    covariance_names: tuple = ()
 
     @property
     def chi2_dof(self) -> float:
@@ -156,6 +163,8 @@ class ModelFit:
             "aic": float(self.aic), "bic": float(self.bic), "converged": bool(self.converged),
             "n_starts": int(self.n_starts), "n_agree": int(self.n_agree), "message": self.message,
             "warnings": list(self.warnings),
+            "covariance": np.asarray(self.covariance, dtype=float).tolist(),
+            "covariance_names": list(self.covariance_names),
         }
 
 
@@ -224,19 +233,17 @@ class _Problem:
         derivs = modal_derivatives(self.u, trace, det)
         if derivs is None:
             return _central_jacobian(self.model, x)
-        alpha, beta, _, _ = modal_coefficients(self.u, trace, det)
-        a_T, a_D, b_T, b_D = derivs
+        alpha, beta, a_T, a_D, b_T, b_D = derivs
         J = np.array(gen.screening_cartesian_jacobian(ke, ko, nu), dtype=float)  # rows: trace, det, c_r, c_t
         r2 = self.r_out**2
         S = float(gen.response_prefactor(nu, self.R, self.r_out)) * r2
         dS = np.array([0.0, 0.0, float(gen.response_prefactor_jacobian(nu, self.R, self.r_out)) * r2])
-        cols_r, cols_t = [], []
-        for k in range(3):
-            d_alpha = a_T * J[0, k] + a_D * J[1, k]
-            d_beta = b_T * J[0, k] + b_D * J[1, k]
-            cols_r.append(dS[k] * (alpha + beta * c_r) + S * (d_alpha + d_beta * c_r + beta * J[2, k]))
-            cols_t.append(dS[k] * beta * c_t + S * (d_beta * c_t + beta * J[3, k]))
-        return self._split(np.array(cols_r), np.array(cols_t)).T
+        # rows k = d/d(kappa_e, kappa_o, nu): chain rule through (trace, det) and the column c
+        d_alpha = np.outer(J[0], a_T) + np.outer(J[1], a_D)
+        d_beta = np.outer(J[0], b_T) + np.outer(J[1], b_D)
+        cols_r = np.outer(dS, alpha + beta * c_r) + S * (d_alpha + d_beta * c_r + np.outer(J[2], beta))
+        cols_t = np.outer(dS, beta * c_t) + S * (d_beta * c_t + np.outer(J[3], beta))
+        return self._split(cols_r, cols_t).T
 
     def residual(self, x):
         try:
@@ -297,7 +304,8 @@ def fit_elastic(problem: _Problem) -> ModelFit:
     scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
     aic, bic = _information(chi2, 1, problem.n)
     return ModelFit("elastic", {"nu": a - 1}, {"nu": math.sqrt(scale / ff)}, np.ones((1, 1)), chi2, dof, aic,
-                    bic, True, message="closed-form linear least squares", warnings=warnings)
+                    bic, True, message="closed-form linear least squares", warnings=warnings,
+                    covariance=np.array([[scale / ff]]), covariance_names=("nu",))
 
 
 def _mode_shapes(u: np.ndarray, Zs: np.ndarray, imaginary: bool) -> np.ndarray:
@@ -316,6 +324,18 @@ def _mode_shapes(u: np.ndarray, Zs: np.ndarray, imaginary: bool) -> np.ndarray:
         shapes = special.j1(Z * u) - u * special.j1(Z)
     norms = np.sqrt(np.sum(np.abs(shapes) ** 2, axis=1, keepdims=True))
     return shapes / np.where(norms > 0, norms, 1.0)
+
+
+def _local_minima(surface: np.ndarray):
+    """Indices ``(i, j)`` of the cells not larger than any of their (up to 8) finite neighbours."""
+    padded = np.pad(surface, 1, constant_values=np.inf)
+    core = padded[1:-1, 1:-1]
+    is_min = np.isfinite(core)
+    for di in (-1, 0, 1):
+        for dj in (-1, 0, 1):
+            if di or dj:
+                is_min &= core <= padded[1 + di: padded.shape[0] - 1 + di, 1 + dj: padded.shape[1] - 1 + dj]
+    return list(zip(*np.nonzero(is_min)))
 
 
 def _pair_chi2(basis_r, basis_t, y_r, y_t, pairs):
@@ -337,15 +357,48 @@ def _pair_chi2(basis_r, basis_t, y_r, y_t, pairs):
     return out
 
 
+#: ``nu`` values scanned for each candidate eigenvalue pair (step 0.025; the local fit refines).
+_NU_SCAN = np.linspace(-0.95, 0.95, 77)
+
+
+def _best_on_eigenvalues(problem, u_alpha_beta, trace_hat, det_hat, w_r, w_t, y_r, y_t):
+    """The exact model's best ``(chi2, kappa_e, kappa_o, nu)`` among parameters with these eigenvalues.
+
+    Fixing trace ``T`` and determinant ``D`` of ``A r_out^2`` fixes ``alpha(u)``, ``beta(u)``; the remaining
+    freedom is ``nu`` (then ``kappa_e = 2T/(3 - nu)`` and ``kappa_o^2 = 2D/(1 - nu) - kappa_e^2``) and the
+    sign of ``kappa_o``, scanned on ``_NU_SCAN`` with vector arithmetic only (no Bessel evaluation).
+    """
+    alpha, beta = u_alpha_beta
+    nus = _NU_SCAN
+    kappa_e = 2 * trace_hat / (3 - nus)
+    ko2 = 2 * det_hat / (1 - nus) - kappa_e**2
+    ok = ko2 >= 0
+    if not np.any(ok):
+        return None
+    nus, kappa_e, kappa_o = nus[ok], kappa_e[ok], np.sqrt(ko2[ok])
+    S = gen.response_prefactor(nus, problem.R, problem.r_out) * problem.r_out**2
+    _, _, c_r, _ = gen.screening_cartesian(kappa_e, kappa_o, nus)
+    model_r = S[:, None] * (alpha[None, :] + beta[None, :] * c_r[:, None])
+    chi2_r = np.sum((model_r * w_r - y_r) ** 2, axis=1)
+    best = None
+    for sign in (1.0, -1.0):
+        model_t = (S * sign * kappa_o)[:, None] * beta[None, :]
+        chi2 = chi2_r + np.sum((model_t * w_t - y_t) ** 2, axis=1)
+        k = int(np.argmin(chi2))
+        if best is None or chi2[k] < best[0]:
+            best = (float(chi2[k]), float(kappa_e[k]), float(sign * kappa_o[k]), float(nus[k]))
+    return best
+
+
 def _grid_starts(problem: _Problem):
     """Starting points for the local fits, best first: ``[(chi2, kappa_e_hat, kappa_o_hat, nu)]``.
 
-    1. Pair scan (see ``GRID_Z_STEP``): the ``N_CANDIDATES`` eigenvalue pairs of lowest relaxed chi2.
-    2. For each, the 3-amplitude relaxation ``d_r = a1 alpha + a2 beta``, ``d_theta = a3 beta`` at that
-       trace and determinant (``alpha``, ``beta`` from
-       :func:`~oddgrowth.numerics.bessel_solution.modal_coefficients`) is mapped back to parameters by
-       ``a1 = (1 + nu) r_out^3/(2 R^2)``, ``det = kappa_hat^2 (1 - nu)/2``,
-       ``trace = kappa_e_hat (3 - nu)/2`` and ``sign(kappa_o) = sign(a3)``.
+    1. Pair scan (see ``GRID_Z_STEP``): the local minima of the relaxed chi2 over each family's grid, the
+       ``N_CANDIDATES`` lowest of them (local minima, not merely the lowest cells: chi2 is flat along
+       the amplitude of a weak mode, and the lowest cells crowd one valley).
+    2. For each, the exact model restricted to that trace and determinant (``alpha``, ``beta`` from
+       :func:`~oddgrowth.numerics.bessel_solution.modal_coefficients`, once) is scanned over ``nu`` and
+       the sign of ``kappa_o`` (:func:`_best_on_eigenvalues`): the starts carry true chi2 values.
     """
     u = problem.r / problem.r_out
     rows_r, rows_t, start = [], [], 0
@@ -357,15 +410,17 @@ def _grid_starts(problem: _Problem):
     w_r, w_t = problem.w[rows_r], problem.w[rows_t]
     y_r, y_t = problem.y[rows_r] * w_r, problem.y[rows_t] * w_t
 
-    candidates = []  # (relaxed chi2, trace_hat, det_hat)
+    candidates = []  # (relaxed chi2, trace_hat, det_hat) at the local minima of each family's chi2 surface
     real_shapes, imaginary_shapes, complex_shapes = _cached_mode_shapes(u)
-    # real pairs, both positive (Z real) or both negative (Z imaginary)
+    # real pairs, both positive (Z real) or both negative (Z imaginary): chi2 on the (i < j) grid
     for Zs, imaginary, shapes in ((_GRID_Z_REAL, False, real_shapes), (GRID_Y, True, imaginary_shapes)):
-        i, j = np.triu_indices(len(Zs), k=1)
-        chi2 = _pair_chi2(shapes * w_r, shapes * w_t, y_r, y_t, np.stack([i, j], axis=1))
+        n = len(Zs)
+        i, j = np.triu_indices(n, k=1)
+        surface = np.full((n, n), np.inf)
+        surface[i, j] = _pair_chi2(shapes * w_r, shapes * w_t, y_r, y_t, np.stack([i, j], axis=1))
         X = -(Zs**2) if imaginary else Zs**2
-        for k in np.argsort(chi2)[:N_CANDIDATES]:
-            candidates.append((chi2[k], X[i[k]] + X[j[k]], X[i[k]] * X[j[k]]))
+        for a, b in _local_minima(surface):
+            candidates.append((surface[a, b], X[a] + X[b], X[a] * X[b]))
     # complex pairs Z = a + ib: the span of Re b, Im b, all grid points at once
     shapes = complex_shapes  # [k, m] complex
     chi2 = np.zeros(len(_GRID_Z_COMPLEX))
@@ -378,34 +433,35 @@ def _grid_starts(problem: _Problem):
             explained = np.where(det > 1e-12 * a * c, (c * p * p - 2 * b * p * q + a * q * q) / det, p * p / a)
         chi2 += float(y @ y) - explained
     X = _GRID_Z_COMPLEX**2
-    rows = [(chi2[k], 2 * X[k].real, abs(X[k]) ** 2) for k in np.argsort(chi2)[:N_CANDIDATES]]
-    rows.sort()
-    candidates += rows[:N_CANDIDATES]
+    surface = chi2.reshape(-1, GRID_Z_IMAG.size)
+    for a, b in _local_minima(surface):
+        k = a * GRID_Z_IMAG.size + b
+        candidates.append((chi2[k], 2 * X[k].real, abs(X[k]) ** 2))
     candidates.sort()
 
-    yy = float(y_r @ y_r + y_t @ y_t)
-    scored = []
-    for _, trace_hat, det_hat in candidates[:N_CANDIDATES]:
+    scored = []  # (exact chi2, kappa_e, kappa_o, nu, rank by relaxed chi2)
+    for rank, (_, trace_hat, det_hat) in enumerate(candidates[:N_CANDIDATES]):
         alpha, beta, _, _ = modal_coefficients(u, trace_hat, det_hat)
         if alpha is None:  # resonant
             continue
-        a, b, c = alpha * w_r, beta * w_r, beta * w_t
-        gram = np.array([[a @ a, a @ b], [a @ b, b @ b]])
-        rhs = np.array([a @ y_r, b @ y_r])
-        try:
-            coef_r = np.linalg.solve(gram, rhs)
-        except np.linalg.LinAlgError:
-            continue
-        cc, cy = float(c @ c), float(c @ y_t)
-        coef_t = cy / cc if cc > 0 else 0.0
-        chi2 = yy - float(rhs @ coef_r) - coef_t * cy
-        nu = min(max(2 * problem.R**2 * coef_r[0] / problem.r_out**3 - 1, -0.95), 0.95)
-        kappa_hat = min(math.sqrt(2 * det_hat / (1 - nu)), KAPPA_HAT_MAX)
-        kappa_e = min(max(2 * trace_hat / (3 - nu), -kappa_hat), kappa_hat)
-        kappa_o = math.copysign(math.sqrt(max(kappa_hat**2 - kappa_e**2, 0.0)), coef_t if coef_t != 0 else 1.0)
-        scored.append((chi2, kappa_e, kappa_o, nu))
-    scored.sort()
-    return scored
+        best = _best_on_eigenvalues(problem, (alpha, beta), trace_hat, det_hat, w_r, w_t, y_r, y_t)
+        if best is not None:
+            scored.append((*best, rank))
+    # best by the exact model's chi2 first; then the best by the relaxed chi2, which a nearby J1 zero can
+    # make look bad on the grid although its basin holds the optimum
+    by_exact = sorted(scored)[:N_REFINE]
+    by_relaxed = [s for s in sorted(scored, key=lambda s: s[4]) if s not in by_exact][:N_RELAXED]
+    return [s[:4] for s in by_exact + by_relaxed]
+
+
+def _from_free(p):
+    """Free parameters ``(kappa_e, kappa_o, b)`` -> ``(kappa_e, kappa_o, nu)`` with ``nu = NU_BOUND tanh(b)``."""
+    return np.array([p[0], p[1], NU_BOUND * math.tanh(p[2])])
+
+
+def _free_scale(p):
+    """Column scaling of the Jacobian for the change of variables: ``dnu/db = NU_BOUND (1 - tanh^2 b)``."""
+    return np.array([1.0, 1.0, NU_BOUND * (1 - math.tanh(p[2]) ** 2)])
 
 
 def fit_odd(problem: _Problem, elastic: ModelFit) -> ModelFit:
@@ -418,18 +474,21 @@ def fit_odd(problem: _Problem, elastic: ModelFit) -> ModelFit:
     lower = np.array([-KAPPA_HAT_MAX, -KAPPA_HAT_MAX, -NU_BOUND])
     upper = np.array([KAPPA_HAT_MAX, KAPPA_HAT_MAX, NU_BOUND])
     starts = [(0.0, 0.0, elastic.params["nu"])]
-    starts += [(ke, ko, nu) for _, ke, ko, nu in _grid_starts(problem)[:N_REFINE]]
-    runs = []
-    for x0 in starts:
-        x0 = np.clip(np.array(x0, dtype=float), lower * (1 - 1e-12), upper * (1 - 1e-12))
-        res = optimize.least_squares(problem.residual, x0, jac=problem.residual_jacobian, bounds=(lower, upper), method="trf",
-                                     x_scale="jac", xtol=XTOL, ftol=FTOL, gtol=GTOL, max_nfev=MAX_NFEV)
-        runs.append(res)
+    starts += [(ke, ko, nu) for _, ke, ko, nu in _grid_starts(problem)]
+    def local_fit(x0, max_nfev):
+        """Levenberg-Marquardt (MINPACK) in ``(kappa_e, kappa_o, b)``, ``nu = NU_BOUND tanh(b)``: unconstrained."""
+        nu0 = float(np.clip(x0[2], -0.999, 0.999)) / NU_BOUND
+        p0 = np.array([x0[0], x0[1], math.atanh(nu0)])
+        res = optimize.least_squares(lambda p: problem.residual(_from_free(p)), p0,
+                                     jac=lambda p: problem.residual_jacobian(_from_free(p)) * _free_scale(p),
+                                     method="lm", x_scale="jac", xtol=XTOL, ftol=FTOL, gtol=GTOL, max_nfev=max_nfev)
+        res.x = _from_free(res.x)
+        return res
+
+    runs = [local_fit(np.clip(np.array(x0, dtype=float), lower, upper), MAX_NFEV) for x0 in starts]
     best = min(runs, key=lambda r: r.cost)
     if not best.success:  # polish the best start: the cap above only bounds the cost of poor starts
-        best = optimize.least_squares(problem.residual, best.x, jac=problem.residual_jacobian, bounds=(lower, upper),
-                                      method="trf", x_scale="jac", xtol=XTOL, ftol=FTOL, gtol=GTOL,
-                                      max_nfev=POLISH_NFEV)
+        best = local_fit(best.x, POLISH_NFEV)
         runs.append(best)
     chi2 = 2 * float(best.cost)
     n_agree = sum(2 * r.cost <= chi2 + AGREE_CHI2 * max(1.0, chi2) for r in runs)
@@ -471,6 +530,8 @@ def fit_odd(problem: _Problem, elastic: ModelFit) -> ModelFit:
          "kappa_o": float(sd[1]) / r2},
         corr_polar, chi2, dof, aic, bic, converged, n_starts=len(runs), n_agree=int(n_agree),
         message=str(best.message), warnings=warnings,
+        covariance=cov / np.array([r2, r2, 1.0])[:, None] / np.array([r2, r2, 1.0])[None, :],
+        covariance_names=("kappa_e", "kappa_o", "nu"),
     )
 
 

@@ -10,8 +10,8 @@ import pytest
 from oddgrowth.numerics import fitting
 from oddgrowth.numerics.bessel_solution import displacement
 from oddgrowth.numerics.fitting import Sample, fit_samples
-from oddgrowth.numerics.pipeline import fit_datasets
-from synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles
+from oddgrowth.numerics.pipeline import fit_datasets, model_curves
+from oddgrowth.numerics.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles
 
 R, RO = R_PAPER, R_OUT_PAPER
 THETA_DR = 0.5345268685837521  # double root at nu = 0.35: (3 - nu)^2 cos^2 = 8 (1 - nu)
@@ -115,8 +115,12 @@ def test_ensemble_reports_handedness():
     assert fit.ensemble["n_positive"] == 2 and fit.ensemble["n_negative"] == 2
     assert not fit.ensemble["supports_nonzero_theta"]
     assert any("disagree on handedness" in w for w in fit.warnings)
-    # the joint fit of opposite handedness has almost no odd part
-    assert abs(fit.joint.odd.params["kappa_o"]) < 0.3 * abs(fit.per_sample[0]["kappa_o"])
+    # the joint fit averages opposite handedness: its tangential response is much weaker than one sample's
+    joint_t = model_curves(fit)["odd"][1]
+    one = fit.per_sample[0]
+    single_t = displacement(np.linspace(0, RO, 300), kappa=one["kappa"], theta=one["theta"], nu=one["nu"], R=R,
+                            r_out=RO)[1]
+    assert np.max(np.abs(joint_t)) < 0.3 * np.max(np.abs(single_t))
 
 
 @pytest.mark.parametrize("kwargs, message", [

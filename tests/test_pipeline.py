@@ -10,7 +10,7 @@ import pytest
 
 from oddgrowth.numerics.displacement_data import DisplacementData
 from oddgrowth.numerics.pipeline import fit_datasets, profile_data, scene_of
-from synthetic import synthetic_particles
+from oddgrowth.numerics.synthetic import synthetic_particles
 
 
 def test_scene_from_file_or_options_or_error():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from oddgrowth.numerics.profiles import radial_components, radial_profile, sector_bootstrap
-from synthetic import synthetic_particles
+from oddgrowth.numerics.synthetic import synthetic_particles
 
 
 def test_components_of_pure_radial_and_pure_rotational_fields():

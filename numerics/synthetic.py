@@ -1,11 +1,11 @@
-"""Synthetic particle displacement data from the theory, for tests and benchmarks (seeded)."""
+"""Synthetic particle displacement data from the theory (seeded): for tests, benchmarks and teaching."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from oddgrowth.numerics.bessel_solution import displacement
-from oddgrowth.numerics.displacement_data import DisplacementData
+from .bessel_solution import displacement
+from .displacement_data import DisplacementData
 
 #: Paper scene and particle count.
 R_PAPER, R_OUT_PAPER, N_PAPER = 450.0, 75.0, 15000
