@@ -6,7 +6,9 @@ Public API (imported lazily, so ``import oddgrowth`` stays fast):
 - :func:`solve`: the same, returning a :class:`Solution` with the regime and condition number;
 - :func:`paper_formula`: the paper's printed App. C formula (unstable, for comparison);
 - :class:`Scene`, :class:`Material`, :class:`SphereGrowth`: the validated model;
-- :func:`phi_sphere`: the growth (area) factor; :class:`ResonanceError`.
+- :func:`phi_sphere`: the growth (area) factor; :class:`ResonanceError`;
+- :func:`read_displacements`, :func:`profile_data`, :func:`fit_datasets`: data in, fit out;
+  :func:`synthetic_particles`: particle data from the theory with noise.
 
 Subpackages: ``oddgrowth.theory`` (model), ``oddgrowth.derivations`` (sympy),
 ``oddgrowth.numerics`` (evaluation, MD), ``oddgrowth.paper_figs``.
@@ -28,6 +30,10 @@ _EXPORTS = {
     "SphereGrowth": "oddgrowth.theory.growth",
     "phi_sphere": "oddgrowth.theory.growth",
     "ResonanceError": "oddgrowth.theory.errors",
+    "read_displacements": "oddgrowth.numerics.readers",
+    "fit_datasets": "oddgrowth.numerics.pipeline",
+    "profile_data": "oddgrowth.numerics.pipeline",
+    "synthetic_particles": "oddgrowth.numerics.synthetic",
 }
 
 __all__ = sorted(_EXPORTS)

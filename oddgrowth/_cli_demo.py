@@ -32,13 +32,29 @@ def run(args) -> int:
             max_abs_d_theta=float(abs(sol.d_theta[i_t])), r_at_max_d_theta=float(sol.r[i_t]),
         ))
     path = plot(solutions, args.out)
+    # round trip: synthetic particle data of the odd-screened scene (N = 15000, seed 0), fitted back
+    from .numerics.pipeline import fit_datasets
+    from .numerics.synthetic import synthetic_particles
+
+    truth = SCENES[list(SCENES)[1]]
+    data = synthetic_particles(kappa=truth["kappa"], theta=truth["theta"], nu=truth["nu"], R=truth["R"],
+                               r_out=truth["r_out"], rng=np.random.default_rng(0))
+    fit = fit_datasets([data], bootstrap=200, seed=0).joint
+    o = fit.odd
+    recovered = {k: {"fit": float(o.params[k]), "stderr": float(o.stderr[k]), "truth": float(truth[k])}
+                 for k in ("kappa", "theta", "nu")}
     if args.json:
-        print(json.dumps({"scenes": rows, "plot": os.path.abspath(path)}))
+        print(json.dumps({"scenes": rows, "plot": os.path.abspath(path),
+                          "synthetic_fit": {"model": fit.model, "params": recovered}}))
         return 0
     print("Flattened-sphere growth, R = 450, r_out = 75 (paper App. C, stable solver)")
     print(f"{'scene':60s} {'regime':9s} {'max|d_r|':>10s} {'at r':>6s} {'max|d_theta|':>12s} {'at r':>6s}")
     for row in rows:
         print(f"{row['scene']:60s} {row['regime']:9s} {row['max_abs_d_r']:10.4g} {row['r_at_max_d_r']:6.1f} "
               f"{row['max_abs_d_theta']:12.4g} {row['r_at_max_d_theta']:6.1f}")
+    print("synthetic N = 15000 particles of the odd-screened scene, fitted back (oddgrowth fit):")
+    for k, v in recovered.items():
+        print(f"  {k:6s} = {v['fit']:.5g} +- {v['stderr']:.2g}   (truth {v['truth']:.5g})")
+    print(f"  preferred model: {fit.model}")
     print(f"plot: {os.path.abspath(path)}")
     return 0

@@ -114,3 +114,18 @@ def test_fit_bad_input(odd_npz, tmp_path, args, message):
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in out.stderr and message in lines[0]
     assert not png.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_simulate_then_fit_end_to_end(tmp_path):
+    """Our MD's output feeds the fitter with no options: R, r_out and the centre come from the file."""
+    run = tmp_path / "run.npz"
+    out = run_cli("simulate", "--N", "300", "--pressure", "0.05", "--R-ratio", "6", "--seed", "2", "--out", str(run),
+                  "--quiet")
+    assert out.returncode == 0, out.stderr
+    out = run_cli("fit", str(run), "--bins", "8", "--json")
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    saved = np.load(run)
+    assert doc["model"] in ("odd", "elastic") and doc["n_particles"] == 300
+    assert doc["R"] == float(saved["R"]) and doc["r_out"] == float(saved["r_out"])
+    assert doc["n_bins"] == 8 and doc["elastic"]["converged"] is True

@@ -594,7 +594,7 @@ def test_examples_are_regenerated_identically(tmp_path):
 
 
 def test_readme_section_names_every_format():
-    text = (Path(__file__).resolve().parents[1] / "docs" / "readers_readme_section.md").read_text()
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     for needle in ("positions_before", "x0, y0, x1, y1", "ITEM: TIMESTEP", "xs ys", "frame, particle, x, y",
                    "dropped_unmatched", "example_tracks.csv", "example_before.dump", "example.npz", "example_wide.csv"):
         assert needle in text, needle
