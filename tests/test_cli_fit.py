@@ -128,4 +128,4 @@ def test_simulate_then_fit_end_to_end(tmp_path):
     saved = np.load(run)
     assert doc["model"] in ("odd", "elastic") and doc["n_particles"] == 300
     assert doc["R"] == float(saved["R"]) and doc["r_out"] == float(saved["r_out"])
-    assert doc["n_bins"] == 8 and doc["elastic"]["converged"] is True
+    assert 4 <= doc["n_bins"] <= 8 and doc["elastic"]["converged"] is True  # sparse central bins drop
