@@ -25,7 +25,9 @@ STEPS = {"metric": metric.derive, "energy": energy.derive, "polar": polar.derive
 REQUIRED_RESULTS = ("curvature", "area", "c", "omega_m_sq", "omega_p_sq", "d_r", "d_theta", "elastic_d_r", "P_over_d")
 ALLOWED_SYMBOLS = frozenset({"kappa", "theta", "nu", "R", "r_out", "r", "Y", "kappa_p"})
 SEED_NAME = "000_9a0cd8b4b7c16a17.txt"
-ERRATA_PATH = Path(__file__).resolve().parent.parent / "docs" / "ERRATA.md"
+#: Where ``oddgrowth derive --write-errata`` writes by default: ``docs/ERRATA.md`` of the repository, relative to
+#: the working directory (run it from the repository root); the installed package holds no docs.
+ERRATA_PATH = Path("docs") / "ERRATA.md"
 
 
 @dataclass(frozen=True)

@@ -2,6 +2,7 @@
 
 import subprocess
 import sys
+from pathlib import Path
 
 import mpmath
 import numpy as np
@@ -38,7 +39,9 @@ def test_banner_and_names():
 
 def test_numerics_does_not_import_sympy():
     code = "import sys, oddgrowth.numerics, oddgrowth.numerics._generated; print('sympy' in sys.modules)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    # from the tests folder, so that the installed package (not the source folder) is imported
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=Path(__file__).resolve().parent)
     assert out.stdout.strip() == "False"
 
 

@@ -59,7 +59,8 @@ def test_expected_errata_found(full_report):
 
 
 def test_errata_markdown_is_up_to_date(full_report):
-    assert report.ERRATA_PATH.read_text() == report.errata_markdown(full_report), "run `oddgrowth derive --write-errata`"
+    checked_in = Path(__file__).resolve().parents[1] / report.ERRATA_PATH
+    assert checked_in.read_text() == report.errata_markdown(full_report), "run `oddgrowth derive --write-errata`"
 
 
 def test_cli_json(capsys, full_report, monkeypatch):

@@ -131,10 +131,11 @@ def _cli(out, *extra):
 
 def test_kill_and_resume_ends_bitwise_identical(tmp_path):
     reference = tmp_path / "reference.npz"
-    subprocess.run(_cli(reference), check=True, timeout=120)
+    # subprocesses run in tmp_path, so that the installed package (not the source folder) is imported
+    subprocess.run(_cli(reference), check=True, timeout=120, cwd=tmp_path)
     out = tmp_path / "killed.npz"
     ckpt = protocol.default_checkpoint_path(out)
-    proc = subprocess.Popen(_cli(out))
+    proc = subprocess.Popen(_cli(out), cwd=tmp_path)
     try:
         deadline = time.monotonic() + 60
         while not os.path.exists(ckpt) and time.monotonic() < deadline and proc.poll() is None:
@@ -150,7 +151,7 @@ def test_kill_and_resume_ends_bitwise_identical(tmp_path):
     with np.load(ckpt) as c:
         phase = str(c["ckpt_phase"])
     assert phase in ("compress", "grow", "relax")
-    subprocess.run(_cli(out, "--resume"), check=True, timeout=120)
+    subprocess.run(_cli(out, "--resume"), check=True, timeout=120, cwd=tmp_path)
     with np.load(reference) as a, np.load(out) as b:
         for key in ("positions_before", "positions_after", "radii_before", "radii_after", "r_out", "R",
                     "pressure_after", "iterations_compress", "iterations_after"):
