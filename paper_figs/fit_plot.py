@@ -5,8 +5,7 @@ Only plots; the curves come from :func:`oddgrowth.numerics.pipeline.model_curves
 
 from __future__ import annotations
 
-import os
-import tempfile
+from ._save import save_png_atomically
 
 
 def plot_fit(fit, path: str) -> str:
@@ -37,15 +36,4 @@ def plot_fit(fit, path: str) -> str:
     fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncols=3, fontsize=8)
     fig.suptitle(f"preferred model: {fit.joint.model} (errors: {fit.samples[0].sigma_method.split(',')[0]})",
                  fontsize=9)
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".oddgrowth-", suffix=".png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110, format="png")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    finally:
-        plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
+    return save_png_atomically(fig, path, dpi=110)

@@ -6,10 +6,10 @@ This module only plots: every number comes from :func:`oddgrowth.numerics.bessel
 
 from __future__ import annotations
 
+from ._save import save_png_atomically
+
 import math
-import os
 import sys
-import tempfile
 
 #: The paper's two fitted scenes (main text): R_curv = 450, r_out = 75.
 SCENES = {
@@ -48,18 +48,7 @@ def plot(solutions, path: str) -> str:
         ax.set_ylabel(name)
     fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncols=2, fontsize=8)
     fig.suptitle("Flattened-sphere growth, R = 450, r_out = 75 (theory)")
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".oddgrowth-", suffix=".png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=120, format="png")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    finally:
-        plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
+    return save_png_atomically(fig, path, dpi=120)
 
 
 if __name__ == "__main__":

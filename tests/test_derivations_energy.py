@@ -22,7 +22,7 @@ def test_P_over_d_is_mu_kappa_p(step):
 
 
 def test_euler_lagrange_for_d_contains_lam_grad_phi():
-    x, y = energy.x, energy.y
+    x = energy.x
     d1, d2, q11, q12, phi = energy.fields()
     EL = energy.euler_lagrange()
     mu = Y / (2 * (1 + nu))
