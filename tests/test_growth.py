@@ -58,3 +58,26 @@ def test_growth_object_validates():
         g.phi(1.0, order="cubic")
     with pytest.raises(AttributeError):
         g.R = 3.0  # frozen
+
+
+def test_growth_field_matches_the_sympy_derivation():
+    """theory.growth is checked against derivations.metric (the source of the formula), at 1e-14."""
+    import sympy as sp
+
+    from oddgrowth.derivations import metric
+    from oddgrowth.derivations.symbols import R as R_sym
+    from oddgrowth.derivations.symbols import r as r_sym
+    from oddgrowth.derivations.symbols import r_out as r_out_sym
+
+    phi = metric.phi_paper(metric.c_paper())
+    f_phi = sp.lambdify((r_sym, R_sym, r_out_sym), phi, modules=["numpy"])
+    f_dphi = sp.lambdify((r_sym, R_sym, r_out_sym), sp.diff(phi, r_sym), modules=["numpy"])
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        r_out = rng.uniform(0.1, 100.0)
+        R = r_out * rng.uniform(0.51, 50.0)
+        r = rng.uniform(0.0, r_out, 7)
+        np.testing.assert_allclose(phi_sphere(r, R, r_out), f_phi(r, R, r_out), rtol=1e-14)
+        np.testing.assert_allclose(dphi_dr(r, R, r_out), f_dphi(r, R, r_out), rtol=1e-13, atol=1e-300)
+        assert sphere_c(R, r_out) == pytest.approx(float(metric.c_paper().subs({R_sym: R, r_out_sym: r_out})),
+                                                   rel=1e-15)
