@@ -4,31 +4,40 @@ Two models are fitted to the binned ``d_r`` and ``d_theta`` of one or more
 samples of the same scene (shared parameters, ``R`` and ``r_out`` given):
 
 ``odd``
-    ``(kappa, theta, nu)``, the stable solution of paper App. C
-    (:func:`oddgrowth.numerics.bessel_solution.displacement`); bounds
-    ``kappa >= 0`` (reached exactly: ``kappa = 0`` is the elastic branch),
-    ``nu`` in ``(-1, 1)``, ``theta`` free and wrapped to ``(-pi, pi]`` at the end.
+    ``(kappa, theta, nu)``, the stable solution of paper App. C, fitted in the
+    Cartesian screening ``(kappa_e, kappa_o) = kappa (cos theta, sin theta)``
+    (paper Eq. 5) and ``nu``: the model is analytic there (trace, determinant
+    and column of ``A`` are polynomials), so ``kappa = 0`` is an ordinary,
+    exactly reachable point; ``kappa = hypot(kappa_e, kappa_o)`` and
+    ``theta = atan2(kappa_o, kappa_e)`` in ``(-pi, pi]`` are reported with errors
+    by the polar transform.
 ``elastic``
     ``nu`` alone: ``d_r = (1 + nu) r (r_out^2 - r^2)/(16 R^2)``, ``d_theta = 0``;
     linear in ``1 + nu``, solved in closed form.
 
-Objective: ``chi2 = sum_bins [(model - data)/sigma]^2`` over both components.
-``sigma`` is by default the sector-bootstrap spread of the bin means
-(:func:`oddgrowth.numerics.profiles.sector_bootstrap`), which accounts for the
-spatially correlated (swirling) non-affine displacements; the naive per-bin
-standard errors treat grains as independent and are too small.
+Objective: ``chi2 = sum_bins [(model - data)/sigma]^2`` over both components,
+with the errors the caller gives (:mod:`oddgrowth.numerics.pipeline` uses the
+sector bootstrap, which accounts for spatially correlated displacements).
 
-Global strategy (deterministic): the landscape is multimodal (Bessel
-oscillations, resonances, the double root).  A grid over ``kappa r_out^2``
-(0 and a log grid) and ``theta`` is scanned with ``nu`` held at a reference
-value and the overall amplitude profiled out in closed form; the best
-:data:`N_REFINE` grid points and the elastic optimum start bounded
-trust-region least squares (``scipy.optimize.least_squares``, ``trf``) in
-``(kappa r_out^2, theta, nu)``.  Starts that end within :data:`AGREE_CHI2` of
-the best ``chi2`` are counted as agreeing.
+Global strategy (deterministic), for a landscape that is multimodal (Bessel
+oscillations, resonances, the double root):
+
+1. *Pair scan* (variable projection): for real eigenvalues the field is a
+   linear combination of two mode shapes ``J1(Z u) - u J1(Z)``; with the
+   amplitudes free, chi2 over all pairs of a grid of mode frequencies
+   ``Z = omega r_out`` (and over complex pairs) costs one Bessel evaluation per
+   grid value.  The local minima of that relaxed chi2 are the candidates.
+2. *Exact model on the candidates*: at each candidate's eigenvalues the exact
+   model is scanned over ``nu`` and the sign of ``kappa_o``
+   (:func:`_best_on_eigenvalues`, vector arithmetic only).
+3. *Local fits*: Levenberg-Marquardt (MINPACK) with analytic Jacobians
+   (:meth:`_Problem.model_jacobian`) from the elastic optimum, the
+   :data:`N_REFINE` best candidates by exact chi2 and the :data:`N_RELAXED`
+   best by relaxed chi2.  Starts that end within :data:`AGREE_CHI2` of the best
+   chi2 are counted as agreeing.
 
 Uncertainties: ``cov = (J^T J)^+`` with ``J`` the weighted residual Jacobian at
-the optimum (central differences), multiplied by ``max(1, chi2/dof)``
+the optimum (analytic), multiplied by ``max(1, chi2/dof)``
 (``covariance_scaling`` in the result says so).  Model choice: lower BIC
 (``chi2 + k ln n``); AIC is reported too.
 """
