@@ -310,6 +310,6 @@ def derive() -> Step:
     return run_step("energy", _body)
 
 
-if __name__ == "__main__":  # pragma: no cover
+if __name__ == "__main__":
     for chk in derive().checks:
         print(chk.passed, f"{chk.seconds:6.2f}", chk.name, chk.detail)
