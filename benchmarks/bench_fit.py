@@ -140,6 +140,32 @@ def summarise(name, times, success, within, joint, single):
             f"{100 * np.mean(joint):.1f} % |")
 
 
+def bootstrap_calibration(n_real=12, bins=20):
+    """Rows: how much of the true scatter of the bin means (d_theta) naive and sector-bootstrap errors capture.
+
+    Synthetic particles with correlated swirls (``synthetic_particles(swirl=1.5)``: Gaussian vortices of
+    radius 6); the true scatter is the standard deviation of the bin means over ``n_real`` independent
+    realisations; bins near r = 0 and r_out (where the swirls vanish) are left out.
+    """
+    from oddgrowth.numerics.profiles import sector_bootstrap
+
+    rows = []
+    for n_sectors in (8, 16):
+        means, boot, naive = [], [], []
+        for seed in range(n_real):
+            data = synthetic_particles(kappa=0.026, theta=0.5, nu=0.35, swirl=1.5, rng=np.random.default_rng(100 + seed))
+            parts = radial_components(data.positions_before, data.positions_after, data.center, data.r_out)
+            prof = radial_profile(parts, data.r_out, bins=bins)
+            reps = sector_bootstrap(parts, prof, n_boot=200, n_sectors=n_sectors, rng=np.random.default_rng(seed))
+            means.append(prof.d_theta)
+            boot.append(reps.std(axis=0, ddof=1)[1])
+            naive.append(prof.se_theta)
+        true_sd = np.std(means, axis=0, ddof=1)[3:-3]
+        rows.append(f"| {n_sectors} | {np.median(np.mean(naive, axis=0)[3:-3] / true_sd):.2f} | "
+                    f"{np.median(np.mean(boot, axis=0)[3:-3] / true_sd):.2f} |")
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=200, help="cases drawn over the box (hard cases are added)")
@@ -199,6 +225,18 @@ def main(argv=None) -> int:
     if failures:
         body += ["", "| group | kappa r_out^2 | theta | nu | chi2 of fit | chi2 at truth |", "|---|---:|---:|---:|---:|---:|",
                  *failures]
+    body += [
+        "",
+        "### Errors under correlated noise (sector bootstrap calibration)",
+        "",
+        "Synthetic particles with swirls (Gaussian vortices of radius 6, `synthetic_particles(swirl=1.5)`), 12 "
+        "realisations, 20 bins: the fraction of the true scatter of the bin means of d_theta that each error "
+        "estimate captures (median over interior bins; 1 is exact).",
+        "",
+        "| sectors | naive error / true scatter | sector bootstrap / true scatter |",
+        "|---:|---:|---:|",
+        *bootstrap_calibration(),
+    ]
     text = "\n".join(body)
     write_section("bench_fit", text)
     print(text)
