@@ -93,6 +93,8 @@ def profile_data(data: DisplacementData, *, r_out: float, center, bins=50, boots
     if isinstance(bootstrap, bool) or int(bootstrap) != bootstrap or bootstrap < 0 or bootstrap == 1:
         raise ValueError(f"bootstrap={bootstrap!r} must be 0 (naive errors) or an integer >= 2")
     particles = radial_components(data.positions_before, data.positions_after, center, r_out)
+    if hasattr(bins, "edges"):  # a bin width, resolved now that r_out is known
+        bins = bins.edges(r_out)
     try:
         profile = radial_profile(particles, r_out, bins=bins, min_count=min_count)
     except ValueError as exc:
@@ -180,7 +182,10 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=50, bootstra
     if not bootstrap:
         warnings.append("errors are naive (grains independent): too small for correlated displacements; "
                         "use bootstrap > 0 for model selection")
-    joint = fit_samples([p.as_sample() for p in profiled], R=R0, r_out=r0)
+    try:
+        joint = fit_samples([p.as_sample() for p in profiled], R=R0, r_out=r0)
+    except ValueError as exc:  # e.g. too few bins: name the input(s)
+        raise ValueError(f"{' + '.join(p.source for p in profiled)}: {exc}") from None
     warnings += joint.warnings
     if not joint.odd.converged:
         warnings.append("the odd-model fit did not converge: its parameters are not a clean result")

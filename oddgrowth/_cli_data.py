@@ -6,6 +6,16 @@ import math
 import os
 
 
+class BinWidth(float):
+    """A bin width (length), as opposed to a bin count; resolved to edges once ``r_out`` is known."""
+
+    def edges(self, r_out: float):
+        import numpy as np
+
+        n = max(int(np.ceil(r_out / self - 1e-12)), 1)
+        return np.append(np.arange(n) * float(self), r_out)
+
+
 def add_input_arguments(p):
     p.add_argument("inputs", nargs="+", metavar="INPUT",
                    help="NPZ, wide CSV (x0,y0,x1,y1), tracking CSV (frame,particle,x,y) or LAMMPS dump (before)")
@@ -16,7 +26,10 @@ def add_input_arguments(p):
     p.add_argument("--R", type=str, default=None, help="sphere radius of the growth field (default: from the file)")
     p.add_argument("--r-out", dest="r_out", type=str, default=None, help="disk radius (default: from the file)")
     p.add_argument("--center", default=None, metavar="X,Y", help="growth centre (default: from the file)")
-    p.add_argument("--bins", type=str, default="50", help="number of equal-width radial bins (default 50)")
+    binning = p.add_mutually_exclusive_group()
+    binning.add_argument("--bins", type=str, default="50", help="number of equal-width radial bins (default 50)")
+    binning.add_argument("--bin-width", dest="bin_width", type=str, default=None,
+                         help="radial bin width instead of a count (bins [0, W), [W, 2W), ... up to r_out)")
     p.add_argument("--bootstrap", type=str, default="200",
                    help="sector-bootstrap replicates for the errors; 0 = naive errors (default 200)")
     p.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (default 0)")
@@ -52,6 +65,8 @@ def parse_scene_options(args):
             raise ValueError(f"--center={args.center!r} must be two numbers X,Y")
         center = [_number("center", x, positive=False) for x in parts]
     bins = _integer("bins", args.bins, 1)
+    if getattr(args, "bin_width", None) is not None:
+        bins = BinWidth(_number("bin-width", args.bin_width))
     bootstrap = _integer("bootstrap", args.bootstrap, 0)
     if bootstrap == 1:
         raise ValueError("--bootstrap=1 must be 0 (naive errors) or >= 2")

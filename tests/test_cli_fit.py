@@ -72,6 +72,12 @@ def test_fit_lammps_pair_and_wide_csv_need_the_scene(odd_npz, tmp_path):
     assert out.returncode == 0 and json.loads(out.stdout)["model"] == "odd"
 
 
+def test_bin_width(odd_npz):
+    doc = json.loads(run_cli("profile", str(odd_npz[0]), "--bin-width", "10", "--json", "--bootstrap", "0").stdout)
+    edges = doc["samples"][0]["edges"]
+    assert edges[0] == [0.0, 10.0] and edges[-1] == [70.0, 75.0] and len(edges) == 8
+
+
 def test_profile_csv_and_json(odd_npz, tmp_path):
     target = tmp_path / "profile.csv"
     out = run_cli("profile", str(odd_npz[0]), "--bins", "20", "--csv", str(target))
@@ -99,7 +105,9 @@ def test_ensemble_fit(tmp_path):
     (["missing.npz"], "missing.npz"),
     (["{npz}", "--after", "a.dump", "--after", "b.dump"], "--after given 2 time(s) for 1 INPUT(s)"),
     (["{npz}", "--bins", "0"], "--bins=0 must be >= 1"),
-    (["{npz}", "--bins", "3"], "3 bins; need at least 4"),
+    (["{npz}", "--bins", "3"], "odd.npz: 3 bins; need at least 4"),
+    (["{npz}", "--bins", "10", "--bin-width", "2"], "not allowed with argument"),
+    (["{npz}", "--bin-width", "-1"], "--bin-width='-1' must be a finite number > 0"),
     (["{npz}", "--bootstrap", "1"], "--bootstrap=1 must be 0"),
     (["{npz}", "--center", "1"], "--center='1' must be two numbers X,Y"),
     (["{npz}", "--R", "-3"], "--R='-3' must be a finite number > 0"),
