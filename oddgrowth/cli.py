@@ -1,4 +1,4 @@
-"""The ``oddgrowth`` command: one program, several verbs.
+"""oddgrowth: odd dipole screening with differential growth; one command, several verbs.
 
 Each verb lives in its own module that defines ``add_parser(subparsers)``;
 heavy imports happen inside the verb's ``run`` so that ``oddgrowth --help``
