@@ -79,6 +79,7 @@ precision and :class:`~oddgrowth.theory.errors.ResonanceError` is raised.
 from __future__ import annotations
 
 import cmath
+import functools
 import math
 from dataclasses import dataclass
 
@@ -118,6 +119,20 @@ CONFLUENT_RATIO = 0.05
 #: relative distance to the resonance is then below ~1e-14 (tens of ulps), and
 #: the error floor ``condition * eps`` exceeds 1 %.
 RESONANCE_CONDITION_LIMIT = 1e14
+
+#: ``|tr^2 - 4 det| <= NEAR_DOUBLE_ROOT tr^2``: the discriminant is recomputed at 40 digits (cost ~20 us),
+#: because below this its float64 value has lost more than ~3 of its digits to cancellation.
+NEAR_DOUBLE_ROOT = 1e-3
+
+#: Relative input step of the finite-difference condition estimate (confluent regime): small enough to stay
+#: linear in the eigenvalue split, large enough that rounding is negligible in the difference.
+CONDITION_STEP = 1e-9
+
+#: A pole of ``H`` within this many half-lengths of the confluent segment is subtracted before the
+#: quadrature: at 20 the 8-point rule converges like (2 x 20)^-16 ~ 1e-26 on the remainder.
+POLE_SUBTRACT_RATIO = 20.0
+#: Zeros of J1 tabulated for the pole search: the 2000th is ~6284, i.e. kappa r_out^2 up to ~4e7.
+N_J1_ZEROS = 2000
 
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(8)
 _GL_WEIGHTS = _GL_WEIGHTS / 2.0  # average over [-1, 1]
@@ -400,7 +415,60 @@ def solve(r, *, kappa: float, theta: float, nu: float, R: float, r_out: float) -
     return evaluate_unchecked(r_arr, material.kappa, material.theta, material.nu, R, r_out)
 
 
-def modal_coefficients(u: np.ndarray, trace_hat: float, det_hat: float):
+@functools.lru_cache(maxsize=1)
+def _j1_zeros() -> np.ndarray:
+    """The first :data:`N_J1_ZEROS` positive zeros of ``J1`` (computed once)."""
+    return special.jn_zeros(1, N_J1_ZEROS)
+
+
+def _nearest_pole(mean: float):
+    """``(X_p, residue-factor)`` of the pole of ``H`` nearest to ``mean``: ``X_p = j^2``, ``J1(j) = 0``.
+
+    Near ``X_p``, ``J1(sqrt X) ~ J0(j) (X - X_p)/(2 j)``, so ``H(X) ~ c(u)/(X - X_p)`` with
+    ``c(u) = 2 J1(j u)/(j J0(j))``.  Returns ``None`` when ``mean <= 0`` (poles lie on the positive axis)
+    or beyond the tabulated zeros.
+    """
+    if mean <= 0:
+        return None
+    zeros = _j1_zeros()
+    k = int(np.searchsorted(zeros, math.sqrt(mean)))
+    near = [zeros[i] for i in (k - 1, k) if 0 <= i < zeros.size]
+    if not near:
+        return None
+    j = min(near, key=lambda z: abs(z * z - mean))
+    return j * j, j
+
+
+def _confluent_divided_difference(u, mean, delta, pair, trace_hat, det_hat):
+    """``beta = H[X1, X2]`` for nearly equal eigenvalues ``mean -+ delta/2``.
+
+    ``H[X1, X2] = int_0^1 H'(X2 + t delta) dt`` by 8-point Gauss-Legendre.  A pole of ``H`` (a resonance
+    ``J1(sqrt X) = 0``) closer than :data:`POLE_SUBTRACT_RATIO` half-lengths of the segment spoils the
+    quadrature, so its principal part ``c/(X - X_p)`` is subtracted and its divided difference added back
+    in closed form, ``-c/((X1 - X_p)(X2 - X_p))`` with ``(X1 - X_p)(X2 - X_p) = (mean - X_p)^2 - delta^2/4``.
+    """
+    pole = _nearest_pole(mean)
+    half = abs(delta) / 2.0
+    subtract = pole is not None and abs(pole[0] - mean) < POLE_SUBTRACT_RATIO * max(half, 1e-300)
+    if subtract:
+        X_p, j = pole
+        c = 2.0 * special.j1(j * u) / (j * special.j0(j))
+
+    def regular_derivative(x):
+        d = _dh_bessel(u, x)
+        return d + c / (x - X_p) ** 2 if subtract else d
+
+    if pair:  # nodes come in conjugate pairs: 2 Re over the half with t > 0
+        beta = sum(2.0 * w * regular_derivative(complex(mean + t * delta / 2.0)).real
+                   for t, w in zip(_GL_NODES, _GL_WEIGHTS) if t > 0)
+    else:
+        beta = sum(w * regular_derivative(complex(mean + t * delta / 2.0)) for t, w in zip(_GL_NODES, _GL_WEIGHTS))
+    if subtract:
+        beta = beta - c / ((mean - X_p) ** 2 - (delta / 2.0) ** 2)
+    return beta
+
+
+def modal_coefficients(u: np.ndarray, trace_hat: float, det_hat: float, disc_hat: float | None = None):
     """``alpha(u)``, ``beta(u)`` of ``H(A r_out^2) e_r = alpha e_r + beta (A - m I) r_out^2 e_r``.
 
     Parameters
@@ -409,6 +477,9 @@ def modal_coefficients(u: np.ndarray, trace_hat: float, det_hat: float):
         ``r / r_out`` in ``[0, 1]``.
     trace_hat, det_hat : float
         Trace and determinant of ``A r_out^2`` (``det_hat > 0`` unless ``kappa = 0``).
+    disc_hat : float, optional
+        ``trace_hat^2 - 4 det_hat`` if known more accurately than that float difference (near the double
+        root it is a small difference of large numbers; see :func:`_accurate_discriminant`).
 
     Returns
     -------
@@ -419,7 +490,8 @@ def modal_coefficients(u: np.ndarray, trace_hat: float, det_hat: float):
         ``1 + |Z J0(Z)/J1(Z)|`` for ``omega_m``, ``omega_p`` (1 in the series branch); the caller
         decides what counts as resonant.  At an exact zero of ``J1`` the values are inf/nan.
     """
-    disc_hat = trace_hat * trace_hat - 4.0 * det_hat
+    if disc_hat is None:
+        disc_hat = trace_hat * trace_hat - 4.0 * det_hat
     X1, X2 = _eigenvalues(trace_hat, det_hat, disc_hat)
     if max(abs(X1), abs(X2)) <= SERIES_RADIUS:
         alpha, beta = _series_alpha_beta(u, trace_hat, det_hat)
@@ -436,11 +508,7 @@ def modal_coefficients(u: np.ndarray, trace_hat: float, det_hat: float):
     alpha = H1.real if pair else 0.5 * (H1 + H2)
     if abs(delta) <= CONFLUENT_RATIO * 2.0 * math.sqrt(abs(mean)):
         regime = "confluent"
-        if pair:  # nodes come in conjugate pairs: 2 Re over the half with t > 0
-            beta = sum(2.0 * w * _dh_bessel(u, complex(mean + t * delta / 2.0)).real
-                       for t, w in zip(_GL_NODES, _GL_WEIGHTS) if t > 0)
-        else:
-            beta = sum(w * _dh_bessel(u, complex(mean + t * delta / 2.0)) for t, w in zip(_GL_NODES, _GL_WEIGHTS))
+        beta = _confluent_divided_difference(u, mean, delta, pair, trace_hat, det_hat)
     else:
         regime = "bessel"
         # (H1 - conj H1) / (X1 - conj X1) = Im H1 / Im X1
@@ -503,7 +571,10 @@ def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: 
         return Solution(r, d_r, np.zeros_like(r), "elastic", 1.0, omega_sq)
 
     r2 = r_out * r_out
-    alpha, beta, regime, conditions = modal_coefficients(u, trace * r2, det * r2 * r2)
+    disc_hat = disc * r2 * r2
+    if abs(disc) <= NEAR_DOUBLE_ROOT * trace * trace:
+        disc_hat = _accurate_discriminant(kappa, theta, nu) * r2 * r2
+    alpha, beta, regime, conditions = modal_coefficients(u, trace * r2, det * r2 * r2, disc_hat)
     condition = max(conditions)
     if not condition <= RESONANCE_CONDITION_LIMIT:
         mode = "omega_m" if conditions[0] >= conditions[1] else "omega_p"
@@ -517,13 +588,64 @@ def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: 
             condition=condition,
         )
 
-    s = float(gen.response_prefactor(nu, R, r_out)) * r2
-    col_r, col_t = (float(x) for x in gen.screening_column_centered(kappa, theta, nu))
-    d_r = s * (alpha + beta * (col_r * r2))
-    d_theta = s * beta * (col_t * r2)
+    d_r, d_theta = _assemble(alpha, beta, kappa, theta, nu, R, r_out)
+    if regime == "confluent":
+        condition = max(condition, _input_condition(u, kappa, theta, nu, R, r_out, d_r, d_theta))
     # "+ 0.0" turns -0.0 into 0.0 (tidier tables and JSON; values unchanged)
     return Solution(r, np.asarray(d_r, dtype=float) + 0.0, np.asarray(d_theta, dtype=float) + 0.0, regime,
                     condition, omega_sq)
+
+
+def _accurate_discriminant(kappa: float, theta: float, nu: float) -> float:
+    """``tr(A)^2 - 4 det(A) = kappa^2 [(3 - nu)^2 cos^2(theta)/4 - 2 (1 - nu)]`` to full relative precision.
+
+    Near the double root the bracket is a small difference of O(1) numbers, so in float64 it carries an
+    absolute error ~eps, i.e. a relative error eps/|bracket|; the eigenvalue split, and next to a resonance
+    the whole solution, inherit it.  Evaluated here from the exact input doubles at 40 digits (mpmath;
+    only for ``|disc| <= NEAR_DOUBLE_ROOT tr^2``).
+    """
+    import mpmath
+
+    with mpmath.workdps(40):
+        k, t, n = mpmath.mpf(kappa), mpmath.mpf(theta), mpmath.mpf(nu)
+        return float(k * k * ((3 - n) ** 2 * mpmath.cos(t) ** 2 / 4 - 2 * (1 - n)))
+
+
+def _assemble(alpha, beta, kappa, theta, nu, R, r_out):
+    """``d = s r_out^2 [alpha e_r + beta (A - tr/2) r_out^2 e_r]`` from the modal coefficients."""
+    r2 = r_out * r_out
+    s = float(gen.response_prefactor(nu, R, r_out)) * r2
+    col_r, col_t = (float(x) for x in gen.screening_column_centered(kappa, theta, nu))
+    return s * (alpha + beta * (col_r * r2)), s * beta * (col_t * r2)
+
+
+def _input_condition(u, kappa, theta, nu, R, r_out, d_r, d_theta) -> float:
+    """Relative condition number w.r.t. relative perturbations of ``kappa``, ``theta``, ``nu``.
+
+    Used in the confluent regime, where the per-mode measure misses an effect: near the double root the
+    split ``delta^2 = tr^2 - 4 det`` is a small difference of large numbers, so a relative change ``e`` of
+    an input moves it by ``~ e tr^2``; next to a resonance (pole distance ``d``) the coefficients react to
+    ``delta^2`` like ``1/d^2``, so the floor grows like ``(X/d)^2 e`` rather than ``(X/d) e``.  Estimated by
+    one-sided differences with relative step :data:`CONDITION_STEP` (3 extra confluent evaluations).
+    """
+    norm = max(np.max(np.abs(d_r)), np.max(np.abs(d_theta)), np.finfo(float).tiny)
+    r2 = r_out * r_out
+    worst = 0.0
+    base = (kappa, theta, nu)
+    for which in range(3):
+        # relative step (absolute where the input is 0, e.g. nu = 0: then rounding scales with 1, not |p|)
+        p = list(base)
+        p[which] += CONDITION_STEP * (abs(base[which]) if base[which] != 0 else 1.0)
+        if not -1 < p[2] < 1:
+            continue
+        trace, det = (float(x) for x in gen.screening_invariants(*p))
+        alpha, beta, _, _ = modal_coefficients(u, trace * r2, det * r2 * r2, _accurate_discriminant(*p) * r2 * r2)
+        if alpha is None:  # the step reached a resonance: singular to this precision
+            return math.inf
+        e_r, e_t = _assemble(alpha, beta, *p, R, r_out)
+        change = max(np.max(np.abs(e_r - d_r)), np.max(np.abs(e_t - d_theta))) / norm
+        worst = max(worst, change / CONDITION_STEP)
+    return 1.0 + worst
 
 
 def displacement(r, *, kappa: float, theta: float, nu: float, R: float, r_out: float):

@@ -50,7 +50,7 @@ def test_matches_40_digit_reference(case):
 def test_table_covers_the_hard_cases():
     groups = {c["group"] for c in TABLE["cases"]}
     for needed in ("elastic", "small-kappa", "double-root", "complex/negative theta", "large kappa r_out^2",
-                   "extreme nu", "theta near 0 or pi", "near resonance", "resonance"):
+                   "extreme nu", "theta near 0 or pi", "near resonance", "resonance", "double root at a resonance"):
         assert needed in groups
     kappas = [c["kappa"] for c in VALUE_CASES]
     assert min(k for k in kappas if k > 0) <= 1e-14 and max(c["kappa"] * c["r_out"] ** 2 for c in VALUE_CASES) >= 1e6
