@@ -48,14 +48,11 @@ from oddgrowth.numerics.paper_formula import paper_formula  # noqa: E402
 from oddgrowth.numerics.profiles import radial_components, radial_profile  # noqa: E402
 from oddgrowth.numerics.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles  # noqa: E402
 from oddgrowth.theory.errors import ResonanceError  # noqa: E402
+from oddgrowth.theory.material import double_root_theta  # noqa: E402
 
 R, RO = R_PAPER, R_OUT_PAPER
 CHI2_3_954 = 8.0249  # 95.45 % quantile of chi-square with 3 degrees of freedom
 BASELINE_START = (0.01, 0.3, 0.3)
-
-
-def double_root_theta(nu):
-    return math.acos(math.sqrt(8 * (1 - nu)) / (3 - nu))
 
 
 def cases(n, rng):
@@ -65,7 +62,7 @@ def cases(n, rng):
         out.append(("box", kh / RO**2, rng.uniform(-math.pi, math.pi), rng.uniform(-0.9, 0.9)))
     for _ in range(10):
         nu = rng.uniform(-0.5, 0.8)
-        out.append(("double root", 10 ** rng.uniform(-2.5, -1) , double_root_theta(nu) * (1 + rng.choice([-1, 1]) * 1e-3), nu))
+        out.append(("double root", 10 ** rng.uniform(-2.5, -1), double_root_theta(nu) * (1 + rng.choice([-1, 1]) * 1e-3), nu))
     for _ in range(10):
         out.append(("tiny kappa", 10 ** rng.uniform(-4, -2) / RO**2, rng.uniform(-math.pi, math.pi), rng.uniform(-0.9, 0.9)))
     k_res = 3.8317059702075125**2 / RO**2  # theta = 0: omega^2 = kappa for the d_theta mode

@@ -346,13 +346,16 @@ def _h_bessel(u: np.ndarray, X: complex) -> np.ndarray:
     return (_psi(u, _oriented_sqrt(X)) - u) / X
 
 
-def _dh_bessel(u: np.ndarray, X: complex) -> np.ndarray:
-    """``H'(X) = (Psi'(X) - H)/X`` with ``Psi'(X) = [u J0(Zu) - Psi J0(Z)] / (2 Z J1(Z))``."""
+def _h_and_dh(u: np.ndarray, X: complex):
+    """``(H(X), H'(X))`` from one Bessel ratio, ``H' = (Psi'(X) - H)/X`` with
+    ``Psi'(X) = [u J0(Zu) - Psi J0(Z)] / (2 Z J1(Z))``; by the series inside ``|X| <= SERIES_RADIUS``."""
+    if abs(X) <= SERIES_RADIUS:
+        return _h_series_single(u, X), _dh_series_single(u, X)
     Z = _oriented_sqrt(X)
     psi = _psi(u, Z)
     j0_j1, j0u_j1 = _j0_over_j1(u, Z)
     H = (psi - u) / X
-    return ((u * j0u_j1 - psi * j0_j1) / (2.0 * Z) - H) / X
+    return H, ((u * j0u_j1 - psi * j0_j1) / (2.0 * Z) - H) / X
 
 
 def _h_at(u: np.ndarray, X: complex) -> np.ndarray:
@@ -439,7 +442,7 @@ def _nearest_pole(mean: float):
     return j * j, j
 
 
-def _confluent_divided_difference(u, mean, delta, pair, trace_hat, det_hat):
+def _confluent_divided_difference(u, mean, delta, pair):
     """``beta = H[X1, X2]`` for nearly equal eigenvalues ``mean -+ delta/2``.
 
     ``H[X1, X2] = int_0^1 H'(X2 + t delta) dt`` by 8-point Gauss-Legendre.  A pole of ``H`` (a resonance
@@ -455,7 +458,7 @@ def _confluent_divided_difference(u, mean, delta, pair, trace_hat, det_hat):
         c = 2.0 * special.j1(j * u) / (j * special.j0(j))
 
     def regular_derivative(x):
-        d = _dh_bessel(u, x)
+        d = _h_and_dh(u, x)[1]
         return d + c / (x - X_p) ** 2 if subtract else d
 
     if pair:  # nodes come in conjugate pairs: 2 Re over the half with t > 0
@@ -466,6 +469,33 @@ def _confluent_divided_difference(u, mean, delta, pair, trace_hat, det_hat):
     if subtract:
         beta = beta - c / ((mean - X_p) ** 2 - (delta / 2.0) ** 2)
     return beta
+
+
+@dataclass(frozen=True)
+class _Split:
+    """Eigenvalues of ``A r_out^2`` and the branch they select (shared by the values and their derivatives)."""
+
+    X1: complex
+    X2: complex
+    delta: complex  # X1 - X2, from the discriminant (principal root; imaginary for a complex pair)
+    mean: float
+    pair: bool  # complex-conjugate pair: H(conj X) = conj H(X) (real Taylor coefficients)
+    regime: str  # "series", "confluent" or "bessel"
+
+
+def _split(trace_hat: float, det_hat: float, disc_hat: float | None = None) -> _Split:
+    if disc_hat is None:
+        disc_hat = trace_hat * trace_hat - 4.0 * det_hat
+    X1, X2 = _eigenvalues(trace_hat, det_hat, disc_hat)
+    delta = complex(0.0, -math.sqrt(-disc_hat)) if disc_hat < 0 else complex(-math.sqrt(disc_hat))
+    mean = trace_hat / 2.0
+    if max(abs(X1), abs(X2)) <= SERIES_RADIUS:
+        regime = "series"
+    elif abs(delta) <= CONFLUENT_RATIO * 2.0 * math.sqrt(abs(mean)):
+        regime = "confluent"
+    else:
+        regime = "bessel"
+    return _Split(X1, X2, delta, mean, X1.imag != 0.0, regime)
 
 
 def modal_coefficients(u: np.ndarray, trace_hat: float, det_hat: float, disc_hat: float | None = None):
@@ -490,30 +520,22 @@ def modal_coefficients(u: np.ndarray, trace_hat: float, det_hat: float, disc_hat
         ``1 + |Z J0(Z)/J1(Z)|`` for ``omega_m``, ``omega_p`` (1 in the series branch); the caller
         decides what counts as resonant.  At an exact zero of ``J1`` the values are inf/nan.
     """
-    if disc_hat is None:
-        disc_hat = trace_hat * trace_hat - 4.0 * det_hat
-    X1, X2 = _eigenvalues(trace_hat, det_hat, disc_hat)
-    if max(abs(X1), abs(X2)) <= SERIES_RADIUS:
+    sp = _split(trace_hat, det_hat, disc_hat)
+    if sp.regime == "series":
         alpha, beta = _series_alpha_beta(u, trace_hat, det_hat)
         return alpha, beta, "series", (1.0, 1.0)
-    conditions = (_condition(X1), _condition(X2))
+    conditions = (_condition(sp.X1), _condition(sp.X2))
     if not max(conditions) <= RESONANCE_CONDITION_LIMIT:
         return None, None, "resonant", conditions
-    # X1 - X2 = -sqrt(disc) (principal root; imaginary for a complex pair), not by subtraction
-    delta = complex(0.0, -math.sqrt(-disc_hat)) if disc_hat < 0 else complex(-math.sqrt(disc_hat))
-    mean = trace_hat / 2.0
-    pair = X1.imag != 0.0  # complex-conjugate eigenvalues: H(conj X) = conj H(X) (real Taylor coefficients)
-    H1 = _h_at(u, X1)
-    H2 = None if pair else _h_at(u, X2)
-    alpha = H1.real if pair else 0.5 * (H1 + H2)
-    if abs(delta) <= CONFLUENT_RATIO * 2.0 * math.sqrt(abs(mean)):
-        regime = "confluent"
-        beta = _confluent_divided_difference(u, mean, delta, pair, trace_hat, det_hat)
+    H1 = _h_at(u, sp.X1)
+    H2 = None if sp.pair else _h_at(u, sp.X2)
+    alpha = H1.real if sp.pair else 0.5 * (H1 + H2)
+    if sp.regime == "confluent":
+        beta = _confluent_divided_difference(u, sp.mean, sp.delta, sp.pair)
     else:
-        regime = "bessel"
         # (H1 - conj H1) / (X1 - conj X1) = Im H1 / Im X1
-        beta = H1.imag / X1.imag if pair else (H1 - H2) / delta
-    return np.real(alpha), np.real(beta), regime, conditions
+        beta = H1.imag / sp.X1.imag if sp.pair else (H1 - H2) / sp.delta
+    return np.real(alpha), np.real(beta), sp.regime, conditions
 
 
 def modal_derivatives(u: np.ndarray, trace_hat: float, det_hat: float):
@@ -530,22 +552,14 @@ def modal_derivatives(u: np.ndarray, trace_hat: float, det_hat: float):
     (the ``"confluent"`` regime) these lose ``(scale/delta)^2`` digits, so ``None`` is returned and the
     caller differentiates numerically.
     """
-    disc_hat = trace_hat * trace_hat - 4.0 * det_hat
-    X1, X2 = _eigenvalues(trace_hat, det_hat, disc_hat)
-    if max(abs(X1), abs(X2)) <= SERIES_RADIUS:
+    sp = _split(trace_hat, det_hat)
+    if sp.regime == "series":
         return (*_series_alpha_beta(u, trace_hat, det_hat), *_series_alpha_beta_derivatives(u, trace_hat, det_hat))
-    delta = complex(0.0, -math.sqrt(-disc_hat)) if disc_hat < 0 else complex(-math.sqrt(disc_hat))
-    if abs(delta) <= CONFLUENT_RATIO * 2.0 * math.sqrt(abs(trace_hat / 2.0)):
+    if sp.regime == "confluent":
         return None
-    pair = X1.imag != 0.0
-
-    def h_and_dh(X):
-        if abs(X) <= SERIES_RADIUS:
-            return _h_series_single(u, X), _dh_series_single(u, X)
-        return _h_bessel(u, X), _dh_bessel(u, X)
-
-    H1, dH1 = h_and_dh(X1)
-    H2, dH2 = (np.conj(H1), np.conj(dH1)) if pair else h_and_dh(X2)
+    X1, X2, delta = sp.X1, sp.X2, sp.delta
+    H1, dH1 = _h_and_dh(u, X1)
+    H2, dH2 = (np.conj(H1), np.conj(dH1)) if sp.pair else _h_and_dh(u, X2)
     beta = (H1 - H2) / delta
     alpha_T = (X1 * dH1 - X2 * dH2) / (2.0 * delta)
     alpha_D = -(dH1 - dH2) / (2.0 * delta)

@@ -59,9 +59,6 @@ __all__ = ["Sample", "ModelFit", "FitResult", "fit_samples", "KAPPA_HAT_MAX"]
 #: Upper bound of ``kappa r_out^2``: ``omega r_out <= 100``, i.e. at most ~16
 #: wavelengths across the disk, more than 50 bins resolve.
 KAPPA_HAT_MAX = 1e4
-#: Global stage: grid over the eigenvalues of ``A r_out^2``, as ``sqrt(det)`` (log-spaced; ``kappa r_out^2``
-#: from ~0.3 to ~3000) times the ratio ``trace / sqrt(det) = cos(theta) (3 - nu)/sqrt(2 (1 - nu))``
-#: (|ratio| <= 5 covers |nu| <= 0.9 at every theta).
 #: Global stage (variable projection).  For real eigenvalues the field is a linear combination of two
 #: mode shapes, ``d = c1 b(X1; u) + c2 b(X2; u)`` per component, ``b(X; u) = J1(Z u) - u J1(Z)``,
 #: ``Z = sqrt(X) = omega r_out``; for a complex pair it lies in the span of ``Re b``, ``Im b``.  With the
@@ -76,24 +73,11 @@ GRID_Y = np.array([0.5, 1.0, 2.0, 3.5, 5.0, 7.5, 11.0, 16.0, 24.0, 35.0])
 #: coarse (the shapes vary smoothly with the decay rate b).
 GRID_Z_IMAG = np.array([0.3, 1.0, 2.2, 4.0])
 GRID_Z_COMPLEX_MAX = 25.0
-#: Candidate eigenvalue pairs (local minima of the pair scan, best first) passed to the 3-amplitude mapping.
+#: Candidate eigenvalue pairs (local minima of the pair scan, best first) passed to the exact-model scan.
 N_CANDIDATES = 24
+
 _GRID_Z_REAL = np.arange(GRID_Z_STEP, GRID_Z_MAX + 1e-9, GRID_Z_STEP)
 _GRID_Z_COMPLEX = (_GRID_Z_REAL[_GRID_Z_REAL <= GRID_Z_COMPLEX_MAX][:, None] + 1j * GRID_Z_IMAG[None, :]).ravel()
-_SHAPE_CACHE: dict = {}
-_SHAPE_CACHE_SIZE = 4  # radius grids kept: repeated fits on the same bins (bootstrap, ensembles) reuse them
-
-
-def _cached_mode_shapes(u: np.ndarray):
-    """The three families of grid mode shapes for radii ``u``, memoised on the bytes of ``u``."""
-    key = u.tobytes()
-    shapes = _SHAPE_CACHE.get(key)
-    if shapes is None:
-        if len(_SHAPE_CACHE) >= _SHAPE_CACHE_SIZE:
-            _SHAPE_CACHE.pop(next(iter(_SHAPE_CACHE)))
-        shapes = _SHAPE_CACHE[key] = (_mode_shapes(u, _GRID_Z_REAL, False), _mode_shapes(u, GRID_Y, True),
-                                      _mode_shapes(u, _GRID_Z_COMPLEX, False))
-    return shapes
 #: Local fits start from the elastic optimum, the N_REFINE best grid candidates by exact chi2 and the
 #: N_RELAXED best by relaxed chi2.
 N_REFINE = 2
@@ -110,6 +94,20 @@ AGREE_CHI2 = 1e-3
 NU_BOUND = 1 - 1e-9
 #: A residual for parameters exactly at a resonance (no solution): large, finite.
 RESONANT_RESIDUAL = 1e8
+_SHAPE_CACHE: dict = {}
+_SHAPE_CACHE_SIZE = 4  # radius grids kept: repeated fits on the same bins (bootstrap, ensembles) reuse them
+
+
+def _cached_mode_shapes(u: np.ndarray):
+    """The three families of grid mode shapes for radii ``u``, memoised on the bytes of ``u``."""
+    key = u.tobytes()
+    shapes = _SHAPE_CACHE.get(key)
+    if shapes is None:
+        if len(_SHAPE_CACHE) >= _SHAPE_CACHE_SIZE:
+            _SHAPE_CACHE.pop(next(iter(_SHAPE_CACHE)))
+        shapes = _SHAPE_CACHE[key] = (_mode_shapes(u, _GRID_Z_REAL, False), _mode_shapes(u, GRID_Y, True),
+                                      _mode_shapes(u, _GRID_Z_COMPLEX, False))
+    return shapes
 
 
 @dataclass(frozen=True)
@@ -210,6 +208,10 @@ class _Problem:
         self.w = np.concatenate([np.concatenate([1 / s.sigma_r, 1 / s.sigma_theta]) for s in samples])
         self.sizes = [s.r.size for s in samples]
         self.n = self.y.size
+        # positions of the d_r and d_theta entries in the interleaved vectors (see _split)
+        index = self._split(np.arange(self.r.size), np.arange(self.r.size) + self.r.size)
+        self.rows_r = np.nonzero(index < self.r.size)[0]
+        self.rows_t = np.nonzero(index >= self.r.size)[0]
 
     def _split(self, d_r, d_t):
         """Interleave per-sample blocks: ``[d_r(sample 0), d_theta(sample 0), d_r(sample 1), ...]``."""
@@ -295,12 +297,8 @@ def _information(chi2, k, n):
 
 def fit_elastic(problem: _Problem) -> ModelFit:
     """Closed-form weighted least squares for ``a = 1 + nu`` (``d_theta`` model is 0)."""
-    shape_parts, start = [], 0
     base = gen.elastic_displacement(problem.r, 0.0, problem.R, problem.r_out)  # (1 + nu) = 1
-    for m in problem.sizes:
-        shape_parts += [base[start:start + m], np.zeros(m)]
-        start += m
-    f = np.concatenate(shape_parts) * problem.w
+    f = problem._split(base, np.zeros_like(base)) * problem.w
     y = problem.y * problem.w
     ff = float(f @ f)
     a = float(f @ y) / ff
@@ -409,13 +407,8 @@ def _grid_starts(problem: _Problem):
        :func:`~oddgrowth.numerics.bessel_solution.modal_coefficients`, once) is scanned over ``nu`` and
        the sign of ``kappa_o`` (:func:`_best_on_eigenvalues`): the starts carry true chi2 values.
     """
-    u = problem.r / problem.r_out
-    rows_r, rows_t, start = [], [], 0
-    for m in problem.sizes:
-        rows_r.append(np.arange(start, start + m))
-        rows_t.append(np.arange(start + m, start + 2 * m))
-        start += 2 * m
-    rows_r, rows_t = np.concatenate(rows_r), np.concatenate(rows_t)
+    u = problem.u
+    rows_r, rows_t = problem.rows_r, problem.rows_t
     w_r, w_t = problem.w[rows_r], problem.w[rows_t]
     y_r, y_t = problem.y[rows_r] * w_r, problem.y[rows_t] * w_t
 
@@ -474,7 +467,7 @@ def _free_scale(p):
 
 
 def fit_odd(problem: _Problem, elastic: ModelFit) -> ModelFit:
-    """Multi-start bounded least squares in the Cartesian screening ``(kappa_e, kappa_o) r_out^2`` and ``nu``.
+    """Multi-start Levenberg-Marquardt in the Cartesian screening ``(kappa_e, kappa_o) r_out^2`` and ``nu``.
 
     The model is analytic in ``(kappa_e, kappa_o)`` (trace, determinant and the column of ``A`` are
     polynomials in them), so ``kappa = 0`` is an ordinary interior point, and uncertainties are computed
@@ -484,6 +477,7 @@ def fit_odd(problem: _Problem, elastic: ModelFit) -> ModelFit:
     upper = np.array([KAPPA_HAT_MAX, KAPPA_HAT_MAX, NU_BOUND])
     starts = [(0.0, 0.0, elastic.params["nu"])]
     starts += [(ke, ko, nu) for _, ke, ko, nu in _grid_starts(problem)]
+
     def local_fit(x0, max_nfev):
         """Levenberg-Marquardt (MINPACK) in ``(kappa_e, kappa_o, b)``, ``nu = NU_BOUND tanh(b)``: unconstrained."""
         nu0 = float(np.clip(x0[2], -0.999, 0.999)) / NU_BOUND

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import math
 import os
+
+from .cli import parse_float
 
 
 class BinWidth(float):
@@ -35,16 +36,6 @@ def add_input_arguments(p):
     p.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (default 0)")
 
 
-def _number(flag, text, *, positive=True):
-    try:
-        value = float(text)
-    except ValueError:
-        raise ValueError(f"--{flag}={text!r} is not a number") from None
-    if not math.isfinite(value) or (positive and value <= 0):
-        raise ValueError(f"--{flag}={text!r} must be a finite number{' > 0' if positive else ''}")
-    return value
-
-
 def _integer(flag, text, minimum):
     try:
         value = int(text)
@@ -56,17 +47,17 @@ def _integer(flag, text, minimum):
 
 
 def parse_scene_options(args):
-    R = None if args.R is None else _number("R", args.R)
-    r_out = None if args.r_out is None else _number("r-out", args.r_out)
+    R = None if args.R is None else parse_float("R", args.R, positive=True)
+    r_out = None if args.r_out is None else parse_float("r-out", args.r_out, positive=True)
     center = None
     if args.center is not None:
         parts = args.center.split(",")
         if len(parts) != 2:
             raise ValueError(f"--center={args.center!r} must be two numbers X,Y")
-        center = [_number("center", x, positive=False) for x in parts]
+        center = [parse_float("center", x) for x in parts]
     bins = _integer("bins", args.bins, 1)
     if getattr(args, "bin_width", None) is not None:
-        bins = BinWidth(_number("bin-width", args.bin_width))
+        bins = BinWidth(parse_float("bin-width", args.bin_width, positive=True))
     bootstrap = _integer("bootstrap", args.bootstrap, 0)
     if bootstrap == 1:
         raise ValueError("--bootstrap=1 must be 0 (naive errors) or >= 2")

@@ -3,27 +3,15 @@
 from __future__ import annotations
 
 import json
-import math
 
-
-def _float(name):
-    def parse(text):
-        try:
-            value = float(text)
-        except ValueError:
-            raise ValueError(f"--{name}={text!r} is not a number") from None
-        if not math.isfinite(value):
-            raise ValueError(f"--{name}={text!r} is not finite; it must be a finite real number")
-        return value
-
-    return parse
+from .cli import parse_float
 
 
 def _radii(text):
     parts = [p.strip() for p in text.split(",")]
     if not parts or any(p == "" for p in parts):
         raise ValueError(f"--r={text!r} is not a comma-separated list of numbers")
-    return [_float("r")(p) for p in parts]
+    return [parse_float("r", p) for p in parts]
 
 
 def add_parser(subparsers):
@@ -48,7 +36,7 @@ def run(args) -> int:
     from .numerics.bessel_solution import solve
     from .theory.scene import Scene
 
-    params = {name: _float(flag)(getattr(args, name)) for name, flag in
+    params = {name: parse_float(flag, getattr(args, name)) for name, flag in
               (("kappa", "kappa"), ("theta", "theta"), ("nu", "nu"), ("R", "R"), ("r_out", "r-out"))}
     scene = Scene.from_params(**params)
     if args.r is not None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import sys
 
 #: verb -> module providing ``add_parser(subparsers)``
@@ -25,6 +26,19 @@ VERBS = {
 
 class CliError(Exception):
     """A user error: printed as one line, exit status 2."""
+
+
+def parse_float(flag: str, text: str, *, positive: bool = False) -> float:
+    """``--flag`` value as a finite float (``> 0`` if ``positive``); errors name the flag and the value."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"--{flag}={text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise ValueError(f"--{flag}={text!r} is not finite; it must be a finite real number")
+    if positive and not value > 0:
+        raise ValueError(f"--{flag}={text!r} must be > 0")
+    return value
 
 
 class _Parser(argparse.ArgumentParser):

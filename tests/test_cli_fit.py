@@ -107,10 +107,11 @@ def test_ensemble_fit(tmp_path):
     (["{npz}", "--bins", "0"], "--bins=0 must be >= 1"),
     (["{npz}", "--bins", "3"], "odd.npz: 3 bins; need at least 4"),
     (["{npz}", "--bins", "10", "--bin-width", "2"], "not allowed with argument"),
-    (["{npz}", "--bin-width", "-1"], "--bin-width='-1' must be a finite number > 0"),
+    (["{npz}", "--bin-width", "-1"], "--bin-width='-1' must be > 0"),
     (["{npz}", "--bootstrap", "1"], "--bootstrap=1 must be 0"),
     (["{npz}", "--center", "1"], "--center='1' must be two numbers X,Y"),
-    (["{npz}", "--R", "-3"], "--R='-3' must be a finite number > 0"),
+    (["{npz}", "--R", "-3"], "--R='-3' must be > 0"),
+    (["{npz}", "--R", "nan"], "--R='nan' is not finite"),
     (["{npz}", "--R", "30"], "must be > r_out/2"),
     (["{npz}", "--r-out", "0.5"], "bin(s) with >= 10 particles"),
 ])

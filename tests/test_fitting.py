@@ -12,9 +12,10 @@ from oddgrowth.numerics.bessel_solution import displacement
 from oddgrowth.numerics.fitting import Sample, fit_samples
 from oddgrowth.numerics.pipeline import fit_datasets, model_curves
 from oddgrowth.numerics.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles
+from oddgrowth.theory.material import double_root_theta
 
 R, RO = R_PAPER, R_OUT_PAPER
-THETA_DR = 0.5345268685837521  # double root at nu = 0.35: (3 - nu)^2 cos^2 = 8 (1 - nu)
+THETA_DR = double_root_theta(0.35)
 K_RES = 0.0026101281141553593  # J1(omega r_out) = 0 at theta = 0, nu = 0.35 (first zero)
 
 CASES = {

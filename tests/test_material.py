@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from oddgrowth.theory.material import Material, rotation
+from oddgrowth.theory.material import Material, double_root_theta, rotation
 
 
 def test_lam_and_screening_tensor():
@@ -65,3 +65,11 @@ def test_rejects_non_numbers_and_booleans():
         Material(nu=True)
     with pytest.raises(TypeError, match="kappa=None is not a real number"):
         Material(nu=0.1, kappa=None)
+
+
+def test_double_root_theta_zeroes_the_discriminant():
+    for nu in (-0.9, 0.0, 0.35, 0.95):
+        m = Material(nu=nu, kappa=1.0, theta=double_root_theta(nu))
+        assert abs(m.double_root_discriminant) < 1e-14
+        mu_m, mu_p = m.omega_sq
+        assert abs(mu_m - mu_p) < 1e-6 * abs(mu_p)

@@ -40,13 +40,24 @@ import numpy as np
 
 from . import _validate
 
-__all__ = ["Material", "rotation"]
+__all__ = ["Material", "double_root_theta", "rotation"]
 
 
 def rotation(theta: float) -> np.ndarray:
     """``Rot(theta) = [[cos, -sin], [sin, cos]]`` (main-text sign convention)."""
     c, s = math.cos(theta), math.sin(theta)
     return np.array([[c, -s], [s, c]])
+
+
+def double_root_theta(nu: float) -> float:
+    """The odd phase in ``[0, pi/2)`` of the double root ``(3 - nu)^2 cos^2(theta) = 8 (1 - nu)``.
+
+    Examples
+    --------
+    >>> round(double_root_theta(0.35), 10)
+    0.5345268686
+    """
+    return math.acos(math.sqrt(8.0 * (1.0 - nu)) / (3.0 - nu))
 
 
 @dataclass(frozen=True)
