@@ -45,9 +45,16 @@ def ode_residual(v: sp.Matrix, dphi: sp.Expr, lam_value=lam, Gamma=None) -> sp.M
 
 @functools.lru_cache(maxsize=None)
 def polar_operator():
-    """``(F_r, F_theta)`` of ``Lap d + lam grad(div d - phi) + Gamma d`` for the axisymmetric ansatz (Cartesian route)."""
+    """``(F_r, F_theta, angle_free, d_r, d_theta, phi)`` of ``Lap d + lam grad(div d - phi) + Gamma d``.
+
+    The Cartesian operator is applied to the axisymmetric ansatz and projected on ``e_r``, ``e_theta``.
+    The polar angle enters through the rational parametrisation ``cos = (1 - q^2)/(1 + q^2)``,
+    ``sin = 2q/(1 + q^2)``, so that its disappearance is an exact rational identity (``cancel``), not a
+    trigonometric simplification whose run time depends on term order.  ``F_r``, ``F_theta`` are returned
+    at ``q = 0``; ``angle_free`` says whether they are the same for every ``q``.
+    """
     x, y = sp.symbols("x y", real=True)
-    t = sp.Symbol("vartheta", real=True)
+    q = sp.Symbol("q", real=True)
     d_r, d_t, phi = sp.Function("d_r"), sp.Function("d_theta"), sp.Function("phi")
     rho = sp.sqrt(x**2 + y**2)
     dx = d_r(rho) * x / rho - d_t(rho) * y / rho
@@ -60,10 +67,12 @@ def polar_operator():
 
     def to_polar(e):
         e = e.replace(lambda a: a.is_Pow and a.base == x**2 + y**2, lambda a: r ** (2 * a.exp)).doit()
-        e = e.subs({x: r * sp.cos(t), y: r * sp.sin(t)})
-        return sp.trigsimp(sp.expand(e))
+        return sp.cancel(e.subs({x: r * (1 - q**2) / (1 + q**2), y: r * 2 * q / (1 + q**2)}))
 
-    return to_polar(Fr), to_polar(Ft), d_r(r), d_t(r), phi(r)
+    Fr_q, Ft_q = to_polar(Fr), to_polar(Ft)
+    Fr0, Ft0 = sp.expand(Fr_q.subs(q, 0)), sp.expand(Ft_q.subs(q, 0))
+    angle_free = sp.cancel(Fr_q - Fr0) == 0 and sp.cancel(Ft_q - Ft0) == 0
+    return Fr0, Ft0, angle_free, d_r(r), d_t(r), phi(r)
 
 
 def source_exact() -> sp.Expr:
@@ -78,7 +87,7 @@ def source_leading() -> sp.Expr:
 
 
 def _body(step: Step) -> None:
-    Fr, Ft, d_r, d_t, phi = polar_operator()
+    Fr, Ft, angle_free, d_r, d_t, phi = polar_operator()
     v = sp.Matrix([d_r, d_t])
     expected = ode_residual(v, sp.diff(phi, r))
     step.symbolic_zero(
@@ -88,7 +97,7 @@ def _body(step: Step) -> None:
     )
     step.symbolic_true(
         "polar: the projected equations do not depend on the polar angle",
-        lambda: not (Fr.has(sp.Symbol("vartheta", real=True)) or Ft.has(sp.Symbol("vartheta", real=True))),
+        lambda: angle_free,
     )
     eps, rho = metric.eps, metric.rho
     exact = source_exact()
