@@ -7,10 +7,10 @@ Each case draws ``(kappa, theta, nu)`` over the admissible box (``kappa r_out^2`
 cases, else log-uniform on [0.1, 1000]; ``theta`` uniform on (-pi, pi]; ``nu`` uniform on [-0.9, 0.9])
 plus hard cases (within 1e-3 of the double root, tiny ``kappa``, within 1-3 % of a resonance), makes
 N = 15000 particles of the paper's scene (R = 450, r_out = 75) with per-particle noise of half the
-largest displacement (``oddgrowth.numerics.synthetic``), bins them into 50 bins with naive errors
+largest displacement (``oddgrowth.analysis.synthetic``), bins them into 50 bins with naive errors
 (the noise is independent here, so naive errors are the right ones) and fits:
 
-* ``oddgrowth``: :func:`oddgrowth.numerics.fitting.fit_samples` (global search + analytic Jacobians);
+* ``oddgrowth``: :func:`oddgrowth.analysis.fitting.fit_samples` (global search + analytic Jacobians);
 * baseline: ``scipy.optimize.curve_fit`` of the paper's printed formula
   (:func:`oddgrowth.paper_formula`) with finite-difference derivatives from one default start
   ``(kappa, theta, nu) = (0.01, 0.3, 0.3)``, bounds ``kappa >= 0``, ``|nu| < 1``.
@@ -43,10 +43,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _report import machine_line, write_section  # noqa: E402
 
 from oddgrowth.numerics.bessel_solution import displacement  # noqa: E402
-from oddgrowth.numerics.fitting import Sample, fit_samples  # noqa: E402
+from oddgrowth.analysis.fitting import Sample, fit_samples  # noqa: E402
 from oddgrowth.numerics.paper_formula import paper_formula  # noqa: E402
-from oddgrowth.numerics.profiles import radial_components, radial_profile  # noqa: E402
-from oddgrowth.numerics.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles  # noqa: E402
+from oddgrowth.analysis.profiles import radial_components, radial_profile  # noqa: E402
+from oddgrowth.analysis.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles  # noqa: E402
 from oddgrowth.theory.errors import ResonanceError  # noqa: E402
 from oddgrowth.theory.material import double_root_theta  # noqa: E402
 
@@ -144,7 +144,7 @@ def bootstrap_calibration(n_real=12, bins=20):
     radius 6); the true scatter is the standard deviation of the bin means over ``n_real`` independent
     realisations; bins near r = 0 and r_out (where the swirls vanish) are left out.
     """
-    from oddgrowth.numerics.profiles import sector_bootstrap
+    from oddgrowth.analysis.profiles import sector_bootstrap
 
     rows = []
     for n_sectors in (8, 16):

@@ -1,6 +1,6 @@
 """Plot a fit: binned data with error bars and both model curves, for d_r and d_theta.
 
-Only plots; the curves come from :func:`oddgrowth.numerics.pipeline.model_curves`.
+Only plots; the curves come from :func:`oddgrowth.analysis.pipeline.model_curves`.
 """
 
 from __future__ import annotations
@@ -9,13 +9,13 @@ from ._save import save_png_atomically
 
 
 def plot_fit(fit, path: str) -> str:
-    """Write a two-panel PNG for ``fit`` (a :class:`~oddgrowth.numerics.pipeline.DataFit`) atomically."""
+    """Write a two-panel PNG for ``fit`` (a :class:`~oddgrowth.analysis.pipeline.DataFit`) atomically."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..numerics.pipeline import model_curves
+    from ..analysis.pipeline import model_curves
 
     curves = model_curves(fit)
     fig, axes = plt.subplots(1, 2, figsize=(9, 4.0), constrained_layout=True)

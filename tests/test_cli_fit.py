@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from oddgrowth.numerics.synthetic import synthetic_particles
+from oddgrowth.analysis.synthetic import synthetic_particles
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE / "data" / "readers"))

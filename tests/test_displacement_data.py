@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oddgrowth.numerics.displacement_data import DisplacementData
+from oddgrowth.analysis.displacement_data import DisplacementData
 
 
 def test_valid_data():

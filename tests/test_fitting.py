@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from oddgrowth.numerics import fitting
+from oddgrowth.analysis import fitting
 from oddgrowth.numerics.bessel_solution import displacement
-from oddgrowth.numerics.fitting import Sample, fit_samples
-from oddgrowth.numerics.pipeline import fit_datasets, model_curves
-from oddgrowth.numerics.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles
+from oddgrowth.analysis.fitting import Sample, fit_samples
+from oddgrowth.analysis.pipeline import fit_datasets, model_curves
+from oddgrowth.analysis.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles
 from oddgrowth.theory.material import double_root_theta
 
 R, RO = R_PAPER, R_OUT_PAPER

@@ -1,4 +1,4 @@
-"""``oddgrowth simulate`` (oddgrowth/_cli_simulate.py)."""
+"""``oddgrowth simulate`` (cli/simulate.py)."""
 
 import json
 

@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from oddgrowth.numerics.displacement_data import DisplacementData
-from oddgrowth.numerics.pipeline import fit_datasets, profile_data, scene_of
-from oddgrowth.numerics.synthetic import synthetic_particles
+from oddgrowth.analysis.displacement_data import DisplacementData
+from oddgrowth.analysis.pipeline import fit_datasets, profile_data, scene_of
+from oddgrowth.analysis.synthetic import synthetic_particles
 
 
 def test_scene_from_file_or_options_or_error():

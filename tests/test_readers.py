@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from oddgrowth.numerics import readers
-from oddgrowth.numerics.readers import read_displacements
+from oddgrowth.analysis import readers
+from oddgrowth.analysis.readers import read_displacements
 
 DATA = Path(__file__).resolve().parent / "data" / "readers"
 _spec = importlib.util.spec_from_file_location("make_reader_examples", DATA / "make_examples.py")

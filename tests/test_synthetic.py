@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from oddgrowth.numerics.bessel_solution import displacement
-from oddgrowth.numerics.profiles import radial_components
-from oddgrowth.numerics.synthetic import synthetic_particles
+from oddgrowth.analysis.profiles import radial_components
+from oddgrowth.analysis.synthetic import synthetic_particles
 
 
 def test_noise_free_particles_follow_the_theory():

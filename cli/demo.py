@@ -17,7 +17,7 @@ def add_parser(subparsers):
 def run(args) -> int:
     import numpy as np
 
-    from .paper_figs.representative import SCENES, plot, solve_scenes
+    from ..paper_figs.representative import SCENES, plot, solve_scenes
 
     directory = os.path.dirname(os.path.abspath(args.out))
     if not os.path.isdir(directory):
@@ -33,8 +33,8 @@ def run(args) -> int:
         ))
     path = plot(solutions, args.out)
     # round trip: synthetic particle data of the odd-screened scene (N = 15000, seed 0), fitted back
-    from .numerics.pipeline import fit_datasets
-    from .numerics.synthetic import synthetic_particles
+    from ..analysis.pipeline import fit_datasets
+    from ..analysis.synthetic import synthetic_particles
 
     truth = SCENES[list(SCENES)[1]]
     data = synthetic_particles(kappa=truth["kappa"], theta=truth["theta"], nu=truth["nu"], R=truth["R"],

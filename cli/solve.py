@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from .cli import parse_float
+from . import parse_float
 
 
 def _radii(text):
@@ -33,8 +33,8 @@ def add_parser(subparsers):
 
 
 def run(args) -> int:
-    from .numerics.bessel_solution import solve
-    from .theory.scene import Scene
+    from ..numerics.bessel_solution import solve
+    from ..theory.scene import Scene
 
     params = {name: parse_float(flag, getattr(args, name)) for name, flag in
               (("kappa", "kappa"), ("theta", "theta"), ("nu", "nu"), ("R", "R"), ("r_out", "r-out"))}

@@ -1,6 +1,6 @@
 """Readers of particle displacement data: our MD's NPZ, wide CSV, LAMMPS dumps, particle-tracking CSV.
 
-Every reader returns a :class:`~oddgrowth.numerics.displacement_data.DisplacementData` (matched
+Every reader returns a :class:`~oddgrowth.analysis.displacement_data.DisplacementData` (matched
 positions before and after growth, shape ``[n, 2]``). The single entry point is
 :func:`read_displacements`, which recognises the format from the file:
 

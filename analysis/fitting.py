@@ -16,7 +16,7 @@ samples of the same scene (shared parameters, ``R`` and ``r_out`` given):
     linear in ``1 + nu``, solved in closed form.
 
 Objective: ``chi2 = sum_bins [(model - data)/sigma]^2`` over both components,
-with the errors the caller gives (:mod:`oddgrowth.numerics.pipeline` uses the
+with the errors the caller gives (:mod:`oddgrowth.analysis.pipeline` uses the
 sector bootstrap, which accounts for spatially correlated displacements).
 
 Global strategy (deterministic), for a landscape that is multimodal (Bessel
@@ -51,8 +51,8 @@ import numpy as np
 from scipy import optimize, special
 
 from ..theory.errors import ResonanceError
-from . import _generated as gen
-from .bessel_solution import modal_coefficients, modal_derivatives
+from ..numerics import _generated as gen
+from ..numerics.bessel_solution import modal_coefficients, modal_derivatives
 
 __all__ = ["Sample", "ModelFit", "FitResult", "fit_samples", "KAPPA_HAT_MAX"]
 

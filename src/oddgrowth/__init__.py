@@ -30,10 +30,10 @@ _EXPORTS = {
     "SphereGrowth": "oddgrowth.theory.growth",
     "phi_sphere": "oddgrowth.theory.growth",
     "ResonanceError": "oddgrowth.theory.errors",
-    "read_displacements": "oddgrowth.numerics.readers",
-    "fit_datasets": "oddgrowth.numerics.pipeline",
-    "profile_data": "oddgrowth.numerics.pipeline",
-    "synthetic_particles": "oddgrowth.numerics.synthetic",
+    "read_displacements": "oddgrowth.analysis.readers",
+    "fit_datasets": "oddgrowth.analysis.pipeline",
+    "profile_data": "oddgrowth.analysis.pipeline",
+    "synthetic_particles": "oddgrowth.analysis.synthetic",
 }
 
 __all__ = sorted(_EXPORTS)

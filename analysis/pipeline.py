@@ -1,7 +1,7 @@
 """From particle data to fitted screening parameters: centre, profile, errors, joint and per-sample fits.
 
-``profile_data`` turns one :class:`~oddgrowth.numerics.displacement_data.DisplacementData` into a binned
-:class:`~oddgrowth.numerics.profiles.Profile` with the errors the fit uses; ``fit_datasets`` fits one
+``profile_data`` turns one :class:`~oddgrowth.analysis.displacement_data.DisplacementData` into a binned
+:class:`~oddgrowth.analysis.profiles.Profile` with the errors the fit uses; ``fit_datasets`` fits one
 sample or an ensemble of samples of the same scene (shared parameters) and, for an ensemble, each
 sample alone, to report the sample-to-sample spread and the handedness of each sample.
 
@@ -221,7 +221,7 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=50, bootstra
 
 def model_curves(fit: DataFit, n: int = 300) -> dict:
     """Both fitted models on ``n`` radii over ``[0, r_out]`` (for plots): ``{"r", "odd": (d_r, d_t), "elastic": ...}``."""
-    from .bessel_solution import displacement
+    from ..numerics.bessel_solution import displacement
 
     R, r_out = fit.joint.R, fit.joint.r_out
     r = np.linspace(0.0, r_out, n)

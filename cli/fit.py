@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from ._cli_data import add_input_arguments, check_output_path, parse_scene_options, read_inputs
+from ._data import add_input_arguments, check_output_path, parse_scene_options, read_inputs
 
 
 def add_parser(subparsers):
@@ -22,7 +22,7 @@ def _fmt(value, err):
 
 
 def run(args) -> int:
-    from .numerics.pipeline import fit_datasets
+    from ..analysis.pipeline import fit_datasets
 
     R, r_out, center, bins, bootstrap = parse_scene_options(args)
     if args.plot:
@@ -31,7 +31,7 @@ def run(args) -> int:
     fit = fit_datasets(datasets, R=R, r_out=r_out, center=center, bins=bins, bootstrap=bootstrap, seed=args.seed)
     doc = fit.to_dict()
     if args.plot:
-        from .paper_figs.fit_plot import plot_fit
+        from ..paper_figs.fit_plot import plot_fit
 
         doc["plot"] = plot_fit(fit, args.plot)
     if args.json:

@@ -8,7 +8,7 @@ import json
 import os
 import tempfile
 
-from ._cli_data import add_input_arguments, check_output_path, parse_scene_options, read_inputs
+from ._data import add_input_arguments, check_output_path, parse_scene_options, read_inputs
 
 
 def add_parser(subparsers):
@@ -25,7 +25,7 @@ COLUMNS = ("sample", "r_lo", "r_hi", "r_mean", "count", "d_r", "se_r", "sigma_r"
 
 
 def run(args) -> int:
-    from .numerics.pipeline import profile_data, scene_of
+    from ..analysis.pipeline import profile_data, scene_of
 
     _R, r_out, center, bins, bootstrap = parse_scene_options(args)
     if args.csv:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 
-from .cli import parse_float
+from . import parse_float
 
 
 class BinWidth(float):
@@ -66,7 +66,7 @@ def parse_scene_options(args):
 
 def read_inputs(args):
     """The datasets named on the command line (errors name the file)."""
-    from .numerics.readers import read_displacements
+    from ..analysis.readers import read_displacements
 
     if args.after is not None and len(args.after) != len(args.inputs):
         raise ValueError(f"--after given {len(args.after)} time(s) for {len(args.inputs)} INPUT(s); give one per INPUT")

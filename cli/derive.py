@@ -24,7 +24,7 @@ def add_parser(subparsers):
 
 
 def run(args) -> int:
-    from .derivations import report as rep
+    from ..derivations import report as rep
 
     result = rep.run_all()
     if args.write_errata is not None:

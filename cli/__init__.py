@@ -15,12 +15,12 @@ import sys
 
 #: verb -> module providing ``add_parser(subparsers)``
 VERBS = {
-    "solve": "oddgrowth._cli_solve",
-    "demo": "oddgrowth._cli_demo",
-    "simulate": "oddgrowth._cli_simulate",
-    "derive": "oddgrowth._cli_derive",
-    "profile": "oddgrowth._cli_profile",
-    "fit": "oddgrowth._cli_fit",
+    "solve": "oddgrowth.cli.solve",
+    "demo": "oddgrowth.cli.demo",
+    "simulate": "oddgrowth.cli.simulate",
+    "derive": "oddgrowth.cli.derive",
+    "profile": "oddgrowth.cli.profile",
+    "fit": "oddgrowth.cli.fit",
 }
 
 
@@ -60,7 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    from .theory.errors import ResonanceError
+    from ..theory.errors import ResonanceError
 
     try:
         args = build_parser().parse_args(argv)

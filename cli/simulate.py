@@ -53,8 +53,8 @@ def run(args: argparse.Namespace) -> int:
     import os
     import sys
 
-    from .numerics.md import protocol
-    from .numerics.md.relax import RelaxationError
+    from ..numerics.md import protocol
+    from ..numerics.md.relax import RelaxationError
 
     n = args.N
     if args.initial is not None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .bessel_solution import displacement
+from ..numerics.bessel_solution import displacement
 from .displacement_data import DisplacementData
 
 #: Paper scene and particle count.
