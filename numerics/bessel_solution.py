@@ -86,7 +86,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import special
 
-from ..theory import _validate
+from ..theory import validate
 from ..theory.errors import ResonanceError
 from ..theory.material import Material
 from . import _generated as gen
@@ -412,9 +412,9 @@ def solve(r, *, kappa: float, theta: float, nu: float, R: float, r_out: float) -
     ('elastic', [0.0, 0.043945, 0.0])
     """
     material = Material(nu=nu, kappa=kappa, theta=theta)
-    r_out = _validate.positive("r_out", r_out)
-    R = _validate.curvature_radius(R, r_out)
-    r_arr = _validate.radii(r, r_out)
+    r_out = validate.positive("r_out", r_out)
+    R = validate.curvature_radius(R, r_out)
+    r_arr = validate.radii(r, r_out)
     return evaluate_unchecked(r_arr, material.kappa, material.theta, material.nu, R, r_out)
 
 

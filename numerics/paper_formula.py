@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import special
 
-from ..theory import _validate
+from ..theory import validate
 from ..theory.material import Material
 
 __all__ = ["paper_formula"]
@@ -53,9 +53,9 @@ def paper_formula(r, *, kappa: float, theta: float, nu: float, R: float, r_out: 
     """
     m = Material(nu=nu, kappa=kappa, theta=theta)
     kappa, theta, nu = m.kappa, m.theta, m.nu
-    r_out = _validate.positive("r_out", r_out)
-    R = _validate.curvature_radius(R, r_out)
-    r = _validate.radii(r, r_out)
+    r_out = validate.positive("r_out", r_out)
+    R = validate.curvature_radius(R, r_out)
+    r = validate.radii(r, r_out)
     lam = (1 + nu) / (1 - nu)
     with np.errstate(all="ignore"):
         root = np.sqrt(complex((lam + 2) ** 2 * np.cos(theta) ** 2 - 4 * (lam + 1)))

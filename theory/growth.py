@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _validate
+from . import validate
 
 __all__ = ["sphere_c", "phi_sphere", "phi_sphere_leading", "dphi_dr", "SphereGrowth"]
 
@@ -47,8 +47,8 @@ def sphere_c(R: float, r_out: float) -> float:
     >>> round(sphere_c(450.0, 75.0), 12)  # sqrt(4 - 1/36)
     1.993043457184
     """
-    r_out = _validate.positive("r_out", r_out)
-    R = _validate.curvature_radius(R, r_out)
+    r_out = validate.positive("r_out", r_out)
+    R = validate.curvature_radius(R, r_out)
     eps = r_out / R
     return float(np.sqrt((2.0 - eps) * (2.0 + eps)))
 
@@ -80,8 +80,8 @@ def phi_sphere(r, R: float, r_out: float) -> np.ndarray:
 
 def phi_sphere_leading(r, R: float, r_out: float) -> np.ndarray:
     """Leading-order ``phi = 1 + r_out^2/(4 R^2) - r^2/(2 R^2)`` for ``r_out << R``."""
-    r_out = _validate.positive("r_out", r_out)
-    R = _validate.curvature_radius(R, r_out)
+    r_out = validate.positive("r_out", r_out)
+    R = validate.curvature_radius(R, r_out)
     r = np.asarray(r, dtype=float)
     return 1.0 + (0.25 * r_out**2 - 0.5 * r**2) / R**2
 
@@ -92,8 +92,8 @@ def dphi_dr(r, R: float, r_out: float, order: str = "exact") -> np.ndarray:
     ``order="exact"`` gives ``-16 c^2 r / (R^2 (c^2 + (r/R)^2)^3)``;
     ``order="leading"`` gives ``-r / R^2`` (paper App. C).  Units 1/length.
     """
-    r_out = _validate.positive("r_out", r_out)
-    R = _validate.curvature_radius(R, r_out)
+    r_out = validate.positive("r_out", r_out)
+    R = validate.curvature_radius(R, r_out)
     r = np.asarray(r, dtype=float)
     if order == "leading":
         return -r / R**2
@@ -115,9 +115,9 @@ class SphereGrowth:
     r_out: float
 
     def __post_init__(self):
-        r_out = _validate.positive("r_out", self.r_out)
+        r_out = validate.positive("r_out", self.r_out)
         object.__setattr__(self, "r_out", r_out)
-        object.__setattr__(self, "R", _validate.curvature_radius(self.R, r_out))
+        object.__setattr__(self, "R", validate.curvature_radius(self.R, r_out))
 
     @property
     def c(self) -> float:

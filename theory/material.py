@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _validate
+from . import validate
 
 __all__ = ["Material", "double_root_theta", "rotation"]
 
@@ -85,10 +85,10 @@ class Material:
     theta: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "nu", _validate.open_interval("nu", self.nu, -1.0, 1.0))
-        object.__setattr__(self, "kappa", _validate.non_negative("kappa", self.kappa))
-        theta = _validate.real_scalar("theta", self.theta)
-        object.__setattr__(self, "theta", _validate.wrap_angle(theta))
+        object.__setattr__(self, "nu", validate.open_interval("nu", self.nu, -1.0, 1.0))
+        object.__setattr__(self, "kappa", validate.non_negative("kappa", self.kappa))
+        theta = validate.real_scalar("theta", self.theta)
+        object.__setattr__(self, "theta", validate.wrap_angle(theta))
 
     @property
     def lam(self) -> float:

@@ -63,7 +63,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...theory import _validate
+from ...theory import validate
 
 __all__ = [
     "KN_PAPER",
@@ -128,13 +128,13 @@ class Disks:
             raise ValueError(f"radii min={float(radii.min())!r} must be finite and > 0")
         radii.setflags(write=False)
         object.__setattr__(self, "radii", radii)
-        rc = _validate.positive("container_radius", self.container_radius)
+        rc = validate.positive("container_radius", self.container_radius)
         if not rc > radii.max():
             raise ValueError(f"container_radius={rc!r} must exceed the largest radius {float(radii.max())!r}")
         object.__setattr__(self, "container_radius", rc)
-        object.__setattr__(self, "kn", _validate.positive("Kn", self.kn))
-        object.__setattr__(self, "gamma_n", _validate.non_negative("gamma_n", self.gamma_n))
-        object.__setattr__(self, "mass", _validate.positive("mass", self.mass))
+        object.__setattr__(self, "kn", validate.positive("Kn", self.kn))
+        object.__setattr__(self, "gamma_n", validate.non_negative("gamma_n", self.gamma_n))
+        object.__setattr__(self, "mass", validate.positive("mass", self.mass))
         if self.wall_convention not in WALL_CONVENTIONS:
             raise ValueError(f"wall_convention={self.wall_convention!r} is not one of {sorted(WALL_CONVENTIONS)}")
 

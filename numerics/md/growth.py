@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...theory import _validate
+from ...theory import validate
 from ...theory.growth import phi_sphere, sphere_c
 
 __all__ = ["DEFAULT_GROWTH_EXPONENT", "GrowthResult", "grow"]
@@ -65,8 +65,8 @@ def grow(positions, radii, R: float, r_out: float, growth_exponent: float = DEFA
     """
     positions = np.asarray(positions, dtype=float)
     radii = np.asarray(radii, dtype=float)
-    growth_exponent = _validate.real_scalar("growth_exponent", growth_exponent)
-    r_out = _validate.positive("r_out", r_out)
+    growth_exponent = validate.real_scalar("growth_exponent", growth_exponent)
+    r_out = validate.positive("r_out", r_out)
     c = sphere_c(R, r_out)  # validates R > r_out/2
     r = np.hypot(positions[:, 0] - center[0], positions[:, 1] - center[1])
     factors = phi_sphere(r, R, r_out) ** growth_exponent

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...theory import _validate
+from ...theory import validate
 from .forces import effective_radius
 
 __all__ = ["DEFAULT_SKIN", "NeighborList", "build", "needs_rebuild", "update", "brute_force_pairs"]
@@ -121,7 +121,7 @@ def build(positions, radii, skin: float = DEFAULT_SKIN, builds: int = 1) -> Neig
 
     positions = np.asarray(positions, dtype=float)
     radii = np.asarray(radii, dtype=float)
-    skin = _validate.non_negative("skin", skin)
+    skin = validate.non_negative("skin", skin)
     cutoff = 2.0 * radii.max() + skin
     pairs = cKDTree(positions).query_pairs(cutoff, output_type="ndarray").astype(np.int64)
     if pairs.size:

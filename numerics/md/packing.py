@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ...theory import _validate
+from ...theory import validate
 from . import neighbors
 from .forces import Disks, pressures
 
@@ -82,7 +82,7 @@ def radii_cycle(n: int, radius_values=PAPER_RADII) -> np.ndarray:
 
 def container_radius_for(radii, packing_fraction: float) -> float:
     """``Rc`` such that ``sum R_i^2 / Rc^2 = packing_fraction``."""
-    packing_fraction = _validate.open_interval("packing_fraction", packing_fraction, 0.0, 1.0)
+    packing_fraction = validate.open_interval("packing_fraction", packing_fraction, 0.0, 1.0)
     return float(np.sqrt(np.sum(np.asarray(radii) ** 2) / packing_fraction))
 
 
@@ -187,9 +187,9 @@ class CompressionState:
     pressures: list = field(default_factory=list)
 
     def __post_init__(self):
-        self.target = _validate.positive("pressure", self.target)
-        self.pressure_rtol = _validate.open_interval("pressure_rtol", self.pressure_rtol, 0.0, 1.0)
-        self.bracket_step = _validate.open_interval("bracket_step", self.bracket_step, 0.0, 0.5)
+        self.target = validate.positive("pressure", self.target)
+        self.pressure_rtol = validate.open_interval("pressure_rtol", self.pressure_rtol, 0.0, 1.0)
+        self.bracket_step = validate.open_interval("bracket_step", self.bracket_step, 0.0, 0.5)
 
     def record(self, phi: float, pressure: float) -> None:
         self.phis.append(float(phi))

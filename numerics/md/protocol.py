@@ -42,7 +42,7 @@ from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 
-from ...theory import _validate
+from ...theory import validate
 from . import forces, growth, neighbors, packing, relax
 from .relax import RelaxationError
 
@@ -102,31 +102,31 @@ class SimulationParameters:
             raise ValueError(f"N={self.N!r} must be an integer >= 2")
         object.__setattr__(self, "N", int(self.N))
         if self.pressure is not None:
-            _validate.positive("pressure", self.pressure)
+            validate.positive("pressure", self.pressure)
         if isinstance(self.seed, bool) or int(self.seed) != self.seed or self.seed < 0:
             raise ValueError(f"seed={self.seed!r} must be an integer >= 0")
         if self.R is not None:
-            R = _validate.positive("R", self.R)
+            R = validate.positive("R", self.R)
             r_nom = packing.nominal_r_out(self.N)
             if not R > r_nom / 2:
                 raise ValueError(f"R={R!r} must be > r_out/2 (r_out ~ {r_nom:.4g} for N={self.N})")
-        elif not _validate.real_scalar("R_ratio", self.R_ratio) > 0.5:
+        elif not validate.real_scalar("R_ratio", self.R_ratio) > 0.5:
             raise ValueError(f"R_ratio={self.R_ratio!r} must be > 0.5 (R > r_out/2)")
         relax.check_f_tol(self.f_tol)
         if self.relax not in relax.METHODS:
             raise ValueError(f"relax={self.relax!r} is not one of {list(relax.METHODS)}")
-        _validate.real_scalar("growth_exponent", self.growth_exponent)
+        validate.real_scalar("growth_exponent", self.growth_exponent)
         if self.wall_convention not in forces.WALL_CONVENTIONS:
             raise ValueError(f"wall_convention={self.wall_convention!r} is not one of {sorted(forces.WALL_CONVENTIONS)}")
-        _validate.positive("Kn", self.Kn)
-        _validate.non_negative("gamma_n", self.gamma_n)
-        _validate.positive("mass", self.mass)
-        _validate.positive("dt", self.dt)
-        _validate.non_negative("drag", self.drag)
-        _validate.positive("skin", self.skin)
-        _validate.open_interval("pressure_rtol", self.pressure_rtol, 0.0, 1.0)
-        _validate.open_interval("initial_packing_fraction", self.initial_packing_fraction, 0.0, 0.6)
-        _validate.open_interval("bracket_step", self.bracket_step, 0.0, 0.5)
+        validate.positive("Kn", self.Kn)
+        validate.non_negative("gamma_n", self.gamma_n)
+        validate.positive("mass", self.mass)
+        validate.positive("dt", self.dt)
+        validate.non_negative("drag", self.drag)
+        validate.positive("skin", self.skin)
+        validate.open_interval("pressure_rtol", self.pressure_rtol, 0.0, 1.0)
+        validate.open_interval("initial_packing_fraction", self.initial_packing_fraction, 0.0, 0.6)
+        validate.open_interval("bracket_step", self.bracket_step, 0.0, 0.5)
         if self.max_iterations is not None:
             relax.check_max_iterations(self.max_iterations)
         values = tuple(float(v) for v in np.atleast_1d(self.radius_values))

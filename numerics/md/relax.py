@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from ...theory import _validate
+from ...theory import validate
 
 __all__ = ["METHODS", "DEFAULT_F_TOL", "RelaxResult", "RelaxationError", "run", "state_from_arrays", "check_f_tol"]
 
@@ -72,7 +72,7 @@ class RelaxationError(ArithmeticError):
 
 
 def check_f_tol(f_tol) -> float:
-    return _validate.positive("f_tol", f_tol)
+    return validate.positive("f_tol", f_tol)
 
 
 def check_max_iterations(max_iterations) -> int:

@@ -1,4 +1,4 @@
-"""Argument checks shared by the model classes and the functional API.
+"""Argument checks shared by the model, the solvers, the MD and the readers (public: every layer uses them).
 
 Every message names the argument, its value and the allowed range, e.g.
 ``"nu=1.2 is outside (-1, 1)"``; the command line prints it unchanged.
