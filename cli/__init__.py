@@ -21,6 +21,8 @@ VERBS = {
     "derive": "oddgrowth.cli.derive",
     "profile": "oddgrowth.cli.profile",
     "fit": "oddgrowth.cli.fit",
+    "sweep": "oddgrowth.cli.sweep",
+    "reproduce": "oddgrowth.cli.reproduce",
 }
 
 
