@@ -103,3 +103,51 @@ def test_demo_default_path_and_bad_directory(tmp_path):
     assert (tmp_path / "oddgrowth_demo.png").exists() and "plot:" in out.stdout
     out = run_cli("demo", "--out", str(tmp_path / "missing" / "x.png"))
     assert out.returncode == 2 and "does not exist" in out.stderr
+
+
+def test_negative_numbers_in_any_notation_are_option_values():
+    for theta in ("-0.5", "-4.3e-08", "-.5", "-1E-3"):
+        args = ["--kappa", "0.026", "--theta", theta, "--nu", "0.35", "--R", "450", "--r-out", "75", "--n", "3"]
+        out = run_cli("solve", *args, "--json")
+        assert out.returncode == 0, (theta, out.stderr)
+        assert json.loads(out.stdout)["params"]["theta"] == float(theta)
+
+
+def test_every_verb_help_states_its_defaults():
+    from oddgrowth.cli import build_parser
+
+    parser = build_parser()
+    verbs = next(a for a in parser._actions if a.choices and "solve" in a.choices).choices
+    for name, sub in verbs.items():
+        formatter = sub.formatter_class(prog=sub.prog)
+        for action in sub._actions:
+            if action.option_strings and action.default not in (None, False, "==SUPPRESS=="):
+                assert "default" in formatter._get_help_string(action).lower(), (name, action.dest)
+
+
+def test_library_field_names_become_the_verbs_flags():
+    from oddgrowth.cli import build_parser, flag_message
+
+    solve = build_parser()._subparsers._group_actions[0].choices["solve"]
+    assert flag_message("r_out=0.0 must be > 0", solve) == "--r-out=0.0 must be > 0"
+    assert flag_message("nu=1.5 is outside (-1, 1)", solve) == "--nu=1.5 is outside (-1, 1)"
+    assert flag_message("run.npz: bad file", solve) == "run.npz: bad file"  # not a field
+    assert flag_message("colour=3 is wrong", solve) == "colour=3 is wrong"  # not one of this verb's fields
+
+
+def test_overflow_is_one_line_exit_2():
+    out = run_cli("solve", "--kappa", "1e300", "--theta", "0.5", "--nu", "0.3", "--R", "450", "--r-out", "75")
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_closed_output_pipe_is_quiet():
+    # the reader closes the pipe after the first line; no "Broken pipe" message, no traceback
+    proc = subprocess.Popen([sys.executable, "-m", "oddgrowth", "solve", *SCENE, "--n", "100000"], cwd=HERE,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.readline()
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) in (0, 141)
+    assert err == ""
