@@ -13,7 +13,6 @@ import pytest
 
 from oddgrowth.numerics.bessel_solution import displacement
 
-
 HERE = Path(__file__).resolve().parent
 
 

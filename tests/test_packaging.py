@@ -37,3 +37,21 @@ def test_lazy_top_level_api(tmp_path):
     assert out.returncode == 0, out.stderr
     first, second = out.stdout.strip().splitlines()
     assert first == "False" and second.startswith("True")
+
+
+def test_public_names_are_the_lazy_exports():
+    import oddgrowth
+
+    assert sorted(oddgrowth.__all__) == sorted(oddgrowth._EXPORTS)
+    for name in oddgrowth.__all__:
+        assert getattr(oddgrowth, name) is not None
+
+
+def test_no_folder_in_the_repository_root_shadows_the_package():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    assert not (root / "oddgrowth").exists()
+    out = subprocess.run([sys.executable, "-c", "import oddgrowth.theory, oddgrowth.cli; print('ok')"],
+                         capture_output=True, text=True, cwd=root, timeout=60)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr

@@ -36,7 +36,21 @@ _EXPORTS = {
     "synthetic_particles": "oddgrowth.analysis.synthetic",
 }
 
-__all__ = sorted(_EXPORTS)
+__all__ = [
+    "Material",
+    "ResonanceError",
+    "Scene",
+    "Solution",
+    "SphereGrowth",
+    "displacement",
+    "fit_datasets",
+    "paper_formula",
+    "phi_sphere",
+    "profile_data",
+    "read_displacements",
+    "solve",
+    "synthetic_particles",
+]  # the keys of _EXPORTS (tests/test_packaging.py checks)
 
 
 def __getattr__(name):
