@@ -5,7 +5,8 @@
 sample or an ensemble of samples of the same scene (shared parameters) and, for an ensemble, each
 sample alone, to report the sample-to-sample spread and the handedness of each sample.
 
-Errors: with ``bootstrap > 0`` (default 200 replicates over 8 angular sectors) each bin's error is the
+Errors: with ``bootstrap > 0`` (default :data:`~oddgrowth.analysis.profiles.DEFAULT_BOOTSTRAP` = 200
+replicates over 8 angular sectors) each bin's error is the
 standard deviation of its sector-bootstrap replicates, never smaller than the naive standard error (so
 that a sector draw that happens to be tight cannot over-weight a bin); with ``bootstrap = 0`` the naive
 errors are used and a warning says so.  Model selection uses these errors.
@@ -26,14 +27,31 @@ import numpy as np
 
 from .displacement_data import DisplacementData
 from .fitting import FitResult, Sample, fit_samples
-from .profiles import DEFAULT_SECTORS, MIN_BIN_COUNT, Profile, radial_components, radial_profile, sector_bootstrap
+from .profiles import (
+    DEFAULT_BINS,
+    DEFAULT_BOOTSTRAP,
+    DEFAULT_SECTORS,
+    MIN_BIN_COUNT,
+    Profile,
+    radial_components,
+    radial_profile,
+    sector_bootstrap,
+)
 
-__all__ = ["ProfiledSample", "DataFit", "profile_data", "fit_datasets", "scene_of"]
+__all__ = ["DataFit", "MissingSceneError", "ProfiledSample", "fit_datasets", "profile_data", "scene_of"]
 
 #: A sample's tangential response counts as signed when |kappa_o| exceeds this many standard errors.
 SIGN_SIGMAS = 2.0
 #: Significance of the sign test for a preferred handedness.
 SIGN_TEST_ALPHA = 0.05
+
+
+class MissingSceneError(ValueError):
+    """A scene field (``R``, ``r_out``, ``center``) is neither given nor in the file; ``missing`` names them."""
+
+    def __init__(self, source: str, missing: list[str]):
+        self.source, self.missing = source, list(missing)
+        super().__init__(f"{source}: the file does not give {', '.join(missing)}; pass {', '.join(missing)}")
 
 
 @dataclass(frozen=True)
@@ -74,20 +92,19 @@ def scene_of(data: DisplacementData, *, R=None, r_out=None, center=None, need_R:
     needed = (("R", R), ("r_out", r_out), ("center", center)) if need_R else (("r_out", r_out), ("center", center))
     missing = [name for name, v in needed if v is None]
     if missing:
-        flags = ", ".join({"R": "--R", "r_out": "--r-out", "center": "--center X,Y"}[m] for m in missing)
-        raise ValueError(f"{data.source}: the file does not give {', '.join(missing)}; pass {flags}")
+        raise MissingSceneError(data.source, missing)
     if R is None:
         if not (np.isfinite(r_out) and r_out > 0):
             raise ValueError(f"{data.source}: r_out={r_out!r} must be finite and > 0")
         return None, float(r_out), center
     if not (np.isfinite(R) and np.isfinite(r_out) and R > 0 and r_out > 0):
         raise ValueError(f"{data.source}: R={R!r} and r_out={r_out!r} must be finite and > 0")
-    if not R > r_out / 2:
+    if not r_out / 2 < R:
         raise ValueError(f"{data.source}: R={R!r} must be > r_out/2 = {r_out / 2!r}")
     return float(R), float(r_out), center
 
 
-def profile_data(data: DisplacementData, *, r_out: float, center, bins=50, bootstrap: int = 200,
+def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_BINS, bootstrap: int = DEFAULT_BOOTSTRAP,
                  n_sectors: int = DEFAULT_SECTORS, min_count: int = MIN_BIN_COUNT, seed: int = 0) -> ProfiledSample:
     """Binned angle averages of ``data`` with bootstrap (or naive) errors; see the module docstring."""
     if isinstance(bootstrap, bool) or int(bootstrap) != bootstrap or bootstrap < 0 or bootstrap == 1:
@@ -150,7 +167,7 @@ def _sign_test_p(n_plus: int, n_minus: int) -> float:
     return min(1.0, 2 * tail)
 
 
-def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=50, bootstrap: int = 200,
+def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS, bootstrap: int = DEFAULT_BOOTSTRAP,
                  n_sectors: int = DEFAULT_SECTORS, min_count: int = MIN_BIN_COUNT, seed: int = 0) -> DataFit:
     """Fit the odd and elastic models to one or several datasets of the same scene.
 
@@ -170,15 +187,17 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=50, bootstra
     for d, (Ri, ri, _) in zip(datasets, scenes):
         if not (math.isclose(Ri, R0, rel_tol=1e-9) and math.isclose(ri, r0, rel_tol=1e-9)):
             raise ValueError(f"{d.source}: R={Ri!r}, r_out={ri!r} differ from the first input's R={R0!r}, "
-                             f"r_out={r0!r}; an ensemble must share one scene (override with --R, --r-out)")
+                             f"r_out={r0!r}; an ensemble must share one scene (override R, r_out)")
     profiled = [profile_data(d, r_out=r0, center=c, bins=bins, bootstrap=bootstrap, n_sectors=n_sectors,
-                             min_count=min_count, seed=seed + i) for i, (d, (_, _, c)) in enumerate(zip(datasets, scenes))]
+                             min_count=min_count, seed=seed + i)
+                for i, (d, (_, _, c)) in enumerate(zip(datasets, scenes))]
     warnings = []
     for p in profiled:
         if p.profile.n_outside:
             warnings.append(f"{p.source}: {p.profile.n_outside} particles beyond r_out={r0:g} dropped")
         if p.profile.n_dropped_bins:
-            warnings.append(f"{p.source}: {p.profile.n_dropped_bins} bins with fewer than {min_count} particles dropped")
+            warnings.append(f"{p.source}: {p.profile.n_dropped_bins} bins with fewer than {min_count} particles "
+                            "dropped")
     if not bootstrap:
         warnings.append("errors are naive (grains independent): too small for correlated displacements; "
                         "use bootstrap > 0 for model selection")
@@ -220,7 +239,10 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=50, bootstra
 
 
 def model_curves(fit: DataFit, n: int = 300) -> dict:
-    """Both fitted models on ``n`` radii over ``[0, r_out]`` (for plots): ``{"r", "odd": (d_r, d_t), "elastic": ...}``."""
+    """Both fitted models on ``n`` radii over ``[0, r_out]`` (for plots).
+
+    Returns ``{"r": [n], "odd": (d_r, d_theta), "elastic": (d_r, d_theta)}``.
+    """
     from ..numerics.bessel_solution import displacement
 
     R, r_out = fit.joint.R, fit.joint.r_out

@@ -24,6 +24,9 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
+    "DEFAULT_BINS",
+    "DEFAULT_BOOTSTRAP",
+    "DEFAULT_SECTORS",
     "MIN_BIN_COUNT",
     "ParticleDisplacements",
     "Profile",
@@ -41,6 +44,13 @@ MIN_BIN_COUNT = 10
 #: of the tests (Gaussian vortices of radius 6) the bootstrap recovers ~70 % of the true scatter of the
 #: bin means (16 sectors: ~63 %), against ~15 % for the naive errors: a known, documented underestimate.
 DEFAULT_SECTORS = 8
+
+#: Default number of equal-width radial bins on ``[0, r_out]``: ~300 grains per bin at N = 15000.
+DEFAULT_BINS = 50
+
+#: Default number of sector-bootstrap replicates: the relative error of a standard deviation from
+#: ``n`` replicates is ``1/sqrt(2(n - 1))``, 5 % at 200.
+DEFAULT_BOOTSTRAP = 200
 
 
 @dataclass(frozen=True)
@@ -140,7 +150,7 @@ def _bin_index(r: np.ndarray, edges: np.ndarray) -> np.ndarray:
     return idx
 
 
-def radial_profile(particles: ParticleDisplacements, r_out: float, *, bins=50,
+def radial_profile(particles: ParticleDisplacements, r_out: float, *, bins=DEFAULT_BINS,
                    min_count: int = MIN_BIN_COUNT) -> Profile:
     """Bin ``particles`` radially: equal-width ``bins`` on ``[0, r_out]`` or explicit edges.
 
@@ -181,7 +191,7 @@ def radial_profile(particles: ParticleDisplacements, r_out: float, *, bins=50,
     )
 
 
-def sector_bootstrap(particles: ParticleDisplacements, profile: Profile, *, n_boot: int = 200,
+def sector_bootstrap(particles: ParticleDisplacements, profile: Profile, *, n_boot: int = DEFAULT_BOOTSTRAP,
                      n_sectors: int = DEFAULT_SECTORS, rng=None) -> np.ndarray:
     """Bin means recomputed from angular sectors resampled with replacement.
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from oddgrowth.analysis import fitting
+from oddgrowth.analysis import fit_model
 from oddgrowth.numerics.bessel_solution import displacement
 from oddgrowth.analysis.fitting import Sample, fit_samples
 from oddgrowth.analysis.pipeline import fit_datasets, model_curves
@@ -89,16 +89,16 @@ def test_noise_free_data_is_recovered_exactly():
 
 def test_analytic_jacobian_matches_finite_differences():
     r = (np.arange(50) + 0.5) * RO / 50
-    problem = fitting._Problem([Sample(r, np.zeros(50), np.zeros(50), np.ones(50), np.ones(50))], R, RO)
+    problem = fit_model.Problem([Sample(r, np.zeros(50), np.zeros(50), np.ones(50), np.ones(50))], R, RO)
     for x in ((126.4, 73.0, 0.35), (0.0, 0.0, -0.1), (-20.0, 30.0, 0.9), (300.0, -50.0, -0.7), (1e-3, 2e-3, 0.5)):
         J = problem.model_jacobian(np.array(x))
-        F = fitting._central_jacobian(problem.model, np.array(x), rel_step=1e-5)
+        F = fit_model.central_jacobian(problem.model, np.array(x), rel_step=1e-5)
         assert np.max(np.abs(J - F)) <= 1e-6 * np.max(np.abs(F)), x
 
 
 def test_model_equals_the_solver():
     r = (np.arange(50) + 0.5) * RO / 50
-    problem = fitting._Problem([Sample(r, np.zeros(50), np.zeros(50), np.ones(50), np.ones(50))], R, RO)
+    problem = fit_model.Problem([Sample(r, np.zeros(50), np.zeros(50), np.ones(50), np.ones(50))], R, RO)
     for kh, th, nu in ((146.0, 0.5, 0.35), (3.0, -2.0, 0.1), (0.0, 0.0, 0.3)):
         m = problem.model(kh * math.cos(th), kh * math.sin(th), nu)
         d_r, d_t = displacement(r, kappa=kh / RO**2, theta=th, nu=nu, R=R, r_out=RO)
