@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
-import os
+import contextlib
 
 from . import parse_float
+
+#: Library field name -> the flag that sets it (the library names fields; the command line maps them).
+FIELD_FLAGS = {"R": "--R", "r_out": "--r-out", "center": "--center X,Y"}
 
 
 class BinWidth(float):
@@ -18,6 +21,8 @@ class BinWidth(float):
 
 
 def add_input_arguments(p):
+    from ..analysis.profiles import DEFAULT_BINS, DEFAULT_BOOTSTRAP
+
     p.add_argument("inputs", nargs="+", metavar="INPUT",
                    help="NPZ, wide CSV (x0,y0,x1,y1), tracking CSV (frame,particle,x,y) or LAMMPS dump (before)")
     p.add_argument("--after", action="append", default=None, metavar="FILE",
@@ -28,11 +33,12 @@ def add_input_arguments(p):
     p.add_argument("--r-out", dest="r_out", type=str, default=None, help="disk radius (default: from the file)")
     p.add_argument("--center", default=None, metavar="X,Y", help="growth centre (default: from the file)")
     binning = p.add_mutually_exclusive_group()
-    binning.add_argument("--bins", type=str, default="50", help="number of equal-width radial bins (default 50)")
+    binning.add_argument("--bins", type=str, default=str(DEFAULT_BINS),
+                         help=f"number of equal-width radial bins (default {DEFAULT_BINS})")
     binning.add_argument("--bin-width", dest="bin_width", type=str, default=None,
                          help="radial bin width instead of a count (bins [0, W), [W, 2W), ... up to r_out)")
-    p.add_argument("--bootstrap", type=str, default="200",
-                   help="sector-bootstrap replicates for the errors; 0 = naive errors (default 200)")
+    p.add_argument("--bootstrap", type=str, default=str(DEFAULT_BOOTSTRAP),
+                   help=f"sector-bootstrap replicates for the errors; 0 = naive errors (default {DEFAULT_BOOTSTRAP})")
     p.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (default 0)")
 
 
@@ -83,7 +89,13 @@ def read_inputs(args):
     return out
 
 
-def check_output_path(path, flag):
-    directory = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(directory):
-        raise ValueError(f"{flag}={path!r}: directory {directory!r} does not exist")
+@contextlib.contextmanager
+def flags_for_fields():
+    """Re-raise the library's "the file does not give <fields>" as the flags that give them."""
+    from ..analysis.pipeline import MissingSceneError
+
+    try:
+        yield
+    except MissingSceneError as exc:
+        flags = ", ".join(FIELD_FLAGS.get(m, m) for m in exc.missing)
+        raise ValueError(f"{exc.source}: the file does not give {', '.join(exc.missing)}; pass {flags}") from None

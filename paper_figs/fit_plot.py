@@ -1,25 +1,50 @@
 """Plot a fit: binned data with error bars and both model curves, for d_r and d_theta.
 
-Only plots; the curves come from :func:`oddgrowth.analysis.pipeline.model_curves`.
+Only plots; the curves come from :func:`oddgrowth.analysis.pipeline.model_curves`.  The figure is a
+:class:`matplotlib.figure.Figure` (no pyplot state, no backend switch) written through
+:func:`oddgrowth._files.atomic_write` in the format the file name's extension names.
 """
 
 from __future__ import annotations
 
-from ._save import save_png_atomically
+import os
+
+from .._files import atomic_write
+
+#: Extension -> matplotlib format.
+FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
+DPI = 110
+
+
+def figure_format(path: str) -> str:
+    """The matplotlib format for ``path`` from its extension; ``ValueError`` for any other.
+
+    Examples
+    --------
+    >>> figure_format("fit.PDF")
+    'pdf'
+    >>> figure_format("fit.jpg")
+    Traceback (most recent call last):
+    ...
+    ValueError: path='fit.jpg': the file type must be one of .png, .pdf, .svg
+    """
+    suffix = os.path.splitext(os.fspath(path))[1].lower()
+    if suffix not in FORMATS:
+        raise ValueError(f"path={os.fspath(path)!r}: the file type must be one of {', '.join(FORMATS)}")
+    return FORMATS[suffix]
 
 
 def plot_fit(fit, path: str) -> str:
-    """Write a two-panel PNG for ``fit`` (a :class:`~oddgrowth.analysis.pipeline.DataFit`) atomically."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """Write a two-panel figure for ``fit`` (a :class:`~oddgrowth.analysis.pipeline.DataFit`) atomically."""
+    from matplotlib.figure import Figure
 
     from ..analysis.pipeline import model_curves
 
+    fmt = figure_format(path)
     curves = model_curves(fit)
-    fig, axes = plt.subplots(1, 2, figsize=(9, 4.0), constrained_layout=True)
-    for k, sample in enumerate(fit.samples):
+    fig = Figure(figsize=(9, 4.0), layout="constrained")
+    axes = fig.subplots(1, 2)
+    for sample in fit.samples:
         p = sample.profile
         label = sample.source if len(fit.samples) > 1 else "data"
         for ax, y, err in ((axes[0], p.d_r, sample.sigma_r), (axes[1], p.d_theta, sample.sigma_theta)):
@@ -36,4 +61,6 @@ def plot_fit(fit, path: str) -> str:
     fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncols=3, fontsize=8)
     fig.suptitle(f"preferred model: {fit.joint.model} (errors: {fit.samples[0].sigma_method.split(',')[0]})",
                  fontsize=9)
-    return save_png_atomically(fig, path, dpi=110)
+    with atomic_write(path, "wb") as fh:
+        fig.savefig(fh, dpi=DPI, format=fmt)
+    return path
