@@ -1,0 +1,67 @@
+"""How the readers fail: one-line :class:`ValueError` messages that start with the file name.
+
+:func:`_fail` is the only ``raise`` of the readers package (a test checks this textually), so every
+message has the same shape: ``"<file>: <problem>"`` on one line. The small argument checks
+(``frame=``, ``frames=``, options that do not apply to a format) live here too, because their
+errors name the file as well.
+"""
+
+from __future__ import annotations
+
+import numbers
+import os
+from typing import NoReturn
+
+
+def _name(path) -> str:
+    """The file name as it appears in messages (``str`` of a path, decoded bytes)."""
+    return os.fsdecode(path) if isinstance(path, (str, bytes, os.PathLike)) else str(path)
+
+
+def _one_line(message) -> str:
+    """Collapse any whitespace (newlines of numpy's messages included) to single spaces."""
+    return " ".join(str(message).split())
+
+
+def _clip(text, width=40):
+    """Shorten a quoted piece of the input so that a message stays one readable line."""
+    return text if len(text) <= width else text[:width] + "..."
+
+
+def _fail(source, message) -> NoReturn:
+    """Raise the readers' :class:`ValueError`: one line, starting with ``source``."""
+    raise ValueError(_one_line(f"{source}: {message}"))
+
+
+def _reject_options(source, what, **options):
+    """Fail if an option meant for another format (``after``, ``frame``, ``frames``) was given."""
+    given = [name for name, value in options.items() if value is not None]
+    if given:
+        hint = {"after": "after= is only for LAMMPS dumps",
+                "frame": "frame= is only for LAMMPS dumps (use frames=(A, B) for a tracking CSV)",
+                "frames": "frames= is only for tracking CSVs and LAMMPS dumps"}
+        _fail(source, f"{hint[given[0]]}, and this is {what}")
+
+
+def _integer(source, name, value) -> int:
+    """A python integer argument (``bool`` and integral floats are refused)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        _fail(source, f"{name}={value!r} is not an integer")
+    return int(value)
+
+
+def _pair(source, name, value) -> tuple[int, int]:
+    """A pair of integer arguments ``(A, B)``."""
+    try:
+        first, second = value
+    except (TypeError, ValueError):
+        _fail(source, f"{name}={value!r} must be a pair of integers (A, B)")
+    return _integer(source, f"{name}[0]", first), _integer(source, f"{name}[1]", second)
+
+
+def _int_token(source, line_number, text, what) -> int:
+    """An integer written in the file (a LAMMPS header value), exactly."""
+    try:
+        return int(text)
+    except ValueError:
+        _fail(source, f"line {line_number}: {what} {_clip(text)!r} is not an integer")

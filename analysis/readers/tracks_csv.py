@@ -1,0 +1,94 @@
+"""The tracking-CSV reader: long form ``frame, particle, x, y`` (trackpy's ``to_csv``), two frames matched by id."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..displacement_data import DisplacementData
+from ._checks import _list_values
+from ._errors import _fail, _name, _pair
+from ._source import _read_text
+from ._text import TRACK_COLUMNS, _csv_columns, _csv_header
+
+__all__ = ["TRACK_COLUMNS", "read_tracks_csv"]
+
+
+def read_tracks_csv(path, *, frames=None, _text=None) -> DisplacementData:
+    """Read a long-form tracking CSV (``frame, particle, x, y``; trackpy's ``to_csv`` output).
+
+    ``frames=(A, B)`` are values of the ``frame`` column; required when the file has more than two
+    frames. Particles present in both frames are matched by ``particle`` (the output ``ids``,
+    sorted); ``meta["dropped_unmatched"]`` counts the rows of the two frames left without a partner
+    (``meta["dropped_before"]``, ``meta["dropped_after"]`` split it by frame). An unnamed first
+    column (pandas' index) and any extra columns are ignored.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "tracks.csv")
+    >>> with open(path, "w") as fh:
+    ...     _ = fh.write("frame,particle,x,y\\n0,1,0.0,0.0\\n0,2,1.0,0.0\\n1,1,0.5,0.0\\n")
+    >>> data = read_tracks_csv(path)
+    >>> data.ids.tolist(), data.meta["dropped_unmatched"]
+    ([1], 1)
+    """
+    source = _name(path)
+    text = _read_text(path) if _text is None else _text
+    header, data_lines = _csv_header(source, text)
+    table = _csv_columns(source, header, data_lines, list(TRACK_COLUMNS), need=TRACK_COLUMNS, check_finite=False)
+    frame_col = table["frame"]
+    if not np.all(np.isfinite(frame_col)) or np.any(frame_col != np.round(frame_col)):
+        bad = int(np.flatnonzero(~np.isfinite(frame_col) | (frame_col != np.round(frame_col)))[0])
+        _fail(source, f"line {table.line_numbers[bad]}: frame {float(frame_col[bad])!r} is not an integer")
+    present = np.unique(frame_col).astype(np.int64)
+    if frames is None:
+        listed = _list_values(present)
+        if present.size > 2:
+            _fail(source, f"the file has {present.size} frames ({listed}); pass frames=(A, B) to choose two")
+        if present.size < 2:
+            _fail(source, f"the file has only one frame ({listed}); need two")
+        first, second = int(present[0]), int(present[1])
+    else:
+        first, second = _pair(source, "frames", frames)
+        if first == second:
+            _fail(source, f"frames=({first}, {second}) picks the same frame twice")
+        for value in (first, second):
+            if value not in present:
+                _fail(source, f"frame {value} is not in the file (it has {present.size} frames: "
+                              f"{_list_values(present)})")
+
+    def one_frame(value):
+        rows = np.flatnonzero(frame_col == value)
+        particle = table["particle"][rows]
+        integral = np.isfinite(particle) & (particle == np.round(particle))
+        if not np.all(integral):
+            bad = rows[np.flatnonzero(~integral)[0]]
+            shown = float(table["particle"][bad])
+            _fail(source, f"line {table.line_numbers[bad]}: particle {shown!r} is not an integer")
+        particle = particle.astype(np.int64)
+        order = np.argsort(particle, kind="stable")
+        particle, rows = particle[order], rows[order]
+        repeated = np.flatnonzero(particle[1:] == particle[:-1])
+        if repeated.size:
+            _fail(source, f"particle {particle[repeated[0]]} appears more than once in frame {value} "
+                          f"({repeated.size} duplicate row{'s' if repeated.size != 1 else ''})")
+        return particle, rows
+
+    ids_a, rows_a = one_frame(first)
+    ids_b, rows_b = one_frame(second)
+    common, in_a, in_b = np.intersect1d(ids_a, ids_b, assume_unique=True, return_indices=True)
+    if common.size == 0:
+        _fail(source, f"no particle is present in both frame {first} and frame {second}")
+    rows_a, rows_b = rows_a[in_a], rows_b[in_b]
+    xy = np.column_stack([table["x"], table["y"]])
+    for rows in (rows_a, rows_b):
+        finite = np.all(np.isfinite(xy[rows]), axis=1)
+        if not np.all(finite):
+            bad = rows[np.flatnonzero(~finite)[0]]
+            _fail(source, f"line {table.line_numbers[bad]}: x, y = {float(xy[bad, 0])!r}, "
+                          f"{float(xy[bad, 1])!r} is NaN or inf")
+    dropped_before, dropped_after = ids_a.size - common.size, ids_b.size - common.size
+    meta = {"format": "tracks", "frames": (first, second), "dropped_unmatched": int(dropped_before + dropped_after),
+            "dropped_before": int(dropped_before), "dropped_after": int(dropped_after)}
+    return DisplacementData(source=source, positions_before=xy[rows_a], positions_after=xy[rows_b], ids=common,
+                            meta=meta)

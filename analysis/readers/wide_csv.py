@@ -1,0 +1,44 @@
+"""The wide-CSV reader: one row per particle, columns ``x0, y0, x1, y1`` (before, after), optional ``id``."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..displacement_data import DisplacementData
+from ._checks import _integer_ids
+from ._errors import _name
+from ._source import _read_text
+from ._text import WIDE_COLUMNS, _csv_columns, _csv_header
+
+__all__ = ["WIDE_COLUMNS", "read_wide_csv"]
+
+
+def read_wide_csv(path, *, _text=None) -> DisplacementData:
+    """Read a CSV with a header and columns ``x0, y0, x1, y1`` (any order), optional ``id``.
+
+    Header names are matched case-insensitively after stripping whitespace and quotes; a leading
+    ``#`` on the header line (as :func:`numpy.savetxt` writes it) is ignored; other columns are
+    ignored. The delimiter is a comma, else a tab or semicolon if the header has one, else
+    whitespace. Later lines starting with ``#`` are comments.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "run.txt")
+    >>> with open(path, "w") as fh:
+    ...     _ = fh.write("# x0 y0 x1 y1\\n0 1 2 3\\n")
+    >>> read_wide_csv(path).positions_after.tolist()
+    [[2.0, 3.0]]
+    """
+    source = _name(path)
+    text = _read_text(path) if _text is None else _text
+    header, data_lines = _csv_header(source, text)
+    wanted = [*WIDE_COLUMNS, *(["id"] if "id" in header.names else [])]
+    table = _csv_columns(source, header, data_lines, wanted, need=WIDE_COLUMNS)
+    before = np.column_stack([table["x0"], table["y0"]])
+    after = np.column_stack([table["x1"], table["y1"]])
+    ids = None
+    if "id" in table:
+        ids = _integer_ids(source, "column id", table["id"], before.shape[0])
+    return DisplacementData(source=source, positions_before=before, positions_after=after, ids=ids,
+                            meta={"format": "csv"})
