@@ -150,3 +150,26 @@ def test_closed_output_pipe_is_quiet():
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=120) in (0, 141)
     assert err == ""
+
+
+def test_interrupt_anywhere_in_main_is_one_line_exit_130(monkeypatch, capsys):
+    import oddgrowth.cli as cli
+
+    def interrupted():
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "build_parser", interrupted)  # e.g. SIGINT while the verbs are imported
+    assert cli.main(["solve"]) == 130
+    err = capsys.readouterr().err
+    assert err == "oddgrowth: interrupted\n"
+
+
+def test_a_bug_is_not_disguised_as_a_user_error(monkeypatch):
+    import oddgrowth.cli as cli
+
+    def broken():
+        raise ZeroDivisionError("division by zero")
+
+    monkeypatch.setattr(cli, "build_parser", broken)
+    with pytest.raises(ZeroDivisionError):
+        cli.main(["solve"])
