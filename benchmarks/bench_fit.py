@@ -40,15 +40,15 @@ import numpy as np
 from scipy import optimize
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _report import machine_line, write_section  # noqa: E402
+from _report import machine_line, write_section
 
-from oddgrowth.numerics.bessel_solution import displacement  # noqa: E402
-from oddgrowth.analysis.fitting import Sample, fit_samples  # noqa: E402
-from oddgrowth.numerics.paper_formula import paper_formula  # noqa: E402
-from oddgrowth.analysis.profiles import radial_components, radial_profile  # noqa: E402
-from oddgrowth.analysis.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles  # noqa: E402
-from oddgrowth.theory.errors import ResonanceError  # noqa: E402
-from oddgrowth.theory.material import double_root_theta  # noqa: E402
+from oddgrowth.analysis.fitting import Sample, fit_samples
+from oddgrowth.analysis.profiles import radial_components, radial_profile
+from oddgrowth.analysis.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles
+from oddgrowth.numerics.bessel_solution import displacement
+from oddgrowth.numerics.paper_formula import paper_formula
+from oddgrowth.theory.errors import ResonanceError
+from oddgrowth.theory.material import double_root_theta
 
 R, RO = R_PAPER, R_OUT_PAPER
 CHI2_3_954 = 8.0249  # 95.45 % quantile of chi-square with 3 degrees of freedom
@@ -62,13 +62,13 @@ def cases(n, rng):
         out.append(("box", kh / RO**2, rng.uniform(-math.pi, math.pi), rng.uniform(-0.9, 0.9)))
     for _ in range(10):
         nu = rng.uniform(-0.5, 0.8)
-        out.append(("double root", 10 ** rng.uniform(-2.5, -1), double_root_theta(nu) * (1 + rng.choice([-1, 1]) * 1e-3), nu))
-    for _ in range(10):
-        out.append(("tiny kappa", 10 ** rng.uniform(-4, -2) / RO**2, rng.uniform(-math.pi, math.pi), rng.uniform(-0.9, 0.9)))
+        theta = double_root_theta(nu) * (1 + rng.choice([-1, 1]) * 1e-3)
+        out.append(("double root", 10 ** rng.uniform(-2.5, -1), theta, nu))
+    out += [("tiny kappa", 10 ** rng.uniform(-4, -2) / RO**2, rng.uniform(-math.pi, math.pi), rng.uniform(-0.9, 0.9))
+            for _ in range(10)]
     k_res = 3.8317059702075125**2 / RO**2  # theta = 0: omega^2 = kappa for the d_theta mode
-    for _ in range(10):
-        out.append(("near resonance", k_res * (1 + rng.choice([-1, 1]) * 10 ** rng.uniform(-2, -1.5)),
-                    rng.uniform(-0.05, 0.05), rng.uniform(-0.5, 0.8)))
+    out += [("near resonance", k_res * (1 + rng.choice([-1, 1]) * 10 ** rng.uniform(-2, -1.5)),
+             rng.uniform(-0.05, 0.05), rng.uniform(-0.5, 0.8)) for _ in range(10)]
     return out
 
 
@@ -86,7 +86,8 @@ def chi2_at(sample, kappa, theta, nu, model=displacement):
         return math.inf
     if not (np.all(np.isfinite(d_r)) and np.all(np.isfinite(d_t))):
         return math.inf
-    return float(np.sum(((d_r - sample.d_r) / sample.sigma_r) ** 2 + ((d_t - sample.d_theta) / sample.sigma_theta) ** 2))
+    return float(np.sum(((d_r - sample.d_r) / sample.sigma_r) ** 2
+                        + ((d_t - sample.d_theta) / sample.sigma_theta) ** 2))
 
 
 def cartesian(kappa, theta, nu):
@@ -150,7 +151,8 @@ def bootstrap_calibration(n_real=12, bins=20):
     for n_sectors in (8, 16):
         means, boot, naive = [], [], []
         for seed in range(n_real):
-            data = synthetic_particles(kappa=0.026, theta=0.5, nu=0.35, swirl=1.5, rng=np.random.default_rng(100 + seed))
+            data = synthetic_particles(kappa=0.026, theta=0.5, nu=0.35, swirl=1.5,
+                                       rng=np.random.default_rng(100 + seed))
             parts = radial_components(data.positions_before, data.positions_after, data.center, data.r_out)
             prof = radial_profile(parts, data.r_out, bins=bins)
             reps = sector_bootstrap(parts, prof, n_boot=200, n_sectors=n_sectors, rng=np.random.default_rng(seed))
@@ -177,7 +179,7 @@ def main(argv=None) -> int:
         sample = make_sample(kappa, theta, nu, seed=args.seed * 100003 + k)
         chi2_true = chi2_at(sample, kappa, theta, nu)
         truth = cartesian(kappa, theta, nu)
-        for name, fitter, model in (("oddgrowth", fit_ours, displacement), ("baseline", fit_baseline, paper_formula)):
+        for name, fitter in (("oddgrowth", fit_ours), ("baseline", fit_baseline)):
             dt, (fk, ft, fn), x, cov = fitter(sample)
             chi2 = chi2_at(sample, fk, ft, fn)  # judged with the stable model for both
             success = chi2 <= chi2_true * (1 + 1e-6) + 1e-9
@@ -196,7 +198,8 @@ def main(argv=None) -> int:
             for lst, v in zip(g, (dt, success, within, joint, float(np.mean(within_each)))):
                 lst.append(v)
             if name == "oddgrowth" and not success:
-                failures.append(f"| {group} | {kappa * RO**2:.4g} | {theta:.4f} | {nu:.3f} | {chi2:.1f} | {chi2_true:.1f} |")
+                failures.append(f"| {group} | {kappa * RO**2:.4g} | {theta:.4f} | {nu:.3f} | {chi2:.1f} | "
+                                f"{chi2_true:.1f} |")
     header = ["| method | fits | median time (ms) | 90th pct (ms) | global success | a parameter within 2 sigma "
               "(expected 95.4 %) | all three within 2 sigma | joint Mahalanobis within 2 sigma (expected 95.4 %) |",
               "|---|---:|---:|---:|---:|---:|---:|---:|"]
@@ -220,8 +223,8 @@ def main(argv=None) -> int:
         f"oddgrowth cases without global success: {len(failures)}",
     ]
     if failures:
-        body += ["", "| group | kappa r_out^2 | theta | nu | chi2 of fit | chi2 at truth |", "|---|---:|---:|---:|---:|---:|",
-                 *failures]
+        body += ["", "| group | kappa r_out^2 | theta | nu | chi2 of fit | chi2 at truth |",
+                 "|---|---:|---:|---:|---:|---:|", *failures]
     body += [
         "",
         "### Errors under correlated noise (sector bootstrap calibration)",

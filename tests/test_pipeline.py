@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from oddgrowth.analysis.displacement_data import DisplacementData
-from oddgrowth.analysis.pipeline import fit_datasets, profile_data, scene_of
+from oddgrowth.analysis.pipeline import MissingSceneError, fit_datasets, profile_data, scene_of
 from oddgrowth.analysis.synthetic import synthetic_particles
 
 
@@ -19,8 +19,11 @@ def test_scene_from_file_or_options_or_error():
     assert scene_of(data)[:2] == (450.0, 75.0)
     assert scene_of(data, R=500.0)[0] == 500.0
     bare = DisplacementData("bare.csv", data.positions_before, data.positions_after)
-    with pytest.raises(ValueError, match=r"bare.csv: the file does not give R, r_out, center; pass --R, --r-out"):
+    with pytest.raises(MissingSceneError, match=r"bare.csv: the file does not give R, r_out, center; pass R, r_out"):
         scene_of(bare)
+    with pytest.raises(MissingSceneError) as info:
+        scene_of(bare, R=400.0)
+    assert info.value.missing == ["r_out", "center"] and "--" not in str(info.value)
     with pytest.raises(ValueError, match="must be > r_out/2"):
         scene_of(data, R=30.0)
 
@@ -29,7 +32,7 @@ def test_ensemble_must_share_the_scene():
     rng = np.random.default_rng(1)
     a = synthetic_particles(kappa=0.0, theta=0.0, nu=0.1, n=3000, rng=rng)
     b = synthetic_particles(kappa=0.0, theta=0.0, nu=0.1, n=3000, rng=rng, R=500.0, source="other")
-    with pytest.raises(ValueError, match="other: R=500.0, r_out=75.0 differ from the first input"):
+    with pytest.raises(ValueError, match=r"other: R=500.0, r_out=75.0 differ from the first input"):
         fit_datasets([a, b], bootstrap=0)
 
 

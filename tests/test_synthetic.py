@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from oddgrowth.numerics.bessel_solution import displacement
 from oddgrowth.analysis.profiles import radial_components
 from oddgrowth.analysis.synthetic import synthetic_particles
+from oddgrowth.numerics.bessel_solution import displacement
 
 
 def test_noise_free_particles_follow_the_theory():

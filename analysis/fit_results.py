@@ -1,0 +1,109 @@
+"""What a fit returns: one model's best fit (:class:`ModelFit`) and all models together (:class:`FitResult`).
+
+Also the two statistics every model uses: the scaled covariance ``(J^T J)^+ max(1, chi2/dof)`` from the
+weighted residual Jacobian ``J`` (:func:`covariance`) and the information criteria (:func:`information`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["COVARIANCE_SCALING", "FitResult", "ModelFit", "covariance", "information"]
+
+#: How :func:`covariance` scales ``(J^T J)^+`` (reported with every result).
+COVARIANCE_SCALING = "covariance multiplied by max(1, chi2/dof)"
+
+
+def covariance(J: np.ndarray, chi2: float, dof: int):
+    """``(cov, stderr, correlation)`` from the weighted residual Jacobian ``J`` ``[n, k]``.
+
+    ``cov = (J^T J)^+ max(1, chi2/dof)``: with errors that are too small (``chi2/dof > 1``) the
+    covariance is inflated, never deflated.
+
+    Examples
+    --------
+    >>> cov, sd, corr = covariance(np.array([[2.0], [0.0]]), chi2=1.0, dof=1)
+    >>> float(cov[0, 0]), float(sd[0]), float(corr[0, 0])
+    (0.25, 0.5, 1.0)
+    """
+    scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
+    cov = np.linalg.pinv(J.T @ J) * scale
+    sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(sd, sd)
+    return cov, sd, corr
+
+
+def information(chi2: float, k: int, n: int) -> tuple[float, float]:
+    """``(AIC, BIC) = (chi2 + 2k, chi2 + k ln n)`` for ``k`` parameters and ``n`` data points.
+
+    Examples
+    --------
+    >>> information(10.0, 1, 100)[0]
+    12.0
+    """
+    return chi2 + 2 * k, chi2 + k * math.log(n)
+
+
+@dataclass(frozen=True)
+class ModelFit:
+    """One model's best fit."""
+
+    model: str
+    params: dict
+    stderr: dict
+    correlation: np.ndarray
+    chi2: float
+    dof: int
+    aic: float
+    bic: float
+    converged: bool
+    n_starts: int = 1
+    n_agree: int = 1
+    message: str = ""
+    warnings: list = field(default_factory=list)
+    #: covariance of the fitted parameters in ``covariance_names`` order (odd: the Cartesian
+    #: ``kappa_e, kappa_o, nu``, in which the model is smooth; elastic: ``nu``)
+    covariance: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    covariance_names: tuple = ()
+
+    @property
+    def chi2_dof(self) -> float:
+        return self.chi2 / self.dof if self.dof > 0 else math.nan
+
+    def to_dict(self) -> dict:
+        return {
+            **{k: float(v) for k, v in self.params.items()},
+            "params": {k: float(v) for k, v in self.params.items()},
+            "stderr": {k: float(v) for k, v in self.stderr.items()},
+            "correlation": np.asarray(self.correlation, dtype=float).tolist(),
+            "chi2": float(self.chi2), "dof": int(self.dof), "chi2_dof": float(self.chi2_dof),
+            "aic": float(self.aic), "bic": float(self.bic), "converged": bool(self.converged),
+            "n_starts": int(self.n_starts), "n_agree": int(self.n_agree), "message": self.message,
+            "warnings": list(self.warnings),
+            "covariance": np.asarray(self.covariance, dtype=float).tolist(),
+            "covariance_names": list(self.covariance_names),
+        }
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """Both models, the preferred one and what the fit was based on."""
+
+    odd: ModelFit
+    elastic: ModelFit
+    model: str
+    n_points: int
+    n_bins: int
+    covariance_scaling: str
+    warnings: list
+    R: float = math.nan
+    r_out: float = math.nan
+
+    def to_dict(self) -> dict:
+        return {"model": self.model, "odd": self.odd.to_dict(), "elastic": self.elastic.to_dict(),
+                "n_points": self.n_points, "n_bins": self.n_bins, "R": self.R, "r_out": self.r_out,
+                "covariance_scaling": self.covariance_scaling, "warnings": list(self.warnings)}

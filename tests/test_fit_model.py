@@ -1,0 +1,47 @@
+"""The fit's forward model: equals the solver, analytic Jacobian, sample validation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from oddgrowth.analysis import fit_model
+from oddgrowth.analysis.fit_model import Sample
+from oddgrowth.analysis.fitting import fit_samples
+from oddgrowth.analysis.synthetic import R_OUT_PAPER, R_PAPER
+from oddgrowth.numerics.bessel_solution import displacement
+
+R, RO = R_PAPER, R_OUT_PAPER
+
+
+def test_analytic_jacobian_matches_finite_differences():
+    r = (np.arange(50) + 0.5) * RO / 50
+    problem = fit_model.Problem([Sample(r, np.zeros(50), np.zeros(50), np.ones(50), np.ones(50))], R, RO)
+    for x in ((126.4, 73.0, 0.35), (0.0, 0.0, -0.1), (-20.0, 30.0, 0.9), (300.0, -50.0, -0.7), (1e-3, 2e-3, 0.5)):
+        J = problem.model_jacobian(np.array(x))
+        F = fit_model.central_jacobian(problem.model, np.array(x), rel_step=1e-5)
+        assert np.max(np.abs(J - F)) <= 1e-6 * np.max(np.abs(F)), x
+
+
+def test_model_equals_the_solver():
+    r = (np.arange(50) + 0.5) * RO / 50
+    problem = fit_model.Problem([Sample(r, np.zeros(50), np.zeros(50), np.ones(50), np.ones(50))], R, RO)
+    for kh, th, nu in ((146.0, 0.5, 0.35), (3.0, -2.0, 0.1), (0.0, 0.0, 0.3)):
+        m = problem.model(kh * math.cos(th), kh * math.sin(th), nu)
+        d_r, d_t = displacement(r, kappa=kh / RO**2, theta=th, nu=nu, R=R, r_out=RO)
+        np.testing.assert_allclose(m, np.concatenate([d_r, d_t]), rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(n_bins=3), "3 bins; need at least 4"),
+    (dict(sigma=0.0), "errors must be > 0"),
+    (dict(nan=True), "d_r contains NaN or inf"),
+])
+def test_bad_samples(kwargs, message):
+    m = kwargs.get("n_bins", 10)
+    r = np.linspace(1.0, 70.0, m)
+    d_r = np.full(m, np.nan) if kwargs.get("nan") else np.zeros(m)
+    with pytest.raises(ValueError, match=message):
+        fit_samples([Sample(r, d_r, np.zeros(m), np.full(m, kwargs.get("sigma", 1.0)), np.ones(m))], R=R, r_out=RO)
