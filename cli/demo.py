@@ -8,7 +8,8 @@ import os
 
 def add_parser(subparsers):
     p = subparsers.add_parser("demo", help="solve the paper's two representative scenes and plot them")
-    p.add_argument("--out", default="oddgrowth_demo.png", help="PNG to write (default: ./oddgrowth_demo.png)")
+    p.add_argument("--out", default="oddgrowth_demo.png",
+                   help="figure to write, .png or .pdf (default: ./oddgrowth_demo.png)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=run)
     return p
@@ -17,11 +18,10 @@ def add_parser(subparsers):
 def run(args) -> int:
     import numpy as np
 
-    from ..paper_figs.representative import SCENES, plot, solve_scenes
+    from .._files import check_output_target
+    from ..paper_figs.representative import FORMATS, SCENES, plot, solve_scenes
 
-    directory = os.path.dirname(os.path.abspath(args.out))
-    if not os.path.isdir(directory):
-        raise ValueError(f"--out={args.out!r}: directory {directory!r} does not exist")
+    check_output_target(args.out, what="--out", suffixes=tuple(FORMATS))  # before the work
     solutions = solve_scenes()
     rows = []
     for label, sol in solutions.items():

@@ -2,7 +2,8 @@
 
 Prints one row per check (name, method, verdict, seconds) and the errata;
 ``--json`` prints one JSON object ``{"checks", "errata", "results"}``;
-``--write-errata [PATH]`` also regenerates ``docs/ERRATA.md``.  Exit status
+``--write-errata [PATH]`` also regenerates ``docs/ERRATA.md`` of the repository checkout containing the
+working directory (or writes PATH).  Exit status
 1 if any check fails.
 """
 
@@ -13,11 +14,12 @@ import sys
 
 
 def add_parser(subparsers):
-    p = subparsers.add_parser("derive", help="run the sympy derivations and checks; report errata", description=__doc__.splitlines()[0])
+    p = subparsers.add_parser("derive", help="run the sympy derivations and checks; report errata",
+                              description=__doc__.splitlines()[0])
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument(
         "--write-errata", nargs="?", const="", default=None, metavar="PATH",
-        help="also write the errata as Markdown (default docs/ERRATA.md)",
+        help="also write the errata as Markdown (default: docs/ERRATA.md of the repository checkout)",
     )
     p.set_defaults(run=run)
     return p
@@ -28,7 +30,7 @@ def run(args) -> int:
 
     result = rep.run_all()
     if args.write_errata is not None:
-        path = rep.write_errata(result, args.write_errata or rep.ERRATA_PATH)
+        path = rep.write_errata(result, args.write_errata or None)
         print(f"wrote {path}", file=sys.stderr)
     if args.json:
         print(json.dumps(rep.to_json(result), indent=1))

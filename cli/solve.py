@@ -49,7 +49,7 @@ def run(args) -> int:
         if n < 2:
             raise ValueError(f"--n={n} must be an integer >= 2")
         r = scene.grid(n)
-    sol = solve(r, **scene.params())
+    sol = solve(r, scene=scene)
     if args.json:
         print(json.dumps({
             "r": [float(x) for x in sol.r],

@@ -1,11 +1,14 @@
 """Symbolic derivations of the paper's analytic results (sympy), each verified.
 
-Modules, in dependency order (each with ``derive() -> checks.Step``):
+Builders (sympy expressions and mpmath evaluators), in dependency order; each has a ``<name>_checks``
+module with ``derive() -> checks.Step`` that verifies it and records the paper's errata:
 
-* :mod:`.metric`   App. A: curvature of ``phi eta`` (Christoffel -> Riemann), constant-curvature family, area, ``c``, expansion
+* :mod:`.metric`   App. A: curvature of ``phi eta`` (Christoffel -> Riemann), constant-curvature family, area,
+  ``c``, expansion
 * :mod:`.energy`   App. B: energy -> Euler-Lagrange for ``d`` and ``q`` -> ``P`` in terms of ``d`` -> odd extension
 * :mod:`.polar`    axisymmetric reduction to ``D L1[v] + Gamma v = lam phi' e_r``
 * :mod:`.solution` App. C: eigenvalues, closed form ``s h_r(A) e_r``, comparison with the printed solution, limits
+* :mod:`.checks`   the records (checks, errata, results); :mod:`.checkout` finds the repository source tree
 * :mod:`.report`   runs all (``oddgrowth derive``), errata, JSON, ``docs/ERRATA.md``
 * :mod:`.codegen`  writes ``numerics/_generated.py`` (``python -m oddgrowth.derivations.codegen``)
 

@@ -19,8 +19,8 @@ failed with the exception text.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Callable, Iterable
 
 import mpmath
 import numpy as np
@@ -77,7 +77,9 @@ class Step:
     seconds: float = 0.0
 
     # -- recording -----------------------------------------------------------
-    def symbolic_zero(self, name: str, build: Callable[[], sp.Expr], reduce: Callable[[sp.Expr], sp.Expr] = sp.cancel) -> bool:
+    def symbolic_zero(
+        self, name: str, build: Callable[[], sp.Expr], reduce: Callable[[sp.Expr], sp.Expr] = sp.cancel
+    ) -> bool:
         """Record that ``reduce(build())`` is exactly zero (``build`` may return a Matrix)."""
         start = time.perf_counter()
         try:
@@ -171,6 +173,8 @@ def run_step(name: str, body: Callable[[Step], None]) -> Step:
     try:
         body(step)
     except Exception as exc:
-        step.checks.append(Check(f"{name}: derivation completed", False, "symbolic", 0.0, f"{type(exc).__name__}: {exc}"))
+        step.checks.append(
+            Check(f"{name}: derivation completed", False, "symbolic", 0.0, f"{type(exc).__name__}: {exc}")
+        )
     step.seconds = time.perf_counter() - start
     return step

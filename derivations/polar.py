@@ -18,12 +18,10 @@ import functools
 
 import sympy as sp
 
-from . import metric
-from .checks import Step, run_step
 from .energy import rotation
 from .symbols import R, kappa, lam_of_nu, r, r_out, theta
 
-__all__ = ["L1", "D_matrix", "polar_operator", "ode_residual", "source_exact", "source_leading", "derive"]
+__all__ = ["L1", "D_matrix", "ode_residual", "polar_operator", "source_exact", "source_leading"]
 
 lam = sp.Symbol("lambda", positive=True)  # kept symbolic here; lam = (1 + nu)/(1 - nu)
 
@@ -43,7 +41,7 @@ def ode_residual(v: sp.Matrix, dphi: sp.Expr, lam_value=lam, Gamma=None) -> sp.M
     return D_matrix(lam_value) * v.applyfunc(L1) + Gamma * v - sp.Matrix([lam_value * dphi, 0])
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def polar_operator():
     """``(F_r, F_theta, angle_free, d_r, d_theta, phi)`` of ``Lap d + lam grad(div d - phi) + Gamma d``.
 
@@ -76,7 +74,8 @@ def polar_operator():
 
 
 def source_exact() -> sp.Expr:
-    """``lam phi'(r) = -16 lam c^2 r / (R^2 (c^2 + (r/R)^2)^3)``, ``c^2 = (2 - r_out/R)(2 + r_out/R)`` (checked in :func:`derive`)."""
+    """``lam phi'(r) = -16 lam c^2 r / (R^2 (c^2 + (r/R)^2)^3)``, ``c^2 = (2 - r_out/R)(2 + r_out/R)`` (checked "
+        "in :func:`derive`)."""
     c2 = (2 - r_out / R) * (2 + r_out / R)
     return -16 * lam_of_nu * c2 * r / (R**2 * (c2 + (r / R) ** 2) ** 3)
 
@@ -84,44 +83,3 @@ def source_exact() -> sp.Expr:
 def source_leading() -> sp.Expr:
     """Leading order in ``r_out/R``: ``-lam r / R^2``."""
     return -lam_of_nu * r / R**2
-
-
-def _body(step: Step) -> None:
-    Fr, Ft, angle_free, d_r, d_t, phi = polar_operator()
-    v = sp.Matrix([d_r, d_t])
-    expected = ode_residual(v, sp.diff(phi, r))
-    step.symbolic_zero(
-        "polar: axisymmetric Eq. (3) is D L1[v] + Gamma v = lam phi'(r) e_r (Cartesian operator projected on e_r, e_theta)",
-        lambda: sp.Matrix([Fr, Ft]) - expected,
-        reduce=lambda e: sp.expand(e),
-    )
-    step.symbolic_true(
-        "polar: the projected equations do not depend on the polar angle",
-        lambda: angle_free,
-    )
-    eps, rho = metric.eps, metric.rho
-    exact = source_exact()
-    step.symbolic_zero(
-        "polar: exact source lam phi' = -16 lam c^2 r /(R^2 (c^2 + (r/R)^2)^3), c^2 = 4 - (r_out/R)^2",
-        lambda: exact - lam_of_nu * sp.diff(metric.phi_paper(metric.c_paper()), r),
-    )
-    series = sp.series(sp.cancel((exact / lam_of_nu).subs(R, r_out / eps).subs(r, rho * r_out) * r_out), eps, 0, 6).removeO()
-    step.symbolic_zero(
-        "polar: source = -lam r/R^2 [1 + (1/2 - 3 rho^2/4)(r_out/R)^2 + O((r_out/R)^4)], rho = r/r_out",
-        lambda: series - (-rho * eps**2 - eps**4 * rho * (sp.Rational(1, 2) - 3 * rho**2 / 4)),
-        reduce=sp.expand,
-    )
-    step.results["source_exact"] = exact
-    step.results["source_leading"] = source_leading()
-    step.results["ode_d_r"] = expected[0].subs(lam, lam_of_nu)
-    step.results["ode_d_theta"] = expected[1]
-
-
-def derive() -> Step:
-    """Run the axisymmetric reduction and its checks; see the module docstring."""
-    return run_step("polar", _body)
-
-
-if __name__ == "__main__":
-    for chk in derive().checks:
-        print(chk.passed, f"{chk.seconds:6.2f}", chk.name, chk.detail)

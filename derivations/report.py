@@ -7,27 +7,38 @@ renderers here.  Line numbers of errata refer to the paper's LaTeX source
 
 from __future__ import annotations
 
-import os
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import sympy as sp
 
-from . import energy, metric, polar, solution
+from . import energy_checks, metric_checks, polar_checks, solution_checks
 from .checks import Check, Erratum, Step
 
-__all__ = ["STEPS", "REQUIRED_RESULTS", "ALLOWED_SYMBOLS", "Report", "run_all", "to_json", "render_table", "errata_markdown", "write_errata", "ERRATA_PATH", "SEED_NAME"]
+__all__ = [
+    "ALLOWED_SYMBOLS",
+    "REQUIRED_RESULTS",
+    "SEED_NAME",
+    "STEPS",
+    "Report",
+    "errata_markdown",
+    "render_table",
+    "run_all",
+    "to_json",
+    "write_errata",
+]
 
 #: derivation steps in dependency order: name -> ``derive() -> Step``
-STEPS = {"metric": metric.derive, "energy": energy.derive, "polar": polar.derive, "solution": solution.derive}
+STEPS = {
+    "metric": metric_checks.derive,
+    "energy": energy_checks.derive,
+    "polar": polar_checks.derive,
+    "solution": solution_checks.derive,
+}
 REQUIRED_RESULTS = ("curvature", "area", "c", "omega_m_sq", "omega_p_sq", "d_r", "d_theta", "elastic_d_r", "P_over_d")
 ALLOWED_SYMBOLS = frozenset({"kappa", "theta", "nu", "R", "r_out", "r", "Y", "kappa_p"})
 SEED_NAME = "000_9a0cd8b4b7c16a17.txt"
-#: Where ``oddgrowth derive --write-errata`` writes by default: ``docs/ERRATA.md`` of the repository, relative to
-#: the working directory (run it from the repository root); the installed package holds no docs.
-ERRATA_PATH = Path("docs") / "ERRATA.md"
 
 
 @dataclass(frozen=True)
@@ -72,8 +83,14 @@ def to_json(report: Report) -> dict:
             raise ValueError(f"result {name!r} uses symbols {sorted(bad)} outside {sorted(ALLOWED_SYMBOLS)}")
         results[name] = sp.srepr(expr)
     return {
-        "checks": [{"name": c.name, "passed": c.passed, "method": c.method, "seconds": round(c.seconds, 4)} for c in report.checks],
-        "errata": [{"line": e.line, "paper": e.paper, "correct": e.correct, "evidence": e.evidence, "kind": e.kind} for e in report.errata],
+        "checks": [
+            {"name": c.name, "passed": c.passed, "method": c.method, "seconds": round(c.seconds, 4)}
+            for c in report.checks
+        ],
+        "errata": [
+            {"line": e.line, "paper": e.paper, "correct": e.correct, "evidence": e.evidence, "kind": e.kind}
+            for e in report.errata
+        ],
         "results": results,
     }
 
@@ -96,7 +113,10 @@ def render_table(report: Report) -> str:
         lines.append(f"missing results: {', '.join(missing)}")
     n_fail = sum(not c.passed for c in report.checks)
     lines.append("")
-    lines.append(f"{len(report.checks) - n_fail}/{len(report.checks)} checks passed in {report.seconds:.1f} s" + ("" if report.passed else "  -- FAILED"))
+    lines.append(
+        f"{len(report.checks) - n_fail}/{len(report.checks)} checks passed in {report.seconds:.1f} s"
+        + ("" if report.passed else "  -- FAILED")
+    )
     return "\n".join(lines)
 
 
@@ -116,22 +136,32 @@ def errata_markdown(report: Report) -> str:
         "|---:|---|---|---|",
     ]
     esc = lambda t: t.replace("|", "\\|")  # noqa: E731
-    for e in report.errata:
-        out.append(f"| {e.line} | {e.kind} | {esc(e.paper)} | {esc(e.correct)} |")
+    out.extend(f"| {e.line} | {e.kind} | {esc(e.paper)} | {esc(e.correct)} |" for e in report.errata)
     out += ["", "## Evidence", ""]
     for e in report.errata:
         out.append(f"- **line {e.line}** ({e.kind}): {e.evidence}.")
     failed = [c.name for c in report.checks if not c.passed]
-    out += ["", f"All {len(report.checks)} checks of `oddgrowth derive` pass." if not failed else f"FAILED checks: {', '.join(failed)}", ""]
+    out += [
+        "",
+        f"All {len(report.checks)} checks of `oddgrowth derive` pass."
+        if not failed
+        else f"FAILED checks: {', '.join(failed)}",
+        "",
+    ]
     return "\n".join(out)
 
 
-def write_errata(report: Report, path: Path = ERRATA_PATH) -> Path:
-    """Write :func:`errata_markdown` atomically (temporary name, then rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".ERRATA.", suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
+def write_errata(report: Report, path: str | Path | None = None) -> Path:
+    """Write :func:`errata_markdown` atomically; default ``docs/ERRATA.md`` of the repository checkout.
+
+    The checkout is found from the working directory (:func:`~oddgrowth.derivations.checkout.repository_root`);
+    outside one, give ``path``.
+    """
+    from .._files import atomic_write
+    from .checkout import errata_path, repository_root
+
+    target = errata_path(repository_root()) if path is None else Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_write(target, "w") as fh:
         fh.write(errata_markdown(report))
-    os.replace(tmp, path)
-    return path
+    return target

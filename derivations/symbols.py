@@ -29,4 +29,4 @@ kappa_p = sp.Symbol("kappa_p", positive=True)
 #: ``lam = (1 + nu)/(1 - nu)``, the coefficient of ``grad div d`` (paper Eq. 3).
 lam_of_nu = (1 + nu) / (1 - nu)
 
-__all__ = ["kappa", "theta", "nu", "R", "r_out", "r", "Y", "kappa_p", "lam_of_nu"]
+__all__ = ["R", "Y", "kappa", "kappa_p", "lam_of_nu", "nu", "r", "r_out", "theta"]

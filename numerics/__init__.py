@@ -1,6 +1,6 @@
-"""Fast, stable numerics: the Bessel solution, the paper's formula, the mpmath oracle, MD.
+"""Fast, stable numerics: the Bessel solution (one module per branch), the paper's formula, the mpmath oracle, MD.
 
-Importing this package never imports sympy (derivations only).
+Importing this package never imports sympy (derivations only); it imports the model from ``oddgrowth.theory``.
 """
 
 from .bessel_solution import Solution, displacement, eigenvalues, solve

@@ -51,7 +51,7 @@ def _null_vector(K, D, mu):
 
 
 def _boundary(rs, kappa, theta, nu, R, r_out):
-    lam, K, D, forcing = _problem(kappa, theta, nu, R)
+    _, K, D, forcing = _problem(kappa, theta, nu, R)
     if kappa == 0:
         return [(1 + nu) * r * (r_out**2 - r**2) / (16 * R**2) for r in rs], [mpmath.mpf(0)] * len(rs)
     # particular solution r * gamma with K gamma = -forcing e_r
@@ -80,7 +80,7 @@ def _boundary(rs, kappa, theta, nu, R, r_out):
 
 
 def _series(rs, kappa, theta, nu, R, r_out, tol):
-    lam, K, D, forcing = _problem(kappa, theta, nu, R)
+    _, K, D, forcing = _problem(kappa, theta, nu, R)
 
     def coefficients(c0, forced):
         seq = [c0]

@@ -49,8 +49,18 @@ def test_matches_40_digit_reference(case):
 
 def test_table_covers_the_hard_cases():
     groups = {c["group"] for c in TABLE["cases"]}
-    for needed in ("elastic", "small-kappa", "double-root", "complex/negative theta", "large kappa r_out^2",
-                   "extreme nu", "theta near 0 or pi", "near resonance", "resonance", "double root at a resonance"):
+    for needed in (
+        "elastic",
+        "small-kappa",
+        "double-root",
+        "complex/negative theta",
+        "large kappa r_out^2",
+        "extreme nu",
+        "theta near 0 or pi",
+        "near resonance",
+        "resonance",
+        "double root at a resonance",
+    ):
         assert needed in groups
     kappas = [c["kappa"] for c in VALUE_CASES]
     assert min(k for k in kappas if k > 0) <= 1e-14 and max(c["kappa"] * c["r_out"] ** 2 for c in VALUE_CASES) >= 1e6
@@ -85,7 +95,7 @@ def test_broadcasts_over_r_shape():
     r = np.linspace(0, 2.0, 6).reshape(2, 3)
     d_r, d_t = displacement(r, kappa=5.0, theta=0.4, nu=0.1, R=10.0, r_out=2.0)
     assert d_r.shape == d_t.shape == (2, 3)
-    flat_r, flat_t = displacement(r.ravel(), kappa=5.0, theta=0.4, nu=0.1, R=10.0, r_out=2.0)
+    flat_r, _flat_t = displacement(r.ravel(), kappa=5.0, theta=0.4, nu=0.1, R=10.0, r_out=2.0)
     np.testing.assert_array_equal(d_r.ravel(), flat_r)
     scalar = displacement(1.0, kappa=5.0, theta=0.4, nu=0.1, R=10.0, r_out=2.0)
     assert scalar[0].shape == () and scalar[1].shape == ()
@@ -139,11 +149,12 @@ def test_bad_input_names_the_argument(kwargs, message):
 
 
 def test_non_number_is_a_type_error():
-    with pytest.raises(TypeError, match="nu='0.3' is not a real number"):
+    with pytest.raises(TypeError, match=r"nu='0\.3' is not a real number"):
         solve([1.0], kappa=0.0, theta=0.0, nu="0.3", R=450.0, r_out=75.0)
 
 
 # --- properties over random admissible parameters ---------------------------------------------------
+
 
 def _chebyshev_residual(kappa, theta, nu, R, r_out, n=80, field=displacement):
     """Max ODE residual of the float solution, by spectral differentiation of its Chebyshev interpolant.
@@ -224,3 +235,13 @@ def test_residual_check_detects_a_wrong_solution():
     mirrored = lambda r, **kw: displacement(r, **{**kw, "theta": -kw["theta"]})  # noqa: E731
     bad, _ = _chebyshev_residual(kappa, theta, nu, R, r_out, field=mirrored)
     assert bad > 1e-3 * scale
+
+
+def test_series_coefficients_are_cached_per_grid_and_read_only():
+    from oddgrowth.numerics.series_branch import eta
+
+    u = np.linspace(0.0, 1.0, 7)
+    first = eta(u)
+    assert eta(u.copy()) is first  # same contents: the cached array
+    assert not first.flags.writeable
+    assert eta(np.linspace(0.0, 1.0, 8)).shape[0] == 8

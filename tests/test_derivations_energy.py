@@ -3,13 +3,13 @@
 import pytest
 import sympy as sp
 
-from oddgrowth.derivations import energy
+from oddgrowth.derivations import energy, energy_checks
 from oddgrowth.derivations.symbols import Y, kappa_p, nu
 
 
 @pytest.fixture(scope="module")
 def step():
-    return energy.derive()
+    return energy_checks.derive()
 
 
 def test_every_check_passes(step):
@@ -23,7 +23,7 @@ def test_P_over_d_is_mu_kappa_p(step):
 
 def test_euler_lagrange_for_d_contains_lam_grad_phi():
     x = energy.x
-    d1, d2, q11, q12, phi = energy.fields()
+    _d1, _d2, _q11, _q12, phi = energy.fields()
     EL = energy.euler_lagrange()
     mu = Y / (2 * (1 + nu))
     coeff = sp.cancel(EL[0].coeff(sp.Derivative(phi, x)) / (-mu))
@@ -31,7 +31,7 @@ def test_euler_lagrange_for_d_contains_lam_grad_phi():
 
 
 def test_q_equation_constant():
-    d1, d2, q11, q12, _ = energy.fields()
+    d1, _d2, q11, _q12, _ = energy.fields()
     EL = energy.euler_lagrange()
     x = energy.x
     ratio = sp.cancel(EL[2].coeff(sp.Derivative(q11, (x, 2))) / EL[2].coeff(sp.Derivative(d1, x)))

@@ -3,13 +3,13 @@
 import pytest
 import sympy as sp
 
-from oddgrowth.derivations import metric
+from oddgrowth.derivations import metric, metric_checks
 from oddgrowth.derivations.symbols import R, r, r_out
 
 
 @pytest.fixture(scope="module")
 def step():
-    return metric.derive()
+    return metric_checks.derive()
 
 
 def test_every_check_passes(step):

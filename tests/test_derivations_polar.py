@@ -4,13 +4,13 @@ import mpmath
 import pytest
 import sympy as sp
 
-from oddgrowth.derivations import polar
+from oddgrowth.derivations import polar, polar_checks
 from oddgrowth.derivations.symbols import R, lam_of_nu, nu, r, r_out
 
 
 @pytest.fixture(scope="module")
 def step():
-    return polar.derive()
+    return polar_checks.derive()
 
 
 def test_every_check_passes(step):

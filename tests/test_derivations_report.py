@@ -40,7 +40,7 @@ def test_json_format(full_report):
 
 
 def test_results_outside_allowed_symbols_are_refused(full_report):
-    bad = report.Report(full_report.steps + (checks.Step("extra", results={"x": sp.Symbol("zeta")}),), 0.0)
+    bad = report.Report((*full_report.steps, checks.Step("extra", results={"x": sp.Symbol("zeta")})), 0.0)
     with pytest.raises(ValueError, match="zeta"):
         report.to_json(bad)
 
@@ -54,12 +54,25 @@ def test_errata_anchors_stand_on_their_lines(full_report):
 
 def test_expected_errata_found(full_report):
     by_line = {e.line: e.kind for e in full_report.errata}
-    for line, kind in {97: "ambiguity", 105: "error", 288: "ambiguity", 351: "error", 206: "error", 317: "error", 318: "error", 325: "error", 331: "error", 338: "ambiguity", 377: "error", 402: "ambiguity"}.items():
+    for line, kind in {
+        97: "ambiguity",
+        105: "error",
+        288: "ambiguity",
+        351: "error",
+        206: "error",
+        317: "error",
+        318: "error",
+        325: "error",
+        331: "error",
+        338: "ambiguity",
+        377: "error",
+        402: "ambiguity",
+    }.items():
         assert by_line.get(line) == kind, line
 
 
 def test_errata_markdown_is_up_to_date(full_report):
-    checked_in = Path(__file__).resolve().parents[1] / report.ERRATA_PATH
+    checked_in = Path(__file__).resolve().parents[1] / "docs" / "ERRATA.md"
     assert checked_in.read_text() == report.errata_markdown(full_report), "run `oddgrowth derive --write-errata`"
 
 
@@ -77,7 +90,7 @@ def test_cli_table_and_failing_exit_status(capsys, full_report, monkeypatch):
     assert "checks passed" in out and "line 377" in out
     broken = checks.Step("broken")
     broken.symbolic_zero("deliberately wrong", lambda: sp.Integer(1))
-    monkeypatch.setattr(report, "run_all", lambda: report.Report(full_report.steps + (broken,), 0.0))
+    monkeypatch.setattr(report, "run_all", lambda: report.Report((*full_report.steps, broken), 0.0))
     assert cli.main(["derive"]) == 1
     assert "FAILED" in capsys.readouterr().out
 
@@ -87,3 +100,21 @@ def test_write_errata_to_a_given_path(tmp_path, full_report, monkeypatch):
     target = tmp_path / "E.md"
     assert cli.main(["derive", "--json", "--write-errata", str(target)]) == 0
     assert target.read_text() == report.errata_markdown(full_report)
+
+
+def test_write_errata_default_is_the_checkout_of_the_working_directory(tmp_path, full_report, monkeypatch):
+    monkeypatch.setattr(report, "run_all", lambda: full_report)
+    (tmp_path / "pyproject.toml").write_text('[project]\nname = "oddgrowth"\n')
+    (tmp_path / "sub").mkdir()
+    monkeypatch.chdir(tmp_path / "sub")
+    assert cli.main(["derive", "--json", "--write-errata"]) == 0
+    assert (tmp_path / "docs" / "ERRATA.md").read_text() == report.errata_markdown(full_report)
+
+
+def test_write_errata_outside_a_checkout_is_an_error(tmp_path, full_report, monkeypatch, capsys):
+    monkeypatch.setattr(report, "run_all", lambda: full_report)
+    (tmp_path / "pyproject.toml").write_text('[project]\nname = "something-else"\n')
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["derive", "--json", "--write-errata"]) == 2
+    assert "not inside an oddgrowth repository checkout" in capsys.readouterr().err
+    assert not (tmp_path / "docs").exists()

@@ -5,13 +5,13 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from oddgrowth.derivations import solution
+from oddgrowth.derivations import solution, solution_checks
 from oddgrowth.derivations.symbols import kappa, nu, r, r_out, theta
 
 
 @pytest.fixture(scope="module")
 def step():
-    return solution.derive()
+    return solution_checks.derive()
 
 
 def test_every_check_passes(step):

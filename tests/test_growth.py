@@ -26,9 +26,7 @@ def test_c_and_centre_value():
 
 def test_leading_order_error_is_fourth_order():
     r = np.linspace(0.0, 1.0, 11)
-    errors = []
-    for R in (10.0, 20.0, 40.0):
-        errors.append(np.max(np.abs(phi_sphere(r, R, 1.0) - phi_sphere_leading(r, R, 1.0))))
+    errors = [np.max(np.abs(phi_sphere(r, R, 1.0) - phi_sphere_leading(r, R, 1.0))) for R in (10.0, 20.0, 40.0)]
     # halving r_out/R divides the error by 16
     assert errors[0] / errors[1] == pytest.approx(16, rel=0.05)
     assert errors[1] / errors[2] == pytest.approx(16, rel=0.05)
@@ -79,5 +77,6 @@ def test_growth_field_matches_the_sympy_derivation():
         r = rng.uniform(0.0, r_out, 7)
         np.testing.assert_allclose(phi_sphere(r, R, r_out), f_phi(r, R, r_out), rtol=1e-14)
         np.testing.assert_allclose(dphi_dr(r, R, r_out), f_dphi(r, R, r_out), rtol=1e-13, atol=1e-300)
-        assert sphere_c(R, r_out) == pytest.approx(float(metric.c_paper().subs({R_sym: R, r_out_sym: r_out})),
-                                                   rel=1e-15)
+        assert sphere_c(R, r_out) == pytest.approx(
+            float(metric.c_paper().subs({R_sym: R, r_out_sym: r_out})), rel=1e-15
+        )

@@ -29,12 +29,15 @@ def _error(case):
     return np.max(np.hypot(d_r - ref_r, d_t - ref_t)) / np.max(np.hypot(ref_r, ref_t))
 
 
-@pytest.mark.parametrize("name", [
-    "paper odd fit kappa=0.026 theta=pi/6 nu=0.35",
-    "theta=1",            # complex omega
-    "theta=2.2",          # |theta| > pi/2
-    "kappa r_out^2=1000 theta=0.3",
-])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "paper odd fit kappa=0.026 theta=pi/6 nu=0.35",
+        "theta=1",  # complex omega
+        "theta=2.2",  # |theta| > pi/2
+        "kappa r_out^2=1000 theta=0.3",
+    ],
+)
 def test_agrees_with_reference_on_generic_cases(name):
     # float64 evaluation of a formula with moderate cancellation: 1e-12 relative is ample
     assert _error(_case(name)) < 1e-12

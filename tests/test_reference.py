@@ -13,11 +13,14 @@ from oddgrowth.numerics.reference import reference_displacement
 TABLE = json.loads((Path(__file__).parent / "data" / "solver_reference.json").read_text())
 
 
-@pytest.mark.parametrize("params", [
-    dict(kappa=0.026, theta=0.5, nu=0.35, R=450.0, r_out=75.0),
-    dict(kappa=0.05, theta=2.5, nu=-0.6, R=200.0, r_out=75.0),
-    dict(kappa=3.0, theta=-1.0, nu=0.9, R=2.0, r_out=1.0),
-])
+@pytest.mark.parametrize(
+    "params",
+    [
+        dict(kappa=0.026, theta=0.5, nu=0.35, R=450.0, r_out=75.0),
+        dict(kappa=0.05, theta=2.5, nu=-0.6, R=200.0, r_out=75.0),
+        dict(kappa=3.0, theta=-1.0, nu=0.9, R=2.0, r_out=1.0),
+    ],
+)
 def test_boundary_and_series_methods_agree(params):
     r = [0.0, 0.3 * params["r_out"], 0.77 * params["r_out"], params["r_out"]]
     a = reference_displacement(r, **params, method="boundary", digits=30)

@@ -15,6 +15,6 @@ __all__ = [
     "sphere_c",
 ]
 
-from .scene import Scene  # noqa: E402
+from .scene import Scene
 
 __all__ += ["Scene"]

@@ -36,7 +36,7 @@ import numpy as np
 
 from . import validate
 
-__all__ = ["sphere_c", "phi_sphere", "phi_sphere_leading", "dphi_dr", "SphereGrowth"]
+__all__ = ["SphereGrowth", "dphi_dr", "phi_sphere", "phi_sphere_leading", "sphere_c"]
 
 
 def sphere_c(R: float, r_out: float) -> float:

@@ -40,13 +40,58 @@ import numpy as np
 
 from . import validate
 
-__all__ = ["Material", "double_root_theta", "rotation"]
+__all__ = ["Material", "double_root_theta", "eigenvalues", "eigenvalues_from_invariants", "rotation",
+           "screening_invariants"]
 
 
 def rotation(theta: float) -> np.ndarray:
     """``Rot(theta) = [[cos, -sin], [sin, cos]]`` (main-text sign convention)."""
     c, s = math.cos(theta), math.sin(theta)
     return np.array([[c, -s], [s, c]])
+
+
+def screening_invariants(kappa: float, theta: float, nu: float) -> tuple[float, float]:
+    """``(trace A, det A) = (kappa cos(theta) (3 - nu)/2, kappa^2 (1 - nu)/2)`` of ``A = D^{-1} Gamma``.
+
+    The model's characteristic equation is ``omega^4 - trace omega^2 + det = 0`` (derived and checked in
+    :mod:`oddgrowth.derivations.solution`; ``tests/test_material.py`` compares with the generated code).
+
+    Examples
+    --------
+    >>> screening_invariants(2.0, 0.0, 0.5)
+    (2.5, 1.0)
+    """
+    # the same operations, in the same order, as the generated ``screening_invariants`` (bit-identical)
+    return -0.5 * kappa * (nu - 3) * math.cos(theta), -0.5 * kappa**2 * (nu - 1)
+
+
+def eigenvalues_from_invariants(trace: float, det: float, disc: float) -> tuple[complex, complex]:
+    """Roots of ``x^2 - trace x + det`` given ``disc = trace^2 - 4 det`` (see :func:`eigenvalues`)."""
+    if disc >= 0.0:
+        root = math.sqrt(disc)
+        if trace == 0.0:
+            return complex(-root / 2), complex(root / 2)
+        big = (trace + math.copysign(root, trace)) / 2.0
+        small = det / big
+        return (complex(small), complex(big)) if trace > 0 else (complex(big), complex(small))
+    half_im = math.sqrt(-disc) / 2.0
+    return complex(trace / 2.0, -half_im), complex(trace / 2.0, half_im)
+
+
+def eigenvalues(kappa: float, theta: float, nu: float) -> tuple[complex, complex]:
+    """``(omega_m^2, omega_p^2)``: eigenvalues of ``A = D^{-1} Gamma`` without cancellation.
+
+    ``omega_m^2 = (T - sqrt(T^2 - 4 det))/2`` with the principal square root,
+    as in the paper; the root of smaller magnitude of a real pair is taken as
+    ``det / (larger root)``.
+
+    Examples
+    --------
+    >>> eigenvalues(2.0, 0.0, 0.5)
+    ((0.5+0j), (2+0j))
+    """
+    trace, det = screening_invariants(kappa, theta, nu)
+    return eigenvalues_from_invariants(trace, det, trace * trace - 4.0 * det)
 
 
 def double_root_theta(nu: float) -> float:
@@ -118,8 +163,6 @@ class Material:
         or the negative imaginary part (for a complex pair), as in the paper's
         formula with the principal square root.
         """
-        from ..numerics.bessel_solution import eigenvalues  # numerics owns the arithmetic
-
         mu_m, mu_p = eigenvalues(self.kappa, self.theta, self.nu)
         return complex(mu_m), complex(mu_p)
 

@@ -1,15 +1,15 @@
 """A scene: one material in one disk under one growth field.
 
 The scene is the unit a user solves, fits or simulates.  It is immutable and
-validated once, at construction.
+validated once, at construction; it holds data only (the solvers take it:
+``oddgrowth.displacement(r, scene=scene)``).
 
 Examples
 --------
 >>> import math
 >>> scene = Scene.from_params(kappa=0.026, theta=math.pi / 6, nu=0.35, R=450.0, r_out=75.0)
->>> d_r, d_theta = scene.displacement([0.0, 37.5, 75.0])
->>> [round(float(x), 6) for x in d_r]
-[0.0, 0.01768, 0.0]
+>>> scene.params()["r_out"], len(scene.grid(3))
+(75.0, 3)
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ class Scene:
             raise TypeError(f"growth={self.growth!r} is not a SphereGrowth")
 
     @classmethod
-    def from_params(cls, *, kappa: float, theta: float, nu: float, R: float, r_out: float) -> "Scene":
+    def from_params(cls, *, kappa: float, theta: float, nu: float, R: float, r_out: float) -> Scene:
         return cls(Material(nu=nu, kappa=kappa, theta=theta), SphereGrowth(R=R, r_out=r_out))
 
     @property
@@ -68,20 +68,3 @@ class Scene:
         r = np.linspace(0.0, self.r_out, int(n))
         r[-1] = self.r_out
         return r
-
-    def solve(self, r=None):
-        """:class:`~oddgrowth.numerics.bessel_solution.Solution` at ``r`` (default: 50 radii)."""
-        from ..numerics.bessel_solution import solve
-
-        return solve(self.grid() if r is None else r, **self.params())
-
-    def displacement(self, r):
-        """``(d_r, d_theta)`` at ``r`` (arrays shaped like ``r``); see :func:`oddgrowth.displacement`."""
-        sol = self.solve(r)
-        return sol.d_r, sol.d_theta
-
-    def paper_formula(self, r):
-        """The paper's printed App. C formula (unstable; for comparison)."""
-        from ..numerics.paper_formula import paper_formula
-
-        return paper_formula(r, **self.params())

@@ -46,7 +46,7 @@ def non_negative(name: str, value) -> float:
 def curvature_radius(R, r_out: float) -> float:
     """``R`` must exceed ``r_out / 2`` for ``c = sqrt(4 - (r_out/R)^2)`` to be real and positive."""
     R = real_scalar("R", R)
-    if not R > r_out / 2:
+    if not r_out / 2 < R:
         raise ValueError(f"R={R!r} must be > r_out/2 = {r_out / 2!r} (so that c = sqrt(4 - (r_out/R)^2) > 0)")
     return R
 

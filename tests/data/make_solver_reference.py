@@ -58,8 +58,13 @@ def cases():
         add("double-root", f"kappa={kappa} theta=theta_dr", kappa, th, 0.35)
         for e in (-14, -12, -10, -8, -6, -4, -2):
             for sign in (+1, -1):
-                add("double-root", f"kappa={kappa} theta=theta_dr*(1{'+' if sign > 0 else '-'}1e{e})",
-                    kappa, th * (1 + sign * 10.0**e), 0.35)
+                add(
+                    "double-root",
+                    f"kappa={kappa} theta=theta_dr*(1{'+' if sign > 0 else '-'}1e{e})",
+                    kappa,
+                    th * (1 + sign * 10.0**e),
+                    0.35,
+                )
     for nu in (-0.5, 0.9):
         add("double-root", f"nu={nu} kappa=0.026 theta=theta_dr", 0.026, double_root_theta(nu), nu)
     for theta in (1.0, 1.4, math.pi / 2, 1.8, 2.2, 2.8, 3.1, -0.3, -pi6, -1.2, -math.pi / 2, -2.0, -3.0):
@@ -91,8 +96,13 @@ def cases():
             for e in (1e-2, -1e-3, 1e-4):
                 kappa = 4 * j2 * (1 + e) / (math.cos(th) * (3 - nu)) / RO0**2
                 for dth in (0.0, 1e-10):
-                    add("double root at a resonance", f"nu={nu} j1 zero {k} (1{e:+g}) theta_dr*(1+{dth:g})",
-                        kappa, th * (1 + dth), nu)
+                    add(
+                        "double root at a resonance",
+                        f"nu={nu} j1 zero {k} (1{e:+g}) theta_dr*(1+{dth:g})",
+                        kappa,
+                        th * (1 + dth),
+                        nu,
+                    )
     add("other scenes", "R=1 r_out=0.6 kappa=30 theta=0.7", 30.0, 0.7, 0.2, R=1.0, r_out=0.6)
     add("other scenes", "R=0.5000001 r_out=1 kappa=5 theta=-1", 5.0, -1.0, -0.3, R=0.5000001, r_out=1.0)
     add("other scenes", "R=1e6 r_out=1e3 kappa=1e-4 theta=0.2", 1e-4, 0.2, 0.1, R=1e6, r_out=1e3)
@@ -113,8 +123,9 @@ def main() -> int:
         if case["expect"] == "value":
             params = {k: case[k] for k in ("kappa", "theta", "nu", "R", "r_out")}
             # the eigenvectors of A degenerate at the double root: use the power series within 1e-6 of it
-            near_double_root = (case["group"].startswith("double") and
-                                abs(case["theta"] / double_root_theta(case["nu"]) - 1) < 1e-6)
+            near_double_root = (
+                case["group"].startswith("double") and abs(case["theta"] / double_root_theta(case["nu"]) - 1) < 1e-6
+            )
             method = "series" if near_double_root else "boundary"
             d_r, d_t = reference_displacement(rs, **params, method=method, digits=DIGITS)
             if case["kappa"] * case["r_out"] ** 2 <= 2e3:  # cross-check by the other method
