@@ -28,9 +28,9 @@ import tracemalloc
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _report import machine_line, write_section  # noqa: E402
+from _report import machine_line, write_section
 
-from oddgrowth.numerics.md import damped, forces, neighbors, packing, protocol, relax  # noqa: E402
+from oddgrowth.numerics.md import damped, forces, neighbors, observables, packing, protocol, relax
 
 LAMMPS_PARTICLE_STEPS_PER_S = 6e6  # issue 4: LAMMPS serial, N = 2000
 LAMMPS_DAMPED_STEPS = {2.0: 22_000, 0.005: 440_000}
@@ -72,13 +72,14 @@ def bench_forces():
         pos, disks = jammed_packing(n)
         nl = neighbors.build(pos, disks.radii)
         vel = np.random.default_rng(0).normal(scale=1e-3, size=pos.shape)
-        z = forces.contact_numbers(pos, disks, nl).mean()
-        t_el = time_calls(lambda: forces.total_force(pos, disks, nl, damped=False))
-        t_dm = time_calls(lambda: forces.total_force(pos, disks, nl, vel, damped=True))
+        z = observables.contact_numbers(pos, disks, nl).mean()
+        t_el = time_calls(lambda pos=pos, disks=disks, nl=nl: forces.total_force(pos, disks, nl, damped=False))
+        t_dm = time_calls(lambda pos=pos, disks=disks, nl=nl, vel=vel: forces.total_force(pos, disks, nl, vel,
+                                                                                     damped=True))
         state = damped.init(pos, disks)
         holder = [state]
 
-        def one_step():
+        def one_step(holder=holder, disks=disks):
             holder[0] = damped.step(holder[0], disks)
 
         t_step = time_calls(one_step)
@@ -91,7 +92,7 @@ def prepare(pressure, workdir):
     out = os.path.join(workdir, f"pack_P{pressure}.npz")
     params = protocol.SimulationParameters(N=2000, pressure=pressure, seed=SEED, relax="newton")
     t0 = time.perf_counter()
-    summary = protocol.simulate(params, out, checkpoint_interval=None, log=None)
+    summary = protocol.simulate(params, out, checkpoint_interval=None)
     log(f"prepared P={pressure}: {time.perf_counter()-t0:.1f} s, P_before={summary['pressure_before']:.5g}")
     with np.load(out) as f:
         data = {k: f[k] for k in f.files}

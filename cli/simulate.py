@@ -8,8 +8,34 @@ the checkpoint is kept for ``--resume``).
 from __future__ import annotations
 
 import argparse
+import contextlib
+import logging
+import sys
 
 EXIT_NOT_CONVERGED = 3
+#: The library's "resume with a larger max_iterations", in flags.
+RESUME_HINT = "rerun with --resume and a larger --max-iterations"
+#: The logger of the MD library whose INFO records are the progress lines.
+PROGRESS_LOGGER = "oddgrowth.numerics.md"
+
+
+@contextlib.contextmanager
+def _progress_on_stderr(enabled: bool):
+    """Print the MD library's INFO records as ``oddgrowth simulate: ...`` lines on stderr while active."""
+    logger = logging.getLogger(PROGRESS_LOGGER)
+    if not enabled:
+        yield
+        return
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("oddgrowth simulate: %(message)s"))
+    old_level = logger.level
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(old_level)
 
 
 def add_parser(subparsers) -> None:
@@ -19,30 +45,41 @@ def add_parser(subparsers) -> None:
         description=__doc__.splitlines()[0],
     )
     p.add_argument("--N", type=int, default=None, help="number of disks (>= 2; default: from --initial)")
-    p.add_argument("--pressure", type=float, default=None, help="target contact-virial pressure (> 0; paper 0.005..2)")
+    p.add_argument("--pressure", type=float, default=None,
+                   help="target contact-virial pressure (> 0; paper 0.005..2)")
     size = p.add_mutually_exclusive_group()
-    size.add_argument("--R-ratio", type=float, default=6.0, help="R / r_out, r_out the container radius (> 0.5; default 6 = 450/75)")
+    size.add_argument("--R-ratio", type=float, default=6.0,
+                      help="R / r_out, r_out the container radius (> 0.5; default 6 = 450/75)")
     size.add_argument("--R", type=float, default=None, help="sphere radius R of the growth field (> r_out/2)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random placement (default 0)")
     p.add_argument("--out", required=True, help="output NPZ (written atomically)")
     p.add_argument("--f-tol", type=float, default=1e-6, help="max per-disk |F| at equilibrium (> 0; default 1e-6)")
     p.add_argument("--relax", choices=("damped", "fire", "newton"), default="newton",
                    help="relaxation method (default newton: FIRE then trust-region Newton)")
-    p.add_argument("--growth-exponent", type=float, default=0.5, help="radii scale by phi**a (default 0.5: phi is an area factor)")
+    p.add_argument("--growth-exponent", type=float, default=0.5,
+                   help="radii scale by phi**a (default 0.5: phi is an area factor)")
     p.add_argument("--wall-convention", choices=("concave", "lammps"), default="concave",
-                   help="wall effective radius: Rc R/(Rc-R) (concave, default) or 2Rc R/(2Rc-R) (LAMMPS wall/gran/region)")
+                   help="wall effective radius: Rc R/(Rc-R) (concave, default) "
+                        "or 2Rc R/(2Rc-R) (LAMMPS wall/gran/region)")
     p.add_argument("--Kn", type=float, default=2000.0, help="Hertz constant (default 2000)")
     p.add_argument("--gamma-n", type=float, default=100.0, help="normal viscoelastic damping (default 100)")
-    p.add_argument("--dt", type=float, default=0.01, help="time step of damped dynamics / initial FIRE step (default 0.01)")
+    p.add_argument("--dt", type=float, default=0.01,
+                   help="time step of damped dynamics / initial FIRE step (default 0.01)")
     p.add_argument("--drag", type=float, default=0.0, help="global viscous drag of damped dynamics (default 0)")
-    p.add_argument("--pressure-rtol", type=float, default=1e-2, help="relative pressure tolerance of the compression (default 0.01)")
-    p.add_argument("--initial-packing-fraction", type=float, default=0.35, help="packing fraction of the random placement (default 0.35)")
-    p.add_argument("--max-iterations", type=int, default=None, help="iteration limit per relaxation (default: method's)")
+    p.add_argument("--pressure-rtol", type=float, default=1e-2,
+                   help="relative pressure tolerance of the compression (default 0.01)")
+    p.add_argument("--initial-packing-fraction", type=float, default=0.35,
+                   help="packing fraction of the random placement (default 0.35)")
+    p.add_argument("--max-iterations", type=int, default=None,
+                   help="iteration limit per relaxation (default: method's)")
     p.add_argument("--initial", default=None, metavar="FILE",
-                   help="start the growth step from this relaxed packing (NPZ: positions, radii, container_radius [, center]; or an output)")
+                   help="start the growth step from this relaxed packing "
+                        "(NPZ: positions, radii, container_radius [, center]; or an output)")
     p.add_argument("--resume", action="store_true", help="continue from OUT.checkpoint.npz if it exists")
-    p.add_argument("--checkpoint-interval", type=float, default=60.0, help="seconds between checkpoints (default 60)")
-    p.add_argument("--progress-interval", type=float, default=10.0, help="seconds between progress lines on stderr (default 10)")
+    p.add_argument("--checkpoint-interval", type=float, default=60.0,
+                   help="seconds between checkpoints (default 60)")
+    p.add_argument("--progress-interval", type=float, default=10.0,
+                   help="seconds between progress lines on stderr (default 10)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(run=run)
@@ -51,16 +88,17 @@ def add_parser(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     import json
     import os
-    import sys
 
     from ..numerics.md import protocol
-    from ..numerics.md.relax import RelaxationError
+    from ..numerics.md.initial import load_initial
+    from ..numerics.md.parameters import SimulationParameters
+    from ..numerics.md.result import RelaxationError
 
     n = args.N
     if args.initial is not None:
         if not os.path.exists(args.initial):
             raise OSError(f"--initial={args.initial!r} does not exist")
-        positions, _radii, _rc, _center = protocol.load_initial(args.initial)
+        positions, _radii, _rc, _center = load_initial(args.initial)
         if n is None:
             n = positions.shape[0]
     if n is None:
@@ -69,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--pressure is required (> 0) unless --initial is given")
     if args.checkpoint_interval is not None and not args.checkpoint_interval >= 0:
         raise ValueError(f"--checkpoint-interval={args.checkpoint_interval!r} must be >= 0")
-    params = protocol.SimulationParameters(
+    params = SimulationParameters(
         N=n,
         pressure=args.pressure,
         seed=args.seed,
@@ -87,13 +125,13 @@ def run(args: argparse.Namespace) -> int:
         initial_packing_fraction=args.initial_packing_fraction,
         max_iterations=args.max_iterations,
     )
-    log = None if args.quiet else protocol.stderr_log
     try:
-        summary = protocol.simulate(params, args.out, resume=args.resume, initial=args.initial,
-                                    checkpoint_interval=args.checkpoint_interval,
-                                    progress_interval=args.progress_interval, log=log)
+        with _progress_on_stderr(enabled=not args.quiet):
+            summary = protocol.simulate(params, args.out, resume=args.resume, initial=args.initial,
+                                        checkpoint_interval=args.checkpoint_interval,
+                                        progress_interval=args.progress_interval)
     except RelaxationError as exc:
-        print(f"oddgrowth: error: not converged: {str(exc).splitlines()[0]}", file=sys.stderr)
+        print(f"oddgrowth: error: not converged: {str(exc).splitlines()[0]} ({RESUME_HINT})", file=sys.stderr)
         if args.json:
             print(json.dumps({"converged": False, "error": str(exc).splitlines()[0], "out": None}))
         return EXIT_NOT_CONVERGED

@@ -25,10 +25,10 @@ def test_json_output_and_file(tmp_path, capsys):
 @pytest.mark.parametrize(
     "argv, match",
     [
-        (["--N", "1", "--pressure", "1"], "N=1 must be an integer >= 2"),
-        (["--N", "10", "--pressure", "-1"], "pressure=-1.0 must be > 0"),
-        (["--N", "10", "--pressure", "1", "--f-tol", "0"], "f_tol=0.0 must be > 0"),
-        (["--N", "100", "--pressure", "1", "--R", "1"], "R=1.0 must be > r_out/2"),
+        (["--N", "1", "--pressure", "1"], "--N=1 must be an integer >= 2"),
+        (["--N", "10", "--pressure", "-1"], "--pressure=-1.0 must be > 0"),
+        (["--N", "10", "--pressure", "1", "--f-tol", "0"], "--f-tol=0.0 must be > 0"),
+        (["--N", "100", "--pressure", "1", "--R", "1"], "--R=1.0 must be > r_out/2"),
         (["--N", "10"], "--pressure is required"),
         (["--N", "10", "--pressure", "1", "--relax", "bfgs"], "invalid choice"),
     ],
@@ -53,3 +53,14 @@ def test_not_converged_exit_3(tmp_path, capsys):
 def test_missing_initial_file(tmp_path, capsys):
     code = main(["simulate", "--initial", str(tmp_path / "none.npz"), "--out", str(tmp_path / "x.npz")])
     assert code == 2 and "does not exist" in capsys.readouterr().err
+
+
+def test_progress_lines_on_stderr(tmp_path, capsys):
+    code = main(["simulate", "--N", "40", "--pressure", "0.5", "--seed", "1", "--relax", "fire",
+                 "--out", str(tmp_path / "p.npz")])
+    err = capsys.readouterr().err.splitlines()
+    assert code == 0
+    assert err and all(line.startswith("oddgrowth simulate: ") for line in err)
+    assert err[0].startswith("oddgrowth simulate: placed 40 disks")
+    assert any(line.startswith("oddgrowth simulate: compress: phi") for line in err)
+    assert any(line.startswith("oddgrowth simulate: grow: R") for line in err)

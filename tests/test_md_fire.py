@@ -68,5 +68,5 @@ def test_state_round_trip_and_resume_is_bitwise():
 def test_parameter_validation():
     with pytest.raises(ValueError, match="dt_start=0"):
         fire.FireParameters(dt_start=0)
-    with pytest.raises(ValueError, match="f_tol=0.0 must be > 0"):
+    with pytest.raises(ValueError, match=r"f_tol=0.0 must be > 0"):
         fire.run([[0.0, 0.0], [1.0, 0.0]], forces.Disks([0.5, 0.5], 3.0), f_tol=0.0)

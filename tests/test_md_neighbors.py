@@ -50,9 +50,9 @@ def test_contacts_never_missed_over_many_steps(seed):
 def test_rebuild_criterion_is_half_skin_including_growth():
     pos = np.array([[0.0, 0.0], [3.0, 0.0]])
     nl = neighbors.build(pos, [0.5, 0.5], skin=0.2)
-    assert not neighbors.needs_rebuild(nl, pos + [[0.099, 0.0], [0.0, 0.0]])
-    assert neighbors.needs_rebuild(nl, pos + [[0.101, 0.0], [0.0, 0.0]])
-    assert neighbors.needs_rebuild(nl, pos + [[0.05, 0.0], [0.0, 0.0]], radii=np.array([0.56, 0.5]))
+    assert not neighbors.needs_rebuild(nl, pos + np.array([[0.099, 0.0], [0.0, 0.0]]))
+    assert neighbors.needs_rebuild(nl, pos + np.array([[0.101, 0.0], [0.0, 0.0]]))
+    assert neighbors.needs_rebuild(nl, pos + np.array([[0.05, 0.0], [0.0, 0.0]]), radii=np.array([0.56, 0.5]))
     grown = neighbors.update(nl, pos, radii=np.array([0.56, 0.5]))
     assert grown.builds == 2 and np.array_equal(grown.reference_radii, [0.56, 0.5])
 
@@ -69,5 +69,5 @@ def test_round_trip_through_arrays_is_exact():
 
 
 def test_negative_skin_rejected():
-    with pytest.raises(ValueError, match="skin=-0.1 must be >= 0"):
+    with pytest.raises(ValueError, match=r"skin=-0.1 must be >= 0"):
         neighbors.build([[0.0, 0.0], [1.0, 0.0]], [0.5, 0.5], skin=-0.1)

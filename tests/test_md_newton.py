@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from oddgrowth.numerics.md import fire, forces, newton, packing
+from oddgrowth.numerics.md import fire, forces, hessian, newton, packing
 
 
 def squeezed(n=60, phi=0.86, seed=0):
@@ -42,7 +42,7 @@ def test_newton_minimum_is_stable():
     # (zero modes: rattlers and the rigid rotation in the circular container).
     pos, disks = squeezed(n=40, seed=3)
     res = newton.run(pos, disks, f_tol=1e-10)
-    h = forces.hessian(res.positions, disks, res.state.nlist).toarray()
+    h = hessian.hessian(res.positions, disks, res.state.nlist).toarray()
     eig = np.linalg.eigvalsh(h)
     assert eig.min() > -1e-8 * eig.max()
 

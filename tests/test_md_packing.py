@@ -12,7 +12,7 @@ from oddgrowth.numerics.md import forces, neighbors, packing, relax
 def test_placement_non_overlapping_inside_and_seeded(seed):
     radii = packing.radii_cycle(200)
     pos, rc = packing.place_random(radii, 0.35, np.random.default_rng(seed))
-    i, j = neighbors.brute_force_pairs(pos, radii, 0.0)
+    i, _j = neighbors.brute_force_pairs(pos, radii, 0.0)
     assert i.size == 0
     assert np.all(np.hypot(pos[:, 0], pos[:, 1]) + radii <= rc)
     assert np.sum(radii**2) / rc**2 == pytest.approx(0.35, rel=1e-12)

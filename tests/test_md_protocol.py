@@ -4,13 +4,12 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
 
-from oddgrowth.numerics.md import forces, neighbors, protocol
-from oddgrowth.numerics.md.relax import RelaxationError
+from oddgrowth.numerics.md import checkpoint, forces, neighbors, observables, output, protocol
+from oddgrowth.numerics.md.result import RelaxationError
 
 SMALL = dict(N=120, pressure=0.5, seed=4, relax="fire")
 
@@ -26,7 +25,7 @@ def small_run(tmp_path_factory):
 
 def test_output_keys_and_physics_record(small_run):
     out, summary, data = small_run
-    assert set(data) == set(protocol.OUTPUT_KEYS)
+    assert set(data) == set(output.OUTPUT_KEYS)
     assert data["positions_before"].shape == data["positions_after"].shape == (120, 2)
     assert bool(data["converged_before"]) and bool(data["converged_after"])
     assert data["max_force_before"] < 1e-6 and data["max_force_after"] < 1e-6
@@ -38,7 +37,7 @@ def test_output_keys_and_physics_record(small_run):
     # Growth exactly as specified, and the area ratio recorded.
     np.testing.assert_array_equal(data["radii_after"], data["radii_before"] * data["growth_factors"])
     assert data["area_ratio"] == pytest.approx(np.sum(data["radii_after"] ** 2) / np.sum(data["radii_before"] ** 2))
-    assert not os.path.exists(protocol.default_checkpoint_path(out))
+    assert not os.path.exists(checkpoint.default_checkpoint_path(out))
     assert not [p for p in os.listdir(os.path.dirname(out)) if p.endswith(".tmp")]
     assert summary["pressure_after"] == pytest.approx(float(data["pressure_after"]))
 
@@ -72,24 +71,7 @@ def test_iteration_limit_is_an_error_and_nothing_is_saved(tmp_path):
     with pytest.raises(RelaxationError, match="did not converge in 30 iterations"):
         protocol.simulate(params, out, checkpoint_interval=None)
     assert not out.exists()
-    assert os.path.exists(protocol.default_checkpoint_path(out))  # resumable with a larger limit
-
-
-@pytest.mark.parametrize(
-    "kwargs, match",
-    [
-        (dict(N=1, pressure=1.0), "N=1 must be an integer >= 2"),
-        (dict(N=10, pressure=0.0), "pressure=0.0 must be > 0"),
-        (dict(N=10, pressure=1.0, f_tol=0.0), "f_tol=0.0 must be > 0"),
-        (dict(N=10, pressure=1.0, R_ratio=0.5), "R_ratio=0.5 must be > 0.5"),
-        (dict(N=100, pressure=1.0, R=2.0), r"R=2.0 must be > r_out/2"),
-        (dict(N=10, pressure=1.0, radius_values=(0.5, 0.0)), "radius_values"),
-        (dict(N=10, pressure=1.0, relax="lbfgs"), "relax='lbfgs'"),
-    ],
-)
-def test_bad_parameters(kwargs, match):
-    with pytest.raises(ValueError, match=match):
-        protocol.SimulationParameters(**kwargs)
+    assert os.path.exists(checkpoint.default_checkpoint_path(out))  # resumable with a larger limit
 
 
 def test_elastic_shape_of_the_radial_displacement(tmp_path):
@@ -103,7 +85,7 @@ def test_elastic_shape_of_the_radial_displacement(tmp_path):
         disks = forces.Disks(f["radii_before"], r_out)
     r = np.hypot(pb[:, 0], pb[:, 1])
     d_r = np.sum((pa - pb) * pb, axis=1) / r
-    z = forces.contact_numbers(pb, disks, neighbors.build(pb, disks.radii))
+    z = observables.contact_numbers(pb, disks, neighbors.build(pb, disks.radii))
     keep = z >= 3  # rattlers move arbitrarily
     edges = np.linspace(0.0, r_out, 9)
     which = np.digitize(r[keep], edges) - 1
@@ -126,58 +108,38 @@ def test_elastic_shape_of_the_radial_displacement(tmp_path):
 
 def _cli(out, *extra):
     return [sys.executable, "-m", "oddgrowth", "simulate", "--N", "120", "--pressure", "0.05", "--seed", "3",
-            "--relax", "fire", "--out", os.fspath(out), "--checkpoint-interval", "0.2", "--quiet", *extra]
+            "--relax", "fire", "--out", os.fspath(out), "--checkpoint-interval", "0.2", *extra]
 
 
 def test_kill_and_resume_ends_bitwise_identical(tmp_path):
     reference = tmp_path / "reference.npz"
     # subprocesses run in tmp_path, so that the installed package (not the source folder) is imported
-    subprocess.run(_cli(reference), check=True, timeout=120, cwd=tmp_path)
+    subprocess.run(_cli(reference, "--quiet"), check=True, timeout=300, cwd=tmp_path)
     out = tmp_path / "killed.npz"
-    ckpt = protocol.default_checkpoint_path(out)
-    proc = subprocess.Popen(_cli(out), cwd=tmp_path)
+    ckpt = checkpoint.default_checkpoint_path(out)
+    # Synchronise on an event, not on time: the first finished compression evaluation is logged
+    # ("compress: phi ... -> P ...") after the placement checkpoint was written; kill right then.
+    proc = subprocess.Popen(_cli(out), cwd=tmp_path, stderr=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 60
-        while not os.path.exists(ckpt) and time.monotonic() < deadline and proc.poll() is None:
-            time.sleep(0.05)
-        time.sleep(1.0)  # let it get into the compression (several checkpoints)
-        assert proc.poll() is None, "the run finished before it could be killed"
-        proc.send_signal(signal.SIGKILL)
-        proc.wait(timeout=10)
+        seen = []
+        for line in proc.stderr:
+            seen.append(line)
+            if line.startswith("oddgrowth simulate: compress: phi"):
+                proc.send_signal(signal.SIGKILL)
+                break
+        proc.wait(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
+        proc.stderr.close()
+    assert proc.returncode == -signal.SIGKILL, f"the run ended before it was killed: {seen[-3:]}"
     assert os.path.exists(ckpt) and not out.exists()
     with np.load(ckpt) as c:
         phase = str(c["ckpt_phase"])
-    assert phase in ("compress", "grow", "relax")
-    subprocess.run(_cli(out, "--resume"), check=True, timeout=120, cwd=tmp_path)
+    assert phase == "compress"
+    subprocess.run(_cli(out, "--resume", "--quiet"), check=True, timeout=300, cwd=tmp_path)
     with np.load(reference) as a, np.load(out) as b:
         for key in ("positions_before", "positions_after", "radii_before", "radii_after", "r_out", "R",
                     "pressure_after", "iterations_compress", "iterations_after"):
             assert np.array_equal(a[key], b[key]), key
     assert not os.path.exists(ckpt)
-
-
-def test_resume_refuses_different_parameters(tmp_path):
-    out = tmp_path / "x.npz"
-    with pytest.raises(RelaxationError):
-        protocol.simulate(protocol.SimulationParameters(**{**SMALL, "max_iterations": 10}), out,
-                          checkpoint_interval=None)
-    with pytest.raises(ValueError, match=r"different parameters \(pressure\)"):
-        protocol.simulate(protocol.SimulationParameters(**{**SMALL, "pressure": 0.7}), out, resume=True)
-
-
-def test_atomic_write_leaves_no_partial_file(tmp_path):
-    target = tmp_path / "a.npz"
-    protocol.write_npz_atomic(target, {"x": np.arange(3)})
-
-    class Boom:
-        def __array__(self, *args, **kwargs):
-            raise RuntimeError("boom")
-
-    with pytest.raises(RuntimeError, match="boom"):
-        protocol.write_npz_atomic(target, {"x": Boom()})
-    with np.load(target) as f:
-        assert f["x"].tolist() == [0, 1, 2]  # the old file is intact
-    assert sorted(os.listdir(tmp_path)) == ["a.npz"]

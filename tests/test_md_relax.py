@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from oddgrowth.numerics.md import forces, packing, relax
+from oddgrowth.numerics.md import forces, observables, packing, relax
 
 
 def squeezed(n=60, phi=0.86, seed=0):
@@ -20,7 +20,7 @@ def test_every_method_reaches_f_tol_on_the_same_system():
         res = relax.run(method, pos, disks, f_tol=1e-6)
         assert res.converged and res.method == method and res.max_force < 1e-6
         assert res.iterations > 0 and res.force_evaluations >= res.iterations // 2
-        pressures[method] = forces.pressures(res.positions, disks, res.state.nlist)[0]
+        pressures[method] = observables.pressures(res.positions, disks, res.state.nlist)[0]
     # Different methods may end in different nearby minima; at fixed packing fraction far above
     # jamming the pressure differs only by the minimum-to-minimum scatter (a few % for n = 40).
     values = np.array(list(pressures.values()))
@@ -40,7 +40,7 @@ def test_unknown_method_and_bad_limits():
     pos, disks = squeezed(n=30, seed=6)
     with pytest.raises(ValueError, match="relax method='bfgs' is not one of"):
         relax.run("bfgs", pos, disks)
-    with pytest.raises(ValueError, match="f_tol=-1.0 must be > 0"):
+    with pytest.raises(ValueError, match=r"f_tol=-1.0 must be > 0"):
         relax.run("fire", pos, disks, f_tol=-1.0)
 
 
@@ -49,3 +49,20 @@ def test_relaxation_error_carries_the_result():
     res = relax.run("damped", pos, disks, 1e-6, max_iterations=5)
     err = relax.RelaxationError("not converged", res)
     assert err.result is res and not res.converged
+
+
+@pytest.mark.parametrize("method", relax.METHODS)
+def test_misspelt_option_raises_type_error(method):
+    pos, disks = squeezed(n=30, seed=6)
+    with pytest.raises(TypeError, match="max_displacment"):
+        relax.run(method, pos, disks, 1e-6, max_iterations=1, max_displacment=0.1)
+
+
+def test_method_options_pass_only_what_each_relaxer_takes():
+    settings = dict(dt=0.02, drag=0.5, skin=0.2, max_displacement=0.05)
+    assert relax.method_options("damped", **settings) == dict(dt=0.02, drag=0.5, skin=0.2)
+    assert relax.method_options("fire", **settings) == dict(dt=0.02, skin=0.2)
+    assert relax.method_options("newton", **settings) == dict(dt=0.02, skin=0.2, max_displacement=0.05)
+    pos, disks = squeezed(n=30, seed=6)
+    for method in relax.METHODS:  # every selection is accepted by its relaxer
+        relax.run(method, pos, disks, 1e-6, max_iterations=1, **relax.method_options(method, **settings))

@@ -1,8 +1,8 @@
-"""numpy/scipy molecular dynamics of frictionless Hertzian disks (paper App. D).
+"""numpy/scipy molecular dynamics of frictionless Hertzian disks in a circular container (paper App. D).
 
-Modules: :mod:`.forces` (force law, energy, Hessian, pressure), :mod:`.neighbors`
-(Verlet list), :mod:`.damped`, :mod:`.fire`, :mod:`.newton` (relaxers) with
-:mod:`.relax` (common result and dispatcher), :mod:`.packing` (placement,
-compression), :mod:`.growth` (differential growth), :mod:`.protocol` (the whole
-run, checkpoints, NPZ output).  Submodules are imported explicitly.
+Force law :mod:`.hertz`, wall :mod:`.wall`, system and total force :mod:`.forces`, :mod:`.hessian`,
+:mod:`.observables`, :mod:`.neighbors`; relaxers :mod:`.damped`, :mod:`.fire`, :mod:`.newton` with
+:mod:`.result` and the dispatcher :mod:`.relax`; :mod:`.packing`, :mod:`.growth`; the run:
+:mod:`.parameters`, :mod:`.initial`, :mod:`.checkpoint`, :mod:`.output`, :mod:`.protocol`.
+Submodules are imported explicitly.
 """

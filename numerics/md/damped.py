@@ -30,9 +30,9 @@ import numpy as np
 
 from . import neighbors
 from .forces import Disks, max_particle_force, total_force
-from .relax import RelaxResult, check_f_tol, check_max_iterations
+from .result import RelaxResult, check_f_tol, check_max_iterations
 
-__all__ = ["DEFAULT_DT", "DEFAULT_MAX_ITERATIONS", "State", "init", "step", "run"]
+__all__ = ["DEFAULT_DT", "DEFAULT_MAX_ITERATIONS", "State", "init", "run", "step"]
 
 DEFAULT_DT = 0.01
 #: Enough for the P = 0.005 growth relaxation at N = 2000 (LAMMPS needs ~4.4e5 steps).
@@ -67,7 +67,7 @@ class State:
         return out
 
     @classmethod
-    def from_arrays(cls, a) -> "State":
+    def from_arrays(cls, a) -> State:
         return cls(
             positions=np.array(a["relax_positions"], dtype=float),
             velocities=np.array(a["relax_velocities"], dtype=float),
@@ -117,8 +117,7 @@ def elastic_max_force(state: State, disks: Disks) -> float:
 
 
 def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
-        callback=None, dt: float = DEFAULT_DT, drag: float = 0.0, skin: float = neighbors.DEFAULT_SKIN,
-        **_ignored) -> RelaxResult:
+        callback=None, dt: float = DEFAULT_DT, drag: float = 0.0, skin: float = neighbors.DEFAULT_SKIN) -> RelaxResult:
     """Integrate until ``max_i |F_i| < f_tol`` (elastic force) or ``max_iterations`` steps in total.
 
     Examples

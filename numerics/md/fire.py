@@ -33,9 +33,9 @@ import numpy as np
 
 from . import neighbors
 from .forces import Disks, max_particle_force, total_force
-from .relax import RelaxResult, check_f_tol, check_max_iterations
+from .result import RelaxResult, check_f_tol, check_max_iterations
 
-__all__ = ["FireParameters", "State", "init", "step", "run", "DEFAULT_MAX_ITERATIONS"]
+__all__ = ["DEFAULT_MAX_ITERATIONS", "FireParameters", "State", "init", "run", "step"]
 
 DEFAULT_MAX_ITERATIONS = 2_000_000
 ENERGY_RTOL = 1e-11
@@ -102,7 +102,7 @@ class State:
         return out
 
     @classmethod
-    def from_arrays(cls, a) -> "State":
+    def from_arrays(cls, a) -> State:
         return cls(
             positions=np.array(a["relax_positions"], dtype=float),
             velocities=np.array(a["relax_velocities"], dtype=float),
@@ -156,8 +156,8 @@ def step(state: State, disks: Disks, params: FireParameters = FireParameters()) 
 
 
 def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
-        callback=None, dt: float = 0.01, skin: float = neighbors.DEFAULT_SKIN, params: FireParameters | None = None,
-        **_ignored) -> RelaxResult:
+        callback=None, dt: float = 0.01, skin: float = neighbors.DEFAULT_SKIN,
+        params: FireParameters | None = None) -> RelaxResult:
     """Minimise until ``max_i |F_i| < f_tol`` or ``max_iterations`` steps in total.
 
     Examples

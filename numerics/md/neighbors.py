@@ -24,9 +24,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...theory import validate
-from .forces import effective_radius
+from .hertz import effective_radius
 
-__all__ = ["DEFAULT_SKIN", "NeighborList", "build", "needs_rebuild", "update", "brute_force_pairs"]
+__all__ = ["DEFAULT_SKIN", "NeighborList", "brute_force_pairs", "build", "needs_rebuild", "update"]
 
 #: Default skin (length units; ~0.27 of the mean paper radius 0.55): many MD steps between rebuilds
 #: in a relaxing packing while the candidate list stays ~1.2 times the contact list (BENCHMARKS.md).
@@ -78,7 +78,7 @@ class NeighborList:
         }
 
     @classmethod
-    def from_arrays(cls, arrays, prefix: str = "nlist_") -> "NeighborList":
+    def from_arrays(cls, arrays, prefix: str = "nlist_") -> NeighborList:
         return _assemble(
             np.asarray(arrays[prefix + "i"], dtype=np.int64),
             np.asarray(arrays[prefix + "j"], dtype=np.int64),

@@ -1,16 +1,17 @@
 r"""Trust-region (Levenberg-Marquardt) Newton minimisation of the elastic energy.
 
 Each iteration solves, with the sparse contact Hessian ``H`` of
-:func:`~oddgrowth.numerics.md.forces.hessian` and a sparse LU factorisation,
+:func:`~oddgrowth.numerics.md.hessian.hessian` and a sparse LU factorisation,
 
-.. math::  (H + \lambda I)\, p = F, \qquad F = -\nabla E,
+.. math::  (H + \mu I)\, p = F, \qquad F = -\nabla E,
 
 caps the step so that no disk moves more than ``max_displacement``, and
 accepts it by the trust-region ratio ``rho = (E - E') / m`` with the model
-decrease ``m = F.p - p.H.p/2``: accepted if ``rho > 1e-4``; ``lambda`` is
+decrease ``m = F.p - p.H.p/2``: accepted if ``rho > 1e-4``; the Levenberg damping
+``mu`` (``State.levenberg``; not the paper's ``lam = (1 + nu)/(1 - nu)``) is
 divided by 3 when ``rho > 0.75`` and multiplied by 4 on rejection or when
-``rho < 0.25``.  ``lambda >= 0`` makes the step a descent direction when
-``H + lambda I`` is positive definite; a non-descent step (``F.p <= 0``) is
+``rho < 0.25``.  ``mu >= 0`` makes the step a descent direction when
+``H + mu I`` is positive definite; a non-descent step (``F.p <= 0``) is
 rejected.  The damping also regularises the zero modes (rattlers, the rigid
 rotation of the packing in its circular container), along which ``F`` has no
 component.
@@ -30,10 +31,12 @@ import numpy as np
 
 from . import fire, neighbors
 from .fire import ENERGY_RTOL
-from .forces import Disks, hessian, max_particle_force, mean_contact_force, total_force
-from .relax import RelaxResult, check_f_tol, check_max_iterations
+from .forces import Disks, max_particle_force, total_force
+from .hessian import hessian
+from .observables import mean_contact_force
+from .result import RelaxResult, check_f_tol, check_max_iterations
 
-__all__ = ["State", "init", "step", "run", "DEFAULT_MAX_ITERATIONS", "DEFAULT_MAX_DISPLACEMENT"]
+__all__ = ["DEFAULT_MAX_DISPLACEMENT", "DEFAULT_MAX_ITERATIONS", "State", "init", "run", "step"]
 
 DEFAULT_MAX_ITERATIONS = 20_000
 #: Largest displacement of any disk in one Newton step, in length units (~ a fifth of the
@@ -41,8 +44,8 @@ DEFAULT_MAX_ITERATIONS = 20_000
 #: model stays meaningful.
 DEFAULT_MAX_DISPLACEMENT = 0.1
 #: Initial damping relative to the mean diagonal of H.
-LAMBDA_START = 1e-3
-LAMBDA_MIN = 1e-12
+LEVENBERG_START = 1e-3
+LEVENBERG_MIN = 1e-12
 #: FIRE pre-relaxation until max |F| < 1e-2 x mean contact force: then Newton converges in
 #: ~10-100 iterations (measured: P = 2 and 0.1, n = 500); switching earlier costs many rejected
 #: Newton trials, later costs FIRE's slow final approach.
@@ -52,11 +55,13 @@ SWITCH_CHECK_EVERY = 50
 
 @dataclass(frozen=True, eq=False)
 class State:
+    """Newton state: positions, elastic forces and energy at them, the Levenberg damping ``mu`` (<= 0: unset)."""
+
     positions: np.ndarray
     forces: np.ndarray
     energy: float
     nlist: neighbors.NeighborList
-    lam: float
+    levenberg: float
     iteration: int = 0
     rejected: int = 0
     force_evaluations: int = 1
@@ -70,7 +75,7 @@ class State:
             "relax_positions": self.positions,
             "relax_forces": self.forces,
             "relax_energy": np.float64(self.energy),
-            "relax_lam": np.float64(self.lam),
+            "relax_levenberg": np.float64(self.levenberg),
             "relax_iteration": np.int64(self.iteration),
             "relax_rejected": np.int64(self.rejected),
             "relax_force_evaluations": np.int64(self.force_evaluations),
@@ -79,13 +84,13 @@ class State:
         return out
 
     @classmethod
-    def from_arrays(cls, a) -> "State":
+    def from_arrays(cls, a) -> State:
         return cls(
             positions=np.array(a["relax_positions"], dtype=float),
             forces=np.array(a["relax_forces"], dtype=float),
             energy=float(a["relax_energy"]),
             nlist=neighbors.NeighborList.from_arrays(a),
-            lam=float(a["relax_lam"]),
+            levenberg=float(a["relax_levenberg"]),
             iteration=int(a["relax_iteration"]),
             rejected=int(a["relax_rejected"]),
             force_evaluations=int(a["relax_force_evaluations"]),
@@ -117,14 +122,14 @@ def step(state: State, disks: Disks, max_displacement: float = DEFAULT_MAX_DISPL
     n = disks.n
     h = hessian(state.positions, disks, state.nlist)
     diag_mean = float(np.mean(np.abs(h.diagonal()))) or 1.0
-    lam = state.lam if state.lam > 0 else LAMBDA_START * diag_mean
-    lam = max(lam, LAMBDA_MIN * diag_mean)
+    mu = state.levenberg if state.levenberg > 0 else LEVENBERG_START * diag_mean
+    mu = max(mu, LEVENBERG_MIN * diag_mean)
     f = _flat(state.forces)
-    a = (h + lam * sparse.identity(2 * n, format="csr")).tocsc()
+    a = (h + mu * sparse.identity(2 * n, format="csr")).tocsc()
     try:
         p = splu(a, permc_spec="COLAMD").solve(f)
     except RuntimeError:  # exactly singular factor: more damping
-        return replace(state, lam=4.0 * lam, iteration=state.iteration + 1, rejected=state.rejected + 1,
+        return replace(state, levenberg=4.0 * mu, iteration=state.iteration + 1, rejected=state.rejected + 1,
                        accepted_last=False)
     moves = np.sqrt(p[:n] ** 2 + p[n:] ** 2)
     biggest = float(moves.max()) if moves.size else 0.0
@@ -133,7 +138,7 @@ def step(state: State, disks: Disks, max_displacement: float = DEFAULT_MAX_DISPL
     descent = float(f @ p)
     model = descent - 0.5 * float(p @ (h @ p))
     if not (descent > 0 and np.all(np.isfinite(p))):
-        return replace(state, lam=4.0 * lam, iteration=state.iteration + 1, rejected=state.rejected + 1,
+        return replace(state, levenberg=4.0 * mu, iteration=state.iteration + 1, rejected=state.rejected + 1,
                        accepted_last=False)
     x = state.positions + _unflat(p, n)
     nlist = neighbors.update(state.nlist, x)
@@ -146,10 +151,10 @@ def step(state: State, disks: Disks, max_displacement: float = DEFAULT_MAX_DISPL
         rho = (state.energy - energy) / model
         accept = rho > 1e-4
     if accept:
-        lam = lam / 3.0 if rho > 0.75 else (4.0 * lam if rho < 0.25 else lam)
-        return State(x, forces, energy, nlist, lam, state.iteration + 1, state.rejected,
+        mu = mu / 3.0 if rho > 0.75 else (4.0 * mu if rho < 0.25 else mu)
+        return State(x, forces, energy, nlist, mu, state.iteration + 1, state.rejected,
                      state.force_evaluations + 1, state.prerelax_iterations, True)
-    return replace(state, lam=4.0 * lam, iteration=state.iteration + 1, rejected=state.rejected + 1,
+    return replace(state, levenberg=4.0 * mu, iteration=state.iteration + 1, rejected=state.rejected + 1,
                    force_evaluations=state.force_evaluations + 1, accepted_last=False)
 
 
@@ -159,7 +164,7 @@ def _switch_force(state, disks: Disks, switch_ratio: float) -> float:
 
 def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
         callback=None, skin: float = neighbors.DEFAULT_SKIN, max_displacement: float = DEFAULT_MAX_DISPLACEMENT,
-        switch_ratio: float = DEFAULT_SWITCH_RATIO, dt: float = 0.01, **_ignored) -> RelaxResult:
+        switch_ratio: float = DEFAULT_SWITCH_RATIO, dt: float = 0.01) -> RelaxResult:
     """Minimise until ``max_i |F_i| < f_tol`` or ``max_iterations`` iterations in total.
 
     Far from equilibrium (after a compression step or growth) the contact network

@@ -3,8 +3,9 @@ r"""Placement and pressure-controlled compression of a disk packing (paper App. 
 **Placement.**  ``n`` disks with radii cycling through ``radius_values``
 (equal numbers; paper: 0.4, 0.5, 0.6, 0.7) are placed uniformly at random,
 without overlap, inside a circle whose radius gives the requested initial
-packing fraction ``phi_0 = sum R_i^2 / Rc^2`` (default 0.45, well below random
-sequential addition's saturation ~0.55 and jamming ~0.84).  Placement is
+packing fraction ``phi_0 = sum R_i^2 / Rc^2`` (default
+:data:`DEFAULT_INITIAL_PACKING_FRACTION` = 0.35, well below random sequential
+addition's saturation ~0.55 and jamming ~0.84).  Placement is
 random sequential addition done in vectorised rounds: every round proposes a
 centre for each unplaced disk (uniform in the disk ``|r| <= Rc - R_i``) and
 accepts the proposals that overlap neither a placed disk nor an
@@ -34,20 +35,21 @@ import numpy as np
 
 from ...theory import validate
 from . import neighbors
-from .forces import Disks, pressures
+from .forces import Disks
+from .observables import pressures
 
 __all__ = [
-    "PAPER_RADII",
     "DEFAULT_INITIAL_PACKING_FRACTION",
+    "PAPER_RADII",
+    "CompressionState",
     "PlacementError",
-    "radii_cycle",
     "container_radius_for",
+    "measure_pressure",
+    "next_packing_fraction",
     "nominal_r_out",
     "place_random",
+    "radii_cycle",
     "rescale",
-    "measure_pressure",
-    "CompressionState",
-    "next_packing_fraction",
 ]
 
 #: Paper App. D radii, used in equal numbers.
@@ -156,7 +158,8 @@ def place_random(radii, packing_fraction: float = DEFAULT_INITIAL_PACKING_FRACTI
         accepted = todo[ok]
         positions[accepted] = cand[ok]
         placed[accepted] = True
-    raise PlacementError(f"placed {placed.sum()} of {n} disks in {max_rounds} rounds at packing_fraction={packing_fraction}")
+    raise PlacementError(f"placed {placed.sum()} of {n} disks in {max_rounds} rounds at "
+                         f"packing_fraction={packing_fraction}")
 
 
 def rescale(positions, disks: Disks, packing_fraction: float):

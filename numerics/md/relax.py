@@ -1,7 +1,8 @@
-"""Relaxation to mechanical equilibrium: common result type, error and dispatcher.
+"""Relaxation to mechanical equilibrium: the dispatcher over the three relaxers.
 
 Three relaxers implement the same interface (a pure ``step`` on an explicit
-frozen state plus a thin ``run`` driver):
+frozen state plus a thin ``run`` driver returning a
+:class:`~.result.RelaxResult`):
 
 * :mod:`.damped` -- Newtonian dynamics with the contact damping of the force
   law (as the paper's LAMMPS runs), velocity Verlet, optional global viscous drag;
@@ -9,88 +10,54 @@ frozen state plus a thin ``run`` driver):
 * :mod:`.newton` -- Levenberg-Marquardt (trust-region) Newton on the elastic
   energy with the sparse contact Hessian.
 
-**Convergence criterion** (all methods): ``max_i |F_i| < f_tol`` with ``F_i``
-the elastic (conservative) force on disk ``i`` at the final positions, i.e.
-the maximum per-disk force, not an RMS or mean (paper: ``1e-6``).  A run that
-reaches ``max_iterations`` first returns ``converged=False``; the protocol
-turns that into :class:`RelaxationError` and never saves it as relaxed.
+**Convergence criterion** (all methods): ``max_i |F_i| < f_tol``, the maximum
+per-disk elastic force (see :mod:`.result`).  A run that reaches
+``max_iterations`` first returns ``converged=False``; the protocol turns that
+into :class:`~.result.RelaxationError` and never saves it as relaxed.
+
+Each relaxer's ``run`` takes its own keyword options and raises ``TypeError`` on
+any other; :func:`method_options` picks, from a set of run-wide settings, the
+ones a method takes.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+import inspect
 
-import numpy as np
+from . import damped, fire, newton
+from .result import DEFAULT_F_TOL, RelaxationError, RelaxResult, check_f_tol, check_max_iterations
 
-from ...theory import validate
+__all__ = ["DEFAULT_F_TOL", "METHODS", "RelaxResult", "RelaxationError", "check_f_tol", "check_max_iterations",
+           "method_options", "run", "state_from_arrays"]
 
-__all__ = ["METHODS", "DEFAULT_F_TOL", "RelaxResult", "RelaxationError", "run", "state_from_arrays", "check_f_tol"]
-
-#: Paper App. D: total force on each disk below 1e-6.
-DEFAULT_F_TOL = 1e-6
-METHODS = ("damped", "fire", "newton")
-
-
-@dataclass(frozen=True, eq=False)
-class RelaxResult:
-    """Outcome of a relaxation.
-
-    Attributes
-    ----------
-    positions : ndarray [n, 2]
-    converged : bool
-        ``max_force < f_tol`` was reached within ``max_iterations``.
-    iterations : int
-        Steps (damped, FIRE) or Newton iterations used, cumulative over resumes.
-    max_force : float
-        ``max_i |F_i|`` of the elastic force at ``positions``.
-    energy : float
-        Elastic energy at ``positions``.
-    method : str
-    force_evaluations : int
-    state : object
-        The relaxer's final state (resumable).
-    """
-
-    positions: np.ndarray
-    converged: bool
-    iterations: int
-    max_force: float
-    energy: float
-    method: str
-    force_evaluations: int
-    state: Any
-
-
-class RelaxationError(ArithmeticError):
-    """A relaxation ended without reaching ``f_tol`` (iteration limit)."""
-
-    def __init__(self, message: str, result: RelaxResult | None = None):
-        super().__init__(message)
-        self.result = result
-
-
-def check_f_tol(f_tol) -> float:
-    return validate.positive("f_tol", f_tol)
-
-
-def check_max_iterations(max_iterations) -> int:
-    if isinstance(max_iterations, bool) or int(max_iterations) != max_iterations or max_iterations < 0:
-        raise ValueError(f"max_iterations={max_iterations!r} must be an integer >= 0")
-    return int(max_iterations)
+#: method name -> relaxer module
+_MODULES = {"damped": damped, "fire": fire, "newton": newton}
+METHODS = tuple(_MODULES)
+#: keyword arguments of every relaxer's ``run`` that are not options
+_DRIVER_ARGUMENTS = {"state", "callback"}
 
 
 def _module(method: str):
-    if method == "damped":
-        from . import damped as module
-    elif method == "fire":
-        from . import fire as module
-    elif method == "newton":
-        from . import newton as module
-    else:
-        raise ValueError(f"relax method={method!r} is not one of {list(METHODS)}")
-    return module
+    try:
+        return _MODULES[method]
+    except (KeyError, TypeError):
+        raise ValueError(f"relax method={method!r} is not one of {list(METHODS)}") from None
+
+
+def method_options(method: str, **settings) -> dict:
+    """The subset of ``settings`` that ``method``'s ``run`` takes as keyword options.
+
+    Examples
+    --------
+    >>> sorted(method_options("fire", dt=0.01, drag=0.5, skin=0.15))
+    ['dt', 'skin']
+    >>> sorted(method_options("damped", dt=0.01, drag=0.5, skin=0.15))
+    ['drag', 'dt', 'skin']
+    """
+    parameters = inspect.signature(_module(method).run).parameters
+    accepted = {name for name, p in parameters.items()
+                if p.kind is inspect.Parameter.KEYWORD_ONLY and name not in _DRIVER_ARGUMENTS}
+    return {name: value for name, value in settings.items() if name in accepted}
 
 
 def run(method: str, positions, disks, f_tol: float = DEFAULT_F_TOL, max_iterations: int | None = None, *,
@@ -98,7 +65,20 @@ def run(method: str, positions, disks, f_tol: float = DEFAULT_F_TOL, max_iterati
     """Relax ``positions`` ``[n, 2]`` of ``disks`` with ``method`` (see the module docstring).
 
     ``state`` resumes from a previous state of the same method; ``callback(state)``
-    is called after every step.  ``options`` go to the method's ``run``.
+    is called after every step.  ``options`` go to the method's ``run``; one it
+    does not take raises ``TypeError``.
+
+    Examples
+    --------
+    >>> from oddgrowth.numerics.md.forces import Disks
+    >>> disks = Disks([0.5, 0.5], container_radius=2.0)
+    >>> res = run("fire", [[-0.45, 0.0], [0.45, 0.0]], disks, f_tol=1e-8)
+    >>> res.method, bool(res.converged)
+    ('fire', True)
+    >>> run("fire", [[-0.45, 0.0], [0.45, 0.0]], disks, drag=1.0)
+    Traceback (most recent call last):
+    ...
+    TypeError: run() got an unexpected keyword argument 'drag'
     """
     module = _module(method)
     if max_iterations is None:

@@ -1,0 +1,150 @@
+"""The output NPZ of a run: its keys, how they are built, and the atomic writer.
+
+Keys (:data:`OUTPUT_KEYS`; lengths in disk-radius units, ``Kn = 2000``):
+
+- ``format_version`` (int): :data:`FORMAT_VERSION`.
+- ``positions_before``, ``positions_after`` ``[N, 2]``: relaxed centres before and after growth,
+  in the caller's frame (``center`` added); ``radii_before``, ``radii_after`` ``[N]``.
+- ``center`` ``[2]``, ``r_out`` (container radius at growth), ``r_out_nominal`` (``75 sqrt(N/15000)``).
+- Growth: ``R``, ``c``, ``growth_exponent``, ``growth_factors`` ``[N]``, ``area_ratio``
+  (``sum R'^2 / sum R^2``), ``R_ratio`` (NaN when ``R`` was given).
+- Force law: ``wall_convention``, ``Kn``, ``gamma_n``, ``mass``.
+- State: ``pressure_target`` (NaN with an initial file), ``pressure_before``, ``pressure_after``
+  (contact virial), ``wall_pressure_before``, ``wall_pressure_after``,
+  ``packing_fraction_before``, ``packing_fraction_after``, ``max_force_before``, ``max_force_after``
+  (``max_i |F_i|``), ``converged_before``, ``converged_after``.
+- Work: ``relax_method``, ``iterations_compress``, ``iterations_before``, ``iterations_after``,
+  ``compression_evaluations``, ``compress_phis`` and ``compress_pressures`` (the root search),
+  ``wall_time_place``, ``wall_time_compress``, ``wall_time_grow``, ``wall_time_relax``,
+  ``wall_time_total`` (seconds).
+- Parameters: ``seed``, ``N``, ``f_tol``, ``dt``, ``drag``, ``skin``, ``pressure_rtol``,
+  ``initial_packing_fraction``, ``bracket_step``, ``radius_values``, ``max_iterations`` (-1: the
+  method's default), ``initial_file`` (empty without one), ``parameters_json`` (all of them).
+"""
+
+from __future__ import annotations
+
+import os
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..._files import atomic_write
+from . import packing
+
+if TYPE_CHECKING:
+    from .checkpoint import RunState
+    from .forces import Disks
+    from .result import RelaxResult
+
+__all__ = ["FORMAT_VERSION", "OUTPUT_KEYS", "output_arrays", "summary", "write_npz_atomic"]
+
+FORMAT_VERSION = 1
+#: Keys of the output NPZ (documented in the module docstring).
+OUTPUT_KEYS = (
+    "format_version", "positions_before", "positions_after", "radii_before", "radii_after", "center", "r_out",
+    "R", "c", "growth_exponent", "growth_factors", "area_ratio", "wall_convention", "Kn", "gamma_n", "mass",
+    "pressure_target", "pressure_before", "pressure_after", "wall_pressure_before", "wall_pressure_after",
+    "packing_fraction_before", "packing_fraction_after", "max_force_before", "max_force_after",
+    "converged_before", "converged_after", "relax_method", "iterations_compress", "iterations_before",
+    "iterations_after", "compression_evaluations", "compress_phis", "compress_pressures",
+    "wall_time_place", "wall_time_compress", "wall_time_grow", "wall_time_relax", "wall_time_total",
+    "seed", "N", "f_tol", "R_ratio", "dt", "drag", "skin", "pressure_rtol", "initial_packing_fraction",
+    "bracket_step", "radius_values", "max_iterations", "initial_file", "r_out_nominal", "parameters_json",
+)
+
+
+def write_npz_atomic(path, arrays: dict) -> None:
+    """``np.savez`` through :func:`oddgrowth._files.atomic_write` (temporary file, fsync, rename).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "a.npz")
+    >>> write_npz_atomic(path, {"x": np.arange(3)})
+    >>> np.load(path)["x"].tolist()
+    [0, 1, 2]
+    """
+    with atomic_write(os.fspath(path), "wb") as fh:
+        np.savez(fh, **arrays)
+
+
+def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float, p_wall: float) -> dict:
+    """The arrays of :data:`OUTPUT_KEYS` for a finished run (``disks``, ``res``: after growth)."""
+    p = run.params
+    b = run.before
+    comp = run.compression
+    wt = run.wall_times
+    return {
+        "format_version": np.int64(FORMAT_VERSION),
+        "positions_before": b["positions_before"] + run.center,
+        "positions_after": res.positions + run.center,
+        "radii_before": run.radii,
+        "radii_after": b["radii_after"],
+        "center": run.center,
+        "r_out": np.float64(run.container_radius),
+        "R": np.float64(b["R"]),
+        "c": np.float64(b["c"]),
+        "growth_exponent": np.float64(p.growth_exponent),
+        "growth_factors": b["growth_factors"],
+        "area_ratio": np.float64(b["area_ratio"]),
+        "wall_convention": np.str_(p.wall_convention),
+        "Kn": np.float64(p.Kn),
+        "gamma_n": np.float64(p.gamma_n),
+        "mass": np.float64(p.mass),
+        "pressure_target": np.float64(np.nan if p.pressure is None else p.pressure),
+        "pressure_before": np.float64(b["pressure_before"]),
+        "pressure_after": np.float64(pressure),
+        "wall_pressure_before": np.float64(b["wall_pressure_before"]),
+        "wall_pressure_after": np.float64(p_wall),
+        "packing_fraction_before": np.float64(b["packing_fraction_before"]),
+        "packing_fraction_after": np.float64(disks.packing_fraction()),
+        "max_force_before": np.float64(b["max_force_before"]),
+        "max_force_after": np.float64(res.max_force),
+        "converged_before": np.bool_(b["converged_before"]),
+        "converged_after": np.bool_(res.converged),
+        "relax_method": np.str_(p.relax),
+        "iterations_compress": np.int64(run.iterations_compress),
+        "iterations_before": np.int64(run.iterations_before),
+        "iterations_after": np.int64(res.iterations),
+        "compression_evaluations": np.int64(0 if comp is None else len(comp.phis)),
+        "compress_phis": np.array([] if comp is None else comp.phis, dtype=float),
+        "compress_pressures": np.array([] if comp is None else comp.pressures, dtype=float),
+        "wall_time_place": np.float64(wt["place"]),
+        "wall_time_compress": np.float64(wt["compress"]),
+        "wall_time_grow": np.float64(wt["grow"]),
+        "wall_time_relax": np.float64(wt["relax"]),
+        "wall_time_total": np.float64(sum(wt.values())),
+        "seed": np.int64(p.seed),
+        "N": np.int64(p.N),
+        "f_tol": np.float64(p.f_tol),
+        "R_ratio": np.float64(np.nan if p.R is not None else p.R_ratio),
+        "dt": np.float64(p.dt),
+        "drag": np.float64(p.drag),
+        "skin": np.float64(p.skin),
+        "pressure_rtol": np.float64(p.pressure_rtol),
+        "initial_packing_fraction": np.float64(p.initial_packing_fraction),
+        "bracket_step": np.float64(p.bracket_step),
+        "radius_values": np.array(p.radius_values, dtype=float),
+        "max_iterations": np.int64(-1 if p.max_iterations is None else p.max_iterations),
+        "initial_file": np.str_(run.initial_file),
+        "r_out_nominal": np.float64(packing.nominal_r_out(p.N)),
+        "parameters_json": np.str_(p.to_json()),
+    }
+
+
+def summary(arrays: dict) -> dict:
+    """The scalar entries of an output (JSON-serialisable), without ``parameters_json``.
+
+    Examples
+    --------
+    >>> summary({"N": np.int64(3), "positions_after": np.zeros((3, 2)), "parameters_json": np.str_("{}")})
+    {'N': 3}
+    """
+    out = {}
+    for key, value in arrays.items():
+        if key == "parameters_json":
+            continue
+        if isinstance(value, np.generic) or (isinstance(value, np.ndarray) and value.ndim == 0):
+            out[key] = value.item()
+    return out

@@ -1,0 +1,114 @@
+"""The parameters of one simulation run (paper App. D), validated once.
+
+Errors name the fields (``N``, ``pressure``, ``max_iterations``...), never
+command-line flags; :mod:`oddgrowth.cli.simulate` maps them to flags.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, fields
+
+import numpy as np
+
+from ...theory import validate
+from . import growth, hertz, neighbors, packing, relax, wall
+
+__all__ = ["DEFAULT_METHOD", "SimulationParameters"]
+
+#: Default relaxation method: the fastest to a converged growth response in BENCHMARKS.md.
+DEFAULT_METHOD = "newton"
+
+
+@dataclass(frozen=True)
+class SimulationParameters:
+    """Everything that determines a run (validated once).
+
+    ``R`` (sphere radius of the growth field) wins over ``R_ratio`` (``R / r_out``
+    with ``r_out`` the container radius at growth; paper 450/75 = 6).
+    ``max_iterations`` is per relaxation (None: the method's default).
+
+    Examples
+    --------
+    >>> p = SimulationParameters(N=100, pressure=0.5)
+    >>> p.relax, p.R_ratio, SimulationParameters.from_json(p.to_json()) == p
+    ('newton', 6.0, True)
+    >>> SimulationParameters(N=1, pressure=0.5)
+    Traceback (most recent call last):
+    ...
+    ValueError: N=1 must be an integer >= 2
+    """
+
+    N: int
+    pressure: float | None
+    seed: int = 0
+    R: float | None = None
+    R_ratio: float = 6.0
+    f_tol: float = relax.DEFAULT_F_TOL
+    relax: str = DEFAULT_METHOD
+    growth_exponent: float = growth.DEFAULT_GROWTH_EXPONENT
+    wall_convention: str = "concave"
+    Kn: float = hertz.KN_PAPER
+    gamma_n: float = hertz.GAMMA_N_PAPER
+    mass: float = 1.0
+    dt: float = 0.01
+    drag: float = 0.0
+    skin: float = neighbors.DEFAULT_SKIN
+    pressure_rtol: float = 1e-2
+    initial_packing_fraction: float = packing.DEFAULT_INITIAL_PACKING_FRACTION
+    bracket_step: float = 0.02
+    max_iterations: int | None = None
+    max_compression_steps: int = 200
+    radius_values: tuple = packing.PAPER_RADII
+
+    def __post_init__(self):
+        if isinstance(self.N, bool) or int(self.N) != self.N or self.N < 2:
+            raise ValueError(f"N={self.N!r} must be an integer >= 2")
+        object.__setattr__(self, "N", int(self.N))
+        if self.pressure is not None:
+            validate.positive("pressure", self.pressure)
+        if isinstance(self.seed, bool) or int(self.seed) != self.seed or self.seed < 0:
+            raise ValueError(f"seed={self.seed!r} must be an integer >= 0")
+        if self.R is not None:
+            R = validate.positive("R", self.R)
+            r_nom = packing.nominal_r_out(self.N)
+            if not r_nom / 2 < R:
+                raise ValueError(f"R={R!r} must be > r_out/2 (r_out ~ {r_nom:.4g} for N={self.N})")
+        elif not validate.real_scalar("R_ratio", self.R_ratio) > 0.5:
+            raise ValueError(f"R_ratio={self.R_ratio!r} must be > 0.5 (R > r_out/2)")
+        relax.check_f_tol(self.f_tol)
+        if self.relax not in relax.METHODS:
+            raise ValueError(f"relax={self.relax!r} is not one of {list(relax.METHODS)}")
+        validate.real_scalar("growth_exponent", self.growth_exponent)
+        wall.check_wall_convention(self.wall_convention)
+        validate.positive("Kn", self.Kn)
+        validate.non_negative("gamma_n", self.gamma_n)
+        validate.positive("mass", self.mass)
+        validate.positive("dt", self.dt)
+        validate.non_negative("drag", self.drag)
+        validate.positive("skin", self.skin)
+        validate.open_interval("pressure_rtol", self.pressure_rtol, 0.0, 1.0)
+        validate.open_interval("initial_packing_fraction", self.initial_packing_fraction, 0.0, 0.6)
+        validate.open_interval("bracket_step", self.bracket_step, 0.0, 0.5)
+        if self.max_iterations is not None:
+            relax.check_max_iterations(self.max_iterations)
+        values = tuple(float(v) for v in np.atleast_1d(self.radius_values))
+        if not values or not all(math.isfinite(v) and v > 0 for v in values):
+            raise ValueError(f"radius_values={list(values)!r} must all be finite and > 0")
+        object.__setattr__(self, "radius_values", values)
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), sort_keys=True)
+
+    @classmethod
+    def from_json(cls, text: str) -> SimulationParameters:
+        data = json.loads(text)
+        data["radius_values"] = tuple(data["radius_values"])
+        return cls(**{f.name: data[f.name] for f in fields(cls) if f.name in data})
+
+    def resume_key(self) -> dict:
+        """The parameters a checkpoint must share with a resumed run (not the iteration limit)."""
+        d = asdict(self)
+        d.pop("max_iterations")
+        return d
