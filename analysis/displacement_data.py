@@ -1,4 +1,10 @@
-"""Particle displacement data, as every reader returns it and the profile and fit steps consume it."""
+"""Particle displacement data, as every reader returns it and the profile and fit steps consume it.
+
+Besides the matched positions, a :class:`DisplacementData` says what did not make it in:
+``n_unmatched`` counts the particles the reader had to leave out because they have no partner in
+the other frame (a tracking CSV), and ``warnings`` holds one human-readable line per such loss
+(each starting with the file name), for the pipeline to print. Nothing is dropped silently.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +12,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["DisplacementData"]
+__all__ = ["MAX_COORDINATE", "DisplacementData"]
+
+#: Largest accepted |coordinate| (file length unit). Differences, squares and sums of squares of
+#: coordinates up to this size stay far below the float64 overflow at 1.8e308, so no later step
+#: meets an inf; real data are many orders of magnitude smaller.
+MAX_COORDINATE = 1e100
 
 
 @dataclass(frozen=True)
@@ -19,13 +30,28 @@ class DisplacementData:
         Where the data came from (file name(s)), used in error messages.
     positions_before, positions_after : ndarray, shape [n, 2]
         Matched positions (same particle in the same row), finite.
-    ids : ndarray of int, shape [n], or None
+    ids : ndarray of int64, shape [n], or None
+        Particle ids, exact integers (never floats: 2**53 and 2**53 + 1 stay distinct).
     center : ndarray, shape [2], or None
         Growth centre, if the file says (NPZ ``center``, LAMMPS box centre).
     r_out, R : float or None
         Disk (container) radius and sphere radius, if the file says.
     meta : dict
         Anything else the reader found (e.g. NPZ scalars), for provenance only.
+    n_unmatched : int
+        Particles the reader left out because they are missing from one of the two frames
+        (tracking CSV: rows of either frame without a partner); 0 when nothing was left out.
+    warnings : tuple of str
+        One line per loss or doubt the reader noticed, each starting with ``source``
+        (e.g. ``"tracks.csv: 1000 of 3000 particles of frame 0 are missing from frame 1 ..."``);
+        empty when there is nothing to say.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> data = DisplacementData("run.csv", np.zeros((2, 2)), [[0.1, 0.0], [0.0, 0.2]], ids=[4, 9])
+    >>> data.n, data.n_unmatched, data.warnings
+    (2, 0, ())
     """
 
     source: str
@@ -36,6 +62,8 @@ class DisplacementData:
     r_out: float | None = None
     R: float | None = None
     meta: dict = field(default_factory=dict)
+    n_unmatched: int = 0
+    warnings: tuple[str, ...] = ()
 
     def __post_init__(self):
         before = np.asarray(self.positions_before, dtype=float)
@@ -45,10 +73,18 @@ class DisplacementData:
                 raise ValueError(f"{self.source}: {name} has shape {arr.shape}, expected [n, 2]")
             if not np.all(np.isfinite(arr)):
                 raise ValueError(f"{self.source}: {name} contains NaN or inf")
+            if arr.size and np.max(np.abs(arr)) > MAX_COORDINATE:
+                raise ValueError(f"{self.source}: {name} has a coordinate of magnitude {np.max(np.abs(arr)):.3g}, "
+                                 f"beyond the limit {MAX_COORDINATE:g}")
         if before.shape != after.shape:
             raise ValueError(f"{self.source}: {before.shape[0]} particles before but {after.shape[0]} after")
         if self.ids is not None:
             ids = np.asarray(self.ids)
+            if ids.dtype.kind not in "iu" and ids.size:
+                raise ValueError(f"{self.source}: ids has dtype {ids.dtype}, expected integers")
+            if ids.dtype.kind == "u" and ids.size and ids.max() > np.iinfo(np.int64).max:
+                raise ValueError(f"{self.source}: ids beyond the 64-bit signed integer range")
+            ids = ids.astype(np.int64)
             if ids.shape != (before.shape[0],):
                 raise ValueError(f"{self.source}: ids has shape {ids.shape}, expected [{before.shape[0]}]")
             if np.unique(ids).size != ids.size:
@@ -58,6 +94,8 @@ class DisplacementData:
             center = np.asarray(self.center, dtype=float).reshape(-1)
             if center.shape != (2,) or not np.all(np.isfinite(center)):
                 raise ValueError(f"{self.source}: center={self.center!r} is not two finite numbers")
+            if np.max(np.abs(center)) > MAX_COORDINATE:
+                raise ValueError(f"{self.source}: center={self.center!r} is beyond the limit {MAX_COORDINATE:g}")
             object.__setattr__(self, "center", center)
         for name in ("r_out", "R"):
             value = getattr(self, name)
@@ -65,7 +103,17 @@ class DisplacementData:
                 value = float(value)
                 if not (np.isfinite(value) and value > 0):
                     raise ValueError(f"{self.source}: {name}={value!r} must be a finite number > 0")
+                if value > MAX_COORDINATE:
+                    raise ValueError(f"{self.source}: {name}={value!r} is beyond the limit {MAX_COORDINATE:g}")
                 object.__setattr__(self, name, value)
+        if isinstance(self.n_unmatched, bool) or not isinstance(self.n_unmatched, (int, np.integer)) \
+                or self.n_unmatched < 0:
+            raise ValueError(f"{self.source}: n_unmatched={self.n_unmatched!r} must be an integer >= 0")
+        object.__setattr__(self, "n_unmatched", int(self.n_unmatched))
+        notes = (self.warnings,) if isinstance(self.warnings, str) else tuple(self.warnings)
+        if not all(isinstance(note, str) for note in notes):
+            raise ValueError(f"{self.source}: warnings={self.warnings!r} must be strings")
+        object.__setattr__(self, "warnings", notes)
         object.__setattr__(self, "positions_before", before)
         object.__setattr__(self, "positions_after", after)
 

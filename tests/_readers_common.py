@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
+import signal
 from pathlib import Path
 
 import numpy as np
@@ -40,3 +42,23 @@ def expect_error(match, source, call, *args, **kwargs):
 
 def by_id(ids, array):
     return array[np.argsort(ids)]
+
+
+#: Seconds any one read may take in the hang tests: far above the milliseconds a small file costs,
+#: far below a hang (a regression that loops forever fails here instead of stalling the suite).
+READ_TIME_LIMIT = 10.0
+
+
+@contextlib.contextmanager
+def time_limit(seconds=READ_TIME_LIMIT):
+    """Raise TimeoutError in the block after ``seconds`` (SIGALRM; the main thread of a Unix process)."""
+    def expire(signum, frame):
+        raise TimeoutError(f"a read took more than {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)

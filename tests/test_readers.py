@@ -6,6 +6,7 @@ Each format has its own file: tests/test_readers_npz.py, _wide_csv.py, _lammps.p
 from __future__ import annotations
 
 import doctest
+import gzip
 import importlib
 import re
 from pathlib import Path
@@ -15,7 +16,10 @@ import pytest
 from _readers_common import DATA, TEXT_RTOL, examples, expect_error, scene
 
 from oddgrowth.analysis import readers
-from oddgrowth.analysis.readers import read_displacements
+from oddgrowth.analysis.readers import _source, read_displacements
+
+# a reader that leaks a RuntimeWarning (overflow, invalid cast) fails here
+pytestmark = pytest.mark.filterwarnings("error")
 
 
 def test_npz_detected_by_content_without_extension(tmp_path):
@@ -103,4 +107,24 @@ def test_every_error_message_in_the_package_starts_with_the_source():
     for path in sorted(Path(readers.__file__).parent.glob("*.py")):
         for line in re.findall(r"^\s*raise .*$", path.read_text(), flags=re.M):
             raises[path.name] = [*raises.get(path.name, []), line]
-    assert raises == {"_errors.py": ["    raise ValueError(_one_line(f\"{source}: {message}\"))"]}
+    assert raises == {"_errors.py": ["    raise _InputError(_one_line(f\"{source}: {message}\"))"]}
+    assert issubclass(readers._errors._InputError, ValueError)
+
+
+def test_text_size_limit_before_and_after_gunzip(tmp_path, monkeypatch):
+    monkeypatch.setattr(_source, "MAX_TEXT_BYTES", 5000)
+    plain = tmp_path / "big.csv"
+    plain.write_text("x0,y0,x1,y1\n" + "1,2,3,4\n" * 1000)
+    expect_error(r"is larger than 5000 bytes, the limit of the text readers \(write large data sets as NPZ\)",
+                 plain, read_displacements, plain)
+    bomb = tmp_path / "bomb.dump.gz"  # 1 kB that inflates to 1 MB
+    bomb.write_bytes(gzip.compress(b"ITEM: TIMESTEP\n" + b" " * 2**20))
+    expect_error(r"is larger than 5000 bytes after decompression", bomb, read_displacements, bomb, frames=(0, 0))
+    fine = tmp_path / "small.csv"
+    fine.write_text("x0,y0,x1,y1\n1,2,3,4\n")
+    assert read_displacements(fine).n == 1
+
+
+def test_limits_are_exported():
+    assert readers.MAX_PARTICLES == 10**8 and readers.MAX_TEXT_BYTES == 2**30 and readers.MAX_COORDINATE == 1e100
+    assert readers.MAX_ARRAY_BYTES == 16 * readers.MAX_PARTICLES

@@ -6,9 +6,12 @@ import gzip
 
 import numpy as np
 import pytest
-from _readers_common import BOX, DIGITS, TEXT_RTOL, by_id, examples, expect_error, scene
+from _readers_common import BOX, DIGITS, TEXT_RTOL, by_id, examples, expect_error, scene, time_limit
 
-from oddgrowth.analysis.readers import read_displacements
+from oddgrowth.analysis.readers import lammps, read_displacements
+
+# a reader that leaks a RuntimeWarning (overflow, invalid cast) fails here
+pytestmark = pytest.mark.filterwarnings("error")
 
 
 def write_dump(path, snapshots, **kwargs):
@@ -220,3 +223,60 @@ def test_lammps_missing_after_file(tmp_path):
     b.write_text(GOOD)
     missing = tmp_path / "gone.dump"
     expect_error(r"cannot read \(No such file or directory\)", missing, read_displacements, b, after=missing)
+
+
+# --------------------------------------------------------------------------------------------------
+# hostile counts, huge numbers, exact ids
+
+
+@pytest.mark.parametrize("count, match", [
+    ("-9", r"line 4: number of atoms -9 is outside 0 \.\.\. 100000000"),
+    ("1" + "0" * 30, r"line 4: number of atoms 10{30} is outside 0 \.\.\. 100000000"),
+    ("100000001", r"line 4: number of atoms 100000001 is outside"),
+    ("10000000", r"snapshot 0 \(timestep 0\) is truncated: 10000000 atoms announced, 15 lines present"),
+])
+def test_atom_count_negative_absurd_or_beyond_the_file(tmp_path, count, match):
+    # NUMBER OF ATOMS -9 used to walk backwards through the file forever, growing in memory
+    path = tmp_path / "count.dump"
+    path.write_text(GOOD.replace("NUMBER OF ATOMS\n3", f"NUMBER OF ATOMS\n{count}") + GOOD)
+    with time_limit():
+        expect_error(match, path, read_displacements, path, frames=(0, 0))
+
+
+def test_atom_count_limit_is_the_particle_limit(tmp_path, monkeypatch):
+    monkeypatch.setattr(lammps, "MAX_PARTICLES", 2)
+    path = tmp_path / "three.dump"
+    path.write_text(GOOD)
+    expect_error(r"line 4: number of atoms 3 is outside 0 \.\.\. 2", path, read_displacements, path, frames=(0, 0))
+
+
+def test_ids_are_exact_integers(tmp_path):
+    big = 2**53
+    path = tmp_path / "ids.dump"
+    path.write_text(header(3) + f"{big + 1} 1 1 1 0\n{big} 1 2 2 0\n{2**63 - 1} 1 3 3 0\n")
+    data = read_displacements(path, frames=(0, 0))
+    assert data.ids.tolist() == [big, big + 1, 2**63 - 1]
+    np.testing.assert_array_equal(data.positions_before, [[2, 2], [1, 1], [3, 3]])
+
+
+@pytest.mark.parametrize("atom, match", [
+    (f"{2**63} 1 1 1 0", r"line 10: atom id 9223372036854775808 is outside the 64-bit integer range"),
+    ("9007199254740993.0 1 1 1 0", r"line 10: atom id 9007199254740993.0 is written as a float beyond 2\*\*53"),
+    ("nan 1 1 1 0", r"line 10: atom id nan is not an integer"),
+    ("1 1 1e300 1 0", r"line 10: x y = 1e\+300 1 is beyond the limit 1e\+100 in magnitude"),
+    ("1 1 1 -1e101 0", r"line 10: x y = 1 -1e\+101 is beyond the limit"),
+])
+def test_bad_ids_and_absurd_coordinates(tmp_path, atom, match):
+    path = tmp_path / "bad.dump"
+    path.write_text(header(1) + atom + "\n")
+    expect_error(match, path, read_displacements, path, frames=(0, 0))
+
+
+def test_scaled_coordinates_beyond_the_limit_after_scaling(tmp_path):
+    path = tmp_path / "scaled.dump"
+    path.write_text(header(1, columns="id xs ys", box="0 1e60\n0 1\n0 1") + "1 1e50 0.5\n")
+    expect_error(r"line 10: xs ys scaled with the box to x y = 1e\+110 0.5 is beyond the limit", path,
+                 read_displacements, path, frames=(0, 0))
+    path.write_text(header(1, box="0 1e300\n0 1\n0 1") + "1 1 1 1 0\n")
+    expect_error(r"line 6: box bounds 0 1e\+300 are beyond the limit 1e\+100 in magnitude", path,
+                 read_displacements, path, frames=(0, 0))

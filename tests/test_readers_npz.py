@@ -1,12 +1,19 @@
-"""The NPZ reader (oddgrowth.analysis.readers.npz): exact round trip, every bad content."""
+"""The NPZ reader (oddgrowth.analysis.readers.npz): exact round trip, every bad content, sizes before allocation."""
 
 from __future__ import annotations
+
+import io
+import tracemalloc
+import zipfile
 
 import numpy as np
 import pytest
 from _readers_common import expect_error, scene
 
-from oddgrowth.analysis.readers import read_displacements
+from oddgrowth.analysis.readers import npz, read_displacements
+
+# a reader that leaks a RuntimeWarning (overflow, invalid cast) fails here
+pytestmark = pytest.mark.filterwarnings("error")
 
 
 def test_npz_round_trip_is_exact(tmp_path):
@@ -110,3 +117,99 @@ def test_npy_file_named_npz_is_refused(tmp_path):
 def test_npz_rejects_options_it_does_not_take(tmp_path, option, match):
     path = _npz(tmp_path, positions_before=np.zeros((2, 2)), positions_after=np.zeros((2, 2)))
     expect_error(match, path, read_displacements, path, **option)
+
+
+# --------------------------------------------------------------------------------------------------
+# sizes are checked from the headers, before numpy allocates
+
+
+def _npy_header(shape, descr="<f8"):
+    buffer = io.BytesIO()
+    np.lib.format.write_array_header_1_0(buffer, {"descr": descr, "fortran_order": False, "shape": shape})
+    return buffer.getvalue()
+
+
+def _forged_npz(path, shape, data=b"\0" * 64, name="positions_before.npy"):
+    with zipfile.ZipFile(path, "w") as archive:
+        archive.writestr(name, _npy_header(shape) + data)
+        archive.writestr("positions_after.npy", _npy_header((1, 2)) + b"\0" * 16)
+    return path
+
+
+def test_header_claiming_1e11_rows_is_refused_before_allocation(tmp_path):
+    path = _forged_npz(tmp_path / "forged.npz", (10**11, 2))
+    tracemalloc.start()  # numpy reports its allocations to tracemalloc
+    try:
+        expect_error(r"key positions_before: the header announces shape \(100000000000, 2\) of float64 "
+                     r"\(1.6e\+12 bytes\), beyond the limit of 1.6e\+09 bytes \(100000000 particles\)",
+                     path, read_displacements, path)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 10 * 2**20, peak  # far below the 1.6 TB announced (and the 1.6 GB limit)
+
+
+def test_member_shorter_than_its_header_is_truncated(tmp_path):
+    path = _forged_npz(tmp_path / "short.npz", (1000, 2))
+    expect_error(r"key positions_before is truncated: the header announces shape \(1000, 2\) of float64 "
+                 r"\(16000 bytes\), the member holds 64", path, read_displacements, path)
+
+
+def test_limits_apply_to_every_member_and_the_total(tmp_path, monkeypatch):
+    path = _npz(tmp_path, positions_before=np.zeros((50, 2)), positions_after=np.zeros((50, 2)), extra=np.zeros(10))
+    monkeypatch.setattr(npz, "MAX_ARRAY_BYTES", 500)
+    expect_error(r"key positions_before holds 928 bytes, beyond the limit of 500", path, read_displacements, path)
+    monkeypatch.setattr(npz, "MAX_ARRAY_BYTES", 10**6)
+    monkeypatch.setattr(npz, "MAX_NPZ_BYTES", 1000)
+    expect_error(r"the archive holds \d+ bytes uncompressed, beyond the limit of 1000", path, read_displacements, path)
+
+
+def test_corrupt_and_truncated_archives_and_another_npz(tmp_path):
+    rng = np.random.default_rng(20)
+    good = tmp_path / "good.npz"
+    np.savez_compressed(good, positions_before=rng.uniform(size=(500, 2)), positions_after=rng.uniform(size=(500, 2)))
+    raw = good.read_bytes()
+    flipped = bytearray(raw)
+    flipped[300:302] = bytes(255 - b for b in flipped[300:302])  # inside the first member's deflate stream
+    cases = {"flipped.npz": (bytes(flipped), r"cannot read key positions_before \("),
+             "half.npz": (raw[: len(raw) // 2], r"not a readable NPZ archive \(File is not a zip file\)"),
+             "head.npz": (raw[:40], r"not a readable NPZ archive")}
+    for name, (content, match) in cases.items():
+        path = tmp_path / name
+        path.write_bytes(content)
+        expect_error(match, path, read_displacements, path)
+    other = _npz(tmp_path, checkpoint_phase=np.int64(2), state=np.zeros((3, 4)))  # e.g. an MD checkpoint
+    expect_error(r"missing key positions_before, positions_after \(need positions_before, positions_after; the file "
+                 r"has checkpoint_phase, state\)", other, read_displacements, other)
+
+
+def test_ids_are_exact_integers(tmp_path):
+    big = 2**53
+    path = _npz(tmp_path, positions_before=np.zeros((3, 2)), positions_after=np.ones((3, 2)),
+                ids=np.array([big, big + 1, -big - 1], dtype=np.int64))
+    data = read_displacements(path)
+    assert data.ids.tolist() == [big, big + 1, -big - 1] and data.ids.dtype == np.int64
+    unsigned = _npz(tmp_path, positions_before=np.zeros((2, 2)), positions_after=np.ones((2, 2)),
+                    ids=np.array([1, 2**63], dtype=np.uint64))
+    expect_error(r"ids holds 9223372036854775808, beyond the 64-bit signed integer range", unsigned,
+                 read_displacements, unsigned)
+    floats = _npz(tmp_path, positions_before=np.zeros((2, 2)), positions_after=np.ones((2, 2)),
+                  ids=np.array([1.0, 2.0**53]))
+    expect_error(r"ids holds the float 9007199254740992.0, beyond 2\*\*53 where floats cannot hold every integer",
+                 floats, read_displacements, floats)
+    small_floats = _npz(tmp_path, positions_before=np.zeros((2, 2)), positions_after=np.ones((2, 2)),
+                        ids=np.array([3.0, -7.0]))
+    assert read_displacements(small_floats).ids.tolist() == [3, -7]
+
+
+@pytest.mark.parametrize("change, match", [
+    ({"positions_after": np.full((2, 2), 1e300)},
+     r"positions_after has a coordinate of magnitude 1e\+300 \(first at row 0\), beyond the limit 1e\+100"),
+    ({"positions_before": np.array([[0.0, 0.0], [0.0, -2e100]])}, r"positions_before .* \(first at row 1\)"),
+    ({"center": np.array([1e300, 0.0])}, r"center=.* is beyond the limit 1e\+100"),
+    ({"r_out": np.float64(1e300)}, r"r_out=1e\+300 is beyond the limit 1e\+100"),
+])
+def test_absurd_magnitudes_are_refused(tmp_path, change, match):
+    arrays = {"positions_before": np.zeros((2, 2)), "positions_after": np.ones((2, 2)), **change}
+    path = _npz(tmp_path, **arrays)
+    expect_error(match, path, read_displacements, path)

@@ -8,6 +8,9 @@ from _readers_common import DIGITS, TEXT_RTOL, examples, expect_error, scene
 
 from oddgrowth.analysis.readers import read_displacements
 
+# a reader that leaks a RuntimeWarning (overflow, invalid cast) fails here
+pytestmark = pytest.mark.filterwarnings("error")
+
 
 @pytest.mark.parametrize("columns", [("id", "x0", "y0", "x1", "y1"), ("y1", " X0 ", "Id", "x1", "Y0")])
 def test_wide_csv_round_trip(tmp_path, columns):
@@ -57,7 +60,7 @@ def test_wide_csv_dialects(tmp_path, text):
     ("x0,y0,x1,y1\n", r"no data rows after the header"),
     ("x0,y0,x1,y1,x0\n1,2,3,4,5\n", r"column x0 appears 2 times in the header"),
     ("id,x0,y0,x1,y1\n1,0,0,0,0\n1,1,1,1,1\n", r"duplicate particle id 1 in column id"),
-    ("id,x0,y0,x1,y1\n1.5,0,0,0,0\n2,1,1,1,1\n", r"column id must hold integers"),
+    ("id,x0,y0,x1,y1\n1.5,0,0,0,0\n2,1,1,1,1\n", r"line 2: id 1.5 is not an integer"),
     ("a,b,c\n1,2,3\n", r"unrecognised format: the header has columns a, b, c; need x0, y0, x1, y1 \(wide CSV\) "
                        r"or frame, particle, x, y \(tracking CSV\)"),
     ("\n\n   \n", r"empty file"),
@@ -79,3 +82,26 @@ def test_wide_csv_rejects_options(tmp_path, option, match):
     path = tmp_path / "run.csv"
     path.write_text("x0,y0,x1,y1\n1,2,3,4\n")
     expect_error(match, path, read_displacements, path, **option)
+
+
+def test_ids_are_exact_integers(tmp_path):
+    big = 2**53
+    path = tmp_path / "ids.csv"
+    path.write_text(f"id,x0,y0,x1,y1\n{big},0,0,1,1\n{big + 1},1,1,2,2\n3.0,2,2,3,3\n{-(2**63)},3,3,4,4\n")
+    data = read_displacements(path)
+    assert data.ids.tolist() == [big, big + 1, 3, -(2**63)] and data.ids.dtype == np.int64
+
+
+@pytest.mark.parametrize("row, match", [
+    (f"{2**63},0,0,1,1", r"line 2: id 9223372036854775808 is outside the 64-bit integer range"),
+    ("9007199254740993.0,0,0,1,1", r"line 2: id 9007199254740993.0 is written as a float beyond 2\*\*53, where floats "
+                                   r"cannot hold every integer; write it as an integer"),
+    ("1e300,0,0,1,1", r"line 2: id 1e300 is written as a float beyond 2\*\*53"),
+    ("inf,0,0,1,1", r"line 2: id inf is not an integer"),
+    ("1,1e300,0,1,1", r"line 2: column x0 is 1e\+300, beyond the limit 1e\+100 in magnitude"),
+    ("1,0,0,1,-3e150", r"line 2: column y1 is -3e\+150, beyond the limit"),
+])
+def test_bad_ids_and_absurd_coordinates(tmp_path, row, match):
+    path = tmp_path / "bad.csv"
+    path.write_text("id,x0,y0,x1,y1\n" + row + "\n")
+    expect_error(match, path, read_displacements, path)

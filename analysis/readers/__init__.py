@@ -20,6 +20,23 @@ Every problem with the input raises :class:`ValueError` whose message is one lin
 the file name ("run.csv: missing column y1 (need x0, y0, x1, y1)"); a missing or unreadable file is
 reported the same way (not as :class:`OSError`), so a command line needs to catch one type only.
 
+Limits, checked before the data are allocated wherever the file announces a size:
+
+- at most :data:`MAX_PARTICLES` = 1e8 particles (a LAMMPS ``NUMBER OF ATOMS`` outside
+  0 ... 1e8 is refused at its line; an NPZ member whose ``.npy`` header announces more than
+  :data:`MAX_ARRAY_BYTES` = 1.6e9 bytes, or more than the member holds, is refused from the header,
+  and all members together at most :data:`MAX_NPZ_BYTES` = 6.4e9 bytes);
+- text files at most :data:`MAX_TEXT_BYTES` = 1 GiB, after gzip decompression too;
+- coordinates, box bounds, ``center``, ``r_out`` and ``R`` finite and at most
+  :data:`MAX_COORDINATE` = 1e100 in magnitude (so no later difference or square overflows);
+- particle ids are exact 64-bit integers: written as integers they are read from their text
+  (``2**53`` and ``2**53 + 1`` stay distinct), written as floats (``3.0``) only below 2**53, and
+  an NPZ's integer arrays are taken as they are; anything else is refused.
+
+Nothing is dropped silently: a reader that leaves particles out (a tracking CSV's particles present
+in only one of the two frames) counts them in ``DisplacementData.n_unmatched`` and says so in
+``DisplacementData.warnings``. Two LAMMPS dumps must hold the same atom ids (refused otherwise).
+
 Text formats are parsed with :func:`numpy.loadtxt` on the selected columns (a C parser); the slow,
 line-by-line scan runs only after a parse failure, to name the offending line. A LAMMPS dump is
 indexed by its ``ITEM:`` headers first, and only the selected snapshot is parsed, so long dumps
@@ -33,15 +50,17 @@ helpers: ``_errors`` (the one-line ``ValueError``), ``_source`` (bytes, gzip, fo
 from __future__ import annotations
 
 from ..displacement_data import DisplacementData
+from ._checks import MAX_COORDINATE, MAX_PARTICLES, MAX_TEXT_BYTES
 from ._errors import _fail, _name, _reject_options
 from ._source import _decode, _sniff
 from ._text import TRACK_COLUMNS, WIDE_COLUMNS, _csv_header
 from .lammps import LAMMPS_COORDINATES, read_lammps_dumps
-from .npz import NPZ_REQUIRED, read_npz
+from .npz import MAX_ARRAY_BYTES, MAX_NPZ_BYTES, NPZ_REQUIRED, read_npz
 from .tracks_csv import read_tracks_csv
 from .wide_csv import read_wide_csv
 
-__all__ = ["LAMMPS_COORDINATES", "NPZ_REQUIRED", "TRACK_COLUMNS", "WIDE_COLUMNS", "read_displacements",
+__all__ = ["LAMMPS_COORDINATES", "MAX_ARRAY_BYTES", "MAX_COORDINATE", "MAX_NPZ_BYTES", "MAX_PARTICLES",
+           "MAX_TEXT_BYTES", "NPZ_REQUIRED", "TRACK_COLUMNS", "WIDE_COLUMNS", "read_displacements",
            "read_lammps_dumps", "read_npz", "read_tracks_csv", "read_wide_csv"]
 
 
@@ -71,13 +90,15 @@ def read_displacements(path, *, after=None, frame=None, frames=None) -> Displace
         the file has them (LAMMPS and tracking output is sorted by id); ``center``, ``r_out``,
         ``R`` when the file says (NPZ keys, the LAMMPS box centre of the before file).
         ``meta["format"]`` is ``"npz"``, ``"csv"``, ``"lammps"`` or ``"tracks"``.
+        ``n_unmatched`` and ``warnings`` count and describe particles left out (tracking CSV).
 
     Raises
     ------
     ValueError
         Any problem with the input (missing file, unknown format, missing columns, unparsable
-        numbers, NaN/inf, duplicate or mismatched ids, a frame out of range, options that do not
-        apply to the format); the message is one line starting with the file name.
+        numbers, NaN/inf, duplicate, mismatched or non-integer ids, a frame out of range, sizes or
+        magnitudes beyond the limits above, options that do not apply to the format); the message
+        is one line starting with the file name.
 
     Examples
     --------

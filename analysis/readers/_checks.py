@@ -1,14 +1,29 @@
-"""Checks on the arrays a reader found: real dtypes, ``[n, 2]`` finite positions, integer unique ids.
+"""Limits and checks on what a reader found: real dtypes, ``[n, 2]`` bounded positions, exact integer ids.
 
 Shared by the formats so that the same problem reads the same way whatever the file
-("positions_after contains NaN or inf (first at row 3)", "duplicate particle id 7 in column id").
+("positions_after contains NaN or inf (first at row 3)", "duplicate particle id 7 in column id"),
+and so that every format has the same limits (:data:`MAX_PARTICLES`, :data:`MAX_COORDINATE`,
+:data:`MAX_TEXT_BYTES`), checked before the data are allocated where the file announces a size.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..displacement_data import MAX_COORDINATE
 from ._errors import _fail
+
+__all__ = ["FLOAT_EXACT_INTEGERS", "MAX_COORDINATE", "MAX_PARTICLES", "MAX_TEXT_BYTES"]
+
+#: Most particles a file may hold (or announce: a LAMMPS ``NUMBER OF ATOMS``, an NPZ array header).
+#: An ``[n, 2]`` float64 array at this size is 1.6 GB; ten times the largest packings we simulate.
+MAX_PARTICLES = 10**8
+#: Largest text file (after gzip decompression) the text readers load: 1 GiB, about 2e7 lines of a
+#: wide CSV. Larger data sets go into an NPZ, which is read without parsing.
+MAX_TEXT_BYTES = 2**30
+#: Integers up to this magnitude are exact in float64; an id written as a float ("3.0") beyond it is
+#: refused, because neighbouring integers there share one float (2**53 + 1 reads as 2**53).
+FLOAT_EXACT_INTEGERS = 2**53
 
 
 def _real_array(source, key, value):
@@ -20,23 +35,49 @@ def _real_array(source, key, value):
 
 
 def _check_positions(source, key, array):
-    """Positions are ``[n, 2]`` with n >= 1, all finite."""
+    """Positions are ``[n, 2]`` with 1 <= n <= MAX_PARTICLES, all finite and within MAX_COORDINATE."""
     if array.ndim != 2 or array.shape[1] != 2:
         _fail(source, f"{key} has shape {array.shape}, expected [n, 2]")
     if array.shape[0] == 0:
         _fail(source, f"{key} has no particles")
+    if array.shape[0] > MAX_PARTICLES:
+        _fail(source, f"{key} has {array.shape[0]} particles, beyond the limit of {MAX_PARTICLES}")
     if not np.all(np.isfinite(array)):
         row = int(np.flatnonzero(~np.all(np.isfinite(array), axis=1))[0])
         _fail(source, f"{key} contains NaN or inf (first at row {row})")
+    bad = _beyond_limit(array)
+    if bad.size:
+        _fail(source, f"{key} has a coordinate of magnitude {float(np.max(np.abs(array[bad[0]]))):.3g} "
+                      f"(first at row {bad[0]}), beyond the limit {MAX_COORDINATE:g}")
+
+
+def _beyond_limit(xy):
+    """Rows of the finite ``[n, 2]`` array ``xy`` with a coordinate beyond :data:`MAX_COORDINATE`."""
+    return np.flatnonzero(np.any(np.abs(xy) > MAX_COORDINATE, axis=1))
 
 
 def _integer_ids(source, what, value, n):
-    """Particle ids: shape ``[n]``, integers (integral floats accepted), no duplicates; as int64."""
+    """Particle ids: shape ``[n]``, exact integers, no duplicates; as int64.
+
+    Integer dtypes are taken as they are (uint64 beyond the int64 range fails); floats only when
+    every value is integral and below :data:`FLOAT_EXACT_INTEGERS` in magnitude (so the float is
+    the integer that was meant).
+    """
     ids = np.asarray(value)
     if ids.shape != (n,):
         _fail(source, f"{what} has shape {ids.shape}, expected [{n}]")
-    integral_floats = ids.dtype.kind == "f" and np.all(np.isfinite(ids)) and np.all(ids == np.round(ids))
-    if ids.dtype.kind in "iu" or integral_floats:
+    if ids.dtype.kind == "u" and ids.size and int(ids.max()) > np.iinfo(np.int64).max:
+        _fail(source, f"{what} holds {int(ids.max())}, beyond the 64-bit signed integer range")
+    if ids.dtype.kind == "f":
+        exact = np.isfinite(ids) & (ids == np.round(ids)) & (np.abs(ids) < FLOAT_EXACT_INTEGERS)
+        if not np.all(exact):
+            bad = float(ids[np.flatnonzero(~exact)[0]])
+            if np.isfinite(bad) and bad == np.round(bad):
+                _fail(source, f"{what} holds the float {bad!r}, beyond 2**53 where floats cannot hold every "
+                              f"integer; store ids as integers")
+            _fail(source, f"{what} must hold integers")
+        ids = ids.astype(np.int64)
+    elif ids.dtype.kind in "iu":
         ids = ids.astype(np.int64)
     else:
         _fail(source, f"{what} must hold integers")

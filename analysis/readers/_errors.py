@@ -28,9 +28,13 @@ def _clip(text, width=40):
     return text if len(text) <= width else text[:width] + "..."
 
 
+class _InputError(ValueError):
+    """The readers' own :class:`ValueError`, so that a ``try`` around library calls can let it pass."""
+
+
 def _fail(source, message) -> NoReturn:
     """Raise the readers' :class:`ValueError`: one line, starting with ``source``."""
-    raise ValueError(_one_line(f"{source}: {message}"))
+    raise _InputError(_one_line(f"{source}: {message}"))
 
 
 def _reject_options(source, what, **options):

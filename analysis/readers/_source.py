@@ -2,13 +2,19 @@
 
 :func:`_sniff` tells an NPZ (extension ``.npz`` or a zip archive's magic bytes) from a LAMMPS dump
 (first non-blank bytes ``ITEM:``) from any other text; a missing or unreadable file, a corrupt gzip
-stream, an empty file or bytes that are not UTF-8 fail with the file's name.
+stream, an empty file or bytes that are not UTF-8 fail with the file's name. Text is read (and
+gunzipped) at most :data:`~oddgrowth.analysis.readers.MAX_TEXT_BYTES` bytes at a time, so a huge
+file or a gzip bomb fails before it fills the memory.
 """
 
 from __future__ import annotations
 
 import gzip
+import io
+import re
+import zlib
 
+from ._checks import MAX_TEXT_BYTES
 from ._errors import _fail, _name, _one_line
 
 _ZIP_MAGIC = b"PK\x03\x04"
@@ -25,18 +31,28 @@ def _sniff(path):
                 if not head:
                     _fail(source, "empty file")
                 return "npz", None
-            raw = head + fh.read()
+            raw = head + fh.read(MAX_TEXT_BYTES + 1 - len(head))
     except OSError as exc:
         _fail(source, f"cannot read ({exc.strerror or _one_line(exc)})")
+    _check_text_size(source, raw, "")
     if raw.startswith(_GZIP_MAGIC):
         try:
-            raw = gzip.decompress(raw)
-        except (OSError, EOFError) as exc:
+            with gzip.GzipFile(fileobj=io.BytesIO(raw)) as stream:
+                raw = stream.read(MAX_TEXT_BYTES + 1)
+        except (OSError, EOFError, zlib.error) as exc:
             _fail(source, f"corrupt gzip file ({_one_line(exc)})")
-    head = raw.lstrip()[:64]
-    if head.startswith(b"ITEM:"):
+        _check_text_size(source, raw, " after decompression")
+    blank = re.match(rb"\s*", raw)
+    start = blank.end() if blank else 0
+    if raw[start:start + 5] == b"ITEM:":
         return "lammps", raw
     return "text", raw
+
+
+def _check_text_size(source, raw, when):
+    if len(raw) > MAX_TEXT_BYTES:
+        _fail(source, f"is larger than {MAX_TEXT_BYTES} bytes{when}, the limit of the text readers "
+                      f"(write large data sets as NPZ)")
 
 
 def _decode(source, raw) -> str:

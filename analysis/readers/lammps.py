@@ -9,9 +9,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..displacement_data import DisplacementData
+from ._checks import MAX_COORDINATE, MAX_PARTICLES, _beyond_limit
 from ._errors import _clip, _fail, _int_token, _integer, _name, _pair
 from ._source import _decode, _read_text, _sniff
-from ._text import _loadtxt
+from ._text import _integer_column, _loadtxt
 
 __all__ = ["LAMMPS_COORDINATES", "read_lammps_dumps"]
 
@@ -27,7 +28,15 @@ def read_lammps_dumps(before, after=None, *, frame=None, frames=None, _text=None
     ``lo hi`` lines; orthogonal boxes only), ``ITEM: ATOMS <columns>`` and one line per atom. The
     columns must include ``id`` and one coordinate pair, used in this order of preference:
     ``xu yu``, ``x y``, ``xsu ysu``, ``xs ys`` (scaled: ``x = xlo + xs (xhi - xlo)``). Atoms are
-    matched by id and sorted by id. ``center`` is the box centre of the before snapshot.
+    matched by id (read as exact integers) and sorted by id. ``center`` is the box centre of the
+    before snapshot.
+
+    The two snapshots must hold the same atom ids: dumps of one simulation do, so different ids mean
+    another run or lost atoms, and the files are refused with the counts (nothing is matched
+    partially, so ``n_unmatched`` is always 0). ``NUMBER OF ATOMS`` must be within
+    0 ... :data:`~oddgrowth.analysis.readers.MAX_PARTICLES`; a count larger than the lines present
+    makes that snapshot truncated (refused when selected). Box bounds and coordinates must be
+    finite and within :data:`~oddgrowth.analysis.displacement_data.MAX_COORDINATE`.
 
     Parameters
     ----------
@@ -141,7 +150,10 @@ def _index_lammps(source, text):
             current = {"timestep": _int_token(source, i + 2, value_line(i + 1, "TIMESTEP"), "timestep")}
             i += 2
         elif upper.startswith("NUMBER OF ATOMS"):
-            current["n_atoms"] = _int_token(source, i + 2, value_line(i + 1, "NUMBER OF ATOMS"), "number of atoms")
+            n_atoms = _int_token(source, i + 2, value_line(i + 1, "NUMBER OF ATOMS"), "number of atoms")
+            if not 0 <= n_atoms <= MAX_PARTICLES:
+                _fail(source, f"line {i + 2}: number of atoms {n_atoms} is outside 0 ... {MAX_PARTICLES}")
+            current["n_atoms"] = n_atoms
             i += 2
         elif upper.startswith("BOX BOUNDS"):
             flags = item.split()[2:]
@@ -180,6 +192,9 @@ def _box_line(source, j, text):
         _fail(source, f"line {j + 1}: box bounds {_clip(text)!r} are not two numbers")
     if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
         _fail(source, f"line {j + 1}: box bounds {lo!r} {hi!r} must be finite with lo < hi")
+    if max(abs(lo), abs(hi)) > MAX_COORDINATE:
+        _fail(source, f"line {j + 1}: box bounds {lo:.3g} {hi:.3g} are beyond the limit {MAX_COORDINATE:g} "
+                      f"in magnitude")
     return lo, hi
 
 
@@ -212,21 +227,20 @@ def _parse_atoms(source, snap):
     use = [columns.index("id"), columns.index(cx), columns.index(cy)]
     values = _loadtxt(source, snap.lines, use, delimiter=None, first_line=snap.first_line + 1, names=["id", cx, cy],
                       n_columns=len(columns))
-    ids_float, x, y = values[:, 0], values[:, 1], values[:, 2]
-    integral = ids_float == np.round(ids_float)
-    if not np.all(integral):
-        bad = int(np.flatnonzero(~integral)[0])
-        _fail(source, f"line {snap.first_line + 1 + bad}: atom id {float(ids_float[bad])!r} is not an integer")
+    x, y = values[:, 1], values[:, 2]
+    line_numbers = np.arange(len(snap.lines)) + snap.first_line + 1
+    ids = _integer_column(source, values[:, 0], snap.lines, use[0], delimiter=None, line_numbers=line_numbers,
+                          what="atom id")
     finite = np.isfinite(x) & np.isfinite(y)
     if not np.all(finite):
         bad = int(np.flatnonzero(~finite)[0])
-        _fail(source, f"line {snap.first_line + 1 + bad}: {cx} {cy} = {float(x[bad])!r} {float(y[bad])!r} "
-                      f"is NaN or inf")
+        _fail(source, f"line {line_numbers[bad]}: {cx} {cy} = {float(x[bad])!r} {float(y[bad])!r} is NaN or inf")
+    _check_bounded(source, line_numbers, x, y, f"{cx} {cy}")
     if scaled:
         (xlo, xhi), (ylo, yhi) = snap.box[0], snap.box[1]
         x = xlo + x * (xhi - xlo)
         y = ylo + y * (yhi - ylo)
-    ids = ids_float.astype(np.int64)
+        _check_bounded(source, line_numbers, x, y, f"{cx} {cy} scaled with the box to x y")
     order = np.argsort(ids, kind="stable")
     ids = ids[order]
     repeated = np.flatnonzero(ids[1:] == ids[:-1])
@@ -235,3 +249,12 @@ def _parse_atoms(source, snap):
                       f"line{'s' if repeated.size != 1 else ''})")
     snap.coordinates = f"{cx} {cy}"
     return ids, np.column_stack([x[order], y[order]])
+
+
+def _check_bounded(source, line_numbers, x, y, what):
+    """Fail at the first atom with a finite coordinate beyond :data:`MAX_COORDINATE`."""
+    beyond = _beyond_limit(np.column_stack([x, y]))
+    if beyond.size:
+        bad = int(beyond[0])
+        _fail(source, f"line {line_numbers[bad]}: {what} = {float(x[bad]):.3g} {float(y[bad]):.3g} is beyond the "
+                      f"limit {MAX_COORDINATE:g} in magnitude")

@@ -2,22 +2,42 @@
 
 Required keys ``positions_before``, ``positions_after`` (``[n, 2]``); optional ``ids``, ``center``,
 ``r_out``, ``R``, ``radii_before``, ``radii_after``; anything else is kept in ``meta``.
+
+Sizes are checked before any array is read: the ``.npy`` header of every member (read with
+:func:`numpy.lib.format.read_magic` and ``read_array_header_1_0`` / ``_2_0``) announces its shape
+and dtype, and an array larger than :data:`MAX_ARRAY_BYTES` (an ``[n, 2]`` float64 array of
+:data:`~oddgrowth.analysis.readers.MAX_PARTICLES` rows), all members together larger than
+:data:`MAX_NPZ_BYTES`, or a member shorter than its header announces (a truncated or forged file)
+is refused with the key's name, before numpy allocates anything.
 """
 
 from __future__ import annotations
 
+import math
+import struct
 import zipfile
+import zlib
 
 import numpy as np
 
 from ..displacement_data import DisplacementData
-from ._checks import _check_positions, _integer_ids, _plain, _real_array
-from ._errors import _fail, _name, _one_line
+from ._checks import MAX_PARTICLES, _check_positions, _integer_ids, _plain, _real_array
+from ._errors import _fail, _InputError, _name, _one_line
 
-__all__ = ["NPZ_REQUIRED", "read_npz"]
+__all__ = ["MAX_ARRAY_BYTES", "MAX_NPZ_BYTES", "NPZ_REQUIRED", "read_npz"]
 
 #: NPZ keys that must be present.
 NPZ_REQUIRED = ("positions_before", "positions_after")
+#: Largest array an NPZ member may hold: ``[MAX_PARTICLES, 2]`` float64 (1.6 GB).
+MAX_ARRAY_BYTES = 16 * MAX_PARTICLES
+#: Largest total of all members (uncompressed): room for positions, ids, radii at the particle limit.
+MAX_NPZ_BYTES = 4 * MAX_ARRAY_BYTES
+#: What reading a damaged zip archive can raise (zipfile and zlib report corruption in all of these).
+_ZIP_ERRORS = (ValueError, OSError, EOFError, zipfile.BadZipFile, zlib.error, struct.error, NotImplementedError,
+               RuntimeError, KeyError)
+#: The first bytes of a zip archive (a local file header, or the end record of an empty archive).
+_ZIP_PREFIXES = (b"PK\x03\x04", b"PK\x05\x06")
+_NPY_PREFIX = b"\x93NUMPY"
 
 
 def read_npz(path) -> DisplacementData:
@@ -39,13 +59,14 @@ def read_npz(path) -> DisplacementData:
     (3, 2.0, 'npz')
     """
     source = _name(path)
+    _check_sizes(source, path)
     arrays = {}
     try:
         archive = np.load(path, allow_pickle=False)
-    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
+    except _ZIP_ERRORS as exc:
         _fail(source, f"not a readable NPZ archive ({_one_line(exc)})")
-    if not isinstance(archive, np.lib.npyio.NpzFile):
-        _fail(source, "is a single .npy array, not an NPZ archive of named arrays")
+    if not isinstance(archive, np.lib.npyio.NpzFile):  # _check_sizes lets only zip archives through
+        _fail(source, "is not an NPZ archive")
     with archive:
         for key in archive.files:
             arrays[key] = _member(source, archive, key)
@@ -98,5 +119,63 @@ def _member(source, archive, key):
     """One array of the archive (a damaged member or a pickled array fails with its key)."""
     try:
         return archive[key]
-    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
+    except _ZIP_ERRORS as exc:
         _fail(source, f"cannot read key {key} ({_one_line(exc)})")
+
+
+def _check_sizes(source, path):
+    """Refuse, from the headers alone, an archive whose arrays would exceed the limits or the file."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(len(_NPY_PREFIX))
+    except OSError as exc:
+        _fail(source, f"cannot read ({exc.strerror or _one_line(exc)})")
+    if head.startswith(_NPY_PREFIX):
+        _fail(source, "is a single .npy array, not an NPZ archive of named arrays")
+    if not head.startswith(_ZIP_PREFIXES):
+        _fail(source, "not a readable NPZ archive (not a zip archive)")
+    try:
+        with zipfile.ZipFile(path) as archive:
+            members = archive.infolist()
+            total = sum(info.file_size for info in members)
+            if total > MAX_NPZ_BYTES:
+                _fail(source, f"the archive holds {total} bytes uncompressed, beyond the limit of {MAX_NPZ_BYTES}")
+            for info in members:
+                _check_member(source, archive, info)
+    except _InputError:
+        raise
+    except _ZIP_ERRORS as exc:
+        _fail(source, f"not a readable NPZ archive ({_one_line(exc)})")
+
+
+def _check_member(source, archive, info):
+    """One member: its ``.npy`` header must announce at most MAX_ARRAY_BYTES, all present in the member."""
+    key = info.filename[:-4] if info.filename.endswith(".npy") else info.filename
+    if info.file_size > MAX_ARRAY_BYTES:
+        _fail(source, f"key {key} holds {info.file_size} bytes, beyond the limit of {MAX_ARRAY_BYTES}")
+    with archive.open(info) as member:
+        if member.read(len(_NPY_PREFIX)) != _NPY_PREFIX:
+            return  # not an array: np.load returns its bytes, already bounded by file_size
+    with archive.open(info) as member:
+        try:
+            version = np.lib.format.read_magic(member)
+            if version == (1, 0):
+                shape, _, dtype = np.lib.format.read_array_header_1_0(member)
+            elif version == (2, 0):
+                shape, _, dtype = np.lib.format.read_array_header_2_0(member)
+            else:
+                _fail(source, f"key {key}: .npy format version {version[0]}.{version[1]} is not supported")
+        except _InputError:
+            raise
+        except ValueError as exc:
+            _fail(source, f"cannot read key {key} ({_one_line(exc)})")
+        header_bytes = member.tell()
+    if dtype.hasobject:
+        return  # refused by np.load (allow_pickle=False), which names the key
+    announced = math.prod(shape) * dtype.itemsize
+    if announced > MAX_ARRAY_BYTES:
+        _fail(source, f"key {key}: the header announces shape {shape} of {dtype} ({announced:.3g} bytes), beyond "
+                      f"the limit of {MAX_ARRAY_BYTES:.3g} bytes ({MAX_PARTICLES} particles)")
+    if header_bytes + announced > info.file_size:
+        _fail(source, f"key {key} is truncated: the header announces shape {shape} of {dtype} ({announced} bytes), "
+                      f"the member holds {info.file_size - header_bytes}")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..displacement_data import DisplacementData
-from ._checks import _list_values
+from ._checks import MAX_COORDINATE, _beyond_limit, _list_values
 from ._errors import _fail, _name, _pair
 from ._source import _read_text
 from ._text import TRACK_COLUMNS, _csv_columns, _csv_header
@@ -18,9 +18,12 @@ def read_tracks_csv(path, *, frames=None, _text=None) -> DisplacementData:
 
     ``frames=(A, B)`` are values of the ``frame`` column; required when the file has more than two
     frames. Particles present in both frames are matched by ``particle`` (the output ``ids``,
-    sorted); ``meta["dropped_unmatched"]`` counts the rows of the two frames left without a partner
-    (``meta["dropped_before"]``, ``meta["dropped_after"]`` split it by frame). An unnamed first
-    column (pandas' index) and any extra columns are ignored.
+    sorted, exact integers). The particles left without a partner are counted, never dropped
+    silently: ``n_unmatched`` (also ``meta["dropped_unmatched"]``) counts the rows of the two
+    frames without a partner, ``meta["dropped_before"]`` and ``meta["dropped_after"]`` split it by
+    frame, and ``warnings`` holds one line saying so. An unnamed first column (pandas' index) and
+    any extra columns are ignored; ``x, y`` must be finite and within
+    :data:`~oddgrowth.analysis.displacement_data.MAX_COORDINATE` in the two frames used.
 
     Examples
     --------
@@ -29,18 +32,18 @@ def read_tracks_csv(path, *, frames=None, _text=None) -> DisplacementData:
     >>> with open(path, "w") as fh:
     ...     _ = fh.write("frame,particle,x,y\\n0,1,0.0,0.0\\n0,2,1.0,0.0\\n1,1,0.5,0.0\\n")
     >>> data = read_tracks_csv(path)
-    >>> data.ids.tolist(), data.meta["dropped_unmatched"]
+    >>> data.ids.tolist(), data.n_unmatched
     ([1], 1)
+    >>> print(data.warnings[0])  # doctest: +ELLIPSIS
+    /.../tracks.csv: 1 unmatched particles left out: 1 of the 2 in frame 0 are missing from frame 1, ...
     """
     source = _name(path)
     text = _read_text(path) if _text is None else _text
     header, data_lines = _csv_header(source, text)
-    table = _csv_columns(source, header, data_lines, list(TRACK_COLUMNS), need=TRACK_COLUMNS, check_finite=False)
+    table = _csv_columns(source, header, data_lines, list(TRACK_COLUMNS), need=TRACK_COLUMNS,
+                         integers=("frame",))
     frame_col = table["frame"]
-    if not np.all(np.isfinite(frame_col)) or np.any(frame_col != np.round(frame_col)):
-        bad = int(np.flatnonzero(~np.isfinite(frame_col) | (frame_col != np.round(frame_col)))[0])
-        _fail(source, f"line {table.line_numbers[bad]}: frame {float(frame_col[bad])!r} is not an integer")
-    present = np.unique(frame_col).astype(np.int64)
+    present = np.unique(frame_col)
     if frames is None:
         listed = _list_values(present)
         if present.size > 2:
@@ -52,20 +55,15 @@ def read_tracks_csv(path, *, frames=None, _text=None) -> DisplacementData:
         first, second = _pair(source, "frames", frames)
         if first == second:
             _fail(source, f"frames=({first}, {second}) picks the same frame twice")
+        listed_frames = set(present.tolist())
         for value in (first, second):
-            if value not in present:
+            if value not in listed_frames:
                 _fail(source, f"frame {value} is not in the file (it has {present.size} frames: "
                               f"{_list_values(present)})")
 
     def one_frame(value):
         rows = np.flatnonzero(frame_col == value)
-        particle = table["particle"][rows]
-        integral = np.isfinite(particle) & (particle == np.round(particle))
-        if not np.all(integral):
-            bad = rows[np.flatnonzero(~integral)[0]]
-            shown = float(table["particle"][bad])
-            _fail(source, f"line {table.line_numbers[bad]}: particle {shown!r} is not an integer")
-        particle = particle.astype(np.int64)
+        particle = table.exact_integers(source, "particle", rows)  # only the frames used must be clean
         order = np.argsort(particle, kind="stable")
         particle, rows = particle[order], rows[order]
         repeated = np.flatnonzero(particle[1:] == particle[:-1])
@@ -87,8 +85,19 @@ def read_tracks_csv(path, *, frames=None, _text=None) -> DisplacementData:
             bad = rows[np.flatnonzero(~finite)[0]]
             _fail(source, f"line {table.line_numbers[bad]}: x, y = {float(xy[bad, 0])!r}, "
                           f"{float(xy[bad, 1])!r} is NaN or inf")
+        beyond = _beyond_limit(xy[rows])
+        if beyond.size:
+            bad = rows[beyond[0]]
+            _fail(source, f"line {table.line_numbers[bad]}: x, y = {float(xy[bad, 0]):.3g}, {float(xy[bad, 1]):.3g} "
+                          f"is beyond the limit {MAX_COORDINATE:g} in magnitude")
     dropped_before, dropped_after = ids_a.size - common.size, ids_b.size - common.size
-    meta = {"format": "tracks", "frames": (first, second), "dropped_unmatched": int(dropped_before + dropped_after),
+    n_unmatched = int(dropped_before + dropped_after)
+    notes: tuple[str, ...] = ()
+    if n_unmatched:
+        notes = (f"{source}: {n_unmatched} unmatched particles left out: {dropped_before} of the {ids_a.size} in "
+                 f"frame {first} are missing from frame {second}, {dropped_after} of the {ids_b.size} in frame "
+                 f"{second} are missing from frame {first}; {common.size} matched particles used",)
+    meta = {"format": "tracks", "frames": (first, second), "dropped_unmatched": n_unmatched,
             "dropped_before": int(dropped_before), "dropped_after": int(dropped_after)}
     return DisplacementData(source=source, positions_before=xy[rows_a], positions_after=xy[rows_b], ids=common,
-                            meta=meta)
+                            meta=meta, n_unmatched=n_unmatched, warnings=notes)

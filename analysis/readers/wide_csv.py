@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..displacement_data import DisplacementData
-from ._checks import _integer_ids
-from ._errors import _name
+from ._checks import MAX_PARTICLES, _integer_ids
+from ._errors import _fail, _name
 from ._source import _read_text
 from ._text import WIDE_COLUMNS, _csv_columns, _csv_header
 
@@ -19,7 +19,9 @@ def read_wide_csv(path, *, _text=None) -> DisplacementData:
     Header names are matched case-insensitively after stripping whitespace and quotes; a leading
     ``#`` on the header line (as :func:`numpy.savetxt` writes it) is ignored; other columns are
     ignored. The delimiter is a comma, else a tab or semicolon if the header has one, else
-    whitespace. Later lines starting with ``#`` are comments.
+    whitespace. Later lines starting with ``#`` are comments. Ids are read as exact integers
+    (``9007199254740993`` stays itself); coordinates must be finite and at most
+    :data:`~oddgrowth.analysis.displacement_data.MAX_COORDINATE` in magnitude.
 
     Examples
     --------
@@ -34,9 +36,12 @@ def read_wide_csv(path, *, _text=None) -> DisplacementData:
     text = _read_text(path) if _text is None else _text
     header, data_lines = _csv_header(source, text)
     wanted = [*WIDE_COLUMNS, *(["id"] if "id" in header.names else [])]
-    table = _csv_columns(source, header, data_lines, wanted, need=WIDE_COLUMNS)
+    table = _csv_columns(source, header, data_lines, wanted, need=WIDE_COLUMNS, integers=("id",),
+                         coordinates=WIDE_COLUMNS)
     before = np.column_stack([table["x0"], table["y0"]])
     after = np.column_stack([table["x1"], table["y1"]])
+    if before.shape[0] > MAX_PARTICLES:
+        _fail(source, f"{before.shape[0]} rows, beyond the limit of {MAX_PARTICLES} particles")
     ids = None
     if "id" in table:
         ids = _integer_ids(source, "column id", table["id"], before.shape[0])
