@@ -1,0 +1,200 @@
+"""``oddgrowth reproduce``: the paper's experiment and analysis: sweeps, Figs. 1-5, a verdict on every claim.
+
+Runs three sweeps into ``OUT`` (resumable, see ``oddgrowth sweep``): a pressure series at
+R/r_out = 6, a curvature series at P = 0.005 and the pressure series again with growth exponent
+a = 1/4 (the paper leaves open whether radii grow by phi^(1/2) or phi^(1/4)); then writes
+``fig1.png`` ... ``fig5.png``, ``claims.json`` and ``claims.md``.  ``--quick`` (the default) is
+N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10}; ``--full`` is the paper's size, N = 15000,
+5 seeds, P in {2, 0.2, 0.02, 0.005}, R/r_out in {4, 6, 8, 10}.  The claims are judged at a = 1/2
+(simulate's default); the same rules at a = 1/4 are reported beside them.
+Exit status 0 when every run finished, 1 when some failed (claims are still judged), 2 bad arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+from .sweep import add_grid_arguments, flagged, parse_int, parse_list, progress_printer
+
+#: The experiment's sizes.  Both modes contain the paper's two representative pressures and R/r_out = 6.
+MODES = {
+    "quick": {"N": 2000, "seeds": (1, 2, 3), "pressures": (2.0, 0.005), "R_ratios": (4.0, 6.0, 10.0)},
+    "full": {"N": 15000, "seeds": (1, 2, 3, 4, 5), "pressures": (2.0, 0.2, 0.02, 0.005),
+             "R_ratios": (4.0, 6.0, 8.0, 10.0)},
+}
+#: The paper's representative scenes: P = 2 (quasi-elastic) and P = 0.005 (odd), R_curv/r_out = 450/75.
+HIGH_PRESSURE, LOW_PRESSURE, REFERENCE_R_RATIO = 2.0, 0.005, 6.0
+#: Growth exponent of the claims (phi is an area factor: radii by phi^(1/2)) and the alternative reading.
+MAIN_GROWTH_EXPONENT, OTHER_GROWTH_EXPONENTS = 0.5, (0.25,)
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("reproduce", help="run the paper's experiment: sweeps, Figs. 1-5, claims table",
+                              description=__doc__.splitlines()[0])
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--quick", dest="mode", action="store_const", const="quick",
+                      help="N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10} (default; ~15 min on 2 cores)")
+    mode.add_argument("--full", dest="mode", action="store_const", const="full",
+                      help="paper size: N = 15000, 5 seeds, 4 pressures, 4 curvatures (hours)")
+    p.set_defaults(mode="quick")
+    add_grid_arguments(p)
+    p.set_defaults(workers=None)
+    p.add_argument("--N", default=None, help="override the mode's number of disks (e.g. a tiny test run)")
+    p.add_argument("--seeds", default=None, help="override the mode's seeds, comma separated")
+    p.add_argument("--json", action="store_true",
+                   help='print {"claims": [{"id", "paper", "measured", "verdict", "evidence"}, ...], ...}')
+    p.set_defaults(run=run)
+
+
+def experiment(mode: str, *, N: int | None = None, seeds: tuple | None = None, engine: str | None = None):
+    """The three :class:`~oddgrowth.analysis.sweep.SweepSpec` of a mode (pressure, curvature, growth exponent)."""
+    from ..analysis.sweep import SweepSpec
+
+    cfg = dict(MODES[mode])
+    if N is not None:
+        cfg["N"] = N
+    if seeds is not None:
+        cfg["seeds"] = seeds
+    common = {"seeds": cfg["seeds"], "N": cfg["N"], "engine": engine}
+    return [SweepSpec(pressures=cfg["pressures"], R_ratios=(REFERENCE_R_RATIO,),
+                      growth_exponents=(MAIN_GROWTH_EXPONENT,), **common),
+            SweepSpec(pressures=(LOW_PRESSURE,), R_ratios=cfg["R_ratios"], growth_exponents=(MAIN_GROWTH_EXPONENT,),
+                      **common),
+            SweepSpec(pressures=cfg["pressures"], R_ratios=(REFERENCE_R_RATIO,),
+                      growth_exponents=OTHER_GROWTH_EXPONENTS, **common)]
+
+
+def _profile_entry(row: dict, out: str, label: str) -> dict | None:
+    import json
+
+    try:
+        with open(os.path.join(out, row["profile_file"]), encoding="utf-8") as fh:
+            doc = json.load(fh)
+    except (OSError, ValueError, KeyError):
+        return None
+    if not doc.get("ok"):
+        return None
+    s = doc["document"]["samples"][0]
+    entry = {"label": label, **{k: s[k] for k in ("r", "d_r", "sigma_r", "d_theta", "sigma_theta")}}
+    if row.get("odd_kappa") is not None:
+        entry["model"] = {"kappa": row["odd_kappa"], "theta": row["odd_theta"], "nu": row["odd_nu"], "R": row["R"],
+                          "r_out": row["r_out"]}
+    entry["elastic_nu"] = row.get("elastic_nu")
+    return entry
+
+
+def figure_inputs(rows: list[dict], out: str, seeds: tuple) -> dict:
+    """What Figs. 2-5 draw, chosen from the sweep's rows (one representative seed for profiles)."""
+    from ..analysis.claims import QUANTITIES, group_intervals, select
+
+    a = MAIN_GROWTH_EXPONENT
+
+    def representative(**where):
+        for seed in seeds:
+            found = select(rows, seed=seed, growth_exponent=a, **where)
+            if found:
+                return found[0]
+        return None
+
+    def entries(rows_, label):
+        return [e for e in (_profile_entry(r, out, label(r)) for r in rows_ if r) if e]
+
+    by_pressure = [representative(pressure=p, R_ratio=REFERENCE_R_RATIO)
+                   for p in sorted({float(r["pressure"]) for r in rows}, reverse=True)]
+    by_curvature = [representative(pressure=LOW_PRESSURE, R_ratio=q)
+                    for q in sorted({float(r["R_ratio"]) for r in rows})]
+    fig2 = entries([representative(pressure=p, R_ratio=REFERENCE_R_RATIO) for p in (HIGH_PRESSURE, LOW_PRESSURE)],
+                   lambda r: f"P = {r['pressure']:g}, R/r_out = {r['R_ratio']:g}, seed {r['seed']}")
+    fig3_p = entries(by_pressure, lambda r: f"P = {r['pressure']:g}")
+    fig3_c = entries(by_curvature, lambda r: f"R/r_out = {r['R_ratio']:g}")
+
+    def series(by, x_of, **where):
+        groups = group_intervals(rows, by, QUANTITIES, growth_exponent=a, **where)
+        out_ = []
+        for g in groups:
+            members = [r for r in rows if r.get("name") in g["runs"]]
+            g = {**g, "x": x_of(g, members),
+                 "points": {q: [fn(r) for r in members] for q, fn in QUANTITIES.items()}}
+            out_.append(g)
+        return out_
+
+    fig4 = series("R_ratio", lambda g, m: g["R_ratio"] * sum(r["r_out"] for r in m) / len(m), pressure=LOW_PRESSURE)
+    fig5 = series("pressure", lambda g, m: g["pressure"], R_ratio=REFERENCE_R_RATIO)
+    return {"fig2": fig2, "fig3": (fig3_p, fig3_c), "fig4": fig4, "fig5": fig5}
+
+
+def write_figures(out: str, inputs: dict, R_ratios) -> list[str]:
+    from ..paper_figs import fig1, fig2, fig3, fig4, fig5
+
+    return [fig1.plot(os.path.join(out, "fig1.png"), R_ratios=R_ratios),
+            fig2.plot(os.path.join(out, "fig2.png"), inputs["fig2"]),
+            fig3.plot(os.path.join(out, "fig3.png"), *inputs["fig3"]),
+            fig4.plot(os.path.join(out, "fig4.png"), inputs["fig4"], pressure=LOW_PRESSURE),
+            fig5.plot(os.path.join(out, "fig5.png"), inputs["fig5"], R_ratio=REFERENCE_R_RATIO)]
+
+
+def claims_markdown(doc: dict) -> str:
+    """The claims table (and the alternative growth exponent's verdicts) as Markdown."""
+    lines = [f"Growth exponent a = {doc['growth_exponent']:g}", "",
+             "| claim | paper | measured (mean [95 % interval]) | verdict | evidence |", "|---|---|---|---|---|"]
+    for c in doc["claims"]:
+        cells = [c["id"], c["paper"], c["measured"], f"**{c['verdict']}**", c["evidence"]]
+        lines.append("| " + " | ".join(x.replace("|", "/") for x in cells) + " |")
+    for other in doc.get("other_growth_exponents", []):
+        lines += ["", f"Growth exponent a = {other['growth_exponent']:g} (same rules)", "",
+                  "| claim | measured | verdict |", "|---|---|---|"]
+        for c in other["claims"]:
+            lines.append(f"| {c['id']} | {c['measured'].replace('|', '/')} | **{c['verdict']}** |")
+    return "\n".join(lines) + "\n"
+
+
+def run(args: argparse.Namespace) -> int:
+    import json
+
+    from .._files import atomic_write
+    from ..analysis.claims import evaluate_claims
+    from ..analysis.sweep import run_sweep
+
+    cores = os.cpu_count() or 1
+    try:
+        N = parse_int("--N", args.N)
+        seeds = parse_list("--seeds", args.seeds, int) if args.seeds is not None else None
+        specs = experiment(args.mode, N=N, seeds=seeds, engine=args.engine)
+        workers = parse_int("--workers", args.workers)
+        if workers is None:
+            workers = min(2, cores)
+        if workers > cores:
+            raise ValueError(f"--workers={workers} exceeds the {cores} cores of this machine")
+        result = run_sweep(specs, args.out, workers=workers, share_packings=args.share_packings,
+                           bins=parse_int("--bins", args.bins), bootstrap=parse_int("--bootstrap", args.bootstrap),
+                           log=progress_printer(args.quiet))
+    except (ValueError, TypeError) as exc:
+        raise flagged(exc) from None
+    rows = result.rows
+    kw = {"high_pressure": HIGH_PRESSURE, "low_pressure": LOW_PRESSURE, "R_ratio": REFERENCE_R_RATIO}
+    claims = evaluate_claims(rows, result.groups, growth_exponent=MAIN_GROWTH_EXPONENT, **kw)
+    doc = {"claims": [c.to_dict() for c in claims], "growth_exponent": MAIN_GROWTH_EXPONENT, "mode": args.mode,
+           "N": specs[0].N, "seeds": list(specs[0].seeds), "out": args.out,
+           "other_growth_exponents": [{"growth_exponent": a,
+                                       "claims": [c.to_dict() for c in evaluate_claims(rows, result.groups,
+                                                                                       growth_exponent=a, **kw)]}
+                                      for a in OTHER_GROWTH_EXPONENTS],
+           "runs": {"total": len(rows), "simulated": len(result.simulated), "resumed": len(result.skipped),
+                    "failed": result.failed}}
+    figures = write_figures(args.out, figure_inputs(rows, args.out, specs[0].seeds), specs[1].R_ratios)
+    doc["figures"] = figures
+    with atomic_write(os.path.join(args.out, "claims.json"), "w") as fh:
+        json.dump(doc, fh, indent=1, allow_nan=True)
+        fh.write("\n")
+    with atomic_write(os.path.join(args.out, "claims.md"), "w") as fh:
+        fh.write(claims_markdown(doc))
+    if args.json:
+        print(json.dumps(doc, allow_nan=True))
+    else:
+        width = max(len(c.id) for c in claims)
+        for c in claims:
+            print(f"{c.id:<{width}}  {c.verdict:<12s}  {c.measured}")
+        print(f"figures: {', '.join(figures)}; claims: {os.path.join(args.out, 'claims.md')}; "
+              f"runs: {len(rows)} ({len(result.failed)} failed)")
+    return 1 if result.failed else 0
