@@ -651,7 +651,7 @@ def _write_outputs(result: SweepResult) -> None:
 def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int = 1, share_packings: bool = True,
               bins: int | None = None, bootstrap: int | None = None, simulate_options: Sequence[str] = (),
               log: Callable[[str], None] | None = None, progress_interval: float = DEFAULT_PROGRESS_INTERVAL,
-              python: str | None = None, env: dict | None = None) -> SweepResult:
+              python: str | None = None, env: dict | None = None, refit: bool = False) -> SweepResult:
     """Run (or resume) the sweep ``spec`` in folder ``out``; return and write its rows.
 
     Parameters
@@ -667,6 +667,9 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
         (``--initial``); see the module docstring.
     bins, bootstrap : int, optional
         ``--bins`` and ``--bootstrap`` of ``oddgrowth fit``/``profile`` (default: theirs).
+    refit : bool
+        Redo every fit even when its cached result matches the input file and options (after the
+        fitter itself changed: the cache knows the inputs, not the fitter's version).
     simulate_options : sequence of str
         Extra arguments of every ``oddgrowth simulate`` (e.g. ``("--pressure-rtol", "0.05")``).  They
         are not part of a run's name: a finished run is not redone when they change.
@@ -713,11 +716,11 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
         return _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, workers=workers,
                              share_packings=share_packings,
                              bins=bins, bootstrap=bootstrap, simulate_options=tuple(simulate_options), log=log,
-                             progress_interval=progress_interval, python=python, env=env)
+                             progress_interval=progress_interval, python=python, env=env, refit=refit)
 
 
 def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, share_packings, bins, bootstrap,
-                  simulate_options, log, progress_interval, python, env) -> SweepResult:
+                  simulate_options, log, progress_interval, python, env, refit) -> SweepResult:
     path = {r.name: os.path.join(runs_dir, r.name + ".npz") for r in runs}
     done = {r.name for r in runs if run_is_complete(path[r.name], r)}
     skipped = [r.name for r in runs if r.name in done]
@@ -762,13 +765,13 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, sh
     for r in complete:
         ident = {"input": _file_identity(path[r.name]), "options": fit_options}
         target = os.path.join(fits_dir, f"{r.name}.fit.json")
-        if _cached(target, ident) is None:
+        if refit or _cached(target, ident) is None:
             raw = target + ".out"
             fit_jobs.append(_Job(f"{r.name}.fit", ["fit", path[r.name], "--json", *fit_options],
                                  os.path.join(logs_dir, f"{r.name}.fit.log"), stdout_path=raw))
             pending.append((fit_jobs[-1], raw, target, ident))
         target = os.path.join(fits_dir, f"{r.name}.profile.json")
-        if _cached(target, ident) is None:
+        if refit or _cached(target, ident) is None:
             with atomic_write(target, "w") as fh:
                 json.dump({"identity": ident, **_profile_document(path[r.name], bins, bootstrap)}, fh, allow_nan=True)
     groups: dict[str, list[RunSpec]] = {}
@@ -779,7 +782,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, sh
             continue
         ident = {"inputs": [_file_identity(path[r.name]) for r in members], "options": fit_options}
         target = os.path.join(fits_dir, f"{gname}.ensemble.json")
-        if _cached(target, ident) is None:
+        if refit or _cached(target, ident) is None:
             raw = target + ".out"
             fit_jobs.append(_Job(f"{gname}.ensemble", ["fit", *(path[r.name] for r in members), "--json", *fit_options],
                                  os.path.join(logs_dir, f"{gname}.ensemble.log"), stdout_path=raw))

@@ -168,7 +168,7 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"--workers={workers} exceeds the {cores} cores of this machine")
         result = run_sweep(specs, args.out, workers=workers, share_packings=args.share_packings,
                            bins=parse_int("--bins", args.bins), bootstrap=parse_int("--bootstrap", args.bootstrap),
-                           log=progress_printer(args.quiet))
+                           log=progress_printer(args.quiet), refit=args.refit)
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
     rows = result.rows

@@ -44,6 +44,7 @@ def add_grid_arguments(p) -> None:
     p.add_argument("--no-share-packings", dest="share_packings", action="store_false",
                    help="simulate every run from scratch (default: runs differing only in R/r_out or growth "
                         "exponent start from one jammed packing)")
+    p.add_argument("--refit", action="store_true", help="redo every fit (e.g. after the fitter changed)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
@@ -105,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"--workers={workers} exceeds the {os.cpu_count()} cores of this machine")
         result = run_sweep(spec, args.out, workers=workers, share_packings=args.share_packings,
                            bins=parse_int("--bins", args.bins), bootstrap=parse_int("--bootstrap", args.bootstrap),
-                           log=progress_printer(args.quiet))
+                           log=progress_printer(args.quiet), refit=args.refit)
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
     if args.json:
