@@ -18,7 +18,8 @@ def add_parser(subparsers):
     p = subparsers.add_parser(
         "solve",
         help="displacement field of the flattened-sphere growth problem (paper App. C)",
-        description="Solve Lap d + lam grad(div d - phi) + kappa Rot(theta) d = 0, d(r_out) = 0, for r_out << R.",
+        description="Solve Lap d + lam grad(div d - phi) + kappa Rot(theta) d = 0 on a disk with a clamped "
+        "(d(r_out) = 0) or sliding (d_r = 0, zero shear traction) wall, leading-order or exact growth source.",
     )
     p.add_argument("--kappa", type=str, required=True, help="screening strength >= 0 (1/length^2)")
     p.add_argument("--theta", type=str, required=True, help="odd phase (radians)")
@@ -27,6 +28,14 @@ def add_parser(subparsers):
     p.add_argument("--r-out", type=str, required=True, dest="r_out", help="disk radius > 0")
     p.add_argument("--r", type=str, default=None, help="comma-separated radii in [0, r_out]")
     p.add_argument("--n", type=str, default="50", help="number of evenly spaced radii when --r is absent (default 50)")
+    p.add_argument("--wall", choices=("clamped", "sliding"), default="clamped",
+                   help="clamped: d(r_out) = 0 (the paper, default); sliding: frictionless, d_r(r_out) = 0 and "
+                   "d_theta' - d_theta/r = 0")
+    p.add_argument("--source", choices=("leading", "exact"), default=None,
+                   help="growth source: leading -lam r/R^2 (paper App. C, default) or exact lam phi'(r)")
+    p.add_argument("--tol", type=str, default=None,
+                   help="model only what the scene needs: the cheapest evaluator whose error bound against the "
+                   "exact source meets TOL (with --source exact: its tolerance)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=run)
     return p
@@ -49,7 +58,10 @@ def run(args) -> int:
         if n < 2:
             raise ValueError(f"--n={n} must be an integer >= 2")
         r = scene.grid(n)
-    sol = solve(r, scene=scene)
+    tol = None if args.tol is None else parse_float("tol", args.tol, positive=True)
+    if tol is not None and args.source == "leading":
+        raise ValueError("--tol chooses the source: give --source exact or no --source")
+    sol = solve(r, scene=scene, wall=args.wall, source=args.source, tol=tol)
     if args.json:
         print(json.dumps({
             "r": [float(x) for x in sol.r],
@@ -58,10 +70,15 @@ def run(args) -> int:
             "regime": sol.regime,
             "condition": float(sol.condition),
             "params": scene.params(),
+            "wall": sol.wall,
+            "source": sol.source,
+            "evaluator": sol.evaluator,
+            "error_bound": float(sol.error_bound),
         }))
         return 0
     p = scene.params()
     print(f"# kappa={p['kappa']!r} theta={p['theta']!r} nu={p['nu']!r} R={p['R']!r} r_out={p['r_out']!r}")
+    print(f"# wall={sol.wall} source={sol.source} evaluator={sol.evaluator} error_bound={sol.error_bound:.2g}")
     print(f"# regime={sol.regime} condition={sol.condition:.3g}")
     print(f"{'r':>14s} {'d_r':>24s} {'d_theta':>24s}")
     for r_i, a, b in zip(sol.r, sol.d_r, sol.d_theta):

@@ -17,7 +17,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-from . import polar, solution
+from . import polar, sliding, solution
 from .symbols import R, kappa, lam_of_nu, nu, r, r_out, theta
 
 __all__ = ["N_BESSEL_COEFFS", "main", "render", "write"]
@@ -237,6 +237,10 @@ def render() -> str:
             "``gamma`` with ``Gamma gamma = -(lam/R^2) e_r`` (particular solution ``v = r gamma``).",
         ),
         _function(
+            "sliding_rotation_limit", (theta, nu, R, r_out), (sliding.rotation_limit(),),
+            "Sliding wall, ``kappa -> 0+``: ``d_theta -> B0 r``, ``B0 = -(1 + nu) r_out^2 tan(theta)/(48 R^2)``.",
+        ),
+        _function(
             "small_kappa_series",
             (r, theta, nu, R, r_out),
             ((dr0, dr1, dr2), (dt0, dt1, dt2)),
@@ -270,6 +274,7 @@ _NAMES = (
     "double_root_discriminant",
     "mode_vector",
     "particular_slope",
+    "sliding_rotation_limit",
     "small_kappa_series",
 )
 

@@ -31,6 +31,7 @@ __all__ = [
     "double_root_discriminant",
     "mode_vector",
     "particular_slope",
+    "sliding_rotation_limit",
     "small_kappa_series",
 ]
 
@@ -194,6 +195,11 @@ def particular_slope(kappa, theta, nu, R):
     """``gamma`` with ``Gamma gamma = -(lam/R^2) e_r`` (particular solution ``v = r gamma``)."""
     _x0 = (nu + 1)/(R**2*kappa*(nu - 1))
     return (_x0*numpy.cos(theta), -_x0*numpy.sin(theta))
+
+
+def sliding_rotation_limit(theta, nu, R, r_out):
+    """Sliding wall, ``kappa -> 0+``: ``d_theta -> B0 r``, ``B0 = -(1 + nu) r_out^2 tan(theta)/(48 R^2)``."""
+    return -1/48*r_out**2*(nu + 1)*numpy.tan(theta)/R**2
 
 
 def small_kappa_series(r, theta, nu, R, r_out):

@@ -79,8 +79,8 @@ precision and :class:`~oddgrowth.theory.errors.ResonanceError` is raised.
 from __future__ import annotations
 
 import cmath
+import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -89,6 +89,7 @@ from ..theory.errors import ResonanceError
 from ..theory.material import Material, eigenvalues, eigenvalues_from_invariants
 from ..theory.scene import Scene
 from . import _generated as gen
+from .exact_source import evaluate_exact_unchecked, leading_order_error_bound
 from .modal import modal_coefficients, modal_derivatives
 from .regimes import (
     CONDITION_STEP,
@@ -98,11 +99,15 @@ from .regimes import (
     SERIES_RADIUS,
     accurate_discriminant,
 )
+from .result import Solution
+from .sliding import evaluate_sliding_unchecked
 
 __all__ = [
     "CONFLUENT_RATIO",
     "RESONANCE_CONDITION_LIMIT",
     "SERIES_RADIUS",
+    "SOURCES",
+    "WALLS",
     "Solution",
     "displacement",
     "eigenvalues",
@@ -114,6 +119,11 @@ __all__ = [
 ]
 
 _PARAM_NAMES = ("kappa", "theta", "nu", "R", "r_out")
+WALLS = ("clamped", "sliding")
+SOURCES = ("leading", "exact")
+#: spectral tolerance of ``source="exact"`` without ``tol``: a few ulps above the rounding floor
+DEFAULT_SPECTRAL_TOL = 1e-13
+EPS = float(np.finfo(float).eps)
 
 
 def scene_params(scene, **params) -> dict:
@@ -140,34 +150,9 @@ def scene_params(scene, **params) -> dict:
     return {k: given[k] for k in _PARAM_NAMES}
 
 
-@dataclass(frozen=True)
-class Solution:
-    """Displacement field and how it was computed.
-
-    Attributes
-    ----------
-    r, d_r, d_theta : ndarray
-        Radii and displacement components (length), all shaped like the input ``r``.
-    regime : str
-        ``"elastic"``, ``"series"``, ``"bessel"`` or ``"confluent"`` (see module doc).
-    condition : float
-        Condition number of the boundary problem; ``condition * 2.2e-16`` is
-        the relative error floor of any float64 evaluation.
-    omega_sq : tuple of complex
-        ``(omega_m^2, omega_p^2)`` (1/length^2).
-    """
-
-    r: np.ndarray
-    d_r: np.ndarray
-    d_theta: np.ndarray
-    regime: str
-    condition: float
-    omega_sq: tuple
-
-
-
 def solve(r, *, kappa: float | None = None, theta: float | None = None, nu: float | None = None,
-          R: float | None = None, r_out: float | None = None, scene: Scene | None = None) -> Solution:
+          R: float | None = None, r_out: float | None = None, scene: Scene | None = None,
+          wall: str = "clamped", source: str | None = None, tol: float | None = None) -> Solution:
     """Displacement field of the flattened-sphere growth problem, every regime (paper App. C).
 
     Parameters
@@ -186,31 +171,65 @@ def solve(r, *, kappa: float | None = None, theta: float | None = None, nu: floa
         Disk radius ``> 0``.
     scene : Scene, optional
         Instead of the five parameters: a :class:`~oddgrowth.theory.scene.Scene`.
+    wall : {"clamped", "sliding"}
+        ``"clamped"``: ``d(r_out) = 0`` (the paper).  ``"sliding"``: frictionless wall, ``d_r(r_out) = 0`` and
+        zero shear traction ``d_theta' - d_theta/r = 0`` (:mod:`oddgrowth.numerics.sliding`).
+    source : {"leading", "exact"}, optional
+        Growth source: ``"leading"`` ``-lam r/R^2`` (paper App. C, the default without ``tol``), ``"exact"``
+        ``lam phi'(r)`` of the exact flattened sphere (:mod:`oddgrowth.numerics.exact_source`).
+    tol : float, optional
+        Model only what the scene needs: without ``source``, the cheapest evaluator whose error bound against
+        the exact-source model meets ``tol`` (the leading closed form when its model error
+        :func:`~oddgrowth.numerics.exact_source.leading_order_error_bound` (``~0.5 (r_out/R)^2``) ``+ 10 condition eps
+        <= tol``, else the exact source solved to ``tol``); with ``source="exact"``, the spectral tolerance.
+        The result's ``source``, ``evaluator`` and ``error_bound`` say what was done.
 
     Returns
     -------
     Solution
-        ``d_r``, ``d_theta`` shaped like ``r``, the branch used and the condition number.
+        ``d_r``, ``d_theta`` shaped like ``r``, the branch used, the condition number and the error bound.
 
     Raises
     ------
     ValueError, TypeError
         An argument outside its range (the message names it).
     ResonanceError
-        ``J1(omega r_out) = 0`` to working precision: no unique solution.
+        The boundary system is singular to working precision: no unique solution.
 
     Examples
     --------
     >>> sol = solve([0.0, 37.5, 75.0], kappa=0.0, theta=0.0, nu=-0.1, R=450.0, r_out=75.0)
     >>> sol.regime, [round(float(x), 6) for x in sol.d_r]
     ('elastic', [0.0, 0.043945, 0.0])
+    >>> solve([37.5], kappa=0.026, theta=0.5236, nu=0.35, R=450.0, r_out=75.0, tol=2e-2).source
+    'leading'
+    >>> solve([37.5], kappa=0.026, theta=0.5236, nu=0.35, R=450.0, r_out=75.0, tol=1e-6, wall="sliding").source
+    'exact'
     """
     p = scene_params(scene, kappa=kappa, theta=theta, nu=nu, R=R, r_out=r_out)
     material = Material(nu=p["nu"], kappa=p["kappa"], theta=p["theta"])
     r_out = validate.positive("r_out", p["r_out"])
     R = validate.curvature_radius(p["R"], r_out)
     r_arr = validate.radii(r, r_out)
-    return evaluate_unchecked(r_arr, material.kappa, material.theta, material.nu, R, r_out)
+    if wall not in WALLS:
+        raise ValueError(f"wall={wall!r} is not one of {', '.join(WALLS)}")
+    if source is not None and source not in SOURCES:
+        raise ValueError(f"source={source!r} is not one of {', '.join(SOURCES)}")
+    if tol is not None:
+        tol = validate.positive("tol", tol)
+        if source == "leading":
+            raise ValueError("tol= chooses the source (or sets the exact source's tolerance); with "
+                             "source='leading' give no tol")
+    args = (r_arr, material.kappa, material.theta, material.nu, R, r_out)
+    if source == "exact" or (source is None and tol is not None and leading_order_error_bound(R, r_out) > tol):
+        return evaluate_exact_unchecked(*args, wall=wall, tol=DEFAULT_SPECTRAL_TOL if tol is None else tol)
+    sol = evaluate_sliding_unchecked(*args) if wall == "sliding" else evaluate_unchecked(*args)
+    if tol is None:
+        return sol
+    bound = leading_order_error_bound(R, r_out) + sol.error_bound
+    if bound > tol:  # the numerical floor (next to a resonance) spoils the leading form: use the exact source
+        return evaluate_exact_unchecked(*args, wall=wall, tol=tol)
+    return dataclasses.replace(sol, error_bound=bound)
 
 
 def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: float, r_out: float) -> Solution:
@@ -226,7 +245,7 @@ def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: 
 
     if kappa == 0.0:
         d_r = np.asarray(gen.elastic_displacement(r, nu, R, r_out), dtype=float) + 0.0
-        return Solution(r, d_r, np.zeros_like(r), "elastic", 1.0, omega_sq)
+        return Solution(r, d_r, np.zeros_like(r), "elastic", 1.0, omega_sq, error_bound=10.0 * EPS)
 
     r2 = r_out * r_out
     disc_hat = disc * r2 * r2
@@ -251,7 +270,7 @@ def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: 
         condition = max(condition, input_condition(u, kappa, theta, nu, R, r_out, d_r, d_theta))
     # "+ 0.0" turns -0.0 into 0.0 (tidier tables and JSON; values unchanged)
     return Solution(r, np.asarray(d_r, dtype=float) + 0.0, np.asarray(d_theta, dtype=float) + 0.0, regime,
-                    condition, omega_sq)
+                    condition, omega_sq, error_bound=10.0 * condition * EPS)
 
 
 def assemble(alpha, beta, kappa, theta, nu, R, r_out):
@@ -294,11 +313,12 @@ def input_condition(u, kappa, theta, nu, R, r_out, d_r, d_theta) -> float:
 
 
 def displacement(r, *, kappa: float | None = None, theta: float | None = None, nu: float | None = None,
-                 R: float | None = None, r_out: float | None = None, scene: Scene | None = None):
+                 R: float | None = None, r_out: float | None = None, scene: Scene | None = None,
+                 wall: str = "clamped", source: str | None = None, tol: float | None = None):
     """``(d_r, d_theta)`` of the flattened-sphere growth problem: the stable functional API.
 
-    Same parameters as :func:`solve` (the five scene parameters, or ``scene=``); returns two float arrays
-    shaped like ``r``.
+    Same parameters as :func:`solve` (the five scene parameters or ``scene=``; ``wall``, ``source``, ``tol``);
+    returns two float arrays shaped like ``r``.
     This signature is stable: other tools and checks rely on it.
 
     Examples
@@ -307,5 +327,5 @@ def displacement(r, *, kappa: float | None = None, theta: float | None = None, n
     >>> d_r.shape, bool(d_theta < 0)
     ((), True)
     """
-    sol = solve(r, kappa=kappa, theta=theta, nu=nu, R=R, r_out=r_out, scene=scene)
+    sol = solve(r, kappa=kappa, theta=theta, nu=nu, R=R, r_out=r_out, scene=scene, wall=wall, source=source, tol=tol)
     return sol.d_r, sol.d_theta

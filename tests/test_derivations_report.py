@@ -67,6 +67,7 @@ def test_expected_errata_found(full_report):
         338: "ambiguity",
         377: "error",
         402: "ambiguity",
+        323: "ambiguity",  # the boundary condition (sliding wall, issue 10)
     }.items():
         assert by_line.get(line) == kind, line
 

@@ -23,9 +23,10 @@ class ResonanceError(ArithmeticError):
     Attributes
     ----------
     mode : str
-        ``"omega_m"`` or ``"omega_p"``: the resonant mode.
+        ``"omega_m"`` or ``"omega_p"``: the resonant mode (clamped wall); ``"sliding"`` for a resonance of the
+        sliding wall's boundary system (it couples both modes).
     omega : complex
-        The resonant eigen-frequency (1/length).
+        The resonant eigen-frequency (1/length); nan for ``"sliding"``.
     condition : float
         Condition number of the boundary system at these parameters.
     """

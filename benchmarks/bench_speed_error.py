@@ -1,0 +1,152 @@
+"""Benchmark: speed against achieved error of every evaluator of the growth problem (issue 10).
+
+Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_speed_error.py`` (a few minutes).  Writes the
+``bench_speed_error`` section of BENCHMARKS.md and ``benchmarks/speed_vs_error.png``.
+
+For each scene (the paper's odd-screened fit with real frequencies, and a complex-frequency scene) and each
+evaluator -- the clamped and sliding closed forms (leading source), the exact-source evaluators (closed form +
+Chebyshev remainder) at several tolerances, the paper's printed formula -- the time per 1e5 radii (median of
+``REPEATS`` interleaved runs, one call each) and the normwise relative error against the mpmath oracle of the
+exact-source model of the same wall (65 radii, 30 digits: :mod:`oddgrowth.numerics.reference_walls`), and
+against the oracle of the evaluator's own model (leading or exact).
+
+The floor is the fastest honest float64 evaluation of the printed formula's Bessel content: two
+``scipy.special.j1`` calls per point for real frequencies, one complex ``scipy.special.jv`` call per point for a
+conjugate pair (``J1(conj z) = conj J1(z)``).
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy import special
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _report import machine_line, write_section
+
+from oddgrowth._files import atomic_write
+from oddgrowth.numerics.bessel_solution import solve
+from oddgrowth.numerics.paper_formula import paper_formula
+from oddgrowth.numerics.reference_walls import reference_displacement_walls
+from oddgrowth.theory.material import eigenvalues
+
+N_POINTS = 100_000
+REPEATS = 11
+N_ORACLE = 65
+SCENES = {
+    "paper fit, real omega (theta=pi/6)": dict(kappa=0.026, theta=math.pi / 6, nu=0.35, R=450.0, r_out=75.0),
+    "complex omega (theta=1.2), R/r_out=4": dict(kappa=0.026, theta=1.2, nu=0.35, R=300.0, r_out=75.0),
+}
+TOLERANCES = (1e-4, 1e-8, 1e-13)
+PNG = Path(__file__).resolve().parent / "speed_vs_error.png"
+
+
+def _evaluators(p):
+    ev = {
+        "floor: 2 j1 (real) / 1 complex jv (pair) per point": None,
+        "paper formula (clamped, leading)": ("clamped", "leading", lambda r: paper_formula(r, **p)),
+        "closed form, clamped (leading)": ("clamped", "leading", lambda r: solve(r, **p)),
+        "closed form, sliding (leading)": ("sliding", "leading", lambda r: solve(r, **p, wall="sliding")),
+    }
+    for wall in ("clamped", "sliding"):
+        for tol in TOLERANCES:
+            ev[f"exact source, {wall}, tol={tol:g}"] = (
+                wall, "exact", lambda r, w=wall, t=tol: solve(r, **p, wall=w, source="exact", tol=t))
+    return ev
+
+
+def _floor(p):
+    wm, wp = eigenvalues(p["kappa"], p["theta"], p["nu"])
+    if wm.imag == 0.0:
+        om, op = math.sqrt(wm.real), math.sqrt(wp.real)
+        return lambda r: (special.j1(om * r), special.j1(op * r))
+    om = complex(np.sqrt(wm))
+    return lambda r: special.jv(1, om * r)
+
+
+def _oracle(p, wall, source, r):
+    d_r, d_t = reference_displacement_walls(r, **p, wall=wall, source=source, digits=30)
+    return np.array([float(x) for x in d_r]), np.array([float(x) for x in d_t])
+
+
+def _error(values, ref):
+    d_r, d_t = (np.asarray(v) for v in values)
+    return float(np.max(np.hypot(d_r - ref[0], d_t - ref[1])) / np.max(np.hypot(*ref)))
+
+
+def main() -> int:
+    r_big = np.linspace(0.0, 75.0, N_POINTS)
+    r_small = np.linspace(0.0, 75.0, N_ORACLE)
+    rows, points = [], []
+    for scene, p in SCENES.items():
+        oracles = {(w, s): _oracle(p, w, s, r_small) for w in ("clamped", "sliding") for s in ("leading", "exact")}
+        ev = _evaluators(p)
+        funcs = {name: (_floor(p) if spec is None else spec[2]) for name, spec in ev.items()}
+        times = {name: [] for name in funcs}
+        for _ in range(REPEATS):
+            for name, f in funcs.items():
+                t0 = time.perf_counter()
+                f(r_big)
+                times[name].append(time.perf_counter() - t0)
+        med = {name: 1e3 * statistics.median(t) for name, t in times.items()}
+        floor = med[next(iter(med))]
+        for name, spec in ev.items():
+            if spec is None:
+                rows.append(f"| {scene} | {name} | {med[name]:.2f} | 1.00 | - | - |")
+                continue
+            wall, source, f = spec
+            values = f(r_small)
+            if hasattr(values, "d_r"):
+                values = (values.d_r, values.d_theta)
+            own = _error(values, oracles[(wall, source)])
+            vs_exact = _error(values, oracles[(wall, "exact")])
+            rows.append(f"| {scene} | {name} | {med[name]:.2f} | {med[name] / floor:.2f} | {own:.1e} | "
+                        f"{vs_exact:.1e} |")
+            points.append((scene, name, med[name], vs_exact, own))
+        closed = med["closed form, sliding (leading)"]
+        exact = med["exact source, sliding, tol=1e-13"]
+        rows.append(f"| {scene} | ratio exact-source sliding (tol 1e-13) / sliding closed form | "
+                    f"{exact / closed:.2f} | | | |")
+        print(f"done {scene}", file=sys.stderr)
+    _plot(points)
+    body = "\n".join([
+        "## Speed against error (issue 10)",
+        "",
+        "`OPENBLAS_NUM_THREADS=1 python benchmarks/bench_speed_error.py`; " + machine_line(),
+        f"Time: median of {REPEATS} interleaved calls on {N_POINTS} radii (ms). Errors: normwise relative, against "
+        f"the 30-digit mpmath oracle on {N_ORACLE} radii, of the evaluator's own model (`own`) and of the "
+        "exact-source model of the same wall (`vs exact`: the error a user of that wall actually makes).",
+        "",
+        "| scene | evaluator | ms / 1e5 radii | / floor | error (own model) | error vs exact source |",
+        "|---|---|---:|---:|---:|---:|",
+        *rows,
+        "",
+        f"Plot: `benchmarks/{PNG.name}` (time vs error against the exact source, log-log).",
+    ])
+    write_section("bench_speed_error", body)
+    print(body)
+    return 0
+
+
+def _plot(points):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 5), layout="constrained")
+    ax = fig.subplots()
+    markers = {scene: m for scene, m in zip(SCENES, ("o", "s"))}
+    for scene, name, ms, err, _ in points:
+        ax.loglog(max(err, 1e-17), ms, markers[scene], label=f"{name} [{scene.split(',')[0]}]")
+    ax.set_xlabel("normwise relative error vs exact-source oracle")
+    ax.set_ylabel("ms per 1e5 radii")
+    ax.legend(fontsize=6, ncols=1, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    with atomic_write(PNG, "wb") as fh:
+        fig.savefig(fh, format="png", dpi=110)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,203 @@
+r"""Chebyshev spectral solver of the axisymmetric growth problem: any source, clamped or sliding wall.
+
+The problem, in ``t = (r/r_out)^2`` with ``v = (d_r, d_theta) = r w(t)``: ``L1[r w] = (4 r/r_out^2)(t w'' + 2 w')``,
+so ``D L1 v + Gamma v = lam phi'(r) e_r`` becomes, with ``K = kappa r_out^2 D^{-1} Rot(theta)``,
+
+.. math::
+
+    4\,(t\,w'' + 2\,w') + K w = \frac{(1+\nu)}{2}\,r_\mathrm{out}^2\,\frac{\phi'(r)}{r}\,e_r ,
+
+regular at ``t = 0`` (the origin) by construction: ``w`` is a smooth function of ``t`` (``v`` is odd in ``r``).
+Collocation at the ``N + 1`` Chebyshev-Gauss-Lobatto points of ``t`` in ``[0, 1]``; the equations at ``t = 1``
+are replaced by the wall's boundary conditions:
+
+``"clamped"``
+    ``w(1) = 0``.
+``"sliding"``
+    ``w_r(1) = 0`` and the shear-traction condition ``w_theta'(1) = 0`` (``d_theta' - d_theta/r =
+    2 t w_theta'/r_out``), or, for ``kappa r_out^2 <`` :data:`TORQUE_BELOW`, the torque balance
+    ``int_0^1 t (sin(theta) w_r + cos(theta) w_theta) dt = 0`` that it implies (integrate the theta equation
+    against ``t``: ``4 w_theta'(1) = -K-terms``).  Equivalent for ``kappa > 0``; the torque row stays well
+    conditioned as ``kappa -> 0``, and at ``kappa = 0`` it selects the limit ``kappa -> 0+`` (the rigid rotation
+    ``B0 r``).  The traction condition then holds to the truncation error.
+
+Error estimate: ``N`` doubles from 16 until the last three Chebyshev coefficients of ``w`` fall below the
+tolerance (relative to the largest); the estimate returned is twice that tail plus a rounding floor
+``N^2 eps condition`` (both relative to ``max |w|``; ``condition`` of the boundary problem, from the closed form).  Validated against the mpmath oracle
+(:mod:`oddgrowth.numerics.reference_walls`) in ``tests/test_chebyshev.py``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.polynomial import chebyshev as C
+
+from ..theory.growth import sphere_c
+
+__all__ = ["N_MAX", "N_MIN", "SpectralSolution", "solve_spectral"]
+
+#: smallest and largest number of Chebyshev intervals; the solution at ``kappa r_out^2 = X`` oscillates like
+#: ``J1(sqrt(X) u)``, i.e. about ``sqrt(X)/pi`` times on ``[0, 1]``; 1024 resolves ``X`` up to ~1e5
+N_MIN = 16
+N_MAX = 1024
+#: sliding wall: the torque row for ``kappa r_out^2`` below this (the traction row's conditioning grows like
+#: ``1/(kappa r_out^2)``), the traction row above (the torque integral of an oscillating field cancels)
+TORQUE_BELOW = 10.0
+EPS = np.finfo(float).eps
+
+
+@functools.lru_cache(maxsize=16)
+def _grid(n: int):
+    """Lobatto points ``t_j = (1 + cos(pi j/n))/2`` (``t_0 = 1``), ``d/dt``, ``t d2/dt2 + 2 d/dt`` and the weights
+    of ``int_0^1 f dt`` (Clenshaw-Curtis)."""
+    j = np.arange(n + 1)
+    x = np.cos(np.pi * j / n)
+    c = np.where((j == 0) | (j == n), 2.0, 1.0) * (-1.0) ** j
+    dx = x[:, None] - x[None, :]
+    Dx = np.outer(c, 1.0 / c) / (dx + np.eye(n + 1))
+    Dx -= np.diag(Dx.sum(axis=1))
+    Dt = 2.0 * Dx
+    t = (1.0 + x) / 2.0
+    L = 4.0 * (t[:, None] * (Dt @ Dt) + 2.0 * Dt)
+    # Clenshaw-Curtis weights on [-1, 1], halved for [0, 1]
+    theta = np.pi * j / n
+    w = np.zeros(n + 1)
+    v = np.ones(n - 1)
+    if n % 2 == 0:
+        w[0] = w[n] = 1.0 / (n * n - 1)
+        for k in range(1, n // 2):
+            v -= 2.0 * np.cos(2 * k * theta[1:-1]) / (4 * k * k - 1)
+        v -= np.cos(n * theta[1:-1]) / (n * n - 1)
+    else:
+        w[0] = w[n] = 1.0 / (n * n)
+        for k in range(1, (n - 1) // 2 + 1):
+            v -= 2.0 * np.cos(2 * k * theta[1:-1]) / (4 * k * k - 1)
+    w[1:-1] = 2.0 * v / n
+    for arr in (t, L, w):
+        arr.setflags(write=False)
+    return t, L, w / 2.0
+
+
+@functools.lru_cache(maxsize=16)
+def _derivative_row(n: int) -> np.ndarray:
+    """``d/dt`` at ``t = 1`` on the Lobatto values (first row of the differentiation matrix)."""
+    j = np.arange(n + 1)
+    x = np.cos(np.pi * j / n)
+    c = np.where((j == 0) | (j == n), 2.0, 1.0) * (-1.0) ** j
+    row = np.empty(n + 1)
+    row[1:] = c[0] / c[1:] / (1.0 - x[1:])
+    row[0] = (2.0 * n * n + 1.0) / 6.0
+    return 2.0 * row
+
+
+def _coefficients(values: np.ndarray) -> np.ndarray:
+    """Chebyshev coefficients (in ``x = 2t - 1``) of the interpolant through the Lobatto values (columns)."""
+    n = values.shape[0] - 1
+    ext = np.concatenate([values, values[-2:0:-1]], axis=0)
+    a = np.fft.rfft(ext, axis=0).real / n
+    a[0] /= 2.0
+    a[n] /= 2.0
+    return a[: n + 1]
+
+
+def _source_rhs(t: np.ndarray, nu: float, R: float, r_out: float, source: str) -> np.ndarray:
+    """``(1 + nu)/2 r_out^2 phi'(r)/r`` at ``t = (r/r_out)^2`` (dimensionless)."""
+    eps2 = (r_out / R) ** 2
+    if source == "leading":
+        return np.full_like(t, -(1.0 + nu) * eps2 / 2.0)
+    c2 = sphere_c(R, r_out) ** 2
+    exact = -8.0 * (1.0 + nu) * c2 * eps2 / (c2 + eps2 * t) ** 3
+    if source == "exact":
+        return exact
+    if source == "remainder":  # exact - leading, O((r_out/R)^4)
+        return exact + (1.0 + nu) * eps2 / 2.0
+    raise ValueError(f"source={source!r} is not one of 'leading', 'exact', 'remainder'")
+
+
+@dataclass(frozen=True)
+class SpectralSolution:
+    """Chebyshev coefficients of ``w = v/r`` in ``x = 2 (r/r_out)^2 - 1``, and how well they are resolved.
+
+    Attributes
+    ----------
+    coeffs : ndarray, shape (N + 1, 2)
+        Columns ``w_r``, ``w_theta``: ``(d_r, d_theta) = r w`` (see :meth:`evaluate`).
+    n : int
+        Number of Chebyshev intervals used.
+    error_estimate : float
+        Estimated normwise relative error (truncation tail + rounding floor).
+    converged : bool
+        Whether the tail met the requested tolerance before :data:`N_MAX`.
+    """
+
+    coeffs: np.ndarray
+    n: int
+    error_estimate: float
+    converged: bool
+    r_out: float
+    wall: str = "clamped"
+
+    def evaluate(self, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(d_r, d_theta)`` at radii ``r`` (Clenshaw summation; one pass for both components)."""
+        r = np.asarray(r, dtype=float)
+        u = r / self.r_out
+        w = C.chebval(2.0 * u * u - 1.0, self.coeffs)  # shape (2,) + r.shape
+        at_wall = u == 1.0  # the boundary conditions hold exactly, not to rounding of the summation
+        d_r = np.where(at_wall, 0.0, r * w[0])
+        d_t = np.where(at_wall, 0.0, r * w[1]) if self.wall == "clamped" else r * w[1]
+        return d_r, d_t
+
+
+def solve_spectral(kappa: float, theta: float, nu: float, R: float, r_out: float, *, wall: str = "clamped",
+                   source: str = "exact", tol: float = 1e-13, condition: float = 1.0) -> SpectralSolution:
+    """Spectral solution of the growth problem (parameters as in :func:`oddgrowth.displacement`, already valid).
+
+    ``tol`` is the target of the truncation estimate (normwise relative); the result reports what was reached.
+    ``condition``: the boundary problem's condition number (from the closed form of the same wall), which
+    multiplies the rounding floor ``N^2 eps``.
+
+    Examples
+    --------
+    >>> sol = solve_spectral(0.026, 0.5236, 0.35, 450.0, 75.0, wall="sliding", source="exact")
+    >>> bool(sol.converged), bool(sol.error_estimate < 1e-12)
+    (True, True)
+    """
+    c, s = math.cos(theta), math.sin(theta)
+    X = kappa * r_out * r_out
+    K = X * np.array([[(1.0 - nu) * c / 2.0, -(1.0 - nu) * s / 2.0], [s, c]])
+    n = N_MIN
+    while True:
+        t, L, weights = _grid(n)
+        m = n + 1
+        M = np.zeros((2 * m, 2 * m))
+        M[:m, :m] = L + K[0, 0] * np.eye(m)
+        M[:m, m:] = K[0, 1] * np.eye(m)
+        M[m:, :m] = K[1, 0] * np.eye(m)
+        M[m:, m:] = L + K[1, 1] * np.eye(m)
+        rhs = np.zeros(2 * m)
+        rhs[:m] = _source_rhs(t, nu, R, r_out, source)
+        # boundary rows (t_0 = 1): d_r(r_out) = 0 ...
+        M[0, :] = 0.0
+        M[0, 0] = 1.0
+        rhs[0] = 0.0
+        M[m, :] = 0.0
+        if wall == "clamped":  # ... and d_theta(r_out) = 0
+            M[m, m] = 1.0
+        elif X < TORQUE_BELOW:  # ... and the torque balance that zero shear traction implies
+            M[m, :m] = s * t * weights
+            M[m, m:] = c * t * weights
+        else:  # ... and zero shear traction, w_theta'(1) = 0
+            M[m, m:] = _derivative_row(n)
+        rhs[m] = 0.0
+        values = np.linalg.solve(M, rhs).reshape(2, m).T
+        coeffs = _coefficients(values)
+        scale = max(np.max(np.abs(coeffs)), np.finfo(float).tiny)
+        tail = float(np.max(np.abs(coeffs[-3:]))) / scale
+        if tail <= tol or n >= N_MAX:
+            estimate = 2.0 * tail + n * n * EPS * condition
+            return SpectralSolution(coeffs, n, estimate, tail <= tol, r_out, wall)
+        n *= 2

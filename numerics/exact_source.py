@@ -1,0 +1,65 @@
+r"""Exact growth source ``lam phi'(r)``: the leading-order closed form plus a spectral remainder.
+
+``lam phi'(r) = -lam r/R^2 + lam (phi'(r) + r/R^2)``; the first part is the closed form of the chosen wall
+(:mod:`.bessel_solution`, :mod:`.sliding`), the second, ``O((r_out/R)^2)`` smaller, is solved by the Chebyshev
+method of :mod:`.chebyshev` (same wall).  The remainder's relative truncation estimate only needs to reach
+``tol / (its relative size)``, and the closed form keeps every guarantee of the leading part (``kappa -> 0``,
+double root, resonances).  The condition number is the wall's (the same boundary problem).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .chebyshev import solve_spectral
+from .result import Solution
+
+__all__ = ["evaluate_exact_unchecked", "leading_order_error_bound"]
+
+EPS = float(np.finfo(float).eps)
+
+
+def leading_order_error_bound(R: float, r_out: float) -> float:
+    """Model error of the leading source against the exact one (normwise relative), ``~ 0.5 (r_out/R)^2``.
+
+    The largest relative difference of the two sources on the disk,
+    ``max_t |16 c^2/(c^2 + eps^2 t)^3 - 1| = max(16/c^4 - 1, eps^2/4)`` (``eps = r_out/R``, ``t = (r/r_out)^2``;
+    ``= eps^2/2 + O(eps^4)``), which the displacement error approaches where the response is local
+    (``kappa r_out^2 >> 1``).  Measured ratios of displacement error to this bound: 0.3-0.7 (the paper's scene:
+    ``0.22 eps^2``, i.e. 0.6 %, bound ``0.505 eps^2``; ``tests/test_exact_source.py``).  The issue's rule of
+    thumb ``0.2 eps^2`` is exceeded (up to ``0.34 eps^2`` at ``kappa r_out^2 ~ 3e3``), so it is not the bound.
+
+    Examples
+    --------
+    >>> round(leading_order_error_bound(450.0, 75.0) * 36, 3)
+    0.505
+    """
+    eps2 = (r_out / R) ** 2
+    c2 = 4.0 - eps2
+    return max(16.0 / (c2 * c2) - 1.0, eps2 / 4.0)
+
+
+def evaluate_exact_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: float, r_out: float, *,
+                             wall: str, tol: float = 1e-13) -> Solution:
+    """Exact-source solution (arguments already valid): closed form + spectral remainder to ``tol``."""
+    from .bessel_solution import evaluate_unchecked
+    from .sliding import evaluate_sliding_unchecked
+
+    leading = (evaluate_sliding_unchecked if wall == "sliding" else evaluate_unchecked)(r, kappa, theta, nu, R, r_out)
+    # the remainder is ~0.5 (r_out/R)^2 of the total or less: its own relative tolerance can be that much looser
+    relative_size = max(leading_order_error_bound(R, r_out), 1e-300)
+    spectral = solve_spectral(kappa, theta, nu, R, r_out, wall=wall, source="remainder",
+                              tol=min(max(tol / relative_size, 1e-14), 1e-2), condition=leading.condition)
+    rem_r, rem_t = spectral.evaluate(r)
+    d_r, d_t = leading.d_r + rem_r, leading.d_theta + rem_t
+    norm_total = max(float(np.max(np.abs(d_r), initial=0.0)), float(np.max(np.abs(d_t), initial=0.0)))
+    norm_rem = max(float(np.max(np.abs(rem_r), initial=0.0)), float(np.max(np.abs(rem_t), initial=0.0)))
+    ratio = norm_rem / norm_total if norm_total > 0 else 1.0
+    bound = spectral.error_estimate * ratio + 10.0 * leading.condition * EPS
+    if not math.isfinite(bound):
+        bound = math.inf
+    return Solution(leading.r, np.asarray(d_r, dtype=float) + 0.0, np.asarray(d_t, dtype=float) + 0.0,
+                    leading.regime, leading.condition, leading.omega_sq, wall, "exact",
+                    f"closed form + spectral remainder (N={spectral.n})", bound)
