@@ -90,7 +90,7 @@ from ..theory.material import Material, eigenvalues, eigenvalues_from_invariants
 from ..theory.scene import Scene
 from . import _generated as gen
 from .exact_source import evaluate_exact_unchecked, leading_order_error_bound
-from .modal import modal_coefficients, modal_derivatives
+from .modal import modal_coefficients, modal_derivatives, wall_profile
 from .regimes import (
     CONDITION_STEP,
     CONFLUENT_RATIO,
@@ -116,6 +116,7 @@ __all__ = [
     "modal_derivatives",
     "scene_params",
     "solve",
+    "wall_profile",
 ]
 
 _PARAM_NAMES = ("kappa", "theta", "nu", "R", "r_out")

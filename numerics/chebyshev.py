@@ -23,8 +23,9 @@ are replaced by the wall's boundary conditions:
 
 Error estimate: ``N`` doubles from 16 until the last three Chebyshev coefficients of ``w`` fall below the
 tolerance (relative to the largest); the estimate returned is twice that tail plus a rounding floor
-``N^2 eps condition`` (both relative to ``max |w|``; ``condition`` of the boundary problem, from the closed form).  Validated against the mpmath oracle
-(:mod:`oddgrowth.numerics.reference_walls`) in ``tests/test_chebyshev.py``.
+``N^2 eps condition`` (both relative to ``max |w|``; ``condition`` of the boundary problem, from the closed
+form).  Validated against the mpmath oracle (:mod:`oddgrowth.numerics.reference_walls`) in
+``tests/test_chebyshev.py``.
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ from .confluent import confluent_divided_difference
 from .regimes import RESONANCE_CONDITION_LIMIT, split_eigenvalues
 from .series_branch import series_alpha_beta, series_alpha_beta_derivatives
 
-__all__ = ["modal_coefficients", "modal_derivatives"]
+__all__ = ["modal_coefficients", "modal_derivatives", "wall_profile"]
 
 
 def modal_coefficients(u: np.ndarray, trace_hat: float, det_hat: float, disc_hat: float | None = None):
@@ -85,3 +85,47 @@ def modal_derivatives(u: np.ndarray, trace_hat: float, det_hat: float):
     beta_D = -(dH1 + dH2 - 2.0 * beta) / (delta * delta)
     alpha = 0.5 * (H1 + H2)
     return tuple(np.real(x) for x in (alpha, beta, alpha_T, alpha_D, beta_T, beta_D))
+
+
+def wall_profile(u: np.ndarray, kappa_e_hat: float, kappa_o_hat: float, nu: float, *, wall: str = "clamped"):
+    """Response of either wall in units of ``S = (1 + nu) r_out^3/(2 R^2)``: ``d_r = S f_r``, ``d_theta = S f_t``.
+
+    The fitter's building block for both walls (leading source), in Cartesian screening
+    ``(kappa_e_hat, kappa_o_hat) = kappa r_out^2 (cos theta, sin theta)``:
+
+    * ``"clamped"``: ``f_r = alpha + beta c_r``, ``f_t = beta c_t`` from :func:`modal_coefficients` and the
+      generated ``screening_cartesian``;
+    * ``"sliding"``: :func:`~oddgrowth.numerics.sliding.sliding_profile`.  At ``kappa_e_hat = kappa_o_hat = 0``
+      the direction (hence the rotation ``B0``) is undefined; the elastic ``d_r`` and ``f_t = 0`` (``theta = 0``)
+      are returned.
+
+    Returns
+    -------
+    f_r, f_t : ndarray shaped like ``u``, or None at a resonance
+    regime : str
+        ``"series"``, ``"bessel"``, ``"confluent"`` or ``"resonant"``.
+    condition : float
+
+    Examples
+    --------
+    >>> u = np.array([0.5])
+    >>> [round(float(wall_profile(u, 1e-9, 0.0, 0.3, wall=w)[0][0]), 6) for w in ("clamped", "sliding")]
+    [0.046875, 0.046875]
+    """
+    from . import _generated as gen
+    from .sliding import sliding_profile
+
+    if wall == "clamped":
+        trace, det, c_r, c_t = (float(v) for v in gen.screening_cartesian(kappa_e_hat, kappa_o_hat, nu))
+        alpha, beta, regime, conditions = modal_coefficients(u, trace, det)
+        if alpha is None:
+            return None, None, "resonant", max(conditions)
+        return alpha + beta * c_r, beta * c_t, regime, max(conditions)
+    if wall != "sliding":
+        raise ValueError(f"wall={wall!r} is not one of clamped, sliding")
+    if kappa_e_hat == 0.0 and kappa_o_hat == 0.0:
+        return u * (1.0 - u * u) / 8.0, np.zeros_like(u), "series", 1.0
+    f_r, f_t, regime, condition = sliding_profile(u, kappa_e_hat, kappa_o_hat, nu)
+    if not condition <= RESONANCE_CONDITION_LIMIT:
+        return None, None, "resonant", condition
+    return f_r, f_t, regime, condition

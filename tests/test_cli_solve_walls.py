@@ -21,7 +21,7 @@ def _run(capsys, *extra):
 
 def test_defaults_are_the_paper_model(capsys):
     code, out = _run(capsys)
-    assert code == 0 and KEYS <= set(out)
+    assert code == 0 and set(out) >= KEYS
     assert (out["wall"], out["source"], out["evaluator"]) == ("clamped", "leading", "closed form")
 
 

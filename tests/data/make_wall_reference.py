@@ -5,7 +5,8 @@ Run ``python tests/data/make_wall_reference.py`` (a few minutes).  Values come f
 to 30 digits), which shares no code or formulation with the float64 solvers.  Every sliding-wall, leading-source
 case with ``kappa r_out^2 <= 2000`` away from the double root is also computed by the eigenvector/boundary-system
 method and the pair must agree to 25 digits, or the script stops; beyond ``kappa r_out^2 = 1e4`` (leading source
-only) the boundary method is the primary one (the series cancels like ``exp(2 |omega| r_out)``).  The sliding wall's own resonances are located
+only) the boundary method is the primary one (the series cancels like ``exp(2 |omega| r_out)``).  The sliding
+wall's own resonances are located
 at 50 digits (``mpmath.findroot`` on the boundary determinant of the closed form).
 """
 
