@@ -39,7 +39,8 @@ EXAMPLES = {name: (DATA / name).read_bytes() for name in
 #: Number tokens a careless or hostile file might hold.
 HOSTILE_TOKENS = ["-9", "0", "-0", "1e300", "-1e300", "1e11", "nan", "inf", "-inf", "", "9223372036854775808",
                   "-9223372036854775809", "9007199254740993", "9007199254740993.0", "1.5", "3.0", "1e-320",
-                  "abc", "1_000", "0x10", "\x00", "ITEM:", "#", ",", '"', "ITEM: ATOMS id x y", "\n", "1" * 400]
+                  "abc", "1_000", "0x10", "\x00", "ITEM:", "#", ",", '"', "ITEM: ATOMS id x y", "\n", "1" * 400,
+                  "9" * 5000]
 
 #: Magic bytes and headers that steer random bytes into each reader.
 PREFIXES = [b"", b"PK\x03\x04", b"PK\x05\x06", b"\x1f\x8b", b"\x93NUMPY", b"ITEM: TIMESTEP\n",

@@ -98,6 +98,7 @@ def test_ids_are_exact_integers(tmp_path):
                                    r"cannot hold every integer; write it as an integer"),
     ("1e300,0,0,1,1", r"line 2: id 1e300 is written as a float beyond 2\*\*53"),
     ("inf,0,0,1,1", r"line 2: id inf is not an integer"),
+    ("9" * 5000 + ",0,0,1,1", r"line 2: id 9{40}\.\.\. is outside the 64-bit integer range"),
     ("1,1e300,0,1,1", r"line 2: column x0 is 1e\+300, beyond the limit 1e\+100 in magnitude"),
     ("1,0,0,1,-3e150", r"line 2: column y1 is -3e\+150, beyond the limit"),
 ])

@@ -134,7 +134,8 @@ def _integer_column(source, values, lines, field, *, delimiter, line_numbers, wh
         fields = _split(source, number, lines[k], delimiter)
         token = fields[field].strip().strip('"').strip() if field < len(fields) else ""
         if _INTEGER_TEXT.fullmatch(token):
-            value = int(token)
+            # more than 19 significant digits is beyond int64 (and int() refuses > 4300 digits)
+            value = int(token) if len(token.lstrip("+-").lstrip("0")) <= 19 else _INT64_MAX + 1
             if not _INT64_MIN <= value <= _INT64_MAX:
                 _fail(source, f"line {number}: {what} {_clip(token)} is outside the 64-bit integer range")
             out[k] = value
