@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import gzip
 import io
+import os
 import re
 import zlib
 
@@ -31,17 +32,19 @@ def _sniff(path):
                 if not head:
                     _fail(source, "empty file")
                 return "npz", None
-            raw = head + fh.read(MAX_TEXT_BYTES + 1 - len(head))
+            size = os.fstat(fh.fileno()).st_size  # a regular file is refused before it is read
+            _check_text_size(source, size, "")
+            raw = head + fh.read(MAX_TEXT_BYTES + 1 - len(head))  # a pipe or device: read at most the limit
     except OSError as exc:
         _fail(source, f"cannot read ({exc.strerror or _one_line(exc)})")
-    _check_text_size(source, raw, "")
+    _check_text_size(source, len(raw), "")
     if raw.startswith(_GZIP_MAGIC):
         try:
             with gzip.GzipFile(fileobj=io.BytesIO(raw)) as stream:
                 raw = stream.read(MAX_TEXT_BYTES + 1)
         except (OSError, EOFError, zlib.error) as exc:
             _fail(source, f"corrupt gzip file ({_one_line(exc)})")
-        _check_text_size(source, raw, " after decompression")
+        _check_text_size(source, len(raw), " after decompression")
     blank = re.match(rb"\s*", raw)
     start = blank.end() if blank else 0
     if raw[start:start + 5] == b"ITEM:":
@@ -49,8 +52,9 @@ def _sniff(path):
     return "text", raw
 
 
-def _check_text_size(source, raw, when):
-    if len(raw) > MAX_TEXT_BYTES:
+def _check_text_size(source, n_bytes, when):
+    """Fail if ``n_bytes`` exceeds :data:`MAX_TEXT_BYTES`."""
+    if n_bytes > MAX_TEXT_BYTES:
         _fail(source, f"is larger than {MAX_TEXT_BYTES} bytes{when}, the limit of the text readers "
                       f"(write large data sets as NPZ)")
 
