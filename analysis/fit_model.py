@@ -1,10 +1,19 @@
 """The forward model of a fit: binned samples and the weighted residuals of the theory against them.
 
-:class:`Sample` is one sample's binned profile with its errors; :class:`Problem` concatenates the
-samples of one scene and evaluates the stable solution of paper App. C,
-``d = S (alpha + beta c_r, beta c_t)`` with ``S = s r_out^2`` and ``c = (A - trace/2) e_r r_out^2``
-(see :mod:`oddgrowth.numerics.bessel_solution`), in the Cartesian screening
-``(kappa_e, kappa_o) r_out^2`` and ``nu``, with its analytic Jacobian.
+:class:`Sample` is one sample's binned profile with its errors and its own scene (``R``, ``r_out``,
+mean grain diameter); :class:`Problem` concatenates the samples and evaluates the stable solution of
+paper App. C, ``d = S (alpha + beta c_r, beta c_t)`` with ``S = s r_out^2`` and
+``c = (A - trace/2) e_r r_out^2`` (see :mod:`oddgrowth.numerics.bessel_solution`), in the Cartesian
+screening and ``nu``, with its analytic Jacobian.
+
+Shared parameters across scenes: ``nu`` and the screening ``kappa`` *in grain units*
+(``kappa d^2``, ``d`` the sample's mean grain diameter) when every sample knows its grain size,
+else ``kappa`` in the samples' common length unit.  The screening length ``1/sqrt(kappa)`` is a
+material property set by the contact network, so it is the same number of grain diameters in every
+container; ``kappa r_out^2`` grows with the container and differs between scenes of one material.
+The fit's parameters are ``(kappa_e, kappa_o) r_ref^2`` with ``r_ref`` the first sample's ``r_out``
+(so for one sample they are ``kappa r_out^2 (cos theta, sin theta)``); sample ``i`` sees
+``kappa r_out,i^2 = scale_i kappa r_ref^2``, ``scale_i = (r_out,i/d_i)^2/(r_ref/d_0)^2``.
 """
 
 from __future__ import annotations
@@ -13,12 +22,13 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import special
 
 from ..numerics import _generated as gen
 from ..numerics.bessel_solution import modal_coefficients, modal_derivatives
 from ..theory.errors import ResonanceError
 
-__all__ = ["RESONANT_RESIDUAL", "Problem", "Sample", "central_jacobian"]
+__all__ = ["RESONANT_RESIDUAL", "Problem", "Sample", "central_jacobian", "response_on_grid"]
 
 #: A residual for parameters exactly at a resonance (no solution): large, finite.
 RESONANT_RESIDUAL = 1e8
@@ -26,7 +36,13 @@ RESONANT_RESIDUAL = 1e8
 
 @dataclass(frozen=True)
 class Sample:
-    """One sample's binned profile and the errors the fit uses (all shape ``[m]``)."""
+    """One sample's binned profile and the errors the fit uses (arrays of shape ``[m]``).
+
+    ``R``, ``r_out`` (its scene; ``None``: the fit's defaults) and ``grain_diameter`` (mean grain
+    diameter, length; ``None``: unknown) are per sample.  ``replicates`` (optional, ``[B, 2, m]``)
+    are sector-bootstrap replicates of ``(d_r, d_theta)``, used for bootstrap refits and the
+    calibration of the chirality test.
+    """
 
     r: np.ndarray
     d_r: np.ndarray
@@ -35,6 +51,10 @@ class Sample:
     sigma_theta: np.ndarray
     name: str = "sample"
     n_particles: int = 0
+    R: float | None = None
+    r_out: float | None = None
+    grain_diameter: float | None = None
+    replicates: np.ndarray | None = None
 
     def __post_init__(self):
         arrays = [np.asarray(getattr(self, k), dtype=float) for k in ("r", "d_r", "d_theta", "sigma_r", "sigma_theta")]
@@ -46,68 +66,170 @@ class Sample:
             object.__setattr__(self, key, a)
         if np.any(self.sigma_r <= 0) or np.any(self.sigma_theta <= 0):
             raise ValueError(f"{self.name}: errors must be > 0 (a bin with zero spread cannot be weighted)")
+        for key in ("R", "r_out", "grain_diameter"):
+            value = getattr(self, key)
+            if value is not None:
+                if not (math.isfinite(value) and value > 0):
+                    raise ValueError(f"{self.name}: {key}={value!r} must be finite and > 0")
+                object.__setattr__(self, key, float(value))
+        if self.replicates is not None:
+            reps = np.asarray(self.replicates, dtype=float)
+            if reps.ndim != 3 or reps.shape[1:] != (2, self.r.size):
+                raise ValueError(f"{self.name}: replicates has shape {reps.shape}, expected [B, 2, {self.r.size}]")
+            object.__setattr__(self, "replicates", reps)
+
+    def mirrored(self) -> Sample:
+        """The mirror image: ``d_theta -> -d_theta`` (and in the replicates), all else equal."""
+        reps = None if self.replicates is None else self.replicates * np.array([1.0, -1.0])[None, :, None]
+        return Sample(self.r, self.d_r, -self.d_theta, self.sigma_r, self.sigma_theta, name=f"{self.name} (mirror)",
+                      n_particles=self.n_particles, R=self.R, r_out=self.r_out, grain_diameter=self.grain_diameter,
+                      replicates=reps)
+
+
+def response_on_grid(u: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """``H(X; u) = (J1(Z u)/J1(Z) - u)/X`` for every ``X`` (``[k]``, real or complex, ``|X| > 0``): ``[k, m]``.
+
+    Overflow-free scalings as in :mod:`oddgrowth.numerics.bessel_solution` (``i1e`` for negative,
+    ``jve`` for complex ``X``); used on the search grids, which avoid ``|X| < 0.05`` and exact poles.
+
+    Examples
+    --------
+    >>> u = np.array([0.5, 1.0])
+    >>> H = response_on_grid(u, np.array([2.0]))
+    >>> bool(abs(H[0, 1]) < 1e-15), bool(H[0, 0] < 0)
+    (True, True)
+    """
+    X = np.asarray(X)
+    Z = np.sqrt(X.astype(complex))[:, None]
+    u = np.asarray(u, dtype=float)[None, :]
+    if np.iscomplexobj(X) and np.any(X.imag != 0):
+        psi = special.jve(1, Z * u) * np.exp(np.abs(Z.imag) * (u - 1.0)) / special.jve(1, Z)
+        return (psi - u) / X[:, None]
+    X = X.real
+    out = np.empty((X.size, u.shape[1]))
+    pos, neg = X > 0, X < 0
+    if np.any(pos):
+        z = np.sqrt(X[pos])[:, None]
+        out[pos] = (special.j1(z * u) / special.j1(z) - u) / X[pos][:, None]
+    if np.any(neg):
+        y = np.sqrt(-X[neg])[:, None]
+        out[neg] = (special.i1e(y * u) * np.exp(y * (u - 1.0)) / special.i1e(y) - u) / X[neg][:, None]
+    return out
 
 
 class Problem:
-    """The weighted residuals of all samples, evaluated on one concatenated radius array."""
+    """The weighted residuals of all samples, evaluated group by group (samples of one scene share a group).
 
-    def __init__(self, samples, R, r_out):
-        self.R, self.r_out = float(R), float(r_out)
+    Parameters ``x = (kappa_e_hat, kappa_o_hat, nu)`` with ``kappa_hat = kappa r_ref^2`` (see the module
+    docstring); ``R``, ``r_out`` are defaults for samples that do not give their own.
+    """
+
+    def __init__(self, samples, R=None, r_out=None):
+        samples = list(samples)
+        scenes = []
+        for s in samples:
+            Ri = s.R if s.R is not None else R
+            ri = s.r_out if s.r_out is not None else r_out
+            if Ri is None or ri is None:
+                raise ValueError(f"{s.name}: R and r_out are needed (give them to the sample or the fit)")
+            Ri, ri = float(Ri), float(ri)
+            if s.r.size and (s.r.min() < 0 or s.r.max() > ri):
+                raise ValueError(f"{s.name}: bin radii must lie in [0, r_out={ri!r}]")
+            scenes.append((Ri, ri))
+        known = [s.grain_diameter is not None for s in samples]
+        if any(known) and not all(known):
+            a = next(s.name for s, k in zip(samples, known) if k)
+            b = next(s.name for s, k in zip(samples, known) if not k)
+            raise ValueError(f"samples cannot be compared as one material: the grain size is known for {a} but not "
+                             f"for {b} (give every sample its radii, or none)")
+        self.grain_units = all(known) and bool(samples)
+        grains = [s.grain_diameter if self.grain_units else 1.0 for s in samples]
+        self.samples, self.scenes, self.grains = samples, scenes, grains
+        self.R, self.r_out = scenes[0]
+        self.grain_diameter = samples[0].grain_diameter
+        self.scales = [(ri / gi) ** 2 / (self.r_out / grains[0]) ** 2 for (_, ri), gi in zip(scenes, grains)]
+        self.sizes = [s.r.size for s in samples]
         self.r = np.concatenate([s.r for s in samples])
-        self.u = self.r / float(r_out)
-        if self.r.size and (self.r.min() < 0 or self.r.max() > r_out):
-            raise ValueError(f"bin radii must lie in [0, r_out={r_out!r}]")
         self.y = np.concatenate([np.concatenate([s.d_r, s.d_theta]) for s in samples])
         self.w = np.concatenate([np.concatenate([1 / s.sigma_r, 1 / s.sigma_theta]) for s in samples])
-        self.sizes = [s.r.size for s in samples]
         self.n = self.y.size
-        # positions of the d_r and d_theta entries in the interleaved vectors (see split)
-        index = self.split(np.arange(self.r.size), np.arange(self.r.size) + self.r.size)
-        self.rows_r = np.nonzero(index < self.r.size)[0]
-        self.rows_t = np.nonzero(index >= self.r.size)[0]
+        starts = np.concatenate([[0], np.cumsum(self.sizes)])
+        rows_r, rows_t = [], []
+        for i, m in enumerate(self.sizes):
+            rows_r.append(2 * starts[i] + np.arange(m))
+            rows_t.append(2 * starts[i] + m + np.arange(m))
+        self.rows_r = np.concatenate(rows_r).astype(int) if rows_r else np.zeros(0, int)
+        self.rows_t = np.concatenate(rows_t).astype(int) if rows_t else np.zeros(0, int)
+        # groups of samples with one scene: (u, rows_r, rows_t, R, r_out, scale)
+        groups: dict = {}
+        for i, ((Ri, ri), sc) in enumerate(zip(scenes, self.scales)):
+            groups.setdefault((Ri, ri, sc), []).append(i)
+        self.groups = []
+        for (Ri, ri, sc), members in groups.items():
+            u = np.concatenate([samples[i].r / ri for i in members])
+            self.groups.append((u, np.concatenate([rows_r[i] for i in members]),
+                                np.concatenate([rows_t[i] for i in members]), Ri, ri, sc))
+        #: per bin (in ``rows_r`` order): ``u``, the scale and ``r_out^3/(2 R^2)`` (``S = (1 + nu)`` times it)
+        self.u = np.concatenate([s.r / ri for s, (_, ri) in zip(samples, scenes)])
+        self.bin_scale = np.concatenate([np.full(m, sc) for m, sc in zip(self.sizes, self.scales)])
+        self.bin_sigma = np.concatenate([np.full(m, ri**3 / (2 * Ri**2)) for m, (Ri, ri) in zip(self.sizes, scenes)])
 
-    def split(self, d_r, d_t):
-        """Interleave per-sample blocks: ``[d_r(sample 0), d_theta(sample 0), d_r(sample 1), ...]``."""
-        parts, start = [], 0
-        for m in self.sizes:
-            parts += [d_r[..., start:start + m], d_t[..., start:start + m]]
-            start += m
-        return np.concatenate(parts, axis=-1)
+    def scaled_response(self, X: np.ndarray) -> np.ndarray:
+        """``sigma_i H(u; scale_i X)`` per bin (``rows_r`` order) for reference eigenvalues ``X``: ``[k, m]``."""
+        X = np.asarray(X)
+        out = np.empty((X.size, self.u.size), dtype=X.dtype if np.iscomplexobj(X) else float)
+        for sc in sorted(set(self.scales)):
+            cols = self.bin_scale == sc
+            out[:, cols] = response_on_grid(self.u[cols], X * sc) * self.bin_sigma[cols][None, :]
+        return out
 
     def model(self, kappa_e_hat, kappa_o_hat, nu):
-        """Model at Cartesian screening ``(kappa_e, kappa_o) r_out^2 = kappa r_out^2 (cos theta, sin theta)``.
+        """Model at reference Cartesian screening ``(kappa_e, kappa_o) r_ref^2``; ResonanceError at a resonance."""
+        out = np.empty(self.n)
+        for u, rows_r, rows_t, Ri, ri, sc in self.groups:
+            trace, det, c_r, c_t = (float(v) for v in gen.screening_cartesian(sc * kappa_e_hat, sc * kappa_o_hat, nu))
+            alpha, beta, _, conditions = modal_coefficients(u, trace, det)
+            if alpha is None:
+                raise ResonanceError("resonant parameters",
+                                     mode="omega_m" if conditions[0] >= conditions[1] else "omega_p",
+                                     omega=math.nan, condition=max(conditions))
+            S = float(gen.response_prefactor(nu, Ri, ri)) * ri**2
+            out[rows_r] = S * (alpha + beta * c_r)
+            out[rows_t] = S * beta * c_t
+        return out
 
-        ``d = S (alpha + beta c_r, beta c_t)`` with ``S = s r_out^2`` and ``c = (A - trace/2) e_r r_out^2``
-        (see :mod:`oddgrowth.numerics.bessel_solution`); raises ResonanceError at a resonance.
-        """
-        trace, det, c_r, c_t = (float(v) for v in gen.screening_cartesian(kappa_e_hat, kappa_o_hat, nu))
-        alpha, beta, _, conditions = modal_coefficients(self.u, trace, det)
-        if alpha is None:
-            raise ResonanceError("resonant parameters", mode="omega_m" if conditions[0] >= conditions[1] else "omega_p",
-                                 omega=math.nan, condition=max(conditions))
-        S = float(gen.response_prefactor(nu, self.R, self.r_out)) * self.r_out**2
-        return self.split(S * (alpha + beta * c_r), S * beta * c_t)
+    def condition(self, x) -> float:
+        """Largest condition number of the boundary problem over the samples at ``x`` (inf at a resonance)."""
+        worst = 1.0
+        for u, *_, sc in self.groups:
+            trace, det, _, _ = (float(v) for v in gen.screening_cartesian(sc * x[0], sc * x[1], x[2]))
+            _, _, _, conditions = modal_coefficients(u[:1], trace, det)
+            worst = max(worst, *conditions)
+        return float(worst) if math.isfinite(worst) else math.inf
 
     def model_jacobian(self, x):
         """``d model / d (kappa_e_hat, kappa_o_hat, nu)``, shape ``[n, 3]``: analytic (chain rule through the
         generated ``screening_cartesian_jacobian`` and :func:`modal_derivatives`), central differences in
         the confluent regime where the analytic divided differences lose digits."""
         ke, ko, nu = (float(v) for v in x)
-        trace, det, c_r, c_t = (float(v) for v in gen.screening_cartesian(ke, ko, nu))
-        derivs = modal_derivatives(self.u, trace, det)
-        if derivs is None:
-            return central_jacobian(self.model, x)
-        alpha, beta, a_T, a_D, b_T, b_D = derivs
-        J = np.array(gen.screening_cartesian_jacobian(ke, ko, nu), dtype=float)  # rows: trace, det, c_r, c_t
-        r2 = self.r_out**2
-        S = float(gen.response_prefactor(nu, self.R, self.r_out)) * r2
-        dS = np.array([0.0, 0.0, float(gen.response_prefactor_jacobian(nu, self.R, self.r_out)) * r2])
-        # rows k = d/d(kappa_e, kappa_o, nu): chain rule through (trace, det) and the column c
-        d_alpha = np.outer(J[0], a_T) + np.outer(J[1], a_D)
-        d_beta = np.outer(J[0], b_T) + np.outer(J[1], b_D)
-        cols_r = np.outer(dS, alpha + beta * c_r) + S * (d_alpha + d_beta * c_r + np.outer(J[2], beta))
-        cols_t = np.outer(dS, beta * c_t) + S * (d_beta * c_t + np.outer(J[3], beta))
-        return self.split(cols_r, cols_t).T
+        out = np.empty((self.n, 3))
+        for u, rows_r, rows_t, Ri, ri, sc in self.groups:
+            trace, det, c_r, c_t = (float(v) for v in gen.screening_cartesian(sc * ke, sc * ko, nu))
+            derivs = modal_derivatives(u, trace, det)
+            if derivs is None:
+                return central_jacobian(self.model, x)
+            alpha, beta, a_T, a_D, b_T, b_D = derivs
+            J = np.array(gen.screening_cartesian_jacobian(sc * ke, sc * ko, nu), dtype=float)  # trace, det, c_r, c_t
+            J[:, :2] *= sc
+            r2 = ri**2
+            S = float(gen.response_prefactor(nu, Ri, ri)) * r2
+            dS = np.array([0.0, 0.0, float(gen.response_prefactor_jacobian(nu, Ri, ri)) * r2])
+            # rows k = d/d(kappa_e, kappa_o, nu): chain rule through (trace, det) and the column c
+            d_alpha = np.outer(J[0], a_T) + np.outer(J[1], a_D)
+            d_beta = np.outer(J[0], b_T) + np.outer(J[1], b_D)
+            out[rows_r] = (np.outer(dS, alpha + beta * c_r) + S * (d_alpha + d_beta * c_r + np.outer(J[2], beta))).T
+            out[rows_t] = (np.outer(dS, beta * c_t) + S * (d_beta * c_t + np.outer(J[3], beta))).T
+        return out
 
     def residual(self, x):
         try:
@@ -120,6 +242,20 @@ class Problem:
             return self.model_jacobian(x) * self.w[:, None]
         except ResonanceError:
             return np.zeros((self.n, 3))
+
+    def with_data(self, y: np.ndarray) -> Problem:
+        """A shallow copy with data ``y`` (``[n]``, interleaved like :attr:`y`): for bootstrap refits."""
+        copy = object.__new__(Problem)
+        copy.__dict__.update(self.__dict__)
+        copy.y = np.asarray(y, dtype=float)
+        return copy
+
+    def replicate_data(self):
+        """Sector-bootstrap replicates of the data, ``[B, n]`` interleaved, or None if a sample has none."""
+        if any(s.replicates is None for s in self.samples):
+            return None
+        B = min(s.replicates.shape[0] for s in self.samples)
+        return np.concatenate([s.replicates[:B].reshape(B, -1) for s in self.samples], axis=1)
 
 
 def central_jacobian(f, x, rel_step=1e-6):

@@ -1,4 +1,4 @@
-"""What a fit returns: one model's best fit (:class:`ModelFit`) and all models together (:class:`FitResult`).
+"""What a fit returns: one model's best fit (:class:`ModelFit`) and the nested models together (:class:`FitResult`).
 
 Also the two statistics every model uses: the scaled covariance ``(J^T J)^+ max(1, chi2/dof)`` from the
 weighted residual Jacobian ``J`` (:func:`covariance`) and the information criteria (:func:`information`).
@@ -11,10 +11,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["COVARIANCE_SCALING", "FitResult", "ModelFit", "covariance", "information"]
+__all__ = ["COVARIANCE_SCALING", "MODELS", "FitResult", "ModelFit", "covariance", "information", "unique"]
 
 #: How :func:`covariance` scales ``(J^T J)^+`` (reported with every result).
 COVARIANCE_SCALING = "covariance multiplied by max(1, chi2/dof)"
+#: The nested models, simplest first.
+MODELS = ("elastic", "even", "odd")
 
 
 def covariance(J: np.ndarray, chi2: float, dof: int):
@@ -48,9 +50,39 @@ def information(chi2: float, k: int, n: int) -> tuple[float, float]:
     return chi2 + 2 * k, chi2 + k * math.log(n)
 
 
+def unique(messages) -> list:
+    """``messages`` without repeats, in first-seen order.
+
+    Examples
+    --------
+    >>> unique(["a", "b", "a"])
+    ['a', 'b']
+    """
+    return list(dict.fromkeys(messages))
+
+
+def _plain(value):
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        return value.item()
+    return value
+
+
 @dataclass(frozen=True)
 class ModelFit:
-    """One model's best fit."""
+    """One model's best fit.
+
+    ``params`` / ``stderr``: the fitted and derived parameters (screening in absolute units, as
+    ``kappa_r_out2`` and as a screening length; see :mod:`oddgrowth.analysis.fit_models`).
+    ``branches``: the best point of every searched branch (even, odd), best first.
+    ``error_method``: ``"curvature: ..."`` or ``"bootstrap refits (B, percentiles)"`` (then ``intervals``
+    holds the 2.5-97.5 % range of each parameter).
+    """
 
     model: str
     params: dict
@@ -66,16 +98,20 @@ class ModelFit:
     message: str = ""
     warnings: list = field(default_factory=list)
     #: covariance of the fitted parameters in ``covariance_names`` order (odd: the Cartesian
-    #: ``kappa_e, kappa_o, nu``, in which the model is smooth; elastic: ``nu``)
+    #: ``kappa_e, kappa_o, nu``, in which the model is smooth; even: ``kappa_e, nu``; elastic: ``nu``)
     covariance: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     covariance_names: tuple = ()
+    branches: list = field(default_factory=list)
+    error_method: str = "curvature: (J^T J)^+ max(1, chi2/dof)"
+    intervals: dict = field(default_factory=dict)
+    condition: float = 1.0
 
     @property
     def chi2_dof(self) -> float:
         return self.chi2 / self.dof if self.dof > 0 else math.nan
 
     def to_dict(self) -> dict:
-        return {
+        return _plain({
             **{k: float(v) for k, v in self.params.items()},
             "params": {k: float(v) for k, v in self.params.items()},
             "stderr": {k: float(v) for k, v in self.stderr.items()},
@@ -83,27 +119,37 @@ class ModelFit:
             "chi2": float(self.chi2), "dof": int(self.dof), "chi2_dof": float(self.chi2_dof),
             "aic": float(self.aic), "bic": float(self.bic), "converged": bool(self.converged),
             "n_starts": int(self.n_starts), "n_agree": int(self.n_agree), "message": self.message,
-            "warnings": list(self.warnings),
+            "warnings": list(self.warnings), "error_method": self.error_method, "intervals": self.intervals,
+            "condition": float(self.condition),
             "covariance": np.asarray(self.covariance, dtype=float).tolist(),
             "covariance_names": list(self.covariance_names),
-        }
+            "branches": self.branches,
+        })
 
 
 @dataclass(frozen=True)
 class FitResult:
-    """Both models, the preferred one and what the fit was based on."""
+    """The nested models, the preferred one, the chirality test and what the fit was based on.
 
-    odd: ModelFit
+    ``model`` is ``"odd"`` only when the chirality test (``chirality``) rejects the even model at
+    p < 0.05; otherwise the lower BIC of ``elastic`` and ``even``.
+    """
+
     elastic: ModelFit
+    even: ModelFit
+    odd: ModelFit
     model: str
+    chirality: dict
     n_points: int
     n_bins: int
     covariance_scaling: str
     warnings: list
     R: float = math.nan
     r_out: float = math.nan
+    units: str = ""
 
     def to_dict(self) -> dict:
-        return {"model": self.model, "odd": self.odd.to_dict(), "elastic": self.elastic.to_dict(),
-                "n_points": self.n_points, "n_bins": self.n_bins, "R": self.R, "r_out": self.r_out,
-                "covariance_scaling": self.covariance_scaling, "warnings": list(self.warnings)}
+        return _plain({"model": self.model, "elastic": self.elastic.to_dict(), "even": self.even.to_dict(),
+                       "odd": self.odd.to_dict(), "chirality": self.chirality, "n_points": self.n_points,
+                       "n_bins": self.n_bins, "R": self.R, "r_out": self.r_out, "units": self.units,
+                       "covariance_scaling": self.covariance_scaling, "warnings": unique(self.warnings)})

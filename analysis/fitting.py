@@ -1,60 +1,63 @@
-r"""Fit the odd-screening theory to angle-averaged displacement profiles.
+r"""Fit the odd-screening theory to angle-averaged displacement profiles: three nested models.
 
-Two models are fitted to the binned ``d_r`` and ``d_theta`` of one or more
-samples of the same scene (shared parameters, ``R`` and ``r_out`` given):
+``elastic`` (``nu``) ⊂ ``even`` (``kappa_e, nu``: ``theta`` = 0 or pi, dipole screening without
+chirality) ⊂ ``odd`` (``kappa_e, kappa_o, nu``: ``kappa = hypot``, ``theta = atan2(kappa_o, kappa_e)``),
+the stable solution of paper App. C in the Cartesian screening (paper Eq. 5), fitted jointly to the
+binned ``d_r`` and ``d_theta`` of one or more samples.  Each sample keeps its own scene (``R``,
+``r_out``); ``nu`` and the screening in grain units are shared (:mod:`~oddgrowth.analysis.fit_model`).
 
-``odd``
-    ``(kappa, theta, nu)``, the stable solution of paper App. C, fitted in the
-    Cartesian screening ``(kappa_e, kappa_o) = kappa (cos theta, sin theta)``
-    (paper Eq. 5) and ``nu``: the model is analytic there (trace, determinant
-    and column of ``A`` are polynomials), so ``kappa = 0`` is an ordinary,
-    exactly reachable point; ``kappa = hypot(kappa_e, kappa_o)`` and
-    ``theta = atan2(kappa_o, kappa_e)`` in ``(-pi, pi]`` are reported with errors
-    by the polar transform.
-``elastic``
-    ``nu`` alone: ``d_r = (1 + nu) r (r_out^2 - r^2)/(16 R^2)``, ``d_theta = 0``;
-    linear in ``1 + nu``, solved in closed form.
+Objective: ``chi2 = sum_bins [(model - data)/sigma]^2`` over both components, with the caller's errors
+(:mod:`oddgrowth.analysis.pipeline` uses the sector bootstrap, which accounts for spatially correlated
+displacements).  Search: every branch between resonances up to ``kappa r_out^2 = 2000``
+(:mod:`~oddgrowth.analysis.fit_search`); errors and warnings per model
+(:mod:`~oddgrowth.analysis.fit_models`).
 
-Objective: ``chi2 = sum_bins [(model - data)/sigma]^2`` over both components,
-with the errors the caller gives (:mod:`oddgrowth.analysis.pipeline` uses the
-sector bootstrap, which accounts for spatially correlated displacements).
-
-Where the parts live: the forward model and its Jacobian in
-:mod:`~oddgrowth.analysis.fit_model`, the global search in
-:mod:`~oddgrowth.analysis.fit_search`, the result types, covariance and
-information criteria in :mod:`~oddgrowth.analysis.fit_results`.
-
-Uncertainties: ``cov = (J^T J)^+`` with ``J`` the weighted residual Jacobian at
-the optimum (analytic), multiplied by ``max(1, chi2/dof)``
-(``covariance_scaling`` in the result says so).  Model choice: lower BIC
-(``chi2 + k ln n``); AIC is reported too.
+Model choice (``model``): ``"odd"`` only when chirality is established, i.e. the likelihood-ratio test
+of odd against even, calibrated by null bootstrap replicates (:mod:`~oddgrowth.analysis.chirality`),
+gives ``p < 0.05`` -- and, for an ensemble, the model-free sign-flip test on the samples' tangential
+amplitudes (:mod:`~oddgrowth.analysis.handedness`) agrees; otherwise the lower BIC of ``elastic`` and
+``even``.  BIC alone would reward ``kappa_e`` (even screening) and call it "odd".
 """
 
 from __future__ import annotations
 
-from .fit_model import Problem, Sample
-from .fit_results import COVARIANCE_SCALING, FitResult, ModelFit
-from .fit_search import KAPPA_HAT_MAX, fit_elastic, fit_odd
+import numpy as np
 
-__all__ = ["KAPPA_HAT_MAX", "MIN_BINS", "FitResult", "ModelFit", "Sample", "fit_samples"]
+from .chirality import N_NULL, chirality_test
+from .fit_model import Problem, Sample
+from .fit_models import N_REFITS, fit_elastic, fit_even, fit_odd
+from .fit_results import COVARIANCE_SCALING, MODELS, FitResult, ModelFit, unique
+from .fit_search import KAPPA_HAT_MAX, EvenScan, OddScan
+
+__all__ = ["KAPPA_HAT_MAX", "MIN_BINS", "MODELS", "FitResult", "ModelFit", "Sample", "fit_samples"]
 
 #: Fewest bins accepted: more bins than odd-model parameters, so each component alone over-determines it.
 MIN_BINS = 4
 
 
-def fit_samples(samples, *, R: float, r_out: float) -> FitResult:
-    """Fit both models jointly to ``samples`` (shared parameters).
+def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, refits: int = N_REFITS,
+                null_replicates: int = N_NULL, ensemble: dict | None = None, seed: int = 0) -> FitResult:
+    """Fit the three nested models jointly to ``samples`` (shared material parameters).
 
     Parameters
     ----------
     samples : sequence of Sample
-    R, r_out : float
-        Scene: sphere and disk radius.
+    R, r_out : float, optional
+        Scene for the samples that do not carry their own.
+    refits : int
+        Bootstrap refits for the errors of a model next to a resonance (0: curvature errors anyway).
+    null_replicates : int
+        Null replicates calibrating the chirality test (0: uncalibrated chi2(1) reference).
+    ensemble : dict, optional
+        The ensemble handedness test (:func:`~oddgrowth.analysis.handedness.ensemble_test`); when given,
+        ``model = "odd"`` also needs ``ensemble["chiral"]``.
+    seed : int
+        Seed of the parametric replicates (used only when samples carry no bootstrap replicates).
 
     Raises
     ------
     ValueError
-        Fewer data points than odd-model parameters, or bad samples.
+        Fewer bins than :data:`MIN_BINS`, bad samples, samples that cannot be one material.
     """
     samples = list(samples)
     if not samples:
@@ -63,8 +66,21 @@ def fit_samples(samples, *, R: float, r_out: float) -> FitResult:
     n_bins = sum(problem.sizes)
     if n_bins < MIN_BINS:
         raise ValueError(f"{n_bins} bins; need at least {MIN_BINS} (more bins than the 3 parameters of the odd model)")
+    rng = np.random.default_rng(seed)
     elastic = fit_elastic(problem)
-    odd = fit_odd(problem, elastic)
-    model = "odd" if odd.bic < elastic.bic else "elastic"
-    return FitResult(odd, elastic, model, problem.n, n_bins, COVARIANCE_SCALING, odd.warnings + elastic.warnings,
-                     R=float(R), r_out=float(r_out))
+    even_scan, odd_scan = EvenScan(problem), OddScan(problem)
+    even, x_even = fit_even(problem, even_scan, refits=refits, rng=rng)
+    odd = fit_odd(problem, odd_scan, starts=[x_even], refits=refits, rng=rng)
+    chirality = chirality_test(problem, even_scan, odd_scan, even_x=x_even, even_chi2=even.chi2, odd_chi2=odd.chi2,
+                               odd_dof=odd.dof, null_replicates=null_replicates, rng=rng)
+    chiral = chirality["chiral"] and (ensemble is None or bool(ensemble.get("chiral")))
+    chirality = {**chirality, "chiral": bool(chiral), "likelihood_ratio_chiral": chirality["chiral"],
+                 "ensemble_required": ensemble is not None}
+    model = "odd" if chiral else ("even" if even.bic < elastic.bic else "elastic")
+    units = ("kappa shared in grain units (kappa d^2, d = each sample's mean grain diameter)"
+             if problem.grain_units else "kappa shared in the samples' common length unit")
+    return FitResult(elastic, even, odd, model, chirality, problem.n, n_bins, COVARIANCE_SCALING,
+                     unique(odd.warnings + even.warnings + elastic.warnings), R=float(problem.R),
+                     r_out=float(problem.r_out), units=units)
+
+

@@ -1,21 +1,26 @@
-"""From particle data to fitted screening parameters: centre, profile, errors, joint and per-sample fits.
+"""From particle data to fitted screening parameters: scene, radial range, profile, errors, fits, handedness.
 
 ``profile_data`` turns one :class:`~oddgrowth.analysis.displacement_data.DisplacementData` into a binned
 :class:`~oddgrowth.analysis.profiles.Profile` with the errors the fit uses; ``fit_datasets`` fits one
-sample or an ensemble of samples of the same scene (shared parameters) and, for an ensemble, each
-sample alone, to report the sample-to-sample spread and the handedness of each sample.
+sample or an ensemble (each sample with its own ``R``, ``r_out`` and centre; shared material
+parameters, see :mod:`oddgrowth.analysis.fit_model`) and, for an ensemble, each sample alone.
+
+Radial range: bins are equal-width on ``[r_min, r_max]``.  Default ``r_min = 0`` and
+``r_max = r_out - d``, ``d`` the mean grain diameter (``2 mean(radii_before)`` when the file has radii,
+else the mean grain spacing ``r_out sqrt(pi/N)``): the grains touching the container (the *wall
+layer*, centres within one radius of ``r_out``) are left out.  Their displacement is pinned by the wall,
+so their scatter is tiny, their error ~25x smaller than the other bins' and their weight hundreds of
+times larger: with them one bin decides ``nu``.
 
 Errors: with ``bootstrap > 0`` (default :data:`~oddgrowth.analysis.profiles.DEFAULT_BOOTSTRAP` = 200
-replicates over 8 angular sectors) each bin's error is the
-standard deviation of its sector-bootstrap replicates, never smaller than the naive standard error (so
-that a sector draw that happens to be tight cannot over-weight a bin); with ``bootstrap = 0`` the naive
-errors are used and a warning says so.  Model selection uses these errors.
+replicates over 8 angular sectors) each bin's error is the standard deviation of its sector-bootstrap
+replicates, never smaller than the naive standard error (so that a sector draw that happens to be tight
+cannot over-weight a bin); with ``bootstrap = 0`` the naive errors are used and a warning says so.  The
+replicates also go to the fit (bootstrap refits next to a resonance, null replicates of the chirality
+test).
 
-Handedness: by mirror symmetry an ensemble of independent packings has no preferred sign of
-``theta``.  Each sample's tangential response is classified by its own fit: ``+1``/``-1`` when
-``|kappa_o| > 2 stderr``, else ``0``.  ``supports_nonzero_theta`` is true when the significant signs
-agree and a two-sided sign test gives p < 0.05; otherwise a joint ``theta`` averages opposite
-handedness and says little.
+Handedness: each sample's model-free tangential amplitude (:mod:`oddgrowth.analysis.handedness`);
+for several samples the ensemble sign-flip test, which ``model = "odd"`` also needs.
 """
 
 from __future__ import annotations
@@ -25,8 +30,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .chirality import N_NULL
 from .displacement_data import DisplacementData
+from .fit_models import N_REFITS
 from .fitting import FitResult, Sample, fit_samples
+from .handedness import ensemble_test, tangential_amplitude
 from .profiles import (
     DEFAULT_BINS,
     DEFAULT_BOOTSTRAP,
@@ -38,12 +46,20 @@ from .profiles import (
     sector_bootstrap,
 )
 
-__all__ = ["DataFit", "MissingSceneError", "ProfiledSample", "fit_datasets", "profile_data", "scene_of"]
+__all__ = [
+    "WALL_LAYER_DIAMETERS",
+    "DataFit",
+    "MissingSceneError",
+    "ProfiledSample",
+    "fit_datasets",
+    "grain_diameter",
+    "profile_data",
+    "radial_range",
+    "scene_of",
+]
 
-#: A sample's tangential response counts as signed when |kappa_o| exceeds this many standard errors.
-SIGN_SIGMAS = 2.0
-#: Significance of the sign test for a preferred handedness.
-SIGN_TEST_ALPHA = 0.05
+#: Default ``r_max = r_out - WALL_LAYER_DIAMETERS d``: the layer of grains touching the wall is left out.
+WALL_LAYER_DIAMETERS = 1.0
 
 
 class MissingSceneError(ValueError):
@@ -56,24 +72,35 @@ class MissingSceneError(ValueError):
 
 @dataclass(frozen=True)
 class ProfiledSample:
-    """A profile with the errors chosen for fitting."""
+    """A profile with the errors chosen for fitting, its scene and its tangential amplitude."""
 
     source: str
     profile: Profile
     sigma_r: np.ndarray
     sigma_theta: np.ndarray
     sigma_method: str
+    replicates: np.ndarray | None = None
+    R: float | None = None
+    r_out: float = math.nan
+    center: np.ndarray | None = None
+    grain_diameter: float | None = None
+    r_min: float = 0.0
+    r_max: float = math.nan
+    tangential: dict = field(default_factory=dict)
 
     def as_sample(self) -> Sample:
         p = self.profile
         return Sample(p.r, p.d_r, p.d_theta, self.sigma_r, self.sigma_theta, name=self.source,
-                      n_particles=p.n_particles)
+                      n_particles=p.n_particles, R=self.R, r_out=self.r_out, grain_diameter=self.grain_diameter,
+                      replicates=self.replicates)
 
     def to_dict(self) -> dict:
         p = self.profile
         return {
             "source": self.source, "sigma_method": self.sigma_method, "n_particles": p.n_particles,
             "n_outside": p.n_outside, "n_bins": p.n_bins, "n_dropped_bins": p.n_dropped_bins,
+            "r_min": self.r_min, "r_max": self.r_max, "r_out": self.r_out,
+            "grain_diameter": self.grain_diameter, "tangential": self.tangential,
             "r": p.r.tolist(), "d_r": p.d_r.tolist(), "d_theta": p.d_theta.tolist(),
             "se_r": p.se_r.tolist(), "se_theta": p.se_theta.tolist(), "count": p.count.tolist(),
             "sigma_r": self.sigma_r.tolist(), "sigma_theta": self.sigma_theta.tolist(),
@@ -104,18 +131,70 @@ def scene_of(data: DisplacementData, *, R=None, r_out=None, center=None, need_R:
     return float(R), float(r_out), center
 
 
+def grain_diameter(data: DisplacementData) -> float | None:
+    """Mean grain diameter ``2 mean(radii_before)`` if the file has radii (NPZ of ``oddgrowth simulate``)."""
+    radii = data.meta.get("radii_before") if isinstance(data.meta, dict) else None
+    if radii is None:
+        return None
+    radii = np.asarray(radii, dtype=float)
+    return float(2 * radii.mean()) if radii.size and np.all(radii > 0) else None
+
+
+def radial_range(r_out: float, *, r_min=None, r_max=None, grain: float | None = None, n_particles: int = 0):
+    """``(r_min, r_max, spacing)``: the fitted radial range, defaults as in the module docstring.
+
+    Examples
+    --------
+    >>> radial_range(27.0, grain=1.1)[:2]
+    (0.0, 25.9)
+    >>> radial_range(10.0, r_min=5.0, r_max=4.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: r_min=5.0 must be < r_max=4.0
+    """
+    spacing = grain if grain else (r_out * math.sqrt(math.pi / n_particles) if n_particles > 0 else 0.0)
+    lo = 0.0 if r_min is None else float(r_min)
+    hi = r_out - WALL_LAYER_DIAMETERS * spacing if r_max is None else float(r_max)
+    if not (math.isfinite(lo) and lo >= 0):
+        raise ValueError(f"r_min={r_min!r} must be finite and >= 0")
+    if not (math.isfinite(hi) and hi > 0):
+        raise ValueError(f"r_max={hi!r} must be finite and > 0")
+    if hi > r_out:
+        raise ValueError(f"r_max={hi!r} must be <= r_out={r_out!r}")
+    if not lo < hi:
+        raise ValueError(f"r_min={lo!r} must be < r_max={hi!r}")
+    return lo, round(hi, 12), spacing
+
+
 def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_BINS, bootstrap: int = DEFAULT_BOOTSTRAP,
-                 n_sectors: int = DEFAULT_SECTORS, min_count: int = MIN_BIN_COUNT, seed: int = 0) -> ProfiledSample:
-    """Binned angle averages of ``data`` with bootstrap (or naive) errors; see the module docstring."""
+                 n_sectors: int = DEFAULT_SECTORS, min_count: int = MIN_BIN_COUNT, seed: int = 0, r_min=None,
+                 r_max=None, R=None) -> ProfiledSample:
+    """Binned angle averages of ``data`` on ``[r_min, r_max]`` with bootstrap (or naive) errors (module docstring).
+
+    ``bins``: a count of equal-width bins on ``[r_min, r_max]``, explicit edges, or an object with
+    ``edges(r_min, r_max)`` (a bin width).
+    """
     if isinstance(bootstrap, bool) or int(bootstrap) != bootstrap or bootstrap < 0 or bootstrap == 1:
         raise ValueError(f"bootstrap={bootstrap!r} must be 0 (naive errors) or an integer >= 2")
     particles = radial_components(data.positions_before, data.positions_after, center, r_out)
-    if hasattr(bins, "edges"):  # a bin width, resolved now that r_out is known
-        bins = bins.edges(r_out)
+    grain = grain_diameter(data)
     try:
-        profile = radial_profile(particles, r_out, bins=bins, min_count=min_count)
+        lo, hi, _ = radial_range(r_out, r_min=r_min, r_max=r_max, grain=grain, n_particles=particles.r.size)
     except ValueError as exc:
         raise ValueError(f"{data.source}: {exc}") from None
+    if hasattr(bins, "edges"):  # a bin width, resolved now that the range is known
+        edges = bins.edges(lo, hi)
+    elif np.ndim(bins) == 0:
+        if isinstance(bins, bool) or int(bins) != bins or int(bins) < 1:
+            raise ValueError(f"bins={bins!r} must be an integer >= 1 or an increasing list of edges")
+        edges = np.linspace(lo, hi, int(bins) + 1)
+    else:
+        edges = bins
+    try:
+        profile = radial_profile(particles, r_out, bins=edges, min_count=min_count)
+    except ValueError as exc:
+        raise ValueError(f"{data.source}: {exc} in [r_min={lo:g}, r_max={hi:g}]") from None
+    reps = None
     if bootstrap:
         reps = sector_bootstrap(particles, profile, n_boot=int(bootstrap), n_sectors=n_sectors,
                                 rng=np.random.default_rng(seed))
@@ -128,12 +207,27 @@ def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_B
     floor = np.finfo(float).tiny
     if np.any(sigma_r <= floor) or np.any(sigma_t <= floor):
         raise ValueError(f"{data.source}: a bin has zero spread of displacements; errors cannot be estimated")
-    return ProfiledSample(data.source, profile, sigma_r, sigma_t, method)
+    tangential = tangential_amplitude(particles, profile, r_out, n_sectors=n_sectors)
+    return ProfiledSample(data.source, profile, sigma_r, sigma_t, method, replicates=reps, R=R, r_out=float(r_out),
+                          center=np.asarray(center, dtype=float), grain_diameter=grain, r_min=lo, r_max=hi,
+                          tangential=tangential)
+
+
+def _summary(fit: FitResult) -> dict:
+    """A per-sample fit in brief: the preferred model and each model's main parameters."""
+    def block(m, keys):
+        return {"params": {k: float(m.params[k]) for k in keys if k in m.params},
+                "stderr": {k: float(m.stderr[k]) for k in keys if k in m.stderr},
+                "chi2_dof": float(m.chi2_dof), "converged": bool(m.converged)}
+    return {"model": fit.model,
+            "elastic": block(fit.elastic, ("nu",)),
+            "even": block(fit.even, ("kappa_e", "nu", "kappa_r_out2")),
+            "odd": block(fit.odd, ("kappa_e", "kappa_o", "nu", "kappa", "theta", "kappa_r_out2"))}
 
 
 @dataclass(frozen=True)
 class DataFit:
-    """Joint fit of one or more samples, with per-sample fits for an ensemble."""
+    """Joint fit of one or more samples, with per-sample fits and the ensemble test for several."""
 
     joint: FitResult
     samples: list
@@ -147,10 +241,13 @@ class DataFit:
         out["n_bins"] = int(sum(s.profile.n_bins for s in self.samples))
         out["n_samples"] = len(self.samples)
         out["sigma_method"] = self.samples[0].sigma_method
-        out["warnings"] = list(self.warnings)
+        out["warnings"] = list(dict.fromkeys(self.warnings))
         out["samples"] = [
             {"source": s.source, "n_particles": s.profile.n_particles, "n_outside": s.profile.n_outside,
-             "n_bins": s.profile.n_bins, **(info or {})}
+             "n_bins": s.profile.n_bins, "R": s.R, "r_out": s.r_out,
+             "center": None if s.center is None else [float(c) for c in s.center],
+             "grain_diameter": s.grain_diameter, "r_min": s.r_min, "r_max": s.r_max,
+             "tangential": dict(s.tangential), **({"fit": info} if info else {})}
             for s, info in zip(self.samples, self.per_sample or [None] * len(self.samples))
         ]
         if self.ensemble:
@@ -158,99 +255,74 @@ class DataFit:
         return out
 
 
-def _sign_test_p(n_plus: int, n_minus: int) -> float:
-    """Two-sided exact sign test p-value."""
-    n, k = n_plus + n_minus, min(n_plus, n_minus)
-    if n == 0:
-        return 1.0
-    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2.0**n
-    return min(1.0, 2 * tail)
-
-
 def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS, bootstrap: int = DEFAULT_BOOTSTRAP,
-                 n_sectors: int = DEFAULT_SECTORS, min_count: int = MIN_BIN_COUNT, seed: int = 0) -> DataFit:
-    """Fit the odd and elastic models to one or several datasets of the same scene.
+                 n_sectors: int = DEFAULT_SECTORS, min_count: int = MIN_BIN_COUNT, seed: int = 0, r_min=None,
+                 r_max=None, refits: int = N_REFITS, null_replicates: int = N_NULL, per_sample: bool = True) -> DataFit:
+    """Fit the elastic, even and odd models to one or several datasets (each with its own scene).
 
     Parameters
     ----------
     datasets : sequence of DisplacementData
     R, r_out, center : optional
-        Override what the files give (each file must otherwise give them).
-    bins, bootstrap, n_sectors, min_count, seed
+        Override what the files give (each file must otherwise give them); applied to every dataset.
+    bins, bootstrap, n_sectors, min_count, seed, r_min, r_max
         See :func:`profile_data`; replicate ``k`` of sample ``i`` uses seed ``seed + i``.
+    refits, null_replicates
+        See :func:`~oddgrowth.analysis.fitting.fit_samples`.
+    per_sample : bool
+        For several datasets, also fit each alone (its summary goes to ``samples[i].fit``).
     """
     datasets = list(datasets)
     if not datasets:
         raise ValueError("no input data")
     scenes = [scene_of(d, R=R, r_out=r_out, center=center) for d in datasets]
-    R0, r0 = scenes[0][0], scenes[0][1]
-    for d, (Ri, ri, _) in zip(datasets, scenes):
-        if not (math.isclose(Ri, R0, rel_tol=1e-9) and math.isclose(ri, r0, rel_tol=1e-9)):
-            raise ValueError(f"{d.source}: R={Ri!r}, r_out={ri!r} differ from the first input's R={R0!r}, "
-                             f"r_out={r0!r}; an ensemble must share one scene (override R, r_out)")
-    profiled = [profile_data(d, r_out=r0, center=c, bins=bins, bootstrap=bootstrap, n_sectors=n_sectors,
-                             min_count=min_count, seed=seed + i)
-                for i, (d, (_, _, c)) in enumerate(zip(datasets, scenes))]
+    profiled = [profile_data(d, r_out=ri, center=c, bins=bins, bootstrap=bootstrap, n_sectors=n_sectors,
+                             min_count=min_count, seed=seed + i, r_min=r_min, r_max=r_max, R=Ri)
+                for i, (d, (Ri, ri, c)) in enumerate(zip(datasets, scenes))]
     warnings = []
     for p in profiled:
         if p.profile.n_outside:
-            warnings.append(f"{p.source}: {p.profile.n_outside} particles beyond r_out={r0:g} dropped")
+            warnings.append(f"{p.source}: {p.profile.n_outside} particles beyond r_out={p.r_out:g} dropped")
         if p.profile.n_dropped_bins:
             warnings.append(f"{p.source}: {p.profile.n_dropped_bins} bins with fewer than {min_count} particles "
                             "dropped")
     if not bootstrap:
         warnings.append("errors are naive (grains independent): too small for correlated displacements; "
                         "use bootstrap > 0 for model selection")
+    ensemble = {}
+    if len(profiled) > 1:
+        ensemble = ensemble_test([p.tangential["amplitude"] for p in profiled],
+                                 [p.tangential["handedness"] for p in profiled], seed=seed)
+        if ensemble["n_plus"] and ensemble["n_minus"]:
+            warnings.append(f"ensemble: samples disagree on handedness ({ensemble['n_plus']} positive, "
+                            f"{ensemble['n_minus']} negative); a joint theta averages them")
     try:
-        joint = fit_samples([p.as_sample() for p in profiled], R=R0, r_out=r0)
+        joint = fit_samples([p.as_sample() for p in profiled], refits=refits, null_replicates=null_replicates,
+                            ensemble=ensemble or None, seed=seed)
     except ValueError as exc:  # e.g. too few bins: name the input(s)
         raise ValueError(f"{' + '.join(p.source for p in profiled)}: {exc}") from None
     warnings += joint.warnings
     if not joint.odd.converged:
         warnings.append("the odd-model fit did not converge: its parameters are not a clean result")
-    per_sample, ensemble = [], {}
-    if len(profiled) > 1:
-        signs, thetas = [], []
-        for p in profiled:
-            fit = fit_samples([p.as_sample()], R=R0, r_out=r0)
-            o = fit.odd
-            sign = 0
-            if o.stderr["kappa_o"] > 0 and abs(o.params["kappa_o"]) > SIGN_SIGMAS * o.stderr["kappa_o"]:
-                sign = 1 if o.params["kappa_o"] > 0 else -1
-            signs.append(sign)
-            thetas.append(o.params["theta"])
-            per_sample.append({"kappa": o.params["kappa"], "theta": o.params["theta"], "nu": o.params["nu"],
-                               "kappa_o": o.params["kappa_o"], "stderr": dict(o.stderr), "model": fit.model,
-                               "tangential_sign": sign, "chi2_dof": o.chi2_dof, "converged": o.converged})
-        n_plus, n_minus = signs.count(1), signs.count(-1)
-        p_value = _sign_test_p(n_plus, n_minus)
-        spread = {k: float(np.std([s[k] for s in per_sample], ddof=1)) for k in ("kappa", "nu", "kappa_o")}
-        ensemble = {
-            "n_positive": n_plus, "n_negative": n_minus, "n_unsigned": signs.count(0),
-            "sign_test_p": p_value,
-            "supports_nonzero_theta": bool(p_value < SIGN_TEST_ALPHA),
-            "spread": spread,
-            "abs_theta_mean": float(np.mean(np.abs(thetas))),
-        }
-        if n_plus and n_minus:
-            warnings.append(f"ensemble: samples disagree on handedness ({n_plus} positive, {n_minus} negative); "
-                            "the joint theta averages them")
-    return DataFit(joint, profiled, per_sample, warnings, ensemble)
+    summaries = []
+    if len(profiled) > 1 and per_sample:
+        summaries = [_summary(fit_samples([p.as_sample()], refits=0, null_replicates=0, seed=seed)) for p in profiled]
+    return DataFit(joint, profiled, summaries, list(dict.fromkeys(warnings)), ensemble)
 
 
 def model_curves(fit: DataFit, n: int = 300) -> dict:
-    """Both fitted models on ``n`` radii over ``[0, r_out]`` (for plots).
+    """The fitted models on ``n`` radii over ``[0, r_out]`` of the first sample (for plots).
 
-    Returns ``{"r": [n], "odd": (d_r, d_theta), "elastic": (d_r, d_theta)}``.
+    Returns ``{"r": [n], "elastic": (d_r, d_theta), "even": ..., "odd": ...}``.
     """
     from ..numerics.bessel_solution import displacement
 
     R, r_out = fit.joint.R, fit.joint.r_out
     r = np.linspace(0.0, r_out, n)
-    o = fit.joint.odd.params
-    e = fit.joint.elastic.params
-    return {
-        "r": r,
-        "odd": displacement(r, kappa=o["kappa"], theta=o["theta"], nu=o["nu"], R=R, r_out=r_out),
-        "elastic": displacement(r, kappa=0.0, theta=0.0, nu=e["nu"], R=R, r_out=r_out),
-    }
+    out = {"r": r}
+    for name in ("elastic", "even", "odd"):
+        m = getattr(fit.joint, name).params
+        kappa = m.get("kappa", 0.0)
+        out[name] = displacement(r, kappa=kappa, theta=m.get("theta", 0.0) if kappa else 0.0, nu=m["nu"], R=R,
+                                 r_out=r_out)
+    return out

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .defaults import DEFAULT_BINS, DEFAULT_BOOTSTRAP
+
 __all__ = [
     "DEFAULT_BINS",
     "DEFAULT_BOOTSTRAP",
@@ -33,6 +35,7 @@ __all__ = [
     "radial_components",
     "radial_profile",
     "sector_bootstrap",
+    "sector_sums",
 ]
 
 #: Bins with fewer particles are dropped: a standard error from fewer than ~10
@@ -45,12 +48,6 @@ MIN_BIN_COUNT = 10
 #: bin means (16 sectors: ~63 %), against ~15 % for the naive errors: a known, documented underestimate.
 DEFAULT_SECTORS = 8
 
-#: Default number of equal-width radial bins on ``[0, r_out]``: ~300 grains per bin at N = 15000.
-DEFAULT_BINS = 50
-
-#: Default number of sector-bootstrap replicates: the relative error of a standard deviation from
-#: ``n`` replicates is ``1/sqrt(2(n - 1))``, 5 % at 200.
-DEFAULT_BOOTSTRAP = 200
 
 
 @dataclass(frozen=True)
@@ -191,6 +188,32 @@ def radial_profile(particles: ParticleDisplacements, r_out: float, *, bins=DEFAU
     )
 
 
+def sector_sums(particles: ParticleDisplacements, profile: Profile, n_sectors: int = DEFAULT_SECTORS):
+    """Per-sector, per-bin particle counts and sums of ``d_r``, ``d_theta``: three ``[n_sectors, m]`` arrays.
+
+    Sectors are ``n_sectors`` equal angular wedges starting at ``-pi`` (symmetric under ``angle -> -angle``:
+    a mirror image swaps sector ``k`` and ``n_sectors - 1 - k``); bins are those of ``profile``.
+    """
+    edges = np.append(profile.edges[:, 0], profile.edges[-1, 1])
+    idx = _bin_index(particles.r, edges)
+    # only the kept bins: map each particle to its kept-bin position (or -1)
+    keep_lower = profile.edges[:, 0]
+    all_lower = edges[:-1]
+    position = -np.ones(all_lower.size, dtype=int)
+    for k, lo in enumerate(keep_lower):
+        position[np.searchsorted(all_lower, lo)] = k
+    kb = np.where(idx >= 0, position[np.clip(idx, 0, None)], -1)
+    ok = kb >= 0
+    m = profile.n_bins
+    sector = np.minimum(((particles.angle + np.pi) / (2 * np.pi) * n_sectors).astype(int), n_sectors - 1)
+    flat = sector[ok] * m + kb[ok]
+    size = n_sectors * m
+    counts = np.bincount(flat, minlength=size).reshape(n_sectors, m).astype(float)
+    sums_r = np.bincount(flat, weights=particles.d_r[ok], minlength=size).reshape(n_sectors, m)
+    sums_t = np.bincount(flat, weights=particles.d_theta[ok], minlength=size).reshape(n_sectors, m)
+    return counts, sums_r, sums_t
+
+
 def sector_bootstrap(particles: ParticleDisplacements, profile: Profile, *, n_boot: int = DEFAULT_BOOTSTRAP,
                      n_sectors: int = DEFAULT_SECTORS, rng=None) -> np.ndarray:
     """Bin means recomputed from angular sectors resampled with replacement.
@@ -212,23 +235,7 @@ def sector_bootstrap(particles: ParticleDisplacements, profile: Profile, *, n_bo
         raise ValueError("rng is required: pass np.random.default_rng(seed)")
     if n_boot < 2:
         raise ValueError(f"n_boot={n_boot!r} must be >= 2")
-    edges = np.append(profile.edges[:, 0], profile.edges[-1, 1])
-    idx = _bin_index(particles.r, edges)
-    # only the kept bins: map each particle to its kept-bin position (or -1)
-    keep_lower = profile.edges[:, 0]
-    all_lower = edges[:-1]
-    position = -np.ones(all_lower.size, dtype=int)
-    for k, lo in enumerate(keep_lower):
-        position[np.searchsorted(all_lower, lo)] = k
-    kb = np.where(idx >= 0, position[np.clip(idx, 0, None)], -1)
-    ok = kb >= 0
-    m = profile.n_bins
-    sector = np.minimum(((particles.angle + np.pi) / (2 * np.pi) * n_sectors).astype(int), n_sectors - 1)
-    flat = sector[ok] * m + kb[ok]
-    size = n_sectors * m
-    counts = np.bincount(flat, minlength=size).reshape(n_sectors, m).astype(float)
-    sums_r = np.bincount(flat, weights=particles.d_r[ok], minlength=size).reshape(n_sectors, m)
-    sums_t = np.bincount(flat, weights=particles.d_theta[ok], minlength=size).reshape(n_sectors, m)
+    counts, sums_r, sums_t = sector_sums(particles, profile, n_sectors)
     weights = rng.multinomial(n_sectors, np.full(n_sectors, 1.0 / n_sectors), size=n_boot).astype(float)
     c = weights @ counts
     with np.errstate(invalid="ignore", divide="ignore"):

@@ -18,8 +18,12 @@ VORTEX_RADIUS = 6.0
 
 
 def synthetic_particles(*, kappa, theta, nu, R=R_PAPER, r_out=R_OUT_PAPER, n=N_PAPER, noise_fraction=NOISE_FRACTION,
-                        rng, center=(0.0, 0.0), swirl=0.0, source="synthetic"):
+                        rng, center=(0.0, 0.0), swirl=0.0, wall_slip=0.0, source="synthetic"):
     """Particles uniform in the disk, displaced by the theory plus noise.
+
+    ``wall_slip`` makes data the model does not describe (a sliding-wall-like misspecification): a
+    tangential displacement ``wall_slip * max|d| * (r/r_out)^3`` that does not vanish at the wall,
+    where the model pins ``d(r_out) = 0``.
 
     ``swirl`` adds spatially correlated noise: ``N_VORTICES`` Gaussian vortices of radius
     ``VORTEX_RADIUS`` at random centres with random signs and peak speed ``swirl * max|d|``, as the
@@ -32,7 +36,7 @@ def synthetic_particles(*, kappa, theta, nu, R=R_PAPER, r_out=R_OUT_PAPER, n=N_P
     scale = max(np.max(np.abs(d_r)), np.max(np.abs(d_t)), 1e-12)
     noise = noise_fraction * scale
     d_r = d_r + rng.normal(0.0, noise, n)
-    d_t = d_t + rng.normal(0.0, noise, n)
+    d_t = d_t + rng.normal(0.0, noise, n) + wall_slip * scale * (r / r_out) ** 3
     c, s = np.cos(phi), np.sin(phi)
     xy = np.stack([r * c, r * s], axis=1)
     d_xy = np.stack([d_r * c - d_t * s, d_r * s + d_t * c], axis=1)

@@ -3,25 +3,27 @@
 from __future__ import annotations
 
 import contextlib
+import re
+from typing import NamedTuple
 
 from . import parse_float
 
 #: Library field name -> the flag that sets it (the library names fields; the command line maps them).
-FIELD_FLAGS = {"R": "--R", "r_out": "--r-out", "center": "--center X,Y"}
+FIELD_FLAGS = {"R": "--R", "r_out": "--r-out", "center": "--center X,Y", "r_min": "--r-min", "r_max": "--r-max"}
 
 
 class BinWidth(float):
     """A bin width (length), as opposed to a bin count; resolved to edges once ``r_out`` is known."""
 
-    def edges(self, r_out: float):
+    def edges(self, r_min: float, r_max: float):
         import numpy as np
 
-        n = max(int(np.ceil(r_out / self - 1e-12)), 1)
-        return np.append(np.arange(n) * float(self), r_out)
+        n = max(int(np.ceil((r_max - r_min) / self - 1e-12)), 1)
+        return np.append(r_min + np.arange(n) * float(self), r_max)
 
 
 def add_input_arguments(p):
-    from ..analysis.profiles import DEFAULT_BINS, DEFAULT_BOOTSTRAP
+    from ..analysis.defaults import DEFAULT_BINS, DEFAULT_BOOTSTRAP
 
     p.add_argument("inputs", nargs="+", metavar="INPUT",
                    help="NPZ, wide CSV (x0,y0,x1,y1), tracking CSV (frame,particle,x,y) or LAMMPS dump (before)")
@@ -32,11 +34,16 @@ def add_input_arguments(p):
     p.add_argument("--R", type=str, default=None, help="sphere radius of the growth field (default: from the file)")
     p.add_argument("--r-out", dest="r_out", type=str, default=None, help="disk radius (default: from the file)")
     p.add_argument("--center", default=None, metavar="X,Y", help="growth centre (default: from the file)")
+    p.add_argument("--r-min", dest="r_min", type=str, default=None,
+                   help="inner end of the fitted radial range (default 0)")
+    p.add_argument("--r-max", dest="r_max", type=str, default=None,
+                   help="outer end of the fitted radial range (default r_out minus one mean grain diameter: "
+                        "the grains touching the wall are left out)")
     binning = p.add_mutually_exclusive_group()
     binning.add_argument("--bins", type=str, default=str(DEFAULT_BINS),
-                         help=f"number of equal-width radial bins (default {DEFAULT_BINS})")
+                         help=f"number of equal-width radial bins on [r_min, r_max] (default {DEFAULT_BINS})")
     binning.add_argument("--bin-width", dest="bin_width", type=str, default=None,
-                         help="radial bin width instead of a count (bins [0, W), [W, 2W), ... up to r_out)")
+                         help="radial bin width instead of a count (bins [r_min, r_min + W), ... up to r_max)")
     p.add_argument("--bootstrap", type=str, default=str(DEFAULT_BOOTSTRAP),
                    help=f"sector-bootstrap replicates for the errors; 0 = naive errors (default {DEFAULT_BOOTSTRAP})")
     p.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (default 0)")
@@ -52,7 +59,19 @@ def _integer(flag, text, minimum):
     return value
 
 
-def parse_scene_options(args):
+class Scene(NamedTuple):
+    """The parsed scene, binning and error options (library keyword names)."""
+
+    R: float | None
+    r_out: float | None
+    center: list | None
+    bins: object
+    bootstrap: int
+    r_min: float | None
+    r_max: float | None
+
+
+def parse_scene_options(args) -> Scene:
     R = None if args.R is None else parse_float("R", args.R, positive=True)
     r_out = None if args.r_out is None else parse_float("r-out", args.r_out, positive=True)
     center = None
@@ -67,7 +86,13 @@ def parse_scene_options(args):
     bootstrap = _integer("bootstrap", args.bootstrap, 0)
     if bootstrap == 1:
         raise ValueError("--bootstrap=1 must be 0 (naive errors) or >= 2")
-    return R, r_out, center, bins, bootstrap
+    r_min = None if args.r_min is None else parse_float("r-min", args.r_min)
+    r_max = None if args.r_max is None else parse_float("r-max", args.r_max, positive=True)
+    if r_min is not None and r_min < 0:
+        raise ValueError(f"--r-min={args.r_min!r} must be >= 0")
+    if r_min is not None and r_max is not None and not r_min < r_max:
+        raise ValueError(f"--r-min={args.r_min} must be < --r-max={args.r_max}")
+    return Scene(R, r_out, center, bins, bootstrap, r_min, r_max)
 
 
 def read_inputs(args):
@@ -99,3 +124,8 @@ def flags_for_fields():
     except MissingSceneError as exc:
         flags = ", ".join(FIELD_FLAGS.get(m, m) for m in exc.missing)
         raise ValueError(f"{exc.source}: the file does not give {', '.join(exc.missing)}; pass {flags}") from None
+    except ValueError as exc:
+        # "r_min=5.0 must be < r_max=4.0" -> "--r-min=5.0 must be < --r-max=4.0" (radial-range fields only:
+        # other fields in messages may be values read from a file, not options)
+        text = re.sub(r"\b(r_min|r_max)=", lambda m: FIELD_FLAGS[m.group(1)] + "=", str(exc))
+        raise ValueError(text) from None

@@ -1,4 +1,4 @@
-"""``oddgrowth fit``: fit (kappa, theta, nu) and the elastic model to displacement data."""
+"""``oddgrowth fit``: the elastic, even and odd models fitted to displacement data, with handedness."""
 
 from __future__ import annotations
 
@@ -11,12 +11,20 @@ PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 
 
 def add_parser(subparsers):
-    p = subparsers.add_parser("fit", help="fit the odd-screening and elastic models to displacement data",
-                              description="Joint weighted least squares of the angle-averaged d_r, d_theta.")
+    p = subparsers.add_parser("fit", help="fit the elastic, even and odd screening models to displacement data",
+                              description="Joint weighted least squares of the angle-averaged d_r, d_theta: "
+                                          "elastic (nu), even (kappa_e, nu), odd (kappa_e, kappa_o, nu); "
+                                          "chirality only against even, with a calibrated test.")
     add_input_arguments(p)
+    from ..analysis.defaults import N_NULL, N_REFITS
+
+    p.add_argument("--null-replicates", dest="null_replicates", type=int, default=N_NULL,
+                   help=f"null replicates calibrating the chirality test; 0 = uncalibrated chi2(1) (default {N_NULL})")
+    p.add_argument("--refits", type=int, default=N_REFITS,
+                   help=f"bootstrap refits for the errors of an optimum next to a resonance (default {N_REFITS})")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", default=None, metavar="FILE",
-                   help="write data and both model curves (.png, .pdf or .svg, by the extension)")
+                   help="write data and the three model curves (.png, .pdf or .svg, by the extension)")
     p.set_defaults(run=run)
     return p
 
@@ -25,17 +33,34 @@ def _fmt(value, err):
     return f"{value:.6g} +- {err:.2g}"
 
 
+def _row(name, m) -> str:
+    p, e = m.params, m.stderr
+    kh = _fmt(p["kappa_r_out2"], e["kappa_r_out2"]) if "kappa_r_out2" in p else "0"
+    theta = _fmt(p["theta"], e["theta"]) if name == "odd" else ("0 or pi" if name == "even" else "-")
+    length = "-"
+    if "screening_length_grains" in p:
+        length = f"{p['screening_length_grains']:.3g} d"
+    elif "screening_length" in p:
+        length = f"{p['screening_length']:.3g}"
+    return (f"{name:8s} {kh:>22s} {theta:>22s} {_fmt(p['nu'], e['nu']):>22s} {length:>10s} {m.chi2_dof:9.3f} "
+            f"{m.aic:9.2f} {m.bic:9.2f} {m.converged}")
+
+
 def run(args) -> int:
     from .._files import check_output_target
     from ..analysis.pipeline import fit_datasets
 
-    R, r_out, center, bins, bootstrap = parse_scene_options(args)
+    scene = parse_scene_options(args)
+    for flag, value in (("null-replicates", args.null_replicates), ("refits", args.refits)):
+        if value < 0:
+            raise ValueError(f"--{flag}={value} must be >= 0")
     if args.plot:
         check_output_target(args.plot, what="--plot", suffixes=PLOT_SUFFIXES)
     datasets = read_inputs(args)
     with flags_for_fields():
-        fit = fit_datasets(datasets, R=R, r_out=r_out, center=center, bins=bins, bootstrap=bootstrap,
-                           seed=args.seed)
+        fit = fit_datasets(datasets, R=scene.R, r_out=scene.r_out, center=scene.center, bins=scene.bins,
+                           bootstrap=scene.bootstrap, seed=args.seed, r_min=scene.r_min, r_max=scene.r_max,
+                           refits=args.refits, null_replicates=args.null_replicates)
     doc = fit.to_dict()
     if args.plot:
         from ..paper_figs.fit_plot import plot_fit
@@ -44,21 +69,28 @@ def run(args) -> int:
     if args.json:
         print(json.dumps(doc, allow_nan=True))
         return 0
-    o, e = fit.joint.odd, fit.joint.elastic
-    print(f"# {doc['n_samples']} sample(s), {doc['n_particles']} particles, {doc['n_bins']} bins, "
-          f"R={fit.joint.R:g}, r_out={fit.joint.r_out:g}; errors: {doc['sigma_method']}")
-    print(f"{'model':8s} {'kappa':>22s} {'theta':>22s} {'nu':>22s} {'chi2/dof':>9s} {'AIC':>9s} {'BIC':>9s} "
-          "converged")
-    print(f"{'odd':8s} {_fmt(o.params['kappa'], o.stderr['kappa']):>22s} "
-          f"{_fmt(o.params['theta'], o.stderr['theta']):>22s} "
-          f"{_fmt(o.params['nu'], o.stderr['nu']):>22s} {o.chi2_dof:9.3f} {o.aic:9.2f} {o.bic:9.2f} {o.converged}")
-    print(f"{'elastic':8s} {'0':>22s} {'-':>22s} {_fmt(e.params['nu'], e.stderr['nu']):>22s} {e.chi2_dof:9.3f} "
-          f"{e.aic:9.2f} {e.bic:9.2f} {e.converged}")
-    print(f"preferred model (lower BIC): {fit.joint.model}; odd-model starts agreeing: {o.n_agree}/{o.n_starts}")
+    j = fit.joint
+    first = fit.samples[0]
+    print(f"# {doc['n_samples']} sample(s), {doc['n_particles']} particles, {doc['n_bins']} bins on "
+          f"[{first.r_min:g}, {first.r_max:g}], R={j.R:g}, r_out={j.r_out:g}; errors: {doc['sigma_method']}")
+    print(f"# {j.units}; kappa r_out^2 of the first sample; screening length 1/sqrt(kappa) (d = grain diameters)")
+    print(f"{'model':8s} {'kappa r_out^2':>22s} {'theta':>22s} {'nu':>22s} {'length':>10s} {'chi2/dof':>9s} "
+          f"{'AIC':>9s} {'BIC':>9s} converged")
+    for name in ("elastic", "even", "odd"):
+        print(_row(name, getattr(j, name)))
+    c = j.chirality
+    print(f"chirality (odd vs even): p = {c['p_value']:.3g} ({c['test']}); chiral: {c['chiral']}")
+    print(f"preferred model: {j.model}; odd-model starts agreeing: {j.odd.n_agree}/{j.odd.n_starts}; "
+          f"best odd branches: " + ", ".join(f"{b['branch']} (chi2 {b['chi2']:.4g})" for b in j.odd.branches[:3]))
+    for s in fit.samples:
+        t = s.tangential
+        print(f"sample {s.source}: tangential amplitude {_fmt(t['amplitude'], t['stderr'])}, "
+              f"handedness {t['handedness']:+d}")
     if fit.ensemble:
         ens = fit.ensemble
-        print(f"ensemble: tangential sign +{ens['n_positive']} / -{ens['n_negative']} / 0:{ens['n_unsigned']}, "
-              f"sign-test p = {ens['sign_test_p']:.3g}, supports nonzero theta: {ens['supports_nonzero_theta']}")
+        print(f"ensemble: handedness +{ens['n_plus']} / -{ens['n_minus']} / 0:{ens['n_zero']}, mean amplitude "
+              f"{_fmt(ens['mean_amplitude'], ens['stderr'])}, p = {ens['p_value']:.3g} ({ens['test']}); "
+              f"chiral: {ens['chiral']}")
     for w in fit.warnings:
         print(f"warning: {w}")
     if args.plot:

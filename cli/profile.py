@@ -38,15 +38,15 @@ def run(args) -> int:
     from .._files import atomic_write, check_output_target
     from ..analysis.pipeline import profile_data, scene_of
 
-    R, r_out, center, bins, bootstrap = parse_scene_options(args)
+    scene = parse_scene_options(args)
     if args.csv:
         check_output_target(args.csv, what="--csv")
     profiles = []
     with flags_for_fields():
         for i, data in enumerate(read_inputs(args)):
-            _, r0, c0 = scene_of(data, R=R, r_out=r_out, center=center, need_R=False)
-            profiles.append(profile_data(data, r_out=r0, center=c0, bins=bins, bootstrap=bootstrap,
-                                         seed=args.seed + i))
+            _, r0, c0 = scene_of(data, R=scene.R, r_out=scene.r_out, center=scene.center, need_R=False)
+            profiles.append(profile_data(data, r_out=r0, center=c0, bins=scene.bins, bootstrap=scene.bootstrap,
+                                         seed=args.seed + i, r_min=scene.r_min, r_max=scene.r_max))
     if args.json:
         print(json.dumps({"samples": [p.to_dict() for p in profiles]}))
         return 0

@@ -1,4 +1,4 @@
-"""Plot a fit: binned data with error bars and both model curves, for d_r and d_theta.
+"""Plot a fit: binned data with error bars and the three model curves, for d_r and d_theta.
 
 Only plots; the curves come from :func:`oddgrowth.analysis.pipeline.model_curves`.  The figure is a
 :class:`matplotlib.figure.Figure` (no pyplot state, no backend switch) written through
@@ -49,12 +49,14 @@ def plot_fit(fit, path: str) -> str:
         label = sample.source if len(fit.samples) > 1 else "data"
         for ax, y, err in ((axes[0], p.d_r, sample.sigma_r), (axes[1], p.d_theta, sample.sigma_theta)):
             ax.errorbar(p.r, y, yerr=err, fmt="o", ms=3, lw=0.8, alpha=0.8, label=label if ax is axes[0] else None)
-    o, e = fit.joint.odd.params, fit.joint.elastic.params
-    odd_label = f"odd: kappa={o['kappa']:.3g}, theta={o['theta']:.3g}, nu={o['nu']:.3g}"
-    el_label = f"elastic: nu={e['nu']:.3g}"
+    o, v, e = fit.joint.odd.params, fit.joint.even.params, fit.joint.elastic.params
+    labels = {"odd": f"odd: kappa r_out^2={o['kappa_r_out2']:.3g}, theta={o['theta']:.3g}, nu={o['nu']:.3g}",
+              "even": f"even: kappa_e r_out^2={v['kappa_e'] * fit.joint.r_out**2:.3g}, nu={v['nu']:.3g}",
+              "elastic": f"elastic: nu={e['nu']:.3g}"}
+    styles = {"odd": "C3-", "even": "C2-.", "elastic": "k--"}
     for i, ax in enumerate(axes):
-        ax.plot(curves["r"], curves["odd"][i], "C3-", label=odd_label if i == 0 else None)
-        ax.plot(curves["r"], curves["elastic"][i], "k--", label=el_label if i == 0 else None)
+        for name in ("odd", "even", "elastic"):
+            ax.plot(curves["r"], curves[name][i], styles[name], label=labels[name] if i == 0 else None)
         ax.axhline(0.0, color="0.8", lw=0.8)
         ax.set_xlabel("r")
         ax.set_ylabel(("d_r", "d_theta")[i])

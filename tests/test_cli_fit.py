@@ -35,22 +35,24 @@ def odd_npz(tmp_path_factory):
 def test_fit_npz_json_and_plot(odd_npz, tmp_path):
     path, _ = odd_npz
     png = tmp_path / "fit.png"
-    out = run_cli("fit", str(path), "--json", "--plot", str(png), "--bootstrap", "50")
+    out = run_cli("fit", str(path), "--json", "--plot", str(png), "--bootstrap", "50", "--null-replicates", "20")
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
-    assert doc["model"] == "odd"
+    assert doc["model"] == "odd" and doc["chirality"]["p_value"] == 1 / 21 and doc["chirality"]["n_null"] == 20
     o = doc["odd"]
     assert abs(o["kappa"] - 0.026) < 4 * o["stderr"]["kappa"] and abs(o["nu"] - 0.35) < 4 * o["stderr"]["nu"]
     assert {"kappa", "theta", "nu"} <= set(o["stderr"]) and o["converged"] is True
     assert doc["n_particles"] == 15000 and doc["n_bins"] == 50 and isinstance(doc["warnings"], list)
+    assert doc["samples"][0]["tangential"]["handedness"] == 1 and {"elastic", "even"} <= set(doc)
     assert png.read_bytes()[:4] == b"\x89PNG"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fit.png"]
 
 
 def test_fit_table_output(odd_npz):
-    out = run_cli("fit", str(odd_npz[0]), "--bootstrap", "0")
+    out = run_cli("fit", str(odd_npz[0]), "--bootstrap", "0", "--null-replicates", "0")
     assert out.returncode == 0, out.stderr
-    assert "preferred model (lower BIC): odd" in out.stdout and "warning: errors are naive" in out.stdout
+    assert "preferred model: odd" in out.stdout and "warning: errors are naive" in out.stdout
+    assert "handedness +1" in out.stdout and "uncalibrated" in out.stdout
 
 
 def test_fit_lammps_pair_and_wide_csv_need_the_scene(odd_npz, tmp_path):
@@ -61,21 +63,27 @@ def test_fit_lammps_pair_and_wide_csv_need_the_scene(odd_npz, tmp_path):
     before.write_text(lammps_dump_text([(0, ids, data.positions_before, box)]))
     after.write_text(lammps_dump_text([(100, ids[::-1], data.positions_after[::-1], box)]))
     out = run_cli("fit", str(before), "--after", str(after), "--R", "450", "--r-out", "75", "--json",
-                  "--bootstrap", "0")
+                  "--bootstrap", "0", "--null-replicates", "0")
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout)["model"] == "odd"  # centre from the box: (0, 0)
     csv = tmp_path / "wide.csv"
     csv.write_text(wide_csv_text(data.positions_before, data.positions_after, ids))
     out = run_cli("fit", str(csv), "--R", "450", "--r-out", "75")
     assert out.returncode == 2 and "does not give center; pass --center X,Y" in out.stderr
-    out = run_cli("fit", str(csv), "--R", "450", "--r-out", "75", "--center", "0,0", "--json", "--bootstrap", "0")
+    out = run_cli("fit", str(csv), "--R", "450", "--r-out", "75", "--center", "0,0", "--json", "--bootstrap", "0",
+                  "--null-replicates", "0")
     assert out.returncode == 0 and json.loads(out.stdout)["model"] == "odd"
 
 
 def test_bin_width(odd_npz):
     doc = json.loads(run_cli("profile", str(odd_npz[0]), "--bin-width", "10", "--json", "--bootstrap", "0").stdout)
-    edges = doc["samples"][0]["edges"]
-    assert edges[0] == [0.0, 10.0] and edges[-1] == [70.0, 75.0] and len(edges) == 8
+    sample = doc["samples"][0]
+    edges = sample["edges"]
+    assert sample["r_max"] == pytest.approx(75.0 - 75.0 * math.sqrt(math.pi / 15000))  # the wall layer is left out
+    assert edges[0] == [0.0, 10.0] and edges[-1] == [70.0, sample["r_max"]] and len(edges) == 8
+    doc = json.loads(run_cli("profile", str(odd_npz[0]), "--bin-width", "10", "--r-min", "5", "--r-max", "75",
+                             "--json", "--bootstrap", "0").stdout)
+    assert doc["samples"][0]["edges"][0] == [5.0, 15.0] and doc["samples"][0]["edges"][-1] == [65.0, 75.0]
 
 
 def test_profile_csv_and_json(odd_npz, tmp_path):
@@ -96,9 +104,11 @@ def test_ensemble_fit(tmp_path):
         np.savez(p, positions_before=d.positions_before, positions_after=d.positions_after, center=d.center,
                  r_out=d.r_out, R=d.R)
         paths.append(str(p))
-    doc = json.loads(run_cli("fit", *paths, "--json", "--bootstrap", "0").stdout)
-    assert doc["n_samples"] == 3 and doc["ensemble"]["n_positive"] == 3
-    assert [s["tangential_sign"] for s in doc["samples"]] == [1, 1, 1]
+    doc = json.loads(run_cli("fit", *paths, "--json", "--bootstrap", "0", "--null-replicates", "0").stdout)
+    assert doc["n_samples"] == 3 and doc["ensemble"]["n_plus"] == 3
+    assert [s["tangential"]["handedness"] for s in doc["samples"]] == [1, 1, 1]
+    # three packings cannot establish a handedness: the exact sign-flip test's smallest p is 2/8
+    assert doc["ensemble"]["p_value"] == 0.25 and not doc["ensemble"]["chiral"] and doc["model"] != "odd"
 
 
 @pytest.mark.parametrize("args, message", [
@@ -114,6 +124,13 @@ def test_ensemble_fit(tmp_path):
     (["{npz}", "--R", "nan"], "--R='nan' is not finite"),
     (["{npz}", "--R", "30"], "must be > r_out/2"),
     (["{npz}", "--r-out", "0.5"], "bin(s) with >= 10 particles"),
+    (["{npz}", "--r-min", "50", "--r-max", "40"], "--r-min=50 must be < --r-max=40"),
+    (["{npz}", "--r-min", "80"], "--r-min=80.0 must be < --r-max="),
+    (["{npz}", "--r-max", "90"], "--r-max=90.0 must be <= r_out=75.0"),
+    (["{npz}", "--r-min", "73", "--bins", "3"], "odd.npz: 3 bins; need at least 4"),
+    (["{npz}", "--r-min", "73.5", "--bins", "40"],
+     "bin(s) with >= 10 particles (15000 particles inside r_out=75.0); need at least 2 in [--r-min=73.5"),
+    (["{npz}", "--null-replicates", "-1"], "--null-replicates=-1 must be >= 0"),
 ])
 def test_fit_bad_input(odd_npz, tmp_path, args, message):
     args = [a.replace("{npz}", str(odd_npz[0])) for a in args]
@@ -131,10 +148,12 @@ def test_simulate_then_fit_end_to_end(tmp_path):
     out = run_cli("simulate", "--N", "300", "--pressure", "0.05", "--R-ratio", "6", "--seed", "2", "--out", str(run),
                   "--quiet")
     assert out.returncode == 0, out.stderr
-    out = run_cli("fit", str(run), "--bins", "8", "--json")
+    out = run_cli("fit", str(run), "--bins", "8", "--json", "--null-replicates", "19")
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
     saved = np.load(run)
-    assert doc["model"] in ("odd", "elastic") and doc["n_particles"] == 300
+    assert doc["model"] in ("odd", "even", "elastic") and doc["n_particles"] == 300
+    assert doc["samples"][0]["grain_diameter"] == pytest.approx(2 * float(saved["radii_before"].mean()))
+    assert "screening_length_grains" in doc["odd"]["params"]
     assert doc["R"] == float(saved["R"]) and doc["r_out"] == float(saved["r_out"])
     assert 4 <= doc["n_bins"] <= 8 and doc["elastic"]["converged"] is True  # sparse central bins drop

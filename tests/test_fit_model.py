@@ -44,4 +44,5 @@ def test_bad_samples(kwargs, message):
     r = np.linspace(1.0, 70.0, m)
     d_r = np.full(m, np.nan) if kwargs.get("nan") else np.zeros(m)
     with pytest.raises(ValueError, match=message):
-        fit_samples([Sample(r, d_r, np.zeros(m), np.full(m, kwargs.get("sigma", 1.0)), np.ones(m))], R=R, r_out=RO)
+        fit_samples([Sample(r, d_r, np.zeros(m), np.full(m, kwargs.get("sigma", 1.0)), np.ones(m))], R=R, r_out=RO,
+                    null_replicates=0)

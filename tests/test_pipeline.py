@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from oddgrowth.analysis.displacement_data import DisplacementData
+from oddgrowth.analysis.fitting import Sample, fit_samples
 from oddgrowth.analysis.pipeline import MissingSceneError, fit_datasets, profile_data, scene_of
 from oddgrowth.analysis.synthetic import synthetic_particles
 
@@ -28,25 +29,58 @@ def test_scene_from_file_or_options_or_error():
         scene_of(data, R=30.0)
 
 
-def test_ensemble_must_share_the_scene():
+def test_ensembles_across_scenes_keep_each_scene():
+    """Each sample its own R, r_out, centre; shared nu recovered; no refusal for different scenes."""
     rng = np.random.default_rng(1)
-    a = synthetic_particles(kappa=0.0, theta=0.0, nu=0.1, n=3000, rng=rng)
-    b = synthetic_particles(kappa=0.0, theta=0.0, nu=0.1, n=3000, rng=rng, R=500.0, source="other")
-    with pytest.raises(ValueError, match=r"other: R=500.0, r_out=75.0 differ from the first input"):
-        fit_datasets([a, b], bootstrap=0)
+    a = synthetic_particles(kappa=0.0, theta=0.0, nu=0.3, n=6000, rng=rng)
+    b = synthetic_particles(kappa=0.0, theta=0.0, nu=0.3, n=6000, rng=rng, R=500.0, r_out=75.04, center=(2.0, 1.0),
+                            source="other")
+    fit = fit_datasets([a, b], bootstrap=0, null_replicates=0, refits=0)
+    doc = fit.to_dict()
+    assert [s["R"] for s in doc["samples"]] == [450.0, 500.0] and doc["samples"][1]["r_out"] == 75.04
+    assert doc["samples"][1]["center"] == [2.0, 1.0]
+    e = fit.joint.elastic
+    assert e.params["nu"] == pytest.approx(0.3, abs=4 * e.stderr["nu"])
+
+
+def test_samples_that_cannot_be_one_material_are_refused():
+    """Grain size known for one sample but not another: no common unit for kappa."""
+    r = np.linspace(5.0, 70.0, 10)
+    ones = np.ones(10)
+    with_grain = Sample(r, ones, ones, ones, ones, name="npz", R=450.0, r_out=75.0, grain_diameter=1.1)
+    without = Sample(r, ones, ones, ones, ones, name="csv", R=450.0, r_out=75.0)
+    with pytest.raises(ValueError, match="cannot be compared as one material: the grain size is known for npz but"):
+        fit_samples([with_grain, without], null_replicates=0)
+
+
+def test_radial_range_default_leaves_out_the_wall_layer():
+    data = synthetic_particles(kappa=0.0, theta=0.0, nu=0.1, n=3000, rng=np.random.default_rng(6))
+    p = profile_data(data, r_out=75.0, center=(0.0, 0.0), bins=10, bootstrap=0)
+    spacing = 75.0 * math.sqrt(math.pi / 3000)  # no radii in synthetic data: the mean grain spacing
+    assert p.r_max == pytest.approx(75.0 - spacing) and p.profile.edges[-1, 1] == pytest.approx(p.r_max)
+    q = profile_data(data, r_out=75.0, center=(0.0, 0.0), bins=10, bootstrap=0, r_min=20.0, r_max=60.0)
+    assert q.profile.edges[0, 0] == 20.0 and q.profile.edges[-1, 1] == 60.0 and q.profile.r.min() >= 20.0
+    with pytest.raises(ValueError, match=r"r_min=60.0 must be < r_max=20.0"):
+        profile_data(data, r_out=75.0, center=(0.0, 0.0), r_min=60.0, r_max=20.0)
+    with pytest.raises(ValueError, match=r"r_max=80.0 must be <= r_out=75.0"):
+        profile_data(data, r_out=75.0, center=(0.0, 0.0), r_max=80.0)
 
 
 def test_particles_outside_are_counted_and_result_serialises():
     rng = np.random.default_rng(2)
     data = synthetic_particles(kappa=0.026, theta=math.pi / 6, nu=0.35, n=6000, rng=rng)
-    fit = fit_datasets([data], r_out=70.0, bootstrap=50)
+    fit = fit_datasets([data], r_out=70.0, bootstrap=50, null_replicates=5)
     doc = json.loads(json.dumps(fit.to_dict()))
     assert any("beyond r_out=70 dropped" in w for w in doc["warnings"])
     for key in ("model", "odd", "elastic", "n_particles", "n_bins", "warnings"):
         assert key in doc
-    for key in ("kappa", "theta", "nu", "stderr", "chi2_dof", "aic", "bic", "converged"):
-        assert key in doc["odd"]
-    assert set(doc["elastic"]["stderr"]) == {"nu"}
+    for name in ("elastic", "even", "odd"):  # the same fields in every model block
+        for key in ("params", "stderr", "chi2", "chi2_dof", "aic", "bic", "converged", "warnings", "error_method"):
+            assert key in doc[name], (name, key)
+    for key in ("kappa", "theta", "kappa_r_out2", "screening_length"):
+        assert key in doc["odd"]["params"] and key in doc["odd"]["stderr"]
+    assert doc["model"] in ("elastic", "even", "odd") and 0 < doc["chirality"]["p_value"] <= 1
+    assert set(doc["elastic"]["stderr"]) == {"nu"} and doc["odd"]["branches"][0]["chi2"] == doc["odd"]["chi2"]
     assert doc["n_particles"] < 6000 and doc["sigma_method"].startswith("sector bootstrap")
 
 
@@ -60,5 +94,5 @@ def test_bootstrap_errors_never_below_naive():
 
 def test_naive_errors_are_flagged():
     data = synthetic_particles(kappa=0.0, theta=0.0, nu=0.1, n=3000, rng=np.random.default_rng(5))
-    fit = fit_datasets([data], bootstrap=0)
+    fit = fit_datasets([data], bootstrap=0, null_replicates=0)
     assert any("errors are naive" in w for w in fit.warnings)

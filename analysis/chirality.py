@@ -1,0 +1,65 @@
+r"""Is the response chiral?  The odd model against the even one, with a test that respects correlated swirls.
+
+Statistic: the likelihood ratio ``Lambda = chi2_even - chi2_odd >= 0`` (both global fits; odd has one
+parameter more, ``kappa_o``).  Its null distribution is *not* chi2(1): the bin errors come from a
+sector bootstrap that captures only part of the correlated (swirl) scatter, and the models are only
+approximately right.  So ``Lambda`` is calibrated by a bootstrap *under the null*: each replicate is
+the even fit plus the deviation of one sector-bootstrap replicate of the profile from the profile,
+``y* = m_even + (y_b - y)``.  The replicates keep the sector-to-sector (swirl) correlations of the data
+and have no mean tangential displacement, i.e. are achiral; both models are refitted globally on each
+(grid scan + local fits, the same search as for the data) and
+``p = (1 + #{Lambda* >= Lambda}) / (1 + B)``.
+
+Without replicates (a bare :class:`~oddgrowth.analysis.fit_model.Sample`) the null replicates are
+parametric (independent Gaussian errors of the given sigma), and with ``null_replicates = 0`` the
+reference is chi2(1) after dividing ``Lambda`` by ``max(1, chi2_odd/dof)``; the ``test`` field says
+which was used.  Chirality is claimed for ``p <`` :data:`ALPHA`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import stats
+
+from .defaults import N_NULL
+from .fit_model import Problem
+from .fit_models import search_even, search_odd
+from .fit_search import EvenScan, OddScan
+
+__all__ = ["ALPHA", "N_NULL", "chirality_test"]
+
+#: Significance level of every chirality claim.
+ALPHA = 0.05
+#: Branches polished per null replicate (plus the replicate's even optimum as a start).
+NULL_POLISH = 2
+
+
+def chirality_test(problem: Problem, even_scan: EvenScan, odd_scan: OddScan, *, even_x, even_chi2: float,
+                   odd_chi2: float, odd_dof: int, null_replicates: int = N_NULL, rng=None) -> dict:
+    """The test of the module docstring: ``{"statistic", "p_value", "test", "n_null", "chiral"}``."""
+    statistic = max(even_chi2 - odd_chi2, 0.0)
+    if null_replicates <= 0:
+        scale = max(1.0, odd_chi2 / odd_dof) if odd_dof > 0 else 1.0
+        p = float(stats.chi2.sf(statistic / scale, 1))
+        return {"statistic": statistic, "p_value": p, "n_null": 0, "chiral": bool(p < ALPHA),
+                "test": "likelihood ratio odd vs even, chi2(1) reference after scaling by max(1, chi2/dof) "
+                        "(uncalibrated: no null replicates)"}
+    if rng is None:
+        rng = np.random.default_rng(0)
+    m_even = problem.model(*even_x)
+    reps = problem.replicate_data()
+    if reps is not None:
+        null = m_even[None, :] + (reps[:null_replicates] - problem.y[None, :])
+        kind = "sector-bootstrap replicates under the null (even fit + replicate - data)"
+    else:
+        null = m_even[None, :] + rng.normal(size=(null_replicates, problem.n)) / problem.w[None, :]
+        kind = "parametric replicates under the null (even fit + independent Gaussian errors)"
+    found = []
+    for y in null:
+        x_e, c_e, _ = search_even(problem, even_scan, y, polish_branches=False)
+        _, c_o, _, _ = search_odd(problem, odd_scan, y, starts=[x_e], n_polish=NULL_POLISH)
+        found.append(max(c_e - min(c_o, c_e), 0.0))
+    values = np.array(found)
+    p = float((1 + np.count_nonzero(values >= statistic * (1 - 1e-12))) / (1 + values.size))
+    return {"statistic": statistic, "p_value": p, "n_null": int(values.size), "chiral": bool(p < ALPHA),
+            "test": f"likelihood ratio odd vs even, calibrated by {values.size} {kind}"}

@@ -1,0 +1,19 @@
+"""The analysis defaults the command line shows (importable without numpy or scipy, so ``--help`` stays fast).
+
+Each is used by the module named in its comment; that module documents it further.
+"""
+
+from __future__ import annotations
+
+__all__ = ["DEFAULT_BINS", "DEFAULT_BOOTSTRAP", "N_NULL", "N_REFITS"]
+
+#: Equal-width radial bins on ``[r_min, r_max]`` (``profiles``): ~300 grains per bin at N = 15000.
+DEFAULT_BINS = 50
+#: Sector-bootstrap replicates (``profiles``): the relative error of a standard deviation from ``n``
+#: replicates is ``1/sqrt(2(n - 1))``, 5 % at 200.
+DEFAULT_BOOTSTRAP = 200
+#: Null replicates calibrating the chirality test (``chirality``): p resolves 1/(B + 1) = 0.01.
+N_NULL = 99
+#: Bootstrap refits for errors next to a resonance (``fit_models``): the 16-84 % range from 50 refits
+#: is good to ~20 %.
+N_REFITS = 50

@@ -1,0 +1,246 @@
+"""The three nested models, from a search to a reported fit: ``elastic`` ⊂ ``even`` ⊂ ``odd``.
+
+``elastic``: ``nu`` (``kappa = 0``).  ``even``: ``kappa_e, nu`` (``theta`` = 0 or pi: dipole screening
+without chirality).  ``odd``: ``kappa_e, kappa_o, nu``.  Each is reported as a
+:class:`~oddgrowth.analysis.fit_results.ModelFit` with the same fields; the screening is given in
+absolute units (``kappa``, 1/length^2 of the first sample), as ``kappa r_out^2`` (of the first sample),
+as the screening length ``1/sqrt(kappa)`` and, when the grain size is known, in grain diameters.
+
+Errors: from the local curvature, ``cov = (J^T J)^+ max(1, chi2/dof)``, except next to a resonance
+(an eigenvalue within a relative :data:`~oddgrowth.analysis.branches.NEAR_RESONANCE_REL` of a zero of
+``J1``, or condition number above :data:`~oddgrowth.analysis.branches.NEAR_RESONANCE_CONDITION`), where
+the curvature says nothing: there the errors are percentiles of bootstrap refits (sector-bootstrap
+replicates of the profile, or parametric replicates when there are none), each a local fit from the
+optimum: ``stderr`` is half the 16-84 % range, ``intervals`` the 2.5-97.5 % range.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .branches import condition_of, near_resonance, pair_branch
+from .defaults import N_REFITS
+from .fit_model import Problem
+from .fit_results import ModelFit, covariance, information
+from .fit_search import (
+    KAPPA_HAT_MAX,
+    N_POLISH,
+    NU_BOUND,
+    POLISH_NFEV,
+    EvenScan,
+    OddScan,
+    eigenvalues,
+    even_params,
+    fit_elastic_params,
+    local_fit,
+)
+
+__all__ = ["AGREE_CHI2", "N_REFITS", "fit_elastic", "fit_even", "fit_odd", "search_even", "search_odd"]
+
+#: Starts whose final chi2 is within this (relative, at least absolute 1e-3) of the best agree with it.
+AGREE_CHI2 = 1e-3
+#: Evaluations per refit (a local fit from the optimum, on data that differ by one bootstrap draw).
+REFIT_NFEV = 30
+#: Warning text for an optimum next to a resonance.
+RESONANCE_WARNING = "next to a resonance: errors unreliable"
+
+
+def _nu_bound_warnings(name: str, nu: float) -> list[str]:
+    if nu >= NU_BOUND * (1 - 1e-6):
+        return [f"{name}: nu={nu:.6g} is at its upper bound +1"]
+    if nu <= -NU_BOUND * (1 - 1e-6):
+        return [f"{name}: nu={nu:.6g} is at its lower bound -1"]
+    return []
+
+
+def fit_elastic(problem: Problem) -> ModelFit:
+    """Closed-form weighted least squares for ``a = 1 + nu`` (``d_theta`` model is 0)."""
+    a, ff, f, y = fit_elastic_params(problem)
+    warnings = []
+    if not 0 < a < 2:
+        warnings.append(f"elastic: 1 + nu = {a:.4g} lies outside (0, 2); nu clipped to the bound")
+        a = min(max(a, 1 - NU_BOUND), 1 + NU_BOUND)
+        warnings += _nu_bound_warnings("elastic", a - 1)
+    chi2 = float(np.sum((a * f - y) ** 2))
+    dof = problem.n - 1
+    scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
+    aic, bic = information(chi2, 1, problem.n)
+    return ModelFit("elastic", {"nu": a - 1}, {"nu": math.sqrt(scale / ff)}, np.ones((1, 1)), chi2, dof, aic,
+                    bic, True, message="closed-form linear least squares", warnings=warnings,
+                    covariance=np.array([[scale / ff]]), covariance_names=("nu",))
+
+
+def search_even(problem: Problem, scan: EvenScan, y=None, *, polish_branches: bool = True):
+    """Best even-model point: ``(x, chi2, branches)``; every branch's grid best polished on ``X_a`` if asked."""
+    y = problem.y if y is None else y
+    found, (y_r, y_t) = scan.branches(y)
+    ranked = sorted(found.items(), key=lambda item: item[1][0])
+    branches = []
+    for rank, (label, (chi2, X, a, k)) in enumerate(ranked):
+        polish = polish_branches and rank < N_POLISH
+        if polish:
+            chi2, X, a = scan.polish(k, y_r, y_t)
+        branches.append({"branch": label, "x": even_params(X, a), "chi2": chi2, "polished": polish})
+    branches.sort(key=lambda b: b["chi2"])
+    best = branches[0]
+    target = problem if y is problem.y else problem.with_data(y)
+    x, chi2, _ = local_fit(target, best["x"], free=(0,))
+    # keep the local fit only if it improves and stays in the searched range (it may jump branches)
+    if not (chi2 <= best["chi2"] and abs(x[0]) <= KAPPA_HAT_MAX):
+        x, chi2 = best["x"], best["chi2"]
+    return x, chi2, branches
+
+
+def search_odd(problem: Problem, scan: OddScan, y=None, *, starts=(), n_polish: int = N_POLISH):
+    """Best odd-model point over all branches: ``(x, chi2, branches, runs)``.
+
+    The ``n_polish`` best branches of the grid scan and the given ``starts`` (the even and elastic optima)
+    start local fits; a branch's entry is replaced by a polished point that ends in it, if better.
+    """
+    y = problem.y if y is None else y
+    target = problem if y is problem.y else problem.with_data(y)
+    found = scan.branches(y)
+    branches = {label: {"branch": label, "x": x, "chi2": c, "polished": False} for label, (c, x) in found.items()}
+    ranked = sorted(branches.values(), key=lambda b: b["chi2"])[:n_polish]
+    runs = []
+    for x0 in [b["x"] for b in ranked] + [np.asarray(s, dtype=float) for s in starts]:
+        x, chi2, res = local_fit(target, x0)
+        runs.append((chi2, x, res))
+    best_chi2, best_x, best_res = min(runs, key=lambda r: r[0])
+    if not best_res.success:
+        x, chi2, res = local_fit(target, best_x, max_nfev=POLISH_NFEV)
+        runs.append((chi2, x, res))
+        if chi2 <= best_chi2:
+            best_chi2, best_x, best_res = chi2, x, res
+    for chi2, x, _ in runs:
+        label = pair_branch(*eigenvalues(*x))
+        entry = branches.get(label)
+        if entry is None or chi2 < entry["chi2"]:
+            branches[label] = {"branch": label, "x": x, "chi2": chi2, "polished": True}
+    return best_x, best_chi2, sorted(branches.values(), key=lambda b: b["chi2"]), (runs, best_res)
+
+
+def _screening_params(problem: Problem, ke: float, ko: float, cov3: np.ndarray) -> tuple[dict, dict]:
+    """Derived screening quantities and their errors from ``(ke, ko)`` hat values and their 2x2 covariance."""
+    r2 = problem.r_out**2
+    kh = math.hypot(ke, ko)
+    theta = math.atan2(ko, ke)
+    theta = math.pi if theta == -math.pi else theta
+    if kh > 0:
+        g = np.array([ke / kh, ko / kh])
+        sd_kh = math.sqrt(max(float(g @ cov3 @ g), 0.0))
+        gt = np.array([-ko / kh**2, ke / kh**2])
+        sd_theta = math.sqrt(max(float(gt @ cov3 @ gt), 0.0))
+    else:
+        sd_kh, sd_theta = math.sqrt(max(cov3[0, 0] + cov3[1, 1], 0.0)), math.inf
+    kappa = kh / r2
+    params = {"kappa": kappa, "theta": theta, "kappa_e": ke / r2, "kappa_o": ko / r2, "kappa_r_out2": kh}
+    stderr = {"kappa": sd_kh / r2, "theta": sd_theta, "kappa_e": math.sqrt(max(cov3[0, 0], 0)) / r2,
+              "kappa_o": math.sqrt(max(cov3[1, 1], 0)) / r2, "kappa_r_out2": sd_kh}
+    length = 1 / math.sqrt(kappa) if kappa > 0 else math.inf
+    params["screening_length"] = length
+    stderr["screening_length"] = length * (sd_kh / kh) / 2 if kh > 0 else math.inf
+    d = problem.grain_diameter
+    if problem.grain_units and d:
+        params["kappa_grain"] = kappa * d * d
+        stderr["kappa_grain"] = stderr["kappa"] * d * d
+        params["screening_length_grains"] = length / d
+        stderr["screening_length_grains"] = stderr["screening_length"] / d
+    return params, stderr
+
+
+def _report(problem: Problem, name: str, x: np.ndarray, chi2: float, free: tuple, *, converged: bool,
+            message: str, n_starts: int, n_agree: int, branches: list, refits: int, rng, extra_warnings=()):
+    """Assemble a :class:`ModelFit`: curvature or refit errors, units, warnings, branches."""
+    k = len(free) + 1
+    dof = problem.n - k
+    J = problem.residual_jacobian(x)[:, [*free, 2]]
+    cov, sd, corr = covariance(J, chi2, dof)
+    cov3 = np.zeros((2, 2))
+    for a, fa in enumerate(free):
+        for b, fb in enumerate(free):
+            cov3[fa, fb] = cov[a, b]
+    warnings = list(extra_warnings)
+    if name == "even":  # only X_a = kappa_e (1 - nu)/2 enters d_r; the tangential eigenvalue is not excited
+        X = [float(x[0]) * (1 - float(x[2])) / 2 * sc for sc in set(problem.scales)]
+        condition = max(condition_of(v) for v in X)
+    else:
+        X = [v * sc for v in eigenvalues(*x) for sc in set(problem.scales)]
+        condition = problem.condition(x)
+    resonant = near_resonance(X, condition)
+    if resonant:
+        warnings.append(f"{name}: {RESONANCE_WARNING} (condition {condition:.3g})")
+    warnings += _nu_bound_warnings(name, float(x[2]))
+    params, stderr = _screening_params(problem, float(x[0]), float(x[1]), cov3)
+    params["nu"], stderr["nu"] = float(x[2]), float(sd[-1])
+    if math.hypot(x[0], x[1]) > KAPPA_HAT_MAX * (1 + 1e-9):
+        warnings.append(f"{name}: kappa r_out^2 = {math.hypot(x[0], x[1]):.4g} is beyond the searched range "
+                        f"{KAPPA_HAT_MAX:g}")
+    if name == "odd" and params["kappa_r_out2"] < 2 * stderr["kappa_r_out2"]:
+        warnings.append(f"odd: kappa r_out^2 = {params['kappa_r_out2']:.3g} is within 2 standard errors of 0; "
+                        "theta is poorly determined (use kappa_e, kappa_o and their errors)")
+    if not converged:
+        warnings.append(f"{name}: the optimiser did not converge ({message})")
+    error_method = "curvature: (J^T J)^+ max(1, chi2/dof)"
+    intervals: dict = {}
+    if resonant and refits > 0:
+        samples = _refit(problem, x, free, refits, rng)
+        if samples:
+            error_method = f"bootstrap refits ({len(samples)}, percentiles)"
+            for key in params:
+                values = np.array([s[key] for s in samples if math.isfinite(s[key])])
+                if values.size >= 2:
+                    lo, hi = np.percentile(values, [16, 84])
+                    stderr[key] = float(hi - lo) / 2
+                    intervals[key] = [float(v) for v in np.percentile(values, [2.5, 97.5])]
+    aic, bic = information(chi2, k, problem.n)
+    names = {0: "kappa_e", 1: "kappa_o"}
+    cov_names = (*[names[f] for f in free], "nu")
+    r2 = problem.r_out**2
+    unit = np.array([1 / r2 if f in (0, 1) else 1.0 for f in [*free, 2]])
+    listed = []
+    for b in branches:
+        bp, _ = _screening_params(problem, float(b["x"][0]), float(b["x"][1]), np.zeros((2, 2)))
+        bp["nu"] = float(b["x"][2])
+        keep = ("kappa_e", "nu", "kappa_r_out2") if name == "even" else ("kappa_e", "kappa_o", "nu", "kappa",
+                                                                           "theta", "kappa_r_out2")
+        listed.append({"branch": b["branch"], "params": {key: bp[key] for key in keep}, "chi2": float(b["chi2"]),
+                       "polished": bool(b["polished"])})
+    return ModelFit(name, params, stderr, corr, chi2, dof, aic, bic, converged, n_starts=n_starts,
+                    n_agree=n_agree, message=message, warnings=warnings, covariance=cov * np.outer(unit, unit),
+                    covariance_names=cov_names, branches=listed, error_method=error_method, intervals=intervals,
+                    condition=condition)
+
+
+def _refit(problem: Problem, x, free, refits: int, rng):
+    """Derived parameters of local refits from ``x`` on bootstrap replicates of the data."""
+    data = problem.replicate_data()
+    if data is None:
+        model = problem.model(*x)
+        data = model[None, :] + rng.normal(size=(refits, problem.n)) / problem.w[None, :]
+    out = []
+    for y in data[:refits]:
+        xb, _, _ = local_fit(problem.with_data(y), x, free=free, max_nfev=REFIT_NFEV)
+        params, _ = _screening_params(problem, float(xb[0]), float(xb[1]), np.zeros((2, 2)))
+        params["nu"] = float(xb[2])
+        out.append(params)
+    return out
+
+
+def fit_even(problem: Problem, scan: EvenScan, *, refits: int = N_REFITS, rng=None) -> tuple[ModelFit, np.ndarray]:
+    """The even model (``kappa_o = 0``): global over its branches; ``(fit, x)``."""
+    x, chi2, branches = search_even(problem, scan)
+    fit = _report(problem, "even", x, chi2, (0,), converged=True, message="profile scan + Brent + LM",
+                  n_starts=len(branches), n_agree=1, branches=branches, refits=refits, rng=rng)
+    return fit, x
+
+
+def fit_odd(problem: Problem, scan: OddScan, *, starts=(), refits: int = N_REFITS, rng=None) -> ModelFit:
+    """The odd model: global over its branches, polished from the best branches and ``starts``."""
+    x, chi2, branches, (runs, best) = search_odd(problem, scan, starts=starts)
+    n_agree = sum(c <= chi2 + AGREE_CHI2 * max(1.0, chi2) for c, _, _ in runs)
+    return _report(problem, "odd", x, chi2, (0, 1), converged=bool(best.success and best.status > 0),
+                   message=str(best.message), n_starts=len(runs), n_agree=int(n_agree), branches=branches,
+                   refits=refits, rng=rng)

@@ -1,0 +1,76 @@
+"""Model-free handedness: a mirror image flips it exactly; sample + mirror is never chiral; the ensemble test."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from oddgrowth.analysis.displacement_data import DisplacementData
+from oddgrowth.analysis.handedness import ensemble_test
+from oddgrowth.analysis.pipeline import fit_datasets, model_curves, profile_data
+from oddgrowth.analysis.readers import read_displacements
+from oddgrowth.analysis.synthetic import synthetic_particles
+
+FITS = Path(__file__).resolve().parent / "data" / "fits"
+
+
+def mirror(data: DisplacementData) -> DisplacementData:
+    """Flip y in both position arrays (and the centre): the mirror-image packing."""
+    flip = np.array([1.0, -1.0])
+    return DisplacementData(f"{data.source} (mirror)", data.positions_before * flip, data.positions_after * flip,
+                            center=None if data.center is None else data.center * flip, r_out=data.r_out, R=data.R,
+                            meta=dict(data.meta))
+
+
+@pytest.fixture(scope="module")
+def md():
+    return read_displacements(str(FITS / "md_P2_R6_s1.npz"))
+
+
+def test_mirror_flips_d_theta_and_handedness_exactly(md):
+    chiral = synthetic_particles(kappa=0.026, theta=math.pi / 6, nu=0.35, n=6000, rng=np.random.default_rng(0))
+    for data in (md, chiral):
+        a = profile_data(data, r_out=data.r_out, center=data.center, bootstrap=0)
+        b = profile_data(mirror(data), r_out=data.r_out, center=-data.center * np.array([-1, 1]), bootstrap=0)
+        np.testing.assert_array_equal(b.profile.d_theta, -a.profile.d_theta)
+        np.testing.assert_array_equal(b.profile.d_r, a.profile.d_r)
+        assert b.tangential["amplitude"] == -a.tangential["amplitude"]
+        assert b.tangential["stderr"] == a.tangential["stderr"]
+        assert b.tangential["handedness"] == -a.tangential["handedness"]
+    t = profile_data(chiral, r_out=75.0, center=(0.0, 0.0), bootstrap=0).tangential
+    assert t["handedness"] == 1 and t["amplitude"] > 10 * t["stderr"]
+
+
+def test_mirror_flips_the_fitted_tangential_response():
+    data = synthetic_particles(kappa=0.026, theta=math.pi / 6, nu=0.35, n=6000, rng=np.random.default_rng(1))
+    kw = dict(bootstrap=0, null_replicates=0, refits=0)
+    a, b = fit_datasets([data], **kw), fit_datasets([mirror(data)], **kw)
+    assert b.joint.odd.params["kappa_o"] == pytest.approx(-a.joint.odd.params["kappa_o"], rel=1e-6)
+    ta, tb = model_curves(a)["odd"][1], model_curves(b)["odd"][1]
+    np.testing.assert_allclose(tb, -ta, rtol=1e-5, atol=1e-9 * np.max(np.abs(ta)))
+
+
+@pytest.mark.parametrize("which", ["md", "chiral synthetic"])
+def test_sample_plus_mirror_is_never_chiral_or_odd(md, which):
+    data = md if which == "md" else synthetic_particles(kappa=0.026, theta=math.pi / 6, nu=0.35, n=6000,
+                                                         rng=np.random.default_rng(2))
+    fit = fit_datasets([data, mirror(data)], bootstrap=50, null_replicates=0, refits=0, per_sample=False)
+    ens = fit.ensemble
+    assert ens["p_value"] == 1.0 and not ens["chiral"] and ens["mean_amplitude"] == 0.0
+    assert not fit.joint.chirality["chiral"] and fit.joint.model != "odd"
+    assert ens["n_plus"] == ens["n_minus"]
+
+
+def test_ensemble_test_is_exact_and_valid_for_few_samples():
+    rng = np.random.default_rng(3)
+    # under the null (symmetric amplitudes) the rejection rate at 5 % is at most 5 %, for 3 samples and for 30
+    for n in (3, 8, 30):
+        rejections = np.mean([ensemble_test(rng.choice([-1.0, 1.0], n) * rng.lognormal(0, 1, n), [0] * n,
+                                            seed=k)["chiral"] for k in range(60 if n == 30 else 300)])
+        assert rejections <= 0.05 + 3 * math.sqrt(0.05 * 0.95 / 300), (n, rejections)
+    assert ensemble_test([1.0, 1.2, 0.8], [1, 1, 1])["p_value"] == 0.25  # 3 agreeing samples prove nothing
+    strong = ensemble_test(1.0 + 0.1 * rng.normal(size=30), [1] * 30)
+    assert strong["chiral"] and strong["p_value"] < 1e-3 and strong["n_plus"] == 30
