@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _report import machine_line, write_section  # noqa: E402
+from _report import machine_line, write_section
 
 CHILD = r"""
 import json, time
@@ -28,7 +28,8 @@ for name, derive in report.STEPS.items():
     t = time.perf_counter(); step = derive(); out[name] = time.perf_counter() - t
     steps.append(step)
 rep = report.Report(tuple(steps), 0.0)
-t = time.perf_counter(); report.to_json(rep); report.errata_markdown(rep); out["report (json + errata)"] = time.perf_counter() - t
+t = time.perf_counter(); report.to_json(rep); report.errata_markdown(rep)
+out["report (json + errata)"] = time.perf_counter() - t
 t = time.perf_counter(); codegen.render(); out["codegen render (warm caches)"] = time.perf_counter() - t
 out["checks"] = len(rep.checks); out["passed"] = rep.passed
 print(json.dumps(out))
@@ -45,7 +46,8 @@ def main(argv=None) -> int:
         runs.append(json.loads(out.stdout))
         cli = subprocess.run(
             [sys.executable, "-c", "import time,subprocess,sys; t=time.perf_counter(); "
-             "r=subprocess.run([sys.executable,'-m','oddgrowth','derive'],capture_output=True); print(time.perf_counter()-t, r.returncode)"],
+             "r=subprocess.run([sys.executable,'-m','oddgrowth','derive'],capture_output=True); "
+             "print(time.perf_counter()-t, r.returncode)"],
             capture_output=True, text=True, check=True,
         )
         wall, rc = cli.stdout.split()
@@ -65,7 +67,8 @@ def main(argv=None) -> int:
         vals = [r[k] for r in runs]
         lines.append(f"| {k} | {statistics.median(vals):.2f} | {min(vals):.2f} | {max(vals):.2f} |")
     w = [x for x, _ in walls]
-    lines.append(f"| **`oddgrowth derive` wall clock (process start to exit)** | {statistics.median(w):.2f} | {min(w):.2f} | {max(w):.2f} |")
+    lines.append(f"| **`oddgrowth derive` wall clock (process start to exit)** | {statistics.median(w):.2f} | "
+                 f"{min(w):.2f} | {max(w):.2f} |")
     lines.append("")
     lines.append(f"Exit status of `oddgrowth derive`: {sorted({rc for _, rc in walls})}.")
     text = "\n".join(lines)

@@ -22,11 +22,11 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _report import machine_line, write_section  # noqa: E402
+from _report import machine_line, write_section
 
-from oddgrowth.numerics.bessel_solution import solve  # noqa: E402
-from oddgrowth.numerics.paper_formula import paper_formula  # noqa: E402
-from oddgrowth.theory.errors import ResonanceError  # noqa: E402
+from oddgrowth.numerics.bessel_solution import solve
+from oddgrowth.numerics.paper_formula import paper_formula
+from oddgrowth.theory.errors import ResonanceError
 
 N_POINTS = 100_000
 REPEATS = 21

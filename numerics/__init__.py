@@ -1,6 +1,9 @@
-"""Fast, stable numerics: the Bessel solution (one module per branch), the paper's formula, the mpmath oracle, MD.
+"""Fast, stable numerics: closed forms of both walls (one module per branch), the exact source, oracles, MD.
 
-Importing this package never imports sympy (derivations only); it imports the model from ``oddgrowth.theory``.
+``bessel_solution`` is the public entry (``solve``, ``displacement``: ``wall=``, ``source=``, ``tol=``, ``scene=``);
+the clamped wall's branches live in ``regimes``/``series_branch``/``bessel_branch``/``confluent``/``modal``, the
+sliding wall in ``sliding``, the exact source in ``exact_source`` + ``chebyshev``; ``reference``/``reference_walls``
+are the mpmath oracles.  Importing this package never imports sympy; it imports the model from ``oddgrowth.theory``.
 """
 
 from .bessel_solution import Solution, displacement, eigenvalues, solve

@@ -50,8 +50,8 @@ def j0_over_j1(u: np.ndarray, Z: complex):
 
 
 def h_bessel(u: np.ndarray, X: complex) -> np.ndarray:
-    """``H(X) = (Psi - u)/X`` from the Bessel ratio (``|X| > SERIES_RADIUS``)."""
-    return (psi(u, oriented_sqrt(X)) - u) / X
+    """``H(X) = (Psi - u)/X`` from the Bessel ratio (``|X| > SERIES_RADIUS``); real arithmetic for real ``X``."""
+    return (psi(u, oriented_sqrt(X)) - u) / (X.real if X.imag == 0.0 else X)
 
 
 def h_and_dh(u: np.ndarray, X: complex):

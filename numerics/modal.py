@@ -52,7 +52,7 @@ def modal_coefficients(u: np.ndarray, trace_hat: float, det_hat: float, disc_hat
         beta = confluent_divided_difference(u, sp.mean, sp.delta, sp.pair)
     else:
         # (H1 - conj H1) / (X1 - conj X1) = Im H1 / Im X1
-        beta = H1.imag / sp.X1.imag if sp.pair else (H1 - H2) / sp.delta
+        beta = H1.imag / sp.X1.imag if sp.pair else (H1 - H2) / sp.delta.real  # real pair: real split
     return np.real(alpha), np.real(beta), sp.regime, conditions
 
 

@@ -119,6 +119,8 @@ def _scaled_values(u: np.ndarray, X: complex, sigma: float, derivative: bool = F
                 val = bessel(n, zu) * grow_u / zu**n
         return np.where(u == 0.0, limit[n] * grow_u, val)
 
+    if X.imag == 0.0:  # real arithmetic on the arrays for real eigenvalues
+        X = X.real
     G = 2.0 * f(1)
     E = (2.0 * fu(1) - G) / X
     if not derivative:
@@ -187,14 +189,18 @@ def _profile_values(u, k_e, k_o, nu):
         regime = "bessel"
         y1, y2 = abs(oriented_sqrt(X1).imag), abs(oriented_sqrt(X2).imag)
         G1, k1, E1 = _scaled_values(u, X1, y1)
-        if pair:
-            G2, k2, E2 = np.conj(G1), np.conj(k1), np.conj(E1)
+        if pair:  # X2 = conj X1: the combinations are real and imaginary parts
+            omega_W, beta_W = (G1 * k1.conjugate()).real, (G1 * k1.conjugate()).imag / X1.imag
+            ek = E1 * k1.conjugate()
+            omega_P, beta_P = ek.real, ek.imag / X1.imag
         else:
             G2, k2, E2 = _scaled_values(u, X2, y2)
-        omega_W = np.real(G1 * k2 + G2 * k1) / 2.0
-        beta_W = np.real((G1 * k2 - G2 * k1) / delta)
-        omega_P = np.real(E1 * k2 + E2 * k1) / 2.0
-        beta_P = np.real((E1 * k2 - E2 * k1) / delta)
+            G1, k1, G2, k2 = (complex(v).real for v in (G1, k1, G2, k2))
+            split = delta.real
+            omega_W = (G1 * k2 + G2 * k1) / 2.0
+            beta_W = (G1 * k2 - G2 * k1) / split
+            omega_P = (E1 * k2 + E2 * k1) / 2.0
+            beta_P = (E1 * k2 - E2 * k1) / split
     n_rr = -(1.0 + nu) * k_e / 4.0
     Delta = (omega_W - mean * beta_W) * k_e + beta_W * det
     with np.errstate(divide="ignore", invalid="ignore"):
