@@ -103,7 +103,7 @@ CSV_FIELDS = (
     "model", "odd_kappa", "odd_kappa_stderr", "odd_theta", "odd_theta_stderr", "odd_nu", "odd_nu_stderr",
     "odd_kappa_r_out2", "odd_chi2_dof", "odd_converged", "even_kappa", "even_nu", "even_chi2_dof",
     "elastic_nu", "elastic_nu_stderr", "elastic_chi2_dof", "tangential_amplitude", "tangential_stderr",
-    "handedness", "tangential_source", "fit_warnings",
+    "handedness", "tangential_source", "odd_vs_even_p", "fit_warnings",
 )
 
 
@@ -349,9 +349,10 @@ def fit_summary(doc: dict) -> dict:
     """What a sweep needs from an ``oddgrowth fit --json`` document, in either of its formats.
 
     Reads the blocks ``elastic``, ``odd`` and (newer format) ``even``; ``samples[i].tangential``
-    (newer) and ``ensemble`` (``chiral``/``p_value`` newer, ``supports_nonzero_theta``/``sign_test_p``
-    older; the older ensemble's signs are those of the fitted ``kappa_o``, so they are marked
-    ``"model-based"``).  Missing pieces are ``None``.
+    and ``chirality`` (newer: the odd-versus-even test of the joint fit); ``ensemble``
+    (``chiral``/``p_value`` newer, ``supports_nonzero_theta``/``sign_test_p`` older; the older
+    ensemble's signs are those of the fitted ``kappa_o``, so they are marked ``"model-based"``).
+    Missing pieces are ``None``.
 
     Examples
     --------
@@ -381,9 +382,13 @@ def fit_summary(doc: dict) -> dict:
                    "test": "sign test on sign(kappa_o)", "n_plus": ensemble.get("n_positive"),
                    "n_minus": ensemble.get("n_negative"), "n_zero": ensemble.get("n_unsigned"),
                    "basis": "model-based"}
+    chirality = doc.get("chirality")
+    odd_vs_even = ({"p_value": chirality.get("p_value"), "chiral": chirality.get("chiral"),
+                    "test": chirality.get("test")} if isinstance(chirality, dict) else None)
     return {"model": doc.get("model"), "elastic": _block(doc, "elastic"), "even": _block(doc, "even"),
             "odd": _block(doc, "odd"), "r_out": doc.get("r_out"), "R": doc.get("R"),
-            "warnings": list(doc.get("warnings", [])), "tangential": tangential, "ensemble": ens}
+            "warnings": list(doc.get("warnings", [])), "tangential": tangential, "ensemble": ens,
+            "odd_vs_even": odd_vs_even}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -589,6 +594,9 @@ def _row(run: RunSpec, status: str, error: str, initial_from: str, values: dict 
                R_ratio=run.R_ratio, growth_exponent=run.growth_exponent, engine=run.engine or "",
                initial_from=initial_from)
     if values:
+        initial = values.get("initial_file")
+        if initial:  # what the file says it started from (a run resumed from an older sweep may differ)
+            row["initial_from"] = os.path.splitext(os.path.basename(str(initial)))[0]
         for key in ("r_out", "R", "pressure_before", "pressure_after", "packing_fraction_before",
                     "packing_fraction_after", "area_ratio", "max_force_after"):
             row[key] = values.get(key)
@@ -617,6 +625,8 @@ def _row(run: RunSpec, status: str, error: str, initial_from: str, values: dict 
         if el:
             row.update(elastic_nu=el["params"].get("nu"), elastic_nu_stderr=el["stderr"].get("nu"),
                        elastic_chi2_dof=el["chi2_dof"])
+        if fit.get("odd_vs_even"):
+            row["odd_vs_even_p"] = fit["odd_vs_even"]["p_value"]
         t = fit["tangential"][0] if fit["tangential"] else None
         if t and t.get("amplitude") is not None:
             row.update(tangential_amplitude=t["amplitude"], tangential_stderr=t["stderr"],
@@ -746,9 +756,6 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, sh
                              argv_if_after_failed=full))
         else:
             jobs.append(_Job(r.name, full, log_path))
-    for r in runs:  # a finished run started from another's packing says so
-        if r.name in done and share_packings and source[r.packing_key] is not r:
-            initial_from[r.name] = source[r.packing_key].name
     _run_jobs(jobs, workers=workers, python=python, log=log, label="sweep simulate",
               progress_interval=progress_interval, env=env)
     errors = {j.name: j.error for j in jobs if j.returncode != 0}
@@ -812,8 +819,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, sh
         values = _run_values(path[r.name])
         fit_doc = _read_cached(os.path.join(fits_dir, f"{r.name}.fit.json"))
         fit = fit_summary(fit_doc["document"]) if fit_doc.get("ok") else None
-        row = _row(r, "ok", "" if fit else f"fit failed: {fit_doc.get('error', '')}",
-                   initial_from.get(r.name, ""), values, fit)
+        row = _row(r, "ok", "" if fit else f"fit failed: {fit_doc.get('error', '')}", "", values, fit)
         row["fit_file"] = os.path.relpath(os.path.join(fits_dir, f"{r.name}.fit.json"), out)
         row["profile_file"] = os.path.relpath(os.path.join(fits_dir, f"{r.name}.profile.json"), out)
         row["run_file"] = os.path.relpath(path[r.name], out)
