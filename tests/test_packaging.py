@@ -55,3 +55,20 @@ def test_no_folder_in_the_repository_root_shadows_the_package():
     out = subprocess.run([sys.executable, "-c", "import oddgrowth.theory, oddgrowth.cli; print('ok')"],
                          capture_output=True, text=True, cwd=root, timeout=60)
     assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
+
+
+def test_every_source_package_is_declared_in_pyproject():
+    """An undeclared subpackage is silently missing from a regular (non-editable) install."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "pyproject.toml").read_text()  # (tomllib is 3.11+; the project supports 3.10)
+    packages = re.findall(r'^    "(oddgrowth[\w.]*)",$', text.split("packages = [", 1)[1].split("]", 1)[0], re.M)
+    block = text.split("[tool.setuptools.package-dir]", 1)[1].split("\n[", 1)[0]
+    declared = dict(re.findall(r'^"(oddgrowth[\w.]*)" = "([\w/]+)"$', block, re.M))
+    assert packages and sorted(declared) == sorted(packages)
+    folders = {str(p.parent.relative_to(root)) for p in root.glob("**/__init__.py")
+               if not {".venv", ".venv-editable", "build", "tests", "benchmarks", "notebooks"} & set(p.parts)
+               and not any(part.startswith(".") for part in p.relative_to(root).parts)}
+    assert folders == set(declared.values())
