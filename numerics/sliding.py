@@ -107,14 +107,14 @@ def _scaled_values(u: np.ndarray, X: complex, sigma: float, derivative: bool = F
     limit = {1: 0.5, 2: 0.125, 3: 1.0 / 48.0}
 
     def f(n):
+        if n == 1 and bessel is special.jv:  # the same function as fu(1): E_u(X) = 0 exactly at u = 1
+            return special.j1(z) / z * grow
         return bessel(n, z) * grow / z**n
 
     def fu(n):
         with np.errstate(invalid="ignore", divide="ignore"):
             if n == 1 and bessel is special.jv:  # the common case: one j1 call per point
-                val = special.j1(zu) / zu
-                if sigma:
-                    val = val * grow_u
+                val = special.j1(zu) / zu * grow_u
             else:
                 val = bessel(n, zu) * grow_u / zu**n
         return np.where(u == 0.0, limit[n] * grow_u, val)

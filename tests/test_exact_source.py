@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import oddgrowth
 from oddgrowth.numerics.exact_source import leading_order_error_bound
@@ -101,3 +103,40 @@ def test_resonance_of_the_leading_part_is_raised_for_the_exact_source_too():
     kappa = float(jn_zeros(1, 1)[0]) ** 2 / 75.0**2
     with pytest.raises(ResonanceError):
         oddgrowth.solve([30.0], kappa=kappa, theta=0.0, nu=0.35, R=450.0, r_out=75.0, source="exact")
+
+
+@settings(max_examples=15, deadline=None)
+@given(log_x=st.floats(-3, 3), theta=st.floats(-3.1, 3.1), nu=st.floats(-0.8, 0.8), R=st.floats(60.0, 600.0),
+       wall=st.sampled_from(["clamped", "sliding"]))
+def test_ode_residual_and_boundary_conditions(log_x, theta, nu, R, wall):
+    """Substitute back: D L1 v + Gamma v = lam phi'(r) e_r (finite differences, O(h^4)) and the wall's conditions."""
+    from oddgrowth.theory.growth import dphi_dr
+
+    kappa = 10.0**log_x / 75.0**2
+    r = np.linspace(20.0, 70.0, 6)
+    h = 0.05
+    try:
+        sols = [oddgrowth.solve(r + k * h, kappa=kappa, theta=theta, nu=nu, R=R, r_out=75.0, wall=wall,
+                                source="exact") for k in (-2, -1, 0, 1, 2)]
+    except ResonanceError:
+        return
+    lam = (1 + nu) / (1 - nu)
+    c, s = math.cos(theta), math.sin(theta)
+    v = [np.array([x.d_r, x.d_theta]) for x in sols]
+    d1 = (v[0] - 8 * v[1] + 8 * v[3] - v[4]) / (12 * h)
+    d2 = (-v[0] + 16 * v[1] - 30 * v[2] + 16 * v[3] - v[4]) / (12 * h * h)
+    L1 = d2 + d1 / r - v[2] / r**2
+    res_r = (1 + lam) * L1[0] + kappa * (c * v[2][0] - s * v[2][1]) - lam * dphi_dr(r, R, 75.0)
+    res_t = L1[1] + kappa * (s * v[2][0] + c * v[2][1])
+    scale = lam * 75.0 / R**2
+    assert np.max(np.abs(res_r)) <= 1e-5 * scale and np.max(np.abs(res_t)) <= 1e-5 * scale
+    hw = 2e-3  # one-sided O(hw^2) slope at the wall: truncation ~ hw^2 |omega|^3 |d| << the tolerance
+    wall_sol = oddgrowth.solve([75.0 - 2 * hw, 75.0 - hw, 75.0], kappa=kappa, theta=theta, nu=nu, R=R, r_out=75.0,
+                               wall=wall, source="exact")
+    assert wall_sol.d_r[-1] == 0.0
+    if wall == "clamped":
+        assert wall_sol.d_theta[-1] == 0.0
+    else:
+        d_t = wall_sol.d_theta
+        slope = (3 * d_t[2] - 4 * d_t[1] + d_t[0]) / (2 * hw)
+        assert abs(slope - d_t[2] / 75.0) <= 1e-6 * np.max(np.abs(d_t)) / 75.0 + 1e-9 * scale
