@@ -44,7 +44,8 @@ def add_parser(subparsers) -> None:
         help="jam, grow and relax a packing of frictionless Hertzian disks; write an NPZ",
         description=__doc__.splitlines()[0],
     )
-    p.add_argument("--N", type=int, default=None, help="number of disks (>= 2; default: from --initial)")
+    p.add_argument("--N", type=int, default=None,
+                   help="number of disks (2 ... 2000000; paper 15000; default: from --initial)")
     p.add_argument("--pressure", type=float, default=None,
                    help="target contact-virial pressure (> 0; paper 0.005..2)")
     size = p.add_mutually_exclusive_group()
@@ -90,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
     import os
 
     from ..numerics.md import protocol
+    from ..numerics.md.checkpoint import default_checkpoint_path
     from ..numerics.md.initial import load_initial
     from ..numerics.md.parameters import SimulationParameters
     from ..numerics.md.result import RelaxationError
@@ -98,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     if args.initial is not None:
         if not os.path.exists(args.initial):
             raise OSError(f"--initial={args.initial!r} does not exist")
-        positions, _radii, _rc, _center = load_initial(args.initial)
+        positions, _radii, _rc, _center = load_initial(args.initial)  # errors name the file
         if n is None:
             n = positions.shape[0]
     if n is None:
@@ -130,6 +132,11 @@ def run(args: argparse.Namespace) -> int:
             summary = protocol.simulate(params, args.out, resume=args.resume, initial=args.initial,
                                         checkpoint_interval=args.checkpoint_interval,
                                         progress_interval=args.progress_interval)
+    except KeyboardInterrupt:
+        checkpoint = default_checkpoint_path(args.out)
+        kept = f"; checkpoint {checkpoint} kept: rerun with --resume" if os.path.exists(checkpoint) else ""
+        print(f"oddgrowth: interrupted{kept}", file=sys.stderr)
+        return 130
     except RelaxationError as exc:
         print(f"oddgrowth: error: not converged: {str(exc).splitlines()[0]} ({RESUME_HINT})", file=sys.stderr)
         if args.json:

@@ -25,7 +25,7 @@ def test_json_output_and_file(tmp_path, capsys):
 @pytest.mark.parametrize(
     "argv, match",
     [
-        (["--N", "1", "--pressure", "1"], "--N=1 must be an integer >= 2"),
+        (["--N", "1", "--pressure", "1"], "--N=1 must be an integer in [2, 2000000]"),
         (["--N", "10", "--pressure", "-1"], "--pressure=-1.0 must be > 0"),
         (["--N", "10", "--pressure", "1", "--f-tol", "0"], "--f-tol=0.0 must be > 0"),
         (["--N", "100", "--pressure", "1", "--R", "1"], "--R=1.0 must be > r_out/2"),
@@ -56,11 +56,88 @@ def test_missing_initial_file(tmp_path, capsys):
 
 
 def test_progress_lines_on_stderr(tmp_path, capsys):
-    code = main(["simulate", "--N", "40", "--pressure", "0.5", "--seed", "1", "--relax", "fire",
+    code = main(["simulate", "--N", "60", "--pressure", "0.5", "--seed", "1", "--relax", "fire",
                  "--out", str(tmp_path / "p.npz")])
     err = capsys.readouterr().err.splitlines()
     assert code == 0
     assert err and all(line.startswith("oddgrowth simulate: ") for line in err)
-    assert err[0].startswith("oddgrowth simulate: placed 40 disks")
+    assert err[0].startswith("oddgrowth simulate: placed 60 disks")
     assert any(line.startswith("oddgrowth simulate: compress: phi") for line in err)
     assert any(line.startswith("oddgrowth simulate: grow: R") for line in err)
+
+
+def _one_line_error(capsys, argv):
+    code = main(["simulate", *argv])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.count("\n") == 1 and err.startswith("oddgrowth: error:") and "Traceback" not in err
+    return err
+
+
+def test_damaged_initial_file_is_one_line_naming_it(tmp_path, capsys):
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"\x93NUMPY garbage" * 20)
+    err = _one_line_error(capsys, ["--initial", str(bad), "--out", str(tmp_path / "x.npz")])
+    assert f"--initial='{bad}'" in err and "allow_pickle" not in err
+
+
+def test_unplaceable_initial_packing_fraction(tmp_path, capsys):
+    err = _one_line_error(capsys, ["--N", "60", "--pressure", "0.5", "--initial-packing-fraction", "0.59",
+                                   "--out", str(tmp_path / "x.npz"), "--quiet"])
+    assert "--initial-packing-fraction=0.59" in err and "random placement placed only" in err
+    assert not list(tmp_path.iterdir())  # nothing written
+
+
+@pytest.mark.parametrize("target", ["directory", "/dev/null", "missing/x.npz"])
+def test_out_target_refused_before_the_simulation(tmp_path, capsys, target):
+    out = {"directory": str(tmp_path), "/dev/null": "/dev/null", "missing/x.npz": str(tmp_path / "missing" / "x.npz")}
+    # N = 200000 would take minutes to place and compress: the refusal comes first.
+    err = _one_line_error(capsys, ["--N", "200000", "--pressure", "0.5", "--out", out[target], "--quiet"])
+    assert "--out=" in err and ("directory" in err or "not a regular file" in err or "does not exist" in err)
+    assert not [p for p in tmp_path.iterdir() if p.is_file()]
+
+
+def test_n_is_bounded_before_any_allocation(tmp_path, capsys):
+    err = _one_line_error(capsys, ["--N", "1000000000", "--pressure", "0.5", "--out", str(tmp_path / "x.npz")])
+    assert "--N=1000000000 must be an integer in [2, 2000000]" in err
+    help_text = build_parser_help()
+    assert "2000000" in help_text
+
+
+def build_parser_help():
+    from oddgrowth.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+    return sub.choices["simulate"].format_help()
+
+
+def test_sigint_leaves_a_checkpoint_and_no_partial_file(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "int.npz"
+    argv = [sys.executable, "-m", "oddgrowth", "simulate", "--N", "300", "--pressure", "0.05", "--seed", "3",
+            "--relax", "fire", "--out", str(out), "--checkpoint-interval", "1000"]
+    proc = subprocess.Popen(argv, cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+    try:
+        for line in proc.stderr:  # synchronise on the first finished compression evaluation
+            if line.startswith("oddgrowth simulate: compress: phi"):
+                proc.send_signal(signal.SIGINT)
+                break
+        rest = proc.stderr.read()
+        proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        proc.stderr.close()
+    assert proc.returncode == 130, rest
+    assert "interrupted; checkpoint" in rest and "--resume" in rest and "Traceback" not in rest
+    names = sorted(os.listdir(tmp_path))
+    assert names == ["int.npz.checkpoint.npz"], names  # no output, no temporary file
+    from oddgrowth.numerics.md import checkpoint, parameters
+
+    params = parameters.SimulationParameters(N=300, pressure=0.05, seed=3, relax="fire")
+    assert checkpoint.load_checkpoint(tmp_path / names[0], params).phase == "compress"

@@ -8,7 +8,7 @@ from oddgrowth.numerics.md.parameters import SimulationParameters
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        (dict(N=1, pressure=1.0), "N=1 must be an integer >= 2"),
+        (dict(N=1, pressure=1.0), r"N=1 must be an integer in \[2, 2000000\]"),
         (dict(N=10, pressure=0.0), "pressure=0.0 must be > 0"),
         (dict(N=10, pressure=1.0, f_tol=0.0), "f_tol=0.0 must be > 0"),
         (dict(N=10, pressure=1.0, R_ratio=0.5), "R_ratio=0.5 must be > 0.5"),

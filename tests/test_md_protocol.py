@@ -107,7 +107,7 @@ def test_elastic_shape_of_the_radial_displacement(tmp_path):
 
 
 def _cli(out, *extra):
-    return [sys.executable, "-m", "oddgrowth", "simulate", "--N", "120", "--pressure", "0.05", "--seed", "3",
+    return [sys.executable, "-m", "oddgrowth", "simulate", "--N", "120", "--pressure", "0.5", "--seed", "3",
             "--relax", "fire", "--out", os.fspath(out), "--checkpoint-interval", "0.2", *extra]
 
 

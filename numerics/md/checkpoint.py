@@ -8,12 +8,20 @@ neighbour list.  Every step is a deterministic function of that state (no
 random numbers after placement, and the neighbour list fixes the order of every
 force sum), so a run resumed from any checkpoint ends bitwise identical to an
 uninterrupted run.  The checkpoint is removed after the output is written.
+
+**Validation on load** (:func:`load_checkpoint`): the format version
+(:data:`CHECKPOINT_VERSION`), the parameters (all but ``max_iterations``), the
+SHA-256 of the initial file's content, the phase, and the shape of every array
+are checked; a file that is not a checkpoint (empty, truncated, another NPZ,
+garbage) or belongs to another run raises :class:`CheckpointError` (a
+``ValueError``) naming the file and what is wrong.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import zipfile
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -23,7 +31,11 @@ from . import packing, relax
 from .output import write_npz_atomic
 from .parameters import SimulationParameters
 
-__all__ = ["PHASES", "RunState", "default_checkpoint_path", "load_checkpoint", "save_checkpoint"]
+__all__ = ["CHECKPOINT_VERSION", "PHASES", "CheckpointError", "RunState", "default_checkpoint_path",
+           "load_checkpoint", "save_checkpoint"]
+
+#: Version of the checkpoint layout; a checkpoint of another version is refused.
+CHECKPOINT_VERSION = 2
 
 #: The phases of a run, in order ("initial_relax" replaces "compress" when starting from a file).
 PHASES = ("place", "initial_relax", "compress", "grow", "relax")
@@ -58,9 +70,12 @@ class RunState:
     before: dict = field(default_factory=dict)
     wall_times: dict = field(default_factory=lambda: {"place": 0.0, "compress": 0.0, "grow": 0.0, "relax": 0.0})
     initial_file: str = ""
+    initial_sha256: str = ""
 
     def to_arrays(self) -> dict:
         out = {
+            "ckpt_format_version": np.int64(CHECKPOINT_VERSION),
+            "ckpt_initial_sha256": np.str_(self.initial_sha256),
             "ckpt_parameters_json": np.str_(self.params.to_json()),
             "ckpt_phase": np.str_(self.phase),
             "ckpt_positions": self.positions,
@@ -98,6 +113,7 @@ class RunState:
         state.wall_times = json.loads(str(a["ckpt_wall_times_json"]))
         state.before = json.loads(str(a["ckpt_before_json"]))
         state.initial_file = str(a["ckpt_initial_file"])
+        state.initial_sha256 = str(a["ckpt_initial_sha256"])
         for k in a.files:
             if k.startswith("ckpt_before_") and k != "ckpt_before_json":
                 state.before[k[len("ckpt_before_"):]] = np.array(a[k])
@@ -115,12 +131,88 @@ def save_checkpoint(path, state: RunState) -> None:
     write_npz_atomic(path, state.to_arrays())
 
 
-def load_checkpoint(path, params: SimulationParameters) -> RunState:
-    """Read the checkpoint ``path`` of a run with ``params``; ``ValueError`` if it was written by another run."""
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be resumed: not a checkpoint, damaged, or written by another run."""
+
+
+def _check_shapes(path: str, state: RunState, n: int) -> None:
+    def expect(what, array, shape):
+        if array is None or np.shape(array) != shape:
+            raise CheckpointError(f"checkpoint {path!r}: {what} has shape {np.shape(array)}, expected {shape}")
+
+    if state.phase not in PHASES:
+        raise CheckpointError(f"checkpoint {path!r}: unknown phase {state.phase!r} (expected one of {list(PHASES)})")
+    if state.phase != "place":
+        expect("positions", state.positions, (n, 2))
+        expect("radii", state.radii, (n,))
+    expect("center", state.center, (2,))
+    for key in ("positions_before", "radii_after", "growth_factors"):
+        if key in state.before:
+            expect(key, state.before[key], (n, 2) if key == "positions_before" else (n,))
+    if state.phase in ("grow", "relax") and "positions_before" not in state.before:
+        raise CheckpointError(f"checkpoint {path!r}: phase {state.phase!r} without the packing before growth")
+    if state.phase == "relax" and "radii_after" not in state.before:
+        raise CheckpointError(f"checkpoint {path!r}: phase 'relax' without the grown radii")
+    if state.compression is not None:
+        c = state.compression
+        if len(c.phis) != len(c.pressures):
+            raise CheckpointError(f"checkpoint {path!r}: compression history arrays differ in length")
+    rs = state.relax_state
+    if rs is not None:
+        expect("relaxer positions", rs.positions, (n, 2))
+        nlist = rs.nlist
+        expect("neighbour-list reference positions", nlist.reference_positions, (n, 2))
+        if nlist.i.shape != nlist.j.shape or (nlist.i.size and not (nlist.i.min() >= 0 and nlist.j.max() < n)):
+            raise CheckpointError(f"checkpoint {path!r}: neighbour list does not fit {n} disks")
+
+
+def load_checkpoint(path, params: SimulationParameters, initial_sha256: str = "") -> RunState:
+    """Read and validate the checkpoint ``path`` of a run with ``params`` (and initial file hash).
+
+    Raises
+    ------
+    CheckpointError
+        One line naming the file: unreadable, another format version, another run's parameters or
+        initial file, unknown phase, or arrays of the wrong shape.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "bad.checkpoint.npz")
+    >>> np.savez(path, x=np.arange(3))
+    >>> load_checkpoint(path, SimulationParameters(N=10, pressure=1.0))
+    Traceback (most recent call last):
+    ...
+    oddgrowth...CheckpointError: checkpoint '...': not an oddgrowth checkpoint (it has no format version)
+    """
     path = os.fspath(path)
-    with np.load(path, allow_pickle=False) as a:
-        saved = SimulationParameters.from_json(str(a["ckpt_parameters_json"]))
-        if saved.resume_key() != params.resume_key():
-            diff = sorted(k for k, v in params.resume_key().items() if saved.resume_key()[k] != v)
-            raise ValueError(f"checkpoint {path!r} was written with different parameters ({', '.join(diff)})")
-        return RunState.from_arrays(a, params)
+    try:
+        with np.load(path, allow_pickle=False) as a:
+            if not isinstance(a, np.lib.npyio.NpzFile):
+                raise CheckpointError(f"checkpoint {path!r}: not an NPZ file")
+            if "ckpt_format_version" not in a.files:
+                raise CheckpointError(f"checkpoint {path!r}: not an oddgrowth checkpoint (it has no format version)")
+            version = int(a["ckpt_format_version"])
+            if version != CHECKPOINT_VERSION:
+                raise CheckpointError(f"checkpoint {path!r}: format version {version}, this oddgrowth reads "
+                                      f"{CHECKPOINT_VERSION}; delete it or start without resume")
+            saved = SimulationParameters.from_json(str(a["ckpt_parameters_json"]))
+            if saved.resume_key() != params.resume_key():
+                diff = sorted(k for k, v in params.resume_key().items() if saved.resume_key()[k] != v)
+                raise CheckpointError(f"checkpoint {path!r} was written with different parameters ({', '.join(diff)})")
+            saved_hash = str(a["ckpt_initial_sha256"])
+            if saved_hash != initial_sha256:
+                raise CheckpointError(f"checkpoint {path!r} was written for another initial file "
+                                      "(content hash differs)" if saved_hash and initial_sha256 else
+                                      f"checkpoint {path!r} was written {'with' if saved_hash else 'without'} "
+                                      "an initial file; this run is " + ("without" if saved_hash else "with") + " one")
+            state = RunState.from_arrays(a, params)
+    except CheckpointError:
+        raise
+    except FileNotFoundError:
+        raise CheckpointError(f"checkpoint {path!r}: no such file") from None
+    except (zipfile.BadZipFile, EOFError, OSError, ValueError, KeyError, IndexError, TypeError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise CheckpointError(f"checkpoint {path!r}: damaged or not an oddgrowth checkpoint ({reason})") from None
+    _check_shapes(path, state, params.N)
+    return state

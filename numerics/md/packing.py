@@ -62,8 +62,8 @@ PAPER_N = 15000
 PAPER_R_OUT = 75.0
 
 
-class PlacementError(RuntimeError):
-    """Random placement did not place every disk within the allowed rounds."""
+class PlacementError(ValueError):
+    """Random placement did not place every disk within the allowed rounds (the packing fraction is too high)."""
 
 
 def radii_cycle(n: int, radius_values=PAPER_RADII) -> np.ndarray:
@@ -93,7 +93,8 @@ def nominal_r_out(n: int) -> float:
     return PAPER_R_OUT * math.sqrt(n / PAPER_N)
 
 
-def place_random(radii, packing_fraction: float = DEFAULT_INITIAL_PACKING_FRACTION, rng=None, max_rounds: int = 2000):
+def place_random(radii, packing_fraction: float = DEFAULT_INITIAL_PACKING_FRACTION, rng=None, max_rounds: int = 2000,
+                 *, field: str = "packing_fraction"):
     """Random non-overlapping placement inside a circle of the requested packing fraction.
 
     Parameters
@@ -103,6 +104,8 @@ def place_random(radii, packing_fraction: float = DEFAULT_INITIAL_PACKING_FRACTI
     rng : numpy.random.Generator
         Source of randomness (required for reproducibility; ``default_rng(seed)``).
     max_rounds : int
+    field : str
+        How errors name ``packing_fraction`` (the caller's field name).
 
     Returns
     -------
@@ -158,8 +161,9 @@ def place_random(radii, packing_fraction: float = DEFAULT_INITIAL_PACKING_FRACTI
         accepted = todo[ok]
         positions[accepted] = cand[ok]
         placed[accepted] = True
-    raise PlacementError(f"placed {placed.sum()} of {n} disks in {max_rounds} rounds at "
-                         f"packing_fraction={packing_fraction}")
+    raise PlacementError(f"{field}={packing_fraction}: random placement placed only {placed.sum()} of {n} "
+                         f"disks in {max_rounds} rounds; use a smaller value (default "
+                         f"{DEFAULT_INITIAL_PACKING_FRACTION})")
 
 
 def rescale(positions, disks: Disks, packing_fraction: float):

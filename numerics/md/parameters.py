@@ -15,7 +15,11 @@ import numpy as np
 from ...theory import validate
 from . import growth, hertz, neighbors, packing, relax, wall
 
-__all__ = ["DEFAULT_METHOD", "SimulationParameters"]
+__all__ = ["DEFAULT_METHOD", "MAX_N", "SimulationParameters"]
+
+#: Largest number of disks: ~1 GiB of state and neighbour list in memory, and the placement and
+#: first relaxations take hours on one machine beyond that (N = 15000 is the paper's size).
+MAX_N = 2_000_000
 
 #: Default relaxation method: the fastest to a converged growth response in BENCHMARKS.md.
 DEFAULT_METHOD = "newton"
@@ -37,7 +41,7 @@ class SimulationParameters:
     >>> SimulationParameters(N=1, pressure=0.5)
     Traceback (most recent call last):
     ...
-    ValueError: N=1 must be an integer >= 2
+    ValueError: N=1 must be an integer in [2, 2000000]
     """
 
     N: int
@@ -63,8 +67,8 @@ class SimulationParameters:
     radius_values: tuple = packing.PAPER_RADII
 
     def __post_init__(self):
-        if isinstance(self.N, bool) or int(self.N) != self.N or self.N < 2:
-            raise ValueError(f"N={self.N!r} must be an integer >= 2")
+        if isinstance(self.N, bool) or int(self.N) != self.N or not 2 <= self.N <= MAX_N:
+            raise ValueError(f"N={self.N!r} must be an integer in [2, {MAX_N}]")
         object.__setattr__(self, "N", int(self.N))
         if self.pressure is not None:
             validate.positive("pressure", self.pressure)

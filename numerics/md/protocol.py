@@ -28,20 +28,22 @@ line prints it on stderr).
 from __future__ import annotations
 
 import logging
+import math
 import os
 import time
 
 import numpy as np
 
+from ..._files import check_output_target
 from . import growth, observables, packing, relax
 from .checkpoint import RunState, default_checkpoint_path, load_checkpoint, save_checkpoint
 from .forces import Disks, max_particle_force
-from .initial import load_initial
+from .initial import file_sha256, load_initial
 from .output import output_arrays, summary, write_npz_atomic
 from .parameters import SimulationParameters
 from .result import RelaxationError
 
-__all__ = ["SimulationParameters", "simulate"]
+__all__ = ["SimulationParameters", "eta_seconds", "simulate"]
 
 logger = logging.getLogger(__name__)
 
@@ -65,10 +67,30 @@ def _disks(run: RunState, radii=None) -> Disks:
                  p.wall_convention)
 
 
+def eta_seconds(elapsed: float, first_force: float, force: float, f_tol: float) -> float | None:
+    """Time left of a relaxation, extrapolating the mean rate of ``log max|F|`` since its start.
+
+    Returns None while the force has not decreased (no rate yet).
+
+    Examples
+    --------
+    >>> eta_seconds(10.0, 1e-2, 1e-4, 1e-6)  # two decades in 10 s, two more to go
+    10.0
+    >>> eta_seconds(10.0, 1e-2, 2e-2, 1e-6) is None
+    True
+    """
+    if not (force < first_force and force > 0 and first_force > 0):
+        return None
+    done = math.log(first_force / force)
+    todo = max(math.log(force / f_tol), 0.0)
+    return elapsed * todo / done
+
+
 def _relax(run: RunState, disks, positions, label, clock, save):
     """Relax with the run's method, resuming ``run.relax_state`` if set; checkpoints via ``save``."""
     p = run.params
     t0 = time.monotonic()
+    first: list[float] = []
 
     def callback(state):
         run.relax_state = state
@@ -80,9 +102,13 @@ def _relax(run: RunState, disks, positions, label, clock, save):
             clock.last_progress = now
             p_now, _pw = observables.pressures(state.positions, disks, state.nlist)
             fmax = max_particle_force(state.forces)
+            if not first:
+                first.append(fmax)
             rate = state.iteration / max(now - t0, 1e-9)
-            logger.info("%s: iteration %d, max|F| %.3e (target %.1e), P %.4g, %.0f it/s",
-                        label, state.iteration, fmax, p.f_tol, p_now, rate)
+            eta = eta_seconds(now - t0, first[0], fmax, p.f_tol)
+            logger.info("%s: iteration %d, max|F| %.3e (target %.1e), P %.4g, %.0f it/s, %s",
+                        label, state.iteration, fmax, p.f_tol, p_now, rate,
+                        "ETA unknown" if eta is None else f"ETA {eta:.0f} s")
 
     options = relax.method_options(p.relax, dt=p.dt, drag=p.drag, skin=p.skin)
     result = relax.run(p.relax, positions, disks, p.f_tol, p.max_iterations, state=run.relax_state,
@@ -121,6 +147,12 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
     ------
     RelaxationError
         A relaxation hit ``max_iterations``.
+    ValueError
+        Bad ``out`` or ``checkpoint`` target (checked before any work), damaged ``initial`` file,
+        a checkpoint that is damaged or belongs to another run (:class:`~.checkpoint.CheckpointError`),
+        a placement that fails (:class:`~.packing.PlacementError`).
+    KeyboardInterrupt
+        Passed on after the last consistent state was written to the checkpoint.
 
     Examples
     --------
@@ -130,20 +162,36 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
     >>> result["converged_after"], result["max_force_after"] < 1e-6, os.path.exists(out)
     (True, True, True)
     """
-    out = os.fspath(out)
-    checkpoint = default_checkpoint_path(out) if checkpoint is None else os.fspath(checkpoint)
-    out_dir = os.path.dirname(os.path.abspath(out))
-    if not os.path.isdir(out_dir):
-        raise OSError(f"out={out!r}: folder {out_dir!r} does not exist")
+    out = check_output_target(out, what="out")
+    checkpoint = check_output_target(default_checkpoint_path(out) if checkpoint is None else checkpoint,
+                                     what="checkpoint")
+    if initial is None and params.pressure is None:
+        raise ValueError("pressure=None: a target pressure (> 0) is required unless initial is given")
+    initial_sha256 = ""
+    if initial is not None:
+        load_initial(initial)  # refuses a damaged or foreign file before any work
+        initial_sha256 = file_sha256(initial)
     clock = _Clock(checkpoint_interval, progress_interval)
     run = None
     if resume and os.path.exists(checkpoint):
-        run = load_checkpoint(checkpoint, params)
+        run = load_checkpoint(checkpoint, params, initial_sha256)
         logger.info("resuming from %s (phase %s)", checkpoint, run.phase)
     elif resume:
         logger.info("no checkpoint %s; starting afresh", checkpoint)
     if run is None:
-        run = RunState(params)
+        run = RunState(params, initial_sha256=initial_sha256)
+    try:
+        return _run(run, out, checkpoint, initial, clock)
+    except KeyboardInterrupt:
+        # Leave the last consistent state (the relaxer's state after its last completed step) as the
+        # checkpoint; atomic_write removes its temporary file if a second interrupt lands in this write.
+        if run.phase != "place":
+            save_checkpoint(checkpoint, run)
+        raise
+
+
+def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> dict:
+    """The phases from ``run.phase`` on (see the module docstring)."""
 
     def save():
         save_checkpoint(checkpoint, run)
@@ -151,9 +199,7 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
     def timed(phase, t0):
         run.wall_times[phase] += time.monotonic() - t0
 
-    p = params
-    if initial is None and p.pressure is None:
-        raise ValueError("pressure=None: a target pressure (> 0) is required unless initial is given")
+    p = run.params
     if run.phase == "place":
         t0 = time.monotonic()
         if initial is not None:
@@ -169,7 +215,8 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
             assert p.pressure is not None  # checked above
             run.radii = packing.radii_cycle(p.N, p.radius_values)
             rng = np.random.default_rng(p.seed)
-            run.positions, run.container_radius = packing.place_random(run.radii, p.initial_packing_fraction, rng)
+            run.positions, run.container_radius = packing.place_random(run.radii, p.initial_packing_fraction, rng,
+                                                                       field="initial_packing_fraction")
             run.compression = packing.CompressionState(p.pressure, p.pressure_rtol, p.bracket_step)
             run.current_phi = float(np.sum(run.radii**2) / run.container_radius**2)
             run.phase = "compress"
