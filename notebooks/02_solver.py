@@ -270,11 +270,66 @@ print("paper:  max|d_theta(+) + d_theta_paper(-)| / max|d_theta| =",
       f"{np.max(np.abs(d_plus[1] + p_minus[1])) / np.max(np.abs(d_plus[1])):.3g}")
 
 # %% [markdown]
-# ## 2.4 Speed against error
+# ## 2.4 The model of the scene: wall and growth source
 #
-# Each evaluator on $10^5$ radii (best of 3), and its error against the oracle at the 9 radii above, for
-# three scenes. "two j1 calls" is the floor of any float64 evaluation with real frequencies: the two Bessel
-# functions the answer is made of, and nothing else (no error: it is not a solution by itself).
+# Two approximations of App. C are options of `solve`:
+#
+# * `wall="clamped"` is the paper's $\mathbf d(r_\mathrm{out}) = 0$; the MD container is frictionless, so
+#   `wall="sliding"` imposes $d_r = 0$ and zero shear traction $d_\theta' - d_\theta/r = 0$ instead;
+# * `source="leading"` is the paper's $\lambda\phi' \approx -\lambda r/R^2$; `source="exact"` uses the exact
+#   flattened-sphere $\phi$ (closed form plus a Chebyshev remainder with an error estimate).
+#
+# `tol=` asks for the cheapest evaluator whose error bound against the exact-source model meets the tolerance;
+# the result says which one it chose (`source`, `evaluator`, `error_bound`). The oracle for these is
+# `oddgrowth.numerics.reference_walls` (mpmath power series in $r$, both walls, both sources).
+
+# %%
+from oddgrowth.numerics.reference_walls import reference_displacement_walls  # noqa: E402
+
+
+def oracle_walls(kr2, theta, wall, source, r=radii):
+    d_r, d_t = reference_displacement_walls(r, **scene(kr2, theta), wall=wall, source=source)
+    return np.array([[float(x) for x in d_r], [float(x) for x in d_t]])
+
+
+fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
+for wall, style in (("clamped", "-"), ("sliding", "--")):
+    for source, color in (("leading", "k"), ("exact", "tab:blue")):
+        sol = oddgrowth.solve(r_plot, **scene(146.25, 0.3), wall=wall, source=source)
+        axes[0].plot(r_plot / r_out, sol.d_r, style, color=color, label=f"{wall}, {source}")
+        axes[1].plot(r_plot / r_out, sol.d_theta, style, color=color)
+        err = rel_error(oddgrowth.displacement(radii, **scene(146.25, 0.3), wall=wall, source=source),
+                        oracle_walls(146.25, 0.3, wall, source))
+        print(f"{wall:8s} {source:8s} d_theta(r_out) = {sol.d_theta[-1]:+.3e}   error vs oracle {err:.2g}")
+axes[0].set(xlabel="$r/r_{out}$", ylabel="$d_r$", title=r"$\kappa r_{out}^2$ = 146, $\theta$ = 0.3")
+axes[1].set(xlabel="$r/r_{out}$", ylabel=r"$d_\theta$")
+axes[0].legend(fontsize=8)
+fig.tight_layout()
+plt.show()
+
+# %% [markdown]
+# The leading-order source is an expansion in $(r_\mathrm{out}/R)^2$; how far it is from the exact one depends on
+# the scene, and `tol` decides per scene whether the difference matters:
+
+# %%
+print(f"{'R/r_out':>8s} {'max|exact - leading| / max|d|':>30s} {'(r_out/R)^2':>12s}")
+for ratio in (2.0, 4.0, 6.0, 12.0):
+    kw = dict(kappa=0.0, theta=0.0, nu=nu, R=ratio * r_out, r_out=r_out)
+    lead = np.array(oddgrowth.displacement(r_plot, **kw, source="leading"))
+    exact = np.array(oddgrowth.displacement(r_plot, **kw, source="exact"))
+    print(f"{ratio:8.1f} {np.max(np.abs(exact - lead)) / np.max(np.abs(exact)):30.3g} {ratio**-2:12.4g}")
+print()
+for tol in (1e-1, 2e-2, 1e-3, 1e-8):
+    sol = oddgrowth.solve(radii, **scene(146.25, 0.3), tol=tol)
+    print(f"tol = {tol:7.0e}: source = {sol.source:8s} evaluator = {sol.evaluator!r}, "
+          f"error bound = {sol.error_bound:.2g}")
+
+# %% [markdown]
+# ## 2.5 Speed against error
+#
+# Each evaluator on $10^5$ radii (best of 3), and its error against the oracle of its own model at the 9 radii
+# above, for three scenes. "two j1 calls" is the floor of any float64 evaluation with real frequencies: the two
+# Bessel functions the answer is made of, and nothing else (no error: it is not a solution by itself).
 
 # %%
 r_many = np.linspace(0.0, r_out, 100_000)
@@ -298,40 +353,49 @@ def two_j1_calls(kr2, theta):
 
 speed_scenes = {"real frequencies": (146.25, 0.3), "complex frequencies": (146.25, math.pi / 2),
                 "tiny kappa": (1e-6, 0.3)}
+#: name -> (function of (kappa r_out^2, theta, r), the (wall, source) of the model it evaluates)
 evaluators = {
-    "oddgrowth.displacement": lambda kr2, th, r: oddgrowth.displacement(r, **scene(kr2, th)),
-    "paper_formula": lambda kr2, th, r: oddgrowth.paper_formula(r, **scene(kr2, th)),
+    "clamped, leading": (lambda kr2, th, r: oddgrowth.displacement(r, **scene(kr2, th)), ("clamped", "leading")),
+    "paper_formula": (lambda kr2, th, r: oddgrowth.paper_formula(r, **scene(kr2, th)), ("clamped", "leading")),
+    "sliding, leading": (lambda kr2, th, r: oddgrowth.displacement(r, **scene(kr2, th), wall="sliding"),
+                         ("sliding", "leading")),
+    "clamped, exact": (lambda kr2, th, r: oddgrowth.displacement(r, **scene(kr2, th), source="exact"),
+                       ("clamped", "exact")),
+    "sliding, exact": (
+        lambda kr2, th, r: oddgrowth.displacement(r, **scene(kr2, th), wall="sliding", source="exact"),
+        ("sliding", "exact"),
+    ),
 }
 timing = {}
-print(f"{'scene':22s} {'evaluator':24s} {'ms / 1e5 radii':>15s} {'error':>9s}")
+print(f"{'scene':22s} {'evaluator':22s} {'ms / 1e5 radii':>15s} {'error':>9s}")
 for sname, (kr2, th) in speed_scenes.items():
-    ref = oracle(kr2, th)
-    for ename, fn in evaluators.items():
+    refs = {model: oracle_walls(kr2, th, *model) for model in {m for _, m in evaluators.values()}}
+    for ename, (fn, model) in evaluators.items():
         seconds = best_time(lambda fn=fn, kr2=kr2, th=th: fn(kr2, th, r_many))
         with np.errstate(all="ignore"):
-            err = rel_error(fn(kr2, th, radii), ref)
+            err = rel_error(fn(kr2, th, radii), refs[model])
         timing[sname, ename] = (seconds, err)
-        print(f"{sname:22s} {ename:24s} {1e3 * seconds:15.2f} {err:9.2g}")
+        print(f"{sname:22s} {ename:22s} {1e3 * seconds:15.2f} {err:9.2g}")
     seconds = best_time(lambda kr2=kr2, th=th: two_j1_calls(kr2, th))
     timing[sname, "two j1 calls"] = (seconds, float("nan"))
-    print(f"{sname:22s} {'two j1 calls (floor)':24s} {1e3 * seconds:15.2f} {'-':>9s}")
+    print(f"{sname:22s} {'two j1 calls (floor)':22s} {1e3 * seconds:15.2f} {'-':>9s}")
 start = time.perf_counter()
 oracle(146.25, 0.3, r=np.linspace(0.0, r_out, 100))
 oracle_seconds = (time.perf_counter() - start) * 1000  # extrapolated from 100 to 1e5 radii
-print(f"{'real frequencies':22s} {'mpmath oracle (x1000)':24s} {1e3 * oracle_seconds:15.0f} {'40 digits':>9s}")
+print(f"{'real frequencies':22s} {'mpmath oracle (x1000)':22s} {1e3 * oracle_seconds:15.0f} {'40 digits':>9s}")
 
 fig, ax = plt.subplots(figsize=(7, 4))
 markers = {"real frequencies": "o", "complex frequencies": "s", "tiny kappa": "^"}
-colors = {"oddgrowth.displacement": "k", "paper_formula": "tab:red"}
+colors = dict(zip(evaluators, ("k", "tab:red", "tab:green", "tab:blue", "tab:purple")))
 for (sname, ename), (seconds, err) in timing.items():
     if ename in colors:
-        ax.loglog(1e3 * seconds, max(err, np.finfo(float).eps), markers[sname], color=colors[ename], ms=8,
+        ax.loglog(1e3 * seconds, max(err, np.finfo(float).eps), markers[sname], color=colors[ename], ms=7,
                   label=f"{ename}, {sname}")
     else:
         ax.axvline(1e3 * seconds, color="0.6", lw=0.8, ls=":")
 ax.set(xlabel="ms per 1e5 radii (dotted: two j1 calls)", ylabel="relative error vs oracle",
        title="speed against error")
-ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
+ax.legend(fontsize=6, loc="center left", bbox_to_anchor=(1.0, 0.5))
 plt.show()
 
 # %% [markdown]
