@@ -154,7 +154,7 @@ class EvenScan:
         for label in dict.fromkeys(self.labels):
             idx = np.nonzero(self.labels == label)[0]
             k = idx[int(np.argmin(chi2[idx]))]
-            out[label] = (float(chi2[k]), float(self.X[k]), float(a[k]), k)
+            out[str(label)] = (float(chi2[k]), float(self.X[k]), float(a[k]), k)
         return out, (y_r, y_t)
 
     def polish(self, k: int, y_r, y_t):

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import statistics
 import sys
 import time
@@ -42,6 +43,7 @@ from scipy import optimize
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _report import machine_line, write_section
 
+from oddgrowth.analysis.defaults import N_NULL, N_REFITS
 from oddgrowth.analysis.fitting import Sample, fit_samples
 from oddgrowth.analysis.profiles import radial_components, radial_profile
 from oddgrowth.analysis.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles
@@ -95,8 +97,9 @@ def cartesian(kappa, theta, nu):
 
 
 def fit_ours(sample):
+    """All three models (elastic, even, odd) without bootstrap refits or null replicates."""
     t0 = time.perf_counter()
-    res = fit_samples([sample], R=R, r_out=RO)
+    res = fit_samples([sample], R=R, r_out=RO, null_replicates=0, refits=0)
     dt = time.perf_counter() - t0
     o = res.odd
     x = np.array([o.params["kappa_e"], o.params["kappa_o"], o.params["nu"]])
@@ -169,6 +172,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=200, help="cases drawn over the box (hard cases are added)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--n-calibrated", type=int, default=12,
+                    help="cases also timed with the chirality calibration and bootstrap refits")
     args = ap.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     rows = {"oddgrowth": [[], [], [], [], []], "baseline": [[], [], [], [], []]}
@@ -200,16 +205,31 @@ def main(argv=None) -> int:
             if name == "oddgrowth" and not success:
                 failures.append(f"| {group} | {kappa * RO**2:.4g} | {theta:.4f} | {nu:.3f} | {chi2:.1f} | "
                                 f"{chi2_true:.1f} |")
+    calibrated, flagged = [], 0
+    for k, (_group, kappa, theta, nu) in enumerate(all_cases[: args.n_calibrated]):
+        sample = make_sample(kappa, theta, nu, seed=args.seed * 100003 + k)
+        t0 = time.perf_counter()
+        res = fit_samples([sample], R=R, r_out=RO, null_replicates=N_NULL, refits=N_REFITS)
+        calibrated.append(time.perf_counter() - t0)
+        flagged += any("next to a resonance" in w for w in res.warnings)
     header = ["| method | fits | median time (ms) | 90th pct (ms) | global success | a parameter within 2 sigma "
               "(expected 95.4 %) | all three within 2 sigma | joint Mahalanobis within 2 sigma (expected 95.4 %) |",
               "|---|---:|---:|---:|---:|---:|---:|---:|"]
     body = [
-        "## Fitting synthetic data (issue 5)",
+        "## Fitting synthetic data (issues 5, 9)",
         "",
-        f"Command: `python benchmarks/bench_fit.py --n {args.n} --seed {args.seed}`. " + machine_line(),
+        f"Command: `python benchmarks/bench_fit.py --n {args.n} --seed {args.seed}`. " + machine_line()
+        + f" Load average at the end: {os.getloadavg()[0]:.1f} (other jobs share the machine; times scale with it).",
         "",
         f"{len(all_cases)} cases ({args.n} over the box, 30 hard); N = 15000 particles, 50 bins, naive errors "
-        "(independent noise). Definitions in the script's docstring.",
+        "(independent noise). Definitions in the script's docstring. oddgrowth times are for all three "
+        "models (elastic, even, odd: branch-by-branch search up to kappa r_out^2 = 2000) without "
+        "bootstrap refits or null replicates.",
+        "",
+        f"With the chirality calibration ({N_NULL} null replicates) and bootstrap refits ({N_REFITS}, only "
+        f"for optima next to a resonance; {flagged} of {len(calibrated)} cases): median "
+        f"{statistics.median(calibrated):.2f} s, max {max(calibrated):.2f} s over the first {len(calibrated)} "
+        "cases.",
         "",
         *header,
         summarise("oddgrowth fit_samples", *rows["oddgrowth"]),
