@@ -24,8 +24,10 @@ def psi(u: np.ndarray, Z: complex) -> np.ndarray:
     with ``i1e`` (scaled by ``exp(-y)``).  Otherwise ``jve`` (scaled by
     ``exp(-|Im Z|)``).  The scale factors combine to ``exp(|Im Z| (u - 1)) <= 1``.
     """
-    if Z.imag == 0.0:
-        return special.j1(Z.real * u) / special.j1(Z.real)
+    if Z.imag == 0.0:  # in place: no temporary array beyond j1's output (large grids are memory bound)
+        out = special.j1(Z.real * u)
+        out /= special.j1(Z.real)
+        return out
     if Z.real == 0.0:
         y = abs(Z.imag)
         return special.i1e(y * u) * np.exp(y * (u - 1.0)) / special.i1e(y)
@@ -51,7 +53,10 @@ def j0_over_j1(u: np.ndarray, Z: complex):
 
 def h_bessel(u: np.ndarray, X: complex) -> np.ndarray:
     """``H(X) = (Psi - u)/X`` from the Bessel ratio (``|X| > SERIES_RADIUS``); real arithmetic for real ``X``."""
-    return (psi(u, oriented_sqrt(X)) - u) / (X.real if X.imag == 0.0 else X)
+    H = psi(u, oriented_sqrt(X))  # a fresh array: updated in place
+    H -= u
+    H /= X.real if X.imag == 0.0 else X
+    return H
 
 
 def h_and_dh(u: np.ndarray, X: complex):

@@ -270,8 +270,10 @@ def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: 
     if regime == "confluent":
         condition = max(condition, input_condition(u, kappa, theta, nu, R, r_out, d_r, d_theta))
     # "+ 0.0" turns -0.0 into 0.0 (tidier tables and JSON; values unchanged)
-    return Solution(r, np.asarray(d_r, dtype=float) + 0.0, np.asarray(d_theta, dtype=float) + 0.0, regime,
-                    condition, omega_sq, error_bound=10.0 * condition * EPS)
+    d_r, d_theta = np.asarray(d_r, dtype=float), np.asarray(d_theta, dtype=float)
+    d_r += 0.0  # in place (fresh arrays): -0.0 -> 0.0
+    d_theta += 0.0
+    return Solution(r, d_r, d_theta, regime, condition, omega_sq, error_bound=10.0 * condition * EPS)
 
 
 def assemble(alpha, beta, kappa, theta, nu, R, r_out):
@@ -279,7 +281,12 @@ def assemble(alpha, beta, kappa, theta, nu, R, r_out):
     r2 = r_out * r_out
     s = float(gen.response_prefactor(nu, R, r_out)) * r2
     col_r, col_t = (float(x) for x in gen.screening_column_centered(kappa, theta, nu))
-    return s * (alpha + beta * (col_r * r2)), s * beta * (col_t * r2)
+    d_r = beta * (col_r * r2)  # = s (alpha + beta c_r), s beta c_t with fewer temporaries
+    d_r += alpha
+    d_r *= s
+    d_theta = s * beta
+    d_theta *= col_t * r2
+    return d_r, d_theta
 
 
 def input_condition(u, kappa, theta, nu, R, r_out, d_r, d_theta) -> float:

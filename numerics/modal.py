@@ -47,12 +47,19 @@ def modal_coefficients(u: np.ndarray, trace_hat: float, det_hat: float, disc_hat
         return None, None, "resonant", conditions
     H1 = h_at(u, sp.X1)
     H2 = None if sp.pair else h_at(u, sp.X2)
-    alpha = H1.real if sp.pair else 0.5 * (H1 + H2)
+    if sp.pair:
+        alpha = H1.real
+    else:
+        alpha = H1 + H2
+        alpha *= 0.5
     if sp.regime == "confluent":
         beta = confluent_divided_difference(u, sp.mean, sp.delta, sp.pair)
-    else:
-        # (H1 - conj H1) / (X1 - conj X1) = Im H1 / Im X1
-        beta = H1.imag / sp.X1.imag if sp.pair else (H1 - H2) / sp.delta.real  # real pair: real split
+    elif sp.pair:  # (H1 - conj H1) / (X1 - conj X1) = Im H1 / Im X1
+        beta = H1.imag / sp.X1.imag
+    else:  # real pair: real split; H1 is not used after this (in place)
+        beta = H1
+        beta -= H2
+        beta /= sp.delta.real
     return np.real(alpha), np.real(beta), sp.regime, conditions
 
 

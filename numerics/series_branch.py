@@ -73,14 +73,19 @@ def dh_series(u: np.ndarray, X: complex) -> np.ndarray:
     return u * (u * u - 1.0) * ((cols @ dpowers) * g - (cols @ powers) * dg) / (g * g)
 
 
-@cache_on_array(maxsize=ETA_CACHE_SIZE)
 def eta(u: np.ndarray) -> np.ndarray:
-    """Taylor coefficients ``eta_m(u)`` of ``H(X) = sum_m eta_m X^m``; shape ``u.shape + (N,)``.
+    """Taylor coefficients ``eta_m(u)`` of ``H(X) = sum_m eta_m X^m``; shape ``u.shape + (N,)`` (also for 0-d ``u``).
 
     Cached per radius grid (:func:`~oddgrowth.numerics.array_cache.cache_on_array`); the result is read-only.
 
     ``H = u (u^2 - 1) e(X) / g(X)``: ``eta = u (u^2 - 1) (e * (1/g))``, a Toeplitz product.
     """
+    u = np.asarray(u)
+    return _eta_flat(u.ravel()).reshape((*u.shape, N_SERIES))
+
+
+@cache_on_array(maxsize=ETA_CACHE_SIZE)
+def _eta_flat(u: np.ndarray) -> np.ndarray:
     return (u * (u * u - 1.0))[..., None] * (geometric_columns(u) @ _RECIPROCAL_TOEPLITZ)
 
 

@@ -65,9 +65,14 @@ CONDITION_STEP = 1e-8
 _PROBE_U = np.array([0.25, 0.5, 0.75, 1.0])
 
 
-@cache_on_array(maxsize=8)
 def _e_taylor(u: np.ndarray) -> np.ndarray:
-    """Taylor coefficients of ``E_u(X) = sum_k c_{k+1} (u^{2k+2} - 1) X^k``; shape ``u.shape + (N,)``."""
+    """Taylor coefficients of ``E_u(X) = sum_k c_{k+1} (u^{2k+2} - 1) X^k``; shape ``u.shape + (N,)`` (cached)."""
+    u = np.asarray(u)
+    return _e_taylor_flat(u.ravel()).reshape((*u.shape, N_SERIES))
+
+
+@cache_on_array(maxsize=8)
+def _e_taylor_flat(u: np.ndarray) -> np.ndarray:
     return (u * u - 1.0)[..., None] * geometric_columns(u)
 
 
@@ -113,16 +118,25 @@ def _scaled_values(u: np.ndarray, X: complex, sigma: float, derivative: bool = F
 
     def fu(n):
         with np.errstate(invalid="ignore", divide="ignore"):
-            if n == 1 and bessel is special.jv:  # the common case: one j1 call per point
-                val = special.j1(zu) / zu * grow_u
+            if n == 1 and bessel is special.jv:  # the common case: one j1 call per point, then in place
+                val = special.j1(zu)
+                val /= zu
+                if not (np.ndim(grow_u) == 0 and grow_u == 1.0):
+                    val *= grow_u
             else:
                 val = bessel(n, zu) * grow_u / zu**n
-        return np.where(u == 0.0, limit[n] * grow_u, val)
+        if np.ndim(val) == 0:
+            return limit[n] * grow_u if u == 0.0 else val
+        val[u == 0.0] = (limit[n] * np.broadcast_to(grow_u, u.shape))[u == 0.0]
+        return val
 
     if X.imag == 0.0:  # real arithmetic on the arrays for real eigenvalues
         X = X.real
     G = 2.0 * f(1)
-    E = (2.0 * fu(1) - G) / X
+    E = fu(1)  # fresh: (2 fu(1) - G)/X in place
+    E *= 2.0
+    E -= G
+    E /= X
     if not derivative:
         return G, -2.0 * f(2), E
     dG = -f(2)
@@ -199,14 +213,39 @@ def _profile_values(u, k_e, k_o, nu):
             split = delta.real
             omega_W = (G1 * k2 + G2 * k1) / 2.0
             beta_W = (G1 * k2 - G2 * k1) / split
-            omega_P = (E1 * k2 + E2 * k1) / 2.0
-            beta_P = (E1 * k2 - E2 * k1) / split
+            # the same algebra as below with the scalar factors gathered: f = u (a1 E1 + a2 E2 [+ a0]), four
+            # array temporaries for 1e5 radii instead of a dozen
+            n_rr = -(1.0 + nu) * k_e / 4.0
+            Delta = (omega_W - mean * beta_W) * k_e + beta_W * det
+            with np.errstate(divide="ignore", invalid="ignore"):
+                r1, t1 = k_e / Delta, k_o / Delta
+                f_r = E1 * (k2 * (0.5 + n_rr / split) * r1)
+                f_r += E2 * (k1 * (0.5 - n_rr / split) * r1)
+                f_r *= u
+                f_t = E1 * (k_e * k2 / split * t1)
+                f_t -= E2 * (k_e * k1 / split * t1)
+                f_t += beta_W * t1
+                f_t *= u
+            f_r, f_t = np.asarray(f_r, dtype=float), np.asarray(f_t, dtype=float)
+            f_r += 0.0  # no signed zeros
+            f_t += 0.0
+            return f_r, f_t, regime
     n_rr = -(1.0 + nu) * k_e / 4.0
     Delta = (omega_W - mean * beta_W) * k_e + beta_W * det
     with np.errstate(divide="ignore", invalid="ignore"):
-        f_r = u * k_e * (omega_P + beta_P * n_rr) / Delta
-        f_t = u * k_o * (beta_W + k_e * beta_P) / Delta
-    return np.real(f_r) + 0.0, np.real(f_t) + 0.0, regime  # + 0.0: no signed zeros
+        f_r = np.real(beta_P * n_rr)  # u k_e (omega_P + beta_P n_rr)/Delta, in place
+        f_r += np.real(omega_P)
+        f_r *= np.real(k_e / Delta)
+        f_r *= u
+        f_t = np.real(k_e * beta_P)  # u k_o (beta_W + k_e beta_P)/Delta
+        f_t += np.real(beta_W)
+        f_t *= np.real(k_o / Delta)
+        f_t *= u
+    f_r = np.asarray(f_r, dtype=float)
+    f_t = np.asarray(f_t, dtype=float)
+    f_r += 0.0  # no signed zeros
+    f_t += 0.0
+    return f_r, f_t, regime
 
 
 def sliding_rotation_limit(theta: float, nu: float, R: float, r_out: float) -> float:
@@ -304,8 +343,12 @@ def evaluate_sliding_unchecked(r: np.ndarray, kappa: float, theta: float, nu: fl
             mode="sliding", omega=complex(math.nan), condition=condition,
         )
     S = float(gen.response_prefactor(nu, R, r_out)) * r_out * r_out
-    return Solution(r, np.asarray(S * f_r, dtype=float) + 0.0, np.asarray(S * f_t, dtype=float) + 0.0, regime,
-                    condition, omega_sq, "sliding", "leading", "closed form", 10.0 * condition * EPS)
+    f_r *= S  # fresh float arrays from sliding_profile (no signed zeros): scaled in place
+    f_t *= S
+    f_r += 0.0
+    f_t += 0.0
+    return Solution(r, f_r, f_t, regime, condition, omega_sq, "sliding", "leading", "closed form",
+                    10.0 * condition * EPS)
 
 
 EPS = float(np.finfo(float).eps)

@@ -242,6 +242,15 @@ def test_series_coefficients_are_cached_per_grid_and_read_only():
 
     u = np.linspace(0.0, 1.0, 7)
     first = eta(u)
-    assert eta(u.copy()) is first  # same contents: the cached array
+    assert np.shares_memory(eta(u.copy()), first)  # same contents: the cached array
     assert not first.flags.writeable
     assert eta(np.linspace(0.0, 1.0, 8)).shape[0] == 8
+
+
+@pytest.mark.parametrize("wall", ["clamped", "sliding"])
+@pytest.mark.parametrize("kappa", [1e-6, 0.026, 5.0])  # series, Bessel, large
+def test_scalar_radius_gives_scalar_shape(kappa, wall):
+    d_r, d_t = displacement(37.5, kappa=kappa, theta=0.3, nu=0.35, R=450.0, r_out=75.0, wall=wall)
+    assert np.shape(d_r) == np.shape(d_t) == ()
+    grid = displacement(np.array([[37.5]]), kappa=kappa, theta=0.3, nu=0.35, R=450.0, r_out=75.0, wall=wall)
+    assert grid[0].shape == (1, 1) and float(grid[0][0, 0]) == float(d_r)
