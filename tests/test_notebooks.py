@@ -1,0 +1,75 @@
+"""Every teaching notebook in ``notebooks/`` runs top to bottom in a fresh kernel of the installed package.
+
+The notebooks are stored as jupytext percent-format ``.py`` files (diffable, no outputs in git). Each test
+converts one of them with jupytext and executes it with nbclient in a new ``python3`` kernel started from
+*this* interpreter (jupyter_client replaces the kernel spec's ``python`` by ``sys.executable``; a check cell
+appended here confirms it and that the kernel imports the same ``oddgrowth`` as the tests). The working
+directory of the kernel is a temporary folder, so whatever a notebook writes stays there.
+
+A test fails on any cell error (nbclient raises ``CellExecutionError`` with the traceback), on a notebook that
+draws no figure (each must show at least one PNG), and on a notebook left with stored outputs.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import ipykernel  # noqa: F401  (the kernel the notebooks run in; part of the test extra)
+import jupytext
+import nbclient
+import nbformat
+import pytest
+
+import oddgrowth
+
+NOTEBOOK_DIR = Path(__file__).resolve().parent.parent / "notebooks"
+NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("[0-9][0-9]_*.py"))
+#: seconds a single cell may take before the test fails (the slowest cell, an MD run, takes well under a minute)
+CELL_TIMEOUT = 300
+#: marker printed by the appended check cell
+_MARKER = "NOTEBOOK-KERNEL-CHECK "
+
+_CHECK_CELL = f"""\
+import json as _json, sys as _sys
+import oddgrowth as _og
+print({_MARKER!r} + _json.dumps([_sys.executable, _og.__file__]))
+"""
+
+
+def _execute(path: Path, workdir: Path):
+    nb = jupytext.read(path)
+    nb.cells.append(nbformat.v4.new_code_cell(_CHECK_CELL))
+    client = nbclient.NotebookClient(
+        nb, timeout=CELL_TIMEOUT, kernel_name="python3", resources={"metadata": {"path": str(workdir)}}
+    )
+    client.execute()
+    return nb
+
+
+def _outputs(nb, output_type=None):
+    for cell in nb.cells:
+        for out in cell.get("outputs", []):
+            if output_type is None or out.get("output_type") == output_type:
+                yield out
+
+
+def test_there_are_at_least_four_notebooks():
+    names = [p.name for p in NOTEBOOKS]
+    for prefix in ("01_derivation", "02_solver", "03_fitting", "04_simulation"):
+        assert any(n.startswith(prefix) for n in names), (prefix, names)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_runs_top_to_bottom(path, tmp_path):
+    source = jupytext.read(path)
+    assert not any(cell.get("outputs") for cell in source.cells if cell.cell_type == "code"), "outputs stored in git"
+    nb = _execute(path, tmp_path)
+    # the kernel is this interpreter and imports the installed package the tests use
+    lines = [line for out in _outputs(nb, "stream") for line in out.get("text", "").splitlines()]
+    checks = [json.loads(line[len(_MARKER):]) for line in lines if line.startswith(_MARKER)]
+    assert checks == [[sys.executable, oddgrowth.__file__]]
+    # every notebook draws its figures
+    images = [out for out in _outputs(nb) if "image/png" in out.get("data", {})]
+    assert images, f"{path.name} drew no figure"
