@@ -120,7 +120,8 @@ class RunState:
         if "compress_phis" in a.files:
             state.compression = packing.CompressionState(
                 float(a["compress_target"]), params.pressure_rtol, params.bracket_step,
-                [float(x) for x in a["compress_phis"]], [float(x) for x in a["compress_pressures"]])
+                [float(x) for x in a["compress_phis"]], [float(x) for x in a["compress_pressures"]],
+                [int(x) for x in a["compress_iterations"]])
         if "relax_kind" in a.files:
             state.relax_state = relax.state_from_arrays(a)
         return state
@@ -155,7 +156,7 @@ def _check_shapes(path: str, state: RunState, n: int) -> None:
         raise CheckpointError(f"checkpoint {path!r}: phase 'relax' without the grown radii")
     if state.compression is not None:
         c = state.compression
-        if len(c.phis) != len(c.pressures):
+        if not len(c.phis) == len(c.pressures) == len(c.iterations):
             raise CheckpointError(f"checkpoint {path!r}: compression history arrays differ in length")
     rs = state.relax_state
     if rs is not None:

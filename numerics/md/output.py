@@ -14,7 +14,8 @@ Keys (:data:`OUTPUT_KEYS`; lengths in disk-radius units, ``Kn = 2000``):
   ``packing_fraction_before``, ``packing_fraction_after``, ``max_force_before``, ``max_force_after``
   (``max_i |F_i|``), ``converged_before``, ``converged_after``.
 - Work: ``relax_method``, ``iterations_compress``, ``iterations_before``, ``iterations_after``,
-  ``compression_evaluations``, ``compress_phis`` and ``compress_pressures`` (the root search),
+  ``compression_evaluations``, ``compress_phis``, ``compress_pressures`` and ``compress_iterations``
+  (the root search: packing fraction, relaxed pressure and relaxation iterations of every evaluation),
   ``wall_time_place``, ``wall_time_compress``, ``wall_time_grow``, ``wall_time_relax``,
   ``wall_time_total`` (seconds).
 - Parameters: ``seed``, ``N``, ``f_tol``, ``dt``, ``drag``, ``skin``, ``pressure_rtol``,
@@ -48,6 +49,7 @@ OUTPUT_KEYS = (
     "packing_fraction_before", "packing_fraction_after", "max_force_before", "max_force_after",
     "converged_before", "converged_after", "relax_method", "iterations_compress", "iterations_before",
     "iterations_after", "compression_evaluations", "compress_phis", "compress_pressures",
+    "compress_iterations",
     "wall_time_place", "wall_time_compress", "wall_time_grow", "wall_time_relax", "wall_time_total",
     "seed", "N", "f_tol", "R_ratio", "dt", "drag", "skin", "pressure_rtol", "initial_packing_fraction",
     "bracket_step", "radius_values", "max_iterations", "initial_file", "r_out_nominal", "parameters_json",
@@ -110,6 +112,7 @@ def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float
         "compression_evaluations": np.int64(0 if comp is None else len(comp.phis)),
         "compress_phis": np.array([] if comp is None else comp.phis, dtype=float),
         "compress_pressures": np.array([] if comp is None else comp.pressures, dtype=float),
+        "compress_iterations": np.array([] if comp is None else comp.iterations, dtype=np.int64),
         "wall_time_place": np.float64(wt["place"]),
         "wall_time_compress": np.float64(wt["compress"]),
         "wall_time_grow": np.float64(wt["grow"]),

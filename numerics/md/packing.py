@@ -185,22 +185,27 @@ def measure_pressure(positions, disks: Disks, nlist=None):
 
 @dataclass
 class CompressionState:
-    """History of the root search: packing fractions tried and pressures found (relaxed)."""
+    """History of the root search: packing fractions tried, pressures found (relaxed), relaxation iterations.
+
+    ``iterations`` are the relaxation iterations of every evaluation (diagnostics, in the output).
+    """
 
     target: float
     pressure_rtol: float = 1e-2
     bracket_step: float = 0.02
     phis: list = field(default_factory=list)
     pressures: list = field(default_factory=list)
+    iterations: list = field(default_factory=list)
 
     def __post_init__(self):
         self.target = validate.positive("pressure", self.target)
         self.pressure_rtol = validate.open_interval("pressure_rtol", self.pressure_rtol, 0.0, 1.0)
         self.bracket_step = validate.open_interval("bracket_step", self.bracket_step, 0.0, 0.5)
 
-    def record(self, phi: float, pressure: float) -> None:
+    def record(self, phi: float, pressure: float, iterations: int = 0) -> None:
         self.phis.append(float(phi))
         self.pressures.append(float(pressure))
+        self.iterations.append(int(iterations))
 
     def converged(self) -> bool:
         return bool(self.pressures) and abs(self.pressures[-1] - self.target) <= self.pressure_rtol * self.target
@@ -209,6 +214,7 @@ class CompressionState:
         return {
             "compress_phis": np.array(self.phis, dtype=float),
             "compress_pressures": np.array(self.pressures, dtype=float),
+            "compress_iterations": np.array(self.iterations, dtype=np.int64),
         }
 
 

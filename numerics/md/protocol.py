@@ -249,7 +249,7 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
             run.iterations_compress += res.iterations
             run.positions, run.container_radius = res.positions, disks.container_radius
             pressure, _pw = observables.pressures(res.positions, disks, res.state.nlist)
-            comp.record(run.current_phi, pressure)
+            comp.record(run.current_phi, pressure, res.iterations)
             logger.info("compress: phi %.5f -> P %.5g (target %g), %d iterations",
                         run.current_phi, pressure, comp.target, res.iterations)
             if comp.converged():

@@ -1,0 +1,110 @@
+"""Benchmark of the whole ``oddgrowth simulate`` protocol (issue 11): wall time per phase.
+
+Run: ``python benchmarks/bench_md_protocol.py [--sizes 2000 4000 15000] [--pressures 2 0.02 0.005]
+[--jobs 2] [--timeout 3600]``.  Every (N, P) is one ``oddgrowth simulate --N N --pressure P
+--R-ratio 6 --seed 1`` with default settings, run as a subprocess (at most ``--jobs`` at a time, each
+single-threaded), stopped after ``--timeout`` seconds.  Reports the phases' wall times from the
+output NPZ (``wall_time_place``, ``..._compress``, ``..._grow``, ``..._relax``), the compression
+evaluations and iterations, and the pressure reached; a run that did not finish is reported with
+the last progress line.  Writes the ``bench_md_protocol`` section of BENCHMARKS.md (rows of
+earlier runs of this script with other sizes are kept: the section is rebuilt from
+``benchmarks/bench_md_protocol.json``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _report import machine_line, write_section
+
+RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "bench_md_protocol.json")
+
+
+def one_run(n: int, pressure: float, workdir: str, timeout: float) -> dict:
+    out = os.path.join(workdir, f"run_N{n}_P{pressure:g}.npz")
+    argv = [sys.executable, "-m", "oddgrowth", "simulate", "--N", str(n), "--pressure", repr(pressure),
+            "--R-ratio", "6", "--seed", "1", "--out", out, "--progress-interval", "60"]
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    t0 = time.perf_counter()
+    row: dict = {"N": n, "P": pressure, "command": " ".join(["oddgrowth", *argv[3:]])}
+    try:
+        proc = subprocess.run(argv, capture_output=True, text=True, timeout=timeout, cwd=workdir, env=env)
+        row["exit"] = proc.returncode
+        lines = proc.stderr.strip().splitlines()
+    except subprocess.TimeoutExpired as exc:
+        row["exit"] = None
+        text = exc.stderr.decode() if isinstance(exc.stderr, bytes) else (exc.stderr or "")
+        lines = text.strip().splitlines()
+    row["elapsed"] = time.perf_counter() - t0
+    row["last_line"] = lines[-1] if lines else ""
+    if row["exit"] == 0:
+        with np.load(out) as f:
+            for key in ("wall_time_place", "wall_time_compress", "wall_time_grow", "wall_time_relax",
+                        "wall_time_total", "pressure_before", "pressure_after", "max_force_after",
+                        "compression_evaluations", "iterations_compress", "iterations_after",
+                        "packing_fraction_before"):
+                row[key] = f[key].item()
+    return row
+
+
+def table(rows: list[dict]) -> str:
+    lines = ["| N | P | place [s] | compress [s] | grow [s] | relax [s] | total [s] | compression evaluations "
+             "| iterations compress / relax | P before | max\\|F\\| after | phi before |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in sorted(rows, key=lambda r: (r["N"], -r["P"])):
+        if r.get("exit") == 0:
+            lines.append(f"| {r['N']} | {r['P']:g} | {r['wall_time_place']:.1f} | {r['wall_time_compress']:.1f} | "
+                         f"{r['wall_time_grow']:.2f} | {r['wall_time_relax']:.1f} | {r['wall_time_total']:.1f} | "
+                         f"{r['compression_evaluations']} | {r['iterations_compress']} / {r['iterations_after']} | "
+                         f"{r['pressure_before']:.4g} | {r['max_force_after']:.2e} | "
+                         f"{r['packing_fraction_before']:.5f} |")
+        else:
+            status = "stopped at the time limit" if r.get("exit") is None else f"exit {r.get('exit')}"
+            last = r["last_line"].replace("|", "\\|")[:160]
+            lines.append(f"| {r['N']} | {r['P']:g} | {status} after {r['elapsed']:.0f} s: `{last}` "
+                         "| | | | | | | | | |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[2000, 4000])
+    parser.add_argument("--pressures", type=float, nargs="+", default=[2.0, 0.02, 0.005])
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--timeout", type=float, default=3600.0)
+    args = parser.parse_args(argv)
+    previous = []
+    if os.path.exists(RESULTS):
+        with open(RESULTS) as fh:
+            previous = json.load(fh)
+    cases = [(n, p) for n in args.sizes for p in args.pressures]
+    with tempfile.TemporaryDirectory() as workdir, ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        rows = list(pool.map(lambda case: one_run(*case, workdir, args.timeout), cases))
+    for row in rows:
+        print(json.dumps(row), file=sys.stderr, flush=True)
+    merged = {(r["N"], r["P"]): r for r in previous}
+    merged.update({(r["N"], r["P"]): r for r in rows})
+    with open(RESULTS, "w") as fh:
+        json.dump(list(merged.values()), fh, indent=1)
+    body = "\n".join([
+        "## `oddgrowth simulate` end to end: wall time per phase (issue 11)", "", machine_line(), "",
+        "Command: `python benchmarks/bench_md_protocol.py --sizes ... --pressures ... --jobs 2` (each row is the "
+        "`oddgrowth simulate` command in its `command` field of benchmarks/bench_md_protocol.json, default settings, "
+        "single-threaded; two runs at a time on the shared 2-core machine, so times carry load noise).", "",
+        table(list(merged.values())),
+    ])
+    write_section("bench_md_protocol", body)
+
+
+if __name__ == "__main__":
+    main()
