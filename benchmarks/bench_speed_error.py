@@ -3,7 +3,8 @@
 Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_speed_error.py`` (a few minutes).  Writes the
 ``bench_speed_error`` section of BENCHMARKS.md and ``benchmarks/speed_vs_error.png``.
 
-For each scene (the paper's odd-screened fit with real frequencies, and a complex-frequency scene) and each
+For each scene (the paper's odd-screened fit with real frequencies, a complex-frequency scene, and a strongly
+screened one where the spectral remainder needs more points) and each
 evaluator -- the clamped and sliding closed forms (leading source), the exact-source evaluators (closed form +
 Chebyshev remainder) at several tolerances, the paper's printed formula -- the time per 1e5 radii (median of
 ``REPEATS`` interleaved runs, one call each) and the normwise relative error against the mpmath oracle of the
@@ -41,6 +42,7 @@ N_ORACLE = 65
 SCENES = {
     "paper fit, real omega (theta=pi/6)": dict(kappa=0.026, theta=math.pi / 6, nu=0.35, R=450.0, r_out=75.0),
     "complex omega (theta=1.2), R/r_out=4": dict(kappa=0.026, theta=1.2, nu=0.35, R=300.0, r_out=75.0),
+    "kappa r_out^2=2000, theta=0.7, R/r_out=2": dict(kappa=2000.0 / 75.0**2, theta=0.7, nu=0.3, R=150.0, r_out=75.0),
 }
 TOLERANCES = (1e-4, 1e-8, 1e-13)
 PNG = Path(__file__).resolve().parent / "speed_vs_error.png"
@@ -138,7 +140,7 @@ def _plot(points):
 
     fig = Figure(figsize=(8, 5), layout="constrained")
     ax = fig.subplots()
-    markers = {scene: m for scene, m in zip(SCENES, ("o", "s"))}
+    markers = {scene: m for scene, m in zip(SCENES, ("o", "s", "^"))}
     for scene, name, ms, err, _ in points:
         ax.loglog(max(err, 1e-17), ms, markers[scene], label=f"{name} [{scene.split(',')[0]}]")
     ax.set_xlabel("normwise relative error vs exact-source oracle")
