@@ -201,6 +201,9 @@ def _profile_values(u, k_e, k_o, nu):
         omega_W, beta_W, omega_P, beta_P = _combine(*parts, disc)
     else:
         regime = "bessel"
+        if not pair and X1.real > 0 and X2.real > 0:
+            f_r, f_t = _real_positive_pair(u, X1.real, X2.real, delta.real, mean, det, k_e, k_o, nu)
+            return f_r, f_t, regime
         y1, y2 = abs(oriented_sqrt(X1).imag), abs(oriented_sqrt(X2).imag)
         G1, k1, E1 = _scaled_values(u, X1, y1)
         if pair:  # X2 = conj X1: the combinations are real and imaginary parts
@@ -246,6 +249,47 @@ def _profile_values(u, k_e, k_o, nu):
     f_r += 0.0  # no signed zeros
     f_t += 0.0
     return f_r, f_t, regime
+
+
+def _real_positive_pair(u, X1, X2, split, mean, det, k_e, k_o, nu):
+    """The ``"bessel"`` branch for real positive eigenvalues, summed as ``A1 J1(z1 u) + A2 J1(z2 u) + C u``.
+
+    The same algebra as the general branch (``E_i = (2 J1(z_i u)/(z_i u) - G_i)/X_i``, so ``u E_i =
+    (2/(X_i z_i)) J1(z_i u) - (G_i/X_i) u``) with every scalar factor gathered: two ``j1`` calls per point and
+    two array temporaries, the cost of evaluating the printed formula.  ``d_r(r_out) = 0`` is imposed exactly.
+    """
+    z1, z2 = math.sqrt(X1), math.sqrt(X2)
+    j1_1, j1_2 = float(special.j1(z1)), float(special.j1(z2))
+    G1, G2 = 2.0 * j1_1 / z1, 2.0 * j1_2 / z2
+    k1, k2 = -2.0 * float(special.jv(2, z1)) / X1, -2.0 * float(special.jv(2, z2)) / X2
+    omega_W = (G1 * k2 + G2 * k1) / 2.0
+    beta_W = (G1 * k2 - G2 * k1) / split
+    n_rr = -(1.0 + nu) * k_e / 4.0
+    Delta = (omega_W - mean * beta_W) * k_e + beta_W * det
+    r1, t1 = k_e / Delta, k_o / Delta
+    a1, a2 = k2 * (0.5 + n_rr / split) * r1, k1 * (0.5 - n_rr / split) * r1  # f_r = u (a1 E1 + a2 E2)
+    b1, b2 = k_e * k2 / split * t1, -k_e * k1 / split * t1  # f_t = u (b1 E1 + b2 E2 + beta_W t1)
+    c_r = -(a1 * G1 / X1 + a2 * G2 / X2)
+    c_t = beta_W * t1 - (b1 * G1 / X1 + b2 * G2 / X2)
+    J1 = special.j1(z1 * u)
+    J2 = special.j1(z2 * u)
+    f_r = J1 * (2.0 * a1 / (X1 * z1))
+    tmp = J2 * (2.0 * a2 / (X2 * z2))
+    f_r += tmp
+    f_r += c_r * u
+    J1 *= 2.0 * b1 / (X1 * z1)  # J1 and J2 are not needed any more: f_t in their storage
+    J2 *= 2.0 * b2 / (X2 * z2)
+    f_t = J1
+    f_t += J2
+    f_t += c_t * u
+    f_r, f_t = np.asarray(f_r, dtype=float), np.asarray(f_t, dtype=float)
+    if f_r.ndim:
+        f_r[u == 1.0] = 0.0  # the wall condition d_r(r_out) = 0, exactly
+    elif u == 1.0:
+        f_r = np.zeros(())
+    f_r += 0.0  # no signed zeros
+    f_t += 0.0
+    return f_r, f_t
 
 
 def sliding_rotation_limit(theta: float, nu: float, R: float, r_out: float) -> float:
