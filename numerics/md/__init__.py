@@ -1,8 +1,4 @@
-"""numpy/scipy molecular dynamics of frictionless Hertzian disks in a circular container (paper App. D).
+"""Molecular dynamics of frictionless Hertzian disks in a circular container (paper App. D), numpy/scipy.
 
-Force law :mod:`.hertz`, wall :mod:`.wall`, system and total force :mod:`.forces`, :mod:`.hessian`,
-:mod:`.observables`, :mod:`.neighbors`; relaxers :mod:`.damped`, :mod:`.fire`, :mod:`.newton` with
-:mod:`.result` and the dispatcher :mod:`.relax`; :mod:`.packing`, :mod:`.growth`; the run:
-:mod:`.parameters`, :mod:`.initial`, :mod:`.checkpoint`, :mod:`.output`, :mod:`.protocol`.
-Submodules are imported explicitly.
+Kernel, wall, forces, Hessian, observables; relaxers; packing, growth; the run (parameters ... protocol).
 """
