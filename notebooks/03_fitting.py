@@ -17,7 +17,7 @@
 # Notebooks 1 and 2 went from parameters to a displacement field. Here we go back: from the displacements of
 # the grains of one simulated packing to $(\kappa, \theta, \nu)$, with errors that mean something. The steps:
 #
-# 1. a growth response from our MD (`oddgrowth simulate`, small $N$);
+# 1. a growth response from our MD (`oddgrowth simulate --initial` on a stored jammed packing of 600 grains);
 # 2. angle-averaged profiles of $d_r$, $d_\theta$, with naive and sector-bootstrap errors;
 # 3. three nested models, each a block of the fit result: **elastic** ($\nu$; $\kappa = 0$), **even**
 #    ($\kappa_e$, $\nu$: dipole screening without chirality, $\theta = 0$ or $\pi$) and **odd**
@@ -45,16 +45,21 @@ import oddgrowth
 from oddgrowth.analysis.fit_search import KAPPA_HAT_MAX  # end of the searched kappa r_out^2 range
 
 workdir = Path(tempfile.mkdtemp(prefix="oddgrowth_nb03_"))
-N, PRESSURE, SEED = 600, 0.005, 1
+#: a jammed packing (N = 600 at P = 0.005, seed 1), stored by data/make_packing.py: jamming is the slow part of a
+#: simulation and notebook 04 shows it; here we only grow and relax it
+PACKING = Path("data") / "packing_N600_P0.005_seed1.npz"
 #: fit settings kept small so that the notebook runs in about a minute (the CLI defaults are larger)
 FIT = dict(bins=15, bootstrap=100, null_replicates=39, refits=20, seed=0)
 
 start = time.perf_counter()
-cmd = [sys.executable, "-m", "oddgrowth", "simulate", "--N", str(N), "--pressure", str(PRESSURE), "--seed", str(SEED),
-       "--R-ratio", "6", "--out", str(workdir / "run.npz"), "--json", "--quiet"]
+cmd = [sys.executable, "-m", "oddgrowth", "simulate", "--initial", str(PACKING.resolve()), "--R-ratio", "6",
+       "--out", str(workdir / "run.npz"), "--json", "--quiet"]
 run = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True, cwd=workdir).stdout)
-print(f"simulate N={N}, P={PRESSURE}: {time.perf_counter() - start:.1f} s; r_out = {run['r_out']:.3f}, "
-      f"R = {run['R']:.3f}, pressure before/after growth {run['pressure_before']:.4g} / {run['pressure_after']:.4g}")
+with np.load(PACKING) as packing:
+    print(f"stored packing: N = {packing['radii'].size}, jammed to P = {float(packing['pressure']):.4g}")
+print(f"simulate --initial (relax, grow, relax): {time.perf_counter() - start:.1f} s; r_out = {run['r_out']:.3f}, "
+      f"R = {run['R']:.3f}, pressure before/after growth {run['pressure_before']:.4g} / {run['pressure_after']:.4g}, "
+      f"relaxation iterations before growth {run['iterations_before']}")
 data = oddgrowth.read_displacements(workdir / "run.npz")
 print(f"read {data.n} grains; centre {data.center}, r_out {data.r_out:.4f}, R {data.R:.4f}")
 

@@ -166,7 +166,7 @@ print("growth factors identical to the CLI run:", np.array_equal(grown.radii, da
 disks = forces.Disks(grown.radii, r_out, kn=float(data["Kn"]), gamma_n=float(data["gamma_n"]),
                      mass=float(data["mass"]), wall_convention=str(data["wall_convention"]))
 f_tol = float(data["f_tol"])
-budgets = {"newton": None, "fire": None, "damped": 20_000}  # None: the method's default limit
+budgets = {"newton": None, "fire": None, "damped": 10_000}  # None: the method's default limit
 settings = dict(dt=float(data["dt"]), drag=float(data["drag"]), skin=float(data["skin"]))
 results, traces = {}, {}
 for method, budget in budgets.items():

@@ -4,7 +4,8 @@ The notebooks are stored as jupytext percent-format ``.py`` files (diffable, no 
 converts one of them with jupytext and executes it with nbclient in a new ``python3`` kernel started from
 *this* interpreter (jupyter_client replaces the kernel spec's ``python`` by ``sys.executable``; a check cell
 appended here confirms it and that the kernel imports the same ``oddgrowth`` as the tests). The working
-directory of the kernel is a temporary folder, so whatever a notebook writes stays there.
+directory of the kernel is a temporary folder (holding a copy of ``notebooks/data/``, the stored inputs), so
+whatever a notebook writes stays there.
 
 A test fails on any cell error (nbclient raises ``CellExecutionError`` with the traceback), on a notebook that
 draws no figure (each must show at least one PNG), and on a notebook left with stored outputs.
@@ -13,6 +14,7 @@ draws no figure (each must show at least one PNG), and on a notebook left with s
 from __future__ import annotations
 
 import json
+import shutil
 import sys
 from pathlib import Path
 
@@ -39,6 +41,9 @@ print({_MARKER!r} + _json.dumps([_sys.executable, _og.__file__]))
 
 
 def _execute(path: Path, workdir: Path):
+    # the kernel runs in ``workdir``; notebooks read their inputs from ``data/`` next to them, as in Jupyter
+    if (NOTEBOOK_DIR / "data").is_dir():
+        shutil.copytree(NOTEBOOK_DIR / "data", workdir / "data")
     nb = jupytext.read(path)
     nb.cells.append(nbformat.v4.new_code_cell(_CHECK_CELL))
     client = nbclient.NotebookClient(
