@@ -660,6 +660,7 @@ def _write_outputs(result: SweepResult) -> None:
 
 def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int = 1, share_packings: bool = True,
               bins: int | None = None, bootstrap: int | None = None, simulate_options: Sequence[str] = (),
+              fit_options: Sequence[str] = (),
               log: Callable[[str], None] | None = None, progress_interval: float = DEFAULT_PROGRESS_INTERVAL,
               python: str | None = None, env: dict | None = None, refit: bool = False) -> SweepResult:
     """Run (or resume) the sweep ``spec`` in folder ``out``; return and write its rows.
@@ -683,6 +684,9 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
     simulate_options : sequence of str
         Extra arguments of every ``oddgrowth simulate`` (e.g. ``("--pressure-rtol", "0.05")``).  They
         are not part of a run's name: a finished run is not redone when they change.
+    fit_options : sequence of str
+        Extra arguments of every ``oddgrowth fit`` (e.g. ``("--null-replicates", "0")``); unlike the
+        simulate options they are part of a fit's cache identity.
     log : callable, optional
         Receives progress lines (default: this module's logger at INFO).
     python : str, optional
@@ -724,12 +728,13 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
             if stale:
                 log(f"sweep: removed {len(stale)} stale temporary file(s) in {d}")
         return _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, workers=workers,
-                             share_packings=share_packings,
+                             share_packings=share_packings, fit_options=tuple(fit_options),
                              bins=bins, bootstrap=bootstrap, simulate_options=tuple(simulate_options), log=log,
                              progress_interval=progress_interval, python=python, env=env, refit=refit)
 
 
-def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, share_packings, bins, bootstrap,
+def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, share_packings, fit_options, bins,
+                  bootstrap,
                   simulate_options, log, progress_interval, python, env, refit) -> SweepResult:
     path = {r.name: os.path.join(runs_dir, r.name + ".npz") for r in runs}
     done = {r.name for r in runs if run_is_complete(path[r.name], r)}
@@ -767,7 +772,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, sh
 
     # fits and profiles of every complete run
     fit_options = (["--bins", str(bins)] if bins is not None else []) + \
-                  (["--bootstrap", str(bootstrap)] if bootstrap is not None else [])
+                  (["--bootstrap", str(bootstrap)] if bootstrap is not None else []) + list(fit_options)
     fit_jobs, pending = [], []
     for r in complete:
         ident = {"input": _file_identity(path[r.name]), "options": fit_options}

@@ -151,6 +151,7 @@ def claims_markdown(doc: dict) -> str:
 
 def run(args: argparse.Namespace) -> int:
     import json
+    import shlex
 
     from .._files import atomic_write
     from ..analysis.claims import evaluate_claims
@@ -168,7 +169,7 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"--workers={workers} exceeds the {cores} cores of this machine")
         result = run_sweep(specs, args.out, workers=workers, share_packings=args.share_packings,
                            bins=parse_int("--bins", args.bins), bootstrap=parse_int("--bootstrap", args.bootstrap),
-                           log=progress_printer(args.quiet), refit=args.refit)
+                           log=progress_printer(args.quiet), refit=args.refit, fit_options=shlex.split(args.fit_args))
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
     rows = result.rows

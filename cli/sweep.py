@@ -44,6 +44,8 @@ def add_grid_arguments(p) -> None:
     p.add_argument("--no-share-packings", dest="share_packings", action="store_false",
                    help="simulate every run from scratch (default: runs differing only in R/r_out or growth "
                         "exponent start from one jammed packing)")
+    p.add_argument("--fit-args", dest="fit_args", default="", metavar="ARGS",
+                   help="extra arguments of every oddgrowth fit as one string: --fit-args=\"--null-replicates 0\"")
     p.add_argument("--refit", action="store_true", help="redo every fit (e.g. after the fitter changed)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
 
@@ -92,6 +94,7 @@ def progress_printer(quiet: bool):
 
 def run(args: argparse.Namespace) -> int:
     import json
+    import shlex
 
     from ..analysis.sweep import SweepSpec, run_sweep
 
@@ -106,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"--workers={workers} exceeds the {os.cpu_count()} cores of this machine")
         result = run_sweep(spec, args.out, workers=workers, share_packings=args.share_packings,
                            bins=parse_int("--bins", args.bins), bootstrap=parse_int("--bootstrap", args.bootstrap),
-                           log=progress_printer(args.quiet), refit=args.refit)
+                           log=progress_printer(args.quiet), refit=args.refit, fit_options=shlex.split(args.fit_args))
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
     if args.json:
