@@ -7,7 +7,7 @@ approximately right.  So ``Lambda`` is calibrated by a bootstrap *under the null
 the even fit plus the deviation of one sector-bootstrap replicate of the profile from the profile,
 ``y* = m_even + (y_b - y)``.  The replicates keep the sector-to-sector (swirl) correlations of the data
 and have no mean tangential displacement, i.e. are achiral; both models are refitted globally on each
-(grid scan + local fits, the same search as for the data) and
+(the same grid scans as for the data, a cheaper polish: :data:`NULL_POLISH`) and
 ``p = (1 + #{Lambda* >= Lambda}) / (1 + B)``.
 
 Without replicates (a bare :class:`~oddgrowth.analysis.fit_model.Sample`) the null replicates are
@@ -30,8 +30,11 @@ __all__ = ["ALPHA", "N_NULL", "chirality_test"]
 
 #: Significance level of every chirality claim.
 ALPHA = 0.05
-#: Branches polished per null replicate (plus the replicate's even optimum as a start).
-NULL_POLISH = 2
+#: Per null replicate: the even model's best grid point (step 0.05 in ``Z``, not polished: a slightly high
+#: ``chi2_even`` makes ``Lambda*`` larger, so the test errs on the conservative side), and local odd fits
+#: from the best :data:`NULL_POLISH` odd grid branches and the even point, capped at :data:`NULL_NFEV`.
+NULL_POLISH = 1
+NULL_NFEV = 30
 
 
 def chirality_test(problem: Problem, even_scan: EvenScan, odd_scan: OddScan, *, even_x, even_chi2: float,
@@ -56,8 +59,8 @@ def chirality_test(problem: Problem, even_scan: EvenScan, odd_scan: OddScan, *, 
         kind = "parametric replicates under the null (even fit + independent Gaussian errors)"
     found = []
     for y in null:
-        x_e, c_e, _ = search_even(problem, even_scan, y, polish_branches=False)
-        _, c_o, _, _ = search_odd(problem, odd_scan, y, starts=[x_e], n_polish=NULL_POLISH)
+        x_e, c_e, _ = search_even(problem, even_scan, y, polish_branches=False, local=False)
+        _, c_o, _, _ = search_odd(problem, odd_scan, y, starts=[x_e], n_polish=NULL_POLISH, max_nfev=NULL_NFEV)
         found.append(max(c_e - min(c_o, c_e), 0.0))
     values = np.array(found)
     p = float((1 + np.count_nonzero(values >= statistic * (1 - 1e-12))) / (1 + values.size))

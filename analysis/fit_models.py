@@ -26,6 +26,7 @@ from .fit_model import Problem
 from .fit_results import ModelFit, covariance, information
 from .fit_search import (
     KAPPA_HAT_MAX,
+    MAX_NFEV,
     N_POLISH,
     NU_BOUND,
     POLISH_NFEV,
@@ -72,8 +73,12 @@ def fit_elastic(problem: Problem) -> ModelFit:
                     covariance=np.array([[scale / ff]]), covariance_names=("nu",))
 
 
-def search_even(problem: Problem, scan: EvenScan, y=None, *, polish_branches: bool = True):
-    """Best even-model point: ``(x, chi2, branches)``; every branch's grid best polished on ``X_a`` if asked."""
+def search_even(problem: Problem, scan: EvenScan, y=None, *, polish_branches: bool = True, local: bool = True):
+    """Best even-model point: ``(x, chi2, branches)``.
+
+    With ``polish_branches`` the best :data:`N_POLISH` branches' grid points are polished on ``X_a``; with
+    ``local`` the best is refined by a local fit in ``(kappa_e, nu)``.
+    """
     y = problem.y if y is None else y
     found, (y_r, y_t) = scan.branches(y)
     ranked = sorted(found.items(), key=lambda item: item[1][0])
@@ -85,6 +90,8 @@ def search_even(problem: Problem, scan: EvenScan, y=None, *, polish_branches: bo
         branches.append({"branch": label, "x": even_params(X, a), "chi2": chi2, "polished": polish})
     branches.sort(key=lambda b: b["chi2"])
     best = branches[0]
+    if not local:
+        return best["x"], best["chi2"], branches
     target = problem if y is problem.y else problem.with_data(y)
     x, chi2, _ = local_fit(target, best["x"], free=(0,))
     # keep the local fit only if it improves and stays in the searched range (it may jump branches)
@@ -93,7 +100,8 @@ def search_even(problem: Problem, scan: EvenScan, y=None, *, polish_branches: bo
     return x, chi2, branches
 
 
-def search_odd(problem: Problem, scan: OddScan, y=None, *, starts=(), n_polish: int = N_POLISH):
+def search_odd(problem: Problem, scan: OddScan, y=None, *, starts=(), n_polish: int = N_POLISH,
+               max_nfev: int = MAX_NFEV):
     """Best odd-model point over all branches: ``(x, chi2, branches, runs)``.
 
     The ``n_polish`` best branches of the grid scan and the given ``starts`` (the even and elastic optima)
@@ -106,10 +114,10 @@ def search_odd(problem: Problem, scan: OddScan, y=None, *, starts=(), n_polish: 
     ranked = sorted(branches.values(), key=lambda b: b["chi2"])[:n_polish]
     runs = []
     for x0 in [b["x"] for b in ranked] + [np.asarray(s, dtype=float) for s in starts]:
-        x, chi2, res = local_fit(target, x0)
+        x, chi2, res = local_fit(target, x0, max_nfev=max_nfev)
         runs.append((chi2, x, res))
     best_chi2, best_x, best_res = min(runs, key=lambda r: r[0])
-    if not best_res.success:
+    if not best_res.success and max_nfev >= MAX_NFEV:
         x, chi2, res = local_fit(target, best_x, max_nfev=POLISH_NFEV)
         runs.append((chi2, x, res))
         if chi2 <= best_chi2:

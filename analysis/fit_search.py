@@ -50,9 +50,12 @@ EVEN_Y = np.geomspace(0.1, Z_MAX, 40)
 ODD_Z_STEP = 0.5
 #: Odd model, negative pairs (both ``X < 0``): ``sqrt(-X)`` grid.
 ODD_Y = np.geomspace(0.25, Z_MAX, 16)
-#: Odd model, complex pairs ``Z = a + ib``: ``a`` on the ``ODD_Z_STEP`` grid up to this, ``b`` coarse.
-ODD_COMPLEX_RE_MAX = 35.0
-ODD_COMPLEX_IM = np.array([0.3, 1.0, 2.2, 4.0, 7.0])
+#: Odd model, complex pairs ``Z = a + ib``: ``a`` in steps of ``ODD_COMPLEX_RE_STEP`` up to
+#: ``ODD_COMPLEX_RE_MAX``, ``b`` coarse (complex Bessel functions cost ~30 real ones: this grid is the
+#: largest part of the scan's cost).
+ODD_COMPLEX_RE_STEP = 0.75
+ODD_COMPLEX_RE_MAX = 33.0
+ODD_COMPLEX_IM = np.array([0.3, 1.0, 2.2, 4.0])
 #: ``nu`` values per eigenvalue pair, spread over the pair's admissible range (the polish refines).
 N_NU = 16
 NU_SCAN_MIN, NU_SCAN_MAX = -0.999, 0.999
@@ -223,7 +226,8 @@ class OddScan:
             i, j = np.triu_indices(X.size, k=1)
             families.append(dict(X=X, Hr=Hr, Ht=Ht, Gr=Hr @ Hr.T, Gt=Ht @ Ht.T, i=i, j=j))
         self.real = families
-        Zc = np.arange(ODD_Z_STEP, ODD_COMPLEX_RE_MAX + 1e-9, ODD_Z_STEP)[:, None] + 1j * ODD_COMPLEX_IM[None, :]
+        Zc = (np.arange(ODD_COMPLEX_RE_STEP, ODD_COMPLEX_RE_MAX + 1e-9, ODD_COMPLEX_RE_STEP)[:, None]
+              + 1j * ODD_COMPLEX_IM[None, :])
         Zc = Zc.ravel()
         Xc = Zc**2
         Hc = p.scaled_response(Xc)

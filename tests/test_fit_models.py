@@ -1,0 +1,67 @@
+"""The nested models' reports: resonance warnings with bootstrap-refit errors, both nu bounds, no repeats, units."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from oddgrowth.analysis.branches import J1_ZEROS, resonance_distance
+from oddgrowth.analysis.fitting import Sample, fit_samples
+from oddgrowth.analysis.pipeline import fit_datasets
+from oddgrowth.analysis.readers import read_displacements
+from oddgrowth.numerics.bessel_solution import displacement
+
+R, RO = 450.0, 75.0
+FITS = Path(__file__).resolve().parent / "data" / "fits"
+
+
+def test_optimum_next_to_a_resonance_gets_refit_errors():
+    """Even data whose radial eigenvalue sits a relative 5e-4 below j_{1,2}: flagged, errors from refits."""
+    nu = 0.35
+    X_a = (J1_ZEROS[1] * (1 - 5e-4)) ** 2
+    kappa = 2 * X_a / (1 - nu) / RO**2
+    r = (np.arange(50) + 0.5) * RO / 50
+    d_r, d_t = displacement(r, kappa=kappa, theta=0.0, nu=nu, R=R, r_out=RO)
+    sigma = np.full(50, 1e-3 * np.max(np.abs(d_r)))
+    noise = np.random.default_rng(0).normal(size=(2, 50)) * sigma
+    fit = fit_samples([Sample(r, d_r + noise[0], d_t + noise[1], sigma, sigma)], R=R, r_out=RO, refits=20,
+                      null_replicates=0)
+    even = fit.even
+    assert resonance_distance(even.params["kappa_e"] * RO**2 * (1 - even.params["nu"]) / 2) < 1e-3
+    assert any("next to a resonance: errors unreliable" in w for w in even.warnings)
+    assert even.error_method == "bootstrap refits (20, percentiles)"
+    lo, hi = even.intervals["kappa_e"]
+    assert lo <= even.params["kappa_e"] <= hi and even.stderr["kappa_e"] > 0
+    assert len(fit.warnings) == len(set(fit.warnings))  # no warning twice
+
+
+def test_both_nu_bounds_are_flagged():
+    r = (np.arange(30) + 0.5) * RO / 30
+    shape, _ = displacement(r, kappa=0.0, theta=0.0, nu=0.0, R=R, r_out=RO)
+    sigma = np.full(30, 0.01 * np.max(shape))
+    fit = fit_samples([Sample(r, -shape, np.zeros(30), sigma, sigma)], R=R, r_out=RO, null_replicates=0)
+    assert any("elastic: nu=-1 is at its lower bound -1" in w for w in fit.warnings)
+    assert len(fit.warnings) == len(set(fit.warnings))
+    fit = fit_samples([Sample(r, 3 * shape, np.zeros(30), sigma, sigma)], R=R, r_out=RO, null_replicates=0)
+    assert any("elastic: nu=1 is at its upper bound +1" in w for w in fit.warnings)
+
+
+def test_units_kappa_r_out2_and_screening_length_in_grains():
+    md = fit_datasets([read_displacements(str(FITS / "md_P0.005_R6_s1.npz"))], null_replicates=0, refits=0)
+    s, p = md.samples[0], md.joint.even.params
+    assert s.grain_diameter == pytest.approx(1.1, rel=0.05)
+    assert p["kappa_r_out2"] == pytest.approx(p["kappa"] * s.r_out**2, rel=1e-12)
+    assert p["screening_length_grains"] == pytest.approx(1 / math.sqrt(p["kappa"]) / s.grain_diameter, rel=1e-12)
+    assert "grain units" in md.joint.units
+
+
+def test_mirrored_sample_negates_d_theta_only():
+    r = np.linspace(5, 70, 10)
+    s = Sample(r, np.ones(10), np.arange(10.0), np.ones(10), np.ones(10), replicates=np.ones((3, 2, 10)))
+    m = s.mirrored()
+    np.testing.assert_array_equal(m.d_theta, -s.d_theta)
+    np.testing.assert_array_equal(m.d_r, s.d_r)
+    assert np.all(m.replicates[:, 1] == -1) and np.all(m.replicates[:, 0] == 1)
