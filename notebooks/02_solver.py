@@ -94,9 +94,8 @@ plt.show()
 # %% [markdown]
 # The branch chosen over the whole $(\kappa r_\mathrm{out}^2, \theta)$ plane, and the condition number. The
 # confluent branch is a thin band around $\theta = \pm\theta_c$ (the grid has one row exactly there). The
-# lines of large condition are the resonances; in the complex regime ($|\theta| > \theta_c$) the frequencies
-# leave the real axis and the resonances fade, except for $\cos\theta < 0$ (anti-screening) where
-# modified Bessel functions grow like $e^{|\omega| r}$.
+# lines of large condition are the resonances of real frequencies ($|\theta| < \theta_c$); in the complex regime
+# ($|\theta| > \theta_c$) the frequencies leave the real axis and the condition stays low.
 
 # %%
 kr2_grid = np.logspace(-2, 4, 120)
@@ -237,6 +236,9 @@ axes[1, 1].legend(fontsize=8)
 fig.tight_layout()
 plt.show()
 
+with np.errstate(all="ignore"):
+    at_zero = oddgrowth.paper_formula(radii[1:4], **scene(0.0, 0.3))
+print("paper_formula at kappa = 0 exactly:", at_zero)
 for name, (xlabel, xs, _) in sweeps.items():
     paper_err, stable_err = results[name].T
     finite = np.isfinite(paper_err)
@@ -252,7 +254,7 @@ for name, (xlabel, xs, _) in sweeps.items():
 # * (a) for $\theta < 0$ the printed $d_\theta$ has the wrong sign (the principal square root returns
 #   $|\sin\theta|$), an error of order 1;
 # * (b) the printed formula divides brackets of order $\kappa^2$ by $C \sim 1/\kappa^3$: the error grows as
-#   $\kappa \to 0$ (0/0 at $\kappa = 0$); the stable solver sums the series of $h$ instead;
+#   $\kappa \to 0$ (0/0, i.e. nan, at $\kappa = 0$); the stable solver sums the series of $h$ instead;
 # * (c) it divides by $\omega_m^2 - \omega_p^2$, which vanishes at the double root; the stable solver takes
 #   the divided difference by quadrature of $h'$ there;
 # * (d) unscaled $J_1$ of a complex argument overflows for large $|\omega| r_\mathrm{out}$; the stable solver

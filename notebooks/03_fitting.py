@@ -68,7 +68,8 @@ print(f"read {data.n} grains; centre {data.center}, r_out {data.r_out:.4f}, R {d
 #
 # Each grain's displacement is split into $d_r$, $d_\theta$ at its position before growth; grains are binned in
 # radius. The grains touching the wall are left out by default (`r_max` = $r_\mathrm{out}$ minus one mean grain
-# diameter): the wall pins them, their scatter is tiny and they would dominate the weights.
+# diameter): the wall pins them, so their scatter is small and their weight in a fit large (compare the weight
+# of the outermost bin with and without them, printed below).
 #
 # Non-affine displacements of a jammed packing are correlated over many grains (swirls), so the naive standard
 # error of a bin mean, which treats grains as independent, is too small. The sector bootstrap resamples whole
@@ -85,6 +86,11 @@ print(f"errors: {naive.sigma_method!r} vs {boot.sigma_method!r}")
 ratio_r, ratio_t = boot.sigma_r / naive.sigma_r, boot.sigma_theta / naive.sigma_theta
 print(f"bootstrap / naive error per bin: d_r median {np.median(ratio_r):.2f} (max {ratio_r.max():.2f}), "
       f"d_theta median {np.median(ratio_t):.2f} (max {ratio_t.max():.2f})")
+with_wall = oddgrowth.profile_data(data, bootstrap=FIT["bootstrap"], seed=FIT["seed"], **{**scene, "r_max": data.r_out})
+for label, prof in (("default r_max", boot), ("r_max = r_out (wall layer in)", with_wall)):
+    weight = 1 / prof.sigma_r**2
+    print(f"{label:30s}: outermost bin carries {weight[-1] / weight.sum():.1%} of the d_r weight "
+          f"({len(weight)} bins, error there {prof.sigma_r[-1]:.2g} vs median {np.median(prof.sigma_r):.2g})")
 
 fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
 for ax, mean, s_naive, s_boot, label in ((axes[0], p.d_r, naive.sigma_r, boot.sigma_r, "$d_r$"),
@@ -183,7 +189,15 @@ plt.show()
 # %% [markdown]
 # ## 3.4 Handedness without a model, and the mirror image
 #
-# The sign of a fitted $\kappa_o$ flips across a resonance, so it is not a measure of handedness. Each sample
+# The sign of a fitted $\kappa_o$ is not a measure of handedness: across a resonance the same tangential data are
+# fitted with either sign. The best points of the odd branches above:
+
+# %%
+signs = np.sign([b["params"]["kappa_o"] for b in fit["odd"]["branches"]])
+print(f"odd branches with kappa_o > 0: {np.sum(signs > 0)}, < 0: {np.sum(signs < 0)}, = 0: {np.sum(signs == 0)}")
+
+# %% [markdown]
+# Each sample
 # instead gets a model-free amplitude $A$: the weighted projection of its angle-averaged $d_\theta$ on a fixed
 # positive shape, with a sector-jackknife error $s$; `handedness` is $\pm1$ only where $|A| > 2s$.
 #

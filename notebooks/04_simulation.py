@@ -19,8 +19,8 @@
 # area factor, $a = 1/2$ by default), relax again, and record each grain's displacement. `oddgrowth simulate`
 # does exactly this with a numpy/scipy engine; here we run it on a small packing, look at what growth does
 # to the pressure, and then relax *the same grown packing* with the three relaxers the engine offers to see how
-# much the minimum reached depends on the algorithm. Units: grain radii 0.4-0.7, $K_n = 2000$, mass 1 (the
-# paper's); pressure in $K_n$-units of force per length.
+# much the minimum reached depends on the algorithm. Units are the MD's (the paper's grain radii, Hertz constant
+# $K_n$ and mass 1, printed below); in 2D the pressure is a force per length.
 #
 # Everything is written to a temporary folder.
 
@@ -66,7 +66,8 @@ print(f"oddgrowth simulate --N {N} --pressure {PRESSURE} --R-ratio {R_RATIO} --s
       f"{time.perf_counter() - start:.1f} s")
 for phase in ("place", "compress", "grow", "relax"):
     print(f"  {phase:9s} {run[f'wall_time_{phase}']:7.2f} s")
-print(f"r_out = {run['r_out']:.4f}, R = {run['R']:.4f}, c = {run['c']:.6f}, relaxer = {run['relax_method']}")
+print(f"r_out = {run['r_out']:.4f}, R = {run['R']:.4f}, c = {run['c']:.6f}, relaxer = {run['relax_method']}, "
+      f"f_tol = {run['f_tol']:g}, initial packing fraction {run['initial_packing_fraction']}, Kn = {run['Kn']:g}")
 print(f"{'':22s} {'before growth':>14s} {'after growth':>14s}")
 for key, label in (("pressure", "contact pressure"), ("wall_pressure", "wall pressure"),
                    ("packing_fraction", "packing fraction"), ("max_force", "max |F_i|")):
@@ -84,6 +85,7 @@ print(f"pressure change during growth: {100 * (run['pressure_after'] / run['pres
 
 # %%
 data = np.load(workdir / "run.npz")
+print("grain radii:", data["radius_values"], "in equal numbers; mass", float(data["mass"]))
 center = data["center"]
 before, after = data["positions_before"] - center, data["positions_after"] - center
 r_i = np.hypot(*before.T)
@@ -237,9 +239,15 @@ plt.show()
 
 # %%
 has_lammps = importlib.util.find_spec("lammps") is not None
+simulate_help = subprocess.run([sys.executable, "-m", "oddgrowth", "simulate", "--help"], capture_output=True,
+                               text=True, check=True).stdout
+has_engine_option = "--engine" in simulate_help
 if not has_lammps:
     print("The lammps Python package is not installed (it is the optional extra `oddgrowth[lammps]`):\n"
           "the numpy/LAMMPS comparison is not run here. Install it and re-run this cell.")
+elif not has_engine_option:
+    print("The lammps package is installed, but this version of oddgrowth has no `simulate --engine` option:\n"
+          "the numpy/LAMMPS comparison is not run here.")
 else:
     lmp = simulate("--engine", "lammps", "--initial", workdir / "run.npz", "--R", R, "--out", workdir / "lammps.npz")
     lmp_data = np.load(workdir / "lammps.npz")
