@@ -1,7 +1,8 @@
 """The sweep runner (analysis/sweep.py) and ``oddgrowth sweep`` (cli/sweep.py), on tiny packings.
 
-One real sweep (N = 200, one pressure, two seeds, two R/r_out sharing each seed's jammed packing) is
-run once for the module; the resume test then removes one run and leaves a stale temporary file behind.
+One real sweep of two specs (N = 200, one pressure; two seeds at R/r_out = 6, and seed 1 again at
+R/r_out = 4 from the same jammed packing) is run once for the module; the resume test then removes
+one run and leaves a stale temporary file behind.
 """
 
 import csv
@@ -24,19 +25,20 @@ from oddgrowth.analysis.sweep import (
 from oddgrowth.cli import main
 
 #: Tiny but fittable: 200 disks in 6 radial bins (inside the fitter's wall cut) leave 5 bins of >= 10 disks.
-TINY = {"N": 200, "pressures": (0.5,), "seeds": (1, 2), "R_ratios": (6.0, 4.0)}
+TINY = {"N": 200, "pressures": (0.5,)}
+SPECS = (SweepSpec(seeds=(1, 2), R_ratios=(6.0,), **TINY), SweepSpec(seeds=(1,), R_ratios=(4.0,), **TINY))
 #: Fast fits: naive errors, the chirality test uncalibrated, no bootstrap refits near a resonance.
 FIT_ARGS = ("--null-replicates", "0", "--refits", "0")
 FIT_OPTIONS = {"bins": 6, "bootstrap": 0, "fit_options": FIT_ARGS}
 WORKERS = min(2, os.cpu_count() or 1)
-NAMES = ["N200_P0.5_Rr6_a0.5_s1", "N200_P0.5_Rr6_a0.5_s2", "N200_P0.5_Rr4_a0.5_s1", "N200_P0.5_Rr4_a0.5_s2"]
+NAMES = ["N200_P0.5_Rr6_a0.5_s1", "N200_P0.5_Rr6_a0.5_s2", "N200_P0.5_Rr4_a0.5_s1"]
 
 
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory):
     out = tmp_path_factory.mktemp("sweep") / "out"
     lines = []
-    result = run_sweep(SweepSpec(**TINY), str(out), workers=WORKERS, log=lines.append, **FIT_OPTIONS)
+    result = run_sweep(SPECS, str(out), workers=WORKERS, log=lines.append, **FIT_OPTIONS)
     return out, result, lines
 
 
@@ -60,18 +62,18 @@ def test_rows_match_the_run_files_and_the_fits(sweep):
             assert (row["tangential_amplitude"], row["tangential_stderr"]) == (A, s)
         assert row["pressure_change"] == pytest.approx((row["pressure_after"] - row["pressure_before"])
                                                        / row["pressure_before"], rel=1e-12)
-    # the R/r_out = 4 runs started from the jammed packings of the R/r_out = 6 runs of their seeds
-    for first, shared in ((result.rows[0], result.rows[2]), (result.rows[1], result.rows[3])):
-        assert shared["initial_from"] == first["name"] and first["initial_from"] == ""
-        assert shared["packing_fraction_before"] == first["packing_fraction_before"]
-    assert result.rows[0]["packing_fraction_before"] != result.rows[1]["packing_fraction_before"]
+    # the R/r_out = 4 run started from the jammed packing of the R/r_out = 6 run of its seed
+    first, second, shared = result.rows
+    assert shared["initial_from"] == first["name"] and first["initial_from"] == second["initial_from"] == ""
+    assert shared["packing_fraction_before"] == first["packing_fraction_before"]
+    assert first["packing_fraction_before"] != second["packing_fraction_before"]
     assert any("ETA" in line for line in lines)
-    # one ensemble per group of seeds: fitted, or the fitter's refusal recorded
+    # one ensemble fit per group of at least two seeds
     assert [g["group"] for g in result.groups] == ["N200_P0.5_Rr6_a0.5", "N200_P0.5_Rr4_a0.5"]
-    for g in result.groups:
-        assert g["runs"] == [n for n in NAMES if n.startswith(g["group"])]
-        assert g["ok"], g.get("error")
-        assert g["ensemble"]["n_plus"] + g["ensemble"]["n_minus"] + g["ensemble"]["n_zero"] == 2
+    ensemble, single = result.groups
+    assert ensemble["runs"] == NAMES[:2] and ensemble["ok"], ensemble.get("error")
+    assert ensemble["ensemble"]["n_plus"] + ensemble["ensemble"]["n_minus"] + ensemble["ensemble"]["n_zero"] == 2
+    assert single["runs"] == NAMES[2:] and "ensemble" not in single
 
 
 def test_csv_and_json_hold_the_same_rows(sweep):
@@ -92,19 +94,19 @@ def test_csv_and_json_hold_the_same_rows(sweep):
 def test_resume_after_an_interruption(sweep):
     out, first, _ = sweep
     runs = out / "runs"
-    victim = runs / (first.rows[3]["name"] + ".npz")
+    victim = runs / (first.rows[2]["name"] + ".npz")
     kept = runs / (first.rows[0]["name"] + ".npz")
     kept_mtime = kept.stat().st_mtime_ns
     victim.unlink()  # killed before it was written ...
     stale = runs / f".{victim.name}.12345.deadbeef.tmp"
     stale.write_bytes(b"PK\x03\x04 half a zip")  # ... with the temporary file of the dead writer left behind
     lines = []
-    again = run_sweep(SweepSpec(**TINY), str(out), workers=WORKERS, log=lines.append, **FIT_OPTIONS)
-    assert again.skipped == NAMES[:3] and again.simulated == [NAMES[3]]
+    again = run_sweep(SPECS, str(out), workers=WORKERS, log=lines.append, **FIT_OPTIONS)
+    assert again.skipped == NAMES[:2] and again.simulated == [NAMES[2]]
     assert kept.stat().st_mtime_ns == kept_mtime and not stale.exists()
     assert any("stale temporary" in line for line in lines)
-    assert again.rows[:3] == first.rows[:3]  # untouched runs: identical rows, fits read from their cache
-    redone, before = again.rows[3], first.rows[3]
+    assert again.rows[:2] == first.rows[:2]  # untouched runs: identical rows, fits read from their cache
+    redone, before = again.rows[2], first.rows[2]
     assert redone["pressure_after"] == before["pressure_after"]  # deterministic: the same physics again
     assert redone["odd_nu"] == before["odd_nu"]
 
@@ -204,10 +206,10 @@ def test_cli_bad_arguments_one_line_exit_2(tmp_path, capsys, argv, match):
 
 def test_cli_resumes_a_finished_sweep_and_prints_json(sweep, capsys):
     out, result, _ = sweep
-    code = main(["sweep", "--pressures", "0.5", "--seeds", "1,2", "--R-ratios", "6,4", "--N", "200", "--bins", "6",
+    code = main(["sweep", "--pressures", "0.5", "--seeds", "1,2", "--R-ratios", "6", "--N", "200", "--bins", "6",
                  "--bootstrap", "0", "--fit-args=" + " ".join(FIT_ARGS), "--out", str(out), "--json", "--quiet"])
     captured = capsys.readouterr()
     assert code == 0 and captured.err == ""
     doc = json.loads(captured.out)
-    assert doc["simulated"] == [] and doc["skipped"] == NAMES
-    assert [r["odd_nu"] for r in doc["runs"]] == [r["odd_nu"] for r in result.rows]
+    assert doc["simulated"] == [] and doc["skipped"] == NAMES[:2]
+    assert [r["odd_nu"] for r in doc["runs"]] == [r["odd_nu"] for r in result.rows[:2]]

@@ -1,0 +1,95 @@
+"""``oddgrowth reproduce`` (cli/reproduce.py) end to end at a tiny size (N = 200, one seed), and its arguments.
+
+The verdict rules themselves are tested on constructed inputs in test_claims.py; here the command
+must run the three sweeps, judge every claim from the rows it wrote, and write five figures.
+"""
+
+import contextlib
+import io
+import json
+import os
+
+import pytest
+
+from oddgrowth.analysis.claims import CLAIM_IDS, evaluate_claims
+from oddgrowth.cli import main
+from oddgrowth.cli.reproduce import MODES, experiment
+
+PNG = b"\x89PNG\r\n\x1a\n"
+#: Tiny and fast: 200 disks, naive errors, uncalibrated chirality test, no refits (see test_sweep.py).
+TINY = ["--N", "200", "--seeds", "1", "--bins", "6", "--bootstrap", "0", "--fit-args=--null-replicates 0 --refits 0"]
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory):
+    out = tmp_path_factory.mktemp("repro") / "out"
+    buffer = io.StringIO()  # a module fixture cannot use capsys
+    with contextlib.redirect_stdout(buffer):
+        code = main(["reproduce", *TINY, "--workers", str(min(2, os.cpu_count() or 1)), "--out", str(out), "--json",
+                     "--quiet"])
+    return out, code, json.loads(buffer.getvalue())
+
+
+def test_claims_json_shape_and_files(reproduced):
+    out, code, doc = reproduced
+    assert code == 0, doc["runs"]["failed"]
+    assert [c["id"] for c in doc["claims"]] == list(CLAIM_IDS)
+    for claim in doc["claims"]:
+        assert set(claim) == {"id", "paper", "measured", "verdict", "evidence"}
+        assert claim["verdict"] in ("reproduced", "refuted", "inconclusive")
+        assert claim["paper"] == CLAIM_IDS[claim["id"]]
+    # one packing per scene: no ensemble interval, so no claim can be decided
+    assert {c["verdict"] for c in doc["claims"]} == {"inconclusive"}
+    assert [o["growth_exponent"] for o in doc["other_growth_exponents"]] == [0.25]
+    for k in range(1, 6):
+        path = out / f"fig{k}.png"
+        assert str(path) in doc["figures"] and path.read_bytes()[:8] == PNG
+    with open(out / "claims.json") as fh:
+        assert json.load(fh) == doc
+    table = (out / "claims.md").read_text()
+    assert all(f"| {cid} |" in table for cid in CLAIM_IDS)
+
+
+def test_claims_follow_from_the_written_rows(reproduced):
+    out, _, doc = reproduced
+    with open(out / "sweep.json") as fh:
+        sweep = json.load(fh)
+    names = sorted(r["name"] for r in sweep["runs"])
+    # 2 pressures at R/r_out = 6, R/r_out = 4 and 10 at P = 0.005, 2 pressures at a = 1/4: 6 runs of one seed
+    assert len(names) == 6 and all(r["status"] == "ok" and r["error"] == "" for r in sweep["runs"])
+    assert sum(1 for r in sweep["runs"] if r["initial_from"]) == 4  # only 2 jammed packings were made
+    again = [c.to_dict() for c in evaluate_claims(sweep["runs"], sweep["groups"])]
+    assert again == doc["claims"]
+
+
+def test_second_run_resumes_everything(reproduced, capsys):
+    out, _, first = reproduced
+    code = main(["reproduce", *TINY, "--out", str(out), "--quiet"])
+    text = capsys.readouterr().out
+    assert code == 0 and "runs: 6 (0 failed)" in text
+    with open(out / "claims.json") as fh:
+        doc = json.load(fh)
+    assert doc["runs"]["simulated"] == 0 and doc["runs"]["resumed"] == 6 and doc["claims"] == first["claims"]
+
+
+def test_modes_hold_the_papers_scenes():
+    for mode in MODES:
+        pressure, curvature, exponent = experiment(mode)
+        assert {2.0, 0.005} <= set(pressure.pressures) and pressure.R_ratios == (6.0,)
+        assert curvature.pressures == (0.005,) and 6.0 in curvature.R_ratios and len(curvature.R_ratios) >= 3
+        assert exponent.growth_exponents == (0.25,) and pressure.growth_exponents == (0.5,)
+    assert experiment("quick")[0].N == 2000 and len(experiment("quick")[0].seeds) == 3
+    assert experiment("full")[0].N == 15000
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--quick", "--full"], "not allowed with argument"),
+    (["--N", "5"], "--N=5 must be an integer in"),
+    (["--seeds", "1,1"], "--seeds: [1, 1] has repeated values"),
+    (["--workers", "0"], "--workers=0 must be an integer in"),
+])
+def test_bad_arguments_one_line_exit_2(tmp_path, capsys, argv, match):
+    code = main(["reproduce", *argv, "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and match in err
+    assert not (tmp_path / "o").exists()
