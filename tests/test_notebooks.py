@@ -14,6 +14,7 @@ draws no figure (each must show at least one PNG), and on a notebook left with s
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -49,7 +50,9 @@ def _execute(path: Path, workdir: Path):
     client = nbclient.NotebookClient(
         nb, timeout=CELL_TIMEOUT, kernel_name="python3", resources={"metadata": {"path": str(workdir)}}
     )
-    client.execute()
+    # figures go inline as PNG outputs: a backend forced by the environment (MPLBACKEND=Agg in CI) would hide them
+    env = {key: value for key, value in os.environ.items() if key != "MPLBACKEND"}
+    client.execute(env=env)
     return nb
 
 
