@@ -95,9 +95,9 @@ print("printed expression == phi^2 / R^2:", sp.cancel(printed_K - phi_c**2 / R**
 print("correct expression  == 1 / R^2:  ", sp.cancel(-lap_varphi / phi_c - 1 / R**2) == 0)
 
 # %% [markdown]
-# Why this $c$: the area of the disk in the grown metric must equal the flat one, $\pi r_\mathrm{out}^2$
-# (the paper's choice that keeps the pressure unchanged by growth, on average). The area integral and its
-# positive root:
+# Why this $c$: the paper asks the area of the disk in the grown metric to equal the flat one,
+# $\pi r_\mathrm{out}^2$, so that growth redistributes area without adding any (meant to keep the pressure
+# unchanged; notebook 4 measures what happens to it in a packing). The area integral and its positive root:
 
 # %%
 c = metric.c_sym
