@@ -386,6 +386,51 @@ def test_simulate_small_run_leaves_only_its_output(out_dir, capsys):
 
 
 # ----------------------------------------------------------------------------------------------
+# inputs that claim too much: sizes in headers, negative counts, huge coordinates
+
+
+def test_lammps_negative_atom_count_is_refused(data_dir, out_dir, capsys):
+    text = (data_dir / "example_before.dump").read_text()
+    assert "NUMBER OF ATOMS\n40\n" in text
+    path = data_dir / "negative_atoms.dump"
+    path.write_text(text.replace("NUMBER OF ATOMS\n40\n", "NUMBER OF ATOMS\n-9\n"))
+    o = run_main(["profile", path, "--after", data_dir / "example_after.dump", "--bootstrap", "0"], capsys, out_dir,
+                 limit=30)
+    assert_refused(o, path.name, "-9")
+
+
+def test_npz_header_claiming_1e11_rows_is_refused_before_allocation(data_dir, out_dir, capsys):
+    import zipfile
+
+    source = data_dir / "odd.npz"
+    path = data_dir / "claims_1e11_rows.npz"
+    with zipfile.ZipFile(source) as zin, zipfile.ZipFile(path, "w") as zout:
+        for name in zin.namelist():
+            raw = zin.read(name)
+            if name == "positions_before.npy":
+                header_len = int.from_bytes(raw[8:10], "little")
+                header = raw[10:10 + header_len].replace(b"(3000, 2)", b"(100000000000, 2)").rstrip(b" \n")
+                assert b"100000000000" in header
+                raw = raw[:10] + header + b" " * (header_len - len(header) - 1) + b"\n" + raw[10 + header_len:]
+            zout.writestr(name, raw)
+    o = run_main(["profile", path, "--bootstrap", "0"], capsys, out_dir, trace_memory=True)
+    assert_refused(o, path.name, "positions_before")
+    assert o.peak < REFUSAL_MEMORY, o.peak
+
+
+@pytest.mark.parametrize("verb", ["profile", "fit"])
+def test_positions_times_1e300_is_one_line(verb, data_dir, out_dir, capsys):
+    with np.load(data_dir / "odd.npz") as z:
+        arrays = dict(z)
+    path = data_dir / "times_1e300.npz"
+    np.savez(path, **{**arrays, "positions_before": arrays["positions_before"] * 1e300,
+                      "positions_after": arrays["positions_after"] * 1e300})
+    o = run_main([verb, path, *QUICK_FIT[:2]], capsys, out_dir)
+    assert_refused(o, path.name)
+    assert o.err.count(path.name) == 1 and "RuntimeWarning" not in o.err, o.err
+
+
+# ----------------------------------------------------------------------------------------------
 # data with no signal
 
 
