@@ -172,6 +172,24 @@ def test_profile_any_value_of_any_option(flag, value, data_dir, tmp_path, capsys
     assert_clean_outcome(o)
 
 
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(flag=st.sampled_from(["--R", "--r-out", "--center", "--r-min", "--r-max", "--bins", "--bin-width",
+                             "--null-replicates", "--refits"]),
+       value=st.one_of(finite_or_not, st.integers(-3, 6).map(str)))
+def test_fit_any_value_of_any_option(flag, value, data_dir, tmp_path, capsys):
+    folder = tmp_path / "fit"
+    folder.mkdir(exist_ok=True)
+    options = {"--bootstrap": "0", "--null-replicates": "0", "--refits": "0"}
+    if flag in ("--null-replicates", "--refits") and value.lstrip("-").isdigit() and int(value) > 6:
+        value = "6"  # replicates are refits: keep each example cheap
+    options[flag] = value
+    argv = ["fit", data_dir / "odd.npz", "--json", *(f"{k}={v}" for k, v in options.items())]
+    o = run_main(argv, capsys, folder)
+    assert_clean_outcome(o)
+    if o.status == 0:
+        assert json.loads(o.out)["model"] in ("elastic", "even", "odd")
+
+
 def test_bad_counts_name_their_flag(data_dir, out_dir, capsys):
     for flag, value in (("--null-replicates", "-1"), ("--refits", "-3"), ("--bootstrap", "1"), ("--bins", "0")):
         o = run_main(["fit", data_dir / "odd.npz", *QUICK_FIT, flag, value], capsys, out_dir)
@@ -336,8 +354,29 @@ def test_mutated_input_files(seed, cut, flips, data_dir, tmp_path, capsys):
         json.loads(o.out)
 
 
+@pytest.mark.parametrize("argv_tail, word", [
+    (["--json", "--csv", "a.csv"], "--csv"),
+    (["--csv", "x" * 300 + ".csv"], "--csv"),
+    (["--after", "one.dump", "--after", "two.dump"], "--after"),
+    (["--frames", "0"], "--frames"),
+    (["--frames", "0,1,2"], "--frames"),
+    (["--center", "1,2,3"], "--center"),
+    (["--r-min", "-1"], "--r-min"),
+    (["--r-min", "5", "--r-max", "4"], "--r-min"),
+    (["--bins", "3", "--bin-width", "2"], "--bin-width"),
+])
+def test_profile_bad_option_combinations(argv_tail, word, data_dir, out_dir, capsys):
+    o = run_main(["profile", data_dir / "odd.npz", "--bootstrap", "0", *argv_tail], capsys, out_dir)
+    assert_refused(o, word)
+
+
+def test_fit_plot_name_too_long(data_dir, out_dir, capsys):
+    o = run_main(["fit", data_dir / "odd.npz", *QUICK_FIT, "--plot", "x" * 300 + ".png"], capsys, out_dir)
+    assert_refused(o, "--plot")
+
+
 def test_missing_and_unreadable_inputs(data_dir, out_dir, capsys):
-    for path in (data_dir / "absent.npz", data_dir, Path("/dev/null")):
+    for path in (data_dir / "absent.npz", data_dir, Path("/dev/null"), Path("-")):
         o = run_main(["profile", path, "--bootstrap", "0"], capsys, out_dir)
         assert_refused(o, str(path) if path != data_dir else "")
 
