@@ -222,6 +222,20 @@ def test_profile_csv_target_refused_before_writing(target, data_dir, out_dir, ca
         assert path.is_char_device()
 
 
+@pytest.mark.parametrize("points_to", ["/dev/full", "directory", "fifo"])
+def test_profile_csv_symlink_to_a_non_file_is_refused(points_to, data_dir, out_dir, capsys):
+    target = {"/dev/full": Path("/dev/full"), "directory": out_dir / "sub"}.get(points_to)
+    if points_to == "directory":
+        out_dir.joinpath("sub").mkdir()
+    if points_to == "fifo":
+        target = _fifo(out_dir)
+    link = out_dir / "link.csv"
+    link.symlink_to(target)
+    o = run_main(["profile", data_dir / "odd.npz", "--bootstrap", "0", "--csv", link], capsys, out_dir, limit=30)
+    assert_refused(o, "--csv")
+    assert link.is_symlink()
+
+
 def test_profile_csv_writes_a_complete_file(data_dir, out_dir, capsys):
     o = run_main(["profile", data_dir / "odd.npz", "--bootstrap", "0", "--bins", "7", "--csv", "bins.csv"],
                  capsys, out_dir)
