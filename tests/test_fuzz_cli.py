@@ -389,6 +389,14 @@ def test_fit_plot_name_too_long(data_dir, out_dir, capsys):
     assert_refused(o, "--plot")
 
 
+@pytest.mark.parametrize("frame", ["99", "-3", "-99999999999999999999", "99999999999999999999", "1.5", "x", ""])
+def test_lammps_frame_out_of_range_or_not_an_integer(frame, data_dir, out_dir, capsys):
+    argv = ["profile", *_inputs_argv("example_before.dump", data_dir / "example_before.dump", data_dir),
+            f"--frame={frame}"]
+    o = run_main(argv, capsys, out_dir)
+    assert_refused(o, "frame")
+
+
 def test_missing_and_unreadable_inputs(data_dir, out_dir, capsys):
     for path in (data_dir / "absent.npz", data_dir, Path("/dev/null"), Path("-")):
         o = run_main(["profile", path, "--bootstrap", "0"], capsys, out_dir)
