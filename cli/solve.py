@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import json
 
-from . import parse_float
+from . import parse_float, parse_int
+
+#: most radii one `solve` evaluates (about 1 GB of work arrays); beyond it, call the library in chunks
+MAX_RADII = 10_000_000
 
 
 def _radii(text):
@@ -27,7 +30,8 @@ def add_parser(subparsers):
     p.add_argument("--R", type=str, required=True, help="sphere radius of the growth field, > r_out/2")
     p.add_argument("--r-out", type=str, required=True, dest="r_out", help="disk radius > 0")
     p.add_argument("--r", type=str, default=None, help="comma-separated radii in [0, r_out]")
-    p.add_argument("--n", type=str, default="50", help="number of evenly spaced radii when --r is absent (default 50)")
+    p.add_argument("--n", type=str, default="50",
+                   help=f"number of evenly spaced radii when --r is absent, 2 ... {MAX_RADII:.0e} (default 50)")
     p.add_argument("--wall", choices=("clamped", "sliding"), default="clamped",
                    help="clamped: d(r_out) = 0 (the paper, default); sliding: frictionless, d_r(r_out) = 0 and "
                    "d_theta' - d_theta/r = 0")
@@ -51,13 +55,7 @@ def run(args) -> int:
     if args.r is not None:
         r = _radii(args.r)
     else:
-        try:
-            n = int(args.n)
-        except ValueError:
-            raise ValueError(f"--n={args.n!r} is not an integer >= 2") from None
-        if n < 2:
-            raise ValueError(f"--n={n} must be an integer >= 2")
-        r = scene.grid(n)
+        r = scene.grid(parse_int("n", args.n, minimum=2, maximum=MAX_RADII))
     tol = None if args.tol is None else parse_float("tol", args.tol, positive=True)
     if tol is not None and args.source == "leading":
         raise ValueError("--tol chooses the source: give --source exact or no --source")

@@ -56,7 +56,9 @@ def test_solve_default_grid_and_table():
     (("--r", "1,2,x"), "--r='x' is not a number"),
     (("--r", "1,,2"), "--r='1,,2' is not a comma-separated list"),
     (("--r", "0,76"), "r=76.0 is outside [0, r_out] = [0, 75.0]"),
-    (("--n", "1"), "--n=1 must be an integer >= 2"),
+    (("--n", "1"), "--n=1 must be an integer in [2, 10000000]"),
+    (("--n", "1e12"), "--n='1e12' must be an integer in [2, 10000000]"),
+    (("--n", "1000000000000"), "--n=1000000000000 must be an integer in [2, 10000000]"),
     (("--kappa", "0.002610128114155359", "--theta", "0"), "resonance: J1(omega_p r_out) = 0"),
 ])
 def test_solve_bad_input_is_one_line_exit_2(change, message):
