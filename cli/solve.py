@@ -75,10 +75,13 @@ def run(args) -> int:
         }))
         return 0
     p = scene.params()
-    print(f"# kappa={p['kappa']!r} theta={p['theta']!r} nu={p['nu']!r} R={p['R']!r} r_out={p['r_out']!r}")
-    print(f"# wall={sol.wall} source={sol.source} evaluator={sol.evaluator} error_bound={sol.error_bound:.2g}")
-    print(f"# regime={sol.regime} condition={sol.condition:.3g}")
-    print(f"{'r':>14s} {'d_r':>24s} {'d_theta':>24s}")
+    print(f"# kappa={p['kappa']!r} /length^2 (kappa r_out^2 = {p['kappa'] * p['r_out'] ** 2:.6g})  "
+          f"theta={p['theta']!r} rad  nu={p['nu']!r}  R={p['R']!r}  r_out={p['r_out']!r}  "
+          "(lengths in the input's units)")
+    print(f"# wall={sol.wall} source={sol.source} evaluator={sol.evaluator} "
+          f"error_bound={sol.error_bound:.2g} (relative to max|d|)")
+    print(f"# regime={sol.regime} condition={sol.condition:.3g} (float64 error floor = condition x 2.2e-16)")
+    print(f"{'r [length]':>14s} {'d_r [length]':>24s} {'d_theta [length]':>24s}")
     for r_i, a, b in zip(sol.r, sol.d_r, sol.d_theta):
         print(f"{r_i:14.8g} {a:24.16e} {b:24.16e}")
     return 0
