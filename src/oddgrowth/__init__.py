@@ -2,7 +2,8 @@
 
 Public API (imported lazily, so ``import oddgrowth`` stays fast):
 
-- :func:`displacement` ``(r, *, kappa, theta, nu, R, r_out) -> (d_r, d_theta)``: the stable solver;
+- :func:`displacement` ``(r, *, kappa, theta, nu, R, r_out | scene, wall, source, tol) -> (d_r, d_theta)``:
+  the stable solver (clamped or sliding wall, leading-order or exact growth source);
 - :func:`solve`: the same, returning a :class:`Solution` with the regime and condition number;
 - :func:`paper_formula`: the paper's printed App. C formula (unstable, for comparison);
 - :class:`Scene`, :class:`Material`, :class:`SphereGrowth`: the validated model;
@@ -11,7 +12,8 @@ Public API (imported lazily, so ``import oddgrowth`` stays fast):
   :func:`synthetic_particles`: particle data from the theory with noise.
 
 Subpackages: ``oddgrowth.theory`` (model), ``oddgrowth.derivations`` (sympy),
-``oddgrowth.numerics`` (evaluation, MD), ``oddgrowth.paper_figs``.
+``oddgrowth.numerics`` (evaluation, MD), ``oddgrowth.analysis`` (data and fits), ``oddgrowth.cli``,
+``oddgrowth.paper_figs``.
 """
 
 from __future__ import annotations
