@@ -439,6 +439,31 @@ def test_simulate_bad_parameters(flag, value, out_dir, capsys):
         assert_refused(o, flag)
 
 
+SIMULATE_FLOATS = ["--pressure", "--R-ratio", "--R", "--f-tol", "--growth-exponent", "--Kn", "--gamma-n", "--dt",
+                   "--drag", "--pressure-rtol", "--initial-packing-fraction", "--checkpoint-interval",
+                   "--progress-interval"]
+
+
+#: an interval of inf seconds is a legitimate "never"
+SIMULATE_BAD_VALUES = [(flag, value) for flag in SIMULATE_FLOATS for value in ("nan", "inf", "-inf", "x", "")
+                       if not (flag.endswith("-interval") and value == "inf")
+                       and not (flag == "--progress-interval" and value in ("nan", "-inf"))]
+
+
+@pytest.mark.parametrize("flag, value", SIMULATE_BAD_VALUES)
+def test_simulate_non_finite_values_refused_before_simulating(flag, value, out_dir, capsys):
+    # N = 200000 takes minutes to place and jam: a value that is not refused up front shows as the alarm
+    argv = ["simulate", "--N", "200000", "--pressure", "1", "--out", "s.npz", "--quiet"]
+    if flag == "--R":
+        argv += ["--R", "1"]  # --R and --R-ratio are exclusive: replace the default R-ratio route
+    options = dict(zip(argv[1::2], argv[2::2]))
+    options[flag] = value
+    o = run_main(["simulate", "--quiet", *(f"{k}={v}" for k, v in options.items() if k != "--quiet")], capsys,
+                 out_dir, limit=30, trace_memory=True)
+    assert_refused(o, flag)
+    assert o.peak < REFUSAL_MEMORY
+
+
 def test_simulate_small_run_leaves_only_its_output(out_dir, capsys):
     o = run_main(["simulate", "--N", "30", "--pressure", "1", "--out", "s.npz", "--quiet", "--json"], capsys, out_dir)
     assert_clean_outcome(o, allow_3=True, expected_files=["s.npz"])
