@@ -42,7 +42,7 @@ def add_parser(subparsers) -> None:
     p = subparsers.add_parser(
         "simulate",
         help="jam, grow and relax a packing of frictionless Hertzian disks; write an NPZ",
-        description=__doc__.splitlines()[0],
+        description=__doc__.splitlines()[0].replace("``", ""),
     )
     p.add_argument("--N", type=int, default=None,
                    help="number of disks (2 ... 2000000; paper 15000; default: from --initial)")
