@@ -86,6 +86,7 @@ def _size_cases(data):
     npz = data / "odd.npz"
     return [
         (["solve", *SCENE, "--n", "1e12"], "--n"),
+        (["solve", *SCENE, "--n", "1000000000000"], "--n"),
         (["profile", npz, "--bins", "1e9"], "--bins"),
         (["profile", npz, "--bootstrap", "1e9"], "--bootstrap"),
         (["simulate", "--N", "1e9", "--pressure", "1", "--out", "s.npz"], "--N"),
@@ -95,8 +96,8 @@ def _size_cases(data):
     ]
 
 
-SIZE_IDS = ["solve-n-1e12", "profile-bins-1e9", "profile-bootstrap-1e9", "simulate-N-1e9", "simulate-N-int",
-            "sweep-N", "reproduce-N"]
+SIZE_IDS = ["solve-n-1e12", "solve-n-int", "profile-bins-1e9", "profile-bootstrap-1e9", "simulate-N-1e9",
+            "simulate-N-int", "sweep-N", "reproduce-N"]
 
 
 @pytest.mark.parametrize("index", range(len(SIZE_IDS)), ids=SIZE_IDS)
