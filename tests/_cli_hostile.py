@@ -4,9 +4,9 @@
 test's process (no interpreter start-up, so hundreds of hostile inputs stay cheap), with
 
 - a wall-clock limit per call (``signal.alarm``): a hang becomes a test failure, not a stuck run;
-- optionally a ``tracemalloc`` peak: an absurd size must be refused before anything is allocated
-  (and, in that mode, an address-space cap so that a size that is *not* refused fails as a
-  MemoryError here rather than exhausting the shared machine);
+- optionally a ``tracemalloc`` peak: an absurd size must be refused before anything is allocated;
+- always an address-space cap (current size + 2 GiB), so that a size that is *not* refused (a
+  generated bin width of 1e-7, say) fails as a MemoryError here rather than exhausting the machine;
 - the working folder listed before and after, so a leftover temporary or partial file is seen.
 
 :func:`assert_clean_outcome` states the contract of issue 12 for every input: exit status 0, 2 or 3
@@ -106,11 +106,10 @@ def run_main(argv, capsys, folder: Path, *, limit: int = CALL_LIMIT, trace_memor
     peak = None
     os.chdir(folder)
     try:
-        bound = address_space_limit() if trace_memory else contextlib.nullcontext()
         if trace_memory:
             tracemalloc.start()
         try:
-            with bound, time_limit(limit):
+            with address_space_limit(), time_limit(limit):
                 try:
                     status = main(argv)
                 except SystemExit as exc:  # argparse's --help: what a user sees is the exit status
