@@ -131,6 +131,20 @@ print(f"chirality test: {chi['test']}\n  statistic {chi['statistic']:.3g}, p = {
       f"chiral = {chi['chiral']}")
 
 
+# %% [markdown]
+# The same fit with the naive errors (grains treated as independent): smaller errors, larger $\chi^2$, and a
+# model choice and a chirality test that believe the data more than they deserve:
+
+# %%
+naive_fit = oddgrowth.fit_datasets([data], **{**FIT, "bootstrap": 0}).to_dict()
+print(f"preferred model with naive errors: {naive_fit['model']}  (with bootstrap errors: {fit['model']})")
+for name in ("elastic", "even", "odd"):
+    print(f"{name:8s} chi2/dof naive {naive_fit[name]['chi2_dof']:6.2f}   bootstrap {fit[name]['chi2_dof']:6.2f}   "
+          f"nu naive {naive_fit[name]['params']['nu']:.3f} +- {naive_fit[name]['stderr']['nu']:.2g}")
+print(f"chirality p-value: naive {naive_fit['chirality']['p_value']:.3g}, bootstrap {fit['chirality']['p_value']:.3g}")
+print("warnings of the naive fit:", *[w for w in naive_fit["warnings"] if "naive" in w], sep="\n  ")
+
+
 # %%
 def model_curves(block_name, block, r, R, r_out):
     """``(d_r, d_theta)`` of one fitted block, evaluated with the solver."""
