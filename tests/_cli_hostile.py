@@ -95,9 +95,12 @@ def time_limit(seconds: int):
         signal.signal(signal.SIGALRM, previous)
 
 
-def run_main(argv, capsys, folder: Path, *, limit: int = CALL_LIMIT, trace_memory: bool = False) -> Outcome:
-    """Run ``oddgrowth.cli.main(argv)`` with ``folder`` as the working directory."""
-    from oddgrowth.cli import main
+def run_main(argv, capsys, folder: Path, *, limit: int = CALL_LIMIT, trace_memory: bool = False,
+             entry=None) -> Outcome:
+    """Run ``oddgrowth.cli.main(argv)`` (or ``entry(argv)``) with ``folder`` as the working directory."""
+    from oddgrowth.cli import main as cli_main
+
+    main = cli_main if entry is None else entry
 
     argv = [str(a) for a in argv]
     capsys.readouterr()  # drop anything printed before

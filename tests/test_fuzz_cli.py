@@ -29,7 +29,7 @@ from hypothesis import strategies as st
 from oddgrowth.analysis.synthetic import synthetic_particles
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _cli_hostile import REFUSAL_MEMORY, assert_clean_outcome, assert_refused, run_main
+from _cli_hostile import REFUSAL_MEMORY, CallTimeout, assert_clean_outcome, assert_refused, run_main
 
 HERE = Path(__file__).resolve().parent
 READERS = HERE / "data" / "readers"
@@ -76,6 +76,32 @@ def out_dir(tmp_path):
     folder = tmp_path / "out"
     folder.mkdir()
     return folder
+
+
+# ----------------------------------------------------------------------------------------------
+# the harness itself: its bounds do fail
+
+
+def test_harness_sees_allocation_hang_and_exhaustion(out_dir, capsys):
+    def allocates(argv):
+        return int(np.ones(10 * 2**20).sum() * 0)  # 80 MiB
+
+    o = run_main([], capsys, out_dir, trace_memory=True, entry=allocates)
+    assert o.status == 0 and o.peak > REFUSAL_MEMORY
+
+    def exhausts(argv):
+        np.empty(2**30)  # 8 GiB, untouched (harmless if the cap were missing): beyond the address-space cap
+        return 0
+
+    with pytest.raises(MemoryError):
+        run_main([], capsys, out_dir, entry=exhausts)
+
+    def hangs(argv):
+        time.sleep(10)
+        return 0
+
+    with pytest.raises(CallTimeout):
+        run_main([], capsys, out_dir, limit=1, entry=hangs)
 
 
 # ----------------------------------------------------------------------------------------------
