@@ -34,7 +34,7 @@ def _data(name):
 
 @pytest.mark.parametrize("name", ["md_P2_R6_s1", "md_P0.005_R10_s1", "swirls", "sliding wall", "strong"])
 def test_fitter_reaches_the_brute_force_optimum(name):
-    fit = fit_datasets([_data(name)], bootstrap=0 if name == "strong" else 50, null_replicates=0, refits=0)
+    fit = fit_datasets([_data(name)], bootstrap=0 if name == "strong" else 200, null_replicates=0, refits=0)
     oracle = oracle_odd(Problem([fit.samples[0].as_sample()]), z_step=0.3)
     assert fit.joint.odd.chi2 <= oracle["chi2"] * (1 + 1e-6) + 1e-9, (fit.joint.odd.params, oracle["x"])
     assert fit.joint.odd.branches[0]["chi2"] == fit.joint.odd.chi2  # the global optimum heads the branch list
