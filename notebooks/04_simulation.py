@@ -163,31 +163,41 @@ print(f"grain-level scatter of d_r: {np.std(d_r_i):.3g}; "
 # %%
 from oddgrowth.numerics.md import forces, growth, packing, relax  # noqa: E402
 
-grown = growth.grow(before, data["radii_before"], R=R, r_out=r_out, growth_exponent=float(data["growth_exponent"]))
-print("growth factors identical to the CLI run:", np.array_equal(grown.radii, data["radii_after"]))
-disks = forces.Disks(grown.radii, r_out, kn=float(data["Kn"]), gamma_n=float(data["gamma_n"]),
-                     mass=float(data["mass"]), wall_convention=str(data["wall_convention"]))
-f_tol = float(data["f_tol"])
+
+def relax_all(data, budgets):
+    """Grow the relaxed packing before growth of ``data`` (an output NPZ) and relax it with every method.
+
+    Returns ``{method: (RelaxResult, pressure, seconds)}`` and ``{method: [[iteration, pressure], ...]}``.
+    """
+    start_positions = data["positions_before"] - data["center"]
+    grown = growth.grow(start_positions, data["radii_before"], R=float(data["R"]), r_out=float(data["r_out"]),
+                        growth_exponent=float(data["growth_exponent"]))
+    print("growth factors identical to the CLI run:", np.array_equal(grown.radii, data["radii_after"]))
+    disks = forces.Disks(grown.radii, float(data["r_out"]), kn=float(data["Kn"]), gamma_n=float(data["gamma_n"]),
+                         mass=float(data["mass"]), wall_convention=str(data["wall_convention"]))
+    settings = dict(dt=float(data["dt"]), drag=float(data["drag"]), skin=float(data["skin"]))
+    results, traces = {}, {}
+    for method, budget in budgets.items():
+        trace = []
+
+        def record(state, trace=trace, disks=disks):
+            if state.iteration % 200 == 0:
+                trace.append((state.iteration, packing.measure_pressure(state.positions, disks, state.nlist)[0]))
+
+        start = time.perf_counter()
+        res = relax.run(method, start_positions, disks, f_tol=float(data["f_tol"]), max_iterations=budget,
+                        callback=record, **relax.method_options(method, **settings))
+        seconds = time.perf_counter() - start
+        p, _ = packing.measure_pressure(res.positions, disks)
+        trace.append((res.iterations, p))
+        results[method], traces[method] = (res, p, seconds), np.array(trace)
+        print(f"{method:7s} converged={res.converged!s:5s} iterations={res.iterations:7d} max|F|={res.max_force:9.2e} "
+              f"P={p:.6f} energy={res.energy:.8g}  ({seconds:.1f} s)")
+    return results, traces
+
+
 budgets = {"newton": None, "fire": None, "damped": 10_000}  # None: the method's default limit
-settings = dict(dt=float(data["dt"]), drag=float(data["drag"]), skin=float(data["skin"]))
-results, traces = {}, {}
-for method, budget in budgets.items():
-    trace = []
-
-    def record(state, trace=trace):
-        if state.iteration % 200 == 0:
-            trace.append((state.iteration, packing.measure_pressure(state.positions, disks, state.nlist)[0]))
-
-    start = time.perf_counter()
-    res = relax.run(method, before, disks, f_tol=f_tol, max_iterations=budget, callback=record,
-                    **relax.method_options(method, **settings))
-    seconds = time.perf_counter() - start
-    p, p_wall = packing.measure_pressure(res.positions, disks)
-    trace.append((res.iterations, p))
-    results[method], traces[method] = (res, p, seconds), np.array(trace)
-    print(f"{method:7s} converged={res.converged!s:5s} iterations={res.iterations:7d} max|F|={res.max_force:9.2e} "
-          f"P={p:.6f} energy={res.energy:.8g}  ({seconds:.1f} s)")
-
+results, traces = relax_all(data, budgets)
 newton_cli = data["positions_after"] - center
 same_as_cli = np.max(np.abs(results["newton"][0].positions - newton_cli))
 print(f"\nnewton here vs the CLI run: max |x - x_cli| = {same_as_cli:.2g}")
@@ -232,10 +242,46 @@ plt.show()
 # carry the odd (chiral) signal, depend on the relaxer; a fit needs angle averages with honest errors, several
 # packings, and one relaxer throughout a comparison (notebook 3).
 #
+# For contrast, the same protocol far above jamming, at $P = 2$ (the paper's quasi-elastic case), with the same
+# iteration budget for damped dynamics:
+
+# %%
+high = simulate("--N", N, "--pressure", 2.0, "--R-ratio", R_RATIO, "--seed", SEED, "--out", workdir / "high.npz")
+print(f"P = 2: pressure before / after growth {high['pressure_before']:.6g} / {high['pressure_after']:.6g} "
+      f"({100 * (high['pressure_after'] / high['pressure_before'] - 1):+.2f} %)")
+high_data = np.load(workdir / "high.npz")
+high_results, high_traces = relax_all(high_data, {"newton": None, "damped": 10_000})
+high_before = high_data["positions_before"] - high_data["center"]
+high_growth = np.sqrt(np.mean(np.sum((high_results["newton"][0].positions - high_before) ** 2, axis=1)))
+high_diff = np.hypot(*(high_results["damped"][0].positions - high_results["newton"][0].positions).T)
+print(f"damped vs newton at P = 2: rms |dx| / rms growth displacement = "
+      f"{np.sqrt(np.mean(high_diff**2)) / high_growth:.3g}; "
+      f"pressure / newton's = {high_results['damped'][1] / high_results['newton'][1]:.4f}")
+
+fig, ax = plt.subplots(figsize=(6.5, 3.6))
+for label, tr_, p0 in (("P = 0.005", traces, run["pressure_before"]), ("P = 2", high_traces, high["pressure_before"])):
+    for method, ls in (("newton", "-"), ("damped", "--")):
+        it, pr = tr_[method].T
+        ax.plot(np.maximum(it, 1), pr / p0, ls, label=f"{label}, {method}")
+ax.axhline(1, color="0.5", ls=":")
+ax.set(xscale="log", xlabel="iteration", ylabel="pressure / pressure before growth",
+       title="low against high pressure")
+ax.legend(fontsize=8)
+plt.show()
+
+# %% [markdown]
+# Compare the two printed pressure changes: far above jamming growth leaves the pressure nearly unchanged and the
+# relaxers end at the same pressure (the printed ratio), whereas near jamming both depend on the path. The
+# damped run's positions still differ from Newton's at $P = 2$ because it has not converged within the budget
+# (compare its max $|F|$ with the tolerance).
+#
 # ## 4.3 numpy and LAMMPS engines from the same packing
 #
 # The paper used LAMMPS. With the optional extra (`pip install "oddgrowth[lammps]"`), `simulate --engine lammps
-# --initial run.npz` starts LAMMPS from the packing above, with the same force law and wall convention.
+# --initial FILE` starts LAMMPS from a given packing with the same force law. The LAMMPS engine relaxes by damped
+# dynamics only and uses LAMMPS's wall convention (`--wall-convention lammps`), so we compare it with the numpy
+# engine under that wall convention, at $P = 2$ where section 4.2 found the relaxer to matter little for the
+# pressure (and where damped dynamics converges in reasonable time).
 
 # %%
 has_lammps = importlib.util.find_spec("lammps") is not None
@@ -249,16 +295,28 @@ elif not has_engine_option:
     print("The lammps package is installed, but this version of oddgrowth has no `simulate --engine` option:\n"
           "the numpy/LAMMPS comparison is not run here.")
 else:
-    lmp = simulate("--engine", "lammps", "--initial", workdir / "run.npz", "--R", R, "--out", workdir / "lammps.npz")
-    lmp_data = np.load(workdir / "lammps.npz")
-    d_lmp = lmp_data["positions_after"] - lmp_data["center"] - before
-    mean_numpy, _ = binned(d_r_i)
-    mean_lammps, _ = binned(np.sum(d_lmp * e_r, axis=1))
-    print(f"pressure after growth: numpy {run['pressure_after']:.6g}, lammps {lmp['pressure_after']:.6g}")
-    print("binned d_r, relative difference lammps/numpy - 1:", np.round(mean_lammps / mean_numpy - 1, 3))
+    engines = {}
+    for engine in ("numpy", "lammps"):
+        start = time.perf_counter()
+        summary = simulate("--engine", engine, "--wall-convention", "lammps", "--initial", workdir / "high.npz",
+                           "--R-ratio", R_RATIO, "--out", workdir / f"{engine}.npz")
+        out = np.load(workdir / f"{engine}.npz")
+        x0 = out["positions_before"] - out["center"]
+        d = out["positions_after"] - out["center"] - x0
+        r0 = np.hypot(*x0.T)
+        d_r_engine = np.sum(d * x0 / r0[:, None], axis=1)
+        bins = np.clip(np.digitize(r0, edges) - 1, 0, edges.size - 2)
+        engines[engine] = (summary, np.bincount(bins, d_r_engine, minlength=edges.size - 1) / np.bincount(
+            bins, minlength=edges.size - 1))
+        print(f"{engine:6s}: {time.perf_counter() - start:5.1f} s, relaxer {summary['relax_method']}, "
+              f"pressure before / after growth {summary['pressure_before']:.6g} / {summary['pressure_after']:.6g}")
+    mean_numpy, mean_lammps = engines["numpy"][1], engines["lammps"][1]
+    scale = np.max(np.abs(mean_numpy))
+    print("binned d_r, (lammps - numpy) / max|numpy|:", np.round((mean_lammps - mean_numpy) / scale, 3))
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    ax.plot(r_mid, mean_numpy, "ko-", label="numpy engine")
-    ax.plot(r_mid, mean_lammps, "s--", color="tab:purple", label="LAMMPS engine")
-    ax.set(xlabel="r", ylabel="binned $d_r$", title="same packing, two engines")
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    ax.plot(centres, mean_numpy, "ko-", label="numpy engine (newton)")
+    ax.plot(centres, mean_lammps, "s--", color="tab:purple", label="LAMMPS engine (damped)")
+    ax.set(xlabel="r (bin centre)", ylabel="binned $d_r$", title="same packing (P = 2), two engines")
     ax.legend()
     plt.show()
