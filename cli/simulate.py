@@ -55,13 +55,19 @@ def add_parser(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the random placement (default 0)")
     p.add_argument("--out", required=True, help="output NPZ (written atomically)")
     p.add_argument("--f-tol", type=float, default=1e-6, help="max per-disk |F| at equilibrium (> 0; default 1e-6)")
-    p.add_argument("--relax", choices=("damped", "fire", "newton"), default="newton",
-                   help="relaxation method (default newton: FIRE then trust-region Newton)")
+    p.add_argument("--engine", choices=("numpy", "lammps"), default="numpy",
+                   help="run the relaxations in numpy (default) or in LAMMPS "
+                        '(needs pip install "oddgrowth[lammps]")')
+    p.add_argument("--np", type=int, default=1, dest="mpi_ranks", metavar="K",
+                   help="MPI ranks of the LAMMPS engine (1 ... 64; default 1)")
+    p.add_argument("--relax", choices=("damped", "fire", "newton"), default=None,
+                   help="relaxation method (default newton: FIRE then trust-region Newton; "
+                        "the LAMMPS engine runs damped only)")
     p.add_argument("--growth-exponent", type=float, default=0.5,
                    help="radii scale by phi**a (default 0.5: phi is an area factor)")
-    p.add_argument("--wall-convention", choices=("concave", "lammps"), default="concave",
-                   help="wall effective radius: Rc R/(Rc-R) (concave, default) "
-                        "or 2Rc R/(2Rc-R) (LAMMPS wall/gran/region)")
+    p.add_argument("--wall-convention", choices=("concave", "lammps"), default=None,
+                   help="wall effective radius: Rc R/(Rc-R) (concave, default of --engine numpy) "
+                        "or 2Rc R/(2Rc-R) (LAMMPS wall/gran/region; default and only choice of --engine lammps)")
     p.add_argument("--Kn", type=float, default=2000.0, help="Hertz constant (default 2000)")
     p.add_argument("--gamma-n", type=float, default=100.0, help="normal viscoelastic damping (default 100)")
     p.add_argument("--dt", type=float, default=0.01,
@@ -90,12 +96,16 @@ def run(args: argparse.Namespace) -> int:
     import json
     import os
 
-    from ..numerics.md import protocol
+    from ..numerics.md import lammps_engine, protocol
     from ..numerics.md.checkpoint import default_checkpoint_path
     from ..numerics.md.initial import load_initial
     from ..numerics.md.parameters import SimulationParameters
     from ..numerics.md.result import RelaxationError
 
+    if args.engine == "lammps" and not lammps_engine.available():
+        print(f"oddgrowth: error: {lammps_engine.MISSING_EXTRA}", file=sys.stderr)
+        return 2
+    lammps = args.engine == "lammps"
     n = args.N
     if args.initial is not None:
         if not os.path.exists(args.initial):
@@ -116,9 +126,10 @@ def run(args: argparse.Namespace) -> int:
         R=args.R,
         R_ratio=args.R_ratio,
         f_tol=args.f_tol,
-        relax=args.relax,
+        relax=args.relax if args.relax is not None else ("damped" if lammps else "newton"),
         growth_exponent=args.growth_exponent,
-        wall_convention=args.wall_convention,
+        wall_convention=args.wall_convention if args.wall_convention is not None
+        else ("lammps" if lammps else "concave"),
         Kn=args.Kn,
         gamma_n=args.gamma_n,
         dt=args.dt,
@@ -126,6 +137,8 @@ def run(args: argparse.Namespace) -> int:
         pressure_rtol=args.pressure_rtol,
         initial_packing_fraction=args.initial_packing_fraction,
         max_iterations=args.max_iterations,
+        engine=args.engine,
+        mpi_ranks=args.mpi_ranks,
     )
     try:
         with _progress_on_stderr(enabled=not args.quiet):
@@ -154,6 +167,8 @@ def run(args: argparse.Namespace) -> int:
             ("pressure before / after", f"{summary['pressure_before']:.6g} / {summary['pressure_after']:.6g}"),
             ("max |F| before / after", f"{summary['max_force_before']:.3e} / {summary['max_force_after']:.3e}"),
             ("relax method", summary["relax_method"]),
+            ("engine", f"{summary['engine']} ({summary['mpi_ranks']} MPI ranks)" if summary["engine"] == "lammps"
+             else summary["engine"]),
             ("iterations compress / after", f"{summary['iterations_compress']} / {summary['iterations_after']}"),
             ("area ratio", f"{summary['area_ratio']:.8f}"),
             ("wall time total [s]", f"{summary['wall_time_total']:.1f}"),

@@ -13,6 +13,7 @@ Keys (:data:`OUTPUT_KEYS`; lengths in disk-radius units, ``Kn = 2000``):
   (contact virial), ``wall_pressure_before``, ``wall_pressure_after``,
   ``packing_fraction_before``, ``packing_fraction_after``, ``max_force_before``, ``max_force_after``
   (``max_i |F_i|``), ``converged_before``, ``converged_after``.
+- Engine: ``engine`` (``numpy`` or ``lammps``), ``mpi_ranks`` (MPI ranks of the LAMMPS engine, 1 for numpy).
 - Work: ``relax_method``, ``iterations_compress``, ``iterations_before``, ``iterations_after``,
   ``compression_evaluations``, ``compress_phis``, ``compress_pressures`` and ``compress_iterations``
   (the root search: packing fraction, relaxed pressure and relaxation iterations of every evaluation),
@@ -53,6 +54,7 @@ OUTPUT_KEYS = (
     "wall_time_place", "wall_time_compress", "wall_time_grow", "wall_time_relax", "wall_time_total",
     "seed", "N", "f_tol", "R_ratio", "dt", "drag", "skin", "pressure_rtol", "initial_packing_fraction",
     "bracket_step", "radius_values", "max_iterations", "initial_file", "r_out_nominal", "parameters_json",
+    "engine", "mpi_ranks",
 )
 
 
@@ -133,6 +135,8 @@ def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float
         "initial_file": np.str_(run.initial_file),
         "r_out_nominal": np.float64(packing.nominal_r_out(p.N)),
         "parameters_json": np.str_(p.to_json()),
+        "engine": np.str_(p.engine),
+        "mpi_ranks": np.int64(p.mpi_ranks),
     }
 
 

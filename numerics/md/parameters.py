@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 
 from ...theory import validate
-from . import growth, hertz, neighbors, packing, relax, wall
+from . import growth, hertz, lammps_engine, neighbors, packing, relax, wall
 
 __all__ = ["DEFAULT_METHOD", "MAX_N", "SimulationParameters"]
 
@@ -32,6 +32,9 @@ class SimulationParameters:
     ``R`` (sphere radius of the growth field) wins over ``R_ratio`` (``R / r_out``
     with ``r_out`` the container radius at growth; paper 450/75 = 6).
     ``max_iterations`` is per relaxation (None: the method's default).
+    ``engine`` runs the relaxations in numpy (default) or in LAMMPS on ``mpi_ranks``
+    MPI ranks (:mod:`.lammps_engine`; it needs ``relax="damped"`` and
+    ``wall_convention="lammps"``, the set-up it computes).
 
     Examples
     --------
@@ -65,6 +68,8 @@ class SimulationParameters:
     max_iterations: int | None = None
     max_compression_steps: int = 200
     radius_values: tuple = packing.PAPER_RADII
+    engine: str = "numpy"
+    mpi_ranks: int = 1
 
     def __post_init__(self):
         if isinstance(self.N, bool) or int(self.N) != self.N or not 2 <= self.N <= MAX_N:
@@ -101,6 +106,17 @@ class SimulationParameters:
         if not values or not all(math.isfinite(v) and v > 0 for v in values):
             raise ValueError(f"radius_values={list(values)!r} must all be finite and > 0")
         object.__setattr__(self, "radius_values", values)
+        if self.engine not in lammps_engine.ENGINES:
+            raise ValueError(f"engine={self.engine!r} is not one of {list(lammps_engine.ENGINES)}")
+        object.__setattr__(self, "mpi_ranks", lammps_engine.check_mpi_ranks(self.mpi_ranks))
+        if self.engine == "numpy" and self.mpi_ranks != 1:
+            raise ValueError(f"mpi_ranks={self.mpi_ranks!r}: only engine='lammps' runs on several MPI ranks")
+        if self.engine == "lammps" and self.relax != "damped":
+            raise ValueError(f"relax={self.relax!r}: the LAMMPS engine relaxes by damped dynamics; "
+                             "set relax='damped'")
+        if self.engine == "lammps" and self.wall_convention != "lammps":
+            raise ValueError(f"wall_convention={self.wall_convention!r}: the LAMMPS engine computes the wall "
+                             "with the 'lammps' convention; set wall_convention='lammps'")
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), sort_keys=True)
@@ -112,7 +128,8 @@ class SimulationParameters:
         return cls(**{f.name: data[f.name] for f in fields(cls) if f.name in data})
 
     def resume_key(self) -> dict:
-        """The parameters a checkpoint must share with a resumed run (not the iteration limit)."""
+        """The parameters a checkpoint must share with a resumed run (not the iteration limit or MPI ranks)."""
         d = asdict(self)
         d.pop("max_iterations")
+        d.pop("mpi_ranks")
         return d

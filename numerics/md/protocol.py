@@ -11,7 +11,9 @@ Phases (each a function of its own module):
 4. ``relax``    -- relaxation of the grown packing to ``f_tol``;
 5. ``save``     -- the NPZ of :data:`.output.OUTPUT_KEYS`, written atomically.
 
-With ``initial=`` (see :mod:`.initial`) steps 1-2 are replaced by a relaxation
+With ``params.engine == "lammps"`` every relaxation runs in LAMMPS
+(:mod:`.lammps_engine`); everything else, including the convergence check, is
+the same.  With ``initial=`` (see :mod:`.initial`) steps 1-2 are replaced by a relaxation
 of the given packing under this engine's force law (zero iterations if it is
 already within ``f_tol``).  Parameters: :mod:`.parameters`; checkpoints and
 resume: :mod:`.checkpoint`; output keys: :mod:`.output`.
@@ -35,7 +37,7 @@ import time
 import numpy as np
 
 from ..._files import check_output_target
-from . import growth, observables, packing, relax
+from . import growth, lammps_engine, observables, packing, relax
 from .checkpoint import RunState, default_checkpoint_path, load_checkpoint, save_checkpoint
 from .forces import Disks, max_particle_force
 from .initial import file_sha256, load_initial
@@ -110,10 +112,17 @@ def _relax(run: RunState, disks, positions, label, clock, save):
                         label, state.iteration, fmax, p.f_tol, p_now, rate,
                         "ETA unknown" if eta is None else f"ETA {eta:.0f} s")
 
-    options = relax.method_options(p.relax, dt=p.dt, drag=p.drag, skin=p.skin)
-    result = relax.run(p.relax, positions, disks, p.f_tol, p.max_iterations, state=run.relax_state,
-                       callback=callback, **options)
-    run.relax_state = result.state
+    if p.engine == "lammps":  # one LAMMPS run per relaxation: no resumable state mid-way
+        result = lammps_engine.run(positions, disks, p.f_tol,
+                                   lammps_engine.DEFAULT_MAX_ITERATIONS if p.max_iterations is None
+                                   else p.max_iterations, dt=p.dt, drag=p.drag, skin=p.skin,
+                                   mpi_ranks=p.mpi_ranks)
+        run.relax_state = None
+    else:
+        options = relax.method_options(p.relax, dt=p.dt, drag=p.drag, skin=p.skin)
+        result = relax.run(p.relax, positions, disks, p.f_tol, p.max_iterations, state=run.relax_state,
+                           callback=callback, **options)
+        run.relax_state = result.state
     if not result.converged:
         save()
         raise RelaxationError(

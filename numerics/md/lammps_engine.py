@@ -1,0 +1,177 @@
+r"""The LAMMPS engine: every relaxation of the protocol run by LAMMPS on K MPI ranks.
+
+The protocol (:mod:`.protocol`: placement, compression root search, growth,
+checkpoints at evaluation boundaries, output) is the numpy one; only the
+relaxations go to LAMMPS.  Each relaxation writes the disks as a LAMMPS data
+file in a temporary folder and runs
+``mpiexec -n K <python> -m oddgrowth.numerics.md.lammps_worker IN.npz OUT.npz``
+(:mod:`.lammps_worker`: damped dynamics with ``pair_style granular`` Hertz
+contacts and ``fix wall/gran/region``, the paper's LAMMPS set-up) in a
+subprocess, so a LAMMPS crash cannot kill the driver.  ``mpiexec`` is the one
+of the ``mpich`` wheel beside the running Python (``sys.prefix/bin``).
+
+Force law: LAMMPS ``hertz Kn gamma_n damping viscoelastic`` is
+``F_n = sqrt(R_eff delta) (Kn delta - gamma_n m_eff v_n)`` with
+``R_eff = R_i R_j/(R_i + R_j)`` (:mod:`.hertz`); the cylinder wall's effective
+radius is ``2 Rc R_i/(2 Rc - R_i)``, so the engine requires
+``wall_convention="lammps"`` (:mod:`.wall`).
+
+**Converged** means the same as for the numpy engine: LAMMPS stops when its
+largest per-disk (total) force is below ``f_tol / 2`` and its largest speed so
+small that the damping forces are below ``f_tol / 4``; then the elastic force
+is recomputed with :mod:`.forces` at the returned positions and the run is
+converged only if ``max_i |F_i| < f_tol``.  A relaxation is not resumable
+mid-way (the checkpoint keeps the last relaxed packing; a resumed run repeats
+the interrupted relaxation).
+
+Needs the optional extra ``oddgrowth[lammps]`` (the ``lammps`` and ``mpich``
+wheels).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import logging
+import os
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import neighbors
+from .forces import Disks, max_particle_force, total_force
+from .result import RelaxResult, check_f_tol, check_max_iterations
+
+__all__ = ["DEFAULT_MAX_ITERATIONS", "ENGINES", "MAX_MPI_RANKS", "MISSING_EXTRA", "State", "available",
+           "check_mpi_ranks", "mpiexec_path", "run"]
+
+logger = logging.getLogger(__name__)
+
+ENGINES = ("numpy", "lammps")
+MAX_MPI_RANKS = 64
+DEFAULT_MAX_ITERATIONS = 5_000_000
+#: Steps between two checks of the stopping force in LAMMPS (``fix halt``).
+CHECK_EVERY = 100
+MISSING_EXTRA = 'the LAMMPS engine needs the optional extra: pip install "oddgrowth[lammps]"'
+
+
+@dataclass(frozen=True, eq=False)
+class State:
+    """Final state of a LAMMPS relaxation (positions, elastic forces, neighbour list, steps)."""
+
+    positions: np.ndarray
+    forces: np.ndarray
+    energy: float
+    nlist: neighbors.NeighborList
+    iteration: int
+
+
+def check_mpi_ranks(mpi_ranks) -> int:
+    """``mpi_ranks`` as an int in ``[1, 64]``, else ``ValueError`` naming it.
+
+    Examples
+    --------
+    >>> check_mpi_ranks(2)
+    2
+    >>> check_mpi_ranks(0)
+    Traceback (most recent call last):
+    ...
+    ValueError: mpi_ranks=0 must be an integer in [1, 64]
+    """
+    if isinstance(mpi_ranks, bool) or int(mpi_ranks) != mpi_ranks or not 1 <= mpi_ranks <= MAX_MPI_RANKS:
+        raise ValueError(f"mpi_ranks={mpi_ranks!r} must be an integer in [1, {MAX_MPI_RANKS}]")
+    return int(mpi_ranks)
+
+
+def mpiexec_path() -> str | None:
+    """The ``mpiexec`` of this Python's environment (``sys.prefix/bin`` or beside ``sys.executable``)."""
+    for folder in (os.path.join(sys.prefix, "bin"), os.path.dirname(sys.executable)):
+        path = os.path.join(folder, "mpiexec")
+        if os.access(path, os.X_OK):
+            return path
+    return None
+
+
+def available() -> bool:
+    """Whether the ``lammps`` package and an ``mpiexec`` are installed (the optional extra)."""
+    return importlib.util.find_spec("lammps") is not None and mpiexec_path() is not None
+
+
+def _damping_bound(disks: Disks, drag: float) -> float:
+    """Bound ``c`` of the damping force per disk, ``|F_damp| <= c max|v|`` (drag and up to 6 contacts + wall).
+
+    Per contact ``gamma_n m_eff sqrt(R_eff delta) |v_n| <= gamma_n m R_max 2 max|v|`` (``delta <= R``).
+    """
+    r_max = float(np.max(disks.radii))
+    return drag * disks.mass + 7.0 * 2.0 * disks.gamma_n * disks.mass * r_max + 1e-300
+
+
+def _write_data(path: str, positions, disks: Disks) -> None:
+    half = disks.container_radius + 2.0 * float(np.max(disks.radii)) + 1.0
+    lines = ["oddgrowth disks", "", f"{disks.n} atoms", "1 atom types", "",
+             f"{-half!r} {half!r} xlo xhi", f"{-half!r} {half!r} ylo yhi", "-0.5 0.5 zlo zhi", "",
+             "Atoms # sphere", ""]
+    lines += [f"{k + 1} 1 {2.0 * r!r} 1.0 {x!r} {y!r} 0.0"
+              for k, (r, (x, y)) in enumerate(zip(disks.radii.tolist(), positions.tolist()))]
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+
+
+def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
+        callback=None, dt: float = 0.01, drag: float = 0.0, skin: float = neighbors.DEFAULT_SKIN,
+        mpi_ranks: int = 1) -> RelaxResult:
+    """Relax ``positions`` of ``disks`` in LAMMPS on ``mpi_ranks`` ranks (see the module docstring).
+
+    ``state`` (a previous :class:`State`) only supplies the starting positions;
+    ``callback`` is not called (LAMMPS runs to the end in one go).
+
+    Raises
+    ------
+    ModuleNotFoundError
+        The optional extra is not installed (:data:`MISSING_EXTRA`).
+    ValueError
+        ``disks.wall_convention`` is not ``"lammps"``; bad ``mpi_ranks``.
+    RuntimeError
+        LAMMPS failed (its last output lines in the message).
+    """
+    del callback
+    f_tol = check_f_tol(f_tol)
+    max_iterations = check_max_iterations(max_iterations)
+    mpi_ranks = check_mpi_ranks(mpi_ranks)
+    if disks.wall_convention != "lammps":
+        raise ValueError(f"wall_convention={disks.wall_convention!r}: the LAMMPS engine computes the wall "
+                         "with the 'lammps' convention; set wall_convention='lammps'")
+    mpiexec = mpiexec_path()
+    if not available() or mpiexec is None:
+        raise ModuleNotFoundError(MISSING_EXTRA)
+    start = np.array(state.positions if state is not None else positions, dtype=float)
+    previous = 0 if state is None else state.iteration
+    steps = 0
+    if max_iterations > previous:
+        with tempfile.TemporaryDirectory(prefix="oddgrowth-lammps-") as tmp:
+            data, cfg, out = (os.path.join(tmp, name) for name in ("disks.data", "in.npz", "out.npz"))
+            _write_data(data, start, disks)
+            np.savez(cfg, data_file=np.str_(data), container_radius=np.float64(disks.container_radius),
+                     kn=np.float64(disks.kn), gamma_n=np.float64(disks.gamma_n), mass=np.float64(disks.mass),
+                     dt=np.float64(dt), drag=np.float64(drag), skin=np.float64(skin),
+                     f_tol=np.float64(0.5 * f_tol), v_tol=np.float64(0.25 * f_tol / _damping_bound(disks, drag)),
+                     max_iterations=np.int64(max_iterations - previous),
+                     check_every=np.int64(CHECK_EVERY))
+            command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker",
+                       cfg, out]
+            proc = subprocess.run(command, capture_output=True, text=True, cwd=tmp, check=False)
+            if proc.returncode != 0 or not os.path.exists(out):
+                tail = " | ".join((proc.stdout + proc.stderr).strip().splitlines()[-3:])
+                raise RuntimeError(f"LAMMPS worker failed (exit {proc.returncode}): {tail}")
+            with np.load(out) as res:
+                start = np.array(res["positions"], dtype=float)
+                steps = int(res["steps"])
+    nlist = neighbors.build(start, disks.radii, skin)
+    forces, energy = total_force(start, disks, nlist, damped=False, energy=True)
+    max_force = max_particle_force(forces)
+    final = State(start, forces, energy, nlist, previous + steps)
+    logger.debug("LAMMPS relaxation on %d ranks: %d steps, max|F| %.3e", mpi_ranks, steps, max_force)
+    return RelaxResult(start, bool(max_force < f_tol), final.iteration, max_force, energy, "lammps",
+                       steps, final)
