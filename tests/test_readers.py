@@ -128,3 +128,28 @@ def test_text_size_limit_before_and_after_gunzip(tmp_path, monkeypatch):
 def test_limits_are_exported():
     assert readers.MAX_PARTICLES == 10**8 and readers.MAX_TEXT_BYTES == 2**30 and readers.MAX_COORDINATE == 1e100
     assert readers.MAX_ARRAY_BYTES == 16 * readers.MAX_PARTICLES
+
+
+def test_a_small_text_file_does_not_reserve_the_size_limit():
+    import tracemalloc
+
+    from oddgrowth.analysis.readers import _source
+
+    path = DATA / "example_wide.csv"
+    tracemalloc.start()
+    try:
+        kind, raw = _source._sniff(path)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert kind == "text" and raw == path.read_bytes()
+    assert peak < 8 * 2**20, peak  # a few MiB at most, not MAX_TEXT_BYTES (1 GiB)
+
+
+def test_limited_read_stops_one_byte_past_the_limit():
+    import io
+
+    from oddgrowth.analysis.readers._source import _read_limited
+
+    assert _read_limited(io.BytesIO(b"x" * 10), 4) == b"xxxxx"
+    assert _read_limited(io.BytesIO(b"x" * 3), 4) == b"xxx"

@@ -22,6 +22,21 @@ _ZIP_MAGIC = b"PK\x03\x04"
 _GZIP_MAGIC = b"\x1f\x8b"
 
 
+_CHUNK = 1 << 20  # read in 1 MiB pieces: read(limit) would reserve the whole limit up front
+
+
+def _read_limited(stream, limit: int) -> bytes:
+    """At most ``limit + 1`` bytes of ``stream`` (one more than allowed tells "too large")."""
+    chunks, total = [], 0
+    while total <= limit:
+        chunk = stream.read(min(_CHUNK, limit + 1 - total))
+        if not chunk:
+            break
+        chunks.append(chunk)
+        total += len(chunk)
+    return b"".join(chunks)
+
+
 def _sniff(path):
     """Return (kind, raw bytes or None): kind is 'npz', 'lammps' or 'text'."""
     source = _name(path)
@@ -34,14 +49,14 @@ def _sniff(path):
                 return "npz", None
             size = os.fstat(fh.fileno()).st_size  # a regular file is refused before it is read
             _check_text_size(source, size, "")
-            raw = head + fh.read(MAX_TEXT_BYTES + 1 - len(head))  # a pipe or device: read at most the limit
+            raw = head + _read_limited(fh, MAX_TEXT_BYTES - len(head))  # a pipe or device: at most the limit
     except OSError as exc:
         _fail(source, f"cannot read ({exc.strerror or _one_line(exc)})")
     _check_text_size(source, len(raw), "")
     if raw.startswith(_GZIP_MAGIC):
         try:
             with gzip.GzipFile(fileobj=io.BytesIO(raw)) as stream:
-                raw = stream.read(MAX_TEXT_BYTES + 1)
+                raw = _read_limited(stream, MAX_TEXT_BYTES)
         except (OSError, EOFError, zlib.error) as exc:
             _fail(source, f"corrupt gzip file ({_one_line(exc)})")
         _check_text_size(source, len(raw), " after decompression")
