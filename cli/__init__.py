@@ -141,6 +141,17 @@ def _verb_parser(parser: argparse.ArgumentParser, verb: str | None) -> argparse.
     return None
 
 
+def _caused_by_interrupt(exc: BaseException) -> bool:
+    seen: set[int] = set()
+    cause: BaseException | None = exc
+    while cause is not None and id(cause) not in seen:
+        if isinstance(cause, KeyboardInterrupt):
+            return True
+        seen.add(id(cause))
+        cause = cause.__cause__ or cause.__context__
+    return False
+
+
 def _one_line(exc: BaseException) -> str:
     text = str(exc).strip()
     return text.splitlines()[0] if text else type(exc).__name__
@@ -156,6 +167,12 @@ def main(argv: list[str] | None = None) -> int:
         verb_parser = _verb_parser(parser, getattr(args, "verb", None))
         return int(args.run(args) or 0)
     except KeyboardInterrupt:
+        print("oddgrowth: interrupted", file=sys.stderr)
+        return 130
+    except ImportError as exc:
+        if not _caused_by_interrupt(exc):
+            raise
+        # Ctrl-C while numpy/scipy were being imported: some packages re-raise it as an ImportError
         print("oddgrowth: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:

@@ -26,11 +26,17 @@ def add_parser(subparsers):
 
 
 def run(args) -> int:
+    from .._files import check_output_target
     from ..derivations import report as rep
+    from ..derivations.checkout import errata_path, repository_root
 
+    target = None
+    if args.write_errata is not None:  # checked before the derivations run (they take seconds)
+        target = args.write_errata or str(errata_path(repository_root()))
+        check_output_target(target, what="--write-errata", suffixes=(".md",))
     result = rep.run_all()
-    if args.write_errata is not None:
-        path = rep.write_errata(result, args.write_errata or None)
+    if target is not None:
+        path = rep.write_errata(result, target)
         print(f"wrote {path}", file=sys.stderr)
     if args.json:
         print(json.dumps(rep.to_json(result), indent=1))

@@ -175,3 +175,32 @@ def test_a_bug_is_not_disguised_as_a_user_error(monkeypatch):
     monkeypatch.setattr(cli, "build_parser", broken)
     with pytest.raises(ZeroDivisionError):
         cli.main(["solve"])
+
+
+def test_interrupt_inside_an_import_is_still_an_interrupt(monkeypatch, capsys):
+    import oddgrowth.cli as cli
+
+    def import_interrupted():
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as exc:
+            raise ImportError("numpy failed to import") from exc
+
+    monkeypatch.setattr(cli, "build_parser", import_interrupted)
+    assert cli.main(["solve"]) == 130
+    assert capsys.readouterr().err == "oddgrowth: interrupted\n"
+
+    def import_broken():
+        raise ImportError("no module named nonsense")
+
+    monkeypatch.setattr(cli, "build_parser", import_broken)
+    with pytest.raises(ImportError):
+        cli.main(["solve"])
+
+
+def test_derive_checks_the_errata_target_before_deriving(tmp_path):
+    out = run_cli("derive", "--write-errata", str(tmp_path))
+    assert out.returncode == 2 and "--write-errata" in out.stderr and "directory" in out.stderr
+    out = run_cli("derive", "--write-errata", str(tmp_path / "errata.txt"))
+    assert out.returncode == 2 and ".md" in out.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -49,9 +49,6 @@ def check_output_target(path: str | os.PathLike[str], *, what: str = "output",
     text = os.fspath(path)
     if not text:
         raise ValueError(f"{what}: the path is empty")
-    if suffixes is not None and os.path.splitext(text)[1].lower() not in suffixes:
-        allowed = ", ".join(suffixes)
-        raise ValueError(f"{what}={text!r}: the file type must be one of {allowed}")
     try:
         mode = os.stat(text).st_mode
     except FileNotFoundError:
@@ -64,6 +61,9 @@ def check_output_target(path: str | os.PathLike[str], *, what: str = "output",
         if not stat.S_ISREG(mode):
             raise ValueError(f"{what}={text!r}: is not a regular file (a device, pipe or socket); "
                              "oddgrowth writes only regular files")
+    if suffixes is not None and os.path.splitext(text)[1].lower() not in suffixes:
+        allowed = ", ".join(suffixes)
+        raise ValueError(f"{what}={text!r}: the file type must be one of {allowed}")
     folder = os.path.dirname(os.path.abspath(text))
     if not os.path.isdir(folder):
         raise ValueError(f"{what}={text!r}: folder {folder!r} does not exist")
