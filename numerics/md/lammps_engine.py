@@ -125,7 +125,8 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     """Relax ``positions`` of ``disks`` in LAMMPS on ``mpi_ranks`` ranks (see the module docstring).
 
     ``state`` (a previous :class:`State`) only supplies the starting positions;
-    ``callback`` is not called (LAMMPS runs to the end in one go).
+    ``callback`` is not called (LAMMPS runs to the end in one go).  A packing already
+    within ``f_tol`` (our force law) is returned after 0 steps without starting LAMMPS.
 
     Raises
     ------
@@ -149,7 +150,9 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     start = np.array(state.positions if state is not None else positions, dtype=float)
     previous = 0 if state is None else state.iteration
     steps = 0
-    if max_iterations > previous:
+    nlist = neighbors.build(start, disks.radii, skin)
+    already = max_particle_force(total_force(start, disks, nlist, damped=False)) < f_tol
+    if max_iterations > previous and not already:  # like the numpy relaxers: 0 steps if within f_tol
         with tempfile.TemporaryDirectory(prefix="oddgrowth-lammps-") as tmp:
             data, cfg, out = (os.path.join(tmp, name) for name in ("disks.data", "in.npz", "out.npz"))
             _write_data(data, start, disks)

@@ -20,7 +20,7 @@ or after ``max_iterations`` steps.
 (``minimize`` is not used: ``fix wall/gran/region`` exerts no force during
 minimisation.)
 
-``OUT.npz`` (written by rank 0): ``positions`` ``[n, 2]``, ``steps``,
+``OUT.npz`` (written by rank 0): ``positions`` and ``forces`` (LAMMPS total) ``[n, 2]``, ``steps``,
 ``lammps_max_force`` (total force, elastic plus damping), ``mpi_ranks``.
 """
 
@@ -98,6 +98,7 @@ def main(argv=None) -> int:
         lmp.commands_list(commands({k: v.item() if v.ndim == 0 else v for k, v in cfg.items()}))
         n = int(lmp.get_natoms())
         x = np.array(lmp.gather_atoms("x", 1, 3), dtype=float).reshape(n, 3)
+        f = np.array(lmp.gather_atoms("f", 1, 3), dtype=float).reshape(n, 3)
         steps = int(lmp.extract_global("ntimestep"))
         fmax = float(lmp.extract_variable("fmax"))
         rank = int(lmp.extract_setting("world_rank"))
@@ -106,7 +107,7 @@ def main(argv=None) -> int:
         lmp.close()
     if rank == 0:
         tmp = argv[1] + ".part.npz"
-        np.savez(tmp, positions=x[:, :2], steps=np.int64(steps), lammps_max_force=np.float64(fmax),
+        np.savez(tmp, positions=x[:, :2], forces=f[:, :2], steps=np.int64(steps), lammps_max_force=np.float64(fmax),
                  mpi_ranks=np.int64(ranks))
         os.replace(tmp, argv[1])
     return 0

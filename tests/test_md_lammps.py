@@ -1,0 +1,158 @@
+"""The LAMMPS engine (numerics/md/lammps_engine.py, lammps_worker.py) against the numpy engine.
+
+Oracle: the numpy engine with the same relaxation (damped dynamics, same dt, drag and force law)
+relaxing and growing the same packing.  (The numpy Newton relaxer ends in a different nearby minimum:
+its d_r profile differs by ~6 % here, so it is not the oracle for a damped-dynamics engine.)
+Criterion (issue 11): the angle-averaged radial displacement profiles agree within 10 %
+of the numpy profile's amplitude in every bin, and both runs converge under our own force check.
+"""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from oddgrowth.analysis.profiles import radial_components, radial_profile
+from oddgrowth.cli import main
+from oddgrowth.numerics.md import lammps_engine, packing, relax
+from oddgrowth.numerics.md.forces import Disks, max_particle_force, total_force
+from oddgrowth.numerics.md.neighbors import build
+from oddgrowth.numerics.md.protocol import SimulationParameters, simulate
+
+N = 200
+F_TOL = 1e-6
+#: Settings shared by both engines; a little drag makes damped dynamics converge in ~5e4 steps.
+R_RATIO = 3.0
+COMMON = dict(N=N, pressure=None, R_ratio=R_RATIO, f_tol=F_TOL, wall_convention="lammps", drag=0.3, relax="damped")
+
+
+@pytest.fixture(scope="module")
+def initial(tmp_path_factory):
+    """A jammed packing of N disks (P ~ 1.5): random placement squeezed to phi = 0.85 and relaxed."""
+    radii = packing.radii_cycle(N, packing.PAPER_RADII)
+    pos, _rc = packing.place_random(radii, 0.35, np.random.default_rng(1))
+    start, disks = packing.rescale(pos, Disks(radii, _rc, wall_convention="lammps"), 0.85)
+    res = relax.run("newton", start, disks, 0.1 * F_TOL)
+    assert res.converged
+    path = tmp_path_factory.mktemp("lammps") / "initial.npz"
+    np.savez(path, positions=res.positions, radii=radii, container_radius=disks.container_radius)
+    return path
+
+
+@pytest.fixture(scope="module")
+def numpy_run(initial, tmp_path_factory):
+    out = tmp_path_factory.mktemp("numpy") / "out.npz"
+    simulate(SimulationParameters(**COMMON), out, initial=initial, checkpoint_interval=None)
+    return dict(np.load(out))
+
+
+def _lammps_run(initial, out, ranks):
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    code = main(["simulate", "--initial", str(initial), "--engine", "lammps", "--np", str(ranks),
+                 "--R-ratio", str(R_RATIO), "--f-tol", str(F_TOL), "--drag", "0.3", "--out", str(out), "--quiet",
+                 "--json"])
+    assert code == 0
+    return dict(np.load(out))
+
+
+@pytest.fixture(scope="module")
+def lammps_run(initial, tmp_path_factory):
+    return _lammps_run(initial, tmp_path_factory.mktemp("lammps1") / "out.npz", 1)
+
+
+def test_lammps_forces_are_our_force_law(initial, tmp_path):
+    """LAMMPS ``run 0`` forces (pair granular + wall/gran/region) equal ours with the 'lammps' wall convention."""
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    a = np.load(initial)
+    disks = Disks(a["radii"], float(a["container_radius"]), wall_convention="lammps")
+    pos = a["positions"] + np.random.default_rng(0).normal(0.0, 1e-3, a["positions"].shape)
+    lammps_engine._write_data(str(tmp_path / "d.data"), pos, disks)
+    np.savez(tmp_path / "in.npz", data_file=str(tmp_path / "d.data"), container_radius=disks.container_radius,
+             kn=disks.kn, gamma_n=disks.gamma_n, mass=disks.mass, dt=0.01, drag=0.0, skin=0.3, f_tol=1e-6,
+             v_tol=1e-9, max_iterations=0, check_every=100)
+    cmd = [lammps_engine.mpiexec_path(), "-n", "1", sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker",
+           str(tmp_path / "in.npz"), str(tmp_path / "out.npz")]
+    subprocess.run(cmd, check=True, capture_output=True, cwd=tmp_path)
+    theirs = np.load(tmp_path / "out.npz")["forces"]
+    ours = total_force(pos, disks, build(pos, disks.radii), damped=False)
+    on_wall = np.hypot(pos[:, 0], pos[:, 1]) + disks.radii > disks.container_radius
+    assert on_wall.sum() > 10 and np.abs(ours).max() > 1.0
+    np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-11)
+    concave = total_force(pos, Disks(a["radii"], disks.container_radius), build(pos, disks.radii), damped=False)
+    assert np.abs(theirs - concave)[on_wall].max() > 1e-3  # the test can tell the wall conventions apart
+
+
+def _profile(run):
+    r_out = float(run["r_out"])
+    parts = radial_components(run["positions_before"], run["positions_after"], run["center"], r_out)
+    return radial_profile(parts, r_out, bins=6)
+
+
+def _our_max_force(run):
+    disks = Disks(run["radii_after"], float(run["r_out"]), float(run["Kn"]), float(run["gamma_n"]),
+                  float(run["mass"]), str(run["wall_convention"]))
+    pos = run["positions_after"] - run["center"]
+    return max_particle_force(total_force(pos, disks, build(pos, disks.radii), damped=False))
+
+
+def _check_against_numpy(lmp, ref):
+    assert str(lmp["engine"]) == "lammps" and str(ref["engine"]) == "numpy"
+    assert bool(lmp["converged_after"]) and bool(ref["converged_after"])
+    assert _our_max_force(lmp) < F_TOL and _our_max_force(ref) < F_TOL  # our force law, recomputed here
+    np.testing.assert_array_equal(lmp["positions_before"], ref["positions_before"])  # initial: already relaxed
+    np.testing.assert_array_equal(lmp["radii_after"], ref["radii_after"])
+    p_l, p_n = _profile(lmp), _profile(ref)
+    np.testing.assert_array_equal(p_l.count, p_n.count)
+    amplitude = float(np.max(np.abs(p_n.d_r)))
+    assert amplitude > 1e-3  # the growth moves the disks measurably
+    assert np.max(np.abs(p_l.d_r - p_n.d_r)) <= 0.1 * amplitude
+    assert float(lmp["pressure_after"]) == pytest.approx(float(ref["pressure_after"]), rel=0.02)
+
+
+def test_lammps_matches_numpy_engine(lammps_run, numpy_run):
+    _check_against_numpy(lammps_run, numpy_run)
+    assert int(lammps_run["mpi_ranks"]) == 1 and int(numpy_run["mpi_ranks"]) == 1
+    assert int(lammps_run["iterations_before"]) == 0 and int(lammps_run["iterations_after"]) > 0
+    assert str(lammps_run["relax_method"]) == "damped"
+
+
+def test_lammps_two_mpi_ranks(initial, numpy_run, tmp_path):
+    run = _lammps_run(initial, tmp_path / "out2.npz", 2)
+    assert int(run["mpi_ranks"]) == 2
+    _check_against_numpy(run, numpy_run)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--engine", "lammps", "--np", "0"], "--np=0 must be an integer in [1, 64]"),
+    (["--engine", "lammps", "--np", "65"], "--np=65 must be an integer in [1, 64]"),
+    (["--engine", "numpy", "--np", "2"], "--np=2: only engine='lammps'"),
+    (["--engine", "lammps", "--relax", "newton"], "the LAMMPS engine relaxes by damped dynamics"),
+    (["--engine", "lammps", "--wall-convention", "concave"], "the LAMMPS engine computes the wall"),
+])
+def test_engine_argument_errors(argv, message, tmp_path, capsys):
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    code = main(["simulate", "--N", "20", "--pressure", "0.1", "--out", str(tmp_path / "o.npz"), *argv])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o.npz").exists()
+
+
+def test_engine_bogus_is_a_usage_error(tmp_path, capsys):
+    code = main(["simulate", "--N", "20", "--pressure", "0.1", "--out", str(tmp_path / "o.npz"), "--engine", "bogus"])
+    err = capsys.readouterr().err
+    assert code == 2 and "--engine: invalid choice: 'bogus'" in err and len(err.strip().splitlines()) == 1
+
+
+def test_missing_extra_is_one_line(monkeypatch, tmp_path, capsys):
+    monkeypatch.setattr(lammps_engine, "available", lambda: False)
+    code = main(["simulate", "--N", "20", "--pressure", "0.1", "--out", str(tmp_path / "o.npz"), "--engine", "lammps"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err == 'oddgrowth: error: the LAMMPS engine needs the optional extra: pip install "oddgrowth[lammps]"\n'
+
+
+def test_numpy_output_has_engine_keys(numpy_run):
+    params = json.loads(str(numpy_run["parameters_json"]))
+    assert params["engine"] == "numpy" and params["mpi_ranks"] == 1
