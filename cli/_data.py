@@ -6,7 +6,14 @@ import contextlib
 import re
 from typing import NamedTuple
 
-from . import parse_float
+from . import parse_float, parse_int
+
+#: Size bounds, checked before any allocation (each bin needs >= 10 particles, each bootstrap
+#: replicate is a [bins, 2] array, and each null replicate or refit is a whole fit).
+MAX_BINS = 10_000
+MAX_BOOTSTRAP = 10_000
+MAX_REPLICATES = 10_000
+MAX_SEED = 2**63 - 1
 
 #: Library field name -> the flag that sets it (the library names fields; the command line maps them).
 FIELD_FLAGS = {"R": "--R", "r_out": "--r-out", "center": "--center X,Y", "r_min": "--r-min", "r_max": "--r-max"}
@@ -18,7 +25,11 @@ class BinWidth(float):
     def edges(self, r_min: float, r_max: float):
         import numpy as np
 
-        n = max(int(np.ceil((r_max - r_min) / self - 1e-12)), 1)
+        n_float = np.ceil((r_max - r_min) / self - 1e-12)
+        if not n_float <= MAX_BINS:
+            raise ValueError(f"--bin-width={float(self)!r} gives {n_float:.3g} bins on [{r_min:g}, {r_max:g}]; "
+                             f"at most {MAX_BINS} bins (a width >= {(r_max - r_min) / MAX_BINS:.3g})")
+        n = max(int(n_float), 1)
         return np.append(r_min + np.arange(n) * float(self), r_max)
 
 
@@ -46,7 +57,7 @@ def add_input_arguments(p):
                          help="radial bin width instead of a count (bins [r_min, r_min + W), ... up to r_max)")
     p.add_argument("--bootstrap", type=str, default=str(DEFAULT_BOOTSTRAP),
                    help=f"sector-bootstrap replicates for the errors; 0 = naive errors (default {DEFAULT_BOOTSTRAP})")
-    p.add_argument("--seed", type=int, default=0, help="seed of the bootstrap (default 0)")
+    p.add_argument("--seed", type=str, default="0", help="seed of the bootstrap, an integer >= 0 (default 0)")
 
 
 def _integer(flag, text, minimum):
@@ -80,10 +91,10 @@ def parse_scene_options(args) -> Scene:
         if len(parts) != 2:
             raise ValueError(f"--center={args.center!r} must be two numbers X,Y")
         center = [parse_float("center", x) for x in parts]
-    bins = _integer("bins", args.bins, 1)
+    bins = parse_int("bins", args.bins, minimum=1, maximum=MAX_BINS)
     if getattr(args, "bin_width", None) is not None:
         bins = BinWidth(parse_float("bin-width", args.bin_width, positive=True))
-    bootstrap = _integer("bootstrap", args.bootstrap, 0)
+    bootstrap = parse_int("bootstrap", args.bootstrap, minimum=0, maximum=MAX_BOOTSTRAP)
     if bootstrap == 1:
         raise ValueError("--bootstrap=1 must be 0 (naive errors) or >= 2")
     r_min = None if args.r_min is None else parse_float("r-min", args.r_min)
@@ -92,6 +103,7 @@ def parse_scene_options(args) -> Scene:
         raise ValueError(f"--r-min={args.r_min!r} must be >= 0")
     if r_min is not None and r_max is not None and not r_min < r_max:
         raise ValueError(f"--r-min={args.r_min} must be < --r-max={args.r_max}")
+    args.seed = parse_int("seed", str(args.seed), minimum=0, maximum=MAX_SEED)
     return Scene(R, r_out, center, bins, bootstrap, r_min, r_max)
 
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import json
 
-from ._data import add_input_arguments, flags_for_fields, parse_scene_options, read_inputs
+from . import parse_int
+from ._data import MAX_REPLICATES, add_input_arguments, flags_for_fields, parse_scene_options, read_inputs
 
 #: File types ``--plot`` writes (matplotlib formats, chosen by the extension).
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
@@ -18,9 +19,9 @@ def add_parser(subparsers):
     add_input_arguments(p)
     from ..analysis.defaults import N_NULL, N_REFITS
 
-    p.add_argument("--null-replicates", dest="null_replicates", type=int, default=N_NULL,
+    p.add_argument("--null-replicates", dest="null_replicates", type=str, default=N_NULL,
                    help=f"null replicates calibrating the chirality test; 0 = uncalibrated chi2(1) (default {N_NULL})")
-    p.add_argument("--refits", type=int, default=N_REFITS,
+    p.add_argument("--refits", type=str, default=N_REFITS,
                    help=f"bootstrap refits for the errors of an optimum next to a resonance (default {N_REFITS})")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", default=None, metavar="FILE",
@@ -51,9 +52,8 @@ def run(args) -> int:
     from ..analysis.pipeline import fit_datasets
 
     scene = parse_scene_options(args)
-    for flag, value in (("null-replicates", args.null_replicates), ("refits", args.refits)):
-        if value < 0:
-            raise ValueError(f"--{flag}={value} must be >= 0")
+    args.null_replicates = parse_int("null-replicates", str(args.null_replicates), minimum=0, maximum=MAX_REPLICATES)
+    args.refits = parse_int("refits", str(args.refits), minimum=0, maximum=MAX_REPLICATES)
     if args.plot:
         check_output_target(args.plot, what="--plot", suffixes=PLOT_SUFFIXES)
     datasets = read_inputs(args)

@@ -114,7 +114,11 @@ def test_ensemble_fit(tmp_path):
 @pytest.mark.parametrize("args, message", [
     (["missing.npz"], "missing.npz"),
     (["{npz}", "--after", "a.dump", "--after", "b.dump"], "--after given 2 time(s) for 1 INPUT(s)"),
-    (["{npz}", "--bins", "0"], "--bins=0 must be >= 1"),
+    (["{npz}", "--bins", "0"], "--bins=0 must be an integer in [1, 10000]"),
+    (["{npz}", "--bins", "1e9"], "--bins='1e9' must be an integer in [1, 10000]"),
+    (["{npz}", "--bootstrap", "1000000000"], "--bootstrap=1000000000 must be an integer in [0, 10000]"),
+    (["{npz}", "--bin-width", "1e-12"], "at most 10000 bins"),
+    (["{npz}", "--seed", "-1"], "--seed=-1 must be an integer in [0, "),
     (["{npz}", "--bins", "3"], "odd.npz: 3 bins; need at least 4"),
     (["{npz}", "--bins", "10", "--bin-width", "2"], "not allowed with argument"),
     (["{npz}", "--bin-width", "-1"], "--bin-width='-1' must be > 0"),
@@ -130,15 +134,19 @@ def test_ensemble_fit(tmp_path):
     (["{npz}", "--r-min", "73", "--bins", "3"], "odd.npz: 3 bins; need at least 4"),
     (["{npz}", "--r-min", "73.5", "--bins", "40"],
      "bin(s) with >= 10 particles (15000 particles inside r_out=75.0); need at least 2 in [--r-min=73.5"),
-    (["{npz}", "--null-replicates", "-1"], "--null-replicates=-1 must be >= 0"),
+    (["{npz}", "--null-replicates", "-1"], "--null-replicates=-1 must be an integer in [0, 10000]"),
+    (["{npz}", "--refits", "1e9"], "--refits='1e9' must be an integer in [0, 10000]"),
 ])
-def test_fit_bad_input(odd_npz, tmp_path, args, message):
+def test_fit_bad_input(odd_npz, tmp_path, args, message, capsys):
+    from oddgrowth.cli import main
+
     args = [a.replace("{npz}", str(odd_npz[0])) for a in args]
     png = tmp_path / "never.png"
-    out = run_cli("fit", *args, "--plot", str(png))
-    assert out.returncode == 2, out.stdout
-    lines = out.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in out.stderr and message in lines[0]
+    status = main(["fit", *args, "--plot", str(png)])  # in-process: the same main() the command runs
+    out = capsys.readouterr()
+    assert status == 2, out.out
+    lines = out.err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in out.err and message in lines[0]
     assert not png.exists() and list(tmp_path.iterdir()) == []
 
 
