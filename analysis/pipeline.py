@@ -87,6 +87,7 @@ class ProfiledSample:
     r_min: float = 0.0
     r_max: float = math.nan
     tangential: dict = field(default_factory=dict)
+    n_unmatched: int = 0
 
     def as_sample(self) -> Sample:
         p = self.profile
@@ -210,7 +211,7 @@ def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_B
     tangential = tangential_amplitude(particles, profile, r_out, n_sectors=n_sectors)
     return ProfiledSample(data.source, profile, sigma_r, sigma_t, method, replicates=reps, R=R, r_out=float(r_out),
                           center=np.asarray(center, dtype=float), grain_diameter=grain, r_min=lo, r_max=hi,
-                          tangential=tangential)
+                          tangential=tangential, n_unmatched=int(getattr(data, "n_unmatched", 0)))
 
 
 def _summary(fit: FitResult) -> dict:
@@ -234,6 +235,7 @@ class DataFit:
     per_sample: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
     ensemble: dict = field(default_factory=dict)
+    signal: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         out = self.joint.to_dict()
@@ -247,11 +249,13 @@ class DataFit:
              "n_bins": s.profile.n_bins, "R": s.R, "r_out": s.r_out,
              "center": None if s.center is None else [float(c) for c in s.center],
              "grain_diameter": s.grain_diameter, "r_min": s.r_min, "r_max": s.r_max,
-             "tangential": dict(s.tangential), **({"fit": info} if info else {})}
+             "n_unmatched": s.n_unmatched, "tangential": dict(s.tangential), **({"fit": info} if info else {})}
             for s, info in zip(self.samples, self.per_sample or [None] * len(self.samples))
         ]
         if self.ensemble:
             out["ensemble"] = self.ensemble
+        if self.signal:
+            out["signal"] = self.signal
         return out
 
 
@@ -279,7 +283,8 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
     profiled = [profile_data(d, r_out=ri, center=c, bins=bins, bootstrap=bootstrap, n_sectors=n_sectors,
                              min_count=min_count, seed=seed + i, r_min=r_min, r_max=r_max, R=Ri)
                 for i, (d, (Ri, ri, c)) in enumerate(zip(datasets, scenes))]
-    warnings = []
+    warnings = [w for d in datasets for w in getattr(d, "warnings", ())]  # the readers' counted data loss
+    warnings += _large_displacement_warnings(datasets, scenes)
     for p in profiled:
         if p.profile.n_outside:
             warnings.append(f"{p.source}: {p.profile.n_outside} particles beyond r_out={p.r_out:g} dropped")
@@ -302,12 +307,55 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
     except ValueError as exc:  # e.g. too few bins: name the input(s)
         raise ValueError(f"{' + '.join(p.source for p in profiled)}: {exc}") from None
     warnings += joint.warnings
+    signal = signal_test(profiled, joint)
+    if not signal["detected"]:
+        warnings.insert(0, f"no signal: the profiles are consistent with zero displacement (chi2 improvement "
+                           f"{signal['delta_chi2']:.3g} over the zero field, p = {signal['p_value']:.2g}); the "
+                           "fitted parameters and their errors are meaningless")
     if not joint.odd.converged:
         warnings.append("the odd-model fit did not converge: its parameters are not a clean result")
     summaries = []
     if len(profiled) > 1 and per_sample:
         summaries = [_summary(fit_samples([p.as_sample()], refits=0, null_replicates=0, seed=seed)) for p in profiled]
-    return DataFit(joint, profiled, summaries, list(dict.fromkeys(warnings)), ensemble)
+    return DataFit(joint, profiled, summaries, list(dict.fromkeys(warnings)), ensemble, signal)
+
+
+#: p-value below which the best model's improvement over the zero field counts as a detected signal
+#: (3 sigma, one-sided): pure noise must not be reported as a fit.
+SIGNAL_P_VALUE = 0.0027
+#: median |d| / r_out above which the displacements are not small (the theory is linear).
+LARGE_DISPLACEMENT = 0.05
+
+
+def signal_test(profiled, joint: FitResult) -> dict:
+    """Is there a growth response at all? The best model's chi2 against that of ``d = 0``.
+
+    Under pure noise the odd model (3 parameters) improves on the zero field by ``chi2(3)``; a
+    detected signal needs ``p < SIGNAL_P_VALUE``. Returns ``{delta_chi2, p_value, detected, test}``.
+
+    The errors are the fit's (bootstrap or naive), so correlated noise is judged with the same
+    errors as the fit itself.
+    """
+    from scipy.stats import chi2 as chi2_dist
+
+    zero = float(sum(np.sum((p.profile.d_r / p.sigma_r) ** 2) + np.sum((p.profile.d_theta / p.sigma_theta) ** 2)
+                     for p in profiled))
+    best = min(joint.elastic.chi2, joint.even.chi2, joint.odd.chi2)
+    delta = max(zero - best, 0.0)
+    p_value = float(chi2_dist.sf(delta, 3))
+    return {"delta_chi2": delta, "p_value": p_value, "detected": bool(p_value < SIGNAL_P_VALUE),
+            "test": "chi2 of the best model against the zero field, chi2(3) reference"}
+
+
+def _large_displacement_warnings(datasets, scenes) -> list:
+    out = []
+    for d, (_R, r_out, _c) in zip(datasets, scenes):
+        step = np.hypot(*(np.asarray(d.positions_after) - np.asarray(d.positions_before)).T)
+        median = float(np.median(step)) if step.size else 0.0
+        if median > LARGE_DISPLACEMENT * r_out:
+            out.append(f"{d.source}: displacements are not small (median |d| = {median:.3g} = "
+                       f"{median / r_out:.2g} r_out): the linear theory does not apply")
+    return out
 
 
 def model_curves(fit: DataFit, n: int = 300) -> dict:

@@ -96,3 +96,45 @@ def test_naive_errors_are_flagged():
     data = synthetic_particles(kappa=0.0, theta=0.0, nu=0.1, n=3000, rng=np.random.default_rng(5))
     fit = fit_datasets([data], bootstrap=0, null_replicates=0)
     assert any("errors are naive" in w for w in fit.warnings)
+
+
+def _noise_only(rng, n=3000, scale=1e-3, r_out=75.0):
+    """Positions uniform in the disk, displaced by pure isotropic noise (no growth response at all)."""
+    radius = r_out * np.sqrt(rng.uniform(size=n))
+    angle = rng.uniform(0, 2 * np.pi, size=n)
+    before = np.column_stack([radius * np.cos(angle), radius * np.sin(angle)])
+    return DisplacementData("noise.npz", before, before + rng.normal(scale=scale, size=before.shape),
+                            center=(0.0, 0.0), r_out=r_out, R=450.0)
+
+
+@pytest.mark.parametrize("scale", [1e-3, 7.5e7 / 1e9])
+def test_pure_noise_is_flagged_as_no_signal(scale):
+    fit = fit_datasets([_noise_only(np.random.default_rng(3), scale=scale)], bins=12, bootstrap=20, seed=0,
+                       null_replicates=0, refits=0)
+    doc = fit.to_dict()
+    assert doc["signal"]["detected"] is False
+    assert any(w.startswith("no signal:") for w in doc["warnings"]), doc["warnings"]
+
+
+def test_a_growth_response_is_detected():
+    data = synthetic_particles(kappa=0.0, theta=0.0, nu=-0.1, n=3000, rng=np.random.default_rng(1))
+    fit = fit_datasets([data], bins=12, bootstrap=20, seed=0, null_replicates=0, refits=0)
+    assert fit.signal["detected"] is True and fit.signal["p_value"] < 1e-6
+    assert not any(w.startswith("no signal:") for w in fit.warnings)
+
+
+def test_readers_counted_losses_reach_the_fit_output():
+    rng = np.random.default_rng(2)
+    base = synthetic_particles(kappa=0.0, theta=0.0, nu=0.3, n=3000, rng=rng)
+    lossy = DisplacementData("tracks.csv", base.positions_before, base.positions_after, center=base.center,
+                             r_out=base.r_out, R=base.R, n_unmatched=1000,
+                             warnings=("tracks.csv: 1000 unmatched particles left out",))
+    doc = fit_datasets([lossy], bins=12, bootstrap=20, seed=0, null_replicates=0, refits=0).to_dict()
+    assert "tracks.csv: 1000 unmatched particles left out" in doc["warnings"]
+    assert doc["samples"][0]["n_unmatched"] == 1000
+
+
+def test_displacements_comparable_to_r_out_are_flagged():
+    data = _noise_only(np.random.default_rng(4), scale=20.0)
+    doc = fit_datasets([data], bins=6, bootstrap=0, seed=0, null_replicates=0, refits=0).to_dict()
+    assert any("displacements are not small" in w for w in doc["warnings"]), doc["warnings"]
