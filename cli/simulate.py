@@ -1,6 +1,6 @@
 """``oddgrowth simulate``: jam, grow and relax frictionless Hertzian disks (paper App. D).
 
-Exit status: 0 done; 2 bad arguments or input (one line on stderr);
+Exit status: 0 done; 2 bad arguments or input, or LAMMPS failed (one line on stderr);
 3 a relaxation or the compression did not converge (nothing saved as relaxed,
 the checkpoint is kept for ``--resume``).
 """
@@ -150,6 +150,9 @@ def run(args: argparse.Namespace) -> int:
         kept = f"; checkpoint {checkpoint} kept: rerun with --resume" if os.path.exists(checkpoint) else ""
         print(f"oddgrowth: interrupted{kept}", file=sys.stderr)
         return 130
+    except lammps_engine.LammpsError as exc:
+        print(f"oddgrowth: error: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return 2
     except RelaxationError as exc:
         print(f"oddgrowth: error: not converged: {str(exc).splitlines()[0]} ({RESUME_HINT})", file=sys.stderr)
         if args.json:

@@ -156,3 +156,13 @@ def test_missing_extra_is_one_line(monkeypatch, tmp_path, capsys):
 def test_numpy_output_has_engine_keys(numpy_run):
     params = json.loads(str(numpy_run["parameters_json"]))
     assert params["engine"] == "numpy" and params["mpi_ranks"] == 1
+
+
+def test_lammps_failure_is_one_line(initial, monkeypatch, tmp_path, capsys):
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    monkeypatch.setattr(lammps_engine, "CHECK_EVERY", 0)  # an input LAMMPS refuses (fix halt every 0 steps)
+    code = main(["simulate", "--initial", str(initial), "--engine", "lammps", "--R-ratio", str(R_RATIO),
+                 "--out", str(tmp_path / "o.npz"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("oddgrowth: error: LAMMPS worker failed (exit ")
+    assert "halt" in err and len(err.strip().splitlines()) == 1 and not (tmp_path / "o.npz").exists()

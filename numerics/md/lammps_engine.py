@@ -44,8 +44,18 @@ from . import neighbors
 from .forces import Disks, max_particle_force, total_force
 from .result import RelaxResult, check_f_tol, check_max_iterations
 
-__all__ = ["DEFAULT_MAX_ITERATIONS", "ENGINES", "MAX_MPI_RANKS", "MISSING_EXTRA", "State", "available",
-           "check_mpi_ranks", "mpiexec_path", "run"]
+__all__ = [
+    "DEFAULT_MAX_ITERATIONS",
+    "ENGINES",
+    "MAX_MPI_RANKS",
+    "MISSING_EXTRA",
+    "LammpsError",
+    "State",
+    "available",
+    "check_mpi_ranks",
+    "mpiexec_path",
+    "run",
+]
 
 logger = logging.getLogger(__name__)
 
@@ -55,6 +65,10 @@ DEFAULT_MAX_ITERATIONS = 5_000_000
 #: Steps between two checks of the stopping force in LAMMPS (``fix halt``).
 CHECK_EVERY = 100
 MISSING_EXTRA = 'the LAMMPS engine needs the optional extra: pip install "oddgrowth[lammps]"'
+
+
+class LammpsError(RuntimeError):
+    """The LAMMPS worker failed (its exit status and last output lines are in the message)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,7 +148,7 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
         The optional extra is not installed (:data:`MISSING_EXTRA`).
     ValueError
         ``disks.wall_convention`` is not ``"lammps"``; bad ``mpi_ranks``.
-    RuntimeError
+    LammpsError
         LAMMPS failed (its last output lines in the message).
     """
     del callback
@@ -167,7 +181,7 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
             proc = subprocess.run(command, capture_output=True, text=True, cwd=tmp, check=False)
             if proc.returncode != 0 or not os.path.exists(out):
                 tail = " | ".join((proc.stdout + proc.stderr).strip().splitlines()[-3:])
-                raise RuntimeError(f"LAMMPS worker failed (exit {proc.returncode}): {tail}")
+                raise LammpsError(f"LAMMPS worker failed (exit {proc.returncode}): {tail}")
             with np.load(out) as res:
                 start = np.array(res["positions"], dtype=float)
                 steps = int(res["steps"])
