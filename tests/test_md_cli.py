@@ -31,6 +31,9 @@ def test_json_output_and_file(tmp_path, capsys):
         (["--N", "100", "--pressure", "1", "--R", "1"], "--R=1.0 must be > r_out/2"),
         (["--N", "10"], "--pressure is required"),
         (["--N", "10", "--pressure", "1", "--relax", "bfgs"], "invalid choice"),
+        (["--N", "10", "--pressure", "1e300"], "--pressure=1e+300 must be <= 0.03 Kn = 60"),
+        (["--N", "10", "--pressure", "1", "--progress-interval", "nan"], "--progress-interval=nan must be a finite"),
+        (["--N", "10", "--pressure", "1", "--checkpoint-interval", "-1"], "--checkpoint-interval=-1.0 must be"),
     ],
 )
 def test_user_errors_are_one_line_exit_2(tmp_path, capsys, argv, match):
@@ -141,3 +144,10 @@ def test_sigint_leaves_a_checkpoint_and_no_partial_file(tmp_path):
 
     params = parameters.SimulationParameters(N=300, pressure=0.05, seed=3, relax="fire")
     assert checkpoint.load_checkpoint(tmp_path / names[0], params).phase == "compress"
+
+
+def test_out_must_be_an_npz(tmp_path, capsys):
+    for name in ("run.txt", "run"):
+        err = _one_line_error(capsys, ["--N", "10", "--pressure", "1", "--out", str(tmp_path / name)])
+        assert "the file type must be one of .npz" in err
+    assert list(tmp_path.iterdir()) == []

@@ -20,6 +20,8 @@ __all__ = ["DEFAULT_METHOD", "MAX_N", "SimulationParameters"]
 #: Largest number of disks: ~1 GiB of state and neighbour list in memory, and the placement and
 #: first relaxations take hours on one machine beyond that (N = 15000 is the paper's size).
 MAX_N = 2_000_000
+#: pressure bound in units of Kn: P ~ Kn (overlap/diameter)^(3/2), so 0.03 Kn is an overlap of ~10 %
+MAX_PRESSURE_OVER_KN = 0.03
 
 #: Default relaxation method: the fastest to a converged growth response in BENCHMARKS.md.
 DEFAULT_METHOD = "newton"
@@ -75,8 +77,13 @@ class SimulationParameters:
         if isinstance(self.N, bool) or int(self.N) != self.N or not 2 <= self.N <= MAX_N:
             raise ValueError(f"N={self.N!r} must be an integer in [2, {MAX_N}]")
         object.__setattr__(self, "N", int(self.N))
+        validate.positive("Kn", self.Kn)
         if self.pressure is not None:
-            validate.positive("pressure", self.pressure)
+            pressure = validate.positive("pressure", self.pressure)
+            if pressure > MAX_PRESSURE_OVER_KN * self.Kn:
+                raise ValueError(f"pressure={pressure!r} must be <= {MAX_PRESSURE_OVER_KN:g} Kn = "
+                                 f"{MAX_PRESSURE_OVER_KN * self.Kn:g}: beyond it Hertz overlaps exceed about 10 % of "
+                                 "a grain diameter (the paper uses 0.005 ... 2 at Kn = 2000)")
         if isinstance(self.seed, bool) or int(self.seed) != self.seed or self.seed < 0:
             raise ValueError(f"seed={self.seed!r} must be an integer >= 0")
         if self.R is not None:

@@ -171,7 +171,7 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
     >>> result["converged_after"], result["max_force_after"] < 1e-6, os.path.exists(out)
     (True, True, True)
     """
-    out = check_output_target(out, what="out")
+    out = check_output_target(out, what="out", suffixes=(".npz",))
     checkpoint = check_output_target(default_checkpoint_path(out) if checkpoint is None else checkpoint,
                                      what="checkpoint")
     if initial is None and params.pressure is None:
