@@ -44,10 +44,10 @@ workdir = Path(tempfile.mkdtemp(prefix="oddgrowth_nb04_"))
 N, PRESSURE, R_RATIO, SEED = 300, 0.005, 6.0, 1  # small: the whole notebook runs in about a minute
 
 
-def simulate(*args):
+def simulate(*args, timeout=None):
     """Run ``oddgrowth simulate ... --json --quiet`` and return its JSON summary."""
     cmd = [sys.executable, "-m", "oddgrowth", "simulate", *map(str, args), "--json", "--quiet"]
-    done = subprocess.run(cmd, capture_output=True, text=True, cwd=workdir)
+    done = subprocess.run(cmd, capture_output=True, text=True, cwd=workdir, timeout=timeout)
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed ({done.returncode}): {done.stderr.strip()}")
     return json.loads(done.stdout)
@@ -284,6 +284,8 @@ plt.show()
 # pressure (and where damped dynamics converges in reasonable time).
 
 # %%
+LAMMPS_TIMEOUT = 120  # seconds; the run below takes about 25 s on 2 cores
+engines = {}
 has_lammps = importlib.util.find_spec("lammps") is not None
 simulate_help = subprocess.run([sys.executable, "-m", "oddgrowth", "simulate", "--help"], capture_output=True,
                                text=True, check=True).stdout
@@ -298,8 +300,13 @@ else:
     engines = {}
     for engine in ("numpy", "lammps"):
         start = time.perf_counter()
-        summary = simulate("--engine", engine, "--wall-convention", "lammps", "--initial", workdir / "high.npz",
-                           "--R-ratio", R_RATIO, "--out", workdir / f"{engine}.npz")
+        try:
+            summary = simulate("--engine", engine, "--wall-convention", "lammps", "--initial", workdir / "high.npz",
+                               "--R-ratio", R_RATIO, "--out", workdir / f"{engine}.npz", timeout=LAMMPS_TIMEOUT)
+        except subprocess.TimeoutExpired:
+            print(f"ENGINE FAILURE: simulate --engine {engine} did not finish within {LAMMPS_TIMEOUT} s "
+                  "(it takes about 25 s when it works); no comparison is drawn.")
+            break
         out = np.load(workdir / f"{engine}.npz")
         x0 = out["positions_before"] - out["center"]
         d = out["positions_after"] - out["center"] - x0
@@ -310,6 +317,7 @@ else:
             bins, minlength=edges.size - 1))
         print(f"{engine:6s}: {time.perf_counter() - start:5.1f} s, relaxer {summary['relax_method']}, "
               f"pressure before / after growth {summary['pressure_before']:.6g} / {summary['pressure_after']:.6g}")
+if len(engines) == 2:
     mean_numpy, mean_lammps = engines["numpy"][1], engines["lammps"][1]
     scale = np.max(np.abs(mean_numpy))
     print("binned d_r, (lammps - numpy) / max|numpy|:", np.round((mean_lammps - mean_numpy) / scale, 3))
