@@ -280,33 +280,22 @@ plt.show()
 # The paper used LAMMPS. With the optional extra (`pip install "oddgrowth[lammps]"`), `simulate --engine lammps
 # --initial FILE` starts LAMMPS from a given packing with the same force law. The LAMMPS engine relaxes by damped
 # dynamics only and uses LAMMPS's wall convention (`--wall-convention lammps`), so we compare it with the numpy
-# engine under that wall convention, at $P = 2$ where section 4.2 found the relaxer to matter little for the
-# pressure (and where damped dynamics converges in reasonable time).
+# engine under that wall convention and with the same relaxer (damped dynamics with a small drag), at $P = 2$.
 
 # %%
-LAMMPS_TIMEOUT = 120  # seconds; the run below takes about 25 s on 2 cores
+LAMMPS_TIMEOUT = 300  # seconds: a run that takes longer is a failure of this notebook (it takes ~10 s)
+DRAG = 0.3  # the same small viscous drag for both engines shortens the damped relaxations ~20x
 engines = {}
 has_lammps = importlib.util.find_spec("lammps") is not None
-simulate_help = subprocess.run([sys.executable, "-m", "oddgrowth", "simulate", "--help"], capture_output=True,
-                               text=True, check=True).stdout
-has_engine_option = "--engine" in simulate_help
 if not has_lammps:
     print("The lammps Python package is not installed (it is the optional extra `oddgrowth[lammps]`):\n"
           "the numpy/LAMMPS comparison is not run here. Install it and re-run this cell.")
-elif not has_engine_option:
-    print("The lammps package is installed, but this version of oddgrowth has no `simulate --engine` option:\n"
-          "the numpy/LAMMPS comparison is not run here.")
 else:
-    engines = {}
     for engine in ("numpy", "lammps"):
         start = time.perf_counter()
-        try:
-            summary = simulate("--engine", engine, "--wall-convention", "lammps", "--initial", workdir / "high.npz",
-                               "--R-ratio", R_RATIO, "--out", workdir / f"{engine}.npz", timeout=LAMMPS_TIMEOUT)
-        except subprocess.TimeoutExpired:
-            print(f"ENGINE FAILURE: simulate --engine {engine} did not finish within {LAMMPS_TIMEOUT} s "
-                  "(it takes about 25 s when it works); no comparison is drawn.")
-            break
+        summary = simulate("--engine", engine, "--relax", "damped", "--drag", DRAG, "--wall-convention", "lammps",
+                           "--initial", workdir / "high.npz", "--R-ratio", R_RATIO, "--out", workdir / f"{engine}.npz",
+                           timeout=LAMMPS_TIMEOUT)
         out = np.load(workdir / f"{engine}.npz")
         x0 = out["positions_before"] - out["center"]
         d = out["positions_after"] - out["center"] - x0
@@ -323,7 +312,7 @@ if len(engines) == 2:
     print("binned d_r, (lammps - numpy) / max|numpy|:", np.round((mean_lammps - mean_numpy) / scale, 3))
     fig, ax = plt.subplots(figsize=(6, 3.5))
     centres = 0.5 * (edges[1:] + edges[:-1])
-    ax.plot(centres, mean_numpy, "ko-", label="numpy engine (newton)")
+    ax.plot(centres, mean_numpy, "ko-", label="numpy engine (damped)")
     ax.plot(centres, mean_lammps, "s--", color="tab:purple", label="LAMMPS engine (damped)")
     ax.set(xlabel="r (bin centre)", ylabel="binned $d_r$", title="same packing (P = 2), two engines")
     ax.legend()
