@@ -37,14 +37,15 @@ def _fmt(value, err):
 def _row(name, m) -> str:
     p, e = m.params, m.stderr
     kh = _fmt(p["kappa_r_out2"], e["kappa_r_out2"]) if "kappa_r_out2" in p else "0"
+    kappa = f"{p['kappa']:.4g}" if "kappa" in p else ("0" if name == "elastic" else "-")
     theta = _fmt(p["theta"], e["theta"]) if name == "odd" else ("0 or pi" if name == "even" else "-")
     length = "-"
     if "screening_length_grains" in p:
         length = f"{p['screening_length_grains']:.3g} d"
     elif "screening_length" in p:
         length = f"{p['screening_length']:.3g}"
-    return (f"{name:8s} {kh:>22s} {theta:>22s} {_fmt(p['nu'], e['nu']):>22s} {length:>10s} {m.chi2_dof:9.3f} "
-            f"{m.aic:9.2f} {m.bic:9.2f} {m.converged}")
+    return (f"{name:8s} {kappa:>12s} {kh:>22s} {theta:>22s} {_fmt(p['nu'], e['nu']):>22s} {length:>10s} "
+            f"{m.chi2_dof:9.3f} {m.aic:9.2f} {m.bic:9.2f} {m.converged}")
 
 
 def run(args) -> int:
@@ -73,9 +74,10 @@ def run(args) -> int:
     first = fit.samples[0]
     print(f"# {doc['n_samples']} sample(s), {doc['n_particles']} particles, {doc['n_bins']} bins on "
           f"[{first.r_min:g}, {first.r_max:g}], R={j.R:g}, r_out={j.r_out:g}; errors: {doc['sigma_method']}")
-    print(f"# {j.units}; kappa r_out^2 of the first sample; screening length 1/sqrt(kappa) (d = grain diameters)")
-    print(f"{'model':8s} {'kappa r_out^2':>22s} {'theta':>22s} {'nu':>22s} {'length':>10s} {'chi2/dof':>9s} "
-          f"{'AIC':>9s} {'BIC':>9s} converged")
+    print(f"# {j.units}; kappa in 1/length^2 and kappa r_out^2 of the first sample; theta in rad; screening "
+          "length 1/sqrt(kappa) (d = grain diameters); lengths and amplitudes in the input's units")
+    print(f"{'model':8s} {'kappa':>12s} {'kappa r_out^2':>22s} {'theta':>22s} {'nu':>22s} {'length':>10s} "
+          f"{'chi2/dof':>9s} {'AIC':>9s} {'BIC':>9s} converged")
     for name in ("elastic", "even", "odd"):
         print(_row(name, getattr(j, name)))
     c = j.chirality
@@ -84,7 +86,7 @@ def run(args) -> int:
           f"best odd branches: " + ", ".join(f"{b['branch']} (chi2 {b['chi2']:.4g})" for b in j.odd.branches[:3]))
     for s in fit.samples:
         t = s.tangential
-        print(f"sample {s.source}: tangential amplitude {_fmt(t['amplitude'], t['stderr'])}, "
+        print(f"sample {s.source}: tangential amplitude {_fmt(t['amplitude'], t['stderr'])} (length), "
               f"handedness {t['handedness']:+d}")
     if fit.ensemble:
         ens = fit.ensemble
