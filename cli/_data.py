@@ -91,7 +91,7 @@ def parse_scene_options(args) -> Scene:
         if len(parts) != 2:
             raise ValueError(f"--center={args.center!r} must be two numbers X,Y")
         center = [parse_float("center", x) for x in parts]
-    bins = parse_int("bins", args.bins, minimum=1, maximum=MAX_BINS)
+    bins: int | BinWidth = parse_int("bins", args.bins, minimum=1, maximum=MAX_BINS)
     if getattr(args, "bin_width", None) is not None:
         bins = BinWidth(parse_float("bin-width", args.bin_width, positive=True))
     bootstrap = parse_int("bootstrap", args.bootstrap, minimum=0, maximum=MAX_BOOTSTRAP)
