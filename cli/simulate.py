@@ -118,8 +118,8 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--N is required (>= 2) unless --initial is given")
     for name in ("progress_interval", "checkpoint_interval"):
         value = getattr(args, name)
-        if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"{name}={value!r} must be a finite number of seconds > 0")
+        if not (math.isfinite(value) and value >= 0):  # 0: at every opportunity
+            raise ValueError(f"{name}={value!r} must be a finite number of seconds >= 0")
     if args.pressure is None and args.initial is None:
         raise ValueError("--pressure is required (> 0) unless --initial is given")
     if args.checkpoint_interval is not None and not args.checkpoint_interval >= 0:
