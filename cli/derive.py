@@ -10,6 +10,7 @@ working directory (or writes PATH).  Exit status
 from __future__ import annotations
 
 import json
+import os
 import sys
 
 
@@ -32,7 +33,11 @@ def run(args) -> int:
 
     target = None
     if args.write_errata is not None:  # checked before the derivations run (they take seconds)
-        target = args.write_errata or str(errata_path(repository_root()))
+        if args.write_errata:
+            target = args.write_errata
+        else:  # the checkout's docs/ERRATA.md; docs/ is made if the checkout has none yet
+            target = str(errata_path(repository_root()))
+            os.makedirs(os.path.dirname(target), exist_ok=True)
         check_output_target(target, what="--write-errata", suffixes=(".md",))
     result = rep.run_all()
     if target is not None:
