@@ -170,15 +170,17 @@ def run(args: argparse.Namespace) -> int:
         rows = [
             ("out", summary["out"]),
             ("N", summary["N"]),
-            ("r_out", f"{summary['r_out']:.6g}"),
-            ("R", f"{summary['R']:.6g}"),
-            ("pressure before / after", f"{summary['pressure_before']:.6g} / {summary['pressure_after']:.6g}"),
-            ("max |F| before / after", f"{summary['max_force_before']:.3e} / {summary['max_force_after']:.3e}"),
+            ("r_out (container radius)", f"{summary['r_out']:.6g} (length, the units of the grain radii)"),
+            ("R (sphere of the growth)", f"{summary['R']:.6g} (length)"),
+            ("pressure before / after", f"{summary['pressure_before']:.6g} / {summary['pressure_after']:.6g} "
+             "(contact virial, force/length)"),
+            ("max |F| before / after", f"{summary['max_force_before']:.3e} / {summary['max_force_after']:.3e} "
+             "(force; Kn, mass in the NPZ)"),
             ("relax method", summary["relax_method"]),
             ("engine", f"{summary['engine']} ({summary['mpi_ranks']} MPI ranks)" if summary["engine"] == "lammps"
              else summary["engine"]),
             ("iterations compress / after", f"{summary['iterations_compress']} / {summary['iterations_after']}"),
-            ("area ratio", f"{summary['area_ratio']:.8f}"),
+            ("area ratio", f"{summary['area_ratio']:.8f} (sum R_after^2 / sum R_before^2)"),
             ("wall time total [s]", f"{summary['wall_time_total']:.1f}"),
         ]
         width = max(len(k) for k, _ in rows)
