@@ -14,7 +14,7 @@ from scipy import special
 from .regimes import SERIES_RADIUS, oriented_sqrt
 from .series_branch import dh_series, h_series
 
-__all__ = ["h_and_dh", "h_at", "h_bessel", "j0_over_j1", "mode_condition", "psi"]
+__all__ = ["h_and_dh", "h_at", "h_bessel", "j0_over_j1", "mode_condition", "psi", "two_j1_sum"]
 
 
 def psi(u: np.ndarray, Z: complex) -> np.ndarray:
@@ -86,3 +86,64 @@ def mode_condition(X: complex) -> float:
         ratio = j0_over_j1(np.zeros(()), Z)[0]
     value = 1.0 + abs(Z * ratio)
     return value if math.isfinite(value) else math.inf
+
+
+def two_j1_sum(x: np.ndarray, w1: float, w2: float, first: tuple, second: tuple, *, wall: float,
+               zero_second: bool = True):
+    """Two fields ``a1 J1(w1 x) + a2 J1(w2 x) + a0 x`` and ``b1 J1(w1 x) + b2 J1(w2 x) + b0 x`` from two ``j1`` calls.
+
+    The evaluation of both closed forms for real frequencies (the printed formula's Bessel content): the
+    caller gathers every scalar factor into ``first = (a1, a2, a0)`` and ``second = (b1, b2, b0)``; the arrays
+    see two ``j1`` calls (in place, on their own arguments) and eight in-place passes, with one scratch array.
+
+    Parameters
+    ----------
+    x : ndarray
+        Radii (any shape, real); ``w1 x``, ``w2 x`` the Bessel arguments.
+    w1, w2 : float
+        Real frequencies.
+    first, second : tuple of three floats
+        Coefficients of ``J1(w1 x)``, ``J1(w2 x)`` and ``x``.
+    wall : float
+        Where ``x == wall`` the first field (and the second, if ``zero_second``) is set to exactly 0: a wall
+        condition the sum meets only to rounding.
+
+    Returns
+    -------
+    two fresh float arrays shaped like ``x``, without signed zeros.
+
+    Examples
+    --------
+    >>> x = np.array([0.0, 1.0, 2.0])
+    >>> f, g = two_j1_sum(x, 1.5, 2.5, (1.0, 0.0, 0.0), (0.0, 2.0, -1.0), wall=2.0, zero_second=False)
+    >>> bool(np.allclose(f[:2], special.j1(1.5 * x[:2]))), float(f[2])
+    (True, 0.0)
+    >>> bool(np.allclose(g, 2 * special.j1(2.5 * x) - x))
+    True
+    """
+    flat = np.asarray(x, dtype=float).reshape(-1)
+    j_first = np.multiply(flat, w1)
+    special.j1(j_first, out=j_first)
+    j_second = np.multiply(flat, w2)
+    special.j1(j_second, out=j_second)
+    a1, a2, a0 = first
+    b1, b2, b0 = second
+    out = np.multiply(j_first, a1)
+    scratch = np.multiply(j_second, a2)
+    out += scratch
+    np.multiply(flat, a0, out=scratch)
+    out += scratch
+    j_first *= b1  # the Bessel values are not needed any more: the second field in their storage
+    j_second *= b2
+    other = j_first
+    other += j_second
+    np.multiply(flat, b0, out=scratch)
+    other += scratch
+    out += 0.0  # -0.0 -> 0.0 (tidier tables and JSON; values unchanged)
+    other += 0.0
+    at_wall = np.flatnonzero(flat == wall)
+    out[at_wall] = 0.0
+    if zero_second:
+        other[at_wall] = 0.0
+    shape = np.shape(x)
+    return out.reshape(shape), other.reshape(shape)

@@ -83,12 +83,14 @@ import dataclasses
 import math
 
 import numpy as np
+from scipy import special
 
 from ..theory import validate
 from ..theory.errors import ResonanceError
 from ..theory.material import Material, eigenvalues, eigenvalues_from_invariants
 from ..theory.scene import Scene
 from . import _generated as gen
+from .bessel_branch import mode_condition, two_j1_sum
 from .exact_source import evaluate_exact_unchecked, leading_order_error_bound
 from .modal import modal_coefficients, modal_derivatives, wall_profile
 from .regimes import (
@@ -98,6 +100,7 @@ from .regimes import (
     RESONANCE_CONDITION_LIMIT,
     SERIES_RADIUS,
     accurate_discriminant,
+    split_eigenvalues,
 )
 from .result import Solution
 from .sliding import evaluate_sliding_unchecked
@@ -239,7 +242,6 @@ def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: 
     ``r`` must be a float array in ``[0, r_out]``, ``kappa >= 0``, ``nu`` in (-1, 1),
     ``R > r_out/2``; ``theta`` may be any finite real (only cos and sin enter).
     """
-    u = r / r_out
     trace, det = (float(x) for x in gen.screening_invariants(kappa, theta, nu))
     disc = trace * trace - 4.0 * det
     omega_sq = eigenvalues_from_invariants(trace, det, disc)
@@ -252,19 +254,22 @@ def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: 
     disc_hat = disc * r2 * r2
     if abs(disc) <= NEAR_DOUBLE_ROOT * trace * trace:
         disc_hat = accurate_discriminant(kappa, theta, nu) * r2 * r2
-    alpha, beta, regime, conditions = modal_coefficients(u, trace * r2, det * r2 * r2, disc_hat)
+    trace_hat, det_hat = trace * r2, det * r2 * r2
+    split = split_eigenvalues(trace_hat, det_hat, disc_hat)
+    if (split.regime == "bessel" and not split.pair and split.X1.real > SERIES_RADIUS
+            and split.X2.real > SERIES_RADIUS):  # real frequencies: the printed formula's two j1 calls
+        conditions = (mode_condition(split.X1), mode_condition(split.X2))
+        condition = max(conditions)
+        if not condition <= RESONANCE_CONDITION_LIMIT:
+            _raise_resonance(conditions, omega_sq, kappa, theta, nu, r_out)
+        d_r, d_theta = _real_positive_pair(r, split.X1.real, split.X2.real, split.delta.real, trace_hat, det_hat,
+                                           kappa, theta, nu, R, r_out)
+        return Solution(r, d_r, d_theta, "bessel", condition, omega_sq, error_bound=10.0 * condition * EPS)
+    u = r / r_out
+    alpha, beta, regime, conditions = modal_coefficients(u, trace_hat, det_hat, disc_hat)
     condition = max(conditions)
     if not condition <= RESONANCE_CONDITION_LIMIT:
-        mode = "omega_m" if conditions[0] >= conditions[1] else "omega_p"
-        omega = cmath.sqrt(omega_sq[0] if mode == "omega_m" else omega_sq[1])
-        raise ResonanceError(
-            f"resonance: J1({mode} r_out) = 0 to working precision ({mode} r_out = {omega * r_out:.15g}, "
-            f"condition {condition:.3g} > {RESONANCE_CONDITION_LIMIT:.0e}); the boundary-value problem "
-            f"has no unique solution at kappa={kappa!r}, theta={theta!r}, nu={nu!r}, r_out={r_out!r}",
-            mode=mode,
-            omega=omega,
-            condition=condition,
-        )
+        _raise_resonance(conditions, omega_sq, kappa, theta, nu, r_out)
 
     d_r, d_theta = assemble(alpha, beta, kappa, theta, nu, R, r_out)
     if regime == "confluent":
@@ -274,6 +279,50 @@ def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: 
     d_r += 0.0  # in place (fresh arrays): -0.0 -> 0.0
     d_theta += 0.0
     return Solution(r, d_r, d_theta, regime, condition, omega_sq, error_bound=10.0 * condition * EPS)
+
+
+def _raise_resonance(conditions, omega_sq, kappa, theta, nu, r_out):
+    mode = "omega_m" if conditions[0] >= conditions[1] else "omega_p"
+    omega = cmath.sqrt(omega_sq[0] if mode == "omega_m" else omega_sq[1])
+    condition = max(conditions)
+    raise ResonanceError(
+        f"resonance: J1({mode} r_out) = 0 to working precision ({mode} r_out = {omega * r_out:.15g}, "
+        f"condition {condition:.3g} > {RESONANCE_CONDITION_LIMIT:.0e}); the boundary-value problem "
+        f"has no unique solution at kappa={kappa!r}, theta={theta!r}, nu={nu!r}, r_out={r_out!r}",
+        mode=mode,
+        omega=omega,
+        condition=condition,
+    )
+
+
+def _real_positive_pair(r, X1, X2, delta, trace_hat, det_hat, kappa, theta, nu, R, r_out):
+    """The ``"bessel"`` branch for real eigenvalues ``X1, X2 > SERIES_RADIUS``: ``d = a J1(z1 u) + b J1(z2 u) + c u``.
+
+    The same algebra as :func:`assemble` of the modal coefficients, with ``Psi_i = J1(z_i u)/J1(z_i)`` and
+    ``H_i = (Psi_i - u)/X_i``:
+
+    ``alpha = (Psi_1/X_1 + Psi_2/X_2)/2 - u T/(2 D)``,  ``beta = (Psi_1/X_1 - Psi_2/X_2)/delta + u/D``
+
+    (``T = X1 + X2``, ``D = X1 X2``, ``delta = X1 - X2``: the ``u`` parts of the divided difference combine
+    exactly, ``-(1/X1 - 1/X2)/delta = 1/D``).  The ``Psi`` difference cancels as in ``(H1 - H2)/delta`` (at most
+    ``1/CONFLUENT_RATIO``); every scalar factor is gathered first, so the arrays see two ``j1`` calls and a few
+    in-place passes.  ``d(0) = 0`` holds exactly (``J1(0) = 0``), ``d(r_out) = 0`` is imposed exactly (the sum
+    vanishes there only to rounding): :func:`~.bessel_branch.two_j1_sum`.  ``r`` is any float array in
+    ``[0, r_out]``; returns fresh arrays shaped like it.
+    """
+    r2 = r_out * r_out
+    s = float(gen.response_prefactor(nu, R, r_out)) * r2
+    col_r, col_t = (float(x) for x in gen.screening_column_centered(kappa, theta, nu))
+    c_r, c_t = col_r * r2, col_t * r2  # (A - m I) e_r in units of 1/r_out^2
+    z1, z2 = math.sqrt(X1), math.sqrt(X2)
+    p1 = s / (X1 * float(special.j1(z1)))  # s Psi_1/X_1 = p1 J1(z1 u)
+    p2 = s / (X2 * float(special.j1(z2)))
+    # d_r = s (alpha + beta c_r), d_theta = s beta c_t: coefficients of J1(z1 u), J1(z2 u) and of r
+    a_r1, a_r2 = p1 * (0.5 + c_r / delta), p2 * (0.5 - c_r / delta)
+    a_t1, a_t2 = p1 * (c_t / delta), -p2 * (c_t / delta)
+    u_r = s * (c_r - trace_hat / 2.0) / det_hat / r_out  # -T/2 + c_r = -kappa r_out^2 cos(theta): no cancellation
+    u_t = s * c_t / det_hat / r_out
+    return two_j1_sum(r, z1 / r_out, z2 / r_out, (a_r1, a_r2, u_r), (a_t1, a_t2, u_t), wall=r_out)
 
 
 def assemble(alpha, beta, kappa, theta, nu, R, r_out):

@@ -50,6 +50,7 @@ from scipy import special
 
 from . import _generated as gen
 from .array_cache import cache_on_array
+from .bessel_branch import two_j1_sum
 from .regimes import CONFLUENT_RATIO, NEAR_DOUBLE_ROOT, SERIES_RADIUS, oriented_sqrt
 from .series_branch import N_SERIES, geometric_columns
 
@@ -62,7 +63,8 @@ _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(8)
 _GL_WEIGHTS = _GL_WEIGHTS / 2.0
 #: relative input step of the condition estimate (repeated smaller when the response is not linear)
 CONDITION_STEP = 1e-8
-_PROBE_U = np.array([0.25, 0.5, 0.75, 1.0])
+_PROBE_POINTS = (0.25, 0.5, 0.75, 1.0)
+_PROBE_U = np.array(_PROBE_POINTS)
 
 
 def _e_taylor(u: np.ndarray) -> np.ndarray:
@@ -95,6 +97,8 @@ def _scaled_values(u: np.ndarray, X: complex, sigma: float, derivative: bool = F
     ``Z = i y``: ``f_n = I_n(y)/y^n`` with ``ive``; complex ``Z``: ``jve``; the scale factors are put back relative
     to ``exp(sigma)``.
     """
+    if not derivative and abs(X) <= SERIES_RADIUS:
+        return _series_values(u, X, sigma)
     Z = oriented_sqrt(X)
     z: float | complex
     zu: np.ndarray
@@ -143,6 +147,19 @@ def _scaled_values(u: np.ndarray, X: complex, sigma: float, derivative: bool = F
     return dG, f(3), (-(u * u) * fu(2) - dG) / X - E / X
 
 
+def _series_values(u: np.ndarray, X: complex, sigma: float):
+    """``(G, k, E_u)`` at ``|X| <= SERIES_RADIUS`` by their Taylor series, times ``exp(-sigma)``.
+
+    In the ``"bessel"`` regime one eigenvalue may lie inside the unit disk (e.g. ``X1 ~ 0.01``, ``X2 > 1``); there
+    the Bessel form of ``E_u = (g(X u^2) - g(X))/X`` cancels like ``1/|X|`` (measured: errors ~1e-12 against the
+    oracle at ``X1 ~ 0.01``), the series does not.
+    """
+    X = X.real if X.imag == 0.0 else X
+    powers = X ** np.arange(N_SERIES)
+    scale = math.exp(-sigma)
+    return (_G_TAYLOR @ powers) * scale, (_K_TAYLOR @ powers) * scale, (_e_taylor(u) @ powers) * scale
+
+
 def _alpha_beta_series(u, trace_hat, det_hat):
     half_p, s = _symmetric_sums(trace_hat, det_hat)
     e = _e_taylor(u)
@@ -170,25 +187,46 @@ def _cartesian_discriminant(k_e: float, k_o: float, nu: float, accurate: bool) -
         return float(e * e * ((3 - n) ** 2 / 4 - 2 * (1 - n)) - 2 * o * o * (1 - n))
 
 
-def _profile_values(u, k_e, k_o, nu):
-    """``(f_r, f_t, regime)``: ``d = S u (f_r, f_t)``-like values (without S), no condition estimate."""
+def _split(k_e, k_o, nu):
+    """``(trace, det, disc, X1, X2, mean, delta, pair, regime)`` of ``A r_out^2`` in Cartesian screening."""
+    from ..theory.material import eigenvalues_from_invariants
+
     trace = k_e * (3.0 - nu) / 2.0
     det = (k_e * k_e + k_o * k_o) * (1.0 - nu) / 2.0
     disc = _cartesian_discriminant(k_e, k_o, nu, False)
     if abs(disc) <= NEAR_DOUBLE_ROOT * trace * trace:
         disc = _cartesian_discriminant(k_e, k_o, nu, True)
-    from ..theory.material import eigenvalues_from_invariants
-
     X1, X2 = eigenvalues_from_invariants(trace, det, disc)
     mean = trace / 2.0
     delta = complex(0.0, -math.sqrt(-disc)) if disc < 0 else complex(-math.sqrt(disc))
     pair = X1.imag != 0.0
     if max(abs(X1), abs(X2)) <= SERIES_RADIUS:
         regime = "series"
-        parts = _alpha_beta_series(u, trace, det)
-        omega_W, beta_W, omega_P, beta_P = _combine(*parts, disc)
     elif abs(delta) <= CONFLUENT_RATIO * 2.0 * math.sqrt(abs(mean)):
         regime = "confluent"
+    else:
+        regime = "bessel"
+    return trace, det, disc, X1, X2, mean, delta, pair, regime
+
+
+def _real_positive(split) -> bool:
+    """The ``"bessel"`` regime with real eigenvalues outside the series disk (real frequencies), where
+    :func:`_real_positive_pair` is accurate (inside the disk its ``E_u`` cancels like ``1/X``)."""
+    X1, X2, pair, regime = split[3], split[4], split[7], split[8]
+    return regime == "bessel" and not pair and X1.real > SERIES_RADIUS and X2.real > SERIES_RADIUS
+
+
+def _profile_values(u, k_e, k_o, nu, split=None):
+    """``(f_r, f_t, regime)``: ``d = S u (f_r, f_t)``-like values (without S), no condition estimate.
+
+    ``split``: :func:`_split` of the same arguments, if already known."""
+    if split is None:
+        split = _split(k_e, k_o, nu)
+    trace, det, disc, X1, X2, mean, delta, pair, regime = split
+    if regime == "series":
+        parts = _alpha_beta_series(u, trace, det)
+        omega_W, beta_W, omega_P, beta_P = _combine(*parts, disc)
+    elif regime == "confluent":
         sigma = abs(oriented_sqrt(complex(mean)).imag)
         v1, v2 = _scaled_values(u, X1, sigma), _scaled_values(u, X2, sigma)
         alphas = [0.5 * (a + b) for a, b in zip(v1, v2)]
@@ -200,8 +238,7 @@ def _profile_values(u, k_e, k_o, nu):
         parts = tuple((np.real(a), np.real(b)) for a, b in zip(alphas, betas))
         omega_W, beta_W, omega_P, beta_P = _combine(*parts, disc)
     else:
-        regime = "bessel"
-        if not pair and X1.real > 0 and X2.real > 0:
+        if _real_positive(split):
             f_r, f_t = _real_positive_pair(u, X1.real, X2.real, delta.real, mean, det, k_e, k_o, nu)
             return f_r, f_t, regime
         y1, y2 = abs(oriented_sqrt(X1).imag), abs(oriented_sqrt(X2).imag)
@@ -255,9 +292,16 @@ def _real_positive_pair(u, X1, X2, split, mean, det, k_e, k_o, nu):
     """The ``"bessel"`` branch for real positive eigenvalues, summed as ``A1 J1(z1 u) + A2 J1(z2 u) + C u``.
 
     The same algebra as the general branch (``E_i = (2 J1(z_i u)/(z_i u) - G_i)/X_i``, so ``u E_i =
-    (2/(X_i z_i)) J1(z_i u) - (G_i/X_i) u``) with every scalar factor gathered: two ``j1`` calls per point and
-    two array temporaries, the cost of evaluating the printed formula.  ``d_r(r_out) = 0`` is imposed exactly.
+    (2/(X_i z_i)) J1(z_i u) - (G_i/X_i) u``) with every scalar factor gathered (:func:`_real_pair_coefficients`):
+    two ``j1`` calls per point (:func:`~.bessel_branch.two_j1_sum`), the cost of evaluating the printed formula.
+    ``d_r(r_out) = 0`` is imposed exactly.
     """
+    z1, z2, first, second = _real_pair_coefficients(X1, X2, split, mean, det, k_e, k_o, nu)
+    return two_j1_sum(u, z1, z2, first, second, wall=1.0, zero_second=False)
+
+
+def _real_pair_coefficients(X1, X2, split, mean, det, k_e, k_o, nu):
+    """``(z1, z2, (A1, A2, C)_r, (A1, A2, C)_t)``: ``f = A1 J1(z1 u) + A2 J1(z2 u) + C u`` for both components."""
     z1, z2 = math.sqrt(X1), math.sqrt(X2)
     j1_1, j1_2 = float(special.j1(z1)), float(special.j1(z2))
     G1, G2 = 2.0 * j1_1 / z1, 2.0 * j1_2 / z2
@@ -266,30 +310,17 @@ def _real_positive_pair(u, X1, X2, split, mean, det, k_e, k_o, nu):
     beta_W = (G1 * k2 - G2 * k1) / split
     n_rr = -(1.0 + nu) * k_e / 4.0
     Delta = (omega_W - mean * beta_W) * k_e + beta_W * det
-    r1, t1 = k_e / Delta, k_o / Delta
+    if Delta == 0.0:  # exactly resonant: non-finite coefficients, which the condition estimate reports as inf
+        r1 = t1 = math.inf
+    else:
+        r1, t1 = k_e / Delta, k_o / Delta
     a1, a2 = k2 * (0.5 + n_rr / split) * r1, k1 * (0.5 - n_rr / split) * r1  # f_r = u (a1 E1 + a2 E2)
     b1, b2 = k_e * k2 / split * t1, -k_e * k1 / split * t1  # f_t = u (b1 E1 + b2 E2 + beta_W t1)
     c_r = -(a1 * G1 / X1 + a2 * G2 / X2)
     c_t = beta_W * t1 - (b1 * G1 / X1 + b2 * G2 / X2)
-    J1 = special.j1(z1 * u)
-    J2 = special.j1(z2 * u)
-    f_r = J1 * (2.0 * a1 / (X1 * z1))
-    tmp = J2 * (2.0 * a2 / (X2 * z2))
-    f_r += tmp
-    f_r += c_r * u
-    J1 *= 2.0 * b1 / (X1 * z1)  # J1 and J2 are not needed any more: f_t in their storage
-    J2 *= 2.0 * b2 / (X2 * z2)
-    f_t = J1
-    f_t += J2
-    f_t += c_t * u
-    f_r, f_t = np.asarray(f_r, dtype=float), np.asarray(f_t, dtype=float)
-    if f_r.ndim:
-        f_r[u == 1.0] = 0.0  # the wall condition d_r(r_out) = 0, exactly
-    elif u == 1.0:
-        f_r = np.zeros(())
-    f_r += 0.0  # no signed zeros
-    f_t += 0.0
-    return f_r, f_t
+    first = (2.0 * a1 / (X1 * z1), 2.0 * a2 / (X2 * z2), c_r)
+    second = (2.0 * b1 / (X1 * z1), 2.0 * b2 / (X2 * z2), c_t)
+    return z1, z2, first, second
 
 
 def sliding_rotation_limit(theta: float, nu: float, R: float, r_out: float) -> float:
@@ -329,23 +360,44 @@ def sliding_profile(u: np.ndarray, kappa_e_hat: float, kappa_o_hat: float, nu: f
     return f_r, f_t, regime, condition
 
 
+def _probe_values(k_e: float, k_o: float, nu: float):
+    """``(f_r, f_t)`` at the probe points :data:`_PROBE_U` (the condition estimate's evaluations).
+
+    Real frequencies: the sum of :func:`_real_positive_pair` written out on the four points (a few small-array
+    operations instead of the large-grid code path); otherwise :func:`_profile_values`.
+    """
+    split = _split(k_e, k_o, nu)
+    if not _real_positive(split):
+        f_r, f_t = _profile_values(_PROBE_U, k_e, k_o, nu, split)[:2]
+        return f_r.tolist(), f_t.tolist()
+    z1, z2, (a1, a2, a0), (b1, b2, b0) = _real_pair_coefficients(split[3].real, split[4].real, split[6].real,
+                                                                 split[5], split[1], k_e, k_o, nu)
+    f_r, f_t = [], []
+    for u in _PROBE_POINTS:  # four points: scalar calls cost less than array operations
+        j_first, j_second = float(special.j1(z1 * u)), float(special.j1(z2 * u))
+        f_r.append(0.0 if u == 1.0 else a1 * j_first + a2 * j_second + a0 * u)  # the wall condition, as on the grid
+        f_t.append(b1 * j_first + b2 * j_second + b0 * u)
+    return f_r, f_t
+
+
 def _condition(k_e: float, k_o: float, nu: float) -> float:
     """``1 + max |relative change of d| / step`` over relative steps of ``kappa``, ``theta``, ``nu``."""
     kappa, theta = math.hypot(k_e, k_o), math.atan2(k_o, k_e)
-    base_r, base_t, _ = _profile_values(_PROBE_U, k_e, k_o, nu)
-    norm = max(np.max(np.abs(base_r)), np.max(np.abs(base_t)))
+    base_r, base_t = _probe_values(k_e, k_o, nu)
+    norm = max(map(abs, base_r + base_t))
     if not (math.isfinite(norm) and norm > 0):
         return math.inf
     worst = 0.0
     for which in range(3):
         step = CONDITION_STEP
+        estimate = 0.0  # (nu stepped out of (-1, 1): no estimate along nu)
         for _ in range(3):
             p = [kappa, theta, nu]
             p[which] += step * (abs(p[which]) if p[which] != 0 else 1.0)
             if not -1 < p[2] < 1:
                 break
-            e_r, e_t, _ = _profile_values(_PROBE_U, p[0] * math.cos(p[1]), p[0] * math.sin(p[1]), p[2])
-            change = max(np.max(np.abs(e_r - base_r)), np.max(np.abs(e_t - base_t))) / norm
+            e_r, e_t = _probe_values(p[0] * math.cos(p[1]), p[0] * math.sin(p[1]), p[2])
+            change = max(abs(a - b) for a, b in zip(e_r + e_t, base_r + base_t)) / norm
             if not math.isfinite(change):
                 return math.inf
             estimate = change / step
@@ -356,20 +408,16 @@ def _condition(k_e: float, k_o: float, nu: float) -> float:
     return 1.0 + worst
 
 
-
 def evaluate_sliding_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: float, r_out: float):
     """The sliding-wall :class:`~oddgrowth.numerics.result.Solution` (leading source), arguments already valid.
 
     Raises :class:`~oddgrowth.theory.errors.ResonanceError` when the condition number exceeds
     :data:`~oddgrowth.numerics.regimes.RESONANCE_CONDITION_LIMIT` (``Delta = 0`` to working precision).
     """
-    from ..theory.errors import ResonanceError
     from ..theory.material import eigenvalues
-    from .regimes import RESONANCE_CONDITION_LIMIT
     from .result import Solution
 
     omega_sq = eigenvalues(kappa, theta, nu)
-    u = r / r_out
     if kappa == 0.0:
         d_r = np.asarray(gen.elastic_displacement(r, nu, R, r_out), dtype=float) + 0.0
         d_t = sliding_rotation_limit(theta, nu, R, r_out) * r + 0.0
@@ -378,14 +426,20 @@ def evaluate_sliding_unchecked(r: np.ndarray, kappa: float, theta: float, nu: fl
                         "closed form", 10.0 * condition * EPS)
     X = kappa * r_out * r_out
     k_e, k_o = X * math.cos(theta), X * math.sin(theta)
+    split = _split(k_e, k_o, nu)
+    if _real_positive(split):  # real frequencies: S and 1/r_out gathered into the coefficients, r used as is
+        condition = _condition(k_e, k_o, nu)
+        _check_resonance(condition, kappa, theta, nu, r_out)
+        S = float(gen.response_prefactor(nu, R, r_out)) * r_out * r_out
+        z1, z2, first, second = _real_pair_coefficients(split[3].real, split[4].real, split[6].real, split[5],
+                                                        split[1], k_e, k_o, nu)
+        d_r, d_t = two_j1_sum(r, z1 / r_out, z2 / r_out, (S * first[0], S * first[1], S * first[2] / r_out),
+                              (S * second[0], S * second[1], S * second[2] / r_out), wall=r_out, zero_second=False)
+        return Solution(r, d_r, d_t, "bessel", condition, omega_sq, "sliding", "leading", "closed form",
+                        10.0 * condition * EPS)
+    u = r / r_out
     f_r, f_t, regime, condition = sliding_profile(u, k_e, k_o, nu)
-    if not condition <= RESONANCE_CONDITION_LIMIT:
-        raise ResonanceError(
-            f"resonance of the sliding wall: the boundary system is singular to working precision (condition "
-            f"{condition:.3g} > {RESONANCE_CONDITION_LIMIT:.0e}) at kappa={kappa!r}, theta={theta!r}, nu={nu!r}, "
-            f"r_out={r_out!r}",
-            mode="sliding", omega=complex(math.nan), condition=condition,
-        )
+    _check_resonance(condition, kappa, theta, nu, r_out)
     S = float(gen.response_prefactor(nu, R, r_out)) * r_out * r_out
     f_r *= S  # fresh float arrays from sliding_profile (no signed zeros): scaled in place
     f_t *= S
@@ -393,6 +447,19 @@ def evaluate_sliding_unchecked(r: np.ndarray, kappa: float, theta: float, nu: fl
     f_t += 0.0
     return Solution(r, f_r, f_t, regime, condition, omega_sq, "sliding", "leading", "closed form",
                     10.0 * condition * EPS)
+
+
+def _check_resonance(condition, kappa, theta, nu, r_out):
+    from ..theory.errors import ResonanceError
+    from .regimes import RESONANCE_CONDITION_LIMIT
+
+    if not condition <= RESONANCE_CONDITION_LIMIT:
+        raise ResonanceError(
+            f"resonance of the sliding wall: the boundary system is singular to working precision (condition "
+            f"{condition:.3g} > {RESONANCE_CONDITION_LIMIT:.0e}) at kappa={kappa!r}, theta={theta!r}, nu={nu!r}, "
+            f"r_out={r_out!r}",
+            mode="sliding", omega=complex(math.nan), condition=condition,
+        )
 
 
 EPS = float(np.finfo(float).eps)
