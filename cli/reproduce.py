@@ -6,7 +6,8 @@ a = 1/4 (the paper leaves open whether radii grow by phi^(1/2) or phi^(1/4)); th
 ``fig1.png`` ... ``fig5.png``, ``claims.json`` and ``claims.md``.  ``--quick`` (the default) is
 N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10}; ``--full`` is the paper's size, N = 15000,
 5 seeds, P in {2, 0.2, 0.02, 0.005}, R/r_out in {4, 6, 8, 10}.  The claims are judged at a = 1/2
-(simulate's default); the same rules at a = 1/4 are reported beside them.
+(simulate's default); the same rules at a = 1/4 are reported beside them.  ``--engine lammps --np K``
+runs every simulation in LAMMPS on K MPI ranks (``--workers`` defaults to 2, at most cores / K).
 Exit status 0 when every run finished, 1 when some failed (claims are still judged), 2 bad arguments.
 """
 
@@ -15,7 +16,7 @@ from __future__ import annotations
 import argparse
 import os
 
-from .sweep import add_grid_arguments, flagged, parse_int, parse_list, progress_printer
+from ._run_options import add_run_options, flagged, parse_int, parse_list, run_options
 
 #: The experiment's sizes.  Both modes contain the paper's two representative pressures and R/r_out = 6.
 MODES = {
@@ -38,8 +39,7 @@ def add_parser(subparsers) -> None:
     mode.add_argument("--full", dest="mode", action="store_const", const="full",
                       help="paper size: N = 15000, 5 seeds, 4 pressures, 4 curvatures (hours)")
     p.set_defaults(mode="quick")
-    add_grid_arguments(p)
-    p.set_defaults(workers=None)
+    add_run_options(p, workers_default="2, at most cores / --np")
     p.add_argument("--N", default=None, help="override the mode's number of disks (e.g. a tiny test run)")
     p.add_argument("--seeds", default=None, help="override the mode's seeds, comma separated")
     p.add_argument("--json", action="store_true",
@@ -151,25 +151,20 @@ def claims_markdown(doc: dict) -> str:
 
 def run(args: argparse.Namespace) -> int:
     import json
-    import shlex
 
     from .._files import atomic_write
     from ..analysis.claims import evaluate_claims
     from ..analysis.sweep import run_sweep
 
-    cores = os.cpu_count() or 1
     try:
         N = parse_int("--N", args.N)
         seeds = parse_list("--seeds", args.seeds, int) if args.seeds is not None else None
         specs = experiment(args.mode, N=N, seeds=seeds, engine=args.engine)
-        workers = parse_int("--workers", args.workers)
-        if workers is None:
-            workers = min(2, cores)
-        if workers > cores:
-            raise ValueError(f"--workers={workers} exceeds the {cores} cores of this machine")
-        result = run_sweep(specs, args.out, workers=workers, share_packings=args.share_packings,
-                           bins=parse_int("--bins", args.bins), bootstrap=parse_int("--bootstrap", args.bootstrap),
-                           log=progress_printer(args.quiet), refit=args.refit, fit_options=shlex.split(args.fit_args))
+    except (ValueError, TypeError) as exc:
+        raise flagged(exc) from None
+    options = run_options(args, default_workers=None)
+    try:
+        result = run_sweep(specs, options.out, **options.sweep_kwargs())
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
     rows = result.rows
@@ -177,6 +172,7 @@ def run(args: argparse.Namespace) -> int:
     claims = evaluate_claims(rows, result.groups, growth_exponent=MAIN_GROWTH_EXPONENT, **kw)
     doc = {"claims": [c.to_dict() for c in claims], "growth_exponent": MAIN_GROWTH_EXPONENT, "mode": args.mode,
            "N": specs[0].N, "seeds": list(specs[0].seeds), "out": args.out,
+           "engine": args.engine or "", "mpi_ranks": options.mpi_ranks,
            "other_growth_exponents": [{"growth_exponent": a,
                                        "claims": [c.to_dict() for c in evaluate_claims(rows, result.groups,
                                                                                        growth_exponent=a, **kw)]}

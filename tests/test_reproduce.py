@@ -8,12 +8,14 @@ import contextlib
 import io
 import json
 import os
+import sys
 
 import pytest
 
 from oddgrowth.analysis.claims import CLAIM_IDS, evaluate_claims
 from oddgrowth.cli import main
 from oddgrowth.cli.reproduce import MODES, experiment
+from oddgrowth.numerics.md import lammps_engine
 
 PNG = b"\x89PNG\r\n\x1a\n"
 #: Tiny and fast: 200 disks, naive errors, uncalibrated chirality test, no refits (see test_sweep.py).
@@ -87,9 +89,59 @@ def test_modes_hold_the_papers_scenes():
     (["--N", "5"], "--N=5 must be an integer in"),
     (["--seeds", "1,1"], "--seeds: [1, 1] has repeated values"),
     (["--workers", "0"], "--workers=0 must be an integer in"),
+    (["--np", "2"], "--np=2 is the number of MPI ranks of the LAMMPS engine: give --engine lammps with it"),
+    (["--engine", "lammps", "--np", "65"], "--np=65 must be an integer in [1, 64]"),
+    (["--engine", "lammps", "--np", "2", "--workers", "3"], "--workers=3 x --np=2 = 6 processes exceed the 4 cores"),
 ])
-def test_bad_arguments_one_line_exit_2(tmp_path, capsys, argv, match):
+def test_bad_arguments_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, match):
+    monkeypatch.setattr(os, "cpu_count", lambda: 4)
+    monkeypatch.setattr(lammps_engine, "available", lambda: True)
     code = main(["reproduce", *argv, "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and match in err
     assert not (tmp_path / "o").exists()
+
+
+#: A stand-in for the interpreter of the subprocesses: records its arguments, runs nothing, fails (exit 3).
+RECORDER = """#!{python}
+import json, os, sys
+with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
+    fh.write(json.dumps(sys.argv[1:]) + "\\n")
+sys.exit(3)
+"""
+
+
+def test_engine_and_np_reach_every_simulate_command(tmp_path, monkeypatch, capsys):
+    recorder = tmp_path / "python"
+    recorder.write_text(RECORDER.format(python=sys.executable))
+    recorder.chmod(0o755)
+    record = tmp_path / "argv.jsonl"
+    monkeypatch.setattr(sys, "executable", str(recorder))
+    monkeypatch.setenv("ODDGROWTH_TEST_ARGV", str(record))
+    monkeypatch.setattr(os, "cpu_count", lambda: 4)
+    monkeypatch.setattr(lammps_engine, "available", lambda: True)
+    code = main(["reproduce", "--N", "200", "--seeds", "1", "--engine", "lammps", "--np", "2", "--out",
+                 str(tmp_path / "out"), "--json", "--quiet"])
+    doc = json.loads(capsys.readouterr().out)
+    calls = [json.loads(line) for line in record.read_text().splitlines()]
+    assert code == 1 and len(doc["runs"]["failed"]) == 6  # the stand-in runs nothing: every run fails
+    assert len(calls) == 6 and all(argv[:3] == ["-m", "oddgrowth", "simulate"] for argv in calls)
+    assert all(argv[argv.index("--engine") + 1] == "lammps" and argv[argv.index("--np") + 1] == "2"
+               for argv in calls)
+    assert (doc["engine"], doc["mpi_ranks"]) == ("lammps", 2)
+    assert {c["verdict"] for c in doc["claims"]} == {"inconclusive"}
+
+
+def test_default_workers_leave_room_for_the_mpi_ranks(monkeypatch):
+    from oddgrowth.cli import build_parser
+    from oddgrowth.cli._run_options import run_options
+
+    monkeypatch.setattr(lammps_engine, "available", lambda: True)
+    parser = build_parser()
+
+    def workers(cores, *argv):
+        monkeypatch.setattr(os, "cpu_count", lambda: cores)
+        return run_options(parser.parse_args(["reproduce", "--out", "o", *argv]), default_workers=None).workers
+
+    assert workers(2) == 2 and workers(1) == 1 and workers(8) == 2
+    assert workers(2, "--engine", "lammps", "--np", "2") == 1 and workers(8, "--engine", "lammps", "--np", "4") == 2

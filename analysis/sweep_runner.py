@@ -1,0 +1,255 @@
+"""The sweep driver: simulate every run, fit every run and ensemble, write the rows (see :mod:`.sweep`).
+
+:func:`run_sweep` holds the folder's lock, removes the temporaries of dead writers, skips the runs that
+are complete (:mod:`.sweep_resume`), starts the others in worker subprocesses (:mod:`.sweep_jobs`),
+sharing jammed packings between runs that differ only in ``R_ratio`` or ``growth_exponent``, then fits
+each finished run and each group of seeds (reusing cached fits whose inputs and options are unchanged)
+and writes the rows (:mod:`.sweep_rows`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import logging
+import os
+import sys
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from .._files import atomic_write
+from .sweep_jobs import Job, run_jobs
+from .sweep_resume import (
+    cached_document,
+    file_identity,
+    folder_lock,
+    read_document,
+    remove_stale_temporaries,
+    run_is_complete,
+)
+from .sweep_rows import SweepResult, fit_summary, make_row, run_values, write_outputs
+from .sweep_spec import MAX_RUNS, RunSpec, SweepSpec, check_run_resources
+
+__all__ = ["DEFAULT_PROGRESS_INTERVAL", "run_sweep"]
+
+logger = logging.getLogger(__name__)
+
+#: Seconds between progress lines of a running sweep.
+DEFAULT_PROGRESS_INTERVAL = 15.0
+
+
+def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int = 1, mpi_ranks: int = 1,
+              share_packings: bool = True,
+              bins: int | None = None, bootstrap: int | None = None, simulate_options: Sequence[str] = (),
+              fit_options: Sequence[str] = (),
+              log: Callable[[str], None] | None = None, progress_interval: float = DEFAULT_PROGRESS_INTERVAL,
+              python: str | None = None, env: dict | None = None, refit: bool = False) -> SweepResult:
+    """Run (or resume) the sweep ``spec`` in folder ``out``; return and write its rows.
+
+    Parameters
+    ----------
+    spec : SweepSpec or sequence of SweepSpec
+        The runs (of several specs: their union, each run once, in order).
+    out : str
+        Output folder (created if missing; its parent must exist).
+    workers : int
+        Subprocesses at a time, ``1 <= workers <= os.cpu_count()``.
+    mpi_ranks : int
+        MPI ranks of each simulation (``--np`` of the LAMMPS engine; only 1 for the other engines),
+        with ``workers x mpi_ranks <= os.cpu_count()`` (:func:`~.sweep_spec.check_run_resources`).  Not
+        part of a run's name: a finished run is not redone on another number of ranks; its row says
+        the ranks it was made with.
+    share_packings : bool
+        Start runs that differ only in ``R_ratio``/``growth_exponent`` from one jammed packing
+        (``--initial``); see the module docstring.
+    bins, bootstrap : int, optional
+        ``--bins`` and ``--bootstrap`` of ``oddgrowth fit``/``profile`` (default: theirs).
+    refit : bool
+        Redo every fit even when its cached result matches the input file and options (after the
+        fitter itself changed: the cache knows the inputs, not the fitter's version).
+    simulate_options : sequence of str
+        Extra arguments of every ``oddgrowth simulate`` (e.g. ``("--pressure-rtol", "0.05")``).  They
+        are not part of a run's name: a finished run is not redone when they change.
+    fit_options : sequence of str
+        Extra arguments of every ``oddgrowth fit`` (e.g. ``("--null-replicates", "0")``); unlike the
+        simulate options they are part of a fit's cache identity.
+    log : callable, optional
+        Receives progress lines (default: this module's logger at INFO).
+    python : str, optional
+        Interpreter for the subprocesses (default ``sys.executable``).
+
+    Returns
+    -------
+    SweepResult
+        ``rows`` has one dict per run (``status`` ``"ok"`` or ``"failed"`` with ``error``).
+    """
+    specs = (spec,) if isinstance(spec, SweepSpec) else tuple(spec)
+    if not specs or not all(isinstance(s, SweepSpec) for s in specs):
+        raise TypeError("spec: expected a SweepSpec or a non-empty sequence of them")
+    runs = list({r.name: r for s in specs for r in s.runs()}.values())
+    if len(runs) > MAX_RUNS:
+        raise ValueError(f"spec: {len(runs)} runs in all; at most {MAX_RUNS}")
+    workers, mpi_ranks = check_run_resources({r.engine for r in runs}, workers=workers, mpi_ranks=mpi_ranks)
+    for name, value, lowest in (("bins", bins, 4), ("bootstrap", bootstrap, 0)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < lowest):
+            raise ValueError(f"{name}={value!r} must be an integer >= {lowest}")
+    if bootstrap == 1:
+        raise ValueError("bootstrap=1 must be 0 (naive errors) or >= 2")
+    out = os.fspath(out)
+    parent = os.path.dirname(os.path.abspath(out))
+    if not os.path.isdir(parent):
+        raise ValueError(f"out={out!r}: folder {parent!r} does not exist")
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise ValueError(f"out={out!r} exists and is not a folder")
+    log = log or logger.info
+    python = python or sys.executable
+    runs_dir, fits_dir, logs_dir = (os.path.join(out, d) for d in ("runs", "fits", "logs"))
+    for d in (out, runs_dir, fits_dir, logs_dir):
+        os.makedirs(d, exist_ok=True)
+    with folder_lock(os.path.join(out, ".sweep.lock")):
+        for d in (runs_dir, fits_dir):
+            stale = remove_stale_temporaries(d)
+            if stale:
+                log(f"sweep: removed {len(stale)} stale temporary file(s) in {d}")
+        return _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, workers=workers, mpi_ranks=mpi_ranks,
+                             share_packings=share_packings, fit_options=tuple(fit_options),
+                             bins=bins, bootstrap=bootstrap, simulate_options=tuple(simulate_options), log=log,
+                             progress_interval=progress_interval, python=python, env=env, refit=refit)
+
+
+def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mpi_ranks, share_packings, fit_options,
+                  bins,
+                  bootstrap,
+                  simulate_options, log, progress_interval, python, env, refit) -> SweepResult:
+    path = {r.name: os.path.join(runs_dir, r.name + ".npz") for r in runs}
+    done = {r.name for r in runs if run_is_complete(path[r.name], r)}
+    skipped = [r.name for r in runs if r.name in done]
+    if skipped:
+        log(f"sweep: {len(skipped)} of {len(runs)} runs already complete (resumed)")
+
+    # packing sharing: a complete run of each packing key is its source, else the first in order
+    source: dict[tuple, RunSpec] = {}
+    for r in sorted(runs, key=lambda r: r.name not in done):
+        source.setdefault(r.packing_key, r)
+    initial_from: dict[str, str] = {}
+    jobs = []
+    for r in runs:
+        if r.name in done:
+            continue
+        src = source[r.packing_key]
+        full = r.simulate_argv(path[r.name], mpi_ranks=mpi_ranks, options=simulate_options)
+        log_path = os.path.join(logs_dir, r.name + ".simulate.log")
+        if share_packings and src is not r:
+            initial_from[r.name] = src.name
+            argv = r.simulate_argv(path[r.name], initial=path[src.name], mpi_ranks=mpi_ranks,
+                                   options=simulate_options)
+            jobs.append(Job(r.name, argv, log_path, after=src.name if src.name not in done else None,
+                            argv_if_after_failed=full))
+        else:
+            jobs.append(Job(r.name, full, log_path))
+    run_jobs(jobs, workers=workers, python=python, log=log, label="sweep simulate",
+              progress_interval=progress_interval, env=env)
+    errors = {j.name: j.error for j in jobs if j.returncode != 0}
+    for j in jobs:
+        if j.returncode == 0 and not run_is_complete(path[j.name], next(r for r in runs if r.name == j.name)):
+            errors[j.name] = "simulate exited 0 but wrote no complete output"
+    simulated = [j.name for j in jobs if j.name not in errors]
+    complete = [r for r in runs if r.name not in errors]
+
+    # fits and profiles of every complete run
+    fit_options = (["--bins", str(bins)] if bins is not None else []) + \
+                  (["--bootstrap", str(bootstrap)] if bootstrap is not None else []) + list(fit_options)
+    fit_jobs, pending = [], []
+    for r in complete:
+        ident = {"input": file_identity(path[r.name]), "options": fit_options}
+        target = os.path.join(fits_dir, f"{r.name}.fit.json")
+        if refit or cached_document(target, ident) is None:
+            raw = target + ".out"
+            fit_jobs.append(Job(f"{r.name}.fit", ["fit", path[r.name], "--json", *fit_options],
+                                os.path.join(logs_dir, f"{r.name}.fit.log"), stdout_path=raw))
+            pending.append((fit_jobs[-1], raw, target, ident))
+        target = os.path.join(fits_dir, f"{r.name}.profile.json")
+        if refit or cached_document(target, ident) is None:
+            with atomic_write(target, "w") as fh:
+                json.dump({"identity": ident, **_profile_document(path[r.name], bins, bootstrap)}, fh, allow_nan=True)
+    groups: dict[str, list[RunSpec]] = {}
+    for r in complete:
+        groups.setdefault(r.group, []).append(r)
+    for gname, members in groups.items():
+        if len(members) < 2:
+            continue
+        ident = {"inputs": [file_identity(path[r.name]) for r in members], "options": fit_options}
+        target = os.path.join(fits_dir, f"{gname}.ensemble.json")
+        if refit or cached_document(target, ident) is None:
+            raw = target + ".out"
+            fit_jobs.append(Job(f"{gname}.ensemble", ["fit", *(path[r.name] for r in members), "--json", *fit_options],
+                                os.path.join(logs_dir, f"{gname}.ensemble.log"), stdout_path=raw))
+            pending.append((fit_jobs[-1], raw, target, ident))
+    # a fit is one process: it may use every core the simulations had (workers x mpi_ranks)
+    run_jobs(fit_jobs, workers=workers * mpi_ranks, python=python, log=log, label="sweep fit",
+              progress_interval=progress_interval, env=env)
+    for job, raw, target, ident in pending:
+        doc: dict[str, Any]
+        if job.returncode == 0:
+            try:
+                with open(raw, encoding="utf-8") as fh:
+                    doc = {"identity": ident, "ok": True, "document": json.load(fh)}
+            except (OSError, ValueError) as exc:
+                doc = {"identity": ident, "ok": False, "error": f"unreadable fit output: {exc}"}
+        else:
+            doc = {"identity": ident, "ok": False, "error": job.error}
+        with atomic_write(target, "w") as fh:
+            json.dump(doc, fh, allow_nan=True)
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(raw)
+
+    rows = []
+    for r in runs:
+        if r.name in errors:
+            rows.append(make_row(r, "failed", errors[r.name], initial_from.get(r.name, ""), None, None,
+                                 mpi_ranks=mpi_ranks))
+            continue
+        values = run_values(path[r.name])
+        fit_doc = read_document(os.path.join(fits_dir, f"{r.name}.fit.json"))
+        fit = fit_summary(fit_doc["document"]) if fit_doc.get("ok") else None
+        row = make_row(r, "ok", "" if fit else f"fit failed: {fit_doc.get('error', '')}", "", values, fit,
+                       mpi_ranks=mpi_ranks)
+        row["fit_file"] = os.path.relpath(os.path.join(fits_dir, f"{r.name}.fit.json"), out)
+        row["profile_file"] = os.path.relpath(os.path.join(fits_dir, f"{r.name}.profile.json"), out)
+        row["run_file"] = os.path.relpath(path[r.name], out)
+        rows.append(row)
+    group_rows = []
+    for gname, members in groups.items():
+        entry: dict[str, Any] = {"group": gname, "runs": [r.name for r in members], "pressure": members[0].pressure,
+                                 "R_ratio": members[0].R_ratio, "growth_exponent": members[0].growth_exponent,
+                                 "N": members[0].N, "engine": members[0].engine or ""}
+        if len(members) >= 2:
+            doc = read_document(os.path.join(fits_dir, f"{gname}.ensemble.json"))
+            if doc.get("ok"):
+                summary = fit_summary(doc["document"])
+                entry.update(ok=True, model=summary["model"], ensemble=summary["ensemble"],
+                             odd=summary["odd"], even=summary["even"], elastic=summary["elastic"])
+            else:
+                entry.update(ok=False, error=doc.get("error", ""))
+        group_rows.append(entry)
+    result = SweepResult(specs, out, rows, group_rows, simulated=simulated, skipped=skipped,
+                         failed=[r.name for r in runs if r.name in errors])
+    write_outputs(result)
+    log(f"sweep: {len(simulated)} simulated, {len(skipped)} resumed, {len(result.failed)} failed; "
+        f"wrote {os.path.join(out, 'sweep.csv')} and sweep.json")
+    return result
+
+
+def _profile_document(path: str, bins: int | None, bootstrap: int | None) -> dict:
+    """The binned profile of one run, as ``oddgrowth profile --json`` gives it (in process: cheap)."""
+    from .pipeline import profile_data, scene_of
+    from .readers import read_displacements
+
+    options = {k: v for k, v in (("bins", bins), ("bootstrap", bootstrap)) if v is not None}
+    try:
+        data = read_displacements(path)
+        _, r_out, center = scene_of(data, need_R=False)
+        sample = profile_data(data, r_out=r_out, center=center, seed=0, **options)
+    except Exception as exc:  # a profile is an extra for the figures: record, never stop the sweep
+        return {"ok": False, "error": f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}
+    return {"ok": True, "document": {"samples": [sample.to_dict()]}}

@@ -1,0 +1,168 @@
+"""The run options of ``oddgrowth sweep`` and ``oddgrowth reproduce``: one parser helper, one checker.
+
+:func:`add_run_options` adds to a verb's parser everything that says *how* a sweep runs (where it
+writes, which MD engine on how many MPI ranks, how many simulations at a time, the fit's options,
+resume and progress); :func:`run_options` reads them back as a checked :class:`RunOptions` whose
+:meth:`RunOptions.sweep_kwargs` are the keyword arguments of
+:func:`~oddgrowth.analysis.sweep.run_sweep`.  The checks are the library's
+(:func:`~oddgrowth.analysis.sweep_spec.check_run_resources`: ``--np`` in simulate's bounds and only for
+the LAMMPS engine, ``--workers x --np`` at most the cores, the LAMMPS extra installed), run before any
+folder is made; their errors name the flags (:func:`flagged`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from . import parse_float
+
+#: library field -> command-line flag, for error messages
+FLAGS = {"pressures": "--pressures", "seeds": "--seeds", "R_ratios": "--R-ratios",
+         "growth_exponents": "--growth-exponents", "N": "--N", "engine": "--engine", "workers": "--workers",
+         "mpi_ranks": "--np", "bins": "--bins", "bootstrap": "--bootstrap", "out": "--out"}
+#: ``reproduce``'s default number of simulations at a time (the cores of a laptop), at most cores / --np.
+DEFAULT_PARALLEL_WORKERS = 2
+
+
+def add_run_options(p: argparse.ArgumentParser, *, workers_default: str = "1") -> None:
+    """Add ``--out --engine --np --workers --bins --bootstrap --no-share-packings --fit-args --refit --quiet``.
+
+    ``workers_default`` is the text the help shows for ``--workers`` (the value is the ``default_workers``
+    of :func:`run_options`).
+    """
+    p.add_argument("--out", required=True, help="output folder (created; reused to resume)")
+    p.add_argument("--engine", default=None, choices=("numpy", "lammps"),
+                   help="MD engine passed to simulate (default: simulate's own default, numpy)")
+    p.add_argument("--np", dest="mpi_ranks", default=None, metavar="K",
+                   help="MPI ranks of each LAMMPS simulation (with --engine lammps only; 1 ... 64, default 1; "
+                        "--workers x --np at most the cores)")
+    p.add_argument("--workers", default=None,
+                   help=f"simulations at a time (default {workers_default}; --workers x --np at most the cores)")
+    p.add_argument("--bins", default=None, help="radial bins of the fits (default: fit's default)")
+    p.add_argument("--bootstrap", default=None, help="bootstrap replicates of the fits (default: fit's default)")
+    p.add_argument("--no-share-packings", dest="share_packings", action="store_false",
+                   help="simulate every run from scratch (default: runs differing only in R/r_out or growth "
+                        "exponent start from one jammed packing)")
+    p.add_argument("--fit-args", dest="fit_args", default="", metavar="ARGS",
+                   help="extra arguments of every oddgrowth fit as one string: --fit-args=\"--null-replicates 0\"")
+    p.add_argument("--refit", action="store_true", help="redo every fit (e.g. after the fitter changed)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """The checked run options of one command line (see :func:`run_options`)."""
+
+    out: str
+    engine: str | None
+    mpi_ranks: int
+    workers: int
+    share_packings: bool
+    bins: int | None
+    bootstrap: int | None
+    fit_options: tuple[str, ...]
+    refit: bool
+    quiet: bool
+
+    def sweep_kwargs(self) -> dict:
+        """Keyword arguments of :func:`~oddgrowth.analysis.sweep.run_sweep` (the engine goes to the specs)."""
+        return {"workers": self.workers, "mpi_ranks": self.mpi_ranks, "share_packings": self.share_packings,
+                "bins": self.bins, "bootstrap": self.bootstrap, "fit_options": self.fit_options,
+                "refit": self.refit, "log": progress_printer(self.quiet)}
+
+
+def run_options(args: argparse.Namespace, *, default_workers: int | None = 1) -> RunOptions:
+    """The options of :func:`add_run_options` in ``args``, checked; ``ValueError`` naming the flag.
+
+    ``default_workers`` applies when ``--workers`` is not given; ``None`` means
+    :data:`DEFAULT_PARALLEL_WORKERS`, at most ``cores // --np``.
+    """
+    import shlex
+
+    from ..analysis.sweep import check_run_resources
+    from ..numerics.md.lammps_engine import MAX_MPI_RANKS
+
+    cores = os.cpu_count() or 1
+    if args.mpi_ranks is not None and args.engine != "lammps":
+        raise ValueError(f"--np={args.mpi_ranks} is the number of MPI ranks of the LAMMPS engine: "
+                         "give --engine lammps with it")
+    mpi_ranks = 1 if args.mpi_ranks is None else _bounded_int("--np", args.mpi_ranks, 1, MAX_MPI_RANKS)
+    workers = parse_int("--workers", args.workers)
+    if workers is None:
+        workers = default_workers if default_workers is not None else \
+            max(1, min(DEFAULT_PARALLEL_WORKERS, cores // mpi_ranks))
+    if workers > cores:
+        raise ValueError(f"--workers={workers} exceeds the {cores} cores of this machine")
+    try:
+        check_run_resources([args.engine], workers=workers, mpi_ranks=mpi_ranks, cores=cores)
+    except ValueError as exc:
+        raise flagged(exc) from None
+    try:
+        fit_options = tuple(shlex.split(args.fit_args))
+    except ValueError as exc:  # unbalanced quotes
+        raise ValueError(f"--fit-args={args.fit_args!r}: {exc}") from None
+    return RunOptions(out=args.out, engine=args.engine, mpi_ranks=mpi_ranks, workers=workers,
+                      share_packings=args.share_packings, bins=parse_int("--bins", args.bins),
+                      bootstrap=parse_int("--bootstrap", args.bootstrap), fit_options=fit_options,
+                      refit=args.refit, quiet=args.quiet)
+
+
+def _bounded_int(flag: str, text, lowest: int, highest: int) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise ValueError(f"{flag}={text!r} must be an integer in [{lowest}, {highest}]") from None
+    if not lowest <= value <= highest:
+        raise ValueError(f"{flag}={value} must be an integer in [{lowest}, {highest}]")
+    return value
+
+
+def parse_list(flag: str, text: str, kind=float) -> tuple:
+    """Comma-separated numbers of ``--flag``; one-line errors naming the flag."""
+    parts = [t.strip() for t in str(text).split(",")]
+    if any(not t for t in parts):
+        raise ValueError(f"{flag}={text!r}: empty item; give comma-separated numbers")
+    if kind is int:
+        try:
+            return tuple(int(t) for t in parts)
+        except ValueError:
+            raise ValueError(f"{flag}={text!r}: not all integers") from None
+    return tuple(parse_float(flag.lstrip("-"), t) for t in parts)
+
+
+def parse_int(flag: str, text) -> int | None:
+    """``--flag`` as an integer (``None`` stays ``None``); the bounds are checked by the library."""
+    if text is None:
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        raise ValueError(f"{flag}={text!r} is not an integer") from None
+
+
+_FIELD_NAMES = re.compile(r"(?<![\w-])(" + "|".join(sorted(FLAGS, key=len, reverse=True)) + r")(?=[=:])")
+
+
+def flagged(exc: Exception) -> Exception:
+    """The library's error with its field names (``workers=``, ``pressures:``) replaced by the flags.
+
+    >>> str(flagged(ValueError("workers=2 x mpi_ranks=2 = 4 processes exceed the 2 cores of this machine")))
+    '--workers=2 x --np=2 = 4 processes exceed the 2 cores of this machine'
+    """
+    message = _FIELD_NAMES.sub(lambda m: FLAGS[m.group(1)], str(exc))
+    return type(exc)(message)
+
+
+def progress_printer(quiet: bool) -> Callable[[str], None]:
+    """Progress lines ``oddgrowth <line>`` on stderr (nothing when ``quiet``)."""
+
+    def log(line: str) -> None:
+        if not quiet:
+            print(f"oddgrowth {line}", file=sys.stderr, flush=True)
+
+    return log

@@ -1,0 +1,57 @@
+"""Rows of a sweep (analysis/sweep_rows.py): the fit documents they read, and the run file's engine and ranks."""
+
+import numpy as np
+import pytest
+
+from oddgrowth.analysis.sweep_rows import CSV_FIELDS, fit_summary, make_row, run_values
+from oddgrowth.analysis.sweep_spec import RunSpec
+from oddgrowth.analysis.sweep_tangential import tangential_amplitude
+
+
+def test_fit_summary_reads_the_newer_fit_format():
+    doc = {"model": "even", "elastic": {"params": {"nu": 0.1}, "stderr": {"nu": 0.01}},
+           "even": {"params": {"kappa_e": 0.02, "nu": 0.2}, "stderr": {}, "chi2_dof": 1.1},
+           "odd": {"params": {"kappa": 0.02, "theta": 0.1, "nu": 0.2}, "stderr": {}, "warnings": ["w"]},
+           "samples": [{"tangential": {"amplitude": -1e-3, "stderr": 2e-4, "handedness": -1}}],
+           "ensemble": {"chiral": False, "p_value": 0.5, "test": "sign-flip", "n_plus": 1, "n_minus": 2, "n_zero": 0},
+           "chirality": {"p_value": 0.98, "chiral": False, "test": "likelihood ratio"}}
+    s = fit_summary(doc)
+    assert s["odd_vs_even"] == {"p_value": 0.98, "chiral": False, "test": "likelihood ratio"}
+    assert s["model"] == "even" and s["even"]["params"]["kappa_e"] == 0.02 and s["odd"]["warnings"] == ["w"]
+    assert s["tangential"] == [{"amplitude": -1e-3, "stderr": 2e-4, "handedness": -1}]
+    assert s["ensemble"]["basis"] == "model-free" and s["ensemble"]["p_value"] == 0.5
+    old = fit_summary({"ensemble": {"n_positive": 2, "n_negative": 0, "n_unsigned": 1, "sign_test_p": 0.5,
+                                    "supports_nonzero_theta": False}})
+    assert old["ensemble"]["basis"] == "model-based" and old["ensemble"]["n_plus"] == 2
+
+
+def _run_file(path, **extra):
+    rng = np.random.default_rng(1)
+    before = rng.uniform(-9, 9, (400, 2))
+    after = before + rng.normal(0, 1e-3, before.shape)
+    np.savez(path, positions_before=before, positions_after=after, center=np.zeros(2), r_out=np.float64(10.0),
+             R=np.float64(60.0), pressure_before=np.float64(0.5), pressure_after=np.float64(0.51),
+             packing_fraction_before=np.float64(0.84), area_ratio=np.float64(1.2), **extra)
+    return before, after
+
+
+def test_a_row_records_the_engine_and_ranks_its_run_file_was_made_with(tmp_path):
+    run = RunSpec(N=400, pressure=0.5, seed=1, R_ratio=6.0, growth_exponent=0.5, engine="lammps")
+    path = tmp_path / "run.npz"
+    before, after = _run_file(path, engine=np.str_("lammps"), mpi_ranks=np.int64(2))
+    row = make_row(run, "ok", "", "", run_values(str(path)), None, mpi_ranks=4)  # the file, not the request
+    assert set(CSV_FIELDS) <= set(row)
+    assert (row["engine"], row["mpi_ranks"]) == ("lammps", 2)
+    assert row["pressure_change"] == pytest.approx(0.02, rel=1e-12)
+    assert (row["tangential_amplitude"], row["tangential_stderr"]) == tangential_amplitude(before, after,
+                                                                                           [0.0, 0.0], 10.0)
+
+
+def test_a_row_without_a_run_file_records_the_request(tmp_path):
+    default = RunSpec(N=400, pressure=0.5, seed=1, R_ratio=6.0, growth_exponent=0.5)
+    failed = make_row(default, "failed", "simulate exited 3", "", None, None, mpi_ranks=1)
+    assert (failed["status"], failed["engine"], failed["mpi_ranks"]) == ("failed", "", 1)
+    path = tmp_path / "old.npz"
+    _run_file(path)  # written before simulate recorded its engine: the request stands
+    row = make_row(default, "ok", "", "", run_values(str(path)), None, mpi_ranks=1)
+    assert (row["engine"], row["mpi_ranks"]) == ("", 1)

@@ -1,0 +1,174 @@
+"""The sweep runner (analysis/sweep_runner.py) end to end on tiny packings, and ``oddgrowth sweep`` resuming it.
+
+One real sweep of two specs (N = 200, one pressure; two seeds at R/r_out = 6, and seed 1 again at
+R/r_out = 4 from the same jammed packing) is run once for the module; the resume test then removes
+one run and leaves a stale temporary file behind.  The command line's resume is checked on the same
+folder (a second sweep would double the cost).  How the runner builds simulate's command line
+(engine, MPI ranks, shared packings) is checked with a stand-in interpreter that runs no MD.
+"""
+
+import csv
+import json
+import os
+import sys
+
+import numpy as np
+import pytest
+
+from oddgrowth.analysis.sweep import CSV_FIELDS, SweepSpec, fit_summary, run_sweep, tangential_amplitude
+from oddgrowth.cli import main
+from oddgrowth.numerics.md import lammps_engine
+
+#: Tiny but fittable: 200 disks in 6 radial bins (inside the fitter's wall cut) leave 5 bins of >= 10 disks.
+TINY = {"N": 200, "pressures": (0.5,)}
+SPECS = (SweepSpec(seeds=(1, 2), R_ratios=(6.0,), **TINY), SweepSpec(seeds=(1,), R_ratios=(4.0,), **TINY))
+#: Fast fits: naive errors, the chirality test uncalibrated, no bootstrap refits near a resonance.
+FIT_ARGS = ("--null-replicates", "0", "--refits", "0")
+FIT_OPTIONS = {"bins": 6, "bootstrap": 0, "fit_options": FIT_ARGS}
+WORKERS = min(2, os.cpu_count() or 1)
+NAMES = ["N200_P0.5_Rr6_a0.5_s1", "N200_P0.5_Rr6_a0.5_s2", "N200_P0.5_Rr4_a0.5_s1"]
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweep") / "out"
+    lines = []
+    result = run_sweep(SPECS, str(out), workers=WORKERS, log=lines.append, **FIT_OPTIONS)
+    return out, result, lines
+
+
+def test_rows_match_the_run_files_and_the_fits(sweep):
+    out, result, lines = sweep
+    assert [r["name"] for r in result.rows] == NAMES
+    assert result.failed == [] and sorted(result.simulated) == sorted(r["name"] for r in result.rows)
+    for row in result.rows:
+        assert row["status"] == "ok" and row["error"] == "", row["error"]
+        with np.load(out / row["run_file"]) as a:
+            assert row["pressure_before"] == float(a["pressure_before"])
+            assert row["pressure_after"] == float(a["pressure_after"])
+            assert row["packing_fraction_before"] == float(a["packing_fraction_before"])
+            assert row["R"] == pytest.approx(row["R_ratio"] * float(a["r_out"]), rel=1e-12)
+            A, s = tangential_amplitude(a["positions_before"], a["positions_after"], a["center"], float(a["r_out"]))
+            # the row says what the file was made with: simulate's default engine, on one process
+            assert (row["engine"], row["mpi_ranks"]) == (str(a["engine"]), int(a["mpi_ranks"])) == ("numpy", 1)
+        with open(out / row["fit_file"]) as fh:
+            fit = fit_summary(json.load(fh)["document"])
+        assert row["odd_nu"] == fit["odd"]["params"]["nu"] and row["elastic_nu"] == fit["elastic"]["params"]["nu"]
+        assert row["model"] == fit["model"]
+        if fit["tangential"][0] is None:  # until the fitter reports its own model-free amplitude
+            assert (row["tangential_amplitude"], row["tangential_stderr"]) == (A, s)
+        assert row["pressure_change"] == pytest.approx((row["pressure_after"] - row["pressure_before"])
+                                                       / row["pressure_before"], rel=1e-12)
+    # the R/r_out = 4 run started from the jammed packing of the R/r_out = 6 run of its seed
+    first, second, shared = result.rows
+    assert shared["initial_from"] == first["name"] and first["initial_from"] == second["initial_from"] == ""
+    assert shared["packing_fraction_before"] == first["packing_fraction_before"]
+    assert first["packing_fraction_before"] != second["packing_fraction_before"]
+    assert any("ETA" in line for line in lines)
+    # one ensemble fit per group of at least two seeds
+    assert [g["group"] for g in result.groups] == ["N200_P0.5_Rr6_a0.5", "N200_P0.5_Rr4_a0.5"]
+    ensemble, single = result.groups
+    assert ensemble["runs"] == NAMES[:2] and ensemble["ok"], ensemble.get("error")
+    assert ensemble["ensemble"]["n_plus"] + ensemble["ensemble"]["n_minus"] + ensemble["ensemble"]["n_zero"] == 2
+    assert single["runs"] == NAMES[2:] and "ensemble" not in single
+
+
+def test_csv_and_json_hold_the_same_rows(sweep):
+    out, result, _ = sweep
+    with open(out / "sweep.csv", newline="") as fh:
+        table = list(csv.DictReader(fh))
+    assert tuple(table[0]) == CSV_FIELDS and len(table) == len(result.rows)
+    with open(out / "sweep.json") as fh:
+        doc = json.load(fh)
+    assert doc["format"] == "oddgrowth-sweep" and doc["specs"][0]["pressures"] == [0.5]
+    for line, row, stored in zip(table, result.rows, doc["runs"]):
+        assert stored == json.loads(json.dumps(row))
+        for key in ("pressure_before", "odd_nu", "tangential_amplitude"):
+            assert float(line[key]) == row[key]  # repr round-trips floats exactly
+    assert not [f for f in os.listdir(out) if f.endswith(".tmp")]
+
+
+def test_resume_after_an_interruption(sweep):
+    out, first, _ = sweep
+    runs = out / "runs"
+    victim = runs / (first.rows[2]["name"] + ".npz")
+    kept = runs / (first.rows[0]["name"] + ".npz")
+    kept_mtime = kept.stat().st_mtime_ns
+    victim.unlink()  # killed before it was written ...
+    stale = runs / f".{victim.name}.12345.deadbeef.tmp"
+    stale.write_bytes(b"PK\x03\x04 half a zip")  # ... with the temporary file of the dead writer left behind
+    lines = []
+    again = run_sweep(SPECS, str(out), workers=WORKERS, log=lines.append, **FIT_OPTIONS)
+    assert again.skipped == NAMES[:2] and again.simulated == [NAMES[2]]
+    assert kept.stat().st_mtime_ns == kept_mtime and not stale.exists()
+    assert any("stale temporary" in line for line in lines)
+    assert again.rows[:2] == first.rows[:2]  # untouched runs: identical rows, fits read from their cache
+    redone, before = again.rows[2], first.rows[2]
+    assert redone["pressure_after"] == before["pressure_after"]  # deterministic: the same physics again
+    assert redone["odd_nu"] == before["odd_nu"]
+
+
+def test_runner_argument_errors(tmp_path):
+    spec = SweepSpec(pressures=(1.0,), seeds=(1,), N=200)
+    with pytest.raises(ValueError, match="workers=0"):
+        run_sweep(spec, str(tmp_path / "o"), workers=0)
+    with pytest.raises(ValueError, match=r"workers=.* cores"):
+        run_sweep(spec, str(tmp_path / "o"), workers=(os.cpu_count() or 1) + 1)
+    with pytest.raises(ValueError, match="does not exist"):
+        run_sweep(spec, str(tmp_path / "no" / "such"))
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(ValueError, match="not a folder"):
+        run_sweep(spec, str(tmp_path / "file"))
+
+
+def test_cli_resumes_a_finished_sweep_and_prints_json(sweep, capsys):
+    out, result, _ = sweep
+    code = main(["sweep", "--pressures", "0.5", "--seeds", "1,2", "--R-ratios", "6", "--N", "200", "--bins", "6",
+                 "--bootstrap", "0", "--fit-args=" + " ".join(FIT_ARGS), "--out", str(out), "--json", "--quiet"])
+    captured = capsys.readouterr()
+    assert code == 0 and captured.err == ""
+    doc = json.loads(captured.out)
+    assert doc["simulated"] == [] and doc["skipped"] == NAMES[:2]
+    assert [r["odd_nu"] for r in doc["runs"]] == [r["odd_nu"] for r in result.rows[:2]]
+
+
+#: A stand-in for the interpreter of the subprocesses: records its arguments, runs nothing, fails (exit 3).
+RECORDER = """#!{python}
+import json, os, sys
+with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
+    fh.write(json.dumps(sys.argv[1:]) + "\\n")
+sys.exit(3)
+"""
+
+
+def test_engine_and_mpi_ranks_reach_every_simulate_command(tmp_path, monkeypatch):
+    monkeypatch.setattr(lammps_engine, "available", lambda: True)
+    monkeypatch.setattr(os, "cpu_count", lambda: 4)
+    recorder = tmp_path / "python"
+    recorder.write_text(RECORDER.format(python=sys.executable))
+    recorder.chmod(0o755)
+    record = tmp_path / "argv.jsonl"
+    spec = SweepSpec(pressures=(0.5,), seeds=(1,), R_ratios=(6.0, 4.0), N=200, engine="lammps")
+    result = run_sweep(spec, str(tmp_path / "out"), workers=2, mpi_ranks=2, python=str(recorder),
+                       env={**os.environ, "ODDGROWTH_TEST_ARGV": str(record)}, log=lambda line: None)
+    calls = [json.loads(line) for line in record.read_text().splitlines()]
+    # the first run is jammed here; the second was to start from its packing, and runs in full after it failed
+    assert [c[:3] for c in calls] == [["-m", "oddgrowth", "simulate"]] * 2
+    for argv in calls:
+        assert argv[argv.index("--engine") + 1] == "lammps" and argv[argv.index("--np") + 1] == "2"
+        assert "--initial" not in argv
+    assert result.failed == [r.name for r in spec.runs()]
+    assert [(r["status"], r["engine"], r["mpi_ranks"]) for r in result.rows] == [("failed", "lammps", 2)] * 2
+    with open(tmp_path / "out" / "sweep.csv", newline="") as fh:
+        assert [(line["engine"], line["mpi_ranks"]) for line in csv.DictReader(fh)] == [("lammps", "2")] * 2
+
+
+def test_resources_are_checked_before_the_folder_is_made(tmp_path, monkeypatch):
+    monkeypatch.setattr(lammps_engine, "available", lambda: True)
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    spec = SweepSpec(pressures=(0.5,), seeds=(1,), N=200, engine="lammps")
+    with pytest.raises(ValueError, match="workers=2 x mpi_ranks=2 = 4 processes exceed the 2 cores"):
+        run_sweep(spec, str(tmp_path / "out"), workers=2, mpi_ranks=2)
+    with pytest.raises(ValueError, match="mpi_ranks=2: only engine='lammps'"):
+        run_sweep(SweepSpec(pressures=(0.5,), seeds=(1,), N=200), str(tmp_path / "out"), mpi_ranks=2)
+    assert not (tmp_path / "out").exists()
