@@ -199,6 +199,9 @@ def solve(r, *, kappa: float | None = None, theta: float | None = None, nu: floa
         An argument outside its range (the message names it).
     ResonanceError
         The boundary system is singular to working precision: no unique solution.
+    SpectralResolutionError
+        ``source="exact"`` (or chosen by ``tol``) beyond the spectral solver's resolution, ``Re(omega) r_out > 1100``
+        (:data:`~oddgrowth.numerics.chebyshev.MAX_OMEGA_R_OUT`; ``kappa r_out^2 ~ 1.2e6`` for real frequencies).
 
     Examples
     --------

@@ -21,6 +21,10 @@ are replaced by the wall's boundary conditions:
     conditioned as ``kappa -> 0``, and at ``kappa = 0`` it selects the limit ``kappa -> 0+`` (the rigid rotation
     ``B0 r``).  The traction condition then holds to the truncation error.
 
+Limit: the solution oscillates like ``J1(omega r_out u)``; beyond ``Re(omega) r_out =`` :data:`MAX_OMEGA_R_OUT`
+(``kappa r_out^2 ~ 1.2e6`` at ``theta = 0``, ``3e6`` at ``theta = 1.2``) :data:`N_MAX` points do not resolve it
+and :class:`SpectralResolutionError` is raised (for complex frequencies conservatively).
+
 Error estimate: ``N`` doubles from 16 until the last three Chebyshev coefficients of ``w`` fall below the
 tolerance (relative to the largest); the estimate returned is twice that tail plus a rounding floor
 ``N^2 eps condition`` (both relative to ``max |w|``; ``condition`` of the boundary problem, from the closed
@@ -39,12 +43,23 @@ from numpy.polynomial import chebyshev as C
 
 from ..theory.growth import sphere_c
 
-__all__ = ["N_MAX", "N_MIN", "SpectralSolution", "solve_spectral"]
+__all__ = ["MAX_OMEGA_R_OUT", "N_MAX", "N_MIN", "SpectralResolutionError", "SpectralSolution", "solve_spectral"]
 
 #: smallest and largest number of Chebyshev intervals; the solution at ``kappa r_out^2 = X`` oscillates like
-#: ``J1(sqrt(X) u)``, i.e. about ``sqrt(X)/pi`` times on ``[0, 1]``; 1024 resolves ``X`` up to ~1e5
+#: ``J1(omega r_out u)``, ``omega r_out ~ sqrt(X)``, i.e. about ``omega r_out/pi`` times on ``[0, 1]``
 N_MIN = 16
 N_MAX = 1024
+#: Largest real part of ``omega r_out`` (over both eigen-frequencies) that :data:`N_MAX` points resolve.  Measured
+#: on the leading source against the closed form (``benchmarks``-free check in ``tests/test_chebyshev.py``):
+#: normwise errors <= 9e-9 up to ``omega r_out ~ 1000`` (``kappa r_out^2 = 1e6``), 2e-8 at 1650, and 1.2 (no digit
+#: right, while the tail estimate said 6e-4) at 3000.  Applied to complex frequencies too, conservatively: with a
+#: large imaginary part the mode is a boundary layer that the Lobatto points resolve (errors 1e-9 at
+#: ``kappa r_out^2 = 1e7``, ``theta = 1.2``, ``Re(omega) r_out = 2000``), but that is not validated against an oracle.
+MAX_OMEGA_R_OUT = 1100.0
+
+
+class SpectralResolutionError(ArithmeticError):
+    """The Chebyshev solver cannot resolve the solution (its oscillation is beyond :data:`MAX_OMEGA_R_OUT`)."""
 #: sliding wall: the torque row for ``kappa r_out^2`` below this (the traction row's conditioning grows like
 #: ``1/(kappa r_out^2)``), the traction row above (the torque integral of an oscillating field cancels)
 TORQUE_BELOW = 10.0
@@ -170,6 +185,12 @@ def solve_spectral(kappa: float, theta: float, nu: float, R: float, r_out: float
     c, s = math.cos(theta), math.sin(theta)
     X = kappa * r_out * r_out
     K = X * np.array([[(1.0 - nu) * c / 2.0, -(1.0 - nu) * s / 2.0], [s, c]])
+    oscillation = max(abs(complex(np.sqrt(complex(mu))).real) for mu in np.linalg.eigvals(K))
+    if oscillation > MAX_OMEGA_R_OUT:
+        raise SpectralResolutionError(
+            f"the spectral solver does not resolve kappa r_out^2={X:.6g} at theta={theta!r}: the solution oscillates "
+            f"with Re(omega) r_out = {oscillation:.4g} > {MAX_OMEGA_R_OUT:g} ({N_MAX} Chebyshev points); "
+            "the exact growth source is not available there; use the leading source (closed form, any kappa)")
     n = N_MIN
     while True:
         t, L, weights = _grid(n)

@@ -5,6 +5,11 @@ r"""Exact growth source ``lam phi'(r)``: the leading-order closed form plus a sp
 method of :mod:`.chebyshev` (same wall).  The remainder's relative truncation estimate only needs to reach
 ``tol / (its relative size)``, and the closed form keeps every guarantee of the leading part (``kappa -> 0``,
 double root, resonances).  The condition number is the wall's (the same boundary problem).
+
+Limit: the remainder oscillates like the modes ``J1(omega r)``; beyond ``Re(omega) r_out = 1100``
+(:data:`~.chebyshev.MAX_OMEGA_R_OUT`, ``kappa r_out^2 ~ 1.2e6`` at ``theta = 0``) the spectral solver does not resolve
+it and :class:`~.chebyshev.SpectralResolutionError` is raised.  Validated against the 30-digit oracle up to
+``kappa r_out^2 = 1e5`` (``tests/data/wall_reference.json``), by the closed form up to ``1e6``.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from oddgrowth.numerics.chebyshev import solve_spectral
+from oddgrowth.numerics.chebyshev import MAX_OMEGA_R_OUT, SpectralResolutionError, solve_spectral
 from oddgrowth.numerics.reference_walls import reference_displacement_walls
 
 R_GRID = np.linspace(0.0, 75.0, 9)
@@ -66,3 +66,36 @@ def test_sliding_traction_vanishes_at_the_wall():
     _, d_t = sol.evaluate(r)
     slope = (3 * d_t[2] - 4 * d_t[1] + d_t[0]) / (2 * h)  # one-sided, O(h^2)
     assert abs(slope - d_t[2] / 75.0) <= 1e-7 * np.max(np.abs(d_t)) / 75.0 * 1e3
+
+
+@pytest.mark.parametrize("wall", ["clamped", "sliding"])
+def test_resolves_omega_r_out_1000_against_the_closed_form(wall):
+    """Real frequencies at kappa r_out^2 = 1e6 (``omega r_out = 1000``, just inside :data:`MAX_OMEGA_R_OUT`): the
+    leading source, whose closed form is exact there, agrees to 1e-9 (measured 2e-11; the mpmath oracle costs
+    minutes a case at this size)."""
+    import oddgrowth
+
+    r = np.linspace(0.0, 75.0, 1001)
+    p = dict(kappa=1e6 / 75.0**2, theta=0.0, nu=0.35, R=450.0, r_out=75.0)
+    closed = oddgrowth.solve(r, **p, wall=wall)
+    sol = solve_spectral(*p.values(), wall=wall, source="leading", tol=1e-10, condition=closed.condition)
+    d_r, d_t = sol.evaluate(r)
+    err = np.max(np.hypot(d_r - closed.d_r, d_t - closed.d_theta)) / np.max(np.hypot(closed.d_r, closed.d_theta))
+    assert sol.converged and err <= 1e-9
+    assert err <= 10 * sol.error_estimate
+
+
+def test_beyond_the_resolution_limit_it_raises_instead_of_returning_noise():
+    """Just beyond the limit (``omega r_out = 1140``) the solver refuses, and so does the exact source; the closed
+    form still works.  (Further out, at kappa r_out^2 = 1e7, theta = 0.3, the N_MAX solution had no correct digit:
+    error 1.2 against the closed form while its tail estimate said 6e-4.)"""
+    import oddgrowth
+
+    p = dict(kappa=1.3e6 / 75.0**2, theta=0.0, nu=0.35, R=450.0, r_out=75.0)  # omega r_out = 1140
+    assert math.sqrt(1.3e6) > MAX_OMEGA_R_OUT
+    with pytest.raises(SpectralResolutionError, match=r"Re\(omega\) r_out = 1140 > 1100"):
+        solve_spectral(*p.values(), wall="clamped", source="exact")
+    for wall in ("clamped", "sliding"):
+        with pytest.raises(SpectralResolutionError, match="use the leading source"):
+            oddgrowth.solve([10.0, 75.0], **p, wall=wall, source="exact")
+        assert np.all(np.isfinite(oddgrowth.solve([10.0, 75.0], **p, wall=wall).d_r))
