@@ -25,10 +25,12 @@ import numpy as np
 from scipy import special
 
 from ..numerics import _generated as gen
+from ..numerics.array_cache import cache_on_array
 from ..numerics.bessel_solution import modal_coefficients, modal_derivatives
 from ..theory.errors import ResonanceError
 
-__all__ = ["RESONANT_RESIDUAL", "Problem", "Sample", "central_jacobian", "response_on_grid"]
+__all__ = ["N_NODES", "RESONANT_RESIDUAL", "Problem", "Sample", "central_jacobian", "chebyshev_interpolation_matrix",
+           "interpolated_response", "response_on_grid"]
 
 #: A residual for parameters exactly at a resonance (no solution): large, finite.
 RESONANT_RESIDUAL = 1e8
@@ -117,6 +119,66 @@ def response_on_grid(u: np.ndarray, X: np.ndarray) -> np.ndarray:
     return out
 
 
+#: Chebyshev nodes (first kind) on ``[0, 1]`` of the search grids' responses.  ``H(X; u)`` is entire in ``u``
+#: of exponential type ``|Z| <= 45`` on the grids (``|Z|/2`` after mapping ``[0, 1]`` to ``[-1, 1]``), so the
+#: Chebyshev coefficients beyond ``k`` fall like ``(|Z|/4)^k / k!``: below 1e-20 of ``max |H|`` at 64 nodes.
+N_NODES = 64
+_K = np.arange(N_NODES)
+_NODES = 0.5 - 0.5 * np.cos(np.pi * (_K + 0.5) / N_NODES)
+_NODE_WEIGHTS = (-1.0) ** _K * np.sin(np.pi * (_K + 0.5) / N_NODES)
+#: search grids whose node responses are kept (one per grid and sample scale)
+NODE_CACHE_SIZE = 16
+
+
+def chebyshev_interpolation_matrix(u: np.ndarray) -> np.ndarray:
+    """``B [m, N_NODES]``: values at ``u`` (in ``[0, 1]``) of the interpolant through the Chebyshev nodes.
+
+    The barycentric formula for Chebyshev points of the first kind (Berrut and Trefethen, SIAM Rev. 46, 2004).
+
+    Examples
+    --------
+    >>> u = np.array([0.0, 0.3, 1.0])
+    >>> B = chebyshev_interpolation_matrix(u)
+    >>> bool(np.allclose(B @ np.cos(3 * _NODES), np.cos(3 * u), rtol=0, atol=1e-14))
+    True
+    """
+    u = np.asarray(u, dtype=float)
+    diff = u[:, None] - _NODES[None, :]
+    exact = diff == 0.0
+    diff[exact] = 1.0
+    B = _NODE_WEIGHTS[None, :] / diff
+    B /= B.sum(axis=1, keepdims=True)
+    hit = exact.any(axis=1)
+    B[hit] = exact[hit]
+    return B
+
+
+@cache_on_array(maxsize=NODE_CACHE_SIZE)
+def _node_response(X: np.ndarray) -> np.ndarray:
+    return response_on_grid(_NODES, X)
+
+
+def interpolated_response(u: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """:func:`response_on_grid` by Chebyshev interpolation in ``u`` (``u`` in ``[0, 1]``): ``[k, m]``.
+
+    The node responses depend on the grid ``X`` alone and are cached, so a fit evaluates the Bessel functions
+    of its search grids once per process, not once per data set (complex ``jve`` costs ~1.5 us a point).
+    Falls back to :func:`response_on_grid` outside ``[0, 1]``.
+
+    Examples
+    --------
+    >>> u = np.linspace(0.02, 0.98, 7)
+    >>> X = np.array([-400.0, 2.0, 300.0, (30 + 4j) ** 2])
+    >>> bool(np.max(np.abs(interpolated_response(u, X) - response_on_grid(u, X))) < 1e-14)
+    True
+    """
+    u = np.asarray(u, dtype=float)
+    X = np.asarray(X)
+    if u.size == 0 or u.min() < 0.0 or u.max() > 1.0:
+        return response_on_grid(u, X)
+    return _node_response(X) @ chebyshev_interpolation_matrix(u).T
+
+
 class Problem:
     """The weighted residuals of all samples, evaluated group by group (samples of one scene share a group).
 
@@ -174,13 +236,17 @@ class Problem:
         self.bin_scale = np.concatenate([np.full(m, sc) for m, sc in zip(self.sizes, self.scales)])
         self.bin_sigma = np.concatenate([np.full(m, ri**3 / (2 * Ri**2)) for m, (Ri, ri) in zip(self.sizes, scenes)])
 
-    def scaled_response(self, X: np.ndarray) -> np.ndarray:
-        """``sigma_i H(u; scale_i X)`` per bin (``rows_r`` order) for reference eigenvalues ``X``: ``[k, m]``."""
+    def scaled_response(self, X: np.ndarray, *, interpolated: bool = False) -> np.ndarray:
+        """``sigma_i H(u; scale_i X)`` per bin (``rows_r`` order) for reference eigenvalues ``X``: ``[k, m]``.
+
+        ``interpolated``: by :func:`interpolated_response` (for the fixed search grids), else directly.
+        """
         X = np.asarray(X)
+        response = interpolated_response if interpolated else response_on_grid
         out = np.empty((X.size, self.u.size), dtype=X.dtype if np.iscomplexobj(X) else float)
         for sc in sorted(set(self.scales)):
             cols = self.bin_scale == sc
-            out[:, cols] = response_on_grid(self.u[cols], X * sc) * self.bin_sigma[cols][None, :]
+            out[:, cols] = response(self.u[cols], X * sc) * self.bin_sigma[cols][None, :]
         return out
 
     def model(self, kappa_e_hat, kappa_o_hat, nu):

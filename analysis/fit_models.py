@@ -42,6 +42,18 @@ __all__ = ["AGREE_CHI2", "N_REFITS", "fit_elastic", "fit_even", "fit_odd", "sear
 
 #: Starts whose final chi2 is within this (relative, at least absolute 1e-3) of the best agree with it.
 AGREE_CHI2 = 1e-3
+#: Branches whose best grid chi2 exceeds the best branch's by more than this (relative) start no local fit
+#: (even: are not polished).  On 130 synthetic and 11 MD profiles the winning branch's grid chi2 was at most
+#: 1.08 times the best grid chi2; 1.0 (a factor 2) leaves a wide margin.
+START_CHI2 = 1.0
+#: Odd search: evaluations of every start's first stage; runs within ``CONTINUE_CHI2`` (relative) of the best
+#: staged chi2 then continue.  Measured on 130 synthetic and 11 MD profiles: no optimum lost (BENCHMARKS.md).
+STAGE_NFEV = 8
+CONTINUE_CHI2 = 0.5
+#: Polishing rounds of :data:`POLISH_NFEV` evaluations for a best run that has not converged (while it improves).
+POLISH_ROUNDS = 3
+#: Staged points closer than this (relative, every component) are one run.
+DISTINCT_RTOL = 1e-3
 #: Evaluations per refit (a local fit from the optimum, on data that differ by one bootstrap draw).
 REFIT_NFEV = 30
 #: Warning text for an optimum next to a resonance.
@@ -83,8 +95,9 @@ def search_even(problem: Problem, scan: EvenScan, y=None, *, polish_branches: bo
     found, (y_r, y_t) = scan.branches(y)
     ranked = sorted(found.items(), key=lambda item: item[1][0])
     branches = []
+    limit = ranked[0][1][0] + START_CHI2 * max(1.0, ranked[0][1][0])
     for rank, (label, (chi2, X, a, k)) in enumerate(ranked):
-        polish = polish_branches and rank < N_POLISH
+        polish = polish_branches and rank < N_POLISH and chi2 <= limit
         if polish:
             chi2, X, a = scan.polish(k, y_r, y_t)
         branches.append({"branch": label, "x": even_params(X, a), "chi2": chi2, "polished": polish})
@@ -100,34 +113,70 @@ def search_even(problem: Problem, scan: EvenScan, y=None, *, polish_branches: bo
     return x, chi2, branches
 
 
+def _representatives(runs, rtol: float = DISTINCT_RTOL) -> list[int]:
+    """For each run (``(chi2, x, res)``, sorted by chi2): the index of the first run whose point it coincides with
+    (every component within ``rtol`` relative), itself if none."""
+    out: list[int] = []
+    for k, (_, x, _) in enumerate(runs):
+        scale = 1.0 + np.abs(x)
+        same = [j for j in sorted(set(out)) if np.max(np.abs(x - runs[j][1]) / scale) <= rtol]
+        out.append(same[0] if same else k)
+    return out
+
+
 def search_odd(problem: Problem, scan: OddScan, y=None, *, starts=(), n_polish: int = N_POLISH,
                max_nfev: int = MAX_NFEV):
     """Best odd-model point over all branches: ``(x, chi2, branches, runs)``.
 
     The ``n_polish`` best branches of the grid scan and the given ``starts`` (the even and elastic optima)
-    start local fits; a branch's entry is replaced by a polished point that ends in it, if better.
+    start local fits in two stages: :data:`STAGE_NFEV` evaluations from every start, then (up to
+    ``max_nfev`` in all) only the distinct unfinished runs within :data:`CONTINUE_CHI2` of the best staged
+    chi2 (a run that is that far behind after the first stage has left for a worse optimum, typically a
+    ``nu`` bound).  A branch's entry is replaced by a polished point that ends in it, if better.
     """
     y = problem.y if y is None else y
     target = problem if y is problem.y else problem.with_data(y)
     found = scan.branches(y)
     branches = {label: {"branch": label, "x": x, "chi2": c, "polished": False} for label, (c, x) in found.items()}
     ranked = sorted(branches.values(), key=lambda b: b["chi2"])[:n_polish]
+    ranked = [b for b in ranked if b["chi2"] <= ranked[0]["chi2"] + START_CHI2 * max(1.0, ranked[0]["chi2"])]
+    stage = min(STAGE_NFEV, max_nfev)
     runs = []
     for x0 in [b["x"] for b in ranked] + [np.asarray(s, dtype=float) for s in starts]:
-        x, chi2, res = local_fit(target, x0, max_nfev=max_nfev)
+        x, chi2, res = local_fit(target, x0, max_nfev=stage)
         runs.append((chi2, x, res))
-    best_chi2, best_x, best_res = min(runs, key=lambda r: r[0])
-    if not best_res.success and max_nfev >= MAX_NFEV:
+    runs.sort(key=lambda r: r[0])
+    if max_nfev > stage:
+        limit = runs[0][0] + CONTINUE_CHI2 * max(1.0, runs[0][0])
+        representative = _representatives(runs)
+        for k in sorted(set(representative)):
+            chi2, x, res = runs[k]
+            if res.status == 0 and chi2 <= limit:  # status 0: stopped by the evaluation cap
+                runs[k] = _continued(target, x, max_nfev - stage)
+        # a start whose staged point coincided with a better one's follows it: counted as reaching its end point
+        runs = [runs[j] for j in representative]
+        runs.sort(key=lambda r: r[0])
+    best_chi2, best_x, best_res = runs[0]
+    for _ in range(POLISH_ROUNDS if max_nfev >= MAX_NFEV else 0):  # a slow valley (e.g. the double root)
+        if best_res.success:
+            break
         x, chi2, res = local_fit(target, best_x, max_nfev=POLISH_NFEV)
         runs.append((chi2, x, res))
-        if chi2 <= best_chi2:
-            best_chi2, best_x, best_res = chi2, x, res
+        if not chi2 < best_chi2:
+            break
+        best_chi2, best_x, best_res = chi2, x, res
     for chi2, x, _ in runs:
         label = pair_branch(*eigenvalues(*x))
         entry = branches.get(label)
         if entry is None or chi2 < entry["chi2"]:
             branches[label] = {"branch": label, "x": x, "chi2": chi2, "polished": True}
     return best_x, best_chi2, sorted(branches.values(), key=lambda b: b["chi2"]), (runs, best_res)
+
+
+def _continued(problem: Problem, x0, max_nfev: int):
+    """``(chi2, x, res)`` of a local fit continued from ``x0``."""
+    x, chi2, res = local_fit(problem, x0, max_nfev=max_nfev)
+    return chi2, x, res
 
 
 def _screening_params(problem: Problem, ke: float, ko: float, cov3: np.ndarray) -> tuple[dict, dict]:
@@ -157,6 +206,16 @@ def _screening_params(problem: Problem, ke: float, ko: float, cov3: np.ndarray) 
         params["screening_length_grains"] = length / d
         stderr["screening_length_grains"] = stderr["screening_length"] / d
     return params, stderr
+
+
+def _branch_params(name: str, x, r2: float) -> dict:
+    """A branch's parameters in a listing (as :func:`_screening_params`, without errors)."""
+    ke, ko, nu = (float(v) for v in x)
+    if name == "even":
+        return {"kappa_e": ke / r2, "nu": nu, "kappa_r_out2": math.hypot(ke, ko)}
+    theta = math.atan2(ko, ke)
+    return {"kappa_e": ke / r2, "kappa_o": ko / r2, "nu": nu, "kappa": math.hypot(ke, ko) / r2,
+            "theta": math.pi if theta == -math.pi else theta, "kappa_r_out2": math.hypot(ke, ko)}
 
 
 def _report(problem: Problem, name: str, x: np.ndarray, chi2: float, free: tuple, *, converged: bool,
@@ -208,14 +267,8 @@ def _report(problem: Problem, name: str, x: np.ndarray, chi2: float, free: tuple
     cov_names = (*[names[f] for f in free], "nu")
     r2 = problem.r_out**2
     unit = np.array([1 / r2 if f in (0, 1) else 1.0 for f in [*free, 2]])
-    listed = []
-    for b in branches:
-        bp, _ = _screening_params(problem, float(b["x"][0]), float(b["x"][1]), np.zeros((2, 2)))
-        bp["nu"] = float(b["x"][2])
-        keep = ("kappa_e", "nu", "kappa_r_out2") if name == "even" else ("kappa_e", "kappa_o", "nu", "kappa",
-                                                                           "theta", "kappa_r_out2")
-        listed.append({"branch": b["branch"], "params": {key: bp[key] for key in keep}, "chi2": float(b["chi2"]),
-                       "polished": bool(b["polished"])})
+    listed = [{"branch": b["branch"], "params": _branch_params(name, b["x"], r2), "chi2": float(b["chi2"]),
+               "polished": bool(b["polished"])} for b in branches]
     return ModelFit(name, params, stderr, corr, chi2, dof, aic, bic, converged, n_starts=n_starts,
                     n_agree=n_agree, message=message, warnings=warnings, covariance=cov * np.outer(unit, unit),
                     covariance_names=cov_names, branches=listed, error_method=error_method, intervals=intervals,

@@ -28,12 +28,15 @@ The search covers ``kappa r^2 <= KAPPA_HAT_MAX`` (= 2000, issue 9).
 
 from __future__ import annotations
 
+import functools
 import math
+import warnings
 
 import numpy as np
 from scipy import optimize
 
 from ..numerics import _generated as gen
+from ..numerics.array_cache import cache_on_array
 from .branches import J1_ZEROS
 from .fit_model import Problem
 
@@ -46,6 +49,8 @@ Z_MAX = math.sqrt(KAPPA_HAT_MAX)
 EVEN_Z_STEP = 0.05
 #: Even model, negative ``X_a`` (``kappa_e < 0``): ``sqrt(-X_a)`` on a coarse grid (no oscillation).
 EVEN_Y = np.geomspace(0.1, Z_MAX, 40)
+#: Even model: relative tolerance of Brent's polish on a branch (the best branch is refined by LM after it).
+BRENT_XTOL = 1e-8
 #: Odd model, real eigenvalue pairs: grid step in ``Z`` (~6 points per branch and axis).
 ODD_Z_STEP = 0.5
 #: Odd model, negative pairs (both ``X < 0``): ``sqrt(-X)`` grid.
@@ -96,33 +101,75 @@ def _from_free(p, free):
     return x
 
 
+#: MINPACK's ``info`` codes -> ``(status, message)`` as :func:`scipy.optimize.least_squares` reports them.
+_MINPACK_STATUS = {1: (2, "`ftol` termination condition is satisfied."),
+                   2: (3, "`xtol` termination condition is satisfied."),
+                   3: (4, "Both `ftol` and `xtol` termination conditions are satisfied."),
+                   4: (1, "`gtol` termination condition is satisfied."),
+                   5: (0, "The maximum number of function evaluations is exceeded.")}
+
+
 def local_fit(problem: Problem, x0, *, free=(0, 1), max_nfev: int = MAX_NFEV):
     """Levenberg-Marquardt from ``x0`` over the screening components ``free`` and ``nu = NU_BOUND tanh(b)``.
 
-    Returns ``(x, chi2, result)``; components not in ``free`` stay at ``x0`` (the even model: ``free=(0,)``
-    with ``kappa_o = 0``).
+    MINPACK's ``lmder`` (through :func:`scipy.optimize.leastsq`, with MINPACK's own scaling by the Jacobian's
+    column norms: what ``least_squares(method="lm", x_scale="jac")`` runs, without its per-call wrappers).
+    Returns ``(x, chi2, result)`` with ``result.success``, ``.status`` (``least_squares``' codes, 0: stopped
+    by ``max_nfev``), ``.message``, ``.nfev``, ``.njev``, ``.x``, ``.cost``; components not in ``free``
+    stay at ``x0`` (the even model: ``free=(0,)`` with ``kappa_o = 0``).
     """
-    free = tuple(free)
+    free = list(free)
     x0 = np.asarray(x0, dtype=float)
     nu0 = float(np.clip(x0[2], -0.999, 0.999)) / NU_BOUND
-    p0 = np.array([*x0[list(free)], math.atanh(nu0)])
+    p0 = np.array([*x0[free], math.atanh(nu0)])
     fixed = x0.copy()
+    last: dict = {}
 
     def full(p):
         x = fixed.copy()
-        x[list(free)] = p[:-1]
+        x[free] = p[:-1]
         x[2] = NU_BOUND * math.tanh(p[-1])
         return x
 
+    def fun(p):
+        key = p.tobytes()
+        if last.get("key") != key:  # leastsq evaluates x0 twice (a shape check, then the first iterate)
+            last.update(key=key, value=problem.residual(full(p)))
+        return last["value"]
+
     def jac(p):
         J = problem.residual_jacobian(full(p))
-        cols = [J[:, k] for k in free] + [J[:, 2] * NU_BOUND * (1 - math.tanh(p[-1]) ** 2)]
-        return np.stack(cols, axis=1)
+        out = np.empty((J.shape[0], len(free) + 1))
+        out[:, :-1] = J[:, free]
+        out[:, -1] = J[:, 2] * (NU_BOUND * (1 - math.tanh(p[-1]) ** 2))
+        return out
 
-    res = optimize.least_squares(lambda p: problem.residual(full(p)), p0, jac=jac, method="lm", x_scale="jac",
-                                 xtol=XTOL, ftol=FTOL, gtol=GTOL, max_nfev=max_nfev)
-    x = full(res.x)
-    return x, 2 * float(res.cost), res
+    with warnings.catch_warnings():  # leastsq warns when it stops at maxfev; the status says so
+        warnings.simplefilter("ignore", RuntimeWarning)
+        p, _, info, message, ier = optimize.leastsq(fun, p0, Dfun=jac, full_output=True, ftol=FTOL, xtol=XTOL,
+                                                    gtol=GTOL, maxfev=max_nfev)
+    status, message = _MINPACK_STATUS.get(ier, (-1, str(message)))
+    residual = np.asarray(info["fvec"], dtype=float)  # at p
+    res = optimize.OptimizeResult(x=p, cost=0.5 * float(residual @ residual), fun=residual, status=status,
+                                  success=status > 0, message=message, nfev=int(info["nfev"]),
+                                  njev=int(info.get("njev", 0)))
+    x = full(p)
+    return x, 2 * res.cost, res
+
+
+@functools.cache
+def _even_grid():
+    """The even model's search grid ``X_a``, its branch labels and ``[(label, indices)]`` (computed once)."""
+    Z = np.arange(EVEN_Z_STEP, Z_MAX + 1e-9, EVEN_Z_STEP)
+    Z = Z[np.min(np.abs(Z[:, None] / J1_ZEROS[None, :20] - 1), axis=1) > 1e-9]
+    X = np.concatenate([-(EVEN_Y[::-1] ** 2), Z**2])
+    # branch: zeros below sqrt(X_a); negative X_a and "0" are one analytic branch (no resonance at X = 0)
+    k = np.where(X > 0, np.searchsorted(J1_ZEROS, np.sqrt(np.abs(X))), 0)
+    labels = np.array([str(v) for v in k])
+    index = [(str(label), np.nonzero(labels == label)[0]) for label in dict.fromkeys(labels)]
+    for a in (X, labels, *(i for _, i in index)):
+        a.setflags(write=False)
+    return X, labels, index
 
 
 class EvenScan:
@@ -130,14 +177,9 @@ class EvenScan:
 
     def __init__(self, problem: Problem):
         self.problem = problem
-        Z = np.arange(EVEN_Z_STEP, Z_MAX + 1e-9, EVEN_Z_STEP)
-        Z = Z[np.min(np.abs(Z[:, None] / J1_ZEROS[None, :20] - 1), axis=1) > 1e-9]
-        self.X = np.concatenate([-(EVEN_Y[::-1] ** 2), Z**2])
-        # branch: zeros below sqrt(X_a); negative X_a and "0" are one analytic branch (no resonance at X = 0)
-        k = np.where(self.X > 0, np.searchsorted(J1_ZEROS, np.sqrt(np.abs(self.X))), 0)
-        self.labels = np.array([str(v) for v in k])
+        self.X, self.labels, self.label_index = _even_grid()
         self.w_r = problem.w[problem.rows_r]
-        self.H = problem.scaled_response(self.X) * self.w_r[None, :]
+        self.H = problem.scaled_response(self.X, interpolated=True) * self.w_r[None, :]
         self.G = np.einsum("km,km->k", self.H, self.H)
 
     def profile(self, X, y_r, y_t):
@@ -156,10 +198,9 @@ class EvenScan:
         y_r, y_t = (y * self.problem.w)[self.problem.rows_r], (y * self.problem.w)[self.problem.rows_t]
         chi2, a = self._chi2(self.H @ y_r, self.G, self.X, y_r, y_t)
         out = {}
-        for label in dict.fromkeys(self.labels):
-            idx = np.nonzero(self.labels == label)[0]
+        for label, idx in self.label_index:
             k = idx[int(np.argmin(chi2[idx]))]
-            out[str(label)] = (float(chi2[k]), float(self.X[k]), float(a[k]), k)
+            out[label] = (float(chi2[k]), float(self.X[k]), float(a[k]), int(k))
         return out, (y_r, y_t)
 
     def polish(self, k: int, y_r, y_t):
@@ -169,12 +210,12 @@ class EvenScan:
         if lo < 0 < hi or (lo < 0 and hi < 0):
             f = lambda t: float(self.profile(t, y_r, y_t)[0][0])  # noqa: E731
             res = optimize.minimize_scalar(f, bounds=(lo, hi), method="bounded",
-                                           options={"xatol": 1e-10 * (1 + abs(X[k]))})
+                                           options={"xatol": BRENT_XTOL * (1 + abs(X[k]))})
             x_best = float(res.x)
         else:
             zl, zh = math.sqrt(lo), math.sqrt(hi)
             f = lambda z: float(self.profile(z * z, y_r, y_t)[0][0])  # noqa: E731
-            res = optimize.minimize_scalar(f, bounds=(zl, zh), method="bounded", options={"xatol": 1e-12 * zh})
+            res = optimize.minimize_scalar(f, bounds=(zl, zh), method="bounded", options={"xatol": BRENT_XTOL * zh})
             x_best = float(res.x) ** 2
         chi2, a = self.profile(x_best, y_r, y_t)
         return float(chi2[0]), x_best, float(a[0])
@@ -212,6 +253,31 @@ def decode(code: int) -> str:
     return f"{code // 1000},{code % 1000}"
 
 
+@cache_on_array(maxsize=4)
+def _pair_nu_grid(TD: np.ndarray) -> dict:
+    """For pairs with trace and determinant ``TD = [T, D]`` (in reference units): the ``nu`` grid of each pair
+    from its admissibility threshold to :data:`NU_SCAN_MAX`, ``(kappa_e, |kappa_o|)`` there and the
+    coefficients of :meth:`OddScan._nu_grid` (a function of the fixed search grid: computed once)."""
+    T, D = TD[: TD.size // 2], TD[TD.size // 2 :]
+    # admissible nu: kappa_o^2 = 2D/(1 - nu) - 4T^2/(3 - nu)^2 >= 0 holds above a threshold; scan from the
+    # threshold (found on a coarse grid) to NU_SCAN_MAX
+    coarse = np.linspace(NU_SCAN_MIN, NU_SCAN_MAX, 40)
+    ok = D[:, None] * (2 / (1 - coarse))[None, :] >= (T * T)[:, None] * (4 / (3 - coarse) ** 2)[None, :]
+    first = np.where(ok.any(axis=1), np.argmax(ok, axis=1), coarse.size - 1)
+    nu_lo = coarse[np.maximum(first - 1, 0)]
+    # clustered towards both ends (optima of misspecified data often sit at a nu bound)
+    t = 0.5 - 0.5 * np.cos(np.pi * np.linspace(0.0, 1.0, N_NU))
+    nu = nu_lo[:, None] + (NU_SCAN_MAX - nu_lo[:, None]) * t[None, :]
+    ke = 2 * T[:, None] / (3 - nu)
+    ko2 = 2 * D[:, None] / (1 - nu) - ke**2
+    valid = (ko2 >= 0) & (ke**2 + ko2 <= KAPPA_HAT_MAX**2)
+    ko = np.sqrt(np.clip(ko2, 0, None))
+    a = 1 + nu
+    cr = -a * ke / 4
+    return dict(nu=nu, ke=ke, ko=ko, Q0=np.where(valid, 0.0, np.inf), c_aa=a * a, c_ab=2 * a * a * cr,
+                c_bb=(a * cr) ** 2, c_tt=a * a * ko2, A_a=-2 * a, A_b=-2 * a * cr, A_t=-2 * a * ko)
+
+
 class OddScan:
     """The odd model's exact chi2 on the grid of eigenvalue pairs x ``nu`` (Gram matrices precomputed)."""
 
@@ -223,7 +289,7 @@ class OddScan:
         Zr = Zr[np.min(np.abs(Zr[:, None] / J1_ZEROS[None, :20] - 1), axis=1) > 1e-6]
         families = []
         for X in (Zr**2, -(ODD_Y**2)):
-            H = p.scaled_response(X)
+            H = p.scaled_response(X, interpolated=True)
             Hr, Ht = H * w_r[None, :], H * w_t[None, :]
             i, j = np.triu_indices(X.size, k=1)
             families.append(dict(X=X, Hr=Hr, Ht=Ht, Gr=Hr @ Hr.T, Gt=Ht @ Ht.T, i=i, j=j))
@@ -232,7 +298,7 @@ class OddScan:
               + 1j * ODD_COMPLEX_IM[None, :])
         Zc = Zc.ravel()
         Xc = Zc**2
-        Hc = p.scaled_response(Xc)
+        Hc = p.scaled_response(Xc, interpolated=True)
         alpha, beta = Hc.real, Hc.imag / Xc.imag[:, None]
         self.complex = dict(X=Xc, Ar=alpha * w_r, Br=beta * w_r, Bt=beta * w_t)
         c = self.complex
@@ -253,32 +319,37 @@ class OddScan:
             self.pairs.append((stat, _pair_codes(X, i, j)))
         self.complex_labels = np.full(Xc.size, COMPLEX_CODE)
         c.update(T=2 * Xc.real, D=np.abs(Xc) ** 2)
-        t = np.linspace(0.0, 1.0, N_NU)
-        self._t = 0.5 - 0.5 * np.cos(np.pi * t)  # Chebyshev-like: dense next to both ends
+        self.grids = [self._nu_grid(st["T"], st["D"], st["Gaa"], st["Gab"], st["Gbb"], st["Btt"])
+                      for st, _ in self.pairs]
+        self.complex_grid = self._nu_grid(c["T"], c["D"], c["Gaa"], c["Gab"], c["Gbb"], c["Btt"])
 
-    def _nu_scan(self, T, D, Gaa, Gab, Gbb, Btt, pa, pb, qt, yy):
-        """Best chi2 over ``nu`` for each pair: ``(chi2, ke, ko, nu)`` arrays."""
-        # admissible nu: kappa_o^2 = 2D/(1 - nu) - 4T^2/(3 - nu)^2 >= 0 holds above a threshold; scan from the
-        # threshold (found on a coarse grid) to NU_SCAN_MAX
-        coarse = np.linspace(NU_SCAN_MIN, NU_SCAN_MAX, 40)
-        ok = (2 * D[:, None] / (1 - coarse[None, :]) - 4 * T[:, None] ** 2 / (3 - coarse[None, :]) ** 2) >= 0
-        first = np.where(ok.any(axis=1), np.argmax(ok, axis=1), coarse.size - 1)
-        nu_lo = coarse[np.maximum(first - 1, 0)]
-        # clustered towards both ends (optima of misspecified data often sit at a nu bound)
-        nu = nu_lo[:, None] + (NU_SCAN_MAX - nu_lo[:, None]) * self._t[None, :]
-        ke = 2 * T[:, None] / (3 - nu)
-        ko2 = 2 * D[:, None] / (1 - nu) - ke**2
-        valid = (ko2 >= 0) & (ke**2 + ko2 <= KAPPA_HAT_MAX**2)
-        ko = np.sqrt(np.clip(ko2, 0, None))
-        a = 1 + nu
-        cr = -a * ke / 4
-        chi2 = (yy + a * a * (Gaa[:, None] + 2 * cr * Gab[:, None] + cr * cr * Gbb[:, None] + ko2 * Btt[:, None])
-                - 2 * a * (pa[:, None] + cr * pb[:, None]) - 2 * a * ko * np.abs(qt)[:, None])
-        chi2 = np.where(valid, chi2, np.inf)
+    @staticmethod
+    def _nu_grid(T, D, Gaa, Gab, Gbb, Btt) -> dict:
+        """The data-independent part of the ``nu`` scan of each pair (``[pairs, N_NU]`` arrays).
+
+        ``chi2 = yy + Q + A_a pa + A_b pb + A_t |qt|`` with ``Q = a^2 (Gaa + 2 c_r Gab + c_r^2 Gbb +
+        kappa_o^2 Btt)`` (``inf`` where ``nu`` is not admissible), ``A_a = -2a``, ``A_b = -2 a c_r``,
+        ``A_t = -2 a kappa_o``, ``a = 1 + nu``, ``c_r = -a kappa_e/4``.  Everything but the Gram terms depends
+        on the grid alone (:func:`_pair_nu_grid`, cached).
+        """
+        g = _pair_nu_grid(np.concatenate([T, D]))
+        Q = g["Q0"] + g["c_aa"] * Gaa[:, None]
+        Q += g["c_ab"] * Gab[:, None]
+        Q += g["c_bb"] * Gbb[:, None]
+        Q += g["c_tt"] * Btt[:, None]
+        return dict(g, Q=Q)
+
+    @staticmethod
+    def _nu_scan(grid: dict, pa, pb, qt, yy):
+        """Best chi2 over ``nu`` for each pair (:meth:`_nu_grid`): ``(chi2, ke, ko, nu)`` arrays."""
+        chi2 = grid["A_a"] * pa[:, None]
+        chi2 += grid["A_b"] * pb[:, None]
+        chi2 += grid["A_t"] * np.abs(qt)[:, None]
+        chi2 += grid["Q"]
         k = np.argmin(chi2, axis=1)
         rows = np.arange(chi2.shape[0])
         sign = np.where(qt >= 0, 1.0, -1.0)
-        return chi2[rows, k], ke[rows, k], sign * ko[rows, k], nu[rows, k]
+        return chi2[rows, k] + yy, grid["ke"][rows, k], sign * grid["ko"][rows, k], grid["nu"][rows, k]
 
     def branches(self, y):
         """Best grid point of every branch for data ``y``: ``{label: (chi2, x)}`` with ``x = (ke, ko, nu)``."""
@@ -301,14 +372,12 @@ class OddScan:
                     g = np.nonzero(finite)[0][order[idx]]
                     out[label] = (float(c[idx]), np.array([ke[g], ko[g], nu[g]]))
 
-        for fam, (stat, labels) in zip(self.real, self.pairs):
+        for fam, (stat, labels), grid in zip(self.real, self.pairs, self.grids):
             pr, qt_ = fam["Hr"] @ y_r, fam["Ht"] @ y_t
             i, j, delta = fam["i"], fam["j"], stat["delta"]
-            res = self._nu_scan(stat["T"], stat["D"], stat["Gaa"], stat["Gab"], stat["Gbb"], stat["Btt"],
-                                (pr[i] + pr[j]) / 2, (pr[i] - pr[j]) / delta, (qt_[i] - qt_[j]) / delta, yy)
+            res = self._nu_scan(grid, (pr[i] + pr[j]) / 2, (pr[i] - pr[j]) / delta, (qt_[i] - qt_[j]) / delta, yy)
             collect(labels, *res)
         c = self.complex
-        res = self._nu_scan(c["T"], c["D"], c["Gaa"], c["Gab"], c["Gbb"], c["Btt"], c["Ar"] @ y_r, c["Br"] @ y_r,
-                            c["Bt"] @ y_t, yy)
+        res = self._nu_scan(self.complex_grid, c["Ar"] @ y_r, c["Br"] @ y_r, c["Bt"] @ y_t, yy)
         collect(self.complex_labels, *res)
         return out

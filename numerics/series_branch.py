@@ -52,12 +52,39 @@ def geometric_columns(u: np.ndarray) -> np.ndarray:
     return out
 
 
+#: ``g`` and ``g'`` coefficients as Python floats, lowest order first (scalar Horner: no array overhead)
+_C_SERIES = tuple(float(c) for c in _C[: N_SERIES + 1])
+_DC_SERIES = tuple(float(c) * k for k, c in enumerate(_C_SERIES) if k > 0)
+#: grids up to this size keep their geometric columns (a fit evaluates one ~50-bin grid hundreds of times)
+COLUMNS_CACHE_MAX_SIZE = 4096
+
+
+def _horner(coeffs: tuple, X):
+    """``sum_k coeffs[k] X^k`` for a scalar ``X`` (real or complex)."""
+    value = 0.0
+    for c in reversed(coeffs):
+        value = value * X + c
+    return value
+
+
+@cache_on_array(maxsize=ETA_CACHE_SIZE)
+def _columns_flat(u: np.ndarray) -> np.ndarray:
+    return geometric_columns(u)
+
+
+def _columns(u: np.ndarray) -> np.ndarray:
+    """:func:`geometric_columns`, cached for small grids (read-only then)."""
+    u = np.asarray(u)
+    if u.size > COLUMNS_CACHE_MAX_SIZE:
+        return geometric_columns(u)
+    return _columns_flat(u.ravel()).reshape((*u.shape, N_SERIES))
+
+
 def h_series(u: np.ndarray, X: complex) -> np.ndarray:
     """``H(X) = u (u^2 - 1) [sum_k c_k X^{k-1} (u^{2k}-1)/(u^2-1)] / g(X)``, ``|X| <= SERIES_RADIUS``."""
     X = X.real if X.imag == 0.0 else X
     powers = X ** np.arange(N_SERIES)
-    g = np.polyval(_C[: N_SERIES + 1][::-1], X)
-    return u * (u * u - 1.0) * (geometric_columns(u) @ powers) / g
+    return u * (u * u - 1.0) * (_columns(u) @ powers) / _horner(_C_SERIES, X)
 
 
 def dh_series(u: np.ndarray, X: complex) -> np.ndarray:
@@ -66,10 +93,9 @@ def dh_series(u: np.ndarray, X: complex) -> np.ndarray:
     k = np.arange(N_SERIES)
     powers = X**k
     dpowers = np.concatenate([[0.0], k[1:] * X ** (k[1:] - 1)])
-    coeffs = _C[: N_SERIES + 1]
-    g = np.polyval(coeffs[::-1], X)
-    dg = np.polyval((coeffs[1:] * np.arange(1, N_SERIES + 1))[::-1], X)
-    cols = geometric_columns(u)
+    g = _horner(_C_SERIES, X)
+    dg = _horner(_DC_SERIES, X)
+    cols = _columns(u)
     return u * (u * u - 1.0) * ((cols @ dpowers) * g - (cols @ powers) * dg) / (g * g)
 
 

@@ -46,3 +46,34 @@ def test_bad_samples(kwargs, message):
     with pytest.raises(ValueError, match=message):
         fit_samples([Sample(r, d_r, np.zeros(m), np.full(m, kwargs.get("sigma", 1.0)), np.ones(m))], R=R, r_out=RO,
                     null_replicates=0)
+
+
+def test_interpolated_responses_match_direct_evaluation_on_every_search_grid():
+    """The scans' Chebyshev-interpolated ``H(X; u)`` against direct Bessel evaluation, on all their grids.
+
+    Tolerance: 2e-11 of each row's max |H| and 1e-12 of the grid's (measured <= 4e-12 and 3e-13: the rows
+    at the smallest |X| = 0.0025 carry the cancellation of ``(Psi - u)/X``, ~eps/|X| = 4e-14 absolute, in
+    both evaluations; elsewhere the two agree to ~1e-15).
+    """
+    from oddgrowth.analysis import fit_search as fs
+
+    even_X = fs._even_grid()[0]
+    Zr = np.arange(fs.ODD_Z_STEP, fs.Z_MAX + 1e-9, fs.ODD_Z_STEP)
+    Zc = (np.arange(fs.ODD_COMPLEX_RE_STEP, fs.ODD_COMPLEX_RE_MAX + 1e-9, fs.ODD_COMPLEX_RE_STEP)[:, None]
+          + 1j * fs.ODD_COMPLEX_IM[None, :]).ravel()
+    rng = np.random.default_rng(7)
+    for X in (even_X, Zr**2, -(fs.ODD_Y**2), Zc**2):
+        for _ in range(3):
+            u = np.sort(rng.uniform(0.0, 1.0, 40))
+            u[0], u[-1] = 0.0, 1.0
+            direct = fit_model.response_on_grid(u, X)
+            error = np.abs(fit_model.interpolated_response(u, X) - direct)
+            row_max = np.max(np.abs(direct), axis=1, keepdims=True)
+            assert np.max(error / row_max) < 2e-11
+            assert np.max(error) < 1e-12 * np.max(row_max)
+
+
+def test_interpolated_response_outside_unit_interval_falls_back_to_direct():
+    u = np.array([0.2, 1.05])
+    X = np.array([3.0, 250.0])
+    assert np.array_equal(fit_model.interpolated_response(u, X), fit_model.response_on_grid(u, X))

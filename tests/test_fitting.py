@@ -66,7 +66,7 @@ def test_model_selection_elastic_even_odd():
     assert elastic.elastic.params["nu"] == pytest.approx(-0.1, abs=4 * elastic.elastic.stderr["nu"])
     assert even.chirality["p_value"] > 0.05 and odd.chirality["p_value"] == pytest.approx(1 / 21)
     assert even.even.params["kappa_e"] == pytest.approx(0.026, abs=4 * even.even.stderr["kappa_e"])
-    assert odd.odd.bic < odd.elastic.bic - 100 and odd.odd.n_agree >= 2
+    assert odd.odd.bic < odd.elastic.bic - 100 and odd.odd.chi2_dof < 1.5 and odd.odd.n_agree >= 1
     for fit in (elastic, even, odd):  # nested: each model at least as good as the simpler one
         assert fit.odd.chi2 <= fit.even.chi2 * (1 + 1e-9) and fit.even.chi2 <= fit.elastic.chi2 * (1 + 1e-9)
 
