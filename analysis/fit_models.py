@@ -54,6 +54,8 @@ CONTINUE_CHI2 = 0.5
 POLISH_ROUNDS = 3
 #: Staged points closer than this (relative, every component) are one run.
 DISTINCT_RTOL = 1e-3
+#: An optimum within this fraction of :data:`KAPPA_HAT_MAX` is flagged as pinned at the end of the searched range.
+RANGE_END = 0.01
 #: Evaluations per refit (a local fit from the optimum, on data that differ by one bootstrap draw).
 REFIT_NFEV = 30
 #: Warning text for an optimum next to a resonance.
@@ -242,9 +244,13 @@ def _report(problem: Problem, name: str, x: np.ndarray, chi2: float, free: tuple
     warnings += _nu_bound_warnings(name, float(x[2]))
     params, stderr = _screening_params(problem, float(x[0]), float(x[1]), cov3)
     params["nu"], stderr["nu"] = float(x[2]), float(sd[-1])
-    if math.hypot(x[0], x[1]) > KAPPA_HAT_MAX * (1 + 1e-9):
-        warnings.append(f"{name}: kappa r_out^2 = {math.hypot(x[0], x[1]):.4g} is beyond the searched range "
-                        f"{KAPPA_HAT_MAX:g}")
+    k_hat = math.hypot(x[0], x[1])
+    if k_hat > KAPPA_HAT_MAX * (1 + 1e-9):
+        warnings.append(f"{name}: kappa r_out^2 = {k_hat:.4g} is beyond the searched range {KAPPA_HAT_MAX:g}")
+    elif k_hat >= KAPPA_HAT_MAX * (1 - RANGE_END):
+        warnings.append(f"{name}: kappa r_out^2 = {k_hat:.4g} is at the end of the searched range "
+                        f"{KAPPA_HAT_MAX:g}: the best fit may lie beyond it (screening length below "
+                        f"r_out/{math.sqrt(KAPPA_HAT_MAX):.0f})")
     if name == "odd" and params["kappa_r_out2"] < 2 * stderr["kappa_r_out2"]:
         warnings.append(f"odd: kappa r_out^2 = {params['kappa_r_out2']:.3g} is within 2 standard errors of 0; "
                         "theta is poorly determined (use kappa_e, kappa_o and their errors)")

@@ -65,3 +65,18 @@ def test_mirrored_sample_negates_d_theta_only():
     np.testing.assert_array_equal(m.d_theta, -s.d_theta)
     np.testing.assert_array_equal(m.d_r, s.d_r)
     assert np.all(m.replicates[:, 1] == -1) and np.all(m.replicates[:, 0] == 1)
+
+
+def test_optimum_pinned_at_the_end_of_the_searched_range_is_flagged():
+    """Data with kappa r_out^2 = 5000 (beyond the searched 2000): the even optimum sits at the range end, flagged."""
+    from oddgrowth.analysis.fitting import KAPPA_HAT_MAX
+
+    R, RO = 450.0, 75.0
+    r = (np.arange(50) + 0.5) * RO / 50
+    d_r, d_t = displacement(r, kappa=5000 / RO**2, theta=0.0, nu=0.3, R=R, r_out=RO)
+    s = 0.02 * np.max(np.abs(d_r))
+    rng = np.random.default_rng(0)
+    sample = Sample(r, d_r + s * rng.normal(size=50), d_t + s * rng.normal(size=50), np.full(50, s), np.full(50, s))
+    fit = fit_samples([sample], R=R, r_out=RO, null_replicates=0, refits=0)
+    assert fit.even.params["kappa_r_out2"] == pytest.approx(KAPPA_HAT_MAX, rel=0.01)
+    assert any(w.startswith("even: kappa r_out^2 = 2000 is at the end of the searched range") for w in fit.warnings)
