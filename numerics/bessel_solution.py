@@ -60,7 +60,10 @@ Branches (the ``regime`` reported)
     ratios (``j1`` for real ``Z = sqrt(X)``, ``i1e`` for imaginary, ``jve`` for
     complex; ``H`` by its series where ``|X_i| <= SERIES_RADIUS``), then the
     divided difference ``(H1 - H2)/(X1 - X2)`` with ``X1 - X2`` taken from the
-    discriminant, not by subtraction.
+    discriminant, not by subtraction.  Real eigenvalues both outside the series
+    disk (real frequencies, the paper's fits): the same algebra summed as
+    ``a1 J1(z1 u) + a2 J1(z2 u) + a0 u`` per component (two ``j1`` calls per
+    point, the printed formula's cost; ``_real_positive_pair``).
 ``"confluent"``
     ``|X1 - X2| <= CONFLUENT_RATIO * 2 sqrt|m|`` (near the double root
     ``(3 - nu)^2 cos^2 theta = 8 (1 - nu)``): ``beta = int_0^1 H'(...) dt`` by

@@ -28,7 +28,9 @@ own resonance.  Branches as for the clamped wall:
 ``"series"``  ``max |X_i| <= 1``: Taylor coefficients of ``G, k, E_u`` with power sums and complete symmetric
     polynomials of the eigenvalues (exact through ``kappa -> 0`` and the double root).
 ``"bessel"``  separated eigenvalues: exponentially scaled ``j1/jv``, ``i1e/ive`` or ``jve`` (every product
-    ``F(X1) F'(X2)`` carries the same scale ``exp(|Im Z1| + |Im Z2|)``, which cancels in the ratio).
+    ``F(X1) F'(X2)`` carries the same scale ``exp(|Im Z1| + |Im Z2|)``, which cancels in the ratio); a mode
+    inside the series disk ``|X_i| <= 1`` by its Taylor series (the Bessel form of ``E_u`` cancels like ``1/X``);
+    real eigenvalues both outside it summed as ``a1 J1(z1 u) + a2 J1(z2 u) + a0 u`` (two ``j1`` calls per point).
 ``"confluent"``  near the double root: divided differences by 8-point Gauss-Legendre quadrature of the
     derivatives (the functions are entire: no pole to subtract).
 

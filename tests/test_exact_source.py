@@ -97,6 +97,29 @@ def test_tol_chooses_the_cheapest_evaluator_that_meets_it():
         oddgrowth.solve(r, **p, tol=0.0)
 
 
+RESONANT = [c for c in TABLE["cases"] if c["source"] == "exact" and c["expect"] == "resonance"]
+
+
+def test_table_covers_the_hard_cases():
+    """The exact source is checked on the hard cases of the leading one (kappa r_out^2 up to 1e5: beyond, the
+    series oracle costs minutes a case; the spectral limit is tested in test_chebyshev.py)."""
+    groups = {(c["wall"], c["group"]) for c in CASES}
+    for wall in ("clamped", "sliding"):
+        for needed in ("small-kappa", "double-root", "complex/negative theta", "large kappa r_out^2", "extreme nu",
+                       "double root at a resonance"):
+            assert (wall, needed) in groups
+    assert ("clamped", "near resonance") in groups and ("sliding", "sliding near resonance") in groups
+    assert max(c["kappa"] * c["r_out"] ** 2 for c in CASES) >= 1e5
+    conditions = [oddgrowth.solve(c["r"], **_params(c), wall=c["wall"]).condition for c in CASES]
+    assert max(conditions) >= 1e9  # within 1e-9 of a resonance
+
+
+@pytest.mark.parametrize("case", RESONANT, ids=[f"{c['wall']}: {c['name']}" for c in RESONANT])
+def test_resonances_raise_for_the_exact_source(case):
+    with pytest.raises(ResonanceError):
+        oddgrowth.solve(case["r"], **_params(case), wall=case["wall"], source="exact")
+
+
 def test_resonance_of_the_leading_part_is_raised_for_the_exact_source_too():
     from scipy.special import jn_zeros
 

@@ -12,6 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import oddgrowth
+from oddgrowth.numerics.bessel_solution import RESONANCE_CONDITION_LIMIT
 from oddgrowth.numerics.chebyshev import solve_spectral
 from oddgrowth.numerics.sliding import sliding_profile, sliding_rotation_limit
 from oddgrowth.theory.errors import ResonanceError
@@ -49,15 +50,47 @@ def test_table_covers_the_hard_cases():
 
 
 @pytest.mark.parametrize("case", RESONANT, ids=[c["name"] for c in RESONANT])
-def test_own_resonances_raise_or_are_flagged(case):
-    """At the double nearest to a resonance the solver raises, or (when the nearest double happens to sit just
-    below the limit) reports a condition number whose error floor ``condition * eps`` is above 0.2 %."""
-    try:
-        sol = oddgrowth.solve(case["r"], **_params(case), wall="sliding")
-    except ResonanceError as exc:
-        assert "resonance of the sliding wall" in str(exc)
-        return
-    assert sol.condition * EPS > 2e-3
+def test_own_resonances_raise(case):
+    with pytest.raises(ResonanceError, match="resonance of the sliding wall") as info:
+        oddgrowth.solve(case["r"], **_params(case), wall="sliding")
+    assert info.value.condition > RESONANCE_CONDITION_LIMIT
+
+
+def test_the_raise_limit_sits_between_two_adjacent_doubles():
+    """The rotation-mode resonance at kappa r_out^2 = 0.5: the double nearest to it has condition 9.9e13, just
+    under the limit, and is answered (the table checks it at 10 x condition x eps: measured error 2.6e-2 against
+    a tolerance of 0.22); the double below has 1.01e14 and raises."""
+    (under,) = [c for c in CASES if "just under the limit" in c["name"]]
+    (over,) = [c for c in RESONANT if "just over the limit" in c["name"]]
+    assert over["theta"] == math.nextafter(under["theta"], -math.inf)
+    sol = oddgrowth.solve(under["r"], **_params(under), wall="sliding")
+    assert 1e13 < sol.condition <= RESONANCE_CONDITION_LIMIT
+    ref_r = np.array([float(x) for x in under["d_r"]])
+    ref_t = np.array([float(x) for x in under["d_theta"]])
+    err = np.max(np.hypot(sol.d_r - ref_r, sol.d_theta - ref_t)) / np.max(np.hypot(ref_r, ref_t))
+    assert err <= FLOOR_FACTOR * sol.condition * EPS
+    with pytest.raises(ResonanceError):
+        oddgrowth.solve(over["r"], **_params(over), wall="sliding")
+
+
+@pytest.mark.parametrize("X, theta, nu", [(2.0, 0.1, 0.99),
+                                          (1.2525602547812353, 0.39009140825093747, 0.964149518833807)])
+def test_a_mode_inside_the_series_disk_is_accurate(X, theta, nu):
+    """Real eigenvalues ``X1 ~ 0.01``, ``X2 > 1`` (the ``"bessel"`` regime): the small mode's ``E_u`` by its series.
+
+    The Bessel form ``(g(X u^2) - g(X))/X`` cancels like ``1/X1`` there (errors 3e-13 and 6e-13 before); the table's
+    ``max(1e-10, ...)`` tolerance would not see that, so this asks for the float64 floor itself.
+    """
+    from oddgrowth.numerics.reference_walls import reference_displacement_walls
+
+    r = np.linspace(0.0, 75.0, 9)
+    p = dict(kappa=X / 75.0**2, theta=theta, nu=nu, R=450.0, r_out=75.0)
+    sol = oddgrowth.solve(r, **p, wall="sliding")
+    ref_r, ref_t = (np.array([float(x) for x in v])
+                    for v in reference_displacement_walls(r, **p, wall="sliding", digits=20))
+    err = np.max(np.hypot(sol.d_r - ref_r, sol.d_theta - ref_t)) / np.max(np.hypot(ref_r, ref_t))
+    assert sol.regime == "bessel"
+    assert err <= FLOOR_FACTOR * sol.condition * EPS
 
 
 def test_not_resonant_where_the_clamped_wall_is():

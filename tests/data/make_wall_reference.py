@@ -1,6 +1,7 @@
 """Regenerate ``wall_reference.json``: 30-digit mpmath values for both walls and both growth sources.
 
-Run ``python tests/data/make_wall_reference.py`` (a few minutes).  Values come from
+Run ``python tests/data/make_wall_reference.py`` (about 10 minutes; the exact source at ``kappa r_out^2 = 1e5``
+is most of it).  Values come from
 :mod:`oddgrowth.numerics.reference_walls` (power series in ``r``, precision doubled until two evaluations agree
 to 30 digits), which shares no code or formulation with the float64 solvers.  Every sliding-wall, leading-source
 case with ``kappa r_out^2 <= 2000`` away from the double root is also computed by the eigenvector/boundary-system
@@ -95,12 +96,33 @@ def cases():
     for X in (1e2, 1e3, 1e4):
         for theta in (0.3, 2.0):
             add("large kappa r_out^2", f"kappa r_out^2={X:g} theta={theta}", X / RO**2, theta, 0.35)
-    for X in (1e5, 1e6):
-        add("large kappa r_out^2", f"kappa r_out^2={X:g} theta=1.2", X / RO**2, 1.2, 0.35, sources=("leading",))
+    # the exact source up to 1e5 (the series oracle costs ~1 min a case there; the spectral solver's own limit,
+    # Re(omega) r_out = 1100 or kappa r_out^2 ~ 1.2e6, is checked against the closed form in test_chebyshev.py)
+    for theta in (0.3, 1.2):
+        add("large kappa r_out^2", f"kappa r_out^2=1e+05 theta={theta}", 1e5 / RO**2, theta, 0.35)
+    for theta in (0.3, 1.2):
+        add("large kappa r_out^2", f"kappa r_out^2=1e+06 theta={theta}", 1e6 / RO**2, theta, 0.35,
+            sources=("leading",))
     for nu in (0.999, -0.999):
         add("extreme nu", f"nu={nu}", 0.026, pi6, nu)
     for theta in (1e-8, math.pi - 1e-8, math.pi / 2 - 1e-8):
         add("theta near 0, pi/2, pi", f"theta={theta!r}", 0.026, theta, 0.35)
+    # the clamped wall's resonances J1(sqrt(kappa) r_out) = 0 at theta = 0 (the d_theta mode), both sources
+    for k in (1, 3):
+        with mpmath.workdps(50):
+            X_res = float(mpmath.besseljzero(1, k) ** 2)
+        for e in (-3, -6, -9):
+            for sign in (1, -1):
+                add("near resonance", f"j1 zero {k}, X_res*(1{'+' if sign > 0 else '-'}1e{e})",
+                    X_res * (1 + sign * 10.0**e) / RO**2, 0.0, 0.35, walls=("clamped",))
+        add("resonance", f"j1 zero {k}, X_res (nearest double)", X_res / RO**2, 0.0, 0.35, walls=("clamped",),
+            expect="resonance")
+    # the double root next to a clamped resonance (kappa r_out^2 ~ 26): split and pole distance both small
+    for k, e in ((1, 1e-2), (1, -1e-3), (3, 1e-2)):
+        with mpmath.workdps(50):
+            j2 = float(mpmath.besseljzero(1, k) ** 2)
+        X = 4 * j2 * (1 + e) / (math.cos(th) * (3 - 0.35))
+        add("double root at a resonance", f"j1 zero {k} (1{e:+g}) theta_dr", X / RO**2, th, 0.35)
     # the sliding wall's own resonances: real eigenvalues (theta = 0.3) and the rotation mode near pi/2
     X_res = sliding_resonance(0.3, 0.35, 5.0, 120.0)
     for e in (-3, -6, -9):
@@ -113,8 +135,13 @@ def cases():
     for e in (-4, -8):
         add("sliding near resonance", f"kappa r_out^2=0.5 theta=theta_res*(1-1e{e}) (rotation mode)",
             0.5 / RO**2, th_res * (1 - 10.0**e), 0.35, walls=("sliding",))
-    add("sliding resonance", "kappa r_out^2=0.5 theta=theta_res (rotation mode, nearest double)", 0.5 / RO**2,
-        th_res, 0.35, walls=("sliding",), sources=("leading",), expect="resonance")
+    # next to the raise limit (condition 1e14): the nearest double to the rotation-mode resonance has condition
+    # 9.9e13 (a value, checked at 10 x condition x eps), the double below it 1.01e14 (must raise)
+    add("sliding near resonance", "kappa r_out^2=0.5 theta=theta_res (rotation mode, nearest double, just under "
+        "the limit)", 0.5 / RO**2, th_res, 0.35, walls=("sliding",), sources=("leading",))
+    add("sliding resonance", "kappa r_out^2=0.5 theta=theta_res - 1 ulp (rotation mode, just over the limit)",
+        0.5 / RO**2, math.nextafter(th_res, -math.inf), 0.35, walls=("sliding",), sources=("leading",),
+        expect="resonance")
     return out
 
 
@@ -136,7 +163,7 @@ def main() -> int:
             method = "boundary" if case["source"] == "leading" and case["kappa"] * RO**2 > 1e4 else "series"
             d_r, d_t = reference_displacement_walls(rs, **params, wall=case["wall"], source=case["source"],
                                                     method=method, digits=DIGITS)
-            near_dr = case["group"] == "double-root"
+            near_dr = case["group"].startswith("double")
             if (method == "series" and case["source"] == "leading" and case["kappa"] > 0
                     and case["kappa"] * RO**2 <= 2e3 and not near_dr):
                 o_r, o_t = reference_displacement_walls(rs, **params, wall=case["wall"], method="boundary",
