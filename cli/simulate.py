@@ -78,11 +78,15 @@ def add_parser(subparsers) -> None:
                    help="relative pressure tolerance of the compression (default 0.01)")
     p.add_argument("--initial-packing-fraction", type=float, default=0.35,
                    help="packing fraction of the random placement (default 0.35)")
+    p.add_argument("--first-packing-fraction", type=float, default=0.845,
+                   help="first compression evaluation: quench the placement straight to this packing fraction, "
+                        "just above jamming (0 < value < 1; default 0.845; 0: steps of 0.02 from the placement)")
     p.add_argument("--max-iterations", type=int, default=None,
                    help="iteration limit per relaxation (default: method's)")
     p.add_argument("--initial", default=None, metavar="FILE",
-                   help="start the growth step from this relaxed packing "
-                        "(NPZ: positions, radii, container_radius [, center]; or an output)")
+                   help="start from this relaxed packing (NPZ: positions, radii, container_radius [, center]; "
+                        "or an output): grown as is when its pressure is within --pressure-rtol of --pressure "
+                        "(or without --pressure), else first compressed from it to --pressure")
     p.add_argument("--resume", action="store_true", help="continue from OUT.checkpoint.npz if it exists")
     p.add_argument("--checkpoint-interval", type=float, default=60.0,
                    help="seconds between checkpoints (default 60)")
@@ -141,6 +145,7 @@ def run(args: argparse.Namespace) -> int:
         drag=args.drag,
         pressure_rtol=args.pressure_rtol,
         initial_packing_fraction=args.initial_packing_fraction,
+        first_packing_fraction=args.first_packing_fraction or None,
         max_iterations=args.max_iterations,
         engine=args.engine,
         mpi_ranks=args.mpi_ranks,

@@ -77,9 +77,11 @@ def test_iteration_limit_is_an_error_and_nothing_is_saved(tmp_path):
 def test_elastic_shape_of_the_radial_displacement(tmp_path):
     # High pressure (P = 2, quasi-elastic regime), paper R/r_out = 6.  Linear elasticity with the
     # leading-order source dphi/dr = -r/R^2 and d_r(r_out) = 0 gives d_r = A r (r_out^2 - r^2).
+    # The packing is prepared by compression in steps of 0.02 (first_packing_fraction=None), the path the
+    # chi^2 figures below were measured on; which packing it is does not matter to the shape, only noise.
     out = tmp_path / "shape.npz"
-    protocol.simulate(protocol.SimulationParameters(N=300, pressure=2.0, seed=2, relax="newton"), out,
-                      checkpoint_interval=None)
+    protocol.simulate(protocol.SimulationParameters(N=300, pressure=2.0, seed=2, relax="newton",
+                                                    first_packing_fraction=None), out, checkpoint_interval=None)
     with np.load(out) as f:
         pb, pa, r_out = f["positions_before"], f["positions_after"], float(f["r_out"])
         disks = forces.Disks(f["radii_before"], r_out)
@@ -143,3 +145,39 @@ def test_kill_and_resume_ends_bitwise_identical(tmp_path):
                     "pressure_after", "iterations_compress", "iterations_after"):
             assert np.array_equal(a[key], b[key]), key
     assert not os.path.exists(ckpt)
+
+
+def test_initial_at_another_pressure_is_compressed_to_the_target(small_run, tmp_path, caplog):
+    # Warm start: the jammed P = 0.5 packing of small_run decompressed to P = 0.1 (and, from that
+    # output, compressed back to P = 0.3); a file already at the target is grown as is.
+    out, _summary, data = small_run
+    params = protocol.SimulationParameters(N=120, pressure=0.1, relax="fire")
+    low = tmp_path / "low.npz"
+    with caplog.at_level("INFO", logger="oddgrowth.numerics.md.protocol"):
+        protocol.simulate(params, low, initial=out, checkpoint_interval=None)
+    assert "compressing it to the target" in caplog.text
+    with np.load(low) as g:
+        assert bool(g["initial_compressed"]) and bool(g["converged_before"])
+        assert abs(float(g["pressure_before"]) - 0.1) <= 1e-2 * 0.1
+        assert float(g["max_force_before"]) < 1e-6
+        phis = g["compress_phis"]
+        assert phis[0] == pytest.approx(float(data["packing_fraction_before"]), rel=1e-12)
+        assert g["compress_pressures"][0] == pytest.approx(float(data["pressure_before"]), rel=1e-3)
+        assert float(g["packing_fraction_before"]) < phis[0]  # decompressed
+        assert bool(g["compress_tight"][-1])
+        np.testing.assert_array_equal(g["radii_before"], data["radii_before"])
+    back = tmp_path / "back.npz"
+    protocol.simulate(protocol.SimulationParameters(N=120, pressure=0.3, relax="fire"), back, initial=low,
+                      checkpoint_interval=None)
+    with np.load(back) as g:
+        assert bool(g["initial_compressed"]) and abs(float(g["pressure_before"]) - 0.3) <= 1e-2 * 0.3
+    same = tmp_path / "same.npz"
+    caplog.clear()
+    with caplog.at_level("INFO", logger="oddgrowth.numerics.md.protocol"):
+        protocol.simulate(protocol.SimulationParameters(N=120, pressure=0.5, relax="fire"), same, initial=out,
+                          checkpoint_interval=None)
+    assert "growing it as is" in caplog.text
+    with np.load(same) as g:
+        assert not bool(g["initial_compressed"]) and int(g["iterations_before"]) == 0
+        assert g["compress_phis"].size == 0
+        np.testing.assert_array_equal(g["positions_after"], data["positions_after"])

@@ -121,7 +121,9 @@ class RunState:
             state.compression = packing.CompressionState(
                 float(a["compress_target"]), params.pressure_rtol, params.bracket_step,
                 [float(x) for x in a["compress_phis"]], [float(x) for x in a["compress_pressures"]],
-                [int(x) for x in a["compress_iterations"]])
+                [int(x) for x in a["compress_iterations"]],
+                [bool(x) for x in a["compress_tight"]] if "compress_tight" in a.files else [], kn=params.Kn,
+                first=params.first_packing_fraction)
         if "relax_kind" in a.files:
             state.relax_state = relax.state_from_arrays(a)
         return state
@@ -156,7 +158,7 @@ def _check_shapes(path: str, state: RunState, n: int) -> None:
         raise CheckpointError(f"checkpoint {path!r}: phase 'relax' without the grown radii")
     if state.compression is not None:
         c = state.compression
-        if not len(c.phis) == len(c.pressures) == len(c.iterations):
+        if not len(c.phis) == len(c.pressures) == len(c.iterations) == len(c.tight):
             raise CheckpointError(f"checkpoint {path!r}: compression history arrays differ in length")
     rs = state.relax_state
     if rs is not None:

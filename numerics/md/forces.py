@@ -144,6 +144,8 @@ def hertz_neighbor_list(positions, disks: Disks, nlist, velocities=None, *, damp
     forces[:, 0] = flat[:n]
     forces[:, 1] = flat[n:]
     if energy:
+        if gamma_n == 0.0:  # f is the elastic force: hertz_energy = 0.4 delta f, without recomputing f
+            return forces, float(np.sum(0.4 * np.maximum(overlap, 0.0) * f))
         return forces, float(np.sum(hertz_energy(overlap, nlist.r_eff, disks.kn)))
     return forces
 

@@ -9,19 +9,22 @@ Keys (:data:`OUTPUT_KEYS`; lengths in disk-radius units, ``Kn = 2000``):
 - Growth: ``R``, ``c``, ``growth_exponent``, ``growth_factors`` ``[N]``, ``area_ratio``
   (``sum R'^2 / sum R^2``), ``R_ratio`` (NaN when ``R`` was given).
 - Force law: ``wall_convention``, ``Kn``, ``gamma_n``, ``mass``.
-- State: ``pressure_target`` (NaN with an initial file), ``pressure_before``, ``pressure_after``
+- State: ``pressure_target`` (NaN with an initial file and no pressure), ``pressure_before``, ``pressure_after``
   (contact virial), ``wall_pressure_before``, ``wall_pressure_after``,
   ``packing_fraction_before``, ``packing_fraction_after``, ``max_force_before``, ``max_force_after``
   (``max_i |F_i|``), ``converged_before``, ``converged_after``.
 - Engine: ``engine`` (``numpy`` or ``lammps``), ``mpi_ranks`` (MPI ranks of the LAMMPS engine, 1 for numpy).
 - Work: ``relax_method``, ``iterations_compress``, ``iterations_before``, ``iterations_after``,
-  ``compression_evaluations``, ``compress_phis``, ``compress_pressures`` and ``compress_iterations``
-  (the root search: packing fraction, relaxed pressure and relaxation iterations of every evaluation),
+  ``compression_evaluations``, ``compress_phis``, ``compress_pressures``, ``compress_iterations`` and
+  ``compress_tight`` (the root search: packing fraction, relaxed pressure, relaxation iterations of
+  every evaluation, and whether it was relaxed to ``f_tol`` or only loosely), ``initial_compressed``
+  (True when an initial file at another pressure was compressed to ``pressure_target``),
   ``wall_time_place``, ``wall_time_compress``, ``wall_time_grow``, ``wall_time_relax``,
   ``wall_time_total`` (seconds).
 - Parameters: ``seed``, ``N``, ``f_tol``, ``dt``, ``drag``, ``skin``, ``pressure_rtol``,
-  ``initial_packing_fraction``, ``bracket_step``, ``radius_values``, ``max_iterations`` (-1: the
-  method's default), ``initial_file`` (empty without one), ``parameters_json`` (all of them).
+  ``initial_packing_fraction``, ``bracket_step``, ``first_packing_fraction`` (NaN: none),
+  ``radius_values``, ``max_iterations`` (-1: the method's default), ``initial_file`` (empty without
+  one), ``parameters_json`` (all of them).
 """
 
 from __future__ import annotations
@@ -50,11 +53,11 @@ OUTPUT_KEYS = (
     "packing_fraction_before", "packing_fraction_after", "max_force_before", "max_force_after",
     "converged_before", "converged_after", "relax_method", "iterations_compress", "iterations_before",
     "iterations_after", "compression_evaluations", "compress_phis", "compress_pressures",
-    "compress_iterations",
+    "compress_iterations", "compress_tight", "initial_compressed",
     "wall_time_place", "wall_time_compress", "wall_time_grow", "wall_time_relax", "wall_time_total",
     "seed", "N", "f_tol", "R_ratio", "dt", "drag", "skin", "pressure_rtol", "initial_packing_fraction",
-    "bracket_step", "radius_values", "max_iterations", "initial_file", "r_out_nominal", "parameters_json",
-    "engine", "mpi_ranks",
+    "bracket_step", "first_packing_fraction", "radius_values", "max_iterations", "initial_file", "r_out_nominal",
+    "parameters_json", "engine", "mpi_ranks",
 )
 
 
@@ -115,6 +118,8 @@ def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float
         "compress_phis": np.array([] if comp is None else comp.phis, dtype=float),
         "compress_pressures": np.array([] if comp is None else comp.pressures, dtype=float),
         "compress_iterations": np.array([] if comp is None else comp.iterations, dtype=np.int64),
+        "compress_tight": np.array([] if comp is None else comp.tight, dtype=bool),
+        "initial_compressed": np.bool_(bool(run.initial_file) and comp is not None),
         "wall_time_place": np.float64(wt["place"]),
         "wall_time_compress": np.float64(wt["compress"]),
         "wall_time_grow": np.float64(wt["grow"]),
@@ -130,6 +135,8 @@ def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float
         "pressure_rtol": np.float64(p.pressure_rtol),
         "initial_packing_fraction": np.float64(p.initial_packing_fraction),
         "bracket_step": np.float64(p.bracket_step),
+        "first_packing_fraction": np.float64(np.nan if p.first_packing_fraction is None
+                                             else p.first_packing_fraction),
         "radius_values": np.array(p.radius_values, dtype=float),
         "max_iterations": np.int64(-1 if p.max_iterations is None else p.max_iterations),
         "initial_file": np.str_(run.initial_file),

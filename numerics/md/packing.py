@@ -13,17 +13,18 @@ earlier-indexed proposal of the same round.
 
 **Compression.**  The container is shrunk by affine rescaling of all centres
 (``r -> s r``, ``Rc -> s Rc``) and the packing relaxed to force balance.  The
-packing fraction is the control variable: Hertzian packings obey
-``P ~ (phi - phi_J)^{3/2}`` near jamming, so
-
-.. math::  g(\phi) = P(\phi)^{2/3} - P_\mathrm{target}^{2/3}
-
-is close to linear above jamming and constant (``-P_target^{2/3}``) below.
-The root of ``g`` is found by (1) stepping ``phi`` up by ``bracket_step`` until
-``P > P_target`` (a bracket) and then (2) the Illinois variant of regula falsi
-on the bracket, with bisection when the interpolant falls too close to an end.
-It stops when ``|P - P_target| <= pressure_rtol * P_target`` at force balance.
-Every evaluation rescales the last relaxed packing (the path is deterministic).
+packing fraction is the control variable: Hertzian packings obey the jamming law
+``P = K (phi - phi_J)^{3/2}`` near jamming, i.e. ``phi = phi_J + b P^{2/3}``,
+linear in ``P^{2/3}``.  The search (:func:`next_packing_fraction`) steps ``phi``
+up by ``bracket_step`` until a jammed packing appears, then fits the jamming law
+to the jammed evaluations and aims at the target pressure, at most a factor
+:data:`MAX_PRESSURE_FACTOR` per step, inside the bracket of the evaluations
+below and above the target.  Every evaluation rescales the last jammed relaxed
+packing (the last relaxed one before any is jammed): decompressing a jammed
+packing a little is a cheap warm start, jamming an unjammed one is not.  It stops
+when ``|P - P_target| <= pressure_rtol * P_target`` at force balance (``f_tol``);
+the evaluations before may be relaxed only loosely (``tight`` False, see
+:mod:`.protocol`).  The path is deterministic.
 """
 
 from __future__ import annotations
@@ -39,11 +40,15 @@ from .forces import Disks
 from .observables import pressures
 
 __all__ = [
+    "DEFAULT_FIRST_PACKING_FRACTION",
     "DEFAULT_INITIAL_PACKING_FRACTION",
+    "JAMMED_FRACTION",
+    "MAX_PRESSURE_FACTOR",
     "PAPER_RADII",
     "CompressionState",
     "PlacementError",
     "container_radius_for",
+    "jamming_law",
     "measure_pressure",
     "next_packing_fraction",
     "nominal_r_out",
@@ -57,6 +62,12 @@ PAPER_RADII = (0.4, 0.5, 0.6, 0.7)
 #: Well below the saturation of biggest-first random sequential addition in a circle (placement
 #: at 0.45 leaves a few disks unplaced after thousands of rounds), so placement ends quickly.
 DEFAULT_INITIAL_PACKING_FRACTION = 0.35
+#: The first compression evaluation quenches the placement straight to this packing fraction,
+#: just above where packings of the paper's radii jam (phi_J ~ 0.835-0.84): one relaxation from
+#: the dilute placement (measured at N = 2000: 6900 FIRE steps to a loose balance at P ~ 0.4) instead
+#: of ~25 compression steps of 0.02 whose last ones, near jamming, are the slowest relaxations of
+#: the run (4600 + 14600 steps).
+DEFAULT_FIRST_PACKING_FRACTION = 0.845
 #: Paper: N = 15000 disks in r_out = 75.
 PAPER_N = 15000
 PAPER_R_OUT = 75.0
@@ -183,11 +194,31 @@ def measure_pressure(positions, disks: Disks, nlist=None):
     return pressures(positions, disks, nlist)
 
 
+#: A relaxed packing with ``P > JAMMED_FRACTION * P_target`` counts as jammed: it enters the fit of
+#: the jamming law and later evaluations start from it (an unjammed packing relaxed only loosely keeps
+#: a residual pressure of order ``LOOSE_FORCE_RATIO * P_target``, see the protocol).
+JAMMED_FRACTION = 0.1
+#: Largest factor by which one step of the root search may change the pressure (predicted by the
+#: jamming law): a decompression by a larger factor risks unjamming the packing (then the next
+#: evaluation has to jam it again, the most expensive relaxation of all), and a compression by a
+#: larger factor starts the relaxation with large overlaps.
+MAX_PRESSURE_FACTOR = 10.0
+#: See :meth:`CompressionState.final_digits`.
+TIGHT_FACTOR = 1.5
+#: Prior of the jamming law ``P = K (phi - phi_J)^{3/2}`` used while only one jammed evaluation
+#: exists: ``K = JAMMING_LAW_PRIOR * Kn`` (measured: K ~ 0.2 Kn for the paper's radii, N = 2000).
+JAMMING_LAW_PRIOR = 0.2
+
+
 @dataclass
 class CompressionState:
-    """History of the root search: packing fractions tried, pressures found (relaxed), relaxation iterations.
+    """History of the root search: packing fractions tried, pressures found, relaxation iterations.
 
-    ``iterations`` are the relaxation iterations of every evaluation (diagnostics, in the output).
+    ``iterations`` are the relaxation iterations of every evaluation (diagnostics, in the output);
+    ``tight`` tells whether the evaluation was relaxed to ``f_tol`` (True) or only loosely (see
+    the protocol).  ``kn`` scales the prior of the jamming law.  ``first``: until a jammed
+    evaluation exists, step to at least this packing fraction (a quench straight from the
+    placement to near jamming; None: steps of ``bracket_step`` only).
     """
 
     target: float
@@ -196,73 +227,154 @@ class CompressionState:
     phis: list = field(default_factory=list)
     pressures: list = field(default_factory=list)
     iterations: list = field(default_factory=list)
+    tight: list = field(default_factory=list)
+    kn: float = 2000.0
+    first: float | None = None
 
     def __post_init__(self):
         self.target = validate.positive("pressure", self.target)
         self.pressure_rtol = validate.open_interval("pressure_rtol", self.pressure_rtol, 0.0, 1.0)
         self.bracket_step = validate.open_interval("bracket_step", self.bracket_step, 0.0, 0.5)
+        self.kn = validate.positive("Kn", self.kn)
+        if len(self.tight) < len(self.phis):  # histories written before the flag existed: all tight
+            self.tight = [True] * (len(self.phis) - len(self.tight)) + list(self.tight)
 
-    def record(self, phi: float, pressure: float, iterations: int = 0) -> None:
+    def record(self, phi: float, pressure: float, iterations: int = 0, tight: bool = True) -> None:
         self.phis.append(float(phi))
         self.pressures.append(float(pressure))
         self.iterations.append(int(iterations))
+        self.tight.append(bool(tight))
+
+    def within_rtol(self) -> bool:
+        """The last evaluation's pressure is within ``pressure_rtol`` of the target (tight or not)."""
+        return bool(self.pressures) and abs(self.pressures[-1] - self.target) <= self.pressure_rtol * self.target
 
     def converged(self) -> bool:
-        return bool(self.pressures) and abs(self.pressures[-1] - self.target) <= self.pressure_rtol * self.target
+        """The last evaluation is relaxed to ``f_tol`` and its pressure within ``pressure_rtol``."""
+        return self.within_rtol() and bool(self.tight[-1])
+
+    def is_jammed(self, pressure: float) -> bool:
+        return pressure > JAMMED_FRACTION * self.target
+
+    def final_digits(self) -> bool:
+        """A tight evaluation within a factor :data:`TIGHT_FACTOR` of the target exists: the search is
+        in its last digits, where loosely relaxed pressures are not accurate enough (they creep by
+        several per cent during the tight relaxation), so every further evaluation is tight."""
+        return any(t and self.target / TIGHT_FACTOR < p < self.target * TIGHT_FACTOR
+                   for p, t in zip(self.pressures, self.tight))
 
     def to_arrays(self) -> dict:
         return {
             "compress_phis": np.array(self.phis, dtype=float),
             "compress_pressures": np.array(self.pressures, dtype=float),
             "compress_iterations": np.array(self.iterations, dtype=np.int64),
+            "compress_tight": np.array(self.tight, dtype=bool),
         }
 
 
-def _g(pressure: float, target: float) -> float:
-    return max(pressure, 0.0) ** (2.0 / 3.0) - target ** (2.0 / 3.0)
+def _two_thirds(pressure: float) -> float:
+    return max(pressure, 0.0) ** (2.0 / 3.0)
+
+
+def _effective(state: CompressionState):
+    """``(phis, pressures)`` of the evaluations that count: a loose evaluation followed by a tight
+    one at the same packing fraction is superseded by it."""
+    phis = np.array(state.phis, dtype=float)
+    ps = np.array(state.pressures, dtype=float)
+    tight = np.array(state.tight, dtype=bool)
+    keep = np.ones(phis.size, dtype=bool)
+    for k in range(phis.size):
+        if not tight[k] and np.any(tight[k + 1:] & (phis[k + 1:] == phis[k])):
+            keep[k] = False
+    return phis[keep], ps[keep]
+
+
+def jamming_law(state: CompressionState):
+    """``(phi_J, b)`` of ``phi = phi_J + b P^{2/3}`` from the jammed evaluations, or None without any.
+
+    Two jammed evaluations (the closest to the target in ``log P`` and the next closest whose
+    pressure differs from it by more than 20 %, with the pressure increasing with ``phi``) fix the line; with one, ``b`` is the
+    prior ``(JAMMING_LAW_PRIOR Kn)^{-2/3}``.  ``phi_J`` is never below an unjammed evaluation under
+    the jammed ones.
+
+    Examples
+    --------
+    >>> s = CompressionState(0.01)
+    >>> for phi in (0.85, 0.86):
+    ...     s.record(phi, 400.0 * (phi - 0.84) ** 1.5)
+    >>> [round(v, 6) for v in jamming_law(s)]  # b = 400^(-2/3)
+    [0.84, 0.01842]
+    """
+    phis, ps = _effective(state)
+    jammed = np.flatnonzero(ps > JAMMED_FRACTION * state.target)
+    if jammed.size == 0:
+        return None
+    order = jammed[np.argsort(np.abs(np.log(ps[jammed] / state.target)), kind="stable")]
+    a = order[0]
+    b_slope = (JAMMING_LAW_PRIOR * state.kn) ** (-2.0 / 3.0)
+    for c in order[1:]:
+        dphi = phis[c] - phis[a]
+        dg = _two_thirds(ps[c]) - _two_thirds(ps[a])
+        # Pressures closer than 20 % give a slope dominated by their noise (loose evaluations).
+        if dphi != 0 and abs(math.log(ps[c] / ps[a])) > math.log(1.2) and dphi / dg > 0:
+            b_slope = dphi / dg
+            break
+    phi_j = phis[a] - b_slope * _two_thirds(ps[a])
+    unjammed_below = phis[(ps <= JAMMED_FRACTION * state.target) & (phis < phis[jammed].min())]
+    if unjammed_below.size:
+        phi_j = max(phi_j, float(unjammed_below.max()))
+    return float(phi_j), float(b_slope)
 
 
 def next_packing_fraction(state: CompressionState) -> float:
     """The next packing fraction to try, from the history alone (deterministic).
 
-    Below the target the step is ``bracket_step`` until a bracket exists; then
-    Illinois regula falsi on ``g(phi) = P^{2/3} - P_t^{2/3}`` over the tightest
-    bracket (the end that has been kept twice in a row gets its ``g`` halved),
-    falling back to bisection when the estimate is within 5 % of the bracket
-    width from an end.
+    1. Until a jammed evaluation exists (``P > JAMMED_FRACTION * P_target``): ``phi + bracket_step``,
+       at least ``first``.
+    2. Then the jamming law ``phi = phi_J + b P^{2/3}`` of :func:`jamming_law` (linear in
+       ``P^{2/3}``, so its root is Newton-like) gives the packing fraction of the pressure aimed at:
+       the target, but at most :data:`MAX_PRESSURE_FACTOR` away from the pressure of the
+       evaluation nearest to the target (steps that shrink near jamming, and never far above it).
+    3. The result is kept strictly inside the bracket (largest phi below the target, smallest above;
+       bisection when the law points outside it or at a packing fraction already evaluated).
+    4. When the last evaluation was within ``pressure_rtol`` but loose, the same packing fraction
+       is returned (the protocol then relaxes it tightly).
     """
-    phis = np.array(state.phis)
-    gs = np.array([_g(p, state.target) for p in state.pressures])
-    if phis.size == 0:
+    if not state.phis:
         raise ValueError("CompressionState is empty: record the initial packing first")
-    step = state.bracket_step
-    above = gs > 0
-    if not np.any(above):
-        # Bracketing: fixed step, or the linear extrapolation of g through the last two
-        # jammed points, clipped to [0.1, 1] steps.
-        last = phis[-1]
-        jammed = np.flatnonzero(np.array(state.pressures) > 0)
-        if jammed.size >= 2:
-            a, b = jammed[-2], jammed[-1]
-            if phis[b] > phis[a] and gs[b] > gs[a]:
-                guess = phis[b] - gs[b] * (phis[b] - phis[a]) / (gs[b] - gs[a])
-                return float(min(max(guess, last + 0.1 * step), last + step))
-        return float(last + step)
-    below = ~above
-    if not np.any(below):
-        return float(phis.min() - step)
-    lo_idx = np.flatnonzero(below)[np.argmax(phis[below])]
-    hi_idx = np.flatnonzero(above)[np.argmin(phis[above])]
-    lo, hi = phis[lo_idx], phis[hi_idx]
-    g_lo, g_hi = gs[lo_idx], gs[hi_idx]
-    # Illinois: when the last two evaluations fell on the same side, the other end was
-    # retained twice; halve its g so that the estimate moves towards it.
-    if gs.size >= 3 and gs[-1] > 0 and gs[-2] > 0:
-        g_lo *= 0.5
-    elif gs.size >= 3 and gs[-1] <= 0 and gs[-2] <= 0 and np.any(above[:-2]):
-        g_hi *= 0.5
-    guess = lo - g_lo * (hi - lo) / (g_hi - g_lo)
-    width = hi - lo
-    if not (lo + 0.05 * width <= guess <= hi - 0.05 * width):
+    if state.within_rtol() and not state.tight[-1]:
+        return float(state.phis[-1])
+    phis, ps = _effective(state)
+    target = state.target
+    above = ps > target
+    law = jamming_law(state)
+    hi = float(phis[above].min()) if np.any(above) else None
+    below_ok = ~above & ((phis < hi) if hi is not None else True)
+    lo = float(phis[below_ok].max()) if np.any(below_ok) else None
+    if law is None:
+        if hi is None:  # nothing jammed, nothing above: step up (to ``first`` at least)
+            return float(max((lo if lo is not None else phis[-1]) + state.bracket_step, state.first or 0.0))
+        guess = float("nan")
+    else:
+        phi_j, b_slope = law
+        jammed = np.flatnonzero(ps > JAMMED_FRACTION * target)
+        nearest = jammed[np.argmin(np.abs(np.log(ps[jammed] / target)))]
+        p_near = ps[nearest]
+        aim = min(max(target, p_near / MAX_PRESSURE_FACTOR), p_near * MAX_PRESSURE_FACTOR)
+        guess = phi_j + b_slope * _two_thirds(aim)
+    if lo is None and hi is not None:  # above everywhere so far: decompress, never below the law's phi_J
+        if not math.isfinite(guess) or guess >= hi:
+            guess = hi - state.bracket_step
+        return float(guess)
+    if hi is None:  # below everywhere so far
+        assert lo is not None
+        if not math.isfinite(guess) or guess <= lo:
+            guess = lo + state.bracket_step
+        return float(guess)
+    assert lo is not None and hi is not None
+    if not (math.isfinite(guess) and lo < guess < hi) or guess in phis:
         guess = 0.5 * (lo + hi)
+    if not lo < guess < hi:
+        raise ValueError(f"the pressure bracket [{lo!r}, {hi!r}] of the packing fraction has collapsed "
+                         f"without reaching P={target:g} within pressure_rtol={state.pressure_rtol:g}")
     return float(guess)

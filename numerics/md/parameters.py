@@ -67,6 +67,7 @@ class SimulationParameters:
     pressure_rtol: float = 1e-2
     initial_packing_fraction: float = packing.DEFAULT_INITIAL_PACKING_FRACTION
     bracket_step: float = 0.02
+    first_packing_fraction: float | None = packing.DEFAULT_FIRST_PACKING_FRACTION
     max_iterations: int | None = None
     max_compression_steps: int = 200
     radius_values: tuple = packing.PAPER_RADII
@@ -107,6 +108,8 @@ class SimulationParameters:
         validate.open_interval("pressure_rtol", self.pressure_rtol, 0.0, 1.0)
         validate.open_interval("initial_packing_fraction", self.initial_packing_fraction, 0.0, 0.6)
         validate.open_interval("bracket_step", self.bracket_step, 0.0, 0.5)
+        if self.first_packing_fraction is not None:
+            validate.open_interval("first_packing_fraction", self.first_packing_fraction, 0.0, 1.0)
         if self.max_iterations is not None:
             relax.check_max_iterations(self.max_iterations)
         values = tuple(float(v) for v in np.atleast_1d(self.radius_values))

@@ -37,10 +37,11 @@ import time
 import numpy as np
 
 from ..._files import check_output_target
-from . import growth, lammps_engine, observables, packing, relax
+from . import growth, lammps_engine, neighbors, observables, packing, relax
 from .checkpoint import RunState, default_checkpoint_path, load_checkpoint, save_checkpoint
 from .forces import Disks, max_particle_force
 from .initial import file_sha256, load_initial
+from .observables import mean_contact_force
 from .output import output_arrays, summary, write_npz_atomic
 from .parameters import SimulationParameters
 from .result import RelaxationError
@@ -48,6 +49,11 @@ from .result import RelaxationError
 __all__ = ["SimulationParameters", "eta_seconds", "simulate"]
 
 logger = logging.getLogger(__name__)
+
+#: Loose compression evaluations stop at residual forces of this fraction of the mean contact force.
+LOOSE_FORCE_RATIO = 1e-2
+#: Iterations between two tolerance checks of a loose relaxation.
+LOOSE_CHECK_EVERY = 100
 
 
 class _Clock:
@@ -88,8 +94,13 @@ def eta_seconds(elapsed: float, first_force: float, force: float, f_tol: float) 
     return elapsed * todo / done
 
 
-def _relax(run: RunState, disks, positions, label, clock, save):
-    """Relax with the run's method, resuming ``run.relax_state`` if set; checkpoints via ``save``."""
+def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep_state=False):
+    """Relax with the run's method, resuming ``run.relax_state`` if set; checkpoints via ``save``.
+
+    ``loose(positions, disks)``: the tolerance of a loose relaxation (see :func:`_loose_tolerance`),
+    else ``f_tol``.  ``keep_state``: leave the relaxer's final state in ``run.relax_state`` (a tight
+    relaxation continues it).
+    """
     p = run.params
     t0 = time.monotonic()
     first: list[float] = []
@@ -120,17 +131,50 @@ def _relax(run: RunState, disks, positions, label, clock, save):
         run.relax_state = None
     else:
         options = relax.method_options(p.relax, dt=p.dt, drag=p.drag, skin=p.skin)
-        result = relax.run(p.relax, positions, disks, p.f_tol, p.max_iterations, state=run.relax_state,
-                           callback=callback, **options)
-        run.relax_state = result.state
+        limit = relax.default_max_iterations(p.relax) if p.max_iterations is None else p.max_iterations
+        while True:
+            # A loose relaxation runs in chunks that end at multiples of LOOSE_CHECK_EVERY iterations;
+            # its tolerance is recomputed from the state at every chunk's start (deterministic on resume).
+            f_tol = p.f_tol
+            chunk_limit = limit
+            if loose is not None:
+                f_tol = loose(positions if run.relax_state is None else run.relax_state.positions, disks)
+                done = 0 if run.relax_state is None else run.relax_state.iteration
+                chunk_limit = min(limit, (done // LOOSE_CHECK_EVERY + 1) * LOOSE_CHECK_EVERY)
+            result = relax.run(p.relax, positions, disks, f_tol, chunk_limit, state=run.relax_state,
+                               callback=callback, **options)
+            run.relax_state = result.state
+            if loose is None or result.iterations >= limit:
+                break
+            if result.converged and result.max_force < loose(result.positions, disks):
+                break
     if not result.converged:
         save()
         raise RelaxationError(
             f"{label}: relaxation ({p.relax}) did not converge in {result.iterations} iterations "
             f"(max|F| = {result.max_force:.3e} >= f_tol = {p.f_tol:.1e}); the checkpoint is kept: resume "
             "with a larger max_iterations", result)
-    run.relax_state = None
+    if not keep_state:
+        run.relax_state = None
     return result
+
+
+def _loose_tolerance(params: SimulationParameters, radii):
+    """``max|F|`` tolerance of a loose compression evaluation: ``(positions, disks) -> float``.
+
+    ``max(f_tol, LOOSE_FORCE_RATIO * max(<|F_contact|>, P_target <d>))``: residual forces of a
+    per cent of the mean contact force (or of the contact force scale ``P_target <d>`` at the target,
+    ``<d>`` the mean diameter, when the packing is unjammed) leave the pressure within about a per
+    cent of its relaxed value, enough to steer the root search.
+    """
+    assert params.pressure is not None
+    scale = params.pressure * 2.0 * float(np.mean(radii))
+
+    def tolerance(positions, disks):
+        nlist = neighbors.build(positions, disks.radii, skin=0.0)
+        return max(params.f_tol, LOOSE_FORCE_RATIO * max(mean_contact_force(positions, disks, nlist), scale))
+
+    return tolerance
 
 
 def simulate(params: SimulationParameters, out, *, resume: bool = False, initial=None, checkpoint=None,
@@ -226,7 +270,8 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
             rng = np.random.default_rng(p.seed)
             run.positions, run.container_radius = packing.place_random(run.radii, p.initial_packing_fraction, rng,
                                                                        field="initial_packing_fraction")
-            run.compression = packing.CompressionState(p.pressure, p.pressure_rtol, p.bracket_step)
+            run.compression = packing.CompressionState(p.pressure, p.pressure_rtol, p.bracket_step, kn=p.Kn,
+                                                       first=p.first_packing_fraction)
             run.current_phi = float(np.sum(run.radii**2) / run.container_radius**2)
             run.phase = "compress"
         timed("place", t0)
@@ -238,8 +283,24 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
         disks = _disks(run)
         res = _relax(run, disks, run.positions, "initial packing", clock, save)
         run.positions = res.positions
-        run.iterations_before = res.iterations
-        _finish_before(run, disks, res)
+        pressure, _pw = observables.pressures(res.positions, disks, res.state.nlist)
+        if p.pressure is not None and abs(pressure - p.pressure) > p.pressure_rtol * p.pressure:
+            # Another pressure: compress (or decompress) the relaxed packing to the target from here.
+            logger.info("initial packing: P %.5g is not within pressure_rtol %g of the target %g: compressing "
+                        "it to the target (a warm start from the jammed packing)", pressure, p.pressure_rtol,
+                        p.pressure)
+            start_comp = packing.CompressionState(p.pressure, p.pressure_rtol, p.bracket_step, kn=p.Kn)
+            start_comp.record(disks.packing_fraction(), pressure, res.iterations, True)
+            run.compression = start_comp
+            run.iterations_compress += res.iterations
+            run.current_phi = packing.next_packing_fraction(start_comp)
+            run.phase = "compress"
+        else:
+            if p.pressure is not None:
+                logger.info("initial packing: P %.5g is within pressure_rtol %g of the target %g: growing it as is",
+                            pressure, p.pressure_rtol, p.pressure)
+            run.iterations_before = res.iterations
+            _finish_before(run, disks, res)
         timed("compress", t0)
         save()
 
@@ -247,29 +308,52 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
         t0 = time.monotonic()
         comp = run.compression
         assert comp is not None  # set at placement, restored from the checkpoint
+        loose = _loose_tolerance(p, run.radii) if p.engine == "numpy" else None
         while True:
             disks = _disks(run)
-            if run.relax_state is None:  # a new evaluation: rescale the last relaxed packing
+            # A loose evaluation within pressure_rtol is followed by a tight relaxation at the same
+            # packing fraction, continuing its relaxer state.
+            refine = bool(comp.phis) and not comp.tight[-1] and comp.within_rtol() and \
+                comp.phis[-1] == run.current_phi
+            if run.relax_state is None:  # a new evaluation: rescale the last jammed (or last) relaxed packing
                 start, disks = packing.rescale(run.positions, disks, run.current_phi)
             else:
                 disks = disks.with_container_radius(packing.container_radius_for(run.radii, run.current_phi))
                 start = None
-            res = _relax(run, disks, start, f"compress phi={run.current_phi:.5f}", clock, save)
-            run.iterations_compress += res.iterations
-            run.positions, run.container_radius = res.positions, disks.container_radius
+            tight = loose is None or refine or comp.final_digits()
+            res = _relax(run, disks, start, f"compress phi={run.current_phi:.6f}", clock, save,
+                         loose=None if tight else loose, keep_state=not tight)
+            new_iterations = res.iterations - (comp.iterations[-1] if refine else 0)
+            run.iterations_compress += new_iterations
             pressure, _pw = observables.pressures(res.positions, disks, res.state.nlist)
-            comp.record(run.current_phi, pressure, res.iterations)
-            logger.info("compress: phi %.5f -> P %.5g (target %g), %d iterations",
-                        run.current_phi, pressure, comp.target, res.iterations)
+            comp.record(run.current_phi, pressure, new_iterations, tight)
+            if comp.is_jammed(pressure) or not any(comp.is_jammed(q) for q in comp.pressures):
+                run.positions, run.container_radius = res.positions, disks.container_radius
+            law = packing.jamming_law(comp)
+            logger.info("compress: phi %.6f -> P %.5g (target %g; %s, max|F| %.2e), %d iterations, "
+                        "%.0f s in this phase%s", run.current_phi, pressure, comp.target,
+                        "tight" if tight else "loose", res.max_force, new_iterations,
+                        time.monotonic() - t0 + run.wall_times["compress"],
+                        "" if law is None else f"; jamming law phi_J {law[0]:.6f}, phi(target) "
+                        f"{law[0] + law[1] * comp.target ** (2 / 3):.6f}")
             if comp.converged():
+                run.relax_state = None
                 run.iterations_before = res.iterations
                 _finish_before(run, disks, res)
                 break
             if len(comp.phis) >= p.max_compression_steps:
+                run.relax_state = None
                 save()
                 raise RelaxationError(f"compression did not reach P={comp.target:g} within rtol "
                                       f"{p.pressure_rtol:g} in {len(comp.phis)} steps (last P={pressure:.5g})")
-            run.current_phi = packing.next_packing_fraction(comp)
+            try:
+                run.current_phi = packing.next_packing_fraction(comp)
+            except ValueError as exc:  # the bracket collapsed
+                run.relax_state = None
+                save()
+                raise RelaxationError(f"compression: {exc}") from None
+            if not (comp.within_rtol() and not tight):
+                run.relax_state = None  # the next evaluation starts afresh from run.positions
             if not 0 < run.current_phi < 1:
                 raise RelaxationError(f"compression asked for packing fraction {run.current_phi:.4g} outside (0, 1)")
             save()

@@ -28,7 +28,7 @@ from . import damped, fire, newton
 from .result import DEFAULT_F_TOL, RelaxationError, RelaxResult, check_f_tol, check_max_iterations
 
 __all__ = ["DEFAULT_F_TOL", "METHODS", "RelaxResult", "RelaxationError", "check_f_tol", "check_max_iterations",
-           "method_options", "run", "state_from_arrays"]
+           "default_max_iterations", "method_options", "run", "state_from_arrays"]
 
 #: method name -> relaxer module
 _MODULES = {"damped": damped, "fire": fire, "newton": newton}
@@ -82,8 +82,19 @@ def run(method: str, positions, disks, f_tol: float = DEFAULT_F_TOL, max_iterati
     """
     module = _module(method)
     if max_iterations is None:
-        max_iterations = module.DEFAULT_MAX_ITERATIONS
+        max_iterations = default_max_iterations(method)
     return module.run(positions, disks, f_tol, max_iterations, state=state, callback=callback, **options)
+
+
+def default_max_iterations(method: str) -> int:
+    """The iteration limit of ``method`` when none is given.
+
+    Examples
+    --------
+    >>> default_max_iterations("newton")
+    20000
+    """
+    return int(_module(method).DEFAULT_MAX_ITERATIONS)
 
 
 def state_from_arrays(arrays):
