@@ -293,9 +293,9 @@ def jamming_law(state: CompressionState):
     """``(phi_J, b)`` of ``phi = phi_J + b P^{2/3}`` from the jammed evaluations, or None without any.
 
     Two jammed evaluations (the closest to the target in ``log P`` and the next closest whose
-    pressure differs from it by more than 20 %, with the pressure increasing with ``phi``) fix the line; with one, ``b`` is the
-    prior ``(JAMMING_LAW_PRIOR Kn)^{-2/3}``.  ``phi_J`` is never below an unjammed evaluation under
-    the jammed ones.
+    pressure differs from it by more than 20 %, with the pressure increasing with ``phi``) fix the
+    line; with one, ``b`` is the prior ``(JAMMING_LAW_PRIOR Kn)^{-2/3}``.  ``phi_J`` is never below
+    an unjammed evaluation under the jammed ones.
 
     Examples
     --------
