@@ -1,10 +1,10 @@
 """Benchmark of the whole ``oddgrowth simulate`` protocol (issue 11): wall time per phase.
 
 Run: ``python benchmarks/bench_md_protocol.py [--sizes 2000 4000 15000] [--pressures 2 0.02 0.005]
-[--jobs 2] [--timeout 3600]``.  Every (N, P) is one ``oddgrowth simulate --N N --pressure P
---R-ratio 6 --seed 1`` with default settings, run as a subprocess (at most ``--jobs`` at a time, each
-single-threaded), stopped after ``--timeout`` seconds.  Reports the phases' wall times from the
-output NPZ (``wall_time_place``, ``..._compress``, ``..._grow``, ``..._relax``), the compression
+[--jobs 2] [--timeout 3600] [--relax fire]``.  Every (N, P) is one ``oddgrowth simulate --N N --pressure P
+--R-ratio 6 --seed 1`` with default settings (or the given ``--relax``), run as a subprocess (at most
+``--jobs`` at a time, each single-threaded), stopped after ``--timeout`` seconds.  Reports the phases'
+wall times from the output NPZ (``wall_time_place``, ``..._compress``, ``..._grow``, ``..._relax``), the compression
 evaluations and iterations, and the pressure reached; a run that did not finish is reported with
 the last progress line.  Writes the ``bench_md_protocol`` section of BENCHMARKS.md (rows of
 earlier runs of this script with other sizes are kept: the section is rebuilt from
@@ -30,13 +30,15 @@ from _report import machine_line, write_section
 RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "bench_md_protocol.json")
 
 
-def one_run(n: int, pressure: float, workdir: str, timeout: float) -> dict:
-    out = os.path.join(workdir, f"run_N{n}_P{pressure:g}.npz")
+def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | None = None) -> dict:
+    out = os.path.join(workdir, f"run_N{n}_P{pressure:g}_{relax or 'default'}.npz")
     argv = [sys.executable, "-m", "oddgrowth", "simulate", "--N", str(n), "--pressure", repr(pressure),
             "--R-ratio", "6", "--seed", "1", "--out", out, "--progress-interval", "60"]
+    if relax is not None:
+        argv += ["--relax", relax]
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
     t0 = time.perf_counter()
-    row: dict = {"N": n, "P": pressure, "command": " ".join(["oddgrowth", *argv[3:]])}
+    row: dict = {"N": n, "P": pressure, "relax": relax or "default", "command": " ".join(["oddgrowth", *argv[3:]])}
     try:
         proc = subprocess.run(argv, capture_output=True, text=True, timeout=timeout, cwd=workdir, env=env)
         row["exit"] = proc.returncode
@@ -52,26 +54,34 @@ def one_run(n: int, pressure: float, workdir: str, timeout: float) -> dict:
             for key in ("wall_time_place", "wall_time_compress", "wall_time_grow", "wall_time_relax",
                         "wall_time_total", "pressure_before", "pressure_after", "max_force_after",
                         "compression_evaluations", "iterations_compress", "iterations_after",
-                        "packing_fraction_before"):
+                        "packing_fraction_before", "relax_method"):
                 row[key] = f[key].item()
+            tight = f["compress_tight"]
+            row["evaluations_tight"] = int(np.sum(tight))
+            row["evaluations_loose"] = int(tight.size - np.sum(tight))
     return row
 
 
 def table(rows: list[dict]) -> str:
-    lines = ["| N | P | place [s] | compress [s] | grow [s] | relax [s] | total [s] | compression evaluations "
-             "| iterations compress / relax | P before | max\\|F\\| after | phi before |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in sorted(rows, key=lambda r: (r["N"], -r["P"])):
+    lines = ["| N | P | relax | place [s] | compress [s] | grow [s] | relax [s] | total [s] | compression evaluations "
+             "(loose + tight) | iterations compress / relax | P before | max\\|F\\| after | phi before |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in sorted(rows, key=lambda r: (r["N"], -r["P"], r.get("relax", "default"))):
+        # rows without "relax" were measured before the jamming-law compression (default newton)
+        method = r.get("relax_method") or r.get("relax", "newton, old compression")
         if r.get("exit") == 0:
-            lines.append(f"| {r['N']} | {r['P']:g} | {r['wall_time_place']:.1f} | {r['wall_time_compress']:.1f} | "
+            evaluations = (f"{r['compression_evaluations']} ({r['evaluations_loose']} + {r['evaluations_tight']})"
+                           if "evaluations_tight" in r else f"{r['compression_evaluations']}")
+            lines.append(f"| {r['N']} | {r['P']:g} | {method} | {r['wall_time_place']:.1f} | "
+                         f"{r['wall_time_compress']:.1f} | "
                          f"{r['wall_time_grow']:.2f} | {r['wall_time_relax']:.1f} | {r['wall_time_total']:.1f} | "
-                         f"{r['compression_evaluations']} | {r['iterations_compress']} / {r['iterations_after']} | "
+                         f"{evaluations} | {r['iterations_compress']} / {r['iterations_after']} | "
                          f"{r['pressure_before']:.4g} | {r['max_force_after']:.2e} | "
                          f"{r['packing_fraction_before']:.5f} |")
         else:
             status = "stopped at the time limit" if r.get("exit") is None else f"exit {r.get('exit')}"
             last = r["last_line"].replace("|", "\\|")[:160]
-            lines.append(f"| {r['N']} | {r['P']:g} | {status} after {r['elapsed']:.0f} s: `{last}` "
+            lines.append(f"| {r['N']} | {r['P']:g} | {method} | {status} after {r['elapsed']:.0f} s: `{last}` "
                          "| | | | | | | | | |")
     return "\n".join(lines)
 
@@ -82,6 +92,9 @@ def main(argv=None) -> None:
     parser.add_argument("--pressures", type=float, nargs="+", default=[2.0, 0.02, 0.005])
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--timeout", type=float, default=3600.0)
+    parser.add_argument("--relax", default=None, help="pass --relax to simulate (default: its default method)")
+    parser.add_argument("--keep-only-current", action="store_true",
+                        help="drop earlier rows measured with an older compression (rows without 'relax')")
     args = parser.parse_args(argv)
     previous = []
     if os.path.exists(RESULTS):
@@ -89,11 +102,13 @@ def main(argv=None) -> None:
             previous = json.load(fh)
     cases = [(n, p) for n in args.sizes for p in args.pressures]
     with tempfile.TemporaryDirectory() as workdir, ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        rows = list(pool.map(lambda case: one_run(*case, workdir, args.timeout), cases))
+        rows = list(pool.map(lambda case: one_run(*case, workdir, args.timeout, args.relax), cases))
     for row in rows:
         print(json.dumps(row), file=sys.stderr, flush=True)
-    merged = {(r["N"], r["P"]): r for r in previous}
-    merged.update({(r["N"], r["P"]): r for r in rows})
+    if args.keep_only_current:
+        previous = [r for r in previous if "relax" in r]
+    merged = {(r["N"], r["P"], r.get("relax", "default")): r for r in previous}
+    merged.update({(r["N"], r["P"], r["relax"]): r for r in rows})
     with open(RESULTS, "w") as fh:
         json.dump(list(merged.values()), fh, indent=1)
     body = "\n".join([

@@ -151,3 +151,25 @@ def test_out_must_be_an_npz(tmp_path, capsys):
         err = _one_line_error(capsys, ["--N", "10", "--pressure", "1", "--out", str(tmp_path / name)])
         assert "the file type must be one of .npz" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_initial_at_another_pressure_is_compressed(tmp_path, capsys):
+    first = tmp_path / "p05.npz"
+    assert main(["simulate", "--N", "60", "--pressure", "0.5", "--seed", "2", "--relax", "fire", "--out", str(first),
+                 "--quiet"]) == 0
+    capsys.readouterr()
+    out = tmp_path / "p02.npz"
+    code = main(["simulate", "--initial", str(first), "--pressure", "0.2", "--relax", "fire", "--out", str(out),
+                 "--json", "--progress-interval", "0"])
+    captured = capsys.readouterr()
+    assert code == 0
+    summary = json.loads(captured.out)
+    assert summary["initial_compressed"] is True and abs(summary["pressure_before"] - 0.2) <= 1e-2 * 0.2
+    assert "compressing it to the target" in captured.err
+
+
+def test_first_packing_fraction_is_checked(tmp_path, capsys):
+    code = main(["simulate", "--N", "10", "--pressure", "1", "--first-packing-fraction", "1.5",
+                 "--out", str(tmp_path / "x.npz")])
+    err = capsys.readouterr().err
+    assert code == 2 and "--first-packing-fraction=1.5 is outside (0, 1)" in err

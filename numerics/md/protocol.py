@@ -104,6 +104,7 @@ def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep
     p = run.params
     t0 = time.monotonic()
     first: list[float] = []
+    goal = [p.f_tol]  # the tolerance of the current chunk (a loose relaxation's changes)
 
     def callback(state):
         run.relax_state = state
@@ -118,9 +119,9 @@ def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep
             if not first:
                 first.append(fmax)
             rate = state.iteration / max(now - t0, 1e-9)
-            eta = eta_seconds(now - t0, first[0], fmax, p.f_tol)
-            logger.info("%s: iteration %d, max|F| %.3e (target %.1e), P %.4g, %.0f it/s, %s",
-                        label, state.iteration, fmax, p.f_tol, p_now, rate,
+            eta = eta_seconds(now - t0, first[0], fmax, goal[0])
+            logger.info("%s: iteration %d, max|F| %.3e (target %.1e%s), P %.4g, %.0f it/s, %s",
+                        label, state.iteration, fmax, goal[0], "" if loose is None else ", loose", p_now, rate,
                         "ETA unknown" if eta is None else f"ETA {eta:.0f} s")
 
     if p.engine == "lammps":  # one LAMMPS run per relaxation: no resumable state mid-way
@@ -138,7 +139,7 @@ def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep
             f_tol = p.f_tol
             chunk_limit = limit
             if loose is not None:
-                f_tol = loose(positions if run.relax_state is None else run.relax_state.positions, disks)
+                f_tol = goal[0] = loose(positions if run.relax_state is None else run.relax_state.positions, disks)
                 done = 0 if run.relax_state is None else run.relax_state.iteration
                 chunk_limit = min(limit, (done // LOOSE_CHECK_EVERY + 1) * LOOSE_CHECK_EVERY)
             result = relax.run(p.relax, positions, disks, f_tol, chunk_limit, state=run.relax_state,
