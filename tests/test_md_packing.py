@@ -77,3 +77,61 @@ def test_compression_hits_target_pressure():
     assert abs(p - target) <= 1e-2 * target
     # Virial and wall pressure agree to O(boundary/bulk) for a small packing (~10 %).
     assert p_wall == pytest.approx(p, rel=0.2)
+
+
+def _law(phi, phi_j=0.836, k=400.0):
+    return k * max(phi - phi_j, 0.0) ** 1.5
+
+
+def test_jamming_law_recovers_a_hertz_curve():
+    state = packing.CompressionState(0.005)
+    state.record(0.80, 0.0)
+    state.record(0.85, _law(0.85))
+    phi_j, b = packing.jamming_law(state)  # one jammed point: the prior K = 0.2 Kn = 400 is exact here
+    assert phi_j == pytest.approx(0.836, abs=1e-12) and b == pytest.approx(400.0 ** (-2 / 3), rel=1e-12)
+    state.record(0.84, _law(0.84, k=400.0))
+    state2 = packing.CompressionState(0.005, kn=20000.0)  # a wrong prior is replaced by the two-point fit
+    for phi, p in zip(state.phis, state.pressures):
+        state2.record(phi, p)
+    phi_j2, b2 = packing.jamming_law(state2)
+    assert phi_j2 == pytest.approx(0.836, abs=1e-12) and b2 == pytest.approx(400.0 ** (-2 / 3), rel=1e-9)
+
+
+def test_steps_change_the_pressure_by_at_most_the_factor_and_stay_in_the_bracket():
+    # From one jammed point at P ~ 1 towards P = 0.005 on the exact law: each step aims at most a
+    # factor MAX_PRESSURE_FACTOR down, so no evaluation unjams the packing.
+    state = packing.CompressionState(0.005, first=0.85)
+    state.record(0.35, 0.0)
+    phi = packing.next_packing_fraction(state)
+    assert phi == 0.85  # the quench to `first`
+    pressures = []
+    for _ in range(30):
+        p = _law(phi)
+        pressures.append(p)
+        state.record(phi, p)
+        if state.converged():
+            break
+        phi = packing.next_packing_fraction(state)
+    assert state.converged() and len(state.phis) <= 8
+    ratios = np.array(pressures[:-1]) / np.array(pressures[1:])
+    assert np.all(pressures) and np.all(ratios <= packing.MAX_PRESSURE_FACTOR * (1 + 1e-9))
+
+
+def test_loose_evaluation_within_rtol_is_repeated_tightly_and_then_superseded():
+    state = packing.CompressionState(0.005)
+    state.record(0.83, 0.0)
+    state.record(0.8400, 0.00502, tight=False)
+    assert state.within_rtol() and not state.converged()
+    assert packing.next_packing_fraction(state) == 0.8400  # the same packing fraction, relaxed tightly
+    state.record(0.8400, 0.0046, tight=True)  # crept below the target
+    assert not state.converged() and state.final_digits()
+    nxt = packing.next_packing_fraction(state)
+    assert 0.8400 < nxt  # the loose record (above the target) no longer closes the bracket
+    state.record(0.8401, 0.0048, tight=True)
+    state.record(0.8399, 0.0044, tight=True)
+    # Pressures that jump over the target band forever: the bracket collapses to float resolution and
+    # the search stops with an error instead of looping.
+    with pytest.raises(ValueError, match="collapsed"):
+        state.record(0.83995, 0.0051, tight=True)
+        for _ in range(200):
+            state.record(packing.next_packing_fraction(state), 0.0051, tight=True)
