@@ -126,7 +126,7 @@ def test_loose_evaluation_within_rtol_is_repeated_tightly_and_then_superseded():
     state.record(0.8400, 0.0046, tight=True)  # crept below the target
     assert not state.converged() and state.final_digits()
     nxt = packing.next_packing_fraction(state)
-    assert 0.8400 < nxt  # the loose record (above the target) no longer closes the bracket
+    assert nxt > 0.8400  # the loose record (above the target) no longer closes the bracket
     state.record(0.8401, 0.0048, tight=True)
     state.record(0.8399, 0.0044, tight=True)
     # Pressures that jump over the target band forever: the bracket collapses to float resolution and
