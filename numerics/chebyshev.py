@@ -39,11 +39,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.polynomial import chebyshev as C
 
 from ..theory.growth import sphere_c
 
-__all__ = ["MAX_OMEGA_R_OUT", "N_MAX", "N_MIN", "SpectralResolutionError", "SpectralSolution", "solve_spectral"]
+__all__ = ["MAX_OMEGA_R_OUT", "N_MAX", "N_MIN", "TRUNCATION_SHARE", "SpectralResolutionError", "SpectralSolution",
+           "solve_spectral"]
 
 #: smallest and largest number of Chebyshev intervals; the solution at ``kappa r_out^2 = X`` oscillates like
 #: ``J1(omega r_out u)``, ``omega r_out ~ sqrt(X)``, i.e. about ``omega r_out/pi`` times on ``[0, 1]``
@@ -56,6 +56,11 @@ N_MAX = 1024
 #: large imaginary part the mode is a boundary layer that the Lobatto points resolve (errors 1e-9 at
 #: ``kappa r_out^2 = 1e7``, ``theta = 1.2``, ``Re(omega) r_out = 2000``), but that is not validated against an oracle.
 MAX_OMEGA_R_OUT = 1100.0
+
+
+#: Share of the tolerance spent on dropping trailing coefficients after convergence (added to the estimate): the
+#: evaluation on a large grid costs one Clenshaw step per kept coefficient.
+TRUNCATION_SHARE = 0.5
 
 
 class SpectralResolutionError(ArithmeticError):
@@ -140,8 +145,9 @@ class SpectralSolution:
 
     Attributes
     ----------
-    coeffs : ndarray, shape (N + 1, 2)
-        Columns ``w_r``, ``w_theta``: ``(d_r, d_theta) = r w`` (see :meth:`evaluate`).
+    coeffs : ndarray, shape (M + 1, 2)
+        Columns ``w_r``, ``w_theta``: ``(d_r, d_theta) = r w`` (see :meth:`evaluate`); ``M <= N``: the trailing
+        coefficients whose sum stays within :data:`TRUNCATION_SHARE` of the tolerance are dropped.
     n : int
         Number of Chebyshev intervals used.
     error_estimate : float
@@ -158,14 +164,41 @@ class SpectralSolution:
     wall: str = "clamped"
 
     def evaluate(self, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(d_r, d_theta)`` at radii ``r`` (Clenshaw summation; one pass for both components)."""
+        """``(d_r, d_theta)`` at radii ``r`` (Clenshaw summation, in place: three passes per kept coefficient)."""
         r = np.asarray(r, dtype=float)
-        u = r / self.r_out
-        w = C.chebval(2.0 * u * u - 1.0, self.coeffs)  # shape (2,) + r.shape
-        at_wall = u == 1.0  # the boundary conditions hold exactly, not to rounding of the summation
-        d_r = np.where(at_wall, 0.0, r * w[0])
-        d_t = np.where(at_wall, 0.0, r * w[1]) if self.wall == "clamped" else r * w[1]
-        return d_r, d_t
+        flat = r.reshape(-1)
+        u = flat / self.r_out
+        x = np.multiply(u, u)
+        x *= 2.0
+        x -= 1.0
+        at_wall = np.flatnonzero(u == 1.0)  # the boundary conditions hold exactly, not to rounding of the summation
+        d_r, d_t = _clenshaw(x, self.coeffs[:, 0]), _clenshaw(x, self.coeffs[:, 1])
+        d_r *= flat
+        d_t *= flat
+        d_r[at_wall] = 0.0
+        if self.wall == "clamped":
+            d_t[at_wall] = 0.0
+        return d_r.reshape(r.shape), d_t.reshape(r.shape)
+
+
+def _clenshaw(x: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """``sum_k c_k T_k(x)`` by Clenshaw's recurrence ``b_k = c_k + 2 x b_{k+1} - b_{k+2}``, in place (a fresh
+    result; the same recurrence as :func:`numpy.polynomial.chebyshev.chebval`, without its temporaries)."""
+    if c.size == 1:
+        return np.full_like(x, c[0])
+    x2 = np.multiply(x, 2.0)
+    b1 = np.full_like(x, c[-1])  # b_{k+1}
+    b2 = np.zeros_like(x)  # b_{k+2}
+    scratch = np.empty_like(x)
+    for ck in c[-2:0:-1]:
+        np.multiply(x2, b1, out=scratch)
+        scratch -= b2
+        scratch += ck
+        b1, b2, scratch = scratch, b1, b2
+    np.multiply(x, b1, out=scratch)  # c_0 + x b_1 - b_2
+    scratch -= b2
+    scratch += c[0]
+    return scratch
 
 
 def solve_spectral(kappa: float, theta: float, nu: float, R: float, r_out: float, *, wall: str = "clamped",
@@ -220,6 +253,22 @@ def solve_spectral(kappa: float, theta: float, nu: float, R: float, r_out: float
         scale = max(np.max(np.abs(coeffs)), np.finfo(float).tiny)
         tail = float(np.max(np.abs(coeffs[-3:]))) / scale
         if tail <= tol or n >= N_MAX:
-            estimate = 2.0 * tail + n * n * EPS * condition
+            coeffs, dropped = _truncate(coeffs, TRUNCATION_SHARE * tol * scale)
+            estimate = 2.0 * tail + dropped / scale + n * n * EPS * condition
             return SpectralSolution(coeffs, n, estimate, tail <= tol, r_out, wall)
         n *= 2
+
+
+def _truncate(coeffs: np.ndarray, budget: float) -> tuple[np.ndarray, float]:
+    """Drop the trailing coefficients whose absolute sum (both columns' larger) stays within ``budget``.
+
+    ``|T_k| <= 1`` on the interval, so the evaluation changes by at most the dropped sum: the cost of
+    :meth:`SpectralSolution.evaluate` then follows the tolerance (a loose one needs a few terms, not ``N + 1``).
+    Returns the kept coefficients and the dropped sum.
+    """
+    size = np.max(np.abs(coeffs), axis=1)
+    tails = np.cumsum(size[::-1])[::-1]  # tails[k] = sum_{j >= k} size[j]
+    within = np.flatnonzero(tails <= budget)
+    keep = max(int(within[0]) if within.size else coeffs.shape[0], 1)
+    dropped = float(tails[keep]) if keep < coeffs.shape[0] else 0.0
+    return coeffs[:keep], dropped

@@ -58,13 +58,23 @@ def evaluate_exact_unchecked(r: np.ndarray, kappa: float, theta: float, nu: floa
     spectral = solve_spectral(kappa, theta, nu, R, r_out, wall=wall, source="remainder",
                               tol=min(max(tol / relative_size, 1e-14), 1e-2), condition=leading.condition)
     rem_r, rem_t = spectral.evaluate(r)
-    d_r, d_t = leading.d_r + rem_r, leading.d_theta + rem_t
-    norm_total = max(float(np.max(np.abs(d_r), initial=0.0)), float(np.max(np.abs(d_t), initial=0.0)))
-    norm_rem = max(float(np.max(np.abs(rem_r), initial=0.0)), float(np.max(np.abs(rem_t), initial=0.0)))
+    norm_rem = max(_max_abs(rem_r), _max_abs(rem_t))
+    d_r, d_t = leading.d_r, leading.d_theta  # fresh arrays of the closed form: the remainder added in place
+    d_r += rem_r
+    d_t += rem_t
+    d_r += 0.0  # -0.0 -> 0.0
+    d_t += 0.0
+    norm_total = max(_max_abs(d_r), _max_abs(d_t))
     ratio = norm_rem / norm_total if norm_total > 0 else 1.0
     bound = spectral.error_estimate * ratio + 10.0 * leading.condition * EPS
     if not math.isfinite(bound):
         bound = math.inf
-    return Solution(leading.r, np.asarray(d_r, dtype=float) + 0.0, np.asarray(d_t, dtype=float) + 0.0,
-                    leading.regime, leading.condition, leading.omega_sq, wall, "exact",
+    return Solution(leading.r, d_r, d_t, leading.regime, leading.condition, leading.omega_sq, wall, "exact",
                     f"closed form + spectral remainder (N={spectral.n})", bound)
+
+
+def _max_abs(values: np.ndarray) -> float:
+    """``max |values|`` (0 for an empty array) without an ``abs`` temporary."""
+    if values.size == 0:
+        return 0.0
+    return max(float(values.max()), -float(values.min()))
