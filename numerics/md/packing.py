@@ -277,8 +277,14 @@ def _two_thirds(pressure: float) -> float:
 
 
 def _effective(state: CompressionState):
-    """``(phis, pressures)`` of the evaluations that count: a loose evaluation followed by a tight
-    one at the same packing fraction is superseded by it."""
+    """``(phis, pressures)`` of the evaluations that count.
+
+    A loose evaluation followed by a tight one at the same packing fraction is superseded by it.
+    In the final digits (:meth:`CompressionState.final_digits`) only tight evaluations count, and
+    loose ones that found the packing unjammed: a loose pressure is biased high (measured at
+    N = 2000, P = 0.005: 0.00499 loose, 0.00337 after the tight relaxation), so a loose evaluation
+    above the target bounds nothing, while one below stays below.
+    """
     phis = np.array(state.phis, dtype=float)
     ps = np.array(state.pressures, dtype=float)
     tight = np.array(state.tight, dtype=bool)
@@ -286,6 +292,8 @@ def _effective(state: CompressionState):
     for k in range(phis.size):
         if not tight[k] and np.any(tight[k + 1:] & (phis[k + 1:] == phis[k])):
             keep[k] = False
+    if state.final_digits():
+        keep &= tight | (ps <= JAMMED_FRACTION * state.target)
     return phis[keep], ps[keep]
 
 
@@ -369,7 +377,10 @@ def next_packing_fraction(state: CompressionState) -> float:
     if hi is None:  # below everywhere so far
         assert lo is not None
         if not math.isfinite(guess) or guess <= lo:
-            guess = lo + state.bracket_step
+            # the law contradicts the history: step up from lo by the prior law
+            p_lo = float(ps[below_ok][np.argmax(phis[below_ok])])
+            step = (JAMMING_LAW_PRIOR * state.kn) ** (-2.0 / 3.0) * (_two_thirds(target) - _two_thirds(p_lo))
+            guess = lo + min(max(step, 1e-6), state.bracket_step)
         return float(guess)
     assert lo is not None and hi is not None
     if not (math.isfinite(guess) and lo < guess < hi) or guess in phis:
