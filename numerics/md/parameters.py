@@ -34,6 +34,8 @@ class SimulationParameters:
     ``R`` (sphere radius of the growth field) wins over ``R_ratio`` (``R / r_out``
     with ``r_out`` the container radius at growth; paper 450/75 = 6).
     ``max_iterations`` is per relaxation (None: the method's default).
+    ``first_packing_fraction``: the compression's first evaluation quenches the placement straight
+    to it (None: steps of ``bracket_step`` from the placement; see :mod:`.packing`).
     ``engine`` runs the relaxations in numpy (default) or in LAMMPS on ``mpi_ranks``
     MPI ranks (:mod:`.lammps_engine`; it needs ``relax="damped"`` and
     ``wall_convention="lammps"``, the set-up it computes).

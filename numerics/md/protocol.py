@@ -4,8 +4,14 @@ Phases (each a function of its own module):
 
 1. ``place``    -- :func:`.packing.place_random` (seeded, ``default_rng(seed)``);
 2. ``compress`` -- affine compression with root finding on the packing fraction
-   (:mod:`.packing`), every evaluation relaxed to ``f_tol``, until the
-   contact-virial pressure is within ``pressure_rtol`` of the target;
+   (:mod:`.packing`: a quench to ``first_packing_fraction``, then steps along the jamming law
+   ``phi = phi_J + b P^{2/3}`` fitted to the jammed evaluations), until the contact-virial
+   pressure is within ``pressure_rtol`` of the target at force balance (``f_tol``).  Evaluations
+   far from the target are relaxed only loosely (numpy engine): to
+   ``max|F| < LOOSE_FORCE_RATIO * max(<|F_contact|>, P_target <d>)``, enough to steer the search;
+   one within ``pressure_rtol`` is then relaxed to ``f_tol`` (continuing its state), and once a
+   tight evaluation is within a factor 1.5 of the target every further one is tight (loose
+   pressures creep down by tens of per cent in the tight relaxation near jamming);
 3. ``grow``     -- :func:`.growth.grow` with ``R = R_ratio * r_out`` (``r_out``
    the container radius after compression) unless ``R`` is given;
 4. ``relax``    -- relaxation of the grown packing to ``f_tol``;
@@ -15,8 +21,11 @@ With ``params.engine == "lammps"`` every relaxation runs in LAMMPS
 (:mod:`.lammps_engine`); everything else, including the convergence check, is
 the same.  With ``initial=`` (see :mod:`.initial`) steps 1-2 are replaced by a relaxation
 of the given packing under this engine's force law (zero iterations if it is
-already within ``f_tol``).  Parameters: :mod:`.parameters`; checkpoints and
-resume: :mod:`.checkpoint`; output keys: :mod:`.output`.
+already within ``f_tol``); when ``params.pressure`` is set and the relaxed packing's
+pressure is not within ``pressure_rtol`` of it, the compression of step 2 follows from
+that packing (a warm start; logged, and ``initial_compressed`` in the output).
+Parameters: :mod:`.parameters`; checkpoints and resume: :mod:`.checkpoint`; output keys:
+:mod:`.output`.
 
 A relaxation that hits its iteration limit raises
 :class:`~oddgrowth.numerics.md.result.RelaxationError`; nothing is saved as
@@ -189,7 +198,8 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
     resume : bool
         Continue from ``checkpoint`` if it exists (else start afresh).
     initial : path, optional
-        Relaxed packing to grow (skips placement and compression).
+        Relaxed packing to start from (skips placement; compressed to ``params.pressure`` first when
+        that is set and the packing's pressure differs by more than ``pressure_rtol``).
     checkpoint : path, optional
         Default ``out + ".checkpoint.npz"``.
     checkpoint_interval : float or None
