@@ -1,7 +1,8 @@
 r"""Trust-region (Levenberg-Marquardt) Newton minimisation of the elastic energy.
 
 Each iteration solves, with the sparse contact Hessian ``H`` of
-:func:`~oddgrowth.numerics.md.hessian.hessian` and a sparse LU factorisation,
+:func:`~oddgrowth.numerics.md.hessian.hessian` and a sparse LU factorisation (symmetric
+ordering, no pivoting),
 
 .. math::  (H + \mu I)\, p = F, \qquad F = -\nabla E,
 
@@ -127,7 +128,10 @@ def step(state: State, disks: Disks, max_displacement: float = DEFAULT_MAX_DISPL
     f = _flat(state.forces)
     a = (h + mu * sparse.identity(2 * n, format="csr")).tocsc()
     try:
-        p = splu(a, permc_spec="COLAMD").solve(f)
+        # H + mu I is symmetric: a symmetric fill-reducing ordering without pivoting halves the factor's
+        # fill and time (measured N = 2000: 0.15 vs 0.25 s; N = 15000: 5.8 vs 12 s on a loaded machine).
+        # An inaccurate solve of an indefinite matrix is caught by the descent and trust-region tests.
+        p = splu(a, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}).solve(f)
     except RuntimeError:  # exactly singular factor: more damping
         return replace(state, levenberg=4.0 * mu, iteration=state.iteration + 1, rejected=state.rejected + 1,
                        accepted_last=False)
