@@ -112,10 +112,13 @@ def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep
     """
     p = run.params
     t0 = time.monotonic()
-    first: list[float] = []
+    first: list[float] = []  # max|F| at the first progress line
+    start: list[int] = []  # the iteration this call started from
     goal = [p.f_tol]  # the tolerance of the current chunk (a loose relaxation's changes)
 
     def callback(state):
+        if not start:
+            start.append(state.iteration - 1)
         run.relax_state = state
         now = time.monotonic()
         if clock.checkpoint_interval is not None and now - clock.last_checkpoint >= clock.checkpoint_interval:
@@ -127,7 +130,7 @@ def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep
             fmax = max_particle_force(state.forces)
             if not first:
                 first.append(fmax)
-            rate = state.iteration / max(now - t0, 1e-9)
+            rate = (state.iteration - start[0]) / max(now - t0, 1e-9)  # since this call (a resume starts later)
             eta = eta_seconds(now - t0, first[0], fmax, goal[0])
             logger.info("%s: iteration %d, max|F| %.3e (target %.1e%s), P %.4g, %.0f it/s, %s",
                         label, state.iteration, fmax, goal[0], "" if loose is None else ", loose", p_now, rate,
