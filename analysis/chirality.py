@@ -23,10 +23,10 @@ from scipy import stats
 
 from .defaults import N_NULL
 from .fit_model import Problem
-from .fit_models import search_even, search_odd
-from .fit_search import EvenScan, OddScan
+from .fit_models import polish_starts, search_even, search_odd
+from .fit_search import EvenScan, OddScan, local_fit
 
-__all__ = ["ALPHA", "N_NULL", "chirality_test"]
+__all__ = ["ALPHA", "N_NULL", "chirality_test", "chirality_test_local"]
 
 #: Significance level of every chirality claim.
 ALPHA = 0.05
@@ -42,27 +42,59 @@ def chirality_test(problem: Problem, even_scan: EvenScan, odd_scan: OddScan, *, 
     """The test of the module docstring: ``{"statistic", "p_value", "test", "n_null", "chiral"}``."""
     statistic = max(even_chi2 - odd_chi2, 0.0)
     if null_replicates <= 0:
-        scale = max(1.0, odd_chi2 / odd_dof) if odd_dof > 0 else 1.0
-        p = float(stats.chi2.sf(statistic / scale, 1))
-        return {"statistic": statistic, "p_value": p, "n_null": 0, "chiral": bool(p < ALPHA),
-                "test": "likelihood ratio odd vs even, chi2(1) reference after scaling by max(1, chi2/dof) "
-                        "(uncalibrated: no null replicates)"}
+        return _uncalibrated(statistic, odd_chi2, odd_dof)
+    null, kind = _null_data(problem, even_x, null_replicates, rng)
+    found = []
+    for y in null:
+        x_e, c_e, _ = search_even(problem, even_scan, y, polish_branches=False, local=False)
+        _, c_o, _, _ = search_odd(problem, odd_scan, y, starts=[x_e], n_polish=NULL_POLISH, max_nfev=NULL_NFEV)
+        found.append(max(c_e - min(c_o, c_e), 0.0))
+    return _calibrated(statistic, np.array(found), kind)
+
+
+def chirality_test_local(problem: Problem, *, even_x, odd_x, even_chi2: float, odd_chi2: float, odd_dof: int,
+                         null_replicates: int = N_NULL, rng=None) -> dict:
+    """:func:`chirality_test` for a scene model without search grids (sliding wall, exact source).
+
+    Same statistic and null replicates; each replicate is refitted by local fits from the data's optima
+    (even: from ``even_x``; odd: from ``odd_x`` and ``even_x``, :data:`NULL_NFEV` evaluations each), not by the
+    grid scans, which exist for the paper's model only.
+    """
+    statistic = max(even_chi2 - odd_chi2, 0.0)
+    if null_replicates <= 0:
+        return _uncalibrated(statistic, odd_chi2, odd_dof)
+    null, kind = _null_data(problem, even_x, null_replicates, rng)
+    found = []
+    for y in null:
+        target = problem.with_data(y)
+        _, c_e, _ = local_fit(target, even_x, free=(0,), max_nfev=NULL_NFEV)
+        _, (c_o, _, _) = polish_starts(target, [odd_x, even_x], max_nfev=NULL_NFEV)
+        found.append(max(c_e - min(c_o, c_e), 0.0))
+    return _calibrated(statistic, np.array(found), f"{kind}, refitted locally from the data's optima")
+
+
+def _uncalibrated(statistic: float, odd_chi2: float, odd_dof: int) -> dict:
+    scale = max(1.0, odd_chi2 / odd_dof) if odd_dof > 0 else 1.0
+    p = float(stats.chi2.sf(statistic / scale, 1))
+    return {"statistic": statistic, "p_value": p, "n_null": 0, "chiral": bool(p < ALPHA),
+            "test": "likelihood ratio odd vs even, chi2(1) reference after scaling by max(1, chi2/dof) "
+                    "(uncalibrated: no null replicates)"}
+
+
+def _null_data(problem: Problem, even_x, null_replicates: int, rng):
+    """``(null, kind)``: ``[B, n]`` replicates under the null (even fit + replicate - data, or parametric)."""
     if rng is None:
         rng = np.random.default_rng(0)
     m_even = problem.model(*even_x)
     reps = problem.replicate_data()
     if reps is not None:
         null = m_even[None, :] + (reps[:null_replicates] - problem.y[None, :])
-        kind = "sector-bootstrap replicates under the null (even fit + replicate - data)"
-    else:
-        null = m_even[None, :] + rng.normal(size=(null_replicates, problem.n)) / problem.w[None, :]
-        kind = "parametric replicates under the null (even fit + independent Gaussian errors)"
-    found = []
-    for y in null:
-        x_e, c_e, _ = search_even(problem, even_scan, y, polish_branches=False, local=False)
-        _, c_o, _, _ = search_odd(problem, odd_scan, y, starts=[x_e], n_polish=NULL_POLISH, max_nfev=NULL_NFEV)
-        found.append(max(c_e - min(c_o, c_e), 0.0))
-    values = np.array(found)
+        return null, "sector-bootstrap replicates under the null (even fit + replicate - data)"
+    null = m_even[None, :] + rng.normal(size=(null_replicates, problem.n)) / problem.w[None, :]
+    return null, "parametric replicates under the null (even fit + independent Gaussian errors)"
+
+
+def _calibrated(statistic: float, values: np.ndarray, kind: str) -> dict:
     p = float((1 + np.count_nonzero(values >= statistic * (1 - 1e-12))) / (1 + values.size))
     return {"statistic": statistic, "p_value": p, "n_null": int(values.size), "chiral": bool(p < ALPHA),
             "test": f"likelihood ratio odd vs even, calibrated by {values.size} {kind}"}

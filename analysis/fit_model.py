@@ -26,11 +26,11 @@ from scipy import special
 
 from ..numerics import _generated as gen
 from ..numerics.array_cache import cache_on_array
-from ..numerics.bessel_solution import modal_coefficients, modal_derivatives
+from ..numerics.bessel_solution import SOURCES, WALLS, modal_coefficients, modal_derivatives
 from ..theory.errors import ResonanceError
 
-__all__ = ["N_NODES", "RESONANT_RESIDUAL", "Problem", "Sample", "central_jacobian", "chebyshev_interpolation_matrix",
-           "interpolated_response", "response_on_grid"]
+__all__ = ["N_NODES", "RESONANT_RESIDUAL", "SOURCES", "WALLS", "Problem", "Sample", "central_jacobian",
+           "chebyshev_interpolation_matrix", "interpolated_response", "response_on_grid"]
 
 #: A residual for parameters exactly at a resonance (no solution): large, finite.
 RESONANT_RESIDUAL = 1e8
@@ -186,7 +186,15 @@ class Problem:
     docstring); ``R``, ``r_out`` are defaults for samples that do not give their own.
     """
 
-    def __init__(self, samples, R=None, r_out=None):
+    def __init__(self, samples, R=None, r_out=None, *, wall: str = "clamped", source: str = "leading"):
+        if wall not in WALLS:
+            raise ValueError(f"wall={wall!r} must be one of {', '.join(WALLS)}")
+        if source not in SOURCES:
+            raise ValueError(f"source={source!r} must be one of {', '.join(SOURCES)}")
+        #: the model of the scene: ``closed_form`` is the paper's (clamped wall, leading source), with analytic
+        #: Jacobians and the search grids; any other is evaluated by :func:`~oddgrowth.numerics.bessel_solution.solve`
+        self.wall, self.source = wall, source
+        self.closed_form = wall == "clamped" and source == "leading"
         samples = list(samples)
         scenes = []
         for s in samples:
@@ -251,6 +259,8 @@ class Problem:
 
     def model(self, kappa_e_hat, kappa_o_hat, nu):
         """Model at reference Cartesian screening ``(kappa_e, kappa_o) r_ref^2``; ResonanceError at a resonance."""
+        if not self.closed_form:
+            return self._scene_model(kappa_e_hat, kappa_o_hat, nu)[0]
         out = np.empty(self.n)
         for u, rows_r, rows_t, Ri, ri, sc in self.groups:
             trace, det, c_r, c_t = (float(v) for v in gen.screening_cartesian(sc * kappa_e_hat, sc * kappa_o_hat, nu))
@@ -264,8 +274,36 @@ class Problem:
             out[rows_t] = S * beta * c_t
         return out
 
+    def _scene_model(self, kappa_e_hat, kappa_o_hat, nu):
+        """``(model, condition)`` of the scene model (``wall``, ``source``) by the solver, group by group."""
+        from ..numerics.bessel_solution import solve
+
+        out = np.empty(self.n)
+        condition = 1.0
+        for u, rows_r, rows_t, Ri, ri, sc in self.groups:
+            ke, ko = sc * float(kappa_e_hat), sc * float(kappa_o_hat)
+            sol = solve(u * ri, kappa=math.hypot(ke, ko) / ri**2, theta=math.atan2(ko, ke), nu=float(nu), R=Ri,
+                        r_out=ri, wall=self.wall, source=self.source)
+            out[rows_r], out[rows_t] = sol.d_r, sol.d_theta
+            condition = max(condition, float(sol.condition))
+        return out, condition
+
+    def elastic_base(self) -> np.ndarray:
+        """The elastic model at ``1 + nu = 1`` (``[n]``; it is linear in ``1 + nu`` for every scene model)."""
+        if not self.closed_form:
+            return self._scene_model(0.0, 0.0, 0.0)[0]
+        base = np.zeros(self.n)
+        for u, rows_r, _, Ri, ri, _ in self.groups:
+            base[rows_r] = gen.elastic_displacement(u * ri, 0.0, Ri, ri)
+        return base
+
     def condition(self, x) -> float:
         """Largest condition number of the boundary problem over the samples at ``x`` (inf at a resonance)."""
+        if not self.closed_form:
+            try:
+                return self._scene_model(*x)[1]
+            except ResonanceError:
+                return math.inf
         worst = 1.0
         for u, *_, sc in self.groups:
             trace, det, _, _ = (float(v) for v in gen.screening_cartesian(sc * x[0], sc * x[1], x[2]))
@@ -277,6 +315,10 @@ class Problem:
         """``d model / d (kappa_e_hat, kappa_o_hat, nu)``, shape ``[n, 3]``: analytic (chain rule through the
         generated ``screening_cartesian_jacobian`` and :func:`modal_derivatives`), central differences in
         the confluent regime where the analytic divided differences lose digits."""
+        if not self.closed_form:  # the step in nu stays inside (-1, 1)
+            x = np.asarray(x, dtype=float)
+            steps = [1e-6 * max(abs(x[0]), 1.0), 1e-6 * max(abs(x[1]), 1.0), min(1e-6, 0.5 * (1.0 - abs(x[2])))]
+            return central_jacobian(self.model, x, steps=steps)
         ke, ko, nu = (float(v) for v in x)
         out = np.empty((self.n, 3))
         for u, rows_r, rows_t, Ri, ri, sc in self.groups:
@@ -324,8 +366,10 @@ class Problem:
         return np.concatenate([s.replicates[:B].reshape(B, -1) for s in self.samples], axis=1)
 
 
-def central_jacobian(f, x, rel_step=1e-6):
+def central_jacobian(f, x, rel_step=1e-6, steps=None):
     """Central differences of ``f`` (returning ``[n]``) at ``x``; shape ``[n, len(x)]``.
+
+    Steps ``rel_step max(|x_i|, 1)``, or ``steps`` when given.
 
     Examples
     --------
@@ -336,7 +380,7 @@ def central_jacobian(f, x, rel_step=1e-6):
     x = np.asarray(x, dtype=float)
     cols = []
     for i in range(x.size):
-        h = rel_step * max(abs(x[i]), 1.0)
+        h = rel_step * max(abs(x[i]), 1.0) if steps is None else float(steps[i])
         hi, lo = x.copy(), x.copy()
         hi[i] += h
         lo[i] -= h

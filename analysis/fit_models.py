@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from .branches import condition_of, near_resonance, pair_branch
+from .branches import J1_ZEROS, NEAR_RESONANCE_CONDITION, condition_of, near_resonance, pair_branch
 from .defaults import N_REFITS
 from .fit_model import Problem
 from .fit_results import ModelFit, covariance, information
@@ -38,7 +38,8 @@ from .fit_search import (
     local_fit,
 )
 
-__all__ = ["AGREE_CHI2", "N_REFITS", "fit_elastic", "fit_even", "fit_odd", "search_even", "search_odd"]
+__all__ = ["AGREE_CHI2", "N_REFITS", "fit_elastic", "fit_even", "fit_odd", "fit_scene", "polish_starts", "search_even",
+           "search_odd"]
 
 #: Starts whose final chi2 is within this (relative, at least absolute 1e-3) of the best agree with it.
 AGREE_CHI2 = 1e-3
@@ -126,47 +127,22 @@ def _representatives(runs, rtol: float = DISTINCT_RTOL) -> list[int]:
     return out
 
 
-def search_odd(problem: Problem, scan: OddScan, y=None, *, starts=(), n_polish: int = N_POLISH,
+def search_odd(problem: Problem, scan: OddScan, y=None, *, starts=(), n_polish: int | None = None,
                max_nfev: int = MAX_NFEV):
     """Best odd-model point over all branches: ``(x, chi2, branches, runs)``.
 
-    The ``n_polish`` best branches of the grid scan and the given ``starts`` (the even and elastic optima)
-    start local fits in two stages: :data:`STAGE_NFEV` evaluations from every start, then (up to
-    ``max_nfev`` in all) only the distinct unfinished runs within :data:`CONTINUE_CHI2` of the best staged
-    chi2 (a run that is that far behind after the first stage has left for a worse optimum, typically a
-    ``nu`` bound).  A branch's entry is replaced by a polished point that ends in it, if better.
+    The ``n_polish`` (default :data:`N_POLISH`) best branches of the grid scan within :data:`START_CHI2` of
+    the best and the given ``starts`` (the even optimum) start local fits (:func:`polish_starts`).  A
+    branch's entry is replaced by a polished point that ends in it, if better.
     """
     y = problem.y if y is None else y
     target = problem if y is problem.y else problem.with_data(y)
     found = scan.branches(y)
     branches = {label: {"branch": label, "x": x, "chi2": c, "polished": False} for label, (c, x) in found.items()}
-    ranked = sorted(branches.values(), key=lambda b: b["chi2"])[:n_polish]
+    ranked = sorted(branches.values(), key=lambda b: b["chi2"])[: N_POLISH if n_polish is None else n_polish]
     ranked = [b for b in ranked if b["chi2"] <= ranked[0]["chi2"] + START_CHI2 * max(1.0, ranked[0]["chi2"])]
-    stage = min(STAGE_NFEV, max_nfev)
-    runs = []
-    for x0 in [b["x"] for b in ranked] + [np.asarray(s, dtype=float) for s in starts]:
-        x, chi2, res = local_fit(target, x0, max_nfev=stage)
-        runs.append((chi2, x, res))
-    runs.sort(key=lambda r: r[0])
-    if max_nfev > stage:
-        limit = runs[0][0] + CONTINUE_CHI2 * max(1.0, runs[0][0])
-        representative = _representatives(runs)
-        for k in sorted(set(representative)):
-            chi2, x, res = runs[k]
-            if res.status == 0 and chi2 <= limit:  # status 0: stopped by the evaluation cap
-                runs[k] = _continued(target, x, max_nfev - stage)
-        # a start whose staged point coincided with a better one's follows it: counted as reaching its end point
-        runs = [runs[j] for j in representative]
-        runs.sort(key=lambda r: r[0])
-    best_chi2, best_x, best_res = runs[0]
-    for _ in range(POLISH_ROUNDS if max_nfev >= MAX_NFEV else 0):  # a slow valley (e.g. the double root)
-        if best_res.success:
-            break
-        x, chi2, res = local_fit(target, best_x, max_nfev=POLISH_NFEV)
-        runs.append((chi2, x, res))
-        if not chi2 < best_chi2:
-            break
-        best_chi2, best_x, best_res = chi2, x, res
+    x0s = [b["x"] for b in ranked] + [np.asarray(s, dtype=float) for s in starts]
+    runs, (best_chi2, best_x, best_res) = polish_starts(target, x0s, max_nfev=max_nfev)
     for chi2, x, _ in runs:
         label = pair_branch(*eigenvalues(*x))
         entry = branches.get(label)
@@ -175,9 +151,45 @@ def search_odd(problem: Problem, scan: OddScan, y=None, *, starts=(), n_polish: 
     return best_x, best_chi2, sorted(branches.values(), key=lambda b: b["chi2"]), (runs, best_res)
 
 
-def _continued(problem: Problem, x0, max_nfev: int):
+def polish_starts(target: Problem, x0s, *, free=(0, 1), max_nfev: int = MAX_NFEV):
+    """Local fits from every start in two stages: ``(runs, best)``, ``runs`` = ``[(chi2, x, res)]`` sorted.
+
+    :data:`STAGE_NFEV` evaluations from every start, then (up to ``max_nfev`` in all) only the distinct
+    unfinished runs within :data:`CONTINUE_CHI2` of the best staged chi2 (a run that far behind after the
+    first stage has left for a worse optimum, typically a ``nu`` bound); a best run that has not converged
+    is polished further (:data:`POLISH_ROUNDS`).
+    """
+    stage = min(STAGE_NFEV, max_nfev)
+    runs = []
+    for x0 in x0s:
+        x, chi2, res = local_fit(target, x0, free=free, max_nfev=stage)
+        runs.append((chi2, x, res))
+    runs.sort(key=lambda r: r[0])
+    if max_nfev > stage:
+        limit = runs[0][0] + CONTINUE_CHI2 * max(1.0, runs[0][0])
+        representative = _representatives(runs)
+        for k in sorted(set(representative)):
+            chi2, x, res = runs[k]
+            if res.status == 0 and chi2 <= limit:  # status 0: stopped by the evaluation cap
+                runs[k] = _continued(target, x, max_nfev - stage, free)
+        # a start whose staged point coincided with a better one's follows it: counted as reaching its end point
+        runs = [runs[j] for j in representative]
+        runs.sort(key=lambda r: r[0])
+    best_chi2, best_x, best_res = runs[0]
+    for _ in range(POLISH_ROUNDS if max_nfev >= MAX_NFEV else 0):  # a slow valley (e.g. the double root)
+        if best_res.success:
+            break
+        x, chi2, res = local_fit(target, best_x, free=free, max_nfev=POLISH_NFEV)
+        runs.append((chi2, x, res))
+        if not chi2 < best_chi2:
+            break
+        best_chi2, best_x, best_res = chi2, x, res
+    return runs, (best_chi2, best_x, best_res)
+
+
+def _continued(problem: Problem, x0, max_nfev: int, free=(0, 1)):
     """``(chi2, x, res)`` of a local fit continued from ``x0``."""
-    x, chi2, res = local_fit(problem, x0, max_nfev=max_nfev)
+    x, chi2, res = local_fit(problem, x0, free=free, max_nfev=max_nfev)
     return chi2, x, res
 
 
@@ -232,13 +244,17 @@ def _report(problem: Problem, name: str, x: np.ndarray, chi2: float, free: tuple
         for b, fb in enumerate(free):
             cov3[fa, fb] = cov[a, b]
     warnings = list(extra_warnings)
-    if name == "even":  # only X_a = kappa_e (1 - nu)/2 enters d_r; the tangential eigenvalue is not excited
+    if not problem.closed_form:  # resonances of the scene model (e.g. the sliding wall's): its condition alone
+        condition = problem.condition(x)
+        resonant = not condition <= NEAR_RESONANCE_CONDITION
+    elif name == "even":  # only X_a = kappa_e (1 - nu)/2 enters d_r; the tangential eigenvalue is not excited
         X = [float(x[0]) * (1 - float(x[2])) / 2 * sc for sc in set(problem.scales)]
         condition = max(condition_of(v) for v in X)
+        resonant = near_resonance(X, condition)
     else:
-        X = [v * sc for v in eigenvalues(*x) for sc in set(problem.scales)]
+        pairs = [v * sc for v in eigenvalues(*x) for sc in set(problem.scales)]
         condition = problem.condition(x)
-    resonant = near_resonance(X, condition)
+        resonant = near_resonance(pairs, condition)
     if resonant:
         warnings.append(f"{name}: {RESONANCE_WARNING} (condition {condition:.3g})")
     warnings += _nu_bound_warnings(name, float(x[2]))
@@ -311,3 +327,61 @@ def fit_odd(problem: Problem, scan: OddScan, *, starts=(), refits: int = N_REFIT
     return _report(problem, "odd", x, chi2, (0, 1), converged=bool(best.success and best.status > 0),
                    message=str(best.message), n_starts=len(runs), n_agree=int(n_agree), branches=branches,
                    refits=refits, rng=rng)
+
+
+#: Scene models other than the paper's: starts polished on the scene model (the best of the paper model's search).
+SCENE_EVEN_STARTS = 3
+SCENE_ODD_STARTS = 6
+
+
+def _even_label(x) -> str:
+    """The clamped wall's even branch of ``x``: zeros of ``J1`` below ``sqrt(X_a)``, ``X_a = kappa_e (1 - nu)/2``."""
+    X_a = float(x[0]) * (1 - float(x[2])) / 2
+    return str(int(np.searchsorted(J1_ZEROS, math.sqrt(X_a)))) if X_a > 0 else "0"
+
+
+def fit_scene(problem: Problem, search: Problem, even_scan: EvenScan, odd_scan: OddScan, *, refits: int = N_REFITS,
+              rng=None):
+    """``(even, x_even, odd, x_odd)`` of a scene model other than the paper's (``problem``: sliding wall and/or exact
+    source), polished by local fits on it from the paper model's global search (``search``, ``even_scan``,
+    ``odd_scan``: the same data under the clamped, leading-source model).
+
+    The scene models differ from the paper's by ``O((r_out/R)^2)`` (source) or in ``d_theta`` near the wall
+    (sliding), so their optima lie next to the paper model's: the even fit starts from the
+    :data:`SCENE_EVEN_STARTS` best polished even branches, the odd fit from the :data:`SCENE_ODD_STARTS` best
+    distinct odd optima and grid branches and the scene's even optimum (:func:`polish_starts`).  This is a
+    local search around the paper model's branches, not a scan of the scene model's own branches (the sliding
+    wall's resonances lie elsewhere): the fit output says so.  Jacobians by central differences.
+    """
+    x_e0, _, even_branches = search_even(search, even_scan)
+    polished = [b["x"] for b in even_branches if b["polished"]][:SCENE_EVEN_STARTS]
+    runs, (c_e, x_e, res_e) = polish_starts(problem, [x_e0, *polished], free=(0,))
+    runs = [r for r in runs if abs(r[1][0]) <= KAPPA_HAT_MAX] or runs
+    c_e, x_e, res_e = runs[0]
+    n_agree = sum(c <= c_e + AGREE_CHI2 * max(1.0, c_e) for c, _, _ in runs)
+    even_listing: dict = {}
+    for c, x, _ in runs:
+        label = _even_label(x)
+        if label not in even_listing or c < even_listing[label]["chi2"]:
+            even_listing[label] = {"branch": label, "x": x, "chi2": c, "polished": True}
+    even = _report(problem, "even", x_e, c_e, (0,), converged=bool(res_e.success), message=str(res_e.message),
+                   n_starts=len(runs), n_agree=int(n_agree),
+                   branches=sorted(even_listing.values(), key=lambda b: b["chi2"]), refits=refits, rng=rng)
+    _, _, odd_branches, (odd_runs, _) = search_odd(search, odd_scan, starts=[x_e0])
+    starts = [x for _, x, _ in odd_runs] + [b["x"] for b in odd_branches]
+    unique_starts: list = []
+    for x in starts:
+        if all(np.max(np.abs(x - u) / (1 + np.abs(u))) > DISTINCT_RTOL for u in unique_starts):
+            unique_starts.append(x)
+    runs, (c_o, x_o, res_o) = polish_starts(problem, [*unique_starts[:SCENE_ODD_STARTS], x_e])
+    n_agree = sum(c <= c_o + AGREE_CHI2 * max(1.0, c_o) for c, _, _ in runs)
+    listing: dict = {}
+    for c, x, _ in runs:  # the best polished point per (clamped) branch label
+        label = pair_branch(*eigenvalues(*x))
+        if label not in listing or c < listing[label]["chi2"]:
+            listing[label] = {"branch": label, "x": x, "chi2": c, "polished": True}
+    odd = _report(problem, "odd", x_o, c_o, (0, 1), converged=bool(res_o.success and res_o.status > 0),
+                  message=str(res_o.message), n_starts=len(runs), n_agree=int(n_agree),
+                  branches=sorted(listing.values(), key=lambda b: b["chi2"]),
+                  refits=refits, rng=rng)
+    return even, x_e, odd, x_o

@@ -127,6 +127,11 @@ class ModelFit:
         })
 
 
+#: The scene model of paper App. C and how its fit searches (:mod:`oddgrowth.analysis.fit_search`).
+PAPER_SCENE = {"wall": "clamped", "source": "leading",
+               "search": "every branch up to kappa r_out^2 = 2000 (grid scan), then Levenberg-Marquardt"}
+
+
 @dataclass(frozen=True)
 class FitResult:
     """The nested models, the preferred one, the chirality test and what the fit was based on.
@@ -147,9 +152,12 @@ class FitResult:
     R: float = math.nan
     r_out: float = math.nan
     units: str = ""
+    #: the model of the scene: ``{"wall", "source", "search"}`` (the paper's: clamped wall, leading source)
+    scene: dict = field(default_factory=lambda: dict(PAPER_SCENE))
 
     def to_dict(self) -> dict:
-        return _plain({"model": self.model, "elastic": self.elastic.to_dict(), "even": self.even.to_dict(),
-                       "odd": self.odd.to_dict(), "chirality": self.chirality, "n_points": self.n_points,
-                       "n_bins": self.n_bins, "R": self.R, "r_out": self.r_out, "units": self.units,
-                       "covariance_scaling": self.covariance_scaling, "warnings": unique(self.warnings)})
+        return _plain({"model": self.model, "scene_model": dict(self.scene), "elastic": self.elastic.to_dict(),
+                       "even": self.even.to_dict(), "odd": self.odd.to_dict(), "chirality": self.chirality,
+                       "n_points": self.n_points, "n_bins": self.n_bins, "R": self.R, "r_out": self.r_out,
+                       "units": self.units, "covariance_scaling": self.covariance_scaling,
+                       "warnings": unique(self.warnings)})

@@ -85,10 +85,7 @@ def eigenvalues(ke: float, ko: float, nu: float) -> tuple[complex, complex]:
 
 def fit_elastic_params(problem: Problem):
     """``(a, ff, chi2)``: the closed-form weighted least-squares ``a = 1 + nu`` (unclipped), ``f.f``, chi2."""
-    base = np.zeros(problem.n)
-    for u, rows_r, _, Ri, ri, _ in problem.groups:
-        base[rows_r] = gen.elastic_displacement(u * ri, 0.0, Ri, ri)  # (1 + nu) = 1
-    f = base * problem.w
+    f = problem.elastic_base() * problem.w  # the model at (1 + nu) = 1
     y = problem.y * problem.w
     ff = float(f @ f)
     return float(f @ y) / ff, ff, f, y

@@ -23,10 +23,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .chirality import N_NULL, chirality_test
+from .chirality import N_NULL, chirality_test, chirality_test_local
 from .fit_model import Problem, Sample
-from .fit_models import N_REFITS, fit_elastic, fit_even, fit_odd
-from .fit_results import COVARIANCE_SCALING, MODELS, FitResult, ModelFit, unique
+from .fit_models import N_REFITS, fit_elastic, fit_even, fit_odd, fit_scene
+from .fit_results import COVARIANCE_SCALING, MODELS, PAPER_SCENE, FitResult, ModelFit, unique
 from .fit_search import KAPPA_HAT_MAX, EvenScan, OddScan
 
 __all__ = ["KAPPA_HAT_MAX", "MIN_BINS", "MODELS", "FitResult", "ModelFit", "Sample", "fit_samples"]
@@ -36,7 +36,8 @@ MIN_BINS = 4
 
 
 def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, refits: int = N_REFITS,
-                null_replicates: int = N_NULL, ensemble: dict | None = None, seed: int = 0) -> FitResult:
+                null_replicates: int = N_NULL, ensemble: dict | None = None, seed: int = 0, wall: str = "clamped",
+                source: str = "leading") -> FitResult:
     """Fit the three nested models jointly to ``samples`` (shared material parameters).
 
     Parameters
@@ -53,6 +54,11 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
         ``model = "odd"`` also needs ``ensemble["chiral"]``.
     seed : int
         Seed of the parametric replicates (used only when samples carry no bootstrap replicates).
+    wall, source : str
+        The scene model (:data:`~oddgrowth.analysis.fit_model.WALLS`, :data:`~oddgrowth.analysis.fit_model.SOURCES`).
+        The paper's (``"clamped"``, ``"leading"``) is searched globally branch by branch; any other is fitted
+        by local fits from that search (:func:`~oddgrowth.analysis.fit_models.fit_scene`), and its chirality
+        test refits the null replicates locally; ``scene`` in the result says which.
 
     Raises
     ------
@@ -62,17 +68,30 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
     samples = list(samples)
     if not samples:
         raise ValueError("no samples to fit")
-    problem = Problem(samples, R, r_out)
+    search = Problem(samples, R, r_out)
+    problem = search if (wall, source) == ("clamped", "leading") else Problem(samples, R, r_out, wall=wall,
+                                                                               source=source)
     n_bins = sum(problem.sizes)
     if n_bins < MIN_BINS:
         raise ValueError(f"{n_bins} bins; need at least {MIN_BINS} (more bins than the 3 parameters of the odd model)")
     rng = np.random.default_rng(seed)
     elastic = fit_elastic(problem)
-    even_scan, odd_scan = EvenScan(problem), OddScan(problem)
-    even, x_even = fit_even(problem, even_scan, refits=refits, rng=rng)
-    odd = fit_odd(problem, odd_scan, starts=[x_even], refits=refits, rng=rng)
-    chirality = chirality_test(problem, even_scan, odd_scan, even_x=x_even, even_chi2=even.chi2, odd_chi2=odd.chi2,
-                               odd_dof=odd.dof, null_replicates=null_replicates, rng=rng)
+    even_scan, odd_scan = EvenScan(search), OddScan(search)
+    if problem.closed_form:
+        even, x_even = fit_even(problem, even_scan, refits=refits, rng=rng)
+        odd = fit_odd(problem, odd_scan, starts=[x_even], refits=refits, rng=rng)
+        chirality = chirality_test(problem, even_scan, odd_scan, even_x=x_even, even_chi2=even.chi2,
+                                   odd_chi2=odd.chi2, odd_dof=odd.dof, null_replicates=null_replicates, rng=rng)
+        scene = dict(PAPER_SCENE)
+    else:
+        even, x_even, odd, x_odd = fit_scene(problem, search, even_scan, odd_scan, refits=refits, rng=rng)
+        chirality = chirality_test_local(problem, even_x=x_even, odd_x=x_odd, even_chi2=even.chi2,
+                                         odd_chi2=odd.chi2, odd_dof=odd.dof, null_replicates=null_replicates,
+                                         rng=rng)
+        scene = {"wall": wall, "source": source,
+                 "search": "local fits on this model from the paper model's global search (clamped wall, leading "
+                           "source: every branch up to kappa r_out^2 = 2000); branch labels are the clamped "
+                           "wall's; Jacobians by central differences"}
     chiral = chirality["chiral"] and (ensemble is None or bool(ensemble.get("chiral")))
     chirality = {**chirality, "chiral": bool(chiral), "likelihood_ratio_chiral": chirality["chiral"],
                  "ensemble_required": ensemble is not None}
@@ -81,6 +100,6 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
              if problem.grain_units else "kappa shared in the samples' common length unit")
     return FitResult(elastic, even, odd, model, chirality, problem.n, n_bins, COVARIANCE_SCALING,
                      unique(odd.warnings + even.warnings + elastic.warnings), R=float(problem.R),
-                     r_out=float(problem.r_out), units=units)
+                     r_out=float(problem.r_out), units=units, scene=scene)
 
 

@@ -25,7 +25,7 @@ from ..theory.errors import ResonanceError
 from .branches import pair_branch
 from .fit_model import Problem
 
-__all__ = ["oracle_odd"]
+__all__ = ["oracle_odd", "oracle_scene"]
 
 
 def _chi2_solver(problem: Problem, x) -> float:
@@ -95,3 +95,41 @@ def oracle_odd(problem: Problem, *, z_step: float = 0.2, z_max: float = math.sqr
         branches.append({"branch": label, "chi2": chi2, "x": x})
     branches.sort(key=lambda b: b["chi2"])
     return {"chi2": branches[0]["chi2"], "x": branches[0]["x"], "branches": branches}
+
+
+def _chi2_model(problem: Problem, x) -> float:
+    if not -1 < float(x[2]) < 1:
+        return math.inf
+    try:
+        value = float(np.sum(((problem.model(*x) - problem.y) * problem.w) ** 2))
+    except (ResonanceError, ValueError):
+        return math.inf
+    return value if math.isfinite(value) else math.inf
+
+
+def oracle_scene(problem: Problem, *, n_kappa: int = 40, n_theta: int = 36, n_nu: int = 12, kappa_max: float = 2000.0,
+                 polish: int = 3) -> dict:
+    """``{"chi2", "x"}``: brute force for any scene model of ``problem`` (sliding wall, exact source).
+
+    No eigenvalue structure at all: every point of a grid in ``kappa r_out^2`` (log-spaced from 0.1 to
+    ``kappa_max``, plus 0), ``theta`` (``n_theta`` values on ``(-pi, pi]``) and ``nu`` (``n_nu`` values on
+    ``(-0.96, 0.96)``) is evaluated by ``problem.model`` (the solver), and the best ``polish`` points are
+    polished by Nelder-Mead in ``(kappa_e, kappa_o, nu)``.  Slow (``n_kappa n_theta n_nu`` solver calls).
+    """
+    kappas = np.concatenate([[0.0], np.geomspace(0.1, kappa_max, n_kappa)])
+    thetas = np.linspace(-math.pi, math.pi, n_theta, endpoint=False) + math.pi / n_theta
+    nus = np.linspace(-0.96, 0.96, n_nu)
+    points = []
+    for kh in kappas:
+        for th in thetas if kh > 0 else thetas[:1]:
+            for nu in nus:
+                x = np.array([kh * math.cos(th), kh * math.sin(th), nu])
+                points.append((_chi2_model(problem, x), x))
+    points.sort(key=lambda p: p[0])
+    best_chi2, best_x = points[0]
+    for _, x0 in points[:polish]:
+        res = optimize.minimize(lambda x: _chi2_model(problem, x), x0, method="Nelder-Mead",
+                                options={"xatol": 1e-10, "fatol": 1e-10, "maxiter": 4000, "maxfev": 4000})
+        if res.fun < best_chi2:
+            best_chi2, best_x = float(res.fun), np.asarray(res.x)
+    return {"chi2": float(best_chi2), "x": [float(v) for v in best_x]}

@@ -261,7 +261,8 @@ class DataFit:
 
 def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS, bootstrap: int = DEFAULT_BOOTSTRAP,
                  n_sectors: int = DEFAULT_SECTORS, min_count: int = MIN_BIN_COUNT, seed: int = 0, r_min=None,
-                 r_max=None, refits: int = N_REFITS, null_replicates: int = N_NULL, per_sample: bool = True) -> DataFit:
+                 r_max=None, refits: int = N_REFITS, null_replicates: int = N_NULL, per_sample: bool = True,
+                 wall: str = "clamped", source: str = "leading") -> DataFit:
     """Fit the elastic, even and odd models to one or several datasets (each with its own scene).
 
     Parameters
@@ -275,6 +276,8 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
         See :func:`~oddgrowth.analysis.fitting.fit_samples`.
     per_sample : bool
         For several datasets, also fit each alone (its summary goes to ``samples[i].fit``).
+    wall, source : str
+        The scene model of the fit (see :func:`~oddgrowth.analysis.fitting.fit_samples`).
     """
     datasets = list(datasets)
     if not datasets:
@@ -303,7 +306,7 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
                             f"{ensemble['n_minus']} negative); a joint theta averages them")
     try:
         joint = fit_samples([p.as_sample() for p in profiled], refits=refits, null_replicates=null_replicates,
-                            ensemble=ensemble or None, seed=seed)
+                            ensemble=ensemble or None, seed=seed, wall=wall, source=source)
     except ValueError as exc:  # e.g. too few bins: name the input(s)
         raise ValueError(f"{' + '.join(p.source for p in profiled)}: {exc}") from None
     warnings += joint.warnings
@@ -316,7 +319,8 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
         warnings.append("the odd-model fit did not converge: its parameters are not a clean result")
     summaries = []
     if len(profiled) > 1 and per_sample:
-        summaries = [_summary(fit_samples([p.as_sample()], refits=0, null_replicates=0, seed=seed)) for p in profiled]
+        summaries = [_summary(fit_samples([p.as_sample()], refits=0, null_replicates=0, seed=seed, wall=wall,
+                                          source=source)) for p in profiled]
     return DataFit(joint, profiled, summaries, list(dict.fromkeys(warnings)), ensemble, signal)
 
 

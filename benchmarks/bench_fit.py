@@ -134,6 +134,39 @@ def fit_baseline(sample):
     return dt, (kappa, theta, nu), cartesian(kappa, theta, nu), cov_c
 
 
+#: Search settings compared in "speed against global success" (module constants of the fitter, set for the run).
+VARIANTS = (
+    ("default: staged starts, branches within 2x the best grid chi2", {}),
+    ("every start run to convergence, 5 branches (the previous search)",
+     {"START_CHI2": math.inf, "STAGE_NFEV": 60, "CONTINUE_CHI2": math.inf}),
+    ("best grid branch + even optimum only", {"N_POLISH": 1}),
+    ("10 branches", {"N_POLISH": 10}),
+)
+
+
+def speed_against_success(samples, truths):
+    """Rows: median / 90th-percentile time and global success of the fitter under each :data:`VARIANTS` setting."""
+    from oddgrowth.analysis import fit_models
+
+    rows = []
+    for label, settings in VARIANTS:
+        saved = {k: getattr(fit_models, k) for k in settings}
+        for k, v in settings.items():
+            setattr(fit_models, k, v)
+        try:
+            times, success = [], []
+            for sample, (kappa, theta, nu) in zip(samples, truths):
+                dt, (fk, ft, fn), _, _ = fit_ours(sample)
+                times.append(dt)
+                success.append(chi2_at(sample, fk, ft, fn) <= chi2_at(sample, kappa, theta, nu) * (1 + 1e-6) + 1e-9)
+        finally:
+            for k, v in saved.items():
+                setattr(fit_models, k, v)
+        rows.append(f"| {label} | {len(times)} | {1e3 * statistics.median(times):.1f} | "
+                    f"{1e3 * float(np.percentile(times, 90)):.1f} | {100 * np.mean(success):.1f} % |")
+    return rows
+
+
 def summarise(name, times, success, within, joint, single):
     n = len(times)
     return (f"| {name} | {n} | {1e3 * statistics.median(times):.1f} | {1e3 * float(np.percentile(times, 90)):.1f} | "
@@ -205,6 +238,9 @@ def main(argv=None) -> int:
             if name == "oddgrowth" and not success:
                 failures.append(f"| {group} | {kappa * RO**2:.4g} | {theta:.4f} | {nu:.3f} | {chi2:.1f} | "
                                 f"{chi2_true:.1f} |")
+    samples = [make_sample(kappa, theta, nu, seed=args.seed * 100003 + k)
+               for k, (_group, kappa, theta, nu) in enumerate(all_cases)]
+    variants = speed_against_success(samples, [c[1:] for c in all_cases])
     calibrated, flagged = [], 0
     for k, (_group, kappa, theta, nu) in enumerate(all_cases[: args.n_calibrated]):
         sample = make_sample(kappa, theta, nu, seed=args.seed * 100003 + k)
@@ -234,6 +270,13 @@ def main(argv=None) -> int:
         *header,
         summarise("oddgrowth fit_samples", *rows["oddgrowth"]),
         summarise("curve_fit on paper formula, one start", *rows["baseline"]),
+        "",
+        "Speed against global success: the same cases, fitted with other settings of the search (module "
+        "constants of `oddgrowth.analysis.fit_models`, set by the script for the run):",
+        "",
+        "| search | fits | median time (ms) | 90th pct (ms) | global success |",
+        "|---|---:|---:|---:|---:|",
+        *variants,
         "",
         "By group:",
         "",

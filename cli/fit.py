@@ -23,6 +23,12 @@ def add_parser(subparsers):
                    help=f"null replicates calibrating the chirality test; 0 = uncalibrated chi2(1) (default {N_NULL})")
     p.add_argument("--refits", type=str, default=N_REFITS,
                    help=f"bootstrap refits for the errors of an optimum next to a resonance (default {N_REFITS})")
+    p.add_argument("--wall", choices=("clamped", "sliding"), default="clamped",
+                   help="container wall of the model: clamped d(r_out) = 0 (the paper) or sliding (frictionless: "
+                        "d_r = 0, no shear traction)")
+    p.add_argument("--source", choices=("leading", "exact"), default="leading",
+                   help="growth source of the model: leading (-lam r/R^2, paper App. C) or exact (lam phi'(r) of "
+                        "the flattened sphere)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", default=None, metavar="FILE",
                    help="write data and the three model curves (.png, .pdf or .svg, by the extension)")
@@ -61,7 +67,8 @@ def run(args) -> int:
     with flags_for_fields():
         fit = fit_datasets(datasets, R=scene.R, r_out=scene.r_out, center=scene.center, bins=scene.bins,
                            bootstrap=scene.bootstrap, seed=args.seed, r_min=scene.r_min, r_max=scene.r_max,
-                           refits=args.refits, null_replicates=args.null_replicates)
+                           refits=args.refits, null_replicates=args.null_replicates, wall=args.wall,
+                           source=args.source)
     doc = fit.to_dict()
     if args.plot:
         from ..paper_figs.fit_plot import plot_fit
@@ -74,6 +81,7 @@ def run(args) -> int:
     first = fit.samples[0]
     print(f"# {doc['n_samples']} sample(s), {doc['n_particles']} particles, {doc['n_bins']} bins on "
           f"[{first.r_min:g}, {first.r_max:g}], R={j.R:g}, r_out={j.r_out:g}; errors: {doc['sigma_method']}")
+    print(f"# scene model: {j.scene['wall']} wall, {j.scene['source']} growth source; search: {j.scene['search']}")
     print(f"# {j.units}; kappa in 1/length^2 and kappa r_out^2 of the first sample; theta in rad; screening "
           "length 1/sqrt(kappa) (d = grain diameters); lengths and amplitudes in the input's units")
     print(f"{'model':8s} {'kappa':>12s} {'kappa r_out^2':>22s} {'theta':>22s} {'nu':>22s} {'length':>10s} "

@@ -165,3 +165,18 @@ def test_simulate_then_fit_end_to_end(tmp_path):
     assert "screening_length_grains" in doc["odd"]["params"]
     assert doc["R"] == float(saved["R"]) and doc["r_out"] == float(saved["r_out"])
     assert 4 <= doc["n_bins"] <= 8 and doc["elastic"]["converged"] is True  # sparse central bins drop
+
+
+def test_fit_scene_model_flags(odd_npz):
+    """``--wall`` / ``--source`` choose the scene model; the output names it; a bad choice is one line, exit 2."""
+    path, _ = odd_npz
+    out = run_cli("fit", str(path), "--json", "--bins", "20", "--bootstrap", "0", "--null-replicates", "0",
+                  "--wall", "sliding")
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc["scene_model"]["wall"] == "sliding" and doc["scene_model"]["source"] == "leading"
+    assert "local fits" in doc["scene_model"]["search"]
+    plain = run_cli("fit", str(path), "--bins", "20", "--bootstrap", "0", "--null-replicates", "0")
+    assert "# scene model: clamped wall, leading growth source" in plain.stdout
+    bad = run_cli("fit", str(path), "--source", "approximate")
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "--source" in bad.stderr

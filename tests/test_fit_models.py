@@ -80,3 +80,46 @@ def test_optimum_pinned_at_the_end_of_the_searched_range_is_flagged():
     fit = fit_samples([sample], R=R, r_out=RO, null_replicates=0, refits=0)
     assert fit.even.params["kappa_r_out2"] == pytest.approx(KAPPA_HAT_MAX, rel=0.01)
     assert any(w.startswith("even: kappa r_out^2 = 2000 is at the end of the searched range") for w in fit.warnings)
+
+
+def _md_sample(bins=20):
+    from oddgrowth.analysis.pipeline import profile_data, scene_of
+
+    data = read_displacements(str(FITS / "md_P0.005_R6_s1.npz"))
+    data = data[0] if isinstance(data, (list, tuple)) else data
+    R_, r_out, center = scene_of(data)
+    return profile_data(data, r_out=r_out, center=center, R=R_, bins=bins, bootstrap=0).as_sample()
+
+
+def test_sliding_wall_fit_of_md_data_is_not_beaten_by_brute_force():
+    """fit_scene (local fits from the paper model's search) against oracle_scene (a grid in kappa r_out^2, theta,
+    nu evaluated by the solver, no eigenvalue structure, + Nelder-Mead) on a numpy-MD growth response: the
+    fitter's odd chi2 is at most the oracle's (relative 1e-6).  The even and elastic models of the sliding wall
+    equal the clamped ones (kappa_o = 0: no torque, d_theta = 0, the same radial problem)."""
+    from oddgrowth.analysis.fit_model import Problem
+    from oddgrowth.analysis.oracle import oracle_scene
+
+    sample = _md_sample()
+    clamped = fit_samples([sample], null_replicates=0, refits=0)
+    sliding = fit_samples([sample], null_replicates=0, refits=0, wall="sliding")
+    assert sliding.scene["wall"] == "sliding" and clamped.scene["wall"] == "clamped"
+    assert sliding.elastic.chi2 == pytest.approx(clamped.elastic.chi2, rel=1e-9)
+    assert sliding.even.chi2 == pytest.approx(clamped.even.chi2, rel=1e-6)
+    oracle = oracle_scene(Problem([sample], wall="sliding"), n_kappa=16, n_theta=16, n_nu=6, polish=2)
+    assert sliding.odd.chi2 <= oracle["chi2"] * (1 + 1e-6)
+    mirrored = fit_samples([sample.mirrored()], null_replicates=0, refits=0, wall="sliding")
+    assert mirrored.odd.chi2 == pytest.approx(sliding.odd.chi2, rel=1e-6)
+    assert mirrored.odd.params["kappa_o"] == pytest.approx(-sliding.odd.params["kappa_o"], rel=1e-3, abs=1e-9)
+
+
+def test_exact_source_fit_and_its_calibrated_chirality_test():
+    """Exact growth source: elastic nu shifts by O((r_out/R)^2) from the leading source's; the calibrated test runs
+    on the scene model (local refits of the null replicates) and says so."""
+    sample = _md_sample()
+    leading = fit_samples([sample], null_replicates=0, refits=0)
+    exact = fit_samples([sample], null_replicates=9, refits=0, source="exact")
+    assert exact.scene == {**exact.scene, "wall": "clamped", "source": "exact"}
+    eps2 = (sample.r_out / sample.R) ** 2
+    assert 0 < abs(exact.elastic.params["nu"] - leading.elastic.params["nu"]) < 2 * eps2
+    assert exact.chirality["n_null"] == 9 and "refitted locally" in exact.chirality["test"]
+    assert exact.odd.chi2 <= exact.even.chi2 * (1 + 1e-9) <= exact.elastic.chi2 * (1 + 1e-9)
