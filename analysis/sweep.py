@@ -31,6 +31,13 @@ engine).  The first of them is simulated in full; the others start from its pre-
 ``--initial`` (relaxed again under the same force law: zero iterations), which skips the compression,
 the most expensive phase.  ``share_packings=False`` simulates every run from scratch.
 
+**Pressure chain** (``chain_pressures=True``, off by default).  The jammed packing of each seed at
+a pressure is made by re-compressing that seed's packing at the next lower pressure (``--initial``
+with another ``--pressure``), so only the lowest pressure is compressed from a random placement.  It
+needs a simulate that re-compresses a given packing to its ``--pressure``; a run whose pressure before
+growth is far from its target (a simulate that grew its ``--initial`` packing as it was) is failed,
+never reported as a run of that pressure.
+
 **Model-free tangential amplitude.**  Each row carries ``tangential_amplitude`` ``A`` and its error.
 When the fit reports ``samples[0].tangential`` (the fitter's model-free measure) that is used;
 otherwise :func:`tangential_amplitude` computes one: the least-squares amplitude of the

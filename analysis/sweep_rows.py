@@ -5,6 +5,8 @@ MPI ranks the run file says it was made with, pressure and packing fraction befo
 the fitted models (:func:`fit_summary` reads ``oddgrowth fit --json`` in either of its formats) and the
 model-free tangential amplitude (the fit's own when it reports one, else the sweep's
 :func:`~oddgrowth.analysis.sweep_tangential.tangential_amplitude`; ``tangential_source`` says which).
+The rows of ``sweep.json`` also carry ``run_file``, ``fit_file``, ``profile_file`` (relative to the
+folder) and ``fit_seconds`` (the wall time of the run's fit, as the runner measured it).
 """
 
 from __future__ import annotations
@@ -23,7 +25,8 @@ from .sweep_resume import npz_scalar
 from .sweep_spec import RunSpec, SweepSpec
 from .sweep_tangential import HANDEDNESS_SIGMAS, tangential_amplitude
 
-__all__ = ["CSV_FIELDS", "SweepResult", "fit_summary", "load_sweep", "make_row", "run_values", "write_outputs"]
+__all__ = ["CSV_FIELDS", "SweepResult", "fit_summary", "load_sweep", "make_row", "run_values", "run_values_scalars",
+           "write_outputs"]
 
 #: Columns of ``sweep.csv`` (every row of ``sweep.json`` has these keys and a few structured ones).
 CSV_FIELDS = (
@@ -111,6 +114,12 @@ class SweepResult:
         return {"format": "oddgrowth-sweep", "version": 1, "specs": [s.to_dict() for s in self.specs], "out": self.out,
                 "simulated": self.simulated, "skipped": self.skipped, "failed": self.failed,
                 "runs": self.rows, "groups": self.groups}
+
+
+def run_values_scalars(path: str, keys) -> dict:
+    """The scalars ``keys`` of the run file ``path`` (a missing key is ``None``)."""
+    with np.load(path, allow_pickle=False) as a:
+        return {k: npz_scalar(a, k) for k in keys}
 
 
 def run_values(path: str) -> dict:

@@ -10,6 +10,7 @@ and writes the rows (:mod:`.sweep_rows`).
 from __future__ import annotations
 
 import contextlib
+import itertools
 import json
 import logging
 import os
@@ -27,10 +28,10 @@ from .sweep_resume import (
     remove_stale_temporaries,
     run_is_complete,
 )
-from .sweep_rows import SweepResult, fit_summary, make_row, run_values, write_outputs
+from .sweep_rows import SweepResult, fit_summary, make_row, run_values, run_values_scalars, write_outputs
 from .sweep_spec import MAX_RUNS, RunSpec, SweepSpec, check_run_resources
 
-__all__ = ["DEFAULT_PROGRESS_INTERVAL", "run_sweep"]
+__all__ = ["DEFAULT_PROGRESS_INTERVAL", "PRESSURE_GUARD", "run_sweep"]
 
 logger = logging.getLogger(__name__)
 
@@ -38,8 +39,14 @@ logger = logging.getLogger(__name__)
 DEFAULT_PROGRESS_INTERVAL = 15.0
 
 
+#: A run started from another run's packing (``--initial``) is failed when its pressure before growth is
+#: off its target by more than this fraction: far beyond simulate's ``pressure_rtol`` (1 %), far below the
+#: factors between the pressures of a sweep, so it catches a packing grown at its source's pressure.
+PRESSURE_GUARD = 0.5
+
+
 def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int = 1, mpi_ranks: int = 1,
-              share_packings: bool = True,
+              share_packings: bool = True, chain_pressures: bool = False,
               bins: int | None = None, bootstrap: int | None = None, simulate_options: Sequence[str] = (),
               fit_options: Sequence[str] = (),
               log: Callable[[str], None] | None = None, progress_interval: float = DEFAULT_PROGRESS_INTERVAL,
@@ -62,6 +69,13 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
     share_packings : bool
         Start runs that differ only in ``R_ratio``/``growth_exponent`` from one jammed packing
         (``--initial``); see the module docstring.
+    chain_pressures : bool
+        Also warm-start across pressure: the jammed packing of a seed at each pressure is made by
+        re-compressing that seed's packing at the next lower pressure (``--initial`` with another
+        ``--pressure``; needs a simulate that re-compresses a given packing to its ``--pressure``),
+        and from scratch only at the lowest pressure (or when the lower one failed).  Seeds stay
+        independent.  A run whose pressure before growth misses its target by more than
+        :data:`PRESSURE_GUARD` (a simulate that grew its ``--initial`` packing as it was) is failed.
     bins, bootstrap : int, optional
         ``--bins`` and ``--bootstrap`` of ``oddgrowth fit``/``profile`` (default: theirs).
     refit : bool
@@ -112,15 +126,15 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
             if stale:
                 log(f"sweep: removed {len(stale)} stale temporary file(s) in {d}")
         return _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, workers=workers, mpi_ranks=mpi_ranks,
-                             share_packings=share_packings, fit_options=tuple(fit_options),
+                             share_packings=share_packings, chain_pressures=chain_pressures,
+                             fit_options=tuple(fit_options),
                              bins=bins, bootstrap=bootstrap, simulate_options=tuple(simulate_options), log=log,
                              progress_interval=progress_interval, python=python, env=env, refit=refit)
 
 
-def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mpi_ranks, share_packings, fit_options,
-                  bins,
-                  bootstrap,
-                  simulate_options, log, progress_interval, python, env, refit) -> SweepResult:
+def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mpi_ranks, share_packings,
+                  chain_pressures, fit_options, bins, bootstrap, simulate_options, log, progress_interval, python,
+                  env, refit) -> SweepResult:
     path = {r.name: os.path.join(runs_dir, r.name + ".npz") for r in runs}
     done = {r.name for r in runs if run_is_complete(path[r.name], r)}
     skipped = [r.name for r in runs if r.name in done]
@@ -131,6 +145,15 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
     source: dict[tuple, RunSpec] = {}
     for r in sorted(runs, key=lambda r: r.name not in done):
         source.setdefault(r.packing_key, r)
+    # pressure chain: each seed's source at a pressure is re-compressed from its source at the next lower one
+    lower: dict[str, RunSpec] = {}
+    if share_packings and chain_pressures:
+        by_seed: dict[tuple, list[RunSpec]] = {}
+        for src in source.values():
+            by_seed.setdefault((src.N, src.seed, src.engine), []).append(src)
+        for members in by_seed.values():
+            members.sort(key=lambda r: r.pressure)
+            lower.update((high.name, low) for low, high in itertools.pairwise(members))
     initial_from: dict[str, str] = {}
     jobs = []
     for r in runs:
@@ -139,7 +162,14 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
         src = source[r.packing_key]
         full = r.simulate_argv(path[r.name], mpi_ranks=mpi_ranks, options=simulate_options)
         log_path = os.path.join(logs_dir, r.name + ".simulate.log")
-        if share_packings and src is not r:
+        if src is r and r.name in lower:
+            low = lower[r.name]
+            initial_from[r.name] = low.name
+            argv = r.simulate_argv(path[r.name], initial=path[low.name], mpi_ranks=mpi_ranks,
+                                   options=simulate_options)
+            jobs.append(Job(r.name, argv, log_path, after=low.name if low.name not in done else None,
+                            argv_if_after_failed=full))
+        elif share_packings and src is not r:
             initial_from[r.name] = src.name
             argv = r.simulate_argv(path[r.name], initial=path[src.name], mpi_ranks=mpi_ranks,
                                    options=simulate_options)
@@ -153,6 +183,11 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
     for j in jobs:
         if j.returncode == 0 and not run_is_complete(path[j.name], next(r for r in runs if r.name == j.name)):
             errors[j.name] = "simulate exited 0 but wrote no complete output"
+    for r in runs:
+        if r.name not in errors:
+            mismatch = _pressure_mismatch(path[r.name], r)
+            if mismatch:
+                errors[r.name] = mismatch
     simulated = [j.name for j in jobs if j.name not in errors]
     complete = [r for r in runs if r.name not in errors]
 
@@ -198,6 +233,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
                 doc = {"identity": ident, "ok": False, "error": f"unreadable fit output: {exc}"}
         else:
             doc = {"identity": ident, "ok": False, "error": job.error}
+        doc["seconds"] = job.seconds  # wall time of the fit process: where a sweep's time goes
         with atomic_write(target, "w") as fh:
             json.dump(doc, fh, allow_nan=True)
         with contextlib.suppress(FileNotFoundError):
@@ -217,6 +253,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
         row["fit_file"] = os.path.relpath(os.path.join(fits_dir, f"{r.name}.fit.json"), out)
         row["profile_file"] = os.path.relpath(os.path.join(fits_dir, f"{r.name}.profile.json"), out)
         row["run_file"] = os.path.relpath(path[r.name], out)
+        row["fit_seconds"] = fit_doc.get("seconds")  # None for a fit cached by an older sweep
         rows.append(row)
     group_rows = []
     for gname, members in groups.items():
@@ -225,6 +262,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
                                  "N": members[0].N, "engine": members[0].engine or ""}
         if len(members) >= 2:
             doc = read_document(os.path.join(fits_dir, f"{gname}.ensemble.json"))
+            entry["fit_seconds"] = doc.get("seconds")
             if doc.get("ok"):
                 summary = fit_summary(doc["document"])
                 entry.update(ok=True, model=summary["model"], ensemble=summary["ensemble"],
@@ -238,6 +276,17 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
     log(f"sweep: {len(simulated)} simulated, {len(skipped)} resumed, {len(result.failed)} failed; "
         f"wrote {os.path.join(out, 'sweep.csv')} and sweep.json")
     return result
+
+
+def _pressure_mismatch(path: str, run: RunSpec) -> str:
+    """Why the finished run file ``path`` is not at ``run.pressure`` before growth (``""`` when it is)."""
+    values = run_values_scalars(path, ("pressure_before", "initial_file"))
+    before = values.get("pressure_before")
+    if before is None or abs(before - run.pressure) <= PRESSURE_GUARD * run.pressure:
+        return ""
+    started = f" (started from {values['initial_file']})" if values.get("initial_file") else ""
+    return (f"pressure before growth {before:.4g} is not the target {run.pressure:g}{started}: this simulate did not "
+            "bring its --initial packing to its --pressure")
 
 
 def _profile_document(path: str, bins: int | None, bootstrap: int | None) -> dict:

@@ -30,7 +30,8 @@ DEFAULT_PARALLEL_WORKERS = 2
 
 
 def add_run_options(p: argparse.ArgumentParser, *, workers_default: str = "1") -> None:
-    """Add ``--out --engine --np --workers --bins --bootstrap --no-share-packings --fit-args --refit --quiet``.
+    """Add ``--out --engine --np --workers --bins --bootstrap --no-share-packings --chain-pressures --fit-args
+    --refit --quiet``.
 
     ``workers_default`` is the text the help shows for ``--workers`` (the value is the ``default_workers``
     of :func:`run_options`).
@@ -48,6 +49,10 @@ def add_run_options(p: argparse.ArgumentParser, *, workers_default: str = "1") -
     p.add_argument("--no-share-packings", dest="share_packings", action="store_false",
                    help="simulate every run from scratch (default: runs differing only in R/r_out or growth "
                         "exponent start from one jammed packing)")
+    p.add_argument("--chain-pressures", dest="chain_pressures", action="store_true",
+                   help="make each seed's jammed packing at a pressure by re-compressing its packing at the next "
+                        "lower pressure (simulate --initial with another --pressure); needs a simulate that "
+                        "re-compresses --initial packings: a run left at its source's pressure is failed")
     p.add_argument("--fit-args", dest="fit_args", default="", metavar="ARGS",
                    help="extra arguments of every oddgrowth fit as one string: --fit-args=\"--null-replicates 0\"")
     p.add_argument("--refit", action="store_true", help="redo every fit (e.g. after the fitter changed)")
@@ -63,6 +68,7 @@ class RunOptions:
     mpi_ranks: int
     workers: int
     share_packings: bool
+    chain_pressures: bool
     bins: int | None
     bootstrap: int | None
     fit_options: tuple[str, ...]
@@ -72,8 +78,8 @@ class RunOptions:
     def sweep_kwargs(self) -> dict:
         """Keyword arguments of :func:`~oddgrowth.analysis.sweep.run_sweep` (the engine goes to the specs)."""
         return {"workers": self.workers, "mpi_ranks": self.mpi_ranks, "share_packings": self.share_packings,
-                "bins": self.bins, "bootstrap": self.bootstrap, "fit_options": self.fit_options,
-                "refit": self.refit, "log": progress_printer(self.quiet)}
+                "chain_pressures": self.chain_pressures, "bins": self.bins, "bootstrap": self.bootstrap,
+                "fit_options": self.fit_options, "refit": self.refit, "log": progress_printer(self.quiet)}
 
 
 def run_options(args: argparse.Namespace, *, default_workers: int | None = 1) -> RunOptions:
@@ -107,9 +113,9 @@ def run_options(args: argparse.Namespace, *, default_workers: int | None = 1) ->
     except ValueError as exc:  # unbalanced quotes
         raise ValueError(f"--fit-args={args.fit_args!r}: {exc}") from None
     return RunOptions(out=args.out, engine=args.engine, mpi_ranks=mpi_ranks, workers=workers,
-                      share_packings=args.share_packings, bins=parse_int("--bins", args.bins),
-                      bootstrap=parse_int("--bootstrap", args.bootstrap), fit_options=fit_options,
-                      refit=args.refit, quiet=args.quiet)
+                      share_packings=args.share_packings, chain_pressures=args.chain_pressures,
+                      bins=parse_int("--bins", args.bins), bootstrap=parse_int("--bootstrap", args.bootstrap),
+                      fit_options=fit_options, refit=args.refit, quiet=args.quiet)
 
 
 def _bounded_int(flag: str, text, lowest: int, highest: int) -> int:

@@ -5,9 +5,11 @@ R/r_out = 6, a curvature series at P = 0.005 and the pressure series again with 
 a = 1/4 (the paper leaves open whether radii grow by phi^(1/2) or phi^(1/4)); then writes
 ``fig1.png`` ... ``fig5.png``, ``claims.json`` and ``claims.md``.  ``--quick`` (the default) is
 N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10}; ``--full`` is the paper's size, N = 15000,
-5 seeds, P in {2, 0.2, 0.02, 0.005}, R/r_out in {4, 6, 8, 10}.  The claims are judged at a = 1/2
-(simulate's default); the same rules at a = 1/4 are reported beside them.  ``--engine lammps --np K``
-runs every simulation in LAMMPS on K MPI ranks (``--workers`` defaults to 2, at most cores / K).
+5 seeds, P in {2, 0.2, 0.02, 0.005}, R/r_out in {4, 6, 8, 10}.  The quick mode's fits calibrate their
+odd-versus-even test with 39 null replicates (p resolves 0.025; see :data:`QUICK_NULL_REPLICATES`).
+The claims are judged at a = 1/2 (simulate's default); the same rules at a = 1/4 are reported beside them.
+``--engine lammps --np K`` runs every simulation in LAMMPS on K MPI ranks (``--workers`` defaults to 2,
+at most cores / K).
 Exit status 0 when every run finished, 1 when some failed (claims are still judged), 2 bad arguments.
 """
 
@@ -18,12 +20,22 @@ import os
 
 from ._run_options import add_run_options, flagged, parse_int, parse_list, run_options
 
+#: Null replicates calibrating the fits' odd-versus-even test in the quick mode.  A Monte Carlo p-value
+#: ``(1 + k)/(1 + B)`` is valid for any ``B``; ``B`` sets its floor, here ``1/40 = 0.025``, half the test's
+#: level 0.05, so the test can still reject (``B = 19`` could not: its floor is 0.05).  The full mode keeps
+#: fit's default (99: floor 0.01).  The test decides only a row's preferred ``model``, no claim's verdict
+#: (those use the fitted parameters, the model-free handedness and the ensemble sign-flip test).
+QUICK_NULL_REPLICATES = 39
 #: The experiment's sizes.  Both modes contain the paper's two representative pressures and R/r_out = 6.
 MODES = {
     "quick": {"N": 2000, "seeds": (1, 2, 3), "pressures": (2.0, 0.005), "R_ratios": (4.0, 6.0, 10.0)},
     "full": {"N": 15000, "seeds": (1, 2, 3, 4, 5), "pressures": (2.0, 0.2, 0.02, 0.005),
              "R_ratios": (4.0, 6.0, 8.0, 10.0)},
 }
+#: Extra arguments of every fit of a mode, before the user's ``--fit-args`` (which win: argparse keeps the
+#: last value of an option).
+MODE_FIT_ARGS: dict[str, tuple[str, ...]] = {"quick": ("--null-replicates", str(QUICK_NULL_REPLICATES)),
+                                             "full": ()}
 #: The paper's representative scenes: P = 2 (quasi-elastic) and P = 0.005 (odd), R_curv/r_out = 450/75.
 HIGH_PRESSURE, LOW_PRESSURE, REFERENCE_R_RATIO = 2.0, 0.005, 6.0
 #: Growth exponent of the claims (phi is an area factor: radii by phi^(1/2)) and the alternative reading.
@@ -35,7 +47,8 @@ def add_parser(subparsers) -> None:
                               description=__doc__.splitlines()[0])
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--quick", dest="mode", action="store_const", const="quick",
-                      help="N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10} (default; ~15 min on 2 cores)")
+                      help="N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10}; 18 runs from 6 jammed packings "
+                           "(default; about 40 core-minutes, mostly the 6 compressions: see README)")
     mode.add_argument("--full", dest="mode", action="store_const", const="full",
                       help="paper size: N = 15000, 5 seeds, 4 pressures, 4 curvatures (hours)")
     p.set_defaults(mode="quick")
@@ -63,6 +76,15 @@ def experiment(mode: str, *, N: int | None = None, seeds: tuple | None = None, e
                       **common),
             SweepSpec(pressures=cfg["pressures"], R_ratios=(REFERENCE_R_RATIO,),
                       growth_exponents=OTHER_GROWTH_EXPONENTS, **common)]
+
+
+def fit_arguments(mode: str, user: tuple[str, ...] = ()) -> tuple[str, ...]:
+    """Extra arguments of every ``oddgrowth fit`` of ``mode``: the mode's, then the user's (which win).
+
+    >>> fit_arguments("quick", ("--refits", "0"))
+    ('--null-replicates', '39', '--refits', '0')
+    """
+    return (*MODE_FIT_ARGS[mode], *user)
 
 
 def _profile_entry(row: dict, out: str, label: str) -> dict | None:
@@ -163,8 +185,10 @@ def run(args: argparse.Namespace) -> int:
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
     options = run_options(args, default_workers=None)
+    kwargs = options.sweep_kwargs()
+    kwargs["fit_options"] = fit_arguments(args.mode, kwargs["fit_options"])
     try:
-        result = run_sweep(specs, options.out, **options.sweep_kwargs())
+        result = run_sweep(specs, options.out, **kwargs)
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
     rows = result.rows

@@ -14,7 +14,7 @@ import pytest
 
 from oddgrowth.analysis.claims import CLAIM_IDS, evaluate_claims
 from oddgrowth.cli import main
-from oddgrowth.cli.reproduce import MODES, experiment
+from oddgrowth.cli.reproduce import MODES, QUICK_NULL_REPLICATES, experiment, fit_arguments
 from oddgrowth.numerics.md import lammps_engine
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -145,3 +145,17 @@ def test_default_workers_leave_room_for_the_mpi_ranks(monkeypatch):
 
     assert workers(2) == 2 and workers(1) == 1 and workers(8) == 2
     assert workers(2, "--engine", "lammps", "--np", "2") == 1 and workers(8, "--engine", "lammps", "--np", "4") == 2
+
+
+def test_quick_fits_use_fewer_null_replicates_that_can_still_reject_and_the_user_wins():
+    from oddgrowth.analysis.chirality import ALPHA
+    from oddgrowth.cli import build_parser
+
+    parser = build_parser()
+
+    def replicates(mode, *user):
+        return parser.parse_args(["fit", "x.npz", *fit_arguments(mode, user)]).null_replicates
+
+    assert replicates("quick") == str(QUICK_NULL_REPLICATES) and 1 / (1 + QUICK_NULL_REPLICATES) < ALPHA
+    assert replicates("quick", "--null-replicates", "99") == "99"
+    assert replicates("full") == parser.parse_args(["fit", "x.npz"]).null_replicates  # fit's own default

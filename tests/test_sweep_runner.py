@@ -55,6 +55,7 @@ def test_rows_match_the_run_files_and_the_fits(sweep):
             fit = fit_summary(json.load(fh)["document"])
         assert row["odd_nu"] == fit["odd"]["params"]["nu"] and row["elastic_nu"] == fit["elastic"]["params"]["nu"]
         assert row["model"] == fit["model"]
+        assert row["fit_seconds"] > 0  # the fit's wall time, for benchmarks/bench_reproduce.py
         if fit["tangential"][0] is None:  # until the fitter reports its own model-free amplitude
             assert (row["tangential_amplitude"], row["tangential_stderr"]) == (A, s)
         assert row["pressure_change"] == pytest.approx((row["pressure_after"] - row["pressure_before"])
@@ -172,3 +173,57 @@ def test_resources_are_checked_before_the_folder_is_made(tmp_path, monkeypatch):
     with pytest.raises(ValueError, match="mpi_ranks=2: only engine='lammps'"):
         run_sweep(SweepSpec(pressures=(0.5,), seeds=(1,), N=200), str(tmp_path / "out"), mpi_ranks=2)
     assert not (tmp_path / "out").exists()
+
+
+
+#: A stand-in simulate: writes a complete run file (random disks, no MD) at the pressure of its ``--initial``
+#: packing (``RECOMPRESS=0``: a simulate that grows a given packing as it is) or at ``--pressure`` (``=1``);
+#: records its arguments; every other verb (fit) prints nothing.
+FAKE_SIMULATE = """#!{python}
+import json, os, sys
+import numpy as np
+argv = sys.argv[3:]
+with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
+    fh.write(json.dumps(sys.argv[1:]) + "\\n")
+if sys.argv[3] != "simulate":
+    sys.exit(0)
+opt = {{argv[i]: argv[i + 1] for i in range(1, len(argv) - 1) if argv[i].startswith("--")}}
+pressure = float(opt["--pressure"])
+if "--initial" in opt and os.environ["RECOMPRESS"] == "0":
+    with np.load(opt["--initial"]) as a:
+        pressure = float(a["pressure_before"])
+x = np.random.default_rng(int(opt["--seed"])).uniform(-7, 7, (400, 2))
+np.savez(opt["--out"], positions_before=x, positions_after=x * 1.001, converged_before=True,
+         converged_after=True, N=int(opt["--N"]), seed=int(opt["--seed"]), pressure_target=float(opt["--pressure"]),
+         R_ratio=float(opt["--R-ratio"]), growth_exponent=float(opt["--growth-exponent"]), r_out=10.0,
+         R=60.0, center=np.zeros(2), pressure_before=pressure, pressure_after=pressure,
+         initial_file=opt.get("--initial", ""))
+"""
+
+
+@pytest.mark.parametrize("recompress", [True, False])
+def test_pressure_chain_recompresses_each_seed_from_the_next_lower_pressure(tmp_path, recompress):
+    fake = tmp_path / "python"
+    fake.write_text(FAKE_SIMULATE.format(python=sys.executable))
+    fake.chmod(0o755)
+    record = tmp_path / "argv.jsonl"
+    spec = SweepSpec(pressures=(2.0, 0.005, 0.2), seeds=(1,), R_ratios=(6.0, 4.0), N=200)
+    result = run_sweep(spec, str(tmp_path / "out"), chain_pressures=True, python=str(fake), log=lambda line: None,
+                       bins=6, bootstrap=0,
+                       env={**os.environ, "ODDGROWTH_TEST_ARGV": str(record), "RECOMPRESS": str(int(recompress))})
+    calls = [json.loads(line) for line in record.read_text().splitlines()]
+    started = {os.path.basename(c[c.index("--out") + 1])[:-4]:
+               os.path.basename(c[c.index("--initial") + 1])[:-4] if "--initial" in c else ""
+               for c in calls if c[2] == "simulate"}
+    # jammed from scratch only at the lowest pressure; each higher pressure from the next lower; R/r_out = 4
+    # from the same pressure's packing
+    assert started == {"N200_P0.005_Rr6_a0.5_s1": "", "N200_P0.2_Rr6_a0.5_s1": "N200_P0.005_Rr6_a0.5_s1",
+                       "N200_P2_Rr6_a0.5_s1": "N200_P0.2_Rr6_a0.5_s1",
+                       "N200_P0.005_Rr4_a0.5_s1": "N200_P0.005_Rr6_a0.5_s1",
+                       "N200_P0.2_Rr4_a0.5_s1": "N200_P0.2_Rr6_a0.5_s1", "N200_P2_Rr4_a0.5_s1": "N200_P2_Rr6_a0.5_s1"}
+    failed = {r["name"]: r["error"] for r in result.rows if r["status"] == "failed"}
+    if recompress:
+        assert failed == {}
+    else:  # every run at a pressure above the lowest holds the lowest pressure's packing: refused, saying why
+        assert sorted(failed) == sorted(n for n in started if "P0.005" not in n)
+        assert all("is not the target" in e and "--initial packing to its --pressure" in e for e in failed.values())
