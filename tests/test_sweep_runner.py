@@ -181,12 +181,12 @@ def test_resources_are_checked_before_the_folder_is_made(tmp_path, monkeypatch):
 #: records its arguments; every other verb (fit) prints nothing.
 FAKE_SIMULATE = """#!{python}
 import json, os, sys
-import numpy as np
 argv = sys.argv[3:]
 with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
     fh.write(json.dumps(sys.argv[1:]) + "\\n")
 if sys.argv[3] != "simulate":
     sys.exit(0)
+import numpy as np
 opt = {{argv[i]: argv[i + 1] for i in range(1, len(argv) - 1) if argv[i].startswith("--")}}
 pressure = float(opt["--pressure"])
 if "--initial" in opt and os.environ["RECOMPRESS"] == "0":
