@@ -14,7 +14,11 @@ from scipy import special
 from .regimes import SERIES_RADIUS, oriented_sqrt
 from .series_branch import dh_series, h_series
 
-__all__ = ["h_and_dh", "h_at", "h_bessel", "j0_over_j1", "mode_condition", "psi", "two_j1_sum"]
+__all__ = ["SUM_BLOCK", "h_and_dh", "h_at", "h_bessel", "j0_over_j1", "mode_condition", "psi", "two_j1_sum"]
+
+#: Points per block of :func:`two_j1_sum`: three 64 kB buffers stay in the core's cache, and the ~2 us of Python
+#: per block is ~2 % of the block's two ``j1`` calls.
+SUM_BLOCK = 8192
 
 
 def psi(u: np.ndarray, Z: complex) -> np.ndarray:
@@ -93,8 +97,9 @@ def two_j1_sum(x: np.ndarray, w1: float, w2: float, first: tuple, second: tuple,
     """Two fields ``a1 J1(w1 x) + a2 J1(w2 x) + a0 x`` and ``b1 J1(w1 x) + b2 J1(w2 x) + b0 x`` from two ``j1`` calls.
 
     The evaluation of both closed forms for real frequencies (the printed formula's Bessel content): the
-    caller gathers every scalar factor into ``first = (a1, a2, a0)`` and ``second = (b1, b2, b0)``; the arrays
-    see two ``j1`` calls (in place, on their own arguments) and eight in-place passes, with one scratch array.
+    caller gathers every scalar factor into ``first = (a1, a2, a0)`` and ``second = (b1, b2, b0)``; the grid is
+    processed in blocks of :data:`SUM_BLOCK` points (two ``j1`` calls in place, then the sums), so the only
+    grid-sized arrays are the two results: fewer fresh pages than the two ``j1`` calls alone would touch.
 
     Parameters
     ----------
@@ -122,25 +127,24 @@ def two_j1_sum(x: np.ndarray, w1: float, w2: float, first: tuple, second: tuple,
     True
     """
     flat = np.asarray(x, dtype=float).reshape(-1)
-    j_first = np.multiply(flat, w1)
-    special.j1(j_first, out=j_first)
-    j_second = np.multiply(flat, w2)
-    special.j1(j_second, out=j_second)
-    a1, a2, a0 = first
-    b1, b2, b0 = second
-    out = np.multiply(j_first, a1)
-    scratch = np.multiply(j_second, a2)
-    out += scratch
-    np.multiply(flat, a0, out=scratch)
-    out += scratch
-    j_first *= b1  # the Bessel values are not needed any more: the second field in their storage
-    j_second *= b2
-    other = j_first
-    other += j_second
-    np.multiply(flat, b0, out=scratch)
-    other += scratch
-    out += 0.0  # -0.0 -> 0.0 (tidier tables and JSON; values unchanged)
-    other += 0.0
+    out, other = np.empty(flat.size), np.empty(flat.size)
+    block = max(min(SUM_BLOCK, flat.size), 1)
+    j_first, j_second, scratch = np.empty(block), np.empty(block), np.empty(block)
+    for start in range(0, flat.size, block):  # blocks that stay in cache; no grid-sized temporaries
+        xs = flat[start : start + block]
+        n = xs.size
+        f, s, t = j_first[:n], j_second[:n], scratch[:n]
+        np.multiply(xs, w1, out=f)
+        special.j1(f, out=f)
+        np.multiply(xs, w2, out=s)
+        special.j1(s, out=s)
+        for field, (c1, c2, c0) in ((out[start : start + n], first), (other[start : start + n], second)):
+            np.multiply(f, c1, out=field)
+            np.multiply(s, c2, out=t)
+            field += t
+            np.multiply(xs, c0, out=t)
+            field += t
+            field += 0.0  # -0.0 -> 0.0 (tidier tables and JSON; values unchanged)
     at_wall = np.flatnonzero(flat == wall)
     out[at_wall] = 0.0
     if zero_second:
