@@ -97,24 +97,32 @@ def test_jamming_law_recovers_a_hertz_curve():
     assert phi_j2 == pytest.approx(0.836, abs=1e-12) and b2 == pytest.approx(400.0 ** (-2 / 3), rel=1e-9)
 
 
-def test_steps_change_the_pressure_by_at_most_the_factor_and_stay_in_the_bracket():
-    # From one jammed point at P ~ 1 towards P = 0.005 on the exact law: each step aims at most a
-    # factor MAX_PRESSURE_FACTOR down, so no evaluation unjams the packing.
+def test_far_above_the_target_the_search_unjams_then_jumps_to_the_target():
+    # From one jammed point at P ~ 0.66 towards P = 0.005 on the exact law: the next evaluation is just
+    # below phi_J (unjammed), then the law's root; no evaluation after the quench lies far above.
     state = packing.CompressionState(0.005, first=0.85)
     state.record(0.35, 0.0)
     phi = packing.next_packing_fraction(state)
     assert phi == 0.85  # the quench to `first`
-    pressures = []
     for _ in range(30):
-        p = _law(phi)
-        pressures.append(p)
-        state.record(phi, p)
+        state.record(phi, _law(phi))
         if state.converged():
             break
         phi = packing.next_packing_fraction(state)
-    assert state.converged() and len(state.phis) <= 8
-    ratios = np.array(pressures[:-1]) / np.array(pressures[1:])
-    assert np.all(pressures) and np.all(ratios <= packing.MAX_PRESSURE_FACTOR * (1 + 1e-9))
+    assert state.converged() and len(state.phis) <= 5
+    assert state.pressures[2] == 0.0 and 0.836 - state.phis[2] < 0.01  # unjammed, just below phi_J
+    assert max(state.pressures[3:]) <= packing.MAX_PRESSURE_FACTOR * 0.005
+
+
+def test_from_a_jammed_packing_below_the_target_the_law_converges_in_a_few_steps():
+    state = packing.CompressionState(2.0, kn=20000.0)  # a prior 10 x too stiff: the fit takes over
+    state.record(0.84331, _law(0.84331))  # P ~ 0.25 (jammed: > 0.1 target), below the target 2
+    for _ in range(30):
+        phi = packing.next_packing_fraction(state)
+        state.record(phi, _law(phi))
+        if state.converged():
+            break
+    assert state.converged() and len(state.phis) <= 5
 
 
 def test_loose_evaluation_within_rtol_is_repeated_tightly_and_then_superseded():

@@ -71,6 +71,9 @@ class RunState:
     wall_times: dict = field(default_factory=lambda: {"place": 0.0, "compress": 0.0, "grow": 0.0, "relax": 0.0})
     initial_file: str = ""
     initial_sha256: str = ""
+    #: the relaxed packings closest to the target from below and from above during the compression:
+    #: side -> {"positions", "container_radius", "phi", "pressure", "tight"}
+    anchors: dict = field(default_factory=dict)
 
     def to_arrays(self) -> dict:
         out = {
@@ -92,6 +95,9 @@ class RunState:
         for k, v in self.before.items():
             if np.ndim(v) > 0:
                 out["ckpt_before_" + k] = v
+        for side, anchor in self.anchors.items():
+            out[f"ckpt_anchor_{side}_positions"] = anchor["positions"]
+            out[f"ckpt_anchor_{side}_json"] = np.str_(json.dumps({k: v for k, v in anchor.items() if k != "positions"}))
         if self.compression is not None:
             out.update(self.compression.to_arrays())
             out["compress_target"] = np.float64(self.compression.target)
@@ -117,6 +123,11 @@ class RunState:
         for k in a.files:
             if k.startswith("ckpt_before_") and k != "ckpt_before_json":
                 state.before[k[len("ckpt_before_"):]] = np.array(a[k])
+        for side in ("below", "above"):
+            if f"ckpt_anchor_{side}_json" in a.files:
+                anchor = json.loads(str(a[f"ckpt_anchor_{side}_json"]))
+                anchor["positions"] = np.array(a[f"ckpt_anchor_{side}_positions"], dtype=float)
+                state.anchors[side] = anchor
         if "compress_phis" in a.files:
             state.compression = packing.CompressionState(
                 float(a["compress_target"]), params.pressure_rtol, params.bracket_step,
@@ -149,6 +160,8 @@ def _check_shapes(path: str, state: RunState, n: int) -> None:
         expect("positions", state.positions, (n, 2))
         expect("radii", state.radii, (n,))
     expect("center", state.center, (2,))
+    for side, anchor in state.anchors.items():
+        expect(f"{side} anchor positions", anchor["positions"], (n, 2))
     for key in ("positions_before", "radii_after", "growth_factors"):
         if key in state.before:
             expect(key, state.before[key], (n, 2) if key == "positions_before" else (n,))

@@ -198,11 +198,16 @@ def measure_pressure(positions, disks: Disks, nlist=None):
 #: the jamming law and later evaluations start from it (an unjammed packing relaxed only loosely keeps
 #: a residual pressure of order ``LOOSE_FORCE_RATIO * P_target``, see the protocol).
 JAMMED_FRACTION = 0.1
-#: Largest factor by which one step of the root search may change the pressure (predicted by the
-#: jamming law): a decompression by a larger factor risks unjamming the packing (then the next
-#: evaluation has to jam it again, the most expensive relaxation of all), and a compression by a
-#: larger factor starts the relaxation with large overlaps.
+#: A relaxed packing with ``P <= UNJAMMED_FRACTION * P_target`` counts as unjammed (a lower bound of phi_J).
+UNJAMMED_FRACTION = 0.01
+#: A jammed packing more than this factor above the target is not decompressed towards it (each
+#: decade of decompression costs ~7000-9000 FIRE steps at N = 2000 through slow creep): the search
+#: unjams it instead and approaches the target from just below jamming (measured: 120 steps to
+#: unjam, 2800 to jam again at 2 x the target).  A compression from a jammed packing below the
+#: target aims at most this factor higher.
 MAX_PRESSURE_FACTOR = 10.0
+#: The unjamming evaluation sits this fraction of ``phi_high - phi_J`` below the law's ``phi_J``.
+UNJAM_FRACTION = 0.25
 #: See :meth:`CompressionState.final_digits`.
 TIGHT_FACTOR = 1.5
 #: Prior of the jamming law ``P = K (phi - phi_J)^{3/2}`` used while only one jammed evaluation
@@ -302,8 +307,8 @@ def jamming_law(state: CompressionState):
 
     Two jammed evaluations (the closest to the target in ``log P`` and the next closest whose
     pressure differs from it by more than 20 %, with the pressure increasing with ``phi``) fix the
-    line; with one, ``b`` is the prior ``(JAMMING_LAW_PRIOR Kn)^{-2/3}``.  ``phi_J`` is never below
-    an unjammed evaluation under the jammed ones.
+    line; with one, ``b`` is the prior ``(JAMMING_LAW_PRIOR Kn)^{-2/3}`` and ``phi_J`` is not below
+    an unjammed evaluation (``P <= UNJAMMED_FRACTION P_target``) under the jammed one.
 
     Examples
     --------
@@ -320,16 +325,18 @@ def jamming_law(state: CompressionState):
     order = jammed[np.argsort(np.abs(np.log(ps[jammed] / state.target)), kind="stable")]
     a = order[0]
     b_slope = (JAMMING_LAW_PRIOR * state.kn) ** (-2.0 / 3.0)
+    fitted = False
     for c in order[1:]:
         dphi = phis[c] - phis[a]
         dg = _two_thirds(ps[c]) - _two_thirds(ps[a])
         # Pressures closer than 20 % give a slope dominated by their noise (loose evaluations).
         if dphi != 0 and abs(math.log(ps[c] / ps[a])) > math.log(1.2) and dphi / dg > 0:
             b_slope = dphi / dg
+            fitted = True
             break
     phi_j = phis[a] - b_slope * _two_thirds(ps[a])
-    unjammed_below = phis[(ps <= JAMMED_FRACTION * state.target) & (phis < phis[jammed].min())]
-    if unjammed_below.size:
+    unjammed_below = phis[(ps <= UNJAMMED_FRACTION * state.target) & (phis < phis[jammed].min())]
+    if unjammed_below.size and not fitted:  # the prior's phi_J is not below an unjammed packing
         phi_j = max(phi_j, float(unjammed_below.max()))
     return float(phi_j), float(b_slope)
 
@@ -341,8 +348,12 @@ def next_packing_fraction(state: CompressionState) -> float:
        at least ``first``.
     2. Then the jamming law ``phi = phi_J + b P^{2/3}`` of :func:`jamming_law` (linear in
        ``P^{2/3}``, so its root is Newton-like) gives the packing fraction of the pressure aimed at:
-       the target, but at most :data:`MAX_PRESSURE_FACTOR` away from the pressure of the
-       evaluation nearest to the target (steps that shrink near jamming, and never far above it).
+       the target, or :data:`MAX_PRESSURE_FACTOR` times the pressure of the jammed evaluation
+       nearest to the target if that is lower.  When every jammed evaluation is more than
+       :data:`MAX_PRESSURE_FACTOR` above the target and no evaluation lies just below jamming, the
+       next one unjams the packing: ``phi_J - UNJAM_FRACTION (phi_high - phi_J)``; the target is
+       then approached from there (the protocol starts every evaluation from the nearest relaxed
+       packing in ``phi``).
     3. The result is kept strictly inside the bracket (largest phi below the target, smallest above;
        bisection when the law points outside it or at a packing fraction already evaluated).
     4. When the last evaluation was within ``pressure_rtol`` but loose, the same packing fraction
@@ -368,7 +379,14 @@ def next_packing_fraction(state: CompressionState) -> float:
         jammed = np.flatnonzero(ps > JAMMED_FRACTION * target)
         nearest = jammed[np.argmin(np.abs(np.log(ps[jammed] / target)))]
         p_near = ps[nearest]
-        aim = min(max(target, p_near / MAX_PRESSURE_FACTOR), p_near * MAX_PRESSURE_FACTOR)
+        if hi is not None and p_near > MAX_PRESSURE_FACTOR * target:
+            # Far above the target: unjam just below the law's phi_J (a cheap decompression: the
+            # contacts open), then jump to the target from there (jamming from below with small
+            # overlaps), instead of decompressing decade by decade through slow creep.
+            unjam = phi_j - UNJAM_FRACTION * (hi - phi_j)
+            if lo is None or lo < unjam - (hi - phi_j):
+                return float(unjam)
+        aim = min(target, p_near * MAX_PRESSURE_FACTOR)
         guess = phi_j + b_slope * _two_thirds(aim)
     if lo is None and hi is not None:  # above everywhere so far: decompress, never below the law's phi_J
         if not math.isfinite(guess) or guess >= hi:

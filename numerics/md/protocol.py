@@ -307,6 +307,8 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
             start_comp.record(disks.packing_fraction(), pressure, res.iterations, True)
             run.compression = start_comp
             run.iterations_compress += res.iterations
+            run.current_phi = disks.packing_fraction()
+            _update_anchors(run, start_comp, res.positions, disks.container_radius, pressure, True)
             run.current_phi = packing.next_packing_fraction(start_comp)
             run.phase = "compress"
         else:
@@ -329,7 +331,9 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
             # packing fraction, continuing its relaxer state.
             refine = bool(comp.phis) and not comp.tight[-1] and comp.within_rtol() and \
                 comp.phis[-1] == run.current_phi
-            if run.relax_state is None:  # a new evaluation: rescale the last jammed (or last) relaxed packing
+            if run.relax_state is None:  # a new evaluation: rescale the nearest relaxed packing (in phi)
+                run.positions, run.container_radius = _nearest_anchor(run, run.current_phi)
+                disks = _disks(run)
                 start, disks = packing.rescale(run.positions, disks, run.current_phi)
             else:
                 disks = disks.with_container_radius(packing.container_radius_for(run.radii, run.current_phi))
@@ -341,8 +345,8 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
             run.iterations_compress += new_iterations
             pressure, _pw = observables.pressures(res.positions, disks, res.state.nlist)
             comp.record(run.current_phi, pressure, new_iterations, tight)
-            if comp.is_jammed(pressure) or not any(comp.is_jammed(q) for q in comp.pressures):
-                run.positions, run.container_radius = res.positions, disks.container_radius
+            run.positions, run.container_radius = res.positions, disks.container_radius
+            _update_anchors(run, comp, res.positions, disks.container_radius, pressure, tight)
             law = packing.jamming_law(comp)
             logger.info("compress: phi %.6f -> P %.5g (target %g; %s, max|F| %.2e), %d iterations, "
                         "%.0f s in this phase%s", run.current_phi, pressure, comp.target,
@@ -400,6 +404,35 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
         result["out"] = out
         return result
     raise ValueError(f"checkpoint {checkpoint!r}: unknown phase {run.phase!r}")
+
+
+def _update_anchors(run: RunState, comp, positions, container_radius, pressure, tight) -> None:
+    """Keep the relaxed packings closest to the target from below and from above (their ``phi``).
+
+    In the final digits a loose packing above the target is no anchor (its pressure is biased
+    high, see :func:`.packing.next_packing_fraction`)."""
+    phi = run.current_phi
+    side = "above" if pressure > comp.target else "below"
+    if comp.final_digits():
+        for key in [k for k, a in run.anchors.items() if not a["tight"] and comp.is_jammed(a["pressure"])]:
+            del run.anchors[key]
+    old = run.anchors.get(side)
+    closer = old is not None and (phi >= old["phi"] if side == "below" else phi <= old["phi"])
+    better = old is None or closer or (tight and not old["tight"])
+    if side == "above" and comp.final_digits() and not tight:
+        better = False
+    if better:
+        run.anchors[side] = {"positions": np.array(positions), "container_radius": float(container_radius),
+                             "phi": float(phi), "pressure": float(pressure), "tight": bool(tight)}
+
+
+def _nearest_anchor(run: RunState, phi: float):
+    """``(positions, container_radius)`` of the anchor nearest to ``phi`` (below on a tie), else the last packing."""
+    anchors = sorted(run.anchors.items(), key=lambda kv: (abs(kv[1]["phi"] - phi), kv[0] != "below"))
+    if not anchors:
+        return run.positions, run.container_radius
+    a = anchors[0][1]
+    return a["positions"], a["container_radius"]
 
 
 def _finish_before(run: RunState, disks, res):
