@@ -50,9 +50,9 @@ def add_run_options(p: argparse.ArgumentParser, *, workers_default: str = "1") -
                    help="simulate every run from scratch (default: runs differing only in R/r_out or growth "
                         "exponent start from one jammed packing)")
     p.add_argument("--chain-pressures", dest="chain_pressures", action="store_true",
-                   help="make each seed's jammed packing at a pressure by re-compressing its packing at the next "
-                        "lower pressure (simulate --initial with another --pressure); needs a simulate that "
-                        "re-compresses --initial packings: a run left at its source's pressure is failed")
+                   help="make each seed's jammed packing above the lowest pressure by compressing its packing at "
+                        "the next lower pressure (simulate --initial with another --pressure) instead of from a "
+                        "random placement (default: every pressure from its own placement)")
     p.add_argument("--fit-args", dest="fit_args", default="", metavar="ARGS",
                    help="extra arguments of every oddgrowth fit as one string: --fit-args=\"--null-replicates 0\"")
     p.add_argument("--refit", action="store_true", help="redo every fit (e.g. after the fitter changed)")

@@ -48,7 +48,7 @@ def add_parser(subparsers) -> None:
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--quick", dest="mode", action="store_const", const="quick",
                       help="N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10}; 18 runs from 6 jammed packings "
-                           "(default; about 40 core-minutes, mostly the 6 compressions: see README)")
+                           "(default; its cost, mostly the 3 compressions at P = 0.005: see README)")
     mode.add_argument("--full", dest="mode", action="store_const", const="full",
                       help="paper size: N = 15000, 5 seeds, 4 pressures, 4 curvatures (hours)")
     p.set_defaults(mode="quick")
