@@ -45,8 +45,10 @@ __all__ = ["AGREE_CHI2", "N_REFITS", "fit_elastic", "fit_even", "fit_odd", "fit_
 AGREE_CHI2 = 1e-3
 #: Branches whose best grid chi2 exceeds the best branch's by more than this (relative) start no local fit
 #: (even: are not polished).  On 130 synthetic and 11 MD profiles the winning branch's grid chi2 was at most
-#: 1.08 times the best grid chi2; 1.0 (a factor 2) leaves a wide margin.
-START_CHI2 = 1.0
+#: 1.08 times the best grid chi2, but next to a resonance the grid can miss a narrow valley: in one of 230
+#: bench_fit cases (kappa r_out^2 = 201, 4 % from j_{1,2}) the winning branch's grid chi2 was 4.6 times the best.
+#: A factor 6 covers it (bench_fit: 100 % global success).
+START_CHI2 = 5.0
 #: Odd search: evaluations of every start's first stage; runs within ``CONTINUE_CHI2`` (relative) of the best
 #: staged chi2 then continue.  Measured on 130 synthetic and 11 MD profiles: no optimum lost (BENCHMARKS.md).
 STAGE_NFEV = 8

@@ -53,6 +53,9 @@ EVEN_Y = np.geomspace(0.1, Z_MAX, 40)
 BRENT_XTOL = 1e-8
 #: Odd model, real eigenvalue pairs: grid step in ``Z`` (~6 points per branch and axis).
 ODD_Z_STEP = 0.5
+#: Odd model, real pairs: extra points at ``j_{1,k} (1 +- ODD_Z_NEAR_ZERO)`` beside every resonance below ``Z_MAX``,
+#: where the response changes fastest (a grid of step 0.5 alone missed an optimum 4 % from ``j_{1,2}``).
+ODD_Z_NEAR_ZERO = (0.01, 0.03)
 #: Odd model, negative pairs (both ``X < 0``): ``sqrt(-X)`` grid.
 ODD_Y = np.geomspace(0.25, Z_MAX, 16)
 #: Odd model, complex pairs ``Z = a + ib``: ``a`` in steps of ``ODD_COMPLEX_RE_STEP`` up to
@@ -250,6 +253,15 @@ def decode(code: int) -> str:
     return f"{code // 1000},{code % 1000}"
 
 
+def odd_real_grid() -> np.ndarray:
+    """The odd scan's real ``Z = sqrt(X)`` grid: step :data:`ODD_Z_STEP` plus points beside each resonance."""
+    Z = np.arange(ODD_Z_STEP, Z_MAX + 1e-9, ODD_Z_STEP)
+    zeros = J1_ZEROS[J1_ZEROS < Z_MAX]
+    near = np.concatenate([zeros * (1 + s * d) for d in ODD_Z_NEAR_ZERO for s in (-1, 1)])
+    Z = np.unique(np.concatenate([Z, near[near <= Z_MAX]]))
+    return Z[np.min(np.abs(Z[:, None] / J1_ZEROS[None, :20] - 1), axis=1) > 1e-6]
+
+
 @cache_on_array(maxsize=4)
 def _pair_nu_grid(TD: np.ndarray) -> dict:
     """For pairs with trace and determinant ``TD = [T, D]`` (in reference units): the ``nu`` grid of each pair
@@ -282,8 +294,7 @@ class OddScan:
         self.problem = problem
         p = problem
         w_r, w_t = p.w[p.rows_r], p.w[p.rows_t]
-        Zr = np.arange(ODD_Z_STEP, Z_MAX + 1e-9, ODD_Z_STEP)
-        Zr = Zr[np.min(np.abs(Zr[:, None] / J1_ZEROS[None, :20] - 1), axis=1) > 1e-6]
+        Zr = odd_real_grid()
         families = []
         for X in (Zr**2, -(ODD_Y**2)):
             H = p.scaled_response(X, interpolated=True)

@@ -136,7 +136,8 @@ def fit_baseline(sample):
 
 #: Search settings compared in "speed against global success" (module constants of the fitter, set for the run).
 VARIANTS = (
-    ("default: staged starts, branches within 2x the best grid chi2", {}),
+    ("default: staged starts from branches within 6x the best grid chi2", {}),
+    ("branches within 2x the best grid chi2", {"START_CHI2": 1.0}),
     ("every start run to convergence, 5 branches (the previous search)",
      {"START_CHI2": math.inf, "STAGE_NFEV": 60, "CONTINUE_CHI2": math.inf}),
     ("best grid branch + even optimum only", {"N_POLISH": 1}),

@@ -58,7 +58,7 @@ def test_interpolated_responses_match_direct_evaluation_on_every_search_grid():
     from oddgrowth.analysis import fit_search as fs
 
     even_X = fs._even_grid()[0]
-    Zr = np.arange(fs.ODD_Z_STEP, fs.Z_MAX + 1e-9, fs.ODD_Z_STEP)
+    Zr = fs.odd_real_grid()
     Zc = (np.arange(fs.ODD_COMPLEX_RE_STEP, fs.ODD_COMPLEX_RE_MAX + 1e-9, fs.ODD_COMPLEX_RE_STEP)[:, None]
           + 1j * fs.ODD_COMPLEX_IM[None, :]).ravel()
     rng = np.random.default_rng(7)
