@@ -7,7 +7,8 @@ For each scene (the paper's odd-screened fit with real frequencies, a complex-fr
 screened one where the spectral remainder needs more points) and each
 evaluator -- the clamped and sliding closed forms (leading source), the exact-source evaluators (closed form +
 Chebyshev remainder) at several tolerances, the paper's printed formula -- the time per 1e5 radii (median of
-``REPEATS`` interleaved runs, one call each) and the normwise relative error against the mpmath oracle of the
+``REPEATS`` interleaved runs, one call each; CPU time, with the wall-clock ratio beside it) and the normwise
+relative error against the mpmath oracle of the
 exact-source model of the same wall (65 radii, 30 digits: :mod:`oddgrowth.numerics.reference_walls`), and
 against the oracle of the evaluator's own model (leading or exact).
 
@@ -19,6 +20,7 @@ conjugate pair (``J1(conj z) = conj J1(z)``).
 from __future__ import annotations
 
 import math
+import os
 import statistics
 import sys
 import time
@@ -37,7 +39,8 @@ from oddgrowth.numerics.reference_walls import reference_displacement_walls
 from oddgrowth.theory.material import eigenvalues
 
 N_POINTS = 100_000
-REPEATS = 11
+REPEATS = 21
+SEED = 0  # of the per-round shuffle of the evaluators' order
 N_ORACLE = 65
 SCENES = {
     "paper fit, real omega (theta=pi/6)": dict(kappa=0.026, theta=math.pi / 6, nu=0.35, R=450.0, r_out=75.0),
@@ -85,21 +88,31 @@ def main() -> int:
     r_big = np.linspace(0.0, 75.0, N_POINTS)
     r_small = np.linspace(0.0, 75.0, N_ORACLE)
     rows, points = [], []
+    rng = np.random.default_rng(SEED)
     for scene, p in SCENES.items():
         oracles = {(w, s): _oracle(p, w, s, r_small) for w in ("clamped", "sliding") for s in ("leading", "exact")}
         ev = _evaluators(p)
         funcs = {name: (_floor(p) if spec is None else spec[2]) for name, spec in ev.items()}
         times = {name: [] for name in funcs}
+        walls = {name: [] for name in funcs}
+        names = list(funcs)
         for _ in range(REPEATS):
-            for name, f in funcs.items():
-                t0 = time.perf_counter()
-                f(r_big)
-                times[name].append(time.perf_counter() - t0)
+            # a fresh order every round: no evaluator always runs after the same one (the heap state an
+            # evaluator leaves -- freed pages, a trimmed arena -- otherwise biases whoever comes next)
+            for k in rng.permutation(len(names)):
+                name = names[k]
+                c0, t0 = time.process_time(), time.perf_counter()
+                funcs[name](r_big)
+                walls[name].append(time.perf_counter() - t0)
+                times[name].append(time.process_time() - c0)
         med = {name: 1e3 * statistics.median(t) for name, t in times.items()}
+        med_wall = {name: 1e3 * statistics.median(t) for name, t in walls.items()}
         floor = med[next(iter(med))]
+        floor_wall = med_wall[next(iter(med_wall))]
         for name, spec in ev.items():
+            wall_ratio = med_wall[name] / floor_wall
             if spec is None:
-                rows.append(f"| {scene} | {name} | {med[name]:.2f} | 1.00 | - | - |")
+                rows.append(f"| {scene} | {name} | {med[name]:.2f} | 1.00 | 1.00 | - | - |")
                 continue
             wall, source, f = spec
             values = f(r_small)
@@ -107,25 +120,29 @@ def main() -> int:
                 values = (values.d_r, values.d_theta)
             own = _error(values, oracles[(wall, source)])
             vs_exact = _error(values, oracles[(wall, "exact")])
-            rows.append(f"| {scene} | {name} | {med[name]:.2f} | {med[name] / floor:.2f} | {own:.1e} | "
-                        f"{vs_exact:.1e} |")
+            rows.append(f"| {scene} | {name} | {med[name]:.2f} | {med[name] / floor:.2f} | {wall_ratio:.2f} | "
+                        f"{own:.1e} | {vs_exact:.1e} |")
             points.append((scene, name, med[name], vs_exact, own))
         closed = med["closed form, sliding (leading)"]
         exact = med["exact source, sliding, tol=1e-13"]
         rows.append(f"| {scene} | ratio exact-source sliding (tol 1e-13) / sliding closed form | "
-                    f"{exact / closed:.2f} | | | |")
+                    f"{exact / closed:.2f} | | | | |")
         print(f"done {scene}", file=sys.stderr)
     _plot(points)
     body = "\n".join([
         "## Speed against error (issue 10)",
         "",
         "`OPENBLAS_NUM_THREADS=1 python benchmarks/bench_speed_error.py`; " + machine_line(),
-        f"Time: median of {REPEATS} interleaved calls on {N_POINTS} radii (ms). Errors: normwise relative, against "
+        f"Time: median of {REPEATS} interleaved calls on {N_POINTS} radii (ms of process CPU time, the cost; the "
+        "evaluators' order shuffled every round); `/ floor` in CPU time and in wall-clock time (on a loaded "
+        f"machine the wall ratio carries the scheduler's noise). Load average at the end: {os.getloadavg()[0]:.1f}. "
+        f"Errors: normwise relative, against "
         f"the 30-digit mpmath oracle on {N_ORACLE} radii, of the evaluator's own model (`own`) and of the "
         "exact-source model of the same wall (`vs exact`: the error a user of that wall actually makes).",
         "",
-        "| scene | evaluator | ms / 1e5 radii | / floor | error (own model) | error vs exact source |",
-        "|---|---|---:|---:|---:|---:|",
+        "| scene | evaluator | CPU ms / 1e5 radii | / floor (CPU) | / floor (wall) | error (own model) | "
+        "error vs exact source |",
+        "|---|---|---:|---:|---:|---:|---:|",
         *rows,
         "",
         f"Plot: `benchmarks/{PNG.name}` (time vs error against the exact source, log-log).",
