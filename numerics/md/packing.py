@@ -208,8 +208,9 @@ UNJAMMED_FRACTION = 0.01
 MAX_PRESSURE_FACTOR = 10.0
 #: The unjamming evaluation sits this fraction of ``phi_high - phi_J`` below the law's ``phi_J``.
 UNJAM_FRACTION = 0.25
-#: See :meth:`CompressionState.final_digits`.
-TIGHT_FACTOR = 1.5
+#: See :meth:`CompressionState.final_digits` (measured N = 2000, P = 0.005: a loose 0.0050 became
+#: 0.0025 in the tight relaxation, so a factor 1.5 left the search among biased loose evaluations).
+TIGHT_FACTOR = 10.0
 #: Prior of the jamming law ``P = K (phi - phi_J)^{3/2}`` used while only one jammed evaluation
 #: exists: ``K = JAMMING_LAW_PRIOR * Kn`` (measured: K ~ 0.2 Kn for the paper's radii, N = 2000).
 JAMMING_LAW_PRIOR = 0.2
@@ -264,8 +265,9 @@ class CompressionState:
     def final_digits(self) -> bool:
         """A tight evaluation within a factor :data:`TIGHT_FACTOR` of the target exists: the search is
         in its last digits, where loosely relaxed pressures are not accurate enough (they creep by
-        several per cent during the tight relaxation), so every further evaluation is tight."""
-        return any(t and self.target / TIGHT_FACTOR < p < self.target * TIGHT_FACTOR
+        tens of per cent during the first tight relaxation near jamming), so every further evaluation
+        is tight (and cheap: a small rescaling of a tightly relaxed packing)."""
+        return any(t and max(self.target / TIGHT_FACTOR, JAMMED_FRACTION * self.target) < p < self.target * TIGHT_FACTOR
                    for p, t in zip(self.pressures, self.tight))
 
     def to_arrays(self) -> dict:

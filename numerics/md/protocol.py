@@ -10,7 +10,7 @@ Phases (each a function of its own module):
    far from the target are relaxed only loosely (numpy engine): to
    ``max|F| < LOOSE_FORCE_RATIO * max(<|F_contact|>, P_target <d>)``, enough to steer the search;
    one within ``pressure_rtol`` is then relaxed to ``f_tol`` (continuing its state), and once a
-   tight evaluation is within a factor 1.5 of the target every further one is tight (loose
+   tight evaluation is within a factor 10 of the target every further one is tight (loose
    pressures creep down by tens of per cent in the tight relaxation near jamming);
 3. ``grow``     -- :func:`.growth.grow` with ``R = R_ratio * r_out`` (``r_out``
    the container radius after compression) unless ``R`` is given;
