@@ -107,7 +107,7 @@ def main(argv=None) -> None:
         print(json.dumps(row), file=sys.stderr, flush=True)
     if args.keep_only_current:
         previous = [r for r in previous if "relax" in r]
-    merged = {(r["N"], r["P"], r.get("relax", "default")): r for r in previous}
+    merged = {(r["N"], r["P"], r.get("relax", "old compression")): r for r in previous}
     merged.update({(r["N"], r["P"], r["relax"]): r for r in rows})
     with open(RESULTS, "w") as fh:
         json.dump(list(merged.values()), fh, indent=1)
