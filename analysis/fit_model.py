@@ -26,6 +26,7 @@ from scipy import special
 
 from ..numerics import _generated as gen
 from ..numerics.array_cache import cache_on_array
+from ..numerics.bessel_branch import h_at
 from ..numerics.bessel_solution import SOURCES, WALLS, modal_coefficients, modal_derivatives
 from ..theory.errors import ResonanceError
 
@@ -255,6 +256,15 @@ class Problem:
         for sc in sorted(set(self.scales)):
             cols = self.bin_scale == sc
             out[:, cols] = response(self.u[cols], X * sc) * self.bin_sigma[cols][None, :]
+        return out
+
+    def response_at(self, X: float) -> np.ndarray:
+        """``sigma_i H(u; scale_i X)`` per bin (``rows_r`` order) for one real reference eigenvalue ``X``: ``[m]``
+        (the solver's :func:`~oddgrowth.numerics.bessel_branch.h_at`: the series inside ``|X| <= 1``)."""
+        out = np.empty(self.u.size)
+        for sc in sorted(set(self.scales)):
+            cols = self.bin_scale == sc
+            out[cols] = h_at(self.u[cols], complex(float(X) * sc)) * self.bin_sigma[cols]
         return out
 
     def model(self, kappa_e_hat, kappa_o_hat, nu):

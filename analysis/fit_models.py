@@ -49,6 +49,10 @@ AGREE_CHI2 = 1e-3
 #: bench_fit cases (kappa r_out^2 = 201, 4 % from j_{1,2}) the winning branch's grid chi2 was 4.6 times the best.
 #: A factor 6 covers it (bench_fit: 100 % global success).
 START_CHI2 = 5.0
+#: Even search: branches whose best grid chi2 is within this (relative) of the best are polished by Brent.  The
+#: even grid is dense (step 0.05 in ``sqrt(X_a)``, ~60 points a branch), so a branch's grid minimum is close to
+#: its optimum; 0.25 leaves a wide margin (bench_fit, tests/test_fit_models.py).
+EVEN_POLISH_CHI2 = 0.25
 #: Odd search: evaluations of every start's first stage; runs within ``CONTINUE_CHI2`` (relative) of the best
 #: staged chi2 then continue.  Measured on 130 synthetic and 11 MD profiles: no optimum lost (BENCHMARKS.md).
 STAGE_NFEV = 8
@@ -100,7 +104,7 @@ def search_even(problem: Problem, scan: EvenScan, y=None, *, polish_branches: bo
     found, (y_r, y_t) = scan.branches(y)
     ranked = sorted(found.items(), key=lambda item: item[1][0])
     branches = []
-    limit = ranked[0][1][0] + START_CHI2 * max(1.0, ranked[0][1][0])
+    limit = ranked[0][1][0] + EVEN_POLISH_CHI2 * max(1.0, ranked[0][1][0])
     for rank, (label, (chi2, X, a, k)) in enumerate(ranked):
         polish = polish_branches and rank < N_POLISH and chi2 <= limit
         if polish:

@@ -184,8 +184,9 @@ class EvenScan:
 
     def profile(self, X, y_r, y_t):
         """``(chi2, a)`` at eigenvalue(s) ``X`` for weighted data ``y_r``, ``y_t`` (``a = 1 + nu``, constrained)."""
-        H = self.problem.scaled_response(np.atleast_1d(np.asarray(X, dtype=float))) * self.w_r[None, :]
-        return self._chi2(H @ y_r, np.einsum("km,km->k", H, H), np.atleast_1d(X), y_r, y_t)
+        X = np.atleast_1d(np.asarray(X, dtype=float))
+        H = np.array([self.problem.response_at(v) for v in X]) * self.w_r[None, :]
+        return self._chi2(H @ y_r, np.einsum("km,km->k", H, H), X, y_r, y_t)
 
     @staticmethod
     def _chi2(p, G, X, y_r, y_t):
@@ -251,6 +252,16 @@ def decode(code: int) -> str:
     if code == IMAGINARY_CODE:
         return "i,i"
     return f"{code // 1000},{code % 1000}"
+
+
+@cache_on_array(maxsize=8)
+def _label_groups(codes: np.ndarray):
+    """``((label, indices), ...)`` of the branch codes of a grid's pairs (a function of the fixed grid: cached)."""
+    order = np.argsort(codes, kind="stable")
+    sorted_codes = codes[order]
+    cuts = np.nonzero(np.diff(sorted_codes))[0] + 1
+    return tuple((decode(int(part[0])), np.sort(idx)) for part, idx in
+                 zip(np.split(sorted_codes, cuts), np.split(order, cuts)))
 
 
 def odd_real_grid() -> np.ndarray:
@@ -367,25 +378,18 @@ class OddScan:
         yy = float(y_r @ y_r + y_t @ y_t)
         out: dict = {}
 
-        def collect(labels, chi2, ke, ko, nu):
-            finite = np.isfinite(chi2)
-            if not np.any(finite):
-                return
-            order = np.lexsort((chi2[finite], labels[finite]))
-            lab, c = labels[finite][order], chi2[finite][order]
-            first = np.concatenate([[True], lab[1:] != lab[:-1]])
-            for idx in np.nonzero(first)[0]:
-                label = decode(int(lab[idx]))
-                if label not in out or c[idx] < out[label][0]:
-                    g = np.nonzero(finite)[0][order[idx]]
-                    out[label] = (float(c[idx]), np.array([ke[g], ko[g], nu[g]]))
+        def collect(groups, chi2, ke, ko, nu):
+            for label, idx in groups:  # the pairs of each branch (static, :func:`_label_groups`)
+                k = idx[int(np.argmin(chi2[idx]))]
+                if np.isfinite(chi2[k]) and (label not in out or chi2[k] < out[label][0]):
+                    out[label] = (float(chi2[k]), np.array([ke[k], ko[k], nu[k]]))
 
         for fam, (stat, labels), grid in zip(self.real, self.pairs, self.grids):
             pr, qt_ = fam["Hr"] @ y_r, fam["Ht"] @ y_t
             i, j, delta = fam["i"], fam["j"], stat["delta"]
             res = self._nu_scan(grid, (pr[i] + pr[j]) / 2, (pr[i] - pr[j]) / delta, (qt_[i] - qt_[j]) / delta, yy)
-            collect(labels, *res)
+            collect(_label_groups(labels), *res)
         c = self.complex
         res = self._nu_scan(self.complex_grid, c["Ar"] @ y_r, c["Br"] @ y_r, c["Bt"] @ y_t, yy)
-        collect(self.complex_labels, *res)
+        collect(_label_groups(self.complex_labels), *res)
         return out
