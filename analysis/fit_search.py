@@ -70,7 +70,7 @@ NU_SCAN_MIN, NU_SCAN_MAX = -0.999, 0.999
 #: Branches whose best grid point starts a local fit (odd), or is polished on ``X_a`` (even).  Five, not
 #: three: the small-kappa branches "0,0", "i,i" and "c" join analytically and often lead to one optimum,
 #: and on a real packing (tests/data/fits/md_P2_R6_s1.npz) the global optimum was in the 4th branch.
-N_POLISH = 5
+N_POLISH = 10
 #: Local fits: tolerances (relative change of parameters / chi2) and evaluation caps.
 XTOL, FTOL, GTOL = 1e-8, 1e-8, 1e-8
 MAX_NFEV = 60
