@@ -229,13 +229,21 @@ def sector_bootstrap(particles: ParticleDisplacements, profile: Profile, *, n_bo
     -----
     Per-sector, per-bin sums are formed once; a replicate is a multinomial
     weight vector over sectors, so the cost is one ``[n_boot, n_sectors] @
-    [n_sectors, m]`` product.
+    [n_sectors, m]`` product.  The weights are drawn over the sectors in a
+    canonical order (sorted by their particle counts per bin, then their sums of
+    ``d_r``), which a mirror image (``angle -> -angle``) does not change: its
+    replicates are those of the data with ``d_theta`` negated, so its errors and
+    fits are the same.
     """
     if rng is None:
         raise ValueError("rng is required: pass np.random.default_rng(seed)")
     if n_boot < 2:
         raise ValueError(f"n_boot={n_boot!r} must be >= 2")
     counts, sums_r, sums_t = sector_sums(particles, profile, n_sectors)
+    # sectors in a canonical order (by their per-bin counts, then sums of d_r: both unchanged by a mirror image,
+    # which only permutes the sectors), so that the image of the data gets the image of every replicate
+    order = np.lexsort(tuple(sums_r.T[::-1]) + tuple(counts.T[::-1]))
+    counts, sums_r, sums_t = counts[order], sums_r[order], sums_t[order]
     weights = rng.multinomial(n_sectors, np.full(n_sectors, 1.0 / n_sectors), size=n_boot).astype(float)
     c = weights @ counts
     with np.errstate(invalid="ignore", divide="ignore"):

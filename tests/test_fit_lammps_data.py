@@ -96,21 +96,20 @@ def test_mirror_image_flips_handedness(lammps, lammps_fit):
     assert naive_b.params["nu"] == pytest.approx(naive_a.params["nu"], rel=1e-9, abs=1e-12)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 9: the sector bootstrap draws sectors by index, and a mirror image "
-                   "renumbers them, so its bin errors differ (by up to 14 % here) and so does the fit")
 def test_default_fit_of_a_mirror_image_has_the_same_chi2(lammps, lammps_fit):
+    """The sector bootstrap draws its sectors in a mirror-invariant order, so the image's errors and fit are the
+    data's (before that fix: 45.005 vs 47.861)."""
     b = fit_datasets([mirror(lammps)], **KW)
-    assert b.joint.odd.chi2 == pytest.approx(lammps_fit.joint.odd.chi2, rel=1e-6)  # measured: 45.005 vs 47.861
+    assert b.joint.odd.chi2 == pytest.approx(lammps_fit.joint.odd.chi2, rel=1e-6)
 
 
 #: Sliding-wall cases (kappa, theta, nu, seed; R = 450, r_out = 75, 8000 particles, noise 0.5 max|d|).  The
-#: second is a real miss of the fitter's search (measured 2026-12-16: fitter 387.31 on branch "1,7", oracle
-#: 365.91 on "1,5" at kappa r_out^2 = (315.24, 207.97), nu = 0.8821; the fitter's own chi2 there is 365.91,
-#: so it is the grid, not the model): strict xfail until the search finds it.
+#: second was a miss of the fitter's search (fitter 387.31 on branch "1,7", oracle 365.91 on "1,5" at
+#: kappa r_out^2 = (315.24, 207.97), nu = 0.8821: the grid ranked "1,5" 10th, 3 % from the best); found since the
+#: ten best branches start local fits (fit_search.N_POLISH).
 SLIDING_CASES = [
     pytest.param(0.026, math.pi / 6, 0.35, 7, id="kappa 0.026, theta pi/6"),
-    pytest.param(0.01, 0.4, 0.3, 7, id="kappa 0.01, theta 0.4", marks=pytest.mark.xfail(
-        strict=True, reason="issue 9: the odd search misses the optimum of branch 1,5 (5.8 % in chi2)")),
+    pytest.param(0.01, 0.4, 0.3, 7, id="kappa 0.01, theta 0.4"),
 ]
 
 
