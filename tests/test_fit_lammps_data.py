@@ -105,8 +105,8 @@ def test_default_fit_of_a_mirror_image_has_the_same_chi2(lammps, lammps_fit):
 
 #: Sliding-wall cases (kappa, theta, nu, seed; R = 450, r_out = 75, 8000 particles, noise 0.5 max|d|).  The
 #: second was a miss of the fitter's search (fitter 387.31 on branch "1,7", oracle 365.91 on "1,5" at
-#: kappa r_out^2 = (315.24, 207.97), nu = 0.8821: the grid ranked "1,5" 10th, 3 % from the best); found since the
-#: ten best branches start local fits (fit_search.N_POLISH).
+#: kappa r_out^2 = (315.24, 207.97), nu = 0.8821: the grid ranked "1,5" 10th, 3 % above the 5th); found since the
+#: best branches within 5 % of the 5th start local fits too (fit_search.N_POLISH_MAX, TIE_CHI2).
 SLIDING_CASES = [
     pytest.param(0.026, math.pi / 6, 0.35, 7, id="kappa 0.026, theta pi/6"),
     pytest.param(0.01, 0.4, 0.3, 7, id="kappa 0.01, theta 0.4"),
