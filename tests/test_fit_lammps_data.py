@@ -110,6 +110,10 @@ def test_default_fit_of_a_mirror_image_has_the_same_chi2(lammps, lammps_fit):
 SLIDING_CASES = [
     pytest.param(0.026, math.pi / 6, 0.35, 7, id="kappa 0.026, theta pi/6"),
     pytest.param(0.01, 0.4, 0.3, 7, id="kappa 0.01, theta 0.4"),
+    # measured on 5b57c0d: fitter 293.33 on "1,6", oracle 284.00 on "1,5" at kappa r_out^2 = (319.95, 216.30),
+    # nu = 0.8846 (the fitter's own chi2 there: 284.00); its "1,5" grid point ranks 9th with chi2 604.75
+    pytest.param(0.01, 0.4, 0.3, 9, id="kappa 0.01, theta 0.4, seed 9", marks=pytest.mark.xfail(
+        strict=True, reason="issue 9: the odd search misses the optimum of branch 1,5 (3.3 % in chi2)")),
 ]
 
 
