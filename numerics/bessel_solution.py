@@ -105,7 +105,7 @@ from .regimes import (
     accurate_discriminant,
     split_eigenvalues,
 )
-from .result import Solution
+from .result import ROUNDING_FACTOR, Solution
 from .sliding import evaluate_sliding_unchecked
 
 __all__ = [
@@ -187,7 +187,7 @@ def solve(r, *, kappa: float | None = None, theta: float | None = None, nu: floa
     tol : float, optional
         Model only what the scene needs: without ``source``, the cheapest evaluator whose error bound against
         the exact-source model meets ``tol`` (the leading closed form when its model error
-        :func:`~oddgrowth.numerics.exact_source.leading_order_error_bound` (``~0.5 (r_out/R)^2``) ``+ 10 condition eps
+        :func:`~oddgrowth.numerics.exact_source.leading_order_error_bound` (``~0.5 (r_out/R)^2``) ``+ 64 condition eps
         <= tol``, else the exact source solved to ``tol``); with ``source="exact"``, the spectral tolerance.
         The result's ``source``, ``evaluator`` and ``error_bound`` say what was done.
 
@@ -254,7 +254,7 @@ def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: 
 
     if kappa == 0.0:
         d_r = np.asarray(gen.elastic_displacement(r, nu, R, r_out), dtype=float) + 0.0
-        return Solution(r, d_r, np.zeros_like(r), "elastic", 1.0, omega_sq, error_bound=10.0 * EPS)
+        return Solution(r, d_r, np.zeros_like(r), "elastic", 1.0, omega_sq, error_bound=ROUNDING_FACTOR * EPS)
 
     r2 = r_out * r_out
     disc_hat = disc * r2 * r2
@@ -270,7 +270,7 @@ def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: 
             _raise_resonance(conditions, omega_sq, kappa, theta, nu, r_out)
         d_r, d_theta = _real_positive_pair(r, split.X1.real, split.X2.real, split.delta.real, trace_hat, det_hat,
                                            kappa, theta, nu, R, r_out)
-        return Solution(r, d_r, d_theta, "bessel", condition, omega_sq, error_bound=10.0 * condition * EPS)
+        return Solution(r, d_r, d_theta, "bessel", condition, omega_sq, error_bound=ROUNDING_FACTOR * condition * EPS)
     u = r / r_out
     alpha, beta, regime, conditions = modal_coefficients(u, trace_hat, det_hat, disc_hat)
     condition = max(conditions)
@@ -284,7 +284,7 @@ def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: 
     d_r, d_theta = np.asarray(d_r, dtype=float), np.asarray(d_theta, dtype=float)
     d_r += 0.0  # in place (fresh arrays): -0.0 -> 0.0
     d_theta += 0.0
-    return Solution(r, d_r, d_theta, regime, condition, omega_sq, error_bound=10.0 * condition * EPS)
+    return Solution(r, d_r, d_theta, regime, condition, omega_sq, error_bound=ROUNDING_FACTOR * condition * EPS)
 
 
 def _raise_resonance(conditions, omega_sq, kappa, theta, nu, r_out):

@@ -24,6 +24,9 @@ from .result import Solution
 __all__ = ["evaluate_exact_unchecked", "leading_order_error_bound"]
 
 EPS = float(np.finfo(float).eps)
+#: The spectral remainder's truncation estimate is not a bound; measured errors on the wall table reach a few
+#: times it at ``kappa r_out^2 = 1e5`` (complex omega), so the reported bound takes 10 times it.
+SPECTRAL_SAFETY = 10.0
 
 
 def leading_order_error_bound(R: float, r_out: float) -> float:
@@ -66,7 +69,8 @@ def evaluate_exact_unchecked(r: np.ndarray, kappa: float, theta: float, nu: floa
     d_t += 0.0
     norm_total = max(_max_abs(d_r), _max_abs(d_t))
     ratio = norm_rem / norm_total if norm_total > 0 else 1.0
-    bound = spectral.error_estimate * ratio + 10.0 * leading.condition * EPS
+    # the spectral estimate (the dropped trailing coefficients) times SPECTRAL_SAFETY, plus the closed form's bound
+    bound = SPECTRAL_SAFETY * spectral.error_estimate * ratio + leading.error_bound
     if not math.isfinite(bound):
         bound = math.inf
     return Solution(leading.r, d_r, d_t, leading.regime, leading.condition, leading.omega_sq, wall, "exact",

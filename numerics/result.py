@@ -7,7 +7,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Solution"]
+__all__ = ["ROUNDING_FACTOR", "Solution"]
+
+
+#: Reported rounding error of the closed forms, in units of ``condition x eps`` (normwise relative).  Measured on
+#: the 182 + 209 value cases of tests/data/solver_reference.json and wall_reference.json: at most 53 (``kappa
+#: r_out^2 ~ 5``, just outside the series disk, where ``(Psi - u)/X`` loses a factor ~10 to cancellation), 44
+#: for the clamped wall; 64 covers them (tests/test_bessel_solution.py checks every case against its bound).
+ROUNDING_FACTOR = 64.0
 
 
 @dataclass(frozen=True)
@@ -32,7 +39,8 @@ class Solution:
     evaluator : str
         What computed it: ``"closed form"`` or ``"closed form + spectral remainder"``.
     error_bound : float
-        Estimated normwise relative error, ``max |d - d_true| / max |d_true|``, against the model named by
+        Estimated normwise relative error ``max |d - d_true| / max |d_true|`` (for the closed forms
+        :data:`ROUNDING_FACTOR` ``x condition x eps``) against the model named by
         ``wall`` and ``source``; when ``solve(..., tol=...)`` chose the leading source for an exact-source
         request, it includes the model error (``~0.5 (r_out/R)^2``, see ``leading_order_error_bound``).
     """

@@ -417,7 +417,7 @@ def evaluate_sliding_unchecked(r: np.ndarray, kappa: float, theta: float, nu: fl
     :data:`~oddgrowth.numerics.regimes.RESONANCE_CONDITION_LIMIT` (``Delta = 0`` to working precision).
     """
     from ..theory.material import eigenvalues
-    from .result import Solution
+    from .result import ROUNDING_FACTOR, Solution
 
     omega_sq = eigenvalues(kappa, theta, nu)
     if kappa == 0.0:
@@ -425,7 +425,7 @@ def evaluate_sliding_unchecked(r: np.ndarray, kappa: float, theta: float, nu: fl
         d_t = sliding_rotation_limit(theta, nu, R, r_out) * r + 0.0
         condition = 1.0 + abs(math.tan(theta))  # B0 ~ tan(theta): its sensitivity to theta
         return Solution(r, d_r, np.asarray(d_t, dtype=float), "elastic", condition, omega_sq, "sliding", "leading",
-                        "closed form", 10.0 * condition * EPS)
+                        "closed form", ROUNDING_FACTOR * condition * EPS)
     X = kappa * r_out * r_out
     k_e, k_o = X * math.cos(theta), X * math.sin(theta)
     split = _split(k_e, k_o, nu)
@@ -438,7 +438,7 @@ def evaluate_sliding_unchecked(r: np.ndarray, kappa: float, theta: float, nu: fl
         d_r, d_t = two_j1_sum(r, z1 / r_out, z2 / r_out, (S * first[0], S * first[1], S * first[2] / r_out),
                               (S * second[0], S * second[1], S * second[2] / r_out), wall=r_out, zero_second=False)
         return Solution(r, d_r, d_t, "bessel", condition, omega_sq, "sliding", "leading", "closed form",
-                        10.0 * condition * EPS)
+                        ROUNDING_FACTOR * condition * EPS)
     u = r / r_out
     f_r, f_t, regime, condition = sliding_profile(u, k_e, k_o, nu)
     _check_resonance(condition, kappa, theta, nu, r_out)
@@ -448,7 +448,7 @@ def evaluate_sliding_unchecked(r: np.ndarray, kappa: float, theta: float, nu: fl
     f_r += 0.0
     f_t += 0.0
     return Solution(r, f_r, f_t, regime, condition, omega_sq, "sliding", "leading", "closed form",
-                    10.0 * condition * EPS)
+                    ROUNDING_FACTOR * condition * EPS)
 
 
 def _check_resonance(condition, kappa, theta, nu, r_out):

@@ -254,3 +254,18 @@ def test_scalar_radius_gives_scalar_shape(kappa, wall):
     assert np.shape(d_r) == np.shape(d_t) == ()
     grid = displacement(np.array([[37.5]]), kappa=kappa, theta=0.3, nu=0.35, R=450.0, r_out=75.0, wall=wall)
     assert grid[0].shape == (1, 1) and float(grid[0][0, 0]) == float(d_r)
+
+
+def test_reported_error_bound_holds_on_both_reference_tables():
+    """``Solution.error_bound`` (``ROUNDING_FACTOR x condition x eps`` for the closed forms, plus the spectral
+    estimate for the exact source) is not exceeded by the measured error on any value case of either table."""
+    walls = json.loads((Path(__file__).parent / "data" / "wall_reference.json").read_text())
+    cases = VALUE_CASES + [c for c in walls["cases"] if c["expect"] == "value"]
+    worst = 0.0
+    for case in cases:
+        extra = {k: case[k] for k in ("wall", "source") if k in case}
+        sol = solve(case["r"], **_params(case), **extra)
+        ref_r = np.array([float(x) for x in case["d_r"]])
+        ref_t = np.array([float(x) for x in case["d_theta"]])
+        worst = max(worst, _normwise_error(sol.d_r, sol.d_theta, ref_r, ref_t) / sol.error_bound)
+    assert worst <= 1.0, f"measured error up to {worst:.3g} times the reported bound"
