@@ -28,10 +28,8 @@ from .fit_search import (
     KAPPA_HAT_MAX,
     MAX_NFEV,
     N_POLISH,
-    N_POLISH_MAX,
     NU_BOUND,
     POLISH_NFEV,
-    TIE_CHI2,
     EvenScan,
     OddScan,
     eigenvalues,
@@ -57,7 +55,7 @@ START_CHI2 = 5.0
 EVEN_POLISH_CHI2 = 0.25
 #: Odd search: evaluations of every start's first stage; runs within ``CONTINUE_CHI2`` (relative) of the best
 #: staged chi2 then continue.  Measured on 130 synthetic and 11 MD profiles: no optimum lost (BENCHMARKS.md).
-STAGE_NFEV = 8
+STAGE_NFEV = 6
 CONTINUE_CHI2 = 0.5
 #: Polishing rounds of :data:`POLISH_NFEV` evaluations for a best run that has not converged (while it improves).
 POLISH_ROUNDS = 3
@@ -147,13 +145,7 @@ def search_odd(problem: Problem, scan: OddScan, y=None, *, starts=(), n_polish: 
     target = problem if y is problem.y else problem.with_data(y)
     found = scan.branches(y)
     branches = {label: {"branch": label, "x": x, "chi2": c, "polished": False} for label, (c, x) in found.items()}
-    ordered = sorted(branches.values(), key=lambda b: b["chi2"])
-    if n_polish is None:  # the N_POLISH best, and the next ones the grid cannot tell from the last of them
-        ranked = ordered[:N_POLISH]
-        tie = ranked[-1]["chi2"] + TIE_CHI2 * max(1.0, ranked[-1]["chi2"]) if ranked else -math.inf
-        ranked += [b for b in ordered[N_POLISH:N_POLISH_MAX] if b["chi2"] <= tie]
-    else:
-        ranked = ordered[:n_polish]
+    ranked = sorted(branches.values(), key=lambda b: b["chi2"])[: N_POLISH if n_polish is None else n_polish]
     ranked = [b for b in ranked if b["chi2"] <= ranked[0]["chi2"] + START_CHI2 * max(1.0, ranked[0]["chi2"])]
     x0s = [b["x"] for b in ranked] + [np.asarray(s, dtype=float) for s in starts]
     runs, (best_chi2, best_x, best_res) = polish_starts(target, x0s, max_nfev=max_nfev)

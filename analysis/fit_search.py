@@ -68,16 +68,12 @@ ODD_COMPLEX_IM = np.array([0.3, 1.0, 2.2, 4.0])
 N_NU = 16
 NU_SCAN_MIN, NU_SCAN_MAX = -0.999, 0.999
 #: Branches whose best grid point starts a local fit (odd), or is polished on ``X_a`` (even), at most (the
-#: fit_models margins prune further).  Five, not three: the small-kappa branches "0,0", "i,i" and "c" join
-#: analytically and often lead to one optimum, and on a real packing (tests/data/fits/md_P2_R6_s1.npz) the
-#: global optimum was in the 4th branch.
-N_POLISH = 5
-#: Odd model: branches beyond the :data:`N_POLISH` best also start local fits, up to this many in all, when their
-#: grid chi2 is within :data:`TIE_CHI2` (relative) of the last of those: the grid cannot rank them.  On
-#: sliding-wall data (tests/test_fit_lammps_data.py) the global optimum was in the 10th branch, whose grid chi2
-#: was 3 % above the 5th's.
-N_POLISH_MAX = 10
-TIE_CHI2 = 0.05
+#: fit_models margins prune further).  The small-kappa branches "0,0", "i,i" and "c" join analytically and
+#: often lead to one optimum; on a real packing (tests/data/fits/md_P2_R6_s1.npz) the global optimum was in
+#: the 4th branch, and on sliding-wall data (tests/test_fit_lammps_data.py) in the 9th and 10th, where the
+#: grid chi2 of ten branches "1,k" lay within 9 % of each other while the optimum was half the grid value:
+#: the grid cannot rank branches whose grid chi2 are that close.  The staged local fits keep the starts cheap.
+N_POLISH = 12
 #: Local fits: tolerances (relative change of parameters / chi2) and evaluation caps.
 XTOL, FTOL, GTOL = 1e-8, 1e-8, 1e-8
 MAX_NFEV = 60

@@ -141,7 +141,7 @@ VARIANTS = (
     ("every start run to convergence, 5 branches (the previous search)",
      {"START_CHI2": math.inf, "STAGE_NFEV": 60, "CONTINUE_CHI2": math.inf}),
     ("best grid branch + even optimum only", {"N_POLISH": 1}),
-    ("10 branches", {"N_POLISH": 10}),
+    ("5 branches", {"N_POLISH": 5}),
 )
 
 

@@ -104,16 +104,15 @@ def test_default_fit_of_a_mirror_image_has_the_same_chi2(lammps, lammps_fit):
 
 
 #: Sliding-wall cases (kappa, theta, nu, seed; R = 450, r_out = 75, 8000 particles, noise 0.5 max|d|).  The
-#: second was a miss of the fitter's search (fitter 387.31 on branch "1,7", oracle 365.91 on "1,5" at
-#: kappa r_out^2 = (315.24, 207.97), nu = 0.8821: the grid ranked "1,5" 10th, 3 % above the 5th); found since the
-#: best branches within 5 % of the 5th start local fits too (fit_search.N_POLISH_MAX, TIE_CHI2).
+#: second and third were misses of the fitter's search, found since the twelve best grid branches start local
+#: fits (fit_search.N_POLISH): seed 7, fitter 387.31 on branch "1,7", oracle 365.91 on "1,5" at
+#: kappa r_out^2 = (315.24, 207.97), nu = 0.8821, its grid point ranked 10th; seed 9, fitter 293.33 on "1,6",
+#: oracle 284.00 on "1,5" at (319.95, 216.30), nu = 0.8846, ranked 9th with grid chi2 604.75 (the ten best grid
+#: branches within 9 % of each other).
 SLIDING_CASES = [
     pytest.param(0.026, math.pi / 6, 0.35, 7, id="kappa 0.026, theta pi/6"),
     pytest.param(0.01, 0.4, 0.3, 7, id="kappa 0.01, theta 0.4"),
-    # measured on 5b57c0d: fitter 293.33 on "1,6", oracle 284.00 on "1,5" at kappa r_out^2 = (319.95, 216.30),
-    # nu = 0.8846 (the fitter's own chi2 there: 284.00); its "1,5" grid point ranks 9th with chi2 604.75
-    pytest.param(0.01, 0.4, 0.3, 9, id="kappa 0.01, theta 0.4, seed 9", marks=pytest.mark.xfail(
-        strict=True, reason="issue 9: the odd search misses the optimum of branch 1,5 (3.3 % in chi2)")),
+    pytest.param(0.01, 0.4, 0.3, 9, id="kappa 0.01, theta 0.4, seed 9"),
 ]
 
 
