@@ -337,7 +337,7 @@ def fit_odd(problem: Problem, scan: OddScan, *, starts=(), refits: int = N_REFIT
 
 #: Scene models other than the paper's: starts polished on the scene model (the best of the paper model's search).
 SCENE_EVEN_STARTS = 3
-SCENE_ODD_STARTS = 6
+SCENE_ODD_STARTS = 12
 
 
 def _even_label(x) -> str:
