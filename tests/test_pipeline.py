@@ -109,11 +109,19 @@ def _noise_only(rng, n=3000, scale=1e-3, r_out=75.0):
 
 @pytest.mark.parametrize("scale", [1e-3, 7.5e7 / 1e9])
 def test_pure_noise_is_flagged_as_no_signal(scale):
-    fit = fit_datasets([_noise_only(np.random.default_rng(3), scale=scale)], bins=12, bootstrap=20, seed=0,
-                       null_replicates=0, refits=0)
-    doc = fit.to_dict()
-    assert doc["signal"]["detected"] is False
-    assert any(w.startswith("no signal:") for w in doc["warnings"]), doc["warnings"]
+    """Five pure-noise realisations: at most one may pass the 3-sigma signal test (each does with probability
+    0.0027 if the test is calibrated; two or more of five: 7e-5).  A single realisation cannot decide it: the
+    noise of rng seed 3 at scale 0.075 is itself a 3-sigma fluctuation (p = 0.0025 or 0.0032 depending on the
+    bootstrap draw)."""
+    detected = 0
+    for seed in range(5):
+        fit = fit_datasets([_noise_only(np.random.default_rng(seed), scale=scale)], bins=12, bootstrap=20, seed=0,
+                           null_replicates=0, refits=0)
+        doc = fit.to_dict()
+        detected += bool(doc["signal"]["detected"])
+        if not doc["signal"]["detected"]:
+            assert any(w.startswith("no signal:") for w in doc["warnings"]), doc["warnings"]
+    assert detected <= 1
 
 
 def test_a_growth_response_is_detected():
