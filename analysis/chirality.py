@@ -40,16 +40,13 @@ NULL_NFEV = 30
 def chirality_test(problem: Problem, even_scan: EvenScan, odd_scan: OddScan, *, even_x, even_chi2: float,
                    odd_chi2: float, odd_dof: int, null_replicates: int = N_NULL, rng=None) -> dict:
     """The test of the module docstring: ``{"statistic", "p_value", "test", "n_null", "chiral"}``."""
-    statistic = max(even_chi2 - odd_chi2, 0.0)
-    if null_replicates <= 0:
-        return _uncalibrated(statistic, odd_chi2, odd_dof)
-    null, kind = _null_data(problem, even_x, null_replicates, rng)
-    found = []
-    for y in null:
+
+    def refit(y):
         x_e, c_e, _ = search_even(problem, even_scan, y, polish_branches=False, local=False)
         _, c_o, _, _ = search_odd(problem, odd_scan, y, starts=[x_e], n_polish=NULL_POLISH, max_nfev=NULL_NFEV)
-        found.append(max(c_e - min(c_o, c_e), 0.0))
-    return _calibrated(statistic, np.array(found), kind)
+        return c_e, c_o
+
+    return _likelihood_ratio_test(problem, refit, even_x, even_chi2, odd_chi2, odd_dof, null_replicates, rng, "")
 
 
 def chirality_test_local(problem: Problem, *, even_x, odd_x, even_chi2: float, odd_chi2: float, odd_dof: int,
@@ -60,17 +57,29 @@ def chirality_test_local(problem: Problem, *, even_x, odd_x, even_chi2: float, o
     (even: from ``even_x``; odd: from ``odd_x`` and ``even_x``, :data:`NULL_NFEV` evaluations each), not by the
     grid scans, which exist for the paper's model only.
     """
+
+    def refit(y):
+        target = problem.with_data(y)
+        _, c_e, _ = local_fit(target, even_x, free=(0,), max_nfev=NULL_NFEV)
+        _, (c_o, _, _) = polish_starts(target, [odd_x, even_x], max_nfev=NULL_NFEV)
+        return c_e, c_o
+
+    return _likelihood_ratio_test(problem, refit, even_x, even_chi2, odd_chi2, odd_dof, null_replicates, rng,
+                                  ", refitted locally from the data's optima")
+
+
+def _likelihood_ratio_test(problem: Problem, refit, even_x, even_chi2: float, odd_chi2: float, odd_dof: int,
+                           null_replicates: int, rng, how: str) -> dict:
+    """``Lambda = chi2_even - chi2_odd``, calibrated by ``refit(y) -> (chi2_even, chi2_odd)`` on null replicates."""
     statistic = max(even_chi2 - odd_chi2, 0.0)
     if null_replicates <= 0:
         return _uncalibrated(statistic, odd_chi2, odd_dof)
     null, kind = _null_data(problem, even_x, null_replicates, rng)
     found = []
     for y in null:
-        target = problem.with_data(y)
-        _, c_e, _ = local_fit(target, even_x, free=(0,), max_nfev=NULL_NFEV)
-        _, (c_o, _, _) = polish_starts(target, [odd_x, even_x], max_nfev=NULL_NFEV)
+        c_e, c_o = refit(y)
         found.append(max(c_e - min(c_o, c_e), 0.0))
-    return _calibrated(statistic, np.array(found), f"{kind}, refitted locally from the data's optima")
+    return _calibrated(statistic, np.array(found), kind + how)
 
 
 def _uncalibrated(statistic: float, odd_chi2: float, odd_dof: int) -> dict:
