@@ -166,3 +166,18 @@ def test_lammps_failure_is_one_line(initial, monkeypatch, tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and err.startswith("oddgrowth: error: LAMMPS worker failed (exit ")
     assert "halt" in err and len(err.strip().splitlines()) == 1 and not (tmp_path / "o.npz").exists()
+
+
+def test_lammps_step_limit_is_not_converged():
+    """A gas at the step limit is not an equilibrium, although its elastic forces vanish between collisions.
+
+    Two overlapping disks fly apart (no drag) and cross a large container: after 300 steps they
+    touch nothing (max|F| = 0 < f_tol) but still move, so LAMMPS's own test (forces and speeds) never
+    stops the run, and the result must say not converged.
+    """
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    disks = Disks([0.5, 0.5], container_radius=20.0, wall_convention="lammps")
+    res = lammps_engine.run([[-0.45, 0.0], [0.45, 0.0]], disks, F_TOL, 300)
+    assert res.max_force < F_TOL  # what the old check looked at: no contact at the last step
+    assert res.iterations == 300
+    assert not res.converged

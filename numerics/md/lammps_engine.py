@@ -20,7 +20,9 @@ radius is ``2 Rc R_i/(2 Rc - R_i)``, so the engine requires
 largest per-disk (total) force is below ``f_tol / 2`` and its largest speed so
 small that the damping forces are below ``f_tol / 4``; then the elastic force
 is recomputed with :mod:`.forces` at the returned positions and the run is
-converged only if ``max_i |F_i| < f_tol``.  A relaxation is not resumable
+converged only if ``max_i |F_i| < f_tol`` and LAMMPS stopped by that test before its step
+limit (at the limit the disks may still move: an unjammed packing is a gas whose elastic
+forces vanish between collisions).  A relaxation is not resumable
 mid-way (the checkpoint keeps the last relaxed packing; a resumed run repeats
 the interrupted relaxation).
 
@@ -164,6 +166,7 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     start = np.array(state.positions if state is not None else positions, dtype=float)
     previous = 0 if state is None else state.iteration
     steps = 0
+    halted = True  # LAMMPS stopped by its own test (fix halt), not by the step limit
     nlist = neighbors.build(start, disks.radii, skin)
     already = max_particle_force(total_force(start, disks, nlist, damped=False)) < f_tol
     if max_iterations > previous and not already:  # like the numpy relaxers: 0 steps if within f_tol
@@ -185,10 +188,16 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
             with np.load(out) as res:
                 start = np.array(res["positions"], dtype=float)
                 steps = int(res["steps"])
+            # At the step limit the disks may still move (an unjammed packing is a gas whose elastic forces
+            # vanish between collisions): that is no equilibrium, whatever max|F| says.
+            halted = steps < max_iterations - previous
     nlist = neighbors.build(start, disks.radii, skin)
     forces, energy = total_force(start, disks, nlist, damped=False, energy=True)
     max_force = max_particle_force(forces)
     final = State(start, forces, energy, nlist, previous + steps)
     logger.debug("LAMMPS relaxation on %d ranks: %d steps, max|F| %.3e", mpi_ranks, steps, max_force)
-    return RelaxResult(start, bool(max_force < f_tol), final.iteration, max_force, energy, "lammps",
+    if not halted:
+        logger.warning("LAMMPS relaxation hit its step limit (%d steps; max|F| %.3e): not converged",
+                       max_iterations, max_force)
+    return RelaxResult(start, bool(halted and max_force < f_tol), final.iteration, max_force, energy, "lammps",
                        steps, final)
