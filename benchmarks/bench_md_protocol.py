@@ -5,7 +5,8 @@ Run: ``python benchmarks/bench_md_protocol.py [--sizes 2000 4000 15000] [--press
 --R-ratio 6 --seed 1`` with default settings (or the given ``--relax``), run as a subprocess (at most
 ``--jobs`` at a time, each single-threaded), stopped after ``--timeout`` seconds.  Reports the phases'
 wall times from the output NPZ (``wall_time_place``, ``..._compress``, ``..._grow``, ``..._relax``), the compression
-evaluations and iterations, and the pressure reached; a run that did not finish is reported with
+evaluations and iterations, the pressure reached and the run's own CPU time (``os.wait4``: the
+machine is shared, so wall times carry the load of other runs); a run that did not finish is reported with
 the last progress line.  Writes the ``bench_md_protocol`` section of BENCHMARKS.md (rows of
 earlier runs of this script with other sizes are kept: the section is rebuilt from
 ``benchmarks/bench_md_protocol.json``).
@@ -19,6 +20,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -38,15 +40,21 @@ def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | 
         argv += ["--relax", relax]
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
     t0 = time.perf_counter()
-    row: dict = {"N": n, "P": pressure, "relax": relax or "default", "command": " ".join(["oddgrowth", *argv[3:]])}
-    try:
-        proc = subprocess.run(argv, capture_output=True, text=True, timeout=timeout, cwd=workdir, env=env)
-        row["exit"] = proc.returncode
-        lines = proc.stderr.strip().splitlines()
-    except subprocess.TimeoutExpired as exc:
-        row["exit"] = None
-        text = exc.stderr.decode() if isinstance(exc.stderr, bytes) else (exc.stderr or "")
-        lines = text.strip().splitlines()
+    row: dict = {"N": n, "P": pressure, "relax": relax or "default", "compression": "barostat",
+                 "command": " ".join(["oddgrowth", *argv[3:]])}
+    log = out + ".log"
+    with open(log, "w") as err:
+        proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=err, cwd=workdir, env=env)
+        timer = threading.Timer(timeout, proc.kill)
+        timer.start()
+        # wait4: this child's own CPU time (several runs share the machine, so wall time carries their load)
+        _pid, status, usage = os.wait4(proc.pid, 0)
+        timer.cancel()
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    row["exit"] = None if proc.returncode == -9 else proc.returncode
+    row["cpu_seconds"] = usage.ru_utime + usage.ru_stime
+    with open(log) as fh:
+        lines = fh.read().strip().splitlines()
     row["elapsed"] = time.perf_counter() - t0
     row["last_line"] = lines[-1] if lines else ""
     if row["exit"] == 0:
@@ -56,6 +64,7 @@ def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | 
                         "compression_evaluations", "iterations_compress", "iterations_after",
                         "packing_fraction_before", "relax_method"):
                 row[key] = f[key].item()
+            row["compression"] = json.loads(str(f["parameters_json"])).get("compression", "search")
             tight = f["compress_tight"]
             row["evaluations_tight"] = int(np.sum(tight))
             row["evaluations_loose"] = int(tight.size - np.sum(tight))
@@ -63,26 +72,29 @@ def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | 
 
 
 def table(rows: list[dict]) -> str:
-    lines = ["| N | P | relax | place [s] | compress [s] | grow [s] | relax [s] | total [s] | compression evaluations "
-             "(loose + tight) | iterations compress / relax | P before | max\\|F\\| after | phi before |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in sorted(rows, key=lambda r: (r["N"], -r["P"], r.get("relax", "default"))):
+    lines = ["| N | P | compression, relax | place [s] | compress [s] | grow [s] | relax [s] | total [s] | CPU [s] | "
+             "compression evaluations (loose + tight) | iterations compress / relax | P before | max\\|F\\| after | "
+             "phi before |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in sorted(rows, key=lambda r: (r["N"], -r["P"], r.get("compression", "search"), r.get("relax", "default"))):
         # rows without "relax" were measured before the jamming-law compression (default newton)
         method = r.get("relax_method") or r.get("relax", "newton, old compression")
+        method = f"{r.get('compression', 'search')}, {method}"
+        cpu = f"{r['cpu_seconds']:.0f}" if "cpu_seconds" in r else "-"
         if r.get("exit") == 0:
             evaluations = (f"{r['compression_evaluations']} ({r['evaluations_loose']} + {r['evaluations_tight']})"
                            if "evaluations_tight" in r else f"{r['compression_evaluations']}")
             lines.append(f"| {r['N']} | {r['P']:g} | {method} | {r['wall_time_place']:.1f} | "
                          f"{r['wall_time_compress']:.1f} | "
                          f"{r['wall_time_grow']:.2f} | {r['wall_time_relax']:.1f} | {r['wall_time_total']:.1f} | "
-                         f"{evaluations} | {r['iterations_compress']} / {r['iterations_after']} | "
+                         f"{cpu} | {evaluations} | {r['iterations_compress']} / {r['iterations_after']} | "
                          f"{r['pressure_before']:.4g} | {r['max_force_after']:.2e} | "
                          f"{r['packing_fraction_before']:.5f} |")
         else:
             status = "stopped at the time limit" if r.get("exit") is None else f"exit {r.get('exit')}"
             last = r["last_line"].replace("|", "\\|")[:160]
             lines.append(f"| {r['N']} | {r['P']:g} | {method} | {status} after {r['elapsed']:.0f} s: `{last}` "
-                         "| | | | | | | | | |")
+                         f"| | | | | {cpu} | | | | | |")
     return "\n".join(lines)
 
 
@@ -107,8 +119,11 @@ def main(argv=None) -> None:
         print(json.dumps(row), file=sys.stderr, flush=True)
     if args.keep_only_current:
         previous = [r for r in previous if "relax" in r]
-    merged = {(r["N"], r["P"], r.get("relax", "old compression")): r for r in previous}
-    merged.update({(r["N"], r["P"], r["relax"]): r for r in rows})
+    def key(r):
+        return r["N"], r["P"], r.get("relax", "old compression"), r.get("compression", "search")
+
+    merged = {key(r): r for r in previous}
+    merged.update({key(r): r for r in rows})
     with open(RESULTS, "w") as fh:
         json.dump(list(merged.values()), fh, indent=1)
     body = "\n".join([

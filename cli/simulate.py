@@ -78,8 +78,11 @@ def add_parser(subparsers) -> None:
                    help="relative pressure tolerance of the compression (default 0.01)")
     p.add_argument("--initial-packing-fraction", type=float, default=0.35,
                    help="packing fraction of the random placement (default 0.35)")
+    p.add_argument("--compression", choices=("barostat", "search"), default="barostat",
+                   help="compression to --pressure: barostat (default: FIRE with the container radius as a degree "
+                        "of freedom, one minimisation) or search (root search on the packing fraction)")
     p.add_argument("--first-packing-fraction", type=float, default=0.845,
-                   help="first compression evaluation: quench the placement straight to this packing fraction, "
+                   help="--compression search: quench the placement straight to this packing fraction, "
                         "just above jamming (0 < value < 1; default 0.845; 0: steps of 0.02 from the placement)")
     p.add_argument("--max-iterations", type=int, default=None,
                    help="iteration limit per relaxation (default: method's)")
@@ -149,6 +152,7 @@ def run(args: argparse.Namespace) -> int:
         max_iterations=args.max_iterations,
         engine=args.engine,
         mpi_ranks=args.mpi_ranks,
+        compression=args.compression,
     )
     try:
         with _progress_on_stderr(enabled=not args.quiet):

@@ -35,5 +35,6 @@ def plot(path: str, over_pressure: Sequence[dict], over_curvature: Sequence[dict
         for ax, name, tag in ((ax_r, "d_r", "ac"[row]), (ax_t, "d_theta", "bd"[row])):
             ax.axhline(0.0, color="0.7", lw=0.8)
             ax.set(xlabel="r", ylabel=name, title=f"({tag}) {name} {what}")
-        ax_r.legend(fontsize=6)
+        if ax_r.get_legend_handles_labels()[0]:  # nothing to label when every run of the row failed
+            ax_r.legend(fontsize=6)
     return save(fig, path)

@@ -38,13 +38,15 @@ def plot(path: str, entries: Sequence[dict], *, R_ratio: float) -> str:
     ax_theta.set_ylabel("|theta|", color="C1")
     ax_theta.tick_params(axis="y", colors="C1")
     handles = ax_k.get_legend_handles_labels()[0] + ax_theta.get_legend_handles_labels()[0]
-    ax_k.legend(handles, [h.get_label() for h in handles], fontsize=7, loc="upper left")
+    if handles:  # nothing to label when every run failed
+        ax_k.legend(handles, [h.get_label() for h in handles], fontsize=7, loc="upper left")
     draw_series(ax_nu, entries, "nu", "C2", "nu (odd fit)")
     draw_series(ax_nu, entries, "elastic_nu", "C7", "nu (elastic fit)")
     ax_nu.axhline(0.0, color="0.6", lw=0.8)
     ax_nu.set_xscale("log")
     ax_nu.set(xlabel="P", ylabel="nu", title="(b) Poisson ratio")
-    ax_nu.legend(fontsize=7)
+    if ax_nu.get_legend_handles_labels()[0]:
+        ax_nu.legend(fontsize=7)
     fig.suptitle(f"fitted parameters vs pressure at R_curv / r_out = {R_ratio:g} (mean and 95 % interval)",
                  fontsize=10)
     return save(fig, path)

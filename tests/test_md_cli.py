@@ -65,7 +65,7 @@ def test_progress_lines_on_stderr(tmp_path, capsys):
     assert code == 0
     assert err and all(line.startswith("oddgrowth simulate: ") for line in err)
     assert err[0].startswith("oddgrowth simulate: placed 60 disks")
-    assert any(line.startswith("oddgrowth simulate: compress: phi") for line in err)
+    assert any(line.startswith("oddgrowth simulate: compress (barostat): converged after") for line in err)
     assert any(line.startswith("oddgrowth simulate: grow: R") for line in err)
 
 
@@ -123,11 +123,11 @@ def test_sigint_leaves_a_checkpoint_and_no_partial_file(tmp_path):
 
     out = tmp_path / "int.npz"
     argv = [sys.executable, "-m", "oddgrowth", "simulate", "--N", "300", "--pressure", "0.05", "--seed", "3",
-            "--relax", "fire", "--out", str(out), "--checkpoint-interval", "1000"]
+            "--relax", "fire", "--out", str(out), "--checkpoint-interval", "1000", "--progress-interval", "0.2"]
     proc = subprocess.Popen(argv, cwd=tmp_path, stderr=subprocess.PIPE, text=True)
     try:
-        for line in proc.stderr:  # synchronise on the first finished compression evaluation
-            if line.startswith("oddgrowth simulate: compress: phi"):
+        for line in proc.stderr:  # synchronise on the first progress line of the compression
+            if line.startswith("oddgrowth simulate: compress (barostat): iteration"):
                 proc.send_signal(signal.SIGINT)
                 break
         rest = proc.stderr.read()

@@ -120,14 +120,15 @@ def test_kill_and_resume_ends_bitwise_identical(tmp_path):
     subprocess.run(_cli(reference, "--quiet"), check=True, timeout=300, cwd=tmp_path)
     out = tmp_path / "killed.npz"
     ckpt = checkpoint.default_checkpoint_path(out)
-    # Synchronise on an event, not on time: the first finished compression evaluation is logged
-    # ("compress: phi ... -> P ...") after the placement checkpoint was written; kill right then.
-    proc = subprocess.Popen(_cli(out), cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+    # Synchronise on an event, not on time: the first progress line of the barostat compression
+    # is logged after a periodic checkpoint of its state (every 0.2 s); kill right then, mid-relaxation.
+    proc = subprocess.Popen(_cli(out, "--progress-interval", "0.5"), cwd=tmp_path, stderr=subprocess.PIPE,
+                            text=True)
     try:
         seen = []
         for line in proc.stderr:
             seen.append(line)
-            if line.startswith("oddgrowth simulate: compress: phi"):
+            if line.startswith("oddgrowth simulate: compress (barostat): iteration"):
                 proc.send_signal(signal.SIGKILL)
                 break
         proc.wait(timeout=60)
@@ -138,8 +139,8 @@ def test_kill_and_resume_ends_bitwise_identical(tmp_path):
     assert proc.returncode == -signal.SIGKILL, f"the run ended before it was killed: {seen[-3:]}"
     assert os.path.exists(ckpt) and not out.exists()
     with np.load(ckpt) as c:
-        phase = str(c["ckpt_phase"])
-    assert phase == "compress"
+        phase, kind = str(c["ckpt_phase"]), str(c["relax_kind"])
+    assert (phase, kind) == ("compress", "barostat")
     subprocess.run(_cli(out, "--resume", "--quiet"), check=True, timeout=300, cwd=tmp_path)
     with np.load(reference) as a, np.load(out) as b:
         for key in ("positions_before", "positions_after", "radii_before", "radii_after", "r_out", "R",

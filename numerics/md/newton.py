@@ -39,7 +39,10 @@ from .result import RelaxResult, check_f_tol, check_max_iterations
 
 __all__ = ["DEFAULT_MAX_DISPLACEMENT", "DEFAULT_MAX_ITERATIONS", "State", "init", "run", "step"]
 
-DEFAULT_MAX_ITERATIONS = 20_000
+#: FIRE pre-relaxation steps plus Newton trials, as FIRE's limit: the pre-relaxation dominates near jamming
+#: (a 20,000 limit stopped the paper-size quench at N = 15000 and the relaxation after growth at
+#: N = 2000, P = 0.02, both in FIRE steps).
+DEFAULT_MAX_ITERATIONS = fire.DEFAULT_MAX_ITERATIONS
 #: Largest displacement of any disk in one Newton step, in length units (~ a fifth of the
 #: smallest radius): contacts open and close within a step only a little, so the quadratic
 #: model stays meaningful.

@@ -15,7 +15,7 @@ import numpy as np
 from ...theory import validate
 from . import growth, hertz, lammps_engine, neighbors, packing, relax, wall
 
-__all__ = ["DEFAULT_METHOD", "MAX_N", "SimulationParameters"]
+__all__ = ["COMPRESSIONS", "DEFAULT_METHOD", "MAX_N", "SimulationParameters"]
 
 #: Largest number of disks: ~1 GiB of state and neighbour list in memory, and the placement and
 #: first relaxations take hours on one machine beyond that (N = 15000 is the paper's size).
@@ -25,6 +25,10 @@ MAX_PRESSURE_OVER_KN = 0.03
 
 #: Default relaxation method: the fastest to a converged growth response in BENCHMARKS.md.
 DEFAULT_METHOD = "newton"
+#: Compression protocols (:mod:`.protocol`): ``barostat`` (default) compresses the placement to the target
+#: pressure in one enthalpy minimisation (:mod:`.barostat`); ``search`` is the root search on the packing
+#: fraction of :mod:`.packing` (quench to ``first_packing_fraction``, then the jamming law).
+COMPRESSIONS = ("barostat", "search")
 
 
 @dataclass(frozen=True)
@@ -34,7 +38,8 @@ class SimulationParameters:
     ``R`` (sphere radius of the growth field) wins over ``R_ratio`` (``R / r_out``
     with ``r_out`` the container radius at growth; paper 450/75 = 6).
     ``max_iterations`` is per relaxation (None: the method's default).
-    ``first_packing_fraction``: the compression's first evaluation quenches the placement straight
+    ``compression``: ``"barostat"`` (default) or ``"search"`` (:data:`COMPRESSIONS`).
+    ``first_packing_fraction``: the search's first evaluation quenches the placement straight
     to it (None: steps of ``bracket_step`` from the placement; see :mod:`.packing`).
     ``engine`` runs the relaxations in numpy (default) or in LAMMPS on ``mpi_ranks``
     MPI ranks (:mod:`.lammps_engine`; it needs ``relax="damped"`` and
@@ -75,6 +80,7 @@ class SimulationParameters:
     radius_values: tuple = packing.PAPER_RADII
     engine: str = "numpy"
     mpi_ranks: int = 1
+    compression: str = "barostat"
 
     def __post_init__(self):
         if isinstance(self.N, bool) or int(self.N) != self.N or not 2 <= self.N <= MAX_N:
@@ -118,6 +124,8 @@ class SimulationParameters:
         if not values or not all(math.isfinite(v) and v > 0 for v in values):
             raise ValueError(f"radius_values={list(values)!r} must all be finite and > 0")
         object.__setattr__(self, "radius_values", values)
+        if self.compression not in COMPRESSIONS:
+            raise ValueError(f"compression={self.compression!r} is not one of {list(COMPRESSIONS)}")
         if self.engine not in lammps_engine.ENGINES:
             raise ValueError(f"engine={self.engine!r} is not one of {list(lammps_engine.ENGINES)}")
         object.__setattr__(self, "mpi_ranks", lammps_engine.check_mpi_ranks(self.mpi_ranks))

@@ -3,7 +3,13 @@ r"""The whole simulation of paper App. D: place, compress, relax, grow, relax, s
 Phases (each a function of its own module):
 
 1. ``place``    -- :func:`.packing.place_random` (seeded, ``default_rng(seed)``);
-2. ``compress`` -- affine compression with root finding on the packing fraction
+2. ``compress`` -- with ``compression="barostat"`` (default) one minimisation of the enthalpy
+   ``E + P* pi Rc^2`` over the disks and the container radius (:mod:`.barostat`: FIRE with the
+   container as a degree of freedom, affine in the disks) from the placement to ``f_tol``, its
+   ``P*`` rescaled until the contact-virial pressure is within ``BAROSTAT_VIRIAL_RTOL`` of the
+   target; the result is the first (tight) evaluation of the root search below, which goes on only
+   if it is not within ``pressure_rtol``.  With ``compression="search"``: affine compression with
+   root finding on the packing fraction
    (:mod:`.packing`: a quench to ``first_packing_fraction``, then steps along the jamming law
    ``phi = phi_J + b P^{2/3}`` fitted to the jammed evaluations), until the contact-virial
    pressure is within ``pressure_rtol`` of the target at force balance (``f_tol``).  Evaluations
@@ -17,9 +23,11 @@ Phases (each a function of its own module):
 4. ``relax``    -- relaxation of the grown packing to ``f_tol``;
 5. ``save``     -- the NPZ of :data:`.output.OUTPUT_KEYS`, written atomically.
 
-With ``params.engine == "lammps"`` every relaxation runs in LAMMPS
-(:mod:`.lammps_engine`); everything else, including the convergence check, is
-the same.  With ``initial=`` (see :mod:`.initial`) steps 1-2 are replaced by a relaxation
+With ``params.engine == "lammps"`` every relaxation at fixed container runs in LAMMPS
+(:mod:`.lammps_engine`); the barostat compression runs in numpy with the same force law
+(``wall_convention="lammps"``; LAMMPS's damped dynamics did not jam N = 2000 disks in hours, and a
+LAMMPS barostat for a circular wall does not exist); everything else, including the convergence
+check, is the same.  With ``initial=`` (see :mod:`.initial`) steps 1-2 are replaced by a relaxation
 of the given packing under this engine's force law (zero iterations if it is
 already within ``f_tol``); when ``params.pressure`` is set and the relaxed packing's
 pressure is not within ``pressure_rtol`` of it, the compression of step 2 follows from
@@ -46,14 +54,14 @@ import time
 import numpy as np
 
 from ..._files import check_output_target
-from . import growth, lammps_engine, neighbors, observables, packing, relax
+from . import barostat, fire, growth, lammps_engine, neighbors, observables, packing, relax
 from .checkpoint import RunState, default_checkpoint_path, load_checkpoint, save_checkpoint
-from .forces import Disks, max_particle_force
+from .forces import Disks, max_particle_force, total_force
 from .initial import file_sha256, load_initial
 from .observables import mean_contact_force
 from .output import output_arrays, summary, write_npz_atomic
 from .parameters import SimulationParameters
-from .result import RelaxationError
+from .result import RelaxationError, RelaxResult
 
 __all__ = ["SimulationParameters", "eta_seconds", "simulate"]
 
@@ -63,6 +71,11 @@ logger = logging.getLogger(__name__)
 LOOSE_FORCE_RATIO = 1e-2
 #: Iterations between two tolerance checks of a loose relaxation.
 LOOSE_CHECK_EVERY = 100
+#: The barostat compression stops when the wall-pressure residual is below this fraction of the target.
+BAROSTAT_PRESSURE_RTOL = 1e-3
+#: ... and is retargeted until the contact-virial pressure is within this fraction of the target.
+BAROSTAT_VIRIAL_RTOL = 2e-3
+BAROSTAT_RETARGETS = 4
 
 
 class _Clock:
@@ -325,7 +338,16 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
         comp = run.compression
         assert comp is not None  # set at placement, restored from the checkpoint
         loose = _loose_tolerance(p, run.radii) if p.engine == "numpy" else None
-        while True:
+        if p.compression == "barostat" and not comp.phis:
+            res = _barostat(run, clock, save, t0)
+            if comp.converged():
+                run.relax_state = None
+                run.iterations_before = res.iterations
+                _finish_before(run, _disks(run), res)
+            else:  # outside pressure_rtol after the retargets: the root search goes on from this packing
+                run.current_phi = packing.next_packing_fraction(comp)
+            save()
+        while run.phase == "compress":
             disks = _disks(run)
             # A loose evaluation within pressure_rtol is followed by a tight relaxation at the same
             # packing fraction, continuing its relaxer state.
@@ -404,6 +426,79 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
         result["out"] = out
         return result
     raise ValueError(f"checkpoint {checkpoint!r}: unknown phase {run.phase!r}")
+
+
+def _barostat(run: RunState, clock: _Clock, save, t0: float) -> RelaxResult:
+    """Compress the placement to the target pressure by :mod:`.barostat`, to ``f_tol``; record it in the search.
+
+    The barostat balances the wall pressure; the target is the contact-virial pressure, smaller by
+    about ``<R_i>/Rc``, so after each converged run the enthalpy's pressure is scaled by
+    ``P_target / P_virial`` and the run continued, until ``P_virial`` is within
+    ``BAROSTAT_VIRIAL_RTOL`` of the target (at most :data:`BAROSTAT_RETARGETS` times; measured: one
+    retarget brings it from -2 % to 4e-5 at N = 2000).  The result is a tight evaluation of the
+    compression history at its packing fraction.  Progress lines give phi, P and the residuals.
+    """
+    p = run.params
+    comp = run.compression
+    assert comp is not None and p.pressure is not None and run.radii is not None
+    params = fire.FireParameters(dt_start=p.dt)
+    disks = _disks(run)
+    state = run.relax_state
+    if not isinstance(state, barostat.State):
+        state = barostat.init(run.positions, disks, p.pressure, params, p.skin)
+    limit = barostat.DEFAULT_MAX_ITERATIONS if p.max_iterations is None else p.max_iterations
+    pressure_tol = BAROSTAT_PRESSURE_RTOL * p.pressure
+    t_start = time.monotonic()
+    first: list[float] = []
+
+    def callback(st):
+        run.relax_state = st
+        now = time.monotonic()
+        if clock.checkpoint_interval is not None and now - clock.last_checkpoint >= clock.checkpoint_interval:
+            save()
+            clock.last_checkpoint = time.monotonic()
+        if now - clock.progress_interval >= clock.last_progress and logger.isEnabledFor(logging.INFO):
+            clock.last_progress = now
+            here = disks.with_container_radius(st.container_radius)
+            fmax = max_particle_force(st.forces)
+            if not first:
+                first.append(fmax)
+            eta = eta_seconds(now - t_start, first[0], fmax, p.f_tol)
+            logger.info("compress (barostat): iteration %d, phi %.6f, P %.4g (target %g), max|F| %.3e (target "
+                        "%.1e), wall-pressure residual %.1e, %s", st.iteration, here.packing_fraction(),
+                        observables.pressures(st.positions, here, st.nlist)[0], p.pressure, fmax, p.f_tol,
+                        st.pressure_residual(), "ETA unknown" if eta is None else f"ETA {eta:.0f} s")
+
+    for retarget in range(BAROSTAT_RETARGETS + 1):
+        res = barostat.run(None, disks, state.pressure, p.f_tol, pressure_tol, limit, state=state,
+                           callback=callback, params=params)
+        state = res.state
+        run.relax_state = state
+        if not res.converged:
+            save()
+            raise RelaxationError(
+                f"compress (barostat): did not converge in {res.iterations} iterations (max|F| = {res.max_force:.3e}, "
+                f"f_tol = {p.f_tol:.1e}; wall-pressure residual {res.pressure_residual:.2e}); the checkpoint is "
+                "kept: resume with a larger max_iterations")
+        here = disks.with_container_radius(state.container_radius)
+        pressure, p_wall = observables.pressures(state.positions, here, state.nlist)
+        logger.info("compress (barostat): converged after %d iterations at phi %.6f: P %.6g, P_wall %.6g "
+                    "(enthalpy pressure %.6g), %.0f s in this phase", res.iterations, here.packing_fraction(),
+                    pressure, p_wall, state.pressure, time.monotonic() - t0 + run.wall_times["compress"])
+        if abs(pressure - p.pressure) <= BAROSTAT_VIRIAL_RTOL * p.pressure or retarget == BAROSTAT_RETARGETS:
+            break
+        state = barostat.retarget(state, here, state.pressure * p.pressure / pressure, params)
+        run.relax_state = state
+        save()
+    run.positions, run.container_radius = state.positions, state.container_radius
+    run.current_phi = here.packing_fraction()
+    run.iterations_compress += res.iterations
+    comp.record(run.current_phi, pressure, res.iterations, True)
+    _update_anchors(run, comp, state.positions, state.container_radius, pressure, True)
+    run.relax_state = None
+    energy = float(total_force(state.positions, here, state.nlist, damped=False, energy=True)[1])
+    return RelaxResult(state.positions, True, res.iterations, res.max_force, energy, "barostat", res.iterations,
+                       state)
 
 
 def _update_anchors(run: RunState, comp, positions, container_radius, pressure, tight) -> None:

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import inspect
 
-from . import damped, fire, newton
+from . import barostat, damped, fire, newton
 from .result import DEFAULT_F_TOL, RelaxationError, RelaxResult, check_f_tol, check_max_iterations
 
 __all__ = ["DEFAULT_F_TOL", "METHODS", "RelaxResult", "RelaxationError", "check_f_tol", "check_max_iterations",
@@ -92,11 +92,16 @@ def default_max_iterations(method: str) -> int:
     Examples
     --------
     >>> default_max_iterations("newton")
-    20000
+    2000000
     """
     return int(_module(method).DEFAULT_MAX_ITERATIONS)
 
 
 def state_from_arrays(arrays):
-    """Rebuild a relaxer state saved with its ``to_arrays`` (checkpoints); the kind is stored."""
-    return _module(str(arrays["relax_kind"])).State.from_arrays(arrays)
+    """Rebuild a relaxer state saved with its ``to_arrays`` (checkpoints); the kind is stored.
+
+    The kinds are the methods plus ``"barostat"`` (the compression's :mod:`.barostat`)."""
+    kind = str(arrays["relax_kind"])
+    if kind == "barostat":
+        return barostat.State.from_arrays(arrays)
+    return _module(kind).State.from_arrays(arrays)
