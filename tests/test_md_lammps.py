@@ -181,3 +181,18 @@ def test_lammps_step_limit_is_not_converged():
     assert res.max_force < F_TOL  # what the old check looked at: no contact at the last step
     assert res.iterations == 300
     assert not res.converged
+
+
+def test_lammps_engine_from_a_random_placement(tmp_path):
+    """The whole protocol with --engine lammps: the numpy barostat jams the placement (same force law,
+    LAMMPS wall convention), LAMMPS relaxes the grown packing; the pressure before growth is on target."""
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    out = tmp_path / "scratch.npz"
+    code = main(["simulate", "--N", "100", "--pressure", "0.5", "--seed", "2", "--engine", "lammps",
+                 "--drag", "0.3", "--out", str(out), "--quiet"])
+    assert code == 0
+    with np.load(out) as run:
+        assert str(run["engine"]) == "lammps" and bool(run["converged_after"])
+        assert abs(float(run["pressure_before"]) - 0.5) <= 2e-3 * 0.5
+        assert json.loads(str(run["parameters_json"]))["compression"] == "barostat"
+        assert int(run["iterations_after"]) > 0 and float(run["max_force_after"]) < F_TOL
