@@ -58,3 +58,28 @@ def test_resume_from_prerelax_and_newton_phase_is_bitwise():
         restored = (fire.State if str(arrays["relax_kind"]) == "fire" else newton.State).from_arrays(arrays)
         res = newton.run(None, disks, 1e-8, state=restored)
         assert np.array_equal(res.positions, full.positions), kind
+
+
+def test_a_stalled_newton_phase_returns_to_fire_and_resumes_bitwise(monkeypatch):
+    """With a patience of one trial and an improvement of 1e12 asked, every Newton phase stalls at once and
+    goes back to FIRE with a 10x tighter switch threshold; the run still converges, and a resume from
+    each kind of state (FIRE after a stall, Newton) ends at the same positions."""
+    monkeypatch.setattr(newton, "NEWTON_PATIENCE", 1)
+    monkeypatch.setattr(newton, "STALL_IMPROVEMENT", 1e-12)
+    pos, disks = squeezed(seed=4)
+    full = newton.run(pos, disks, 1e-8)
+    assert full.converged and full.state.switch_scale < 1.0  # at least one stall happened
+    cuts = []
+    part = newton.run(pos, disks, 1e-8, 1)
+    while len({type(s).__name__ for s, _ in cuts}) < 2 or not any(
+            isinstance(s, fire.State) and s.switch_scale < 1.0 for s, _ in cuts):
+        part = newton.run(None, disks, 1e-8, part.iterations + 7, state=part.state)
+        if part.converged:
+            break
+        cuts.append((part.state, part.iterations))
+    assert any(isinstance(s, fire.State) and s.switch_scale < 1.0 for s, _ in cuts)  # FIRE after a stall
+    for state, _ in cuts[-4:]:
+        arrays = state.to_arrays()
+        restored = (fire.State if str(arrays["relax_kind"]) == "fire" else newton.State).from_arrays(arrays)
+        res = newton.run(None, disks, 1e-8, state=restored)
+        assert np.array_equal(res.positions, full.positions)

@@ -84,10 +84,15 @@ class State:
     iteration: int = 0
     rejected: int = 0
     accepted_last: bool = True
+    #: Not used by FIRE: the factor on the switch threshold of :mod:`.newton`'s FIRE pre-relaxation
+    #: (a stalled Newton phase returns to FIRE with a tighter threshold; kept here so that a resumed run
+    #: switches at the same step).
+    switch_scale: float = 1.0
 
     def to_arrays(self) -> dict:
         out = {
             "relax_kind": np.str_("fire"),
+            "relax_switch_scale": np.float64(self.switch_scale),
             "relax_positions": self.positions,
             "relax_velocities": self.velocities,
             "relax_forces": self.forces,
@@ -114,6 +119,7 @@ class State:
             n_positive=int(a["relax_n_positive"]),
             iteration=int(a["relax_iteration"]),
             rejected=int(a["relax_rejected"]),
+            switch_scale=float(a["relax_switch_scale"]) if "relax_switch_scale" in a else 1.0,
         )
 
 
@@ -152,7 +158,8 @@ def step(state: State, disks: Disks, params: FireParameters = FireParameters()) 
         dt *= params.f_dec
         alpha = params.alpha_start
         n_positive = 0
-    return State(x, v, forces, energy, nlist, dt, alpha, n_positive, state.iteration + 1, state.rejected, True)
+    return State(x, v, forces, energy, nlist, dt, alpha, n_positive, state.iteration + 1, state.rejected, True,
+                 state.switch_scale)
 
 
 def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,

@@ -55,6 +55,17 @@ LEVENBERG_MIN = 1e-12
 #: Newton trials, later costs FIRE's slow final approach.
 DEFAULT_SWITCH_RATIO = 1e-2
 SWITCH_CHECK_EVERY = 50
+#: A Newton phase stalls when this many trials in a row have not halved the best max|F| of the phase
+#: (:data:`STALL_IMPROVEMENT`); it then returns to FIRE, whose next switch threshold is
+#: :data:`STALL_TIGHTEN` times smaller.  Near jamming the contact network keeps rearranging after
+#: the first switch (N = 15000, P = 0.005, after growth: 800 Newton trials of ~0.4 s moved the pressure
+#: from 0.0045 to 0.0043 while max|F| wandered between 6e-5 and 2e-2; FIRE rearranges ~5x faster per
+#: second), where the quadratic model has nothing to converge to.  (N = 2000, P = 2, after growth: 124
+#: Newton trials converge without a stall at patience 100; at 30 one stall doubled the time, at 50 one
+#: stall cost nothing: 8.3 s against 7.8 s.)
+NEWTON_PATIENCE = 50
+STALL_IMPROVEMENT = 0.5
+STALL_TIGHTEN = 0.1
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,11 +82,18 @@ class State:
     force_evaluations: int = 1
     prerelax_iterations: int = 0
     accepted_last: bool = True
+    #: smallest max|F| of this Newton phase, trials since it last halved, the switch threshold's factor
+    best_force: float = float("inf")
+    stalled: int = 0
+    switch_scale: float = 1.0
 
     def to_arrays(self) -> dict:
         out = {
             "relax_kind": np.str_("newton"),
             "relax_prerelax_iterations": np.int64(self.prerelax_iterations),
+            "relax_best_force": np.float64(self.best_force),
+            "relax_stalled": np.int64(self.stalled),
+            "relax_switch_scale": np.float64(self.switch_scale),
             "relax_positions": self.positions,
             "relax_forces": self.forces,
             "relax_energy": np.float64(self.energy),
@@ -99,6 +117,9 @@ class State:
             rejected=int(a["relax_rejected"]),
             force_evaluations=int(a["relax_force_evaluations"]),
             prerelax_iterations=int(a["relax_prerelax_iterations"]),
+            best_force=float(a["relax_best_force"]) if "relax_best_force" in a else float("inf"),
+            stalled=int(a["relax_stalled"]) if "relax_stalled" in a else 0,
+            switch_scale=float(a["relax_switch_scale"]) if "relax_switch_scale" in a else 1.0,
         )
 
 
@@ -137,7 +158,7 @@ def step(state: State, disks: Disks, max_displacement: float = DEFAULT_MAX_DISPL
         p = splu(a, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}).solve(f)
     except RuntimeError:  # exactly singular factor: more damping
         return replace(state, levenberg=4.0 * mu, iteration=state.iteration + 1, rejected=state.rejected + 1,
-                       accepted_last=False)
+                       accepted_last=False, stalled=state.stalled + 1)
     moves = np.sqrt(p[:n] ** 2 + p[n:] ** 2)
     biggest = float(moves.max()) if moves.size else 0.0
     if biggest > max_displacement:
@@ -146,7 +167,7 @@ def step(state: State, disks: Disks, max_displacement: float = DEFAULT_MAX_DISPL
     model = descent - 0.5 * float(p @ (h @ p))
     if not (descent > 0 and np.all(np.isfinite(p))):
         return replace(state, levenberg=4.0 * mu, iteration=state.iteration + 1, rejected=state.rejected + 1,
-                       accepted_last=False)
+                       accepted_last=False, stalled=state.stalled + 1)
     x = state.positions + _unflat(p, n)
     nlist = neighbors.update(state.nlist, x)
     forces, energy = total_force(x, disks, nlist, damped=False, energy=True)
@@ -159,10 +180,13 @@ def step(state: State, disks: Disks, max_displacement: float = DEFAULT_MAX_DISPL
         accept = rho > 1e-4
     if accept:
         mu = mu / 3.0 if rho > 0.75 else (4.0 * mu if rho < 0.25 else mu)
+        fmax = max_particle_force(forces)
+        better = fmax < STALL_IMPROVEMENT * state.best_force
         return State(x, forces, energy, nlist, mu, state.iteration + 1, state.rejected,
-                     state.force_evaluations + 1, state.prerelax_iterations, True)
+                     state.force_evaluations + 1, state.prerelax_iterations, True,
+                     fmax if better else state.best_force, 0 if better else state.stalled + 1, state.switch_scale)
     return replace(state, levenberg=4.0 * mu, iteration=state.iteration + 1, rejected=state.rejected + 1,
-                   force_evaluations=state.force_evaluations + 1, accepted_last=False)
+                   force_evaluations=state.force_evaluations + 1, accepted_last=False, stalled=state.stalled + 1)
 
 
 def _switch_force(state, disks: Disks, switch_ratio: float) -> float:
@@ -178,8 +202,9 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     changes and the quadratic model is poor, so the run starts with FIRE
     (:mod:`.fire`) until ``max_i |F_i| < switch_ratio * <|F_contact|>`` (mean
     disk-disk contact force, tested every ``SWITCH_CHECK_EVERY`` steps) and then
-    switches to Newton.  ``iterations`` counts FIRE steps plus Newton trials;
-    ``state.prerelax_iterations`` the FIRE part.
+    switches to Newton.  A Newton phase that stalls (:data:`NEWTON_PATIENCE`) returns to FIRE with a
+    threshold :data:`STALL_TIGHTEN` times smaller, then switches again.  ``iterations`` counts FIRE
+    steps plus Newton trials; ``state.prerelax_iterations`` is the iteration of the last switch to Newton.
 
     Examples
     --------
@@ -191,32 +216,43 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     """
     f_tol = check_f_tol(f_tol)
     max_iterations = check_max_iterations(max_iterations)
+    params = fire.FireParameters(dt_start=dt)
     if state is None:
-        state = fire.init(positions, disks, fire.FireParameters(dt_start=dt), skin)
-    if isinstance(state, fire.State):
-        params = fire.FireParameters(dt_start=dt)
-        evaluations = state.iteration + 1
-        while True:
-            fmax = max_particle_force(state.forces)
-            if fmax < f_tol:
-                break
-            # The switch is tested only every SWITCH_CHECK_EVERY steps, from the current state
-            # alone, so that a run resumed from any checkpoint switches at the same step.
-            if state.iteration % SWITCH_CHECK_EVERY == 0 and fmax < _switch_force(state, disks, switch_ratio):
-                break
-            if state.iteration >= max_iterations:  # limit hit during the pre-relaxation
-                return RelaxResult(state.positions, False, state.iteration, fmax, state.energy, "newton",
-                                   evaluations, state)
-            state = fire.step(state, disks, params)
-            evaluations += 1
+        state = fire.init(positions, disks, params, skin)
+    evaluations = state.iteration + 1 if isinstance(state, fire.State) else state.force_evaluations
+    while True:
+        if isinstance(state, fire.State):
+            threshold = switch_ratio * state.switch_scale
+            while True:
+                fmax = max_particle_force(state.forces)
+                if fmax < f_tol:
+                    break
+                # The switch is tested only every SWITCH_CHECK_EVERY steps, from the current state
+                # alone, so that a run resumed from any checkpoint switches at the same step.
+                if state.iteration % SWITCH_CHECK_EVERY == 0 and fmax < _switch_force(state, disks, threshold):
+                    break
+                if state.iteration >= max_iterations:  # limit hit during the pre-relaxation
+                    return RelaxResult(state.positions, False, state.iteration, fmax, state.energy, "newton",
+                                       evaluations, state)
+                state = fire.step(state, disks, params)
+                evaluations += 1
+                if callback is not None:
+                    callback(state)
+            state = State(state.positions, state.forces, state.energy, state.nlist, -1.0, state.iteration, 0,
+                          evaluations, state.iteration, switch_scale=state.switch_scale)
+        while max_particle_force(state.forces) >= f_tol and state.iteration < max_iterations:
+            state = step(state, disks, max_displacement)
             if callback is not None:
                 callback(state)
-        state = State(state.positions, state.forces, state.energy, state.nlist, -1.0, state.iteration, 0,
-                      evaluations, state.iteration)
-    while max_particle_force(state.forces) >= f_tol and state.iteration < max_iterations:
-        state = step(state, disks, max_displacement)
-        if callback is not None:
-            callback(state)
+            if state.stalled >= NEWTON_PATIENCE:
+                break
+        if state.stalled < NEWTON_PATIENCE or max_particle_force(state.forces) < f_tol:
+            break
+        # Stalled: back to FIRE (at rest) with a tighter switch threshold.
+        evaluations = state.force_evaluations
+        state = fire.State(state.positions, np.zeros_like(state.positions), state.forces, state.energy, state.nlist,
+                           params.dt_start, params.alpha_start, iteration=state.iteration,
+                           switch_scale=state.switch_scale * STALL_TIGHTEN)
     max_force = max_particle_force(state.forces)
     return RelaxResult(state.positions, bool(max_force < f_tol), state.iteration, max_force, state.energy, "newton",
                        state.force_evaluations, state)
