@@ -32,12 +32,40 @@ from _report import machine_line, write_section
 RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "bench_md_protocol.json")
 
 
-def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | None = None) -> dict:
-    out = os.path.join(workdir, f"run_N{n}_P{pressure:g}_{relax or 'default'}.npz")
+def _argv(n: int, pressure: float, out: str, relax: str | None) -> list[str]:
     argv = [sys.executable, "-m", "oddgrowth", "simulate", "--N", str(n), "--pressure", repr(pressure),
             "--R-ratio", "6", "--seed", "1", "--out", out, "--progress-interval", "60"]
-    if relax is not None:
-        argv += ["--relax", relax]
+    return argv + (["--relax", relax] if relax is not None else [])
+
+
+def _read_output(row: dict, out: str) -> None:
+    with np.load(out) as f:
+        for key in ("wall_time_place", "wall_time_compress", "wall_time_grow", "wall_time_relax",
+                    "wall_time_total", "pressure_before", "pressure_after", "max_force_after",
+                    "compression_evaluations", "iterations_compress", "iterations_after",
+                    "packing_fraction_before", "relax_method"):
+            row[key] = f[key].item()
+        row["compression"] = json.loads(str(f["parameters_json"])).get("compression", "search")
+        tight = f["compress_tight"]
+        row["evaluations_tight"] = int(np.sum(tight))
+        row["evaluations_loose"] = int(tight.size - np.sum(tight))
+
+
+def from_output(out: str) -> dict:
+    """The row of an output written by this script's command (``--from-npz``; no CPU time: not measured)."""
+    with np.load(out) as f:
+        params = json.loads(str(f["parameters_json"]))
+    relax = None if params["relax"] == "newton" else params["relax"]
+    argv = _argv(params["N"], params["pressure"], os.path.basename(out), relax)
+    row = {"N": params["N"], "P": params["pressure"], "relax": relax or "default", "exit": 0,
+           "command": " ".join(["oddgrowth", *argv[3:]]), "last_line": "", "elapsed": float("nan")}
+    _read_output(row, out)
+    return row
+
+
+def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | None = None) -> dict:
+    out = os.path.join(workdir, f"run_N{n}_P{pressure:g}_{relax or 'default'}.npz")
+    argv = _argv(n, pressure, out, relax)
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
     t0 = time.perf_counter()
     row: dict = {"N": n, "P": pressure, "relax": relax or "default", "compression": "barostat",
@@ -58,24 +86,15 @@ def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | 
     row["elapsed"] = time.perf_counter() - t0
     row["last_line"] = lines[-1] if lines else ""
     if row["exit"] == 0:
-        with np.load(out) as f:
-            for key in ("wall_time_place", "wall_time_compress", "wall_time_grow", "wall_time_relax",
-                        "wall_time_total", "pressure_before", "pressure_after", "max_force_after",
-                        "compression_evaluations", "iterations_compress", "iterations_after",
-                        "packing_fraction_before", "relax_method"):
-                row[key] = f[key].item()
-            row["compression"] = json.loads(str(f["parameters_json"])).get("compression", "search")
-            tight = f["compress_tight"]
-            row["evaluations_tight"] = int(np.sum(tight))
-            row["evaluations_loose"] = int(tight.size - np.sum(tight))
+        _read_output(row, out)
     return row
 
 
 def table(rows: list[dict]) -> str:
     lines = ["| N | P | compression, relax | place [s] | compress [s] | grow [s] | relax [s] | total [s] | CPU [s] | "
-             "compression evaluations (loose + tight) | iterations compress / relax | P before | max\\|F\\| after | "
-             "phi before |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "compression evaluations (loose + tight) | iterations compress / relax | P before | P after | "
+             "max\\|F\\| after | phi before |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(rows, key=lambda r: (r["N"], -r["P"], r.get("compression", "search"), r.get("relax", "default"))):
         # rows without "relax" were measured before the jamming-law compression (default newton)
         method = r.get("relax_method") or r.get("relax", "newton, old compression")
@@ -88,13 +107,13 @@ def table(rows: list[dict]) -> str:
                          f"{r['wall_time_compress']:.1f} | "
                          f"{r['wall_time_grow']:.2f} | {r['wall_time_relax']:.1f} | {r['wall_time_total']:.1f} | "
                          f"{cpu} | {evaluations} | {r['iterations_compress']} / {r['iterations_after']} | "
-                         f"{r['pressure_before']:.4g} | {r['max_force_after']:.2e} | "
+                         f"{r['pressure_before']:.4g} | {r['pressure_after']:.4g} | {r['max_force_after']:.2e} | "
                          f"{r['packing_fraction_before']:.5f} |")
         else:
             status = "stopped at the time limit" if r.get("exit") is None else f"exit {r.get('exit')}"
             last = r["last_line"].replace("|", "\\|")[:160]
             lines.append(f"| {r['N']} | {r['P']:g} | {method} | {status} after {r['elapsed']:.0f} s: `{last}` "
-                         f"| | | | | {cpu} | | | | | |")
+                         f"| | | | | {cpu} | | | | | | |")
     return "\n".join(lines)
 
 
@@ -105,6 +124,9 @@ def main(argv=None) -> None:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--timeout", type=float, default=3600.0)
     parser.add_argument("--relax", default=None, help="pass --relax to simulate (default: its default method)")
+    parser.add_argument("--from-npz", nargs="+", default=None, metavar="OUT",
+                        help="no runs: add the rows of these outputs of this script's simulate command "
+                             "(written by an interrupted benchmark or by hand; their CPU time is not known)")
     parser.add_argument("--keep-only-current", action="store_true",
                         help="drop earlier rows measured with an older compression (rows without 'relax')")
     args = parser.parse_args(argv)
@@ -113,8 +135,11 @@ def main(argv=None) -> None:
         with open(RESULTS) as fh:
             previous = json.load(fh)
     cases = [(n, p) for n in args.sizes for p in args.pressures]
-    with tempfile.TemporaryDirectory() as workdir, ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        rows = list(pool.map(lambda case: one_run(*case, workdir, args.timeout, args.relax), cases))
+    if args.from_npz is not None:
+        rows = [from_output(path) for path in args.from_npz]
+    else:
+        with tempfile.TemporaryDirectory() as workdir, ThreadPoolExecutor(max_workers=args.jobs) as pool:
+            rows = list(pool.map(lambda case: one_run(*case, workdir, args.timeout, args.relax), cases))
     for row in rows:
         print(json.dumps(row), file=sys.stderr, flush=True)
     if args.keep_only_current:
@@ -130,7 +155,11 @@ def main(argv=None) -> None:
         "## `oddgrowth simulate` end to end: wall time per phase (issue 11)", "", machine_line(), "",
         "Command: `python benchmarks/bench_md_protocol.py --sizes ... --pressures ... --jobs 2` (each row is the "
         "`oddgrowth simulate` command in its `command` field of benchmarks/bench_md_protocol.json, default settings, "
-        "single-threaded; two runs at a time on the shared 2-core machine, so times carry load noise).", "",
+        "single-threaded; runs share the 2-core machine with other jobs, so wall times carry load noise; CPU is the "
+        "run's own CPU time, '-' where not measured: rows added with `--from-npz` from the outputs of an "
+        "interrupted benchmark, and rows before CPU times were recorded). compression `search`: the root search "
+        "on the packing fraction (`--compression search`; 'old compression' the one before the jamming law); "
+        "`barostat`: the default. P after: the pressure after growth and relaxation in the same container.", "",
         table(list(merged.values())),
     ])
     write_section("bench_md_protocol", body)

@@ -1,6 +1,7 @@
 """``oddgrowth simulate`` (cli/simulate.py)."""
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -173,3 +174,15 @@ def test_first_packing_fraction_is_checked(tmp_path, capsys):
                  "--out", str(tmp_path / "x.npz")])
     err = capsys.readouterr().err
     assert code == 2 and "--first-packing-fraction=1.5 is outside (0, 1)" in err
+
+
+@pytest.mark.parametrize("preset, expected", [(None, "1"), ("3", "3")])
+def test_md_verbs_run_with_one_blas_thread_unless_the_user_says(preset, expected, tmp_path, monkeypatch):
+    for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        monkeypatch.setenv(name, "0")  # recorded, so that teardown restores the original environment
+        monkeypatch.delenv(name)
+    if preset is not None:
+        monkeypatch.setenv("OPENBLAS_NUM_THREADS", preset)
+    code = main(["simulate", "--N", "12", "--pressure", "1", "--out", str(tmp_path / "t.npz"), "--quiet"])
+    assert code == 0
+    assert os.environ["OPENBLAS_NUM_THREADS"] == expected and os.environ["OMP_NUM_THREADS"] == "1"
