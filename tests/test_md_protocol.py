@@ -104,7 +104,8 @@ def test_elastic_shape_of_the_radial_displacement(tmp_path):
     # (default): seeds 1, 2, 3 give amp/err 13.7, 26.5, 20.4, chi^2/dof 1.51, 0.97, 4.01, uniform-dilation
     # chi^2/dof 15.4, 49.5, 43.6: seed 3's packing fails the shape check (the leading-order shape is not
     # exact for 300 disks).  With the jamming-law search: amp/err 18.5, 10.5, 33.9, chi^2/dof 0.65, 0.70,
-    # 0.64, uniform 22.3, 5.3, 68.3 (seed 2 failed the last check).  The seed (1) was fixed before both.
+    # 0.64, uniform 22.3, 5.3, 68.3 (seed 2 failed the last check, so seed 1 was chosen then, before the
+    # barostat existed).
     assert chi2 < 3.0
     # A uniform dilation d_r ~ r (wrong shape) is rejected by the same data.
     assert fit(r_bin)[2] > 10.0
