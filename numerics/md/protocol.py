@@ -88,6 +88,17 @@ class _Clock:
         self.last_checkpoint = now
         self.last_progress = now
 
+    def tick(self, save) -> float | None:
+        """Checkpoint via ``save()`` when one is due; return the time if a progress line is due, else None."""
+        now = time.monotonic()
+        if self.checkpoint_interval is not None and now - self.last_checkpoint >= self.checkpoint_interval:
+            save()
+            self.last_checkpoint = time.monotonic()
+        if now - self.progress_interval >= self.last_progress and logger.isEnabledFor(logging.INFO):
+            self.last_progress = now
+            return now
+        return None
+
 
 def _disks(run: RunState, radii=None) -> Disks:
     p = run.params
@@ -133,12 +144,8 @@ def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep
         if not start:
             start.append(state.iteration - 1)
         run.relax_state = state
-        now = time.monotonic()
-        if clock.checkpoint_interval is not None and now - clock.last_checkpoint >= clock.checkpoint_interval:
-            save()
-            clock.last_checkpoint = time.monotonic()
-        if now - clock.progress_interval >= clock.last_progress and logger.isEnabledFor(logging.INFO):
-            clock.last_progress = now
+        now = clock.tick(save)
+        if now is not None:
             p_now, _pw = observables.pressures(state.positions, disks, state.nlist)
             fmax = max_particle_force(state.forces)
             if not first:
@@ -453,12 +460,8 @@ def _barostat(run: RunState, clock: _Clock, save, t0: float) -> RelaxResult:
 
     def callback(st):
         run.relax_state = st
-        now = time.monotonic()
-        if clock.checkpoint_interval is not None and now - clock.last_checkpoint >= clock.checkpoint_interval:
-            save()
-            clock.last_checkpoint = time.monotonic()
-        if now - clock.progress_interval >= clock.last_progress and logger.isEnabledFor(logging.INFO):
-            clock.last_progress = now
+        now = clock.tick(save)
+        if now is not None:
             here = disks.with_container_radius(st.container_radius)
             fmax = max_particle_force(st.forces)
             if not first:
