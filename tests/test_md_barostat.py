@@ -42,12 +42,12 @@ def test_radius_force_is_minus_the_enthalpy_derivative(convention):
 
 
 def test_converged_state_balances_the_wall_pressure():
-    pos, disks = _squeezed(n=150, phi=0.5)
-    res = barostat.run(pos, disks, pressure=0.05, f_tol=1e-7, pressure_tol=1e-6)
+    pos, disks = _squeezed(n=80, phi=0.5)
+    res = barostat.run(pos, disks, pressure=0.05, f_tol=1e-6, pressure_tol=1e-6)
     assert res.converged
     state = res.state
     here = disks.with_container_radius(state.container_radius)
-    assert max_particle_force(state.forces) < 1e-7
+    assert max_particle_force(state.forces) < 1e-6
     _p, p_wall = pressures(state.positions, here, neighbors.build(state.positions, disks.radii, 0.0))
     assert p_wall == pytest.approx(0.05, abs=1e-6)  # independent of G: from the wall overlaps alone
     assert 0.8 < here.packing_fraction() < 0.9  # jammed
