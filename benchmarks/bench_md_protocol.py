@@ -58,7 +58,7 @@ def from_output(out: str) -> dict:
     relax = None if params["relax"] == "newton" else params["relax"]
     argv = _argv(params["N"], params["pressure"], os.path.basename(out), relax)
     row = {"N": params["N"], "P": params["pressure"], "relax": relax or "default", "exit": 0,
-           "command": " ".join(["oddgrowth", *argv[3:]]), "last_line": "", "elapsed": float("nan")}
+           "command": " ".join(["oddgrowth", *argv[3:]]), "last_line": "", "elapsed": None}
     _read_output(row, out)
     return row
 

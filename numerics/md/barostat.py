@@ -41,10 +41,10 @@ import numpy as np
 from ...theory import validate
 from . import neighbors
 from .fire import FireParameters
-from .forces import Disks, max_particle_force, total_force
+from .forces import Disks, hertz_neighbor_list, max_particle_force
 from .hertz import hertz_energy, hertz_force
 from .result import check_f_tol, check_max_iterations
-from .wall import wall_curvature_radius, wall_geometry
+from .wall import wall_curvature_radius, wall_force, wall_geometry
 
 __all__ = ["DEFAULT_MAX_ITERATIONS", "DEFAULT_PARAMETERS", "BarostatResult", "State", "converged", "enthalpy_force",
            "init", "retarget", "run", "step"]
@@ -150,10 +150,14 @@ def enthalpy_force(positions, disks: Disks, nlist, pressure: float):
     >>> round(g, 6), round(h, 6)
     (-1.570796, 0.785398)
     """
-    forces, energy = total_force(positions, disks, nlist, damped=False, energy=True)
+    forces, energy = hertz_neighbor_list(positions, disks, nlist, damped=False, energy=True)
     rc = disks.container_radius
+    geometry = wall_geometry(positions, disks)  # once: shared by the wall force and the wall term below
+    wall, wall_energy = wall_force(positions, disks, damped=False, energy=True, geometry=geometry)
+    forces += wall
+    energy += wall_energy
     virial = float(np.vdot(forces, positions))  # sum_i F_i . r_i (pairs and wall)
-    _s, overlap, r_eff = wall_geometry(positions, disks)
+    _s, overlap, r_eff = geometry
     touching = overlap > 0
     wall_term = 0.0
     if np.any(touching):
@@ -201,10 +205,7 @@ def step(state: State, disks: Disks, params: FireParameters = DEFAULT_PARAMETERS
     vl = state.log_radius_velocity + dt * state.radius_force / big_m
     log_radius = state.log_radius + dt * vl
     x = (state.positions + dt * u) * np.exp(dt * vl)
-    moved = _with_radius(disks, log_radius)
-    if not moved.container_radius > moved.radii.max():
-        raise ValueError(f"barostat: the container radius {moved.container_radius:.4g} fell below the largest "
-                         "disk (pressure far too high for this packing)")
+    moved = _with_radius(disks, log_radius)  # ValueError if the container shrank below the largest disk
     nlist = neighbors.update(state.nlist, x)
     forces, g, h = enthalpy_force(x, moved, nlist, pressure)
     if h > state.enthalpy + params.energy_rtol * abs(state.enthalpy):

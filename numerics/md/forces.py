@@ -12,6 +12,7 @@ Arrays: ``positions``, ``velocities``, forces ``[n, 2]``; ``radii`` ``[n]``.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,7 +77,14 @@ class Disks:
         return int(self.radii.size)
 
     def with_container_radius(self, container_radius: float) -> Disks:
-        return Disks(self.radii, container_radius, self.kn, self.gamma_n, self.mass, self.wall_convention)
+        """The same disks in another container; only the new radius is checked (the radii were checked at
+        construction; the barostat calls this every step)."""
+        rc = validate.positive("container_radius", container_radius)
+        if not rc > self.radii.max():
+            raise ValueError(f"container_radius={rc!r} must exceed the largest radius {float(self.radii.max())!r}")
+        moved = copy.copy(self)
+        object.__setattr__(moved, "container_radius", rc)
+        return moved
 
     def with_radii(self, radii) -> Disks:
         return Disks(radii, self.container_radius, self.kn, self.gamma_n, self.mass, self.wall_convention)

@@ -56,7 +56,7 @@ import numpy as np
 from ..._files import check_output_target
 from . import barostat, fire, growth, lammps_engine, neighbors, observables, packing, relax
 from .checkpoint import RunState, default_checkpoint_path, load_checkpoint, save_checkpoint
-from .forces import Disks, max_particle_force, total_force
+from .forces import Disks, max_particle_force
 from .initial import file_sha256, load_initial
 from .observables import mean_contact_force
 from .output import output_arrays, summary, write_npz_atomic
@@ -499,7 +499,7 @@ def _barostat(run: RunState, clock: _Clock, save, t0: float) -> RelaxResult:
     comp.record(run.current_phi, pressure, res.iterations, True)
     _update_anchors(run, comp, state.positions, state.container_radius, pressure, True)
     run.relax_state = None
-    energy = float(total_force(state.positions, here, state.nlist, damped=False, energy=True)[1])
+    energy = state.enthalpy - state.pressure * np.pi * state.container_radius**2  # H = E + P* pi Rc^2
     return RelaxResult(state.positions, True, res.iterations, res.max_force, energy, "barostat", res.iterations,
                        state)
 

@@ -62,10 +62,11 @@ def wall_geometry(positions, disks: Disks):
     return s, overlap, r_eff
 
 
-def wall_force(positions, disks: Disks, velocities=None, *, damped=True, energy=False):
+def wall_force(positions, disks: Disks, velocities=None, *, damped=True, energy=False, geometry=None):
     """Force of the circular wall on every disk, ``[n, 2]`` (and its elastic energy if asked).
 
-    The normal is ``n = -r_i/|r_i|``; ``v_n = v_i . n``; ``m_eff = m_i``.
+    The normal is ``n = -r_i/|r_i|``; ``v_n = v_i . n``; ``m_eff = m_i``.  ``geometry``: the
+    :func:`wall_geometry` of these positions, if the caller has it already.
     A disk exactly at the centre cannot touch the wall (``Rc > R_i``).
 
     Examples
@@ -76,7 +77,7 @@ def wall_force(positions, disks: Disks, velocities=None, *, damped=True, energy=
     True
     """
     positions = np.asarray(positions, dtype=float)
-    s, overlap, r_eff = wall_geometry(positions, disks)
+    s, overlap, r_eff = wall_geometry(positions, disks) if geometry is None else geometry
     touching = overlap > 0
     forces = np.zeros_like(positions)
     e = 0.0
