@@ -164,9 +164,10 @@ SINGLE_THREADED_VERBS = ("simulate", "sweep", "reproduce")
 def _single_threaded_blas() -> None:
     """One BLAS thread for the MD verbs, unless the user set the variables (effective before numpy's import).
 
-    The MD loops take dot products of 2N-element arrays, which OpenBLAS splits over threads: on the
-    shared 2-core machine a barostat step at N = 15000 took 16.0 ms wall / 21.8 ms CPU with the default
-    threads and 8.4 / 8.4 ms with one.  Runs of a sweep run side by side in processes anyway.
+    The MD loops take dot products of 2N-element arrays, which OpenBLAS splits over threads: a
+    barostat step at N = 15000 costs twice the CPU with the default threads and no less wall time
+    (``benchmarks/bench_blas_threads.py``; with the cores busy, the extra CPU becomes wall time).
+    Runs of a sweep run side by side in processes anyway.
     """
     for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(name, "1")
