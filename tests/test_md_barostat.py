@@ -53,6 +53,26 @@ def test_converged_state_balances_the_wall_pressure():
     assert 0.8 < here.packing_fraction() < 0.9  # jammed
 
 
+def test_wall_and_virial_pressures_obey_the_force_balance_identity():
+    """At force balance P = P_w - sum_wall f_w (R_i - delta_i) / (2 pi Rc^2) (module docstring); the
+    estimate wall_pressure_for(P) removes most of the gap (9 % for these 100 disks)."""
+    pos, disks = _squeezed(n=100, phi=0.9)
+    target = 0.01
+    res = barostat.run(pos, disks, barostat.wall_pressure_for(target, disks.radii), f_tol=1e-9, pressure_tol=1e-9)
+    assert res.converged
+    here = disks.with_container_radius(res.state.container_radius)
+    x, radii = res.state.positions, disks.radii
+    p_virial, p_wall = pressures(x, here, neighbors.build(x, radii, 0.0))
+    _s, delta, r_eff = barostat.wall_geometry(x, here)
+    wall = delta > 0
+    f_wall = barostat.hertz_force(delta[wall], r_eff[wall], here.kn)
+    correction = float(np.sum(f_wall * (radii[wall] - delta[wall]))) / (2 * np.pi * here.container_radius**2)
+    assert wall.sum() > 20 and correction > 0.05 * p_wall  # a real correction, not round-off
+    # residual forces bound the identity's error: |sum F_i . r_i| / (2 A) <= n f_tol / (2 pi Rc)
+    assert p_virial == pytest.approx(p_wall - correction, abs=100 * 1e-9 / (2 * np.pi * here.container_radius))
+    assert p_virial == pytest.approx(target, rel=1e-2)  # measured 2e-3; with P* = target it is 9 % low
+
+
 def test_expands_an_overcompressed_packing():
     """From far above the target pressure the container grows until the wall pressure balances."""
     pos, disks = _squeezed(n=100, phi=0.9)

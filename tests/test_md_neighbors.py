@@ -47,6 +47,50 @@ def test_contacts_never_missed_over_many_steps(seed):
     assert rebuilds < 400, "the skin must let the list be reused"
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_affine_criterion_never_misses_a_contact_under_compression_and_expansion(seed):
+    """The barostat's moves: an affine rescaling by s (here down to 0.75 and back up) plus noise.
+
+    The affine criterion must keep every actual contact in the list at every step (brute force),
+    and rebuild less often than the plain criterion, which counts (1 - s)|r| as displacement.
+    """
+    rng = np.random.default_rng(seed)
+    n = 150
+    radii = packing.radii_cycle(n)
+    pos0, rc0 = packing.place_random(radii, 0.4, rng)
+    scales = np.concatenate((np.linspace(1.0, 0.75, 150), np.linspace(0.75, 0.8, 50)))
+    walk = np.cumsum(rng.normal(scale=0.003, size=(scales.size, n, 2)), axis=0)
+    affine = neighbors.build(pos0, radii, skin=0.2, scale=rc0)
+    plain = neighbors.build(pos0, radii, skin=0.2)
+    for s, w in zip(scales, walk):
+        pos = s * (pos0 + w)
+        affine = neighbors.update(affine, pos, scale=s * rc0)
+        plain = neighbors.update(plain, pos)
+        ci, cj = neighbors.brute_force_pairs(pos, radii, 0.0)
+        assert pair_set(ci, cj) <= pair_set(affine.i, affine.j)
+        assert pair_set(ci, cj) <= pair_set(plain.i, plain.j)
+    assert ci.size > 50, "the squeeze must create contacts for the test to mean anything"
+    assert affine.builds >= 3, "the walk and squeeze must trigger rebuilds"
+    assert affine.builds * 3 < plain.builds
+
+
+def test_affine_criterion_bound_is_sharp_for_the_largest_disks():
+    # Two disks of radius 0.5 whose gap is just over the skin: squeezing by s closes the gap by
+    # (1 - s) * (d_0) while the criterion allows (1 - s) 2 R_max + 2 max|r - s r_0| <= s skin.
+    skin = 0.2
+    pos = np.array([[0.0, 0.0], [1.0 + skin + 1e-9, 0.0]])
+    nl = neighbors.build(pos, [0.5, 0.5], skin=skin, scale=1.0)
+    assert nl.n_pairs == 0
+    s_touch = 1.0 / (1.0 + skin + 1e-9)  # the affine squeeze at which the pair first touches
+    assert neighbors.needs_rebuild(nl, s_touch * pos, scale=s_touch)
+    s_near = (1.0 + 1e-6) / (1.0 + skin)  # not yet touching: the criterion lets the list stand up to here
+    assert not neighbors.needs_rebuild(nl, s_near * pos, scale=s_near)
+    # A list saved before reference_scale existed has an unknown scale: the affine check rebuilds.
+    arrays = {k: v for k, v in nl.to_arrays().items() if k != "nlist_reference_scale"}
+    assert neighbors.needs_rebuild(neighbors.NeighborList.from_arrays(arrays), pos, scale=1.0)
+    assert not neighbors.needs_rebuild(neighbors.NeighborList.from_arrays(arrays), pos)
+
+
 def test_rebuild_criterion_is_half_skin_including_growth():
     pos = np.array([[0.0, 0.0], [3.0, 0.0]])
     nl = neighbors.build(pos, [0.5, 0.5], skin=0.2)
@@ -65,7 +109,7 @@ def test_round_trip_through_arrays_is_exact():
     back = neighbors.NeighborList.from_arrays(nl.to_arrays())
     for name in ("i", "j", "radius_sum", "r_eff", "scatter", "reference_positions", "reference_radii"):
         assert np.array_equal(getattr(nl, name), getattr(back, name))
-    assert back.skin == nl.skin
+    assert back.skin == nl.skin and back.reference_scale == nl.reference_scale
 
 
 def test_negative_skin_rejected():

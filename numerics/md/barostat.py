@@ -18,9 +18,19 @@ generalised force on ``L`` is
 
 (the wall energy ``e_w(delta, R_eff,w)`` depends on ``Rc`` through the overlap
 ``delta = |r_i| + R_i - Rc`` and, weakly, through the wall's effective radius).  At a stationary
-point ``F_i = 0`` and ``G = 0``: the wall pressure ``sum |F_wall| / (2 pi Rc)`` equals ``P*`` (the
-contact-virial pressure of :mod:`.observables` is smaller by about ``<R_i>/Rc``; the protocol
-corrects the target for it).
+point ``F_i = 0`` and ``G = 0``: the wall pressure ``P_w = sum |F_wall| / (2 pi Rc)`` equals ``P*``.
+
+**Wall and virial pressure.**  At force balance ``sum_i r_i . F_i = 0`` for the total forces; the
+pair terms give ``2 A P`` (the contact-virial pressure ``P`` of :mod:`.observables`, ``A = pi Rc^2``)
+and a wall contact, force ``f_w`` along ``-r_i/|r_i|`` at ``|r_i| = Rc - R_i + delta_i``, gives
+``-f_w |r_i|``.  Hence, exactly at force balance,
+
+.. math::  P = P_w - \frac{\sum_{\rm wall} f_w (R_i - \delta_i)}{2 \pi R_c^2}
+             \approx P_w \left(1 - \frac{\langle R \rangle}{R_c}\right),
+
+so ``P`` is smaller by about ``<R_i>/Rc`` (2 % at N = 2000, 0.7 % at N = 15000).  The protocol
+starts the enthalpy at :func:`wall_pressure_for` the target and corrects the rest by
+:func:`retarget`.
 
 **Dynamics.**  The peculiar velocities ``u_i`` (mass ``m``) and ``dL/dt`` (mass
 ``M = sum_i m |r_i|^2`` at the start, the inertia of the affine breathing mode) are integrated by
@@ -46,10 +56,14 @@ from .hertz import hertz_energy, hertz_force
 from .result import check_f_tol, check_max_iterations
 from .wall import wall_curvature_radius, wall_force, wall_geometry
 
-__all__ = ["DEFAULT_MAX_ITERATIONS", "DEFAULT_PARAMETERS", "BarostatResult", "State", "converged", "enthalpy_force",
-           "init", "retarget", "run", "step"]
+__all__ = ["DEFAULT_MAX_ITERATIONS", "DEFAULT_PARAMETERS", "JAMMED_PACKING_FRACTION", "BarostatResult", "State",
+           "converged", "enthalpy_force", "init", "retarget", "run", "step", "wall_pressure_for"]
 
 DEFAULT_MAX_ITERATIONS = 2_000_000
+#: Packing fraction used to estimate the jammed container radius in :func:`wall_pressure_for` (the
+#: paper's radii jam at 0.835-0.841 for N = 2000-15000 at P = 0.005; a 1 % error in it changes the
+#: estimate by 1e-4 of the pressure).
+JAMMED_PACKING_FRACTION = 0.84
 #: FIRE constants of :mod:`.fire` (Bitzek et al. 2006), time step 0.01.
 DEFAULT_PARAMETERS = FireParameters()
 
@@ -172,6 +186,29 @@ def enthalpy_force(positions, disks: Disks, nlist, pressure: float):
     return forces, virial + wall_term - 2.0 * pressure * area, energy + pressure * area
 
 
+def wall_pressure_for(pressure: float, radii, packing_fraction: float = JAMMED_PACKING_FRACTION) -> float:
+    """The enthalpy pressure ``P*`` whose packing has contact-virial pressure about ``pressure``.
+
+    ``P* = P / (1 - <R> / Rc)`` (module docstring) with ``Rc = sqrt(sum R_i^2 / phi)`` the container
+    radius at ``packing_fraction``.  The force-weighted radius of the wall disks differs from the
+    mean ``<R>``: measured at N = 2000, P = 0.005 (seeds 1, 2) the estimate was off by 9e-4 and
+    3e-4 of the pressure, inside the protocol's ``BAROSTAT_VIRIAL_RTOL`` = 2e-3.
+
+    Examples
+    --------
+    >>> from oddgrowth.numerics.md import packing
+    >>> round(wall_pressure_for(0.005, packing.radii_cycle(2000)) / 0.005, 4)  # 1 / (1 - 0.55 / 27.4)
+    1.0205
+    """
+    pressure = validate.positive("pressure", pressure)
+    radii = np.asarray(radii, dtype=float)
+    container_radius = float(np.sqrt(np.sum(radii**2) / packing_fraction))
+    mean_radius = float(np.mean(radii))
+    if not container_radius > 2.0 * mean_radius:
+        raise ValueError(f"{radii.size} disks are too few for a wall-pressure correction (Rc = {container_radius:.3g})")
+    return pressure / (1.0 - mean_radius / container_radius)
+
+
 def _with_radius(disks: Disks, log_radius: float) -> Disks:
     return disks.with_container_radius(float(np.exp(log_radius)))
 
@@ -181,7 +218,7 @@ def init(positions, disks: Disks, pressure: float, params: FireParameters = DEFA
     """The barostat state at rest at ``positions`` in ``disks``' container, enthalpy at ``pressure``."""
     pressure = validate.positive("pressure", pressure)
     positions = np.array(positions, dtype=float)
-    nlist = neighbors.build(positions, disks.radii, skin)
+    nlist = neighbors.build(positions, disks.radii, skin, scale=disks.container_radius)
     forces, g, h = enthalpy_force(positions, disks, nlist, pressure)
     mass = disks.mass * float(np.sum(positions**2))
     return State(positions, np.zeros_like(positions), float(np.log(disks.container_radius)), 0.0, forces, g, h,
@@ -206,7 +243,7 @@ def step(state: State, disks: Disks, params: FireParameters = DEFAULT_PARAMETERS
     log_radius = state.log_radius + dt * vl
     x = (state.positions + dt * u) * np.exp(dt * vl)
     moved = _with_radius(disks, log_radius)  # ValueError if the container shrank below the largest disk
-    nlist = neighbors.update(state.nlist, x)
+    nlist = neighbors.update(state.nlist, x, scale=moved.container_radius)  # the affine criterion
     forces, g, h = enthalpy_force(x, moved, nlist, pressure)
     if h > state.enthalpy + params.energy_rtol * abs(state.enthalpy):
         return replace(state, velocities=np.zeros_like(u), log_radius_velocity=0.0, dt=dt * params.f_dec,

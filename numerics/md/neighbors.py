@@ -11,7 +11,20 @@ it touches only if ``d < R_i + R_j``.  Hence no contact is missed while
 
 .. math::  \max_i |u_i| + \max(0, \max_i g_i) \le \mathrm{skin}/2,
 
-and :func:`needs_rebuild` returns True as soon as this fails.  The pair list
+and :func:`needs_rebuild` returns True as soon as this fails.
+
+**Affine rescaling** (the barostat of :mod:`.barostat` rescales all centres with the container
+radius).  With ``s`` the ratio of the current length scale (container radius) to the one at build
+time, write ``r_i = s (r_i^0 + w_i)``.  A missing pair has ``d >= s (d_0 - |w_i| - |w_j|) >=
+s (R_i^0 + R_j^0 + skin) - 2 max_i |r_i - s r_i^0|``, and touches only if ``d < R_i^0 + R_j^0 + 2 max g``.
+Since ``(1 - s)(R_i^0 + R_j^0) <= max(0, 1 - s) 2 R_max``, no contact is missed while
+
+.. math::  2 \max_i |r_i - s\, r_i^0| + 2 \max(0, \max_i g_i) + \max(0, 1 - s)\, 2 R_\mathrm{max}
+           \le s\, \mathrm{skin},
+
+which is the criterion above for ``s = 1``.  Without it, a compression counts the affine motion
+``(1 - s) |r_i|`` of the outer disks (up to ``(1 - s) R_c``) as displacement and rebuilds every few
+steps.  The pair list
 is sorted by ``(i, j)`` so that its content, and therefore the order of every
 force sum, depends only on the positions and radii at build time (this is
 what makes a resumed run bitwise identical to an uninterrupted one).
@@ -50,6 +63,9 @@ class NeighborList:
     skin : float
     builds : int
         Number of builds so far (diagnostics).
+    reference_scale : float
+        Length scale (the container radius, for :mod:`.barostat`) at build time; the affine
+        criterion of the module docstring compares the current scale with it.  1.0 when unused.
     """
 
     i: np.ndarray
@@ -61,6 +77,7 @@ class NeighborList:
     reference_radii: np.ndarray
     skin: float
     builds: int = 1
+    reference_scale: float = 1.0
 
     @property
     def n_pairs(self) -> int:
@@ -75,6 +92,7 @@ class NeighborList:
             prefix + "reference_radii": self.reference_radii,
             prefix + "skin": np.float64(self.skin),
             prefix + "builds": np.int64(self.builds),
+            prefix + "reference_scale": np.float64(self.reference_scale),
         }
 
     @classmethod
@@ -86,10 +104,12 @@ class NeighborList:
             np.array(arrays[prefix + "reference_radii"], dtype=float),
             float(arrays[prefix + "skin"]),
             int(arrays[prefix + "builds"]),
+            # lists saved before the field existed: unknown scale, so an affine check rebuilds once
+            float(arrays[prefix + "reference_scale"]) if prefix + "reference_scale" in arrays else float("nan"),
         )
 
 
-def _assemble(i, j, positions, radii, skin, builds):
+def _assemble(i, j, positions, radii, skin, builds, reference_scale=1.0):
     n = radii.size
     positions = positions.copy()
     radii = radii.copy()
@@ -105,11 +125,13 @@ def _assemble(i, j, positions, radii, skin, builds):
         reference_radii=radii,
         skin=skin,
         builds=builds,
+        reference_scale=reference_scale,
     )
 
 
-def build(positions, radii, skin: float = DEFAULT_SKIN, builds: int = 1) -> NeighborList:
-    """Build the list for ``positions`` ``[n, 2]`` and ``radii`` ``[n]``.
+def build(positions, radii, skin: float = DEFAULT_SKIN, builds: int = 1, *, scale: float = 1.0) -> NeighborList:
+    """Build the list for ``positions`` ``[n, 2]`` and ``radii`` ``[n]``; ``scale``: the current length
+    scale for the affine criterion (module docstring; 1.0 when unused).
 
     Examples
     --------
@@ -134,28 +156,52 @@ def build(positions, radii, skin: float = DEFAULT_SKIN, builds: int = 1) -> Neig
         i, j = i[order], j[order]
     else:
         i = j = np.zeros(0, dtype=np.int64)
-    return _assemble(i, j, positions, radii, skin, builds)
+    return _assemble(i, j, positions, radii, skin, builds, float(scale))
 
 
-def needs_rebuild(nlist: NeighborList, positions, radii=None) -> bool:
-    """True when the exact criterion of the module docstring fails (or n changed)."""
+def needs_rebuild(nlist: NeighborList, positions, radii=None, *, scale: float | None = None) -> bool:
+    """True when the exact criterion of the module docstring fails (or n changed).
+
+    ``scale``: the current length scale (container radius) for the affine criterion, compared with
+    ``nlist.reference_scale``; None for the plain criterion (``s = 1``).
+
+    Examples
+    --------
+    >>> nl = build([[0.0, 0.0], [3.0, 0.0]], [0.5, 0.5], skin=0.2, scale=10.0)
+    >>> needs_rebuild(nl, [[0.0, 0.0], [2.7, 0.0]])  # a displacement of 0.3 > skin/2
+    True
+    >>> needs_rebuild(nl, [[0.0, 0.0], [2.97, 0.0]], scale=9.9)  # the same 1 % affine squeeze
+    False
+    """
     positions = np.asarray(positions)
     if positions.shape != nlist.reference_positions.shape:
         return True
-    u = positions - nlist.reference_positions
+    if scale is None:
+        s = 1.0
+        u = positions - nlist.reference_positions
+    else:
+        s = float(scale) / nlist.reference_scale
+        if not np.isfinite(s):
+            return True
+        u = positions - s * nlist.reference_positions
     max_disp = float(np.sqrt(np.max(u[:, 0] ** 2 + u[:, 1] ** 2))) if u.size else 0.0
     growth = 0.0
     if radii is not None and radii is not nlist.reference_radii:
         growth = max(0.0, float(np.max(np.asarray(radii) - nlist.reference_radii)))
-    return max_disp + growth > 0.5 * nlist.skin
+    squeeze = (1.0 - s) * float(np.max(nlist.reference_radii)) if s < 1.0 else 0.0
+    return max_disp + growth + squeeze > 0.5 * s * nlist.skin
 
 
-def update(nlist: NeighborList, positions, radii=None) -> NeighborList:
-    """Return ``nlist`` if still valid, else a fresh list (radii: new ones, or the reference ones)."""
+def update(nlist: NeighborList, positions, radii=None, *, scale: float | None = None) -> NeighborList:
+    """Return ``nlist`` if still valid, else a fresh list (radii: new ones, or the reference ones).
+
+    ``scale``: the current length scale for the affine criterion (see :func:`needs_rebuild`).
+    """
+    ref_scale = 1.0 if scale is None else float(scale)
     if radii is not None and radii is not nlist.reference_radii and not np.array_equal(radii, nlist.reference_radii):
-        return build(positions, radii, nlist.skin, nlist.builds + 1)
-    if needs_rebuild(nlist, positions):
-        return build(positions, nlist.reference_radii, nlist.skin, nlist.builds + 1)
+        return build(positions, radii, nlist.skin, nlist.builds + 1, scale=ref_scale)
+    if needs_rebuild(nlist, positions, scale=scale):
+        return build(positions, nlist.reference_radii, nlist.skin, nlist.builds + 1, scale=ref_scale)
     return nlist
 
 

@@ -6,10 +6,10 @@ Phases (each a function of its own module):
 2. ``compress`` -- with ``compression="barostat"`` (default) one minimisation of the enthalpy
    ``E + P* pi Rc^2`` over the disks and the container radius (:mod:`.barostat`: FIRE with the
    container as a degree of freedom, affine in the disks) from the placement to ``f_tol``, its
-   ``P*`` rescaled until the contact-virial pressure is within ``BAROSTAT_VIRIAL_RTOL`` of the
-   target; the result is the first (tight) evaluation of the root search below, which goes on only
-   if it is not within ``pressure_rtol``.  With ``compression="search"``: affine compression with
-   root finding on the packing fraction
+   ``P*`` started at the wall pressure for the target and rescaled until the contact-virial
+   pressure is within ``BAROSTAT_VIRIAL_RTOL`` of the target; the result is the first (tight)
+   evaluation of the root search below, which goes on only if it is not within ``pressure_rtol``.
+   With ``compression="search"``: affine compression with root finding on the packing fraction
    (:mod:`.packing`: a quench to ``first_packing_fraction``, then steps along the jamming law
    ``phi = phi_J + b P^{2/3}`` fitted to the jammed evaluations), until the contact-virial
    pressure is within ``pressure_rtol`` of the target at force balance (``f_tol``).  Evaluations
@@ -439,10 +439,10 @@ def _barostat(run: RunState, clock: _Clock, save, t0: float) -> RelaxResult:
     """Compress the placement to the target pressure by :mod:`.barostat`, to ``f_tol``; record it in the search.
 
     The barostat balances the wall pressure; the target is the contact-virial pressure, smaller by
-    about ``<R_i>/Rc``, so after each converged run the enthalpy's pressure is scaled by
-    ``P_target / P_virial`` and the run continued, until ``P_virial`` is within
-    ``BAROSTAT_VIRIAL_RTOL`` of the target (at most :data:`BAROSTAT_RETARGETS` times; measured: one
-    retarget brings it from -2 % to 4e-5 at N = 2000).  The result is a tight evaluation of the
+    about ``<R_i>/Rc``, so the enthalpy starts at :func:`.barostat.wall_pressure_for` the target and,
+    after each converged run, its pressure is scaled by ``P_target / P_virial`` and the run continued
+    until ``P_virial`` is within ``BAROSTAT_VIRIAL_RTOL`` of the target (at most
+    :data:`BAROSTAT_RETARGETS` times; usually none is needed).  The result is a tight evaluation of the
     compression history at its packing fraction.  Progress lines give phi, P and the residuals.
     """
     p = run.params
@@ -451,8 +451,8 @@ def _barostat(run: RunState, clock: _Clock, save, t0: float) -> RelaxResult:
     params = fire.FireParameters(dt_start=p.dt)
     disks = _disks(run)
     state = run.relax_state
-    if not isinstance(state, barostat.State):
-        state = barostat.init(run.positions, disks, p.pressure, params, p.skin)
+    if not isinstance(state, barostat.State):  # start at the wall pressure whose virial pressure is the target
+        state = barostat.init(run.positions, disks, barostat.wall_pressure_for(p.pressure, run.radii), params, p.skin)
     limit = barostat.DEFAULT_MAX_ITERATIONS if p.max_iterations is None else p.max_iterations
     pressure_tol = BAROSTAT_PRESSURE_RTOL * p.pressure
     t_start = time.monotonic()
