@@ -127,6 +127,9 @@ def main(argv=None) -> None:
     parser.add_argument("--from-npz", nargs="+", default=None, metavar="OUT",
                         help="no runs: add the rows of these outputs of this script's simulate command "
                              "(written by an interrupted benchmark or by hand; their CPU time is not known)")
+    parser.add_argument("--workdir", default=None,
+                        help="keep the runs' outputs and logs here (default: a temporary directory), so that an "
+                             "interrupted benchmark's finished runs can be added with --from-npz")
     parser.add_argument("--keep-only-current", action="store_true",
                         help="drop earlier rows measured with an older compression (rows without 'relax')")
     args = parser.parse_args(argv)
@@ -138,7 +141,9 @@ def main(argv=None) -> None:
     if args.from_npz is not None:
         rows = [from_output(path) for path in args.from_npz]
     else:
-        with tempfile.TemporaryDirectory() as workdir, ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(max_workers=args.jobs) as pool:
+            workdir = tmp if args.workdir is None else args.workdir
+            os.makedirs(workdir, exist_ok=True)
             rows = list(pool.map(lambda case: one_run(*case, workdir, args.timeout, args.relax), cases))
     for row in rows:
         print(json.dumps(row), file=sys.stderr, flush=True)
