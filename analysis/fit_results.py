@@ -22,20 +22,47 @@ MODELS = ("elastic", "even", "odd")
 def covariance(J: np.ndarray, chi2: float, dof: int):
     """``(cov, stderr, correlation)`` from the weighted residual Jacobian ``J`` ``[n, k]``.
 
-    ``cov = (J^T J)^+ max(1, chi2/dof)``: with errors that are too small (``chi2/dof > 1``) the
-    covariance is inflated, never deflated.
+    ``cov = (J^T J)^{-1} max(1, chi2/dof)``: with errors that are too small (``chi2/dof > 1``) the
+    covariance is inflated, never deflated.  The inverse is taken on the column-equilibrated ``J``
+    (each column scaled to unit norm, so that parameters of different units do not set each
+    other's cut-off).  A parameter the data do not determine -- a zero column (a model that could not
+    be evaluated returns a zero Jacobian) or a component of a null direction of ``J`` (singular
+    value below ``max(n, k) eps`` of the largest) -- gets ``stderr = inf``, its covariance row and
+    column NaN (inf on the diagonal): a pseudo-inverse would report 0 there, an infinitely precise
+    value for a parameter that is not measured at all.
 
     Examples
     --------
     >>> cov, sd, corr = covariance(np.array([[2.0], [0.0]]), chi2=1.0, dof=1)
     >>> float(cov[0, 0]), float(sd[0]), float(corr[0, 0])
     (0.25, 0.5, 1.0)
+    >>> covariance(np.array([[2.0, 0.0], [0.0, 0.0]]), chi2=1.0, dof=1)[1].tolist()  # the second is not measured
+    [0.5, inf]
     """
+    J = np.asarray(J, dtype=float)
+    k = J.shape[1]
     scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
-    cov = np.linalg.pinv(J.T @ J) * scale
-    sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+    norms = np.sqrt(np.sum(J * J, axis=0))
+    determined = np.isfinite(norms) & (norms > 0)
+    cov = np.full((k, k), np.nan)
+    if determined.any():
+        _u, sv, vt = np.linalg.svd(J[:, determined] / norms[determined], full_matrices=False)
+        good = sv > sv[0] * max(J.shape) * np.finfo(float).eps
+        inverse = (vt[good].T / sv[good] ** 2) @ vt[good]
+        sub = inverse / np.outer(norms[determined], norms[determined]) * scale
+        # parameters with a component along a null direction are not determined
+        null_part = np.any(np.abs(vt[~good]) > 1e-8, axis=0) if (~good).any() else np.zeros(good.size, bool)
+        index = np.flatnonzero(determined)
+        cov[np.ix_(index, index)] = sub
+        determined[index[null_part]] = False
+    cov[~determined, :] = np.nan
+    cov[:, ~determined] = np.nan
+    cov[~determined, ~determined] = np.inf
+    sd = np.where(determined, np.sqrt(np.clip(np.diag(cov), 0, None)), np.inf)
     with np.errstate(invalid="ignore", divide="ignore"):
         corr = cov / np.outer(sd, sd)
+    corr[~determined, :] = np.nan
+    corr[:, ~determined] = np.nan
     return cov, sd, corr
 
 

@@ -4,8 +4,39 @@ A property failure is then reproducible by rerunning the test; to explore new ex
 ``pytest --hypothesis-profile=explore``.
 """
 
+import json
+import os
+import sys
+
+import pytest
 from hypothesis import settings
 
 settings.register_profile("default", derandomize=True, database=None, print_blob=True)
 settings.register_profile("explore", derandomize=False, print_blob=True)
 settings.load_profile("default")
+
+
+#: A stand-in for the interpreter of the subprocesses: records its arguments, runs nothing, fails (exit 3).
+RECORDER = """#!{python}
+import json, os, sys
+with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
+    fh.write(json.dumps(sys.argv[1:]) + "\\n")
+sys.exit(3)
+"""
+
+
+@pytest.fixture
+def subprocess_recorder(tmp_path, monkeypatch):
+    """Replace the interpreter of the sweep/reproduce subprocesses by :data:`RECORDER` (4 CPUs, LAMMPS
+    reported available); returns a function giving the argv lists recorded so far."""
+    from oddgrowth.numerics.md import lammps_engine
+
+    recorder = tmp_path / "python"
+    recorder.write_text(RECORDER.format(python=sys.executable))
+    recorder.chmod(0o755)
+    record = tmp_path / "argv.jsonl"
+    monkeypatch.setattr(sys, "executable", str(recorder))
+    monkeypatch.setenv("ODDGROWTH_TEST_ARGV", str(record))
+    monkeypatch.setattr(os, "cpu_count", lambda: 4)
+    monkeypatch.setattr(lammps_engine, "available", lambda: True)
+    return lambda: [json.loads(line) for line in record.read_text().splitlines()] if record.exists() else []

@@ -8,7 +8,6 @@ import contextlib
 import io
 import json
 import os
-import sys
 
 import pytest
 
@@ -102,28 +101,11 @@ def test_bad_arguments_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, matc
     assert not (tmp_path / "o").exists()
 
 
-#: A stand-in for the interpreter of the subprocesses: records its arguments, runs nothing, fails (exit 3).
-RECORDER = """#!{python}
-import json, os, sys
-with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
-    fh.write(json.dumps(sys.argv[1:]) + "\\n")
-sys.exit(3)
-"""
-
-
-def test_engine_and_np_reach_every_simulate_command(tmp_path, monkeypatch, capsys):
-    recorder = tmp_path / "python"
-    recorder.write_text(RECORDER.format(python=sys.executable))
-    recorder.chmod(0o755)
-    record = tmp_path / "argv.jsonl"
-    monkeypatch.setattr(sys, "executable", str(recorder))
-    monkeypatch.setenv("ODDGROWTH_TEST_ARGV", str(record))
-    monkeypatch.setattr(os, "cpu_count", lambda: 4)
-    monkeypatch.setattr(lammps_engine, "available", lambda: True)
+def test_engine_and_np_reach_every_simulate_command(tmp_path, subprocess_recorder, capsys):
     code = main(["reproduce", "--N", "200", "--seeds", "1", "--engine", "lammps", "--np", "2", "--out",
                  str(tmp_path / "out"), "--json", "--quiet"])
     doc = json.loads(capsys.readouterr().out)
-    calls = [json.loads(line) for line in record.read_text().splitlines()]
+    calls = subprocess_recorder()
     assert code == 1 and len(doc["runs"]["failed"]) == 6  # the stand-in runs nothing: every run fails
     assert len(calls) == 6 and all(argv[:3] == ["-m", "oddgrowth", "simulate"] for argv in calls)
     assert all(argv[argv.index("--engine") + 1] == "lammps" and argv[argv.index("--np") + 1] == "2"

@@ -7,7 +7,6 @@ reach every simulate command line (a stand-in interpreter records them; no MD ru
 
 import json
 import os
-import sys
 
 import pytest
 
@@ -61,31 +60,14 @@ def test_a_missing_lammps_extra_is_one_line_before_any_run(tmp_path, capsys, mon
     assert err.startswith("oddgrowth: error: --engine='lammps'") and not (tmp_path / "o").exists()
 
 
-#: A stand-in for the interpreter of the subprocesses: records its arguments, runs nothing, fails (exit 3).
-RECORDER = """#!{python}
-import json, os, sys
-with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
-    fh.write(json.dumps(sys.argv[1:]) + "\\n")
-sys.exit(3)
-"""
-
-
 @pytest.fixture
-def recorded(tmp_path, monkeypatch):
-    """Run ``oddgrowth sweep ...`` with every subprocess replaced by :data:`RECORDER`; return its argv lists."""
-    recorder = tmp_path / "python"
-    recorder.write_text(RECORDER.format(python=sys.executable))
-    recorder.chmod(0o755)
-    record = tmp_path / "argv.jsonl"
-    monkeypatch.setattr(sys, "executable", str(recorder))
-    monkeypatch.setenv("ODDGROWTH_TEST_ARGV", str(record))
-    monkeypatch.setattr(os, "cpu_count", lambda: 4)
-    monkeypatch.setattr(lammps_engine, "available", lambda: True)
+def recorded(tmp_path, subprocess_recorder):
+    """Run ``oddgrowth sweep ...`` with every subprocess replaced by the recorder; return its argv lists."""
 
     def run(*argv):
         code = main(["sweep", "--pressures", "0.5", "--seeds", "1,2", "--N", "200", "--quiet", "--json",
                      "--out", str(tmp_path / "out"), *argv])
-        return code, [json.loads(line) for line in record.read_text().splitlines()]
+        return code, subprocess_recorder()
 
     return run
 

@@ -190,9 +190,10 @@ def wall_pressure_for(pressure: float, radii, packing_fraction: float = JAMMED_P
     """The enthalpy pressure ``P*`` whose packing has contact-virial pressure about ``pressure``.
 
     ``P* = P / (1 - <R> / Rc)`` (module docstring) with ``Rc = sqrt(sum R_i^2 / phi)`` the container
-    radius at ``packing_fraction``.  The force-weighted radius of the wall disks differs from the
-    mean ``<R>``: measured at N = 2000, P = 0.005 (seeds 1, 2) the estimate was off by 9e-4 and
-    3e-4 of the pressure, inside the protocol's ``BAROSTAT_VIRIAL_RTOL`` = 2e-3.
+    radius at ``packing_fraction``.  What it leaves is the difference between the force-weighted
+    radius of the wall disks and the mean ``<R>``, divided by ``Rc``: 2e-3 of the pressure for 100
+    disks (tests/test_md_barostat.py), less for more disks (more wall contacts, larger ``Rc``);
+    :func:`retarget` removes the rest.
 
     Examples
     --------
