@@ -133,10 +133,6 @@ def main(argv=None) -> None:
     parser.add_argument("--keep-only-current", action="store_true",
                         help="drop earlier rows measured with an older compression (rows without 'relax')")
     args = parser.parse_args(argv)
-    previous = []
-    if os.path.exists(RESULTS):
-        with open(RESULTS) as fh:
-            previous = json.load(fh)
     cases = [(n, p) for n in args.sizes for p in args.pressures]
     if args.from_npz is not None:
         rows = [from_output(path) for path in args.from_npz]
@@ -147,6 +143,10 @@ def main(argv=None) -> None:
             rows = list(pool.map(lambda case: one_run(*case, workdir, args.timeout, args.relax), cases))
     for row in rows:
         print(json.dumps(row), file=sys.stderr, flush=True)
+    previous = []
+    if os.path.exists(RESULTS):  # read after the runs: another benchmark may have added rows meanwhile
+        with open(RESULTS) as fh:
+            previous = json.load(fh)
     if args.keep_only_current:
         previous = [r for r in previous if "relax" in r]
     def key(r):
