@@ -199,6 +199,12 @@ def _continued(problem: Problem, x0, max_nfev: int, free=(0, 1)):
     return chi2, x, res
 
 
+def _sd(variance) -> float:
+    """``sqrt(max(variance, 0))``; inf for an undetermined variance (NaN or inf from :func:`covariance`)."""
+    variance = float(variance)
+    return math.sqrt(max(variance, 0.0)) if math.isfinite(variance) else math.inf
+
+
 def _screening_params(problem: Problem, ke: float, ko: float, cov3: np.ndarray) -> tuple[dict, dict]:
     """Derived screening quantities and their errors from ``(ke, ko)`` hat values and their 2x2 covariance."""
     r2 = problem.r_out**2
@@ -207,15 +213,15 @@ def _screening_params(problem: Problem, ke: float, ko: float, cov3: np.ndarray) 
     theta = math.pi if theta == -math.pi else theta
     if kh > 0:
         g = np.array([ke / kh, ko / kh])
-        sd_kh = math.sqrt(max(float(g @ cov3 @ g), 0.0))
         gt = np.array([-ko / kh**2, ke / kh**2])
-        sd_theta = math.sqrt(max(float(gt @ cov3 @ gt), 0.0))
+        with np.errstate(invalid="ignore"):  # an undetermined parameter's NaN covariance: inf below
+            sd_kh, sd_theta = _sd(g @ cov3 @ g), _sd(gt @ cov3 @ gt)
     else:
-        sd_kh, sd_theta = math.sqrt(max(cov3[0, 0] + cov3[1, 1], 0.0)), math.inf
+        sd_kh, sd_theta = _sd(cov3[0, 0] + cov3[1, 1]), math.inf
     kappa = kh / r2
     params = {"kappa": kappa, "theta": theta, "kappa_e": ke / r2, "kappa_o": ko / r2, "kappa_r_out2": kh}
-    stderr = {"kappa": sd_kh / r2, "theta": sd_theta, "kappa_e": math.sqrt(max(cov3[0, 0], 0)) / r2,
-              "kappa_o": math.sqrt(max(cov3[1, 1], 0)) / r2, "kappa_r_out2": sd_kh}
+    stderr = {"kappa": sd_kh / r2, "theta": sd_theta, "kappa_e": _sd(cov3[0, 0]) / r2,
+              "kappa_o": _sd(cov3[1, 1]) / r2, "kappa_r_out2": sd_kh}
     length = 1 / math.sqrt(kappa) if kappa > 0 else math.inf
     params["screening_length"] = length
     stderr["screening_length"] = length * (sd_kh / kh) / 2 if kh > 0 else math.inf

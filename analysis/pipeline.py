@@ -259,6 +259,16 @@ class DataFit:
         return out
 
 
+#: Warning for a chiral-looking single packing.  Numbers: docs/reproduce_quick/sweep.csv (the
+#: ``handedness`` column of ``oddgrowth reproduce --quick``, REPRODUCTION.md).
+ONE_PACKING_CHIRALITY = (
+    "one packing: its chirality test and handedness describe this packing's frozen disorder, not a preferred "
+    "handedness of the material (mirror symmetry gives independent packings random handedness, and the sector "
+    "bootstrap underestimates the packing-to-packing scatter: 6 of 18 N = 2000 packings of the quick "
+    "reproduction had a significant handedness, 4 positive and 2 negative); fit several independent packings "
+    "together for the ensemble sign-flip test")
+
+
 def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS, bootstrap: int = DEFAULT_BOOTSTRAP,
                  n_sectors: int = DEFAULT_SECTORS, min_count: int = MIN_BIN_COUNT, seed: int = 0, r_min=None,
                  r_max=None, refits: int = N_REFITS, null_replicates: int = N_NULL, per_sample: bool = True,
@@ -310,6 +320,8 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
     except ValueError as exc:  # e.g. too few bins: name the input(s)
         raise ValueError(f"{' + '.join(p.source for p in profiled)}: {exc}") from None
     warnings += joint.warnings
+    if len(profiled) == 1 and (joint.chirality["chiral"] or profiled[0].tangential["handedness"]):
+        warnings.append(ONE_PACKING_CHIRALITY)
     signal = signal_test(profiled, joint)
     if not signal["detected"]:
         warnings.insert(0, f"no signal: the profiles are consistent with zero displacement (chi2 improvement "

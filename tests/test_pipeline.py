@@ -146,3 +146,23 @@ def test_displacements_comparable_to_r_out_are_flagged():
     data = _noise_only(np.random.default_rng(4), scale=20.0)
     doc = fit_datasets([data], bins=6, bootstrap=0, seed=0, null_replicates=0, refits=0).to_dict()
     assert any("displacements are not small" in w for w in doc["warnings"]), doc["warnings"]
+
+
+def test_one_chiral_looking_packing_is_not_called_a_preferred_handedness():
+    """A single sample with a tangential response gets the one-packing warning; two mirror-image
+    samples (an ensemble) are tested by the sign-flip test instead and do not get it."""
+    from oddgrowth.analysis.pipeline import ONE_PACKING_CHIRALITY
+
+    data = synthetic_particles(kappa=0.002, theta=0.8, nu=0.3, n=3000, rng=np.random.default_rng(4))
+    one = fit_datasets([data], bins=12, bootstrap=20, seed=0, null_replicates=0, refits=0)
+    assert one.samples[0].tangential["handedness"] != 0 and ONE_PACKING_CHIRALITY in one.warnings
+    flip = np.array([1.0, -1.0])
+    mirror = DisplacementData("mirror", data.positions_before * flip, data.positions_after * flip,
+                              center=data.center * flip, r_out=data.r_out, R=data.R)
+    pair = fit_datasets([data, mirror], bins=12, bootstrap=20, seed=0, null_replicates=0, refits=0,
+                        per_sample=False)
+    assert ONE_PACKING_CHIRALITY not in pair.warnings and not pair.ensemble["chiral"]
+    plain = synthetic_particles(kappa=0.0, theta=0.0, nu=-0.1, n=3000, rng=np.random.default_rng(1))
+    achiral = fit_datasets([plain], bins=12, bootstrap=20, seed=0, null_replicates=0, refits=0)
+    assert achiral.samples[0].tangential["handedness"] == 0 and not achiral.joint.chirality["chiral"]
+    assert ONE_PACKING_CHIRALITY not in achiral.warnings
