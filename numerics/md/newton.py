@@ -58,11 +58,10 @@ SWITCH_CHECK_EVERY = 50
 #: A Newton phase stalls when this many trials in a row have not halved the best max|F| of the phase
 #: (:data:`STALL_IMPROVEMENT`); it then returns to FIRE, whose next switch threshold is
 #: :data:`STALL_TIGHTEN` times smaller.  Near jamming the contact network keeps rearranging after
-#: the first switch (N = 15000, P = 0.005, after growth: 800 Newton trials of ~0.4 s moved the pressure
-#: from 0.0045 to 0.0043 while max|F| wandered between 6e-5 and 2e-2; FIRE rearranges ~5x faster per
-#: second), where the quadratic model has nothing to converge to.  (N = 2000, P = 2, after growth: 124
-#: Newton trials converge without a stall at patience 100; at 30 one stall doubled the time, at 50 one
-#: stall cost nothing: 8.3 s against 7.8 s.)
+#: the first switch, where the quadratic model has nothing to converge to (seen once, ad hoc, at
+#: N = 15000, P = 0.005 after growth: 800 Newton trials of ~0.4 s while max|F| wandered between 6e-5 and
+#: 2e-2).  Measured by ``benchmarks/bench_relax_growth.py`` (BENCHMARKS.md) on N = 2000 grown packings:
+#: with the fallback 3.9 / 36.2 s at P = 2 / 0.02, without it 3.6 / 51.2 s, FIRE alone 13.4 / 38.8 s.
 NEWTON_PATIENCE = 50
 STALL_IMPROVEMENT = 0.5
 STALL_TIGHTEN = 0.1
