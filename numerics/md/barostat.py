@@ -61,7 +61,7 @@ __all__ = ["DEFAULT_MAX_ITERATIONS", "DEFAULT_PARAMETERS", "JAMMED_PACKING_FRACT
 
 DEFAULT_MAX_ITERATIONS = 2_000_000
 #: Packing fraction used to estimate the jammed container radius in :func:`wall_pressure_for` (the
-#: paper's radii jam at 0.835-0.841 for N = 2000-15000 at P = 0.005; a 1 % error in it changes the
+#: paper's radii jam at 0.834-0.840 for N = 2000-15000 at P = 0.005, BENCHMARKS.md; a 1 % error in it changes the
 #: estimate by 1e-4 of the pressure).
 JAMMED_PACKING_FRACTION = 0.84
 #: FIRE constants of :mod:`.fire` (Bitzek et al. 2006), time step 0.01.

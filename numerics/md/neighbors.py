@@ -61,8 +61,8 @@ class NeighborList:
         ``+1`` at ``(k, i_k)``, ``-1`` at ``(k, j_k)``: ``difference @ x`` is ``x[i] - x[j]``.
     incidence : scipy.sparse.csr_array [n, m]
         Its transpose: ``incidence @ f`` adds ``+f_k`` to disk ``i_k`` and ``-f_k`` to ``j_k`` (the
-        force sum; a sparse product is ~2x faster than ``np.bincount`` over ``4m`` weights at
-        N = 15000, and its summation order is fixed by the sorted pairs).
+        force sum, without the ``4m``-weight array that ``np.bincount`` needs; its summation order
+        is fixed by the sorted pairs).
     reference_positions : ndarray [n, 2]; reference_radii : ndarray [n]
         State at build time (for the rebuild criterion).
     skin : float
