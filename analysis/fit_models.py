@@ -6,7 +6,9 @@ without chirality).  ``odd``: ``kappa_e, kappa_o, nu``.  Each is reported as a
 absolute units (``kappa``, 1/length^2 of the first sample), as ``kappa r_out^2`` (of the first sample),
 as the screening length ``1/sqrt(kappa)`` and, when the grain size is known, in grain diameters.
 
-Errors: from the local curvature, ``cov = (J^T J)^+ max(1, chi2/dof)``, except next to a resonance
+Errors: from the local curvature, ``cov = (J^T J)^-1 max(1, chi2/dof)`` (undetermined parameters: inf, see
+:func:`~oddgrowth.analysis.fit_results.covariance`; ``nu`` at its bound +-1: inf for ``nu``, the screening
+errors at fixed ``nu``), except next to a resonance
 (an eigenvalue within a relative :data:`~oddgrowth.analysis.branches.NEAR_RESONANCE_REL` of a zero of
 ``J1``, or condition number above :data:`~oddgrowth.analysis.branches.NEAR_RESONANCE_CONDITION`), where
 the curvature says nothing: there the errors are percentiles of bootstrap refits (sector-bootstrap
@@ -81,7 +83,8 @@ def fit_elastic(problem: Problem) -> ModelFit:
     """Closed-form weighted least squares for ``a = 1 + nu`` (``d_theta`` model is 0)."""
     a, ff, f, y = fit_elastic_params(problem)
     warnings = []
-    if not 0 < a < 2:
+    clipped = not 0 < a < 2
+    if clipped:
         warnings.append(f"elastic: 1 + nu = {a:.4g} lies outside (0, 2); nu clipped to the bound")
         a = min(max(a, 1 - NU_BOUND), 1 + NU_BOUND)
         warnings += _nu_bound_warnings("elastic", a - 1)
@@ -89,9 +92,11 @@ def fit_elastic(problem: Problem) -> ModelFit:
     dof = problem.n - 1
     scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
     aic, bic = information(chi2, 1, problem.n)
-    return ModelFit("elastic", {"nu": a - 1}, {"nu": math.sqrt(scale / ff)}, np.ones((1, 1)), chi2, dof, aic,
+    variance = math.inf if clipped else scale / ff  # at the bound the curvature is not an interval
+    return ModelFit("elastic", {"nu": a - 1}, {"nu": math.sqrt(variance)}, np.ones((1, 1)), chi2, dof, aic,
                     bic, True, message="closed-form linear least squares", warnings=warnings,
-                    covariance=np.array([[scale / ff]]), covariance_names=("nu",))
+                    covariance=np.array([[variance]]), covariance_names=("nu",),
+                    error_method="closed form: scale/(f.f)" + ("; nu clipped to its bound: inf" if clipped else ""))
 
 
 def search_even(problem: Problem, scan: EvenScan, y=None, *, polish_branches: bool = True, local: bool = True):
@@ -250,7 +255,18 @@ def _report(problem: Problem, name: str, x: np.ndarray, chi2: float, free: tuple
     k = len(free) + 1
     dof = problem.n - k
     J = problem.residual_jacobian(x)[:, [*free, 2]]
-    cov, sd, corr = covariance(J, chi2, dof)
+    nu_at_bound = bool(_nu_bound_warnings(name, float(x[2])))
+    if nu_at_bound:
+        # An active bound: the curvature there is not an interval for nu (the optimum lies beyond it), so
+        # nu's error is inf and the screening errors are those at fixed nu (its column dropped).
+        cov = np.full((k, k), np.nan)
+        cov[-1, -1] = np.inf
+        cov[:-1, :-1], sd_free, _ = covariance(J[:, :-1], chi2, dof)
+        sd = np.append(sd_free, np.inf)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            corr = cov / np.outer(sd, sd)
+    else:
+        cov, sd, corr = covariance(J, chi2, dof)
     cov3 = np.zeros((2, 2))
     for a, fa in enumerate(free):
         for b, fb in enumerate(free):
@@ -284,7 +300,8 @@ def _report(problem: Problem, name: str, x: np.ndarray, chi2: float, free: tuple
                         "theta is poorly determined (use kappa_e, kappa_o and their errors)")
     if not converged:
         warnings.append(f"{name}: the optimiser did not converge ({message})")
-    error_method = "curvature: (J^T J)^+ max(1, chi2/dof)"
+    error_method = "curvature: (J^T J)^-1 max(1, chi2/dof)" + (
+        "; nu at its bound: nu's error inf, the others at fixed nu" if nu_at_bound else "")
     intervals: dict = {}
     if resonant and refits > 0:
         samples = _refit(problem, x, free, refits, rng)

@@ -1,6 +1,6 @@
 """What a fit returns: one model's best fit (:class:`ModelFit`) and the nested models together (:class:`FitResult`).
 
-Also the two statistics every model uses: the scaled covariance ``(J^T J)^+ max(1, chi2/dof)`` from the
+Also the two statistics every model uses: the scaled covariance ``(J^T J)^-1 max(1, chi2/dof)`` from the
 weighted residual Jacobian ``J`` (:func:`covariance`) and the information criteria (:func:`information`).
 """
 
@@ -13,7 +13,7 @@ import numpy as np
 
 __all__ = ["COVARIANCE_SCALING", "MODELS", "FitResult", "ModelFit", "covariance", "information", "unique"]
 
-#: How :func:`covariance` scales ``(J^T J)^+`` (reported with every result).
+#: How :func:`covariance` scales ``(J^T J)^-1`` (reported with every result).
 COVARIANCE_SCALING = "covariance multiplied by max(1, chi2/dof)"
 #: The nested models, simplest first.
 MODELS = ("elastic", "even", "odd")
@@ -129,7 +129,7 @@ class ModelFit:
     covariance: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     covariance_names: tuple = ()
     branches: list = field(default_factory=list)
-    error_method: str = "curvature: (J^T J)^+ max(1, chi2/dof)"
+    error_method: str = "curvature: (J^T J)^-1 max(1, chi2/dof)"
     intervals: dict = field(default_factory=dict)
     condition: float = 1.0
 

@@ -51,7 +51,8 @@ def grown_packing(path: str):
         disks = Disks(np.array(f["radii_after"]), float(f["r_out"]), float(f["Kn"]), float(f["gamma_n"]),
                       float(f["mass"]), str(f["wall_convention"]))
         label = {"N": int(f["N"]), "P": float(f["pressure_target"]), "seed": int(f["seed"]),
-                 "P_before": float(f["pressure_before"]), "source": os.path.basename(path)}
+                 "a": float(f["growth_exponent"]), "P_before": float(f["pressure_before"]),
+                 "source": os.path.basename(path)}
     return positions, disks, float(params["f_tol"]), label
 
 
@@ -105,12 +106,12 @@ def _fmt(value, spec):
 
 
 def table(rows: list[dict]) -> str:
-    lines = ["| N | P | seed | method | CPU [s] | iterations | converged | P before -> after | "
-             "positions vs fire: max / rms (growth rms) |", "|---|---|---|---|---:|---:|---|---|---|"]
-    for r in sorted(rows, key=lambda r: (r["N"], -r["P"], r["seed"], METHODS.index(r["method"]))):
+    lines = ["| N | P | a | seed | method | CPU [s] | iterations | converged | P before -> after | "
+             "positions vs fire: max / rms (growth rms) |", "|---|---|---|---|---|---:|---:|---|---|---|"]
+    for r in sorted(rows, key=lambda r: (r["N"], -r["P"], -r["a"], r["seed"], METHODS.index(r["method"]))):
         gap = "-" if "max_gap" not in r else f"{r['max_gap']:.2g} / {r['rms_gap']:.2g}"
         stopped = "" if r["converged"] or r["iterations"] is not None else f" (stopped at the {r['budget']:g} s budget)"
-        lines.append(f"| {r['N']} | {r['P']:g} | {r['seed']} | {r['method']} | {r['cpu_seconds']:.1f} | "
+        lines.append(f"| {r['N']} | {r['P']:g} | {r['a']:g} | {r['seed']} | {r['method']} | {r['cpu_seconds']:.1f} | "
                      f"{_fmt(r['iterations'], 'd')} | {'yes' if r['converged'] else 'no'}{stopped} | "
                      f"{r['P_before']:.4g} -> {_fmt(r['P_after'], '.4g')} | {gap} |")
     return "\n".join(lines)
@@ -127,6 +128,8 @@ def main(argv=None) -> None:
         with open(RESULTS) as fh:
             previous = json.load(fh)
     rows = [row for path in args.runs for row in compare(path, args.methods, args.budget)]
+    for row in previous:  # rows written before the growth exponent was recorded: all had the default
+        row.setdefault("a", 0.5)
 
     def key(r):
         return r["N"], r["P"], r["seed"], r["source"], r["method"]

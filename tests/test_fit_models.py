@@ -123,3 +123,23 @@ def test_exact_source_fit_and_its_calibrated_chirality_test():
     assert 0 < abs(exact.elastic.params["nu"] - leading.elastic.params["nu"]) < 2 * eps2
     assert exact.chirality["n_null"] == 9 and "refitted locally" in exact.chirality["test"]
     assert exact.odd.chi2 <= exact.even.chi2 * (1 + 1e-9) <= exact.elastic.chi2 * (1 + 1e-9)
+
+
+def test_nu_at_its_bound_reports_no_curvature_interval_for_nu():
+    """At an active bound nu = 1 the curvature is not an interval for nu: its error is inf, the screening
+    errors (at fixed nu) stay finite.  Cases: synthetic data 2.5 times an elastic response (the closed-form
+    elastic fit clips), and an MD packing whose odd fit ends at the bound (tests/data/fits)."""
+    R, RO = 450.0, 75.0
+    r = (np.arange(30) + 0.5) * RO / 30
+    d_r, d_t = displacement(r, kappa=1e-3, theta=0.3, nu=0.5, R=R, r_out=RO)
+    s = 0.01 * np.max(np.abs(d_r))
+    rng = np.random.default_rng(1)
+    sample = Sample(r, 2.5 * d_r + s * rng.normal(size=30), 2.5 * d_t + s * rng.normal(size=30), np.full(30, s),
+                    np.full(30, s))
+    fit = fit_samples([sample], R=R, r_out=RO, null_replicates=0, refits=0)
+    assert fit.elastic.params["nu"] == pytest.approx(1.0, abs=1e-6) and math.isinf(fit.elastic.stderr["nu"])
+    data = read_displacements(str(FITS / "md_P2_R6_s1.npz"))
+    odd = fit_datasets([data[0] if isinstance(data, (list, tuple)) else data], null_replicates=0, refits=0).joint.odd
+    assert odd.params["nu"] >= 1 - 1e-6, "this packing's odd fit ends at the bound (measured)"
+    assert math.isinf(odd.stderr["nu"]) and "nu at its bound" in odd.error_method
+    assert math.isfinite(odd.stderr["kappa_r_out2"]) and odd.stderr["kappa_r_out2"] > 0
