@@ -107,24 +107,9 @@ def test_round_trip_through_arrays_is_exact():
     radii = rng.choice(packing.PAPER_RADII, size=60)
     nl = neighbors.build(pos, radii, 0.15)
     back = neighbors.NeighborList.from_arrays(nl.to_arrays())
-    for name in ("i", "j", "radius_sum", "r_eff", "reference_positions", "reference_radii"):
+    for name in ("i", "j", "radius_sum", "r_eff", "scatter", "reference_positions", "reference_radii"):
         assert np.array_equal(getattr(nl, name), getattr(back, name))
-    for name in ("difference", "incidence"):
-        assert (getattr(nl, name) != getattr(back, name)).nnz == 0
     assert back.skin == nl.skin and back.reference_scale == nl.reference_scale
-
-
-def test_difference_and_incidence_are_the_pair_gather_and_scatter():
-    rng = np.random.default_rng(3)
-    pos = rng.uniform(-4, 4, size=(80, 2))
-    nl = neighbors.build(pos, rng.choice(packing.PAPER_RADII, size=80), 0.3)
-    assert nl.n_pairs > 20
-    assert np.array_equal(nl.difference @ pos[:, 0], pos[nl.i, 0] - pos[nl.j, 0])
-    f = rng.normal(size=nl.n_pairs)
-    expected = np.zeros(80)
-    np.add.at(expected, nl.i, f)
-    np.add.at(expected, nl.j, -f)
-    assert np.allclose(nl.incidence @ f, expected, rtol=0, atol=1e-14)
 
 
 def test_negative_skin_rejected():

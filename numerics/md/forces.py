@@ -96,8 +96,10 @@ class Disks:
 
 def pair_geometry(positions, nlist):
     """``(dx, dy, dist, overlap)`` of every candidate pair of ``nlist``, each ``[m]``."""
-    dx = nlist.difference @ positions[:, 0]
-    dy = nlist.difference @ positions[:, 1]
+    x = positions[:, 0]
+    y = positions[:, 1]
+    dx = x[nlist.i] - x[nlist.j]
+    dy = y[nlist.i] - y[nlist.j]
     dist = np.sqrt(dx * dx + dy * dy)
     return dx, dy, dist, nlist.radius_sum - dist
 
@@ -137,13 +139,18 @@ def hertz_neighbor_list(positions, disks: Disks, nlist, velocities=None, *, damp
     v_n = 0.0
     gamma_n = 0.0
     if damped and velocities is not None and disks.gamma_n != 0.0:
-        v_n = ((nlist.difference @ velocities[:, 0]) * dx + (nlist.difference @ velocities[:, 1]) * dy) * inv
+        vx = velocities[:, 0]
+        vy = velocities[:, 1]
+        v_n = ((vx[nlist.i] - vx[nlist.j]) * dx + (vy[nlist.i] - vy[nlist.j]) * dy) * inv
         gamma_n = disks.gamma_n
     f = hertz_force(overlap, nlist.r_eff, disks.kn, gamma_n, effective_mass(disks.mass, disks.mass), v_n)
     fr = f * inv
+    fx = fr * dx
+    fy = fr * dy
+    flat = np.bincount(nlist.scatter, weights=np.concatenate((fx, -fx, fy, -fy)), minlength=2 * n)
     forces = np.empty((n, 2))
-    forces[:, 0] = nlist.incidence @ (fr * dx)
-    forces[:, 1] = nlist.incidence @ (fr * dy)
+    forces[:, 0] = flat[:n]
+    forces[:, 1] = flat[n:]
     if energy:
         if gamma_n == 0.0:  # f is the elastic force: hertz_energy = 0.4 delta f, without recomputing f
             return forces, float(np.sum(0.4 * np.maximum(overlap, 0.0) * f))

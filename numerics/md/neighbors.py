@@ -35,7 +35,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import sparse
 
 from ...theory import validate
 from .hertz import effective_radius
@@ -57,12 +56,8 @@ class NeighborList:
         Pair indices, ``i < j``, sorted lexicographically.
     radius_sum, r_eff : float ndarray [m]
         ``R_i + R_j`` and ``R_i R_j/(R_i + R_j)`` at build time.
-    difference : scipy.sparse.csr_array [m, n]
-        ``+1`` at ``(k, i_k)``, ``-1`` at ``(k, j_k)``: ``difference @ x`` is ``x[i] - x[j]``.
-    incidence : scipy.sparse.csr_array [n, m]
-        Its transpose: ``incidence @ f`` adds ``+f_k`` to disk ``i_k`` and ``-f_k`` to ``j_k`` (the
-        force sum, without the ``4m``-weight array that ``np.bincount`` needs; its summation order
-        is fixed by the sorted pairs).
+    scatter : int ndarray [4m]
+        Indices ``(i, j, i + n, j + n)`` into the flat ``(x..., y...)`` force array.
     reference_positions : ndarray [n, 2]; reference_radii : ndarray [n]
         State at build time (for the rebuild criterion).
     skin : float
@@ -77,8 +72,7 @@ class NeighborList:
     j: np.ndarray
     radius_sum: np.ndarray
     r_eff: np.ndarray
-    difference: sparse.csr_array
-    incidence: sparse.csr_array
+    scatter: np.ndarray
     reference_positions: np.ndarray
     reference_radii: np.ndarray
     skin: float
@@ -121,18 +115,12 @@ def _assemble(i, j, positions, radii, skin, builds, reference_scale=1.0):
     radii = radii.copy()
     positions.setflags(write=False)
     radii.setflags(write=False)
-    m = i.size
-    cols = np.stack((i, j), axis=1).ravel()
-    signs = np.tile([1.0, -1.0], m)
-    # CSR with two entries per row, built directly (row k: columns i_k, j_k)
-    difference = sparse.csr_array((signs, cols, np.arange(0, 2 * m + 1, 2, dtype=np.int64)), shape=(m, n))
     return NeighborList(
         i=i,
         j=j,
         radius_sum=radii[i] + radii[j],
         r_eff=effective_radius(radii[i], radii[j]),
-        difference=difference,
-        incidence=difference.T.tocsr(),
+        scatter=np.concatenate((i, j, i + n, j + n)),
         reference_positions=positions,
         reference_radii=radii,
         skin=skin,
