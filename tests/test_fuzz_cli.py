@@ -560,8 +560,9 @@ def test_pure_noise_is_never_chiral(data_dir, out_dir, capsys):
 
 
 def _spawn(args, **kwargs):
+    # SIGINT restored in the child: a shell without job control starts background jobs with it ignored
     return subprocess.Popen([sys.executable, "-m", "oddgrowth", *map(str, args)], cwd=HERE, stderr=subprocess.PIPE,
-                            **kwargs)
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL), **kwargs)
 
 
 def test_closed_stdout_pipe_is_quiet(data_dir, tmp_path):
@@ -588,7 +589,12 @@ def test_interrupt_while_simulating_is_one_line(out_dir):
     while not checkpoint.exists() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
-    stdout, err = proc.communicate(timeout=120)
+    try:
+        stdout, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:  # it ignored the signal: do not leave a paper-size run behind
+            proc.kill()
+            proc.communicate()
     text = err.decode()
     assert "Traceback" not in text, text
     assert proc.returncode == 130, (proc.returncode, text)

@@ -125,14 +125,16 @@ def test_sigint_leaves_a_checkpoint_and_no_partial_file(tmp_path):
     out = tmp_path / "int.npz"
     argv = [sys.executable, "-m", "oddgrowth", "simulate", "--N", "300", "--pressure", "0.05", "--seed", "3",
             "--relax", "fire", "--out", str(out), "--checkpoint-interval", "1000", "--progress-interval", "0.2"]
-    proc = subprocess.Popen(argv, cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+    # SIGINT restored in the child: a shell without job control starts background jobs with it ignored
+    proc = subprocess.Popen(argv, cwd=tmp_path, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         for line in proc.stderr:  # synchronise on the first progress line of the compression
             if line.startswith("oddgrowth simulate: compress (barostat): iteration"):
                 proc.send_signal(signal.SIGINT)
                 break
+        proc.wait(timeout=60)  # before reading the rest: a child that ignored the signal fails here, not hangs
         rest = proc.stderr.read()
-        proc.wait(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
