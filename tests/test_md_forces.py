@@ -65,3 +65,22 @@ def test_newtons_third_law_with_damping():
 def test_disks_validation(kwargs, match):
     with pytest.raises(ValueError, match=match):
         forces.Disks(**kwargs)
+
+
+def test_layout_of_the_position_array_does_not_matter():
+    # the kernel views C-contiguous [n, 2] float64 memory as complex numbers and copies anything else
+    pos, disks = overlapping_cluster(seed=5)
+    nl = neighbors.build(pos, disks.radii)
+    reference = forces.hertz_neighbor_list(pos, disks, nl, damped=False)
+    assert np.abs(reference).max() > 1.0
+    strided = np.zeros((pos.shape[0], 4))
+    strided[:, ::2] = pos
+    for layout in (np.asfortranarray(pos), strided[:, ::2], pos.tolist()):
+        np.testing.assert_array_equal(forces.hertz_neighbor_list(layout, disks, nl, damped=False), reference)
+
+
+def test_no_candidate_pair_gives_float_zeros():
+    disks = forces.Disks([0.5, 0.5], container_radius=5.0)
+    pos = np.array([[-2.0, 0.0], [2.0, 0.0]])
+    f, e = forces.hertz_neighbor_list(pos, disks, neighbors.build(pos, disks.radii), damped=False, energy=True)
+    assert f.dtype == np.float64 and f.shape == (2, 2) and not f.any() and e == 0.0

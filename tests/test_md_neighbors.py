@@ -107,7 +107,8 @@ def test_round_trip_through_arrays_is_exact():
     radii = rng.choice(packing.PAPER_RADII, size=60)
     nl = neighbors.build(pos, radii, 0.15)
     back = neighbors.NeighborList.from_arrays(nl.to_arrays())
-    for name in ("i", "j", "radius_sum", "r_eff", "scatter", "reference_positions", "reference_radii"):
+    for name in ("i", "j", "radius_sum", "r_eff", "sqrt_r_eff", "scatter_i", "scatter_j", "reference_positions",
+                 "reference_radii"):
         assert np.array_equal(getattr(nl, name), getattr(back, name))
     assert back.skin == nl.skin and back.reference_scale == nl.reference_scale
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...theory import validate
-from .hertz import GAMMA_N_PAPER, KN_PAPER, effective_mass, hertz_energy, hertz_force
+from .hertz import GAMMA_N_PAPER, KN_PAPER, effective_mass
 from .wall import check_wall_convention, wall_force
 
 __all__ = ["Disks", "elastic_energy", "hertz_neighbor_list", "max_particle_force", "pair_geometry", "total_force"]
@@ -133,29 +133,38 @@ def hertz_neighbor_list(positions, disks: Disks, nlist, velocities=None, *, damp
     >>> [round(float(x), 6) for x in f[:, 0]]  # the same as hertz.hertz_pair
     [-2.828427, 2.828427]
     """
+    # Complex coordinates z = x + i y (a view of the [n, 2] memory): two gathers per pair instead of four,
+    # and the pair forces f (z_i - z_j)/|z_i - z_j| are, viewed as floats, the interleaved (x, y) pairs that
+    # two bincounts add into forces [n, 2] without a copy.  BENCHMARKS.md, bench_md_kernel: the time per call.
     n = disks.n
-    dx, dy, dist, overlap = pair_geometry(positions, nlist)
-    inv = 1.0 / dist
-    v_n = 0.0
-    gamma_n = 0.0
+    z = _as_complex(positions)
+    dz = z.take(nlist.i) - z.take(nlist.j)
+    dist = np.abs(dz)
+    delta = np.maximum(nlist.radius_sum - dist, 0.0)
+    root = np.sqrt(delta)
+    root *= nlist.sqrt_r_eff  # sqrt(R_eff delta)
+    f = disks.kn * delta
+    f *= root  # the elastic force, as hertz.hertz_force
+    elastic = float(0.4 * np.dot(delta, f)) if energy else 0.0  # hertz_energy = 0.4 delta F_el
     if damped and velocities is not None and disks.gamma_n != 0.0:
-        vx = velocities[:, 0]
-        vy = velocities[:, 1]
-        v_n = ((vx[nlist.i] - vx[nlist.j]) * dx + (vy[nlist.i] - vy[nlist.j]) * dy) * inv
-        gamma_n = disks.gamma_n
-    f = hertz_force(overlap, nlist.r_eff, disks.kn, gamma_n, effective_mass(disks.mass, disks.mass), v_n)
-    fr = f * inv
-    fx = fr * dx
-    fy = fr * dy
-    flat = np.bincount(nlist.scatter, weights=np.concatenate((fx, -fx, fy, -fy)), minlength=2 * n)
-    forces = np.empty((n, 2))
-    forces[:, 0] = flat[:n]
-    forces[:, 1] = flat[n:]
+        v = _as_complex(velocities)
+        dv = v.take(nlist.i) - v.take(nlist.j)
+        v_n = (dv.real * dz.real + dv.imag * dz.imag) / dist
+        f -= root * (disks.gamma_n * effective_mass(disks.mass, disks.mass)) * v_n
+    f /= dist
+    dz *= f
+    pair = dz.view(np.float64)  # (f_x, f_y) of each pair on its i, interleaved
+    flat = np.bincount(nlist.scatter_i, weights=pair, minlength=2 * n).astype(float, copy=False)  # int if no pair
+    flat -= np.bincount(nlist.scatter_j, weights=pair, minlength=2 * n)
+    forces = flat.reshape(n, 2)
     if energy:
-        if gamma_n == 0.0:  # f is the elastic force: hertz_energy = 0.4 delta f, without recomputing f
-            return forces, float(np.sum(0.4 * np.maximum(overlap, 0.0) * f))
-        return forces, float(np.sum(hertz_energy(overlap, nlist.r_eff, disks.kn)))
+        return forces, elastic
     return forces
+
+
+def _as_complex(a) -> np.ndarray:
+    """``x + i y`` ``[n]`` of an ``[n, 2]`` array: a view when it is C-contiguous float64, else a copy."""
+    return np.ascontiguousarray(a, dtype=np.float64).view(np.complex128).reshape(-1)
 
 
 def total_force(positions, disks: Disks, nlist, velocities=None, *, damped=True, energy=False):

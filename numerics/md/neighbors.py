@@ -54,10 +54,11 @@ class NeighborList:
     ----------
     i, j : int ndarray [m]
         Pair indices, ``i < j``, sorted lexicographically.
-    radius_sum, r_eff : float ndarray [m]
-        ``R_i + R_j`` and ``R_i R_j/(R_i + R_j)`` at build time.
-    scatter : int ndarray [4m]
-        Indices ``(i, j, i + n, j + n)`` into the flat ``(x..., y...)`` force array.
+    radius_sum, r_eff, sqrt_r_eff : float ndarray [m]
+        ``R_i + R_j``, ``R_i R_j/(R_i + R_j)`` and its square root at build time.
+    scatter_i, scatter_j : int ndarray [2m]
+        ``(2 i, 2 i + 1)`` and ``(2 j, 2 j + 1)`` pair by pair: indices into the flat, interleaved
+        ``(x_0, y_0, x_1, ...)`` force array (the memory order of ``forces [n, 2]``).
     reference_positions : ndarray [n, 2]; reference_radii : ndarray [n]
         State at build time (for the rebuild criterion).
     skin : float
@@ -72,7 +73,9 @@ class NeighborList:
     j: np.ndarray
     radius_sum: np.ndarray
     r_eff: np.ndarray
-    scatter: np.ndarray
+    sqrt_r_eff: np.ndarray
+    scatter_i: np.ndarray
+    scatter_j: np.ndarray
     reference_positions: np.ndarray
     reference_radii: np.ndarray
     skin: float
@@ -109,18 +112,25 @@ class NeighborList:
         )
 
 
+def _interleaved(k):
+    """``(2 k_0, 2 k_0 + 1, 2 k_1, 2 k_1 + 1, ...)``."""
+    return (2 * k[:, None] + np.arange(2)).ravel()
+
+
 def _assemble(i, j, positions, radii, skin, builds, reference_scale=1.0):
-    n = radii.size
     positions = positions.copy()
     radii = radii.copy()
     positions.setflags(write=False)
     radii.setflags(write=False)
+    r_eff = effective_radius(radii[i], radii[j])
     return NeighborList(
         i=i,
         j=j,
         radius_sum=radii[i] + radii[j],
-        r_eff=effective_radius(radii[i], radii[j]),
-        scatter=np.concatenate((i, j, i + n, j + n)),
+        r_eff=r_eff,
+        sqrt_r_eff=np.sqrt(r_eff),
+        scatter_i=_interleaved(i),
+        scatter_j=_interleaved(j),
         reference_positions=positions,
         reference_radii=radii,
         skin=skin,
