@@ -8,7 +8,7 @@ keeps them).  From each output's packing before growth (``positions_before``) wi
 * ``fire``: :mod:`oddgrowth.numerics.md.fire`;
 * ``newton``: :mod:`oddgrowth.numerics.md.newton` as ``simulate`` runs it (FIRE until the switch, Newton, back
   to FIRE with a tighter switch when Newton stalls for ``NEWTON_PATIENCE`` trials);
-* ``newton-no-stall``: the same with the stall fallback off (``NEWTON_PATIENCE`` set beyond the budget), the
+* ``newton-no-stall``: the same with the stall fallback off (``patience`` beyond the budget), the
   relaxer before the fallback existed.
 
 Each run is stopped after ``--budget`` CPU seconds (reported as not converged).  Reports CPU time,
@@ -32,7 +32,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _report import machine_line, write_section
 
-from oddgrowth.numerics.md import newton, observables, relax
+from oddgrowth.numerics.md import observables, relax
 from oddgrowth.numerics.md.forces import Disks
 
 RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "bench_relax_growth.json")
@@ -63,20 +63,16 @@ def relax_once(method: str, positions, disks: Disks, f_tol: float, budget: float
         if time.process_time() - start > budget:
             raise _OutOfBudget
 
-    patience = newton.NEWTON_PATIENCE
-    if method == "newton-no-stall":
-        newton.NEWTON_PATIENCE = 2**62
+    options = {"patience": 2**62} if method == "newton-no-stall" else {}
     try:
         res = relax.run("newton" if method.startswith("newton") else method, positions, disks, f_tol,
-                        callback=callback)
+                        callback=callback, **options)
         outcome: dict = {"converged": bool(res.converged), "iterations": int(res.iterations),
                    "max_force": float(res.max_force)}
         final = res.positions
         pressure = observables.pressures(final, disks, res.state.nlist)[0]
     except _OutOfBudget:
         outcome, final, pressure = {"converged": False, "iterations": None, "max_force": None}, None, None
-    finally:
-        newton.NEWTON_PATIENCE = patience
     outcome.update(method=method, cpu_seconds=time.process_time() - start, P_after=pressure)
     return outcome, final
 

@@ -64,16 +64,15 @@ def test_a_stalled_newton_phase_returns_to_fire_and_resumes_bitwise(monkeypatch)
     """With a patience of one trial and an improvement of 1e12 asked, every Newton phase stalls at once and
     goes back to FIRE with a 10x tighter switch threshold; the run still converges, and a resume from
     each kind of state (FIRE after a stall, Newton) ends at the same positions."""
-    monkeypatch.setattr(newton, "NEWTON_PATIENCE", 1)
     monkeypatch.setattr(newton, "STALL_IMPROVEMENT", 1e-12)
     pos, disks = squeezed(seed=4)
-    full = newton.run(pos, disks, 1e-8)
+    full = newton.run(pos, disks, 1e-8, patience=1)
     assert full.converged and full.state.switch_scale < 1.0  # at least one stall happened
     cuts = []
-    part = newton.run(pos, disks, 1e-8, 1)
+    part = newton.run(pos, disks, 1e-8, 1, patience=1)
     while len({type(s).__name__ for s, _ in cuts}) < 2 or not any(
             isinstance(s, fire.State) and s.switch_scale < 1.0 for s, _ in cuts):
-        part = newton.run(None, disks, 1e-8, part.iterations + 7, state=part.state)
+        part = newton.run(None, disks, 1e-8, part.iterations + 7, state=part.state, patience=1)
         if part.converged:
             break
         cuts.append((part.state, part.iterations))
@@ -81,5 +80,12 @@ def test_a_stalled_newton_phase_returns_to_fire_and_resumes_bitwise(monkeypatch)
     for state, _ in cuts[-4:]:
         arrays = state.to_arrays()
         restored = (fire.State if str(arrays["relax_kind"]) == "fire" else newton.State).from_arrays(arrays)
-        res = newton.run(None, disks, 1e-8, state=restored)
+        res = newton.run(None, disks, 1e-8, state=restored, patience=1)
         assert np.array_equal(res.positions, full.positions)
+
+
+@pytest.mark.parametrize("patience", [0, -3, 2.5, True])
+def test_patience_must_be_a_positive_integer(patience):
+    pos, disks = squeezed(seed=4)
+    with pytest.raises(ValueError, match=r"patience=.* must be an integer >= 1"):
+        newton.run(pos, disks, 1e-8, patience=patience)

@@ -194,16 +194,17 @@ def _switch_force(state, disks: Disks, switch_ratio: float) -> float:
 
 def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
         callback=None, skin: float = neighbors.DEFAULT_SKIN, max_displacement: float = DEFAULT_MAX_DISPLACEMENT,
-        switch_ratio: float = DEFAULT_SWITCH_RATIO, dt: float = 0.01) -> RelaxResult:
+        switch_ratio: float = DEFAULT_SWITCH_RATIO, dt: float = 0.01, patience: int = NEWTON_PATIENCE) -> RelaxResult:
     """Minimise until ``max_i |F_i| < f_tol`` or ``max_iterations`` iterations in total.
 
     Far from equilibrium (after a compression step or growth) the contact network
     changes and the quadratic model is poor, so the run starts with FIRE
     (:mod:`.fire`) until ``max_i |F_i| < switch_ratio * <|F_contact|>`` (mean
     disk-disk contact force, tested every ``SWITCH_CHECK_EVERY`` steps) and then
-    switches to Newton.  A Newton phase that stalls (:data:`NEWTON_PATIENCE`) returns to FIRE with a
-    threshold :data:`STALL_TIGHTEN` times smaller, then switches again.  ``iterations`` counts FIRE
-    steps plus Newton trials; ``state.prerelax_iterations`` is the iteration of the last switch to Newton.
+    switches to Newton.  A Newton phase that goes ``patience`` trials (:data:`NEWTON_PATIENCE`) without
+    halving its best max|F| returns to FIRE with a threshold :data:`STALL_TIGHTEN` times smaller, then
+    switches again.  ``iterations`` counts FIRE steps plus Newton trials; ``state.prerelax_iterations`` is
+    the iteration of the last switch to Newton.
 
     Examples
     --------
@@ -215,6 +216,8 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     """
     f_tol = check_f_tol(f_tol)
     max_iterations = check_max_iterations(max_iterations)
+    if isinstance(patience, bool) or not isinstance(patience, (int, np.integer)) or patience < 1:
+        raise ValueError(f"patience={patience!r} must be an integer >= 1")
     params = fire.FireParameters(dt_start=dt)
     if state is None:
         state = fire.init(positions, disks, params, skin)
@@ -243,9 +246,9 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
             state = step(state, disks, max_displacement)
             if callback is not None:
                 callback(state)
-            if state.stalled >= NEWTON_PATIENCE:
+            if state.stalled >= patience:
                 break
-        if state.stalled < NEWTON_PATIENCE or max_particle_force(state.forces) < f_tol:
+        if state.stalled < patience or max_particle_force(state.forces) < f_tol:
             break
         # Stalled: back to FIRE (at rest) with a tighter switch threshold.
         evaluations = state.force_evaluations
