@@ -256,17 +256,8 @@ def _report(problem: Problem, name: str, x: np.ndarray, chi2: float, free: tuple
     dof = problem.n - k
     J = problem.residual_jacobian(x)[:, [*free, 2]]
     nu_at_bound = bool(_nu_bound_warnings(name, float(x[2])))
-    if nu_at_bound:
-        # An active bound: the curvature there is not an interval for nu (the optimum lies beyond it), so
-        # nu's error is inf and the screening errors are those at fixed nu (its column dropped).
-        cov = np.full((k, k), np.nan)
-        cov[-1, -1] = np.inf
-        cov[:-1, :-1], sd_free, _ = covariance(J[:, :-1], chi2, dof)
-        sd = np.append(sd_free, np.inf)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            corr = cov / np.outer(sd, sd)
-    else:
-        cov, sd, corr = covariance(J, chi2, dof)
+    # at an active bound of nu: nu's error inf, the screening errors those at fixed nu
+    cov, sd, corr = covariance(J, chi2, dof, fixed=[False] * (k - 1) + [nu_at_bound])
     cov3 = np.zeros((2, 2))
     for a, fa in enumerate(free):
         for b, fb in enumerate(free):

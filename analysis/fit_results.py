@@ -19,7 +19,7 @@ COVARIANCE_SCALING = "covariance multiplied by max(1, chi2/dof)"
 MODELS = ("elastic", "even", "odd")
 
 
-def covariance(J: np.ndarray, chi2: float, dof: int):
+def covariance(J: np.ndarray, chi2: float, dof: int, fixed=None):
     """``(cov, stderr, correlation)`` from the weighted residual Jacobian ``J`` ``[n, k]``.
 
     ``cov = (J^T J)^{-1} max(1, chi2/dof)``: with errors that are too small (``chi2/dof > 1``) the
@@ -29,7 +29,9 @@ def covariance(J: np.ndarray, chi2: float, dof: int):
     be evaluated returns a zero Jacobian) or a component of a null direction of ``J`` (singular
     value below ``max(n, k) eps`` of the largest) -- gets ``stderr = inf``, its covariance row and
     column NaN (inf on the diagonal): a pseudo-inverse would report 0 there, an infinitely precise
-    value for a parameter that is not measured at all.
+    value for a parameter that is not measured at all.  ``fixed`` (bool ``[k]``): parameters at an active
+    bound, treated the same way (the curvature there is no interval: the optimum lies beyond the bound);
+    the others' errors are then those at the fixed values (those columns dropped).
 
     Examples
     --------
@@ -38,12 +40,16 @@ def covariance(J: np.ndarray, chi2: float, dof: int):
     (0.25, 0.5, 1.0)
     >>> covariance(np.array([[2.0, 0.0], [0.0, 0.0]]), chi2=1.0, dof=1)[1].tolist()  # the second is not measured
     [0.5, inf]
+    >>> covariance(np.array([[2.0, 1.0], [0.0, 1.0]]), chi2=1.0, dof=1, fixed=[False, True])[1].tolist()
+    [0.5, inf]
     """
     J = np.asarray(J, dtype=float)
     k = J.shape[1]
     scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
     norms = np.sqrt(np.sum(J * J, axis=0))
     determined = np.isfinite(norms) & (norms > 0)
+    if fixed is not None:
+        determined &= ~np.asarray(fixed, dtype=bool)
     cov = np.full((k, k), np.nan)
     if determined.any():
         _u, sv, vt = np.linalg.svd(J[:, determined] / norms[determined], full_matrices=False)
