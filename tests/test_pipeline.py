@@ -166,3 +166,21 @@ def test_one_chiral_looking_packing_is_not_called_a_preferred_handedness():
     achiral = fit_datasets([plain], bins=12, bootstrap=20, seed=0, null_replicates=0, refits=0)
     assert achiral.samples[0].tangential["handedness"] == 0 and not achiral.joint.chirality["chiral"]
     assert ONE_PACKING_CHIRALITY not in achiral.warnings
+
+
+def test_one_packing_warning_quotes_the_quick_reproduction_it_cites():
+    # the warning's evidence (k of n packings with a significant handedness) must match the committed sweep
+    import csv
+    from pathlib import Path
+
+    from oddgrowth.analysis.pipeline import ONE_PACKING_CHIRALITY
+
+    sweep = Path(__file__).resolve().parents[1] / "docs" / "reproduce_quick" / "sweep.csv"
+    with sweep.open() as fh:
+        rows = [r for r in csv.DictReader(fh) if r["status"] == "ok"]
+    hands = [int(r["handedness"]) for r in rows]
+    sizes = {r["N"] for r in rows}
+    assert len(sizes) == 1
+    quoted = (f"{sum(h != 0 for h in hands)} of {len(rows)} N = {sizes.pop()} packings of the quick "
+              f"reproduction had a significant handedness, {hands.count(1)} positive and {hands.count(-1)} negative")
+    assert quoted in ONE_PACKING_CHIRALITY, quoted
