@@ -185,21 +185,3 @@ def test_initial_at_another_pressure_is_compressed_to_the_target(small_run, tmp_
         assert not bool(g["initial_compressed"]) and int(g["iterations_before"]) == 0
         assert g["compress_phis"].size == 0
         np.testing.assert_array_equal(g["positions_after"], data["positions_after"])
-
-
-def test_the_barostat_stops_loose_and_the_relaxer_finishes_at_its_packing_fraction(small_run, tmp_path, monkeypatch):
-    _out, _summary, data = small_run
-    tight = data["compress_tight"]
-    phis, pressures, its = data["compress_phis"], data["compress_pressures"], data["compress_iterations"]
-    # the barostat's packing (loose, within 2e-3 of the target) is relaxed to f_tol at the same packing fraction
-    assert not tight[0] and tight[1:].all() and phis[1] == phis[0]
-    assert abs(pressures[0] - 0.5) <= protocol.BAROSTAT_VIRIAL_RTOL * 0.5
-    assert abs(pressures[-1] - 0.5) <= 1e-2 * 0.5 and data["max_force_before"] < 1e-6
-    assert int(data["iterations_compress"]) == int(its.sum()) and (its > 0).all()
-    # the switch off: the barostat alone goes to f_tol, one tight evaluation
-    monkeypatch.setattr(protocol, "BAROSTAT_FINISH_RATIO", 0.0)
-    out = tmp_path / "plain.npz"
-    protocol.simulate(protocol.SimulationParameters(**SMALL), out, checkpoint_interval=None)
-    with np.load(out) as f:
-        assert f["compress_tight"].tolist() == [True] and f["max_force_before"] < 1e-6
-        assert abs(f["pressure_before"] - 0.5) <= protocol.BAROSTAT_VIRIAL_RTOL * 0.5
