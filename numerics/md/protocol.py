@@ -5,12 +5,10 @@ Phases (each a function of its own module):
 1. ``place``    -- :func:`.packing.place_random` (seeded, ``default_rng(seed)``);
 2. ``compress`` -- with ``compression="barostat"`` (default) one minimisation of the enthalpy
    ``E + P* pi Rc^2`` over the disks and the container radius (:mod:`.barostat`: FIRE with the
-   container as a degree of freedom, affine in the disks) from the placement to residual forces of
-   ``BAROSTAT_FINISH_RATIO P_target <d>`` (:func:`_barostat_force_tolerance`), its ``P*`` started at
-   the wall pressure for the target and rescaled until the contact-virial pressure is within
-   ``BAROSTAT_VIRIAL_RTOL`` of the target; the result is the first (loose) evaluation of the root
-   search below, whose next step relaxes it to ``f_tol`` at its fixed container with the run's relaxer
-   and goes on only if that pressure is not within ``pressure_rtol``.
+   container as a degree of freedom, affine in the disks) from the placement to ``f_tol``, its
+   ``P*`` started at the wall pressure for the target and rescaled until the contact-virial
+   pressure is within ``BAROSTAT_VIRIAL_RTOL`` of the target; the result is the first (tight)
+   evaluation of the root search below, which goes on only if it is not within ``pressure_rtol``.
    With ``compression="search"``: affine compression with root finding on the packing fraction
    (:mod:`.packing`: a quench to ``first_packing_fraction``, then steps along the jamming law
    ``phi = phi_J + b P^{2/3}`` fitted to the jammed evaluations), until the contact-virial
@@ -78,9 +76,6 @@ BAROSTAT_PRESSURE_RTOL = 1e-3
 #: ... and is retargeted until the contact-virial pressure is within this fraction of the target.
 BAROSTAT_VIRIAL_RTOL = 2e-3
 BAROSTAT_RETARGETS = 4
-#: The barostat stops at residual forces of this fraction of ``P_target <d>``; a fixed-container relaxation
-#: with the run's relaxer finishes (:func:`_barostat_force_tolerance`).
-BAROSTAT_FINISH_RATIO = 1e-2
 
 
 class _Clock:
@@ -356,9 +351,8 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
                 run.relax_state = None
                 run.iterations_before = res.iterations
                 _finish_before(run, _disks(run), res)
-            elif not comp.within_rtol():  # outside pressure_rtol after the retargets: the root search goes on
+            else:  # outside pressure_rtol after the retargets: the root search goes on from this packing
                 run.current_phi = packing.next_packing_fraction(comp)
-            # else stopped at the barostat's loose tolerance: relaxed to f_tol at this packing fraction below
             save()
         while run.phase == "compress":
             disks = _disks(run)
@@ -374,12 +368,9 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
                 disks = disks.with_container_radius(packing.container_radius_for(run.radii, run.current_phi))
                 start = None
             tight = loose is None or refine or comp.final_digits()
-            # a refinement continues the loose evaluation's relaxer state (its iterations are counted already),
-            # except after the loose barostat (always the first evaluation), where it starts afresh
-            continued = refine and not (p.compression == "barostat" and len(comp.phis) == 1)
             res = _relax(run, disks, start, f"compress phi={run.current_phi:.6f}", clock, save,
                          loose=None if tight else loose, keep_state=not tight)
-            new_iterations = res.iterations - (comp.iterations[-1] if continued else 0)
+            new_iterations = res.iterations - (comp.iterations[-1] if refine else 0)
             run.iterations_compress += new_iterations
             pressure, _pw = observables.pressures(res.positions, disks, res.state.nlist)
             comp.record(run.current_phi, pressure, new_iterations, tight)
@@ -481,9 +472,8 @@ def _barostat(run: RunState, clock: _Clock, save, t0: float) -> RelaxResult:
                         observables.pressures(st.positions, here, st.nlist)[0], p.pressure, fmax, p.f_tol,
                         st.pressure_residual(), "ETA unknown" if eta is None else f"ETA {eta:.0f} s")
 
-    f_tol = _barostat_force_tolerance(p, run.radii)
     for retarget in range(BAROSTAT_RETARGETS + 1):
-        res = barostat.run(None, disks, state.pressure, f_tol, pressure_tol, limit, state=state,
+        res = barostat.run(None, disks, state.pressure, p.f_tol, pressure_tol, limit, state=state,
                            callback=callback, params=params)
         state = res.state
         run.relax_state = state
@@ -491,7 +481,7 @@ def _barostat(run: RunState, clock: _Clock, save, t0: float) -> RelaxResult:
             save()
             raise RelaxationError(
                 f"compress (barostat): did not converge in {res.iterations} iterations (max|F| = {res.max_force:.3e}, "
-                f"f_tol = {f_tol:.1e}; wall-pressure residual {res.pressure_residual:.2e}); the checkpoint is "
+                f"f_tol = {p.f_tol:.1e}; wall-pressure residual {res.pressure_residual:.2e}); the checkpoint is "
                 "kept: resume with a larger max_iterations")
         here = disks.with_container_radius(state.container_radius)
         pressure, p_wall = observables.pressures(state.positions, here, state.nlist)
@@ -506,31 +496,12 @@ def _barostat(run: RunState, clock: _Clock, save, t0: float) -> RelaxResult:
     run.positions, run.container_radius = state.positions, state.container_radius
     run.current_phi = here.packing_fraction()
     run.iterations_compress += res.iterations
-    tight = f_tol <= p.f_tol
-    comp.record(run.current_phi, pressure, res.iterations, tight)
-    _update_anchors(run, comp, state.positions, state.container_radius, pressure, tight)
+    comp.record(run.current_phi, pressure, res.iterations, True)
+    _update_anchors(run, comp, state.positions, state.container_radius, pressure, True)
     run.relax_state = None
     energy = state.enthalpy - state.pressure * np.pi * state.container_radius**2  # H = E + P* pi Rc^2
     return RelaxResult(state.positions, True, res.iterations, res.max_force, energy, "barostat", res.iterations,
                        state)
-
-
-def _barostat_force_tolerance(params: SimulationParameters, radii) -> float:
-    """The barostat's ``max|F|`` tolerance: ``max(f_tol, BAROSTAT_FINISH_RATIO P_target <d>)``, or ``f_tol``.
-
-    FIRE spends most of a compression's iterations in its tail, converging the last digits of the forces
-    at a pressure it has long reached (N = 15000, P = 2: the pressure within 1e-3 of the target after
-    ~30 % of the iterations, bench_md_protocol).  The barostat therefore stops at residual forces of
-    :data:`BAROSTAT_FINISH_RATIO` of the contact-force scale ``P_target <d>`` (``<d>`` the mean
-    diameter), a constant, so that a resumed run stops at the same step; the compression's loop then
-    relaxes that packing at its fixed container with the run's relaxer (Newton's quadratic convergence
-    for the last digits) as a tight evaluation of the root search.  ``BAROSTAT_FINISH_RATIO = 0``: the
-    barostat goes to ``f_tol`` itself.
-    """
-    assert params.pressure is not None
-    if BAROSTAT_FINISH_RATIO == 0 or params.engine != "numpy":
-        return params.f_tol
-    return max(params.f_tol, BAROSTAT_FINISH_RATIO * params.pressure * 2.0 * float(np.mean(radii)))
 
 
 def _update_anchors(run: RunState, comp, positions, container_radius, pressure, tight) -> None:
