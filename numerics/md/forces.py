@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...theory import validate
-from .hertz import GAMMA_N_PAPER, KN_PAPER, effective_mass
+from .hertz import GAMMA_N_PAPER, KN_PAPER, effective_mass, hertz_force_rooted
 from .wall import check_wall_convention, wall_force
 
 __all__ = ["Disks", "elastic_energy", "hertz_neighbor_list", "max_particle_force", "pair_geometry", "total_force"]
@@ -141,16 +141,13 @@ def hertz_neighbor_list(positions, disks: Disks, nlist, velocities=None, *, damp
     dz = z.take(nlist.i) - z.take(nlist.j)
     dist = np.abs(dz)
     delta = np.maximum(nlist.radius_sum - dist, 0.0)
-    root = np.sqrt(delta)
-    root *= nlist.sqrt_r_eff  # sqrt(R_eff delta)
-    f = disks.kn * delta
-    f *= root  # the elastic force, as hertz.hertz_force
+    root, f = hertz_force_rooted(delta, nlist.sqrt_r_eff, disks.kn)  # sqrt(R_eff delta), the elastic force
     elastic = float(0.4 * np.dot(delta, f)) if energy else 0.0  # hertz_energy = 0.4 delta F_el
     if damped and velocities is not None and disks.gamma_n != 0.0:
         v = _as_complex(velocities)
         dv = v.take(nlist.i) - v.take(nlist.j)
         v_n = (dv.real * dz.real + dv.imag * dz.imag) / dist
-        f -= root * (disks.gamma_n * effective_mass(disks.mass, disks.mass)) * v_n
+        f -= root * (disks.gamma_n * effective_mass(disks.mass, disks.mass)) * v_n  # hertz_force's damping
     f /= dist
     dz *= f
     pair = dz.view(np.float64)  # (f_x, f_y) of each pair on its i, interleaved

@@ -46,6 +46,7 @@ __all__ = [
     "effective_radius",
     "hertz_energy",
     "hertz_force",
+    "hertz_force_rooted",
     "hertz_pair",
     "hertz_stiffness",
 ]
@@ -105,6 +106,24 @@ def hertz_force(overlap, r_eff, kn, gamma_n=0.0, m_eff=1.0, v_n=0.0):
     """
     delta = np.maximum(overlap, 0.0)
     return np.sqrt(r_eff * delta) * (kn * delta - gamma_n * m_eff * v_n)
+
+
+def hertz_force_rooted(delta, sqrt_r_eff, kn):
+    """``(sqrt(R_eff delta), Kn delta sqrt(R_eff delta))``: the contact factor and elastic force of
+    :func:`hertz_force` for ``delta >= 0`` (clipped already), from a precomputed ``sqrt(R_eff)``; the
+    damping term of :func:`hertz_force` is ``-factor * gamma_n m_eff v_n``.  For the pair-force kernel.
+
+    Examples
+    --------
+    >>> root, f = hertz_force_rooted(np.array([0.01]), np.sqrt([0.25]), 2000.0)
+    >>> float(root[0]), float(f[0]) == float(hertz_force(0.01, 0.25, 2000.0))
+    (0.05, True)
+    """
+    root = np.sqrt(delta)
+    root *= sqrt_r_eff
+    force = kn * delta
+    force *= root
+    return root, force
 
 
 def hertz_energy(overlap, r_eff, kn):
