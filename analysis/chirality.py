@@ -7,7 +7,7 @@ approximately right.  So ``Lambda`` is calibrated by a bootstrap *under the null
 the even fit plus the deviation of one sector-bootstrap replicate of the profile from the profile,
 ``y* = m_even + (y_b - y)``.  The replicates keep the sector-to-sector (swirl) correlations of the data
 and have no mean tangential displacement, i.e. are achiral; both models are refitted globally on each
-(the same grid scans as for the data, a cheaper polish: :data:`NULL_POLISH`) and
+(the same grid scans and, by default, the same odd search as for the data: :data:`NULL_SEARCH`) and
 ``p = (1 + #{Lambda* >= Lambda}) / (1 + B)``.
 
 Without replicates (a bare :class:`~oddgrowth.analysis.fit_model.Sample`) the null replicates are
@@ -23,27 +23,61 @@ from scipy import stats
 
 from .defaults import N_NULL
 from .fit_model import Problem
-from .fit_models import polish_starts, search_even, search_odd
+from .fit_models import MAX_NFEV, N_POLISH, polish_starts, search_even, search_odd
 from .fit_search import EvenScan, OddScan, local_fit
 
-__all__ = ["ALPHA", "N_NULL", "chirality_test", "chirality_test_local"]
+__all__ = ["ALPHA", "LOCAL_NULL_NFEV", "NULL_SEARCH", "N_NULL", "check_null_search", "chirality_test",
+           "chirality_test_local"]
 
 #: Significance level of every chirality claim.
 ALPHA = 0.05
 #: Per null replicate: the even model's best grid point (step 0.05 in ``Z``, not polished: a slightly high
-#: ``chi2_even`` makes ``Lambda*`` larger, so the test errs on the conservative side), and local odd fits
-#: from the best :data:`NULL_POLISH` odd grid branches and the even point, capped at :data:`NULL_NFEV`.
-NULL_POLISH = 1
-NULL_NFEV = 30
+#: ``chi2_even`` makes ``Lambda*`` larger, so the test errs on the conservative side), and the odd search
+#: ``(n_polish, max_nfev)``: local fits from the best ``n_polish`` odd grid branches and the even point, at
+#: most ``max_nfev`` evaluations each.  The default is the data's own odd search
+#: (:data:`~.fit_models.N_POLISH`, :data:`~.fit_models.MAX_NFEV`), so the data and its replicates get the same
+#: statistic.  A cheaper search under-finds some replicates' odd optima, which makes ``Lambda*`` too small and
+#: the test anti-conservative (bench_null_refits on 12 MD and LAMMPS packings: with 1 branch and 30
+#: evaluations, 10-41 of the 99 replicates lost more than 1 in ``Lambda*`` on 8 of them and one verdict
+#: changed, p = 0.08 -> 0.03; with 3 branches and 60 evaluations still up to 32 and the same verdict change;
+#: the branches matter, not the evaluations: 12 branches and 30 evaluations lost at most 1).
+NULL_SEARCH = (N_POLISH, MAX_NFEV)
+#: Evaluations of each local refit of a null replicate for scene models without grids
+#: (:func:`chirality_test_local`; not compared with a more thorough refit: an exact-source evaluation costs
+#: several model evaluations, its Jacobian being by central differences).
+LOCAL_NULL_NFEV = 30
+
+
+def check_null_search(null_search) -> tuple[int, int]:
+    """``null_search`` as ``(n_polish, max_nfev)``, both integers >= 1, or ``ValueError`` naming the range.
+
+    >>> check_null_search((1, 30))
+    (1, 30)
+    >>> check_null_search((0, 30))
+    Traceback (most recent call last):
+    ...
+    ValueError: null_search=(0, 30) must be (n_polish, max_nfev), two integers >= 1
+    """
+    values = tuple(null_search) if isinstance(null_search, (tuple, list)) else ()
+    if len(values) != 2 or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= 1
+                                   for v in values):
+        raise ValueError(f"null_search={null_search!r} must be (n_polish, max_nfev), two integers >= 1")
+    return int(values[0]), int(values[1])
 
 
 def chirality_test(problem: Problem, even_scan: EvenScan, odd_scan: OddScan, *, even_x, even_chi2: float,
-                   odd_chi2: float, odd_dof: int, null_replicates: int = N_NULL, rng=None) -> dict:
-    """The test of the module docstring: ``{"statistic", "p_value", "test", "n_null", "chiral"}``."""
+                   odd_chi2: float, odd_dof: int, null_replicates: int = N_NULL, rng=None,
+                   null_search=NULL_SEARCH) -> dict:
+    """The test of the module docstring: ``{"statistic", "p_value", "test", "n_null", "chiral", "null_statistics"}``
+    (``null_statistics``: ``Lambda*`` of each null replicate, in order; absent when uncalibrated).
+
+    ``null_search``: the odd search ``(n_polish, max_nfev)`` of each null replicate (:data:`NULL_SEARCH`).
+    """
+    n_polish, max_nfev = check_null_search(null_search)
 
     def refit(y):
         x_e, c_e, _ = search_even(problem, even_scan, y, polish_branches=False, local=False)
-        _, c_o, _, _ = search_odd(problem, odd_scan, y, starts=[x_e], n_polish=NULL_POLISH, max_nfev=NULL_NFEV)
+        _, c_o, _, _ = search_odd(problem, odd_scan, y, starts=[x_e], n_polish=n_polish, max_nfev=max_nfev)
         return c_e, c_o
 
     return _likelihood_ratio_test(problem, refit, even_x, even_chi2, odd_chi2, odd_dof, null_replicates, rng, "")
@@ -54,14 +88,14 @@ def chirality_test_local(problem: Problem, *, even_x, odd_x, even_chi2: float, o
     """:func:`chirality_test` for a scene model without search grids (sliding wall, exact source).
 
     Same statistic and null replicates; each replicate is refitted by local fits from the data's optima
-    (even: from ``even_x``; odd: from ``odd_x`` and ``even_x``, :data:`NULL_NFEV` evaluations each), not by the
-    grid scans, which exist for the paper's model only.
+    (even: from ``even_x``; odd: from ``odd_x`` and ``even_x``, :data:`LOCAL_NULL_NFEV` evaluations each), not by
+    the grid scans, which exist for the paper's model only.
     """
 
     def refit(y):
         target = problem.with_data(y)
-        _, c_e, _ = local_fit(target, even_x, free=(0,), max_nfev=NULL_NFEV)
-        _, (c_o, _, _) = polish_starts(target, [odd_x, even_x], max_nfev=NULL_NFEV)
+        _, c_e, _ = local_fit(target, even_x, free=(0,), max_nfev=LOCAL_NULL_NFEV)
+        _, (c_o, _, _) = polish_starts(target, [odd_x, even_x], max_nfev=LOCAL_NULL_NFEV)
         return c_e, c_o
 
     return _likelihood_ratio_test(problem, refit, even_x, even_chi2, odd_chi2, odd_dof, null_replicates, rng,
@@ -106,4 +140,5 @@ def _null_data(problem: Problem, even_x, null_replicates: int, rng):
 def _calibrated(statistic: float, values: np.ndarray, kind: str) -> dict:
     p = float((1 + np.count_nonzero(values >= statistic * (1 - 1e-12))) / (1 + values.size))
     return {"statistic": statistic, "p_value": p, "n_null": int(values.size), "chiral": bool(p < ALPHA),
-            "test": f"likelihood ratio odd vs even, calibrated by {values.size} {kind}"}
+            "test": f"likelihood ratio odd vs even, calibrated by {values.size} {kind}",
+            "null_statistics": [float(v) for v in values]}

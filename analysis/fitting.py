@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .chirality import N_NULL, chirality_test, chirality_test_local
+from .chirality import N_NULL, NULL_SEARCH, chirality_test, chirality_test_local
 from .fit_model import Problem, Sample
 from .fit_models import N_REFITS, fit_elastic, fit_even, fit_odd, fit_scene
 from .fit_results import COVARIANCE_SCALING, MODELS, PAPER_SCENE, FitResult, ModelFit, unique
@@ -37,7 +37,7 @@ MIN_BINS = 4
 
 def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, refits: int = N_REFITS,
                 null_replicates: int = N_NULL, ensemble: dict | None = None, seed: int = 0, wall: str = "clamped",
-                source: str = "leading") -> FitResult:
+                source: str = "leading", null_search=NULL_SEARCH) -> FitResult:
     """Fit the three nested models jointly to ``samples`` (shared material parameters).
 
     Parameters
@@ -49,6 +49,10 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
         Bootstrap refits for the errors of a model next to a resonance (0: curvature errors anyway).
     null_replicates : int
         Null replicates calibrating the chirality test (0: uncalibrated chi2(1) reference).
+    null_search : (int, int)
+        The odd search ``(n_polish, max_nfev)`` refitting each null replicate
+        (:data:`~oddgrowth.analysis.chirality.NULL_SEARCH`: the data's own) for the paper's scene model; other
+        scene models refit them locally (:func:`~oddgrowth.analysis.chirality.chirality_test_local`).
     ensemble : dict, optional
         The ensemble handedness test (:func:`~oddgrowth.analysis.handedness.ensemble_test`); when given,
         ``model = "odd"`` also needs ``ensemble["chiral"]``.
@@ -81,7 +85,8 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
         even, x_even = fit_even(problem, even_scan, refits=refits, rng=rng)
         odd = fit_odd(problem, odd_scan, starts=[x_even], refits=refits, rng=rng)
         chirality = chirality_test(problem, even_scan, odd_scan, even_x=x_even, even_chi2=even.chi2,
-                                   odd_chi2=odd.chi2, odd_dof=odd.dof, null_replicates=null_replicates, rng=rng)
+                                   odd_chi2=odd.chi2, odd_dof=odd.dof, null_replicates=null_replicates, rng=rng,
+                                   null_search=null_search)
         scene = dict(PAPER_SCENE)
     else:
         even, x_even, odd, x_odd = fit_scene(problem, search, even_scan, odd_scan, refits=refits, rng=rng)

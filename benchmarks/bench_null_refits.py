@@ -1,17 +1,17 @@
-"""Does the chirality test's cheap refit of its null replicates bias its p-value?  (issue 9's test, real packings)
+"""How thorough must the chirality test's refit of its null replicates be?  (issue 9's test, real packings)
 
 Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_null_refits.py RUN.npz [RUN.npz ...]`` (MD outputs of
-``oddgrowth simulate``).  Writes the ``bench_null_refits`` section of BENCHMARKS.md.
+``oddgrowth simulate``, or any input of ``oddgrowth fit``).  Writes the ``bench_null_refits`` section of
+BENCHMARKS.md.
 
 The odd-vs-even likelihood-ratio test (:mod:`oddgrowth.analysis.chirality`) refits each of its 99 null
-replicates with a cheaper odd search than the data's (:data:`~oddgrowth.analysis.chirality.NULL_POLISH`
-branches polished, at most :data:`~oddgrowth.analysis.chirality.NULL_NFEV` evaluations).  A replicate whose
-odd optimum is under-found gets a smaller ``Lambda*``, which makes the test anti-conservative (p too small).
-For each packing this fits it as ``oddgrowth fit`` does (default settings, the same seed, so the same null
-replicates) twice: with the cheap null refits (the default) and with the data's odd search settings
-(:data:`~oddgrowth.analysis.fit_models.N_POLISH`, :data:`~oddgrowth.analysis.fit_models.MAX_NFEV`), and
-reports both p-values, the statistic and the CPU time of each fit.  The even side of each replicate stays the
-unpolished grid point in both (a high ``chi2_even`` errs conservative).
+replicates with the odd search ``null_search = (n_polish, max_nfev)`` (grid branches polished, evaluations per
+local fit).  A replicate whose odd optimum is under-found gets a smaller ``Lambda*``, which makes the test
+anti-conservative (p too small).  For each packing this fits it as ``oddgrowth fit`` does (default settings,
+the same seed, so the same null replicates) once per setting of :data:`SETTINGS`, the last being the data's own
+search (the default, :data:`~oddgrowth.analysis.chirality.NULL_SEARCH`), and reports per setting the p-value,
+how many replicates' ``Lambda*`` fell more than 1 below the data-search's, and the CPU time of the whole fit.
+The even side of each replicate is the unpolished grid point in all (a high ``chi2_even`` errs conservative).
 """
 
 from __future__ import annotations
@@ -26,62 +26,72 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _report import machine_line, write_section
 
-from oddgrowth.analysis import chirality, fit_models
+from oddgrowth.analysis import chirality
 from oddgrowth.analysis.pipeline import fit_datasets
 from oddgrowth.analysis.readers import read_displacements
+
+#: ``(n_polish, max_nfev)`` of the null refits compared; the last is the data's search (the reference).
+SETTINGS = ((1, 30), (3, 60), (12, 30), chirality.NULL_SEARCH)
+#: A replicate counts as under-found when its ``Lambda*`` is this much below the reference's (chi2 units).
+LOST = 1.0
 
 
 def log(msg):
     print(f"[bench_null_refits {time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
 
 
-def fit_once(data, polish, nfev):
-    saved = chirality.NULL_POLISH, chirality.NULL_NFEV
-    chirality.NULL_POLISH, chirality.NULL_NFEV = polish, nfev
-    try:
-        start = time.process_time()
-        fit = fit_datasets([data]).joint
-        return fit.chirality, time.process_time() - start
-    finally:
-        chirality.NULL_POLISH, chirality.NULL_NFEV = saved
+def fit_once(data, null_search):
+    start = time.process_time()
+    fit = fit_datasets([data], null_search=null_search).joint
+    return fit.chirality, time.process_time() - start
 
 
 def label(path):
-    with np.load(path) as f:
-        return (f"N = {f['positions_before'].shape[0]}, P = {float(f['pressure_target']):g}, "
-                f"a = {float(f['growth_exponent']):g}, seed {int(f['seed'])}")
+    try:
+        with np.load(path) as f:
+            return (f"N = {f['positions_before'].shape[0]}, P = {float(f['pressure_target']):g}, "
+                    f"a = {float(f['growth_exponent']):g}, seed {int(f['seed'])}")
+    except (KeyError, ValueError, OSError):
+        return os.path.basename(path)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("runs", nargs="+", help="oddgrowth simulate outputs (.npz)")
+    parser.add_argument("runs", nargs="+", help="oddgrowth simulate outputs (.npz) or other inputs of oddgrowth fit")
     args = parser.parse_args()
-    full = (fit_models.N_POLISH, fit_models.MAX_NFEV)
-    cheap = (chirality.NULL_POLISH, chirality.NULL_NFEV)
     rows = []
     t0 = time.perf_counter()
     for path in args.runs:
         data = read_displacements(path)
-        c_cheap, t_cheap = fit_once(data, *cheap)
-        c_full, t_full = fit_once(data, *full)
-        rows.append((label(path), os.path.basename(path), c_cheap, t_cheap, c_full, t_full))
-        log(f"{path}: p {c_cheap['p_value']:.3g} (cheap, {t_cheap:.1f} s) vs {c_full['p_value']:.3g} "
-            f"(full, {t_full:.1f} s)")
+        results = [fit_once(data, s) for s in SETTINGS]
+        reference = np.array(results[-1][0]["null_statistics"])
+        cells = []
+        for (c, t) in results:
+            lost = int(np.count_nonzero(np.array(c["null_statistics"]) < reference - LOST))
+            cells.append((c["p_value"], lost, t, c["likelihood_ratio_chiral"]))
+        rows.append((label(path), os.path.basename(path), results[-1][0]["statistic"], cells))
+        log(f"{path}: " + "; ".join(f"{s}: p {p:.3g}, lost {n}, {t:.1f} s" for s, (p, n, t, _) in zip(SETTINGS, cells)))
     total = time.perf_counter() - t0
-    lines = ["## Chirality test: cheap against full refits of the null replicates (issue 9)", "", machine_line(), "",
+    names = [f"{a} x {b}" for a, b in SETTINGS]
+    names[-1] += " (default)"
+    head = " | ".join(f"p / lost / CPU s, {n}" for n in names)
+    lines = ["## Chirality test: how thorough the refits of the null replicates must be (issue 9)", "",
+             machine_line(), "",
              "Command: `OPENBLAS_NUM_THREADS=1 python benchmarks/bench_null_refits.py RUN.npz ...` with the "
-             "files named in the table: the outputs of `python benchmarks/bench_md_protocol.py --workdir DIR` (their "
-             f"rows in the bench_md_protocol section; this run took {total/60:.1f} min). Each packing fitted as "
-             f"`oddgrowth fit` does, twice with the same {chirality.N_NULL} null replicates: their odd refits "
-             f"cheap (the default: {cheap[0]} branch polished, at most {cheap[1]} evaluations) or as the data's "
-             f"({full[0]} branches, at most {full[1]}). CPU seconds of the whole fit.", "",
-             "| packing | file | statistic Lambda | p (cheap) | p (full) | chiral (cheap / full) | CPU cheap [s] "
-             "| CPU full [s] |",
-             "|---|---|---|---|---|---|---|---|"]
-    for name, base, cc, tc, cf, tf in rows:
-        lines.append(f"| {name} | {base} | {cc['statistic']:.4g} | {cc['p_value']:.3g} | {cf['p_value']:.3g} | "
-                     f"{'yes' if cc['likelihood_ratio_chiral'] else 'no'} / "
-                     f"{'yes' if cf['likelihood_ratio_chiral'] else 'no'} | {tc:.1f} | {tf:.1f} |")
+             "files named in the table (MD outputs of `python benchmarks/bench_md_protocol.py --workdir DIR`, their "
+             "rows in the bench_md_protocol section, and the packings in tests/data/fits/; this run took "
+             f"{total/60:.1f} min). Each packing fitted as `oddgrowth fit` does, once per odd search of the "
+             f"{chirality.N_NULL} null replicates (the same replicates): `n_polish x max_nfev` = grid branches "
+             "polished x evaluations per local fit; the last is the data's own search, the default "
+             "(`chirality.NULL_SEARCH`). *lost*: replicates whose statistic fell more than "
+             f"{LOST:g} below the default's (an under-found odd optimum; it can only lower p). CPU: the whole fit. "
+             "Verdict changes are marked *.", "",
+             f"| packing | file | statistic Lambda | {head} |",
+             "|---|---|---|" + "---|" * len(SETTINGS)]
+    for name, base, stat, cells in rows:
+        ref = cells[-1][3]
+        txt = [f"{p:.2f}{'*' if chiral != ref else ''} / {n} / {t:.1f}" for p, n, t, chiral in cells]
+        lines.append(f"| {name} | {base} | {stat:.4g} | " + " | ".join(txt) + " |")
     write_section("bench_null_refits", "\n".join(lines))
     log(f"done in {total/60:.1f} min")
 

@@ -156,7 +156,7 @@ def test_simulate_then_fit_end_to_end(tmp_path):
     out = run_cli("simulate", "--N", "300", "--pressure", "0.05", "--R-ratio", "6", "--seed", "2", "--out", str(run),
                   "--quiet")
     assert out.returncode == 0, out.stderr
-    out = run_cli("fit", str(run), "--bins", "8", "--json", "--null-replicates", "19")
+    out = run_cli("fit", str(run), "--bins", "8", "--json", "--null-replicates", "5")
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
     saved = np.load(run)

@@ -1,0 +1,36 @@
+"""The chirality test's null refits: the data's own odd search by default, a cheaper one loses replicates' optima."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from oddgrowth.analysis.chirality import NULL_SEARCH, check_null_search
+from oddgrowth.analysis.fit_models import MAX_NFEV, N_POLISH
+from oddgrowth.analysis.pipeline import fit_datasets
+from oddgrowth.analysis.readers import read_displacements
+
+FITS = Path(__file__).resolve().parent / "data" / "fits"
+
+
+def test_default_null_refits_find_what_a_cheap_search_misses_on_an_md_packing():
+    """Paper-size MD packing (P = 2): with one branch and 30 evaluations per replicate, some of the first 19 null
+    replicates' statistics fall more than 1 (chi2) below the default's, never the other way; the default is the
+    data's own search, so the statistic of the data and of its replicates are computed alike."""
+    assert NULL_SEARCH == (N_POLISH, MAX_NFEV)
+    data = read_displacements(str(FITS / "md_P2_R6_s1.npz"))
+    cheap, default = (fit_datasets([data], null_replicates=19, refits=0, **kw).joint.chirality
+                      for kw in ({"null_search": (1, 30)}, {}))
+    a, b = np.array(cheap["null_statistics"]), np.array(default["null_statistics"])
+    assert a.size == b.size == 19 == default["n_null"]
+    assert np.count_nonzero(a < b - 1.0) >= 2 and np.count_nonzero(b < a - 1.0) == 0
+    assert default["statistic"] == cheap["statistic"]  # the data's own fit does not depend on the null search
+    assert default["p_value"] == pytest.approx((1 + np.count_nonzero(b >= default["statistic"] * (1 - 1e-12))) / 20)
+
+
+@pytest.mark.parametrize("bad", [(0, 30), (1, 0), (1.5, 30), (True, 30), (1,), (1, 2, 3), "1x30", None])
+def test_bad_null_search_is_one_clear_error(bad):
+    with pytest.raises(ValueError, match=r"must be \(n_polish, max_nfev\), two integers >= 1"):
+        check_null_search(bad)
