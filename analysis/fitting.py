@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .chirality import N_NULL, NULL_SEARCH, chirality_test, chirality_test_local
+from .chirality import N_NULL, NULL_SEARCH, check_null_search, chirality_test, chirality_test_local
 from .fit_model import Problem, Sample
 from .fit_models import N_REFITS, fit_elastic, fit_even, fit_odd, fit_scene
 from .fit_results import COVARIANCE_SCALING, MODELS, PAPER_SCENE, FitResult, ModelFit, unique
@@ -72,6 +72,7 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
     samples = list(samples)
     if not samples:
         raise ValueError("no samples to fit")
+    null_search = check_null_search(null_search)
     search = Problem(samples, R, r_out)
     problem = search if (wall, source) == ("clamped", "leading") else Problem(samples, R, r_out, wall=wall,
                                                                                source=source)

@@ -9,6 +9,7 @@ import pytest
 
 from oddgrowth.analysis.chirality import NULL_SEARCH, check_null_search
 from oddgrowth.analysis.fit_models import MAX_NFEV, N_POLISH
+from oddgrowth.analysis.fitting import fit_samples
 from oddgrowth.analysis.pipeline import fit_datasets
 from oddgrowth.analysis.readers import read_displacements
 
@@ -34,3 +35,11 @@ def test_default_null_refits_find_what_a_cheap_search_misses_on_an_md_packing():
 def test_bad_null_search_is_one_clear_error(bad):
     with pytest.raises(ValueError, match=r"must be \(n_polish, max_nfev\), two integers >= 1"):
         check_null_search(bad)
+
+
+def test_fit_samples_checks_null_search_for_every_scene_model():
+    sample = fit_datasets([read_displacements(str(FITS / "md_P2_R6_s1.npz"))], bins=12, bootstrap=0,
+                          null_replicates=0, refits=0).samples[0].as_sample()
+    for wall in ("clamped", "sliding"):
+        with pytest.raises(ValueError, match="null_search"):
+            fit_samples([sample], null_replicates=3, refits=0, wall=wall, null_search=(1, 0))
