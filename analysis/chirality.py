@@ -18,6 +18,9 @@ which was used.  Chirality is claimed for ``p <`` :data:`ALPHA`.
 
 from __future__ import annotations
 
+import multiprocessing
+import os
+
 import numpy as np
 from scipy import stats
 
@@ -26,8 +29,8 @@ from .fit_model import Problem
 from .fit_models import MAX_NFEV, N_POLISH, polish_starts, search_even, search_odd
 from .fit_search import EvenScan, OddScan, local_fit
 
-__all__ = ["ALPHA", "LOCAL_NULL_NFEV", "NULL_SEARCH", "N_NULL", "check_null_search", "chirality_test",
-           "chirality_test_local"]
+__all__ = ["ALPHA", "LOCAL_NULL_NFEV", "NULL_SEARCH", "N_NULL", "check_null_search", "check_workers",
+           "chirality_test", "chirality_test_local"]
 
 #: Significance level of every chirality claim.
 ALPHA = 0.05
@@ -65,13 +68,22 @@ def check_null_search(null_search) -> tuple[int, int]:
     return int(values[0]), int(values[1])
 
 
+def check_workers(workers) -> int:
+    """``workers`` as an integer in ``[1, os.cpu_count()]``, or ``ValueError`` naming the range."""
+    cores = os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or not 1 <= workers <= cores:
+        raise ValueError(f"workers={workers!r} must be an integer in [1, {cores}] (the cores of this machine)")
+    return int(workers)
+
+
 def chirality_test(problem: Problem, even_scan: EvenScan, odd_scan: OddScan, *, even_x, even_chi2: float,
                    odd_chi2: float, odd_dof: int, null_replicates: int = N_NULL, rng=None,
-                   null_search=NULL_SEARCH) -> dict:
+                   null_search=NULL_SEARCH, workers: int = 1) -> dict:
     """The test of the module docstring: ``{"statistic", "p_value", "test", "n_null", "chiral", "null_statistics"}``
     (``null_statistics``: ``Lambda*`` of each null replicate, in order; absent when uncalibrated).
 
     ``null_search``: the odd search ``(n_polish, max_nfev)`` of each null replicate (:data:`NULL_SEARCH`).
+    ``workers``: processes refitting the replicates (:func:`_refit_all`; the result does not depend on it).
     """
     n_polish, max_nfev = check_null_search(null_search)
 
@@ -80,11 +92,12 @@ def chirality_test(problem: Problem, even_scan: EvenScan, odd_scan: OddScan, *, 
         _, c_o, _, _ = search_odd(problem, odd_scan, y, starts=[x_e], n_polish=n_polish, max_nfev=max_nfev)
         return c_e, c_o
 
-    return _likelihood_ratio_test(problem, refit, even_x, even_chi2, odd_chi2, odd_dof, null_replicates, rng, "")
+    return _likelihood_ratio_test(problem, refit, even_x, even_chi2, odd_chi2, odd_dof, null_replicates, rng, "",
+                                  workers)
 
 
 def chirality_test_local(problem: Problem, *, even_x, odd_x, even_chi2: float, odd_chi2: float, odd_dof: int,
-                         null_replicates: int = N_NULL, rng=None) -> dict:
+                         null_replicates: int = N_NULL, rng=None, workers: int = 1) -> dict:
     """:func:`chirality_test` for a scene model without search grids (sliding wall, exact source).
 
     Same statistic and null replicates; each replicate is refitted by local fits from the data's optima
@@ -99,21 +112,46 @@ def chirality_test_local(problem: Problem, *, even_x, odd_x, even_chi2: float, o
         return c_e, c_o
 
     return _likelihood_ratio_test(problem, refit, even_x, even_chi2, odd_chi2, odd_dof, null_replicates, rng,
-                                  ", refitted locally from the data's optima")
+                                  ", refitted locally from the data's optima", workers)
 
 
 def _likelihood_ratio_test(problem: Problem, refit, even_x, even_chi2: float, odd_chi2: float, odd_dof: int,
-                           null_replicates: int, rng, how: str) -> dict:
+                           null_replicates: int, rng, how: str, workers: int = 1) -> dict:
     """``Lambda = chi2_even - chi2_odd``, calibrated by ``refit(y) -> (chi2_even, chi2_odd)`` on null replicates."""
+    workers = check_workers(workers)
     statistic = max(even_chi2 - odd_chi2, 0.0)
     if null_replicates <= 0:
         return _uncalibrated(statistic, odd_chi2, odd_dof)
     null, kind = _null_data(problem, even_x, null_replicates, rng)
-    found = []
-    for y in null:
-        c_e, c_o = refit(y)
-        found.append(max(c_e - min(c_o, c_e), 0.0))
+    found = [max(c_e - min(c_o, c_e), 0.0) for c_e, c_o in _refit_all(refit, null, workers)]
     return _calibrated(statistic, np.array(found), kind + how)
+
+
+#: The refit function and replicates of the running :func:`_refit_all`, inherited by its forked workers.
+_JOB: tuple = ()
+
+
+def _refit_one(k: int):
+    refit, null = _JOB
+    return refit(null[k])
+
+
+def _refit_all(refit, null, workers: int) -> list:
+    """``[refit(y) for y in null]``, in order; with ``workers > 1`` in that many forked processes.
+
+    Each replicate's refit is deterministic, so the result is the same for any ``workers``.  The workers are
+    forked (they inherit the fit's problem and grids, nothing is pickled but indices and chi2 pairs); where
+    the platform cannot fork, the refits run in this process.
+    """
+    global _JOB
+    if workers == 1 or len(null) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return [refit(y) for y in null]
+    _JOB = (refit, null)
+    try:
+        with multiprocessing.get_context("fork").Pool(min(workers, len(null))) as pool:
+            return pool.map(_refit_one, range(len(null)), chunksize=1)
+    finally:
+        _JOB = ()
 
 
 def _uncalibrated(statistic: float, odd_chi2: float, odd_dof: int) -> dict:

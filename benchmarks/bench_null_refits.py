@@ -10,7 +10,8 @@ local fit).  A replicate whose odd optimum is under-found gets a smaller ``Lambd
 anti-conservative (p too small).  For each packing this fits it as ``oddgrowth fit`` does (default settings,
 the same seed, so the same null replicates) once per setting of :data:`SETTINGS`, the last being the data's own
 search (the default, :data:`~oddgrowth.analysis.chirality.NULL_SEARCH`), and reports per setting the p-value,
-how many replicates' ``Lambda*`` fell more than 1 below the data-search's, and the CPU time of the whole fit.
+how many replicates' ``Lambda*`` fell more than 1 below the data-search's, and the CPU time of the whole fit; then
+fits once more with the default's null refits in :data:`WORKERS` processes (wall time against the serial fit).
 The even side of each replicate is the unpolished grid point in all (a high ``chi2_even`` errs conservative).
 """
 
@@ -32,6 +33,8 @@ from oddgrowth.analysis.readers import read_displacements
 
 #: ``(n_polish, max_nfev)`` of the null refits compared; the last is the data's search (the reference).
 SETTINGS = ((1, 30), (3, 60), (12, 30), chirality.NULL_SEARCH)
+#: Processes of the default's second, parallel fit (its wall time against the serial one's; same result).
+WORKERS = min(2, os.cpu_count() or 1)
 #: A replicate counts as under-found when its ``Lambda*`` is this much below the reference's (chi2 units).
 LOST = 1.0
 
@@ -40,10 +43,11 @@ def log(msg):
     print(f"[bench_null_refits {time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
 
 
-def fit_once(data, null_search):
-    start = time.process_time()
-    fit = fit_datasets([data], null_search=null_search).joint
-    return fit.chirality, time.process_time() - start
+def fit_once(data, null_search, workers=1):
+    """``(chirality, CPU s of this process, wall s)`` of one fit."""
+    start, wall = time.process_time(), time.perf_counter()
+    fit = fit_datasets([data], null_search=null_search, workers=workers).joint
+    return fit.chirality, time.process_time() - start, time.perf_counter() - wall
 
 
 def label(path):
@@ -64,12 +68,15 @@ def main():
     for path in args.runs:
         data = read_displacements(path)
         results = [fit_once(data, s) for s in SETTINGS]
+        parallel, _, parallel_wall = fit_once(data, SETTINGS[-1], workers=WORKERS)
+        assert parallel["null_statistics"] == results[-1][0]["null_statistics"], "workers changed the result"
         reference = np.array(results[-1][0]["null_statistics"])
         cells = []
-        for (c, t) in results:
+        for (c, t, _) in results:
             lost = int(np.count_nonzero(np.array(c["null_statistics"]) < reference - LOST))
             cells.append((c["p_value"], lost, t, c["likelihood_ratio_chiral"]))
-        rows.append((label(path), os.path.basename(path), results[-1][0]["statistic"], cells))
+        rows.append((label(path), os.path.basename(path), results[-1][0]["statistic"], cells,
+                     (results[-1][2], parallel_wall)))
         log(f"{path}: " + "; ".join(f"{s}: p {p:.3g}, lost {n}, {t:.1f} s" for s, (p, n, t, _) in zip(SETTINGS, cells)))
     total = time.perf_counter() - t0
     names = [f"{a} x {b}" for a, b in SETTINGS]
@@ -85,13 +92,15 @@ def main():
              "polished x evaluations per local fit; the last is the data's own search, the default "
              "(`chirality.NULL_SEARCH`). *lost*: replicates whose statistic fell more than "
              f"{LOST:g} below the default's (an under-found odd optimum; it can only lower p). CPU: the whole fit. "
-             "Verdict changes are marked *.", "",
-             f"| packing | file | statistic Lambda | {head} |",
-             "|---|---|---|" + "---|" * len(SETTINGS)]
-    for name, base, stat, cells in rows:
+             f"Verdict changes are marked *. Last columns: wall time of the default fit in one process and with "
+             f"the null refits in {WORKERS} processes (`workers={WORKERS}`, `oddgrowth fit --workers {WORKERS}`; "
+             "the script checks that the null statistics are identical).", "",
+             f"| packing | file | statistic Lambda | {head} | default wall [s], 1 process | {WORKERS} processes |",
+             "|---|---|---|" + "---|" * (len(SETTINGS) + 2)]
+    for name, base, stat, cells, (serial, par) in rows:
         ref = cells[-1][3]
         txt = [f"{p:.2f}{'*' if chiral != ref else ''} / {n} / {t:.1f}" for p, n, t, chiral in cells]
-        lines.append(f"| {name} | {base} | {stat:.4g} | " + " | ".join(txt) + " |")
+        lines.append(f"| {name} | {base} | {stat:.4g} | " + " | ".join(txt) + f" | {serial:.1f} | {par:.1f} |")
     write_section("bench_null_refits", "\n".join(lines))
     log(f"done in {total/60:.1f} min")
 

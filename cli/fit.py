@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 
 from . import parse_int
 from ._data import MAX_REPLICATES, add_input_arguments, flags_for_fields, parse_scene_options, read_inputs
@@ -21,6 +22,9 @@ def add_parser(subparsers):
 
     p.add_argument("--null-replicates", dest="null_replicates", type=str, default=N_NULL,
                    help=f"null replicates calibrating the chirality test; 0 = uncalibrated chi2(1) (default {N_NULL})")
+    p.add_argument("--workers", type=str, default="1",
+                   help="processes refitting the chirality test's null replicates (1 ... the cores; default 1; "
+                        "the result does not depend on it)")
     p.add_argument("--refits", type=str, default=N_REFITS,
                    help=f"bootstrap refits for the errors of an optimum next to a resonance (default {N_REFITS})")
     p.add_argument("--wall", choices=("clamped", "sliding"), default="clamped",
@@ -61,6 +65,7 @@ def run(args) -> int:
     scene = parse_scene_options(args)
     args.null_replicates = parse_int("null-replicates", str(args.null_replicates), minimum=0, maximum=MAX_REPLICATES)
     args.refits = parse_int("refits", str(args.refits), minimum=0, maximum=MAX_REPLICATES)
+    args.workers = parse_int("workers", str(args.workers), minimum=1, maximum=os.cpu_count() or 1)
     if args.plot:
         check_output_target(args.plot, what="--plot", suffixes=PLOT_SUFFIXES)
     datasets = read_inputs(args)
@@ -68,7 +73,7 @@ def run(args) -> int:
         fit = fit_datasets(datasets, R=scene.R, r_out=scene.r_out, center=scene.center, bins=scene.bins,
                            bootstrap=scene.bootstrap, seed=args.seed, r_min=scene.r_min, r_max=scene.r_max,
                            refits=args.refits, null_replicates=args.null_replicates, wall=args.wall,
-                           source=args.source)
+                           source=args.source, workers=args.workers)
     doc = fit.to_dict()
     if args.plot:
         from ..paper_figs.fit_plot import plot_fit

@@ -1,13 +1,17 @@
-"""The chirality test's null refits: the data's own odd search by default, a cheaper one loses replicates' optima."""
+"""The chirality test's null refits: the data's own odd search by default (a cheaper one loses replicates' optima),
+in one or several processes with the same result."""
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.chirality import NULL_SEARCH, check_null_search
+from oddgrowth.analysis.chirality import NULL_SEARCH, check_null_search, check_workers
 from oddgrowth.analysis.fit_models import MAX_NFEV, N_POLISH
 from oddgrowth.analysis.fitting import fit_samples
 from oddgrowth.analysis.pipeline import fit_datasets
@@ -43,3 +47,26 @@ def test_fit_samples_checks_null_search_for_every_scene_model():
     for wall in ("clamped", "sliding"):
         with pytest.raises(ValueError, match="null_search"):
             fit_samples([sample], null_replicates=3, refits=0, wall=wall, null_search=(1, 0))
+
+
+def test_parallel_null_refits_give_the_same_result_as_serial():
+    """Two forked workers refit the replicates: the statistics, in order, and the p-value are identical."""
+    data = read_displacements(str(FITS / "md_P0.005_R10_s1.npz"))
+    serial, parallel = (fit_datasets([data], null_replicates=9, refits=0, workers=w).joint.chirality
+                        for w in (1, min(2, os.cpu_count() or 1)))
+    assert parallel["null_statistics"] == serial["null_statistics"] and len(serial["null_statistics"]) == 9
+    assert parallel["p_value"] == serial["p_value"]
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.0, True, "2", 10**6])
+def test_bad_workers_is_one_clear_error(bad):
+    with pytest.raises(ValueError, match=r"workers=.* must be an integer in \[1, \d+\]"):
+        check_workers(bad)
+
+
+def test_cli_workers_out_of_range_is_one_line_and_exit_2():
+    too_many = str((os.cpu_count() or 1) + 1)
+    out = subprocess.run([sys.executable, "-m", "oddgrowth", "fit", str(FITS / "md_P2_R6_s1.npz"), "--workers",
+                          too_many], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2 and out.stdout == ""
+    assert out.stderr.strip().count("\n") == 0 and "--workers" in out.stderr and "[1," in out.stderr
