@@ -69,7 +69,8 @@ def main():
         data = read_displacements(path)
         results = [fit_once(data, s) for s in SETTINGS]
         parallel, _, parallel_wall = fit_once(data, SETTINGS[-1], workers=WORKERS)
-        assert parallel["null_statistics"] == results[-1][0]["null_statistics"], "workers changed the result"
+        if parallel["null_statistics"] != results[-1][0]["null_statistics"]:
+            raise SystemExit(f"{path}: the null statistics with workers={WORKERS} differ from the serial ones")
         reference = np.array(results[-1][0]["null_statistics"])
         cells = []
         for (c, t, _) in results:

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _mirror import mirror
 
 from oddgrowth.analysis.chirality import NULL_SEARCH, check_null_search, check_workers
 from oddgrowth.analysis.fit_models import MAX_NFEV, N_POLISH
@@ -70,3 +71,15 @@ def test_cli_workers_out_of_range_is_one_line_and_exit_2():
                           too_many], capture_output=True, text=True, timeout=120)
     assert out.returncode == 2 and out.stdout == ""
     assert out.stderr.strip().count("\n") == 0 and "--workers" in out.stderr and "[1," in out.stderr
+
+
+def test_mirror_image_gets_the_same_calibrated_test_with_the_opposite_theta():
+    """MD packing and its mirror image (y -> -y), 19 null replicates each refitted with the default search: theta
+    flips sign, the statistic, every replicate's statistic and the p-value are the same (mirror symmetry of the
+    test; also checked ad hoc on N = 4000 and N = 15000 packings with 99 replicates)."""
+    data = read_displacements(str(FITS / "md_P2_R6_s1.npz"))
+    a, b = (fit_datasets([d], null_replicates=19, refits=0).joint for d in (data, mirror(data)))
+    assert b.odd.params["theta"] == pytest.approx(-a.odd.params["theta"], rel=1e-6)
+    assert b.chirality["statistic"] == pytest.approx(a.chirality["statistic"], rel=1e-9)
+    np.testing.assert_allclose(b.chirality["null_statistics"], a.chirality["null_statistics"], rtol=1e-6, atol=1e-9)
+    assert b.chirality["p_value"] == a.chirality["p_value"]

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _mirror import mirror
 
 from oddgrowth.analysis.displacement_data import DisplacementData
 from oddgrowth.analysis.fit_model import Problem
@@ -34,14 +35,6 @@ SAME_RTOL = 1e-6
 #: Fitter vs oracle: the fitter may not be above the oracle by more than this (relative).
 MISS_RTOL = 1e-6
 KW = dict(null_replicates=0, refits=0)  # the default profile (50 bins, sector bootstrap 200); no calibration
-
-
-def mirror(data: DisplacementData) -> DisplacementData:
-    """Flip y in both position arrays (and the centre): the mirror-image packing."""
-    flip = np.array([1.0, -1.0])
-    return DisplacementData(f"{data.source} (mirror)", data.positions_before * flip, data.positions_after * flip,
-                            center=None if data.center is None else data.center * flip, r_out=data.r_out, R=data.R,
-                            meta=dict(data.meta))
 
 
 def sliding_wall_particles(*, kappa, theta, nu, n, rng, R=450.0, r_out=75.0, noise_fraction=0.5) -> DisplacementData:

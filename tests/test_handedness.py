@@ -7,22 +7,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _mirror import mirror
 
-from oddgrowth.analysis.displacement_data import DisplacementData
 from oddgrowth.analysis.handedness import ensemble_test
 from oddgrowth.analysis.pipeline import fit_datasets, model_curves, profile_data
 from oddgrowth.analysis.readers import read_displacements
 from oddgrowth.analysis.synthetic import synthetic_particles
 
 FITS = Path(__file__).resolve().parent / "data" / "fits"
-
-
-def mirror(data: DisplacementData) -> DisplacementData:
-    """Flip y in both position arrays (and the centre): the mirror-image packing."""
-    flip = np.array([1.0, -1.0])
-    return DisplacementData(f"{data.source} (mirror)", data.positions_before * flip, data.positions_after * flip,
-                            center=None if data.center is None else data.center * flip, r_out=data.r_out, R=data.R,
-                            meta=dict(data.meta))
 
 
 @pytest.fixture(scope="module")
