@@ -1,17 +1,18 @@
-"""The pair-force kernel: complex coordinates and two bincounts against the previous real-coordinate kernel.
+"""The pair-force kernel: numpy against the compiled (numba) loop of numerics/md/jit.py, per call and per step.
 
-Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_md_kernel.py`` (about 5 minutes).  Writes the
-``bench_md_kernel`` section of BENCHMARKS.md.
+Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_md_kernel.py`` (about 5 minutes; needs the extra
+``fast``: ``pip install ".[fast]"``).  Writes the ``bench_md_kernel`` section of BENCHMARKS.md.
 
 On the jammed packings of ``bench_md`` (phi = 0.86, FIRE to max|F| < 1e-3, N = 2000 and 15000) it
-times, interleaved in one process (median of 7 repeats of 100 calls each):
+times, interleaved in one process (median of 7 repeats of 100 calls each), with each kernel
+(``jit.KERNEL`` switched between the calls, as ``ODDGROWTH_KERNEL`` does for a whole process):
 
-* ``previous``: the kernel before this version, kept below as the baseline (four real gathers, one
-  bincount over the concatenated ``(f_x, -f_x, f_y, -f_y)``, a copy into ``forces [n, 2]``);
-* ``current``: :func:`oddgrowth.numerics.md.forces.hertz_neighbor_list` (complex coordinates);
-* one barostat step (:func:`oddgrowth.numerics.md.barostat.step`, the compression's unit of work).
+* :func:`oddgrowth.numerics.md.forces.hertz_neighbor_list`, elastic forces and energy as the barostat asks;
+* one barostat step (:func:`oddgrowth.numerics.md.barostat.step`, the compression's unit of work), each kernel
+  stepping its own copy of the same state.
 
-It checks that both kernels agree (max force difference relative to the largest force, and the energy).
+It checks that the two kernels give bitwise identical forces and energy, and that the two barostat
+trajectories are still bitwise identical after all the timed steps.
 """
 
 from __future__ import annotations
@@ -27,35 +28,15 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _report import machine_line, write_section
 from bench_md import jammed_packing
 
-from oddgrowth.numerics.md import barostat, forces, hertz, neighbors
+from oddgrowth.numerics.md import barostat, forces, jit, neighbors
 
 SIZES = (2000, 15000)
 CALLS, REPEATS = 100, 7
+KERNELS = ("numpy", "numba")
 
 
 def log(msg):
     print(f"[bench_md_kernel {time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
-
-
-def previous_kernel(positions, disks, nlist, scatter):
-    """The elastic pair force and energy as computed before complex coordinates (the baseline)."""
-    n = disks.n
-    x = positions[:, 0]
-    y = positions[:, 1]
-    dx = x[nlist.i] - x[nlist.j]
-    dy = y[nlist.i] - y[nlist.j]
-    dist = np.sqrt(dx * dx + dy * dy)
-    overlap = nlist.radius_sum - dist
-    inv = 1.0 / dist
-    f = hertz.hertz_force(overlap, nlist.r_eff, disks.kn)
-    fr = f * inv
-    fx = fr * dx
-    fy = fr * dy
-    flat = np.bincount(scatter, weights=np.concatenate((fx, -fx, fy, -fy)), minlength=2 * n)
-    out = np.empty((n, 2))
-    out[:, 0] = flat[:n]
-    out[:, 1] = flat[n:]
-    return out, float(np.sum(0.4 * np.maximum(overlap, 0.0) * f))
 
 
 def interleaved_medians(fns):
@@ -70,48 +51,69 @@ def interleaved_medians(fns):
     return {name: statistics.median(t) for name, t in times.items()}
 
 
+def with_kernel(kernel, fn):
+    def call():
+        jit.KERNEL = kernel
+        return fn()
+    return call
+
+
+def identical(a, b) -> bool:
+    return bool(np.array_equal(np.asarray(a).view(np.int64), np.asarray(b).view(np.int64)))
+
+
 def bench(n):
     pos, disks = jammed_packing(n)
     nl = neighbors.build(pos, disks.radii)
-    scatter = np.concatenate((nl.i, nl.j, nl.i + n, nl.j + n))
-    f_old, e_old = previous_kernel(pos, disks, nl, scatter)
-    f_new, e_new = forces.hertz_neighbor_list(pos, disks, nl, damped=False, energy=True)
-    force_diff = float(np.abs(f_new - f_old).max() / np.abs(f_old).max())
-    energy_diff = abs(e_new - e_old) / e_old
-    state = [barostat.init(pos, disks, 0.1)]
+    results = {k: with_kernel(k, lambda: forces.hertz_neighbor_list(pos, disks, nl, damped=False, energy=True))()
+               for k in KERNELS}
+    same_forces = identical(results["numpy"][0], results["numba"][0]) and results["numpy"][1] == results["numba"][1]
+    states = {k: barostat.init(pos, disks, 0.1) for k in KERNELS}
 
-    def one_step():
-        state[0] = barostat.step(state[0], disks)
+    def stepper(kernel):
+        def one_step():
+            states[kernel] = barostat.step(states[kernel], disks)
+        return one_step
 
-    med = interleaved_medians({
-        "previous": lambda: previous_kernel(pos, disks, nl, scatter),
-        "current": lambda: forces.hertz_neighbor_list(pos, disks, nl, damped=False, energy=True),
-        "step": one_step,
-    })
-    log(f"N={n}: previous {med['previous']*1e6:.0f} us, current {med['current']*1e6:.0f} us, "
-        f"barostat step {med['step']*1e6:.0f} us")
-    return n, nl.n_pairs, med, force_diff, energy_diff
+    fns = {}
+    for k in KERNELS:
+        fns[f"kernel {k}"] = with_kernel(k, lambda: forces.hertz_neighbor_list(pos, disks, nl, damped=False,
+                                                                                energy=True))
+        fns[f"step {k}"] = with_kernel(k, stepper(k))
+    med = interleaved_medians(fns)
+    a, b = states["numpy"], states["numba"]
+    same_run = a.iteration == b.iteration and identical(a.positions, b.positions) and a.enthalpy == b.enthalpy
+    log(f"N={n}: " + ", ".join(f"{name} {t*1e6:.0f} us" for name, t in med.items()) +
+        f"; identical forces {same_forces}, identical run {same_run} after {a.iteration} steps")
+    return n, nl.n_pairs, med, same_forces, same_run, a.iteration
 
 
 def main():
+    if not jit.AVAILABLE:
+        raise SystemExit("bench_md_kernel: numba is not installed (pip install \".[fast]\")")
     t_start = time.perf_counter()
     rows = [bench(n) for n in SIZES]
     total = time.perf_counter() - t_start
-    lines = ["## Pair-force kernel: complex coordinates (issue 11)", "", machine_line(), "",
-             "Command: `OPENBLAS_NUM_THREADS=1 python benchmarks/bench_md_kernel.py` (from the repository root; "
-             f"this run took {total/60:.1f} min). Jammed packings of bench_md (phi = 0.86); elastic pair forces "
-             f"and energy as the barostat asks for them; median of {REPEATS} x {CALLS} calls, the kernels "
-             "interleaved in one process.", "",
-             "| N | candidate pairs | previous kernel [us] | current kernel [us] | ratio | barostat step [us] "
-             "| max force difference / max force | energy difference (relative) |",
-             "|---|---|---|---|---|---|---|---|"]
-    for n, pairs, med, fd, ed in rows:
-        lines.append(f"| {n} | {pairs} | {med['previous']*1e6:.0f} | {med['current']*1e6:.0f} | "
-                     f"{med['previous']/med['current']:.2f}x | {med['step']*1e6:.0f} | {fd:.1e} | {ed:.1e} |")
-    lines += ["", "previous: real coordinates, four gathers, one bincount over the concatenated components and a "
-              "copy into forces [n, 2] (the kernel until this version, kept in the script as the baseline); "
-              "current: `forces.hertz_neighbor_list` (the positions viewed as complex numbers, two gathers, "
-              "two bincounts straight into the [n, 2] memory)."]
+    lines = ["## Pair-force kernel: numpy and compiled (issue 11)", "", machine_line(), "",
+             "Command: `OPENBLAS_NUM_THREADS=1 python benchmarks/bench_md_kernel.py` (from the repository root, "
+             f"with the extra `fast`; this run took {total/60:.1f} min). Jammed packings of bench_md (phi = 0.86); "
+             f"elastic pair forces and energy as the barostat asks for them; median of {REPEATS} x {CALLS} calls, "
+             "the kernels interleaved in one process; a barostat step with each kernel, each stepping its own copy "
+             "of one state.", "",
+             "| N | candidate pairs | numpy kernel [us] | numba kernel [us] | ratio | barostat step, numpy [us] "
+             "| barostat step, numba [us] | ratio | forces and energy bitwise equal | barostat runs bitwise equal |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for n, pairs, med, same_forces, same_run, steps in rows:
+        kn, kb, sn, sb = (med[k] * 1e6 for k in ("kernel numpy", "kernel numba", "step numpy", "step numba"))
+        lines.append(f"| {n} | {pairs} | {kn:.0f} | {kb:.0f} | {kn/kb:.2f}x | {sn:.0f} | {sb:.0f} | {sn/sb:.2f}x | "
+                     f"{'yes' if same_forces else 'NO'} | {'yes' if same_run else 'NO'} (after {steps} steps) |")
+    lines += ["", "numpy: `forces.hertz_neighbor_list` in array passes (complex coordinates, two gathers, two "
+              "bincounts); numba: the same arithmetic in one compiled loop over the pairs and one for the two "
+              "sums (`numerics/md/jit.py`, installed by the extra `fast`; `ODDGROWTH_KERNEL` chooses). In the "
+              "barostat step the numba column also runs the compiled wall-contact pass, FIRE update and "
+              "neighbour-list check (each bitwise its numpy twin); the dot products are numpy's in both. The "
+              "machine's speed drifts by up to 2x within an hour (shared host): compare the columns of one row, "
+              "not rows of different runs."]
     write_section("bench_md_kernel", "\n".join(lines))
     log(f"done in {total/60:.1f} min")
 

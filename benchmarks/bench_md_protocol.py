@@ -1,7 +1,8 @@
 """Benchmark of the whole ``oddgrowth simulate`` protocol (issue 11): wall time per phase.
 
 Run: ``python benchmarks/bench_md_protocol.py [--sizes 2000 4000 15000] [--pressures 2 0.02 0.005]
-[--jobs 2] [--timeout 3600] [--relax fire]``.  Every (N, P) is one ``oddgrowth simulate --N N --pressure P
+[--jobs 2] [--timeout 3600] [--relax fire]
+[--kernels numpy numba]``.  Every (N, P) is one ``oddgrowth simulate --N N --pressure P
 --R-ratio 6 --seed 1`` with default settings (or the given ``--relax``), run as a subprocess (at most
 ``--jobs`` at a time, each single-threaded), stopped after ``--timeout`` seconds.  Reports the phases'
 wall times from the output NPZ (``wall_time_place``, ``..._compress``, ``..._grow``, ``..._relax``), the compression
@@ -63,13 +64,14 @@ def from_output(out: str) -> dict:
     return row
 
 
-def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | None = None) -> dict:
-    out = os.path.join(workdir, f"run_N{n}_P{pressure:g}_{relax or 'default'}.npz")
+def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | None = None,
+            kernel: str = "numpy") -> dict:
+    out = os.path.join(workdir, f"run_N{n}_P{pressure:g}_{relax or 'default'}_{kernel}.npz")
     argv = _argv(n, pressure, out, relax)
-    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "ODDGROWTH_KERNEL": kernel}
     t0 = time.perf_counter()
-    row: dict = {"N": n, "P": pressure, "relax": relax or "default", "compression": "barostat",
-                 "command": " ".join(["oddgrowth", *argv[3:]])}
+    row: dict = {"N": n, "P": pressure, "relax": relax or "default", "compression": "barostat", "kernel": kernel,
+                 "command": " ".join([f"ODDGROWTH_KERNEL={kernel}", "oddgrowth", *argv[3:]])}
     log = out + ".log"
     with open(log, "w") as err:
         proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=err, cwd=workdir, env=env)
@@ -87,18 +89,43 @@ def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | 
     row["last_line"] = lines[-1] if lines else ""
     if row["exit"] == 0:
         _read_output(row, out)
+        row["out"] = out
     return row
 
 
+def same_run(a: str, b: str) -> bool:
+    """Whether two outputs hold bitwise the same arrays, wall times apart."""
+    with np.load(a) as fa, np.load(b) as fb:
+        keys = [k for k in fa.files if not k.startswith("wall_time")]
+        return set(keys) == {k for k in fb.files if not k.startswith("wall_time")} and all(
+            fa[k].dtype == fb[k].dtype and fa[k].tobytes() == fb[k].tobytes() for k in keys)
+
+
+def _compare_kernels(rows: list[dict]) -> None:
+    """``same_as_numpy`` in each finished numba row that has a finished numpy twin (same N, P, relax)."""
+    numpy_runs = {(r["N"], r["P"], r["relax"]): r for r in rows
+                  if r.get("kernel") == "numpy" and r.get("exit") == 0}
+    for r in rows:
+        twin = numpy_runs.get((r["N"], r["P"], r["relax"]))
+        if r.get("kernel") == "numba" and r.get("exit") == 0 and twin is not None:
+            r["same_as_numpy"] = same_run(r["out"], twin["out"])
+
+
 def table(rows: list[dict]) -> str:
-    lines = ["| N | P | compression, relax | place [s] | compress [s] | grow [s] | relax [s] | total [s] | CPU [s] | "
+    lines = ["| N | P | compression, relax, kernel | place [s] | compress [s] | grow [s] | relax [s] | total [s] | "
+             "CPU [s] | "
              "compression evaluations (loose + tight) | iterations compress / relax | P before | P after | "
              "max\\|F\\| after | phi before |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in sorted(rows, key=lambda r: (r["N"], -r["P"], r.get("compression", "search"), r.get("relax", "default"))):
+    for r in sorted(rows, key=lambda r: (r["N"], -r["P"], r.get("compression", "search"), r.get("relax", "default"),
+                                         r.get("kernel", ""))):
         # rows without "relax" were measured before the jamming-law compression (default newton)
         method = r.get("relax_method") or r.get("relax", "newton, old compression")
-        method = f"{r.get('compression', 'search')}, {method}"
+        kernel = r.get("kernel", "numpy (np.abs)")
+        if "same_as_numpy" in r:
+            same = r["same_as_numpy"]
+            kernel += " (output bitwise the numpy run's)" if same else " (output DIFFERS from the numpy run's)"
+        method = f"{r.get('compression', 'search')}, {method}, {kernel}"
         cpu = f"{r['cpu_seconds']:.0f}" if "cpu_seconds" in r else "-"
         if r.get("exit") == 0:
             evaluations = (f"{r['compression_evaluations']} ({r['evaluations_loose']} + {r['evaluations_tight']})"
@@ -124,6 +151,10 @@ def main(argv=None) -> None:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--timeout", type=float, default=3600.0)
     parser.add_argument("--relax", default=None, help="pass --relax to simulate (default: its default method)")
+    parser.add_argument("--kernels", nargs="+", default=["numba"], choices=["numpy", "numba"],
+                        help="pair-force kernels (ODDGROWTH_KERNEL of each run; numba needs the extra fast); the runs "
+                             "of one (N, P) with both kernels are bitwise the same trajectory, so their times compare "
+                             "the kernels")
     parser.add_argument("--from-npz", nargs="+", default=None, metavar="OUT",
                         help="no runs: add the rows of these outputs of this script's simulate command "
                              "(written by an interrupted benchmark or by hand; their CPU time is not known)")
@@ -133,15 +164,18 @@ def main(argv=None) -> None:
     parser.add_argument("--keep-only-current", action="store_true",
                         help="drop earlier rows measured with an older compression (rows without 'relax')")
     args = parser.parse_args(argv)
-    cases = [(n, p) for n in args.sizes for p in args.pressures]
+    cases = [(n, p, k) for n in args.sizes for p in args.pressures for k in args.kernels]
     if args.from_npz is not None:
         rows = [from_output(path) for path in args.from_npz]
     else:
         with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(max_workers=args.jobs) as pool:
             workdir = tmp if args.workdir is None else args.workdir
             os.makedirs(workdir, exist_ok=True)
-            rows = list(pool.map(lambda case: one_run(*case, workdir, args.timeout, args.relax), cases))
+            rows = list(pool.map(lambda case: one_run(case[0], case[1], workdir, args.timeout, args.relax, case[2]),
+                                 cases))
+            _compare_kernels(rows)  # while the outputs exist
     for row in rows:
+        row.pop("out", None)
         print(json.dumps(row), file=sys.stderr, flush=True)
     previous = []
     if os.path.exists(RESULTS):  # read after the runs: another benchmark may have added rows meanwhile
@@ -150,7 +184,8 @@ def main(argv=None) -> None:
     if args.keep_only_current:
         previous = [r for r in previous if "relax" in r]
     def key(r):
-        return r["N"], r["P"], r.get("relax", "old compression"), r.get("compression", "search")
+        # rows before the compiled kernel have no "kernel": they ran numpy's (with np.abs distances, see table())
+        return r["N"], r["P"], r.get("relax", "old compression"), r.get("compression", "search"), r.get("kernel", "")
 
     merged = {key(r): r for r in previous}
     merged.update({key(r): r for r in rows})
@@ -164,7 +199,11 @@ def main(argv=None) -> None:
         "run's own CPU time, '-' where not measured: rows added with `--from-npz` from the outputs of an "
         "interrupted benchmark, and rows before CPU times were recorded). compression `search`: the root search "
         "on the packing fraction (`--compression search`; 'old compression' the one before the jamming law); "
-        "`barostat`: the default. P after: the pressure after growth and relaxation in the same container.", "",
+        "`barostat`: the default. P after: the pressure after growth and relaxation in the same container. "
+        "kernel: the pair-force kernel (`--kernels`, ODDGROWTH_KERNEL): `numba` (extra `fast`) and `numpy` give "
+        "bitwise the same run, so equal iterations and pressures; `numpy (np.abs)`: rows from before this version, "
+        "whose numpy kernel took pair distances from `np.abs` of complex numbers (rounded differently by one ulp in "
+        "places, hence other trajectories).", "",
         table(list(merged.values())),
     ])
     write_section("bench_md_protocol", body)

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from oddgrowth.numerics.md import barostat, neighbors, packing
+from oddgrowth.numerics.md import barostat, neighbors, packing, wall
 from oddgrowth.numerics.md.fire import FireParameters
 from oddgrowth.numerics.md.forces import Disks, max_particle_force
 from oddgrowth.numerics.md.observables import pressures
@@ -63,11 +63,11 @@ def test_wall_and_virial_pressures_obey_the_force_balance_identity():
     here = disks.with_container_radius(res.state.container_radius)
     x, radii = res.state.positions, disks.radii
     p_virial, p_wall = pressures(x, here, neighbors.build(x, radii, 0.0))
-    _s, delta, r_eff = barostat.wall_geometry(x, here)
-    wall = delta > 0
-    f_wall = barostat.hertz_force(delta[wall], r_eff[wall], here.kn)
-    correction = float(np.sum(f_wall * (radii[wall] - delta[wall]))) / (2 * np.pi * here.container_radius**2)
-    assert wall.sum() > 20 and correction > 0.05 * p_wall  # a real correction, not round-off
+    _s, delta, r_eff = wall.wall_geometry(x, here)
+    touching = delta > 0
+    f_wall = barostat.hertz_force(delta[touching], r_eff[touching], here.kn)
+    correction = float(np.sum(f_wall * (radii[touching] - delta[touching]))) / (2 * np.pi * here.container_radius**2)
+    assert touching.sum() > 20 and correction > 0.05 * p_wall  # a real correction, not round-off
     # residual forces bound the identity's error: |sum F_i . r_i| / (2 A) <= n f_tol / (2 pi Rc)
     assert p_virial == pytest.approx(p_wall - correction, abs=100 * 1e-9 / (2 * np.pi * here.container_radius))
     assert p_virial == pytest.approx(target, rel=1e-2)  # measured 2e-3; with P* = target it is 9 % low

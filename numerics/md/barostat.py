@@ -49,12 +49,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ...theory import validate
-from . import neighbors
+from . import jit, neighbors
 from .fire import FireParameters
 from .forces import Disks, hertz_neighbor_list, max_particle_force
 from .hertz import hertz_energy, hertz_force
 from .result import check_f_tol, check_max_iterations
-from .wall import wall_curvature_radius, wall_force, wall_geometry
+from .wall import wall_contacts, wall_curvature_radius, wall_force
 
 __all__ = ["DEFAULT_MAX_ITERATIONS", "DEFAULT_PARAMETERS", "JAMMED_PACKING_FRACTION", "BarostatResult", "State",
            "converged", "enthalpy_force", "init", "retarget", "run", "step", "wall_pressure_for"]
@@ -166,16 +166,15 @@ def enthalpy_force(positions, disks: Disks, nlist, pressure: float):
     """
     forces, energy = hertz_neighbor_list(positions, disks, nlist, damped=False, energy=True)
     rc = disks.container_radius
-    geometry = wall_geometry(positions, disks)  # once: shared by the wall force and the wall term below
-    wall, wall_energy = wall_force(positions, disks, damped=False, energy=True, geometry=geometry)
+    contacts = wall_contacts(positions, disks)  # once: shared by the wall force and the wall term below
+    wall, wall_energy = wall_force(positions, disks, damped=False, energy=True, contacts=contacts)
     forces += wall
     energy += wall_energy
     virial = float(np.vdot(forces, positions))  # sum_i F_i . r_i (pairs and wall)
-    _s, overlap, r_eff = geometry
-    touching = overlap > 0
+    touching, _s, delta, reff = contacts
     wall_term = 0.0
-    if np.any(touching):
-        delta, reff, radius = overlap[touching], r_eff[touching], disks.radii[touching]
+    if touching.size:
+        radius = disks.radii[touching]
         f_wall = hertz_force(delta, reff, disks.kn)  # = d e_w / d delta
         rho = wall_curvature_radius(rc, disks.wall_convention)
         # d e_w / d Rc at fixed delta: e_w ~ sqrt(R_eff); R_eff = R rho/(R + rho), rho = k Rc
@@ -239,10 +238,13 @@ def step(state: State, disks: Disks, params: FireParameters = DEFAULT_PARAMETERS
     pressure = state.pressure
     dt = state.dt
     m, big_m = disks.mass, state.radius_mass
-    u = state.velocities + (dt / m) * state.forces
     vl = state.log_radius_velocity + dt * state.radius_force / big_m
     log_radius = state.log_radius + dt * vl
-    x = (state.positions + dt * u) * np.exp(dt * vl)
+    if jit.KERNEL == "numba":  # the same two lines in one compiled pass
+        u, x = jit.kick_drift(state.positions, state.velocities, state.forces, dt / m, dt, np.exp(dt * vl))
+    else:
+        u = state.velocities + (dt / m) * state.forces
+        x = (state.positions + dt * u) * np.exp(dt * vl)
     moved = _with_radius(disks, log_radius)  # ValueError if the container shrank below the largest disk
     nlist = neighbors.update(state.nlist, x, scale=moved.container_radius)  # the affine criterion
     forces, g, h = enthalpy_force(x, moved, nlist, pressure)
@@ -258,7 +260,10 @@ def step(state: State, disks: Disks, params: FireParameters = DEFAULT_PARAMETERS
         g_norm = np.sqrt(float(np.vdot(forces, forces)) / m + g * g / big_m)
         if g_norm > 0:
             mix = alpha * w_norm / g_norm
-            u = (1.0 - alpha) * u + (mix / m) * forces
+            if jit.KERNEL == "numba":
+                u = jit.mix(u, forces, 1.0 - alpha, mix / m)
+            else:
+                u = (1.0 - alpha) * u + (mix / m) * forces
             vl = (1.0 - alpha) * vl + mix * g / big_m
         n_positive += 1
         if n_positive > params.n_min:

@@ -31,7 +31,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from . import neighbors
+from . import jit, neighbors
 from .forces import Disks, max_particle_force, total_force
 from .result import RelaxResult, check_f_tol, check_max_iterations
 
@@ -134,8 +134,11 @@ def init(positions, disks: Disks, params: FireParameters = FireParameters(),
 def step(state: State, disks: Disks, params: FireParameters = FireParameters()) -> State:
     """One FIRE step (pure).  ``accepted_last`` tells whether the step was kept."""
     dt = state.dt
-    v = state.velocities + (dt / disks.mass) * state.forces
-    x = state.positions + dt * v
+    if jit.KERNEL == "numba":  # the same two lines in one compiled pass (x * 1.0 is x)
+        v, x = jit.kick_drift(state.positions, state.velocities, state.forces, dt / disks.mass, dt)
+    else:
+        v = state.velocities + (dt / disks.mass) * state.forces
+        x = state.positions + dt * v
     nlist = neighbors.update(state.nlist, x)
     forces, energy = total_force(x, disks, nlist, damped=False, energy=True)
     if energy > state.energy + params.energy_rtol * abs(state.energy):
@@ -148,7 +151,8 @@ def step(state: State, disks: Disks, params: FireParameters = FireParameters()) 
         f_norm = np.sqrt(np.vdot(forces, forces))
         v_norm = np.sqrt(np.vdot(v, v))
         if f_norm > 0:
-            v = (1.0 - alpha) * v + (alpha * v_norm / f_norm) * forces
+            push = alpha * v_norm / f_norm
+            v = jit.mix(v, forces, 1.0 - alpha, push) if jit.KERNEL == "numba" else (1.0 - alpha) * v + push * forces
         n_positive += 1
         if n_positive > params.n_min:
             dt = min(dt * params.f_inc, params.dt_max)

@@ -18,10 +18,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...theory import validate
+from . import jit
 from .hertz import GAMMA_N_PAPER, KN_PAPER, effective_mass, hertz_force_rooted
 from .wall import check_wall_convention, wall_force
 
-__all__ = ["Disks", "elastic_energy", "hertz_neighbor_list", "max_particle_force", "pair_geometry", "total_force"]
+__all__ = ["Disks", "elastic_energy", "hertz_neighbor_list", "kernel_name", "max_particle_force", "pair_geometry",
+           "total_force"]
+
 
 
 @dataclass(frozen=True, eq=False)
@@ -138,12 +141,20 @@ def hertz_neighbor_list(positions, disks: Disks, nlist, velocities=None, *, damp
     # two bincounts add into forces [n, 2] without a copy.  BENCHMARKS.md, bench_md_kernel: the time per call.
     n = disks.n
     z = _as_complex(positions)
+    damping = damped and velocities is not None and disks.gamma_n != 0.0
+    if jit.KERNEL == "numba":  # the same arithmetic compiled (module jit): bitwise identical forces
+        v = _as_complex(velocities) if damping else None
+        damping_rate = disks.gamma_n * effective_mass(disks.mass, disks.mass)
+        forces, delta, f = jit.hertz_pairs(z, nlist, disks.kn, v, damping_rate)
+        if energy:
+            return forces, float(0.4 * np.dot(delta, f))
+        return forces
     dz = z.take(nlist.i) - z.take(nlist.j)
-    dist = np.abs(dz)
+    dist = _modulus(dz)
     delta = np.maximum(nlist.radius_sum - dist, 0.0)
     root, f = hertz_force_rooted(delta, nlist.sqrt_r_eff, disks.kn)  # sqrt(R_eff delta), the elastic force
     elastic = float(0.4 * np.dot(delta, f)) if energy else 0.0  # hertz_energy = 0.4 delta F_el
-    if damped and velocities is not None and disks.gamma_n != 0.0:
+    if damping:
         v = _as_complex(velocities)
         dv = v.take(nlist.i) - v.take(nlist.j)
         v_n = (dv.real * dz.real + dv.imag * dz.imag) / dist
@@ -157,6 +168,21 @@ def hertz_neighbor_list(positions, disks: Disks, nlist, velocities=None, *, damp
     if energy:
         return forces, elastic
     return forces
+
+
+def kernel_name() -> str:
+    """The kernel this process runs: ``"numba"`` (module jit, chosen by ``ODDGROWTH_KERNEL``) or ``"numpy"``."""
+    return jit.KERNEL
+
+
+def _modulus(dz) -> np.ndarray:
+    """``sqrt(x^2 + y^2)`` of complex ``dz``: correctly rounded operations in a fixed order, so the compiled
+    kernel (module jit) reproduces it bitwise on every machine (``np.abs`` of complex numbers is numpy's own
+    SIMD hypot, whose rounding depends on the CPU's instruction set and on the element's position in the
+    array)."""
+    square = dz.real * dz.real
+    square += dz.imag * dz.imag
+    return np.sqrt(square, out=square)
 
 
 def _as_complex(a) -> np.ndarray:
@@ -189,4 +215,6 @@ def max_particle_force(forces) -> float:
     5.0
     """
     forces = np.asarray(forces)
+    if jit.KERNEL == "numba":
+        return float(np.sqrt(jit.max_norm_squared(forces)))
     return float(np.sqrt(np.max(forces[:, 0] ** 2 + forces[:, 1] ** 2))) if forces.size else 0.0

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...theory import validate
+from . import jit
 from .hertz import effective_radius
 
 __all__ = ["DEFAULT_SKIN", "NeighborList", "brute_force_pairs", "build", "needs_rebuild", "update"]
@@ -186,15 +187,14 @@ def needs_rebuild(nlist: NeighborList, positions, radii=None, *, scale: float | 
     positions = np.asarray(positions)
     if positions.shape != nlist.reference_positions.shape:
         return True
-    if scale is None:
-        s = 1.0
-        u = positions - nlist.reference_positions
+    s = 1.0 if scale is None else float(scale) / nlist.reference_scale
+    if not np.isfinite(s):
+        return True
+    if jit.KERNEL == "numba":  # the same maximum in one compiled pass
+        max_disp = float(np.sqrt(jit.max_norm_squared(positions, s, nlist.reference_positions)))
     else:
-        s = float(scale) / nlist.reference_scale
-        if not np.isfinite(s):
-            return True
-        u = positions - s * nlist.reference_positions
-    max_disp = float(np.sqrt(np.max(u[:, 0] ** 2 + u[:, 1] ** 2))) if u.size else 0.0
+        u = positions - s * nlist.reference_positions if scale is not None else positions - nlist.reference_positions
+        max_disp = float(np.sqrt(np.max(u[:, 0] ** 2 + u[:, 1] ** 2))) if u.size else 0.0
     growth = 0.0
     if radii is not None and radii is not nlist.reference_radii:
         growth = max(0.0, float(np.max(np.asarray(radii) - nlist.reference_radii)))

@@ -54,7 +54,7 @@ import time
 import numpy as np
 
 from ..._files import check_output_target
-from . import barostat, fire, growth, lammps_engine, neighbors, observables, packing, relax
+from . import barostat, fire, forces, growth, lammps_engine, neighbors, observables, packing, relax
 from .checkpoint import RunState, default_checkpoint_path, load_checkpoint, save_checkpoint
 from .forces import Disks, max_particle_force
 from .initial import file_sha256, load_initial
@@ -309,7 +309,8 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
             run.current_phi = float(np.sum(run.radii**2) / run.container_radius**2)
             run.phase = "compress"
         timed("place", t0)
-        logger.info("placed %d disks in a container of radius %.4g", p.N, run.container_radius)
+        kernel = f" (pair forces: {forces.kernel_name()} kernel)" if p.engine == "numpy" else ""
+        logger.info("placed %d disks in a container of radius %.4g%s", p.N, run.container_radius, kernel)
         save()
 
     if run.phase == "initial_relax":

@@ -25,12 +25,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from . import jit
 from .hertz import effective_radius, hertz_energy, hertz_force
 
 if TYPE_CHECKING:
     from .forces import Disks
 
-__all__ = ["WALL_CONVENTIONS", "check_wall_convention", "wall_curvature_radius", "wall_force", "wall_geometry"]
+__all__ = ["WALL_CONVENTIONS", "check_wall_convention", "wall_contacts", "wall_curvature_radius", "wall_force",
+           "wall_geometry"]
 
 #: Signed wall curvature radius in units of ``Rc`` for each convention (see the module docstring).
 WALL_CONVENTIONS = {"concave": -1.0, "lammps": -2.0}
@@ -62,11 +64,36 @@ def wall_geometry(positions, disks: Disks):
     return s, overlap, r_eff
 
 
-def wall_force(positions, disks: Disks, velocities=None, *, damped=True, energy=False, geometry=None):
+def wall_contacts(positions, disks: Disks):
+    """``(index, s, overlap, r_eff)`` of the disks touching the wall (``overlap > 0``), each ``[k]``, in index order.
+
+    The values are those of :func:`wall_geometry` at ``index``; the pass over all the disks is compiled when
+    :mod:`.jit`'s kernel runs (bitwise the same values).
+
+    Examples
+    --------
+    >>> from oddgrowth.numerics.md.forces import Disks
+    >>> index, s, overlap, r_eff = wall_contacts(np.array([[1.52, 0.0], [-1.0, 0.0]]), Disks([0.5, 0.5], 2.0))
+    >>> index.tolist(), [round(float(x), 12) for x in overlap]
+    ([0], [0.02])
+    """
+    positions = np.asarray(positions, dtype=float)
+    if jit.KERNEL == "numba":
+        index, s, overlap = jit.wall_overlaps(positions, disks.radii, disks.container_radius)
+    else:
+        s = np.sqrt(positions[:, 0] ** 2 + positions[:, 1] ** 2)
+        overlap = s + disks.radii - disks.container_radius
+        index = np.flatnonzero(overlap > 0)
+        s, overlap = s[index], overlap[index]
+    rho = wall_curvature_radius(disks.container_radius, disks.wall_convention)
+    return index, s, overlap, effective_radius(disks.radii[index], rho)
+
+
+def wall_force(positions, disks: Disks, velocities=None, *, damped=True, energy=False, contacts=None):
     """Force of the circular wall on every disk, ``[n, 2]`` (and its elastic energy if asked).
 
-    The normal is ``n = -r_i/|r_i|``; ``v_n = v_i . n``; ``m_eff = m_i``.  ``geometry``: the
-    :func:`wall_geometry` of these positions, if the caller has it already.
+    The normal is ``n = -r_i/|r_i|``; ``v_n = v_i . n``; ``m_eff = m_i``.  ``contacts``: the
+    :func:`wall_contacts` of these positions, if the caller has them already.
     A disk exactly at the centre cannot touch the wall (``Rc > R_i``).
 
     Examples
@@ -77,22 +104,20 @@ def wall_force(positions, disks: Disks, velocities=None, *, damped=True, energy=
     True
     """
     positions = np.asarray(positions, dtype=float)
-    s, overlap, r_eff = wall_geometry(positions, disks) if geometry is None else geometry
-    touching = overlap > 0
+    idx, s, overlap, r_eff = wall_contacts(positions, disks) if contacts is None else contacts
     forces = np.zeros_like(positions)
     e = 0.0
-    if np.any(touching):
-        idx = np.flatnonzero(touching)
-        normal = -positions[idx] / s[idx, None]
+    if idx.size:
+        normal = -positions[idx] / s[:, None]
         v_n = 0.0
         gamma_n = 0.0
         if damped and velocities is not None and disks.gamma_n != 0.0:
             v_n = np.einsum("ij,ij->i", np.asarray(velocities)[idx], normal)
             gamma_n = disks.gamma_n
-        f = hertz_force(overlap[idx], r_eff[idx], disks.kn, gamma_n, disks.mass, v_n)
+        f = hertz_force(overlap, r_eff, disks.kn, gamma_n, disks.mass, v_n)
         forces[idx] = f[:, None] * normal
         if energy:
-            e = float(np.sum(hertz_energy(overlap[idx], r_eff[idx], disks.kn)))
+            e = float(np.sum(hertz_energy(overlap, r_eff, disks.kn)))
     if energy:
         return forces, e
     return forces

@@ -1,0 +1,162 @@
+"""The compiled pair-force kernel (numerics/md/jit.py): bitwise the numpy kernel's forces, on packings and runs."""
+
+import numpy as np
+import pytest
+from _md_systems import overlapping_cluster
+
+from oddgrowth.numerics.md import barostat, damped, fire, forces, jit, neighbors, packing, wall
+
+
+def _needs_numba():
+    pytest.importorskip("numba", reason="optional extra oddgrowth[fast] not installed")
+
+
+def _both(monkeypatch, evaluate):
+    """``evaluate()`` with the numpy kernel, then with the compiled one."""
+    out = []
+    for kernel in ("numpy", "numba"):
+        monkeypatch.setattr(jit, "KERNEL", kernel)
+        out.append(evaluate())
+    return out
+
+
+def _bits(a):
+    return np.asarray(a, dtype=np.float64).view(np.int64)
+
+
+def _jammed(n, seed, phi=0.86):
+    radii = packing.radii_cycle(n)
+    pos, rc = packing.place_random(radii, 0.35, np.random.default_rng(seed))
+    return packing.rescale(pos, forces.Disks(radii, rc), phi)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+@pytest.mark.parametrize("with_damping", [False, True])
+def test_compiled_forces_and_energy_are_bitwise_the_numpy_ones(monkeypatch, seed, with_damping):
+    _needs_numba()
+    pos, disks = _jammed(400, seed)  # overlaps everywhere (phi 0.86 by affine rescaling), ~1000 pairs
+    nl = neighbors.build(pos, disks.radii)
+    vel = np.random.default_rng(seed).normal(size=pos.shape) if with_damping else None
+    (f_np, e_np), (f_nb, e_nb) = _both(
+        monkeypatch, lambda: forces.hertz_neighbor_list(pos, disks, nl, vel, damped=with_damping, energy=True))
+    assert np.abs(f_np).max() > 1.0 and nl.i.size > 500
+    np.testing.assert_array_equal(_bits(f_nb), _bits(f_np))
+    assert e_nb == e_np
+
+
+def test_compiled_kernel_agrees_on_a_cluster_with_every_overlap_and_no_pairs(monkeypatch):
+    _needs_numba()
+    pos, disks = overlapping_cluster(seed=7)
+    nl = neighbors.build(pos, disks.radii, skin=1.0)  # includes pairs out of contact (delta = 0)
+    f_np, f_nb = _both(monkeypatch, lambda: forces.total_force(pos, disks, nl, damped=False))
+    np.testing.assert_array_equal(_bits(f_nb), _bits(f_np))
+    apart = np.array([[-2.0, 0.0], [2.0, 0.0]])
+    two = forces.Disks([0.5, 0.5], container_radius=5.0)
+    (f_np, e_np), (f_nb, e_nb) = _both(monkeypatch, lambda: forces.hertz_neighbor_list(
+        apart, two, neighbors.build(apart, two.radii), damped=False, energy=True))
+    assert f_nb.dtype == np.float64 and not f_nb.any() and e_nb == e_np == 0.0
+
+
+def test_a_barostat_run_is_bitwise_the_same_with_either_kernel(monkeypatch):
+    # 1500 steps of the compression from a dilute placement to phi ~ 0.75 (about 30 rebuilds of the neighbour
+    # list, FIRE restarts, contacts forming): any difference in one force would grow along the trajectory.
+    _needs_numba()
+    radii = packing.radii_cycle(300)
+    pos, rc = packing.place_random(radii, 0.35, np.random.default_rng(4))
+    disks = forces.Disks(radii, rc)
+
+    def run():
+        state = barostat.init(pos, disks, 0.01)
+        for _ in range(1500):
+            state = barostat.step(state, disks)
+        return state
+
+    a, b = _both(monkeypatch, run)
+    assert a.nlist.builds > 10 and a.iteration == 1500 and np.abs(a.forces).max() > 0.01
+    np.testing.assert_array_equal(_bits(b.positions), _bits(a.positions))
+    np.testing.assert_array_equal(_bits(b.velocities), _bits(a.velocities))
+    assert (b.log_radius, b.enthalpy, b.dt, b.rejected) == (a.log_radius, a.enthalpy, a.dt, a.rejected)
+
+
+def test_a_fire_relaxation_is_bitwise_the_same_with_either_kernel(monkeypatch):
+    _needs_numba()
+    pos, disks = _jammed(300, 3, phi=0.86)
+
+    def run():
+        return fire.run(pos, disks, f_tol=1e-12, max_iterations=1500)
+
+    a, b = _both(monkeypatch, run)
+    assert a.iterations == b.iterations == 1500 and a.max_force < 1.0
+    np.testing.assert_array_equal(_bits(b.positions), _bits(a.positions))
+
+
+def test_damped_dynamics_is_bitwise_the_same_with_either_kernel(monkeypatch):
+    _needs_numba()
+    pos, disks = _jammed(200, 5, phi=0.88)
+
+    def run():
+        return damped.run(pos, disks, f_tol=1e-12, max_iterations=200)
+
+    a, b = _both(monkeypatch, run)
+    np.testing.assert_array_equal(_bits(b.positions), _bits(a.positions))
+
+
+@pytest.mark.parametrize("convention", ["concave", "lammps"])
+def test_compiled_wall_contacts_and_wall_force_are_bitwise_the_numpy_ones(monkeypatch, convention):
+    _needs_numba()
+    pos, disks = _jammed(400, 6)
+    disks = forces.Disks(disks.radii, disks.container_radius, wall_convention=convention)
+    vel = np.random.default_rng(6).normal(size=pos.shape)
+    (c_np, f_np), (c_nb, f_nb) = _both(monkeypatch, lambda: (
+        wall.wall_contacts(pos, disks), wall.wall_force(pos, disks, vel, energy=True)))
+    assert c_np[0].size > 20  # wall contacts
+    np.testing.assert_array_equal(c_nb[0], c_np[0])
+    for a, b in zip(c_nb[1:], c_np[1:]):
+        np.testing.assert_array_equal(_bits(a), _bits(b))
+    np.testing.assert_array_equal(_bits(f_nb[0]), _bits(f_np[0]))
+    assert f_nb[1] == f_np[1]
+    _s, overlap, _r = wall.wall_geometry(pos, disks)  # the full-length geometry at the contacts
+    np.testing.assert_array_equal(c_nb[0], np.flatnonzero(overlap > 0))
+    np.testing.assert_array_equal(_bits(c_nb[2]), _bits(overlap[overlap > 0]))
+
+
+def test_compiled_largest_force_and_rebuild_check_are_the_numpy_ones(monkeypatch):
+    _needs_numba()
+    rng = np.random.default_rng(8)
+    f = rng.normal(size=(500, 2))
+    a, b = _both(monkeypatch, lambda: forces.max_particle_force(f))
+    assert a == b and a > 0
+    f[123, 1] = np.nan  # a blown-up run: NaN, never a finite maximum that could pass a tolerance
+    a, b = _both(monkeypatch, lambda: forces.max_particle_force(f))
+    assert np.isnan(a) and np.isnan(b)
+    empty = np.zeros((0, 2))
+    assert _both(monkeypatch, lambda: forces.max_particle_force(empty)) == [0.0, 0.0]
+    pos, disks = _jammed(300, 9)
+    nl = neighbors.build(pos, disks.radii, skin=0.2, scale=disks.container_radius)
+    for shift, scale in ((0.099, None), (0.101, None), (0.0, 0.999 * disks.container_radius),
+                         (0.09, 0.9999 * disks.container_radius), (0.05, 1.001 * disks.container_radius)):
+        moved = pos.copy()
+        moved[17] += (shift, 0.0)
+        if scale is not None:
+            moved *= scale / disks.container_radius
+        a, b = _both(monkeypatch, lambda m=moved, s=scale: neighbors.needs_rebuild(nl, m, scale=s))
+        assert a == b, (shift, scale)
+    assert _both(monkeypatch, lambda: neighbors.needs_rebuild(nl, pos + np.array([0.101, 0.0]))) == [True, True]
+    assert _both(monkeypatch, lambda: neighbors.needs_rebuild(nl, pos + np.array([0.099, 0.0]))) == [False, False]
+
+
+def test_kernel_choice_reads_the_environment_variable():
+    assert jit.kernel_choice({}) == ("numba" if jit.AVAILABLE else "numpy")
+    assert jit.kernel_choice({"ODDGROWTH_KERNEL": "numpy"}) == "numpy"
+    with pytest.raises(ValueError, match=r"ODDGROWTH_KERNEL='C' is not one of 'auto', 'numpy', 'numba'"):
+        jit.kernel_choice({"ODDGROWTH_KERNEL": "C"})
+
+
+def test_without_numba_the_numpy_kernel_runs_and_asking_for_numba_is_an_error(monkeypatch):
+    monkeypatch.setattr(jit, "AVAILABLE", False)
+    assert jit.kernel_choice({}) == "numpy"
+    with pytest.raises(ValueError, match=r"ODDGROWTH_KERNEL='numba' but numba is not installed"):
+        jit.kernel_choice({"ODDGROWTH_KERNEL": "numba"})
+    pos, disks = overlapping_cluster(seed=1)
+    with pytest.raises(RuntimeError, match="numba is not installed"):
+        jit.hertz_pairs(pos.view(np.complex128).ravel(), neighbors.build(pos, disks.radii), disks.kn)
