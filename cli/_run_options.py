@@ -112,10 +112,32 @@ def run_options(args: argparse.Namespace, *, default_workers: int | None = 1) ->
         fit_options = tuple(shlex.split(args.fit_args))
     except ValueError as exc:  # unbalanced quotes
         raise ValueError(f"--fit-args={args.fit_args!r}: {exc}") from None
+    fit_workers = _fit_workers(fit_options)
+    if workers * fit_workers > cores:  # each of the parallel fits would fork its own null-replicate processes
+        raise ValueError(f"--workers={workers} x --fit-args' --workers {fit_workers} = {workers * fit_workers} "
+                         f"processes exceed the {cores} cores of this machine")
     return RunOptions(out=args.out, engine=args.engine, mpi_ranks=mpi_ranks, workers=workers,
                       share_packings=args.share_packings, chain_pressures=args.chain_pressures,
                       bins=parse_int("--bins", args.bins), bootstrap=parse_int("--bootstrap", args.bootstrap),
                       fit_options=fit_options, refit=args.refit, quiet=args.quiet)
+
+
+def _fit_workers(fit_options: tuple[str, ...]) -> int:
+    """The ``--workers K`` of ``oddgrowth fit`` in ``--fit-args`` (1 when absent; the last one counts, as in
+    argparse); ``ValueError`` when K is not a positive integer."""
+    workers = "1"
+    for k, token in enumerate(fit_options):
+        if token == "--workers" and k + 1 < len(fit_options):
+            workers = fit_options[k + 1]
+        elif token.startswith("--workers="):
+            workers = token.split("=", 1)[1]
+    try:
+        value = int(workers)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise ValueError(f"--fit-args: --workers {workers!r} must be an integer >= 1")
+    return value
 
 
 def _bounded_int(flag: str, text, lowest: int, highest: int) -> int:

@@ -41,6 +41,12 @@ def test_the_public_entry_reexports_the_pieces():
     (["--pressures", "2", "--seeds", "1", "--engine", "lammps", "--np", "3", "--workers", "2"],
      "--workers=2 x --np=3 = 6 processes exceed the 4 cores of this machine"),
     (["--pressures", "2", "--seeds", "1", "--fit-args=--bins '6"], "--fit-args"),
+    (["--pressures", "2", "--seeds", "1", "--workers", "2", "--fit-args=--workers 3"],
+     "--workers=2 x --fit-args' --workers 3 = 6 processes exceed the 4 cores of this machine"),
+    (["--pressures", "2", "--seeds", "1", "--workers", "4", "--fit-args=--bins 20 --workers=2"],
+     "--workers=4 x --fit-args' --workers 2 = 8 processes exceed the 4 cores"),
+    (["--pressures", "2", "--seeds", "1", "--fit-args=--workers x"],
+     "--fit-args: --workers 'x' must be an integer >= 1"),
 ])
 def test_cli_bad_arguments_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, match):
     monkeypatch.setattr(os, "cpu_count", lambda: 4)
@@ -89,3 +95,10 @@ def test_without_engine_simulate_keeps_its_defaults(recorded, capsys):
     assert code == 1 and len(calls) == 2
     assert all("--engine" not in argv and "--np" not in argv for argv in calls)
     assert [(r["engine"], r["mpi_ranks"]) for r in doc["runs"]] == [("", 1)] * 2
+
+
+def test_fit_workers_within_the_cores_pass(recorded, monkeypatch):
+    # --workers 2 simulations, each fit with 2 null-replicate processes: 4 processes on 4 cores is allowed
+    monkeypatch.setattr(os, "cpu_count", lambda: 4)
+    code, calls = recorded("--workers", "2", "--fit-args=--workers 2")
+    assert code == 1 and len(calls) == 2  # the runs were attempted (the stand-in runs nothing)
