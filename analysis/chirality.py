@@ -127,12 +127,18 @@ def _likelihood_ratio_test(problem: Problem, refit, even_x, even_chi2: float, od
     return _calibrated(statistic, np.array(found), kind + how)
 
 
-#: The refit function and replicates of the running :func:`_refit_all`, inherited by its forked workers.
-_JOB: tuple = ()
+#: In a worker process of :func:`_refit_all`: its refit function and replicates (set by :func:`_start_worker`;
+#: never set in the calling process, so concurrent fits do not share it).
+_WORKER_JOB: tuple = ()
+
+
+def _start_worker(refit, null) -> None:
+    global _WORKER_JOB
+    _WORKER_JOB = (refit, null)
 
 
 def _refit_one(k: int):
-    refit, null = _JOB
+    refit, null = _WORKER_JOB
     return refit(null[k])
 
 
@@ -140,18 +146,15 @@ def _refit_all(refit, null, workers: int) -> list:
     """``[refit(y) for y in null]``, in order; with ``workers > 1`` in that many forked processes.
 
     Each replicate's refit is deterministic, so the result is the same for any ``workers``.  The workers are
-    forked (they inherit the fit's problem and grids, nothing is pickled but indices and chi2 pairs); where
-    the platform cannot fork, the refits run in this process.
+    forked and get the refit function and replicates as their initializer's arguments, which a forked process
+    inherits (nothing is pickled but indices and chi2 pairs); where the platform cannot fork, the refits run in
+    this process.
     """
-    global _JOB
     if workers == 1 or len(null) < 2 or "fork" not in multiprocessing.get_all_start_methods():
         return [refit(y) for y in null]
-    _JOB = (refit, null)
-    try:
-        with multiprocessing.get_context("fork").Pool(min(workers, len(null))) as pool:
-            return pool.map(_refit_one, range(len(null)), chunksize=1)
-    finally:
-        _JOB = ()
+    context = multiprocessing.get_context("fork")
+    with context.Pool(min(workers, len(null)), initializer=_start_worker, initargs=(refit, null)) as pool:
+        return pool.map(_refit_one, range(len(null)), chunksize=1)
 
 
 def _uncalibrated(statistic: float, odd_chi2: float, odd_dof: int) -> dict:

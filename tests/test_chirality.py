@@ -59,6 +59,24 @@ def test_parallel_null_refits_give_the_same_result_as_serial():
     assert parallel["p_value"] == serial["p_value"]
 
 
+def test_parallel_refits_of_two_concurrent_fits_do_not_mix():
+    """Each call hands its own refit function to its own workers: two calls from two threads at once (as two fits
+    in one program would) each get their own results, in order."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from oddgrowth.analysis import chirality
+
+    replicates = [np.full(3, float(k)) for k in range(8)]
+
+    def run(scale):
+        return chirality._refit_all(lambda y: (scale * float(y.sum()), 0.0), replicates, 2)
+
+    with ThreadPoolExecutor(2) as pool:
+        first, second = pool.map(run, (1.0, -1.0))
+    assert first == [(3.0 * k, 0.0) for k in range(8)]
+    assert second == [(-3.0 * k, 0.0) for k in range(8)]
+
+
 @pytest.mark.parametrize("bad", [0, -1, 1.0, True, "2", 10**6])
 def test_bad_workers_is_one_clear_error(bad):
     with pytest.raises(ValueError, match=r"workers=.* must be an integer in \[1, \d+\]"):
