@@ -1,20 +1,26 @@
-r"""The pair-force kernel of :func:`.forces.hertz_neighbor_list` compiled with numba (optional extra ``fast``).
+r"""The MD inner loops compiled with numba (optional extra ``fast``), bitwise the numpy code's results.
 
-numpy evaluates the Hertz pair sum in array passes: two gathers of the centres, the overlap, the
-force law, two scatter-adds (``np.bincount``) and their difference, each a temporary array the size of
-the candidate list.  :func:`hertz_pairs` does the same arithmetic in one loop over the pairs, with no
-temporaries.  It is an *implementation*, not a second force law: every operation is the one the numpy
-kernel performs, in the same order (pair ``k`` adds ``f_k`` to the sum on ``i_k`` and, in a second
-sum, to the sum on ``j_k``, pairs in list order; the force is the first sum minus the second, as
-``bincount(i) - bincount(j)``), so the two give **bitwise identical** forces
-(tests/test_md_jit.py, on packings and along a barostat trajectory) and a run's output does not depend
-on whether numba is installed.  The energy ``0.4 sum delta f`` is left to ``np.dot`` by the caller (its
-summation order is BLAS's), for the same reason.
+numpy evaluates the Hertz pair sum of :func:`.forces.hertz_neighbor_list` in array passes: two gathers of
+the centres, the overlap, the force law, two scatter-adds (``np.bincount``) and their difference, each a
+temporary array the size of the candidate list.  :func:`hertz_pairs` does the same arithmetic in one
+loop over the pairs and one for the two sums.  It is an *implementation*, not a second force law: every
+operation is the one the numpy kernel performs, in the same order (pair ``k`` adds ``f_k`` to the sum on
+``i_k`` and, in a second sum, to the sum on ``j_k``, pairs in list order; the force is the first sum
+minus the second, as ``bincount(i) - bincount(j)``), so the two give **bitwise identical** forces.  The
+same holds for the other compiled passes, each the twin of a few numpy lines: :func:`wall_overlaps`
+(:func:`.wall.wall_contacts`), :func:`max_norm_squared` (:func:`.forces.max_particle_force` and
+:func:`.neighbors.needs_rebuild`), :func:`kick_drift` and :func:`mix` (the FIRE updates of :mod:`.fire`
+and :mod:`.barostat`).  Only elementwise arithmetic and maxima are compiled; every sum whose order numpy
+or BLAS chooses (the energy ``0.4 sum delta f``, the dot products) stays numpy's.  So a run's output does
+not depend on whether numba is installed (tests/test_md_jit.py: forces, energies, barostat, FIRE and
+damped runs; bench_md_protocol compares whole paper-size outputs).  numba compiles without fast-math,
+so no multiply-add is fused.
 
-``pip install ".[fast]"`` installs numba; without it :data:`AVAILABLE` is False and the numpy kernel
-runs.  ``ODDGROWTH_KERNEL`` chooses: ``auto`` (default: numba when installed), ``numpy`` or ``numba``
-(an error when numba is missing).  BENCHMARKS.md, bench_md_kernel: the time per call; bench_md_protocol:
-whole runs.  The first call in a process compiles the kernel (cached on disk by numba after that).
+``pip install ".[fast]"`` installs numba; without it :data:`AVAILABLE` is False and the numpy code runs.
+``ODDGROWTH_KERNEL`` chooses: ``auto`` (default: numba when installed), ``numpy`` or ``numba`` (an error
+when numba is missing).  BENCHMARKS.md, bench_md_kernel: the time per call and per barostat step;
+bench_md_protocol: whole runs.  The first call in a process compiles the loops (about 2 s; numba caches
+the machine code on disk for the next process).
 """
 
 from __future__ import annotations
