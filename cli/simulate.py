@@ -44,6 +44,8 @@ def add_parser(subparsers) -> None:
         "simulate",
         help="jam, grow and relax a packing of frictionless Hertzian disks; write an NPZ",
         description=__doc__.splitlines()[0].replace("``", ""),
+        epilog='Speed: pip install "oddgrowth[fast]" (numba) runs the MD inner loops compiled, bitwise the same '
+               "results; ODDGROWTH_KERNEL=numpy|numba|auto (default auto: numba when installed) chooses.",
     )
     p.add_argument("--N", type=int, default=None,
                    help="number of disks (2 ... 2000000; paper 15000; default: from --initial)")

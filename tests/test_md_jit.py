@@ -160,3 +160,17 @@ def test_without_numba_the_numpy_kernel_runs_and_asking_for_numba_is_an_error(mo
     pos, disks = overlapping_cluster(seed=1)
     with pytest.raises(RuntimeError, match="numba is not installed"):
         jit.hertz_pairs(pos.view(np.complex128).ravel(), neighbors.build(pos, disks.radii), disks.kn)
+
+
+def test_a_bad_kernel_variable_is_one_line_and_exit_2_on_the_command_line(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    out = tmp_path / "run.npz"
+    env = {**os.environ, "ODDGROWTH_KERNEL": "gpu"}
+    proc = subprocess.run([sys.executable, "-m", "oddgrowth", "simulate", "--N", "20", "--pressure", "1",
+                           "--out", str(out)], env=env, capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 2
+    assert proc.stderr == "oddgrowth: error: ODDGROWTH_KERNEL='gpu' is not one of 'auto', 'numpy', 'numba'\n"
+    assert not out.exists() and list(tmp_path.iterdir()) == []
