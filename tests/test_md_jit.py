@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from _md_systems import overlapping_cluster
 
-from oddgrowth.numerics.md import barostat, damped, fire, forces, jit, neighbors, packing, wall
+from oddgrowth.numerics.md import barostat, forces, jit, neighbors, packing, relax, wall
 
 
 def _needs_numba():
@@ -78,26 +78,14 @@ def test_a_barostat_run_is_bitwise_the_same_with_either_kernel(monkeypatch):
     assert (b.log_radius, b.enthalpy, b.dt, b.rejected) == (a.log_radius, a.enthalpy, a.dt, a.rejected)
 
 
-def test_a_fire_relaxation_is_bitwise_the_same_with_either_kernel(monkeypatch):
+# FIRE and damped dynamics stopped part way; Newton to convergence (about 1800 iterations: FIRE, then Newton steps)
+@pytest.mark.parametrize("method, steps", [("fire", 1500), ("damped", 200), ("newton", 20000)])
+def test_a_relaxation_is_bitwise_the_same_with_either_kernel(monkeypatch, method, steps):
     _needs_numba()
     pos, disks = _jammed(300, 3, phi=0.86)
-
-    def run():
-        return fire.run(pos, disks, f_tol=1e-12, max_iterations=1500)
-
-    a, b = _both(monkeypatch, run)
-    assert a.iterations == b.iterations == 1500 and a.max_force < 1.0
-    np.testing.assert_array_equal(_bits(b.positions), _bits(a.positions))
-
-
-def test_damped_dynamics_is_bitwise_the_same_with_either_kernel(monkeypatch):
-    _needs_numba()
-    pos, disks = _jammed(200, 5, phi=0.88)
-
-    def run():
-        return damped.run(pos, disks, f_tol=1e-12, max_iterations=200)
-
-    a, b = _both(monkeypatch, run)
+    a, b = _both(monkeypatch, lambda: relax.run(method, pos, disks, 1e-7, steps))
+    assert a.iterations == b.iterations and a.max_force == b.max_force
+    assert a.converged == (method == "newton")
     np.testing.assert_array_equal(_bits(b.positions), _bits(a.positions))
 
 
