@@ -26,7 +26,6 @@ __all__ = ["Disks", "elastic_energy", "hertz_neighbor_list", "kernel_name", "max
            "total_force"]
 
 
-
 @dataclass(frozen=True, eq=False)
 class Disks:
     """The frozen physical system: disk radii, container and contact law.
@@ -177,9 +176,9 @@ def kernel_name() -> str:
 
 def _modulus(dz) -> np.ndarray:
     """``sqrt(x^2 + y^2)`` of complex ``dz``: correctly rounded operations in a fixed order, so the compiled
-    kernel (module jit) reproduces it bitwise on every machine (``np.abs`` of complex numbers is numpy's own
-    SIMD hypot, whose rounding depends on the CPU's instruction set and on the element's position in the
-    array)."""
+    kernel (module jit) reproduces it bitwise.  ``np.abs`` of complex numbers is numpy's own hypot loop (chosen
+    per CPU instruction set); on this project's machine it differed in the last bit from ``np.hypot`` and from
+    this formula for about a third of random arguments, and no compiled loop can promise to match it."""
     square = dz.real * dz.real
     square += dz.imag * dz.imag
     return np.sqrt(square, out=square)
