@@ -264,8 +264,8 @@ class DataFit:
 ONE_PACKING_CHIRALITY = (
     "one packing: its chirality test and handedness describe this packing's frozen disorder, not a preferred "
     "handedness of the material (mirror symmetry gives independent packings random handedness, and the sector "
-    "bootstrap underestimates the packing-to-packing scatter: 6 of 18 N = 2000 packings of the quick "
-    "reproduction had a significant handedness, 4 positive and 2 negative); fit several independent packings "
+    "bootstrap underestimates the packing-to-packing scatter: 8 of 18 N = 2000 packings of the quick "
+    "reproduction had a significant handedness, 4 positive and 4 negative); fit several independent packings "
     "together for the ensemble sign-flip test")
 
 
