@@ -140,6 +140,16 @@ def test_kernel_choice_reads_the_environment_variable():
         jit.kernel_choice({"ODDGROWTH_KERNEL": "C"})
 
 
+def test_a_numba_that_cannot_be_imported_falls_back_to_numpy_with_a_warning(monkeypatch):
+    monkeypatch.setattr(jit, "AVAILABLE", True)
+    monkeypatch.setattr(jit, "import_problem", lambda: "ImportError: Numba needs NumPy 2.4 or less")
+    with pytest.warns(RuntimeWarning, match=r"numba is installed but cannot be imported .*the numpy kernel runs"):
+        assert jit.kernel_choice({}) == "numpy"
+    with pytest.raises(ValueError, match=r"ODDGROWTH_KERNEL='numba' but numba cannot be imported \(ImportError"):
+        jit.kernel_choice({"ODDGROWTH_KERNEL": "numba"})
+    assert jit.kernel_choice({"ODDGROWTH_KERNEL": "numpy"}) == "numpy"
+
+
 def test_without_numba_the_numpy_kernel_runs_and_asking_for_numba_is_an_error(monkeypatch):
     monkeypatch.setattr(jit, "AVAILABLE", False)
     assert jit.kernel_choice({}) == "numpy"

@@ -28,6 +28,7 @@ from __future__ import annotations
 import functools
 import importlib.util
 import os
+import warnings
 
 import numpy as np
 
@@ -37,6 +38,7 @@ __all__ = [
     "KERNELS",
     "KERNEL_VARIABLE",
     "hertz_pairs",
+    "import_problem",
     "kernel_choice",
     "kick_drift",
     "max_norm_squared",
@@ -48,13 +50,26 @@ __all__ = [
 KERNEL_VARIABLE = "ODDGROWTH_KERNEL"
 KERNELS = ("auto", "numpy", "numba")
 
-#: numba is installed (it is imported, and the kernel compiled, only when the kernel first runs: importing numba
-#: takes about a second, which the verbs that run no MD should not pay).
+#: numba is installed (found, not yet imported: the MD modules import it when they choose the kernel, see
+#: :func:`kernel_choice`; the verbs that run no MD never import this module).
 AVAILABLE = importlib.util.find_spec("numba") is not None
+
+
+@functools.cache
+def import_problem() -> str:
+    """Why numba cannot be imported (``""`` when it can; e.g. an installed numba too old for this numpy)."""
+    try:
+        import numba  # noqa: F401
+    except Exception as exc:  # ImportError, or what a broken installation raises on import
+        return f"{type(exc).__name__}: {exc}".splitlines()[0]
+    return ""
 
 
 def kernel_choice(environ=None) -> str:
     """``"numba"`` or ``"numpy"``: the kernel that ``ODDGROWTH_KERNEL`` (default ``auto``) selects.
+
+    ``auto`` takes numba when it is installed and imports; if it is installed but cannot be imported, ``auto``
+    warns and runs numpy (the results are the same) and ``numba`` is an error naming the cause.
 
     Examples
     --------
@@ -68,11 +83,21 @@ def kernel_choice(environ=None) -> str:
     value = (os.environ if environ is None else environ).get(KERNEL_VARIABLE, "auto")
     if value not in KERNELS:
         raise ValueError(f"{KERNEL_VARIABLE}={value!r} is not one of " + ", ".join(repr(k) for k in KERNELS))
-    if value == "numba" and not AVAILABLE:
-        raise ValueError(f"{KERNEL_VARIABLE}='numba' but numba is not installed (pip install \".[fast]\")")
-    if value == "auto":
-        return "numba" if AVAILABLE else "numpy"
-    return value
+    if value == "numpy":
+        return value
+    if not AVAILABLE:
+        if value == "numba":
+            raise ValueError(f"{KERNEL_VARIABLE}='numba' but numba is not installed (pip install \".[fast]\")")
+        return "numpy"
+    problem = import_problem()
+    if problem:
+        if value == "numba":
+            raise ValueError(f"{KERNEL_VARIABLE}='numba' but numba cannot be imported ({problem})")
+        warnings.warn(f"numba is installed but cannot be imported ({problem}); the numpy kernel runs "
+                      f"(the same results, slower; {KERNEL_VARIABLE}=numpy silences this)", RuntimeWarning,
+                      stacklevel=2)
+        return "numpy"
+    return "numba"
 
 
 def _pair_forces(z, i, j, radius_sum, sqrt_r_eff, kn, v, damping, delta_out, force_out, fx, fy):
