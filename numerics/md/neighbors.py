@@ -193,7 +193,7 @@ def needs_rebuild(nlist: NeighborList, positions, radii=None, *, scale: float | 
     if jit.KERNEL == "numba":  # the same maximum in one compiled pass
         max_disp = float(np.sqrt(jit.max_norm_squared(positions, s, nlist.reference_positions)))
     else:
-        u = positions - s * nlist.reference_positions if scale is not None else positions - nlist.reference_positions
+        u = positions - s * nlist.reference_positions  # s = 1.0 without a scale: 1.0 * r is r exactly
         max_disp = float(np.sqrt(np.max(u[:, 0] ** 2 + u[:, 1] ** 2))) if u.size else 0.0
     growth = 0.0
     if radii is not None and radii is not nlist.reference_radii:
