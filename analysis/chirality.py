@@ -29,8 +29,8 @@ from .fit_model import Problem
 from .fit_models import MAX_NFEV, N_POLISH, polish_starts, search_even, search_odd
 from .fit_search import EvenScan, OddScan, local_fit
 
-__all__ = ["ALPHA", "LOCAL_NULL_NFEV", "NULL_SEARCH", "N_NULL", "check_null_search", "check_workers",
-           "chirality_test", "chirality_test_local"]
+__all__ = ["ALPHA", "LOCAL_NULL_NFEV", "NULL_SEARCH", "N_NULL", "check_local_nfev", "check_null_search",
+           "check_workers", "chirality_test", "chirality_test_local"]
 
 #: Significance level of every chirality claim.
 ALPHA = 0.05
@@ -46,8 +46,8 @@ ALPHA = 0.05
 #: the branches matter, not the evaluations: 12 branches and 30 evaluations lost at most 1).
 NULL_SEARCH = (N_POLISH, MAX_NFEV)
 #: Evaluations of each local refit of a null replicate for scene models without grids
-#: (:func:`chirality_test_local`; not compared with a more thorough refit: an exact-source evaluation costs
-#: several model evaluations, its Jacobian being by central differences).
+#: (:func:`chirality_test_local`; an exact-source evaluation costs several model evaluations, its Jacobian being
+#: by central differences).
 LOCAL_NULL_NFEV = 30
 
 
@@ -66,6 +66,19 @@ def check_null_search(null_search) -> tuple[int, int]:
                                    for v in values):
         raise ValueError(f"null_search={null_search!r} must be (n_polish, max_nfev), two integers >= 1")
     return int(values[0]), int(values[1])
+
+
+def check_local_nfev(max_nfev) -> int:
+    """``max_nfev`` of :func:`chirality_test_local` as an integer >= 1, or ``ValueError`` naming the range.
+
+    >>> check_local_nfev(0)
+    Traceback (most recent call last):
+    ...
+    ValueError: local_null_nfev=0 must be an integer >= 1
+    """
+    if isinstance(max_nfev, bool) or not isinstance(max_nfev, (int, np.integer)) or max_nfev < 1:
+        raise ValueError(f"local_null_nfev={max_nfev!r} must be an integer >= 1")
+    return int(max_nfev)
 
 
 def check_workers(workers) -> int:
@@ -97,18 +110,20 @@ def chirality_test(problem: Problem, even_scan: EvenScan, odd_scan: OddScan, *, 
 
 
 def chirality_test_local(problem: Problem, *, even_x, odd_x, even_chi2: float, odd_chi2: float, odd_dof: int,
-                         null_replicates: int = N_NULL, rng=None, workers: int = 1) -> dict:
+                         null_replicates: int = N_NULL, rng=None, workers: int = 1,
+                         max_nfev: int = LOCAL_NULL_NFEV) -> dict:
     """:func:`chirality_test` for a scene model without search grids (sliding wall, exact source).
 
     Same statistic and null replicates; each replicate is refitted by local fits from the data's optima
-    (even: from ``even_x``; odd: from ``odd_x`` and ``even_x``, :data:`LOCAL_NULL_NFEV` evaluations each), not by
-    the grid scans, which exist for the paper's model only.
+    (even: from ``even_x``; odd: from ``odd_x`` and ``even_x``, ``max_nfev`` evaluations each, default
+    :data:`LOCAL_NULL_NFEV`), not by the grid scans, which exist for the paper's model only.
     """
+    max_nfev = check_local_nfev(max_nfev)
 
     def refit(y):
         target = problem.with_data(y)
-        _, c_e, _ = local_fit(target, even_x, free=(0,), max_nfev=LOCAL_NULL_NFEV)
-        _, (c_o, _, _) = polish_starts(target, [odd_x, even_x], max_nfev=LOCAL_NULL_NFEV)
+        _, c_e, _ = local_fit(target, even_x, free=(0,), max_nfev=max_nfev)
+        _, (c_o, _, _) = polish_starts(target, [odd_x, even_x], max_nfev=max_nfev)
         return c_e, c_o
 
     return _likelihood_ratio_test(problem, refit, even_x, even_chi2, odd_chi2, odd_dof, null_replicates, rng,

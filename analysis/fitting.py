@@ -23,7 +23,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from .chirality import N_NULL, NULL_SEARCH, check_null_search, check_workers, chirality_test, chirality_test_local
+from .chirality import (
+    LOCAL_NULL_NFEV,
+    N_NULL,
+    NULL_SEARCH,
+    check_local_nfev,
+    check_null_search,
+    check_workers,
+    chirality_test,
+    chirality_test_local,
+)
 from .fit_model import Problem, Sample
 from .fit_models import N_REFITS, fit_elastic, fit_even, fit_odd, fit_scene
 from .fit_results import COVARIANCE_SCALING, MODELS, PAPER_SCENE, FitResult, ModelFit, unique
@@ -37,7 +46,8 @@ MIN_BINS = 4
 
 def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, refits: int = N_REFITS,
                 null_replicates: int = N_NULL, ensemble: dict | None = None, seed: int = 0, wall: str = "clamped",
-                source: str = "leading", null_search=NULL_SEARCH, workers: int = 1) -> FitResult:
+                source: str = "leading", null_search=NULL_SEARCH, workers: int = 1,
+                local_null_nfev: int = LOCAL_NULL_NFEV) -> FitResult:
     """Fit the three nested models jointly to ``samples`` (shared material parameters).
 
     Parameters
@@ -52,7 +62,8 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
     null_search : (int, int)
         The odd search ``(n_polish, max_nfev)`` refitting each null replicate
         (:data:`~oddgrowth.analysis.chirality.NULL_SEARCH`: the data's own) for the paper's scene model; other
-        scene models refit them locally (:func:`~oddgrowth.analysis.chirality.chirality_test_local`).
+        scene models refit them locally (:func:`~oddgrowth.analysis.chirality.chirality_test_local`), with
+        ``local_null_nfev`` evaluations per local fit.
     workers : int
         Processes refitting the null replicates (1 ... the cores; the result does not depend on it).
     ensemble : dict, optional
@@ -75,6 +86,7 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
     if not samples:
         raise ValueError("no samples to fit")
     null_search = check_null_search(null_search)
+    local_null_nfev = check_local_nfev(local_null_nfev)
     workers = check_workers(workers)
     search = Problem(samples, R, r_out)
     problem = search if (wall, source) == ("clamped", "leading") else Problem(samples, R, r_out, wall=wall,
@@ -96,7 +108,7 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
         even, x_even, odd, x_odd = fit_scene(problem, search, even_scan, odd_scan, refits=refits, rng=rng)
         chirality = chirality_test_local(problem, even_x=x_even, odd_x=x_odd, even_chi2=even.chi2,
                                          odd_chi2=odd.chi2, odd_dof=odd.dof, null_replicates=null_replicates,
-                                         rng=rng, workers=workers)
+                                         rng=rng, workers=workers, max_nfev=local_null_nfev)
         scene = {"wall": wall, "source": source,
                  "search": "local fits on this model from the paper model's global search (clamped wall, leading "
                            "source: every branch up to kappa r_out^2 = 2000); branch labels are the clamped "

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .chirality import N_NULL, NULL_SEARCH
+from .chirality import LOCAL_NULL_NFEV, N_NULL, NULL_SEARCH
 from .displacement_data import DisplacementData
 from .fit_models import N_REFITS
 from .fitting import FitResult, Sample, fit_samples
@@ -273,7 +273,7 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
                  n_sectors: int = DEFAULT_SECTORS, min_count: int = MIN_BIN_COUNT, seed: int = 0, r_min=None,
                  r_max=None, refits: int = N_REFITS, null_replicates: int = N_NULL, per_sample: bool = True,
                  wall: str = "clamped", source: str = "leading", null_search=NULL_SEARCH,
-                 workers: int = 1) -> DataFit:
+                 workers: int = 1, local_null_nfev: int = LOCAL_NULL_NFEV) -> DataFit:
     """Fit the elastic, even and odd models to one or several datasets (each with its own scene).
 
     Parameters
@@ -283,7 +283,7 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
         Override what the files give (each file must otherwise give them); applied to every dataset.
     bins, bootstrap, n_sectors, min_count, seed, r_min, r_max
         See :func:`profile_data`; replicate ``k`` of sample ``i`` uses seed ``seed + i``.
-    refits, null_replicates, null_search, workers
+    refits, null_replicates, null_search, workers, local_null_nfev
         See :func:`~oddgrowth.analysis.fitting.fit_samples`.
     per_sample : bool
         For several datasets, also fit each alone (its summary goes to ``samples[i].fit``).
@@ -318,7 +318,7 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
     try:
         joint = fit_samples([p.as_sample() for p in profiled], refits=refits, null_replicates=null_replicates,
                             ensemble=ensemble or None, seed=seed, wall=wall, source=source,
-                            null_search=null_search, workers=workers)
+                            null_search=null_search, workers=workers, local_null_nfev=local_null_nfev)
     except ValueError as exc:  # e.g. too few bins: name the input(s)
         raise ValueError(f"{' + '.join(p.source for p in profiled)}: {exc}") from None
     warnings += joint.warnings

@@ -125,6 +125,20 @@ def test_exact_source_fit_and_its_calibrated_chirality_test():
     assert exact.odd.chi2 <= exact.even.chi2 * (1 + 1e-9) <= exact.elastic.chi2 * (1 + 1e-9)
 
 
+def test_local_null_refits_take_the_given_evaluations():
+    """``local_null_nfev`` reaches the scene model's null refits: one evaluation per local fit leaves each
+    replicate at its starting points, so its statistics differ from the default's; the fit itself is the same.
+    A value outside the integers >= 1 is refused naming the parameter."""
+    sample = _md_sample()
+    default = fit_samples([sample], null_replicates=4, refits=0, wall="sliding")
+    one = fit_samples([sample], null_replicates=4, refits=0, wall="sliding", local_null_nfev=1)
+    assert one.odd.chi2 == default.odd.chi2 and one.chirality["statistic"] == default.chirality["statistic"]
+    assert one.chirality["null_statistics"] != default.chirality["null_statistics"]
+    for bad in (0, 2.5, True):
+        with pytest.raises(ValueError, match=r"local_null_nfev=.* must be an integer >= 1"):
+            fit_samples([sample], null_replicates=4, refits=0, wall="sliding", local_null_nfev=bad)
+
+
 def test_nu_at_its_bound_reports_no_curvature_interval_for_nu():
     """At an active bound nu = 1 the curvature is not an interval for nu: its error is inf, the screening
     errors (at fixed nu) stay finite.  Cases: synthetic data 2.5 times an elastic response (the closed-form
