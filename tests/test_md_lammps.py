@@ -8,6 +8,7 @@ of the numpy profile's amplitude in every bin, and both runs converge under our 
 """
 
 import json
+import os
 import subprocess
 import sys
 
@@ -196,3 +197,64 @@ def test_lammps_engine_from_a_random_placement(tmp_path):
         assert abs(float(run["pressure_before"]) - 0.5) <= 2e-3 * 0.5
         assert json.loads(str(run["parameters_json"]))["compression"] == "barostat"
         assert int(run["iterations_after"]) > 0 and float(run["max_force_after"]) < F_TOL
+
+
+def _squeezed(initial):
+    """The jammed packing with radii 1 % larger: a relaxation of some thousand damped steps."""
+    a = np.load(initial)
+    return a["positions"], Disks(1.01 * a["radii"], float(a["container_radius"]), wall_convention="lammps")
+
+
+def test_lammps_relaxation_resumes_from_its_progress_file(initial, tmp_path):
+    """A relaxation stopped by its step limit leaves its state (positions, velocities, steps, key) in the
+    progress file; a call with a larger limit continues from there (its total steps are the uninterrupted
+    run's within 2 %, not limit + those) and removes the file on convergence.  A file of another relaxation
+    (other key) is ignored: that run is the uninterrupted one, step for step."""
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    pos, disks = _squeezed(initial)
+    whole = lammps_engine.run(pos, disks, F_TOL, drag=0.3)
+    assert whole.converged and whole.iterations > 3000
+    progress = tmp_path / "progress.npz"
+    limit = 1000
+    stopped = lammps_engine.run(pos, disks, F_TOL, limit, drag=0.3, progress=str(progress))
+    assert not stopped.converged and stopped.iterations == limit
+    with np.load(progress) as saved:
+        assert int(saved["steps"]) == limit and str(saved["key"]) == lammps_engine.relaxation_key(
+            np.asarray(pos, dtype=float), disks, F_TOL, 0.01, 0.3)
+        assert np.abs(saved["velocities"]).max() > 0
+        np.testing.assert_array_equal(saved["positions"], stopped.positions)
+    resumed = lammps_engine.run(pos, disks, F_TOL, drag=0.3, progress=str(progress))
+    assert resumed.converged and not progress.exists()
+    assert abs(resumed.iterations - whole.iterations) <= 0.02 * whole.iterations
+    np.testing.assert_allclose(resumed.positions, whole.positions, rtol=0, atol=1e-4)
+    other = lammps_engine.run(pos, Disks(disks.radii, disks.container_radius, wall_convention="lammps", kn=disks.kn),
+                              F_TOL, limit, drag=0.2, progress=str(progress))
+    assert not other.converged and progress.exists()  # the file now belongs to the drag = 0.2 relaxation
+    fresh = lammps_engine.run(pos, disks, F_TOL, drag=0.3, progress=str(progress))
+    assert fresh.iterations == whole.iterations
+    np.testing.assert_array_equal(fresh.positions, whole.positions)
+
+
+def test_lammps_simulate_resumes_mid_relaxation(initial, tmp_path):
+    """The protocol with --engine lammps: a step limit inside the relaxation after growth raises, keeping the
+    checkpoint and the LAMMPS progress file; --resume with a larger limit continues that relaxation (the
+    output counts the steps of both calls) and removes both files."""
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    from oddgrowth.numerics.md import checkpoint
+    from oddgrowth.numerics.md.result import RelaxationError
+
+    out = tmp_path / "run.npz"
+    ckpt = checkpoint.default_checkpoint_path(out)
+    progress = checkpoint.lammps_progress_path(ckpt)
+    params = dict(COMMON, engine="lammps")
+    with pytest.raises(RelaxationError, match="relax after growth"):
+        simulate(SimulationParameters(**params, max_iterations=1000), out, initial=initial, checkpoint_interval=None)
+    with np.load(progress) as saved:
+        assert int(saved["steps"]) == 1000
+    simulate(SimulationParameters(**params), out, initial=initial, resume=True, checkpoint_interval=None)
+    whole = simulate(SimulationParameters(**params), tmp_path / "whole.npz", initial=initial,
+                     checkpoint_interval=None)
+    with np.load(out) as run:
+        assert bool(run["converged_after"])
+        assert abs(int(run["iterations_after"]) - whole["iterations_after"]) <= 0.02 * whole["iterations_after"]
+    assert not os.path.exists(ckpt) and not os.path.exists(progress)

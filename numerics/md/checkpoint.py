@@ -32,13 +32,24 @@ from .output import write_npz_atomic
 from .parameters import SimulationParameters
 
 __all__ = ["CHECKPOINT_VERSION", "PHASES", "CheckpointError", "RunState", "default_checkpoint_path",
-           "load_checkpoint", "save_checkpoint"]
+           "lammps_progress_path", "load_checkpoint", "save_checkpoint"]
 
 #: Version of the checkpoint layout; a checkpoint of another version is refused.
 CHECKPOINT_VERSION = 2
 
 #: The phases of a run, in order ("initial_relax" replaces "compress" when starting from a file).
 PHASES = ("place", "initial_relax", "compress", "grow", "relax")
+
+
+def lammps_progress_path(checkpoint) -> str:
+    """Where the LAMMPS engine keeps the state of the relaxation in progress: ``checkpoint + ".lammps.npz"``.
+
+    Examples
+    --------
+    >>> lammps_progress_path("run.npz.checkpoint.npz")
+    'run.npz.checkpoint.npz.lammps.npz'
+    """
+    return os.fspath(checkpoint) + ".lammps.npz"
 
 
 def default_checkpoint_path(out) -> str:

@@ -20,11 +20,16 @@ radius is ``2 Rc R_i/(2 Rc - R_i)``, so the engine requires
 largest per-disk (total) force is below ``f_tol / 2`` and its largest speed so
 small that the damping forces are below ``f_tol / 4``; then the elastic force
 is recomputed with :mod:`.forces` at the returned positions and the run is
-converged only if ``max_i |F_i| < f_tol`` and LAMMPS stopped by that test before its step
+converged only if ``max_i |F_i| < f_tol`` and LAMMPS stopped by that test, not by its step
 limit (at the limit the disks may still move: an unjammed packing is a gas whose elastic
-forces vanish between collisions).  A relaxation is not resumable
-mid-way (the checkpoint keeps the last relaxed packing; a resumed run repeats
-the interrupted relaxation).
+forces vanish between collisions).
+
+**Resumable mid-way**: with ``progress=PATH`` the worker saves the positions and velocities there
+every ``save_interval`` seconds and at the step limit (:mod:`.lammps_worker`), with a key naming the
+relaxation (a hash of its start and settings).  A later call for the same relaxation (same key) starts
+LAMMPS from that state with the steps already done counted, so an interrupted or step-limited
+relaxation continues instead of starting over; a file with another key is ignored and replaced.  The
+file is removed when the relaxation converges.
 
 Needs the optional extra ``oddgrowth[lammps]`` (the ``lammps`` and ``mpich``
 wheels).
@@ -32,6 +37,7 @@ wheels).
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import logging
 import os
@@ -56,6 +62,7 @@ __all__ = [
     "available",
     "check_mpi_ranks",
     "mpiexec_path",
+    "relaxation_key",
     "run",
 ]
 
@@ -66,6 +73,8 @@ MAX_MPI_RANKS = 64
 DEFAULT_MAX_ITERATIONS = 5_000_000
 #: Steps between two checks of the stopping force in LAMMPS (``fix halt``).
 CHECK_EVERY = 100
+#: Steps of one LAMMPS ``run`` between two looks at the state (a multiple of :data:`CHECK_EVERY`).
+CHUNK = 20 * CHECK_EVERY
 MISSING_EXTRA = 'the LAMMPS engine needs the optional extra: pip install "oddgrowth[lammps]"'
 
 
@@ -124,25 +133,52 @@ def _damping_bound(disks: Disks, drag: float) -> float:
     return drag * disks.mass + 7.0 * 2.0 * disks.gamma_n * disks.mass * r_max + 1e-300
 
 
-def _write_data(path: str, positions, disks: Disks) -> None:
+def _write_data(path: str, positions, disks: Disks, velocities=None) -> None:
     half = disks.container_radius + 2.0 * float(np.max(disks.radii)) + 1.0
     lines = ["oddgrowth disks", "", f"{disks.n} atoms", "1 atom types", "",
              f"{-half!r} {half!r} xlo xhi", f"{-half!r} {half!r} ylo yhi", "-0.5 0.5 zlo zhi", "",
              "Atoms # sphere", ""]
     lines += [f"{k + 1} 1 {2.0 * r!r} 1.0 {x!r} {y!r} 0.0"
               for k, (r, (x, y)) in enumerate(zip(disks.radii.tolist(), positions.tolist()))]
+    if velocities is not None:  # atom_style sphere: id vx vy vz wx wy wz (no torque: no spin)
+        lines += ["", "Velocities", ""]
+        lines += [f"{k + 1} {vx!r} {vy!r} 0.0 0.0 0.0 0.0" for k, (vx, vy) in enumerate(velocities.tolist())]
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
 
 
+def relaxation_key(positions, disks: Disks, f_tol: float, dt: float, drag: float) -> str:
+    """SHA-256 of a relaxation's start and settings: which relaxation a progress file belongs to."""
+    h = hashlib.sha256()
+    for a in (positions, disks.radii, [disks.container_radius, disks.kn, disks.gamma_n, disks.mass, f_tol, dt, drag]):
+        h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+    return h.hexdigest()
+
+
+def _load_progress(path: str, key: str, n: int):
+    """``(positions, velocities, steps)`` saved for the relaxation ``key``, else None (absent, foreign, damaged)."""
+    try:
+        with np.load(path) as f:
+            if str(f["key"]) != key:
+                return None
+            x, v, steps = np.array(f["positions"], dtype=float), np.array(f["velocities"], dtype=float), int(f["steps"])
+    except (OSError, KeyError, ValueError, EOFError):
+        return None
+    if x.shape != (n, 2) or v.shape != (n, 2) or steps < 0 or not (np.all(np.isfinite(x)) and np.all(np.isfinite(v))):
+        return None
+    return x, v, steps
+
+
 def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
         callback=None, dt: float = 0.01, drag: float = 0.0, skin: float = neighbors.DEFAULT_SKIN,
-        mpi_ranks: int = 1) -> RelaxResult:
+        mpi_ranks: int = 1, progress: str | None = None, save_interval: float = 60.0) -> RelaxResult:
     """Relax ``positions`` of ``disks`` in LAMMPS on ``mpi_ranks`` ranks (see the module docstring).
 
     ``state`` (a previous :class:`State`) only supplies the starting positions;
-    ``callback`` is not called (LAMMPS runs to the end in one go).  A packing already
+    ``callback`` is not called (LAMMPS runs in its own process).  A packing already
     within ``f_tol`` (our force law) is returned after 0 steps without starting LAMMPS.
+    ``progress``: the file to save the relaxation's state to and resume it from (module docstring),
+    every ``save_interval`` seconds.
 
     Raises
     ------
@@ -169,16 +205,24 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     halted = True  # LAMMPS stopped by its own test (fix halt), not by the step limit
     nlist = neighbors.build(start, disks.radii, skin)
     already = max_particle_force(total_force(start, disks, nlist, damped=False)) < f_tol
-    if max_iterations > previous and not already:  # like the numpy relaxers: 0 steps if within f_tol
+    key = relaxation_key(start, disks, f_tol, dt, drag)
+    saved = None if progress is None or already else _load_progress(progress, key, disks.n)
+    velocities = None
+    if saved is not None:  # continue the relaxation this file saved (module docstring)
+        start, velocities, steps = saved
+        logger.info("LAMMPS relaxation: resuming at step %d from %s", steps, progress)
+    if max_iterations > previous + steps and not already:  # like the numpy relaxers: 0 steps if within f_tol
         with tempfile.TemporaryDirectory(prefix="oddgrowth-lammps-") as tmp:
             data, cfg, out = (os.path.join(tmp, name) for name in ("disks.data", "in.npz", "out.npz"))
-            _write_data(data, start, disks)
+            _write_data(data, start, disks, velocities)
             np.savez(cfg, data_file=np.str_(data), container_radius=np.float64(disks.container_radius),
                      kn=np.float64(disks.kn), gamma_n=np.float64(disks.gamma_n), mass=np.float64(disks.mass),
                      dt=np.float64(dt), drag=np.float64(drag), skin=np.float64(skin),
                      f_tol=np.float64(0.5 * f_tol), v_tol=np.float64(0.25 * f_tol / _damping_bound(disks, drag)),
-                     max_iterations=np.int64(max_iterations - previous),
-                     check_every=np.int64(CHECK_EVERY))
+                     max_iterations=np.int64(max_iterations - previous - steps),
+                     check_every=np.int64(CHECK_EVERY), chunk=np.int64(CHUNK),
+                     progress_file=np.str_("" if progress is None else os.path.abspath(progress)),
+                     save_interval=np.float64(save_interval), key=np.str_(key), steps_before=np.int64(steps))
             command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker",
                        cfg, out]
             proc = subprocess.run(command, capture_output=True, text=True, cwd=tmp, check=False)
@@ -187,10 +231,14 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
                 raise LammpsError(f"LAMMPS worker failed (exit {proc.returncode}): {tail}")
             with np.load(out) as res:
                 start = np.array(res["positions"], dtype=float)
-                steps = int(res["steps"])
-            # At the step limit the disks may still move (an unjammed packing is a gas whose elastic forces
-            # vanish between collisions): that is no equilibrium, whatever max|F| says.
-            halted = steps < max_iterations - previous
+                steps += int(res["steps"])
+                # At the step limit the disks may still move (an unjammed packing is a gas whose elastic forces
+                # vanish between collisions): that is no equilibrium, whatever max|F| says.
+                halted = bool(res["halted"])
+    elif saved is not None:  # the saved state already used up max_iterations
+        halted = False
+    if halted and progress is not None and os.path.exists(progress):
+        os.unlink(progress)
     nlist = neighbors.build(start, disks.radii, skin)
     forces, energy = total_force(start, disks, nlist, damped=False, energy=True)
     max_force = max_particle_force(forces)

@@ -20,8 +20,16 @@ or after ``max_iterations`` steps.
 (``minimize`` is not used: ``fix wall/gran/region`` exerts no force during
 minimisation.)
 
+The run goes in chunks of ``chunk`` steps (a multiple of ``check_every``; after the first, ``run N pre no
+post no``: one trajectory, as one ``run``).  When ``progress_file`` is set, rank 0 writes there after each
+chunk, at most every ``save_interval`` seconds (and always after the last chunk when the step limit ended
+the run), the state to resume from: ``positions``, ``velocities`` ``[n, 2]``, ``steps`` (this run's, plus
+``steps_before``) and ``key`` (copied from ``IN.npz``: which relaxation it belongs to), atomically (a
+temporary file, then ``os.replace``).  The data file may carry a ``Velocities`` section (a resumed run).
+
 ``OUT.npz`` (written by rank 0): ``positions`` and ``forces`` (LAMMPS total) ``[n, 2]``, ``steps``,
-``lammps_max_force`` (total force, elastic plus damping), ``mpi_ranks``.
+``lammps_max_force`` (total force, elastic plus damping), ``halted`` (stopped by the test, not by the step
+limit), ``mpi_ranks``.
 """
 
 from __future__ import annotations
@@ -29,10 +37,11 @@ from __future__ import annotations
 import ctypes
 import os
 import sys
+import time
 
 import numpy as np
 
-__all__ = ["commands", "main", "preload_mpi"]
+__all__ = ["commands", "main", "preload_mpi", "relax"]
 
 
 def preload_mpi() -> None:
@@ -43,7 +52,7 @@ def preload_mpi() -> None:
 
 
 def commands(cfg) -> list[str]:
-    """The LAMMPS input for the configuration ``cfg`` (a mapping of the ``IN.npz`` entries).
+    """The LAMMPS set-up for the configuration ``cfg`` (a mapping of the ``IN.npz`` entries); no ``run``.
 
     Examples
     --------
@@ -71,17 +80,55 @@ def commands(cfg) -> list[str]:
         "variable vnorm atom sqrt(vx*vx+vy*vy)",
         "compute fmax all reduce max v_fnorm",
         "compute vmax all reduce max v_vnorm",
-        "variable fmax equal c_fmax",
         f"variable stop equal (c_fmax<{float(cfg['f_tol'])!r})&&(c_vmax<{float(cfg['v_tol'])!r})",
         "thermo 0", "thermo_modify lost error",
     ]
     if float(cfg["drag"]) > 0:
         out.append(f"fix drag all viscous {float(cfg['drag']) * float(cfg['mass'])!r}")
-    out += [
-        f"fix halt all halt {int(cfg['check_every'])} v_stop > 0.5 error continue",
-        f"run {int(cfg['max_iterations'])}",
-    ]
+    out.append(f"fix halt all halt {int(cfg['check_every'])} v_stop > 0.5 error continue")
     return out
+
+
+def _gather(lmp, name: str, n: int) -> np.ndarray:
+    """Per-atom vector ``name`` (``x``, ``v``, ``f``) as ``[n, 2]`` in atom-ID order (collective: every rank)."""
+    return np.array(lmp.gather_atoms(name, 1, 3), dtype=float).reshape(n, 3)[:, :2]
+
+
+def _save_progress(path: str, cfg, x, v, steps: int) -> None:
+    tmp = path + ".part.npz"
+    np.savez(tmp, positions=x, velocities=v, steps=np.int64(int(cfg.get("steps_before", 0)) + steps),
+             key=np.str_(str(cfg["key"])))
+    os.replace(tmp, path)
+
+
+def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, int, bool]:
+    """Run the set-up ``lmp`` in chunks until the test holds or ``max_iterations`` steps (module docstring).
+
+    Returns ``(positions, forces, steps, halted)`` on every rank."""
+    n = int(lmp.get_natoms())
+    rank = int(lmp.extract_setting("world_rank"))
+    total, check = int(cfg["max_iterations"]), int(cfg["check_every"])
+    chunk = max(check, int(cfg.get("chunk", total)) // check * check)
+    progress = str(cfg.get("progress_file", ""))
+    interval = float(cfg.get("save_interval", 0.0))
+    f_tol, v_tol = float(cfg["f_tol"]), float(cfg["v_tol"])
+    last_save = time.monotonic()
+    done, halted = 0, False
+    while True:  # at least one run (``run 0`` computes the forces)
+        steps = min(chunk, total - done)
+        lmp.command(f"run {steps} post no" if done == 0 else f"run {steps} pre no post no")
+        now = int(lmp.extract_global("ntimestep"))
+        x, v, f = (_gather(lmp, name, n) for name in ("x", "v", "f"))
+        # fix halt stopped the run early, or its test holds at this chunk's last step (a step it checks)
+        halted = now < done + steps or bool(np.max(np.hypot(f[:, 0], f[:, 1]), initial=0.0) < f_tol
+                                            and np.max(np.hypot(v[:, 0], v[:, 1]), initial=0.0) < v_tol)
+        done = now
+        due = time.monotonic() - last_save >= interval or done >= total
+        if progress and not halted and due and rank == 0:
+            _save_progress(progress, cfg, x, v, done)
+            last_save = time.monotonic()
+        if halted or done >= total:
+            return x, f, done, halted
 
 
 def main(argv=None) -> int:
@@ -93,22 +140,20 @@ def main(argv=None) -> int:
     preload_mpi()
     import lammps  # after preload_mpi: it needs libmpi loaded globally
 
+    cfg = {k: v.item() if v.ndim == 0 else v for k, v in cfg.items()}
     lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
     try:
-        lmp.commands_list(commands({k: v.item() if v.ndim == 0 else v for k, v in cfg.items()}))
-        n = int(lmp.get_natoms())
-        x = np.array(lmp.gather_atoms("x", 1, 3), dtype=float).reshape(n, 3)
-        f = np.array(lmp.gather_atoms("f", 1, 3), dtype=float).reshape(n, 3)
-        steps = int(lmp.extract_global("ntimestep"))
-        fmax = float(lmp.extract_variable("fmax"))
+        lmp.commands_list(commands(cfg))
+        x, f, steps, halted = relax(lmp, cfg)
+        fmax = float(np.max(np.hypot(f[:, 0], f[:, 1]), initial=0.0))
         rank = int(lmp.extract_setting("world_rank"))
         ranks = int(lmp.extract_setting("world_size"))
     finally:
         lmp.close()
     if rank == 0:
         tmp = argv[1] + ".part.npz"
-        np.savez(tmp, positions=x[:, :2], forces=f[:, :2], steps=np.int64(steps), lammps_max_force=np.float64(fmax),
-                 mpi_ranks=np.int64(ranks))
+        np.savez(tmp, positions=x, forces=f, steps=np.int64(steps), lammps_max_force=np.float64(fmax),
+                 halted=np.bool_(halted), mpi_ranks=np.int64(ranks))
         os.replace(tmp, argv[1])
     return 0
 

@@ -55,7 +55,7 @@ import numpy as np
 
 from ..._files import check_output_target
 from . import barostat, fire, forces, growth, lammps_engine, neighbors, observables, packing, relax
-from .checkpoint import RunState, default_checkpoint_path, load_checkpoint, save_checkpoint
+from .checkpoint import RunState, default_checkpoint_path, lammps_progress_path, load_checkpoint, save_checkpoint
 from .forces import Disks, max_particle_force
 from .initial import file_sha256, load_initial
 from .observables import mean_contact_force
@@ -79,11 +79,13 @@ BAROSTAT_RETARGETS = 4
 
 
 class _Clock:
-    """Checkpoint and progress timing (monotonic wall clock)."""
+    """Checkpoint and progress timing (monotonic wall clock); ``lammps_progress``: the LAMMPS engine's file of the
+    relaxation in progress (:func:`.checkpoint.lammps_progress_path`), saved on the checkpoint interval."""
 
-    def __init__(self, checkpoint_interval, progress_interval):
+    def __init__(self, checkpoint_interval, progress_interval, lammps_progress=None):
         self.checkpoint_interval = checkpoint_interval
         self.progress_interval = progress_interval
+        self.lammps_progress = lammps_progress
         now = time.monotonic()
         self.last_checkpoint = now
         self.last_progress = now
@@ -156,11 +158,12 @@ def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep
                         label, state.iteration, fmax, goal[0], "" if loose is None else ", loose", p_now, rate,
                         "ETA unknown" if eta is None else f"ETA {eta:.0f} s")
 
-    if p.engine == "lammps":  # one LAMMPS run per relaxation: no resumable state mid-way
+    if p.engine == "lammps":  # one LAMMPS process per relaxation, resumable through clock.lammps_progress
+        interval = math.inf if clock.checkpoint_interval is None else clock.checkpoint_interval
         result = lammps_engine.run(positions, disks, p.f_tol,
                                    lammps_engine.DEFAULT_MAX_ITERATIONS if p.max_iterations is None
                                    else p.max_iterations, dt=p.dt, drag=p.drag, skin=p.skin,
-                                   mpi_ranks=p.mpi_ranks)
+                                   mpi_ranks=p.mpi_ranks, progress=clock.lammps_progress, save_interval=interval)
         run.relax_state = None
     else:
         options = relax.method_options(p.relax, dt=p.dt, drag=p.drag, skin=p.skin)
@@ -258,7 +261,10 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
     if initial is not None:
         load_initial(initial)  # refuses a damaged or foreign file before any work
         initial_sha256 = file_sha256(initial)
-    clock = _Clock(checkpoint_interval, progress_interval)
+    progress_file = lammps_progress_path(checkpoint)
+    clock = _Clock(checkpoint_interval, progress_interval, progress_file if params.engine == "lammps" else None)
+    if not resume and os.path.exists(progress_file):  # a fresh run continues no earlier LAMMPS relaxation
+        os.unlink(progress_file)
     run = None
     if resume and os.path.exists(checkpoint):
         run = load_checkpoint(checkpoint, params, initial_sha256)
@@ -428,8 +434,9 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
         pressure, p_wall = observables.pressures(res.positions, disks, res.state.nlist)
         arrays = output_arrays(run, disks, res, pressure, p_wall)
         write_npz_atomic(out, arrays)
-        if os.path.exists(checkpoint):
-            os.unlink(checkpoint)
+        for done in (checkpoint, lammps_progress_path(checkpoint)):
+            if os.path.exists(done):
+                os.unlink(done)
         result = summary(arrays)
         result["out"] = out
         return result
