@@ -258,3 +258,16 @@ def test_lammps_simulate_resumes_mid_relaxation(initial, tmp_path):
         assert bool(run["converged_after"])
         assert abs(int(run["iterations_after"]) - whole["iterations_after"]) <= 0.02 * whole["iterations_after"]
     assert not os.path.exists(ckpt) and not os.path.exists(progress)
+
+
+def test_lammps_step_limit_with_moving_disks_says_so(initial, tmp_path):
+    """Without drag, LAMMPS's stop test (forces and speeds of every disk) waits for the rattlers and the weakly
+    damped vibrations of a jammed packing: at the step limit the elastic forces are below f_tol while disks
+    still move, and the error says that, and how to proceed, instead of "max|F| >= f_tol"."""
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    from oddgrowth.numerics.md.result import RelaxationError
+
+    params = SimulationParameters(**{**COMMON, "drag": 0.0, "engine": "lammps", "max_iterations": 300000})
+    with pytest.raises(RelaxationError, match=r"with disks still moving \(max\|F\| = .* < f_tol = 1\.0e-06.*"
+                                              r"--drag 0\.3"):
+        simulate(params, tmp_path / "o.npz", initial=initial, checkpoint_interval=None)
