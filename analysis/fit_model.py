@@ -28,12 +28,15 @@ from ..numerics import _generated as gen
 from ..numerics.array_cache import cache_on_array
 from ..numerics.bessel_branch import h_at
 from ..numerics.bessel_solution import SOURCES, WALLS, modal_coefficients, modal_derivatives
+from ..numerics.chebyshev import SpectralResolutionError
 from ..theory.errors import ResonanceError
 
 __all__ = ["N_NODES", "RESONANT_RESIDUAL", "SOURCES", "WALLS", "Problem", "Sample", "central_jacobian",
            "chebyshev_interpolation_matrix", "interpolated_response", "response_on_grid"]
 
-#: A residual for parameters exactly at a resonance (no solution): large, finite.
+#: A residual for parameters exactly at a resonance (no solution), or where the scene model cannot be evaluated (the
+#: exact source beyond the spectral solver's range, :class:`~oddgrowth.numerics.chebyshev.SpectralResolutionError`):
+#: large, finite, so a local fit rejects the step and stays where the model is defined.
 RESONANT_RESIDUAL = 1e8
 
 
@@ -352,13 +355,13 @@ class Problem:
     def residual(self, x):
         try:
             return (self.model(*x) - self.y) * self.w
-        except ResonanceError:
+        except (ResonanceError, SpectralResolutionError):
             return np.full(self.n, RESONANT_RESIDUAL)
 
     def residual_jacobian(self, x):
         try:
             return self.model_jacobian(x) * self.w[:, None]
-        except ResonanceError:
+        except (ResonanceError, SpectralResolutionError):
             return np.zeros((self.n, 3))
 
     def with_data(self, y: np.ndarray) -> Problem:

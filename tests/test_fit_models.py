@@ -157,3 +157,20 @@ def test_nu_at_its_bound_reports_no_curvature_interval_for_nu():
     assert odd.params["nu"] >= 1 - 1e-6, "this packing's odd fit ends at the bound (measured)"
     assert math.isinf(odd.stderr["nu"]) and "nu at its bound" in odd.error_method
     assert math.isfinite(odd.stderr["kappa_r_out2"]) and odd.stderr["kappa_r_out2"] > 0
+
+
+def test_exact_source_beyond_the_spectral_range_is_a_rejected_step():
+    """Where the exact source cannot be evaluated (SpectralResolutionError, kappa r_out^2 ~ 6e8: found by a null
+    refit of bench_null_refits_local that wandered there and stopped the whole fit), the residual is the large
+    finite RESONANT_RESIDUAL (the local fit rejects the step), and the Jacobian is zero, not an exception."""
+    from oddgrowth.analysis.fit_model import RESONANT_RESIDUAL, Problem
+    from oddgrowth.numerics.chebyshev import SpectralResolutionError
+
+    problem = Problem([_md_sample()], source="exact")
+    far = np.array([5.7e8, -1.1e7, 0.3])
+    with pytest.raises(SpectralResolutionError):
+        problem.model(*far)
+    np.testing.assert_array_equal(problem.residual(far), np.full(problem.n, RESONANT_RESIDUAL))
+    np.testing.assert_array_equal(problem.residual_jacobian(far), np.zeros((problem.n, 3)))
+    near = np.array([10.0, 1.0, 0.3])
+    assert np.all(np.abs(problem.residual(near)) < RESONANT_RESIDUAL)
