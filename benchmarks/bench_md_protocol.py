@@ -158,6 +158,10 @@ def main(argv=None) -> None:
     parser.add_argument("--from-npz", nargs="+", default=None, metavar="OUT",
                         help="no runs: add the rows of these outputs of this script's simulate command "
                              "(written by an interrupted benchmark or by hand; their CPU time is not known)")
+    parser.add_argument("--add-rows", nargs="+", default=None, metavar="JSON",
+                        help="no runs: merge the rows of these results files (bench_md_protocol.json of a run of this "
+                             "script in another clone of the repository; a row replaces the one of the same N, P, "
+                             "relax, compression and kernel)")
     parser.add_argument("--workdir", default=None,
                         help="keep the runs' outputs and logs here (default: a temporary directory), so that an "
                              "interrupted benchmark's finished runs can be added with --from-npz")
@@ -167,6 +171,11 @@ def main(argv=None) -> None:
     cases = [(n, p, k) for n in args.sizes for p in args.pressures for k in args.kernels]
     if args.from_npz is not None:
         rows = [from_output(path) for path in args.from_npz]
+    elif args.add_rows is not None:
+        rows = []
+        for path in args.add_rows:
+            with open(path) as fh:
+                rows += json.load(fh)
     else:
         with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(max_workers=args.jobs) as pool:
             workdir = tmp if args.workdir is None else args.workdir
