@@ -197,7 +197,7 @@ def test_step_limit_with_small_elastic_forces_says_disks_move(initial, monkeypat
     monkeypatch.setattr(protocol.lammps_engine, "run", moving)
     params = SimulationParameters(**{**COMMON, "engine": "lammps", "max_iterations": 1000})
     with pytest.raises(RelaxationError, match=r"LAMMPS reached its step limit \(1000 steps\) with disks still moving "
-                                              r"\(max\|F\| = 1\.000e-07 < f_tol = 1\.0e-06.*--drag 0\.3"):
+                                              r"\(elastic max\|F\| = 1\.000e-07 < f_tol = 1\.0e-06.*--drag 0\.3"):
         simulate(params, tmp_path / "o.npz", initial=initial, checkpoint_interval=None)
 
 
