@@ -169,36 +169,19 @@ def test_lammps_failure_is_one_line(initial, monkeypatch, tmp_path, capsys):
     assert "halt" in err and len(err.strip().splitlines()) == 1 and not (tmp_path / "o.npz").exists()
 
 
-def test_lammps_gas_is_converged_like_numpy():
-    """Two overlapping disks fly apart (no drag) into a large container: once apart they feel no force, and the
-    LAMMPS engine, like the numpy damped relaxer, calls that converged (elastic max|F| = 0), at its first check
-    or at a step limit before it."""
+def test_lammps_step_limit_is_not_converged():
+    """A gas at the step limit is not an equilibrium, although its elastic forces vanish between collisions.
+
+    Two overlapping disks fly apart (no drag) and cross a large container: after 300 steps they
+    touch nothing (max|F| = 0 < f_tol) but still move, so LAMMPS's own test (forces and speeds) never
+    stops the run, and the result must say not converged.
+    """
     pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
     disks = Disks([0.5, 0.5], container_radius=20.0, wall_convention="lammps")
-    start = [[-0.45, 0.0], [0.45, 0.0]]
-    res = lammps_engine.run(start, disks, F_TOL)
-    numpy_damped = relax.run("damped", start, disks, F_TOL)
-    assert res.converged and numpy_damped.converged and res.max_force == numpy_damped.max_force == 0.0
-    assert res.iterations == lammps_engine.CHECK_EVERY
-    limited = lammps_engine.run(start, disks, F_TOL, 50)
-    assert limited.converged and limited.iterations == 50
-
-
-def test_step_limit_with_small_elastic_forces_says_disks_move(initial, monkeypatch, tmp_path):
-    """A LAMMPS relaxation at its step limit whose elastic forces are below f_tol (damping forces kept LAMMPS's
-    total force up: disks still moving) raises an error that says so, not "max|F| >= f_tol"."""
-    from oddgrowth.numerics.md import protocol
-    from oddgrowth.numerics.md.result import RelaxationError, RelaxResult
-
-    def moving(positions, disks, f_tol, max_iterations, **_options):
-        return RelaxResult(np.asarray(positions), False, max_iterations, 0.1 * f_tol, 0.0, "lammps", max_iterations,
-                           None)
-
-    monkeypatch.setattr(protocol.lammps_engine, "run", moving)
-    params = SimulationParameters(**{**COMMON, "engine": "lammps", "max_iterations": 1000})
-    with pytest.raises(RelaxationError, match=r"LAMMPS reached its step limit \(1000 steps\) with disks still moving "
-                                              r"\(elastic max\|F\| = 1\.000e-07 < f_tol = 1\.0e-06.*--drag 0\.3"):
-        simulate(params, tmp_path / "o.npz", initial=initial, checkpoint_interval=None)
+    res = lammps_engine.run([[-0.45, 0.0], [0.45, 0.0]], disks, F_TOL, 300)
+    assert res.max_force < F_TOL  # what the old check looked at: no contact at the last step
+    assert res.iterations == 300
+    assert not res.converged
 
 
 def test_lammps_engine_from_a_random_placement(tmp_path):
@@ -277,11 +260,14 @@ def test_lammps_simulate_resumes_mid_relaxation(initial, tmp_path):
     assert not os.path.exists(ckpt) and not os.path.exists(progress)
 
 
-def test_lammps_without_drag_converges(initial, tmp_path):
-    """Without drag the relaxation after growth converges although a jammed packing's rattlers and weakly damped
-    vibrations keep moving (the speed test of earlier versions ran 5e6 steps here at elastic max|F| 1e-12)."""
+def test_lammps_step_limit_with_moving_disks_says_so(initial, tmp_path):
+    """Without drag, LAMMPS's stop test (forces and speeds of every disk) waits for the rattlers and the weakly
+    damped vibrations of a jammed packing: at the step limit the elastic forces are below f_tol while disks
+    still move, and the error says that, and how to proceed, instead of "max|F| >= f_tol"."""
     pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
-    summary = simulate(SimulationParameters(**{**COMMON, "drag": 0.0, "engine": "lammps"}), tmp_path / "o.npz",
-                       initial=initial, checkpoint_interval=None)
-    assert summary["converged_after"] and summary["max_force_after"] < F_TOL
-    assert summary["iterations_after"] < 300_000
+    from oddgrowth.numerics.md.result import RelaxationError
+
+    params = SimulationParameters(**{**COMMON, "drag": 0.0, "engine": "lammps", "max_iterations": 300000})
+    with pytest.raises(RelaxationError, match=r"with disks still moving \(max\|F\| = .* < f_tol = 1\.0e-06.*"
+                                              r"--drag 0\.3"):
+        simulate(params, tmp_path / "o.npz", initial=initial, checkpoint_interval=None)

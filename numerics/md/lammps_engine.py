@@ -16,16 +16,13 @@ Force law: LAMMPS ``hertz Kn gamma_n damping viscoelastic`` is
 radius is ``2 Rc R_i/(2 Rc - R_i)``, so the engine requires
 ``wall_convention="lammps"`` (:mod:`.wall`).
 
-**Converged** means the same as for the numpy engine (``max_i |F_i| < f_tol`` of the elastic
-forces, whatever the speeds): LAMMPS stops when its largest per-disk total force (elastic plus
-damping) is below ``f_tol / 2``; then the elastic force is recomputed with :mod:`.forces` at the
-returned positions, and where damping forces had cancelled elastic ones (elastic ``max_i |F_i| >=
-f_tol``) LAMMPS goes on from the returned positions and velocities.  A run that reaches its step
-limit is not converged (at it the disks may still move: an unjammed packing is a gas whose
-elastic forces vanish between collisions).  (Until this version LAMMPS also waited for every
-disk's speed to fall below a worst-case bound of the damping forces; without ``drag`` a jammed
-packing's rattlers and weakly damped vibrations kept it from stopping: N = 200 ran 5e6 steps at
-elastic max|F| 1e-12.)
+**Converged** means the same as for the numpy engine: LAMMPS stops when its
+largest per-disk (total) force is below ``f_tol / 2`` and its largest speed so
+small that the damping forces are below ``f_tol / 4``; then the elastic force
+is recomputed with :mod:`.forces` at the returned positions and the run is
+converged only if ``max_i |F_i| < f_tol`` and LAMMPS stopped by that test, not by its step
+limit (at the limit the disks may still move: an unjammed packing is a gas whose elastic
+forces vanish between collisions).
 
 **Resumable mid-way**: with ``progress=PATH`` the worker saves the positions and velocities there
 every ``save_interval`` seconds and at the step limit (:mod:`.lammps_worker`), with a key naming the
@@ -48,7 +45,6 @@ import subprocess
 import sys
 import tempfile
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -128,6 +124,15 @@ def available() -> bool:
     return importlib.util.find_spec("lammps") is not None and mpiexec_path() is not None
 
 
+def _damping_bound(disks: Disks, drag: float) -> float:
+    """Bound ``c`` of the damping force per disk, ``|F_damp| <= c max|v|`` (drag and up to 6 contacts + wall).
+
+    Per contact ``gamma_n m_eff sqrt(R_eff delta) |v_n| <= gamma_n m R_max 2 max|v|`` (``delta <= R``).
+    """
+    r_max = float(np.max(disks.radii))
+    return drag * disks.mass + 7.0 * 2.0 * disks.gamma_n * disks.mass * r_max + 1e-300
+
+
 def _write_data(path: str, positions, disks: Disks, velocities=None) -> None:
     half = disks.container_radius + 2.0 * float(np.max(disks.radii)) + 1.0
     lines = ["oddgrowth disks", "", f"{disks.n} atoms", "1 atom types", "",
@@ -140,24 +145,6 @@ def _write_data(path: str, positions, disks: Disks, velocities=None) -> None:
         lines += [f"{k + 1} {vx!r} {vy!r} 0.0 0.0 0.0 0.0" for k, (vx, vy) in enumerate(velocities.tolist())]
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
-
-
-def _run_worker(tmp: str, mpiexec: str, mpi_ranks: int, start, velocities, disks: Disks, cfg: dict):
-    """One LAMMPS worker process from ``start`` (and ``velocities``): ``(positions, velocities, steps, halted)``."""
-    data, config, out = (os.path.join(tmp, name) for name in ("disks.data", "in.npz", "out.npz"))
-    if os.path.exists(out):  # a previous worker's (this relaxation's last run)
-        os.unlink(out)
-    _write_data(data, start, disks, velocities)
-    arrays: dict[str, Any] = {k: np.asarray(v) for k, v in {**cfg, "data_file": data}.items()}
-    np.savez(config, **arrays)
-    command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker", config, out]
-    proc = subprocess.run(command, capture_output=True, text=True, cwd=tmp, check=False)
-    if proc.returncode != 0 or not os.path.exists(out):
-        tail = " | ".join((proc.stdout + proc.stderr).strip().splitlines()[-3:])
-        raise LammpsError(f"LAMMPS worker failed (exit {proc.returncode}): {tail}")
-    with np.load(out) as res:
-        return (np.array(res["positions"], dtype=float), np.array(res["velocities"], dtype=float), int(res["steps"]),
-                bool(res["halted"]))
 
 
 def relaxation_key(positions, disks: Disks, f_tol: float, dt: float, drag: float) -> str:
@@ -226,23 +213,28 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
         logger.info("LAMMPS relaxation: resuming at step %d from %s", steps, progress)
     if max_iterations > previous + steps and not already:  # like the numpy relaxers: 0 steps if within f_tol
         with tempfile.TemporaryDirectory(prefix="oddgrowth-lammps-") as tmp:
-            while True:
-                cfg = dict(container_radius=disks.container_radius, kn=disks.kn, gamma_n=disks.gamma_n,
-                           mass=disks.mass, dt=dt, drag=drag, skin=skin, f_tol=0.5 * f_tol,
-                           max_iterations=max_iterations - previous - steps, check_every=CHECK_EVERY, chunk=CHUNK,
-                           progress_file="" if progress is None else os.path.abspath(progress),
-                           save_interval=save_interval, key=key, steps_before=steps)
-                start, velocities, done, halted = _run_worker(tmp, mpiexec, mpi_ranks, start, velocities, disks, cfg)
-                steps += done
-                if not halted or previous + steps >= max_iterations:
-                    break  # the step limit: at it the disks may still move (no equilibrium, whatever max|F| says)
-                elastic = max_particle_force(total_force(start, disks, neighbors.build(start, disks.radii, skin),
-                                                         damped=False))
-                if elastic < f_tol:
-                    break
-                # LAMMPS's total force was below f_tol / 2 where damping forces cancelled elastic ones: go on
-                logger.debug("LAMMPS stopped at elastic max|F| %.3e >= f_tol after %d steps: continuing", elastic,
-                             steps)
+            data, cfg, out = (os.path.join(tmp, name) for name in ("disks.data", "in.npz", "out.npz"))
+            _write_data(data, start, disks, velocities)
+            np.savez(cfg, data_file=np.str_(data), container_radius=np.float64(disks.container_radius),
+                     kn=np.float64(disks.kn), gamma_n=np.float64(disks.gamma_n), mass=np.float64(disks.mass),
+                     dt=np.float64(dt), drag=np.float64(drag), skin=np.float64(skin),
+                     f_tol=np.float64(0.5 * f_tol), v_tol=np.float64(0.25 * f_tol / _damping_bound(disks, drag)),
+                     max_iterations=np.int64(max_iterations - previous - steps),
+                     check_every=np.int64(CHECK_EVERY), chunk=np.int64(CHUNK),
+                     progress_file=np.str_("" if progress is None else os.path.abspath(progress)),
+                     save_interval=np.float64(save_interval), key=np.str_(key), steps_before=np.int64(steps))
+            command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker",
+                       cfg, out]
+            proc = subprocess.run(command, capture_output=True, text=True, cwd=tmp, check=False)
+            if proc.returncode != 0 or not os.path.exists(out):
+                tail = " | ".join((proc.stdout + proc.stderr).strip().splitlines()[-3:])
+                raise LammpsError(f"LAMMPS worker failed (exit {proc.returncode}): {tail}")
+            with np.load(out) as res:
+                start = np.array(res["positions"], dtype=float)
+                steps += int(res["steps"])
+                # At the step limit the disks may still move (an unjammed packing is a gas whose elastic forces
+                # vanish between collisions): that is no equilibrium, whatever max|F| says.
+                halted = bool(res["halted"])
     elif saved is not None:  # the saved state already used up max_iterations
         halted = False
     if halted and progress is not None and os.path.exists(progress):

@@ -6,7 +6,7 @@ LAMMPS crash cannot take the driver down.
 
 ``IN.npz`` holds ``data_file`` (a LAMMPS data file written by the driver),
 ``container_radius``, ``kn``, ``gamma_n``, ``mass``, ``dt``, ``drag``,
-``skin``, ``f_tol`` (LAMMPS stop threshold on ``max_i |F_i|``), optional ``v_tol``,
+``skin``, ``f_tol`` (LAMMPS stop threshold on ``max_i |F_i|``), ``v_tol``,
 ``max_iterations`` and ``check_every``.  The relaxation is the paper's:
 damped Newtonian dynamics (``fix nve/sphere``) with the viscoelastic Hertz
 contacts of ``pair_style granular`` (``hertz Kn gamma_n damping viscoelastic``,
@@ -14,8 +14,9 @@ no tangential force) and the same law on the wall, ``fix wall/gran/region``
 with a ``cylinder`` region ``side in`` (its effective radius is the ``lammps``
 wall convention of :mod:`.wall`), optional ``fix viscous`` (``drag * mass``),
 stopped by ``fix halt`` when the largest per-disk (total) force is below
-``f_tol`` (and, if ``v_tol > 0`` is given, the largest speed below ``v_tol``;
-checked every ``check_every`` steps) or after ``max_iterations`` steps.
+``f_tol`` and the largest speed below ``v_tol`` (so the damping forces are
+small and the elastic force is small too; checked every ``check_every`` steps)
+or after ``max_iterations`` steps.
 (``minimize`` is not used: ``fix wall/gran/region`` exerts no force during
 minimisation.)
 
@@ -26,7 +27,7 @@ the run), the state to resume from: ``positions``, ``velocities`` ``[n, 2]``, ``
 ``steps_before``) and ``key`` (copied from ``IN.npz``: which relaxation it belongs to), atomically (a
 temporary file, then ``os.replace``).  The data file may carry a ``Velocities`` section (a resumed run).
 
-``OUT.npz`` (written by rank 0): ``positions``, ``velocities`` and ``forces`` (LAMMPS total) ``[n, 2]``, ``steps``,
+``OUT.npz`` (written by rank 0): ``positions`` and ``forces`` (LAMMPS total) ``[n, 2]``, ``steps``,
 ``lammps_max_force`` (total force, elastic plus damping), ``halted`` (stopped by the test, not by the step
 limit), ``mpi_ranks``.
 """
@@ -61,7 +62,6 @@ def commands(cfg) -> list[str]:
     ['pair_coeff * * hertz 2000.0 100.0 damping viscoelastic tangential linear_nohistory 0 0']
     """
     rc = float(cfg["container_radius"])
-    v_tol = float(cfg.get("v_tol", 0.0))
     law = f"hertz {float(cfg['kn'])!r} {float(cfg['gamma_n'])!r} damping viscoelastic tangential linear_nohistory 0 0"
     out = [
         "units lj", "dimension 2", "atom_style sphere", "atom_modify map array", "boundary f f p",
@@ -80,8 +80,7 @@ def commands(cfg) -> list[str]:
         "variable vnorm atom sqrt(vx*vx+vy*vy)",
         "compute fmax all reduce max v_fnorm",
         "compute vmax all reduce max v_vnorm",
-        f"variable stop equal (c_fmax<{float(cfg['f_tol'])!r})&&(c_vmax<{v_tol!r})" if v_tol > 0 else
-        f"variable stop equal c_fmax<{float(cfg['f_tol'])!r}",
+        f"variable stop equal (c_fmax<{float(cfg['f_tol'])!r})&&(c_vmax<{float(cfg['v_tol'])!r})",
         "thermo 0", "thermo_modify lost error",
     ]
     if float(cfg["drag"]) > 0:
@@ -102,17 +101,17 @@ def _save_progress(path: str, cfg, x, v, steps: int) -> None:
     os.replace(tmp, path)
 
 
-def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, bool]:
+def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, int, bool]:
     """Run the set-up ``lmp`` in chunks until the test holds or ``max_iterations`` steps (module docstring).
 
-    Returns ``(positions, velocities, forces, steps, halted)`` on every rank."""
+    Returns ``(positions, forces, steps, halted)`` on every rank."""
     n = int(lmp.get_natoms())
     rank = int(lmp.extract_setting("world_rank"))
     total, check = int(cfg["max_iterations"]), int(cfg["check_every"])
     chunk = max(check, int(cfg.get("chunk", total)) // check * check)
     progress = str(cfg.get("progress_file", ""))
     interval = float(cfg.get("save_interval", 0.0))
-    f_tol, v_tol = float(cfg["f_tol"]), float(cfg.get("v_tol", 0.0))
+    f_tol, v_tol = float(cfg["f_tol"]), float(cfg["v_tol"])
     last_save = time.monotonic()
     done, halted = 0, False
     while True:  # at least one run (``run 0`` computes the forces)
@@ -121,15 +120,15 @@ def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, bool]:
         now = int(lmp.extract_global("ntimestep"))
         x, v, f = (_gather(lmp, name, n) for name in ("x", "v", "f"))
         # fix halt stopped the run early, or its test holds at this chunk's last step (a step it checks)
-        halted = now < done + steps or bool(np.max(np.hypot(f[:, 0], f[:, 1]), initial=0.0) < f_tol and (
-            v_tol <= 0 or np.max(np.hypot(v[:, 0], v[:, 1]), initial=0.0) < v_tol))
+        halted = now < done + steps or bool(np.max(np.hypot(f[:, 0], f[:, 1]), initial=0.0) < f_tol
+                                            and np.max(np.hypot(v[:, 0], v[:, 1]), initial=0.0) < v_tol)
         done = now
         due = time.monotonic() - last_save >= interval or done >= total
         if progress and not halted and due and rank == 0:
             _save_progress(progress, cfg, x, v, done)
             last_save = time.monotonic()
         if halted or done >= total:
-            return x, v, f, done, halted
+            return x, f, done, halted
 
 
 def main(argv=None) -> int:
@@ -145,7 +144,7 @@ def main(argv=None) -> int:
     lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
     try:
         lmp.commands_list(commands(cfg))
-        x, v, f, steps, halted = relax(lmp, cfg)
+        x, f, steps, halted = relax(lmp, cfg)
         fmax = float(np.max(np.hypot(f[:, 0], f[:, 1]), initial=0.0))
         rank = int(lmp.extract_setting("world_rank"))
         ranks = int(lmp.extract_setting("world_size"))
@@ -153,7 +152,7 @@ def main(argv=None) -> int:
         lmp.close()
     if rank == 0:
         tmp = argv[1] + ".part.npz"
-        np.savez(tmp, positions=x, velocities=v, forces=f, steps=np.int64(steps), lammps_max_force=np.float64(fmax),
+        np.savez(tmp, positions=x, forces=f, steps=np.int64(steps), lammps_max_force=np.float64(fmax),
                  halted=np.bool_(halted), mpi_ranks=np.int64(ranks))
         os.replace(tmp, argv[1])
     return 0

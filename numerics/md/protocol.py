@@ -186,12 +186,12 @@ def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep
                 break
     if not result.converged:
         save()
-        if result.max_force < p.f_tol:  # LAMMPS: its total force includes damping (lammps_engine)
+        if result.max_force < p.f_tol:  # only the LAMMPS engine stops on speeds too (lammps_engine)
             raise RelaxationError(
                 f"{label}: LAMMPS reached its step limit ({result.iterations} steps) with disks still moving "
-                f"(elastic max|F| = {result.max_force:.3e} < f_tol = {p.f_tol:.1e}, but damping forces kept the "
-                "total force above f_tol / 2); the checkpoint is kept: resume with a larger max_iterations, or run "
-                "with drag > 0 (e.g. --drag 0.3)", result)
+                f"(max|F| = {result.max_force:.3e} < f_tol = {p.f_tol:.1e}, speeds above its stop test's); "
+                f"with drag {p.drag:g} vibrations and rattlers are damped only by contacts: the checkpoint is kept: "
+                "resume with a larger max_iterations, or run with drag > 0 (e.g. --drag 0.3)", result)
         raise RelaxationError(
             f"{label}: relaxation ({p.relax}) did not converge in {result.iterations} iterations "
             f"(max|F| = {result.max_force:.3e} >= f_tol = {p.f_tol:.1e}); the checkpoint is kept: resume "
