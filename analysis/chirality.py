@@ -47,7 +47,8 @@ ALPHA = 0.05
 NULL_SEARCH = (N_POLISH, MAX_NFEV)
 #: Evaluations of each local refit of a null replicate for scene models without grids
 #: (:func:`chirality_test_local`; an exact-source evaluation costs several model evaluations, its Jacobian being
-#: by central differences).
+#: by central differences).  bench_null_refits_local, sliding wall, 8 MD packings: against 300 evaluations no
+#: verdict changed and no p-value moved by more than 0.01 (at most 6 of 99 replicates more than 1 low).
 LOCAL_NULL_NFEV = 30
 
 
