@@ -271,3 +271,21 @@ def test_lammps_step_limit_with_moving_disks_says_so(initial, tmp_path):
     with pytest.raises(RelaxationError, match=r"with disks still moving \(max\|F\| = .* < f_tol = 1\.0e-06.*"
                                               r"--drag 0\.3"):
         simulate(params, tmp_path / "o.npz", initial=initial, checkpoint_interval=None)
+
+
+def test_lammps_progress_file_damaged_or_foreign_is_ignored(tmp_path):
+    """A progress file that is not a readable NPZ of this relaxation (garbage, a truncated zip, another key, other
+    shapes) gives no saved state: the relaxation starts afresh (needs no LAMMPS)."""
+    n, key = 3, "k" * 64
+    path = tmp_path / "progress.npz"
+    good = dict(positions=np.zeros((n, 2)), velocities=np.zeros((n, 2)), steps=np.int64(5), key=np.str_(key))
+    np.savez(path, **good)
+    assert lammps_engine._load_progress(str(path), key, n)[2] == 5
+    for damage in (b"not a zip", path.read_bytes()[:100]):
+        path.write_bytes(damage)
+        assert lammps_engine._load_progress(str(path), key, n) is None
+    np.savez(path, **{**good, "key": np.str_("other")})
+    assert lammps_engine._load_progress(str(path), key, n) is None
+    np.savez(path, **{**good, "positions": np.zeros((n + 1, 2))})
+    assert lammps_engine._load_progress(str(path), key, n) is None
+    assert lammps_engine._load_progress(str(tmp_path / "absent.npz"), key, n) is None

@@ -44,6 +44,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import zipfile
 from dataclasses import dataclass
 
 import numpy as np
@@ -162,7 +163,7 @@ def _load_progress(path: str, key: str, n: int):
             if str(f["key"]) != key:
                 return None
             x, v, steps = np.array(f["positions"], dtype=float), np.array(f["velocities"], dtype=float), int(f["steps"])
-    except (OSError, KeyError, ValueError, EOFError):
+    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):
         return None
     if x.shape != (n, 2) or v.shape != (n, 2) or steps < 0 or not (np.all(np.isfinite(x)) and np.all(np.isfinite(v))):
         return None
