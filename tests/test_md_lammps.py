@@ -261,16 +261,24 @@ def test_lammps_simulate_resumes_mid_relaxation(initial, tmp_path):
 
 
 def test_lammps_step_limit_with_moving_disks_says_so(initial, tmp_path):
-    """Without drag, LAMMPS's stop test (forces and speeds of every disk) waits for the rattlers and the weakly
-    damped vibrations of a jammed packing: at the step limit the elastic forces are below f_tol while disks
-    still move, and the error says that, and how to proceed, instead of "max|F| >= f_tol"."""
+    """Without drag, LAMMPS's stop test (forces and speeds of every disk) waits for the weakly damped vibrations
+    of a jammed packing: at the step limit the elastic forces are below f_tol while disks still move, and the
+    error says that, and how to proceed, instead of "max|F| >= f_tol".  The jammed packing displaced by 1e-6
+    (max|F| ~ 1e-4) relaxes its forces below f_tol within the 4,000 steps, not its speeds (ad hoc: max|F| 2.4e-7
+    at the limit)."""
     pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
     from oddgrowth.numerics.md.result import RelaxationError
 
-    params = SimulationParameters(**{**COMMON, "drag": 0.0, "engine": "lammps", "max_iterations": 300000})
-    with pytest.raises(RelaxationError, match=r"with disks still moving \(max\|F\| = .* < f_tol = 1\.0e-06.*"
-                                              r"--drag 0\.3"):
-        simulate(params, tmp_path / "o.npz", initial=initial, checkpoint_interval=None)
+    a = dict(np.load(initial))
+    a["positions"] = a["positions"] + np.random.default_rng(0).normal(0.0, 1e-6, a["positions"].shape)
+    disks = Disks(a["radii"], float(a["container_radius"]), wall_convention="lammps")
+    nlist = build(a["positions"], disks.radii)
+    assert max_particle_force(total_force(a["positions"], disks, nlist, damped=False)) > 10 * F_TOL  # LAMMPS runs
+    np.savez(tmp_path / "displaced.npz", **a)
+    params = SimulationParameters(**{**COMMON, "drag": 0.0, "engine": "lammps", "max_iterations": 4000})
+    with pytest.raises(RelaxationError, match=r"initial packing.*with disks still moving \(max\|F\| = .* < "
+                                              r"f_tol = 1\.0e-06.*--drag 0\.3"):
+        simulate(params, tmp_path / "o.npz", initial=tmp_path / "displaced.npz", checkpoint_interval=None)
 
 
 def test_lammps_progress_file_damaged_or_foreign_is_ignored(tmp_path):
