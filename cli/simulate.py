@@ -75,7 +75,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--gamma-n", type=float, default=100.0, help="normal viscoelastic damping (default 100)")
     p.add_argument("--dt", type=float, default=0.01,
                    help="time step of damped dynamics / initial FIRE step (default 0.01)")
-    p.add_argument("--drag", type=float, default=0.0, help="global viscous drag of damped dynamics (default 0)")
+    p.add_argument("--drag", type=float, default=None,
+                   help="global viscous drag of damped dynamics (>= 0; default 0, 0.3 with --engine lammps)")
     p.add_argument("--pressure-rtol", type=float, default=1e-2,
                    help="relative pressure tolerance of the compression (default 0.01)")
     p.add_argument("--initial-packing-fraction", type=float, default=0.35,
@@ -109,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
     from ..numerics.md import lammps_engine, protocol
     from ..numerics.md.checkpoint import default_checkpoint_path
     from ..numerics.md.initial import load_initial
-    from ..numerics.md.parameters import SimulationParameters
+    from ..numerics.md.parameters import LAMMPS_DRAG, SimulationParameters
     from ..numerics.md.result import RelaxationError
 
     if args.engine == "lammps" and not lammps_engine.available():
@@ -147,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
         Kn=args.Kn,
         gamma_n=args.gamma_n,
         dt=args.dt,
-        drag=args.drag,
+        drag=args.drag if args.drag is not None else (LAMMPS_DRAG if lammps else 0.0),
         pressure_rtol=args.pressure_rtol,
         initial_packing_fraction=args.initial_packing_fraction,
         first_packing_fraction=args.first_packing_fraction or None,

@@ -19,6 +19,7 @@ def test_json_output_and_file(tmp_path, capsys):
     assert summary["converged"] is True and summary["N"] == 60 and summary["wall_convention"] == "lammps"
     with np.load(out) as f:
         assert float(f["growth_exponent"]) == 1.0 and str(f["wall_convention"]) == "lammps"
+        assert float(f["drag"]) == 0.0  # the numpy engine's default (the LAMMPS engine's: tests/test_md_lammps.py)
         assert summary["pressure_before"] == float(f["pressure_before"])
     assert captured.err == ""
 
@@ -35,6 +36,7 @@ def test_json_output_and_file(tmp_path, capsys):
         (["--N", "10", "--pressure", "1e300"], "--pressure=1e+300 must be <= 0.03 Kn = 60"),
         (["--N", "10", "--pressure", "1", "--progress-interval", "nan"], "--progress-interval=nan must be a finite"),
         (["--N", "10", "--pressure", "1", "--checkpoint-interval", "-1"], "--checkpoint-interval=-1.0 must be"),
+        (["--N", "10", "--pressure", "1", "--drag", "-0.1"], "--drag=-0.1 must be >= 0"),
     ],
 )
 def test_user_errors_are_one_line_exit_2(tmp_path, capsys, argv, match):

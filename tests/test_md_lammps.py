@@ -20,6 +20,7 @@ from oddgrowth.cli import main
 from oddgrowth.numerics.md import lammps_engine, packing, relax
 from oddgrowth.numerics.md.forces import Disks, max_particle_force, total_force
 from oddgrowth.numerics.md.neighbors import build
+from oddgrowth.numerics.md.parameters import LAMMPS_DRAG
 from oddgrowth.numerics.md.protocol import SimulationParameters, simulate
 
 N = 200
@@ -50,12 +51,14 @@ def numpy_run(initial, tmp_path_factory):
 
 
 def _lammps_run(initial, out, ranks):
+    # without --drag: the LAMMPS engine's default drag, parameters.LAMMPS_DRAG = 0.3 (COMMON's, the numpy run's)
     pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
     code = main(["simulate", "--initial", str(initial), "--engine", "lammps", "--np", str(ranks),
-                 "--R-ratio", str(R_RATIO), "--f-tol", str(F_TOL), "--drag", "0.3", "--out", str(out), "--quiet",
-                 "--json"])
+                 "--R-ratio", str(R_RATIO), "--f-tol", str(F_TOL), "--out", str(out), "--quiet", "--json"])
     assert code == 0
-    return dict(np.load(out))
+    run = dict(np.load(out))
+    assert float(run["drag"]) == COMMON["drag"] == LAMMPS_DRAG
+    return run
 
 
 @pytest.fixture(scope="module")
@@ -190,7 +193,7 @@ def test_lammps_engine_from_a_random_placement(tmp_path):
     pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
     out = tmp_path / "scratch.npz"
     code = main(["simulate", "--N", "100", "--pressure", "0.5", "--seed", "2", "--engine", "lammps",
-                 "--drag", "0.3", "--out", str(out), "--quiet"])
+                 "--out", str(out), "--quiet"])
     assert code == 0
     with np.load(out) as run:
         assert str(run["engine"]) == "lammps" and bool(run["converged_after"])

@@ -15,7 +15,7 @@ import numpy as np
 from ...theory import validate
 from . import growth, hertz, lammps_engine, neighbors, packing, relax, wall
 
-__all__ = ["COMPRESSIONS", "DEFAULT_METHOD", "MAX_N", "SimulationParameters"]
+__all__ = ["COMPRESSIONS", "DEFAULT_METHOD", "LAMMPS_DRAG", "MAX_N", "SimulationParameters"]
 
 #: Largest number of disks: ~1 GiB of state and neighbour list in memory, and the placement and
 #: first relaxations take hours on one machine beyond that (N = 15000 is the paper's size).
@@ -29,6 +29,12 @@ DEFAULT_METHOD = "newton"
 #: pressure in one enthalpy minimisation (:mod:`.barostat`); ``search`` is the root search on the packing
 #: fraction of :mod:`.packing` (quench to ``first_packing_fraction``, then the jamming law).
 COMPRESSIONS = ("barostat", "search")
+#: ``drag`` of ``oddgrowth simulate --engine lammps`` when ``--drag`` is not given (the numpy engine's default
+#: is 0).  LAMMPS's stop test bounds every disk's speed as well as its force (:mod:`.lammps_engine`); without
+#: drag the rattlers and the weakly damped vibrations of a jammed packing keep moving after its forces are
+#: below ``f_tol`` (tests/test_md_lammps.py), so a default run would end at the step limit.  The drag only
+#: damps the way to mechanical equilibrium; README, "LAMMPS engine": what it changes.
+LAMMPS_DRAG = 0.3
 
 
 @dataclass(frozen=True)
