@@ -128,40 +128,50 @@ def _fmt(value, spec: str) -> str:
 
 def table(rows: list[dict]) -> str:
     order = list(SETTINGS)
-    lines = ["| N | P | seed | relaxation | CPU [s] | iterations | P before -> after | d_r / d_theta vs newton "
-             "(of max\\|d_r\\|) | tangential amplitude | model | odd kappa r_out^2 / theta / nu | elastic nu | "
-             "odd vs even p |", "|---|---|---|---|---:|---:|---|---|---|---|---|---|---|"]
+    header = ["N", "P", "seed", "run file", "relaxation", "CPU [s]", "iterations", "P before -> after",
+              "d_r / d_theta vs newton (of max\\|d_r\\|)", "tangential amplitude", "model",
+              "odd kappa r_out^2 / theta / nu", "elastic nu", "odd vs even p"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for r in sorted(rows, key=lambda r: (r["N"], -r["P"], r["seed"], order.index(r["setting"]))):
+        cells = [str(r["N"]), f"{r['P']:g}", str(r["seed"]), r["source"], r["setting"], f"{r['cpu_seconds']:.0f}"]
         if not r["converged"]:
-            lines.append(f"| {r['N']} | {r['P']:g} | {r['seed']} | {r['setting']} | {r['cpu_seconds']:.0f} | "
-                         f"not converged: {r['error'][:120]} | | | | | | | |")
-            continue
-        gap = "-" if "d_r_gap" not in r else f"{r['d_r_gap']:.2f} / {r['d_theta_gap']:.2f}"
-        amp = "-" if r["tangential_amplitude"] is None else \
-            f"{r['tangential_amplitude']:.2e} +- {_fmt(r['tangential_stderr'], '.1e')}"
-        odd = (f"{_fmt(r['odd_kappa_r_out2'], '.3g')} / {_fmt(r['odd_theta'], '.3f')} / "
-               f"{_fmt(r['odd_nu'], '.3f')}")
-        lines.append(f"| {r['N']} | {r['P']:g} | {r['seed']} | {r['setting']} | {r['cpu_seconds']:.0f} | "
-                     f"{r['iterations']} | {r['P_before']:.4g} -> {r['P_after']:.4g} | {gap} | {amp} | "
-                     f"{r['model']} | {odd} | {_fmt(r['elastic_nu'], '.3f')} +- {_fmt(r['elastic_nu_stderr'], '.3f')} "
-                     "| "
-                     f"{_fmt(r['odd_vs_even_p'], '.2f')} |")
+            cells += [f"not converged: {r['error'][:120]}"] + [""] * (len(header) - len(cells) - 1)
+        else:
+            gap = "-" if "d_r_gap" not in r else f"{r['d_r_gap']:.2f} / {r['d_theta_gap']:.2f}"
+            amp = "-" if r["tangential_amplitude"] is None else \
+                f"{r['tangential_amplitude']:.2e} +- {_fmt(r['tangential_stderr'], '.1e')}"
+            odd = f"{_fmt(r['odd_kappa_r_out2'], '.3g')} / {_fmt(r['odd_theta'], '.3f')} / {_fmt(r['odd_nu'], '.3f')}"
+            cells += [str(r["iterations"]), f"{r['P_before']:.4g} -> {r['P_after']:.4g}", gap, amp, str(r["model"]),
+                      odd, f"{_fmt(r['elastic_nu'], '.3f')} +- {_fmt(r.get('elastic_nu_stderr'), '.3f')}",
+                      _fmt(r["odd_vs_even_p"], ".2f")]
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("runs", nargs="+", metavar="RUN.npz")
+    parser.add_argument("runs", nargs="*", metavar="RUN.npz")
     parser.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=list(SETTINGS))
     parser.add_argument("--max-iterations", type=int, default=None,
                         help="iteration limit of each relaxation (default: the method's)")
     parser.add_argument("--workdir", default=None, help="keep the relaxed packings here (default: a temporary one)")
+    parser.add_argument("--add-rows", nargs="+", default=None, metavar="JSON",
+                        help="no runs: merge the rows of these results files (bench_relax_dynamics.json of a run of "
+                             "this script in another clone of the repository)")
     args = parser.parse_args(argv)
+    if not args.runs and not args.add_rows:
+        parser.error("give RUN.npz files or --add-rows")
     started = time.monotonic()
-    with tempfile.TemporaryDirectory(prefix="bench-relax-dynamics-") as tmp:
-        workdir = args.workdir or tmp
-        os.makedirs(workdir, exist_ok=True)
-        rows = [row for path in args.runs for row in compare(path, args.settings, args.max_iterations, workdir)]
+    if args.add_rows:
+        rows = []
+        for path in args.add_rows:
+            with open(path) as fh:
+                rows += json.load(fh)
+    else:
+        with tempfile.TemporaryDirectory(prefix="bench-relax-dynamics-") as tmp:
+            workdir = args.workdir or tmp
+            os.makedirs(workdir, exist_ok=True)
+            rows = [row for path in args.runs for row in compare(path, args.settings, args.max_iterations, workdir)]
     previous = []
     if os.path.exists(RESULTS):
         with open(RESULTS) as fh:
@@ -175,17 +185,21 @@ def main(argv=None) -> None:
     with open(RESULTS, "w") as fh:
         json.dump(list(merged.values()), fh, indent=1)
     limit = "" if args.max_iterations is None else f" --max-iterations {args.max_iterations}"
+    took = ("rows of runs in other clones, merged with --add-rows" if args.add_rows else
+            f"this run took {(time.monotonic() - started) / 60:.1f} min")
     body = "\n\n".join([
         "## The growth response, relaxer against relaxer: energy minimiser or damped dynamics (issue 11)",
         machine_line(),
         f"Command: `python benchmarks/bench_relax_dynamics.py{limit} RUN.npz ...` on outputs of "
-        "`python benchmarks/bench_md_protocol.py --workdir DIR` (files in the table's runs; rows in "
-        f"benchmarks/bench_relax_dynamics.json; this run took {(time.monotonic() - started) / 60:.1f} min). Each "
+        "`python benchmarks/bench_md_protocol.py --workdir DIR` or `oddgrowth reproduce --quick` (its runs/ folder), "
+        "named in the table (rows in "
+        f"benchmarks/bench_relax_dynamics.json; {took}). Each "
         "run's compressed packing grown again and relaxed by the numpy engine's default (newton), by damped "
         "dynamics with contact damping only (drag 0, the paper's App. D dynamics) and with the LAMMPS engine's "
         f"default drag {LAMMPS_DRAG:g}; each result fitted by `oddgrowth fit --json`. Profile differences: the "
         "largest over the bins of the angle-averaged d_r and d_theta against newton's, in units of newton's "
-        "largest |d_r|. Tangential amplitude: the fit's model-free amplitude of d_theta.",
+        "largest |d_r|. Tangential amplitude: the fit's model-free amplitude of d_theta. CPU: the relaxation's "
+        "(the fit, in its own process, is not counted). A relaxation stopped at the iteration limit is not fitted.",
         table(list(merged.values())),
     ])
     write_section("bench_relax_dynamics", body)
