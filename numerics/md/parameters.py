@@ -32,8 +32,9 @@ COMPRESSIONS = ("barostat", "search")
 #: ``drag`` of ``oddgrowth simulate --engine lammps`` when ``--drag`` is not given (the numpy engine's default
 #: is 0).  LAMMPS's stop test bounds every disk's speed as well as its force (:mod:`.lammps_engine`); without
 #: drag the rattlers and the weakly damped vibrations of a jammed packing keep moving after its forces are
-#: below ``f_tol`` (tests/test_md_lammps.py), so a default run would end at the step limit.  The drag only
-#: damps the way to mechanical equilibrium; README, "LAMMPS engine": what it changes.
+#: below ``f_tol`` (tests/test_md_lammps.py), so a default run would end at the step limit.  The drag changes
+#: the way to mechanical equilibrium and with it the packing a relaxation ends in (BENCHMARKS.md,
+#: bench_relax_dynamics: the growth response and its fit with drag 0 and 0.3).
 LAMMPS_DRAG = 0.3
 
 
