@@ -6,8 +6,8 @@ damped-drag0.3] [--max-iterations K]``, each ``RUN.npz`` an output of ``oddgrowt
 run's ``R_ratio``, growth exponent, wall and force law: the same grown packing for every setting) and relaxed by
 
 * ``newton``: the numpy engine's default (FIRE, then trust-region Newton; an energy minimiser);
-* ``damped-drag0``: damped Newtonian dynamics with the contact damping ``gamma_n`` only, the paper's App. D
-  dynamics (``--relax damped --drag 0``);
+* ``damped-drag0``: damped Newtonian dynamics with the contact damping ``gamma_n`` only, as the paper's App. D
+  describes its dynamics (it names no drag) (``--relax damped --drag 0``);
 * ``damped-drag0.3``: the same with a global drag 0.3, the LAMMPS engine's default
   (``parameters.LAMMPS_DRAG``; LAMMPS's own stop test needs it, README).
 
@@ -190,16 +190,18 @@ def main(argv=None) -> None:
     body = "\n\n".join([
         "## The growth response, relaxer against relaxer: energy minimiser or damped dynamics (issue 11)",
         machine_line(),
-        f"Command: `python benchmarks/bench_relax_dynamics.py{limit} RUN.npz ...` on outputs of "
-        "`python benchmarks/bench_md_protocol.py --workdir DIR` or `oddgrowth reproduce --quick` (its runs/ folder), "
-        "named in the table (rows in "
-        f"benchmarks/bench_relax_dynamics.json; {took}). Each "
-        "run's compressed packing grown again and relaxed by the numpy engine's default (newton), by damped "
-        "dynamics with contact damping only (drag 0, the paper's App. D dynamics) and with the LAMMPS engine's "
-        f"default drag {LAMMPS_DRAG:g}; each result fitted by `oddgrowth fit --json`. Profile differences: the "
-        "largest over the bins of the angle-averaged d_r and d_theta against newton's, in units of newton's "
-        "largest |d_r|. Tangential amplitude: the fit's model-free amplitude of d_theta. CPU: the relaxation's "
-        "(the fit, in its own process, is not counted). A relaxation stopped at the iteration limit is not fitted.",
+        " ".join([
+            f"Command: `python benchmarks/bench_relax_dynamics.py{limit} RUN.npz ...` on outputs of",
+            "`python benchmarks/bench_md_protocol.py --workdir DIR` or `oddgrowth reproduce --quick` (its runs/",
+            f"folder), named in the table (rows in benchmarks/bench_relax_dynamics.json; {took}). Each run's",
+            "compressed packing grown again and relaxed by the numpy engine's default (newton), by damped dynamics",
+            "with contact damping only (drag 0: App. D names contact damping and no drag) and with the LAMMPS",
+            f"engine's default drag {LAMMPS_DRAG:g}; each result fitted by `oddgrowth fit --json`. Profile",
+            "differences: the largest over the bins of the angle-averaged d_r and d_theta against newton's, in",
+            "units of newton's largest |d_r|. Tangential amplitude: the fit's model-free amplitude of d_theta.",
+            "CPU: the relaxation's (the fit, in its own process, is not counted). A relaxation stopped at the",
+            "iteration limit is not fitted.",
+        ]),
         table(list(merged.values())),
     ])
     write_section("bench_relax_dynamics", body)
