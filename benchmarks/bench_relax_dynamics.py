@@ -59,7 +59,7 @@ def regrown(path: str, setting: str, out: str, max_iterations: int | None) -> di
         label = {"N": int(f["N"]), "P": float(f["pressure_target"]), "seed": int(f["seed"]),
                  "R_ratio": float(f["R_ratio"]), "a": float(f["growth_exponent"]),
                  "P_before": float(f["pressure_before"]), "source": os.path.basename(path)}
-    keep = ("f_tol", "growth_exponent", "wall_convention", "Kn", "gamma_n", "mass", "dt", "skin", "R_ratio")
+    keep = ("f_tol", "growth_exponent", "wall_convention", "Kn", "gamma_n", "mass", "dt", "skin", "R", "R_ratio")
     p = SimulationParameters(N=label["N"], pressure=None, max_iterations=max_iterations,
                              **{k: params[k] for k in keep}, **SETTINGS[setting])
     start = time.process_time()
