@@ -7,6 +7,7 @@ written to a temporary name and renamed, so it is never half-written.
 
 from __future__ import annotations
 
+import json
 import os
 import platform
 import re
@@ -38,3 +39,24 @@ def write_section(name: str, body: str, path: Path = BENCHMARKS_MD) -> None:
         fh.write(text)
     os.chmod(tmp, 0o644)
     os.replace(tmp, path)
+
+
+def merge_rows(path, rows: list[dict], key, defaults: dict | None = None) -> list[dict]:
+    """Merge ``rows`` into the JSON list of rows at ``path`` (a new row replaces the old one of the same
+    ``key(row)``), write it atomically and return the merged rows.  ``defaults``: values for keys that rows
+    written by an earlier version of the script lack."""
+    previous: list[dict] = []
+    if os.path.exists(path):
+        with open(path) as fh:
+            previous = json.load(fh)
+    for row in previous:
+        for name, value in (defaults or {}).items():
+            row.setdefault(name, value)
+    merged = {key(r): r for r in previous}
+    merged.update({key(r): r for r in rows})
+    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)), prefix=".rows.", suffix=".tmp")
+    with os.fdopen(fd, "w") as fh:
+        json.dump(list(merged.values()), fh, indent=1)
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, path)
+    return list(merged.values())

@@ -34,7 +34,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy loads: as the
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _report import machine_line, write_section
+from _report import machine_line, merge_rows, write_section
 
 from oddgrowth.analysis.profiles import radial_components, radial_profile
 from oddgrowth.analysis.sweep_rows import fit_summary
@@ -172,18 +172,7 @@ def main(argv=None) -> None:
             workdir = args.workdir or tmp
             os.makedirs(workdir, exist_ok=True)
             rows = [row for path in args.runs for row in compare(path, args.settings, args.max_iterations, workdir)]
-    previous = []
-    if os.path.exists(RESULTS):
-        with open(RESULTS) as fh:
-            previous = json.load(fh)
-
-    def key(r):
-        return r["N"], r["P"], r["seed"], r["source"], r["setting"]
-
-    merged = {key(r): r for r in previous}
-    merged.update({key(r): r for r in rows})
-    with open(RESULTS, "w") as fh:
-        json.dump(list(merged.values()), fh, indent=1)
+    merged = merge_rows(RESULTS, rows, lambda r: (r["N"], r["P"], r["seed"], r["source"], r["setting"]))
     limit = "" if args.max_iterations is None else f" --max-iterations {args.max_iterations}"
     took = ("rows of runs in other clones, merged with --add-rows" if args.add_rows else
             f"this run took {(time.monotonic() - started) / 60:.1f} min")
@@ -202,7 +191,7 @@ def main(argv=None) -> None:
             "CPU: the relaxation's (the fit, in its own process, is not counted). A relaxation stopped at the",
             "iteration limit is not fitted.",
         ]),
-        table(list(merged.values())),
+        table(merged),
     ])
     write_section("bench_relax_dynamics", body)
 

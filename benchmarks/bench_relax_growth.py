@@ -30,7 +30,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy loads: as the
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _report import machine_line, write_section
+from _report import machine_line, merge_rows, write_section
 
 from oddgrowth.numerics.md import observables, relax
 from oddgrowth.numerics.md.forces import Disks
@@ -119,21 +119,10 @@ def main(argv=None) -> None:
     parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     parser.add_argument("--budget", type=float, default=900.0, help="CPU seconds per relaxation")
     args = parser.parse_args(argv)
-    previous = []
-    if os.path.exists(RESULTS):
-        with open(RESULTS) as fh:
-            previous = json.load(fh)
     rows = [row for path in args.runs for row in compare(path, args.methods, args.budget)]
-    for row in previous:  # rows written before the growth exponent was recorded: all had the default
-        row.setdefault("a", 0.5)
-
-    def key(r):
-        return r["N"], r["P"], r["seed"], r["source"], r["method"]
-
-    merged = {key(r): r for r in previous}
-    merged.update({key(r): r for r in rows})
-    with open(RESULTS, "w") as fh:
-        json.dump(list(merged.values()), fh, indent=1)
+    # rows written before the growth exponent was recorded all had the default a = 0.5
+    merged = merge_rows(RESULTS, rows, lambda r: (r["N"], r["P"], r["seed"], r["source"], r["method"]),
+                        defaults={"a": 0.5})
     body = "\n\n".join([
         "## Relaxation after growth: FIRE, Newton, Newton without its stall fallback (issue 11)",
         machine_line(),
@@ -143,7 +132,7 @@ def main(argv=None) -> None:
         "starts from the same packing: the run's compressed packing with its grown radii. 'positions vs fire': "
         "distance of each disk's relaxed position from FIRE's, max and rms over the disks, in units of the rms "
         "displacement of FIRE's relaxation (the growth response); near 0: the same minimum.",
-        table(list(merged.values())),
+        table(merged),
     ])
     write_section("bench_relax_growth", body)
 
