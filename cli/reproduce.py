@@ -5,7 +5,9 @@ R/r_out = 6, a curvature series at P = 0.005 and the pressure series again with 
 a = 1/4 (the paper leaves open whether radii grow by phi^(1/2) or phi^(1/4)); then writes
 ``fig1.png`` ... ``fig5.png``, ``claims.json`` and ``claims.md``.  ``--quick`` (the default) is
 N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10}; ``--full`` is the paper's size, N = 15000,
-5 seeds, P in {2, 0.2, 0.02, 0.005}, R/r_out in {4, 6, 8, 10}.  The quick mode's fits calibrate their
+5 seeds, P in {2, 0.2, 0.02, 0.005}, R/r_out in {4, 6, 8, 10}; ``--N``, ``--seeds``, ``--pressures`` and
+``--R-ratios`` override a mode's sizes (the pressures must keep the paper's scenes 2 and 0.005, the curvatures
+R/r_out = 6).  The quick mode's fits calibrate their
 odd-versus-even test with 39 null replicates (p resolves 0.025; see :data:`QUICK_NULL_REPLICATES`).
 The claims are judged at a = 1/2 (simulate's default); the same rules at a = 1/4 are reported beside them.
 ``--engine lammps --np K`` runs every simulation in LAMMPS on K MPI ranks (``--workers`` defaults to 2,
@@ -55,13 +57,32 @@ def add_parser(subparsers) -> None:
     add_run_options(p, workers_default="2, at most cores / --np")
     p.add_argument("--N", default=None, help="override the mode's number of disks (e.g. a tiny test run)")
     p.add_argument("--seeds", default=None, help="override the mode's seeds, comma separated")
+    p.add_argument("--pressures", default=None,
+                   help=f"override the mode's pressures, comma separated (they must include the paper's scenes "
+                        f"{HIGH_PRESSURE:g} and {LOW_PRESSURE:g}; e.g. the paper's size without its slowest "
+                        "pressures)")
+    p.add_argument("--R-ratios", dest="R_ratios", default=None,
+                   help=f"override the mode's curvature series R/r_out, comma separated (must include "
+                        f"{REFERENCE_R_RATIO:g})")
     p.add_argument("--json", action="store_true",
                    help='print {"claims": [{"id", "paper", "measured", "verdict", "evidence"}, ...], ...}')
     p.set_defaults(run=run)
 
 
-def experiment(mode: str, *, N: int | None = None, seeds: tuple | None = None, engine: str | None = None):
-    """The three :class:`~oddgrowth.analysis.sweep.SweepSpec` of a mode (pressure, curvature, growth exponent)."""
+def experiment(mode: str, *, N: int | None = None, seeds: tuple | None = None, engine: str | None = None,
+               pressures: tuple | None = None, R_ratios: tuple | None = None):
+    """The three :class:`~oddgrowth.analysis.sweep.SweepSpec` of a mode (pressure, curvature, growth exponent).
+
+    ``N``, ``seeds``, ``pressures`` and ``R_ratios`` override the mode's; the pressures must contain the
+    paper's two scenes and the curvatures its R/r_out (Figs. 2-5 and the claims are about them).
+
+    >>> [spec.pressures for spec in experiment("full", pressures=(2.0, 0.005))]
+    [(2.0, 0.005), (0.005,), (2.0, 0.005)]
+    >>> experiment("full", pressures=(0.2, 0.005))
+    Traceback (most recent call last):
+    ...
+    ValueError: --pressures=0.2,0.005 must include 2 and 0.005 (the paper's two scenes)
+    """
     from ..analysis.sweep import SweepSpec
 
     cfg = dict(MODES[mode])
@@ -69,6 +90,16 @@ def experiment(mode: str, *, N: int | None = None, seeds: tuple | None = None, e
         cfg["N"] = N
     if seeds is not None:
         cfg["seeds"] = seeds
+    if pressures is not None:
+        if not {HIGH_PRESSURE, LOW_PRESSURE} <= set(pressures):
+            raise ValueError(f"--pressures={','.join(f'{x:g}' for x in pressures)} must include {HIGH_PRESSURE:g} "
+                             f"and {LOW_PRESSURE:g} (the paper's two scenes)")
+        cfg["pressures"] = pressures
+    if R_ratios is not None:
+        if REFERENCE_R_RATIO not in R_ratios:
+            raise ValueError(f"--R-ratios={','.join(f'{x:g}' for x in R_ratios)} must include "
+                             f"{REFERENCE_R_RATIO:g} (the paper's R/r_out)")
+        cfg["R_ratios"] = R_ratios
     common = {"seeds": cfg["seeds"], "N": cfg["N"], "engine": engine}
     return [SweepSpec(pressures=cfg["pressures"], R_ratios=(REFERENCE_R_RATIO,),
                       growth_exponents=(MAIN_GROWTH_EXPONENT,), **common),
@@ -181,7 +212,9 @@ def run(args: argparse.Namespace) -> int:
     try:
         N = parse_int("--N", args.N)
         seeds = parse_list("--seeds", args.seeds, int) if args.seeds is not None else None
-        specs = experiment(args.mode, N=N, seeds=seeds, engine=args.engine)
+        pressures = parse_list("--pressures", args.pressures) if args.pressures is not None else None
+        R_ratios = parse_list("--R-ratios", args.R_ratios) if args.R_ratios is not None else None
+        specs = experiment(args.mode, N=N, seeds=seeds, engine=args.engine, pressures=pressures, R_ratios=R_ratios)
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
     options = run_options(args, default_workers=None)

@@ -83,10 +83,21 @@ def test_modes_hold_the_papers_scenes():
     assert experiment("full")[0].N == 15000
 
 
+def test_pressure_and_curvature_overrides_reach_the_three_series():
+    pressure, curvature, exponent = experiment("full", pressures=(2.0, 0.005), R_ratios=(6.0, 10.0))
+    assert pressure.pressures == exponent.pressures == (2.0, 0.005) and curvature.pressures == (0.005,)
+    assert curvature.R_ratios == (6.0, 10.0) and pressure.R_ratios == exponent.R_ratios == (6.0,)
+    assert pressure.N == 15000 and pressure.seeds == (1, 2, 3, 4, 5)
+
+
 @pytest.mark.parametrize("argv, match", [
     (["--quick", "--full"], "not allowed with argument"),
     (["--N", "5"], "--N=5 must be an integer in"),
     (["--seeds", "1,1"], "--seeds: [1, 1] has repeated values"),
+    (["--pressures", "0.2,0.005"], "--pressures=0.2,0.005 must include 2 and 0.005 (the paper's two scenes)"),
+    (["--pressures", "2,0.005,2"], "--pressures: [2.0, 0.005, 2.0] has repeated values"),
+    (["--pressures", "2,0.005,x"], "--pressures"),
+    (["--R-ratios", "4,10"], "--R-ratios=4,10 must include 6 (the paper's R/r_out)"),
     (["--workers", "0"], "--workers=0 must be an integer in"),
     (["--np", "2"], "--np=2 is the number of MPI ranks of the LAMMPS engine: give --engine lammps with it"),
     (["--engine", "lammps", "--np", "65"], "--np=65 must be an integer in [1, 64]"),
