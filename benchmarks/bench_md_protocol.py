@@ -71,7 +71,8 @@ def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | 
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "ODDGROWTH_KERNEL": kernel}
     t0 = time.perf_counter()
     row: dict = {"N": n, "P": pressure, "relax": relax or "default", "compression": "barostat", "kernel": kernel,
-                 "command": " ".join([f"ODDGROWTH_KERNEL={kernel}", "oddgrowth", *argv[3:]])}
+                 "command": " ".join([f"ODDGROWTH_KERNEL={kernel}", "oddgrowth", *argv[3:]]),
+                 "measured": time.strftime("%Y-%m-%d", time.gmtime())}
     log = out + ".log"
     with open(log, "w") as err:
         proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=err, cwd=workdir, env=env)
@@ -101,22 +102,42 @@ def same_run(a: str, b: str) -> bool:
             fa[k].dtype == fb[k].dtype and fa[k].tobytes() == fb[k].tobytes() for k in keys)
 
 
+def _output_path(row: dict) -> str | None:
+    """The ``--out`` of a row's command (the run's output, if it is still where it was written)."""
+    words = row.get("command", "").split()
+    return words[words.index("--out") + 1] if "--out" in words[:-1] else None
+
+
+def _existing_output(row: dict) -> str | None:
+    out = row.get("out") or _output_path(row)
+    return out if out is not None and row.get("exit") == 0 and os.path.exists(out) else None
+
+
+def _measured(row: dict) -> None:
+    """``measured``: the UTC date of the run (of its output file, for a row recorded without one)."""
+    out = _existing_output(row)
+    if "measured" not in row and out is not None:
+        row["measured"] = time.strftime("%Y-%m-%d", time.gmtime(os.path.getmtime(out)))
+
+
 def _compare_kernels(rows: list[dict]) -> None:
-    """``same_as_numpy`` in each finished numba row that has a finished numpy twin (same N, P, relax)."""
+    """``same_as_numpy`` in each finished numba row that has a finished numpy twin (same N, P, relax), when both
+    outputs still exist (also across the rows of runs in other clones, merged with ``--add-rows``)."""
     numpy_runs = {(r["N"], r["P"], r["relax"]): r for r in rows
-                  if r.get("kernel") == "numpy" and r.get("exit") == 0}
+                  if r.get("kernel") == "numpy" and _existing_output(r) is not None}
     for r in rows:
-        twin = numpy_runs.get((r["N"], r["P"], r["relax"]))
-        if r.get("kernel") == "numba" and r.get("exit") == 0 and twin is not None:
-            r["same_as_numpy"] = same_run(r["out"], twin["out"])
+        twin = numpy_runs.get((r["N"], r["P"], r.get("relax")))
+        mine = _existing_output(r)
+        if r.get("kernel") == "numba" and mine is not None and twin is not None:
+            r["same_as_numpy"] = same_run(mine, _existing_output(twin))
 
 
 def table(rows: list[dict]) -> str:
     lines = ["| N | P | compression, relax, kernel | place [s] | compress [s] | grow [s] | relax [s] | total [s] | "
              "CPU [s] | "
              "compression evaluations (loose + tight) | iterations compress / relax | P before | P after | "
-             "max\\|F\\| after | phi before |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "max\\|F\\| after | phi before | measured |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(rows, key=lambda r: (r["N"], -r["P"], r.get("compression", "search"), r.get("relax", "default"),
                                          r.get("kernel", ""))):
         # rows without "relax" were measured before the jamming-law compression (default newton)
@@ -135,12 +156,12 @@ def table(rows: list[dict]) -> str:
                          f"{r['wall_time_grow']:.2f} | {r['wall_time_relax']:.1f} | {r['wall_time_total']:.1f} | "
                          f"{cpu} | {evaluations} | {r['iterations_compress']} / {r['iterations_after']} | "
                          f"{r['pressure_before']:.4g} | {r['pressure_after']:.4g} | {r['max_force_after']:.2e} | "
-                         f"{r['packing_fraction_before']:.5f} |")
+                         f"{r['packing_fraction_before']:.5f} | {r.get('measured', '-')} |")
         else:
             status = "stopped at the time limit" if r.get("exit") is None else f"exit {r.get('exit')}"
             last = r["last_line"].replace("|", "\\|")[:160]
             lines.append(f"| {r['N']} | {r['P']:g} | {method} | {status} after {r['elapsed']:.0f} s: `{last}` "
-                         f"| | | | | {cpu} | | | | | | |")
+                         f"| | | | | {cpu} | | | | | | | {r.get('measured', '-')} |")
     return "\n".join(lines)
 
 
@@ -198,6 +219,9 @@ def main(argv=None) -> None:
 
     merged = {key(r): r for r in previous}
     merged.update({key(r): r for r in rows})
+    for r in merged.values():
+        _measured(r)
+    _compare_kernels(list(merged.values()))  # numba and numpy rows of runs made in different clones, too
     with open(RESULTS, "w") as fh:
         json.dump(list(merged.values()), fh, indent=1)
     body = "\n".join([
@@ -212,7 +236,12 @@ def main(argv=None) -> None:
         "kernel: the pair-force kernel (`--kernels`, ODDGROWTH_KERNEL): `numba` (extra `fast`) and `numpy` give "
         "bitwise the same run, so equal iterations and pressures; `numpy (np.abs)`: rows from before this version, "
         "whose numpy kernel took pair distances from `np.abs` of complex numbers (rounded differently by one ulp in "
-        "places, hence other trajectories).", "",
+        "places, hence other trajectories). measured: the run's UTC date (for a row merged without one, its output "
+        "file's; '-': not recorded). The host behind this workplace's 2-core machine has changed between dates (a "
+        "barostat step at N = 15000 took 4.1 ms in the bench_md_kernel row of commit ebe55b4, 1.0 ms in that of "
+        "2026-12-17), and the dot products can round differently on another CPU (OpenBLAS picks its kernels by "
+        "CPU), so runs of one command on two dates can follow different trajectories: compare rows of one date.",
+        "",
         table(list(merged.values())),
     ])
     write_section("bench_md_protocol", body)
