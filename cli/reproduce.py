@@ -228,7 +228,8 @@ def run(args: argparse.Namespace) -> int:
     kw = {"high_pressure": HIGH_PRESSURE, "low_pressure": LOW_PRESSURE, "R_ratio": REFERENCE_R_RATIO}
     claims = evaluate_claims(rows, result.groups, growth_exponent=MAIN_GROWTH_EXPONENT, **kw)
     doc = {"claims": [c.to_dict() for c in claims], "growth_exponent": MAIN_GROWTH_EXPONENT, "mode": args.mode,
-           "N": specs[0].N, "seeds": list(specs[0].seeds), "out": args.out,
+           "N": specs[0].N, "seeds": list(specs[0].seeds), "pressures": list(specs[0].pressures),
+           "R_ratios": list(specs[1].R_ratios), "out": args.out,
            "engine": args.engine or "", "mpi_ranks": options.mpi_ranks,
            "other_growth_exponents": [{"growth_exponent": a,
                                        "claims": [c.to_dict() for c in evaluate_claims(rows, result.groups,

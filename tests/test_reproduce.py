@@ -42,6 +42,8 @@ def test_claims_json_shape_and_files(reproduced):
     # one packing per scene: no ensemble interval, so no claim can be decided
     assert {c["verdict"] for c in doc["claims"]} == {"inconclusive"}
     assert [o["growth_exponent"] for o in doc["other_growth_exponents"]] == [0.25]
+    assert (doc["mode"], doc["N"], doc["seeds"]) == ("quick", 200, [1])
+    assert doc["pressures"] == [2.0, 0.005] and doc["R_ratios"] == [4.0, 6.0, 10.0]  # the series judged
     for k in range(1, 6):
         path = out / f"fig{k}.png"
         assert str(path) in doc["figures"] and path.read_bytes()[:8] == PNG
