@@ -5,7 +5,7 @@ R/r_out = 6, a curvature series at P = 0.005 and the pressure series again with 
 a = 1/4 (the paper leaves open whether radii grow by phi^(1/2) or phi^(1/4)); then writes
 ``fig1.png`` ... ``fig5.png``, ``claims.json`` and ``claims.md``.  ``--quick`` (the default) is
 N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10}; ``--full`` is the paper's size, N = 15000,
-5 seeds, P in {2, 0.2, 0.02, 0.005}, R/r_out in {4, 6, 8, 10}; ``--N``, ``--seeds``, ``--pressures`` and
+6 seeds, P in {2, 0.2, 0.02, 0.005}, R/r_out in {4, 6, 8, 10}; ``--N``, ``--seeds``, ``--pressures`` and
 ``--R-ratios`` override a mode's sizes (the pressures must keep the paper's scenes 2 and 0.005, the curvatures
 R/r_out = 6).  The quick mode's fits calibrate their
 odd-versus-even test with 39 null replicates (p resolves 0.025; see :data:`QUICK_NULL_REPLICATES`).
@@ -28,10 +28,12 @@ from ._run_options import add_run_options, flagged, parse_int, parse_list, run_o
 #: fit's default (99: floor 0.01).  The test decides only a row's preferred ``model``, no claim's verdict
 #: (those use the fitted parameters, the model-free handedness and the ensemble sign-flip test).
 QUICK_NULL_REPLICATES = 39
-#: The experiment's sizes.  Both modes contain the paper's two representative pressures and R/r_out = 6.
+#: The experiment's sizes.  Both modes contain the paper's two representative pressures and R/r_out = 6.  The full
+#: mode's 6 seeds are the fewest with which the chirality test can reject at 5 % (its smallest p is 2^(1 - n):
+#: 0.0625 for 5 seeds, 0.031 for 6; :mod:`oddgrowth.analysis.handedness`); the quick mode's 3 can only refute.
 MODES = {
     "quick": {"N": 2000, "seeds": (1, 2, 3), "pressures": (2.0, 0.005), "R_ratios": (4.0, 6.0, 10.0)},
-    "full": {"N": 15000, "seeds": (1, 2, 3, 4, 5), "pressures": (2.0, 0.2, 0.02, 0.005),
+    "full": {"N": 15000, "seeds": (1, 2, 3, 4, 5, 6), "pressures": (2.0, 0.2, 0.02, 0.005),
              "R_ratios": (4.0, 6.0, 8.0, 10.0)},
 }
 #: Extra arguments of every fit of a mode, before the user's ``--fit-args`` (which win: argparse keeps the
@@ -52,7 +54,7 @@ def add_parser(subparsers) -> None:
                       help="N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10}; 18 runs from 6 jammed packings "
                            "(default; its cost, mostly the 3 compressions at P = 0.005: see README)")
     mode.add_argument("--full", dest="mode", action="store_const", const="full",
-                      help="paper size: N = 15000, 5 seeds, 4 pressures, 4 curvatures (hours)")
+                      help="paper size: N = 15000, 6 seeds, 4 pressures, 4 curvatures (hours)")
     p.set_defaults(mode="quick")
     add_run_options(p, workers_default="2, at most cores / --np")
     p.add_argument("--N", default=None, help="override the mode's number of disks (e.g. a tiny test run)")

@@ -89,7 +89,16 @@ def test_pressure_and_curvature_overrides_reach_the_three_series():
     pressure, curvature, exponent = experiment("full", pressures=(2.0, 0.005), R_ratios=(6.0, 10.0))
     assert pressure.pressures == exponent.pressures == (2.0, 0.005) and curvature.pressures == (0.005,)
     assert curvature.R_ratios == (6.0, 10.0) and pressure.R_ratios == exponent.R_ratios == (6.0,)
-    assert pressure.N == 15000 and pressure.seeds == (1, 2, 3, 4, 5)
+    assert pressure.N == 15000 and pressure.seeds == (1, 2, 3, 4, 5, 6)
+
+
+def test_full_mode_has_enough_seeds_for_the_chirality_test_to_reject():
+    from oddgrowth.analysis.chirality import ALPHA
+    from oddgrowth.analysis.handedness import ensemble_test
+
+    seeds = experiment("full")[0].seeds
+    # every packing with the same handedness: the most extreme data, the smallest p the exact test can give
+    assert ensemble_test([1.0 + 0.01 * k for k in range(len(seeds))], [1] * len(seeds))["p_value"] < ALPHA
 
 
 @pytest.mark.parametrize("argv, match", [
