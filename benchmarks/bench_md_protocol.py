@@ -33,10 +33,10 @@ from _report import machine_line, write_section
 RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "bench_md_protocol.json")
 
 
-def _argv(n: int, pressure: float, out: str, relax: str | None) -> list[str]:
+def _argv(n: int, pressure: float, out: str, relax: str | None, dt: float | None = None) -> list[str]:
     argv = [sys.executable, "-m", "oddgrowth", "simulate", "--N", str(n), "--pressure", repr(pressure),
             "--R-ratio", "6", "--seed", "1", "--out", out, "--progress-interval", "60"]
-    return argv + (["--relax", relax] if relax is not None else [])
+    return argv + (["--relax", relax] if relax is not None else []) + (["--dt", repr(dt)] if dt is not None else [])
 
 
 def _read_output(row: dict, out: str) -> None:
@@ -65,14 +65,17 @@ def from_output(out: str) -> dict:
 
 
 def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | None = None,
-            kernel: str = "numpy") -> dict:
-    out = os.path.join(workdir, f"run_N{n}_P{pressure:g}_{relax or 'default'}_{kernel}.npz")
-    argv = _argv(n, pressure, out, relax)
+            kernel: str = "numpy", dt: float | None = None) -> dict:
+    label = "" if dt is None else f"_dt{dt:g}"
+    out = os.path.join(workdir, f"run_N{n}_P{pressure:g}_{relax or 'default'}_{kernel}{label}.npz")
+    argv = _argv(n, pressure, out, relax, dt)
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "ODDGROWTH_KERNEL": kernel}
     t0 = time.perf_counter()
     row: dict = {"N": n, "P": pressure, "relax": relax or "default", "compression": "barostat", "kernel": kernel,
                  "command": " ".join([f"ODDGROWTH_KERNEL={kernel}", "oddgrowth", *argv[3:]]),
                  "measured": time.strftime("%Y-%m-%d", time.gmtime())}
+    if dt is not None:
+        row["dt"] = dt
     log = out + ".log"
     with open(log, "w") as err:
         proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=err, cwd=workdir, env=env)
@@ -123,10 +126,10 @@ def _measured(row: dict) -> None:
 def _compare_kernels(rows: list[dict]) -> None:
     """``same_as_numpy`` in each finished numba row that has a finished numpy twin (same N, P, relax), when both
     outputs still exist (also across the rows of runs in other clones, merged with ``--add-rows``)."""
-    numpy_runs = {(r["N"], r["P"], r["relax"]): r for r in rows
+    numpy_runs = {(r["N"], r["P"], r["relax"], r.get("dt")): r for r in rows
                   if r.get("kernel") == "numpy" and _existing_output(r) is not None}
     for r in rows:
-        twin = numpy_runs.get((r["N"], r["P"], r.get("relax")))
+        twin = numpy_runs.get((r["N"], r["P"], r.get("relax"), r.get("dt")))
         mine = _existing_output(r)
         if r.get("kernel") == "numba" and mine is not None and twin is not None:
             r["same_as_numpy"] = same_run(mine, _existing_output(twin))
@@ -139,7 +142,7 @@ def table(rows: list[dict]) -> str:
              "max\\|F\\| after | phi before | measured |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(rows, key=lambda r: (r["N"], -r["P"], r.get("compression", "search"), r.get("relax", "default"),
-                                         r.get("kernel", ""))):
+                                         r.get("kernel", ""), r.get("dt", 0.0))):
         # rows without "relax" were measured before the jamming-law compression (default newton)
         method = r.get("relax_method") or r.get("relax", "newton, old compression")
         kernel = r.get("kernel", "numpy (np.abs)")
@@ -147,6 +150,8 @@ def table(rows: list[dict]) -> str:
             same = r["same_as_numpy"]
             kernel += " (output bitwise the numpy run's)" if same else " (output DIFFERS from the numpy run's)"
         method = f"{r.get('compression', 'search')}, {method}, {kernel}"
+        if "dt" in r:
+            method += f", --dt {r['dt']:g}"
         cpu = f"{r['cpu_seconds']:.0f}" if "cpu_seconds" in r else "-"
         if r.get("exit") == 0:
             evaluations = (f"{r['compression_evaluations']} ({r['evaluations_loose']} + {r['evaluations_tight']})"
@@ -183,6 +188,8 @@ def main(argv=None) -> None:
                         help="no runs: merge the rows of these results files (bench_md_protocol.json of a run of this "
                              "script in another clone of the repository; a row replaces the one of the same N, P, "
                              "relax, compression and kernel)")
+    parser.add_argument("--dt", type=float, default=None,
+                        help="pass --dt to simulate (FIRE's first step, its largest 10 dt; default: simulate's 0.01)")
     parser.add_argument("--workdir", default=None,
                         help="keep the runs' outputs and logs here (default: a temporary directory), so that an "
                              "interrupted benchmark's finished runs can be added with --from-npz")
@@ -201,7 +208,8 @@ def main(argv=None) -> None:
         with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(max_workers=args.jobs) as pool:
             workdir = tmp if args.workdir is None else args.workdir
             os.makedirs(workdir, exist_ok=True)
-            rows = list(pool.map(lambda case: one_run(case[0], case[1], workdir, args.timeout, args.relax, case[2]),
+            rows = list(pool.map(lambda case: one_run(case[0], case[1], workdir, args.timeout, args.relax, case[2],
+                                                      args.dt),
                                  cases))
             _compare_kernels(rows)  # while the outputs exist
     for row in rows:
@@ -215,7 +223,8 @@ def main(argv=None) -> None:
         previous = [r for r in previous if "relax" in r]
     def key(r):
         # rows before the compiled kernel have no "kernel": they ran numpy's (with np.abs distances, see table())
-        return r["N"], r["P"], r.get("relax", "old compression"), r.get("compression", "search"), r.get("kernel", "")
+        return (r["N"], r["P"], r.get("relax", "old compression"), r.get("compression", "search"), r.get("kernel", ""),
+                r.get("dt"))
 
     merged = {key(r): r for r in previous}
     merged.update({key(r): r for r in rows})
