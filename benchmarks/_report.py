@@ -41,22 +41,33 @@ def write_section(name: str, body: str, path: Path = BENCHMARKS_MD) -> None:
     os.replace(tmp, path)
 
 
-def merge_rows(path, rows: list[dict], key, defaults: dict | None = None) -> list[dict]:
-    """Merge ``rows`` into the JSON list of rows at ``path`` (a new row replaces the old one of the same
-    ``key(row)``), write it atomically and return the merged rows.  ``defaults``: values for keys that rows
-    written by an earlier version of the script lack."""
+def merged_rows(path, rows: list[dict], key, defaults: dict | None = None, keep=None) -> list[dict]:
+    """The JSON list of rows at ``path`` with ``rows`` merged in (a new row replaces the old one of the same
+    ``key(row)``); nothing is written.  ``defaults``: values for keys that rows written by an earlier version of
+    the script lack; ``keep(row)``: which of the old rows to keep (default: all)."""
     previous: list[dict] = []
-    if os.path.exists(path):
+    if os.path.exists(path):  # read after the runs: another benchmark may have added rows meanwhile
         with open(path) as fh:
             previous = json.load(fh)
     for row in previous:
         for name, value in (defaults or {}).items():
             row.setdefault(name, value)
-    merged = {key(r): r for r in previous}
+    merged = {key(r): r for r in previous if keep is None or keep(r)}
     merged.update({key(r): r for r in rows})
+    return list(merged.values())
+
+
+def write_rows(path, rows: list[dict]) -> None:
+    """Write the JSON list of rows at ``path`` atomically (a temporary name, then renamed)."""
     fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)), prefix=".rows.", suffix=".tmp")
     with os.fdopen(fd, "w") as fh:
-        json.dump(list(merged.values()), fh, indent=1)
+        json.dump(rows, fh, indent=1)
     os.chmod(tmp, 0o644)
     os.replace(tmp, path)
-    return list(merged.values())
+
+
+def merge_rows(path, rows: list[dict], key, defaults: dict | None = None) -> list[dict]:
+    """:func:`merged_rows`, written back with :func:`write_rows`; returns the merged rows."""
+    merged = merged_rows(path, rows, key, defaults)
+    write_rows(path, merged)
+    return merged

@@ -28,7 +28,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _report import machine_line, write_section
+from _report import machine_line, merged_rows, write_rows, write_section
 
 RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "bench_md_protocol.json")
 
@@ -215,24 +215,17 @@ def main(argv=None) -> None:
     for row in rows:
         row.pop("out", None)
         print(json.dumps(row), file=sys.stderr, flush=True)
-    previous = []
-    if os.path.exists(RESULTS):  # read after the runs: another benchmark may have added rows meanwhile
-        with open(RESULTS) as fh:
-            previous = json.load(fh)
-    if args.keep_only_current:
-        previous = [r for r in previous if "relax" in r]
     def key(r):
         # rows before the compiled kernel have no "kernel": they ran numpy's (with np.abs distances, see table())
         return (r["N"], r["P"], r.get("relax", "old compression"), r.get("compression", "search"), r.get("kernel", ""),
                 r.get("dt"))
 
-    merged = {key(r): r for r in previous}
-    merged.update({key(r): r for r in rows})
-    for r in merged.values():
+    # --keep-only-current: drop the rows measured with an older compression (rows without "relax")
+    merged = merged_rows(RESULTS, rows, key, keep=(lambda r: "relax" in r) if args.keep_only_current else None)
+    for r in merged:
         _measured(r)
-    _compare_kernels(list(merged.values()))  # numba and numpy rows of runs made in different clones, too
-    with open(RESULTS, "w") as fh:
-        json.dump(list(merged.values()), fh, indent=1)
+    _compare_kernels(merged)  # numba and numpy rows of runs made in different clones, too
+    write_rows(RESULTS, merged)
     body = "\n".join([
         "## `oddgrowth simulate` end to end: wall time per phase (issue 11)", "", machine_line(), "",
         "Command: `python benchmarks/bench_md_protocol.py --sizes ... --pressures ... --jobs 2` (each row is the "
@@ -251,7 +244,7 @@ def main(argv=None) -> None:
         "2026-12-17), and the dot products can round differently on another CPU (OpenBLAS picks its kernels by "
         "CPU), so runs of one command on two dates can follow different trajectories: compare rows of one date.",
         "",
-        table(list(merged.values())),
+        table(merged),
     ])
     write_section("bench_md_protocol", body)
 
