@@ -33,10 +33,12 @@ from _report import machine_line, merged_rows, write_rows, write_section
 RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "bench_md_protocol.json")
 
 
-def _argv(n: int, pressure: float, out: str, relax: str | None, dt: float | None = None) -> list[str]:
+def _argv(n: int, pressure: float, out: str, relax: str | None, dt: float | None = None, seed: int = 1,
+          fire_dt_max: float | None = None) -> list[str]:
     argv = [sys.executable, "-m", "oddgrowth", "simulate", "--N", str(n), "--pressure", repr(pressure),
-            "--R-ratio", "6", "--seed", "1", "--out", out, "--progress-interval", "60"]
-    return argv + (["--relax", relax] if relax is not None else []) + (["--dt", repr(dt)] if dt is not None else [])
+            "--R-ratio", "6", "--seed", str(seed), "--out", out, "--progress-interval", "60"]
+    return (argv + (["--relax", relax] if relax is not None else []) + (["--dt", repr(dt)] if dt is not None else [])
+            + (["--fire-dt-max", repr(fire_dt_max)] if fire_dt_max is not None else []))
 
 
 def _read_output(row: dict, out: str) -> None:
@@ -46,6 +48,8 @@ def _read_output(row: dict, out: str) -> None:
                     "compression_evaluations", "iterations_compress", "iterations_after",
                     "packing_fraction_before", "relax_method"):
             row[key] = f[key].item()
+        if "fire_dt_max" in f.files:  # outputs before the step rule ran FIRE with dt_max = 10 dt
+            row["fire_dt_max"] = f["fire_dt_max"].item()
         row["compression"] = json.loads(str(f["parameters_json"])).get("compression", "search")
         tight = f["compress_tight"]
         row["evaluations_tight"] = int(np.sum(tight))
@@ -65,10 +69,12 @@ def from_output(out: str) -> dict:
 
 
 def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | None = None,
-            kernel: str = "numpy", dt: float | None = None) -> dict:
-    label = "" if dt is None else f"_dt{dt:g}"
+            kernel: str = "numpy", dt: float | None = None, seed: int = 1, fire_dt_max: float | None = None) -> dict:
+    """One ``oddgrowth simulate`` run as a subprocess, its row (CPU time from ``os.wait4``; output keys read)."""
+    label = ("" if dt is None else f"_dt{dt:g}") + ("" if seed == 1 else f"_seed{seed}") + (
+        "" if fire_dt_max is None else f"_dtmax{fire_dt_max:.6g}")
     out = os.path.join(workdir, f"run_N{n}_P{pressure:g}_{relax or 'default'}_{kernel}{label}.npz")
-    argv = _argv(n, pressure, out, relax, dt)
+    argv = _argv(n, pressure, out, relax, dt, seed, fire_dt_max)
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "ODDGROWTH_KERNEL": kernel}
     t0 = time.perf_counter()
     row: dict = {"N": n, "P": pressure, "relax": relax or "default", "compression": "barostat", "kernel": kernel,
@@ -126,10 +132,10 @@ def _measured(row: dict) -> None:
 def _compare_kernels(rows: list[dict]) -> None:
     """``same_as_numpy`` in each finished numba row that has a finished numpy twin (same N, P, relax), when both
     outputs still exist (also across the rows of runs in other clones, merged with ``--add-rows``)."""
-    numpy_runs = {(r["N"], r["P"], r["relax"], r.get("dt")): r for r in rows
+    numpy_runs = {(r["N"], r["P"], r["relax"], r.get("dt"), r.get("fire_dt_max")): r for r in rows
                   if r.get("kernel") == "numpy" and _existing_output(r) is not None}
     for r in rows:
-        twin = numpy_runs.get((r["N"], r["P"], r.get("relax"), r.get("dt")))
+        twin = numpy_runs.get((r["N"], r["P"], r.get("relax"), r.get("dt"), r.get("fire_dt_max")))
         mine = _existing_output(r)
         if r.get("kernel") == "numba" and mine is not None and twin is not None:
             r["same_as_numpy"] = same_run(mine, _existing_output(twin))
@@ -152,6 +158,11 @@ def table(rows: list[dict]) -> str:
         method = f"{r.get('compression', 'search')}, {method}, {kernel}"
         if "dt" in r:
             method += f", --dt {r['dt']:g}"
+        if r.get("fire_dt_max") is not None:
+            method += f", FIRE dt_max {r['fire_dt_max']:.3g}" + (" (--fire-dt-max)" if "fire_dt_max_option" in r
+                                                                  else " (from P)")
+        elif r.get("compression") == "barostat":
+            method += ", FIRE dt_max 10 dt"
         cpu = f"{r['cpu_seconds']:.0f}" if "cpu_seconds" in r else "-"
         if r.get("exit") == 0:
             evaluations = (f"{r['compression_evaluations']} ({r['evaluations_loose']} + {r['evaluations_tight']})"
@@ -189,7 +200,10 @@ def main(argv=None) -> None:
                              "script in another clone of the repository; a row replaces the one of the same N, P, "
                              "relax, compression and kernel)")
     parser.add_argument("--dt", type=float, default=None,
-                        help="pass --dt to simulate (FIRE's first step, its largest 10 dt; default: simulate's 0.01)")
+                        help="pass --dt to simulate (FIRE's first step; default: simulate's 0.01)")
+    parser.add_argument("--fire-dt-max", type=float, default=None,
+                        help="pass --fire-dt-max to simulate (FIRE's largest step; default: simulate's, from the "
+                             "pressure)")
     parser.add_argument("--workdir", default=None,
                         help="keep the runs' outputs and logs here (default: a temporary directory), so that an "
                              "interrupted benchmark's finished runs can be added with --from-npz")
@@ -209,16 +223,20 @@ def main(argv=None) -> None:
             workdir = tmp if args.workdir is None else args.workdir
             os.makedirs(workdir, exist_ok=True)
             rows = list(pool.map(lambda case: one_run(case[0], case[1], workdir, args.timeout, args.relax, case[2],
-                                                      args.dt),
+                                                      args.dt, fire_dt_max=args.fire_dt_max),
                                  cases))
+            for row in rows:
+                if args.fire_dt_max is not None:
+                    row["fire_dt_max_option"] = args.fire_dt_max
             _compare_kernels(rows)  # while the outputs exist
     for row in rows:
         row.pop("out", None)
         print(json.dumps(row), file=sys.stderr, flush=True)
     def key(r):
         # rows before the compiled kernel have no "kernel": they ran numpy's (with np.abs distances, see table())
+        # rows before the step rule have no "fire_dt_max" (FIRE's largest step was 10 dt)
         return (r["N"], r["P"], r.get("relax", "old compression"), r.get("compression", "search"), r.get("kernel", ""),
-                r.get("dt"))
+                r.get("dt"), None if r.get("fire_dt_max") is None else round(r["fire_dt_max"], 6))
 
     # --keep-only-current: drop the rows measured with an older compression (rows without "relax")
     merged = merged_rows(RESULTS, rows, key, keep=(lambda r: "relax" in r) if args.keep_only_current else None)

@@ -75,6 +75,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--gamma-n", type=float, default=100.0, help="normal viscoelastic damping (default 100)")
     p.add_argument("--dt", type=float, default=0.01,
                    help="time step of damped dynamics / initial FIRE step (default 0.01)")
+    p.add_argument("--fire-dt-max", type=float, default=None,
+                   help="largest FIRE step (> 0; default: 0.6 of the stability limit at the target pressure, "
+                        "0.030 at P = 2 ... 0.082 at P = 0.005; 10 x --dt without --pressure)")
     p.add_argument("--drag", type=float, default=None,
                    help="global viscous drag of damped dynamics (>= 0; default 0, 0.3 with --engine lammps)")
     p.add_argument("--pressure-rtol", type=float, default=1e-2,
@@ -148,6 +151,7 @@ def run(args: argparse.Namespace) -> int:
         Kn=args.Kn,
         gamma_n=args.gamma_n,
         dt=args.dt,
+        fire_dt_max=args.fire_dt_max,
         drag=args.drag if args.drag is not None else (LAMMPS_DRAG if lammps else 0.0),
         pressure_rtol=args.pressure_rtol,
         initial_packing_fraction=args.initial_packing_fraction,

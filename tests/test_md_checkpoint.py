@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from oddgrowth.cli import main
-from oddgrowth.numerics.md import checkpoint, initial, packing, protocol
+from oddgrowth.numerics.md import checkpoint, packing, protocol
 from oddgrowth.numerics.md.result import RelaxationError
 
 SMALL = dict(N=120, pressure=0.5, seed=4, relax="fire")
@@ -102,6 +102,7 @@ def test_resume_with_a_different_initial_file_is_refused(tmp_path):
         protocol.simulate(params, out, initial=second, resume=True)
     with pytest.raises(checkpoint.CheckpointError, match="this run is without one"):
         checkpoint.load_checkpoint(checkpoint.default_checkpoint_path(out), params, initial_sha256="")
-    # the same file again: accepted
-    assert checkpoint.load_checkpoint(checkpoint.default_checkpoint_path(out), params,
-                                      initial.file_sha256(first)).phase == "initial_relax"
+    # the same file again: accepted (the run goes on and stops at its iteration limit again: the parameters
+    # derived from the file, FIRE's largest step without a target pressure, are the same)
+    with pytest.raises(RelaxationError, match="did not converge"):
+        protocol.simulate(params, out, initial=first, resume=True)

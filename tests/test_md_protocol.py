@@ -4,11 +4,12 @@ import os
 import signal
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from oddgrowth.numerics.md import checkpoint, forces, neighbors, observables, output, protocol
+from oddgrowth.numerics.md import checkpoint, fire, forces, neighbors, observables, output, protocol
 from oddgrowth.numerics.md.result import RelaxationError
 
 SMALL = dict(N=120, pressure=0.5, seed=4, relax="fire")
@@ -60,9 +61,34 @@ def test_initial_packing_round_trip(small_run, tmp_path):
     np.savez(plain, positions=data["positions_before"] + shift, radii=data["radii_before"],
              container_radius=data["r_out"], center=shift)
     out3 = tmp_path / "plain_out.npz"
-    protocol.simulate(params, out3, initial=plain, checkpoint_interval=None)
+    # (a plain file records no FIRE step: the original run's is given, so that the runs can be compared)
+    protocol.simulate(replace(params, fire_dt_max=float(data["fire_dt_max"])), out3, initial=plain,
+                      checkpoint_interval=None)
     with np.load(out3) as g:
         np.testing.assert_allclose(g["positions_after"] - shift, data["positions_after"], atol=1e-9)
+
+
+def test_fire_step_follows_the_pressure(small_run, tmp_path):
+    # The default largest FIRE step is the rule's at the target pressure; an initial packing without a target
+    # takes the step its own output records, and a plain packing the rule's at its own contact-virial pressure.
+    _out, _summary, data = small_run
+    radii = protocol.SimulationParameters(**SMALL).radius_values
+    assert float(data["fire_dt_max"]) == fire.dt_max_for_pressure(SMALL["pressure"], radii, 2000.0)
+    assert 0.03 < float(data["fire_dt_max"]) < 0.1  # P = 0.5: stiffer than P = 0.005, softer than P = 2
+    plain = tmp_path / "plain.npz"
+    np.savez(plain, positions=data["positions_before"], radii=data["radii_before"], container_radius=data["r_out"])
+    params = protocol.SimulationParameters(N=SMALL["N"], pressure=None, relax="fire")
+    for initial, expected in ((_out, float(data["fire_dt_max"])),
+                              (plain, fire.dt_max_for_pressure(float(data["pressure_before"]), data["radii_before"],
+                                                               2000.0))):
+        out = tmp_path / f"from_{os.path.basename(initial)}"
+        protocol.simulate(params, out, initial=initial, checkpoint_interval=None)
+        with np.load(out) as g:
+            assert float(g["fire_dt_max"]) == pytest.approx(expected, rel=1e-12)
+    given = protocol.SimulationParameters(**{**SMALL, "fire_dt_max": 0.05})
+    assert given.fire_parameters().dt_max == 0.05 and given.fire_parameters().dt_start == 0.01
+    assert protocol.SimulationParameters(**{**SMALL, "dt": 0.2}).fire_parameters().dt_start == pytest.approx(
+        float(data["fire_dt_max"]))  # a first step above the largest starts at the largest
 
 
 def test_iteration_limit_is_an_error_and_nothing_is_saved(tmp_path):

@@ -50,7 +50,7 @@ import numpy as np
 
 from ...theory import validate
 from . import jit, neighbors
-from .fire import FireParameters
+from .fire import JAMMED_PACKING_FRACTION, FireParameters
 from .forces import Disks, hertz_neighbor_list, max_particle_force
 from .hertz import hertz_energy, hertz_force
 from .result import check_f_tol, check_max_iterations
@@ -60,10 +60,8 @@ __all__ = ["DEFAULT_MAX_ITERATIONS", "DEFAULT_PARAMETERS", "JAMMED_PACKING_FRACT
            "converged", "enthalpy_force", "init", "retarget", "run", "step", "wall_pressure_for"]
 
 DEFAULT_MAX_ITERATIONS = 2_000_000
-#: Packing fraction used to estimate the jammed container radius in :func:`wall_pressure_for` (the
-#: paper's radii jam at 0.834-0.840 for N = 2000-15000 at P = 0.005, BENCHMARKS.md; a 1 % error in it changes the
-#: estimate by 1e-4 of the pressure).
-JAMMED_PACKING_FRACTION = 0.84
+# JAMMED_PACKING_FRACTION (from .fire) estimates the jammed container radius in wall_pressure_for: a 1 % error
+# in it changes the estimate by 1e-4 of the pressure.
 #: FIRE constants of :mod:`.fire` (Bitzek et al. 2006), time step 0.01.
 DEFAULT_PARAMETERS = FireParameters()
 
@@ -286,7 +284,8 @@ def converged(state: State, f_tol: float, pressure_tol: float) -> bool:
 
 def run(positions, disks: Disks, pressure: float, f_tol: float, pressure_tol: float,
         max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None, callback=None, dt: float = 0.01,
-        skin: float = neighbors.DEFAULT_SKIN, tolerance=None, params: FireParameters | None = None) -> BarostatResult:
+        dt_max: float | None = None, skin: float = neighbors.DEFAULT_SKIN, tolerance=None,
+        params: FireParameters | None = None) -> BarostatResult:
     """Minimise the enthalpy at ``pressure`` until both tolerances hold or ``max_iterations`` steps in total.
 
     ``state`` resumes a previous run (its own ``pressure`` counts; ``positions`` and ``pressure``
@@ -307,7 +306,7 @@ def run(positions, disks: Disks, pressure: float, f_tol: float, pressure_tol: fl
     pressure_tol = validate.positive("pressure_tol", pressure_tol)
     max_iterations = check_max_iterations(max_iterations)
     if params is None:
-        params = FireParameters(dt_start=dt)
+        params = FireParameters.from_steps(dt, dt_max)
     if state is None:
         state = init(positions, disks, pressure, params, skin)
     goal = (f_tol, pressure_tol) if tolerance is None else tolerance(state)

@@ -223,16 +223,17 @@ def load_checkpoint(path, params: SimulationParameters, initial_sha256: str = ""
             if version != CHECKPOINT_VERSION:
                 raise CheckpointError(f"checkpoint {path!r}: format version {version}, this oddgrowth reads "
                                       f"{CHECKPOINT_VERSION}; delete it or start without resume")
-            saved = SimulationParameters.from_json(str(a["ckpt_parameters_json"]))
-            if saved.resume_key() != params.resume_key():
-                diff = sorted(k for k, v in params.resume_key().items() if saved.resume_key()[k] != v)
-                raise CheckpointError(f"checkpoint {path!r} was written with different parameters ({', '.join(diff)})")
+            # the initial file first: parameters can follow from it (FIRE's step without a target pressure)
             saved_hash = str(a["ckpt_initial_sha256"])
             if saved_hash != initial_sha256:
                 raise CheckpointError(f"checkpoint {path!r} was written for another initial file "
                                       "(content hash differs)" if saved_hash and initial_sha256 else
                                       f"checkpoint {path!r} was written {'with' if saved_hash else 'without'} "
                                       "an initial file; this run is " + ("without" if saved_hash else "with") + " one")
+            saved = SimulationParameters.from_json(str(a["ckpt_parameters_json"]))
+            if saved.resume_key() != params.resume_key():
+                diff = sorted(k for k, v in params.resume_key().items() if saved.resume_key()[k] != v)
+                raise CheckpointError(f"checkpoint {path!r} was written with different parameters ({', '.join(diff)})")
             state = RunState.from_arrays(a, params)
     except CheckpointError:
         raise

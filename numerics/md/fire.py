@@ -23,6 +23,20 @@ accepted step beyond round-off, and a too large ``dt_max`` cannot blow up.
 order ``eps |r|/delta`` ~ 1e-12 at ``P = 0.005`` (overlap ~3e-4), and the
 energy changes of the last steps before ``f_tol = 1e-6`` are below that, so a
 tighter allowance would reject steps on round-off noise.
+
+**Largest step from the pressure** (:func:`dt_max_for_pressure`).  The semi-implicit Euler step is
+stable for ``omega_max dt < 2``, ``omega_max^2`` the largest eigenvalue of the Hessian over the mass.
+Beyond it the stiffest modes grow, FIRE rejects uphill steps and halves ``dt``, and near jamming the
+kicks set off rearrangements; below it the descent slows in proportion to ``dt``.  Hertz contacts
+stiffen with the load (``k = (3/2) Kn^(2/3) R_eff^(1/3) f^(1/3)``), so the limit falls as
+``P^(-1/6)``: Bitzek's fixed ``dt_max = 10 dt_start = 0.1`` is twice the limit at ``P = 2`` and 0.7 of it
+at ``P = 0.005``.  The estimate: the mean contact force of a jammed packing at virial pressure ``P``
+(``z`` contacts per disk, packing fraction ``phi``) is ``f = 2 pi <R^2> P / (z phi <R>)``, its contact
+stiffness ``k`` at ``R_eff = <R>/2``, and ``omega_max^2 = 2 z k / m`` (a disk pressed by ``z`` contacts
+of stiffness ``k``, moving against its neighbours).  With ``z = 4`` (isostatic) and ``phi = 0.84`` it is
+within 10 % of the measured largest eigenvalue of N = 2000 packings at ``P = 2 ... 0.005`` (on the safe
+side: the estimate of ``2/omega_max`` is 7-9 % below the measured one; ``benchmarks/bench_fire_step.py``,
+BENCHMARKS.md).  ``dt_max = DT_MAX_FRACTION * 2 / omega_max``.
 """
 
 from __future__ import annotations
@@ -33,12 +47,23 @@ import numpy as np
 
 from . import jit, neighbors
 from .forces import Disks, max_particle_force, total_force
+from .hertz import hertz_stiffness
 from .result import RelaxResult, check_f_tol, check_max_iterations
 
-__all__ = ["DEFAULT_MAX_ITERATIONS", "FireParameters", "State", "init", "run", "step"]
+__all__ = ["DEFAULT_MAX_ITERATIONS", "DT_MAX_FRACTION", "JAMMED_CONTACTS", "JAMMED_PACKING_FRACTION",
+           "FireParameters", "State", "dt_max_for_pressure", "init", "run", "stable_step", "step"]
 
 DEFAULT_MAX_ITERATIONS = 2_000_000
 ENERGY_RTOL = 1e-11
+#: Packing fraction of a jammed packing of the paper's radii (0.834-0.840 for N = 2000-15000 at P = 0.005,
+#: BENCHMARKS.md); used by the barostat's wall-pressure estimate and by :func:`stable_step`.
+JAMMED_PACKING_FRACTION = 0.84
+#: Contacts per disk of a jammed packing of frictionless disks (isostatic: 2 d = 4 in 2D; measured 3.7-4.4
+#: from P = 0.005 to 2 at N = 2000, rattlers included).
+JAMMED_CONTACTS = 4
+#: FIRE's largest step as a fraction of :func:`stable_step` (module docstring; chosen from
+#: ``benchmarks/bench_fire_step.py``, BENCHMARKS.md).
+DT_MAX_FRACTION = 0.6
 
 
 @dataclass(frozen=True)
@@ -67,6 +92,58 @@ class FireParameters:
     @property
     def dt_max(self) -> float:
         return self.dt_start * self.dt_max_factor
+
+    @classmethod
+    def from_steps(cls, dt_start: float = 0.01, dt_max: float | None = None) -> FireParameters:
+        """Bitzek's constants with first step ``dt_start`` and largest step ``dt_max`` (None: ``10 dt_start``).
+
+        A ``dt_start`` above ``dt_max`` starts at ``dt_max``.
+
+        Examples
+        --------
+        >>> FireParameters.from_steps(0.01, 0.05).dt_max, FireParameters.from_steps(0.01).dt_max
+        (0.05, 0.1)
+        >>> FireParameters.from_steps(0.01, 0.004).dt_start
+        0.004
+        """
+        if dt_max is None:
+            return cls(dt_start=dt_start)
+        if not dt_max > 0:
+            raise ValueError(f"dt_max={dt_max!r} must be > 0")
+        start = min(dt_start, dt_max)
+        return cls(dt_start=start, dt_max_factor=dt_max / start)
+
+
+def stable_step(pressure: float, radii, kn: float, mass: float = 1.0,
+                packing_fraction: float = JAMMED_PACKING_FRACTION, contacts: float = JAMMED_CONTACTS) -> float:
+    """``2 / omega_max`` of a jammed packing of ``radii`` at virial pressure ``pressure`` (module docstring).
+
+    Examples
+    --------
+    >>> radii = [0.4, 0.5, 0.6, 0.7]
+    >>> [round(stable_step(p, radii, 2000.0), 4) for p in (2.0, 0.2, 0.02, 0.005)]
+    [0.0501, 0.0735, 0.1078, 0.1359]
+    """
+    if not pressure > 0:
+        raise ValueError(f"pressure={pressure!r} must be > 0")
+    radii = np.asarray(radii, dtype=float)
+    mean_radius = float(np.mean(radii))
+    force = 2.0 * np.pi * float(np.mean(radii**2)) * pressure / (contacts * packing_fraction * mean_radius)
+    r_eff = mean_radius / 2.0
+    overlap = (force / (kn * np.sqrt(r_eff))) ** (2.0 / 3.0)
+    omega_max = np.sqrt(2.0 * contacts * float(hertz_stiffness(overlap, r_eff, kn)) / mass)
+    return float(2.0 / omega_max)
+
+
+def dt_max_for_pressure(pressure: float, radii, kn: float, mass: float = 1.0) -> float:
+    """FIRE's largest step for a packing at ``pressure``: :data:`DT_MAX_FRACTION` of :func:`stable_step`.
+
+    Examples
+    --------
+    >>> [round(dt_max_for_pressure(p, [0.4, 0.5, 0.6, 0.7], 2000.0), 4) for p in (2.0, 0.2, 0.02, 0.005)]
+    [0.03, 0.0441, 0.0647, 0.0815]
+    """
+    return DT_MAX_FRACTION * stable_step(pressure, radii, kn, mass)
 
 
 @dataclass(frozen=True, eq=False)
@@ -167,9 +244,11 @@ def step(state: State, disks: Disks, params: FireParameters = FireParameters()) 
 
 
 def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
-        callback=None, dt: float = 0.01, skin: float = neighbors.DEFAULT_SKIN,
+        callback=None, dt: float = 0.01, dt_max: float | None = None, skin: float = neighbors.DEFAULT_SKIN,
         params: FireParameters | None = None) -> RelaxResult:
     """Minimise until ``max_i |F_i| < f_tol`` or ``max_iterations`` steps in total.
+
+    ``params`` replaces the constants built from ``dt`` and ``dt_max`` (:meth:`FireParameters.from_steps`).
 
     Examples
     --------
@@ -182,7 +261,7 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     f_tol = check_f_tol(f_tol)
     max_iterations = check_max_iterations(max_iterations)
     if params is None:
-        params = FireParameters(dt_start=dt)
+        params = FireParameters.from_steps(dt, dt_max)
     if state is None:
         state = init(positions, disks, params, skin)
     evaluations = 1

@@ -194,7 +194,8 @@ def _switch_force(state, disks: Disks, switch_ratio: float) -> float:
 
 def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
         callback=None, skin: float = neighbors.DEFAULT_SKIN, max_displacement: float = DEFAULT_MAX_DISPLACEMENT,
-        switch_ratio: float = DEFAULT_SWITCH_RATIO, dt: float = 0.01, patience: int = NEWTON_PATIENCE) -> RelaxResult:
+        switch_ratio: float = DEFAULT_SWITCH_RATIO, dt: float = 0.01, dt_max: float | None = None,
+        patience: int = NEWTON_PATIENCE) -> RelaxResult:
     """Minimise until ``max_i |F_i| < f_tol`` or ``max_iterations`` iterations in total.
 
     Far from equilibrium (after a compression step or growth) the contact network
@@ -204,7 +205,8 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     switches to Newton.  A Newton phase that goes ``patience`` trials (:data:`NEWTON_PATIENCE`) without
     halving its best max|F| returns to FIRE with a threshold :data:`STALL_TIGHTEN` times smaller, then
     switches again.  ``iterations`` counts FIRE steps plus Newton trials; ``state.prerelax_iterations`` is
-    the iteration of the last switch to Newton.
+    the iteration of the last switch to Newton.  ``dt`` and ``dt_max`` are FIRE's first and largest step
+    (:meth:`.fire.FireParameters.from_steps`).
 
     Examples
     --------
@@ -218,7 +220,7 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     max_iterations = check_max_iterations(max_iterations)
     if isinstance(patience, bool) or not isinstance(patience, (int, np.integer)) or patience < 1:
         raise ValueError(f"patience={patience!r} must be an integer >= 1")
-    params = fire.FireParameters(dt_start=dt)
+    params = fire.FireParameters.from_steps(dt, dt_max)
     if state is None:
         state = fire.init(positions, disks, params, skin)
     evaluations = state.iteration + 1 if isinstance(state, fire.State) else state.force_evaluations

@@ -21,7 +21,8 @@ Keys (:data:`OUTPUT_KEYS`; lengths in disk-radius units, ``Kn = 2000``):
   (True when an initial file at another pressure was compressed to ``pressure_target``),
   ``wall_time_place``, ``wall_time_compress``, ``wall_time_grow``, ``wall_time_relax``,
   ``wall_time_total`` (seconds).
-- Parameters: ``seed``, ``N``, ``f_tol``, ``dt``, ``drag``, ``skin``, ``pressure_rtol``,
+- Parameters: ``seed``, ``N``, ``f_tol``, ``dt``, ``fire_dt_max`` (FIRE's largest step, from the pressure
+  unless given; NaN for the LAMMPS engine, which runs no FIRE), ``drag``, ``skin``, ``pressure_rtol``,
   ``initial_packing_fraction``, ``bracket_step``, ``first_packing_fraction`` (NaN: none),
   ``radius_values``, ``max_iterations`` (-1: the method's default), ``initial_file`` (empty without
   one), ``parameters_json`` (all of them).
@@ -55,7 +56,7 @@ OUTPUT_KEYS = (
     "iterations_after", "compression_evaluations", "compress_phis", "compress_pressures",
     "compress_iterations", "compress_tight", "initial_compressed",
     "wall_time_place", "wall_time_compress", "wall_time_grow", "wall_time_relax", "wall_time_total",
-    "seed", "N", "f_tol", "R_ratio", "dt", "drag", "skin", "pressure_rtol", "initial_packing_fraction",
+    "seed", "N", "f_tol", "R_ratio", "dt", "fire_dt_max", "drag", "skin", "pressure_rtol", "initial_packing_fraction",
     "bracket_step", "first_packing_fraction", "radius_values", "max_iterations", "initial_file", "r_out_nominal",
     "parameters_json", "engine", "mpi_ranks",
 )
@@ -130,6 +131,7 @@ def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float
         "f_tol": np.float64(p.f_tol),
         "R_ratio": np.float64(np.nan if p.R is not None else p.R_ratio),
         "dt": np.float64(p.dt),
+        "fire_dt_max": np.float64(p.fire_parameters().dt_max if p.engine == "numpy" else np.nan),
         "drag": np.float64(p.drag),
         "skin": np.float64(p.skin),
         "pressure_rtol": np.float64(p.pressure_rtol),

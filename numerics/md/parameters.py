@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 
 from ...theory import validate
-from . import growth, hertz, lammps_engine, neighbors, packing, relax, wall
+from . import fire, growth, hertz, lammps_engine, neighbors, packing, relax, wall
 
 __all__ = ["COMPRESSIONS", "DEFAULT_METHOD", "LAMMPS_DRAG", "MAX_N", "SimulationParameters"]
 
@@ -45,6 +45,8 @@ class SimulationParameters:
     ``R`` (sphere radius of the growth field) wins over ``R_ratio`` (``R / r_out``
     with ``r_out`` the container radius at growth; paper 450/75 = 6).
     ``max_iterations`` is per relaxation (None: the method's default).
+    ``dt`` is the damped dynamics' step and FIRE's first step; ``fire_dt_max`` FIRE's largest step (None:
+    from the target pressure, :meth:`fire_parameters`).
     ``compression``: ``"barostat"`` (default) or ``"search"`` (:data:`COMPRESSIONS`).
     ``first_packing_fraction``: the search's first evaluation quenches the placement straight
     to it (None: steps of ``bracket_step`` from the placement; see :mod:`.packing`).
@@ -76,6 +78,7 @@ class SimulationParameters:
     gamma_n: float = hertz.GAMMA_N_PAPER
     mass: float = 1.0
     dt: float = 0.01
+    fire_dt_max: float | None = None
     drag: float = 0.0
     skin: float = neighbors.DEFAULT_SKIN
     pressure_rtol: float = 1e-2
@@ -118,6 +121,8 @@ class SimulationParameters:
         validate.non_negative("gamma_n", self.gamma_n)
         validate.positive("mass", self.mass)
         validate.positive("dt", self.dt)
+        if self.fire_dt_max is not None:
+            validate.positive("fire_dt_max", self.fire_dt_max)
         validate.non_negative("drag", self.drag)
         validate.positive("skin", self.skin)
         validate.open_interval("pressure_rtol", self.pressure_rtol, 0.0, 1.0)
@@ -144,6 +149,23 @@ class SimulationParameters:
         if self.engine == "lammps" and self.wall_convention != "lammps":
             raise ValueError(f"wall_convention={self.wall_convention!r}: the LAMMPS engine computes the wall "
                              "with the 'lammps' convention; set wall_convention='lammps'")
+
+    def fire_parameters(self) -> fire.FireParameters:
+        """FIRE's constants for this run: first step ``dt``, largest step ``fire_dt_max``.
+
+        ``fire_dt_max`` None: :func:`.fire.dt_max_for_pressure` at the target pressure (10 ``dt`` without one).
+
+        Examples
+        --------
+        >>> round(SimulationParameters(N=100, pressure=2.0).fire_parameters().dt_max, 4)
+        0.03
+        >>> SimulationParameters(N=100, pressure=2.0, fire_dt_max=0.1).fire_parameters().dt_max
+        0.1
+        """
+        dt_max = self.fire_dt_max
+        if dt_max is None and self.pressure is not None:
+            dt_max = fire.dt_max_for_pressure(self.pressure, self.radius_values, self.Kn, self.mass)
+        return fire.FireParameters.from_steps(self.dt, dt_max)
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), sort_keys=True)

@@ -46,6 +46,7 @@ line prints it on stderr).
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import os
@@ -166,7 +167,8 @@ def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep
                                    mpi_ranks=p.mpi_ranks, progress=clock.lammps_progress, save_interval=interval)
         run.relax_state = None
     else:
-        options = relax.method_options(p.relax, dt=p.dt, drag=p.drag, skin=p.skin)
+        options = relax.method_options(p.relax, dt=p.dt, dt_max=p.fire_parameters().dt_max, drag=p.drag,
+                                       skin=p.skin)
         limit = relax.default_max_iterations(p.relax) if p.max_iterations is None else p.max_iterations
         while True:
             # A loose relaxation runs in chunks that end at multiples of LOOSE_CHECK_EVERY iterations;
@@ -265,7 +267,7 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
         raise ValueError("pressure=None: a target pressure (> 0) is required unless initial is given")
     initial_sha256 = ""
     if initial is not None:
-        load_initial(initial)  # refuses a damaged or foreign file before any work
+        params = _with_initial_step(params, initial, *load_initial(initial))  # refuses a damaged or foreign file first
         initial_sha256 = file_sha256(initial)
     progress_file = lammps_progress_path(checkpoint)
     clock = _Clock(checkpoint_interval, progress_interval, progress_file if params.engine == "lammps" else None)
@@ -287,6 +289,30 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
         if run.phase != "place":
             save_checkpoint(checkpoint, run)
         raise
+
+
+def _with_initial_step(params: SimulationParameters, initial, positions, radii, container_radius, center
+                       ) -> SimulationParameters:
+    """``params`` with FIRE's largest step from the initial packing's own pressure when no target is given.
+
+    Without ``pressure`` the step rule (:meth:`.SimulationParameters.fire_parameters`) has no pressure to
+    start from: an output of :func:`simulate` gives the step it was made with (its ``fire_dt_max``), so the
+    packing grows as in that run; another packing's contact-virial pressure stands in for the target (one
+    without contacts keeps Bitzek's ``10 dt``).  The value goes into the parameters, so a resumed run checks
+    the same one.
+    """
+    if params.pressure is not None or params.fire_dt_max is not None or params.engine != "numpy":
+        return params
+    with np.load(initial, allow_pickle=False) as f:
+        recorded = float(f["fire_dt_max"]) if "fire_dt_max" in f.files and f["fire_dt_max"].shape == () else math.nan
+    if math.isfinite(recorded) and recorded > 0:
+        return dataclasses.replace(params, fire_dt_max=recorded)
+    local = np.asarray(positions, dtype=float) - center
+    disks = Disks(radii, container_radius, params.Kn, params.gamma_n, params.mass, params.wall_convention)
+    pressure, _wall = observables.pressures(local, disks, neighbors.build(local, disks.radii, params.skin))
+    if not pressure > 0:
+        return params
+    return dataclasses.replace(params, fire_dt_max=fire.dt_max_for_pressure(pressure, radii, params.Kn, params.mass))
 
 
 def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> dict:
@@ -462,7 +488,7 @@ def _barostat(run: RunState, clock: _Clock, save, t0: float) -> RelaxResult:
     p = run.params
     comp = run.compression
     assert comp is not None and p.pressure is not None and run.radii is not None
-    params = fire.FireParameters(dt_start=p.dt)
+    params = p.fire_parameters()
     disks = _disks(run)
     state = run.relax_state
     if not isinstance(state, barostat.State):  # start at the wall pressure whose virial pressure is the target
