@@ -50,13 +50,17 @@ def measured_stable_step(out: str) -> dict:
         disks = Disks(radii, float(f["r_out"]), float(f["Kn"]), 0.0, float(f["mass"]), str(f["wall_convention"]))
         pressure, target, n, seed = (float(f["pressure_before"]), float(f["pressure_target"]), int(f["N"]),
                                      int(f["seed"]))
+        run = {key: f[key].item() for key in ("iterations_compress", "iterations_after", "wall_time_total",
+                                              "fire_dt_max") if key in f.files}
+        run["from_initial"] = bool(str(f["initial_file"]))
     t0 = time.perf_counter()
     lam = float(eigsh(hessian(positions, disks, neighbors.build(positions, radii)), k=1, which="LA",
                       return_eigenvectors=False)[0])
     return {"kind": "eigen", "N": n, "P": target, "seed": seed, "pressure_before": pressure,
             "lambda_max": lam, "measured": 2.0 / np.sqrt(lam / disks.mass),
             "estimate": fire.stable_step(target, radii, disks.kn, disks.mass),
-            "eigsh_seconds": time.perf_counter() - t0, "measured_on": time.strftime("%Y-%m-%d", time.gmtime())}
+            "eigsh_seconds": time.perf_counter() - t0, "measured_on": time.strftime("%Y-%m-%d", time.gmtime()),
+            **run}
 
 
 def run_case(n: int, pressure: float, seed: int, rule: str, fire_dt_max: float | None, workdir: str,
@@ -82,19 +86,33 @@ def _key(r: dict):
     return (r["kind"], r["N"], r["P"], r["seed"], r.get("rule"), r.get("out_file"))
 
 
+def _dt_max_cell(group: list[dict]) -> str:
+    values = sorted({round(r["fire_dt_max"], 4) for r in group if r.get("fire_dt_max") is not None})
+    return ", ".join(f"{v:g}" for v in values) or "-"
+
+
+def _iterations_cell(group: list[dict]) -> str:
+    runs = sorted((r for r in group if "iterations_compress" in r and not r.get("from_initial")),
+                  key=lambda r: r["seed"])
+    return " / ".join(f"{r['iterations_compress']:,} + {r['iterations_after']:,}" for r in runs) or "-"
+
+
 def tables(rows: list[dict]) -> str:
-    eigen = [r for r in rows if r["kind"] == "eigen"] + [r["eigen"] for r in rows if "eigen" in r]
+    eigen = [r for r in rows if r["kind"] == "eigen"] + [{**r, **r["eigen"]} for r in rows if "eigen" in r]
     lines = ["Stability limit `2 / omega_max` of jammed packings: the estimate of `fire.stable_step` (from the target "
              "pressure, before any packing exists) against the largest Hessian eigenvalue of the packing "
-             "(`positions_before`).", "",
-             "| N | P | seeds | estimate | measured (median; min - max) | estimate / measured (median) |",
-             "|---|---|---|---|---|---|"]
+             "(`positions_before`). Iterations: the simulate run's compression + relaxation after growth, per seed "
+             "(a run started from another's packing, `--initial`, has no compression and is not counted).", "",
+             "| N | P | seeds | estimate | measured (median; min - max) | estimate / measured (median) | "
+             "FIRE dt_max | iterations per seed |",
+             "|---|---|---|---|---|---|---|---|"]
     for n, p in sorted({(r["N"], r["P"]) for r in eigen}, key=lambda k: (k[0], -k[1])):
         group = [r for r in eigen if (r["N"], r["P"]) == (n, p)]
         measured = [r["measured"] for r in group]
         lines.append(f"| {n} | {p:g} | {', '.join(str(r['seed']) for r in sorted(group, key=lambda r: r['seed']))} "
                      f"| {group[0]['estimate']:.4f} | {statistics.median(measured):.4f}; {min(measured):.4f} - "
-                     f"{max(measured):.4f} | {statistics.median(r['estimate'] / r['measured'] for r in group):.3f} |")
+                     f"{max(measured):.4f} | {statistics.median(r['estimate'] / r['measured'] for r in group):.3f} | "
+                     f"{_dt_max_cell(group)} | {_iterations_cell(group)} |")
     runs = [r for r in rows if r["kind"] == "run"]
     lines += ["", "End-to-end `oddgrowth simulate` (jam, grow, relax to 1e-6) by FIRE's largest step: CPU seconds of "
               "each seed (in seed order) and their median; iterations compression + relaxation after growth "

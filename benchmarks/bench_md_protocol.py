@@ -260,7 +260,10 @@ def main(argv=None) -> None:
         "file's; '-': not recorded). The host behind this workplace's 2-core machine has changed between dates (a "
         "barostat step at N = 15000 took 4.1 ms in the bench_md_kernel row of commit ebe55b4, 1.0 ms in that of "
         "2026-12-17), and the dot products can round differently on another CPU (OpenBLAS picks its kernels by "
-        "CPU), so runs of one command on two dates can follow different trajectories: compare rows of one date.",
+        "CPU), so runs of one command on two dates can follow different trajectories: compare rows of one date. "
+        "FIRE dt_max: FIRE's largest step, by default from the target pressure (`(from P)`: 0.6 of the estimated "
+        "stability limit, numerics/md/fire.py, bench_fire_step) or given by `--fire-dt-max`; `10 dt`: rows from "
+        "before that rule, when it was always 10 x `--dt` (0.1 by default).",
         "",
         table(merged),
     ])

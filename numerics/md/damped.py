@@ -17,9 +17,10 @@ Like LAMMPS, the velocity-dependent force is evaluated with the half-step
 velocity.  Converged when the elastic force satisfies ``max_i |F_i| < f_tol``
 (checked whenever the total force does, which at rest is the same).
 
-Default time step ``dt = 0.01``: the stiffest contact mode at ``P = 2``
-(overlap ~0.05, ``k = 1.5 Kn sqrt(R_eff delta)`` ~ 400, six contacts, unit mass)
-has ``omega ~ 70``, so ``omega dt ~ 0.7`` is inside the Verlet stability limit 2.
+Default time step ``dt = 0.01``: the stiffest mode of a jammed packing at ``P = 2`` (the largest Hessian
+eigenvalue, unit mass) has ``omega_max = 2 / 0.054 ~ 37`` at N = 2000 and 15000 (``benchmarks/bench_fire_step.py``,
+BENCHMARKS.md; :func:`.fire.stable_step` estimates it from the pressure), so ``omega dt ~ 0.37`` is well inside
+the Verlet stability limit 2 of the undamped dynamics.
 """
 
 from __future__ import annotations

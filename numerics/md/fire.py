@@ -11,7 +11,8 @@ velocity mixing and time-step control, with the power test on ``F . V``
    ``alpha <- alpha_start``.
 
 Parameters (Bitzek et al. 2006): ``n_min = 5``, ``f_inc = 1.1``,
-``f_dec = 0.5``, ``alpha_start = 0.1``, ``f_alpha = 0.99``, ``dt_max = 10 dt_start``.
+``f_dec = 0.5``, ``alpha_start = 0.1``, ``f_alpha = 0.99``, ``dt_max = 10 dt_start`` (``oddgrowth simulate``
+takes ``dt_max`` from the target pressure instead: below).
 
 **Uphill safeguard.**  A step whose elastic energy exceeds the previous one by
 more than the round-off allowance ``energy_rtol * |E|`` is rejected: the
@@ -33,10 +34,19 @@ stiffen with the load (``k = (3/2) Kn^(2/3) R_eff^(1/3) f^(1/3)``), so the limit
 at ``P = 0.005``.  The estimate: the mean contact force of a jammed packing at virial pressure ``P``
 (``z`` contacts per disk, packing fraction ``phi``) is ``f = 2 pi <R^2> P / (z phi <R>)``, its contact
 stiffness ``k`` at ``R_eff = <R>/2``, and ``omega_max^2 = 2 z k / m`` (a disk pressed by ``z`` contacts
-of stiffness ``k``, moving against its neighbours).  With ``z = 4`` (isostatic) and ``phi = 0.84`` it is
-within 10 % of the measured largest eigenvalue of N = 2000 packings at ``P = 2 ... 0.005`` (on the safe
-side: the estimate of ``2/omega_max`` is 7-9 % below the measured one; ``benchmarks/bench_fire_step.py``,
+of stiffness ``k``, moving against its neighbours).  With ``z = 4`` (isostatic) and ``phi = 0.84`` it is on
+the safe side of the largest Hessian eigenvalue of jammed packings at ``P = 2 ... 0.005``: the estimated
+``2/omega_max`` is 0.92-0.95 of the measured one at N = 2000 (medians of 4 seeds) and 0.93-0.96 at N = 15000
+(6 seeds at P = 2, 0.2, 0.02), 0.99 for the one N = 15000 packing at P = 0.005 (``benchmarks/bench_fire_step.py``,
 BENCHMARKS.md).  ``dt_max = DT_MAX_FRACTION * 2 / omega_max``.
+
+**Measured** (bench_fire_step, N = 2000, 4 seeds, CPU to the end of ``oddgrowth simulate``): the fixed 0.1 takes
+3.3x, 4.1x and 4.1x the rule's time at ``P = 2, 0.2, 0.02`` and 0.91x at ``P = 0.005``.  FIRE runs into a cliff
+below the linear limit, between 0.85 and 0.88 of the measured ``2/omega_max`` (median 0.114) at ``P = 0.02``:
+seed 1 with a largest step of 0.097 needs 36,804 iterations, with 0.1 348,942 (the other seeds alike).
+Fractions 0.45-0.9 of the estimate take 0.69-1.63x the rule's time (medians); 0.75 is 20 % faster at
+``P = 0.2`` and 0.02, but at N = 15000, ``P = 0.005`` it would be 0.74 of the measured limit, close to where the
+cliff was seen at ``P = 0.02``; 0.6 keeps a factor 1.4-1.5 below it everywhere measured.
 """
 
 from __future__ import annotations
