@@ -449,7 +449,8 @@ def test_simulate_damaged_initial_and_checkpoint(data_dir, out_dir, capsys):
 
 @pytest.mark.parametrize("flag, value", [
     ("--pressure", "nan"), ("--pressure", "-1"), ("--R-ratio", "0.4"), ("--R", "-5"),
-    ("--f-tol", "0"), ("--dt", "inf"), ("--Kn", "-1"), ("--initial-packing-fraction", "0.59"),
+    ("--f-tol", "0"), ("--dt", "inf"), ("--fire-dt-max", "0"), ("--fire-dt-max", "-0.1"), ("--Kn", "-1"),
+    ("--initial-packing-fraction", "0.59"),
     ("--initial-packing-fraction", "0.95"), ("--growth-exponent", "nan"), ("--max-iterations", "-1"),
     ("--seed", "-1"), ("--relax", "magic"), ("--checkpoint-interval", "-1"),
 ])
@@ -467,7 +468,7 @@ def test_simulate_bad_parameters(flag, value, out_dir, capsys):
 
 
 SIMULATE_FLOATS = ["--pressure", "--R-ratio", "--R", "--f-tol", "--growth-exponent", "--Kn", "--gamma-n", "--dt",
-                   "--drag", "--pressure-rtol", "--initial-packing-fraction", "--checkpoint-interval",
+                   "--fire-dt-max", "--drag", "--pressure-rtol", "--initial-packing-fraction", "--checkpoint-interval",
                    "--progress-interval"]
 
 
