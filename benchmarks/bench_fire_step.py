@@ -170,11 +170,14 @@ def main(argv=None) -> None:
     write_rows(RESULTS, merged)
     body = "\n".join([
         "## FIRE's largest step against the pressure (issue 11)", "", machine_line(), "",
-        "Command: `python benchmarks/bench_fire_step.py [--N 2000] [--seeds 1 2 3]` (runs: the `command` field of "
-        "each row of benchmarks/bench_fire_step.json; numba kernel, single-threaded, 2 at a time; CPU is each run's "
-        "own) and `python benchmarks/bench_fire_step.py --packings OUT...` (the stability limit of existing "
-        "outputs). The rule (numerics/md/fire.py): FIRE's largest step is `DT_MAX_FRACTION` (0.6) of the "
-        "estimated limit `2 / omega_max` of a jammed packing at the target pressure.", "",
+        "Command: `python benchmarks/bench_fire_step.py --N 2000 --seeds 1 2 3 4 --jobs 2` (runs: the `command` field "
+        "of each row of benchmarks/bench_fire_step.json; numba kernel, single-threaded, 2 at a time; CPU is each "
+        "run's own, so it carries the other core's load and the host's drift, BENCHMARKS bench_md_kernel) and "
+        "`python benchmarks/bench_fire_step.py --packings OUT...` (the stability limit of existing outputs, named "
+        "by `out_file` in the json; the N = 15000 rows: the runs `DIR/runs/N15000_P*_Rr6_a0.5_s*.npz` of "
+        "`oddgrowth reproduce --full --out DIR`, and for P = 0.005 the output of `bench_md_protocol.py --sizes "
+        "15000 --pressures 0.005`). The rule (numerics/md/fire.py): FIRE's largest step is `DT_MAX_FRACTION` "
+        "(0.6) of the estimated limit `2 / omega_max` of a jammed packing at the target pressure.", "",
         tables(merged),
     ])
     write_section("bench_fire_step", body)
