@@ -37,15 +37,15 @@ stiffness ``k`` at ``R_eff = <R>/2``, and ``omega_max^2 = 2 z k / m`` (a disk pr
 of stiffness ``k``, moving against its neighbours).  With ``z = 4`` (isostatic) and ``phi = 0.84`` it is on
 the safe side of the largest Hessian eigenvalue of jammed packings at ``P = 2 ... 0.005``: the estimated
 ``2/omega_max`` is 0.92-0.95 of the measured one at N = 2000 (medians of 4 seeds) and 0.93-0.96 at N = 15000
-(6 seeds at P = 2, 0.2, 0.02), 0.99 for the one N = 15000 packing at P = 0.005 (``benchmarks/bench_fire_step.py``,
-BENCHMARKS.md).  ``dt_max = DT_MAX_FRACTION * 2 / omega_max``.
+(6 seeds at P = 2, 0.2, 0.02), 0.97 and 0.99 for the two N = 15000 packings at P = 0.005
+(``benchmarks/bench_fire_step.py``, BENCHMARKS.md).  ``dt_max = DT_MAX_FRACTION * 2 / omega_max``.
 
 **Measured** (bench_fire_step, N = 2000, 4 seeds, CPU to the end of ``oddgrowth simulate``): the fixed 0.1 takes
 3.3x, 4.1x and 4.1x the rule's time at ``P = 2, 0.2, 0.02`` and 0.91x at ``P = 0.005``.  FIRE runs into a cliff
 below the linear limit, between 0.85 and 0.88 of the measured ``2/omega_max`` (median 0.114) at ``P = 0.02``:
 seed 1 with a largest step of 0.097 needs 36,804 iterations, with 0.1 348,942 (the other seeds alike).
 Fractions 0.45-0.9 of the estimate take 0.69-1.63x the rule's time (medians); 0.75 is 20 % faster at
-``P = 0.2`` and 0.02, but at N = 15000, ``P = 0.005`` it would be 0.74 of the measured limit, close to where the
+``P = 0.2`` and 0.02, but at N = 15000, ``P = 0.005`` it would be 0.73-0.74 of the measured limit, close to where the
 cliff was seen at ``P = 0.02``; 0.6 keeps a factor 1.4-1.5 below it everywhere measured.
 """
 
