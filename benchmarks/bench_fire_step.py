@@ -43,6 +43,7 @@ def measured_stable_step(out: str) -> dict:
     from oddgrowth.numerics.md import fire, neighbors
     from oddgrowth.numerics.md.forces import Disks
     from oddgrowth.numerics.md.hessian import hessian
+    from oddgrowth.numerics.md.observables import contact_numbers
 
     with np.load(out) as f:
         positions = f["positions_before"] - f["center"]
@@ -54,8 +55,9 @@ def measured_stable_step(out: str) -> dict:
                                               "fire_dt_max") if key in f.files}
         run["from_initial"] = bool(str(f["initial_file"]))
     t0 = time.perf_counter()
-    lam = float(eigsh(hessian(positions, disks, neighbors.build(positions, radii)), k=1, which="LA",
-                      return_eigenvectors=False)[0])
+    nlist = neighbors.build(positions, radii)
+    lam = float(eigsh(hessian(positions, disks, nlist), k=1, which="LA", return_eigenvectors=False)[0])
+    run["contacts_per_disk"] = float(np.mean(contact_numbers(positions, disks, nlist)))
     return {"kind": "eigen", "N": n, "P": target, "seed": seed, "pressure_before": pressure,
             "lambda_max": lam, "measured": 2.0 / np.sqrt(lam / disks.mass),
             "estimate": fire.stable_step(target, radii, disks.kn, disks.mass),
@@ -75,15 +77,22 @@ def run_case(n: int, pressure: float, seed: int, rule: str, fire_dt_max: float |
 
 
 def _rules(pressure: float, fractions) -> list[tuple[str, float | None]]:
-    from oddgrowth.numerics.md import fire, packing
+    from oddgrowth.numerics.md import fire
+    from oddgrowth.numerics.md.parameters import SimulationParameters
 
-    limit = fire.stable_step(pressure, packing.PAPER_RADII, 2000.0)
+    p = SimulationParameters(N=2, pressure=pressure)  # simulate's defaults: the paper's radii, Kn and mass
+    limit = fire.stable_step(pressure, p.radius_values, p.Kn, p.mass)
     return ([("default", None), ("bitzek", BITZEK_DT_MAX)]
             + [(f"{f:g} x estimate", round(f * limit, 6)) for f in fractions])
 
 
 def _key(r: dict):
     return (r["kind"], r["N"], r["P"], r["seed"], r.get("rule"), r.get("out_file"))
+
+
+def _contacts_cell(group: list[dict]) -> str:
+    values = [r["contacts_per_disk"] for r in group if "contacts_per_disk" in r]
+    return f"{min(values):.2f} - {max(values):.2f}" if values else "-"
 
 
 def _dt_max_cell(group: list[dict]) -> str:
@@ -102,17 +111,19 @@ def tables(rows: list[dict]) -> str:
     lines = ["Stability limit `2 / omega_max` of jammed packings: the estimate of `fire.stable_step` (from the target "
              "pressure, before any packing exists) against the largest Hessian eigenvalue of the packing "
              "(`positions_before`). Iterations: the simulate run's compression + relaxation after growth, per seed "
-             "(a run started from another's packing, `--initial`, has no compression and is not counted).", "",
+             "(a run started from another's packing, `--initial`, has no compression and is not counted). Contacts "
+             "per disk: the mean contact number, wall contacts and rattlers included (the estimate assumes 4; '-': "
+             "not recorded for these rows).", "",
              "| N | P | seeds | estimate | measured (median; min - max) | estimate / measured (median) | "
-             "FIRE dt_max | iterations per seed |",
-             "|---|---|---|---|---|---|---|---|"]
+             "contacts per disk (min - max) | FIRE dt_max | iterations per seed |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for n, p in sorted({(r["N"], r["P"]) for r in eigen}, key=lambda k: (k[0], -k[1])):
         group = [r for r in eigen if (r["N"], r["P"]) == (n, p)]
         measured = [r["measured"] for r in group]
         lines.append(f"| {n} | {p:g} | {', '.join(str(r['seed']) for r in sorted(group, key=lambda r: r['seed']))} "
                      f"| {group[0]['estimate']:.4f} | {statistics.median(measured):.4f}; {min(measured):.4f} - "
                      f"{max(measured):.4f} | {statistics.median(r['estimate'] / r['measured'] for r in group):.3f} | "
-                     f"{_dt_max_cell(group)} | {_iterations_cell(group)} |")
+                     f"{_contacts_cell(group)} | {_dt_max_cell(group)} | {_iterations_cell(group)} |")
     runs = [r for r in rows if r["kind"] == "run"]
     lines += ["", "End-to-end `oddgrowth simulate` (jam, grow, relax to 1e-6) by FIRE's largest step: CPU seconds of "
               "each seed (in seed order) and their median; iterations compression + relaxation after growth "

@@ -9,7 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from oddgrowth.numerics.md import checkpoint, fire, forces, neighbors, observables, output, protocol
+from oddgrowth.numerics.md import checkpoint, fire, forces, hertz, neighbors, observables, output, protocol
 from oddgrowth.numerics.md.result import RelaxationError
 
 SMALL = dict(N=120, pressure=0.5, seed=4, relax="fire")
@@ -73,14 +73,14 @@ def test_fire_step_follows_the_pressure(small_run, tmp_path):
     # takes the step its own output records, and a plain packing the rule's at its own contact-virial pressure.
     _out, _summary, data = small_run
     radii = protocol.SimulationParameters(**SMALL).radius_values
-    assert float(data["fire_dt_max"]) == fire.dt_max_for_pressure(SMALL["pressure"], radii, 2000.0)
+    assert float(data["fire_dt_max"]) == fire.dt_max_for_pressure(SMALL["pressure"], radii, hertz.KN_PAPER)
     assert 0.03 < float(data["fire_dt_max"]) < 0.1  # P = 0.5: stiffer than P = 0.005, softer than P = 2
     plain = tmp_path / "plain.npz"
     np.savez(plain, positions=data["positions_before"], radii=data["radii_before"], container_radius=data["r_out"])
     params = protocol.SimulationParameters(N=SMALL["N"], pressure=None, relax="fire")
     for initial, expected in ((_out, float(data["fire_dt_max"])),
                               (plain, fire.dt_max_for_pressure(float(data["pressure_before"]), data["radii_before"],
-                                                               2000.0))):
+                                                               hertz.KN_PAPER))):
         out = tmp_path / f"from_{os.path.basename(initial)}"
         protocol.simulate(params, out, initial=initial, checkpoint_interval=None)
         with np.load(out) as g:

@@ -68,8 +68,8 @@ ENERGY_RTOL = 1e-11
 #: Packing fraction of a jammed packing of the paper's radii (0.834-0.840 for N = 2000-15000 at P = 0.005,
 #: BENCHMARKS.md); used by the barostat's wall-pressure estimate and by :func:`stable_step`.
 JAMMED_PACKING_FRACTION = 0.84
-#: Contacts per disk of a jammed packing of frictionless disks (isostatic: 2 d = 4 in 2D; measured 3.7-4.4
-#: from P = 0.005 to 2 at N = 2000, rattlers included).
+#: Contacts per disk of a jammed packing of frictionless disks (isostatic: 2 d = 4 in 2D; measured 3.85-4.50
+#: from P = 0.005 to 2 at N = 15000, rattlers and wall contacts included: bench_fire_step, BENCHMARKS.md).
 JAMMED_CONTACTS = 4
 #: FIRE's largest step as a fraction of :func:`stable_step` (module docstring; chosen from
 #: ``benchmarks/bench_fire_step.py``, BENCHMARKS.md).
