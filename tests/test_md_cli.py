@@ -148,7 +148,9 @@ def test_sigint_leaves_a_checkpoint_and_no_partial_file(tmp_path):
     from oddgrowth.numerics.md import checkpoint, parameters
 
     params = parameters.SimulationParameters(N=300, pressure=0.05, seed=3, relax="fire")
-    assert checkpoint.load_checkpoint(tmp_path / names[0], params).phase == "compress"
+    state = checkpoint.load_checkpoint(tmp_path / names[0], params)
+    assert state.phase == "compress"
+    assert state.wall_times["compress"] > 0.0  # the interrupted phase's time so far is kept for the resume
 
 
 def test_out_must_be_an_npz(tmp_path, capsys):

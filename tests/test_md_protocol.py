@@ -1,5 +1,6 @@
 """The whole App. D pipeline (numerics/md/protocol.py): output, resume, physics."""
 
+import json
 import os
 import signal
 import subprocess
@@ -168,12 +169,16 @@ def test_kill_and_resume_ends_bitwise_identical(tmp_path):
     assert os.path.exists(ckpt) and not out.exists()
     with np.load(ckpt) as c:
         phase, kind = str(c["ckpt_phase"]), str(c["relax_kind"])
+        saved_compress = json.loads(str(c["ckpt_wall_times_json"]))["compress"]
     assert (phase, kind) == ("compress", "barostat")
+    # the compression's time until the periodic checkpoint is kept (it was lost before: 0 mid-phase)
+    assert saved_compress > 0.0
     subprocess.run(_cli(out, "--resume", "--quiet"), check=True, timeout=300, cwd=tmp_path)
     with np.load(reference) as a, np.load(out) as b:
         for key in ("positions_before", "positions_after", "radii_before", "radii_after", "r_out", "R",
                     "pressure_after", "iterations_compress", "iterations_after"):
             assert np.array_equal(a[key], b[key]), key
+        assert float(b["wall_time_compress"]) > saved_compress  # summed over the resume
     assert not os.path.exists(ckpt)
 
 

@@ -20,7 +20,7 @@ Keys (:data:`OUTPUT_KEYS`; lengths in disk-radius units, ``Kn = 2000``):
   every evaluation, and whether it was relaxed to ``f_tol`` or only loosely), ``initial_compressed``
   (True when an initial file at another pressure was compressed to ``pressure_target``),
   ``wall_time_place``, ``wall_time_compress``, ``wall_time_grow``, ``wall_time_relax``,
-  ``wall_time_total`` (seconds).
+  ``wall_time_total`` (seconds, summed over resumes; an interrupted phase counts up to its last checkpoint).
 - Parameters: ``seed``, ``N``, ``f_tol``, ``dt``, ``fire_dt_max`` (FIRE's largest step, from the pressure
   unless given; NaN for the LAMMPS engine, which runs no FIRE), ``drag``, ``skin``, ``pressure_rtol``,
   ``initial_packing_fraction``, ``bracket_step``, ``first_packing_fraction`` (NaN: none),

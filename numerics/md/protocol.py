@@ -103,6 +103,35 @@ class _Clock:
         return None
 
 
+class _PhaseTimes:
+    """Wall time of the phase in progress, added to ``run.wall_times`` at every checkpoint and at the phase's end,
+    so that a resumed run's phase times include the part before the interruption (up to its last checkpoint)."""
+
+    def __init__(self, run: RunState):
+        self.run = run
+        self.phase: str | None = None
+        self.since = 0.0
+
+    def start(self, phase: str) -> None:
+        self.phase, self.since = phase, time.monotonic()
+
+    def bank(self) -> None:
+        """Add the time since the last call to the phase in progress."""
+        if self.phase is not None:
+            now = time.monotonic()
+            self.run.wall_times[self.phase] += now - self.since
+            self.since = now
+
+    def stop(self) -> None:
+        self.bank()
+        self.phase = None
+
+    def seconds(self, phase: str) -> float:
+        """The phase's time so far, over all resumes."""
+        self.bank()
+        return self.run.wall_times[phase]
+
+
 def _disks(run: RunState, radii=None) -> Disks:
     p = run.params
     radii = run.radii if radii is None else radii
@@ -281,12 +310,14 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
         logger.info("no checkpoint %s; starting afresh", checkpoint)
     if run is None:
         run = RunState(params, initial_sha256=initial_sha256)
+    times = _PhaseTimes(run)
     try:
-        return _run(run, out, checkpoint, initial, clock)
+        return _run(run, out, checkpoint, initial, clock, times)
     except KeyboardInterrupt:
         # Leave the last consistent state (the relaxer's state after its last completed step) as the
         # checkpoint; atomic_write removes its temporary file if a second interrupt lands in this write.
         if run.phase != "place":
+            times.bank()
             save_checkpoint(checkpoint, run)
         raise
 
@@ -315,18 +346,16 @@ def _with_initial_step(params: SimulationParameters, initial, positions, radii, 
     return dataclasses.replace(params, fire_dt_max=fire.dt_max_for_pressure(pressure, radii, params.Kn, params.mass))
 
 
-def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> dict:
+def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock, times: _PhaseTimes) -> dict:
     """The phases from ``run.phase`` on (see the module docstring)."""
 
     def save():
+        times.bank()
         save_checkpoint(checkpoint, run)
-
-    def timed(phase, t0):
-        run.wall_times[phase] += time.monotonic() - t0
 
     p = run.params
     if run.phase == "place":
-        t0 = time.monotonic()
+        times.start("place")
         if initial is not None:
             positions, radii, rc, center = load_initial(initial)
             if positions.shape[0] != p.N:
@@ -346,13 +375,13 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
                                                        first=p.first_packing_fraction)
             run.current_phi = float(np.sum(run.radii**2) / run.container_radius**2)
             run.phase = "compress"
-        timed("place", t0)
+        times.stop()
         kernel = f" (pair forces: {forces.kernel_name()} kernel)" if p.engine == "numpy" else ""
         logger.info("placed %d disks in a container of radius %.4g%s", p.N, run.container_radius, kernel)
         save()
 
     if run.phase == "initial_relax":
-        t0 = time.monotonic()
+        times.start("compress")
         disks = _disks(run)
         res = _relax(run, disks, run.positions, "initial packing", clock, save)
         run.positions = res.positions
@@ -376,16 +405,16 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
                             pressure, p.pressure_rtol, p.pressure)
             run.iterations_before = res.iterations
             _finish_before(run, disks, res)
-        timed("compress", t0)
+        times.stop()
         save()
 
     if run.phase == "compress":
-        t0 = time.monotonic()
+        times.start("compress")
         comp = run.compression
         assert comp is not None  # set at placement, restored from the checkpoint
         loose = _loose_tolerance(p, run.radii) if p.engine == "numpy" else None
         if p.compression == "barostat" and not comp.phis:
-            res = _barostat(run, clock, save, t0)
+            res = _barostat(run, clock, save, times)
             if comp.converged():
                 run.relax_state = None
                 run.iterations_before = res.iterations
@@ -419,7 +448,7 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
             logger.info("compress: phi %.6f -> P %.5g (target %g; %s, max|F| %.2e), %d iterations, "
                         "%.0f s in this phase%s", run.current_phi, pressure, comp.target,
                         "tight" if tight else "loose", res.max_force, new_iterations,
-                        time.monotonic() - t0 + run.wall_times["compress"],
+                        times.seconds("compress"),
                         "" if law is None else f"; jamming law phi_J {law[0]:.6f}, phi(target) "
                         f"{law[0] + law[1] * comp.target ** (2 / 3):.6f}")
             if comp.converged():
@@ -443,26 +472,26 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
             if not 0 < run.current_phi < 1:
                 raise RelaxationError(f"compression asked for packing fraction {run.current_phi:.4g} outside (0, 1)")
             save()
-        timed("compress", t0)
+        times.stop()
         save()
 
     if run.phase == "grow":
-        t0 = time.monotonic()
+        times.start("grow")
         r_out = run.container_radius
         R = p.R if p.R is not None else p.R_ratio * r_out
         g = growth.grow(run.positions, run.radii, R, r_out, p.growth_exponent)
         run.before.update(R=float(R), c=g.c, area_ratio=g.area_ratio, growth_factors=g.factors,
                           radii_after=g.radii)
         run.phase = "relax"
-        timed("grow", t0)
+        times.stop()
         logger.info("grow: R %.5g, r_out %.5g, c %.6f, area ratio %.6f", R, r_out, g.c, g.area_ratio)
         save()
 
     if run.phase == "relax":
-        t0 = time.monotonic()
+        times.start("relax")
         disks = _disks(run, run.before["radii_after"])
         res = _relax(run, disks, run.positions, "relax after growth", clock, save)
-        timed("relax", t0)
+        times.stop()
         pressure, p_wall = observables.pressures(res.positions, disks, res.state.nlist)
         arrays = output_arrays(run, disks, res, pressure, p_wall)
         write_npz_atomic(out, arrays)
@@ -475,7 +504,7 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock) -> di
     raise ValueError(f"checkpoint {checkpoint!r}: unknown phase {run.phase!r}")
 
 
-def _barostat(run: RunState, clock: _Clock, save, t0: float) -> RelaxResult:
+def _barostat(run: RunState, clock: _Clock, save, times: _PhaseTimes) -> RelaxResult:
     """Compress the placement to the target pressure by :mod:`.barostat`, to ``f_tol``; record it in the search.
 
     The barostat balances the wall pressure; the target is the contact-virial pressure, smaller by
@@ -527,7 +556,7 @@ def _barostat(run: RunState, clock: _Clock, save, t0: float) -> RelaxResult:
         pressure, p_wall = observables.pressures(state.positions, here, state.nlist)
         logger.info("compress (barostat): converged after %d iterations at phi %.6f: P %.6g, P_wall %.6g "
                     "(enthalpy pressure %.6g), %.0f s in this phase", res.iterations, here.packing_fraction(),
-                    pressure, p_wall, state.pressure, time.monotonic() - t0 + run.wall_times["compress"])
+                    pressure, p_wall, state.pressure, times.seconds("compress"))
         if abs(pressure - p.pressure) <= BAROSTAT_VIRIAL_RTOL * p.pressure or retarget == BAROSTAT_RETARGETS:
             break
         state = barostat.retarget(state, here, state.pressure * p.pressure / pressure, params)
