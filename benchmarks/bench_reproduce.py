@@ -70,11 +70,68 @@ def tables(out: str) -> list[str]:
               f"| growth relaxation | {len(runs)} | {totals['relax']:.0f} |",
               f"| single fits | {fits[1]} of {len(runs)} timed | {fits[0]:.0f} |",
               f"| ensemble fits | {len(known)} of {len(ensembles)} timed | {sum(known):.0f} |"]
+    lines += series_tables(runs, groups)
     claims_path = os.path.join(out, "claims.json")
     if os.path.exists(claims_path):
         with open(claims_path, encoding="utf-8") as fh:
             doc = json.load(fh)
         lines += ["", "| claim | verdict |", "|---|---|"] + [f"| {c['id']} | {c['verdict']} |" for c in doc["claims"]]
+    return lines
+
+
+#: Columns of the series tables: (header, quantity of ``oddgrowth.analysis.claims.QUANTITIES``).
+SERIES_COLUMNS = (("kappa", "kappa"), ("abs theta", "abs_theta"), ("nu (odd)", "nu"),
+                  ("nu (elastic)", "elastic_nu"), ("dP/P", "pressure_change"),
+                  ("tangential amplitude", "tangential_amplitude"))
+
+
+def _interval(iv: dict) -> str:
+    if iv["n"] < 2:
+        return "-" if not iv["n"] else f"{iv['mean']:.3g}"
+    return f"{iv['mean']:.3g} [{iv['lo']:.3g}, {iv['hi']:.3g}]"
+
+
+def _counts(members: list[dict], key: str) -> str:
+    values = [str(r.get(key)) for r in members]
+    return ", ".join(f"{v}: {values.count(v)}" for v in sorted(set(values)))
+
+
+def _ensemble_p(groups: list[dict], a: float, by: str, value: float, where: dict) -> str:
+    """The p-value of the group's ensemble handedness test (``sweep.json``), or '-'."""
+    fields = {"growth_exponent": a, by: value, **where}
+    for g in groups:
+        if all(g.get(k) is not None and abs(float(g[k]) - v) <= 1e-9 for k, v in fields.items()):
+            p = (g.get("ensemble") or {}).get("p_value")
+            return "-" if p is None else f"{p:.3g}"
+    return "-"
+
+
+def series_tables(runs: list[dict], groups: list[dict]) -> list[str]:
+    """Markdown lines: ensemble means and 95 % t-intervals over seeds along the pressure series (at the
+    reference R/r_out) and the curvature series (at the low pressure), per growth exponent: what Figs. 4
+    and 5 draw, as numbers, with the ensemble fit's sign-flip test of the handedness (``groups`` of
+    ``sweep.json``)."""
+    from oddgrowth.analysis.claims import QUANTITIES, group_intervals, select
+    from oddgrowth.cli.reproduce import LOW_PRESSURE, REFERENCE_R_RATIO
+
+    lines: list[str] = []
+    head = " | ".join(h for h, _ in SERIES_COLUMNS)
+    for a in sorted({float(r["growth_exponent"]) for r in runs if r.get("growth_exponent") is not None},
+                    reverse=True):
+        for by, where, title in (("pressure", {"R_ratio": REFERENCE_R_RATIO}, f"R/r_out = {REFERENCE_R_RATIO:g}"),
+                                 ("R_ratio", {"pressure": LOW_PRESSURE}, f"P = {LOW_PRESSURE:g}")):
+            series = group_intervals(runs, by, QUANTITIES, growth_exponent=a, **where)
+            if len(series) < 2:
+                continue
+            lines += ["", f"Series over {by} at {title}, growth exponent a = {a:g} (mean [95 % t-interval] over "
+                      "seeds; odd fit unless named)", "",
+                      f"| {by} | n | {head} | preferred model | handedness | sign-flip p |",
+                      "|---|---:|" + "---|" * (len(SERIES_COLUMNS) + 3)]
+            for g in sorted(series, key=lambda g: -g[by] if by == "pressure" else g[by]):
+                members = [r for r in select(runs, growth_exponent=a, **where) if r.get("name") in g["runs"]]
+                cells = " | ".join(_interval(g[q]) for _, q in SERIES_COLUMNS)
+                lines.append(f"| {g[by]:g} | {len(members)} | {cells} | {_counts(members, 'model')} | "
+                             f"{_counts(members, 'handedness')} | {_ensemble_p(groups, a, by, g[by], where)} |")
     return lines
 
 
