@@ -1,6 +1,7 @@
 """The whole App. D pipeline (numerics/md/protocol.py): output, resume, physics."""
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -9,6 +10,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from oddgrowth.numerics.md import checkpoint, fire, forces, hertz, neighbors, observables, output, protocol
 from oddgrowth.numerics.md.result import RelaxationError
@@ -216,3 +219,21 @@ def test_initial_at_another_pressure_is_compressed_to_the_target(small_run, tmp_
         assert not bool(g["initial_compressed"]) and int(g["iterations_before"]) == 0
         assert g["compress_phis"].size == 0
         np.testing.assert_array_equal(g["positions_after"], data["positions_after"])
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(min_value=1e-8, max_value=1.0), min_size=1, max_size=30))
+def test_force_envelope_eta_is_the_rate_from_the_last_peak_to_the_least_force_since(forces):
+    """Brute force over the whole history at each line: the last largest force, the least after it."""
+    envelope = protocol.ForceEnvelope()
+    f_tol = 1e-9
+    for k, force in enumerate(forces):
+        eta = envelope.eta(float(k), force, f_tol)
+        seen = forces[:k + 1]
+        peak_at = max(i for i, f in enumerate(seen) if f == max(seen))  # a tie restarts at the later one
+        least = min(seen[peak_at:])
+        if least >= seen[peak_at]:
+            assert eta is None
+        else:
+            expected = (k - peak_at) * math.log(least / f_tol) / math.log(seen[peak_at] / least)
+            assert eta == pytest.approx(expected, rel=1e-12)

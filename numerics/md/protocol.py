@@ -64,7 +64,7 @@ from .output import output_arrays, summary, write_npz_atomic
 from .parameters import SimulationParameters
 from .result import RelaxationError, RelaxResult
 
-__all__ = ["SimulationParameters", "eta_seconds", "simulate"]
+__all__ = ["ForceEnvelope", "SimulationParameters", "eta_seconds", "simulate"]
 
 logger = logging.getLogger(__name__)
 
@@ -141,7 +141,8 @@ def _disks(run: RunState, radii=None) -> Disks:
 
 
 def eta_seconds(elapsed: float, first_force: float, force: float, f_tol: float) -> float | None:
-    """Time left of a relaxation, extrapolating the mean rate of ``log max|F|`` since its start.
+    """Time left of a relaxation, extrapolating the mean rate of ``log max|F|``: from ``first_force`` to
+    ``force`` in ``elapsed`` seconds, on to ``f_tol``.
 
     Returns None while the force has not decreased (no rate yet).
 
@@ -159,6 +160,34 @@ def eta_seconds(elapsed: float, first_force: float, force: float, f_tol: float) 
     return elapsed * todo / done
 
 
+class ForceEnvelope:
+    """The ETA of a relaxation from the envelope of its ``max|F|``: the rate of the least force since the largest.
+
+    FIRE's ``max|F|`` is far from monotonic (restarts, rearrangements), so the rate since the first progress line
+    is often undefined (the force rose) or far off; measured from the peak to the least force since it, the
+    estimate is defined more often and nearer the iterations left (``benchmarks/bench_progress_eta.py``).
+
+    Examples
+    --------
+    >>> env = ForceEnvelope()
+    >>> env.eta(0.0, 1e-3, 1e-6) is None, env.eta(5.0, 1e-2, 1e-6) is None  # no decrease yet; a new peak
+    (True, True)
+    >>> round(env.eta(15.0, 1e-4, 1e-6), 9), round(env.eta(20.0, 1e-3, 1e-6), 9)  # 2 decades in 10 s; a bump
+    (10.0, 15.0)
+    """
+
+    def __init__(self) -> None:
+        self.peak = -math.inf
+        self.peak_time = 0.0
+        self.least = math.inf
+
+    def eta(self, now: float, force: float, f_tol: float) -> float | None:
+        if force >= self.peak:
+            self.peak, self.peak_time, self.least = force, now, force
+        self.least = min(self.least, force)
+        return eta_seconds(now - self.peak_time, self.peak, self.least, f_tol)
+
+
 def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep_state=False):
     """Relax with the run's method, resuming ``run.relax_state`` if set; checkpoints via ``save``.
 
@@ -168,7 +197,7 @@ def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep
     """
     p = run.params
     t0 = time.monotonic()
-    first: list[float] = []  # max|F| at the first progress line
+    envelope = ForceEnvelope()
     start: list[int] = []  # the iteration this call started from
     goal = [p.f_tol]  # the tolerance of the current chunk (a loose relaxation's changes)
 
@@ -180,10 +209,8 @@ def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep
         if now is not None:
             p_now, _pw = observables.pressures(state.positions, disks, state.nlist)
             fmax = max_particle_force(state.forces)
-            if not first:
-                first.append(fmax)
             rate = (state.iteration - start[0]) / max(now - t0, 1e-9)  # since this call (a resume starts later)
-            eta = eta_seconds(now - t0, first[0], fmax, goal[0])
+            eta = envelope.eta(now, fmax, goal[0])
             logger.info("%s: iteration %d, max|F| %.3e (target %.1e%s), P %.4g, %.0f it/s, %s",
                         label, state.iteration, fmax, goal[0], "" if loose is None else ", loose", p_now, rate,
                         "ETA unknown" if eta is None else f"ETA {eta:.0f} s")
@@ -524,8 +551,7 @@ def _barostat(run: RunState, clock: _Clock, save, times: _PhaseTimes) -> RelaxRe
         state = barostat.init(run.positions, disks, barostat.wall_pressure_for(p.pressure, run.radii), params, p.skin)
     limit = barostat.DEFAULT_MAX_ITERATIONS if p.max_iterations is None else p.max_iterations
     pressure_tol = BAROSTAT_PRESSURE_RTOL * p.pressure
-    t_start = time.monotonic()
-    first: list[float] = []
+    envelope = ForceEnvelope()
 
     def callback(st):
         run.relax_state = st
@@ -533,9 +559,7 @@ def _barostat(run: RunState, clock: _Clock, save, times: _PhaseTimes) -> RelaxRe
         if now is not None:
             here = disks.with_container_radius(st.container_radius)
             fmax = max_particle_force(st.forces)
-            if not first:
-                first.append(fmax)
-            eta = eta_seconds(now - t_start, first[0], fmax, p.f_tol)
+            eta = envelope.eta(now, fmax, p.f_tol)
             logger.info("compress (barostat): iteration %d, phi %.6f, P %.4g (target %g), max|F| %.3e (target "
                         "%.1e), wall-pressure residual %.1e, %s", st.iteration, here.packing_fraction(),
                         observables.pressures(st.positions, here, st.nlist)[0], p.pressure, fmax, p.f_tol,
