@@ -172,3 +172,39 @@ def test_a_bad_kernel_variable_is_one_line_and_exit_2_on_the_command_line(tmp_pa
     assert proc.returncode == 2
     assert proc.stderr == "oddgrowth: error: ODDGROWTH_KERNEL='gpu' is not one of 'auto', 'numpy', 'numba'\n"
     assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_the_warm_up_compiles_every_type_the_md_passes(monkeypatch, tmp_path):
+    """After the first use nothing compiles in a run (a compilation would swallow Ctrl-C: jit.sigint_deferred)."""
+    _needs_numba()
+    from oddgrowth.numerics.md import protocol
+    from oddgrowth.numerics.md.parameters import SimulationParameters
+
+    monkeypatch.setattr(jit, "KERNEL", "numba")
+    kernels = jit._compiled()
+    before = [len(k.signatures) for k in kernels]
+    for method in ("newton", "damped", "fire"):
+        protocol.simulate(SimulationParameters(N=40, pressure=0.5, seed=2, relax=method), tmp_path / f"{method}.npz",
+                          checkpoint_interval=None)
+    assert [len(k.signatures) for k in kernels] == before
+
+
+def test_sigint_deferred_delivers_as_the_previous_handler_would():
+    import signal
+    import threading
+
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)  # a background job's: the signal stays ignored
+    try:
+        with jit.sigint_deferred():
+            signal.raise_signal(signal.SIGINT)
+        assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    with pytest.raises(KeyboardInterrupt), jit.sigint_deferred():  # the default handler's, once the block ends
+        signal.raise_signal(signal.SIGINT)
+    assert signal.getsignal(signal.SIGINT) is previous
+    ran = []
+    worker = threading.Thread(target=lambda: ran.append(jit.sigint_deferred().__enter__() is None))
+    worker.start()
+    worker.join()
+    assert ran == [True]  # outside the main thread the block runs as is (no handler can be set there)

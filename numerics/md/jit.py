@@ -25,9 +25,13 @@ the machine code on disk for the next process).
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import importlib.util
 import os
+import signal
+import threading
+import types
 import warnings
 
 import numpy as np
@@ -198,14 +202,79 @@ def _mix(u, forces, keep, push, out):
 KERNEL = kernel_choice()
 
 
+@contextlib.contextmanager
+def sigint_deferred():
+    """Hold Ctrl-C (SIGINT) until the block ends, then deliver it as the previous handler would.
+
+    While numba compiles (or loads its cache), llvmlite calls back into Python from C, and a KeyboardInterrupt
+    raised inside such a callback is printed ("Exception ignored on calling ctypes callback function") and
+    dropped: the run would go on as if Ctrl-C had not been pressed.  In the main thread only (elsewhere the
+    handler cannot be changed and the block runs as is).
+
+    Examples
+    --------
+    >>> import signal
+    >>> ran = []
+    >>> try:
+    ...     with sigint_deferred():
+    ...         signal.raise_signal(signal.SIGINT)
+    ...         ran.append("to the end")
+    ... except KeyboardInterrupt:
+    ...     ran.append("then interrupted")
+    >>> ran
+    ['to the end', 'then interrupted']
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        if callable(previous):
+            previous(signal.SIGINT, None)
+        elif previous == signal.SIG_DFL:
+            signal.raise_signal(signal.SIGINT)
+
+
 @functools.cache
 def _compiled():
     import numba
 
-    # cache=True: the machine code is kept beside this file (or in numba's user cache) for the next process
-    return tuple(numba.njit(cache=True, nogil=True)(fn)
-                 for fn in (_pair_forces, _scatter, _wall_overlaps, _max_norm_squared, _max_shifted_norm_squared,
-                           _kick_drift, _mix))
+    with sigint_deferred():
+        # cache=True: the machine code is kept beside this file (or in numba's user cache) for the next process
+        kernels = tuple(numba.njit(cache=True, nogil=True)(fn)
+                        for fn in (_pair_forces, _scatter, _wall_overlaps, _max_norm_squared,
+                                   _max_shifted_norm_squared, _kick_drift, _mix))
+        _warm_up(kernels)
+    return kernels
+
+
+def _warm_up(kernels) -> None:
+    """Compile (or load) every kernel for the argument types the MD passes (numba compiles on the first call per
+    type), so that no compilation is left for the run's first steps (see :func:`sigint_deferred`)."""
+    pair_forces, scatter, wall, max_norm, max_shifted, kick, mix_ = kernels
+    positions = np.array([[0.0, 0.0], [1.5, 0.0]])
+    z = positions.view(np.complex128).reshape(-1)
+    pairs = types.SimpleNamespace(i=np.array([0], dtype=np.int64), j=np.array([1], dtype=np.int64),
+                                  radius_sum=np.array([2.0]), sqrt_r_eff=np.array([np.sqrt(0.5)]))
+    out = [np.empty(1) for _ in range(4)]
+    for v, damping in ((None, 0.0), (np.zeros(2, dtype=np.complex128), 1.0)):  # elastic, and damped dynamics
+        pair_forces(z, pairs.i, pairs.j, pairs.radius_sum, pairs.sqrt_r_eff, 1.0, v, damping, *out)
+    scatter(pairs.i, pairs.j, out[2], out[3], np.zeros(4), np.zeros(4))
+    # numba types read-only arrays apart; the MD passes the disks' radii and the reference positions read-only
+    frozen, radii_frozen = positions.copy(), np.ones(2)
+    frozen.flags.writeable = radii_frozen.flags.writeable = False
+    for radii in (np.ones(2), radii_frozen):
+        wall(positions, radii, 2.0, np.empty(2, dtype=np.int64), np.empty(2), np.empty(2))
+    max_norm(positions)
+    for reference in (positions, frozen):
+        max_shifted(positions, 1.0, reference)
+    kick(positions, positions, positions, 1.0, 1.0, 1.0, np.empty_like(positions), np.empty_like(positions))
+    mix_(positions, positions, 1.0, 1.0, np.empty_like(positions))
 
 
 def hertz_pairs(z, nlist, kn: float, v=None, damping: float = 0.0):
