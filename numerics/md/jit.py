@@ -19,8 +19,9 @@ so no multiply-add is fused.
 ``pip install ".[fast]"`` installs numba; without it :data:`AVAILABLE` is False and the numpy code runs.
 ``ODDGROWTH_KERNEL`` chooses: ``auto`` (default: numba when installed), ``numpy`` or ``numba`` (an error
 when numba is missing).  BENCHMARKS.md, bench_md_kernel: the time per call and per barostat step;
-bench_md_protocol: whole runs.  The first call in a process compiles the loops (about 2 s; numba caches
-the machine code on disk for the next process).
+bench_md_protocol: whole runs.  The first call in a process compiles every loop for every argument type the
+MD passes (a few seconds; numba caches the machine code on disk, and later processes load it), with Ctrl-C
+held until that is done (:func:`sigint_deferred`).
 """
 
 from __future__ import annotations
