@@ -175,13 +175,20 @@ def test_a_bad_kernel_variable_is_one_line_and_exit_2_on_the_command_line(tmp_pa
 
 
 def test_the_warm_up_compiles_every_type_the_md_passes(monkeypatch, tmp_path):
-    """After the first use nothing compiles in a run (a compilation would swallow Ctrl-C: jit.sigint_deferred)."""
+    """After the warm-up nothing compiles in a run (a compilation would swallow Ctrl-C: jit.sigint_deferred).
+
+    Fresh dispatchers, warmed up by ``_warm_up`` alone: the process's cached kernels may already hold what earlier
+    tests' runs compiled."""
     _needs_numba()
+    import numba
+
     from oddgrowth.numerics.md import protocol
     from oddgrowth.numerics.md.parameters import SimulationParameters
 
+    kernels = tuple(numba.njit(nogil=True)(fn) for fn in jit._LOOPS)
+    jit._warm_up(kernels)
+    monkeypatch.setattr(jit, "_compiled", lambda: kernels)
     monkeypatch.setattr(jit, "KERNEL", "numba")
-    kernels = jit._compiled()
     before = [len(k.signatures) for k in kernels]
     for method in ("newton", "damped", "fire"):
         protocol.simulate(SimulationParameters(N=40, pressure=0.5, seed=2, relax=method), tmp_path / f"{method}.npz",
@@ -204,7 +211,12 @@ def test_sigint_deferred_delivers_as_the_previous_handler_would():
         signal.raise_signal(signal.SIGINT)
     assert signal.getsignal(signal.SIGINT) is previous
     ran = []
-    worker = threading.Thread(target=lambda: ran.append(jit.sigint_deferred().__enter__() is None))
+
+    def in_a_thread():
+        with jit.sigint_deferred():
+            ran.append(signal.getsignal(signal.SIGINT))
+
+    worker = threading.Thread(target=in_a_thread)
     worker.start()
     worker.join()
-    assert ran == [True]  # outside the main thread the block runs as is (no handler can be set there)
+    assert ran == [previous]  # outside the main thread the block runs as is (no handler can be set there)

@@ -241,15 +241,17 @@ def sigint_deferred():
             signal.raise_signal(signal.SIGINT)
 
 
+#: The loops :func:`_compiled` compiles, in the order of its tuple.
+_LOOPS = (_pair_forces, _scatter, _wall_overlaps, _max_norm_squared, _max_shifted_norm_squared, _kick_drift, _mix)
+
+
 @functools.cache
 def _compiled():
     import numba
 
     with sigint_deferred():
         # cache=True: the machine code is kept beside this file (or in numba's user cache) for the next process
-        kernels = tuple(numba.njit(cache=True, nogil=True)(fn)
-                        for fn in (_pair_forces, _scatter, _wall_overlaps, _max_norm_squared,
-                                   _max_shifted_norm_squared, _kick_drift, _mix))
+        kernels = tuple(numba.njit(cache=True, nogil=True)(fn) for fn in _LOOPS)
         _warm_up(kernels)
     return kernels
 
