@@ -8,7 +8,8 @@ resumed, and then the total is not a fresh run's time: the table says so), then 
 ``bench_reproduce`` of BENCHMARKS.md: the total wall time; per run the phases of its simulation
 (placement, compression, growth relaxation: from its NPZ; runs started from a shared packing skip the
 first two) and the wall time of its fit (``fit_seconds`` of ``sweep.json``); the sums per phase in
-core-seconds (what two workers share); and the verdicts.  ``--tabulate-only`` reads a finished folder
+core-seconds (what two workers share); the series over pressure and curvature (ensemble means and 95 %
+intervals, the ensemble handedness test's p); and the verdicts.  ``--tabulate-only`` reads a finished folder
 without running anything and prints the same tables (not written to BENCHMARKS.md: their times are
 those of whatever machine state made the folder).
 """
@@ -43,7 +44,8 @@ def _phases(path: str) -> dict:
 
 
 def tables(out: str) -> list[str]:
-    """Markdown lines: per run, per phase (core-seconds), per group fit, and the claims' verdicts."""
+    """Markdown lines: per run, per phase (core-seconds), per group fit, the series over pressure and curvature
+    (:func:`series_tables`), and the claims' verdicts."""
     with open(os.path.join(out, "sweep.json"), encoding="utf-8") as fh:
         sweep = json.load(fh)
     runs, groups = sweep["runs"], sweep["groups"]
