@@ -7,17 +7,21 @@ names fields (``r_out=0.0 must be > 0``) and :func:`main` names them as the verb
 (``--r-out=0.0 must be > 0``).
 
 Exit status: 0 success; 2 bad arguments or input (or no unique answer, e.g. an exact resonance);
-3 a relaxation that did not converge (``simulate``); 130 interrupted; 141 output pipe closed.
+3 a relaxation that did not converge (``simulate``); 130 interrupted (SIGINT); 141 output pipe closed;
+143 terminated (SIGTERM, handled as SIGINT is: children stopped, checkpoints kept, one line).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import math
 import os
 import re
+import signal
 import sys
+import threading
 
 #: verb -> module providing ``add_parser(subparsers)``
 VERBS = {
@@ -37,6 +41,46 @@ NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan)$"
 
 class CliError(Exception):
     """A user error: printed as one line, exit status 2."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where SIGINT raises ``KeyboardInterrupt``, so that every clean-up of an interrupt runs.
+
+    A subclass of ``KeyboardInterrupt``: the library's handlers (a checkpoint kept, a sweep's children
+    stopped) need not know the difference; :func:`main` exits with status 143 instead of 130.
+    """
+
+
+#: exit status of an interrupt (SIGINT) and of a termination (SIGTERM): 128 + the signal number
+EXIT_INTERRUPTED = 128 + signal.SIGINT
+EXIT_TERMINATED = 128 + signal.SIGTERM
+
+
+def interrupt_status(exc: KeyboardInterrupt) -> tuple[int, str]:
+    """Exit status and word (``interrupted`` / ``terminated``) of ``exc``."""
+    if isinstance(exc, Terminated):
+        return EXIT_TERMINATED, "terminated"
+    return EXIT_INTERRUPTED, "interrupted"
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated()
+
+
+@contextlib.contextmanager
+def sigterm_as_interrupt():
+    """While active (in the main thread), SIGTERM raises :class:`Terminated`; the previous handler is restored.
+
+    Outside the main thread signal handlers cannot be set, and nothing changes.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def parse_float(flag: str, text: str, *, positive: bool = False) -> float:
@@ -175,6 +219,11 @@ def _single_threaded_blas() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``oddgrowth VERB ...``; return the exit status (never raises for user errors)."""
+    with sigterm_as_interrupt():
+        return _main(argv)
+
+
+def _main(argv: list[str] | None) -> int:
     parser: argparse.ArgumentParser | None = None
     verb_parser = None
     try:
@@ -184,15 +233,16 @@ def main(argv: list[str] | None = None) -> int:
         if getattr(args, "verb", None) in SINGLE_THREADED_VERBS:
             _single_threaded_blas()
         return int(args.run(args) or 0)
-    except KeyboardInterrupt:
-        print("oddgrowth: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        status, word = interrupt_status(exc)
+        print(f"oddgrowth: {word}", file=sys.stderr)
+        return status
     except ImportError as exc:
         if not _caused_by_interrupt(exc):
             raise
         # Ctrl-C while numpy/scipy were being imported: some packages re-raise it as an ImportError
         print("oddgrowth: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
         # the reader went away (e.g. `oddgrowth fit ... | head -1`): stop quietly, as Unix tools do
         devnull = os.open(os.devnull, os.O_WRONLY)

@@ -115,6 +115,7 @@ def run(args: argparse.Namespace) -> int:
     from ..numerics.md.initial import load_initial
     from ..numerics.md.parameters import LAMMPS_DRAG, SimulationParameters
     from ..numerics.md.result import RelaxationError
+    from . import interrupt_status
 
     if args.engine == "lammps" and not lammps_engine.available():
         print(f"oddgrowth: error: {lammps_engine.MISSING_EXTRA}", file=sys.stderr)
@@ -166,11 +167,12 @@ def run(args: argparse.Namespace) -> int:
             summary = protocol.simulate(params, args.out, resume=args.resume, initial=args.initial,
                                         checkpoint_interval=args.checkpoint_interval,
                                         progress_interval=args.progress_interval)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        status, word = interrupt_status(exc)
         checkpoint = default_checkpoint_path(args.out)
         kept = f"; checkpoint {checkpoint} kept: rerun with --resume" if os.path.exists(checkpoint) else ""
-        print(f"oddgrowth: interrupted{kept}", file=sys.stderr)
-        return 130
+        print(f"oddgrowth: {word}{kept}", file=sys.stderr)
+        return status
     except lammps_engine.LammpsError as exc:
         print(f"oddgrowth: error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 2

@@ -8,7 +8,9 @@ complete, so a reader never sees a half-written file and a failure leaves nothin
 :func:`check_output_target` is called before any expensive work: a target must be a new path in an
 existing folder, or an existing regular file. Devices, pipes, sockets and directories are refused
 (replacing ``/dev/full`` or a named pipe by a regular file would silently change what the user
-asked for). This module imports nothing from oddgrowth, so any layer may use it.
+asked for), and so is a target that is one of the command's own inputs or files it must not replace
+(``protect``: the same path, a hard link or a symbolic link to it). This module imports nothing from
+oddgrowth, so any layer may use it.
 """
 
 from __future__ import annotations
@@ -19,11 +21,31 @@ import stat
 from collections.abc import Iterator
 from typing import IO
 
-__all__ = ["atomic_write", "check_output_target"]
+__all__ = ["atomic_write", "check_output_target", "same_file"]
+
+
+def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
+    """True if ``a`` and ``b`` name one file: the same path, a hard link, or a symbolic link to it.
+
+    A path that does not exist is the same file as another only if both resolve to one path
+    (``os.path.realpath``), so a new target beside an input is never mistaken for it.
+
+    >>> import tempfile, os
+    >>> folder = tempfile.mkdtemp()
+    >>> a = os.path.join(folder, "a.npz"); _ = open(a, "wb").close()
+    >>> os.link(a, os.path.join(folder, "b.npz"))
+    >>> same_file(a, os.path.join(folder, "b.npz")), same_file(a, os.path.join(folder, "c.npz"))
+    (True, False)
+    """
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # one of them does not exist (or cannot be inspected): compare the resolved paths
+        return os.path.realpath(a) == os.path.realpath(b)
 
 
 def check_output_target(path: str | os.PathLike[str], *, what: str = "output",
-                        suffixes: tuple[str, ...] | None = None) -> str:
+                        suffixes: tuple[str, ...] | None = None,
+                        protect: dict[str, str | os.PathLike[str]] | None = None) -> str:
     """Return ``path`` as a string if it can be written atomically, else raise ``ValueError``.
 
     Parameters
@@ -34,6 +56,9 @@ def check_output_target(path: str | os.PathLike[str], *, what: str = "output",
         How the error names the target (a field name, or a command-line flag in the CLI).
     suffixes : tuple of str, optional
         Allowed file extensions (lower case, with the dot); ``None`` allows any.
+    protect : dict, optional
+        Files the target must not be, by how the error names them (``{"--initial": path}``): the
+        command's inputs, another run's checkpoint. ``None`` values are skipped.
 
     Examples
     --------
@@ -45,6 +70,11 @@ def check_output_target(path: str | os.PathLike[str], *, what: str = "output",
     Traceback (most recent call last):
     ...
     ValueError: output=...: is a directory; give a file name
+    >>> data = os.path.join(folder, "data.csv"); _ = open(data, "w").close()
+    >>> check_output_target(data, what="--csv", protect={"input": data})
+    Traceback (most recent call last):
+    ...
+    ValueError: --csv=...: is the input ...; it would be overwritten (give another file name)
     """
     text = os.fspath(path)
     if not text:
@@ -61,6 +91,10 @@ def check_output_target(path: str | os.PathLike[str], *, what: str = "output",
         if not stat.S_ISREG(mode):
             raise ValueError(f"{what}={text!r}: is not a regular file (a device, pipe or socket); "
                              "oddgrowth writes only regular files")
+    for name, protected in (protect or {}).items():
+        if protected is not None and same_file(text, protected):
+            raise ValueError(f"{what}={text!r}: is the {name} {os.fspath(protected)!r}; it would be overwritten "
+                             "(give another file name)")
     if suffixes is not None and os.path.splitext(text)[1].lower() not in suffixes:
         allowed = ", ".join(suffixes)
         raise ValueError(f"{what}={text!r}: the file type must be one of {allowed}")
