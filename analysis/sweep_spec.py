@@ -2,8 +2,12 @@
 
 A :class:`SweepSpec` is validated once (errors name the field); its :meth:`SweepSpec.runs` are
 :class:`RunSpec`, each of which knows its file name, its ensemble (*group*: every parameter but the
-seed), the jammed packing it can share (:attr:`RunSpec.packing_key`) and its ``oddgrowth simulate``
-command line (:meth:`RunSpec.simulate_argv`).  The resources a sweep runs on (workers, MPI ranks) are
+seed), the jammed packing it can share (:attr:`RunSpec.packing_key`), its ``oddgrowth simulate``
+command line (:meth:`RunSpec.simulate_argv`) and the library's parameters of that simulation
+(:meth:`RunSpec.simulation_parameters`).  Every run of a spec is validated up front by constructing
+those :class:`~oddgrowth.numerics.md.parameters.SimulationParameters`, so each limit simulate has
+(the pressure the contact law resolves, the seeds it can record, ...) refuses a sweep before any work,
+naming the sweep's field, with no limit restated here.  The resources a sweep runs on (workers, MPI ranks) are
 not part of a run: see :func:`check_run_resources`.
 """
 
@@ -11,12 +15,14 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["ENGINES", "MAX_N", "MAX_RUNS", "MAX_VALUES", "MIN_N", "RunSpec", "SweepSpec", "check_run_resources"]
+__all__ = ["ENGINES", "MAX_N", "MAX_RUNS", "MAX_VALUES", "MIN_N", "SPEC_FIELDS", "RunSpec", "SweepSpec",
+           "check_run_resources", "check_simulation"]
 
 #: At most this many values in each list of a sweep (pressures, seeds, R/r_out, growth exponents).
 MAX_VALUES = 64
@@ -28,6 +34,10 @@ MIN_N = 50
 MAX_N = 60_000
 #: Engines ``oddgrowth simulate --engine`` knows; ``None`` passes no ``--engine`` (its default).
 ENGINES = ("numpy", "lammps")
+#: Field of :class:`~oddgrowth.numerics.md.parameters.SimulationParameters` -> the :class:`SweepSpec` field that
+#: sets it, so that simulate's refusal of one run names the sweep's list (``pressures``, not ``pressure``).
+SPEC_FIELDS = {"pressure": "pressures", "seed": "seeds", "R_ratio": "R_ratios", "growth_exponent": "growth_exponents",
+               "N": "N", "engine": "engine", "mpi_ranks": "mpi_ranks"}
 
 
 def _number_text(x: float) -> str:
@@ -93,6 +103,32 @@ class RunSpec:
         if initial is not None:
             argv += ["--initial", initial]
         return argv + list(options)
+
+    def simulation_parameters(self, *, mpi_ranks: int = 1):
+        """The :class:`~oddgrowth.numerics.md.parameters.SimulationParameters` simulate builds for this run.
+
+        The run's fields, and for the LAMMPS engine the set-up simulate gives it by default (damped
+        relaxation, the ``lammps`` wall convention, :data:`~oddgrowth.numerics.md.parameters.LAMMPS_DRAG`);
+        every other field at simulate's default.  Constructing them applies every check of the
+        library's parameters: ``ValueError`` naming the parameter's field (``pressure=...``).
+
+        Examples
+        --------
+        >>> run = RunSpec(N=200, pressure=0.5, seed=1, R_ratio=6.0, growth_exponent=0.25)
+        >>> p = run.simulation_parameters()
+        >>> (p.N, p.pressure, p.seed, p.growth_exponent, p.engine)
+        (200, 0.5, 1, 0.25, 'numpy')
+        >>> RunSpec(N=200, pressure=1e5, seed=1, R_ratio=6.0, growth_exponent=0.5).simulation_parameters()
+        Traceback (most recent call last):
+        ...
+        ValueError: pressure=100000.0 must be <= 0.03 Kn = 60: ...
+        """
+        from ..numerics.md.parameters import LAMMPS_DRAG, SimulationParameters
+
+        engine = {} if self.engine in (None, "numpy") else {
+            "engine": self.engine, "relax": "damped", "wall_convention": "lammps", "drag": LAMMPS_DRAG}
+        return SimulationParameters(N=self.N, pressure=self.pressure, seed=self.seed, R_ratio=self.R_ratio,
+                                    growth_exponent=self.growth_exponent, mpi_ranks=mpi_ranks, **engine)
 
 
 def _float_list(name: str, values: Iterable, *, lower: float, lower_open: bool = True,
@@ -165,9 +201,12 @@ class SweepSpec:
         n_runs = len(self.pressures) * len(self.seeds) * len(self.R_ratios) * len(self.growth_exponents)
         if n_runs > MAX_RUNS:
             raise ValueError(f"pressures x seeds x R_ratios x growth_exponents = {n_runs} runs; at most {MAX_RUNS}")
-        names = [r.name for r in self.runs()]
+        runs = self.runs()
+        names = [r.name for r in runs]
         if len(set(names)) != len(names):
             raise ValueError("pressures, R_ratios or growth_exponents: values too close to tell apart in run names")
+        for run in runs:
+            check_simulation(run)
 
     def runs(self) -> list[RunSpec]:
         """The runs, ordered by pressure, R/r_out, growth exponent, seed (so groups are contiguous)."""
@@ -177,6 +216,21 @@ class SweepSpec:
     def to_dict(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
 
+
+
+def check_simulation(run: RunSpec, *, mpi_ranks: int = 1) -> None:
+    """Refuse ``run`` when simulate would: ``ValueError`` naming the :class:`SweepSpec` field and the run.
+
+    The check is the library's own (:meth:`RunSpec.simulation_parameters`); its message is kept and
+    prefixed by the sweep's field (:data:`SPEC_FIELDS`), e.g. ``pressures: run N200_P1e+05_Rr6_a0.5_s1:
+    pressure=100000.0 must be <= 0.03 Kn = 60: ...``.
+    """
+    try:
+        run.simulation_parameters(mpi_ranks=mpi_ranks)
+    except (ValueError, TypeError) as exc:
+        field = re.match(r"[A-Za-z_]\w*", str(exc))
+        where = SPEC_FIELDS.get(field.group(0), "") if field else ""
+        raise type(exc)(f"{where + ': ' if where else ''}run {run.name}: {exc}") from None
 
 
 def check_run_resources(engines: Iterable[str | None], *, workers: int, mpi_ranks: int = 1,

@@ -75,3 +75,24 @@ def test_a_missing_lammps_extra_is_refused_before_any_run(monkeypatch):
     with pytest.raises(ValueError, match=r"engine='lammps': .*oddgrowth\[lammps\]"):
         check_run_resources(["lammps"], workers=1, cores=4)
     assert check_run_resources(["numpy"], workers=1, cores=4) == (1, 1)  # only the LAMMPS engine needs it
+
+
+def test_a_runs_simulation_parameters_are_simulates():
+    from oddgrowth.numerics.md.parameters import LAMMPS_DRAG
+
+    run = RunSpec(N=200, pressure=0.5, seed=3, R_ratio=4.0, growth_exponent=0.25)
+    p = run.simulation_parameters()
+    assert (p.N, p.pressure, p.seed, p.R_ratio, p.growth_exponent, p.engine, p.relax) == \
+        (200, 0.5, 3, 4.0, 0.25, "numpy", "newton")
+    lammps = RunSpec(N=200, pressure=0.5, seed=3, R_ratio=4.0, growth_exponent=0.25, engine="lammps")
+    q = lammps.simulation_parameters(mpi_ranks=2)  # simulate --engine lammps: damped, LAMMPS's wall, its drag
+    assert (q.engine, q.relax, q.wall_convention, q.drag, q.mpi_ranks) == ("lammps", "damped", "lammps", LAMMPS_DRAG, 2)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"pressures": (2.0, 61.0), "seeds": (1,)}, r"^pressures: run N2000_P61_Rr6_a0.5_s1: pressure=61.0 must be <= "),
+    ({"pressures": (1e5,), "seeds": (1,), "engine": "lammps"}, r"^pressures: run N2000_P100000_Rr6_a0.5_s1_lammps: "),
+])
+def test_a_spec_is_refused_where_simulate_would_refuse_one_of_its_runs(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        SweepSpec(**kwargs)
