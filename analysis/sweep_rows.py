@@ -40,16 +40,25 @@ CSV_FIELDS = (
 )
 
 
+def _numbers(mapping) -> dict:
+    """The numeric entries of ``mapping`` (nothing when it is not an object)."""
+    if not isinstance(mapping, dict):
+        return {}
+    return {k: v for k, v in mapping.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+
+
+def _strings(value) -> list[str]:
+    """The warning texts of ``value``: its items as strings when it is a list, else none."""
+    return [str(w) for w in value] if isinstance(value, list) else []
+
+
 def _block(doc: dict, name: str) -> dict | None:
     block = doc.get(name)
     if not isinstance(block, dict):
         return None
-    params = block.get("params", block)
-    stderr = block.get("stderr", {})
-    return {"params": {k: v for k, v in params.items() if isinstance(v, (int, float))},
-            "stderr": {k: v for k, v in stderr.items() if isinstance(v, (int, float))},
+    return {"params": _numbers(block.get("params", block)), "stderr": _numbers(block.get("stderr", {})),
             "chi2_dof": block.get("chi2_dof"), "converged": block.get("converged"),
-            "warnings": list(block.get("warnings", []))}
+            "warnings": _strings(block.get("warnings", []))}
 
 
 def fit_summary(doc: dict) -> dict:
@@ -70,7 +79,10 @@ def fit_summary(doc: dict) -> dict:
     >>> s["model"], s["odd"]["params"]["nu"], s["even"], s["tangential"]
     ('odd', 0.3, None, [None])
     """
-    samples = doc.get("samples") or []
+    if not isinstance(doc, dict):
+        raise TypeError(f"a fit document is a JSON object, not a {type(doc).__name__}")
+    samples = doc.get("samples")
+    samples = samples if isinstance(samples, list) else []
     tangential = []
     for sample in samples:
         t = sample.get("tangential") if isinstance(sample, dict) else None
@@ -94,13 +106,17 @@ def fit_summary(doc: dict) -> dict:
                     "test": chirality.get("test")} if isinstance(chirality, dict) else None)
     return {"model": doc.get("model"), "elastic": _block(doc, "elastic"), "even": _block(doc, "even"),
             "odd": _block(doc, "odd"), "r_out": doc.get("r_out"), "R": doc.get("R"),
-            "warnings": list(doc.get("warnings", [])), "tangential": tangential, "ensemble": ens,
+            "warnings": _strings(doc.get("warnings", [])), "tangential": tangential, "ensemble": ens,
             "odd_vs_even": odd_vs_even}
 
 
 @dataclass
 class SweepResult:
-    """What :func:`run_sweep` did and found.  ``rows``: one dict per run (keys :data:`CSV_FIELDS` + more)."""
+    """What :func:`run_sweep` did and found.  ``rows``: one dict per run (keys :data:`CSV_FIELDS` + more).
+
+    ``failed`` names the runs whose row failed (simulate or fit), ``failed_groups`` the ensembles whose
+    fit failed; :attr:`ok` is True when neither has any.
+    """
 
     specs: tuple[SweepSpec, ...]
     out: str
@@ -109,11 +125,33 @@ class SweepResult:
     simulated: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
     failed: list[str] = field(default_factory=list)
+    failed_groups: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        """Every run simulated and fitted, every ensemble fitted."""
+        return not self.failed and not self.failed_groups
+
+    def summary(self) -> str:
+        """``"3 simulated, 0 resumed, 2 failed (2 in the fit), 1 ensemble fit failed"``: what happened.
+
+        >>> row = {"name": "a", "status": "failed", "error": "fit failed: too few bins"}
+        >>> SweepResult((), "o", [row], [], simulated=["a"], failed=["a"], failed_groups=["g"]).summary()
+        '1 simulated, 0 resumed, 1 failed (1 in the fit), 1 ensemble fit failed'
+        """
+        in_fit = sum(1 for r in self.rows if r.get("name") in self.failed
+                     and str(r.get("error", "")).startswith("fit failed"))
+        text = f"{len(self.simulated)} simulated, {len(self.skipped)} resumed, {len(self.failed)} failed"
+        if in_fit:
+            text += f" ({in_fit} in the fit)"
+        if self.failed_groups:
+            text += f", {len(self.failed_groups)} ensemble fit{'s' if len(self.failed_groups) > 1 else ''} failed"
+        return text
 
     def to_dict(self) -> dict:
         return {"format": "oddgrowth-sweep", "version": 1, "specs": [s.to_dict() for s in self.specs], "out": self.out,
                 "simulated": self.simulated, "skipped": self.skipped, "failed": self.failed,
-                "runs": self.rows, "groups": self.groups}
+                "failed_groups": self.failed_groups, "runs": self.rows, "groups": self.groups}
 
 
 def run_values_scalars(path: str, keys) -> dict:

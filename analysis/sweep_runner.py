@@ -1,10 +1,14 @@
 """The sweep driver: simulate every run, fit every run and ensemble, write the rows (see :mod:`.sweep`).
 
-:func:`run_sweep` holds the folder's lock, removes the temporaries of dead writers, skips the runs that
-are complete (:mod:`.sweep_resume`), starts the others in worker subprocesses (:mod:`.sweep_jobs`),
-sharing jammed packings between runs that differ only in ``R_ratio`` or ``growth_exponent``, then fits
-each finished run and each group of seeds (reusing cached fits whose inputs and options are unchanged)
-and writes the rows (:mod:`.sweep_rows`).
+:func:`run_sweep` checks everything it can before any work (the arguments, each run's simulation
+parameters, the folder ``out`` and the files it will write, and that ``out`` holds no finished sweep of
+another spec), holds the folder's lock, removes the temporaries of dead writers, skips the runs that
+are complete (:mod:`.sweep_resume`; a damaged run file is redone, saying so), starts the others in
+worker subprocesses (:mod:`.sweep_jobs`), sharing jammed packings between runs that differ only in
+``R_ratio`` or ``growth_exponent``, then fits each finished run and each group of seeds (reusing cached
+fits whose inputs and options are unchanged; a damaged cache is refitted, saying so) and writes the rows
+(:mod:`.sweep_rows`).  A run whose simulate or fit failed is a ``failed`` row, and an ensemble whose fit
+failed is listed in :attr:`~.sweep_rows.SweepResult.failed_groups`.
 """
 
 from __future__ import annotations
@@ -21,15 +25,17 @@ from typing import Any
 from .._files import atomic_write
 from .sweep_jobs import Job, run_jobs
 from .sweep_resume import (
-    cached_document,
     file_identity,
     folder_lock,
+    read_cache,
     read_document,
     remove_stale_temporaries,
     run_is_complete,
+    run_status,
+    spec_conflict,
 )
 from .sweep_rows import SweepResult, fit_summary, make_row, run_values, run_values_scalars, write_outputs
-from .sweep_spec import MAX_RUNS, RunSpec, SweepSpec, check_run_resources
+from .sweep_spec import MAX_RUNS, RunSpec, SweepSpec, check_run_resources, check_simulation
 
 __all__ = ["DEFAULT_PROGRESS_INTERVAL", "PRESSURE_GUARD", "run_sweep"]
 
@@ -37,6 +43,10 @@ logger = logging.getLogger(__name__)
 
 #: Seconds between progress lines of a running sweep.
 DEFAULT_PROGRESS_INTERVAL = 15.0
+#: The folders of a sweep's output (run files, fit and profile records, subprocess logs).
+SUBFOLDERS = ("runs", "fits", "logs")
+#: The files a sweep writes at the top of its folder (``.sweep.lock``: the folder lock).
+TOP_FILES = (".sweep.lock", "sweep.csv", "sweep.json")
 
 
 #: A run started from another run's packing (``--initial``) is failed when its pressure before growth is
@@ -95,7 +105,15 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
     Returns
     -------
     SweepResult
-        ``rows`` has one dict per run (``status`` ``"ok"`` or ``"failed"`` with ``error``).
+        ``rows`` has one dict per run (``status`` ``"ok"`` or ``"failed"`` with ``error``: its simulate or
+        its fit failed); ``failed`` names the failed rows, ``failed_groups`` the ensembles whose fit failed.
+
+    Raises
+    ------
+    ValueError
+        Before any work, naming the argument: bad resources, a run simulate would refuse, an ``out`` that
+        cannot hold a sweep (a file in place of one of its folders, not writable, empty) or that holds a
+        finished sweep of another spec (:func:`~.sweep_resume.spec_conflict`: refused rather than merged).
     """
     specs = (spec,) if isinstance(spec, SweepSpec) else tuple(spec)
     if not specs or not all(isinstance(s, SweepSpec) for s in specs):
@@ -104,22 +122,27 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
     if len(runs) > MAX_RUNS:
         raise ValueError(f"spec: {len(runs)} runs in all; at most {MAX_RUNS}")
     workers, mpi_ranks = check_run_resources({r.engine for r in runs}, workers=workers, mpi_ranks=mpi_ranks)
+    if mpi_ranks != 1:  # the specs checked every run on one rank
+        for r in runs:
+            check_simulation(r, mpi_ranks=mpi_ranks)
     for name, value, lowest in (("bins", bins, 4), ("bootstrap", bootstrap, 0)):
         if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < lowest):
             raise ValueError(f"{name}={value!r} must be an integer >= {lowest}")
     if bootstrap == 1:
         raise ValueError("bootstrap=1 must be 0 (naive errors) or >= 2")
     out = os.fspath(out)
-    parent = os.path.dirname(os.path.abspath(out))
-    if not os.path.isdir(parent):
-        raise ValueError(f"out={out!r}: folder {parent!r} does not exist")
-    if os.path.exists(out) and not os.path.isdir(out):
-        raise ValueError(f"out={out!r} exists and is not a folder")
+    _check_folder(out)
+    conflict = spec_conflict(out, specs)
+    if conflict:
+        raise ValueError(f"out={out!r}: {conflict}")
     log = log or logger.info
     python = python or sys.executable
-    runs_dir, fits_dir, logs_dir = (os.path.join(out, d) for d in ("runs", "fits", "logs"))
+    runs_dir, fits_dir, logs_dir = (os.path.join(out, d) for d in SUBFOLDERS)
     for d in (out, runs_dir, fits_dir, logs_dir):
-        os.makedirs(d, exist_ok=True)
+        try:
+            os.makedirs(d, exist_ok=True)
+        except OSError as exc:
+            raise ValueError(f"out={out!r}: cannot create the folder {d!r} ({exc.strerror or exc})") from None
     with folder_lock(os.path.join(out, ".sweep.lock")):
         for d in (runs_dir, fits_dir):
             stale = remove_stale_temporaries(d)
@@ -132,11 +155,45 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
                              progress_interval=progress_interval, python=python, env=env, refit=refit)
 
 
+def _check_folder(out: str) -> None:
+    """Refuse an ``out`` that cannot hold a sweep, before anything is made: ``ValueError`` naming ``out``."""
+    if not out:
+        raise ValueError("out='': the path is empty; give a folder")
+    parent = os.path.dirname(os.path.abspath(out))
+    if not os.path.isdir(parent):
+        raise ValueError(f"out={out!r}: folder {parent!r} does not exist")
+    if os.path.lexists(out) and not os.path.isdir(out):
+        raise ValueError(f"out={out!r} exists and is not a folder")
+    if not os.path.isdir(out):
+        if not os.access(parent, os.W_OK | os.X_OK):
+            raise ValueError(f"out={out!r}: folder {parent!r} is not writable")
+        return
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise ValueError(f"out={out!r}: the folder is not writable")
+    for name in SUBFOLDERS:
+        sub = os.path.join(out, name)
+        if os.path.lexists(sub) and not os.path.isdir(sub):
+            raise ValueError(f"out={out!r}: {sub!r} is not a folder (a file is in its place); move it away")
+        if os.path.isdir(sub) and not os.access(sub, os.W_OK | os.X_OK):
+            raise ValueError(f"out={out!r}: the folder {sub!r} is not writable")
+    for name in TOP_FILES:
+        path = os.path.join(out, name)
+        if os.path.lexists(path) and not os.path.isfile(path):
+            raise ValueError(f"out={out!r}: {path!r} is not a regular file (a folder, device or broken link is in "
+                             "its place); move it away")
+
+
 def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mpi_ranks, share_packings,
                   chain_pressures, fit_options, bins, bootstrap, simulate_options, log, progress_interval, python,
                   env, refit) -> SweepResult:
     path = {r.name: os.path.join(runs_dir, r.name + ".npz") for r in runs}
-    done = {r.name for r in runs if run_is_complete(path[r.name], r)}
+    done = set()
+    for r in runs:
+        finished, reason = run_status(path[r.name], r)
+        if finished:
+            done.add(r.name)
+        elif reason:
+            log(f"sweep: {os.path.relpath(path[r.name], out)} is {reason}: simulating it again")
     skipped = [r.name for r in runs if r.name in done]
     if skipped:
         log(f"sweep: {len(skipped)} of {len(runs)} runs already complete (resumed)")
@@ -168,15 +225,15 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
             argv = r.simulate_argv(path[r.name], initial=path[low.name], mpi_ranks=mpi_ranks,
                                    options=simulate_options)
             jobs.append(Job(r.name, argv, log_path, after=low.name if low.name not in done else None,
-                            argv_if_after_failed=full))
+                            argv_if_after_failed=full, done=_complete(path[r.name], r)))
         elif share_packings and src is not r:
             initial_from[r.name] = src.name
             argv = r.simulate_argv(path[r.name], initial=path[src.name], mpi_ranks=mpi_ranks,
                                    options=simulate_options)
             jobs.append(Job(r.name, argv, log_path, after=src.name if src.name not in done else None,
-                            argv_if_after_failed=full))
+                            argv_if_after_failed=full, done=_complete(path[r.name], r)))
         else:
-            jobs.append(Job(r.name, full, log_path))
+            jobs.append(Job(r.name, full, log_path, done=_complete(path[r.name], r)))
     run_jobs(jobs, workers=workers, python=python, log=log, label="sweep simulate",
               progress_interval=progress_interval, env=env)
     errors = {j.name: j.error for j in jobs if j.returncode != 0}
@@ -185,7 +242,10 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
             errors[j.name] = "simulate exited 0 but wrote no complete output"
     for r in runs:
         if r.name not in errors:
-            mismatch = _pressure_mismatch(path[r.name], r)
+            try:
+                mismatch = _pressure_mismatch(path[r.name], r)
+            except Exception as exc:  # changed or damaged since it was checked: a failed row, never a traceback
+                mismatch = f"run file unreadable: {_one_line(exc)}"
             if mismatch:
                 errors[r.name] = mismatch
     simulated = [j.name for j in jobs if j.name not in errors]
@@ -194,17 +254,27 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
     # fits and profiles of every complete run
     fit_options = (["--bins", str(bins)] if bins is not None else []) + \
                   (["--bootstrap", str(bootstrap)] if bootstrap is not None else []) + list(fit_options)
+
+    def stale(target: str, ident: dict, redo: str) -> bool:
+        """True when the record ``target`` is to be made again; a damaged one says so."""
+        if refit:
+            return True
+        doc, problem = read_cache(target, ident)
+        if problem:
+            log(f"sweep: {os.path.relpath(target, out)} is not a record of this sweep ({problem}): {redo}")
+        return doc is None
+
     fit_jobs, pending = [], []
     for r in complete:
         ident = {"input": file_identity(path[r.name]), "options": fit_options}
         target = os.path.join(fits_dir, f"{r.name}.fit.json")
-        if refit or cached_document(target, ident) is None:
+        if stale(target, ident, "fitting again"):
             raw = target + ".out"
             fit_jobs.append(Job(f"{r.name}.fit", ["fit", path[r.name], "--json", *fit_options],
                                 os.path.join(logs_dir, f"{r.name}.fit.log"), stdout_path=raw))
             pending.append((fit_jobs[-1], raw, target, ident))
         target = os.path.join(fits_dir, f"{r.name}.profile.json")
-        if refit or cached_document(target, ident) is None:
+        if stale(target, ident, "computing the profile again"):
             with atomic_write(target, "w") as fh:
                 json.dump({"identity": ident, **_profile_document(path[r.name], bins, bootstrap)}, fh, allow_nan=True)
     groups: dict[str, list[RunSpec]] = {}
@@ -215,7 +285,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
             continue
         ident = {"inputs": [file_identity(path[r.name]) for r in members], "options": fit_options}
         target = os.path.join(fits_dir, f"{gname}.ensemble.json")
-        if refit or cached_document(target, ident) is None:
+        if stale(target, ident, "fitting the ensemble again"):
             raw = target + ".out"
             fit_jobs.append(Job(f"{gname}.ensemble", ["fit", *(path[r.name] for r in members), "--json", *fit_options],
                                 os.path.join(logs_dir, f"{gname}.ensemble.log"), stdout_path=raw))
@@ -228,7 +298,10 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
         if job.returncode == 0:
             try:
                 with open(raw, encoding="utf-8") as fh:
-                    doc = {"identity": ident, "ok": True, "document": json.load(fh)}
+                    document = json.load(fh)
+                if not isinstance(document, dict):
+                    raise ValueError(f"a JSON {type(document).__name__}, not an object")
+                doc = {"identity": ident, "ok": True, "document": document}
             except (OSError, ValueError) as exc:
                 doc = {"identity": ident, "ok": False, "error": f"unreadable fit output: {exc}"}
         else:
@@ -240,15 +313,23 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
             os.unlink(raw)
 
     rows = []
+    fit_failed = []
     for r in runs:
+        values = None
+        if r.name not in errors:
+            try:
+                values = run_values(path[r.name])
+            except Exception as exc:  # changed or damaged since it was checked: a failed row, never a traceback
+                errors[r.name] = f"run file unreadable: {_one_line(exc)}"
         if r.name in errors:
             rows.append(make_row(r, "failed", errors[r.name], initial_from.get(r.name, ""), None, None,
                                  mpi_ranks=mpi_ranks))
             continue
-        values = run_values(path[r.name])
         fit_doc = read_document(os.path.join(fits_dir, f"{r.name}.fit.json"))
-        fit = fit_summary(fit_doc["document"]) if fit_doc.get("ok") else None
-        row = make_row(r, "ok", "" if fit else f"fit failed: {fit_doc.get('error', '')}", "", values, fit,
+        fit, error = _summary(fit_doc)
+        if fit is None:
+            fit_failed.append(r.name)
+        row = make_row(r, "ok" if fit else "failed", "" if fit else f"fit failed: {error}", "", values, fit,
                        mpi_ranks=mpi_ranks)
         row["fit_file"] = os.path.relpath(os.path.join(fits_dir, f"{r.name}.fit.json"), out)
         row["profile_file"] = os.path.relpath(os.path.join(fits_dir, f"{r.name}.profile.json"), out)
@@ -263,19 +344,39 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
         if len(members) >= 2:
             doc = read_document(os.path.join(fits_dir, f"{gname}.ensemble.json"))
             entry["fit_seconds"] = doc.get("seconds")
-            if doc.get("ok"):
-                summary = fit_summary(doc["document"])
+            summary, error = _summary(doc)
+            if summary is not None:
                 entry.update(ok=True, model=summary["model"], ensemble=summary["ensemble"],
                              odd=summary["odd"], even=summary["even"], elastic=summary["elastic"])
             else:
-                entry.update(ok=False, error=doc.get("error", ""))
+                entry.update(ok=False, error=error)
         group_rows.append(entry)
     result = SweepResult(specs, out, rows, group_rows, simulated=simulated, skipped=skipped,
-                         failed=[r.name for r in runs if r.name in errors])
+                         failed=[r.name for r in runs if r.name in errors or r.name in fit_failed],
+                         failed_groups=[g["group"] for g in group_rows if g.get("ok") is False])
     write_outputs(result)
-    log(f"sweep: {len(simulated)} simulated, {len(skipped)} resumed, {len(result.failed)} failed; "
-        f"wrote {os.path.join(out, 'sweep.csv')} and sweep.json")
+    log(f"sweep: {result.summary()}; wrote {os.path.join(out, 'sweep.csv')} and sweep.json")
     return result
+
+
+def _complete(path: str, run: RunSpec) -> Callable[[], bool]:
+    """Whether another process finished ``run`` meanwhile (checked once its job lock is held)."""
+    return lambda: run_is_complete(path, run)
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return f"{type(exc).__name__}: {text.splitlines()[0]}" if text else type(exc).__name__
+
+
+def _summary(doc: dict) -> tuple[dict | None, str]:
+    """``(fit_summary, "")`` of a fit record, or ``(None, why)`` when the fit failed or is not understood."""
+    if not doc.get("ok"):
+        return None, str(doc.get("error", "")) or "no result"
+    try:
+        return fit_summary(doc["document"]), ""
+    except (KeyError, TypeError, AttributeError, ValueError) as exc:
+        return None, f"fit output not understood ({_one_line(exc)})"
 
 
 def _pressure_mismatch(path: str, run: RunSpec) -> str:

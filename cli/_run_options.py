@@ -116,10 +116,48 @@ def run_options(args: argparse.Namespace, *, default_workers: int | None = 1) ->
     if workers * fit_workers > cores:  # each of the parallel fits would fork its own null-replicate processes
         raise ValueError(f"--workers={workers} x --fit-args' --workers {fit_workers} = {workers * fit_workers} "
                          f"processes exceed the {cores} cores of this machine")
+    bins, bootstrap = parse_int("--bins", args.bins), parse_int("--bootstrap", args.bootstrap)
+    check_fit_arguments(fit_options, bins=bins, bootstrap=bootstrap)
     return RunOptions(out=args.out, engine=args.engine, mpi_ranks=mpi_ranks, workers=workers,
                       share_packings=args.share_packings, chain_pressures=args.chain_pressures,
-                      bins=parse_int("--bins", args.bins), bootstrap=parse_int("--bootstrap", args.bootstrap),
-                      fit_options=fit_options, refit=args.refit, quiet=args.quiet)
+                      bins=bins, bootstrap=bootstrap, fit_options=fit_options, refit=args.refit, quiet=args.quiet)
+
+
+#: Stands for a run file where the fits' options are checked (a sweep gives each fit its run file).
+_RUN_FILE = "RUN.npz"
+
+
+def check_fit_arguments(fit_options: tuple[str, ...], *, bins: int | None = None, bootstrap: int | None = None) -> None:
+    """Check the options every fit of a sweep gets as ``oddgrowth fit`` will, before any work.
+
+    ``--bins``/``--bootstrap`` of the sweep and then ``--fit-args`` are parsed by the fit verb's own parser
+    and checked by its own :func:`~oddgrowth.cli.fit.check_options` (so their bounds are fit's, e.g.
+    ``--bins`` at most :data:`~oddgrowth.cli._data.MAX_BINS`); an input file in ``--fit-args`` is refused
+    (each fit gets its run file).  ``ValueError``: one line naming ``--bins``, ``--bootstrap`` or
+    ``--fit-args``.
+    """
+    import contextlib
+    import io
+
+    from . import CliError, build_parser
+    from .fit import check_options
+
+    parser = build_parser()
+    own = [*(["--bins", str(bins)] if bins is not None else []),
+           *(["--bootstrap", str(bootstrap)] if bootstrap is not None else [])]
+    for extra, flag in ((own, ""), ([*own, *fit_options], f"--fit-args={' '.join(fit_options)!r}: ")):
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):  # --help in --fit-args prints the help and exits
+                args = parser.parse_args(["fit", _RUN_FILE, *extra])
+            check_options(args)
+        except SystemExit:
+            raise ValueError(f"{flag}--help is not an option of a sweep's fits (see oddgrowth fit --help)") from None
+        except (CliError, ValueError, TypeError) as exc:
+            raise ValueError(f"{flag}{str(exc).splitlines()[0]}") from None
+        inputs = [name for name in args.inputs if name != _RUN_FILE]
+        if inputs:
+            raise ValueError(f"{flag}{inputs[0]!r} is an input file; --fit-args gives options only (each fit reads "
+                             "its run's file)")
 
 
 def _fit_workers(fit_options: tuple[str, ...]) -> int:

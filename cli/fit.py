@@ -58,9 +58,12 @@ def _row(name, m) -> str:
             f"{m.chi2_dof:9.3f} {m.aic:9.2f} {m.bic:9.2f} {m.converged}")
 
 
-def run(args) -> int:
+def check_options(args):
+    """Check every option of ``args`` (not the inputs) as :func:`run` does, before any work; return the scene.
+
+    ``oddgrowth sweep --fit-args`` checks its fits' options with it before the sweep starts.
+    """
     from .._files import check_output_target
-    from ..analysis.pipeline import fit_datasets
 
     scene = parse_scene_options(args)
     args.null_replicates = parse_int("null-replicates", str(args.null_replicates), minimum=0, maximum=MAX_REPLICATES)
@@ -68,6 +71,13 @@ def run(args) -> int:
     args.workers = parse_int("workers", str(args.workers), minimum=1, maximum=os.cpu_count() or 1)
     if args.plot:
         check_output_target(args.plot, what="--plot", suffixes=PLOT_SUFFIXES)
+    return scene
+
+
+def run(args) -> int:
+    from ..analysis.pipeline import fit_datasets
+
+    scene = check_options(args)
     datasets = read_inputs(args)
     with flags_for_fields():
         fit = fit_datasets(datasets, R=scene.R, r_out=scene.r_out, center=scene.center, bins=scene.bins,

@@ -12,7 +12,11 @@ odd-versus-even test with 39 null replicates (p resolves 0.025; see :data:`QUICK
 The claims are judged at a = 1/2 (simulate's default); the same rules at a = 1/4 are reported beside them.
 ``--engine lammps --np K`` runs every simulation in LAMMPS on K MPI ranks (``--workers`` defaults to 2,
 at most cores / K).
-Exit status 0 when every run finished, 1 when some failed (claims are still judged), 2 bad arguments.
+Everything that can be checked is checked before any folder is made, as in ``oddgrowth sweep`` (every
+run's simulation parameters, the fits' options, ``--out`` and the figures and claims files it will hold,
+and that ``--out`` holds no finished sweep of other runs).
+Exit status 0 when every run was simulated and fitted; 1 when a simulate or a fit failed (the claims are
+still judged, from the other rows); 2 bad arguments; 130/143 interrupted/terminated (checkpoints kept).
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ import argparse
 import os
 
 from ._run_options import add_run_options, flagged, parse_int, parse_list, run_options
+from .sweep import stopped
 
 #: Null replicates calibrating the fits' odd-versus-even test in the quick mode.  A Monte Carlo p-value
 #: ``(1 + k)/(1 + B)`` is valid for any ``B``; ``B`` sets its floor, here ``1/40 = 0.025``, half the test's
@@ -44,6 +49,9 @@ MODE_FIT_ARGS: dict[str, tuple[str, ...]] = {"quick": ("--null-replicates", str(
 HIGH_PRESSURE, LOW_PRESSURE, REFERENCE_R_RATIO = 2.0, 0.005, 6.0
 #: Growth exponent of the claims (phi is an area factor: radii by phi^(1/2)) and the alternative reading.
 MAIN_GROWTH_EXPONENT, OTHER_GROWTH_EXPONENTS = 0.5, (0.25,)
+#: The files ``reproduce`` writes at the top of its folder after the sweeps (checked before them).
+FIGURE_FILES = ("fig1.png", "fig2.png", "fig3.png", "fig4.png", "fig5.png")
+CLAIMS_FILES = ("claims.json", "claims.md")
 
 
 def add_parser(subparsers) -> None:
@@ -126,12 +134,12 @@ def _profile_entry(row: dict, out: str, label: str) -> dict | None:
     try:
         with open(os.path.join(out, row["profile_file"]), encoding="utf-8") as fh:
             doc = json.load(fh)
-    except (OSError, ValueError, KeyError):
+        if not (isinstance(doc, dict) and doc.get("ok")):
+            return None
+        s = doc["document"]["samples"][0]
+        entry = {"label": label, **{k: s[k] for k in ("r", "d_r", "sigma_r", "d_theta", "sigma_theta")}}
+    except (OSError, ValueError, KeyError, IndexError, TypeError):  # no usable profile: the figure leaves it out
         return None
-    if not doc.get("ok"):
-        return None
-    s = doc["document"]["samples"][0]
-    entry = {"label": label, **{k: s[k] for k in ("r", "d_r", "sigma_r", "d_theta", "sigma_theta")}}
     if row.get("odd_kappa") is not None:
         entry["model"] = {"kappa": row["odd_kappa"], "theta": row["odd_theta"], "nu": row["odd_nu"], "R": row["R"],
                           "r_out": row["r_out"]}
@@ -182,11 +190,12 @@ def figure_inputs(rows: list[dict], out: str, seeds: tuple) -> dict:
 def write_figures(out: str, inputs: dict, R_ratios) -> list[str]:
     from ..paper_figs import fig1, fig2, fig3, fig4, fig5
 
-    return [fig1.plot(os.path.join(out, "fig1.png"), R_ratios=R_ratios),
-            fig2.plot(os.path.join(out, "fig2.png"), inputs["fig2"]),
-            fig3.plot(os.path.join(out, "fig3.png"), *inputs["fig3"]),
-            fig4.plot(os.path.join(out, "fig4.png"), inputs["fig4"], pressure=LOW_PRESSURE),
-            fig5.plot(os.path.join(out, "fig5.png"), inputs["fig5"], R_ratio=REFERENCE_R_RATIO)]
+    path = [os.path.join(out, name) for name in FIGURE_FILES]
+    return [fig1.plot(path[0], R_ratios=R_ratios),
+            fig2.plot(path[1], inputs["fig2"]),
+            fig3.plot(path[2], *inputs["fig3"]),
+            fig4.plot(path[3], inputs["fig4"], pressure=LOW_PRESSURE),
+            fig5.plot(path[4], inputs["fig5"], R_ratio=REFERENCE_R_RATIO)]
 
 
 def claims_markdown(doc: dict) -> str:
@@ -222,10 +231,13 @@ def run(args: argparse.Namespace) -> int:
     options = run_options(args, default_workers=None)
     kwargs = options.sweep_kwargs()
     kwargs["fit_options"] = fit_arguments(args.mode, kwargs["fit_options"])
+    check_outputs(options.out)
     try:
         result = run_sweep(specs, options.out, **kwargs)
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
+    except KeyboardInterrupt as exc:
+        return stopped(exc, options.out)
     rows = result.rows
     kw = {"high_pressure": HIGH_PRESSURE, "low_pressure": LOW_PRESSURE, "R_ratio": REFERENCE_R_RATIO}
     claims = evaluate_claims(rows, result.groups, growth_exponent=MAIN_GROWTH_EXPONENT, **kw)
@@ -238,13 +250,13 @@ def run(args: argparse.Namespace) -> int:
                                                                                        growth_exponent=a, **kw)]}
                                       for a in OTHER_GROWTH_EXPONENTS],
            "runs": {"total": len(rows), "simulated": len(result.simulated), "resumed": len(result.skipped),
-                    "failed": result.failed}}
+                    "failed": result.failed, "failed_groups": result.failed_groups}}
     figures = write_figures(args.out, figure_inputs(rows, args.out, specs[0].seeds), specs[1].R_ratios)
     doc["figures"] = figures
-    with atomic_write(os.path.join(args.out, "claims.json"), "w") as fh:
+    with atomic_write(os.path.join(args.out, CLAIMS_FILES[0]), "w") as fh:
         json.dump(doc, fh, indent=1, allow_nan=True)
         fh.write("\n")
-    with atomic_write(os.path.join(args.out, "claims.md"), "w") as fh:
+    with atomic_write(os.path.join(args.out, CLAIMS_FILES[1]), "w") as fh:
         fh.write(claims_markdown(doc))
     if args.json:
         print(json.dumps(doc, allow_nan=True))
@@ -254,4 +266,13 @@ def run(args: argparse.Namespace) -> int:
             print(f"{c.id:<{width}}  {c.verdict:<12s}  {c.measured}")
         print(f"figures: {', '.join(figures)}; claims: {os.path.join(args.out, 'claims.md')}; "
               f"runs: {len(rows)} ({len(result.failed)} failed)")
-    return 1 if result.failed else 0
+    return 0 if result.ok else 1
+
+
+def check_outputs(out: str) -> None:
+    """Refuse, before the sweeps, a folder whose figure or claims files could not be written afterwards."""
+    from .._files import check_output_target
+
+    if out and os.path.isdir(out):
+        for name in (*FIGURE_FILES, *CLAIMS_FILES):
+            check_output_target(os.path.join(out, name), what="--out")

@@ -5,13 +5,23 @@ so a killed sweep resumes where it stopped), then ``oddgrowth fit`` and ``profil
 per run goes to ``OUT/sweep.csv`` and ``OUT/sweep.json``.  Progress with an ETA on stderr.
 ``--engine lammps --np K`` runs each simulation on K MPI ranks (``--workers x --np`` at most the cores);
 each row records the engine and MPI ranks of its run.
-Exit status 0 when every run finished, 1 when some failed (their rows say why), 2 for bad arguments.
+Everything that can be checked is checked before any folder is made (one line, exit status 2): every
+run's simulation parameters (simulate's own limits), ``--bins``/``--bootstrap``/``--fit-args`` (fit's own
+parser and limits), ``--out`` (a folder that can hold the sweep: its ``runs``/``fits``/``logs`` folders,
+writable), and that ``--out`` holds no finished sweep of other runs: a folder holds one sweep; a different
+grid there is refused (give another ``--out``), never merged into its table or written over it.  The same
+spec again resumes it.
+Exit status 0 when every run was simulated and fitted (and every ensemble fitted); 1 when a simulate or a
+fit failed (its row is ``failed`` and says why; the summary counts it); 2 bad arguments; 130 interrupted
+(Ctrl-C) and 143 terminated (SIGTERM): the running simulations are stopped keeping their checkpoints,
+and the same command resumes.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import sys
 
 from ._run_options import add_run_options, flagged, parse_int, parse_list, run_options
 
@@ -55,13 +65,24 @@ def run(args: argparse.Namespace) -> int:
         result = run_sweep(spec, options.out, **options.sweep_kwargs())
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
+    except KeyboardInterrupt as exc:
+        return stopped(exc, options.out)
     if args.json:
         print(json.dumps(result.to_dict(), allow_nan=True))
     else:
         print_table(result.rows)
-        print(f"wrote {os.path.join(args.out, 'sweep.csv')} and sweep.json: {len(result.simulated)} simulated, "
-              f"{len(result.skipped)} resumed, {len(result.failed)} failed")
-    return 1 if result.failed else 0
+        print(f"wrote {os.path.join(args.out, 'sweep.csv')} and sweep.json: {result.summary()}")
+    return 0 if result.ok else 1
+
+
+def stopped(exc: KeyboardInterrupt, out: str) -> int:
+    """The one line of an interrupted (Ctrl-C) or terminated (SIGTERM) sweep, and its exit status."""
+    from . import interrupt_status
+
+    status, word = interrupt_status(exc)
+    print(f"oddgrowth: {word}: the running simulations and fits were stopped, checkpoints kept in "
+          f"{os.path.join(out, 'runs')}; rerun the same command to resume", file=sys.stderr)
+    return status
 
 
 def _g(x, spec=".3g") -> str:

@@ -113,6 +113,11 @@ def test_full_mode_has_enough_seeds_for_the_chirality_test_to_reject():
     (["--np", "2"], "--np=2 is the number of MPI ranks of the LAMMPS engine: give --engine lammps with it"),
     (["--engine", "lammps", "--np", "65"], "--np=65 must be an integer in [1, 64]"),
     (["--engine", "lammps", "--np", "2", "--workers", "3"], "--workers=3 x --np=2 = 6 processes exceed the 4 cores"),
+    # every run as simulate checks it, the fits' options as fit checks them: before any folder is made
+    (["--pressures", "2,0.005,1e5"], "--pressures: run N2000_P100000_Rr6_a0.5_s1: pressure=100000.0 must be <= 0.03 "
+     "Kn = 60"),
+    (["--fit-args=--bogus-flag"], "--fit-args='--bogus-flag': oddgrowth: unrecognized arguments: --bogus-flag"),
+    (["--bins", "100000"], "--bins=100000 must be an integer in [1, 10000]"),
 ])
 def test_bad_arguments_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, match):
     monkeypatch.setattr(os, "cpu_count", lambda: 4)
@@ -163,3 +168,13 @@ def test_quick_fits_use_fewer_null_replicates_that_can_still_reject_and_the_user
     assert replicates("quick") == str(QUICK_NULL_REPLICATES) and 1 / (1 + QUICK_NULL_REPLICATES) < ALPHA
     assert replicates("quick", "--null-replicates", "99") == "99"
     assert replicates("full") == parser.parse_args(["fit", "x.npz"]).null_replicates  # fit's own default
+
+
+def test_a_claims_or_figure_file_that_cannot_be_written_is_refused_before_the_sweeps(tmp_path, capsys,
+                                                                                    subprocess_recorder):
+    out = tmp_path / "out"
+    (out / "claims.md").mkdir(parents=True)
+    code = main(["reproduce", "--N", "200", "--seeds", "1", "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and err == f"oddgrowth: error: --out='{out / 'claims.md'}': is a directory; give a file name\n"
+    assert subprocess_recorder() == [] and sorted(p.name for p in out.iterdir()) == ["claims.md"]

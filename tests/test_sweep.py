@@ -5,12 +5,21 @@ command); here: the arguments, their one-line errors, and that ``--engine``/``--
 reach every simulate command line (a stand-in interpreter records them; no MD runs).
 """
 
+import csv
 import json
 import os
+import select
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
+from _sweep_fakes import blocking_sweep, fake_interpreter
 
 from oddgrowth.analysis import sweep
+from oddgrowth.analysis.sweep_jobs import lock_log
+from oddgrowth.analysis.sweep_resume import folder_lock
 from oddgrowth.cli import main
 from oddgrowth.numerics.md import lammps_engine
 
@@ -47,15 +56,111 @@ def test_the_public_entry_reexports_the_pieces():
      "--workers=4 x --fit-args' --workers 2 = 8 processes exceed the 4 cores"),
     (["--pressures", "2", "--seeds", "1", "--fit-args=--workers x"],
      "--fit-args: --workers 'x' must be an integer >= 1"),
+    # every fit would fail the same way: checked by the fit verb's own parser and limits, before any folder
+    (["--pressures", "2", "--seeds", "1", "--fit-args=--bogus-flag"],
+     "--fit-args='--bogus-flag': oddgrowth: unrecognized arguments: --bogus-flag"),
+    (["--pressures", "2", "--seeds", "1", "--bins", "100000"], "--bins=100000 must be an integer in [1, 10000]"),
+    (["--pressures", "2", "--seeds", "1", "--bootstrap", "100000"], "--bootstrap=100000 must be an integer in"),
+    (["--pressures", "2", "--seeds", "1", "--fit-args=--null-replicates many"],
+     "--fit-args='--null-replicates many': --null-replicates='many' must be an integer in [0, 10000]"),
+    (["--pressures", "2", "--seeds", "1", "--fit-args=--wall rough"], "--fit-args='--wall rough': oddgrowth fit: "
+     "argument --wall: invalid choice: 'rough'"),
+    (["--pressures", "2", "--seeds", "1", "--fit-args=other.npz"],
+     "--fit-args='other.npz': 'other.npz' is an input file; --fit-args gives options only"),
+    (["--pressures", "2", "--seeds", "1", "--fit-args=--help"],
+     "--fit-args='--help': --help is not an option of a sweep's fits"),
+    # every run is checked as simulate checks it (its SimulationParameters), naming the sweep's flag
+    (["--pressures", "2,1e5", "--seeds", "1"], "--pressures: run N2000_P100000_Rr6_a0.5_s1: pressure=100000.0 must "
+     "be <= 0.03 Kn = 60"),
 ])
 def test_cli_bad_arguments_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, match):
     monkeypatch.setattr(os, "cpu_count", lambda: 4)
     monkeypatch.setattr(lammps_engine, "available", lambda: True)
     code = main(["sweep", *argv, "--out", str(tmp_path / "o")])
-    err = capsys.readouterr().err
+    captured = capsys.readouterr()
+    err = captured.err
     assert code == 2 and err.count("\n") == 1 and err.startswith("oddgrowth: error:")
-    assert match in err
+    assert match in err and captured.out == ""
     assert not (tmp_path / "o").exists()
+
+
+def test_a_seed_simulate_cannot_record_is_refused_before_any_run(tmp_path, capsys, subprocess_recorder):
+    # simulate stores the seed as int64 (it failed writing its NPZ at the very end); SimulationParameters refuses
+    # such seeds (issue 27, numerics/md/parameters.py), and so does the sweep, up front (the recorder stands in
+    # for the subprocesses: no MD runs even where a seed is not refused)
+    code = main(["sweep", "--pressures", "2", "--seeds", "1,9223372036854775808", "--N", "200", "--out",
+                 str(tmp_path / "o"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1
+    assert err.startswith("oddgrowth: error: --seeds: run N200_P2_Rr6_a0.5_s9223372036854775808: seed=")
+    assert subprocess_recorder() == [] and not (tmp_path / "o").exists()
+
+
+def test_every_limit_of_simulate_applies_to_a_sweep_with_no_limit_restated(tmp_path, capsys, monkeypatch):
+    # a limit added to SimulationParameters (here: seeds below 10, R/r_out below 8) refuses sweeps at once
+    from oddgrowth.numerics.md import parameters
+
+    checks = parameters.SimulationParameters.__post_init__
+
+    def stricter(self):
+        checks(self)
+        if self.seed >= 10:
+            raise ValueError(f"seed={self.seed} must be < 10")
+        if self.R_ratio >= 8:
+            raise ValueError(f"R_ratio={self.R_ratio} must be < 8")
+
+    monkeypatch.setattr(parameters.SimulationParameters, "__post_init__", stricter)
+    for argv, match in ((["--seeds", "1,10"], "--seeds: run N2000_P2_Rr6_a0.5_s10: seed=10 must be < 10"),
+                        (["--seeds", "1", "--R-ratios", "6,8"], "--R-ratios: run N2000_P2_Rr8_a0.5_s1: R_ratio=8.0 "
+                                                                "must be < 8")):
+        code = main(["sweep", "--pressures", "2", *argv, "--out", str(tmp_path / "o")])
+        err = capsys.readouterr().err
+        assert code == 2 and err == f"oddgrowth: error: {match}\n"
+        assert not (tmp_path / "o").exists()
+    code = main(["reproduce", "--R-ratios", "6,8", "--out", str(tmp_path / "o")])
+    assert code == 2 and "--R-ratios: run N2000_P0.005_Rr8_a0.5_s1: R_ratio=8.0 must be < 8" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda o: (o.mkdir(), (o / "runs").write_text("x")), "{o}/runs' is not a folder (a file is in its place)"),
+    (lambda o: (o.mkdir(), (o / "logs").write_text("x")), "{o}/logs' is not a folder (a file is in its place)"),
+    (lambda o: (o.mkdir(), (o / "fits").symlink_to("/nonexistent")), "{o}/fits' is not a folder"),
+    (lambda o: (o.mkdir(), (o / "sweep.csv").mkdir()), "{o}/sweep.csv' is not a regular file"),
+    (lambda o: (o.mkdir(), (o / ".sweep.lock").mkdir()), "{o}/.sweep.lock' is not a regular file"),
+    (lambda o: o.write_text("x"), "--out='{o}' exists and is not a folder"),
+])
+def test_an_out_that_cannot_hold_a_sweep_is_one_line_naming_it(tmp_path, capsys, make, match):
+    out = tmp_path / "o"
+    make(out)
+    before = sorted(p.name for p in tmp_path.rglob("*"))
+    code = main(["sweep", "--pressures", "2", "--seeds", "1", "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and err.startswith(f"oddgrowth: error: --out='{out}'"), err
+    assert match.format(o=out) in err and "Errno" not in err
+    assert sorted(p.name for p in tmp_path.rglob("*")) == before  # nothing made
+
+
+def test_an_empty_or_unwritable_out_is_one_line_naming_it(tmp_path, capsys, monkeypatch):
+    code = main(["sweep", "--pressures", "2", "--seeds", "1", "--out", "", "--quiet"])
+    assert (code, capsys.readouterr().err) == (2, "oddgrowth: error: --out='': the path is empty; give a folder\n")
+    locked = tmp_path / "locked"
+    locked.mkdir(mode=0o555)
+    out = locked / "o"
+    real_mkdir = os.mkdir
+
+    def refused(path, *args, **kwargs):  # the kernel refuses a non-root user; root is refused here alike
+        if str(path).startswith(str(locked)):
+            raise PermissionError(13, "Permission denied", str(path))
+        return real_mkdir(path, *args, **kwargs)
+
+    monkeypatch.setattr(os, "mkdir", refused)
+    code = main(["sweep", "--pressures", "2", "--seeds", "1", "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    head = f"oddgrowth: error: --out='{out}': "
+    # refused up front (a user without write permission), or when the folder is made (root, here)
+    assert code == 2 and err in (f"{head}folder '{locked}' is not writable\n",
+                                 f"{head}cannot create the folder '{out}' (Permission denied)\n"), err
+    assert not out.exists()
 
 
 def test_a_missing_lammps_extra_is_one_line_before_any_run(tmp_path, capsys, monkeypatch):
@@ -102,3 +207,119 @@ def test_fit_workers_within_the_cores_pass(recorded, monkeypatch):
     monkeypatch.setattr(os, "cpu_count", lambda: 4)
     code, calls = recorded("--workers", "2", "--fit-args=--workers 2")
     assert code == 1 and len(calls) == 2  # the runs were attempted (the stand-in runs nothing)
+
+
+@pytest.fixture
+def fake_runs(tmp_path, monkeypatch):
+    """The sweep's subprocesses replaced by :mod:`_sweep_fakes` (run files at once, the real fit); its calls."""
+    python, env, calls = fake_interpreter(tmp_path, real_fit=True)
+    monkeypatch.setattr(sys, "executable", python)
+    for key in ("ODDGROWTH_TEST_ARGV", "FAKE_FIT"):
+        monkeypatch.setenv(key, env[key])
+    return calls
+
+
+def test_a_failed_fit_is_a_failed_row_counted_in_the_summary_and_the_exit_status(tmp_path, capsys, fake_runs):
+    # 100 disks in 50 bins: no bin holds the fit's 10 particles, so every fit fails (it cannot be known up front)
+    out = tmp_path / "out"
+    code = main(["sweep", "--pressures", "0.5", "--seeds", "1,2", "--N", "100", "--bins", "50", "--bootstrap", "0",
+                 "--fit-args=--null-replicates 0 --refits 0", "--out", str(out), "--quiet"])
+    printed = capsys.readouterr().out
+    assert code == 1
+    assert printed.splitlines()[-1] == (f"wrote {out}/sweep.csv and sweep.json: 2 simulated, 0 resumed, 2 failed "
+                                        "(2 in the fit), 1 ensemble fit failed")
+    doc = sweep.load_sweep(out)
+    names = ["N100_P0.5_Rr6_a0.5_s1", "N100_P0.5_Rr6_a0.5_s2"]
+    assert doc["failed"] == names and doc["failed_groups"] == ["N100_P0.5_Rr6_a0.5"]
+    for row in doc["runs"]:
+        assert row["status"] == "failed" and row["error"].startswith("fit failed: oddgrowth: error: ")
+        assert "bin(s) with >= 10 particles" in row["error"]
+        assert row["pressure_before"] == 0.5 and row["model"] is None  # what the run file says stays in its row
+    assert doc["groups"][0]["ok"] is False and "bin(s) with >= 10 particles" in doc["groups"][0]["error"]
+    assert len(fake_runs("fit")) == 3  # both runs and their ensemble were fitted
+    with open(out / "sweep.csv", newline="") as fh:
+        assert [line["status"] for line in csv.DictReader(fh)] == ["failed", "failed"]
+    assert main(["sweep", "--pressures", "0.5", "--seeds", "1,2", "--N", "100", "--bins", "50", "--bootstrap", "0",
+                 "--fit-args=--null-replicates 0 --refits 0", "--out", str(out), "--quiet", "--json"]) == 1
+    assert json.loads(capsys.readouterr().out)["failed"] == names  # a cached failed fit stays a failed row
+
+
+#: Guard of the signal tests: a run that never reaches the awaited event fails the test instead of hanging
+#: it.  Never the synchronisation itself (that is the event), so a slow machine only takes longer.
+HANG_GUARD = 600.0
+#: The sweep of the signal tests: one run, fast fits.
+SIGNALLED = ["sweep", "--pressures", "0.5", "--seeds", "1", "--N", "200", "--bins", "6", "--bootstrap", "0",
+             "--fit-args=--null-replicates 0 --refits 0", "--quiet"]
+SIGNALLED_RUN = "N200_P0.5_Rr6_a0.5_s1"
+
+
+def _await(path, process):
+    """Wait for the file ``path`` to appear (polling); fail at once if ``process`` ended first."""
+    deadline = time.monotonic() + HANG_GUARD
+    while not path.exists():
+        if process.poll() is not None:
+            pytest.fail(f"the sweep ended (status {process.returncode}) before {path.name}: "
+                        f"{process.stderr.read().decode()}")
+        if time.monotonic() > deadline:
+            process.kill()
+            pytest.fail(f"no {path.name} after {HANG_GUARD:g} s")
+        time.sleep(0.05)
+
+
+def _start_blocked_sweep(tmp_path):
+    """A sweep whose one simulate child waits, after its first checkpoint, for a signal: ``(sweep, out, child)``."""
+    driver, env = blocking_sweep(tmp_path)
+    out = tmp_path / "out"
+    process = subprocess.Popen([sys.executable, driver, *SIGNALLED, "--out", str(out)], env=env,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    _await(tmp_path / "child.checkpointed", process)
+    return process, out, json.loads((tmp_path / "child.checkpointed").read_text())
+
+
+def _stopped_keeping_its_checkpoint(tmp_path, out, child, *, by_the_sweep):
+    """The child was signalled (by the sweep, or by the kernel as its parent died), kept its checkpoint, ended
+    as simulate does, and no longer holds its job lock."""
+    assert json.loads((tmp_path / "child.signalled").read_text()) == {"parent_alive": by_the_sweep}
+    checkpoint = out / "runs" / f"{SIGNALLED_RUN}.npz.checkpoint.npz"
+    assert child["checkpoint"] == str(checkpoint) and checkpoint.is_file()
+    log = out / "logs" / f"{SIGNALLED_RUN}.simulate.log"
+    assert log.read_text().splitlines()[-1] == (f"oddgrowth: terminated; checkpoint {checkpoint} kept: rerun with "
+                                                "--resume")
+    held = lock_log(str(log))  # free: no process has the log open any more
+    assert held is not None
+    held.close()
+    with folder_lock(str(out / ".sweep.lock")):  # released too
+        pass
+    assert not (out / "sweep.csv").exists() and not (out / "runs" / f"{SIGNALLED_RUN}.npz").exists()
+
+
+def test_sigterm_stops_the_simulations_keeping_their_checkpoints_one_line(tmp_path):
+    process, out, child = _start_blocked_sweep(tmp_path)
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=HANG_GUARD)
+    assert process.returncode == 143
+    assert err.decode() == (f"oddgrowth: terminated: the running simulations and fits were stopped, checkpoints kept "
+                            f"in {out}/runs; rerun the same command to resume\n")
+    _stopped_keeping_its_checkpoint(tmp_path, out, child, by_the_sweep=True)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"),
+                    reason="the parent-death signal is Linux's prctl; elsewhere the job lock is the guard "
+                           "(tests/test_sweep_jobs.py)")
+def test_a_killed_sweeps_simulation_ends_with_it_and_the_same_command_resumes_it(tmp_path):
+    process, out, child = _start_blocked_sweep(tmp_path)
+    try:
+        pidfd = os.pidfd_open(child["pid"])
+    except ProcessLookupError:  # pragma: no cover (it waits for a signal: it cannot have ended)
+        pytest.fail("the child ended before it was signalled")
+    process.kill()  # SIGKILL: the sweep stops nothing; the kernel sends the child SIGTERM
+    process.communicate(timeout=HANG_GUARD)
+    ready, _, _ = select.select([pidfd], [], [], HANG_GUARD)  # the child's exit (not a child of this process)
+    os.close(pidfd)
+    assert ready, f"the orphan of the killed sweep was still running after {HANG_GUARD:g} s"
+    _stopped_keeping_its_checkpoint(tmp_path, out, child, by_the_sweep=False)
+    # the same command continues the run from the orphan's checkpoint, in a log of its own
+    code = main([*SIGNALLED, "--out", str(out)])
+    assert code == 0 and sweep.load_sweep(out)["runs"][0]["status"] == "ok"
+    log = (out / "logs" / f"{SIGNALLED_RUN}.simulate.log").read_text()
+    assert "resuming from" in log and "terminated" not in log

@@ -1,12 +1,22 @@
-"""What a resumed sweep counts as done, and the folder lock (analysis/sweep_resume.py)."""
+"""What a resumed sweep counts as done, the records it reuses, the folder's spec and lock (analysis/sweep_resume.py)."""
 
 import json
+import zipfile
 
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.sweep_resume import cached_document, file_identity, folder_lock, run_is_complete
-from oddgrowth.analysis.sweep_spec import RunSpec
+from oddgrowth.analysis.sweep_resume import (
+    cached_document,
+    file_identity,
+    folder_lock,
+    read_cache,
+    read_document,
+    run_is_complete,
+    run_status,
+    spec_conflict,
+)
+from oddgrowth.analysis.sweep_spec import RunSpec, SweepSpec
 
 
 def test_partial_or_foreign_files_never_count(tmp_path):
@@ -45,8 +55,75 @@ def test_a_cached_fit_is_valid_only_for_its_inputs(tmp_path):
     data.write_bytes(b"one")
     ident = {"input": file_identity(str(data)), "options": ["--bins", "6"]}
     fit = tmp_path / "run.fit.json"
-    fit.write_text(json.dumps({"identity": ident, "ok": True}))
+    fit.write_text(json.dumps({"identity": ident, "ok": True, "document": {}}))
     assert cached_document(str(fit), ident)["ok"] is True
     assert cached_document(str(fit), {**ident, "options": ["--bins", "7"]}) is None
     data.write_bytes(b"two, longer")  # the run file changed (size): its fit is stale
     assert cached_document(str(fit), {"input": file_identity(str(data)), "options": ["--bins", "6"]}) is None
+
+
+def _complete_run(path, **extra):
+    np.savez(path, positions_before=np.zeros((300, 2)), positions_after=np.ones((300, 2)),
+             converged_before=np.bool_(True), converged_after=np.bool_(True), **extra)
+
+
+def test_a_damaged_archive_is_not_complete_and_says_why(tmp_path):
+    path = tmp_path / "run.npz"
+    _complete_run(path)
+    assert run_status(str(path)) == (True, "")
+    with zipfile.ZipFile(path) as archive:
+        info = archive.getinfo("positions_after.npy")
+    data = bytearray(path.read_bytes())
+    middle = info.header_offset + 30 + len(info.filename) + len(info.extra) + info.file_size // 2
+    data[middle:middle + 4] = bytes(b ^ 0xFF for b in data[middle:middle + 4])
+    path.write_bytes(bytes(data))
+    assert run_status(str(path)) == (False, "damaged (member 'positions_after.npy' fails its CRC check)")
+    path.write_bytes(bytes(data[: len(data) // 2]))  # truncated: no central directory
+    assert run_status(str(path)) == (False, "damaged (BadZipFile: File is not a zip file)")
+    np.savez(path, positions_before=np.zeros((3, 2)), converged_before=np.bool_(True))
+    assert run_status(str(path)) == (False, "not a finished simulate output (no positions_after, converged_after)")
+    np.savez(path, positions_before=np.zeros((3, 2)), positions_after=np.zeros((3, 2)),
+             converged_before=np.bool_(True), converged_after=np.bool_(False))
+    assert run_status(str(path)) == (False, "unfinished (the growth relaxation did not converge)")
+
+
+def test_a_cached_record_of_another_form_is_stale_and_says_why(tmp_path):
+    path = tmp_path / "run.fit.json"
+    ident = {"input": {"size": 1, "mtime_ns": 2}, "options": []}
+    assert read_cache(str(path), ident) == (None, "")  # no record yet: nothing to say
+    for content, problem in (("[]", "a JSON list, not an object"), ("3", "a JSON int, not an object"),
+                             ('{"ok": false}', "an object without identity"),
+                             ('{"identity": 1, "ok": false}', "a failure without an error message")):
+        path.write_text(content)
+        assert read_cache(str(path), ident) == (None, problem)
+        assert read_document(str(path)) == {"ok": False, "error": f"{path}: {problem}"}
+    path.write_text(json.dumps({"identity": {**ident, "options": ["--bins", "7"]}, "ok": False, "error": "x"}))
+    assert read_cache(str(path), ident) == (None, "")  # made from other inputs: the ordinary stale cache
+
+
+def _finished(out, specs):
+    out.mkdir(exist_ok=True)
+    doc = {"specs": [s.to_dict() for s in specs], "runs": [{"name": r.name} for s in specs for r in s.runs()]}
+    (out / "sweep.json").write_text(json.dumps(doc))
+
+
+def test_a_folder_holds_one_sweep(tmp_path):
+    out = tmp_path / "out"
+    earlier = SweepSpec(pressures=(2.0, 0.005), seeds=(1, 2), N=200)
+    assert spec_conflict(str(out), [earlier]) == ""  # nothing there yet
+    _finished(out, [earlier])
+    assert spec_conflict(str(out), [SweepSpec(pressures=(0.005, 2.0), seeds=(2, 1), N=200)]) == ""  # same runs
+    # the same runs as two specs (the way reproduce gives them) resume it too
+    halves = [SweepSpec(pressures=(2.0,), seeds=(1, 2), N=200), SweepSpec(pressures=(0.005,), seeds=(1, 2), N=200)]
+    assert spec_conflict(str(out), halves) == ""
+    assert spec_conflict(str(out), [SweepSpec(pressures=(2.0,), seeds=(1, 2), N=200)]) == (
+        "holds a finished sweep of another spec (pressures [0.005, 2.0] there, [2.0] here); give another folder, "
+        "or its spec to resume it")
+    # the same lists, other combinations: the runs differ
+    grid = [SweepSpec(pressures=(2.0,), seeds=(1,), N=200), SweepSpec(pressures=(0.005,), seeds=(2,), N=200),
+            SweepSpec(pressures=(2.0, 0.005), seeds=(1, 2), R_ratios=(4.0,), N=200)]
+    _finished(out, grid[:2])
+    assert "(2 runs there, 4 here (0 not in this spec, 2 new))" in spec_conflict(
+        str(out), [SweepSpec(pressures=(2.0, 0.005), seeds=(1, 2), N=200)])
+    (out / "sweep.json").write_text("[1, 2]")
+    assert spec_conflict(str(out), [earlier]).startswith("its sweep.json is not a readable sweep document (TypeError")

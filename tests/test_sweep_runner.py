@@ -10,10 +10,12 @@ folder (a second sweep would double the cost).  How the runner builds simulate's
 import csv
 import json
 import os
+import shutil
 import sys
 
 import numpy as np
 import pytest
+from _sweep_fakes import fake_interpreter
 
 from oddgrowth.analysis.sweep import CSV_FIELDS, SweepSpec, fit_summary, run_sweep, tangential_amplitude
 from oddgrowth.cli import main
@@ -122,15 +124,52 @@ def test_runner_argument_errors(tmp_path):
         run_sweep(spec, str(tmp_path / "file"))
 
 
-def test_cli_resumes_a_finished_sweep_and_prints_json(sweep, capsys):
+def _cli(out, *argv):
+    return main(["sweep", "--pressures", "0.5", "--N", "200", "--bins", "6", "--bootstrap", "0",
+                 "--fit-args=" + " ".join(FIT_ARGS), "--out", str(out), "--quiet", *argv])
+
+
+def test_cli_resumes_a_finished_sweep_and_prints_json(sweep, tmp_path, capsys):
+    # the command line spans one grid; the module's sweep is two specs, so its R/r_out = 6 runs and their
+    # records are copied (mtimes kept: the fits stay cached) into a folder of their own
     out, result, _ = sweep
-    code = main(["sweep", "--pressures", "0.5", "--seeds", "1,2", "--R-ratios", "6", "--N", "200", "--bins", "6",
-                 "--bootstrap", "0", "--fit-args=" + " ".join(FIT_ARGS), "--out", str(out), "--json", "--quiet"])
+    copy = tmp_path / "copy"
+    for sub in ("runs", "fits"):
+        (copy / sub).mkdir(parents=True)
+    for name in NAMES[:2]:
+        shutil.copy2(out / "runs" / f"{name}.npz", copy / "runs")
+        for kind in ("fit", "profile"):
+            shutil.copy2(out / "fits" / f"{name}.{kind}.json", copy / "fits")
+    shutil.copy2(out / "fits" / "N200_P0.5_Rr6_a0.5.ensemble.json", copy / "fits")
+    code = _cli(copy, "--seeds", "1,2", "--R-ratios", "6", "--json")
     captured = capsys.readouterr()
     assert code == 0 and captured.err == ""
     doc = json.loads(captured.out)
-    assert doc["simulated"] == [] and doc["skipped"] == NAMES[:2]
-    assert [r["odd_nu"] for r in doc["runs"]] == [r["odd_nu"] for r in result.rows[:2]]
+    assert doc["simulated"] == [] and doc["skipped"] == NAMES[:2] and doc["failed"] == doc["failed_groups"] == []
+    assert doc["runs"] == json.loads(json.dumps(result.rows[:2]))  # fits read from their cache
+    assert _cli(copy, "--seeds", "1,2", "--R-ratios", "6") == 0  # the same spec again: a resume, as often as asked
+    assert "0 simulated, 2 resumed, 0 failed" in capsys.readouterr().out
+
+
+def _tree(folder):
+    return {str(p.relative_to(folder)): (p.read_bytes() if p.is_file() else None) for p in sorted(folder.rglob("*"))}
+
+
+@pytest.mark.parametrize("argv, differs", [
+    (["--seeds", "1,2", "--R-ratios", "6"], "R_ratios [4.0, 6.0] there, [6.0] here"),
+    (["--seeds", "1,2,3", "--R-ratios", "6,4"], "seeds [1, 2] there, [1, 2, 3] here"),
+    (["--seeds", "1", "--R-ratios", "6", "--N", "300"], "N [200] there, [300] here; seeds [1, 2] there, [1] here"),
+])
+def test_a_sweep_of_another_spec_is_refused_in_a_finished_sweeps_folder(sweep, capsys, argv, differs):
+    # a folder holds one sweep: another grid is refused before any work (not merged, not written over)
+    out = sweep[0]
+    before = _tree(out)
+    code = _cli(out, *argv)
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1, err
+    assert err.startswith(f"oddgrowth: error: --out={str(out)!r}: holds a finished sweep of another spec ({differs}")
+    assert "give another folder, or its spec to resume it" in err
+    assert _tree(out) == before  # sweep.csv, sweep.json, every run, fit and log as they were
 
 
 #: A stand-in for the interpreter of the subprocesses: records its arguments, runs nothing, fails (exit 3).
@@ -178,13 +217,14 @@ def test_resources_are_checked_before_the_folder_is_made(tmp_path, monkeypatch):
 
 #: A stand-in simulate: writes a complete run file (random disks, no MD) at the pressure of its ``--initial``
 #: packing (``RECOMPRESS=0``: a simulate that grows a given packing as it is) or at ``--pressure`` (``=1``);
-#: records its arguments; every other verb (fit) prints nothing.
+#: records its arguments; every other verb (fit) prints an empty fit document.
 FAKE_SIMULATE = """#!{python}
 import json, os, sys
 argv = sys.argv[3:]
 with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
     fh.write(json.dumps(sys.argv[1:]) + "\\n")
-if sys.argv[3] != "simulate":
+if sys.argv[3] != "simulate":  # a fit: an empty fit document (no models fitted)
+    print("{{}}")
     sys.exit(0)
 import numpy as np
 opt = {{argv[i]: argv[i + 1] for i in range(1, len(argv) - 1) if argv[i].startswith("--")}}
@@ -227,3 +267,78 @@ def test_pressure_chain_recompresses_each_seed_from_the_next_lower_pressure(tmp_
     else:  # every run at a pressure above the lowest holds the lowest pressure's packing: refused, saying why
         assert sorted(failed) == sorted(n for n in started if "P0.005" not in n)
         assert all("is not the target" in e and "--initial packing to its --pressure" in e for e in failed.values())
+
+
+def _fake_sweep(tmp_path, **kwargs):
+    """Two seeds (one group) with the stand-in interpreter (:mod:`_sweep_fakes`): ``(result, lines, calls)``."""
+    python, env, calls = fake_interpreter(tmp_path)
+    lines: list[str] = []
+    spec = SweepSpec(pressures=(0.5,), seeds=(1, 2), N=100)
+    result = run_sweep(spec, str(tmp_path / "out"), python=python, env=env, log=lines.append, bins=6, bootstrap=0,
+                       **kwargs)
+    return result, lines, calls
+
+
+def _flip_bytes(path, member, count=4):
+    """Flip ``count`` bytes inside the data of ``member`` of the ZIP archive ``path`` (its CRC no longer matches)."""
+    import zipfile
+
+    with zipfile.ZipFile(path) as archive:
+        info = archive.getinfo(member)
+    with open(path, "r+b") as fh:
+        fh.seek(info.header_offset + 26)
+        name_length, extra_length = np.frombuffer(fh.read(4), dtype="<u2")
+        start = info.header_offset + 30 + int(name_length) + int(extra_length) + info.file_size // 2
+        fh.seek(start)
+        data = bytearray(fh.read(count))
+        fh.seek(start)
+        fh.write(bytes(b ^ 0xFF for b in data))
+
+
+def test_a_damaged_run_file_is_simulated_again_saying_so(tmp_path):
+    first, _, calls = _fake_sweep(tmp_path)
+    assert first.failed == [] and len(calls("simulate")) == 2
+    name = first.rows[1]["name"]
+    damaged = tmp_path / "out" / "runs" / f"{name}.npz"
+    _flip_bytes(damaged, "positions_after.npy")
+    again, lines, calls = _fake_sweep(tmp_path)  # no BadZipFile: the resume check tests every member's CRC
+    assert f"sweep: runs/{name}.npz is damaged (member 'positions_after.npy' fails its CRC check): " \
+           "simulating it again" in lines
+    assert again.skipped == [first.rows[0]["name"]] and again.simulated == [name] and again.ok
+    assert [c[c.index("--out") + 1] for c in calls("simulate")[2:]] == [str(damaged)]
+    assert [_without_time(r) for r in again.rows] == [_without_time(r) for r in first.rows]  # written anew
+
+
+def _without_time(row):
+    return {k: v for k, v in row.items() if k != "fit_seconds"}
+
+
+@pytest.mark.parametrize("record, problem", [
+    (lambda ident: [1, 2], "a JSON list, not an object"),
+    (lambda ident: "fit", "a JSON str, not an object"),
+    # objects made from the very same inputs (so the old cache check trusted them), missing what a record has
+    (lambda ident: {"identity": ident}, "an object without ok"),
+    (lambda ident: {"identity": ident, "ok": True}, "ok without a document object"),
+    (lambda ident: {"identity": ident, "ok": True, "document": [1]}, "ok without a document object"),
+    (lambda ident: {"identity": ident, "ok": False}, "a failure without an error message"),
+])
+def test_a_cached_fit_of_another_form_is_refitted_saying_so(tmp_path, record, problem):
+    first, _, calls = _fake_sweep(tmp_path)
+    name = first.rows[0]["name"]
+    cached = tmp_path / "out" / "fits" / f"{name}.fit.json"
+    cached.write_text(json.dumps(record(json.loads(cached.read_text())["identity"])))
+    fits_before = len(calls("fit"))
+    again, lines, calls = _fake_sweep(tmp_path)  # no AttributeError, KeyError: a record of another form is stale
+    assert f"sweep: fits/{name}.fit.json is not a record of this sweep ({problem}): fitting again" in lines, lines
+    assert [c[1] for c in calls("fit")[fits_before:]] == [str(tmp_path / "out" / "runs" / f"{name}.npz")]
+    assert again.ok and [_without_time(r) for r in again.rows] == [_without_time(r) for r in first.rows]
+
+
+def test_an_unreadable_cached_fit_is_refitted_saying_so(tmp_path):
+    first, _, _ = _fake_sweep(tmp_path)
+    name = first.rows[0]["name"]
+    (tmp_path / "out" / "fits" / f"{name}.fit.json").write_text("{")
+    again, lines, _ = _fake_sweep(tmp_path)
+    assert f"sweep: fits/{name}.fit.json is not a record of this sweep (unreadable (JSONDecodeError: Expecting " \
+           "property name enclosed in double quotes: line 1 column 2 (char 1))): fitting again" in lines, lines
+    assert again.ok

@@ -1,0 +1,115 @@
+"""Stand-ins for the interpreter of a sweep's subprocesses (tests/test_sweep*.py, tests/test_reproduce.py).
+
+:data:`FAKE_INTERPRETER` is an executable script the sweep runs as ``python -m oddgrowth VERB ...``: it
+records its arguments (one JSON list a line in ``$ODDGROWTH_TEST_ARGV``) and, for ``simulate``, writes a
+complete run file of random disks at once (no MD; the file's parameters are those of its command line), for
+``fit`` runs the real fit (``$FAKE_FIT=real``) or prints an empty fit document.  :func:`fake_interpreter`
+writes it into a folder and returns it with a reader of the recorded calls.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+
+FAKE_INTERPRETER = """#!{python}
+import json, os, sys
+argv = sys.argv[3:]
+with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
+    fh.write(json.dumps(argv) + "\\n")
+if argv[0] == "fit":
+    if os.environ.get("FAKE_FIT") == "real":
+        from oddgrowth.cli import main
+        sys.exit(main(argv))
+    print("{{}}")
+    sys.exit(0)
+import numpy as np
+opt = {{argv[i]: argv[i + 1] for i in range(1, len(argv) - 1) if argv[i].startswith("--")}}
+n, seed, r_out = int(opt["--N"]), int(opt["--seed"]), 10.0
+rng = np.random.default_rng(seed)
+r, t = r_out * np.sqrt(rng.uniform(0, 1, n)), rng.uniform(0, 2 * np.pi, n)
+before = np.stack([r * np.cos(t), r * np.sin(t)], 1)
+after = before + rng.normal(0, 1e-3, before.shape)
+np.savez(opt["--out"], positions_before=before, positions_after=after, converged_before=True, converged_after=True,
+         N=n, seed=seed, pressure_target=float(opt["--pressure"]), R_ratio=float(opt["--R-ratio"]),
+         growth_exponent=float(opt["--growth-exponent"]), r_out=r_out, R=float(opt["--R-ratio"]) * r_out,
+         center=np.zeros(2), radii_before=np.full(n, 0.5), radii_after=np.full(n, 0.51),
+         pressure_before=float(opt["--pressure"]), pressure_after=float(opt["--pressure"]))
+"""
+
+
+def fake_interpreter(folder, *, real_fit: bool = False):
+    """``(python, env, calls)``: the stand-in interpreter in ``folder``, the environment it needs, and a
+    function giving the argument lists it recorded so far (``calls(verb)``: those of one verb)."""
+    python = os.path.join(folder, "python")
+    with open(python, "w") as fh:
+        fh.write(FAKE_INTERPRETER.format(python=sys.executable))
+    os.chmod(python, 0o755)
+    record = os.path.join(folder, "argv.jsonl")
+    env = {**os.environ, "ODDGROWTH_TEST_ARGV": record, "FAKE_FIT": "real" if real_fit else "empty"}
+
+    def calls(verb: str | None = None) -> list[list[str]]:
+        if not os.path.exists(record):
+            return []
+        with open(record) as fh:
+            argvs = [json.loads(line) for line in fh]
+        return [a for a in argvs if verb is None or a[0] == verb]
+
+    return python, env, calls
+
+
+#: A simulate child that stops right after its first checkpoint and waits for a signal, so it cannot finish
+#: before the test signals the sweep.  It tells the test by ``$MARKER_DIR/child.checkpointed`` (JSON: its pid
+#: and checkpoint) and, once signalled, records in ``child.signalled`` whether its parent was still alive then
+#: (stopped by the sweep) or not (the kernel's parent-death signal); then it ends as simulate does on SIGTERM.
+BLOCKING_CHILD = """#!{python}
+import json, os, signal, sys
+parent = os.getppid()
+argv = sys.argv[3:]
+if argv[0] == "simulate":
+    from oddgrowth.numerics.md import protocol
+    real_save, first = protocol.save_checkpoint, [True]
+
+
+    def save_then_wait(path, run):
+        real_save(path, run)
+        if not first:  # the checkpoint written on the way out
+            return
+        first.clear()
+        marker = os.path.join(os.environ["MARKER_DIR"], "child")
+        with open(marker + ".tmp", "w") as fh:
+            json.dump({{"pid": os.getpid(), "checkpoint": os.path.abspath(path)}}, fh)
+        os.replace(marker + ".tmp", marker + ".checkpointed")
+        try:
+            while True:
+                signal.pause()
+        finally:
+            with open(marker + ".signalled", "w") as fh:
+                json.dump({{"parent_alive": os.getppid() == parent}}, fh)
+
+    protocol.save_checkpoint = save_then_wait
+from oddgrowth.cli import main
+sys.exit(main(argv))
+"""
+
+#: Runs ``oddgrowth ARGS`` in this process with :data:`BLOCKING_CHILD` (``$BLOCKING_CHILD``) as the interpreter of
+#: its subprocesses.
+SWEEP_DRIVER = """import os, sys
+sys.executable = os.environ["BLOCKING_CHILD"]
+from oddgrowth.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def blocking_sweep(folder):
+    """``(driver, env)``: a script running ``oddgrowth`` whose simulate children block after their first
+    checkpoint (:data:`BLOCKING_CHILD`), and the environment it needs; markers go to ``folder``."""
+    child = os.path.join(folder, "blocking-python")
+    with open(child, "w") as fh:
+        fh.write(BLOCKING_CHILD.format(python=sys.executable))
+    os.chmod(child, 0o755)
+    driver = os.path.join(folder, "driver.py")
+    with open(driver, "w") as fh:
+        fh.write(SWEEP_DRIVER)
+    return driver, {**os.environ, "BLOCKING_CHILD": child, "MARKER_DIR": os.fspath(folder)}
