@@ -19,11 +19,25 @@ Layout of the output folder ``DIR``::
     DIR/logs/<name>.*.log         stderr of each subprocess
     DIR/sweep.csv, DIR/sweep.json one row per run (written atomically)
 
-**Resume.**  A run counts as done only when ``runs/<name>.npz`` loads, holds both relaxed states
-(``converged_before`` and ``converged_after``) and the parameters of its name; simulate writes it
-atomically, so a killed run leaves at most a checkpoint (continued with ``--resume``) and a stale
-temporary file (removed).  A fit is redone only when its input file changed (size and mtime) or
-its options did.  A lock file keeps two sweeps from sharing one folder.
+**Checked up front.**  Before any folder is made: every run's simulation parameters (the library's
+:class:`~oddgrowth.numerics.md.parameters.SimulationParameters`, so each limit of simulate applies,
+naming the sweep's field), the resources, and the folder ``out`` (it must be able to hold ``runs/``,
+``fits/``, ``logs/`` and the tables).  A folder holds one sweep: a finished sweep's ``sweep.json`` names
+its runs, and a sweep of other runs there is refused (naming what differs), never merged into its table
+nor written over it; the same runs again are a resume.
+
+**Resume.**  A run counts as done only when ``runs/<name>.npz`` is an intact archive (every member's
+CRC checked), holds both relaxed states (``converged_before`` and ``converged_after``) and the
+parameters of its name; a damaged file is simulated again, saying so.  Simulate writes it atomically,
+so a killed run leaves at most a checkpoint (continued with ``--resume``) and a stale temporary file
+(removed).  A fit is redone only when its input file changed (size and mtime), its options did, or
+its record is not one of a sweep (damaged: saying so).  A lock file keeps two sweeps from sharing one
+folder; each subprocess's log is its lock, held by the child itself, so a resumed sweep never starts a
+second writer of a run whose simulate (the orphan of a killed sweep) still runs (:mod:`.sweep_jobs`).
+
+**Failures.**  A run whose simulate or fit failed is a ``failed`` row saying why (what the run file
+holds stays in the row); an ensemble whose fit failed is in ``failed_groups``; both count in the
+summary and in :attr:`SweepResult.ok`.
 
 **Shared packings.**  Runs that differ only in ``R_ratio`` or ``growth_exponent`` start from the same
 jammed packing (placement and compression depend only on ``N``, the pressure, the seed and the
