@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..theory import validate
+
 __all__ = ["MAX_COORDINATE", "DisplacementData"]
 
 #: Largest accepted |coordinate| (file length unit). Differences, squares and sums of squares of
@@ -66,8 +68,15 @@ class DisplacementData:
     warnings: tuple[str, ...] = ()
 
     def __post_init__(self):
-        before = np.asarray(self.positions_before, dtype=float)
-        after = np.asarray(self.positions_after, dtype=float)
+        try:  # complex, boolean, string, structured or masked coordinates are refused, not misread
+            before = validate.real_array("positions_before", self.positions_before)
+            after = validate.real_array("positions_after", self.positions_after)
+            center = None if self.center is None else validate.real_array("center", self.center)
+            for name in ("r_out", "R"):
+                if getattr(self, name) is not None:
+                    validate.real_scalar(name, getattr(self, name), finite=False)
+        except TypeError as exc:
+            raise TypeError(f"{self.source}: {exc}") from None
         for name, arr in (("positions_before", before), ("positions_after", after)):
             if arr.ndim != 2 or arr.shape[1] != 2:
                 raise ValueError(f"{self.source}: {name} has shape {arr.shape}, expected [n, 2]")
@@ -91,7 +100,7 @@ class DisplacementData:
                 raise ValueError(f"{self.source}: duplicate particle ids")
             object.__setattr__(self, "ids", ids)
         if self.center is not None:
-            center = np.asarray(self.center, dtype=float).reshape(-1)
+            center = center.reshape(-1)
             if center.shape != (2,) or not np.all(np.isfinite(center)):
                 raise ValueError(f"{self.source}: center={self.center!r} is not two finite numbers")
             if np.max(np.abs(center)) > MAX_COORDINATE:

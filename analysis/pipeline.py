@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..theory import validate
 from .chirality import LOCAL_NULL_NFEV, N_NULL, NULL_SEARCH
 from .displacement_data import DisplacementData
 from .fit_models import N_REFITS
@@ -114,9 +115,12 @@ def scene_of(data: DisplacementData, *, R=None, r_out=None, center=None, need_R:
 
     With ``need_R=False`` (a profile needs no growth field) ``R`` may be missing and is returned as None.
     """
+    for name, value in (("R", R), ("r_out", r_out)):
+        if value is not None:  # a boolean or complex option is refused, not read as a number
+            validate.real_scalar(name, value, finite=False)
     R = R if R is not None else data.R
     r_out = r_out if r_out is not None else data.r_out
-    center = np.asarray(center, dtype=float) if center is not None else data.center
+    center = validate.real_array("center", center) if center is not None else data.center
     needed = (("R", R), ("r_out", r_out), ("center", center)) if need_R else (("r_out", r_out), ("center", center))
     missing = [name for name, v in needed if v is None]
     if missing:
@@ -177,6 +181,12 @@ def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_B
     """
     if isinstance(bootstrap, bool) or int(bootstrap) != bootstrap or bootstrap < 0 or bootstrap == 1:
         raise ValueError(f"bootstrap={bootstrap!r} must be 0 (naive errors) or an integer >= 2")
+    for name, value in (("r_out", r_out), ("r_min", r_min), ("r_max", r_max), ("R", R)):
+        if value is not None:  # booleans, complex numbers and strings are refused, not read as numbers
+            validate.real_scalar(name, value, finite=False)
+    center = validate.real_array("center", center)
+    if not hasattr(bins, "edges") and np.ndim(bins) > 0:
+        bins = validate.real_array("bins", bins)
     particles = radial_components(data.positions_before, data.positions_after, center, r_out)
     grain = grain_diameter(data)
     try:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..numerics.bessel_solution import displacement
+from ..theory import validate
 from .displacement_data import DisplacementData
 
 #: Paper scene and particle count.
@@ -29,7 +30,17 @@ def synthetic_particles(*, kappa, theta, nu, R=R_PAPER, r_out=R_OUT_PAPER, n=N_P
     ``VORTEX_RADIUS`` at random centres with random signs and peak speed ``swirl * max|d|``, as the
     swirls of non-affine displacement in jammed packings.  Zero mean, but it correlates grains over
     many diameters, so the naive per-bin errors underestimate the scatter of the bin means.
+
+    The scene parameters are checked by :func:`~oddgrowth.numerics.bessel_solution.displacement`; ``n`` must be an
+    integer, ``noise_fraction``, ``swirl``, ``wall_slip`` finite real numbers and ``center`` real numbers (booleans,
+    complex numbers, strings and masked arrays are refused with a ``TypeError`` naming the argument).
     """
+    if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
+        raise TypeError(f"n={validate.value_repr(n)} must be an integer, got {type(n).__name__}")
+    noise_fraction = validate.real_scalar("noise_fraction", noise_fraction)
+    swirl = validate.real_scalar("swirl", swirl)
+    wall_slip = validate.real_scalar("wall_slip", wall_slip)
+    center = validate.real_array("center", center)
     r = r_out * np.sqrt(rng.random(n)) * (1 - 1e-12)
     phi = rng.uniform(-np.pi, np.pi, n)
     d_r, d_t = displacement(r, kappa=kappa, theta=theta, nu=nu, R=R, r_out=r_out)
@@ -48,6 +59,6 @@ def synthetic_particles(*, kappa, theta, nu, R=R_PAPER, r_out=R_OUT_PAPER, n=N_P
             dx, dy = xy[:, 0] - xv, xy[:, 1] - yv
             g = sign * swirl * scale * np.exp(-(dx * dx + dy * dy) / (2 * ell * ell)) / ell
             d_xy += np.stack([-dy * g, dx * g], axis=1)
-    before = xy + np.asarray(center)
+    before = xy + center
     after = before + d_xy
-    return DisplacementData(source, before, after, center=np.asarray(center, dtype=float), r_out=r_out, R=R)
+    return DisplacementData(source, before, after, center=center, r_out=r_out, R=R)

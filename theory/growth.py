@@ -73,7 +73,7 @@ def phi_sphere(r, R: float, r_out: float) -> np.ndarray:
     1.066666666667
     """
     c = sphere_c(R, r_out)
-    x2 = (np.asarray(r, dtype=float) / R) ** 2
+    x2 = (validate.real_array("r", r) / R) ** 2
     c2 = c * c
     return 4.0 * c2 / (c2 + x2) ** 2
 
@@ -82,7 +82,7 @@ def phi_sphere_leading(r, R: float, r_out: float) -> np.ndarray:
     """Leading-order ``phi = 1 + r_out^2/(4 R^2) - r^2/(2 R^2)`` for ``r_out << R``."""
     r_out = validate.positive("r_out", r_out)
     R = validate.curvature_radius(R, r_out)
-    r = np.asarray(r, dtype=float)
+    r = validate.real_array("r", r)
     return 1.0 + (0.25 * r_out**2 - 0.5 * r**2) / R**2
 
 
@@ -94,7 +94,7 @@ def dphi_dr(r, R: float, r_out: float, order: str = "exact") -> np.ndarray:
     """
     r_out = validate.positive("r_out", r_out)
     R = validate.curvature_radius(R, r_out)
-    r = np.asarray(r, dtype=float)
+    r = validate.real_array("r", r)
     if order == "leading":
         return -r / R**2
     if order != "exact":

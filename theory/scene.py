@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import validate
 from .growth import SphereGrowth
 from .material import Material
 
@@ -64,7 +65,7 @@ class Scene:
     def grid(self, n: int = 50) -> np.ndarray:
         """``n`` evenly spaced radii on ``[0, r_out]`` (both ends exact)."""
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-            raise ValueError(f"n={n!r} must be an integer >= 2")
+            raise ValueError(f"n={validate.value_repr(n)} must be an integer >= 2")
         r = np.linspace(0.0, self.r_out, int(n))
         r[-1] = self.r_out
         return r
