@@ -3,11 +3,19 @@
 from __future__ import annotations
 
 import json
+import sys
 
 from . import parse_float, parse_int
 
-#: most radii one `solve` evaluates (about 1 GB of work arrays); beyond it, call the library in chunks
+#: Most radii one `solve` evaluates.  The library evaluates in blocks (``numerics/blocks.py``) and the output is
+#: written in blocks of :data:`WRITE_BLOCK` rows, so memory is the radii and the two displacement arrays (24 bytes
+#: per radius) plus one block's work: measured peak RSS 284-295 MB at 1e7 radii, table or ``--json``, in the
+#: real-pair, complex-pair and series branches (``python benchmarks/bench_solve_memory.py``, ``BENCHMARKS.md``;
+#: before the blocks 2.6 GB with ``--json``, 4.0-4.6 GB in the series branch).  Beyond it, call the library in
+#: chunks.
 MAX_RADII = 10_000_000
+#: rows formatted per write: about 0.5 MB of text at a time, whatever the number of radii
+WRITE_BLOCK = 8192
 
 
 def _radii(text):
@@ -60,28 +68,49 @@ def run(args) -> int:
     if tol is not None and args.source == "leading":
         raise ValueError("--tol chooses the source: give --source exact or no --source")
     sol = solve(r, scene=scene, wall=args.wall, source=args.source, tol=tol)
-    if args.json:
-        print(json.dumps({
-            "r": [float(x) for x in sol.r],
-            "d_r": [float(x) for x in sol.d_r],
-            "d_theta": [float(x) for x in sol.d_theta],
-            "regime": sol.regime,
-            "condition": float(sol.condition),
-            "params": scene.params(),
-            "wall": sol.wall,
-            "source": sol.source,
-            "evaluator": sol.evaluator,
-            "error_bound": float(sol.error_bound),
-        }))
-        return 0
-    p = scene.params()
-    print(f"# kappa={p['kappa']!r} /length^2 (kappa r_out^2 = {p['kappa'] * p['r_out'] ** 2:.6g})  "
-          f"theta={p['theta']!r} rad  nu={p['nu']!r}  R={p['R']!r}  r_out={p['r_out']!r}  "
-          "(lengths in the input's units)")
-    print(f"# wall={sol.wall} source={sol.source} evaluator={sol.evaluator} "
-          f"error_bound={sol.error_bound:.2g} (relative to max|d|)")
-    print(f"# regime={sol.regime} condition={sol.condition:.3g} (float64 error floor = condition x 2.2e-16)")
-    print(f"{'r [length]':>14s} {'d_r [length]':>24s} {'d_theta [length]':>24s}")
-    for r_i, a, b in zip(sol.r, sol.d_r, sol.d_theta):
-        print(f"{r_i:14.8g} {a:24.16e} {b:24.16e}")
+    (write_json if args.json else write_table)(sol, scene.params(), sys.stdout)
     return 0
+
+
+def _blocks(values):
+    """``values`` (1-D) as lists of Python floats, :data:`WRITE_BLOCK` at a time."""
+    for start in range(0, len(values), WRITE_BLOCK):
+        yield values[start:start + WRITE_BLOCK].tolist()
+
+
+def write_json(sol, params: dict, out) -> None:
+    """One JSON object (``r``, ``d_r``, ``d_theta``, then the description), written in blocks of rows.
+
+    Byte for byte what ``json.dumps`` of the whole object prints (its default separators, the same float
+    repr), without the object's lists of Python floats and the one big string (2.7 GB at 1e7 radii).
+    """
+    description = json.dumps({
+        "regime": sol.regime,
+        "condition": float(sol.condition),
+        "params": params,
+        "wall": sol.wall,
+        "source": sol.source,
+        "evaluator": sol.evaluator,
+        "error_bound": float(sol.error_bound),
+    })
+    out.write("{")
+    for name, values in (("r", sol.r), ("d_r", sol.d_r), ("d_theta", sol.d_theta)):
+        out.write(f"{json.dumps(name)}: [")
+        for i, block in enumerate(_blocks(values.reshape(-1))):
+            out.write((", " if i else "") + json.dumps(block)[1:-1])
+        out.write("], ")
+    out.write(description[1:] + "\n")
+
+
+def write_table(sol, params: dict, out) -> None:
+    """The human table: three comment lines describing the solution, a header, one row per radius."""
+    p = params
+    out.write(f"# kappa={p['kappa']!r} /length^2 (kappa r_out^2 = {p['kappa'] * p['r_out'] ** 2:.6g})  "
+              f"theta={p['theta']!r} rad  nu={p['nu']!r}  R={p['R']!r}  r_out={p['r_out']!r}  "
+              "(lengths in the input's units)\n")
+    out.write(f"# wall={sol.wall} source={sol.source} evaluator={sol.evaluator} "
+              f"error_bound={sol.error_bound:.2g} (relative to max|d|)\n")
+    out.write(f"# regime={sol.regime} condition={sol.condition:.3g} (float64 error floor = condition x 2.2e-16)\n")
+    out.write(f"{'r [length]':>14s} {'d_r [length]':>24s} {'d_theta [length]':>24s}\n")
+    for rows in zip(_blocks(sol.r.reshape(-1)), _blocks(sol.d_r.reshape(-1)), _blocks(sol.d_theta.reshape(-1))):
+        out.write("".join(f"{r_i:14.8g} {a:24.16e} {b:24.16e}\n" for r_i, a, b in zip(*rows)))

@@ -93,6 +93,7 @@ from ..theory.errors import ResonanceError
 from ..theory.material import Material, eigenvalues, eigenvalues_from_invariants
 from ..theory.scene import Scene
 from . import _generated as gen
+from . import blocks
 from .bessel_branch import mode_condition, two_j1_sum
 from .exact_source import evaluate_exact_unchecked, leading_order_error_bound
 from .modal import modal_coefficients, modal_derivatives, wall_profile
@@ -246,8 +247,22 @@ def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: 
     """:func:`solve` without argument checks, for inner loops (fitting) whose parameters are already valid.
 
     ``r`` must be a float array in ``[0, r_out]``, ``kappa >= 0``, ``nu`` in (-1, 1),
-    ``R > r_out/2``; ``theta`` may be any finite real (only cos and sin enter).
+    ``R > r_out/2``; ``theta`` may be any finite real (only cos and sin enter).  More than
+    :data:`~.blocks.BLOCK_SIZE` radii are evaluated in blocks (bounded work arrays, :mod:`.blocks`).
     """
+    if r.size <= blocks.BLOCK_SIZE:
+        return _evaluate_block(r, kappa, theta, nu, R, r_out)
+    sol = blocks.in_blocks(_evaluate_block, r, kappa, theta, nu, R, r_out, False)
+    if sol.regime != "confluent":
+        return sol
+    condition = max(sol.condition, input_condition(r, kappa, theta, nu, R, r_out, sol.d_r, sol.d_theta))
+    return dataclasses.replace(sol, condition=condition, error_bound=ROUNDING_FACTOR * condition * EPS)
+
+
+def _evaluate_block(r: np.ndarray, kappa: float, theta: float, nu: float, R: float, r_out: float,
+                    with_input_condition: bool = True) -> Solution:
+    """:func:`evaluate_unchecked` of one block; without ``with_input_condition`` the confluent branch's condition is
+    the modes' alone (the caller adds :func:`input_condition` of the whole field)."""
     trace, det = (float(x) for x in gen.screening_invariants(kappa, theta, nu))
     disc = trace * trace - 4.0 * det
     omega_sq = eigenvalues_from_invariants(trace, det, disc)
@@ -278,8 +293,8 @@ def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: 
         _raise_resonance(conditions, omega_sq, kappa, theta, nu, r_out)
 
     d_r, d_theta = assemble(alpha, beta, kappa, theta, nu, R, r_out)
-    if regime == "confluent":
-        condition = max(condition, input_condition(u, kappa, theta, nu, R, r_out, d_r, d_theta))
+    if regime == "confluent" and with_input_condition:
+        condition = max(condition, input_condition(r, kappa, theta, nu, R, r_out, d_r, d_theta))
     # "+ 0.0" turns -0.0 into 0.0 (tidier tables and JSON; values unchanged)
     d_r, d_theta = np.asarray(d_r, dtype=float), np.asarray(d_theta, dtype=float)
     d_r += 0.0  # in place (fresh arrays): -0.0 -> 0.0
@@ -344,16 +359,23 @@ def assemble(alpha, beta, kappa, theta, nu, R, r_out):
     return d_r, d_theta
 
 
-def input_condition(u, kappa, theta, nu, R, r_out, d_r, d_theta) -> float:
+def input_condition(r, kappa, theta, nu, R, r_out, d_r, d_theta) -> float:
     """Relative condition number w.r.t. relative perturbations of ``kappa``, ``theta``, ``nu``.
 
     Used in the confluent regime, where the per-mode measure misses an effect: near the double root the
     split ``delta^2 = tr^2 - 4 det`` is a small difference of large numbers, so a relative change ``e`` of
     an input moves it by ``~ e tr^2``; next to a resonance (pole distance ``d``) the coefficients react to
     ``delta^2`` like ``1/d^2``, so the floor grows like ``(X/d)^2 e`` rather than ``(X/d) e``.  Estimated by
-    one-sided differences with relative step :data:`CONDITION_STEP` (3 extra confluent evaluations).
+    one-sided differences with relative step :data:`CONDITION_STEP` (3 extra confluent evaluations), over
+    the radii ``r`` (any shape, ``d_r`` and ``d_theta`` shaped like it) in blocks of
+    :data:`~.blocks.BLOCK_SIZE`; the maxima combine exactly, so the blocks do not change the result.
     """
-    norm = max(np.max(np.abs(d_r)), np.max(np.abs(d_theta)), np.finfo(float).tiny)
+    if r.size <= blocks.BLOCK_SIZE:
+        parts: list = [Ellipsis]  # one block: the arrays as they are
+    else:
+        r, d_r, d_theta = r.reshape(-1), d_r.reshape(-1), d_theta.reshape(-1)
+        parts = list(blocks.block_slices(r.size))
+    norm = max(max(max(np.max(np.abs(d_r[b])), np.max(np.abs(d_theta[b]))) for b in parts), np.finfo(float).tiny)
     r2 = r_out * r_out
     worst = 0.0
     base = (kappa, theta, nu)
@@ -366,11 +388,14 @@ def input_condition(u, kappa, theta, nu, R, r_out, d_r, d_theta) -> float:
         k_p, t_p, n_p = p
         trace, det = (float(x) for x in gen.screening_invariants(k_p, t_p, n_p))
         disc_hat = accurate_discriminant(k_p, t_p, n_p) * r2 * r2
-        alpha, beta, _, _ = modal_coefficients(u, trace * r2, det * r2 * r2, disc_hat)
-        if alpha is None:  # the step reached a resonance: singular to this precision
-            return math.inf
-        e_r, e_t = assemble(alpha, beta, k_p, t_p, n_p, R, r_out)
-        change = max(np.max(np.abs(e_r - d_r)), np.max(np.abs(e_t - d_theta))) / norm
+        changes = []
+        for b in parts:
+            alpha, beta, _, _ = modal_coefficients(r[b] / r_out, trace * r2, det * r2 * r2, disc_hat)
+            if alpha is None:  # the step reached a resonance: singular to this precision
+                return math.inf
+            e_r, e_t = assemble(alpha, beta, k_p, t_p, n_p, R, r_out)
+            changes.append(max(np.max(np.abs(e_r - d_r[b])), np.max(np.abs(e_t - d_theta[b]))))
+        change = max(changes) / norm
         worst = max(worst, change / CONDITION_STEP)
     return 1.0 + worst
 

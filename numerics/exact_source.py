@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from . import blocks
 from .chebyshev import solve_spectral
 from .result import Solution
 
@@ -60,11 +61,22 @@ def evaluate_exact_unchecked(r: np.ndarray, kappa: float, theta: float, nu: floa
     relative_size = max(leading_order_error_bound(R, r_out), 1e-300)
     spectral = solve_spectral(kappa, theta, nu, R, r_out, wall=wall, source="remainder",
                               tol=min(max(tol / relative_size, 1e-14), 1e-2), condition=leading.condition)
-    rem_r, rem_t = spectral.evaluate(r)
-    norm_rem = max(_max_abs(rem_r), _max_abs(rem_t))
     d_r, d_t = leading.d_r, leading.d_theta  # fresh arrays of the closed form: the remainder added in place
-    d_r += rem_r
-    d_t += rem_t
+    if r.size <= blocks.BLOCK_SIZE:
+        rem_r, rem_t = spectral.evaluate(r)
+        norm_rem = max(_max_abs(rem_r), _max_abs(rem_t))
+        d_r += rem_r
+        d_t += rem_t
+    else:  # in blocks (bounded work arrays); the closed form's arrays are then C-ordered, their flat views writable
+        flat_r, flat_dr, flat_dt = r.reshape(-1), d_r.reshape(-1), d_t.reshape(-1)
+        block_norms = []
+        for block in blocks.block_slices(flat_r.size):
+            rem_r, rem_t = spectral.evaluate(flat_r[block])
+            block_norms.append(max(_max_abs(rem_r), _max_abs(rem_t)))
+            flat_dr[block] += rem_r
+            flat_dt[block] += rem_t
+        norm_rem = max(block_norms)
+        d_r, d_t = flat_dr.reshape(r.shape), flat_dt.reshape(r.shape)
     d_r += 0.0  # -0.0 -> 0.0
     d_t += 0.0
     norm_total = max(_max_abs(d_r), _max_abs(d_t))

@@ -102,17 +102,23 @@ def dh_series(u: np.ndarray, X: complex) -> np.ndarray:
 def eta(u: np.ndarray) -> np.ndarray:
     """Taylor coefficients ``eta_m(u)`` of ``H(X) = sum_m eta_m X^m``; shape ``u.shape + (N,)`` (also for 0-d ``u``).
 
-    Cached per radius grid (:func:`~oddgrowth.numerics.array_cache.cache_on_array`); the result is read-only.
+    Cached per radius grid of at most :data:`COLUMNS_CACHE_MAX_SIZE` radii
+    (:func:`~oddgrowth.numerics.array_cache.cache_on_array`; the result is read-only then).  Larger grids are
+    computed afresh: their ``N_SERIES`` coefficients per radius would keep ~200 bytes per radius alive in the
+    cache after the call (1.9 GB for a grid of 1e7), and a large grid is not evaluated twice in a fit.
 
     ``H = u (u^2 - 1) e(X) / g(X)``: ``eta = u (u^2 - 1) (e * (1/g))``, a Toeplitz product.
     """
     u = np.asarray(u)
-    return _eta_flat(u.ravel()).reshape((*u.shape, N_SERIES))
+    compute = _eta_values if u.size > COLUMNS_CACHE_MAX_SIZE else _eta_flat
+    return compute(u.ravel()).reshape((*u.shape, N_SERIES))
 
 
-@cache_on_array(maxsize=ETA_CACHE_SIZE)
-def _eta_flat(u: np.ndarray) -> np.ndarray:
+def _eta_values(u: np.ndarray) -> np.ndarray:
     return (u * (u * u - 1.0))[..., None] * (geometric_columns(u) @ _RECIPROCAL_TOEPLITZ)
+
+
+_eta_flat = cache_on_array(maxsize=ETA_CACHE_SIZE)(_eta_values)
 
 
 def series_alpha_beta(u: np.ndarray, trace_hat: float, det_hat: float):

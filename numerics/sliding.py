@@ -54,7 +54,7 @@ from . import _generated as gen
 from .array_cache import cache_on_array
 from .bessel_branch import two_j1_sum
 from .regimes import CONFLUENT_RATIO, NEAR_DOUBLE_ROOT, SERIES_RADIUS, oriented_sqrt
-from .series_branch import N_SERIES, geometric_columns
+from .series_branch import COLUMNS_CACHE_MAX_SIZE, N_SERIES, geometric_columns
 
 __all__ = ["sliding_profile", "sliding_rotation_limit"]
 
@@ -70,14 +70,21 @@ _PROBE_U = np.array(_PROBE_POINTS)
 
 
 def _e_taylor(u: np.ndarray) -> np.ndarray:
-    """Taylor coefficients of ``E_u(X) = sum_k c_{k+1} (u^{2k+2} - 1) X^k``; shape ``u.shape + (N,)`` (cached)."""
+    """Taylor coefficients of ``E_u(X) = sum_k c_{k+1} (u^{2k+2} - 1) X^k``; shape ``u.shape + (N,)``.
+
+    Cached for grids of at most :data:`~.series_branch.COLUMNS_CACHE_MAX_SIZE` radii (a fit's); larger grids are
+    computed afresh, so that their ``N`` coefficients per radius do not stay in the cache after the call.
+    """
     u = np.asarray(u)
-    return _e_taylor_flat(u.ravel()).reshape((*u.shape, N_SERIES))
+    compute = _e_taylor_values if u.size > COLUMNS_CACHE_MAX_SIZE else _e_taylor_flat
+    return compute(u.ravel()).reshape((*u.shape, N_SERIES))
 
 
-@cache_on_array(maxsize=8)
-def _e_taylor_flat(u: np.ndarray) -> np.ndarray:
+def _e_taylor_values(u: np.ndarray) -> np.ndarray:
     return (u * u - 1.0)[..., None] * geometric_columns(u)
+
+
+_e_taylor_flat = cache_on_array(maxsize=8)(_e_taylor_values)
 
 
 def _symmetric_sums(trace_hat: float, det_hat: float) -> tuple[np.ndarray, np.ndarray]:
@@ -415,7 +422,17 @@ def evaluate_sliding_unchecked(r: np.ndarray, kappa: float, theta: float, nu: fl
 
     Raises :class:`~oddgrowth.theory.errors.ResonanceError` when the condition number exceeds
     :data:`~oddgrowth.numerics.regimes.RESONANCE_CONDITION_LIMIT` (``Delta = 0`` to working precision).
+    More than :data:`~.blocks.BLOCK_SIZE` radii are evaluated in blocks (bounded work arrays, :mod:`.blocks`).
     """
+    from . import blocks
+
+    if r.size > blocks.BLOCK_SIZE:
+        return blocks.in_blocks(_evaluate_sliding_block, r, kappa, theta, nu, R, r_out)
+    return _evaluate_sliding_block(r, kappa, theta, nu, R, r_out)
+
+
+def _evaluate_sliding_block(r: np.ndarray, kappa: float, theta: float, nu: float, R: float, r_out: float):
+    """:func:`evaluate_sliding_unchecked` of one block of radii (its condition depends on the parameters only)."""
     from ..theory.material import eigenvalues
     from .result import ROUNDING_FACTOR, Solution
 

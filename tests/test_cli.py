@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -152,6 +153,103 @@ def test_closed_output_pipe_is_quiet():
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=120) in (0, 141)
     assert err == ""
+
+
+def _old_json(sol, params):
+    """What ``solve --json`` printed before it wrote in blocks (commit 06e7d63): one ``json.dumps``."""
+    return json.dumps({
+        "r": [float(x) for x in sol.r],
+        "d_r": [float(x) for x in sol.d_r],
+        "d_theta": [float(x) for x in sol.d_theta],
+        "regime": sol.regime,
+        "condition": float(sol.condition),
+        "params": params,
+        "wall": sol.wall,
+        "source": sol.source,
+        "evaluator": sol.evaluator,
+        "error_bound": float(sol.error_bound),
+    }) + "\n"
+
+
+def _old_table(sol, p):
+    """What ``solve`` printed before it wrote in blocks (commit 06e7d63): one ``print`` per row."""
+    lines = [f"# kappa={p['kappa']!r} /length^2 (kappa r_out^2 = {p['kappa'] * p['r_out'] ** 2:.6g})  "
+             f"theta={p['theta']!r} rad  nu={p['nu']!r}  R={p['R']!r}  r_out={p['r_out']!r}  "
+             "(lengths in the input's units)",
+             f"# wall={sol.wall} source={sol.source} evaluator={sol.evaluator} "
+             f"error_bound={sol.error_bound:.2g} (relative to max|d|)",
+             f"# regime={sol.regime} condition={sol.condition:.3g} (float64 error floor = condition x 2.2e-16)",
+             f"{'r [length]':>14s} {'d_r [length]':>24s} {'d_theta [length]':>24s}"]
+    lines += [f"{r_i:14.8g} {a:24.16e} {b:24.16e}" for r_i, a, b in zip(sol.r, sol.d_r, sol.d_theta)]
+    return "\n".join(lines) + "\n"
+
+
+#: scenes of every branch (and both walls, both sources) for the output checks
+OUTPUT_SCENES = [
+    ["--kappa", "0.026", "--theta", repr(math.pi / 6), "--nu", "0.35", "--R", "450", "--r-out", "75"],
+    ["--kappa", "0", "--theta", "0", "--nu", "-0.1", "--R", "450", "--r-out", "75"],
+    ["--kappa", "1e-4", "--theta", "0.5", "--nu", "0.35", "--R", "450", "--r-out", "75"],
+    ["--kappa", "0.026", "--theta", "2.5", "--nu", "0.35", "--R", "450", "--r-out", "75", "--wall", "sliding"],
+    ["--kappa", "0.026", "--theta", "0.5345268686", "--nu", "0.35", "--R", "450", "--r-out", "75"],
+    ["--kappa", "0.026", "--theta", "-0.3", "--nu", "0.35", "--R", "450", "--r-out", "75", "--source", "exact"],
+    ["--kappa", "0.026", "--theta", "-0.3", "--nu", "0.35", "--R", "100", "--r-out", "75", "--tol", "1e-6"],
+]
+
+
+@pytest.mark.parametrize("scene", OUTPUT_SCENES, ids=lambda a: " ".join(a[1::2][:2] + a[10:]))
+@pytest.mark.parametrize("as_json", [False, True], ids=["table", "json"])
+def test_solve_writes_in_blocks_what_it_printed_at_once(monkeypatch, capsys, scene, as_json):
+    """The output, written a few rows at a time, is byte for byte the old one-piece output of the same solution."""
+    import oddgrowth.cli as cli
+    import oddgrowth.cli.solve as solve_verb
+    from oddgrowth.numerics.bessel_solution import solve
+    from oddgrowth.theory.scene import Scene
+
+    monkeypatch.setattr(solve_verb, "WRITE_BLOCK", 7)  # many blocks, a ragged last one
+    values = dict(zip(scene[0:10:2], scene[1:10:2]))
+    params = {name: float(values[flag]) for name, flag in (("kappa", "--kappa"), ("theta", "--theta"),
+                                                          ("nu", "--nu"), ("R", "--R"), ("r_out", "--r-out"))}
+    options = dict(zip(scene[10::2], scene[11::2]))
+    kwargs = {"wall": options.get("--wall", "clamped"), "source": options.get("--source")}
+    if "--tol" in options:
+        kwargs["tol"] = float(options["--tol"])
+    scene_ = Scene.from_params(**params)
+    for grid in (["--n", "1001"], ["--r", "0,1e-300,0.5,37.5,74.99999999999999,75"]):
+        assert cli.main(["solve", *scene, *grid] + (["--json"] if as_json else [])) == 0
+        out = capsys.readouterr().out
+        r = scene_.grid(1001) if grid[0] == "--n" else [float(x) for x in grid[1].split(",")]
+        sol = solve(r, scene=scene_, **kwargs)
+        assert out == (_old_json(sol, scene_.params()) if as_json else _old_table(sol, scene_.params()))
+
+
+def _peak_rss_bytes(*args) -> float:
+    """Peak resident memory of ``python -m oddgrowth solve ARGS`` (its own, by wait4; output discarded)."""
+    proc = subprocess.Popen([sys.executable, "-m", "oddgrowth", "solve", *args], cwd=HERE,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    assert proc.returncode == 0, proc.stderr.read().decode() if proc.stderr else ""
+    return usage.ru_maxrss * 1024.0  # kilobytes on Linux
+
+
+#: radii of the memory check (a few seconds of formatting), and the allowance for one block's work arrays and
+#: output buffers on top of the radii and the two displacements (24 bytes per radius)
+N_MEMORY = 1_000_000
+BLOCK_ALLOWANCE = 48e6
+
+
+@pytest.mark.parametrize("scene, as_json", [(OUTPUT_SCENES[0], True), (OUTPUT_SCENES[2], False)],
+                         ids=["bessel json", "series table"])
+def test_solve_memory_is_the_radii_plus_one_block(scene, as_json):
+    """Peak RSS over the same command at ``--n 2``: 24 bytes per radius plus one block.
+
+    Before: ``--json`` built the lists of Python floats and one string (~260 bytes per radius, 2.7 GB at 1e7),
+    and the series branch held ~400 bytes per radius of work arrays.
+    """
+    fmt = ["--json"] if as_json else []
+    floor = _peak_rss_bytes(*scene, "--n", "2", *fmt)
+    peak = _peak_rss_bytes(*scene, "--n", str(N_MEMORY), *fmt)
+    assert peak - floor <= 24 * N_MEMORY + BLOCK_ALLOWANCE, f"{(peak - floor) / 1e6:.0f} MB above the floor"
 
 
 def test_interrupt_anywhere_in_main_is_one_line_exit_130(monkeypatch, capsys):
