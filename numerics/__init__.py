@@ -3,7 +3,9 @@
 ``bessel_solution`` is the public entry (``solve``, ``displacement``: ``wall=``, ``source=``, ``tol=``, ``scene=``);
 the clamped wall's branches live in ``regimes``/``series_branch``/``bessel_branch``/``confluent``/``modal``, the
 sliding wall in ``sliding``, the exact source in ``exact_source`` + ``chebyshev``; ``reference``/``reference_walls``
-are the mpmath oracles.  Importing this package never imports sympy; it imports the model from ``oddgrowth.theory``.
+are the mpmath oracles.  Importing this package never imports sympy, nor scipy (``_special`` imports scipy.special at
+the first Bessel function a call needs); it imports the model from ``oddgrowth.theory``.  Inputs of more than
+``blocks.BLOCK_SIZE`` radii are evaluated in blocks (bounded work arrays, :mod:`.blocks`).
 """
 
 from .bessel_solution import Solution, displacement, eigenvalues, solve

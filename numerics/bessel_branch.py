@@ -9,8 +9,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import special
 
+from . import _special as special
 from .regimes import SERIES_RADIUS, oriented_sqrt
 from .series_branch import dh_series, h_series
 

@@ -86,13 +86,13 @@ import dataclasses
 import math
 
 import numpy as np
-from scipy import special
 
 from ..theory import validate
 from ..theory.errors import ResonanceError
 from ..theory.material import Material, eigenvalues, eigenvalues_from_invariants
 from ..theory.scene import Scene
 from . import _generated as gen
+from . import _special as special
 from . import blocks
 from .bessel_branch import mode_condition, two_j1_sum
 from .exact_source import evaluate_exact_unchecked, leading_order_error_bound

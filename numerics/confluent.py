@@ -9,8 +9,8 @@ import functools
 import math
 
 import numpy as np
-from scipy import special
 
+from . import _special as special
 from .bessel_branch import h_and_dh
 
 __all__ = ["N_J1_ZEROS", "POLE_SUBTRACT_RATIO", "confluent_divided_difference", "j1_zeros", "nearest_pole"]

@@ -30,10 +30,10 @@ Use :func:`oddgrowth.numerics.bessel_solution.displacement` for results.
 from __future__ import annotations
 
 import numpy as np
-from scipy import special
 
 from ..theory import validate
 from ..theory.material import Material
+from . import _special as special
 
 __all__ = ["paper_formula"]
 

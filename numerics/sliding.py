@@ -48,9 +48,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import special
 
 from . import _generated as gen
+from . import _special as special
 from .array_cache import cache_on_array
 from .bessel_branch import two_j1_sum
 from .regimes import CONFLUENT_RATIO, NEAR_DOUBLE_ROOT, SERIES_RADIUS, oriented_sqrt

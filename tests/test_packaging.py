@@ -32,11 +32,50 @@ def test_numerics_does_not_import_sympy(tmp_path):
 
 
 def test_lazy_top_level_api(tmp_path):
-    out = _python("import sys, oddgrowth; print('scipy' in sys.modules); oddgrowth.solve; "
-                  "print('scipy' in sys.modules, sorted(oddgrowth.__all__)[:3])", tmp_path)
+    out = _python("import sys, oddgrowth; print('oddgrowth.numerics' in sys.modules); oddgrowth.solve; "
+                  "print('oddgrowth.numerics' in sys.modules, 'scipy' in sys.modules); oddgrowth.solve([1.0], "
+                  "kappa=0.026, theta=0.5, nu=0.35, R=450.0, r_out=75.0); print('scipy.special' in sys.modules)",
+                  tmp_path)
     assert out.returncode == 0, out.stderr
-    first, second = out.stdout.strip().splitlines()
-    assert first == "False" and second.startswith("True")
+    # the name loads the solver, the first call scipy.special (what a call needs, when it needs it)
+    assert out.stdout.split() == ["False", "True", "False", "True"]
+
+
+#: Modules that ``import oddgrowth, oddgrowth.numerics`` must not load: the heavy dependencies, and what
+#: ``scipy.special`` drags in (numpy.testing -> unittest, importlib.metadata -> email, zipfile, csv; subprocess;
+#: numpy.random -> secrets -> hashlib): together more than numpy's own import time.
+NOT_AT_IMPORT = ("scipy", "scipy.special", "sympy", "mpmath", "matplotlib", "numba", "numpy.testing",
+                 "numpy.random", "unittest", "importlib.metadata", "email", "subprocess", "hashlib", "zipfile",
+                 "oddgrowth.analysis", "oddgrowth.cli", "oddgrowth.derivations", "oddgrowth.paper_figs")
+#: what it may load beyond ``import numpy``: the standard library's small pieces the model and the solver use
+BEYOND_NUMPY = ("cmath", "copy", "dataclasses", "numpy.polynomial")
+
+
+def _loaded(code, tmp_path):
+    import json
+
+    out = _python(code + "; import json, sys; print(json.dumps(sorted(sys.modules)))", tmp_path)
+    assert out.returncode == 0, out.stderr
+    return set(json.loads(out.stdout.splitlines()[-1]))
+
+
+def test_import_loads_no_heavy_module(tmp_path):
+    """A regression guard without timing: the modules behind the import cost are not loaded at import."""
+    loaded = _loaded("import oddgrowth, oddgrowth.numerics, oddgrowth.theory", tmp_path)
+    assert not loaded & set(NOT_AT_IMPORT), sorted(loaded & set(NOT_AT_IMPORT))
+    numpy_alone = _loaded("import numpy", tmp_path) - {"json", "json.decoder", "json.scanner", "json.encoder"}
+    extra = {m for m in loaded - numpy_alone if not m.startswith("oddgrowth") and not m.startswith("json")}
+    assert all(m.split(".")[0] in BEYOND_NUMPY or m.startswith(BEYOND_NUMPY) for m in extra), sorted(extra)
+
+
+def test_help_imports_no_numpy(tmp_path):
+    """``oddgrowth --help`` (and every verb's) builds the parser only: no numpy, no scipy."""
+    for argv in (["--help"], ["solve", "--help"], ["fit", "--help"], ["simulate", "--help"]):
+        code = ("import atexit, sys; atexit.register(lambda: print(sorted(m for m in ('numpy', 'scipy', 'sympy') "
+                f"if m in sys.modules))); from oddgrowth.cli import main; main({argv!r})")
+        out = _python(code, tmp_path)
+        assert out.returncode == 0 and "usage: oddgrowth" in out.stdout, out.stderr
+        assert out.stdout.strip().splitlines()[-1] == "[]", argv
 
 
 def test_public_names_are_the_lazy_exports():
