@@ -73,8 +73,9 @@ class DisplacementData:
                 raise ValueError(f"{self.source}: {name} has shape {arr.shape}, expected [n, 2]")
             if not np.all(np.isfinite(arr)):
                 raise ValueError(f"{self.source}: {name} contains NaN or inf")
-            if arr.size and np.max(np.abs(arr)) > MAX_COORDINATE:
-                raise ValueError(f"{self.source}: {name} has a coordinate of magnitude {np.max(np.abs(arr)):.3g}, "
+            largest = max(float(arr.max()), -float(arr.min())) if arr.size else 0.0  # no copy of the array
+            if largest > MAX_COORDINATE:
+                raise ValueError(f"{self.source}: {name} has a coordinate of magnitude {largest:.3g}, "
                                  f"beyond the limit {MAX_COORDINATE:g}")
         if before.shape != after.shape:
             raise ValueError(f"{self.source}: {before.shape[0]} particles before but {after.shape[0]} after")

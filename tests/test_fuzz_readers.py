@@ -15,6 +15,7 @@ explores the same inputs; each example takes milliseconds.
 
 from __future__ import annotations
 
+import contextlib
 import zipfile
 from datetime import timedelta
 
@@ -24,7 +25,7 @@ from _readers_common import DATA, READ_TIME_LIMIT, time_limit
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from oddgrowth.analysis.readers import MAX_COORDINATE, read_displacements
+from oddgrowth.analysis.readers import MAX_COORDINATE, _text, read_displacements
 
 pytestmark = pytest.mark.filterwarnings("error")
 
@@ -271,6 +272,61 @@ def test_random_lammps_pairs_read_back_exactly(folder, atoms, shift):
     assert data.ids.tolist() == [a[0] for a in ordered]
     np.testing.assert_array_equal(data.positions_before, [[a[1], a[2]] for a in ordered])
     np.testing.assert_array_equal(data.positions_after, [[a[2], shift] for a in ordered])
+
+
+# --------------------------------------------------------------------------------------------------
+# text is parsed a block at a time: where the blocks end changes nothing
+
+
+def _outcome(paths, **kwargs):
+    """What a read gives: ``("data", arrays and fields)`` or ``("error", message)``."""
+    try:
+        with time_limit(READ_TIME_LIMIT):
+            data = read_displacements(paths[0], **kwargs)
+    except ValueError as exc:
+        return "error", str(exc)
+    return "data", (data.positions_before.tobytes(), data.positions_after.tobytes(),
+                    None if data.ids is None else data.ids.tolist(), data.n_unmatched, data.warnings,
+                    None if data.center is None else data.center.tolist())
+
+
+@contextlib.contextmanager
+def _blocks_of(size):
+    """Parse text ``size`` bytes at a time (a block ends at the first line end after ``size`` bytes)."""
+    saved = _text._BLOCK
+    _text._BLOCK = size
+    try:
+        yield
+    finally:
+        _text._BLOCK = saved
+
+
+@FUZZ
+@given(name=st.sampled_from(sorted(n for n in EXAMPLES if not n.endswith(".npz"))), edits=EDITS,
+       block=st.integers(1, 300), line_end=st.sampled_from(["\n", "\r\n", "\r", "\x0c", "\u2028"]))
+def test_block_size_changes_no_result(folder, name, edits, block, line_end):
+    """Lines split across blocks, any line end: the same data or the same message as one block for the file."""
+    text = EXAMPLES[name].decode().replace("\n", line_end)
+    path = folder / f"blocks_{name}"
+    path.write_bytes(_mutate(text.encode(), edits))
+    kwargs = {"frames": (0, 2)} if "tracks" in name else {"frames": (0, -1)} if name.endswith(".dump") else {}
+    whole = _outcome([path], **kwargs)
+    with _blocks_of(block):
+        assert _outcome([path], **kwargs) == whole
+
+
+@pytest.mark.parametrize("line_end", ["\n", "\r\n", "\r", "\x0c", "\u2028"])
+def test_the_examples_read_alike_in_blocks_of_any_size(folder, line_end):
+    """The property above with its edits left out: every example reads, into the same data, whatever the blocks."""
+    for name in sorted(n for n in EXAMPLES if not n.endswith(".npz")):
+        path = folder / f"whole_{name}"
+        path.write_bytes(EXAMPLES[name].decode().replace("\n", line_end).encode())
+        kwargs = {"frames": (0, 2)} if "tracks" in name else {"frames": (0, -1)} if name.endswith(".dump") else {}
+        whole = _outcome([path], **kwargs)
+        assert whole[0] == "data", whole
+        for block in (1, 2, 3, 5, 17, 64, 1000):
+            with _blocks_of(block):
+                assert _outcome([path], **kwargs) == whole, (name, block)
 
 
 def test_the_examples_are_valid_inputs():

@@ -37,12 +37,55 @@ def test_binary_garbage_is_refused(tmp_path):
     expect_error(r"not UTF-8 text, and not an NPZ archive", path, read_displacements, path)
 
 
-@pytest.mark.parametrize("make", ["missing", "directory"])
-def test_unreadable_path(tmp_path, make):
+def test_missing_path(tmp_path):
     path = tmp_path / "nothing.csv"
-    if make == "directory":
+    expect_error(r"cannot read \(No such file or directory\)", path, read_displacements, path)
+
+
+def _not_regular(tmp_path, kind):
+    """A path that is not a regular file: a directory, a named pipe, a socket (bound, kept open) or a device."""
+    import os
+    import socket
+
+    if kind == "/dev/null":
+        return Path("/dev/null"), None
+    path = tmp_path / f"data.{kind}"
+    if kind == "directory":
         path.mkdir()
-    expect_error(r"cannot read \((No such file or directory|Is a directory)\)", path, read_displacements, path)
+    elif kind == "fifo":
+        os.mkfifo(path)
+    else:
+        sock = socket.socket(socket.AF_UNIX)
+        sock.bind(str(path))
+        return path, sock
+    return path, None
+
+
+@pytest.mark.parametrize("kind, word", [("directory", "a directory"), ("fifo", r"a named pipe \(FIFO\)"),
+                                        ("socket", "a socket"), ("/dev/null", "a character device")])
+@pytest.mark.parametrize("reader", ["read_displacements", "read_npz", "read_wide_csv", "after="])
+def test_non_regular_files_are_refused_without_blocking(tmp_path, kind, word, reader):
+    """``fit some.fifo`` used to wait forever for a writer: a FIFO, device, directory or socket is refused from its
+    mode, never opened for a blocking read (the time limit only turns a regression into a failure, not a hang)."""
+    from _readers_common import time_limit
+
+    from oddgrowth.analysis.readers import read_npz, read_wide_csv
+
+    path, keep_open = _not_regular(tmp_path, kind)
+    try:
+        with time_limit():
+            if reader == "after=":
+                before = DATA / "example_before.dump"
+                expect_error(rf"is {word}, not a regular file; oddgrowth reads data only from regular files", path,
+                             read_displacements, before, after=path)
+            else:
+                call = {"read_displacements": read_displacements, "read_npz": read_npz,
+                        "read_wide_csv": read_wide_csv}[reader]
+                expect_error(rf"is {word}, not a regular file; oddgrowth reads data only from regular files", path,
+                             call, path)
+    finally:
+        if keep_open is not None:
+            keep_open.close()
 
 
 # --------------------------------------------------------------------------------------------------
@@ -127,7 +170,112 @@ def test_text_size_limit_before_and_after_gunzip(tmp_path, monkeypatch):
 
 def test_limits_are_exported():
     assert readers.MAX_PARTICLES == 10**8 and readers.MAX_TEXT_BYTES == 2**30 and readers.MAX_COORDINATE == 1e100
-    assert readers.MAX_ARRAY_BYTES == 16 * readers.MAX_PARTICLES
+    assert readers.MAX_ARRAY_BYTES == 16 * readers.MAX_PARTICLES and readers.MAX_TEXT_VALUES == 2**26
+
+
+def _traced_peak(call, *args, **kwargs):
+    """(result or the ValueError, peak bytes tracemalloc saw during the call)."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        try:
+            result = call(*args, **kwargs)
+        except ValueError as exc:
+            result = exc
+        return result, tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_a_gzip_bomb_is_refused_holding_one_small_piece(tmp_path, monkeypatch):
+    """A 5 MB gzip bomb was refused only after 2.2 GB: the decompressed pieces were kept up to the limit and then
+    joined (twice the limit). Now it is decompressed 64 KiB at a time and only counted: a bomb of 16 times the
+    limit is refused holding 0.3 MiB (measured), whatever the limit; the old reader held 8 MiB here."""
+    import zlib
+
+    monkeypatch.setattr(_source, "MAX_TEXT_BYTES", 4 * 2**20)
+    packer = zlib.compressobj(9, zlib.DEFLATED, 31)  # gzip container
+    bomb = tmp_path / "bomb.dump.gz"
+    bomb.write_bytes(packer.compress(b"ITEM: TIMESTEP\n") + b"".join(packer.compress(b" " * 2**20) for _ in range(64))
+                     + packer.flush())
+    assert bomb.stat().st_size < 2**17
+    refused, peak = _traced_peak(read_displacements, bomb, frames=(0, 0))
+    assert isinstance(refused, ValueError) and "is larger than 4194304 bytes after decompression" in str(refused)
+    assert peak < 2**20, peak
+
+
+#: The memory a text read may take (README, "Input formats"; readers/_checks.py): the text's bytes, held once,
+#: plus at most this many bytes per number parsed (3.5 float64: the parsed table, the id and frame columns as
+#: int64, the sorted copies the matching needs; measured at most 3.05 float64, a tracking CSV), plus the working
+#: memory of one block of lines (here 64 KiB blocks: under 1 MiB).
+BYTES_PER_NUMBER = 28
+BLOCK_WORKING_MEMORY = 2**20
+
+
+def _table_file(tmp_path, kind, rows=300_000):
+    """(path, read options, numbers the read parses) of a text file of a few MB of one of the shapes below."""
+    path = tmp_path / f"{kind}.{'dump' if 'lammps' in kind else 'csv'}"
+    if kind == "wide, 17 digits":
+        rng = np.random.default_rng(0)
+        xy = rng.uniform(-75.0, 75.0, (rows // 8, 4)).tolist()
+        path.write_text("id,x0,y0,x1,y1\n" + "".join(f"{k},{a!r},{b!r},{c!r},{d!r}\n" for k, (a, b, c, d) in
+                                                      enumerate(xy)))
+        return path, {}, rows // 8 * 5
+    if kind == "wide, one-digit numbers":
+        path.write_text("x0,y0,x1,y1\n" + "1,2,3,4\n" * rows)
+        return path, {}, rows * 4
+    if kind == "wide with ids, one-digit numbers":
+        path.write_text("id,x0,y0,x1,y1\n" + "".join(f"{k},2,3,4,5\n" for k in range(rows)))
+        return path, {}, rows * 5
+    if kind == "tracks, one-digit numbers":
+        path.write_text("frame,particle,x,y\n" + "".join(f"{k % 2},{k // 2},3,4\n" for k in range(rows)))
+        return path, {"frames": (0, 1)}, rows * 4
+    atoms, snapshots = (rows // 2, 2) if kind == "lammps, one-digit numbers" else (2000, 60)
+    line = "{} 2 3\n" if kind == "lammps, one-digit numbers" else "{} 12.345678901234 45.678901234567\n"
+    path.write_text("".join(f"ITEM: TIMESTEP\n{t}\nITEM: NUMBER OF ATOMS\n{atoms}\nITEM: BOX BOUNDS pp pp pp\n0 90\n"
+                            f"0 90\n0 1\nITEM: ATOMS id x y\n" + "".join(line.format(k + 1) for k in range(atoms))
+                            for t in range(snapshots)))
+    return path, {"frames": (0, -1)}, 2 * atoms * 3
+
+
+@pytest.mark.parametrize("kind", ["wide, 17 digits", "wide, one-digit numbers", "wide with ids, one-digit numbers",
+                                  "tracks, one-digit numbers", "lammps, one-digit numbers", "lammps, 60 snapshots"])
+def test_a_text_read_holds_its_bytes_and_its_numbers_only(tmp_path, monkeypatch, kind):
+    """The old readers held the bytes, the decoded text, a list of every line and lists of kept lines and line
+    numbers: 9 times a realistic CSV, 42 times one of one-digit numbers (measured, 60 MB files), 5 times a LAMMPS
+    dump of many snapshots. Now text is parsed a block at a time into arrays counted first."""
+    from oddgrowth.analysis.readers import _text
+
+    monkeypatch.setattr(_text, "_BLOCK", 2**16)
+    path, options, numbers = _table_file(tmp_path, kind)
+    data, peak = _traced_peak(read_displacements, path, **options)
+    assert not isinstance(data, ValueError), data
+    size = path.stat().st_size
+    assert size > 2 * BLOCK_WORKING_MEMORY  # the bytes and numbers, not the working memory, decide
+    assert peak <= size + BYTES_PER_NUMBER * numbers + BLOCK_WORKING_MEMORY, (peak / size, peak / (8 * numbers))
+
+
+def test_too_many_numbers_are_refused_before_they_are_allocated(tmp_path, monkeypatch):
+    """MAX_TEXT_VALUES bounds the parsed arrays (the bytes alone do not: "1,2,3,4" is 4 float64 per byte)."""
+    from oddgrowth.analysis.readers import _checks
+
+    monkeypatch.setattr(_checks, "MAX_TEXT_VALUES", 1000)
+    wide = tmp_path / "wide.csv"
+    wide.write_text("x0,y0,x1,y1\n" + "1,2,3,4\n" * 251)
+    expect_error(r"the table \(x0, y0, x1, y1\) holds 1004 numbers \(251 rows of 4\), beyond the limit of 1000 "
+                 r"numbers the text readers parse per read \(write large data sets as NPZ\)", wide, read_displacements,
+                 wide)
+    wide.write_text("x0,y0,x1,y1\n" + "1,2,3,4\n" * 250)
+    assert read_displacements(wide).n == 250
+    dump = tmp_path / "run.dump"
+    dump.write_text(examples.lammps_dump_text([(0, np.arange(1, 168), np.zeros((167, 2)), BOX_),
+                                               (1, np.arange(1, 168), np.ones((167, 2)), BOX_)]))
+    expect_error(r"snapshots 0 and 1 holds 1002 numbers \(334 rows of 3\), beyond the limit", dump,
+                 read_displacements, dump, frames=(0, 1))
+
+
+BOX_ = [[-30.0, 50.0], [-45.0, 35.0], [-0.5, 0.5]]
 
 
 def test_a_small_text_file_does_not_reserve_the_size_limit():
@@ -144,12 +292,3 @@ def test_a_small_text_file_does_not_reserve_the_size_limit():
         tracemalloc.stop()
     assert kind == "text" and raw == path.read_bytes()
     assert peak < 8 * 2**20, peak  # a few MiB at most, not MAX_TEXT_BYTES (1 GiB)
-
-
-def test_limited_read_stops_one_byte_past_the_limit():
-    import io
-
-    from oddgrowth.analysis.readers._source import _read_limited
-
-    assert _read_limited(io.BytesIO(b"x" * 10), 4) == b"xxxxx"
-    assert _read_limited(io.BytesIO(b"x" * 3), 4) == b"xxx"

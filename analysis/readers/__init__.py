@@ -26,7 +26,12 @@ Limits, checked before the data are allocated wherever the file announces a size
   0 ... 1e8 is refused at its line; an NPZ member whose ``.npy`` header announces more than
   :data:`MAX_ARRAY_BYTES` = 1.6e9 bytes, or more than the member holds, is refused from the header,
   and all members together at most :data:`MAX_NPZ_BYTES` = 6.4e9 bytes);
-- text files at most :data:`MAX_TEXT_BYTES` = 1 GiB, after gzip decompression too;
+- text files at most :data:`MAX_TEXT_BYTES` = 1 GiB, after gzip decompression too, and at most
+  :data:`MAX_TEXT_VALUES` = 2**26 numbers parsed per read (a CSV's rows x columns read, both LAMMPS
+  snapshots' atoms x 3), refused from the row count before the arrays are allocated (the memory a read
+  takes, measured for a gzip bomb and for the largest accepted files, is at :data:`MAX_TEXT_BYTES`);
+- named pipes, devices, directories and sockets are refused from their file mode, never opened for a
+  read that could wait forever;
 - coordinates, box bounds, ``center``, ``r_out`` and ``R`` finite and at most
   :data:`MAX_COORDINATE` = 1e100 in magnitude (so no later difference or square overflows);
 - particle ids are exact 64-bit integers: written as integers they are read from their text
@@ -50,7 +55,7 @@ helpers: ``_errors`` (the one-line ``ValueError``), ``_source`` (bytes, gzip, fo
 from __future__ import annotations
 
 from ..displacement_data import DisplacementData
-from ._checks import MAX_COORDINATE, MAX_PARTICLES, MAX_TEXT_BYTES
+from ._checks import MAX_COORDINATE, MAX_PARTICLES, MAX_TEXT_BYTES, MAX_TEXT_VALUES
 from ._errors import _fail, _name, _reject_options
 from ._source import _decode, _sniff
 from ._text import TRACK_COLUMNS, WIDE_COLUMNS, _csv_header
@@ -60,7 +65,7 @@ from .tracks_csv import read_tracks_csv
 from .wide_csv import read_wide_csv
 
 __all__ = ["LAMMPS_COORDINATES", "MAX_ARRAY_BYTES", "MAX_COORDINATE", "MAX_NPZ_BYTES", "MAX_PARTICLES",
-           "MAX_TEXT_BYTES", "NPZ_REQUIRED", "TRACK_COLUMNS", "WIDE_COLUMNS", "read_displacements",
+           "MAX_TEXT_BYTES", "MAX_TEXT_VALUES", "NPZ_REQUIRED", "TRACK_COLUMNS", "WIDE_COLUMNS", "read_displacements",
            "read_lammps_dumps", "read_npz", "read_tracks_csv", "read_wide_csv"]
 
 
@@ -122,7 +127,7 @@ def read_displacements(path, *, after=None, frame=None, frames=None) -> Displace
     text = _decode(source, raw)
     if kind == "lammps":
         return read_lammps_dumps(path, after, frame=frame, frames=frames, _text=text)
-    header, _ = _csv_header(source, text)
+    header = _csv_header(source, text)
     names = set(header.names)
     if set(WIDE_COLUMNS) <= names or (names & set(WIDE_COLUMNS) and not names & {"frame", "particle"}):
         _reject_options(source, "a wide CSV (x0, y0, x1, y1)", after=after, frame=frame, frames=frames)

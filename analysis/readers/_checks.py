@@ -13,14 +13,28 @@ import numpy as np
 from ..displacement_data import MAX_COORDINATE
 from ._errors import _fail
 
-__all__ = ["FLOAT_EXACT_INTEGERS", "MAX_COORDINATE", "MAX_PARTICLES", "MAX_TEXT_BYTES"]
+__all__ = ["FLOAT_EXACT_INTEGERS", "MAX_COORDINATE", "MAX_PARTICLES", "MAX_TEXT_BYTES", "MAX_TEXT_VALUES"]
 
 #: Most particles a file may hold (or announce: a LAMMPS ``NUMBER OF ATOMS``, an NPZ array header).
 #: An ``[n, 2]`` float64 array at this size is 1.6 GB; ten times the largest packings we simulate.
 MAX_PARTICLES = 10**8
 #: Largest text file (after gzip decompression) the text readers load: 1 GiB, about 2e7 lines of a
-#: wide CSV. Larger data sets go into an NPZ, which is read without parsing.
+#: wide CSV. Larger data sets go into an NPZ, which is read without parsing. The bytes are held once
+#: while the file is parsed, so they bound the first part of a read's memory and
+#: :data:`MAX_TEXT_VALUES` the second: a read takes the text's bytes plus at most about 3 float64 per
+#: number parsed, plus a few MiB (module ``_text``).  Measured (tracemalloc peak; process maxrss with
+#: numpy and oddgrowth imported, 28 MiB of it the import): a 5 MB gzip bomb of 5 GB is refused holding
+#: 0.3 MiB (decompressed 64 KiB at a time and only counted: module ``_source``; 2.1 GB of process
+#: before); the largest accepted files, at both limits: a tracking CSV of 954 MiB 2.44 GiB (2.81 GiB of
+#: process), a wide CSV of 891 MiB 1.87 GiB (2.48), a LAMMPS dump of two 11.2-million-atom snapshots of
+#: 934 MiB 1.92 GiB (2.11); two dump files (``after=``) hold both texts.
 MAX_TEXT_BYTES = 2**30
+#: Most numbers one read parses from text (a CSV: rows x columns read; LAMMPS: 3 per atom line of the
+#: two snapshots), refused from the count of rows before any array is allocated: 2**26 numbers, 512 MiB
+#: as float64, e.g. 1.3e7 rows of a wide CSV with ids, 1.7e7 rows of a tracking CSV (1,100 frames of
+#: 15,000 particles), two LAMMPS snapshots of 1.1e7 atoms. Without it the bytes alone would not bound
+#: the arrays: one-character numbers ("1,2,3,4") make 4 float64 bytes of every byte of text.
+MAX_TEXT_VALUES = 2**26
 #: Integers up to this magnitude are exact in float64; an id written as a float ("3.0") beyond it is
 #: refused, because neighbouring integers there share one float (2**53 + 1 reads as 2**53).
 FLOAT_EXACT_INTEGERS = 2**53
@@ -52,8 +66,16 @@ def _check_positions(source, key, array):
 
 
 def _beyond_limit(xy):
-    """Rows of the finite ``[n, 2]`` array ``xy`` with a coordinate beyond :data:`MAX_COORDINATE`."""
-    return np.flatnonzero(np.any(np.abs(xy) > MAX_COORDINATE, axis=1))
+    """Rows of the finite ``[n, 2]`` array ``xy`` with a coordinate beyond :data:`MAX_COORDINATE` (boolean
+    temporaries only: no float copy of ``xy``)."""
+    return np.flatnonzero(np.any((xy > MAX_COORDINATE) | (xy < -MAX_COORDINATE), axis=1))
+
+
+def _check_values(source, what, n_rows, n_columns):
+    """Fail if a table of ``n_rows`` x ``n_columns`` numbers exceeds :data:`MAX_TEXT_VALUES` (before allocating it)."""
+    if n_rows * n_columns > MAX_TEXT_VALUES:
+        _fail(source, f"{what} holds {n_rows * n_columns} numbers ({n_rows} rows of {n_columns}), beyond the limit "
+                      f"of {MAX_TEXT_VALUES} numbers the text readers parse per read (write large data sets as NPZ)")
 
 
 def _integer_ids(source, what, value, n):

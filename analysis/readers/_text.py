@@ -1,21 +1,28 @@
-"""Text tables: the CSV header line, named columns parsed by :func:`numpy.loadtxt`, the bad line named.
+"""Text tables: a text's lines, the CSV header line, named columns parsed by :func:`numpy.loadtxt`, the bad line named.
 
-The fast path is one :func:`numpy.loadtxt` call (a C parser) on the selected columns; only when it
-fails does a line-by-line scan run, to name the first offending line and field. Integer columns
-(particle ids, frames) are read exactly: values that float64 holds exactly come from the fast path,
-and only the others (integers beyond 2**53) are re-read from their text with :class:`int`. The
-column names of both CSV layouts live here because the header finder needs them (a ``#`` comment
-line is the header when it names a known column, as :func:`numpy.savetxt` writes ``# x0 y0 x1 y1``).
+A text is held as its bytes and read through :class:`_Lines`, which decodes a block of about
+:data:`_BLOCK` bytes at a time (cut at line ends): its lines are exactly ``str.splitlines()`` of the
+whole decoded text, but no ``str`` of the whole text and no list of all its lines is ever made, so a
+table costs its bytes plus the parsed arrays (see ``MAX_TEXT_BYTES`` in :mod:`._checks`).
+
+The fast path is one :func:`numpy.loadtxt` call (a C parser) per block on the selected columns; only
+when it fails does a line-by-line scan of that block run, to name the first offending line and field.
+Integer columns (particle ids, frames) are read exactly: values that float64 holds exactly come from
+the fast path, and only the others (integers beyond 2**53) are re-read from their text with
+:class:`int`. The column names of both CSV layouts live here because the header finder needs them (a
+``#`` comment line is the header when it names a known column, as :func:`numpy.savetxt` writes
+``# x0 y0 x1 y1``).
 """
 
 from __future__ import annotations
 
+import bisect
 import csv
 import re
 
 import numpy as np
 
-from ._checks import FLOAT_EXACT_INTEGERS, MAX_COORDINATE, _beyond_limit
+from ._checks import FLOAT_EXACT_INTEGERS, MAX_COORDINATE, _check_values
 from ._errors import _clip, _fail, _one_line
 
 #: An integer written as one: optional sign and decimal digits (what ``int`` reads exactly).
@@ -27,6 +34,76 @@ WIDE_COLUMNS = ("x0", "y0", "x1", "y1")
 #: Column names of the long (particle-tracking) CSV, as trackpy writes them.
 TRACK_COLUMNS = ("frame", "particle", "x", "y")
 
+#: Bytes of text decoded and split at a time: its ``str`` and list of lines are the parser's working memory
+#: (a few MiB), independent of the file's size.
+_BLOCK = 1 << 20
+#: Where ``str.splitlines`` ends a line, as UTF-8 bytes (``\r\n`` first, so that it is never cut in two);
+#: a block ends just after one of these, so the lines of the blocks are the lines of the whole text.
+_LINE_END = re.compile(rb"\r\n|[\n\r\x0b\x0c\x1c\x1d\x1e]|\xc2\x85|\xe2\x80[\xa8\xa9]")
+_BOM = b"\xef\xbb\xbf"
+
+
+class _Lines:
+    """The lines of UTF-8 text held as bytes: ``len``, ``lines[k]`` and :meth:`blocks`, as ``str.splitlines()``
+    of the decoded text (a leading byte-order mark dropped) would give them, decoded :data:`_BLOCK` bytes at a time.
+
+    Construction reads every block once: bytes that are not UTF-8 and texts with nothing but whitespace fail
+    (naming ``source``) before any parsing, as a decode of the whole text would.
+    """
+
+    def __init__(self, source, raw):
+        self.source = source
+        self._raw = raw
+        self._spans: list[tuple[int, int]] = []
+        self._first: list[int] = []  # index of each block's first line
+        self._cached: tuple[int, list] = (-1, [])
+        size, pos, count, blank = len(raw), len(_BOM) if raw[:len(_BOM)] == _BOM else 0, 0, True
+        while pos < size:
+            found = _LINE_END.search(raw, min(pos + _BLOCK, size))
+            end = found.end() if found else size
+            text = self._decode(pos, end)
+            blank = blank and text.isspace()
+            self._spans.append((pos, end))
+            self._first.append(count)
+            count += len(text.splitlines())
+            pos = end
+        self._count = count
+        if blank:
+            _fail(source, "empty file")
+
+    def _decode(self, start, end) -> str:
+        try:
+            return self._raw[start:end].decode("utf-8")
+        except UnicodeDecodeError:
+            _fail(self.source, "not UTF-8 text, and not an NPZ archive")
+
+    def __len__(self) -> int:
+        return self._count
+
+    def _block(self, b: int) -> list:
+        if self._cached[0] != b:
+            self._cached = (b, self._decode(*self._spans[b]).splitlines())
+        return self._cached[1]
+
+    def __getitem__(self, k: int) -> str:
+        """Line ``k`` (``0 <= k < len(self)``)."""
+        b = bisect.bisect_right(self._first, k) - 1
+        return self._block(b)[k - self._first[b]]
+
+    def blocks(self, start: int = 0, stop: int | None = None):
+        """``(first, lines)`` for the lines ``start ... stop - 1``, a block at a time (``first``: the index of
+        ``lines[0]``)."""
+        stop = self._count if stop is None else min(stop, self._count)
+        if start >= stop:
+            return
+        b = bisect.bisect_right(self._first, start) - 1
+        while b < len(self._spans) and self._first[b] < stop:
+            block, first = self._block(b), self._first[b]
+            lo, hi = max(start - first, 0), min(stop - first, len(block))
+            if lo < hi:
+                yield first + lo, block[lo:hi]
+            b += 1
+
 
 class _Header:
     """The header line: lower-cased column names, the delimiter (None: whitespace), its line number."""
@@ -37,46 +114,94 @@ class _Header:
         self.names, self.delimiter, self.line_number = names, delimiter, line_number
 
 
-class _Table(dict):
-    """Named columns plus the file line number and text of every row (to re-read integers exactly)."""
+def _data_rows(first: int, block: list):
+    """``(rows, line_numbers)``: the data rows of a block of CSV body lines (``block[0]`` is line index ``first``)
+    and their 1-based line numbers; blank lines and ``#`` comments are skipped, as :func:`numpy.loadtxt` would.
 
-    line_numbers: np.ndarray
-    lines: list
+    A block without either (the usual case) is returned as it is, with no per-line work in Python.
+    """
+    stripped = list(map(str.strip, block))
+    if all(stripped) and not any(map(_is_comment, stripped)):
+        return block, range(first + 1, first + 1 + len(block))
+    keep = [j for j, text in enumerate(stripped) if text and text[0] != "#"]
+    return [block[j] for j in keep], [first + j + 1 for j in keep]
+
+
+def _is_comment(text: str) -> bool:
+    return text.startswith("#")
+
+
+class _Table(dict):
+    """Named columns of a CSV body; where each data row is in the file is found again when a message needs it.
+
+    No per-row index is kept: :attr:`plan` holds, per block of the body, the index of its first line, the
+    number of data rows before it and its number of lines; :meth:`line_index` rescans only the blocks of the
+    rows asked for.
+    """
+
+    array: np.ndarray
+    lines: _Lines
+    plan: list
     fields: dict
     delimiter: str | None
 
-    def exact_integers(self, source, name, rows):
-        """Exact int64 values of the float column ``name`` at the row indices ``rows``."""
-        return _integer_column(source, self[name][rows], [self.lines[r] for r in rows], self.fields[name],
-                               delimiter=self.delimiter, line_numbers=self.line_numbers[rows], what=name)
+    def line_index(self, rows) -> np.ndarray:
+        """The 0-based line index of each data row ``rows`` (row ordinals, any order)."""
+        rows = np.asarray(rows, dtype=np.int64)
+        out = np.empty(rows.shape, dtype=np.int64)
+        starts = np.array([before for _, before, _ in self.plan])
+        which = np.searchsorted(starts, rows, side="right") - 1
+        for b in np.unique(which):
+            first_line, before, length = self.plan[b]
+            _, numbers = _data_rows(*next(self.lines.blocks(first_line, first_line + length)))
+            chosen = which == b
+            out[chosen] = np.asarray(numbers)[rows[chosen] - before] - 1
+        return out
+
+    def line_number(self, row: int) -> int:
+        """The 1-based line number of data row ``row`` (for messages)."""
+        return int(self.line_index([row])[0]) + 1
+
+    def exact_integers(self, source, name, rows=None):
+        """Exact int64 values of the float column ``name`` at the row ordinals ``rows`` (None: every row)."""
+        values = self[name] if rows is None else self[name][rows]
+        ordinals = np.arange(values.size) if rows is None else np.asarray(rows)
+
+        def locate(ks):
+            lines = self.line_index(ordinals[ks])
+            return [(int(i) + 1, self.lines[int(i)]) for i in lines]
+
+        return _integer_column(source, values, locate, self.fields[name], delimiter=self.delimiter, what=name)
 
 
-def _csv_header(source, text):
+def _csv_header(source, lines):
     """Find the header line: the first non-blank line, skipping leading ``#`` comment lines unless
-    they name known columns (``np.savetxt(header=...)`` writes ``# x0 y0 x1 y1``)."""
-    lines = text.splitlines()
+    they name known columns (``np.savetxt(header=...)`` writes ``# x0 y0 x1 y1``).  The body starts at
+    line index ``header.line_number``."""
     known = set(WIDE_COLUMNS) | set(TRACK_COLUMNS) | {"id"}
-    for k, line in enumerate(lines):
-        raw = line.strip()
-        if not raw:
-            continue
-        comment = raw.startswith("#")
-        raw = raw.lstrip("#").strip()
-        delimiter = next((d for d in (",", "\t", ";") if d in raw), None)
-        fields = _split(source, k + 1, raw, delimiter)
-        names = [field.strip().strip('"').strip("'").strip().lower() for field in fields]
-        if comment and not known & set(names):
-            continue
-        return _Header(names, delimiter, k + 1), lines[k + 1:]
-    _fail(source, "empty file" if not text.strip() else "no header line (only comments)")
+    for first, block in lines.blocks():
+        for j, line in enumerate(block):
+            raw = line.strip()
+            if not raw:
+                continue
+            comment = raw.startswith("#")
+            raw = raw.lstrip("#").strip()
+            delimiter = next((d for d in (",", "\t", ";") if d in raw), None)
+            fields = _split(source, first + j + 1, raw, delimiter)
+            names = [field.strip().strip('"').strip("'").strip().lower() for field in fields]
+            if comment and not known & set(names):
+                continue
+            return _Header(names, delimiter, first + j + 1)
+    _fail(source, "no header line (only comments)")
 
 
-def _csv_columns(source, header, data_lines, wanted, need, *, integers=(), coordinates=()):
-    """Parse the ``wanted`` columns of a CSV body into a :class:`_Table`.
+def _csv_columns(source, header, lines, wanted, need, *, integers=(), coordinates=()):
+    """Parse the ``wanted`` columns of the CSV body (the lines after ``header``) into a :class:`_Table`.
 
     Columns named in ``integers`` become exact int64 arrays (see :func:`_integer_column`), the others
     float arrays (:meth:`_Table.exact_integers` reads a subset of rows of one exactly); the
-    ``coordinates`` columns must be finite and within :data:`MAX_COORDINATE`.
+    ``coordinates`` columns must be finite and within :data:`MAX_COORDINATE`.  The data rows are
+    counted first and parsed into one array of exactly that size, a block at a time.
     """
     missing = [name for name in wanted if name not in header.names]
     if missing:
@@ -86,41 +211,57 @@ def _csv_columns(source, header, data_lines, wanted, need, *, integers=(), coord
         if header.names.count(name) > 1:
             _fail(source, f"column {name} appears {header.names.count(name)} times in the header")
     use = [header.names.index(name) for name in wanted]
-    # line numbers of data rows (blank and comment lines are skipped, as np.loadtxt does)
-    keep = [j for j, line in enumerate(data_lines) if line.strip() and not line.lstrip().startswith("#")]
-    if not keep:
+    # blank and comment lines are skipped, as np.loadtxt does
+    plan, n_rows = [], 0
+    for first, block in lines.blocks(header.line_number):
+        plan.append((first, n_rows, len(block)))
+        n_rows += len(_data_rows(first, block)[0])
+    if not n_rows:
         _fail(source, "no data rows after the header")
-    rows = [data_lines[j] for j in keep]
-    line_numbers = [header.line_number + 1 + j for j in keep]
-    values = _loadtxt(source, rows, use, delimiter=header.delimiter,
-                      first_line=None, names=wanted, n_columns=len(header.names), line_numbers=line_numbers)
+    _check_values(source, f"the table ({', '.join(wanted)})", n_rows, len(use))
+    values = np.empty((n_rows, len(use)))
+    row = 0
+    for first, block in lines.blocks(header.line_number):
+        rows, numbers = _data_rows(first, block)
+        if rows:
+            values[row:row + len(rows)] = _loadtxt(source, rows, use, delimiter=header.delimiter, first_line=None,
+                                                   names=wanted, n_columns=len(header.names), line_numbers=numbers)
+            row += len(rows)
     table = _Table()
-    table.line_numbers = np.array(line_numbers)
-    table.lines, table.fields, table.delimiter = rows, dict(zip(wanted, use)), header.delimiter
+    table.array, table.lines, table.plan = values, lines, plan
+    table.fields, table.delimiter = dict(zip(wanted, use)), header.delimiter
     for k, name in enumerate(wanted):
         table[name] = values[:, k]
     for name in integers:
         if name in table:
-            table[name] = table.exact_integers(source, name, np.arange(len(rows)))
-    if coordinates:
-        block = np.column_stack([table[name] for name in coordinates])
-        finite = np.all(np.isfinite(block), axis=1)
-        if not np.all(finite):
-            bad = int(np.flatnonzero(~finite)[0])
-            column = int(np.flatnonzero(~np.isfinite(block[bad]))[0])
-            _fail(source, f"line {table.line_numbers[bad]}: column {coordinates[column]} is "
-                          f"{float(block[bad, column])!r} (NaN or inf)")
-        beyond = _beyond_limit(block)
-        if beyond.size:
-            bad = int(beyond[0])
-            column = int(np.argmax(np.abs(block[bad])))
-            _fail(source, f"line {table.line_numbers[bad]}: column {coordinates[column]} is "
-                          f"{float(block[bad, column]):.3g}, beyond the limit {MAX_COORDINATE:g} in magnitude")
+            table[name] = table.exact_integers(source, name)
+    for why, bad in (("nan", lambda column: ~np.isfinite(column)),  # NaN first, as a row scan would
+                     ("beyond", lambda column: (column > MAX_COORDINATE) | (column < -MAX_COORDINATE))):
+        hits = []
+        for name in coordinates:
+            mask = bad(table[name])
+            if mask.any():
+                hits.append(int(np.argmax(mask)))
+        if hits:
+            _coordinate_failure(source, table, coordinates, min(hits), why)
     return table
 
 
-def _integer_column(source, values, lines, field, *, delimiter, line_numbers, what):
-    """Exact int64 values of one column, given its float parse ``values`` and the text ``lines``.
+def _coordinate_failure(source, table, coordinates, row, why):
+    """Fail naming the first bad coordinate of data row ``row``: NaN/inf (``why="nan"``) or beyond the limit."""
+    xy = np.array([float(table[name][row]) for name in coordinates])
+    number = table.line_number(row)
+    if why == "nan":
+        column = int(np.flatnonzero(~np.isfinite(xy))[0])
+        _fail(source, f"line {number}: column {coordinates[column]} is {float(xy[column])!r} (NaN or inf)")
+    column = int(np.argmax(np.abs(xy)))
+    _fail(source, f"line {number}: column {coordinates[column]} is {float(xy[column]):.3g}, beyond the limit "
+                  f"{MAX_COORDINATE:g} in magnitude")
+
+
+def _integer_column(source, values, locate, field, *, delimiter, what):
+    """Exact int64 values of one column, given its float parse ``values``; ``locate(ks)`` gives the
+    ``(line number, text)`` of the rows ``ks`` whose float is not exact.
 
     A float that is integral and below 2**53 in magnitude is the integer written (``3``, ``3.0``,
     ``1e3``); any other row is re-read from its text: a plain integer literal within int64 is taken
@@ -129,9 +270,11 @@ def _integer_column(source, values, lines, field, *, delimiter, line_numbers, wh
     exact = np.isfinite(values) & (values == np.round(values)) & (np.abs(values) < FLOAT_EXACT_INTEGERS)
     out = np.zeros(values.shape, dtype=np.int64)
     out[exact] = values[exact].astype(np.int64)
-    for k in np.flatnonzero(~exact):
-        number = line_numbers[k]
-        fields = _split(source, number, lines[k], delimiter)
+    inexact = np.flatnonzero(~exact)
+    if not inexact.size:
+        return out
+    for k, (number, line) in zip(inexact, locate(inexact)):
+        fields = _split(source, number, line, delimiter)
         token = fields[field].strip().strip('"').strip() if field < len(fields) else ""
         if _INTEGER_TEXT.fullmatch(token):
             # more than 19 significant digits is beyond int64 (and int() refuses > 4300 digits)

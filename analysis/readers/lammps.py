@@ -1,7 +1,8 @@
 """The LAMMPS text-dump reader: two dumps (before, after growth) or two snapshots of one, atoms matched by id.
 
 A dump is indexed by its ``ITEM:`` headers first (atom blocks are skipped, not parsed), and only
-the selected snapshot is parsed, so long dumps with many snapshots cost little more than one.
+the selected snapshot is parsed, a block of lines at a time into arrays of its announced size, so a
+long dump with many snapshots costs its bytes plus the arrays of two snapshots.
 """
 
 from __future__ import annotations
@@ -9,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..displacement_data import DisplacementData
-from ._checks import MAX_COORDINATE, MAX_PARTICLES, _beyond_limit
+from ._checks import MAX_COORDINATE, MAX_PARTICLES, _check_values
 from ._errors import _clip, _fail, _int_token, _integer, _name, _pair
 from ._source import _decode, _read_text, _sniff
 from ._text import _integer_column, _loadtxt
@@ -90,6 +91,9 @@ def read_lammps_dumps(before, after=None, *, frame=None, frames=None, _text=None
         snap_after = _pick_snapshot(source_after, _index_lammps(source_after, text_after), index_after, label_after)
         source = f"{source_before} + {source_after}"
 
+    # both snapshots are one table of the read: 3 numbers (id, x, y) per atom line, counted before parsing either
+    _check_values(source, f"snapshots {snap_before.index} and {snap_after.index}",
+                  snap_before.available + snap_after.available, 3)
     ids_b, xy_b = _parse_atoms(source_before, snap_before)
     ids_a, xy_a = _parse_atoms(source_after, snap_after)
     if ids_b.size != ids_a.size or np.any(ids_b != ids_a):
@@ -122,9 +126,9 @@ class _Snapshot:
             setattr(self, key, values.get(key))
 
 
-def _index_lammps(source, text):
-    """Walk the ``ITEM:`` headers (the atom blocks are skipped, not parsed)."""
-    lines = text.splitlines()
+def _index_lammps(source, lines):
+    """Walk the ``ITEM:`` headers of the text ``lines`` (:class:`._text._Lines`; atom blocks are skipped, not
+    parsed)."""
     start = 0
     while start < len(lines) and not lines[start].strip():
         start += 1
@@ -170,8 +174,7 @@ def _index_lammps(source, text):
             available = min(n_atoms, end - (i + 1))
             snapshots.append(_Snapshot(index=len(snapshots), timestep=current["timestep"], n_atoms=n_atoms,
                                        box=current["box"], columns=item.split()[1:], first_line=i + 1,
-                                       lines=lines[i + 1:i + 1 + available], truncated=available < n_atoms,
-                                       available=available))
+                                       lines=lines, truncated=available < n_atoms, available=available))
             current = {}
             i += 1 + n_atoms
         else:  # ITEM: UNITS, ITEM: TIME (dump_modify units/time yes): one value line
@@ -225,22 +228,29 @@ def _parse_atoms(source, snap):
     else:
         _fail(source, f"{where}: ITEM: ATOMS needs x y, xu yu, xs ys or xsu ysu (it has {' '.join(snap.columns)})")
     use = [columns.index("id"), columns.index(cx), columns.index(cy)]
-    values = _loadtxt(source, snap.lines, use, delimiter=None, first_line=snap.first_line + 1, names=["id", cx, cy],
-                      n_columns=len(columns))
+    values = np.empty((snap.available, 3))
+    lines, top = snap.lines, snap.first_line
+    for first, block in lines.blocks(top, top + snap.available):
+        values[first - top:first - top + len(block)] = _loadtxt(source, block, use, delimiter=None,
+                                                                first_line=first + 1, names=["id", cx, cy],
+                                                                n_columns=len(columns))
     x, y = values[:, 1], values[:, 2]
-    line_numbers = np.arange(len(snap.lines)) + snap.first_line + 1
-    ids = _integer_column(source, values[:, 0], snap.lines, use[0], delimiter=None, line_numbers=line_numbers,
-                          what="atom id")
+    first_number = top + 1  # line number of the snapshot's first atom
+
+    def locate(ks):
+        return [(top + int(k) + 1, lines[top + int(k)]) for k in ks]
+
+    ids = _integer_column(source, values[:, 0], locate, use[0], delimiter=None, what="atom id")
     finite = np.isfinite(x) & np.isfinite(y)
     if not np.all(finite):
-        bad = int(np.flatnonzero(~finite)[0])
-        _fail(source, f"line {line_numbers[bad]}: {cx} {cy} = {float(x[bad])!r} {float(y[bad])!r} is NaN or inf")
-    _check_bounded(source, line_numbers, x, y, f"{cx} {cy}")
+        bad = int(np.argmax(~finite))
+        _fail(source, f"line {first_number + bad}: {cx} {cy} = {float(x[bad])!r} {float(y[bad])!r} is NaN or inf")
+    _check_bounded(source, first_number, x, y, f"{cx} {cy}")
     if scaled:
         (xlo, xhi), (ylo, yhi) = snap.box[0], snap.box[1]
         x = xlo + x * (xhi - xlo)
         y = ylo + y * (yhi - ylo)
-        _check_bounded(source, line_numbers, x, y, f"{cx} {cy} scaled with the box to x y")
+        _check_bounded(source, first_number, x, y, f"{cx} {cy} scaled with the box to x y")
     order = np.argsort(ids, kind="stable")
     ids = ids[order]
     repeated = np.flatnonzero(ids[1:] == ids[:-1])
@@ -251,10 +261,11 @@ def _parse_atoms(source, snap):
     return ids, np.column_stack([x[order], y[order]])
 
 
-def _check_bounded(source, line_numbers, x, y, what):
-    """Fail at the first atom with a finite coordinate beyond :data:`MAX_COORDINATE`."""
-    beyond = _beyond_limit(np.column_stack([x, y]))
-    if beyond.size:
-        bad = int(beyond[0])
-        _fail(source, f"line {line_numbers[bad]}: {what} = {float(x[bad]):.3g} {float(y[bad]):.3g} is beyond the "
+def _check_bounded(source, first_number, x, y, what):
+    """Fail at the first atom (atom ``k`` is on line ``first_number + k``) with a coordinate beyond
+    :data:`MAX_COORDINATE`."""
+    beyond = (x > MAX_COORDINATE) | (x < -MAX_COORDINATE) | (y > MAX_COORDINATE) | (y < -MAX_COORDINATE)
+    if beyond.any():
+        bad = int(np.argmax(beyond))
+        _fail(source, f"line {first_number + bad}: {what} = {float(x[bad]):.3g} {float(y[bad]):.3g} is beyond the "
                       f"limit {MAX_COORDINATE:g} in magnitude")

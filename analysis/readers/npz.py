@@ -23,6 +23,7 @@ import numpy as np
 from ..displacement_data import DisplacementData
 from ._checks import MAX_PARTICLES, _check_positions, _integer_ids, _plain, _real_array
 from ._errors import _fail, _InputError, _name, _one_line
+from ._source import _open_regular
 
 __all__ = ["MAX_ARRAY_BYTES", "MAX_NPZ_BYTES", "NPZ_REQUIRED", "read_npz"]
 
@@ -59,17 +60,19 @@ def read_npz(path) -> DisplacementData:
     (3, 2.0, 'npz')
     """
     source = _name(path)
-    _check_sizes(source, path)
     arrays = {}
-    try:
-        archive = np.load(path, allow_pickle=False)
-    except _ZIP_ERRORS as exc:
-        _fail(source, f"not a readable NPZ archive ({_one_line(exc)})")
-    if not isinstance(archive, np.lib.npyio.NpzFile):  # _check_sizes lets only zip archives through
-        _fail(source, "is not an NPZ archive")
-    with archive:
-        for key in archive.files:
-            arrays[key] = _member(source, archive, key)
+    with _open_regular(path) as fh:  # one open file for the checks and the arrays: it cannot be swapped between
+        _check_sizes(source, fh)
+        try:
+            fh.seek(0)
+            archive = np.load(fh, allow_pickle=False)
+        except _ZIP_ERRORS as exc:
+            _fail(source, f"not a readable NPZ archive ({_one_line(exc)})")
+        if not isinstance(archive, np.lib.npyio.NpzFile):  # _check_sizes lets only zip archives through
+            _fail(source, "is not an NPZ archive")
+        with archive:
+            for key in archive.files:
+                arrays[key] = _member(source, archive, key)
 
     missing = [key for key in NPZ_REQUIRED if key not in arrays]
     if missing:
@@ -123,11 +126,11 @@ def _member(source, archive, key):
         _fail(source, f"cannot read key {key} ({_one_line(exc)})")
 
 
-def _check_sizes(source, path):
-    """Refuse, from the headers alone, an archive whose arrays would exceed the limits or the file."""
+def _check_sizes(source, fh):
+    """Refuse, from the headers alone, an archive (the open file ``fh``) whose arrays would exceed the limits or
+    the file."""
     try:
-        with open(path, "rb") as fh:
-            head = fh.read(len(_NPY_PREFIX))
+        head = fh.read(len(_NPY_PREFIX))
     except OSError as exc:
         _fail(source, f"cannot read ({exc.strerror or _one_line(exc)})")
     if head.startswith(_NPY_PREFIX):
@@ -135,7 +138,8 @@ def _check_sizes(source, path):
     if not head.startswith(_ZIP_PREFIXES):
         _fail(source, "not a readable NPZ archive (not a zip archive)")
     try:
-        with zipfile.ZipFile(path) as archive:
+        fh.seek(0)
+        with zipfile.ZipFile(fh) as archive:
             members = archive.infolist()
             total = sum(info.file_size for info in members)
             if total > MAX_NPZ_BYTES:

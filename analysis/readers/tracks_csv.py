@@ -38,10 +38,9 @@ def read_tracks_csv(path, *, frames=None, _text=None) -> DisplacementData:
     /.../tracks.csv: 1 unmatched particles left out: 1 of the 2 in frame 0 are missing from frame 1, ...
     """
     source = _name(path)
-    text = _read_text(path) if _text is None else _text
-    header, data_lines = _csv_header(source, text)
-    table = _csv_columns(source, header, data_lines, list(TRACK_COLUMNS), need=TRACK_COLUMNS,
-                         integers=("frame",))
+    lines = _read_text(path) if _text is None else _text
+    header = _csv_header(source, lines)
+    table = _csv_columns(source, header, lines, list(TRACK_COLUMNS), need=TRACK_COLUMNS, integers=("frame",))
     frame_col = table["frame"]
     present = np.unique(frame_col)
     if frames is None:
@@ -78,17 +77,17 @@ def read_tracks_csv(path, *, frames=None, _text=None) -> DisplacementData:
     if common.size == 0:
         _fail(source, f"no particle is present in both frame {first} and frame {second}")
     rows_a, rows_b = rows_a[in_a], rows_b[in_b]
-    xy = np.column_stack([table["x"], table["y"]])
-    for rows in (rows_a, rows_b):
-        finite = np.all(np.isfinite(xy[rows]), axis=1)
+    x, y = table["x"], table["y"]
+    before, after = (np.column_stack([x[rows], y[rows]]) for rows in (rows_a, rows_b))
+    for rows, xy in ((rows_a, before), (rows_b, after)):
+        finite = np.all(np.isfinite(xy), axis=1)
         if not np.all(finite):
             bad = rows[np.flatnonzero(~finite)[0]]
-            _fail(source, f"line {table.line_numbers[bad]}: x, y = {float(xy[bad, 0])!r}, "
-                          f"{float(xy[bad, 1])!r} is NaN or inf")
-        beyond = _beyond_limit(xy[rows])
+            _fail(source, f"line {table.line_number(bad)}: x, y = {float(x[bad])!r}, {float(y[bad])!r} is NaN or inf")
+        beyond = _beyond_limit(xy)
         if beyond.size:
             bad = rows[beyond[0]]
-            _fail(source, f"line {table.line_numbers[bad]}: x, y = {float(xy[bad, 0]):.3g}, {float(xy[bad, 1]):.3g} "
+            _fail(source, f"line {table.line_number(bad)}: x, y = {float(x[bad]):.3g}, {float(y[bad]):.3g} "
                           f"is beyond the limit {MAX_COORDINATE:g} in magnitude")
     dropped_before, dropped_after = ids_a.size - common.size, ids_b.size - common.size
     n_unmatched = int(dropped_before + dropped_after)
@@ -99,5 +98,5 @@ def read_tracks_csv(path, *, frames=None, _text=None) -> DisplacementData:
                  f"{second} are missing from frame {first}; {common.size} matched particles used",)
     meta = {"format": "tracks", "frames": (first, second), "dropped_unmatched": n_unmatched,
             "dropped_before": int(dropped_before), "dropped_after": int(dropped_after)}
-    return DisplacementData(source=source, positions_before=xy[rows_a], positions_after=xy[rows_b], ids=common,
+    return DisplacementData(source=source, positions_before=before, positions_after=after, ids=common,
                             meta=meta, n_unmatched=n_unmatched, warnings=notes)

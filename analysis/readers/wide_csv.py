@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from ..displacement_data import DisplacementData
 from ._checks import MAX_PARTICLES, _integer_ids
 from ._errors import _fail, _name
@@ -33,13 +31,13 @@ def read_wide_csv(path, *, _text=None) -> DisplacementData:
     [[2.0, 3.0]]
     """
     source = _name(path)
-    text = _read_text(path) if _text is None else _text
-    header, data_lines = _csv_header(source, text)
+    lines = _read_text(path) if _text is None else _text
+    header = _csv_header(source, lines)
     wanted = [*WIDE_COLUMNS, *(["id"] if "id" in header.names else [])]
-    table = _csv_columns(source, header, data_lines, wanted, need=WIDE_COLUMNS, integers=("id",),
+    table = _csv_columns(source, header, lines, wanted, need=WIDE_COLUMNS, integers=("id",),
                          coordinates=WIDE_COLUMNS)
-    before = np.column_stack([table["x0"], table["y0"]])
-    after = np.column_stack([table["x1"], table["y1"]])
+    # x0, y0, x1, y1 are the first four columns of the parsed array: the positions are views of it, not copies
+    before, after = table.array[:, 0:2], table.array[:, 2:4]
     if before.shape[0] > MAX_PARTICLES:
         _fail(source, f"{before.shape[0]} rows, beyond the limit of {MAX_PARTICLES} particles")
     ids = None
