@@ -5,9 +5,13 @@ Per sample, the tangential amplitude ``A`` is the weighted least-squares amplitu
 ``f(u) = u (1 - u^2) 3 sqrt(3)/2`` (zero at the centre and at the wall, maximum 1 at ``u = 1/sqrt(3)``),
 weights ``1/se^2`` (naive errors: invariant under mirroring).  ``A`` is in length units: the typical
 angle-averaged tangential displacement.  Its error ``s`` is the delete-one-sector jackknife over the
-same angular sectors as the sector bootstrap (deterministic, and exactly symmetric under mirroring:
-sums are exactly rounded with ``math.fsum``), so a mirror image (``y -> -y``) has exactly ``-A`` and
-the same ``s``.  ``handedness`` is ``sign(A)`` where ``|A| > 2 s``, else 0.
+same angular sectors as the sector bootstrap, its variance averaged over the
+:data:`~oddgrowth.analysis.profiles.SECTOR_ROTATIONS` rotations of the sector grid, which is anchored
+to the particle positions (:mod:`oddgrowth.analysis.profiles`): so ``s`` does not depend on how the
+data are oriented (a rotated copy has the same ``A`` and ``s`` up to rounding), and it is
+deterministic and exactly symmetric under mirroring (sums are exactly rounded with ``math.fsum``), so
+a mirror image (``y -> -y``) has exactly ``-A`` and the same ``s``.  ``handedness`` is ``sign(A)``
+where ``|A| > 2 s``, else 0.
 
 Ensemble: by mirror symmetry an achiral material makes each packing with either handedness equally
 likely, so under the null the amplitudes are symmetric about 0.  The test is the exact sign-flip
@@ -32,7 +36,7 @@ import math
 
 import numpy as np
 
-from .profiles import ParticleDisplacements, Profile, sector_sums
+from .profiles import SECTOR_ROTATIONS, ParticleDisplacements, Profile, sector_sums
 
 __all__ = ["ALPHA", "EXACT_MAX", "N_FLIPS", "SIGN_SIGMAS", "ensemble_test", "shape", "tangential_amplitude"]
 
@@ -62,7 +66,22 @@ def tangential_amplitude(particles: ParticleDisplacements, profile: Profile, r_o
     se = np.where(profile.se_theta > 0, profile.se_theta, np.inf)
     w = np.where(np.isfinite(se), 1 / se**2, 0.0)
     A = _amplitude(profile.d_theta, f, w)
-    counts, _, sums_t = sector_sums(particles, profile, n_sectors)
+    counts, _, sums_t = sector_sums(particles, profile, n_sectors, SECTOR_ROTATIONS)
+    variances = [_jackknife_variance(counts[k], sums_t[k], profile, f, w, n_sectors) for k in range(SECTOR_ROTATIONS)]
+    # a mirror image permutes the grids (and each grid's sectors): exactly rounded sums do not see the order
+    var = math.fsum(variances) / SECTOR_ROTATIONS
+    s = math.sqrt(var)
+    sign = 0
+    if abs(A) > SIGN_SIGMAS * s:
+        sign = 1 if A > 0 else -1
+    return {"amplitude": float(A), "stderr": float(s), "handedness": sign,
+            "shape": "u (1 - u^2) 3 sqrt(3)/2, u = r/r_out",
+            "error_method": f"delete-one-sector jackknife ({n_sectors} sectors), variance averaged over "
+                            f"{SECTOR_ROTATIONS} rotations of the sector grid anchored to the particle positions"}
+
+
+def _jackknife_variance(counts, sums_t, profile: Profile, f, w, n_sectors: int) -> float:
+    """Delete-one-sector jackknife variance of the amplitude on one sector grid (``[n_sectors, m]`` sums)."""
     # exactly rounded sums over sectors: independent of the sector order, which mirroring reverses
     total_c = counts.sum(axis=0)
     total_t = np.array([math.fsum(column) for column in sums_t.T])
@@ -74,14 +93,7 @@ def tangential_amplitude(particles: ParticleDisplacements, profile: Profile, r_o
         jack_list.append(_amplitude(means, f, w))
     jack = np.array(jack_list)
     mean = math.fsum(jack) / n_sectors
-    var = (n_sectors - 1) / n_sectors * math.fsum(np.sort(np.abs(jack - mean)) ** 2)
-    s = math.sqrt(var)
-    sign = 0
-    if abs(A) > SIGN_SIGMAS * s:
-        sign = 1 if A > 0 else -1
-    return {"amplitude": float(A), "stderr": float(s), "handedness": sign,
-            "shape": "u (1 - u^2) 3 sqrt(3)/2, u = r/r_out",
-            "error_method": f"delete-one-sector jackknife ({n_sectors} sectors)"}
+    return (n_sectors - 1) / n_sectors * math.fsum(np.sort(np.abs(jack - mean)) ** 2)
 
 
 def ensemble_test(amplitudes, handedness, *, seed: int = 0) -> dict:

@@ -13,7 +13,9 @@ so their scatter is tiny, their error ~25x smaller than the other bins' and thei
 times larger: with them one bin decides ``nu``.
 
 Errors: with ``bootstrap > 0`` (default :data:`~oddgrowth.analysis.profiles.DEFAULT_BOOTSTRAP` = 200
-replicates over 8 angular sectors) each bin's error is the standard deviation of its sector-bootstrap
+replicates over 8 angular sectors, on a sector grid anchored to the particle positions and averaged over
+its rotations, so that no error depends on the orientation of the data: :mod:`oddgrowth.analysis.profiles`)
+each bin's error is the standard deviation of its sector-bootstrap
 replicates, never smaller than the naive standard error (so that a sector draw that happens to be tight
 cannot over-weight a bin); with ``bootstrap = 0`` the naive errors are used and a warning says so.  The
 replicates also go to the fit (bootstrap refits next to a resonance, null replicates of the chirality
@@ -40,6 +42,7 @@ from .profiles import (
     DEFAULT_BOOTSTRAP,
     DEFAULT_SECTORS,
     MIN_BIN_COUNT,
+    SECTOR_ROTATIONS,
     Profile,
     radial_components,
     radial_profile,
@@ -201,7 +204,8 @@ def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_B
                                 rng=np.random.default_rng(seed))
         sd = reps.std(axis=0, ddof=1)
         sigma_r, sigma_t = np.maximum(sd[0], profile.se_r), np.maximum(sd[1], profile.se_theta)
-        method = f"sector bootstrap ({int(bootstrap)} replicates, {n_sectors} sectors), floored at naive"
+        method = (f"sector bootstrap ({int(bootstrap)} replicates, {n_sectors} sectors on {SECTOR_ROTATIONS} rotations "
+                  "of the grid anchored to the particle positions), floored at naive")
     else:
         sigma_r, sigma_t = profile.se_r.copy(), profile.se_theta.copy()
         method = "naive (grains treated as independent)"

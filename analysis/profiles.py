@@ -15,10 +15,34 @@ Naive errors are too small: non-affine displacements of jammed packings are
 correlated over many grains (swirls), so :func:`sector_bootstrap` resamples
 whole angular sectors (with replacement) and recomputes the bin means; the
 spread of the replicates is the error the fitter uses for model selection.
+
+**The sector grid does not depend on the frame.**  Sectors fixed in the lab frame made the errors
+depend on how the data happen to be oriented (md_P0.005_R6_s1 of tests/data/fits, rotated about its
+centre through 0, 1, ..., 44 degrees: tangential amplitude/error from 0.91 to 1.67, a bin's bootstrap
+error of ``d_theta`` moving by up to 62 %, of ``d_r`` by up to 75 %).  So the grid is tied to the
+particles and averaged over its rotations (:func:`sector_grids`):
+
+- *anchor*: the phase ``phi_0 = arg(sum_j exp(i n theta_j)) / n`` of the ``n``-fold angular moment
+  of the positions before growth (``n`` sectors).  A rotation of the data by ``alpha`` moves it by
+  ``alpha`` and a mirror image negates it (both exactly, by construction), so the sectors turn and
+  flip with the data.  It is computed from the positions alone, never from the displacements, so
+  it cannot steer sector boundaries towards or away from features of the response; for a
+  disordered packing it is the phase of a random walk of ``N`` unit steps.
+- *rotations*: :data:`SECTOR_ROTATIONS` grids, offset from the anchor by ``k w / M``
+  (``w = 2 pi / n``, ``k = 0 ... M - 1``).  Which offset is "the" grid is arbitrary; averaging over
+  them removes that arbitrariness instead of freezing one choice (the jackknife variance is the mean
+  over the grids; bootstrap replicate ``b`` uses grid ``b mod M``), without changing what the errors
+  estimate: each grid's estimate has the same expectation.
+
+Particles are assigned to ``n M`` fine wedges of width ``w / M`` from the anchor; grid ``k``'s sector
+of a particle is ``floor((wedge - k) / M) mod n``, integer arithmetic, so that a mirror image
+(``theta -> -theta``, wedge ``q -> -1 - q``) maps the partition of grid ``k`` exactly onto that of grid
+``-k mod M``.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,11 +54,14 @@ __all__ = [
     "DEFAULT_BOOTSTRAP",
     "DEFAULT_SECTORS",
     "MIN_BIN_COUNT",
+    "SECTOR_ROTATIONS",
     "ParticleDisplacements",
     "Profile",
     "radial_components",
     "radial_profile",
+    "sector_anchor",
     "sector_bootstrap",
+    "sector_grids",
     "sector_sums",
 ]
 
@@ -47,6 +74,14 @@ MIN_BIN_COUNT = 10
 #: of the tests (Gaussian vortices of radius 6) the bootstrap recovers ~70 % of the true scatter of the
 #: bin means (16 sectors: ~63 %), against ~15 % for the naive errors: a known, documented underestimate.
 DEFAULT_SECTORS = 8
+
+#: Rotations of the sector grid averaged over (module docstring).  Measured on the four packings of
+#: tests/data/fits: as the anchor is moved through 72 offsets in one sector width, the jackknife error of
+#: the tangential amplitude spans 12-56 % of its rms value with one grid, 1.0-4.2 % with the mean over 8
+#: (2 grids: 3-19 %, 4: 1.4-8 %, 16: 0.7-1.4 %).  So with 8 it hardly matters where the anchor falls, and
+#: that residual is far below the error's own uncertainty for 8 sectors (~25 %, the scatter of the error
+#: over synthetic swirl realisations), at 8 times the negligible cost of the sector sums.
+SECTOR_ROTATIONS = 8
 
 
 
@@ -188,34 +223,96 @@ def radial_profile(particles: ParticleDisplacements, r_out: float, *, bins=DEFAU
     )
 
 
-def sector_sums(particles: ParticleDisplacements, profile: Profile, n_sectors: int = DEFAULT_SECTORS):
-    """Per-sector, per-bin particle counts and sums of ``d_r``, ``d_theta``: three ``[n_sectors, m]`` arrays.
+def sector_anchor(angle, n_sectors: int = DEFAULT_SECTORS) -> float:
+    """The sector grid's anchor ``phi_0 = arg(sum_j exp(i n theta_j)) / n`` in ``(-pi/n, pi/n]`` (module docstring).
 
-    Sectors are ``n_sectors`` equal angular wedges starting at ``-pi`` (symmetric under ``angle -> -angle``:
-    a mirror image swaps sector ``k`` and ``n_sectors - 1 - k``); bins are those of ``profile``.
+    ``angle``: the particles' polar angles ``theta_j`` (``[n]``, radians).  Odd under ``theta -> -theta``
+    exactly (the sines are summed as ``sign(theta) sin(n |theta|)``, the phase taken of ``|sum|``), and
+    moved by ``alpha`` when every angle is (up to rounding); 0 when the moment vanishes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> theta = np.random.default_rng(0).uniform(-np.pi, np.pi, 500)
+    >>> a = sector_anchor(theta, 8)
+    >>> sector_anchor(-theta, 8) == -a
+    True
+    >>> turned = np.angle(np.exp(1j * (theta + 0.3)))  # every particle turned by 0.3 rad
+    >>> bool(np.isclose(sector_anchor(turned, 8), a + 0.3))
+    True
     """
+    theta = np.asarray(angle, dtype=float)
+    scaled = np.abs(theta) * n_sectors
+    sine = math.fsum(np.where(theta < 0, -np.sin(scaled), np.sin(scaled)))
+    cosine = math.fsum(np.cos(scaled))
+    return math.copysign(math.atan2(abs(sine), cosine), sine) / n_sectors
+
+
+def _kept_bin(particles: ParticleDisplacements, profile: Profile) -> np.ndarray:
+    """Each particle's position among the kept bins of ``profile`` (-1: outside them)."""
     edges = np.append(profile.edges[:, 0], profile.edges[-1, 1])
     idx = _bin_index(particles.r, edges)
-    # only the kept bins: map each particle to its kept-bin position (or -1)
     keep_lower = profile.edges[:, 0]
     all_lower = edges[:-1]
     position = -np.ones(all_lower.size, dtype=int)
     for k, lo in enumerate(keep_lower):
         position[np.searchsorted(all_lower, lo)] = k
-    kb = np.where(idx >= 0, position[np.clip(idx, 0, None)], -1)
+    return np.where(idx >= 0, position[np.clip(idx, 0, None)], -1)
+
+
+def sector_grids(particles: ParticleDisplacements, n_sectors: int = DEFAULT_SECTORS,
+                 rotations: int = SECTOR_ROTATIONS) -> np.ndarray:
+    """Each particle's sector in each rotation of the anchored grid: ``[rotations, n]`` integers in ``[0, n_sectors)``.
+
+    Grid ``k`` is offset from :func:`sector_anchor` by ``k`` fine wedges of ``2 pi / (n_sectors rotations)``
+    (module docstring); a rotation of the data leaves every row unchanged up to a cyclic relabelling of
+    the sectors, a mirror image maps row ``k`` onto row ``-k mod rotations`` (with the sectors relabelled).
+    """
+    for name, value in (("n_sectors", n_sectors), ("rotations", rotations)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ValueError(f"{name}={value!r} must be an integer >= 1")
+    anchor = sector_anchor(particles.angle, n_sectors)
+    fine = np.floor((particles.angle - anchor) * (n_sectors * rotations / (2 * np.pi))).astype(np.int64)
+    offsets = np.arange(rotations, dtype=np.int64)[:, None]
+    return ((fine[None, :] - offsets) // rotations) % n_sectors
+
+
+def sector_sums(particles: ParticleDisplacements, profile: Profile, n_sectors: int = DEFAULT_SECTORS,
+                rotations: int = SECTOR_ROTATIONS):
+    """Per-grid, per-sector, per-bin particle counts and sums of ``d_r``, ``d_theta``: three
+    ``[rotations, n_sectors, m]`` arrays.
+
+    Grids as in :func:`sector_grids`; bins are those of ``profile``.  Each sum adds the particles in
+    their input order, so a mirror image (the same particles, ``d_theta`` negated) gives exactly the
+    negated ``d_theta`` sums on the mirrored grid.
+    """
+    kb = _kept_bin(particles, profile)
     ok = kb >= 0
     m = profile.n_bins
-    sector = np.minimum(((particles.angle + np.pi) / (2 * np.pi) * n_sectors).astype(int), n_sectors - 1)
-    flat = sector[ok] * m + kb[ok]
     size = n_sectors * m
-    counts = np.bincount(flat, minlength=size).reshape(n_sectors, m).astype(float)
-    sums_r = np.bincount(flat, weights=particles.d_r[ok], minlength=size).reshape(n_sectors, m)
-    sums_t = np.bincount(flat, weights=particles.d_theta[ok], minlength=size).reshape(n_sectors, m)
+    grids = sector_grids(particles, n_sectors, rotations)
+    counts = np.empty((rotations, n_sectors, m))
+    sums_r = np.empty((rotations, n_sectors, m))
+    sums_t = np.empty((rotations, n_sectors, m))
+    for k in range(rotations):
+        flat = grids[k, ok] * m + kb[ok]
+        counts[k] = np.bincount(flat, minlength=size).reshape(n_sectors, m)
+        sums_r[k] = np.bincount(flat, weights=particles.d_r[ok], minlength=size).reshape(n_sectors, m)
+        sums_t[k] = np.bincount(flat, weights=particles.d_theta[ok], minlength=size).reshape(n_sectors, m)
     return counts, sums_r, sums_t
 
 
+def _canonical_sectors(counts: np.ndarray, sums_r: np.ndarray) -> np.ndarray:
+    """The order of one grid's sectors by their per-bin counts, then sums of ``d_r`` (``[n_sectors]`` indices).
+
+    Both keys are unchanged by a mirror image and by a rotation of the data, which only relabel the
+    sectors, so the sorted sectors are the same sectors whatever the labels.
+    """
+    return np.lexsort(tuple(sums_r.T[::-1]) + tuple(counts.T[::-1]))
+
+
 def sector_bootstrap(particles: ParticleDisplacements, profile: Profile, *, n_boot: int = DEFAULT_BOOTSTRAP,
-                     n_sectors: int = DEFAULT_SECTORS, rng=None) -> np.ndarray:
+                     n_sectors: int = DEFAULT_SECTORS, rotations: int = SECTOR_ROTATIONS, rng=None) -> np.ndarray:
     """Bin means recomputed from angular sectors resampled with replacement.
 
     Returns
@@ -227,26 +324,36 @@ def sector_bootstrap(particles: ParticleDisplacements, profile: Profile, *, n_bo
 
     Notes
     -----
-    Per-sector, per-bin sums are formed once; a replicate is a multinomial
-    weight vector over sectors, so the cost is one ``[n_boot, n_sectors] @
-    [n_sectors, m]`` product.  The weights are drawn over the sectors in a
-    canonical order (sorted by their particle counts per bin, then their sums of
-    ``d_r``), which a mirror image (``angle -> -angle``) does not change: its
-    replicates are those of the data with ``d_theta`` negated, so its errors and
-    fits are the same.
+    Per-sector, per-bin sums are formed once for each of the ``rotations`` grids
+    (:func:`sector_sums`); replicate ``b`` is a multinomial weight vector over the
+    sectors of grid ``b mod rotations``, so the cost is one ``[n_boot, n_sectors] @
+    [n_sectors, m]`` product.  The weights are drawn over the sectors in a canonical
+    order (sorted by their particle counts per bin, then their sums of ``d_r``), and
+    the grids are taken in a canonical order too (sorted by their canonically ordered
+    counts and sums of ``d_r``); neither order changes under a mirror image or a
+    rotation of the data.  So a rotated copy of the data gets the same replicates
+    (up to rounding), and a mirror image gets those of the data with ``d_theta``
+    negated: its errors and fits are the same.
     """
     if rng is None:
         raise ValueError("rng is required: pass np.random.default_rng(seed)")
     if n_boot < 2:
         raise ValueError(f"n_boot={n_boot!r} must be >= 2")
-    counts, sums_r, sums_t = sector_sums(particles, profile, n_sectors)
-    # sectors in a canonical order (by their per-bin counts, then sums of d_r: both unchanged by a mirror image,
-    # which only permutes the sectors), so that the image of the data gets the image of every replicate
-    order = np.lexsort(tuple(sums_r.T[::-1]) + tuple(counts.T[::-1]))
-    counts, sums_r, sums_t = counts[order], sums_r[order], sums_t[order]
+    counts, sums_r, sums_t = sector_sums(particles, profile, n_sectors, rotations)
+    for k in range(rotations):
+        order = _canonical_sectors(counts[k], sums_r[k])
+        counts[k], sums_r[k], sums_t[k] = counts[k][order], sums_r[k][order], sums_t[k][order]
+    keys = np.concatenate([counts.reshape(rotations, -1), sums_r.reshape(rotations, -1)], axis=1)
+    grid_order = np.lexsort(tuple(keys.T[::-1]))
     weights = rng.multinomial(n_sectors, np.full(n_sectors, 1.0 / n_sectors), size=n_boot).astype(float)
-    c = weights @ counts
+    grid = grid_order[np.arange(n_boot) % rotations]
+    c = np.empty((n_boot, profile.n_bins))
+    s_r = np.empty_like(c)
+    s_t = np.empty_like(c)
+    for k in range(rotations):
+        rows = np.flatnonzero(grid == k)
+        c[rows], s_r[rows], s_t[rows] = weights[rows] @ counts[k], weights[rows] @ sums_r[k], weights[rows] @ sums_t[k]
     with np.errstate(invalid="ignore", divide="ignore"):
-        rep_r = np.where(c > 0, (weights @ sums_r) / c, profile.d_r)
-        rep_t = np.where(c > 0, (weights @ sums_t) / c, profile.d_theta)
+        rep_r = np.where(c > 0, s_r / c, profile.d_r)
+        rep_t = np.where(c > 0, s_t / c, profile.d_theta)
     return np.stack([rep_r, rep_t], axis=1)

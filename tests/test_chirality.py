@@ -22,11 +22,15 @@ FITS = Path(__file__).resolve().parent / "data" / "fits"
 
 
 def test_default_null_refits_find_what_a_cheap_search_misses_on_an_md_packing():
-    """Paper-size MD packing (P = 2): with one branch and 30 evaluations per replicate, some of the first 19 null
-    replicates' statistics fall more than 1 (chi2) below the default's, never the other way; the default is the
-    data's own search, so the statistic of the data and of its replicates are computed alike."""
+    """An MD packing (LAMMPS engine, P = 2): with one branch and 30 evaluations per replicate, some of the first 19
+    null replicates' statistics fall more than 1 (chi2) below the default's, never the other way; the default is
+    the data's own search, so the statistic of the data and of its replicates are computed alike.
+
+    Which replicates a cheap search gets wrong depends on the replicates: with the sector grid anchored to the data
+    (issue 27) md_P2_R6_s1, used here before, loses at most 0.95 in its first 19 (2 of its first 39 lose more than
+    1; 4 of 19 with the old lab-frame grid), the LAMMPS packing 2.37 and 3.05 in two of its first 19."""
     assert NULL_SEARCH == (N_POLISH, MAX_NFEV)
-    data = read_displacements(str(FITS / "md_P2_R6_s1.npz"))
+    data = read_displacements(str(FITS / "lammps_P2_R6_s1.npz"))
     cheap, default = (fit_datasets([data], null_replicates=19, refits=0, **kw).joint.chirality
                       for kw in ({"null_search": (1, 30)}, {}))
     a, b = np.array(cheap["null_statistics"]), np.array(default["null_statistics"])

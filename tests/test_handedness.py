@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from _mirror import mirror
 
+from oddgrowth.analysis.displacement_data import DisplacementData
 from oddgrowth.analysis.handedness import ensemble_test
 from oddgrowth.analysis.pipeline import fit_datasets, model_curves, profile_data
 from oddgrowth.analysis.readers import read_displacements
@@ -34,6 +35,52 @@ def test_mirror_flips_d_theta_and_handedness_exactly(md):
         assert b.tangential["handedness"] == -a.tangential["handedness"]
     t = profile_data(chiral, r_out=75.0, center=(0.0, 0.0), bootstrap=0).tangential
     assert t["handedness"] == 1 and t["amplitude"] > 10 * t["stderr"]
+
+
+def rotated(data, degrees):
+    """``data`` turned by ``degrees`` about its centre (positions before and after alike)."""
+    a = math.radians(degrees)
+    turn = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+    c = data.center
+    return DisplacementData(f"{data.source} (rotated {degrees} deg)", (data.positions_before - c) @ turn.T + c,
+                            (data.positions_after - c) @ turn.T + c, center=c, r_out=data.r_out, R=data.R,
+                            meta=dict(data.meta))
+
+
+#: Relative tolerance of "the same error" for a rotated copy: the rotated coordinates differ from the exact
+#: rotation by rounding (~1e-16 relative), which the bin and sector sums carry into the errors; measured at
+#: most 3e-13 on these four packings.  With sectors fixed in the lab frame a bin's error moved by up to 96 %.
+ROTATION_RTOL = 1e-9
+
+
+@pytest.mark.parametrize("name", ["md_P2_R6_s1", "md_P0.005_R6_s1", "md_P0.005_R10_s1", "lammps_P2_R6_s1"])
+def test_rotating_the_data_changes_no_error_and_no_verdict(name):
+    """Real MD packings turned about their centre through 0, 1, ..., 44 degrees: the sector bootstrap's errors,
+    the jackknife error of the tangential amplitude, its ratio to the amplitude and the handedness stay the same
+    (to ROTATION_RTOL).  With the old lab-frame sectors md_P0.005_R6_s1's |A|/s ran from 0.91 to 1.67 over these
+    angles, md_P0.005_R10_s1's from 6.75 to 9.51, and a bin's bootstrap error moved by 45-96 % (each packing)."""
+    data = read_displacements(str(FITS / f"{name}.npz"))
+    base = profile_data(data, r_out=data.r_out, center=data.center, bootstrap=200)
+    t0 = base.tangential
+    for degrees in range(1, 45):
+        turned = profile_data(rotated(data, degrees), r_out=data.r_out, center=data.center, bootstrap=200)
+        t = turned.tangential
+        np.testing.assert_allclose(turned.sigma_r, base.sigma_r, rtol=ROTATION_RTOL, err_msg=f"{degrees} deg")
+        np.testing.assert_allclose(turned.sigma_theta, base.sigma_theta, rtol=ROTATION_RTOL, err_msg=f"{degrees} deg")
+        assert t["stderr"] == pytest.approx(t0["stderr"], rel=ROTATION_RTOL), degrees
+        assert t["amplitude"] / t["stderr"] == pytest.approx(t0["amplitude"] / t0["stderr"], rel=ROTATION_RTOL)
+        assert t["handedness"] == t0["handedness"], degrees
+
+
+def test_rotating_the_data_changes_no_chirality_test():
+    """The chirality test's null replicates come from the sector bootstrap: a rotated packing gets the same
+    statistic, null statistics and p-value."""
+    data = read_displacements(str(FITS / "md_P2_R6_s1.npz"))
+    kw = dict(null_replicates=9, refits=0)
+    a, b = fit_datasets([data], **kw).joint, fit_datasets([rotated(data, 30)], **kw).joint
+    assert b.chirality["p_value"] == a.chirality["p_value"] and b.model == a.model
+    np.testing.assert_allclose(b.chirality["null_statistics"], a.chirality["null_statistics"], rtol=1e-6, atol=1e-9)
+    assert b.odd.params["kappa_o"] == pytest.approx(a.odd.params["kappa_o"], rel=1e-6)
 
 
 def test_mirror_flips_the_fitted_tangential_response():
