@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 
 import numpy as np
 from scipy import stats
@@ -149,7 +150,16 @@ _WORKER_JOB: tuple = ()
 
 
 def _start_worker(refit, null) -> None:
+    """A worker's initializer: its job, and interrupts left to the calling process.
+
+    Ctrl-C reaches every process of the terminal's group: a worker ignores it, and the caller's clean-up ends
+    the pool, whose ``terminate()`` sends SIGTERM, which ends a worker at once and silently whatever handler it
+    inherited (``oddgrowth``'s command line raises an exception on SIGTERM, which a worker would print as a
+    traceback, one per worker).
+    """
     global _WORKER_JOB
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _WORKER_JOB = (refit, null)
 
 

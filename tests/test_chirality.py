@@ -81,6 +81,49 @@ def test_parallel_refits_of_two_concurrent_fits_do_not_mix():
     assert second == [(-3.0 * k, 0.0) for k in range(8)]
 
 
+#: Run as a script: ``oddgrowth fit`` with 2 workers whose first refit signals the calling process (SIGTERM, or
+#: SIGINT to the whole process group, as Ctrl-C does) and then waits to be ended; the workers' pids go to argv[2].
+_INTERRUPTED_FIT = """
+import os, signal, sys
+from oddgrowth import cli
+from oddgrowth.analysis import chirality
+
+how, pids = sys.argv[1], sys.argv[2]
+plain = chirality._refit_one
+
+def first_refit_interrupts(k):
+    with open(pids, "a") as fh:
+        fh.write(f"{os.getpid()}\\n")
+    if k == 0:
+        if how == "SIGTERM":
+            os.kill(os.getppid(), signal.SIGTERM)
+        else:
+            os.killpg(os.getpgid(0), signal.SIGINT)
+        signal.pause()  # until the pool ends this worker
+    return plain(k)
+
+chirality._refit_one = first_refit_interrupts
+sys.exit(cli.main(["fit", sys.argv[3], "--workers", "2", "--null-replicates", "9", "--refits", "0", "--bins", "12"]))
+"""
+
+
+@pytest.mark.parametrize("how, status, word", [("SIGTERM", 143, "terminated"), ("SIGINT", 130, "interrupted")])
+def test_interrupting_parallel_refits_is_one_line(tmp_path, how, status, word):
+    """SIGTERM to ``fit --workers 2`` printed a traceback per worker (each inherited the command line's SIGTERM
+    handler, and the pool's terminate() signals them); Ctrl-C too. Now one line, the exit status of the signal,
+    no worker left."""
+    driver, pids = tmp_path / "driver.py", tmp_path / "pids"
+    driver.write_text(_INTERRUPTED_FIT)
+    out = subprocess.run([sys.executable, str(driver), how, str(pids), str(FITS / "md_P0.005_R10_s1.npz")],
+                         capture_output=True, text=True, timeout=300, start_new_session=True)
+    assert out.returncode == status and out.stderr == f"oddgrowth: {word}\n", out.stderr[-2000:]
+    workers = {int(line) for line in pids.read_text().split()}
+    assert len(workers) >= 1
+    for pid in workers:
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
+
+
 @pytest.mark.parametrize("bad", [0, -1, 1.0, True, "2", 10**6])
 def test_bad_workers_is_one_clear_error(bad):
     with pytest.raises(ValueError, match=r"workers=.* must be an integer in \[1, \d+\]"):
