@@ -23,6 +23,12 @@ test).
 
 Handedness: each sample's model-free tangential amplitude (:mod:`oddgrowth.analysis.handedness`);
 for several samples the ensemble sign-flip test, which ``model = "odd"`` also needs.
+
+Independent samples only: ``fit_datasets`` refuses a list that holds one packing twice (the same file
+under two names, a copy, a rotated, translated or reordered copy: :func:`refuse_repeated_packings`
+compares the data, not the names).  Counted twice, a packing would weigh double in the joint fit and
+pass for two agreeing samples in the sign-flip test; there is no use in giving it twice, so it is an
+error rather than something to repair silently.  A mirror image is another packing and is accepted.
 """
 
 from __future__ import annotations
@@ -50,19 +56,28 @@ from .profiles import (
 )
 
 __all__ = [
+    "SAME_PACKING_PHASE",
+    "SAME_PACKING_RTOL",
     "WALL_LAYER_DIAMETERS",
     "DataFit",
     "MissingSceneError",
+    "PackingFingerprint",
     "ProfiledSample",
     "fit_datasets",
     "grain_diameter",
+    "packing_fingerprint",
     "profile_data",
     "radial_range",
+    "refuse_repeated_packings",
     "scene_of",
 ]
 
 #: Default ``r_max = r_out - WALL_LAYER_DIAMETERS d``: the layer of grains touching the wall is left out.
 WALL_LAYER_DIAMETERS = 1.0
+#: Largest ``R / r_out`` a fit takes: the growth displacement is of order ``r_out (r_out/R)^2``, which beyond
+#: ``R = 1e8 r_out`` is below the float64 rounding of the positions (``1e-16 r_out``): nothing to fit.  (At
+#: ``R = 1e100`` the model's squared weighted norm underflowed to 0 and the fit ended in a ZeroDivisionError.)
+MAX_R_OVER_R_OUT = 1e8
 
 
 class MissingSceneError(ValueError):
@@ -132,6 +147,10 @@ def scene_of(data: DisplacementData, *, R=None, r_out=None, center=None, need_R:
         raise ValueError(f"{data.source}: R={R!r} and r_out={r_out!r} must be finite and > 0")
     if not r_out / 2 < R:
         raise ValueError(f"{data.source}: R={R!r} must be > r_out/2 = {r_out / 2!r}")
+    if R / r_out > MAX_R_OVER_R_OUT:
+        raise ValueError(f"{data.source}: R={R!r} must be at most {MAX_R_OVER_R_OUT:g} r_out = "
+                         f"{MAX_R_OVER_R_OUT * r_out:g}: the growth displacement, of order r_out (r_out/R)^2, would be "
+                         "below the float64 rounding of the positions")
     return float(R), float(r_out), center
 
 
@@ -159,6 +178,9 @@ def radial_range(r_out: float, *, r_min=None, r_max=None, grain: float | None = 
     spacing = grain if grain else (r_out * math.sqrt(math.pi / n_particles) if n_particles > 0 else 0.0)
     lo = 0.0 if r_min is None else float(r_min)
     hi = r_out - WALL_LAYER_DIAMETERS * spacing if r_max is None else float(r_max)
+    if r_max is None and not hi > 0:  # the default, not a value given: say why it is empty
+        raise ValueError(f"r_out={r_out!r} is not larger than one mean grain diameter ({spacing:.3g}), which the "
+                         "default r_max = r_out - one grain diameter leaves out; give r_max")
     if not (math.isfinite(lo) and lo >= 0):
         raise ValueError(f"r_min={r_min!r} must be finite and >= 0")
     if not (math.isfinite(hi) and hi > 0):
@@ -192,6 +214,8 @@ def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_B
         if isinstance(bins, bool) or int(bins) != bins or int(bins) < 1:
             raise ValueError(f"bins={bins!r} must be an integer >= 1 or an increasing list of edges")
         edges = np.linspace(lo, hi, int(bins) + 1)
+        if not np.all(np.diff(edges) > 0):  # a range so narrow that float64 has no room for the edges
+            raise ValueError(f"{data.source}: [r_min={lo:g}, r_max={hi:g}] is too narrow for {int(bins)} bins")
     else:
         edges = bins
     try:
@@ -298,6 +322,7 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
     if not datasets:
         raise ValueError("no input data")
     scenes = [scene_of(d, R=R, r_out=r_out, center=center) for d in datasets]
+    refuse_repeated_packings(datasets, scenes)
     profiled = [profile_data(d, r_out=ri, center=c, bins=bins, bootstrap=bootstrap, n_sectors=n_sectors,
                              min_count=min_count, seed=seed + i, r_min=r_min, r_max=r_max, R=Ri)
                 for i, (d, (Ri, ri, c)) in enumerate(zip(datasets, scenes))]
@@ -340,6 +365,74 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
         summaries = [_summary(fit_samples([p.as_sample()], refits=0, null_replicates=0, seed=seed, wall=wall,
                                           source=source)) for p in profiled]
     return DataFit(joint, profiled, summaries, list(dict.fromkeys(warnings)), ensemble, signal)
+
+
+#: Two samples are the same packing when their sorted particle radii and displacement components agree to this
+#: fraction of ``r_out`` (absolute): a copy written as text with 8 significant digits differs by ~1e-7 ``r_out``;
+#: independent packings differ by a grain spacing (~``r_out / sqrt(N)``), and so do the growths of one jammed
+#: packing by different fields (their displacements differ by the growth response itself).
+SAME_PACKING_RTOL = 1e-6
+#: ... and their positions' rotation-invariant chirality phase (see :func:`packing_fingerprint`) to this many
+#: radians (a mirror image has the opposite phase, so it is never taken for a copy).
+SAME_PACKING_PHASE = 1e-6
+
+
+@dataclass(frozen=True)
+class PackingFingerprint:
+    """What identifies a packing in a fit, whatever its file, frame, origin or particle order.
+
+    Made by :func:`packing_fingerprint`; :meth:`same_packing` compares two.
+    """
+
+    source: str
+    r_out: float
+    sorted_columns: np.ndarray
+    phase: float
+
+    def same_packing(self, other: PackingFingerprint) -> bool:
+        """Whether ``other`` is this packing again (sorted columns within SAME_PACKING_RTOL r_out, phases alike)."""
+        if self.sorted_columns.shape != other.sorted_columns.shape:
+            return False
+        scale = SAME_PACKING_RTOL * max(self.r_out, other.r_out)
+        if not np.all(np.abs(self.sorted_columns - other.sorted_columns) <= scale):
+            return False
+        return abs(math.remainder(self.phase - other.phase, 2 * math.pi)) <= SAME_PACKING_PHASE
+
+
+def packing_fingerprint(data: DisplacementData, *, r_out: float, center) -> PackingFingerprint:
+    """The particles inside ``r_out`` as the fit sees them, up to rotation about ``center``, translation and order.
+
+    ``sorted_columns`` (``[3, n]``) are the sorted distances ``r`` from the centre and the sorted ``d_r`` and
+    ``d_theta`` (each sorted on its own, so that a copy whose values differ by rounding still matches
+    element by element); ``phase = arg(M_1^2 conj(M_2))``, ``M_k = sum_j exp(i k theta_j)`` of the positions
+    before growth, is unchanged by a rotation and negated by a mirror image.  So a rotated, translated,
+    reordered or re-exported copy has the fingerprint of the original, and a mirror image (``d_theta`` and the
+    phase negated) has not, unless both its ``d_theta`` values and its positions are mirror-symmetric.
+    """
+    particles = radial_components(data.positions_before, data.positions_after, center, r_out)
+    columns = np.sort(np.stack([particles.r, particles.d_r, particles.d_theta]), axis=1)
+    m1 = np.sum(np.exp(1j * particles.angle))
+    m2 = np.sum(np.exp(2j * particles.angle))
+    return PackingFingerprint(data.source, float(r_out), columns, float(np.angle(m1 * m1 * np.conj(m2))))
+
+
+def refuse_repeated_packings(datasets, scenes) -> None:
+    """Refuse (``ValueError``) a list of samples that holds one packing twice, under any name (module docstring).
+
+    ``scenes``: each dataset's ``(R, r_out, center)``.  The same packing given twice is not two independent
+    samples: it would count twice in the joint fit and in the ensemble's sign-flip test (six copies of one
+    handed packing reach p = 0.031, "chiral").  Mirror images are different packings and are accepted.
+    """
+    prints: list[PackingFingerprint] = []
+    for data, (_, r_out, center) in zip(datasets, scenes):
+        mine = packing_fingerprint(data, r_out=r_out, center=center)
+        for earlier in prints:
+            if mine.same_packing(earlier):
+                raise ValueError(f"{mine.source}: the same packing as {earlier.source} (the same particle radii and "
+                                 "displacements about the centre, up to rotation, translation, particle order and "
+                                 f"{SAME_PACKING_RTOL:g} r_out); an ensemble needs independent packings: "
+                                 "give each once")
+        prints.append(mine)
 
 
 #: p-value below which the best model's improvement over the zero field counts as a detected signal

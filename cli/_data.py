@@ -107,6 +107,27 @@ def parse_scene_options(args) -> Scene:
     return Scene(R, r_out, center, bins, bootstrap, r_min, r_max)
 
 
+def input_files(args) -> dict:
+    """Every file the command reads, by how an error names it: ``{"INPUT": path}`` (``"INPUT 2"``, ... for
+    several) and ``{"--after": path}`` likewise; what an output must never be (``check_output_target(protect=)``).
+
+    ``--frames`` and ``--frame`` pick snapshots of these files, so they name no file of their own.
+    """
+    named = {}
+    for flag, paths in (("INPUT", args.inputs), ("--after", args.after or [])):
+        for k, path in enumerate(paths):
+            named[flag if len(paths) == 1 else f"{flag} {k + 1}"] = path
+    return named
+
+
+def check_output(args, path, flag: str, suffixes=None) -> str:
+    """``path`` (the value of output option ``flag``) checked before any work: a new or regular file in an existing
+    folder, of one of ``suffixes``, and none of the command's inputs (same path, hard or symbolic link)."""
+    from .._files import check_output_target
+
+    return check_output_target(path, what=flag, suffixes=suffixes, protect=input_files(args))
+
+
 def read_inputs(args):
     """The datasets named on the command line (errors name the file)."""
     from ..analysis.readers import read_displacements

@@ -6,7 +6,14 @@ import json
 import os
 
 from . import parse_int
-from ._data import MAX_REPLICATES, add_input_arguments, flags_for_fields, parse_scene_options, read_inputs
+from ._data import (
+    MAX_REPLICATES,
+    add_input_arguments,
+    check_output,
+    flags_for_fields,
+    parse_scene_options,
+    read_inputs,
+)
 
 #: File types ``--plot`` writes (matplotlib formats, chosen by the extension).
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
@@ -59,15 +66,14 @@ def _row(name, m) -> str:
 
 
 def run(args) -> int:
-    from .._files import check_output_target
     from ..analysis.pipeline import fit_datasets
 
     scene = parse_scene_options(args)
     args.null_replicates = parse_int("null-replicates", str(args.null_replicates), minimum=0, maximum=MAX_REPLICATES)
     args.refits = parse_int("refits", str(args.refits), minimum=0, maximum=MAX_REPLICATES)
     args.workers = parse_int("workers", str(args.workers), minimum=1, maximum=os.cpu_count() or 1)
-    if args.plot:
-        check_output_target(args.plot, what="--plot", suffixes=PLOT_SUFFIXES)
+    if args.plot is not None:  # an empty --plot is refused, not taken for "no plot"
+        check_output(args, args.plot, "--plot", PLOT_SUFFIXES)
     datasets = read_inputs(args)
     with flags_for_fields():
         fit = fit_datasets(datasets, R=scene.R, r_out=scene.r_out, center=scene.center, bins=scene.bins,
@@ -75,7 +81,7 @@ def run(args) -> int:
                            refits=args.refits, null_replicates=args.null_replicates, wall=args.wall,
                            source=args.source, workers=args.workers)
     doc = fit.to_dict()
-    if args.plot:
+    if args.plot is not None:
         from ..paper_figs.fit_plot import plot_fit
 
         doc["plot"] = plot_fit(fit, args.plot)
@@ -108,6 +114,6 @@ def run(args) -> int:
               f"chiral: {ens['chiral']}")
     for w in fit.warnings:
         print(f"warning: {w}")
-    if args.plot:
+    if args.plot is not None:
         print(f"plot: {doc['plot']}")
     return 0

@@ -5,7 +5,7 @@ from __future__ import annotations
 import csv
 import json
 
-from ._data import add_input_arguments, flags_for_fields, parse_scene_options, read_inputs
+from ._data import add_input_arguments, check_output, flags_for_fields, parse_scene_options, read_inputs
 
 
 def add_parser(subparsers):
@@ -35,12 +35,12 @@ def _write_rows(fh, profiles) -> None:
 def run(args) -> int:
     import sys
 
-    from .._files import atomic_write, check_output_target
+    from .._files import atomic_write
     from ..analysis.pipeline import profile_data, scene_of
 
     scene = parse_scene_options(args)
-    if args.csv:
-        check_output_target(args.csv, what="--csv")
+    if args.csv is not None:  # an empty --csv is refused, not taken for "print to stdout"
+        check_output(args, args.csv, "--csv")
     profiles = []
     with flags_for_fields():
         for i, data in enumerate(read_inputs(args)):
@@ -50,7 +50,7 @@ def run(args) -> int:
     if args.json:
         print(json.dumps({"samples": [p.to_dict() for p in profiles]}))
         return 0
-    if args.csv:
+    if args.csv is not None:
         with atomic_write(args.csv, "w") as fh:
             _write_rows(fh, profiles)
         print(f"wrote {args.csv} ({sum(p.profile.n_bins for p in profiles)} bins)")

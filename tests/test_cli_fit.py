@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -136,6 +138,9 @@ def test_ensemble_fit(tmp_path):
      "bin(s) with >= 10 particles (15000 particles inside r_out=75.0); need at least 2 in [--r-min=73.5"),
     (["{npz}", "--null-replicates", "-1"], "--null-replicates=-1 must be an integer in [0, 10000]"),
     (["{npz}", "--refits", "1e9"], "--refits='1e9' must be an integer in [0, 10000]"),
+    # a traceback before (ZeroDivisionError: the model underflowed to 0), and an array of 51 zeros in the message
+    (["{npz}", "--R", "1e100"], "odd.npz: R=1e+100 must be at most 1e+08 r_out = 7.5e+09: the growth displacement"),
+    (["{npz}", "--r-max", "1e-300"], "odd.npz: [--r-min=0, --r-max=0] is too narrow for 50 bins"),
 ])
 def test_fit_bad_input(odd_npz, tmp_path, args, message, capsys):
     from oddgrowth.cli import main
@@ -180,3 +185,130 @@ def test_fit_scene_model_flags(odd_npz):
     assert "# scene model: clamped wall, leading growth source" in plain.stdout
     bad = run_cli("fit", str(path), "--source", "approximate")
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "--source" in bad.stderr
+
+
+# --------------------------------------------------------------------------------------------------
+# outputs never replace an input; one packing is never two samples
+
+FITS = HERE / "data" / "fits"
+
+
+def _main(capsys, *args):
+    """``oddgrowth ARGS`` in-process: (status, stdout, the stderr lines)."""
+    from oddgrowth.cli import main
+
+    status = main([str(a) for a in args])
+    out = capsys.readouterr()
+    return status, out.out, out.err.strip().splitlines()
+
+
+def _alias(tmp_path, original, how, name):
+    """A path that names ``original``: itself, another spelling of it, a hard link or a symbolic link."""
+    if how == "same path":
+        return original
+    if how == "other spelling":
+        return tmp_path / "." / original.name
+    alias = tmp_path / name
+    (os.link if how == "hard link" else os.symlink)(original, alias)
+    return alias
+
+
+@pytest.mark.parametrize("how", ["same path", "other spelling", "hard link", "symbolic link"])
+def test_profile_csv_never_replaces_its_input(odd_npz, tmp_path, capsys, how):
+    """``profile w.csv --csv w.csv`` used to replace the data by its profile (exit 0)."""
+    _, data = odd_npz
+    wide = tmp_path / "w.csv"
+    wide.write_text(wide_csv_text(data.positions_before, data.positions_after, np.arange(data.n)))
+    before = wide.read_bytes()
+    target = _alias(tmp_path, wide, how, "profile.csv")
+    listing = sorted(p.name for p in tmp_path.iterdir())
+    status, out, err = _main(capsys, "profile", wide, "--center", "0,0", "--r-out", "75", "--bootstrap", "0",
+                             "--csv", target)
+    assert status == 2 and len(err) == 1 and err[0].startswith("oddgrowth: error: --csv=") and out == ""
+    assert f"is the INPUT {str(wide)!r}; it would be overwritten" in err[0]
+    assert wide.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == listing
+
+
+def test_profile_csv_never_replaces_the_after_dump_or_a_linked_input(odd_npz, tmp_path, capsys):
+    """Every file read is protected: the --after dump, and the file an input symlink points to."""
+    _, data = odd_npz
+    ids = np.arange(1, data.n + 1)
+    box = [[-80.0, 80.0], [-80.0, 80.0], [-0.5, 0.5]]
+    dumps = {}
+    for label, xy in (("before", data.positions_before), ("after", data.positions_after)):
+        dumps[label] = tmp_path / f"{label}.dump"
+        dumps[label].write_text(lammps_dump_text([(0, ids, xy, box)]))
+    saved = {label: path.read_bytes() for label, path in dumps.items()}
+    status, _, err = _main(capsys, "profile", dumps["before"], "--after", dumps["after"], "--r-out", "75",
+                           "--bootstrap", "0", "--csv", dumps["after"])
+    assert status == 2 and len(err) == 1 and f"--csv={str(dumps['after'])!r}: is the --after" in err[0]
+    link = tmp_path / "link.dump"
+    link.symlink_to(dumps["before"])
+    status, _, err = _main(capsys, "profile", link, "--after", dumps["after"], "--r-out", "75", "--bootstrap", "0",
+                           "--csv", dumps["before"])
+    assert status == 2 and len(err) == 1 and "is the INPUT" in err[0]
+    assert {label: path.read_bytes() for label, path in dumps.items()} == saved
+
+
+@pytest.mark.parametrize("how", ["hard link", "symbolic link"])
+def test_fit_plot_never_replaces_an_input(tmp_path, capsys, how):
+    """``--plot`` is checked against every INPUT (here the second of two), before any work."""
+    first, second = tmp_path / "a.npz", tmp_path / "b.npz"
+    for k, path in enumerate((first, second)):
+        d = synthetic_particles(kappa=0.026, theta=math.pi / 6, nu=0.35, n=3000, rng=np.random.default_rng(40 + k))
+        np.savez(path, positions_before=d.positions_before, positions_after=d.positions_after, center=d.center,
+                 r_out=d.r_out, R=d.R)
+    saved = second.read_bytes()
+    target = _alias(tmp_path, second, how, "fit.png")
+    status, out, err = _main(capsys, "fit", first, second, "--bootstrap", "0", "--null-replicates", "0",
+                             "--refits", "0", "--plot", target)
+    assert status == 2 and len(err) == 1 and out == ""
+    assert f"--plot={str(target)!r}: is the INPUT 2 {str(second)!r}; it would be overwritten" in err[0]
+    assert second.read_bytes() == saved and (os.path.islink(target) or target.read_bytes() == saved)
+
+
+@pytest.mark.parametrize("flag", ["--csv", "--plot"])
+def test_an_empty_output_name_is_refused(odd_npz, capsys, flag):
+    """``--csv ''`` printed the rows to stdout and ``--plot ''`` drew nothing, both with exit 0."""
+    verb = "profile" if flag == "--csv" else "fit"
+    status, out, err = _main(capsys, verb, odd_npz[0], "--bootstrap", "0", flag, "")
+    assert status == 2 and err == [f"oddgrowth: error: {flag}: the path is empty"] and out == ""
+
+
+@pytest.mark.parametrize("copies", ["one name six times", "six names"])
+def test_one_packing_is_not_an_ensemble(tmp_path, capsys, copies):
+    """``fit a.npz`` x 6 (or six renamed copies) was an ensemble of six "independent" packings: chiral, p = 0.031."""
+    source = FITS / "md_P2_R6_s1.npz"
+    if copies == "six names":
+        paths = []
+        for k in range(6):
+            paths.append(tmp_path / f"seed{k + 1}.npz")
+            shutil.copyfile(source, paths[-1])
+    else:
+        paths = [source] * 6
+    status, out, err = _main(capsys, "fit", *paths, "--json", "--bootstrap", "20", "--null-replicates", "0",
+                             "--refits", "0")
+    assert status == 2 and len(err) == 1 and out == ""
+    assert f"{paths[1]}: the same packing as {paths[0]}" in err[0] and "give each once" in err[0]
+
+
+@pytest.mark.parametrize("verb", ["fit", "profile"])
+def test_a_fifo_input_is_refused_not_waited_on(tmp_path, capsys, verb):
+    """``fit some.fifo`` blocked forever waiting for a writer; now one line naming the file, exit 2 (the time limit
+    turns a regression into a failure rather than a hang)."""
+    from _readers_common import time_limit
+
+    fifo = tmp_path / "some.fifo"
+    os.mkfifo(fifo)
+    with time_limit():
+        status, out, err = _main(capsys, verb, fifo, "--r-out", "75", "--center", "0,0", "--R", "450")
+    assert status == 2 and out == "" and err == [f"oddgrowth: error: {fifo}: is a named pipe (FIFO), not a regular "
+                                                 "file; oddgrowth reads data only from regular files"]
+
+
+def test_r_out_within_one_grain_says_why_the_range_is_empty(capsys):
+    """The default r_max leaves out one grain diameter: an r_out smaller than that is named as the cause (it
+    was reported as "--r-max=-1.1 must be finite and > 0", a value nobody gave)."""
+    status, _, err = _main(capsys, "fit", FITS / "md_P2_R6_s1.npz", "--r-out", "0.5", "--bootstrap", "0")
+    assert status == 2 and len(err) == 1
+    assert "r_out=0.5 is not larger than one mean grain diameter (1.1)" in err[0] and "--r-max=-" not in err[0]

@@ -184,3 +184,79 @@ def test_one_packing_warning_quotes_the_quick_reproduction_it_cites():
     quoted = (f"{sum(h != 0 for h in hands)} of {len(rows)} N = {sizes.pop()} packings of the quick "
               f"reproduction had a significant handedness, {hands.count(1)} positive and {hands.count(-1)} negative")
     assert quoted in ONE_PACKING_CHIRALITY, quoted
+
+
+def _turned(data, degrees, shift=(0.0, 0.0), source="copy.npz"):
+    """``data`` rotated about its centre by ``degrees`` and translated by ``shift`` (centre included)."""
+    a = math.radians(degrees)
+    turn = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+    c, shift = data.center, np.asarray(shift)
+    return DisplacementData(source, (data.positions_before - c) @ turn.T + c + shift,
+                            (data.positions_after - c) @ turn.T + c + shift, center=c + shift, r_out=data.r_out,
+                            R=data.R, meta=dict(data.meta))
+
+
+def _md():
+    from pathlib import Path
+
+    from oddgrowth.analysis.readers import read_displacements
+
+    return read_displacements(str(Path(__file__).resolve().parent / "data" / "fits" / "md_P2_R6_s1.npz"))
+
+
+def _copies():
+    """Copies of one packing that a fit must not count as independent packings (name -> dataset)."""
+    data = _md()
+    order = np.random.default_rng(0).permutation(data.n)
+    digits = 8  # as a text export with 8 significant digits
+
+    def rounded(x):
+        return np.array([[float(f"{v:.{digits - 1}e}") for v in row] for row in x])
+
+    return data, {
+        "the same object": data,
+        "renamed": DisplacementData("renamed.npz", data.positions_before, data.positions_after, center=data.center,
+                                    r_out=data.r_out, R=data.R),
+        "rows reordered": DisplacementData("reordered.csv", data.positions_before[order], data.positions_after[order],
+                                           center=data.center, r_out=data.r_out, R=data.R),
+        "rotated": _turned(data, 37.0),
+        "translated": _turned(data, 0.0, shift=(100.0, -3.5)),
+        "written with 8 digits": DisplacementData("text.csv", rounded(data.positions_before),
+                                                  rounded(data.positions_after), center=data.center,
+                                                  r_out=data.r_out, R=data.R),
+    }
+
+
+@pytest.mark.parametrize("how", ["the same object", "renamed", "rows reordered", "rotated", "translated",
+                                 "written with 8 digits"])
+def test_the_same_packing_twice_is_refused(how):
+    """One packing twice, under any name or frame, is not two independent samples: refused, naming both."""
+    data, copies = _copies()
+    with pytest.raises(ValueError, match=r"the same packing as .*md_P2_R6_s1.npz .*give each once") as info:
+        fit_datasets([data, copies[how]], bootstrap=0, null_replicates=0, refits=0)
+    assert "\n" not in str(info.value) and str(info.value).startswith(copies[how].source)
+
+
+def test_mirror_images_and_other_growths_are_not_the_same_packing():
+    """A mirror image is another packing (d_theta and the positions' chirality phase flip), even when its
+    displacements have no tangential part at all; so is the same jammed packing grown by another field."""
+    from _mirror import mirror
+
+    from oddgrowth.analysis.pipeline import packing_fingerprint
+
+    data = _md()
+    print_of = lambda d: packing_fingerprint(d, r_out=d.r_out, center=d.center)  # noqa: E731
+    assert not print_of(mirror(data)).same_packing(print_of(data))
+    rel = data.positions_before - data.center
+    radial = DisplacementData("radial.npz", data.positions_before, data.positions_before + 1e-3 * rel,
+                              center=data.center, r_out=data.r_out, R=data.R)  # d_theta = 0 exactly
+    flipped = print_of(mirror(radial))
+    # the sorted radii and displacement components cannot tell these two apart: the positions' phase does
+    assert np.max(np.abs(flipped.sorted_columns - print_of(radial).sorted_columns)) < 1e-12
+    assert not flipped.same_packing(print_of(radial))
+    regrown = DisplacementData("regrown.npz", data.positions_before,
+                               data.positions_before + 1.01 * (data.positions_after - data.positions_before),
+                               center=data.center, r_out=data.r_out, R=data.R)
+    assert not print_of(regrown).same_packing(print_of(data))
+    fit = fit_datasets([data, mirror(data)], bootstrap=0, null_replicates=0, refits=0, per_sample=False)
+    assert fit.to_dict()["n_samples"] == 2
