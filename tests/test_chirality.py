@@ -22,11 +22,15 @@ FITS = Path(__file__).resolve().parent / "data" / "fits"
 
 
 def test_default_null_refits_find_what_a_cheap_search_misses_on_an_md_packing():
-    """Paper-size MD packing (P = 2): with one branch and 30 evaluations per replicate, some of the first 19 null
-    replicates' statistics fall more than 1 (chi2) below the default's, never the other way; the default is the
-    data's own search, so the statistic of the data and of its replicates are computed alike."""
+    """An MD packing (LAMMPS engine, P = 2): with one branch and 30 evaluations per replicate, some of the first 19
+    null replicates' statistics fall more than 1 (chi2) below the default's, never the other way; the default is
+    the data's own search, so the statistic of the data and of its replicates are computed alike.
+
+    Which replicates a cheap search gets wrong depends on the replicates: with the sector grid anchored to the data
+    (issue 27) md_P2_R6_s1, used here before, loses at most 0.95 in its first 19 (2 of its first 39 lose more than
+    1; 4 of 19 with the old lab-frame grid), the LAMMPS packing 2.37 and 3.05 in two of its first 19."""
     assert NULL_SEARCH == (N_POLISH, MAX_NFEV)
-    data = read_displacements(str(FITS / "md_P2_R6_s1.npz"))
+    data = read_displacements(str(FITS / "lammps_P2_R6_s1.npz"))
     cheap, default = (fit_datasets([data], null_replicates=19, refits=0, **kw).joint.chirality
                       for kw in ({"null_search": (1, 30)}, {}))
     a, b = np.array(cheap["null_statistics"]), np.array(default["null_statistics"])
@@ -75,6 +79,49 @@ def test_parallel_refits_of_two_concurrent_fits_do_not_mix():
         first, second = pool.map(run, (1.0, -1.0))
     assert first == [(3.0 * k, 0.0) for k in range(8)]
     assert second == [(-3.0 * k, 0.0) for k in range(8)]
+
+
+#: Run as a script: ``oddgrowth fit`` with 2 workers whose first refit signals the calling process (SIGTERM, or
+#: SIGINT to the whole process group, as Ctrl-C does) and then waits to be ended; the workers' pids go to argv[2].
+_INTERRUPTED_FIT = """
+import os, signal, sys
+from oddgrowth import cli
+from oddgrowth.analysis import chirality
+
+how, pids = sys.argv[1], sys.argv[2]
+plain = chirality._refit_one
+
+def first_refit_interrupts(k):
+    with open(pids, "a") as fh:
+        fh.write(f"{os.getpid()}\\n")
+    if k == 0:
+        if how == "SIGTERM":
+            os.kill(os.getppid(), signal.SIGTERM)
+        else:
+            os.killpg(os.getpgid(0), signal.SIGINT)
+        signal.pause()  # until the pool ends this worker
+    return plain(k)
+
+chirality._refit_one = first_refit_interrupts
+sys.exit(cli.main(["fit", sys.argv[3], "--workers", "2", "--null-replicates", "9", "--refits", "0", "--bins", "12"]))
+"""
+
+
+@pytest.mark.parametrize("how, status, word", [("SIGTERM", 143, "terminated"), ("SIGINT", 130, "interrupted")])
+def test_interrupting_parallel_refits_is_one_line(tmp_path, how, status, word):
+    """SIGTERM to ``fit --workers 2`` printed a traceback per worker (each inherited the command line's SIGTERM
+    handler, and the pool's terminate() signals them); Ctrl-C too. Now one line, the exit status of the signal,
+    no worker left."""
+    driver, pids = tmp_path / "driver.py", tmp_path / "pids"
+    driver.write_text(_INTERRUPTED_FIT)
+    out = subprocess.run([sys.executable, str(driver), how, str(pids), str(FITS / "md_P0.005_R10_s1.npz")],
+                         capture_output=True, text=True, timeout=300, start_new_session=True)
+    assert out.returncode == status and out.stderr == f"oddgrowth: {word}\n", out.stderr[-2000:]
+    workers = {int(line) for line in pids.read_text().split()}
+    assert len(workers) >= 1
+    for pid in workers:
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
 
 
 @pytest.mark.parametrize("bad", [0, -1, 1.0, True, "2", 10**6])
