@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from . import blocks
+from ..theory.growth.sphere import leading_order_error_bound  # the field's model error (one definition)
 from .chebyshev import solve_spectral
 from .result import Solution
 
@@ -28,26 +29,6 @@ EPS = float(np.finfo(float).eps)
 #: The spectral remainder's truncation estimate is not a bound; measured errors on the wall table reach a few
 #: times it at ``kappa r_out^2 = 1e5`` (complex omega), so the reported bound takes 10 times it.
 SPECTRAL_SAFETY = 10.0
-
-
-def leading_order_error_bound(R: float, r_out: float) -> float:
-    """Model error of the leading source against the exact one (normwise relative), ``~ 0.5 (r_out/R)^2``.
-
-    The largest relative difference of the two sources on the disk,
-    ``max_t |16 c^2/(c^2 + eps^2 t)^3 - 1| = max(16/c^4 - 1, eps^2/4)`` (``eps = r_out/R``, ``t = (r/r_out)^2``;
-    ``= eps^2/2 + O(eps^4)``), which the displacement error approaches where the response is local
-    (``kappa r_out^2 >> 1``).  Measured ratios of displacement error to this bound: 0.3-0.7 (the paper's scene:
-    ``0.22 eps^2``, i.e. 0.6 %, bound ``0.505 eps^2``; ``tests/test_exact_source.py``).  The issue's rule of
-    thumb ``0.2 eps^2`` is exceeded (up to ``0.34 eps^2`` at ``kappa r_out^2 ~ 3e3``), so it is not the bound.
-
-    Examples
-    --------
-    >>> round(leading_order_error_bound(450.0, 75.0) * 36, 3)
-    0.505
-    """
-    eps2 = (r_out / R) ** 2
-    c2 = 4.0 - eps2
-    return max(16.0 / (c2 * c2) - 1.0, eps2 / 4.0)
 
 
 def evaluate_exact_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: float, r_out: float, *,

@@ -6,7 +6,8 @@ Public API (imported lazily, so ``import oddgrowth`` stays fast):
   the stable solver (clamped or sliding wall, leading-order or exact growth source);
 - :func:`solve`: the same, returning a :class:`Solution` with the regime and condition number;
 - :func:`paper_formula`: the paper's printed App. C formula (unstable, for comparison);
-- :class:`Scene`, :class:`Material`, :class:`SphereGrowth`: the validated model;
+- :class:`Scene`, :class:`Material`: the validated model; growth fields :class:`Sphere` (the paper's,
+  scaled; :class:`SphereGrowth` is the paper's on its disk), :class:`GaussianBump`, :class:`Inclusion`;
 - :func:`phi_sphere`: the growth (area) factor; :class:`ResonanceError`;
 - :func:`read_displacements`, :func:`profile_data`, :func:`fit_datasets`: data in, fit out;
   :func:`synthetic_particles`: particle data from the theory with noise.
@@ -30,6 +31,9 @@ _EXPORTS = {
     "Scene": "oddgrowth.theory.scene",
     "Material": "oddgrowth.theory.material",
     "SphereGrowth": "oddgrowth.theory.growth",
+    "Sphere": "oddgrowth.theory.growth",
+    "GaussianBump": "oddgrowth.theory.growth",
+    "Inclusion": "oddgrowth.theory.growth",
     "phi_sphere": "oddgrowth.theory.growth",
     "ResonanceError": "oddgrowth.theory.errors",
     "read_displacements": "oddgrowth.analysis.readers",
@@ -39,10 +43,13 @@ _EXPORTS = {
 }
 
 __all__ = [
+    "GaussianBump",
+    "Inclusion",
     "Material",
     "ResonanceError",
     "Scene",
     "Solution",
+    "Sphere",
     "SphereGrowth",
     "displacement",
     "fit_datasets",
