@@ -18,8 +18,8 @@ import math
 
 import numpy as np
 
-from . import blocks
 from ..theory.growth.sphere import leading_order_error_bound  # the field's model error (one definition)
+from . import blocks
 from .chebyshev import solve_spectral
 from .result import Solution
 

@@ -46,14 +46,14 @@ class Scene:
 
     material: Material
     growth: GrowthField
-    r_out: float = None  # type: ignore[assignment]  # filled from the growth field when not given
+    r_out: float = None  # filled from the growth field when not given
 
     def __post_init__(self):
         if not isinstance(self.material, Material):
             raise TypeError(f"material={self.material!r} is not a Material")
         if not isinstance(self.growth, GrowthField):
             raise TypeError(f"growth={self.growth!r} is not a growth field (oddgrowth.theory.growth)")
-        placed = self.growth.r_out  # type: ignore[attr-defined]
+        placed = self.growth.r_out
         if self.r_out is None and placed is None:
             raise ValueError(f"r_out is needed: the growth field {self.growth.describe()} is not placed on a disk")
         r_out = placed if self.r_out is None else validate.positive("r_out", self.r_out)

@@ -61,9 +61,9 @@ class GrowthField(abc.ABC):
     has_source: ClassVar[bool] = True
 
     def __post_init__(self):
-        if self.r_out is not None:  # type: ignore[attr-defined]
-            object.__setattr__(self, "r_out", validate.positive("r_out", self.r_out))  # type: ignore[attr-defined]
-            self._check(self.r_out)  # type: ignore[attr-defined]
+        if self.r_out is not None:
+            object.__setattr__(self, "r_out", validate.positive("r_out", self.r_out))
+            self._check(self.r_out)
 
     # --- to implement ---------------------------------------------------------------------------------------
     @abc.abstractmethod
@@ -87,16 +87,16 @@ class GrowthField(abc.ABC):
     def on_disk(self, r_out: float) -> GrowthField:
         """This field placed on a disk of radius ``r_out`` (checked; the same object if it is placed there)."""
         r_out = validate.positive("r_out", r_out)
-        placed = self.r_out  # type: ignore[attr-defined]
+        placed = self.r_out
         if placed is not None:
             if placed != r_out:
                 raise ValueError(f"r_out={r_out!r} differs from the r_out={placed!r} the growth field "
                                  f"{self.describe()} is placed on")
             return self
-        return dataclasses.replace(self, r_out=r_out)  # type: ignore[call-arg]
+        return dataclasses.replace(self, r_out=r_out)
 
     def _placed(self) -> float:
-        r_out = self.r_out  # type: ignore[attr-defined]
+        r_out = self.r_out
         if r_out is None:
             raise ValueError(f"the growth field {self.describe()} is not placed on a disk: give r_out "
                              "(field.on_disk(r_out), a Scene, or r_out= of the solver)")

@@ -183,7 +183,7 @@ class Sphere(GrowthField):
         """``c = sqrt(4 - (r_out/R)^2)`` of the disk the field is placed on."""
         return sphere_c(self.R, self._placed())
 
-    def phi(self, r, order: str = "exact") -> np.ndarray:  # type: ignore[override]
+    def phi(self, r, order: str = "exact") -> np.ndarray:
         """``phi(r)``; ``order="leading"``: ``1 + E (r_out^2/4 - r^2/2)/R^2``."""
         r_out = self._placed()
         if order == "leading":
@@ -193,7 +193,7 @@ class Sphere(GrowthField):
             raise ValueError(f"order={order!r} is not one of 'exact', 'leading'")
         return self._phi(validate.real_array("r", r), r_out)
 
-    def dphi_dr(self, r, order: str = "exact") -> np.ndarray:  # type: ignore[override]
+    def dphi_dr(self, r, order: str = "exact") -> np.ndarray:
         """``dphi/dr``; ``order="leading"``: ``-E r/R^2`` (paper App. C at ``E = 1``)."""
         d = dphi_dr(r, self.R, self._placed(), order)
         return d if self.amplitude == 1.0 else self.amplitude * d
