@@ -46,7 +46,7 @@ class Scene:
 
     material: Material
     growth: GrowthField
-    r_out: float = None  # filled from the growth field when not given
+    r_out: float | None = None  # filled from the growth field when not given
 
     def __post_init__(self):
         if not isinstance(self.material, Material):
@@ -97,6 +97,7 @@ class Scene:
         """``n`` evenly spaced radii on ``[r_in, r_out]`` (both ends exact)."""
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
             raise ValueError(f"n={validate.value_repr(n)} must be an integer >= 2")
-        r = np.linspace(self.r_in, self.r_out, int(n))
-        r[-1] = self.r_out
+        r_out = float(self.r_out)  # type: ignore[arg-type]  # set in __post_init__
+        r = np.linspace(self.r_in, r_out, int(n))
+        r[-1] = r_out
         return r

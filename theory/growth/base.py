@@ -49,10 +49,12 @@ def register(cls: type[GrowthField]) -> type[GrowthField]:
 class GrowthField(abc.ABC):
     """Base class of the growth fields (see the module docstring); subclasses are frozen dataclasses.
 
-    Every subclass ends its fields with ``r_out: float | None = None`` (keyword) and implements
-    :meth:`_check`, :meth:`_phi`, :meth:`_dphi_dr`.  The public methods validate their arguments and require the
-    field to be placed on a disk.
+    Subclasses add their parameters as fields and implement :meth:`_check`, :meth:`_phi`, :meth:`_dphi_dr`; the
+    keyword-only field ``r_out`` (``None``: not placed on a disk yet) is this class's.  The public methods
+    validate their arguments and require the field to be placed on a disk.
     """
+
+    r_out: float | None = dataclasses.field(default=None, kw_only=True)
 
     #: registry key (command line ``--growth``, NPZ ``growth``)
     name: ClassVar[str] = ""
@@ -62,8 +64,9 @@ class GrowthField(abc.ABC):
 
     def __post_init__(self):
         if self.r_out is not None:
-            object.__setattr__(self, "r_out", validate.positive("r_out", self.r_out))
-            self._check(self.r_out)
+            r_out = validate.positive("r_out", self.r_out)
+            object.__setattr__(self, "r_out", r_out)
+            self._check(r_out)
 
     # --- to implement ---------------------------------------------------------------------------------------
     @abc.abstractmethod
@@ -113,6 +116,12 @@ class GrowthField(abc.ABC):
     def params(self) -> dict[str, Any]:
         """The field's own parameters (not ``r_out``), by name: what the NPZ, the JSON and the CLI record."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "r_out"}
+
+    def __repr__(self) -> str:
+        args = [f"{k}={v!r}" for k, v in self.params().items()]
+        if self.r_out is not None:
+            args.append(f"r_out={self.r_out!r}")
+        return f"{type(self).__name__}({', '.join(args)})"
 
     def describe(self) -> str:
         """``name(p1=v1, ...)``: one line for messages and tables."""

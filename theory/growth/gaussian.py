@@ -25,7 +25,7 @@ __all__ = ["GaussianBump"]
 
 
 @register
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class GaussianBump(GrowthField):
     """``phi = 1 + amplitude [exp(-r^2/(2 width^2)) - g0]`` (see the module docstring).
 
@@ -49,7 +49,6 @@ class GaussianBump(GrowthField):
 
     amplitude: float
     width: float
-    r_out: float | None = None
 
     def __post_init__(self):
         amplitude = validate.real_scalar("amplitude", self.amplitude)

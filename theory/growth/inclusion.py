@@ -35,7 +35,7 @@ INNER_CONDITIONS = ("clamped", "sliding")
 
 
 @register
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Inclusion(GrowthField):
     """A central inclusion of radius ``r_in`` whose edge moves out by ``delta`` (see the module docstring).
 
@@ -63,7 +63,6 @@ class Inclusion(GrowthField):
     r_in: float
     delta: float
     inner: str = "clamped"
-    r_out: float | None = None
 
     def __post_init__(self):
         r_in = validate.positive("r_in", self.r_in)

@@ -135,7 +135,7 @@ def leading_order_error_bound(R: float, r_out: float) -> float:
 
 
 @register
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Sphere(GrowthField):
     """Growth of a sphere of radius ``R`` flattened onto the disk, scaled: ``phi = 1 + amplitude (phi_sphere - 1)``.
 
@@ -160,7 +160,6 @@ class Sphere(GrowthField):
 
     R: float
     amplitude: float = 1.0
-    r_out: float | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "R", validate.real_scalar("R", self.R))
