@@ -89,6 +89,7 @@ import numpy as np
 
 from ..theory import validate
 from ..theory.errors import ResonanceError
+from ..theory.growth import GrowthField, Sphere, SphereGrowth
 from ..theory.material import Material, eigenvalues, eigenvalues_from_invariants
 from ..theory.scene import Scene
 from . import _generated as gen
@@ -96,6 +97,7 @@ from . import _special as special
 from . import blocks
 from .bessel_branch import mode_condition, two_j1_sum
 from .exact_source import evaluate_exact_unchecked, leading_order_error_bound
+from .fields import SOURCES, WALLS, register_solver, solver_for
 from .modal import modal_coefficients, modal_derivatives, wall_profile
 from .regimes import (
     CONDITION_STEP,
@@ -121,14 +123,14 @@ __all__ = [
     "evaluate_unchecked",
     "modal_coefficients",
     "modal_derivatives",
+    "scene_of",
     "scene_params",
     "solve",
+    "solve_sphere",
     "wall_profile",
 ]
 
 _PARAM_NAMES = ("kappa", "theta", "nu", "R", "r_out")
-WALLS = ("clamped", "sliding")
-SOURCES = ("leading", "exact")
 #: spectral tolerance of ``source="exact"`` without ``tol``: a few ulps above the rounding floor
 DEFAULT_SPECTRAL_TOL = 1e-13
 EPS = float(np.finfo(float).eps)
@@ -152,15 +154,35 @@ def scene_params(scene, **params) -> dict:
             raise ValueError(f"scene= and {', '.join(sorted(given))} given together; "
                              "give either a scene or the parameters")
         return scene.params()
-    missing = [k for k in _PARAM_NAMES if k not in given]
+    names = _PARAM_NAMES if "growth" not in given else ("kappa", "theta", "nu", "r_out", "growth")
+    if "growth" in given and "R" in given:
+        raise ValueError("R= and growth= given together; R= is the shorthand of growth=Sphere(R)")
+    missing = [k for k in names if k not in given]
     if missing:
         raise TypeError(f"missing parameter(s) {', '.join(missing)} (or give scene=)")
-    return {k: given[k] for k in _PARAM_NAMES}
+    return {k: given[k] for k in names}
+
+
+def scene_of(scene=None, **params) -> Scene:
+    """The validated :class:`~oddgrowth.theory.scene.Scene` of ``scene=`` or of the keyword parameters."""
+    if scene is not None and not params.get("growth"):
+        scene_params(scene, **params)  # the same errors for a scene given with parameters
+        return scene
+    p = scene_params(scene, **params)
+    if "growth" in p:
+        growth = p["growth"]
+        if not isinstance(growth, GrowthField):
+            raise TypeError(f"growth={growth!r} is not a growth field (oddgrowth.theory.growth)")
+        return Scene(Material(nu=p["nu"], kappa=p["kappa"], theta=p["theta"]), growth, r_out=p["r_out"])
+    r_out = validate.positive("r_out", p["r_out"])
+    R = validate.curvature_radius(p["R"], r_out)
+    return Scene(Material(nu=p["nu"], kappa=p["kappa"], theta=p["theta"]), SphereGrowth(R=R, r_out=r_out))
 
 
 def solve(r, *, kappa: float | None = None, theta: float | None = None, nu: float | None = None,
-          R: float | None = None, r_out: float | None = None, scene: Scene | None = None,
-          wall: str = "clamped", source: str | None = None, tol: float | None = None) -> Solution:
+          R: float | None = None, r_out: float | None = None, growth: GrowthField | None = None,
+          scene: Scene | None = None, wall: str = "clamped", source: str | None = None,
+          tol: float | None = None) -> Solution:
     """Displacement field of the flattened-sphere growth problem, every regime (paper App. C).
 
     Parameters
@@ -174,11 +196,15 @@ def solve(r, *, kappa: float | None = None, theta: float | None = None, nu: floa
     nu : float
         Poisson ratio in (-1, 1).
     R : float
-        Sphere radius of the growth field, ``> r_out/2``.
+        Sphere radius of the paper's growth field, ``> r_out/2``: the shorthand of ``growth=Sphere(R)``.
     r_out : float
         Disk radius ``> 0``.
+    growth : GrowthField, optional
+        Instead of ``R``: any growth field (:mod:`oddgrowth.theory.growth`: ``Sphere(R, amplitude)``,
+        ``GaussianBump(amplitude, width)``, ``Inclusion(r_in, delta, inner)``), solved by the evaluator
+        registered for it (:mod:`oddgrowth.numerics.fields`); for an inclusion ``r`` lies in ``[r_in, r_out]``.
     scene : Scene, optional
-        Instead of the five parameters: a :class:`~oddgrowth.theory.scene.Scene`.
+        Instead of the parameters: a :class:`~oddgrowth.theory.scene.Scene`.
     wall : {"clamped", "sliding"}
         ``"clamped"``: ``d(r_out) = 0`` (the paper).  ``"sliding"``: frictionless wall, ``d_r(r_out) = 0`` and
         zero shear traction ``d_theta' - d_theta/r = 0`` (:mod:`oddgrowth.numerics.sliding`).
@@ -217,11 +243,9 @@ def solve(r, *, kappa: float | None = None, theta: float | None = None, nu: floa
     >>> solve([37.5], kappa=0.026, theta=0.5236, nu=0.35, R=450.0, r_out=75.0, tol=1e-6, wall="sliding").source
     'exact'
     """
-    p = scene_params(scene, kappa=kappa, theta=theta, nu=nu, R=R, r_out=r_out)
-    material = Material(nu=p["nu"], kappa=p["kappa"], theta=p["theta"])
-    r_out = validate.positive("r_out", p["r_out"])
-    R = validate.curvature_radius(p["R"], r_out)
-    r_arr = validate.radii(r, r_out)
+    the_scene = scene_of(scene, kappa=kappa, theta=theta, nu=nu, R=R, r_out=r_out, growth=growth)
+    field = the_scene.growth
+    r_arr = validate.radii(r, the_scene.r_out, field.inner_radius)
     if wall not in WALLS:
         raise ValueError(f"wall={wall!r} is not one of {', '.join(WALLS)}")
     if source is not None and source not in SOURCES:
@@ -231,16 +255,36 @@ def solve(r, *, kappa: float | None = None, theta: float | None = None, nu: floa
         if source == "leading":
             raise ValueError("tol= chooses the source (or sets the exact source's tolerance); with "
                              "source='leading' give no tol")
-    args = (r_arr, material.kappa, material.theta, material.nu, R, r_out)
+    return solver_for(field)(r_arr, the_scene.material, field, wall=wall, source=source, tol=tol)
+
+
+@register_solver(Sphere)
+def solve_sphere(r: np.ndarray, material: Material, field: Sphere, *, wall: str, source: str | None,
+                 tol: float | None) -> Solution:
+    """The flattened sphere (arguments valid, see :mod:`.fields`): the closed forms of paper App. C for the
+    leading source, plus the spectral remainder for the exact one; ``Sphere(R, amplitude)`` is ``amplitude`` times
+    the paper's field (both sources are linear in it)."""
+    R, r_out = field.R, field.r_out
+    args = (r, material.kappa, material.theta, material.nu, R, r_out)
     if source == "exact" or (source is None and tol is not None and leading_order_error_bound(R, r_out) > tol):
-        return evaluate_exact_unchecked(*args, wall=wall, tol=DEFAULT_SPECTRAL_TOL if tol is None else tol)
+        sol = evaluate_exact_unchecked(*args, wall=wall, tol=DEFAULT_SPECTRAL_TOL if tol is None else tol)
+        return _scaled(sol, field.amplitude)
     sol = evaluate_sliding_unchecked(*args) if wall == "sliding" else evaluate_unchecked(*args)
-    if tol is None:
-        return sol
-    bound = leading_order_error_bound(R, r_out) + sol.error_bound
-    if bound > tol:  # the numerical floor (next to a resonance) spoils the leading form: use the exact source
-        return evaluate_exact_unchecked(*args, wall=wall, tol=tol)
-    return dataclasses.replace(sol, error_bound=bound)
+    if tol is not None:
+        bound = leading_order_error_bound(R, r_out) + sol.error_bound
+        if bound > tol:  # the numerical floor (next to a resonance) spoils the leading form: use the exact source
+            return _scaled(evaluate_exact_unchecked(*args, wall=wall, tol=tol), field.amplitude)
+        sol = dataclasses.replace(sol, error_bound=bound)
+    return _scaled(sol, field.amplitude)
+
+
+def _scaled(sol: Solution, amplitude: float) -> Solution:
+    """``sol`` times ``amplitude`` (in place: the arrays are the evaluator's own; ``amplitude = 1``: unchanged)."""
+    if amplitude != 1.0:
+        d_r, d_theta = sol.d_r, sol.d_theta
+        d_r *= amplitude
+        d_theta *= amplitude
+    return sol
 
 
 def evaluate_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: float, r_out: float) -> Solution:
@@ -401,11 +445,13 @@ def input_condition(r, kappa, theta, nu, R, r_out, d_r, d_theta) -> float:
 
 
 def displacement(r, *, kappa: float | None = None, theta: float | None = None, nu: float | None = None,
-                 R: float | None = None, r_out: float | None = None, scene: Scene | None = None,
-                 wall: str = "clamped", source: str | None = None, tol: float | None = None):
+                 R: float | None = None, r_out: float | None = None, growth: GrowthField | None = None,
+                 scene: Scene | None = None, wall: str = "clamped", source: str | None = None,
+                 tol: float | None = None):
     """``(d_r, d_theta)`` of the flattened-sphere growth problem: the stable functional API.
 
-    Same parameters as :func:`solve` (the five scene parameters or ``scene=``; ``wall``, ``source``, ``tol``);
+    Same parameters as :func:`solve` (the scene's parameters, ``R=`` or ``growth=``, or ``scene=``; ``wall``,
+    ``source``, ``tol``);
     returns two float arrays shaped like ``r``.
     This signature is stable: other tools and checks rely on it.
 
@@ -415,5 +461,6 @@ def displacement(r, *, kappa: float | None = None, theta: float | None = None, n
     >>> d_r.shape, bool(d_theta < 0)
     ((), True)
     """
-    sol = solve(r, kappa=kappa, theta=theta, nu=nu, R=R, r_out=r_out, scene=scene, wall=wall, source=source, tol=tol)
+    sol = solve(r, kappa=kappa, theta=theta, nu=nu, R=R, r_out=r_out, growth=growth, scene=scene, wall=wall,
+                source=source, tol=tol)
     return sol.d_r, sol.d_theta

@@ -153,13 +153,15 @@ def wrap_angle(theta: float) -> float:
     return math.pi if wrapped <= -math.pi else wrapped
 
 
-def radii(r, r_out: float) -> np.ndarray:
-    """Return ``r`` as a float array (:func:`real_array`); every entry must be finite and in [0, r_out]."""
+def radii(r, r_out: float, r_in: float = 0.0) -> np.ndarray:
+    """Return ``r`` as a float array (:func:`real_array`); every entry must be finite and in [r_in, r_out]
+    (``r_in = 0``: the whole disk; an inclusion's scene is the annulus)."""
     arr = real_array("r", r)
+    domain = f"[0, r_out] = [0, {r_out!r}]" if r_in == 0.0 else f"[r_in, r_out] = [{r_in!r}, {r_out!r}]"
     if arr.size and not np.all(np.isfinite(arr)):
         bad = float(arr[~np.isfinite(arr)].flat[0])
-        raise ValueError(f"r={bad!r} is not finite; r must lie in [0, r_out] = [0, {r_out!r}]")
-    if arr.size and (arr.min() < 0 or arr.max() > r_out):
-        bad = arr.min() if arr.min() < 0 else arr.max()
-        raise ValueError(f"r={float(bad)!r} is outside [0, r_out] = [0, {r_out!r}]")
+        raise ValueError(f"r={bad!r} is not finite; r must lie in {domain}")
+    if arr.size and (arr.min() < r_in or arr.max() > r_out):
+        bad = arr.min() if arr.min() < r_in else arr.max()
+        raise ValueError(f"r={float(bad)!r} is outside {domain}")
     return arr
