@@ -175,7 +175,7 @@ def test_a_bad_kernel_variable_is_one_line_and_exit_2_on_the_command_line(tmp_pa
 
 
 def test_the_warm_up_compiles_every_type_the_md_passes(monkeypatch, tmp_path):
-    """After the warm-up nothing compiles in a run (a compilation would swallow Ctrl-C: jit.sigint_deferred).
+    """After the warm-up nothing compiles in a run (a compilation would swallow Ctrl-C: jit.interrupts_deferred).
 
     Fresh dispatchers, warmed up by ``_warm_up`` alone: the process's cached kernels may already hold what earlier
     tests' runs compiled."""
@@ -196,25 +196,40 @@ def test_the_warm_up_compiles_every_type_the_md_passes(monkeypatch, tmp_path):
     assert [len(k.signatures) for k in kernels] == before
 
 
-def test_sigint_deferred_delivers_as_the_previous_handler_would():
+@pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
+def test_interrupts_deferred_delivers_as_the_previous_handler_would(signum):
+    """Ctrl-C and SIGTERM (the command line's Terminated, a KeyboardInterrupt) are held while numba compiles."""
     import signal
     import threading
 
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)  # a background job's: the signal stays ignored
+    from oddgrowth.cli import Terminated, sigterm_as_interrupt
+
+    signum = getattr(signal, signum)
+    previous = signal.signal(signum, signal.SIG_IGN)  # a background job's SIGINT: the signal stays ignored
     try:
-        with jit.sigint_deferred():
-            signal.raise_signal(signal.SIGINT)
-        assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN
+        with jit.interrupts_deferred():
+            signal.raise_signal(signum)
+        assert signal.getsignal(signum) == signal.SIG_IGN
     finally:
-        signal.signal(signal.SIGINT, previous)
-    with pytest.raises(KeyboardInterrupt), jit.sigint_deferred():  # the default handler's, once the block ends
+        signal.signal(signum, previous)
+    ran = []
+    expected = KeyboardInterrupt if signum == signal.SIGINT else Terminated
+    # the handler's exception, once the block has ended
+    with sigterm_as_interrupt(), pytest.raises(expected), jit.interrupts_deferred():
+        signal.raise_signal(signum)
+        ran.append("to the end")
+    assert ran == ["to the end"]
+    assert signal.getsignal(signum) is previous
+    # the first of two is delivered
+    with sigterm_as_interrupt(), pytest.raises(KeyboardInterrupt) as info, jit.interrupts_deferred():
         signal.raise_signal(signal.SIGINT)
-    assert signal.getsignal(signal.SIGINT) is previous
+        signal.raise_signal(signal.SIGTERM)
+    assert type(info.value) is KeyboardInterrupt
     ran = []
 
     def in_a_thread():
-        with jit.sigint_deferred():
-            ran.append(signal.getsignal(signal.SIGINT))
+        with jit.interrupts_deferred():
+            ran.append(signal.getsignal(signum))
 
     worker = threading.Thread(target=in_a_thread)
     worker.start()

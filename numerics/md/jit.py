@@ -21,7 +21,7 @@ so no multiply-add is fused.
 when numba is missing).  BENCHMARKS.md, bench_md_kernel: the time per call and per barostat step;
 bench_md_protocol: whole runs.  The first call in a process compiles every loop for every argument type the
 MD passes (a few seconds; numba caches the machine code on disk, and later processes load it), with Ctrl-C
-held until that is done (:func:`sigint_deferred`).
+and SIGTERM held until that is done (:func:`interrupts_deferred`).
 """
 
 from __future__ import annotations
@@ -203,21 +203,30 @@ def _mix(u, forces, keep, push, out):
 KERNEL = kernel_choice()
 
 
+#: The signals :func:`interrupts_deferred` holds: Ctrl-C and a plain ``kill`` (the command line raises
+#: ``KeyboardInterrupt`` for both, see :class:`oddgrowth.cli.Terminated`).
+DEFERRED_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
 @contextlib.contextmanager
-def sigint_deferred():
-    """Hold Ctrl-C (SIGINT) until the block ends, then deliver it as the previous handler would.
+def interrupts_deferred():
+    """Hold Ctrl-C (SIGINT) and SIGTERM until the block ends, then deliver the first as its previous handler would.
 
     While numba compiles (or loads its cache), llvmlite calls back into Python from C, and a KeyboardInterrupt
     raised inside such a callback is printed ("Exception ignored on calling ctypes callback function") and
-    dropped: the run would go on as if Ctrl-C had not been pressed.  In the main thread only (elsewhere the
-    handler cannot be changed and the block runs as is).
+    dropped: the run would go on as if Ctrl-C had not been pressed.  The command line makes SIGTERM raise a
+    KeyboardInterrupt too (:class:`oddgrowth.cli.Terminated`), so both are held.  After the block the previous
+    handlers are back, and the first signal that arrived is delivered: to a Python handler by calling it, to
+    the default action by raising it again (SIGTERM's default ends the process, as it would have); an ignored
+    signal stays ignored.  In the main thread only (elsewhere handlers cannot be changed and the block runs as
+    is).
 
     Examples
     --------
     >>> import signal
     >>> ran = []
     >>> try:
-    ...     with sigint_deferred():
+    ...     with interrupts_deferred():
     ...         signal.raise_signal(signal.SIGINT)
     ...         ran.append("to the end")
     ... except KeyboardInterrupt:
@@ -229,16 +238,21 @@ def sigint_deferred():
         yield
         return
     caught: list[int] = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    previous = {}
     try:
+        for signum in DEFERRED_SIGNALS:
+            previous[signum] = signal.signal(signum, lambda signum, frame: caught.append(signum))
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
     if caught:
-        if callable(previous):
-            previous(signal.SIGINT, None)
-        elif previous == signal.SIG_DFL:
-            signal.raise_signal(signal.SIGINT)
+        signum = caught[0]
+        handler = previous[signum]
+        if callable(handler):
+            handler(signum, None)
+        elif handler == signal.SIG_DFL:
+            signal.raise_signal(signum)
 
 
 #: The loops :func:`_compiled` compiles, in the order of its tuple.
@@ -249,16 +263,18 @@ _LOOPS = (_pair_forces, _scatter, _wall_overlaps, _max_norm_squared, _max_shifte
 def _compiled():
     import numba
 
-    with sigint_deferred():
-        # cache=True: the machine code is kept beside this file (or in numba's user cache) for the next process
-        kernels = tuple(numba.njit(cache=True, nogil=True)(fn) for fn in _LOOPS)
+    with interrupts_deferred():
+        # cache=True: the machine code is kept beside this file (or in numba's user cache) for the next process;
+        # error_model="numpy": a division by zero gives inf or NaN as in numpy (forces._check_finite names the
+        # cause), not numba's default ZeroDivisionError from inside the loop
+        kernels = tuple(numba.njit(cache=True, nogil=True, error_model="numpy")(fn) for fn in _LOOPS)
         _warm_up(kernels)
     return kernels
 
 
 def _warm_up(kernels) -> None:
     """Compile (or load) every kernel for the argument types the MD passes (numba compiles on the first call per
-    type), so that no compilation is left for the run's first steps (see :func:`sigint_deferred`)."""
+    type), so that no compilation is left for the run's first steps (see :func:`interrupts_deferred`)."""
     pair_forces, scatter, wall, max_norm, max_shifted, kick, mix_ = kernels
     positions = np.array([[0.0, 0.0], [1.5, 0.0]])
     z = positions.view(np.complex128).reshape(-1)
