@@ -84,3 +84,44 @@ def test_no_candidate_pair_gives_float_zeros():
     pos = np.array([[-2.0, 0.0], [2.0, 0.0]])
     f, e = forces.hertz_neighbor_list(pos, disks, neighbors.build(pos, disks.radii), damped=False, energy=True)
     assert f.dtype == np.float64 and f.shape == (2, 2) and not f.any() and e == 0.0
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+@pytest.mark.parametrize("damped", [False, True])
+def test_coincident_centres_are_an_error_naming_them_in_both_kernels(monkeypatch, kernel, damped):
+    """The contact direction of two coincident centres is 0/0: the compiled kernel raised ZeroDivisionError from
+    inside its loop, the numpy kernel returned NaN forces (with a RuntimeWarning) that a relaxation iterated on."""
+    import warnings
+
+    from oddgrowth.numerics.md import jit
+
+    if kernel == "numba":
+        pytest.importorskip("numba", reason="optional extra oddgrowth[fast] not installed")
+    monkeypatch.setattr(jit, "KERNEL", kernel)
+    pos, disks = overlapping_cluster(seed=2)
+    pos[4] = pos[9]
+    nl = neighbors.build(pos, disks.radii, skin=0.2)
+    velocities = np.ones_like(pos) if damped else None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning on the way
+        with pytest.raises(forces.NonFiniteForceError,
+                           match=r"1 pairs of disks have coincident centres \(first: disks 4 and 9 at"):
+            forces.total_force(pos, disks, nl, velocities, damped=damped)
+    pos[4, 0] = np.inf
+    with pytest.raises(forces.NonFiniteForceError, match="the centres of 1 disks are not finite"):
+        forces.hertz_neighbor_list(pos, disks, nl)
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+@pytest.mark.parametrize("method", ["fire", "damped", "newton"])
+def test_a_relaxation_stops_on_a_non_finite_force(monkeypatch, kernel, method):
+    """Instead of iterating on NaN (the numpy kernel's newton ran for minutes), every relaxer stops at once."""
+    from oddgrowth.numerics.md import jit, relax
+
+    if kernel == "numba":
+        pytest.importorskip("numba", reason="optional extra oddgrowth[fast] not installed")
+    monkeypatch.setattr(jit, "KERNEL", kernel)
+    pos, disks = overlapping_cluster(seed=2)
+    pos[4] = pos[9]
+    with pytest.raises(forces.NonFiniteForceError, match="coincident centres"):
+        relax.run(method, pos, disks, f_tol=1e-6, max_iterations=200)

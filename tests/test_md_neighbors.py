@@ -116,3 +116,16 @@ def test_round_trip_through_arrays_is_exact():
 def test_negative_skin_rejected():
     with pytest.raises(ValueError, match=r"skin=-0.1 must be >= 0"):
         neighbors.build([[0.0, 0.0], [1.0, 0.0]], [0.5, 0.5], skin=-0.1)
+
+
+def test_diverged_centres_are_an_error_not_an_overflow():
+    """A diverged integration (damped dynamics above its stability limit) made cKDTree fail with "Encountering
+    floating point overflow"; the list refuses such centres, naming the cause."""
+    from oddgrowth.numerics.md.result import NonFiniteForceError
+
+    radii = np.full(3, 0.5)
+    for bad in (1e200, np.inf, np.nan):
+        positions = np.array([[0.0, 0.0], [1.0, 0.0], [bad, 0.0]])
+        with pytest.raises(NonFiniteForceError, match=r"the centres of 1 disks are not finite or beyond 1e\+150 "
+                                                      r"\(the relaxation diverged"):
+            neighbors.build(positions, radii)

@@ -13,6 +13,7 @@ Arrays: ``positions``, ``velocities``, forces ``[n, 2]``; ``radii`` ``[n]``.
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,10 +21,11 @@ import numpy as np
 from ...theory import validate
 from . import jit
 from .hertz import GAMMA_N_PAPER, KN_PAPER, effective_mass, hertz_force_rooted
+from .result import NonFiniteForceError
 from .wall import check_wall_convention, wall_force
 
-__all__ = ["Disks", "elastic_energy", "hertz_neighbor_list", "kernel_name", "max_particle_force", "pair_geometry",
-           "total_force"]
+__all__ = ["Disks", "NonFiniteForceError", "elastic_energy", "hertz_neighbor_list", "kernel_name", "max_particle_force",
+           "pair_geometry", "total_force"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,6 +147,7 @@ def hertz_neighbor_list(positions, disks: Disks, nlist, velocities=None, *, damp
         v = _as_complex(velocities) if damping else None
         damping_rate = disks.gamma_n * effective_mass(disks.mass, disks.mass)
         forces, delta, f = jit.hertz_pairs(z, nlist, disks.kn, v, damping_rate)
+        _check_finite(forces, positions, nlist)
         if energy:
             return forces, float(0.4 * np.dot(delta, f))
         return forces
@@ -153,20 +156,46 @@ def hertz_neighbor_list(positions, disks: Disks, nlist, velocities=None, *, damp
     delta = np.maximum(nlist.radius_sum - dist, 0.0)
     root, f = hertz_force_rooted(delta, nlist.sqrt_r_eff, disks.kn)  # sqrt(R_eff delta), the elastic force
     elastic = float(0.4 * np.dot(delta, f)) if energy else 0.0  # hertz_energy = 0.4 delta F_el
-    if damping:
-        v = _as_complex(velocities)
-        dv = v.take(nlist.i) - v.take(nlist.j)
-        v_n = (dv.real * dz.real + dv.imag * dz.imag) / dist
-        f -= root * (disks.gamma_n * effective_mass(disks.mass, disks.mass)) * v_n  # hertz_force's damping
-    f /= dist
-    dz *= f
+    with np.errstate(divide="ignore", invalid="ignore"):  # a zero distance: NaN, refused below
+        if damping:
+            v = _as_complex(velocities)
+            dv = v.take(nlist.i) - v.take(nlist.j)
+            v_n = (dv.real * dz.real + dv.imag * dz.imag) / dist
+            f -= root * (disks.gamma_n * effective_mass(disks.mass, disks.mass)) * v_n  # hertz_force's damping
+        f /= dist
+        dz *= f
     pair = dz.view(np.float64)  # (f_x, f_y) of each pair on its i, interleaved
     flat = np.bincount(nlist.scatter_i, weights=pair, minlength=2 * n).astype(float, copy=False)  # int if no pair
     flat -= np.bincount(nlist.scatter_j, weights=pair, minlength=2 * n)
     forces = flat.reshape(n, 2)
+    _check_finite(forces, positions, nlist)
     if energy:
         return forces, elastic
     return forces
+
+
+def _check_finite(forces, positions, nlist) -> None:
+    """Raise :class:`~.result.NonFiniteForceError` naming the cause when ``forces`` holds a NaN or an infinity.
+
+    The test is the sum of all entries, one pass without a temporary array: a NaN or an infinity of a pair term
+    propagates into it (``inf - inf`` is NaN), and finite forces sum to a finite value (near 0: the pair forces
+    cancel in pairs).  The diagnosis runs only on the error path."""
+    if math.isfinite(float(forces.sum())):
+        return
+    positions = np.asarray(positions, dtype=float)
+    bad = np.flatnonzero(~np.isfinite(forces).all(axis=1))
+    if not np.isfinite(positions).all():
+        count = int(np.count_nonzero(~np.isfinite(positions).all(axis=1)))
+        raise NonFiniteForceError(f"pair forces are not finite on {bad.size} disks: the centres of {count} disks "
+                                  "are not finite (the relaxation diverged)")
+    _dx, _dy, dist, _overlap = pair_geometry(positions, nlist)
+    zero = np.flatnonzero(dist == 0.0)
+    if zero.size:
+        i, j = int(nlist.i[zero[0]]), int(nlist.j[zero[0]])
+        raise NonFiniteForceError(f"pair forces are not finite on {bad.size} disks: {zero.size} pairs of disks have "
+                                  f"coincident centres (first: disks {i} and {j} at ({positions[i, 0]:.17g}, "
+                                  f"{positions[i, 1]:.17g})), where the direction of their contact force is undefined")
+    raise NonFiniteForceError(f"pair forces are not finite on {bad.size} disks (first: disk {int(bad[0])})")
 
 
 def kernel_name() -> str:

@@ -39,12 +39,17 @@ import numpy as np
 from ...theory import validate
 from . import jit
 from .hertz import effective_radius
+from .result import NonFiniteForceError
 
 __all__ = ["DEFAULT_SKIN", "NeighborList", "brute_force_pairs", "build", "needs_rebuild", "update"]
 
 #: Default skin (length units; ~0.27 of the mean paper radius 0.55): many MD steps between rebuilds
 #: in a relaxing packing while the candidate list stays ~1.2 times the contact list (BENCHMARKS.md).
 DEFAULT_SKIN = 0.15
+#: Centres beyond this are refused by :func:`build` as a diverged relaxation: their squared distances overflow
+#: float64 (1e154 squared), where cKDTree fails with an overflow of its own; a disk in a container of the
+#: largest N is within about 1e3 of its centre.
+MAX_COORDINATE = 1e150
 
 
 @dataclass(frozen=True, eq=False)
@@ -155,6 +160,10 @@ def build(positions, radii, skin: float = DEFAULT_SKIN, builds: int = 1, *, scal
     positions = np.asarray(positions, dtype=float)
     radii = np.asarray(radii, dtype=float)
     skin = validate.non_negative("skin", skin)
+    if positions.size and not np.abs(positions).max() < MAX_COORDINATE:  # NaN fails the test too
+        far = int(np.count_nonzero(~(np.abs(positions) < MAX_COORDINATE).all(axis=1)))
+        raise NonFiniteForceError(f"the centres of {far} disks are not finite or beyond {MAX_COORDINATE:g} (the "
+                                  "relaxation diverged: a time step above the stability limit?)")
     cutoff = 2.0 * radii.max() + skin
     pairs = cKDTree(positions).query_pairs(cutoff, output_type="ndarray").astype(np.int64)
     if pairs.size:

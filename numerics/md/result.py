@@ -17,7 +17,8 @@ import numpy as np
 
 from ...theory import validate
 
-__all__ = ["DEFAULT_F_TOL", "RelaxResult", "RelaxationError", "check_f_tol", "check_max_iterations"]
+__all__ = ["DEFAULT_F_TOL", "NonFiniteForceError", "RelaxResult", "RelaxationError", "check_f_tol",
+           "check_max_iterations"]
 
 #: Paper App. D: total force on each disk below 1e-6.
 DEFAULT_F_TOL = 1e-6
@@ -60,6 +61,15 @@ class RelaxationError(ArithmeticError):
     def __init__(self, message: str, result: RelaxResult | None = None):
         super().__init__(message)
         self.result = result
+
+
+class NonFiniteForceError(ValueError):
+    """Forces that are not finite: two disks at the same centre (the direction of their contact force is undefined,
+    ``(z_i - z_j) / 0``), or centres that are not finite or beyond float64's squares (a diverged integration).
+    Raised by every force evaluation (:func:`.forces.hertz_neighbor_list`) and neighbour-list build, so that a
+    relaxation stops at once with this error instead of iterating on NaN (packings with coincident centres are
+    refused when they are read: :func:`.initial.load_initial`; time steps above the stability limit before the
+    run: :class:`.parameters.SimulationParameters`)."""
 
 
 def check_f_tol(f_tol) -> float:
