@@ -11,6 +11,7 @@ import argparse
 import contextlib
 import logging
 import math
+import re
 import sys
 
 EXIT_NOT_CONVERGED = 3
@@ -18,6 +19,20 @@ EXIT_NOT_CONVERGED = 3
 RESUME_HINT = "rerun with --resume and a larger --max-iterations"
 #: The logger of the MD library whose INFO records are the progress lines.
 PROGRESS_LOGGER = "oddgrowth.numerics.md"
+#: library field -> flag, for the fields the library's messages name after their first word
+#: (``cli.flag_message`` renames the leading one): ``... lower f_tol: f_tol=1e-14 ...`` -> ``--f-tol=1e-14``
+FLAGS = {"N": "--N", "pressure": "--pressure", "seed": "--seed", "R": "--R", "R_ratio": "--R-ratio",
+         "f_tol": "--f-tol", "growth_exponent": "--growth-exponent", "out": "--out", "initial": "--initial"}
+_FIELDS = re.compile(r"(?<![\w.'/-])(" + "|".join(sorted(FLAGS, key=len, reverse=True)) + r")(?==)")
+
+
+def flagged(message: str) -> str:
+    """``message`` with every ``field=`` of :data:`FLAGS` written as its flag.
+
+    >>> flagged("pressure=1e-12 is below what f_tol=1e-06 can resolve; f_tol=1e-14 resolves it")
+    '--pressure=1e-12 is below what --f-tol=1e-06 can resolve; --f-tol=1e-14 resolves it'
+    """
+    return _FIELDS.sub(lambda m: FLAGS[m.group(1)], message)
 
 
 @contextlib.contextmanager
@@ -50,12 +65,16 @@ def add_parser(subparsers) -> None:
     p.add_argument("--N", type=int, default=None,
                    help="number of disks (2 ... 2000000; paper 15000; default: from --initial)")
     p.add_argument("--pressure", type=float, default=None,
-                   help="target contact-virial pressure (> 0; paper 0.005..2)")
+                   help="target contact-virial pressure (paper 0.005 ... 2): at most 0.03 Kn (60), and its mean "
+                        "contact force (about 1.07 P) at least 100 --f-tol, so at least 9.34e-5 at the default "
+                        "--f-tol (lower --f-tol for lower pressures)")
     size = p.add_mutually_exclusive_group()
     size.add_argument("--R-ratio", type=float, default=6.0,
                       help="R / r_out, r_out the container radius (> 0.5; default 6 = 450/75)")
-    size.add_argument("--R", type=float, default=None, help="sphere radius R of the growth field (> r_out/2)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the random placement (default 0)")
+    size.add_argument("--R", type=float, default=None,
+                      help="sphere radius R of the growth field (> r_out/2 for every container the compression can "
+                           "end in: r_out <= sqrt(sum R_i^2 / 0.5))")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random placement (0 ... 2**63 - 1; default 0)")
     p.add_argument("--out", required=True, help="output NPZ (written atomically)")
     p.add_argument("--f-tol", type=float, default=1e-6, help="max per-disk |F| at equilibrium (> 0; default 1e-6)")
     p.add_argument("--engine", choices=("numpy", "lammps"), default="numpy",
@@ -67,7 +86,7 @@ def add_parser(subparsers) -> None:
                    help="relaxation method (default newton: FIRE then trust-region Newton; "
                         "the LAMMPS engine runs damped only)")
     p.add_argument("--growth-exponent", type=float, default=0.5,
-                   help="radii scale by phi**a (default 0.5: phi is an area factor)")
+                   help="radii scale by phi**a (default 0.5: phi is an area factor); every factor within [1/2, 2]")
     p.add_argument("--wall-convention", choices=("concave", "lammps"), default=None,
                    help="wall effective radius: Rc R/(Rc-R) (concave, default of --engine numpy) "
                         "or 2Rc R/(2Rc-R) (LAMMPS wall/gran/region; default and only choice of --engine lammps)")
@@ -94,8 +113,9 @@ def add_parser(subparsers) -> None:
                    help="iteration limit per relaxation (default: method's)")
     p.add_argument("--initial", default=None, metavar="FILE",
                    help="start from this relaxed packing (NPZ: positions, radii, container_radius [, center]; "
-                        "or an output): grown as is when its pressure is within --pressure-rtol of --pressure "
-                        "(or without --pressure), else first compressed from it to --pressure")
+                        "or an output; every centre inside the container, no two coincident): grown as is when its "
+                        "pressure is within --pressure-rtol of --pressure (or without --pressure), else first "
+                        "compressed from it to --pressure")
     p.add_argument("--resume", action="store_true", help="continue from OUT.checkpoint.npz if it exists")
     p.add_argument("--checkpoint-interval", type=float, default=60.0,
                    help="seconds between checkpoints (default 60)")
@@ -107,6 +127,13 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    try:
+        return _run(args)
+    except ValueError as exc:  # one line, every field the library names written as a flag
+        raise ValueError(flagged(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)) from None
+
+
+def _run(args: argparse.Namespace) -> int:
     import json
     import os
 

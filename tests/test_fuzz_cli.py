@@ -580,26 +580,20 @@ def test_closed_stdout_pipe_is_quiet(data_dir, tmp_path):
 
 
 def test_interrupt_while_simulating_is_one_line(out_dir):
+    """Ctrl-C in the middle of the compression: one line, exit 130, only the checkpoint left.
+
+    The signal is sent at an event of the run, not after a time (the old version waited for the first checkpoint
+    with a sleep loop, and a run fast enough to finish first would not have been interrupted at all): the driver
+    (tests/_simulate_driver.py) sends SIGINT right after the checkpoint of the barostat's 20th step."""
     out = out_dir / "s.npz"
     checkpoint = out_dir / "s.npz.checkpoint.npz"
-    proc = _spawn(["simulate", "--N", "5000", "--pressure", "1", "--out", out, "--quiet", "--checkpoint-interval", "0"],
-                  stdout=subprocess.PIPE)
-    # interrupt once the run is certainly inside the simulation (its first checkpoint exists), not
-    # during interpreter start-up, so that the outcome does not depend on the machine's load
-    deadline = time.monotonic() + 120
-    while not checkpoint.exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
-    try:
-        stdout, err = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:  # it ignored the signal: do not leave a paper-size run behind
-            proc.kill()
-            proc.communicate()
-    text = err.decode()
+    spec = {"signal": "SIGINT", "at": "checkpoint", "phase": "compress", "kind": "barostat", "iteration": 20}
+    proc = subprocess.run([sys.executable, str(HERE / "_simulate_driver.py"), json.dumps(spec), "simulate", "--N", "30",
+                           "--pressure", "1", "--out", str(out), "--quiet", "--checkpoint-interval", "0"], cwd=HERE,
+                          capture_output=True, timeout=300)
+    text = proc.stderr.decode()
     assert "Traceback" not in text, text
     assert proc.returncode == 130, (proc.returncode, text)
     assert len(text.splitlines()) == 1 and "interrupted" in text and "--resume" in text, text
-    assert stdout == b""
+    assert proc.stdout == b""
     assert sorted(p.name for p in out_dir.iterdir()) == [checkpoint.name]
-

@@ -123,3 +123,13 @@ def test_errors_name_the_argument():
         barostat.run(pos, disks, -1.0, 1e-6, 1e-6)
     with pytest.raises(ValueError, match=r"pressure_tol=0"):
         barostat.run(pos, disks, 0.1, 1e-6, 0.0)
+
+
+def test_too_few_disks_for_the_wall_correction_start_at_the_target():
+    """N = 2, 3 of the paper's radii: the correction would be a factor of 2 or more (it raised, so simulate --N 2
+    failed); P* starts at the target, and the protocol's retargets reach it (tests/test_md_protocol.py)."""
+    from oddgrowth.numerics.md import packing
+
+    for n in (2, 3):
+        assert barostat.wall_pressure_for(0.5, packing.radii_cycle(n)) == 0.5
+    assert barostat.wall_pressure_for(0.5, packing.radii_cycle(4)) > 0.5

@@ -1,5 +1,7 @@
 """Checkpoints: validated on load, refused when damaged or written by another run (numerics/md/checkpoint.py)."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -106,3 +108,21 @@ def test_resume_with_a_different_initial_file_is_refused(tmp_path):
     # derived from the file, FIRE's largest step without a target pressure, are the same)
     with pytest.raises(RelaxationError, match="did not converge"):
         protocol.simulate(params, out, initial=first, resume=True)
+
+
+def test_checkpoint_names_and_checkpoints_are_reserved(stopped_run, tmp_path):
+    out, _params, _arrays = stopped_run
+    path = checkpoint.default_checkpoint_path(out)
+    assert checkpoint.is_checkpoint(path) and not checkpoint.is_checkpoint(tmp_path / "missing.npz")
+    for name in ("run.npz.checkpoint.npz", "run.npz.checkpoint.npz.lammps.npz"):
+        with pytest.raises(ValueError, match=rf"out='{name}': names ending in '.*' are reserved for checkpoints"):
+            checkpoint.check_not_reserved(name)
+    renamed = tmp_path / "renamed.npz"
+    renamed.write_bytes(Path(path).read_bytes())
+    with pytest.raises(ValueError, match="is the checkpoint of a run"):
+        checkpoint.check_not_reserved(renamed)
+    with pytest.raises(ValueError, match="is the checkpoint of a run"):
+        protocol.simulate(protocol.SimulationParameters(**SMALL), renamed, checkpoint_interval=None)
+    garbage = tmp_path / "garbage.npz"
+    garbage.write_bytes(b"not a zip")
+    checkpoint.check_not_reserved(garbage)  # another file may be replaced (an earlier output, say)

@@ -2,6 +2,9 @@
 
 import json
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -94,13 +97,206 @@ def test_unplaceable_initial_packing_fraction(tmp_path, capsys):
     assert not list(tmp_path.iterdir())  # nothing written
 
 
-@pytest.mark.parametrize("target", ["directory", "/dev/null", "missing/x.npz"])
-def test_out_target_refused_before_the_simulation(tmp_path, capsys, target):
-    out = {"directory": str(tmp_path), "/dev/null": "/dev/null", "missing/x.npz": str(tmp_path / "missing" / "x.npz")}
-    # N = 200000 would take minutes to place and compress: the refusal comes first.
-    err = _one_line_error(capsys, ["--N", "200000", "--pressure", "0.5", "--out", out[target], "--quiet"])
-    assert "--out=" in err and ("directory" in err or "not a regular file" in err or "does not exist" in err)
-    assert not [p for p in tmp_path.iterdir() if p.is_file()]
+@pytest.fixture
+def no_work(monkeypatch):
+    """Any start of the simulation (its phases, a placement) fails the test: a refusal must come before the work."""
+    from oddgrowth.numerics.md import packing, protocol
+
+    def started(*args, **kwargs):
+        raise AssertionError("the simulation started: the refusal came too late")
+
+    monkeypatch.setattr(protocol, "_run", started)
+    monkeypatch.setattr(packing, "place_random", started)
+
+
+@pytest.mark.parametrize("target", ["directory", "/dev/null", "missing/x.npz", "empty", "/proc/x.npz", "/sys/x.npz"])
+def test_out_target_refused_before_the_simulation(tmp_path, capsys, no_work, target):
+    """Every unusable --out is one line naming --out before any work; a folder that os.access calls writable
+    but where no file can be made (/proc, the read-only /sys, even for root) is found by creating a file there."""
+    out = {"directory": str(tmp_path), "/dev/null": "/dev/null", "missing/x.npz": str(tmp_path / "missing" / "x.npz"),
+           "empty": "", "/proc/x.npz": "/proc/x.npz", "/sys/x.npz": "/sys/x.npz"}[target]
+    err = _one_line_error(capsys, ["--N", "200000", "--pressure", "0.5", "--out", out, "--quiet"])
+    assert err.startswith("oddgrowth: error: --out") and "Errno" not in err, err
+    assert any(word in err for word in ("directory", "not a regular file", "does not exist", "is empty",
+                                        "is not writable")), err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.fixture(scope="module")
+def packing_file(tmp_path_factory):
+    """A relaxed packing (an output of simulate) to start from."""
+    from oddgrowth.numerics.md import protocol
+    from oddgrowth.numerics.md.parameters import SimulationParameters
+
+    path = tmp_path_factory.mktemp("packing") / "pack.npz"
+    protocol.simulate(SimulationParameters(N=40, pressure=0.5, seed=1, relax="fire"), path, checkpoint_interval=None)
+    return path
+
+
+def _files(folder):
+    return sorted(p.name for p in folder.iterdir())
+
+
+@pytest.mark.parametrize("how", ["same path", "hard link", "symbolic link"])
+def test_out_that_is_the_initial_file_is_refused(tmp_path, capsys, no_work, packing_file, how):
+    pack = tmp_path / "pack.npz"
+    pack.write_bytes(packing_file.read_bytes())
+    before = pack.read_bytes()
+    out = {"same path": pack, "hard link": tmp_path / "hard.npz", "symbolic link": tmp_path / "soft.npz"}[how]
+    if how == "hard link":
+        os.link(pack, out)
+    elif how == "symbolic link":
+        out.symlink_to(pack)
+    err = _one_line_error(capsys, ["--initial", str(pack), "--out", str(out), "--quiet"])
+    assert f"--out='{out}': is the initial file '{pack}'; it would be overwritten" in err
+    assert pack.read_bytes() == before and _files(tmp_path) == sorted({"pack.npz", out.name})
+
+
+def test_out_that_is_a_checkpoint_is_refused(tmp_path, capsys, no_work, packing_file):
+    """--out naming another run's checkpoint (by its reserved name, or a checkpoint under another name), and an
+    --out whose own checkpoint would be the --initial file: one line, nothing written."""
+    from oddgrowth.numerics.md import checkpoint, parameters
+
+    other = tmp_path / "other.npz.checkpoint.npz"
+    state = checkpoint.RunState(parameters.SimulationParameters(N=40, pressure=0.5))
+    checkpoint.save_checkpoint(other, state)
+    renamed = tmp_path / "renamed.npz"
+    renamed.write_bytes(other.read_bytes())
+    lammps = tmp_path / "a.npz.checkpoint.npz.lammps.npz"
+    contents = {p.name: p.read_bytes() for p in (other, renamed)}
+    cases = [
+        (["--N", "40", "--pressure", "0.5", "--out", str(other)], "names ending in '.checkpoint.npz' are reserved"),
+        (["--N", "40", "--pressure", "0.5", "--out", str(lammps)],
+         "names ending in '.checkpoint.npz.lammps.npz' are reserved"),
+        (["--N", "40", "--pressure", "0.5", "--out", str(renamed)], "is the checkpoint of a run"),
+    ]
+    initial = tmp_path / "b.npz.checkpoint.npz"  # a packing someone named like a checkpoint
+    initial.write_bytes(packing_file.read_bytes())
+    contents[initial.name] = initial.read_bytes()
+    cases.append((["--initial", str(initial), "--out", str(tmp_path / "b.npz")],
+                  f"its checkpoint '{initial}' is the initial file"))
+    for argv, match in cases:
+        err = _one_line_error(capsys, [*argv, "--quiet"])
+        assert "--out=" in err and match in err, err
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == contents
+
+
+def test_initial_packing_outside_its_container_is_refused(tmp_path, capsys, no_work, packing_file):
+    """Every disk 100 units outside the container: was dragged inside (P 3.33 for a target of 2), exit 0."""
+    with np.load(packing_file) as f:
+        positions, radii, rc = f["positions_before"], f["radii_before"], float(f["r_out"])
+    unit = positions / np.hypot(positions[:, 0], positions[:, 1])[:, None]
+    outside = tmp_path / "outside.npz"
+    np.savez(outside, positions=unit * (rc + 100.0), radii=radii, container_radius=rc)
+    one = tmp_path / "one.npz"  # a single disk just beyond the wall
+    moved = positions.copy()
+    moved[7] = unit[7] * rc * (1.0 + 1e-6)
+    np.savez(one, positions=moved, radii=radii, container_radius=rc)
+    for path, count in ((outside, len(radii)), (one, 1)):
+        err = _one_line_error(capsys, ["--initial", str(path), "--pressure", "2", "--out", str(tmp_path / "x.npz"),
+                                       "--quiet"])
+        assert f"--initial='{path}': {count} of {len(radii)} disk centres lie outside the container" in err, err
+        assert "beyond the wall" in err and "relative tolerance 1e-09" in err
+    assert _files(tmp_path) == ["one.npz", "outside.npz"]
+
+
+def test_coincident_disk_centres_are_refused(tmp_path, capsys, no_work, packing_file):
+    """Two coincident centres: ZeroDivisionError in the compiled kernel (checkpoint left), NaN forces spinning for
+    minutes in the numpy kernel; now refused when the file is read (the kernels: tests/test_md_forces.py)."""
+    with np.load(packing_file) as f:
+        positions, radii, rc = f["positions_before"], f["radii_before"], float(f["r_out"])
+    for name, offset in (("same.npz", 0.0), ("nearly.npz", 1e-9)):
+        moved = positions.copy()
+        moved[5] = moved[3] + offset
+        path = tmp_path / name
+        np.savez(path, positions=moved, radii=radii, container_radius=rc)
+        err = _one_line_error(capsys, ["--initial", str(path), "--out", str(tmp_path / "x.npz"), "--quiet"])
+        assert f"--initial='{path}': 1 pairs of disks have coincident centres (first: disks 3 and 5" in err, err
+    assert _files(tmp_path) == ["nearly.npz", "same.npz"]
+
+
+def test_initial_that_is_not_a_regular_file_is_refused(tmp_path, capsys, no_work):
+    from _md_systems import call_unless_blocked_on
+
+    fifo = tmp_path / "pack.npz"
+    os.mkfifo(fifo)  # reading it would block until a writer comes, i.e. forever
+    err = call_unless_blocked_on(fifo, lambda: _one_line_error(capsys, ["--initial", str(fifo), "--out",
+                                                                        str(tmp_path / "x.npz"), "--quiet"]))
+    assert f"--initial='{fifo}': is not a regular file" in err
+
+
+@pytest.mark.parametrize("pressure", ["1e-12", "1e-300", "9e-5"])
+def test_pressure_below_what_f_tol_resolves_is_refused(tmp_path, capsys, no_work, pressure):
+    """--pressure 1e-12 sat at P = 0 for 2e6 iterations; the bound (mean contact force >= 100 f_tol, P >= 9.34e-5
+    at the default f_tol) is checked before any work, and the error says how to go lower."""
+    err = _one_line_error(capsys, ["--N", "40", "--pressure", pressure, "--out", str(tmp_path / "x.npz")])
+    assert f"--pressure={float(pressure)!r} is below what --f-tol=1e-06 can resolve" in err
+    assert "pressure >= 9.34e-05" in err and "lower f_tol: --f-tol=" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_every_pressure_of_the_paper_is_valid_at_the_default_f_tol():
+    from oddgrowth.numerics.md.parameters import MAX_PRESSURE_OVER_KN, SimulationParameters, lowest_pressure
+
+    for pressure in (0.005, 0.02, 0.2, 2.0, MAX_PRESSURE_OVER_KN * 2000.0):
+        SimulationParameters(N=100, pressure=pressure)
+    assert lowest_pressure(1e-6) < 0.005 / 50  # the paper's lowest pressure is far inside the range
+    SimulationParameters(N=100, pressure=1e-6, f_tol=1e-8)  # lower f_tol, lower pressures
+    assert "9.34e-5" in build_parser_help().replace("\n", " ").replace("  ", " ")
+
+
+@pytest.mark.parametrize("seed", [str(2**63), str(10**30)])
+def test_seed_beyond_int64_is_refused_before_the_run(tmp_path, capsys, no_work, seed):
+    """--seed 2**63 ran the whole simulation, then failed writing the NPZ and left a checkpoint."""
+    err = _one_line_error(capsys, ["--N", "40", "--pressure", "0.5", "--seed", seed, "--out", str(tmp_path / "x.npz")])
+    assert f"--seed={seed} must be an integer in [0, 2**63 - 1 = 9223372036854775807]" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_largest_seed_is_written(tmp_path, capsys):
+    out = tmp_path / "x.npz"
+    assert main(["simulate", "--N", "12", "--pressure", "0.5", "--seed", str(2**63 - 1), "--out", str(out),
+                 "--quiet"]) == 0
+    with np.load(out) as f:
+        assert int(f["seed"]) == 2**63 - 1
+    assert _files(tmp_path) == ["x.npz"]
+
+
+@pytest.mark.parametrize("n", ["2", "3"])
+def test_two_and_three_disks_are_simulated(tmp_path, capsys, n):
+    """--N 2 and 3 are in the documented range; they failed in the barostat and left the checkpoint."""
+    out = tmp_path / "x.npz"
+    code = main(["simulate", "--N", n, "--pressure", "0.5", "--out", str(out), "--json", "--quiet"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    assert json.loads(captured.out)["N"] == int(n) and _files(tmp_path) == ["x.npz"]
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--N", "20", "--R", "1.38"], "--R=1.38 must be > r_out/2 = 1.775 for the largest container"),
+    (["--N", "20", "--growth-exponent", "300"], "--growth-exponent=300.0 with --R-ratio=6.0: the growth factors"),
+    (["--N", "20", "--growth-exponent", "-1e6"], "must lie within [1/2, 2]"),
+    (["--N", "20", "--R-ratio", "0.51"], "--growth-exponent=0.5 with --R-ratio=0.51"),
+    (["--N", "15000", "--R", "40"], "--R=40.0 must be > r_out/2 = 48.61"),
+    (["--N", "20", "--relax", "damped", "--dt", "0.2"], "--dt=0.2 is above the stable step of damped dynamics"),
+])
+def test_growth_that_cannot_be_done_is_refused_before_the_run(tmp_path, capsys, no_work, argv, match):
+    """An --R just above the nominal r_out/2 (N = 20: 1.37) passed the check and failed at the growth, after the
+    compression (the compressed container was 2.85), leaving the checkpoint; so did growth exponents whose factors
+    make zero, infinite or container-sized radii, and a damped-dynamics step above the stability limit (a cryptic
+    cKDTree overflow once the centres had diverged)."""
+    err = _one_line_error(capsys, [*argv, "--pressure", "0.5", "--out", str(tmp_path / "x.npz")])
+    assert match in err, err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_r_is_checked_against_the_initial_container_when_it_is_grown_as_is(tmp_path, capsys, no_work, packing_file):
+    with np.load(packing_file) as f:
+        rc = float(f["r_out"])
+    err = _one_line_error(capsys, ["--initial", str(packing_file), "--R", repr(0.5 * rc * (1.0 - 1e-6)),
+                                   "--out", str(tmp_path / "x.npz")])
+    assert f"r_out/2 = {rc / 2:.4g} for the container (r_out = {rc:.4g})" in err, err
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_n_is_bounded_before_any_allocation(tmp_path, capsys):
@@ -118,39 +314,93 @@ def build_parser_help():
     return sub.choices["simulate"].format_help()
 
 
-def test_sigint_leaves_a_checkpoint_and_no_partial_file(tmp_path):
-    import os
-    import signal
-    import subprocess
-    import sys
+#: the driver that sends a run a signal at an event of its own, not after a time (tests/_simulate_driver.py)
+DRIVER = Path(__file__).resolve().parent / "_simulate_driver.py"
+#: the run the signal tests interrupt (small: every phase is reached in a fraction of a second)
+SIGNAL_RUN = dict(N=30, pressure=0.5, seed=3, relax="fire")
+SIGNAL_ARGV = ["simulate", "--N", "30", "--pressure", "0.5", "--seed", "3", "--relax", "fire", "--quiet"]
+MD = "oddgrowth.numerics.md"
+#: phase -> (the event the signal is sent at, the checkpoint's phase then: None = no checkpoint yet)
+SIGNAL_EVENTS = {
+    "place": ({"at": "call", "target": f"{MD}.packing:place_random"}, None),
+    "compile": ({"at": "call", "target": f"{MD}.jit:_warm_up"}, "compress"),  # numba compiles (or loads) its loops
+    "compress": ({"at": "checkpoint", "phase": "compress", "kind": "barostat", "iteration": 20}, "compress"),
+    "grow": ({"at": "call", "target": f"{MD}.growth:grow"}, "grow"),
+    "relax": ({"at": "checkpoint", "phase": "relax", "kind": "fire", "iteration": 20}, "relax"),
+    "save": ({"at": "call", "target": f"{MD}.protocol:write_npz_atomic"}, "relax"),
+    "initial_relax": ({"at": "call", "target": f"{MD}.protocol:_relax"}, "initial_relax"),
+}
+#: SIGTERM in every phase with both kernels (numpy compiles nothing); SIGINT, the same path, in three of them
+SIGNAL_CASES = [("SIGTERM", kernel, phase) for kernel in ("numpy", "numba") for phase in SIGNAL_EVENTS
+                if not (phase == "compile" and kernel == "numpy")] + \
+               [("SIGINT", "numba", phase) for phase in ("place", "compile", "compress")]
 
-    out = tmp_path / "int.npz"
-    argv = [sys.executable, "-m", "oddgrowth", "simulate", "--N", "300", "--pressure", "0.05", "--seed", "3",
-            "--relax", "fire", "--out", str(out), "--checkpoint-interval", "1000", "--progress-interval", "0.2"]
-    # SIGINT restored in the child: a shell without job control starts background jobs with it ignored
-    proc = subprocess.Popen(argv, cwd=tmp_path, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    try:
-        for line in proc.stderr:  # synchronise on the first progress line of the compression
-            if line.startswith("oddgrowth simulate: compress (barostat): iteration"):
-                proc.send_signal(signal.SIGINT)
-                break
-        proc.wait(timeout=60)  # before reading the rest: a child that ignored the signal fails here, not hangs
-        rest = proc.stderr.read()
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-        proc.stderr.close()
-    assert proc.returncode == 130, rest
-    assert "interrupted; checkpoint" in rest and "--resume" in rest and "Traceback" not in rest
-    names = sorted(os.listdir(tmp_path))
-    assert names == ["int.npz.checkpoint.npz"], names  # no output, no temporary file
-    from oddgrowth.numerics.md import checkpoint, parameters
 
-    params = parameters.SimulationParameters(N=300, pressure=0.05, seed=3, relax="fire")
-    state = checkpoint.load_checkpoint(tmp_path / names[0], params)
-    assert state.phase == "compress"
-    assert state.wall_times["compress"] > 0.0  # the interrupted phase's time so far is kept for the resume
+@pytest.fixture(scope="module")
+def signal_references(tmp_path_factory):
+    """The uninterrupted runs the interrupted ones must end as: from a placement, and from an initial file."""
+    from oddgrowth.numerics.md import protocol
+    from oddgrowth.numerics.md.parameters import SimulationParameters
+
+    folder = tmp_path_factory.mktemp("references")
+    plain = folder / "plain.npz"
+    protocol.simulate(SimulationParameters(**SIGNAL_RUN), plain, checkpoint_interval=None)
+    initial = folder / "initial.npz"
+    with np.load(plain) as f:  # an unrelaxed packing (the grown radii), so that the initial relaxation has work
+        np.savez(initial, positions=f["positions_before"], radii=f["radii_after"], container_radius=f["r_out"])
+    from_initial = folder / "from_initial.npz"
+    protocol.simulate(SimulationParameters(**{**SIGNAL_RUN, "pressure": None}), from_initial, initial=initial,
+                      checkpoint_interval=None)
+    return {"plain": plain, "initial": initial, "from_initial": from_initial}
+
+
+@pytest.mark.parametrize("sig, kernel, phase", SIGNAL_CASES, ids=["-".join(c) for c in SIGNAL_CASES])
+def test_sigterm_and_sigint_in_every_phase_keep_the_checkpoint(tmp_path, signal_references, sig, kernel, phase):
+    """SIGTERM is handled as SIGINT in every phase, with either kernel: the checkpoint of the last consistent state
+    is kept, one line ``terminated; checkpoint ... kept: rerun with --resume`` (``interrupted`` for SIGINT), exit
+    143 (130), no output or temporary file; resumed, the run ends bitwise as an uninterrupted one.  The signal is
+    sent at an event of the run (tests/_simulate_driver.py), so the test does not depend on the machine's speed.
+    While numba compiles, both signals are held until it is done (jit.interrupts_deferred): the compilation
+    returns, then the run stops."""
+    from oddgrowth.numerics.md import checkpoint, protocol
+    from oddgrowth.numerics.md.parameters import SimulationParameters
+
+    if kernel == "numba":
+        pytest.importorskip("numba", reason="optional extra oddgrowth[fast] not installed")
+    event, saved_phase = SIGNAL_EVENTS[phase]
+    out = tmp_path / "run.npz"
+    events = tmp_path.parent / f"{tmp_path.name}.events"  # outside the run's folder, whose files are checked
+    argv = [*SIGNAL_ARGV, "--out", str(out)]
+    if phase == "initial_relax":
+        argv = [a for a in argv if a not in ("--pressure", "0.5")] + ["--initial", str(signal_references["initial"])]
+    if event["at"] == "checkpoint":
+        argv += ["--checkpoint-interval", "0"]
+    spec = {**event, "signal": sig, "events": str(events)}
+    proc = subprocess.run([sys.executable, str(DRIVER), json.dumps(spec), *argv], cwd=tmp_path, timeout=300,
+                          capture_output=True, text=True, env={**os.environ, "ODDGROWTH_KERNEL": kernel})
+    word, status = ("terminated", 143) if sig == "SIGTERM" else ("interrupted", 130)
+    ckpt = checkpoint.default_checkpoint_path(out)
+    kept = f"; checkpoint {ckpt} kept: rerun with --resume" if saved_phase is not None else ""
+    assert (proc.returncode, proc.stderr, proc.stdout) == (status, f"oddgrowth: {word}{kept}\n", "")
+    assert sorted(os.listdir(tmp_path)) == ([os.path.basename(ckpt)] if saved_phase else [])
+    expected_events = ["signal", "returned"] if phase == "compile" else ["signal"]  # held until compiled
+    assert events.read_text().split() == expected_events
+    if saved_phase is None:
+        return
+    initial = signal_references["initial"] if phase == "initial_relax" else None
+    params = SimulationParameters(**{**SIGNAL_RUN, "pressure": None if initial else 0.5})
+    if initial is not None:
+        params = protocol._with_initial_step(params, initial, *protocol.load_initial(initial))
+    from oddgrowth.numerics.md.initial import file_sha256
+
+    state = checkpoint.load_checkpoint(ckpt, params, file_sha256(initial) if initial else "")
+    assert state.phase == saved_phase
+    protocol.simulate(params, out, resume=True, initial=initial, checkpoint_interval=None)
+    reference = signal_references["from_initial" if initial else "plain"]
+    with np.load(reference) as a, np.load(out) as b:
+        for key in ("positions_before", "positions_after", "radii_after", "r_out", "pressure_after"):
+            assert np.array_equal(a[key], b[key]), key
+    assert sorted(os.listdir(tmp_path)) == ["run.npz"]
 
 
 def test_out_must_be_an_npz(tmp_path, capsys):

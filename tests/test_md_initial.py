@@ -78,3 +78,53 @@ def test_content_hash_changes_with_the_content(good, tmp_path):
     assert initial.file_sha256(copy) == initial.file_sha256(good)
     np.savez(copy, positions=np.array([[0.0, 0.0], [1.1, 0.0]]), radii=np.array([0.5, 0.5]), container_radius=2.0)
     assert initial.file_sha256(copy) != initial.file_sha256(good)
+
+
+def test_centres_outside_the_container_are_refused_naming_count_and_distance(tmp_path):
+    path = tmp_path / "outside.npz"
+    positions = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 102.0], [-101.0, 0.0]])
+    np.savez(path, positions=positions + np.array([3.0, 4.0]), radii=np.full(4, 0.5), container_radius=2.0,
+             center=np.array([3.0, 4.0]))
+    with pytest.raises(ValueError, match=rf"initial='{path}': 2 of 4 disk centres lie outside the container of radius "
+                                         r"2: the farthest, disk 2, is 102 from its centre, 100 beyond the wall "
+                                         r"\(every centre must lie within the container radius, relative tolerance "
+                                         r"1e-09"):
+        initial.load_initial(path)
+    # at the wall (round-off allowed) is inside; beyond the tolerance is not
+    inside = np.array([[0.0, 0.0], [2.0 * (1 + 1e-12), 0.0]])
+    initial.check_packing(inside, [0.5, 0.5], 2.0)
+    with pytest.raises(ValueError, match="1 of 2 disk centres lie outside"):
+        initial.check_packing(inside * [1 + 1e-8, 1.0], [0.5, 0.5], 2.0)
+
+
+def test_coincident_centres_are_refused(tmp_path):
+    rng = np.random.default_rng(3)
+    positions = rng.uniform(-20.0, 20.0, size=(2000, 2))
+    radii = rng.choice([0.4, 0.5, 0.6, 0.7], size=2000)
+    initial.check_packing(positions, radii, 40.0)  # random centres: none closer than 1e-6 of a contact
+    for gap, refused in ((0.0, True), (0.5e-6, True), (2e-6, False)):
+        moved = positions.copy()
+        moved[1500] = moved[20] + [gap * (radii[20] + radii[1500]), 0.0]
+        if refused:
+            with pytest.raises(ValueError, match=r"1 pairs of disks have coincident centres \(first: disks 20 and "
+                                                 r"1500 at .*closer than 1e-06 of their contact distance"):
+                initial.check_packing(moved, radii, 40.0)
+        else:
+            initial.check_packing(moved, radii, 40.0)
+    path = tmp_path / "same.npz"
+    np.savez(path, positions=[[0.0, 0.0], [0.0, 0.0], [1.0, 0.0]], radii=np.full(3, 0.5), container_radius=2.0)
+    with pytest.raises(ValueError, match=rf"initial='{path}': 1 pairs of disks have coincident centres"):
+        initial.load_initial(path)
+
+
+def test_a_named_pipe_is_refused_without_reading_it(tmp_path):
+    import os
+
+    from _md_systems import call_unless_blocked_on
+
+    fifo = tmp_path / "pipe.npz"
+    os.mkfifo(fifo)  # opening it for reading would block until a writer comes
+    with pytest.raises(ValueError, match=rf"initial='{fifo}': is not a regular file"):
+        call_unless_blocked_on(fifo, lambda: initial.load_initial(fifo))
+    with pytest.raises(FileNotFoundError, match="no such file"):
+        initial.load_initial(tmp_path / "missing.npz")

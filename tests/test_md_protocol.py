@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -141,48 +142,65 @@ def test_elastic_shape_of_the_radial_displacement(tmp_path):
     assert fit(r_bin)[2] > 10.0
 
 
-def _cli(out, *extra):
-    return [sys.executable, "-m", "oddgrowth", "simulate", "--N", "120", "--pressure", "0.5", "--seed", "3",
-            "--relax", "fire", "--out", os.fspath(out), "--checkpoint-interval", "0.2", *extra]
+#: the driver that sends a run a signal at an event of its own (a checkpoint written), not after a time
+DRIVER = Path(__file__).resolve().parent / "_simulate_driver.py"
 
 
-def test_kill_and_resume_ends_bitwise_identical(tmp_path):
+def _cli(out, *extra, N=120):
+    return ["simulate", "--N", str(N), "--pressure", "0.5", "--seed", "3", "--relax", "fire", "--out", os.fspath(out),
+            *extra]
+
+
+#: (phase, relaxer) of the checkpoint after which the run is killed: mid-compression and mid-relaxation after growth
+KILL_POINTS = [("compress", "barostat"), ("relax", "fire")]
+
+
+@pytest.mark.parametrize("phase, kind", KILL_POINTS, ids=[p for p, _ in KILL_POINTS])
+def test_kill_and_resume_ends_bitwise_identical(tmp_path, phase, kind):
+    """SIGKILL right after the first checkpoint of a relaxation past its 20th iteration (a checkpoint at every
+    step: --checkpoint-interval 0), however fast the machine; the resumed run ends as the uninterrupted one."""
     reference = tmp_path / "reference.npz"
     # subprocesses run in tmp_path, so that the installed package (not the source folder) is imported
-    subprocess.run(_cli(reference, "--quiet"), check=True, timeout=300, cwd=tmp_path)
+    subprocess.run([sys.executable, "-m", "oddgrowth", *_cli(reference, "--quiet")], check=True, timeout=300,
+                   cwd=tmp_path)
     out = tmp_path / "killed.npz"
     ckpt = checkpoint.default_checkpoint_path(out)
-    # Synchronise on an event, not on time: the first progress line of the barostat compression
-    # is logged after a periodic checkpoint of its state (every 0.2 s); kill right then, mid-relaxation.
-    proc = subprocess.Popen(_cli(out, "--progress-interval", "0.5"), cwd=tmp_path, stderr=subprocess.PIPE,
-                            text=True)
-    try:
-        seen = []
-        for line in proc.stderr:
-            seen.append(line)
-            if line.startswith("oddgrowth simulate: compress (barostat): iteration"):
-                proc.send_signal(signal.SIGKILL)
-                break
-        proc.wait(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-        proc.stderr.close()
-    assert proc.returncode == -signal.SIGKILL, f"the run ended before it was killed: {seen[-3:]}"
+    spec = {"signal": "SIGKILL", "at": "checkpoint", "phase": phase, "kind": kind, "iteration": 20}
+    proc = subprocess.run([sys.executable, os.fspath(DRIVER), json.dumps(spec),
+                           *_cli(out, "--quiet", "--checkpoint-interval", "0")], cwd=tmp_path, timeout=300,
+                          capture_output=True, text=True)
+    assert proc.returncode == -signal.SIGKILL, (proc.returncode, proc.stderr[-2000:])
     assert os.path.exists(ckpt) and not out.exists()
     with np.load(ckpt) as c:
-        phase, kind = str(c["ckpt_phase"]), str(c["relax_kind"])
-        saved_compress = json.loads(str(c["ckpt_wall_times_json"]))["compress"]
-    assert (phase, kind) == ("compress", "barostat")
-    # the compression's time until the periodic checkpoint is kept (it was lost before: 0 mid-phase)
-    assert saved_compress > 0.0
-    subprocess.run(_cli(out, "--resume", "--quiet"), check=True, timeout=300, cwd=tmp_path)
+        saved = (str(c["ckpt_phase"]), str(c["relax_kind"]), int(c["relax_iteration"]))
+        saved_time = json.loads(str(c["ckpt_wall_times_json"]))[phase]
+    assert saved == (phase, kind, 20)  # mid-relaxation, at the 20th step
+    # the phase's time until the periodic checkpoint is kept (it was lost before: 0 mid-phase)
+    assert saved_time > 0.0
+    subprocess.run([sys.executable, "-m", "oddgrowth", *_cli(out, "--resume", "--quiet")], check=True, timeout=300,
+                   cwd=tmp_path)
     with np.load(reference) as a, np.load(out) as b:
         for key in ("positions_before", "positions_after", "radii_before", "radii_after", "r_out", "R",
                     "pressure_after", "iterations_compress", "iterations_after"):
             assert np.array_equal(a[key], b[key]), key
-        assert float(b["wall_time_compress"]) > saved_compress  # summed over the resume
+        assert float(b[f"wall_time_{phase}"]) > saved_time  # summed over the resume
     assert not os.path.exists(ckpt)
+
+
+@pytest.mark.parametrize("compression", ["barostat", "search"])
+@pytest.mark.parametrize("n", [2, 3])
+def test_two_and_three_disks_run_the_whole_protocol(tmp_path, n, compression):
+    """Two disks on a diameter of their container are a jammed packing; so are three.  The barostat's first
+    wall-pressure estimate assumed many disks (it raised for N = 2, 3, leaving the checkpoint); it now starts at
+    the target and its retargets correct the rest."""
+    for pressure in (0.005, 2.0):
+        out = tmp_path / f"n{n}_{pressure}.npz"
+        summary = protocol.simulate(protocol.SimulationParameters(N=n, pressure=pressure, seed=1,
+                                                                  compression=compression), out,
+                                    checkpoint_interval=None)
+        assert summary["converged_before"] and summary["converged_after"] and summary["N"] == n
+        assert abs(summary["pressure_before"] - pressure) <= 1e-2 * pressure
+        assert not os.path.exists(checkpoint.default_checkpoint_path(out))
 
 
 def test_initial_at_another_pressure_is_compressed_to_the_target(small_run, tmp_path, caplog):
@@ -237,3 +255,33 @@ def test_force_envelope_eta_is_the_rate_from_the_last_peak_to_the_least_force_si
         else:
             expected = (k - peak_at) * math.log(least / f_tol) / math.log(seen[peak_at] / least)
             assert eta == pytest.approx(expected, rel=1e-12)
+
+
+def test_out_is_never_the_initial_file_or_its_checkpoint(small_run, tmp_path):
+    out, _summary, _data = small_run
+    pack = tmp_path / "pack.npz"
+    pack.write_bytes(Path(out).read_bytes())
+    before = pack.read_bytes()
+    params = protocol.SimulationParameters(N=120, pressure=None, relax="fire")
+    with pytest.raises(ValueError, match=r"out='.*pack.npz': is the initial file '.*pack.npz'; it would be "):
+        protocol.simulate(params, pack, initial=pack, checkpoint_interval=None)
+    named = tmp_path / "b.npz.checkpoint.npz"
+    named.write_bytes(before)
+    with pytest.raises(ValueError, match=r"out='.*b.npz': its checkpoint '.*b.npz.checkpoint.npz' is the initial"):
+        protocol.simulate(params, tmp_path / "b.npz", initial=named, checkpoint_interval=None)
+    assert pack.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["b.npz.checkpoint.npz",
+                                                                                         "pack.npz"]
+
+
+def test_a_growth_that_fails_after_the_compression_leaves_nothing(monkeypatch, tmp_path):
+    """What the checks before the run cannot know (a handful of disks grown near the bound) fails at the growth:
+    the checkpoint, which could not be resumed with other growth parameters, is removed."""
+    from oddgrowth.numerics.md import parameters
+
+    monkeypatch.setattr(parameters, "check_growth", lambda *args, **kwargs: None)
+    params = protocol.SimulationParameters(N=12, pressure=0.5, relax="fire", growth_exponent=300.0)  # factors to 8
+    out = tmp_path / "x.npz"
+    with pytest.raises(ValueError, match=r"container_radius=.* must exceed the largest radius .* \(the growth of the "
+                                         r"compressed packing, r_out = .*; the checkpoint is removed"):
+        protocol.simulate(params, out, checkpoint_interval=None)
+    assert list(tmp_path.iterdir()) == []

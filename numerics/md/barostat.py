@@ -62,6 +62,9 @@ __all__ = ["DEFAULT_MAX_ITERATIONS", "DEFAULT_PARAMETERS", "JAMMED_PACKING_FRACT
 DEFAULT_MAX_ITERATIONS = 2_000_000
 # JAMMED_PACKING_FRACTION (from .fire) estimates the jammed container radius in wall_pressure_for: a 1 % error
 # in it changes the estimate by 1e-4 of the pressure.
+#: :func:`wall_pressure_for` corrects for the wall only in containers larger than this many mean radii (its
+#: docstring: below, a handful of disks, the expansion in ``<R>/Rc`` does not hold).
+FEW_DISKS_RADIUS_RATIO = 2.0
 #: FIRE constants of :mod:`.fire` (Bitzek et al. 2006), time step 0.01.
 DEFAULT_PARAMETERS = FireParameters()
 
@@ -192,18 +195,25 @@ def wall_pressure_for(pressure: float, radii, packing_fraction: float = JAMMED_P
     disks (tests/test_md_barostat.py), less for more disks (more wall contacts, larger ``Rc``);
     :func:`retarget` removes the rest.
 
+    The correction is an expansion in ``<R>/Rc``; for a handful of disks (``Rc <= 2 <R>``: N = 2 and 3 of
+    the paper's radii) it would be a factor of 2 or more, from a packing fraction that does not hold either (two
+    disks on a diameter fill about 0.5 of their container, not 0.84).  There ``P*`` starts at the target itself
+    and :func:`retarget` makes the whole correction (tests/test_md_protocol.py: N = 2 and 3 reach the target).
+
     Examples
     --------
     >>> from oddgrowth.numerics.md import packing
     >>> round(wall_pressure_for(0.005, packing.radii_cycle(2000)) / 0.005, 4)  # 1 / (1 - 0.55 / 27.4)
     1.0205
+    >>> wall_pressure_for(0.005, packing.radii_cycle(2))  # too few disks for the correction
+    0.005
     """
     pressure = validate.positive("pressure", pressure)
     radii = np.asarray(radii, dtype=float)
     container_radius = float(np.sqrt(np.sum(radii**2) / packing_fraction))
     mean_radius = float(np.mean(radii))
-    if not container_radius > 2.0 * mean_radius:
-        raise ValueError(f"{radii.size} disks are too few for a wall-pressure correction (Rc = {container_radius:.3g})")
+    if not container_radius > FEW_DISKS_RADIUS_RATIO * mean_radius:
+        return pressure
     return pressure / (1.0 - mean_radius / container_radius)
 
 

@@ -31,8 +31,14 @@ from . import packing, relax
 from .output import write_npz_atomic
 from .parameters import SimulationParameters
 
-__all__ = ["CHECKPOINT_VERSION", "PHASES", "CheckpointError", "RunState", "default_checkpoint_path",
-           "lammps_progress_path", "load_checkpoint", "save_checkpoint"]
+__all__ = ["CHECKPOINT_SUFFIX", "CHECKPOINT_VERSION", "LAMMPS_PROGRESS_SUFFIX", "PHASES", "CheckpointError", "RunState",
+           "check_not_reserved", "default_checkpoint_path", "is_checkpoint", "lammps_progress_path", "load_checkpoint",
+           "save_checkpoint"]
+
+#: A run writing ``OUT`` keeps its checkpoint in ``OUT + CHECKPOINT_SUFFIX`` ...
+CHECKPOINT_SUFFIX = ".checkpoint.npz"
+#: ... and the LAMMPS engine the relaxation in progress in ``OUT + CHECKPOINT_SUFFIX + LAMMPS_PROGRESS_SUFFIX``.
+LAMMPS_PROGRESS_SUFFIX = ".lammps.npz"
 
 #: Version of the checkpoint layout; a checkpoint of another version is refused.
 CHECKPOINT_VERSION = 2
@@ -49,7 +55,7 @@ def lammps_progress_path(checkpoint) -> str:
     >>> lammps_progress_path("run.npz.checkpoint.npz")
     'run.npz.checkpoint.npz.lammps.npz'
     """
-    return os.fspath(checkpoint) + ".lammps.npz"
+    return os.fspath(checkpoint) + LAMMPS_PROGRESS_SUFFIX
 
 
 def default_checkpoint_path(out) -> str:
@@ -60,7 +66,51 @@ def default_checkpoint_path(out) -> str:
     >>> default_checkpoint_path("run.npz")
     'run.npz.checkpoint.npz'
     """
-    return os.fspath(out) + ".checkpoint.npz"
+    return os.fspath(out) + CHECKPOINT_SUFFIX
+
+
+def is_checkpoint(path) -> bool:
+    """True if ``path`` is an NPZ holding a checkpoint (its ``ckpt_format_version``); False for anything else.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "x.npz")
+    >>> np.savez(path, ckpt_format_version=np.int64(CHECKPOINT_VERSION))
+    >>> is_checkpoint(path), is_checkpoint(path + ".missing")
+    (True, False)
+    """
+    try:
+        with zipfile.ZipFile(os.fspath(path)) as archive:
+            return "ckpt_format_version.npy" in archive.namelist()
+    except (OSError, zipfile.BadZipFile, ValueError):
+        return False
+
+
+def check_not_reserved(path, *, what: str = "out") -> None:
+    """Refuse an output ``path`` that would replace a run's checkpoint: ``ValueError`` starting with ``what``.
+
+    Names ending in :data:`CHECKPOINT_SUFFIX` (or a LAMMPS progress file's suffix) are reserved for
+    checkpoints, whatever they hold now, and an existing file that is a checkpoint (:func:`is_checkpoint`) is
+    refused under any name: writing there would destroy another run's means to resume.
+
+    Examples
+    --------
+    >>> check_not_reserved("run.npz")
+    >>> check_not_reserved("other.npz.checkpoint.npz")
+    Traceback (most recent call last):
+    ...
+    ValueError: out='other.npz.checkpoint.npz': names ending in '.checkpoint.npz' are reserved for checkpoints ...
+    """
+    name = os.fspath(path)
+    for suffix in (CHECKPOINT_SUFFIX + LAMMPS_PROGRESS_SUFFIX, CHECKPOINT_SUFFIX):
+        if name.lower().endswith(suffix):
+            raise ValueError(f"{what}={name!r}: names ending in {suffix!r} are reserved for checkpoints (a run "
+                             f"writing OUT keeps OUT{suffix}); writing there could replace another run's: give "
+                             "another file name")
+    if os.path.isfile(name) and is_checkpoint(name):
+        raise ValueError(f"{what}={name!r}: is the checkpoint of a run (it holds ckpt_format_version); it would be "
+                         "overwritten (give another file name)")
 
 
 @dataclass

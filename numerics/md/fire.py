@@ -61,7 +61,8 @@ from .hertz import hertz_stiffness
 from .result import RelaxResult, check_f_tol, check_max_iterations
 
 __all__ = ["DEFAULT_MAX_ITERATIONS", "DT_MAX_FRACTION", "JAMMED_CONTACTS", "JAMMED_PACKING_FRACTION",
-           "FireParameters", "State", "dt_max_for_pressure", "init", "run", "stable_step", "step"]
+           "FireParameters", "State", "dt_max_for_pressure", "init", "mean_contact_force_estimate", "run",
+           "stable_step", "step"]
 
 DEFAULT_MAX_ITERATIONS = 2_000_000
 ENERGY_RTOL = 1e-11
@@ -124,6 +125,22 @@ class FireParameters:
         return cls(dt_start=start, dt_max_factor=dt_max / start)
 
 
+def mean_contact_force_estimate(pressure: float, radii, packing_fraction: float = JAMMED_PACKING_FRACTION,
+                                contacts: float = JAMMED_CONTACTS) -> float:
+    """The mean contact force of a jammed packing of ``radii`` at contact-virial pressure ``pressure``.
+
+    ``f = 2 pi <R^2> P / (z phi <R>)`` (module docstring): the virial ``P = (1/(2A)) sum f_c l_c`` over the
+    ``z N / 2`` contacts of length ``l_c ~ 2 <R>`` in the area ``A = N pi <R^2> / phi``.
+
+    Examples
+    --------
+    >>> round(mean_contact_force_estimate(0.005, [0.4, 0.5, 0.6, 0.7]), 6)  # about 1.07 P for the paper's radii
+    0.005355
+    """
+    radii = np.asarray(radii, dtype=float)
+    return 2.0 * np.pi * float(np.mean(radii**2)) * pressure / (contacts * packing_fraction * float(np.mean(radii)))
+
+
 def stable_step(pressure: float, radii, kn: float, mass: float = 1.0,
                 packing_fraction: float = JAMMED_PACKING_FRACTION, contacts: float = JAMMED_CONTACTS) -> float:
     """``2 / omega_max`` of a jammed packing of ``radii`` at virial pressure ``pressure`` (module docstring).
@@ -138,7 +155,7 @@ def stable_step(pressure: float, radii, kn: float, mass: float = 1.0,
         raise ValueError(f"pressure={pressure!r} must be > 0")
     radii = np.asarray(radii, dtype=float)
     mean_radius = float(np.mean(radii))
-    force = 2.0 * np.pi * float(np.mean(radii**2)) * pressure / (contacts * packing_fraction * mean_radius)
+    force = mean_contact_force_estimate(pressure, radii, packing_fraction, contacts)
     r_eff = mean_radius / 2.0
     overlap = (force / (kn * np.sqrt(r_eff))) ** (2.0 / 3.0)
     omega_max = np.sqrt(2.0 * contacts * float(hertz_stiffness(overlap, r_eff, kn)) / mass)

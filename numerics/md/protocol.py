@@ -54,14 +54,21 @@ import time
 
 import numpy as np
 
-from ..._files import check_output_target
+from ..._files import check_output_target, same_file
 from . import barostat, fire, forces, growth, lammps_engine, neighbors, observables, packing, relax
-from .checkpoint import RunState, default_checkpoint_path, lammps_progress_path, load_checkpoint, save_checkpoint
+from .checkpoint import (
+    RunState,
+    check_not_reserved,
+    default_checkpoint_path,
+    lammps_progress_path,
+    load_checkpoint,
+    save_checkpoint,
+)
 from .forces import Disks, max_particle_force
 from .initial import file_sha256, load_initial
 from .observables import mean_contact_force
 from .output import output_arrays, summary, write_npz_atomic
-from .parameters import SimulationParameters
+from .parameters import SimulationParameters, check_growth
 from .result import RelaxationError, RelaxResult
 
 __all__ = ["ForceEnvelope", "SimulationParameters", "eta_seconds", "simulate"]
@@ -302,7 +309,10 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
     RelaxationError
         A relaxation hit ``max_iterations``.
     ValueError
-        Bad ``out`` or ``checkpoint`` target (checked before any work), damaged ``initial`` file,
+        Bad ``out`` or ``checkpoint`` target (checked before any work: a new or regular file in a writable
+        folder, neither the ``initial`` file nor, by its name or content, another run's checkpoint, see
+        :func:`.checkpoint.check_not_reserved`), damaged ``initial`` file or one that is no packing
+        (:func:`.initial.load_initial`), a growth that cannot be done (:func:`.parameters.check_growth`),
         a checkpoint that is damaged or belongs to another run (:class:`~.checkpoint.CheckpointError`),
         a placement that fails (:class:`~.packing.PlacementError`).
     KeyboardInterrupt
@@ -316,15 +326,26 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
     >>> result["converged_after"], result["max_force_after"] < 1e-6, os.path.exists(out)
     (True, True, True)
     """
-    out = check_output_target(out, what="out", suffixes=(".npz",))
+    protect = {"initial file": initial}
+    out = check_output_target(out, what="out", suffixes=(".npz",), protect=protect)
+    check_not_reserved(out, what="out")
     checkpoint = check_output_target(default_checkpoint_path(out) if checkpoint is None else checkpoint,
-                                     what="checkpoint")
+                                     what="checkpoint", protect={"out": out})
+    for path, role in ((checkpoint, "checkpoint"), (lammps_progress_path(checkpoint), "LAMMPS progress file")):
+        if initial is not None and same_file(path, initial):
+            raise ValueError(f"out={out!r}: its {role} {path!r} is the initial file {os.fspath(initial)!r}, which "
+                             "it would overwrite (give another out)")
     if initial is None and params.pressure is None:
         raise ValueError("pressure=None: a target pressure (> 0) is required unless initial is given")
     initial_sha256 = ""
     if initial is not None:
-        params = _with_initial_step(params, initial, *load_initial(initial))  # refuses a damaged or foreign file first
+        packed = load_initial(initial)  # refuses a damaged or foreign file, or one that is no packing, first
+        params = _with_initial_step(params, initial, *packed)
+        if params.R is not None:  # grown in the file's own container when no compression can follow
+            check_growth(params, packed[1], packed[2] if params.pressure is None else None)
         initial_sha256 = file_sha256(initial)
+    elif params.R is not None:
+        check_growth(params)
     progress_file = lammps_progress_path(checkpoint)
     clock = _Clock(checkpoint_interval, progress_interval, progress_file if params.engine == "lammps" else None)
     if not resume and os.path.exists(progress_file):  # a fresh run continues no earlier LAMMPS relaxation
@@ -506,7 +527,17 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock, times
         times.start("grow")
         r_out = run.container_radius
         R = p.R if p.R is not None else p.R_ratio * r_out
-        g = growth.grow(run.positions, run.radii, R, r_out, p.growth_exponent)
+        try:
+            g = growth.grow(run.positions, run.radii, R, r_out, p.growth_exponent)
+            _disks(run, g.radii)  # the grown disks must fit their container
+        except ValueError as exc:
+            # Checked before the run as far as the container is known there (parameters.check_growth); what is
+            # left (a handful of disks grown near the bound) cannot be resumed with these parameters either.
+            for stale in (checkpoint, lammps_progress_path(checkpoint)):
+                if os.path.exists(stale):
+                    os.unlink(stale)
+            raise ValueError(f"{exc} (the growth of the compressed packing, r_out = {r_out:.6g}; the checkpoint is "
+                             "removed: it cannot be resumed with other growth parameters)") from None
         run.before.update(R=float(R), c=g.c, area_ratio=g.area_ratio, growth_factors=g.factors,
                           radii_after=g.radii)
         run.phase = "relax"

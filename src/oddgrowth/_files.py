@@ -101,8 +101,14 @@ def check_output_target(path: str | os.PathLike[str], *, what: str = "output",
     folder = os.path.dirname(os.path.abspath(text))
     if not os.path.isdir(folder):
         raise ValueError(f"{what}={text!r}: folder {folder!r} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise ValueError(f"{what}={text!r}: folder {folder!r} is not writable")
+    # Create (and remove) a file where atomic_write will: os.access misses read-only file systems, /proc and
+    # root's view of a folder without write permission, which would fail only at the first write, after the work.
+    probe = os.path.join(folder, f".{os.path.basename(text)}.{os.getpid()}.{os.urandom(4).hex()}.probe")
+    try:
+        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+    except OSError as exc:
+        raise ValueError(f"{what}={text!r}: folder {folder!r} is not writable ({exc.strerror})") from None
+    os.unlink(probe)
     return text
 
 
