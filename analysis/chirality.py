@@ -25,6 +25,7 @@ import signal
 import numpy as np
 from scipy import stats
 
+from .._signals import interrupts_deferred
 from .defaults import N_NULL
 from .fit_model import Problem
 from .fit_models import MAX_NFEV, N_POLISH, polish_starts, search_even, search_odd
@@ -150,12 +151,11 @@ _WORKER_JOB: tuple = ()
 
 
 def _start_worker(refit, null) -> None:
-    """A worker's initializer: its job, and interrupts left to the calling process.
+    """A worker's set-up: its job, and interrupts left to the calling process.
 
     Ctrl-C reaches every process of the terminal's group: a worker ignores it, and the caller's clean-up ends
-    the pool, whose ``terminate()`` sends SIGTERM, which ends a worker at once and silently whatever handler it
-    inherited (``oddgrowth``'s command line raises an exception on SIGTERM, which a worker would print as a
-    traceback, one per worker).
+    the workers.  SIGTERM ends a worker at once and silently, whatever handler it inherited (``oddgrowth``'s
+    command line raises an exception on SIGTERM, which a worker would print as a traceback, one per worker).
     """
     global _WORKER_JOB
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -168,19 +168,65 @@ def _refit_one(k: int):
     return refit(null[k])
 
 
+def _work(refit, null, indices, connection) -> None:
+    """A worker process: ``_refit_one(k)`` for each of ``indices``; sends ``("ok", results)`` or
+    ``("error", exception)`` and exits."""
+    _start_worker(refit, null)
+    try:
+        message: tuple = ("ok", [_refit_one(k) for k in indices])
+    except Exception as exc:  # handed to the caller, which raises it
+        message = ("error", exc)
+    connection.send(message)
+    connection.close()
+
+
 def _refit_all(refit, null, workers: int) -> list:
     """``[refit(y) for y in null]``, in order; with ``workers > 1`` in that many forked processes.
 
-    Each replicate's refit is deterministic, so the result is the same for any ``workers``.  The workers are
-    forked and get the refit function and replicates as their initializer's arguments, which a forked process
-    inherits (nothing is pickled but indices and chi2 pairs); where the platform cannot fork, the refits run in
-    this process.
+    Each replicate's refit is deterministic, so the result is the same for any ``workers``.  Worker ``j`` of ``n``
+    refits the replicates ``j, j + n, j + 2n, ...`` (a fixed split: no task queue) and sends its results back
+    through a pipe of its own; the workers are forked and inherit the refit function and the replicates (nothing
+    is pickled but the results).  On any exception here (an interrupt included) every worker still running is
+    killed and reaped before it propagates: no queue lock can be left held by a killed worker, which is how
+    ``multiprocessing.Pool.terminate()`` can hang (its clean-up takes the task queue's lock, which an idle worker
+    holds while it waits for a task).  Interrupts are held while the workers are forked: Python drops an
+    exception raised in a fork's hooks (:func:`oddgrowth._signals.interrupts_deferred`).  Where the platform
+    cannot fork, the refits run in this process.
     """
     if workers == 1 or len(null) < 2 or "fork" not in multiprocessing.get_all_start_methods():
         return [refit(y) for y in null]
     context = multiprocessing.get_context("fork")
-    with context.Pool(min(workers, len(null)), initializer=_start_worker, initargs=(refit, null)) as pool:
-        return pool.map(_refit_one, range(len(null)), chunksize=1)
+    n = min(workers, len(null))
+    shares = [range(j, len(null), n) for j in range(n)]
+    processes, receivers = [], []
+    try:
+        with interrupts_deferred():  # an interrupt during a fork (its at-fork hooks) would be dropped
+            for share in shares:
+                receive, send = context.Pipe(duplex=False)
+                process = context.Process(target=_work, args=(refit, null, share, send), daemon=True)
+                process.start()
+                send.close()  # the worker's end: a worker that dies makes recv() raise EOFError
+                processes.append(process)
+                receivers.append(receive)
+        results: list = [None] * len(null)
+        for share, receive in zip(shares, receivers):
+            try:
+                status, payload = receive.recv()
+            except EOFError:
+                raise RuntimeError("a refit worker process ended without its results") from None
+            if status == "error":
+                raise payload
+            for k, value in zip(share, payload):
+                results[k] = value
+        return results
+    finally:
+        for process in processes:
+            if process.is_alive():
+                process.kill()
+        for process in processes:
+            process.join()
+        for receive in receivers:
+            receive.close()
 
 
 def _uncalibrated(statistic: float, odd_chi2: float, odd_dof: int) -> dict:

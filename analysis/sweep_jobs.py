@@ -35,6 +35,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from .._signals import interrupts_deferred
+
 __all__ = ["PR_SET_PDEATHSIG", "TERMINATE_GRACE", "Job", "die_with_parent", "lock_log", "parent_death_setup",
            "run_jobs"]
 
@@ -192,14 +194,17 @@ def run_jobs(jobs: list[Job], *, workers: int, python: str, log: Callable[[str],
             except OSError as exc:
                 finish(job, -1, f"cannot write its output {job.stdout_path}: {exc.strerror or exc}")
                 return True
-            try:
-                job.proc = subprocess.Popen([python, "-m", "oddgrowth", *argv], stdout=out, stderr=err,
-                                            stdin=subprocess.DEVNULL, env=env, preexec_fn=parent_death_setup())
-            except (OSError, subprocess.SubprocessError) as exc:
-                finish(job, -1, f"cannot start {python}: {exc}")
-                return True
-            job.started = time.monotonic()
-            running.append(job)
+            # interrupts held across the fork (a preexec_fn runs Python's at-fork hooks, where an interrupt's
+            # exception would be dropped) until the child is in `running`, which the clean-up below stops
+            with interrupts_deferred():
+                try:
+                    job.proc = subprocess.Popen([python, "-m", "oddgrowth", *argv], stdout=out, stderr=err,
+                                                stdin=subprocess.DEVNULL, env=env, preexec_fn=parent_death_setup())
+                except (OSError, subprocess.SubprocessError) as exc:
+                    finish(job, -1, f"cannot start {python}: {exc}")
+                    return True
+                job.started = time.monotonic()
+                running.append(job)
         return True
 
     def finish(job: Job, returncode: int, error: str) -> None:

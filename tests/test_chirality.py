@@ -148,3 +148,33 @@ def test_mirror_image_gets_the_same_calibrated_test_with_the_opposite_theta():
     assert b.chirality["statistic"] == pytest.approx(a.chirality["statistic"], rel=1e-9)
     np.testing.assert_allclose(b.chirality["null_statistics"], a.chirality["null_statistics"], rtol=1e-6, atol=1e-9)
     assert b.chirality["p_value"] == a.chirality["p_value"]
+
+
+#: Run as a script: ``oddgrowth fit --workers 2`` with SIGTERM raised inside the first fork's parent-side hook,
+#: where Python drops an exception (``os.register_at_fork``; logging registers such hooks): the signal arrives
+#: exactly while a worker is being forked.
+_SIGNAL_DURING_FORK = """
+import os, signal, sys
+from oddgrowth import cli
+
+fired = []
+
+def after_fork_in_parent():
+    if not fired:
+        fired.append(True)
+        signal.raise_signal(signal.SIGTERM)
+
+os.register_at_fork(after_in_parent=after_fork_in_parent)
+sys.exit(cli.main(["fit", sys.argv[1], "--workers", "2", "--null-replicates", "9", "--refits", "0", "--bins", "12"]))
+"""
+
+
+def test_a_signal_during_the_fork_of_a_worker_is_not_lost(tmp_path):
+    """A SIGTERM that arrives while a refit worker is forked was dropped ("Exception ignored in ..." from the fork's
+    hooks) and the fit ran on to exit 0 (or, with a worker waiting, hung in the pool's clean-up); the forks now
+    hold interrupts and deliver them after."""
+    driver = tmp_path / "driver.py"
+    driver.write_text(_SIGNAL_DURING_FORK)
+    out = subprocess.run([sys.executable, str(driver), str(FITS / "md_P0.005_R10_s1.npz")], capture_output=True,
+                         text=True, timeout=300, start_new_session=True)
+    assert out.returncode == 143 and out.stderr == "oddgrowth: terminated\n", (out.returncode, out.stderr[-2000:])

@@ -1,8 +1,9 @@
 """Dependencies run one way: derivations -> theory -> numerics -> analysis -> paper_figs -> cli.
 
 Every ``import`` of every source module is resolved (relative imports included) and checked against
-the layer order; ``oddgrowth._files`` (the atomic-write helper, which imports nothing of ours) may be
-used by any layer. This is a static check of the source tree: it sees imports inside functions too.
+the layer order; ``oddgrowth._files`` (the atomic-write helper) and ``oddgrowth._signals`` (interrupts held
+where Python would drop them), which import nothing of ours, may be used by any layer. This is a static
+check of the source tree: it sees imports inside functions too.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 #: folder -> (subpackage, rank); a module may import only ranks <= its own (its own folder included)
 LAYERS = {"derivations": 0, "theory": 1, "numerics": 2, "analysis": 3, "paper_figs": 4, "cli": 5}
-ANYWHERE = {"oddgrowth._files"}
+ANYWHERE = {"oddgrowth._files", "oddgrowth._signals"}
 
 
 def _module_name(path: Path) -> str:

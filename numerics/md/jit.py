@@ -26,24 +26,25 @@ and SIGTERM held until that is done (:func:`interrupts_deferred`).
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import importlib.util
 import os
-import signal
-import threading
 import types
 import warnings
 
 import numpy as np
 
+from ..._signals import DEFERRED_SIGNALS, interrupts_deferred
+
 __all__ = [
     "AVAILABLE",
+    "DEFERRED_SIGNALS",
     "KERNEL",
     "KERNELS",
     "KERNEL_VARIABLE",
     "hertz_pairs",
     "import_problem",
+    "interrupts_deferred",
     "kernel_choice",
     "kick_drift",
     "max_norm_squared",
@@ -203,56 +204,7 @@ def _mix(u, forces, keep, push, out):
 KERNEL = kernel_choice()
 
 
-#: The signals :func:`interrupts_deferred` holds: Ctrl-C and a plain ``kill`` (the command line raises
-#: ``KeyboardInterrupt`` for both, see :class:`oddgrowth.cli.Terminated`).
-DEFERRED_SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-
-@contextlib.contextmanager
-def interrupts_deferred():
-    """Hold Ctrl-C (SIGINT) and SIGTERM until the block ends, then deliver the first as its previous handler would.
-
-    While numba compiles (or loads its cache), llvmlite calls back into Python from C, and a KeyboardInterrupt
-    raised inside such a callback is printed ("Exception ignored on calling ctypes callback function") and
-    dropped: the run would go on as if Ctrl-C had not been pressed.  The command line makes SIGTERM raise a
-    KeyboardInterrupt too (:class:`oddgrowth.cli.Terminated`), so both are held.  After the block the previous
-    handlers are back, and the first signal that arrived is delivered: to a Python handler by calling it, to
-    the default action by raising it again (SIGTERM's default ends the process, as it would have); an ignored
-    signal stays ignored.  In the main thread only (elsewhere handlers cannot be changed and the block runs as
-    is).
-
-    Examples
-    --------
-    >>> import signal
-    >>> ran = []
-    >>> try:
-    ...     with interrupts_deferred():
-    ...         signal.raise_signal(signal.SIGINT)
-    ...         ran.append("to the end")
-    ... except KeyboardInterrupt:
-    ...     ran.append("then interrupted")
-    >>> ran
-    ['to the end', 'then interrupted']
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught: list[int] = []
-    previous = {}
-    try:
-        for signum in DEFERRED_SIGNALS:
-            previous[signum] = signal.signal(signum, lambda signum, frame: caught.append(signum))
-        yield
-    finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
-    if caught:
-        signum = caught[0]
-        handler = previous[signum]
-        if callable(handler):
-            handler(signum, None)
-        elif handler == signal.SIG_DFL:
-            signal.raise_signal(signum)
+# interrupts_deferred: the one implementation is oddgrowth._signals' (also used around forks in the analysis)
 
 
 #: The loops :func:`_compiled` compiles, in the order of its tuple.
