@@ -40,3 +40,15 @@ def subprocess_recorder(tmp_path, monkeypatch):
     monkeypatch.setattr(os, "cpu_count", lambda: 4)
     monkeypatch.setattr(lammps_engine, "available", lambda: True)
     return lambda: [json.loads(line) for line in record.read_text().splitlines()] if record.exists() else []
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """Any start of the simulation (its phases, a placement) fails the test: a refusal must come before the work."""
+    from oddgrowth.numerics.md import packing, protocol
+
+    def started(*args, **kwargs):
+        raise AssertionError("the simulation started: the refusal came too late")
+
+    monkeypatch.setattr(protocol, "_run", started)
+    monkeypatch.setattr(packing, "place_random", started)

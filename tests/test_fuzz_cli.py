@@ -291,12 +291,12 @@ def test_fit_plot_pdf_is_a_pdf(data_dir, out_dir, capsys):
 
 
 @pytest.mark.parametrize("target", ["directory", "fifo", "/dev/full", "no/s.npz"])
-def test_simulate_out_refused_before_simulating(target, out_dir, capsys):
+def test_simulate_out_refused_before_simulating(target, out_dir, capsys, no_work):
     path = {"directory": out_dir, "fifo": None}.get(target, target)
     if target == "fifo":
         path = out_dir / "pipe.npz"
         os.mkfifo(path)
-    # N = 200000 would take minutes to jam: a refusal that is not up front shows as the alarm
+    # a refusal that is not up front starts the simulation, which fails the test (no_work)
     o = run_main(["simulate", "--N", "200000", "--pressure", "1", "--out", path, "--quiet"], capsys, out_dir,
                  limit=30, trace_memory=True)
     assert_refused(o, "--out")
@@ -479,8 +479,8 @@ SIMULATE_BAD_VALUES = [(flag, value) for flag in SIMULATE_FLOATS for value in ("
 
 
 @pytest.mark.parametrize("flag, value", SIMULATE_BAD_VALUES)
-def test_simulate_non_finite_values_refused_before_simulating(flag, value, out_dir, capsys):
-    # N = 200000 takes minutes to place and jam: a value that is not refused up front shows as the alarm
+def test_simulate_non_finite_values_refused_before_simulating(flag, value, out_dir, capsys, no_work):
+    # a value that is not refused up front starts the simulation, which fails the test (no_work)
     argv = ["simulate", "--N", "200000", "--pressure", "1", "--out", "s.npz", "--quiet"]
     if flag == "--R":
         argv += ["--R", "1"]  # --R and --R-ratio are exclusive: replace the default R-ratio route

@@ -97,18 +97,6 @@ def test_unplaceable_initial_packing_fraction(tmp_path, capsys):
     assert not list(tmp_path.iterdir())  # nothing written
 
 
-@pytest.fixture
-def no_work(monkeypatch):
-    """Any start of the simulation (its phases, a placement) fails the test: a refusal must come before the work."""
-    from oddgrowth.numerics.md import packing, protocol
-
-    def started(*args, **kwargs):
-        raise AssertionError("the simulation started: the refusal came too late")
-
-    monkeypatch.setattr(protocol, "_run", started)
-    monkeypatch.setattr(packing, "place_random", started)
-
-
 @pytest.mark.parametrize("target", ["directory", "/dev/null", "missing/x.npz", "empty", "/proc/x.npz", "/sys/x.npz"])
 def test_out_target_refused_before_the_simulation(tmp_path, capsys, no_work, target):
     """Every unusable --out is one line naming --out before any work; a folder that os.access calls writable
