@@ -1,5 +1,10 @@
 """``oddgrowth simulate``: jam, grow and relax frictionless Hertzian disks (paper App. D).
 
+The growth field: the paper's flattened sphere by default (``--R-ratio``/``--R``), scaled by ``--amplitude``;
+``--growth gaussian --amplitude A --width W``; ``--growth inclusion --r-in A --delta D`` (the disks whose centres
+lie within ``r_in`` grow by ``1 + D/A`` in radius at ``--growth-exponent 0.5``).  ``--inner`` is not taken: the
+grains decide the inclusion's edge (it is a choice of fit's and profile's model).
+
 Exit status: 0 done; 2 bad arguments or input, or LAMMPS failed (one line on stderr);
 3 a relaxation or the compression did not converge (nothing saved as relaxed,
 the checkpoint is kept for ``--resume``).
@@ -14,6 +19,8 @@ import math
 import re
 import sys
 
+from ._growth import PARAMETER_FLAGS, add_growth_arguments, check_sphere_radius_flags, growth_options
+
 EXIT_NOT_CONVERGED = 3
 #: The library's "resume with a larger max_iterations", in flags.
 RESUME_HINT = "rerun with --resume and a larger --max-iterations"
@@ -22,7 +29,8 @@ PROGRESS_LOGGER = "oddgrowth.numerics.md"
 #: library field -> flag, for the fields the library's messages name after their first word
 #: (``cli.flag_message`` renames the leading one): ``... lower f_tol: f_tol=1e-14 ...`` -> ``--f-tol=1e-14``
 FLAGS = {"N": "--N", "pressure": "--pressure", "seed": "--seed", "R": "--R", "R_ratio": "--R-ratio",
-         "f_tol": "--f-tol", "growth_exponent": "--growth-exponent", "out": "--out", "initial": "--initial"}
+         "f_tol": "--f-tol", "growth_exponent": "--growth-exponent", "out": "--out", "initial": "--initial",
+         "growth": "--growth", **{name: flag for name, (flag, _help) in PARAMETER_FLAGS.items()}}
 _FIELDS = re.compile(r"(?<![\w.'/-])(" + "|".join(sorted(FLAGS, key=len, reverse=True)) + r")(?==)")
 
 
@@ -69,11 +77,12 @@ def add_parser(subparsers) -> None:
                         "contact force (about 1.07 P) at least 100 --f-tol, so at least 9.34e-5 at the default "
                         "--f-tol (lower --f-tol for lower pressures)")
     size = p.add_mutually_exclusive_group()
-    size.add_argument("--R-ratio", type=float, default=6.0,
-                      help="R / r_out, r_out the container radius (> 0.5; default 6 = 450/75)")
+    size.add_argument("--R-ratio", type=float, default=None,
+                      help="R / r_out of the sphere field, r_out the container radius (> 0.5; default 6 = 450/75)")
     size.add_argument("--R", type=float, default=None,
-                      help="sphere radius R of the growth field (> r_out/2 for every container the compression can "
+                      help="sphere radius R of the sphere field (> r_out/2 for every container the compression can "
                            "end in: r_out <= sqrt(sum R_i^2 / 0.5))")
+    add_growth_arguments(p, inner=False)
     p.add_argument("--seed", type=int, default=0, help="seed of the random placement (0 ... 2**63 - 1; default 0)")
     p.add_argument("--out", required=True, help="output NPZ (written atomically)")
     p.add_argument("--f-tol", type=float, default=1e-6, help="max per-disk |F| at equilibrium (> 0; default 1e-6)")
@@ -144,6 +153,8 @@ def _run(args: argparse.Namespace) -> int:
     from ..numerics.md.result import RelaxationError
     from . import interrupt_status
 
+    growth = growth_options(args, simulate=True)  # the growth flags, checked before anything is read
+    check_sphere_radius_flags(args, growth)
     if args.engine == "lammps" and not lammps_engine.available():
         print(f"oddgrowth: error: {lammps_engine.MISSING_EXTRA}", file=sys.stderr)
         return 2
@@ -165,12 +176,14 @@ def _run(args: argparse.Namespace) -> int:
         raise ValueError("--pressure is required (> 0) unless --initial is given")
     if args.checkpoint_interval is not None and not args.checkpoint_interval >= 0:
         raise ValueError(f"--checkpoint-interval={args.checkpoint_interval!r} must be >= 0")
+    ratio = {} if args.R_ratio is None else {"R_ratio": args.R_ratio}  # not given: the library's default
     params = SimulationParameters(
         N=n,
         pressure=args.pressure,
         seed=args.seed,
         R=args.R,
-        R_ratio=args.R_ratio,
+        **ratio,
+        growth=growth,
         f_tol=args.f_tol,
         relax=args.relax if args.relax is not None else ("damped" if lammps else "newton"),
         growth_exponent=args.growth_exponent,
@@ -216,7 +229,8 @@ def _run(args: argparse.Namespace) -> int:
             ("out", summary["out"]),
             ("N", summary["N"]),
             ("r_out (container radius)", f"{summary['r_out']:.6g} (length, the units of the grain radii)"),
-            ("R (sphere of the growth)", f"{summary['R']:.6g} (length)"),
+            ("R (sphere of the growth)", f"{summary['R']:.6g} (length)") if params.growth is None
+            else ("growth field", f"{summary['growth_json']} (lengths as the radii)"),
             ("pressure before / after", f"{summary['pressure_before']:.6g} / {summary['pressure_after']:.6g} "
              "(contact virial, force/length)"),
             ("max |F| before / after", f"{summary['max_force_before']:.3e} / {summary['max_force_after']:.3e} "

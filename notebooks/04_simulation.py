@@ -162,6 +162,7 @@ print(f"grain-level scatter of d_r: {np.std(d_r_i):.3g}; "
 
 # %%
 from oddgrowth.numerics.md import forces, growth, packing, relax  # noqa: E402
+from oddgrowth.theory.growth import field_from_json  # noqa: E402
 
 
 def relax_all(data, budgets):
@@ -170,8 +171,8 @@ def relax_all(data, budgets):
     Returns ``{method: (RelaxResult, pressure, seconds)}`` and ``{method: [[iteration, pressure], ...]}``.
     """
     start_positions = data["positions_before"] - data["center"]
-    grown = growth.grow(start_positions, data["radii_before"], R=float(data["R"]), r_out=float(data["r_out"]),
-                        growth_exponent=float(data["growth_exponent"]))
+    field = field_from_json(str(data["growth_json"]), float(data["r_out"]))  # the field as the run grew it
+    grown = growth.grow(start_positions, data["radii_before"], field, growth_exponent=float(data["growth_exponent"]))
     print("growth factors identical to the CLI run:", np.array_equal(grown.radii, data["radii_after"]))
     disks = forces.Disks(grown.radii, float(data["r_out"]), kn=float(data["Kn"]), gamma_n=float(data["gamma_n"]),
                          mass=float(data["mass"]), wall_convention=str(data["wall_convention"]))

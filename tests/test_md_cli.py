@@ -442,3 +442,120 @@ def test_md_verbs_run_with_one_blas_thread_unless_the_user_says(preset, expected
     code = main(["simulate", "--N", "12", "--pressure", "1", "--out", str(tmp_path / "t.npz"), "--quiet"])
     assert code == 0
     assert os.environ["OPENBLAS_NUM_THREADS"] == expected and os.environ["OMP_NUM_THREADS"] == "1"
+
+
+# --- the growth fields of simulate (issue 28) -----------------------------------------------------------------
+
+#: the tiny packing of the field runs (N = 60 is compressed and relaxed in about a second)
+TINY = ["--N", "60", "--pressure", "0.5", "--seed", "1", "--quiet"]
+#: flags of every field at N = 60 (r_out ~ 4.8: a bump of width 1.5, an inclusion of radius 1.2 holding a few disks)
+FIELD_ARGV = {
+    "sphere": [],
+    "scaled": ["--amplitude", "0.25"],
+    "gaussian": ["--growth", "gaussian", "--amplitude", "0.01", "--width", "1.5"],
+    "inclusion": ["--growth", "inclusion", "--r-in", "1.2", "--delta", "0.012"],
+}
+
+
+@pytest.fixture(scope="module")
+def field_runs(tmp_path_factory):
+    """One N = 60 run per field from the same placement (seed 1), and the paper's field with --growth sphere."""
+    folder = tmp_path_factory.mktemp("fields")
+    runs = {}
+    for name, argv in {**FIELD_ARGV, "explicit": ["--growth", "sphere"]}.items():
+        out = folder / f"{name}.npz"
+        assert main(["simulate", *TINY, "--out", str(out), *argv]) == 0
+        runs[name] = out
+    return runs
+
+
+def test_growth_sphere_is_bitwise_the_default_run(field_runs):
+    """``--growth sphere`` without --amplitude is the paper's field: the file of the run without it, to the bit
+    (wall times aside), its parameters_json included."""
+    with np.load(field_runs["sphere"]) as a, np.load(field_runs["explicit"]) as b:
+        assert a.files == b.files
+        for key in a.files:
+            if not key.startswith("wall_time"):
+                assert np.array_equal(a[key], b[key]), key
+        assert "growth" not in json.loads(str(a["parameters_json"]))
+
+
+@pytest.mark.parametrize("name", list(FIELD_ARGV))
+def test_every_field_runs_end_to_end_and_the_file_records_it(field_runs, name):
+    from oddgrowth.theory.growth import field_from_json
+
+    with np.load(field_runs[name]) as f:
+        assert bool(f["converged_before"]) and bool(f["converged_after"])
+        field = field_from_json(str(f["growth_json"]), float(f["r_out"]))
+        assert str(f["growth"]) == field.name == {"scaled": "sphere"}.get(name, name)
+        r = np.hypot(*(f["positions_before"] - f["center"]).T)
+        # the factors are the field's, placed on the container radius at growth, of the centres before growth
+        np.testing.assert_allclose(f["growth_factors"], field.phi(r) ** float(f["growth_exponent"]), rtol=1e-14)
+        np.testing.assert_array_equal(f["radii_after"], f["radii_before"] * f["growth_factors"])
+        has_radius = name in ("sphere", "scaled")
+        assert np.isfinite(f["R"]) == np.isfinite(f["c"]) == np.isfinite(f["R_ratio"]) == has_radius
+        if has_radius:
+            assert float(f["R"]) == field.R == 6.0 * float(f["r_out"]) and float(f["c"]) == field.c
+        if name == "inclusion":
+            inside = r <= 1.2
+            assert 1 <= inside.sum() < 10 and np.all(f["growth_factors"][~inside] == 1.0)
+            np.testing.assert_allclose(f["growth_factors"][inside], 1.01, rtol=1e-15)
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--growth", "gaussian"], "--amplitude, --width are required with --growth gaussian"),
+    (["--growth", "gaussian", "--amplitude", "0.1"], "--width is required with --growth gaussian"),
+    (["--growth", "bump"], "--growth='bump' is not one of gaussian, inclusion, sphere"),
+    (["--width", "3"], "--width: the sphere field has no width (its flags: --amplitude)"),
+    (["--growth", "inclusion", "--r-in", "1", "--delta", "0.1", "--amplitude", "2"],
+     "--amplitude: the inclusion field has no amplitude"),
+    (["--growth", "inclusion", "--r-in", "2", "--delta", "0"], "--delta=0.0 must be non-zero and > -r_in = -2.0"),
+    (["--growth", "inclusion", "--r-in", "2", "--delta", "0.02", "--inner", "sliding"],
+     "--inner: the tangential condition at the inclusion's edge is a choice of the model that fit and profile take"),
+    (["--growth", "inclusion", "--r-in", "2", "--delta", "0.02", "--R-ratio", "4"],
+     "--R-ratio=4.0: the inclusion field has no sphere radius"),
+    (["--growth", "gaussian", "--amplitude", "0.1", "--width", "2", "--R", "90"],
+     "--R=90.0: the gaussian field has no sphere radius"),
+    (["--amplitude", "0"], "--amplitude=0.0 must be non-zero"),
+    (["--amplitude", "nan"], "--amplitude='nan' is not finite"),
+    (["--amplitude", "x"], "--amplitude='x' is not a number"),
+    (["--growth", "gaussian", "--amplitude", "30", "--width", "3"], "--amplitude=30.0 with --width=3.0 makes phi <= 0"),
+    (["--growth", "gaussian", "--amplitude", "3", "--width", "2.5"],
+     "--growth=gaussian (amplitude 3, width 2.5) with --growth-exponent=0.5: the growth factors phi^a span"),
+    (["--growth", "inclusion", "--r-in", "40", "--delta", "0.3"],
+     "--r-in=40.0 must be < r_out=4.347"),
+    (["--amplitude", "-300"], "--amplitude=-300.0 makes phi <= 0 on the disk"),
+])
+def test_growth_flags_are_checked_before_the_run(tmp_path, capsys, no_work, argv, match):
+    err = _one_line_error(capsys, ["--N", "60", "--pressure", "0.5", *argv, "--out", str(tmp_path / "x.npz")])
+    assert match in err, err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_inclusion_without_a_disk_is_refused_at_the_growth_leaving_nothing(tmp_path, capsys):
+    """r_in smaller than any centre's distance: no disk grows; refused at the grow step (the centres are known
+    only then), the checkpoint removed (it cannot be resumed with other growth parameters)."""
+    err = _one_line_error(capsys, [*TINY, "--growth", "inclusion", "--r-in", "0.01", "--delta", "0.0001",
+                                   "--out", str(tmp_path / "x.npz")])
+    assert "--growth=inclusion (r_in 0.01, delta 0.0001, inner clamped) grows no disk" in err, err
+    assert "no disk centre lies within its inner radius 0.01" in err and "the checkpoint is removed" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_initial_packings_grow_by_the_given_field(tmp_path, capsys, packing_file):
+    """``--initial`` with another field: the given packing, relaxed again (zero iterations), grown by the field
+    placed on its own container."""
+    from oddgrowth.theory.growth import GaussianBump
+
+    out = tmp_path / "g.npz"
+    code = main(["simulate", "--initial", str(packing_file), "--growth", "gaussian", "--amplitude", "-0.01",
+                 "--width", "1.0", "--relax", "fire", "--out", str(out), "--quiet", "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    assert code == 0 and summary["growth"] == "gaussian"
+    with np.load(packing_file) as p, np.load(out) as g:
+        np.testing.assert_array_equal(g["positions_before"], p["positions_before"])
+        np.testing.assert_array_equal(g["radii_before"], p["radii_before"])
+        field = GaussianBump(-0.01, 1.0, r_out=float(p["r_out"]))
+        r = np.hypot(*(p["positions_before"] - p["center"]).T)
+        np.testing.assert_allclose(g["growth_factors"], field.phi(r) ** 0.5, rtol=1e-14)
+        assert int(g["iterations_before"]) == 0 and np.isnan(g["R"]) and np.isnan(g["R_ratio"])

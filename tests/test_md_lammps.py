@@ -300,3 +300,25 @@ def test_lammps_progress_file_damaged_or_foreign_is_ignored(tmp_path):
     np.savez(path, **{**good, "positions": np.zeros((n + 1, 2))})
     assert lammps_engine._load_progress(str(path), key, n) is None
     assert lammps_engine._load_progress(str(tmp_path / "absent.npz"), key, n) is None
+
+
+def test_lammps_grows_by_any_field_as_the_numpy_engine(initial, tmp_path):
+    """The growth step is the protocol's (numpy, before the LAMMPS relaxation): with a Gaussian bump both engines
+    grow the same disks by the same factors, the field's on the container, and relax to the same profile."""
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    from oddgrowth.theory.growth import GaussianBump
+
+    bump = ["--growth", "gaussian", "--amplitude", "0.05", "--width", "3"]
+    out = tmp_path / "lammps.npz"
+    assert main(["simulate", "--initial", str(initial), "--engine", "lammps", "--np", "1", "--f-tol", str(F_TOL),
+                 "--out", str(out), "--quiet", *bump]) == 0
+    lmp = dict(np.load(out))
+    params = {k: v for k, v in COMMON.items() if k != "R_ratio"}
+    simulate(SimulationParameters(**params, growth=GaussianBump(0.05, 3.0)), tmp_path / "numpy.npz", initial=initial,
+             checkpoint_interval=None)
+    ref = dict(np.load(tmp_path / "numpy.npz"))
+    _check_against_numpy(lmp, ref)
+    assert str(lmp["growth_json"]) == str(ref["growth_json"]) == GaussianBump(0.05, 3.0).to_json()
+    field = GaussianBump(0.05, 3.0, r_out=float(lmp["r_out"]))
+    r = np.hypot(*(lmp["positions_before"] - lmp["center"]).T)
+    np.testing.assert_allclose(lmp["growth_factors"], field.phi(r) ** 0.5, rtol=1e-14)

@@ -1,8 +1,11 @@
 """Run parameters and their validation (numerics/md/parameters.py)."""
 
+import json
+
 import pytest
 
-from oddgrowth.numerics.md.parameters import SimulationParameters
+from oddgrowth.numerics.md.parameters import SimulationParameters, check_factors, check_growth
+from oddgrowth.theory.growth import GaussianBump, Inclusion, Sphere
 
 
 @pytest.mark.parametrize(
@@ -91,3 +94,97 @@ def test_damped_dynamics_step_is_bounded_by_the_stability_limit():
         SimulationParameters(N=10, pressure=0.5, relax="damped", dt=0.2)
     SimulationParameters(N=10, pressure=0.5, relax="fire", dt=0.2)  # FIRE starts at min(dt, its largest step)
     SimulationParameters(N=10, pressure=60.0, relax="damped")  # the default 0.01 at the largest pressure
+
+
+# --- the growth field (issue 28) -------------------------------------------------------------------------------
+
+def test_the_paper_sphere_is_the_default_and_its_json_is_unchanged():
+    """None is the paper's field; the same field given explicitly (as a field, a document, with R) is stored as
+    None, so that its parameters_json, checkpoints and resume keys are those of every earlier run."""
+    default = SimulationParameters(N=50, pressure=0.3)
+    assert default.growth is None and "growth" not in json.loads(default.to_json())
+    for given in (Sphere(45.0), {"name": "sphere"}, {"name": "sphere", "amplitude": 1.0}):
+        kw = {"R": 45.0} if not isinstance(given, Sphere) else {}
+        p = SimulationParameters(N=50, pressure=0.3, growth=given, **kw)
+        assert p.growth is None and p.R == 45.0
+        assert p.to_json() == SimulationParameters(N=50, pressure=0.3, R=45.0).to_json()
+    assert default.growth_field(10.0) == Sphere(60.0, r_out=10.0)  # R = R_ratio r_out
+    assert SimulationParameters(N=50, pressure=0.3, R=45.0).growth_field(10.0) == Sphere(45.0, r_out=10.0)
+    # a checkpoint of a run from before growth fields: its JSON has no "growth"
+    old = json.loads(default.to_json())
+    assert SimulationParameters.from_json(json.dumps(old)).resume_key() == default.resume_key()
+
+
+@pytest.mark.parametrize("field", [Sphere(45.0, amplitude=0.25), {"name": "sphere", "amplitude": -0.5},
+                                   GaussianBump(0.01, 3.0), {"name": "gaussian", "amplitude": -0.02, "width": 5},
+                                   Inclusion(2.0, 0.02), Inclusion(2.0, 0.02, inner="sliding")])
+def test_fields_round_trip_and_enter_the_resume_key(field):
+    p = SimulationParameters(N=200, pressure=0.3, growth=field)
+    assert isinstance(p.growth, dict) and "R" not in p.growth
+    back = SimulationParameters.from_json(p.to_json())
+    assert back == p and back.resume_key() == p.resume_key()
+    assert p.resume_key()["growth"] == p.growth != SimulationParameters(N=200, pressure=0.3).resume_key()["growth"]
+    placed = p.growth_field(8.0)
+    assert placed.r_out == 8.0 and placed.name == p.growth["name"]
+    if isinstance(field, GaussianBump | Inclusion):
+        assert placed == field.on_disk(8.0)
+        check_growth(p)
+
+
+def test_the_scaled_sphere_by_R_ratio_is_checked_at_once_and_by_R_before_the_run():
+    p = SimulationParameters(N=200, pressure=0.3, growth={"name": "sphere", "amplitude": 0.25}, R_ratio=4.0)
+    assert p.growth_scale_free and p.growth_field(10.0) == Sphere(40.0, amplitude=0.25, r_out=10.0)
+    with pytest.raises(ValueError, match=r"amplitude=-300.0 makes phi <= 0 on the disk"):
+        SimulationParameters(N=200, pressure=0.3, growth={"name": "sphere", "amplitude": -300.0})
+    q = SimulationParameters(N=200, pressure=0.3, growth=Sphere(5.0, amplitude=0.25))  # R given: the container
+    assert q.R == 5.0 and not q.growth_scale_free
+    with pytest.raises(ValueError, match=r"growth=sphere \(R 5, amplitude 0.25\) with growth_exponent=0.5: the growth "
+                                         r"factors .* within \[7.937, 11.22\], the container radii the compression"):
+        check_growth(q)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(growth=GaussianBump(0.01, 3.0), R=40.0), r"R=40.0: the gaussian growth field has no sphere radius R"),
+    (dict(growth=GaussianBump(0.01, 3.0, r_out=9.0)), r"growth=.* is placed on r_out=9.0: the simulation places"),
+    (dict(growth={"name": "bump"}), r"growth='bump' is not one of gaussian, inclusion, sphere"),
+    (dict(growth={"name": "gaussian", "amplitude": 0.1}), r"growth='gaussian' needs the parameter width"),
+    (dict(growth={"name": "gaussian", "amplitude": 0.0, "width": 1.0}), r"amplitude=0.0 must be non-zero"),
+    (dict(growth={"name": "inclusion", "r_in": 1.0, "delta": 0.1, "size": 2}), r"has no parameter size"),
+    (dict(growth=Sphere(45.0), R=50.0), r"R=50.0 differs from the growth field's R=45.0"),
+    (dict(growth="gaussian"), r"growth='gaussian' must be a GrowthField, a mapping"),
+])
+def test_bad_growth_fields_are_refused_naming_the_parameter(kwargs, match):
+    with pytest.raises((ValueError, TypeError), match=match):
+        SimulationParameters(N=200, pressure=0.3, **kwargs)
+
+
+@pytest.mark.parametrize("field, match", [
+    (GaussianBump(4.0, 3.0), r"growth=gaussian \(amplitude 4, width 3\) with growth_exponent=0.5: the growth factors "
+                             r"phi\^a span \[.*\] on the disk \(at r_out = .*, within \[.*\], the container radii"),
+    (GaussianBump(30.0, 3.0), r"amplitude=30.0 with width=3.0 makes phi <= 0 on the disk"),
+    (Inclusion(40.0, 0.1), r"r_in=40.0 must be < r_out=.* within \[.*\], the container radii the compression"),
+    (Inclusion(2.0, 2.5), r"growth=inclusion \(r_in 2, delta 2.5, inner clamped\) with growth_exponent=0.5: .* "
+                          r"span \[1, 2.25\]"),
+])
+def test_a_field_is_checked_on_every_container_the_compression_can_end_in(field, match):
+    p = SimulationParameters(N=200, pressure=0.3, growth=field)  # the container is not known yet: no refusal
+    with pytest.raises(ValueError, match=match):
+        check_growth(p)
+
+
+def test_a_field_is_checked_in_a_known_container():
+    p = SimulationParameters(N=200, pressure=None, growth=Inclusion(6.0, 0.06))
+    check_growth(p, r_out=6.5)
+    with pytest.raises(ValueError, match=r"r_in=6.0 must be < r_out=5.5 \(at r_out = 5.5, the container radius\)"):
+        check_growth(p, r_out=5.5)
+
+
+def test_the_factors_of_the_disks_are_checked_at_the_grow_step():
+    empty = Inclusion(0.5, 0.01, r_out=10.0)
+    with pytest.raises(ValueError, match=r"growth=inclusion \(r_in 0.5, delta 0.01, inner clamped\) grows no disk: "
+                                         r"every factor phi\^a is 1 \(no disk centre lies within its inner radius "
+                                         r"0.5; the nearest is at 1 from the centre\)"):
+        check_factors(empty, [1.0, 1.0], 0.5, [[1.0, 0.0], [0.0, 2.0]])
+    check_factors(empty, [1.0, 1.0], 0.0)  # a = 0 grows nothing by choice
+    with pytest.raises(ValueError, match=r"phi\^a of the disks span \[1, 2.5\]; they must lie within \[1/2, 2\]"):
+        check_factors(GaussianBump(1.0, 1.0, r_out=10.0), [1.0, 2.5], 0.5)

@@ -6,8 +6,14 @@ Keys (:data:`OUTPUT_KEYS`; lengths in disk-radius units, ``Kn = 2000``):
 - ``positions_before``, ``positions_after`` ``[N, 2]``: relaxed centres before and after growth,
   in the caller's frame (``center`` added); ``radii_before``, ``radii_after`` ``[N]``.
 - ``center`` ``[2]``, ``r_out`` (container radius at growth), ``r_out_nominal`` (``75 sqrt(N/15000)``).
-- Growth: ``R``, ``c``, ``growth_exponent``, ``growth_factors`` ``[N]``, ``area_ratio``
-  (``sum R'^2 / sum R^2``), ``R_ratio`` (NaN when ``R`` was given).
+- Growth: ``growth`` (the field's name, :data:`~oddgrowth.theory.growth.FIELDS`: ``sphere``, ``gaussian``,
+  ``inclusion``), ``growth_json`` (the field as grown: its name and parameters, e.g.
+  ``{"R": 161.7, "amplitude": 1.0, "name": "sphere"}``, :func:`~oddgrowth.theory.growth.field_from_json`; its
+  disk is ``r_out``), ``R`` (the sphere's radius; NaN for a field without one), ``c`` (the sphere's
+  ``sqrt(4 - (r_out/R)^2)``; NaN for a field without one), ``growth_exponent``, ``growth_factors`` ``[N]``,
+  ``area_ratio`` (``sum R'^2 / sum R^2``), ``R_ratio`` (NaN when ``R`` was given or the field has no ``R``).
+  Every run records ``growth`` and ``growth_json``, the paper's sphere included; a file without them (written
+  before growth fields existed) is the paper's sphere of radius ``R``.
 - Force law: ``wall_convention``, ``Kn``, ``gamma_n``, ``mass``.
 - State: ``pressure_target`` (NaN with an initial file and no pressure), ``pressure_before``, ``pressure_after``
   (contact virial), ``wall_pressure_before``, ``wall_pressure_after``,
@@ -30,6 +36,8 @@ Keys (:data:`OUTPUT_KEYS`; lengths in disk-radius units, ``Kn = 2000``):
 
 from __future__ import annotations
 
+import json
+import math
 import os
 from typing import TYPE_CHECKING
 
@@ -58,7 +66,7 @@ OUTPUT_KEYS = (
     "wall_time_place", "wall_time_compress", "wall_time_grow", "wall_time_relax", "wall_time_total",
     "seed", "N", "f_tol", "R_ratio", "dt", "fire_dt_max", "drag", "skin", "pressure_rtol", "initial_packing_fraction",
     "bracket_step", "first_packing_fraction", "radius_values", "max_iterations", "initial_file", "r_out_nominal",
-    "parameters_json", "engine", "mpi_ranks",
+    "parameters_json", "engine", "mpi_ranks", "growth", "growth_json",
 )
 
 
@@ -83,6 +91,10 @@ def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float
     b = run.before
     comp = run.compression
     wt = run.wall_times
+    # the field as grown (a checkpoint written before growth fields existed: the paper's sphere of radius R)
+    growth_json = b.get("growth_json") or json.dumps({"name": "sphere", "R": float(b["R"]), "amplitude": 1.0},
+                                                     sort_keys=True)
+    scale_free = p.R is None and not math.isnan(float(b["R"]))  # R = R_ratio r_out
     return {
         "format_version": np.int64(FORMAT_VERSION),
         "positions_before": b["positions_before"] + run.center,
@@ -129,7 +141,7 @@ def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float
         "seed": np.int64(p.seed),
         "N": np.int64(p.N),
         "f_tol": np.float64(p.f_tol),
-        "R_ratio": np.float64(np.nan if p.R is not None else p.R_ratio),
+        "R_ratio": np.float64(p.R_ratio if scale_free else np.nan),
         "dt": np.float64(p.dt),
         "fire_dt_max": np.float64(p.fire_parameters().dt_max if p.engine == "numpy" else np.nan),
         "drag": np.float64(p.drag),
@@ -146,6 +158,8 @@ def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float
         "parameters_json": np.str_(p.to_json()),
         "engine": np.str_(p.engine),
         "mpi_ranks": np.int64(p.mpi_ranks),
+        "growth": np.str_(json.loads(growth_json)["name"]),
+        "growth_json": np.str_(growth_json),
     }
 
 

@@ -8,16 +8,19 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass, fields
+from collections.abc import Mapping
+from dataclasses import MISSING, asdict, dataclass, fields
+from typing import Any
 
 import numpy as np
 
 from ...theory import validate
+from ...theory.growth import FIELDS, GrowthField, Sphere, field_from_dict
 from . import fire, growth, hertz, lammps_engine, neighbors, packing, relax, wall
 
 __all__ = ["COMPRESSIONS", "DEFAULT_METHOD", "LAMMPS_DRAG", "LOOSEST_JAMMED_PACKING_FRACTION", "MAX_GROWTH_FACTOR",
-           "MAX_N", "MAX_SEED", "MIN_CONTACT_FORCE_OVER_F_TOL", "MIN_N", "SimulationParameters", "check_growth",
-           "lowest_pressure"]
+           "MAX_N", "MAX_SEED", "MIN_CONTACT_FORCE_OVER_F_TOL", "MIN_N", "SimulationParameters", "check_factors",
+           "check_growth", "growth_document", "label", "lowest_pressure"]
 
 #: Smallest number of disks: two disks on a diameter of their container are a jammed packing, and every
 #: N >= 2 runs the whole protocol (tests/test_md_protocol.py).
@@ -46,6 +49,21 @@ MAX_GROWTH_FACTOR = 2.0
 #: fill more: 0.70 at N = 4, 0.84 at N >= 2000).  ``sqrt(sum R_i^2 / 0.5)`` bounds the container radius the
 #: compression can end in, for the check of ``R`` before the run (:func:`check_growth`).
 LOOSEST_JAMMED_PACKING_FRACTION = 0.5
+#: The densest a compressed packing can be: the disks' areas (overlaps counted twice) fill the container at most
+#: once.  At the largest allowed pressure (``MAX_PRESSURE_OVER_KN``, overlaps of ~10 % of a diameter) a jammed
+#: packing fills ~0.9 of it; ``sqrt(sum R_i^2 / 1)`` bounds the container from below for the checks of a field
+#: that depends on the container radius (:func:`check_growth`).
+DENSEST_PACKING_FRACTION = 1.0
+#: Container radii at which :func:`check_growth` checks a field whose factors depend on the container (all but
+#: the sphere given by ``R_ratio``), geometrically spaced over the range the compression can end in (a factor
+#: sqrt(2) = sqrt(1 / 0.5)): the factors change smoothly with ``r_out`` (through the sphere's ``c``, the
+#: Gaussian's ``g0``), 33 points resolve that to a fraction of a per cent; the grow step checks the factors
+#: of the actual disks exactly (:func:`check_factors`).
+CONTAINER_SAMPLES = 33
+#: Radii ``r`` in ``[0, r_out]`` at which :func:`check_growth` evaluates a field's ``phi`` (its ends included:
+#: the extremes of the sphere, the Gaussian and the inclusion lie there); a field with a feature narrower than
+#: ``r_out / 1024`` may pass this check and is then refused by :func:`check_factors` at the grow step.
+DISK_SAMPLES = 1025
 
 #: Default relaxation method: the fastest to a converged growth response in BENCHMARKS.md.
 DEFAULT_METHOD = "newton"
@@ -66,8 +84,16 @@ LAMMPS_DRAG = 0.3
 class SimulationParameters:
     """Everything that determines a run (validated once).
 
+    ``growth``: the growth field (a :class:`~oddgrowth.theory.growth.GrowthField` without ``r_out``, or its
+    document ``{"name": ..., parameters}``; stored as the document, without the sphere's ``R``, which goes to
+    ``R``).  None (the
+    default): the paper's flattened sphere, ``Sphere(R)`` at amplitude 1, the field of every earlier run; a
+    sphere at amplitude 1 given explicitly is stored as None, so that its runs, checkpoints and
+    ``parameters_json`` are those of the default.  The MD places the field on the container radius at growth.
     ``R`` (sphere radius of the growth field) wins over ``R_ratio`` (``R / r_out``
-    with ``r_out`` the container radius at growth; paper 450/75 = 6).
+    with ``r_out`` the container radius at growth; paper 450/75 = 6): they give the ``R`` of every field that
+    has one (the sphere, scaled or not).  For a field without ``R`` (the Gaussian bump, the inclusion) ``R``
+    must be None and ``R_ratio`` means nothing (kept at its value, recorded as NaN in the output).
     ``max_iterations`` is per relaxation (None: the method's default).
     ``dt`` is the damped dynamics' step and FIRE's first step; ``fire_dt_max`` FIRE's largest step (None:
     from the target pressure, :meth:`fire_parameters`).
@@ -91,6 +117,12 @@ class SimulationParameters:
     Traceback (most recent call last):
     ...
     ValueError: pressure=1e-12 is below what f_tol=1e-06 can resolve: ...
+    >>> from oddgrowth.theory.growth import GaussianBump
+    >>> g = SimulationParameters(N=100, pressure=0.5, growth=GaussianBump(0.01, 3.0))
+    >>> g.growth, g.growth_field(7.5).describe()
+    ({'name': 'gaussian', 'amplitude': 0.01, 'width': 3.0}, 'gaussian(amplitude=0.01, width=3)')
+    >>> SimulationParameters(N=100, pressure=0.5, growth={"name": "sphere", "amplitude": 1.0}).growth is None
+    True
     """
 
     N: int
@@ -119,6 +151,7 @@ class SimulationParameters:
     engine: str = "numpy"
     mpi_ranks: int = 1
     compression: str = "barostat"
+    growth: Any = None
 
     def __post_init__(self):
         if isinstance(self.N, bool) or int(self.N) != self.N or not MIN_N <= self.N <= MAX_N:
@@ -150,7 +183,12 @@ class SimulationParameters:
                              "(the output stores it as a 64-bit integer)")
         object.__setattr__(self, "seed", int(self.seed))
         validate.real_scalar("growth_exponent", self.growth_exponent)
-        if self.R is not None:
+        document, R = growth_document(self.growth, self.R)
+        object.__setattr__(self, "growth", document)
+        object.__setattr__(self, "R", R)
+        if document is not None and "R" not in _parameter_names(document):
+            pass  # a field without R: its checks need the container (check_growth, before the run)
+        elif self.R is not None:
             R = validate.positive("R", self.R)
             r_nom = packing.nominal_r_out(self.N)
             if not r_nom / 2 < R:
@@ -218,8 +256,36 @@ class SimulationParameters:
             dt_max = fire.dt_max_for_pressure(self.pressure, self.radius_values, self.Kn, self.mass)
         return fire.FireParameters.from_steps(self.dt, dt_max)
 
+    @property
+    def growth_scale_free(self) -> bool:
+        """True when the growth factors follow from ``R_ratio`` alone (a field with a sphere radius, ``R`` not
+        given): checked here; otherwise they depend on the container and :func:`check_growth` runs before the
+        run (``simulate``, a sweep's up-front check)."""
+        return self.R is None and (self.growth is None or "R" in _parameter_names(self.growth))
+
+    def growth_field(self, r_out: float) -> GrowthField:
+        """The run's growth field placed on the container radius ``r_out`` (its own checks run there).
+
+        The ``R`` of a field that has one is ``R``, else ``R_ratio * r_out``.
+
+        Examples
+        --------
+        >>> SimulationParameters(N=100, pressure=0.5).growth_field(7.5)
+        Sphere(R=45.0, amplitude=1.0, r_out=7.5)
+        """
+        r_out = validate.positive("r_out", r_out)
+        document = {"name": Sphere.name} if self.growth is None else dict(self.growth)
+        if "R" in _parameter_names(document):
+            document["R"] = self.R if self.R is not None else self.R_ratio * r_out
+        return field_from_dict(document, r_out)
+
     def to_json(self) -> str:
-        return json.dumps(asdict(self), sort_keys=True)
+        """All parameters as JSON; ``growth`` only when it is not the paper's field (so that the JSON of a
+        sphere run is that of every earlier run)."""
+        d = asdict(self)
+        if d["growth"] is None:
+            del d["growth"]
+        return json.dumps(d, sort_keys=True)
 
     @classmethod
     def from_json(cls, text: str) -> SimulationParameters:
@@ -228,11 +294,68 @@ class SimulationParameters:
         return cls(**{f.name: data[f.name] for f in fields(cls) if f.name in data})
 
     def resume_key(self) -> dict:
-        """The parameters a checkpoint must share with a resumed run (not the iteration limit or MPI ranks)."""
+        """The parameters a checkpoint must share with a resumed run (not the iteration limit or MPI ranks).
+
+        It includes ``growth`` (None for the paper's field, also in a checkpoint written before fields existed).
+        """
         d = asdict(self)
         d.pop("max_iterations")
         d.pop("mpi_ranks")
         return d
+
+
+def _parameter_names(document: Mapping) -> set[str]:
+    """The parameters of the registered field ``document["name"]`` (not ``r_out``)."""
+    cls = FIELDS[document["name"]]
+    return {f.name for f in fields(cls)} - {"r_out"}
+
+
+def growth_document(growth, R=None):
+    """``(document, R)``: ``growth`` as stored by :class:`SimulationParameters` (None for the paper's field), and the
+    sphere radius (a field's own ``R`` moves to ``SimulationParameters.R``).  ``ValueError`` naming the parameter.
+
+    Examples
+    --------
+    >>> growth_document({"name": "sphere", "R": 450.0, "amplitude": 0.25})
+    ({'name': 'sphere', 'amplitude': 0.25}, 450.0)
+    >>> growth_document({"name": "inclusion", "r_in": 2, "delta": 0.02})
+    ({'name': 'inclusion', 'r_in': 2.0, 'delta': 0.02, 'inner': 'clamped'}, None)
+    """
+    if growth is None:
+        return None, R
+    if isinstance(growth, GrowthField):
+        if growth.r_out is not None:
+            raise ValueError(f"growth={growth!r} is placed on r_out={growth.r_out!r}: the simulation places the field "
+                             "on its container at growth; give it without r_out")
+        document = growth.to_dict()
+    elif isinstance(growth, Mapping):
+        document = dict(growth)
+    else:
+        raise TypeError(f"growth={growth!r} must be a GrowthField, a mapping {{'name': ..., parameters}} or None")
+    name = document.get("name")
+    if not isinstance(name, str) or name not in FIELDS:
+        raise ValueError(f"growth={name!r} is not one of {', '.join(sorted(FIELDS))}")
+    names = _parameter_names(document)
+    if "R" in names:
+        given = document.pop("R", None)
+        if given is not None:
+            if R is not None and float(given) != float(R):
+                raise ValueError(f"R={R!r} differs from the growth field's R={given!r}: give it once")
+            R = given
+    elif R is not None:
+        raise ValueError(f"R={R!r}: the {name} growth field has no sphere radius R (R and R_ratio give the sphere's)")
+    cls = FIELDS[name]
+    required = [f.name for f in fields(cls) if f.name != "R" and f.default is MISSING and f.default_factory is MISSING]
+    missing = [p for p in required if p not in document]
+    if missing:
+        raise ValueError(f"growth={name!r} needs the parameter {', '.join(missing)} "
+                         f"(it has {', '.join(sorted(names))})")
+    # The field's own checks of its parameters (those that do not need the container), on a trial field: a
+    # stand-in R for a field with one (its value is checked against the container later)
+    trial = field_from_dict({**document, "R": 1.0} if "R" in names else document)
+    document = {k: v for k, v in trial.to_dict().items() if k != "R"}
+    paper = {k: v for k, v in Sphere(1.0).to_dict().items() if k != "R"}
+    return (None if document == paper else document), R
 
 
 def lowest_pressure(f_tol: float, radius_values=packing.PAPER_RADII) -> float:
@@ -250,6 +373,13 @@ def lowest_pressure(f_tol: float, radius_values=packing.PAPER_RADII) -> float:
 def check_growth(params: SimulationParameters, radii=None, r_out: float | None = None) -> None:
     """Refuse, before the run, a growth that cannot be done: ``R <= r_out/2``, or factors past MAX_GROWTH_FACTOR.
 
+    For the paper's field (``params.growth`` None) as follows; for any other field, its own checks
+    (:meth:`~oddgrowth.theory.growth.GrowthField.on_disk`: e.g. ``phi > 0`` on the disk, ``r_in < r_out``) and the
+    factors ``phi(r)^a`` on :data:`DISK_SAMPLES` radii of the disk, at ``r_out`` when given, else at
+    :data:`CONTAINER_SAMPLES` container radii from ``sqrt(sum R_i^2 / DENSEST_PACKING_FRACTION)`` to the largest
+    below (a sphere by ``R_ratio``: at one, its factors depend on the ratio alone); ``ValueError`` naming the
+    field's parameter or ``growth``.
+
     ``phi(r) = 4 c^2 / (c^2 + (r/R)^2)^2`` runs from ``4/c^2`` at the centre to ``c^2/4`` at the wall, so the
     factors ``phi^a`` of every disk lie within ``(4/c^2)^(+-|a|)``, ``c^2 = 4 - (r_out/R)^2``.  With
     ``params.R_ratio`` that depends on the ratio alone.  With ``params.R`` it depends on the container radius
@@ -266,6 +396,9 @@ def check_growth(params: SimulationParameters, radii=None, r_out: float | None =
     ...
     ValueError: R=40.0 must be > r_out/2 = 48.61 for the largest container the compression can end in ...
     """
+    if params.growth is not None:
+        _check_field(params, radii, r_out)
+        return
     a = float(params.growth_exponent)
     if params.R is None:
         ratio = 1.0 / float(params.R_ratio)  # r_out / R
@@ -295,3 +428,86 @@ def check_growth(params: SimulationParameters, radii=None, r_out: float | None =
                          f"[{power(-log_factor)}, {power(log_factor)}]; they must lie within "
                          f"[1/{MAX_GROWTH_FACTOR:g}, {MAX_GROWTH_FACTOR:g}] (no radius more than doubled or halved; "
                          f"phi(0) = 4/c^2 = {4.0 / c2:.4g})")
+
+
+def label(field: GrowthField) -> str:
+    """``name (p1 v1, p2 v2)``: the field in a message, its parameters without ``=`` (so that the command line's
+    renaming of ``field=`` into flags leaves them alone).
+
+    Examples
+    --------
+    >>> from oddgrowth.theory.growth import GaussianBump
+    >>> label(GaussianBump(0.01, 15.0))
+    'gaussian (amplitude 0.01, width 15)'
+    """
+    args = ", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in field.params().items())
+    return f"{field.name} ({args})"
+
+
+def _factor_span(factors) -> tuple[float, float]:
+    factors = np.asarray(factors, dtype=float)
+    return float(np.min(factors)), float(np.max(factors))
+
+
+def _outside(lo: float, hi: float) -> bool:
+    return not (lo >= 1.0 / MAX_GROWTH_FACTOR and hi <= MAX_GROWTH_FACTOR)
+
+
+def _check_field(params: SimulationParameters, radii, r_out) -> None:
+    """:func:`check_growth` for a field other than the paper's (see there)."""
+    a = float(params.growth_exponent)
+    assert params.growth is not None
+    if r_out is not None:
+        containers = [float(r_out)]
+        where = "the container radius"
+    elif "R" in _parameter_names(params.growth) and params.R is None:  # R = R_ratio r_out: scale-free
+        containers = [packing.nominal_r_out(params.N)]
+        where = f"R_ratio={params.R_ratio!r} (any container: the factors depend on R/r_out alone)"
+    else:
+        radii = packing.radii_cycle(params.N, params.radius_values) if radii is None else np.asarray(radii)
+        area = float(np.sum(np.square(radii)))
+        low, high = math.sqrt(area / DENSEST_PACKING_FRACTION), math.sqrt(area / LOOSEST_JAMMED_PACKING_FRACTION)
+        containers = list(np.geomspace(low, high, CONTAINER_SAMPLES))
+        where = f"within [{low:.4g}, {high:.4g}], the container radii the compression can end in"
+    for rc in containers:
+        at = f"at r_out = {float(rc):.4g}, {where}"
+        try:
+            field = params.growth_field(float(rc))
+        except ValueError as exc:
+            raise ValueError(f"{exc} ({at})") from None
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            lo, hi = _factor_span(field.phi(np.linspace(0.0, float(rc), DISK_SAMPLES)) ** a)
+        if _outside(lo, hi):
+            raise ValueError(f"growth={label(field)} with growth_exponent={a!r}: the growth factors phi^a span "
+                             f"[{lo:.3g}, {hi:.3g}] on the disk ({at}); they must lie within [1/{MAX_GROWTH_FACTOR:g}, "
+                             f"{MAX_GROWTH_FACTOR:g}] (no radius more than doubled or halved)")
+
+
+def check_factors(field: GrowthField, factors, growth_exponent: float, positions=None, center=(0.0, 0.0)) -> None:
+    """Refuse, at the grow step, the factors ``phi(r_i)^a`` of the actual disks: outside ``[1/2, 2]``
+    (:data:`MAX_GROWTH_FACTOR`), or all exactly 1 with ``a != 0`` (no disk grows: an inclusion with no disk centre
+    within ``r_in``).  ``ValueError`` naming ``growth`` (and, for an empty inclusion, the nearest centre).
+
+    Examples
+    --------
+    >>> from oddgrowth.theory.growth import Inclusion
+    >>> check_factors(Inclusion(0.5, 0.01, r_out=10.0), [1.0, 1.0], 0.5, [[1.0, 0.0], [0.0, 2.0]])
+    Traceback (most recent call last):
+    ...
+    ValueError: growth=inclusion (r_in 0.5, delta 0.01, inner clamped) grows no disk: ... the nearest is at 1 ...
+    """
+    lo, hi = _factor_span(factors)
+    if _outside(lo, hi):
+        raise ValueError(f"growth={label(field)} with growth_exponent={growth_exponent!r}: the growth factors "
+                         f"phi^a of the disks span [{lo:.3g}, {hi:.3g}]; they must lie within "
+                         f"[1/{MAX_GROWTH_FACTOR:g}, {MAX_GROWTH_FACTOR:g}] (no radius more than doubled or halved)")
+    if growth_exponent != 0 and lo == hi == 1.0:
+        detail = []
+        if field.inner_radius:
+            detail.append(f"no disk centre lies within its inner radius {field.inner_radius:g}")
+        if positions is not None and len(positions):
+            pos = np.asarray(positions, dtype=float)
+            distance = float(np.min(np.hypot(pos[:, 0] - center[0], pos[:, 1] - center[1])))
+            detail.append(f"the nearest is at {distance:.4g} from the centre")
+        raise ValueError(f"growth={label(field)} grows no disk: every factor phi^a is 1"
+                         + (f" ({'; '.join(detail)})" if detail else ""))

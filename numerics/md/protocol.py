@@ -18,8 +18,10 @@ Phases (each a function of its own module):
    one within ``pressure_rtol`` is then relaxed to ``f_tol`` (continuing its state), and once a
    tight evaluation is within a factor 10 of the target every further one is tight (loose
    pressures creep down by tens of per cent in the tight relaxation near jamming);
-3. ``grow``     -- :func:`.growth.grow` with ``R = R_ratio * r_out`` (``r_out``
-   the container radius after compression) unless ``R`` is given;
+3. ``grow``     -- :func:`.growth.grow` with the run's growth field placed on ``r_out``, the
+   container radius after compression (:meth:`.SimulationParameters.growth_field`: the paper's sphere
+   with ``R = R_ratio * r_out`` unless ``R`` is given, or the field of ``params.growth``); its factors
+   are checked on the actual disks (:func:`.parameters.check_factors`);
 4. ``relax``    -- relaxation of the grown packing to ``f_tol``;
 5. ``save``     -- the NPZ of :data:`.output.OUTPUT_KEYS`, written atomically.
 
@@ -68,7 +70,7 @@ from .forces import Disks, max_particle_force
 from .initial import file_sha256, load_initial
 from .observables import mean_contact_force
 from .output import output_arrays, summary, write_npz_atomic
-from .parameters import SimulationParameters, check_growth
+from .parameters import SimulationParameters, check_factors, check_growth
 from .result import RelaxationError, RelaxResult
 
 __all__ = ["ForceEnvelope", "SimulationParameters", "eta_seconds", "simulate"]
@@ -341,10 +343,10 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
     if initial is not None:
         packed = load_initial(initial)  # refuses a damaged or foreign file, or one that is no packing, first
         params = _with_initial_step(params, initial, *packed)
-        if params.R is not None:  # grown in the file's own container when no compression can follow
+        if not params.growth_scale_free:  # grown in the file's own container when no compression can follow
             check_growth(params, packed[1], packed[2] if params.pressure is None else None)
         initial_sha256 = file_sha256(initial)
-    elif params.R is not None:
+    elif not params.growth_scale_free:
         check_growth(params)
     progress_file = lammps_progress_path(checkpoint)
     clock = _Clock(checkpoint_interval, progress_interval, progress_file if params.engine == "lammps" else None)
@@ -526,10 +528,11 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock, times
     if run.phase == "grow":
         times.start("grow")
         r_out = run.container_radius
-        R = p.R if p.R is not None else p.R_ratio * r_out
         try:
-            g = growth.grow(run.positions, run.radii, R, r_out, p.growth_exponent)
+            field = p.growth_field(r_out)  # the field's own checks at the container radius (the sphere: R > r_out/2)
+            g = growth.grow(run.positions, run.radii, field, p.growth_exponent)
             _disks(run, g.radii)  # the grown disks must fit their container
+            check_factors(field, g.factors, p.growth_exponent, run.positions)
         except ValueError as exc:
             # Checked before the run as far as the container is known there (parameters.check_growth); what is
             # left (a handful of disks grown near the bound) cannot be resumed with these parameters either.
@@ -538,11 +541,17 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock, times
                     os.unlink(stale)
             raise ValueError(f"{exc} (the growth of the compressed packing, r_out = {r_out:.6g}; the checkpoint is "
                              "removed: it cannot be resumed with other growth parameters)") from None
-        run.before.update(R=float(R), c=g.c, area_ratio=g.area_ratio, growth_factors=g.factors,
-                          radii_after=g.radii)
+        R = float(field.params().get("R", math.nan))  # the sphere's radius; NaN for a field without one
+        run.before.update(R=R, c=g.c, area_ratio=g.area_ratio, growth_factors=g.factors, radii_after=g.radii,
+                          growth_json=field.to_json())
         run.phase = "relax"
         times.stop()
-        logger.info("grow: R %.5g, r_out %.5g, c %.6f, area ratio %.6f", R, r_out, g.c, g.area_ratio)
+        if p.growth is None:  # the paper's field: the line of every earlier run
+            logger.info("grow: R %.5g, r_out %.5g, c %.6f, area ratio %.6f", R, r_out, g.c, g.area_ratio)
+        else:
+            logger.info("grow: %s, r_out %.5g%s, area ratio %.6f, %d disks grown", field.describe(), r_out,
+                        f", R {R:.5g}, c {g.c:.6f}" if math.isfinite(R) else "", g.area_ratio,
+                        int(np.count_nonzero(g.factors != 1.0)))
         save()
 
     if run.phase == "relax":
