@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..theory import validate
+from ..theory.growth import GrowthField, Sphere, field_from_dict
 
 __all__ = ["MAX_COORDINATE", "DisplacementData"]
 
@@ -37,7 +38,13 @@ class DisplacementData:
     center : ndarray, shape [2], or None
         Growth centre, if the file says (NPZ ``center``, LAMMPS box centre).
     r_out, R : float or None
-        Disk (container) radius and sphere radius, if the file says.
+        Disk (container) radius and sphere radius, if the file says.  ``R`` is the radius of a sphere field
+        (set whenever ``growth`` is a field with a sphere radius, None otherwise).
+    growth : GrowthField or None
+        The growth field the data were grown by, if the file says (NPZ ``growth_json``), without its disk
+        (``r_out`` places it: ``growth.on_disk(r_out)``); given ``R`` and no field, the paper's sphere
+        ``Sphere(R)`` (the rule for every reader and every file written before growth fields existed).  A
+        field given with ``r_out`` is kept without it.
     meta : dict
         Anything else the reader found (e.g. NPZ scalars), for provenance only.
     n_unmatched : int
@@ -52,8 +59,10 @@ class DisplacementData:
     --------
     >>> import numpy as np
     >>> data = DisplacementData("run.csv", np.zeros((2, 2)), [[0.1, 0.0], [0.0, 0.2]], ids=[4, 9])
-    >>> data.n, data.n_unmatched, data.warnings
-    (2, 0, ())
+    >>> data.n, data.n_unmatched, data.warnings, data.growth
+    (2, 0, (), None)
+    >>> DisplacementData("run.npz", np.zeros((1, 2)), np.zeros((1, 2)), R=450.0).growth
+    Sphere(R=450.0, amplitude=1.0)
     """
 
     source: str
@@ -66,6 +75,7 @@ class DisplacementData:
     meta: dict = field(default_factory=dict)
     n_unmatched: int = 0
     warnings: tuple[str, ...] = ()
+    growth: GrowthField | None = None
 
     def __post_init__(self):
         try:  # complex, boolean, string, structured or masked coordinates are refused, not misread
@@ -108,14 +118,8 @@ class DisplacementData:
                 raise ValueError(f"{self.source}: center={self.center!r} is beyond the limit {MAX_COORDINATE:g}")
             object.__setattr__(self, "center", center)
         for name in ("r_out", "R"):
-            value = getattr(self, name)
-            if value is not None:
-                value = float(value)
-                if not (np.isfinite(value) and value > 0):
-                    raise ValueError(f"{self.source}: {name}={value!r} must be a finite number > 0")
-                if value > MAX_COORDINATE:
-                    raise ValueError(f"{self.source}: {name}={value!r} is beyond the limit {MAX_COORDINATE:g}")
-                object.__setattr__(self, name, value)
+            self._check_length(name)
+        self._settle_growth()
         if isinstance(self.n_unmatched, bool) or not isinstance(self.n_unmatched, (int, np.integer)) \
                 or self.n_unmatched < 0:
             raise ValueError(f"{self.source}: n_unmatched={self.n_unmatched!r} must be an integer >= 0")
@@ -126,6 +130,37 @@ class DisplacementData:
         object.__setattr__(self, "warnings", notes)
         object.__setattr__(self, "positions_before", before)
         object.__setattr__(self, "positions_after", after)
+
+    def _check_length(self, name: str) -> None:
+        value = getattr(self, name)
+        if value is not None:
+            value = float(value)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{self.source}: {name}={value!r} must be a finite number > 0")
+            if value > MAX_COORDINATE:
+                raise ValueError(f"{self.source}: {name}={value!r} is beyond the limit {MAX_COORDINATE:g}")
+            object.__setattr__(self, name, value)
+
+    def _settle_growth(self) -> None:
+        """``growth`` without its disk, and ``R`` and ``growth`` consistent (module docstring of the class)."""
+        field = self.growth
+        if field is None:
+            if self.R is not None:
+                object.__setattr__(self, "growth", Sphere(self.R))
+            return
+        if not isinstance(field, GrowthField):
+            raise TypeError(f"{self.source}: growth={field!r} is not a GrowthField (oddgrowth.theory.growth)")
+        if field.r_out is not None:  # the data's r_out places it; a field is a value of its parameters alone
+            field = field_from_dict(field.to_dict())
+        own_R = field.params().get("R")
+        if self.R is not None and own_R is not None and float(own_R) != float(self.R):
+            raise ValueError(f"{self.source}: R={self.R!r} differs from the R={own_R!r} of growth={field!r}")
+        if self.R is not None and own_R is None:
+            raise ValueError(f"{self.source}: R={self.R!r} is given but growth={field!r} has no sphere radius")
+        object.__setattr__(self, "growth", field)
+        if own_R is not None:
+            object.__setattr__(self, "R", own_R)
+            self._check_length("R")
 
     @property
     def n(self) -> int:

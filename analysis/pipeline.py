@@ -21,6 +21,15 @@ cannot over-weight a bin); with ``bootstrap = 0`` the naive errors are used and 
 replicates also go to the fit (bootstrap refits next to a resonance, null replicates of the chirality
 test).
 
+Growth field: each dataset's own (:attr:`~oddgrowth.analysis.displacement_data.DisplacementData.growth`: what
+the file records, the paper's sphere of radius ``R`` for a file that gives only ``R``), or what the caller gives
+(:func:`growth_of`: a field, or parameters overriding the file's, as ``R`` does).  The profile takes from it
+only the inner edge of its domain: an inclusion's profile starts at ``r_min = r_in`` (the disks inside the
+inclusion are the inflated inclusion itself, the source of the response, not data of the annulus
+``r_in <= r <= r_out`` the continuum model describes; an explicit ``r_min`` wins).  The fit models the paper's
+sphere at amplitude 1 only, so far: another field (a scaled sphere, the Gaussian bump, the inclusion) is refused
+with one line ("fitting the gaussian field: not available yet").
+
 Handedness: each sample's model-free tangential amplitude (:mod:`oddgrowth.analysis.handedness`);
 for several samples the ensemble sign-flip test, which ``model = "odd"`` also needs.
 
@@ -33,12 +42,15 @@ error rather than something to repair silently.  A mirror image is another packi
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..theory import validate
+from ..theory.growth import FIELDS, GrowthField, Sphere, field_from_dict
 from .chirality import LOCAL_NULL_NFEV, N_NULL, NULL_SEARCH
 from .displacement_data import DisplacementData
 from .fit_models import N_REFITS
@@ -64,8 +76,11 @@ __all__ = [
     "MissingSceneError",
     "PackingFingerprint",
     "ProfiledSample",
+    "check_fittable_override",
     "fit_datasets",
+    "fittable",
     "grain_diameter",
+    "growth_of",
     "packing_fingerprint",
     "profile_data",
     "radial_range",
@@ -107,6 +122,7 @@ class ProfiledSample:
     r_max: float = math.nan
     tangential: dict = field(default_factory=dict)
     n_unmatched: int = 0
+    growth: GrowthField | None = None
 
     def as_sample(self) -> Sample:
         p = self.profile
@@ -125,7 +141,113 @@ class ProfiledSample:
             "se_r": p.se_r.tolist(), "se_theta": p.se_theta.tolist(), "count": p.count.tolist(),
             "sigma_r": self.sigma_r.tolist(), "sigma_theta": self.sigma_theta.tolist(),
             "edges": p.edges.tolist(),
+            "growth": None if self.growth is None else self.growth.to_dict(),
         }
+
+
+def growth_of(data: DisplacementData, *, growth=None, R=None) -> GrowthField | None:
+    """The growth field of ``data`` after the caller's overrides, without its disk (None: neither gives one).
+
+    Parameters
+    ----------
+    data : DisplacementData
+    growth : GrowthField or mapping, optional
+        A field (used as it is, for every dataset), or the parameters to override in the file's field
+        (``{"amplitude": 0.5}``), optionally with ``"name"``: another field (its parameters not given are the
+        file's when the file's field has that name, else the field's defaults).
+    R : float, optional
+        The sphere radius: the parameter ``R`` of the field (the sphere's; today's ``--R``).  Without a field
+        (neither ``growth`` names one nor the file has one) it is the paper's sphere.
+
+    Raises
+    ------
+    MissingSceneError
+        A parameter without a default is neither given nor in the file (``missing`` names it).
+    ValueError
+        A parameter the field does not have (naming it: ``width=15.0: the sphere field has no parameter
+        width ...``), or one the field refuses (its own message).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> data = DisplacementData("run.npz", np.zeros((1, 2)), np.zeros((1, 2)), R=450.0)
+    >>> growth_of(data, growth={"amplitude": 0.5})
+    Sphere(R=450.0, amplitude=0.5)
+    >>> growth_of(data, growth={"name": "gaussian", "amplitude": 0.01, "width": 15.0})
+    GaussianBump(amplitude=0.01, width=15.0)
+    """
+    own = data.growth
+    if growth is None and R is None:
+        return own
+    if isinstance(growth, GrowthField):
+        if R is not None:
+            raise ValueError(f"R={R!r}: give the sphere radius in the growth field {growth!r}, not beside it")
+        return field_from_dict(growth.to_dict())  # without its disk
+    if growth is not None and not isinstance(growth, Mapping):
+        raise TypeError(f"growth={growth!r} must be a GrowthField, a mapping of parameters, or None")
+    doc = dict(growth or {})
+    if R is not None:
+        validate.real_scalar("R", R, finite=False)  # a boolean or complex option is refused, not read as a number
+        doc["R"] = R
+    name = doc.pop("name", None) or (own.name if own is not None else Sphere.name)
+    if name not in FIELDS:
+        raise ValueError(f"growth={name!r} is not one of {', '.join(sorted(FIELDS))}")
+    cls = FIELDS[name]
+    names = [f.name for f in dataclasses.fields(cls) if f.name != "r_out"]
+    for key, value in doc.items():
+        if key not in names:
+            raise ValueError(f"{key}={value!r}: the {name} field has no parameter {key} (its parameters: "
+                             f"{', '.join(names)})")
+    params = {**(own.params() if own is not None and own.name == name else {}), **doc}
+    required = [f.name for f in dataclasses.fields(cls)
+                if f.name in names and f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING]
+    missing = [k for k in required if k not in params]
+    if missing:
+        raise MissingSceneError(data.source, missing)
+    return field_from_dict({"name": name, **params})
+
+
+def _unfittable(field: GrowthField) -> str:
+    """Why the fitter cannot fit ``field`` (``""``: it can, the paper's sphere)."""
+    R = field.params().get("R")
+    if R is not None and field.to_dict() == Sphere(R).to_dict():
+        return ""
+    what = f"the {field.name} field"
+    if R is not None:  # a sphere of another amplitude
+        what += " with " + ", ".join(f"{k} {v!r}" for k, v in field.params().items() if k != "R")
+    return (f"fitting {what}: not available yet (the fit models the paper's flattened sphere at amplitude 1; "
+            "oddgrowth profile works for every field)")
+
+
+def fittable(data: DisplacementData, field: GrowthField | None) -> None:
+    """Refuse (``ValueError``, one line) a field the fitter does not model yet: all but the paper's sphere."""
+    why = "" if field is None else _unfittable(field)
+    if why:
+        raise ValueError(f"{data.source}: {why}")
+
+
+def check_fittable_override(growth) -> None:
+    """Refuse, before any file is read, an override (:func:`growth_of`'s mapping) that cannot give the paper's
+    field: another field's name, or sphere parameters other than the paper's (``ValueError``, one line)."""
+    if not growth or isinstance(growth, GrowthField):
+        if isinstance(growth, GrowthField) and _unfittable(growth):
+            raise ValueError(_unfittable(growth))
+        return
+    name = growth.get("name") or Sphere.name
+    if name not in FIELDS:
+        raise ValueError(f"growth={name!r} is not one of {', '.join(sorted(FIELDS))}")
+    params = {k: v for k, v in growth.items() if k != "name"}
+    names = {f.name for f in dataclasses.fields(FIELDS[name])}
+    if "R" not in names:
+        raise ValueError(f"fitting the {name} field: not available yet (the fit models the paper's flattened sphere "
+                         "at amplitude 1; oddgrowth profile works for every field)")
+    for key, value in params.items():
+        if key not in names:  # a parameter of another field (the file's, when no name is given)
+            raise ValueError(f"{key}={value!r}: the {name} field has no parameter {key}, and the fit models the "
+                             "paper's flattened sphere only, so far (oddgrowth profile works for every field)")
+    why = _unfittable(field_from_dict({"name": name, "R": 1.0, **params}))  # any R: the parameters decide
+    if why:
+        raise ValueError(why)
 
 
 def scene_of(data: DisplacementData, *, R=None, r_out=None, center=None, need_R: bool = True):
@@ -198,12 +320,17 @@ def radial_range(r_out: float, *, r_min=None, r_max=None, grain: float | None = 
 
 def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_BINS, bootstrap: int = DEFAULT_BOOTSTRAP,
                  n_sectors: int = DEFAULT_SECTORS, min_count: int = MIN_BIN_COUNT, seed: int = 0, r_min=None,
-                 r_max=None, R=None) -> ProfiledSample:
+                 r_max=None, R=None, growth: GrowthField | None = None) -> ProfiledSample:
     """Binned angle averages of ``data`` on ``[r_min, r_max]`` with bootstrap (or naive) errors (module docstring).
 
     ``bins``: a count of equal-width bins on ``[r_min, r_max]``, explicit edges, or an object with
-    ``edges(r_min, r_max)`` (a bin width).
+    ``edges(r_min, r_max)`` (a bin width).  ``growth``: the data's growth field (:func:`growth_of`), recorded
+    with the profile; ``r_min`` defaults to its domain's inner edge (``r_in`` of an inclusion, 0 otherwise).
     """
+    if growth is not None and not isinstance(growth, GrowthField):
+        raise TypeError(f"growth={growth!r} is not a GrowthField")
+    if r_min is None and growth is not None and growth.inner_radius > 0:
+        r_min = growth.inner_radius  # the inclusion's own disks are not data of the annulus
     if isinstance(bootstrap, bool) or int(bootstrap) != bootstrap or bootstrap < 0 or bootstrap == 1:
         raise ValueError(f"bootstrap={bootstrap!r} must be 0 (naive errors) or an integer >= 2")
     for name, value in (("r_out", r_out), ("r_min", r_min), ("r_max", r_max), ("R", R)):
@@ -249,7 +376,7 @@ def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_B
     tangential = tangential_amplitude(particles, profile, r_out, n_sectors=n_sectors)
     return ProfiledSample(data.source, profile, sigma_r, sigma_t, method, replicates=reps, R=R, r_out=float(r_out),
                           center=np.asarray(center, dtype=float), grain_diameter=grain, r_min=lo, r_max=hi,
-                          tangential=tangential, n_unmatched=int(getattr(data, "n_unmatched", 0)))
+                          tangential=tangential, n_unmatched=int(getattr(data, "n_unmatched", 0)), growth=growth)
 
 
 def _summary(fit: FitResult) -> dict:
@@ -311,7 +438,7 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
                  n_sectors: int = DEFAULT_SECTORS, min_count: int = MIN_BIN_COUNT, seed: int = 0, r_min=None,
                  r_max=None, refits: int = N_REFITS, null_replicates: int = N_NULL, per_sample: bool = True,
                  wall: str = "clamped", source: str = "leading", null_search=NULL_SEARCH,
-                 workers: int = 1, local_null_nfev: int = LOCAL_NULL_NFEV) -> DataFit:
+                 workers: int = 1, local_null_nfev: int = LOCAL_NULL_NFEV, growth=None) -> DataFit:
     """Fit the elastic, even and odd models to one or several datasets (each with its own scene).
 
     Parameters
@@ -327,11 +454,19 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
         For several datasets, also fit each alone (its summary goes to ``samples[i].fit``).
     wall, source : str
         The scene model of the fit (see :func:`~oddgrowth.analysis.fitting.fit_samples`).
+    growth : GrowthField or mapping, optional
+        The growth field, or parameters overriding each file's (:func:`growth_of`, with ``R``).  Only the
+        paper's sphere is fitted so far (:func:`fittable`: another field is refused with one line).
     """
     datasets = list(datasets)
     if not datasets:
         raise ValueError("no input data")
-    scenes = [scene_of(d, R=R, r_out=r_out, center=center) for d in datasets]
+    fields = [growth_of(d, growth=growth, R=R) for d in datasets]
+    for d, g in zip(datasets, fields):
+        fittable(d, g)
+    # each dataset's sphere radius is its field's (the override R went into it; no field: R, missing or given)
+    scenes = [scene_of(d, R=R if g is None else g.params().get("R"), r_out=r_out, center=center)
+              for d, g in zip(datasets, fields)]
     refuse_repeated_packings(datasets, scenes)
     profiled = [profile_data(d, r_out=ri, center=c, bins=bins, bootstrap=bootstrap, n_sectors=n_sectors,
                              min_count=min_count, seed=seed + i, r_min=r_min, r_max=r_max, R=Ri)

@@ -1,4 +1,11 @@
-"""Options shared by ``oddgrowth fit`` and ``oddgrowth profile``: inputs, scene, binning, errors."""
+"""Options shared by ``oddgrowth fit`` and ``oddgrowth profile``: inputs, scene, growth field, binning, errors.
+
+The growth field is the file's (NPZ ``growth_json``; the paper's sphere of radius ``R`` for a file that gives only
+``R``); the flags override it, as ``--R`` overrides the file's ``R``: ``--growth NAME`` another field (its
+parameters not given are the file's when the file's field has that name, else the field's defaults), and each
+parameter flag (``--amplitude``, ``--width``, ``--r-in``, ``--delta``, ``--inner``; ``--R``) that parameter of the
+field (:func:`oddgrowth.analysis.pipeline.growth_of`).
+"""
 
 from __future__ import annotations
 
@@ -7,6 +14,7 @@ import re
 from typing import NamedTuple
 
 from . import parse_float, parse_int
+from ._growth import PARAMETER_FLAGS, add_growth_arguments, growth_options
 
 #: Size bounds, checked before any allocation (each bin needs >= 10 particles, each bootstrap
 #: replicate is a [bins, 2] array, and each null replicate or refit is a whole fit).
@@ -16,7 +24,8 @@ MAX_REPLICATES = 10_000
 MAX_SEED = 2**63 - 1
 
 #: Library field name -> the flag that sets it (the library names fields; the command line maps them).
-FIELD_FLAGS = {"R": "--R", "r_out": "--r-out", "center": "--center X,Y", "r_min": "--r-min", "r_max": "--r-max"}
+FIELD_FLAGS = {"R": "--R", "r_out": "--r-out", "center": "--center X,Y", "r_min": "--r-min", "r_max": "--r-max",
+               **{name: flag for name, (flag, _help) in PARAMETER_FLAGS.items()}}
 
 
 class BinWidth(float):
@@ -43,6 +52,7 @@ def add_input_arguments(p):
     p.add_argument("--frame", type=int, default=None, help="LAMMPS snapshot index (default: the last)")
     p.add_argument("--frames", default=None, metavar="A,B", help="the two frames of a tracking CSV")
     p.add_argument("--R", type=str, default=None, help="sphere radius of the growth field (default: from the file)")
+    add_growth_arguments(p)
     p.add_argument("--r-out", dest="r_out", type=str, default=None, help="disk radius (default: from the file)")
     p.add_argument("--center", default=None, metavar="X,Y", help="growth centre (default: from the file)")
     p.add_argument("--r-min", dest="r_min", type=str, default=None,
@@ -80,6 +90,7 @@ class Scene(NamedTuple):
     bootstrap: int
     r_min: float | None
     r_max: float | None
+    growth: dict | None = None  # the growth flags: growth_of's override of each file's field
 
 
 def parse_scene_options(args) -> Scene:
@@ -104,7 +115,15 @@ def parse_scene_options(args) -> Scene:
     if r_min is not None and r_max is not None and not r_min < r_max:
         raise ValueError(f"--r-min={args.r_min} must be < --r-max={args.r_max}")
     args.seed = parse_int("seed", str(args.seed), minimum=0, maximum=MAX_SEED)
-    return Scene(R, r_out, center, bins, bootstrap, r_min, r_max)
+    growth = growth_options(args)
+    if growth is not None and R is not None and "name" in growth:  # --R with --growth: the named field's R
+        from dataclasses import fields
+
+        from ..theory.growth import FIELDS
+
+        if "R" not in {f.name for f in fields(FIELDS[growth["name"]])}:
+            raise ValueError(f"--R={args.R}: the {growth['name']} field has no sphere radius (--R gives the sphere's)")
+    return Scene(R, r_out, center, bins, bootstrap, r_min, r_max, growth)
 
 
 def input_files(args) -> dict:

@@ -71,6 +71,9 @@ def check_options(args):
     ``oddgrowth sweep --fit-args`` checks its fits' options with it before the sweep starts.
     """
     scene = parse_scene_options(args)
+    from ..analysis.pipeline import check_fittable_override
+
+    check_fittable_override(scene.growth)  # "fitting the gaussian field: not available yet", before any file is read
     args.null_replicates = parse_int("null-replicates", str(args.null_replicates), minimum=0, maximum=MAX_REPLICATES)
     args.refits = parse_int("refits", str(args.refits), minimum=0, maximum=MAX_REPLICATES)
     args.workers = parse_int("workers", str(args.workers), minimum=1, maximum=os.cpu_count() or 1)
@@ -88,7 +91,7 @@ def run(args) -> int:
         fit = fit_datasets(datasets, R=scene.R, r_out=scene.r_out, center=scene.center, bins=scene.bins,
                            bootstrap=scene.bootstrap, seed=args.seed, r_min=scene.r_min, r_max=scene.r_max,
                            refits=args.refits, null_replicates=args.null_replicates, wall=args.wall,
-                           source=args.source, workers=args.workers)
+                           source=args.source, workers=args.workers, growth=scene.growth)
     doc = fit.to_dict()
     if args.plot is not None:
         from ..paper_figs.fit_plot import plot_fit

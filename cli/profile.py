@@ -1,4 +1,8 @@
-"""``oddgrowth profile``: the angle-averaged displacement profile of particle data."""
+"""``oddgrowth profile``: the angle-averaged displacement profile of particle data, for every growth field.
+
+The bins span ``[r_min, r_max]``; ``r_min`` defaults to the inner edge of the growth field's domain: 0, or an
+inclusion's ``r_in`` (its own disks are the inflated inclusion, not data of the annulus).
+"""
 
 from __future__ import annotations
 
@@ -36,7 +40,7 @@ def run(args) -> int:
     import sys
 
     from .._files import atomic_write
-    from ..analysis.pipeline import profile_data, scene_of
+    from ..analysis.pipeline import growth_of, profile_data, scene_of
 
     scene = parse_scene_options(args)
     if args.csv is not None:  # an empty --csv is refused, not taken for "print to stdout"
@@ -45,8 +49,9 @@ def run(args) -> int:
     with flags_for_fields():
         for i, data in enumerate(read_inputs(args)):
             _, r0, c0 = scene_of(data, R=scene.R, r_out=scene.r_out, center=scene.center, need_R=False)
+            growth = growth_of(data, growth=scene.growth, R=scene.R)  # an inclusion's profile starts at r_in
             profiles.append(profile_data(data, r_out=r0, center=c0, bins=scene.bins, bootstrap=scene.bootstrap,
-                                         seed=args.seed + i, r_min=scene.r_min, r_max=scene.r_max))
+                                         seed=args.seed + i, r_min=scene.r_min, r_max=scene.r_max, growth=growth))
     if args.json:
         print(json.dumps({"samples": [p.to_dict() for p in profiles]}))
         return 0

@@ -312,3 +312,61 @@ def test_r_out_within_one_grain_says_why_the_range_is_empty(capsys):
     status, _, err = _main(capsys, "fit", FITS / "md_P2_R6_s1.npz", "--r-out", "0.5", "--bootstrap", "0")
     assert status == 2 and len(err) == 1
     assert "r_out=0.5 is not larger than one mean grain diameter (1.1)" in err[0] and "--r-max=-" not in err[0]
+
+
+# --- growth fields (issue 28) ------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def inclusion_npz(tmp_path_factory):
+    """An inflated-inclusion file as simulate writes it (R NaN; the field in growth/growth_json)."""
+    from oddgrowth.theory.growth import Inclusion
+
+    data = synthetic_particles(kappa=0.0, theta=0.0, nu=0.35, rng=np.random.default_rng(3))
+    path = tmp_path_factory.mktemp("inclusion") / "inclusion.npz"
+    field = Inclusion(7.5, 0.075)
+    np.savez(path, positions_before=data.positions_before, positions_after=data.positions_after,
+             center=data.center, r_out=data.r_out, R=np.float64(np.nan), growth=np.str_(field.name),
+             growth_json=np.str_(field.to_json()))
+    return path
+
+
+@pytest.mark.parametrize("args, message", [
+    (["{npz}", "--growth", "gaussian", "--amplitude", "0.1", "--width", "3"],
+     "oddgrowth: error: fitting the gaussian field: not available yet (the fit models the paper's flattened sphere"),
+    (["{npz}", "--amplitude", "0.5"], "fitting the sphere field with amplitude 0.5: not available yet"),
+    (["{npz}", "--growth", "inclusion", "--r-in", "3", "--delta", "0.1"], "fitting the inclusion field: not"),
+    (["{npz}", "--growth", "bump"], "--growth='bump' is not one of gaussian, inclusion, sphere"),
+    (["{npz}", "--growth", "sphere", "--width", "3"], "--width: the sphere field has no width (its flags: --amplitude)"),
+    (["{npz}", "--amplitude", "inf"], "--amplitude='inf' is not finite"),
+    (["{npz}", "--growth", "gaussian", "--amplitude", "0", "--width", "3"], "--amplitude=0.0 must be non-zero"),
+    (["{npz}", "--growth", "gaussian", "--R", "450"], "--R=450: the gaussian field has no sphere radius"),
+    (["{inclusion}"], "inclusion.npz: fitting the inclusion field: not available yet"),
+])
+def test_fit_growth_flags_and_fields_it_cannot_fit_yet(odd_npz, inclusion_npz, tmp_path, args, message, capsys):
+    """The field flags override the file's; the fitter models the paper's sphere only, so far: one line, exit 2."""
+    from oddgrowth.cli import main
+
+    args = [a.replace("{npz}", str(odd_npz[0])).replace("{inclusion}", str(inclusion_npz)) for a in args]
+    status = main(["fit", *args, "--bootstrap", "0", "--null-replicates", "0"])
+    out = capsys.readouterr()
+    lines = out.err.strip().splitlines()
+    assert status == 2 and len(lines) == 1 and message in lines[0], out.err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_profile_works_for_every_field_and_starts_an_inclusion_at_its_edge(odd_npz, inclusion_npz, capsys):
+    from oddgrowth.cli import main
+
+    assert main(["profile", str(inclusion_npz), "--json", "--bins", "8", "--bootstrap", "0"]) == 0
+    sample = json.loads(capsys.readouterr().out)["samples"][0]
+    assert sample["r_min"] == 7.5 and sample["edges"][0][0] == 7.5 and sample["growth"]["name"] == "inclusion"
+    # the flags override the file's field: the same data read as a Gaussian bump start at 0
+    assert main(["profile", str(inclusion_npz), "--json", "--bins", "8", "--bootstrap", "0", "--growth", "gaussian",
+                 "--amplitude", "0.01", "--width", "20"]) == 0
+    sample = json.loads(capsys.readouterr().out)["samples"][0]
+    assert sample["r_min"] == 0.0 and sample["growth"] == {"name": "gaussian", "amplitude": 0.01, "width": 20.0}
+    assert main(["profile", str(inclusion_npz), "--json", "--bins", "8", "--bootstrap", "0", "--r-in", "15"]) == 0
+    assert json.loads(capsys.readouterr().out)["samples"][0]["r_min"] == 15.0
+    assert main(["profile", str(odd_npz[0]), "--json", "--bins", "8", "--bootstrap", "0"]) == 0
+    sample = json.loads(capsys.readouterr().out)["samples"][0]
+    assert sample["r_min"] == 0.0 and sample["growth"] == {"name": "sphere", "R": 450.0, "amplitude": 1.0}

@@ -53,3 +53,26 @@ def test_ids_stay_exact_and_the_coordinate_limit_is_inclusive():
     big = 2**53
     d = DisplacementData("x", np.full((2, 2), MAX_COORDINATE), -np.full((2, 2), MAX_COORDINATE), ids=[big, big + 1])
     assert d.ids.tolist() == [big, big + 1] and d.ids.dtype == np.int64
+
+
+# --- the growth field (issue 28) --------------------------------------------------------------------------------
+
+def test_growth_and_R_agree():
+    from oddgrowth.theory.growth import GaussianBump, Sphere, SphereGrowth
+
+    zeros = np.zeros((1, 2))
+    assert DisplacementData("a", zeros, zeros).growth is None
+    assert DisplacementData("a", zeros, zeros, R=450.0).growth == Sphere(450.0)  # R alone: the paper's sphere
+    for given in (Sphere(450.0, amplitude=0.3, r_out=75.0), SphereGrowth(450.0, 75.0)):
+        data = DisplacementData("a", zeros, zeros, growth=given)
+        assert data.R == 450.0 and data.growth.r_out is None and type(data.growth) is Sphere
+    gauss = DisplacementData("a", zeros, zeros, growth=GaussianBump(0.1, 3.0))
+    assert gauss.R is None and gauss.growth == GaussianBump(0.1, 3.0)
+    with pytest.raises(ValueError, match=r"a: R=400.0 differs from the R=450.0 of growth="):
+        DisplacementData("a", zeros, zeros, R=400.0, growth=Sphere(450.0))
+    with pytest.raises(ValueError, match=r"a: R=400.0 is given but growth=.* has no sphere radius"):
+        DisplacementData("a", zeros, zeros, R=400.0, growth=GaussianBump(0.1, 3.0))
+    with pytest.raises(ValueError, match=r"a: R=-450.0 must be a finite number > 0"):
+        DisplacementData("a", zeros, zeros, growth=Sphere(-450.0))
+    with pytest.raises(TypeError, match=r"a: growth='sphere' is not a GrowthField"):
+        DisplacementData("a", zeros, zeros, growth="sphere")

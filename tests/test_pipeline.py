@@ -10,8 +10,16 @@ import pytest
 
 from oddgrowth.analysis.displacement_data import DisplacementData
 from oddgrowth.analysis.fitting import Sample, fit_samples
-from oddgrowth.analysis.pipeline import MissingSceneError, fit_datasets, profile_data, scene_of
+from oddgrowth.analysis.pipeline import (
+    MissingSceneError,
+    check_fittable_override,
+    fit_datasets,
+    growth_of,
+    profile_data,
+    scene_of,
+)
 from oddgrowth.analysis.synthetic import synthetic_particles
+from oddgrowth.theory.growth import GaussianBump, Inclusion, Sphere
 
 
 def test_scene_from_file_or_options_or_error():
@@ -260,3 +268,75 @@ def test_mirror_images_and_other_growths_are_not_the_same_packing():
     assert not print_of(regrown).same_packing(print_of(data))
     fit = fit_datasets([data, mirror(data)], bootstrap=0, null_replicates=0, refits=0, per_sample=False)
     assert fit.to_dict()["n_samples"] == 2
+
+
+# --- growth fields (issue 28) --------------------------------------------------------------------------------
+
+def _with_field(field, n=3000, seed=7):
+    data = synthetic_particles(kappa=0.0, theta=0.0, nu=0.1, n=n, rng=np.random.default_rng(seed))
+    return DisplacementData("run.npz", data.positions_before, data.positions_after, center=data.center,
+                            r_out=data.r_out, growth=field)
+
+
+def test_growth_of_overrides_the_file_field_as_R_does():
+    sphere = _with_field(Sphere(450.0))
+    assert growth_of(sphere) == Sphere(450.0)
+    assert growth_of(sphere, R=500.0) == Sphere(500.0)
+    assert growth_of(sphere, growth={"amplitude": 0.5}) == Sphere(450.0, amplitude=0.5)
+    assert growth_of(sphere, growth={"name": "inclusion", "r_in": 3.0, "delta": 0.03}) == Inclusion(3.0, 0.03)
+    gauss = _with_field(GaussianBump(0.01, 20.0))
+    assert growth_of(gauss, growth={"width": 10.0}) == GaussianBump(0.01, 10.0)  # the file's amplitude kept
+    assert growth_of(gauss, growth={"name": "gaussian", "width": 10.0}) == GaussianBump(0.01, 10.0)
+    assert growth_of(gauss, growth=Inclusion(3.0, 0.03, r_out=75.0)) == Inclusion(3.0, 0.03)  # without its disk
+    with pytest.raises(MissingSceneError, match=r"run.npz: the file does not give amplitude") as info:
+        growth_of(sphere, growth={"name": "gaussian", "width": 10.0})
+    assert info.value.missing == ["amplitude"]
+    with pytest.raises(ValueError, match=r"^R=500.0: the gaussian field has no parameter R \(its parameters: "
+                                         r"amplitude, width\)"):
+        growth_of(gauss, R=500.0)
+    with pytest.raises(ValueError, match=r"^width=3.0: the sphere field has no parameter width"):
+        growth_of(sphere, growth={"width": 3.0})
+    with pytest.raises(ValueError, match=r"^growth='bump' is not one of"):
+        growth_of(sphere, growth={"name": "bump"})
+    bare = DisplacementData("bare.csv", np.zeros((1, 2)), np.zeros((1, 2)))
+    assert growth_of(bare) is None and growth_of(bare, R=450.0) == Sphere(450.0)  # no field: the paper's sphere
+
+
+@pytest.mark.parametrize("field, what", [(GaussianBump(0.01, 20.0), "the gaussian field"),
+                                         (Inclusion(7.5, 0.075), "the inclusion field"),
+                                         (Sphere(450.0, amplitude=0.25), "the sphere field with amplitude 0.25")])
+def test_fit_refuses_a_field_it_does_not_model_yet(field, what):
+    with pytest.raises(ValueError, match=rf"^run.npz: fitting {what}: not available yet \(the fit models the paper's "
+                                         r"flattened sphere at amplitude 1; oddgrowth profile works for every field\)$"):
+        fit_datasets([_with_field(field)], bootstrap=0, null_replicates=0, refits=0)
+
+
+def test_fit_of_the_paper_sphere_given_as_a_field_is_the_fit_by_R():
+    data = _with_field(Sphere(450.0))
+    by_field = fit_datasets([data], bootstrap=0, null_replicates=0, refits=0, growth=Sphere(450.0)).to_dict()
+    by_R = fit_datasets([data], bootstrap=0, null_replicates=0, refits=0, R=450.0).to_dict()
+    assert json.dumps(by_field, sort_keys=True) == json.dumps(by_R, sort_keys=True)
+
+
+@pytest.mark.parametrize("override, match", [
+    ({"name": "gaussian"}, r"^fitting the gaussian field: not available yet"),
+    ({"amplitude": 0.5}, r"^fitting the sphere field with amplitude 0.5: not available yet"),
+    ({"width": 3.0}, r"^width=3.0: the sphere field has no parameter width, and the fit models the paper's"),
+])
+def test_an_unfittable_override_is_refused_before_any_file(override, match):
+    with pytest.raises(ValueError, match=match):
+        check_fittable_override(override)
+    check_fittable_override({"name": "sphere", "amplitude": 1.0})
+    check_fittable_override(None)
+
+
+def test_an_inclusion_profile_starts_at_its_edge():
+    """The inclusion's own disks are not data of the annulus: the default r_min is r_in; a given r_min wins."""
+    data = _with_field(Inclusion(7.5, 0.075))
+    p = profile_data(data, r_out=75.0, center=(0.0, 0.0), bins=8, bootstrap=0, growth=growth_of(data))
+    assert p.r_min == 7.5 and p.profile.edges[0, 0] == 7.5 and p.to_dict()["growth"]["name"] == "inclusion"
+    q = profile_data(data, r_out=75.0, center=(0.0, 0.0), bins=8, bootstrap=0, growth=growth_of(data), r_min=0.0)
+    assert q.r_min == 0.0
+    g = profile_data(_with_field(GaussianBump(0.01, 20.0)), r_out=75.0, center=(0.0, 0.0), bins=8, bootstrap=0,
+                     growth=GaussianBump(0.01, 20.0))
+    assert g.r_min == 0.0

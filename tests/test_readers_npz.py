@@ -213,3 +213,58 @@ def test_absurd_magnitudes_are_refused(tmp_path, change, match):
     arrays = {"positions_before": np.zeros((2, 2)), "positions_after": np.ones((2, 2)), **change}
     path = _npz(tmp_path, **arrays)
     expect_error(match, path, read_displacements, path)
+
+
+# --- the growth field (issue 28) --------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("field", ["gaussian", "inclusion", "sphere"])
+def test_the_growth_field_is_read_back(tmp_path, field):
+    """What simulate writes for a field (``growth``, ``growth_json``; ``R`` NaN for a field without one) reads back
+    into ``DisplacementData.growth`` without its disk, ``R`` set exactly for the sphere."""
+    from oddgrowth.theory.growth import GaussianBump, Inclusion, Sphere
+
+    made = {"gaussian": GaussianBump(0.01, 15.0), "inclusion": Inclusion(2.7, 0.027, inner="sliding"),
+            "sphere": Sphere(161.7, amplitude=0.25)}[field]
+    _, before, after, _ = scene(3)
+    path = tmp_path / "run.npz"
+    R = getattr(made, "R", np.nan)
+    np.savez(path, positions_before=before, positions_after=after, r_out=np.float64(26.9), R=np.float64(R),
+             growth=np.str_(made.name), growth_json=np.str_(made.to_json()))
+    data = read_displacements(path)
+    assert data.growth == made and data.growth.r_out is None
+    assert data.R == (161.7 if field == "sphere" else None)
+    assert data.meta["growth"] == made.name and data.meta["growth_json"] == made.to_json()
+
+
+def test_a_file_without_the_growth_keys_is_the_paper_sphere(tmp_path):
+    from oddgrowth.theory.growth import Sphere
+
+    _, before, after, _ = scene(3)
+    path = tmp_path / "old.npz"
+    np.savez(path, positions_before=before, positions_after=after, r_out=np.float64(75.0), R=np.float64(450.0))
+    data = read_displacements(path)
+    assert data.growth == Sphere(450.0) and data.R == 450.0
+    path = tmp_path / "bare.npz"
+    np.savez(path, positions_before=before, positions_after=after)
+    assert read_displacements(path).growth is None
+
+
+@pytest.mark.parametrize("change, match", [
+    ({"growth": np.str_("gaussian")}, r"growth='gaussian' without growth_json: the field's parameters are not"),
+    ({"growth_json": np.str_("{not json")}, r"growth_json is not a growth field \(growth field .* is not JSON"),
+    ({"growth_json": np.str_('{"name": "bump"}')}, r"growth_json is not a growth field \(growth='bump' is not one"),
+    ({"growth_json": np.str_('{"name": "gaussian", "amplitude": 0.1}')}, r"growth_json is not a growth field"),
+    ({"growth_json": np.float64(3.0)}, r"growth_json is not a string"),
+    ({"growth": np.str_("sphere"), "growth_json": np.str_('{"name": "gaussian", "amplitude": 0.1, "width": 2}')},
+     r"growth='sphere' differs from the field of growth_json \('gaussian'\)"),
+    ({"R": np.float64(400.0), "growth_json": np.str_('{"name": "sphere", "R": 450.0, "amplitude": 1.0}')},
+     r"R=400.0 differs from the R=450.0 of growth="),
+    ({"R": np.float64(400.0), "growth_json": np.str_('{"name": "gaussian", "amplitude": 0.1, "width": 2}')},
+     r"R=400.0 is given but growth=.* has no sphere radius"),
+    ({"R": np.float64(np.nan)}, r"R=nan must be a finite number > 0"),
+])
+def test_bad_growth_keys_are_refused_naming_them(tmp_path, change, match):
+    arrays = {"positions_before": np.arange(10.0).reshape(5, 2), "positions_after": np.arange(10.0).reshape(5, 2)}
+    arrays.update(change)
+    path = _npz(tmp_path, **arrays)
+    expect_error(match, path, read_displacements, path)

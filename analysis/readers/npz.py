@@ -1,7 +1,9 @@
 """The NPZ reader: the archive ``oddgrowth simulate`` writes (named arrays, no pickles).
 
 Required keys ``positions_before``, ``positions_after`` (``[n, 2]``); optional ``ids``, ``center``,
-``r_out``, ``R``, ``radii_before``, ``radii_after``; anything else is kept in ``meta``.
+``r_out``, ``R``, ``radii_before``, ``radii_after``, ``growth`` and ``growth_json`` (the growth field, read
+into :attr:`~oddgrowth.analysis.displacement_data.DisplacementData.growth`; without them, the paper's sphere
+of radius ``R``, as every file written before growth fields existed); anything else is kept in ``meta``.
 
 Sizes are checked before any array is read: the ``.npy`` header of every member (read with
 :func:`numpy.lib.format.read_magic` and ``read_array_header_1_0`` / ``_2_0``) announces its shape
@@ -102,6 +104,9 @@ def read_npz(path) -> DisplacementData:
             if value.size != 1:
                 _fail(source, f"{key} has shape {value.shape}, expected a single number")
             scalars[key] = float(value.reshape(-1)[0])
+    growth, growth_keys = _growth(source, arrays)
+    if growth is not None and "R" not in growth.params() and math.isnan(scalars.get("R", 0.0)):
+        scalars.pop("R", None)  # simulate records R = NaN for a field without a sphere radius
 
     meta = {"format": "npz"}
     for key in ("radii_before", "radii_after"):
@@ -114,8 +119,34 @@ def read_npz(path) -> DisplacementData:
             meta[key] = radii
     for key, value in arrays.items():
         meta[key] = _plain(value)
+    meta.update(growth_keys)
     return DisplacementData(source=source, positions_before=before, positions_after=after, ids=ids,
-                            center=center, r_out=scalars.get("r_out"), R=scalars.get("R"), meta=meta)
+                            center=center, r_out=scalars.get("r_out"), R=scalars.get("R"), meta=meta, growth=growth)
+
+
+def _growth(source, arrays):
+    """``(field or None, {key: text})``: the growth field of the keys ``growth`` and ``growth_json`` (removed from
+    ``arrays``), without its disk; ``(None, {})`` for a file without them."""
+    from ...theory.growth import field_from_json
+
+    texts = {}
+    for key in ("growth", "growth_json"):
+        if key in arrays:
+            value = _plain(arrays.pop(key))
+            if not isinstance(value, str):
+                _fail(source, f"{key} is not a string (it holds {type(value).__name__} {value!r})")
+            texts[key] = value
+    if "growth_json" not in texts:
+        if "growth" in texts:
+            _fail(source, f"growth={texts['growth']!r} without growth_json: the field's parameters are not recorded")
+        return None, {}
+    try:
+        field = field_from_json(texts["growth_json"])
+    except (ValueError, TypeError) as exc:
+        _fail(source, f"growth_json is not a growth field ({_one_line(exc)})")
+    if texts.get("growth", field.name) != field.name:
+        _fail(source, f"growth={texts['growth']!r} differs from the field of growth_json ({field.name!r})")
+    return field, texts
 
 
 def _member(source, archive, key):
