@@ -1,4 +1,5 @@
-"""Sweeps of the growth experiment: every combination of pressure, seed, R/r_out and growth exponent.
+"""Sweeps of the growth experiment: every combination of pressure, seed, growth field (R/r_out, amplitude, ...)
+and growth exponent.
 
 A sweep runs ``oddgrowth simulate`` once per combination (a *run*), in parallel worker processes,
 then ``oddgrowth fit`` on every finished run (and its binned profile, for figures) and on each
@@ -39,7 +40,13 @@ second writer of a run whose simulate (the orphan of a killed sweep) still runs 
 holds stays in the row); an ensemble whose fit failed is in ``failed_groups``; both count in the
 summary and in :attr:`SweepResult.ok`.
 
-**Shared packings.**  Runs that differ only in ``R_ratio`` or ``growth_exponent`` start from the same
+**Growth fields.**  ``SweepSpec.growths`` lists the fields (the paper's sphere by default), each over its own
+parameters' lists (``R_ratios``, ``amplitudes``, ``widths``, ``r_ins``, ``deltas``: :mod:`.sweep_spec`); the run
+names name the field, those of the paper's sphere are unchanged, so an earlier sweep's folder resumes as it is;
+rows carry ``growth`` and ``growth_params``.  The fit models the paper's sphere only so far: the row of a run of
+another field is ``failed`` ("fitting the gaussian field: not available yet"), its profile is made.
+
+**Shared packings.**  Runs that differ only in ``R_ratio``, ``growth_exponent`` or the growth field start from the same
 jammed packing (placement and compression depend only on ``N``, the pressure, the seed and the
 engine).  The first of them is simulated in full; the others start from its pre-growth state with
 ``--initial`` (relaxed again under the same force law: zero iterations), which skips the compression,

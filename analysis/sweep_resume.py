@@ -22,7 +22,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .sweep_spec import RunSpec, SweepSpec
+from .sweep_spec import PAPER_FIELD, PARAMETER_LISTS, RunSpec, SweepSpec
 
 __all__ = ["CACHE_KEYS", "cached_document", "file_identity", "folder_lock", "npz_scalar", "read_cache",
            "read_document", "remove_stale_temporaries", "run_is_complete", "run_status", "spec_conflict"]
@@ -83,12 +83,15 @@ def run_status(path: str, run: RunSpec | None = None) -> tuple[bool, str]:
             converged = bool(a["converged_before"]), bool(a["converged_after"])
             identity = {k: npz_scalar(a, k) for k in ("N", "seed", "pressure_target", "R_ratio", "growth_exponent")}
             engine = npz_scalar(a, "engine")
+            recorded = npz_scalar(a, "growth_json")
     except Exception as exc:  # intact archive, unreadable array (a header that is not numpy's)
         return False, f"damaged ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else 'unreadable'})"
     done = all(converged)
     if done and run is not None:
-        expected = {"N": run.N, "seed": run.seed, "pressure_target": run.pressure, "R_ratio": run.R_ratio,
-                    "growth_exponent": run.growth_exponent}
+        expected: dict[str, float] = {"N": run.N, "seed": run.seed, "pressure_target": run.pressure,
+                                      "growth_exponent": run.growth_exponent}
+        if run.R_ratio is not None:  # a field without a sphere radius: simulate records R_ratio as NaN
+            expected["R_ratio"] = run.R_ratio
         for key, want in expected.items():
             got = identity[key]
             if got is None:
@@ -98,9 +101,34 @@ def run_status(path: str, run: RunSpec | None = None) -> tuple[bool, str]:
                                  "move it away or use another out")
         if run.engine is not None and engine is not None and str(engine) != run.engine:
             raise ValueError(f"{path}: holds a run of engine={engine!r}, not {run.engine!r}")
+        got, want_field = _recorded_field(recorded), _run_field(run)
+        if got != want_field:
+            raise ValueError(f"{path}: holds a run of the growth field {got}, not {want_field}; move it away or use "
+                             "another out")
     if not done:
         return False, f"unfinished (the {'growth' if converged[0] else 'compression'} relaxation did not converge)"
     return True, ""
+
+
+def _recorded_field(text) -> dict:
+    """The growth field a run file records (``growth_json`` without the sphere's ``R``, which ``R_ratio`` checks);
+    a file without it (written before growth fields existed) holds the paper's sphere."""
+    if not text:
+        return _run_field(None)
+    doc = json.loads(str(text))
+    doc.pop("R", None)
+    return doc
+
+
+def _run_field(run: RunSpec | None) -> dict:
+    """The growth field of ``run`` as a run file records it (without ``R``; the paper's sphere in full)."""
+    from ..theory.growth import field_from_dict
+
+    if run is not None and run.growth_document is not None:
+        return run.growth_document
+    doc = field_from_dict({"name": PAPER_FIELD, "R": 1.0}).to_dict()  # the paper's field: its parameters' defaults
+    doc.pop("R")
+    return doc
 
 
 def run_is_complete(path: str, run: RunSpec | None = None) -> bool:
@@ -150,8 +178,8 @@ def spec_conflict(out: str, specs: Sequence[SweepSpec]) -> str:
     names = {r.name for s in specs for r in s.runs()}
     if names == before:
         return ""
-    fields = [f for f in ("N", "engine", "pressures", "seeds", "R_ratios", "growth_exponents")
-              if _values(earlier, f) != _values(now, f)]
+    fields = [f for f in ("N", "engine", "pressures", "seeds", "R_ratios", "growth_exponents", "growths",
+                          *PARAMETER_LISTS.values()) if _values(earlier, f) != _values(now, f)]
     if fields:
         what = "; ".join(f"{f} {_values(earlier, f)} there, {_values(now, f)} here" for f in fields)
     else:

@@ -1,6 +1,8 @@
 """The rows of a sweep: one per run (what simulate wrote, what fit found), the groups, ``sweep.csv`` and ``sweep.json``.
 
-A row (:func:`make_row`) has every key of :data:`CSV_FIELDS`: the run's parameters, the engine and
+A row (:func:`make_row`) has every key of :data:`CSV_FIELDS`: the run's parameters (its growth field: ``growth``,
+the field's name, and ``growth_params``, its parameters as JSON, as the run file records them, with the sphere's
+``R``; for a failed run, as the sweep asked; ``R_ratio`` is empty for a field without a sphere radius), the engine and
 MPI ranks the run file says it was made with, pressure and packing fraction before and after growth,
 the fitted models (:func:`fit_summary` reads ``oddgrowth fit --json`` in either of its formats) and the
 model-free tangential amplitude (the fit's own when it reports one, else the sweep's
@@ -14,6 +16,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import os
 from dataclasses import dataclass, field
 from typing import Any
@@ -30,7 +33,8 @@ __all__ = ["CSV_FIELDS", "SweepResult", "fit_summary", "load_sweep", "make_row",
 
 #: Columns of ``sweep.csv`` (every row of ``sweep.json`` has these keys and a few structured ones).
 CSV_FIELDS = (
-    "name", "status", "error", "N", "pressure", "seed", "R_ratio", "growth_exponent", "engine",
+    "name", "status", "error", "N", "pressure", "seed", "R_ratio", "growth_exponent", "growth", "growth_params",
+    "engine",
     "mpi_ranks", "initial_from", "r_out", "R", "pressure_before", "pressure_after", "pressure_change",
     "packing_fraction_before", "packing_fraction_after", "area_ratio", "max_force_after", "wall_time",
     "model", "odd_kappa", "odd_kappa_stderr", "odd_theta", "odd_theta_stderr", "odd_nu", "odd_nu_stderr",
@@ -166,7 +170,7 @@ def run_values(path: str) -> dict:
         v = {k: npz_scalar(a, k) for k in ("r_out", "R", "pressure_before", "pressure_after",
                                             "packing_fraction_before", "packing_fraction_after", "area_ratio",
                                             "max_force_after", "wall_time_total", "initial_file", "engine",
-                                            "mpi_ranks")}
+                                            "mpi_ranks", "growth_json")}
         center = np.asarray(a["center"], dtype=float) if "center" in a.files else np.zeros(2)
         amplitude, stderr = tangential_amplitude(a["positions_before"], a["positions_after"], center,
                                                  float(v["r_out"]))
@@ -186,8 +190,20 @@ def make_row(run: RunSpec, status: str, error: str, initial_from: str, values: d
     row: dict[str, Any] = dict.fromkeys(CSV_FIELDS)
     row.update(name=run.name, status=status, error=error, N=run.N, pressure=run.pressure, seed=run.seed,
                R_ratio=run.R_ratio, growth_exponent=run.growth_exponent, engine=run.engine or "",
-               mpi_ranks=mpi_ranks, initial_from=initial_from)
+               mpi_ranks=mpi_ranks, initial_from=initial_from, growth=run.growth_name,
+               growth_params=json.dumps({k: v for k, v in (run.growth_document or {}).items() if k != "name"},
+                                        sort_keys=True))
     if values:
+        recorded = values.get("growth_json")
+        if recorded:  # the field as the run grew it (with the sphere's R); a file without it: the paper's sphere
+            doc = json.loads(str(recorded))
+            row["growth"] = doc.pop("name")
+            row["growth_params"] = json.dumps(doc, sort_keys=True)
+        elif values.get("R") is not None:
+            from ..theory.growth import field_from_dict
+
+            row["growth_params"] = json.dumps(field_from_dict({"name": "sphere", "R": values["R"]}).params(),
+                                              sort_keys=True)
         if values.get("engine") is not None:
             row["engine"] = str(values["engine"])
         if values.get("mpi_ranks") is not None:
@@ -198,6 +214,8 @@ def make_row(run: RunSpec, status: str, error: str, initial_from: str, values: d
         for key in ("r_out", "R", "pressure_before", "pressure_after", "packing_fraction_before",
                     "packing_fraction_after", "area_ratio", "max_force_after"):
             row[key] = values.get(key)
+        if isinstance(row["R"], float) and math.isnan(row["R"]):  # a field without a sphere radius
+            row["R"] = None
         row["wall_time"] = values.get("wall_time_total")
         pb, pa = values.get("pressure_before"), values.get("pressure_after")
         if pb and pa is not None:

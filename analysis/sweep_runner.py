@@ -5,8 +5,9 @@ parameters, the folder ``out`` and the files it will write, and that ``out`` hol
 another spec), holds the folder's lock, removes the temporaries of dead writers, skips the runs that
 are complete (:mod:`.sweep_resume`; a damaged run file is redone, saying so), starts the others in
 worker subprocesses (:mod:`.sweep_jobs`), sharing jammed packings between runs that differ only in
-``R_ratio`` or ``growth_exponent``, then fits each finished run and each group of seeds (reusing cached
-fits whose inputs and options are unchanged; a damaged cache is refitted, saying so) and writes the rows
+``R_ratio``, ``growth_exponent``, the growth field or its parameters, then fits each finished run and each group
+of seeds (reusing cached fits whose inputs and options are unchanged; a damaged cache is refitted, saying so)
+and writes the rows
 (:mod:`.sweep_rows`).  A run whose simulate or fit failed is a ``failed`` row, and an ensemble whose fit
 failed is listed in :attr:`~.sweep_rows.SweepResult.failed_groups`.
 """
@@ -77,7 +78,7 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
         part of a run's name: a finished run is not redone on another number of ranks; its row says
         the ranks it was made with.
     share_packings : bool
-        Start runs that differ only in ``R_ratio``/``growth_exponent`` from one jammed packing
+        Start runs that differ only in ``R_ratio``/``growth_exponent``/growth field from one jammed packing
         (``--initial``); see the module docstring.
     chain_pressures : bool
         Also warm-start across pressure: the jammed packing of a seed at each pressure is made by
@@ -340,6 +341,9 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
     for gname, members in groups.items():
         entry: dict[str, Any] = {"group": gname, "runs": [r.name for r in members], "pressure": members[0].pressure,
                                  "R_ratio": members[0].R_ratio, "growth_exponent": members[0].growth_exponent,
+                                 "growth": members[0].growth_name,
+                                 "growth_params": {k: v for k, v in (members[0].growth_document or {}).items()
+                                                   if k != "name"},
                                  "N": members[0].N, "engine": members[0].engine or ""}
         if len(members) >= 2:
             doc = read_document(os.path.join(fits_dir, f"{gname}.ensemble.json"))
@@ -399,7 +403,7 @@ def _profile_document(path: str, bins: int | None, bootstrap: int | None) -> dic
     try:
         data = read_displacements(path)
         _, r_out, center = scene_of(data, need_R=False)
-        sample = profile_data(data, r_out=r_out, center=center, seed=0, **options)
+        sample = profile_data(data, r_out=r_out, center=center, seed=0, growth=data.growth, **options)
     except Exception as exc:  # a profile is an extra for the figures: record, never stop the sweep
         return {"ok": False, "error": f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}
     return {"ok": True, "document": {"samples": [sample.to_dict()]}}

@@ -1,4 +1,14 @@
-"""The grid of a sweep: every combination of pressure, seed, R/r_out and growth exponent, and each run's name.
+"""The grid of a sweep: every combination of pressure, seed, growth field, its parameters and growth exponent.
+
+Growth fields: ``growths`` names registered fields (``sphere``, ``gaussian``, ``inclusion``); each field's runs
+are the combinations of its own parameters' lists (:data:`PARAMETER_LISTS`: ``amplitudes``, ``widths``,
+``r_ins``, ``deltas``; the sphere's ``R`` by ``R_ratios``), a parameter without a list taking the field's default
+(refused when it has none), so ``growths=("sphere", "gaussian"), amplitudes=(0.25, 1), widths=(15, 30)`` is two
+spheres (amplitude 0.25 and the paper's) per R/r_out and four Gaussian bumps.  A list that no field of
+``growths`` takes is refused.  Run names name the field: the paper's sphere keeps the names of every earlier
+sweep (``N2000_P0.005_Rr6_a0.5_s1``), so its folders resume unchanged; a scaled sphere adds its amplitude
+(``..._Rr6_A0.25_a0.5_s1``); another field is its name and parameters (``..._gaussian_A0.01_W15_a0.5_s1``,
+``..._inclusion_rin2.7_D0.027_a0.5_s1``).
 
 A :class:`SweepSpec` is validated once (errors name the field); its :meth:`SweepSpec.runs` are
 :class:`RunSpec`, each of which knows its file name, its ensemble (*group*: every parameter but the
@@ -13,16 +23,18 @@ not part of a run: see :func:`check_run_resources`.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 import re
 from collections.abc import Iterable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import MISSING, asdict, dataclass
+from typing import Any
 
 import numpy as np
 
-__all__ = ["ENGINES", "MAX_N", "MAX_RUNS", "MAX_VALUES", "MIN_N", "SPEC_FIELDS", "RunSpec", "SweepSpec",
-           "check_run_resources", "check_simulation"]
+__all__ = ["ENGINES", "MAX_N", "MAX_RUNS", "MAX_VALUES", "MIN_N", "PARAMETER_LISTS", "PARAMETER_TOKENS", "SPEC_FIELDS",
+           "RunSpec", "SweepSpec", "check_run_resources", "check_simulation"]
 
 #: At most this many values in each list of a sweep (pressures, seeds, R/r_out, growth exponents).
 MAX_VALUES = 64
@@ -37,7 +49,17 @@ ENGINES = ("numpy", "lammps")
 #: Field of :class:`~oddgrowth.numerics.md.parameters.SimulationParameters` -> the :class:`SweepSpec` field that
 #: sets it, so that simulate's refusal of one run names the sweep's list (``pressures``, not ``pressure``).
 SPEC_FIELDS = {"pressure": "pressures", "seed": "seeds", "R_ratio": "R_ratios", "growth_exponent": "growth_exponents",
-               "N": "N", "engine": "engine", "mpi_ranks": "mpi_ranks"}
+               "N": "N", "engine": "engine", "mpi_ranks": "mpi_ranks", "growth": "growths", "R": "R_ratios",
+               "amplitude": "amplitudes", "width": "widths", "r_in": "r_ins", "delta": "deltas"}
+#: parameter of a growth field -> the :class:`SweepSpec` list of its values (the sphere's ``R``: ``R_ratios``).
+#: A field with a new parameter adds its list here and in :class:`SweepSpec`.
+PARAMETER_LISTS = {"amplitude": "amplitudes", "width": "widths", "r_in": "r_ins", "delta": "deltas"}
+#: parameter -> its token in run names (``_A0.25``); a parameter not listed is named in full.
+PARAMETER_TOKENS = {"amplitude": "A", "width": "W", "r_in": "rin", "delta": "D", "inner": "inner"}
+#: The paper's field, whose runs are named and simulated as before growth fields existed.
+PAPER_FIELD = "sphere"
+#: The default ``R_ratios``: the paper's R/r_out = 450/75.
+PAPER_R_RATIOS = (6.0,)
 
 
 def _number_text(x: float) -> str:
@@ -46,30 +68,71 @@ def _number_text(x: float) -> str:
     return short if float(short) == x else repr(float(x))
 
 
+def _field_class(name: str):
+    from ..theory.growth import FIELDS
+
+    return FIELDS[name]
+
+
+def _field_parameters(name: str) -> list:
+    """The dataclass fields of the registered growth field ``name`` (not ``r_out``), in their order."""
+    from dataclasses import fields
+
+    return [f for f in fields(_field_class(name)) if f.name != "r_out"]
+
+
 @dataclass(frozen=True)
 class RunSpec:
-    """One simulation of a sweep.  ``engine=None`` leaves simulate's default engine."""
+    """One simulation of a sweep.  ``engine=None`` leaves simulate's default engine.
+
+    ``growth``: the growth field's document as sorted ``(key, value)`` pairs without the sphere's ``R`` (empty:
+    the paper's sphere); ``R_ratio``: ``R / r_out`` of a field with a sphere radius, None for another field.
+    """
 
     N: int
     pressure: float
     seed: int
-    R_ratio: float
+    R_ratio: float | None
     growth_exponent: float
     engine: str | None = None
+    growth: tuple = ()
+
+    @property
+    def growth_document(self) -> dict | None:
+        """``{"name": ..., parameters}`` of the run's field (without the sphere's ``R``), None: the paper's sphere."""
+        return dict(self.growth) if self.growth else None
+
+    @property
+    def growth_name(self) -> str:
+        return str(dict(self.growth).get("name", PAPER_FIELD))
+
+    def _field_token(self) -> str:
+        """``Rr6`` (the paper's sphere), ``Rr6_A0.25`` (scaled), ``gaussian_A0.01_W15``: the field in a name."""
+        doc = dict(self.growth)
+        name = doc.pop("name", PAPER_FIELD)
+        parts = [f"Rr{_number_text(self.R_ratio)}"] if self.R_ratio is not None else [name]
+        for f in _field_parameters(name):
+            if f.name in doc and doc[f.name] != f.default:
+                value = doc[f.name]
+                text = _number_text(value) if isinstance(value, float) else str(value)
+                parts.append(f"{PARAMETER_TOKENS.get(f.name, f.name)}{text}")
+        return "_".join(parts)
 
     @property
     def name(self) -> str:
         """File stem naming every parameter, e.g. ``N2000_P0.005_Rr6_a0.5_s1``."""
-        tail = f"_{self.engine}" if self.engine else ""
-        return (f"N{self.N}_P{_number_text(self.pressure)}_Rr{_number_text(self.R_ratio)}"
-                f"_a{_number_text(self.growth_exponent)}_s{self.seed}{tail}")
+        return f"{self.group_stem()}_s{self.seed}{self._tail()}"
 
     @property
     def group(self) -> str:
         """Name of the ensemble this run belongs to (every parameter but the seed)."""
-        tail = f"_{self.engine}" if self.engine else ""
-        return (f"N{self.N}_P{_number_text(self.pressure)}_Rr{_number_text(self.R_ratio)}"
-                f"_a{_number_text(self.growth_exponent)}{tail}")
+        return f"{self.group_stem()}{self._tail()}"
+
+    def group_stem(self) -> str:
+        return f"N{self.N}_P{_number_text(self.pressure)}_{self._field_token()}_a{_number_text(self.growth_exponent)}"
+
+    def _tail(self) -> str:
+        return f"_{self.engine}" if self.engine else ""
 
     @property
     def packing_key(self) -> tuple:
@@ -90,9 +153,21 @@ class RunSpec:
         >>> argv[argv.index("--engine") + 1], argv[argv.index("--np") + 1]
         ('lammps', '2')
         """
-        argv = ["simulate", "--N", str(self.N), "--pressure", repr(float(self.pressure)), "--seed", str(self.seed),
-                "--R-ratio", repr(float(self.R_ratio)), "--growth-exponent", repr(float(self.growth_exponent)),
-                "--out", out, "--resume", "--progress-interval", "30"]
+        argv = ["simulate", "--N", str(self.N), "--pressure", repr(float(self.pressure)), "--seed", str(self.seed)]
+        if self.R_ratio is not None:
+            argv += ["--R-ratio", repr(float(self.R_ratio))]
+        doc = dict(self.growth)
+        if doc:  # the field and its parameters, those at the field's default left to simulate (it has no --inner)
+            name = str(doc.pop("name"))
+            argv += ["--growth", name]
+            defaults = {f.name: f.default for f in _field_parameters(name)}
+            for key, value in doc.items():
+                if value != defaults.get(key, MISSING):
+                    # simulate's flag of a parameter: its name with dashes (cli/_growth.py's PARAMETER_FLAGS)
+                    text = repr(float(value)) if isinstance(value, float) else str(value)
+                    argv += ["--" + key.replace("_", "-"), text]
+        argv += ["--growth-exponent", repr(float(self.growth_exponent)), "--out", out, "--resume",
+                 "--progress-interval", "30"]
         if self.engine is not None:
             argv += ["--engine", self.engine]
         if self.engine == "lammps":
@@ -127,8 +202,10 @@ class RunSpec:
 
         engine = {} if self.engine in (None, "numpy") else {
             "engine": self.engine, "relax": "damped", "wall_convention": "lammps", "drag": LAMMPS_DRAG}
-        return SimulationParameters(N=self.N, pressure=self.pressure, seed=self.seed, R_ratio=self.R_ratio,
-                                    growth_exponent=self.growth_exponent, mpi_ranks=mpi_ranks, **engine)
+        ratio = {} if self.R_ratio is None else {"R_ratio": self.R_ratio}
+        return SimulationParameters(N=self.N, pressure=self.pressure, seed=self.seed, **ratio,
+                                    growth_exponent=self.growth_exponent, mpi_ranks=mpi_ranks,
+                                    growth=self.growth_document, **engine)
 
 
 def _float_list(name: str, values: Iterable, *, lower: float, lower_open: bool = True,
@@ -160,15 +237,22 @@ def _checked_list(name: str, values: list) -> tuple:
 
 @dataclass(frozen=True)
 class SweepSpec:
-    """Every combination of ``pressures x seeds x R_ratios x growth_exponents`` at one ``N`` and engine.
+    """Every combination of ``pressures x seeds x growth fields x growth_exponents`` at one ``N`` and engine.
 
-    Validated once; errors name the field (``pressures: -1.0 must be finite and > 0``).
+    The growth fields are those of ``growths``, each over the lists of its parameters (module docstring:
+    ``R_ratios`` for the sphere's ``R``, ``amplitudes``, ``widths``, ``r_ins``, ``deltas``; an empty list: the
+    field's default).  Validated once; errors name the field (``pressures: -1.0 must be finite and > 0``).
 
     Examples
     --------
     >>> spec = SweepSpec(pressures=(2, 0.005), seeds=(1, 2))
     >>> [run.name for run in spec.runs()][:2]
     ['N2000_P2_Rr6_a0.5_s1', 'N2000_P2_Rr6_a0.5_s2']
+    >>> spec = SweepSpec(pressures=(2,), seeds=(1,), growths=("sphere", "gaussian"), amplitudes=(0.25, 1),
+    ...                  widths=(15,))
+    >>> [run.name for run in spec.runs()]
+    ['N2000_P2_Rr6_A0.25_a0.5_s1', 'N2000_P2_Rr6_a0.5_s1', 'N2000_P2_gaussian_A0.25_W15_a0.5_s1',
+     'N2000_P2_gaussian_A1_W15_a0.5_s1']
     >>> SweepSpec(pressures=(), seeds=(1,))
     Traceback (most recent call last):
     ...
@@ -177,16 +261,22 @@ class SweepSpec:
 
     pressures: tuple[float, ...]
     seeds: tuple[int, ...]
-    R_ratios: tuple[float, ...] = (6.0,)
+    R_ratios: tuple[float, ...] = PAPER_R_RATIOS
     growth_exponents: tuple[float, ...] = (0.5,)
     N: int = 2000
     engine: str | None = None
+    growths: tuple[str, ...] = (PAPER_FIELD,)
+    amplitudes: tuple[float, ...] = ()
+    widths: tuple[float, ...] = ()
+    r_ins: tuple[float, ...] = ()
+    deltas: tuple[float, ...] = ()
 
     def __post_init__(self):
         set_ = object.__setattr__
         set_(self, "pressures", _float_list("pressures", self.pressures, lower=0.0))
         set_(self, "R_ratios", _float_list("R_ratios", self.R_ratios, lower=0.5))
         set_(self, "growth_exponents", _float_list("growth_exponents", self.growth_exponents, lower=0.0, upper=2.0))
+        self._check_growths()
         seeds = []
         for s in self.seeds:
             if isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0:
@@ -198,23 +288,95 @@ class SweepSpec:
         set_(self, "N", int(self.N))
         if self.engine is not None and self.engine not in ENGINES:
             raise ValueError(f"engine={self.engine!r} must be one of {', '.join(ENGINES)}")
-        n_runs = len(self.pressures) * len(self.seeds) * len(self.R_ratios) * len(self.growth_exponents)
+        n_runs = len(self.pressures) * len(self.seeds) * len(self.fields()) * len(self.growth_exponents)
         if n_runs > MAX_RUNS:
-            raise ValueError(f"pressures x seeds x R_ratios x growth_exponents = {n_runs} runs; at most {MAX_RUNS}")
+            raise ValueError(f"pressures x seeds x growth fields (R_ratios, amplitudes, ...) x growth_exponents = "
+                             f"{n_runs} runs; at most {MAX_RUNS}")
         runs = self.runs()
         names = [r.name for r in runs]
         if len(set(names)) != len(names):
-            raise ValueError("pressures, R_ratios or growth_exponents: values too close to tell apart in run names")
+            raise ValueError("pressures, R_ratios, the growth parameters or growth_exponents: values too close to "
+                             "tell apart in run names")
         for run in runs:
             check_simulation(run)
 
+    def _check_growths(self) -> None:
+        from ..theory.growth import FIELDS
+
+        set_ = object.__setattr__
+        if isinstance(self.growths, str) or not all(isinstance(g, str) for g in self.growths):
+            raise TypeError(f"growths: {self.growths!r} must be a list of field names")
+        set_(self, "growths", _checked_list("growths", list(self.growths)))
+        for name in self.growths:
+            if name not in FIELDS:
+                raise ValueError(f"growths: {name!r} is not one of {', '.join(sorted(FIELDS))}")
+        used = {f.name for name in self.growths for f in _field_parameters(name)}
+        for parameter, spec_field in PARAMETER_LISTS.items():
+            values = getattr(self, spec_field)
+            if len(values) == 0:
+                set_(self, spec_field, ())
+                continue
+            if parameter not in used:
+                raise ValueError(f"{spec_field}: no field of growths ({', '.join(self.growths)}) has the parameter "
+                                 f"{parameter}")
+            # a parameter's own range is the field's check (a sweep's run is refused by simulate's rules)
+            set_(self, spec_field, _float_list(spec_field, values, lower=-math.inf))
+        if "R" not in used and tuple(self.R_ratios) != PAPER_R_RATIOS:
+            raise ValueError(f"R_ratios: no field of growths ({', '.join(self.growths)}) has a sphere radius")
+        for name in self.growths:
+            for f in _field_parameters(name):
+                if f.name == "R" or f.default is not MISSING or f.name not in PARAMETER_LISTS:
+                    continue
+                if not getattr(self, PARAMETER_LISTS[f.name]):
+                    raise ValueError(f"{PARAMETER_LISTS[f.name]}: growths has {name!r}, which needs {f.name} values")
+
+    def fields(self) -> list[tuple[float | None, tuple]]:
+        """``(R_ratio, growth)`` of every growth field of the grid (:class:`RunSpec`'s), in the order of ``growths``,
+        then of the lists; the paper's sphere is ``(R_ratio, ())``."""
+        out = []
+        for name in self.growths:
+            axes: list[list[tuple[str, Any]]] = []
+            ratios: list[float | None] = [None]
+            for f in _field_parameters(name):
+                if f.name == "R":
+                    ratios = list(self.R_ratios)
+                elif f.name in PARAMETER_LISTS and getattr(self, PARAMETER_LISTS[f.name]):
+                    axes.append([(f.name, v) for v in getattr(self, PARAMETER_LISTS[f.name])])
+            for ratio in ratios:
+                for combination in itertools.product(*axes):
+                    try:
+                        doc = self._document(name, dict(combination))
+                    except (ValueError, TypeError) as exc:  # the field's own check of a parameter: name its list
+                        first = re.match(r"[A-Za-z_]\w*", str(exc))
+                        where = SPEC_FIELDS.get(first.group(0), "growths") if first else "growths"
+                        raise type(exc)(f"{where}: growth {name!r}: {exc}") from None
+                    out.append((ratio, tuple(sorted(doc.items())) if doc else ()))
+        return out
+
+    @staticmethod
+    def _document(name: str, params: dict) -> dict:
+        """The field's document as :class:`~oddgrowth.numerics.md.parameters.SimulationParameters` stores it
+        (None for the paper's field), its values as the field keeps them."""
+        from ..numerics.md.parameters import growth_document
+
+        document, _R = growth_document({"name": name, **params})
+        return document or {}
+
     def runs(self) -> list[RunSpec]:
-        """The runs, ordered by pressure, R/r_out, growth exponent, seed (so groups are contiguous)."""
-        return [RunSpec(self.N, p, s, q, a, self.engine) for p in self.pressures for q in self.R_ratios
+        """The runs, ordered by pressure, growth field, growth exponent, seed (so groups are contiguous)."""
+        return [RunSpec(self.N, p, s, q, a, self.engine, g) for p in self.pressures for q, g in self.fields()
                 for a in self.growth_exponents for s in self.seeds]
 
     def to_dict(self) -> dict:
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
+        """The spec as JSON values; the growth lists only when they are not the defaults (the paper's sphere), so
+        that the document of a sphere sweep is that of every earlier one."""
+        doc = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
+        if tuple(self.growths) == (PAPER_FIELD,):
+            del doc["growths"]
+        for spec_field in PARAMETER_LISTS.values():
+            if not doc[spec_field]:
+                del doc[spec_field]
+        return doc
 
 
 
@@ -225,8 +387,12 @@ def check_simulation(run: RunSpec, *, mpi_ranks: int = 1) -> None:
     prefixed by the sweep's field (:data:`SPEC_FIELDS`), e.g. ``pressures: run N200_P1e+05_Rr6_a0.5_s1:
     pressure=100000.0 must be <= 0.03 Kn = 60: ...``.
     """
+    from ..numerics.md.parameters import check_growth
+
     try:
-        run.simulation_parameters(mpi_ranks=mpi_ranks)
+        params = run.simulation_parameters(mpi_ranks=mpi_ranks)
+        if not params.growth_scale_free:  # simulate checks a field on its range of containers before the run
+            check_growth(params)
     except (ValueError, TypeError) as exc:
         field = re.match(r"[A-Za-z_]\w*", str(exc))
         where = SPEC_FIELDS.get(field.group(0), "") if field else ""

@@ -24,7 +24,8 @@ from . import parse_float
 #: library field -> command-line flag, for error messages
 FLAGS = {"pressures": "--pressures", "seeds": "--seeds", "R_ratios": "--R-ratios",
          "growth_exponents": "--growth-exponents", "N": "--N", "engine": "--engine", "workers": "--workers",
-         "mpi_ranks": "--np", "bins": "--bins", "bootstrap": "--bootstrap", "out": "--out"}
+         "mpi_ranks": "--np", "bins": "--bins", "bootstrap": "--bootstrap", "out": "--out", "growths": "--growth",
+         "amplitudes": "--amplitudes", "widths": "--widths", "r_ins": "--r-ins", "deltas": "--deltas"}
 #: ``reproduce``'s default number of simulations at a time (the cores of a laptop), at most cores / --np.
 DEFAULT_PARALLEL_WORKERS = 2
 

@@ -1,4 +1,10 @@
-"""``oddgrowth sweep``: simulate and fit every combination of pressure, seed, R/r_out and growth exponent.
+"""``oddgrowth sweep``: simulate and fit every combination of pressure, seed, growth field and growth exponent.
+
+Growth fields: ``--growth sphere,gaussian,inclusion`` (default sphere), each over the lists of its own
+parameters: the sphere over ``--R-ratios`` and ``--amplitudes`` (default: the paper's field), the Gaussian bump
+over ``--amplitudes`` and ``--widths``, the inclusion over ``--r-ins`` and ``--deltas``; e.g. ``--growth
+sphere,gaussian --amplitudes 0.25,0.5,1 --widths 15,30`` is three spheres and six bumps per pressure, seed and
+growth exponent, all grown from one jammed packing per pressure and seed.
 
 Each run is an ``oddgrowth simulate`` into ``OUT/runs/<name>.npz`` (skipped when already complete,
 so a killed sweep resumes where it stopped), then ``oddgrowth fit`` and ``profile`` on it; one row
@@ -27,7 +33,8 @@ from ._run_options import add_run_options, flagged, parse_int, parse_list, run_o
 
 
 def add_parser(subparsers) -> None:
-    p = subparsers.add_parser("sweep", help="simulate and fit a grid of pressures x seeds x R/r_out x growth exponents",
+    p = subparsers.add_parser("sweep", help="simulate and fit a grid of pressures x seeds x growth fields x growth "
+                                            "exponents",
                               description=__doc__.splitlines()[0])
     add_run_options(p)
     p.add_argument("--pressures", required=True, help="target pressures, comma separated (e.g. 2,0.02,0.005)")
@@ -35,6 +42,15 @@ def add_parser(subparsers) -> None:
     p.add_argument("--R-ratios", dest="R_ratios", default="6", help="R / r_out values, comma separated (default 6)")
     p.add_argument("--growth-exponents", dest="growth_exponents", default="0.5",
                    help="growth exponents a (radii times phi**a), comma separated (default 0.5)")
+    p.add_argument("--growth", dest="growths", default=None, metavar="NAMES",
+                   help="growth fields, comma separated: sphere, gaussian, inclusion (default: sphere, the paper's)")
+    p.add_argument("--amplitudes", default=None,
+                   help="amplitudes of the fields that have one (the sphere's scale E: default the paper's field; "
+                        "the Gaussian bump's A: required with gaussian), comma separated")
+    p.add_argument("--widths", default=None, help="widths of the Gaussian bump (length), comma separated")
+    p.add_argument("--r-ins", dest="r_ins", default=None, help="radii of the inclusion (length), comma separated")
+    p.add_argument("--deltas", default=None,
+                   help="radial displacements of the inclusion's edge (length), comma separated")
     p.add_argument("--N", default="2000", help="disks per packing (default 2000)")
     p.add_argument("--json", action="store_true", help="print the sweep document (spec, rows, groups) as JSON")
     p.set_defaults(run=run)
@@ -44,12 +60,22 @@ def build_spec(args: argparse.Namespace):
     """The :class:`~oddgrowth.analysis.sweep.SweepSpec` of the command line; errors name the flags."""
     from ..analysis.sweep import SweepSpec
 
+    growth = {}  # given only: the spec's defaults otherwise
+    if args.growths is not None:
+        names = tuple(t.strip() for t in str(args.growths).split(","))
+        if any(not t for t in names):
+            raise ValueError(f"--growth={args.growths!r}: empty item; give comma-separated field names")
+        growth["growths"] = names
+    for name, flag in (("amplitudes", "--amplitudes"), ("widths", "--widths"), ("r_ins", "--r-ins"),
+                       ("deltas", "--deltas")):
+        if getattr(args, name) is not None:
+            growth[name] = parse_list(flag, getattr(args, name))
     try:
         return SweepSpec(pressures=parse_list("--pressures", args.pressures),
                          seeds=parse_list("--seeds", args.seeds, int),
                          R_ratios=parse_list("--R-ratios", args.R_ratios),
                          growth_exponents=parse_list("--growth-exponents", args.growth_exponents),
-                         N=parse_int("--N", args.N), engine=args.engine)
+                         N=parse_int("--N", args.N), engine=args.engine, **growth)
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
 

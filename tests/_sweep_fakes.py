@@ -2,7 +2,8 @@
 
 :data:`FAKE_INTERPRETER` is an executable script the sweep runs as ``python -m oddgrowth VERB ...``: it
 records its arguments (one JSON list a line in ``$ODDGROWTH_TEST_ARGV``) and, for ``simulate``, writes a
-complete run file of random disks at once (no MD; the file's parameters are those of its command line), for
+complete run file of random disks at once (no MD; the file's parameters are those of its command line; with
+``--growth`` it records the field as simulate does, without it it has no growth keys, as an older simulate's), for
 ``fit`` runs the real fit (``$FAKE_FIT=real``) or prints an empty fit document.  :func:`fake_interpreter`
 writes it into a folder and returns it with a reader of the recorded calls.
 """
@@ -31,11 +32,21 @@ rng = np.random.default_rng(seed)
 r, t = r_out * np.sqrt(rng.uniform(0, 1, n)), rng.uniform(0, 2 * np.pi, n)
 before = np.stack([r * np.cos(t), r * np.sin(t)], 1)
 after = before + rng.normal(0, 1e-3, before.shape)
+ratio = float(opt.get("--R-ratio", "nan"))
+growth = {{}}
+if "--growth" in opt:  # a field given: recorded as simulate records it (without --growth: a file of an older simulate)
+    from oddgrowth.theory.growth import field_from_dict
+    doc = {{"name": opt["--growth"], **{{k[2:].replace("-", "_"): float(v) for k, v in opt.items()
+                                       if k in ("--amplitude", "--width", "--r-in", "--delta")}}}}
+    if doc["name"] == "sphere":
+        doc["R"] = ratio * r_out
+    field = field_from_dict(doc)
+    growth = {{"growth": np.str_(field.name), "growth_json": np.str_(field.to_json())}}
 np.savez(opt["--out"], positions_before=before, positions_after=after, converged_before=True, converged_after=True,
-         N=n, seed=seed, pressure_target=float(opt["--pressure"]), R_ratio=float(opt["--R-ratio"]),
-         growth_exponent=float(opt["--growth-exponent"]), r_out=r_out, R=float(opt["--R-ratio"]) * r_out,
+         N=n, seed=seed, pressure_target=float(opt["--pressure"]), R_ratio=ratio,
+         growth_exponent=float(opt["--growth-exponent"]), r_out=r_out, R=ratio * r_out,
          center=np.zeros(2), radii_before=np.full(n, 0.5), radii_after=np.full(n, 0.51),
-         pressure_before=float(opt["--pressure"]), pressure_after=float(opt["--pressure"]))
+         pressure_before=float(opt["--pressure"]), pressure_after=float(opt["--pressure"]), **growth)
 """
 
 

@@ -72,6 +72,20 @@ def test_the_public_entry_reexports_the_pieces():
     # every run is checked as simulate checks it (its SimulationParameters), naming the sweep's flag
     (["--pressures", "2,1e5", "--seeds", "1"], "--pressures: run N2000_P100000_Rr6_a0.5_s1: pressure=100000.0 must "
      "be <= 0.03 Kn = 60"),
+    # the growth fields and their lists (issue 28)
+    (["--pressures", "2", "--seeds", "1", "--growth", "sphere,bump"], "--growth: 'bump' is not one of gaussian"),
+    (["--pressures", "2", "--seeds", "1", "--growth", "sphere,"], "--growth='sphere,': empty item"),
+    (["--pressures", "2", "--seeds", "1", "--widths", "3"], "--widths: no field of growths (sphere) has the "
+     "parameter width"),
+    (["--pressures", "2", "--seeds", "1", "--growth", "gaussian", "--amplitudes", "0.1"],
+     "--widths: growths has 'gaussian', which needs width values"),
+    (["--pressures", "2", "--seeds", "1", "--growth", "gaussian", "--amplitudes", "0.1", "--widths", "3",
+      "--R-ratios", "4"], "--R-ratios: no field of growths (gaussian) has a sphere radius"),
+    (["--pressures", "2", "--seeds", "1", "--amplitudes", "0.5,x"], "--amplitudes='x' is not a number"),
+    (["--pressures", "2", "--seeds", "1", "--amplitudes", "0"], "--amplitudes: growth 'sphere': amplitude=0.0 must "
+     "be non-zero"),
+    (["--pressures", "2", "--seeds", "1", "--growth", "inclusion", "--r-ins", "100", "--deltas", "1"],
+     "--r-ins: run N2000_P2_inclusion_rin100_D1_a0.5_s1: r_in=100.0 must be < r_out="),
 ])
 def test_cli_bad_arguments_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, match):
     monkeypatch.setattr(os, "cpu_count", lambda: 4)
@@ -200,6 +214,19 @@ def test_without_engine_simulate_keeps_its_defaults(recorded, capsys):
     assert code == 1 and len(calls) == 2
     assert all("--engine" not in argv and "--np" not in argv for argv in calls)
     assert [(r["engine"], r["mpi_ranks"]) for r in doc["runs"]] == [("", 1)] * 2
+
+
+def test_growth_lists_reach_every_simulate_command(recorded, capsys):
+    code, calls = recorded("--growth", "sphere,gaussian", "--amplitudes", "0.25,1", "--widths", "3",
+                           "--no-share-packings")
+    doc = json.loads(capsys.readouterr().out)
+    assert code == 1 and len(calls) == 8  # 2 spheres and 2 bumps x 2 seeds; the stand-in runs nothing
+    fields = sorted({tuple(a[a.index("--seed") + 2:a.index("--growth-exponent")]) for a in calls})
+    assert fields == [("--R-ratio", "6.0"), ("--R-ratio", "6.0", "--growth", "sphere", "--amplitude", "0.25"),
+                      ("--growth", "gaussian", "--amplitude", "0.25", "--width", "3.0"),
+                      ("--growth", "gaussian", "--amplitude", "1.0", "--width", "3.0")]
+    assert doc["specs"][0]["growths"] == ["sphere", "gaussian"] and doc["specs"][0]["amplitudes"] == [0.25, 1.0]
+    assert {r["growth"] for r in doc["runs"]} == {"sphere", "gaussian"}
 
 
 def test_fit_workers_within_the_cores_pass(recorded, monkeypatch):

@@ -127,3 +127,81 @@ def test_a_folder_holds_one_sweep(tmp_path):
         str(out), [SweepSpec(pressures=(2.0, 0.005), seeds=(1, 2), N=200)])
     (out / "sweep.json").write_text("[1, 2]")
     assert spec_conflict(str(out), [earlier]).startswith("its sweep.json is not a readable sweep document (TypeError")
+
+
+# --- growth fields (issue 28) -----------------------------------------------------------------------------------
+
+#: the sweep.json of a sweep made before growth fields existed (its specs, its runs), as that code wrote it
+OLD_SWEEP_JSON = {
+    "format": "oddgrowth-sweep", "version": 1,
+    "specs": [{"pressures": [2.0, 0.005], "seeds": [1], "R_ratios": [4.0, 6.0], "growth_exponents": [0.5],
+               "N": 100, "engine": None}],
+    "out": "old", "simulated": [], "skipped": [], "failed": [], "failed_groups": [],
+    "runs": [{"name": f"N100_P{p}_Rr{q}_a0.5_s1", "status": "ok"} for p in ("2", "0.005") for q in ("4", "6")],
+    "groups": [],
+}
+
+
+def _old_run_file(path, pressure, ratio):
+    """A finished run file of a simulate from before growth fields: no ``growth``/``growth_json`` keys."""
+    rng = np.random.default_rng(1)
+    r, t = 10.0 * np.sqrt(rng.uniform(0, 1, 100)), rng.uniform(0, 2 * np.pi, 100)
+    before = np.stack([r * np.cos(t), r * np.sin(t)], 1)
+    np.savez(path, positions_before=before, positions_after=before + rng.normal(0, 1e-3, before.shape),
+             center=np.zeros(2), pressure_before=np.float64(pressure), pressure_after=np.float64(pressure),
+             converged_before=np.bool_(True), converged_after=np.bool_(True), N=np.int64(100), seed=np.int64(1),
+             pressure_target=np.float64(pressure), R_ratio=np.float64(ratio), growth_exponent=np.float64(0.5),
+             R=np.float64(ratio * 10.0), r_out=np.float64(10.0), engine=np.str_("numpy"))
+
+
+def test_a_sweep_folder_of_before_growth_fields_resumes_unchanged(tmp_path):
+    """Its spec (the same lists, read back by today's code) names the same runs: no conflict; its run files (no
+    growth keys: the paper's sphere) are complete runs of those names; the whole sweep resumes without a simulate."""
+    from _sweep_fakes import fake_interpreter
+
+    from oddgrowth.analysis.sweep import run_sweep
+
+    out = tmp_path / "old"
+    (out / "runs").mkdir(parents=True)
+    (out / "sweep.json").write_text(json.dumps(OLD_SWEEP_JSON))
+    spec = SweepSpec(**{k: tuple(v) if isinstance(v, list) else v for k, v in OLD_SWEEP_JSON["specs"][0].items()})
+    assert [r.name for r in spec.runs()] == [r["name"] for r in OLD_SWEEP_JSON["runs"]]
+    assert spec.to_dict() == OLD_SWEEP_JSON["specs"][0]
+    assert spec_conflict(str(out), [spec]) == ""
+    for run in spec.runs():
+        path = out / "runs" / f"{run.name}.npz"
+        _old_run_file(path, run.pressure, run.R_ratio)
+        assert run_status(str(path), run) == (True, "")
+    python, env, calls = fake_interpreter(tmp_path)
+    lines: list[str] = []
+    result = run_sweep(spec, str(out), python=python, env=env, log=lines.append, bins=6, bootstrap=0)
+    assert calls("simulate") == [] and result.skipped == [r["name"] for r in OLD_SWEEP_JSON["runs"]]
+    assert "sweep: 4 of 4 runs already complete (resumed)" in lines
+    assert all(r["status"] == "ok" for r in result.rows), [r["error"] for r in result.rows]
+    assert {(r["growth"], r["growth_params"]) for r in result.rows} == {
+        ("sphere", json.dumps({"R": 40.0, "amplitude": 1.0}, sort_keys=True)),
+        ("sphere", json.dumps({"R": 60.0, "amplitude": 1.0}, sort_keys=True))}
+
+
+def test_a_run_file_of_another_growth_field_is_refused(tmp_path):
+    from oddgrowth.theory.growth import GaussianBump
+
+    path = tmp_path / "run.npz"
+    _old_run_file(path, 2.0, 6.0)  # the paper's sphere
+    scaled = RunSpec(N=100, pressure=2.0, seed=1, R_ratio=6.0, growth_exponent=0.5,
+                     growth=(("amplitude", 0.25), ("name", "sphere")))
+    with pytest.raises(ValueError, match=r"holds a run of the growth field \{'name': 'sphere', 'amplitude': 1.0\}, "
+                                         r"not \{'amplitude': 0.25, 'name': 'sphere'\}"):
+        run_status(str(path), scaled)
+    field = GaussianBump(0.01, 3.0)
+    np.savez(path, positions_before=np.zeros((3, 2)), positions_after=np.zeros((3, 2)),
+             converged_before=np.bool_(True), converged_after=np.bool_(True), N=np.int64(100), seed=np.int64(1),
+             pressure_target=np.float64(2.0), R_ratio=np.float64(np.nan), growth_exponent=np.float64(0.5),
+             growth=np.str_("gaussian"), growth_json=np.str_(field.to_json()))
+    gauss = RunSpec(N=100, pressure=2.0, seed=1, R_ratio=None, growth_exponent=0.5,
+                    growth=tuple(sorted(field.to_dict().items())))
+    assert run_status(str(path), gauss) == (True, "")
+    other = RunSpec(N=100, pressure=2.0, seed=1, R_ratio=None, growth_exponent=0.5,
+                    growth=tuple(sorted(GaussianBump(0.02, 3.0).to_dict().items())))
+    with pytest.raises(ValueError, match=r"holds a run of the growth field .*'amplitude': 0.01"):
+        run_status(str(path), other)

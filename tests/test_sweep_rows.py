@@ -55,3 +55,30 @@ def test_a_row_without_a_run_file_records_the_request(tmp_path):
     _run_file(path)  # written before simulate recorded its engine: the request stands
     row = make_row(default, "ok", "", "", run_values(str(path)), None, mpi_ranks=1)
     assert (row["engine"], row["mpi_ranks"]) == ("", 1)
+
+
+def test_a_row_records_the_growth_field_of_its_run_file_or_request(tmp_path):
+    import json
+
+    from oddgrowth.theory.growth import GaussianBump
+
+    field = GaussianBump(0.01, 3.0)
+    run = RunSpec(N=400, pressure=0.5, seed=1, R_ratio=None, growth_exponent=0.5,
+                  growth=tuple(sorted(field.to_dict().items())))
+    failed = make_row(run, "failed", "simulate exited 3", "", None, None, mpi_ranks=1)
+    assert (failed["growth"], json.loads(failed["growth_params"]), failed["R_ratio"]) == \
+        ("gaussian", {"amplitude": 0.01, "width": 3.0}, None)
+    path = tmp_path / "g.npz"
+    _run_file(path, growth=np.str_("gaussian"), growth_json=np.str_(field.to_json()))
+    with np.load(path) as a:
+        arrays = dict(a)
+    arrays["R"] = np.float64(np.nan)  # simulate's R of a field without a sphere radius
+    np.savez(path, **arrays)
+    row = make_row(run, "ok", "", "", run_values(str(path)), None, mpi_ranks=1)
+    assert (row["growth"], json.loads(row["growth_params"]), row["R"]) == \
+        ("gaussian", {"amplitude": 0.01, "width": 3.0}, None)
+    old = tmp_path / "old.npz"
+    _run_file(old)  # no growth keys: the paper's sphere of the file's R
+    paper = RunSpec(N=400, pressure=0.5, seed=1, R_ratio=6.0, growth_exponent=0.5)
+    row = make_row(paper, "ok", "", "", run_values(str(old)), None, mpi_ranks=1)
+    assert (row["growth"], json.loads(row["growth_params"])) == ("sphere", {"R": 60.0, "amplitude": 1.0})

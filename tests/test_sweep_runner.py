@@ -342,3 +342,34 @@ def test_an_unreadable_cached_fit_is_refitted_saying_so(tmp_path):
     assert f"sweep: fits/{name}.fit.json is not a record of this sweep (unreadable (JSONDecodeError: Expecting " \
            "property name enclosed in double quotes: line 1 column 2 (char 1))): fitting again" in lines, lines
     assert again.ok
+
+
+def test_runs_of_other_growth_fields_share_the_jammed_packing_and_carry_their_field(tmp_path):
+    """Runs that differ only in the growth field or its amplitude start from one jammed packing (``--initial``),
+    as runs differing in R/r_out do; their rows carry the field (``growth``, ``growth_params``, empty R_ratio)."""
+    python, env, calls = fake_interpreter(tmp_path)
+    spec = SweepSpec(pressures=(0.5,), seeds=(1,), N=100, growths=("sphere", "gaussian", "inclusion"),
+                     amplitudes=(0.25, 1.0), widths=(3.0,), r_ins=(2.0,), deltas=(0.02,))
+    result = run_sweep(spec, str(tmp_path / "out"), python=python, env=env, log=lambda line: None, bins=6,
+                       bootstrap=0)
+    names = [r["name"] for r in result.rows]
+    assert names == ["N100_P0.5_Rr6_A0.25_a0.5_s1", "N100_P0.5_Rr6_a0.5_s1", "N100_P0.5_gaussian_A0.25_W3_a0.5_s1",
+                     "N100_P0.5_gaussian_A1_W3_a0.5_s1", "N100_P0.5_inclusion_rin2_D0.02_a0.5_s1"]
+    started = {os.path.basename(c[c.index("--out") + 1])[:-4]: c for c in calls("simulate")}
+    source = [n for n, c in started.items() if "--initial" not in c]
+    assert source == [names[0]]  # one jammed packing for all five
+    assert all(os.path.basename(c[c.index("--initial") + 1]) == names[0] + ".npz"
+               for n, c in started.items() if n != names[0])
+    rows = {r["name"]: r for r in result.rows}
+    assert (rows[names[0]]["growth"], json.loads(rows[names[0]]["growth_params"])) == \
+        ("sphere", {"R": 60.0, "amplitude": 0.25})
+    assert (rows[names[3]]["growth"], json.loads(rows[names[3]]["growth_params"])) == \
+        ("gaussian", {"amplitude": 1.0, "width": 3.0})
+    assert rows[names[3]]["R_ratio"] is None and rows[names[3]]["R"] is None
+    assert json.loads(rows[names[4]]["growth_params"]) == {"delta": 0.02, "inner": "clamped", "r_in": 2.0}
+    groups = {g["group"]: g for g in result.groups}
+    assert groups["N100_P0.5_gaussian_A1_W3_a0.5"]["growth_params"] == {"amplitude": 1.0, "width": 3.0}
+    with open(tmp_path / "out" / "sweep.csv") as fh:
+        header = next(csv.reader(fh))
+    assert header[header.index("growth_exponent") + 1: header.index("growth_exponent") + 3] == \
+        ["growth", "growth_params"]

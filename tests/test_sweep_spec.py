@@ -96,3 +96,91 @@ def test_a_runs_simulation_parameters_are_simulates():
 def test_a_spec_is_refused_where_simulate_would_refuse_one_of_its_runs(kwargs, match):
     with pytest.raises(ValueError, match=match):
         SweepSpec(**kwargs)
+
+
+# --- growth fields (issue 28) -----------------------------------------------------------------------------------
+
+def test_growth_fields_and_their_lists_make_the_runs():
+    spec = SweepSpec(pressures=(2.0,), seeds=(1,), N=200, R_ratios=(4.0, 6.0), growths=("sphere", "gaussian"),
+                     amplitudes=(0.25, 1.0), widths=(2.0, 3.0))
+    runs = spec.runs()
+    assert [r.name for r in runs] == [
+        "N200_P2_Rr4_A0.25_a0.5_s1", "N200_P2_Rr4_a0.5_s1", "N200_P2_Rr6_A0.25_a0.5_s1", "N200_P2_Rr6_a0.5_s1",
+        "N200_P2_gaussian_A0.25_W2_a0.5_s1", "N200_P2_gaussian_A0.25_W3_a0.5_s1", "N200_P2_gaussian_A1_W2_a0.5_s1",
+        "N200_P2_gaussian_A1_W3_a0.5_s1"]
+    # the paper's sphere: the run of every earlier sweep; the others carry their field
+    paper = runs[1]
+    assert paper == RunSpec(N=200, pressure=2.0, seed=1, R_ratio=4.0, growth_exponent=0.5)
+    assert paper.growth_document is None and paper.simulation_parameters().growth is None
+    assert runs[0].simulation_parameters().growth == {"name": "sphere", "amplitude": 0.25}
+    assert runs[-1].R_ratio is None and runs[-1].growth_name == "gaussian"
+    assert runs[-1].simulation_parameters().growth == {"name": "gaussian", "amplitude": 1.0, "width": 3.0}
+    # one jammed packing per pressure and seed, whatever the field
+    assert len({r.packing_key for r in runs}) == 1
+    assert [r.group for r in runs[:2]] == ["N200_P2_Rr4_A0.25_a0.5", "N200_P2_Rr4_a0.5"]
+
+
+def test_the_inclusion_runs_and_their_command_line():
+    spec = SweepSpec(pressures=(0.5,), seeds=(3,), N=200, growths=("inclusion",), r_ins=(1.0, 2.0), deltas=(0.01,))
+    run = spec.runs()[1]
+    assert run.name == "N200_P0.5_inclusion_rin2_D0.01_a0.5_s3"
+    argv = run.simulate_argv("o.npz")
+    assert "--R-ratio" not in argv and "--inner" not in argv  # no sphere radius; the inner condition is the fit's
+    assert (_value(argv, "--growth"), _value(argv, "--r-in"), _value(argv, "--delta")) == ("inclusion", "2.0", "0.01")
+    scaled = SweepSpec(pressures=(0.5,), seeds=(3,), N=200, amplitudes=(0.25,)).runs()[0]
+    argv = scaled.simulate_argv("o.npz")
+    assert (_value(argv, "--R-ratio"), _value(argv, "--growth"), _value(argv, "--amplitude")) == \
+        ("6.0", "sphere", "0.25")
+    paper = SweepSpec(pressures=(0.5,), seeds=(3,), N=200).runs()[0].simulate_argv("o.npz")
+    assert "--growth" not in paper and "--amplitude" not in paper
+
+
+def test_the_command_line_of_a_run_parses_into_its_parameters():
+    """simulate_argv gives what simulation_parameters says: the library's parameters of the command line."""
+    from oddgrowth.cli import build_parser
+    from oddgrowth.cli._growth import growth_options
+    from oddgrowth.numerics.md.parameters import SimulationParameters
+
+    parser = build_parser()
+    spec = SweepSpec(pressures=(0.5,), seeds=(3,), N=200, growths=("sphere", "gaussian", "inclusion"),
+                     amplitudes=(0.25,), widths=(2.0,), r_ins=(2.0,), deltas=(0.01,))
+    for run in spec.runs():
+        args = parser.parse_args(run.simulate_argv("o.npz"))
+        doc = growth_options(args, simulate=True)
+        ratio = {} if args.R_ratio is None else {"R_ratio": args.R_ratio}
+        assert SimulationParameters(N=args.N, pressure=args.pressure, seed=args.seed, growth=doc,
+                                    **ratio) == run.simulation_parameters()
+
+
+def test_a_sphere_sweep_document_is_that_of_every_earlier_sweep():
+    doc = SweepSpec(pressures=(2.0, 0.005), seeds=(1, 2), R_ratios=(4.0, 6.0)).to_dict()
+    assert doc == {"pressures": [2.0, 0.005], "seeds": [1, 2], "R_ratios": [4.0, 6.0], "growth_exponents": [0.5],
+                   "N": 2000, "engine": None}
+    doc = SweepSpec(pressures=(2.0,), seeds=(1,), growths=("gaussian",), amplitudes=(0.1,), widths=(3.0,)).to_dict()
+    assert doc["growths"] == ["gaussian"] and doc["amplitudes"] == [0.1] and "r_ins" not in doc
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"growths": ("bump",)}, r"growths: 'bump' is not one of gaussian, inclusion, sphere"),
+    ({"growths": ("sphere", "sphere")}, r"growths: .* repeated"),
+    ({"growths": "sphere"}, r"growths: 'sphere' must be a list of field names"),
+    ({"widths": (3.0,)}, r"widths: no field of growths \(sphere\) has the parameter width"),
+    ({"growths": ("gaussian",), "amplitudes": (0.1,)}, r"widths: growths has 'gaussian', which needs width values"),
+    ({"growths": ("inclusion",), "r_ins": (1.0,)}, r"deltas: growths has 'inclusion', which needs delta values"),
+    ({"growths": ("gaussian",), "amplitudes": (0.1,), "widths": (3.0,), "R_ratios": (4.0,)},
+     r"R_ratios: no field of growths \(gaussian\) has a sphere radius"),
+    ({"amplitudes": (0.1, float("nan"))}, r"amplitudes: nan must be finite"),
+    ({"amplitudes": (0.0,)}, r"amplitudes: growth 'sphere': amplitude=0.0 must be non-zero"),
+    ({"growths": ("gaussian",), "amplitudes": (4.0,), "widths": (3.0,)},
+     r"growths: run N200_P0.5_gaussian_A4_W3_a0.5_s1: growth=gaussian \(amplitude 4, width 3\) with "
+     r"growth_exponent=0.5: the growth factors"),
+    ({"growths": ("gaussian",), "amplitudes": (5.0,), "widths": (3.0,)},
+     r"amplitudes: run N200_P0.5_gaussian_A5_W3_a0.5_s1: amplitude=5.0 with width=3.0 makes phi <= 0"),
+    ({"growths": ("inclusion",), "r_ins": (30.0,), "deltas": (0.1,)},
+     r"r_ins: run N200_P0.5_inclusion_rin30_D0.1_a0.5_s1: r_in=30.0 must be < r_out="),
+    ({"growths": ("inclusion",), "r_ins": (2.0,), "deltas": (-3.0,)},
+     r"deltas: growth 'inclusion': delta=-3.0 must be non-zero and > -r_in"),
+])
+def test_growth_lists_are_checked_naming_them(kwargs, match):
+    with pytest.raises((ValueError, TypeError), match=match):
+        SweepSpec(pressures=(0.5,), seeds=(1,), N=200, **kwargs)
