@@ -461,12 +461,16 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
     datasets = list(datasets)
     if not datasets:
         raise ValueError("no input data")
-    fields = [growth_of(d, growth=growth, R=R) for d in datasets]
-    for d, g in zip(datasets, fields):
-        fittable(d, g)
-    # each dataset's sphere radius is its field's (the override R went into it; no field: R, missing or given)
-    scenes = [scene_of(d, R=R if g is None else g.params().get("R"), r_out=r_out, center=center)
-              for d, g in zip(datasets, fields)]
+    if growth is None:  # each file's field; R (if given) is its sphere radius, checked by scene_of as ever
+        for d in datasets:
+            fittable(d, d.growth)
+        scenes = [scene_of(d, R=R, r_out=r_out, center=center) for d in datasets]
+    else:  # the override: each dataset's sphere radius is its field's (R, if given, went into it)
+        fields = [growth_of(d, growth=growth, R=R) for d in datasets]
+        for d, g in zip(datasets, fields):
+            fittable(d, g)
+        scenes = [scene_of(d, R=None if g is None else g.params().get("R"), r_out=r_out, center=center)
+                  for d, g in zip(datasets, fields)]
     refuse_repeated_packings(datasets, scenes)
     profiled = [profile_data(d, r_out=ri, center=c, bins=bins, bootstrap=bootstrap, n_sectors=n_sectors,
                              min_count=min_count, seed=seed + i, r_min=r_min, r_max=r_max, R=Ri)

@@ -307,7 +307,8 @@ def test_growth_of_overrides_the_file_field_as_R_does():
                                          (Sphere(450.0, amplitude=0.25), "the sphere field with amplitude 0.25")])
 def test_fit_refuses_a_field_it_does_not_model_yet(field, what):
     with pytest.raises(ValueError, match=rf"^run.npz: fitting {what}: not available yet \(the fit models the paper's "
-                                         r"flattened sphere at amplitude 1; oddgrowth profile works for every field\)$"):
+                                         r"flattened sphere at amplitude 1; oddgrowth profile works for every "
+                                         r"field\)$"):
         fit_datasets([_with_field(field)], bootstrap=0, null_replicates=0, refits=0)
 
 

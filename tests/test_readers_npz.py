@@ -232,7 +232,8 @@ def test_the_growth_field_is_read_back(tmp_path, field):
              growth=np.str_(made.name), growth_json=np.str_(made.to_json()))
     data = read_displacements(path)
     assert data.growth == made and data.growth.r_out is None
-    assert data.R == (161.7 if field == "sphere" else None)
+    radius = 161.7 if field == "sphere" else None
+    assert radius == data.R
     assert data.meta["growth"] == made.name and data.meta["growth_json"] == made.to_json()
 
 
