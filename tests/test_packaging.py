@@ -48,7 +48,8 @@ NOT_AT_IMPORT = ("scipy", "scipy.special", "sympy", "mpmath", "matplotlib", "num
                  "numpy.random", "unittest", "importlib.metadata", "email", "subprocess", "hashlib", "zipfile",
                  "oddgrowth.analysis", "oddgrowth.cli", "oddgrowth.derivations", "oddgrowth.paper_figs")
 #: what it may load beyond ``import numpy``: the standard library's small pieces the model and the solver use
-BEYOND_NUMPY = ("cmath", "copy", "dataclasses", "numpy.polynomial")
+#: (``__future__``: every module's ``from __future__ import annotations``; numpy 2.4 no longer imports it)
+BEYOND_NUMPY = ("__future__", "cmath", "copy", "dataclasses", "numpy.polynomial")
 
 
 def _loaded(code, tmp_path):
