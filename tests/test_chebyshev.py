@@ -99,3 +99,26 @@ def test_beyond_the_resolution_limit_it_raises_instead_of_returning_noise():
         with pytest.raises(SpectralResolutionError, match="use the leading source"):
             oddgrowth.solve([10.0, 75.0], **p, wall=wall, source="exact")
         assert np.all(np.isfinite(oddgrowth.solve([10.0, 75.0], **p, wall=wall).d_r))
+
+
+@pytest.mark.parametrize("wall", ["clamped", "sliding"])
+@pytest.mark.parametrize("X", [3.0, 146.25, 1e4])
+def test_rounding_does_not_grow_with_the_number_of_points(monkeypatch, wall, X):
+    """The ultraspherical discretisation is well conditioned: forced to N = 1024 points (what a narrow bump needs)
+    the leading source still agrees with its closed form (accurate to 6e-14 here against the oracle) to
+    ``max(1e-12, 256 condition eps)``: measured 5e-12 at kappa r_out^2 = 1e4 (condition 172, already at N = 256),
+    <= 2e-13 below.  (Collocation, used before, lost ~N^4 eps: 5e-7 for the sliding wall's traction row at N = 1024,
+    2e-9 clamped, 6e-8 at 1e4.)"""
+    import oddgrowth
+    import oddgrowth.numerics.chebyshev as cheb
+
+    monkeypatch.setattr(cheb, "N_MIN", 1024)
+    monkeypatch.setattr(cheb, "N_MAX", 1024)
+    r = np.linspace(0.0, 75.0, 201)
+    p = dict(kappa=X / 75.0**2, theta=0.5, nu=0.3, R=450.0, r_out=75.0)
+    closed = oddgrowth.solve(r, **p, wall=wall)
+    sol = cheb.solve_spectral(*p.values(), wall=wall, source="leading", tol=1e-30, condition=closed.condition)
+    d_r, d_t = sol.evaluate(r)
+    assert sol.n == 1024
+    err = np.max(np.hypot(d_r - closed.d_r, d_t - closed.d_theta)) / np.max(np.hypot(closed.d_r, closed.d_theta))
+    assert err <= max(1e-12, 256 * closed.condition * np.finfo(float).eps)
