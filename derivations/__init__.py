@@ -9,6 +9,8 @@ module with ``derive() -> checks.Step`` that verifies it and records the paper's
 * :mod:`.polar`    axisymmetric reduction to ``D L1[v] + Gamma v = lam phi' e_r``
 * :mod:`.solution` App. C: eigenvalues, closed form ``s h_r(A) e_r``, comparison with the printed solution, limits
 * :mod:`.sliding`  the frictionless wall: traction identities, torque balance, ``B0``, the closed form
+* :mod:`.fields`   other growth fields: the Gaussian bump and the scaled sphere (curvature, area, source, the
+  ``kappa = 0`` response of both walls)
 * :mod:`.checks`   the records (checks, errata, results); :mod:`.checkout` finds the repository source tree
 * :mod:`.report`   runs all (``oddgrowth derive``), errata, JSON, ``docs/ERRATA.md``
 * :mod:`.codegen`  writes ``numerics/_generated.py`` (``python -m oddgrowth.derivations.codegen``)

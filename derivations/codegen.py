@@ -17,14 +17,25 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-from . import polar, sliding, solution
-from .symbols import R, kappa, lam_of_nu, nu, r, r_out, theta
+from . import fields, polar, sliding, solution
+from .symbols import A_amp, R, kappa, lam_of_nu, nu, r, r_out, theta, width
 
-__all__ = ["N_BESSEL_COEFFS", "main", "render", "write"]
+__all__ = ["BUMP_SERIES_X", "BUMP_TORQUE_SERIES_X", "N_BESSEL_COEFFS", "N_BUMP_PROFILE", "N_BUMP_TORQUE", "main",
+           "render", "write"]
 
 #: number of Taylor coefficients of J1(sqrt(w))/(sqrt(w)/2) written out: with |w| <= 4 the
 #: 30th term is below 4^30/(30! 31!) ~ 1e-47, far below double precision
 N_BESSEL_COEFFS = 30
+#: the bump's profile ``E1(y) - E1(x)`` by its series for ``x <= BUMP_SERIES_X`` (beyond, the closed forms
+#: ``(1 - e^{-s})/s`` lose at most ``log10(1/(1 - E1(1))) = 0.4`` digits to their difference, normwise), with
+#: ``N_BUMP_PROFILE`` terms: the first omitted one is below ``h_20/22! <= 21/22! = 2e-20`` of ``x - y``
+BUMP_SERIES_X = 1.0
+N_BUMP_PROFILE = 20
+#: the bump's torque factor ``(1 - E1(x)(1 + x/2))/x`` (``~ x/12``) by its series for ``x <= BUMP_TORQUE_SERIES_X``
+#: (beyond, the closed form cancels by at most ``1/(x T(x)) = 3.7`` at ``x = 2``), ``N_BUMP_TORQUE`` terms (the
+#: first omitted one is below 1e-20 of the sum at ``x = 2``: tests/test_codegen.py)
+BUMP_TORQUE_SERIES_X = 2.0
+N_BUMP_TORQUE = 30
 
 _csqrt = sp.Function("_csqrt")  # principal complex square root in the generated code
 
@@ -34,8 +45,8 @@ class _Printer(NumPyPrinter):
         super().__init__({"fully_qualified_modules": True, "inline": True})
 
     def _print_Function(self, expr):
-        if expr.func is _csqrt:
-            return f"_csqrt({self._print(expr.args[0])})"
+        if expr.func in (_csqrt, fields.BUMP_PROFILE, fields.BUMP_TORQUE):  # helpers of the generated module
+            return f"{expr.func.__name__}({', '.join(self._print(a) for a in expr.args)})"
         return super()._print_Function(expr)
 
 
@@ -118,6 +129,7 @@ def render() -> str:
         'def _csqrt(x):\n    """Principal square root on the complex plane."""\n'
         "    return numpy.sqrt(numpy.asarray(x, dtype=complex))\n"
     )
+    bump_block = _bump_helpers()
     jac = lambda exprs, wrt: [[sp.factor(sp.diff(e, v)) for v in wrt] for e in exprs]  # noqa: E731
     # Cartesian screening (kappa_e, kappa_o) = kappa (cos theta, sin theta): the invariants and the centered
     # column are polynomials there, smooth through kappa = 0 (what the fitter differentiates)
@@ -129,6 +141,7 @@ def render() -> str:
     parts = [
         coeff_block,
         csqrt_block,
+        bump_block,
         _function(
             "screening_invariants",
             (kappa, theta, nu),
@@ -248,6 +261,27 @@ def render() -> str:
                 "``d_theta``.",
             nested=True,
         ),
+        _function(
+            "gaussian_elastic_displacement",
+            (r, nu, A_amp, width, r_out),
+            (fields.gaussian_elastic_blocks(),),
+            "Gaussian bump ``GaussianBump(A, w)``, ``kappa = 0`` (both walls): ``d_r = (1 + nu) A r/4 "
+                "[E1(r^2/(2w^2)) - E1(r_out^2/(2w^2))]``, ``E1(s) = (1 - e^{-s})/s``.",
+        ),
+        _function(
+            "gaussian_sliding_rotation_limit",
+            (theta, nu, A_amp, width, r_out),
+            (fields.gaussian_B0_blocks(),),
+            "Gaussian bump, sliding wall, ``kappa -> 0+``: ``d_theta -> B0 r``, ``B0 = -(1 + nu) A tan(theta)/2 (1 - "
+                "E1(x)(1 + x/2))/x``, ``x = r_out^2/(2w^2)``.",
+        ),
+        _function(
+            "sphere_exact_elastic_displacement",
+            (r, nu, R, r_out),
+            (fields.sphere_exact_elastic_blocks(),),
+            "Paper's sphere, exact source, ``kappa = 0``: ``d_r = (1 + nu) r (r_out^2 - r^2)/(4 R^2 (c^2 + "
+                "(r/R)^2))`` (``Sphere(R, E)``: ``E`` times it).",
+        ),
     ]
     text = header
     for p in parts:
@@ -276,7 +310,59 @@ _NAMES = (
     "particular_slope",
     "sliding_rotation_limit",
     "small_kappa_series",
+    "gaussian_elastic_displacement",
+    "gaussian_sliding_rotation_limit",
+    "sphere_exact_elastic_displacement",
 )
+
+
+def _bump_helpers() -> str:
+    """Source of ``_e1``, ``_bump_profile`` and ``_bump_torque`` (numpy), their series coefficients from
+    :mod:`.fields`."""
+    profile = fields.bump_profile_series_coeffs(N_BUMP_PROFILE)
+    torque = fields.bump_torque_series_coeffs(N_BUMP_TORQUE)
+    return (
+        f"#: the bump's profile E1(y) - E1(x) by its series for x <= {BUMP_SERIES_X!r}: "
+        "(x - y) sum_k c_k h_(k-1)(x, y)\n"
+        f"_BUMP_SERIES_X = {BUMP_SERIES_X!r}\n"
+        "_BUMP_PROFILE_COEFFS = (\n" + "".join(f"    {float(c)!r},\n" for c in profile) + ")\n"
+        f"#: the bump's torque factor (1 - E1(x)(1 + x/2))/x by its Taylor series for x <= {BUMP_TORQUE_SERIES_X!r}\n"
+        f"_BUMP_TORQUE_SERIES_X = {BUMP_TORQUE_SERIES_X!r}\n"
+        "_BUMP_TORQUE_COEFFS = (\n" + "".join(f"    {float(c)!r},\n" for c in torque) + ")\n"
+        "\n\n"
+        "def _e1(s):\n"
+        '    """``E1(s) = (1 - exp(-s))/s`` (1 at ``s = 0``) for ``s >= 0``."""\n'
+        "    s = numpy.asarray(s, dtype=float)\n"
+        '    with numpy.errstate(invalid="ignore", divide="ignore"):\n'
+        "        return numpy.where(s > 0, -numpy.expm1(-s) / s, 1.0)\n"
+        "\n\n"
+        "def _bump_profile(y, x, delta):\n"
+        '    """``E1(y) - E1(x)`` for ``0 <= y <= x``, ``delta = x - y`` (given exactly): by its series where ``x <= '
+        '_BUMP_SERIES_X``\n    (the closed forms cancel like ``1/x`` there), else from ``_e1``."""\n'
+        "    y, x, delta = numpy.broadcast_arrays(*(numpy.asarray(v, dtype=float) for v in (y, x, delta)))\n"
+        "    total = numpy.zeros(y.shape)\n"
+        "    h = numpy.ones(y.shape)  # h_(k-1)(x, y), complete symmetric: h_m = y h_(m-1) + x^m\n"
+        "    xk = numpy.ones(y.shape)\n"
+        '    with numpy.errstate(over="ignore", invalid="ignore"):  # the series is not used where it overflows\n'
+        "        for c in _BUMP_PROFILE_COEFFS:\n"
+        "            total += c * h\n"
+        "            xk = xk * x\n"
+        "            h = y * h + xk\n"
+        "        series = delta * total\n"
+        "    return numpy.where(x <= _BUMP_SERIES_X, series, _e1(y) - _e1(x))\n"
+        "\n\n"
+        "def _bump_torque(x):\n"
+        '    """``(1 - E1(x)(1 + x/2))/x`` for ``x > 0``: by its Taylor series where ``x <= _BUMP_TORQUE_SERIES_X``,\n'
+        '    else directly."""\n'
+        "    x = numpy.asarray(x, dtype=float)\n"
+        '    with numpy.errstate(over="ignore", invalid="ignore"):\n'
+        "        series = numpy.zeros(x.shape)\n"
+        "        for c in _BUMP_TORQUE_COEFFS[::-1]:\n"
+        "            series = series * x + c\n"
+        '    with numpy.errstate(invalid="ignore", divide="ignore"):\n'
+        "        direct = (1.0 - _e1(x) * (1.0 + x / 2.0)) / x\n"
+        "    return numpy.where(x <= _BUMP_TORQUE_SERIES_X, series, direct)\n"
+    )
 
 
 def write(path: Path) -> bool:

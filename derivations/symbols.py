@@ -11,6 +11,8 @@ from exactly these symbols (names and assumptions), so that a reader can
 * ``r_out``  disk radius (length), positive
 * ``r``      distance from the centre (length), positive
 * ``Y``      2D Young modulus, positive;  ``kappa_p`` dipole-screening constant of App. B, positive
+* ``A``, ``w``  amplitude (real) and width (length, positive) of the Gaussian bump; ``E`` amplitude of the scaled
+  sphere (real): the growth fields of :mod:`.fields`
 """
 
 from __future__ import annotations
@@ -25,8 +27,11 @@ r_out = sp.Symbol("r_out", positive=True)
 r = sp.Symbol("r", positive=True)
 Y = sp.Symbol("Y", positive=True)
 kappa_p = sp.Symbol("kappa_p", positive=True)
+A_amp = sp.Symbol("A", real=True)
+width = sp.Symbol("w", positive=True)
+E_amp = sp.Symbol("E", real=True)
 
 #: ``lam = (1 + nu)/(1 - nu)``, the coefficient of ``grad div d`` (paper Eq. 3).
 lam_of_nu = (1 + nu) / (1 - nu)
 
-__all__ = ["R", "Y", "kappa", "kappa_p", "lam_of_nu", "nu", "r", "r_out", "theta"]
+__all__ = ["A_amp", "E_amp", "R", "Y", "kappa", "kappa_p", "lam_of_nu", "nu", "r", "r_out", "theta", "width"]

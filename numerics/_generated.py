@@ -33,6 +33,9 @@ __all__ = [
     "particular_slope",
     "sliding_rotation_limit",
     "small_kappa_series",
+    "gaussian_elastic_displacement",
+    "gaussian_sliding_rotation_limit",
+    "sphere_exact_elastic_displacement",
 ]
 
 
@@ -74,6 +77,101 @@ BESSEL_SERIES_COEFFS = (
 def _csqrt(x):
     """Principal square root on the complex plane."""
     return numpy.sqrt(numpy.asarray(x, dtype=complex))
+
+
+#: the bump's profile E1(y) - E1(x) by its series for x <= 1.0: (x - y) sum_k c_k h_(k-1)(x, y)
+_BUMP_SERIES_X = 1.0
+_BUMP_PROFILE_COEFFS = (
+    0.5,
+    -0.16666666666666666,
+    0.041666666666666664,
+    -0.008333333333333333,
+    0.001388888888888889,
+    -0.0001984126984126984,
+    2.48015873015873e-05,
+    -2.7557319223985893e-06,
+    2.755731922398589e-07,
+    -2.505210838544172e-08,
+    2.08767569878681e-09,
+    -1.6059043836821613e-10,
+    1.1470745597729725e-11,
+    -7.647163731819816e-13,
+    4.779477332387385e-14,
+    -2.8114572543455206e-15,
+    1.5619206968586225e-16,
+    -8.22063524662433e-18,
+    4.110317623312165e-19,
+    -1.9572941063391263e-20,
+)
+#: the bump's torque factor (1 - E1(x)(1 + x/2))/x by its Taylor series for x <= 2.0
+_BUMP_TORQUE_SERIES_X = 2.0
+_BUMP_TORQUE_COEFFS = (
+    0.0,
+    0.08333333333333333,
+    -0.041666666666666664,
+    0.0125,
+    -0.002777777777777778,
+    0.000496031746031746,
+    -7.440476190476191e-05,
+    9.645061728395062e-06,
+    -1.1022927689594355e-06,
+    1.1273448773448773e-07,
+    -1.043837849393405e-08,
+    8.832474110251888e-10,
+    -6.882447358637835e-11,
+    4.9706564256828805e-12,
+    -3.3456341326711696e-13,
+    2.1085929407591406e-14,
+    -1.249536557486898e-15,
+    6.987539959630681e-17,
+    -3.6992858609809485e-18,
+    1.8594294010221699e-19,
+    -8.896791392450573e-21,
+    4.0615786791622183e-22,
+    -1.77291132820573e-23,
+    7.413992827042145e-25,
+    -2.975515515869757e-26,
+    1.1479612329744432e-27,
+    -4.263856008190789e-29,
+    1.5268449896704418e-30,
+    -5.277982680342268e-32,
+    1.763381310252601e-33,
+)
+
+
+def _e1(s):
+    """``E1(s) = (1 - exp(-s))/s`` (1 at ``s = 0``) for ``s >= 0``."""
+    s = numpy.asarray(s, dtype=float)
+    with numpy.errstate(invalid="ignore", divide="ignore"):
+        return numpy.where(s > 0, -numpy.expm1(-s) / s, 1.0)
+
+
+def _bump_profile(y, x, delta):
+    """``E1(y) - E1(x)`` for ``0 <= y <= x``, ``delta = x - y`` (given exactly): by its series where ``x <= _BUMP_SERIES_X``
+    (the closed forms cancel like ``1/x`` there), else from ``_e1``."""
+    y, x, delta = numpy.broadcast_arrays(*(numpy.asarray(v, dtype=float) for v in (y, x, delta)))
+    total = numpy.zeros(y.shape)
+    h = numpy.ones(y.shape)  # h_(k-1)(x, y), complete symmetric: h_m = y h_(m-1) + x^m
+    xk = numpy.ones(y.shape)
+    with numpy.errstate(over="ignore", invalid="ignore"):  # the series is not used where it overflows
+        for c in _BUMP_PROFILE_COEFFS:
+            total += c * h
+            xk = xk * x
+            h = y * h + xk
+        series = delta * total
+    return numpy.where(x <= _BUMP_SERIES_X, series, _e1(y) - _e1(x))
+
+
+def _bump_torque(x):
+    """``(1 - E1(x)(1 + x/2))/x`` for ``x > 0``: by its Taylor series where ``x <= _BUMP_TORQUE_SERIES_X``, else directly."""
+    x = numpy.asarray(x, dtype=float)
+    with numpy.errstate(over="ignore", invalid="ignore"):
+        series = numpy.zeros(x.shape)
+        for c in _BUMP_TORQUE_COEFFS[::-1]:
+            series = series * x + c
+    with numpy.errstate(invalid="ignore", divide="ignore"):
+        direct = (1.0 - _e1(x) * (1.0 + x / 2.0)) / x
+    return numpy.where(x <= _BUMP_TORQUE_SERIES_X, series, direct)
 
 
 def screening_invariants(kappa, theta, nu):
@@ -215,3 +313,20 @@ def small_kappa_series(r, theta, nu, R, r_out):
     _x8 = _x0*(-5*_x3*_x4 + r**4 + 7*r_out**4)
     _zero = numpy.zeros(numpy.broadcast(r, theta, nu, R, r_out).shape)
     return ((-1/16*_x0 + _zero, -1/768*_x1*_x2*_x5, -1/73728*_x1*_x8*(_x6*nu - _x6 + 2*_x7**2)), (0 + _zero, (1/384)*_x5*_x7, (1/36864)*_x2*_x7*_x8*(nu - 3)))
+
+
+def gaussian_elastic_displacement(r, nu, A, w, r_out):
+    """Gaussian bump ``GaussianBump(A, w)``, ``kappa = 0`` (both walls): ``d_r = (1 + nu) A r/4 [E1(r^2/(2w^2)) - E1(r_out^2/(2w^2))]``, ``E1(s) = (1 - e^{-s})/s``."""
+    _x0 = (1/2)/w**2
+    return (1/4)*A*r*(nu + 1)*_bump_profile(_x0*r**2, _x0*r_out**2, -_x0*(r - r_out)*(r + r_out))
+
+
+def gaussian_sliding_rotation_limit(theta, nu, A, w, r_out):
+    """Gaussian bump, sliding wall, ``kappa -> 0+``: ``d_theta -> B0 r``, ``B0 = -(1 + nu) A tan(theta)/2 (1 - E1(x)(1 + x/2))/x``, ``x = r_out^2/(2w^2)``."""
+    return -1/2*A*(nu + 1)*_bump_torque((1/2)*r_out**2/w**2)*numpy.tan(theta)
+
+
+def sphere_exact_elastic_displacement(r, nu, R, r_out):
+    """Paper's sphere, exact source, ``kappa = 0``: ``d_r = (1 + nu) r (r_out^2 - r^2)/(4 R^2 (c^2 + (r/R)^2))`` (``Sphere(R, E)``: ``E`` times it)."""
+    _x0 = (r - r_out)*(r + r_out)
+    return -1/4*_x0*r*(nu + 1)/(4*R**2 + _x0)

@@ -1,5 +1,6 @@
 """numerics/_generated.py is exactly what derivations/codegen.py writes, and it is right."""
 
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -14,6 +15,8 @@ from hypothesis import strategies as st
 from oddgrowth.derivations import codegen, polar, solution
 from oddgrowth.derivations.symbols import R, kappa, nu, r, r_out, theta
 from oddgrowth.numerics import _generated as gen
+
+EPS = float(np.finfo(float).eps)
 
 #: double precision, a few ulps of margin for ~10 operations
 RTOL = 1e-13
@@ -207,3 +210,31 @@ def test_growth_source_matches_theory_growth():
     for nu_ in (-0.1, 0.35):
         lam = (1 + nu_) / (1 - nu_)
         assert np.allclose(gen.growth_source(r_, nu_, 450.0, 75.0), lam * dphi_dr(r_, 450.0, 75.0), rtol=1e-13, atol=0)
+
+
+def test_bump_helper_series_are_truncated_below_rounding():
+    """The first omitted term of each helper's series, at its switch point, is far below an ulp of the sum."""
+    from oddgrowth.derivations import fields
+
+    x = codegen.BUMP_TORQUE_SERIES_X
+    omitted = fields.bump_torque_series_coeffs(codegen.N_BUMP_TORQUE + 1)[-1]
+    assert abs(float(omitted)) * x**codegen.N_BUMP_TORQUE <= 1e-20 * float(fields.bump_torque(sp.Integer(2)))
+    k = codegen.N_BUMP_PROFILE + 1  # |c_k h_(k-1)(x, y)| <= k x^(k-1)/(k+1)! next to |c_1| = 1/2
+    assert k * codegen.BUMP_SERIES_X ** (k - 1) / math.factorial(k + 1) <= 1e-19 * 0.5 * (1 - math.exp(-1))
+
+
+@pytest.mark.parametrize("x", [1e-30, 1e-12, 0.3, 1.0, np.nextafter(1.0, 2.0), 1.9, 2.0, 2.1, 50.0, 5e5, 1e300])
+def test_bump_helpers_against_mpmath_across_their_switch(x):
+    """``_bump_profile`` and ``_bump_torque`` on both sides of their switch points (tolerance: 8 ulps, normwise)."""
+    def e1(s):
+        return (1 - mpmath.exp(-s)) / s if s != 0 else mpmath.mpf(1)
+
+    with mpmath.workdps(150):  # 1 - E1(x)(1 + x/2) ~ x^2/12 cancels 3 log10(1/x) digits (90 at x = 1e-30)
+        X = mpmath.mpf(x)
+        torque = (1 - e1(X) * (1 + X / 2)) / X
+        ys = np.array([0.0, 0.25 * x, 0.999 * x, x])
+        profile = [e1(mpmath.mpf(float(y))) - e1(X) for y in ys]
+        scale = max(abs(v) for v in profile)
+        got = gen._bump_profile(ys, x, x - ys)
+        assert max(abs(mpmath.mpf(float(g)) - p) for g, p in zip(got, profile)) <= 8 * EPS * scale
+        assert abs(mpmath.mpf(float(gen._bump_torque(x))) - torque) <= 8 * EPS * abs(torque)
