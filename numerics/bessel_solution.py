@@ -98,6 +98,7 @@ from . import blocks
 from .bessel_branch import mode_condition, two_j1_sum
 from .exact_source import evaluate_exact_unchecked, leading_order_error_bound
 from .fields import SOURCES, WALLS, register_solver, solver_for
+from .gaussian_bump import solve_gaussian_bump  # noqa: F401  (registers the bump's evaluator)
 from .modal import modal_coefficients, modal_derivatives, wall_profile
 from .regimes import (
     CONDITION_STEP,
@@ -110,6 +111,7 @@ from .regimes import (
 )
 from .result import ROUNDING_FACTOR, Solution
 from .sliding import evaluate_sliding_unchecked
+from .smooth_field import solve_smooth_field  # noqa: F401  (registers the general evaluator for GrowthField)
 
 __all__ = [
     "CONFLUENT_RATIO",
@@ -210,13 +212,16 @@ def solve(r, *, kappa: float | None = None, theta: float | None = None, nu: floa
         zero shear traction ``d_theta' - d_theta/r = 0`` (:mod:`oddgrowth.numerics.sliding`).
     source : {"leading", "exact"}, optional
         Growth source: ``"leading"`` ``-lam r/R^2`` (paper App. C, the default without ``tol``), ``"exact"``
-        ``lam phi'(r)`` of the exact flattened sphere (:mod:`oddgrowth.numerics.exact_source`).
+        ``lam phi'(r)`` of the exact flattened sphere (:mod:`oddgrowth.numerics.exact_source`).  A field without a
+        closed-form leading part (``GaussianBump``) has only ``"exact"`` (also without ``source``), solved by the
+        general spectral evaluator (:mod:`oddgrowth.numerics.smooth_field`); ``"leading"`` is a ``ValueError``.
     tol : float, optional
         Model only what the scene needs: without ``source``, the cheapest evaluator whose error bound against
         the exact-source model meets ``tol`` (the leading closed form when its model error
         :func:`~oddgrowth.numerics.exact_source.leading_order_error_bound` (``~0.5 (r_out/R)^2``) ``+ 64 condition eps
         <= tol``, else the exact source solved to ``tol``); with ``source="exact"``, the spectral tolerance.
-        The result's ``source``, ``evaluator`` and ``error_bound`` say what was done.
+        The result's ``source``, ``evaluator`` and ``error_bound`` say what was done.  For a field solved by the
+        general evaluator: the error bound to reach.
 
     Returns
     -------
@@ -231,7 +236,8 @@ def solve(r, *, kappa: float | None = None, theta: float | None = None, nu: floa
         The boundary system is singular to working precision: no unique solution.
     SpectralResolutionError
         ``source="exact"`` (or chosen by ``tol``) beyond the spectral solver's resolution, ``Re(omega) r_out > 1100``
-        (:data:`~oddgrowth.numerics.chebyshev.MAX_OMEGA_R_OUT`; ``kappa r_out^2 ~ 1.2e6`` for real frequencies).
+        (:data:`~oddgrowth.numerics.chebyshev.MAX_OMEGA_R_OUT`; ``kappa r_out^2 ~ 1.2e6`` for real frequencies), or a
+        field varying faster than the spectral solver resolves (a Gaussian bump narrower than ~``r_out/150``).
 
     Examples
     --------

@@ -5,7 +5,9 @@ Extends :mod:`oddgrowth.numerics.reference` (clamped wall, leading source) to
 * ``wall="clamped"``: ``d(r_out) = 0``; ``wall="sliding"``: ``d_r(r_out) = 0`` and zero shear traction
   ``d_theta' - d_theta/r = 0`` at ``r_out``;
 * ``source="leading"``: ``-lam r/R^2`` (paper App. C); ``source="exact"``: ``lam phi'(r)`` with the exact
-  flattened-sphere ``phi = 4c^2/(c^2 + (r/R)^2)^2``, ``c = sqrt(4 - (r_out/R)^2)``.
+  flattened-sphere ``phi = 4c^2/(c^2 + (r/R)^2)^2``, ``c = sqrt(4 - (r_out/R)^2)``;
+* ``growth=``: other growth fields (the scaled sphere ``Sphere(R, amplitude)``, ``GaussianBump(amplitude, width)``)
+  by their Taylor coefficients, written here for mpmath (:data:`FIELD_COEFFICIENTS`).
 
 Two methods:
 
@@ -32,7 +34,7 @@ import math
 
 import mpmath
 
-__all__ = ["SOURCES", "WALLS", "reference_displacement_walls"]
+__all__ = ["FIELD_COEFFICIENTS", "SOURCES", "WALLS", "reference_displacement_walls"]
 
 WALLS = ("clamped", "sliding")
 SOURCES = ("leading", "exact")
@@ -47,7 +49,7 @@ def _problem(kappa, theta, nu, R):
 
 
 def _source_coefficients(lam, R, r_out, source, n):
-    """``f_k`` with ``lam phi'(r) = sum_k f_k r^{2k+1}`` (first ``n``)."""
+    """``f_k`` with ``lam phi'(r) = sum_k f_k r^{2k+1}`` (first ``n``) of the paper's sphere."""
     if source == "leading":
         return [-lam / R**2] + [mpmath.mpf(0)] * (n - 1)
     c2 = 4 - (r_out / R) ** 2
@@ -56,16 +58,54 @@ def _source_coefficients(lam, R, r_out, source, n):
     return [pre * (-1) ** j * (j + 1) * (j + 2) / 2 * q**j for j in range(n)]
 
 
-def _series(rs, kappa, theta, nu, R, r_out, wall, source, tol):
+def _sphere_field_coefficients(lam, params, r_out, source, n):
+    """``Sphere(R, amplitude)``: ``phi - 1 = E (phi_sphere - 1)``, so ``E`` times the sphere's coefficients."""
+    E = mpmath.mpf(float(params.get("amplitude", 1.0)))
+    return [E * f for f in _source_coefficients(lam, mpmath.mpf(float(params["R"])), r_out, source, n)]
+
+
+def _gaussian_coefficients(lam, params, r_out, source, n):
+    """``GaussianBump(A, w)``: ``lam phi' = -lam A (r/w^2) exp(-r^2/(2 w^2))``, so
+    ``f_k = -(lam A/w^2) (-1/(2 w^2))^k / k!`` (entire: the series converges for every ``r_out``)."""
+    if source != "exact":
+        raise ValueError(f"source={source!r}: a Gaussian bump has no leading-order part; use source='exact'")
+    A, w = mpmath.mpf(float(params["amplitude"])), mpmath.mpf(float(params["width"]))
+    q = -1 / (2 * w * w)
+    return [-lam * A / (w * w) * q**k / mpmath.factorial(k) for k in range(n)]
+
+
+#: Taylor coefficients of ``lam phi'(r)`` of each growth field, by its registered name (``GrowthField.name``),
+#: written here for mpmath from the field's definition (:mod:`oddgrowth.theory.growth`), not from its float code:
+#: ``coefficients(lam, params, r_out, source, n)``
+FIELD_COEFFICIENTS = {"sphere": _sphere_field_coefficients, "gaussian": _gaussian_coefficients}
+
+
+def _field_params(growth) -> dict:
+    """``{"name": ..., params}`` of ``growth`` (a dict like that, or a growth field: only its parameters are used)."""
+    doc = growth if isinstance(growth, dict) else growth.to_dict()
+    if doc.get("name") not in FIELD_COEFFICIENTS:
+        raise ValueError(f"growth={doc!r}: no Taylor coefficients for this field (one of "
+                         f"{', '.join(FIELD_COEFFICIENTS)})")
+    return doc
+
+
+def _series(rs, kappa, theta, nu, R, r_out, wall, source, tol, field=None):
     lam, K, D = _problem(kappa, theta, nu, R)
     scale = max(abs(kappa) * r_out**2, mpmath.mpf(1))
-    if source == "exact" and not r_out**2 < (4 - (r_out / R) ** 2) * R**2:
-        raise ValueError(f"R={float(R)!r}: the series of the exact source diverges at r_out (needs R > r_out/sqrt 2)")
+    sphere_R = R if field is None else (mpmath.mpf(float(field["R"])) if field["name"] == "sphere" else None)
+    if source == "exact" and sphere_R is not None and not r_out**2 < (4 - (r_out / sphere_R) ** 2) * sphere_R**2:
+        raise ValueError(f"R={float(sphere_R)!r}: the series of the exact source diverges at r_out (needs "
+                         "R > r_out/sqrt 2)")
     f_cache: list = []
+
+    def coefficients_of_source(n):
+        if field is None:
+            return _source_coefficients(lam, R, r_out, source, n)
+        return FIELD_COEFFICIENTS[field["name"]](lam, field, r_out, source, n)
 
     def f(k):
         while len(f_cache) <= k:
-            f_cache.extend(_source_coefficients(lam, R, r_out, source, 2 * len(f_cache) + 8)[len(f_cache):])
+            f_cache.extend(coefficients_of_source(2 * len(f_cache) + 8)[len(f_cache):])
         return f_cache[k]
 
     def coefficients(c0, forced):
@@ -174,8 +214,8 @@ def _boundary(rs, kappa, theta, nu, R, r_out, wall):
     return d_r, d_t
 
 
-def reference_displacement_walls(r, *, kappa, theta, nu, R, r_out, wall="clamped", source="leading",
-                                 method="series", digits=40, extra=20, max_dps=4000):
+def reference_displacement_walls(r, *, kappa, theta, nu, R=None, r_out, wall="clamped", source="leading",
+                                 method="series", digits=40, extra=20, max_dps=4000, growth=None):
     """``(d_r, d_theta)`` as lists of ``mpmath.mpf``, correct to about ``digits`` significant digits (normwise).
 
     Parameters
@@ -187,7 +227,11 @@ def reference_displacement_walls(r, *, kappa, theta, nu, R, r_out, wall="clamped
     wall : {"clamped", "sliding"}
     source : {"leading", "exact"}
     method : {"series", "boundary"}
-        ``"boundary"`` only for ``source="leading"`` and ``kappa > 0``.
+        ``"boundary"`` only for ``source="leading"`` and ``kappa > 0`` (the paper's sphere, ``R=``).
+    growth : GrowthField or dict, optional
+        Instead of ``R``: a field with Taylor coefficients in :data:`FIELD_COEFFICIENTS` (``Sphere(R, amplitude)``,
+        ``GaussianBump(amplitude, width)``), or its ``to_dict()``; only its name and parameters are used (series
+        method).
 
     Examples
     --------
@@ -199,8 +243,16 @@ def reference_displacement_walls(r, *, kappa, theta, nu, R, r_out, wall="clamped
         raise ValueError(f"wall={wall!r} is not one of {', '.join(WALLS)}")
     if source not in SOURCES:
         raise ValueError(f"source={source!r} is not one of {', '.join(SOURCES)}")
-    if method == "boundary" and source != "leading":
-        raise ValueError("method='boundary' needs source='leading'")
+    if method == "boundary" and (source != "leading" or growth is not None):
+        raise ValueError("method='boundary' needs source='leading' and the paper's sphere (R=)")
+    field = None
+    if growth is not None:
+        if R is not None:
+            raise ValueError("R= and growth= given together")
+        field = _field_params(growth)
+        R = 1.0  # unused by the series with a field's coefficients (kept a number for _problem)
+    elif R is None:
+        raise TypeError("give R (the paper's sphere) or growth=")
     rs_f = [float(x) for x in r]
     dps = digits + extra
     previous = None
@@ -209,7 +261,7 @@ def reference_displacement_walls(r, *, kappa, theta, nu, R, r_out, wall="clamped
             args = [mpmath.mpf(float(v)) for v in (kappa, theta, nu, R, r_out)]
             rs = [mpmath.mpf(x) for x in rs_f]
             if method == "series":
-                result = _series(rs, *args, wall, source, tol=mpmath.mpf(10) ** (-dps))
+                result = _series(rs, *args, wall, source, tol=mpmath.mpf(10) ** (-dps), field=field)
             elif method == "boundary":
                 result = _boundary(rs, *args, wall)
             else:

@@ -64,12 +64,15 @@ class GaussianBump(GrowthField):
         return float(-np.expm1(-x) / x)
 
     def _check(self, r_out: float) -> None:
+        # phi = 1 + A (e - g0) with e = exp(-r^2/(2 w^2)) in [edge, 1] on the disk and edge < g0 < 1: phi > 0
+        # everywhere exactly for -1/(1 - g0) < A < 1/(g0 - edge)
         g0 = self.mean_offset(r_out)
         edge = float(np.exp(-r_out * r_out / (2.0 * self.width * self.width)))
-        low = 1.0 + self.amplitude * ((edge if self.amplitude > 0 else 1.0) - g0)
-        if not low > 0:
-            raise ValueError(f"amplitude={self.amplitude!r} with width={self.width!r} makes phi <= 0 on the disk "
-                             f"(smallest phi {low:.3g}): grains would vanish")
+        low = -1.0 / (1.0 - g0) if g0 < 1.0 else -np.inf  # (a bump far wider than the disk: phi - 1 ~ 0)
+        high = 1.0 / (g0 - edge) if g0 > edge else np.inf
+        if not low < self.amplitude < high:
+            raise ValueError(f"amplitude={self.amplitude!r} is outside ({low:.6g}, {high:.6g}), where phi > 0 on the "
+                             f"disk (width={self.width!r}, r_out={r_out!r}): grains would vanish")
 
     def _phi(self, r: np.ndarray, r_out: float) -> np.ndarray:
         return 1.0 + self.amplitude * (np.exp(-(r * r) / (2.0 * self.width**2)) - self.mean_offset(r_out))

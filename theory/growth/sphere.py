@@ -171,11 +171,12 @@ class Sphere(GrowthField):
 
     def _check(self, r_out: float) -> None:
         validate.curvature_radius(self.R, r_out)
-        if self.amplitude != 1.0:  # phi ranges over [1 + E (phi_sphere(r_out) - 1), 1 + E (phi_sphere(0) - 1)]
-            ends = self.amplitude * (phi_sphere(np.array([0.0, r_out]), self.R, r_out) - 1.0)
-            if not np.all(1.0 + ends > 0):
-                raise ValueError(f"amplitude={self.amplitude!r} makes phi <= 0 on the disk (phi - 1 ranges over "
-                                 f"[{ends.min():.3g}, {ends.max():.3g}]): grains would vanish")
+        if self.amplitude != 1.0:  # phi - 1 = E (phi_sphere - 1), phi_sphere - 1 in [m, M], m < 0 < M (monotone in r)
+            m, M = (float(v) for v in phi_sphere(np.array([r_out, 0.0]), self.R, r_out) - 1.0)
+            low, high = -1.0 / M, -1.0 / m
+            if not low < self.amplitude < high:
+                raise ValueError(f"amplitude={self.amplitude!r} is outside ({low:.6g}, {high:.6g}), where phi > 0 on "
+                                 f"the disk (R={self.R!r}, r_out={r_out!r}): grains would vanish")
 
     @property
     def c(self) -> float:
