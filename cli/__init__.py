@@ -252,9 +252,11 @@ def _main(argv: list[str] | None) -> int:
         print("oddgrowth: error: not enough memory for this input; reduce its size", file=sys.stderr)
         return 2
     except (CliError, ValueError, TypeError, OSError, ArithmeticError) as exc:
+        from ..numerics.chebyshev import SpectralResolutionError
         from ..theory.errors import ResonanceError
 
-        if isinstance(exc, ArithmeticError) and not isinstance(exc, (OverflowError, ResonanceError)):
+        if isinstance(exc, ArithmeticError) and not isinstance(exc, (OverflowError, ResonanceError,
+                                                                     SpectralResolutionError)):
             raise  # ZeroDivisionError, FloatingPointError: a bug, not a user error
         if isinstance(exc, OverflowError):
             message = "overflow in float64 arithmetic: an input is too large for this computation"
