@@ -15,6 +15,13 @@ against the oracle of the evaluator's own model (leading or exact).
 The floor is the fastest honest float64 evaluation of the printed formula's Bessel content: two
 ``scipy.special.j1`` calls per point for real frequencies, one complex ``scipy.special.jv`` call per point for a
 conjugate pair (``J1(conj z) = conj J1(z)``).
+
+Growth fields (issue 28): for the scaled sphere ``Sphere(R, amplitude)`` and the Gaussian bump
+``GaussianBump(amplitude, width)`` (width ``r_out/3`` and ``r_out/10``), at the paper's fit and a strongly screened
+scene, both walls: the time per 1e5 radii and per call on 17 radii, the error against the 30-digit field oracle
+(``reference_displacement_walls(..., growth=...)``) and the reported ``error_bound``; beside each bump row the sphere's
+closed form at the same radii (the cost of a scene with a closed form), and the general evaluator on the sphere
+itself.  Each row names the ``oddgrowth solve`` command that evaluates it.  ``--fields-only`` runs these rows alone.
 """
 
 from __future__ import annotations
@@ -36,7 +43,9 @@ from oddgrowth._files import atomic_write
 from oddgrowth.numerics.bessel_solution import solve
 from oddgrowth.numerics.paper_formula import paper_formula
 from oddgrowth.numerics.reference_walls import reference_displacement_walls
-from oddgrowth.theory.material import eigenvalues
+from oddgrowth.numerics.smooth_field import solve_smooth_field
+from oddgrowth.theory.growth import GaussianBump, Sphere
+from oddgrowth.theory.material import Material, eigenvalues
 
 N_POINTS = 100_000
 REPEATS = 21
@@ -49,6 +58,18 @@ SCENES = {
 }
 TOLERANCES = (1e-4, 1e-8, 1e-13)
 PNG = Path(__file__).resolve().parent / "speed_vs_error.png"
+#: the growth-field rows: two scenes (the paper's fit; strongly screened, complex frequencies), each field, both walls
+FIELD_SCENES = {
+    "paper fit (kappa r_out^2=146.25, theta=pi/6)": dict(kappa=0.026, theta=math.pi / 6, nu=0.35, r_out=75.0),
+    "kappa r_out^2=2000, theta=1.2": dict(kappa=2000.0 / 75.0**2, theta=1.2, nu=0.3, r_out=75.0),
+}
+FIELDS_ROWS = {
+    "Sphere(450, amplitude=0.05)": Sphere(450.0, amplitude=0.05),
+    "GaussianBump(0.01, width=25)": GaussianBump(0.01, 25.0),
+    "GaussianBump(0.01, width=7.5)": GaussianBump(0.01, 7.5),
+}
+N_SMALL = 17
+FIELD_REPEATS = 11
 
 
 def _evaluators(p):
@@ -84,7 +105,136 @@ def _error(values, ref):
     return float(np.max(np.hypot(d_r - ref[0], d_t - ref[1])) / np.max(np.hypot(*ref)))
 
 
-def main() -> int:
+def _command(p, field, wall, source):
+    """The ``oddgrowth solve`` command that evaluates a row (on ``N_POINTS`` radii)."""
+    args = [f"--kappa {p['kappa']!r}", f"--theta {p['theta']!r}", f"--nu {p['nu']!r}", f"--r-out {p['r_out']!r}"]
+    if isinstance(field, Sphere):
+        args.append(f"--R {field.R!r}" + ("" if field.amplitude == 1.0 else f" --growth sphere --amplitude "
+                                                                             f"{field.amplitude!r}"))
+    else:
+        args.append(f"--growth gaussian --amplitude {field.amplitude!r} --width {field.width!r}")
+    if wall != "clamped":
+        args.append(f"--wall {wall}")
+    if source is not None:
+        args.append(f"--source {source}")
+    return "`oddgrowth solve " + " ".join(args) + f" --n {N_POINTS}`"
+
+
+def field_rows(rng):
+    """The growth-field table: rows and plot points (see the module docstring)."""
+    r_big = np.linspace(0.0, 75.0, N_POINTS)
+    r_small = np.linspace(0.0, 75.0, N_ORACLE)
+    r_call = np.linspace(0.0, 75.0, N_SMALL)
+    rows, points = [], []
+    for scene, p in FIELD_SCENES.items():
+        for label, field in FIELDS_ROWS.items():
+            for wall in ("clamped", "sliding"):
+                oracle = _oracle_field(p, field, wall, r_small)
+                ev = {}
+                if isinstance(field, Sphere):
+                    ev["closed form x amplitude (leading)"] = (
+                        "leading", lambda r, f=field, w=wall, q=p: solve(r, **q, growth=f, wall=w), None)
+                    ev["closed form + spectral remainder (exact)"] = (
+                        "exact", lambda r, f=field, w=wall, q=p: solve(r, **q, growth=f, wall=w, source="exact"),
+                        "exact")
+                    ev["general spectral evaluator (exact)"] = (
+                        "exact", lambda r, f=field, w=wall, q=p: solve_smooth_field(
+                            r, Material(nu=q["nu"], kappa=q["kappa"], theta=q["theta"]), f.on_disk(q["r_out"]),
+                            wall=w, source=None, tol=None), "exact")
+                else:
+                    ev["general spectral evaluator"] = (
+                        "exact", lambda r, f=field, w=wall, q=p: solve(r, **q, growth=f, wall=w), None)
+                    ev["beside it: sphere R=450 closed form, same radii"] = (
+                        None, lambda r, w=wall, q=p: solve(r, **q, R=450.0, wall=w), None)
+                times = {name: [] for name in ev}
+                calls = {name: [] for name in ev}
+                names = list(ev)
+                for _ in range(FIELD_REPEATS):
+                    for k in rng.permutation(len(names)):
+                        f = ev[names[k]][1]
+                        c0 = time.process_time()
+                        f(r_big)
+                        times[names[k]].append(time.process_time() - c0)
+                        c0 = time.process_time()
+                        f(r_call)
+                        calls[names[k]].append(time.process_time() - c0)
+                for name, (model, f, source) in ev.items():
+                    ms = 1e3 * statistics.median(times[name])
+                    ms_call = 1e3 * statistics.median(calls[name])
+                    sol = f(r_small)
+                    if name.startswith("general") and isinstance(field, Sphere):  # no flag picks it for a sphere
+                        command = (f"`solve_smooth_field(r, Material(nu={p['nu']!r}, kappa={p['kappa']!r}, "
+                                   f"theta={p['theta']!r}), {field!r}.on_disk(75.0), wall='{wall}', source=None, "
+                                   "tol=None)`")
+                    else:
+                        command = _command(p, field if model is not None else Sphere(450.0), wall, source)
+                    if model is None:
+                        rows.append(f"| {scene} | {label} | {wall} | {name} | {ms:.2f} | {ms_call:.3f} | - | - | "
+                                    f"{command} |")
+                        continue
+                    own = oracle if model == "exact" else _oracle_field(p, field, wall, r_small, source="leading")
+                    err = _error((sol.d_r, sol.d_theta), own)
+                    vs_exact = _error((sol.d_r, sol.d_theta), oracle)
+                    rows.append(f"| {scene} | {label} | {wall} | {name} ({sol.evaluator}) | {ms:.2f} | "
+                                f"{ms_call:.3f} | {err:.1e} / {vs_exact:.1e} | {sol.error_bound:.1e} | {command} |")
+                    points.append((scene, f"{label}, {wall}: {name}", ms, vs_exact, err))
+        print(f"done fields {scene}", file=sys.stderr)
+    return rows, points
+
+
+def _oracle_field(p, field, wall, r, source="exact"):
+    d_r, d_t = reference_displacement_walls(r, **p, wall=wall, source=source, growth=field, digits=30)
+    return np.array([float(x) for x in d_r]), np.array([float(x) for x in d_t])
+
+
+def fields_section(rows) -> str:
+    return "\n".join([
+        "### Growth fields (issue 28)",
+        "",
+        "The scaled sphere and the Gaussian bump (width r_out/3 and r_out/10), r_out = 75, both walls. CPU time: "
+        f"median of {FIELD_REPEATS} interleaved calls, on {N_POINTS} radii and on {N_SMALL} radii (one call: the "
+        "spectral solve dominates); error: normwise relative against the 30-digit field oracle on "
+        f"{N_ORACLE} radii, of the row's own model / of the exact source (the same for a bump, which has no other); "
+        "`error_bound`: what the evaluator reports. The rows `beside it` time the paper's sphere (closed form) at the "
+        "same radii and the same material. Each row's command evaluates it (the general evaluator on a sphere has no "
+        "command-line flag: its Python call, `oddgrowth.numerics.smooth_field`).",
+        "",
+        "| scene | field | wall | evaluator | CPU ms / 1e5 radii | CPU ms / call (17 radii) | error (own / vs exact) | "
+        "error_bound | command |",
+        "|---|---|---|---|---:|---:|---:|---:|---|",
+        *rows,
+    ])
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--fields-only", action="store_true", help="only the growth-field rows (the section keeps "
+                        "the other rows of its last full run)")
+    args = parser.parse_args(argv)
+    if args.fields_only:
+        frows, _ = field_rows(np.random.default_rng(SEED))
+        body = _replace_fields(fields_section(frows))
+        write_section("bench_speed_error", body)
+        print(fields_section(frows))
+        return 0
+    return _main_full()
+
+
+def _replace_fields(section: str) -> str:
+    """The current section of BENCHMARKS.md with its growth-field part replaced by ``section``."""
+    from _report import BENCHMARKS_MD
+
+    text = BENCHMARKS_MD.read_text()
+    begin, end = "<!-- BEGIN bench_speed_error -->\n", "<!-- END bench_speed_error -->"
+    body = text[text.index(begin) + len(begin):text.index(end)]
+    marker = "### Growth fields (issue 28)"
+    head = body[:body.index(marker)] if marker in body else body.rstrip() + "\n\n"
+    return head + section
+
+
+def _main_full() -> int:
     r_big = np.linspace(0.0, 75.0, N_POINTS)
     r_small = np.linspace(0.0, 75.0, N_ORACLE)
     rows, points = [], []
@@ -128,7 +278,8 @@ def main() -> int:
         rows.append(f"| {scene} | ratio exact-source sliding (tol 1e-13) / sliding closed form | "
                     f"{exact / closed:.2f} | | | | |")
         print(f"done {scene}", file=sys.stderr)
-    _plot(points)
+    frows, fpoints = field_rows(rng)
+    _plot(points, fpoints)
     body = "\n".join([
         "## Speed against error (issue 10)",
         "",
@@ -145,26 +296,39 @@ def main() -> int:
         "|---|---|---:|---:|---:|---:|---:|",
         *rows,
         "",
-        f"Plot: `benchmarks/{PNG.name}` (time vs error against the exact source, log-log).",
+        f"Plot: `benchmarks/{PNG.name}` (time vs error against the exact source, log-log; the growth fields' rows "
+        "below as crosses).",
+        "",
+        fields_section(frows),
     ])
     write_section("bench_speed_error", body)
     print(body)
     return 0
 
 
-def _plot(points):
+def _plot(points, field_points=()):
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(8, 5), layout="constrained")
+    fig = Figure(figsize=(9, 7), layout="constrained")
     ax = fig.subplots()
     markers = {scene: m for scene, m in zip(SCENES, ("o", "s", "^"))}
-    for scene, name, ms, err, _ in points:
+    markers.update({scene: m for scene, m in zip(FIELD_SCENES, ("x", "+"))})
+    for scene, name, ms, err, _ in [*points, *field_points]:
         ax.loglog(max(err, 1e-17), ms, markers[scene], label=f"{name} [{scene.split(',')[0]}]")
     ax.set_xlabel("normwise relative error vs exact-source oracle")
     ax.set_ylabel("ms per 1e5 radii")
     ax.legend(fontsize=6, ncols=1, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    import io
+
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    buffer.seek(0)
+    # 256 colours (the plot has about 40): a quarter of the RGBA file's size, under the repository's 100 kB
+    image = Image.open(buffer).convert("RGB").quantize(colors=256, method=Image.Quantize.FASTOCTREE)
     with atomic_write(PNG, "wb") as fh:
-        fig.savefig(fh, format="png", dpi=110)
+        image.save(fh, format="png", optimize=True)
 
 
 if __name__ == "__main__":
