@@ -4,8 +4,9 @@
 the clamped wall's branches live in ``regimes``/``series_branch``/``bessel_branch``/``confluent``/``modal``, the
 sliding wall in ``sliding``, the exact source in ``exact_source`` + ``chebyshev``; other growth fields by the
 evaluator registered for their class in ``fields`` (the Gaussian bump's ``gaussian_bump``; any smooth field's
-``smooth_field``); ``reference``/``reference_walls`` are the mpmath oracles.  Importing this package never imports sympy, nor scipy (``_special`` imports scipy.special at
-the first Bessel function a call needs); it imports the model from ``oddgrowth.theory``.  Inputs of more than
+``smooth_field``); ``reference``/``reference_walls`` are the mpmath oracles.  Importing this package never imports
+sympy, nor scipy (``_special`` imports scipy.special at the first Bessel function a call needs); it imports the model
+from ``oddgrowth.theory``.  Inputs of more than
 ``blocks.BLOCK_SIZE`` radii are evaluated in blocks (bounded work arrays, :mod:`.blocks`).
 """
 

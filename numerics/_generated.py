@@ -163,7 +163,8 @@ def _bump_profile(y, x, delta):
 
 
 def _bump_torque(x):
-    """``(1 - E1(x)(1 + x/2))/x`` for ``x > 0``: by its Taylor series where ``x <= _BUMP_TORQUE_SERIES_X``, else directly."""
+    """``(1 - E1(x)(1 + x/2))/x`` for ``x > 0``: by its Taylor series where ``x <= _BUMP_TORQUE_SERIES_X``,
+    else directly."""
     x = numpy.asarray(x, dtype=float)
     with numpy.errstate(over="ignore", invalid="ignore"):
         series = numpy.zeros(x.shape)

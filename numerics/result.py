@@ -37,7 +37,8 @@ class Solution:
     source : str
         ``"leading"`` (``-lam r/R^2``, paper App. C) or ``"exact"`` (``lam phi'(r)``, exact flattened sphere).
     evaluator : str
-        What computed it: ``"closed form"`` or ``"closed form + spectral remainder"``.
+        What computed it: ``"closed form"``, ``"closed form + spectral remainder (N=...)"`` or, for a field without
+        a closed form, ``"spectral (N=...)"`` (:mod:`oddgrowth.numerics.smooth_field`).
     error_bound : float
         Estimated normwise relative error ``max |d - d_true| / max |d_true|`` (for the closed forms
         :data:`ROUNDING_FACTOR` ``x condition x eps``) against the model named by
