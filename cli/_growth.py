@@ -63,19 +63,21 @@ def given_parameters(args: argparse.Namespace) -> dict:
     return out
 
 
-def growth_options(args: argparse.Namespace, *, simulate: bool = False) -> dict | None:
+def growth_options(args: argparse.Namespace, *, simulate: bool = False, complete: bool | None = None) -> dict | None:
     """The growth document of ``args``: ``{"name": ..., parameter: value}`` with what was given, None for nothing.
 
     Checked here (``ValueError`` naming the flag): ``--growth`` a registered field; every parameter given one of
     the named field's (of the file's field, in fit and profile, when ``--growth`` is not given: checked when the
     file is read); in simulate (``simulate=True``), ``--inner`` refused, the field ``--growth`` names (default
     sphere) complete (every parameter without a default given, the sphere's ``R`` aside: ``--R``/``--R-ratio``)
-    and built once, so that its own checks (e.g. ``--amplitude=0`` refused) run before any work.
+    and built once, so that its own checks (e.g. ``--amplitude=0`` refused) run before any work.  ``complete``
+    (default: ``simulate``) asks for the complete field without simulate's refusal of ``--inner`` (solve).
     """
     from dataclasses import MISSING, fields
 
     from ..theory.growth import FIELDS, Sphere, field_from_dict
 
+    complete = simulate if complete is None else complete
     if simulate and getattr(args, "inner", None) is not None:
         raise ValueError(INNER_IN_SIMULATE)
     name = args.growth
@@ -84,7 +86,7 @@ def growth_options(args: argparse.Namespace, *, simulate: bool = False) -> dict 
         return None
     if name is not None and name not in FIELDS:
         raise ValueError(f"--growth={name!r} is not one of {', '.join(sorted(FIELDS))}")
-    if name is None and not simulate:  # parameters of the file's field: checked against it once it is read
+    if name is None and not complete:  # parameters of the file's field: checked against it once it is read
         return params
     field_name = name or Sphere.name
     cls = FIELDS[field_name]
@@ -93,10 +95,10 @@ def growth_options(args: argparse.Namespace, *, simulate: bool = False) -> dict 
         if key not in {f.name for f in own}:
             flags = ", ".join(PARAMETER_FLAGS[f.name][0] for f in own) or "none"
             raise ValueError(f"{PARAMETER_FLAGS[key][0]}: the {field_name} field has no {key} (its flags: {flags})")
-    doc = {"name": field_name, **params} if name is not None or simulate else {**params}
+    doc = {"name": field_name, **params} if name is not None or complete else {**params}
     required = [f.name for f in own if f.default is MISSING and f.default_factory is MISSING]
     missing = [PARAMETER_FLAGS[k][0] for k in required if k not in params]
-    if simulate and missing:
+    if complete and missing:
         raise ValueError(f"{', '.join(missing)} {'is' if len(missing) == 1 else 'are'} required with --growth "
                          f"{field_name}")
     if not missing:  # complete: the field's own checks of its parameters, now (a stand-in sphere radius)
@@ -118,3 +120,28 @@ def check_sphere_radius_flags(args: argparse.Namespace, doc: dict | None) -> Non
         if value is not None:
             raise ValueError(f"{flag}={value!r}: the {name} field has no sphere radius (--R and --R-ratio give the "
                              "sphere's)")
+
+
+def growth_given(args: argparse.Namespace) -> bool:
+    """Whether a growth flag was given (``--R`` aside): solve's output then records the field."""
+    return args.growth is not None or bool(given_parameters(args))
+
+
+def growth_from_args(args: argparse.Namespace):
+    """Solve: the (unplaced) field of the flags, ``--growth`` defaulting to the sphere, whose radius is ``--R``;
+    ``ValueError`` naming the flag."""
+    from dataclasses import fields
+
+    from ..theory.growth import FIELDS, Sphere, field_from_dict
+
+    doc = growth_options(args, complete=True)
+    if doc is None:  # no growth flag: the paper's sphere of --R
+        doc = {"name": Sphere.name}
+    name = doc["name"]
+    if SPHERE_RADIUS in {f.name for f in fields(FIELDS[name])}:
+        if args.R is None:
+            raise ValueError(f"--growth {name} needs --R (the sphere radius, > r_out/2)")
+        doc = {**doc, SPHERE_RADIUS: parse_float("R", str(args.R))}
+    elif args.R is not None:
+        raise ValueError(f"--R={args.R!r}: the {name} field has no sphere radius (--R gives the sphere's)")
+    return field_from_dict(doc)

@@ -507,12 +507,12 @@ def test_every_field_runs_end_to_end_and_the_file_records_it(field_runs, name):
     (["--amplitude", "0"], "--amplitude=0.0 must be non-zero"),
     (["--amplitude", "nan"], "--amplitude='nan' is not finite"),
     (["--amplitude", "x"], "--amplitude='x' is not a number"),
-    (["--growth", "gaussian", "--amplitude", "30", "--width", "3"], "--amplitude=30.0 with --width=3.0 makes phi <= 0"),
+    (["--growth", "gaussian", "--amplitude", "30", "--width", "3"], "--amplitude=30.0 is outside (-2.62541, 3.71514), where phi > 0"),
     (["--growth", "gaussian", "--amplitude", "3", "--width", "2.5"],
      "--growth=gaussian (amplitude 3, width 2.5) with --growth-exponent=0.5: the growth factors phi^a span"),
     (["--growth", "inclusion", "--r-in", "40", "--delta", "0.3"],
      "--r-in=40.0 must be < r_out=4.347"),
-    (["--amplitude", "-300"], "--amplitude=-300.0 makes phi <= 0 on the disk"),
+    (["--amplitude", "-300"], "--amplitude=-300.0 is outside (-143, 144), where phi > 0"),
 ])
 def test_growth_flags_are_checked_before_the_run(tmp_path, capsys, no_work, argv, match):
     err = _one_line_error(capsys, ["--N", "60", "--pressure", "0.5", *argv, "--out", str(tmp_path / "x.npz")])
