@@ -134,7 +134,7 @@ def test_fields_round_trip_and_enter_the_resume_key(field):
 def test_the_scaled_sphere_by_R_ratio_is_checked_at_once_and_by_R_before_the_run():
     p = SimulationParameters(N=200, pressure=0.3, growth={"name": "sphere", "amplitude": 0.25}, R_ratio=4.0)
     assert p.growth_scale_free and p.growth_field(10.0) == Sphere(40.0, amplitude=0.25, r_out=10.0)
-    with pytest.raises(ValueError, match=r"amplitude=-300.0 makes phi <= 0 on the disk"):
+    with pytest.raises(ValueError, match=r"amplitude=-300.0 is outside \(-143, 144\), where phi > 0 on the disk"):
         SimulationParameters(N=200, pressure=0.3, growth={"name": "sphere", "amplitude": -300.0})
     q = SimulationParameters(N=200, pressure=0.3, growth=Sphere(5.0, amplitude=0.25))  # R given: the container
     assert q.R == 5.0 and not q.growth_scale_free
@@ -161,7 +161,7 @@ def test_bad_growth_fields_are_refused_naming_the_parameter(kwargs, match):
 @pytest.mark.parametrize("field, match", [
     (GaussianBump(4.0, 3.0), r"growth=gaussian \(amplitude 4, width 3\) with growth_exponent=0.5: the growth factors "
                              r"phi\^a span \[.*\] on the disk \(at r_out = .*, within \[.*\], the container radii"),
-    (GaussianBump(30.0, 3.0), r"amplitude=30.0 with width=3.0 makes phi <= 0 on the disk"),
+    (GaussianBump(30.0, 3.0), r"amplitude=30.0 is outside \(.*\), where phi > 0 on the disk \(width=3.0"),
     (Inclusion(40.0, 0.1), r"r_in=40.0 must be < r_out=.* within \[.*\], the container radii the compression"),
     (Inclusion(2.0, 2.5), r"growth=inclusion \(r_in 2, delta 2.5, inner clamped\) with growth_exponent=0.5: .* "
                           r"span \[1, 2.25\]"),

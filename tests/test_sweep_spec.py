@@ -175,7 +175,7 @@ def test_a_sphere_sweep_document_is_that_of_every_earlier_sweep():
      r"growths: run N200_P0.5_gaussian_A4_W3_a0.5_s1: growth=gaussian \(amplitude 4, width 3\) with "
      r"growth_exponent=0.5: the growth factors"),
     ({"growths": ("gaussian",), "amplitudes": (5.0,), "widths": (3.0,)},
-     r"amplitudes: run N200_P0.5_gaussian_A5_W3_a0.5_s1: amplitude=5.0 with width=3.0 makes phi <= 0"),
+     r"amplitudes: run N200_P0.5_gaussian_A5_W3_a0.5_s1: amplitude=5.0 is outside \(.*\), where phi > 0 on the disk"),
     ({"growths": ("inclusion",), "r_ins": (30.0,), "deltas": (0.1,)},
      r"r_ins: run N200_P0.5_inclusion_rin30_D0.1_a0.5_s1: r_in=30.0 must be < r_out="),
     ({"growths": ("inclusion",), "r_ins": (2.0,), "deltas": (-3.0,)},
