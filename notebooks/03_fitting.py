@@ -30,10 +30,9 @@
 # $\kappa r_\mathrm{out}^2$ (what one compares across system sizes).
 
 # %%
+import atexit
 import dataclasses
-import json
-import subprocess
-import sys
+import shutil
 import tempfile
 import time
 from pathlib import Path
@@ -43,18 +42,26 @@ import numpy as np
 
 import oddgrowth
 from oddgrowth.analysis.fit_search import KAPPA_HAT_MAX  # end of the searched kappa r_out^2 range
+from oddgrowth.numerics.md import protocol
+from oddgrowth.numerics.md.parameters import SimulationParameters
 
 workdir = Path(tempfile.mkdtemp(prefix="oddgrowth_nb03_"))
+atexit.register(shutil.rmtree, workdir, ignore_errors=True)  # removed when the kernel (or the script) exits
+#: the folder of this notebook (its stored inputs are in data/ beside it): the script's own when run as
+#: `python notebooks/03_fitting.py` from anywhere, else the kernel's working directory (Jupyter starts it there)
+HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path.cwd()
 #: a jammed packing (N = 600 at P = 0.005, seed 1), stored by data/make_packing.py: jamming is the slow part of a
 #: simulation and notebook 04 shows it; here we only grow and relax it
-PACKING = Path("data") / "packing_N600_P0.005_seed1.npz"
+PACKING = HERE / "data" / "packing_N600_P0.005_seed1.npz"
 #: fit settings kept small so that the notebook runs in about a minute (the CLI defaults are larger)
 FIT = dict(bins=15, bootstrap=100, null_replicates=39, refits=20, seed=0)
 
 start = time.perf_counter()
-cmd = [sys.executable, "-m", "oddgrowth", "simulate", "--initial", str(PACKING.resolve()), "--R-ratio", "6",
-       "--out", str(workdir / "run.npz"), "--json", "--quiet"]
-run = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True, cwd=workdir).stdout)
+# the protocol of `oddgrowth simulate --initial PACKING --R-ratio 6 --out run.npz` (no --pressure: grown as stored)
+with np.load(PACKING) as packing:
+    n_grains = packing["radii"].size
+run = protocol.simulate(SimulationParameters(N=n_grains, pressure=None, R_ratio=6.0), workdir / "run.npz",
+                        initial=PACKING, checkpoint_interval=None)
 with np.load(PACKING) as packing:
     print(f"stored packing: N = {packing['radii'].size}, jammed to P = {float(packing['pressure']):.4g}")
 print(f"simulate --initial (relax, grow, relax): {time.perf_counter() - start:.1f} s; r_out = {run['r_out']:.3f}, "

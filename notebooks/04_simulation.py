@@ -22,13 +22,12 @@
 # much the minimum reached depends on the algorithm. Units are the MD's (the paper's grain radii, Hertz constant
 # $K_n$ and mass 1, printed below); in 2D the pressure is a force per length.
 #
-# Everything is written to a temporary folder.
+# Everything is written to a temporary folder, removed when the kernel (or `python 04_simulation.py`) exits.
 
 # %%
+import atexit
 import importlib.util
-import json
-import subprocess
-import sys
+import shutil
 import tempfile
 import time
 from pathlib import Path
@@ -39,18 +38,25 @@ from matplotlib.collections import PatchCollection
 from matplotlib.patches import Circle
 
 import oddgrowth
+from oddgrowth.numerics.md import protocol
+from oddgrowth.numerics.md.initial import load_initial
+from oddgrowth.numerics.md.parameters import SimulationParameters
 
 workdir = Path(tempfile.mkdtemp(prefix="oddgrowth_nb04_"))
+atexit.register(shutil.rmtree, workdir, ignore_errors=True)
 N, PRESSURE, R_RATIO, SEED = 300, 0.005, 6.0, 1  # small: the whole notebook runs in about a minute
 
 
-def simulate(*args, timeout=None):
-    """Run ``oddgrowth simulate ... --json --quiet`` and return its JSON summary."""
-    cmd = [sys.executable, "-m", "oddgrowth", "simulate", *map(str, args), "--json", "--quiet"]
-    done = subprocess.run(cmd, capture_output=True, text=True, cwd=workdir, timeout=timeout)
-    if done.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed ({done.returncode}): {done.stderr.strip()}")
-    return json.loads(done.stdout)
+def simulate(out, initial=None, **params):
+    """Run the protocol of ``oddgrowth simulate`` (same parameters, as keywords) and return its summary.
+
+    ``simulate(out, N=300, pressure=0.005, R_ratio=6.0, seed=1)`` is ``oddgrowth simulate --N 300 --pressure 0.005
+    --R-ratio 6 --seed 1 --out OUT --json``; with ``initial=FILE`` and no pressure the packing is grown as stored.
+    """
+    params.setdefault("pressure", None)
+    if initial is not None:
+        params.setdefault("N", load_initial(initial)[0].shape[0])  # the CLI's default: the file's grains
+    return protocol.simulate(SimulationParameters(**params), workdir / out, initial=initial, checkpoint_interval=None)
 
 
 # %% [markdown]
@@ -61,7 +67,7 @@ def simulate(*args, timeout=None):
 
 # %%
 start = time.perf_counter()
-run = simulate("--N", N, "--pressure", PRESSURE, "--R-ratio", R_RATIO, "--seed", SEED, "--out", workdir / "run.npz")
+run = simulate("run.npz", N=N, pressure=PRESSURE, R_ratio=R_RATIO, seed=SEED)
 print(f"oddgrowth simulate --N {N} --pressure {PRESSURE} --R-ratio {R_RATIO} --seed {SEED}: "
       f"{time.perf_counter() - start:.1f} s")
 for phase in ("place", "compress", "grow", "relax"):
@@ -159,6 +165,9 @@ print(f"grain-level scatter of d_r: {np.std(d_r_i):.3g}; "
 # * `fire`: FIRE, an inertial minimiser that resets its velocity when the power $F\cdot V$ turns negative;
 # * `damped`: the paper's protocol, Newtonian dynamics with contact damping only; at low pressure its soft
 #   modes relax slowly, so it gets a fixed iteration budget here and we report how far it got.
+#
+# Only converged runs ($\max_i |F_i| <$ `f_tol`) are end states one can compare: a run stopped by its budget is
+# not at a minimum at all, so its positions say nothing about which minimum it would reach.
 
 # %%
 from oddgrowth.numerics.md import forces, growth, packing, relax  # noqa: E402
@@ -204,20 +213,36 @@ same_as_cli = np.max(np.abs(results["newton"][0].positions - newton_cli))
 print(f"\nnewton here vs the CLI run: max |x - x_cli| = {same_as_cli:.2g}")
 
 # %% [markdown]
-# How different are the end states? Each method's end positions against Newton's, relative to the size of the
-# growth response itself (the rms of $\mathbf x_\mathrm{end} - \mathbf x_\mathrm{before}$ for Newton):
+# How different are the end states? Each converged method's end positions against Newton's, relative to the size
+# of the growth response itself (the rms of $\mathbf x_\mathrm{end} - \mathbf x_\mathrm{before}$ for Newton), and
+# their energies. Two converged runs are called the same minimum here when their energies agree to `SAME_ENERGY`
+# and their positions to `SAME_POSITIONS` of the growth response (both far above what `f_tol` leaves).
 
 # %%
-growth_size = np.sqrt(np.mean(np.sum((results["newton"][0].positions - before) ** 2, axis=1)))
-print(f"rms growth displacement (newton): {growth_size:.3g}")
-for method in ("fire", "damped"):
-    diff = np.hypot(*(results[method][0].positions - results["newton"][0].positions).T)
-    print(f"{method:7s} vs newton: rms |dx| / rms growth displacement = {np.sqrt(np.mean(diff**2)) / growth_size:.3g}"
-          f"; grains that differ by more than 10 % of it: {np.mean(diff > 0.1 * growth_size):.1%}")
-energy_newton, p_newton = results["newton"][0].energy, results["newton"][1]
-for method in ("fire", "damped"):
-    print(f"{method:7s}: energy / newton's = {results[method][0].energy / energy_newton:.4f}, "
-          f"pressure / newton's = {results[method][1] / p_newton:.4f}")
+SAME_ENERGY, SAME_POSITIONS = 1e-6, 1e-3
+
+
+def compare_end_states(results, before):
+    """Print each converged relaxer's end state against Newton's; leave out (and say so) the unconverged ones."""
+    ref, p_ref = results["newton"][0], results["newton"][1]
+    size = np.sqrt(np.mean(np.sum((ref.positions - before) ** 2, axis=1)))
+    print(f"rms growth displacement (newton): {size:.3g}")
+    for method, (res, p, _) in results.items():
+        if method == "newton":
+            continue
+        if not res.converged:
+            print(f"{method:7s}: not converged (max|F| = {res.max_force:.2g} > f_tol = {float(data['f_tol']):g} after "
+                  f"{res.iterations} iterations): not a minimum, left out of the comparison")
+            continue
+        diff = np.hypot(*(res.positions - ref.positions).T)
+        rms, energy = np.sqrt(np.mean(diff**2)) / size, res.energy / ref.energy
+        same = abs(energy - 1) < SAME_ENERGY and rms < SAME_POSITIONS
+        print(f"{method:7s} vs newton: rms |dx| / rms growth displacement = {rms:.3g}, grains that differ by more "
+              f"than 10 % of it: {np.mean(diff > 0.1 * size):.1%}; energy / newton's = {energy:.6g}, pressure / "
+              f"newton's = {p / p_ref:.4f}: {'the same minimum' if same else 'a different minimum'}")
+
+
+compare_end_states(results, before)
 
 fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
 for method, (res, _, _) in results.items():
@@ -226,42 +251,37 @@ for method, (res, _, _) in results.items():
 ax1.axhline(run["pressure_before"], color="0.5", ls=":", label="before growth")
 ax1.set(xscale="log", xlabel="iteration", ylabel="contact pressure", title="relaxing the same grown packing")
 ax1.legend(fontsize=8)
-for method, color in (("fire", "tab:orange"), ("damped", "tab:green")):
-    d_end = results[method][0].positions - before
-    ax2.plot(r_i, np.sum(d_end * e_t, axis=1), ".", color=color, ms=3, label=method)
+d_end = results["fire"][0].positions - before
+ax2.plot(r_i, np.sum(d_end * e_t, axis=1), ".", color="tab:orange", ms=3, label="fire")
 ax2.plot(r_i, np.sum((results["newton"][0].positions - before) * e_t, axis=1), "k.", ms=2, label="newton")
-ax2.set(xlabel="r", ylabel=r"$d_\theta$ per grain", title="tangential response by relaxer")
+ax2.set(xlabel="r", ylabel=r"$d_\theta$ per grain", title="tangential response, converged relaxers")
 ax2.legend(fontsize=8)
 fig.tight_layout()
 plt.show()
 
 # %% [markdown]
-# Read the ratios above. The two minimisers, which follow the energy downhill, can be compared with each other and
-# with the budget-limited damped dynamics, which carries momentum across energy barriers and can leave the basin
-# the grown packing started in: its end state (energy, pressure, per-grain $d_\theta$) is then a different packing
-# altogether, even before it has converged. Grain-level displacements, and above all the tangential ones that
-# carry the odd (chiral) signal, depend on the relaxer; a fit needs angle averages with honest errors, several
-# packings, and one relaxer throughout a comparison (notebook 3).
+# Read the verdict printed above. Two minimisers that both converge, starting from the same grown packing, can
+# end in different minima near jamming: FIRE carries momentum along its path, Newton follows the local quadratic
+# model, and a packing this close to jamming has many minima within reach of the growth. Grain-level
+# displacements, and above all the tangential ones that carry the odd (chiral) signal, then depend on the
+# relaxer; a fit needs angle averages with honest errors, several packings, and one relaxer throughout a
+# comparison (notebook 3). The damped dynamics of the paper did not converge in its budget: its end state is no
+# minimum and is not compared (the pressure trace shows how far it got).
 #
-# For contrast, the same protocol far above jamming, at $P = 2$ (the paper's quasi-elastic case), with the same
-# iteration budget for damped dynamics:
+# For contrast, the same protocol far above jamming, at $P = 2$ (the paper's quasi-elastic case), with the two
+# minimisers:
 
 # %%
-high = simulate("--N", N, "--pressure", 2.0, "--R-ratio", R_RATIO, "--seed", SEED, "--out", workdir / "high.npz")
+high = simulate("high.npz", N=N, pressure=2.0, R_ratio=R_RATIO, seed=SEED)
 print(f"P = 2: pressure before / after growth {high['pressure_before']:.6g} / {high['pressure_after']:.6g} "
       f"({100 * (high['pressure_after'] / high['pressure_before'] - 1):+.2f} %)")
 high_data = np.load(workdir / "high.npz")
-high_results, high_traces = relax_all(high_data, {"newton": None, "damped": 10_000})
-high_before = high_data["positions_before"] - high_data["center"]
-high_growth = np.sqrt(np.mean(np.sum((high_results["newton"][0].positions - high_before) ** 2, axis=1)))
-high_diff = np.hypot(*(high_results["damped"][0].positions - high_results["newton"][0].positions).T)
-print(f"damped vs newton at P = 2: rms |dx| / rms growth displacement = "
-      f"{np.sqrt(np.mean(high_diff**2)) / high_growth:.3g}; "
-      f"pressure / newton's = {high_results['damped'][1] / high_results['newton'][1]:.4f}")
+high_results, high_traces = relax_all(high_data, {"newton": None, "fire": None})
+compare_end_states(high_results, high_data["positions_before"] - high_data["center"])
 
 fig, ax = plt.subplots(figsize=(6.5, 3.6))
 for label, tr_, p0 in (("P = 0.005", traces, run["pressure_before"]), ("P = 2", high_traces, high["pressure_before"])):
-    for method, ls in (("newton", "-"), ("damped", "--")):
+    for method, ls in (("newton", "-"), ("fire", "--")):
         it, pr = tr_[method].T
         ax.plot(np.maximum(it, 1), pr / p0, ls, label=f"{label}, {method}")
 ax.axhline(1, color="0.5", ls=":")
@@ -271,10 +291,9 @@ ax.legend(fontsize=8)
 plt.show()
 
 # %% [markdown]
-# Compare the two printed pressure changes: far above jamming growth leaves the pressure nearly unchanged and the
-# relaxers end at the same pressure (the printed ratio), whereas near jamming both depend on the path. The
-# damped run's positions still differ from Newton's at $P = 2$ because it has not converged within the budget
-# (compare its max $|F|$ with the tolerance).
+# Compare the two printed pressure changes and verdicts: far above jamming growth leaves the pressure nearly
+# unchanged and both minimisers reach the same minimum, whereas near jamming the pressure change and the
+# minimum reached depend on the path.
 #
 # ## 4.3 numpy and LAMMPS engines from the same packing
 #
@@ -284,7 +303,6 @@ plt.show()
 # engine under that wall convention and with the same relaxer (damped dynamics with a small drag), at $P = 2$.
 
 # %%
-LAMMPS_TIMEOUT = 300  # seconds: a run that takes longer is a failure of this notebook (it takes ~10 s)
 DRAG = 0.3  # the same small viscous drag for both engines shortens the damped relaxations ~20x
 engines = {}
 has_lammps = importlib.util.find_spec("lammps") is not None
@@ -294,9 +312,8 @@ if not has_lammps:
 else:
     for engine in ("numpy", "lammps"):
         start = time.perf_counter()
-        summary = simulate("--engine", engine, "--relax", "damped", "--drag", DRAG, "--wall-convention", "lammps",
-                           "--initial", workdir / "high.npz", "--R-ratio", R_RATIO, "--out", workdir / f"{engine}.npz",
-                           timeout=LAMMPS_TIMEOUT)
+        summary = simulate(f"{engine}.npz", initial=workdir / "high.npz", engine=engine, relax="damped", drag=DRAG,
+                           wall_convention="lammps", R_ratio=R_RATIO)
         out = np.load(workdir / f"{engine}.npz")
         x0 = out["positions_before"] - out["center"]
         d = out["positions_after"] - out["center"] - x0

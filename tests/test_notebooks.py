@@ -8,7 +8,10 @@ directory of the kernel is a temporary folder (holding a copy of ``notebooks/dat
 whatever a notebook writes stays there.
 
 A test fails on any cell error (nbclient raises ``CellExecutionError`` with the traceback), on a notebook that
-draws no figure (each must show at least one PNG), and on a notebook left with stored outputs.
+draws no figure (each must show at least one PNG), on a notebook left with stored outputs, and on one that leaves
+files in the temporary folder once its kernel has exited (the kernel's ``TMPDIR`` is a folder of the test's own).
+A notebook also runs as a plain script (``python notebooks/03_fitting.py``) from any directory: it finds its
+stored inputs next to itself, not in the working directory.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 
@@ -41,7 +45,7 @@ print({_MARKER!r} + _json.dumps([_sys.executable, _og.__file__]))
 """
 
 
-def _execute(path: Path, workdir: Path):
+def _execute(path: Path, workdir: Path, tmpdir: Path):
     # the kernel runs in ``workdir``; notebooks read their inputs from ``data/`` next to them, as in Jupyter
     if (NOTEBOOK_DIR / "data").is_dir():
         shutil.copytree(NOTEBOOK_DIR / "data", workdir / "data")
@@ -52,6 +56,7 @@ def _execute(path: Path, workdir: Path):
     )
     # figures go inline as PNG outputs: a backend forced by the environment (MPLBACKEND=Agg in CI) would hide them
     env = {key: value for key, value in os.environ.items() if key != "MPLBACKEND"}
+    env["TMPDIR"] = str(tmpdir)  # whatever the notebook puts in the temporary folder must be gone at the end
     client.execute(env=env)
     return nb
 
@@ -73,7 +78,12 @@ def test_there_are_at_least_four_notebooks():
 def test_notebook_runs_top_to_bottom(path, tmp_path):
     source = jupytext.read(path)
     assert not any(cell.get("outputs") for cell in source.cells if cell.cell_type == "code"), "outputs stored in git"
-    nb = _execute(path, tmp_path)
+    tmpdir = tmp_path / "tmp"
+    tmpdir.mkdir()
+    work = tmp_path / "work"
+    work.mkdir()
+    nb = _execute(path, work, tmpdir)
+    assert sorted(p.name for p in tmpdir.iterdir()) == [], "the notebook left files in the temporary folder"
     # the kernel is this interpreter and imports the installed package the tests use
     lines = [line for out in _outputs(nb, "stream") for line in out.get("text", "").splitlines()]
     checks = [json.loads(line[len(_MARKER):]) for line in lines if line.startswith(_MARKER)]
@@ -81,3 +91,25 @@ def test_notebook_runs_top_to_bottom(path, tmp_path):
     # every notebook draws its figures
     images = [out for out in _outputs(nb) if "image/png" in out.get("data", {})]
     assert images, f"{path.name} drew no figure"
+
+
+def test_the_fitting_notebook_finds_its_data_when_run_as_a_script_from_elsewhere(tmp_path):
+    """``python notebooks/03_fitting.py`` from the repository root (or anywhere) reads ``notebooks/data/``.
+
+    Only the opening cells run (up to the packing read back from its run): they are where the stored input is
+    found; the rest is the nbclient test above. A missing input is a clear error, not an opaque
+    ``CalledProcessError``.
+    """
+    path = NOTEBOOK_DIR / "03_fitting.py"
+    cells = [cell.source for cell in jupytext.read(path).cells if cell.cell_type == "code"]
+    upto = next(i for i, code in enumerate(cells) if "read_displacements" in code)
+    code = "\n\n".join(cells[: upto + 1]) + "\nprint('READ', data.n)\n"
+    runner = f"import matplotlib\nmatplotlib.use('Agg')\nexec(compile({code!r}, {str(path)!r}, 'exec'), " \
+             f"{{'__file__': {str(path)!r}, '__name__': '__main__'}})\n"
+    tmpdir = tmp_path / "tmp"
+    tmpdir.mkdir()
+    done = subprocess.run([sys.executable, "-c", runner], cwd=tmp_path, capture_output=True, text=True,
+                          env={**os.environ, "TMPDIR": str(tmpdir)})
+    assert done.returncode == 0, done.stderr
+    assert "READ 600" in done.stdout
+    assert list(tmpdir.iterdir()) == []  # the run's folder is removed at exit
