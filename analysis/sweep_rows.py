@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import _json as strict_json
 from .._files import atomic_write
 from .sweep_resume import npz_scalar
 from .sweep_spec import RunSpec, SweepSpec
@@ -45,10 +46,17 @@ CSV_FIELDS = (
 
 
 def _numbers(mapping) -> dict:
-    """The numeric entries of ``mapping`` (nothing when it is not an object)."""
+    """The numeric entries of ``mapping`` (nothing when it is not an object); ``null``, a non-finite number of a
+    strict document (:mod:`oddgrowth._json`), as NaN, as the documents written before held it."""
     if not isinstance(mapping, dict):
         return {}
-    return {k: v for k, v in mapping.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    return {k: strict_json.nan_for_null(v) for k, v in mapping.items()
+            if v is None or (isinstance(v, (int, float)) and not isinstance(v, bool))}
+
+
+def _number(mapping: dict, key: str):
+    """``mapping[key]``, a number: ``null`` as NaN (:func:`_numbers`); ``None`` when the key is missing."""
+    return strict_json.nan_for_null(mapping[key]) if key in mapping else None
 
 
 def _strings(value) -> list[str]:
@@ -61,7 +69,7 @@ def _block(doc: dict, name: str) -> dict | None:
     if not isinstance(block, dict):
         return None
     return {"params": _numbers(block.get("params", block)), "stderr": _numbers(block.get("stderr", {})),
-            "chi2_dof": block.get("chi2_dof"), "converged": block.get("converged"),
+            "chi2_dof": _number(block, "chi2_dof"), "converged": block.get("converged"),
             "warnings": _strings(block.get("warnings", []))}
 
 
@@ -90,13 +98,13 @@ def fit_summary(doc: dict) -> dict:
     tangential = []
     for sample in samples:
         t = sample.get("tangential") if isinstance(sample, dict) else None
-        tangential.append({"amplitude": t.get("amplitude"), "stderr": t.get("stderr"),
+        tangential.append({"amplitude": _number(t, "amplitude"), "stderr": _number(t, "stderr"),
                            "handedness": t.get("handedness")} if isinstance(t, dict) else None)
     ensemble = doc.get("ensemble")
     ens = None
     if isinstance(ensemble, dict):
         if "p_value" in ensemble or "chiral" in ensemble:
-            ens = {"chiral": ensemble.get("chiral"), "p_value": ensemble.get("p_value"),
+            ens = {"chiral": ensemble.get("chiral"), "p_value": _number(ensemble, "p_value"),
                    "test": ensemble.get("test"), "n_plus": ensemble.get("n_plus"),
                    "n_minus": ensemble.get("n_minus"), "n_zero": ensemble.get("n_zero"),
                    "basis": "model-free"}
@@ -106,10 +114,10 @@ def fit_summary(doc: dict) -> dict:
                    "n_minus": ensemble.get("n_negative"), "n_zero": ensemble.get("n_unsigned"),
                    "basis": "model-based"}
     chirality = doc.get("chirality")
-    odd_vs_even = ({"p_value": chirality.get("p_value"), "chiral": chirality.get("chiral"),
+    odd_vs_even = ({"p_value": _number(chirality, "p_value"), "chiral": chirality.get("chiral"),
                     "test": chirality.get("test")} if isinstance(chirality, dict) else None)
     return {"model": doc.get("model"), "elastic": _block(doc, "elastic"), "even": _block(doc, "even"),
-            "odd": _block(doc, "odd"), "r_out": doc.get("r_out"), "R": doc.get("R"),
+            "odd": _block(doc, "odd"), "r_out": _number(doc, "r_out"), "R": _number(doc, "R"),
             "warnings": _strings(doc.get("warnings", [])), "tangential": tangential, "ensemble": ens,
             "odd_vs_even": odd_vs_even}
 
@@ -271,7 +279,7 @@ def write_outputs(result: SweepResult) -> None:
     with atomic_write(os.path.join(result.out, "sweep.csv"), "w") as fh:
         fh.write(buffer.getvalue())
     with atomic_write(os.path.join(result.out, "sweep.json"), "w") as fh:
-        json.dump(result.to_dict(), fh, indent=1, allow_nan=True)
+        strict_json.dump(result.to_dict(), fh, indent=1)
         fh.write("\n")
 
 

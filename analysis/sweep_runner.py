@@ -23,6 +23,7 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from .. import _json as strict_json
 from .._files import atomic_write
 from .sweep_jobs import Job, run_jobs
 from .sweep_resume import (
@@ -277,7 +278,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
         target = os.path.join(fits_dir, f"{r.name}.profile.json")
         if stale(target, ident, "computing the profile again"):
             with atomic_write(target, "w") as fh:
-                json.dump({"identity": ident, **_profile_document(path[r.name], bins, bootstrap)}, fh, allow_nan=True)
+                strict_json.dump({"identity": ident, **_profile_document(path[r.name], bins, bootstrap)}, fh)
     groups: dict[str, list[RunSpec]] = {}
     for r in complete:
         groups.setdefault(r.group, []).append(r)
@@ -309,7 +310,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
             doc = {"identity": ident, "ok": False, "error": job.error}
         doc["seconds"] = job.seconds  # wall time of the fit process: where a sweep's time goes
         with atomic_write(target, "w") as fh:
-            json.dump(doc, fh, allow_nan=True)
+            strict_json.dump(doc, fh)
         with contextlib.suppress(FileNotFoundError):
             os.unlink(raw)
 

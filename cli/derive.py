@@ -9,9 +9,10 @@ working directory (or writes PATH).  Exit status
 
 from __future__ import annotations
 
-import json
 import os
 import sys
+
+from .. import _json as strict_json
 
 
 def add_parser(subparsers):
@@ -44,7 +45,7 @@ def run(args) -> int:
         path = rep.write_errata(result, target)
         print(f"wrote {path}", file=sys.stderr)
     if args.json:
-        print(json.dumps(rep.to_json(result), indent=1))
+        print(strict_json.dumps(rep.to_json(result), indent=1))
     else:
         print(rep.render_table(result))
     return 0 if result.passed else 1

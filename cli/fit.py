@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import json
 import os
 
+from .. import _json as strict_json
 from . import parse_int
 from ._data import (
     MAX_REPLICATES,
@@ -98,7 +98,7 @@ def run(args) -> int:
 
         doc["plot"] = plot_fit(fit, args.plot)
     if args.json:
-        print(json.dumps(doc, allow_nan=True))
+        print(strict_json.dumps(doc))
         return 0
     j = fit.joint
     first = fit.samples[0]

@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import os
 
+from .. import _json as strict_json
 from ._run_options import add_run_options, flagged, parse_int, parse_list, run_options
 from .sweep import stopped
 
@@ -137,7 +138,9 @@ def _profile_entry(row: dict, out: str, label: str) -> dict | None:
         if not (isinstance(doc, dict) and doc.get("ok")):
             return None
         s = doc["document"]["samples"][0]
-        entry = {"label": label, **{k: s[k] for k in ("r", "d_r", "sigma_r", "d_theta", "sigma_theta")}}
+        # null (a non-finite number of the strict document) back to NaN, as the figures drew it before
+        entry = {"label": label, **{k: strict_json.nan_for_null(s[k]) for k in ("r", "d_r", "sigma_r", "d_theta",
+                                                                               "sigma_theta")}}
     except (OSError, ValueError, KeyError, IndexError, TypeError):  # no usable profile: the figure leaves it out
         return None
     if row.get("odd_kappa") is not None:
@@ -214,7 +217,6 @@ def claims_markdown(doc: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    import json
 
     from .._files import atomic_write
     from ..analysis.claims import evaluate_claims
@@ -254,12 +256,12 @@ def run(args: argparse.Namespace) -> int:
     figures = write_figures(args.out, figure_inputs(rows, args.out, specs[0].seeds), specs[1].R_ratios)
     doc["figures"] = figures
     with atomic_write(os.path.join(args.out, CLAIMS_FILES[0]), "w") as fh:
-        json.dump(doc, fh, indent=1, allow_nan=True)
+        strict_json.dump(doc, fh, indent=1)
         fh.write("\n")
     with atomic_write(os.path.join(args.out, CLAIMS_FILES[1]), "w") as fh:
         fh.write(claims_markdown(doc))
     if args.json:
-        print(json.dumps(doc, allow_nan=True))
+        print(strict_json.dumps(doc))
     else:
         width = max(len(c.id) for c in claims)
         for c in claims:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import sys
 
+from .. import _json as strict_json
 from . import parse_float, parse_int
 from ._growth import add_growth_arguments, growth_from_args, growth_given
 
@@ -111,7 +112,7 @@ def write_json(sol, params: dict, out, growth=None) -> None:
     head = {"regime": sol.regime, "condition": float(sol.condition), "params": params}
     if growth is not None:
         head["growth"] = growth.to_dict()
-    description = json.dumps({
+    description = strict_json.dumps({
         **head,
         "wall": sol.wall,
         "source": sol.source,
@@ -122,7 +123,7 @@ def write_json(sol, params: dict, out, growth=None) -> None:
     for name, values in (("r", sol.r), ("d_r", sol.d_r), ("d_theta", sol.d_theta)):
         out.write(f"{json.dumps(name)}: [")
         for i, block in enumerate(_blocks(values.reshape(-1))):
-            out.write((", " if i else "") + json.dumps(block)[1:-1])
+            out.write((", " if i else "") + strict_json.dumps(block)[1:-1])
         out.write("], ")
     out.write(description[1:] + "\n")
 

@@ -29,6 +29,7 @@ import argparse
 import os
 import sys
 
+from .. import _json as strict_json
 from ._run_options import add_run_options, flagged, parse_int, parse_list, run_options
 
 
@@ -81,7 +82,6 @@ def build_spec(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    import json
 
     from ..analysis.sweep import run_sweep
 
@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt as exc:
         return stopped(exc, options.out)
     if args.json:
-        print(json.dumps(result.to_dict(), allow_nan=True))
+        print(strict_json.dumps(result.to_dict()))
     else:
         print_table(result.rows)
         print(f"wrote {os.path.join(args.out, 'sweep.csv')} and sweep.json: {result.summary()}")
