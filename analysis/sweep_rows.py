@@ -23,8 +23,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import _json as strict_json
 from .._files import atomic_write
+from .._json import dump as strict_dump
+from .._json import nan_for_null
 from .sweep_resume import npz_scalar
 from .sweep_spec import RunSpec, SweepSpec
 from .sweep_tangential import HANDEDNESS_SIGMAS, tangential_amplitude
@@ -50,13 +51,13 @@ def _numbers(mapping) -> dict:
     strict document (:mod:`oddgrowth._json`), as NaN, as the documents written before held it."""
     if not isinstance(mapping, dict):
         return {}
-    return {k: strict_json.nan_for_null(v) for k, v in mapping.items()
+    return {k: nan_for_null(v) for k, v in mapping.items()
             if v is None or (isinstance(v, (int, float)) and not isinstance(v, bool))}
 
 
 def _number(mapping: dict, key: str):
     """``mapping[key]``, a number: ``null`` as NaN (:func:`_numbers`); ``None`` when the key is missing."""
-    return strict_json.nan_for_null(mapping[key]) if key in mapping else None
+    return nan_for_null(mapping[key]) if key in mapping else None
 
 
 def _strings(value) -> list[str]:
@@ -279,7 +280,7 @@ def write_outputs(result: SweepResult) -> None:
     with atomic_write(os.path.join(result.out, "sweep.csv"), "w") as fh:
         fh.write(buffer.getvalue())
     with atomic_write(os.path.join(result.out, "sweep.json"), "w") as fh:
-        strict_json.dump(result.to_dict(), fh, indent=1)
+        strict_dump(result.to_dict(), fh, indent=1)
         fh.write("\n")
 
 

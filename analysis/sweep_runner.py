@@ -23,8 +23,8 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from .. import _json as strict_json
 from .._files import atomic_write
+from .._json import dump as strict_dump
 from .sweep_jobs import Job, run_jobs
 from .sweep_resume import (
     file_identity,
@@ -278,7 +278,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
         target = os.path.join(fits_dir, f"{r.name}.profile.json")
         if stale(target, ident, "computing the profile again"):
             with atomic_write(target, "w") as fh:
-                strict_json.dump({"identity": ident, **_profile_document(path[r.name], bins, bootstrap)}, fh)
+                strict_dump({"identity": ident, **_profile_document(path[r.name], bins, bootstrap)}, fh)
     groups: dict[str, list[RunSpec]] = {}
     for r in complete:
         groups.setdefault(r.group, []).append(r)
@@ -310,7 +310,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
             doc = {"identity": ident, "ok": False, "error": job.error}
         doc["seconds"] = job.seconds  # wall time of the fit process: where a sweep's time goes
         with atomic_write(target, "w") as fh:
-            strict_json.dump(doc, fh)
+            strict_dump(doc, fh)
         with contextlib.suppress(FileNotFoundError):
             os.unlink(raw)
 

@@ -142,11 +142,16 @@ class _Parser(argparse.ArgumentParser):
         self._negative_number_matcher = NEGATIVE_NUMBER  # `--theta -4.3e-08` is a value, not a flag
 
     def error(self, message):  # argparse's own usage errors: one line, status 2
-        raise CliError(f"{self.prog}: {message}")
+        # main prints "oddgrowth: error: "; a verb's parser adds its verb ("fit: the following arguments ...")
+        verb = self.prog.removeprefix("oddgrowth").strip()
+        raise CliError(f"{verb}: {message}" if verb else message)
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from oddgrowth import __version__
+
     parser = _Parser(prog="oddgrowth", description=(__doc__ or "").splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"oddgrowth {__version__}")
     sub = parser.add_subparsers(dest="verb", metavar="VERB", parser_class=_Parser)
     sub.required = True
     for module in VERBS.values():
@@ -159,23 +164,40 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 _FIELD = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(=|: | is | must )")
+#: A library's advice in Python syntax inside a message: ``give source='exact' or no source``, ``pass R=...``.
+_ADVICE = re.compile(r"\b(give|pass|or no) ([A-Za-z_][A-Za-z0-9_]*)(?:=('?)([^'\s,;()]*)\3)?(?=[\s,;.)]|$)")
+
+
+def _flag_of(parser: argparse.ArgumentParser, field: str) -> str | None:
+    """The (longest) flag of the verb's option whose destination is ``field``, if any."""
+    for action in parser._actions:
+        if action.dest == field and action.option_strings:
+            return max(action.option_strings, key=len)
+    return None
 
 
 def flag_message(message: str, parser: argparse.ArgumentParser | None) -> str:
-    """Name a library field as the verb's flag: ``r_out=0.0 ...`` -> ``--r-out=0.0 ...``.
+    """Name a library field as the verb's flag: ``r_out=0.0 ...`` -> ``--r-out=0.0 ...``, and its advice
+    ``give source='exact' or no source`` -> ``give --source exact or no --source``.
 
-    Only a leading field name that is the destination of one of the verb's options is rewritten;
-    anything else (file names, ``--flag`` already) is left as it is.
+    Only a leading field name, or one that follows ``give``, ``pass`` or ``or no``, that is the destination of
+    one of the verb's options is rewritten; anything else (file names, ``--flag`` already) is left as it is.
     """
-    match = _FIELD.match(message)
-    if parser is None or match is None:
+    if parser is None:
         return message
-    field = match.group(1)
-    for action in parser._actions:
-        if action.dest == field and action.option_strings:
-            flag = max(action.option_strings, key=len)
-            return flag + message[len(field):]
-    return message
+    match = _FIELD.match(message)
+    if match is not None:
+        flag = _flag_of(parser, match.group(1))
+        if flag is not None:
+            message = flag + message[len(match.group(1)):]
+
+    def advice(m: re.Match) -> str:
+        flag = _flag_of(parser, m.group(2))
+        if flag is None:
+            return m.group(0)
+        return f"{m.group(1)} {flag}" + (f" {m.group(4)}" if m.group(4) else "")
+
+    return _ADVICE.sub(advice, message)
 
 
 def _verb_parser(parser: argparse.ArgumentParser, verb: str | None) -> argparse.ArgumentParser | None:

@@ -53,7 +53,8 @@ def add_input_arguments(p):
     p.add_argument("--frames", default=None, metavar="A,B", help="the two frames of a tracking CSV")
     p.add_argument("--R", type=str, default=None, help="sphere radius of the growth field (default: from the file)")
     add_growth_arguments(p)
-    p.add_argument("--r-out", dest="r_out", type=str, default=None, help="disk radius (default: from the file)")
+    p.add_argument("--r-out", dest="r_out", type=str, default=None,
+                   help="container radius: the radius of the disk the grains fill (default: from the file)")
     p.add_argument("--center", default=None, metavar="X,Y", help="growth centre (default: from the file)")
     p.add_argument("--r-min", dest="r_min", type=str, default=None,
                    help="inner end of the fitted radial range (default 0)")
@@ -147,8 +148,33 @@ def check_output(args, path, flag: str, suffixes=None) -> str:
     return check_output_target(path, what=flag, suffixes=suffixes, protect=input_files(args))
 
 
+#: The readers' argument names, as the command line's flags: ``(pattern, replacement)`` applied in order to the
+#: problem part of a reader's message (after the file name, which is never rewritten).
+READER_FLAGS = (
+    (re.compile(r"\(after=FILE\)"), "(--after FILE)"),
+    (re.compile(r"\bframes=\(A, B\)"), "--frames A,B"),
+    (re.compile(r"\bframes=\((-?\d+), (-?\d+)\)"), r"--frames \1,\2"),
+    (re.compile(r"\bframes\[0\]=(-?\d+)"), r"the first value of --frames, \1,"),
+    (re.compile(r"\bframes\[1\]=(-?\d+)"), r"the second value of --frames, \1,"),
+    (re.compile(r"\bframe=(-?\d+)"), r"--frame \1"),
+    (re.compile(r"\bgive frame= or frames="), "give --frame or --frames"),
+    (re.compile(r"\b(after|frames|frame)= "), r"--\1 "),
+)
+
+
+def reader_message(exc: ValueError) -> str:
+    """A reader's one-line message with its argument names worded as the flags (:data:`READER_FLAGS`):
+    ``run.dump: ... (after=FILE), or frames=(A, B) ...`` -> ``run.dump: ... (--after FILE), or --frames A,B ...``."""
+    problem, source = getattr(exc, "problem", None), getattr(exc, "source", "")
+    if not isinstance(problem, str) or not source:
+        return str(exc)
+    for pattern, replacement in READER_FLAGS:
+        problem = pattern.sub(replacement, problem)
+    return f"{source}: {problem}"
+
+
 def read_inputs(args):
-    """The datasets named on the command line (errors name the file)."""
+    """The datasets named on the command line (errors name the file, and its options as the flags)."""
     from ..analysis.readers import read_displacements
 
     if args.after is not None and len(args.after) != len(args.inputs):
@@ -162,7 +188,10 @@ def read_inputs(args):
     out = []
     for i, path in enumerate(args.inputs):
         after = args.after[i] if args.after else None
-        out.append(read_displacements(path, after=after, frame=args.frame, frames=frames))
+        try:
+            out.append(read_displacements(path, after=after, frame=args.frame, frames=frames))
+        except ValueError as exc:
+            raise ValueError(reader_message(exc)) from None
     return out
 
 

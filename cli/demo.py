@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 
-from .. import _json as strict_json
+from .._json import dumps as strict_dumps
 
 
 def add_parser(subparsers):
@@ -45,7 +45,7 @@ def run(args) -> int:
     recovered = {k: {"fit": float(o.params[k]), "stderr": float(o.stderr[k]), "truth": float(truth[k])}
                  for k in ("kappa", "theta", "nu")}
     if args.json:
-        print(strict_json.dumps({"scenes": rows, "plot": os.path.abspath(path),
+        print(strict_dumps({"scenes": rows, "plot": os.path.abspath(path),
                           "synthetic_fit": {"model": fit.model, "params": recovered}}))
         return 0
     print("Flattened-sphere growth, R = 450, r_out = 75 (paper App. C, stable solver)")

@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import sys
 
-from .. import _json as strict_json
+from .._json import dumps as strict_dumps
 
 
 def add_parser(subparsers):
@@ -45,7 +45,7 @@ def run(args) -> int:
         path = rep.write_errata(result, target)
         print(f"wrote {path}", file=sys.stderr)
     if args.json:
-        print(strict_json.dumps(rep.to_json(result), indent=1))
+        print(strict_dumps(rep.to_json(result), indent=1))
     else:
         print(rep.render_table(result))
     return 0 if result.passed else 1

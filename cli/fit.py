@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 
-from .. import _json as strict_json
+from .._json import dumps as strict_dumps
 from . import parse_int
 from ._data import (
     MAX_REPLICATES,
@@ -98,7 +98,7 @@ def run(args) -> int:
 
         doc["plot"] = plot_fit(fit, args.plot)
     if args.json:
-        print(strict_json.dumps(doc))
+        print(strict_dumps(doc))
         return 0
     j = fit.joint
     first = fit.samples[0]

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import csv
 
-from .. import _json as strict_json
+from .._json import dumps as strict_dumps
 from ._data import add_input_arguments, check_output, flags_for_fields, parse_scene_options, read_inputs
 
 
@@ -53,7 +53,7 @@ def run(args) -> int:
             profiles.append(profile_data(data, r_out=r0, center=c0, bins=scene.bins, bootstrap=scene.bootstrap,
                                          seed=args.seed + i, r_min=scene.r_min, r_max=scene.r_max, growth=growth))
     if args.json:
-        print(strict_json.dumps({"samples": [p.to_dict() for p in profiles]}))
+        print(strict_dumps({"samples": [p.to_dict() for p in profiles]}))
         return 0
     if args.csv is not None:
         with atomic_write(args.csv, "w") as fh:

@@ -24,7 +24,9 @@ from __future__ import annotations
 import argparse
 import os
 
-from .. import _json as strict_json
+from .._json import dump as strict_dump
+from .._json import dumps as strict_dumps
+from .._json import nan_for_null
 from ._run_options import add_run_options, flagged, parse_int, parse_list, run_options
 from .sweep import stopped
 
@@ -139,7 +141,7 @@ def _profile_entry(row: dict, out: str, label: str) -> dict | None:
             return None
         s = doc["document"]["samples"][0]
         # null (a non-finite number of the strict document) back to NaN, as the figures drew it before
-        entry = {"label": label, **{k: strict_json.nan_for_null(s[k]) for k in ("r", "d_r", "sigma_r", "d_theta",
+        entry = {"label": label, **{k: nan_for_null(s[k]) for k in ("r", "d_r", "sigma_r", "d_theta",
                                                                                "sigma_theta")}}
     except (OSError, ValueError, KeyError, IndexError, TypeError):  # no usable profile: the figure leaves it out
         return None
@@ -256,12 +258,12 @@ def run(args: argparse.Namespace) -> int:
     figures = write_figures(args.out, figure_inputs(rows, args.out, specs[0].seeds), specs[1].R_ratios)
     doc["figures"] = figures
     with atomic_write(os.path.join(args.out, CLAIMS_FILES[0]), "w") as fh:
-        strict_json.dump(doc, fh, indent=1)
+        strict_dump(doc, fh, indent=1)
         fh.write("\n")
     with atomic_write(os.path.join(args.out, CLAIMS_FILES[1]), "w") as fh:
         fh.write(claims_markdown(doc))
     if args.json:
-        print(strict_json.dumps(doc))
+        print(strict_dumps(doc))
     else:
         width = max(len(c.id) for c in claims)
         for c in claims:

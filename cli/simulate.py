@@ -19,7 +19,7 @@ import math
 import re
 import sys
 
-from .. import _json as strict_json
+from .._json import dumps as strict_dumps
 from ._growth import PARAMETER_FLAGS, add_growth_arguments, check_sphere_radius_flags, growth_options
 
 EXIT_NOT_CONVERGED = 3
@@ -219,11 +219,11 @@ def _run(args: argparse.Namespace) -> int:
     except RelaxationError as exc:
         print(f"oddgrowth: error: not converged: {str(exc).splitlines()[0]} ({RESUME_HINT})", file=sys.stderr)
         if args.json:
-            print(strict_json.dumps({"converged": False, "error": str(exc).splitlines()[0], "out": None}))
+            print(strict_dumps({"converged": False, "error": str(exc).splitlines()[0], "out": None}))
         return EXIT_NOT_CONVERGED
     summary["converged"] = True
     if args.json:
-        print(strict_json.dumps(summary, sort_keys=True))
+        print(strict_dumps(summary, sort_keys=True))
     else:
         rows = [
             ("out", summary["out"]),

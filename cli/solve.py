@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import sys
 
-from .. import _json as strict_json
+from .._json import dumps as strict_dumps
 from . import parse_float, parse_int
 from ._growth import add_growth_arguments, growth_from_args, growth_given
 
@@ -40,7 +40,8 @@ def add_parser(subparsers):
     p.add_argument("--nu", type=str, required=True, help="Poisson ratio in (-1, 1)")
     p.add_argument("--R", type=str, default=None,
                    help="sphere radius of the growth field, > r_out/2 (required for the sphere, the default field)")
-    p.add_argument("--r-out", type=str, required=True, dest="r_out", help="disk radius > 0")
+    p.add_argument("--r-out", type=str, required=True, dest="r_out",
+                   help="container radius > 0 (the disk the grains fill)")
     p.add_argument("--r", type=str, default=None, help="comma-separated radii in [0, r_out]")
     p.add_argument("--n", type=str, default="50",
                    help=f"number of evenly spaced radii when --r is absent, 2 ... {MAX_RADII:.0e} (default 50)")
@@ -112,7 +113,7 @@ def write_json(sol, params: dict, out, growth=None) -> None:
     head = {"regime": sol.regime, "condition": float(sol.condition), "params": params}
     if growth is not None:
         head["growth"] = growth.to_dict()
-    description = strict_json.dumps({
+    description = strict_dumps({
         **head,
         "wall": sol.wall,
         "source": sol.source,
@@ -123,7 +124,7 @@ def write_json(sol, params: dict, out, growth=None) -> None:
     for name, values in (("r", sol.r), ("d_r", sol.d_r), ("d_theta", sol.d_theta)):
         out.write(f"{json.dumps(name)}: [")
         for i, block in enumerate(_blocks(values.reshape(-1))):
-            out.write((", " if i else "") + strict_json.dumps(block)[1:-1])
+            out.write((", " if i else "") + strict_dumps(block)[1:-1])
         out.write("], ")
     out.write(description[1:] + "\n")
 

@@ -29,7 +29,7 @@ import argparse
 import os
 import sys
 
-from .. import _json as strict_json
+from .._json import dumps as strict_dumps
 from ._run_options import add_run_options, flagged, parse_int, parse_list, run_options
 
 
@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt as exc:
         return stopped(exc, options.out)
     if args.json:
-        print(strict_json.dumps(result.to_dict()))
+        print(strict_dumps(result.to_dict()))
     else:
         print_table(result.rows)
         print(f"wrote {os.path.join(args.out, 'sweep.csv')} and sweep.json: {result.summary()}")

@@ -150,7 +150,7 @@ def test_every_error_message_in_the_package_starts_with_the_source():
     for path in sorted(Path(readers.__file__).parent.glob("*.py")):
         for line in re.findall(r"^\s*raise .*$", path.read_text(), flags=re.M):
             raises[path.name] = [*raises.get(path.name, []), line]
-    assert raises == {"_errors.py": ["    raise _InputError(_one_line(f\"{source}: {message}\"))"]}
+    assert raises == {"_errors.py": ["    raise _InputError(str(source), str(message))"]}
     assert issubclass(readers._errors._InputError, ValueError)
 
 

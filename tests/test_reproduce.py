@@ -116,7 +116,7 @@ def test_full_mode_has_enough_seeds_for_the_chirality_test_to_reject():
     # every run as simulate checks it, the fits' options as fit checks them: before any folder is made
     (["--pressures", "2,0.005,1e5"], "--pressures: run N2000_P100000_Rr6_a0.5_s1: pressure=100000.0 must be <= 0.03 "
      "Kn = 60"),
-    (["--fit-args=--bogus-flag"], "--fit-args='--bogus-flag': oddgrowth: unrecognized arguments: --bogus-flag"),
+    (["--fit-args=--bogus-flag"], "--fit-args='--bogus-flag': unrecognized arguments: --bogus-flag"),
     (["--bins", "100000"], "--bins=100000 must be an integer in [1, 10000]"),
 ])
 def test_bad_arguments_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, match):

@@ -58,7 +58,7 @@ def test_the_public_entry_reexports_the_pieces():
      "--fit-args: --workers 'x' must be an integer >= 1"),
     # every fit would fail the same way: checked by the fit verb's own parser and limits, before any folder
     (["--pressures", "2", "--seeds", "1", "--fit-args=--bogus-flag"],
-     "--fit-args='--bogus-flag': oddgrowth: unrecognized arguments: --bogus-flag"),
+     "--fit-args='--bogus-flag': unrecognized arguments: --bogus-flag"),
     (["--pressures", "2", "--seeds", "1", "--bins", "100000"], "--bins=100000 must be an integer in [1, 10000]"),
     (["--pressures", "2", "--seeds", "1", "--bootstrap", "100000"], "--bootstrap=100000 must be an integer in"),
     (["--pressures", "2", "--seeds", "1", "--fit-args=--null-replicates many"],

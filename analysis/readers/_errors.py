@@ -29,12 +29,24 @@ def _clip(text, width=40):
 
 
 class _InputError(ValueError):
-    """The readers' own :class:`ValueError`, so that a ``try`` around library calls can let it pass."""
+    """The readers' own :class:`ValueError`, so that a ``try`` around library calls can let it pass.
+
+    ``source`` and ``problem`` are the two parts of the message (``"<source>: <problem>"``), so that a command
+    line can word the problem's argument names as its flags without touching the file name.
+    """
+
+    def __init__(self, source: str, problem: str | None = None):
+        if problem is None:  # unpickled from its message alone (args): the parts are not known apart
+            self.source, self.problem = "", _one_line(source)
+            super().__init__(self.problem)
+            return
+        self.source, self.problem = _one_line(source), _one_line(problem)
+        super().__init__(f"{self.source}: {self.problem}")
 
 
 def _fail(source, message) -> NoReturn:
     """Raise the readers' :class:`ValueError`: one line, starting with ``source``."""
-    raise _InputError(_one_line(f"{source}: {message}"))
+    raise _InputError(str(source), str(message))
 
 
 def _reject_options(source, what, **options):
