@@ -105,8 +105,10 @@ def run(args) -> int:
     print(f"# {doc['n_samples']} sample(s), {doc['n_particles']} particles, {doc['n_bins']} bins on "
           f"[{first.r_min:g}, {first.r_max:g}], R={j.R:g}, r_out={j.r_out:g}; errors: {doc['sigma_method']}")
     print(f"# scene model: {j.scene['wall']} wall, {j.scene['source']} growth source; search: {j.scene['search']}")
+    length_unit = ("d = grain diameters, from the file's grain radii" if first.grain_diameter is not None
+                   else "in the input's length unit: the file gives no grain radii (a radius or diameter column)")
     print(f"# {j.units}; kappa in 1/length^2 and kappa r_out^2 of the first sample; theta in rad; screening "
-          "length 1/sqrt(kappa) (d = grain diameters); lengths and amplitudes in the input's units")
+          f"length 1/sqrt(kappa) ({length_unit}); lengths and amplitudes in the input's units")
     print(f"{'model':8s} {'kappa':>12s} {'kappa r_out^2':>22s} {'theta':>22s} {'nu':>22s} {'length':>10s} "
           f"{'chi2/dof':>9s} {'AIC':>9s} {'BIC':>9s} converged")
     for name in ("elastic", "even", "odd"):

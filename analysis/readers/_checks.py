@@ -13,7 +13,8 @@ import numpy as np
 from ..displacement_data import MAX_COORDINATE
 from ._errors import _fail
 
-__all__ = ["FLOAT_EXACT_INTEGERS", "MAX_COORDINATE", "MAX_PARTICLES", "MAX_TEXT_BYTES", "MAX_TEXT_VALUES"]
+__all__ = ["FLOAT_EXACT_INTEGERS", "GRAIN_SIZE_COLUMNS", "MAX_COORDINATE", "MAX_PARTICLES", "MAX_TEXT_BYTES",
+           "MAX_TEXT_VALUES"]
 
 #: Most particles a file may hold (or announce: a LAMMPS ``NUMBER OF ATOMS``, an NPZ array header).
 #: An ``[n, 2]`` float64 array at this size is 1.6 GB; ten times the largest packings we simulate.
@@ -38,6 +39,27 @@ MAX_TEXT_VALUES = 2**26
 #: Integers up to this magnitude are exact in float64; an id written as a float ("3.0") beyond it is
 #: refused, because neighbouring integers there share one float (2**53 + 1 reads as 2**53).
 FLOAT_EXACT_INTEGERS = 2**53
+
+
+#: Column names that give each grain's size, in order of preference, with the factor to its radius: a LAMMPS
+#: ``dump custom ... radius`` (or ``diameter``), a CSV's ``radius``/``diameter`` column.  The fit takes the grain
+#: diameter ``2 mean(radius)`` from them (screening length in grain diameters, default ``r_max``).
+GRAIN_SIZE_COLUMNS = (("radius", 1.0), ("diameter", 0.5))
+
+
+def _grain_size_column(names) -> tuple[str, float] | None:
+    """``(column, factor to the radius)`` of the first of :data:`GRAIN_SIZE_COLUMNS` among ``names``, else None."""
+    return next(((name, factor) for name, factor in GRAIN_SIZE_COLUMNS if name in names), None)
+
+
+def _check_radii(source, what, radii):
+    """Grain radii (a ``radius`` column, or half a ``diameter`` column): finite, > 0, within MAX_COORDINATE."""
+    radii = np.asarray(radii, dtype=float)
+    bad = np.flatnonzero(~(np.isfinite(radii) & (radii > 0) & (radii <= MAX_COORDINATE)))
+    if bad.size:
+        _fail(source, f"{what} holds {float(radii[bad[0]])!r} (first at row {int(bad[0])}); grain sizes must be "
+                      f"finite, > 0 and at most {MAX_COORDINATE:g}")
+    return radii
 
 
 def _real_array(source, key, value):

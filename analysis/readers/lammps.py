@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..displacement_data import DisplacementData
-from ._checks import MAX_COORDINATE, MAX_PARTICLES, _check_values
+from ._checks import MAX_COORDINATE, MAX_PARTICLES, _check_radii, _check_values, _grain_size_column
 from ._errors import _clip, _fail, _int_token, _integer, _name, _pair
 from ._source import _decode, _read_text, _sniff
 from ._text import _integer_column, _loadtxt
@@ -30,7 +30,9 @@ def read_lammps_dumps(before, after=None, *, frame=None, frames=None, _text=None
     columns must include ``id`` and one coordinate pair, used in this order of preference:
     ``xu yu``, ``x y``, ``xsu ysu``, ``xs ys`` (scaled: ``x = xlo + xs (xhi - xlo)``). Atoms are
     matched by id (read as exact integers) and sorted by id. ``center`` is the box centre of the
-    before snapshot.
+    before snapshot.  A ``radius`` (or ``diameter``) column, as ``dump custom ... radius`` writes it for
+    granular atoms, gives the grains' radii: ``meta["radii_before"]`` and ``meta["radii_after"]`` (finite and
+    > 0), from which the fit takes the grain diameter (screening length in grain diameters, default ``r_max``).
 
     The two snapshots must hold the same atom ids: dumps of one simulation do, so different ids mean
     another run or lost atoms, and the files are refused with the counts (nothing is matched
@@ -91,11 +93,13 @@ def read_lammps_dumps(before, after=None, *, frame=None, frames=None, _text=None
         snap_after = _pick_snapshot(source_after, _index_lammps(source_after, text_after), index_after, label_after)
         source = f"{source_before} + {source_after}"
 
-    # both snapshots are one table of the read: 3 numbers (id, x, y) per atom line, counted before parsing either
+    # both snapshots are one table of the read: 3 numbers (id, x, y) per atom line, 4 with a grain size, counted
+    # before parsing either
+    sized = any(_grain_size_column([c.lower() for c in snap.columns]) for snap in (snap_before, snap_after))
     _check_values(source, f"snapshots {snap_before.index} and {snap_after.index}",
-                  snap_before.available + snap_after.available, 3)
-    ids_b, xy_b = _parse_atoms(source_before, snap_before)
-    ids_a, xy_a = _parse_atoms(source_after, snap_after)
+                  snap_before.available + snap_after.available, 4 if sized else 3)
+    ids_b, xy_b, radii_b = _parse_atoms(source_before, snap_before)
+    ids_a, xy_a, radii_a = _parse_atoms(source_after, snap_after)
     if ids_b.size != ids_a.size or np.any(ids_b != ids_a):
         only_b = np.setdiff1d(ids_b, ids_a, assume_unique=True).size
         only_a = np.setdiff1d(ids_a, ids_b, assume_unique=True).size
@@ -111,6 +115,8 @@ def read_lammps_dumps(before, after=None, *, frame=None, frames=None, _text=None
             "timestep_before": snap_before.timestep, "timestep_after": snap_after.timestep,
             "coordinates_before": snap_before.coordinates, "coordinates_after": snap_after.coordinates,
             "box_before": box.tolist(), "box_after": snap_after.box.tolist()}
+    meta.update({key: radii for key, radii in (("radii_before", radii_b), ("radii_after", radii_a))
+                 if radii is not None})
     return DisplacementData(source=source, positions_before=xy_b, positions_after=xy_a, ids=ids_b, center=center,
                             meta=meta)
 
@@ -217,7 +223,8 @@ def _pick_snapshot(source, snapshots, index, what):
 
 
 def _parse_atoms(source, snap):
-    """Parse the selected snapshot: ids (sorted) and positions ``[n, 2]``."""
+    """Parse the selected snapshot: ids (sorted), positions ``[n, 2]`` and radii ``[n]`` (None without a
+    ``radius`` or ``diameter`` column)."""
     where = f"snapshot {snap.index} (timestep {snap.timestep})"
     columns = [name.lower() for name in snap.columns]
     if "id" not in columns:
@@ -228,11 +235,16 @@ def _parse_atoms(source, snap):
     else:
         _fail(source, f"{where}: ITEM: ATOMS needs x y, xu yu, xs ys or xsu ysu (it has {' '.join(snap.columns)})")
     use = [columns.index("id"), columns.index(cx), columns.index(cy)]
-    values = np.empty((snap.available, 3))
+    names = ["id", cx, cy]
+    size = _grain_size_column(columns)
+    if size is not None:
+        use.append(columns.index(size[0]))
+        names.append(size[0])
+    values = np.empty((snap.available, len(use)))
     lines, top = snap.lines, snap.first_line
     for first, block in lines.blocks(top, top + snap.available):
         values[first - top:first - top + len(block)] = _loadtxt(source, block, use, delimiter=None,
-                                                                first_line=first + 1, names=["id", cx, cy],
+                                                                first_line=first + 1, names=names,
                                                                 n_columns=len(columns))
     x, y = values[:, 1], values[:, 2]
     first_number = top + 1  # line number of the snapshot's first atom
@@ -258,7 +270,11 @@ def _parse_atoms(source, snap):
         _fail(source, f"{where}: duplicate atom id {ids[repeated[0]]} ({repeated.size} duplicate "
                       f"line{'s' if repeated.size != 1 else ''})")
     snap.coordinates = f"{cx} {cy}"
-    return ids, np.column_stack([x[order], y[order]])
+    radii = None
+    if size is not None:
+        radii = _check_radii(source, f"{where}: column {size[0]} (rows counted from the snapshot's first atom line)",
+                             values[:, 3])[order] * size[1]
+    return ids, np.column_stack([x[order], y[order]]), radii
 
 
 def _check_bounded(source, first_number, x, y, what):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..displacement_data import DisplacementData
-from ._checks import MAX_COORDINATE, _beyond_limit, _list_values
+from ._checks import MAX_COORDINATE, _beyond_limit, _check_radii, _grain_size_column, _list_values
 from ._errors import _fail, _name, _pair
 from ._source import _read_text
 from ._text import TRACK_COLUMNS, _csv_columns, _csv_header
@@ -22,7 +22,10 @@ def read_tracks_csv(path, *, frames=None, _text=None) -> DisplacementData:
     silently: ``n_unmatched`` (also ``meta["dropped_unmatched"]``) counts the rows of the two
     frames without a partner, ``meta["dropped_before"]`` and ``meta["dropped_after"]`` split it by
     frame, and ``warnings`` holds one line saying so. An unnamed first column (pandas' index) and
-    any extra columns are ignored; ``x, y`` must be finite and within
+    any extra columns are ignored, except a ``radius`` (or ``diameter``) column: the grains' radii in the two
+    frames, ``meta["radii_before"]`` and ``meta["radii_after"]`` (finite, > 0), from which the fit takes the
+    grain diameter (trackpy's ``size`` is the blob's radius of gyration in pixels, not a grain size, and is
+    not read); ``x, y`` must be finite and within
     :data:`~oddgrowth.analysis.displacement_data.MAX_COORDINATE` in the two frames used.
 
     Examples
@@ -40,7 +43,9 @@ def read_tracks_csv(path, *, frames=None, _text=None) -> DisplacementData:
     source = _name(path)
     lines = _read_text(path) if _text is None else _text
     header = _csv_header(source, lines)
-    table = _csv_columns(source, header, lines, list(TRACK_COLUMNS), need=TRACK_COLUMNS, integers=("frame",))
+    size = _grain_size_column(header.names)
+    wanted = [*TRACK_COLUMNS, *([size[0]] if size else [])]
+    table = _csv_columns(source, header, lines, wanted, need=TRACK_COLUMNS, integers=("frame",))
     frame_col = table["frame"]
     present = np.unique(frame_col)
     if frames is None:
@@ -98,5 +103,8 @@ def read_tracks_csv(path, *, frames=None, _text=None) -> DisplacementData:
                  f"{second} are missing from frame {first}; {common.size} matched particles used",)
     meta = {"format": "tracks", "frames": (first, second), "dropped_unmatched": n_unmatched,
             "dropped_before": int(dropped_before), "dropped_after": int(dropped_after)}
+    if size is not None:
+        for key, rows, value in (("radii_before", rows_a, first), ("radii_after", rows_b, second)):
+            meta[key] = _check_radii(source, f"column {size[0]} of frame {value}", table[size[0]][rows]) * size[1]
     return DisplacementData(source=source, positions_before=before, positions_after=after, ids=common,
                             meta=meta, n_unmatched=n_unmatched, warnings=notes)
