@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 
+from .._files import same_file
 from .._json import dumps as strict_dumps
 from . import parse_int
 from ._data import (
@@ -41,6 +42,8 @@ def add_parser(subparsers):
                    help="growth source of the model: leading (-lam r/R^2, paper App. C) or exact (lam phi'(r) of "
                         "the flattened sphere)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--csv", default=None, metavar="FILE",
+                   help="write the fitted parameters as a flat table, one row per sample and model (cli/_fit_csv.py)")
     p.add_argument("--plot", default=None, metavar="FILE",
                    help="write data and the three model curves (.png, .pdf or .svg, by the extension)")
     p.set_defaults(run=run)
@@ -79,6 +82,10 @@ def check_options(args):
     args.workers = parse_int("workers", str(args.workers), minimum=1, maximum=os.cpu_count() or 1)
     if args.plot is not None:  # an empty --plot is refused, not taken for "no plot"
         check_output(args, args.plot, "--plot", PLOT_SUFFIXES)
+    if getattr(args, "csv", None) is not None:  # (sweep's --fit-args parse without it: getattr)
+        check_output(args, args.csv, "--csv")
+        if args.plot is not None and same_file(args.csv, args.plot):
+            raise ValueError(f"--csv={args.csv!r} is the --plot file too; give two file names")
     return scene
 
 
@@ -97,6 +104,10 @@ def run(args) -> int:
         from ..paper_figs.fit_plot import plot_fit
 
         doc["plot"] = plot_fit(fit, args.plot)
+    if args.csv is not None:
+        from ._fit_csv import write_fit_csv
+
+        doc["csv"] = {"path": args.csv, "rows": write_fit_csv(args.csv, doc)}
     if args.json:
         print(strict_dumps(doc))
         return 0
@@ -130,4 +141,6 @@ def run(args) -> int:
         print(f"warning: {w}")
     if args.plot is not None:
         print(f"plot: {doc['plot']}")
+    if args.csv is not None:
+        print(f"table: {args.csv} ({doc['csv']['rows']} rows, one per sample and model)")
     return 0
