@@ -7,6 +7,7 @@ import csv
 import io
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -84,11 +85,11 @@ def test_the_table_never_replaces_an_input_and_is_refused_before_the_fit(samples
         target.hardlink_to(samples[0])
     else:
         target.symlink_to(samples[0])
-    before = open(samples[0], "rb").read()
+    before = Path(samples[0]).read_bytes()
     assert main(["fit", samples[0], "--csv", str(target), *QUICK]) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"oddgrowth: error: --csv={str(target)!r}: is the INPUT") and err.count("\n") == 1
-    assert open(samples[0], "rb").read() == before
+    assert Path(samples[0]).read_bytes() == before
 
 
 def test_the_table_and_the_plot_are_two_files(samples, tmp_path, capsys):
