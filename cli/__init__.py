@@ -165,7 +165,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 _FIELD = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(=|: | is | must )")
 #: A library's advice in Python syntax inside a message: ``give source='exact' or no source``, ``pass R=...``.
-_ADVICE = re.compile(r"\b(give|pass|or no) ([A-Za-z_][A-Za-z0-9_]*)(?:=('?)([^'\s,;()]*)\3)?(?=[\s,;.)]|$)")
+#: ``give``/``pass`` only with a value (``does not give center`` is no advice), ``or no`` without one.
+_ADVICE = re.compile(r"\b(?:(give|pass) ([A-Za-z_][A-Za-z0-9_]*)=('?)([^'\s,;()]*)\3|(or no) ([A-Za-z_][A-Za-z0-9_]*))"
+                     r"(?=[\s,;.)]|$)")
 
 
 def _flag_of(parser: argparse.ArgumentParser, field: str) -> str | None:
@@ -192,10 +194,11 @@ def flag_message(message: str, parser: argparse.ArgumentParser | None) -> str:
             message = flag + message[len(match.group(1)):]
 
     def advice(m: re.Match) -> str:
-        flag = _flag_of(parser, m.group(2))
+        verb, field, value = (m.group(1), m.group(2), m.group(4)) if m.group(1) else (m.group(5), m.group(6), "")
+        flag = _flag_of(parser, field)
         if flag is None:
             return m.group(0)
-        return f"{m.group(1)} {flag}" + (f" {m.group(4)}" if m.group(4) else "")
+        return f"{verb} {flag}" + (f" {value}" if value else "")
 
     return _ADVICE.sub(advice, message)
 

@@ -90,3 +90,11 @@ def test_r_out_is_the_container_radius(verb):
     sub = next(a for a in parser._actions if hasattr(a, "choices") and a.choices and verb in a.choices).choices[verb]
     action = next(a for a in sub._actions if "--r-out" in a.option_strings)
     assert "container radius" in action.help and "disk radius" not in action.help
+
+
+def test_a_statement_is_not_taken_for_advice(capsys, tmp_path):
+    # "the file does not give center" states what is missing: only "pass --center X,Y" names the flag
+    path = tmp_path / "w.csv"
+    path.write_text("x0,y0,x1,y1\n" + "".join(f"{k},0,{k}.1,0\n" for k in range(1, 30)))
+    line = _error(capsys, ["fit", str(path), "--R", "450", "--r-out", "75"])
+    assert line.endswith("the file does not give center; pass --center X,Y")

@@ -63,7 +63,7 @@ def test_the_public_entry_reexports_the_pieces():
     (["--pressures", "2", "--seeds", "1", "--bootstrap", "100000"], "--bootstrap=100000 must be an integer in"),
     (["--pressures", "2", "--seeds", "1", "--fit-args=--null-replicates many"],
      "--fit-args='--null-replicates many': --null-replicates='many' must be an integer in [0, 10000]"),
-    (["--pressures", "2", "--seeds", "1", "--fit-args=--wall rough"], "--fit-args='--wall rough': oddgrowth fit: "
+    (["--pressures", "2", "--seeds", "1", "--fit-args=--wall rough"], "--fit-args='--wall rough': fit: "
      "argument --wall: invalid choice: 'rough'"),
     (["--pressures", "2", "--seeds", "1", "--fit-args=other.npz"],
      "--fit-args='other.npz': 'other.npz' is an input file; --fit-args gives options only"),
