@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-import json
 import os
 
+from .._files import same_file
+from .._json import dumps as strict_dumps
 from . import parse_int
 from ._data import (
     MAX_REPLICATES,
@@ -41,6 +42,8 @@ def add_parser(subparsers):
                    help="growth source of the model: leading (-lam r/R^2, paper App. C) or exact (lam phi'(r) of "
                         "the flattened sphere)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--csv", default=None, metavar="FILE",
+                   help="write the fitted parameters as a flat table, one row per sample and model (cli/_fit_csv.py)")
     p.add_argument("--plot", default=None, metavar="FILE",
                    help="write data and the three model curves (.png, .pdf or .svg, by the extension)")
     p.set_defaults(run=run)
@@ -79,6 +82,10 @@ def check_options(args):
     args.workers = parse_int("workers", str(args.workers), minimum=1, maximum=os.cpu_count() or 1)
     if args.plot is not None:  # an empty --plot is refused, not taken for "no plot"
         check_output(args, args.plot, "--plot", PLOT_SUFFIXES)
+    if getattr(args, "csv", None) is not None:  # (sweep's --fit-args parse without it: getattr)
+        check_output(args, args.csv, "--csv")
+        if args.plot is not None and same_file(args.csv, args.plot):
+            raise ValueError(f"--csv={args.csv!r} is the --plot file too; give two file names")
     return scene
 
 
@@ -97,16 +104,22 @@ def run(args) -> int:
         from ..paper_figs.fit_plot import plot_fit
 
         doc["plot"] = plot_fit(fit, args.plot)
+    if args.csv is not None:
+        from ._fit_csv import write_fit_csv
+
+        doc["csv"] = {"path": args.csv, "rows": write_fit_csv(args.csv, doc)}
     if args.json:
-        print(json.dumps(doc, allow_nan=True))
+        print(strict_dumps(doc))
         return 0
     j = fit.joint
     first = fit.samples[0]
     print(f"# {doc['n_samples']} sample(s), {doc['n_particles']} particles, {doc['n_bins']} bins on "
           f"[{first.r_min:g}, {first.r_max:g}], R={j.R:g}, r_out={j.r_out:g}; errors: {doc['sigma_method']}")
     print(f"# scene model: {j.scene['wall']} wall, {j.scene['source']} growth source; search: {j.scene['search']}")
+    length_unit = ("d = grain diameters, from the file's grain radii" if first.grain_diameter is not None
+                   else "in the input's length unit: the file gives no grain radii (a radius or diameter column)")
     print(f"# {j.units}; kappa in 1/length^2 and kappa r_out^2 of the first sample; theta in rad; screening "
-          "length 1/sqrt(kappa) (d = grain diameters); lengths and amplitudes in the input's units")
+          f"length 1/sqrt(kappa) ({length_unit}); lengths and amplitudes in the input's units")
     print(f"{'model':8s} {'kappa':>12s} {'kappa r_out^2':>22s} {'theta':>22s} {'nu':>22s} {'length':>10s} "
           f"{'chi2/dof':>9s} {'AIC':>9s} {'BIC':>9s} converged")
     for name in ("elastic", "even", "odd"):
@@ -128,4 +141,6 @@ def run(args) -> int:
         print(f"warning: {w}")
     if args.plot is not None:
         print(f"plot: {doc['plot']}")
+    if args.csv is not None:
+        print(f"table: {args.csv} ({doc['csv']['rows']} rows, one per sample and model)")
     return 0
