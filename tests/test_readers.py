@@ -129,8 +129,8 @@ def test_examples_are_regenerated_identically(tmp_path):
             assert path.read_bytes() == checked_in.read_bytes(), f"{checked_in.name} is stale: rerun make_examples.py"
 
 
-def test_readme_section_names_every_format():
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+def test_formats_page_names_every_format():
+    text = (Path(__file__).resolve().parents[1] / "docs" / "formats.md").read_text()  # the README links it
     for needle in ("positions_before", "x0, y0, x1, y1", "ITEM: TIMESTEP", "xs ys", "frame, particle, x, y",
                    "dropped_unmatched", "example_tracks.csv", "example_before.dump", "example.npz", "example_wide.csv"):
         assert needle in text, needle
