@@ -205,7 +205,7 @@ def test_a_gzip_bomb_is_refused_holding_one_small_piece(tmp_path, monkeypatch):
     assert peak < 2**20, peak
 
 
-#: The memory a text read may take (README, "Input formats"; readers/_checks.py): the text's bytes, held once,
+#: The memory a text read may take (docs/formats.md, "Memory"; readers/_checks.py): the text's bytes, held once,
 #: plus at most this many bytes per number parsed (3.5 float64: the parsed table, the id and frame columns as
 #: int64, the sorted copies the matching needs; measured at most 3.05 float64, a tracking CSV), plus the working
 #: memory of one block of lines (here 64 KiB blocks: under 1 MiB).
