@@ -129,8 +129,8 @@ def test_examples_are_regenerated_identically(tmp_path):
             assert path.read_bytes() == checked_in.read_bytes(), f"{checked_in.name} is stale: rerun make_examples.py"
 
 
-def test_readme_section_names_every_format():
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+def test_formats_page_names_every_format():
+    text = (Path(__file__).resolve().parents[1] / "docs" / "formats.md").read_text()  # the README links it
     for needle in ("positions_before", "x0, y0, x1, y1", "ITEM: TIMESTEP", "xs ys", "frame, particle, x, y",
                    "dropped_unmatched", "example_tracks.csv", "example_before.dump", "example.npz", "example_wide.csv"):
         assert needle in text, needle
@@ -205,7 +205,7 @@ def test_a_gzip_bomb_is_refused_holding_one_small_piece(tmp_path, monkeypatch):
     assert peak < 2**20, peak
 
 
-#: The memory a text read may take (README, "Input formats"; readers/_checks.py): the text's bytes, held once,
+#: The memory a text read may take (docs/formats.md, "Memory"; readers/_checks.py): the text's bytes, held once,
 #: plus at most this many bytes per number parsed (3.5 float64: the parsed table, the id and frame columns as
 #: int64, the sorted copies the matching needs; measured at most 3.05 float64, a tracking CSV), plus the working
 #: memory of one block of lines (here 64 KiB blocks: under 1 MiB).
