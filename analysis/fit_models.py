@@ -96,7 +96,8 @@ def fit_elastic(problem: Problem) -> ModelFit:
     return ModelFit("elastic", {"nu": a - 1}, {"nu": math.sqrt(variance)}, np.ones((1, 1)), chi2, dof, aic,
                     bic, True, message="closed-form linear least squares", warnings=warnings,
                     covariance=np.array([[variance]]), covariance_names=("nu",),
-                    error_method="closed form: scale/(f.f)" + ("; nu clipped to its bound: inf" if clipped else ""))
+                    error_method="closed form: scale/(f.f)" + ("; nu clipped to its bound: inf" if clipped else ""),
+                    flags=["nu_bound"] if clipped else [])
 
 
 def search_even(problem: Problem, scan: EvenScan, y=None, *, polish_branches: bool = True, local: bool = True):
@@ -279,22 +280,31 @@ def _report(problem: Problem, name: str, x: np.ndarray, chi2: float, free: tuple
     warnings += _nu_bound_warnings(name, float(x[2]))
     params, stderr = _screening_params(problem, float(x[0]), float(x[1]), cov3)
     params["nu"], stderr["nu"] = float(x[2]), float(sd[-1])
+    flags = (["resonance"] if resonant else []) + (["nu_bound"] if nu_at_bound else [])
     k_hat = math.hypot(x[0], x[1])
     if k_hat > KAPPA_HAT_MAX * (1 + 1e-9):
-        warnings.append(f"{name}: kappa r_out^2 = {k_hat:.4g} is beyond the searched range {KAPPA_HAT_MAX:g}")
+        warnings.append(f"{name}: kappa r_out^2 = {k_hat:.4g} is beyond the searched range {KAPPA_HAT_MAX:g}; "
+                        "errors not available (NaN)")
+        flags.append("beyond_range")
     elif k_hat >= KAPPA_HAT_MAX * (1 - RANGE_END):
         warnings.append(f"{name}: kappa r_out^2 = {k_hat:.4g} is at the end of the searched range "
                         f"{KAPPA_HAT_MAX:g}: the best fit may lie beyond it (screening length below "
-                        f"r_out/{math.sqrt(KAPPA_HAT_MAX):.0f})")
+                        f"r_out/{math.sqrt(KAPPA_HAT_MAX):.0f}); errors not available (NaN)")
+        flags.append("range_end")
+    out_of_range = bool({"beyond_range", "range_end"} & set(flags))
     if name == "odd" and params["kappa_r_out2"] < 2 * stderr["kappa_r_out2"]:
         warnings.append(f"odd: kappa r_out^2 = {params['kappa_r_out2']:.3g} is within 2 standard errors of 0; "
                         "theta is poorly determined (use kappa_e, kappa_o and their errors)")
     if not converged:
         warnings.append(f"{name}: the optimiser did not converge ({message})")
+        flags.append("not_converged")
     error_method = "curvature: (J^T J)^-1 max(1, chi2/dof)" + (
         "; nu at its bound: nu's error inf, the others at fixed nu" if nu_at_bound else "")
     intervals: dict = {}
-    if resonant and refits > 0:
+    if out_of_range:  # the optimum lies at or beyond the end of the search: no interval is known, not even 0
+        stderr = dict.fromkeys(stderr, math.nan)
+        error_method = "none: the optimum is at or beyond the end of the searched range (errors NaN)"
+    elif resonant and refits > 0:
         samples = _refit(problem, x, free, refits, rng)
         if samples:
             error_method = f"bootstrap refits ({len(samples)}, percentiles)"
@@ -314,7 +324,7 @@ def _report(problem: Problem, name: str, x: np.ndarray, chi2: float, free: tuple
     return ModelFit(name, params, stderr, corr, chi2, dof, aic, bic, converged, n_starts=n_starts,
                     n_agree=n_agree, message=message, warnings=warnings, covariance=cov * np.outer(unit, unit),
                     covariance_names=cov_names, branches=listed, error_method=error_method, intervals=intervals,
-                    condition=condition)
+                    condition=condition, flags=flags)
 
 
 def _refit(problem: Problem, x, free, refits: int, rng):

@@ -11,12 +11,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["COVARIANCE_SCALING", "MODELS", "FitResult", "ModelFit", "covariance", "information", "unique"]
+__all__ = ["COVARIANCE_SCALING", "FLAGS", "MODELS", "FitResult", "ModelFit", "covariance", "information", "unique"]
 
 #: How :func:`covariance` scales ``(J^T J)^-1`` (reported with every result).
 COVARIANCE_SCALING = "covariance multiplied by max(1, chi2/dof)"
 #: The nested models, simplest first.
 MODELS = ("elastic", "even", "odd")
+#: The flags of an optimum (:attr:`ModelFit.flags`) and what each means, in the words the tables print.
+FLAGS = {
+    "resonance": "next to a resonance (errors unreliable)",
+    "nu_bound": "nu at its bound -1 or +1",
+    "range_end": "kappa r_out^2 at the end of the searched range",
+    "beyond_range": "kappa r_out^2 beyond the searched range",
+    "not_converged": "the optimiser did not converge",
+}
 
 
 def covariance(J: np.ndarray, chi2: float, dof: int, fixed=None):
@@ -138,6 +146,9 @@ class ModelFit:
     error_method: str = "curvature: (J^T J)^-1 max(1, chi2/dof)"
     intervals: dict = field(default_factory=dict)
     condition: float = 1.0
+    #: what makes the optimum unreliable, as codes (:data:`FLAGS`); a flagged model is not preferred
+    #: (:func:`~oddgrowth.analysis.fitting.preferred_model`)
+    flags: list = field(default_factory=list)
 
     @property
     def chi2_dof(self) -> float:
@@ -153,7 +164,7 @@ class ModelFit:
             "aic": float(self.aic), "bic": float(self.bic), "converged": bool(self.converged),
             "n_starts": int(self.n_starts), "n_agree": int(self.n_agree), "message": self.message,
             "warnings": list(self.warnings), "error_method": self.error_method, "intervals": self.intervals,
-            "condition": float(self.condition),
+            "condition": float(self.condition), "flags": list(self.flags),
             "covariance": np.asarray(self.covariance, dtype=float).tolist(),
             "covariance_names": list(self.covariance_names),
             "branches": self.branches,
@@ -169,8 +180,9 @@ PAPER_SCENE = {"wall": "clamped", "source": "leading",
 class FitResult:
     """The nested models, the preferred one, the chirality test and what the fit was based on.
 
-    ``model`` is ``"odd"`` only when the chirality test (``chirality``) rejects the even model at
-    p < 0.05; otherwise the lower BIC of ``elastic`` and ``even``.
+    ``model`` is the rule of :func:`~oddgrowth.analysis.fitting.preferred_model`: ``"odd"`` only when the
+    calibrated chirality test (``chirality``) rejects the even model at p < 0.05 and the odd optimum carries no
+    flag; otherwise the lower BIC of the unflagged ``elastic`` and ``even``.
     """
 
     elastic: ModelFit

@@ -135,7 +135,8 @@ class ProfiledSample:
         return {
             "source": self.source, "sigma_method": self.sigma_method, "n_particles": p.n_particles,
             "n_outside": p.n_outside, "n_bins": p.n_bins, "n_dropped_bins": p.n_dropped_bins,
-            "r_min": self.r_min, "r_max": self.r_max, "r_out": self.r_out,
+            "n_merged_bins": p.n_merged_bins, "n_in_range": p.n_in_range, "n_used": p.n_used,
+            "dropped_fraction": p.dropped_fraction, "r_min": self.r_min, "r_max": self.r_max, "r_out": self.r_out,
             "grain_diameter": self.grain_diameter, "tangential": self.tangential,
             "r": p.r.tolist(), "d_r": p.d_r.tolist(), "d_theta": p.d_theta.tolist(),
             "se_r": p.se_r.tolist(), "se_theta": p.se_theta.tolist(), "count": p.count.tolist(),
@@ -320,12 +321,14 @@ def radial_range(r_out: float, *, r_min=None, r_max=None, grain: float | None = 
 
 def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_BINS, bootstrap: int = DEFAULT_BOOTSTRAP,
                  n_sectors: int = DEFAULT_SECTORS, min_count: int = MIN_BIN_COUNT, seed: int = 0, r_min=None,
-                 r_max=None, R=None, growth: GrowthField | None = None) -> ProfiledSample:
+                 r_max=None, R=None, growth: GrowthField | None = None, sparse: str = "merge") -> ProfiledSample:
     """Binned angle averages of ``data`` on ``[r_min, r_max]`` with bootstrap (or naive) errors (module docstring).
 
     ``bins``: a count of equal-width bins on ``[r_min, r_max]``, explicit edges, or an object with
-    ``edges(r_min, r_max)`` (a bin width).  ``growth``: the data's growth field (:func:`growth_of`), recorded
-    with the profile; ``r_min`` defaults to its domain's inner edge (``r_in`` of an inclusion, 0 otherwise).
+    ``edges(r_min, r_max)`` (a bin width); a bin of fewer than ``min_count`` grains is merged with its
+    neighbours (``sparse="merge"``, every grain used) or dropped (``"drop"``), see
+    :func:`~oddgrowth.analysis.profiles.radial_profile`.  ``growth``: the data's growth field (:func:`growth_of`),
+    recorded with the profile; ``r_min`` defaults to its domain's inner edge (``r_in`` of an inclusion, 0 otherwise).
     """
     if growth is not None and not isinstance(growth, GrowthField):
         raise TypeError(f"growth={growth!r} is not a GrowthField")
@@ -356,7 +359,7 @@ def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_B
     else:
         edges = bins
     try:
-        profile = radial_profile(particles, r_out, bins=edges, min_count=min_count)
+        profile = radial_profile(particles, r_out, bins=edges, min_count=min_count, sparse=sparse)
     except ValueError as exc:
         raise ValueError(f"{data.source}: {exc} in [r_min={lo:g}, r_max={hi:g}]") from None
     reps = None
@@ -380,12 +383,15 @@ def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_B
 
 
 def _summary(fit: FitResult) -> dict:
-    """A per-sample fit in brief: the preferred model and each model's main parameters."""
+    """A per-sample fit in brief: the preferred model (the single fit's rule), its chirality test and warnings,
+    and each model's main parameters and flags."""
     def block(m, keys):
         return {"params": {k: float(m.params[k]) for k in keys if k in m.params},
                 "stderr": {k: float(m.stderr[k]) for k in keys if k in m.stderr},
-                "chi2_dof": float(m.chi2_dof), "converged": bool(m.converged)}
-    return {"model": fit.model,
+                "chi2_dof": float(m.chi2_dof), "converged": bool(m.converged), "flags": list(m.flags)}
+    c = fit.chirality
+    return {"model": fit.model, "warnings": list(fit.warnings),
+            "chirality": {k: c.get(k) for k in ("p_value", "min_possible_p", "n_null", "chiral", "calibrated")},
             "elastic": block(fit.elastic, ("nu",)),
             "even": block(fit.even, ("kappa_e", "nu", "kappa_r_out2")),
             "odd": block(fit.odd, ("kappa_e", "kappa_o", "nu", "kappa", "theta", "kappa_r_out2"))}
@@ -406,12 +412,18 @@ class DataFit:
         out = self.joint.to_dict()
         out["n_particles"] = int(sum(s.profile.n_particles for s in self.samples))
         out["n_bins"] = int(sum(s.profile.n_bins for s in self.samples))
+        in_range = sum(s.profile.n_in_range for s in self.samples)
+        out["n_used"] = int(sum(s.profile.n_used for s in self.samples))
+        # the fraction of the grains in [r_min, r_max] that no bin uses (sparse bins dropped; 0 by default)
+        out["dropped_fraction"] = 1.0 - out["n_used"] / in_range if in_range > 0 else 0.0
         out["n_samples"] = len(self.samples)
         out["sigma_method"] = self.samples[0].sigma_method
         out["warnings"] = list(dict.fromkeys(self.warnings))
         out["samples"] = [
             {"source": s.source, "n_particles": s.profile.n_particles, "n_outside": s.profile.n_outside,
-             "n_bins": s.profile.n_bins, "R": s.R, "r_out": s.r_out,
+             "n_bins": s.profile.n_bins, "n_dropped_bins": s.profile.n_dropped_bins,
+             "n_merged_bins": s.profile.n_merged_bins, "n_in_range": s.profile.n_in_range,
+             "n_used": s.profile.n_used, "dropped_fraction": s.profile.dropped_fraction, "R": s.R, "r_out": s.r_out,
              "center": None if s.center is None else [float(c) for c in s.center],
              "grain_diameter": s.grain_diameter, "r_min": s.r_min, "r_max": s.r_max,
              "n_unmatched": s.n_unmatched, "tangential": dict(s.tangential), **({"fit": info} if info else {})}
@@ -438,7 +450,8 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
                  n_sectors: int = DEFAULT_SECTORS, min_count: int = MIN_BIN_COUNT, seed: int = 0, r_min=None,
                  r_max=None, refits: int = N_REFITS, null_replicates: int = N_NULL, per_sample: bool = True,
                  wall: str = "clamped", source: str = "leading", null_search=NULL_SEARCH,
-                 workers: int = 1, local_null_nfev: int = LOCAL_NULL_NFEV, growth=None) -> DataFit:
+                 workers: int = 1, local_null_nfev: int = LOCAL_NULL_NFEV, growth=None,
+                 sparse: str = "merge") -> DataFit:
     """Fit the elastic, even and odd models to one or several datasets (each with its own scene).
 
     Parameters
@@ -446,7 +459,7 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
     datasets : sequence of DisplacementData
     R, r_out, center : optional
         Override what the files give (each file must otherwise give them); applied to every dataset.
-    bins, bootstrap, n_sectors, min_count, seed, r_min, r_max
+    bins, bootstrap, n_sectors, min_count, seed, r_min, r_max, sparse
         See :func:`profile_data`; replicate ``k`` of sample ``i`` uses seed ``seed + i``.
     refits, null_replicates, null_search, workers, local_null_nfev
         See :func:`~oddgrowth.analysis.fitting.fit_samples`.
@@ -473,7 +486,7 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
                   for d, g in zip(datasets, fields)]
     refuse_repeated_packings(datasets, scenes)
     profiled = [profile_data(d, r_out=ri, center=c, bins=bins, bootstrap=bootstrap, n_sectors=n_sectors,
-                             min_count=min_count, seed=seed + i, r_min=r_min, r_max=r_max, R=Ri)
+                             min_count=min_count, seed=seed + i, r_min=r_min, r_max=r_max, R=Ri, sparse=sparse)
                 for i, (d, (Ri, ri, c)) in enumerate(zip(datasets, scenes))]
     warnings = [w for d in datasets for w in getattr(d, "warnings", ())]  # the readers' counted data loss
     warnings += _large_displacement_warnings(datasets, scenes)
@@ -482,7 +495,7 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
             warnings.append(f"{p.source}: {p.profile.n_outside} particles beyond r_out={p.r_out:g} dropped")
         if p.profile.n_dropped_bins:
             warnings.append(f"{p.source}: {p.profile.n_dropped_bins} bins with fewer than {min_count} particles "
-                            "dropped")
+                            f"dropped ({p.profile.dropped_fraction:.0%} of the grains in [r_min, r_max] unused)")
     if not bootstrap:
         warnings.append("errors are naive (grains independent): too small for correlated displacements; "
                         "use bootstrap > 0 for model selection")
@@ -511,8 +524,18 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
         warnings.append("the odd-model fit did not converge: its parameters are not a clean result")
     summaries = []
     if len(profiled) > 1 and per_sample:
-        summaries = [_summary(fit_samples([p.as_sample()], refits=0, null_replicates=0, seed=seed, wall=wall,
-                                          source=source)) for p in profiled]
+        # each sample as its single fit sees it (the same bootstrap seed, errors, null replicates and rule), so
+        # samples[i].fit is what fitting that file alone with the same options reports
+        alone = [p if i == 0 else profile_data(d, r_out=ri, center=c, bins=bins, bootstrap=bootstrap,
+                                               n_sectors=n_sectors, min_count=min_count, seed=seed, r_min=r_min,
+                                               r_max=r_max, R=Ri, sparse=sparse)
+                 for i, (p, d, (Ri, ri, c)) in enumerate(zip(profiled, datasets, scenes))]
+        fits = [fit_samples([p.as_sample()], refits=refits, null_replicates=null_replicates, seed=seed, wall=wall,
+                            source=source, null_search=null_search, workers=workers,
+                            local_null_nfev=local_null_nfev) for p in alone]
+        summaries = [_summary(f) for f in fits]
+        for p, f in zip(profiled, fits):  # every flag a single fit raises is raised here too
+            warnings += [f"sample {p.source} alone: {w}" for w in f.warnings]
     return DataFit(joint, profiled, summaries, list(dict.fromkeys(warnings)), ensemble, signal)
 
 

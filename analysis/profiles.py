@@ -9,7 +9,16 @@ default) or given edges; each bin reports the mean ``d_r``, ``d_theta``, their
 naive standard errors (grains treated as independent), the particle count and
 the mean radius of its particles (where the model is evaluated: ``d`` varies
 across a bin, and the mean radius is where a linear variation averages to the
-bin mean).  Bins with fewer than :data:`MIN_BIN_COUNT` particles are dropped.
+bin mean).
+
+**Every grain is kept.**  A bin with fewer than :data:`MIN_BIN_COUNT` particles is merged with its
+outer neighbours until the merged bin holds at least that many (:func:`merge_sparse_bins`; a sparse
+last bin joins the one inside it), instead of being dropped (``sparse="drop"``, the rule before issue
+32, is still available).  Equal-width bins hold ``N (2k + 1) (w / r_out)^2`` grains, so the inner bins
+are always the sparse ones: 50 bins on ``[0, r_out - d]`` dropped the innermost 7 bins at N = 2000 (4 %
+of the grains, no data at ``r < 3.6``) and 28 of 50 at N = 500 (27 % of the grains, no data at
+``r < 7.1`` of ``r_out = 13.6``).  Merging changes nothing where every bin is populated (the same
+edges, the same numbers, bit for bit), and elsewhere only the inner bins, which become wider.
 
 Naive errors are too small: non-affine displacements of jammed packings are
 correlated over many grains (swirls), so :func:`sector_bootstrap` resamples
@@ -55,8 +64,10 @@ __all__ = [
     "DEFAULT_SECTORS",
     "MIN_BIN_COUNT",
     "SECTOR_ROTATIONS",
+    "SPARSE_BINS",
     "ParticleDisplacements",
     "Profile",
+    "merge_sparse_bins",
     "radial_components",
     "radial_profile",
     "sector_anchor",
@@ -65,9 +76,14 @@ __all__ = [
     "sector_sums",
 ]
 
-#: Bins with fewer particles are dropped: a standard error from fewer than ~10
+#: Bins with fewer particles are merged with their neighbours (or dropped): a standard error from fewer than ~10
 #: samples is itself uncertain by more than 20 %.
 MIN_BIN_COUNT = 10
+
+#: What :func:`radial_profile` does with a bin of fewer than ``min_count`` particles: ``"merge"`` it with its
+#: outer neighbours (the default: every grain is used) or ``"drop"`` it (its grains unused; the rule before
+#: issue 32).
+SPARSE_BINS = ("merge", "drop")
 
 #: Default number of angular sectors for the bootstrap: wide enough (45 deg, ~60 grain diameters at
 #: r_out = 75, ~8 at r = 10) to contain a swirl, many enough to resample.  On the synthetic swirl model
@@ -116,7 +132,12 @@ class Profile:
     n_outside : int
         Particles beyond ``r_out``, dropped.
     n_dropped_bins : int
-        Bins with fewer than ``min_count`` particles, dropped.
+        Bins with fewer than ``min_count`` particles, dropped (``sparse="drop"``; 0 when merged).
+    n_in_range : int
+        Particles within the bin edges (all of them in a kept bin unless bins were dropped).
+    n_merged_bins : int
+        Bins of the requested binning merged into a neighbour (``sparse="merge"``): the requested count
+        minus the kept count.
     """
 
     r: np.ndarray
@@ -129,10 +150,23 @@ class Profile:
     n_particles: int
     n_outside: int
     n_dropped_bins: int
+    n_in_range: int = -1
+    n_merged_bins: int = 0
 
     @property
     def n_bins(self) -> int:
         return int(self.r.size)
+
+    @property
+    def n_used(self) -> int:
+        """Particles in the kept bins."""
+        return int(np.sum(self.count))
+
+    @property
+    def dropped_fraction(self) -> float:
+        """Fraction of the particles within the bin edges that no kept bin uses (0 unless bins were dropped)."""
+        n = self.n_in_range if self.n_in_range >= 0 else self.n_used
+        return 1.0 - self.n_used / n if n > 0 else 0.0
 
 
 def radial_components(positions_before, positions_after, center, r_out: float) -> ParticleDisplacements:
@@ -182,17 +216,66 @@ def _bin_index(r: np.ndarray, edges: np.ndarray) -> np.ndarray:
     return idx
 
 
+def merge_sparse_bins(edges, count, min_count: int) -> np.ndarray:
+    """The edges left when every bin of fewer than ``min_count`` particles is merged with its outer neighbours.
+
+    From the inside out, bins are joined until the joined bin holds ``min_count`` particles; a last joined bin
+    that still holds fewer joins the one inside it.  Where every bin holds ``min_count``, the edges are
+    returned unchanged.
+
+    Parameters
+    ----------
+    edges : ndarray [m + 1]
+        Increasing bin edges.
+    count : ndarray [m] of int
+        Particles in each bin.
+    min_count : int
+
+    Examples
+    --------
+    >>> merge_sparse_bins(np.arange(6.0), np.array([1, 3, 9, 12, 4]), 10).tolist()
+    [0.0, 3.0, 5.0]
+    >>> merge_sparse_bins(np.arange(4.0), np.array([10, 11, 12]), 10).tolist()
+    [0.0, 1.0, 2.0, 3.0]
+    """
+    edges = np.asarray(edges, dtype=float)
+    count = np.asarray(count)
+    keep = [0]  # indices into edges of the merged bins' edges
+    held = 0
+    for k, c in enumerate(count):
+        held += int(c)
+        if held >= min_count:
+            keep.append(k + 1)
+            held = 0
+    if keep[-1] != count.size:  # a sparse remainder at the outside
+        if len(keep) > 1:
+            keep[-1] = count.size
+        else:
+            keep.append(count.size)
+    return edges[keep]
+
+
 def radial_profile(particles: ParticleDisplacements, r_out: float, *, bins=DEFAULT_BINS,
-                   min_count: int = MIN_BIN_COUNT) -> Profile:
+                   min_count: int = MIN_BIN_COUNT, sparse: str = "merge") -> Profile:
     """Bin ``particles`` radially: equal-width ``bins`` on ``[0, r_out]`` or explicit edges.
+
+    ``sparse``: a bin of fewer than ``min_count`` particles is merged with its neighbours (``"merge"``,
+    :func:`merge_sparse_bins`) or dropped (``"drop"``).
 
     Raises
     ------
     ValueError
-        When fewer than 2 bins keep ``min_count`` particles (nothing to fit).
+        When fewer than 2 bins keep ``min_count`` particles (nothing to fit), or ``sparse`` is not one of
+        :data:`SPARSE_BINS`.
     """
+    if sparse not in SPARSE_BINS:
+        raise ValueError(f"sparse={sparse!r} must be one of {', '.join(SPARSE_BINS)}")
     edges = _edges(r_out, bins)
     idx = _bin_index(particles.r, edges)
+    n_requested = edges.size - 1
+    if sparse == "merge":
+        edges = merge_sparse_bins(edges, np.bincount(idx[idx >= 0], minlength=n_requested), min_count)
+        idx = _bin_index(particles.r, edges)
     ok = idx >= 0
     nb = edges.size - 1
     idx_ok = idx[ok]
@@ -220,6 +303,7 @@ def radial_profile(particles: ParticleDisplacements, r_out: float, *, bins=DEFAU
         r=mean_r[keep], d_r=d_r[keep], d_theta=d_t[keep], se_r=se_r[keep], se_theta=se_t[keep],
         count=count[keep], edges=pairs[keep], n_particles=int(particles.r.size),
         n_outside=particles.n_outside, n_dropped_bins=int(nb - np.count_nonzero(keep)),
+        n_in_range=int(idx_ok.size), n_merged_bins=int(n_requested - nb),
     )
 
 

@@ -146,7 +146,10 @@ def test_mirror_image_gets_the_same_calibrated_test_with_the_opposite_theta():
     a, b = (fit_datasets([d], null_replicates=19, refits=0).joint for d in (data, mirror(data)))
     assert b.odd.params["theta"] == pytest.approx(-a.odd.params["theta"], rel=1e-6)
     assert b.chirality["statistic"] == pytest.approx(a.chirality["statistic"], rel=1e-9)
-    np.testing.assert_allclose(b.chirality["null_statistics"], a.chirality["null_statistics"], rtol=1e-6, atol=1e-9)
+    # 1e-5, not 1e-6: the profiles and replicates of the two are exactly mirror images (checked bit for bit), but
+    # with the merged inner bins (issue 32) one replicate's odd refit ends 2e-6 (relative) apart: the optimiser's
+    # path in a flat valley amplifies rounding; the p-value, counted from the statistics, is the same
+    np.testing.assert_allclose(b.chirality["null_statistics"], a.chirality["null_statistics"], rtol=1e-5, atol=1e-9)
     assert b.chirality["p_value"] == a.chirality["p_value"]
 
 

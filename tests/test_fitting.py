@@ -97,7 +97,8 @@ def test_ensemble_reports_handedness():
     rng = np.random.default_rng(11)
     kw = dict(bootstrap=0, null_replicates=0, refits=0)
     same = [synthetic_particles(kappa=0.026, theta=math.pi / 6, nu=0.35, rng=rng, source=f"s{i}") for i in range(6)]
-    fit = fit_datasets(same, **kw)
+    # the odd model needs the calibrated test (20 parametric null replicates: p >= 1/21 < 0.05)
+    fit = fit_datasets(same, **{**kw, "null_replicates": 20}, per_sample=False)
     assert fit.ensemble["n_plus"] == 6 and fit.ensemble["chiral"] and fit.joint.model == "odd"
     assert fit.ensemble["p_value"] == pytest.approx(2 / 64)  # the smallest p of 6 samples: all signs agree
     mixed = [synthetic_particles(kappa=0.026, theta=s * math.pi / 6, nu=0.35, rng=rng, source=f"m{i}")

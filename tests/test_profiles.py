@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.profiles import radial_components, radial_profile, sector_bootstrap
+from oddgrowth.analysis.profiles import merge_sparse_bins, radial_components, radial_profile, sector_bootstrap
 from oddgrowth.analysis.synthetic import synthetic_particles
 
 
@@ -42,18 +42,56 @@ def test_bins_match_a_direct_computation():
         assert prof.r[k] == pytest.approx(parts.r[sel].mean(), rel=1e-12)
 
 
-def test_sparse_bins_are_dropped_and_too_few_bins_fail():
+def test_sparse_bins_are_dropped_on_request_and_too_few_bins_fail():
     rng = np.random.default_rng(2)
     data = synthetic_particles(kappa=0.0, theta=0.0, nu=0.1, n=200, rng=rng)
     parts = radial_components(data.positions_before, data.positions_after, data.center, data.r_out)
-    prof = radial_profile(parts, data.r_out, bins=50, min_count=10)
+    prof = radial_profile(parts, data.r_out, bins=50, min_count=10, sparse="drop")
     assert prof.n_dropped_bins > 0 and np.all(prof.count >= 10)
+    assert prof.n_in_range == 200 and prof.n_used < 200 and prof.dropped_fraction == 1 - prof.n_used / 200
+    with pytest.raises(ValueError, match="sparse='keep' must be one of merge, drop"):
+        radial_profile(parts, data.r_out, bins=50, sparse="keep")
     with pytest.raises(ValueError, match="need at least 2"):
         radial_profile(parts, data.r_out, bins=50, min_count=1000)
     with pytest.raises(ValueError, match="bins=0 must be an integer >= 1"):
         radial_profile(parts, data.r_out, bins=0)
     with pytest.raises(ValueError, match="increasing list"):
         radial_profile(parts, data.r_out, bins=[0.0, 5.0, 3.0])
+
+
+def test_sparse_bins_are_merged_by_default_so_every_grain_is_used():
+    """Issue 32: 50 equal-width bins on a small packing left its inner bins below 10 grains, and they were
+    dropped (no data near the centre).  By default they are merged with their outer neighbours: every grain
+    in the range is in a bin of at least 10, and the merged bins tile the range without gaps."""
+    data = synthetic_particles(kappa=0.0, theta=0.0, nu=0.1, n=500, r_out=13.6, R=81.6,
+                               rng=np.random.default_rng(5))
+    parts = radial_components(data.positions_before, data.positions_after, data.center, data.r_out)
+    prof = radial_profile(parts, data.r_out, bins=50)
+    assert prof.n_used == prof.n_in_range == 500 and prof.dropped_fraction == 0.0
+    assert prof.n_dropped_bins == 0 and prof.n_merged_bins == 50 - prof.n_bins > 0
+    assert np.all(prof.count >= 10)
+    np.testing.assert_array_equal(prof.edges[1:, 0], prof.edges[:-1, 1])  # contiguous
+    assert prof.edges[0, 0] == 0.0 and prof.edges[-1, 1] == data.r_out
+    # the old rule loses the centre: its first kept bin starts far out
+    old = radial_profile(parts, data.r_out, bins=50, sparse="drop")
+    assert old.edges[0, 0] > 3.0 and old.dropped_fraction > 0.15
+
+
+def test_merging_changes_nothing_where_no_bin_is_sparse():
+    """Where today's rule drops nothing, the merged profile is the same, bit for bit."""
+    data = synthetic_particles(kappa=0.026, theta=0.5, nu=0.35, n=3000, rng=np.random.default_rng(1))
+    parts = radial_components(data.positions_before, data.positions_after, data.center, data.r_out)
+    new = radial_profile(parts, data.r_out, bins=10)
+    old = radial_profile(parts, data.r_out, bins=10, sparse="drop")
+    assert old.n_dropped_bins == 0 and new.n_merged_bins == 0
+    for name in ("r", "d_r", "d_theta", "se_r", "se_theta", "count", "edges"):
+        np.testing.assert_array_equal(getattr(new, name), getattr(old, name))
+
+
+def test_a_sparse_outer_remainder_joins_the_bin_inside_it():
+    edges = np.arange(6.0)
+    np.testing.assert_array_equal(merge_sparse_bins(edges, np.array([12, 11, 3, 2, 1]), 10), [0.0, 1.0, 5.0])
+    np.testing.assert_array_equal(merge_sparse_bins(edges, np.array([1, 1, 1, 1, 1]), 10), [0.0, 5.0])
 
 
 def _bin_means(data, bins=20):
