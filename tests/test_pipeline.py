@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -341,3 +342,90 @@ def test_an_inclusion_profile_starts_at_its_edge():
     g = profile_data(_with_field(GaussianBump(0.01, 20.0)), r_out=75.0, center=(0.0, 0.0), bins=8, bootstrap=0,
                      growth=GaussianBump(0.01, 20.0))
     assert g.r_min == 0.0
+
+
+# --- issue 32: bins from the data, one rule for the verdict -------------------------------------------------
+
+SMALL = Path(__file__).resolve().parent / "data" / "fits" / "md_N500_P2_R6_s1.npz"
+
+
+def _small():
+    from oddgrowth.analysis.readers import read_displacements
+
+    return read_displacements(str(SMALL))
+
+
+def test_a_fit_of_an_n500_packing_uses_all_its_grains_by_default():
+    """Issue 32: 50 equal-width bins with < 10 grains dropped left 293 of this packing's 422 grains in the fitted
+    range in the fit (28 of 50 bins dropped, no data at r < 5.6 of r_out = 13.6); by default every one is used."""
+    data = _small()
+    fit = fit_datasets([data], bootstrap=20, null_replicates=0, refits=0)
+    s = fit.samples[0]
+    rel = data.positions_before - s.center
+    r = np.hypot(rel[:, 0], rel[:, 1])
+    in_range = int(np.count_nonzero((r >= s.r_min) & (r <= s.r_max)))
+    assert int(np.sum(s.profile.count)) == in_range > 400
+    assert s.profile.edges[0, 0] == 0.0 and not any("dropped" in w for w in fit.warnings)
+    doc = fit.to_dict()
+    assert doc["dropped_fraction"] == 0.0 and doc["samples"][0]["n_used"] == in_range
+    old = fit_datasets([data], bootstrap=20, null_replicates=0, refits=0, sparse="drop")
+    assert old.to_dict()["dropped_fraction"] > 0.25 and any("28 bins with fewer than 10" in w for w in old.warnings)
+
+
+def test_a_flagged_odd_optimum_is_neither_preferred_nor_chiral(monkeypatch):
+    """Issue 32: "preferred model: odd" and "chiral: True" beside "next to a resonance: errors unreliable".  This
+    packing's odd optimum (theta = -8e-5 +- 1e-4) sits next to a resonance; its calibrated test gave p = 0.01 with
+    99 null replicates (stubbed here at that value, so that the test runs in seconds)."""
+    import oddgrowth.analysis.fitting as fitting
+
+    def calibrated(*args, **kwargs):
+        return {"statistic": 53.4, "p_value": 0.01, "n_null": 99, "chiral": True, "test": "stub: calibrated, p = 0.01"}
+
+    monkeypatch.setattr(fitting, "chirality_test", calibrated)
+    fit = fit_datasets([_small()], bootstrap=20, null_replicates=99, refits=0)
+    j = fit.joint
+    assert "resonance" in j.odd.flags and abs(j.odd.params["theta"]) < 1e-3
+    assert j.model != "odd" and not j.chirality["chiral"] and j.chirality["likelihood_ratio_chiral"]
+    assert j.chirality["min_possible_p"] == 0.01
+    assert any(w.startswith("chirality not claimed although the likelihood ratio gives p = 0.01") for w in j.warnings)
+    assert j.to_dict()["odd"]["flags"] == j.odd.flags
+
+
+def test_an_uncalibrated_chirality_test_claims_nothing():
+    """Issue 32: chiral follows the calibrated test only; with no null replicates the chi2(1) p is reported (here
+    tiny, for a strongly odd synthetic response) but neither chirality nor the odd model is claimed."""
+    data = synthetic_particles(kappa=0.026, theta=math.pi / 6, nu=0.35, rng=np.random.default_rng(0))
+    j = fit_datasets([data], bootstrap=0, null_replicates=0, refits=0).joint
+    assert j.chirality["p_value"] < 1e-6 and j.chirality["likelihood_ratio_chiral"]
+    assert not j.chirality["chiral"] and not j.chirality["calibrated"] and j.model != "odd"
+    assert j.chirality["min_possible_p"] is None
+
+
+def test_an_optimum_at_or_beyond_the_searched_range_reports_nan_errors():
+    """Issue 32: an out-of-range optimum reports NaN errors, never a number.  With the old bins this packing's odd
+    optimum lies beyond kappa r_out^2 = 2000 and its even one at the end of the range."""
+    fit = fit_datasets([_small()], bootstrap=20, null_replicates=0, refits=0, sparse="drop")
+    flagged = [m for m in (fit.joint.even, fit.joint.odd) if {"beyond_range", "range_end"} & set(m.flags)]
+    assert flagged
+    for m in flagged:
+        assert all(math.isnan(v) for v in m.stderr.values()), m.stderr
+        assert m.model != fit.joint.model and "errors not available (NaN)" in " ".join(m.warnings)
+
+
+def test_per_sample_fits_of_an_ensemble_are_the_single_fits():
+    """Issue 32: samples[i].fit.model was "odd" by an uncalibrated test while the single fit of that file said
+    otherwise, and a flag of the single fit was missing from the pair's warnings.  Each sample's fit is now its
+    single fit with the same options: the same model and parameters, and its warnings raised in the pair's."""
+    from _mirror import mirror
+
+    data = _small()
+    kw = dict(bootstrap=20, null_replicates=20, refits=0, null_search=(1, 30))
+    pair = fit_datasets([data, mirror(data)], **kw)
+    for k, d in enumerate((data, mirror(data))):
+        alone = fit_datasets([d], **kw).joint
+        info = pair.per_sample[k]
+        assert info["model"] == alone.model and info["odd"]["flags"] == alone.odd.flags
+        assert info["odd"]["params"]["kappa_e"] == pytest.approx(alone.odd.params["kappa_e"], rel=1e-9)
+        assert info["chirality"]["p_value"] == alone.chirality["p_value"]
+        for w in alone.warnings:
+            assert f"sample {d.source} alone: {w}" in pair.warnings
