@@ -384,8 +384,8 @@ def test_a_flagged_odd_optimum_is_neither_preferred_nor_chiral(monkeypatch):
     monkeypatch.setattr(fitting, "chirality_test", calibrated)
     fit = fit_datasets([_small()], bootstrap=20, null_replicates=99, refits=0)
     j = fit.joint
-    assert "resonance" in j.odd.flags and abs(j.odd.params["theta"]) < 1e-3
     assert j.model != "odd" and not j.chirality["chiral"] and j.chirality["likelihood_ratio_chiral"]
+    assert "resonance" in j.odd.flags and abs(j.odd.params["theta"]) < 1e-3
     assert j.chirality["min_possible_p"] == 0.01
     assert any(w.startswith("chirality not claimed although the likelihood ratio gives p = 0.01") for w in j.warnings)
     assert j.to_dict()["odd"]["flags"] == j.odd.flags
