@@ -38,9 +38,9 @@ CSV_FIELDS = (
     "mpi_ranks", "initial_from", "r_out", "R", "pressure_before", "pressure_after", "pressure_change",
     "packing_fraction_before", "packing_fraction_after", "area_ratio", "max_force_after", "wall_time",
     "model", "odd_kappa", "odd_kappa_stderr", "odd_theta", "odd_theta_stderr", "odd_nu", "odd_nu_stderr",
-    "odd_kappa_r_out2", "odd_chi2_dof", "odd_converged", "even_kappa", "even_nu", "even_chi2_dof",
+    "odd_kappa_r_out2", "odd_chi2_dof", "odd_converged", "even_kappa", "even_kappa_e", "even_nu", "even_chi2_dof",
     "elastic_nu", "elastic_nu_stderr", "elastic_chi2_dof", "tangential_amplitude", "tangential_stderr",
-    "handedness", "tangential_source", "odd_vs_even_p", "fit_warnings",
+    "handedness", "tangential_source", "odd_vs_even_p", "dropped_fraction", "fit_warnings",
 )
 
 
@@ -108,7 +108,9 @@ def fit_summary(doc: dict) -> dict:
     chirality = doc.get("chirality")
     odd_vs_even = ({"p_value": chirality.get("p_value"), "chiral": chirality.get("chiral"),
                     "test": chirality.get("test")} if isinstance(chirality, dict) else None)
-    return {"model": doc.get("model"), "elastic": _block(doc, "elastic"), "even": _block(doc, "even"),
+    dropped = doc.get("dropped_fraction")
+    return {"model": doc.get("model"), "dropped_fraction": dropped if isinstance(dropped, (int, float)) else None,
+            "elastic": _block(doc, "elastic"), "even": _block(doc, "even"),
             "odd": _block(doc, "odd"), "r_out": doc.get("r_out"), "R": doc.get("R"),
             "warnings": _strings(doc.get("warnings", [])), "tangential": tangential, "ensemble": ens,
             "odd_vs_even": odd_vs_even}
@@ -237,10 +239,12 @@ def make_row(run: RunSpec, status: str, error: str, initial_from: str, values: d
         if even:
             p = even["params"]
             kappa = p.get("kappa", p.get("kappa_e"))
-            row.update(even_kappa=kappa, even_nu=p.get("nu"), even_chi2_dof=even["chi2_dof"])
+            row.update(even_kappa=kappa, even_kappa_e=p.get("kappa_e"), even_nu=p.get("nu"),
+                       even_chi2_dof=even["chi2_dof"])
         if el:
             row.update(elastic_nu=el["params"].get("nu"), elastic_nu_stderr=el["stderr"].get("nu"),
                        elastic_chi2_dof=el["chi2_dof"])
+        row["dropped_fraction"] = fit.get("dropped_fraction")
         if fit.get("odd_vs_even"):
             row["odd_vs_even_p"] = fit["odd_vs_even"]["p_value"]
         t = fit["tangential"][0] if fit["tangential"] else None

@@ -28,7 +28,8 @@ def add_parser(subparsers):
     from ..analysis.defaults import N_NULL, N_REFITS
 
     p.add_argument("--null-replicates", dest="null_replicates", type=str, default=N_NULL,
-                   help=f"null replicates calibrating the chirality test; 0 = uncalibrated chi2(1) (default {N_NULL})")
+                   help=f"null replicates calibrating the chirality test; 0 = uncalibrated chi2(1), which claims no "
+                        f"chirality (default {N_NULL}; the smallest possible p is 1/(1 + this))")
     p.add_argument("--workers", type=str, default="1",
                    help="processes refitting the chirality test's null replicates (1 ... the cores; default 1; "
                         "the result does not depend on it)")
@@ -51,18 +52,30 @@ def _fmt(value, err):
     return f"{value:.6g} +- {err:.2g}"
 
 
+#: The table's legend: the symbols, defined once (paper Eq. 5).
+LEGEND = ("kappa_e = kappa cos theta (even screening, signed), kappa_o = kappa sin theta (odd screening); kappa >= 0 "
+          "and theta in rad; even: theta = 0 (kappa_e > 0) or pi (kappa_e < 0); elastic: kappa = 0")
+
+
 def _row(name, m) -> str:
     p, e = m.params, m.stderr
-    kh = _fmt(p["kappa_r_out2"], e["kappa_r_out2"]) if "kappa_r_out2" in p else "0"
-    kappa = f"{p['kappa']:.4g}" if "kappa" in p else ("0" if name == "elastic" else "-")
-    theta = _fmt(p["theta"], e["theta"]) if name == "odd" else ("0 or pi" if name == "even" else "-")
+    r2 = p["kappa_r_out2"] / p["kappa"] if p.get("kappa") else None  # r_out^2 of the first sample
+    ke = _fmt(p["kappa_e"] * r2, e["kappa_e"] * r2) if r2 else ("0" if "kappa_e" in p or name == "elastic" else "-")
+    ko = _fmt(p["kappa_o"] * r2, e["kappa_o"] * r2) if (r2 and name == "odd") else ("0" if name != "odd" else "-")
+    if name == "odd":
+        theta = _fmt(p["theta"], e["theta"])
+    elif name == "even":
+        theta = "pi" if p.get("kappa_e", 0.0) < 0 else "0"
+    else:
+        theta = "-"
     length = "-"
     if "screening_length_grains" in p:
         length = f"{p['screening_length_grains']:.3g} d"
     elif "screening_length" in p:
         length = f"{p['screening_length']:.3g}"
-    return (f"{name:8s} {kappa:>12s} {kh:>22s} {theta:>22s} {_fmt(p['nu'], e['nu']):>22s} {length:>10s} "
-            f"{m.chi2_dof:9.3f} {m.aic:9.2f} {m.bic:9.2f} {m.converged}")
+    flags = ", ".join(m.flags) if m.flags else "-"
+    return (f"{name:8s} {ke:>22s} {ko:>22s} {theta:>22s} {_fmt(p['nu'], e['nu']):>22s} {length:>10s} "
+            f"{m.chi2_dof:9.3f} {m.aic:9.2f} {m.bic:9.2f} {m.converged!s:>9s}  {flags}")
 
 
 def check_options(args):
@@ -83,7 +96,7 @@ def check_options(args):
 
 
 def run(args) -> int:
-    from ..analysis.pipeline import fit_datasets
+    from ..analysis.pipeline import MIN_BIN_COUNT, fit_datasets
 
     scene = check_options(args)
     datasets = read_inputs(args)
@@ -102,28 +115,39 @@ def run(args) -> int:
         return 0
     j = fit.joint
     first = fit.samples[0]
-    print(f"# {doc['n_samples']} sample(s), {doc['n_particles']} particles, {doc['n_bins']} bins on "
-          f"[{first.r_min:g}, {first.r_max:g}], R={j.R:g}, r_out={j.r_out:g}; errors: {doc['sigma_method']}")
+    in_range = sum(x.profile.n_in_range for x in fit.samples)
+    merged = sum(x.profile.n_merged_bins for x in fit.samples)
+    print(f"# {doc['n_samples']} sample(s), {doc['n_particles']} grains inside r_out, {in_range} of them in the fitted "
+          f"range [{first.r_min:g}, {first.r_max:g}] (beyond r_max: the layer at the wall); {doc['n_bins']} bins"
+          + (f" ({merged} sparse bins merged into their neighbours, >= {MIN_BIN_COUNT} grains each)" if merged else "")
+          + f"; grains dropped: {in_range - doc['n_used']} ({doc['dropped_fraction']:.0%})")
+    print(f"# R={j.R:g}, r_out={j.r_out:g}; errors: {doc['sigma_method']}")
     print(f"# scene model: {j.scene['wall']} wall, {j.scene['source']} growth source; search: {j.scene['search']}")
-    print(f"# {j.units}; kappa in 1/length^2 and kappa r_out^2 of the first sample; theta in rad; screening "
-          "length 1/sqrt(kappa) (d = grain diameters); lengths and amplitudes in the input's units")
-    print(f"{'model':8s} {'kappa':>12s} {'kappa r_out^2':>22s} {'theta':>22s} {'nu':>22s} {'length':>10s} "
-          f"{'chi2/dof':>9s} {'AIC':>9s} {'BIC':>9s} converged")
+    print(f"# {LEGEND}")
+    print(f"# {j.units}; kappa_e, kappa_o as kappa_e r_out^2, kappa_o r_out^2 (dimensionless, r_out of the first "
+          "sample); screening length 1/sqrt(kappa) (d = grain diameters); lengths, d_r, d_theta and amplitudes in "
+          "the input's length unit")
+    print(f"{'model':8s} {'kappa_e r_out^2':>22s} {'kappa_o r_out^2':>22s} {'theta [rad]':>22s} {'nu':>22s} "
+          f"{'length':>10s} {'chi2/dof':>9s} {'AIC':>9s} {'BIC':>9s} converged  flags")
     for name in ("elastic", "even", "odd"):
         print(_row(name, getattr(j, name)))
     c = j.chirality
-    print(f"chirality (odd vs even): p = {c['p_value']:.3g} ({c['test']}); chiral: {c['chiral']}")
-    print(f"preferred model: {j.model}; odd-model starts agreeing: {j.odd.n_agree}/{j.odd.n_starts}; "
-          f"best odd branches: " + ", ".join(f"{b['branch']} (chi2 {b['chi2']:.4g})" for b in j.odd.branches[:3]))
+    smallest = (f"smallest possible p with {c['n_null']} null replicates: {c['min_possible_p']:.2g}"
+                if c.get("calibrated") else "uncalibrated: claims nothing")
+    print(f"chirality (odd vs even): p = {c['p_value']:.3g} ({smallest}; {c['test']}); chiral: {c['chiral']}")
+    print(f"preferred model: {j.model}; odd search: {j.odd.n_agree} of {j.odd.n_starts} starts reached the best "
+          "optimum; best odd solutions by resonance order (zeros of J1 below each eigenvalue): "
+          + ", ".join(f"{b['branch']} (chi2 {b['chi2']:.4g})" for b in j.odd.branches[:3]))
     for s in fit.samples:
         t = s.tangential
-        print(f"sample {s.source}: tangential amplitude {_fmt(t['amplitude'], t['stderr'])} (length), "
+        print(f"sample {s.source}: tangential amplitude {_fmt(t['amplitude'], t['stderr'])} (input length unit), "
               f"handedness {t['handedness']:+d}")
     if fit.ensemble:
         ens = fit.ensemble
-        print(f"ensemble: handedness +{ens['n_plus']} / -{ens['n_minus']} / 0:{ens['n_zero']}, mean amplitude "
-              f"{_fmt(ens['mean_amplitude'], ens['stderr'])}, p = {ens['p_value']:.3g} ({ens['test']}); "
-              f"chiral: {ens['chiral']}")
+        print(f"ensemble: handedness {ens['n_plus']} positive, {ens['n_minus']} negative, {ens['n_zero']} "
+              f"undetermined; mean amplitude {_fmt(ens['mean_amplitude'], ens['stderr'])}, "
+              f"p = {ens['p_value']:.3g} (smallest possible with {ens['n_samples']} samples: "
+              f"{ens['min_possible_p']:.2g}; {ens['test']}); chiral: {ens['chiral']}")
     for w in fit.warnings:
         print(f"warning: {w}")
     if args.plot is not None:

@@ -115,15 +115,43 @@ def _g(x, spec=".3g") -> str:
     return "-" if x is None else format(x, spec)
 
 
+def preferred_parameters(row) -> tuple:
+    """``(kappa_e, theta, nu)`` of the row's preferred model (``model``): elastic ``(0, None, nu)``, even ``(kappa_e,
+    0 or pi, nu)``, odd ``(kappa cos theta, theta, nu)``; all None without a fit.
+
+    >>> preferred_parameters({"model": "elastic", "elastic_nu": 0.3})
+    (0.0, None, 0.3)
+    """
+    import math
+
+    model = row.get("model")
+    if model == "elastic":
+        return 0.0, None, row.get("elastic_nu")
+    if model == "even":
+        ke = row.get("even_kappa_e")
+        return ke, (None if ke is None else (math.pi if ke < 0 else 0.0)), row.get("even_nu")
+    if model == "odd":
+        kappa, theta = row.get("odd_kappa"), row.get("odd_theta")
+        ke = None if kappa is None or theta is None else kappa * math.cos(theta)
+        return ke, theta, row.get("odd_nu")
+    return None, None, None
+
+
 def print_table(rows) -> None:
-    head = (f"{'run':28s} {'P before':>9s} {'P after':>9s} {'phi':>7s} {'model':>7s} {'kappa':>9s} {'theta':>8s} "
-            f"{'nu':>7s} {'nu_el':>7s} {'A_theta':>10s} {'hand':>4s}")
+    print("# kappa_e = kappa cos theta (signed, 1/length^2 in the run's length unit), theta in rad and nu of the "
+          "preferred model (elastic: kappa = 0); nu_el: the elastic model's nu; A_theta: tangential amplitude "
+          "(length); hand: handedness; dropped: fraction of the grains in the fitted range no bin uses")
+    head = (f"{'run':28s} {'P before':>9s} {'P after':>9s} {'phi':>7s} {'model':>7s} {'kappa_e':>9s} {'theta':>8s} "
+            f"{'nu':>7s} {'nu_el':>7s} {'A_theta':>10s} {'hand':>4s} {'dropped':>7s}")
     print(head)
     for r in rows:
         if r["status"] != "ok":
             print(f"{r['name']:28s} failed: {r['error']}")
             continue
+        ke, theta, nu = preferred_parameters(r)
+        dropped = r.get("dropped_fraction")
         print(f"{r['name']:28s} {_g(r['pressure_before']):>9s} {_g(r['pressure_after']):>9s} "
-              f"{_g(r['packing_fraction_before'], '.4f'):>7s} {r['model'] or '-':>7s} {_g(r['odd_kappa']):>9s} "
-              f"{_g(r['odd_theta']):>8s} {_g(r['odd_nu']):>7s} {_g(r['elastic_nu']):>7s} "
-              f"{_g(r['tangential_amplitude'], '.2e'):>10s} {_g(r['handedness'], 'd'):>4s}")
+              f"{_g(r['packing_fraction_before'], '.4f'):>7s} {r['model'] or '-':>7s} {_g(ke):>9s} "
+              f"{_g(theta):>8s} {_g(nu):>7s} {_g(r['elastic_nu']):>7s} "
+              f"{_g(r['tangential_amplitude'], '.2e'):>10s} {_g(r['handedness'], 'd'):>4s} "
+              f"{'-' if dropped is None else format(dropped, '.0%'):>7s}")

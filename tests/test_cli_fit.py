@@ -53,8 +53,10 @@ def test_fit_npz_json_and_plot(odd_npz, tmp_path):
 def test_fit_table_output(odd_npz):
     out = run_cli("fit", str(odd_npz[0]), "--bootstrap", "0", "--null-replicates", "0")
     assert out.returncode == 0, out.stderr
-    assert "preferred model: odd" in out.stdout and "warning: errors are naive" in out.stdout
-    assert "handedness +1" in out.stdout and "uncalibrated" in out.stdout
+    assert "warning: errors are naive" in out.stdout and "handedness +1" in out.stdout
+    # issue 32: an uncalibrated test claims nothing (its p, tiny here, is shown)
+    assert "uncalibrated: claims nothing" in out.stdout and "chiral: False" in out.stdout
+    assert "preferred model: odd" not in out.stdout
 
 
 def test_fit_lammps_pair_and_wide_csv_need_the_scene(odd_npz, tmp_path):
@@ -67,14 +69,14 @@ def test_fit_lammps_pair_and_wide_csv_need_the_scene(odd_npz, tmp_path):
     out = run_cli("fit", str(before), "--after", str(after), "--R", "450", "--r-out", "75", "--json",
                   "--bootstrap", "0", "--null-replicates", "0")
     assert out.returncode == 0, out.stderr
-    assert json.loads(out.stdout)["model"] == "odd"  # centre from the box: (0, 0)
+    assert json.loads(out.stdout)["chirality"]["likelihood_ratio_chiral"]  # centre from the box: (0, 0)
     csv = tmp_path / "wide.csv"
     csv.write_text(wide_csv_text(data.positions_before, data.positions_after, ids))
     out = run_cli("fit", str(csv), "--R", "450", "--r-out", "75")
     assert out.returncode == 2 and "does not give center; pass --center X,Y" in out.stderr
     out = run_cli("fit", str(csv), "--R", "450", "--r-out", "75", "--center", "0,0", "--json", "--bootstrap", "0",
                   "--null-replicates", "0")
-    assert out.returncode == 0 and json.loads(out.stdout)["model"] == "odd"
+    assert out.returncode == 0 and json.loads(out.stdout)["chirality"]["likelihood_ratio_chiral"]
 
 
 def test_bin_width(odd_npz):
@@ -134,8 +136,8 @@ def test_ensemble_fit(tmp_path):
     (["{npz}", "--r-min", "80"], "--r-min=80.0 must be < --r-max="),
     (["{npz}", "--r-max", "90"], "--r-max=90.0 must be <= r_out=75.0"),
     (["{npz}", "--r-min", "73", "--bins", "3"], "odd.npz: 3 bins; need at least 4"),
-    (["{npz}", "--r-min", "73.5", "--bins", "40"],
-     "bin(s) with >= 10 particles (15000 particles inside r_out=75.0); need at least 2 in [--r-min=73.5"),
+    (["{npz}", "--r-min", "73.9", "--bins", "40"],  # ~6 grains in range: even merged, no bin holds 10
+     "bin(s) with >= 10 particles (15000 particles inside r_out=75.0); need at least 2 in [--r-min=73.9"),
     (["{npz}", "--null-replicates", "-1"], "--null-replicates=-1 must be an integer in [0, 10000]"),
     (["{npz}", "--refits", "1e9"], "--refits='1e9' must be an integer in [0, 10000]"),
     # a traceback before (ZeroDivisionError: the model underflowed to 0), and an array of 51 zeros in the message
@@ -371,3 +373,52 @@ def test_profile_works_for_every_field_and_starts_an_inclusion_at_its_edge(odd_n
     assert main(["profile", str(odd_npz[0]), "--json", "--bins", "8", "--bootstrap", "0"]) == 0
     sample = json.loads(capsys.readouterr().out)["samples"][0]
     assert sample["r_min"] == 0.0 and sample["growth"] == {"name": "sphere", "R": 450.0, "amplitude": 1.0}
+
+
+SMALL = HERE / "data" / "fits" / "md_N500_P2_R6_s1.npz"
+
+
+def test_fit_table_states_units_signs_p_and_dropped_grains_in_plain_words():
+    """Issue 32: the table hid the sign of kappa_e ("0 or pi"), gave p but not the smallest possible p, said nothing
+    of the dropped bins, used jargon ("odd-model starts agreeing: 1/13", "+0 / -0 / 0:3"), and a single-sample fit
+    said "kappa shared in the samples' common length unit"."""
+    out = run_cli("fit", str(SMALL), "--bootstrap", "20", "--null-replicates", "20", "--refits", "0")
+    assert out.returncode == 0, out.stderr
+    text = out.stdout
+    assert "kappa_e = kappa cos theta" in text and "kappa_o = kappa sin theta" in text
+    assert "grains dropped: 0 (0%)" in text and "0 or pi" not in text
+    assert "smallest possible p with 20 null replicates: 0.048" in text
+    assert "odd-model starts agreeing" not in text and "starts reached the best optimum" in text
+    assert "shared" not in text and "samples' common" not in text and "input's length unit" in text
+    even = next(line for line in text.splitlines() if line.startswith("even "))
+    assert even.split()[4] in ("0", "pi")  # theta: the sign of kappa_e, one value
+
+
+def test_fit_plot_states_model_p_units_with_short_labels(monkeypatch, tmp_path):
+    """Issue 32: the plot title had an unclosed parenthesis, labels were full paths, no units, no p; the legend was
+    clipped (now saved with bbox_inches="tight")."""
+    from matplotlib.figure import Figure
+
+    from _mirror import mirror
+    from oddgrowth.analysis.pipeline import fit_datasets
+    from oddgrowth.analysis.readers import read_displacements
+    from oddgrowth.paper_figs.fit_plot import plot_fit
+
+    seen = {}
+    original = Figure.savefig
+
+    def capture(self, fh, **kwargs):
+        seen["fig"], seen["kwargs"] = self, kwargs
+        return original(self, fh, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", capture)
+    data = read_displacements(str(SMALL))
+    fit = fit_datasets([data, mirror(data)], bootstrap=20, null_replicates=0, refits=0, per_sample=False)
+    plot_fit(fit, str(tmp_path / "fit.png"))
+    fig = seen["fig"]
+    title = fig._suptitle.get_text()
+    assert title.count("(") == title.count(")") and "preferred model: " in title and "p = " in title
+    assert seen["kwargs"].get("bbox_inches") == "tight"
+    labels = fig.legends[0].get_texts()
+    assert all("/" not in t.get_text() for t in labels) and any(t.get_text() == "md_N500_P2_R6_s1" for t in labels)
+    assert all("unit" in ax.get_xlabel() and "unit" in ax.get_ylabel() for ax in fig.axes)

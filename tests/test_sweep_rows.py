@@ -82,3 +82,24 @@ def test_a_row_records_the_growth_field_of_its_run_file_or_request(tmp_path):
     paper = RunSpec(N=400, pressure=0.5, seed=1, R_ratio=6.0, growth_exponent=0.5)
     row = make_row(paper, "ok", "", "", run_values(str(old)), None, mpi_ranks=1)
     assert (row["growth"], json.loads(row["growth_params"])) == ("sphere", {"R": 60.0, "amplitude": 1.0})
+
+
+def test_the_sweep_table_shows_the_preferred_models_parameters_and_dropped_grains(capsys):
+    """Issue 32: the sweep's kappa/theta columns were the odd model's even when the model column said elastic, and
+    the table did not show how many grains the bins dropped."""
+    from oddgrowth.cli.sweep import print_table
+
+    doc = {"model": "elastic", "dropped_fraction": 0.0,
+           "elastic": {"params": {"nu": 0.41}, "stderr": {"nu": 0.05}, "chi2_dof": 1.0},
+           "even": {"params": {"kappa": 0.02, "kappa_e": -0.02, "nu": 0.2}, "stderr": {}, "chi2_dof": 1.0},
+           "odd": {"params": {"kappa": 0.77, "theta": 2.5, "nu": 0.9}, "stderr": {}, "chi2_dof": 1.0},
+           "samples": [{"tangential": {"amplitude": 1e-3, "stderr": 1e-3, "handedness": 0}}]}
+    run = RunSpec(N=400, pressure=0.5, seed=1, R_ratio=6.0, growth_exponent=0.5)
+    row = make_row(run, "ok", "", "", None, fit_summary(doc))
+    assert row["dropped_fraction"] == 0.0 and row["even_kappa_e"] == -0.02
+    print_table([row])
+    line = capsys.readouterr().out.splitlines()[-1].split()
+    assert line[4] == "elastic" and line[5] == "0" and line[6] == "-" and line[7] == "0.41" and line[-1] == "0%"
+    print_table([{**row, "model": "even"}])
+    line = capsys.readouterr().out.splitlines()[-1].split()
+    assert line[5] == "-0.02" and line[6] == "3.14" and line[7] == "0.2"
