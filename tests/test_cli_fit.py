@@ -397,9 +397,9 @@ def test_fit_table_states_units_signs_p_and_dropped_grains_in_plain_words():
 def test_fit_plot_states_model_p_units_with_short_labels(monkeypatch, tmp_path):
     """Issue 32: the plot title had an unclosed parenthesis, labels were full paths, no units, no p; the legend was
     clipped (now saved with bbox_inches="tight")."""
+    from _mirror import mirror
     from matplotlib.figure import Figure
 
-    from _mirror import mirror
     from oddgrowth.analysis.pipeline import fit_datasets
     from oddgrowth.analysis.readers import read_displacements
     from oddgrowth.paper_figs.fit_plot import plot_fit
