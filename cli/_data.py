@@ -62,7 +62,8 @@ def add_input_arguments(p):
                         "the grains touching the wall are left out)")
     binning = p.add_mutually_exclusive_group()
     binning.add_argument("--bins", type=str, default=str(DEFAULT_BINS),
-                         help=f"number of equal-width radial bins on [r_min, r_max] (default {DEFAULT_BINS})")
+                         help=f"number of equal-width radial bins on [r_min, r_max] (default {DEFAULT_BINS}); a bin "
+                              "of fewer than 10 grains is merged with its outer neighbours, so every grain is used")
     binning.add_argument("--bin-width", dest="bin_width", type=str, default=None,
                          help="radial bin width instead of a count (bins [r_min, r_min + W), ... up to r_max)")
     p.add_argument("--bootstrap", type=str, default=str(DEFAULT_BOOTSTRAP),
