@@ -5,10 +5,13 @@ Each is used by the module named in its comment; that module documents it furthe
 
 from __future__ import annotations
 
-__all__ = ["DEFAULT_BINS", "DEFAULT_BOOTSTRAP", "N_NULL", "N_REFITS"]
+__all__ = ["DEFAULT_BINS", "DEFAULT_BOOTSTRAP", "MIN_BIN_COUNT", "N_NULL", "N_REFITS"]
 
 #: Equal-width radial bins on ``[r_min, r_max]`` (``profiles``): ~300 grains per bin at N = 15000.
 DEFAULT_BINS = 50
+#: Fewest grains in a bin (``profiles``): sparser bins are merged with their outer neighbours.  A standard error
+#: from fewer than ~10 samples is itself uncertain by more than 20 %.
+MIN_BIN_COUNT = 10
 #: Sector-bootstrap replicates (``profiles``): the relative error of a standard deviation from ``n``
 #: replicates is ``1/sqrt(2(n - 1))``, 5 % at 200.
 DEFAULT_BOOTSTRAP = 200

@@ -56,7 +56,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .defaults import DEFAULT_BINS, DEFAULT_BOOTSTRAP
+from .defaults import DEFAULT_BINS, DEFAULT_BOOTSTRAP, MIN_BIN_COUNT
 
 __all__ = [
     "DEFAULT_BINS",
@@ -76,9 +76,6 @@ __all__ = [
     "sector_sums",
 ]
 
-#: Bins with fewer particles are merged with their neighbours (or dropped): a standard error from fewer than ~10
-#: samples is itself uncertain by more than 20 %.
-MIN_BIN_COUNT = 10
 
 #: What :func:`radial_profile` does with a bin of fewer than ``min_count`` particles: ``"merge"`` it with its
 #: outer neighbours (the default: every grain is used) or ``"drop"`` it (its grains unused; the rule before

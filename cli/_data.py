@@ -43,7 +43,7 @@ class BinWidth(float):
 
 
 def add_input_arguments(p):
-    from ..analysis.defaults import DEFAULT_BINS, DEFAULT_BOOTSTRAP
+    from ..analysis.defaults import DEFAULT_BINS, DEFAULT_BOOTSTRAP, MIN_BIN_COUNT
 
     p.add_argument("inputs", nargs="+", metavar="INPUT",
                    help="NPZ, wide CSV (x0,y0,x1,y1), tracking CSV (frame,particle,x,y) or LAMMPS dump (before)")
@@ -63,7 +63,8 @@ def add_input_arguments(p):
     binning = p.add_mutually_exclusive_group()
     binning.add_argument("--bins", type=str, default=str(DEFAULT_BINS),
                          help=f"number of equal-width radial bins on [r_min, r_max] (default {DEFAULT_BINS}); a bin "
-                              "of fewer than 10 grains is merged with its outer neighbours, so every grain is used")
+                              f"of fewer than {MIN_BIN_COUNT} grains is merged with its outer neighbours, so every "
+                              "grain is used")
     binning.add_argument("--bin-width", dest="bin_width", type=str, default=None,
                          help="radial bin width instead of a count (bins [r_min, r_min + W), ... up to r_max)")
     p.add_argument("--bootstrap", type=str, default=str(DEFAULT_BOOTSTRAP),
