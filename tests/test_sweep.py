@@ -247,10 +247,11 @@ def fake_runs(tmp_path, monkeypatch):
 
 
 def test_a_failed_fit_is_a_failed_row_counted_in_the_summary_and_the_exit_status(tmp_path, capsys, fake_runs):
-    # 100 disks in 50 bins: no bin holds the fit's 10 particles, so every fit fails (it cannot be known up front)
+    # a fitted range of radius 0.5 holds no 10 particles, even with its bins merged (sparse bins are merged, not
+    # dropped, since issue 32), so every fit fails (it cannot be known up front)
     out = tmp_path / "out"
     code = main(["sweep", "--pressures", "0.5", "--seeds", "1,2", "--N", "100", "--bins", "50", "--bootstrap", "0",
-                 "--fit-args=--null-replicates 0 --refits 0", "--out", str(out), "--quiet"])
+                 "--fit-args=--null-replicates 0 --refits 0 --r-max 0.5", "--out", str(out), "--quiet"])
     printed = capsys.readouterr().out
     assert code == 1
     assert printed.splitlines()[-1] == (f"wrote {out}/sweep.csv and sweep.json: 2 simulated, 0 resumed, 2 failed "
@@ -267,7 +268,7 @@ def test_a_failed_fit_is_a_failed_row_counted_in_the_summary_and_the_exit_status
     with open(out / "sweep.csv", newline="") as fh:
         assert [line["status"] for line in csv.DictReader(fh)] == ["failed", "failed"]
     assert main(["sweep", "--pressures", "0.5", "--seeds", "1,2", "--N", "100", "--bins", "50", "--bootstrap", "0",
-                 "--fit-args=--null-replicates 0 --refits 0", "--out", str(out), "--quiet", "--json"]) == 1
+                 "--fit-args=--null-replicates 0 --refits 0 --r-max 0.5", "--out", str(out), "--quiet", "--json"]) == 1
     assert json.loads(capsys.readouterr().out)["failed"] == names  # a cached failed fit stays a failed row
 
 
