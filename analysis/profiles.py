@@ -15,10 +15,13 @@ bin mean).
 outer neighbours until the merged bin holds at least that many (:func:`merge_sparse_bins`; a sparse
 last bin joins the one inside it), instead of being dropped (``sparse="drop"``, the rule before issue
 32, is still available).  Equal-width bins hold ``N (2k + 1) (w / r_out)^2`` grains, so the inner bins
-are always the sparse ones: 50 bins on ``[0, r_out - d]`` dropped the innermost 7 bins at N = 2000 (4 %
-of the grains, no data at ``r < 3.6``) and 28 of 50 at N = 500 (27 % of the grains, no data at
-``r < 7.1`` of ``r_out = 13.6``).  Merging changes nothing where every bin is populated (the same
-edges, the same numbers, bit for bit), and elsewhere only the inner bins, which become wider.
+are always the sparse ones: 50 bins on ``[0, r_out - d]`` dropped 6 bins at N = 2000 (1.5 % of the grains,
+no data at ``r < 2.1``: tests/data/fits/md_P2_R6_s1.npz) and 28 of 50 at N = 500 (31 % of the grains, no
+data at ``r < 5.5`` of ``r_out = 13.6``: md_N500_P2_R6_s1.npz).  On 30 synthetic N = 500 packings with swirls
+(elastic, nu = 0.35) the rms error of the fitted nu fell from 0.060 (dropped) to 0.041 (merged; a minimum
+of 20 or 40 grains instead of 10: 0.041, 0.043), of the even model's nu from 0.55 to 0.43.  Merging changes
+nothing where every bin is populated (the same edges, the same numbers, bit for bit), and elsewhere only the
+inner bins, which become wider.
 
 Naive errors are too small: non-affine displacements of jammed packings are
 correlated over many grains (swirls), so :func:`sector_bootstrap` resamples

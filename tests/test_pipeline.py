@@ -357,7 +357,7 @@ def _small():
 
 def test_a_fit_of_an_n500_packing_uses_all_its_grains_by_default():
     """Issue 32: 50 equal-width bins with < 10 grains dropped left 293 of this packing's 422 grains in the fitted
-    range in the fit (28 of 50 bins dropped, no data at r < 5.6 of r_out = 13.6); by default every one is used."""
+    range in the fit (28 of 50 bins dropped, no data at r < 5.5 of r_out = 13.6); by default every one is used."""
     data = _small()
     fit = fit_datasets([data], bootstrap=20, null_replicates=0, refits=0)
     s = fit.samples[0]
