@@ -1,7 +1,9 @@
 """Benchmark: speed against achieved error of every evaluator of the growth problem (issue 10).
 
 Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_speed_error.py`` (a few minutes).  Writes the
-``bench_speed_error`` section of BENCHMARKS.md and ``benchmarks/speed_vs_error.png``.
+``bench_speed_error`` section of BENCHMARKS.md and ``benchmarks/speed_vs_error.png``; with ``--inclusion`` only the
+inflated-inclusion scene's section ``bench_speed_error_inclusion`` and ``benchmarks/speed_vs_error_inclusion.png``
+(:func:`inclusion_benchmark`, below; the default runs both).
 
 For each scene (the paper's odd-screened fit with real frequencies, a complex-frequency scene, and a strongly
 screened one where the spectral remainder needs more points) and each
@@ -85,6 +87,9 @@ def _error(values, ref):
 
 
 def main() -> int:
+    if "--inclusion" in sys.argv[1:]:  # the inclusion scene's section alone
+        inclusion_benchmark()
+        return 0
     r_big = np.linspace(0.0, 75.0, N_POINTS)
     r_small = np.linspace(0.0, 75.0, N_ORACLE)
     rows, points = [], []
@@ -149,6 +154,7 @@ def main() -> int:
     ])
     write_section("bench_speed_error", body)
     print(body)
+    inclusion_benchmark()
     return 0
 
 
@@ -164,6 +170,144 @@ def _plot(points):
     ax.set_ylabel("ms per 1e5 radii")
     ax.legend(fontsize=6, ncols=1, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     with atomic_write(PNG, "wb") as fh:
+        fig.savefig(fh, format="png", dpi=110)
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# The inflated-inclusion scene (issue 28): its own section (bench_speed_error_inclusion) and plot
+# ---------------------------------------------------------------------------------------------------------------
+INCLUSION_RO = 75.0
+INCLUSION_DELTA = 0.75
+INCLUSION_REPEATS = 11
+#: radii of the oracle comparison (fractions of [r_in, r_out], denser near r_in) and of a fit-sized call
+INCLUSION_FRACTIONS = (0.0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.99, 1.0)
+INCLUSION_FIT_RADII = 50
+INCLUSION_PNG = Path(__file__).resolve().parent / "speed_vs_error_inclusion.png"
+INCLUSION_COMBOS = (("clamped", "clamped"), ("clamped", "sliding"), ("sliding", "clamped"), ("sliding", "sliding"))
+
+
+def _inclusion_scenes():
+    from oddgrowth.theory.material import double_root_theta
+
+    ro2 = INCLUSION_RO**2
+    return {
+        "paper-like, real omega (kappa=0.026, theta=pi/6), r_in/r_out=0.05":
+            dict(kappa=0.026, theta=math.pi / 6, nu=0.35, u_in=0.05),
+        "complex omega, kappa r_out^2=3000, theta=1.2, r_in/r_out=0.05":
+            dict(kappa=3000.0 / ro2, theta=1.2, nu=0.35, u_in=0.05),
+        "negative real omega^2, kappa r_out^2=3000, theta=-3.1, r_in/r_out=0.02":
+            dict(kappa=3000.0 / ro2, theta=-3.1, nu=-0.6, u_in=0.02),
+        "small kappa (series), kappa r_out^2=0.5, theta=pi/6, r_in/r_out=0.01":
+            dict(kappa=0.5 / ro2, theta=math.pi / 6, nu=0.35, u_in=0.01),
+        "double root (confluent), kappa r_out^2=100, r_in/r_out=0.05":
+            dict(kappa=100.0 / ro2, theta=double_root_theta(0.35), nu=0.35, u_in=0.05),
+    }
+
+
+def _inclusion_floor(p):
+    """The Bessel content of the evaluation: two real functions per mode (``j1, y1`` or ``i1e, k1e``), or one
+    complex ``jve`` and one ``hankel1e`` for a conjugate pair, on ``r/r_out``."""
+    wm, wp = eigenvalues(p["kappa"] * INCLUSION_RO**2, p["theta"], p["nu"])
+    if wm.imag != 0.0:
+        z = complex(1j * np.sqrt(-complex(wm)))
+        return lambda u: (special.jve(1, z * u), special.hankel1e(1, z * u))
+    funcs = []
+    for w in (wm.real, wp.real):
+        k = math.sqrt(abs(w))
+        funcs.append((special.j1, special.y1, k) if w > 0 else (special.i1e, special.k1e, k))
+    return lambda u: [f(k * u) for f1, f2, k in funcs for f in (f1, f2)]
+
+
+def _inclusion_radii(u_in, fractions):
+    r_in = u_in * INCLUSION_RO
+    r = r_in + (INCLUSION_RO - r_in) * np.asarray(fractions, dtype=float)
+    r[0], r[-1] = r_in, INCLUSION_RO
+    return r
+
+
+def _cpu_median(f, repeats):
+    times = []
+    for _ in range(repeats):
+        c0 = time.process_time()
+        f()
+        times.append(time.process_time() - c0)
+    return 1e3 * statistics.median(times)
+
+
+def inclusion_benchmark() -> None:
+    """Rows for the inclusion scene: time per call (1e5 radii; a fit-sized call of 50 radii, where the set-up and
+    the condition estimate dominate) and the normwise error against the 30-digit shooting oracle
+    (:mod:`oddgrowth.numerics.reference_inclusion`), with the reported error bound beside it."""
+    from oddgrowth.numerics.inclusion import evaluate_inclusion
+    from oddgrowth.numerics.reference_inclusion import reference_inclusion
+
+    rows, points = [], []
+    for scene, p in _inclusion_scenes().items():
+        r_big = _inclusion_radii(p["u_in"], np.linspace(0.0, 1.0, N_POINTS))
+        r_fit = _inclusion_radii(p["u_in"], np.linspace(0.0, 1.0, INCLUSION_FIT_RADII))
+        r_small = _inclusion_radii(p["u_in"], INCLUSION_FRACTIONS)
+        floor_f = _inclusion_floor(p)
+        u_big = r_big / INCLUSION_RO
+        floor = _cpu_median(lambda f=floor_f, u=u_big: f(u), INCLUSION_REPEATS)
+        rows.append(f"| {scene} | floor: the modes' Bessel content | - | {floor:.2f} | 1.00 | - | - | - | - | - |")
+        for inner, wall in INCLUSION_COMBOS:
+            args = (p["kappa"], p["theta"], p["nu"], p["u_in"] * INCLUSION_RO, INCLUSION_DELTA, INCLUSION_RO)
+
+            def run(r, a=args, i=inner, w=wall):
+                return evaluate_inclusion(r, *a, inner=i, wall=w)
+
+            big = _cpu_median(lambda f=run, r=r_big: f(r), INCLUSION_REPEATS)
+            fit = _cpu_median(lambda f=run, r=r_fit: f(r), INCLUSION_REPEATS)
+            sol = run(r_small)
+            ref = reference_inclusion(r_small, kappa=p["kappa"], theta=p["theta"], nu=p["nu"],
+                                      r_in=p["u_in"] * INCLUSION_RO, delta=INCLUSION_DELTA, r_out=INCLUSION_RO,
+                                      inner=inner, wall=wall, digits=30)
+            err = _error((sol.d_r, sol.d_theta), tuple(np.array([float(x) for x in v]) for v in ref))
+            combo = f"{inner[0].upper()}{wall[0].upper()}"
+            rows.append(f"| {scene} | closed form, inner {inner}, wall {wall} | {sol.regime} | {big:.2f} | "
+                        f"{big / floor:.2f} | {fit:.2f} | {err:.1e} | {sol.error_bound:.1e} | {sol.condition:.3g} "
+                        f"| {'yes' if err <= sol.error_bound else 'NO'} |")
+            points.append((scene, combo, big, err))
+        print(f"done {scene}", file=sys.stderr)
+    _inclusion_plot(points)
+    body = "\n".join([
+        "## Speed against error: the inflated inclusion (issue 28)",
+        "",
+        "`OPENBLAS_NUM_THREADS=1 python benchmarks/bench_speed_error.py --inclusion`; " + machine_line(),
+        f"Time: median of {INCLUSION_REPEATS} calls (ms of process CPU time) of `numerics.inclusion."
+        f"evaluate_inclusion` on {N_POINTS} radii in `[r_in, r_out]` (`/ floor`: against the modes' Bessel content "
+        f"alone, two real or one complex pair of calls per mode and radius) and on {INCLUSION_FIT_RADII} radii (a "
+        "fit's call: the set-up, the 4x4 wall system and the finite-difference condition estimate, ~5 solves of the "
+        "wall system, dominate). Errors: normwise relative, against the 30-digit Taylor-shooting oracle on "
+        f"{len(INCLUSION_FRACTIONS)} radii; `bound` is the reported `error_bound`, `condition` the problem's own. "
+        f"Load average at the end: {os.getloadavg()[0]:.1f}.",
+        "",
+        "| scene | evaluator | regime | CPU ms / 1e5 radii | / floor | CPU ms / 50 radii | error | bound | "
+        "condition | error <= bound |",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---|",
+        *rows,
+        "",
+        f"Plot: `benchmarks/{INCLUSION_PNG.name}` (time per 1e5 radii vs error against the oracle, log-log).",
+    ])
+    write_section("bench_speed_error_inclusion", body)
+    print(body)
+
+
+def _inclusion_plot(points):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 5), layout="constrained")
+    ax = fig.subplots()
+    scenes = list(dict.fromkeys(s for s, *_ in points))
+    markers = dict(zip(scenes, ("o", "s", "^", "v", "D")))
+    colors = dict(zip(("CC", "CS", "SC", "SS"), ("C0", "C1", "C2", "C3")))
+    for scene, combo, ms, err in points:
+        ax.loglog(max(err, 1e-18), ms, markers[scene], color=colors[combo], label=f"{combo} [{scene.split(',')[0]}]")
+    ax.set_xlabel("normwise relative error vs the 30-digit oracle")
+    ax.set_ylabel("CPU ms per 1e5 radii")
+    ax.set_title("inflated inclusion: inner/outer wall CC, CS, SC, SS")
+    ax.legend(fontsize=6, ncols=1, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    with atomic_write(INCLUSION_PNG, "wb") as fh:
         fig.savefig(fh, format="png", dpi=110)
 
 

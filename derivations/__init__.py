@@ -9,6 +9,8 @@ module with ``derive() -> checks.Step`` that verifies it and records the paper's
 * :mod:`.polar`    axisymmetric reduction to ``D L1[v] + Gamma v = lam phi' e_r``
 * :mod:`.solution` App. C: eigenvalues, closed form ``s h_r(A) e_r``, comparison with the printed solution, limits
 * :mod:`.sliding`  the frictionless wall: traction identities, torque balance, ``B0``, the closed form
+* :mod:`.inclusion` the inflated inclusion (annulus, no body force): ``kappa = 0`` for every wall pair, the rotation
+  limit, small-``kappa`` resonances, the Bessel modes and their series, the conditioning of the plain basis
 * :mod:`.checks`   the records (checks, errata, results); :mod:`.checkout` finds the repository source tree
 * :mod:`.report`   runs all (``oddgrowth derive``), errata, JSON, ``docs/ERRATA.md``
 * :mod:`.codegen`  writes ``numerics/_generated.py`` (``python -m oddgrowth.derivations.codegen``)

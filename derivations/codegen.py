@@ -17,8 +17,8 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-from . import polar, sliding, solution
-from .symbols import R, kappa, lam_of_nu, nu, r, r_out, theta
+from . import inclusion, polar, sliding, solution
+from .symbols import R, delta, kappa, lam_of_nu, nu, r, r_in, r_out, theta
 
 __all__ = ["N_BESSEL_COEFFS", "main", "render", "write"]
 
@@ -249,10 +249,48 @@ def render() -> str:
             nested=True,
         ),
     ]
+    parts += _inclusion_parts()
     text = header
     for p in parts:
         text += "\n\n" + p.rstrip("\n") + "\n"
     return text
+
+
+def _inclusion_parts() -> list[str]:
+    """The inflated inclusion's building blocks (:mod:`.inclusion`), per unit ``delta``."""
+    unit = inclusion.unit_operator()
+    inward = (
+        "#: inclusion, inward series F(x; u) = 1/u + sum_k c_k x^(k+1) u^(2k+1) (h_k - log(u)/2): h_k = (H_k + "
+        "H_{k+1})/4\nINCLUSION_INWARD_COEFFS = (\n"
+        + "".join(f"    {float(c)!r},\n" for c in inclusion.inward_coefficients(N_BESSEL_COEFFS)) + ")\n"
+    )
+    return [
+        inward,
+        _function(
+            "inclusion_unit_operator", (theta, nu), tuple(unit),
+            "``A/kappa = D^{-1} Rot(theta)`` row by row: ``((1 - nu) cos/2, -(1 - nu) sin/2, sin, cos)``.",
+        ),
+        _function(
+            "inclusion_elastic_d_r", (r, r_in, r_out), (sp.factor(inclusion.elastic_d_r() / delta),),
+            "Inclusion, ``kappa = 0``, per unit ``delta``: ``d_r = r_in (r_out^2/r - r)/(r_out^2 - r_in^2)`` (every "
+            "wall).",
+        ),
+        _function(
+            "inclusion_rotation_limit", (theta, r_in, r_out), (sp.factor(inclusion.rotation_limit() / delta),),
+            "Inclusion, both walls sliding, ``kappa -> 0+``, per unit ``delta``: ``d_theta -> B r``, "
+            "``B = -r_in tan(theta)/(r_out^2 + r_in^2)``.",
+        ),
+        _function(
+            "inclusion_ss_resonance", (nu, r_in, r_out), (inclusion.ss_rotation_resonance(),),
+            "Inclusion, both walls sliding: the rotation mode's resonance ``cos(theta_res) = gamma kappa + ...``, "
+            "``gamma = (1 - nu) (r_out^2 - r_in^2)^2/(48 (r_out^2 + r_in^2))``.",
+        ),
+        _function(
+            "inclusion_cs_resonance", (r_in, r_out), (inclusion.cs_rotation_resonance(),),
+            "Inclusion, inner clamped, outer sliding: ``kappa_res cos(theta) = 8 r_in^2/r_out^4`` at leading order in "
+            "``r_in^2`` (the inner clamp's weak pinning of the rotation).",
+        ),
+    ]
 
 
 _NAMES = (
@@ -276,6 +314,12 @@ _NAMES = (
     "particular_slope",
     "sliding_rotation_limit",
     "small_kappa_series",
+    "INCLUSION_INWARD_COEFFS",
+    "inclusion_unit_operator",
+    "inclusion_elastic_d_r",
+    "inclusion_rotation_limit",
+    "inclusion_ss_resonance",
+    "inclusion_cs_resonance",
 )
 
 

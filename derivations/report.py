@@ -13,7 +13,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from . import energy_checks, metric_checks, polar_checks, sliding_checks, solution_checks
+from . import energy_checks, inclusion_checks, metric_checks, polar_checks, sliding_checks, solution_checks
 from .checks import Check, Erratum, Step
 
 __all__ = [
@@ -36,11 +36,13 @@ STEPS = {
     "polar": polar_checks.derive,
     "solution": solution_checks.derive,
     "sliding": sliding_checks.derive,
+    "inclusion": inclusion_checks.derive,
 }
 REQUIRED_RESULTS = (
     "curvature", "area", "c", "omega_m_sq", "omega_p_sq", "d_r", "d_theta", "elastic_d_r", "P_over_d", "sliding_B0",
+    "inclusion_elastic_d_r", "inclusion_B",
 )
-ALLOWED_SYMBOLS = frozenset({"kappa", "theta", "nu", "R", "r_out", "r", "Y", "kappa_p"})
+ALLOWED_SYMBOLS = frozenset({"kappa", "theta", "nu", "R", "r_out", "r", "Y", "kappa_p", "r_in", "delta"})
 SEED_NAME = "000_9a0cd8b4b7c16a17.txt"
 
 

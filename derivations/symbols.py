@@ -11,6 +11,7 @@ from exactly these symbols (names and assumptions), so that a reader can
 * ``r_out``  disk radius (length), positive
 * ``r``      distance from the centre (length), positive
 * ``Y``      2D Young modulus, positive;  ``kappa_p`` dipole-screening constant of App. B, positive
+* ``r_in``   radius of an inflated inclusion (length), positive;  ``delta`` its edge's radial displacement (length)
 """
 
 from __future__ import annotations
@@ -25,8 +26,10 @@ r_out = sp.Symbol("r_out", positive=True)
 r = sp.Symbol("r", positive=True)
 Y = sp.Symbol("Y", positive=True)
 kappa_p = sp.Symbol("kappa_p", positive=True)
+r_in = sp.Symbol("r_in", positive=True)
+delta = sp.Symbol("delta", real=True)
 
 #: ``lam = (1 + nu)/(1 - nu)``, the coefficient of ``grad div d`` (paper Eq. 3).
 lam_of_nu = (1 + nu) / (1 - nu)
 
-__all__ = ["R", "Y", "kappa", "kappa_p", "lam_of_nu", "nu", "r", "r_out", "theta"]
+__all__ = ["R", "Y", "delta", "kappa", "kappa_p", "lam_of_nu", "nu", "r", "r_in", "r_out", "theta"]

@@ -33,6 +33,12 @@ __all__ = [
     "particular_slope",
     "sliding_rotation_limit",
     "small_kappa_series",
+    "INCLUSION_INWARD_COEFFS",
+    "inclusion_unit_operator",
+    "inclusion_elastic_d_r",
+    "inclusion_rotation_limit",
+    "inclusion_ss_resonance",
+    "inclusion_cs_resonance",
 ]
 
 
@@ -215,3 +221,68 @@ def small_kappa_series(r, theta, nu, R, r_out):
     _x8 = _x0*(-5*_x3*_x4 + r**4 + 7*r_out**4)
     _zero = numpy.zeros(numpy.broadcast(r, theta, nu, R, r_out).shape)
     return ((-1/16*_x0 + _zero, -1/768*_x1*_x2*_x5, -1/73728*_x1*_x8*(_x6*nu - _x6 + 2*_x7**2)), (0 + _zero, (1/384)*_x5*_x7, (1/36864)*_x2*_x7*_x8*(nu - 3)))
+
+
+#: inclusion, inward series F(x; u) = 1/u + sum_k c_k x^(k+1) u^(2k+1) (h_k - log(u)/2): h_k = (H_k + H_{k+1})/4
+INCLUSION_INWARD_COEFFS = (
+    0.25,
+    0.625,
+    0.8333333333333334,
+    0.9791666666666666,
+    1.0916666666666666,
+    1.1833333333333333,
+    1.2607142857142857,
+    1.3276785714285715,
+    1.3867063492063492,
+    1.439484126984127,
+    1.4872113997113998,
+    1.5307720057720058,
+    1.5708361083361084,
+    1.6079240204240204,
+    1.64244782994783,
+    1.6747394966144966,
+    1.7050703789674377,
+    1.733665150209268,
+    1.7607119338349988,
+    1.786369828571841,
+    1.8107745904766028,
+    1.8340429887450012,
+    1.8562761903260288,
+    1.8775624222100868,
+    1.8979790888767534,
+    1.917594473492138,
+    1.9364691173667818,
+    1.9546569480546125,
+    1.9722062091383565,
+    1.9891602321268622,
+)
+
+
+def inclusion_unit_operator(theta, nu):
+    """``A/kappa = D^{-1} Rot(theta)`` row by row: ``((1 - nu) cos/2, -(1 - nu) sin/2, sin, cos)``."""
+    _x0 = numpy.cos(theta)
+    _x1 = (1/2)*nu - 1/2
+    _x2 = numpy.sin(theta)
+    _zero = numpy.zeros(numpy.broadcast(theta, nu).shape)
+    return (-_x0*_x1, _x1*_x2, _x2 + _zero, _x0 + _zero)
+
+
+def inclusion_elastic_d_r(r, r_in, r_out):
+    """Inclusion, ``kappa = 0``, per unit ``delta``: ``d_r = r_in (r_out^2/r - r)/(r_out^2 - r_in^2)`` (every wall)."""
+    _x0 = -r_out
+    return r_in*(_x0 + r)*(r + r_out)/(r*(_x0 + r_in)*(r_in + r_out))
+
+
+def inclusion_rotation_limit(theta, r_in, r_out):
+    """Inclusion, both walls sliding, ``kappa -> 0+``, per unit ``delta``: ``d_theta -> B r``, ``B = -r_in tan(theta)/(r_out^2 + r_in^2)``."""
+    return -r_in*numpy.tan(theta)/(r_in**2 + r_out**2)
+
+
+def inclusion_ss_resonance(nu, r_in, r_out):
+    """Inclusion, both walls sliding: the rotation mode's resonance ``cos(theta_res) = gamma kappa + ...``, ``gamma = (1 - nu) (r_out^2 - r_in^2)^2/(48 (r_out^2 + r_in^2))``."""
+    return -1/48*(nu - 1)*(r_in - r_out)**2*(r_in + r_out)**2/(r_in**2 + r_out**2)
+
+
+def inclusion_cs_resonance(r_in, r_out):
+    """Inclusion, inner clamped, outer sliding: ``kappa_res cos(theta) = 8 r_in^2/r_out^4`` at leading order in ``r_in^2`` (the inner clamp's weak pinning of the rotation)."""
+    return 8*r_in**2/r_out**4

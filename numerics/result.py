@@ -26,7 +26,7 @@ class Solution:
     r, d_r, d_theta : ndarray
         Radii and displacement components (length), all shaped like the input ``r``.
     regime : str
-        ``"elastic"``, ``"series"``, ``"bessel"`` or ``"confluent"`` (see module doc).
+        ``"elastic"``, ``"series"``, ``"bessel"`` or ``"confluent"`` (see the evaluator's module doc).
     condition : float
         Condition number of the boundary problem; ``condition * 2.2e-16`` is
         the relative error floor of any float64 evaluation.
@@ -35,7 +35,8 @@ class Solution:
     wall : str
         ``"clamped"`` (``d(r_out) = 0``, the paper) or ``"sliding"`` (``d_r(r_out) = 0``, zero shear traction).
     source : str
-        ``"leading"`` (``-lam r/R^2``, paper App. C) or ``"exact"`` (``lam phi'(r)``, exact flattened sphere).
+        ``"leading"`` (``-lam r/R^2``, paper App. C) or ``"exact"`` (``lam phi'(r)``, exact flattened sphere);
+        ``"none"`` for a scene without body force (the inclusion, :mod:`oddgrowth.numerics.inclusion`).
     evaluator : str
         What computed it: ``"closed form"`` or ``"closed form + spectral remainder"``.
     error_bound : float

@@ -24,9 +24,10 @@ class ResonanceError(ArithmeticError):
     ----------
     mode : str
         ``"omega_m"`` or ``"omega_p"``: the resonant mode (clamped wall); ``"sliding"`` for a resonance of the
-        sliding wall's boundary system (it couples both modes).
+        sliding wall's boundary system (it couples both modes); ``"inclusion"`` for one of the inclusion scene's
+        wall system (the annulus: four conditions on four modes).
     omega : complex
-        The resonant eigen-frequency (1/length); nan for ``"sliding"``.
+        The resonant eigen-frequency (1/length); nan for ``"sliding"`` and ``"inclusion"``.
     condition : float
         Condition number of the boundary system at these parameters.
     """

@@ -16,7 +16,10 @@ displacement at ``r_in`` is not the imposed one: fits take ``delta`` as a free a
 
 At ``kappa = 0`` the response ``d_r = delta r_in (r_out^2/r - r)/(r_out^2 - r_in^2)`` depends on the geometry only
 (clamped and sliding outer walls alike: both have ``d_r(r_out) = 0``), as the paper says of single-particle
-inflation: no ``nu`` to fit.
+inflation: no ``nu`` to fit.  ``d_theta = 0`` there for every pair of walls but both sliding, where a rigid
+rotation is free; the solver returns the limit ``kappa -> 0+``, ``d_theta = B r`` with
+``B = -delta r_in tan(theta)/(r_out^2 + r_in^2)`` (still no ``nu``; derived in
+:mod:`oddgrowth.derivations.inclusion`, evaluated by :mod:`oddgrowth.numerics.inclusion`).
 """
 
 from __future__ import annotations
