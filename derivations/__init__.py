@@ -11,6 +11,8 @@ module with ``derive() -> checks.Step`` that verifies it and records the paper's
 * :mod:`.sliding`  the frictionless wall: traction identities, torque balance, ``B0``, the closed form
 * :mod:`.inclusion` the inflated inclusion (annulus, no body force): ``kappa = 0`` for every wall pair, the rotation
   limit, small-``kappa`` resonances, the Bessel modes and their series, the conditioning of the plain basis
+* :mod:`.fields`   other growth fields: the Gaussian bump and the scaled sphere (curvature, area, source, the
+  ``kappa = 0`` response of both walls)
 * :mod:`.checks`   the records (checks, errata, results); :mod:`.checkout` finds the repository source tree
 * :mod:`.report`   runs all (``oddgrowth derive``), errata, JSON, ``docs/ERRATA.md``
 * :mod:`.codegen`  writes ``numerics/_generated.py`` (``python -m oddgrowth.derivations.codegen``)

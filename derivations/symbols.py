@@ -12,6 +12,8 @@ from exactly these symbols (names and assumptions), so that a reader can
 * ``r``      distance from the centre (length), positive
 * ``Y``      2D Young modulus, positive;  ``kappa_p`` dipole-screening constant of App. B, positive
 * ``r_in``   radius of an inflated inclusion (length), positive;  ``delta`` its edge's radial displacement (length)
+* ``A``, ``w``  amplitude (real) and width (length, positive) of the Gaussian bump; ``E`` amplitude of the scaled
+  sphere (real): the growth fields of :mod:`.fields`
 """
 
 from __future__ import annotations
@@ -28,8 +30,13 @@ Y = sp.Symbol("Y", positive=True)
 kappa_p = sp.Symbol("kappa_p", positive=True)
 r_in = sp.Symbol("r_in", positive=True)
 delta = sp.Symbol("delta", real=True)
+A_amp = sp.Symbol("A", real=True)
+width = sp.Symbol("w", positive=True)
+E_amp = sp.Symbol("E", real=True)
 
 #: ``lam = (1 + nu)/(1 - nu)``, the coefficient of ``grad div d`` (paper Eq. 3).
 lam_of_nu = (1 + nu) / (1 - nu)
 
-__all__ = ["R", "Y", "delta", "kappa", "kappa_p", "lam_of_nu", "nu", "r", "r_in", "r_out", "theta"]
+__all__ = [
+    "A_amp", "E_amp", "R", "Y", "delta", "kappa", "kappa_p", "lam_of_nu", "nu", "r", "r_in", "r_out", "theta", "width",
+]

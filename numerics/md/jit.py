@@ -21,29 +21,30 @@ so no multiply-add is fused.
 when numba is missing).  BENCHMARKS.md, bench_md_kernel: the time per call and per barostat step;
 bench_md_protocol: whole runs.  The first call in a process compiles every loop for every argument type the
 MD passes (a few seconds; numba caches the machine code on disk, and later processes load it), with Ctrl-C
-held until that is done (:func:`sigint_deferred`).
+and SIGTERM held until that is done (:func:`interrupts_deferred`).
 """
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import importlib.util
 import os
-import signal
-import threading
 import types
 import warnings
 
 import numpy as np
 
+from ..._signals import DEFERRED_SIGNALS, interrupts_deferred
+
 __all__ = [
     "AVAILABLE",
+    "DEFERRED_SIGNALS",
     "KERNEL",
     "KERNELS",
     "KERNEL_VARIABLE",
     "hertz_pairs",
     "import_problem",
+    "interrupts_deferred",
     "kernel_choice",
     "kick_drift",
     "max_norm_squared",
@@ -203,42 +204,7 @@ def _mix(u, forces, keep, push, out):
 KERNEL = kernel_choice()
 
 
-@contextlib.contextmanager
-def sigint_deferred():
-    """Hold Ctrl-C (SIGINT) until the block ends, then deliver it as the previous handler would.
-
-    While numba compiles (or loads its cache), llvmlite calls back into Python from C, and a KeyboardInterrupt
-    raised inside such a callback is printed ("Exception ignored on calling ctypes callback function") and
-    dropped: the run would go on as if Ctrl-C had not been pressed.  In the main thread only (elsewhere the
-    handler cannot be changed and the block runs as is).
-
-    Examples
-    --------
-    >>> import signal
-    >>> ran = []
-    >>> try:
-    ...     with sigint_deferred():
-    ...         signal.raise_signal(signal.SIGINT)
-    ...         ran.append("to the end")
-    ... except KeyboardInterrupt:
-    ...     ran.append("then interrupted")
-    >>> ran
-    ['to the end', 'then interrupted']
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught: list[int] = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    if caught:
-        if callable(previous):
-            previous(signal.SIGINT, None)
-        elif previous == signal.SIG_DFL:
-            signal.raise_signal(signal.SIGINT)
+# interrupts_deferred: the one implementation is oddgrowth._signals' (also used around forks in the analysis)
 
 
 #: The loops :func:`_compiled` compiles, in the order of its tuple.
@@ -249,16 +215,18 @@ _LOOPS = (_pair_forces, _scatter, _wall_overlaps, _max_norm_squared, _max_shifte
 def _compiled():
     import numba
 
-    with sigint_deferred():
-        # cache=True: the machine code is kept beside this file (or in numba's user cache) for the next process
-        kernels = tuple(numba.njit(cache=True, nogil=True)(fn) for fn in _LOOPS)
+    with interrupts_deferred():
+        # cache=True: the machine code is kept beside this file (or in numba's user cache) for the next process;
+        # error_model="numpy": a division by zero gives inf or NaN as in numpy (forces._check_finite names the
+        # cause), not numba's default ZeroDivisionError from inside the loop
+        kernels = tuple(numba.njit(cache=True, nogil=True, error_model="numpy")(fn) for fn in _LOOPS)
         _warm_up(kernels)
     return kernels
 
 
 def _warm_up(kernels) -> None:
     """Compile (or load) every kernel for the argument types the MD passes (numba compiles on the first call per
-    type), so that no compilation is left for the run's first steps (see :func:`sigint_deferred`)."""
+    type), so that no compilation is left for the run's first steps (see :func:`interrupts_deferred`)."""
     pair_forces, scatter, wall, max_norm, max_shifted, kick, mix_ = kernels
     positions = np.array([[0.0, 0.0], [1.5, 0.0]])
     z = positions.view(np.complex128).reshape(-1)
