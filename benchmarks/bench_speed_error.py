@@ -1,9 +1,9 @@
 """Benchmark: speed against achieved error of every evaluator of the growth problem (issue 10).
 
 Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_speed_error.py`` (a few minutes).  Writes the
-``bench_speed_error`` section of BENCHMARKS.md and ``benchmarks/speed_vs_error.png``; with ``--inclusion`` only the
-inflated-inclusion scene's section ``bench_speed_error_inclusion`` and ``benchmarks/speed_vs_error_inclusion.png``
-(:func:`inclusion_benchmark`, below; the default runs both).
+``bench_speed_error`` section of BENCHMARKS.md, ``benchmarks/speed_vs_error.png`` and
+``benchmarks/speed_vs_error_inclusion.png``; ``--inclusion`` runs only the inflated-inclusion rows (their part of the
+section, after the other growth fields: :func:`inclusion_rows`) and their plot.
 
 For each scene (the paper's odd-screened fit with real frequencies, a complex-frequency scene, and a strongly
 screened one where the spectral remainder needs more points) and each
@@ -46,7 +46,7 @@ from oddgrowth.numerics.bessel_solution import solve
 from oddgrowth.numerics.paper_formula import paper_formula
 from oddgrowth.numerics.reference_walls import reference_displacement_walls
 from oddgrowth.numerics.smooth_field import solve_smooth_field
-from oddgrowth.theory.growth import GaussianBump, Sphere
+from oddgrowth.theory.growth import GaussianBump, Inclusion, Sphere
 from oddgrowth.theory.material import Material, eigenvalues
 
 N_POINTS = 100_000
@@ -214,30 +214,34 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fields-only", action="store_true", help="only the growth-field rows (the section keeps "
                         "the other rows of its last full run)")
-    parser.add_argument("--inclusion", action="store_true", help="only the inflated-inclusion section")
+    parser.add_argument("--inclusion", action="store_true", help="only the inflated-inclusion rows (the section "
+                        "keeps the other rows of its last run)")
     args = parser.parse_args(argv)
     if args.inclusion:
         inclusion_benchmark()
         return 0
     if args.fields_only:
         frows, _ = field_rows(np.random.default_rng(SEED))
-        body = _replace_fields(fields_section(frows))
+        body = _replace_part("### Growth fields (issue 28)", fields_section(frows))
         write_section("bench_speed_error", body)
         print(fields_section(frows))
         return 0
     return _main_full()
 
 
-def _replace_fields(section: str) -> str:
-    """The current section of BENCHMARKS.md with its growth-field part replaced by ``section``."""
+def _replace_part(marker: str, section: str) -> str:
+    """The current section of BENCHMARKS.md with its part headed ``marker`` (up to the next ``### `` heading)
+    replaced by ``section`` (appended if it has none)."""
     from _report import BENCHMARKS_MD
 
     text = BENCHMARKS_MD.read_text()
     begin, end = "<!-- BEGIN bench_speed_error -->\n", "<!-- END bench_speed_error -->"
     body = text[text.index(begin) + len(begin):text.index(end)]
-    marker = "### Growth fields (issue 28)"
-    head = body[:body.index(marker)] if marker in body else body.rstrip() + "\n\n"
-    return head + section
+    if marker not in body:
+        return body.rstrip() + "\n\n" + section
+    head, rest = body[:body.index(marker)], body[body.index(marker) + len(marker):]
+    tail = rest[rest.index("\n### ") + 1:] if "\n### " in rest else ""
+    return head + section + ("\n\n" + tail if tail else "")
 
 
 def _main_full() -> int:
@@ -285,6 +289,7 @@ def _main_full() -> int:
                     f"{exact / closed:.2f} | | | | |")
         print(f"done {scene}", file=sys.stderr)
     frows, fpoints = field_rows(rng)
+    irows, ipoints = inclusion_rows(rng)
     _plot(points, fpoints)
     body = "\n".join([
         "## Speed against error (issue 10)",
@@ -306,10 +311,12 @@ def _main_full() -> int:
         "below as crosses).",
         "",
         fields_section(frows),
+        "",
+        inclusion_section(irows),
     ])
+    _inclusion_plot(ipoints)
     write_section("bench_speed_error", body)
     print(body)
-    inclusion_benchmark()
     return 0
 
 
@@ -325,6 +332,11 @@ def _plot(points, field_points=()):
     ax.set_xlabel("normwise relative error vs exact-source oracle")
     ax.set_ylabel("ms per 1e5 radii")
     ax.legend(fontsize=6, ncols=1, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    _save_png(fig, PNG)
+
+
+def _save_png(fig, path):
+    """Write ``fig`` as a palette PNG (atomic)."""
     import io
 
     from PIL import Image
@@ -334,21 +346,21 @@ def _plot(points, field_points=()):
     buffer.seek(0)
     # 256 colours (the plot has about 40): a quarter of the RGBA file's size, under the repository's 100 kB
     image = Image.open(buffer).convert("RGB").quantize(colors=256, method=Image.Quantize.FASTOCTREE)
-    with atomic_write(PNG, "wb") as fh:
+    with atomic_write(path, "wb") as fh:
         image.save(fh, format="png", optimize=True)
 
 
 # ---------------------------------------------------------------------------------------------------------------
-# The inflated-inclusion scene (issue 28): its own section (bench_speed_error_inclusion) and plot
+# The inflated-inclusion scene (issue 28): its rows in the growth-field part of the section, and its plot
 # ---------------------------------------------------------------------------------------------------------------
 INCLUSION_RO = 75.0
+#: the inclusion's edge displacement (the response is linear in it; 1 % of r_out)
 INCLUSION_DELTA = 0.75
-INCLUSION_REPEATS = 11
-#: radii of the oracle comparison (fractions of [r_in, r_out], denser near r_in) and of a fit-sized call
+#: radii of the oracle comparison (fractions of [r_in, r_out], denser near r_in, where the inward modes vary)
 INCLUSION_FRACTIONS = (0.0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.99, 1.0)
-INCLUSION_FIT_RADII = 50
 INCLUSION_PNG = Path(__file__).resolve().parent / "speed_vs_error_inclusion.png"
 INCLUSION_COMBOS = (("clamped", "clamped"), ("clamped", "sliding"), ("sliding", "clamped"), ("sliding", "sliding"))
+INCLUSION_MARKER = "### The inflated inclusion (issue 28)"
 
 
 def _inclusion_scenes():
@@ -360,27 +372,13 @@ def _inclusion_scenes():
             dict(kappa=0.026, theta=math.pi / 6, nu=0.35, u_in=0.05),
         "complex omega, kappa r_out^2=3000, theta=1.2, r_in/r_out=0.05":
             dict(kappa=3000.0 / ro2, theta=1.2, nu=0.35, u_in=0.05),
-        "negative real omega^2, kappa r_out^2=3000, theta=-3.1, r_in/r_out=0.02":
+        "negative real omega^2, kappa r_out^2=3000, theta=-3.1, nu=-0.6, r_in/r_out=0.02":
             dict(kappa=3000.0 / ro2, theta=-3.1, nu=-0.6, u_in=0.02),
         "small kappa (series), kappa r_out^2=0.5, theta=pi/6, r_in/r_out=0.01":
             dict(kappa=0.5 / ro2, theta=math.pi / 6, nu=0.35, u_in=0.01),
-        "double root (confluent), kappa r_out^2=100, r_in/r_out=0.05":
-            dict(kappa=100.0 / ro2, theta=double_root_theta(0.35), nu=0.35, u_in=0.05),
+        "double root (confluent), kappa r_out^2=100, r_in/r_out=0.2":
+            dict(kappa=100.0 / ro2, theta=double_root_theta(0.35), nu=0.35, u_in=0.2),
     }
-
-
-def _inclusion_floor(p):
-    """The Bessel content of the evaluation: two real functions per mode (``j1, y1`` or ``i1e, k1e``), or one
-    complex ``jve`` and one ``hankel1e`` for a conjugate pair, on ``r/r_out``."""
-    wm, wp = eigenvalues(p["kappa"] * INCLUSION_RO**2, p["theta"], p["nu"])
-    if wm.imag != 0.0:
-        z = complex(1j * np.sqrt(-complex(wm)))
-        return lambda u: (special.jve(1, z * u), special.hankel1e(1, z * u))
-    funcs = []
-    for w in (wm.real, wp.real):
-        k = math.sqrt(abs(w))
-        funcs.append((special.j1, special.y1, k) if w > 0 else (special.i1e, special.k1e, k))
-    return lambda u: [f(k * u) for f1, f2, k in funcs for f in (f1, f2)]
 
 
 def _inclusion_radii(u_in, fractions):
@@ -390,72 +388,93 @@ def _inclusion_radii(u_in, fractions):
     return r
 
 
-def _cpu_median(f, repeats):
-    times = []
-    for _ in range(repeats):
-        c0 = time.process_time()
-        f()
-        times.append(time.process_time() - c0)
-    return 1e3 * statistics.median(times)
+def _inclusion_command(p, inner, wall):
+    """The ``oddgrowth solve`` command of a row (``--n`` radii on ``[r_in, r_out]``, as ``Scene.grid``)."""
+    args = [f"--kappa {p['kappa']!r}", f"--theta {p['theta']!r}", f"--nu {p['nu']!r}", f"--r-out {INCLUSION_RO!r}",
+            f"--growth inclusion --r-in {p['u_in'] * INCLUSION_RO!r} --delta {INCLUSION_DELTA!r}"]
+    if inner != "clamped":
+        args.append(f"--inner {inner}")
+    if wall != "clamped":
+        args.append(f"--wall {wall}")
+    return "`oddgrowth solve " + " ".join(args) + f" --n {N_POINTS}`"
 
 
-def inclusion_benchmark() -> None:
-    """Rows for the inclusion scene: time per call (1e5 radii; a fit-sized call of 50 radii, where the set-up and
-    the condition estimate dominate) and the normwise error against the 30-digit shooting oracle
-    (:mod:`oddgrowth.numerics.reference_inclusion`), with the reported error bound beside it."""
-    from oddgrowth.numerics.inclusion import evaluate_inclusion
+def inclusion_rows(rng):
+    """Rows for the inclusion scene in the growth-field table's columns: CPU time on ``N_POINTS`` and on
+    ``N_SMALL`` radii of ``[r_in, r_out]``, the normwise error against the 30-digit Taylor-shooting oracle
+    (:mod:`oddgrowth.numerics.reference_inclusion`, independent of the Bessel closed forms) on
+    ``INCLUSION_FRACTIONS``, the reported ``error_bound`` and the row's command."""
     from oddgrowth.numerics.reference_inclusion import reference_inclusion
 
     rows, points = [], []
     for scene, p in _inclusion_scenes().items():
+        r_in = p["u_in"] * INCLUSION_RO
         r_big = _inclusion_radii(p["u_in"], np.linspace(0.0, 1.0, N_POINTS))
-        r_fit = _inclusion_radii(p["u_in"], np.linspace(0.0, 1.0, INCLUSION_FIT_RADII))
+        r_call = _inclusion_radii(p["u_in"], np.linspace(0.0, 1.0, N_SMALL))
         r_small = _inclusion_radii(p["u_in"], INCLUSION_FRACTIONS)
-        floor_f = _inclusion_floor(p)
-        u_big = r_big / INCLUSION_RO
-        floor = _cpu_median(lambda f=floor_f, u=u_big: f(u), INCLUSION_REPEATS)
-        rows.append(f"| {scene} | floor: the modes' Bessel content | - | {floor:.2f} | 1.00 | - | - | - | - | - |")
+        ev = {}
         for inner, wall in INCLUSION_COMBOS:
-            args = (p["kappa"], p["theta"], p["nu"], p["u_in"] * INCLUSION_RO, INCLUSION_DELTA, INCLUSION_RO)
-
-            def run(r, a=args, i=inner, w=wall):
-                return evaluate_inclusion(r, *a, inner=i, wall=w)
-
-            big = _cpu_median(lambda f=run, r=r_big: f(r), INCLUSION_REPEATS)
-            fit = _cpu_median(lambda f=run, r=r_fit: f(r), INCLUSION_REPEATS)
-            sol = run(r_small)
-            ref = reference_inclusion(r_small, kappa=p["kappa"], theta=p["theta"], nu=p["nu"],
-                                      r_in=p["u_in"] * INCLUSION_RO, delta=INCLUSION_DELTA, r_out=INCLUSION_RO,
-                                      inner=inner, wall=wall, digits=30)
+            ev[(inner, wall)] = lambda r, i=inner, w=wall, q=p, a=r_in: solve(
+                r, kappa=q["kappa"], theta=q["theta"], nu=q["nu"], r_out=INCLUSION_RO,
+                growth=Inclusion(a, INCLUSION_DELTA, inner=i), wall=w)
+        names = list(ev)
+        times = {name: [] for name in ev}
+        calls = {name: [] for name in ev}
+        for _ in range(FIELD_REPEATS):
+            for k in rng.permutation(len(names)):
+                f = ev[names[k]]
+                c0 = time.process_time()
+                f(r_big)
+                times[names[k]].append(time.process_time() - c0)
+                c0 = time.process_time()
+                f(r_call)
+                calls[names[k]].append(time.process_time() - c0)
+        for (inner, wall), f in ev.items():
+            sol = f(r_small)
+            ref = reference_inclusion(r_small, kappa=p["kappa"], theta=p["theta"], nu=p["nu"], r_in=r_in,
+                                      delta=INCLUSION_DELTA, r_out=INCLUSION_RO, inner=inner, wall=wall, digits=30)
             err = _error((sol.d_r, sol.d_theta), tuple(np.array([float(x) for x in v]) for v in ref))
-            combo = f"{inner[0].upper()}{wall[0].upper()}"
-            rows.append(f"| {scene} | closed form, inner {inner}, wall {wall} | {sol.regime} | {big:.2f} | "
-                        f"{big / floor:.2f} | {fit:.2f} | {err:.1e} | {sol.error_bound:.1e} | {sol.condition:.3g} "
-                        f"| {'yes' if err <= sol.error_bound else 'NO'} |")
-            points.append((scene, combo, big, err))
-        print(f"done {scene}", file=sys.stderr)
-    _inclusion_plot(points)
-    body = "\n".join([
-        "## Speed against error: the inflated inclusion (issue 28)",
+            ms = 1e3 * statistics.median(times[(inner, wall)])
+            ms_call = 1e3 * statistics.median(calls[(inner, wall)])
+            rows.append(f"| {scene} | Inclusion(r_in={r_in:g}, delta={INCLUSION_DELTA}, inner={inner}) | {wall} | "
+                        f"closed form ({sol.regime}) | {ms:.2f} | {ms_call:.3f} | {err:.1e} / {err:.1e} | "
+                        f"{sol.error_bound:.1e} | {_inclusion_command(p, inner, wall)} |")
+            points.append((scene, f"{inner[0].upper()}{wall[0].upper()}", ms, err, sol.error_bound))
+        print(f"done inclusion {scene}", file=sys.stderr)
+    return rows, points
+
+
+def inclusion_section(rows) -> str:
+    return "\n".join([
+        INCLUSION_MARKER,
         "",
-        "`OPENBLAS_NUM_THREADS=1 python benchmarks/bench_speed_error.py --inclusion`; " + machine_line(),
-        f"Time: median of {INCLUSION_REPEATS} calls (ms of process CPU time) of `numerics.inclusion."
-        f"evaluate_inclusion` on {N_POINTS} radii in `[r_in, r_out]` (`/ floor`: against the modes' Bessel content "
-        f"alone, two real or one complex pair of calls per mode and radius) and on {INCLUSION_FIT_RADII} radii (a "
-        "fit's call: the set-up, the 4x4 wall system and the finite-difference condition estimate, ~5 solves of the "
-        "wall system, dominate). Errors: normwise relative, against the 30-digit Taylor-shooting oracle on "
-        f"{len(INCLUSION_FRACTIONS)} radii; `bound` is the reported `error_bound`, `condition` the problem's own. "
-        f"Load average at the end: {os.getloadavg()[0]:.1f}.",
+        "The inflated inclusion `Inclusion(r_in, delta, inner)` (annulus `[r_in, r_out]`, no body force, r_out = 75, "
+        f"delta = {INCLUSION_DELTA}), every inner condition and both outer walls, five scenes (real, complex and "
+        "negative-real frequencies, the series branch at small kappa, the confluent branch at the double root). "
+        f"CPU time: median of {FIELD_REPEATS} interleaved calls, on {N_POINTS} and on {N_SMALL} radii of "
+        "`[r_in, r_out]` (one call: the 4x4 wall system and the finite-difference condition estimate, ~5 solves of "
+        "it, dominate); error: normwise relative against the 30-digit Taylor-shooting oracle "
+        f"(`numerics/reference_inclusion.py`, no special function) on {len(INCLUSION_FRACTIONS)} radii, denser near "
+        "`r_in` (own model / vs exact: the same, the scene has one model); `error_bound`: what the evaluator "
+        "reports (the regime in brackets). Each row's command evaluates it.",
         "",
-        "| scene | evaluator | regime | CPU ms / 1e5 radii | / floor | CPU ms / 50 radii | error | bound | "
-        "condition | error <= bound |",
-        "|---|---|---|---:|---:|---:|---:|---:|---:|---|",
+        "| scene | field | wall | evaluator | CPU ms / 1e5 radii | CPU ms / call (17 radii) | error (own / vs exact) | "
+        "error_bound | command |",
+        "|---|---|---|---|---:|---:|---:|---:|---|",
         *rows,
         "",
-        f"Plot: `benchmarks/{INCLUSION_PNG.name}` (time per 1e5 radii vs error against the oracle, log-log).",
+        f"Plot: `benchmarks/{INCLUSION_PNG.name}` (time per 1e5 radii vs error against the oracle, log-log; the "
+        "reported bound as a bar).",
     ])
-    write_section("bench_speed_error_inclusion", body)
-    print(body)
+
+
+def inclusion_benchmark() -> None:
+    """The inclusion rows alone (``--inclusion``): replaces their part of the section, keeps the rest."""
+    rows, points = inclusion_rows(np.random.default_rng(SEED))
+    section = inclusion_section(rows)
+    _inclusion_plot(points)
+    write_section("bench_speed_error", _replace_part(INCLUSION_MARKER, section))
+    print(section)
 
 
 def _inclusion_plot(points):
@@ -466,14 +485,15 @@ def _inclusion_plot(points):
     scenes = list(dict.fromkeys(s for s, *_ in points))
     markers = dict(zip(scenes, ("o", "s", "^", "v", "D")))
     colors = dict(zip(("CC", "CS", "SC", "SS"), ("C0", "C1", "C2", "C3")))
-    for scene, combo, ms, err in points:
-        ax.loglog(max(err, 1e-18), ms, markers[scene], color=colors[combo], label=f"{combo} [{scene.split(',')[0]}]")
-    ax.set_xlabel("normwise relative error vs the 30-digit oracle")
+    for scene, combo, ms, err, bound in points:
+        x = max(err, 1e-18)
+        ax.loglog(x, ms, markers[scene], color=colors[combo], label=f"{combo} [{scene.split(',')[0]}]")
+        ax.plot([x, bound], [ms, ms], "-", color=colors[combo], alpha=0.3, lw=1)
+    ax.set_xlabel("normwise relative error vs the 30-digit oracle (bar: to the reported error_bound)")
     ax.set_ylabel("CPU ms per 1e5 radii")
     ax.set_title("inflated inclusion: inner/outer wall CC, CS, SC, SS")
     ax.legend(fontsize=6, ncols=1, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    with atomic_write(INCLUSION_PNG, "wb") as fh:
-        fig.savefig(fh, format="png", dpi=110)
+    _save_png(fig, INCLUSION_PNG)
 
 
 if __name__ == "__main__":

@@ -18,10 +18,14 @@ __all__ = ["derive"]
 
 #: terms of the series checked symbolically (the numerics use 16; the identity holds order by order)
 SERIES_ORDER = 8
-#: the plain basis's wall system at kappa r_out^2 = 3000, complex frequencies: its condition exceeds this ...
-PLAIN_BASIS_ILL = 1e15
-#: ... while the scaled basis's stays below this (measured 2.6e15 and 2.6)
-SCALED_BASIS_WELL = 1e3
+#: the issue's scene for the basis: kappa r_out^2 = 3000 with complex frequencies (theta = 2.5, nu = 0.35:
+#: omega^2 r_out^2 = 3000 x (-0.283 +- 0.111 i)/kappa...), r_in/r_out = 0.2, both walls clamped
+PLAIN_BASIS_SCENE = (3000, 2.5, 0.35, 0.2, "clamped", "clamped")
+#: the plain basis's wall system there has a condition above this ...
+PLAIN_BASIS_ILL = 1e20
+#: ... while the scaled basis's stays below this (measured at 80 digits: 2.3e21 and 4.9; at theta = 2, r_in/r_out =
+#: 0.05: 6.4e15 and 2.6)
+SCALED_BASIS_WELL = 1e1
 
 
 def _ode_and_walls_mp(r_, kappa_, theta_, nu_, rin_, ro_, inner, wall):
@@ -184,8 +188,9 @@ def _body(step: Step) -> None:
         rtol=mpmath.mpf(10) ** -4,
     )
     step.symbolic_true(
-        f"inclusion: the plain J1/Y1 basis's wall system at kappa r_out^2 = 3000, theta = 2 (complex frequencies) "
-        f"has condition > {PLAIN_BASIS_ILL:.0e}; the scaled basis (J1 at r_out, H1 at r_in) < {SCALED_BASIS_WELL:.0e}",
+        f"inclusion: the plain J1/Y1 basis's wall system at kappa r_out^2 = 3000, theta = 2.5 (complex frequencies), "
+        f"r_in/r_out = 0.2 has condition > {PLAIN_BASIS_ILL:.0e} (2.3e21); the scaled basis (J1 at r_out, H1 at r_in) "
+        f"< {SCALED_BASIS_WELL:.0e} (4.9)",
         _plain_basis_is_ill_conditioned,
     )
 
@@ -207,9 +212,9 @@ def _kappa_root(theta_, nu_, u_in):
 
 
 def _plain_basis_is_ill_conditioned() -> bool:
-    with mpmath.workdps(60):
-        plain = inc.wall_system_condition(3000, 2.0, 0.35, 0.05, "clamped", "clamped", "JY")
-        scaled = inc.wall_system_condition(3000, 2.0, 0.35, 0.05, "clamped", "clamped", "scaled")
+    with mpmath.workdps(80):  # the plain basis loses ~21 of them
+        plain = inc.wall_system_condition(*PLAIN_BASIS_SCENE, "JY")
+        scaled = inc.wall_system_condition(*PLAIN_BASIS_SCENE, "scaled")
     return bool(plain > PLAIN_BASIS_ILL and scaled < SCALED_BASIS_WELL and math.isfinite(float(plain)))
 
 

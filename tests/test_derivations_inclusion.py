@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+import oddgrowth
 from oddgrowth.derivations import inclusion, inclusion_checks
 from oddgrowth.derivations.symbols import delta, nu, r, r_in, r_out, theta
 from oddgrowth.numerics import _generated as gen
@@ -74,9 +75,19 @@ def test_inward_series_is_the_bessel_combination():
         assert abs(series - inclusion.inward_bessel_mp(x, u)) <= 1e-14 * abs(series)
 
 
-def test_plain_basis_against_scaled_basis():
-    """The reason for the float64 basis, at the issue's scene: ~1e16 against ~3."""
-    with mpmath.workdps(60):
-        plain = inclusion.wall_system_condition(3000, 2.0, 0.35, 0.05, "clamped", "clamped", "JY")
-        scaled = inclusion.wall_system_condition(3000, 2.0, 0.35, 0.05, "clamped", "clamped", "scaled")
-    assert plain > 1e15 and scaled < 10
+@pytest.mark.parametrize("theta, u_in, plain_above, plain_below, scaled_below", [
+    (2.5, 0.2, 1e21, 1e22, 6.0),  # the issue's ~1e20: measured 2.3e21 against 4.9
+    (2.0, 0.05, 1e15, 1e17, 3.0),  # measured 6.4e15 against 2.6
+])
+def test_plain_basis_against_scaled_basis(theta, u_in, plain_above, plain_below, scaled_below):
+    """The reason for the float64 basis, at kappa r_out^2 = 3000 with complex frequencies: the plain ``J1/Y1`` wall
+    system's 2-norm condition is ~1e21 (so its float64 solution would keep no digit), the scaled ``J1/H1`` one's ~5
+    (the problem's own condition is of that size: ``sol.condition`` below)."""
+    with mpmath.workdps(80):  # the plain basis loses up to ~22 of them
+        plain = inclusion.wall_system_condition(3000, theta, 0.35, u_in, "clamped", "clamped", "JY")
+        scaled = inclusion.wall_system_condition(3000, theta, 0.35, u_in, "clamped", "clamped", "scaled")
+    assert plain_above < plain < plain_below
+    assert scaled < scaled_below
+    sol = oddgrowth.solve([u_in * 75.0, 75.0], kappa=3000 / 75.0**2, theta=theta, nu=0.35, r_out=75.0,
+                          growth=oddgrowth.Inclusion(u_in * 75.0, 0.1), wall="clamped")
+    assert sol.condition < 1e3

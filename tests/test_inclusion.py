@@ -296,13 +296,15 @@ def _mp_reference(r, kappa, theta, nu, r_in, delta, r_out, inner, wall, dps=60):
 @pytest.mark.parametrize("theta", [0.3, 1.2, 2.5, -3.0, 0.5345268686])
 @pytest.mark.parametrize("inner, wall", [("clamped", "sliding"), ("sliding", "clamped")])
 def test_kappa_r_out_squared_one_million_is_stable(theta, inner, wall):
-    """Beyond the oracle's range (it costs ~20 s at 1e5): against the closed form in the scaled basis at 60 digits;
-    real, complex, negative-real and near-double-root frequencies, ``|omega| r_out ~ 1000``."""
+    """Beyond the oracle's range (it costs ~20 s at 1e5): against the closed form in the scaled basis at 40 digits
+    (its wall system's condition is that of the problem, ~1e3 here, so 40 digits leave ~35; 80 digits give the same
+    float64 numbers at 6x the cost); real, complex, negative-real and near-double-root frequencies,
+    ``|omega| r_out ~ 1000``.  Few radii: near each wall (the boundary layers) and inside."""
     r_out, r_in = 75.0, 3.75
-    r = np.array([r_in, r_in * 1.01, r_in * 1.1, 10.0, 40.0, 74.9, r_out])
+    r = np.array([r_in, r_in * 1.01, 10.0, 74.9, r_out])
     sol = oddgrowth.solve(r, kappa=1e6 / r_out**2, theta=theta, nu=0.35, r_out=r_out,
                           growth=Inclusion(r_in, 0.75, inner=inner), wall=wall)
-    ref = _mp_reference(r, 1e6 / r_out**2, theta, 0.35, r_in, 0.75, r_out, inner, wall, dps=80)
+    ref = _mp_reference(r, 1e6 / r_out**2, theta, 0.35, r_in, 0.75, r_out, inner, wall, dps=40)
     err = np.max(np.hypot(sol.d_r - ref[0], sol.d_theta - ref[1])) / np.max(np.hypot(*ref))
     assert err <= sol.error_bound and sol.error_bound < 1e-8
 
@@ -335,18 +337,25 @@ def test_inclusion_radius_beyond_the_issues_range(u_in, inner, wall):
 
 def test_the_weakly_pinned_rotation_resonance_sits_where_derived():
     """Inner clamped, outer sliding: the resonance ``kappa r_out^2 cos(theta) ~ 8 (r_in/r_out)^2`` (generated from
-    the derivation) is found by the solver's condition."""
+    the derivation) is a pole of the rotation, found by the solver's condition.
+
+    The imposed ``d_r`` drives the rotation only through the odd coupling (``~ kappa r_out^2 sin(theta) ~ 1e-5``
+    here), so the pole ``d_theta ~ 1/(kappa - kappa_res)`` dominates the solution (and its condition) only within
+    ``~1e-4`` of it: at 1 % away ``d_theta(r_out)`` is 1.5 % of ``delta`` and the condition still ~7."""
     from oddgrowth.numerics import _generated as gen
 
     r_out, r_in, theta = 75.0, 0.075, 0.3
     x_res = float(gen.inclusion_cs_resonance(r_in, r_out)) * r_out**2 / math.cos(theta)
     growth = Inclusion(r_in, 0.01, inner="clamped")
-    conditions = []
-    for f in (0.5, 0.99, 1.01, 2.0):
+    rotation, conditions = {}, {}
+    for f in (0.5, 0.98, 0.99, 1.0, 1.01, 1.02):
         sol = oddgrowth.solve([r_in, r_out], kappa=f * x_res / r_out**2, theta=theta, nu=0.35, r_out=r_out,
                               growth=growth, wall="sliding")
-        conditions.append(sol.condition)
-    assert conditions[1] > 50 * conditions[0] and conditions[2] > 50 * conditions[3]
+        rotation[f], conditions[f] = sol.d_theta[-1] / 0.01, sol.condition
+    assert rotation[0.99] > 0 > rotation[1.01]  # a simple pole: the sign flips across it ...
+    for near, far in ((0.99, 0.98), (1.01, 1.02)):  # ... and |d_theta| ~ 1/|kappa - kappa_res|
+        assert abs(rotation[near]) == pytest.approx(2 * abs(rotation[far]), rel=0.05)
+    assert conditions[1.0] > 1e4 * conditions[0.5]  # the leading-order location is within ~1e-5 of the pole
 
 
 # --- the interface ------------------------------------------------------------------------------------------------
