@@ -13,7 +13,15 @@ from pathlib import Path
 
 import sympy as sp
 
-from . import energy_checks, fields_checks, metric_checks, polar_checks, sliding_checks, solution_checks
+from . import (
+    energy_checks,
+    fields_checks,
+    inclusion_checks,
+    metric_checks,
+    polar_checks,
+    sliding_checks,
+    solution_checks,
+)
 from .checks import Check, Erratum, Step
 
 __all__ = [
@@ -36,13 +44,15 @@ STEPS = {
     "polar": polar_checks.derive,
     "solution": solution_checks.derive,
     "sliding": sliding_checks.derive,
+    "inclusion": inclusion_checks.derive,
     "fields": fields_checks.derive,
 }
 REQUIRED_RESULTS = (
     "curvature", "area", "c", "omega_m_sq", "omega_p_sq", "d_r", "d_theta", "elastic_d_r", "P_over_d", "sliding_B0",
+    "inclusion_elastic_d_r", "inclusion_B",
     "gaussian_curvature", "gaussian_elastic_d_r", "gaussian_sliding_B0", "scaled_sphere_curvature",
 )
-ALLOWED_SYMBOLS = frozenset({"kappa", "theta", "nu", "R", "r_out", "r", "Y", "kappa_p", "A", "w", "E"})
+ALLOWED_SYMBOLS = frozenset({"kappa", "theta", "nu", "R", "r_out", "r", "Y", "kappa_p", "r_in", "delta", "A", "w", "E"})
 SEED_NAME = "000_9a0cd8b4b7c16a17.txt"
 
 
