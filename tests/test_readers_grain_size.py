@@ -152,7 +152,7 @@ def test_the_fit_table_says_grain_diameters_only_when_the_file_gives_grain_sizes
     data, with_size, without = synthetic
     sized = _fit_table(with_size, data)
     assert "(d = grain diameters, from the file's grain radii)" in sized
-    assert "kappa shared in grain units" in sized and " d " in sized.split("preferred model")[0]
+    assert "kappa in grain units" in sized and " d " in sized.split("preferred model")[0]
     plain = _fit_table(without, data)
     assert "grain diameters" not in plain
     assert "in the input's length unit: the file gives no grain radii (a radius or diameter column)" in plain
