@@ -9,7 +9,7 @@ run's ``R_ratio``, growth exponent, wall and force law: the same grown packing f
 * ``damped-drag0``: damped Newtonian dynamics with the contact damping ``gamma_n`` only, as the paper's App. D
   describes its dynamics (it names no drag) (``--relax damped --drag 0``);
 * ``damped-drag0.3``: the same with a global drag 0.3, the LAMMPS engine's default
-  (``parameters.LAMMPS_DRAG``; LAMMPS's own stop test needs it, README).
+  (``parameters.LAMMPS_DRAG``; LAMMPS's own stop test needs it, docs/simulate.md).
 
 Each relaxed packing is fitted by ``oddgrowth fit --json`` (its defaults, with the chirality test).  Reported per
 run and setting: CPU time, iterations, the pressure after growth, how far the angle-averaged profiles lie from

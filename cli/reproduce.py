@@ -63,7 +63,7 @@ def add_parser(subparsers) -> None:
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--quick", dest="mode", action="store_const", const="quick",
                       help="N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10}; 18 runs from 6 jammed packings "
-                           "(default; its cost, mostly the 3 compressions at P = 0.005: see README)")
+                           "(default; its cost, mostly the 3 compressions at P = 0.005: see docs/simulate.md, 'Cost')")
     mode.add_argument("--full", dest="mode", action="store_const", const="full",
                       help="paper size: N = 15000, 6 seeds, 4 pressures, 4 curvatures (hours)")
     p.set_defaults(mode="quick")

@@ -49,7 +49,7 @@ def test_scaled_sphere_is_the_amplitude_times_the_papers_field(wall, source):
 
 @pytest.fixture
 def parabola_class():
-    """A field added the way the README says: one class (the sphere's leading-order field, written anew)."""
+    """A field added the way docs/contributing.md says: one class (the sphere's leading-order field, written anew)."""
     from oddgrowth.theory import validate
     from oddgrowth.theory.growth import register
 
