@@ -30,6 +30,7 @@ from ..numerics.bessel_branch import h_at
 from ..numerics.bessel_solution import SOURCES, WALLS, modal_coefficients, modal_derivatives
 from ..numerics.chebyshev import SpectralResolutionError
 from ..theory.errors import ResonanceError
+from ..theory.growth import GrowthField
 
 __all__ = ["N_NODES", "RESONANT_RESIDUAL", "SOURCES", "WALLS", "Problem", "Sample", "central_jacobian",
            "chebyshev_interpolation_matrix", "interpolated_response", "response_on_grid"]
@@ -61,6 +62,9 @@ class Sample:
     r_out: float | None = None
     grain_diameter: float | None = None
     replicates: np.ndarray | None = None
+    #: the growth field the sample was grown by (:mod:`oddgrowth.theory.growth`; ``None``: the sphere of ``R``); the
+    #: fit of any field but the paper's sphere is :mod:`~oddgrowth.analysis.fit_fields`'
+    growth: GrowthField | None = None
 
     def __post_init__(self):
         arrays = [np.asarray(getattr(self, k), dtype=float) for k in ("r", "d_r", "d_theta", "sigma_r", "sigma_theta")]
@@ -78,6 +82,8 @@ class Sample:
                 if not (math.isfinite(value) and value > 0):
                     raise ValueError(f"{self.name}: {key}={value!r} must be finite and > 0")
                 object.__setattr__(self, key, float(value))
+        if self.growth is not None and not isinstance(self.growth, GrowthField):
+            raise TypeError(f"{self.name}: growth={self.growth!r} is not a GrowthField (oddgrowth.theory.growth)")
         if self.replicates is not None:
             reps = np.asarray(self.replicates, dtype=float)
             if reps.ndim != 3 or reps.shape[1:] != (2, self.r.size):
@@ -89,7 +95,7 @@ class Sample:
         reps = None if self.replicates is None else self.replicates * np.array([1.0, -1.0])[None, :, None]
         return Sample(self.r, self.d_r, -self.d_theta, self.sigma_r, self.sigma_theta, name=f"{self.name} (mirror)",
                       n_particles=self.n_particles, R=self.R, r_out=self.r_out, grain_diameter=self.grain_diameter,
-                      replicates=reps)
+                      replicates=reps, growth=self.growth)
 
 
 def response_on_grid(u: np.ndarray, X: np.ndarray) -> np.ndarray:
@@ -202,6 +208,9 @@ class Problem:
         samples = list(samples)
         scenes = []
         for s in samples:
+            if s.growth is not None:
+                raise ValueError(f"{s.name}: a sample with its own growth field is fitted by "
+                                 "oddgrowth.analysis.fit_fields.problems (Problem is the paper's sphere of R)")
             Ri = s.R if s.R is not None else R
             ri = s.r_out if s.r_out is not None else r_out
             if Ri is None or ri is None:

@@ -33,7 +33,8 @@ from .chirality import (
     chirality_test,
     chirality_test_local,
 )
-from .fit_model import Problem, Sample
+from .fit_fields import FieldProblem, problems
+from .fit_model import Sample
 from .fit_models import N_REFITS, fit_elastic, fit_even, fit_odd, fit_scene
 from .fit_results import COVARIANCE_SCALING, MODELS, PAPER_SCENE, FitResult, ModelFit, unique
 from .fit_search import KAPPA_HAT_MAX, EvenScan, OddScan
@@ -88,9 +89,7 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
     null_search = check_null_search(null_search)
     local_null_nfev = check_local_nfev(local_null_nfev)
     workers = check_workers(workers)
-    search = Problem(samples, R, r_out)
-    problem = search if (wall, source) == ("clamped", "leading") else Problem(samples, R, r_out, wall=wall,
-                                                                               source=source)
+    search, problem = problems(samples, R, r_out, wall=wall, source=source)  # the paper's sphere: Problem, as ever
     n_bins = sum(problem.sizes)
     if n_bins < MIN_BINS:
         raise ValueError(f"{n_bins} bins; need at least {MIN_BINS} (more bins than the 3 parameters of the odd model)")
@@ -104,6 +103,9 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
                                    odd_chi2=odd.chi2, odd_dof=odd.dof, null_replicates=null_replicates, rng=rng,
                                    null_search=null_search, workers=workers)
         scene = dict(PAPER_SCENE)
+        if isinstance(problem, FieldProblem):
+            scene.update(search="every branch up to kappa r_out^2 = 2000 (grid scans, then local fits; analytic or "
+                                "exact Jacobians)")
     else:
         even, x_even, odd, x_odd = fit_scene(problem, search, even_scan, odd_scan, refits=refits, rng=rng)
         chirality = chirality_test_local(problem, even_x=x_even, odd_x=x_odd, even_chi2=even.chi2,
@@ -113,6 +115,8 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
                  "search": "local fits on this model from the paper model's global search (clamped wall, leading "
                            "source: every branch up to kappa r_out^2 = 2000); branch labels are the clamped "
                            "wall's; Jacobians by central differences"}
+    if isinstance(problem, FieldProblem):
+        scene.update(problem.scene())
     chiral = chirality["chiral"] and (ensemble is None or bool(ensemble.get("chiral")))
     chirality = {**chirality, "chiral": bool(chiral), "likelihood_ratio_chiral": chirality["chiral"],
                  "ensemble_required": ensemble is not None}

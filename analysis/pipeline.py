@@ -27,8 +27,9 @@ the file records, the paper's sphere of radius ``R`` for a file that gives only 
 only the inner edge of its domain: an inclusion's profile starts at ``r_min = r_in`` (the disks inside the
 inclusion are the inflated inclusion itself, the source of the response, not data of the annulus
 ``r_in <= r <= r_out`` the continuum model describes; an explicit ``r_min`` wins).  The fit models the paper's
-sphere at amplitude 1 only, so far: another field (a scaled sphere, the Gaussian bump, the inclusion) is refused
-with one line ("fitting the gaussian field: not available yet").
+sphere as it always has (:class:`~oddgrowth.analysis.fit_model.Problem`), every other field through
+:mod:`oddgrowth.analysis.fit_fields` (the scaled sphere, the Gaussian bump, each sample its own field on its own
+disk); a field not modelled yet (:data:`NOT_FITTED`) is refused with one line.
 
 Handedness: each sample's model-free tangential amplitude (:mod:`oddgrowth.analysis.handedness`);
 for several samples the ensemble sign-flip test, which ``model = "odd"`` also needs.
@@ -69,6 +70,7 @@ from .profiles import (
 )
 
 __all__ = [
+    "NOT_FITTED",
     "SAME_PACKING_PHASE",
     "SAME_PACKING_RTOL",
     "WALL_LAYER_DIAMETERS",
@@ -128,7 +130,7 @@ class ProfiledSample:
         p = self.profile
         return Sample(p.r, p.d_r, p.d_theta, self.sigma_r, self.sigma_theta, name=self.source,
                       n_particles=p.n_particles, R=self.R, r_out=self.r_out, grain_diameter=self.grain_diameter,
-                      replicates=self.replicates)
+                      replicates=self.replicates, growth=self.growth)
 
     def to_dict(self) -> dict:
         p = self.profile
@@ -207,47 +209,42 @@ def growth_of(data: DisplacementData, *, growth=None, R=None) -> GrowthField | N
     return field_from_dict({"name": name, **params})
 
 
+#: Fields the fitter does not model yet, by name (empty once every registered field is fitted).
+NOT_FITTED: tuple[str, ...] = ("inclusion",)
+
+
 def _unfittable(field: GrowthField) -> str:
-    """Why the fitter cannot fit ``field`` (``""``: it can, the paper's sphere)."""
-    R = field.params().get("R")
-    if R is not None and field.to_dict() == Sphere(R).to_dict():
+    """Why the fitter cannot fit ``field`` (``""``: it can)."""
+    if field.name not in NOT_FITTED:
         return ""
-    what = f"the {field.name} field"
-    if R is not None:  # a sphere of another amplitude
-        what += " with " + ", ".join(f"{k} {v!r}" for k, v in field.params().items() if k != "R")
-    return (f"fitting {what}: not available yet (the fit models the paper's flattened sphere at amplitude 1; "
-            "oddgrowth profile works for every field)")
+    return (f"fitting the {field.name} field: not available yet (oddgrowth profile works for every field)")
 
 
 def fittable(data: DisplacementData, field: GrowthField | None) -> None:
-    """Refuse (``ValueError``, one line) a field the fitter does not model yet: all but the paper's sphere."""
+    """Refuse (``ValueError``, one line) a field the fitter does not model yet (:data:`NOT_FITTED`)."""
     why = "" if field is None else _unfittable(field)
     if why:
         raise ValueError(f"{data.source}: {why}")
 
 
 def check_fittable_override(growth) -> None:
-    """Refuse, before any file is read, an override (:func:`growth_of`'s mapping) that cannot give the paper's
-    field: another field's name, or sphere parameters other than the paper's (``ValueError``, one line)."""
+    """Refuse, before any file is read, an override (:func:`growth_of`'s mapping, or a field) the fitter cannot use:
+    an unknown field, a parameter its field does not have, a field it does not model (``ValueError``, one line)."""
     if not growth or isinstance(growth, GrowthField):
         if isinstance(growth, GrowthField) and _unfittable(growth):
             raise ValueError(_unfittable(growth))
         return
-    name = growth.get("name") or Sphere.name
+    name = growth.get("name")
+    if name is None:  # parameters of the file's field, whichever it is: checked against it by growth_of
+        return
     if name not in FIELDS:
         raise ValueError(f"growth={name!r} is not one of {', '.join(sorted(FIELDS))}")
-    params = {k: v for k, v in growth.items() if k != "name"}
     names = {f.name for f in dataclasses.fields(FIELDS[name])}
-    if "R" not in names:
-        raise ValueError(f"fitting the {name} field: not available yet (the fit models the paper's flattened sphere "
-                         "at amplitude 1; oddgrowth profile works for every field)")
-    for key, value in params.items():
-        if key not in names:  # a parameter of another field (the file's, when no name is given)
-            raise ValueError(f"{key}={value!r}: the {name} field has no parameter {key}, and the fit models the "
-                             "paper's flattened sphere only, so far (oddgrowth profile works for every field)")
-    why = _unfittable(field_from_dict({"name": name, "R": 1.0, **params}))  # any R: the parameters decide
-    if why:
-        raise ValueError(why)
+    for key, value in growth.items():
+        if key != "name" and key not in names:
+            raise ValueError(f"{key}={value!r}: the {name} field has no parameter {key}")
+    if name in NOT_FITTED:
+        raise ValueError(f"fitting the {name} field: not available yet (oddgrowth profile works for every field)")
 
 
 def scene_of(data: DisplacementData, *, R=None, r_out=None, center=None, need_R: bool = True):
@@ -278,6 +275,13 @@ def scene_of(data: DisplacementData, *, R=None, r_out=None, center=None, need_R:
                          f"{MAX_R_OVER_R_OUT * r_out:g}: the growth displacement, of order r_out (r_out/R)^2, would be "
                          "below the float64 rounding of the positions")
     return float(R), float(r_out), center
+
+
+def _needs_R(field: GrowthField | None) -> bool:
+    """Whether a dataset of ``field`` is fitted as the paper's sphere of ``R`` (``field`` None or ``Sphere(R)``):
+    then its scene needs ``R`` (:func:`scene_of`), and its fit is the one by ``R``, bit for bit."""
+    return field is None or (field.params().get("R") is not None
+                             and field.to_dict() == Sphere(field.params()["R"]).to_dict())
 
 
 def grain_diameter(data: DisplacementData) -> float | None:
@@ -455,26 +459,31 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
     wall, source : str
         The scene model of the fit (see :func:`~oddgrowth.analysis.fitting.fit_samples`).
     growth : GrowthField or mapping, optional
-        The growth field, or parameters overriding each file's (:func:`growth_of`, with ``R``).  Only the
-        paper's sphere is fitted so far (:func:`fittable`: another field is refused with one line).
+        The growth field, or parameters overriding each file's (:func:`growth_of`, with ``R``); each dataset is
+        fitted with its own field (:mod:`~oddgrowth.analysis.fit_fields`; :data:`NOT_FITTED` is refused).
     """
     datasets = list(datasets)
     if not datasets:
         raise ValueError("no input data")
     if growth is None:  # each file's field; R (if given) is its sphere radius, checked by scene_of as ever
+        fields = [d.growth for d in datasets]
         for d in datasets:
             fittable(d, d.growth)
-        scenes = [scene_of(d, R=R, r_out=r_out, center=center) for d in datasets]
+        scenes = [scene_of(d, R=R, r_out=r_out, center=center, need_R=_needs_R(d.growth))
+                  for d in datasets]
+        if R is not None:  # the sphere radius given beside the files' spheres
+            fields = [growth_of(d, R=R) for d in datasets]
     else:  # the override: each dataset's sphere radius is its field's (R, if given, went into it)
         fields = [growth_of(d, growth=growth, R=R) for d in datasets]
         for d, g in zip(datasets, fields):
             fittable(d, g)
-        scenes = [scene_of(d, R=None if g is None else g.params().get("R"), r_out=r_out, center=center)
-                  for d, g in zip(datasets, fields)]
+        scenes = [scene_of(d, R=None if g is None else g.params().get("R"), r_out=r_out, center=center,
+                           need_R=_needs_R(g)) for d, g in zip(datasets, fields)]
     refuse_repeated_packings(datasets, scenes)
     profiled = [profile_data(d, r_out=ri, center=c, bins=bins, bootstrap=bootstrap, n_sectors=n_sectors,
-                             min_count=min_count, seed=seed + i, r_min=r_min, r_max=r_max, R=Ri)
-                for i, (d, (Ri, ri, c)) in enumerate(zip(datasets, scenes))]
+                             min_count=min_count, seed=seed + i, r_min=r_min, r_max=r_max, R=Ri,
+                             growth=None if _needs_R(g) else g)
+                for i, (d, g, (Ri, ri, c)) in enumerate(zip(datasets, fields, scenes))]
     warnings = [w for d in datasets for w in getattr(d, "warnings", ())]  # the readers' counted data loss
     warnings += _large_displacement_warnings(datasets, scenes)
     for p in profiled:
@@ -630,11 +639,13 @@ def model_curves(fit: DataFit, n: int = 300) -> dict:
     from ..numerics.bessel_solution import displacement
 
     R, r_out = fit.joint.R, fit.joint.r_out
+    field = fit.samples[0].growth if fit.samples else None
+    scene = {"R": R} if _needs_R(field) else {"growth": field}
     r = np.linspace(0.0, r_out, n)
     out = {"r": r}
     for name in ("elastic", "even", "odd"):
         m = getattr(fit.joint, name).params
         kappa = m.get("kappa", 0.0)
-        out[name] = displacement(r, kappa=kappa, theta=m.get("theta", 0.0) if kappa else 0.0, nu=m["nu"], R=R,
-                                 r_out=r_out)
+        out[name] = displacement(r, kappa=kappa, theta=m.get("theta", 0.0) if kappa else 0.0, nu=m["nu"],
+                                 r_out=r_out, **scene)
     return out

@@ -12,4 +12,4 @@ def mirror(data: DisplacementData) -> DisplacementData:
     flip = np.array([1.0, -1.0])
     return DisplacementData(f"{data.source} (mirror)", data.positions_before * flip, data.positions_after * flip,
                             center=None if data.center is None else data.center * flip, r_out=data.r_out, R=data.R,
-                            meta=dict(data.meta))
+                            meta=dict(data.meta), growth=data.growth)

@@ -331,9 +331,6 @@ def inclusion_npz(tmp_path_factory):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["{npz}", "--growth", "gaussian", "--amplitude", "0.1", "--width", "3"],
-     "oddgrowth: error: fitting the gaussian field: not available yet (the fit models the paper's flattened sphere"),
-    (["{npz}", "--amplitude", "0.5"], "fitting the sphere field with amplitude 0.5: not available yet"),
     (["{npz}", "--growth", "inclusion", "--r-in", "3", "--delta", "0.1"], "fitting the inclusion field: not"),
     (["{npz}", "--growth", "bump"], "--growth='bump' is not one of gaussian, inclusion, sphere"),
     (["{npz}", "--growth", "sphere", "--width", "3"],
@@ -344,7 +341,7 @@ def inclusion_npz(tmp_path_factory):
     (["{inclusion}"], "inclusion.npz: fitting the inclusion field: not available yet"),
 ])
 def test_fit_growth_flags_and_fields_it_cannot_fit_yet(odd_npz, inclusion_npz, tmp_path, args, message, capsys):
-    """The field flags override the file's; the fitter models the paper's sphere only, so far: one line, exit 2."""
+    """The field flags override the file's; a bad flag, or a field not fitted yet, is one line, exit 2."""
     from oddgrowth.cli import main
 
     args = [a.replace("{npz}", str(odd_npz[0])).replace("{inclusion}", str(inclusion_npz)) for a in args]
@@ -353,6 +350,23 @@ def test_fit_growth_flags_and_fields_it_cannot_fit_yet(odd_npz, inclusion_npz, t
     lines = out.err.strip().splitlines()
     assert status == 2 and len(lines) == 1 and message in lines[0], out.err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args, growth", [
+    (["--growth", "gaussian", "--amplitude", "0.1", "--width", "30"],
+     {"name": "gaussian", "amplitude": 0.1, "width": 30.0}),
+    (["--amplitude", "0.5"], {"name": "sphere", "R": 450.0, "amplitude": 0.5}),
+])
+def test_fit_fits_the_scaled_sphere_and_the_gaussian_bump(odd_npz, args, growth, capsys):
+    """Issue 28: these were refused ("fitting the gaussian field: not available yet"); now fitted, field recorded."""
+    from oddgrowth.cli import main
+
+    status = main(["fit", str(odd_npz[0]), *args, "--bootstrap", "0", "--null-replicates", "0", "--json"])
+    out = capsys.readouterr()
+    assert status == 0, out.err
+    doc = json.loads(out.out)
+    assert doc["scene_model"]["growth"] == [growth] and doc["model"] in ("elastic", "even", "odd")
+    assert math.isfinite(doc["odd"]["params"]["kappa_r_out2"]) and doc["odd"]["converged"]
 
 
 def test_profile_works_for_every_field_and_starts_an_inclusion_at_its_edge(odd_npz, inclusion_npz, capsys):

@@ -302,14 +302,19 @@ def test_growth_of_overrides_the_file_field_as_R_does():
     assert growth_of(bare) is None and growth_of(bare, R=450.0) == Sphere(450.0)  # no field: the paper's sphere
 
 
-@pytest.mark.parametrize("field, what", [(GaussianBump(0.01, 20.0), "the gaussian field"),
-                                         (Inclusion(7.5, 0.075), "the inclusion field"),
-                                         (Sphere(450.0, amplitude=0.25), "the sphere field with amplitude 0.25")])
-def test_fit_refuses_a_field_it_does_not_model_yet(field, what):
-    with pytest.raises(ValueError, match=rf"^run.npz: fitting {what}: not available yet \(the fit models the paper's "
-                                         r"flattened sphere at amplitude 1; oddgrowth profile works for every "
-                                         r"field\)$"):
-        fit_datasets([_with_field(field)], bootstrap=0, null_replicates=0, refits=0)
+@pytest.mark.parametrize("field", [GaussianBump(0.01, 20.0), Sphere(450.0, amplitude=0.25)])
+def test_fit_fits_every_field_with_a_body_force(field):
+    """Issue 28: a scaled sphere and a Gaussian bump were refused ("not available yet"); each is fitted with its own
+    field, which the result records."""
+    fit = fit_datasets([_with_field(field)], bootstrap=0, null_replicates=0, refits=0)
+    assert fit.joint.scene["growth"] == [field.to_dict()] and fit.samples[0].growth == field
+    assert fit.joint.odd.converged and fit.joint.model in ("elastic", "even", "odd")
+
+
+def test_fit_refuses_a_field_it_does_not_model_yet():
+    with pytest.raises(ValueError, match=r"^run.npz: fitting the inclusion field: not available yet \(oddgrowth "
+                                         r"profile works for every field\)$"):
+        fit_datasets([_with_field(Inclusion(7.5, 0.075))], bootstrap=0, null_replicates=0, refits=0)
 
 
 def test_fit_of_the_paper_sphere_given_as_a_field_is_the_fit_by_R():
@@ -320,15 +325,15 @@ def test_fit_of_the_paper_sphere_given_as_a_field_is_the_fit_by_R():
 
 
 @pytest.mark.parametrize("override, match", [
-    ({"name": "gaussian"}, r"^fitting the gaussian field: not available yet"),
-    ({"amplitude": 0.5}, r"^fitting the sphere field with amplitude 0.5: not available yet"),
-    ({"width": 3.0}, r"^width=3.0: the sphere field has no parameter width, and the fit models the paper's"),
+    ({"name": "inclusion"}, r"^fitting the inclusion field: not available yet"),
+    ({"name": "sphere", "width": 3.0}, r"^width=3.0: the sphere field has no parameter width$"),
+    ({"name": "bump"}, r"^growth='bump' is not one of"),
 ])
 def test_an_unfittable_override_is_refused_before_any_file(override, match):
     with pytest.raises(ValueError, match=match):
         check_fittable_override(override)
-    check_fittable_override({"name": "sphere", "amplitude": 1.0})
-    check_fittable_override(None)
+    for fine in ({"name": "sphere", "amplitude": 0.5}, {"name": "gaussian", "width": 3.0}, {"amplitude": 0.5}, None):
+        check_fittable_override(fine)
 
 
 def test_an_inclusion_profile_starts_at_its_edge():
