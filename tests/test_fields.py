@@ -12,6 +12,7 @@ import oddgrowth
 from oddgrowth.numerics.bessel_solution import solve_sphere
 from oddgrowth.numerics.fields import solver_for
 from oddgrowth.numerics.gaussian_bump import solve_gaussian_bump
+from oddgrowth.numerics.inclusion import solve_inclusion
 from oddgrowth.numerics.smooth_field import solve_smooth_field
 from oddgrowth.theory.growth import FIELDS, GaussianBump, GrowthField, Inclusion, Sphere, SphereGrowth
 
@@ -24,8 +25,7 @@ def test_each_field_gets_its_evaluator():
     assert solver_for(Sphere(450.0, r_out=RO)) is solve_sphere
     assert solver_for(SphereGrowth(450.0, RO)) is solve_sphere
     assert solver_for(GaussianBump(0.01, 20.0, r_out=RO)) is solve_gaussian_bump
-    with pytest.raises(TypeError, match=r"no evaluator is registered for the growth field inclusion"):
-        solver_for(Inclusion(5.0, 0.1, r_out=RO))  # (until the inclusion's evaluator registers itself)
+    assert solver_for(Inclusion(5.0, 0.1, r_out=RO)) is solve_inclusion
 
 
 @pytest.mark.parametrize("wall", ["clamped", "sliding"])
