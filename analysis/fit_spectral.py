@@ -60,6 +60,8 @@ N_FIT_START = 32
 #: Largest ``N``: the dense systems are ``2 (N + 1)`` square; the searched range (``|Z| <= 45``, a bump wider than
 #: ``r_out/50``) needs at most 128.
 N_FIT_MAX = 256
+#: Largest ``N`` solved by dense LU in :meth:`SpectralResponse.model` (``2 (N + 1) = 130`` unknowns); beyond, sparse.
+DENSE_FIT_UP_TO = 64
 #: Eigenvalues solved together in one batched LU (bounds the work array at ``BATCH (N + 1)^2`` complex numbers).
 BATCH = 256
 
@@ -141,21 +143,50 @@ class SpectralResponse:
             n *= 2
         return out
 
-    def _system(self, K: np.ndarray, n: int):
+    def _factor(self, K: np.ndarray, n: int):
+        """``(solve, rhs)``: the factorised system ``M(K)`` at ``n`` (``solve(b)`` solves ``M x = b``) and its
+        right-hand side.  Dense LU up to :data:`DENSE_FIT_UP_TO`; beyond, the sparse LU of the two components
+        interleaved (a band of width ~10 but for the two wall rows, as :mod:`~oddgrowth.numerics.chebyshev` does):
+        the local fits visit points far outside the searched range (``nu -> 1``, ``kappa r_out^2 ~ 1e5``), where
+        ``N`` reaches 256 and a dense LU would cost 100 times the sparse one."""
         L, S, b, _ = self._basis(n)
         m = n + 1
         value = _boundary_rows(n)[0]
-        M = np.empty((2 * m, 2 * m))
-        M[:m, :m] = L + K[0, 0] * S
-        M[:m, m:] = K[0, 1] * S
-        M[m:, :m] = K[1, 0] * S
-        M[m:, m:] = L + K[1, 1] * S
-        for row, col in ((n, 0), (2 * m - 1, m)):
-            M[row] = 0.0
-            M[row, col : col + m] = value
         rhs = np.zeros(2 * m)
         rhs[:m] = b
-        return M, rhs
+        if n <= DENSE_FIT_UP_TO:
+            M = np.empty((2 * m, 2 * m))
+            M[:m, :m] = L + K[0, 0] * S
+            M[:m, m:] = K[0, 1] * S
+            M[m:, :m] = K[1, 0] * S
+            M[m:, m:] = L + K[1, 1] * S
+            for row, col in ((n, 0), (2 * m - 1, m)):
+                M[row] = 0.0
+                M[row, col : col + m] = value
+            lu = linalg.lu_factor(M, check_finite=False)
+            return (lambda v: linalg.lu_solve(lu, v, check_finite=False)), rhs
+        from scipy import sparse
+        from scipy.sparse.linalg import splu
+
+        Ls, Ss = sparse.csr_matrix(L), sparse.csr_matrix(S)
+        keep = np.ones(m)
+        keep[n] = 0.0
+        P = sparse.diags(keep)
+        body = sparse.bmat([[P @ (Ls + K[0, 0] * Ss), P @ (K[0, 1] * Ss)],
+                            [P @ (K[1, 0] * Ss), P @ (Ls + K[1, 1] * Ss)]])
+        rows = np.concatenate([np.full(m, n), np.full(m, 2 * m - 1)])
+        cols = np.concatenate([np.arange(m), m + np.arange(m)])
+        walls = sparse.coo_matrix((np.concatenate([value, value]), (rows, cols)), shape=(2 * m, 2 * m))
+        order = np.empty(2 * m, dtype=int)
+        order[0::2], order[1::2] = np.arange(m), m + np.arange(m)
+        lu = splu((body + walls).tocsr()[order][:, order].tocsc())
+
+        def solve(v):
+            out = np.empty(2 * m)
+            out[order] = lu.solve(v[order])
+            return out
+
+        return solve, rhs
 
     def model(self, ke: float, ko: float, nu: float, *, jacobian: bool = False):
         """``(d_r, d_theta)`` at the bins for screening ``(ke, ko) = kappa r_out^2 (cos, sin theta)`` and ``nu``;
@@ -165,9 +196,8 @@ class SpectralResponse:
         K = np.array([[ke * h, -ko * h], [ko, ke]])
         n = self.n
         while True:
-            M, rhs = self._system(K, n)
-            lu = linalg.lu_factor(M, check_finite=False)
-            a = linalg.lu_solve(lu, rhs, check_finite=False)
+            solve, rhs = self._factor(K, n)
+            a = solve(rhs)
             m = n + 1
             tail = max(np.max(np.abs(a[m - 3 : m])), np.max(np.abs(a[-3:]))) / max(np.max(np.abs(a)), 1e-300)
             if tail <= FIT_TOL:
@@ -186,11 +216,11 @@ class SpectralResponse:
         dK = (np.array([[h, 0.0], [0.0, 1.0]]), np.array([[0.0, -h], [1.0, 0.0]]),
               np.array([[-ke / 2.0, ko / 2.0], [0.0, 0.0]]))
         J_r, J_t = np.empty((self.u.size, 3)), np.empty((self.u.size, 3))
+        Sa_r, Sa_t = S @ a[:m], S @ a[m:]
         for k, D in enumerate(dK):
-            dM_a = np.concatenate([D[0, 0] * (S @ a[:m]) + D[0, 1] * (S @ a[m:]),
-                                   D[1, 0] * (S @ a[:m]) + D[1, 1] * (S @ a[m:])])
+            dM_a = np.concatenate([D[0, 0] * Sa_r + D[0, 1] * Sa_t, D[1, 0] * Sa_r + D[1, 1] * Sa_t])
             dM_a[n] = dM_a[2 * m - 1] = 0.0  # the wall rows do not depend on K
-            da = -linalg.lu_solve(lu, dM_a, check_finite=False)
+            da = -solve(dM_a)
             J_r[:, k], J_t[:, k] = scale * (V @ da[:m]), scale * (V @ da[m:])
         J_r[:, 2] += V @ a[:m]
         J_t[:, 2] += V @ a[m:]

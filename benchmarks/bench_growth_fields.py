@@ -1,7 +1,7 @@
 """The growth fields in the MD end to end (issue 28): the same jammed packing grown by four fields, at two pressures.
 
 Run: ``nice -n 10 python benchmarks/bench_growth_fields.py [--workdir /tmp/bench_growth_fields] [--N 2000]
-[--seed 1] [--pressures 2 0.005] [--bins 10] [--reuse]``.  For each pressure one jammed packing is made by
+[--seed 1] [--pressures 2 0.005] [--bins 10] [--reuse] [--fit]``.  For each pressure one jammed packing is made by
 
   (a) ``oddgrowth simulate --N N --pressure P --seed S --R-ratio 6``: the paper's sphere at R/r_out = 6,
 
@@ -20,8 +20,9 @@ Each run is one ``oddgrowth simulate`` subprocess (one at a time, single-threade
 wall time of the relaxation after growth, and the angle-averaged profile as ``oddgrowth profile RUN --json
 --bins B`` gives it (each command in the JSON).  The NPZs stay in ``--workdir`` (not in the repository); their
 paths are in ``benchmarks/bench_growth_fields.json`` so that the rows can be refitted once the fitter takes
-every field (``--reuse``: a complete NPZ is not simulated again, its row is rebuilt from the file).  Writes the
-``bench_growth_fields`` section of BENCHMARKS.md.
+every field (``--reuse``: a complete NPZ is not simulated again, its row is rebuilt from the file).  ``--fit`` fits
+each run with ``oddgrowth fit NPZ --json`` (its field from the file; the command, a summary and the wall time in the
+row) and adds the fit table.  Writes the ``bench_growth_fields`` section of BENCHMARKS.md.
 """
 
 from __future__ import annotations
@@ -105,6 +106,38 @@ def profile(path: str, bins: int) -> tuple[list[str], dict]:
     return argv, json.loads(out.getvalue())["samples"][0]
 
 
+def fit(path: str) -> tuple[list[str], dict, float]:
+    """The command, the JSON and the wall seconds of ``oddgrowth fit PATH --json`` (run in this process; defaults:
+    50 bins, 200 sector-bootstrap replicates, 99 null replicates); the JSON is ``{"error": ...}`` if it fails."""
+    argv = ["fit", path, "--json"]
+    out, err = io.StringIO(), io.StringIO()
+    t0 = time.monotonic()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        status = main(argv)
+    seconds = time.monotonic() - t0
+    if status != 0:
+        lines = err.getvalue().strip().splitlines()
+        return argv, {"error": lines[-1] if lines else f"exit {status}"}, seconds
+    return argv, json.loads(out.getvalue()), seconds
+
+
+def fit_summary(doc: dict) -> dict:
+    """What the fit table shows of one fit: the preferred model, every model's main parameters, chirality."""
+    if "error" in doc:
+        return {"error": doc["error"]}
+    models = {}
+    for name in ("elastic", "even", "odd"):
+        m = doc[name]
+        models[name] = {"params": {k: m["params"][k] for k in ("kappa_r_out2", "theta", "nu", "delta")
+                                   if k in m["params"]},
+                        "stderr": {k: m["stderr"][k] for k in ("kappa_r_out2", "theta", "nu", "delta")
+                                   if k in m["stderr"]},
+                        "chi2_dof": m["chi2"] / m["dof"] if m["dof"] else None}
+    return {"model": doc["model"], "models": models, "p_chirality": doc["chirality"]["p_value"],
+            "chirality_test": doc["chirality"]["test"], "scene_model": doc.get("scene_model"),
+            "warnings": doc.get("warnings", [])}
+
+
 def row_of(path: str, field: str, command: list[str], bins: int, seconds=None, cpu=None) -> dict:
     with np.load(path) as f:
         keys = ("N", "seed", "pressure_target", "pressure_before", "pressure_after", "iterations_before",
@@ -122,6 +155,53 @@ def row_of(path: str, field: str, command: list[str], bins: int, seconds=None, c
     row["profile"] = {k: sample[k] for k in ("r_min", "r_max", "r", "d_r", "d_theta", "sigma_r", "sigma_theta",
                                             "count")}
     return row
+
+
+def add_fits(rows: list[dict]) -> None:
+    """``oddgrowth fit NPZ --json`` of every row with an NPZ (``--fit``): its command, summary and wall time."""
+    for r in rows:
+        if "error" in r or not os.path.exists(r.get("npz", "")):
+            continue
+        argv, doc, seconds = fit(r["npz"])
+        r["fit_command"] = ["oddgrowth", *argv]
+        r["fit"] = fit_summary(doc)
+        r["fit_seconds"] = seconds
+        print(f"fit {r['field']} at P = {r['pressure_target']:g}: {r['fit'].get('model', r['fit'].get('error'))} "
+              f"after {seconds:.0f} s", file=sys.stderr)
+
+
+def _pm(m: dict, key: str, spec: str = ".3g") -> str:
+    if key not in m["params"]:
+        return "-"
+    value, err = m["params"][key], m["stderr"].get(key)
+    return f"{value:{spec}}" + ("" if err is None else f" +- {err:{spec}}")
+
+
+def fit_table(rows: list[dict]) -> list[str]:
+    """The fit table (``--fit``): per row the preferred model and the odd model's (kappa r_out^2, theta, nu)."""
+    done = [r for r in rows if "fit" in r]
+    if not done:
+        return []
+    lines = ["", "Fits: `oddgrowth fit NPZ --json` of each run (`--fit`; defaults: 50 bins on [r_min, r_max], 200 "
+             "sector-bootstrap replicates, 99 null replicates, clamped wall; each run's field read from its NPZ; the "
+             "command of each row is `fit_command` in the JSON). Preferred: the model chosen (odd only when the "
+             "calibrated chirality test gives p < 0.05). Parameters of the odd model (and, in brackets, of the "
+             "preferred one when it is not odd), +- the fit's standard errors. chi2/dof of the preferred model. "
+             "Fit time: wall seconds on the shared 2-core machine.", "",
+             "| P | field | preferred | kappa r_out^2 (odd) | theta (odd) | nu (odd) | preferred: kappa r_out^2, nu | "
+             "chi2/dof | p (chirality) | fit [s] |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in done:
+        f = r["fit"]
+        if "error" in f:
+            lines.append(f"| {r['pressure_target']:g} | {r['field']} | {f['error']} | | | | | | | |")
+            continue
+        odd, best = f["models"]["odd"], f["models"][f["model"]]
+        preferred = "" if f["model"] == "odd" else f"{_pm(best, 'kappa_r_out2')}, {_pm(best, 'nu')}"
+        lines.append(f"| {r['pressure_target']:g} | {r['field']} | {f['model']} | {_pm(odd, 'kappa_r_out2')} | "
+                     f"{_pm(odd, 'theta')} | {_pm(odd, 'nu')} | {preferred} | {_g(best['chi2_dof'], '.3f')} | "
+                     f"{f['p_chirality']:.2f} | {r['fit_seconds']:.0f} |")
+    return lines
 
 
 def run(workdir: str, n: int, seed: int, pressures, bins: int, reuse: bool) -> list[dict]:
@@ -179,7 +259,7 @@ def report(rows: list[dict]) -> str:
         "inclusion, r_in = 0.1 r_out, delta = 0.01 r_in (its disks grow by 1 % in radius). Pressure change: "
         "(P after - P before) / P before, both contact-virial at force balance in the same container. Relax: "
         "iterations and wall time of the relaxation after growth (the machine is shared: wall times carry load). "
-        "Fit columns: left for the fitter's step (it models the paper's sphere only, so far).",
+        "Fits: the table after the profiles (`--fit`).",
         "",
         "| N | P | field | factors phi^a (min, max; disks grown) | area ratio | P before | P after | P change | "
         "relax iterations | relax [s] | total [s] | CPU [s] | measured |",
@@ -209,6 +289,7 @@ def report(rows: list[dict]) -> str:
         cells = " ".join(f"{1e3 * d:+.2f}" for d in p["d_r"])
         lines.append(f"- N {r['N']}, P {r['pressure_target']:g}, {r['field']} (r from {p['r_min']:.3g} to "
                      f"{p['r_max']:.3g}): {cells}")
+    lines += fit_table(ordered)
     ratios = linearity(ordered)
     if ratios:
         lines += ["", f"Linear response: the scaled sphere's profile over the sphere's (least squares over the bins, "
@@ -243,8 +324,11 @@ def main_cli() -> None:
     p.add_argument("--pressures", type=float, nargs="+", default=[2.0, 0.005])
     p.add_argument("--bins", type=int, default=10)
     p.add_argument("--reuse", action="store_true", help="rebuild the rows of complete NPZs instead of simulating")
+    p.add_argument("--fit", action="store_true", help="also fit every run (oddgrowth fit NPZ --json): the fit table")
     args = p.parse_args()
     new = run(args.workdir, args.N, args.seed, args.pressures, args.bins, args.reuse)
+    if args.fit:
+        add_fits(new)
     earlier = {key(r): r for r in merged_rows(RESULTS, [], key)}
     for r in new:  # a reused NPZ keeps the times its simulation was measured with
         if r.get("seconds") is None and key(r) in earlier and earlier[key(r)].get("npz") == r.get("npz"):
