@@ -43,8 +43,8 @@ summary and in :attr:`SweepResult.ok`.
 **Growth fields.**  ``SweepSpec.growths`` lists the fields (the paper's sphere by default), each over its own
 parameters' lists (``R_ratios``, ``amplitudes``, ``widths``, ``r_ins``, ``deltas``: :mod:`.sweep_spec`); the run
 names name the field, those of the paper's sphere are unchanged, so an earlier sweep's folder resumes as it is;
-rows carry ``growth`` and ``growth_params``.  The fit models the paper's sphere only so far: the row of a run of
-another field is ``failed`` ("fitting the gaussian field: not available yet"), its profile is made.
+rows carry ``growth`` and ``growth_params``.  Each run is fitted with its own field; the inclusion is not fitted
+yet: its row is ``failed`` ("fitting the inclusion field: not available yet"), its profile is made.
 
 **Shared packings.**  Runs that differ only in ``R_ratio``, ``growth_exponent`` or the growth field start from the same
 jammed packing (placement and compression depend only on ``N``, the pressure, the seed and the

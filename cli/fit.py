@@ -73,7 +73,7 @@ def check_options(args):
     scene = parse_scene_options(args)
     from ..analysis.pipeline import check_fittable_override
 
-    check_fittable_override(scene.growth)  # "fitting the gaussian field: not available yet", before any file is read
+    check_fittable_override(scene.growth)  # "fitting the inclusion field: not available yet", before any file is read
     args.null_replicates = parse_int("null-replicates", str(args.null_replicates), minimum=0, maximum=MAX_REPLICATES)
     args.refits = parse_int("refits", str(args.refits), minimum=0, maximum=MAX_REPLICATES)
     args.workers = parse_int("workers", str(args.workers), minimum=1, maximum=os.cpu_count() or 1)
