@@ -74,7 +74,9 @@ def test_a_fit_recovers_its_field_parameters(field):
     o = fit.odd
     for key, true in zip(("kappa_r_out2", "theta", "nu"), TRUTH):
         assert abs(o.params[key] - true) < 4 * o.stderr[key], (key, o.params[key], o.stderr[key])
-    assert o.chi2_dof < 2.0 and fit.model == "odd" and o.converged
+    assert o.chi2_dof < 2.0 and o.converged
+    # the likelihood ratio finds the chirality, but an uncalibrated test (no null replicates) claims nothing
+    assert fit.chirality["likelihood_ratio_chiral"] and not fit.chirality["chiral"] and fit.model != "odd"
     assert fit.scene["growth"] == [field.to_dict()]
 
 
