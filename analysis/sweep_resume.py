@@ -24,12 +24,16 @@ import numpy as np
 
 from .sweep_spec import PAPER_FIELD, PARAMETER_LISTS, RunSpec, SweepSpec
 
-__all__ = ["CACHE_KEYS", "cached_document", "file_identity", "folder_lock", "npz_scalar", "read_cache",
+__all__ = ["CACHE_KEYS", "LOCK_ATTEMPTS", "RAW_FIT_SUFFIX", "cached_document", "file_identity", "folder_lock",
+           "npz_scalar", "read_cache",
            "read_document", "remove_stale_temporaries", "run_is_complete", "run_status", "spec_conflict"]
 
 #: Keys of a cached fit or profile record: ``identity`` (what it was made from), ``ok``, and ``document``
 #: (an object, when ``ok``) or ``error`` (a string, when not).
 CACHE_KEYS = ("identity", "ok")
+#: Suffix of a fit's raw output (its ``--json`` on stdout, ``fits/<name>.fit.json.out``) while the fit runs; made
+#: into the record ``fits/<name>.fit.json`` and removed when the fit ends, or when the sweep is interrupted.
+RAW_FIT_SUFFIX = ".out"
 #: Members of a finished simulate output a sweep reads (both states; both relaxations converged).
 RUN_KEYS = ("positions_before", "positions_after", "converged_before", "converged_after")
 
@@ -189,32 +193,87 @@ def spec_conflict(out: str, specs: Sequence[SweepSpec]) -> str:
 
 
 
+#: Times :func:`folder_lock` opens the lock file again when the file it locked was removed meanwhile (by the sweep
+#: that released it, between this one's open and its lock).  Each retry needs another sweep to take and release
+#: the lock in that gap, so a second attempt almost always succeeds; the bound only keeps a pathological folder
+#: from looping forever.
+LOCK_ATTEMPTS = 100
+
+
+def _open_lock(path: str):
+    """The lock file ``path``, created if missing and opened for appending (its content is never used)."""
+    return open(path, "a+")
+
+
+def _names_the_same_file(fh, path: str) -> bool:
+    """Whether ``path`` still names the file open as ``fh`` (it was not removed or replaced since it was opened)."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return False
+    opened = os.fstat(fh.fileno())
+    return (st.st_dev, st.st_ino) == (opened.st_dev, opened.st_ino)
+
+
 @contextlib.contextmanager
 def folder_lock(path: str):
-    """Hold an exclusive lock on ``path`` (created) while active; ``ValueError`` when another sweep holds it
-    or the lock file cannot be created."""
+    """Hold an exclusive lock on ``path`` (created) while active, and remove it on release; ``ValueError`` when
+    another sweep holds it or the lock file cannot be created.
+
+    The lock is ``flock`` on the file: the kernel releases it when its holder dies, so the file of a sweep that
+    was killed outright (SIGKILL, which no clean-up survives) is left behind but not held, and the next sweep
+    takes it (and removes it when done).  The holder removes the file before it lets the lock go; another sweep
+    may have opened it just before, and would then lock a file that no longer has this name, so after taking
+    the lock it checks that ``path`` still names the file it locked and otherwise opens ``path`` again
+    (at most :data:`LOCK_ATTEMPTS` times).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> lock = os.path.join(tempfile.mkdtemp(), ".sweep.lock")
+    >>> with folder_lock(lock):
+    ...     os.path.exists(lock)
+    True
+    >>> os.path.exists(lock)
+    False
+    """
     import fcntl
 
-    try:
-        fh = open(path, "a+")  # noqa: SIM115
-    except OSError as exc:
-        raise ValueError(f"out={os.path.dirname(path)!r}: cannot create the lock file {path!r} "
-                         f"({exc.strerror or exc})") from None
-    try:
+    where = os.path.dirname(path)
+    for _ in range(LOCK_ATTEMPTS):
+        try:
+            fh = _open_lock(path)
+        except OSError as exc:
+            raise ValueError(f"out={where!r}: cannot create the lock file {path!r} ({exc.strerror or exc})") from None
         try:
             fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
-            raise ValueError(f"out={os.path.dirname(path)!r} is in use by another sweep (lock {path})") from None
+            fh.close()
+            raise ValueError(f"out={where!r} is in use by another sweep (lock {path})") from None
+        if _names_the_same_file(fh, path):
+            break
+        fh.close()  # released and removed by its holder between the open and the lock: open the new one
+    else:
+        raise ValueError(f"out={where!r}: the lock file {path!r} was replaced {LOCK_ATTEMPTS} times while it was "
+                         "taken; is another program removing it?")
+    try:
         yield
     finally:
-        fh.close()
+        try:
+            if _names_the_same_file(fh, path):
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(path)  # still held: a sweep that opened it meanwhile sees it gone, and opens anew
+        finally:
+            fh.close()
 
 
 def remove_stale_temporaries(folder: str) -> list[str]:
-    """Temporary files of writers that died (``.<name>.<pid>.<hex>.tmp``); safe under the folder lock."""
+    """Temporary files of writers that died (``.<name>.<pid>.<hex>.tmp``) and the raw outputs of fits of a sweep
+    that was killed outright (``<name>.json`` + :data:`RAW_FIT_SUFFIX`); safe under the folder lock (the sweep
+    holding it writes them anew).  Returns the names removed."""
     removed = []
     for entry in os.listdir(folder):
-        if entry.startswith(".") and entry.endswith(".tmp"):
+        if (entry.startswith(".") and entry.endswith(".tmp")) or entry.endswith(".json" + RAW_FIT_SUFFIX):
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(os.path.join(folder, entry))
                 removed.append(entry)

@@ -25,8 +25,10 @@ from typing import Any
 
 from .._files import atomic_write
 from .._json import dump as strict_dump
+from .._signals import interrupts_deferred
 from .sweep_jobs import Job, run_jobs
 from .sweep_resume import (
+    RAW_FIT_SUFFIX,
     file_identity,
     folder_lock,
     read_cache,
@@ -271,7 +273,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
         ident = {"input": file_identity(path[r.name]), "options": fit_options}
         target = os.path.join(fits_dir, f"{r.name}.fit.json")
         if stale(target, ident, "fitting again"):
-            raw = target + ".out"
+            raw = target + RAW_FIT_SUFFIX
             fit_jobs.append(Job(f"{r.name}.fit", ["fit", path[r.name], "--json", *fit_options],
                                 os.path.join(logs_dir, f"{r.name}.fit.log"), stdout_path=raw))
             pending.append((fit_jobs[-1], raw, target, ident))
@@ -288,29 +290,30 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
         ident = {"inputs": [file_identity(path[r.name]) for r in members], "options": fit_options}
         target = os.path.join(fits_dir, f"{gname}.ensemble.json")
         if stale(target, ident, "fitting the ensemble again"):
-            raw = target + ".out"
+            raw = target + RAW_FIT_SUFFIX
             fit_jobs.append(Job(f"{gname}.ensemble", ["fit", *(path[r.name] for r in members), "--json", *fit_options],
                                 os.path.join(logs_dir, f"{gname}.ensemble.log"), stdout_path=raw))
             pending.append((fit_jobs[-1], raw, target, ident))
     # a fit is one process: it may use every core the simulations had (workers x mpi_ranks)
-    run_jobs(fit_jobs, workers=workers * mpi_ranks, python=python, log=log, label="sweep fit",
-              progress_interval=progress_interval, env=env)
+    try:
+        run_jobs(fit_jobs, workers=workers * mpi_ranks, python=python, log=log, label="sweep fit",
+                  progress_interval=progress_interval, env=env)
+    except BaseException:
+        # interrupted (run_jobs stopped the running fits): the fits that finished are kept as records, so that the
+        # resumed sweep does not redo them; the raw outputs of the stopped ones (partial) are removed.  Signals are
+        # held meanwhile (a few small files), so a second Ctrl-C cannot leave a raw output behind.
+        with interrupts_deferred():
+            for job, raw, target, ident in pending:
+                try:
+                    if job.returncode == 0:
+                        with contextlib.suppress(Exception):  # a record that cannot be written: the fit is redone
+                            _record_fit(job, raw, target, ident)
+                finally:
+                    with contextlib.suppress(FileNotFoundError):
+                        os.unlink(raw)
+        raise
     for job, raw, target, ident in pending:
-        doc: dict[str, Any]
-        if job.returncode == 0:
-            try:
-                with open(raw, encoding="utf-8") as fh:
-                    document = json.load(fh)
-                if not isinstance(document, dict):
-                    raise ValueError(f"a JSON {type(document).__name__}, not an object")
-                doc = {"identity": ident, "ok": True, "document": document}
-            except (OSError, ValueError) as exc:
-                doc = {"identity": ident, "ok": False, "error": f"unreadable fit output: {exc}"}
-        else:
-            doc = {"identity": ident, "ok": False, "error": job.error}
-        doc["seconds"] = job.seconds  # wall time of the fit process: where a sweep's time goes
-        with atomic_write(target, "w") as fh:
-            strict_dump(doc, fh)
+        _record_fit(job, raw, target, ident)
         with contextlib.suppress(FileNotFoundError):
             os.unlink(raw)
 
@@ -362,6 +365,25 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
     write_outputs(result)
     log(f"sweep: {result.summary()}; wrote {os.path.join(out, 'sweep.csv')} and sweep.json")
     return result
+
+
+def _record_fit(job: Job, raw: str, target: str, ident: dict) -> None:
+    """Write the cached record ``target`` of the finished fit ``job`` from its raw output ``raw`` (``--json``)."""
+    doc: dict[str, Any]
+    if job.returncode == 0:
+        try:
+            with open(raw, encoding="utf-8") as fh:
+                document = json.load(fh)
+            if not isinstance(document, dict):
+                raise ValueError(f"a JSON {type(document).__name__}, not an object")
+            doc = {"identity": ident, "ok": True, "document": document}
+        except (OSError, ValueError) as exc:
+            doc = {"identity": ident, "ok": False, "error": f"unreadable fit output: {exc}"}
+    else:
+        doc = {"identity": ident, "ok": False, "error": job.error}
+    doc["seconds"] = job.seconds  # wall time of the fit process: where a sweep's time goes
+    with atomic_write(target, "w") as fh:
+        strict_dump(doc, fh)
 
 
 def _complete(path: str, run: RunSpec) -> Callable[[], bool]:

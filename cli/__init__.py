@@ -8,7 +8,9 @@ names fields (``r_out=0.0 must be > 0``) and :func:`main` names them as the verb
 
 Exit status: 0 success; 2 bad arguments or input (or no unique answer, e.g. an exact resonance);
 3 a relaxation that did not converge (``simulate``); 130 interrupted (SIGINT); 141 output pipe closed;
-143 terminated (SIGTERM, handled as SIGINT is: children stopped, checkpoints kept, one line).
+143 terminated (SIGTERM, handled as SIGINT is: children stopped, checkpoints kept, one line).  The line of
+an interrupt of a long verb (simulate, fit, sweep, reproduce) says how to resume, or that there is nothing
+to resume (:func:`_interrupted`).
 """
 
 from __future__ import annotations
@@ -248,9 +250,35 @@ def main(argv: list[str] | None = None) -> int:
         return _main(argv)
 
 
+#: The line of an interrupt before the command line was parsed (no verb yet: nothing was done).
+BEFORE_START = " before the command started: nothing was done, nothing to resume; rerun the same command"
+
+
+def _interrupted(exc: BaseException, args: argparse.Namespace | None) -> int:
+    """Print the one line of an interrupt (Ctrl-C) or a termination (SIGTERM) and return its exit status.
+
+    A long verb says what to do next: its parser's ``on_interrupt(args)`` default (a verb's ``run`` may replace it
+    on ``args`` as its work goes on) gives the rest of the line, how to resume or that there is nothing to resume
+    ("; checkpoint ... kept: rerun with --resume").  An interrupt that arrives before the command line is parsed
+    says that nothing was done; the short verbs say only ``interrupted``.
+    """
+    status, word = interrupt_status(exc) if isinstance(exc, KeyboardInterrupt) else (EXIT_INTERRUPTED, "interrupted")
+    advice = getattr(args, "on_interrupt", None)
+    if args is None:
+        tail = BEFORE_START
+    else:
+        try:
+            tail = advice(args) if advice is not None else ""
+        except Exception:  # the advice looks at files: never let it hide the interrupt
+            tail = ""
+    print(f"oddgrowth: {word}{tail}", file=sys.stderr)
+    return status
+
+
 def _main(argv: list[str] | None) -> int:
     parser: argparse.ArgumentParser | None = None
     verb_parser = None
+    args: argparse.Namespace | None = None
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
@@ -259,15 +287,12 @@ def _main(argv: list[str] | None) -> int:
             _single_threaded_blas()
         return int(args.run(args) or 0)
     except KeyboardInterrupt as exc:
-        status, word = interrupt_status(exc)
-        print(f"oddgrowth: {word}", file=sys.stderr)
-        return status
+        return _interrupted(exc, args)
     except ImportError as exc:
         if not _caused_by_interrupt(exc):
             raise
         # Ctrl-C while numpy/scipy were being imported: some packages re-raise it as an ImportError
-        print("oddgrowth: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _interrupted(exc, args)
     except BrokenPipeError:
         # the reader went away (e.g. `oddgrowth fit ... | head -1`): stop quietly, as Unix tools do
         devnull = os.open(os.devnull, os.O_WRONLY)

@@ -46,8 +46,24 @@ def add_parser(subparsers):
                    help="write the fitted parameters as a flat table, one row per sample and model (cli/_fit_csv.py)")
     p.add_argument("--plot", default=None, metavar="FILE",
                    help="write data and the three model curves (.png, .pdf or .svg, by the extension)")
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, on_interrupt=interrupt_advice)
     return p
+
+
+def interrupt_advice(args) -> str:
+    """The rest of the line of an interrupted fit: what it wrote (``args.written``: its ``--plot``/``--csv`` files
+    so far, each written whole or not at all), and that a fit keeps no partial state to resume from.
+
+    >>> import argparse
+    >>> interrupt_advice(argparse.Namespace())
+    ': nothing was written (a fit keeps no partial results, so there is nothing to resume); rerun the same command'
+    """
+    written = getattr(args, "written", [])
+    if not written:
+        return (": nothing was written (a fit keeps no partial results, so there is nothing to resume); "
+                "rerun the same command")
+    return (f": only {', '.join(written)} written (a fit keeps no partial results, so there is nothing to resume); "
+            "rerun the same command to write all its outputs")
 
 
 def _fmt(value, err):
@@ -104,6 +120,7 @@ def run(args) -> int:
         from ..paper_figs.fit_plot import plot_fit
 
         doc["plot"] = plot_fit(fit, args.plot)
+        args.written = [args.plot]
     if args.csv is not None:
         from ._fit_csv import write_fit_csv
 

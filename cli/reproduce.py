@@ -16,7 +16,8 @@ Everything that can be checked is checked before any folder is made, as in ``odd
 run's simulation parameters, the fits' options, ``--out`` and the figures and claims files it will hold,
 and that ``--out`` holds no finished sweep of other runs).
 Exit status 0 when every run was simulated and fitted; 1 when a simulate or a fit failed (the claims are
-still judged, from the other rows); 2 bad arguments; 130/143 interrupted/terminated (checkpoints kept).
+still judged, from the other rows); 2 bad arguments; 130/143 interrupted/terminated (checkpoints kept; one line
+says how far it got and that the same command resumes).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from .._json import dump as strict_dump
 from .._json import dumps as strict_dumps
 from .._json import nan_for_null
 from ._run_options import add_run_options, flagged, parse_int, parse_list, run_options
-from .sweep import stopped
+from .sweep import before_the_sweep, in_the_sweep
 
 #: Null replicates calibrating the fits' odd-versus-even test in the quick mode.  A Monte Carlo p-value
 #: ``(1 + k)/(1 + B)`` is valid for any ``B``; ``B`` sets its floor, here ``1/40 = 0.025``, half the test's
@@ -79,7 +80,7 @@ def add_parser(subparsers) -> None:
                         f"{REFERENCE_R_RATIO:g})")
     p.add_argument("--json", action="store_true",
                    help='print {"claims": [{"id", "paper", "measured", "verdict", "evidence"}, ...], ...}')
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, on_interrupt=before_the_sweep)
 
 
 def experiment(mode: str, *, N: int | None = None, seeds: tuple | None = None, engine: str | None = None,
@@ -236,12 +237,12 @@ def run(args: argparse.Namespace) -> int:
     kwargs = options.sweep_kwargs()
     kwargs["fit_options"] = fit_arguments(args.mode, kwargs["fit_options"])
     check_outputs(options.out)
+    args.on_interrupt = in_the_sweep
     try:
         result = run_sweep(specs, options.out, **kwargs)
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
-    except KeyboardInterrupt as exc:
-        return stopped(exc, options.out)
+    args.on_interrupt = after_the_sweeps
     rows = result.rows
     kw = {"high_pressure": HIGH_PRESSURE, "low_pressure": LOW_PRESSURE, "R_ratio": REFERENCE_R_RATIO}
     claims = evaluate_claims(rows, result.groups, growth_exponent=MAIN_GROWTH_EXPONENT, **kw)
@@ -271,6 +272,13 @@ def run(args: argparse.Namespace) -> int:
         print(f"figures: {', '.join(figures)}; claims: {os.path.join(args.out, 'claims.md')}; "
               f"runs: {len(rows)} ({len(result.failed)} failed)")
     return 0 if result.ok else 1
+
+
+def after_the_sweeps(args: argparse.Namespace) -> str:
+    """The rest of the line of a reproduce interrupted after its sweeps, while the figures and claims were made
+    (each written atomically: a file is whole or absent, never partial)."""
+    return (f": the sweeps are complete (kept in {args.out}) but not every figure and claims file was written; "
+            "rerun the same command to make them (the sweeps are not redone)")
 
 
 def check_outputs(out: str) -> None:

@@ -16,6 +16,7 @@ import argparse
 import contextlib
 import logging
 import math
+import os
 import re
 import sys
 
@@ -133,7 +134,21 @@ def add_parser(subparsers) -> None:
                    help="seconds between progress lines on stderr (default 10)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, on_interrupt=interrupt_advice)
+
+
+def interrupt_advice(args: argparse.Namespace) -> str:
+    """The rest of the line of an interrupted simulate: the checkpoint to resume from, or that there is none.
+
+    >>> interrupt_advice(argparse.Namespace(out="/nonexistent/run.npz"))
+    '; no checkpoint was written yet, so there is nothing to resume: rerun the same command to start again'
+    """
+    from ..numerics.md.checkpoint import default_checkpoint_path
+
+    checkpoint = default_checkpoint_path(args.out)
+    if os.path.exists(checkpoint):
+        return f"; checkpoint {checkpoint} kept: rerun with --resume"
+    return "; no checkpoint was written yet, so there is nothing to resume: rerun the same command to start again"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -144,14 +159,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    import os
-
     from ..numerics.md import lammps_engine, protocol
-    from ..numerics.md.checkpoint import default_checkpoint_path
     from ..numerics.md.initial import load_initial
     from ..numerics.md.parameters import LAMMPS_DRAG, SimulationParameters
     from ..numerics.md.result import RelaxationError
-    from . import interrupt_status
 
     growth = growth_options(args, simulate=True)  # the growth flags, checked before anything is read
     check_sphere_radius_flags(args, growth)
@@ -207,12 +218,6 @@ def _run(args: argparse.Namespace) -> int:
             summary = protocol.simulate(params, args.out, resume=args.resume, initial=args.initial,
                                         checkpoint_interval=args.checkpoint_interval,
                                         progress_interval=args.progress_interval)
-    except KeyboardInterrupt as exc:
-        status, word = interrupt_status(exc)
-        checkpoint = default_checkpoint_path(args.out)
-        kept = f"; checkpoint {checkpoint} kept: rerun with --resume" if os.path.exists(checkpoint) else ""
-        print(f"oddgrowth: {word}{kept}", file=sys.stderr)
-        return status
     except lammps_engine.LammpsError as exc:
         print(f"oddgrowth: error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 2

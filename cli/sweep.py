@@ -19,15 +19,15 @@ grid there is refused (give another ``--out``), never merged into its table or w
 spec again resumes it.
 Exit status 0 when every run was simulated and fitted (and every ensemble fitted); 1 when a simulate or a
 fit failed (its row is ``failed`` and says why; the summary counts it); 2 bad arguments; 130 interrupted
-(Ctrl-C) and 143 terminated (SIGTERM): the running simulations are stopped keeping their checkpoints,
-and the same command resumes.
+(Ctrl-C) and 143 terminated (SIGTERM): the running simulations are stopped keeping their checkpoints (the fits
+that finished are kept, the raw output of a stopped one removed, and the folder's lock released), one line says
+so, and the same command resumes.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
 
 from .._json import dumps as strict_dumps
 from ._run_options import add_run_options, flagged, parse_int, parse_list, run_options
@@ -54,7 +54,7 @@ def add_parser(subparsers) -> None:
                    help="radial displacements of the inclusion's edge (length), comma separated")
     p.add_argument("--N", default="2000", help="disks per packing (default 2000)")
     p.add_argument("--json", action="store_true", help="print the sweep document (spec, rows, groups) as JSON")
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, on_interrupt=before_the_sweep)
 
 
 def build_spec(args: argparse.Namespace):
@@ -87,12 +87,12 @@ def run(args: argparse.Namespace) -> int:
 
     spec = build_spec(args)
     options = run_options(args, default_workers=1)
+    args.on_interrupt = in_the_sweep
     try:
         result = run_sweep(spec, options.out, **options.sweep_kwargs())
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
-    except KeyboardInterrupt as exc:
-        return stopped(exc, options.out)
+    args.on_interrupt = after_the_sweep
     if args.json:
         print(strict_dumps(result.to_dict()))
     else:
@@ -101,14 +101,32 @@ def run(args: argparse.Namespace) -> int:
     return 0 if result.ok else 1
 
 
-def stopped(exc: KeyboardInterrupt, out: str) -> int:
-    """The one line of an interrupted (Ctrl-C) or terminated (SIGTERM) sweep, and its exit status."""
-    from . import interrupt_status
+# The rest of the line of an interrupted (Ctrl-C) or terminated (SIGTERM) sweep, by how far it got
+# (oddgrowth.cli._interrupted); `reproduce` uses them too.
 
-    status, word = interrupt_status(exc)
-    print(f"oddgrowth: {word}: the running simulations and fits were stopped, checkpoints kept in "
-          f"{os.path.join(out, 'runs')}; rerun the same command to resume", file=sys.stderr)
-    return status
+def before_the_sweep(args: argparse.Namespace) -> str:
+    """Interrupted before the sweep started (its arguments checked, the library imported): nothing done.
+
+    >>> before_the_sweep(argparse.Namespace(out="out"))
+    ': before the sweep started, nothing was simulated or fitted; rerun the same command to run it'
+    """
+    return ": before the sweep started, nothing was simulated or fitted; rerun the same command to run it"
+
+
+def in_the_sweep(args: argparse.Namespace) -> str:
+    """Interrupted in the sweep: its children stopped, the finished runs and fits and the checkpoints kept.
+
+    >>> in_the_sweep(argparse.Namespace(out="out"))
+    ': the running simulations and fits were stopped, checkpoints kept in out/runs; rerun the same command to resume'
+    """
+    return (f": the running simulations and fits were stopped, checkpoints kept in {os.path.join(args.out, 'runs')}; "
+            "rerun the same command to resume")
+
+
+def after_the_sweep(args: argparse.Namespace) -> str:
+    """Interrupted while the finished sweep's table was printed: nothing is left to do but print it."""
+    return (f": the sweep is complete ({os.path.join(args.out, 'sweep.csv')} written); rerun the same command to "
+            "print its table (nothing is redone)")
 
 
 def _g(x, spec=".3g") -> str:

@@ -4,7 +4,10 @@
 records its arguments (one JSON list a line in ``$ODDGROWTH_TEST_ARGV``) and, for ``simulate``, writes a
 complete run file of random disks at once (no MD; the file's parameters are those of its command line; with
 ``--growth`` it records the field as simulate does, without it it has no growth keys, as an older simulate's), for
-``fit`` runs the real fit (``$FAKE_FIT=real``) or prints an empty fit document.  :func:`fake_interpreter`
+``fit`` runs the real fit (``$FAKE_FIT=real``), prints a real fit document made beforehand (``$FAKE_FIT=canned``:
+``$FAKE_FIT_DOCS/fit<number of inputs>.json``), blocks in an ensemble fit after a partial output
+(``$FAKE_FIT=block``: it says so in ``$MARKER_DIR/fit.blocked`` and waits for a signal) or prints an empty fit
+document.  :func:`fake_interpreter`
 writes it into a folder and returns it with a reader of the recorded calls.
 """
 
@@ -20,9 +23,25 @@ argv = sys.argv[3:]
 with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
     fh.write(json.dumps(argv) + "\\n")
 if argv[0] == "fit":
-    if os.environ.get("FAKE_FIT") == "real":
+    mode = os.environ.get("FAKE_FIT")
+    inputs = [a for a in argv[1:] if a.endswith(".npz")]
+    if mode == "real":
         from oddgrowth.cli import main
         sys.exit(main(argv))
+    if mode == "canned":  # a real fit document made beforehand, by the number of inputs (fit1.json, fit2.json, ...)
+        with open(os.path.join(os.environ["FAKE_FIT_DOCS"], f"fit{{len(inputs)}}.json")) as fh:
+            sys.stdout.write(fh.read())
+        sys.exit(0)
+    if mode == "block" and len(inputs) > 1:  # an ensemble fit: a partial output, then wait to be stopped
+        sys.stdout.write('{{"samples": [')
+        sys.stdout.flush()
+        marker = os.path.join(os.environ["MARKER_DIR"], "fit")
+        with open(marker + ".tmp", "w") as fh:
+            json.dump({{"pid": os.getpid(), "inputs": inputs}}, fh)
+        os.replace(marker + ".tmp", marker + ".blocked")
+        import signal
+        while True:
+            signal.pause()
     print("{{}}")
     sys.exit(0)
 import numpy as np
@@ -50,15 +69,18 @@ np.savez(opt["--out"], positions_before=before, positions_after=after, converged
 """
 
 
-def fake_interpreter(folder, *, real_fit: bool = False):
+def fake_interpreter(folder, *, real_fit: bool = False, fit: str | None = None):
     """``(python, env, calls)``: the stand-in interpreter in ``folder``, the environment it needs, and a
-    function giving the argument lists it recorded so far (``calls(verb)``: those of one verb)."""
+    function giving the argument lists it recorded so far (``calls(verb)``: those of one verb).
+
+    ``fit`` is the fits' ``$FAKE_FIT`` (``"real"``, ``"canned"``, ``"block"``; default ``"real"`` with
+    ``real_fit``, else ``"empty"``); ``canned`` and ``block`` need more of the environment (see the module)."""
     python = os.path.join(folder, "python")
     with open(python, "w") as fh:
         fh.write(FAKE_INTERPRETER.format(python=sys.executable))
     os.chmod(python, 0o755)
     record = os.path.join(folder, "argv.jsonl")
-    env = {**os.environ, "ODDGROWTH_TEST_ARGV": record, "FAKE_FIT": "real" if real_fit else "empty"}
+    env = {**os.environ, "ODDGROWTH_TEST_ARGV": record, "FAKE_FIT": fit or ("real" if real_fit else "empty")}
 
     def calls(verb: str | None = None) -> list[list[str]]:
         if not os.path.exists(record):

@@ -103,20 +103,26 @@ def first_refit_interrupts(k):
     return plain(k)
 
 chirality._refit_one = first_refit_interrupts
-sys.exit(cli.main(["fit", sys.argv[3], "--workers", "2", "--null-replicates", "9", "--refits", "0", "--bins", "12"]))
+sys.exit(cli.main(["fit", sys.argv[3], "--workers", "2", "--null-replicates", "9", "--refits", "0", "--bins", "12",
+                   "--plot", "fit.png", "--csv", "fit.csv"]))
 """
+#: The rest of the line of an interrupted fit that wrote nothing (cli/fit.py).
+NOTHING_WRITTEN = (": nothing was written (a fit keeps no partial results, so there is nothing to resume); "
+                   "rerun the same command")
 
 
 @pytest.mark.parametrize("how, status, word", [("SIGTERM", 143, "terminated"), ("SIGINT", 130, "interrupted")])
 def test_interrupting_parallel_refits_is_one_line(tmp_path, how, status, word):
     """SIGTERM to ``fit --workers 2`` printed a traceback per worker (each inherited the command line's SIGTERM
     handler, and the pool's terminate() signals them); Ctrl-C too. Now one line, the exit status of the signal,
-    no worker left."""
+    no worker left.  The line says that nothing was written and there is nothing to resume (issue 32: it said just
+    ``interrupted``), and nothing was: no ``--plot``/``--csv`` file, no temporary file."""
     driver, pids = tmp_path / "driver.py", tmp_path / "pids"
     driver.write_text(_INTERRUPTED_FIT)
     out = subprocess.run([sys.executable, str(driver), how, str(pids), str(FITS / "md_P0.005_R10_s1.npz")],
-                         capture_output=True, text=True, timeout=300, start_new_session=True)
-    assert out.returncode == status and out.stderr == f"oddgrowth: {word}\n", out.stderr[-2000:]
+                         capture_output=True, text=True, timeout=300, start_new_session=True, cwd=tmp_path)
+    assert out.returncode == status and out.stderr == f"oddgrowth: {word}{NOTHING_WRITTEN}\n", out.stderr[-2000:]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["driver.py", "pids"]
     workers = {int(line) for line in pids.read_text().split()}
     assert len(workers) >= 1
     for pid in workers:
@@ -177,4 +183,5 @@ def test_a_signal_during_the_fork_of_a_worker_is_not_lost(tmp_path):
     driver.write_text(_SIGNAL_DURING_FORK)
     out = subprocess.run([sys.executable, str(driver), str(FITS / "md_P0.005_R10_s1.npz")], capture_output=True,
                          text=True, timeout=300, start_new_session=True)
-    assert out.returncode == 143 and out.stderr == "oddgrowth: terminated\n", (out.returncode, out.stderr[-2000:])
+    assert out.returncode == 143 and out.stderr == f"oddgrowth: terminated{NOTHING_WRITTEN}\n", (out.returncode,
+                                                                                               out.stderr[-2000:])

@@ -261,7 +261,21 @@ def test_interrupt_anywhere_in_main_is_one_line_exit_130(monkeypatch, capsys):
     monkeypatch.setattr(cli, "build_parser", interrupted)  # e.g. SIGINT while the verbs are imported
     assert cli.main(["solve"]) == 130
     err = capsys.readouterr().err
-    assert err == "oddgrowth: interrupted\n"
+    assert err == ("oddgrowth: interrupted before the command started: nothing was done, nothing to resume; rerun "
+                   "the same command\n")
+
+
+def test_a_short_verb_interrupted_says_only_so(monkeypatch, capsys):
+    """Verbs without an ``on_interrupt`` (solve, derive, demo, profile: nothing to resume) say only the word."""
+    import oddgrowth.cli.solve as solve
+    from oddgrowth.cli import main
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(solve, "run", interrupted)
+    assert main(["solve", "--kappa", "1", "--theta", "0", "--nu", "0.3", "--R", "6", "--r-out", "1"]) == 130
+    assert capsys.readouterr().err == "oddgrowth: interrupted\n"
 
 
 def test_a_bug_is_not_disguised_as_a_user_error(monkeypatch):
@@ -286,7 +300,7 @@ def test_interrupt_inside_an_import_is_still_an_interrupt(monkeypatch, capsys):
 
     monkeypatch.setattr(cli, "build_parser", import_interrupted)
     assert cli.main(["solve"]) == 130
-    assert capsys.readouterr().err == "oddgrowth: interrupted\n"
+    assert capsys.readouterr().err == f"oddgrowth: interrupted{cli.BEFORE_START}\n"
 
     def import_broken():
         raise ImportError("no module named nonsense")

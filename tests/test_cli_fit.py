@@ -371,3 +371,41 @@ def test_profile_works_for_every_field_and_starts_an_inclusion_at_its_edge(odd_n
     assert main(["profile", str(odd_npz[0]), "--json", "--bins", "8", "--bootstrap", "0"]) == 0
     sample = json.loads(capsys.readouterr().out)["samples"][0]
     assert sample["r_min"] == 0.0 and sample["growth"] == {"name": "sphere", "R": 450.0, "amplitude": 1.0}
+
+
+def test_an_interrupt_after_the_plot_says_what_was_written(odd_npz, tmp_path, monkeypatch, capsys):
+    """Issue 32: an interrupted fit said only ``oddgrowth: interrupted``.  Interrupted while its table (``--csv``)
+    was written, after the plot: the line names the file written and says there is nothing to resume; the table
+    is not left half-written (nor its temporary file)."""
+    from oddgrowth.cli import _fit_csv, main
+
+    def interrupted(path, doc):  # Ctrl-C in the middle of the table's write
+        from oddgrowth._files import atomic_write
+
+        with atomic_write(path, "w") as fh:
+            fh.write("sample,model\n")
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(_fit_csv, "write_fit_csv", interrupted)
+    png, table = tmp_path / "fit.png", tmp_path / "fit.csv"
+    code = main(["fit", str(odd_npz[0]), "--bootstrap", "0", "--null-replicates", "0", "--refits", "0", "--bins", "12",
+                 "--plot", str(png), "--csv", str(table)])
+    assert code == 130
+    assert capsys.readouterr().err == (f"oddgrowth: interrupted: only {png} written (a fit keeps no partial results, "
+                                       "so there is nothing to resume); rerun the same command to write all its "
+                                       "outputs\n")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fit.png"]
+
+
+def test_an_interrupt_in_the_fit_says_nothing_was_written(odd_npz, tmp_path, monkeypatch, capsys):
+    from oddgrowth.analysis import pipeline
+    from oddgrowth.cli import main
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pipeline, "fit_datasets", interrupted)
+    assert main(["fit", str(odd_npz[0]), "--plot", str(tmp_path / "fit.png")]) == 130
+    assert capsys.readouterr().err == ("oddgrowth: interrupted: nothing was written (a fit keeps no partial results, "
+                                       "so there is nothing to resume); rerun the same command\n")
+    assert list(tmp_path.iterdir()) == []

@@ -368,7 +368,8 @@ def test_sigterm_and_sigint_in_every_phase_keep_the_checkpoint(tmp_path, signal_
                           capture_output=True, text=True, env={**os.environ, "ODDGROWTH_KERNEL": kernel})
     word, status = ("terminated", 143) if sig == "SIGTERM" else ("interrupted", 130)
     ckpt = checkpoint.default_checkpoint_path(out)
-    kept = f"; checkpoint {ckpt} kept: rerun with --resume" if saved_phase is not None else ""
+    kept = (f"; checkpoint {ckpt} kept: rerun with --resume" if saved_phase is not None else
+            "; no checkpoint was written yet, so there is nothing to resume: rerun the same command to start again")
     assert (proc.returncode, proc.stderr, proc.stdout) == (status, f"oddgrowth: {word}{kept}\n", "")
     assert sorted(os.listdir(tmp_path)) == ([os.path.basename(ckpt)] if saved_phase else [])
     expected_events = ["signal", "returned"] if phase == "compile" else ["signal"]  # held until compiled
@@ -389,6 +390,29 @@ def test_sigterm_and_sigint_in_every_phase_keep_the_checkpoint(tmp_path, signal_
         for key in ("positions_before", "positions_after", "radii_after", "r_out", "pressure_after"):
             assert np.array_equal(a[key], b[key]), key
     assert sorted(os.listdir(tmp_path)) == ["run.npz"]
+
+
+@pytest.mark.parametrize("checkpointed", [False, True])
+def test_an_interrupt_before_the_run_says_whether_there_is_a_checkpoint(tmp_path, monkeypatch, capsys, checkpointed):
+    """Issue 32: simulate named ``--resume`` only for an interrupt inside the run with a checkpoint written; one
+    before the run (its arguments checked, the MD imported) said just ``oddgrowth: interrupted``, and one before
+    the first checkpoint said nothing of what to do.  Now the line says which: resume, or nothing to resume."""
+    import oddgrowth.cli.simulate as cli_simulate
+
+    out = tmp_path / "run.npz"
+    checkpoint = tmp_path / "run.npz.checkpoint.npz"
+    if checkpointed:
+        checkpoint.write_bytes(b"")  # an earlier interrupted run's
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli_simulate, "growth_options", interrupted)
+    assert main(["simulate", "--N", "30", "--pressure", "0.5", "--out", str(out), "--quiet"]) == 130
+    assert capsys.readouterr().err == ("oddgrowth: interrupted" + (
+        f"; checkpoint {checkpoint} kept: rerun with --resume\n" if checkpointed else
+        "; no checkpoint was written yet, so there is nothing to resume: rerun the same command to start again\n"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ([checkpoint.name] if checkpointed else [])
 
 
 def test_out_must_be_an_npz(tmp_path, capsys):

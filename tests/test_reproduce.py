@@ -178,3 +178,60 @@ def test_a_claims_or_figure_file_that_cannot_be_written_is_refused_before_the_sw
     err = capsys.readouterr().err
     assert code == 2 and err == f"oddgrowth: error: --out='{out / 'claims.md'}': is a directory; give a file name\n"
     assert subprocess_recorder() == [] and sorted(p.name for p in out.iterdir()) == ["claims.md"]
+
+
+@pytest.fixture
+def fake_runs(tmp_path, monkeypatch):
+    """The sweeps' subprocesses replaced by tests/_sweep_fakes.py (run files at once, empty fit documents)."""
+    import sys
+
+    from _sweep_fakes import fake_interpreter
+
+    python, env, calls = fake_interpreter(tmp_path)
+    monkeypatch.setattr(sys, "executable", python)
+    for key in ("ODDGROWTH_TEST_ARGV", "FAKE_FIT"):
+        monkeypatch.setenv(key, env[key])
+    return calls
+
+
+def test_an_interrupt_while_the_figures_are_drawn_says_the_sweeps_are_kept(tmp_path, monkeypatch, capsys, fake_runs):
+    """Issue 32: Ctrl-C after the sweeps (figures, claims) printed only ``oddgrowth: interrupted``.  Now the line
+    says that the sweeps are complete and the same command makes the rest; the figure being written is not left
+    half-written (nor its temporary file), no lock file stays; the rerun redoes no simulation."""
+    import matplotlib.figure
+
+    drawn = []
+    real_savefig = matplotlib.figure.Figure.savefig
+
+    def interrupted_in_the_second(self, fh, **kwargs):
+        drawn.append(fh.name)
+        if len(drawn) == 2:  # fig2.png: part of its bytes, then Ctrl-C
+            fh.write(PNG)
+            raise KeyboardInterrupt
+        return real_savefig(self, fh, **kwargs)
+
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", interrupted_in_the_second)
+    out = tmp_path / "out"
+    assert main(["reproduce", *TINY, "--out", str(out), "--quiet"]) == 130
+    assert capsys.readouterr().err == (f"oddgrowth: interrupted: the sweeps are complete (kept in {out}) but not "
+                                       "every figure and claims file was written; rerun the same command to make "
+                                       "them (the sweeps are not redone)\n")
+    assert sorted(p.name for p in out.iterdir()) == ["fig1.png", "fits", "logs", "runs", "sweep.csv", "sweep.json"]
+    simulations = len(fake_runs("simulate"))
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", real_savefig)
+    main(["reproduce", *TINY, "--out", str(out), "--quiet"])  # (the empty fit documents are failed rows: exit 1)
+    assert len(fake_runs("simulate")) == simulations
+    assert {f"fig{k}.png" for k in range(1, 6)} | {"claims.json", "claims.md"} <= {p.name for p in out.iterdir()}
+
+
+def test_an_interrupt_before_the_sweeps_says_nothing_was_done(tmp_path, monkeypatch, capsys, fake_runs):
+    import oddgrowth.cli.reproduce as cli_reproduce
+
+    def interrupted(out):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli_reproduce, "check_outputs", interrupted)
+    assert main(["reproduce", *TINY, "--out", str(tmp_path / "out"), "--quiet"]) == 130
+    assert capsys.readouterr().err == ("oddgrowth: interrupted: before the sweep started, nothing was simulated or "
+                                       "fitted; rerun the same command to run it\n")
+    assert fake_runs() == [] and not (tmp_path / "out").exists()

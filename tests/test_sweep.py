@@ -315,7 +315,10 @@ def _stopped_keeping_its_checkpoint(tmp_path, out, child, *, by_the_sweep):
     held = lock_log(str(log))  # free: no process has the log open any more
     assert held is not None
     held.close()
-    with folder_lock(str(out / ".sweep.lock")):  # released too
+    # released; removed by a sweep that was stopped (issue 32), left by one killed outright (SIGKILL: no clean-up
+    # runs), but free, and removed by the next sweep in the folder
+    assert (out / ".sweep.lock").exists() is not by_the_sweep
+    with folder_lock(str(out / ".sweep.lock")):  # free
         pass
     assert not (out / "sweep.csv").exists() and not (out / "runs" / f"{SIGNALLED_RUN}.npz").exists()
 
@@ -350,3 +353,101 @@ def test_a_killed_sweeps_simulation_ends_with_it_and_the_same_command_resumes_it
     assert code == 0 and sweep.load_sweep(out)["runs"][0]["status"] == "ok"
     log = (out / "logs" / f"{SIGNALLED_RUN}.simulate.log").read_text()
     assert "resuming from" in log and "terminated" not in log
+    assert not (out / ".sweep.lock").exists()
+
+
+def _no_sigint_ignored():
+    """A child's SIGINT at its default (a shell without job control starts background jobs with it ignored), so
+    that Python raises ``KeyboardInterrupt`` for it."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+#: A sweep of two seeds: two run fits, then one ensemble fit (the fake interpreter's ``block`` fit waits in it).
+TWO_SEEDS = ["sweep", "--pressures", "0.5", "--seeds", "1,2", "--N", "200", "--bins", "5", "--bootstrap", "0",
+             "--quiet"]
+
+
+@pytest.mark.parametrize("sig, status, word", [(signal.SIGTERM, 143, "terminated"),
+                                               (signal.SIGINT, 130, "interrupted")])
+def test_an_interrupt_in_the_fits_leaves_no_lock_nor_raw_output_and_keeps_the_finished_fits(tmp_path, monkeypatch,
+                                                                                           sig, status, word):
+    """Issue 32: after Ctrl-C a sweep left ``.sweep.lock`` and the partial ``fits/*.json.out`` of its running fit.
+    Now the lock file is removed on release, the raw output of the stopped fit too, and the fits that finished
+    before the interrupt are kept as records (the resumed sweep does not redo them).  The signal is sent once the
+    ensemble fit has written part of its output and waits (``fit.blocked``), after both run fits ended."""
+    from _sweep_fakes import SWEEP_DRIVER
+
+    python, env, calls = fake_interpreter(tmp_path, fit="block")
+    driver = tmp_path / "driver.py"
+    driver.write_text(SWEEP_DRIVER)
+    out = tmp_path / "out"
+    process = subprocess.Popen([sys.executable, str(driver), *TWO_SEEDS, "--out", str(out)],
+                               env={**env, "BLOCKING_CHILD": python, "MARKER_DIR": str(tmp_path)},
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=_no_sigint_ignored)
+    _await(tmp_path / "fit.blocked", process)
+    # the case: the raw outputs of the finished run fits (complete) and of the ensemble fit (partial, running)
+    assert sorted(p.name for p in (out / "fits").glob("*.out")) == [
+        "N200_P0.5_Rr6_a0.5.ensemble.json.out", "N200_P0.5_Rr6_a0.5_s1.fit.json.out",
+        "N200_P0.5_Rr6_a0.5_s2.fit.json.out"]
+    process.send_signal(sig)
+    _, err = process.communicate(timeout=HANG_GUARD)
+    assert process.returncode == status
+    assert err.decode() == (f"oddgrowth: {word}: the running simulations and fits were stopped, checkpoints kept "
+                            f"in {out}/runs; rerun the same command to resume\n")
+    assert not (out / ".sweep.lock").exists()
+    assert [p.name for p in out.rglob("*") if p.name.endswith((".out", ".tmp"))] == []
+    runs = ["N200_P0.5_Rr6_a0.5_s1", "N200_P0.5_Rr6_a0.5_s2"]
+    assert sorted(p.name for p in (out / "fits").iterdir()) == sorted(
+        [f"{r}.fit.json" for r in runs] + [f"{r}.profile.json" for r in runs])
+    # the same command resumes: no simulate, and only the stopped ensemble fit is made again
+    monkeypatch.setattr(sys, "executable", python)
+    for key in ("ODDGROWTH_TEST_ARGV", "FAKE_FIT"):
+        monkeypatch.setenv(key, env[key])
+    monkeypatch.setenv("FAKE_FIT", "empty")
+    fits_before, simulations = len(calls("fit")), len(calls("simulate"))
+    main([*TWO_SEEDS, "--out", str(out)])  # (the empty fit documents are failed rows: exit 1)
+    assert len(calls("simulate")) == simulations
+    assert [len([a for a in argv if a.endswith(".npz")]) for argv in calls("fit")[fits_before:]] == [2]
+    assert not (out / ".sweep.lock").exists()
+
+
+def test_a_raw_fit_output_of_a_killed_sweep_is_removed_by_the_next(tmp_path, capsys):
+    """A sweep killed outright (SIGKILL: no clean-up runs) leaves its running fit's raw output; the next sweep in
+    the folder removes it under the lock, saying so, and leaves no lock file when done."""
+    python, env, _ = fake_interpreter(tmp_path)
+    out = tmp_path / "out"
+    (out / "fits").mkdir(parents=True)
+    raw = out / "fits" / "N200_P0.5_Rr6_a0.5_s1.fit.json.out"
+    raw.write_text('{"samples": [')
+    (out / ".sweep.lock").write_text("")  # the killed sweep's lock file (no longer held: its process is gone)
+    lines: list[str] = []
+    sweep.run_sweep(sweep.SweepSpec(pressures=(0.5,), seeds=(1,), N=200), str(out), python=python, env=env,
+                    log=lines.append, bins=5, bootstrap=0)
+    assert not raw.exists() and not (out / ".sweep.lock").exists()
+    assert f"sweep: removed 1 stale temporary file(s) in {out / 'fits'}" in lines
+
+
+@pytest.mark.parametrize("stage, expected", [
+    ("build_spec", "oddgrowth: interrupted: before the sweep started, nothing was simulated or fitted; rerun the "
+                   "same command to run it\n"),
+    ("print_table", "oddgrowth: interrupted: the sweep is complete ({out}/sweep.csv written); rerun the same command "
+                    "to print its table (nothing is redone)\n"),
+])
+def test_an_interrupt_outside_the_sweeps_work_says_what_to_do(tmp_path, monkeypatch, capsys, stage, expected):
+    """Issue 32: only an interrupt inside ``run_sweep`` said "rerun the same command"; one while the library was
+    imported or the table printed said just ``oddgrowth: interrupted``."""
+    import oddgrowth.cli.sweep as cli_sweep
+
+    python, env, _ = fake_interpreter(tmp_path)
+    monkeypatch.setattr(sys, "executable", python)
+    for key in ("ODDGROWTH_TEST_ARGV", "FAKE_FIT"):
+        monkeypatch.setenv(key, env[key])
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli_sweep, stage, interrupted)
+    out = tmp_path / "out"
+    assert main([*TWO_SEEDS, "--out", str(out)]) == 130
+    assert capsys.readouterr().err == expected.format(out=out)
+    assert not (out / ".sweep.lock").exists()

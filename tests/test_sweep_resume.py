@@ -1,6 +1,7 @@
 """What a resumed sweep counts as done, the records it reuses, the folder's spec and lock (analysis/sweep_resume.py)."""
 
 import json
+import os
 import zipfile
 
 import numpy as np
@@ -48,6 +49,39 @@ def test_one_sweep_per_folder(tmp_path):
         pass
     with folder_lock(str(lock)):  # released: free again
         pass
+
+
+def test_the_lock_file_is_removed_on_release_even_after_an_interrupt(tmp_path):
+    """Issue 32: ``.sweep.lock`` stayed in the folder after every sweep, interrupted or not."""
+    lock = tmp_path / ".sweep.lock"
+    with pytest.raises(KeyboardInterrupt), folder_lock(str(lock)):
+        assert lock.exists()
+        raise KeyboardInterrupt
+    assert not lock.exists()
+
+
+def test_a_lock_file_removed_while_it_was_being_taken_is_taken_anew(tmp_path, monkeypatch):
+    """The releasing sweep removes the lock file while another has just opened it (and then locks a file with no
+    name): the other must not go on holding that file, it opens the lock's path again."""
+    from oddgrowth.analysis import sweep_resume
+
+    lock = tmp_path / ".sweep.lock"
+    opened = []
+    real_open = sweep_resume._open_lock
+
+    def open_then_released(path):
+        fh = real_open(path)
+        if not opened:  # the first open: the holder releases it now, removing the file
+            os.unlink(path)
+        opened.append(os.fstat(fh.fileno()).st_ino)
+        return fh
+
+    monkeypatch.setattr(sweep_resume, "_open_lock", open_then_released)
+    with folder_lock(str(lock)):
+        assert len(opened) == 2 and lock.stat().st_ino == opened[1]
+        with pytest.raises(ValueError, match="in use by another sweep"), folder_lock(str(lock)):
+            pass
+    assert not lock.exists()
 
 
 def test_a_cached_fit_is_valid_only_for_its_inputs(tmp_path):
