@@ -10,6 +10,7 @@ import contextlib
 import io
 import json
 import math
+import subprocess
 import sys
 
 import numpy as np
@@ -105,13 +106,41 @@ def test_simulate_json_of_a_field_without_a_sphere_radius_is_strict(tmp_path):
     assert doc["R"] is None and doc["converged"] is True
 
 
+#: The fits of the sweep tests: tiny and fast (naive errors, uncalibrated chirality test, no refits).
+FAST_FIT = ["--bins", "5", "--bootstrap", "0", "--null-replicates", "0", "--refits", "0"]
+
+
+@pytest.fixture(scope="module")
+def canned_fits(tmp_path_factory):
+    """Real ``fit --json`` documents of a run and of an ensemble of two (``fit1.json``, ``fit2.json``), made once from
+    two run files of the stand-in simulate, for the sweeps' stand-in fits to print.
+
+    The sweeps then hold real fit documents (their nulls included) in their caches, tables and claims, as with the
+    real fit in every subprocess, which took 90 s of this file; each fit is tested for strictness itself above."""
+    folder = tmp_path_factory.mktemp("canned")
+    python, env, _ = fake_interpreter(folder)
+    runs = []
+    for seed in (1, 2):
+        runs.append(str(folder / f"run{seed}.npz"))
+        subprocess.run([python, "-m", "oddgrowth", "simulate", "--N", "400", "--seed", str(seed), "--pressure", "0.5",
+                        "--R-ratio", "6", "--growth-exponent", "0.5", "--out", runs[-1]], env=env, check=True,
+                       timeout=120)
+    for n in (1, 2):
+        code, out = run_verb(["fit", *runs[:n], "--json", *FAST_FIT])
+        assert code == 0
+        (folder / f"fit{n}.json").write_text(out)
+    return folder
+
+
 @pytest.fixture
-def fake_runs(tmp_path, monkeypatch):
-    """The sweep's subprocesses replaced by :mod:`_sweep_fakes` (run files at once, the real fit)."""
-    python, env, calls = fake_interpreter(tmp_path, real_fit=True)
+def fake_runs(tmp_path, monkeypatch, canned_fits):
+    """The sweep's subprocesses replaced by :mod:`_sweep_fakes` (run files at once, the real fit documents of
+    :func:`canned_fits`)."""
+    python, env, calls = fake_interpreter(tmp_path, fit="canned")
     monkeypatch.setattr(sys, "executable", python)
     for key in ("ODDGROWTH_TEST_ARGV", "FAKE_FIT"):
         monkeypatch.setenv(key, env[key])
+    monkeypatch.setenv("FAKE_FIT_DOCS", str(canned_fits))
     return calls
 
 
@@ -146,10 +175,11 @@ def test_reproduce_json_and_claims_json_are_strict(tmp_path, fake_runs):
     code, printed = run_verb(["reproduce", "--N", "400", "--seeds", "1", "--bins", "5", "--bootstrap", "0",
                               "--fit-args=--null-replicates 0 --refits 0", "--out", str(out), "--json", "--quiet",
                               "--workers", "1"])
-    assert code in (0, 1)
-    strict_loads(printed)
-    strict_loads((out / "claims.json").read_text())
-    _every_json_file_is_strict(out)
+    assert code == 0
+    doc = strict_loads(printed)
+    assert doc["runs"]["failed"] == [] and len(fake_runs("fit")) == doc["runs"]["total"] == 6  # every run fitted
+    assert strict_loads((out / "claims.json").read_text()) == doc
+    assert _every_json_file_is_strict(out) > 0
 
 
 def test_the_sweep_reads_null_back_as_nan_where_it_read_nan():
