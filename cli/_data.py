@@ -46,11 +46,16 @@ def add_input_arguments(p):
     from ..analysis.defaults import DEFAULT_BINS, DEFAULT_BOOTSTRAP
 
     p.add_argument("inputs", nargs="+", metavar="INPUT",
-                   help="NPZ, wide CSV (x0,y0,x1,y1), tracking CSV (frame,particle,x,y) or LAMMPS dump (before)")
+                   help="NPZ, wide CSV (x0,y0,x1,y1), tracking CSV (frame,particle,x,y), or the LAMMPS dump, "
+                        "extended XYZ (.xyz, .extxyz) or HOOMD GSD (.gsd; pip install 'oddgrowth[gsd]') file of the "
+                        "state before growth")
     p.add_argument("--after", action="append", default=None, metavar="FILE",
-                   help="LAMMPS dump after growth, one per INPUT in order")
-    p.add_argument("--frame", type=int, default=None, help="LAMMPS snapshot index (default: the last)")
-    p.add_argument("--frames", default=None, metavar="A,B", help="the two frames of a tracking CSV")
+                   help="LAMMPS dump, XYZ or GSD file after growth, one per INPUT in order")
+    p.add_argument("--frame", type=int, default=None,
+                   help="with --after: the snapshot index in each LAMMPS, XYZ or GSD file (default: the last)")
+    p.add_argument("--frames", default=None, metavar="A,B",
+                   help="the two frames of a tracking CSV (its frame values), or snapshot indices of one LAMMPS, XYZ "
+                        "or GSD file (an XYZ or GSD file of two frames: default 0,1)")
     p.add_argument("--R", type=str, default=None, help="sphere radius of the growth field (default: from the file)")
     add_growth_arguments(p)
     p.add_argument("--r-out", dest="r_out", type=str, default=None,

@@ -53,7 +53,7 @@ def three_frames(tmp_path):
 @pytest.mark.parametrize("extra, expected", [
     ([], "the file has 3 frames (0, 1, 2); pass --frames A,B to choose two"),
     (["--frames", "1,1"], "--frames 1,1 picks the same frame twice"),
-    (["--frame", "1"], "--frame is only for LAMMPS dumps (use --frames A,B for a tracking CSV)"),
+    (["--frame", "1"], "--frame is only for LAMMPS dumps, XYZ and GSD files (use --frames A,B for a tracking CSV)"),
 ])
 def test_tracking_csv_errors_name_the_flags(capsys, three_frames, extra, expected):
     line = _error(capsys, ["fit", three_frames, *extra])

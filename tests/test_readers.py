@@ -136,7 +136,7 @@ def test_readme_section_names_every_format():
         assert needle in text, needle
 
 
-@pytest.mark.parametrize("module", ["", ".npz", ".wide_csv", ".lammps", ".tracks_csv"])
+@pytest.mark.parametrize("module", ["", ".npz", ".wide_csv", ".lammps", ".tracks_csv", ".xyz", ".hoomd_gsd"])
 def test_docstring_examples(module):
     module = importlib.import_module(f"oddgrowth.analysis.readers{module}")
     result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
@@ -292,3 +292,22 @@ def test_a_small_text_file_does_not_reserve_the_size_limit():
         tracemalloc.stop()
     assert kind == "text" and raw == path.read_bytes()
     assert peak < 8 * 2**20, peak  # a few MiB at most, not MAX_TEXT_BYTES (1 GiB)
+
+
+def test_a_gsd_file_without_the_gsd_package_is_one_line_naming_the_extra(tmp_path, monkeypatch, capsys):
+    """Issue 32: GSD is read with the optional ``gsd`` package; without it a GSD input is one line saying how to get
+    it (library: ValueError naming the file; command line: exit 2), never an ImportError."""
+    import sys
+
+    from oddgrowth.analysis.readers.hoomd_gsd import MISSING_EXTRA
+    from oddgrowth.cli import main
+
+    path = tmp_path / "run.gsd"
+    path.write_bytes(bytes.fromhex("df65df65df65df65") + bytes(248))
+    monkeypatch.setitem(sys.modules, "gsd", None)  # import gsd raises ImportError
+    monkeypatch.setitem(sys.modules, "gsd.fl", None)
+    with pytest.raises(ValueError, match=r"oddgrowth\[gsd\]") as info:
+        read_displacements(path)
+    assert str(info.value) == f"{path}: {MISSING_EXTRA}"
+    assert main(["fit", str(path)]) == 2
+    assert capsys.readouterr().err == f"oddgrowth: error: {path}: {MISSING_EXTRA}\n"

@@ -110,9 +110,9 @@ def test_npy_file_named_npz_is_refused(tmp_path):
 
 
 @pytest.mark.parametrize("option, match", [
-    ({"after": "other.npz"}, r"after= is only for LAMMPS dumps, and this is an NPZ file"),
+    ({"after": "other.npz"}, r"after= is only for LAMMPS dumps, XYZ and GSD files, and this is an NPZ file"),
     ({"frame": 0}, r"frame= is only for LAMMPS dumps"),
-    ({"frames": (0, 1)}, r"frames= is only for tracking CSVs and LAMMPS dumps"),
+    ({"frames": (0, 1)}, r"frames= is only for tracking CSVs, LAMMPS dumps, XYZ and GSD files"),
 ])
 def test_npz_rejects_options_it_does_not_take(tmp_path, option, match):
     path = _npz(tmp_path, positions_before=np.zeros((2, 2)), positions_after=np.zeros((2, 2)))

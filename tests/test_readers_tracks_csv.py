@@ -84,8 +84,10 @@ TRACK_HEAD = "frame,particle,x,y\n"
     ("frame,x,y\n0,1,1\n", {}, r"missing column particle \(need frame, particle, x, y\)"),
     ("frame,particle\n0,1\n", {}, r"missing columns x, y \(need frame, particle, x, y\)"),
     (TRACK_HEAD, {}, r"no data rows after the header"),
-    (TRACK_HEAD + "0,1,0,0\n1,1,1,1\n", {"after": "x.csv"}, r"after= is only for LAMMPS dumps, and this is a tracking"),
-    (TRACK_HEAD + "0,1,0,0\n1,1,1,1\n", {"frame": 0}, r"frame= is only for LAMMPS dumps \(use frames=\(A, B\)"),
+    (TRACK_HEAD + "0,1,0,0\n1,1,1,1\n", {"after": "x.csv"},
+     r"after= is only for LAMMPS dumps, XYZ and GSD files, and this is a tracking"),
+    (TRACK_HEAD + "0,1,0,0\n1,1,1,1\n", {"frame": 0},
+     r"frame= is only for LAMMPS dumps, XYZ and GSD files \(use frames=\(A, B\)"),
 ])
 def test_tracks_bad_input(tmp_path, text, kwargs, match):
     path = tmp_path / "tracks.csv"

@@ -74,9 +74,9 @@ def test_wide_csv_bad_input(tmp_path, text, match):
 
 
 @pytest.mark.parametrize("option, match", [
-    ({"after": "b.csv"}, r"after= is only for LAMMPS dumps, and this is a wide CSV"),
+    ({"after": "b.csv"}, r"after= is only for LAMMPS dumps, XYZ and GSD files, and this is a wide CSV"),
     ({"frame": 1}, r"frame= is only for LAMMPS dumps"),
-    ({"frames": (0, 1)}, r"frames= is only for tracking CSVs and LAMMPS dumps"),
+    ({"frames": (0, 1)}, r"frames= is only for tracking CSVs, LAMMPS dumps, XYZ and GSD files"),
 ])
 def test_wide_csv_rejects_options(tmp_path, option, match):
     path = tmp_path / "run.csv"

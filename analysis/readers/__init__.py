@@ -1,4 +1,5 @@
-"""Readers of particle displacement data: our MD's NPZ, wide CSV, LAMMPS dumps, particle-tracking CSV.
+"""Readers of particle displacement data: our MD's NPZ, wide CSV, LAMMPS dumps, particle-tracking CSV, extended
+XYZ, HOOMD GSD.
 
 Every reader returns a :class:`~oddgrowth.analysis.displacement_data.DisplacementData` (matched
 positions before and after growth, shape ``[n, 2]``). The single entry point is
@@ -14,6 +15,11 @@ LAMMPS text dump, two files      first non-empty line starts with ``ITEM:`` (``I
 wide CSV                         header has ``x0, y0, x1, y1``
 tracking CSV (long form,         header has ``frame, particle, x, y``
 as trackpy writes)
+extended XYZ (ASE, OVITO,        extension ``.xyz`` or ``.extxyz`` (may be ``.gz``), or a first line that
+LAMMPS ``dump xyz``), two        is a particle count alone and a second with ``Properties=``
+frames or two files
+HOOMD GSD, two frames or two     extension ``.gsd`` or GSD's magic number; needs the ``gsd`` package
+files                            (``pip install 'oddgrowth[gsd]'``)
 ===============================  =====================================================================
 
 Every problem with the input raises :class:`ValueError` whose message is one line that starts with
@@ -47,7 +53,8 @@ line-by-line scan runs only after a parse failure, to name the offending line. A
 indexed by its ``ITEM:`` headers first, and only the selected snapshot is parsed, so long dumps
 with many snapshots cost little more than one snapshot.
 
-One module per format: :mod:`.npz`, :mod:`.wide_csv`, :mod:`.lammps`, :mod:`.tracks_csv`; shared
+One module per format: :mod:`.npz`, :mod:`.wide_csv`, :mod:`.lammps`, :mod:`.tracks_csv`, :mod:`.xyz`,
+:mod:`.hoomd_gsd`; shared
 helpers: ``_errors`` (the one-line ``ValueError``), ``_source`` (bytes, gzip, format sniffing),
 ``_text`` (CSV header and columns), ``_checks`` (positions and ids). This module detects the format.
 """
@@ -59,14 +66,16 @@ from ._checks import MAX_COORDINATE, MAX_PARTICLES, MAX_TEXT_BYTES, MAX_TEXT_VAL
 from ._errors import _fail, _name, _reject_options
 from ._source import _decode, _sniff
 from ._text import TRACK_COLUMNS, WIDE_COLUMNS, _csv_header
+from .hoomd_gsd import read_gsd
 from .lammps import LAMMPS_COORDINATES, read_lammps_dumps
 from .npz import MAX_ARRAY_BYTES, MAX_NPZ_BYTES, NPZ_REQUIRED, read_npz
 from .tracks_csv import read_tracks_csv
 from .wide_csv import read_wide_csv
+from .xyz import read_xyz
 
 __all__ = ["LAMMPS_COORDINATES", "MAX_ARRAY_BYTES", "MAX_COORDINATE", "MAX_NPZ_BYTES", "MAX_PARTICLES",
            "MAX_TEXT_BYTES", "MAX_TEXT_VALUES", "NPZ_REQUIRED", "TRACK_COLUMNS", "WIDE_COLUMNS", "read_displacements",
-           "read_lammps_dumps", "read_npz", "read_tracks_csv", "read_wide_csv"]
+           "read_gsd", "read_lammps_dumps", "read_npz", "read_tracks_csv", "read_wide_csv", "read_xyz"]
 
 
 def read_displacements(path, *, after=None, frame=None, frames=None) -> DisplacementData:
@@ -75,17 +84,19 @@ def read_displacements(path, *, after=None, frame=None, frames=None) -> Displace
     Parameters
     ----------
     path : str or os.PathLike
-        The data file: NPZ, wide CSV, tracking CSV, or the LAMMPS dump of the state before growth.
+        The data file: NPZ, wide CSV, tracking CSV, or the LAMMPS dump, extended XYZ or GSD file of the
+        state before growth.
     after : str or os.PathLike, optional
-        LAMMPS only: the dump of the state after growth. Without it, a LAMMPS dump needs
-        ``frames=(A, B)`` (both snapshots from the one file).
+        LAMMPS, XYZ and GSD only: the file of the state after growth. Without it, a LAMMPS dump needs
+        ``frames=(A, B)`` (both snapshots from the one file), and so does an XYZ or GSD file unless it
+        holds exactly two frames.
     frame : int, optional
-        LAMMPS only: 0-based index of the snapshot to use in each file (negative counts from the
-        end, as in python). Default: the last snapshot.
+        LAMMPS, XYZ and GSD, with ``after``: 0-based index of the snapshot to use in each file (negative
+        counts from the end, as in python). Default: the last snapshot.
     frames : pair of int, optional
         Tracking CSV: the two values of the ``frame`` column to compare (required when the file has
         more than two frames; with exactly two, the default is both, in increasing order).
-        LAMMPS: snapshot indices ``(A, B)``; with ``after`` A indexes the before file and B the
+        LAMMPS, XYZ, GSD: snapshot indices ``(A, B)``; with ``after`` A indexes the before file and B the
         after file, without it both index ``path``.
 
     Returns
@@ -94,7 +105,7 @@ def read_displacements(path, *, after=None, frame=None, frames=None) -> Displace
         Positions in the file's length unit, shape ``[n, 2]``. ``ids`` are the particle ids when
         the file has them (LAMMPS and tracking output is sorted by id); ``center``, ``r_out``,
         ``R`` when the file says (NPZ keys, the LAMMPS box centre of the before file).
-        ``meta["format"]`` is ``"npz"``, ``"csv"``, ``"lammps"`` or ``"tracks"``.
+        ``meta["format"]`` is ``"npz"``, ``"csv"``, ``"lammps"``, ``"tracks"``, ``"xyz"`` or ``"gsd"``.
         ``n_unmatched`` and ``warnings`` count and describe particles left out (tracking CSV).
 
     Raises
@@ -124,9 +135,13 @@ def read_displacements(path, *, after=None, frame=None, frames=None) -> Displace
     if kind == "npz":
         _reject_options(source, "an NPZ file", after=after, frame=frame, frames=frames)
         return read_npz(path)
+    if kind == "gsd":
+        return read_gsd(path, after, frame=frame, frames=frames)
     text = _decode(source, raw)
     if kind == "lammps":
         return read_lammps_dumps(path, after, frame=frame, frames=frames, _text=text)
+    if kind == "xyz":
+        return read_xyz(path, after, frame=frame, frames=frames, _text=text)
     header = _csv_header(source, text)
     names = set(header.names)
     if set(WIDE_COLUMNS) <= names or (names & set(WIDE_COLUMNS) and not names & {"frame", "particle"}):
@@ -137,5 +152,5 @@ def read_displacements(path, *, after=None, frame=None, frames=None) -> Displace
         return read_tracks_csv(path, frames=frames, _text=text)
     shown = ", ".join(header.names) if header.names else "none"
     _fail(source, f"unrecognised format: the header has columns {shown}; need x0, y0, x1, y1 (wide CSV) "
-                  f"or frame, particle, x, y (tracking CSV), or a LAMMPS dump (first line ITEM: TIMESTEP) "
-                  f"or an .npz file")
+                  f"or frame, particle, x, y (tracking CSV), or a LAMMPS dump (first line ITEM: TIMESTEP), "
+                  f"an extended XYZ file (.xyz, .extxyz), a HOOMD GSD file (.gsd) or an .npz file")

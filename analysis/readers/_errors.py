@@ -53,9 +53,9 @@ def _reject_options(source, what, **options):
     """Fail if an option meant for another format (``after``, ``frame``, ``frames``) was given."""
     given = [name for name, value in options.items() if value is not None]
     if given:
-        hint = {"after": "after= is only for LAMMPS dumps",
-                "frame": "frame= is only for LAMMPS dumps (use frames=(A, B) for a tracking CSV)",
-                "frames": "frames= is only for tracking CSVs and LAMMPS dumps"}
+        hint = {"after": "after= is only for LAMMPS dumps, XYZ and GSD files",
+                "frame": "frame= is only for LAMMPS dumps, XYZ and GSD files (use frames=(A, B) for a tracking CSV)",
+                "frames": "frames= is only for tracking CSVs, LAMMPS dumps, XYZ and GSD files"}
         _fail(source, f"{hint[given[0]]}, and this is {what}")
 
 

@@ -5,8 +5,9 @@ a device, a directory, a socket) is refused from :func:`os.stat` before it is op
 is opened without blocking and checked again (:func:`os.fstat`), so a FIFO swapped in meanwhile
 cannot make a read wait for a writer forever.
 
-:func:`_sniff` tells an NPZ (extension ``.npz`` or a zip archive's magic bytes) from a LAMMPS dump
-(first non-blank bytes ``ITEM:``) from any other text; a missing or unreadable file, a corrupt gzip
+:func:`_sniff` tells an NPZ (extension ``.npz`` or a zip archive's magic bytes) and a GSD file (``.gsd`` or
+its magic number) from a LAMMPS dump (first non-blank bytes ``ITEM:``) and an extended XYZ file (``.xyz``,
+``.extxyz``, or a count line then ``Properties=``) from any other text; a missing or unreadable file, a corrupt gzip
 stream, an empty file or bytes that are not UTF-8 fail with the file's name.
 
 Memory.  A text file is held once, as its bytes, and parsed from there a block of lines at a time
@@ -31,6 +32,13 @@ from ._errors import _fail, _name, _one_line
 
 _ZIP_MAGIC = b"PK\x03\x04"
 _GZIP_MAGIC = b"\x1f\x8b"
+#: The magic number every GSD file starts with, and GSD's file name ending (analysis/readers/hoomd_gsd.py).
+GSD_MAGIC = bytes.fromhex("df65df65df65df65")
+GSD_SUFFIXES = (".gsd",)
+#: Extended XYZ's file name endings (analysis/readers/xyz.py).
+XYZ_SUFFIXES = (".xyz", ".extxyz")
+#: The first two lines of an extended XYZ file: a particle count alone, a comment line naming its Properties=.
+_XYZ_HEAD = re.compile(rb"[ \t]*\d+[ \t]*\r?\n[^\n]*Properties=")
 
 #: Bytes decompressed at a time (gzip's working memory is about 4 times this: 0.3 MiB measured with
 #: tracemalloc, whatever the file's size).
@@ -72,15 +80,24 @@ def _open_regular(path):
 
 
 def _sniff(path):
-    """Return (kind, raw bytes or None): kind is 'npz', 'lammps' or 'text'."""
+    """Return (kind, raw bytes or None): kind is 'npz', 'gsd' (both binary: no bytes), 'lammps', 'xyz' or 'text'.
+
+    NPZ and GSD by the file name's extension or their magic bytes; extended XYZ by the extension (``.xyz``,
+    ``.extxyz``, before an optional ``.gz``) or by its first two lines (a particle count alone, then a comment
+    line with ``Properties=``); LAMMPS by its first ``ITEM:``."""
     source = _name(path)
+    lower = source.lower()
     with _open_regular(path) as fh:
         try:
-            head = fh.read(len(_ZIP_MAGIC))
-            if source.lower().endswith(".npz") or head == _ZIP_MAGIC:
+            head = fh.read(len(GSD_MAGIC))
+            if lower.endswith(".npz") or head[:len(_ZIP_MAGIC)] == _ZIP_MAGIC:
                 if not head:
                     _fail(source, "empty file")
                 return "npz", None
+            if lower.endswith(GSD_SUFFIXES) or head == GSD_MAGIC:
+                if not head:
+                    _fail(source, "empty file")
+                return "gsd", None
             if head.startswith(_GZIP_MAGIC):
                 raw = _gunzip(source, fh)
             else:
@@ -94,6 +111,8 @@ def _sniff(path):
     start = blank.end() if blank else 0
     if raw[start:start + 5] == b"ITEM:":
         return "lammps", raw
+    if lower.removesuffix(".gz").endswith(XYZ_SUFFIXES) or _XYZ_HEAD.match(raw, start):
+        return "xyz", raw
     return "text", raw
 
 
@@ -153,6 +172,6 @@ def _read_text(path):
     """The lines of a text-format file (an NPZ fails)."""
     source = _name(path)
     kind, raw = _sniff(path)
-    if kind == "npz":
-        _fail(source, "is an NPZ archive, not a text file")
+    if kind in ("npz", "gsd"):
+        _fail(source, f"is {'an NPZ archive' if kind == 'npz' else 'a GSD file'}, not a text file")
     return _decode(source, raw)

@@ -93,6 +93,42 @@ def lammps_dump_text(snapshots, *, columns=("id", "type", "x", "y", "z"), digits
     return "\n".join(out) + "\n"
 
 
+def extxyz_text(frames, *, properties=("species", "id", "pos", "radius"), digits=DIGITS, rng=None):
+    """An extended-XYZ file. ``frames``: list of (ids, positions [n, 2], radii [n], lattice [3, 3] or None,
+    origin [3] or None). ``properties`` in order: species (S:1), id (I:1), pos (R:3, z = 0), radius or diameter
+    (R:1), vel (R:2); ``properties=None`` writes plain XYZ (species x y z, no Properties=). With ``rng`` the
+    particle lines of every frame are shuffled."""
+    kinds = {"species": "S:1", "id": "I:1", "pos": "R:3", "radius": "R:1", "diameter": "R:1", "vel": "R:2"}
+    out = []
+    for ids, positions, radii, lattice, origin in frames:
+        n = len(positions)
+        order = np.arange(n) if rng is None else rng.permutation(n)
+        comment = []
+        if lattice is not None:
+            comment.append('Lattice="' + " ".join(_number(v, 16) for v in np.ravel(lattice)) + '"')
+        if origin is not None:
+            comment.append('Origin="' + " ".join(_number(v, 16) for v in origin) + '"')
+        if properties is not None:
+            comment.append("Properties=" + ":".join(f"{name}:{kinds[name]}" for name in properties))
+        out += [str(n), " ".join(comment) + " Time=0.0"]
+        columns = ("species", "pos") if properties is None else properties
+        for k in order:
+            fields = []
+            for name in columns:
+                if name == "species":
+                    fields.append("A" if ids is None or int(ids[k]) % 2 else "B")
+                elif name == "id":
+                    fields.append(str(int(ids[k])))
+                elif name == "pos":
+                    fields += [_number(positions[k, 0], digits), _number(positions[k, 1], digits), "0"]
+                elif name in ("radius", "diameter"):
+                    fields.append(_number(radii[k] * (2 if name == "diameter" else 1), digits))
+                elif name == "vel":
+                    fields += ["0.5", "-0.25"]
+            out.append(" ".join(fields))
+    return "\n".join(out) + "\n"
+
+
 def tracks_csv_text(frames, *, pandas_index=True, digits=DIGITS):
     """A trackpy-style long CSV: ``frames`` is a list of (frame, particles, positions [n, 2]); columns
     y, x, mass, frame, particle as trackpy writes them, with pandas' unnamed index first."""
@@ -109,7 +145,7 @@ def tracks_csv_text(frames, *, pandas_index=True, digits=DIGITS):
 
 
 def write_examples(out_dir):
-    """Write the four examples into ``out_dir``; return their paths."""
+    """Write the examples into ``out_dir``; return their paths."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(SEED)
@@ -146,6 +182,14 @@ def write_examples(out_dir):
     paths["tracks"].write_text(tracks_csv_text([(0, ids[keep_first], before[keep_first]),
                                                 (1, ids, middle),
                                                 (2, ids[keep_last], after[keep_last])]))
+
+    # extended XYZ: the two frames of one file (ids, radii and a cell whose centre is the growth centre); the
+    # particle lines of each frame shuffled
+    lattice = np.diag([24.0, 24.0, 1.0])
+    origin = np.array([CENTER[0] - 12, CENTER[1] - 12, -0.5])
+    paths["xyz"] = out_dir / "example.extxyz"
+    paths["xyz"].write_text(extxyz_text([(ids, before, radii_before, lattice, origin),
+                                         (ids, after, radii_after, lattice, origin)], rng=rng))
     return paths
 
 
