@@ -35,7 +35,8 @@ FUZZ = settings(deadline=timedelta(seconds=5), suppress_health_check=[HealthChec
                 max_examples=80)
 
 EXAMPLES = {name: (DATA / name).read_bytes() for name in
-            ("example.npz", "example_wide.csv", "example_tracks.csv", "example_before.dump", "example_after.dump")}
+            ("example.npz", "example_wide.csv", "example_tracks.csv", "example_before.dump", "example_after.dump",
+             "example.extxyz")}
 
 #: Number tokens a careless or hostile file might hold.
 HOSTILE_TOKENS = ["-9", "0", "-0", "1e300", "-1e300", "1e11", "nan", "inf", "-inf", "", "9223372036854775808",
@@ -46,7 +47,8 @@ HOSTILE_TOKENS = ["-9", "0", "-0", "1e300", "-1e300", "1e11", "nan", "inf", "-in
 #: Magic bytes and headers that steer random bytes into each reader.
 PREFIXES = [b"", b"PK\x03\x04", b"PK\x05\x06", b"\x1f\x8b", b"\x93NUMPY", b"ITEM: TIMESTEP\n",
             b"ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n", b"x0,y0,x1,y1\n", b"id,x0,y0,x1,y1\n",
-            b"frame,particle,x,y\n", b"\xef\xbb\xbf", b"# x0 y0 x1 y1\n"]
+            b"frame,particle,x,y\n", b"\xef\xbb\xbf", b"# x0 y0 x1 y1\n", b"2\nProperties=species:S:1:pos:R:3\n",
+            b'3\nLattice="1 0 0 0 1 0 0 0 1" Properties=id:I:1:pos:R:2:radius:R:1\n', bytes.fromhex("df65df65df65df65")]
 
 
 def read_or_refuse(paths, **kwargs):
@@ -83,7 +85,7 @@ def folder(tmp_path_factory):
 
 @FUZZ
 @given(prefix=st.sampled_from(PREFIXES), body=st.binary(max_size=600),
-       suffix=st.sampled_from([".csv", ".npz", ".dump", ".txt", ".dump.gz"]))
+       suffix=st.sampled_from([".csv", ".npz", ".dump", ".txt", ".dump.gz", ".xyz", ".gsd"]))
 def test_random_bytes(folder, prefix, body, suffix):
     path = folder / f"random{suffix}"
     path.write_bytes(prefix + body)
@@ -134,7 +136,7 @@ ROW = st.one_of(st.integers(0, 12), st.integers(0, 10**6))
 
 
 @FUZZ
-@given(name=st.sampled_from(["example_wide.csv", "example_tracks.csv", "example_before.dump"]),
+@given(name=st.sampled_from(["example_wide.csv", "example_tracks.csv", "example_before.dump", "example.extxyz"]),
        replacements=st.lists(st.tuples(ROW, st.integers(0, 10),
                                        st.one_of(st.sampled_from(HOSTILE_TOKENS), st.text(max_size=6))),
                              min_size=1, max_size=3))
@@ -157,6 +159,33 @@ def test_hostile_number_tokens(folder, name, replacements):
         read_or_refuse([path], frames=(0, 2))
     else:
         read_or_refuse([path])
+
+
+@pytest.fixture(scope="module")
+def gsd_example(folder):
+    """A small HOOMD trajectory of two frames (diameters, images, a tilted box), written with gsd.hoomd."""
+    gsd_hoomd = pytest.importorskip("gsd.hoomd")  # in the test extra: present wherever the suite runs as installed
+    rng = np.random.default_rng(5)
+    path = folder / "example.gsd"
+    with gsd_hoomd.open(path, "w") as trajectory:
+        for step in range(2):
+            f = gsd_hoomd.Frame()
+            f.configuration.step, f.configuration.box = step, [12, 10, 0, 0.1, 0, 0]
+            f.particles.N, f.particles.types = 12, ["A", "B"]
+            f.particles.position = np.column_stack([rng.uniform(-5, 5, (12, 2)), np.zeros(12)]).astype(np.float32)
+            f.particles.diameter = rng.choice([0.8, 1.2], 12).astype(np.float32)
+            f.particles.image = rng.integers(-1, 2, (12, 3)).astype(np.int32)
+            trajectory.append(f)
+    return path.read_bytes()
+
+
+@FUZZ
+@given(edits=EDITS)
+def test_mutated_gsd_bytes(folder, gsd_example, edits):
+    path = folder / "mutated.gsd"
+    path.write_bytes(_mutate(gsd_example, edits))
+    read_or_refuse([path])
+    read_or_refuse([path], frames=(0, -1))
 
 
 HEADER_VALUE = st.one_of(st.integers(-(10**20), 10**20), st.integers(-3, 5), st.sampled_from(HOSTILE_TOKENS))

@@ -4,8 +4,11 @@ GSD is HOOMD-blue's binary trajectory format, read with the ``gsd`` package (an 
 ``pip install 'oddgrowth[gsd]'``; without it a GSD input is refused with one line saying so).  Only the
 chunks the reader needs are read, through ``gsd.fl`` (the file layer): ``particles/N``, ``particles/position``,
 ``particles/image``, ``particles/diameter``, ``configuration/box``.  A chunk a frame does not hold is taken from
-frame 0, as ``gsd.hoomd`` does (HOOMD writes constant quantities once); a diameter that no frame holds is not
-invented (``gsd.hoomd`` would give 1.0): the data then have no grain radii.
+frame 0, and one frame 0 does not hold either has the schema's default value, as ``gsd.hoomd`` reads them: HOOMD
+writes constant quantities once, and none whose values are all the default (positions 0, images 0, diameters 1,
+box ``[1, 1, 1, 0, 0, 0]``).  So a file without ``particles/diameter`` has grains of diameter 1 (HOOMD's
+default, the usual length unit ``sigma = 1``); the data say so in a warning, since a simulation may have left
+the diameters at their default whatever its grains' size.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ from ._checks import MAX_COORDINATE, MAX_PARTICLES, _check_radii
 from ._errors import _fail, _integer, _name, _one_line, _pair
 from ._source import GSD_MAGIC, GSD_SUFFIXES, _open_regular
 
-__all__ = ["GSD_MAGIC", "GSD_SUFFIXES", "MISSING_EXTRA", "read_gsd"]
+__all__ = ["DEFAULT_DIAMETER", "GSD_MAGIC", "GSD_SUFFIXES", "MISSING_EXTRA", "read_gsd"]
 #: The one line of a GSD input when the ``gsd`` package is missing.
 MISSING_EXTRA = "reading HOOMD GSD files needs the gsd package: pip install 'oddgrowth[gsd]' (or pip install gsd)"
 #: The schema of HOOMD's GSD files (``gsd.fl.GSDFile.schema``).
@@ -31,13 +34,13 @@ def read_gsd(before, after=None, *, frame=None, frames=None) -> DisplacementData
 
     HOOMD writes the particles of every frame in the order of their tags, so the particles of the two frames
     are matched by their order (both frames must hold the same number; ``ids`` is None).  Positions are
-    unwrapped with ``particles/image`` when the file has it (``x + i_x L_x + i_y xy L_y + ...``: a displacement
-    across a periodic boundary is then right); ``z`` is ignored.  ``particles/diameter`` gives the grains'
-    radii (half of it: ``meta["radii_before"]``, ``meta["radii_after"]``, finite and > 0), from which the fit
-    takes the grain diameter.  ``center`` is the box centre, which is the origin in HOOMD (its box spans
-    ``[-L/2, L/2)``).  Particle counts must be within 1 ... :data:`~oddgrowth.analysis.readers.MAX_PARTICLES`,
-    positions and the box finite (box lengths ``L_x, L_y > 0``) and within
-    :data:`~oddgrowth.analysis.displacement_data.MAX_COORDINATE`.
+    unwrapped with ``particles/image`` (``x + i_x L_x + i_y xy L_y + ...``: a displacement across a periodic
+    boundary is then right); ``z`` is ignored.  ``particles/diameter`` gives the grains' radii (half of it:
+    ``meta["radii_before"]``, ``meta["radii_after"]``, finite and > 0; HOOMD's default 1 when the file holds no
+    diameters, with a warning: module docstring), from which the fit takes the grain diameter.  ``center`` is the
+    box centre, which is the origin in HOOMD (its box spans ``[-L/2, L/2)``).  Particle counts must be within
+    1 ... :data:`~oddgrowth.analysis.readers.MAX_PARTICLES`, positions and the box finite (box lengths
+    ``L_x, L_y > 0``) and within :data:`~oddgrowth.analysis.displacement_data.MAX_COORDINATE`.
 
     Parameters
     ----------
@@ -115,11 +118,16 @@ def read_gsd(before, after=None, *, frame=None, frames=None) -> DisplacementData
             "box_before": read_before["box"].tolist(), "box_after": read_after["box"].tolist(),
             "coordinates_before": read_before["coordinates"], "coordinates_after": read_after["coordinates"],
             "matched_by": "order"}
-    meta.update({key: frame_read["radii"] for key, frame_read in (("radii_before", read_before),
-                                                                  ("radii_after", read_after))
-                 if frame_read["radii"] is not None})
+    meta.update(radii_before=read_before["radii"], radii_after=read_after["radii"],
+                diameter_source="the schema's default 1 (the file holds no particles/diameter)"
+                if read_before["default_diameter"] else "particles/diameter")
+    warnings = ()
+    if read_before["default_diameter"]:
+        warnings = (f"{source}: the file holds no particles/diameter, so the grains have HOOMD's default diameter "
+                    f"{DEFAULT_DIAMETER:g} (the grain size of the fit's units); if that is not their size, the "
+                    "screening length in grain diameters is not either",)
     return DisplacementData(source=source, positions_before=read_before["xy"], positions_after=read_after["xy"],
-                            center=np.zeros(2), meta=meta)
+                            center=np.zeros(2), meta=meta, warnings=warnings)
 
 
 def _file_layer(source):
@@ -169,8 +177,14 @@ def _pick(source, count, index, what) -> int:
     return index % count
 
 
+#: HOOMD's default particle diameter (the schema's ``particles/diameter`` default, as ``gsd.hoomd`` reads it): what a
+#: file that holds no diameters means; gsd.hoomd writes none when every diameter is this.
+DEFAULT_DIAMETER = 1.0
+
+
 def _chunk(source, f, index, name):
-    """The chunk ``name`` of frame ``index``, else of frame 0 (HOOMD writes constant data once), else None."""
+    """The chunk ``name`` of frame ``index``, else of frame 0 (HOOMD writes constant data once), else None (the
+    caller takes the schema's default)."""
     for k in dict.fromkeys((index, 0)):
         try:
             if f.chunk_exists(frame=k, name=name):
@@ -203,8 +217,8 @@ def _read_frame(source, f, index) -> dict:
         _fail(source, f"{where}: configuration/box = {box.tolist()} must be 6 finite numbers Lx Ly Lz xy xz yz with "
                       f"Lx, Ly > 0 and at most {MAX_COORDINATE:g} in magnitude")
     position = _chunk(source, f, index, "particles/position")
-    if position is None:
-        _fail(source, f"{where}: no particles/position")
+    if position is None:  # the schema's default: every particle at the origin
+        position = np.zeros((n, 3))
     if position.shape != (n, 3) or position.dtype.kind != "f":
         _fail(source, f"{where}: particles/position has shape {position.shape} and dtype {position.dtype}, "
                       f"expected [{n}, 3] floats")
@@ -228,11 +242,12 @@ def _read_frame(source, f, index) -> dict:
     bad = np.flatnonzero(np.any(np.abs(planar) > MAX_COORDINATE, axis=1))
     if bad.size:
         _fail(source, f"{where}: particle {int(bad[0])} has a coordinate beyond the limit {MAX_COORDINATE:g}")
-    radii = None
     diameter = _chunk(source, f, index, "particles/diameter")
-    if diameter is not None:
-        if diameter.shape != (n,) or diameter.dtype.kind not in "fiu":
-            _fail(source, f"{where}: particles/diameter has shape {diameter.shape}, expected [{n}]")
-        radii = 0.5 * _check_radii(source, f"{where}: particles/diameter (rows: particles)", _as_float(diameter))
+    defaulted = diameter is None
+    if defaulted:
+        diameter = np.full(n, DEFAULT_DIAMETER)
+    if diameter.shape != (n,) or diameter.dtype.kind not in "fiu":
+        _fail(source, f"{where}: particles/diameter has shape {diameter.shape}, expected [{n}]")
+    radii = 0.5 * _check_radii(source, f"{where}: particles/diameter (rows: particles)", _as_float(diameter))
     return {"index": index, "count": int(f.nframes), "xy": np.ascontiguousarray(planar), "radii": radii, "box": box,
-            "coordinates": coordinates}
+            "coordinates": coordinates, "default_diameter": defaulted}
