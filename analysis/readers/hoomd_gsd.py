@@ -121,7 +121,7 @@ def read_gsd(before, after=None, *, frame=None, frames=None) -> DisplacementData
     meta.update(radii_before=read_before["radii"], radii_after=read_after["radii"],
                 diameter_source="the schema's default 1 (the file holds no particles/diameter)"
                 if read_before["default_diameter"] else "particles/diameter")
-    warnings = ()
+    warnings: tuple[str, ...] = ()
     if read_before["default_diameter"]:
         warnings = (f"{source}: the file holds no particles/diameter, so the grains have HOOMD's default diameter "
                     f"{DEFAULT_DIAMETER:g} (the grain size of the fit's units); if that is not their size, the "
