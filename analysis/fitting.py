@@ -42,6 +42,7 @@ from .chirality import (
     chirality_test_local,
 )
 from .fit_fields import FieldProblem, problems
+from .fit_inclusion import fit_inclusion, is_inclusion
 from .fit_model import Sample
 from .fit_models import N_REFITS, fit_elastic, fit_even, fit_odd, fit_scene
 from .fit_results import COVARIANCE_SCALING, FLAGS, MODELS, PAPER_SCENE, FitResult, ModelFit, unique
@@ -98,6 +99,11 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
     null_search = check_null_search(null_search)
     local_null_nfev = check_local_nfev(local_null_nfev)
     workers = check_workers(workers)
+    if any(is_inclusion(s.growth) for s in samples):  # no body force: delta a free amplitude (fit_inclusion)
+        if source != "leading":
+            raise ValueError(f"source={source!r} has no meaning for the inclusion scene (no body force): give none")
+        return fit_inclusion(samples, r_out=r_out, wall=wall, null_replicates=null_replicates, ensemble=ensemble,
+                             seed=seed, workers=workers, local_null_nfev=local_null_nfev)
     search, problem = problems(samples, R, r_out, wall=wall, source=source)  # the paper's sphere: Problem, as ever
     n_bins = sum(problem.sizes)
     if n_bins < MIN_BINS:

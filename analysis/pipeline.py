@@ -211,7 +211,7 @@ def growth_of(data: DisplacementData, *, growth=None, R=None) -> GrowthField | N
 
 
 #: Fields the fitter does not model yet, by name (empty once every registered field is fitted).
-NOT_FITTED: tuple[str, ...] = ("inclusion",)
+NOT_FITTED: tuple[str, ...] = ()
 
 
 def _unfittable(field: GrowthField) -> str:
@@ -396,9 +396,13 @@ def _summary(fit: FitResult) -> dict:
     c = fit.chirality
     return {"model": fit.model, "warnings": list(fit.warnings),
             "chirality": {k: c.get(k) for k in ("p_value", "min_possible_p", "n_null", "chiral", "calibrated")},
-            "elastic": block(fit.elastic, ("nu",)),
-            "even": block(fit.even, ("kappa_e", "nu", "kappa_r_out2")),
-            "odd": block(fit.odd, ("kappa_e", "kappa_o", "nu", "kappa", "theta", "kappa_r_out2"))}
+            "elastic": block(fit.elastic, ("nu", *_DELTA)),
+            "even": block(fit.even, ("kappa_e", "nu", "kappa_r_out2", *_DELTA)),
+            "odd": block(fit.odd, ("kappa_e", "kappa_o", "nu", "kappa", "theta", "kappa_r_out2", *_DELTA))}
+
+
+#: The inclusion's fitted amplitude in a per-sample summary (absent for fields with a body force).
+_DELTA = ("delta", "delta_ratio")
 
 
 @dataclass(frozen=True)

@@ -77,7 +77,8 @@ def _row(name, m) -> str:
     elif "screening_length" in p:
         length = f"{p['screening_length']:.3g}"
     flags = ", ".join(m.flags) if m.flags else "-"
-    return (f"{name:8s} {ke:>22s} {ko:>22s} {theta:>22s} {_fmt(p['nu'], e['nu']):>22s} {length:>10s} "
+    nu = _fmt(p["nu"], e["nu"]) if "nu" in p else "-"  # the inclusion's elastic model has no nu
+    return (f"{name:8s} {ke:>22s} {ko:>22s} {theta:>22s} {nu:>22s} {length:>10s} "
             f"{m.chi2_dof:9.3f} {m.aic:9.2f} {m.bic:9.2f} {m.converged!s:>9s}  {flags}")
 
 
@@ -144,12 +145,18 @@ def run(args) -> int:
           f"{'length':>10s} {'chi2/dof':>9s} {'AIC':>9s} {'BIC':>9s} converged  flags")
     for name in ("elastic", "even", "odd"):
         print(_row(name, getattr(j, name)))
+    if "delta" in j.odd.params:  # the inclusion: the fitted (effective) displacement at r_in against the imposed one
+        models = [(name, getattr(j, name)) for name in ("elastic", "even", "odd")]
+        print(f"delta (effective displacement at r_in, imposed {j.odd.params['delta_imposed']:.6g}): "
+              + "; ".join(f"{name} {_fmt(m.params['delta'], m.stderr['delta'])} (ratio {m.params['delta_ratio']:.4g})"
+                          for name, m in models))
     c = j.chirality
     smallest = (f"smallest possible p with {c['n_null']} null replicates: {c['min_possible_p']:.2g}"
                 if c.get("calibrated") else "uncalibrated: claims nothing")
     print(f"chirality (odd vs even): p = {c['p_value']:.3g} ({smallest}; {c['test']}); chiral: {c['chiral']}")
     print(f"preferred model: {j.model}; odd search: {j.odd.n_agree} of {j.odd.n_starts} starts reached the best "
-          "optimum; best odd solutions by resonance order (zeros of J1 below each eigenvalue): "
+          + ("optimum; best odd local optima: " if "delta" in j.odd.params else
+             "optimum; best odd solutions by resonance order (zeros of J1 below each eigenvalue): ")
           + ", ".join(f"{b['branch']} (chi2 {b['chi2']:.4g})" for b in j.odd.branches[:3]))
     for s in fit.samples:
         t = s.tangential

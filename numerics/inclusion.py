@@ -113,6 +113,7 @@ __all__ = [
     "TORQUE_BELOW",
     "evaluate_inclusion",
     "inclusion_profile",
+    "inclusion_response",
     "solve_inclusion",
 ]
 
@@ -473,6 +474,14 @@ def _torque_rule(u_in: float):
 
 
 @functools.lru_cache(maxsize=32)
+def _wall_probes(u_in: float) -> np.ndarray:
+    """The probes of :func:`inclusion_response`: the two walls and the geometric midpoint (a cheap amplification)."""
+    probes = np.array([u_in, math.sqrt(u_in), 1.0])
+    probes.setflags(write=False)
+    return probes
+
+
+@functools.lru_cache(maxsize=32)
 def _probes(u_in: float) -> np.ndarray:
     """Probe radii of the condition estimates: Chebyshev-Lobatto points of ``[u_in, 1]`` and geometric points."""
     t = (1.0 - np.cos(np.pi * np.arange(N_PROBE_LINEAR) / (N_PROBE_LINEAR - 1))) / 2.0
@@ -491,12 +500,15 @@ class _Setup:
     evaluation's amplification of rounding."""
 
     def __init__(self, kappa_hat: float, theta: float, nu: float, u_in: float, inner: str, wall: str,
-                 probes: np.ndarray):
+                 probes: np.ndarray, extra: np.ndarray | None = None):
         self.basis = basis = _Basis(kappa_hat, theta, nu, u_in)
         self.regime = basis.regime
         torque = wall == "sliding" and inner == "sliding" and kappa_hat < TORQUE_BELOW
         n_probe = probes.size
         parts = [np.array([u_in, 1.0]), probes]
+        n_extra = 0 if extra is None else extra.size
+        if extra is not None:  # radii evaluated with the walls' columns (one basis call: inclusion_response)
+            parts.append(extra)
         if torque:
             u_q, w_q = _torque_rule(u_in)
             parts.append(u_q)
@@ -510,7 +522,7 @@ class _Setup:
             mags.append(mag[1])
         elif torque:
             s, c = math.sin(theta), math.cos(theta)
-            q = slice(2 + n_probe, None)
+            q = slice(2 + n_probe + n_extra, None)
             rows.append(w_q @ (s * C_r[q] + c * C_t[q]))
             mags.append(w_q @ mag[q])
         else:
@@ -532,6 +544,9 @@ class _Setup:
             coef_error = np.abs(inverse) @ (E @ np.abs(coef) + np.abs(b))
             p = slice(2, 2 + n_probe)
             self.probe_values = np.concatenate([C_r[p] @ coef, C_t[p] @ coef])
+            e = slice(2 + n_probe, 2 + n_probe + n_extra)
+            #: ``(d_r, d_theta)`` at ``extra`` (per unit ``delta``; the same sums as :meth:`evaluate`)
+            self.extra_values = (C_r[e] @ coef, C_t[e] @ coef)
             norm = np.max(np.hypot(C_r[p] @ coef, C_t[p] @ coef))
             bound = np.max(mag[p] @ (np.abs(coef) + coef_error))
         ok = np.isfinite(norm) and np.isfinite(bound) and norm > 0
@@ -627,6 +642,36 @@ def inclusion_profile(u, kappa_hat: float, theta: float, nu: float, u_in: float,
     for part in blocks.block_slices(flat.size):
         d_r[part], d_t[part] = _finish(setup.evaluate(flat[part]), flat[part], u_in, inner, wall)
     return d_r.reshape(u.shape), d_t.reshape(u.shape), setup.regime, condition, bound
+
+
+def inclusion_response(u, kappa_hat: float, theta: float, nu: float, u_in: float, *, inner: str, wall: str):
+    """:func:`inclusion_profile` without the condition estimate: ``(d_r, d_theta, amplification)`` per unit
+    ``delta``, for the fit (:mod:`oddgrowth.analysis.fit_inclusion`), which evaluates it thousands of times.
+
+    The same basis, wall system and sums as :func:`inclusion_profile` (equal to rounding); what it skips is the
+    finite-difference estimate of the problem's own condition (eight further wall systems, 5-10 times the cost).
+    ``amplification`` is the evaluation's own rounding amplification (the componentwise condition of the wall
+    system, see the module docstring), measured at the two walls only (:func:`_wall_probes`; the values at ``u`` do
+    not depend on the probes): ``inf`` at an exact resonance, large next to one, so the fit can reject such points
+    cheaply; at its optimum the fit takes the full condition from :func:`inclusion_profile`.
+
+    Examples
+    --------
+    >>> u = np.array([0.1, 0.5, 1.0])
+    >>> a = inclusion_response(u, 30.0, 1.0, 0.3, 0.1, inner="clamped", wall="clamped")
+    >>> b = inclusion_profile(u, 30.0, 1.0, 0.3, 0.1, inner="clamped", wall="clamped")
+    >>> bool(np.allclose(a[0], b[0], rtol=0, atol=1e-15) and np.allclose(a[1], b[1], rtol=0, atol=1e-15))
+    True
+    """
+    u = np.asarray(u, dtype=float)
+    if kappa_hat <= KAPPA_HAT_ELASTIC:
+        d_r, d_t, _, condition = _elastic(u, theta, u_in, inner, wall)
+        return d_r, d_t, condition
+    flat = u.reshape(-1)
+    setup = _Setup(kappa_hat, theta, nu, u_in, inner, wall, _wall_probes(u_in), extra=flat)
+    d_r, d_t = _finish(setup.extra_values, flat, u_in, inner, wall)
+    d_r, d_t = d_r.reshape(u.shape), d_t.reshape(u.shape)
+    return d_r, d_t, max(1.0, setup.amplification)
 
 
 def _finish(values, u, u_in, inner, wall):

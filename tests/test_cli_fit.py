@@ -333,17 +333,15 @@ def inclusion_npz(tmp_path_factory):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["{npz}", "--growth", "inclusion", "--r-in", "3", "--delta", "0.1"], "fitting the inclusion field: not"),
     (["{npz}", "--growth", "bump"], "--growth='bump' is not one of gaussian, inclusion, sphere"),
     (["{npz}", "--growth", "sphere", "--width", "3"],
      "--width: the sphere field has no width (its flags: --amplitude)"),
     (["{npz}", "--amplitude", "inf"], "--amplitude='inf' is not finite"),
     (["{npz}", "--growth", "gaussian", "--amplitude", "0", "--width", "3"], "--amplitude=0.0 must be non-zero"),
     (["{npz}", "--growth", "gaussian", "--R", "450"], "--R=450: the gaussian field has no sphere radius"),
-    (["{inclusion}"], "inclusion.npz: fitting the inclusion field: not available yet"),
 ])
 def test_fit_growth_flags_and_fields_it_cannot_fit_yet(odd_npz, inclusion_npz, tmp_path, args, message, capsys):
-    """The field flags override the file's; a bad flag, or a field not fitted yet, is one line, exit 2."""
+    """The field flags override the file's; a bad flag is one line, exit 2 (every field is fitted since issue 28)."""
     from oddgrowth.cli import main
 
     args = [a.replace("{npz}", str(odd_npz[0])).replace("{inclusion}", str(inclusion_npz)) for a in args]
@@ -352,6 +350,23 @@ def test_fit_growth_flags_and_fields_it_cannot_fit_yet(odd_npz, inclusion_npz, t
     lines = out.err.strip().splitlines()
     assert status == 2 and len(lines) == 1 and message in lines[0], out.err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_fit_fits_an_inclusion_file_and_reports_its_delta(inclusion_npz, capsys):
+    """Issue 28: ``fit inclusion.npz`` was refused ("not available yet"); now the table has no elastic nu and a line
+    of the fitted delta against the imposed one; --json records it."""
+    from oddgrowth.cli import main
+
+    status = main(["fit", str(inclusion_npz), "--bootstrap", "0", "--null-replicates", "0"])
+    out = capsys.readouterr()
+    assert status == 0, out.err
+    assert "delta (effective displacement at r_in, imposed 0.075): elastic " in out.out
+    elastic_row = next(line for line in out.out.splitlines() if line.startswith("elastic "))
+    assert elastic_row.split()[4] == "-"  # no nu
+    status = main(["fit", str(inclusion_npz), "--growth", "inclusion", "--r-in", "7.5", "--delta", "0.1",
+                   "--bootstrap", "0", "--null-replicates", "0", "--json"])
+    doc = json.loads(capsys.readouterr().out)
+    assert status == 0 and doc["odd"]["params"]["delta_imposed"] == 0.1
 
 
 @pytest.mark.parametrize("args, growth", [

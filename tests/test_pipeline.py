@@ -312,10 +312,15 @@ def test_fit_fits_every_field_with_a_body_force(field):
     assert fit.joint.odd.converged and fit.joint.model in ("elastic", "even", "odd")
 
 
-def test_fit_refuses_a_field_it_does_not_model_yet():
-    with pytest.raises(ValueError, match=r"^run.npz: fitting the inclusion field: not available yet \(oddgrowth "
-                                         r"profile works for every field\)$"):
-        fit_datasets([_with_field(Inclusion(7.5, 0.075))], bootstrap=0, null_replicates=0, refits=0)
+def test_fit_of_an_inclusion_file_fits_its_amplitude():
+    """Issue 28: the inclusion was refused ("fitting the inclusion field: not available yet"); now fitted with delta
+    a free amplitude (the elastic model has no nu), the profile starting at r_in."""
+    fit = fit_datasets([_with_field(Inclusion(7.5, 0.075))], bootstrap=0, null_replicates=0, refits=0)
+    j = fit.joint
+    assert j.scene["growth"] == [Inclusion(7.5, 0.075).to_dict()] and "nu" not in j.elastic.params
+    assert {"delta", "delta_imposed", "delta_ratio"} <= set(j.odd.params) and j.odd.params["delta_imposed"] == 0.075
+    assert fit.samples[0].r_min == 7.5 and j.model in ("elastic", "even", "odd")
+    assert "delta" in fit.to_dict()["odd"]["params"]
 
 
 def test_fit_of_the_paper_sphere_given_as_a_field_is_the_fit_by_R():
@@ -326,14 +331,14 @@ def test_fit_of_the_paper_sphere_given_as_a_field_is_the_fit_by_R():
 
 
 @pytest.mark.parametrize("override, match", [
-    ({"name": "inclusion"}, r"^fitting the inclusion field: not available yet"),
     ({"name": "sphere", "width": 3.0}, r"^width=3.0: the sphere field has no parameter width$"),
     ({"name": "bump"}, r"^growth='bump' is not one of"),
 ])
 def test_an_unfittable_override_is_refused_before_any_file(override, match):
     with pytest.raises(ValueError, match=match):
         check_fittable_override(override)
-    for fine in ({"name": "sphere", "amplitude": 0.5}, {"name": "gaussian", "width": 3.0}, {"amplitude": 0.5}, None):
+    for fine in ({"name": "sphere", "amplitude": 0.5}, {"name": "gaussian", "width": 3.0}, {"amplitude": 0.5}, None,
+                 {"name": "inclusion"}):
         check_fittable_override(fine)
 
 
