@@ -202,9 +202,21 @@ def fit_table(rows: list[dict]) -> list[str]:
         lines.append(f"| {r['pressure_target']:g} | {r['field']} | {f['model']} | {_pm(odd, 'kappa_r_out2')} | "
                      f"{_pm(odd, 'theta')} | {_pm(odd, 'nu')} | {preferred} | {_g(best['chi2_dof'], '.3f')} | "
                      f"{f['p_chirality']:.2f} | {r['fit_seconds']:.0f} |")
+    inclusion = [r for r in done if "error" not in r["fit"] and "delta" in r["fit"]["models"]["odd"]["params"]]
+    if inclusion:
+        parts = []
+        for r in inclusion:
+            imposed = float(json.loads(r["growth_json"])["delta"])
+            models = r["fit"]["models"]
+            parts.append(f"P {r['pressure_target']:g}, imposed {imposed:.4g}: " + ", ".join(
+                f"{name} {_pm(models[name], 'delta', '.4g')} (x {models[name]['params']['delta'] / imposed:.3f})"
+                for name in ("elastic", "even", "odd")))
+        lines += ["", "Inclusion: the fitted (effective) displacement at r_in, delta, of each model against the "
+                  "imposed one (x: their ratio; the elastic model is delta alone, no nu; the even model's nu is not "
+                  "determined, reported at 0): " + "; ".join(parts) + "."]
     probes: dict = {}
     for r in done:
-        if "error" not in r["fit"]:
+        if "error" not in r["fit"] and "nu" in r["fit"]["models"]["elastic"]["params"]:  # (the inclusion's: no nu)
             e = r["fit"]["models"]["elastic"]
             probes.setdefault(r["pressure_target"], []).append(f"{r['field']} {_pm(e, 'nu')}")
     if probes:
