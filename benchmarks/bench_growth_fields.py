@@ -185,10 +185,11 @@ def fit_table(rows: list[dict]) -> list[str]:
     lines = ["", "Fits: `oddgrowth fit NPZ --json` of each run (`--fit`; defaults: 50 bins on [r_min, r_max], 200 "
              "sector-bootstrap replicates, 99 null replicates, clamped wall; each run's field read from its NPZ; the "
              "command of each row is `fit_command` in the JSON). Preferred: the model chosen (odd only when the "
-             "calibrated chirality test gives p < 0.05). Parameters of the odd model, and the preferred model's "
+             "calibrated chirality test gives p < 0.05 and the odd optimum is unflagged). Parameters of the odd "
+             "model, and the preferred model's "
              "(kappa r_out^2, nu) when it is not odd, +- the fit's standard errors (inf: nu at its bound 1). "
-             "chi2/dof of the preferred model. Fit time: wall seconds on the shared 2-core machine (load average "
-             "6-8 during these fits: compare the columns, not the absolute times).", "",
+             "chi2/dof of the preferred model. Fit time: wall seconds on the shared 2-core machine (other jobs "
+             "ran beside these fits: compare the columns, not the absolute times).", "",
              "| P | field | preferred | kappa r_out^2 (odd) | theta (odd) | nu (odd) | preferred: kappa r_out^2, nu | "
              "chi2/dof | p (chirality) | fit [s] |",
              "|---|---|---|---|---|---|---|---|---|---|"]
@@ -220,8 +221,8 @@ def fit_table(rows: list[dict]) -> list[str]:
             e = r["fit"]["models"]["elastic"]
             probes.setdefault(r["pressure_target"], []).append(f"{r['field']} {_pm(e, 'nu')}")
     if probes:
-        lines += ["", "Probes of one packing compared (the elastic model's nu, the one parameter every preferred "
-                  "model but the sphere's odd fit at P = 0.005 shares): "
+        lines += ["", "Probes of one packing compared (the elastic model's nu: the material constant every "
+                  "field with a body force fits): "
                   + "; ".join(f"P {p:g}: " + ", ".join(v) for p, v in probes.items()) + "."]
     return lines
 
