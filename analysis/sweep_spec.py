@@ -33,6 +33,8 @@ from typing import Any
 
 import numpy as np
 
+from ..numerics.md.engines import ENGINES, engine_class
+
 __all__ = ["ENGINES", "MAX_N", "MAX_RUNS", "MAX_VALUES", "MIN_N", "PARAMETER_LISTS", "PARAMETER_TOKENS", "SPEC_FIELDS",
            "RunSpec", "SweepSpec", "check_run_resources", "check_simulation"]
 
@@ -44,8 +46,8 @@ MAX_RUNS = 512
 MIN_N = 50
 #: Largest packing: 4x the paper's N = 15000.
 MAX_N = 60_000
-#: Engines ``oddgrowth simulate --engine`` knows; ``None`` passes no ``--engine`` (its default).
-ENGINES = ("numpy", "lammps")
+# ENGINES: the MD engine registry (numerics/md/engines, defined there once); a spec's engine None passes no
+# ``--engine`` (simulate's default).
 #: Field of :class:`~oddgrowth.numerics.md.parameters.SimulationParameters` -> the :class:`SweepSpec` field that
 #: sets it, so that simulate's refusal of one run names the sweep's list (``pressures``, not ``pressure``).
 SPEC_FIELDS = {"pressure": "pressures", "seed": "seeds", "R_ratio": "R_ratios", "growth_exponent": "growth_exponents",
@@ -143,8 +145,8 @@ class RunSpec:
                       options: Sequence[str] = ()) -> list[str]:
         """Arguments of ``oddgrowth simulate`` for this run (without the program).
 
-        ``mpi_ranks`` goes to ``--np`` of the LAMMPS engine (always stated for it); other engines run
-        on one process, so ``mpi_ranks != 1`` is a ``ValueError`` for them.
+        ``mpi_ranks`` goes to ``--np`` of an engine that runs on several MPI ranks (the LAMMPS engine; always
+        stated for it); other engines run on one process, so ``mpi_ranks != 1`` is a ``ValueError`` for them.
 
         Examples
         --------
@@ -170,10 +172,10 @@ class RunSpec:
                  "--progress-interval", "30"]
         if self.engine is not None:
             argv += ["--engine", self.engine]
-        if self.engine == "lammps":
+        if self.engine is not None and engine_class(self.engine).capabilities.max_mpi_ranks > 1:
             argv += ["--np", str(mpi_ranks)]
         elif mpi_ranks != 1:
-            raise ValueError(f"mpi_ranks={mpi_ranks!r}: only engine='lammps' runs on several MPI ranks "
+            raise ValueError(f"mpi_ranks={mpi_ranks!r}: only {_parallel_engines()} runs on several MPI ranks "
                              f"(engine={self.engine!r})")
         if initial is not None:
             argv += ["--initial", initial]
@@ -182,10 +184,12 @@ class RunSpec:
     def simulation_parameters(self, *, mpi_ranks: int = 1):
         """The :class:`~oddgrowth.numerics.md.parameters.SimulationParameters` simulate builds for this run.
 
-        The run's fields, and for the LAMMPS engine the set-up simulate gives it by default (damped
-        relaxation, the ``lammps`` wall convention, :data:`~oddgrowth.numerics.md.parameters.LAMMPS_DRAG`);
-        every other field at simulate's default.  Constructing them applies every check of the
-        library's parameters: ``ValueError`` naming the parameter's field (``pressure=...``).
+        The run's fields, and for an engine other than the default the set-up simulate gives it by default
+        (its declared ``default_relax``, wall convention and ``default_drag``,
+        :class:`~oddgrowth.numerics.md.engines.Capabilities`; LAMMPS: damped relaxation, the ``lammps`` wall
+        convention, :data:`~oddgrowth.numerics.md.parameters.LAMMPS_DRAG`); every other field at simulate's
+        default.  Constructing them applies every check of the library's parameters: ``ValueError`` naming the
+        parameter's field (``pressure=...``).
 
         Examples
         --------
@@ -198,10 +202,14 @@ class RunSpec:
         ...
         ValueError: pressure=100000.0 must be <= 0.03 Kn = 60: ...
         """
-        from ..numerics.md.parameters import LAMMPS_DRAG, SimulationParameters
+        from ..numerics.md.engines import DEFAULT_ENGINE
+        from ..numerics.md.parameters import SimulationParameters
 
-        engine = {} if self.engine in (None, "numpy") else {
-            "engine": self.engine, "relax": "damped", "wall_convention": "lammps", "drag": LAMMPS_DRAG}
+        engine = {}
+        if self.engine not in (None, DEFAULT_ENGINE):
+            caps = engine_class(self.engine).capabilities
+            engine = {"engine": self.engine, "relax": caps.default_relax,
+                      "wall_convention": caps.default_wall_convention, "drag": caps.default_drag}
         ratio = {} if self.R_ratio is None else {"R_ratio": self.R_ratio}
         return SimulationParameters(N=self.N, pressure=self.pressure, seed=self.seed, **ratio,
                                     growth_exponent=self.growth_exponent, mpi_ranks=mpi_ranks,
@@ -287,7 +295,7 @@ class SweepSpec:
             raise ValueError(f"N={self.N!r} must be an integer in [{MIN_N}, {MAX_N}]")
         set_(self, "N", int(self.N))
         if self.engine is not None and self.engine not in ENGINES:
-            raise ValueError(f"engine={self.engine!r} must be one of {', '.join(ENGINES)}")
+            raise ValueError(f"engine={self.engine!r} must be one of {', '.join(ENGINES)}")  # the registry's
         n_runs = len(self.pressures) * len(self.seeds) * len(self.fields()) * len(self.growth_exponents)
         if n_runs > MAX_RUNS:
             raise ValueError(f"pressures x seeds x growth fields (R_ratios, amplitudes, ...) x growth_exponents = "
@@ -399,6 +407,11 @@ def check_simulation(run: RunSpec, *, mpi_ranks: int = 1) -> None:
         raise type(exc)(f"{where + ': ' if where else ''}run {run.name}: {exc}") from None
 
 
+def _parallel_engines() -> str:
+    """``engine='lammps'``: the registered engines that run on several MPI ranks, for the messages."""
+    return " or ".join(f"engine={name!r}" for name, cls in ENGINES.items() if cls.capabilities.max_mpi_ranks > 1)
+
+
 def check_run_resources(engines: Iterable[str | None], *, workers: int, mpi_ranks: int = 1,
                         cores: int | None = None) -> tuple[int, int]:
     """``(workers, mpi_ranks)`` checked for runs of ``engines``; errors name the field.
@@ -419,6 +432,7 @@ def check_run_resources(engines: Iterable[str | None], *, workers: int, mpi_rank
     ValueError: mpi_ranks=2: only engine='lammps' runs on several MPI ranks (engine=None)
     """
     from ..numerics.md import lammps_engine
+    from ..numerics.md.engines import DEFAULT_ENGINE
 
     cores = cores or os.cpu_count() or 1
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or not 1 <= workers <= cores:
@@ -427,12 +441,15 @@ def check_run_resources(engines: Iterable[str | None], *, workers: int, mpi_rank
         raise ValueError(f"mpi_ranks={mpi_ranks!r} must be an integer in [1, {lammps_engine.MAX_MPI_RANKS}]")
     mpi_ranks = lammps_engine.check_mpi_ranks(mpi_ranks)
     engines = set(engines)
-    for engine in sorted(engines, key=str):
-        if mpi_ranks != 1 and engine != "lammps":
-            raise ValueError(f"mpi_ranks={mpi_ranks}: only engine='lammps' runs on several MPI ranks "
+    for engine in sorted(engines, key=str):  # None: simulate's default engine
+        cls = engine_class(DEFAULT_ENGINE if engine is None else engine)
+        if mpi_ranks > cls.capabilities.max_mpi_ranks:
+            raise ValueError(f"mpi_ranks={mpi_ranks}: only {_parallel_engines()} runs on several MPI ranks "
                              f"(engine={engine!r})")
-    if "lammps" in engines and not lammps_engine.available():
-        raise ValueError(f"engine='lammps': {lammps_engine.MISSING_EXTRA}")
+    for name in sorted(str(e) for e in engines if e is not None):  # each must be installed (else every run fails)
+        cls = engine_class(name)
+        if not cls.available():
+            raise ValueError(f"engine={name!r}: {cls.missing_extra}")
     if workers * mpi_ranks > cores:
         raise ValueError(f"workers={workers} x mpi_ranks={mpi_ranks} = {workers * mpi_ranks} processes exceed the "
                          f"{cores} cores of this machine")

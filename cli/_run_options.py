@@ -20,6 +20,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from . import parse_float
+from ._engines import engine_name
 
 #: library field -> command-line flag, for error messages
 FLAGS = {"pressures": "--pressures", "seeds": "--seeds", "R_ratios": "--R-ratios",
@@ -38,8 +39,9 @@ def add_run_options(p: argparse.ArgumentParser, *, workers_default: str = "1") -
     of :func:`run_options`).
     """
     p.add_argument("--out", required=True, help="output folder (created; reused to resume)")
-    p.add_argument("--engine", default=None, choices=("numpy", "lammps"),
-                   help="MD engine passed to simulate (default: simulate's own default, numpy)")
+    p.add_argument("--engine", default=None, type=engine_name, metavar="ENGINE",
+                   help="MD engine passed to simulate, one of oddgrowth.numerics.md.engines.ENGINES (default: "
+                        "simulate's own default, numpy)")
     p.add_argument("--np", dest="mpi_ranks", default=None, metavar="K",
                    help="MPI ranks of each LAMMPS simulation (with --engine lammps only; 1 ... 64, default 1; "
                         "--workers x --np at most the cores)")
@@ -92,10 +94,13 @@ def run_options(args: argparse.Namespace, *, default_workers: int | None = 1) ->
     import shlex
 
     from ..analysis.sweep import check_run_resources
+    from ..numerics.md.engines import engine_class
     from ..numerics.md.lammps_engine import MAX_MPI_RANKS
 
     cores = os.cpu_count() or 1
-    if args.mpi_ranks is not None and args.engine != "lammps":
+    # --np only with an engine that runs on several MPI ranks (its declared capabilities; the LAMMPS engine)
+    if args.mpi_ranks is not None and (
+            args.engine is None or engine_class(args.engine).capabilities.max_mpi_ranks == 1):
         raise ValueError(f"--np={args.mpi_ranks} is the number of MPI ranks of the LAMMPS engine: "
                          "give --engine lammps with it")
     mpi_ranks = 1 if args.mpi_ranks is None else _bounded_int("--np", args.mpi_ranks, 1, MAX_MPI_RANKS)

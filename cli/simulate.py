@@ -20,6 +20,7 @@ import re
 import sys
 
 from .._json import dumps as strict_dumps
+from ._engines import engine_name
 from ._growth import PARAMETER_FLAGS, add_growth_arguments, check_sphere_radius_flags, growth_options
 
 EXIT_NOT_CONVERGED = 3
@@ -87,9 +88,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the random placement (0 ... 2**63 - 1; default 0)")
     p.add_argument("--out", required=True, help="output NPZ (written atomically)")
     p.add_argument("--f-tol", type=float, default=1e-6, help="max per-disk |F| at equilibrium (> 0; default 1e-6)")
-    p.add_argument("--engine", choices=("numpy", "lammps"), default="numpy",
-                   help="run the relaxations in numpy (default) or in LAMMPS "
-                        '(needs pip install "oddgrowth[lammps]")')
+    p.add_argument("--engine", type=engine_name, default="numpy", metavar="ENGINE",
+                   help="MD engine of the relaxations, one of oddgrowth.numerics.md.engines.ENGINES: numpy "
+                        '(default) or lammps (needs pip install "oddgrowth[lammps]")')
     p.add_argument("--np", type=int, default=1, dest="mpi_ranks", metavar="K",
                    help="MPI ranks of the LAMMPS engine (1 ... 64; default 1)")
     p.add_argument("--relax", choices=("damped", "fire", "newton"), default=None,
@@ -146,19 +147,22 @@ def run(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     import os
 
-    from ..numerics.md import lammps_engine, protocol
+    from ..numerics.md import protocol
     from ..numerics.md.checkpoint import default_checkpoint_path
+    from ..numerics.md.engines import EngineError, engine_class, kernel_from_environment
     from ..numerics.md.initial import load_initial
-    from ..numerics.md.parameters import LAMMPS_DRAG, SimulationParameters
+    from ..numerics.md.parameters import SimulationParameters
     from ..numerics.md.result import RelaxationError
     from . import interrupt_status
 
     growth = growth_options(args, simulate=True)  # the growth flags, checked before anything is read
     check_sphere_radius_flags(args, growth)
-    if args.engine == "lammps" and not lammps_engine.available():
-        print(f"oddgrowth: error: {lammps_engine.MISSING_EXTRA}", file=sys.stderr)
+    kernel = kernel_from_environment()  # ODDGROWTH_KERNEL, read once here and passed down
+    engine = engine_class(args.engine)
+    if not engine.available():
+        print(f"oddgrowth: error: {engine.missing_extra}", file=sys.stderr)
         return 2
-    lammps = args.engine == "lammps"
+    caps = engine.capabilities  # the defaults of --relax, --wall-convention and --drag are the engine's
     n = args.N
     if args.initial is not None:
         if not os.path.exists(args.initial):
@@ -185,15 +189,14 @@ def _run(args: argparse.Namespace) -> int:
         **ratio,
         growth=growth,
         f_tol=args.f_tol,
-        relax=args.relax if args.relax is not None else ("damped" if lammps else "newton"),
+        relax=args.relax if args.relax is not None else caps.default_relax,
         growth_exponent=args.growth_exponent,
-        wall_convention=args.wall_convention if args.wall_convention is not None
-        else ("lammps" if lammps else "concave"),
+        wall_convention=args.wall_convention if args.wall_convention is not None else caps.default_wall_convention,
         Kn=args.Kn,
         gamma_n=args.gamma_n,
         dt=args.dt,
         fire_dt_max=args.fire_dt_max,
-        drag=args.drag if args.drag is not None else (LAMMPS_DRAG if lammps else 0.0),
+        drag=args.drag if args.drag is not None else caps.default_drag,
         pressure_rtol=args.pressure_rtol,
         initial_packing_fraction=args.initial_packing_fraction,
         first_packing_fraction=args.first_packing_fraction or None,
@@ -206,14 +209,14 @@ def _run(args: argparse.Namespace) -> int:
         with _progress_on_stderr(enabled=not args.quiet):
             summary = protocol.simulate(params, args.out, resume=args.resume, initial=args.initial,
                                         checkpoint_interval=args.checkpoint_interval,
-                                        progress_interval=args.progress_interval)
+                                        progress_interval=args.progress_interval, kernel=kernel)
     except KeyboardInterrupt as exc:
         status, word = interrupt_status(exc)
         checkpoint = default_checkpoint_path(args.out)
         kept = f"; checkpoint {checkpoint} kept: rerun with --resume" if os.path.exists(checkpoint) else ""
         print(f"oddgrowth: {word}{kept}", file=sys.stderr)
         return status
-    except lammps_engine.LammpsError as exc:
+    except EngineError as exc:
         print(f"oddgrowth: error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 2
     except RelaxationError as exc:
@@ -236,7 +239,7 @@ def _run(args: argparse.Namespace) -> int:
             ("max |F| before / after", f"{summary['max_force_before']:.3e} / {summary['max_force_after']:.3e} "
              "(force; Kn, mass in the NPZ)"),
             ("relax method", summary["relax_method"]),
-            ("engine", f"{summary['engine']} ({summary['mpi_ranks']} MPI ranks)" if summary["engine"] == "lammps"
+            ("engine", f"{summary['engine']} ({summary['mpi_ranks']} MPI ranks)" if caps.max_mpi_ranks > 1
              else summary["engine"]),
             ("iterations compress / after", f"{summary['iterations_compress']} / {summary['iterations_after']}"),
             ("area ratio", f"{summary['area_ratio']:.8f} (sum R_after^2 / sum R_before^2)"),

@@ -88,17 +88,18 @@ def test_no_candidate_pair_gives_float_zeros():
 
 @pytest.mark.parametrize("kernel", ["numpy", "numba"])
 @pytest.mark.parametrize("damped", [False, True])
-def test_coincident_centres_are_an_error_naming_them_in_both_kernels(monkeypatch, kernel, damped):
+def test_coincident_centres_are_an_error_naming_them_in_both_kernels(kernel, damped):
     """The contact direction of two coincident centres is 0/0: the compiled kernel raised ZeroDivisionError from
     inside its loop, the numpy kernel returned NaN forces (with a RuntimeWarning) that a relaxation iterated on."""
+    import dataclasses
     import warnings
 
-    from oddgrowth.numerics.md import jit
+    from oddgrowth.numerics.md.kernel import Kernel
 
     if kernel == "numba":
         pytest.importorskip("numba", reason="optional extra oddgrowth[fast] not installed")
-    monkeypatch.setattr(jit, "KERNEL", kernel)
     pos, disks = overlapping_cluster(seed=2)
+    disks = dataclasses.replace(disks, kernel=Kernel(kernel))
     pos[4] = pos[9]
     nl = neighbors.build(pos, disks.radii, skin=0.2)
     velocities = np.ones_like(pos) if damped else None
@@ -114,14 +115,17 @@ def test_coincident_centres_are_an_error_naming_them_in_both_kernels(monkeypatch
 
 @pytest.mark.parametrize("kernel", ["numpy", "numba"])
 @pytest.mark.parametrize("method", ["fire", "damped", "newton"])
-def test_a_relaxation_stops_on_a_non_finite_force(monkeypatch, kernel, method):
+def test_a_relaxation_stops_on_a_non_finite_force(kernel, method):
     """Instead of iterating on NaN (the numpy kernel's newton ran for minutes), every relaxer stops at once."""
-    from oddgrowth.numerics.md import jit, relax
+    import dataclasses
+
+    from oddgrowth.numerics.md import relax
+    from oddgrowth.numerics.md.kernel import Kernel
 
     if kernel == "numba":
         pytest.importorskip("numba", reason="optional extra oddgrowth[fast] not installed")
-    monkeypatch.setattr(jit, "KERNEL", kernel)
     pos, disks = overlapping_cluster(seed=2)
+    disks = dataclasses.replace(disks, kernel=Kernel(kernel))
     pos[4] = pos[9]
     with pytest.raises(forces.NonFiniteForceError, match="coincident centres"):
         relax.run(method, pos, disks, f_tol=1e-6, max_iterations=200)

@@ -53,6 +53,7 @@ from . import jit, neighbors
 from .fire import JAMMED_PACKING_FRACTION, FireParameters
 from .forces import Disks, hertz_neighbor_list, max_particle_force
 from .hertz import hertz_energy, hertz_force
+from .kernel import NUMPY, Kernel
 from .result import check_f_tol, check_max_iterations
 from .wall import wall_contacts, wall_curvature_radius, wall_force
 
@@ -248,13 +249,13 @@ def step(state: State, disks: Disks, params: FireParameters = DEFAULT_PARAMETERS
     m, big_m = disks.mass, state.radius_mass
     vl = state.log_radius_velocity + dt * state.radius_force / big_m
     log_radius = state.log_radius + dt * vl
-    if jit.KERNEL == "numba":  # the same two lines in one compiled pass
+    if disks.kernel.compiled:  # the same two lines in one compiled pass
         u, x = jit.kick_drift(state.positions, state.velocities, state.forces, dt / m, dt, np.exp(dt * vl))
     else:
         u = state.velocities + (dt / m) * state.forces
         x = (state.positions + dt * u) * np.exp(dt * vl)
     moved = _with_radius(disks, log_radius)  # ValueError if the container shrank below the largest disk
-    nlist = neighbors.update(state.nlist, x, scale=moved.container_radius)  # the affine criterion
+    nlist = neighbors.update(state.nlist, x, scale=moved.container_radius, kernel=disks.kernel)  # the affine criterion
     forces, g, h = enthalpy_force(x, moved, nlist, pressure)
     if h > state.enthalpy + params.energy_rtol * abs(state.enthalpy):
         return replace(state, velocities=np.zeros_like(u), log_radius_velocity=0.0, dt=dt * params.f_dec,
@@ -268,7 +269,7 @@ def step(state: State, disks: Disks, params: FireParameters = DEFAULT_PARAMETERS
         g_norm = np.sqrt(float(np.vdot(forces, forces)) / m + g * g / big_m)
         if g_norm > 0:
             mix = alpha * w_norm / g_norm
-            if jit.KERNEL == "numba":
+            if disks.kernel.compiled:
                 u = jit.mix(u, forces, 1.0 - alpha, mix / m)
             else:
                 u = (1.0 - alpha) * u + (mix / m) * forces
@@ -287,9 +288,9 @@ def step(state: State, disks: Disks, params: FireParameters = DEFAULT_PARAMETERS
                  state.iteration + 1, state.rejected)
 
 
-def converged(state: State, f_tol: float, pressure_tol: float) -> bool:
-    """``max_i |F_i| < f_tol`` and ``|G| / (2 pi Rc^2) < pressure_tol``."""
-    return max_particle_force(state.forces) < f_tol and abs(state.pressure_residual()) < pressure_tol
+def converged(state: State, f_tol: float, pressure_tol: float, kernel: Kernel = NUMPY) -> bool:
+    """``max_i |F_i| < f_tol`` and ``|G| / (2 pi Rc^2) < pressure_tol`` (``kernel``: the one to compute it with)."""
+    return max_particle_force(state.forces, kernel) < f_tol and abs(state.pressure_residual()) < pressure_tol
 
 
 def run(positions, disks: Disks, pressure: float, f_tol: float, pressure_tol: float,
@@ -320,7 +321,7 @@ def run(positions, disks: Disks, pressure: float, f_tol: float, pressure_tol: fl
     if state is None:
         state = init(positions, disks, pressure, params, skin)
     goal = (f_tol, pressure_tol) if tolerance is None else tolerance(state)
-    while not converged(state, *goal) and state.iteration < max_iterations:
+    while not converged(state, goal[0], goal[1], disks.kernel) and state.iteration < max_iterations:
         state = step(state, disks, params)
         if callback is not None:
             callback(state)

@@ -107,7 +107,7 @@ def step(state: State, disks: Disks) -> State:
     half = 0.5 * state.dt / disks.mass
     v_half = state.velocities + half * state.forces
     x_new = state.positions + state.dt * v_half
-    nlist = neighbors.update(state.nlist, x_new)
+    nlist = neighbors.update(state.nlist, x_new, kernel=disks.kernel)
     f_new = _force(x_new, v_half, disks, nlist, state.drag)
     return replace(state, positions=x_new, velocities=v_half + half * f_new, forces=f_new, nlist=nlist,
                    iteration=state.iteration + 1, force_evaluations=state.force_evaluations + 1)
@@ -137,7 +137,7 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     extra_evals = 0
     max_force = np.inf
     while True:
-        if max_particle_force(state.forces) < f_tol:
+        if max_particle_force(state.forces, disks.kernel) < f_tol:
             max_force = elastic_max_force(state, disks)
             extra_evals += 1
             if max_force < f_tol:

@@ -238,12 +238,12 @@ def init(positions, disks: Disks, params: FireParameters = FireParameters(),
 def step(state: State, disks: Disks, params: FireParameters = FireParameters()) -> State:
     """One FIRE step (pure).  ``accepted_last`` tells whether the step was kept."""
     dt = state.dt
-    if jit.KERNEL == "numba":  # the same two lines in one compiled pass (x * 1.0 is x)
+    if disks.kernel.compiled:  # the same two lines in one compiled pass (x * 1.0 is x)
         v, x = jit.kick_drift(state.positions, state.velocities, state.forces, dt / disks.mass, dt)
     else:
         v = state.velocities + (dt / disks.mass) * state.forces
         x = state.positions + dt * v
-    nlist = neighbors.update(state.nlist, x)
+    nlist = neighbors.update(state.nlist, x, kernel=disks.kernel)
     forces, energy = total_force(x, disks, nlist, damped=False, energy=True)
     if energy > state.energy + params.energy_rtol * abs(state.energy):
         return replace(state, velocities=np.zeros_like(v), dt=dt * params.f_dec, alpha=params.alpha_start,
@@ -256,7 +256,7 @@ def step(state: State, disks: Disks, params: FireParameters = FireParameters()) 
         v_norm = np.sqrt(np.vdot(v, v))
         if f_norm > 0:
             push = alpha * v_norm / f_norm
-            v = jit.mix(v, forces, 1.0 - alpha, push) if jit.KERNEL == "numba" else (1.0 - alpha) * v + push * forces
+            v = jit.mix(v, forces, 1.0 - alpha, push) if disks.kernel.compiled else (1.0 - alpha) * v + push * forces
         n_positive += 1
         if n_positive > params.n_min:
             dt = min(dt * params.f_inc, params.dt_max)
@@ -292,7 +292,7 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     if state is None:
         state = init(positions, disks, params, skin)
     evaluations = 1
-    while max_particle_force(state.forces) >= f_tol and state.iteration < max_iterations:
+    while max_particle_force(state.forces, disks.kernel) >= f_tol and state.iteration < max_iterations:
         state = step(state, disks, params)
         evaluations += 1
         if callback is not None:

@@ -21,10 +21,11 @@ import numpy as np
 from ...theory import validate
 from . import jit
 from .hertz import GAMMA_N_PAPER, KN_PAPER, effective_mass, hertz_force_rooted
+from .kernel import NUMPY, Kernel, default_kernel
 from .result import NonFiniteForceError
 from .wall import check_wall_convention, wall_force
 
-__all__ = ["Disks", "NonFiniteForceError", "elastic_energy", "hertz_neighbor_list", "kernel_name", "max_particle_force",
+__all__ = ["Disks", "NonFiniteForceError", "elastic_energy", "hertz_neighbor_list", "max_particle_force",
            "pair_geometry", "total_force"]
 
 
@@ -44,6 +45,9 @@ class Disks:
         Mass of every disk (> 0).
     wall_convention : {"concave", "lammps"}
         Wall effective radius, see :mod:`.wall`.
+    kernel : Kernel, optional
+        The pair-force kernel every force of these disks is computed with (:mod:`.kernel`: ``NUMPY`` or
+        ``NUMBA``, bitwise the same results); default :func:`~.kernel.default_kernel` (numba when installed).
 
     Examples
     --------
@@ -58,6 +62,7 @@ class Disks:
     gamma_n: float = GAMMA_N_PAPER
     mass: float = 1.0
     wall_convention: str = "concave"
+    kernel: Kernel = None  # type: ignore[assignment]  # None: default_kernel(), set in __post_init__
 
     def __post_init__(self):
         radii = np.array(self.radii, dtype=float)
@@ -75,6 +80,10 @@ class Disks:
         object.__setattr__(self, "gamma_n", validate.non_negative("gamma_n", self.gamma_n))
         object.__setattr__(self, "mass", validate.positive("mass", self.mass))
         check_wall_convention(self.wall_convention)
+        kernel = default_kernel() if self.kernel is None else self.kernel
+        if not isinstance(kernel, Kernel):
+            raise TypeError(f"kernel={kernel!r} must be a Kernel (oddgrowth.numerics.md.kernel.NUMPY or NUMBA)")
+        object.__setattr__(self, "kernel", kernel)
 
     @property
     def n(self) -> int:
@@ -91,7 +100,7 @@ class Disks:
         return moved
 
     def with_radii(self, radii) -> Disks:
-        return Disks(radii, self.container_radius, self.kn, self.gamma_n, self.mass, self.wall_convention)
+        return Disks(radii, self.container_radius, self.kn, self.gamma_n, self.mass, self.wall_convention, self.kernel)
 
     def packing_fraction(self) -> float:
         """Disk area over container area, ``sum pi R_i^2 / (pi Rc^2)``."""
@@ -143,7 +152,7 @@ def hertz_neighbor_list(positions, disks: Disks, nlist, velocities=None, *, damp
     n = disks.n
     z = _as_complex(positions)
     damping = damped and velocities is not None and disks.gamma_n != 0.0
-    if jit.KERNEL == "numba":  # the same arithmetic compiled (module jit): bitwise identical forces
+    if disks.kernel.compiled:  # the same arithmetic compiled (module jit): bitwise identical forces
         v = _as_complex(velocities) if damping else None
         damping_rate = disks.gamma_n * effective_mass(disks.mass, disks.mass)
         forces, delta, f = jit.hertz_pairs(z, nlist, disks.kn, v, damping_rate)
@@ -198,11 +207,6 @@ def _check_finite(forces, positions, nlist) -> None:
     raise NonFiniteForceError(f"pair forces are not finite on {bad.size} disks (first: disk {int(bad[0])})")
 
 
-def kernel_name() -> str:
-    """The kernel this process runs: ``"numba"`` (module jit, chosen by ``ODDGROWTH_KERNEL``) or ``"numpy"``."""
-    return jit.KERNEL
-
-
 def _modulus(dz) -> np.ndarray:
     """``sqrt(x^2 + y^2)`` of complex ``dz``: correctly rounded operations in a fixed order, so the compiled
     kernel (module jit) reproduces it bitwise.  ``np.abs`` of complex numbers is numpy's own hypot loop (chosen
@@ -234,8 +238,9 @@ def elastic_energy(positions, disks: Disks, nlist) -> float:
     return total_force(positions, disks, nlist, damped=False, energy=True)[1]
 
 
-def max_particle_force(forces) -> float:
-    """The convergence measure: ``max_i |F_i|`` (not RMS, not mean).
+def max_particle_force(forces, kernel: Kernel = NUMPY) -> float:
+    """The convergence measure: ``max_i |F_i|`` (not RMS, not mean); ``kernel``: the one to compute it with
+    (the relaxers pass their disks'; the same value either way).
 
     Examples
     --------
@@ -243,6 +248,6 @@ def max_particle_force(forces) -> float:
     5.0
     """
     forces = np.asarray(forces)
-    if jit.KERNEL == "numba":
+    if kernel.compiled:
         return float(np.sqrt(jit.max_norm_squared(forces)))
     return float(np.sqrt(np.max(forces[:, 0] ** 2 + forces[:, 1] ** 2))) if forces.size else 0.0

@@ -17,11 +17,13 @@ damped runs; bench_md_protocol compares whole paper-size outputs).  numba compil
 so no multiply-add is fused.
 
 ``pip install ".[fast]"`` installs numba; without it :data:`AVAILABLE` is False and the numpy code runs.
-``ODDGROWTH_KERNEL`` chooses: ``auto`` (default: numba when installed), ``numpy`` or ``numba`` (an error
-when numba is missing).  BENCHMARKS.md, bench_md_kernel: the time per call and per barostat step;
-bench_md_protocol: whole runs.  The first call in a process compiles every loop for every argument type the
-MD passes (a few seconds; numba caches the machine code on disk, and later processes load it), with Ctrl-C
-and SIGTERM held until that is done (:func:`interrupts_deferred`).
+Which code runs is a value passed in, a :class:`~.kernel.Kernel` carried by the disks (:mod:`.kernel`), never
+a switch of this module; ``ODDGROWTH_KERNEL`` (read once by the command line, :func:`kernel_choice`) chooses
+``auto`` (default: numba when installed), ``numpy`` or ``numba`` (an error when numba is missing).
+BENCHMARKS.md, bench_md_kernel: the time per call and per barostat step; bench_md_protocol: whole runs.
+The first call in a process compiles every loop for every argument type the MD passes (a few seconds; numba
+caches the machine code on disk, and later processes load it), with Ctrl-C and SIGTERM held until that is done
+(:func:`interrupts_deferred`).
 """
 
 from __future__ import annotations
@@ -39,7 +41,6 @@ from ..._signals import DEFERRED_SIGNALS, interrupts_deferred
 __all__ = [
     "AVAILABLE",
     "DEFERRED_SIGNALS",
-    "KERNEL",
     "KERNELS",
     "KERNEL_VARIABLE",
     "hertz_pairs",
@@ -56,8 +57,8 @@ __all__ = [
 KERNEL_VARIABLE = "ODDGROWTH_KERNEL"
 KERNELS = ("auto", "numpy", "numba")
 
-#: numba is installed (found, not yet imported: the MD modules import it when they choose the kernel, see
-#: :func:`kernel_choice`; the verbs that run no MD never import this module).
+#: numba is installed (found, not yet imported: it is imported when a kernel is chosen, see :func:`kernel_choice`;
+#: the verbs that run no MD never import this module).
 AVAILABLE = importlib.util.find_spec("numba") is not None
 
 
@@ -71,11 +72,12 @@ def import_problem() -> str:
     return ""
 
 
-def kernel_choice(environ=None) -> str:
+def kernel_choice(environ=None, what: str = KERNEL_VARIABLE) -> str:
     """``"numba"`` or ``"numpy"``: the kernel that ``ODDGROWTH_KERNEL`` (default ``auto``) selects.
 
     ``auto`` takes numba when it is installed and imports; if it is installed but cannot be imported, ``auto``
-    warns and runs numpy (the results are the same) and ``numba`` is an error naming the cause.
+    warns and runs numpy (the results are the same) and ``numba`` is an error naming the cause.  ``what``:
+    the name the errors give the value (the variable, or the library's argument ``kernel``).
 
     Examples
     --------
@@ -88,17 +90,17 @@ def kernel_choice(environ=None) -> str:
     """
     value = (os.environ if environ is None else environ).get(KERNEL_VARIABLE, "auto")
     if value not in KERNELS:
-        raise ValueError(f"{KERNEL_VARIABLE}={value!r} is not one of " + ", ".join(repr(k) for k in KERNELS))
+        raise ValueError(f"{what}={value!r} is not one of " + ", ".join(repr(k) for k in KERNELS))
     if value == "numpy":
         return value
     if not AVAILABLE:
         if value == "numba":
-            raise ValueError(f"{KERNEL_VARIABLE}='numba' but numba is not installed (pip install \".[fast]\")")
+            raise ValueError(f"{what}='numba' but numba is not installed (pip install \".[fast]\")")
         return "numpy"
     problem = import_problem()
     if problem:
         if value == "numba":
-            raise ValueError(f"{KERNEL_VARIABLE}='numba' but numba cannot be imported ({problem})")
+            raise ValueError(f"{what}='numba' but numba cannot be imported ({problem})")
         warnings.warn(f"numba is installed but cannot be imported ({problem}); the numpy kernel runs "
                       f"(the same results, slower; {KERNEL_VARIABLE}=numpy silences this)", RuntimeWarning,
                       stacklevel=2)
@@ -197,11 +199,6 @@ def _mix(u, forces, keep, push, out):
     for k in range(u.shape[0]):
         for d in range(2):
             out[k, d] = keep * u[k, d] + push * forces[k, d]
-
-
-#: The kernel this process runs (``"numba"`` or ``"numpy"``), chosen once at import by :func:`kernel_choice`; every
-#: function with a compiled twin (pair forces, wall contacts, the neighbour-list check, the largest force) asks it.
-KERNEL = kernel_choice()
 
 
 # interrupts_deferred: the one implementation is oddgrowth._signals' (also used around forks in the analysis)

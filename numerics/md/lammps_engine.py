@@ -50,12 +50,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import neighbors
+from .engines.base import EngineError
+from .engines.lammps import MAX_MPI_RANKS, MISSING_EXTRA
 from .forces import Disks, max_particle_force, total_force
 from .result import RelaxResult, check_f_tol, check_max_iterations
 
 __all__ = [
     "DEFAULT_MAX_ITERATIONS",
-    "ENGINES",
     "MAX_MPI_RANKS",
     "MISSING_EXTRA",
     "LammpsError",
@@ -69,17 +70,16 @@ __all__ = [
 
 logger = logging.getLogger(__name__)
 
-ENGINES = ("numpy", "lammps")
-MAX_MPI_RANKS = 64
+# MAX_MPI_RANKS and MISSING_EXTRA: the engine's declaration's (engines/lammps.py); the registry of engine names is
+# engines.ENGINES
 DEFAULT_MAX_ITERATIONS = 5_000_000
 #: Steps between two checks of the stopping force in LAMMPS (``fix halt``).
 CHECK_EVERY = 100
 #: Steps of one LAMMPS ``run`` between two looks at the state (a multiple of :data:`CHECK_EVERY`).
 CHUNK = 20 * CHECK_EVERY
-MISSING_EXTRA = 'the LAMMPS engine needs the optional extra: pip install "oddgrowth[lammps]"'
 
 
-class LammpsError(RuntimeError):
+class LammpsError(EngineError):
     """The LAMMPS worker failed (its exit status and last output lines are in the message)."""
 
 

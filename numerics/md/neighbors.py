@@ -39,6 +39,7 @@ import numpy as np
 from ...theory import validate
 from . import jit
 from .hertz import effective_radius
+from .kernel import NUMPY, Kernel
 from .result import NonFiniteForceError
 
 __all__ = ["DEFAULT_SKIN", "NeighborList", "brute_force_pairs", "build", "needs_rebuild", "update"]
@@ -179,11 +180,13 @@ def build(positions, radii, skin: float = DEFAULT_SKIN, builds: int = 1, *, scal
     return _assemble(i, j, positions, radii, skin, builds, float(scale))
 
 
-def needs_rebuild(nlist: NeighborList, positions, radii=None, *, scale: float | None = None) -> bool:
+def needs_rebuild(nlist: NeighborList, positions, radii=None, *, scale: float | None = None,
+                  kernel: Kernel = NUMPY) -> bool:
     """True when the exact criterion of the module docstring fails (or n changed).
 
     ``scale``: the current length scale (container radius) for the affine criterion, compared with
-    ``nlist.reference_scale``; None for the plain criterion (``s = 1``).
+    ``nlist.reference_scale``; None for the plain criterion (``s = 1``).  ``kernel``: the one to compute the
+    largest displacement with (the relaxers pass their disks'; the same answer either way).
 
     Examples
     --------
@@ -199,7 +202,7 @@ def needs_rebuild(nlist: NeighborList, positions, radii=None, *, scale: float | 
     s = 1.0 if scale is None else float(scale) / nlist.reference_scale
     if not np.isfinite(s):
         return True
-    if jit.KERNEL == "numba":  # the same maximum in one compiled pass
+    if kernel.compiled:  # the same maximum in one compiled pass
         max_disp = float(np.sqrt(jit.max_norm_squared(positions, s, nlist.reference_positions)))
     else:
         u = positions - s * nlist.reference_positions  # s = 1.0 without a scale: 1.0 * r is r exactly
@@ -211,7 +214,8 @@ def needs_rebuild(nlist: NeighborList, positions, radii=None, *, scale: float | 
     return max_disp + growth + squeeze > 0.5 * s * nlist.skin
 
 
-def update(nlist: NeighborList, positions, radii=None, *, scale: float | None = None) -> NeighborList:
+def update(nlist: NeighborList, positions, radii=None, *, scale: float | None = None,
+           kernel: Kernel = NUMPY) -> NeighborList:
     """Return ``nlist`` if still valid, else a fresh list (radii: new ones, or the reference ones).
 
     ``scale``: the current length scale for the affine criterion (see :func:`needs_rebuild`).
@@ -219,7 +223,7 @@ def update(nlist: NeighborList, positions, radii=None, *, scale: float | None = 
     ref_scale = 1.0 if scale is None else float(scale)
     if radii is not None and radii is not nlist.reference_radii and not np.array_equal(radii, nlist.reference_radii):
         return build(positions, radii, nlist.skin, nlist.builds + 1, scale=ref_scale)
-    if needs_rebuild(nlist, positions, scale=scale):
+    if needs_rebuild(nlist, positions, scale=scale, kernel=kernel):
         return build(positions, nlist.reference_radii, nlist.skin, nlist.builds + 1, scale=ref_scale)
     return nlist
 

@@ -168,7 +168,7 @@ def step(state: State, disks: Disks, max_displacement: float = DEFAULT_MAX_DISPL
         return replace(state, levenberg=4.0 * mu, iteration=state.iteration + 1, rejected=state.rejected + 1,
                        accepted_last=False, stalled=state.stalled + 1)
     x = state.positions + _unflat(p, n)
-    nlist = neighbors.update(state.nlist, x)
+    nlist = neighbors.update(state.nlist, x, kernel=disks.kernel)
     forces, energy = total_force(x, disks, nlist, damped=False, energy=True)
     noise = energy_rtol * abs(state.energy)
     if model <= noise:

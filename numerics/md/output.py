@@ -45,6 +45,7 @@ import numpy as np
 
 from ..._files import atomic_write
 from . import packing
+from .engines import engine_class
 
 if TYPE_CHECKING:
     from .checkpoint import RunState
@@ -143,7 +144,8 @@ def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float
         "f_tol": np.float64(p.f_tol),
         "R_ratio": np.float64(p.R_ratio if scale_free else np.nan),
         "dt": np.float64(p.dt),
-        "fire_dt_max": np.float64(p.fire_parameters().dt_max if p.engine == "numpy" else np.nan),
+        "fire_dt_max": np.float64(p.fire_parameters().dt_max if engine_class(p.engine).capabilities.fire_step
+                                  else np.nan),
         "drag": np.float64(p.drag),
         "skin": np.float64(p.skin),
         "pressure_rtol": np.float64(p.pressure_rtol),

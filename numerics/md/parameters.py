@@ -17,6 +17,8 @@ import numpy as np
 from ...theory import validate
 from ...theory.growth import FIELDS, GrowthField, Sphere, field_from_dict
 from . import fire, growth, hertz, lammps_engine, neighbors, packing, relax, wall
+from .engines import DEFAULT_ENGINE, NumpyEngine, engine_class
+from .engines.lammps import DEFAULT_DRAG as _LAMMPS_DEFAULT_DRAG
 
 __all__ = ["COMPRESSIONS", "DEFAULT_METHOD", "LAMMPS_DRAG", "LOOSEST_JAMMED_PACKING_FRACTION", "MAX_GROWTH_FACTOR",
            "MAX_N", "MAX_SEED", "MIN_CONTACT_FORCE_OVER_F_TOL", "MIN_N", "SimulationParameters", "check_factors",
@@ -65,19 +67,15 @@ CONTAINER_SAMPLES = 33
 #: ``r_out / 1024`` may pass this check and is then refused by :func:`check_factors` at the grow step.
 DISK_SAMPLES = 1025
 
-#: Default relaxation method: the fastest to a converged growth response in BENCHMARKS.md.
-DEFAULT_METHOD = "newton"
+#: Default relaxation method: the numpy engine's (the fastest to a converged growth response in BENCHMARKS.md).
+DEFAULT_METHOD = NumpyEngine.capabilities.default_relax
 #: Compression protocols (:mod:`.protocol`): ``barostat`` (default) compresses the placement to the target
 #: pressure in one enthalpy minimisation (:mod:`.barostat`); ``search`` is the root search on the packing
 #: fraction of :mod:`.packing` (quench to ``first_packing_fraction``, then the jamming law).
 COMPRESSIONS = ("barostat", "search")
-#: ``drag`` of ``oddgrowth simulate --engine lammps`` when ``--drag`` is not given (the numpy engine's default
-#: is 0).  LAMMPS's stop test bounds every disk's speed as well as its force (:mod:`.lammps_engine`); without
-#: drag the rattlers and the weakly damped vibrations of a jammed packing keep moving after its forces are
-#: below ``f_tol`` (tests/test_md_lammps.py), so a default run would end at the step limit.  The drag changes
-#: the way to mechanical equilibrium and with it the packing a relaxation ends in (BENCHMARKS.md,
-#: bench_relax_dynamics: the growth response and its fit with drag 0 and 0.3).
-LAMMPS_DRAG = 0.3
+#: ``drag`` of ``oddgrowth simulate --engine lammps`` when ``--drag`` is not given: the LAMMPS engine's declared
+#: default (:data:`.engines.lammps.DEFAULT_DRAG` says why 0.3; the numpy engine's is 0).
+LAMMPS_DRAG = _LAMMPS_DEFAULT_DRAG
 
 
 @dataclass(frozen=True)
@@ -100,9 +98,10 @@ class SimulationParameters:
     ``compression``: ``"barostat"`` (default) or ``"search"`` (:data:`COMPRESSIONS`).
     ``first_packing_fraction``: the search's first evaluation quenches the placement straight
     to it (None: steps of ``bracket_step`` from the placement; see :mod:`.packing`).
-    ``engine`` runs the relaxations in numpy (default) or in LAMMPS on ``mpi_ranks``
-    MPI ranks (:mod:`.lammps_engine`; it needs ``relax="damped"`` and
-    ``wall_convention="lammps"``, the set-up it computes).
+    ``engine`` runs the relaxations: a name of the registry :data:`.engines.ENGINES`, ``"numpy"`` (default)
+    or ``"lammps"`` on ``mpi_ranks`` MPI ranks (:mod:`.lammps_engine`); ``relax``, ``wall_convention`` and
+    ``mpi_ranks`` must be among what the engine declares (:class:`.engines.Capabilities`; LAMMPS:
+    ``relax="damped"``, ``wall_convention="lammps"``).
 
     Examples
     --------
@@ -148,7 +147,7 @@ class SimulationParameters:
     max_iterations: int | None = None
     max_compression_steps: int = 200
     radius_values: tuple = packing.PAPER_RADII
-    engine: str = "numpy"
+    engine: str = DEFAULT_ENGINE
     mpi_ranks: int = 1
     compression: str = "barostat"
     growth: Any = None
@@ -227,17 +226,10 @@ class SimulationParameters:
             relax.check_max_iterations(self.max_iterations)
         if self.compression not in COMPRESSIONS:
             raise ValueError(f"compression={self.compression!r} is not one of {list(COMPRESSIONS)}")
-        if self.engine not in lammps_engine.ENGINES:
-            raise ValueError(f"engine={self.engine!r} is not one of {list(lammps_engine.ENGINES)}")
+        engine = engine_class(self.engine)  # the registry's: "engine='x' is not one of [...]"
         object.__setattr__(self, "mpi_ranks", lammps_engine.check_mpi_ranks(self.mpi_ranks))
-        if self.engine == "numpy" and self.mpi_ranks != 1:
-            raise ValueError(f"mpi_ranks={self.mpi_ranks!r}: only engine='lammps' runs on several MPI ranks")
-        if self.engine == "lammps" and self.relax != "damped":
-            raise ValueError(f"relax={self.relax!r}: the LAMMPS engine relaxes by damped dynamics; "
-                             "set relax='damped'")
-        if self.engine == "lammps" and self.wall_convention != "lammps":
-            raise ValueError(f"wall_convention={self.wall_convention!r}: the LAMMPS engine computes the wall "
-                             "with the 'lammps' convention; set wall_convention='lammps'")
+        # what the engine declares it supports (engines.Capabilities); each error names the option and the values
+        engine.check_options(mpi_ranks=self.mpi_ranks, relax=self.relax, wall_convention=self.wall_convention)
 
     def fire_parameters(self) -> fire.FireParameters:
         """FIRE's constants for this run: first step ``dt``, largest step ``fire_dt_max``.

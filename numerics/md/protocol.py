@@ -25,8 +25,10 @@ Phases (each a function of its own module):
 4. ``relax``    -- relaxation of the grown packing to ``f_tol``;
 5. ``save``     -- the NPZ of :data:`.output.OUTPUT_KEYS`, written atomically.
 
-With ``params.engine == "lammps"`` every relaxation at fixed container runs in LAMMPS
-(:mod:`.lammps_engine`); the barostat compression runs in numpy with the same force law
+Every relaxation at fixed container runs in the engine ``params.engine`` names (:mod:`.engines`: an object
+declaring its capabilities, built with the pair-force kernel given to :func:`simulate`); the protocol asks
+its capabilities, never its name.  The LAMMPS engine (:mod:`.lammps_engine`) does not compress
+(``capabilities.compresses`` False): the barostat compression runs in numpy with the same force law
 (``wall_convention="lammps"``; LAMMPS's damped dynamics did not jam N = 2000 disks in hours, and a
 LAMMPS barostat for a circular wall does not exist); everything else, including the convergence
 check, is the same.  With ``initial=`` (see :mod:`.initial`) steps 1-2 are replaced by a relaxation
@@ -57,7 +59,7 @@ import time
 import numpy as np
 
 from ..._files import check_output_target, same_file
-from . import barostat, fire, forces, growth, lammps_engine, neighbors, observables, packing, relax
+from . import barostat, fire, growth, neighbors, observables, packing
 from .checkpoint import (
     RunState,
     check_not_reserved,
@@ -66,6 +68,7 @@ from .checkpoint import (
     load_checkpoint,
     save_checkpoint,
 )
+from .engines import Engine, Kernel, engine_class, engine_for
 from .forces import Disks, max_particle_force
 from .initial import file_sha256, load_initial
 from .observables import mean_contact_force
@@ -89,13 +92,14 @@ BAROSTAT_RETARGETS = 4
 
 
 class _Clock:
-    """Checkpoint and progress timing (monotonic wall clock); ``lammps_progress``: the LAMMPS engine's file of the
-    relaxation in progress (:func:`.checkpoint.lammps_progress_path`), saved on the checkpoint interval."""
+    """Checkpoint and progress timing (monotonic wall clock); ``progress_file``: the file of the relaxation in
+    progress of an engine with ``capabilities.progress_file`` (:func:`.checkpoint.lammps_progress_path`), saved
+    on the checkpoint interval."""
 
-    def __init__(self, checkpoint_interval, progress_interval, lammps_progress=None):
+    def __init__(self, checkpoint_interval, progress_interval, progress_file=None):
         self.checkpoint_interval = checkpoint_interval
         self.progress_interval = progress_interval
-        self.lammps_progress = lammps_progress
+        self.progress_file = progress_file
         now = time.monotonic()
         self.last_checkpoint = now
         self.last_progress = now
@@ -141,12 +145,11 @@ class _PhaseTimes:
         return self.run.wall_times[phase]
 
 
-def _disks(run: RunState, radii=None) -> Disks:
+def _disks(run: RunState, engine: Engine, radii=None) -> Disks:
     p = run.params
     radii = run.radii if radii is None else radii
     assert radii is not None  # set at placement
-    return Disks(radii, run.container_radius, p.Kn, p.gamma_n, p.mass,
-                 p.wall_convention)
+    return engine.disks(radii, run.container_radius, p.Kn, p.gamma_n, p.mass, p.wall_convention)
 
 
 def eta_seconds(elapsed: float, first_force: float, force: float, f_tol: float) -> float | None:
@@ -197,8 +200,8 @@ class ForceEnvelope:
         return eta_seconds(now - self.peak_time, self.peak, self.least, f_tol)
 
 
-def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep_state=False):
-    """Relax with the run's method, resuming ``run.relax_state`` if set; checkpoints via ``save``.
+def _relax(run: RunState, engine: Engine, disks, positions, label, clock, save, loose=None, keep_state=False):
+    """Relax with the run's method in ``engine``, resuming ``run.relax_state`` if set; checkpoints via ``save``.
 
     ``loose(positions, disks)``: the tolerance of a loose relaxation (see :func:`_loose_tolerance`),
     else ``f_tol``.  ``keep_state``: leave the relaxer's final state in ``run.relax_state`` (a tight
@@ -224,38 +227,37 @@ def _relax(run: RunState, disks, positions, label, clock, save, loose=None, keep
                         label, state.iteration, fmax, goal[0], "" if loose is None else ", loose", p_now, rate,
                         "ETA unknown" if eta is None else f"ETA {eta:.0f} s")
 
-    if p.engine == "lammps":  # one LAMMPS process per relaxation, resumable through clock.lammps_progress
-        interval = math.inf if clock.checkpoint_interval is None else clock.checkpoint_interval
-        result = lammps_engine.run(positions, disks, p.f_tol,
-                                   lammps_engine.DEFAULT_MAX_ITERATIONS if p.max_iterations is None
-                                   else p.max_iterations, dt=p.dt, drag=p.drag, skin=p.skin,
-                                   mpi_ranks=p.mpi_ranks, progress=clock.lammps_progress, save_interval=interval)
-        run.relax_state = None
-    else:
-        options = relax.method_options(p.relax, dt=p.dt, dt_max=p.fire_parameters().dt_max, drag=p.drag,
-                                       skin=p.skin)
-        limit = relax.default_max_iterations(p.relax) if p.max_iterations is None else p.max_iterations
-        while True:
-            # A loose relaxation runs in chunks that end at multiples of LOOSE_CHECK_EVERY iterations;
-            # its tolerance is recomputed from the state at every chunk's start (deterministic on resume).
-            f_tol = p.f_tol
-            chunk_limit = limit
-            if loose is not None:
-                f_tol = goal[0] = loose(positions if run.relax_state is None else run.relax_state.positions, disks)
-                done = 0 if run.relax_state is None else run.relax_state.iteration
-                chunk_limit = min(limit, (done // LOOSE_CHECK_EVERY + 1) * LOOSE_CHECK_EVERY)
-            result = relax.run(p.relax, positions, disks, f_tol, chunk_limit, state=run.relax_state,
-                               callback=callback, **options)
-            run.relax_state = result.state
-            if loose is None or result.iterations >= limit:
-                break
-            if result.converged and result.max_force < loose(result.positions, disks):
-                break
+    caps = engine.capabilities
+    # an engine with a progress file of its own (LAMMPS) saves it on the checkpoint interval and resumes from it
+    interval = math.inf if clock.checkpoint_interval is None else clock.checkpoint_interval
+    dt_max = p.fire_parameters().dt_max if caps.fire_step else None
+    limit = engine.default_max_iterations(p.relax) if p.max_iterations is None else p.max_iterations
+    if not caps.loose_relaxations:
+        loose = None
+    while True:
+        # A loose relaxation runs in chunks that end at multiples of LOOSE_CHECK_EVERY iterations;
+        # its tolerance is recomputed from the state at every chunk's start (deterministic on resume).
+        f_tol = p.f_tol
+        chunk_limit = limit
+        if loose is not None:
+            f_tol = goal[0] = loose(positions if run.relax_state is None else run.relax_state.positions, disks)
+            done = 0 if run.relax_state is None else run.relax_state.iteration
+            chunk_limit = min(limit, (done // LOOSE_CHECK_EVERY + 1) * LOOSE_CHECK_EVERY)
+        state = run.relax_state if caps.state_in_checkpoint else None
+        result = engine.relax(p.relax, positions, disks, f_tol, chunk_limit, state=state,
+                              callback=callback, dt=p.dt, dt_max=dt_max, drag=p.drag, skin=p.skin,
+                              progress=clock.progress_file, save_interval=interval)
+        # the engine's state goes into the checkpoint only if it says so (LAMMPS resumes from its progress file)
+        run.relax_state = result.state if caps.state_in_checkpoint else None
+        if loose is None or result.iterations >= limit:
+            break
+        if result.converged and result.max_force < loose(result.positions, disks):
+            break
     if not result.converged:
         save()
-        if result.max_force < p.f_tol:  # only the LAMMPS engine stops on speeds too (lammps_engine)
+        if caps.stops_on_speed and result.max_force < p.f_tol:  # its stop test bounds the speeds too
             raise RelaxationError(
-                f"{label}: LAMMPS reached its step limit ({result.iterations} steps) with disks still moving "
+                f"{label}: {engine.title} reached its step limit ({result.iterations} steps) with disks still moving "
                 f"(max|F| = {result.max_force:.3e} < f_tol = {p.f_tol:.1e}, speeds above its stop test's); "
                 f"with drag {p.drag:g} vibrations and rattlers are damped only by contacts: the checkpoint is kept: "
                 "resume with a larger max_iterations, or run with drag > 0 (e.g. --drag 0.3)", result)
@@ -287,7 +289,8 @@ def _loose_tolerance(params: SimulationParameters, radii):
 
 
 def simulate(params: SimulationParameters, out, *, resume: bool = False, initial=None, checkpoint=None,
-             checkpoint_interval: float | None = 60.0, progress_interval: float = 10.0) -> dict:
+             checkpoint_interval: float | None = 60.0, progress_interval: float = 10.0,
+             kernel: Kernel | str | None = None) -> dict:
     """Run the protocol and write ``out`` (NPZ); return a summary dict (JSON-serialisable).
 
     Parameters
@@ -305,6 +308,9 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
         Seconds of wall time between checkpoints (None: only at phase boundaries).
     progress_interval : float
         Seconds between progress lines (logged at INFO).
+    kernel : Kernel or str, optional
+        The pair-force kernel of our own forces (:mod:`.kernel`: ``NUMPY``, ``NUMBA`` or ``"numpy"``, ``"numba"``,
+        ``"auto"``; default :func:`~.kernel.default_kernel`, numba when installed); the same results either way.
 
     Raises
     ------
@@ -348,8 +354,9 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
         initial_sha256 = file_sha256(initial)
     elif not params.growth_scale_free:
         check_growth(params)
+    engine = engine_for(params.engine, kernel=kernel, mpi_ranks=params.mpi_ranks)
     progress_file = lammps_progress_path(checkpoint)
-    clock = _Clock(checkpoint_interval, progress_interval, progress_file if params.engine == "lammps" else None)
+    clock = _Clock(checkpoint_interval, progress_interval, progress_file if engine.capabilities.progress_file else None)
     if not resume and os.path.exists(progress_file):  # a fresh run continues no earlier LAMMPS relaxation
         os.unlink(progress_file)
     run = None
@@ -362,7 +369,7 @@ def simulate(params: SimulationParameters, out, *, resume: bool = False, initial
         run = RunState(params, initial_sha256=initial_sha256)
     times = _PhaseTimes(run)
     try:
-        return _run(run, out, checkpoint, initial, clock, times)
+        return _run(run, engine, out, checkpoint, initial, clock, times)
     except KeyboardInterrupt:
         # Leave the last consistent state (the relaxer's state after its last completed step) as the
         # checkpoint; atomic_write removes its temporary file if a second interrupt lands in this write.
@@ -382,7 +389,8 @@ def _with_initial_step(params: SimulationParameters, initial, positions, radii, 
     without contacts keeps Bitzek's ``10 dt``).  The value goes into the parameters, so a resumed run checks
     the same one.
     """
-    if params.pressure is not None or params.fire_dt_max is not None or params.engine != "numpy":
+    if params.pressure is not None or params.fire_dt_max is not None or \
+            not engine_class(params.engine).capabilities.fire_step:
         return params
     with np.load(initial, allow_pickle=False) as f:
         recorded = float(f["fire_dt_max"]) if "fire_dt_max" in f.files and f["fire_dt_max"].shape == () else math.nan
@@ -396,8 +404,8 @@ def _with_initial_step(params: SimulationParameters, initial, positions, radii, 
     return dataclasses.replace(params, fire_dt_max=fire.dt_max_for_pressure(pressure, radii, params.Kn, params.mass))
 
 
-def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock, times: _PhaseTimes) -> dict:
-    """The phases from ``run.phase`` on (see the module docstring)."""
+def _run(run: RunState, engine: Engine, out: str, checkpoint: str, initial, clock: _Clock, times: _PhaseTimes) -> dict:
+    """The phases from ``run.phase`` on (see the module docstring), relaxations in ``engine``."""
 
     def save():
         times.bank()
@@ -413,7 +421,7 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock, times
                                  f"initial={os.fspath(initial)!r}")
             run.positions, run.radii, run.container_radius = positions - center, radii, rc
             run.center, run.initial_file = center, os.fspath(initial)
-            _disks(run)  # validates radii and container
+            _disks(run, engine)  # validates radii and container
             run.phase = "initial_relax"
         else:
             assert p.pressure is not None  # checked above
@@ -426,14 +434,13 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock, times
             run.current_phi = float(np.sum(run.radii**2) / run.container_radius**2)
             run.phase = "compress"
         times.stop()
-        kernel = f" (pair forces: {forces.kernel_name()} kernel)" if p.engine == "numpy" else ""
-        logger.info("placed %d disks in a container of radius %.4g%s", p.N, run.container_radius, kernel)
+        logger.info("placed %d disks in a container of radius %.4g%s", p.N, run.container_radius, engine.describe())
         save()
 
     if run.phase == "initial_relax":
         times.start("compress")
-        disks = _disks(run)
-        res = _relax(run, disks, run.positions, "initial packing", clock, save)
+        disks = _disks(run, engine)
+        res = _relax(run, engine, disks, run.positions, "initial packing", clock, save)
         run.positions = res.positions
         pressure, _pw = observables.pressures(res.positions, disks, res.state.nlist)
         if p.pressure is not None and abs(pressure - p.pressure) > p.pressure_rtol * p.pressure:
@@ -462,31 +469,31 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock, times
         times.start("compress")
         comp = run.compression
         assert comp is not None  # set at placement, restored from the checkpoint
-        loose = _loose_tolerance(p, run.radii) if p.engine == "numpy" else None
+        loose = _loose_tolerance(p, run.radii) if engine.capabilities.loose_relaxations else None
         if p.compression == "barostat" and not comp.phis:
-            res = _barostat(run, clock, save, times)
+            res = _barostat(run, engine, clock, save, times)
             if comp.converged():
                 run.relax_state = None
                 run.iterations_before = res.iterations
-                _finish_before(run, _disks(run), res)
+                _finish_before(run, _disks(run, engine), res)
             else:  # outside pressure_rtol after the retargets: the root search goes on from this packing
                 run.current_phi = packing.next_packing_fraction(comp)
             save()
         while run.phase == "compress":
-            disks = _disks(run)
+            disks = _disks(run, engine)
             # A loose evaluation within pressure_rtol is followed by a tight relaxation at the same
             # packing fraction, continuing its relaxer state.
             refine = bool(comp.phis) and not comp.tight[-1] and comp.within_rtol() and \
                 comp.phis[-1] == run.current_phi
             if run.relax_state is None:  # a new evaluation: rescale the nearest relaxed packing (in phi)
                 run.positions, run.container_radius = _nearest_anchor(run, run.current_phi)
-                disks = _disks(run)
+                disks = _disks(run, engine)
                 start, disks = packing.rescale(run.positions, disks, run.current_phi)
             else:
                 disks = disks.with_container_radius(packing.container_radius_for(run.radii, run.current_phi))
                 start = None
             tight = loose is None or refine or comp.final_digits()
-            res = _relax(run, disks, start, f"compress phi={run.current_phi:.6f}", clock, save,
+            res = _relax(run, engine, disks, start, f"compress phi={run.current_phi:.6f}", clock, save,
                          loose=None if tight else loose, keep_state=not tight)
             new_iterations = res.iterations - (comp.iterations[-1] if refine else 0)
             run.iterations_compress += new_iterations
@@ -531,7 +538,7 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock, times
         try:
             field = p.growth_field(r_out)  # the field's own checks at the container radius (the sphere: R > r_out/2)
             g = growth.grow(run.positions, run.radii, field, p.growth_exponent)
-            _disks(run, g.radii)  # the grown disks must fit their container
+            _disks(run, engine, g.radii)  # the grown disks must fit their container
             check_factors(field, g.factors, p.growth_exponent, run.positions)
         except ValueError as exc:
             # Checked before the run as far as the container is known there (parameters.check_growth); what is
@@ -556,8 +563,8 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock, times
 
     if run.phase == "relax":
         times.start("relax")
-        disks = _disks(run, run.before["radii_after"])
-        res = _relax(run, disks, run.positions, "relax after growth", clock, save)
+        disks = _disks(run, engine, run.before["radii_after"])
+        res = _relax(run, engine, disks, run.positions, "relax after growth", clock, save)
         times.stop()
         pressure, p_wall = observables.pressures(res.positions, disks, res.state.nlist)
         arrays = output_arrays(run, disks, res, pressure, p_wall)
@@ -571,7 +578,7 @@ def _run(run: RunState, out: str, checkpoint: str, initial, clock: _Clock, times
     raise ValueError(f"checkpoint {checkpoint!r}: unknown phase {run.phase!r}")
 
 
-def _barostat(run: RunState, clock: _Clock, save, times: _PhaseTimes) -> RelaxResult:
+def _barostat(run: RunState, engine: Engine, clock: _Clock, save, times: _PhaseTimes) -> RelaxResult:
     """Compress the placement to the target pressure by :mod:`.barostat`, to ``f_tol``; record it in the search.
 
     The barostat balances the wall pressure; the target is the contact-virial pressure, smaller by
@@ -585,7 +592,7 @@ def _barostat(run: RunState, clock: _Clock, save, times: _PhaseTimes) -> RelaxRe
     comp = run.compression
     assert comp is not None and p.pressure is not None and run.radii is not None
     params = p.fire_parameters()
-    disks = _disks(run)
+    disks = _disks(run, engine)  # the numpy barostat, on the engine's kernel and force law
     state = run.relax_state
     if not isinstance(state, barostat.State):  # start at the wall pressure whose virial pressure is the target
         state = barostat.init(run.positions, disks, barostat.wall_pressure_for(p.pressure, run.radii), params, p.skin)

@@ -68,7 +68,7 @@ def wall_contacts(positions, disks: Disks):
     """``(index, s, overlap, r_eff)`` of the disks touching the wall (``overlap > 0``), each ``[k]``, in index order.
 
     The values are those of :func:`wall_geometry` at ``index``; the pass over all the disks is compiled when
-    :mod:`.jit`'s kernel runs (bitwise the same values).
+    ``disks.kernel`` is the compiled one (:mod:`.jit`, bitwise the same values).
 
     Examples
     --------
@@ -78,7 +78,7 @@ def wall_contacts(positions, disks: Disks):
     ([0], [0.02])
     """
     positions = np.asarray(positions, dtype=float)
-    if jit.KERNEL == "numba":
+    if disks.kernel.compiled:
         index, s, overlap = jit.wall_overlaps(positions, disks.radii, disks.container_radius)
     else:
         s = np.sqrt(positions[:, 0] ** 2 + positions[:, 1] ** 2)

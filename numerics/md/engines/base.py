@@ -1,0 +1,188 @@
+r"""The interface every MD engine implements: :class:`Engine`, its declared :class:`Capabilities`, its errors.
+
+An engine relaxes a packing at a fixed container (the step every phase of :mod:`..protocol` is made of);
+placement, growth, checkpoints and the output are the protocol's, shared by all engines.  What an engine can
+do is declared, not tested by name: the protocol, the parameters and the command line read
+:attr:`Engine.capabilities` (which relaxers, wall conventions, how many MPI ranks, whether it keeps a
+relaxation's state in the checkpoint or in a progress file of its own...) and call the engine's methods.
+tests/test_engine_conformance.py runs the same checks on every engine of the registry (:mod:`.engines`).
+
+Convergence is judged with oddgrowth's own force law (:mod:`..forces`) at the positions an engine returns,
+whatever it computes inside: ``converged`` only if ``max_i |F_i| < f_tol``.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+from ..forces import Disks
+from ..kernel import Kernel, default_kernel, kernel_for
+from ..result import RelaxResult
+
+__all__ = ["Capabilities", "Engine", "EngineError"]
+
+
+class EngineError(RuntimeError):
+    """An engine's own process failed (the message says how, in one line first)."""
+
+
+@dataclass(frozen=True)
+class Capabilities:
+    """What an engine can do; the protocol, the parameters and the command line ask these, never the name.
+
+    Attributes
+    ----------
+    relaxers : tuple of str
+        The relaxation methods it runs (:data:`..relax.METHODS` names); ``default_relax`` is the one
+        ``oddgrowth simulate`` takes when ``--relax`` is not given.
+    wall_conventions : tuple of str
+        The wall conventions it computes (:data:`..wall.WALL_CONVENTIONS` names); the first is its default.
+    default_drag : float
+        ``drag`` of ``oddgrowth simulate`` when ``--drag`` is not given.
+    max_mpi_ranks : int
+        The most MPI ranks a run may take (1: a single process).
+    compresses : bool
+        It jams a packing by itself; False: the protocol's compression runs in numpy (:mod:`..barostat`) with
+        the engine's force law and wall convention, and only the relaxations at fixed container run in it.
+    loose_relaxations : bool
+        It can stop a relaxation at a tolerance the protocol recomputes every ``LOOSE_CHECK_EVERY`` steps
+        (the loose evaluations of the compression search).
+    state_in_checkpoint : bool
+        The relaxer's state goes into the run's checkpoint (a resume continues it exactly).
+    progress_file : bool
+        It keeps the relaxation in progress in a file of its own beside the checkpoint
+        (:func:`..checkpoint.lammps_progress_path`), saved every checkpoint interval and resumed from.
+    stops_on_speed : bool
+        Its stopping test bounds the speeds as well as the forces (at its step limit a packing may be within
+        ``f_tol`` and still not converged).
+    fire_step : bool
+        Its relaxers take FIRE's largest step ``fire_dt_max`` (recorded in the output; NaN otherwise).
+    kernels : tuple of str
+        The pair-force kernels its relaxations run on: :data:`..kernel.KERNEL_NAMES` for ours, or the name of
+        its own (the engine's :attr:`Engine.kernel` still computes every check and the numpy compression).
+    """
+
+    relaxers: tuple[str, ...]
+    default_relax: str
+    wall_conventions: tuple[str, ...]
+    default_drag: float
+    max_mpi_ranks: int
+    compresses: bool
+    loose_relaxations: bool
+    state_in_checkpoint: bool
+    progress_file: bool
+    stops_on_speed: bool
+    fire_step: bool
+    kernels: tuple[str, ...]
+
+    def __post_init__(self):
+        if self.default_relax not in self.relaxers:
+            raise ValueError(f"default_relax={self.default_relax!r} is not one of relaxers={self.relaxers!r}")
+        if not self.wall_conventions or self.max_mpi_ranks < 1:
+            raise ValueError("an engine computes at least one wall convention on at least one MPI rank")
+
+    @property
+    def default_wall_convention(self) -> str:
+        return self.wall_conventions[0]
+
+
+def _choices(values) -> str:
+    return " or ".join(repr(v) for v in values)
+
+
+class Engine(abc.ABC):
+    """One MD engine: its :attr:`name`, :attr:`capabilities`, the :class:`~..kernel.Kernel` our own forces run
+    on (:attr:`kernel`) and the MPI ranks it runs on; :meth:`relax` is the one step it must implement.
+
+    Parameters
+    ----------
+    kernel : Kernel or str, optional
+        The kernel of every force oddgrowth computes for this engine (default
+        :func:`~..kernel.default_kernel`); ``"numpy"``, ``"numba"``, ``"auto"`` name one.
+    mpi_ranks : int
+        MPI ranks of each relaxation, at most ``capabilities.max_mpi_ranks`` (:meth:`check_options`).
+    """
+
+    #: The engine's name in the registry, ``SimulationParameters.engine`` and ``--engine``.
+    name: ClassVar[str]
+    #: Its name in messages ("the LAMMPS engine").
+    title: ClassVar[str]
+    capabilities: ClassVar[Capabilities]
+    #: One line saying how to install what it needs, when :meth:`available` is False.
+    missing_extra: ClassVar[str] = ""
+
+    def __init__(self, kernel: Kernel | str | None = None, mpi_ranks: int = 1):
+        self.kernel = default_kernel() if kernel is None else kernel_for(kernel)
+        self.check_options(mpi_ranks=mpi_ranks)
+        self.mpi_ranks = int(mpi_ranks)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(kernel={self.kernel.name!r}, mpi_ranks={self.mpi_ranks})"
+
+    @classmethod
+    def available(cls) -> bool:
+        """Whether what the engine needs is installed (else :attr:`missing_extra` says what to install)."""
+        return True
+
+    @classmethod
+    def check_options(cls, *, relax: str | None = None, wall_convention: str | None = None,
+                      mpi_ranks: int | None = None) -> None:
+        """``ValueError`` naming the first option the engine does not support and the values it allows.
+
+        Examples
+        --------
+        >>> from oddgrowth.numerics.md.engines import engine_for
+        >>> type(engine_for("lammps", kernel="numpy")).check_options(relax="fire")
+        Traceback (most recent call last):
+        ...
+        ValueError: relax='fire': the LAMMPS engine relaxes by damped dynamics only; allowed: 'damped'
+        """
+        caps = cls.capabilities
+        if mpi_ranks is not None and mpi_ranks > caps.max_mpi_ranks:
+            from . import ENGINES  # the engines that do, named from the registry
+
+            several = " or ".join(f"engine={name!r}" for name, other in ENGINES.items()
+                                  if other.capabilities.max_mpi_ranks > 1)
+            raise ValueError(f"mpi_ranks={mpi_ranks!r}: only {several} runs on several MPI ranks"
+                             if caps.max_mpi_ranks == 1 else
+                             f"mpi_ranks={mpi_ranks!r}: the {cls.title} engine runs on at most "
+                             f"{caps.max_mpi_ranks} MPI ranks")
+        if relax is not None and relax not in caps.relaxers:
+            how = "damped dynamics only" if caps.relaxers == ("damped",) else "its relaxers only"
+            raise ValueError(f"relax={relax!r}: the {cls.title} engine relaxes by {how}; allowed: "
+                             f"{_choices(caps.relaxers)}")
+        if wall_convention is not None and wall_convention not in caps.wall_conventions:
+            raise ValueError(f"wall_convention={wall_convention!r}: the {cls.title} engine computes the wall with "
+                             f"the {_choices(caps.wall_conventions)} convention; set "
+                             f"wall_convention={caps.default_wall_convention!r}")
+
+    @classmethod
+    def default_max_iterations(cls, method: str) -> int:
+        """Iteration limit of one relaxation by ``method`` when ``max_iterations`` is not given."""
+        from .. import relax
+
+        return relax.default_max_iterations(method)
+
+    def disks(self, radii, container_radius, kn, gamma_n, mass, wall_convention) -> Disks:
+        """The :class:`~..forces.Disks` of a run of this engine (its kernel)."""
+        return Disks(radii, container_radius, kn, gamma_n, mass, wall_convention, self.kernel)
+
+    def describe(self) -> str:
+        """What the progress line of the placement says about the engine (``""``: nothing)."""
+        return ""
+
+    @abc.abstractmethod
+    def relax(self, method: str, positions, disks: Disks, f_tol: float, max_iterations: int, *, state=None,
+              callback=None, dt: float, dt_max: float | None, drag: float, skin: float,
+              progress: str | None = None, save_interval: float = math.inf) -> RelaxResult:
+        """Relax ``positions`` (``[n, 2]``) of ``disks`` at their container by ``method`` to ``f_tol``.
+
+        ``state``: a previous result's ``state`` to continue (``max_iterations`` counts from the first step
+        of the relaxation it continues); ``callback(state)`` after every step where the engine can call it;
+        ``progress``/``save_interval``: the file and period of an engine with ``capabilities.progress_file``.
+        Returns a :class:`~..result.RelaxResult` whose ``converged`` means ``max_i |F_i| < f_tol`` by
+        :mod:`..forces` at the returned positions (and the engine's own stop test, if stricter).
+        """

@@ -1,0 +1,79 @@
+r"""The LAMMPS engine: the relaxations at fixed container run by LAMMPS on K MPI ranks (:mod:`..lammps_engine`).
+
+Damped dynamics only, with ``pair_style granular`` Hertz contacts and the ``lammps`` wall convention
+(``fix wall/gran/region``); the compression runs in numpy (:mod:`..barostat`) with the same force law.
+A relaxation in progress is kept in a progress file beside the checkpoint and resumed from it.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..forces import Disks
+from ..result import RelaxResult
+from .base import Capabilities, Engine
+
+__all__ = ["MAX_MPI_RANKS", "MISSING_EXTRA", "LammpsEngine"]
+
+#: The most MPI ranks of one LAMMPS relaxation: far more than this machine's cores; ``mpiexec`` of the ``mpich``
+#: wheel oversubscribes beyond the cores (ranks spinning against each other), see :func:`..lammps_engine.run`.
+MAX_MPI_RANKS = 64
+MISSING_EXTRA = 'the LAMMPS engine needs the optional extra: pip install "oddgrowth[lammps]"'
+#: ``drag`` of ``oddgrowth simulate --engine lammps`` when ``--drag`` is not given (the numpy engine's default
+#: is 0).  LAMMPS's stop test bounds every disk's speed as well as its force (:mod:`..lammps_engine`); without
+#: drag the rattlers and the weakly damped vibrations of a jammed packing keep moving after its forces are
+#: below ``f_tol`` (tests/test_md_lammps.py), so a default run would end at the step limit.  The drag changes
+#: the way to mechanical equilibrium and with it the packing a relaxation ends in (BENCHMARKS.md,
+#: bench_relax_dynamics: the growth response and its fit with drag 0 and 0.3).
+DEFAULT_DRAG = 0.3
+
+
+class LammpsEngine(Engine):
+    """LAMMPS in a subprocess per relaxation (``mpiexec -n K``), converged by oddgrowth's own force check.
+
+    Examples
+    --------
+    >>> LammpsEngine.capabilities.relaxers, LammpsEngine.capabilities.wall_conventions
+    (('damped',), ('lammps',))
+    """
+
+    name = "lammps"
+    title = "LAMMPS"
+    missing_extra = MISSING_EXTRA
+    capabilities = Capabilities(
+        relaxers=("damped",),
+        default_relax="damped",
+        wall_conventions=("lammps",),  # the effective wall radius 2 Rc R/(2 Rc - R) of wall/gran/region
+        default_drag=DEFAULT_DRAG,
+        max_mpi_ranks=MAX_MPI_RANKS,
+        compresses=False,
+        loose_relaxations=False,
+        state_in_checkpoint=False,
+        progress_file=True,
+        stops_on_speed=True,
+        fire_step=False,
+        kernels=("lammps",),  # pair_style granular; our kernel computes the checks and the numpy compression
+    )
+
+    @classmethod
+    def available(cls) -> bool:
+        from .. import lammps_engine
+
+        return lammps_engine.available()
+
+    @classmethod
+    def default_max_iterations(cls, method: str) -> int:
+        from .. import lammps_engine
+
+        return lammps_engine.DEFAULT_MAX_ITERATIONS
+
+    def relax(self, method: str, positions, disks: Disks, f_tol: float, max_iterations: int, *, state=None,
+              callback=None, dt: float, dt_max: float | None, drag: float, skin: float,
+              progress: str | None = None, save_interval: float = math.inf) -> RelaxResult:
+        from .. import lammps_engine
+
+        self.check_options(relax=method)
+        del dt_max  # damped dynamics runs at dt
+        return lammps_engine.run(positions, disks, f_tol, max_iterations, state=state, callback=callback, dt=dt,
+                                 drag=drag, skin=skin, mpi_ranks=self.mpi_ranks, progress=progress,
+                                 save_interval=save_interval)
