@@ -5,7 +5,7 @@ Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_md_kernel.py`` (about 5 mi
 
 On the jammed packings of ``bench_md`` (phi = 0.86, FIRE to max|F| < 1e-3, N = 2000 and 15000) it
 times, interleaved in one process (median of 7 repeats of 100 calls each), with each kernel
-(``jit.KERNEL`` switched between the calls, as ``ODDGROWTH_KERNEL`` does for a whole process):
+(each call on the disks of its kernel, ``Disks(..., kernel=Kernel(k))``, as ``ODDGROWTH_KERNEL`` chooses for a run):
 
 * :func:`oddgrowth.numerics.md.forces.hertz_neighbor_list`, elastic forces and energy as the barostat asks;
 * one barostat step (:func:`oddgrowth.numerics.md.barostat.step`, the compression's unit of work), each kernel
@@ -17,6 +17,7 @@ trajectories are still bitwise identical after all the timed steps.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import statistics
 import sys
@@ -29,6 +30,7 @@ from _report import machine_line, write_section
 from bench_md import jammed_packing
 
 from oddgrowth.numerics.md import barostat, forces, jit, neighbors
+from oddgrowth.numerics.md.kernel import Kernel
 
 SIZES = (2000, 15000)
 CALLS, REPEATS = 100, 7
@@ -51,11 +53,9 @@ def interleaved_medians(fns):
     return {name: statistics.median(t) for name, t in times.items()}
 
 
-def with_kernel(kernel, fn):
-    def call():
-        jit.KERNEL = kernel
-        return fn()
-    return call
+def on_kernel(disks, kernel):
+    """The same disks computed with the kernel named ``kernel``."""
+    return dataclasses.replace(disks, kernel=Kernel(kernel))
 
 
 def identical(a, b) -> bool:
@@ -65,21 +65,20 @@ def identical(a, b) -> bool:
 def bench(n):
     pos, disks = jammed_packing(n)
     nl = neighbors.build(pos, disks.radii)
-    results = {k: with_kernel(k, lambda: forces.hertz_neighbor_list(pos, disks, nl, damped=False, energy=True))()
-               for k in KERNELS}
+    systems = {k: on_kernel(disks, k) for k in KERNELS}
+    results = {k: forces.hertz_neighbor_list(pos, systems[k], nl, damped=False, energy=True) for k in KERNELS}
     same_forces = identical(results["numpy"][0], results["numba"][0]) and results["numpy"][1] == results["numba"][1]
-    states = {k: barostat.init(pos, disks, 0.1) for k in KERNELS}
+    states = {k: barostat.init(pos, systems[k], 0.1) for k in KERNELS}
 
     def stepper(kernel):
         def one_step():
-            states[kernel] = barostat.step(states[kernel], disks)
+            states[kernel] = barostat.step(states[kernel], systems[kernel])
         return one_step
 
     fns = {}
     for k in KERNELS:
-        fns[f"kernel {k}"] = with_kernel(k, lambda: forces.hertz_neighbor_list(pos, disks, nl, damped=False,
-                                                                                energy=True))
-        fns[f"step {k}"] = with_kernel(k, stepper(k))
+        fns[f"kernel {k}"] = lambda on=systems[k]: forces.hertz_neighbor_list(pos, on, nl, damped=False, energy=True)
+        fns[f"step {k}"] = stepper(k)
     med = interleaved_medians(fns)
     a, b = states["numpy"], states["numba"]
     same_run = a.iteration == b.iteration and identical(a.positions, b.positions) and a.enthalpy == b.enthalpy

@@ -9,6 +9,7 @@ check of the source tree: it sees imports inside functions too.
 from __future__ import annotations
 
 import ast
+import itertools
 from pathlib import Path
 
 import pytest
@@ -63,3 +64,40 @@ def test_imports_point_down_the_layers(path):
     own = LAYERS[path.relative_to(ROOT).parts[0]]
     upward = [t for t in _imports(path) if t not in ANYWHERE and (_layer(t) is not None and _layer(t) > own)]
     assert not upward, f"{path.relative_to(ROOT)} imports upward: {sorted(set(upward))}"
+
+
+#: Module names that start the command line: ``python -m oddgrowth`` (its ``__main__``) or the CLI package.
+CLI_MODULES = {"oddgrowth", "oddgrowth.__main__", "oddgrowth.cli", "oddgrowth.cli.__main__"}
+#: The one library module that still starts the command line as a subprocess: the sweep's workers run
+#: ``python -m oddgrowth simulate/fit``.  Issue 29's "Experiments as a library" bullet replaces it (workers that
+#: call the library's simulate and fit functions); then this set is empty.  Any other module is a failure.
+KNOWN_CLI_SUBPROCESSES = {"analysis/sweep_jobs.py"}
+
+
+def _starts_the_cli(path: Path) -> list[int]:
+    """Lines of ``path`` with an argv literal that starts the command line: ``[..., "-m", "oddgrowth", ...]``
+    (also ``oddgrowth.cli``/``__main__``) or a list whose first item is the ``oddgrowth`` console script."""
+    lines = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if not isinstance(node, (ast.List, ast.Tuple)):
+            continue
+        items = [e.value if isinstance(e, ast.Constant) and isinstance(e.value, str) else None for e in node.elts]
+        module_run = any(a == "-m" and b in CLI_MODULES for a, b in itertools.pairwise(items))
+        if module_run or (items and items[0] == "oddgrowth"):
+            lines.append(node.lineno)
+    return lines
+
+
+def test_the_check_sees_a_cli_subprocess(tmp_path):
+    bad = tmp_path / "bad.py"
+    bad.write_text('import subprocess, sys\nsubprocess.run([sys.executable, "-m", "oddgrowth", "simulate"])\n'
+                   'subprocess.run(["oddgrowth", "fit"])\nsubprocess.run([sys.executable, "-m", "oddgrowth.cli"])\n'
+                   'subprocess.run([sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker"])\n')
+    assert _starts_the_cli(bad) == [2, 3, 4]  # a worker module of the library is not the command line
+
+
+def test_no_library_module_starts_the_command_line_as_a_subprocess():
+    """The library never runs ``python -m oddgrowth`` (CONVENTIONS.md, "the library owns the experiment"); the
+    command line (cli/) may, and the known exception above until issue 29's experiments bullet is done."""
+    found = {str(p.relative_to(ROOT)) for p in SOURCES if p.relative_to(ROOT).parts[0] != "cli" and _starts_the_cli(p)}
+    assert found == KNOWN_CLI_SUBPROCESSES, f"new library modules start the command line: {sorted(found)}"

@@ -63,6 +63,7 @@ __all__ = [
     "State",
     "available",
     "check_mpi_ranks",
+    "forces",
     "mpiexec_path",
     "relaxation_key",
     "run",
@@ -168,6 +169,37 @@ def _load_progress(path: str, key: str, n: int):
     if x.shape != (n, 2) or v.shape != (n, 2) or steps < 0 or not (np.all(np.isfinite(x)) and np.all(np.isfinite(v))):
         return None
     return x, v, steps
+
+
+def forces(positions, disks: Disks, *, mpi_ranks: int = 1, skin: float = neighbors.DEFAULT_SKIN) -> np.ndarray:
+    """The elastic forces ``[n, 2]`` LAMMPS computes on ``positions`` (``run 0``: ``pair granular`` + the wall).
+
+    Raises
+    ------
+    ModuleNotFoundError
+        The optional extra is not installed.
+    LammpsError
+        LAMMPS failed.
+    """
+    mpi_ranks = check_mpi_ranks(mpi_ranks)
+    mpiexec = mpiexec_path()
+    if not available() or mpiexec is None:
+        raise ModuleNotFoundError(MISSING_EXTRA)
+    positions = np.array(positions, dtype=float)
+    with tempfile.TemporaryDirectory(prefix="oddgrowth-lammps-") as tmp:
+        data, cfg, out = (os.path.join(tmp, name) for name in ("disks.data", "in.npz", "out.npz"))
+        _write_data(data, positions, disks)
+        np.savez(cfg, data_file=np.str_(data), container_radius=np.float64(disks.container_radius),
+                 kn=np.float64(disks.kn), gamma_n=np.float64(disks.gamma_n), mass=np.float64(disks.mass),
+                 dt=np.float64(0.01), drag=np.float64(0.0), skin=np.float64(skin), f_tol=np.float64(0.0),
+                 v_tol=np.float64(0.0), max_iterations=np.int64(0), check_every=np.int64(CHECK_EVERY))
+        command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker", cfg, out]
+        proc = subprocess.run(command, capture_output=True, text=True, cwd=tmp, check=False)
+        if proc.returncode != 0 or not os.path.exists(out):
+            tail = " | ".join((proc.stdout + proc.stderr).strip().splitlines()[-3:])
+            raise LammpsError(f"LAMMPS worker failed (exit {proc.returncode}): {tail}")
+        with np.load(out) as res:
+            return np.array(res["forces"], dtype=float)
 
 
 def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,

@@ -175,6 +175,12 @@ class Engine(abc.ABC):
         return ""
 
     @abc.abstractmethod
+    def forces(self, positions, disks: Disks):
+        """The elastic forces ``[n, 2]`` (disk-disk and wall, no damping) this engine computes on ``positions``:
+        the Hertz law of :mod:`..hertz` with ``disks``' wall convention (tests/test_engine_conformance.py checks
+        them against a brute-force sum)."""
+
+    @abc.abstractmethod
     def relax(self, method: str, positions, disks: Disks, f_tol: float, max_iterations: int, *, state=None,
               callback=None, dt: float, dt_max: float | None, drag: float, skin: float,
               progress: str | None = None, save_interval: float = math.inf) -> RelaxResult:

@@ -67,6 +67,11 @@ class LammpsEngine(Engine):
 
         return lammps_engine.DEFAULT_MAX_ITERATIONS
 
+    def forces(self, positions, disks: Disks):
+        from .. import lammps_engine
+
+        return lammps_engine.forces(positions, disks, mpi_ranks=self.mpi_ranks)
+
     def relax(self, method: str, positions, disks: Disks, f_tol: float, max_iterations: int, *, state=None,
               callback=None, dt: float, dt_max: float | None, drag: float, skin: float,
               progress: str | None = None, save_interval: float = math.inf) -> RelaxResult:

@@ -47,6 +47,12 @@ class NumpyEngine(Engine):
     def describe(self) -> str:
         return f" (pair forces: {self.kernel.name} kernel)"
 
+    def forces(self, positions, disks: Disks):
+        from .. import neighbors
+        from ..forces import total_force
+
+        return total_force(positions, disks, neighbors.build(positions, disks.radii), damped=False)
+
     def relax(self, method: str, positions, disks: Disks, f_tol: float, max_iterations: int, *, state=None,
               callback=None, dt: float, dt_max: float | None, drag: float, skin: float,
               progress: str | None = None, save_interval: float = math.inf) -> RelaxResult:
