@@ -422,7 +422,7 @@ def _profile_document(path: str, bins: int | None, bootstrap: int | None) -> dic
     from .pipeline import profile_data, scene_of
     from .readers import read_displacements
 
-    options = {k: v for k, v in (("bins", bins), ("bootstrap", bootstrap)) if v is not None}
+    options: dict[str, Any] = {k: v for k, v in (("bins", bins), ("bootstrap", bootstrap)) if v is not None}
     try:
         data = read_displacements(path)
         _, r_out, center = scene_of(data, need_R=False)
