@@ -22,7 +22,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .sweep_spec import PAPER_FIELD, PARAMETER_LISTS, RunSpec, SweepSpec
+from .sweep_spec import PAPER_FIELD, PARAMETER_LISTS, RELAXER_FIELDS, RunSpec, SweepSpec
 
 __all__ = ["CACHE_KEYS", "LOCK_ATTEMPTS", "RAW_FIT_SUFFIX", "cached_document", "file_identity", "folder_lock",
            "npz_scalar", "read_cache",
@@ -183,7 +183,7 @@ def spec_conflict(out: str, specs: Sequence[SweepSpec]) -> str:
     if names == before:
         return ""
     fields = [f for f in ("N", "engine", "pressures", "seeds", "R_ratios", "growth_exponents", "growths",
-                          *PARAMETER_LISTS.values()) if _values(earlier, f) != _values(now, f)]
+                          *PARAMETER_LISTS.values(), *RELAXER_FIELDS) if _values(earlier, f) != _values(now, f)]
     if fields:
         what = "; ".join(f"{f} {_values(earlier, f)} there, {_values(now, f)} here" for f in fields)
     else:

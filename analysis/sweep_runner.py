@@ -211,7 +211,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
     if share_packings and chain_pressures:
         by_seed: dict[tuple, list[RunSpec]] = {}
         for src in source.values():
-            by_seed.setdefault((src.N, src.seed, src.engine), []).append(src)
+            by_seed.setdefault((src.N, src.seed, src.engine, src.relaxer), []).append(src)
         for members in by_seed.values():
             members.sort(key=lambda r: r.pressure)
             lower.update((high.name, low) for low, high in itertools.pairwise(members))

@@ -17,7 +17,12 @@ command line (:meth:`RunSpec.simulate_argv`) and the library's parameters of tha
 (:meth:`RunSpec.simulation_parameters`).  Every run of a spec is validated up front by constructing
 those :class:`~oddgrowth.numerics.md.parameters.SimulationParameters`, so each limit simulate has
 (the pressure the contact law resolves, the seeds it can record, ...) refuses a sweep before any work,
-naming the sweep's field, with no limit restated here.  The resources a sweep runs on (workers, MPI ranks) are
+naming the sweep's field, with no limit restated here.  The relaxer options of simulate (:data:`RELAXER_FIELDS`:
+``relax``, ``drag``, ``dt``, ``gamma_n``, ``f_tol``, ``compression``) are part of the spec: a value given and
+different from what simulate would use for the spec's engine (its declared defaults, the library's parameters)
+goes to every run's ``simulate`` and its name (``..._s1_damped_dt0.005``), so a folder made with other relaxer
+settings holds other runs; not given (None), nothing changes: names, command lines and the spec's document are
+those of every earlier sweep.  The resources a sweep runs on (workers, MPI ranks) are
 not part of a run: see :func:`check_run_resources`.
 """
 
@@ -35,8 +40,9 @@ import numpy as np
 
 from ..numerics.md.engines import ENGINES, engine_class
 
-__all__ = ["ENGINES", "MAX_N", "MAX_RUNS", "MAX_VALUES", "MIN_N", "PARAMETER_LISTS", "PARAMETER_TOKENS", "SPEC_FIELDS",
-           "RunSpec", "SweepSpec", "check_run_resources", "check_simulation"]
+__all__ = ["ENGINES", "MAX_N", "MAX_RUNS", "MAX_VALUES", "MIN_N", "PARAMETER_LISTS", "PARAMETER_TOKENS",
+           "RELAXER_FIELDS", "RELAXER_FLAGS", "SPEC_FIELDS", "RunSpec", "SweepSpec", "check_run_resources",
+           "check_simulation", "simulate_defaults"]
 
 #: At most this many values in each list of a sweep (pressures, seeds, R/r_out, growth exponents).
 MAX_VALUES = 64
@@ -52,7 +58,17 @@ MAX_N = 60_000
 #: sets it, so that simulate's refusal of one run names the sweep's list (``pressures``, not ``pressure``).
 SPEC_FIELDS = {"pressure": "pressures", "seed": "seeds", "R_ratio": "R_ratios", "growth_exponent": "growth_exponents",
                "N": "N", "engine": "engine", "mpi_ranks": "mpi_ranks", "growth": "growths", "R": "R_ratios",
-               "amplitude": "amplitudes", "width": "widths", "r_in": "r_ins", "delta": "deltas"}
+               "amplitude": "amplitudes", "width": "widths", "r_in": "r_ins", "delta": "deltas",
+               "relax": "relax", "drag": "drag", "dt": "dt", "gamma_n": "gamma_n", "f_tol": "f_tol",
+               "compression": "compression"}
+#: The relaxer options of simulate a sweep passes on (fields of both :class:`SweepSpec` and
+#: :class:`~oddgrowth.numerics.md.parameters.SimulationParameters`), in the order of run names and command lines.
+RELAXER_FIELDS = ("relax", "drag", "dt", "gamma_n", "f_tol", "compression")
+#: relaxer field -> simulate's flag
+RELAXER_FLAGS = {"relax": "--relax", "drag": "--drag", "dt": "--dt", "gamma_n": "--gamma-n", "f_tol": "--f-tol",
+                 "compression": "--compression"}
+#: relaxer field -> its token in run names (``_drag0``); the method names (``damped``, ``search``) stand alone.
+RELAXER_TOKENS = {"relax": "", "drag": "drag", "dt": "dt", "gamma_n": "gn", "f_tol": "ftol", "compression": ""}
 #: parameter of a growth field -> the :class:`SweepSpec` list of its values (the sphere's ``R``: ``R_ratios``).
 #: A field with a new parameter adds its list here and in :class:`SweepSpec`.
 PARAMETER_LISTS = {"amplitude": "amplitudes", "width": "widths", "r_in": "r_ins", "delta": "deltas"}
@@ -83,12 +99,32 @@ def _field_parameters(name: str) -> list:
     return [f for f in fields(_field_class(name)) if f.name != "r_out"]
 
 
+def simulate_defaults(engine: str | None) -> dict:
+    """What simulate uses for each of :data:`RELAXER_FIELDS` when its flag is not given, on ``engine`` (None:
+    simulate's default engine): the engine's declared ``default_relax`` and ``default_drag``
+    (:class:`~oddgrowth.numerics.md.engines.Capabilities`), else the library's parameters' defaults.
+
+    >>> simulate_defaults(None)["dt"], simulate_defaults("lammps")["relax"]
+    (0.01, 'damped')
+    """
+    from dataclasses import fields
+
+    from ..numerics.md.engines import DEFAULT_ENGINE
+    from ..numerics.md.parameters import SimulationParameters
+
+    library = {f.name: f.default for f in fields(SimulationParameters)}
+    caps = engine_class(DEFAULT_ENGINE if engine is None else engine).capabilities
+    return {**{name: library[name] for name in RELAXER_FIELDS}, "relax": caps.default_relax, "drag": caps.default_drag}
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """One simulation of a sweep.  ``engine=None`` leaves simulate's default engine.
 
     ``growth``: the growth field's document as sorted ``(key, value)`` pairs without the sphere's ``R`` (empty:
     the paper's sphere); ``R_ratio``: ``R / r_out`` of a field with a sphere radius, None for another field.
+    ``relaxer``: the relaxer options simulate gets that differ from its defaults, sorted ``(field, value)`` pairs
+    of :data:`RELAXER_FIELDS` (empty: simulate's defaults, the run of every earlier sweep).
     """
 
     N: int
@@ -98,6 +134,7 @@ class RunSpec:
     growth_exponent: float
     engine: str | None = None
     growth: tuple = ()
+    relaxer: tuple = ()
 
     @property
     def growth_document(self) -> dict | None:
@@ -134,12 +171,17 @@ class RunSpec:
         return f"N{self.N}_P{_number_text(self.pressure)}_{self._field_token()}_a{_number_text(self.growth_exponent)}"
 
     def _tail(self) -> str:
-        return f"_{self.engine}" if self.engine else ""
+        """``_lammps`` (an engine given), ``_damped_drag0`` (relaxer options given): what is not simulate's default."""
+        engine = f"_{self.engine}" if self.engine else ""
+        relaxer = dict(self.relaxer)
+        parts = [RELAXER_TOKENS[k] + (_number_text(relaxer[k]) if isinstance(relaxer[k], float) else str(relaxer[k]))
+                 for k in RELAXER_FIELDS if k in relaxer]
+        return engine + "".join(f"_{part}" for part in parts)
 
     @property
     def packing_key(self) -> tuple:
-        """Runs with equal keys start from the same jammed packing."""
-        return (self.N, self.pressure, self.seed, self.engine)
+        """Runs with equal keys start from the same jammed packing (the relaxer jams it too)."""
+        return (self.N, self.pressure, self.seed, self.engine, self.relaxer)
 
     def simulate_argv(self, out: str, *, initial: str | None = None, mpi_ranks: int = 1,
                       options: Sequence[str] = ()) -> list[str]:
@@ -177,6 +219,8 @@ class RunSpec:
         elif mpi_ranks != 1:
             raise ValueError(f"mpi_ranks={mpi_ranks!r}: only {_parallel_engines()} runs on several MPI ranks "
                              f"(engine={self.engine!r})")
+        for key, value in self.relaxer:
+            argv += [RELAXER_FLAGS[key], repr(float(value)) if isinstance(value, float) else str(value)]
         if initial is not None:
             argv += ["--initial", initial]
         return argv + list(options)
@@ -188,8 +232,8 @@ class RunSpec:
         (its declared ``default_relax``, wall convention and ``default_drag``,
         :class:`~oddgrowth.numerics.md.engines.Capabilities`; LAMMPS: damped relaxation, the ``lammps`` wall
         convention, :data:`~oddgrowth.numerics.md.parameters.LAMMPS_DRAG`); every other field at simulate's
-        default.  Constructing them applies every check of the library's parameters: ``ValueError`` naming the
-        parameter's field (``pressure=...``).
+        default; the run's ``relaxer`` options over those.  Constructing them applies every check of the library's
+        parameters: ``ValueError`` naming the parameter's field (``pressure=...``).
 
         Examples
         --------
@@ -213,7 +257,7 @@ class RunSpec:
         ratio = {} if self.R_ratio is None else {"R_ratio": self.R_ratio}
         return SimulationParameters(N=self.N, pressure=self.pressure, seed=self.seed, **ratio,
                                     growth_exponent=self.growth_exponent, mpi_ranks=mpi_ranks,
-                                    growth=self.growth_document, **engine)
+                                    growth=self.growth_document, **{**engine, **dict(self.relaxer)})
 
 
 def _float_list(name: str, values: Iterable, *, lower: float, lower_open: bool = True,
@@ -278,6 +322,12 @@ class SweepSpec:
     widths: tuple[float, ...] = ()
     r_ins: tuple[float, ...] = ()
     deltas: tuple[float, ...] = ()
+    relax: str | None = None
+    drag: float | None = None
+    dt: float | None = None
+    gamma_n: float | None = None
+    f_tol: float | None = None
+    compression: str | None = None
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -296,6 +346,7 @@ class SweepSpec:
         set_(self, "N", int(self.N))
         if self.engine is not None and self.engine not in ENGINES:
             raise ValueError(f"engine={self.engine!r} must be one of {', '.join(ENGINES)}")  # the registry's
+        self._check_relaxer()
         n_runs = len(self.pressures) * len(self.seeds) * len(self.fields()) * len(self.growth_exponents)
         if n_runs > MAX_RUNS:
             raise ValueError(f"pressures x seeds x growth fields (R_ratios, amplitudes, ...) x growth_exponents = "
@@ -307,6 +358,27 @@ class SweepSpec:
                              "tell apart in run names")
         for run in runs:
             check_simulation(run)
+
+    def _check_relaxer(self) -> None:
+        """The relaxer options as JSON values (numbers as floats); one equal to simulate's default for the engine
+        becomes None (the same runs).  Their ranges are simulate's (:func:`check_simulation` of every run)."""
+        defaults = simulate_defaults(self.engine)
+        for name in RELAXER_FIELDS:
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if isinstance(defaults[name], str):
+                if not isinstance(value, str):
+                    raise TypeError(f"{name}={value!r} must be a name (a string)")
+            elif isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+                raise TypeError(f"{name}={value!r} is not a number")
+            else:
+                value = float(value)
+            object.__setattr__(self, name, None if value == defaults[name] else value)
+
+    def relaxer(self) -> tuple:
+        """The relaxer options given (not None) as sorted ``(field, value)`` pairs: :attr:`RunSpec.relaxer`."""
+        return tuple(sorted((name, getattr(self, name)) for name in RELAXER_FIELDS if getattr(self, name) is not None))
 
     def _check_growths(self) -> None:
         from ..theory.growth import FIELDS
@@ -372,18 +444,22 @@ class SweepSpec:
 
     def runs(self) -> list[RunSpec]:
         """The runs, ordered by pressure, growth field, growth exponent, seed (so groups are contiguous)."""
-        return [RunSpec(self.N, p, s, q, a, self.engine, g) for p in self.pressures for q, g in self.fields()
+        relaxer = self.relaxer()
+        return [RunSpec(self.N, p, s, q, a, self.engine, g, relaxer) for p in self.pressures for q, g in self.fields()
                 for a in self.growth_exponents for s in self.seeds]
 
     def to_dict(self) -> dict:
-        """The spec as JSON values; the growth lists only when they are not the defaults (the paper's sphere), so
-        that the document of a sphere sweep is that of every earlier one."""
+        """The spec as JSON values; the growth lists only when they are not the defaults (the paper's sphere), and
+        the relaxer options only when given, so that the document of a sphere sweep is that of every earlier one."""
         doc = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
         if tuple(self.growths) == (PAPER_FIELD,):
             del doc["growths"]
         for spec_field in PARAMETER_LISTS.values():
             if not doc[spec_field]:
                 del doc[spec_field]
+        for name in RELAXER_FIELDS:
+            if doc[name] is None:
+                del doc[name]
         return doc
 
 

@@ -26,7 +26,16 @@ from ._engines import engine_name
 FLAGS = {"pressures": "--pressures", "seeds": "--seeds", "R_ratios": "--R-ratios",
          "growth_exponents": "--growth-exponents", "N": "--N", "engine": "--engine", "workers": "--workers",
          "mpi_ranks": "--np", "bins": "--bins", "bootstrap": "--bootstrap", "out": "--out", "growths": "--growth",
-         "amplitudes": "--amplitudes", "widths": "--widths", "r_ins": "--r-ins", "deltas": "--deltas"}
+         "amplitudes": "--amplitudes", "widths": "--widths", "r_ins": "--r-ins", "deltas": "--deltas",
+         "relax": "--relax", "drag": "--drag", "dt": "--dt", "gamma_n": "--gamma-n", "f_tol": "--f-tol",
+         "compression": "--compression"}
+#: The relaxer options of simulate that ``sweep`` and ``reproduce`` pass on (:func:`add_relaxer_options`): library
+#: field -> flag (:data:`~oddgrowth.analysis.sweep_spec.RELAXER_FLAGS`, restated here so that building the parser
+#: imports no numpy; a test checks they agree).
+RELAXER_OPTIONS = {"relax": "--relax", "drag": "--drag", "dt": "--dt", "gamma_n": "--gamma-n", "f_tol": "--f-tol",
+                   "compression": "--compression"}
+#: The relaxer options that are names (the others are numbers).
+_NAMED_RELAXER_OPTIONS = ("relax", "compression")
 #: ``reproduce``'s default number of simulations at a time (the cores of a laptop), at most cores / --np.
 DEFAULT_PARALLEL_WORKERS = 2
 
@@ -60,6 +69,31 @@ def add_run_options(p: argparse.ArgumentParser, *, workers_default: str = "1") -
                    help="extra arguments of every oddgrowth fit as one string: --fit-args=\"--null-replicates 0\"")
     p.add_argument("--refit", action="store_true", help="redo every fit (e.g. after the fitter changed)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+def add_relaxer_options(p: argparse.ArgumentParser) -> None:
+    """Add simulate's relaxer options ``--relax --drag --dt --gamma-n --f-tol --compression``, passed to every
+    simulation (part of the sweep's spec); not given, each is simulate's own default for the engine."""
+    what = {"relax": "relaxation method (damped, fire, newton)", "drag": "global viscous drag of damped dynamics",
+            "dt": "time step of damped dynamics / initial FIRE step", "gamma_n": "normal viscoelastic damping",
+            "f_tol": "max per-disk |F| at equilibrium", "compression": "compression to the pressure (barostat, search)"}
+    for name, flag in RELAXER_OPTIONS.items():
+        p.add_argument(flag, dest=name, default=None, metavar="NAME" if name in _NAMED_RELAXER_OPTIONS else "X",
+                       help=f"{what[name]} of every simulation, as {flag} of oddgrowth simulate (default: "
+                            "simulate's for the engine; part of the sweep: a folder made with other values is "
+                            "another sweep)")
+
+
+def relaxer_options(args: argparse.Namespace) -> dict:
+    """The relaxer options given on the command line (:func:`add_relaxer_options`), as keyword arguments of
+    :class:`~oddgrowth.analysis.sweep.SweepSpec`; ``ValueError`` naming the flag of a value that is not a number.
+    Their ranges are simulate's, checked by the spec."""
+    out: dict = {}
+    for name, flag in RELAXER_OPTIONS.items():
+        text = getattr(args, name, None)
+        if text is not None:
+            out[name] = str(text) if name in _NAMED_RELAXER_OPTIONS else parse_float(flag.lstrip("-"), text)
+    return out
 
 
 @dataclass(frozen=True)

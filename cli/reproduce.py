@@ -11,7 +11,8 @@ R/r_out = 6).  The quick mode's fits calibrate their
 odd-versus-even test with 39 null replicates (p resolves 0.025; see :data:`QUICK_NULL_REPLICATES`).
 The claims are judged at a = 1/2 (simulate's default); the same rules at a = 1/4 are reported beside them.
 ``--engine lammps --np K`` runs every simulation in LAMMPS on K MPI ranks (``--workers`` defaults to 2,
-at most cores / K).
+at most cores / K).  ``--relax --drag --dt --gamma-n --f-tol --compression`` go to every simulate, as in
+``oddgrowth sweep``; ``claims.json`` records the relaxer the runs used (``relaxer``).
 Everything that can be checked is checked before any folder is made, as in ``oddgrowth sweep`` (every
 run's simulation parameters, the fits' options, ``--out`` and the figures and claims files it will hold,
 and that ``--out`` holds no finished sweep of other runs).
@@ -28,7 +29,15 @@ import os
 from .._json import dump as strict_dump
 from .._json import dumps as strict_dumps
 from .._json import nan_for_null
-from ._run_options import add_run_options, flagged, parse_int, parse_list, run_options
+from ._run_options import (
+    add_relaxer_options,
+    add_run_options,
+    flagged,
+    parse_int,
+    parse_list,
+    relaxer_options,
+    run_options,
+)
 from .sweep import before_the_sweep, in_the_sweep
 
 #: Null replicates calibrating the fits' odd-versus-even test in the quick mode.  A Monte Carlo p-value
@@ -78,17 +87,20 @@ def add_parser(subparsers) -> None:
     p.add_argument("--R-ratios", dest="R_ratios", default=None,
                    help=f"override the mode's curvature series R/r_out, comma separated (must include "
                         f"{REFERENCE_R_RATIO:g})")
+    add_relaxer_options(p)
     p.add_argument("--json", action="store_true",
                    help='print {"claims": [{"id", "paper", "measured", "verdict", "evidence"}, ...], ...}')
     p.set_defaults(run=run, on_interrupt=before_the_sweep)
 
 
 def experiment(mode: str, *, N: int | None = None, seeds: tuple | None = None, engine: str | None = None,
-               pressures: tuple | None = None, R_ratios: tuple | None = None):
+               pressures: tuple | None = None, R_ratios: tuple | None = None, relaxer: dict | None = None):
     """The three :class:`~oddgrowth.analysis.sweep.SweepSpec` of a mode (pressure, curvature, growth exponent).
 
     ``N``, ``seeds``, ``pressures`` and ``R_ratios`` override the mode's; the pressures must contain the
-    paper's two scenes and the curvatures its R/r_out (Figs. 2-5 and the claims are about them).
+    paper's two scenes and the curvatures its R/r_out (Figs. 2-5 and the claims are about them).  ``relaxer``:
+    simulate's relaxer options of every run (:data:`~oddgrowth.analysis.sweep_spec.RELAXER_FIELDS`; none: its
+    defaults).
 
     >>> [spec.pressures for spec in experiment("full", pressures=(2.0, 0.005))]
     [(2.0, 0.005), (0.005,), (2.0, 0.005)]
@@ -114,7 +126,7 @@ def experiment(mode: str, *, N: int | None = None, seeds: tuple | None = None, e
             raise ValueError(f"--R-ratios={','.join(f'{x:g}' for x in R_ratios)} must include "
                              f"{REFERENCE_R_RATIO:g} (the paper's R/r_out)")
         cfg["R_ratios"] = R_ratios
-    common = {"seeds": cfg["seeds"], "N": cfg["N"], "engine": engine}
+    common = {"seeds": cfg["seeds"], "N": cfg["N"], "engine": engine, **(relaxer or {})}
     return [SweepSpec(pressures=cfg["pressures"], R_ratios=(REFERENCE_R_RATIO,),
                       growth_exponents=(MAIN_GROWTH_EXPONENT,), **common),
             SweepSpec(pressures=(LOW_PRESSURE,), R_ratios=cfg["R_ratios"], growth_exponents=(MAIN_GROWTH_EXPONENT,),
@@ -230,7 +242,8 @@ def run(args: argparse.Namespace) -> int:
         seeds = parse_list("--seeds", args.seeds, int) if args.seeds is not None else None
         pressures = parse_list("--pressures", args.pressures) if args.pressures is not None else None
         R_ratios = parse_list("--R-ratios", args.R_ratios) if args.R_ratios is not None else None
-        specs = experiment(args.mode, N=N, seeds=seeds, engine=args.engine, pressures=pressures, R_ratios=R_ratios)
+        specs = experiment(args.mode, N=N, seeds=seeds, engine=args.engine, pressures=pressures, R_ratios=R_ratios,
+                           relaxer=relaxer_options(args))
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
     options = run_options(args, default_workers=None)
@@ -249,7 +262,7 @@ def run(args: argparse.Namespace) -> int:
     doc = {"claims": [c.to_dict() for c in claims], "growth_exponent": MAIN_GROWTH_EXPONENT, "mode": args.mode,
            "N": specs[0].N, "seeds": list(specs[0].seeds), "pressures": list(specs[0].pressures),
            "R_ratios": list(specs[1].R_ratios), "out": args.out,
-           "engine": args.engine or "", "mpi_ranks": options.mpi_ranks,
+           "engine": args.engine or "", "mpi_ranks": options.mpi_ranks, "relaxer": relaxer_record(specs[0]),
            "other_growth_exponents": [{"growth_exponent": a,
                                        "claims": [c.to_dict() for c in evaluate_claims(rows, result.groups,
                                                                                        growth_exponent=a, **kw)]}
@@ -272,6 +285,20 @@ def run(args: argparse.Namespace) -> int:
         print(f"figures: {', '.join(figures)}; claims: {os.path.join(args.out, 'claims.md')}; "
               f"runs: {len(rows)} ({len(result.failed)} failed)")
     return 0 if result.ok else 1
+
+
+def relaxer_record(spec) -> dict:
+    """The relaxer every run of ``spec`` simulated with, each option's value as simulate used it (given, or its
+    default for the engine), for ``claims.json``.
+
+    >>> from oddgrowth.analysis.sweep import SweepSpec
+    >>> relaxer_record(SweepSpec(pressures=(2,), seeds=(1,), N=100, relax="damped", drag=0))["drag"]
+    0.0
+    """
+    from ..analysis.sweep_spec import RELAXER_FIELDS
+
+    params = spec.runs()[0].simulation_parameters()
+    return {name: getattr(params, name) for name in RELAXER_FIELDS}
 
 
 def after_the_sweeps(args: argparse.Namespace) -> str:

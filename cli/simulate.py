@@ -65,6 +65,72 @@ def _progress_on_stderr(enabled: bool):
         logger.setLevel(old_level)
 
 
+class LibraryDefault:
+    """The default of a simulate flag: the library's value, read when it is needed (help printed, run built).
+
+    ``field`` is a :class:`~oddgrowth.numerics.md.parameters.SimulationParameters` field (its dataclass default),
+    or with ``capability`` the engine's declared default (:class:`~oddgrowth.numerics.md.engines.Capabilities`
+    ``default_relax``, ``default_wall_convention``, ``default_drag``: it depends on ``--engine``), or with
+    ``protocol=True`` the default of :func:`~oddgrowth.numerics.md.protocol.simulate`'s keyword ``field``.  Nothing
+    is retyped here, so a library default changed changes the command line; building the parser imports no numpy.
+    In the help, ``%(default)s`` prints it (every engine's, for an engine's default).
+
+    >>> str(LibraryDefault("dt")), str(LibraryDefault("relax", capability="default_relax"))
+    ('0.01', 'newton with --engine numpy, damped with --engine lammps')
+    """
+
+    def __init__(self, field: str, *, capability: str | None = None, protocol: bool = False):
+        self.field, self.capability, self.protocol = field, capability, protocol
+
+    def value(self, engine: str | None = None):
+        """The default on ``engine`` (None: simulate's default engine)."""
+        from dataclasses import fields
+
+        from ..numerics.md.engines import DEFAULT_ENGINE, engine_class
+        from ..numerics.md.parameters import SimulationParameters
+
+        if self.capability is not None:
+            return getattr(engine_class(engine or DEFAULT_ENGINE).capabilities, self.capability)
+        if self.protocol:
+            import inspect
+
+            from ..numerics.md.protocol import simulate
+
+            return inspect.signature(simulate).parameters[self.field].default
+        return next(f.default for f in fields(SimulationParameters) if f.name == self.field)
+
+    def __str__(self) -> str:
+        if self.capability is None:
+            return _text(self.value())
+        from ..numerics.md.engines import ENGINES
+
+        return ", ".join(f"{_text(self.value(name))} with --engine {name}" for name in ENGINES)
+
+    def __repr__(self) -> str:
+        return f"LibraryDefault({self.field!r})"
+
+
+def _text(value) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+#: Flags whose absence means something (``--R-ratio`` not given: a field without a sphere radius may be asked
+#: for): not given, they stay None and the library applies its default.
+_GIVEN_ONLY = ("R_ratio",)
+
+
+def library_defaults(args: argparse.Namespace) -> argparse.Namespace:
+    """``args`` with every flag not given (a :class:`LibraryDefault`) replaced by the library's value for the
+    engine (``args.engine``, itself first), those of :data:`_GIVEN_ONLY` by None."""
+    values = dict(vars(args))
+    if isinstance(values.get("engine"), LibraryDefault):
+        values["engine"] = values["engine"].value()
+    for key, value in values.items():
+        if isinstance(value, LibraryDefault):
+            values[key] = None if key in _GIVEN_ONLY else value.value(values.get("engine"))
+    return argparse.Namespace(**values)
+
+
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser(
         "simulate",
@@ -73,6 +139,7 @@ def add_parser(subparsers) -> None:
         epilog='Speed: pip install "oddgrowth[fast]" (numba) runs the MD inner loops compiled, bitwise the same '
                "results; ODDGROWTH_KERNEL=numpy|numba|auto (default auto: numba when installed) chooses.",
     )
+    default = LibraryDefault
     p.add_argument("--N", type=int, default=None,
                    help="number of disks (2 ... 2000000; paper 15000; default: from --initial)")
     p.add_argument("--pressure", type=float, default=None,
@@ -80,47 +147,56 @@ def add_parser(subparsers) -> None:
                         "contact force (about 1.07 P) at least 100 --f-tol, so at least 9.34e-5 at the default "
                         "--f-tol (lower --f-tol for lower pressures)")
     size = p.add_mutually_exclusive_group()
-    size.add_argument("--R-ratio", type=float, default=None,
-                      help="R / r_out of the sphere field, r_out the container radius (> 0.5; default 6 = 450/75)")
+    size.add_argument("--R-ratio", type=float, default=default("R_ratio"),
+                      help="R / r_out of the sphere field, r_out the container radius (> 0.5; default %(default)s; "
+                           "the paper's 450/75 = 6)")
     size.add_argument("--R", type=float, default=None,
                       help="sphere radius R of the sphere field (> r_out/2 for every container the compression can "
                            "end in: r_out <= sqrt(sum R_i^2 / 0.5))")
     add_growth_arguments(p, inner=False)
-    p.add_argument("--seed", type=int, default=0, help="seed of the random placement (0 ... 2**63 - 1; default 0)")
+    p.add_argument("--seed", type=int, default=default("seed"),
+                   help="seed of the random placement (0 ... 2**63 - 1; default %(default)s)")
     p.add_argument("--out", required=True, help="output NPZ (written atomically)")
-    p.add_argument("--f-tol", type=float, default=1e-6, help="max per-disk |F| at equilibrium (> 0; default 1e-6)")
-    p.add_argument("--engine", type=engine_name, default="numpy", metavar="ENGINE",
-                   help="MD engine of the relaxations, one of oddgrowth.numerics.md.engines.ENGINES: numpy "
-                        '(default) or lammps (needs pip install "oddgrowth[lammps]")')
-    p.add_argument("--np", type=int, default=1, dest="mpi_ranks", metavar="K",
-                   help="MPI ranks of the LAMMPS engine (1 ... 64; default 1)")
-    p.add_argument("--relax", choices=("damped", "fire", "newton"), default=None,
-                   help="relaxation method (default newton: FIRE then trust-region Newton; "
-                        "the LAMMPS engine runs damped only)")
-    p.add_argument("--growth-exponent", type=float, default=0.5,
-                   help="radii scale by phi**a (default 0.5: phi is an area factor); every factor within [1/2, 2]")
-    p.add_argument("--wall-convention", choices=("concave", "lammps"), default=None,
-                   help="wall effective radius: Rc R/(Rc-R) (concave, default of --engine numpy) "
-                        "or 2Rc R/(2Rc-R) (LAMMPS wall/gran/region; default and only choice of --engine lammps)")
-    p.add_argument("--Kn", type=float, default=2000.0, help="Hertz constant (default 2000)")
-    p.add_argument("--gamma-n", type=float, default=100.0, help="normal viscoelastic damping (default 100)")
-    p.add_argument("--dt", type=float, default=0.01,
-                   help="time step of damped dynamics / initial FIRE step (default 0.01)")
+    p.add_argument("--f-tol", type=float, default=default("f_tol"),
+                   help="max per-disk |F| at equilibrium (> 0; default %(default)s)")
+    p.add_argument("--engine", type=engine_name, default=default("engine"), metavar="ENGINE",
+                   help="MD engine of the relaxations, one of oddgrowth.numerics.md.engines.ENGINES (default "
+                        '%(default)s; lammps needs pip install "oddgrowth[lammps]")')
+    p.add_argument("--np", type=int, default=default("mpi_ranks"), dest="mpi_ranks", metavar="K",
+                   help="MPI ranks of the LAMMPS engine (1 ... 64; default %(default)s)")
+    p.add_argument("--relax", choices=("damped", "fire", "newton"),
+                   default=default("relax", capability="default_relax"),
+                   help="relaxation method (newton: FIRE then trust-region Newton; default the engine's: "
+                        "%(default)s; the LAMMPS engine runs damped only)")
+    p.add_argument("--growth-exponent", type=float, default=default("growth_exponent"),
+                   help="radii scale by phi**a (default %(default)s: phi is an area factor); every factor within "
+                        "[1/2, 2]")
+    p.add_argument("--wall-convention", choices=("concave", "lammps"),
+                   default=default("wall_convention", capability="default_wall_convention"),
+                   help="wall effective radius: Rc R/(Rc-R) (concave) or 2Rc R/(2Rc-R) (LAMMPS wall/gran/region; "
+                        "the only choice of --engine lammps); default the engine's: %(default)s")
+    p.add_argument("--Kn", type=float, default=default("Kn"), help="Hertz constant (default %(default)s)")
+    p.add_argument("--gamma-n", type=float, default=default("gamma_n"),
+                   help="normal viscoelastic damping (default %(default)s)")
+    p.add_argument("--dt", type=float, default=default("dt"),
+                   help="time step of damped dynamics / initial FIRE step (default %(default)s)")
     p.add_argument("--fire-dt-max", type=float, default=None,
                    help="largest FIRE step (> 0; default: 0.6 of the stability limit at the target pressure, "
                         "0.030 at P = 2 ... 0.082 at P = 0.005; 10 x --dt without --pressure)")
-    p.add_argument("--drag", type=float, default=None,
-                   help="global viscous drag of damped dynamics (>= 0; default 0, 0.3 with --engine lammps)")
-    p.add_argument("--pressure-rtol", type=float, default=1e-2,
-                   help="relative pressure tolerance of the compression (default 0.01)")
-    p.add_argument("--initial-packing-fraction", type=float, default=0.35,
-                   help="packing fraction of the random placement (default 0.35)")
-    p.add_argument("--compression", choices=("barostat", "search"), default="barostat",
-                   help="compression to --pressure: barostat (default: FIRE with the container radius as a degree "
-                        "of freedom, one minimisation) or search (root search on the packing fraction)")
-    p.add_argument("--first-packing-fraction", type=float, default=0.845,
+    p.add_argument("--drag", type=float, default=default("drag", capability="default_drag"),
+                   help="global viscous drag of damped dynamics (>= 0; default the engine's: %(default)s)")
+    p.add_argument("--pressure-rtol", type=float, default=default("pressure_rtol"),
+                   help="relative pressure tolerance of the compression (default %(default)s)")
+    p.add_argument("--initial-packing-fraction", type=float, default=default("initial_packing_fraction"),
+                   help="packing fraction of the random placement (default %(default)s)")
+    p.add_argument("--compression", choices=("barostat", "search"), default=default("compression"),
+                   help="compression to --pressure: barostat (FIRE with the container radius as a degree "
+                        "of freedom, one minimisation) or search (root search on the packing fraction); default "
+                        "%(default)s")
+    p.add_argument("--first-packing-fraction", type=float, default=default("first_packing_fraction"),
                    help="--compression search: quench the placement straight to this packing fraction, "
-                        "just above jamming (0 < value < 1; default 0.845; 0: steps of 0.02 from the placement)")
+                        "just above jamming (0 < value < 1; default %(default)s; 0: steps of the bracket from the "
+                        "placement)")
     p.add_argument("--max-iterations", type=int, default=None,
                    help="iteration limit per relaxation (default: method's)")
     p.add_argument("--initial", default=None, metavar="FILE",
@@ -129,10 +205,10 @@ def add_parser(subparsers) -> None:
                         "pressure is within --pressure-rtol of --pressure (or without --pressure), else first "
                         "compressed from it to --pressure")
     p.add_argument("--resume", action="store_true", help="continue from OUT.checkpoint.npz if it exists")
-    p.add_argument("--checkpoint-interval", type=float, default=60.0,
-                   help="seconds between checkpoints (default 60)")
-    p.add_argument("--progress-interval", type=float, default=10.0,
-                   help="seconds between progress lines on stderr (default 10)")
+    p.add_argument("--checkpoint-interval", type=float, default=default("checkpoint_interval", protocol=True),
+                   help="seconds between checkpoints (default %(default)s)")
+    p.add_argument("--progress-interval", type=float, default=default("progress_interval", protocol=True),
+                   help="seconds between progress lines on stderr (default %(default)s)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.set_defaults(run=run, on_interrupt=interrupt_advice)
@@ -166,6 +242,7 @@ def _run(args: argparse.Namespace) -> int:
     from ..numerics.md.parameters import SimulationParameters
     from ..numerics.md.result import RelaxationError
 
+    args = library_defaults(args)  # the flags not given: the library's defaults for the engine
     growth = growth_options(args, simulate=True)  # the growth flags, checked before anything is read
     check_sphere_radius_flags(args, growth)
     kernel = kernel_from_environment()  # ODDGROWTH_KERNEL, read once here and passed down
@@ -173,7 +250,7 @@ def _run(args: argparse.Namespace) -> int:
     if not engine.available():
         print(f"oddgrowth: error: {engine.missing_extra}", file=sys.stderr)
         return 2
-    caps = engine.capabilities  # the defaults of --relax, --wall-convention and --drag are the engine's
+    caps = engine.capabilities
     n = args.N
     if args.initial is not None:
         if not os.path.exists(args.initial):
@@ -191,23 +268,22 @@ def _run(args: argparse.Namespace) -> int:
         raise ValueError("--pressure is required (> 0) unless --initial is given")
     if args.checkpoint_interval is not None and not args.checkpoint_interval >= 0:
         raise ValueError(f"--checkpoint-interval={args.checkpoint_interval!r} must be >= 0")
-    ratio = {} if args.R_ratio is None else {"R_ratio": args.R_ratio}  # not given: the library's default
     params = SimulationParameters(
         N=n,
         pressure=args.pressure,
         seed=args.seed,
         R=args.R,
-        **ratio,
+        **({} if args.R_ratio is None else {"R_ratio": args.R_ratio}),  # not given: the library's default
         growth=growth,
         f_tol=args.f_tol,
-        relax=args.relax if args.relax is not None else caps.default_relax,
+        relax=args.relax,
         growth_exponent=args.growth_exponent,
-        wall_convention=args.wall_convention if args.wall_convention is not None else caps.default_wall_convention,
+        wall_convention=args.wall_convention,
         Kn=args.Kn,
         gamma_n=args.gamma_n,
         dt=args.dt,
         fire_dt_max=args.fire_dt_max,
-        drag=args.drag if args.drag is not None else caps.default_drag,
+        drag=args.drag,
         pressure_rtol=args.pressure_rtol,
         initial_packing_fraction=args.initial_packing_fraction,
         first_packing_fraction=args.first_packing_fraction or None,

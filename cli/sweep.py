@@ -10,7 +10,9 @@ Each run is an ``oddgrowth simulate`` into ``OUT/runs/<name>.npz`` (skipped when
 so a killed sweep resumes where it stopped), then ``oddgrowth fit`` and ``profile`` on it; one row
 per run goes to ``OUT/sweep.csv`` and ``OUT/sweep.json``.  Progress with an ETA on stderr.
 ``--engine lammps --np K`` runs each simulation on K MPI ranks (``--workers x --np`` at most the cores);
-each row records the engine and MPI ranks of its run.
+each row records the engine and MPI ranks of its run.  ``--relax --drag --dt --gamma-n --f-tol --compression``
+go to every simulate (``--relax damped --drag 0``: the paper's own dynamics); values other than simulate's
+defaults name the runs (``..._s1_damped_dt0.005``) and are recorded in ``sweep.json``'s spec.
 Everything that can be checked is checked before any folder is made (one line, exit status 2): every
 run's simulation parameters (simulate's own limits), ``--bins``/``--bootstrap``/``--fit-args`` (fit's own
 parser and limits), ``--out`` (a folder that can hold the sweep: its ``runs``/``fits``/``logs`` folders,
@@ -30,7 +32,15 @@ import argparse
 import os
 
 from .._json import dumps as strict_dumps
-from ._run_options import add_run_options, flagged, parse_int, parse_list, run_options
+from ._run_options import (
+    add_relaxer_options,
+    add_run_options,
+    flagged,
+    parse_int,
+    parse_list,
+    relaxer_options,
+    run_options,
+)
 
 
 def add_parser(subparsers) -> None:
@@ -53,6 +63,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--deltas", default=None,
                    help="radial displacements of the inclusion's edge (length), comma separated")
     p.add_argument("--N", default="2000", help="disks per packing (default 2000)")
+    add_relaxer_options(p)
     p.add_argument("--json", action="store_true", help="print the sweep document (spec, rows, groups) as JSON")
     p.set_defaults(run=run, on_interrupt=before_the_sweep)
 
@@ -72,11 +83,12 @@ def build_spec(args: argparse.Namespace):
         if getattr(args, name) is not None:
             growth[name] = parse_list(flag, getattr(args, name))
     try:
+        relaxer = relaxer_options(args)
         return SweepSpec(pressures=parse_list("--pressures", args.pressures),
                          seeds=parse_list("--seeds", args.seeds, int),
                          R_ratios=parse_list("--R-ratios", args.R_ratios),
                          growth_exponents=parse_list("--growth-exponents", args.growth_exponents),
-                         N=parse_int("--N", args.N), engine=args.engine, **growth)
+                         N=parse_int("--N", args.N), engine=args.engine, **growth, **relaxer)
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
 

@@ -572,3 +572,63 @@ def test_initial_packings_grow_by_the_given_field(tmp_path, capsys, packing_file
         r = np.hypot(*(p["positions_before"] - p["center"]).T)
         np.testing.assert_allclose(g["growth_factors"], field.phi(r) ** 0.5, rtol=1e-14)
         assert int(g["iterations_before"]) == 0 and np.isnan(g["R"]) and np.isnan(g["R_ratio"])
+
+
+def _simulate_parser():
+    import argparse
+
+    from oddgrowth.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return parser, sub.choices["simulate"]
+
+
+@pytest.mark.parametrize("engine", ["numpy", "lammps"])
+def test_every_simulate_flag_default_is_the_librarys(engine):
+    """Issue 29: simulate retyped the defaults of SimulationParameters.  Every flag that sets a field of it (or a
+    keyword of protocol.simulate) now takes its default from there, or from the engine's declared capabilities."""
+    import dataclasses
+    import inspect
+
+    from oddgrowth.cli.simulate import LibraryDefault, library_defaults
+    from oddgrowth.numerics.md import protocol
+    from oddgrowth.numerics.md.engines import engine_class
+    from oddgrowth.numerics.md.parameters import SimulationParameters
+
+    library = {f.name: f.default for f in dataclasses.fields(SimulationParameters)}
+    keywords = {k: v.default for k, v in inspect.signature(protocol.simulate).parameters.items()}
+    caps = engine_class(engine).capabilities
+    by_engine = {"relax": caps.default_relax, "wall_convention": caps.default_wall_convention,
+                 "drag": caps.default_drag}
+    parser, simulate = _simulate_parser()
+    args = library_defaults(parser.parse_args(["simulate", "--out", "x.npz", "--engine", engine]))
+    checked = []
+    for action in simulate._actions:
+        dest = action.dest
+        if (dest in library or (dest in keywords and dest != "out")) and action.nargs != 0:  # not a switch
+            if action.default is None:  # None here: None there ("from the run": fire_dt_max, ...) or required
+                assert library.get(dest, keywords.get(dest)) in (None, dataclasses.MISSING), dest
+                continue
+            assert isinstance(action.default, LibraryDefault), dest  # never a number typed in the parser
+            want = engine if dest == "engine" else by_engine.get(dest, library.get(dest, keywords.get(dest)))
+            got = getattr(args, dest)
+            assert (got is None and dest == "R_ratio") or got == want, (dest, got, want)
+            assert "%(default)s" in action.help, dest  # the help states the library's value (LibraryDefault's text)
+            checked.append(dest)
+    assert {"seed", "f_tol", "relax", "growth_exponent", "wall_convention", "Kn", "gamma_n", "dt", "drag",
+            "pressure_rtol", "initial_packing_fraction", "compression", "first_packing_fraction", "mpi_ranks",
+            "engine", "R_ratio", "checkpoint_interval", "progress_interval"} <= set(checked)
+
+
+def test_a_library_default_changed_changes_the_cli(monkeypatch, capsys):
+    import dataclasses
+
+    from oddgrowth.cli.simulate import library_defaults
+    from oddgrowth.numerics.md.parameters import SimulationParameters
+
+    field = next(f for f in dataclasses.fields(SimulationParameters) if f.name == "dt")
+    monkeypatch.setattr(field, "default", 0.0125)
+    parser, simulate = _simulate_parser()
+    assert library_defaults(parser.parse_args(["simulate", "--out", "x.npz"])).dt == 0.0125
+    assert "(default 0.0125)" in " ".join(simulate.format_help().split())

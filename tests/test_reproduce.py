@@ -235,3 +235,42 @@ def test_an_interrupt_before_the_sweeps_says_nothing_was_done(tmp_path, monkeypa
     assert capsys.readouterr().err == ("oddgrowth: interrupted: before the sweep started, nothing was simulated or "
                                        "fitted; rerun the same command to run it\n")
     assert fake_runs() == [] and not (tmp_path / "out").exists()
+
+
+def test_reproduce_records_the_relaxer_in_claims_json(tmp_path, capsys, fake_runs):
+    """Issue 29: ``reproduce --relax damped --drag 0.1`` runs every simulation with that relaxer and ``claims.json``
+    records the relaxer every option as simulate used it (the others at simulate's defaults)."""
+    from oddgrowth.numerics.md.parameters import SimulationParameters
+
+    out = tmp_path / "out"
+    main(["reproduce", *TINY, "--relax", "damped", "--drag", "0.1", "--out", str(out), "--quiet"])
+    calls = fake_runs("simulate")
+    assert len(calls) == 6
+    assert all(a[a.index("--relax") + 1] == "damped" and a[a.index("--drag") + 1] == "0.1" for a in calls)
+    with open(out / "claims.json") as fh:
+        doc = json.load(fh)
+    library = SimulationParameters(N=200, pressure=2.0)
+    assert doc["relaxer"] == {"relax": "damped", "drag": 0.1, "dt": library.dt, "gamma_n": library.gamma_n,
+                              "f_tol": library.f_tol, "compression": library.compression}
+    with open(out / "sweep.json") as fh:
+        assert all(s["relax"] == "damped" and s["drag"] == 0.1 for s in json.load(fh)["specs"])
+
+
+def test_reproduce_without_relaxer_options_records_simulates_defaults(tmp_path, capsys, fake_runs):
+    from oddgrowth.numerics.md.parameters import SimulationParameters
+
+    out = tmp_path / "out"
+    main(["reproduce", *TINY, "--out", str(out), "--quiet"])
+    assert all("--relax" not in a and "--drag" not in a for a in fake_runs("simulate"))
+    with open(out / "claims.json") as fh:
+        doc = json.load(fh)
+    library = SimulationParameters(N=200, pressure=2.0)
+    assert doc["relaxer"] == {k: getattr(library, k) for k in ("relax", "drag", "dt", "gamma_n", "f_tol",
+                                                                "compression")}
+
+
+def test_a_bad_relaxer_option_is_one_line_exit_2_before_anything(tmp_path, capsys):
+    code = main(["reproduce", "--relax", "damped", "--drag", "-1", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "--drag: run " in err and "--drag=-1.0 must be >= 0" in err
+    assert not (tmp_path / "o").exists()

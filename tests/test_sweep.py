@@ -452,3 +452,69 @@ def test_an_interrupt_outside_the_sweeps_work_says_what_to_do(tmp_path, monkeypa
     assert main([*TWO_SEEDS, "--out", str(out)]) == 130
     assert capsys.readouterr().err == expected.format(out=out)
     assert not (out / ".sweep.lock").exists()
+
+
+# -- the relaxer options of simulate (issue 29) --
+
+def test_the_relaxer_reaches_every_simulate_command_and_names_the_runs(recorded, capsys):
+    code, calls = recorded("--relax", "damped", "--drag", "0.1", "--dt", "0.005", "--gamma-n", "50", "--f-tol", "1e-7",
+                           "--compression", "search")
+    doc = json.loads(capsys.readouterr().out)
+    assert code == 1 and len(calls) == 2  # the stand-in runs nothing
+    for argv in calls:
+        flags = ("--relax", "--drag", "--dt", "--gamma-n", "--f-tol", "--compression")
+        assert [argv[argv.index(f) + 1] for f in flags] == ["damped", "0.1", "0.005", "50.0", "1e-07", "search"]
+    spec = doc["specs"][0]
+    assert (spec["relax"], spec["drag"], spec["dt"], spec["gamma_n"], spec["f_tol"], spec["compression"]) == \
+        ("damped", 0.1, 0.005, 50.0, 1e-7, "search")
+    assert [r["name"] for r in doc["runs"]] == [f"N200_P0.5_Rr6_a0.5_s{s}_damped_drag0.1_dt0.005_gn50_ftol1e-07_search"
+                                                for s in (1, 2)]
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--drag", "-1"], "--drag: run N2000_P2_Rr6_a0.5_s1_drag-1: --drag=-1.0 must be >= 0"),
+    (["--drag", "x"], "--drag='x' is not a number"),
+    (["--relax", "bogus"], "--relax: run N2000_P2_Rr6_a0.5_s1_bogus: --relax='bogus' is not one of"),
+    (["--relax", "damped", "--dt", "1"], "--dt: run N2000_P2_Rr6_a0.5_s1_damped_dt1: --dt=1.0 is above the stable "
+     "step of damped dynamics"),
+    (["--gamma-n", "-2"], "--gamma-n: run N2000_P2_Rr6_a0.5_s1_gn-2: --gamma-n=-2.0 must be >= 0"),
+    (["--f-tol", "0.1"], "--pressures: run N2000_P2_Rr6_a0.5_s1_ftol0.1: pressure=2.0 is below what --f-tol=0.1 can "
+     "resolve"),
+    (["--compression", "squeeze"], "--compression: run N2000_P2_Rr6_a0.5_s1_squeeze: --compression='squeeze' is not "
+     "one of"),
+    (["--engine", "lammps", "--relax", "fire"], "--relax: run N2000_P2_Rr6_a0.5_s1_lammps_fire: --relax='fire': the "
+     "LAMMPS engine relaxes by damped dynamics only"),
+])
+def test_bad_relaxer_options_one_line_exit_2_nothing_written(tmp_path, capsys, monkeypatch, argv, match):
+    monkeypatch.setattr(os, "cpu_count", lambda: 4)
+    monkeypatch.setattr(lammps_engine, "available", lambda: True)
+    code = main(["sweep", "--pressures", "2", "--seeds", "1", *argv, "--out", str(tmp_path / "o")])
+    captured = capsys.readouterr()
+    assert code == 2 and captured.err.count("\n") == 1 and captured.err.startswith("oddgrowth: error:")
+    assert match in captured.err and captured.out == ""
+    assert not (tmp_path / "o").exists()
+
+
+def test_sweep_relax_damped_drag_0_runs_and_another_relaxer_is_another_spec(tmp_path, capsys, fake_runs):
+    """``sweep --relax damped --drag 0`` runs (simulate stand-ins, the real fit); its folder is refused to a sweep of
+    other relaxer settings (nothing written), and a sweep folder made without the options refuses it too."""
+    base = ["sweep", "--pressures", "0.5", "--seeds", "1", "--N", "100", "--bins", "6", "--bootstrap", "0",
+            "--fit-args=--null-replicates 0 --refits 0", "--quiet"]
+    damped, plain = tmp_path / "damped", tmp_path / "plain"
+    assert main([*base, "--relax", "damped", "--drag", "0", "--out", str(damped)]) == 0
+    capsys.readouterr()
+    simulate, = fake_runs("simulate")
+    assert simulate[simulate.index("--relax") + 1] == "damped"
+    doc = sweep.load_sweep(damped)
+    assert [r["name"] for r in doc["runs"]] == ["N100_P0.5_Rr6_a0.5_s1_damped"] and doc["runs"][0]["status"] == "ok"
+    assert doc["specs"][0]["relax"] == "damped" and "drag" not in doc["specs"][0]  # drag 0: numpy's own default
+    assert main([*base, "--out", str(plain)]) == 0
+    capsys.readouterr()
+    for out, other in ((damped, []), (damped, ["--relax", "fire"]), (plain, ["--relax", "damped"])):
+        before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+        assert main([*base, *other, "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "holds a finished sweep of another spec" in err and "relax" in err
+        assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+    assert main([*base, "--relax", "damped", "--drag", "0", "--out", str(damped)]) == 0  # the same spec: resumed
+    assert len(fake_runs("simulate")) == 2  # one per folder: nothing simulated again

@@ -139,13 +139,14 @@ def test_the_command_line_of_a_run_parses_into_its_parameters():
     """simulate_argv gives what simulation_parameters says: the library's parameters of the command line."""
     from oddgrowth.cli import build_parser
     from oddgrowth.cli._growth import growth_options
+    from oddgrowth.cli.simulate import library_defaults
     from oddgrowth.numerics.md.parameters import SimulationParameters
 
     parser = build_parser()
     spec = SweepSpec(pressures=(0.5,), seeds=(3,), N=200, growths=("sphere", "gaussian", "inclusion"),
                      amplitudes=(0.25,), widths=(2.0,), r_ins=(2.0,), deltas=(0.01,))
     for run in spec.runs():
-        args = parser.parse_args(run.simulate_argv("o.npz"))
+        args = library_defaults(parser.parse_args(run.simulate_argv("o.npz")))
         doc = growth_options(args, simulate=True)
         ratio = {} if args.R_ratio is None else {"R_ratio": args.R_ratio}
         assert SimulationParameters(N=args.N, pressure=args.pressure, seed=args.seed, growth=doc,
@@ -184,3 +185,103 @@ def test_a_sphere_sweep_document_is_that_of_every_earlier_sweep():
 def test_growth_lists_are_checked_naming_them(kwargs, match):
     with pytest.raises((ValueError, TypeError), match=match):
         SweepSpec(pressures=(0.5,), seeds=(1,), N=200, **kwargs)
+
+
+# -- the relaxer options of simulate (issue 29) --
+
+#: A spec of every kind of run (the paper's sphere, a scaled one, a Gaussian bump) and its document, names and first
+#: command lines as the code before the relaxer options wrote them (commit 63b758c): without the options nothing
+#: of a sweep's folder changes.
+_EARLIER_SPEC = {"pressures": (2, 0.005), "seeds": (1, 2), "N": 100, "growths": ("sphere", "gaussian"),
+                 "amplitudes": (0.25, 1), "widths": (15,)}
+_EARLIER_DOCUMENT = ('{"pressures": [2.0, 0.005], "seeds": [1, 2], "R_ratios": [6.0], "growth_exponents": [0.5], '
+                     '"N": 100, "engine": null, "growths": ["sphere", "gaussian"], "amplitudes": [0.25, 1.0], '
+                     '"widths": [15.0]}')
+_EARLIER_NAMES = ["N100_P2_Rr6_A0.25_a0.5_s1", "N100_P2_Rr6_A0.25_a0.5_s2", "N100_P2_Rr6_a0.5_s1",
+                  "N100_P2_Rr6_a0.5_s2", "N100_P2_gaussian_A0.25_W15_a0.5_s1", "N100_P2_gaussian_A0.25_W15_a0.5_s2",
+                  "N100_P2_gaussian_A1_W15_a0.5_s1", "N100_P2_gaussian_A1_W15_a0.5_s2",
+                  "N100_P0.005_Rr6_A0.25_a0.5_s1", "N100_P0.005_Rr6_A0.25_a0.5_s2", "N100_P0.005_Rr6_a0.5_s1",
+                  "N100_P0.005_Rr6_a0.5_s2", "N100_P0.005_gaussian_A0.25_W15_a0.5_s1",
+                  "N100_P0.005_gaussian_A0.25_W15_a0.5_s2", "N100_P0.005_gaussian_A1_W15_a0.5_s1",
+                  "N100_P0.005_gaussian_A1_W15_a0.5_s2"]
+_EARLIER_ARGV = [
+    ["simulate", "--N", "100", "--pressure", "2.0", "--seed", "1", "--R-ratio", "6.0", "--growth", "sphere",
+     "--amplitude", "0.25", "--growth-exponent", "0.5", "--out", "o.npz", "--resume", "--progress-interval", "30"],
+    ["simulate", "--N", "100", "--pressure", "2.0", "--seed", "2", "--R-ratio", "6.0", "--growth", "sphere",
+     "--amplitude", "0.25", "--growth-exponent", "0.5", "--out", "o.npz", "--resume", "--progress-interval", "30"],
+    ["simulate", "--N", "100", "--pressure", "2.0", "--seed", "1", "--R-ratio", "6.0", "--growth-exponent", "0.5",
+     "--out", "o.npz", "--resume", "--progress-interval", "30"]]
+
+
+@pytest.mark.parametrize("relaxer", [{}, {"relax": "newton", "drag": 0, "dt": 0.01, "gamma_n": 100,
+                                          "f_tol": 1e-6, "compression": "barostat"}])
+def test_a_spec_without_relaxer_options_serialises_exactly_as_before(relaxer):
+    """Not given, or given at simulate's defaults (the same runs): the spec's document (byte for byte as JSON), its
+    run names and simulate's command lines are those of the code before the options existed."""
+    import json
+
+    spec = SweepSpec(**_EARLIER_SPEC, **relaxer)
+    assert json.dumps(spec.to_dict()) == _EARLIER_DOCUMENT
+    assert [r.name for r in spec.runs()] == _EARLIER_NAMES
+    assert [r.simulate_argv("o.npz") for r in spec.runs()[:3]] == _EARLIER_ARGV
+    assert all(r.relaxer == () for r in spec.runs())
+
+
+def test_relaxer_options_name_the_runs_reach_simulate_and_the_document():
+    spec = SweepSpec(pressures=(2.0,), seeds=(1,), N=100, relax="damped", drag=0.1, dt=0.005, gamma_n=50,
+                     f_tol=1e-7, compression="search")
+    run, = spec.runs()
+    assert run.name == "N100_P2_Rr6_a0.5_s1_damped_drag0.1_dt0.005_gn50_ftol1e-07_search"
+    assert run.group == "N100_P2_Rr6_a0.5_damped_drag0.1_dt0.005_gn50_ftol1e-07_search"
+    argv = run.simulate_argv("o.npz", initial="src.npz")
+    assert [(_value(argv, f)) for f in ("--relax", "--drag", "--dt", "--gamma-n", "--f-tol", "--compression")] == \
+        ["damped", "0.1", "0.005", "50.0", "1e-07", "search"]
+    doc = spec.to_dict()
+    assert (doc["relax"], doc["drag"], doc["dt"], doc["gamma_n"], doc["f_tol"], doc["compression"]) == \
+        ("damped", 0.1, 0.005, 50.0, 1e-7, "search")
+    p = run.simulation_parameters()
+    assert (p.relax, p.drag, p.dt, p.gamma_n, p.f_tol, p.compression) == ("damped", 0.1, 0.005, 50.0, 1e-7, "search")
+    other = SweepSpec(pressures=(2.0,), seeds=(1,), N=100).runs()[0]
+    assert run.packing_key != other.packing_key  # the relaxer jams the packing too: never shared across relaxers
+
+
+def test_the_papers_damped_dynamics_with_drag_0_on_each_engine():
+    """``--relax damped --drag 0``: on the numpy engine drag 0 is simulate's default (not restated); on the LAMMPS
+    engine, whose default drag is 0.3, it is stated (and damped is its default relaxer)."""
+    numpy_run, = SweepSpec(pressures=(2.0,), seeds=(1,), N=100, relax="damped", drag=0).runs()
+    assert numpy_run.name.endswith("_s1_damped") and "--drag" not in numpy_run.simulate_argv("o.npz")
+    assert numpy_run.simulation_parameters().drag == 0.0
+    lammps_run, = SweepSpec(pressures=(2.0,), seeds=(1,), N=100, engine="lammps", relax="damped", drag=0).runs()
+    assert lammps_run.name.endswith("_s1_lammps_drag0") and "--relax" not in lammps_run.simulate_argv("o.npz")
+    assert _value(lammps_run.simulate_argv("o.npz"), "--drag") == "0.0"
+    assert (lammps_run.simulation_parameters().relax, lammps_run.simulation_parameters().drag) == ("damped", 0.0)
+
+
+def test_the_command_line_of_a_run_with_a_relaxer_parses_into_its_parameters():
+    """simulate's parser reads back the relaxer simulate_argv writes (the flags are simulate's own)."""
+    from oddgrowth.cli import build_parser
+    from oddgrowth.cli.simulate import library_defaults
+
+    run, = SweepSpec(pressures=(2.0,), seeds=(1,), N=100, relax="fire", dt=0.02, gamma_n=50, f_tol=1e-7,
+                     compression="search").runs()
+    args = library_defaults(build_parser().parse_args(run.simulate_argv("o.npz")))
+    p = run.simulation_parameters()
+    assert (args.relax, args.drag, args.dt, args.gamma_n, args.f_tol, args.compression) == \
+        (p.relax, p.drag, p.dt, p.gamma_n, p.f_tol, p.compression)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"drag": -1}, r"drag: run N100_P2_Rr6_a0.5_s1_drag-1: drag=-1.0 must be >= 0"),
+    ({"relax": "bogus"}, r"relax: run .*: relax='bogus' is not one of \['damped', 'fire', 'newton'\]"),
+    ({"relax": "damped", "dt": 5.0}, r"dt: run .*: dt=5.0 is above the stable step of damped dynamics"),
+    ({"engine": "lammps", "relax": "fire"}, r"relax: run .*: relax='fire': the LAMMPS engine relaxes by damped"),
+    ({"gamma_n": -1.0}, r"gamma_n: run .*: gamma_n=-1.0 must be >= 0"),
+    ({"dt": 0.0}, r"dt: run .*: dt=0.0 must be > 0"),
+    ({"f_tol": 0.1}, r"pressures: run .*: pressure=2.0 is below what f_tol=0.1 can resolve"),
+    ({"compression": "squeeze"}, r"compression: run .*: compression='squeeze' is not one of"),
+    ({"drag": "a"}, r"drag='a' is not a number"),
+    ({"relax": 1}, r"relax=1 must be a name"),
+])
+def test_relaxer_options_are_checked_as_simulate_checks_them(kwargs, match):
+    with pytest.raises((ValueError, TypeError), match=match):
+        SweepSpec(pressures=(2.0,), seeds=(1,), N=100, **kwargs)
