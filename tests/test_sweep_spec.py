@@ -285,3 +285,21 @@ def test_the_command_line_of_a_run_with_a_relaxer_parses_into_its_parameters():
 def test_relaxer_options_are_checked_as_simulate_checks_them(kwargs, match):
     with pytest.raises((ValueError, TypeError), match=match):
         SweepSpec(pressures=(2.0,), seeds=(1,), N=100, **kwargs)
+
+
+
+def test_the_command_lines_relaxer_flags_are_the_specs_and_simulates():
+    """cli/_run_options.py restates the relaxer flags (so that its parser imports no numpy): they must be the
+    spec's, and each a flag of simulate whose destination is the field of the same name."""
+    import argparse
+
+    from oddgrowth.analysis.sweep_spec import RELAXER_FIELDS, RELAXER_FLAGS
+    from oddgrowth.cli import build_parser
+    from oddgrowth.cli._run_options import RELAXER_OPTIONS
+
+    assert RELAXER_OPTIONS == RELAXER_FLAGS and tuple(RELAXER_FLAGS) == RELAXER_FIELDS
+    parser = build_parser()
+    verbs = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices
+    for verb in ("simulate", "sweep", "reproduce"):
+        dest = {flag: a.dest for a in verbs[verb]._actions for flag in a.option_strings}
+        assert all(dest[flag] == name for name, flag in RELAXER_FLAGS.items()), verb
