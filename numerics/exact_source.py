@@ -21,7 +21,9 @@ import numpy as np
 from ..theory.growth.sphere import leading_order_error_bound  # the field's model error (one definition)
 from . import blocks
 from .chebyshev import solve_spectral
+from .clamped import evaluate_unchecked
 from .result import Solution
+from .sliding import evaluate_sliding_unchecked
 
 __all__ = ["evaluate_exact_unchecked", "leading_order_error_bound"]
 
@@ -34,9 +36,6 @@ SPECTRAL_SAFETY = 10.0
 def evaluate_exact_unchecked(r: np.ndarray, kappa: float, theta: float, nu: float, R: float, r_out: float, *,
                              wall: str, tol: float = 1e-13) -> Solution:
     """Exact-source solution (arguments already valid): closed form + spectral remainder to ``tol``."""
-    from .bessel_solution import evaluate_unchecked
-    from .sliding import evaluate_sliding_unchecked
-
     leading = (evaluate_sliding_unchecked if wall == "sliding" else evaluate_unchecked)(r, kappa, theta, nu, R, r_out)
     # the remainder is ~0.5 (r_out/R)^2 of the total or less: its own relative tolerance can be that much looser
     relative_size = max(leading_order_error_bound(R, r_out), 1e-300)

@@ -47,10 +47,12 @@ from .chebyshev import (
     solve_source,
     source_resolution,
 )
+from .clamped import evaluate_unchecked
 from .exact_source import SPECTRAL_SAFETY
 from .fields import register_solver
 from .regimes import RESONANCE_CONDITION_LIMIT
 from .result import Solution
+from .sliding import evaluate_sliding_unchecked
 
 __all__ = ["DEFAULT_TOL", "MIN_TOL", "PROBE_RADII", "solve_smooth_field", "wall_condition"]
 
@@ -71,9 +73,6 @@ _PROBE_R_OVER_R_OUT = 1.0
 def wall_condition(material: Material, r_out: float, wall: str) -> Solution:
     """The closed form of ``wall`` (leading source) at :data:`PROBE_RADII`: its ``condition``, ``regime`` and
     ``omega_sq`` are the homogeneous boundary problem's; raises ``ResonanceError`` at a resonance."""
-    from .bessel_solution import evaluate_unchecked
-    from .sliding import evaluate_sliding_unchecked
-
     probe = r_out * np.array(PROBE_RADII)
     probe[-1] = r_out
     evaluate = evaluate_sliding_unchecked if wall == "sliding" else evaluate_unchecked

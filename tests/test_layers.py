@@ -101,3 +101,123 @@ def test_no_library_module_starts_the_command_line_as_a_subprocess():
     command line (cli/) may, and the known exception above until issue 29's experiments bullet is done."""
     found = {str(p.relative_to(ROOT)) for p in SOURCES if p.relative_to(ROOT).parts[0] != "cli" and _starts_the_cli(p)}
     assert found == KNOWN_CLI_SUBPROCESSES, f"new library modules start the command line: {sorted(found)}"
+
+
+# -- no import cycles -----------------------------------------------------------------------------------------------
+#: Module name -> source file, for every module of the package (``oddgrowth.numerics.md.forces`` -> its path).
+MODULES = {_module_name(p): p for p in SOURCES}
+#: Function-level imports that still close a cycle, each with what holds it.  Every other import (at module level,
+#: under ``TYPE_CHECKING`` or in a function) must leave the package's import graph without cycles.
+ALLOWED_CYCLE_EDGES = {
+    ("oddgrowth.analysis.fit_inclusion", "oddgrowth.analysis.fitting"):
+        "fit_inclusion's report needs fitting's MIN_BINS and preferred_model, and fitting dispatches to "
+        "fit_inclusion; left for issue 29's split of analysis/ into subpackages (another piece of the issue)",
+    ("oddgrowth.numerics.md.engines.base", "oddgrowth.numerics.md.engines"):
+        "Engine.check_options names the engines that run on several MPI ranks from the registry, which is built "
+        "from the engine classes that subclass Engine",
+    ("oddgrowth.numerics.md.engines.lammps", "oddgrowth.numerics.md.lammps_engine"):
+        "the LAMMPS engine class calls the LAMMPS driver, which takes MAX_MPI_RANKS, MISSING_EXTRA and "
+        "EngineError from the engines package; the driver module loads only when a LAMMPS relaxation runs",
+}
+
+
+def _module_of(target: str) -> str | None:
+    """The module of ours that ``import target`` runs: ``target`` itself or its longest prefix that is a module."""
+    while target and target not in MODULES:
+        target = target.rpartition(".")[0]
+    return target or None
+
+
+def _import_edges(path: Path) -> dict[str, bool]:
+    """Modules of ours that ``path`` imports -> whether every such import sits inside a function.
+
+    ``from pkg import name`` is an import of ``pkg.name`` when that is a module, else of ``pkg``; imports under
+    ``TYPE_CHECKING`` count (they are the same arrow for a reader and for a type checker).
+    """
+    name = _module_name(path)
+    package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+    tree = ast.parse(path.read_text(), str(path))
+    in_function = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            in_function |= {id(inner) for inner in ast.walk(node) if inner is not node}
+    edges: dict[str, bool] = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            targets = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - (node.level - 1)]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module or ""
+            targets = [f"{module}.{a.name}" if f"{module}.{a.name}" in MODULES else module for a in node.names]
+        else:
+            continue
+        for target in targets:
+            found = _module_of(target) if target == "oddgrowth" or target.startswith("oddgrowth.") else None
+            if found and found != name:
+                edges[found] = edges.get(found, True) and id(node) in in_function
+    return edges
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan, iterative), each sorted."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    found = []
+    for root in sorted(graph):
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph[root])))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            node, children = work[-1]
+            child = next(children, None)
+            if child is not None:
+                if child not in index:
+                    index[child] = low[child] = len(index)
+                    stack.append(child)
+                    on_stack.add(child)
+                    work.append((child, iter(sorted(graph.get(child, ())))))
+                elif child in on_stack:
+                    low[node] = min(low[node], index[child])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[node])
+            if low[node] == index[node]:
+                component = []
+                while True:
+                    member = stack.pop()
+                    on_stack.discard(member)
+                    component.append(member)
+                    if member == node:
+                        break
+                if len(component) > 1:
+                    found.append(sorted(component))
+    return found
+
+
+def test_the_cycle_check_sees_a_cycle():
+    assert _cycles({"a": {"b"}, "b": {"a"}, "c": {"a"}}) == [["a", "b"]]
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": set()}) == [["a", "b", "c"]]
+    assert _cycles({"a": {"b"}, "b": set()}) == []
+    edges = _import_edges(ROOT / "numerics" / "md" / "engines" / "lammps.py")
+    assert edges["oddgrowth.numerics.md.lammps_engine"] is True, "a function-level import is seen as one"
+    assert edges["oddgrowth.numerics.md.engines.base"] is False
+
+
+def test_no_module_imports_one_that_imports_it_back():
+    """No import cycle in the package, direct (``forces`` <-> ``wall``) or longer, except the listed
+    function-level imports; each of those must still exist and still be inside a function (the list cannot rot)."""
+    edges = {name: _import_edges(path) for name, path in MODULES.items()}
+    for (importer, imported), reason in ALLOWED_CYCLE_EDGES.items():
+        assert edges[importer].get(imported) is True, f"{importer} -> {imported} ({reason}) is gone or module-level"
+    graph = {name: {t for t in targets if (name, t) not in ALLOWED_CYCLE_EDGES} for name, targets in edges.items()}
+    assert _cycles(graph) == [], "import cycles (each list: modules that import each other)"

@@ -48,9 +48,9 @@ from . import packing
 from .engines import engine_class
 
 if TYPE_CHECKING:
-    from .checkpoint import RunState
     from .forces import Disks
     from .result import RelaxResult
+    from .run_state import RunState
 
 __all__ = ["FORMAT_VERSION", "OUTPUT_KEYS", "output_arrays", "summary", "write_npz_atomic"]
 

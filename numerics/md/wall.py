@@ -21,29 +21,14 @@ For ``Rc = 75`` and ``R_i <= 0.7`` the two differ by < 0.5 % in ``R_eff,w``.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from . import jit
 from .hertz import effective_radius, hertz_energy, hertz_force
-
-if TYPE_CHECKING:
-    from .forces import Disks
+from .system import WALL_CONVENTIONS, Disks, check_wall_convention  # the conventions are part of the system
 
 __all__ = ["WALL_CONVENTIONS", "check_wall_convention", "wall_contacts", "wall_curvature_radius", "wall_force",
            "wall_geometry"]
-
-#: Signed wall curvature radius in units of ``Rc`` for each convention (see the module docstring).
-WALL_CONVENTIONS = {"concave": -1.0, "lammps": -2.0}
-
-
-def check_wall_convention(wall_convention: str) -> str:
-    """Return ``wall_convention`` if it is one of :data:`WALL_CONVENTIONS`, else raise ``ValueError``."""
-    if wall_convention not in WALL_CONVENTIONS:
-        raise ValueError(f"wall_convention={wall_convention!r} is not one of {sorted(WALL_CONVENTIONS)}")
-    return wall_convention
-
 
 def wall_curvature_radius(container_radius: float, wall_convention: str = "concave") -> float:
     """Signed curvature radius of the wall used in :func:`~.hertz.effective_radius` (``-Rc`` or ``-2 Rc``).
@@ -72,7 +57,7 @@ def wall_contacts(positions, disks: Disks):
 
     Examples
     --------
-    >>> from oddgrowth.numerics.md.forces import Disks
+    >>> from oddgrowth.numerics.md.system import Disks
     >>> index, s, overlap, r_eff = wall_contacts(np.array([[1.52, 0.0], [-1.0, 0.0]]), Disks([0.5, 0.5], 2.0))
     >>> index.tolist(), [round(float(x), 12) for x in overlap]
     ([0], [0.02])
@@ -98,7 +83,7 @@ def wall_force(positions, disks: Disks, velocities=None, *, damped=True, energy=
 
     Examples
     --------
-    >>> from oddgrowth.numerics.md.forces import Disks
+    >>> from oddgrowth.numerics.md.system import Disks
     >>> f = wall_force([[1.52, 0.0], [-1.0, 0.0]], Disks([0.5, 0.5], container_radius=2.0))
     >>> f[0, 0] < 0 and f[0, 1] == 0 and bool((f[1] == 0).all())  # pushes the first disk inwards
     True
