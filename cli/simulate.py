@@ -161,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from ..numerics.md import protocol
-    from ..numerics.md.engines import EngineError, engine_class, kernel_from_environment
+    from ..numerics.md.engines import EngineError, engine_class, kernel_from_environment, mpi_ranks_phrase
     from ..numerics.md.initial import load_initial
     from ..numerics.md.parameters import SimulationParameters
     from ..numerics.md.result import RelaxationError
@@ -244,7 +244,7 @@ def _run(args: argparse.Namespace) -> int:
             ("max |F| before / after", f"{summary['max_force_before']:.3e} / {summary['max_force_after']:.3e} "
              "(force; Kn, mass in the NPZ)"),
             ("relax method", summary["relax_method"]),
-            ("engine", f"{summary['engine']} ({summary['mpi_ranks']} MPI ranks)" if caps.max_mpi_ranks > 1
+            ("engine", f"{summary['engine']} ({mpi_ranks_phrase(summary['mpi_ranks'])})" if caps.max_mpi_ranks > 1
              else summary["engine"]),
             ("iterations compress / after", f"{summary['iterations_compress']} / {summary['iterations_after']}"),
             ("area ratio", f"{summary['area_ratio']:.8f} (sum R_after^2 / sum R_before^2)"),

@@ -322,3 +322,75 @@ def test_lammps_grows_by_any_field_as_the_numpy_engine(initial, tmp_path):
     field = GaussianBump(0.05, 3.0, r_out=float(lmp["r_out"]))
     r = np.hypot(*(lmp["positions_before"] - lmp["center"]).T)
     np.testing.assert_allclose(lmp["growth_factors"], field.phi(r) ** 0.5, rtol=1e-14)
+
+
+#: A small system for the engine's own behaviour (progress, chunks, step cap): with SMALL_SEED its relaxations
+#: take ~7,000 damped steps (~0.7 s with the mpiexec start-up) after a squeeze of its radii by 1 % or the growth at
+#: R_RATIO.  (Seed 1 grown so needs 1.3e6 steps: a slowly damped disk keeps the speed test from stopping LAMMPS.)
+N_SMALL = 60
+SMALL_SEED = 2
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    """A jammed packing of N_SMALL disks (Newton to 0.1 f_tol, LAMMPS wall convention) and its file."""
+    radii = packing.radii_cycle(N_SMALL, packing.PAPER_RADII)
+    pos, rc = packing.place_random(radii, 0.35, np.random.default_rng(SMALL_SEED))
+    start, disks = packing.rescale(pos, Disks(radii, rc, wall_convention="lammps"), 0.85)
+    res = relax.run("newton", start, disks, 0.1 * F_TOL)
+    assert res.converged
+    path = tmp_path_factory.mktemp("small") / "initial.npz"
+    np.savez(path, positions=res.positions, radii=radii, container_radius=disks.container_radius)
+    return path
+
+
+def test_lammps_reports_progress_and_chunks_do_not_change_the_relaxation(small, monkeypatch):
+    """While LAMMPS runs, ``report`` gets (iteration, total max|F|, its stop bound f_tol/2, max speed) after every
+    chunk; the chunk length (here 100 against the default) and the reporting leave the trajectory bitwise the
+    same: same positions, same steps, as one LAMMPS ``run``."""
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    pos, disks = _squeezed(small)
+    chunk = lammps_engine.CHUNK
+    plain = lammps_engine.run(pos, disks, F_TOL, drag=0.3)
+    assert plain.converged and plain.iterations > 10 * lammps_engine.CHECK_EVERY
+    lines = []
+    reported = lammps_engine.run(pos, disks, F_TOL, drag=0.3, report=lambda *line: lines.append(line))
+    monkeypatch.setattr(lammps_engine, "CHUNK", lammps_engine.CHECK_EVERY)
+    short = lammps_engine.run(pos, disks, F_TOL, drag=0.3)
+    for other in (reported, short):
+        assert other.iterations == plain.iterations
+        np.testing.assert_array_equal(other.positions, plain.positions)
+    iterations = [line[0] for line in lines]
+    assert iterations[:2] == [chunk, 2 * chunk] and iterations[-1] == plain.iterations
+    assert all(line[2] == 0.5 * F_TOL for line in lines)  # the stop test's force bound
+    assert lines[0][1] > lines[-1][1] and lines[-1][1] < 0.5 * F_TOL
+    assert lines[0][3] > lines[-1][3] and lines[-1][3] < lines[-1][4]  # the speed against its bound
+
+
+def test_lammps_simulate_prints_progress_lines_with_its_ranks(small, tmp_path, capsys):
+    """``simulate --engine lammps`` shows progress lines during a LAMMPS relaxation (at --progress-interval, here
+    0: every chunk) with the iteration, the force, an ETA and the MPI ranks, and its summary says "1 MPI rank"."""
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    out = tmp_path / "run.npz"
+    code = main(["simulate", "--initial", str(small), "--engine", "lammps", "--R-ratio", str(R_RATIO),
+                 "--f-tol", str(F_TOL), "--out", str(out), "--progress-interval", "0"])
+    captured = capsys.readouterr()
+    assert code == 0
+    lines = [line for line in captured.err.splitlines() if "LAMMPS total force" in line]
+    assert len(lines) >= 2, captured.err
+    assert all(line.startswith("oddgrowth simulate: relax after growth: iteration ") for line in lines)
+    assert all(line.endswith(", 1 MPI rank") and "ETA" in line for line in lines), lines
+    assert "lammps (1 MPI rank)" in captured.out and "MPI ranks" not in captured.out
+
+
+def test_lammps_step_cap_is_not_converged_at_the_command_line(small, tmp_path, capsys):
+    """--max-iterations far below what the relaxation after growth needs: LAMMPS stops at its step cap, the run
+    is not converged by our own force check (exit 3, one line, no output NPZ), never a converged NPZ."""
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    out = tmp_path / "run.npz"
+    code = main(["simulate", "--initial", str(small), "--engine", "lammps", "--R-ratio", str(R_RATIO),
+                 "--f-tol", str(F_TOL), "--max-iterations", "200", "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 3, err
+    assert len(err.strip().splitlines()) == 1 and "relax after growth" in err and "200" in err
+    assert not out.exists()

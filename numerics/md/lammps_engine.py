@@ -37,6 +37,7 @@ wheels).
 
 from __future__ import annotations
 
+import collections
 import hashlib
 import importlib.util
 import logging
@@ -45,14 +46,16 @@ import subprocess
 import sys
 import tempfile
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import neighbors
-from .engines.base import EngineError
+from .engines.base import EngineError, mpi_ranks_phrase
 from .engines.lammps import MAX_MPI_RANKS, MISSING_EXTRA
 from .forces import Disks, max_particle_force, total_force
+from .lammps_worker import PROGRESS_PREFIX
 from .result import RelaxResult, check_f_tol, check_max_iterations
 
 __all__ = [
@@ -76,8 +79,16 @@ logger = logging.getLogger(__name__)
 DEFAULT_MAX_ITERATIONS = 5_000_000
 #: Steps between two checks of the stopping force in LAMMPS (``fix halt``).
 CHECK_EVERY = 100
-#: Steps of one LAMMPS ``run`` between two looks at the state (a multiple of :data:`CHECK_EVERY`).
-CHUNK = 20 * CHECK_EVERY
+#: Steps of one LAMMPS ``run`` between two looks at the state: a progress line, the progress file (a multiple of
+#: :data:`CHECK_EVERY`).  The chunks do not change the trajectory (bitwise: tests/test_md_lammps.py), so this sets
+#: only how often: 500 steps take ~0.2 s at N = 2000 on one rank (0.46 ms per step, issue 29) and, scaled
+#: linearly, ~7 s at N = 60000, below the default ``--progress-interval`` of 10 s.
+CHUNK = 5 * CHECK_EVERY
+#: LAMMPS stops when its total force (elastic plus damping) is below this share of ``f_tol`` and the damping
+#: forces below a quarter of it (:func:`_damping_bound`): the elastic force is then below ``f_tol`` (module docstring).
+STOP_FORCE_SHARE = 0.5
+#: Lines of the worker's own output (LAMMPS, MPI) kept for the message of a failed run.
+ERROR_TAIL_LINES = 3
 
 
 class LammpsError(EngineError):
@@ -110,6 +121,25 @@ def check_mpi_ranks(mpi_ranks) -> int:
     if isinstance(mpi_ranks, bool) or int(mpi_ranks) != mpi_ranks or not 1 <= mpi_ranks <= MAX_MPI_RANKS:
         raise ValueError(f"mpi_ranks={mpi_ranks!r} must be an integer in [1, {MAX_MPI_RANKS}]")
     return int(mpi_ranks)
+
+
+def _run_worker(command: list[str], cwd: str, out: str, report=None, steps_offset: int = 0) -> None:
+    """Run the worker ``command``; pass each of its progress lines to ``report(iteration, max_force, max_speed)``
+    (iteration ``steps_offset`` + the worker's steps); raise :class:`LammpsError` with its last output lines
+    if it fails or writes no ``out``."""
+    tail: collections.deque[str] = collections.deque(maxlen=ERROR_TAIL_LINES)
+    with subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=cwd) as proc:
+        assert proc.stdout is not None
+        for line in proc.stdout:
+            words = line.split()
+            if len(words) == 4 and words[0] == PROGRESS_PREFIX:
+                if report is not None:
+                    report(steps_offset + int(words[1]), float(words[2]), float(words[3]))
+            elif line.strip():
+                tail.append(line.strip())
+        returncode = proc.wait()
+    if returncode != 0 or not os.path.exists(out):
+        raise LammpsError(f"LAMMPS worker failed (exit {returncode}): {' | '.join(tail)}")
 
 
 def mpiexec_path() -> str | None:
@@ -194,24 +224,27 @@ def forces(positions, disks: Disks, *, mpi_ranks: int = 1, skin: float = neighbo
                  dt=np.float64(0.01), drag=np.float64(0.0), skin=np.float64(skin), f_tol=np.float64(0.0),
                  v_tol=np.float64(0.0), max_iterations=np.int64(0), check_every=np.int64(CHECK_EVERY))
         command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker", cfg, out]
-        proc = subprocess.run(command, capture_output=True, text=True, cwd=tmp, check=False)
-        if proc.returncode != 0 or not os.path.exists(out):
-            tail = " | ".join((proc.stdout + proc.stderr).strip().splitlines()[-3:])
-            raise LammpsError(f"LAMMPS worker failed (exit {proc.returncode}): {tail}")
+        _run_worker(command, tmp, out)
         with np.load(out) as res:
             return np.array(res["forces"], dtype=float)
 
 
 def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
         callback=None, dt: float = 0.01, drag: float = 0.0, skin: float = neighbors.DEFAULT_SKIN,
-        mpi_ranks: int = 1, progress: str | None = None, save_interval: float = 60.0) -> RelaxResult:
+        mpi_ranks: int = 1, progress: str | None = None, save_interval: float = 60.0,
+        report: Callable[[int, float, float, float, float], None] | None = None) -> RelaxResult:
     """Relax ``positions`` of ``disks`` in LAMMPS on ``mpi_ranks`` ranks (see the module docstring).
 
     ``state`` (a previous :class:`State`) only supplies the starting positions;
     ``callback`` is not called (LAMMPS runs in its own process).  A packing already
     within ``f_tol`` (our force law) is returned after 0 steps without starting LAMMPS.
     ``progress``: the file to save the relaxation's state to and resume it from (module docstring),
-    every ``save_interval`` seconds.
+    every ``save_interval`` seconds.  ``report(iteration, max_force, force_target, max_speed, speed_target)``:
+    called after every :data:`CHUNK` steps while LAMMPS runs, with the iterations so far, LAMMPS's largest total
+    force (elastic plus damping) and the stop test's bound on it (:data:`STOP_FORCE_SHARE` ``* f_tol``), the
+    largest speed and its bound; it does not change the result.
+    ``converged`` is True only if LAMMPS stopped by its test (not by the step limit) and ``max_i |F_i| < f_tol``
+    by :mod:`.forces` at the returned positions.
 
     Raises
     ------
@@ -245,23 +278,24 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
         start, velocities, steps = saved
         logger.info("LAMMPS relaxation: resuming at step %d from %s", steps, progress)
     if max_iterations > previous + steps and not already:  # like the numpy relaxers: 0 steps if within f_tol
+        v_tol = 0.25 * f_tol / _damping_bound(disks, drag)  # the damping forces below a quarter of f_tol
         with tempfile.TemporaryDirectory(prefix="oddgrowth-lammps-") as tmp:
             data, cfg, out = (os.path.join(tmp, name) for name in ("disks.data", "in.npz", "out.npz"))
             _write_data(data, start, disks, velocities)
             np.savez(cfg, data_file=np.str_(data), container_radius=np.float64(disks.container_radius),
                      kn=np.float64(disks.kn), gamma_n=np.float64(disks.gamma_n), mass=np.float64(disks.mass),
                      dt=np.float64(dt), drag=np.float64(drag), skin=np.float64(skin),
-                     f_tol=np.float64(0.5 * f_tol), v_tol=np.float64(0.25 * f_tol / _damping_bound(disks, drag)),
+                     f_tol=np.float64(STOP_FORCE_SHARE * f_tol), v_tol=np.float64(v_tol),
                      max_iterations=np.int64(max_iterations - previous - steps),
                      check_every=np.int64(CHECK_EVERY), chunk=np.int64(CHUNK),
                      progress_file=np.str_("" if progress is None else os.path.abspath(progress)),
-                     save_interval=np.float64(save_interval), key=np.str_(key), steps_before=np.int64(steps))
+                     save_interval=np.float64(save_interval), key=np.str_(key), steps_before=np.int64(steps),
+                     report=np.bool_(report is not None))
             command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker",
                        cfg, out]
-            proc = subprocess.run(command, capture_output=True, text=True, cwd=tmp, check=False)
-            if proc.returncode != 0 or not os.path.exists(out):
-                tail = " | ".join((proc.stdout + proc.stderr).strip().splitlines()[-3:])
-                raise LammpsError(f"LAMMPS worker failed (exit {proc.returncode}): {tail}")
+            lines = None if report is None else (
+                lambda iteration, force, speed: report(iteration, force, STOP_FORCE_SHARE * f_tol, speed, v_tol))
+            _run_worker(command, tmp, out, lines, previous)
             with np.load(out) as res:
                 start = np.array(res["positions"], dtype=float)
                 steps += int(res["steps"])
@@ -276,7 +310,7 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     forces, energy = total_force(start, disks, nlist, damped=False, energy=True)
     max_force = max_particle_force(forces)
     final = State(start, forces, energy, nlist, previous + steps)
-    logger.debug("LAMMPS relaxation on %d ranks: %d steps, max|F| %.3e", mpi_ranks, steps, max_force)
+    logger.debug("LAMMPS relaxation on %s: %d steps, max|F| %.3e", mpi_ranks_phrase(mpi_ranks), steps, max_force)
     if not halted:
         logger.warning("LAMMPS relaxation hit its step limit (%d steps; max|F| %.3e): not converged",
                        max_iterations, max_force)

@@ -26,6 +26,10 @@ chunk, at most every ``save_interval`` seconds (and always after the last chunk 
 the run), the state to resume from: ``positions``, ``velocities`` ``[n, 2]``, ``steps`` (this run's, plus
 ``steps_before``) and ``key`` (copied from ``IN.npz``: which relaxation it belongs to), atomically (a
 temporary file, then ``os.replace``).  The data file may carry a ``Velocities`` section (a resumed run).
+When ``report`` is set, rank 0 prints after each chunk one line ``PROGRESS_PREFIX STEPS MAX_FORCE MAX_SPEED``
+(:data:`PROGRESS_PREFIX`; steps counted as in the progress file, the largest total force and speed) on its
+standard output and flushes it: the driver's progress lines during the relaxation.  The chunks do not change
+the trajectory (``pre no``: no new set-up between them), so the result is bitwise that of one ``run``.
 
 ``OUT.npz`` (written by rank 0): ``positions`` and ``forces`` (LAMMPS total) ``[n, 2]``, ``steps``,
 ``lammps_max_force`` (total force, elastic plus damping), ``halted`` (stopped by the test, not by the step
@@ -41,7 +45,11 @@ import time
 
 import numpy as np
 
-__all__ = ["commands", "main", "preload_mpi", "relax"]
+__all__ = ["PROGRESS_PREFIX", "commands", "main", "preload_mpi", "relax"]
+
+#: The first word of a progress line on the worker's standard output (what the driver parses; any other line is
+#: LAMMPS's or MPI's own output, kept for the error message).
+PROGRESS_PREFIX = "oddgrowth-lammps-progress"
 
 
 def preload_mpi() -> None:
@@ -112,6 +120,7 @@ def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, int, bool]:
     progress = str(cfg.get("progress_file", ""))
     interval = float(cfg.get("save_interval", 0.0))
     f_tol, v_tol = float(cfg["f_tol"]), float(cfg["v_tol"])
+    report = bool(cfg.get("report", False))
     last_save = time.monotonic()
     done, halted = 0, False
     while True:  # at least one run (``run 0`` computes the forces)
@@ -124,6 +133,11 @@ def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, int, bool]:
                                             and np.max(np.hypot(v[:, 0], v[:, 1]), initial=0.0) < v_tol)
         done = now
         due = time.monotonic() - last_save >= interval or done >= total
+        if report and rank == 0:
+            before = int(cfg.get("steps_before", 0))
+            fmax = float(np.max(np.hypot(f[:, 0], f[:, 1]), initial=0.0))
+            vmax = float(np.max(np.hypot(v[:, 0], v[:, 1]), initial=0.0))
+            print(f"{PROGRESS_PREFIX} {before + done} {fmax!r} {vmax!r}", flush=True)
         if progress and not halted and due and rank == 0:
             _save_progress(progress, cfg, x, v, done)
             last_save = time.monotonic()

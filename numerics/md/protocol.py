@@ -68,7 +68,7 @@ from .checkpoint import (
     load_checkpoint,
     save_checkpoint,
 )
-from .engines import Engine, Kernel, engine_class, engine_for
+from .engines import Engine, Kernel, engine_class, engine_for, mpi_ranks_phrase
 from .forces import Disks, max_particle_force
 from .initial import file_sha256, load_initial
 from .observables import mean_contact_force
@@ -227,6 +227,26 @@ def _relax(run: RunState, engine: Engine, disks, positions, label, clock, save, 
                         label, state.iteration, fmax, goal[0], "" if loose is None else ", loose", p_now, rate,
                         "ETA unknown" if eta is None else f"ETA {eta:.0f} s")
 
+    speeds = ForceEnvelope()  # the same estimate for the speed of an engine whose stop test bounds it too
+    seen: list[tuple[int, float]] = []  # the first progress of a report (its iteration and time)
+
+    def report(iteration, max_force, force_target, max_speed, speed_target):
+        # an engine in another process (LAMMPS): its stop test's force and speed, no positions to take P from
+        now = clock.tick(save)
+        if not seen:
+            seen.append((iteration, time.monotonic() if now is None else now))
+        if now is not None:
+            first, since = seen[0]
+            rate = "it/s unknown" if now <= since else f"{(iteration - first) / (now - since):.0f} it/s"
+            eta_force = envelope.eta(now, max_force, force_target)
+            eta_speed = speeds.eta(now, max_speed, speed_target)
+            etas = [0.0 if max_force < force_target else eta_force,  # a test already met needs no time
+                    0.0 if max_speed < speed_target else eta_speed]
+            eta = None if None in etas else max(e for e in etas if e is not None)
+            logger.info("%s: iteration %d, max|F| %.3e (%s total force, target %.1e), max speed %.3e (target %.1e), "
+                        "%s, %s, %s", label, iteration, max_force, engine.title, force_target, max_speed, speed_target,
+                        rate, "ETA unknown" if eta is None else f"ETA {eta:.0f} s", mpi_ranks_phrase(engine.mpi_ranks))
+
     caps = engine.capabilities
     # an engine with a progress file of its own (LAMMPS) saves it on the checkpoint interval and resumes from it
     interval = math.inf if clock.checkpoint_interval is None else clock.checkpoint_interval
@@ -246,7 +266,7 @@ def _relax(run: RunState, engine: Engine, disks, positions, label, clock, save, 
         state = run.relax_state if caps.state_in_checkpoint else None
         result = engine.relax(p.relax, positions, disks, f_tol, chunk_limit, state=state,
                               callback=callback, dt=p.dt, dt_max=dt_max, drag=p.drag, skin=p.skin,
-                              progress=clock.progress_file, save_interval=interval)
+                              progress=clock.progress_file, save_interval=interval, report=report)
         # the engine's state goes into the checkpoint only if it says so (LAMMPS resumes from its progress file)
         run.relax_state = result.state if caps.state_in_checkpoint else None
         if loose is None or result.iterations >= limit:

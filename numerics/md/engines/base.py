@@ -22,7 +22,7 @@ from ..forces import Disks
 from ..kernel import Kernel, default_kernel, kernel_for
 from ..result import RelaxResult
 
-__all__ = ["Capabilities", "Engine", "EngineError"]
+__all__ = ["Capabilities", "Engine", "EngineError", "mpi_ranks_phrase"]
 
 
 class EngineError(RuntimeError):
@@ -183,12 +183,26 @@ class Engine(abc.ABC):
     @abc.abstractmethod
     def relax(self, method: str, positions, disks: Disks, f_tol: float, max_iterations: int, *, state=None,
               callback=None, dt: float, dt_max: float | None, drag: float, skin: float,
-              progress: str | None = None, save_interval: float = math.inf) -> RelaxResult:
+              progress: str | None = None, save_interval: float = math.inf, report=None) -> RelaxResult:
         """Relax ``positions`` (``[n, 2]``) of ``disks`` at their container by ``method`` to ``f_tol``.
 
         ``state``: a previous result's ``state`` to continue (``max_iterations`` counts from the first step
         of the relaxation it continues); ``callback(state)`` after every step where the engine can call it;
-        ``progress``/``save_interval``: the file and period of an engine with ``capabilities.progress_file``.
+        ``progress``/``save_interval``: the file and period of an engine with ``capabilities.progress_file``;
+        ``report(iteration, max_force, force_target, max_speed, speed_target)``: where the engine cannot call
+        ``callback`` (a relaxation in another process), its progress every so many steps (the force and the speed
+        of the engine's own stop test, which wants them below their targets).
         Returns a :class:`~..result.RelaxResult` whose ``converged`` means ``max_i |F_i| < f_tol`` by
         :mod:`..forces` at the returned positions (and the engine's own stop test, if stricter).
         """
+
+
+def mpi_ranks_phrase(mpi_ranks: int) -> str:
+    """``"1 MPI rank"``, ``"2 MPI ranks"``: the ranks in words (progress lines, the run's summary).
+
+    Examples
+    --------
+    >>> mpi_ranks_phrase(1), mpi_ranks_phrase(4)
+    ('1 MPI rank', '4 MPI ranks')
+    """
+    return f"{mpi_ranks} MPI rank" + ("" if mpi_ranks == 1 else "s")

@@ -74,11 +74,11 @@ class LammpsEngine(Engine):
 
     def relax(self, method: str, positions, disks: Disks, f_tol: float, max_iterations: int, *, state=None,
               callback=None, dt: float, dt_max: float | None, drag: float, skin: float,
-              progress: str | None = None, save_interval: float = math.inf) -> RelaxResult:
+              progress: str | None = None, save_interval: float = math.inf, report=None) -> RelaxResult:
         from .. import lammps_engine
 
         self.check_options(relax=method)
         del dt_max  # damped dynamics runs at dt
         return lammps_engine.run(positions, disks, f_tol, max_iterations, state=state, callback=callback, dt=dt,
                                  drag=drag, skin=skin, mpi_ranks=self.mpi_ranks, progress=progress,
-                                 save_interval=save_interval)
+                                 save_interval=save_interval, report=report)

@@ -55,9 +55,9 @@ class NumpyEngine(Engine):
 
     def relax(self, method: str, positions, disks: Disks, f_tol: float, max_iterations: int, *, state=None,
               callback=None, dt: float, dt_max: float | None, drag: float, skin: float,
-              progress: str | None = None, save_interval: float = math.inf) -> RelaxResult:
+              progress: str | None = None, save_interval: float = math.inf, report=None) -> RelaxResult:
         from .. import relax
 
-        del progress, save_interval  # the relaxer's state goes into the run's checkpoint instead
+        del progress, save_interval, report  # the state goes into the checkpoint; callback shows the progress
         options = relax.method_options(method, dt=dt, dt_max=dt_max, drag=drag, skin=skin)
         return relax.run(method, positions, disks, f_tol, max_iterations, state=state, callback=callback, **options)
