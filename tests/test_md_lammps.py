@@ -331,17 +331,21 @@ N_SMALL = 60
 SMALL_SEED = 2
 
 
-@pytest.fixture(scope="module")
-def small(tmp_path_factory):
-    """A jammed packing of N_SMALL disks (Newton to 0.1 f_tol, LAMMPS wall convention) and its file."""
+def _small_packing(folder, seed):
+    """A jammed packing of N_SMALL disks (Newton to 0.1 f_tol, LAMMPS wall convention) in ``folder/initial.npz``."""
     radii = packing.radii_cycle(N_SMALL, packing.PAPER_RADII)
-    pos, rc = packing.place_random(radii, 0.35, np.random.default_rng(SMALL_SEED))
+    pos, rc = packing.place_random(radii, 0.35, np.random.default_rng(seed))
     start, disks = packing.rescale(pos, Disks(radii, rc, wall_convention="lammps"), 0.85)
     res = relax.run("newton", start, disks, 0.1 * F_TOL)
     assert res.converged
-    path = tmp_path_factory.mktemp("small") / "initial.npz"
+    path = folder / "initial.npz"
     np.savez(path, positions=res.positions, radii=radii, container_radius=disks.container_radius)
     return path
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    return _small_packing(tmp_path_factory.mktemp("small"), SMALL_SEED)
 
 
 def test_lammps_reports_progress_and_chunks_do_not_change_the_relaxation(small, monkeypatch):
@@ -393,4 +397,18 @@ def test_lammps_step_cap_is_not_converged_at_the_command_line(small, tmp_path, c
     err = capsys.readouterr().err
     assert code == 3, err
     assert len(err.strip().splitlines()) == 1 and "relax after growth" in err and "200" in err
+    assert "--drag 0.3" not in err  # it runs with drag 0.3 already: the advice is a larger --max-iterations
     assert not out.exists()
+
+
+def test_lammps_step_cap_with_drag_and_moving_disks_advises_more_steps_only(tmp_path, capsys):
+    """With drag 0.3 already, a step cap reached with forces below f_tol but disks still moving (the N_SMALL packing of
+    seed 1 grown at R_RATIO: a slowly damped disk, ad hoc max|F| 3e-7 after 60,000 steps) says so and advises a
+    larger --max-iterations, not "run with drag > 0 (e.g. --drag 0.3)"."""
+    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    initial = _small_packing(tmp_path, 1)
+    code = main(["simulate", "--initial", str(initial), "--engine", "lammps", "--R-ratio", str(R_RATIO),
+                 "--f-tol", str(F_TOL), "--max-iterations", "60000", "--out", str(tmp_path / "o.npz"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 3 and "with disks still moving" in err and "with drag 0.3 the slowest disks" in err, err
+    assert "--drag 0.3" not in err and "larger max_iterations" in err

@@ -279,8 +279,10 @@ def _relax(run: RunState, engine: Engine, disks, positions, label, clock, save, 
             raise RelaxationError(
                 f"{label}: {engine.title} reached its step limit ({result.iterations} steps) with disks still moving "
                 f"(max|F| = {result.max_force:.3e} < f_tol = {p.f_tol:.1e}, speeds above its stop test's); "
-                f"with drag {p.drag:g} vibrations and rattlers are damped only by contacts: the checkpoint is kept: "
-                "resume with a larger max_iterations, or run with drag > 0 (e.g. --drag 0.3)", result)
+                + ("with drag 0 vibrations and rattlers are damped only by contacts: the checkpoint is kept: "
+                   "resume with a larger max_iterations, or run with drag > 0 (e.g. --drag 0.3)" if p.drag == 0 else
+                   f"with drag {p.drag:g} the slowest disks have not come to rest yet: the checkpoint is kept: "
+                   "resume with a larger max_iterations"), result)
         raise RelaxationError(
             f"{label}: relaxation ({p.relax}) did not converge in {result.iterations} iterations "
             f"(max|F| = {result.max_force:.3e} >= f_tol = {p.f_tol:.1e}); the checkpoint is kept: resume "
