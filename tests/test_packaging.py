@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 
@@ -69,14 +70,31 @@ def test_import_loads_no_heavy_module(tmp_path):
     assert all(m.split(".")[0] in BEYOND_NUMPY or m.startswith(BEYOND_NUMPY) for m in extra), sorted(extra)
 
 
+#: What printing a verb's help may load.  ``simulate --help`` prints the library's own defaults (``dt``, ``f_tol``, the
+#: engines' relaxers...: read from ``SimulationParameters`` and the engines' capabilities, never retyped in the CLI),
+#: and those live in the MD modules, which need numpy; nothing needs scipy or sympy to print any help.
+HELP_MAY_LOAD = {"simulate": {"numpy"}}
+
+
 def test_help_imports_no_numpy(tmp_path):
-    """``oddgrowth --help`` (and every verb's) builds the parser only: no numpy, no scipy."""
+    """``oddgrowth --help`` (and every verb's) builds the parser only: no numpy, no scipy (but see HELP_MAY_LOAD)."""
     for argv in (["--help"], ["solve", "--help"], ["fit", "--help"], ["simulate", "--help"]):
         code = ("import atexit, sys; atexit.register(lambda: print(sorted(m for m in ('numpy', 'scipy', 'sympy') "
                 f"if m in sys.modules))); from oddgrowth.cli import main; main({argv!r})")
         out = _python(code, tmp_path)
         assert out.returncode == 0 and "usage: oddgrowth" in out.stdout, out.stderr
-        assert out.stdout.strip().splitlines()[-1] == "[]", argv
+        loaded = set(json.loads(out.stdout.strip().splitlines()[-1].replace("'", '"')))
+        assert loaded <= HELP_MAY_LOAD.get(argv[0], set()), (argv, sorted(loaded))
+
+
+def test_simulate_help_shows_the_librarys_defaults(tmp_path):
+    """Why ``simulate --help`` may load numpy: it prints the values of the library (here ``dt`` and ``f_tol``)."""
+    from oddgrowth.numerics.md.parameters import SimulationParameters
+
+    out = _python("from oddgrowth.cli import main; main(['simulate', '--help'])", tmp_path)
+    assert out.returncode == 0, out.stderr
+    text = " ".join(out.stdout.split())
+    assert f"{SimulationParameters.dt:g}" in text and f"{SimulationParameters.f_tol:g}" in text
 
 
 def test_public_names_are_the_lazy_exports():
