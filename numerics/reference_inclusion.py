@@ -247,7 +247,3 @@ def _solve(rs_f, kappa, theta, nu, r_in, delta, r_out, inner, wall, dps):
         d_t.append(d * sum(y0[k] * cols[k][1] for k in range(4)))
     return d_r, d_t
 
-
-if __name__ == "__main__":  # pragma: no cover - a quick look
-    print(reference_inclusion([0.01 * 75, 30.0, 75.0], kappa=0.026, theta=math.pi / 6, nu=0.35, r_in=0.75, delta=0.1,
-                              r_out=75.0, digits=20))

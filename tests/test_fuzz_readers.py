@@ -164,7 +164,7 @@ def test_hostile_number_tokens(folder, name, replacements):
 @pytest.fixture(scope="module")
 def gsd_example(folder):
     """A small HOOMD trajectory of two frames (diameters, images, a tilted box), written with gsd.hoomd."""
-    gsd_hoomd = pytest.importorskip("gsd.hoomd")  # in the test extra: present wherever the suite runs as installed
+    import gsd.hoomd as gsd_hoomd  # in the test extra: a missing one fails, never skips
     rng = np.random.default_rng(5)
     path = folder / "example.gsd"
     with gsd_hoomd.open(path, "w") as trajectory:

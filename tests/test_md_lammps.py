@@ -30,6 +30,13 @@ R_RATIO = 3.0
 COMMON = dict(N=N, pressure=None, R_ratio=R_RATIO, f_tol=F_TOL, wall_convention="lammps", drag=0.3, relax="damped")
 
 
+def _require_lammps():
+    """The LAMMPS extra is part of the README's test command: a missing one is a failure, not a skip."""
+    import importlib.util
+
+    assert importlib.util.find_spec("lammps") is not None, "install the test extras: pip install '.[test,lammps,fast]'"
+
+
 @pytest.fixture(scope="module")
 def initial(tmp_path_factory):
     """A jammed packing of N disks (P ~ 1.5): random placement squeezed to phi = 0.85 and relaxed."""
@@ -52,7 +59,7 @@ def numpy_run(initial, tmp_path_factory):
 
 def _lammps_run(initial, out, ranks):
     # without --drag: the LAMMPS engine's default drag, parameters.LAMMPS_DRAG = 0.3 (COMMON's, the numpy run's)
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     code = main(["simulate", "--initial", str(initial), "--engine", "lammps", "--np", str(ranks),
                  "--R-ratio", str(R_RATIO), "--f-tol", str(F_TOL), "--out", str(out), "--quiet", "--json"])
     assert code == 0
@@ -68,7 +75,7 @@ def lammps_run(initial, tmp_path_factory):
 
 def test_lammps_forces_are_our_force_law(initial, tmp_path):
     """LAMMPS ``run 0`` forces (pair granular + wall/gran/region) equal ours with the 'lammps' wall convention."""
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     a = np.load(initial)
     disks = Disks(a["radii"], float(a["container_radius"]), wall_convention="lammps")
     pos = a["positions"] + np.random.default_rng(0).normal(0.0, 1e-3, a["positions"].shape)
@@ -136,7 +143,7 @@ def test_lammps_two_mpi_ranks(initial, numpy_run, tmp_path):
     (["--engine", "lammps", "--wall-convention", "concave"], "the LAMMPS engine computes the wall"),
 ])
 def test_engine_argument_errors(argv, message, tmp_path, capsys):
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     code = main(["simulate", "--N", "20", "--pressure", "0.1", "--out", str(tmp_path / "o.npz"), *argv])
     err = capsys.readouterr().err
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1
@@ -163,7 +170,7 @@ def test_numpy_output_has_engine_keys(numpy_run):
 
 
 def test_lammps_failure_is_one_line(initial, monkeypatch, tmp_path, capsys):
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     monkeypatch.setattr(lammps_engine, "CHECK_EVERY", 0)  # an input LAMMPS refuses (fix halt every 0 steps)
     code = main(["simulate", "--initial", str(initial), "--engine", "lammps", "--R-ratio", str(R_RATIO),
                  "--out", str(tmp_path / "o.npz"), "--quiet"])
@@ -179,7 +186,7 @@ def test_lammps_step_limit_is_not_converged():
     touch nothing (max|F| = 0 < f_tol) but still move, so LAMMPS's own test (forces and speeds) never
     stops the run, and the result must say not converged.
     """
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     disks = Disks([0.5, 0.5], container_radius=20.0, wall_convention="lammps")
     res = lammps_engine.run([[-0.45, 0.0], [0.45, 0.0]], disks, F_TOL, 300)
     assert res.max_force < F_TOL  # what the old check looked at: no contact at the last step
@@ -190,7 +197,7 @@ def test_lammps_step_limit_is_not_converged():
 def test_lammps_engine_from_a_random_placement(tmp_path):
     """The whole protocol with --engine lammps: the numpy barostat jams the placement (same force law,
     LAMMPS wall convention), LAMMPS relaxes the grown packing; the pressure before growth is on target."""
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     out = tmp_path / "scratch.npz"
     code = main(["simulate", "--N", "100", "--pressure", "0.5", "--seed", "2", "--engine", "lammps",
                  "--out", str(out), "--quiet"])
@@ -213,7 +220,7 @@ def test_lammps_relaxation_resumes_from_its_progress_file(initial, tmp_path):
     progress file; a call with a larger limit continues from there (its total steps are the uninterrupted
     run's within 2 %, not limit + those) and removes the file on convergence.  A file of another relaxation
     (other key) is ignored: that run is the uninterrupted one, step for step."""
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     pos, disks = _squeezed(initial)
     whole = lammps_engine.run(pos, disks, F_TOL, drag=0.3)
     assert whole.converged and whole.iterations > 3000
@@ -242,7 +249,7 @@ def test_lammps_simulate_resumes_mid_relaxation(initial, tmp_path):
     """The protocol with --engine lammps: a step limit inside the relaxation after growth raises, keeping the
     checkpoint and the LAMMPS progress file; --resume with a larger limit continues that relaxation (the
     output counts the steps of both calls) and removes both files."""
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     from oddgrowth.numerics.md import checkpoint
     from oddgrowth.numerics.md.result import RelaxationError
 
@@ -269,7 +276,7 @@ def test_lammps_step_limit_with_moving_disks_says_so(initial, tmp_path):
     error says that, and how to proceed, instead of "max|F| >= f_tol".  The jammed packing displaced by 1e-6
     (max|F| ~ 1e-4) relaxes its forces below f_tol within the 4,000 steps, not its speeds (ad hoc: max|F| 2.4e-7
     at the limit)."""
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     from oddgrowth.numerics.md.result import RelaxationError
 
     a = dict(np.load(initial))
@@ -305,7 +312,7 @@ def test_lammps_progress_file_damaged_or_foreign_is_ignored(tmp_path):
 def test_lammps_grows_by_any_field_as_the_numpy_engine(initial, tmp_path):
     """The growth step is the protocol's (numpy, before the LAMMPS relaxation): with a Gaussian bump both engines
     grow the same disks by the same factors, the field's on the container, and relax to the same profile."""
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     from oddgrowth.theory.growth import GaussianBump
 
     bump = ["--growth", "gaussian", "--amplitude", "0.05", "--width", "3"]
@@ -352,7 +359,7 @@ def test_lammps_reports_progress_and_chunks_do_not_change_the_relaxation(small, 
     """While LAMMPS runs, ``report`` gets (iteration, total max|F|, its stop bound f_tol/2, max speed) after every
     chunk; the chunk length (here 100 against the default) and the reporting leave the trajectory bitwise the
     same: same positions, same steps, as one LAMMPS ``run``."""
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     pos, disks = _squeezed(small)
     chunk = lammps_engine.CHUNK
     plain = lammps_engine.run(pos, disks, F_TOL, drag=0.3)
@@ -374,7 +381,7 @@ def test_lammps_reports_progress_and_chunks_do_not_change_the_relaxation(small, 
 def test_lammps_simulate_prints_progress_lines_with_its_ranks(small, tmp_path, capsys):
     """``simulate --engine lammps`` shows progress lines during a LAMMPS relaxation (at --progress-interval, here
     0: every chunk) with the iteration, the force, an ETA and the MPI ranks, and its summary says "1 MPI rank"."""
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     out = tmp_path / "run.npz"
     code = main(["simulate", "--initial", str(small), "--engine", "lammps", "--R-ratio", str(R_RATIO),
                  "--f-tol", str(F_TOL), "--out", str(out), "--progress-interval", "0"])
@@ -390,7 +397,7 @@ def test_lammps_simulate_prints_progress_lines_with_its_ranks(small, tmp_path, c
 def test_lammps_step_cap_is_not_converged_at_the_command_line(small, tmp_path, capsys):
     """--max-iterations far below what the relaxation after growth needs: LAMMPS stops at its step cap, the run
     is not converged by our own force check (exit 3, one line, no output NPZ), never a converged NPZ."""
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     out = tmp_path / "run.npz"
     code = main(["simulate", "--initial", str(small), "--engine", "lammps", "--R-ratio", str(R_RATIO),
                  "--f-tol", str(F_TOL), "--max-iterations", "200", "--out", str(out), "--quiet"])
@@ -405,7 +412,7 @@ def test_lammps_step_cap_with_drag_and_moving_disks_advises_more_steps_only(tmp_
     """With drag 0.3 already, a step cap reached with forces below f_tol but disks still moving (the N_SMALL packing of
     seed 1 grown at R_RATIO: a slowly damped disk, ad hoc max|F| 3e-7 after 60,000 steps) says so and advises a
     larger --max-iterations, not "run with drag > 0 (e.g. --drag 0.3)"."""
-    pytest.importorskip("lammps", reason="optional extra oddgrowth[lammps] not installed")
+    _require_lammps()
     initial = _small_packing(tmp_path, 1)
     code = main(["simulate", "--initial", str(initial), "--engine", "lammps", "--R-ratio", str(R_RATIO),
                  "--f-tol", str(F_TOL), "--max-iterations", "60000", "--out", str(tmp_path / "o.npz"), "--quiet"])

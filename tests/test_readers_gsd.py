@@ -6,14 +6,13 @@ module is about the reader and needs it; without the package the refusal is test
 
 from __future__ import annotations
 
+import gsd.hoomd as gsd_hoomd
 import numpy as np
 import pytest
 from _readers_common import expect_error
 
 from oddgrowth.analysis.readers import read_displacements, read_gsd
 from oddgrowth.cli import main
-
-gsd_hoomd = pytest.importorskip("gsd.hoomd")
 
 BOX = [20.0, 16.0, 0.0, 0.0, 0.0, 0.0]
 
