@@ -65,7 +65,7 @@ from .chirality import LOCAL_NULL_NFEV, N_NULL, _likelihood_ratio_test, check_lo
 from .fit_fields import _with_scene, scene_fields
 from .fit_model import RESONANT_RESIDUAL, Problem
 from .fit_models import AGREE_CHI2, RANGE_END, _nu_bound_warnings, _screening_params, polish_starts
-from .fit_results import COVARIANCE_SCALING, FLAGS, FitResult, ModelFit, covariance, information, unique
+from .fit_results import COVARIANCE_SCALING, FitResult, ModelFit, covariance, information, unique
 from .fit_search import BRENT_XTOL, EVEN_Y, EVEN_Z_STEP, KAPPA_HAT_MAX, MAX_NFEV, Z_MAX
 
 __all__ = ["N_ODD_STARTS", "ODD_NU", "ODD_S_STEP", "ODD_THETA_STEPS", "InclusionProblem", "InclusionScan",
@@ -571,7 +571,7 @@ def fit_inclusion(samples, *, r_out: float | None = None, wall: str = "clamped",
     deviation of each sector-bootstrap replicate, or parametric ones), each refitted on the grids and locally
     (``local_null_nfev`` evaluations a start).
     """
-    from .fitting import MIN_BINS, preferred_model
+    from .fitting import MIN_BINS, verdict
 
     local_null_nfev = check_local_nfev(local_null_nfev)
     workers = check_workers(workers)
@@ -604,27 +604,8 @@ def fit_inclusion(samples, *, r_out: float | None = None, wall: str = "clamped",
 
     chirality = _likelihood_ratio_test(problem, refit, x_e, c_e, c_o, odd.dof, null_replicates, rng,
                                        ", refitted on the grids and locally", workers)
-    n_null = int(chirality.get("n_null", 0))
-    calibrated = n_null > 0
-    test_chiral = bool(chirality["chiral"]) and (ensemble is None or bool(ensemble.get("chiral")))
-    chiral = calibrated and test_chiral and not odd.flags
-    chirality = {**chirality, "chiral": bool(chiral), "likelihood_ratio_chiral": chirality["chiral"],
-                 "calibrated": calibrated, "min_possible_p": 1 / (1 + n_null) if calibrated else None,
-                 "ensemble_required": ensemble is not None}
-    model, notes = preferred_model(elastic, even, odd, chiral=chiral)
-    if test_chiral and not calibrated:
-        notes.insert(0, f"chirality test uncalibrated (no null replicates): its p = {chirality['p_value']:.2g} claims "
-                        "nothing; not chiral, and the odd model is not preferred")
-    elif test_chiral and odd.flags:
-        notes.insert(0, f"chirality not claimed although the likelihood ratio gives p = {chirality['p_value']:.2g}: "
-                        "the odd optimum is " + "; ".join(FLAGS[f] for f in odd.flags)
-                        + ", so the odd model is not preferred")
-    if len(problem.samples) == 1:
-        units = ("kappa in grain units (kappa d^2, d = the mean grain diameter)" if problem.grain_units
-                 else "kappa in the input's length unit")
-    else:
-        units = ("kappa shared in grain units (kappa d^2, d = each sample's mean grain diameter)"
-                 if problem.grain_units else "kappa shared in the samples' common length unit")
+    chirality, model, notes, units = verdict(elastic, even, odd, chirality, ensemble=ensemble,
+                                             n_samples=len(problem.samples), grain_units=problem.grain_units)
     return FitResult(elastic, even, odd, model, chirality, problem.n, n_bins, COVARIANCE_SCALING,
                      unique(odd.warnings + even.warnings + elastic.warnings + notes), R=math.nan,
                      r_out=float(problem.r_out), units=units, scene=problem.scene())

@@ -49,7 +49,7 @@ from .fit_results import COVARIANCE_SCALING, FLAGS, MODELS, PAPER_SCENE, FitResu
 from .fit_search import KAPPA_HAT_MAX, EvenScan, OddScan
 
 __all__ = ["FLAGS", "KAPPA_HAT_MAX", "MIN_BINS", "MODELS", "FitResult", "ModelFit", "Sample", "fit_samples",
-           "preferred_model"]
+           "preferred_model", "verdict"]
 
 #: Fewest bins accepted: more bins than odd-model parameters, so each component alone over-determines it.
 MIN_BINS = 4
@@ -132,6 +132,18 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
                            "wall's; Jacobians by central differences"}
     if isinstance(problem, FieldProblem):
         scene.update(problem.scene())
+    chirality, model, notes, units = verdict(elastic, even, odd, chirality, ensemble=ensemble,
+                                             n_samples=len(samples), grain_units=problem.grain_units)
+    return FitResult(elastic, even, odd, model, chirality, problem.n, n_bins, COVARIANCE_SCALING,
+                     unique(odd.warnings + even.warnings + elastic.warnings + notes), R=float(problem.R),
+                     r_out=float(problem.r_out), units=units, scene=scene)
+
+
+def verdict(elastic: ModelFit, even: ModelFit, odd: ModelFit, chirality: dict, *, ensemble, n_samples: int,
+            grain_units: bool) -> tuple[dict, str, list, str]:
+    """``(chirality, model, notes, units)`` of one fit: the calibrated chirality claim (odd unflagged, null
+    replicates, the ensemble's sign test when given), the preferred model (:func:`preferred_model`) with the notes
+    saying why a favoured model was passed over, and the line naming kappa's unit.  One rule for every scene."""
     n_null = int(chirality.get("n_null", 0))
     calibrated = n_null > 0
     test_chiral = bool(chirality["chiral"]) and (ensemble is None or bool(ensemble.get("chiral")))
@@ -147,15 +159,13 @@ def fit_samples(samples, *, R: float | None = None, r_out: float | None = None, 
         notes.insert(0, f"chirality not claimed although the likelihood ratio gives p = {chirality['p_value']:.2g}: "
                         "the odd optimum is " + "; ".join(FLAGS[f] for f in odd.flags)
                         + ", so the odd model is not preferred")
-    if len(samples) == 1:
-        units = ("kappa in grain units (kappa d^2, d = the mean grain diameter)" if problem.grain_units
+    if n_samples == 1:
+        units = ("kappa in grain units (kappa d^2, d = the mean grain diameter)" if grain_units
                  else "kappa in the input's length unit")
     else:
         units = ("kappa shared in grain units (kappa d^2, d = each sample's mean grain diameter)"
-                 if problem.grain_units else "kappa shared in the samples' common length unit")
-    return FitResult(elastic, even, odd, model, chirality, problem.n, n_bins, COVARIANCE_SCALING,
-                     unique(odd.warnings + even.warnings + elastic.warnings + notes), R=float(problem.R),
-                     r_out=float(problem.r_out), units=units, scene=scene)
+                 if grain_units else "kappa shared in the samples' common length unit")
+    return chirality, model, notes, units
 
 
 def preferred_model(elastic: ModelFit, even: ModelFit, odd: ModelFit, *, chiral: bool) -> tuple[str, list]:
