@@ -7,10 +7,10 @@ Each case draws ``(kappa, theta, nu)`` over the admissible box (``kappa r_out^2`
 cases, else log-uniform on [0.1, 1000]; ``theta`` uniform on (-pi, pi]; ``nu`` uniform on [-0.9, 0.9])
 plus hard cases (within 1e-3 of the double root, tiny ``kappa``, within 1-3 % of a resonance), makes
 N = 15000 particles of the paper's scene (R = 450, r_out = 75) with per-particle noise of half the
-largest displacement (``oddgrowth.analysis.synthetic``), bins them into 50 bins with naive errors
+largest displacement (``oddgrowth.analysis.data.synthetic``), bins them into 50 bins with naive errors
 (the noise is independent here, so naive errors are the right ones) and fits:
 
-* ``oddgrowth``: :func:`oddgrowth.analysis.fitting.fit_samples` (global search + analytic Jacobians);
+* ``oddgrowth``: :func:`oddgrowth.analysis.fit.fit_profiles.fit_samples` (global search + analytic Jacobians);
 * baseline: ``scipy.optimize.curve_fit`` of the paper's printed formula
   (:func:`oddgrowth.paper_formula`) with finite-difference derivatives from one default start
   ``(kappa, theta, nu) = (0.01, 0.3, 0.3)``, bounds ``kappa >= 0``, ``|nu| < 1``.
@@ -43,10 +43,10 @@ from scipy import optimize
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _report import machine_line, write_section
 
+from oddgrowth.analysis.data.profiles import radial_components, radial_profile
+from oddgrowth.analysis.data.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles
 from oddgrowth.analysis.defaults import N_NULL, N_REFITS
-from oddgrowth.analysis.fitting import Sample, fit_samples
-from oddgrowth.analysis.profiles import radial_components, radial_profile
-from oddgrowth.analysis.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles
+from oddgrowth.analysis.fit.fit_profiles import Sample, fit_samples
 from oddgrowth.numerics.bessel_solution import displacement
 from oddgrowth.numerics.paper_formula import paper_formula
 from oddgrowth.theory.errors import ResonanceError
@@ -147,7 +147,7 @@ VARIANTS = (
 
 def speed_against_success(samples, truths):
     """Rows: median / 90th-percentile time and global success of the fitter under each :data:`VARIANTS` setting."""
-    from oddgrowth.analysis import fit_models
+    from oddgrowth.analysis.fit import models as fit_models
 
     rows = []
     for label, settings in VARIANTS:
@@ -182,7 +182,7 @@ def bootstrap_calibration(n_real=12, bins=20):
     radius 6); the true scatter is the standard deviation of the bin means over ``n_real`` independent
     realisations; bins near r = 0 and r_out (where the swirls vanish) are left out.
     """
-    from oddgrowth.analysis.profiles import sector_bootstrap
+    from oddgrowth.analysis.data.profiles import sector_bootstrap
 
     rows = []
     for n_sectors in (8, 16):
@@ -273,7 +273,7 @@ def main(argv=None) -> int:
         summarise("curve_fit on paper formula, one start", *rows["baseline"]),
         "",
         "Speed against global success: the same cases, fitted with other settings of the search (module "
-        "constants of `oddgrowth.analysis.fit_models`, set by the script for the run):",
+        "constants of `oddgrowth.analysis.fit.models`, set by the script for the run):",
         "",
         "| search | fits | median time (ms) | 90th pct (ms) | global success |",
         "|---|---:|---:|---:|---:|",

@@ -10,7 +10,7 @@ apart by their folder's label (``--label``, one per folder; default the folder's
 Per file (defaults: 50 bins on [0, r_out - d], sector bootstrap 200):
 
 * odd-model chi2 of the fitter against the brute-force oracle
-  (:func:`oddgrowth.analysis.oracle.oracle_odd`, ``z_step`` 0.15, best 6 branches polished);
+  (:func:`oddgrowth.analysis.fit.oracle.oracle_odd`, ``z_step`` 0.15, best 6 branches polished);
 * elastic ``nu`` with its error, the largest shift of ``nu`` when any single bin is dropped (in
   standard errors; issue 9 asks < 1) and the difference to a plain 30-bin naive fit on [0, r_out]
   (asks < 0.1), and ``nu`` with the old default (50 bins up to the wall, bootstrap errors);
@@ -39,12 +39,12 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _report import machine_line, write_section
 
-from oddgrowth.analysis.displacement_data import DisplacementData
-from oddgrowth.analysis.fit_model import Problem, Sample
-from oddgrowth.analysis.fit_models import fit_elastic
-from oddgrowth.analysis.oracle import oracle_odd
-from oddgrowth.analysis.pipeline import fit_datasets
-from oddgrowth.analysis.readers import read_displacements
+from oddgrowth.analysis.data.displacement import DisplacementData
+from oddgrowth.analysis.data.readers import read_displacements
+from oddgrowth.analysis.fit.datasets import fit_datasets
+from oddgrowth.analysis.fit.models import fit_elastic
+from oddgrowth.analysis.fit.oracle import oracle_odd
+from oddgrowth.analysis.fit.problem import Problem, Sample
 
 HERE = Path(__file__).resolve().parent.parent
 #: The fitter "misses" the oracle's optimum when its chi2 exceeds the oracle's by more than this (relative).

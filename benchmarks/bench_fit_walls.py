@@ -9,8 +9,8 @@ Per file, at the fit's defaults (50 bins on ``[0, r_out - d]``, sector bootstrap
 the chi2 of the three models (elastic, even, odd) under each scene model
 (``oddgrowth fit --wall clamped|sliding --source leading|exact``), the odd model's ``kappa r_out^2``,
 ``theta`` and ``nu``, and the fit's time.  The paper's model (clamped, leading) is searched globally; the
-others by local fits from that search (:func:`oddgrowth.analysis.fit_models.fit_scene`), so the sliding
-wall's odd fit is checked against :func:`oddgrowth.analysis.oracle.oracle_scene` (a 31 x 24 x 10 grid in
+others by local fits from that search (:func:`oddgrowth.analysis.fit.models.fit_scene`), so the sliding
+wall's odd fit is checked against :func:`oddgrowth.analysis.fit.oracle.oracle_scene` (a 31 x 24 x 10 grid in
 ``kappa r_out^2``, ``theta``, ``nu`` evaluated by the solver, the best 4 polished by Nelder-Mead): the
 ``oracle`` column (``--no-oracle`` skips it).
 """
@@ -27,11 +27,11 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _report import machine_line, write_section
 
-from oddgrowth.analysis.fit_model import Problem
-from oddgrowth.analysis.fitting import fit_samples
-from oddgrowth.analysis.oracle import oracle_scene
-from oddgrowth.analysis.pipeline import profile_data, scene_of
-from oddgrowth.analysis.readers import read_displacements
+from oddgrowth.analysis.data.readers import read_displacements
+from oddgrowth.analysis.fit.datasets import profile_data, scene_of
+from oddgrowth.analysis.fit.fit_profiles import fit_samples
+from oddgrowth.analysis.fit.oracle import oracle_scene
+from oddgrowth.analysis.fit.problem import Problem
 
 HERE = Path(__file__).resolve().parent.parent
 SCENES = (("clamped", "leading"), ("sliding", "leading"), ("clamped", "exact"), ("sliding", "exact"))

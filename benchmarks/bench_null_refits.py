@@ -4,12 +4,12 @@ Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_null_refits.py RUN.npz [RU
 ``oddgrowth simulate``, or any input of ``oddgrowth fit``).  Writes the ``bench_null_refits`` section of
 BENCHMARKS.md.
 
-The odd-vs-even likelihood-ratio test (:mod:`oddgrowth.analysis.chirality`) refits each of its 99 null
+The odd-vs-even likelihood-ratio test (:mod:`oddgrowth.analysis.fit.chirality`) refits each of its 99 null
 replicates with the odd search ``null_search = (n_polish, max_nfev)`` (grid branches polished, evaluations per
 local fit).  A replicate whose odd optimum is under-found gets a smaller ``Lambda*``, which makes the test
 anti-conservative (p too small).  For each packing this fits it as ``oddgrowth fit`` does (default settings,
 the same seed, so the same null replicates) once per setting of :data:`SETTINGS`, the last being the data's own
-search (the default, :data:`~oddgrowth.analysis.chirality.NULL_SEARCH`), and reports per setting the p-value,
+search (the default, :data:`~oddgrowth.analysis.fit.chirality.NULL_SEARCH`), and reports per setting the p-value,
 how many replicates' ``Lambda*`` fell more than 1 below the data-search's, and the CPU time of the whole fit; then
 fits once more with the default's null refits in :data:`WORKERS` processes (wall time against the serial fit).
 The even side of each replicate is the unpolished grid point in all (a high ``chi2_even`` errs conservative).
@@ -27,9 +27,9 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _report import machine_line, write_section
 
-from oddgrowth.analysis import chirality
-from oddgrowth.analysis.pipeline import fit_datasets
-from oddgrowth.analysis.readers import read_displacements
+from oddgrowth.analysis.data.readers import read_displacements
+from oddgrowth.analysis.fit import chirality
+from oddgrowth.analysis.fit.datasets import fit_datasets
 
 #: ``(n_polish, max_nfev)`` of the null refits compared; the last is the data's search (the reference).
 SETTINGS = ((1, 30), (3, 60), (12, 30), chirality.NULL_SEARCH)

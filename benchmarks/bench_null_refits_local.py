@@ -5,9 +5,9 @@ RUN.npz [RUN.npz ...]`` (MD outputs of ``oddgrowth simulate``, or any input of `
 ``bench_null_refits_local`` section of BENCHMARKS.md.
 
 A scene model other than the paper's (sliding wall, exact growth source) has no search grids, so
-:func:`oddgrowth.analysis.chirality.chirality_test_local` refits each of the 99 null replicates by local fits from
+:func:`oddgrowth.analysis.fit.chirality.chirality_test_local` refits each of the 99 null replicates by local fits from
 the data's optima, ``local_null_nfev`` evaluations each (default
-:data:`~oddgrowth.analysis.chirality.LOCAL_NULL_NFEV`).  Too few evaluations leave some replicates' odd optima
+:data:`~oddgrowth.analysis.fit.chirality.LOCAL_NULL_NFEV`).  Too few evaluations leave some replicates' odd optima
 under-found, which lowers their ``Lambda*`` and makes the test anti-conservative (p too small).  For each packing
 this fits it as ``oddgrowth fit --wall W --source S`` does (default settings, the same seed, so the same null
 replicates) once per setting of :data:`SETTINGS`, the last, most thorough one being the reference, and reports
@@ -28,10 +28,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _report import machine_line, write_section
 from bench_null_refits import LOST, label, log
 
-from oddgrowth.analysis import chirality
-from oddgrowth.analysis.fit_model import SOURCES, WALLS
-from oddgrowth.analysis.pipeline import fit_datasets
-from oddgrowth.analysis.readers import read_displacements
+from oddgrowth.analysis.data.readers import read_displacements
+from oddgrowth.analysis.fit import chirality
+from oddgrowth.analysis.fit.datasets import fit_datasets
+from oddgrowth.analysis.fit.problem import SOURCES, WALLS
 
 #: ``local_null_nfev`` of the null refits compared: the default first, the reference (most thorough) last.
 SETTINGS = (chirality.LOCAL_NULL_NFEV, 100, 300)

@@ -36,8 +36,8 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _report import machine_line, merge_rows, write_section
 
-from oddgrowth.analysis.profiles import radial_components, radial_profile
-from oddgrowth.analysis.sweep_rows import fit_summary
+from oddgrowth.analysis.data.profiles import radial_components, radial_profile
+from oddgrowth.experiments.sweeps.rows import fit_summary
 from oddgrowth.numerics.md.parameters import LAMMPS_DRAG, SimulationParameters
 from oddgrowth.numerics.md.protocol import simulate
 from oddgrowth.numerics.md.result import RelaxationError

@@ -4,7 +4,7 @@ The growth field is the file's (NPZ ``growth_json``; the paper's sphere of radiu
 ``R``); the flags override it, as ``--R`` overrides the file's ``R``: ``--growth NAME`` another field (its
 parameters not given are the file's when the file's field has that name, else the field's defaults), and each
 parameter flag (``--amplitude``, ``--width``, ``--r-in``, ``--delta``, ``--inner``; ``--R``) that parameter of the
-field (:func:`oddgrowth.analysis.pipeline.growth_of`).
+field (:func:`oddgrowth.analysis.fit.datasets.growth_of`).
 """
 
 from __future__ import annotations
@@ -182,7 +182,7 @@ def reader_message(exc: ValueError) -> str:
 
 def read_inputs(args):
     """The datasets named on the command line (errors name the file, and its options as the flags)."""
-    from ..analysis.readers import read_displacements
+    from ..analysis.data.readers import read_displacements
 
     if args.after is not None and len(args.after) != len(args.inputs):
         raise ValueError(f"--after given {len(args.after)} time(s) for {len(args.inputs)} INPUT(s); give one per INPUT")
@@ -205,7 +205,7 @@ def read_inputs(args):
 @contextlib.contextmanager
 def flags_for_fields():
     """Re-raise the library's "the file does not give <fields>" as the flags that give them."""
-    from ..analysis.pipeline import MissingSceneError
+    from ..analysis.fit.datasets import MissingSceneError
 
     try:
         yield

@@ -1,6 +1,6 @@
 """``oddgrowth fit --csv FILE``: the fitted parameters as a flat table, one row per sample and model.
 
-Made from the fit's JSON document (:meth:`oddgrowth.analysis.pipeline.DataFit.to_dict`), so the table and
+Made from the fit's JSON document (:meth:`oddgrowth.analysis.fit.datasets.DataFit.to_dict`), so the table and
 ``--json`` never disagree.  Rows: the fit of the data given (``sample`` is the file, or ``joint`` for several
 samples fitted together) for each model ``elastic``, ``even``, ``odd``; for several samples, then each sample's own
 fit (its brief: parameters, errors, chi2/dof, convergence).  Columns :data:`COLUMNS`; ``preferred`` is true on the

@@ -4,8 +4,8 @@
 writes, which MD engine on how many MPI ranks, how many simulations at a time, the fit's options,
 resume and progress); :func:`run_options` reads them back as a checked :class:`RunOptions` whose
 :meth:`RunOptions.sweep_kwargs` are the keyword arguments of
-:func:`~oddgrowth.analysis.sweep.run_sweep`.  The checks are the library's
-(:func:`~oddgrowth.analysis.sweep_spec.check_run_resources`: ``--np`` in simulate's bounds and only for
+:func:`~oddgrowth.experiments.sweeps.run_sweep`.  The checks are the library's
+(:func:`~oddgrowth.experiments.sweeps.spec.check_run_resources`: ``--np`` in simulate's bounds and only for
 the LAMMPS engine, ``--workers x --np`` at most the cores, the LAMMPS extra installed), run before any
 folder is made; their errors name the flags (:func:`flagged`).
 """
@@ -30,7 +30,7 @@ FLAGS = {"pressures": "--pressures", "seeds": "--seeds", "R_ratios": "--R-ratios
          "relax": "--relax", "drag": "--drag", "dt": "--dt", "gamma_n": "--gamma-n", "f_tol": "--f-tol",
          "compression": "--compression"}
 #: The relaxer options of simulate that ``sweep`` and ``reproduce`` pass on (:func:`add_relaxer_options`): library
-#: field -> flag (:data:`~oddgrowth.analysis.sweep_spec.RELAXER_FLAGS`, restated here so that building the parser
+#: field -> flag (:data:`~oddgrowth.experiments.sweeps.spec.RELAXER_FLAGS`, restated here so that building the parser
 #: imports no numpy; a test checks they agree).
 RELAXER_OPTIONS = {"relax": "--relax", "drag": "--drag", "dt": "--dt", "gamma_n": "--gamma-n", "f_tol": "--f-tol",
                    "compression": "--compression"}
@@ -86,7 +86,7 @@ def add_relaxer_options(p: argparse.ArgumentParser) -> None:
 
 def relaxer_options(args: argparse.Namespace) -> dict:
     """The relaxer options given on the command line (:func:`add_relaxer_options`), as keyword arguments of
-    :class:`~oddgrowth.analysis.sweep.SweepSpec`; ``ValueError`` naming the flag of a value that is not a number.
+    :class:`~oddgrowth.experiments.sweeps.SweepSpec`; ``ValueError`` naming the flag of a value that is not a number.
     Their ranges are simulate's, checked by the spec."""
     out: dict = {}
     for name, flag in RELAXER_OPTIONS.items():
@@ -113,7 +113,7 @@ class RunOptions:
     quiet: bool
 
     def sweep_kwargs(self) -> dict:
-        """Keyword arguments of :func:`~oddgrowth.analysis.sweep.run_sweep` (the engine goes to the specs)."""
+        """Keyword arguments of :func:`~oddgrowth.experiments.sweeps.run_sweep` (the engine goes to the specs)."""
         return {"workers": self.workers, "mpi_ranks": self.mpi_ranks, "share_packings": self.share_packings,
                 "chain_pressures": self.chain_pressures, "bins": self.bins, "bootstrap": self.bootstrap,
                 "fit_options": self.fit_options, "refit": self.refit, "log": progress_printer(self.quiet)}
@@ -127,7 +127,7 @@ def run_options(args: argparse.Namespace, *, default_workers: int | None = 1) ->
     """
     import shlex
 
-    from ..analysis.sweep import check_run_resources
+    from ..experiments.sweeps import check_run_resources
     from ..numerics.md.engines import engine_class
     from ..numerics.md.lammps_engine import MAX_MPI_RANKS
 

@@ -34,8 +34,8 @@ def run(args) -> int:
         ))
     path = plot(solutions, args.out)
     # round trip: synthetic particle data of the odd-screened scene (N = 15000, seed 0), fitted back
-    from ..analysis.pipeline import fit_datasets
-    from ..analysis.synthetic import synthetic_particles
+    from ..analysis.data.synthetic import synthetic_particles
+    from ..analysis.fit.datasets import fit_datasets
 
     truth = SCENES[list(SCENES)[1]]
     data = synthetic_particles(kappa=truth["kappa"], theta=truth["theta"], nu=truth["nu"], R=truth["R"],

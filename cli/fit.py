@@ -104,7 +104,7 @@ def check_options(args):
     ``oddgrowth sweep --fit-args`` checks its fits' options with it before the sweep starts.
     """
     scene = parse_scene_options(args)
-    from ..analysis.pipeline import check_fittable_override
+    from ..analysis.fit.datasets import check_fittable_override
 
     check_fittable_override(scene.growth)  # "fitting the inclusion field: not available yet", before any file is read
     args.null_replicates = parse_int("null-replicates", str(args.null_replicates), minimum=0, maximum=MAX_REPLICATES)
@@ -120,7 +120,7 @@ def check_options(args):
 
 
 def run(args) -> int:
-    from ..analysis.pipeline import MIN_BIN_COUNT, fit_datasets
+    from ..analysis.fit.datasets import MIN_BIN_COUNT, fit_datasets
 
     scene = check_options(args)
     datasets = read_inputs(args)

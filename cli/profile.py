@@ -40,7 +40,7 @@ def run(args) -> int:
     import sys
 
     from .._files import atomic_write
-    from ..analysis.pipeline import growth_of, profile_data, scene_of
+    from ..analysis.fit.datasets import growth_of, profile_data, scene_of
 
     scene = parse_scene_options(args)
     if args.csv is not None:  # an empty --csv is refused, not taken for "print to stdout"

@@ -48,7 +48,7 @@ from .sweep import before_the_sweep, in_the_sweep
 QUICK_NULL_REPLICATES = 39
 #: The experiment's sizes.  Both modes contain the paper's two representative pressures and R/r_out = 6.  The full
 #: mode's 6 seeds are the fewest with which the chirality test can reject at 5 % (its smallest p is 2^(1 - n):
-#: 0.0625 for 5 seeds, 0.031 for 6; :mod:`oddgrowth.analysis.handedness`); the quick mode's 3 can only refute.
+#: 0.0625 for 5 seeds, 0.031 for 6; :mod:`oddgrowth.analysis.fit.handedness`); the quick mode's 3 can only refute.
 MODES = {
     "quick": {"N": 2000, "seeds": (1, 2, 3), "pressures": (2.0, 0.005), "R_ratios": (4.0, 6.0, 10.0)},
     "full": {"N": 15000, "seeds": (1, 2, 3, 4, 5, 6), "pressures": (2.0, 0.2, 0.02, 0.005),
@@ -95,11 +95,11 @@ def add_parser(subparsers) -> None:
 
 def experiment(mode: str, *, N: int | None = None, seeds: tuple | None = None, engine: str | None = None,
                pressures: tuple | None = None, R_ratios: tuple | None = None, relaxer: dict | None = None):
-    """The three :class:`~oddgrowth.analysis.sweep.SweepSpec` of a mode (pressure, curvature, growth exponent).
+    """The three :class:`~oddgrowth.experiments.sweeps.SweepSpec` of a mode (pressure, curvature, growth exponent).
 
     ``N``, ``seeds``, ``pressures`` and ``R_ratios`` override the mode's; the pressures must contain the
     paper's two scenes and the curvatures its R/r_out (Figs. 2-5 and the claims are about them).  ``relaxer``:
-    simulate's relaxer options of every run (:data:`~oddgrowth.analysis.sweep_spec.RELAXER_FIELDS`; none: its
+    simulate's relaxer options of every run (:data:`~oddgrowth.experiments.sweeps.spec.RELAXER_FIELDS`; none: its
     defaults).
 
     >>> [spec.pressures for spec in experiment("full", pressures=(2.0, 0.005))]
@@ -109,7 +109,7 @@ def experiment(mode: str, *, N: int | None = None, seeds: tuple | None = None, e
     ...
     ValueError: --pressures=0.2,0.005 must include 2 and 0.005 (the paper's two scenes)
     """
-    from ..analysis.sweep import SweepSpec
+    from ..experiments.sweeps import SweepSpec
 
     cfg = dict(MODES[mode])
     if N is not None:
@@ -167,7 +167,7 @@ def _profile_entry(row: dict, out: str, label: str) -> dict | None:
 
 def figure_inputs(rows: list[dict], out: str, seeds: tuple) -> dict:
     """What Figs. 2-5 draw, chosen from the sweep's rows (one representative seed for profiles)."""
-    from ..analysis.claims import QUANTITIES, group_intervals, select
+    from ..experiments.claims import QUANTITIES, group_intervals, select
 
     a = MAIN_GROWTH_EXPONENT
 
@@ -234,8 +234,8 @@ def claims_markdown(doc: dict) -> str:
 def run(args: argparse.Namespace) -> int:
 
     from .._files import atomic_write
-    from ..analysis.claims import evaluate_claims
-    from ..analysis.sweep import run_sweep
+    from ..experiments.claims import evaluate_claims
+    from ..experiments.sweeps import run_sweep
 
     try:
         N = parse_int("--N", args.N)
@@ -291,11 +291,11 @@ def relaxer_record(spec) -> dict:
     """The relaxer every run of ``spec`` simulated with, each option's value as simulate used it (given, or its
     default for the engine), for ``claims.json``.
 
-    >>> from oddgrowth.analysis.sweep import SweepSpec
+    >>> from oddgrowth.experiments.sweeps import SweepSpec
     >>> relaxer_record(SweepSpec(pressures=(2,), seeds=(1,), N=100, relax="damped", drag=0))["drag"]
     0.0
     """
-    from ..analysis.sweep_spec import RELAXER_FIELDS
+    from ..experiments.sweeps.spec import RELAXER_FIELDS
 
     params = spec.runs()[0].simulation_parameters()
     return {name: getattr(params, name) for name in RELAXER_FIELDS}

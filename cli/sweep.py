@@ -69,8 +69,8 @@ def add_parser(subparsers) -> None:
 
 
 def build_spec(args: argparse.Namespace):
-    """The :class:`~oddgrowth.analysis.sweep.SweepSpec` of the command line; errors name the flags."""
-    from ..analysis.sweep import SweepSpec
+    """The :class:`~oddgrowth.experiments.sweeps.SweepSpec` of the command line; errors name the flags."""
+    from ..experiments.sweeps import SweepSpec
 
     growth = {}  # given only: the spec's defaults otherwise
     if args.growths is not None:
@@ -95,7 +95,7 @@ def build_spec(args: argparse.Namespace):
 
 def run(args: argparse.Namespace) -> int:
 
-    from ..analysis.sweep import run_sweep
+    from ..experiments.sweeps import run_sweep
 
     spec = build_spec(args)
     options = run_options(args, default_workers=1)

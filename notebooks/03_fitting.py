@@ -41,7 +41,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import oddgrowth
-from oddgrowth.analysis.fit_search import KAPPA_HAT_MAX  # end of the searched kappa r_out^2 range
+from oddgrowth.analysis.fit.search import KAPPA_HAT_MAX  # end of the searched kappa r_out^2 range
 from oddgrowth.numerics.md import protocol
 from oddgrowth.numerics.md.parameters import SimulationParameters
 

@@ -646,7 +646,7 @@ def inclusion_profile(u, kappa_hat: float, theta: float, nu: float, u_in: float,
 
 def inclusion_response(u, kappa_hat: float, theta: float, nu: float, u_in: float, *, inner: str, wall: str):
     """:func:`inclusion_profile` without the condition estimate: ``(d_r, d_theta, amplification)`` per unit
-    ``delta``, for the fit (:mod:`oddgrowth.analysis.fit_inclusion`), which evaluates it thousands of times.
+    ``delta``, for the fit (:mod:`oddgrowth.analysis.fit.inclusion`), which evaluates it thousands of times.
 
     The same basis, wall system and sums as :func:`inclusion_profile` (equal to rounding); what it skips is the
     finite-difference estimate of the problem's own condition (eight further wall systems, 5-10 times the cost).

@@ -1,11 +1,11 @@
 """Fig. 4 of the reproduction: fitted kappa, |theta|, nu and |theta|/nu against R_curv at fixed pressure.
 
 Each point is the ensemble mean over independent packings with its 95 % t-interval as error bar
-(see :mod:`oddgrowth.analysis.claims`); small dots are the single packings.  The paper's values
+(see :mod:`oddgrowth.experiments.claims`); small dots are the single packings.  The paper's values
 (theta/nu = 1.1 in (d)) are drawn as lines.  Plots only.
 
 A *series entry* is a dict with the abscissa under ``x`` and, for each quantity, an interval dict
-``{"mean", "lo", "hi", "n"}`` (as :func:`oddgrowth.analysis.claims.group_intervals` gives it) and
+``{"mean", "lo", "hi", "n"}`` (as :func:`oddgrowth.experiments.claims.group_intervals` gives it) and
 the single values under ``points`` = ``{quantity: [values]}``.
 """
 

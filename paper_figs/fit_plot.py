@@ -1,6 +1,6 @@
 """Plot a fit: binned data with error bars and the three model curves, for d_r and d_theta.
 
-Only plots; the curves come from :func:`oddgrowth.analysis.pipeline.model_curves`.  The figure is a
+Only plots; the curves come from :func:`oddgrowth.analysis.fit.datasets.model_curves`.  The figure is a
 :class:`matplotlib.figure.Figure` (no pyplot state, no backend switch) written through
 :func:`oddgrowth._files.atomic_write` in the format the file name's extension names.
 """
@@ -35,10 +35,10 @@ def figure_format(path: str) -> str:
 
 
 def plot_fit(fit, path: str) -> str:
-    """Write a two-panel figure for ``fit`` (a :class:`~oddgrowth.analysis.pipeline.DataFit`) atomically."""
+    """Write a two-panel figure for ``fit`` (a :class:`~oddgrowth.analysis.fit.datasets.DataFit`) atomically."""
     from matplotlib.figure import Figure
 
-    from ..analysis.pipeline import model_curves
+    from ..analysis.fit.datasets import model_curves
 
     fmt = figure_format(path)
     curves = model_curves(fit)

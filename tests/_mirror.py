@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from oddgrowth.analysis.displacement_data import DisplacementData
+from oddgrowth.analysis.data.displacement import DisplacementData
 
 
 def mirror(data: DisplacementData) -> DisplacementData:

@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 from _mirror import mirror
 
-from oddgrowth.analysis.chirality import NULL_SEARCH, check_null_search, check_workers
-from oddgrowth.analysis.fit_models import MAX_NFEV, N_POLISH
-from oddgrowth.analysis.fitting import fit_samples
-from oddgrowth.analysis.pipeline import fit_datasets
-from oddgrowth.analysis.readers import read_displacements
+from oddgrowth.analysis.data.readers import read_displacements
+from oddgrowth.analysis.fit.chirality import NULL_SEARCH, check_null_search, check_workers
+from oddgrowth.analysis.fit.datasets import fit_datasets
+from oddgrowth.analysis.fit.fit_profiles import fit_samples
+from oddgrowth.analysis.fit.models import MAX_NFEV, N_POLISH
 
 FITS = Path(__file__).resolve().parent / "data" / "fits"
 
@@ -68,7 +68,7 @@ def test_parallel_refits_of_two_concurrent_fits_do_not_mix():
     in one program would) each get their own results, in order."""
     from concurrent.futures import ThreadPoolExecutor
 
-    from oddgrowth.analysis import chirality
+    from oddgrowth.analysis.fit import chirality
 
     replicates = [np.full(3, float(k)) for k in range(8)]
 
@@ -86,7 +86,7 @@ def test_parallel_refits_of_two_concurrent_fits_do_not_mix():
 _INTERRUPTED_FIT = """
 import os, signal, sys
 from oddgrowth import cli
-from oddgrowth.analysis import chirality
+from oddgrowth.analysis.fit import chirality
 
 how, pids = sys.argv[1], sys.argv[2]
 plain = chirality._refit_one

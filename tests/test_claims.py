@@ -1,12 +1,13 @@
-"""The paper's six claims (analysis/claims.py) judged on constructed sweep rows: reproduced, refuted, inconclusive.
+"""The paper's six claims (experiments/claims/__init__.py) judged on constructed sweep rows: three-valued verdicts.
 
 The rules themselves are tested in test_claims_rules.py.
 """
 
 import math
 
-from oddgrowth.analysis import claims, claims_rules
-from oddgrowth.analysis.claims import CLAIM_IDS, evaluate_claims
+from oddgrowth.experiments import claims
+from oddgrowth.experiments.claims import CLAIM_IDS, evaluate_claims
+from oddgrowth.experiments.claims import rules as claims_rules
 
 
 def test_the_rules_are_reexported():

@@ -1,11 +1,11 @@
-"""Verdict rules of analysis/claims_rules.py on constructed inputs: each reproduces, refutes, stays inconclusive."""
+"""Verdict rules of experiments/claims/rules.py on constructed inputs: each reproduces, refutes, stays inconclusive."""
 
 import math
 
 import pytest
 from scipy import stats
 
-from oddgrowth.analysis.claims_rules import (
+from oddgrowth.experiments.claims.rules import (
     Verdict,
     combine,
     ensemble_interval,

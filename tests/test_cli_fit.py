@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.synthetic import synthetic_particles
+from oddgrowth.analysis.data.synthetic import synthetic_particles
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE / "data" / "readers"))
@@ -429,8 +429,8 @@ def test_fit_plot_states_model_p_units_with_short_labels(monkeypatch, tmp_path):
     from _mirror import mirror
     from matplotlib.figure import Figure
 
-    from oddgrowth.analysis.pipeline import fit_datasets
-    from oddgrowth.analysis.readers import read_displacements
+    from oddgrowth.analysis.data.readers import read_displacements
+    from oddgrowth.analysis.fit.datasets import fit_datasets
     from oddgrowth.paper_figs.fit_plot import plot_fit
 
     seen = {}
@@ -478,7 +478,7 @@ def test_an_interrupt_after_the_plot_says_what_was_written(odd_npz, tmp_path, mo
 
 
 def test_an_interrupt_in_the_fit_says_nothing_was_written(odd_npz, tmp_path, monkeypatch, capsys):
-    from oddgrowth.analysis import pipeline
+    from oddgrowth.analysis.fit import datasets as pipeline
     from oddgrowth.cli import main
 
     def interrupted(*args, **kwargs):

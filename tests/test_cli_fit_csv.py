@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.synthetic import synthetic_particles
+from oddgrowth.analysis.data.synthetic import synthetic_particles
 from oddgrowth.cli import main
 from oddgrowth.cli._fit_csv import COLUMNS, MODELS
 

@@ -4,9 +4,9 @@ from dataclasses import fields
 
 import pytest
 
-from oddgrowth.analysis.sweep_spec import PARAMETER_LISTS
 from oddgrowth.cli import build_parser
 from oddgrowth.cli._growth import PARAMETER_FLAGS, SPHERE_RADIUS, growth_options
+from oddgrowth.experiments.sweeps.spec import PARAMETER_LISTS
 from oddgrowth.theory.growth import FIELDS
 
 

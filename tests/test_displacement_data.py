@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.displacement_data import MAX_COORDINATE, DisplacementData
+from oddgrowth.analysis.data.displacement import MAX_COORDINATE, DisplacementData
 
 
 def test_valid_data():

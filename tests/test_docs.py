@@ -16,7 +16,7 @@ import oddgrowth
 
 SKIP = {"oddgrowth.__main__", "oddgrowth.numerics._generated"}
 #: the subpackages (each mapped from its own top-level folder, so walked one by one)
-PACKAGES = ("theory", "derivations", "numerics", "analysis", "cli", "paper_figs")
+PACKAGES = ("theory", "derivations", "numerics", "analysis", "experiments", "cli", "paper_figs")
 
 
 def _modules() -> list[str]:

@@ -1,4 +1,4 @@
-"""The fit problem of any growth field (analysis/fit_fields.py): the paper's sphere unchanged, the scaled sphere as
+"""The fit problem of any growth field (analysis/fit/fields.py): the paper's sphere unchanged, the scaled sphere as
 amplitude x the closed form, the Gaussian bump through its spectral model; recovery, misspecification, mirror
 images, ensembles of one field on different disks, the sliding wall's local fit."""
 
@@ -11,11 +11,11 @@ import pytest
 from _mirror import mirror
 
 from oddgrowth import displacement
-from oddgrowth.analysis.displacement_data import DisplacementData
-from oddgrowth.analysis.fit_fields import FieldProblem, problems
-from oddgrowth.analysis.fit_model import Problem, Sample
-from oddgrowth.analysis.fitting import fit_samples
-from oddgrowth.analysis.pipeline import fit_datasets
+from oddgrowth.analysis.data.displacement import DisplacementData
+from oddgrowth.analysis.fit.datasets import fit_datasets
+from oddgrowth.analysis.fit.fields import FieldProblem, problems
+from oddgrowth.analysis.fit.fit_profiles import fit_samples
+from oddgrowth.analysis.fit.problem import Problem, Sample
 from oddgrowth.theory.growth import GaussianBump, Sphere
 
 R_OUT, R = 75.0, 450.0

@@ -10,11 +10,11 @@ import pytest
 from _mirror import mirror
 
 from oddgrowth import displacement
-from oddgrowth.analysis.fit_inclusion import InclusionProblem, fit_inclusion
-from oddgrowth.analysis.fit_model import Sample
-from oddgrowth.analysis.fitting import fit_samples
-from oddgrowth.analysis.pipeline import fit_datasets
-from oddgrowth.analysis.readers import read_npz
+from oddgrowth.analysis.data.readers import read_npz
+from oddgrowth.analysis.fit.datasets import fit_datasets
+from oddgrowth.analysis.fit.fit_profiles import fit_samples
+from oddgrowth.analysis.fit.inclusion import InclusionProblem, fit_inclusion
+from oddgrowth.analysis.fit.problem import Sample
 from oddgrowth.numerics.md import protocol
 from oddgrowth.theory.growth import Inclusion
 

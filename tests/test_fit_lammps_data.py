@@ -21,11 +21,11 @@ import numpy as np
 import pytest
 from _mirror import mirror
 
-from oddgrowth.analysis.displacement_data import DisplacementData
-from oddgrowth.analysis.fit_model import Problem
-from oddgrowth.analysis.oracle import oracle_odd
-from oddgrowth.analysis.pipeline import fit_datasets
-from oddgrowth.analysis.readers import read_displacements
+from oddgrowth.analysis.data.displacement import DisplacementData
+from oddgrowth.analysis.data.readers import read_displacements
+from oddgrowth.analysis.fit.datasets import fit_datasets
+from oddgrowth.analysis.fit.oracle import oracle_odd
+from oddgrowth.analysis.fit.problem import Problem
 from oddgrowth.numerics.bessel_solution import displacement
 
 LAMMPS_FILE = Path(__file__).resolve().parent / "data" / "fits" / "lammps_P2_R6_s1.npz"

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from oddgrowth.analysis import fit_model
-from oddgrowth.analysis.fit_model import Sample
-from oddgrowth.analysis.fitting import fit_samples
-from oddgrowth.analysis.synthetic import R_OUT_PAPER, R_PAPER
+from oddgrowth.analysis.data.synthetic import R_OUT_PAPER, R_PAPER
+from oddgrowth.analysis.fit import problem as fit_model
+from oddgrowth.analysis.fit.fit_profiles import fit_samples
+from oddgrowth.analysis.fit.problem import Sample
 from oddgrowth.numerics.bessel_solution import displacement
 
 R, RO = R_PAPER, R_OUT_PAPER
@@ -55,7 +55,7 @@ def test_interpolated_responses_match_direct_evaluation_on_every_search_grid():
     at the smallest |X| = 0.0025 carry the cancellation of ``(Psi - u)/X``, ~eps/|X| = 4e-14 absolute, in
     both evaluations; elsewhere the two agree to ~1e-15).
     """
-    from oddgrowth.analysis import fit_search as fs
+    from oddgrowth.analysis.fit import search as fs
 
     even_X = fs._even_grid()[0]
     Zr = fs.odd_real_grid()

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.branches import J1_ZEROS, resonance_distance
-from oddgrowth.analysis.fitting import Sample, fit_samples
-from oddgrowth.analysis.pipeline import fit_datasets
-from oddgrowth.analysis.readers import read_displacements
+from oddgrowth.analysis.data.readers import read_displacements
+from oddgrowth.analysis.fit.branches import J1_ZEROS, resonance_distance
+from oddgrowth.analysis.fit.datasets import fit_datasets
+from oddgrowth.analysis.fit.fit_profiles import Sample, fit_samples
 from oddgrowth.numerics.bessel_solution import displacement
 
 R, RO = 450.0, 75.0
@@ -69,7 +69,7 @@ def test_mirrored_sample_negates_d_theta_only():
 
 def test_optimum_pinned_at_the_end_of_the_searched_range_is_flagged():
     """Data with kappa r_out^2 = 5000 (beyond the searched 2000): the even optimum sits at the range end, flagged."""
-    from oddgrowth.analysis.fitting import KAPPA_HAT_MAX
+    from oddgrowth.analysis.fit.fit_profiles import KAPPA_HAT_MAX
 
     R, RO = 450.0, 75.0
     r = (np.arange(50) + 0.5) * RO / 50
@@ -83,7 +83,7 @@ def test_optimum_pinned_at_the_end_of_the_searched_range_is_flagged():
 
 
 def _md_sample(bins=20):
-    from oddgrowth.analysis.pipeline import profile_data, scene_of
+    from oddgrowth.analysis.fit.datasets import profile_data, scene_of
 
     data = read_displacements(str(FITS / "md_P0.005_R6_s1.npz"))
     data = data[0] if isinstance(data, (list, tuple)) else data
@@ -96,8 +96,8 @@ def test_sliding_wall_fit_of_md_data_is_not_beaten_by_brute_force():
     nu evaluated by the solver, no eigenvalue structure, + Nelder-Mead) on a numpy-MD growth response: the
     fitter's odd chi2 is at most the oracle's (relative 1e-6).  The even and elastic models of the sliding wall
     equal the clamped ones (kappa_o = 0: no torque, d_theta = 0, the same radial problem)."""
-    from oddgrowth.analysis.fit_model import Problem
-    from oddgrowth.analysis.oracle import oracle_scene
+    from oddgrowth.analysis.fit.oracle import oracle_scene
+    from oddgrowth.analysis.fit.problem import Problem
 
     sample = _md_sample()
     clamped = fit_samples([sample], null_replicates=0, refits=0)
@@ -163,7 +163,7 @@ def test_exact_source_beyond_the_spectral_range_is_a_rejected_step():
     """Where the exact source cannot be evaluated (SpectralResolutionError, kappa r_out^2 ~ 6e8: found by a null
     refit of bench_null_refits_local that wandered there and stopped the whole fit), the residual is the large
     finite RESONANT_RESIDUAL (the local fit rejects the step), and the Jacobian is zero, not an exception."""
-    from oddgrowth.analysis.fit_model import RESONANT_RESIDUAL, Problem
+    from oddgrowth.analysis.fit.problem import RESONANT_RESIDUAL, Problem
     from oddgrowth.numerics.chebyshev import SpectralResolutionError
 
     problem = Problem([_md_sample()], source="exact")

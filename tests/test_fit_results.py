@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.fit_results import ModelFit, covariance, information
+from oddgrowth.analysis.fit.results import ModelFit, covariance, information
 
 
 def test_covariance_is_inflated_never_deflated():

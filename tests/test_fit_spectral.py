@@ -1,4 +1,4 @@
-"""The spectral fit model of a smooth field (analysis/fit_spectral.py): against the closed form, the registered
+"""The spectral fit model of a smooth field (analysis/fit/spectral.py): against the closed form, the registered
 evaluator, central differences and the mirror image."""
 
 from __future__ import annotations
@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from oddgrowth import solve
-from oddgrowth.analysis.fit_model import response_on_grid
-from oddgrowth.analysis.fit_spectral import FIT_TOL, SpectralResponse
+from oddgrowth.analysis.fit.problem import response_on_grid
+from oddgrowth.analysis.fit.spectral import FIT_TOL, SpectralResponse
 from oddgrowth.theory.growth import GaussianBump, Sphere
 
 R_OUT, R = 75.0, 450.0

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.fitting import Sample, fit_samples
-from oddgrowth.analysis.pipeline import fit_datasets, model_curves
-from oddgrowth.analysis.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles
+from oddgrowth.analysis.data.synthetic import R_OUT_PAPER, R_PAPER, synthetic_particles
+from oddgrowth.analysis.fit.datasets import fit_datasets, model_curves
+from oddgrowth.analysis.fit.fit_profiles import Sample, fit_samples
 from oddgrowth.numerics.bessel_solution import displacement
 from oddgrowth.theory.material import double_root_theta
 

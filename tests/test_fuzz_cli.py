@@ -26,7 +26,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from oddgrowth.analysis.synthetic import synthetic_particles
+from oddgrowth.analysis.data.synthetic import synthetic_particles
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _cli_hostile import REFUSAL_MEMORY, CallTimeout, assert_clean_outcome, assert_refused, run_main
@@ -65,8 +65,8 @@ def data_dir(tmp_path_factory):
 @pytest.fixture(scope="module", autouse=True)
 def _warm_imports():
     """Import the verbs' heavy modules once, so that no call's memory peak or time limit counts imports."""
-    import oddgrowth.analysis.pipeline
-    import oddgrowth.analysis.readers
+    import oddgrowth.analysis.data.readers
+    import oddgrowth.analysis.fit.datasets
     import oddgrowth.numerics.md.protocol
     import oddgrowth.paper_figs.fit_plot  # noqa: F401
 

@@ -1,7 +1,7 @@
 """Fuzzing the readers: whatever the bytes, a read ends in data or in one line naming the file.
 
 Each property writes hypothesis-generated input to a file and calls
-:func:`oddgrowth.analysis.readers.read_displacements`. It must either return valid data or raise
+:func:`oddgrowth.analysis.data.readers.read_displacements`. It must either return valid data or raise
 :class:`ValueError` whose message is one line starting with the file name; any other exception, a
 RuntimeWarning (overflow, invalid cast: warnings are errors here) or a read longer than
 ``READ_TIME_LIMIT`` seconds (SIGALRM; a hang) fails. Inputs: random bytes behind the magic bytes of
@@ -25,7 +25,7 @@ from _readers_common import DATA, READ_TIME_LIMIT, time_limit
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from oddgrowth.analysis.readers import MAX_COORDINATE, _text, read_displacements
+from oddgrowth.analysis.data.readers import MAX_COORDINATE, _text, read_displacements
 
 pytestmark = pytest.mark.filterwarnings("error")
 

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from _mirror import mirror
 
-from oddgrowth.analysis.displacement_data import DisplacementData
-from oddgrowth.analysis.handedness import ensemble_test
-from oddgrowth.analysis.pipeline import fit_datasets, model_curves, profile_data
-from oddgrowth.analysis.readers import read_displacements
-from oddgrowth.analysis.synthetic import synthetic_particles
+from oddgrowth.analysis.data.displacement import DisplacementData
+from oddgrowth.analysis.data.readers import read_displacements
+from oddgrowth.analysis.data.synthetic import synthetic_particles
+from oddgrowth.analysis.fit.datasets import fit_datasets, model_curves, profile_data
+from oddgrowth.analysis.fit.handedness import ensemble_test
 
 FITS = Path(__file__).resolve().parent / "data" / "fits"
 

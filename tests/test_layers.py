@@ -1,4 +1,4 @@
-"""Dependencies run one way: derivations -> theory -> numerics -> analysis -> paper_figs -> cli.
+"""Dependencies run one way: derivations -> theory -> numerics -> analysis -> experiments -> paper_figs -> cli.
 
 Every ``import`` of every source module is resolved (relative imports included) and checked against
 the layer order; ``oddgrowth._files`` (the atomic-write helper) and ``oddgrowth._signals`` (interrupts held
@@ -16,7 +16,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 #: folder -> (subpackage, rank); a module may import only ranks <= its own (its own folder included)
-LAYERS = {"derivations": 0, "theory": 1, "numerics": 2, "analysis": 3, "paper_figs": 4, "cli": 5}
+LAYERS = {"derivations": 0, "theory": 1, "numerics": 2, "analysis": 3, "experiments": 4, "paper_figs": 5, "cli": 6}
 ANYWHERE = {"oddgrowth._files", "oddgrowth._signals"}
 
 
@@ -71,7 +71,7 @@ CLI_MODULES = {"oddgrowth", "oddgrowth.__main__", "oddgrowth.cli", "oddgrowth.cl
 #: The one library module that still starts the command line as a subprocess: the sweep's workers run
 #: ``python -m oddgrowth simulate/fit``.  Issue 29's "Experiments as a library" bullet replaces it (workers that
 #: call the library's simulate and fit functions); then this set is empty.  Any other module is a failure.
-KNOWN_CLI_SUBPROCESSES = {"analysis/sweep_jobs.py"}
+KNOWN_CLI_SUBPROCESSES = {"experiments/sweeps/jobs.py"}
 
 
 def _starts_the_cli(path: Path) -> list[int]:
@@ -109,9 +109,6 @@ MODULES = {_module_name(p): p for p in SOURCES}
 #: Function-level imports that still close a cycle, each with what holds it.  Every other import (at module level,
 #: under ``TYPE_CHECKING`` or in a function) must leave the package's import graph without cycles.
 ALLOWED_CYCLE_EDGES = {
-    ("oddgrowth.analysis.fit_inclusion", "oddgrowth.analysis.fitting"):
-        "fit_inclusion's report needs fitting's MIN_BINS and preferred_model, and fitting dispatches to "
-        "fit_inclusion; left for issue 29's split of analysis/ into subpackages (another piece of the issue)",
     ("oddgrowth.numerics.md.engines.base", "oddgrowth.numerics.md.engines"):
         "Engine.check_options names the engines that run on several MPI ranks from the registry, which is built "
         "from the engine classes that subclass Engine",

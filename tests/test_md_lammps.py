@@ -15,7 +15,7 @@ import sys
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.profiles import radial_components, radial_profile
+from oddgrowth.analysis.data.profiles import radial_components, radial_profile
 from oddgrowth.cli import main
 from oddgrowth.numerics.md import lammps_engine, packing, relax
 from oddgrowth.numerics.md.forces import Disks, max_particle_force, total_force

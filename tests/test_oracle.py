@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.fit_model import Problem
-from oddgrowth.analysis.oracle import oracle_odd
-from oddgrowth.analysis.pipeline import fit_datasets
-from oddgrowth.analysis.readers import read_displacements
-from oddgrowth.analysis.synthetic import synthetic_particles
+from oddgrowth.analysis.data.readers import read_displacements
+from oddgrowth.analysis.data.synthetic import synthetic_particles
+from oddgrowth.analysis.fit.datasets import fit_datasets
+from oddgrowth.analysis.fit.oracle import oracle_odd
+from oddgrowth.analysis.fit.problem import Problem
 
 FITS = Path(__file__).resolve().parent / "data" / "fits"
 

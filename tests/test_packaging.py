@@ -20,7 +20,7 @@ def test_subpackages_import_from_the_install(tmp_path):
 
 
 def test_folders_are_not_installed_as_top_level_modules(tmp_path):
-    for name in ("theory", "numerics", "derivations", "analysis", "cli", "paper_figs"):
+    for name in ("theory", "numerics", "derivations", "analysis", "experiments", "cli", "paper_figs"):
         out = _python(f"import {name}", tmp_path)
         assert out.returncode != 0 and "ModuleNotFoundError" in out.stderr, name
 

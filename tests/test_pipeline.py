@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.displacement_data import DisplacementData
-from oddgrowth.analysis.fitting import Sample, fit_samples
-from oddgrowth.analysis.pipeline import (
+from oddgrowth.analysis.data.displacement import DisplacementData
+from oddgrowth.analysis.data.synthetic import synthetic_particles
+from oddgrowth.analysis.fit.datasets import (
     MissingSceneError,
     check_fittable_override,
     fit_datasets,
@@ -19,7 +19,7 @@ from oddgrowth.analysis.pipeline import (
     profile_data,
     scene_of,
 )
-from oddgrowth.analysis.synthetic import synthetic_particles
+from oddgrowth.analysis.fit.fit_profiles import Sample, fit_samples
 from oddgrowth.theory.growth import GaussianBump, Inclusion, Sphere
 
 
@@ -160,7 +160,7 @@ def test_displacements_comparable_to_r_out_are_flagged():
 def test_one_chiral_looking_packing_is_not_called_a_preferred_handedness():
     """A single sample with a tangential response gets the one-packing warning; two mirror-image
     samples (an ensemble) are tested by the sign-flip test instead and do not get it."""
-    from oddgrowth.analysis.pipeline import ONE_PACKING_CHIRALITY
+    from oddgrowth.analysis.fit.datasets import ONE_PACKING_CHIRALITY
 
     data = synthetic_particles(kappa=0.002, theta=0.8, nu=0.3, n=3000, rng=np.random.default_rng(4))
     one = fit_datasets([data], bins=12, bootstrap=20, seed=0, null_replicates=0, refits=0)
@@ -182,7 +182,7 @@ def test_one_packing_warning_quotes_the_quick_reproduction_it_cites():
     import csv
     from pathlib import Path
 
-    from oddgrowth.analysis.pipeline import ONE_PACKING_CHIRALITY
+    from oddgrowth.analysis.fit.datasets import ONE_PACKING_CHIRALITY
 
     sweep = Path(__file__).resolve().parents[1] / "docs" / "reproduce_quick" / "sweep.csv"
     with sweep.open() as fh:
@@ -208,7 +208,7 @@ def _turned(data, degrees, shift=(0.0, 0.0), source="copy.npz"):
 def _md():
     from pathlib import Path
 
-    from oddgrowth.analysis.readers import read_displacements
+    from oddgrowth.analysis.data.readers import read_displacements
 
     return read_displacements(str(Path(__file__).resolve().parent / "data" / "fits" / "md_P2_R6_s1.npz"))
 
@@ -251,7 +251,7 @@ def test_mirror_images_and_other_growths_are_not_the_same_packing():
     displacements have no tangential part at all; so is the same jammed packing grown by another field."""
     from _mirror import mirror
 
-    from oddgrowth.analysis.pipeline import packing_fingerprint
+    from oddgrowth.analysis.fit.datasets import packing_fingerprint
 
     data = _md()
     print_of = lambda d: packing_fingerprint(d, r_out=d.r_out, center=d.center)  # noqa: E731
@@ -360,7 +360,7 @@ SMALL = Path(__file__).resolve().parent / "data" / "fits" / "md_N500_P2_R6_s1.np
 
 
 def _small():
-    from oddgrowth.analysis.readers import read_displacements
+    from oddgrowth.analysis.data.readers import read_displacements
 
     return read_displacements(str(SMALL))
 
@@ -386,7 +386,7 @@ def test_a_flagged_odd_optimum_is_neither_preferred_nor_chiral(monkeypatch):
     """Issue 32: "preferred model: odd" and "chiral: True" beside "next to a resonance: errors unreliable".  This
     packing's odd optimum (theta = -8e-5 +- 1e-4) sits next to a resonance; its calibrated test gave p = 0.01 with
     99 null replicates (stubbed here at that value, so that the test runs in seconds)."""
-    import oddgrowth.analysis.fitting as fitting
+    import oddgrowth.analysis.fit.fit_profiles as fitting
 
     def calibrated(*args, **kwargs):
         return {"statistic": 53.4, "p_value": 0.01, "n_null": 99, "chiral": True, "test": "stub: calibrated, p = 0.01"}

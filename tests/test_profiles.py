@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.profiles import merge_sparse_bins, radial_components, radial_profile, sector_bootstrap
-from oddgrowth.analysis.synthetic import synthetic_particles
+from oddgrowth.analysis.data.profiles import merge_sparse_bins, radial_components, radial_profile, sector_bootstrap
+from oddgrowth.analysis.data.synthetic import synthetic_particles
 
 
 def test_components_of_pure_radial_and_pure_rotational_fields():

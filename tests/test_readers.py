@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 from _readers_common import DATA, TEXT_RTOL, examples, expect_error, scene
 
-from oddgrowth.analysis import readers
-from oddgrowth.analysis.readers import _source, read_displacements
+from oddgrowth.analysis.data import readers
+from oddgrowth.analysis.data.readers import _source, read_displacements
 
 # a reader that leaks a RuntimeWarning (overflow, invalid cast) fails here
 pytestmark = pytest.mark.filterwarnings("error")
@@ -69,7 +69,7 @@ def test_non_regular_files_are_refused_without_blocking(tmp_path, kind, word, re
     mode, never opened for a blocking read (the time limit only turns a regression into a failure, not a hang)."""
     from _readers_common import time_limit
 
-    from oddgrowth.analysis.readers import read_npz, read_wide_csv
+    from oddgrowth.analysis.data.readers import read_npz, read_wide_csv
 
     path, keep_open = _not_regular(tmp_path, kind)
     try:
@@ -138,7 +138,7 @@ def test_formats_page_names_every_format():
 
 @pytest.mark.parametrize("module", ["", ".npz", ".wide_csv", ".lammps", ".tracks_csv", ".xyz", ".hoomd_gsd"])
 def test_docstring_examples(module):
-    module = importlib.import_module(f"oddgrowth.analysis.readers{module}")
+    module = importlib.import_module(f"oddgrowth.analysis.data.readers{module}")
     result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0
     assert result.failed == 0
@@ -245,7 +245,7 @@ def test_a_text_read_holds_its_bytes_and_its_numbers_only(tmp_path, monkeypatch,
     """The old readers held the bytes, the decoded text, a list of every line and lists of kept lines and line
     numbers: 9 times a realistic CSV, 42 times one of one-digit numbers (measured, 60 MB files), 5 times a LAMMPS
     dump of many snapshots. Now text is parsed a block at a time into arrays counted first."""
-    from oddgrowth.analysis.readers import _text
+    from oddgrowth.analysis.data.readers import _text
 
     monkeypatch.setattr(_text, "_BLOCK", 2**16)
     path, options, numbers = _table_file(tmp_path, kind)
@@ -258,7 +258,7 @@ def test_a_text_read_holds_its_bytes_and_its_numbers_only(tmp_path, monkeypatch,
 
 def test_too_many_numbers_are_refused_before_they_are_allocated(tmp_path, monkeypatch):
     """MAX_TEXT_VALUES bounds the parsed arrays (the bytes alone do not: "1,2,3,4" is 4 float64 per byte)."""
-    from oddgrowth.analysis.readers import _checks
+    from oddgrowth.analysis.data.readers import _checks
 
     monkeypatch.setattr(_checks, "MAX_TEXT_VALUES", 1000)
     wide = tmp_path / "wide.csv"
@@ -281,7 +281,7 @@ BOX_ = [[-30.0, 50.0], [-45.0, 35.0], [-0.5, 0.5]]
 def test_a_small_text_file_does_not_reserve_the_size_limit():
     import tracemalloc
 
-    from oddgrowth.analysis.readers import _source
+    from oddgrowth.analysis.data.readers import _source
 
     path = DATA / "example_wide.csv"
     tracemalloc.start()
@@ -299,7 +299,7 @@ def test_a_gsd_file_without_the_gsd_package_is_one_line_naming_the_extra(tmp_pat
     it (library: ValueError naming the file; command line: exit 2), never an ImportError."""
     import sys
 
-    from oddgrowth.analysis.readers.hoomd_gsd import MISSING_EXTRA
+    from oddgrowth.analysis.data.readers.hoomd_gsd import MISSING_EXTRA
     from oddgrowth.cli import main
 
     path = tmp_path / "run.gsd"

@@ -1,4 +1,4 @@
-"""Grain sizes from the files (analysis/readers): ``radius``/``diameter`` columns of LAMMPS dumps, wide CSVs, tracks.
+"""Grain sizes from the files (analysis/data/readers): ``radius``/``diameter`` columns of dumps, CSVs, tracks.
 
 With a grain size the fit states the screening length in grain diameters and leaves out one grain diameter
 at the wall (``r_max = r_out - d``); without one the table must not claim grain diameters.
@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.pipeline import profile_data
-from oddgrowth.analysis.readers import read_displacements
-from oddgrowth.analysis.synthetic import synthetic_particles
+from oddgrowth.analysis.data.readers import read_displacements
+from oddgrowth.analysis.data.synthetic import synthetic_particles
+from oddgrowth.analysis.fit.datasets import profile_data
 from oddgrowth.cli import main
 
 HERE = Path(__file__).resolve().parent

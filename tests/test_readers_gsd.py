@@ -1,4 +1,4 @@
-"""The HOOMD GSD reader (analysis/readers/hoomd_gsd.py): frames of one trajectory or two files, order, images, radii.
+"""The HOOMD GSD reader (analysis/data/readers/hoomd_gsd.py): one trajectory or two files, order, images, radii.
 
 Issue 32: HOOMD GSD was refused.  The files are written with ``gsd.hoomd`` (the test extra installs ``gsd``; this
 module is about the reader and needs it; without the package the refusal is tested in tests/test_readers.py).
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from _readers_common import expect_error
 
-from oddgrowth.analysis.readers import read_displacements, read_gsd
+from oddgrowth.analysis.data.readers import read_displacements, read_gsd
 from oddgrowth.cli import main
 
 BOX = [20.0, 16.0, 0.0, 0.0, 0.0, 0.0]
@@ -99,7 +99,7 @@ def test_without_diameters_the_grains_have_hoomds_default_and_the_data_say_so(tm
 
 
 def test_fit_reads_it_and_states_grain_diameters(tmp_path, capsys):
-    from oddgrowth.analysis.synthetic import synthetic_particles
+    from oddgrowth.analysis.data.synthetic import synthetic_particles
 
     data = synthetic_particles(kappa=0.026, theta=0.5, nu=0.35, n=2000, rng=np.random.default_rng(3))
     shift = data.center  # HOOMD's box is centred on the origin: the packing is moved there

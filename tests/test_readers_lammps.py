@@ -1,4 +1,4 @@
-"""The LAMMPS dump reader (oddgrowth.analysis.readers.lammps): columns, snapshots, gzip, every bad dump."""
+"""The LAMMPS dump reader (oddgrowth.analysis.data.readers.lammps): columns, snapshots, gzip, every bad dump."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from _readers_common import BOX, DIGITS, TEXT_RTOL, by_id, examples, expect_error, scene, time_limit
 
-from oddgrowth.analysis.readers import lammps, read_displacements
+from oddgrowth.analysis.data.readers import lammps, read_displacements
 
 # a reader that leaks a RuntimeWarning (overflow, invalid cast) fails here
 pytestmark = pytest.mark.filterwarnings("error")

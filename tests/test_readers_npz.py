@@ -1,4 +1,4 @@
-"""The NPZ reader (oddgrowth.analysis.readers.npz): exact round trip, every bad content, sizes before allocation."""
+"""The NPZ reader (analysis/data/readers/npz.py): exact round trip, every bad content, sizes before allocation."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from _readers_common import expect_error, scene
 
-from oddgrowth.analysis.readers import npz, read_displacements
+from oddgrowth.analysis.data.readers import npz, read_displacements
 
 # a reader that leaks a RuntimeWarning (overflow, invalid cast) fails here
 pytestmark = pytest.mark.filterwarnings("error")

@@ -1,4 +1,4 @@
-"""The tracking-CSV reader (oddgrowth.analysis.readers.tracks_csv): matching by particle, frames, bad input."""
+"""The tracking-CSV reader (oddgrowth.analysis.data.readers.tracks_csv): matching by particle, frames, bad input."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from _readers_common import DIGITS, TEXT_RTOL, by_id, examples, expect_error, scene
 
-from oddgrowth.analysis.readers import read_displacements
+from oddgrowth.analysis.data.readers import read_displacements
 
 # a reader that leaks a RuntimeWarning (overflow, invalid cast) fails here
 pytestmark = pytest.mark.filterwarnings("error")

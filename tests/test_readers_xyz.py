@@ -1,4 +1,4 @@
-"""The extended-XYZ reader (analysis/readers/xyz.py): two frames or two files, ids or order, radii, the cell centre.
+"""The extended-XYZ reader (analysis/data/readers/xyz.py): two frames or two files, ids or order, radii, centre.
 
 Issue 32: extended XYZ (ASE, OVITO, LAMMPS ``dump xyz``) was refused ("unrecognised format").  Every file here is
 written by :func:`make_examples.extxyz_text` (plain string formatting, independent of the reader).
@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from _readers_common import DATA, TEXT_RTOL, by_id, examples, expect_error, scene
 
-from oddgrowth.analysis.readers import MAX_PARTICLES, read_displacements, read_xyz
-from oddgrowth.analysis.synthetic import synthetic_particles
+from oddgrowth.analysis.data.readers import MAX_PARTICLES, read_displacements, read_xyz
+from oddgrowth.analysis.data.synthetic import synthetic_particles
 from oddgrowth.cli import main
 
 LATTICE = np.diag([60.0, 80.0, 1.0])

@@ -11,9 +11,9 @@ import os
 
 import pytest
 
-from oddgrowth.analysis.claims import CLAIM_IDS, evaluate_claims
 from oddgrowth.cli import main
 from oddgrowth.cli.reproduce import MODES, QUICK_NULL_REPLICATES, experiment, fit_arguments
+from oddgrowth.experiments.claims import CLAIM_IDS, evaluate_claims
 from oddgrowth.numerics.md import lammps_engine
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -93,8 +93,8 @@ def test_pressure_and_curvature_overrides_reach_the_three_series():
 
 
 def test_full_mode_has_enough_seeds_for_the_chirality_test_to_reject():
-    from oddgrowth.analysis.chirality import ALPHA
-    from oddgrowth.analysis.handedness import ensemble_test
+    from oddgrowth.analysis.fit.chirality import ALPHA
+    from oddgrowth.analysis.fit.handedness import ensemble_test
 
     seeds = experiment("full")[0].seeds
     # every packing with the same handedness: the most extreme data, the smallest p the exact test can give
@@ -157,7 +157,7 @@ def test_default_workers_leave_room_for_the_mpi_ranks(monkeypatch):
 
 
 def test_quick_fits_use_fewer_null_replicates_that_can_still_reject_and_the_user_wins():
-    from oddgrowth.analysis.chirality import ALPHA
+    from oddgrowth.analysis.fit.chirality import ALPHA
     from oddgrowth.cli import build_parser
 
     parser = build_parser()

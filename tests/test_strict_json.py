@@ -18,9 +18,9 @@ import pytest
 from _sweep_fakes import fake_interpreter
 
 from oddgrowth import _json as strict_json
-from oddgrowth.analysis.sweep_rows import fit_summary
-from oddgrowth.analysis.synthetic import synthetic_particles
+from oddgrowth.analysis.data.synthetic import synthetic_particles
 from oddgrowth.cli import main
+from oddgrowth.experiments.sweeps.rows import fit_summary
 
 
 def _refuse(word):

@@ -1,4 +1,4 @@
-"""``oddgrowth sweep`` (cli/sweep.py, cli/_run_options.py) and the public entry analysis/sweep.py.
+"""``oddgrowth sweep`` (cli/sweep.py, cli/_run_options.py) and the public entry experiments/sweeps/__init__.py.
 
 The runner itself runs end to end in test_sweep_runner.py (which also resumes its sweep through this
 command); here: the arguments, their one-line errors, and that ``--engine``/``--np``/``--workers``
@@ -17,15 +17,19 @@ import time
 import pytest
 from _sweep_fakes import blocking_sweep, fake_interpreter
 
-from oddgrowth.analysis import sweep
-from oddgrowth.analysis.sweep_jobs import lock_log
-from oddgrowth.analysis.sweep_resume import folder_lock
 from oddgrowth.cli import main
+from oddgrowth.experiments import sweeps as sweep
+from oddgrowth.experiments.sweeps.jobs import lock_log
+from oddgrowth.experiments.sweeps.resume import folder_lock
 from oddgrowth.numerics.md import lammps_engine
 
 
 def test_the_public_entry_reexports_the_pieces():
-    from oddgrowth.analysis import sweep_resume, sweep_rows, sweep_runner, sweep_spec, sweep_tangential
+    from oddgrowth.experiments.sweeps import resume as sweep_resume
+    from oddgrowth.experiments.sweeps import rows as sweep_rows
+    from oddgrowth.experiments.sweeps import runner as sweep_runner
+    from oddgrowth.experiments.sweeps import spec as sweep_spec
+    from oddgrowth.experiments.sweeps import tangential as sweep_tangential
 
     assert sweep.run_sweep is sweep_runner.run_sweep and sweep.SweepSpec is sweep_spec.SweepSpec
     assert sweep.CSV_FIELDS is sweep_rows.CSV_FIELDS and sweep.run_is_complete is sweep_resume.run_is_complete

@@ -1,4 +1,4 @@
-"""The subprocesses of a sweep (analysis/sweep_jobs.py): one writer per job, children that end with the sweep.
+"""The subprocesses of a sweep (experiments/sweeps/jobs.py): one writer per job, children that end with the sweep.
 
 A job's log is its lock: here a test holds it as the orphan of a killed sweep would, and the sweep waits
 for it, saying so, then runs the job, or skips it when the other process finished the work.  The release
@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 from _sweep_fakes import fake_interpreter
 
-from oddgrowth.analysis import sweep_jobs
-from oddgrowth.analysis.sweep import SweepSpec, run_sweep
-from oddgrowth.analysis.sweep_jobs import PR_SET_PDEATHSIG, die_with_parent, lock_log, parent_death_setup
+from oddgrowth.experiments.sweeps import SweepSpec, run_sweep
+from oddgrowth.experiments.sweeps import jobs as sweep_jobs
+from oddgrowth.experiments.sweeps.jobs import PR_SET_PDEATHSIG, die_with_parent, lock_log, parent_death_setup
 
 SPEC = SweepSpec(pressures=(0.5,), seeds=(1, 2), N=100)
 NAMES = [r.name for r in SPEC.runs()]

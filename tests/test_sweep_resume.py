@@ -1,4 +1,4 @@
-"""What a resumed sweep counts as done, the records it reuses, the folder's spec and lock (analysis/sweep_resume.py)."""
+"""What a resumed sweep counts as done, what it reuses, its spec and lock (experiments/sweeps/resume.py)."""
 
 import json
 import os
@@ -7,7 +7,7 @@ import zipfile
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.sweep_resume import (
+from oddgrowth.experiments.sweeps.resume import (
     cached_document,
     file_identity,
     folder_lock,
@@ -17,7 +17,7 @@ from oddgrowth.analysis.sweep_resume import (
     run_status,
     spec_conflict,
 )
-from oddgrowth.analysis.sweep_spec import RunSpec, SweepSpec
+from oddgrowth.experiments.sweeps.spec import RunSpec, SweepSpec
 
 
 def test_partial_or_foreign_files_never_count(tmp_path):
@@ -63,7 +63,7 @@ def test_the_lock_file_is_removed_on_release_even_after_an_interrupt(tmp_path):
 def test_a_lock_file_removed_while_it_was_being_taken_is_taken_anew(tmp_path, monkeypatch):
     """The releasing sweep removes the lock file while another has just opened it (and then locks a file with no
     name): the other must not go on holding that file, it opens the lock's path again."""
-    from oddgrowth.analysis import sweep_resume
+    from oddgrowth.experiments.sweeps import resume as sweep_resume
 
     lock = tmp_path / ".sweep.lock"
     opened = []
@@ -193,7 +193,7 @@ def test_a_sweep_folder_of_before_growth_fields_resumes_unchanged(tmp_path):
     growth keys: the paper's sphere) are complete runs of those names; the whole sweep resumes without a simulate."""
     from _sweep_fakes import fake_interpreter
 
-    from oddgrowth.analysis.sweep import run_sweep
+    from oddgrowth.experiments.sweeps import run_sweep
 
     out = tmp_path / "old"
     (out / "runs").mkdir(parents=True)

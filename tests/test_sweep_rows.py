@@ -1,11 +1,11 @@
-"""Rows of a sweep (analysis/sweep_rows.py): the fit documents they read, and the run file's engine and ranks."""
+"""Rows of a sweep (experiments/sweeps/rows.py): the fit documents they read, and the run file's engine and ranks."""
 
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.sweep_rows import CSV_FIELDS, fit_summary, make_row, run_values
-from oddgrowth.analysis.sweep_spec import RunSpec
-from oddgrowth.analysis.sweep_tangential import tangential_amplitude
+from oddgrowth.experiments.sweeps.rows import CSV_FIELDS, fit_summary, make_row, run_values
+from oddgrowth.experiments.sweeps.spec import RunSpec
+from oddgrowth.experiments.sweeps.tangential import tangential_amplitude
 
 
 def test_fit_summary_reads_the_newer_fit_format():

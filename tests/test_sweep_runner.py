@@ -1,4 +1,4 @@
-"""The sweep runner (analysis/sweep_runner.py) end to end on tiny packings, and ``oddgrowth sweep`` resuming it.
+"""The sweep runner (experiments/sweeps/runner.py) end to end on tiny packings, and ``oddgrowth sweep`` resuming it.
 
 One real sweep of two specs (N = 200, one pressure; two seeds at R/r_out = 6, and seed 1 again at
 R/r_out = 4 from the same jammed packing) is run once for the module; the resume test then removes
@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 from _sweep_fakes import fake_interpreter
 
-from oddgrowth.analysis.sweep import CSV_FIELDS, SweepSpec, fit_summary, run_sweep, tangential_amplitude
 from oddgrowth.cli import main
+from oddgrowth.experiments.sweeps import CSV_FIELDS, SweepSpec, fit_summary, run_sweep, tangential_amplitude
 from oddgrowth.numerics.md import lammps_engine
 
 #: Tiny but fittable: 200 disks in 6 radial bins (inside the fitter's wall cut) leave 5 bins of >= 10 disks.

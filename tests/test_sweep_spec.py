@@ -1,8 +1,8 @@
-"""The grid of a sweep (analysis/sweep_spec.py): validation, run names, simulate's command line, resources."""
+"""The grid of a sweep (experiments/sweeps/spec.py): validation, run names, simulate's command line, resources."""
 
 import pytest
 
-from oddgrowth.analysis.sweep_spec import MAX_N, RunSpec, SweepSpec, check_run_resources
+from oddgrowth.experiments.sweeps.spec import MAX_N, RunSpec, SweepSpec, check_run_resources
 from oddgrowth.numerics.md import lammps_engine
 
 
@@ -293,9 +293,9 @@ def test_the_command_lines_relaxer_flags_are_the_specs_and_simulates():
     spec's, and each a flag of simulate whose destination is the field of the same name."""
     import argparse
 
-    from oddgrowth.analysis.sweep_spec import RELAXER_FIELDS, RELAXER_FLAGS
     from oddgrowth.cli import build_parser
     from oddgrowth.cli._run_options import RELAXER_OPTIONS
+    from oddgrowth.experiments.sweeps.spec import RELAXER_FIELDS, RELAXER_FLAGS
 
     assert RELAXER_OPTIONS == RELAXER_FLAGS and tuple(RELAXER_FLAGS) == RELAXER_FIELDS
     parser = build_parser()

@@ -1,9 +1,9 @@
-"""The model-free tangential amplitude of a run (analysis/sweep_tangential.py)."""
+"""The model-free tangential amplitude of a run (experiments/sweeps/tangential.py)."""
 
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.sweep_tangential import tangential_amplitude
+from oddgrowth.experiments.sweeps.tangential import tangential_amplitude
 
 
 def test_tangential_amplitude_mirror_and_recovery():

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from oddgrowth.analysis.profiles import radial_components
-from oddgrowth.analysis.synthetic import synthetic_particles
+from oddgrowth.analysis.data.profiles import radial_components
+from oddgrowth.analysis.data.synthetic import synthetic_particles
 from oddgrowth.numerics.bessel_solution import displacement
 
 

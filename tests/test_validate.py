@@ -19,8 +19,8 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import oddgrowth
-from oddgrowth.analysis.displacement_data import DisplacementData
-from oddgrowth.analysis.pipeline import fit_datasets, profile_data
+from oddgrowth.analysis.data.displacement import DisplacementData
+from oddgrowth.analysis.fit.datasets import fit_datasets, profile_data
 from oddgrowth.theory import validate
 from oddgrowth.theory.growth import dphi_dr, phi_sphere_leading
 

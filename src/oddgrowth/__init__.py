@@ -36,10 +36,10 @@ _EXPORTS = {
     "Inclusion": "oddgrowth.theory.growth",
     "phi_sphere": "oddgrowth.theory.growth",
     "ResonanceError": "oddgrowth.theory.errors",
-    "read_displacements": "oddgrowth.analysis.readers",
-    "fit_datasets": "oddgrowth.analysis.pipeline",
-    "profile_data": "oddgrowth.analysis.pipeline",
-    "synthetic_particles": "oddgrowth.analysis.synthetic",
+    "read_displacements": "oddgrowth.analysis.data.readers",
+    "fit_datasets": "oddgrowth.analysis.fit.datasets",
+    "profile_data": "oddgrowth.analysis.fit.datasets",
+    "synthetic_particles": "oddgrowth.analysis.data.synthetic",
 }
 
 __all__ = [

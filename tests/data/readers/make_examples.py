@@ -1,4 +1,4 @@
-"""Write the small example inputs of `oddgrowth.analysis.readers`, one per format.
+"""Write the small example inputs of `oddgrowth.analysis.data.readers`, one per format.
 
     python tests/data/readers/make_examples.py [OUT_DIR]      # default: this folder
 
