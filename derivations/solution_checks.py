@@ -296,6 +296,7 @@ def _body(step: Step) -> None:
         lambda: sp.Matrix([(1 + lam_of_nu) * polar.L1(elastic) - polar.source_leading(), elastic.subs(r, r_out)]),
     )
     step.results["elastic_d_r"] = elastic
+    _growth_exponent(step, elastic)
     vs = [sp.Matrix([dr0, dt0]), sp.Matrix([dr1, dt1]), sp.Matrix([dr2, dt2])]
     Gam1 = rotation(theta)
     step.symbolic_zero(
@@ -483,3 +484,73 @@ def derive() -> Step:
 if __name__ == "__main__":
     for chk in derive().checks:
         print(chk.passed, f"{chk.seconds:6.2f}", chk.name, chk.detail)
+
+
+def _growth_exponent(step: Step, elastic: sp.Expr) -> None:
+    r"""The growth exponent ``a`` (radii times ``phi^a``) against the PDE, and the map ``nu_fit = 2a(1 + nu) - 1``.
+
+    A grain grown to ``phi^a`` times its radius has the area factor ``phi^(2a)``, so its reference metric is
+    ``phi^(2a) eta`` and its linear growth strain ``(phi^(2a) - 1)/2 = a (phi - 1) + O((phi - 1)^2)``: the printed
+    PDE's source ``lam grad(phi)`` (``g0 = phi eta``) is ``a = 1/2``, and any other ``a`` multiplies the source by
+    ``2a``.  The elastic response is linear in the source and depends on ``nu`` only through ``(1 + nu)``, so data
+    grown with ``a`` and fitted with the printed PDE return ``nu_fit = 2a(1 + nu) - 1`` exactly when ``kappa = 0``.
+    """
+    a, eps = sp.Symbol("a", positive=True), sp.Symbol("epsilon")
+    step.symbolic_zero(
+        "growth exponent: radii x phi^a give the linear growth strain (phi^(2a) - 1)/2 = a (phi - 1) + O((phi - 1)^2)",
+        lambda: sp.series(((1 + eps) ** (2 * a) - 1) / 2, eps, 0, 2).removeO() - a * eps,
+    )
+    grown = 2 * a * elastic
+    step.symbolic_zero(
+        "growth exponent: d_r = 2a (1+nu) r (r_out^2 - r^2)/(16 R^2) solves (1+lam) L1 d_r = -2a lam r/R^2, "
+        "d_r(r_out) = 0",
+        lambda: sp.Matrix([(1 + lam_of_nu) * polar.L1(grown) - 2 * a * polar.source_leading(), grown.subs(r, r_out)]),
+    )
+    nu_fit = 2 * a * (1 + nu) - 1
+    step.symbolic_zero(
+        "growth exponent: the printed PDE (a = 1/2) with nu_fit = 2a(1 + nu) - 1 gives exactly the elastic d_r of "
+        "exponent a",
+        lambda: elastic.subs(nu, nu_fit) - grown,
+    )
+    step.symbolic_zero(
+        "growth exponent: a = 1/4 (the authors' LAMMPS script) gives nu_fit = (nu - 1)/2",
+        lambda: nu_fit.subs(a, sp.Rational(1, 4)) - (nu - 1) / 2,
+    )
+    quarter = nu_fit.subs(a, sp.Rational(1, 4))
+    step.symbolic_true(
+        "growth exponent: at a = 1/4, nu_fit increases with nu and maps (-1, 1) onto (-1, 0): never positive; "
+        "nu_fit = -0.1 is nu = 0.8",
+        lambda: sp.diff(quarter, nu) > 0 and quarter.subs(nu, -1) == -1 and quarter.subs(nu, 1) == 0
+        and sp.solve(sp.Eq(quarter, sp.Rational(-1, 10)), nu) == [sp.Rational(4, 5)],
+    )
+
+    def script_factor(r_, R_, r_out_):  # in.2D-Ring-Inflate: the diameter times sqrt(Func)
+        func = 2 * R_ * mpmath.sqrt(4 * R_**2 - r_out_**2) / (r_**2 + 4 * R_**2 - r_out_**2)
+        return mpmath.sqrt(func)
+
+    def phi_quarter(r_, R_, r_out_):
+        c = mpmath.sqrt(4 - (r_out_ / R_) ** 2)
+        return (4 * c**2 / (c**2 + (r_ / R_) ** 2) ** 2) ** mpmath.mpf(0.25)
+
+    points = [(u * ro, ratio * ro, ro) for u, ratio, ro in random_points(12, {"u": (0.0, 1.0), "ratio": (0.6, 48.0),
+                                                                              "r_out": (10.0, 200.0)})]
+    step.numeric_close(
+        "growth exponent: the authors' script's diameter factor sqrt(2 R sqrt(4R^2 - r_out^2)/(r^2 + 4R^2 - r_out^2)) "
+        "is phi^(1/4)",
+        script_factor, phi_quarter, points,
+    )
+    step.erratum(
+        line=412,
+        paper=r"each disc is inflated according to Eq.~(\ref{inflation}) (\phi is an area factor; how a disc's radius "
+            r"follows from it is not stated)",
+        correct=r"the PDE (g_0 = \phi\eta, u_el = (g - g_0 - q)/2) fixes radii \times \phi^{1/2} (growth strain "
+            r"(\phi - 1)/2); the authors' group's public LAMMPS script (GitHub GreenTomat0/anamalous_elasticity, "
+            r"in.2D-Ring-Inflate) sets diameters \times \phi^{1/4}, half that growth. Data grown by \phi^a and fitted "
+            r"with the printed PDE give \nu_fit = 2a(1+\nu) - 1 exactly when \kappa = 0: \nu_fit = (\nu - 1)/2 at "
+            r"a = 1/4, always in (-1, 0), not a Poisson ratio (\nu_fit = -0.1 is \nu = 0.8)",
+        evidence="checks 'growth exponent: radii x phi^a give ...', 'growth exponent: the printed PDE (a = 1/2) with "
+            "nu_fit = 2a(1 + nu) - 1 ...', 'growth exponent: a = 1/4 ... gives nu_fit = (nu - 1)/2', 'growth exponent: "
+            "the authors' script's diameter factor ... is phi^(1/4)'",
+        kind="ambiguity",
+        anchor=r"each disc is inflated according to Eq.~(\ref{inflation})",
+    )
