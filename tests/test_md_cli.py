@@ -1,5 +1,6 @@
 """``oddgrowth simulate`` (cli/simulate.py)."""
 
+import importlib.util
 import json
 import os
 import subprocess
@@ -354,7 +355,7 @@ def test_sigterm_and_sigint_in_every_phase_keep_the_checkpoint(tmp_path, signal_
     from oddgrowth.numerics.md.parameters import SimulationParameters
 
     if kernel == "numba":
-        pytest.importorskip("numba", reason="optional extra oddgrowth[fast] not installed")
+        assert importlib.util.find_spec("numba"), "the test extras include numba: pip install '.[test,lammps,fast]'"
     event, saved_phase = SIGNAL_EVENTS[phase]
     out = tmp_path / "run.npz"
     events = tmp_path.parent / f"{tmp_path.name}.events"  # outside the run's folder, whose files are checked

@@ -1,5 +1,7 @@
 """System and total force over a neighbour list (numerics/md/forces.py)."""
 
+import importlib.util
+
 import numpy as np
 import pytest
 from _md_systems import energy_of, overlapping_cluster
@@ -97,7 +99,7 @@ def test_coincident_centres_are_an_error_naming_them_in_both_kernels(kernel, dam
     from oddgrowth.numerics.md.kernel import Kernel
 
     if kernel == "numba":
-        pytest.importorskip("numba", reason="optional extra oddgrowth[fast] not installed")
+        assert importlib.util.find_spec("numba"), "the test extras include numba: pip install '.[test,lammps,fast]'"
     pos, disks = overlapping_cluster(seed=2)
     disks = dataclasses.replace(disks, kernel=Kernel(kernel))
     pos[4] = pos[9]
@@ -123,7 +125,7 @@ def test_a_relaxation_stops_on_a_non_finite_force(kernel, method):
     from oddgrowth.numerics.md.kernel import Kernel
 
     if kernel == "numba":
-        pytest.importorskip("numba", reason="optional extra oddgrowth[fast] not installed")
+        assert importlib.util.find_spec("numba"), "the test extras include numba: pip install '.[test,lammps,fast]'"
     pos, disks = overlapping_cluster(seed=2)
     disks = dataclasses.replace(disks, kernel=Kernel(kernel))
     pos[4] = pos[9]

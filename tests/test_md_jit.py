@@ -1,6 +1,7 @@
 """The compiled pair-force kernel (numerics/md/jit.py): bitwise the numpy kernel's forces, on packings and runs."""
 
 import dataclasses
+import importlib.util
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ from oddgrowth.numerics.md.kernel import NUMBA, NUMPY
 
 
 def _needs_numba():
-    pytest.importorskip("numba", reason="optional extra oddgrowth[fast] not installed")
+    assert importlib.util.find_spec("numba"), "the test extras include numba: pip install '.[test,lammps,fast]'"
 
 
 def _both(evaluate):
