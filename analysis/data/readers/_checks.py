@@ -148,3 +148,21 @@ def _list_values(values, shown=6):
     if len(values) <= shown:
         return ", ".join(map(str, values))
     return ", ".join(map(str, values[:3])) + ", ..., " + ", ".join(map(str, values[-2:]))
+
+
+def _check_same_ids(source, ids_before, ids_after, what: str) -> None:
+    """The particles before and after growth carry the same ids in the same order (``what``: "atom", "particle")."""
+    if ids_before.size == ids_after.size and not np.any(ids_before != ids_after):
+        return
+    only_b = np.setdiff1d(ids_before, ids_after, assume_unique=True).size
+    only_a = np.setdiff1d(ids_after, ids_before, assume_unique=True).size
+    counts = (f"different particle counts ({ids_before.size} {what}s before, {ids_after.size} after); "
+              if ids_before.size != ids_after.size else "")
+    _fail(source, f"{counts}{what} ids do not match: {only_b + only_a} unmatched ({only_b} only before, "
+                  f"{only_a} only after)")
+
+
+def _radii_meta(radii_before, radii_after) -> dict:
+    """``meta`` entries ``radii_before``/``radii_after`` for the radii a file gave (None: the file has none)."""
+    return {key: radii for key, radii in (("radii_before", radii_before), ("radii_after", radii_after))
+            if radii is not None}

@@ -81,3 +81,30 @@ def _int_token(source, line_number, text, what) -> int:
         return int(text)
     except ValueError:
         _fail(source, f"line {line_number}: {what} {_clip(text)!r} is not an integer")
+
+
+def _frame_choice(source, frame, frames, *, one_file: bool, count=None) -> tuple[int, int, tuple[str, str]]:
+    """``(first, second, labels)``: which frames a trajectory reader takes, from its ``frame=``/``frames=`` arguments.
+
+    ``one_file``: both frames come from ``source`` (``frames=(A, B)``, or the only two frames when not given:
+    ``count()`` is the number of frames the file holds); otherwise each of two files gives one frame
+    (``frame=`` for both, its last by default, or ``frames=(A, B)``).  ``labels`` name the argument of each frame in
+    the reader's messages.
+    """
+    if frame is not None and frames is not None:
+        _fail(source, "give frame= or frames=, not both")
+    if one_file:
+        if frame is not None:
+            _fail(source, "frame= picks the frame of each of two files (after=FILE); for two frames of this file give "
+                          "frames=(A, B)")
+        if frames is None:
+            n = count()
+            if n != 2:
+                _fail(source, f"the file has {n} frame{'s' if n != 1 else ''}: give frames=(A, B) (the frames before "
+                              "and after growth), or the after-growth file too (after=FILE)")
+            frames = (0, 1)
+        return (*_pair(source, "frames", frames), ("frames[0]", "frames[1]"))
+    if frames is not None:
+        return (*_pair(source, "frames", frames), ("frames[0]", "frames[1]"))
+    first = -1 if frame is None else _integer(source, "frame", frame)
+    return first, first, ("frame", "frame")

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..displacement import DisplacementData
 from ._checks import MAX_COORDINATE, MAX_PARTICLES, _check_radii
-from ._errors import _fail, _integer, _name, _one_line, _pair
+from ._errors import _fail, _frame_choice, _name, _one_line
 from ._source import GSD_MAGIC, GSD_SUFFIXES, _open_regular
 
 __all__ = ["DEFAULT_DIAMETER", "GSD_MAGIC", "GSD_SUFFIXES", "MISSING_EXTRA", "read_gsd"]
@@ -77,32 +77,16 @@ def read_gsd(before, after=None, *, frame=None, frames=None) -> DisplacementData
     ([[0.0, 0.5], [0.0, 0.0]], [0.5, 0.6000000238418579])
     """
     source_before = _name(before)
-    if frame is not None and frames is not None:
-        _fail(source_before, "give frame= or frames=, not both")
     if after is None:
-        if frame is not None:
-            _fail(source_before, "frame= picks the frame of each of two files (after=FILE); for two frames of "
-                                 "this file give frames=(A, B)")
         with _opened(source_before, before) as f:
             count = _frame_count(source_before, f)
-            if frames is None:
-                if count != 2:
-                    _fail(source_before, f"the file has {count} frame{'s' if count != 1 else ''}: give frames=(A, B) "
-                                         "(the frames before and after growth), or the after-growth file too "
-                                         "(after=FILE)")
-                frames = (0, 1)
-            first, second = _pair(source_before, "frames", frames)
-            read_before = _read_frame(source_before, f, _pick(source_before, count, first, "frames[0]"))
-            read_after = _read_frame(source_before, f, _pick(source_before, count, second, "frames[1]"))
+            first, second, labels = _frame_choice(source_before, frame, frames, one_file=True, count=lambda: count)
+            read_before = _read_frame(source_before, f, _pick(source_before, count, first, labels[0]))
+            read_after = _read_frame(source_before, f, _pick(source_before, count, second, labels[1]))
         source = source_before
     else:
         source_after = _name(after)
-        if frames is not None:
-            first, second = _pair(source_before, "frames", frames)
-            labels = ("frames[0]", "frames[1]")
-        else:
-            first = second = -1 if frame is None else _integer(source_before, "frame", frame)
-            labels = ("frame", "frame")
+        first, second, labels = _frame_choice(source_before, frame, frames, one_file=False)
         with _opened(source_before, before) as f:
             read_before = _read_frame(source_before, f, _pick(source_before, _frame_count(source_before, f), first,
                                                               labels[0]))

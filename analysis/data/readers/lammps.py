@@ -10,7 +10,15 @@ from __future__ import annotations
 import numpy as np
 
 from ..displacement import DisplacementData
-from ._checks import MAX_COORDINATE, MAX_PARTICLES, _check_radii, _check_values, _grain_size_column
+from ._checks import (
+    MAX_COORDINATE,
+    MAX_PARTICLES,
+    _check_radii,
+    _check_same_ids,
+    _check_values,
+    _grain_size_column,
+    _radii_meta,
+)
 from ._errors import _clip, _fail, _int_token, _integer, _name, _pair
 from ._source import _decode, _read_text, _sniff
 from ._text import _integer_column, _loadtxt
@@ -100,13 +108,7 @@ def read_lammps_dumps(before, after=None, *, frame=None, frames=None, _text=None
                   snap_before.available + snap_after.available, 4 if sized else 3)
     ids_b, xy_b, radii_b = _parse_atoms(source_before, snap_before)
     ids_a, xy_a, radii_a = _parse_atoms(source_after, snap_after)
-    if ids_b.size != ids_a.size or np.any(ids_b != ids_a):
-        only_b = np.setdiff1d(ids_b, ids_a, assume_unique=True).size
-        only_a = np.setdiff1d(ids_a, ids_b, assume_unique=True).size
-        counts = (f"different particle counts ({ids_b.size} atoms before, {ids_a.size} after); "
-                  if ids_b.size != ids_a.size else "")
-        _fail(source, f"{counts}atom ids do not match: {only_b + only_a} unmatched ({only_b} only before, "
-                      f"{only_a} only after)")
+    _check_same_ids(source, ids_b, ids_a, "atom")
     box = snap_before.box
     center = np.array([0.5 * (box[0, 0] + box[0, 1]), 0.5 * (box[1, 0] + box[1, 1])])
     meta = {"format": "lammps",
@@ -115,8 +117,7 @@ def read_lammps_dumps(before, after=None, *, frame=None, frames=None, _text=None
             "timestep_before": snap_before.timestep, "timestep_after": snap_after.timestep,
             "coordinates_before": snap_before.coordinates, "coordinates_after": snap_after.coordinates,
             "box_before": box.tolist(), "box_after": snap_after.box.tolist()}
-    meta.update({key: radii for key, radii in (("radii_before", radii_b), ("radii_after", radii_a))
-                 if radii is not None})
+    meta.update(_radii_meta(radii_b, radii_a))
     return DisplacementData(source=source, positions_before=xy_b, positions_after=xy_a, ids=ids_b, center=center,
                             meta=meta)
 

@@ -22,8 +22,16 @@ import re
 import numpy as np
 
 from ..displacement import DisplacementData
-from ._checks import MAX_COORDINATE, MAX_PARTICLES, _check_radii, _check_values, _grain_size_column
-from ._errors import _clip, _fail, _int_token, _integer, _name, _pair
+from ._checks import (
+    MAX_COORDINATE,
+    MAX_PARTICLES,
+    _check_radii,
+    _check_same_ids,
+    _check_values,
+    _grain_size_column,
+    _radii_meta,
+)
+from ._errors import _clip, _fail, _frame_choice, _int_token, _name
 from ._source import XYZ_SUFFIXES, _decode, _read_text, _sniff
 from ._text import _integer_column, _loadtxt
 
@@ -80,22 +88,11 @@ def read_xyz(before, after=None, *, frame=None, frames=None, _text=None) -> Disp
     """
     source_before = _name(before)
     text_before = _read_text(before) if _text is None else _text
-    if frame is not None and frames is not None:
-        _fail(source_before, "give frame= or frames=, not both")
     if after is None:
-        if frame is not None:
-            _fail(source_before, "frame= picks the frame of each of two files (after=FILE); for two frames of "
-                                 "this file give frames=(A, B)")
         index = _index_xyz(source_before, text_before)
-        if frames is None:
-            if len(index) != 2:
-                _fail(source_before, f"the file has {len(index)} frame{'s' if len(index) != 1 else ''}: give "
-                                     "frames=(A, B) (the frames before and after growth), or the after-growth file "
-                                     "too (after=FILE)")
-            frames = (0, 1)
-        first, second = _pair(source_before, "frames", frames)
-        frame_before = _pick_frame(source_before, index, first, "frames[0]")
-        frame_after = _pick_frame(source_before, index, second, "frames[1]")
+        first, second, labels = _frame_choice(source_before, frame, frames, one_file=True, count=lambda: len(index))
+        frame_before = _pick_frame(source_before, index, first, labels[0])
+        frame_after = _pick_frame(source_before, index, second, labels[1])
         source_after, source = source_before, source_before
     else:
         source_after = _name(after)
@@ -103,12 +100,7 @@ def read_xyz(before, after=None, *, frame=None, frames=None, _text=None) -> Disp
         if kind not in ("xyz", "text"):
             _fail(source_after, "is not an extended-XYZ text file (its first line must be the particle count)")
         text_after = _decode(source_after, raw)
-        if frames is not None:
-            first, second = _pair(source_before, "frames", frames)
-            labels = ("frames[0]", "frames[1]")
-        else:
-            first = second = -1 if frame is None else _integer(source_before, "frame", frame)
-            labels = ("frame", "frame")
+        first, second, labels = _frame_choice(source_before, frame, frames, one_file=False)
         frame_before = _pick_frame(source_before, _index_xyz(source_before, text_before), first, labels[0])
         frame_after = _pick_frame(source_after, _index_xyz(source_after, text_after), second, labels[1])
         source = f"{source_before} + {source_after}"
@@ -127,13 +119,8 @@ def read_xyz(before, after=None, *, frame=None, frames=None, _text=None) -> Disp
         if xy_b.shape[0] != xy_a.shape[0]:
             _fail(source, f"different particle counts ({xy_b.shape[0]} before, {xy_a.shape[0]} after); without an "
                           "id property the particles are matched by their order, so both frames must hold the same")
-    elif ids_b.size != ids_a.size or np.any(ids_b != ids_a):
-        only_b = np.setdiff1d(ids_b, ids_a, assume_unique=True).size
-        only_a = np.setdiff1d(ids_a, ids_b, assume_unique=True).size
-        counts = (f"different particle counts ({ids_b.size} before, {ids_a.size} after); "
-                  if ids_b.size != ids_a.size else "")
-        _fail(source, f"{counts}particle ids do not match: {only_b + only_a} unmatched ({only_b} only before, "
-                      f"{only_a} only after)")
+    else:
+        _check_same_ids(source, ids_b, ids_a, "particle")
     cell = _cell(source_before, frame_before)
     center = None if cell is None else cell[0][:2] + 0.5 * cell[1].sum(axis=0)[:2]
     meta = {"format": "xyz", "frame_before": frame_before.index, "frame_after": frame_after.index,
@@ -143,8 +130,7 @@ def read_xyz(before, after=None, *, frame=None, frames=None, _text=None) -> Disp
     if cell is not None:
         meta["lattice_before"] = cell[1].tolist()
         meta["origin_before"] = cell[0].tolist()
-    meta.update({key: radii for key, radii in (("radii_before", radii_b), ("radii_after", radii_a))
-                 if radii is not None})
+    meta.update(_radii_meta(radii_b, radii_a))
     return DisplacementData(source=source, positions_before=xy_b, positions_after=xy_a, ids=ids_b, center=center,
                             meta=meta)
 
