@@ -1,0 +1,89 @@
+"""Reference outputs of a tiny ``oddgrowth sweep`` and ``oddgrowth reproduce`` (tests/test_experiments_reference.py).
+
+Made with the command line of main at 88220d8 (before the sweeps called the library in-process, issue 29), so
+that the library calls and the command line of later code can be checked to give the same rows and claims byte
+for byte.  ``python tests/data/make_experiments_reference.py`` (a few minutes on 2 cores) writes
+``tests/data/experiments/{sweep,reproduce}/`` from the commands of :data:`SWEEP_ARGS` and :data:`REPRODUCE_ARGS`.
+
+Normalised (:func:`normalise`), since they differ from run to run or from folder to folder:
+
+- ``wall_time`` (each run's simulate wall time) and ``fit_seconds`` (of each run's and each group's fit): set to
+  null in ``sweep.json`` and emptied in ``sweep.csv``;
+- ``out`` (the output folder as given) in ``sweep.json`` and ``claims.json``: ``"OUT"``, and in the ``figures`` of
+  ``claims.json`` (paths in that folder): ``"OUT/fig1.png"``.
+
+Nothing else is changed: every other byte of ``sweep.csv``, ``sweep.json``, ``claims.json`` and ``claims.md`` is the
+command's.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "experiments")
+#: the fits' options of both commands: few null replicates and refits (a tiny run; the numbers are not the point)
+FIT_ARGS = "--null-replicates 3 --refits 2"
+#: a sweep of 4 runs (2 seeds x 2 curvatures at P = 2, N = 100) from 2 shared packings, and its 2 ensembles
+SWEEP_ARGS = ("sweep", "--pressures", "2", "--seeds", "1,2", "--N", "100", "--R-ratios", "4,6",
+              f"--fit-args={FIT_ARGS}", "--workers", "2", "--quiet")
+#: the paper's experiment at N = 100, 2 seeds, its two scenes and R/r_out = 6: 8 runs from 4 packings
+REPRODUCE_ARGS = ("reproduce", "--N", "100", "--seeds", "1,2", "--pressures", "2,0.005", "--R-ratios", "6",
+                  f"--fit-args={FIT_ARGS}", "--workers", "2", "--quiet")
+#: the files compared, per command
+SWEEP_FILES = ("sweep.csv", "sweep.json")
+REPRODUCE_FILES = ("sweep.csv", "sweep.json", "claims.json", "claims.md")
+
+
+#: ``"wall_time": <number>`` and ``"fit_seconds": <number>`` in a JSON document (any number, or null)
+_TIMES = re.compile(r'("(?:wall_time|fit_seconds)": )(?:-?[0-9][0-9.eE+-]*|null)')
+
+
+def normalise(name: str, text: str, out: str) -> str:
+    """The text of output file ``name`` of a command run with ``--out out``, normalised as the module says (the
+    text edited in place: every other byte stays the command's)."""
+    if name == "sweep.csv":
+        rows = list(csv.reader(io.StringIO(text)))
+        column = rows[0].index("wall_time")
+        for row in rows[1:]:
+            row[column] = ""
+        buffer = io.StringIO()
+        csv.writer(buffer, lineterminator="\n").writerows(rows)
+        return buffer.getvalue()
+    if name in ("sweep.json", "claims.json"):
+        text = _TIMES.sub(r"\1null", text)
+        quoted = json.dumps(out)[1:-1]  # the folder as JSON writes it
+        text = text.replace(f'"out": "{quoted}"', '"out": "OUT"')
+        return text.replace(f'"{quoted}{os.sep}', '"OUT/')
+    return text
+
+
+def normalised_outputs(out: str, names) -> dict:
+    """``{name: normalised text}`` of the files ``names`` in the folder ``out``."""
+    texts = {}
+    for name in names:
+        with open(os.path.join(out, name), encoding="utf-8") as fh:
+            texts[name] = normalise(name, fh.read(), out)
+    return texts
+
+
+def main() -> None:
+    for label, args, names in (("sweep", SWEEP_ARGS, SWEEP_FILES), ("reproduce", REPRODUCE_ARGS, REPRODUCE_FILES)):
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, label)
+            subprocess.run([sys.executable, "-m", "oddgrowth", *args, "--out", out], check=True,
+                           stdout=subprocess.DEVNULL)
+            os.makedirs(os.path.join(HERE, label), exist_ok=True)
+            for name, text in normalised_outputs(out, names).items():
+                with open(os.path.join(HERE, label, name), "w", encoding="utf-8") as fh:
+                    fh.write(text)
+
+
+if __name__ == "__main__":
+    main()
