@@ -113,8 +113,8 @@ def series_tables(runs: list[dict], groups: list[dict]) -> list[str]:
     reference R/r_out) and the curvature series (at the low pressure), per growth exponent: what Figs. 4
     and 5 draw, as numbers, with the ensemble fit's sign-flip test of the handedness (``groups`` of
     ``sweep.json``)."""
-    from oddgrowth.cli.reproduce import LOW_PRESSURE, REFERENCE_R_RATIO
     from oddgrowth.experiments.claims import QUANTITIES, group_intervals, select
+    from oddgrowth.experiments.reproduction import LOW_PRESSURE, REFERENCE_R_RATIO
 
     lines: list[str] = []
     head = " | ".join(h for h, _ in SERIES_COLUMNS)

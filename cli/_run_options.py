@@ -36,8 +36,6 @@ RELAXER_OPTIONS = {"relax": "--relax", "drag": "--drag", "dt": "--dt", "gamma_n"
                    "compression": "--compression"}
 #: The relaxer options that are names (the others are numbers).
 _NAMED_RELAXER_OPTIONS = ("relax", "compression")
-#: ``reproduce``'s default number of simulations at a time (the cores of a laptop), at most cores / --np.
-DEFAULT_PARALLEL_WORKERS = 2
 
 
 def add_run_options(p: argparse.ArgumentParser, *, workers_default: str = "1") -> None:
@@ -108,25 +106,33 @@ class RunOptions:
     chain_pressures: bool
     bins: int | None
     bootstrap: int | None
-    fit_options: tuple[str, ...]
+    fit: dict  # the fit options --fit-args gives (FitOptions fields), the others the library's defaults
     refit: bool
     quiet: bool
 
-    def sweep_kwargs(self) -> dict:
-        """Keyword arguments of :func:`~oddgrowth.experiments.sweeps.run_sweep` (the engine goes to the specs)."""
+    def run_kwargs(self) -> dict:
+        """Keyword arguments shared by :func:`oddgrowth.experiments.sweep` and :func:`~oddgrowth.experiments.reproduce`
+        (the engine goes to the specs; the fit options are each call's own: :meth:`sweep_kwargs`)."""
         return {"workers": self.workers, "mpi_ranks": self.mpi_ranks, "share_packings": self.share_packings,
                 "chain_pressures": self.chain_pressures, "bins": self.bins, "bootstrap": self.bootstrap,
-                "fit_options": self.fit_options, "refit": self.refit, "log": progress_printer(self.quiet)}
+                "refit": self.refit, "log": progress_printer(self.quiet)}
+
+    def sweep_kwargs(self) -> dict:
+        """Keyword arguments of :func:`oddgrowth.experiments.sweep`."""
+        from ..experiments.sweeps import FitOptions
+
+        return {**self.run_kwargs(), "fit_options": FitOptions(**self.fit)}
 
 
 def run_options(args: argparse.Namespace, *, default_workers: int | None = 1) -> RunOptions:
     """The options of :func:`add_run_options` in ``args``, checked; ``ValueError`` naming the flag.
 
     ``default_workers`` applies when ``--workers`` is not given; ``None`` means
-    :data:`DEFAULT_PARALLEL_WORKERS`, at most ``cores // --np``.
+    the library's :func:`~oddgrowth.experiments.reproduction.default_workers` (2, at most ``cores // --np``).
     """
     import shlex
 
+    from ..experiments.reproduction import default_workers as default_parallel_workers
     from ..experiments.sweeps import check_run_resources
     from ..numerics.md.engines import engine_class
     from ..numerics.md.lammps_engine import MAX_MPI_RANKS
@@ -141,7 +147,7 @@ def run_options(args: argparse.Namespace, *, default_workers: int | None = 1) ->
     workers = parse_int("--workers", args.workers)
     if workers is None:
         workers = default_workers if default_workers is not None else \
-            max(1, min(DEFAULT_PARALLEL_WORKERS, cores // mpi_ranks))
+            default_parallel_workers(mpi_ranks, cores)
     if workers > cores:
         raise ValueError(f"--workers={workers} exceeds the {cores} cores of this machine")
     try:
@@ -157,24 +163,26 @@ def run_options(args: argparse.Namespace, *, default_workers: int | None = 1) ->
         raise ValueError(f"--workers={workers} x --fit-args' --workers {fit_workers} = {workers * fit_workers} "
                          f"processes exceed the {cores} cores of this machine")
     bins, bootstrap = parse_int("--bins", args.bins), parse_int("--bootstrap", args.bootstrap)
-    check_fit_arguments(fit_options, bins=bins, bootstrap=bootstrap)
+    fit = check_fit_arguments(fit_options, bins=bins, bootstrap=bootstrap)
     return RunOptions(out=args.out, engine=args.engine, mpi_ranks=mpi_ranks, workers=workers,
                       share_packings=args.share_packings, chain_pressures=args.chain_pressures,
-                      bins=bins, bootstrap=bootstrap, fit_options=fit_options, refit=args.refit, quiet=args.quiet)
+                      bins=bins, bootstrap=bootstrap, fit=fit, refit=args.refit, quiet=args.quiet)
 
 
 #: Stands for a run file where the fits' options are checked (a sweep gives each fit its run file).
 _RUN_FILE = "RUN.npz"
 
 
-def check_fit_arguments(fit_options: tuple[str, ...], *, bins: int | None = None, bootstrap: int | None = None) -> None:
-    """Check the options every fit of a sweep gets as ``oddgrowth fit`` will, before any work.
+def check_fit_arguments(fit_options: tuple[str, ...], *, bins: int | None = None, bootstrap: int | None = None) -> dict:
+    """Check the options every fit of a sweep gets as ``oddgrowth fit`` would, before any work; return those
+    ``--fit-args`` gives as :class:`~oddgrowth.experiments.sweeps.fits.FitOptions` fields.
 
     ``--bins``/``--bootstrap`` of the sweep and then ``--fit-args`` are parsed by the fit verb's own parser
     and checked by its own :func:`~oddgrowth.cli.fit.check_options` (so their bounds are fit's, e.g.
     ``--bins`` at most :data:`~oddgrowth.cli._data.MAX_BINS`); an input file in ``--fit-args`` is refused
     (each fit gets its run file).  ``ValueError``: one line naming ``--bins``, ``--bootstrap`` or
-    ``--fit-args``.
+    ``--fit-args``.  The fields returned are those whose value ``--fit-args`` changes from fit's defaults (the
+    library's: :class:`~oddgrowth.experiments.sweeps.fits.FitOptions`).
     """
     import contextlib
     import io
@@ -185,7 +193,9 @@ def check_fit_arguments(fit_options: tuple[str, ...], *, bins: int | None = None
     parser = build_parser()
     own = [*(["--bins", str(bins)] if bins is not None else []),
            *(["--bootstrap", str(bootstrap)] if bootstrap is not None else [])]
-    for extra, flag in ((own, ""), ([*own, *fit_options], f"--fit-args={' '.join(fit_options)!r}: ")):
+    fields = []
+    for extra, flag in (([], ""), (own, ""), (fit_options, f"--fit-args={' '.join(fit_options)!r}: "),
+                        ([*own, *fit_options], f"--fit-args={' '.join(fit_options)!r}: ")):
         try:
             with contextlib.redirect_stdout(io.StringIO()):  # --help in --fit-args prints the help and exits
                 args = parser.parse_args(["fit", _RUN_FILE, *extra])
@@ -198,6 +208,24 @@ def check_fit_arguments(fit_options: tuple[str, ...], *, bins: int | None = None
         if inputs:
             raise ValueError(f"{flag}{inputs[0]!r} is an input file; --fit-args gives options only (each fit reads "
                              "its run's file)")
+        fields.append(_fit_fields(args))
+    defaults, given = fields[0], fields[2]
+    return {name: value for name, value in given.items() if value != defaults[name]}
+
+
+def _fit_fields(args: argparse.Namespace) -> dict:
+    """The :class:`~oddgrowth.experiments.sweeps.fits.FitOptions` fields of fit's parsed and checked ``args``."""
+    from ..analysis.defaults import DEFAULT_BINS
+    from ._data import BinWidth, parse_scene_options
+
+    scene = parse_scene_options(args)
+    # a bin width replaces the count (which keeps its default, unused)
+    binning = {"bin_width": float(scene.bins), "bins": DEFAULT_BINS} if isinstance(scene.bins, BinWidth) else \
+        {"bins": scene.bins, "bin_width": None}
+    return {**binning, "bootstrap": scene.bootstrap, "seed": args.seed, "R": scene.R, "r_out": scene.r_out,
+            "center": None if scene.center is None else tuple(scene.center), "r_min": scene.r_min,
+            "r_max": scene.r_max, "growth": scene.growth, "null_replicates": args.null_replicates,
+            "refits": args.refits, "wall": args.wall, "source": args.source, "workers": args.workers}
 
 
 def _fit_workers(fit_options: tuple[str, ...]) -> int:

@@ -95,13 +95,13 @@ def build_spec(args: argparse.Namespace):
 
 def run(args: argparse.Namespace) -> int:
 
-    from ..experiments.sweeps import run_sweep
+    from ..experiments import sweep
 
     spec = build_spec(args)
     options = run_options(args, default_workers=1)
     args.on_interrupt = in_the_sweep
     try:
-        result = run_sweep(spec, options.out, **options.sweep_kwargs())
+        result = sweep(spec, options.out, **options.sweep_kwargs())
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
     args.on_interrupt = after_the_sweep

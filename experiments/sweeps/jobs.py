@@ -1,9 +1,10 @@
-"""Subprocesses of a sweep: at most ``workers`` at a time, dependencies between them, progress with an ETA.
+"""Worker processes of a sweep: at most ``workers`` at a time, dependencies between them, progress with an ETA.
 
-Each :class:`Job` is one ``python -m oddgrowth VERB ...`` (simulate or fit) with its stderr in a log
-file (and its stdout in a file, for ``--json``).  A job may wait for another (``after``: a run that
-starts from the jammed packing of another run) and fall back to its own command when that one failed
-(``argv_if_after_failed``).
+Each :class:`Job` is one simulation or fit in a process of its own: the library's functions called by
+:mod:`.worker` (``python -c``, the job's document on its stdin; never the command line), with its stderr in a log
+file (and its stdout in a file: a fit's document).  A job may wait for another (``after``: a run that starts from
+the jammed packing of another run) and fall back to its own document when that one failed
+(``document_if_after_failed``).
 
 **One writer per job.**  A job's log is its lock: it is opened, locked (``flock``) and handed to the child
 as its stderr, so the lock is held for exactly as long as the child (or a process it started) has that
@@ -25,6 +26,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import functools
+import json
 import math
 import os
 import signal
@@ -36,6 +38,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..._signals import interrupts_deferred
+from .worker import worker_argv
 
 __all__ = ["PR_SET_PDEATHSIG", "TERMINATE_GRACE", "Job", "die_with_parent", "lock_log", "parent_death_setup",
            "run_jobs"]
@@ -104,14 +107,15 @@ def lock_log(path: str):
 
 @dataclass
 class Job:
-    """One subprocess of a sweep; ``returncode``, ``seconds`` and ``error`` are filled in by :func:`run_jobs`."""
+    """One worker process of a sweep (its ``document``: :mod:`.worker`); ``returncode``, ``seconds`` and ``error``
+    are filled in by :func:`run_jobs`."""
 
     name: str
-    argv: list[str]
+    document: dict
     log_path: str
     stdout_path: str | None = None
     after: str | None = None  # name of a job that must succeed first
-    argv_if_after_failed: list[str] | None = None
+    document_if_after_failed: dict | None = None
     # checked once the job's lock is held: True when another process (an earlier sweep's orphan) did the work
     done: Callable[[], bool] | None = None
     # filled in while running
@@ -170,10 +174,11 @@ def run_jobs(jobs: list[Job], *, workers: int, python: str, log: Callable[[str],
 
     def start(job: Job) -> bool:
         """Start ``job`` (or finish it: no log, done elsewhere); False when another process holds its lock."""
-        argv = job.argv
+        document = job.document
         dep = by_name.get(job.after) if job.after else None
-        if dep is not None and dep.returncode != 0 and job.argv_if_after_failed is not None:
-            argv = job.argv_if_after_failed
+        if dep is not None and dep.returncode != 0 and job.document_if_after_failed is not None:
+            document = job.document_if_after_failed
+        data = json.dumps(document).encode()
         try:
             err = lock_log(job.log_path)
         except OSError as exc:
@@ -198,11 +203,15 @@ def run_jobs(jobs: list[Job], *, workers: int, python: str, log: Callable[[str],
             # exception would be dropped) until the child is in `running`, which the clean-up below stops
             with interrupts_deferred():
                 try:
-                    job.proc = subprocess.Popen([python, "-m", "oddgrowth", *argv], stdout=out, stderr=err,
-                                                stdin=subprocess.DEVNULL, env=env, preexec_fn=parent_death_setup())
+                    job.proc = subprocess.Popen(worker_argv(python), stdout=out, stderr=err, stdin=subprocess.PIPE,
+                                                env=env, preexec_fn=parent_death_setup())
                 except (OSError, subprocess.SubprocessError) as exc:
                     finish(job, -1, f"cannot start {python}: {exc}")
                     return True
+                with contextlib.suppress(OSError):  # a child that died at once: its exit status says why
+                    job.proc.stdin.write(data)
+                with contextlib.suppress(OSError):
+                    job.proc.stdin.close()
                 job.started = time.monotonic()
                 running.append(job)
         return True
@@ -238,7 +247,7 @@ def run_jobs(jobs: list[Job], *, workers: int, python: str, log: Callable[[str],
                 if len(running) >= workers:
                     break
                 dep = by_name.get(nxt.after) if nxt.after else None
-                if dep is not None and dep.returncode != 0 and nxt.argv_if_after_failed is None:
+                if dep is not None and dep.returncode != 0 and nxt.document_if_after_failed is None:
                     waiting.remove(nxt)
                     nxt.returncode, nxt.error = -1, f"not run: {dep.name} failed"
                     finished.append(nxt)

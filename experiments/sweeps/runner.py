@@ -26,6 +26,7 @@ from typing import Any
 from ..._files import atomic_write
 from ..._json import dump as strict_dump
 from ..._signals import interrupts_deferred
+from .fits import FitOptions, profile_document
 from .jobs import Job, run_jobs
 from .resume import (
     RAW_FIT_SUFFIX,
@@ -61,8 +62,7 @@ PRESSURE_GUARD = 0.5
 
 def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int = 1, mpi_ranks: int = 1,
               share_packings: bool = True, chain_pressures: bool = False,
-              bins: int | None = None, bootstrap: int | None = None, simulate_options: Sequence[str] = (),
-              fit_options: Sequence[str] = (),
+              bins: int | None = None, bootstrap: int | None = None, fit_options: FitOptions | None = None,
               log: Callable[[str], None] | None = None, progress_interval: float = DEFAULT_PROGRESS_INTERVAL,
               python: str | None = None, env: dict | None = None, refit: bool = False) -> SweepResult:
     """Run (or resume) the sweep ``spec`` in folder ``out``; return and write its rows.
@@ -91,20 +91,18 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
         independent.  A run whose pressure before growth misses its target by more than
         :data:`PRESSURE_GUARD` (a simulate that grew its ``--initial`` packing as it was) is failed.
     bins, bootstrap : int, optional
-        ``--bins`` and ``--bootstrap`` of ``oddgrowth fit``/``profile`` (default: theirs).
+        Radial bins and bootstrap replicates of every fit and profile (default: the fitter's); the fit options'
+        own, when they set them, win for the fits.
     refit : bool
         Redo every fit even when its cached result matches the input file and options (after the
         fitter itself changed: the cache knows the inputs, not the fitter's version).
-    simulate_options : sequence of str
-        Extra arguments of every ``oddgrowth simulate`` (e.g. ``("--pressure-rtol", "0.05")``).  They
-        are not part of a run's name: a finished run is not redone when they change.
-    fit_options : sequence of str
-        Extra arguments of every ``oddgrowth fit`` (e.g. ``("--null-replicates", "0")``); unlike the
-        simulate options they are part of a fit's cache identity.
+    fit_options : FitOptions, optional
+        The options of every fit (:class:`~.fits.FitOptions`, e.g. ``FitOptions(null_replicates=0)``; default the
+        fitter's); those that differ from the defaults are a fit record's cache identity.
     log : callable, optional
         Receives progress lines (default: this module's logger at INFO).
     python : str, optional
-        Interpreter for the subprocesses (default ``sys.executable``).
+        Interpreter of the worker processes (default ``sys.executable``; they run :mod:`.worker`).
 
     Returns
     -------
@@ -134,6 +132,11 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
             raise ValueError(f"{name}={value!r} must be an integer >= {lowest}")
     if bootstrap == 1:
         raise ValueError("bootstrap=1 must be 0 (naive errors) or >= 2")
+    if fit_options is None:
+        fit_options = FitOptions()
+    if not isinstance(fit_options, FitOptions):
+        raise TypeError(f"fit_options={fit_options!r} must be a FitOptions")
+    fit_options = _with_binning(fit_options, bins, bootstrap)
     out = os.fspath(out)
     _check_folder(out)
     conflict = spec_conflict(out, specs)
@@ -154,8 +157,7 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
                 log(f"sweep: removed {len(stale)} stale temporary file(s) in {d}")
         return _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, workers=workers, mpi_ranks=mpi_ranks,
                              share_packings=share_packings, chain_pressures=chain_pressures,
-                             fit_options=tuple(fit_options),
-                             bins=bins, bootstrap=bootstrap, simulate_options=tuple(simulate_options), log=log,
+                             fit_options=fit_options, bins=bins, bootstrap=bootstrap, log=log,
                              progress_interval=progress_interval, python=python, env=env, refit=refit)
 
 
@@ -188,7 +190,7 @@ def _check_folder(out: str) -> None:
 
 
 def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mpi_ranks, share_packings,
-                  chain_pressures, fit_options, bins, bootstrap, simulate_options, log, progress_interval, python,
+                  chain_pressures, fit_options, bins, bootstrap, log, progress_interval, python,
                   env, refit) -> SweepResult:
     path = {r.name: os.path.join(runs_dir, r.name + ".npz") for r in runs}
     done = set()
@@ -221,21 +223,19 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
         if r.name in done:
             continue
         src = source[r.packing_key]
-        full = r.simulate_argv(path[r.name], mpi_ranks=mpi_ranks, options=simulate_options)
+        full = simulate_document(r, path[r.name], mpi_ranks=mpi_ranks)
         log_path = os.path.join(logs_dir, r.name + ".simulate.log")
         if src is r and r.name in lower:
             low = lower[r.name]
             initial_from[r.name] = low.name
-            argv = r.simulate_argv(path[r.name], initial=path[low.name], mpi_ranks=mpi_ranks,
-                                   options=simulate_options)
-            jobs.append(Job(r.name, argv, log_path, after=low.name if low.name not in done else None,
-                            argv_if_after_failed=full, done=_complete(path[r.name], r)))
+            document = simulate_document(r, path[r.name], initial=path[low.name], mpi_ranks=mpi_ranks)
+            jobs.append(Job(r.name, document, log_path, after=low.name if low.name not in done else None,
+                            document_if_after_failed=full, done=_complete(path[r.name], r)))
         elif share_packings and src is not r:
             initial_from[r.name] = src.name
-            argv = r.simulate_argv(path[r.name], initial=path[src.name], mpi_ranks=mpi_ranks,
-                                   options=simulate_options)
-            jobs.append(Job(r.name, argv, log_path, after=src.name if src.name not in done else None,
-                            argv_if_after_failed=full, done=_complete(path[r.name], r)))
+            document = simulate_document(r, path[r.name], initial=path[src.name], mpi_ranks=mpi_ranks)
+            jobs.append(Job(r.name, document, log_path, after=src.name if src.name not in done else None,
+                            document_if_after_failed=full, done=_complete(path[r.name], r)))
         else:
             jobs.append(Job(r.name, full, log_path, done=_complete(path[r.name], r)))
     run_jobs(jobs, workers=workers, python=python, log=log, label="sweep simulate",
@@ -256,8 +256,8 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
     complete = [r for r in runs if r.name not in errors]
 
     # fits and profiles of every complete run
-    fit_options = (["--bins", str(bins)] if bins is not None else []) + \
-                  (["--bootstrap", str(bootstrap)] if bootstrap is not None else []) + list(fit_options)
+    identity_options = fit_options.changed()
+    fit_document = fit_options.to_dict()
 
     def stale(target: str, ident: dict, redo: str) -> bool:
         """True when the record ``target`` is to be made again; a damaged one says so."""
@@ -270,28 +270,29 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
 
     fit_jobs, pending = [], []
     for r in complete:
-        ident = {"input": file_identity(path[r.name]), "options": fit_options}
+        ident = {"input": file_identity(path[r.name]), "options": identity_options}
         target = os.path.join(fits_dir, f"{r.name}.fit.json")
         if stale(target, ident, "fitting again"):
             raw = target + RAW_FIT_SUFFIX
-            fit_jobs.append(Job(f"{r.name}.fit", ["fit", path[r.name], "--json", *fit_options],
+            fit_jobs.append(Job(f"{r.name}.fit", {"kind": "fit", "inputs": [path[r.name]], "options": fit_document},
                                 os.path.join(logs_dir, f"{r.name}.fit.log"), stdout_path=raw))
             pending.append((fit_jobs[-1], raw, target, ident))
         target = os.path.join(fits_dir, f"{r.name}.profile.json")
         if stale(target, ident, "computing the profile again"):
             with atomic_write(target, "w") as fh:
-                strict_dump({"identity": ident, **_profile_document(path[r.name], bins, bootstrap)}, fh)
+                strict_dump({"identity": ident, **profile_document(path[r.name], bins, bootstrap)}, fh)
     groups: dict[str, list[RunSpec]] = {}
     for r in complete:
         groups.setdefault(r.group, []).append(r)
     for gname, members in groups.items():
         if len(members) < 2:
             continue
-        ident = {"inputs": [file_identity(path[r.name]) for r in members], "options": fit_options}
+        ident = {"inputs": [file_identity(path[r.name]) for r in members], "options": identity_options}
         target = os.path.join(fits_dir, f"{gname}.ensemble.json")
         if stale(target, ident, "fitting the ensemble again"):
             raw = target + RAW_FIT_SUFFIX
-            fit_jobs.append(Job(f"{gname}.ensemble", ["fit", *(path[r.name] for r in members), "--json", *fit_options],
+            fit_jobs.append(Job(f"{gname}.ensemble", {"kind": "fit", "inputs": [path[r.name] for r in members],
+                                                      "options": fit_document},
                                 os.path.join(logs_dir, f"{gname}.ensemble.log"), stdout_path=raw))
             pending.append((fit_jobs[-1], raw, target, ident))
     # a fit is one process: it may use every core the simulations had (workers x mpi_ranks)
@@ -417,16 +418,21 @@ def _pressure_mismatch(path: str, run: RunSpec) -> str:
             "bring its --initial packing to its --pressure")
 
 
-def _profile_document(path: str, bins: int | None, bootstrap: int | None) -> dict:
-    """The binned profile of one run, as ``oddgrowth profile --json`` gives it (in process: cheap)."""
-    from ...analysis.data.readers import read_displacements
-    from ...analysis.fit.datasets import profile_data, scene_of
+def _with_binning(options: FitOptions, bins: int | None, bootstrap: int | None) -> FitOptions:
+    """``options`` with the sweep's ``bins``/``bootstrap`` where the options keep the fitter's default (the fit
+    options' own win, as ``--fit-args`` after ``--bins`` did)."""
+    defaults = FitOptions()
+    return options.with_binning(bins=bins if options.bins == defaults.bins and options.bin_width is None else None,
+                                bootstrap=bootstrap if options.bootstrap == defaults.bootstrap else None)
 
-    options: dict[str, Any] = {k: v for k, v in (("bins", bins), ("bootstrap", bootstrap)) if v is not None}
-    try:
-        data = read_displacements(path)
-        _, r_out, center = scene_of(data, need_R=False)
-        sample = profile_data(data, r_out=r_out, center=center, seed=0, growth=data.growth, **options)
-    except Exception as exc:  # a profile is an extra for the figures: record, never stop the sweep
-        return {"ok": False, "error": f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}
-    return {"ok": True, "document": {"samples": [sample.to_dict()]}}
+
+#: Seconds between the progress lines of a sweep's simulation (in its log).
+SIMULATE_PROGRESS_INTERVAL = 30.0
+
+
+def simulate_document(run: RunSpec, out: str, *, initial: str | None = None, mpi_ranks: int = 1) -> dict:
+    """The worker's document of ``run``'s simulation into ``out`` (:mod:`.worker`): its
+    :class:`~oddgrowth.numerics.md.parameters.SimulationParameters` (:meth:`~.spec.RunSpec.simulation_parameters`),
+    resumed from its checkpoint, from the packing ``initial`` when given."""
+    return {"kind": "simulate", "parameters": run.simulation_parameters(mpi_ranks=mpi_ranks).to_json(), "out": out,
+            "initial": initial, "progress_interval": SIMULATE_PROGRESS_INTERVAL}

@@ -10,20 +10,18 @@ sweep (``N2000_P0.005_Rr6_a0.5_s1``), so its folders resume unchanged; a scaled 
 (``..._Rr6_A0.25_a0.5_s1``); another field is its name and parameters (``..._gaussian_A0.01_W15_a0.5_s1``,
 ``..._inclusion_rin2.7_D0.027_a0.5_s1``).
 
-A :class:`SweepSpec` is validated once (errors name the field); its :meth:`SweepSpec.runs` are
-:class:`RunSpec`, each of which knows its file name, its ensemble (*group*: every parameter but the
-seed), the jammed packing it can share (:attr:`RunSpec.packing_key`), its ``oddgrowth simulate``
-command line (:meth:`RunSpec.simulate_argv`) and the library's parameters of that simulation
-(:meth:`RunSpec.simulation_parameters`).  Every run of a spec is validated up front by constructing
-those :class:`~oddgrowth.numerics.md.parameters.SimulationParameters`, so each limit simulate has
-(the pressure the contact law resolves, the seeds it can record, ...) refuses a sweep before any work,
-naming the sweep's field, with no limit restated here.  The relaxer options of simulate (:data:`RELAXER_FIELDS`:
-``relax``, ``drag``, ``dt``, ``gamma_n``, ``f_tol``, ``compression``) are part of the spec: a value given and
-different from what simulate would use for the spec's engine (its declared defaults, the library's parameters)
-goes to every run's ``simulate`` and its name (``..._s1_damped_dt0.005``), so a folder made with other relaxer
-settings holds other runs; not given (None), nothing changes: names, command lines and the spec's document are
-those of every earlier sweep.  The resources a sweep runs on (workers, MPI ranks) are
-not part of a run: see :func:`check_run_resources`.
+A :class:`SweepSpec` is validated once (errors name the field); its :meth:`SweepSpec.runs` are :class:`RunSpec`,
+each of which knows its file name, its ensemble (*group*: every parameter but the seed), the jammed packing it can
+share (:attr:`RunSpec.packing_key`) and the library's parameters of its simulation
+(:meth:`RunSpec.simulation_parameters`, what the sweep's worker simulates). Every run of a spec is validated up
+front by constructing those :class:`~oddgrowth.numerics.md.parameters.SimulationParameters`, so each limit simulate
+has (the pressure the contact law resolves, the seeds it can record, ...) refuses a sweep before any work, naming
+the sweep's field, with no limit restated here. The relaxer options of simulate (:data:`RELAXER_FIELDS`: ``relax``,
+``drag``, ``dt``, ``gamma_n``, ``f_tol``, ``compression``) are part of the spec: a value given and different from
+what simulate would use for the spec's engine (its declared defaults, the library's parameters) goes to every run's
+simulation parameters and its name (``..._s1_damped_dt0.005``), so a folder made with other relaxer settings holds
+other runs; not given (None), nothing changes: names, parameters and the spec's document are those of every earlier
+sweep. The resources a sweep runs on (workers, MPI ranks) are not part of a run: see :func:`check_run_resources`.
 """
 
 from __future__ import annotations
@@ -32,7 +30,7 @@ import itertools
 import math
 import os
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from dataclasses import MISSING, asdict, dataclass
 from typing import Any
 
@@ -62,9 +60,9 @@ SPEC_FIELDS = {"pressure": "pressures", "seed": "seeds", "R_ratio": "R_ratios", 
                "relax": "relax", "drag": "drag", "dt": "dt", "gamma_n": "gamma_n", "f_tol": "f_tol",
                "compression": "compression"}
 #: The relaxer options of simulate a sweep passes on (fields of both :class:`SweepSpec` and
-#: :class:`~oddgrowth.numerics.md.parameters.SimulationParameters`), in the order of run names and command lines.
+#: :class:`~oddgrowth.numerics.md.parameters.SimulationParameters`), in the order of run names.
 RELAXER_FIELDS = ("relax", "drag", "dt", "gamma_n", "f_tol", "compression")
-#: relaxer field -> simulate's flag
+#: relaxer field -> simulate's flag (for the command line's messages; the sweep passes the fields themselves)
 RELAXER_FLAGS = {"relax": "--relax", "drag": "--drag", "dt": "--dt", "gamma_n": "--gamma-n", "f_tol": "--f-tol",
                  "compression": "--compression"}
 #: relaxer field -> its token in run names (``_drag0``); the method names (``damped``, ``search``) stand alone.
@@ -182,48 +180,6 @@ class RunSpec:
     def packing_key(self) -> tuple:
         """Runs with equal keys start from the same jammed packing (the relaxer jams it too)."""
         return (self.N, self.pressure, self.seed, self.engine, self.relaxer)
-
-    def simulate_argv(self, out: str, *, initial: str | None = None, mpi_ranks: int = 1,
-                      options: Sequence[str] = ()) -> list[str]:
-        """Arguments of ``oddgrowth simulate`` for this run (without the program).
-
-        ``mpi_ranks`` goes to ``--np`` of an engine that runs on several MPI ranks (the LAMMPS engine; always
-        stated for it); other engines run on one process, so ``mpi_ranks != 1`` is a ``ValueError`` for them.
-
-        Examples
-        --------
-        >>> run = RunSpec(N=200, pressure=0.5, seed=1, R_ratio=6.0, growth_exponent=0.5, engine="lammps")
-        >>> argv = run.simulate_argv("r.npz", mpi_ranks=2)
-        >>> argv[argv.index("--engine") + 1], argv[argv.index("--np") + 1]
-        ('lammps', '2')
-        """
-        argv = ["simulate", "--N", str(self.N), "--pressure", repr(float(self.pressure)), "--seed", str(self.seed)]
-        if self.R_ratio is not None:
-            argv += ["--R-ratio", repr(float(self.R_ratio))]
-        doc = dict(self.growth)
-        if doc:  # the field and its parameters, those at the field's default left to simulate (it has no --inner)
-            name = str(doc.pop("name"))
-            argv += ["--growth", name]
-            defaults = {f.name: f.default for f in _field_parameters(name)}
-            for key, value in doc.items():
-                if value != defaults.get(key, MISSING):
-                    # simulate's flag of a parameter: its name with dashes (cli/_growth.py's PARAMETER_FLAGS)
-                    text = repr(float(value)) if isinstance(value, float) else str(value)
-                    argv += ["--" + key.replace("_", "-"), text]
-        argv += ["--growth-exponent", repr(float(self.growth_exponent)), "--out", out, "--resume",
-                 "--progress-interval", "30"]
-        if self.engine is not None:
-            argv += ["--engine", self.engine]
-        if self.engine is not None and engine_class(self.engine).capabilities.max_mpi_ranks > 1:
-            argv += ["--np", str(mpi_ranks)]
-        elif mpi_ranks != 1:
-            raise ValueError(f"mpi_ranks={mpi_ranks!r}: only {_parallel_engines()} runs on several MPI ranks "
-                             f"(engine={self.engine!r})")
-        for key, value in self.relaxer:
-            argv += [RELAXER_FLAGS[key], repr(float(value)) if isinstance(value, float) else str(value)]
-        if initial is not None:
-            argv += ["--initial", initial]
-        return argv + list(options)
 
     def simulation_parameters(self, *, mpi_ranks: int = 1):
         """The :class:`~oddgrowth.numerics.md.parameters.SimulationParameters` simulate builds for this run.

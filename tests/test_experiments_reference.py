@@ -1,0 +1,78 @@
+"""``oddgrowth.experiments.sweep``/``reproduce`` from Python and the ``sweep``/``reproduce`` verbs give the rows and
+claims of the command line before issue 29 byte for byte (tests/data/experiments, made by
+tests/data/make_experiments_reference.py at main 88220d8; wall times and the output folder normalised).
+
+A tiny sweep (4 runs at N = 100 from 2 packings) and a tiny reproduction (8 runs, 2 seeds, both scenes).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+_spec = importlib.util.spec_from_file_location("make_experiments_reference",
+                                               os.path.join(HERE, "data", "make_experiments_reference.py"))
+reference = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(reference)
+
+
+def expected(label: str, names) -> dict:
+    texts = {}
+    for name in names:
+        with open(os.path.join(reference.HERE, label, name), encoding="utf-8") as fh:
+            texts[name] = fh.read()
+    return texts
+
+
+def assert_same(out: str, label: str, names) -> None:
+    got = reference.normalised_outputs(out, names)
+    want = expected(label, names)
+    for name in names:
+        assert got[name] == want[name], f"{label}/{name} differs from the reference"
+
+
+def run_cli(args, out: str) -> None:
+    """The verb as a user runs it (the command line in a process of its own)."""
+    subprocess.run([sys.executable, "-m", "oddgrowth", *args, "--out", out], check=True, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.PIPE)
+
+
+FIT = {"null_replicates": 3, "refits": 2}
+
+
+def test_sweep_library_and_cli_give_the_reference_rows(tmp_path):
+    from oddgrowth.experiments import FitOptions, SweepSpec, sweep
+
+    out = str(tmp_path / "library")
+    result = sweep(SweepSpec(pressures=(2,), seeds=(1, 2), N=100, R_ratios=(4, 6)), out, workers=2,
+                   fit_options=FitOptions(**FIT))
+    assert result.ok
+    assert_same(out, "sweep", reference.SWEEP_FILES)
+    out = str(tmp_path / "cli")
+    run_cli(reference.SWEEP_ARGS, out)
+    assert_same(out, "sweep", reference.SWEEP_FILES)
+
+
+def test_reproduce_library_and_cli_give_the_reference_claims(tmp_path):
+    from oddgrowth.experiments import reproduce
+
+    out = str(tmp_path / "library")
+    done = reproduce(out, N=100, seeds=(1, 2), pressures=(2, 0.005), R_ratios=(6,), fit=FIT, workers=2)
+    assert done.ok and done.claims["relaxer"]["relax"] == "newton"
+    assert_same(out, "reproduce", reference.REPRODUCE_FILES)
+    out = str(tmp_path / "cli")
+    run_cli(reference.REPRODUCE_ARGS, out)
+    assert_same(out, "reproduce", reference.REPRODUCE_FILES)
+
+
+def test_the_normalisation_keeps_every_other_byte():
+    """Only wall times and the folder are rewritten: a changed number elsewhere is seen."""
+    text = '{"out": "/x/y", "runs": [{"wall_time": 1.5, "pressure_after": 2.5, "fit_seconds": 3e-05}]}'
+    normal = reference.normalise("sweep.json", text, "/x/y")
+    assert normal == '{"out": "OUT", "runs": [{"wall_time": null, "pressure_after": 2.5, "fit_seconds": null}]}'
+    assert reference.normalise("sweep.json", text.replace("2.5", "2.6"), "/x/y") != normal
+
+
