@@ -210,7 +210,23 @@ def check_fit_arguments(fit_options: tuple[str, ...], *, bins: int | None = None
                              "its run's file)")
         fields.append(_fit_fields(args))
     defaults, given = fields[0], fields[2]
-    return {name: value for name, value in given.items() if value != defaults[name]}
+    named = _named_fields(parser, fit_options)  # given at a default value still wins over a mode's (reproduce)
+    return {name: value for name, value in given.items() if value != defaults[name] or name in named}
+
+
+def _named_fields(parser: argparse.ArgumentParser, tokens: tuple[str, ...]) -> set[str]:
+    """The :class:`~oddgrowth.experiments.sweeps.fits.FitOptions` fields whose flag of ``oddgrowth fit`` is among
+    ``tokens`` (``--flag`` or ``--flag=value``); the growth flags name ``growth``."""
+    from ._growth import PARAMETER_FLAGS
+
+    growth_flags = {"--growth", *(flag for flag, _help in PARAMETER_FLAGS.values())}
+    verbs = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices
+    named = set()
+    for action in verbs["fit"]._actions:
+        for flag in action.option_strings:
+            if any(t == flag or t.startswith(flag + "=") for t in tokens):
+                named.add("growth" if flag in growth_flags else action.dest)
+    return named
 
 
 def _fit_fields(args: argparse.Namespace) -> dict:

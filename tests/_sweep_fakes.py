@@ -17,17 +17,54 @@ import json
 import os
 import sys
 
+#: The job document a sweep's worker gets on stdin (experiments/sweeps/worker.py), read back as the ``oddgrowth VERB``
+#: command line it stands for (what a sweep ran before issue 29), so that the fakes and the tests read its options.
+JOB_AS_ARGV = """
+def job_as_argv(doc):
+    if doc["kind"] == "fit":
+        return ["fit", *doc["inputs"], "--json"]
+    from dataclasses import fields
+    from oddgrowth.experiments.sweeps.spec import RELAXER_FIELDS, RELAXER_FLAGS, simulate_defaults
+    from oddgrowth.theory.growth import FIELDS
+    p = json.loads(doc["parameters"])
+    argv = ["simulate", "--N", str(p["N"]), "--pressure", repr(float(p["pressure"])), "--seed", str(p["seed"])]
+    growth = dict(p.get("growth") or {{}})
+    if not growth or "R" in {{f.name for f in fields(FIELDS[growth["name"]])}}:
+        argv += ["--R-ratio", repr(float(p["R_ratio"]))]
+    if growth:
+        name = growth.pop("name")
+        argv += ["--growth", name]
+        defaults = {{f.name: f.default for f in fields(FIELDS[name])}}
+        for key, value in growth.items():
+            if key != "R" and value != defaults.get(key):
+                argv += ["--" + key.replace("_", "-"), repr(float(value)) if isinstance(value, float) else str(value)]
+    argv += ["--growth-exponent", repr(float(p["growth_exponent"])), "--out", doc["out"], "--resume"]
+    engine = p.get("engine", "numpy")
+    if engine != "numpy":
+        argv += ["--engine", engine, "--np", str(p.get("mpi_ranks", 1))]
+    defaults = simulate_defaults(engine)
+    for key in RELAXER_FIELDS:
+        if p.get(key, defaults[key]) != defaults[key]:
+            value = p[key]
+            argv += [RELAXER_FLAGS[key], repr(float(value)) if isinstance(value, float) else str(value)]
+    if doc.get("initial") is not None:
+        argv += ["--initial", doc["initial"]]
+    return argv
+"""
+
 FAKE_INTERPRETER = """#!{python}
 import json, os, sys
-argv = sys.argv[3:]
+job = json.load(sys.stdin)
+""" + JOB_AS_ARGV + """
+argv = job_as_argv(job)
 with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
     fh.write(json.dumps(argv) + "\\n")
 if argv[0] == "fit":
     mode = os.environ.get("FAKE_FIT")
     inputs = [a for a in argv[1:] if a.endswith(".npz")]
     if mode == "real":
-        from oddgrowth.cli import main
-        sys.exit(main(argv))
+        from oddgrowth.experiments.sweeps.worker import run_job
+        sys.exit(run_job(job))
     if mode == "canned":  # a real fit document made beforehand, by the number of inputs (fit1.json, fit2.json, ...)
         with open(os.path.join(os.environ["FAKE_FIT_DOCS"], f"fit{{len(inputs)}}.json")) as fh:
             sys.stdout.write(fh.read())
@@ -99,8 +136,8 @@ def fake_interpreter(folder, *, real_fit: bool = False, fit: str | None = None):
 BLOCKING_CHILD = """#!{python}
 import json, os, signal, sys
 parent = os.getppid()
-argv = sys.argv[3:]
-if argv[0] == "simulate":
+job = json.load(sys.stdin)
+if job["kind"] == "simulate":
     from oddgrowth.numerics.md import protocol
     real_save, first = protocol.save_checkpoint, [True]
 
@@ -122,8 +159,9 @@ if argv[0] == "simulate":
                 json.dump({{"parent_alive": os.getppid() == parent}}, fh)
 
     protocol.save_checkpoint = save_then_wait
-from oddgrowth.cli import main
-sys.exit(main(argv))
+from oddgrowth.experiments.sweeps.worker import run_job, _terminated
+signal.signal(signal.SIGTERM, _terminated)
+sys.exit(run_job(job))
 """
 
 #: Runs ``oddgrowth ARGS`` in this process with :data:`BLOCKING_CHILD` (``$BLOCKING_CHILD``) as the interpreter of

@@ -9,6 +9,7 @@ import os
 import sys
 
 import pytest
+from _sweep_fakes import JOB_AS_ARGV
 from hypothesis import settings
 
 settings.register_profile("default", derandomize=True, database=None, print_blob=True)
@@ -16,11 +17,14 @@ settings.register_profile("explore", derandomize=False, print_blob=True)
 settings.load_profile("default")
 
 
-#: A stand-in for the interpreter of the subprocesses: records its arguments, runs nothing, fails (exit 3).
+#: A stand-in for the interpreter of the worker processes: records each job as the ``-m oddgrowth VERB ...`` command
+#: line it stands for (tests/_sweep_fakes.py's ``job_as_argv``), runs nothing, fails (exit 3).
 RECORDER = """#!{python}
 import json, os, sys
+job = json.load(sys.stdin)
+""" + JOB_AS_ARGV + """
 with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
-    fh.write(json.dumps(sys.argv[1:]) + "\\n")
+    fh.write(json.dumps(["-m", "oddgrowth", *job_as_argv(job)]) + "\\n")
 sys.exit(3)
 """
 

@@ -12,8 +12,8 @@ import os
 import pytest
 
 from oddgrowth.cli import main
-from oddgrowth.cli.reproduce import MODES, QUICK_NULL_REPLICATES, experiment, fit_arguments
 from oddgrowth.experiments.claims import CLAIM_IDS, evaluate_claims
+from oddgrowth.experiments.reproduction import MODES, QUICK_NULL_REPLICATES, experiment, fit_options
 from oddgrowth.numerics.md import lammps_engine
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -159,14 +159,15 @@ def test_default_workers_leave_room_for_the_mpi_ranks(monkeypatch):
 def test_quick_fits_use_fewer_null_replicates_that_can_still_reject_and_the_user_wins():
     from oddgrowth.analysis.fit.chirality import ALPHA
     from oddgrowth.cli import build_parser
+    from oddgrowth.cli._run_options import check_fit_arguments
 
     parser = build_parser()
 
     def replicates(mode, *user):
-        return parser.parse_args(["fit", "x.npz", *fit_arguments(mode, user)]).null_replicates
+        return str(fit_options(mode, check_fit_arguments(user)).null_replicates)
 
     assert replicates("quick") == str(QUICK_NULL_REPLICATES) and 1 / (1 + QUICK_NULL_REPLICATES) < ALPHA
-    assert replicates("quick", "--null-replicates", "99") == "99"
+    assert replicates("quick", "--null-replicates", "99") == "99"  # given, even at fit's default: the user's
     assert replicates("full") == parser.parse_args(["fit", "x.npz"]).null_replicates  # fit's own default
 
 
@@ -225,12 +226,12 @@ def test_an_interrupt_while_the_figures_are_drawn_says_the_sweeps_are_kept(tmp_p
 
 
 def test_an_interrupt_before_the_sweeps_says_nothing_was_done(tmp_path, monkeypatch, capsys, fake_runs):
-    import oddgrowth.cli.reproduce as cli_reproduce
+    import oddgrowth.experiments.reproduction as reproduction
 
     def interrupted(out):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli_reproduce, "check_outputs", interrupted)
+    monkeypatch.setattr(reproduction, "check_outputs", interrupted)
     assert main(["reproduce", *TINY, "--out", str(tmp_path / "out"), "--quiet"]) == 130
     assert capsys.readouterr().err == ("oddgrowth: interrupted: before the sweep started, nothing was simulated or "
                                        "fitted; rerun the same command to run it\n")

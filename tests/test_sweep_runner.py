@@ -18,14 +18,21 @@ import pytest
 from _sweep_fakes import fake_interpreter
 
 from oddgrowth.cli import main
-from oddgrowth.experiments.sweeps import CSV_FIELDS, SweepSpec, fit_summary, run_sweep, tangential_amplitude
+from oddgrowth.experiments.sweeps import (
+    CSV_FIELDS,
+    FitOptions,
+    SweepSpec,
+    fit_summary,
+    run_sweep,
+    tangential_amplitude,
+)
 from oddgrowth.numerics.md import lammps_engine
 
 #: Tiny but fittable: 200 disks in 6 radial bins (inside the fitter's wall cut) leave 5 bins of >= 10 disks.
 TINY = {"N": 200, "pressures": (0.5,)}
 SPECS = (SweepSpec(seeds=(1, 2), R_ratios=(6.0,), **TINY), SweepSpec(seeds=(1,), R_ratios=(4.0,), **TINY))
 #: Fast fits: naive errors, the chirality test uncalibrated, no bootstrap refits near a resonance.
-FIT_ARGS = ("--null-replicates", "0", "--refits", "0")
+FIT_ARGS = FitOptions(null_replicates=0, refits=0)
 FIT_OPTIONS = {"bins": 6, "bootstrap": 0, "fit_options": FIT_ARGS}
 WORKERS = min(2, os.cpu_count() or 1)
 NAMES = ["N200_P0.5_Rr6_a0.5_s1", "N200_P0.5_Rr6_a0.5_s2", "N200_P0.5_Rr4_a0.5_s1"]
@@ -126,7 +133,7 @@ def test_runner_argument_errors(tmp_path):
 
 def _cli(out, *argv):
     return main(["sweep", "--pressures", "0.5", "--N", "200", "--bins", "6", "--bootstrap", "0",
-                 "--fit-args=" + " ".join(FIT_ARGS), "--out", str(out), "--quiet", *argv])
+                 "--fit-args=--null-replicates 0 --refits 0", "--out", str(out), "--quiet", *argv])
 
 
 def test_cli_resumes_a_finished_sweep_and_prints_json(sweep, tmp_path, capsys):

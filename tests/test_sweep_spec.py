@@ -1,4 +1,5 @@
-"""The grid of a sweep (experiments/sweeps/spec.py): validation, run names, simulate's command line, resources."""
+"""The grid of a sweep (experiments/sweeps/spec.py): validation, run names, the simulation parameters of its runs
+(what its worker simulates), resources."""
 
 import pytest
 
@@ -23,23 +24,43 @@ def test_spec_errors_name_the_field(kwargs, match):
         SweepSpec(**kwargs)
 
 
-def _value(argv, flag):
-    return argv[argv.index(flag) + 1]
+def _simulated(run, **kwargs):
+    """The worker's document of ``run`` and the parameters it simulates."""
+    from oddgrowth.experiments.sweeps.runner import simulate_document
+    from oddgrowth.numerics.md.parameters import SimulationParameters
+
+    doc = simulate_document(run, "o.npz", **kwargs)
+    return doc, SimulationParameters.from_json(doc["parameters"])
 
 
-def test_simulate_argv_states_the_engine_and_its_mpi_ranks():
+def _parameters_of_argv(argv):
+    """The parameters ``oddgrowth simulate`` builds from ``argv`` (what a sweep's run was before issue 29)."""
+    from oddgrowth.cli import build_parser
+    from oddgrowth.cli._growth import growth_options
+    from oddgrowth.cli.simulate import library_defaults
+    from oddgrowth.numerics.md.parameters import SimulationParameters
+
+    args = library_defaults(build_parser().parse_args(argv))
+    ratio = {} if args.R_ratio is None else {"R_ratio": args.R_ratio}
+    return SimulationParameters(N=args.N, pressure=args.pressure, seed=args.seed,
+                                growth=growth_options(args, simulate=True), growth_exponent=args.growth_exponent,
+                                relax=args.relax, drag=args.drag, dt=args.dt, gamma_n=args.gamma_n, f_tol=args.f_tol,
+                                compression=args.compression, engine=args.engine,
+                                wall_convention=args.wall_convention, mpi_ranks=args.mpi_ranks, **ratio)
+
+
+def test_a_runs_worker_document_states_the_engine_and_its_mpi_ranks():
     lammps = RunSpec(N=200, pressure=0.5, seed=1, R_ratio=6.0, growth_exponent=0.25, engine="lammps")
-    argv = lammps.simulate_argv("out.npz", initial="src.npz", mpi_ranks=3, options=("--drag", "0.3"))
-    assert argv[0] == "simulate" and _value(argv, "--engine") == "lammps" and _value(argv, "--np") == "3"
-    assert _value(argv, "--initial") == "src.npz" and _value(argv, "--growth-exponent") == "0.25"
-    assert argv[-2:] == ["--drag", "0.3"]
-    assert _value(lammps.simulate_argv("out.npz"), "--np") == "1"  # stated even at the default of 1 rank
+    doc, p = _simulated(lammps, initial="src.npz", mpi_ranks=3)
+    assert doc["kind"] == "simulate" and doc["initial"] == "src.npz" and doc["out"] == "o.npz"
+    assert (p.engine, p.mpi_ranks, p.growth_exponent) == ("lammps", 3, 0.25)
+    assert _simulated(lammps)[1].mpi_ranks == 1
     numpy_run = RunSpec(N=200, pressure=0.5, seed=1, R_ratio=6.0, growth_exponent=0.5, engine="numpy")
     default = RunSpec(N=200, pressure=0.5, seed=1, R_ratio=6.0, growth_exponent=0.5)
-    assert "--np" not in numpy_run.simulate_argv("o.npz") and "--engine" not in default.simulate_argv("o.npz")
+    assert _simulated(numpy_run)[1] == _simulated(default)[1]
     for run in (numpy_run, default):
-        with pytest.raises(ValueError, match="mpi_ranks=2: only engine='lammps'"):
-            run.simulate_argv("o.npz", mpi_ranks=2)
+        with pytest.raises(ValueError, match="mpi_ranks=2"):
+            _simulated(run, mpi_ranks=2)
 
 
 def test_mpi_ranks_are_not_part_of_a_runs_name():
@@ -120,37 +141,31 @@ def test_growth_fields_and_their_lists_make_the_runs():
     assert [r.group for r in runs[:2]] == ["N200_P2_Rr4_A0.25_a0.5", "N200_P2_Rr4_a0.5"]
 
 
-def test_the_inclusion_runs_and_their_command_line():
+def test_the_inclusion_runs_and_their_parameters():
     spec = SweepSpec(pressures=(0.5,), seeds=(3,), N=200, growths=("inclusion",), r_ins=(1.0, 2.0), deltas=(0.01,))
     run = spec.runs()[1]
     assert run.name == "N200_P0.5_inclusion_rin2_D0.01_a0.5_s3"
-    argv = run.simulate_argv("o.npz")
-    assert "--R-ratio" not in argv and "--inner" not in argv  # no sphere radius; the inner condition is the fit's
-    assert (_value(argv, "--growth"), _value(argv, "--r-in"), _value(argv, "--delta")) == ("inclusion", "2.0", "0.01")
+    p = _simulated(run)[1]
+    assert (p.growth["name"], p.growth["r_in"], p.growth["delta"]) == ("inclusion", 2.0, 0.01)
     scaled = SweepSpec(pressures=(0.5,), seeds=(3,), N=200, amplitudes=(0.25,)).runs()[0]
-    argv = scaled.simulate_argv("o.npz")
-    assert (_value(argv, "--R-ratio"), _value(argv, "--growth"), _value(argv, "--amplitude")) == \
-        ("6.0", "sphere", "0.25")
-    paper = SweepSpec(pressures=(0.5,), seeds=(3,), N=200).runs()[0].simulate_argv("o.npz")
-    assert "--growth" not in paper and "--amplitude" not in paper
+    p = _simulated(scaled)[1]
+    assert (p.R_ratio, p.growth["name"], p.growth["amplitude"]) == (6.0, "sphere", 0.25)
+    paper = _simulated(SweepSpec(pressures=(0.5,), seeds=(3,), N=200).runs()[0])[1]
+    assert paper.growth is None
 
 
-def test_the_command_line_of_a_run_parses_into_its_parameters():
-    """simulate_argv gives what simulation_parameters says: the library's parameters of the command line."""
-    from oddgrowth.cli import build_parser
-    from oddgrowth.cli._growth import growth_options
-    from oddgrowth.cli.simulate import library_defaults
-    from oddgrowth.numerics.md.parameters import SimulationParameters
-
-    parser = build_parser()
-    spec = SweepSpec(pressures=(0.5,), seeds=(3,), N=200, growths=("sphere", "gaussian", "inclusion"),
-                     amplitudes=(0.25,), widths=(2.0,), r_ins=(2.0,), deltas=(0.01,))
-    for run in spec.runs():
-        args = library_defaults(parser.parse_args(run.simulate_argv("o.npz")))
-        doc = growth_options(args, simulate=True)
-        ratio = {} if args.R_ratio is None else {"R_ratio": args.R_ratio}
-        assert SimulationParameters(N=args.N, pressure=args.pressure, seed=args.seed, growth=doc,
-                                    **ratio) == run.simulation_parameters()
+def test_a_runs_parameters_are_those_simulate_builds_from_its_earlier_command_line():
+    """Each run simulates what ``oddgrowth simulate`` made of the command line a sweep wrote before issue 29."""
+    earlier = [
+        (RunSpec(N=200, pressure=0.5, seed=3, R_ratio=6.0, growth_exponent=0.5),
+         ["simulate", "--N", "200", "--pressure", "0.5", "--seed", "3", "--R-ratio", "6.0", "--growth-exponent",
+          "0.5", "--out", "o.npz", "--resume", "--progress-interval", "30"]),
+        (RunSpec(N=200, pressure=0.5, seed=1, R_ratio=6.0, growth_exponent=0.25, engine="lammps"),
+         ["simulate", "--N", "200", "--pressure", "0.5", "--seed", "1", "--R-ratio", "6.0", "--growth-exponent",
+          "0.25", "--out", "o.npz", "--resume", "--progress-interval", "30", "--engine", "lammps", "--np", "1"]),
+    ]
+    for run, argv in earlier:
+        assert _simulated(run)[1] == _parameters_of_argv(argv)
 
 
 def test_a_sphere_sweep_document_is_that_of_every_earlier_sweep():
@@ -217,13 +232,14 @@ _EARLIER_ARGV = [
                                           "f_tol": 1e-6, "compression": "barostat"}])
 def test_a_spec_without_relaxer_options_serialises_exactly_as_before(relaxer):
     """Not given, or given at simulate's defaults (the same runs): the spec's document (byte for byte as JSON), its
-    run names and simulate's command lines are those of the code before the options existed."""
+    run names and the parameters simulate made of its command lines are those of the code before the options
+    existed."""
     import json
 
     spec = SweepSpec(**_EARLIER_SPEC, **relaxer)
     assert json.dumps(spec.to_dict()) == _EARLIER_DOCUMENT
     assert [r.name for r in spec.runs()] == _EARLIER_NAMES
-    assert [r.simulate_argv("o.npz") for r in spec.runs()[:3]] == _EARLIER_ARGV
+    assert [_simulated(r)[1] for r in spec.runs()[:3]] == [_parameters_of_argv(argv) for argv in _EARLIER_ARGV]
     assert all(r.relaxer == () for r in spec.runs())
 
 
@@ -233,9 +249,8 @@ def test_relaxer_options_name_the_runs_reach_simulate_and_the_document():
     run, = spec.runs()
     assert run.name == "N100_P2_Rr6_a0.5_s1_damped_drag0.1_dt0.005_gn50_ftol1e-07_search"
     assert run.group == "N100_P2_Rr6_a0.5_damped_drag0.1_dt0.005_gn50_ftol1e-07_search"
-    argv = run.simulate_argv("o.npz", initial="src.npz")
-    assert [(_value(argv, f)) for f in ("--relax", "--drag", "--dt", "--gamma-n", "--f-tol", "--compression")] == \
-        ["damped", "0.1", "0.005", "50.0", "1e-07", "search"]
+    q = _simulated(run, initial="src.npz")[1]
+    assert (q.relax, q.drag, q.dt, q.gamma_n, q.f_tol, q.compression) == ("damped", 0.1, 0.005, 50.0, 1e-7, "search")
     doc = spec.to_dict()
     assert (doc["relax"], doc["drag"], doc["dt"], doc["gamma_n"], doc["f_tol"], doc["compression"]) == \
         ("damped", 0.1, 0.005, 50.0, 1e-7, "search")
@@ -249,25 +264,12 @@ def test_the_papers_damped_dynamics_with_drag_0_on_each_engine():
     """``--relax damped --drag 0``: on the numpy engine drag 0 is simulate's default (not restated); on the LAMMPS
     engine, whose default drag is 0.3, it is stated (and damped is its default relaxer)."""
     numpy_run, = SweepSpec(pressures=(2.0,), seeds=(1,), N=100, relax="damped", drag=0).runs()
-    assert numpy_run.name.endswith("_s1_damped") and "--drag" not in numpy_run.simulate_argv("o.npz")
+    assert numpy_run.name.endswith("_s1_damped") and dict(numpy_run.relaxer) == {"relax": "damped"}
     assert numpy_run.simulation_parameters().drag == 0.0
     lammps_run, = SweepSpec(pressures=(2.0,), seeds=(1,), N=100, engine="lammps", relax="damped", drag=0).runs()
-    assert lammps_run.name.endswith("_s1_lammps_drag0") and "--relax" not in lammps_run.simulate_argv("o.npz")
-    assert _value(lammps_run.simulate_argv("o.npz"), "--drag") == "0.0"
+    assert lammps_run.name.endswith("_s1_lammps_drag0") and dict(lammps_run.relaxer) == {"drag": 0.0}
+    assert _simulated(lammps_run)[1].drag == 0.0
     assert (lammps_run.simulation_parameters().relax, lammps_run.simulation_parameters().drag) == ("damped", 0.0)
-
-
-def test_the_command_line_of_a_run_with_a_relaxer_parses_into_its_parameters():
-    """simulate's parser reads back the relaxer simulate_argv writes (the flags are simulate's own)."""
-    from oddgrowth.cli import build_parser
-    from oddgrowth.cli.simulate import library_defaults
-
-    run, = SweepSpec(pressures=(2.0,), seeds=(1,), N=100, relax="fire", dt=0.02, gamma_n=50, f_tol=1e-7,
-                     compression="search").runs()
-    args = library_defaults(build_parser().parse_args(run.simulate_argv("o.npz")))
-    p = run.simulation_parameters()
-    assert (args.relax, args.drag, args.dt, args.gamma_n, args.f_tol, args.compression) == \
-        (p.relax, p.drag, p.dt, p.gamma_n, p.f_tol, p.compression)
 
 
 @pytest.mark.parametrize("kwargs, match", [
