@@ -36,7 +36,7 @@ from .sweeps.spec import RELAXER_FIELDS, SweepSpec
 __all__ = ["CLAIMS_FILES", "DEFAULT_PARALLEL_WORKERS", "FIGURE_FILES", "HIGH_PRESSURE", "LOW_PRESSURE",
            "MAIN_GROWTH_EXPONENT", "MODES", "MODE_FIT_OPTIONS", "OTHER_GROWTH_EXPONENTS", "QUICK_NULL_REPLICATES",
            "REFERENCE_R_RATIO", "Reproduction", "check_outputs", "claims_markdown", "default_workers", "experiment",
-           "figure_inputs", "fit_options", "relaxer_record", "reproduce", "write_figures"]
+           "figure_inputs", "fit_options", "relaxer_record", "reproduce"]
 
 #: Null replicates calibrating the fits' odd-versus-even test in the quick mode.  A Monte Carlo p-value
 #: ``(1 + k)/(1 + B)`` is valid for any ``B``; ``B`` sets its floor, here ``1/40 = 0.025``, half the test's
@@ -182,18 +182,6 @@ def figure_inputs(rows: list[dict], out: str, seeds: tuple) -> dict:
     return {"fig2": fig2, "fig3": (fig3_p, fig3_c), "fig4": fig4, "fig5": fig5}
 
 
-def write_figures(out: str, inputs: dict, R_ratios) -> list[str]:
-    """Figs. 1-5 into ``out`` (:data:`FIGURE_FILES`) from :func:`figure_inputs`; their paths."""
-    from ..paper_figs import fig1, fig2, fig3, fig4, fig5
-
-    path = [os.path.join(out, name) for name in FIGURE_FILES]
-    return [fig1.plot(path[0], R_ratios=R_ratios),
-            fig2.plot(path[1], inputs["fig2"]),
-            fig3.plot(path[2], *inputs["fig3"]),
-            fig4.plot(path[3], inputs["fig4"], pressure=LOW_PRESSURE),
-            fig5.plot(path[4], inputs["fig5"], R_ratio=REFERENCE_R_RATIO)]
-
-
 def claims_markdown(doc: dict) -> str:
     """The claims table (and the alternative growth exponent's verdicts) as Markdown."""
     lines = [f"Growth exponent a = {doc['growth_exponent']:g}", "",
@@ -251,7 +239,8 @@ def reproduce(out: str, *, mode: str = "quick", N: int | None = None, seeds: Seq
               mpi_ranks: int = 1, share_packings: bool = True, chain_pressures: bool = False,
               bins: int | None = None, bootstrap: int | None = None, fit: dict | None = None, refit: bool = False,
               log: Callable[[str], None] | None = None, progress_interval: float = DEFAULT_PROGRESS_INTERVAL,
-              after_sweeps: Callable[[], None] | None = None) -> Reproduction:
+              after_sweeps: Callable[[], None] | None = None,
+              write_figures: Callable[[str, dict, Any], list[str]] | None = None) -> Reproduction:
     """Run (or resume) the paper's experiment in folder ``out``; write its figures, ``claims.json`` and ``claims.md``.
 
     Parameters
@@ -270,6 +259,10 @@ def reproduce(out: str, *, mode: str = "quick", N: int | None = None, seeds: Seq
     fit : dict, optional
         :class:`~oddgrowth.experiments.sweeps.fits.FitOptions` fields of every fit, over the mode's
         (:func:`fit_options`).
+    write_figures : callable, optional
+        ``write_figures(out, figure_inputs(...), R_ratios)`` draws Figs. 1-5 and returns their paths
+        (:func:`oddgrowth.paper_figs.reproduction.write_figures`, a layer above this one; the command line passes
+        it); none: no figures (``figures`` is empty).
     after_sweeps : callable, optional
         Called once the sweeps are done, before the figures and claims are made (the command line's interrupt
         message changes there).
@@ -312,7 +305,8 @@ def reproduce(out: str, *, mode: str = "quick", N: int | None = None, seeds: Seq
                                       for a in OTHER_GROWTH_EXPONENTS],
            "runs": {"total": len(rows), "simulated": len(result.simulated), "resumed": len(result.skipped),
                     "failed": result.failed, "failed_groups": result.failed_groups}}
-    figures = write_figures(out, figure_inputs(rows, out, specs[0].seeds), specs[1].R_ratios)
+    figures = [] if write_figures is None else \
+        write_figures(out, figure_inputs(rows, out, specs[0].seeds), specs[1].R_ratios)
     doc["figures"] = figures
     with atomic_write(os.path.join(out, CLAIMS_FILES[0]), "w") as fh:
         strict_dump(doc, fh, indent=1)

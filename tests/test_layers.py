@@ -71,7 +71,7 @@ CLI_MODULES = {"oddgrowth", "oddgrowth.__main__", "oddgrowth.cli", "oddgrowth.cl
 #: The one library module that still starts the command line as a subprocess: the sweep's workers run
 #: ``python -m oddgrowth simulate/fit``.  Issue 29's "Experiments as a library" bullet replaces it (workers that
 #: call the library's simulate and fit functions); then this set is empty.  Any other module is a failure.
-KNOWN_CLI_SUBPROCESSES = {"experiments/sweeps/jobs.py"}
+KNOWN_CLI_SUBPROCESSES: set[str] = set()
 
 
 def _starts_the_cli(path: Path) -> list[int]:
