@@ -77,7 +77,6 @@ def add_parser(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..experiments import reproduce
-    from ..paper_figs.reproduction import write_figures
 
     try:
         N = parse_int("--N", args.N)
@@ -96,7 +95,6 @@ def run(args: argparse.Namespace) -> int:
     try:
         done = reproduce(options.out, mode=args.mode, N=N, seeds=seeds, pressures=pressures, R_ratios=R_ratios,
                          engine=args.engine, relaxer=relaxer, fit=options.fit, after_sweeps=after_sweeps,
-                         write_figures=write_figures,
                          **options.run_kwargs())
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None

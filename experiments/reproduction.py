@@ -89,7 +89,7 @@ def experiment(mode: str = "quick", *, N: int | None = None, seeds: tuple | None
     """
     if mode not in MODES:
         raise ValueError(f"mode={mode!r} must be one of {', '.join(MODES)}")
-    cfg = dict(MODES[mode])
+    cfg: dict[str, Any] = dict(MODES[mode])
     if N is not None:
         cfg["N"] = N
     if seeds is not None:
@@ -233,14 +233,25 @@ class Reproduction:
         return self.result.ok
 
 
+def write_figures(out: str, inputs: dict, R_ratios) -> list[str]:
+    """Figs. 1-5 into ``out`` (:data:`FIGURE_FILES`) from :func:`figure_inputs`; their paths."""
+    from ..paper_figs import fig1, fig2, fig3, fig4, fig5
+
+    path = [os.path.join(out, name) for name in FIGURE_FILES]
+    return [fig1.plot(path[0], R_ratios=R_ratios),
+            fig2.plot(path[1], inputs["fig2"]),
+            fig3.plot(path[2], *inputs["fig3"]),
+            fig4.plot(path[3], inputs["fig4"], pressure=LOW_PRESSURE),
+            fig5.plot(path[4], inputs["fig5"], R_ratio=REFERENCE_R_RATIO)]
+
+
 def reproduce(out: str, *, mode: str = "quick", N: int | None = None, seeds: Sequence[int] | None = None,
               pressures: Sequence[float] | None = None, R_ratios: Sequence[float] | None = None,
               engine: str | None = None, relaxer: dict | None = None, workers: int | None = None,
               mpi_ranks: int = 1, share_packings: bool = True, chain_pressures: bool = False,
               bins: int | None = None, bootstrap: int | None = None, fit: dict | None = None, refit: bool = False,
               log: Callable[[str], None] | None = None, progress_interval: float = DEFAULT_PROGRESS_INTERVAL,
-              after_sweeps: Callable[[], None] | None = None,
-              write_figures: Callable[[str, dict, Any], list[str]] | None = None) -> Reproduction:
+              after_sweeps: Callable[[], None] | None = None, figures: bool = True) -> Reproduction:
     """Run (or resume) the paper's experiment in folder ``out``; write its figures, ``claims.json`` and ``claims.md``.
 
     Parameters
@@ -259,10 +270,8 @@ def reproduce(out: str, *, mode: str = "quick", N: int | None = None, seeds: Seq
     fit : dict, optional
         :class:`~oddgrowth.experiments.sweeps.fits.FitOptions` fields of every fit, over the mode's
         (:func:`fit_options`).
-    write_figures : callable, optional
-        ``write_figures(out, figure_inputs(...), R_ratios)`` draws Figs. 1-5 and returns their paths
-        (:func:`oddgrowth.paper_figs.reproduction.write_figures`, a layer above this one; the command line passes
-        it); none: no figures (``figures`` is empty).
+    figures : bool
+        Draw Figs. 1-5 into ``out`` (:func:`write_figures`); False: none (``figures`` is empty).
     after_sweeps : callable, optional
         Called once the sweeps are done, before the figures and claims are made (the command line's interrupt
         message changes there).
@@ -305,12 +314,11 @@ def reproduce(out: str, *, mode: str = "quick", N: int | None = None, seeds: Seq
                                       for a in OTHER_GROWTH_EXPONENTS],
            "runs": {"total": len(rows), "simulated": len(result.simulated), "resumed": len(result.skipped),
                     "failed": result.failed, "failed_groups": result.failed_groups}}
-    figures = [] if write_figures is None else \
-        write_figures(out, figure_inputs(rows, out, specs[0].seeds), specs[1].R_ratios)
-    doc["figures"] = figures
+    drawn = write_figures(out, figure_inputs(rows, out, specs[0].seeds), specs[1].R_ratios) if figures else []
+    doc["figures"] = drawn
     with atomic_write(os.path.join(out, CLAIMS_FILES[0]), "w") as fh:
         strict_dump(doc, fh, indent=1)
         fh.write("\n")
     with atomic_write(os.path.join(out, CLAIMS_FILES[1]), "w") as fh:
         fh.write(claims_markdown(doc))
-    return Reproduction(doc, result, figures)
+    return Reproduction(doc, result, drawn)

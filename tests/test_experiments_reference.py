@@ -58,11 +58,9 @@ def test_sweep_library_and_cli_give_the_reference_rows(tmp_path):
 
 def test_reproduce_library_and_cli_give_the_reference_claims(tmp_path):
     from oddgrowth.experiments import reproduce
-    from oddgrowth.paper_figs.reproduction import write_figures
 
     out = str(tmp_path / "library")
-    done = reproduce(out, N=100, seeds=(1, 2), pressures=(2, 0.005), R_ratios=(6,), fit=FIT, workers=2,
-                     write_figures=write_figures)
+    done = reproduce(out, N=100, seeds=(1, 2), pressures=(2, 0.005), R_ratios=(6,), fit=FIT, workers=2)
     assert done.ok and done.claims["relaxer"]["relax"] == "newton"
     assert_same(out, "reproduce", reference.REPRODUCE_FILES)
     out = str(tmp_path / "cli")

@@ -1,4 +1,4 @@
-"""Dependencies run one way: derivations -> theory -> numerics -> analysis -> experiments -> paper_figs -> cli.
+"""Dependencies run one way: derivations -> theory -> numerics -> analysis -> paper_figs -> experiments -> cli.
 
 Every ``import`` of every source module is resolved (relative imports included) and checked against
 the layer order; ``oddgrowth._files`` (the atomic-write helper) and ``oddgrowth._signals`` (interrupts held
@@ -16,7 +16,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 #: folder -> (subpackage, rank); a module may import only ranks <= its own (its own folder included)
-LAYERS = {"derivations": 0, "theory": 1, "numerics": 2, "analysis": 3, "experiments": 4, "paper_figs": 5, "cli": 6}
+LAYERS = {"derivations": 0, "theory": 1, "numerics": 2, "analysis": 3, "paper_figs": 4, "experiments": 5, "cli": 6}
 ANYWHERE = {"oddgrowth._files", "oddgrowth._signals"}
 
 
