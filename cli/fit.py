@@ -177,14 +177,23 @@ def run(args) -> int:
           + ", ".join(f"{b['branch']} (chi2 {b['chi2']:.4g})" for b in j.odd.branches[:3]))
     for s in fit.samples:
         t = s.tangential
+        m = s.tangential_magnitude
         print(f"sample {s.source}: tangential amplitude {_fmt(t['amplitude'], t['stderr'])} (input length unit), "
-              f"handedness {t['handedness']:+d}")
+              f"handedness {t['handedness']:+d} (|A|/s > {t['cut']:.3g}, false-positive rate "
+              f"{t['false_positive_rate']:.0%}); tangential magnitude T = {m['statistic']:.3g} (dof {m['dof']}, "
+              f"null mean {m['null_mean']:.3g}), p = {m['p_value']:.3g} (smallest possible {m['min_possible_p']:.2g}; "
+              f"sector sign-flip null)")
     if fit.ensemble:
         ens = fit.ensemble
         print(f"ensemble: handedness {ens['n_plus']} positive, {ens['n_minus']} negative, {ens['n_zero']} "
               f"undetermined; mean amplitude {_fmt(ens['mean_amplitude'], ens['stderr'])}, "
               f"p = {ens['p_value']:.3g} (smallest possible with {ens['n_samples']} samples: "
-              f"{ens['min_possible_p']:.2g}; {ens['test']}); chiral: {ens['chiral']}")
+              f"{ens['min_possible_p']:.2g}; {ens['test']}); chiral: {ens['chiral']} (a preferred handedness, which "
+              "mirror symmetry forbids)")
+        m = ens["tangential_magnitude"]
+        print(f"ensemble: tangential magnitude X = {m['statistic']:.3g} (dof {m['dof']}), p = {m['p_value']:.3g}; "
+              f"{m['n_significant']} of {m['n_samples']} packings significant alone; {m['method']}; coherent "
+              f"tangential response (spontaneous chirality): {m['significant']}")
     for w in fit.warnings:
         print(f"warning: {w}")
     if args.plot is not None:

@@ -77,6 +77,7 @@ __all__ = [
     "sector_bootstrap",
     "sector_grids",
     "sector_sums",
+    "wedge_sums",
 ]
 
 
@@ -355,10 +356,35 @@ def sector_grids(particles: ParticleDisplacements, n_sectors: int = DEFAULT_SECT
     for name, value in (("n_sectors", n_sectors), ("rotations", rotations)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
             raise ValueError(f"{name}={value!r} must be an integer >= 1")
-    anchor = sector_anchor(particles.angle, n_sectors)
-    fine = np.floor((particles.angle - anchor) * (n_sectors * rotations / (2 * np.pi))).astype(np.int64)
+    fine = _fine_wedges(particles, n_sectors, rotations)
     offsets = np.arange(rotations, dtype=np.int64)[:, None]
     return ((fine[None, :] - offsets) // rotations) % n_sectors
+
+
+def _fine_wedges(particles: ParticleDisplacements, n_sectors: int, rotations: int) -> np.ndarray:
+    """Each particle's fine wedge ``floor((theta - phi_0) n M / (2 pi))`` (not reduced mod ``n M``), ``[n]``."""
+    anchor = sector_anchor(particles.angle, n_sectors)
+    return np.floor((particles.angle - anchor) * (n_sectors * rotations / (2 * np.pi))).astype(np.int64)
+
+
+def wedge_sums(particles: ParticleDisplacements, profile: Profile, n_sectors: int = DEFAULT_SECTORS,
+               rotations: int = SECTOR_ROTATIONS) -> np.ndarray:
+    """Per fine wedge, per bin sums of ``d_theta``: ``[n_sectors rotations, m]`` (module docstring).
+
+    Wedge ``q`` (``0 <= q < n M``) starts ``q`` wedge widths after the anchor; sector ``k`` of grid ``g``
+    (:func:`sector_sums`) is the union of the wedges ``q`` with ``((q - g) // M) mod n = k``, so every grid's sector
+    sums are sums of these rows.  A mirror image maps wedge ``q`` onto wedge ``-1 - q mod n M``.
+    """
+    for name, value in (("n_sectors", n_sectors), ("rotations", rotations)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ValueError(f"{name}={value!r} must be an integer >= 1")
+    kb = _kept_bin(particles, profile)
+    ok = kb >= 0
+    m = profile.n_bins
+    wedges = n_sectors * rotations
+    fine = _fine_wedges(particles, n_sectors, rotations) % wedges
+    flat = fine[ok] * m + kb[ok]
+    return np.bincount(flat, weights=particles.d_theta[ok], minlength=wedges * m).reshape(wedges, m)
 
 
 def sector_sums(particles: ParticleDisplacements, profile: Profile, n_sectors: int = DEFAULT_SECTORS,

@@ -32,7 +32,11 @@ sphere as it always has (:class:`~oddgrowth.analysis.fit.problem.Problem`), ever
 disk); a field not modelled yet (:data:`NOT_FITTED`) is refused with one line.
 
 Handedness: each sample's model-free tangential amplitude (:mod:`oddgrowth.analysis.fit.handedness`);
-for several samples the ensemble sign-flip test, which ``model = "odd"`` also needs.
+for several samples the ensemble sign-flip test, which ``model = "odd"`` also needs.  Chirality by magnitude:
+each sample's sector sign-flip test of its tangential profile, any shape and sign
+(``samples[i].tangential_magnitude``, :mod:`oddgrowth.analysis.fit.tangential`), and for several samples their
+Fisher combination (``ensemble.tangential_magnitude``): the test of spontaneous breaking, which mirror symmetry
+allows, beside the test of a preferred handedness, which it forbids.
 
 Independent samples only: ``fit_datasets`` refuses a list that holds one packing twice (the same file
 under two names, a copy, a rotated, translated or reordered copy: :func:`refuse_repeated_packings`
@@ -68,6 +72,7 @@ from .chirality import LOCAL_NULL_NFEV, N_NULL, NULL_SEARCH
 from .fit_profiles import FitResult, Sample, fit_samples
 from .handedness import ensemble_test, tangential_amplitude
 from .models import N_REFITS
+from .tangential import combine_magnitudes, tangential_magnitude
 
 __all__ = [
     "NOT_FITTED",
@@ -124,6 +129,7 @@ class ProfiledSample:
     r_max: float = math.nan
     tangential: dict = field(default_factory=dict)
     n_unmatched: int = 0
+    tangential_magnitude: dict = field(default_factory=dict)
     growth: GrowthField | None = None
 
     def as_sample(self) -> Sample:
@@ -140,6 +146,7 @@ class ProfiledSample:
             "n_merged_bins": p.n_merged_bins, "n_in_range": p.n_in_range, "n_used": p.n_used,
             "dropped_fraction": p.dropped_fraction, "r_min": self.r_min, "r_max": self.r_max, "r_out": self.r_out,
             "grain_diameter": self.grain_diameter, "tangential": self.tangential,
+            "tangential_magnitude": self.tangential_magnitude,
             "r": p.r.tolist(), "d_r": p.d_r.tolist(), "d_theta": p.d_theta.tolist(),
             "se_r": p.se_r.tolist(), "se_theta": p.se_theta.tolist(), "count": p.count.tolist(),
             "sigma_r": self.sigma_r.tolist(), "sigma_theta": self.sigma_theta.tolist(),
@@ -381,9 +388,11 @@ def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_B
     if np.any(sigma_r <= floor) or np.any(sigma_t <= floor):
         raise ValueError(f"{data.source}: a bin has zero spread of displacements; errors cannot be estimated")
     tangential = tangential_amplitude(particles, profile, r_out, n_sectors=n_sectors)
+    magnitude = tangential_magnitude(particles, profile, r_out, n_sectors=n_sectors)
     return ProfiledSample(data.source, profile, sigma_r, sigma_t, method, replicates=reps, R=R, r_out=float(r_out),
                           center=np.asarray(center, dtype=float), grain_diameter=grain, r_min=lo, r_max=hi,
-                          tangential=tangential, n_unmatched=int(getattr(data, "n_unmatched", 0)), growth=growth)
+                          tangential=tangential, n_unmatched=int(getattr(data, "n_unmatched", 0)), growth=growth,
+                          tangential_magnitude=magnitude)
 
 
 def _summary(fit: FitResult) -> dict:
@@ -434,7 +443,8 @@ class DataFit:
              "n_used": s.profile.n_used, "dropped_fraction": s.profile.dropped_fraction, "R": s.R, "r_out": s.r_out,
              "center": None if s.center is None else [float(c) for c in s.center],
              "grain_diameter": s.grain_diameter, "r_min": s.r_min, "r_max": s.r_max,
-             "n_unmatched": s.n_unmatched, "tangential": dict(s.tangential), **({"fit": info} if info else {})}
+             "n_unmatched": s.n_unmatched, "tangential": dict(s.tangential),
+             "tangential_magnitude": dict(s.tangential_magnitude), **({"fit": info} if info else {})}
             for s, info in zip(self.samples, self.per_sample or [None] * len(self.samples))
         ]
         if self.ensemble:
@@ -516,6 +526,7 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
     if len(profiled) > 1:
         ensemble = ensemble_test([p.tangential["amplitude"] for p in profiled],
                                  [p.tangential["handedness"] for p in profiled], seed=seed)
+        ensemble["tangential_magnitude"] = combine_magnitudes([p.tangential_magnitude for p in profiled])
         if ensemble["n_plus"] and ensemble["n_minus"]:
             warnings.append(f"ensemble: samples disagree on handedness ({ensemble['n_plus']} positive, "
                             f"{ensemble['n_minus']} negative); a joint theta averages them")

@@ -11,7 +11,14 @@ to the particle positions (:mod:`oddgrowth.analysis.data.profiles`): so ``s`` do
 data are oriented (a rotated copy has the same ``A`` and ``s`` up to rounding), and it is
 deterministic and exactly symmetric under mirroring (sums are exactly rounded with ``math.fsum``), so
 a mirror image (``y -> -y``) has exactly ``-A`` and the same ``s``.  ``handedness`` is ``sign(A)``
-where ``|A| > 2 s``, else 0.
+where ``|A| > t s``, else 0, with ``t = t_{1 - HANDEDNESS_FALSE_POSITIVE/2}(n_sectors - 1)`` the Student quantile
+of the jackknife's ``n_sectors - 1`` degrees of freedom (:func:`handedness_cut`; 2.365 for 8 sectors): an achiral
+packing is given a handedness with probability at most :data:`HANDEDNESS_FALSE_POSITIVE` = 5 %.  The old cut
+``|A| > 2 s`` gave 8.6 % with 7 degrees of freedom (``2 P(t_7 > 2)``); on achiral synthetic packings (N = 2000,
+independent grain noise, 300 draws: tests/test_handedness.py) it gave 9.3 % and this cut 3.7 % (the variance
+averaged over the grid rotations has somewhat more than ``n_sectors - 1`` degrees of freedom, so the cut errs on
+the safe side).  The handedness says which way a packing turns, not whether its response is coherent: that is
+the magnitude test of :mod:`~oddgrowth.analysis.fit.tangential`, which any profile shape passes.
 
 Ensemble: by mirror symmetry an achiral material makes each packing with either handedness equally
 likely, so under the null the amplitudes are symmetric about 0.  The test is the exact sign-flip
@@ -35,13 +42,26 @@ import itertools
 import math
 
 import numpy as np
+from scipy import stats
 
 from ..data.profiles import SECTOR_ROTATIONS, ParticleDisplacements, Profile, sector_sums
 
-__all__ = ["ALPHA", "EXACT_MAX", "N_FLIPS", "SIGN_SIGMAS", "ensemble_test", "shape", "tangential_amplitude"]
+__all__ = ["ALPHA", "EXACT_MAX", "HANDEDNESS_FALSE_POSITIVE", "N_FLIPS", "ensemble_test", "handedness_cut", "shape",
+           "tangential_amplitude"]
 
-#: A sample is signed when ``|A|`` exceeds this many standard errors.
-SIGN_SIGMAS = 2.0
+#: Largest probability that an achiral packing is given a handedness (two-sided; :func:`handedness_cut`).
+HANDEDNESS_FALSE_POSITIVE = 0.05
+
+
+def handedness_cut(n_sectors: int) -> float:
+    """``|A| / s`` beyond which a sample is signed: the two-sided Student quantile of ``n_sectors - 1`` dof.
+
+    >>> round(handedness_cut(8), 3)
+    2.365
+    """
+    if isinstance(n_sectors, bool) or not isinstance(n_sectors, (int, np.integer)) or n_sectors < 2:
+        raise ValueError(f"n_sectors={n_sectors!r} must be an integer >= 2")
+    return float(stats.t.ppf(1 - HANDEDNESS_FALSE_POSITIVE / 2, int(n_sectors) - 1))
 #: Significance level of the ensemble claim.
 ALPHA = 0.05
 #: Up to this many samples every sign pattern is enumerated (2^16 = 65536).
@@ -61,7 +81,8 @@ def _amplitude(means, f, w) -> float:
 
 
 def tangential_amplitude(particles: ParticleDisplacements, profile: Profile, r_out: float, *, n_sectors: int) -> dict:
-    """``{"amplitude", "stderr", "handedness", "shape", "error_method"}`` for one sample (module docstring)."""
+    """``{"amplitude", "stderr", "handedness", "cut", "false_positive_rate", "shape", "error_method"}`` for one
+    sample (module docstring; ``cut``: :func:`handedness_cut`)."""
     f = shape(profile.r / r_out)
     se = np.where(profile.se_theta > 0, profile.se_theta, np.inf)
     w = np.where(np.isfinite(se), 1 / se**2, 0.0)
@@ -71,10 +92,12 @@ def tangential_amplitude(particles: ParticleDisplacements, profile: Profile, r_o
     # a mirror image permutes the grids (and each grid's sectors): exactly rounded sums do not see the order
     var = math.fsum(variances) / SECTOR_ROTATIONS
     s = math.sqrt(var)
+    cut = handedness_cut(n_sectors)
     sign = 0
-    if abs(A) > SIGN_SIGMAS * s:
+    if abs(A) > cut * s:
         sign = 1 if A > 0 else -1
-    return {"amplitude": float(A), "stderr": float(s), "handedness": sign,
+    return {"amplitude": float(A), "stderr": float(s), "handedness": sign, "cut": cut,
+            "false_positive_rate": HANDEDNESS_FALSE_POSITIVE,
             "shape": "u (1 - u^2) 3 sqrt(3)/2, u = r/r_out",
             "error_method": f"delete-one-sector jackknife ({n_sectors} sectors), variance averaged over "
                             f"{SECTOR_ROTATIONS} rotations of the sector grid anchored to the particle positions"}
