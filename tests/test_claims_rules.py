@@ -6,13 +6,17 @@ import pytest
 from scipy import stats
 
 from oddgrowth.experiments.claims.rules import (
+    NU_BOUNDS,
     Verdict,
     combine,
     ensemble_interval,
     judge_chirality,
+    judge_chirality_magnitude,
+    judge_no_screening,
     judge_ratio,
     judge_sign_change,
     judge_value,
+    magnitude_p_from_amplitude,
     sign_test_p,
 )
 
@@ -103,3 +107,37 @@ def test_ratio_rule():
     assert judge_ratio({4.0: [3.0, 3.1, 3.2], 6.0: [1.05, 1.1, 1.15]}, 1.1, 0.3).verdict == "refuted"
     assert judge_ratio({6.0: [1.05, 1.1, 1.15]}, 1.1, 0.3).verdict == "inconclusive"  # one point is no constant
     assert judge_ratio({4.0: [0.0, 1.1, 5.0], 6.0: [1.05, 1.1, 1.15]}, 1.1, 0.3).verdict == "inconclusive"
+
+
+def test_interval_respects_its_bounds_and_keeps_its_centre():
+    piled = [0.999999999, 0.999999999, 0.6]
+    free, bounded = ensemble_interval(piled), ensemble_interval(piled, bounds=NU_BOUNDS)
+    assert free.hi > 1.0 and bounded.hi == 1.0 and bounded.lo == free.lo and bounded.mean == free.mean
+
+
+@pytest.mark.parametrize("values, verdict", [
+    ([0.1, 0.2, 0.15], "reproduced"),
+    ([40.0, 55.0, 50.0], "refuted"),
+    ([0.2, 3.0, 0.5], "inconclusive"),  # the interval contains the bound
+    ([0.1], "inconclusive"),
+])
+def test_no_screening_rule(values, verdict):
+    assert judge_no_screening(values).verdict == verdict
+    with pytest.raises(ValueError, match="bound"):
+        judge_no_screening(values, bound=-1.0)
+
+
+def test_magnitude_p_is_the_jackknife_t_and_the_old_cut_is_8_6_percent():
+    assert magnitude_p_from_amplitude(-2.0, 1.0) == pytest.approx(2 * stats.t.sf(2.0, 7))
+    assert magnitude_p_from_amplitude(2.0, 1.0) == pytest.approx(0.0856, abs=5e-5)
+    with pytest.raises(ValueError, match="stderr"):
+        magnitude_p_from_amplitude(1.0, 0.0)
+
+
+def test_chirality_magnitude_rule_ignores_signs_and_prefers_the_fitters_combination():
+    assert judge_chirality_magnitude([0.0078125] * 3).verdict == "reproduced"
+    assert judge_chirality_magnitude([0.5, 0.9, 0.3]).verdict == "inconclusive"
+    assert judge_chirality_magnitude([]).verdict == "inconclusive"
+    fitter = {"p_value": 0.2, "method": "Fisher (fitter)", "n_samples": 3, "n_significant": 0}
+    v = judge_chirality_magnitude([0.0078125] * 3, combined=fitter)
+    assert v.verdict == "inconclusive" and "Fisher (fitter)" in v.evidence

@@ -13,15 +13,25 @@ Resolutions (named constants, each with its reason): :data:`NU_TOLERANCE`,
 :data:`PRESSURE_TOLERANCE`.  A claim made of several values is ``refuted`` if any part is,
 ``reproduced`` if all parts are, else ``inconclusive`` (:func:`combine`).
 
-``kappa`` is compared in grain units (our radii are the paper's 0.4 ... 0.7): a material parameter
-does not depend on the container size, while ``kappa r_out^2`` does (N = 2000 has r_out ~ 27 against
-the paper's 75).  ``theta`` enters as ``|theta|``: a mirror image of a packing flips ``theta`` and
-``d_theta``, so only ``|theta|`` is a property of the material; the sign is the handedness, judged
-by the chirality rule.  All values come from the fitted three-parameter model (``odd`` block), as
-in the paper, which fits ``kappa, theta, nu`` simultaneously.
+``kappa`` of the screened scene is compared in grain units (our radii are the paper's 0.4 ... 0.7): a
+material parameter does not depend on the container size, while ``kappa r_out^2`` does (N = 2000 has r_out ~ 27
+against the paper's 75).  "No screening" is the opposite question, the screening length against the system:
+``kappa r_out^2`` below :data:`NO_SCREENING_KAPPA_R_OUT2` (:func:`judge_no_screening`).  ``theta`` enters as
+``|theta|``: a mirror image of a packing flips ``theta`` and ``d_theta``, so only ``|theta|`` is a property of
+the material.  The screened scene's values come from the fitted three-parameter model (``odd`` block), as in the
+paper, which fits ``kappa, theta, nu`` simultaneously; the unscreened scene's nu from the elastic model.  Intervals
+of nu respect its range (:data:`NU_BOUNDS`).
 
-**Sign change** (:func:`judge_sign_change`), **chirality** (:func:`judge_chirality`) and the
-**constant ratio** (:func:`judge_ratio`) have their own rules, stated there.
+**Growth exponent.**  The printed PDE fixes ``a = 1/2`` (radii times ``phi^(1/2)``); the authors' public script
+grows by ``phi^(1/4)``.  Claims are judged under each (:func:`evaluate_claims_by_exponent`, labels
+:data:`EXPONENT_LABELS`); at ``a = 1/4`` the printed PDE's fitted nu is ``nu_fit = (nu - 1)/2``
+(:func:`nu_name`), not a Poisson ratio.  Each claim carries its context (:func:`run_context`: exponent,
+relaxer, growth-to-overlap ratio, linear regime) when the rows record them.
+
+**Sign change** (:func:`judge_sign_change`), **chirality** by magnitude (:func:`judge_chirality_magnitude`:
+each packing's own coherent tangential response against its disorder, combined over packings; a preferred
+handedness, which mirror symmetry forbids, is reported beside it) and the **constant ratio**
+(:func:`judge_ratio`) have their own rules, stated there.
 """
 
 from __future__ import annotations
@@ -30,24 +40,35 @@ import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 
+from ...analysis.data.linearity import LINEAR_GROWTH_TO_OVERLAP
 from .rules import (
+    KAPPA_R_OUT2_BOUNDS,
     LEVEL,
+    NO_SCREENING_KAPPA_R_OUT2,
+    NU_BOUNDS,
     SIGNIFICANCE,
     Interval,
     Verdict,
     combine,
     ensemble_interval,
     judge_chirality,
+    judge_chirality_magnitude,
+    judge_no_screening,
     judge_ratio,
     judge_sign_change,
     judge_value,
+    magnitude_p_from_amplitude,
     sign_test_p,
 )
 
 __all__ = [
     "CLAIM_IDS",
+    "EXPONENT_LABELS",
+    "KAPPA_R_OUT2_BOUNDS",
     "KAPPA_TOLERANCE",
     "LEVEL",
+    "NO_SCREENING_KAPPA_R_OUT2",
+    "NU_BOUNDS",
     "NU_TOLERANCE",
     "PRESSURE_TOLERANCE",
     "QUANTITIES",
@@ -60,11 +81,17 @@ __all__ = [
     "combine",
     "ensemble_interval",
     "evaluate_claims",
+    "evaluate_claims_by_exponent",
+    "exponent_label",
     "group_intervals",
     "judge_chirality",
+    "judge_chirality_magnitude",
+    "judge_no_screening",
     "judge_ratio",
     "judge_sign_change",
     "judge_value",
+    "magnitude_p_from_amplitude",
+    "nu_name",
     "select",
     "sign_test_p",
 ]
@@ -90,8 +117,41 @@ CLAIM_IDS = {
     "theta-over-nu": "theta/nu ~ 1.1, near-constant over R_curv at fixed P = 0.005",
     "nu-sign-change": "nu changes sign at the onset of screening (negative at high P, positive at low P)",
     "pressure-invariance": "the choice of c keeps the pressure unchanged by growth",
-    "chirality": "the tangential response has a preferred handedness (chiral symmetry broken)",
+    "chirality": "chiral symmetry broken: a non-vanishing tangential displacement at P = 0.005 (each packing's own "
+                 "coherent response; mirror symmetry allows it only spontaneously, with random handedness)",
 }
+
+#: The two readings of the growth convention, by growth exponent ``a`` (radii times ``phi^a``): the printed PDE
+#: (growth strain ``(phi - 1)/2``) fixes ``a = 1/2``; the authors' public LAMMPS script grows by ``phi^(1/4)``.
+EXPONENT_LABELS = {0.5: "printed PDE (a = 1/2)", 0.25: "authors' script (a = 1/4)"}
+
+
+def exponent_label(growth_exponent: float) -> str:
+    """``"printed PDE (a = 1/2)"``, ``"authors' script (a = 1/4)"``, else ``"a = <value>"``.
+
+    >>> exponent_label(0.25)
+    "authors' script (a = 1/4)"
+    """
+    for a, label in EXPONENT_LABELS.items():
+        if math.isclose(float(growth_exponent), a, rel_tol=1e-9):
+            return label
+    return f"a = {float(growth_exponent):g}"
+
+
+def nu_name(growth_exponent: float) -> str:
+    """What the fitted ``nu`` is at growth exponent ``a``: the Poisson ratio at ``a = 1/2``, else
+    ``nu_fit = 2 a (1 + nu) - 1`` (the printed PDE models ``a = 1/2``; the response scales as ``a (1 + nu)``),
+    which is ``(nu - 1)/2`` at ``a = 1/4``: not a Poisson ratio.
+
+    >>> nu_name(0.5), nu_name(0.25)
+    ('nu', 'nu_fit = (nu - 1)/2')
+    """
+    a = float(growth_exponent)
+    if math.isclose(a, 0.5, rel_tol=1e-9):
+        return "nu"
+    if math.isclose(a, 0.25, rel_tol=1e-9):
+        return "nu_fit = (nu - 1)/2"
+    return f"nu_fit = {2 * a:g} (1 + nu) - 1"
 
 
 def _value(row: dict, key: str):
@@ -172,7 +232,11 @@ QUANTITIES: dict[str, Callable[[dict], float | None]] = {
 
 @dataclass(frozen=True)
 class Claim:
-    """A claim of the paper with the verdict of our runs."""
+    """A claim of the paper with the verdict of our runs.
+
+    ``context``: what the verdict was measured under (:func:`run_context`: growth exponent and its label, relaxer,
+    growth-to-overlap ratio and whether the runs are in the linear regime); in :meth:`to_dict` with ``context=True``.
+    """
 
     id: str
     paper: str
@@ -180,21 +244,68 @@ class Claim:
     verdict: str
     evidence: str
     details: dict = field(default_factory=dict, compare=False)
+    context: dict = field(default_factory=dict, compare=False)
 
-    def to_dict(self) -> dict:
-        return {"id": self.id, "paper": self.paper, "measured": self.measured, "verdict": self.verdict,
-                "evidence": self.evidence}
+    def to_dict(self, *, context: bool = False) -> dict:
+        out = {"id": self.id, "paper": self.paper, "measured": self.measured, "verdict": self.verdict,
+               "evidence": self.evidence}
+        if context:
+            out.update(self.context)
+        return out
 
 
-def _claim(cid: str, v: Verdict, note: str = "") -> Claim:
+#: Row keys naming the relaxer of a run, in the order they are looked for.
+RELAXER_KEYS = ("relaxer", "relax_method")
+
+
+def run_context(rows: Sequence[dict], growth_exponent: float) -> dict:
+    """What a verdict on ``rows`` was measured under: ``growth_exponent``, ``label`` (:func:`exponent_label`),
+    ``nu`` (:func:`nu_name`), ``relaxer`` (the rows' distinct relaxers, ``None`` when no row records one),
+    ``growth_to_overlap`` (the ensemble interval of the rows' ``growth_to_overlap``, ``None`` without it) and
+    ``linear_regime`` (every such row below :data:`~oddgrowth.analysis.data.linearity.LINEAR_GROWTH_TO_OVERLAP`;
+    ``None`` without it).
+
+    >>> run_context([{"relaxer": "damped", "growth_to_overlap": 8.5}], 0.5)["linear_regime"]
+    False
+    """
+    relaxers = sorted({str(r[k]) for r in rows for k in RELAXER_KEYS[:1] if r.get(k) not in (None, "")}
+                      or {str(r[k]) for r in rows for k in RELAXER_KEYS[1:] if r.get(k) not in (None, "")})
+    ratios = [_value(r, "growth_to_overlap") for r in rows]
+    ratios = [x for x in ratios if x is not None and math.isfinite(x)]
+    return {"growth_exponent": float(growth_exponent), "label": exponent_label(growth_exponent),
+            "nu": nu_name(growth_exponent), "relaxer": relaxers or None,
+            "growth_to_overlap": ensemble_interval(ratios).to_dict() if ratios else None,
+            "linear_regime": all(x < LINEAR_GROWTH_TO_OVERLAP for x in ratios) if ratios else None}
+
+
+def _claim(cid: str, v: Verdict, note: str = "", context: dict | None = None) -> Claim:
     evidence = v.evidence + (f" ({note})" if note else "")
-    return Claim(cid, CLAIM_IDS[cid], v.measured, v.verdict, evidence)
+    return Claim(cid, CLAIM_IDS[cid], v.measured, v.verdict, evidence, context=dict(context or {}))
 
 
 def _models(rows) -> str:
     models = [r.get("model") for r in rows]
     counts = {m: models.count(m) for m in sorted({m for m in models if m})}
     return "preferred models: " + ", ".join(f"{m} {c}" for m, c in counts.items()) if counts else "no fits"
+
+
+#: Row key of a run's magnitude test of its tangential profile (the fitter's ``samples[0].tangential_magnitude``
+#: ``p_value``), used when present; else :func:`magnitude_p_from_amplitude` of ``tangential_amplitude``.
+MAGNITUDE_P_KEY = "tangential_magnitude_p"
+
+
+def _magnitude_p_values(rows) -> tuple[list[float], str]:
+    """Per-packing magnitude p-values of ``rows`` and which test gave them."""
+    if rows and all(_value(r, MAGNITUDE_P_KEY) is not None for r in rows):
+        return [float(_value(r, MAGNITUDE_P_KEY)) for r in rows], \
+            "per packing: the sector sign-flip test of the tangential profile (any shape and sign)"
+    out = []
+    for r in rows:
+        a, s = _value(r, "tangential_amplitude"), _value(r, "tangential_stderr")
+        if a is not None and s is not None and math.isfinite(a) and math.isfinite(s) and s > 0:
+            out.append(magnitude_p_from_amplitude(a, s))
+    return out, ("per packing: |A|/s of the single-signed projection against t(7) (the rows have no sign-flip "
+                 "p-value of the profile; this sees no profile that changes sign)")
 
 
 def evaluate_claims(rows: Sequence[dict], groups: Sequence[dict] = (), *, high_pressure: float = 2.0,
@@ -205,10 +316,19 @@ def evaluate_claims(rows: Sequence[dict], groups: Sequence[dict] = (), *, high_p
     ``growth_exponent``; the pressure series is every pressure at ``R_ratio``; the curvature series
     is every R/r_out at ``low_pressure``.  A claim whose runs are missing is ``inconclusive``.
 
+    Rules: *elastic-high-pressure*: no screening (:func:`judge_no_screening`, ``kappa r_out^2`` of the odd fit
+    below :data:`NO_SCREENING_KAPPA_R_OUT2`) and the **elastic** model's ``nu`` (kappa is about 0 there: the
+    odd fit's nu is then poorly determined, often at its bound) against -0.1; *odd-low-pressure*: the odd fit's
+    kappa, ``|theta|`` and nu; *nu-sign-change*: the elastic nu at the highest pressure against the odd nu at the
+    lowest (the paper's -0.1 and 0.35); *chirality*: by magnitude (:func:`judge_chirality_magnitude`), the
+    preferred-handedness test reported beside it.  Every nu interval respects :data:`NU_BOUNDS`; at ``a != 1/2``
+    the fitted nu is named ``nu_fit`` (:func:`nu_name`), not a Poisson ratio.  Each claim carries its
+    :func:`run_context`.
+
     Examples
     --------
-    >>> rows = [{"status": "ok", "pressure": 2.0, "R_ratio": 6.0, "growth_exponent": 0.5, "odd_kappa": 0.0,
-    ...          "odd_nu": -0.1 + 0.01 * s, "handedness": 0} for s in (-1, 0, 1)]
+    >>> rows = [{"status": "ok", "pressure": 2.0, "R_ratio": 6.0, "growth_exponent": 0.5, "odd_kappa_r_out2": 0.1,
+    ...          "elastic_nu": -0.1 + 0.01 * s, "handedness": 0} for s in (-1, 0, 1)]
     >>> [c.verdict for c in evaluate_claims(rows)][:2]
     ['reproduced', 'inconclusive']
     """
@@ -216,41 +336,50 @@ def evaluate_claims(rows: Sequence[dict], groups: Sequence[dict] = (), *, high_p
     high = select(rows, pressure=float(high_pressure), **base)
     low = select(rows, pressure=float(low_pressure), **base)
     q = QUANTITIES
+    nu = nu_name(growth_exponent)
     claims = []
 
-    parts = [judge_value([q["kappa"](r) for r in high], 0.0, KAPPA_TOLERANCE, name="kappa"),
-             judge_value([q["nu"](r) for r in high], -0.1, NU_TOLERANCE, name="nu")] if high else []
+    parts = [judge_no_screening([q["kappa_r_out2"](r) for r in high]),
+             judge_value([q["elastic_nu"](r) for r in high], -0.1, NU_TOLERANCE, name=f"elastic-model {nu}",
+                         bounds=NU_BOUNDS)] if high else []
+    odd_nu = ensemble_interval([q["nu"](r) for r in high], bounds=NU_BOUNDS).text()
     claims.append(_claim("elastic-high-pressure", combine(parts),
-                         f"P = {high_pressure:g}, {len(high)} packings; {_models(high)}; elastic-model nu = "
-                         f"{ensemble_interval([q['elastic_nu'](r) for r in high]).text()}" if high else "no runs"))
+                         f"P = {high_pressure:g}, {len(high)} packings; {_models(high)}; odd-fit {nu} = {odd_nu}"
+                         if high else "no runs", run_context(high, growth_exponent)))
 
-    parts = [judge_value([q["kappa"](r) for r in low], 0.026, KAPPA_TOLERANCE, name="kappa"),
+    parts = [judge_value([q["kappa"](r) for r in low], 0.026, KAPPA_TOLERANCE, name="kappa",
+                         bounds=KAPPA_R_OUT2_BOUNDS),
              judge_value([q["abs_theta"](r) for r in low], math.pi / 6, THETA_TOLERANCE, name="|theta|"),
-             judge_value([q["nu"](r) for r in low], 0.35, NU_TOLERANCE, name="nu")] if low else []
+             judge_value([q["nu"](r) for r in low], 0.35, NU_TOLERANCE, name=nu, bounds=NU_BOUNDS)] if low else []
     claims.append(_claim("odd-low-pressure", combine(parts),
                          f"P = {low_pressure:g}, {len(low)} packings; {_models(low)}; kappa r_out^2 = "
-                         f"{ensemble_interval([q['kappa_r_out2'](r) for r in low]).text()}" if low else "no runs"))
+                         f"{ensemble_interval([q['kappa_r_out2'](r) for r in low], bounds=KAPPA_R_OUT2_BOUNDS).text()}"
+                         if low else "no runs", run_context(low, growth_exponent)))
 
     curvature = select(rows, pressure=float(low_pressure), growth_exponent=float(growth_exponent))
     series: dict[float, list[float | None]] = {}
     for r in curvature:
         series.setdefault(float(r["R_ratio"]), []).append(q["theta_over_nu"](r))
     claims.append(_claim("theta-over-nu", judge_ratio(series, 1.1, RATIO_TOLERANCE) if series else combine([]),
-                         f"|theta|/nu per packing at P = {low_pressure:g}, R/r_out in "
-                         f"{sorted(series)}; packings of one seed share their jammed state across R/r_out"))
+                         f"|theta|/{nu} per packing at P = {low_pressure:g}, R/r_out in "
+                         f"{sorted(series)}; packings of one seed share their jammed state across R/r_out",
+                         run_context(curvature, growth_exponent)))
 
     pressure_series = select(rows, **base)
     pressures = sorted({float(r["pressure"]) for r in pressure_series})
     if len(pressures) >= 2:
-        top = [q["nu"](r) for r in pressure_series if _close(r["pressure"], pressures[-1])]
+        top = [q["elastic_nu"](r) for r in pressure_series if _close(r["pressure"], pressures[-1])]
         bottom = [q["nu"](r) for r in pressure_series if _close(r["pressure"], pressures[0])]
-        kappas = [ensemble_interval([q["kappa"](r) for r in pressure_series if _close(r["pressure"], p)]).text()
-                  for p in (pressures[-1], pressures[0])]
+        kappas = [ensemble_interval([q["kappa_r_out2"](r) for r in pressure_series if _close(r["pressure"], p)],
+                                    bounds=KAPPA_R_OUT2_BOUNDS).text() for p in (pressures[-1], pressures[0])]
         v = judge_sign_change(top, bottom)
-        note = f"P = {pressures[-1]:g} vs {pressures[0]:g}; kappa there = {kappas[0]} vs {kappas[1]}"
+        note = (f"{nu}: elastic model at P = {pressures[-1]:g}, odd model at P = {pressures[0]:g}; kappa r_out^2 there "
+                f"= {kappas[0]} vs {kappas[1]}")
     else:
         v, note = Verdict("inconclusive", "fewer than 2 pressures", "a sign change needs 2 pressures"), ""
-    claims.append(_claim("nu-sign-change", v, note))
+    ends = [r for r in pressure_series if pressures and (_close(r["pressure"], pressures[0])
+                                                         or _close(r["pressure"], pressures[-1]))]
+    claims.append(_claim("nu-sign-change", v, note, run_context(ends, growth_exponent)))
 
     parts = []
     for p in pressures:
@@ -259,19 +388,49 @@ def evaluate_claims(rows: Sequence[dict], groups: Sequence[dict] = (), *, high_p
                                  name=f"(P_after - P_before)/P_before at P = {p:g}"))
     area = ensemble_interval([q["area_ratio_minus_1"](r) for r in pressure_series])
     claims.append(_claim("pressure-invariance", combine(parts),
-                         f"discrete area ratio - 1 = {area.text()}" if pressure_series else ""))
+                         f"discrete area ratio - 1 = {area.text()}" if pressure_series else "",
+                         run_context(pressure_series, growth_exponent)))
 
-    hands = [r.get("handedness") for r in low if r.get("handedness") not in (None, "")]
     group = next((g for g in groups if _close(g.get("pressure"), low_pressure) and _close(g.get("R_ratio"), R_ratio)
                   and _close(g.get("growth_exponent"), growth_exponent) and g.get("ok")), None)
     ensemble = group.get("ensemble") if group else None
-    if hands:
-        v = judge_chirality([int(float(h)) for h in hands if h is not None],
-                            amplitudes=[q["tangential_amplitude"](r) for r in low],
-                            ensemble=ensemble)
+    p_values, test = _magnitude_p_values(low)
+    combined = ensemble.get("tangential_magnitude") if isinstance(ensemble, dict) else None
+    if p_values or combined:
+        v = judge_chirality_magnitude(p_values, test=test, combined=combined)
+        hands = [r.get("handedness") for r in low if r.get("handedness") not in (None, "")]
+        preferred = judge_chirality([int(float(h)) for h in hands], ensemble=ensemble) if hands else None
         sources = sorted({str(r.get("tangential_source")) for r in low})
-        note = f"P = {low_pressure:g}, independent seeds only; amplitude from {', '.join(sources)}"
+        note = (f"P = {low_pressure:g}, independent seeds only; amplitude from {', '.join(sources)}"
+                + (f"; a preferred handedness, which mirror symmetry forbids whatever the material: "
+                   f"{preferred.measured}" if preferred else ""))
     else:
         v, note = Verdict("inconclusive", "no packings", "no runs at the low pressure"), ""
-    claims.append(_claim("chirality", v, note))
+    claims.append(_claim("chirality", v, note, run_context(low, growth_exponent)))
     return claims
+
+
+def evaluate_claims_by_exponent(rows: Sequence[dict], groups: Sequence[dict] = (), *,
+                                exponents: Sequence[float] | None = None, **where) -> dict:
+    """:func:`evaluate_claims` under each growth exponent: ``{"0.5": {...}, "0.25": {...}}``.
+
+    ``exponents``: default every ``growth_exponent`` of the ``ok`` rows, largest first.  Each value is
+    ``{"growth_exponent", "label", "nu", "claims"}``, ``claims`` the JSON of the claims with their context
+    (:meth:`Claim.to_dict` with ``context=True``); ``where``: ``high_pressure``, ``low_pressure``, ``R_ratio``.
+
+    Examples
+    --------
+    >>> rows = [{"status": "ok", "pressure": 2.0, "R_ratio": 6.0, "growth_exponent": a} for a in (0.5, 0.25)]
+    >>> out = evaluate_claims_by_exponent(rows)
+    >>> list(out), out["0.25"]["label"], out["0.25"]["nu"]
+    (['0.5', '0.25'], "authors' script (a = 1/4)", 'nu_fit = (nu - 1)/2')
+    """
+    if exponents is None:
+        exponents = sorted({float(r["growth_exponent"]) for r in rows
+                            if r.get("status") == "ok" and _value(r, "growth_exponent") is not None}, reverse=True)
+    out = {}
+    for a in exponents:
+        claims = evaluate_claims(rows, groups, growth_exponent=float(a), **where)
+        out[f"{float(a):g}"] = {"growth_exponent": float(a), "label": exponent_label(a), "nu": nu_name(a),
+                                "claims": [c.to_dict(context=True) for c in claims]}
+    return out

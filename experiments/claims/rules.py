@@ -16,9 +16,11 @@ claim.  This is an equivalence test (two one-sided tests, TOST):
 * ``inconclusive``: they overlap partly (too few or too scattered packings to decide), or ``n < 2``.
 
 A claim made of several values is ``refuted`` if any part is, ``reproduced`` if all parts are, else
-``inconclusive`` (:func:`combine`).  **Sign change** (:func:`judge_sign_change`), **chirality**
-(:func:`judge_chirality`, :func:`sign_test_p`) and a **constant ratio** (:func:`judge_ratio`) have
-their own rules, stated there.
+``inconclusive`` (:func:`combine`).  **Sign change** (:func:`judge_sign_change`), **chirality** by magnitude
+(:func:`judge_chirality_magnitude`; the preferred-handedness test :func:`judge_chirality`, :func:`sign_test_p`,
+answers what mirror symmetry forbids), **no screening** (:func:`judge_no_screening`: ``kappa r_out^2`` below
+:data:`NO_SCREENING_KAPPA_R_OUT2`) and a **constant ratio** (:func:`judge_ratio`) have their own rules, stated
+there.  Intervals respect the quantity's range (``bounds``: :data:`NU_BOUNDS`, :data:`KAPPA_R_OUT2_BOUNDS`).
 """
 
 from __future__ import annotations
@@ -29,24 +31,42 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...analysis.fit.tangential import combine_magnitudes
+
 __all__ = [
+    "KAPPA_R_OUT2_BOUNDS",
     "LEVEL",
+    "NO_SCREENING_KAPPA_R_OUT2",
+    "NU_BOUNDS",
     "SIGNIFICANCE",
     "Interval",
     "Verdict",
     "combine",
     "ensemble_interval",
     "judge_chirality",
+    "judge_chirality_magnitude",
+    "judge_no_screening",
     "judge_ratio",
     "judge_sign_change",
     "judge_value",
+    "magnitude_p_from_amplitude",
     "sign_test_p",
 ]
 
 #: Confidence level of every ensemble interval.
 LEVEL = 0.95
-#: Significance of the ensemble handedness test.
+#: Significance of the ensemble handedness test and of the magnitude test.
 SIGNIFICANCE = 0.05
+#: The range of a fitted nu (the fitter's bounds; a 2D Poisson ratio lies in [-1, 1]): its intervals stay inside.
+NU_BOUNDS = (-1.0, 1.0)
+#: ``kappa r_out^2 >= 0`` (``kappa = hypot(kappa_e, kappa_o)``).
+KAPPA_R_OUT2_BOUNDS = (0.0, math.inf)
+#: "No screening": ``kappa r_out^2`` below this, i.e. a screening length ``1/sqrt(kappa)`` longer than the container
+#: radius.  Then the displacement differs from the elastic one by at most 4 % rms (``numerics.bessel_solution``,
+#: R/r_out = 6: 4.0 % at nu = -0.1, 2.3 % at nu = 0.35; 8 % / 5 % at 2, 24 % / 13 % at 5); the paper's screened
+#: scene has 0.026 x 75^2 = 146.  (The old margin, kappa within +-0.01 grain units^-2, allowed kappa r_out^2 ~ 55:
+#: a screening length of r_out/7, a response 2-6 times the elastic one, passed as "no screening".)
+NO_SCREENING_KAPPA_R_OUT2 = 1.0
 
 
 @dataclass(frozen=True)
@@ -69,8 +89,12 @@ class Interval:
         return f"{self.mean:{fmt}} [{self.lo:{fmt}}, {self.hi:{fmt}}] (n = {self.n}, sd {self.sd:{fmt}})"
 
 
-def ensemble_interval(values: Iterable, level: float = LEVEL) -> Interval:
+def ensemble_interval(values: Iterable, level: float = LEVEL, *, bounds: tuple[float, float] | None = None) -> Interval:
     """The mean of the finite ``values`` and its ``level`` t-interval (infinite for fewer than 2 values).
+
+    ``bounds``: the quantity's allowed range ``(lo, hi)`` (e.g. :data:`NU_BOUNDS` for a Poisson ratio): the interval
+    is intersected with it.  The intersection covers the true value exactly as often as the t-interval does (the true
+    value lies in the range), and no end runs past a bound (nu piled at its bound 1 gave t-intervals up to 1.2).
 
     Examples
     --------
@@ -92,7 +116,10 @@ def ensemble_interval(values: Iterable, level: float = LEVEL) -> Interval:
         return Interval(mean, -math.inf, math.inf, 1, math.nan, level)
     sd = float(x.std(ddof=1))
     half = float(stats.t.ppf(0.5 + level / 2, n - 1)) * sd / math.sqrt(n)
-    return Interval(mean, mean - half, mean + half, n, sd, level)
+    lo, hi = mean - half, mean + half
+    if bounds is not None:
+        lo, hi = max(lo, bounds[0]), min(hi, bounds[1])
+    return Interval(mean, lo, hi, n, sd, level)
 
 
 @dataclass(frozen=True)
@@ -109,11 +136,12 @@ class Verdict:
 
 
 def judge_value(values: Iterable, paper: float, tolerance: float, *, name: str = "value",
-                level: float = LEVEL) -> Verdict:
+                level: float = LEVEL, bounds: tuple[float, float] | None = None) -> Verdict:
     """Equivalence test of the ensemble of ``values`` against the paper's ``paper +- tolerance``.
 
     ``reproduced`` when the ``level`` interval of the mean lies inside ``[paper - tol, paper + tol]``,
     ``refuted`` when it does not overlap it, ``inconclusive`` otherwise (including fewer than 2 values).
+    ``bounds``: the quantity's range, which the interval respects (:func:`ensemble_interval`).
 
     Examples
     --------
@@ -126,7 +154,7 @@ def judge_value(values: Iterable, paper: float, tolerance: float, *, name: str =
     """
     if not (math.isfinite(tolerance) and tolerance > 0):
         raise ValueError(f"tolerance={tolerance!r} must be finite and > 0")
-    iv = ensemble_interval(values, level)
+    iv = ensemble_interval(values, level, bounds=bounds)
     lo, hi = paper - tolerance, paper + tolerance
     measured = f"{name} = {iv.text()}"
     if iv.n < 2:
@@ -182,7 +210,7 @@ def judge_sign_change(nu_high: Iterable, nu_low: Iterable, *, level: float = LEV
     >>> judge_sign_change([-0.3, 0.2, 0.05], [0.3, 0.35, 0.4]).verdict
     'inconclusive'
     """
-    hi, lo = ensemble_interval(nu_high, level), ensemble_interval(nu_low, level)
+    hi, lo = ensemble_interval(nu_high, level, bounds=NU_BOUNDS), ensemble_interval(nu_low, level, bounds=NU_BOUNDS)
 
     def side(iv: Interval) -> int:
         return 1 if iv.lo > 0 else (-1 if iv.hi < 0 else 0)
@@ -220,10 +248,13 @@ def judge_chirality(handedness: Sequence[int], *, amplitudes: Sequence[float | N
                     ensemble: dict | None = None, alpha: float = SIGNIFICANCE) -> Verdict:
     """Preferred handedness across independent packings, from each packing's model-free handedness.
 
-    ``handedness[i]`` is +1/-1 where packing ``i``'s tangential amplitude is significant (> 2 standard
-    errors), else 0.  The test is the fitter's ensemble test when ``ensemble`` (``p_value``,
-    ``n_plus``, ``n_minus``, ``n_zero``, ``test``, from a model-free basis) is given, else the exact
-    two-sided sign test of the significant signs (:func:`sign_test_p`).  Never one packing's fitted sign.
+    ``handedness[i]`` is +1/-1 where packing ``i``'s tangential amplitude is significant (beyond the cut of
+    :func:`oddgrowth.analysis.fit.handedness.handedness_cut`: 5 % false positives), else 0.  Mirror symmetry makes
+    "no preferred handedness" true for any material, so this is not the chirality claim's rule
+    (:func:`judge_chirality_magnitude` is); it stays as the answer to "is there a preferred handedness".  The
+    test is the fitter's ensemble test when ``ensemble`` (``p_value``, ``n_plus``, ``n_minus``, ``n_zero``,
+    ``test``, from a model-free basis) is given, else the exact two-sided sign test of the significant signs
+    (:func:`sign_test_p`).  Never one packing's fitted sign.
 
     ``reproduced`` when the test rejects "no preferred handedness" at ``alpha``; ``refuted`` when
     independent packings are significantly of *both* handednesses (then the sense of rotation is not
@@ -261,10 +292,99 @@ def judge_chirality(handedness: Sequence[int], *, amplitudes: Sequence[float | N
     if p < alpha:
         return Verdict("reproduced", measured, f"{test}: p = {p:.3g} < {alpha}{mean}")
     if n_plus >= 1 and n_minus >= 1:
-        return Verdict("refuted", measured, f"independent packings turn both ways, each significantly (> 2 s.e.); "
+        return Verdict("refuted", measured, f"independent packings turn both ways, each significantly; "
                                             f"{test}: p = {p:.3g}{mean}")
     return Verdict("inconclusive", measured, f"{test}: p = {p:.3g} >= {alpha} and no significant packing of the "
                                              f"opposite handedness{mean}")
+
+
+def judge_no_screening(kappa_r_out2: Iterable, *, bound: float = NO_SCREENING_KAPPA_R_OUT2,
+                       level: float = LEVEL) -> Verdict:
+    """"No screening": the screening length against the system, ``kappa r_out^2`` below ``bound``.
+
+    One-sided on the ensemble interval of ``kappa r_out^2`` (one value per packing, each with its own ``r_out``;
+    the interval respects ``kappa r_out^2 >= 0``): ``reproduced`` when its upper end is below ``bound``
+    (:data:`NO_SCREENING_KAPPA_R_OUT2`: a screening length longer than the container), ``refuted`` when its lower
+    end is above, ``inconclusive`` otherwise or with fewer than 2 packings.
+
+    Examples
+    --------
+    >>> judge_no_screening([0.1, 0.3, 0.2]).verdict
+    'reproduced'
+    >>> judge_no_screening([40.0, 55.0, 50.0]).verdict   # kappa = 0.01 at r_out = 73: a screening length of r_out/7
+    'refuted'
+    """
+    if not (math.isfinite(bound) and bound > 0):
+        raise ValueError(f"bound={bound!r} must be finite and > 0")
+    iv = ensemble_interval(kappa_r_out2, level, bounds=KAPPA_R_OUT2_BOUNDS)
+    measured = f"kappa r_out^2 = {iv.text()}"
+    pct = f"{100 * level:.0f} %"
+    if iv.n < 2:
+        return Verdict("inconclusive", measured, f"{iv.n} independent value(s): an interval needs at least 2")
+    if iv.hi < bound:
+        return Verdict("reproduced", measured, f"the {pct} interval [{iv.lo:.3g}, {iv.hi:.3g}] lies below "
+                                               f"{bound:g}: the screening length exceeds the container radius")
+    if iv.lo > bound:
+        return Verdict("refuted", measured, f"the {pct} interval [{iv.lo:.3g}, {iv.hi:.3g}] lies above {bound:g}: "
+                                            "a screening length 1/sqrt(kappa) of about "
+                                            f"r_out/{math.sqrt(iv.mean):.2g}, shorter than the container radius")
+    return Verdict("inconclusive", measured, f"the {pct} interval [{iv.lo:.3g}, {iv.hi:.3g}] contains the bound "
+                                             f"{bound:g} (screening length = container radius)")
+
+
+def magnitude_p_from_amplitude(amplitude: float, stderr: float, n_sectors: int = 8) -> float:
+    """Two-sided p of ``|A|/s`` against Student's t with ``n_sectors - 1`` dof (the sector jackknife's).
+
+    The magnitude test on the single-signed shape, for rows without a sign-flip p-value of the profile: it sees
+    no profile that changes sign (:mod:`oddgrowth.analysis.fit.tangential` sees any).
+
+    >>> round(magnitude_p_from_amplitude(2.0, 1.0), 4)   # the old cut |A| > 2 s: 8.6 % false positives
+    0.0856
+    """
+    from scipy import stats
+
+    if not (math.isfinite(amplitude) and math.isfinite(stderr) and stderr > 0):
+        raise ValueError(f"amplitude={amplitude!r}, stderr={stderr!r}: need finite values and stderr > 0")
+    return float(2.0 * stats.t.sf(abs(amplitude) / stderr, n_sectors - 1))
+
+
+def judge_chirality_magnitude(p_values: Sequence[float], *, alpha: float = SIGNIFICANCE, test: str = "",
+                              combined: dict | None = None) -> Verdict:
+    """Chiral symmetry broken spontaneously: each packing's own tangential response exceeds its disorder.
+
+    ``p_values``: one per independent packing, each from a magnitude test of its tangential response (any sign;
+    ``test`` says which).  Mirror symmetry forbids a preferred handedness over packings, not a coherent response of
+    each packing, so the signs are ignored and the packings' p-values are combined by Fisher's method
+    (:func:`oddgrowth.analysis.fit.tangential.combine_magnitudes`), or ``combined`` (the fitter's own combination
+    over the same packings, ``p_value``, ``method``) is used when given.
+
+    ``reproduced`` when the combined p is below ``alpha``; otherwise ``inconclusive`` (a test that does not reject
+    shows no absence; "refuted" needs an upper bound on the response, which no rule here states).
+
+    Examples
+    --------
+    >>> judge_chirality_magnitude([0.01, 0.02, 0.008]).verdict
+    'reproduced'
+    >>> judge_chirality_magnitude([0.6, 0.3, 0.9]).verdict
+    'inconclusive'
+    """
+    p = [float(x) for x in p_values if x is not None and math.isfinite(float(x))]
+    if not p and not combined:
+        return Verdict("inconclusive", "no packings with a magnitude test", "no runs with a tangential response")
+    if combined and combined.get("p_value") is not None:
+        c = {"p_value": float(combined["p_value"]), "method": str(combined.get("method", "fitter's combination")),
+             "n_samples": int(combined.get("n_samples", len(p))),
+             "n_significant": int(combined.get("n_significant", sum(x < alpha for x in p)))}
+    else:
+        c = combine_magnitudes([{"p_value": max(x, 1e-300)} for x in p], alpha=alpha)
+    measured = (f"tangential magnitude: combined p = {c['p_value']:.3g} over {c['n_samples']} packings "
+                f"({c['n_significant']} significant alone at {alpha})")
+    how = f"{test + '; ' if test else ''}{c['method']}"
+    if c["p_value"] < alpha:
+        return Verdict("reproduced", measured, f"{how}: p = {c['p_value']:.3g} < {alpha}: the packings' tangential "
+                                               "responses exceed what their disorder gives")
+    return Verdict("inconclusive", measured, f"{how}: p = {c['p_value']:.3g} >= {alpha}: no tangential response "
+                                             "beyond the disorder detected (which does not show there is none)")
 
 
 def judge_ratio(series: Mapping[float, Sequence[float | None]], paper: float, tolerance: float) -> Verdict:
