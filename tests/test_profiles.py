@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oddgrowth.analysis.data.profiles import merge_sparse_bins, radial_components, radial_profile, sector_bootstrap
+from oddgrowth.analysis.data.profiles import (
+    merge_sparse_bins,
+    radial_components,
+    radial_profile,
+    sector_bootstrap,
+    sector_sums,
+    wedge_sums,
+)
 from oddgrowth.analysis.data.synthetic import synthetic_particles
 
 
@@ -127,3 +134,22 @@ def test_bootstrap_captures_correlated_swirls_that_naive_errors_miss():
     assert np.median(true_sd[inner] / np.mean(naive, axis=0)[inner]) > 2.0
     ratio = np.median(np.mean(boot, axis=0)[inner] / true_sd[inner])
     assert 0.55 < ratio < 1.5, ratio
+
+
+def test_every_grids_sector_sums_are_sums_of_the_wedges():
+    """wedge_sums (the sign-flip test's pieces): grid g's sector k is the union of the wedges q with
+    ((q - g) // M) mod n = k, exactly as sector_sums assigns them; a mirror image maps wedge q onto -1 - q."""
+    data = synthetic_particles(kappa=0.026, theta=0.5, nu=0.35, n=3000, rng=np.random.default_rng(4))
+    particles = radial_components(data.positions_before, data.positions_after, data.center, data.r_out)
+    profile = radial_profile(particles, data.r_out, bins=12)
+    n, m = 8, 8
+    wedges = wedge_sums(particles, profile, n, m)
+    _, _, sums_t = sector_sums(particles, profile, n, m)
+    q = np.arange(n * m)
+    for g in range(m):
+        sector = ((q - g) // m) % n
+        from_wedges = np.stack([wedges[sector == k].sum(axis=0) for k in range(n)])
+        np.testing.assert_allclose(from_wedges, sums_t[g], rtol=1e-12, atol=1e-12)
+    flipped = radial_components(data.positions_before * [1, -1], data.positions_after * [1, -1], data.center * [1, -1],
+                                data.r_out)
+    np.testing.assert_allclose(wedge_sums(flipped, profile, n, m), -wedges[::-1], rtol=1e-12, atol=1e-12)

@@ -14,8 +14,8 @@ a mirror image (``y -> -y``) has exactly ``-A`` and the same ``s``.  ``handednes
 where ``|A| > t s``, else 0, with ``t = t_{1 - HANDEDNESS_FALSE_POSITIVE/2}(n_sectors - 1)`` the Student quantile
 of the jackknife's ``n_sectors - 1`` degrees of freedom (:func:`handedness_cut`; 2.365 for 8 sectors): an achiral
 packing is given a handedness with probability at most :data:`HANDEDNESS_FALSE_POSITIVE` = 5 %.  The old cut
-``|A| > 2 s`` gave 8.6 % with 7 degrees of freedom (``2 P(t_7 > 2)``); on achiral synthetic packings (N = 2000,
-independent grain noise, 300 draws: tests/test_handedness.py) it gave 9.3 % and this cut 3.7 % (the variance
+``|A| > 2 s`` gave 8.6 % with 7 degrees of freedom (``2 P(t_7 > 2)``); on achiral synthetic packings (N = 1000,
+independent grain noise, 500 draws: tests/test_tangential.py) it gave 9.0 % and this cut 4.2 % (the variance
 averaged over the grid rotations has somewhat more than ``n_sectors - 1`` degrees of freedom, so the cut errs on
 the safe side).  The handedness says which way a packing turns, not whether its response is coherent: that is
 the magnitude test of :mod:`~oddgrowth.analysis.fit.tangential`, which any profile shape passes.

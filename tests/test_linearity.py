@@ -1,0 +1,81 @@
+"""growth_to_overlap (analysis/data/linearity.py) on constructed packings whose overlaps are known (issue 30)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from oddgrowth.analysis.data.linearity import (
+    LINEAR_GROWTH_TO_OVERLAP,
+    contact_overlaps,
+    growth_to_overlap,
+    growth_to_overlap_of_run,
+)
+from oddgrowth.theory.growth import Sphere
+
+FITS = Path(__file__).resolve().parent / "data" / "fits"
+
+
+def _square_lattice(k: int, radius: float, overlap: float):
+    """``k x k`` disks of ``radius`` on a square lattice of spacing ``2 radius - overlap``, centred on the origin:
+    ``2 k (k - 1)`` contacts, each of ``overlap`` (the diagonals are ``sqrt(2)`` spacings apart: no contact)."""
+    spacing = 2 * radius - overlap
+    axis = (np.arange(k) - (k - 1) / 2) * spacing
+    x, y = np.meshgrid(axis, axis)
+    return np.stack([x.ravel(), y.ravel()], axis=1), np.full(k * k, radius)
+
+
+def _phi_sphere(r, R, r_out):
+    """The paper's area factor ``4 c^2 / (c^2 + (r/R)^2)^2``, ``c^2 = 4 - (r_out/R)^2`` (written out here)."""
+    c2 = 4.0 - (r_out / R) ** 2
+    return 4.0 * c2 / (c2 + (r / R) ** 2) ** 2
+
+
+def test_a_lattice_of_known_overlaps():
+    k, radius, overlap = 9, 0.5, 0.004
+    positions, radii = _square_lattice(k, radius, overlap)
+    r_out = 20.0  # far from every disk: no wall contact
+    found = contact_overlaps(positions, radii, r_out)
+    assert found.size == 2 * k * (k - 1)
+    np.testing.assert_allclose(found, overlap, rtol=1e-9)
+    R = 6 * r_out
+    for a in (0.5, 0.25):
+        out = growth_to_overlap(positions, radii, r_out, Sphere(R), a)
+        change = np.abs(_phi_sphere(np.hypot(*positions.T), R, r_out) ** a - 1) * radii
+        assert out["mean_overlap"] == pytest.approx(overlap, rel=1e-9)
+        assert out["ratio_max"] == pytest.approx(change.max() / overlap, rel=1e-9)
+        assert out["ratio_rms"] == pytest.approx(math.sqrt(np.mean(change**2)) / overlap, rel=1e-9)
+        assert out["linear"] == (out["ratio_max"] < LINEAR_GROWTH_TO_OVERLAP)
+    # halving the exponent halves the imposed change to first order in phi - 1
+    half = growth_to_overlap(positions, radii, r_out, Sphere(R), 0.25)["ratio_max"]
+    assert half == pytest.approx(growth_to_overlap(positions, radii, r_out, Sphere(R), 0.5)["ratio_max"] / 2, rel=0.01)
+
+
+def test_wall_contacts_count_when_asked():
+    positions, radii = np.array([[0.0, 0.0], [0.99, 0.0]]), np.array([0.5, 0.5])
+    # the pair overlaps by 0.01, the second disk the wall at 1.45 by 0.04
+    np.testing.assert_allclose(np.sort(contact_overlaps(positions, radii, 1.45)), [0.01, 0.04], atol=1e-12)
+    np.testing.assert_allclose(contact_overlaps(positions, radii, 1.45, include_wall=False), [0.01], atol=1e-12)
+
+
+def test_a_packing_without_contacts_or_with_bad_input_is_refused():
+    positions, radii = _square_lattice(3, 0.5, -0.1)  # gaps
+    with pytest.raises(ValueError, match="no contacts"):
+        growth_to_overlap(positions, radii, 20.0, Sphere(120.0), 0.5)
+    with pytest.raises(ValueError, match=r"radii \(2,\) must be"):
+        contact_overlaps(positions, radii[:2], 20.0)
+    with pytest.raises(TypeError, match="not a GrowthField"):
+        growth_to_overlap(positions, radii, 20.0, "sphere", 0.5)
+
+
+def test_the_committed_packings():
+    """md_P2 (P = 2) is in the linear regime, md_P0.005 (P = 0.005) is not: its growth changes radii by several mean
+    overlaps (issue 30)."""
+    with np.load(FITS / "md_P2_R6_s1.npz") as a:
+        high = growth_to_overlap_of_run({**a, "growth_exponent": 0.5})
+    with np.load(FITS / "md_P0.005_R6_s1.npz") as a:
+        low = growth_to_overlap_of_run({**a, "growth_exponent": 0.5})
+    assert high["linear"] and not low["linear"] and low["ratio_max"] > 10 * high["ratio_max"]
