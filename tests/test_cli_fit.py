@@ -113,6 +113,12 @@ def test_ensemble_fit(tmp_path):
     assert [s["tangential"]["handedness"] for s in doc["samples"]] == [1, 1, 1]
     # three packings cannot establish a handedness: the exact sign-flip test's smallest p is 2/8
     assert doc["ensemble"]["p_value"] == 0.25 and not doc["ensemble"]["chiral"] and doc["model"] != "odd"
+    # chirality by magnitude (issue 30): each packing's coherent response, and their combination, beside it
+    assert all(s["tangential_magnitude"]["significant"] for s in doc["samples"])
+    assert doc["ensemble"]["tangential_magnitude"]["significant"]
+    text = run_cli("fit", *paths, "--bootstrap", "0", "--null-replicates", "0", "--refits", "0").stdout
+    assert text.count("tangential magnitude T = ") == 3 and "false-positive rate 5%" in text
+    assert "ensemble: tangential magnitude X = " in text and "spontaneous chirality): True" in text
 
 
 @pytest.mark.parametrize("args, message", [

@@ -29,14 +29,18 @@ with a sign of its own; a coherent response adds the same profile to every secto
 coherent tangential response" the sector contributions are independent and symmetric about zero (mirror
 symmetry of the packing ensemble and its rotation invariance make each sector's distribution symmetric), so
 flipping each sector's contribution by a sign ``e_k`` (``T(e) = e^T P_V e``) keeps the disorder's magnitude and
-destroys a coherent response; ``C`` is unchanged by the flips, which makes the test exact.  All ``2^(n_s - 1)``
-distinct patterns are enumerated (``T(e) = T(-e)``; up to :data:`EXACT_MAX_SECTORS` sectors), and
-``p_g = #{e: T_g(e) >= T_g(1)} / 2^(n_s - 1)`` on grid ``g`` is exact (no ``p`` below ``2^(1 - n_s)``:
-``1/128`` with 8 sectors).  The sector grid's offset is arbitrary, so, as for the jackknife errors, the
-statistic and the p-value are the means over the :data:`~oddgrowth.analysis.data.profiles.SECTOR_ROTATIONS`
-rotations of the grid.  A mean of exact p-values is not exact in general (at worst ``2 alpha``); measured on
-achiral synthetic packings with independent grain noise (tests/test_tangential.py) the rejection rate at
-:data:`ALPHA` is within its binomial error of 5 %.
+destroys a coherent response (on the flipped grid ``C`` is unchanged).  The sector grid's offset is arbitrary, so, as
+for the jackknife errors, the statistic is the mean of ``T`` over the
+:data:`~oddgrowth.analysis.data.profiles.SECTOR_ROTATIONS` rotations of the grid (each grid's sectors are unions
+of ``n_s M`` fine wedges: :func:`~oddgrowth.analysis.data.profiles.wedge_sums`).  The randomisation group is the
+sign flips of the anchored grid's ``n_s`` sectors, applied to the data (to the wedges they contain) before the
+mean over the rotated grids is recomputed: a group acting on the data and a fixed statistic, so the test is
+exact.  All ``2^(n_s - 1)`` distinct patterns are enumerated (``e`` and ``-e`` give the same ``T``; up to
+:data:`EXACT_MAX_SECTORS` sectors), ``p = #{e: T(e) >= T(1)} / 2^(n_s - 1)``, no ``p`` below ``2^(1 - n_s)``
+(``1/128`` with 8 sectors), and the size at :data:`ALPHA` is ``6/128 = 4.7 %``.  Measured on 300 achiral
+synthetic packings (N = 1000, independent grain noise; tests/test_tangential.py): 6.0 % rejections at 5 %,
+within binomial error of 4.7 %.  The anchored grid is tied to the positions: a rotation of the data leaves
+``T`` and ``p`` unchanged, a mirror image maps the anchored grid onto itself and leaves them unchanged too.
 
 What the null does not separate: disorder coherent over all sectors, e.g. a swirl centred within a swirl
 radius of the growth centre, counts as a coherent response (it is one, of that packing); and disorder

@@ -399,7 +399,7 @@ def evaluate_claims(rows: Sequence[dict], groups: Sequence[dict] = (), *, high_p
     if p_values or combined:
         v = judge_chirality_magnitude(p_values, test=test, combined=combined)
         hands = [r.get("handedness") for r in low if r.get("handedness") not in (None, "")]
-        preferred = judge_chirality([int(float(h)) for h in hands], ensemble=ensemble) if hands else None
+        preferred = judge_chirality([int(float(str(h))) for h in hands], ensemble=ensemble) if hands else None
         sources = sorted({str(r.get("tangential_source")) for r in low})
         note = (f"P = {low_pressure:g}, independent seeds only; amplitude from {', '.join(sources)}"
                 + (f"; a preferred handedness, which mirror symmetry forbids whatever the material: "

@@ -371,6 +371,7 @@ def judge_chirality_magnitude(p_values: Sequence[float], *, alpha: float = SIGNI
     p = [float(x) for x in p_values if x is not None and math.isfinite(float(x))]
     if not p and not combined:
         return Verdict("inconclusive", "no packings with a magnitude test", "no runs with a tangential response")
+    c: dict
     if combined and combined.get("p_value") is not None:
         c = {"p_value": float(combined["p_value"]), "method": str(combined.get("method", "fitter's combination")),
              "n_samples": int(combined.get("n_samples", len(p))),
