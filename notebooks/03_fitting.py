@@ -220,7 +220,8 @@ print(f"odd branches with kappa_o > 0: {np.sum(signs > 0)}, < 0: {np.sum(signs <
 # %% [markdown]
 # Each sample
 # instead gets a model-free amplitude $A$: the weighted projection of its angle-averaged $d_\theta$ on a fixed
-# positive shape, with a sector-jackknife error $s$; `handedness` is $\pm1$ only where $|A| > 2s$.
+# positive shape, with a sector-jackknife error $s$; `handedness` is $\pm1$ only where $|A| > t\,s$, $t = 2.365$ the
+# Student quantile of the jackknife's 7 degrees of freedom (5 % false positives; `t['cut']`).
 #
 # By mirror symmetry the mirror image of a packing is an equally valid packing of the same material. Reflecting
 # every position ($x \to -x$ through the centre) must flip $A$ exactly and leave $d_r$ alone:

@@ -55,7 +55,7 @@ any two packings (the same ``p`` each).
 Examples
 --------
 >>> import numpy as np
->>> V = np.array([[1.0, 0.5], [1.1, -0.2], [0.9, 0.1], [1.0, 0.0]])  # 4 sectors agreeing on the profile
+>>> V = np.array([[1.0, 0.5], [1.0, -0.2], [1.0, 0.1], [1.0, 0.0]])  # 4 sectors sharing a component
 >>> round(sign_flip_statistic(V), 6)
 4.0
 >>> combine_magnitudes([{"p_value": 0.5}, {"p_value": 0.5}])["dof"]
@@ -210,7 +210,7 @@ def combine_magnitudes(results, *, alpha: float = ALPHA) -> dict:
     ``method``.
 
     >>> round(combine_magnitudes([{"p_value": 0.01}, {"p_value": 0.01}])["p_value"], 5)
-    0.00103
+    0.00102
     """
     p = [float(r["p_value"]) for r in results]
     if not p:
