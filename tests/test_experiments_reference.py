@@ -76,3 +76,23 @@ def test_the_normalisation_keeps_every_other_byte():
     assert reference.normalise("sweep.json", text.replace("2.5", "2.6"), "/x/y") != normal
 
 
+
+
+def test_a_damped_drag_0_sweep_runs_for_real_from_python(tmp_path):
+    """``sweep`` with the paper's damped dynamics and no drag, real simulate and fit (issue 29's done-when): the run
+    is relaxed by damped dynamics, converged by the force test, and fitted."""
+    import numpy as np
+
+    from oddgrowth.experiments import sweep
+    from oddgrowth.experiments.sweeps import SweepSpec
+    from oddgrowth.experiments.sweeps.fits import FitOptions
+
+    out = tmp_path / "damped"
+    result = sweep(SweepSpec(pressures=(2,), seeds=(1,), N=60, R_ratios=(6,), relax="damped", drag=0.0), str(out),
+                   fit_options=FitOptions(null_replicates=0, refits=0, bins=6))
+    assert result.ok and len(result.rows) == 1
+    row = result.rows[0]
+    assert row["status"] == "ok" and row["model"] in ("elastic", "even", "odd") and row["elastic_nu"] is not None
+    with np.load(out / "runs" / f"{row['name']}.npz") as run:
+        assert str(run["relax_method"]) == "damped" and float(run["drag"]) == 0.0
+        assert bool(run["converged_after"]) and float(run["max_force_after"]) < float(run["f_tol"])
