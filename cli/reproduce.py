@@ -88,14 +88,16 @@ def run(args: argparse.Namespace) -> int:
         raise flagged(exc) from None
     options = run_options(args, default_workers=None)
 
+    def before_sweeps() -> None:  # until here (arguments and folder checked) nothing was done
+        args.on_interrupt = in_the_sweep
+
     def after_sweeps() -> None:
         args.on_interrupt = after_the_sweeps
 
-    args.on_interrupt = in_the_sweep
     try:
         done = reproduce(options.out, mode=args.mode, N=N, seeds=seeds, pressures=pressures, R_ratios=R_ratios,
-                         engine=args.engine, relaxer=relaxer, fit=options.fit, after_sweeps=after_sweeps,
-                         **options.run_kwargs())
+                         engine=args.engine, relaxer=relaxer, fit=options.fit, before_sweeps=before_sweeps,
+                         after_sweeps=after_sweeps, **options.run_kwargs())
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
     doc = done.claims

@@ -251,7 +251,8 @@ def reproduce(out: str, *, mode: str = "quick", N: int | None = None, seeds: Seq
               mpi_ranks: int = 1, share_packings: bool = True, chain_pressures: bool = False,
               bins: int | None = None, bootstrap: int | None = None, fit: dict | None = None, refit: bool = False,
               log: Callable[[str], None] | None = None, progress_interval: float = DEFAULT_PROGRESS_INTERVAL,
-              after_sweeps: Callable[[], None] | None = None, figures: bool = True) -> Reproduction:
+              before_sweeps: Callable[[], None] | None = None, after_sweeps: Callable[[], None] | None = None,
+              figures: bool = True) -> Reproduction:
     """Run (or resume) the paper's experiment in folder ``out``; write its figures, ``claims.json`` and ``claims.md``.
 
     Parameters
@@ -272,6 +273,9 @@ def reproduce(out: str, *, mode: str = "quick", N: int | None = None, seeds: Seq
         (:func:`fit_options`).
     figures : bool
         Draw Figs. 1-5 into ``out`` (:func:`write_figures`); False: none (``figures`` is empty).
+    before_sweeps : callable, optional
+        Called once every argument and ``out`` are checked, just before the sweeps start (until then nothing was
+        simulated or fitted: the command line's interrupt message changes there).
     after_sweeps : callable, optional
         Called once the sweeps are done, before the figures and claims are made (the command line's interrupt
         message changes there).
@@ -296,6 +300,8 @@ def reproduce(out: str, *, mode: str = "quick", N: int | None = None, seeds: Seq
     options = fit_options(mode, fit)
     workers = default_workers(mpi_ranks) if workers is None else workers
     check_outputs(out)
+    if before_sweeps is not None:
+        before_sweeps()
     result = run_sweep(specs, out, workers=workers, mpi_ranks=mpi_ranks, share_packings=share_packings,
                        chain_pressures=chain_pressures, bins=bins, bootstrap=bootstrap, fit_options=options,
                        refit=refit, log=log, progress_interval=progress_interval)

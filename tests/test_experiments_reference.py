@@ -78,6 +78,12 @@ def test_the_normalisation_keeps_every_other_byte():
 
 
 
+#: Disks of the real damped sweep: the fewest of those tried whose fit has bins enough.  The damped relaxation at drag
+#: 0 converges at N = 60 and 80 too, but their fits fail: with 6 bins of at least 10 disks each (sparse bins
+#: merged), 60 or 80 disks inside r_out leave 3 bins, fewer than the 4 the odd model's 3 parameters need; 90 leave 4.
+DAMPED_N = 90
+
+
 def test_a_damped_drag_0_sweep_runs_for_real_from_python(tmp_path):
     """``sweep`` with the paper's damped dynamics and no drag, real simulate and fit (issue 29's done-when): the run
     is relaxed by damped dynamics, converged by the force test, and fitted."""
@@ -88,7 +94,7 @@ def test_a_damped_drag_0_sweep_runs_for_real_from_python(tmp_path):
     from oddgrowth.experiments.sweeps.fits import FitOptions
 
     out = tmp_path / "damped"
-    result = sweep(SweepSpec(pressures=(2,), seeds=(1,), N=60, R_ratios=(6,), relax="damped", drag=0.0), str(out),
+    result = sweep(SweepSpec(pressures=(2,), seeds=(1,), N=DAMPED_N, R_ratios=(6,), relax="damped", drag=0.0), str(out),
                    fit_options=FitOptions(null_replicates=0, refits=0, bins=6))
     assert result.ok and len(result.rows) == 1
     row = result.rows[0]

@@ -163,11 +163,11 @@ def test_quick_fits_use_fewer_null_replicates_that_can_still_reject_and_the_user
 
     parser = build_parser()
 
-    def replicates(mode, *user):
-        return str(fit_options(mode, check_fit_arguments(user)).null_replicates)
+    def replicates(mode, *user):  # the library's FitOptions of the mode, under --fit-args
+        return fit_options(mode, check_fit_arguments(user)).null_replicates
 
-    assert replicates("quick") == str(QUICK_NULL_REPLICATES) and 1 / (1 + QUICK_NULL_REPLICATES) < ALPHA
-    assert replicates("quick", "--null-replicates", "99") == "99"  # given, even at fit's default: the user's
+    assert replicates("quick") == QUICK_NULL_REPLICATES and 1 / (1 + QUICK_NULL_REPLICATES) < ALPHA
+    assert replicates("quick", "--null-replicates", "99") == 99  # given, even at fit's default: the user's
     assert replicates("full") == parser.parse_args(["fit", "x.npz"]).null_replicates  # fit's own default
 
 

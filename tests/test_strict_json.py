@@ -117,13 +117,16 @@ def canned_fits(tmp_path_factory):
 
     The sweeps then hold real fit documents (their nulls included) in their caches, tables and claims, as with the
     real fit in every subprocess, which took 90 s of this file; each fit is tested for strictness itself above."""
+    from oddgrowth.experiments.sweeps import SweepSpec
+    from oddgrowth.experiments.sweeps.runner import simulate_document
+
     folder = tmp_path_factory.mktemp("canned")
     python, env, _ = fake_interpreter(folder)
     runs = []
-    for seed in (1, 2):
+    for seed in (1, 2):  # the stand-in reads a sweep worker's job document on its stdin, as a sweep gives it
         runs.append(str(folder / f"run{seed}.npz"))
-        subprocess.run([python, "-m", "oddgrowth", "simulate", "--N", "400", "--seed", str(seed), "--pressure", "0.5",
-                        "--R-ratio", "6", "--growth-exponent", "0.5", "--out", runs[-1]], env=env, check=True,
+        run = SweepSpec(pressures=(0.5,), seeds=(seed,), N=400, R_ratios=(6,), growth_exponents=(0.5,)).runs()[0]
+        subprocess.run([python], input=json.dumps(simulate_document(run, runs[-1])).encode(), env=env, check=True,
                        timeout=120)
     for n in (1, 2):
         code, out = run_verb(["fit", *runs[:n], "--json", *FAST_FIT])

@@ -15,7 +15,7 @@ import sys
 
 import numpy as np
 import pytest
-from _sweep_fakes import fake_interpreter
+from _sweep_fakes import JOB_AS_ARGV, fake_interpreter
 
 from oddgrowth.cli import main
 from oddgrowth.experiments.sweeps import (
@@ -26,6 +26,7 @@ from oddgrowth.experiments.sweeps import (
     run_sweep,
     tangential_amplitude,
 )
+from oddgrowth.experiments.sweeps.worker import worker_argv
 from oddgrowth.numerics.md import lammps_engine
 
 #: Tiny but fittable: 200 disks in 6 radial bins (inside the fitter's wall cut) leave 5 bins of >= 10 disks.
@@ -179,11 +180,13 @@ def test_a_sweep_of_another_spec_is_refused_in_a_finished_sweeps_folder(sweep, c
     assert _tree(out) == before  # sweep.csv, sweep.json, every run, fit and log as they were
 
 
-#: A stand-in for the interpreter of the subprocesses: records its arguments, runs nothing, fails (exit 3).
+#: A stand-in for the interpreter of the worker processes: records its arguments and its job document (one JSON
+#: object a line: ``{"argv": ..., "job": ...}``), runs nothing, fails (exit 3).
 RECORDER = """#!{python}
 import json, os, sys
+job = json.load(sys.stdin)
 with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
-    fh.write(json.dumps(sys.argv[1:]) + "\\n")
+    fh.write(json.dumps({{"argv": sys.argv[1:], "job": job}}) + "\\n")
 sys.exit(3)
 """
 
@@ -200,10 +203,12 @@ def test_engine_and_mpi_ranks_reach_every_simulate_command(tmp_path, monkeypatch
                        env={**os.environ, "ODDGROWTH_TEST_ARGV": str(record)}, log=lambda line: None)
     calls = [json.loads(line) for line in record.read_text().splitlines()]
     # the first run is jammed here; the second was to start from its packing, and runs in full after it failed
-    assert [c[:3] for c in calls] == [["-m", "oddgrowth", "simulate"]] * 2
-    for argv in calls:
-        assert argv[argv.index("--engine") + 1] == "lammps" and argv[argv.index("--np") + 1] == "2"
-        assert "--initial" not in argv
+    assert [c["argv"] for c in calls] == [worker_argv("")[1:]] * 2  # the library's worker, not the command line
+    for call in calls:
+        job = call["job"]
+        parameters = json.loads(job["parameters"])
+        assert job["kind"] == "simulate" and job["initial"] is None
+        assert parameters["engine"] == "lammps" and parameters["mpi_ranks"] == 2
     assert result.failed == [r.name for r in spec.runs()]
     assert [(r["status"], r["engine"], r["mpi_ranks"]) for r in result.rows] == [("failed", "lammps", 2)] * 2
     with open(tmp_path / "out" / "sweep.csv", newline="") as fh:
@@ -224,13 +229,15 @@ def test_resources_are_checked_before_the_folder_is_made(tmp_path, monkeypatch):
 
 #: A stand-in simulate: writes a complete run file (random disks, no MD) at the pressure of its ``--initial``
 #: packing (``RECOMPRESS=0``: a simulate that grows a given packing as it is) or at ``--pressure`` (``=1``);
-#: records its arguments; every other verb (fit) prints an empty fit document.
+#: records the command line its job document stands for (:mod:`_sweep_fakes`); a fit prints an empty fit document.
 FAKE_SIMULATE = """#!{python}
 import json, os, sys
-argv = sys.argv[3:]
+job = json.load(sys.stdin)
+""" + JOB_AS_ARGV + """
+argv = job_as_argv(job)
 with open(os.environ["ODDGROWTH_TEST_ARGV"], "a") as fh:
-    fh.write(json.dumps(sys.argv[1:]) + "\\n")
-if sys.argv[3] != "simulate":  # a fit: an empty fit document (no models fitted)
+    fh.write(json.dumps(argv) + "\\n")
+if argv[0] != "simulate":  # a fit: an empty fit document (no models fitted)
     print("{{}}")
     sys.exit(0)
 import numpy as np
@@ -261,7 +268,7 @@ def test_pressure_chain_recompresses_each_seed_from_the_next_lower_pressure(tmp_
     calls = [json.loads(line) for line in record.read_text().splitlines()]
     started = {os.path.basename(c[c.index("--out") + 1])[:-4]:
                os.path.basename(c[c.index("--initial") + 1])[:-4] if "--initial" in c else ""
-               for c in calls if c[2] == "simulate"}
+               for c in calls if c[0] == "simulate"}
     # jammed from scratch only at the lowest pressure; each higher pressure from the next lower; R/r_out = 4
     # from the same pressure's packing
     assert started == {"N200_P0.005_Rr6_a0.5_s1": "", "N200_P0.2_Rr6_a0.5_s1": "N200_P0.005_Rr6_a0.5_s1",
