@@ -2,10 +2,15 @@
 
 :func:`reproduce` runs three sweeps into ``out`` (resumable, :func:`~oddgrowth.experiments.sweep`): a pressure
 series at R/r_out = 6, a curvature series at P = 0.005 and the pressure series again with growth exponent a = 1/4
-(the paper leaves open whether radii grow by phi^(1/2) or phi^(1/4)); then writes ``fig1.png`` ... ``fig5.png``,
-``claims.json`` and ``claims.md``.  The sizes are a mode's (:data:`MODES`: ``quick``, the default, and ``full``, the
-paper's), each overridable; the claims are judged at a = 1/2 (simulate's default) and the same rules at a = 1/4 are
-reported beside them.  ``claims.json`` records the relaxer every run simulated with (:func:`relaxer_record`).
+(the printed PDE grows radii by phi^(1/2), the authors' public inflation script by phi^(1/4)); then writes
+``fig1.png`` ... ``fig5.png``, ``claims.json`` and ``claims.md``.  The sizes are a mode's (:data:`MODES`: ``quick``,
+the default, and ``full``, the paper's), each overridable; the claims are judged at a = 1/2 (simulate's default) and
+the same rules at a = 1/4 are reported beside them (``claims``, ``other_growth_exponents``).  ``claims.json`` records
+the relaxer every run simulated with (:func:`relaxer_record`) and, under ``by_exponent`` (keyed ``"0.5"`` and
+``"0.25"``: :func:`~oddgrowth.experiments.claims.evaluate_claims_by_exponent`), each exponent's claims with their
+label ("printed PDE (a = 1/2)", "authors' script (a = 1/4)") and context: the relaxer, the growth-to-overlap ratio
+of the runs (``growth_to_overlap``), whether they are in the linear regime (``linear_regime``) and, for the
+chirality judged by magnitude, its combined p-value (``details``).
 ``oddgrowth reproduce`` parses its flags into this call and prints the claims.
 
 Everything that can be checked is checked before any folder is made, as in a sweep (every run's simulation
@@ -182,18 +187,48 @@ def figure_inputs(rows: list[dict], out: str, seeds: tuple) -> dict:
     return {"fig2": fig2, "fig3": (fig3_p, fig3_c), "fig4": fig4, "fig5": fig5}
 
 
+def _cell(text) -> str:
+    return str(text).replace("|", "/")
+
+
+def _context_cells(claim: dict) -> list[str]:
+    """The relaxer, growth-to-overlap ratio and linear-regime cells of one claim of ``by_exponent``."""
+    relaxer = ", ".join(claim.get("relaxer") or []) or "not recorded"
+    ratio = claim.get("growth_to_overlap")
+    ratio_text = f"{ratio['mean']:.3g}" if isinstance(ratio, dict) and ratio.get("mean") is not None else "-"
+    linear = {True: "yes", False: "no"}.get(claim.get("linear_regime"), "not recorded")
+    return [relaxer, ratio_text, linear]
+
+
 def claims_markdown(doc: dict) -> str:
-    """The claims table (and the alternative growth exponent's verdicts) as Markdown."""
-    lines = [f"Growth exponent a = {doc['growth_exponent']:g}", "",
-             "| claim | paper | measured (mean [95 % interval]) | verdict | evidence |", "|---|---|---|---|---|"]
+    """The claims as Markdown: with ``by_exponent``, first one table of the verdicts under each growth exponent
+    with its label (:func:`~oddgrowth.experiments.claims.exponent_label`: "printed PDE (a = 1/2)", "authors' script
+    (a = 1/4)"), the relaxer and the linear regime; then each exponent's claims in full."""
+    from .claims import exponent_label
+
+    by_exponent = doc.get("by_exponent") or {}
+    lines: list[str] = []
+    if by_exponent:
+        keys = list(by_exponent)
+        first = by_exponent[keys[0]]["claims"]
+        lines += ["| claim | " + " | ".join(by_exponent[k]["label"] for k in keys)
+                  + " | relaxer | growth / overlap (max, mean) | linear regime? |",
+                  "|---|" + "---|" * (len(keys) + 3)]
+        for i, c in enumerate(first):
+            verdicts = [f"**{by_exponent[k]['claims'][i]['verdict']}**" for k in keys]
+            lines.append("| " + " | ".join(_cell(x) for x in [c["id"], *verdicts, *_context_cells(c)]) + " |")
+        lines.append("")
+    lines += [f"Growth exponent a = {doc['growth_exponent']:g}: {exponent_label(doc['growth_exponent'])}", "",
+              "| claim | paper | measured (mean [95 % interval]) | verdict | evidence |", "|---|---|---|---|---|"]
     for c in doc["claims"]:
         cells = [c["id"], c["paper"], c["measured"], f"**{c['verdict']}**", c["evidence"]]
-        lines.append("| " + " | ".join(x.replace("|", "/") for x in cells) + " |")
+        lines.append("| " + " | ".join(_cell(x) for x in cells) + " |")
     for other in doc.get("other_growth_exponents", []):
-        lines += ["", f"Growth exponent a = {other['growth_exponent']:g} (same rules)", "",
+        a = other["growth_exponent"]
+        lines += ["", f"Growth exponent a = {a:g}: {exponent_label(a)} (same rules)", "",
                   "| claim | measured | verdict |", "|---|---|---|"]
         for c in other["claims"]:
-            lines.append(f"| {c['id']} | {c['measured'].replace('|', '/')} | **{c['verdict']}** |")
+            lines.append(f"| {c['id']} | {_cell(c['measured'])} | **{c['verdict']}** |")
     return "\n".join(lines) + "\n"
 
 
@@ -291,7 +326,7 @@ def reproduce(out: str, *, mode: str = "quick", N: int | None = None, seeds: Seq
         written afterwards).
     """
     from .._files import atomic_write
-    from .claims import evaluate_claims
+    from .claims import evaluate_claims, evaluate_claims_by_exponent
     from .sweeps.runner import run_sweep
 
     specs = experiment(mode, N=N, seeds=None if seeds is None else tuple(seeds), engine=engine,
@@ -319,7 +354,9 @@ def reproduce(out: str, *, mode: str = "quick", N: int | None = None, seeds: Seq
                                                                                        growth_exponent=a, **kw)]}
                                       for a in OTHER_GROWTH_EXPONENTS],
            "runs": {"total": len(rows), "simulated": len(result.simulated), "resumed": len(result.skipped),
-                    "failed": result.failed, "failed_groups": result.failed_groups}}
+                    "failed": result.failed, "failed_groups": result.failed_groups},
+           "by_exponent": evaluate_claims_by_exponent(rows, result.groups,
+                                                      exponents=(MAIN_GROWTH_EXPONENT, *OTHER_GROWTH_EXPONENTS), **kw)}
     drawn = write_figures(out, figure_inputs(rows, out, specs[0].seeds), specs[1].R_ratios) if figures else []
     doc["figures"] = drawn
     with atomic_write(os.path.join(out, CLAIMS_FILES[0]), "w") as fh:

@@ -1,6 +1,7 @@
-"""``oddgrowth.experiments.sweep``/``reproduce`` from Python and the ``sweep``/``reproduce`` verbs give the rows and
-claims of the command line before issue 29 byte for byte (tests/data/experiments, made by
-tests/data/make_experiments_reference.py at main 88220d8; wall times and the output folder normalised).
+"""``oddgrowth.experiments.sweep``/``reproduce`` from Python and the ``sweep``/``reproduce`` verbs give the reference
+rows and claims byte for byte (tests/data/experiments, made by tests/data/make_experiments_reference.py; wall times
+and the output folder normalised).  The reference was first the command line's before issue 29 (main 88220d8),
+matched byte for byte at e750e29; it is regenerated when the outputs change on purpose (its generator says when).
 
 A tiny sweep (4 runs at N = 100 from 2 packings) and a tiny reproduction (8 runs, 2 seeds, both scenes).
 """
@@ -102,3 +103,5 @@ def test_a_damped_drag_0_sweep_runs_for_real_from_python(tmp_path):
     with np.load(out / "runs" / f"{row['name']}.npz") as run:
         assert str(run["relax_method"]) == "damped" and float(run["drag"]) == 0.0
         assert bool(run["converged_after"]) and float(run["max_force_after"]) < float(run["f_tol"])
+    # the row records the relaxer the file says and the packing's growth-to-overlap ratio (issue 30)
+    assert (row["relax_method"], row["drag"]) == ("damped", 0.0) and row["growth_to_overlap"] > 0

@@ -9,6 +9,7 @@ import io
 import json
 import os
 
+import numpy as np
 import pytest
 
 from oddgrowth.cli import main
@@ -39,8 +40,9 @@ def test_claims_json_shape_and_files(reproduced):
         assert set(claim) == {"id", "paper", "measured", "verdict", "evidence"}
         assert claim["verdict"] in ("reproduced", "refuted", "inconclusive")
         assert claim["paper"] == CLAIM_IDS[claim["id"]]
-    # one packing per scene: no ensemble interval, so no claim can be decided
-    assert {c["verdict"] for c in doc["claims"]} == {"inconclusive"}
+    # one packing per scene: no ensemble interval, so no claim can be decided but the chirality, judged by the
+    # magnitude test of the one packing's own tangential profile (issue 30; its p: the test below)
+    assert {c["verdict"] for c in doc["claims"] if c["id"] != "chirality"} == {"inconclusive"}
     assert [o["growth_exponent"] for o in doc["other_growth_exponents"]] == [0.25]
     assert (doc["mode"], doc["N"], doc["seeds"]) == ("quick", 200, [1])
     assert doc["pressures"] == [2.0, 0.005] and doc["R_ratios"] == [4.0, 6.0, 10.0]  # the series judged
@@ -63,6 +65,52 @@ def test_claims_follow_from_the_written_rows(reproduced):
     assert sum(1 for r in sweep["runs"] if r["initial_from"]) == 4  # only 2 jammed packings were made
     again = [c.to_dict() for c in evaluate_claims(sweep["runs"], sweep["groups"])]
     assert again == doc["claims"]
+
+
+def test_rows_and_claims_record_the_magnitude_test_the_linear_regime_and_both_exponents(reproduced):
+    """Issue 30 in the rows and claims of a real tiny reproduction: each row holds the fit's magnitude test of its
+    tangential profile, the growth-to-overlap ratio of its packing and its relaxer; ``claims.json`` has every claim
+    under both growth exponents with its context, the chirality judged by magnitude with its p-value."""
+    from oddgrowth._json import dumps as strict_dumps
+    from oddgrowth.analysis.data.linearity import growth_to_overlap_of_run
+    from oddgrowth.experiments.claims import evaluate_claims_by_exponent
+
+    out, code, doc = reproduced
+    assert code == 0
+    with open(out / "sweep.json") as fh:
+        sweep = json.load(fh)
+    for row in sweep["runs"]:
+        with np.load(out / row["run_file"]) as run:
+            ratio = growth_to_overlap_of_run(run)
+            assert row["relax_method"] == str(run["relax_method"]) == doc["relaxer"]["relax"] == "newton"
+            assert row["drag"] == float(run["drag"]) == doc["relaxer"]["drag"]
+        assert row["growth_to_overlap"] == ratio["ratio_max"] > row["growth_to_overlap_rms"] == ratio["ratio_rms"] > 0
+        assert 0 < row["tangential_magnitude_p"] <= 1 and 0 <= row["tangential_magnitude_statistic"] <= 8
+    by_exponent = doc["by_exponent"]
+    assert list(by_exponent) == ["0.5", "0.25"]
+    assert [by_exponent[k]["label"] for k in by_exponent] == ["printed PDE (a = 1/2)", "authors' script (a = 1/4)"]
+    for key, judged in by_exponent.items():
+        assert [c["id"] for c in judged["claims"]] == list(CLAIM_IDS)
+        ratios = [r["growth_to_overlap"] for r in sweep["runs"]
+                  if r["growth_exponent"] == float(key) and r["pressure"] == 0.005 and r["R_ratio"] == 6.0]
+        chirality = judged["claims"][-1]
+        assert chirality["id"] == "chirality" and chirality["relaxer"] == ["newton"]
+        assert chirality["growth_to_overlap"]["mean"] == pytest.approx(np.mean(ratios))
+        assert chirality["linear_regime"] is bool(max(ratios) < 1.0)
+        # by magnitude, from the rows' sign-flip p-values (one packing: its own p)
+        row_p = [r["tangential_magnitude_p"] for r in sweep["runs"]
+                 if r["growth_exponent"] == float(key) and r["pressure"] == 0.005 and r["R_ratio"] == 6.0]
+        assert chirality["details"]["test"] == "tangential magnitude"
+        assert chirality["details"]["p_value"] == pytest.approx(row_p[0])
+        assert "sector sign-flip test" in chirality["evidence"]
+        assert chirality["verdict"] == ("reproduced" if row_p[0] < 0.05 else "inconclusive")
+    # the main exponent's claims are those of ``claims``, with their context
+    assert [{k: c[k] for k in doc["claims"][0]} for c in by_exponent["0.5"]["claims"]] == doc["claims"]
+    assert by_exponent == json.loads(strict_dumps(evaluate_claims_by_exponent(
+        sweep["runs"], sweep["groups"], exponents=(0.5, 0.25))))
+    table = (out / "claims.md").read_text()
+    assert table.splitlines()[0].startswith("| claim | printed PDE (a = 1/2) | authors' script (a = 1/4) | relaxer |")
+    assert "Growth exponent a = 0.25: authors' script (a = 1/4) (same rules)" in table
 
 
 def test_second_run_resumes_everything(reproduced, capsys):

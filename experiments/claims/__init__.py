@@ -247,10 +247,15 @@ class Claim:
     context: dict = field(default_factory=dict, compare=False)
 
     def to_dict(self, *, context: bool = False) -> dict:
+        """``id``, ``paper``, ``measured``, ``verdict``, ``evidence``; with ``context``, also the keys of
+        :attr:`context` and, when the rule gave numbers, ``details`` (the chirality's: its magnitude test's
+        combined ``p_value``, :func:`~.rules.judge_chirality_magnitude`)."""
         out = {"id": self.id, "paper": self.paper, "measured": self.measured, "verdict": self.verdict,
                "evidence": self.evidence}
         if context:
             out.update(self.context)
+            if self.details:
+                out["details"] = dict(self.details)
         return out
 
 
@@ -280,7 +285,8 @@ def run_context(rows: Sequence[dict], growth_exponent: float) -> dict:
 
 def _claim(cid: str, v: Verdict, note: str = "", context: dict | None = None) -> Claim:
     evidence = v.evidence + (f" ({note})" if note else "")
-    return Claim(cid, CLAIM_IDS[cid], v.measured, v.verdict, evidence, context=dict(context or {}))
+    return Claim(cid, CLAIM_IDS[cid], v.measured, v.verdict, evidence, details=dict(v.details),
+                 context=dict(context or {}))
 
 
 def _models(rows) -> str:

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -124,11 +124,13 @@ def ensemble_interval(values: Iterable, level: float = LEVEL, *, bounds: tuple[f
 
 @dataclass(frozen=True)
 class Verdict:
-    """One rule's outcome: ``verdict`` and the numbers behind it, in words (``measured``, ``evidence``)."""
+    """One rule's outcome: ``verdict`` and the numbers behind it, in words (``measured``, ``evidence``), and, for a
+    rule that has them, as numbers (``details``: e.g. the chirality's combined magnitude p-value)."""
 
     verdict: str
     measured: str
     evidence: str
+    details: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self):
         if self.verdict not in ("reproduced", "refuted", "inconclusive"):
@@ -359,7 +361,8 @@ def judge_chirality_magnitude(p_values: Sequence[float], *, alpha: float = SIGNI
     over the same packings, ``p_value``, ``method``) is used when given.
 
     ``reproduced`` when the combined p is below ``alpha``; otherwise ``inconclusive`` (a test that does not reject
-    shows no absence; "refuted" needs an upper bound on the response, which no rule here states).
+    shows no absence; "refuted" needs an upper bound on the response, which no rule here states).  ``details``:
+    ``test``, ``p_value`` (the combined one), ``alpha``, ``n_samples``, ``n_significant``, ``method``.
 
     Examples
     --------
@@ -381,11 +384,14 @@ def judge_chirality_magnitude(p_values: Sequence[float], *, alpha: float = SIGNI
     measured = (f"tangential magnitude: combined p = {c['p_value']:.3g} over {c['n_samples']} packings "
                 f"({c['n_significant']} significant alone at {alpha})")
     how = f"{test + '; ' if test else ''}{c['method']}"
+    details = {"test": "tangential magnitude", "p_value": c["p_value"], "alpha": alpha, "n_samples": c["n_samples"],
+               "n_significant": c["n_significant"], "method": how}
     if c["p_value"] < alpha:
         return Verdict("reproduced", measured, f"{how}: p = {c['p_value']:.3g} < {alpha}: the packings' tangential "
-                                               "responses exceed what their disorder gives")
+                                               "responses exceed what their disorder gives", details)
     return Verdict("inconclusive", measured, f"{how}: p = {c['p_value']:.3g} >= {alpha}: no tangential response "
-                                             "beyond the disorder detected (which does not show there is none)")
+                                             "beyond the disorder detected (which does not show there is none)",
+                   details)
 
 
 def judge_ratio(series: Mapping[float, Sequence[float | None]], paper: float, tolerance: float) -> Verdict:

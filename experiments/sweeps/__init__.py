@@ -88,13 +88,12 @@ from .resume import run_is_complete
 from .rows import CSV_FIELDS, SweepResult, fit_summary, load_sweep
 from .runner import DEFAULT_PROGRESS_INTERVAL, run_sweep
 from .spec import ENGINES, MAX_N, MAX_RUNS, MAX_VALUES, MIN_N, RunSpec, SweepSpec, check_run_resources
-from .tangential import HANDEDNESS_SIGMAS, TANGENTIAL_SECTORS, tangential_amplitude
+from .tangential import TANGENTIAL_SECTORS, handedness_of_amplitude, tangential_amplitude
 
 __all__ = [
     "CSV_FIELDS",
     "DEFAULT_PROGRESS_INTERVAL",
     "ENGINES",
-    "HANDEDNESS_SIGMAS",
     "MAX_N",
     "MAX_RUNS",
     "MAX_VALUES",
@@ -107,6 +106,7 @@ __all__ = [
     "check_run_resources",
     "fit_document",
     "fit_summary",
+    "handedness_of_amplitude",
     "load_sweep",
     "profile_document",
     "run_is_complete",

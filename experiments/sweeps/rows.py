@@ -6,7 +6,13 @@ the field's name, and ``growth_params``, its parameters as JSON, as the run file
 MPI ranks the run file says it was made with, pressure and packing fraction before and after growth,
 the fitted models (:func:`fit_summary` reads ``oddgrowth fit --json`` in either of its formats) and the
 model-free tangential amplitude (the fit's own when it reports one, else the sweep's
-:func:`~oddgrowth.experiments.sweeps.tangential.tangential_amplitude`; ``tangential_source`` says which).
+:func:`~oddgrowth.experiments.sweeps.tangential.tangential_amplitude`; ``tangential_source`` says which), and, at
+the end (issue 30), the fit's magnitude test of the run's tangential profile (``tangential_magnitude_p`` and
+``_statistic``: ``samples[0].tangential_magnitude``, :mod:`oddgrowth.analysis.fit.tangential`), the
+growth-to-overlap ratio of the packing before growth (``growth_to_overlap``: the largest imposed radius change over
+the mean contact overlap, ``growth_to_overlap_rms`` the rms one;
+:func:`~oddgrowth.analysis.data.linearity.growth_to_overlap_of_run`; empty when the file cannot give it) and the
+relaxer the run file records (``relax_method``, ``drag``).
 The rows of ``sweep.json`` also carry ``run_file``, ``fit_file``, ``profile_file`` (relative to the
 folder) and ``fit_seconds`` (the wall time of the run's fit, as the runner measured it).
 """
@@ -28,7 +34,7 @@ from ..._json import dump as strict_dump
 from ..._json import nan_for_null
 from .resume import npz_scalar
 from .spec import RunSpec, SweepSpec
-from .tangential import HANDEDNESS_SIGMAS, tangential_amplitude
+from .tangential import handedness_of_amplitude, tangential_amplitude
 
 __all__ = ["CSV_FIELDS", "SweepResult", "fit_summary", "load_sweep", "make_row", "run_values", "run_values_scalars",
            "write_outputs"]
@@ -43,6 +49,10 @@ CSV_FIELDS = (
     "odd_kappa_r_out2", "odd_chi2_dof", "odd_converged", "even_kappa", "even_kappa_e", "even_nu", "even_chi2_dof",
     "elastic_nu", "elastic_nu_stderr", "elastic_chi2_dof", "tangential_amplitude", "tangential_stderr",
     "handedness", "tangential_source", "odd_vs_even_p", "dropped_fraction", "fit_warnings",
+    # issue 30, appended (the columns above keep their order): the fit's magnitude test of the tangential profile,
+    # the growth-to-overlap ratio of the packing before growth, and the relaxer the run file records
+    "tangential_magnitude_p", "tangential_magnitude_statistic", "growth_to_overlap", "growth_to_overlap_rms",
+    "relax_method", "drag",
 )
 
 
@@ -77,11 +87,11 @@ def _block(doc: dict, name: str) -> dict | None:
 def fit_summary(doc: dict) -> dict:
     """What a sweep needs from an ``oddgrowth fit --json`` document, in either of its formats.
 
-    Reads the blocks ``elastic``, ``odd`` and (newer format) ``even``; ``samples[i].tangential``
-    and ``chirality`` (newer: the odd-versus-even test of the joint fit); ``ensemble``
-    (``chiral``/``p_value`` newer, ``supports_nonzero_theta``/``sign_test_p`` older; the older
-    ensemble's signs are those of the fitted ``kappa_o``, so they are marked ``"model-based"``).
-    Missing pieces are ``None``.
+    Reads the blocks ``elastic``, ``odd`` and (newer format) ``even``; ``samples[i].tangential`` (and
+    ``samples[i].tangential_magnitude``: its ``p_value`` and ``statistic``, issue 30) and ``chirality`` (newer:
+    the odd-versus-even test of the joint fit); ``ensemble`` (``chiral``/``p_value`` newer,
+    ``supports_nonzero_theta``/``sign_test_p`` older; the older ensemble's signs are those of the fitted
+    ``kappa_o``, so they are marked ``"model-based"``).  Missing pieces are ``None``.
 
     Examples
     --------
@@ -96,11 +106,14 @@ def fit_summary(doc: dict) -> dict:
         raise TypeError(f"a fit document is a JSON object, not a {type(doc).__name__}")
     samples = doc.get("samples")
     samples = samples if isinstance(samples, list) else []
-    tangential = []
+    tangential, magnitude = [], []
     for sample in samples:
         t = sample.get("tangential") if isinstance(sample, dict) else None
         tangential.append({"amplitude": _number(t, "amplitude"), "stderr": _number(t, "stderr"),
                            "handedness": t.get("handedness")} if isinstance(t, dict) else None)
+        m = sample.get("tangential_magnitude") if isinstance(sample, dict) else None
+        magnitude.append({"p_value": _number(m, "p_value"), "statistic": _number(m, "statistic")}
+                         if isinstance(m, dict) and m else None)
     ensemble = doc.get("ensemble")
     ens = None
     if isinstance(ensemble, dict):
@@ -123,8 +136,8 @@ def fit_summary(doc: dict) -> dict:
     return {"model": doc.get("model"), "dropped_fraction": dropped,
             "elastic": _block(doc, "elastic"), "even": _block(doc, "even"),
             "odd": _block(doc, "odd"), "r_out": _number(doc, "r_out"), "R": _number(doc, "R"),
-            "warnings": _strings(doc.get("warnings", [])), "tangential": tangential, "ensemble": ens,
-            "odd_vs_even": odd_vs_even}
+            "warnings": _strings(doc.get("warnings", [])), "tangential": tangential,
+            "tangential_magnitude": magnitude, "ensemble": ens, "odd_vs_even": odd_vs_even}
 
 
 @dataclass
@@ -184,11 +197,24 @@ def run_values(path: str) -> dict:
                                             "packing_fraction_before", "packing_fraction_after", "area_ratio",
                                             "max_force_after", "wall_time_total", "initial_file", "engine",
                                             "mpi_ranks", "growth_json")}
+        v.update({k: npz_scalar(a, k) for k in ("relax_method", "drag")})
         center = np.asarray(a["center"], dtype=float) if "center" in a.files else np.zeros(2)
         amplitude, stderr = tangential_amplitude(a["positions_before"], a["positions_after"], center,
                                                  float(v["r_out"]))
+        v["growth_to_overlap"] = _growth_to_overlap(a)
     v["jackknife_amplitude"], v["jackknife_stderr"] = amplitude, stderr
     return v
+
+
+def _growth_to_overlap(arrays) -> dict | None:
+    """:func:`~oddgrowth.analysis.data.linearity.growth_to_overlap_of_run` of a run file's arrays; ``None`` when the
+    file cannot give it (an older file without the radii before growth, a packing without contacts)."""
+    from ...analysis.data.linearity import growth_to_overlap_of_run
+
+    try:
+        return growth_to_overlap_of_run(arrays)
+    except (KeyError, ValueError, TypeError):
+        return None
 
 
 def make_row(run: RunSpec, status: str, error: str, initial_from: str, values: dict | None, fit: dict | None,
@@ -233,6 +259,13 @@ def make_row(run: RunSpec, status: str, error: str, initial_from: str, values: d
         pb, pa = values.get("pressure_before"), values.get("pressure_after")
         if pb and pa is not None:
             row["pressure_change"] = (pa - pb) / pb
+        ratio = values.get("growth_to_overlap")
+        if ratio:
+            row["growth_to_overlap"], row["growth_to_overlap_rms"] = ratio["ratio_max"], ratio["ratio_rms"]
+        if values.get("relax_method") is not None:
+            row["relax_method"] = str(values["relax_method"])
+        if values.get("drag") is not None:
+            row["drag"] = float(values["drag"])
         row["tangential_amplitude"] = values["jackknife_amplitude"]
         row["tangential_stderr"] = values["jackknife_stderr"]
         row["tangential_source"] = "sweep: sector-jackknife projection on 4x(1-x)"
@@ -264,14 +297,17 @@ def make_row(run: RunSpec, status: str, error: str, initial_from: str, values: d
                        tangential_source="fit: samples[0].tangential")
             if t.get("handedness") is not None:
                 row["handedness"] = int(t["handedness"])
+        m = fit.get("tangential_magnitude", [None])
+        m = m[0] if m else None
+        if m:
+            row.update(tangential_magnitude_p=m["p_value"], tangential_magnitude_statistic=m["statistic"])
         warnings = list(fit["warnings"])
         for block in (odd, even, el):
             if block:
                 warnings += [w for w in block["warnings"] if w not in warnings]
         row["fit_warnings"] = " | ".join(warnings)
     if row["handedness"] is None and row["tangential_amplitude"] is not None:
-        a, s = row["tangential_amplitude"], row["tangential_stderr"]
-        row["handedness"] = int(np.sign(a)) if abs(a) > HANDEDNESS_SIGMAS * s else 0
+        row["handedness"] = handedness_of_amplitude(row["tangential_amplitude"], row["tangential_stderr"])
     return row
 
 

@@ -13,12 +13,26 @@ import math
 
 import numpy as np
 
-__all__ = ["HANDEDNESS_SIGMAS", "TANGENTIAL_SECTORS", "tangential_amplitude"]
+__all__ = ["TANGENTIAL_SECTORS", "handedness_of_amplitude", "tangential_amplitude"]
 
 #: Angular sectors of the jackknife error of the model-free tangential amplitude (as the fitter's bootstrap).
 TANGENTIAL_SECTORS = 8
-#: A sample's handedness is nonzero only when ``|A|`` exceeds this many standard errors (as the fitter's).
-HANDEDNESS_SIGMAS = 2.0
+
+
+def handedness_of_amplitude(amplitude: float, stderr: float, *, sectors: int = TANGENTIAL_SECTORS) -> int:
+    """The sign of ``amplitude`` when ``|amplitude| / stderr`` passes the fitter's calibrated cut, else 0.
+
+    The cut is :func:`~oddgrowth.analysis.fit.handedness.handedness_cut` of the ``sectors`` of the jackknife error
+    (the Student quantile of ``sectors - 1`` degrees of freedom at the fitter's stated false-positive rate,
+    :data:`~oddgrowth.analysis.fit.handedness.HANDEDNESS_FALSE_POSITIVE`: 2.365 for 8 sectors), as the fitter signs
+    a sample; it replaces the uncalibrated 2 standard errors (8.6 % false positives with 7 degrees of freedom).
+
+    >>> handedness_of_amplitude(2.2, 1.0), handedness_of_amplitude(-2.5, 1.0)
+    (0, -1)
+    """
+    from ...analysis.fit.handedness import handedness_cut
+
+    return int(np.sign(amplitude)) if abs(amplitude) > handedness_cut(int(sectors)) * stderr else 0
 
 
 def tangential_amplitude(positions_before, positions_after, center, r_out: float,

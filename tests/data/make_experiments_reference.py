@@ -1,9 +1,16 @@
 """Reference outputs of a tiny ``oddgrowth sweep`` and ``oddgrowth reproduce`` (tests/test_experiments_reference.py).
 
-Made with the command line of main at 88220d8 (before the sweeps called the library in-process, issue 29), so
-that the library calls and the command line of later code can be checked to give the same rows and claims byte
-for byte.  ``python tests/data/make_experiments_reference.py`` (a few minutes on 2 cores) writes
-``tests/data/experiments/{sweep,reproduce}/`` from the commands of :data:`SWEEP_ARGS` and :data:`REPRODUCE_ARGS`.
+First made with the command line of main at 88220d8 (before the sweeps called the library in their workers,
+issue 29).  The identity with that old code was proven at e750e29 (the refactor: the sweeps' workers call the
+library, before the issue-30 merge): tests/test_experiments_reference.py passed there byte for byte for both the
+sweep and the reproduction, the library call and the command line.  The outputs then changed on purpose (issue 30:
+the fit's calibrated handedness cut, 2.365 s instead of 2 s, leaves two P = 0.005 packings unsigned and drops their
+one-packing chirality warning; the rows gained the columns ``tangential_magnitude_p``, ``_statistic``,
+``growth_to_overlap``, ``_rms``, ``relax_method``, ``drag``; ``claims.json`` gained ``by_exponent``), so the files
+are regenerated with the current code, and the test now checks that the library call and the command line agree
+with each other and with the last regeneration.  ``python tests/data/make_experiments_reference.py`` (about two
+minutes on 2 cores) writes ``tests/data/experiments/{sweep,reproduce}/`` from the commands of :data:`SWEEP_ARGS` and
+:data:`REPRODUCE_ARGS`; rerun it whenever the rows or claims change on purpose, and say why in the commit.
 
 Normalised (:func:`normalise`), since they differ from run to run or from folder to folder:
 
