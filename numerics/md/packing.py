@@ -50,11 +50,13 @@ __all__ = [
     "container_radius_for",
     "jamming_law",
     "measure_pressure",
+    "nearest_anchor",
     "next_packing_fraction",
     "nominal_r_out",
     "place_random",
     "radii_cycle",
     "rescale",
+    "update_anchors",
 ]
 
 #: Paper App. D radii, used in equal numbers.
@@ -409,3 +411,33 @@ def next_packing_fraction(state: CompressionState) -> float:
         raise ValueError(f"the pressure bracket [{lo!r}, {hi!r}] of the packing fraction has collapsed "
                          f"without reaching P={target:g} within pressure_rtol={state.pressure_rtol:g}")
     return float(guess)
+
+
+def update_anchors(anchors: dict, comp: CompressionState, phi: float, positions, container_radius, pressure,
+                   tight) -> None:
+    """Keep in ``anchors`` (side -> packing) the relaxed packings closest to the target from below and from above
+    (their ``phi``); the search rescales the nearest one (:func:`nearest_anchor`) for a new evaluation.
+
+    In the final digits a loose packing above the target is no anchor (its pressure is biased
+    high, see :func:`next_packing_fraction`)."""
+    side = "above" if pressure > comp.target else "below"
+    if comp.final_digits():
+        for key in [k for k, a in anchors.items() if not a["tight"] and comp.is_jammed(a["pressure"])]:
+            del anchors[key]
+    old = anchors.get(side)
+    closer = old is not None and (phi >= old["phi"] if side == "below" else phi <= old["phi"])
+    better = old is None or closer or (tight and not old["tight"])
+    if side == "above" and comp.final_digits() and not tight:
+        better = False
+    if better:
+        anchors[side] = {"positions": np.array(positions), "container_radius": float(container_radius),
+                         "phi": float(phi), "pressure": float(pressure), "tight": bool(tight)}
+
+
+def nearest_anchor(anchors: dict, phi: float, positions, container_radius):
+    """``(positions, container_radius)`` of the anchor nearest to ``phi`` (below on a tie), else the ones given."""
+    ordered = sorted(anchors.items(), key=lambda kv: (abs(kv[1]["phi"] - phi), kv[0] != "below"))
+    if not ordered:
+        return positions, container_radius
+    a = ordered[0][1]
+    return a["positions"], a["container_radius"]
