@@ -8,10 +8,13 @@ See :mod:`.protocol` (step 2 of its docstring) for the protocol; the anchors (:f
 
 from __future__ import annotations
 
+import math
+import time
+
 import numpy as np
 
 from . import barostat, neighbors, observables, packing
-from .engines import Engine
+from .engines import Engine, mpi_ranks_phrase
 from .forces import max_particle_force
 from .observables import mean_contact_force
 from .parameters import SimulationParameters
@@ -21,7 +24,7 @@ from .result import RelaxationError, RelaxResult
 from .run_state import RunState
 
 __all__ = ["BAROSTAT_PRESSURE_RTOL", "BAROSTAT_RETARGETS", "BAROSTAT_VIRIAL_RTOL", "LOOSE_FORCE_RATIO",
-           "barostat_compress", "compress", "loose_tolerance", "nearest_anchor", "update_anchors"]
+           "barostat_compress", "compress", "engine_compress", "loose_tolerance", "nearest_anchor", "update_anchors"]
 
 #: Loose compression evaluations stop at residual forces of this fraction of the mean contact force.
 LOOSE_FORCE_RATIO = 1e-2
@@ -39,6 +42,8 @@ def compress(run: RunState, engine: Engine, clock: Clock, save, times: PhaseTime
     p = run.params
     comp = run.compression
     assert comp is not None  # set at placement, restored from the checkpoint
+    if engine.capabilities.compresses and engine_compress(run, engine, clock, save, times):
+        return
     loose = loose_tolerance(p, run.radii) if engine.capabilities.loose_relaxations else None
     if p.compression == "barostat" and not comp.phis:
         res = barostat_compress(run, engine, clock, save, times)
@@ -64,7 +69,7 @@ def compress(run: RunState, engine: Engine, clock: Clock, save, times: PhaseTime
             start = None
         tight = loose is None or refine or comp.final_digits()
         res = relax_phase(run, engine, disks, start, f"compress phi={run.current_phi:.6f}", clock, save,
-                     loose=None if tight else loose, keep_state=not tight)
+                          loose=None if tight else loose, keep_state=not tight)
         new_iterations = res.iterations - (comp.iterations[-1] if refine else 0)
         run.iterations_compress += new_iterations
         pressure, _pw = observables.pressures(res.positions, disks, res.state.nlist)
@@ -102,6 +107,77 @@ def compress(run: RunState, engine: Engine, clock: Clock, save, times: PhaseTime
     times.stop()
     save()
 
+
+
+def engine_compress(run: RunState, engine: Engine, clock: Clock, save, times: PhaseTimes) -> bool:
+    """The compression of an engine that compresses by itself (:meth:`.engines.Engine.compress`, e.g. LAMMPS in one
+    process): False if the engine leaves it to the protocol.  Progress lines (the evaluation in progress, its
+    iteration, forces, speeds, ETA and the MPI ranks) on the clock; on success the history goes into
+    ``run.compression`` and the packing into ``run.before``; otherwise :class:`~.result.RelaxationError` (the
+    checkpoint and the engine's progress file kept: a resume continues the compression where it stopped)."""
+    p = run.params
+    comp = run.compression
+    assert comp is not None and run.radii is not None
+    disks = run_disks(run, engine)
+    limit = engine.default_max_iterations(p.relax) if p.max_iterations is None else p.max_iterations
+    interval = math.inf if clock.checkpoint_interval is None else clock.checkpoint_interval
+    label = f"compress ({engine.title})"
+    now_at = {"index": len(comp.phis), "phi": run.current_phi, "since": time.monotonic()}
+    envelopes = [ForceEnvelope(), ForceEnvelope()]  # the force's and the speed's, of the evaluation in progress
+
+    def evaluation(words):
+        if words[0] == "start":
+            now_at.update(index=int(words[1]), phi=float(words[2]), since=time.monotonic())
+            envelopes[:] = [ForceEnvelope(), ForceEnvelope()]  # a new relaxation: new envelopes
+        elif words[0] == "done":
+            logger.info("%s: evaluation %d, phi %.6f -> P %.5g (target %g), %d steps, %.0f s in this phase, %s",
+                        label, int(words[1]), float(words[2]), float(words[3]), comp.target, int(words[4]),
+                        times.seconds("compress"), mpi_ranks_phrase(engine.mpi_ranks))
+
+    def report(iteration, max_force, force_target, max_speed, speed_target):
+        now = clock.tick(save)
+        if now is None:
+            return
+        eta_force = 0.0 if max_force < force_target else envelopes[0].eta(now, max_force, force_target)
+        eta_speed = 0.0 if max_speed < speed_target else envelopes[1].eta(now, max_speed, speed_target)
+        eta = None if eta_force is None or eta_speed is None else max(eta_force, eta_speed)
+        logger.info("%s: evaluation %d at phi %.6f: iteration %d, max|F| %.3e (%s total force, target %.1e), "
+                    "max speed %.3e (target %.1e), %s of this evaluation, %s", label, now_at["index"], now_at["phi"],
+                    iteration, max_force, engine.title, force_target, max_speed, speed_target,
+                    "ETA unknown" if eta is None else f"ETA {eta:.0f} s", mpi_ranks_phrase(engine.mpi_ranks))
+
+    outcome = engine.compress(run.positions, disks, comp, run.anchors, run.current_phi, p.f_tol, limit, dt=p.dt,
+                              drag=p.drag, skin=p.skin, max_steps=p.max_compression_steps,
+                              progress=clock.progress_file, save_interval=interval, report=report,
+                              evaluation=evaluation)
+    if outcome is None:
+        return False
+    if not outcome.converged:
+        save()
+        if outcome.status == "converged":  # on target, but not at force balance by our own force law
+            why = (f"the pressure is on target but max|F| = {outcome.max_force:.3e} >= f_tol = {p.f_tol:.1e} by "
+                   "oddgrowth's force law")
+        elif outcome.status == "step_limit":
+            why = (f"{outcome.message}: the checkpoint and the progress file are kept: resume with a larger "
+                   "max_iterations")
+        elif outcome.status == "max_steps":
+            why = f"did not reach P={comp.target:g} within rtol {p.pressure_rtol:g} in {outcome.message}"
+        else:
+            why = outcome.message
+        raise RelaxationError(f"{label}: not converged: {why}", outcome.result)
+    known = len(comp.phis)
+    run.iterations_compress += int(sum(outcome.iterations[known:]))
+    comp.phis, comp.pressures = list(outcome.phis), list(outcome.pressures)
+    comp.iterations, comp.tight = list(outcome.iterations), comp.tight[:known] + [True] * (len(outcome.phis) - known)
+    run.positions, run.container_radius = outcome.positions, outcome.container_radius
+    run.current_phi = comp.phis[-1]
+    run.relax_state = None
+    run.iterations_before = outcome.result.iterations
+    finish_before(run, disks.with_container_radius(outcome.container_radius), outcome.result)
+    logger.info("%s: P %.6g within pressure_rtol %g of the target %g after %d evaluations, %d steps, %.0f s", label,
+                run.before["pressure_before"], p.pressure_rtol, comp.target, len(comp.phis) - known,
+                run.iterations_compress, times.seconds("compress"))
+    return True
 
 
 def loose_tolerance(params: SimulationParameters, radii):

@@ -41,6 +41,7 @@ import collections
 import hashlib
 import importlib.util
 import logging
+import math
 import os
 import subprocess
 import sys
@@ -48,6 +49,7 @@ import tempfile
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -55,17 +57,20 @@ from . import neighbors
 from .engines.base import EngineError, mpi_ranks_phrase
 from .engines.lammps import MAX_MPI_RANKS, MISSING_EXTRA
 from .forces import Disks, max_particle_force, total_force
-from .lammps_worker import PROGRESS_PREFIX
+from .lammps_worker import EVALUATION_PREFIX, PROGRESS_PREFIX
 from .result import RelaxResult, check_f_tol, check_max_iterations
 
 __all__ = [
     "DEFAULT_MAX_ITERATIONS",
     "MAX_MPI_RANKS",
     "MISSING_EXTRA",
+    "CompressionOutcome",
     "LammpsError",
     "State",
     "available",
     "check_mpi_ranks",
+    "compress",
+    "compression_key",
     "forces",
     "mpiexec_path",
     "relaxation_key",
@@ -123,10 +128,11 @@ def check_mpi_ranks(mpi_ranks) -> int:
     return int(mpi_ranks)
 
 
-def _run_worker(command: list[str], cwd: str, out: str, report=None, steps_offset: int = 0) -> None:
+def _run_worker(command: list[str], cwd: str, out: str, report=None, steps_offset: int = 0, evaluation=None) -> None:
     """Run the worker ``command``; pass each of its progress lines to ``report(iteration, max_force, max_speed)``
-    (iteration ``steps_offset`` + the worker's steps); raise :class:`LammpsError` with its last output lines
-    if it fails or writes no ``out``."""
+    (iteration ``steps_offset`` + the worker's steps) and each line of a compression's evaluations to
+    ``evaluation(words)`` (the words after :data:`.lammps_worker.EVALUATION_PREFIX`); raise :class:`LammpsError`
+    with its last output lines if it fails or writes no ``out``."""
     tail: collections.deque[str] = collections.deque(maxlen=ERROR_TAIL_LINES)
     with subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=cwd) as proc:
         assert proc.stdout is not None
@@ -135,6 +141,9 @@ def _run_worker(command: list[str], cwd: str, out: str, report=None, steps_offse
             if len(words) == 4 and words[0] == PROGRESS_PREFIX:
                 if report is not None:
                     report(steps_offset + int(words[1]), float(words[2]), float(words[3]))
+            elif words and words[0] == EVALUATION_PREFIX:
+                if evaluation is not None:
+                    evaluation(words[1:])
             elif line.strip():
                 tail.append(line.strip())
         returncode = proc.wait()
@@ -316,3 +325,131 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
                        max_iterations, max_force)
     return RelaxResult(start, bool(halted and max_force < f_tol), final.iteration, max_force, energy, "lammps",
                        steps, final)
+
+
+#: The data file's box around a compression: this factor times the largest container it starts from, so that a
+#: decompression (an evaluation above the target) stays inside (``boundary f f``: a disk outside is lost).
+COMPRESSION_BOX_FACTOR = 1.5
+
+
+@dataclass(frozen=True, eq=False)
+class CompressionOutcome:
+    """How a LAMMPS compression ended (:func:`compress`): its final packing, history and status.
+
+    ``status``: one of :data:`.lammps_worker.COMPRESSION_STATUSES`; ``converged`` only if the status is
+    ``"converged"`` and ``max_i |F_i| < f_tol`` by :mod:`.forces` at the returned positions in their container
+    (``max_force``).  ``phis``, ``pressures``, ``iterations``: the whole history (the evaluations passed in, then
+    this call's); ``result``: the last evaluation as a :class:`~.result.RelaxResult` (its state with our
+    neighbour list).
+    """
+
+    positions: np.ndarray
+    container_radius: float
+    status: str
+    message: str
+    converged: bool
+    max_force: float
+    phis: list
+    pressures: list
+    iterations: list
+    result: RelaxResult
+
+
+def compression_key(positions, disks: Disks, f_tol: float, dt: float, drag: float, target: float, settings) -> str:
+    """SHA-256 of a compression's start and settings (``settings``: floats of the search), which compression a
+    progress file belongs to; it differs from every :func:`relaxation_key` (a prefix)."""
+    h = hashlib.sha256(b"compress")
+    for a in (positions, disks.radii, [disks.container_radius, disks.kn, disks.gamma_n, disks.mass, f_tol, dt, drag,
+                                       target, *settings]):
+        h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+    return h.hexdigest()
+
+
+def compress(positions, disks: Disks, target: float, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *,
+             current_phi: float, phis=(), pressures=(), iterations=(), anchors=None, pressure_rtol: float = 1e-2,
+             bracket_step: float = 0.02, first_packing_fraction: float | None = None,
+             max_compression_steps: int = 200, dt: float = 0.01, drag: float = 0.0,
+             skin: float = neighbors.DEFAULT_SKIN, mpi_ranks: int = 1, progress: str | None = None,
+             save_interval: float = 60.0, report=None, evaluation=None) -> CompressionOutcome:
+    """Compress ``positions`` of ``disks`` to the contact-virial pressure ``target`` in one LAMMPS process.
+
+    The paper's protocol (App. D): the container radius is set step by step to the packing fractions of the root
+    search (:mod:`.packing`), from ``current_phi`` on, each followed by a damped relaxation in LAMMPS (the
+    relaxation of :func:`run`: same dynamics, same stopping test, at most ``max_iterations`` steps each), until
+    the pressure at force balance is within ``pressure_rtol`` of ``target`` (:func:`.lammps_worker.compress`).
+    One ``mpiexec`` for the whole compression: its start-up (about 1 s, :func:`run`) is paid once, not per step.
+    ``phis``/``pressures``/``iterations`` and ``anchors`` (side -> packing, :func:`.packing.update_anchors`):
+    the search's history so far (a warm start from a relaxed packing).  ``progress``: the file the compression
+    is saved to every ``save_interval`` seconds, after every evaluation and at a step limit, and resumed from
+    when its key (:func:`compression_key`) matches; removed when the compression converges.
+    ``report(iteration, max_force, force_target, max_speed, speed_target)`` as in :func:`run` (the iteration of
+    the evaluation in progress); ``evaluation(words)``: each start (``["start", index, phi]``) and end
+    (``["done", index, phi, pressure, steps]``) of an evaluation.
+
+    Raises
+    ------
+    ModuleNotFoundError
+        The optional extra is not installed.
+    ValueError
+        ``disks.wall_convention`` is not ``"lammps"``; bad ``mpi_ranks``, ``f_tol`` or ``max_iterations``.
+    LammpsError
+        LAMMPS failed.
+    """
+    f_tol = check_f_tol(f_tol)
+    max_iterations = check_max_iterations(max_iterations)
+    mpi_ranks = check_mpi_ranks(mpi_ranks)
+    if disks.wall_convention != "lammps":
+        raise ValueError(f"wall_convention={disks.wall_convention!r}: the LAMMPS engine computes the wall "
+                         "with the 'lammps' convention; set wall_convention='lammps'")
+    mpiexec = mpiexec_path()
+    if not available() or mpiexec is None:
+        raise ModuleNotFoundError(MISSING_EXTRA)
+    anchors = {} if anchors is None else anchors
+    start = np.array(positions, dtype=float)
+    first = math.nan if first_packing_fraction is None else float(first_packing_fraction)
+    settings = [current_phi, pressure_rtol, bracket_step, first, *phis, *pressures]
+    key = compression_key(start, disks, f_tol, dt, drag, target, settings)
+    v_tol = 0.25 * f_tol / _damping_bound(disks, drag)
+    largest = max([disks.container_radius] + [float(a["container_radius"]) for a in anchors.values()])
+    with tempfile.TemporaryDirectory(prefix="oddgrowth-lammps-") as tmp:
+        data, cfg, out = (os.path.join(tmp, name) for name in ("disks.data", "in.npz", "out.npz"))
+        _write_data(data, start, disks.with_container_radius(COMPRESSION_BOX_FACTOR * largest))
+        arrays: dict[str, Any] = {f"anchor_{side}_positions": np.asarray(a["positions"], dtype=float)
+                                  for side, a in anchors.items()}
+        arrays.update({f"anchor_{side}_values": np.array([a["container_radius"], a["phi"], a["pressure"],
+                                                          float(a["tight"])]) for side, a in anchors.items()})
+        arrays.update(mode=np.str_("compress"), data_file=np.str_(data),
+                 container_radius=np.float64(disks.container_radius), radii=disks.radii,
+                 kn=np.float64(disks.kn), gamma_n=np.float64(disks.gamma_n), mass=np.float64(disks.mass),
+                 dt=np.float64(dt), drag=np.float64(drag), skin=np.float64(skin),
+                 f_tol=np.float64(STOP_FORCE_SHARE * f_tol), v_tol=np.float64(v_tol),
+                 max_iterations=np.int64(max_iterations), check_every=np.int64(CHECK_EVERY), chunk=np.int64(CHUNK),
+                 progress_file=np.str_("" if progress is None else os.path.abspath(progress)),
+                 save_interval=np.float64(save_interval), key=np.str_(key), report=np.bool_(report is not None),
+                 target=np.float64(target), pressure_rtol=np.float64(pressure_rtol),
+                 bracket_step=np.float64(bracket_step), first_packing_fraction=np.float64(first),
+                 max_compression_steps=np.int64(max_compression_steps), current_phi=np.float64(current_phi),
+                 compress_phis=np.array(phis, dtype=float), compress_pressures=np.array(pressures, dtype=float),
+                 compress_iterations=np.array(iterations, dtype=np.int64))
+        np.savez(cfg, **arrays)
+        command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker", cfg, out]
+        lines = None if report is None else (
+            lambda iteration, force, speed: report(iteration, force, STOP_FORCE_SHARE * f_tol, speed, v_tol))
+        _run_worker(command, tmp, out, lines, 0, evaluation)
+        with np.load(out) as res:
+            final = np.array(res["positions"], dtype=float)
+            rc = float(res["container_radius"])
+            status, message = str(res["status"]), str(res["message"])
+            history = ([float(v) for v in res["compress_phis"]], [float(v) for v in res["compress_pressures"]],
+                       [int(v) for v in res["compress_iterations"]])
+            steps = int(res["steps"])
+    here = disks.with_container_radius(rc)
+    nlist = neighbors.build(final, here.radii, skin)
+    forces, energy = total_force(final, here, nlist, damped=False, energy=True)
+    max_force = max_particle_force(forces)
+    converged = status == "converged" and max_force < f_tol
+    if converged and progress is not None and os.path.exists(progress):
+        os.unlink(progress)
+    result = RelaxResult(final, converged, steps, max_force, energy, "lammps", steps,
+                         State(final, forces, energy, nlist, steps))
+    return CompressionOutcome(final, rc, status, message, converged, max_force, *history, result)

@@ -39,17 +39,26 @@ limit), ``mpi_ranks``.
 from __future__ import annotations
 
 import ctypes
+import math
 import os
 import sys
 import time
 
 import numpy as np
 
-__all__ = ["PROGRESS_PREFIX", "commands", "main", "preload_mpi", "relax"]
+__all__ = ["COMPRESSION_STATUSES", "EVALUATION_PREFIX", "PROGRESS_PREFIX", "commands", "compress", "main",
+           "preload_mpi", "relax"]
 
 #: The first word of a progress line on the worker's standard output (what the driver parses; any other line is
 #: LAMMPS's or MPI's own output, kept for the error message).
 PROGRESS_PREFIX = "oddgrowth-lammps-progress"
+#: The first word of a compression's line at the start (``EVALUATION_PREFIX start INDEX PHI``) and the end
+#: (``EVALUATION_PREFIX done INDEX PHI PRESSURE STEPS``) of each evaluation (:func:`compress`).
+EVALUATION_PREFIX = "oddgrowth-lammps-evaluation"
+#: How a compression ended (``status`` of ``OUT.npz``): on target; an evaluation at its step limit (resumable from
+#: the progress file); ``max_compression_steps`` evaluations without reaching the target; the search's bracket
+#: collapsed; it asked for a packing fraction outside (0, 1).
+COMPRESSION_STATUSES = ("converged", "step_limit", "max_steps", "collapsed", "outside")
 
 
 def preload_mpi() -> None:
@@ -105,7 +114,7 @@ def _gather(lmp, name: str, n: int) -> np.ndarray:
 def _save_progress(path: str, cfg, x, v, steps: int) -> None:
     tmp = path + ".part.npz"
     np.savez(tmp, positions=x, velocities=v, steps=np.int64(int(cfg.get("steps_before", 0)) + steps),
-             key=np.str_(str(cfg["key"])))
+             key=np.str_(str(cfg["key"])), **dict(cfg.get("progress_arrays", {})))
     os.replace(tmp, path)
 
 
@@ -145,6 +154,164 @@ def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, int, bool]:
             return x, f, done, halted
 
 
+def _set_container(lmp, cfg, container_radius: float) -> None:
+    """Replace the cylinder region and its wall fix by those of ``container_radius`` (same law, same names)."""
+    law = (f"hertz {float(cfg['kn'])!r} {float(cfg['gamma_n'])!r} damping viscoelastic tangential "
+           "linear_nohistory 0 0")
+    lmp.commands_list(["unfix wall", "region container delete",
+                       f"region container cylinder z 0 0 {container_radius!r} INF INF side in units box",
+                       f"fix wall all wall/gran/region granular {law} region container"])
+
+
+def _scatter(lmp, name: str, values) -> None:
+    """Set the per-atom vector ``name`` (``x``, ``v``) from ``[n, 2]`` in atom-ID order (collective)."""
+    n = len(values)
+    full = np.zeros((n, 3))
+    full[:, :2] = values
+    lmp.scatter_atoms(name, 1, 3, (ctypes.c_double * (3 * n))(*full.ravel().tolist()))
+
+
+def _anchor_arrays(anchors: dict) -> dict:
+    out = {}
+    for side, a in anchors.items():
+        out[f"anchor_{side}_positions"] = np.asarray(a["positions"], dtype=float)
+        out[f"anchor_{side}_values"] = np.array([a["container_radius"], a["phi"], a["pressure"], float(a["tight"])])
+    return out
+
+
+def _anchors_from(cfg) -> dict:
+    anchors = {}
+    for side in ("below", "above"):
+        if f"anchor_{side}_positions" in cfg:
+            rc, phi, pressure, tight = (float(v) for v in np.asarray(cfg[f"anchor_{side}_values"]))
+            anchors[side] = {"positions": np.array(cfg[f"anchor_{side}_positions"], dtype=float),
+                             "container_radius": rc, "phi": phi, "pressure": pressure, "tight": bool(tight)}
+    return anchors
+
+
+def _load_compression(path: str, key: str):
+    """The compression progress saved for ``key`` (a dict of its arrays), else None (absent, foreign, damaged)."""
+    import zipfile
+
+    try:
+        with np.load(path) as f:
+            if str(f["key"]) != key or "compress_phis" not in f.files:
+                return None
+            return {k: f[k] for k in f.files}
+    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):
+        return None
+
+
+def compress(lmp, cfg) -> dict:
+    """The paper's compression (App. D) in this one LAMMPS process: the container radius set step by step to the
+    packing fractions of the root search (:func:`..packing.next_packing_fraction`, every evaluation relaxed by
+    :func:`relax`, the same damped dynamics and stopping test), until the contact-virial pressure
+    (:func:`..observables.pressures`, our force law at LAMMPS's positions) is within ``pressure_rtol`` of
+    ``target``.
+
+    Each evaluation starts from the nearest relaxed packing in ``phi`` (:func:`..packing.nearest_anchor`),
+    rescaled affinely to its container, at rest.  ``cfg`` holds, besides the entries of :func:`relax`: ``radii``,
+    ``target``, ``pressure_rtol``, ``bracket_step``, ``first_packing_fraction`` (NaN: none),
+    ``max_compression_steps``, ``current_phi`` (the next evaluation's), the history so far (``compress_phis``,
+    ``compress_pressures``, ``compress_iterations``) and the anchors (``anchor_{below,above}_positions`` and
+    ``_values``: container radius, phi, pressure, tight); ``max_iterations`` bounds each evaluation.  With
+    ``progress_file`` the state is saved there (key ``key``) after every evaluation and, within one, as
+    :func:`relax` saves (positions, velocities, steps) every ``save_interval`` seconds and at its step limit, with
+    the history, the anchors and ``in_evaluation``; a saved state of the same key is resumed (mid-evaluation: from
+    its positions and velocities).  Rank 0 prints :data:`EVALUATION_PREFIX` lines.
+
+    Returns the arrays of ``OUT.npz`` (on every rank): ``positions``, ``forces`` (LAMMPS total),
+    ``container_radius``, ``status`` (:data:`COMPRESSION_STATUSES`), ``message``, the history (``compress_*``),
+    ``steps`` and ``halted`` of the last evaluation.
+    """
+    from . import neighbors, observables, packing
+    from .forces import Disks
+
+    rank = int(lmp.extract_setting("world_rank"))
+    radii = np.asarray(cfg["radii"], dtype=float)
+    kn, gamma_n, mass = float(cfg["kn"]), float(cfg["gamma_n"]), float(cfg["mass"])
+    first = float(cfg["first_packing_fraction"])
+    key, progress = str(cfg["key"]), str(cfg.get("progress_file", ""))
+    limit = int(cfg["max_iterations"])
+    comp = packing.CompressionState(float(cfg["target"]), float(cfg["pressure_rtol"]), float(cfg["bracket_step"]),
+                                    [float(v) for v in cfg["compress_phis"]],
+                                    [float(v) for v in cfg["compress_pressures"]],
+                                    [int(v) for v in cfg["compress_iterations"]], kn=kn,
+                                    first=None if math.isnan(first) else first)
+    anchors = _anchors_from(cfg)
+    positions = _gather(lmp, "x", radii.size)
+    container_radius, phi = float(cfg["container_radius"]), float(cfg["current_phi"])
+    resumed = None if not progress else _load_compression(progress, key)
+    if resumed is not None:  # the history, anchors and packing saved by this compression; maybe mid-evaluation
+        comp.phis, comp.pressures = [float(v) for v in resumed["compress_phis"]], \
+            [float(v) for v in resumed["compress_pressures"]]
+        comp.iterations = [int(v) for v in resumed["compress_iterations"]]
+        comp.tight = [True] * len(comp.phis)
+        anchors = _anchors_from(resumed)
+        phi = float(resumed["current_phi"])
+        positions, container_radius = np.array(resumed["last_positions"]), float(resumed["last_container_radius"])
+    status, message = "converged", ""
+    x, f, steps, halted = positions, np.zeros_like(positions), 0, True
+
+    def saved_arrays(in_evaluation: bool) -> dict:
+        out = dict(comp.to_arrays(), current_phi=np.float64(phi), in_evaluation=np.bool_(in_evaluation),
+                   last_positions=np.asarray(positions, dtype=float),
+                   last_container_radius=np.float64(container_radius))
+        out.update(_anchor_arrays(anchors))
+        return out
+
+    while True:
+        rc = packing.container_radius_for(radii, phi)
+        _set_container(lmp, cfg, rc)
+        steps_before = 0
+        if resumed is not None and bool(resumed["in_evaluation"]):  # continue the evaluation saved mid-way
+            start, velocities = np.array(resumed["positions"]), np.array(resumed["velocities"])
+            steps_before = int(resumed["steps"])
+        else:  # a new evaluation: the nearest relaxed packing, rescaled to this container, at rest
+            near, near_rc = packing.nearest_anchor(anchors, phi, positions, container_radius)
+            start, velocities = np.asarray(near, dtype=float) * (rc / near_rc), np.zeros_like(positions)
+        resumed = None
+        _scatter(lmp, "x", start)
+        _scatter(lmp, "v", velocities)
+        lmp.command("reset_timestep 0")
+        if rank == 0:
+            print(f"{EVALUATION_PREFIX} start {len(comp.phis)} {phi!r}", flush=True)
+        x, f, steps, halted = relax(lmp, dict(cfg, max_iterations=max(limit - steps_before, 0),
+                                              steps_before=steps_before, progress_arrays=saved_arrays(True)))
+        steps += steps_before
+        if not halted:
+            status = "step_limit"
+            message = (f"evaluation {len(comp.phis)} at phi={phi:.6f} reached its step limit ({steps} steps)")
+            break
+        disks = Disks(radii, rc, kn, gamma_n, mass, "lammps")
+        pressure, _wall = observables.pressures(x, disks, neighbors.build(x, radii, float(cfg["skin"])))
+        comp.record(phi, pressure, steps, True)
+        packing.update_anchors(anchors, comp, phi, x, rc, pressure, True)
+        positions, container_radius = x, rc
+        if rank == 0:
+            print(f"{EVALUATION_PREFIX} done {len(comp.phis) - 1} {phi!r} {pressure!r} {steps}", flush=True)
+        if comp.converged():
+            break
+        if len(comp.phis) >= int(cfg["max_compression_steps"]):
+            status, message = "max_steps", f"{len(comp.phis)} steps (last P={pressure:.5g})"
+            break
+        try:
+            phi = packing.next_packing_fraction(comp)
+        except ValueError as exc:  # the bracket collapsed
+            status, message = "collapsed", str(exc)
+            break
+        if not 0 < phi < 1:
+            status, message = "outside", f"packing fraction {phi:.4g} outside (0, 1)"
+            break
+        if progress and rank == 0:  # an evaluation boundary: the next one starts afresh from the anchors
+            _save_progress(progress, dict(cfg, steps_before=0, progress_arrays=saved_arrays(False)), x,
+                           np.zeros_like(x), 0)
+    out = dict(comp.to_arrays(), positions=x, forces=f, container_radius=np.float64(container_radius if halted
+                                                                                  else rc),
+               status=np.str_(status), message=np.str_(message), steps=np.int64(steps), halted=np.bool_(halted))
+    return out
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 2:
@@ -158,16 +325,20 @@ def main(argv=None) -> int:
     lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
     try:
         lmp.commands_list(commands(cfg))
-        x, f, steps, halted = relax(lmp, cfg)
-        fmax = float(np.max(np.hypot(f[:, 0], f[:, 1]), initial=0.0))
+        if str(cfg.get("mode", "relax")) == "compress":
+            arrays = compress(lmp, cfg)
+        else:
+            x, f, steps, halted = relax(lmp, cfg)
+            arrays = dict(positions=x, forces=f, steps=np.int64(steps), halted=np.bool_(halted))
+        f = arrays["forces"]
+        arrays["lammps_max_force"] = np.float64(np.max(np.hypot(f[:, 0], f[:, 1]), initial=0.0))
         rank = int(lmp.extract_setting("world_rank"))
-        ranks = int(lmp.extract_setting("world_size"))
+        arrays["mpi_ranks"] = np.int64(lmp.extract_setting("world_size"))
     finally:
         lmp.close()
     if rank == 0:
         tmp = argv[1] + ".part.npz"
-        np.savez(tmp, positions=x, forces=f, steps=np.int64(steps), lammps_max_force=np.float64(fmax),
-                 halted=np.bool_(halted), mpi_ranks=np.int64(ranks))
+        np.savez(tmp, **arrays)
         os.replace(tmp, argv[1])
     return 0
 

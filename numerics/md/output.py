@@ -19,7 +19,10 @@ Keys (:data:`OUTPUT_KEYS`; lengths in disk-radius units, ``Kn = 2000``):
   (contact virial), ``wall_pressure_before``, ``wall_pressure_after``,
   ``packing_fraction_before``, ``packing_fraction_after``, ``max_force_before``, ``max_force_after``
   (``max_i |F_i|``), ``converged_before``, ``converged_after``.
-- Engine: ``engine`` (``numpy`` or ``lammps``), ``mpi_ranks`` (MPI ranks of the LAMMPS engine, 1 for numpy).
+- Engine: ``engine`` (``numpy`` or ``lammps``), ``mpi_ranks`` (MPI ranks of the LAMMPS engine, 1 for numpy);
+  the engine that ran each phase: ``engine_compress`` (the one that jammed the packing: the engine itself when it
+  compresses, :attr:`~.engines.Capabilities.compresses`, or relaxed the initial file; ``numpy`` for an engine whose
+  compression runs in the numpy barostat), ``engine_relax`` (the relaxation after growth: the engine).
 - Work: ``relax_method``, ``iterations_compress``, ``iterations_before``, ``iterations_after``,
   ``compression_evaluations``, ``compress_phis``, ``compress_pressures``, ``compress_iterations`` and
   ``compress_tight`` (the root search: packing fraction, relaxed pressure, relaxation iterations of
@@ -67,7 +70,7 @@ OUTPUT_KEYS = (
     "wall_time_place", "wall_time_compress", "wall_time_grow", "wall_time_relax", "wall_time_total",
     "seed", "N", "f_tol", "R_ratio", "dt", "fire_dt_max", "drag", "skin", "pressure_rtol", "initial_packing_fraction",
     "bracket_step", "first_packing_fraction", "radius_values", "max_iterations", "initial_file", "r_out_nominal",
-    "parameters_json", "engine", "mpi_ranks", "growth", "growth_json",
+    "parameters_json", "engine", "mpi_ranks", "growth", "growth_json", "engine_compress", "engine_relax",
 )
 
 
@@ -162,6 +165,9 @@ def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float
         "mpi_ranks": np.int64(p.mpi_ranks),
         "growth": np.str_(json.loads(growth_json)["name"]),
         "growth_json": np.str_(growth_json),
+        "engine_compress": np.str_(p.engine if engine_class(p.engine).capabilities.compresses or comp is None
+                                   else "numpy"),
+        "engine_relax": np.str_(p.engine),
     }
 
 

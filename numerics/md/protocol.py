@@ -1,6 +1,7 @@
 r"""The whole simulation of paper App. D: place, compress, relax, grow, relax, save.
 
-Phases (each a function of its own module):
+Phases (the compression in :mod:`.compression`, one relaxation in :mod:`.relaxation`, the clock of
+checkpoints, progress lines and ETA in :mod:`.progress`):
 
 1. ``place``    -- :func:`.packing.place_random` (seeded, ``default_rng(seed)``);
 2. ``compress`` -- with ``compression="barostat"`` (default) one minimisation of the enthalpy
@@ -27,11 +28,12 @@ Phases (each a function of its own module):
 
 Every relaxation at fixed container runs in the engine ``params.engine`` names (:mod:`.engines`: an object
 declaring its capabilities, built with the pair-force kernel given to :func:`simulate`); the protocol asks
-its capabilities, never its name.  The LAMMPS engine (:mod:`.lammps_engine`) does not compress
-(``capabilities.compresses`` False): the barostat compression runs in numpy with the same force law
-(``wall_convention="lammps"``; LAMMPS's damped dynamics did not jam N = 2000 disks in hours, and a
-LAMMPS barostat for a circular wall does not exist); everything else, including the convergence
-check, is the same.  With ``initial=`` (see :mod:`.initial`) steps 1-2 are replaced by a relaxation
+its capabilities, never its name.  An engine that compresses by itself (:meth:`.engines.Engine.compress`) runs
+step 2 in its own way: the LAMMPS engine (:mod:`.lammps_engine`) by the paper's protocol, the container radius
+set step by step to the packing fractions of the root search above (every evaluation tight: LAMMPS runs no
+loose relaxations, and no barostat for a circular wall exists there), a damped relaxation after each, all in one
+LAMMPS process; ``compression`` selects the numpy engine's protocol only.  The output's ``engine_compress`` and
+``engine_relax`` name the engine of each phase; the convergence check (our own force law) is the same for all.  With ``initial=`` (see :mod:`.initial`) steps 1-2 are replaced by a relaxation
 of the given packing under this engine's force law (zero iterations if it is
 already within ``f_tol``); when ``params.pressure`` is set and the relaxed packing's
 pressure is not within ``pressure_rtol`` of it, the compression of step 2 follows from

@@ -45,8 +45,12 @@ class Capabilities:
     max_mpi_ranks : int
         The most MPI ranks a run may take (1: a single process).
     compresses : bool
-        It jams a packing by itself; False: the protocol's compression runs in numpy (:mod:`..barostat`) with
-        the engine's force law and wall convention, and only the relaxations at fixed container run in it.
+        It jams a packing itself: the compression of a run is the engine's, by :meth:`Engine.compress` (the
+        LAMMPS engine: the paper's stepwise protocol in one LAMMPS process) or, where that returns None, the
+        protocol's own (:mod:`..compression`: the barostat or the root search, in this process on the engine's
+        kernel, its relaxations in the engine: the numpy engine).  False: the protocol's compression runs in numpy
+        with the engine's force law and wall convention, and only the relaxations at fixed container run in it.
+        The output's ``engine_compress`` names the engine that jammed the packing.
     loose_relaxations : bool
         It can stop a relaxation at a tolerance the protocol recomputes every ``LOOSE_CHECK_EVERY`` steps
         (the loose evaluations of the compression search).
@@ -179,6 +183,23 @@ class Engine(abc.ABC):
         """The elastic forces ``[n, 2]`` (disk-disk and wall, no damping) this engine computes on ``positions``:
         the Hertz law of :mod:`..hertz` with ``disks``' wall convention (tests/test_engine_conformance.py checks
         them against a brute-force sum)."""
+
+    def compress(self, positions, disks: Disks, compression, anchors: dict, current_phi: float, f_tol: float,
+                 max_iterations: int, *, dt: float, drag: float, skin: float, max_steps: int,
+                 progress: str | None = None, save_interval: float = math.inf, report=None, evaluation=None):
+        """Jam ``positions`` of ``disks`` to ``compression.target`` in the engine itself, or None: the protocol's
+        own compression (:mod:`..compression`) with this engine's relaxations (the default).
+
+        ``compression`` (a :class:`~..packing.CompressionState`) and ``anchors`` (:func:`~..packing.update_anchors`):
+        the root search so far, ``current_phi`` its next packing fraction; ``max_iterations``: the steps of each
+        evaluation; ``max_steps``: the most evaluations in all; ``progress``/``save_interval``/``report`` as in
+        :meth:`relax`; ``evaluation(words)`` at each evaluation's start and end.  Returns an object with the
+        attributes of :class:`~..lammps_engine.CompressionOutcome`, whose ``converged`` means on target and
+        ``max_i |F_i| < f_tol`` by :mod:`..forces` at its positions.
+        """
+        del positions, disks, compression, anchors, current_phi, f_tol, max_iterations, dt, drag, skin, max_steps
+        del progress, save_interval, report, evaluation
+        return None
 
     @abc.abstractmethod
     def relax(self, method: str, positions, disks: Disks, f_tol: float, max_iterations: int, *, state=None,

@@ -1,8 +1,10 @@
 r"""The LAMMPS engine: the relaxations at fixed container run by LAMMPS on K MPI ranks (:mod:`..lammps_engine`).
 
 Damped dynamics only, with ``pair_style granular`` Hertz contacts and the ``lammps`` wall convention
-(``fix wall/gran/region``); the compression runs in numpy (:mod:`..barostat`) with the same force law.
-A relaxation in progress is kept in a progress file beside the checkpoint and resumed from it.
+(``fix wall/gran/region``).  It jams a packing itself (:meth:`LammpsEngine.compress`, the paper's App. D: the
+container radius set step by step by the root search of :mod:`..packing`, a damped relaxation after each, in one
+LAMMPS process, :func:`..lammps_engine.compress`), grows it and relaxes it.  A relaxation or compression in
+progress is kept in a progress file beside the checkpoint and resumed from it.
 """
 
 from __future__ import annotations
@@ -46,7 +48,7 @@ class LammpsEngine(Engine):
         wall_conventions=("lammps",),  # the effective wall radius 2 Rc R/(2 Rc - R) of wall/gran/region
         default_drag=DEFAULT_DRAG,
         max_mpi_ranks=MAX_MPI_RANKS,
-        compresses=False,
+        compresses=True,  # the paper's stepwise compression in LAMMPS (compress)
         loose_relaxations=False,
         state_in_checkpoint=False,
         progress_file=True,
@@ -71,6 +73,19 @@ class LammpsEngine(Engine):
         from .. import lammps_engine
 
         return lammps_engine.forces(positions, disks, mpi_ranks=self.mpi_ranks)
+
+    def compress(self, positions, disks: Disks, compression, anchors: dict, current_phi: float, f_tol: float,
+                 max_iterations: int, *, dt: float, drag: float, skin: float, max_steps: int,
+                 progress: str | None = None, save_interval: float = math.inf, report=None, evaluation=None):
+        from .. import lammps_engine
+
+        c = compression
+        return lammps_engine.compress(positions, disks, c.target, f_tol, max_iterations, current_phi=current_phi,
+                                      phis=c.phis, pressures=c.pressures, iterations=c.iterations, anchors=anchors,
+                                      pressure_rtol=c.pressure_rtol, bracket_step=c.bracket_step,
+                                      first_packing_fraction=c.first, max_compression_steps=max_steps, dt=dt,
+                                      drag=drag, skin=skin, mpi_ranks=self.mpi_ranks, progress=progress,
+                                      save_interval=save_interval, report=report, evaluation=evaluation)
 
     def relax(self, method: str, positions, disks: Disks, f_tol: float, max_iterations: int, *, state=None,
               callback=None, dt: float, dt_max: float | None, drag: float, skin: float,
