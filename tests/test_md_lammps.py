@@ -195,8 +195,9 @@ def test_lammps_step_limit_is_not_converged():
 
 
 def test_lammps_engine_from_a_random_placement(tmp_path):
-    """The whole protocol with --engine lammps: the numpy barostat jams the placement (same force law,
-    LAMMPS wall convention), LAMMPS relaxes the grown packing; the pressure before growth is on target."""
+    """The whole protocol with --engine lammps: LAMMPS jams the placement itself (the paper's stepwise compression,
+    tests/test_md_lammps_compression.py) and relaxes the grown packing; the pressure before growth is on target
+    within pressure_rtol."""
     _require_lammps()
     out = tmp_path / "scratch.npz"
     code = main(["simulate", "--N", "100", "--pressure", "0.5", "--seed", "2", "--engine", "lammps",
@@ -204,8 +205,8 @@ def test_lammps_engine_from_a_random_placement(tmp_path):
     assert code == 0
     with np.load(out) as run:
         assert str(run["engine"]) == "lammps" and bool(run["converged_after"])
-        assert abs(float(run["pressure_before"]) - 0.5) <= 2e-3 * 0.5
-        assert json.loads(str(run["parameters_json"]))["compression"] == "barostat"
+        assert str(run["engine_compress"]) == str(run["engine_relax"]) == "lammps"
+        assert abs(float(run["pressure_before"]) - 0.5) <= float(run["pressure_rtol"]) * 0.5
         assert int(run["iterations_after"]) > 0 and float(run["max_force_after"]) < F_TOL
 
 
