@@ -1,14 +1,22 @@
-r"""The LAMMPS engine: every relaxation of the protocol run by LAMMPS on K MPI ranks.
+r"""The LAMMPS engine: the compression and every relaxation of the protocol run by LAMMPS on K MPI ranks.
 
-The protocol (:mod:`.protocol`: placement, compression root search, growth,
-checkpoints at evaluation boundaries, output) is the numpy one; only the
-relaxations go to LAMMPS.  Each relaxation writes the disks as a LAMMPS data
-file in a temporary folder and runs
+The protocol (:mod:`.protocol`: placement, growth, checkpoints, output) is the numpy one; the compression
+(:func:`compress`: the paper's App. D, the container radius set step by step to the packing fractions of the root
+search of :mod:`.packing`, a damped relaxation after each, until the contact-virial pressure is within
+``pressure_rtol`` of the target) and the relaxations (:func:`run`) go to LAMMPS.  Each writes the disks as a
+LAMMPS data file in a temporary folder and runs
 ``mpiexec -n K <python> -m oddgrowth.numerics.md.lammps_worker IN.npz OUT.npz``
 (:mod:`.lammps_worker`: damped dynamics with ``pair_style granular`` Hertz
 contacts and ``fix wall/gran/region``, the paper's LAMMPS set-up) in a
 subprocess, so a LAMMPS crash cannot kill the driver.  ``mpiexec`` is the one
 of the ``mpich`` wheel beside the running Python (``sys.prefix/bin``).
+
+**Start-up cost**: one such call (``mpiexec``, Python and oddgrowth imported on every rank, LAMMPS set up) takes
+about 1.2 s on 1 rank and 2 s on 2 ranks on the 2-core test machine (measured with :func:`forces` at N = 60,
+i.e. ``run 0``; ``mpiexec`` of ``python -c pass`` alone: 0.08 s and 0.16 s).  It is paid once per phase: the
+whole compression, every evaluation included, is one process, and so is each relaxation (the relaxation of an
+initial file, the relaxation after growth); a run from a placement pays it twice.  (The growth between them is
+the protocol's, in numpy.)
 
 Force law: LAMMPS ``hertz Kn gamma_n damping viscoelastic`` is
 ``F_n = sqrt(R_eff delta) (Kn delta - gamma_n m_eff v_n)`` with
@@ -29,7 +37,9 @@ every ``save_interval`` seconds and at the step limit (:mod:`.lammps_worker`), w
 relaxation (a hash of its start and settings).  A later call for the same relaxation (same key) starts
 LAMMPS from that state with the steps already done counted, so an interrupted or step-limited
 relaxation continues instead of starting over; a file with another key is ignored and replaced.  The
-file is removed when the relaxation converges.
+file is removed when the relaxation converges.  A compression is saved the same way (its key from
+:func:`compression_key`): after every evaluation its history and anchors, within one the positions, velocities
+and steps of the evaluation in progress; a resume continues that evaluation.
 
 Needs the optional extra ``oddgrowth[lammps]`` (the ``lammps`` and ``mpich``
 wheels).

@@ -1,4 +1,8 @@
-r"""One LAMMPS relaxation in its own process: ``python -m oddgrowth.numerics.md.lammps_worker IN.npz OUT.npz``.
+r"""One LAMMPS relaxation, or a whole compression, in its own process:
+``python -m oddgrowth.numerics.md.lammps_worker IN.npz OUT.npz``.
+
+With ``mode = "compress"`` in ``IN.npz`` the worker runs :func:`compress` (the paper's stepwise compression,
+each evaluation relaxed by :func:`relax`); otherwise one relaxation, as follows.
 
 Launched by :mod:`.lammps_engine` as ``mpiexec -n K python -m ...`` (every rank
 runs this module; LAMMPS decomposes the domain over ``MPI_COMM_WORLD``), so a
