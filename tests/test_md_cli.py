@@ -316,7 +316,7 @@ SIGNAL_EVENTS = {
     "grow": ({"at": "call", "target": f"{MD}.growth:grow"}, "grow"),
     "relax": ({"at": "checkpoint", "phase": "relax", "kind": "fire", "iteration": 20}, "relax"),
     "save": ({"at": "call", "target": f"{MD}.protocol:write_npz_atomic"}, "relax"),
-    "initial_relax": ({"at": "call", "target": f"{MD}.protocol:_relax"}, "initial_relax"),
+    "initial_relax": ({"at": "call", "target": f"{MD}.protocol:relax_phase"}, "initial_relax"),
 }
 #: SIGTERM in every phase with both kernels (numpy compiles nothing); SIGINT, the same path, in three of them
 SIGNAL_CASES = [("SIGTERM", kernel, phase) for kernel in ("numpy", "numba") for phase in SIGNAL_EVENTS
