@@ -145,6 +145,47 @@ def test_lammps_compression_resumes_mid_evaluation_from_its_progress_file(lammps
         assert float(run["pressure_before"]) == pytest.approx(float(whole["pressure_before"]), rel=1e-3)
 
 
+def test_an_interrupted_lammps_compression_resumes_mid_evaluation(lammps_run, tmp_path, monkeypatch):
+    """Ctrl-C during an evaluation (raised in the driver at the progress line of the second chunk of evaluation 1:
+    an event, not a time) stops the worker and keeps the checkpoint and the progress file (saved after every
+    chunk with checkpoint_interval 0) with that evaluation's positions, velocities and steps; a resume continues
+    it: its steps are the uninterrupted run's within 2 %, not more."""
+    _require_lammps()
+    real = lammps_engine._read_worker
+    at = {"evaluation": -1}
+
+    def interrupting(stdout, tail, report, steps_offset, evaluation):
+        def on_evaluation(words):
+            if words[0] == "start":
+                at["evaluation"] = int(words[1])
+            evaluation(words)
+
+        def on_report(iteration, *rest):
+            report(iteration, *rest)
+            if at["evaluation"] == 1 and iteration >= 2 * lammps_engine.CHUNK:
+                raise KeyboardInterrupt
+
+        real(stdout, tail, on_report, steps_offset, on_evaluation)
+
+    out = tmp_path / "run.npz"
+    ckpt = checkpoint.default_checkpoint_path(out)
+    progress = checkpoint.lammps_progress_path(ckpt)
+    monkeypatch.setattr(lammps_engine, "_read_worker", interrupting)
+    with pytest.raises(KeyboardInterrupt):
+        simulate(_params(), out, checkpoint_interval=0)
+    monkeypatch.setattr(lammps_engine, "_read_worker", real)
+    assert os.path.exists(ckpt) and not out.exists()
+    with np.load(progress) as saved:
+        assert bool(saved["in_evaluation"]) and int(saved["steps"]) in (lammps_engine.CHUNK, 2 * lammps_engine.CHUNK)
+        assert saved["compress_phis"].tolist() == [0.35]
+    simulate(_params(), out, resume=True, checkpoint_interval=None)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.npz"]
+    with np.load(out) as run:
+        steps, reference = run["compress_iterations"], lammps_run["compress_iterations"]
+        assert run["compress_phis"].size == reference.size and bool(run["converged_before"])
+        assert abs(int(steps[1]) - int(reference[1])) <= 0.02 * int(reference[1])
+
+
 def test_lammps_compression_step_cap_is_not_converged_at_the_command_line(tmp_path, capsys):
     """--max-iterations below what an evaluation needs: exit 3, one line naming the compression and the step limit,
     no output NPZ."""

@@ -104,6 +104,9 @@ CHUNK = 5 * CHECK_EVERY
 STOP_FORCE_SHARE = 0.5
 #: Lines of the worker's own output (LAMMPS, MPI) kept for the message of a failed run.
 ERROR_TAIL_LINES = 3
+#: Seconds an interrupted driver waits for its worker to end after SIGTERM before it kills it (``mpiexec`` ends
+#: its ranks on SIGTERM within a fraction of a second; a worker that ignores it is killed).
+WORKER_STOP_SECONDS = 10.0
 
 
 class LammpsError(EngineError):
@@ -146,19 +149,39 @@ def _run_worker(command: list[str], cwd: str, out: str, report=None, steps_offse
     tail: collections.deque[str] = collections.deque(maxlen=ERROR_TAIL_LINES)
     with subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=cwd) as proc:
         assert proc.stdout is not None
-        for line in proc.stdout:
-            words = line.split()
-            if len(words) == 4 and words[0] == PROGRESS_PREFIX:
-                if report is not None:
-                    report(steps_offset + int(words[1]), float(words[2]), float(words[3]))
-            elif words and words[0] == EVALUATION_PREFIX:
-                if evaluation is not None:
-                    evaluation(words[1:])
-            elif line.strip():
-                tail.append(line.strip())
+        try:
+            _read_worker(proc.stdout, tail, report, steps_offset, evaluation)
+        except BaseException:  # an interrupted driver (Ctrl-C, SIGTERM, an error in a callback) stops its worker:
+            _stop_worker(proc)  # the progress file keeps the last state saved (written atomically)
+            raise
         returncode = proc.wait()
     if returncode != 0 or not os.path.exists(out):
         raise LammpsError(f"LAMMPS worker failed (exit {returncode}): {' | '.join(tail)}")
+
+
+def _stop_worker(proc: subprocess.Popen) -> None:
+    """End the worker ``proc``: SIGTERM (``mpiexec`` passes it on to its ranks), SIGKILL after
+    :data:`WORKER_STOP_SECONDS`; without this a ``with Popen`` interrupted by Ctrl-C returns leaving it running."""
+    proc.terminate()
+    try:
+        proc.wait(WORKER_STOP_SECONDS)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
+def _read_worker(stdout, tail, report, steps_offset: int, evaluation) -> None:
+    """The worker's output lines: progress and evaluation lines to their callbacks, the others into ``tail``."""
+    for line in stdout:
+        words = line.split()
+        if len(words) == 4 and words[0] == PROGRESS_PREFIX:
+            if report is not None:
+                report(steps_offset + int(words[1]), float(words[2]), float(words[3]))
+        elif words and words[0] == EVALUATION_PREFIX:
+            if evaluation is not None:
+                evaluation(words[1:])
+        elif line.strip():
+            tail.append(line.strip())
 
 
 def mpiexec_path() -> str | None:
@@ -458,8 +481,10 @@ def compress(positions, disks: Disks, target: float, f_tol: float, max_iteration
     forces, energy = total_force(final, here, nlist, damped=False, energy=True)
     max_force = max_particle_force(forces)
     converged = status == "converged" and max_force < f_tol
-    if converged and progress is not None and os.path.exists(progress):
-        os.unlink(progress)
+    if converged and progress is not None:  # and the temporary file of a save an interrupt may have cut short
+        for done in (progress, progress + ".part.npz"):
+            if os.path.exists(done):
+                os.unlink(done)
     result = RelaxResult(final, converged, steps, max_force, energy, "lammps", steps,
                          State(final, forces, energy, nlist, steps))
     return CompressionOutcome(final, rc, status, message, converged, max_force, *history, result)

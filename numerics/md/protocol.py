@@ -33,7 +33,8 @@ step 2 in its own way: the LAMMPS engine (:mod:`.lammps_engine`) by the paper's 
 set step by step to the packing fractions of the root search above (every evaluation tight: LAMMPS runs no
 loose relaxations, and no barostat for a circular wall exists there), a damped relaxation after each, all in one
 LAMMPS process; ``compression`` selects the numpy engine's protocol only.  The output's ``engine_compress`` and
-``engine_relax`` name the engine of each phase; the convergence check (our own force law) is the same for all.  With ``initial=`` (see :mod:`.initial`) steps 1-2 are replaced by a relaxation
+``engine_relax`` name the engine of each phase; the convergence check (our own force law) is the same for all.
+With ``initial=`` (see :mod:`.initial`) steps 1-2 are replaced by a relaxation
 of the given packing under this engine's force law (zero iterations if it is
 already within ``f_tol``); when ``params.pressure`` is set and the relaxed packing's
 pressure is not within ``pressure_rtol`` of it, the compression of step 2 follows from
