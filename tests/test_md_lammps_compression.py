@@ -238,3 +238,22 @@ def test_the_protocol_refuses_an_engine_compression_not_at_force_balance(monkeyp
                                               r"max\|F\| = .* >= f_tol = 1\.0e-06 by oddgrowth's force law"):
         simulate(SimulationParameters(N=30, pressure=0.5, seed=1), tmp_path / "run.npz", checkpoint_interval=None)
     assert not (tmp_path / "run.npz").exists()
+
+
+def test_lammps_compresses_an_initial_packing_at_another_pressure_to_the_target(tmp_path):
+    """--initial at P ~ 3.7 with a target of 0.5: LAMMPS relaxes it, then decompresses it to the target itself (the
+    search continues from the relaxed packing: its first evaluation is the initial one, 0 iterations)."""
+    _require_lammps()
+    radii = packing.radii_cycle(60)
+    pos, rc = packing.place_random(radii, 0.35, np.random.default_rng(SEED))
+    start, disks = packing.rescale(pos, Disks(radii, rc, wall_convention="lammps"), 0.85)
+    res = relax.run("newton", start, disks, 0.1 * F_TOL)
+    initial = tmp_path / "initial.npz"
+    np.savez(initial, positions=res.positions, radii=radii, container_radius=disks.container_radius)
+    out = tmp_path / "run.npz"
+    simulate(dataclasses.replace(_params(), N=60), out, initial=initial, checkpoint_interval=None)
+    with np.load(out) as run:
+        assert str(run["engine_compress"]) == "lammps" and bool(run["initial_compressed"])
+        assert run["compress_pressures"][0] > 2 * PRESSURE and run["compress_iterations"][0] == 0
+        assert abs(float(run["pressure_before"]) - PRESSURE) <= 1e-2 * PRESSURE and bool(run["converged_before"])
+        assert int(run["iterations_compress"]) == int(np.sum(run["compress_iterations"]))
