@@ -192,7 +192,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--compression", choices=("barostat", "search"), default=default("compression"),
                    help="compression to --pressure: barostat (FIRE with the container radius as a degree "
                         "of freedom, one minimisation) or search (root search on the packing fraction); default "
-                        "%(default)s")
+                        "%(default)s; --engine lammps compresses by the search in LAMMPS whatever this says")
     p.add_argument("--first-packing-fraction", type=float, default=default("first_packing_fraction"),
                    help="--compression search: quench the placement straight to this packing fraction, "
                         "just above jamming (0 < value < 1; default %(default)s; 0: steps of the bracket from the "

@@ -95,7 +95,9 @@ class SimulationParameters:
     ``max_iterations`` is per relaxation (None: the method's default).
     ``dt`` is the damped dynamics' step and FIRE's first step; ``fire_dt_max`` FIRE's largest step (None:
     from the target pressure, :meth:`fire_parameters`).
-    ``compression``: ``"barostat"`` (default) or ``"search"`` (:data:`COMPRESSIONS`).
+    ``compression``: ``"barostat"`` (default) or ``"search"`` (:data:`COMPRESSIONS`), the protocol's own
+    compression; an engine that compresses by itself (:meth:`.engines.Engine.compress`: LAMMPS, by the search)
+    does not read it.
     ``first_packing_fraction``: the search's first evaluation quenches the placement straight
     to it (None: steps of ``bracket_step`` from the placement; see :mod:`.packing`).
     ``engine`` runs the relaxations: a name of the registry :data:`.engines.ENGINES`, ``"numpy"`` (default)

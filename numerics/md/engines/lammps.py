@@ -54,7 +54,7 @@ class LammpsEngine(Engine):
         progress_file=True,
         stops_on_speed=True,
         fire_step=False,
-        kernels=("lammps",),  # pair_style granular; our kernel computes the checks and the numpy compression
+        kernels=("lammps",),  # pair_style granular; our kernel computes the checks (forces, pressures)
     )
 
     @classmethod
