@@ -52,6 +52,17 @@ ENERGY_RTOL = 1e-12
 #: Forces against the brute-force sum: the same operations in another order (numpy), and LAMMPS's own arithmetic
 #: (rounding of its pair style and wall fix, the data file's 17 digits): absolute, in units of Kn = 2000 forces.
 FORCE_ATOL = {"numpy": 1e-12, "lammps": 1e-11}
+#: Steps of the trajectory comparison (damped dynamics from the perturbed start, every engine against the numpy
+#: engine on the numpy kernel; FIRE runs in the numpy engine only, whose kernels are bitwise equal: jit.py).
+TRAJECTORY_STEPS = 1000
+#: Positions of two engines integrating the same velocity Verlet (damped.py) differ only by round-off: each step
+#: rounds a position of size up to the container radius (~4 here) at the double precision eps = 2.2e-16, and the
+#: forces, summed in another order, by eps times the largest force (~10) times dt^2 / m = 1e-4, far less.  Near a
+#: minimum the dynamics is a damped oscillation that does not amplify a perturbation, so the differences add up
+#: at most linearly: K eps r_c = 1000 x 2.2e-16 x 4 ~ 1e-12 after K steps (measured: 1e-14 for LAMMPS).  A
+#: different damping law, effective mass or integrator differs by the size of that term (1e-4 and more, checked).
+ROUND_OFF_PER_STEP = np.finfo(float).eps * 4.0
+TRAJECTORY_ATOL = TRAJECTORY_STEPS * ROUND_OFF_PER_STEP
 
 
 def _cases():
@@ -165,6 +176,72 @@ def test_the_same_packing_relaxes_to_the_same_state(name, kernel, minimum):
         moved = np.hypot(*(_unrotated(res.positions, positions, held) - positions)[held].T).max()
         assert moved < RELAXED_TOLERANCE[method], (method, moved)
         assert np.hypot(*(res.positions - positions)[held].T).max() > PERTURBATION / 100  # the rotation is there
+
+
+@pytest.fixture(scope="module")
+def damped_reference(minimum):
+    """The numpy engine's (numpy kernel) damped trajectories from the perturbed start: for each drag (0.3 and the
+    paper's 0), the positions after :data:`TRAJECTORY_STEPS` steps and the whole relaxation to ``F_TOL``."""
+    positions, radii, rc = minimum
+    engine = engine_for("numpy", kernel="numpy")
+    disks = _disks(engine, radii, rc, "lammps")
+    start = positions + np.random.default_rng(6).normal(0.0, PERTURBATION, positions.shape)
+    out = {}
+    for drag in (DRAG, 0.0):
+        settings = dict(dt=DT, dt_max=None, drag=drag, skin=SKIN)
+        out[drag] = (engine.relax("damped", start, disks, 1e-300, TRAJECTORY_STEPS, **settings),
+                     engine.relax("damped", start, disks, F_TOL, 10**6, **settings))
+    return start, out
+
+
+@pytest.mark.parametrize("name, kernel", ENGINE_CASES)
+def test_damped_dynamics_follows_the_same_trajectory_and_stops_at_the_same_step(name, kernel, minimum,
+                                                                               damped_reference):
+    """Issue 29: every engine integrates the same damped dynamics (damped.py: velocity Verlet, the viscoelastic
+    Hertz damping at the half-step velocity, the drag) and stops by the same rule (damped.STOPPING_RULE).  From
+    one start, with drag 0.3 and with drag 0: the positions after TRAJECTORY_STEPS steps agree with the numpy
+    engine's within TRAJECTORY_ATOL, and the whole relaxation to F_TOL stops at the same step at the same
+    positions (within the same round-off bound for its steps).  (The old LAMMPS stop test, which bounded every
+    speed, ran the drag-0 relaxation to its limit.)"""
+    engine = _engine(name, kernel)
+    if "damped" not in engine.capabilities.relaxers:
+        return  # an engine without damped dynamics has no trajectory of it to compare
+    _positions, radii, rc = minimum
+    disks = _disks(engine, radii, rc, "lammps")
+    start, reference = damped_reference
+    ends = {}
+    for drag, (steps, whole) in reference.items():
+        settings = dict(dt=DT, dt_max=None, drag=drag, skin=SKIN)
+        ours = engine.relax("damped", start, disks, 1e-300, TRAJECTORY_STEPS, **settings)
+        assert ours.iterations == TRAJECTORY_STEPS
+        np.testing.assert_allclose(ours.positions, steps.positions, rtol=0, atol=TRAJECTORY_ATOL)
+        relaxed = engine.relax("damped", start, disks, F_TOL, 10 * whole.iterations, **settings)
+        assert whole.converged and relaxed.converged and relaxed.iterations == whole.iterations, drag
+        # the same bound over the whole relaxation (measured with drag 0: 1.3e-11 after 25,492 steps, a rattler)
+        np.testing.assert_allclose(relaxed.positions, whole.positions, rtol=0,
+                                   atol=whole.iterations * ROUND_OFF_PER_STEP)
+        ends[drag] = steps.positions
+    # the comparison can tell the dynamics apart: the drag alone moves the disks 1e6 times the tolerance
+    assert np.abs(ends[DRAG] - ends[0.0]).max() > 1e6 * TRAJECTORY_ATOL
+    assert reference[0.0][1].iterations > 5 * reference[DRAG][1].iterations  # drag 0: the slow relaxation
+
+
+def test_fire_follows_the_same_trajectory_on_every_kernel(minimum):
+    """FIRE runs in the numpy engine only (LAMMPS's minimisers see no force of fix wall/gran/region): its
+    trajectory is bitwise the same on every kernel of that engine, step for step."""
+    positions, radii, rc = minimum
+    start = positions + np.random.default_rng(6).normal(0.0, PERTURBATION, positions.shape)
+    runs = []
+    for kernel in KERNEL_NAMES:
+        engine = engine_for("numpy", kernel=kernel)
+        disks = _disks(engine, radii, rc, "lammps")
+        runs.append([engine.relax("fire", start, disks, F_TOL, steps, dt=DT, dt_max=10 * DT, drag=0.0, skin=SKIN)
+                     for steps in (TRAJECTORY_STEPS // 10, 10**6)])
+    for other in runs[1:]:
+        for a, b in zip(runs[0], other):
+            assert a.iterations == b.iterations
+            np.testing.assert_array_equal(a.positions, b.positions)
+    assert runs[0][1].converged and runs[0][1].iterations > runs[0][0].iterations
 
 
 def _unrotated(x, reference, mask):

@@ -179,19 +179,21 @@ def test_lammps_failure_is_one_line(initial, monkeypatch, tmp_path, capsys):
     assert "halt" in err and len(err.strip().splitlines()) == 1 and not (tmp_path / "o.npz").exists()
 
 
-def test_lammps_step_limit_is_not_converged():
-    """A gas at the step limit is not an equilibrium, although its elastic forces vanish between collisions.
-
-    Two overlapping disks fly apart (no drag) and cross a large container: after 300 steps they
-    touch nothing (max|F| = 0 < f_tol) but still move, so LAMMPS's own test (forces and speeds) never
-    stops the run, and the result must say not converged.
-    """
+def test_lammps_a_gas_stops_as_the_numpy_engine_and_a_step_limit_is_not_converged():
+    """Two overlapping disks fly apart (no drag) in a large container: both engines stop at the same step, the
+    first without contact (max|F| = 0 < f_tol: the stopping rule, damped.STOPPING_RULE, bounds no speed), and a
+    step limit reached while they still overlap is not converged, in both."""
     _require_lammps()
+    from oddgrowth.numerics.md import damped
+
     disks = Disks([0.5, 0.5], container_radius=20.0, wall_convention="lammps")
-    res = lammps_engine.run([[-0.45, 0.0], [0.45, 0.0]], disks, F_TOL, 300)
-    assert res.max_force < F_TOL  # what the old check looked at: no contact at the last step
-    assert res.iterations == 300
-    assert not res.converged
+    start = [[-0.45, 0.0], [0.45, 0.0]]
+    theirs, ours = lammps_engine.run(start, disks, F_TOL, 300), damped.run(start, disks, F_TOL, 300)
+    assert theirs.converged and ours.converged and theirs.max_force == 0.0
+    assert theirs.iterations == ours.iterations < 20
+    np.testing.assert_allclose(theirs.positions, ours.positions, rtol=0, atol=1e-14)
+    for res in (lammps_engine.run(start, disks, F_TOL, 5), damped.run(start, disks, F_TOL, 5)):
+        assert res.iterations == 5 and not res.converged and res.max_force > 1.0
 
 
 def test_lammps_engine_from_a_random_placement(tmp_path):
@@ -270,25 +272,29 @@ def test_lammps_simulate_resumes_mid_relaxation(initial, tmp_path):
     assert not os.path.exists(ckpt) and not os.path.exists(progress)
 
 
-def test_lammps_step_limit_with_moving_disks_says_so(initial, tmp_path):
-    """Without drag, LAMMPS's stop test (forces and speeds of every disk) waits for the weakly damped vibrations
-    of a jammed packing: at the step limit the elastic forces are below f_tol while disks still move, and the
-    error says that, and how to proceed, instead of "max|F| >= f_tol".  The jammed packing displaced by 1e-6
-    (max|F| ~ 1e-4) relaxes its forces below f_tol within the 4,000 steps, not its speeds (ad hoc: max|F| 2.4e-7
-    at the limit)."""
+def test_lammps_without_drag_stops_where_the_numpy_engine_does(initial, tmp_path):
+    """Issue 29: with drag 0 the LAMMPS engine ran to its step limit (a speed bound of ~1e-10 in its stop test:
+    vibrations and rattlers kept moving after the forces were below f_tol) where the numpy engine stopped.  Now
+    both integrate the same trajectory and stop by the same rule: the jammed packing displaced by 1e-6 (max|F| ~
+    1e-4) converges in LAMMPS in the numpy engine's steps (the old code: not converged after 4,000), and so does
+    the relaxation after growth (in about as many steps: see below)."""
     _require_lammps()
-    from oddgrowth.numerics.md.result import RelaxationError
-
     a = dict(np.load(initial))
     a["positions"] = a["positions"] + np.random.default_rng(0).normal(0.0, 1e-6, a["positions"].shape)
     disks = Disks(a["radii"], float(a["container_radius"]), wall_convention="lammps")
     nlist = build(a["positions"], disks.radii)
     assert max_particle_force(total_force(a["positions"], disks, nlist, damped=False)) > 10 * F_TOL  # LAMMPS runs
     np.savez(tmp_path / "displaced.npz", **a)
-    params = SimulationParameters(**{**COMMON, "drag": 0.0, "engine": "lammps", "max_iterations": 4000})
-    with pytest.raises(RelaxationError, match=r"initial packing.*with disks still moving \(max\|F\| = .* < "
-                                              r"f_tol = 1\.0e-06.*--drag 0\.3"):
-        simulate(params, tmp_path / "o.npz", initial=tmp_path / "displaced.npz", checkpoint_interval=None)
+    runs = {}
+    for engine in ("numpy", "lammps"):
+        params = SimulationParameters(**{**COMMON, "drag": 0.0, "engine": engine, "max_iterations": 200_000})
+        runs[engine] = simulate(params, tmp_path / f"{engine}.npz", initial=tmp_path / "displaced.npz",
+                                checkpoint_interval=None)
+    assert 0 < runs["lammps"]["iterations_before"] == runs["numpy"]["iterations_before"] < 4000
+    assert runs["lammps"]["converged_after"] and runs["numpy"]["converged_after"]
+    # after growth: ~5e4 steps with rearrangements, over which the round-off of the two force sums grows (chaotic
+    # contact changes) and the two runs end some per cent of the steps apart (measured 54,469 and 50,944)
+    assert runs["lammps"]["iterations_after"] == pytest.approx(runs["numpy"]["iterations_after"], rel=0.2)
 
 
 def test_lammps_progress_file_damaged_or_foreign_is_ignored(tmp_path):
@@ -333,7 +339,7 @@ def test_lammps_grows_by_any_field_as_the_numpy_engine(initial, tmp_path):
 
 #: A small system for the engine's own behaviour (progress, chunks, step cap): with SMALL_SEED its relaxations
 #: take ~7,000 damped steps (~0.7 s with the mpiexec start-up) after a squeeze of its radii by 1 % or the growth at
-#: R_RATIO.  (Seed 1 grown so needs 1.3e6 steps: a slowly damped disk keeps the speed test from stopping LAMMPS.)
+#: R_RATIO.
 N_SMALL = 60
 SMALL_SEED = 2
 
@@ -356,7 +362,8 @@ def small(tmp_path_factory):
 
 
 def test_lammps_reports_progress_and_chunks_do_not_change_the_relaxation(small, monkeypatch):
-    """While LAMMPS runs, ``report`` gets (iteration, total max|F|, its stop bound f_tol/2, max speed) after every
+    """While LAMMPS runs, ``report`` gets (iteration, total max|F|, its stop bound f_tol, max speed, no bound on it)
+    after every
     chunk; the chunk length (here 100 against the default) and the reporting leave the trajectory bitwise the
     same: same positions, same steps, as one LAMMPS ``run``."""
     _require_lammps()
@@ -373,9 +380,9 @@ def test_lammps_reports_progress_and_chunks_do_not_change_the_relaxation(small, 
         np.testing.assert_array_equal(other.positions, plain.positions)
     iterations = [line[0] for line in lines]
     assert iterations[:2] == [chunk, 2 * chunk] and iterations[-1] == plain.iterations
-    assert all(line[2] == 0.5 * F_TOL for line in lines)  # the stop test's force bound
-    assert lines[0][1] > lines[-1][1] and lines[-1][1] < 0.5 * F_TOL
-    assert lines[0][3] > lines[-1][3] and lines[-1][3] < lines[-1][4]  # the speed against its bound
+    assert all(line[2] == F_TOL and line[4] == lammps_engine.NO_SPEED_BOUND for line in lines)  # the stop test's bounds
+    assert lines[0][1] > lines[-1][1] and lines[-1][1] < F_TOL
+    assert lines[0][3] > lines[-1][3]  # the speeds fall too
 
 
 def test_lammps_simulate_prints_progress_lines_with_its_ranks(small, tmp_path, capsys):
@@ -408,14 +415,20 @@ def test_lammps_step_cap_is_not_converged_at_the_command_line(small, tmp_path, c
     assert not out.exists()
 
 
-def test_lammps_step_cap_with_drag_and_moving_disks_advises_more_steps_only(tmp_path, capsys):
-    """With drag 0.3 already, a step cap reached with forces below f_tol but disks still moving (the N_SMALL packing of
-    seed 1 grown at R_RATIO: a slowly damped disk, ad hoc max|F| 3e-7 after 60,000 steps) says so and advises a
-    larger --max-iterations, not "run with drag > 0 (e.g. --drag 0.3)"."""
+def test_lammps_a_slowly_damped_disk_no_longer_delays_the_stop(tmp_path):
+    """Issue 29: the N_SMALL packing of seed 1 grown at R_RATIO ran to 1.3e6 LAMMPS steps (a slowly damped disk
+    above the old speed bound) although its forces were below f_tol after ~7,000; the old code ended at a step
+    cap of 60,000 with exit 3.  Now LAMMPS stops by the numpy engine's rule, at the numpy engine's step."""
     _require_lammps()
     initial = _small_packing(tmp_path, 1)
-    code = main(["simulate", "--initial", str(initial), "--engine", "lammps", "--R-ratio", str(R_RATIO),
-                 "--f-tol", str(F_TOL), "--max-iterations", "60000", "--out", str(tmp_path / "o.npz"), "--quiet"])
-    err = capsys.readouterr().err
-    assert code == 3 and "with disks still moving" in err and "with drag 0.3 the slowest disks" in err, err
-    assert "--drag 0.3" not in err and "larger max_iterations" in err
+    steps = {}
+    for engine in ("numpy", "lammps"):
+        out = tmp_path / f"{engine}.npz"
+        code = main(["simulate", "--initial", str(initial), "--engine", engine, "--relax", "damped", "--drag", "0.3",
+                     "--wall-convention", "lammps", "--R-ratio", str(R_RATIO), "--f-tol", str(F_TOL),
+                     "--max-iterations", "60000", "--out", str(out), "--quiet"])
+        assert code == 0
+        with np.load(out) as run:
+            assert bool(run["converged_after"])
+            steps[engine] = int(run["iterations_after"])
+    assert steps["lammps"] == steps["numpy"] < 60000

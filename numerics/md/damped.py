@@ -14,8 +14,8 @@ inside every contact) and an optional global viscous drag ``eta`` (LAMMPS
     v' = v_{1/2} + \tfrac{\Delta t}{2m} F'.
 
 Like LAMMPS, the velocity-dependent force is evaluated with the half-step
-velocity.  Converged when the elastic force satisfies ``max_i |F_i| < f_tol``
-(checked whenever the total force does, which at rest is the same).
+velocity.  Stopped and converged by :data:`STOPPING_RULE`, the rule of every engine's damped dynamics
+(the LAMMPS engine's too, :mod:`.lammps_worker`).
 
 Default time step ``dt = 0.01``: the stiffest mode of a jammed packing at ``P = 2`` (the largest Hessian
 eigenvalue, unit mass) has ``omega_max = 2 / 0.054 ~ 37`` at N = 2000 and 15000 (``benchmarks/bench_fire_step.py``,
@@ -33,7 +33,20 @@ from . import neighbors
 from .forces import Disks, max_particle_force, total_force
 from .result import RelaxResult, check_f_tol, check_max_iterations
 
-__all__ = ["DEFAULT_DT", "DEFAULT_MAX_ITERATIONS", "State", "init", "run", "step"]
+__all__ = ["DEFAULT_DT", "DEFAULT_MAX_ITERATIONS", "STOPPING_RULE", "State", "init", "run", "step"]
+
+#: The stopping rule of damped dynamics, in every engine (the one place it is stated; :func:`run` and
+#: :func:`.lammps_worker.relax` implement it, tests/test_engine_conformance.py checks that both engines stop at the
+#: same step of the same trajectory).
+STOPPING_RULE = (
+    "After every step (and before the first), the relaxation stops when the largest per-disk total force it "
+    "integrates (elastic, contact damping and drag) is below f_tol and then the largest per-disk elastic force "
+    "(oddgrowth's conservative Hertz law of numerics/md/forces.py, disk-disk and wall, no damping) at the same "
+    "positions is below f_tol as well; converged means the elastic test held (not the step limit).  No speed "
+    "enters: a rattler moving freely in its cage (drag 0) carries no force and does not delay the stop.  The "
+    "total-force test is the cheap pre-test (that force is computed by the step anyway); at rest the two forces "
+    "are equal."
+)
 
 DEFAULT_DT = 0.01
 #: Enough for the P = 0.005 growth relaxation at N = 2000 (LAMMPS needs ~4.4e5 steps).
@@ -119,7 +132,8 @@ def elastic_max_force(state: State, disks: Disks) -> float:
 
 def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
         callback=None, dt: float = DEFAULT_DT, drag: float = 0.0, skin: float = neighbors.DEFAULT_SKIN) -> RelaxResult:
-    """Integrate until ``max_i |F_i| < f_tol`` (elastic force) or ``max_iterations`` steps in total.
+    """Integrate until :data:`STOPPING_RULE` holds (``max_i |F_i| < f_tol``, elastic force) or ``max_iterations``
+    steps in total.
 
     Examples
     --------

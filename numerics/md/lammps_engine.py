@@ -16,13 +16,15 @@ Force law: LAMMPS ``hertz Kn gamma_n damping viscoelastic`` is
 radius is ``2 Rc R_i/(2 Rc - R_i)``, so the engine requires
 ``wall_convention="lammps"`` (:mod:`.wall`).
 
-**Converged** means the same as for the numpy engine: LAMMPS stops when its
-largest per-disk (total) force is below ``f_tol / 2`` and its largest speed so
-small that the damping forces are below ``f_tol / 4``; then the elastic force
-is recomputed with :mod:`.forces` at the returned positions and the run is
-converged only if ``max_i |F_i| < f_tol`` and LAMMPS stopped by that test, not by its step
-limit (at the limit the disks may still move: an unjammed packing is a gas whose elastic
-forces vanish between collisions).
+**Converged** means the same as for the numpy engine, by the same stopping rule
+(:data:`.damped.STOPPING_RULE`): LAMMPS integrates the equations of :mod:`.damped` step for step
+(tests/test_engine_conformance.py compares the trajectories) and its ``fix halt`` tests, every
+:data:`CHECK_EVERY` step, the largest per-disk total force against ``f_tol``; at such a step the worker computes
+the elastic force with :mod:`.forces` and stops if it is below ``f_tol`` too.  The result is converged if
+``max_i |F_i| < f_tol`` by :mod:`.forces` at the returned positions, as the numpy engine's (at its step limit
+too).  (Until issue 29 LAMMPS stopped only when every disk's speed was below ``~2.5e-10`` as well:
+with drag 0 a rattler moving freely in its cage never does, so a relaxation the numpy engine ended in 25,492
+steps ran to the step limit.)
 
 **Resumable mid-way**: with ``progress=PATH`` the worker saves the positions and velocities there
 every ``save_interval`` seconds and at the step limit (:mod:`.lammps_worker`), with a key naming the
@@ -77,16 +79,18 @@ logger = logging.getLogger(__name__)
 # MAX_MPI_RANKS and MISSING_EXTRA: the engine's declaration's (engines/lammps.py); the registry of engine names is
 # engines.ENGINES
 DEFAULT_MAX_ITERATIONS = 5_000_000
-#: Steps between two checks of the stopping force in LAMMPS (``fix halt``).
-CHECK_EVERY = 100
+#: Steps between two checks of the stopping rule in LAMMPS (``fix halt``): every step, as the numpy engine, so
+#: both stop at the same step of the same trajectory.  The check (an atom-style variable and a reduction) costs
+#: about 3 per cent of a step at N = 2000 (BENCHMARKS.md, bench_engines_side_by_side).
+CHECK_EVERY = 1
 #: Steps of one LAMMPS ``run`` between two looks at the state: a progress line, the progress file (a multiple of
 #: :data:`CHECK_EVERY`).  The chunks do not change the trajectory (bitwise: tests/test_md_lammps.py), so this sets
 #: only how often: 500 steps take ~0.2 s at N = 2000 on one rank (0.46 ms per step, issue 29) and, scaled
 #: linearly, ~7 s at N = 60000, below the default ``--progress-interval`` of 10 s.
-CHUNK = 5 * CHECK_EVERY
-#: LAMMPS stops when its total force (elastic plus damping) is below this share of ``f_tol`` and the damping
-#: forces below a quarter of it (:func:`_damping_bound`): the elastic force is then below ``f_tol`` (module docstring).
-STOP_FORCE_SHARE = 0.5
+CHUNK = 500
+#: The speed target of the progress reports (``report``'s ``speed_target``): the stopping rule bounds no speed.
+#: The largest finite float, not ``inf``: the protocol's ETA of a report takes the logarithm of speed / target.
+NO_SPEED_BOUND = sys.float_info.max
 #: Lines of the worker's own output (LAMMPS, MPI) kept for the message of a failed run.
 ERROR_TAIL_LINES = 3
 
@@ -156,15 +160,6 @@ def available() -> bool:
     return importlib.util.find_spec("lammps") is not None and mpiexec_path() is not None
 
 
-def _damping_bound(disks: Disks, drag: float) -> float:
-    """Bound ``c`` of the damping force per disk, ``|F_damp| <= c max|v|`` (drag and up to 6 contacts + wall).
-
-    Per contact ``gamma_n m_eff sqrt(R_eff delta) |v_n| <= gamma_n m R_max 2 max|v|`` (``delta <= R``).
-    """
-    r_max = float(np.max(disks.radii))
-    return drag * disks.mass + 7.0 * 2.0 * disks.gamma_n * disks.mass * r_max + 1e-300
-
-
 def _write_data(path: str, positions, disks: Disks, velocities=None) -> None:
     half = disks.container_radius + 2.0 * float(np.max(disks.radii)) + 1.0
     lines = ["oddgrowth disks", "", f"{disks.n} atoms", "1 atom types", "",
@@ -222,7 +217,7 @@ def forces(positions, disks: Disks, *, mpi_ranks: int = 1, skin: float = neighbo
         np.savez(cfg, data_file=np.str_(data), container_radius=np.float64(disks.container_radius),
                  kn=np.float64(disks.kn), gamma_n=np.float64(disks.gamma_n), mass=np.float64(disks.mass),
                  dt=np.float64(0.01), drag=np.float64(0.0), skin=np.float64(skin), f_tol=np.float64(0.0),
-                 v_tol=np.float64(0.0), max_iterations=np.int64(0), check_every=np.int64(CHECK_EVERY))
+                 radii=disks.radii, max_iterations=np.int64(0), check_every=np.int64(CHECK_EVERY))
         command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker", cfg, out]
         _run_worker(command, tmp, out)
         with np.load(out) as res:
@@ -241,10 +236,10 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     ``progress``: the file to save the relaxation's state to and resume it from (module docstring),
     every ``save_interval`` seconds.  ``report(iteration, max_force, force_target, max_speed, speed_target)``:
     called after every :data:`CHUNK` steps while LAMMPS runs, with the iterations so far, LAMMPS's largest total
-    force (elastic plus damping) and the stop test's bound on it (:data:`STOP_FORCE_SHARE` ``* f_tol``), the
-    largest speed and its bound; it does not change the result.
-    ``converged`` is True only if LAMMPS stopped by its test (not by the step limit) and ``max_i |F_i| < f_tol``
-    by :mod:`.forces` at the returned positions.
+    force (elastic plus damping) and the stop test's bound on it (``f_tol``), the largest speed and its bound
+    (:data:`NO_SPEED_BOUND`: the stopping rule bounds no speed); it does not change the result.
+    ``converged`` is True if ``max_i |F_i| < f_tol`` by :mod:`.forces` at the returned positions, as the numpy
+    engine's (:data:`.damped.STOPPING_RULE`).
 
     Raises
     ------
@@ -268,7 +263,7 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     start = np.array(state.positions if state is not None else positions, dtype=float)
     previous = 0 if state is None else state.iteration
     steps = 0
-    halted = True  # LAMMPS stopped by its own test (fix halt), not by the step limit
+    halted = True  # LAMMPS stopped by the stopping rule, not by the step limit
     nlist = neighbors.build(start, disks.radii, skin)
     already = max_particle_force(total_force(start, disks, nlist, damped=False)) < f_tol
     key = relaxation_key(start, disks, f_tol, dt, drag)
@@ -278,14 +273,13 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
         start, velocities, steps = saved
         logger.info("LAMMPS relaxation: resuming at step %d from %s", steps, progress)
     if max_iterations > previous + steps and not already:  # like the numpy relaxers: 0 steps if within f_tol
-        v_tol = 0.25 * f_tol / _damping_bound(disks, drag)  # the damping forces below a quarter of f_tol
         with tempfile.TemporaryDirectory(prefix="oddgrowth-lammps-") as tmp:
             data, cfg, out = (os.path.join(tmp, name) for name in ("disks.data", "in.npz", "out.npz"))
             _write_data(data, start, disks, velocities)
             np.savez(cfg, data_file=np.str_(data), container_radius=np.float64(disks.container_radius),
                      kn=np.float64(disks.kn), gamma_n=np.float64(disks.gamma_n), mass=np.float64(disks.mass),
                      dt=np.float64(dt), drag=np.float64(drag), skin=np.float64(skin),
-                     f_tol=np.float64(STOP_FORCE_SHARE * f_tol), v_tol=np.float64(v_tol),
+                     f_tol=np.float64(f_tol), radii=disks.radii,
                      max_iterations=np.int64(max_iterations - previous - steps),
                      check_every=np.int64(CHECK_EVERY), chunk=np.int64(CHUNK),
                      progress_file=np.str_("" if progress is None else os.path.abspath(progress)),
@@ -294,25 +288,24 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
             command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker",
                        cfg, out]
             lines = None if report is None else (
-                lambda iteration, force, speed: report(iteration, force, STOP_FORCE_SHARE * f_tol, speed, v_tol))
+                lambda iteration, force, speed: report(iteration, force, f_tol, speed, NO_SPEED_BOUND))
             _run_worker(command, tmp, out, lines, previous)
             with np.load(out) as res:
                 start = np.array(res["positions"], dtype=float)
                 steps += int(res["steps"])
-                # At the step limit the disks may still move (an unjammed packing is a gas whose elastic forces
-                # vanish between collisions): that is no equilibrium, whatever max|F| says.
-                halted = bool(res["halted"])
+                halted = bool(res["halted"])  # stopped by the stopping rule, not by the step limit
     elif saved is not None:  # the saved state already used up max_iterations
         halted = False
-    if halted and progress is not None and os.path.exists(progress):
-        os.unlink(progress)
     nlist = neighbors.build(start, disks.radii, skin)
     forces, energy = total_force(start, disks, nlist, damped=False, energy=True)
     max_force = max_particle_force(forces)
+    converged = bool(max_force < f_tol)  # the numpy engine's verdict (damped.STOPPING_RULE), at the step limit too
+    if converged and progress is not None and os.path.exists(progress):
+        os.unlink(progress)
     final = State(start, forces, energy, nlist, previous + steps)
     logger.debug("LAMMPS relaxation on %s: %d steps, max|F| %.3e", mpi_ranks_phrase(mpi_ranks), steps, max_force)
     if not halted:
-        logger.warning("LAMMPS relaxation hit its step limit (%d steps; max|F| %.3e): not converged",
-                       max_iterations, max_force)
-    return RelaxResult(start, bool(halted and max_force < f_tol), final.iteration, max_force, energy, "lammps",
+        logger.warning("LAMMPS relaxation hit its step limit (%d steps; max|F| %.3e): %s", max_iterations, max_force,
+                       "converged" if converged else "not converged")
+    return RelaxResult(start, converged, final.iteration, max_force, energy, "lammps",
                        steps, final)

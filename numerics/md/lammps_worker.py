@@ -5,18 +5,20 @@ runs this module; LAMMPS decomposes the domain over ``MPI_COMM_WORLD``), so a
 LAMMPS crash cannot take the driver down.
 
 ``IN.npz`` holds ``data_file`` (a LAMMPS data file written by the driver),
-``container_radius``, ``kn``, ``gamma_n``, ``mass``, ``dt``, ``drag``,
-``skin``, ``f_tol`` (LAMMPS stop threshold on ``max_i |F_i|``), ``v_tol``,
-``max_iterations`` and ``check_every``.  The relaxation is the paper's:
+``container_radius``, ``radii``, ``kn``, ``gamma_n``, ``mass``, ``dt``, ``drag``,
+``skin``, ``f_tol``, ``max_iterations`` and ``check_every``.  The relaxation is the paper's:
 damped Newtonian dynamics (``fix nve/sphere``) with the viscoelastic Hertz
 contacts of ``pair_style granular`` (``hertz Kn gamma_n damping viscoelastic``,
 no tangential force) and the same law on the wall, ``fix wall/gran/region``
 with a ``cylinder`` region ``side in`` (its effective radius is the ``lammps``
-wall convention of :mod:`.wall`), optional ``fix viscous`` (``drag * mass``),
-stopped by ``fix halt`` when the largest per-disk (total) force is below
-``f_tol`` and the largest speed below ``v_tol`` (so the damping forces are
-small and the elastic force is small too; checked every ``check_every`` steps)
-or after ``max_iterations`` steps.
+wall convention of :mod:`.wall`), optional ``fix viscous`` (``drag * mass``):
+step for step the equations of :mod:`.damped` (velocity Verlet, the damping at the half-step velocity;
+tests/test_engine_conformance.py compares the trajectories).  It stops by the stopping rule of
+:mod:`.damped` (:data:`.damped.STOPPING_RULE`): ``fix halt`` ends the run at the first checked step (every
+``check_every``) where the largest per-disk total force (elastic, damping and drag: what LAMMPS integrates) is
+below ``f_tol``; the worker then computes the elastic forces at that step with oddgrowth's own force law
+(:func:`elastic_max_force`) and stops if their largest norm is below ``f_tol`` too, else the run continues
+(the same trajectory); or after ``max_iterations`` steps.
 (``minimize`` is not used: ``fix wall/gran/region`` exerts no force during
 minimisation.)
 
@@ -32,8 +34,8 @@ standard output and flushes it: the driver's progress lines during the relaxatio
 the trajectory (``pre no``: no new set-up between them), so the result is bitwise that of one ``run``.
 
 ``OUT.npz`` (written by rank 0): ``positions`` and ``forces`` (LAMMPS total) ``[n, 2]``, ``steps``,
-``lammps_max_force`` (total force, elastic plus damping), ``halted`` (stopped by the test, not by the step
-limit), ``mpi_ranks``.
+``lammps_max_force`` (total force, elastic plus damping), ``halted`` (stopped by the stopping rule, not by the
+step limit), ``mpi_ranks``.
 """
 
 from __future__ import annotations
@@ -45,7 +47,7 @@ import time
 
 import numpy as np
 
-__all__ = ["PROGRESS_PREFIX", "commands", "main", "preload_mpi", "relax"]
+__all__ = ["PROGRESS_PREFIX", "commands", "elastic_max_force", "main", "preload_mpi", "relax"]
 
 #: The first word of a progress line on the worker's standard output (what the driver parses; any other line is
 #: LAMMPS's or MPI's own output, kept for the error message).
@@ -65,7 +67,7 @@ def commands(cfg) -> list[str]:
     Examples
     --------
     >>> cfg = dict(data_file="a.data", container_radius=5.0, kn=2000.0, gamma_n=100.0, mass=1.0, dt=0.01,
-    ...            drag=0.0, skin=0.3, f_tol=1e-6, v_tol=1e-9, max_iterations=1000, check_every=50)
+    ...            drag=0.0, skin=0.3, f_tol=1e-6, max_iterations=1000, check_every=1)
     >>> [c for c in commands(cfg) if c.startswith("pair_coeff")]
     ['pair_coeff * * hertz 2000.0 100.0 damping viscoelastic tangential linear_nohistory 0 0']
     """
@@ -85,10 +87,8 @@ def commands(cfg) -> list[str]:
         f"neighbor {float(cfg['skin'])!r} bin", "neigh_modify every 1 delay 0 check yes",
         f"timestep {float(cfg['dt'])!r}",
         "variable fnorm atom sqrt(fx*fx+fy*fy)",
-        "variable vnorm atom sqrt(vx*vx+vy*vy)",
         "compute fmax all reduce max v_fnorm",
-        "compute vmax all reduce max v_vnorm",
-        f"variable stop equal (c_fmax<{float(cfg['f_tol'])!r})&&(c_vmax<{float(cfg['v_tol'])!r})",
+        f"variable stop equal c_fmax<{float(cfg['f_tol'])!r}",  # the total force; the elastic one: relax()
         "thermo 0", "thermo_modify lost error",
     ]
     if float(cfg["drag"]) > 0:
@@ -109,33 +109,48 @@ def _save_progress(path: str, cfg, x, v, steps: int) -> None:
     os.replace(tmp, path)
 
 
-def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, int, bool]:
-    """Run the set-up ``lmp`` in chunks until the test holds or ``max_iterations`` steps (module docstring).
+def elastic_max_force(x, cfg) -> float:
+    """``max_i |F_i|`` of the elastic forces (no damping, no drag) at positions ``x`` ``[n, 2]`` by oddgrowth's
+    force law (:func:`..forces.total_force`, numpy kernel, the ``lammps`` wall convention): the stopping rule's
+    force (:data:`.damped.STOPPING_RULE`), the one the driver recomputes at the end."""
+    from . import neighbors
+    from .forces import Disks, max_particle_force, total_force
 
-    Returns ``(positions, forces, steps, halted)`` on every rank."""
+    disks = Disks(np.asarray(cfg["radii"], dtype=float), float(cfg["container_radius"]), float(cfg["kn"]),
+                  float(cfg["gamma_n"]), float(cfg["mass"]), "lammps")
+    nlist = neighbors.build(x, disks.radii, float(cfg["skin"]))
+    return max_particle_force(total_force(x, disks, nlist, damped=False))
+
+
+def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, int, bool]:
+    """Run the set-up ``lmp`` in chunks until the stopping rule holds or ``max_iterations`` steps (module docstring).
+
+    Returns ``(positions, forces, steps, halted)`` on every rank (each rank tests the rule on the same gathered
+    positions, so all agree)."""
     n = int(lmp.get_natoms())
     rank = int(lmp.extract_setting("world_rank"))
     total, check = int(cfg["max_iterations"]), int(cfg["check_every"])
     chunk = max(check, int(cfg.get("chunk", total)) // check * check)
     progress = str(cfg.get("progress_file", ""))
     interval = float(cfg.get("save_interval", 0.0))
-    f_tol, v_tol = float(cfg["f_tol"]), float(cfg["v_tol"])
+    f_tol = float(cfg["f_tol"])
     report = bool(cfg.get("report", False))
     last_save = time.monotonic()
     done, halted = 0, False
     while True:  # at least one run (``run 0`` computes the forces)
-        steps = min(chunk, total - done)
+        # after fix halt stopped a run early, the next ends at the chunk's boundary again
+        steps = min(chunk - done % chunk, total - done)
         lmp.command(f"run {steps} post no" if done == 0 else f"run {steps} pre no post no")
         now = int(lmp.extract_global("ntimestep"))
         x, v, f = (_gather(lmp, name, n) for name in ("x", "v", "f"))
-        # fix halt stopped the run early, or its test holds at this chunk's last step (a step it checks)
-        halted = now < done + steps or bool(np.max(np.hypot(f[:, 0], f[:, 1]), initial=0.0) < f_tol
-                                            and np.max(np.hypot(v[:, 0], v[:, 1]), initial=0.0) < v_tol)
+        fmax = float(np.max(np.hypot(f[:, 0], f[:, 1]), initial=0.0))
+        # fix halt stopped the run early, or its test holds at this chunk's last step (a step it checks); then the
+        # elastic force decides (the stopping rule)
+        halted = (now < done + steps or (fmax < f_tol and now % check == 0)) and elastic_max_force(x, cfg) < f_tol
         done = now
         due = time.monotonic() - last_save >= interval or done >= total
-        if report and rank == 0:
+        if report and rank == 0 and (done % chunk == 0 or halted or done >= total):
             before = int(cfg.get("steps_before", 0))
-            fmax = float(np.max(np.hypot(f[:, 0], f[:, 1]), initial=0.0))
             vmax = float(np.max(np.hypot(v[:, 0], v[:, 1]), initial=0.0))
             print(f"{PROGRESS_PREFIX} {before + done} {fmax!r} {vmax!r}", flush=True)
         if progress and not halted and due and rank == 0:

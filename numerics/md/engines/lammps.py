@@ -20,11 +20,11 @@ __all__ = ["MAX_MPI_RANKS", "MISSING_EXTRA", "LammpsEngine"]
 MAX_MPI_RANKS = 64
 MISSING_EXTRA = 'the LAMMPS engine needs the optional extra: pip install "oddgrowth[lammps]"'
 #: ``drag`` of ``oddgrowth simulate --engine lammps`` when ``--drag`` is not given (the numpy engine's default
-#: is 0).  LAMMPS's stop test bounds every disk's speed as well as its force (:mod:`..lammps_engine`); without
-#: drag the rattlers and the weakly damped vibrations of a jammed packing keep moving after its forces are
-#: below ``f_tol`` (tests/test_md_lammps.py), so a default run would end at the step limit.  The drag changes
-#: the way to mechanical equilibrium and with it the packing a relaxation ends in (BENCHMARKS.md,
-#: bench_relax_dynamics: the growth response and its fit with drag 0 and 0.3).
+#: is 0).  Until issue 29 LAMMPS's stop test bounded every disk's speed and a run without drag could end at the
+#: step limit; both engines now stop by one rule (:data:`..damped.STOPPING_RULE`), so 0.3 only shortens the
+#: relaxation (N = 60: 3,841 steps against 25,492 with drag 0).  The drag changes the way to mechanical
+#: equilibrium and with it the packing a relaxation ends in (BENCHMARKS.md, bench_relax_dynamics: the growth
+#: response and its fit with drag 0 and 0.3).
 DEFAULT_DRAG = 0.3
 
 
@@ -50,7 +50,7 @@ class LammpsEngine(Engine):
         loose_relaxations=False,
         state_in_checkpoint=False,
         progress_file=True,
-        stops_on_speed=True,
+        stops_on_speed=False,  # damped.STOPPING_RULE: forces only, as the numpy engine
         fire_step=False,
         kernels=("lammps",),  # pair_style granular; our kernel computes the checks and the numpy compression
     )
