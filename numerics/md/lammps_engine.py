@@ -80,8 +80,8 @@ logger = logging.getLogger(__name__)
 # engines.ENGINES
 DEFAULT_MAX_ITERATIONS = 5_000_000
 #: Steps between two checks of the stopping rule in LAMMPS (``fix halt``): every step, as the numpy engine, so
-#: both stop at the same step of the same trajectory.  The check (an atom-style variable and a reduction) costs
-#: about 3 per cent of a step at N = 2000 (BENCHMARKS.md, bench_engines_side_by_side).
+#: both stop at the same step of the same trajectory.  The check is cheap (a pre-test on the force components,
+#: :func:`.lammps_worker._pre_test`: within the noise of a step's time at N = 2000).
 CHECK_EVERY = 1
 #: Steps of one LAMMPS ``run`` between two looks at the state: a progress line, the progress file (a multiple of
 #: :data:`CHECK_EVERY`).  The chunks do not change the trajectory (bitwise: tests/test_md_lammps.py), so this sets

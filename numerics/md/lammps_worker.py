@@ -88,13 +88,28 @@ def commands(cfg) -> list[str]:
         f"timestep {float(cfg['dt'])!r}",
         "variable fnorm atom sqrt(fx*fx+fy*fy)",
         "compute fmax all reduce max v_fnorm",
-        f"variable stop equal c_fmax<{float(cfg['f_tol'])!r}",  # the total force; the elastic one: relax()
+        # the total force's pre-test (relax() sharpens it to the norm, then tests the elastic force)
+        f"variable stop equal {_pre_test(float(cfg['f_tol']))}",
         "thermo 0", "thermo_modify lost error",
     ]
     if float(cfg["drag"]) > 0:
         out.append(f"fix drag all viscous {float(cfg['drag']) * float(cfg['mass'])!r}")
     out.append(f"fix halt all halt {int(cfg['check_every'])} v_stop > 0.5 error continue")
     return out
+
+
+def _pre_test(f_tol: float) -> str:
+    """The first stop test of ``fix halt``: every component of every total force below ``f_tol`` (the thermo
+    keyword ``fmax``, ``max |f_x|, |f_y|``, computed without an atom-style variable), which the norm test
+    ``max_i |F_i| < f_tol`` implies.  Testing the norm every step (an atom-style variable, :func:`_norm_test`)
+    cost about 15 per cent of a step at N = 2000 (this pre-test: within the noise, about 3 per cent), so it
+    replaces this test only once the pre-test has held (:func:`relax`)."""
+    return f"fmax<{f_tol!r}"
+
+
+def _norm_test(f_tol: float) -> str:
+    """The total-force test of the stopping rule, ``max_i |F_i| < f_tol`` (per-disk norm)."""
+    return f"c_fmax<{f_tol!r}"
 
 
 def _gather(lmp, name: str, n: int) -> np.ndarray:
@@ -136,7 +151,7 @@ def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, int, bool]:
     f_tol = float(cfg["f_tol"])
     report = bool(cfg.get("report", False))
     last_save = time.monotonic()
-    done, halted = 0, False
+    done, halted, sharp = 0, False, False
     while True:  # at least one run (``run 0`` computes the forces)
         # after fix halt stopped a run early, the next ends at the chunk's boundary again
         steps = min(chunk - done % chunk, total - done)
@@ -144,9 +159,12 @@ def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, int, bool]:
         now = int(lmp.extract_global("ntimestep"))
         x, v, f = (_gather(lmp, name, n) for name in ("x", "v", "f"))
         fmax = float(np.max(np.hypot(f[:, 0], f[:, 1]), initial=0.0))
-        # fix halt stopped the run early, or its test holds at this chunk's last step (a step it checks); then the
-        # elastic force decides (the stopping rule)
-        halted = (now < done + steps or (fmax < f_tol and now % check == 0)) and elastic_max_force(x, cfg) < f_tol
+        # fix halt stopped the run early, or this chunk's last step is one it checks: the stopping rule's total-force
+        # test (the norm), then its elastic one
+        halted = (now < done + steps or now % check == 0) and fmax < f_tol and elastic_max_force(x, cfg) < f_tol
+        if now < done + steps and not sharp and not halted:  # the pre-test held, the rule not: test the norm from now
+            lmp.command(f"variable stop equal {_norm_test(f_tol)}")  # the same variable, redefined: no new set-up
+            sharp = True
         done = now
         due = time.monotonic() - last_save >= interval or done >= total
         if report and rank == 0 and (done % chunk == 0 or halted or done >= total):
