@@ -61,7 +61,26 @@ per cent of the steps apart in the two engines (N = 200 after growth: 54,469 and
 tests/test_md_lammps.py). Near a minimum (N = 60, tests/test_engine_conformance.py) they agree to 1e-14 after
 1,000 steps and stop at the same step with drag 0.3 and 0.
 
-**FIRE** runs in the numpy engine only (LAMMPS's minimisers see no force of fix wall/gran/region)."""
+With drag 0 at N = 2000 both engines converge (the old LAMMPS test had not stopped after 600 s), in 126,704 and
+139,030 steps, to the same pressure (2.00369): after growth the trajectories part by round-off as above.
+
+**FIRE** runs in the numpy engine only (LAMMPS's minimisers see no force of fix wall/gran/region).
+
+**MPI.** `--np 2` on this 2-core machine shared with other jobs: 0.81 of the serial time at N = 15000, 4.4 times it
+at N = 2000 (two ranks spinning against the other jobs; a step is too short at N = 2000 to split). The drag-0 row
+with `--np 2` at N = 2000 was not measured (estimated 139,030 steps x 8 ms = 18 min under this load).
+
+**The paper's dynamics at paper size** (N = 15000, P = 0.005, drag 0) were not run to the end. Their step count
+is at least that of the N = 15000, P = 0.02, drag 0.3 relaxation after growth (1,140,657 steps and 642 s with
+numpy+numba, measured on this machine before), and at N = 2000, P = 0.005, drag 0 the relaxation after growth took
+968,797 steps (numpy+numba; converged, with the pressure fallen from 0.005 to 2.7e-8: the grown packing
+unjams; `oddgrowth simulate --N 2000 --pressure 0.005 --seed 1 --R-ratio 6 --wall-convention lammps`, then
+`--initial` with `--relax damped --drag 0`). At the ms per step above (this load)
+that is at least 45 min with numpy+numba, 4 h with LAMMPS serial and 3.4 h with `--np 2`; on a quiet machine
+(0.56 ms per step for numpy+numba at N = 15000, that measurement) at least 11 min. The cost is the step count; what
+would cut it most is a time step from the pressure (the Hertz contact stiffness grows as P^(1/3), the largest
+frequency as P^(1/6): at P = 0.005 about 2.7 times the default dt 0.01 keeps omega_max dt at its P = 2 value; not
+measured here)."""
 #: Steps a row may take before it is reported as not converged (the drag-0 relaxation at N = 2000, P = 2 takes
 #: ~1.6e5; at N = 15000 far more: give ``--max-iterations`` to bound a row's time).
 DEFAULT_MAX_ITERATIONS = 5_000_000
