@@ -183,6 +183,11 @@ def run(args) -> int:
               f"{t['false_positive_rate']:.0%}); tangential magnitude T = {m['statistic']:.3g} (dof {m['dof']}, "
               f"null mean {m['null_mean']:.3g}), p = {m['p_value']:.3g} (smallest possible {m['min_possible_p']:.2g}; "
               f"sector sign-flip null)")
+        g = s.growth_to_overlap
+        if g is not None:
+            print(f"sample {s.source}: growth / contact overlap: max {g['ratio_max']:.3g}, rms {g['ratio_rms']:.3g} "
+                  f"(radius change over the mean overlap {g['mean_overlap']:.3g} of {g['n_contacts']} contacts; "
+                  + ("linear regime)" if g["linear"] else "beyond the linear regime: contacts open and close)"))
     if fit.ensemble:
         ens = fit.ensemble
         print(f"ensemble: handedness {ens['n_plus']} positive, {ens['n_minus']} negative, {ens['n_zero']} "

@@ -79,3 +79,30 @@ def test_the_committed_packings():
     with np.load(FITS / "md_P0.005_R6_s1.npz") as a:
         low = growth_to_overlap_of_run({**a, "growth_exponent": 0.5})
     assert high["linear"] and not low["linear"] and low["ratio_max"] > 10 * high["ratio_max"]
+
+
+def test_the_profile_measures_the_growth_to_overlap_from_the_files_radii_and_the_fit_warns_beyond_linear():
+    """A data file with the radii before and after growth: the profile reports the measured ratio (the imposed
+    change over the mean disk-disk overlap, computed here independently by brute force), and a fit of a growth
+    larger than the overlaps warns that the response is beyond the linear regime."""
+    from pathlib import Path
+
+    from oddgrowth.analysis.data.displacement import DisplacementData
+    from oddgrowth.analysis.fit.datasets import fit_datasets, profile_data
+
+    with np.load(Path(__file__).parent / "data" / "fits" / "md_N500_P2_R6_s1.npz") as run:
+        x0, x1, r0 = run["positions_before"], run["positions_after"], run["radii_before"]
+        center, r_out, R = run["center"], float(run["r_out"]), float(run["R"])
+    d = np.hypot(*(x0[:, None, :] - x0[None, :, :]).transpose(2, 0, 1))
+    overlap = (r0[:, None] + r0[None, :] - d)[np.triu_indices(r0.size, 1)]
+    mean = overlap[overlap > 0].mean()
+    for scale, linear in ((0.5, True), (5.0, False)):
+        r1 = r0 + scale * mean * np.linspace(0.0, 1.0, r0.size)  # the largest change: scale mean overlaps
+        data = DisplacementData(source="grown", positions_before=x0, positions_after=x1, center=center, r_out=r_out,
+                                R=R, meta={"radii_before": r0, "radii_after": r1})
+        g = profile_data(data, r_out=r_out, center=center, bootstrap=0).growth_to_overlap
+        assert g["ratio_max"] == pytest.approx(scale, rel=1e-9) and g["linear"] is linear
+        if not linear:
+            fit = fit_datasets([data], bootstrap=0, null_replicates=0, refits=0)
+            assert any("mean contact overlaps" in w and "linear theory" in w for w in fit.warnings)
+            assert fit.to_dict()["samples"][0]["growth_to_overlap"]["ratio_max"] == pytest.approx(scale, rel=1e-9)

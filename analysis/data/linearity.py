@@ -28,7 +28,8 @@ from scipy.spatial import cKDTree
 from ...theory import validate
 from ...theory.growth import GrowthField, field_from_json
 
-__all__ = ["LINEAR_GROWTH_TO_OVERLAP", "contact_overlaps", "growth_to_overlap", "growth_to_overlap_of_run"]
+__all__ = ["LINEAR_GROWTH_TO_OVERLAP", "contact_overlaps", "growth_to_overlap", "growth_to_overlap_of_run",
+           "measured_growth_to_overlap"]
 
 #: A run is in the linear regime when the largest imposed radius change is below this many mean contact overlaps:
 #: then no contact can be opened by the growth of one of its disks alone.  Measured on tests/data/fits (N = 2000,
@@ -130,3 +131,32 @@ def growth_to_overlap_of_run(arrays) -> dict:
     center = np.asarray(arrays["center"], dtype=float) if "center" in arrays else np.zeros(2)
     return growth_to_overlap(arrays["positions_before"], arrays["radii_before"], float(scalar("r_out")), field,
                              float(scalar("growth_exponent")), center)
+
+
+def measured_growth_to_overlap(positions, radii_before, radii_after, container_radius: float,
+                               center=(0.0, 0.0)) -> dict:
+    """:func:`growth_to_overlap` from the radii a data file gives before and after growth, whatever the field.
+
+    The imposed change is ``|R_after - R_before|`` per disk, the overlaps those of the disk-disk contacts of the
+    packing before growth (the wall left out: a file's container radius may be a fit's ``r_out`` rather than the
+    wall's, and the bulk's contacts are what a linear response must keep).  Keys as :func:`growth_to_overlap`.
+
+    >>> out = measured_growth_to_overlap([[-0.49, 0.0], [0.49, 0.0]], [0.5, 0.5], [0.51, 0.5], 2.0)
+    >>> round(out["ratio_max"], 9), out["linear"]
+    (0.5, True)
+    """
+    before = validate.real_array("radii_before", radii_before)
+    after = validate.real_array("radii_after", radii_after)
+    if before.shape != after.shape:
+        raise ValueError(f"radii_before {before.shape} and radii_after {after.shape} must have one shape")
+    overlaps = contact_overlaps(positions, before, container_radius, center, include_wall=False)
+    if overlaps.size == 0:
+        raise ValueError("positions: the packing has no contacts (no overlap > 0): the growth-to-overlap ratio is "
+                         "undefined")
+    change = np.abs(after - before)
+    mean = float(np.mean(overlaps))
+    imposed_max, imposed_rms = float(np.max(change)), float(math.sqrt(np.mean(change**2)))
+    ratio_max = imposed_max / mean
+    return {"ratio_max": ratio_max, "ratio_rms": imposed_rms / mean, "imposed_max": imposed_max,
+            "imposed_rms": imposed_rms, "mean_overlap": mean, "n_contacts": int(overlaps.size),
+            "linear": bool(ratio_max < LINEAR_GROWTH_TO_OVERLAP), "include_wall": False}

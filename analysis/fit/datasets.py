@@ -57,6 +57,7 @@ import numpy as np
 from ...theory import validate
 from ...theory.growth import FIELDS, GrowthField, Sphere, field_from_dict
 from ..data.displacement import DisplacementData
+from ..data.linearity import measured_growth_to_overlap
 from ..data.profiles import (
     DEFAULT_BINS,
     DEFAULT_BOOTSTRAP,
@@ -131,6 +132,7 @@ class ProfiledSample:
     n_unmatched: int = 0
     tangential_magnitude: dict = field(default_factory=dict)
     growth: GrowthField | None = None
+    growth_to_overlap: dict | None = None
 
     def as_sample(self) -> Sample:
         p = self.profile
@@ -146,7 +148,7 @@ class ProfiledSample:
             "n_merged_bins": p.n_merged_bins, "n_in_range": p.n_in_range, "n_used": p.n_used,
             "dropped_fraction": p.dropped_fraction, "r_min": self.r_min, "r_max": self.r_max, "r_out": self.r_out,
             "grain_diameter": self.grain_diameter, "tangential": self.tangential,
-            "tangential_magnitude": self.tangential_magnitude,
+            "tangential_magnitude": self.tangential_magnitude, "growth_to_overlap": self.growth_to_overlap,
             "r": p.r.tolist(), "d_r": p.d_r.tolist(), "d_theta": p.d_theta.tolist(),
             "se_r": p.se_r.tolist(), "se_theta": p.se_theta.tolist(), "count": p.count.tolist(),
             "sigma_r": self.sigma_r.tolist(), "sigma_theta": self.sigma_theta.tolist(),
@@ -389,10 +391,24 @@ def profile_data(data: DisplacementData, *, r_out: float, center, bins=DEFAULT_B
         raise ValueError(f"{data.source}: a bin has zero spread of displacements; errors cannot be estimated")
     tangential = tangential_amplitude(particles, profile, r_out, n_sectors=n_sectors)
     magnitude = tangential_magnitude(particles, profile, r_out, n_sectors=n_sectors)
+    linearity = _growth_to_overlap(data, r_out, center)
     return ProfiledSample(data.source, profile, sigma_r, sigma_t, method, replicates=reps, R=R, r_out=float(r_out),
                           center=np.asarray(center, dtype=float), grain_diameter=grain, r_min=lo, r_max=hi,
                           tangential=tangential, n_unmatched=int(getattr(data, "n_unmatched", 0)), growth=growth,
-                          tangential_magnitude=magnitude)
+                          tangential_magnitude=magnitude, growth_to_overlap=linearity)
+
+
+def _growth_to_overlap(data: DisplacementData, r_out: float, center) -> dict | None:
+    """The measured growth-to-overlap ratio (:func:`~oddgrowth.analysis.data.linearity.measured_growth_to_overlap`)
+    when the data give the radii before and after growth, else None (a packing without contacts: None too)."""
+    before, after = data.meta.get("radii_before"), data.meta.get("radii_after")
+    if before is None or after is None or np.shape(before) != np.shape(after) \
+            or np.shape(before) != (data.positions_before.shape[0],):
+        return None
+    try:
+        return measured_growth_to_overlap(data.positions_before, before, after, r_out, center)
+    except ValueError:
+        return None
 
 
 def _summary(fit: FitResult) -> dict:
@@ -444,7 +460,8 @@ class DataFit:
              "center": None if s.center is None else [float(c) for c in s.center],
              "grain_diameter": s.grain_diameter, "r_min": s.r_min, "r_max": s.r_max,
              "n_unmatched": s.n_unmatched, "tangential": dict(s.tangential),
-             "tangential_magnitude": dict(s.tangential_magnitude), **({"fit": info} if info else {})}
+             "tangential_magnitude": dict(s.tangential_magnitude), "growth_to_overlap": s.growth_to_overlap,
+             **({"fit": info} if info else {})}
             for s, info in zip(self.samples, self.per_sample or [None] * len(self.samples))
         ]
         if self.ensemble:
@@ -514,6 +531,11 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
     warnings = [w for d in datasets for w in getattr(d, "warnings", ())]  # the readers' counted data loss
     warnings += _large_displacement_warnings(datasets, scenes)
     for p in profiled:
+        g = p.growth_to_overlap
+        if g is not None and not g["linear"]:
+            warnings.append(f"{p.source}: the growth changes radii by up to {g['ratio_max']:.2g} mean contact overlaps "
+                            f"(rms {g['ratio_rms']:.2g}): contacts open and close, the packing rearranges, and the "
+                            "linear theory describes this response only approximately")
         if p.profile.n_outside:
             warnings.append(f"{p.source}: {p.profile.n_outside} particles beyond r_out={p.r_out:g} dropped")
         if p.profile.n_dropped_bins:
