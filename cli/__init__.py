@@ -35,6 +35,7 @@ VERBS = {
     "fit": "oddgrowth.cli.fit",
     "sweep": "oddgrowth.cli.sweep",
     "reproduce": "oddgrowth.cli.reproduce",
+    "moduli": "oddgrowth.cli.moduli",
 }
 
 #: a negative number in any float notation (argparse's own pattern misses ``-4.3e-08``)
