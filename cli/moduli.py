@@ -33,7 +33,7 @@ def add_parser(subparsers):
     p.add_argument("--state", choices=tuple(STATES), default="before",
                    help="the relaxed packing before growth or the grown one")
     p.add_argument("--method", choices=METHODS, default="hessian",
-                   help="hessian (Born minus non-affine, one sparse solve) or finite-strain (strains +-1e-5 "
+                   help="hessian (Born minus non-affine, one sparse solve) or finite-strain (strains +-1e-6 "
                         "relaxed by Newton's method: the independent check, a few times slower)")
     p.add_argument("--sectors", type=str, default=str(HELP_DEFAULTS["sectors"]),
                    help="angular sectors of the measured disk whose spread gives the errors (2 ... 64)")

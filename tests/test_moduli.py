@@ -46,7 +46,7 @@ def test_triangular_crystal_by_finite_strain():
     stress change G e d ~ 6e-4 adds < 1e-7.  Tolerance 1e-6 relative."""
     overlap = 1e-2
     pos, radii, r_out = md._crystal(10, overlap)
-    res = md.finite_strain_moduli(pos, radii, r_out, clamp_depth=CRYSTAL_CLAMP, sectors=4)
+    res = md.finite_strain_moduli(pos, radii, r_out, clamp_depth=CRYSTAL_CLAMP, sectors=4, strain=1e-5)
     bulk, shear, _ = md.triangular_crystal_moduli(*_crystal_contact(overlap))
     assert pytest.approx(bulk, rel=1e-6) == res.B and pytest.approx(shear, rel=1e-6) == res.G
     assert res.method == "finite-strain"
@@ -84,7 +84,7 @@ def test_disordered_packing_agrees_with_finite_strain(disordered):
     law); f_tol/(G e d) ~ 6e-8 for the relaxation; 2e-5 allows a factor ~10."""
     pos, radii, rc = disordered
     lin = md.moduli(pos, radii, rc, sectors=4, annuli=2)
-    fin = md.finite_strain_moduli(pos, radii, rc, sectors=4, annuli=2)
+    fin = md.finite_strain_moduli(pos, radii, rc, sectors=4, annuli=2, strain=1e-5)
     for name in ("B", "G", "G_pure_shear", "G_simple_shear"):
         assert getattr(fin, name) == pytest.approx(getattr(lin, name), rel=2e-5), name
     # (the affine values differ by the rattlers' contacts, which the finite strains keep: 1e-4 relative here)

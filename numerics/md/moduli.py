@@ -114,14 +114,20 @@ DEFAULT_ANNULI = 4
 MIN_SECTORS = 2
 MAX_SECTORS = 64
 MAX_ANNULI = 64
-#: Strain of the finite-difference check: ``e d / delta`` (relative overlap change) ~ 1e-3 at P = 2 and
-#: ~4e-2 at P = 0.005 (overlap 3e-4 radius); the central difference removes the first nonlinear order.
-DEFAULT_FINITE_STRAIN = 1e-5
+#: Strain of the finite-difference check: ``e d / delta`` (relative overlap change) ~ 1e-4 at P = 2 and
+#: ~4e-3 at P = 0.005 (overlap 3e-4 radius); the central difference removes the first nonlinear order.  A
+#: packing's weakest contacts (overlaps far below the mean) set the error: at N = 2000, P = 2, e = 1e-5 left
+#: 2.4e-4 relative in G (BENCHMARKS.md, bench_moduli).  Round-off: the stress change G e ~ 1e-5 of a stress ~ 2
+#: is resolved to ~1e-10 relative.
+DEFAULT_FINITE_STRAIN = 1e-6
 #: Force tolerance of the finite-strain relaxation: ``f_tol / (G e d)`` bounds the relative stress error;
 #: Newton reaches it in a few steps (forces ~1 are resolved to ~1e-15).
 DEFAULT_FINITE_F_TOL = 1e-11
-#: Newton steps of the finite-strain relaxation before it is declared not converged (it takes 2-6).
-MAX_NEWTON_STEPS = 50
+#: Newton trials of the finite-strain relaxation before it is declared not converged (it takes 2-10).
+MAX_NEWTON_STEPS = 100
+#: Levenberg damping of a rejected / accepted trial (relative to the mean diagonal), as in :mod:`.newton`.
+LEVENBERG_INCREASE = 10.0
+LEVENBERG_DECREASE = 10.0
 
 
 @dataclass(frozen=True)
@@ -542,13 +548,18 @@ def _virial(positions, radii, kn, regions) -> tuple[ContactNetwork, np.ndarray]:
 
 
 def _relax_clamped(positions, radii, kn, free, f_tol: float) -> np.ndarray:
-    """Newton's method on the free grains, the others held, until ``max_i |F_i| < f_tol`` over the free ones.
+    """Minimise the elastic energy over the free grains, the others held, until ``max_i |F_i| < f_tol`` over the
+    free ones: Levenberg-damped Newton steps ``(H + mu I) p = F`` accepted when the energy does not rise beyond
+    round-off (:data:`~.fire.ENERGY_RTOL`), ``mu`` divided by :data:`LEVENBERG_DECREASE` on success and
+    multiplied by :data:`LEVENBERG_INCREASE` on rejection (so a contact that opens or closes within a step cannot
+    make the iteration oscillate, as plain Newton did at P = 0.005).
 
-    Forces and Hessian from :mod:`.forces` and :mod:`.hessian` (no wall: the free grains do not reach it)."""
+    Forces, energy and Hessian from :mod:`.forces` and :mod:`.hessian` (no wall: the free grains do not reach it)."""
     from scipy import sparse
     from scipy.sparse.linalg import spsolve
 
     from . import neighbors
+    from .fire import ENERGY_RTOL
     from .forces import Disks, hertz_neighbor_list
     from .hessian import hessian
     from .kernel import NUMPY
@@ -556,21 +567,35 @@ def _relax_clamped(positions, radii, kn, free, f_tol: float) -> np.ndarray:
     rho = np.hypot(positions[:, 0], positions[:, 1])
     disks = Disks(radii, container_radius=2.0 * float(rho.max() + radii.max()) + 1.0, kn=kn, gamma_n=0.0,
                   kernel=NUMPY)
-    dof = np.concatenate((np.flatnonzero(free), np.flatnonzero(free) + radii.size))
-    x = np.array(positions, dtype=float)
-    for _step in range(MAX_NEWTON_STEPS):
+    index = np.flatnonzero(free)
+    dof = np.concatenate((index, index + radii.size))
+    k = index.size
+
+    def evaluate(x):
         nlist = neighbors.build(x, radii)
-        force = hertz_neighbor_list(x, disks, nlist, damped=False)
-        worst = float(np.sqrt(np.max(np.sum(force[free] ** 2, axis=1)))) if free.any() else 0.0
+        force, energy = hertz_neighbor_list(x, disks, nlist, damped=False, energy=True)
+        worst = float(np.sqrt(np.max(np.sum(force[free] ** 2, axis=1)))) if k else 0.0
+        return nlist, force, energy, worst
+
+    x = np.array(positions, dtype=float)
+    nlist, force, energy, worst = evaluate(x)
+    mu_scale = REGULARISATION
+    for _step in range(MAX_NEWTON_STEPS):
         if worst < f_tol:
             return x
         h = hessian(x, disks, nlist)[dof][:, dof]
-        mu = REGULARISATION * float(np.mean(np.abs(h.diagonal())))
+        mu = mu_scale * float(np.mean(np.abs(h.diagonal())))
         g = np.concatenate((force[:, 0], force[:, 1]))[dof]
         step = spsolve((h + mu * sparse.identity(h.shape[0], format="csr")).tocsc(), g)
-        k = int(free.sum())
-        x[free, 0] += step[:k]
-        x[free, 1] += step[k:]
+        trial = x.copy()
+        trial[index, 0] += step[:k]
+        trial[index, 1] += step[k:]
+        t_nlist, t_force, t_energy, t_worst = evaluate(trial)
+        if np.all(np.isfinite(step)) and t_energy <= energy + ENERGY_RTOL * abs(energy):
+            x, nlist, force, energy, worst = trial, t_nlist, t_force, t_energy, t_worst
+            mu_scale = max(mu_scale / LEVENBERG_DECREASE, REGULARISATION)
+        else:
+            mu_scale *= LEVENBERG_INCREASE
     raise FiniteStrainError(f"the clamped relaxation did not reach f_tol={f_tol:g} in {MAX_NEWTON_STEPS} Newton "
                             f"steps (max |F| = {worst:.3g})")
 
