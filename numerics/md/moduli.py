@@ -278,19 +278,30 @@ class _Regions:
 def _cell_areas(positions, inside) -> np.ndarray:
     """Voronoi cell area ``[n]`` of every grain with ``inside`` (0 elsewhere): the area a grain stands for.
 
-    Cells of grains far from the container are bounded; the measured disk keeps more than a diameter away."""
+    A cell is convex and holds its grain, so its area is the sum over its edges (the ridges of
+    :class:`scipy.spatial.Voronoi`) of the triangles they span with the grain.  Cells of grains far from the
+    container are bounded; the measured disk keeps more than a diameter away from it."""
     from scipy.spatial import Voronoi
 
+    n = positions.shape[0]
     vor = Voronoi(positions)
-    areas = np.zeros(positions.shape[0])
-    for p in np.flatnonzero(inside):
-        cell = vor.regions[vor.point_region[p]]
-        if -1 in cell or not cell:
-            raise ValueError(f"grain {p} inside the measured disk has an unbounded Voronoi cell; give a larger "
-                             "exclude_depth")
-        x, y = vor.vertices[cell, 0], vor.vertices[cell, 1]
-        areas[p] = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
-    return areas
+    pairs = np.asarray(vor.ridge_points)
+    ends = np.array([v for v in vor.ridge_vertices], dtype=int)
+    open_ridge = (ends < 0).any(axis=1)
+    unbounded = np.zeros(n, dtype=bool)
+    unbounded[pairs[open_ridge].ravel()] = True
+    bad = np.flatnonzero(unbounded & inside)
+    if bad.size:
+        raise ValueError(f"grain {int(bad[0])} inside the measured disk has an unbounded Voronoi cell; give a "
+                         "larger exclude_depth")
+    pairs, ends = pairs[~open_ridge], ends[~open_ridge]
+    a, b = vor.vertices[ends[:, 0]], vor.vertices[ends[:, 1]]
+    areas = np.zeros(n)
+    for side in (0, 1):
+        p = positions[pairs[:, side]]
+        twice = np.abs((a[:, 0] - p[:, 0]) * (b[:, 1] - p[:, 1]) - (a[:, 1] - p[:, 1]) * (b[:, 0] - p[:, 0]))
+        areas += np.bincount(pairs[:, side], weights=0.5 * twice, minlength=n)
+    return np.where(inside, areas, 0.0)
 
 
 def _regions(positions, radius: float, sectors: int, annuli: int) -> _Regions:
