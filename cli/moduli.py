@@ -103,6 +103,8 @@ def run(args) -> int:
     print(f"G   {result.G:.6g} +- {result.G_err:.2g}   (affine {result.G_affine:.6g}; pure shear "
           f"{result.G_pure_shear:.6g}, simple shear {result.G_simple_shear:.6g})")
     print(f"nu  {result.nu:.6g} +- {result.nu_err:.2g}")
+    for line in result.warnings:
+        print(f"warning: {line}")
     print("# annuli: r_inner r_outer B G nu")
     ann = result.annuli
     for k in range(len(ann["B"])):

@@ -39,7 +39,7 @@ def test_json_has_the_moduli_and_their_errors_beside_them(capsys):
     assert doc["n_rattlers"] >= 0 and doc["pressure"] == pytest.approx(2.0, rel=0.1)  # a P = 2 packing
     assert doc["pressure_file"] is None and doc["Kn"] == 2000.0  # the reduced test file keeps neither key
     assert len(doc["sectors"]["B"]) == 8 and len(doc["annuli"]["G"]) == 4
-    assert 0 < doc["G"] < doc["G_affine"] and 0 < doc["B"] < doc["B_affine"]
+    assert 0 < doc["G"] < doc["G_affine"] and 0 < doc["B"] < doc["B_affine"] and doc["warnings"] == []
 
 
 def test_the_crystal_through_the_cli_both_states(crystal_npz, capsys):
@@ -58,7 +58,7 @@ def test_table_output(crystal_npz, capsys):
     assert main(["moduli", str(crystal_npz), "--clamp-depth", "2", "--sectors", "4"]) == 0
     out = capsys.readouterr().out
     assert "B   " in out and "G   " in out and "nu  " in out and "rattlers removed" in out
-    assert "errors: standard error over 4 sectors" in out and "# annuli" in out
+    assert "errors: standard error over 4 sectors" in out and "# annuli" in out and "warning" not in out
 
 
 def test_finite_strain_method(crystal_npz, capsys):

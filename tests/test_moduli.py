@@ -133,6 +133,18 @@ def test_a_rotated_packing_has_the_same_moduli(disordered):
     assert b.G_pure_shear == pytest.approx(a.G_simple_shear, rel=1e-9)
 
 
+def test_a_packing_without_rigidity_is_flagged():
+    """A crystal whose grains no longer touch (spread by 2 %, as a packing unjammed by growth): the moduli are
+    zero, and the result says that these are not a solid's moduli; a jammed one says nothing."""
+    pos, radii, r_out = md._crystal(10, 1e-2)
+    jammed = md.moduli(pos, radii, r_out, clamp_depth=CRYSTAL_CLAMP, sectors=4)
+    loose = md.moduli(1.02 * pos, radii, 1.02 * r_out, clamp_depth=CRYSTAL_CLAMP, sectors=4)
+    assert jammed.warnings == ()
+    assert loose.B == 0.0 and loose.G == 0.0 and len(loose.warnings) == 1
+    assert "the packing is not rigid" in loose.warnings[0]
+    assert md.moduli_warnings(100.0, 10.0, 115.0, 1e-3)[0].startswith("the non-affine solve has a relative residual")
+
+
 @pytest.mark.parametrize("kwargs, match", [
     ({"sectors": 1}, r"sectors=1 must be an integer in \[2, 64\]"),
     ({"annuli": 0}, r"annuli=0 must be an integer in \[1, 64\]"),

@@ -73,14 +73,17 @@ __all__ = [
     "DEFAULT_ANNULI",
     "DEFAULT_SECTORS",
     "EXCLUDE_DEPTH",
+    "FLOPPY_FRACTION",
     "METHOD",
     "MIN_CONTACTS",
     "REGULARISATION",
+    "RESIDUAL_LIMIT",
     "STRAINS",
     "ModuliResult",
     "contact_network",
     "finite_strain_moduli",
     "moduli",
+    "moduli_warnings",
     "remove_rattlers",
     "triangular_crystal_moduli",
 ]
@@ -363,6 +366,8 @@ class ModuliResult:
         Per region ``{"B": [...], "G": [...], "nu": [...]}``; annuli also ``"r_inner"``, ``"r_outer"``.
     solve_residual : float
         ``|H u - b| / |b|`` of the non-affine solve without the regularisation (NaN for finite strain).
+    warnings : tuple of str
+        One line per reason not to read the numbers as a solid's moduli (:func:`moduli_warnings`).
     """
 
     B: float
@@ -388,13 +393,46 @@ class ModuliResult:
     sectors: dict = field(repr=False)
     annuli: dict = field(repr=False)
     solve_residual: float = float("nan")
+    warnings: tuple[str, ...] = ()
 
     def to_dict(self) -> dict:
         """JSON-ready dict: the attributes, ``B``/``G``/``nu`` first and their errors beside them."""
         keys = ("B", "B_err", "G", "G_err", "nu", "nu_err", "B_affine", "G_affine", "G_pure_shear",
                 "G_simple_shear", "pressure", "method", "n_grains", "n_clamped", "n_free", "n_rattlers",
-                "n_measured", "n_contacts", "measure_radius", "clamp_radius", "solve_residual", "sectors", "annuli")
-        return {key: getattr(self, key) for key in keys}
+                "n_measured", "n_contacts", "measure_radius", "clamp_radius", "solve_residual", "warnings", "sectors",
+                "annuli")
+        out = {key: getattr(self, key) for key in keys}
+        out["warnings"] = list(self.warnings)
+        return out
+
+
+#: A relaxed modulus below this fraction of its affine value: the packing is (nearly) floppy, e.g. unjammed by
+#: growth (measured: N = 2000, P = 0.005 grown to P = 2e-6 gave G/G_affine ~ -4e-5; jammed packings give
+#: >= 0.02 at P = 0.005).
+FLOPPY_FRACTION = 1e-3
+#: A non-affine solve whose residual exceeds this (relative) is not trusted (the jammed packings give <= 1e-8).
+RESIDUAL_LIMIT = 1e-6
+
+
+def moduli_warnings(bulk: float, shear: float, bulk_affine: float, residual: float) -> tuple[str, ...]:
+    """Warnings for moduli ``bulk``, ``shear`` (affine bulk ``bulk_affine``) and the solve's ``residual``.
+
+    Examples
+    --------
+    >>> moduli_warnings(100.0, 10.0, 115.0, 1e-10)
+    ()
+    >>> moduli_warnings(-1e-4, -1e-5, 0.9, 1e-9)[0][:45]
+    'B=-0.0001, G=-1e-05: not both > 0.001 x the a'
+    """
+    out = []
+    if not (bulk > FLOPPY_FRACTION * bulk_affine and shear > FLOPPY_FRACTION * bulk_affine):
+        out.append(f"B={bulk:.3g}, G={shear:.3g}: not both > {FLOPPY_FRACTION:g} x the affine B={bulk_affine:.3g}; "
+                   "the packing is not rigid (unjammed or floppy: see its pressure and rattlers), so these are not "
+                   "a solid's moduli")
+    if residual > RESIDUAL_LIMIT:
+        out.append(f"the non-affine solve has a relative residual {residual:.2g} > {RESIDUAL_LIMIT:g}: floppy modes "
+                   "are driven by the strain; the moduli are unreliable")
+    return tuple(out)
 
 
 def _check_packing(positions, radii, container_radius):
@@ -474,7 +512,8 @@ def _result(method, response, affine, pressure, regions, n, clamped, kept, net, 
         sectors={"B": bulk[s].tolist(), "G": shear[s].tolist(), "nu": nu[s].tolist()},
         annuli={"r_inner": edges[:-1].tolist(), "r_outer": edges[1:].tolist(), "B": bulk[a].tolist(),
                 "G": shear[a].tolist(), "nu": nu[a].tolist()},
-        solve_residual=float(residual))
+        solve_residual=float(residual),
+        warnings=moduli_warnings(float(bulk[0]), float(shear[0]), float(b_aff[0]), float(residual)))
 
 
 def moduli(positions, radii, r_out: float, *, kn: float = KN_PAPER, clamp_depth: float = CLAMP_DEPTH,
