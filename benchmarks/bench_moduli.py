@@ -53,7 +53,8 @@ def _table(rows: list[dict]) -> str:
         "",
         "`python benchmarks/bench_moduli.py RUN.npz ... [--finite-strain]` (`oddgrowth moduli RUN.npz` computes "
         "one row). State before growth; the layer within one mean diameter of the wall clamped to the strain, the "
-        "stress measured in `r < r_out - 3 d`; errors: standard error over 8 sectors (docs/simulate.md). "
+        "stress measured in `r < r_out - 3 d`; free grains with fewer than 2 contacts removed; errors: standard "
+        "error over 8 sectors ([docs/moduli.md](docs/moduli.md)). "
         "Time: wall and CPU seconds of the library call (reading the file excluded), one BLAS thread. "
         "`fs dB, dG`: finite strains +-1e-6 relaxed to 1e-11 against the linear response (relative).",
         "",

@@ -17,9 +17,9 @@ STATES = {"before": ("positions_before", "radii_before", "pressure_before"),
           "after": ("positions_after", "radii_after", "pressure_after")}
 METHODS = ("hessian", "finite-strain")
 #: The library's defaults (:mod:`oddgrowth.numerics.md.moduli`: ``DEFAULT_SECTORS``, ``DEFAULT_ANNULI``,
-#: ``CLAMP_DEPTH``, ``EXCLUDE_DEPTH``), repeated here because ``oddgrowth --help`` must not import numpy
-#: (tests/test_packaging.py); tests/test_moduli.py checks that they are equal.
-HELP_DEFAULTS = {"sectors": 8, "annuli": 4, "clamp_depth": 1.0, "exclude_depth": 3.0}
+#: ``CLAMP_DEPTH``, ``EXCLUDE_DEPTH``, ``MIN_CONTACTS``), repeated here because ``oddgrowth --help`` must not
+#: import numpy (tests/test_packaging.py); tests/test_moduli.py checks that they are equal.
+HELP_DEFAULTS = {"sectors": 8, "annuli": 4, "clamp_depth": 1.0, "exclude_depth": 3.0, "min_contacts": 2}
 
 
 def add_parser(subparsers):
@@ -43,6 +43,9 @@ def add_parser(subparsers):
                    help="grains within this many mean diameters of the wall follow the strain (clamped)")
     p.add_argument("--exclude-depth", dest="exclude_depth", type=str, default=str(HELP_DEFAULTS["exclude_depth"]),
                    help="the stress is measured beyond this many mean diameters from the wall (>= --clamp-depth)")
+    p.add_argument("--min-contacts", dest="min_contacts", type=str, default=str(HELP_DEFAULTS["min_contacts"]),
+                   help="free grains with fewer contacts are removed as rattlers, repeatedly (0 ... 6; 3 is the "
+                        "usual d + 1, which also cuts straight chains: docs/moduli.md; hessian method only)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=run)
     return p
@@ -80,13 +83,17 @@ def run(args) -> int:
     annuli = parse_int("annuli", args.annuli, minimum=1, maximum=md_moduli.MAX_ANNULI)
     clamp_depth = parse_float("clamp-depth", args.clamp_depth, positive=True)
     exclude_depth = parse_float("exclude-depth", args.exclude_depth, positive=True)
+    min_contacts = parse_int("min-contacts", args.min_contacts, minimum=0, maximum=md_moduli.MAX_MIN_CONTACTS)
     if exclude_depth < clamp_depth:
         raise ValueError(f"--exclude-depth={exclude_depth:g} must be >= --clamp-depth={clamp_depth:g} (the "
                          "measured disk must not reach into the clamped layer)")
     positions, radii, r_out, kn, file_pressure, data = read_packing(args.npz, args.state)
-    compute = md_moduli.moduli if args.method == "hessian" else md_moduli.finite_strain_moduli
-    result = compute(positions, radii, r_out, kn=kn, clamp_depth=clamp_depth, exclude_depth=exclude_depth,
-                     sectors=sectors, annuli=annuli)
+    options = {"kn": kn, "clamp_depth": clamp_depth, "exclude_depth": exclude_depth, "sectors": sectors,
+               "annuli": annuli}
+    if args.method == "hessian":
+        result = md_moduli.moduli(positions, radii, r_out, min_contacts=min_contacts, **options)
+    else:
+        result = md_moduli.finite_strain_moduli(positions, radii, r_out, **options)
     doc = result.to_dict()
     doc.update({"source": data.source, "state": args.state, "Kn": kn, "r_out": r_out,
                 "pressure_file": file_pressure if math.isfinite(file_pressure) else None})

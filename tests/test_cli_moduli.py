@@ -76,6 +76,7 @@ def test_finite_strain_method(crystal_npz, capsys):
     (["--exclude-depth", "nan"], r"--exclude-depth='nan' is not finite"),
     (["--clamp-depth", "2", "--exclude-depth", "1"], r"--exclude-depth=1 must be >= --clamp-depth=2"),
     (["--exclude-depth", "30"], r"leaves no interior to measure"),
+    (["--min-contacts", "-1"], r"--min-contacts=-1 must be an integer in \[0, 6\]"),
     (["--state", "middle"], r"argument --state: invalid choice: 'middle'"),
     (["--method", "x"], r"argument --method: invalid choice: 'x'"),
 ])

@@ -94,18 +94,21 @@ def test_disordered_packing_agrees_with_finite_strain(disordered):
     assert lin.solve_residual < 1e-6
 
 
-def test_rattlers_are_removed_until_every_free_grain_has_three_contacts(disordered):
+@pytest.mark.parametrize("min_contacts", [md.MIN_CONTACTS, 3])
+def test_rattlers_are_removed_until_every_free_grain_has_enough_contacts(disordered, min_contacts):
     pos, radii, rc = disordered
-    res = md.moduli(pos, radii, rc, sectors=4, annuli=2)
+    res = md.moduli(pos, radii, rc, sectors=4, annuli=2, min_contacts=min_contacts)
     net = md.contact_network(pos, radii)
     rho = np.hypot(pos[:, 0], pos[:, 1])
     clamped = (rho > res.clamp_radius) | (rho + radii > rc)
-    kept = md.remove_rattlers(radii.size, net, clamped)
+    kept = md.remove_rattlers(radii.size, net, clamped, min_contacts)
     live = kept[net.i] & kept[net.j]
     z = np.bincount(net.i[live], minlength=radii.size) + np.bincount(net.j[live], minlength=radii.size)
-    assert res.n_rattlers == int((~kept).sum()) > 0
-    assert np.all(z[kept & ~clamped] >= md.MIN_CONTACTS)
+    assert res.n_rattlers == int((~kept).sum())
+    assert np.all(z[kept & ~clamped] >= min_contacts)
     assert res.n_free + res.n_clamped + res.n_rattlers == res.n_grains
+    if min_contacts == 3:  # this packing has grains with two contacts: the d + 1 rule removes them
+        assert res.n_rattlers > md.moduli(pos, radii, rc, sectors=4, annuli=2).n_rattlers
 
 
 def test_the_interior_hessian_is_the_md_hessian(disordered):
@@ -151,6 +154,7 @@ def test_a_packing_without_rigidity_is_flagged():
     ({"clamp_depth": 2.0, "exclude_depth": 1.0}, r"exclude_depth=1.0 must be >= clamp_depth=2.0"),
     ({"kn": -1.0}, r"Kn=-1.0 must be > 0"),
     ({"exclude_depth": 100.0}, r"leaves no interior to measure"),
+    ({"min_contacts": 7}, r"min_contacts=7 must be an integer in \[0, 6\]"),
 ])
 def test_bad_arguments_are_named(disordered, kwargs, match):
     pos, radii, rc = disordered
@@ -173,4 +177,5 @@ def test_the_cli_help_defaults_are_the_librarys():
     from oddgrowth.cli.moduli import HELP_DEFAULTS
 
     assert HELP_DEFAULTS == {"sectors": md.DEFAULT_SECTORS, "annuli": md.DEFAULT_ANNULI,
-                             "clamp_depth": md.CLAMP_DEPTH, "exclude_depth": md.EXCLUDE_DEPTH}
+                             "clamp_depth": md.CLAMP_DEPTH, "exclude_depth": md.EXCLUDE_DEPTH,
+                             "min_contacts": md.MIN_CONTACTS}

@@ -32,12 +32,17 @@ interior grains relax.  Clamping stiffens the layer next to it, so the stress is
 ``r < r_out - EXCLUDE_DEPTH d`` (``d`` the mean diameter); the per-annulus values in the result show the
 remaining trend with the distance from the wall.
 
-**Rattlers and floppy modes.**  Free grains with fewer than :data:`MIN_CONTACTS` contacts (``d + 1 = 3`` in
-2D: fewer cannot hold a frictionless disk stably) are removed with their contacts, repeatedly until none is
-left (a removal can make a neighbour a rattler); clamped grains are never removed.  The remaining interior
-Hessian is regularised by ``mu I`` with ``mu =`` :data:`REGULARISATION` times its mean diagonal, so that a
-zero mode left after the removal (none in a stable packing) cannot make the factorisation fail; the relative
-residual of the unregularised system is reported (``solve_residual``).
+**Rattlers and floppy modes.**  Free grains with fewer than ``min_contacts`` (:data:`MIN_CONTACTS` = 2)
+contacts are removed with their contacts, repeatedly until none is left (a removal can make a neighbour a
+rattler); clamped grains are never removed.  A grain with no contact or one (whose force then vanishes at
+balance) carries no load.  A grain with two contacts at balance sits on a straight chain and transmits the
+chain's longitudinal stiffness ``k``; its transverse mode is soft (stiffness ``-2 f/r``, ~1e-4 of ``k`` at
+P = 0.005).  The usual rule ``d + 1 = 3`` removes it and cuts the chain: at N = 2000, P = 0.005 (seed 3) that
+changed ``G`` by 1.6 % against the finite strains below, which agree to 7e-4 with the 2-contact grains kept
+(``min_contacts=3`` is still available).  The remaining interior Hessian is regularised by ``mu I`` with
+``mu =`` :data:`REGULARISATION` times its mean diagonal, so that a zero mode left after the removal cannot
+make the factorisation fail; the relative residual of the unregularised system is reported
+(``solve_residual``).
 
 **Errors** are over :data:`DEFAULT_SECTORS` equal angular sectors of the measured disk: the stress response of
 each sector (the contacts weighted by the fraction of their two grains inside it) gives ``B``, ``G``, ``nu``
@@ -103,8 +108,11 @@ CLAMP_DEPTH = 1.0
 #: The stress is measured in ``r < r_out - EXCLUDE_DEPTH d``: the clamped layer plus two diameters beside it,
 #: where the clamp stiffens the response most (the annuli of the result show what is left).
 EXCLUDE_DEPTH = 3.0
-#: Fewest contacts of a free grain kept in the network: ``d + 1 = 3`` in 2D for a stable frictionless disk.
-MIN_CONTACTS = 3
+#: Fewest contacts of a free grain kept in the network (module docstring: 2 keeps the straight chains that
+#: the usual ``d + 1 = 3`` would cut).
+MIN_CONTACTS = 2
+#: Largest ``min_contacts`` accepted (a disk of the paper's radii has at most ~7 contacts).
+MAX_MIN_CONTACTS = 6
 #: Tikhonov shift of the interior Hessian, relative to its mean diagonal: far below any physical eigenvalue
 #: (the softest modes of the N <= 15000 packings here are >= 1e-6 of the mean diagonal) and far above the
 #: round-off of a factorisation (~1e-16), so it changes the moduli by < 1e-6 relative and no zero mode
@@ -191,7 +199,7 @@ def remove_rattlers(n: int, net: ContactNetwork, clamped, min_contacts: int = MI
     --------
     >>> net = ContactNetwork(*(np.array(v) for v in ([0, 0, 1, 2], [1, 2, 2, 3], [1.0] * 4, [1.0] * 4,
     ...                                               [0.0] * 4, [1.0] * 4, [1.0] * 4)))
-    >>> remove_rattlers(4, net, np.array([True, True, False, False])).tolist()  # 3 has one contact, then 2 two
+    >>> remove_rattlers(4, net, np.array([True, True, False, False]), 3).tolist()  # 3 has one contact, then 2 two
     [True, True, False, False]
     """
     keep = np.ones(n, dtype=bool)
@@ -518,7 +526,7 @@ def _result(method, response, affine, pressure, regions, n, clamped, kept, net, 
 
 def moduli(positions, radii, r_out: float, *, kn: float = KN_PAPER, clamp_depth: float = CLAMP_DEPTH,
            exclude_depth: float = EXCLUDE_DEPTH, sectors: int = DEFAULT_SECTORS,
-           annuli: int = DEFAULT_ANNULI) -> ModuliResult:
+           annuli: int = DEFAULT_ANNULI, min_contacts: int = MIN_CONTACTS) -> ModuliResult:
     """Bulk and shear moduli and Poisson ratio of a relaxed packing: Born minus non-affine (module docstring).
 
     Parameters
@@ -535,6 +543,8 @@ def moduli(positions, radii, r_out: float, *, kn: float = KN_PAPER, clamp_depth:
         :data:`EXCLUDE_DEPTH`; ``exclude_depth >= clamp_depth``).
     sectors, annuli : int
         Angular sectors (the errors) and equal-area annuli (the profile) of the measured disk.
+    min_contacts : int
+        Free grains with fewer contacts are removed as rattlers (:data:`MIN_CONTACTS`; 0 removes none).
 
     Returns
     -------
@@ -554,7 +564,8 @@ def moduli(positions, radii, r_out: float, *, kn: float = KN_PAPER, clamp_depth:
 
     positions, radii, _r_out, n, clamped, clamp_radius, regions, net = _setup(
         positions, radii, r_out, kn, clamp_depth, exclude_depth, sectors, annuli)
-    kept = remove_rattlers(n, net, clamped)
+    min_contacts = _check_count("min_contacts", min_contacts, 0, MAX_MIN_CONTACTS)
+    kept = remove_rattlers(n, net, clamped, min_contacts)
     net = net.subset(kept[net.i] & kept[net.j])
     free = kept & ~clamped
     free_index = np.full(n, -1)
