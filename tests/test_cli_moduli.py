@@ -106,6 +106,9 @@ def test_bad_files_are_one_line_and_status_2(tmp_path, capsys):
     ]
     (tmp_path / "text.npz").write_text("not an archive")
     cases.append((str(tmp_path / "text.npz"), [], r"text.npz"))
+    raw = PACKING.read_bytes()
+    (tmp_path / "half.npz").write_bytes(raw[: len(raw) // 2])  # a truncated archive
+    cases.append((str(tmp_path / "half.npz"), [], r"half.npz"))
     before = sorted(p.name for p in tmp_path.iterdir())
     for path, argv, match in cases:
         assert main(["moduli", path, *argv]) == 2, path

@@ -340,7 +340,7 @@ def test_bad_arguments_of_the_long_verbs(argv, word, out_dir, capsys):
     assert word in o.err or word == "VERB", o.err
 
 
-@pytest.mark.parametrize("verb", ["solve", "profile", "fit", "simulate", "derive", "sweep", "reproduce"])
+@pytest.mark.parametrize("verb", ["solve", "profile", "fit", "simulate", "derive", "sweep", "reproduce", "moduli"])
 def test_help_exits_0(verb, out_dir, capsys):
     o = run_main([verb, "--help"], capsys, out_dir)
     assert o.status == 0 and o.err == "" and o.out.startswith("usage: oddgrowth " + verb)
