@@ -414,11 +414,12 @@ class ModuliResult:
         return out
 
 
-#: A relaxed modulus below this fraction of its affine value: the packing is (nearly) floppy, e.g. unjammed by
-#: growth (measured: N = 2000, P = 0.005 grown to P = 2e-6 gave G/G_affine ~ -4e-5; jammed packings give
-#: >= 0.02 at P = 0.005).
+#: A relaxed modulus below this fraction of the affine bulk modulus: the packing is (nearly) floppy, e.g.
+#: unjammed by growth (measured: N = 2000, P = 0.005 seed 2 grown to P = 2e-6 gave B, G = -4e-3, -4e-5 of it;
+#: the jammed packings give G >= 0.02 of it at P = 0.005).
 FLOPPY_FRACTION = 1e-3
-#: A non-affine solve whose residual exceeds this (relative) is not trusted (the jammed packings give <= 1e-8).
+#: A non-affine solve whose residual exceeds this (relative) is not trusted (jammed packings: 9e-10 to 4e-9;
+#: the unjammed one above: 3e-8).
 RESIDUAL_LIMIT = 1e-6
 
 
