@@ -102,7 +102,8 @@ def run(args) -> int:
         return 0
     print(f"# {data.source}, state {args.state}: {result.n_grains} grains, {result.n_clamped} clamped at the wall "
           f"(r > {result.clamp_radius:.4g}), {result.n_rattlers} rattlers removed, {result.n_measured} measured "
-          f"(r < {result.measure_radius:.4g}); method {result.method}")
+          f"(r < {result.measure_radius:.4g}); method {result.method}" +
+          (f"; {result.negative_modes} negative Hessian modes" if result.negative_modes > 0 else ""))
     print(f"# pressure {result.pressure:.6g} (measured disk)" +
           (f", {file_pressure:.6g} (file)" if math.isfinite(file_pressure) else "") +
           f"; errors: standard error over {sectors} sectors")

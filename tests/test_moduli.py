@@ -91,7 +91,7 @@ def test_disordered_packing_agrees_with_finite_strain(disordered):
     assert fin.B_affine == pytest.approx(lin.B_affine, rel=1e-3)
     assert fin.sectors["G"] == pytest.approx(lin.sectors["G"], rel=1e-4)  # sub-regions as well
     assert 0.5 * lin.G_affine > lin.G  # the non-affine relaxation matters in a disordered packing
-    assert lin.solve_residual < 1e-6
+    assert lin.solve_residual < 1e-6 and lin.negative_modes >= 0 and fin.negative_modes == -1
 
 
 @pytest.mark.parametrize("min_contacts", [md.MIN_CONTACTS, 3])
@@ -146,6 +146,20 @@ def test_a_packing_without_rigidity_is_flagged():
     assert loose.B == 0.0 and loose.G == 0.0 and len(loose.warnings) == 1
     assert "the packing is not rigid" in loose.warnings[0]
     assert md.moduli_warnings(100.0, 10.0, 115.0, 1e-3)[0].startswith("the non-affine solve has a relative residual")
+    assert md.moduli_warnings(100.0, 10.0, 115.0, 1e-9, 2) == ()  # harmless negative modes are not flagged
+    assert "2 negative eigenvalues: the relaxed state is a saddle" in md.moduli_warnings(1.0, -1.0, 11.0, 1e-9, 2)[1]
+
+
+def test_the_inertia_counts_negative_modes():
+    """The pivots' signs of the symmetric factorisation give the number of negative eigenvalues (Sylvester's law
+    of inertia), checked on a small symmetric tridiagonal matrix against its eigenvalues."""
+    from scipy import sparse
+    from scipy.sparse.linalg import splu
+
+    diag = np.array([3.0, -1.0, 2.0, -0.5, 4.0])
+    a = sparse.diags(diag) + sparse.diags([0.1] * 4, 1) + sparse.diags([0.1] * 4, -1)
+    lu = splu(a.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+    assert md._negative_modes(lu) == int(np.count_nonzero(np.linalg.eigvalsh(a.toarray()) < 0)) == 2
 
 
 @pytest.mark.parametrize("kwargs, match", [

@@ -374,6 +374,8 @@ class ModuliResult:
         Per region ``{"B": [...], "G": [...], "nu": [...]}``; annuli also ``"r_inner"``, ``"r_outer"``.
     solve_residual : float
         ``|H u - b| / |b|`` of the non-affine solve without the regularisation (NaN for finite strain).
+    negative_modes : int
+        Negative eigenvalues of the regularised interior Hessian (its inertia; -1: not known, finite strain).
     warnings : tuple of str
         One line per reason not to read the numbers as a solid's moduli (:func:`moduli_warnings`).
     """
@@ -401,14 +403,15 @@ class ModuliResult:
     sectors: dict = field(repr=False)
     annuli: dict = field(repr=False)
     solve_residual: float = float("nan")
+    negative_modes: int = -1
     warnings: tuple[str, ...] = ()
 
     def to_dict(self) -> dict:
         """JSON-ready dict: the attributes, ``B``/``G``/``nu`` first and their errors beside them."""
         keys = ("B", "B_err", "G", "G_err", "nu", "nu_err", "B_affine", "G_affine", "G_pure_shear",
                 "G_simple_shear", "pressure", "method", "n_grains", "n_clamped", "n_free", "n_rattlers",
-                "n_measured", "n_contacts", "measure_radius", "clamp_radius", "solve_residual", "warnings", "sectors",
-                "annuli")
+                "n_measured", "n_contacts", "measure_radius", "clamp_radius", "solve_residual", "negative_modes",
+                "warnings", "sectors", "annuli")
         out = {key: getattr(self, key) for key in keys}
         out["warnings"] = list(self.warnings)
         return out
@@ -423,8 +426,15 @@ FLOPPY_FRACTION = 1e-3
 RESIDUAL_LIMIT = 1e-6
 
 
-def moduli_warnings(bulk: float, shear: float, bulk_affine: float, residual: float) -> tuple[str, ...]:
-    """Warnings for moduli ``bulk``, ``shear`` (affine bulk ``bulk_affine``) and the solve's ``residual``.
+def moduli_warnings(bulk: float, shear: float, bulk_affine: float, residual: float,
+                    negative_modes: int = 0) -> tuple[str, ...]:
+    """Warnings for moduli ``bulk``, ``shear`` (affine bulk ``bulk_affine``), the solve's ``residual`` and the
+    interior Hessian's ``negative_modes``.
+
+    A few negative modes are common near jamming (1-2 at P = 0.005 in N = 2000 and 15000: single grains whose
+    pre-stress term ``-f/r`` outweighs their stiffness sideways, ~1e-6 of the mean diagonal) and harmless when
+    the strain does not drive them (the finite strains agree there); they are named when the moduli are not
+    positive, where they are the likely cause.
 
     Examples
     --------
@@ -438,6 +448,9 @@ def moduli_warnings(bulk: float, shear: float, bulk_affine: float, residual: flo
         out.append(f"B={bulk:.3g}, G={shear:.3g}: not both > {FLOPPY_FRACTION:g} x the affine B={bulk_affine:.3g}; "
                    "the packing is not rigid (unjammed or floppy: see its pressure and rattlers), so these are not "
                    "a solid's moduli")
+        if negative_modes > 0:
+            out.append(f"the interior Hessian has {negative_modes} negative eigenvalues: the relaxed state is a "
+                       "saddle, not a minimum, along them (relax it further, or it is about to rearrange)")
     if residual > RESIDUAL_LIMIT:
         out.append(f"the non-affine solve has a relative residual {residual:.2g} > {RESIDUAL_LIMIT:g}: floppy modes "
                    "are driven by the strain; the moduli are unreliable")
@@ -498,7 +511,7 @@ def _setup(positions, radii, container_radius, kn, clamp_depth, exclude_depth, s
 
 
 def _result(method, response, affine, pressure, regions, n, clamped, kept, net, clamp_radius,
-            residual=float("nan")) -> ModuliResult:
+            residual=float("nan"), negative=-1) -> ModuliResult:
     bulk, shear, nu = _moduli_of(response)
     b_aff, g_aff, _ = _moduli_of(affine)
     s = slice(1, 1 + regions.sectors)
@@ -522,7 +535,8 @@ def _result(method, response, affine, pressure, regions, n, clamped, kept, net, 
         annuli={"r_inner": edges[:-1].tolist(), "r_outer": edges[1:].tolist(), "B": bulk[a].tolist(),
                 "G": shear[a].tolist(), "nu": nu[a].tolist()},
         solve_residual=float(residual),
-        warnings=moduli_warnings(float(bulk[0]), float(shear[0]), float(b_aff[0]), float(residual)))
+        negative_modes=int(negative),
+        warnings=moduli_warnings(float(bulk[0]), float(shear[0]), float(b_aff[0]), float(residual), int(negative)))
 
 
 def moduli(positions, radii, r_out: float, *, kn: float = KN_PAPER, clamp_depth: float = CLAMP_DEPTH,
@@ -578,6 +592,9 @@ def moduli(positions, radii, r_out: float, *, kn: float = KN_PAPER, clamp_depth:
         mu = REGULARISATION * float(np.mean(np.abs(h.diagonal()))) if h.nnz else 1.0
         lu = splu((h + mu * sparse.identity(2 * nf, format="csr")).tocsc(), permc_spec="MMD_AT_PLUS_A",
                   diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+        negative = _negative_modes(lu)
+    else:
+        negative = 0
     prestress = _region_stress(regions, net, _prestress_terms(net))
     rvec = np.column_stack((net.nx * net.dist, net.ny * net.dist))
     response, affine, residuals = {}, {}, []
@@ -597,7 +614,16 @@ def moduli(positions, radii, r_out: float, *, kn: float = KN_PAPER, clamp_depth:
         response[name] = _region_stress(regions, net, _stress_terms(net, du)) - area_term
     pressure = -0.5 * (prestress[0, 0] + prestress[0, 1])
     return _result(METHOD, response, affine, pressure, regions, n, clamped, kept, net, clamp_radius,
-                   max(residuals) if residuals else 0.0)
+                   max(residuals) if residuals else 0.0, negative)
+
+
+def _negative_modes(lu) -> int:
+    """Eigenvalues of the factorised symmetric matrix below zero, from the signs of the pivots (Sylvester's law of
+    inertia: a symmetric factorisation ``P A P^T = L D L^T`` without pivoting has ``U = D L^T``); -1 when SuperLU
+    permuted rows and columns differently (then the pivots do not give the inertia)."""
+    if not np.array_equal(lu.perm_r, lu.perm_c):
+        return -1
+    return int(np.count_nonzero(lu.U.diagonal() < 0))
 
 
 class FiniteStrainError(ArithmeticError):
