@@ -52,8 +52,16 @@ def entry(path: str, label: str) -> dict:
             "growth_to_overlap": p.growth_to_overlap}
 
 
+def _pressure(path: str) -> float:
+    """The run's target pressure; a run grown from a given packing (``--initial``) has none: its packing's."""
+    target = _scalar(path, "pressure_target")
+    return float(target) if target is not None and math.isfinite(float(target)) else float(
+        f"{_scalar(path, 'pressure_before'):.2g}")
+
+
 def _describe(path: str) -> str:
-    P, a, relax, drag = (_scalar(path, k) for k in ("pressure_target", "growth_exponent", "relax_method", "drag"))
+    a, relax, drag = (_scalar(path, k) for k in ("growth_exponent", "relax_method", "drag"))
+    P = _pressure(path)
     relax = f"{relax}" + (f" drag {drag:g}" if relax == "damped" else "")
     return f"P = {P:g}, a = {a:g}, {relax}"
 
@@ -66,7 +74,7 @@ def linearity_point(path: str) -> dict | None:
                                        float(a["r_out"]), a["center"])
         pb, pa = float(a["pressure_before"]), float(a["pressure_after"])
         return {"growth_to_overlap": g["ratio_max"], "pressure_change": (pa - pb) / pb,
-                "pressure": float(a["pressure_target"]), "growth_exponent": float(a["growth_exponent"])}
+                "pressure": _pressure(path), "growth_exponent": float(a["growth_exponent"])}
 
 
 def main() -> None:
@@ -101,14 +109,14 @@ def main() -> None:
     if args.relaxers:
         panels = []
         for newton, damped in zip(args.relaxers[::2], args.relaxers[1::2]):
-            panels.append({"title": f"one packing, P = {_scalar(newton, 'pressure_target'):g}",
+            panels.append({"title": f"one packing, P = {_pressure(newton):g}",
                            "curves": [entry(newton, _describe(newton)), entry(damped, _describe(damped))]})
         print(overlays.plot(os.path.join(args.out, "referee_fig8_relaxers.png"), panels,
                             title="the same grown packing relaxed by newton and by the paper's damped dynamics"))
     if args.exponents:
         panels = []
         for half_run, quarter_run in zip(args.exponents[::2], args.exponents[1::2]):
-            panels.append({"title": f"one packing, P = {_scalar(half_run, 'pressure_target'):g}",
+            panels.append({"title": f"one packing, P = {_pressure(half_run):g}",
                            "curves": [entry(half_run, _describe(half_run)),
                                       {**entry(quarter_run, _describe(quarter_run)), "scale": 2.0}]})
         print(overlays.plot(os.path.join(args.out, "referee_fig9_exponents.png"), panels,
@@ -117,12 +125,12 @@ def main() -> None:
         panels = []
         scenes = {2.0: PAPER_SCENES[0], 0.005: PAPER_SCENES[1]}
         for run in args.paper:
-            P = float(_scalar(run, "pressure_target"))
+            P = _pressure(run)
             label, kappa, theta, nu = min(scenes.items(), key=lambda kv: abs(math.log(kv[0] / P)))[1]
             e = entry(run, _describe(run))
             e["model"] = {"kappa": kappa, "theta": theta, "nu": nu, "R": e["R"], "r_out": e["r_out"],
                           "label": f"paper: {label}"}
-            panels.append({"title": f"P = {P:g}", "curves": [e]})
+            panels.append({"title": f"P = {P:g}, a = {_scalar(run, 'growth_exponent'):g}", "curves": [e]})
         print(overlays.plot(os.path.join(args.out, "referee_fig10_paper_curves.png"), panels,
                             title="the paper's fitted curves over the data of its scenes"))
 
