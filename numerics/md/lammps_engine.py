@@ -1,14 +1,22 @@
-r"""The LAMMPS engine: every relaxation of the protocol run by LAMMPS on K MPI ranks.
+r"""The LAMMPS engine: the compression and every relaxation of the protocol run by LAMMPS on K MPI ranks.
 
-The protocol (:mod:`.protocol`: placement, compression root search, growth,
-checkpoints at evaluation boundaries, output) is the numpy one; only the
-relaxations go to LAMMPS.  Each relaxation writes the disks as a LAMMPS data
-file in a temporary folder and runs
+The protocol (:mod:`.protocol`: placement, growth, checkpoints, output) is the numpy one; the compression
+(:func:`compress`: the paper's App. D, the container radius set step by step to the packing fractions of the root
+search of :mod:`.packing`, a damped relaxation after each, until the contact-virial pressure is within
+``pressure_rtol`` of the target) and the relaxations (:func:`run`) go to LAMMPS.  Each writes the disks as a
+LAMMPS data file in a temporary folder and runs
 ``mpiexec -n K <python> -m oddgrowth.numerics.md.lammps_worker IN.npz OUT.npz``
 (:mod:`.lammps_worker`: damped dynamics with ``pair_style granular`` Hertz
 contacts and ``fix wall/gran/region``, the paper's LAMMPS set-up) in a
 subprocess, so a LAMMPS crash cannot kill the driver.  ``mpiexec`` is the one
 of the ``mpich`` wheel beside the running Python (``sys.prefix/bin``).
+
+**Start-up cost**: one such call (``mpiexec``, Python and oddgrowth imported on every rank, LAMMPS set up) takes
+about 1.2 s on 1 rank and 2 s on 2 ranks on the 2-core test machine (measured with :func:`forces` at N = 60,
+i.e. ``run 0``; ``mpiexec`` of ``python -c pass`` alone: 0.08 s and 0.16 s).  It is paid once per phase: the
+whole compression, every evaluation included, is one process, and so is each relaxation (the relaxation of an
+initial file, the relaxation after growth); a run from a placement pays it twice.  (The growth between them is
+the protocol's, in numpy.)
 
 Force law: LAMMPS ``hertz Kn gamma_n damping viscoelastic`` is
 ``F_n = sqrt(R_eff delta) (Kn delta - gamma_n m_eff v_n)`` with
@@ -16,20 +24,24 @@ Force law: LAMMPS ``hertz Kn gamma_n damping viscoelastic`` is
 radius is ``2 Rc R_i/(2 Rc - R_i)``, so the engine requires
 ``wall_convention="lammps"`` (:mod:`.wall`).
 
-**Converged** means the same as for the numpy engine: LAMMPS stops when its
-largest per-disk (total) force is below ``f_tol / 2`` and its largest speed so
-small that the damping forces are below ``f_tol / 4``; then the elastic force
-is recomputed with :mod:`.forces` at the returned positions and the run is
-converged only if ``max_i |F_i| < f_tol`` and LAMMPS stopped by that test, not by its step
-limit (at the limit the disks may still move: an unjammed packing is a gas whose elastic
-forces vanish between collisions).
+**Converged** means the same as for the numpy engine, by the same stopping rule
+(:data:`.damped.STOPPING_RULE`): LAMMPS integrates the equations of :mod:`.damped` step for step
+(tests/test_engine_conformance.py compares the trajectories) and its ``fix halt`` tests, every
+:data:`CHECK_EVERY` step, the largest per-disk total force against ``f_tol``; at such a step the worker computes
+the elastic force with :mod:`.forces` and stops if it is below ``f_tol`` too.  The result is converged if
+``max_i |F_i| < f_tol`` by :mod:`.forces` at the returned positions, as the numpy engine's (at its step limit
+too).  (Until issue 29 LAMMPS stopped only when every disk's speed was below ``~2.5e-10`` as well:
+with drag 0 a rattler moving freely in its cage never does, so a relaxation the numpy engine ended in 25,492
+steps ran to the step limit.)
 
 **Resumable mid-way**: with ``progress=PATH`` the worker saves the positions and velocities there
 every ``save_interval`` seconds and at the step limit (:mod:`.lammps_worker`), with a key naming the
 relaxation (a hash of its start and settings).  A later call for the same relaxation (same key) starts
 LAMMPS from that state with the steps already done counted, so an interrupted or step-limited
 relaxation continues instead of starting over; a file with another key is ignored and replaced.  The
-file is removed when the relaxation converges.
+file is removed when the relaxation converges.  A compression is saved the same way (its key from
+:func:`compression_key`): after every evaluation its history and anchors, within one the positions, velocities
+and steps of the evaluation in progress; a resume continues that evaluation.
 
 Needs the optional extra ``oddgrowth[lammps]`` (the ``lammps`` and ``mpich``
 wheels).
@@ -41,6 +53,7 @@ import collections
 import hashlib
 import importlib.util
 import logging
+import math
 import os
 import subprocess
 import sys
@@ -48,6 +61,7 @@ import tempfile
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -55,17 +69,20 @@ from . import neighbors
 from .engines.base import EngineError, mpi_ranks_phrase
 from .engines.lammps import MAX_MPI_RANKS, MISSING_EXTRA
 from .forces import Disks, max_particle_force, total_force
-from .lammps_worker import PROGRESS_PREFIX
+from .lammps_worker import EVALUATION_PREFIX, PROGRESS_PREFIX
 from .result import RelaxResult, check_f_tol, check_max_iterations
 
 __all__ = [
     "DEFAULT_MAX_ITERATIONS",
     "MAX_MPI_RANKS",
     "MISSING_EXTRA",
+    "CompressionOutcome",
     "LammpsError",
     "State",
     "available",
     "check_mpi_ranks",
+    "compress",
+    "compression_key",
     "forces",
     "mpiexec_path",
     "relaxation_key",
@@ -77,18 +94,23 @@ logger = logging.getLogger(__name__)
 # MAX_MPI_RANKS and MISSING_EXTRA: the engine's declaration's (engines/lammps.py); the registry of engine names is
 # engines.ENGINES
 DEFAULT_MAX_ITERATIONS = 5_000_000
-#: Steps between two checks of the stopping force in LAMMPS (``fix halt``).
-CHECK_EVERY = 100
+#: Steps between two checks of the stopping rule in LAMMPS (``fix halt``): every step, as the numpy engine, so
+#: both stop at the same step of the same trajectory.  The check is cheap (a pre-test on the force components,
+#: :func:`.lammps_worker._pre_test`: within the noise of a step's time at N = 2000).
+CHECK_EVERY = 1
 #: Steps of one LAMMPS ``run`` between two looks at the state: a progress line, the progress file (a multiple of
 #: :data:`CHECK_EVERY`).  The chunks do not change the trajectory (bitwise: tests/test_md_lammps.py), so this sets
 #: only how often: 500 steps take ~0.2 s at N = 2000 on one rank (0.46 ms per step, issue 29) and, scaled
 #: linearly, ~7 s at N = 60000, below the default ``--progress-interval`` of 10 s.
-CHUNK = 5 * CHECK_EVERY
-#: LAMMPS stops when its total force (elastic plus damping) is below this share of ``f_tol`` and the damping
-#: forces below a quarter of it (:func:`_damping_bound`): the elastic force is then below ``f_tol`` (module docstring).
-STOP_FORCE_SHARE = 0.5
+CHUNK = 500
+#: The speed target of the progress reports (``report``'s ``speed_target``): the stopping rule bounds no speed.
+#: The largest finite float, not ``inf``: the protocol's ETA of a report takes the logarithm of speed / target.
+NO_SPEED_BOUND = sys.float_info.max
 #: Lines of the worker's own output (LAMMPS, MPI) kept for the message of a failed run.
 ERROR_TAIL_LINES = 3
+#: Seconds an interrupted driver waits for its worker to end after SIGTERM before it kills it (``mpiexec`` ends
+#: its ranks on SIGTERM within a fraction of a second; a worker that ignores it is killed).
+WORKER_STOP_SECONDS = 10.0
 
 
 class LammpsError(EngineError):
@@ -123,23 +145,47 @@ def check_mpi_ranks(mpi_ranks) -> int:
     return int(mpi_ranks)
 
 
-def _run_worker(command: list[str], cwd: str, out: str, report=None, steps_offset: int = 0) -> None:
+def _run_worker(command: list[str], cwd: str, out: str, report=None, steps_offset: int = 0, evaluation=None) -> None:
     """Run the worker ``command``; pass each of its progress lines to ``report(iteration, max_force, max_speed)``
-    (iteration ``steps_offset`` + the worker's steps); raise :class:`LammpsError` with its last output lines
-    if it fails or writes no ``out``."""
+    (iteration ``steps_offset`` + the worker's steps) and each line of a compression's evaluations to
+    ``evaluation(words)`` (the words after :data:`.lammps_worker.EVALUATION_PREFIX`); raise :class:`LammpsError`
+    with its last output lines if it fails or writes no ``out``."""
     tail: collections.deque[str] = collections.deque(maxlen=ERROR_TAIL_LINES)
     with subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=cwd) as proc:
         assert proc.stdout is not None
-        for line in proc.stdout:
-            words = line.split()
-            if len(words) == 4 and words[0] == PROGRESS_PREFIX:
-                if report is not None:
-                    report(steps_offset + int(words[1]), float(words[2]), float(words[3]))
-            elif line.strip():
-                tail.append(line.strip())
+        try:
+            _read_worker(proc.stdout, tail, report, steps_offset, evaluation)
+        except BaseException:  # an interrupted driver (Ctrl-C, SIGTERM, an error in a callback) stops its worker:
+            _stop_worker(proc)  # the progress file keeps the last state saved (written atomically)
+            raise
         returncode = proc.wait()
     if returncode != 0 or not os.path.exists(out):
         raise LammpsError(f"LAMMPS worker failed (exit {returncode}): {' | '.join(tail)}")
+
+
+def _stop_worker(proc: subprocess.Popen) -> None:
+    """End the worker ``proc``: SIGTERM (``mpiexec`` passes it on to its ranks), SIGKILL after
+    :data:`WORKER_STOP_SECONDS`; without this a ``with Popen`` interrupted by Ctrl-C returns leaving it running."""
+    proc.terminate()
+    try:
+        proc.wait(WORKER_STOP_SECONDS)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
+def _read_worker(stdout, tail, report, steps_offset: int, evaluation) -> None:
+    """The worker's output lines: progress and evaluation lines to their callbacks, the others into ``tail``."""
+    for line in stdout:
+        words = line.split()
+        if len(words) == 4 and words[0] == PROGRESS_PREFIX:
+            if report is not None:
+                report(steps_offset + int(words[1]), float(words[2]), float(words[3]))
+        elif words and words[0] == EVALUATION_PREFIX:
+            if evaluation is not None:
+                evaluation(words[1:])
+        elif line.strip():
+            tail.append(line.strip())
 
 
 def mpiexec_path() -> str | None:
@@ -154,15 +200,6 @@ def mpiexec_path() -> str | None:
 def available() -> bool:
     """Whether the ``lammps`` package and an ``mpiexec`` are installed (the optional extra)."""
     return importlib.util.find_spec("lammps") is not None and mpiexec_path() is not None
-
-
-def _damping_bound(disks: Disks, drag: float) -> float:
-    """Bound ``c`` of the damping force per disk, ``|F_damp| <= c max|v|`` (drag and up to 6 contacts + wall).
-
-    Per contact ``gamma_n m_eff sqrt(R_eff delta) |v_n| <= gamma_n m R_max 2 max|v|`` (``delta <= R``).
-    """
-    r_max = float(np.max(disks.radii))
-    return drag * disks.mass + 7.0 * 2.0 * disks.gamma_n * disks.mass * r_max + 1e-300
 
 
 def _write_data(path: str, positions, disks: Disks, velocities=None) -> None:
@@ -222,7 +259,7 @@ def forces(positions, disks: Disks, *, mpi_ranks: int = 1, skin: float = neighbo
         np.savez(cfg, data_file=np.str_(data), container_radius=np.float64(disks.container_radius),
                  kn=np.float64(disks.kn), gamma_n=np.float64(disks.gamma_n), mass=np.float64(disks.mass),
                  dt=np.float64(0.01), drag=np.float64(0.0), skin=np.float64(skin), f_tol=np.float64(0.0),
-                 v_tol=np.float64(0.0), max_iterations=np.int64(0), check_every=np.int64(CHECK_EVERY))
+                 radii=disks.radii, max_iterations=np.int64(0), check_every=np.int64(CHECK_EVERY))
         command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker", cfg, out]
         _run_worker(command, tmp, out)
         with np.load(out) as res:
@@ -241,10 +278,10 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     ``progress``: the file to save the relaxation's state to and resume it from (module docstring),
     every ``save_interval`` seconds.  ``report(iteration, max_force, force_target, max_speed, speed_target)``:
     called after every :data:`CHUNK` steps while LAMMPS runs, with the iterations so far, LAMMPS's largest total
-    force (elastic plus damping) and the stop test's bound on it (:data:`STOP_FORCE_SHARE` ``* f_tol``), the
-    largest speed and its bound; it does not change the result.
-    ``converged`` is True only if LAMMPS stopped by its test (not by the step limit) and ``max_i |F_i| < f_tol``
-    by :mod:`.forces` at the returned positions.
+    force (elastic plus damping) and the stop test's bound on it (``f_tol``), the largest speed and its bound
+    (:data:`NO_SPEED_BOUND`: the stopping rule bounds no speed); it does not change the result.
+    ``converged`` is True if ``max_i |F_i| < f_tol`` by :mod:`.forces` at the returned positions, as the numpy
+    engine's (:data:`.damped.STOPPING_RULE`).
 
     Raises
     ------
@@ -268,7 +305,7 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     start = np.array(state.positions if state is not None else positions, dtype=float)
     previous = 0 if state is None else state.iteration
     steps = 0
-    halted = True  # LAMMPS stopped by its own test (fix halt), not by the step limit
+    halted = True  # LAMMPS stopped by the stopping rule, not by the step limit
     nlist = neighbors.build(start, disks.radii, skin)
     already = max_particle_force(total_force(start, disks, nlist, damped=False)) < f_tol
     key = relaxation_key(start, disks, f_tol, dt, drag)
@@ -278,14 +315,13 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
         start, velocities, steps = saved
         logger.info("LAMMPS relaxation: resuming at step %d from %s", steps, progress)
     if max_iterations > previous + steps and not already:  # like the numpy relaxers: 0 steps if within f_tol
-        v_tol = 0.25 * f_tol / _damping_bound(disks, drag)  # the damping forces below a quarter of f_tol
         with tempfile.TemporaryDirectory(prefix="oddgrowth-lammps-") as tmp:
             data, cfg, out = (os.path.join(tmp, name) for name in ("disks.data", "in.npz", "out.npz"))
             _write_data(data, start, disks, velocities)
             np.savez(cfg, data_file=np.str_(data), container_radius=np.float64(disks.container_radius),
                      kn=np.float64(disks.kn), gamma_n=np.float64(disks.gamma_n), mass=np.float64(disks.mass),
                      dt=np.float64(dt), drag=np.float64(drag), skin=np.float64(skin),
-                     f_tol=np.float64(STOP_FORCE_SHARE * f_tol), v_tol=np.float64(v_tol),
+                     f_tol=np.float64(f_tol), radii=disks.radii,
                      max_iterations=np.int64(max_iterations - previous - steps),
                      check_every=np.int64(CHECK_EVERY), chunk=np.int64(CHUNK),
                      progress_file=np.str_("" if progress is None else os.path.abspath(progress)),
@@ -294,25 +330,153 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
             command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker",
                        cfg, out]
             lines = None if report is None else (
-                lambda iteration, force, speed: report(iteration, force, STOP_FORCE_SHARE * f_tol, speed, v_tol))
+                lambda iteration, force, speed: report(iteration, force, f_tol, speed, NO_SPEED_BOUND))
             _run_worker(command, tmp, out, lines, previous)
             with np.load(out) as res:
                 start = np.array(res["positions"], dtype=float)
                 steps += int(res["steps"])
-                # At the step limit the disks may still move (an unjammed packing is a gas whose elastic forces
-                # vanish between collisions): that is no equilibrium, whatever max|F| says.
-                halted = bool(res["halted"])
+                halted = bool(res["halted"])  # stopped by the stopping rule, not by the step limit
     elif saved is not None:  # the saved state already used up max_iterations
         halted = False
-    if halted and progress is not None and os.path.exists(progress):
-        os.unlink(progress)
     nlist = neighbors.build(start, disks.radii, skin)
     forces, energy = total_force(start, disks, nlist, damped=False, energy=True)
     max_force = max_particle_force(forces)
+    converged = bool(max_force < f_tol)  # the numpy engine's verdict (damped.STOPPING_RULE), at the step limit too
+    if converged and progress is not None and os.path.exists(progress):
+        os.unlink(progress)
     final = State(start, forces, energy, nlist, previous + steps)
     logger.debug("LAMMPS relaxation on %s: %d steps, max|F| %.3e", mpi_ranks_phrase(mpi_ranks), steps, max_force)
     if not halted:
-        logger.warning("LAMMPS relaxation hit its step limit (%d steps; max|F| %.3e): not converged",
-                       max_iterations, max_force)
-    return RelaxResult(start, bool(halted and max_force < f_tol), final.iteration, max_force, energy, "lammps",
+        logger.warning("LAMMPS relaxation hit its step limit (%d steps; max|F| %.3e): %s", max_iterations, max_force,
+                       "converged" if converged else "not converged")
+    return RelaxResult(start, converged, final.iteration, max_force, energy, "lammps",
                        steps, final)
+
+
+#: The data file's box around a compression: this factor times the largest container it starts from, so that a
+#: decompression (an evaluation above the target) stays inside (``boundary f f``: a disk outside is lost).
+COMPRESSION_BOX_FACTOR = 1.5
+
+
+@dataclass(frozen=True, eq=False)
+class CompressionOutcome:
+    """How a LAMMPS compression ended (:func:`compress`): its final packing, history and status.
+
+    ``status``: one of :data:`.lammps_worker.COMPRESSION_STATUSES`; ``converged`` only if the status is
+    ``"converged"`` and ``max_i |F_i| < f_tol`` by :mod:`.forces` at the returned positions in their container
+    (``max_force``).  ``phis``, ``pressures``, ``iterations``: the whole history (the evaluations passed in, then
+    this call's); ``result``: the last evaluation as a :class:`~.result.RelaxResult` (its state with our
+    neighbour list).
+    """
+
+    positions: np.ndarray
+    container_radius: float
+    status: str
+    message: str
+    converged: bool
+    max_force: float
+    phis: list
+    pressures: list
+    iterations: list
+    result: RelaxResult
+
+
+def compression_key(positions, disks: Disks, f_tol: float, dt: float, drag: float, target: float, settings) -> str:
+    """SHA-256 of a compression's start and settings (``settings``: floats of the search), which compression a
+    progress file belongs to; it differs from every :func:`relaxation_key` (a prefix)."""
+    h = hashlib.sha256(b"compress")
+    for a in (positions, disks.radii, [disks.container_radius, disks.kn, disks.gamma_n, disks.mass, f_tol, dt, drag,
+                                       target, *settings]):
+        h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+    return h.hexdigest()
+
+
+def compress(positions, disks: Disks, target: float, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *,
+             current_phi: float, phis=(), pressures=(), iterations=(), anchors=None, pressure_rtol: float = 1e-2,
+             bracket_step: float = 0.02, first_packing_fraction: float | None = None,
+             max_compression_steps: int = 200, dt: float = 0.01, drag: float = 0.0,
+             skin: float = neighbors.DEFAULT_SKIN, mpi_ranks: int = 1, progress: str | None = None,
+             save_interval: float = 60.0, report=None, evaluation=None) -> CompressionOutcome:
+    """Compress ``positions`` of ``disks`` to the contact-virial pressure ``target`` in one LAMMPS process.
+
+    The paper's protocol (App. D): the container radius is set step by step to the packing fractions of the root
+    search (:mod:`.packing`), from ``current_phi`` on, each followed by a damped relaxation in LAMMPS (the
+    relaxation of :func:`run`: same dynamics, same stopping test, at most ``max_iterations`` steps each), until
+    the pressure at force balance is within ``pressure_rtol`` of ``target`` (:func:`.lammps_worker.compress`).
+    One ``mpiexec`` for the whole compression: its start-up (about 1 s, :func:`run`) is paid once, not per step.
+    ``phis``/``pressures``/``iterations`` and ``anchors`` (side -> packing, :func:`.packing.update_anchors`):
+    the search's history so far (a warm start from a relaxed packing).  ``progress``: the file the compression
+    is saved to every ``save_interval`` seconds, after every evaluation and at a step limit, and resumed from
+    when its key (:func:`compression_key`) matches; removed when the compression converges.
+    ``report(iteration, max_force, force_target, max_speed, speed_target)`` as in :func:`run` (the iteration of
+    the evaluation in progress); ``evaluation(words)``: each start (``["start", index, phi]``) and end
+    (``["done", index, phi, pressure, steps]``) of an evaluation.
+
+    Raises
+    ------
+    ModuleNotFoundError
+        The optional extra is not installed.
+    ValueError
+        ``disks.wall_convention`` is not ``"lammps"``; bad ``mpi_ranks``, ``f_tol`` or ``max_iterations``.
+    LammpsError
+        LAMMPS failed.
+    """
+    f_tol = check_f_tol(f_tol)
+    max_iterations = check_max_iterations(max_iterations)
+    mpi_ranks = check_mpi_ranks(mpi_ranks)
+    if disks.wall_convention != "lammps":
+        raise ValueError(f"wall_convention={disks.wall_convention!r}: the LAMMPS engine computes the wall "
+                         "with the 'lammps' convention; set wall_convention='lammps'")
+    mpiexec = mpiexec_path()
+    if not available() or mpiexec is None:
+        raise ModuleNotFoundError(MISSING_EXTRA)
+    anchors = {} if anchors is None else anchors
+    start = np.array(positions, dtype=float)
+    first = math.nan if first_packing_fraction is None else float(first_packing_fraction)
+    settings = [current_phi, pressure_rtol, bracket_step, first, *phis, *pressures]
+    key = compression_key(start, disks, f_tol, dt, drag, target, settings)
+    largest = max([disks.container_radius] + [float(a["container_radius"]) for a in anchors.values()])
+    with tempfile.TemporaryDirectory(prefix="oddgrowth-lammps-") as tmp:
+        data, cfg, out = (os.path.join(tmp, name) for name in ("disks.data", "in.npz", "out.npz"))
+        _write_data(data, start, disks.with_container_radius(COMPRESSION_BOX_FACTOR * largest))
+        arrays: dict[str, Any] = {f"anchor_{side}_positions": np.asarray(a["positions"], dtype=float)
+                                  for side, a in anchors.items()}
+        arrays.update({f"anchor_{side}_values": np.array([a["container_radius"], a["phi"], a["pressure"],
+                                                          float(a["tight"])]) for side, a in anchors.items()})
+        arrays.update(mode=np.str_("compress"), data_file=np.str_(data),
+                 container_radius=np.float64(disks.container_radius), radii=disks.radii,
+                 kn=np.float64(disks.kn), gamma_n=np.float64(disks.gamma_n), mass=np.float64(disks.mass),
+                 dt=np.float64(dt), drag=np.float64(drag), skin=np.float64(skin),
+                 f_tol=np.float64(f_tol),
+                 max_iterations=np.int64(max_iterations), check_every=np.int64(CHECK_EVERY), chunk=np.int64(CHUNK),
+                 progress_file=np.str_("" if progress is None else os.path.abspath(progress)),
+                 save_interval=np.float64(save_interval), key=np.str_(key), report=np.bool_(report is not None),
+                 target=np.float64(target), pressure_rtol=np.float64(pressure_rtol),
+                 bracket_step=np.float64(bracket_step), first_packing_fraction=np.float64(first),
+                 max_compression_steps=np.int64(max_compression_steps), current_phi=np.float64(current_phi),
+                 compress_phis=np.array(phis, dtype=float), compress_pressures=np.array(pressures, dtype=float),
+                 compress_iterations=np.array(iterations, dtype=np.int64))
+        np.savez(cfg, **arrays)
+        command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker", cfg, out]
+        lines = None if report is None else (
+            lambda iteration, force, speed: report(iteration, force, f_tol, speed, NO_SPEED_BOUND))
+        _run_worker(command, tmp, out, lines, 0, evaluation)
+        with np.load(out) as res:
+            final = np.array(res["positions"], dtype=float)
+            rc = float(res["container_radius"])
+            status, message = str(res["status"]), str(res["message"])
+            history = ([float(v) for v in res["compress_phis"]], [float(v) for v in res["compress_pressures"]],
+                       [int(v) for v in res["compress_iterations"]])
+            steps = int(res["steps"])
+    here = disks.with_container_radius(rc)
+    nlist = neighbors.build(final, here.radii, skin)
+    forces, energy = total_force(final, here, nlist, damped=False, energy=True)
+    max_force = max_particle_force(forces)
+    converged = status == "converged" and max_force < f_tol
+    if converged and progress is not None:  # and the temporary file of a save an interrupt may have cut short
+        for done in (progress, progress + ".part.npz"):
+            if os.path.exists(done):
+                os.unlink(done)
+    result = RelaxResult(final, converged, steps, max_force, energy, "lammps", steps,
+                         State(final, forces, energy, nlist, steps))
+    return CompressionOutcome(final, rc, status, message, converged, max_force, *history, result)

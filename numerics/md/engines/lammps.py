@@ -1,8 +1,10 @@
 r"""The LAMMPS engine: the relaxations at fixed container run by LAMMPS on K MPI ranks (:mod:`..lammps_engine`).
 
 Damped dynamics only, with ``pair_style granular`` Hertz contacts and the ``lammps`` wall convention
-(``fix wall/gran/region``); the compression runs in numpy (:mod:`..barostat`) with the same force law.
-A relaxation in progress is kept in a progress file beside the checkpoint and resumed from it.
+(``fix wall/gran/region``).  It jams a packing itself (:meth:`LammpsEngine.compress`, the paper's App. D: the
+container radius set step by step by the root search of :mod:`..packing`, a damped relaxation after each, in one
+LAMMPS process, :func:`..lammps_engine.compress`), grows it and relaxes it.  A relaxation or compression in
+progress is kept in a progress file beside the checkpoint and resumed from it.
 """
 
 from __future__ import annotations
@@ -20,11 +22,11 @@ __all__ = ["MAX_MPI_RANKS", "MISSING_EXTRA", "LammpsEngine"]
 MAX_MPI_RANKS = 64
 MISSING_EXTRA = 'the LAMMPS engine needs the optional extra: pip install "oddgrowth[lammps]"'
 #: ``drag`` of ``oddgrowth simulate --engine lammps`` when ``--drag`` is not given (the numpy engine's default
-#: is 0).  LAMMPS's stop test bounds every disk's speed as well as its force (:mod:`..lammps_engine`); without
-#: drag the rattlers and the weakly damped vibrations of a jammed packing keep moving after its forces are
-#: below ``f_tol`` (tests/test_md_lammps.py), so a default run would end at the step limit.  The drag changes
-#: the way to mechanical equilibrium and with it the packing a relaxation ends in (BENCHMARKS.md,
-#: bench_relax_dynamics: the growth response and its fit with drag 0 and 0.3).
+#: is 0).  Until issue 29 LAMMPS's stop test bounded every disk's speed and a run without drag could end at the
+#: step limit; both engines now stop by one rule (:data:`..damped.STOPPING_RULE`), so 0.3 only shortens the
+#: relaxation (N = 60: 3,841 steps against 25,492 with drag 0).  The drag changes the way to mechanical
+#: equilibrium and with it the packing a relaxation ends in (BENCHMARKS.md, bench_relax_dynamics: the growth
+#: response and its fit with drag 0 and 0.3).
 DEFAULT_DRAG = 0.3
 
 
@@ -46,13 +48,13 @@ class LammpsEngine(Engine):
         wall_conventions=("lammps",),  # the effective wall radius 2 Rc R/(2 Rc - R) of wall/gran/region
         default_drag=DEFAULT_DRAG,
         max_mpi_ranks=MAX_MPI_RANKS,
-        compresses=False,
+        compresses=True,  # the paper's stepwise compression in LAMMPS (compress)
         loose_relaxations=False,
         state_in_checkpoint=False,
         progress_file=True,
-        stops_on_speed=True,
+        stops_on_speed=False,  # damped.STOPPING_RULE: forces only, as the numpy engine
         fire_step=False,
-        kernels=("lammps",),  # pair_style granular; our kernel computes the checks and the numpy compression
+        kernels=("lammps",),  # pair_style granular; our kernel computes the checks (forces, pressures)
     )
 
     @classmethod
@@ -71,6 +73,19 @@ class LammpsEngine(Engine):
         from .. import lammps_engine
 
         return lammps_engine.forces(positions, disks, mpi_ranks=self.mpi_ranks)
+
+    def compress(self, positions, disks: Disks, compression, anchors: dict, current_phi: float, f_tol: float,
+                 max_iterations: int, *, dt: float, drag: float, skin: float, max_steps: int,
+                 progress: str | None = None, save_interval: float = math.inf, report=None, evaluation=None):
+        from .. import lammps_engine
+
+        c = compression
+        return lammps_engine.compress(positions, disks, c.target, f_tol, max_iterations, current_phi=current_phi,
+                                      phis=c.phis, pressures=c.pressures, iterations=c.iterations, anchors=anchors,
+                                      pressure_rtol=c.pressure_rtol, bracket_step=c.bracket_step,
+                                      first_packing_fraction=c.first, max_compression_steps=max_steps, dt=dt,
+                                      drag=drag, skin=skin, mpi_ranks=self.mpi_ranks, progress=progress,
+                                      save_interval=save_interval, report=report, evaluation=evaluation)
 
     def relax(self, method: str, positions, disks: Disks, f_tol: float, max_iterations: int, *, state=None,
               callback=None, dt: float, dt_max: float | None, drag: float, skin: float,
