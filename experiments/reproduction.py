@@ -196,7 +196,8 @@ def _context_cells(claim: dict) -> list[str]:
     relaxer = ", ".join(claim.get("relaxer") or []) or "not recorded"
     ratio = claim.get("growth_to_overlap")
     ratio_text = f"{ratio['mean']:.3g}" if isinstance(ratio, dict) and ratio.get("mean") is not None else "-"
-    linear = {True: "yes", False: "no"}.get(claim.get("linear_regime"), "not recorded")
+    regime = claim.get("linear_regime")
+    linear = "not recorded" if regime is None else ("yes" if regime else "no")
     return [relaxer, ratio_text, linear]
 
 
@@ -212,7 +213,7 @@ def claims_markdown(doc: dict) -> str:
         keys = list(by_exponent)
         first = by_exponent[keys[0]]["claims"]
         lines += ["| claim | " + " | ".join(by_exponent[k]["label"] for k in keys)
-                  + " | relaxer | growth / overlap (max, mean) | linear regime? |",
+                  + " | relaxer | growth / overlap (largest change, mean over runs) | linear regime? |",
                   "|---|" + "---|" * (len(keys) + 3)]
         for i, c in enumerate(first):
             verdicts = [f"**{by_exponent[k]['claims'][i]['verdict']}**" for k in keys]

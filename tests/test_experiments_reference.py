@@ -75,8 +75,12 @@ def test_the_normalisation_keeps_every_other_byte():
     normal = reference.normalise("sweep.json", text, "/x/y")
     assert normal == '{"out": "OUT", "runs": [{"wall_time": null, "pressure_after": 2.5, "fit_seconds": null}]}'
     assert reference.normalise("sweep.json", text.replace("2.5", "2.6"), "/x/y") != normal
-
-
+    # a path in the folder, wherever it stands (a fit's warning naming its run file)
+    warning = '{"fit_warnings": "a | /x/y/runs/r.npz: the growth changes radii", "f": "/x/yz/r.npz"}'
+    assert reference.normalise("sweep.json", warning, "/x/y") == \
+        '{"fit_warnings": "a | OUT/runs/r.npz: the growth changes radii", "f": "/x/yz/r.npz"}'
+    table = 'name,fit_warnings,wall_time\nr,a | /x/y/runs/r.npz: b,1.5\n'
+    assert reference.normalise("sweep.csv", table, "/x/y") == 'name,fit_warnings,wall_time\nr,a | OUT/runs/r.npz: b,\n'
 
 
 #: Disks of the real damped sweep: the fewest of those tried whose fit has bins enough.  The damped relaxation at drag

@@ -250,8 +250,8 @@ class Claim:
         """``id``, ``paper``, ``measured``, ``verdict``, ``evidence``; with ``context``, also the keys of
         :attr:`context` and, when the rule gave numbers, ``details`` (the chirality's: its magnitude test's
         combined ``p_value``, :func:`~.rules.judge_chirality_magnitude`)."""
-        out = {"id": self.id, "paper": self.paper, "measured": self.measured, "verdict": self.verdict,
-               "evidence": self.evidence}
+        out: dict[str, object] = {"id": self.id, "paper": self.paper, "measured": self.measured,
+                                  "verdict": self.verdict, "evidence": self.evidence}
         if context:
             out.update(self.context)
             if self.details:

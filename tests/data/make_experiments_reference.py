@@ -1,23 +1,25 @@
 """Reference outputs of a tiny ``oddgrowth sweep`` and ``oddgrowth reproduce`` (tests/test_experiments_reference.py).
 
-First made with the command line of main at 88220d8 (before the sweeps called the library in their workers,
-issue 29).  The identity with that old code was proven at e750e29 (the refactor: the sweeps' workers call the
-library, before the issue-30 merge): tests/test_experiments_reference.py passed there byte for byte for both the
-sweep and the reproduction, the library call and the command line.  The outputs then changed on purpose (issue 30:
-the fit's calibrated handedness cut, 2.365 s instead of 2 s, leaves two P = 0.005 packings unsigned and drops their
-one-packing chirality warning; the rows gained the columns ``tangential_magnitude_p``, ``_statistic``,
-``growth_to_overlap``, ``_rms``, ``relax_method``, ``drag``; ``claims.json`` gained ``by_exponent``), so the files
-are regenerated with the current code, and the test now checks that the library call and the command line agree
-with each other and with the last regeneration.  ``python tests/data/make_experiments_reference.py`` (about two
-minutes on 2 cores) writes ``tests/data/experiments/{sweep,reproduce}/`` from the commands of :data:`SWEEP_ARGS` and
-:data:`REPRODUCE_ARGS`; rerun it whenever the rows or claims change on purpose, and say why in the commit.
+First made with the command line of main at 88220d8 (before the sweeps called the library in their workers, issue
+29). The identity with that old code was proven at e750e29 (the refactor: the sweeps' workers call the library,
+before the issue-30 merge): tests/test_experiments_reference.py passed there byte for byte for both the sweep and
+the reproduction, the library call and the command line. The outputs then changed on purpose (issue 30: the fit's
+calibrated handedness cut, 2.365 s instead of 2 s, leaves two P = 0.005 packings unsigned and drops their
+one-packing chirality warning; the fit warns beyond the linear regime, at P = 0.005, since main 1a9ab51; the rows
+gained the columns ``tangential_magnitude_p``, ``_statistic``, ``growth_to_overlap``, ``_rms``, ``relax_method``,
+``drag``; ``claims.json`` gained ``by_exponent``), so the files are regenerated with the current code, and the test
+now checks that the library call and the command line agree with each other and with the last regeneration. ``python
+tests/data/make_experiments_reference.py`` (about two minutes on 2 cores) writes
+``tests/data/experiments/{sweep,reproduce}/`` from the commands of :data:`SWEEP_ARGS` and :data:`REPRODUCE_ARGS`;
+rerun it whenever the rows or claims change on purpose, and say why in the commit.
 
 Normalised (:func:`normalise`), since they differ from run to run or from folder to folder:
 
 - ``wall_time`` (each run's simulate wall time) and ``fit_seconds`` (of each run's and each group's fit): set to
   null in ``sweep.json`` and emptied in ``sweep.csv``;
-- ``out`` (the output folder as given) in ``sweep.json`` and ``claims.json``: ``"OUT"``, and in the ``figures`` of
-  ``claims.json`` (paths in that folder): ``"OUT/fig1.png"``.
+- ``out`` (the output folder as given) in ``sweep.json`` and ``claims.json``: ``"OUT"``, and every path in that
+  folder, wherever it stands (the ``figures`` of ``claims.json``, a fit's warning naming its run file in
+  ``fit_warnings`` of ``sweep.csv`` and ``sweep.json``): ``OUT/fig1.png``, ``OUT/runs/...``.
 
 Nothing else is changed: every other byte of ``sweep.csv``, ``sweep.json``, ``claims.json`` and ``claims.md`` is the
 command's.
@@ -60,6 +62,7 @@ def normalise(name: str, text: str, out: str) -> str:
         column = rows[0].index("wall_time")
         for row in rows[1:]:
             row[column] = ""
+        rows = [[cell.replace(out + os.sep, "OUT/") for cell in row] for row in rows]
         buffer = io.StringIO()
         csv.writer(buffer, lineterminator="\n").writerows(rows)
         return buffer.getvalue()
@@ -67,7 +70,7 @@ def normalise(name: str, text: str, out: str) -> str:
         text = _TIMES.sub(r"\1null", text)
         quoted = json.dumps(out)[1:-1]  # the folder as JSON writes it
         text = text.replace(f'"out": "{quoted}"', '"out": "OUT"')
-        return text.replace(f'"{quoted}{os.sep}', '"OUT/')
+        return text.replace(f"{quoted}{os.sep}", "OUT/")
     return text
 
 
