@@ -9,6 +9,7 @@ A tiny sweep (4 runs at N = 100 from 2 packings) and a tiny reproduction (8 runs
 from __future__ import annotations
 
 import importlib.util
+import json
 import os
 import subprocess
 import sys
@@ -58,15 +59,26 @@ def test_sweep_library_and_cli_give_the_reference_rows(tmp_path):
 
 
 def test_reproduce_library_and_cli_give_the_reference_claims(tmp_path):
+    """The Python call from scratch, then the verb on the same folder: it resumes the finished sweeps (their runs and
+    fits are the library's; the sweep case above runs the verb from scratch) and writes the rows, claims and figures
+    again, which must be the reference's byte for byte but for the count of resumed runs (a fresh CLI run would
+    repeat the library's simulations and fits at twice the suite's cost)."""
     from oddgrowth.experiments import reproduce
 
     out = str(tmp_path / "library")
     done = reproduce(out, N=100, seeds=(1, 2), pressures=(2, 0.005), R_ratios=(6,), fit=FIT, workers=2)
     assert done.ok and done.claims["relaxer"]["relax"] == "newton"
     assert_same(out, "reproduce", reference.REPRODUCE_FILES)
-    out = str(tmp_path / "cli")
+    for name in reference.REPRODUCE_FILES:  # the verb must write them anew, not leave the library's
+        os.remove(os.path.join(out, name))
     run_cli(reference.REPRODUCE_ARGS, out)
-    assert_same(out, "reproduce", reference.REPRODUCE_FILES)
+    assert_same(out, "reproduce", ("sweep.csv", "claims.md"))
+    # claims.json and sweep.json count the runs as resumed, not simulated: everything else is the reference's
+    got, want = reference.normalised_outputs(out, ("claims.json",))["claims.json"], \
+        expected("reproduce", ("claims.json",))["claims.json"]
+    got, want = json.loads(got), json.loads(want)
+    assert got.pop("runs")["resumed"] == want["runs"]["simulated"] and want.pop("runs")["resumed"] == 0
+    assert got == want
 
 
 def test_the_normalisation_keeps_every_other_byte():
