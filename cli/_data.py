@@ -13,15 +13,9 @@ import contextlib
 import re
 from typing import NamedTuple
 
+from ..analysis.defaults import MAX_BINS, MAX_BOOTSTRAP, MAX_SEED
 from . import parse_float, parse_int
 from ._growth import PARAMETER_FLAGS, add_growth_arguments, growth_options
-
-#: Size bounds, checked before any allocation (each bin needs >= 10 particles, each bootstrap
-#: replicate is a [bins, 2] array, and each null replicate or refit is a whole fit).
-MAX_BINS = 10_000
-MAX_BOOTSTRAP = 10_000
-MAX_REPLICATES = 10_000
-MAX_SEED = 2**63 - 1
 
 #: Library field name -> the flag that sets it (the library names fields; the command line maps them).
 FIELD_FLAGS = {"R": "--R", "r_out": "--r-out", "center": "--center X,Y", "r_min": "--r-min", "r_max": "--r-max",

@@ -179,7 +179,7 @@ def check_fit_arguments(fit_options: tuple[str, ...], *, bins: int | None = None
 
     ``--bins``/``--bootstrap`` of the sweep and then ``--fit-args`` are parsed by the fit verb's own parser
     and checked by its own :func:`~oddgrowth.cli.fit.check_options` (so their bounds are fit's, e.g.
-    ``--bins`` at most :data:`~oddgrowth.cli._data.MAX_BINS`); an input file in ``--fit-args`` is refused
+    ``--bins`` at most :data:`~oddgrowth.analysis.defaults.MAX_BINS`); an input file in ``--fit-args`` is refused
     (each fit gets its run file).  ``ValueError``: one line naming ``--bins``, ``--bootstrap`` or
     ``--fit-args``.  The fields returned are those whose value ``--fit-args`` changes from fit's defaults (the
     library's: :class:`~oddgrowth.experiments.sweeps.fits.FitOptions`).

@@ -6,9 +6,9 @@ import os
 
 from .._files import same_file
 from .._json import dumps as strict_dumps
+from ..analysis.defaults import MAX_REPLICATES
 from . import parse_int
 from ._data import (
-    MAX_REPLICATES,
     add_input_arguments,
     check_output,
     flags_for_fields,

@@ -17,7 +17,16 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
-from ...analysis.defaults import DEFAULT_BINS, DEFAULT_BOOTSTRAP, N_NULL, N_REFITS
+from ...analysis.defaults import (
+    DEFAULT_BINS,
+    DEFAULT_BOOTSTRAP,
+    MAX_BINS,
+    MAX_BOOTSTRAP,
+    MAX_REPLICATES,
+    MAX_SEED,
+    N_NULL,
+    N_REFITS,
+)
 
 __all__ = [
     "MAX_BINS",
@@ -30,13 +39,6 @@ __all__ = [
     "profile_document",
 ]
 
-#: Size bounds of a fit's options, checked before any allocation (each bin needs >= 10 particles, each bootstrap
-#: replicate is a [bins, 2] array, and each null replicate or refit is a whole fit); the command line's too.
-MAX_BINS = 10_000
-MAX_BOOTSTRAP = 10_000
-MAX_REPLICATES = 10_000
-#: Largest seed of the bootstrap (numpy's generators take any integer; the command line's bound).
-MAX_SEED = 2**63 - 1
 #: The model's container wall (clamped: d(r_out) = 0, the paper; sliding: frictionless) and its growth source.
 WALLS = ("clamped", "sliding")
 SOURCES = ("leading", "exact")
