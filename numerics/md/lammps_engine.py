@@ -266,6 +266,21 @@ def forces(positions, disks: Disks, *, mpi_ranks: int = 1, skin: float = neighbo
             return np.array(res["forces"], dtype=float)
 
 
+def _checked(disks: Disks, f_tol, max_iterations, mpi_ranks) -> tuple[float, int, int, str]:
+    """``(f_tol, max_iterations, mpi_ranks, mpiexec)`` checked for a LAMMPS run or compression: the wall convention
+    LAMMPS computes, the extra installed (:data:`MISSING_EXTRA` otherwise)."""
+    f_tol = check_f_tol(f_tol)
+    max_iterations = check_max_iterations(max_iterations)
+    mpi_ranks = check_mpi_ranks(mpi_ranks)
+    if disks.wall_convention != "lammps":
+        raise ValueError(f"wall_convention={disks.wall_convention!r}: the LAMMPS engine computes the wall "
+                         "with the 'lammps' convention; set wall_convention='lammps'")
+    mpiexec = mpiexec_path()
+    if not available() or mpiexec is None:
+        raise ModuleNotFoundError(MISSING_EXTRA)
+    return f_tol, max_iterations, mpi_ranks, mpiexec
+
+
 def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
         callback=None, dt: float = 0.01, drag: float = 0.0, skin: float = neighbors.DEFAULT_SKIN,
         mpi_ranks: int = 1, progress: str | None = None, save_interval: float = 60.0,
@@ -293,15 +308,7 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
         LAMMPS failed (its last output lines in the message).
     """
     del callback
-    f_tol = check_f_tol(f_tol)
-    max_iterations = check_max_iterations(max_iterations)
-    mpi_ranks = check_mpi_ranks(mpi_ranks)
-    if disks.wall_convention != "lammps":
-        raise ValueError(f"wall_convention={disks.wall_convention!r}: the LAMMPS engine computes the wall "
-                         "with the 'lammps' convention; set wall_convention='lammps'")
-    mpiexec = mpiexec_path()
-    if not available() or mpiexec is None:
-        raise ModuleNotFoundError(MISSING_EXTRA)
+    f_tol, max_iterations, mpi_ranks, mpiexec = _checked(disks, f_tol, max_iterations, mpi_ranks)
     start = np.array(state.positions if state is not None else positions, dtype=float)
     previous = 0 if state is None else state.iteration
     steps = 0
@@ -421,15 +428,7 @@ def compress(positions, disks: Disks, target: float, f_tol: float, max_iteration
     LammpsError
         LAMMPS failed.
     """
-    f_tol = check_f_tol(f_tol)
-    max_iterations = check_max_iterations(max_iterations)
-    mpi_ranks = check_mpi_ranks(mpi_ranks)
-    if disks.wall_convention != "lammps":
-        raise ValueError(f"wall_convention={disks.wall_convention!r}: the LAMMPS engine computes the wall "
-                         "with the 'lammps' convention; set wall_convention='lammps'")
-    mpiexec = mpiexec_path()
-    if not available() or mpiexec is None:
-        raise ModuleNotFoundError(MISSING_EXTRA)
+    f_tol, max_iterations, mpi_ranks, mpiexec = _checked(disks, f_tol, max_iterations, mpi_ranks)
     anchors = {} if anchors is None else anchors
     start = np.array(positions, dtype=float)
     first = math.nan if first_packing_fraction is None else float(first_packing_fraction)
