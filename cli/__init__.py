@@ -36,6 +36,7 @@ VERBS = {
     "sweep": "oddgrowth.cli.sweep",
     "reproduce": "oddgrowth.cli.reproduce",
     "moduli": "oddgrowth.cli.moduli",
+    "regime-map": "oddgrowth.cli.regime_map",
 }
 
 #: a negative number in any float notation (argparse's own pattern misses ``-4.3e-08``)
@@ -230,7 +231,7 @@ def _one_line(exc: BaseException) -> str:
 
 
 #: Verbs whose work is MD: the BLAS of numpy is limited to one thread for them (see _single_threaded_blas).
-SINGLE_THREADED_VERBS = ("simulate", "sweep", "reproduce")
+SINGLE_THREADED_VERBS = ("simulate", "sweep", "reproduce", "regime-map")
 
 
 def _single_threaded_blas() -> None:

@@ -28,7 +28,8 @@ FLAGS = {"pressures": "--pressures", "seeds": "--seeds", "R_ratios": "--R-ratios
          "mpi_ranks": "--np", "bins": "--bins", "bootstrap": "--bootstrap", "out": "--out", "growths": "--growth",
          "amplitudes": "--amplitudes", "widths": "--widths", "r_ins": "--r-ins", "deltas": "--deltas",
          "relax": "--relax", "drag": "--drag", "dt": "--dt", "gamma_n": "--gamma-n", "f_tol": "--f-tol",
-         "compression": "--compression"}
+         "compression": "--compression", "linear_N": "--linear-N", "sizes": "--sizes",
+         "size_pressures": "--size-pressures"}
 #: The relaxer options of simulate that ``sweep`` and ``reproduce`` pass on (:func:`add_relaxer_options`): library
 #: field -> flag (:data:`~oddgrowth.experiments.sweeps.spec.RELAXER_FLAGS`, restated here so that building the parser
 #: imports no numpy; a test checks they agree).

@@ -149,3 +149,19 @@ def test_sliding_wall_of_a_bump_is_fitted_locally_from_the_clamped_search():
     assert fit.scene["wall"] == "sliding" and fit.scene["source"] == "exact" and "local fits" in fit.scene["search"]
     assert "refitted locally" in fit.chirality["test"] and fit.chirality["n_null"] == 3
     assert math.isfinite(fit.odd.chi2) and fit.odd.chi2 <= fit.even.chi2 + 1e-9
+
+
+def test_an_ensemble_of_bump_files_refits_each_with_its_own_field():
+    """Two files of the bump fitted together: each sample alone is refitted with its own field (the refit of the
+    second sample used to drop it and ask for a sphere radius: "R and r_out are needed"), and it reports what
+    fitting that file alone reports."""
+    a, b = _particles(BUMP, seed=4), _particles(BUMP, seed=5)
+    b = DisplacementData("run2.npz", b.positions_before, b.positions_after, center=b.center, r_out=b.r_out,
+                         growth=BUMP)
+    options = {"bins": 8, "bootstrap": 0, "null_replicates": 0, "refits": 0}
+    both = fit_datasets([a, b], **options)
+    alone = fit_datasets([b], **options)
+    assert len(both.per_sample) == 2
+    theirs = alone.joint.odd.params
+    assert both.per_sample[1]["odd"]["params"] == pytest.approx({k: theirs[k] for k in both.per_sample[1]["odd"]
+                                                                 ["params"]}, rel=1e-9)

@@ -28,8 +28,8 @@ from scipy.spatial import cKDTree
 from ...theory import validate
 from ...theory.growth import GrowthField, field_from_json
 
-__all__ = ["LINEAR_GROWTH_TO_OVERLAP", "contact_overlaps", "growth_to_overlap", "growth_to_overlap_of_run",
-           "measured_growth_to_overlap"]
+__all__ = ["LINEAR_GROWTH_TO_OVERLAP", "contact_changes", "contact_overlaps", "growth_strength", "growth_to_overlap",
+           "growth_to_overlap_of_run", "measured_growth_to_overlap", "response_collapse", "run_field"]
 
 #: A run is in the linear regime when the largest imposed radius change is below this many mean contact overlaps:
 #: then no contact can be opened by the growth of one of its disks alone.  Measured on tests/data/fits (N = 2000,
@@ -115,22 +115,145 @@ def growth_to_overlap(positions, radii, container_radius: float, field: GrowthFi
             "linear": bool(ratio_max < LINEAR_GROWTH_TO_OVERLAP), "include_wall": bool(include_wall)}
 
 
+def _scalar(arrays, key):
+    return np.asarray(arrays[key]).item()
+
+
+def run_field(arrays) -> GrowthField:
+    """The growth field a run file's arrays record (``growth_json``; a file without it: the paper's sphere of
+    radius ``R``), not yet placed on its disk."""
+    if "growth_json" in arrays:
+        return field_from_json(str(_scalar(arrays, "growth_json")))
+    return field_from_json(f'{{"name": "sphere", "R": {float(_scalar(arrays, "R"))!r}}}')
+
+
+def _center(arrays) -> np.ndarray:
+    return np.asarray(arrays["center"], dtype=float) if "center" in arrays else np.zeros(2)
+
+
 def growth_to_overlap_of_run(arrays) -> dict:
     """:func:`growth_to_overlap` of a run file's arrays (``np.load`` of ``oddgrowth simulate``'s NPZ).
 
     Uses ``positions_before``, ``radii_before``, ``r_out`` (the container radius at growth), ``center``,
-    ``growth_exponent`` and ``growth_json`` (a file without it: the paper's sphere of radius ``R``).
+    ``growth_exponent`` and ``growth_json`` (:func:`run_field`).
     """
-    def scalar(key):
-        return np.asarray(arrays[key]).item()
+    return growth_to_overlap(arrays["positions_before"], arrays["radii_before"], float(_scalar(arrays, "r_out")),
+                             run_field(arrays), float(_scalar(arrays, "growth_exponent")), _center(arrays))
 
-    if "growth_json" in arrays:
-        field = field_from_json(str(scalar("growth_json")))
-    else:
-        field = field_from_json(f'{{"name": "sphere", "R": {float(scalar("R"))!r}}}')
-    center = np.asarray(arrays["center"], dtype=float) if "center" in arrays else np.zeros(2)
-    return growth_to_overlap(arrays["positions_before"], arrays["radii_before"], float(scalar("r_out")), field,
-                             float(scalar("growth_exponent")), center)
+
+#: Points on ``[0, r_out]`` at which :func:`growth_strength` takes the largest ``|phi - 1|``: the fields' ``phi``
+#: are smooth on the disk or piecewise constant (the inclusion), so 4,001 points find the extremum to about
+#: ``(r_out/4000)^2`` relative for a smooth one and exactly for the inclusion (its step is at ``r_in``).
+STRENGTH_POINTS = 4001
+
+
+def growth_strength(field: GrowthField, r_out: float) -> float:
+    """``max |phi(r) - 1|`` over the disk ``0 <= r <= r_out``: the size of a growth field, whatever its shape.
+
+    A linear response is proportional to it: :func:`response_collapse` divides displacements by it, so that runs
+    of one packing under one field shape at several amplitudes (the scaled sphere, the sphere at several
+    ``R / r_out``: to leading order in ``(r_out/R)^2`` one shape) fall on one curve while the response is linear.
+
+    >>> from oddgrowth.theory.growth import Sphere
+    >>> round(growth_strength(Sphere(6.0), 1.0), 6), round(growth_strength(Sphere(6.0, amplitude=0.1), 1.0), 7)
+    (0.006993, 0.0006993)
+    """
+    if not isinstance(field, GrowthField):
+        raise TypeError(f"field={field!r} is not a GrowthField (oddgrowth.theory.growth)")
+    r_out = validate.positive("r_out", r_out)
+    r = np.linspace(0.0, r_out, STRENGTH_POINTS)
+    return float(np.max(np.abs(field.on_disk(r_out).phi(r) - 1.0)))
+
+
+def _pairs(positions: np.ndarray, radii: np.ndarray) -> set:
+    """The disk-disk contacts (overlap > 0) as a set of ``(i, j)``, ``i < j``."""
+    if radii.size < 2:
+        return set()
+    pairs = cKDTree(positions).query_pairs(2.0 * float(radii.max()), output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    touching = radii[i] + radii[j] - np.hypot(*(positions[i] - positions[j]).T) > 0
+    return set(zip(i[touching].tolist(), j[touching].tolist(), strict=True))
+
+
+def contact_changes(positions_before, radii_before, positions_after, radii_after) -> dict:
+    """How the disk-disk contact network changed on growth: contacts opened, formed, and their fraction.
+
+    A linear response keeps the network: every contact of the packing before growth is there after it and none
+    is new.  Shapes ``[n, 2]``, ``[n]`` (the same disks in the same order, before and after).
+
+    Returns
+    -------
+    dict
+        ``n_before``, ``n_after``, ``opened`` (contacts before that are gone after), ``formed`` (new ones),
+        ``changed_fraction`` (``(opened + formed) / n_before``; NaN without contacts before).
+
+    >>> out = contact_changes([[0, 0], [0.9, 0], [3, 0]], [0.5] * 3, [[0, 0], [1.1, 0], [2.0, 0]], [0.5] * 3)
+    >>> out["opened"], out["formed"], out["changed_fraction"]
+    (1, 1, 2.0)
+    """
+    xb = validate.real_array("positions_before", positions_before)
+    xa = validate.real_array("positions_after", positions_after)
+    rb = validate.real_array("radii_before", radii_before)
+    ra = validate.real_array("radii_after", radii_after)
+    if xb.ndim != 2 or xb.shape[1:] != (2,) or xa.shape != xb.shape or rb.shape != (xb.shape[0],) \
+            or ra.shape != rb.shape:
+        raise ValueError(f"positions_before {xb.shape}, positions_after {xa.shape}, radii_before {rb.shape} and "
+                         f"radii_after {ra.shape} must be [n, 2], [n, 2], [n], [n]")
+    before, after = _pairs(xb, rb), _pairs(xa, ra)
+    opened, formed = len(before - after), len(after - before)
+    return {"n_before": len(before), "n_after": len(after), "opened": opened, "formed": formed,
+            "changed_fraction": (opened + formed) / len(before) if before else math.nan}
+
+
+def _displacement(arrays) -> np.ndarray:
+    return np.asarray(arrays["positions_after"], dtype=float) - np.asarray(arrays["positions_before"], dtype=float)
+
+
+def response_collapse(reference, other, *, bins: int | None = None) -> dict:
+    """How far run ``other``'s response per unit growth strength is from run ``reference``'s (same packing).
+
+    Both are run files' arrays (``np.load`` of simulate's NPZ) that grew one jammed packing (same
+    ``positions_before``): in linear response ``d / s`` (``s``: :func:`growth_strength` of each run's field) is the
+    same field for every amplitude of one field shape.  The deviations are relative to the reference's:
+
+    - ``disk_deviation``: ``|d_o/s_o - d_ref/s_ref| / |d_ref/s_ref|`` over every disk's displacement (any
+      rearrangement shows here);
+    - ``profile_deviation``: the same over the angle-averaged radial profile ``d_r(r)`` the theory is fitted to
+      (:func:`~oddgrowth.analysis.data.profiles.radial_profile`, ``bins`` bins, its default when None);
+    - ``tangential_deviation``: of the profile ``d_theta(r)``, relative to the reference's ``|d_r|`` (its own size
+      is the noise of disorder, so relative to itself it says little);
+    - ``strength``, ``reference_strength``.
+
+    Raises ``ValueError`` when the two runs did not start from one packing, or the reference did not move.
+    """
+    from .profiles import DEFAULT_BINS, radial_components, radial_profile
+
+    xr, xo = (np.asarray(a["positions_before"], dtype=float) for a in (reference, other))
+    if xr.shape != xo.shape or not np.array_equal(xr, xo):
+        raise ValueError("other: the two runs did not grow one packing (their positions_before differ)")
+    s_ref = growth_strength(run_field(reference), float(_scalar(reference, "r_out")))
+    s_other = growth_strength(run_field(other), float(_scalar(other, "r_out")))
+    d_ref, d_other = _displacement(reference) / s_ref, _displacement(other) / s_other
+    size = float(np.linalg.norm(d_ref))
+    if not size > 0:
+        raise ValueError("reference: its disks did not move (no response to compare with)")
+
+    def profile(arrays, s):
+        r_out = float(_scalar(arrays, "r_out"))
+        p = radial_profile(radial_components(arrays["positions_before"], arrays["positions_after"],
+                                             _center(arrays), r_out), r_out,
+                           bins=DEFAULT_BINS if bins is None else bins)
+        return p.d_r / s, p.d_theta / s
+
+    pr_ref, pt_ref = profile(reference, s_ref)
+    pr_other, pt_other = profile(other, s_other)
+    if pr_ref.shape != pr_other.shape:  # sparse bins merged differently: compare on the reference's bins only
+        raise ValueError("other: its profile has other bins than the reference's (merged sparse bins)")
+    norm = float(np.linalg.norm(pr_ref))
+    return {"disk_deviation": float(np.linalg.norm(d_other - d_ref)) / size,
+            "profile_deviation": float(np.linalg.norm(pr_other - pr_ref)) / norm,
+            "tangential_deviation": float(np.linalg.norm(pt_other - pt_ref)) / norm,
+            "strength": s_other, "reference_strength": s_ref}
 
 
 def measured_growth_to_overlap(positions, radii_before, radii_after, container_radius: float,

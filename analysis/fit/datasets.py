@@ -574,8 +574,9 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
         # samples[i].fit is what fitting that file alone with the same options reports
         alone = [p if i == 0 else profile_data(d, r_out=ri, center=c, bins=bins, bootstrap=bootstrap,
                                                n_sectors=n_sectors, min_count=min_count, seed=seed, r_min=r_min,
-                                               r_max=r_max, R=Ri, sparse=sparse)
-                 for i, (p, d, (Ri, ri, c)) in enumerate(zip(profiled, datasets, scenes))]
+                                               r_max=r_max, R=Ri, sparse=sparse,
+                                               growth=None if _needs_R(g) else g)
+                 for i, (p, d, g, (Ri, ri, c)) in enumerate(zip(profiled, datasets, fields, scenes))]
         fits = [fit_samples([p.as_sample()], refits=refits, null_replicates=null_replicates, seed=seed, wall=wall,
                             source=source, null_search=null_search, workers=workers,
                             local_null_nfev=local_null_nfev) for p in alone]

@@ -64,7 +64,8 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
               share_packings: bool = True, chain_pressures: bool = False,
               bins: int | None = None, bootstrap: int | None = None, fit_options: FitOptions | None = None,
               log: Callable[[str], None] | None = None, progress_interval: float = DEFAULT_PROGRESS_INTERVAL,
-              python: str | None = None, env: dict | None = None, refit: bool = False) -> SweepResult:
+              python: str | None = None, env: dict | None = None, refit: bool = False,
+              extend: bool = False, ensembles: bool = True) -> SweepResult:
     """Run (or resume) the sweep ``spec`` in folder ``out``; return and write its rows.
 
     Parameters
@@ -103,6 +104,13 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
         Receives progress lines (default: this module's logger at INFO).
     python : str, optional
         Interpreter of the worker processes (default ``sys.executable``; they run :mod:`.worker`).
+    extend : bool
+        Accept a folder holding a finished sweep of a subset or a superset of these runs (an experiment run in
+        stages into one folder): its complete runs are resumed by name and the table written holds this call's
+        runs.  False (default): such a folder is refused (:func:`~.resume.spec_conflict`).
+    ensembles : bool
+        Fit every group of runs that differ only in the seed jointly (default).  False: no ensemble fits (an
+        experiment that reads only the per-run fits; each ensemble fit also refits its members one by one).
 
     Returns
     -------
@@ -139,7 +147,7 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
     fit_options = _with_binning(fit_options, bins, bootstrap)
     out = os.fspath(out)
     _check_folder(out)
-    conflict = spec_conflict(out, specs)
+    conflict = spec_conflict(out, specs, extend=extend)
     if conflict:
         raise ValueError(f"out={out!r}: {conflict}")
     log = log or logger.info
@@ -158,7 +166,8 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
         return _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, workers=workers, mpi_ranks=mpi_ranks,
                              share_packings=share_packings, chain_pressures=chain_pressures,
                              fit_options=fit_options, bins=bins, bootstrap=bootstrap, log=log,
-                             progress_interval=progress_interval, python=python, env=env, refit=refit)
+                             progress_interval=progress_interval, python=python, env=env, refit=refit,
+                             ensembles=ensembles)
 
 
 def _check_folder(out: str) -> None:
@@ -191,7 +200,7 @@ def _check_folder(out: str) -> None:
 
 def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mpi_ranks, share_packings,
                   chain_pressures, fit_options, bins, bootstrap, log, progress_interval, python,
-                  env, refit) -> SweepResult:
+                  env, refit, ensembles=True) -> SweepResult:
     path = {r.name: os.path.join(runs_dir, r.name + ".npz") for r in runs}
     done = set()
     for r in runs:
@@ -285,7 +294,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
     for r in complete:
         groups.setdefault(r.group, []).append(r)
     for gname, members in groups.items():
-        if len(members) < 2:
+        if len(members) < 2 or not ensembles:
             continue
         ident = {"inputs": [file_identity(path[r.name]) for r in members], "options": identity_options}
         target = os.path.join(fits_dir, f"{gname}.ensemble.json")
@@ -350,7 +359,7 @@ def _sweep_locked(specs, runs, out, runs_dir, fits_dir, logs_dir, *, workers, mp
                                  "growth_params": {k: v for k, v in (members[0].growth_document or {}).items()
                                                    if k != "name"},
                                  "N": members[0].N, "engine": members[0].engine or ""}
-        if len(members) >= 2:
+        if len(members) >= 2 and ensembles:
             doc = read_document(os.path.join(fits_dir, f"{gname}.ensemble.json"))
             entry["fit_seconds"] = doc.get("seconds")
             summary, error = _summary(doc)

@@ -1,0 +1,230 @@
+"""The regime map (issue 31): its criteria on constructed cases, and the quick mode end to end at CI size.
+
+The end-to-end map runs N = 200 (linear and probe studies) and N = 120, 200 (size study) at P = 2, one seed:
+6 simulations and fits.  Its tables are checked against the run files directly (an independent computation of
+the growth strengths and the collapse), and the command line must resume the library's folder and print the same
+document.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from oddgrowth._json import dumps as strict_dumps
+from oddgrowth.analysis.data.linearity import contact_changes, growth_strength, response_collapse
+from oddgrowth.experiments.regime_map import regime_map
+from oddgrowth.experiments.regime_map.studies import (
+    config,
+    gaussian_amplitude,
+    inclusion_delta,
+    probe_specs,
+    size_specs,
+    sphere_amplitude,
+)
+from oddgrowth.experiments.regime_map.tables import PROFILE_TOLERANCE, linear_ranges, probe_consistency, size_trends
+from oddgrowth.theory.growth import GaussianBump, Inclusion, Sphere
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def run_cli(*args):
+    # outside the repository root, so that the installed package (not the source folder) is imported
+    return subprocess.run([sys.executable, "-m", "oddgrowth", *args], capture_output=True, text=True, cwd=HERE,
+                          timeout=600)
+
+CI_SIZES = {"linear_N": (200,), "seeds": (1,), "pressures": (2.0,), "size_pressures": (2.0,),
+            "amplitudes": (0.01, 1.0), "R_ratios": (), "growth_exponents": (0.5,), "sizes": (120, 200)}
+
+
+# --- the criteria on constructed cases ------------------------------------------------------------------------
+
+def _run(field_json: str, r_out: float, before, after, radii) -> dict:
+    return {"positions_before": np.asarray(before, float), "positions_after": np.asarray(after, float),
+            "radii_before": np.asarray(radii, float), "radii_after": np.asarray(radii, float),
+            "r_out": np.asarray(r_out), "center": np.zeros(2), "growth_json": np.asarray(field_json)}
+
+
+def _packing(n=400, r_out=10.0, seed=0):
+    rng = np.random.default_rng(seed)
+    r = r_out * np.sqrt(rng.uniform(0.01, 0.95, n))
+    t = rng.uniform(0, 2 * np.pi, n)
+    return np.c_[r * np.cos(t), r * np.sin(t)]
+
+
+def test_a_response_proportional_to_the_strength_collapses_exactly_and_a_nonlinear_one_does_not():
+    x = _packing()
+    u = -x * (1 - np.hypot(*x.T) ** 2 / 100.0)[:, None] * 0.05  # some radial field, per unit strength
+    small = '{"name": "sphere", "R": 60.0, "amplitude": 0.01}'
+    large = '{"name": "sphere", "R": 60.0, "amplitude": 1.0}'
+    s_small, s_large = (growth_strength(Sphere(60.0, amplitude=a), 10.0) for a in (0.01, 1.0))
+    assert s_large / s_small == pytest.approx(100.0, rel=1e-12)
+    ref = _run(small, 10.0, x, x + s_small * u, np.full(len(x), 0.5))
+    linear = _run(large, 10.0, x, x + s_large * u, np.full(len(x), 0.5))
+    out = response_collapse(ref, linear)
+    assert out["disk_deviation"] < 1e-10 and out["profile_deviation"] < 1e-10
+    # a response 30 % larger per unit strength: off by 0.3 on every measure
+    bent = _run(large, 10.0, x, x + 1.3 * s_large * u, np.full(len(x), 0.5))
+    out = response_collapse(ref, bent)
+    assert out["disk_deviation"] == pytest.approx(0.3, rel=1e-9)
+    assert out["profile_deviation"] == pytest.approx(0.3, rel=1e-9)
+
+
+def test_response_collapse_refuses_two_packings():
+    x = _packing()
+    f = '{"name": "sphere", "R": 60.0}'
+    with pytest.raises(ValueError, match="did not grow one packing"):
+        response_collapse(_run(f, 10.0, x, x + 1e-4, np.full(len(x), 0.5)),
+                          _run(f, 10.0, x + 1e-9, x + 1e-4, np.full(len(x), 0.5)))
+
+
+def test_contact_changes_counts_opened_and_formed_contacts():
+    before = [[0.0, 0.0], [0.9, 0.0], [5.0, 0.0], [5.9, 0.0]]
+    after = [[0.0, 0.0], [1.1, 0.0], [5.0, 0.0], [5.9, 0.0]]  # the first contact opens, the second stays
+    out = contact_changes(before, [0.5] * 4, after, [0.5] * 4)
+    assert (out["n_before"], out["n_after"], out["opened"], out["formed"]) == (2, 1, 1, 0)
+    assert out["changed_fraction"] == 0.5
+
+
+def test_probe_amplitudes_have_the_requested_strength():
+    s, r_out = 7.0e-4, 27.4
+    assert growth_strength(Sphere(6.0 * r_out, amplitude=sphere_amplitude(s)), r_out) == pytest.approx(s, rel=2e-3)
+    w = 6.85
+    assert growth_strength(GaussianBump(gaussian_amplitude(s, w, r_out), w), r_out) == pytest.approx(s, rel=2e-3)
+    r_in = 5.48
+    assert growth_strength(Inclusion(r_in, inclusion_delta(s, r_in)), r_out) == pytest.approx(s, rel=2e-3)
+
+
+def _entry(seed, strength, deviation, **extra):
+    return {"N": 200, "pressure": 2.0, "seed": seed, "growth_exponent": 0.5, "series": "amplitude",
+            "strength": strength, "amplitude": strength / 7e-3, "collapses": deviation <= PROFILE_TOLERANCE,
+            "profile_deviation": deviation, "growth_to_overlap": 10 * strength, "pressure_change": -strength,
+            "contacts_changed": strength, **extra}
+
+
+def test_the_linear_range_ends_where_any_seed_fails():
+    table = [_entry(1, 1e-4, 0.0), _entry(1, 1e-3, 0.01), _entry(1, 1e-2, 0.3),
+             _entry(2, 1e-4, 0.0), _entry(2, 1e-3, 0.2), _entry(2, 1e-2, 0.01)]
+    r, = linear_ranges(table)
+    assert math.isnan(r["linear_strength"])  # seed 2 fails at the second strength: nothing shown linear
+    assert r["first_nonlinear_strength"] == 1e-3
+    table[4] = _entry(2, 1e-3, 0.02)
+    r, = linear_ranges(table)
+    assert r["linear_strength"] == 1e-3 and r["first_nonlinear_strength"] == 1e-2
+    assert r["nonlinear_profile_deviation"] == 0.3
+    table[2] = _entry(1, 1e-2, 0.04)
+    r, = linear_ranges(table)
+    assert r["linear_strength"] == 1e-2 and math.isnan(r["first_nonlinear_strength"])
+
+
+def _probe(seed, probe, kappa, err):
+    return {"N": 200, "pressure": 2.0, "seed": seed, "probe": probe, "kappa_r_out2": kappa,
+            "kappa_r_out2_stderr": err, "theta": 0.0, "theta_stderr": math.nan, "nu": 0.5, "nu_stderr": 0.1,
+            "elastic_nu": 0.5, "elastic_nu_stderr": 0.1}
+
+
+def test_probe_consistency_accepts_agreeing_probes_and_rejects_differing_ones():
+    same = [_probe(s, p, 10.0 + 0.1 * i, 1.0) for s in (1, 2) for i, p in enumerate(("sphere", "gaussian"))]
+    kappa = next(c for c in probe_consistency(same) if c["parameter"] == "kappa_r_out2")
+    assert kappa["agree"] is True and kappa["dof"] == 2
+    apart = [_probe(s, p, k, 1.0) for s in (1, 2) for p, k in (("sphere", 10.0), ("gaussian", 20.0))]
+    kappa = next(c for c in probe_consistency(apart) if c["parameter"] == "kappa_r_out2")
+    assert kappa["agree"] is False and kappa["chi2"] == pytest.approx(100.0)
+    theta = next(c for c in probe_consistency(apart) if c["parameter"] == "theta")
+    assert theta["agree"] is None  # no finite stderr: nothing tested, not "agree"
+
+
+def test_size_trends_recover_a_power_law():
+    rng = np.random.default_rng(3)
+    table = [{"N": n, "pressure": 2.0, "screening_length": 3.0 * (1 + 0.01 * rng.standard_normal()),
+              "tangential_ratio": 0.5 * (n / 1000) ** -0.5 * (1 + 0.01 * rng.standard_normal())}
+             for n in (1000, 2000, 4000, 8000) for _ in range(2)]
+    trends = {t["quantity"]: t for t in size_trends(table)}
+    assert trends["tangential_ratio"]["slope"] == pytest.approx(-0.5, abs=0.02)
+    assert abs(trends["tangential_ratio"]["z_from"]["disorder only"]) < 3
+    assert abs(trends["tangential_ratio"]["z_from"]["odd response"]) > 10
+    assert trends["screening_length"]["slope"] == pytest.approx(0.0, abs=0.02)
+
+
+def test_bad_sizes_are_refused_before_any_run(tmp_path):
+    with pytest.raises(ValueError, match=r"sizes: 10 must be in \[50, 60000\]"):
+        config("quick", sizes=(10,))
+    with pytest.raises(ValueError, match=r"size_pressures: 0\.3 must be among the pressures"):
+        config("quick", size_pressures=(0.3,))
+    with pytest.raises(ValueError, match=r"amplitudes: 0\.1 must be at least two values"):
+        config("quick", amplitudes=(0.1,))
+    out = tmp_path / "rm"
+    result = run_cli("regime-map", "--out", str(out), "--sizes", "10,200")
+    assert result.returncode == 2 and result.stderr.strip().splitlines() == [
+        "oddgrowth: error: --sizes: 10 must be in [50, 60000] (disks per packing)"]
+    assert not out.exists()
+
+
+def test_probe_and_size_specs_follow_the_chosen_strength():
+    cfg = config("quick", **CI_SIZES)
+    s = growth_strength(Sphere(6.0 * 8.6, amplitude=0.01), 8.6)
+    probes = [r.name for spec in probe_specs(cfg, {2.0: s}) for r in spec.runs()]
+    assert probes[0] == "N200_P2_Rr6_A0.01_a0.5_s1"  # the scan's own run: resumed, not redone
+    assert [n.split("_")[2] for n in probes[1:]] == ["gaussian", "gaussian", "inclusion"]
+    sizes = [r.name for spec in size_specs(cfg, {2.0: s}) for r in spec.runs()]
+    assert sizes == ["N120_P2_Rr6_A0.01_a0.5_s1", "N200_P2_Rr6_A0.01_a0.5_s1"]
+
+
+# --- the map end to end at CI size --------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def ci_map(tmp_path_factory):
+    out = str(tmp_path_factory.mktemp("regime") / "rm")
+    return out, regime_map(out, mode="quick", workers=2, **CI_SIZES)
+
+
+def test_the_map_writes_every_table_and_figure(ci_map):
+    out, result = ci_map
+    assert result.ok, result.result.failed
+    for name in ("linear.csv", "linear_ranges.csv", "probes.csv", "moduli.csv", "size.csv", "regime_map.json",
+                 "regime_map.md", "linear.png", "parameters.png", "probes.png", "size.png"):
+        assert os.path.getsize(os.path.join(out, name)) > 200, name
+    doc = result.document
+    assert doc["runs"]["total"] == 6 and not doc["runs"]["failed"]
+    assert {e["probe"] for e in doc["probes"]} == {"sphere", "gaussian W=2.17", "gaussian W=4.33",
+                                                  "inclusion r_in=1.73"}
+    assert sorted(e["N"] for e in doc["size"]) == [120, 200]
+
+
+def test_the_map_tables_agree_with_the_run_files(ci_map):
+    out, result = ci_map
+    lin = {e["name"]: e for e in result.document["linear"] if e["series"] == "amplitude"}
+    small, paper = lin["N200_P2_Rr6_A0.01_a0.5_s1"], lin["N200_P2_Rr6_a0.5_s1"]
+    assert small["reference"] == small["name"] and small["profile_deviation"] == 0.0
+    # independent: the strength from the field's formula, the deviation of every disk from the run files
+    phi = Sphere(6.0 * paper["r_out"]).on_disk(paper["r_out"]).phi(np.linspace(0, paper["r_out"], 20001))
+    assert paper["strength"] == pytest.approx(float(np.max(np.abs(phi - 1))), rel=1e-6)
+    assert small["strength"] == pytest.approx(0.01 * paper["strength"], rel=1e-9)
+    a, b = (np.load(os.path.join(out, "runs", n + ".npz")) for n in (small["name"], paper["name"]))
+    da = (a["positions_after"] - a["positions_before"]) / small["strength"]
+    db = (b["positions_after"] - b["positions_before"]) / paper["strength"]
+    assert paper["disk_deviation"] == pytest.approx(np.linalg.norm(db - da) / np.linalg.norm(da), rel=1e-9)
+    m, = result.document["moduli"]
+    assert 0 < m["nu"] < 1 and m["B"] > m["G"] > 0
+
+
+def test_the_command_line_resumes_the_library_folder_and_prints_its_document(ci_map):
+    out, result = ci_map
+    args = [f"--{k.replace('_', '-')}" if k not in ("linear_N", "R_ratios") else
+            {"linear_N": "--linear-N", "R_ratios": "--R-ratios"}[k] for k in CI_SIZES]
+    argv = ["regime-map", "--out", out, "--json", "--quiet"]
+    for flag, v in zip(args, CI_SIZES.values(), strict=True):
+        argv += [flag, ",".join(f"{x:g}" for x in v) if v else "none"]
+    cli = run_cli(*argv)
+    assert cli.returncode == 0, cli.stderr
+    doc = json.loads(cli.stdout)
+    assert doc["runs"]["simulated"] == 0 and doc["runs"]["resumed"] == 6
+    library = json.loads(strict_dumps(result.document))
+    for key in ("linear", "linear_ranges", "probes", "probe_consistency", "moduli", "size", "size_trends"):
+        assert json.dumps(doc[key], sort_keys=True) == json.dumps(library[key], sort_keys=True), key
