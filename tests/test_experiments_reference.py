@@ -45,24 +45,52 @@ def run_cli(args, out: str) -> None:
 FIT = {"null_replicates": 3, "refits": 2}
 
 
-def test_sweep_library_and_cli_give_the_reference_rows(tmp_path):
+def test_sweep_cli_and_library_give_the_reference_rows(tmp_path):
+    """The verb from scratch, then the Python call on the same folder: it resumes the verb's runs and fits (the
+    reproduce case below runs the library from scratch) and writes the rows again, which must be the reference's byte
+    for byte but for the runs counted as resumed (a fresh library run would repeat the verb's simulations and fits at
+    twice the suite's cost).  A fit option the call passes otherwise than the verb changes the fits' cache identity,
+    so they are redone and their numbers differ; a spec it builds otherwise names other runs, which are simulated
+    anew.  What a resume cannot see, an option of the simulations only (``share_packings``), the comparison of the
+    call's spec and keywords with the verb's does."""
+    import inspect
+
+    from oddgrowth.cli import build_parser
+    from oddgrowth.cli._run_options import run_options
+    from oddgrowth.cli.sweep import build_spec
     from oddgrowth.experiments import FitOptions, SweepSpec, sweep
 
-    out = str(tmp_path / "library")
-    result = sweep(SweepSpec(pressures=(2,), seeds=(1, 2), N=100, R_ratios=(4, 6)), out, workers=2,
-                   fit_options=FitOptions(**FIT))
-    assert result.ok
-    assert_same(out, "sweep", reference.SWEEP_FILES)
     out = str(tmp_path / "cli")
     run_cli(reference.SWEEP_ARGS, out)
     assert_same(out, "sweep", reference.SWEEP_FILES)
+    for name in reference.SWEEP_FILES:  # the call must write them anew, not leave the verb's
+        os.remove(os.path.join(out, name))
+    spec, given = SweepSpec(pressures=(2,), seeds=(1, 2), N=100, R_ratios=(4, 6)), \
+        {"workers": 2, "fit_options": FitOptions(**FIT)}
+    result = sweep(spec, out, **given)
+    assert result.ok
+    assert_same(out, "sweep", ("sweep.csv",))
+    # sweep.json lists the runs as skipped (resumed), not simulated: everything else is the reference's
+    got, want = reference.normalised_outputs(out, ("sweep.json",))["sweep.json"], \
+        expected("sweep", ("sweep.json",))["sweep.json"]
+    got, want = json.loads(got), json.loads(want)
+    assert (got.pop("simulated"), got.pop("skipped")) == ([], want.pop("simulated")) and want.pop("skipped") == []
+    assert got == want
+    # the call is the verb's: the same spec, and its keywords (given or defaults) those the verb passes (but the
+    # progress printer, which writes no file)
+    args = build_parser().parse_args([*reference.SWEEP_ARGS, "--out", out])
+    assert build_spec(args) == spec
+    verb = run_options(args).sweep_kwargs()
+    call = {name: given.get(name, parameter.default) for name, parameter in inspect.signature(sweep).parameters.items()
+            if name in verb}
+    assert set(verb) - set(call) == set() and {**verb, "log": None} == {**call, "log": None}
 
 
 def test_reproduce_library_and_cli_give_the_reference_claims(tmp_path):
     """The Python call from scratch, then the verb on the same folder: it resumes the finished sweeps (their runs and
-    fits are the library's; the sweep case above runs the verb from scratch) and writes the rows, claims and figures
-    again, which must be the reference's byte for byte but for the count of resumed runs (a fresh CLI run would
-    repeat the library's simulations and fits at twice the suite's cost)."""
+    fits are the library's; the sweep case above runs the verb from scratch, then the library on its folder) and
+    writes the rows, claims and figures again, which must be the reference's byte for byte but for the count of
+    resumed runs (a fresh CLI run would repeat the library's simulations and fits at twice the suite's cost)."""
     from oddgrowth.experiments import reproduce
 
     out = str(tmp_path / "library")
