@@ -187,7 +187,8 @@ def run(args) -> int:
         if g is not None:
             print(f"sample {s.source}: growth / contact overlap: max {g['ratio_max']:.3g}, rms {g['ratio_rms']:.3g} "
                   f"(radius change over the mean overlap {g['mean_overlap']:.3g} of {g['n_contacts']} contacts; "
-                  + ("linear regime)" if g["linear"] else "beyond the linear regime: contacts open and close)"))
+                  + ("below the linear-regime bound; whether the response is linear, oddgrowth regime-map measures)"
+                     if g["linear"] else "beyond the linear regime: contacts open and close)"))
     if fit.ensemble:
         ens = fit.ensemble
         print(f"ensemble: handedness {ens['n_plus']} positive, {ens['n_minus']} negative, {ens['n_zero']} "

@@ -145,7 +145,7 @@ def test_claims_by_exponent_labels_and_context():
     rows = _rows_from(PAPER_LIKE)
     rows += [dict(r, growth_exponent=0.25, name=r["name"] + "_a0.25") for r in rows]
     for r in rows:
-        r.update(relaxer="newton", growth_to_overlap=8.5 if r["pressure"] == 0.005 else 0.18)
+        r.update(relaxer="newton", growth_to_overlap=8.5 if r["pressure"] == 0.005 else 0.015)
     out = claims.evaluate_claims_by_exponent(rows)
     assert list(out) == ["0.5", "0.25"]
     assert out["0.5"]["label"] == "printed PDE (a = 1/2)" and out["0.25"]["label"] == "authors' script (a = 1/4)"

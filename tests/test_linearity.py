@@ -72,13 +72,14 @@ def test_a_packing_without_contacts_or_with_bad_input_is_refused():
 
 
 def test_the_committed_packings():
-    """md_P2 (P = 2) is in the linear regime, md_P0.005 (P = 0.005) is not: its growth changes radii by several mean
-    overlaps (issue 30)."""
+    """Neither committed packing's growth is below the linear-regime bound: md_P2 (P = 2) changes radii by 0.18
+    mean overlaps (its response is not linear: docs/regime_map), md_P0.005 (P = 0.005) by several."""
     with np.load(FITS / "md_P2_R6_s1.npz") as a:
         high = growth_to_overlap_of_run({**a, "growth_exponent": 0.5})
     with np.load(FITS / "md_P0.005_R6_s1.npz") as a:
         low = growth_to_overlap_of_run({**a, "growth_exponent": 0.5})
-    assert high["linear"] and not low["linear"] and low["ratio_max"] > 10 * high["ratio_max"]
+    assert not high["linear"] and not low["linear"] and low["ratio_max"] > 10 * high["ratio_max"]
+    assert high["ratio_max"] == pytest.approx(0.18, abs=0.02)
 
 
 def test_the_profile_measures_the_growth_to_overlap_from_the_files_radii_and_the_fit_warns_beyond_linear():
@@ -96,7 +97,7 @@ def test_the_profile_measures_the_growth_to_overlap_from_the_files_radii_and_the
     d = np.hypot(*(x0[:, None, :] - x0[None, :, :]).transpose(2, 0, 1))
     overlap = (r0[:, None] + r0[None, :] - d)[np.triu_indices(r0.size, 1)]
     mean = overlap[overlap > 0].mean()
-    for scale, linear in ((0.5, True), (5.0, False)):
+    for scale, linear in ((0.01, True), (5.0, False)):
         r1 = r0 + scale * mean * np.linspace(0.0, 1.0, r0.size)  # the largest change: scale mean overlaps
         data = DisplacementData(source="grown", positions_before=x0, positions_after=x1, center=center, r_out=r_out,
                                 R=R, meta={"radii_before": r0, "radii_after": r1})

@@ -123,10 +123,10 @@ def test_the_linear_range_ends_where_any_seed_fails():
     assert r["linear_strength"] == 1e-2 and math.isnan(r["first_nonlinear_strength"])
 
 
-def _probe(seed, probe, kappa, err):
+def _probe(seed, probe, kappa, err, theta=0.0, theta_err=math.nan):
     return {"N": 200, "pressure": 2.0, "seed": seed, "probe": probe, "kappa_r_out2": kappa,
-            "kappa_r_out2_stderr": err, "theta": 0.0, "theta_stderr": math.nan, "nu": 0.5, "nu_stderr": 0.1,
-            "elastic_nu": 0.5, "elastic_nu_stderr": 0.1}
+            "kappa_r_out2_stderr": err, "theta": theta, "theta_stderr": theta_err, "nu": 0.5, "nu_stderr": 0.1,
+            "elastic_nu": 0.5, "elastic_nu_stderr": 0.1, "usable": math.isfinite(err) and 0 <= kappa <= 2000}
 
 
 def test_probe_consistency_accepts_agreeing_probes_and_rejects_differing_ones():
@@ -140,6 +140,17 @@ def test_probe_consistency_accepts_agreeing_probes_and_rejects_differing_ones():
     assert theta["agree"] is None  # no finite stderr: nothing tested, not "agree"
 
 
+def test_probe_consistency_leaves_out_fits_past_the_searched_range_and_compares_theta_as_an_angle():
+    # a fit that ran to kappa r_out^2 = 1e6 without an error is no measurement: it neither fails nor passes the test
+    entries = [_probe(1, "sphere", 10.0, 1.0, theta=3.1, theta_err=0.05),
+               _probe(1, "gaussian", 10.5, 1.0, theta=-3.1, theta_err=0.05),  # 0.083 from 3.1 across the branch cut
+               _probe(1, "bump", 1e6, math.nan, theta=0.0, theta_err=0.05)]
+    out = {c["parameter"]: c for c in probe_consistency(entries)}
+    assert out["kappa_r_out2"]["dof"] == 1 and out["kappa_r_out2"]["agree"] is True
+    assert out["theta"]["dof"] == 1 and out["theta"]["agree"] is True
+    assert out["theta"]["by_probe"]["bump"]["n"] == 0
+
+
 def test_size_trends_recover_a_power_law():
     rng = np.random.default_rng(3)
     table = [{"N": n, "pressure": 2.0, "screening_length": 3.0 * (1 + 0.01 * rng.standard_normal()),
@@ -150,6 +161,13 @@ def test_size_trends_recover_a_power_law():
     assert abs(trends["tangential_ratio"]["z_from"]["disorder only"]) < 3
     assert abs(trends["tangential_ratio"]["z_from"]["odd response"]) > 10
     assert trends["screening_length"]["slope"] == pytest.approx(0.0, abs=0.02)
+    # a fit past the searched range (no error) is left out of the length, not of the tangential ratio
+    table.append({"N": 500, "pressure": 2.0, "screening_length": 0.01, "tangential_ratio": 0.5 * 2**0.5,
+                  "usable": False})
+    trends = {t["quantity"]: t for t in size_trends(table)}
+    assert trends["screening_length"]["n_unusable"] == 1 and trends["screening_length"]["slope"] == pytest.approx(
+        0.0, abs=0.02)
+    assert trends["tangential_ratio"]["n"] == 9
 
 
 def test_bad_sizes_are_refused_before_any_run(tmp_path):

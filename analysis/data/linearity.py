@@ -7,7 +7,10 @@ packing of soft disks holds its contacts by overlaps ``delta_ij = R_i + R_j - |x
 and close in numbers, the pressure changes by a finite fraction and the packing rearranges and re-jams: the
 response is not the linear one.  :func:`growth_to_overlap` returns the ratio of the imposed change (its largest
 and its rms value over the disks) to the mean contact overlap of the packing before growth.  Below
-:data:`LINEAR_GROWTH_TO_OVERLAP` (the largest change smaller than the mean overlap) a run is taken as linear.
+:data:`LINEAR_GROWTH_TO_OVERLAP` a run may be linear; above it, it was not in any packing the regime map measured.
+The ratio is necessary, not sufficient: the overlaps are broadly distributed, and the weakest contacts open long
+before the mean one would.  Whether a response is linear is measured by :func:`response_collapse` (the same
+packing grown at several amplitudes) and :func:`contact_changes`, as ``oddgrowth regime-map`` does.
 
 Examples
 --------
@@ -28,14 +31,18 @@ from scipy.spatial import cKDTree
 from ...theory import validate
 from ...theory.growth import GrowthField, field_from_json
 
-__all__ = ["LINEAR_GROWTH_TO_OVERLAP", "contact_changes", "contact_overlaps", "growth_strength", "growth_to_overlap",
-           "growth_to_overlap_of_run", "measured_growth_to_overlap", "response_collapse", "run_field"]
+__all__ = ["LINEAR_GROWTH_TO_OVERLAP", "contact_changes", "contact_overlaps", "growth_strength",
+           "growth_to_overlap", "growth_to_overlap_of_run", "measured_growth_to_overlap", "response_collapse",
+           "run_field"]
 
-#: A run is in the linear regime when the largest imposed radius change is below this many mean contact overlaps:
-#: then no contact can be opened by the growth of one of its disks alone.  Measured on tests/data/fits (N = 2000,
-#: R/r_out = 6, a = 1/2): 0.18 at P = 2 (rms 0.08), 8.5 at P = 0.005 (rms 3.9), where growth lowers the pressure
-#: by 60 % (issue 30).
-LINEAR_GROWTH_TO_OVERLAP = 1.0
+#: The largest imposed radius change, in mean contact overlaps, at which a response was linear in the regime map
+#: (N = 2000, 3 seeds, P = 2, 0.2, 0.02, 0.005, a = 1/2 and 1/4: the response per unit growth strength within 5 %
+#: of the smallest amplitude's; docs/regime_map/README.md): linear up to 0.018 at P = 2 and 0.023 at P = 0.2, not
+#: linear from 0.053 and 0.076 there, and not linear even at 0.0034 (P = 0.02) and 0.0085 (P = 0.005).  A run
+#: above it is beyond the linear regime; one below it is not thereby linear (module docstring).  The paper's
+#: growth is 0.18 (P = 2) to 8.5 (P = 0.005) at R/r_out = 6, a = 1/2.  (Was 1.0, one mean overlap, before the
+#: regime map measured it.)
+LINEAR_GROWTH_TO_OVERLAP = 0.02
 
 
 def contact_overlaps(positions, radii, container_radius: float, center=(0.0, 0.0), *,
@@ -264,9 +271,9 @@ def measured_growth_to_overlap(positions, radii_before, radii_after, container_r
     packing before growth (the wall left out: a file's container radius may be a fit's ``r_out`` rather than the
     wall's, and the bulk's contacts are what a linear response must keep).  Keys as :func:`growth_to_overlap`.
 
-    >>> out = measured_growth_to_overlap([[-0.49, 0.0], [0.49, 0.0]], [0.5, 0.5], [0.51, 0.5], 2.0)
+    >>> out = measured_growth_to_overlap([[-0.49, 0.0], [0.49, 0.0]], [0.5, 0.5], [0.5002, 0.5], 2.0)
     >>> round(out["ratio_max"], 9), out["linear"]
-    (0.5, True)
+    (0.01, True)
     """
     before = validate.real_array("radii_before", radii_before)
     after = validate.real_array("radii_after", radii_after)

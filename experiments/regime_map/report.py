@@ -88,7 +88,9 @@ def markdown(doc: dict) -> str:
         z = ", ".join(f"{_g(v, 2)} s.e. from {k}" for k, v in t["z_from"].items())
         out.append(f"- P = {t['pressure']:g}, {t['quantity']}: slope d log / d log N = "
                    f"{_pm(t['slope'], t['slope_stderr'])} over {t['n']} runs (N = "
-                   f"{', '.join(map(str, t['sizes']))}; {t['n_infinite']} without a finite value)" +
+                   f"{', '.join(map(str, t['sizes']))}; {t.get('n_unusable', 0)} fits outside the searched kappa "
+                   f"range and "
+                   f"{t['n_infinite']} with kappa <= 0 left out)" +
                    (f"; {z}." if z else "."))
     out.append("")
     out += _table(["N", "P", "seed", "r_out", "kappa r_out^2", "screening length / diameter", "tangential ratio",

@@ -210,6 +210,15 @@ PARAMETERS = (("kappa_r_out2", "odd_kappa_r_out2", None), ("theta", "odd_theta",
               ("nu", "odd_nu", "odd_nu_stderr"), ("elastic_nu", "elastic_nu", "elastic_nu_stderr"))
 
 
+def _usable(kappa_r_out2: float, stderr: float) -> bool:
+    """A fitted ``kappa r_out^2`` is a measurement when it has a finite error and lies in the searched range
+    (``[0, KAPPA_HAT_MAX]``, :mod:`oddgrowth.analysis.fit.search`): a fit that ran past it (seen: 1e6 with no
+    error) sits on a flat direction of the misfit, not at a screening length."""
+    from ...analysis.fit.search import KAPPA_HAT_MAX
+
+    return bool(math.isfinite(kappa_r_out2) and math.isfinite(stderr) and 0 <= kappa_r_out2 <= KAPPA_HAT_MAX)
+
+
 def probe_table(rows: list[dict], out: str) -> list[dict]:
     """One entry per probe run (``rows`` of the probe study, status ok): packing, ``probe``, growth strength and
     the fitted parameters with their stderr (``kappa_r_out2_stderr`` from ``odd_kappa_stderr r_out^2``)."""
@@ -225,6 +234,9 @@ def probe_table(rows: list[dict], out: str) -> list[dict]:
         for name, key, err in PARAMETERS:
             e[name] = _num(r, key)
             e[name + "_stderr"] = _num(r, err) if err else _num(r, "odd_kappa_stderr") * r_out**2
+        if r.get("growth") == "inclusion":  # its response at kappa = 0 is geometric: its fit does not measure nu
+            e["nu"] = e["nu_stderr"] = e["elastic_nu"] = e["elastic_nu_stderr"] = math.nan
+        e["usable"] = _usable(e["kappa_r_out2"], e["kappa_r_out2_stderr"])
         table.append(e)
     return sorted(table, key=lambda e: (e["N"], -e["pressure"], e["seed"], e["probe"]))
 
@@ -234,11 +246,13 @@ def probe_consistency(table: list[dict]) -> list[dict]:
 
     For each packing, ``chi2 = sum_i (x_i - xbar)^2 / sigma_i^2`` over its probes with a finite value and stderr
     (``xbar`` the inverse-variance mean), ``k - 1`` degrees of freedom; summed over the packings, ``p`` from the
-    chi-square distribution.  ``agree``: ``p > CONSISTENCY_LEVEL``.  The stderr are the fits' (sector bootstrap),
-    which disorder makes partly common to the probes of one packing, so the test is conservative in the sense of
-    rejecting too rarely only if those errors are overstated.  The inclusion's ``nu`` is not constrained by its
-    fit (its response at ``kappa = 0`` is geometric); it is left out of the ``nu`` tests when its stderr is not
-    finite.  Also ``by_probe``: each probe's mean over packings and its standard error (NaN for one packing)."""
+    chi-square distribution.  ``agree``: ``p > CONSISTENCY_LEVEL``.  Only fits whose ``kappa r_out^2`` is a
+    measurement (:func:`_usable`) and whose parameter has a finite error enter, and ``theta`` is compared as an
+    angle (modulo ``2 pi``).  The errors are the fits' (sector bootstrap); the probes of one packing share its
+    disorder, so their errors are correlated, which a test treating them as independent does not know: read ``p``
+    as a guide, not as a calibrated level.  The inclusion's ``nu`` is not constrained by its fit (its response at
+    ``kappa = 0`` is geometric): :func:`probe_table` leaves its ``nu`` out.  Also
+    ``by_probe``: each probe's mean over packings and its standard error (NaN for one packing)."""
     by: dict[tuple, list[dict]] = defaultdict(list)
     for e in table:
         by[(e["N"], e["pressure"])].append(e)
@@ -250,18 +264,23 @@ def probe_consistency(table: list[dict]) -> list[dict]:
             for e in entries:
                 packings[e["seed"]].append(e)
             for members in packings.values():
-                ok = [(e[name], e[name + "_stderr"]) for e in members
-                      if math.isfinite(e[name]) and math.isfinite(e[name + "_stderr"]) and e[name + "_stderr"] > 0]
+                ok = [(e[name], e[name + "_stderr"]) for e in members if e["usable"]
+                      and math.isfinite(e[name]) and math.isfinite(e[name + "_stderr"]) and e[name + "_stderr"] > 0]
                 if len(ok) < 2:
                     continue
                 x, s = np.array(ok).T
+                if name == "theta":  # an angle: each value within pi of the first (theta and theta - 2 pi agree)
+                    x = x[0] + np.remainder(x - x[0] + math.pi, 2 * math.pi) - math.pi
                 w = 1.0 / s**2
                 xbar = float(np.sum(w * x) / np.sum(w))
                 chi2 += float(np.sum(w * (x - xbar) ** 2))
                 dof += len(ok) - 1
             by_probe = {}
             for probe in sorted({e["probe"] for e in entries}):
-                values = [e[name] for e in entries if e["probe"] == probe and math.isfinite(e[name])]
+                values = [e[name] for e in entries if e["probe"] == probe and e["usable"] and math.isfinite(e[name])
+                          and math.isfinite(e[name + "_stderr"])]
+                if name == "theta" and values:  # circular mean of an angle
+                    values = [values[0] + math.remainder(v - values[0], 2 * math.pi) for v in values]
                 by_probe[probe] = {"mean": float(np.mean(values)) if values else math.nan,
                                    "stderr": float(np.std(values, ddof=1) / math.sqrt(len(values)))
                                    if len(values) > 1 else math.nan, "n": len(values)}
@@ -331,17 +350,21 @@ def size_table(rows: list[dict], out: str) -> list[dict]:
         table.append({"name": r["name"], "N": int(r["N"]), "pressure": float(r["pressure"]), "seed": int(r["seed"]),
                       "r_out": float(a["r_out"]), "diameter": diameter, "kappa": kappa,
                       "kappa_stderr": _num(r, "odd_kappa_stderr"), "kappa_r_out2": _num(r, "odd_kappa_r_out2"),
+                      "usable": _usable(_num(r, "odd_kappa_r_out2"), _num(r, "odd_kappa_stderr")),
                       "screening_length": (1.0 / math.sqrt(kappa) / diameter if kappa > 0 else math.inf),
                       "tangential_ratio": _tangential_ratio(a), "odd_theta": _num(r, "odd_theta"),
                       "tangential_magnitude_p": _num(r, "tangential_magnitude_p")})
     return sorted(table, key=lambda e: (-e["pressure"], e["N"], e["seed"]))
 
 
-#: The log-log slopes against N the two pictures predict.  Dipole screening: a screening length fixed in grain
-#: units (slope 0) and a tangential response of each packing's own handedness that does not average out (slope
-#: 0).  Disorder only, no odd material response (the anomaly confined to the perturbation's scale: here the
-#: whole disk, so no length of its own): the length scales with the disk, ``l ~ r_out ~ N^(1/2)``, and the
-#: ring-averaged tangential noise falls as ``1/sqrt(grains per ring)``, ``N^(-1/2)``.
+#: The log-log slopes against N of two pictures, drawn beside the data.  Screening length: a length fixed in grain
+#: units (dipole screening with a material constant) has slope 0; a fitted length that scales with the disk,
+#: ``l ~ r_out ~ N^(1/2)`` (``kappa r_out^2`` independent of N: no intrinsic length), slope 1/2.  Tangential
+#: ratio (rms ``d_theta`` over rms ``d_r`` of the ring averages): a response of the material's own handedness
+#: keeps it of order one (slope 0, up to how ``kappa r_out^2`` changes); disorder alone averages out over the
+#: grains of a ring, as ``1/sqrt(grains per bin) ~ N^(-1/2)`` when the non-affine displacements are correlated
+#: over the disk, faster when they are correlated over a few grains: slope -1/2 is the slowest decay disorder
+#: gives.  These are scalings, not fits: with a few seeds per N they can exclude a picture, not prove one.
 PREDICTED_SLOPES = {"screening_length": {"dipole screening": 0.0, "no intrinsic length": 0.5},
                     "tangential_ratio": {"odd response": 0.0, "disorder only": -0.5}}
 
@@ -349,14 +372,17 @@ PREDICTED_SLOPES = {"screening_length": {"dipole screening": 0.0, "no intrinsic 
 def size_trends(table: list[dict]) -> list[dict]:
     """Per pressure and quantity (``screening_length``, ``tangential_ratio``): the least-squares slope of
     ``log quantity`` against ``log N`` over every run with a finite positive value (stderr from the fit), and how
-    many standard errors it is from each predicted slope (:data:`PREDICTED_SLOPES`).  ``n_infinite``: runs whose
-    fitted ``kappa <= 0`` (no screening length) left out."""
+    many standard errors it is from each predicted slope (:data:`PREDICTED_SLOPES`).  Left out of the screening
+    length: ``n_unusable`` runs whose ``kappa r_out^2`` is no measurement (:func:`_usable`: outside the searched
+    range or without an error) and ``n_infinite`` runs with ``kappa <= 0`` (no screening length)."""
     out = []
     for p in sorted({e["pressure"] for e in table}, reverse=True):
         entries = [e for e in table if e["pressure"] == p]
         for quantity, predictions in PREDICTED_SLOPES.items():
-            ok = [(e["N"], e[quantity]) for e in entries if math.isfinite(e[quantity]) and e[quantity] > 0]
-            res = {"pressure": p, "quantity": quantity, "n": len(ok), "n_infinite": len(entries) - len(ok),
+            kept = [e for e in entries if quantity != "screening_length" or e.get("usable", True)]
+            ok = [(e["N"], e[quantity]) for e in kept if math.isfinite(e[quantity]) and e[quantity] > 0]
+            res = {"pressure": p, "quantity": quantity, "n": len(ok), "n_unusable": len(entries) - len(kept),
+                   "n_infinite": len(kept) - len(ok),
                    "sizes": sorted({n for n, _ in ok}), "slope": math.nan, "slope_stderr": math.nan,
                    "z_from": {}}
             if len({n for n, _ in ok}) >= 2 and len(ok) >= 3:
