@@ -247,11 +247,9 @@ def relaxer_record(spec: SweepSpec) -> dict:
 def check_outputs(out: str) -> None:
     """Refuse, before the sweeps, a folder whose figure or claims files could not be written afterwards
     (``ValueError`` naming ``out``)."""
-    from .._files import check_output_target
+    from ._outputs import check_outputs as check
 
-    if out and os.path.isdir(out):
-        for name in (*FIGURE_FILES, *CLAIMS_FILES):
-            check_output_target(os.path.join(out, name), what="out")
+    check(out, (*FIGURE_FILES, *CLAIMS_FILES))
 
 
 @dataclass

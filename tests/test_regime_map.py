@@ -194,6 +194,19 @@ def test_probe_and_size_specs_follow_the_chosen_strength():
     assert sizes == ["N120_P2_Rr6_A0.01_a0.5_s1", "N200_P2_Rr6_A0.01_a0.5_s1"]
 
 
+def test_a_folder_of_other_runs_is_refused_unless_the_caller_extends_it(tmp_path):
+    from oddgrowth.experiments.sweeps import SweepSpec
+    from oddgrowth.experiments.sweeps.resume import spec_conflict
+
+    earlier = SweepSpec(pressures=(2.0,), seeds=(1,), N=200)
+    (tmp_path / "sweep.json").write_text(json.dumps({"specs": [earlier.to_dict()],
+                                                     "runs": [{"name": r.name} for r in earlier.runs()]}))
+    more_seeds = SweepSpec(pressures=(2.0,), seeds=(1, 2), N=200, amplitudes=(0.01,))  # neither subset nor superset
+    assert "holds a finished sweep of another spec" in spec_conflict(str(tmp_path), [more_seeds])
+    assert spec_conflict(str(tmp_path), [more_seeds], extend=True) == ""
+    assert spec_conflict(str(tmp_path), [earlier]) == ""
+
+
 # --- the map end to end at CI size --------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")

@@ -37,6 +37,7 @@ from typing import Any
 
 from ..._files import atomic_write
 from ..._json import dump as strict_dump
+from ..reproduction import default_workers
 from ..sweeps import DEFAULT_PROGRESS_INTERVAL, FitOptions, SweepResult
 from .studies import MODES, REFERENCE_R_RATIO, Config, config, linear_specs, probe_specs, size_specs
 from .tables import (
@@ -61,8 +62,6 @@ OUTPUT_FILES = (*TABLE_FILES, *DOCUMENT_FILES, *FIGURE_FILES)
 #: test, which none of its tables uses (the probes compare fitted parameters, the size study the tangential
 #: magnitude); they are most of a fit's cost (N = 2000: 7.2 s a fit with the default 99, 2.2 s without).
 FIT_DEFAULTS = {"null_replicates": 0}
-#: Simulations at a time when not given (the cores of a laptop).
-DEFAULT_WORKERS = 2
 
 
 @dataclass
@@ -97,11 +96,9 @@ def _names(specs) -> set[str]:
 
 def check_outputs(out: str) -> None:
     """Refuse, before any run, a folder whose tables, documents or figures could not be written afterwards."""
-    from ..._files import check_output_target
+    from .._outputs import check_outputs as check
 
-    if out and os.path.isdir(out):
-        for name in OUTPUT_FILES:
-            check_output_target(os.path.join(out, name), what="out")
+    check(out, OUTPUT_FILES)
 
 
 def regime_map(out: str, *, mode: str = "quick", linear_N: Sequence[int] | None = None,
@@ -126,7 +123,8 @@ def regime_map(out: str, *, mode: str = "quick", linear_N: Sequence[int] | None 
         The MD engine, simulate's relaxer options and the MPI ranks of every run (as
         :func:`~oddgrowth.experiments.sweep`).
     workers : int, optional
-        Simulations at a time (default :data:`DEFAULT_WORKERS`, at most the cores / ``mpi_ranks``).
+        Simulations at a time (default :func:`~oddgrowth.experiments.reproduction.default_workers`: 2, at most the
+        cores / ``mpi_ranks``).
     share_packings, chain_pressures, bins, bootstrap, refit, log, progress_interval
         As :func:`~oddgrowth.experiments.sweep` (``share_packings=False`` jams every run's packing anew: the
         numpy engine makes the same packing from the same seed, bitwise, at the cost of a compression per run).
@@ -158,7 +156,7 @@ def regime_map(out: str, *, mode: str = "quick", linear_N: Sequence[int] | None 
     size_specs(cfg, dict.fromkeys(cfg.pressures, largest))
     check_outputs(out)
     if workers is None:
-        workers = max(1, min(DEFAULT_WORKERS, (os.cpu_count() or 1) // mpi_ranks))
+        workers = default_workers(mpi_ranks)
     options = FitOptions(**{**FIT_DEFAULTS, **(fit or {})})
     kw: dict[str, Any] = {"workers": workers, "mpi_ranks": mpi_ranks, "fit_options": options,
                           "progress_interval": progress_interval, "log": log, "extend": True,

@@ -34,9 +34,10 @@ def linear_lines(doc: dict) -> list[str]:
                          f"({_g(r['smallest_strength'])}); the next one deviates by "
                          f"{_g(100 * r['nonlinear_profile_deviation'], 2)} %.")
             continue
+        models = ", ".join(f"{n} {m}" for m, n in r.get("linear_models", {}).items())
         text = (f"- {where}: linear up to strength {_g(r['linear_strength'])} (E = {_g(r['linear_amplitude'])} of the "
                 f"paper's field; growth/overlap {_g(r['linear_growth_to_overlap'], 2)}, contacts changed "
-                f"{_g(100 * r['linear_contacts_changed'], 2)} %)")
+                f"{_g(100 * r['linear_contacts_changed'], 2)} %; preferred models there: {models})")
         if math.isnan(r["first_nonlinear_strength"]):
             text += "; every strength scanned collapses."
         else:

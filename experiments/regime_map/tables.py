@@ -91,7 +91,7 @@ def linear_table(rows: list[dict], out: str) -> list[dict]:
     packing, series and exponent), ``disk_deviation``, ``profile_deviation``, ``tangential_deviation``,
     ``collapses`` (``profile_deviation <= PROFILE_TOLERANCE``; True for the reference), ``growth_to_overlap``,
     ``pressure_change``, ``contacts_changed`` (fraction), and the fitted ``odd_kappa_r_out2``, ``odd_theta``,
-    ``odd_nu``, ``elastic_nu`` (and their stderr), ``tangential_magnitude_p``."""
+    ``odd_nu``, ``elastic_nu`` (and their stderr), ``tangential_magnitude_p`` and the fit's preferred ``model``."""
     groups: dict[tuple, list[dict]] = defaultdict(list)
     for row in rows:
         if row.get("status") != "ok":
@@ -130,6 +130,8 @@ def linear_table(rows: list[dict], out: str) -> list[dict]:
             for k in ("odd_kappa", "odd_kappa_stderr", "odd_kappa_r_out2", "odd_theta", "odd_theta_stderr", "odd_nu",
                       "odd_nu_stderr", "elastic_nu", "elastic_nu_stderr", "tangential_magnitude_p", "r_out"):
                 entry[k] = _num(r, k)
+            entry["odd_kappa_r_out2_stderr"] = entry["odd_kappa_stderr"] * entry["r_out"] ** 2
+            entry["model"] = r.get("model") or ""  # the fit's preferred model (its rule: docs/fit.md)
             table.append(entry)
         cache.clear()
     return table
@@ -139,7 +141,8 @@ def linear_ranges(table: list[dict]) -> list[dict]:
     """Per ``(N, pressure, growth_exponent)`` of the amplitude series: the largest strength up to which every
     seed's runs collapse (``linear_strength``; NaN when the second-smallest strength already fails: no linear range
     down to the smallest scanned), the smallest that fails (``first_nonlinear_strength``; NaN: none), and at the
-    linear one the mean growth-to-overlap ratio, pressure change and contacts changed over seeds."""
+    linear one the mean growth-to-overlap ratio, pressure change and contacts changed over seeds, and how many of its
+    fits prefer each model (``linear_models``)."""
     by: dict[tuple, list[dict]] = defaultdict(list)
     for e in table:
         if e["series"] == "amplitude":
@@ -174,6 +177,8 @@ def linear_ranges(table: list[dict]) -> list[dict]:
                     "linear_pressure_change": mean(at, "pressure_change"),
                     "linear_contacts_changed": mean(at, "contacts_changed"),
                     "linear_profile_deviation": max((e["profile_deviation"] for e in at), default=math.nan),
+                    "linear_models": {m: sum(e.get("model") == m for e in at)
+                                      for m in sorted({e.get("model", "") for e in at})},
                     "first_nonlinear_strength": failed,
                     "nonlinear_growth_to_overlap": mean(fail, "growth_to_overlap"),
                     "nonlinear_profile_deviation": max((e["profile_deviation"] for e in fail), default=math.nan),

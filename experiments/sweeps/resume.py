@@ -161,8 +161,9 @@ def _values(specs: Sequence[dict], field: str) -> list:
 def spec_conflict(out: str, specs: Sequence[SweepSpec], *, extend: bool = False) -> str:
     """Why the folder ``out`` holds a sweep other than ``specs`` (``""`` when it holds none, or these runs).
 
-    ``extend``: a folder whose runs are a subset or a superset of these is no conflict (an experiment that runs
-    its sweeps in stages into one folder, :mod:`oddgrowth.experiments.regime_map`, asks for it explicitly).
+    ``extend``: a folder holding other runs is no conflict (an experiment that runs its sweeps in stages into one
+    folder and may be resumed with more seeds, :mod:`oddgrowth.experiments.regime_map`, asks for it explicitly);
+    each run file is still checked against its run by name when it is resumed.
 
     A finished sweep's ``sweep.json`` names its runs; the same runs (in any order of the lists) are a
     resume.  Other runs are refused rather than merged into its table: ensembles, figures and claims are
@@ -183,7 +184,7 @@ def spec_conflict(out: str, specs: Sequence[SweepSpec], *, extend: bool = False)
         return f"its sweep.json is not a readable sweep document ({type(exc).__name__}: {exc}); move it away"
     now = [s.to_dict() for s in specs]
     names = {r.name for s in specs for r in s.runs()}
-    if names == before or (extend and (names <= before or before <= names)):
+    if names == before or extend:
         return ""
     fields = [f for f in ("N", "engine", "pressures", "seeds", "R_ratios", "growth_exponents", "growths",
                           *PARAMETER_LISTS.values(), *RELAXER_FIELDS) if _values(earlier, f) != _values(now, f)]

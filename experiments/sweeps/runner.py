@@ -105,9 +105,9 @@ def run_sweep(spec: SweepSpec | Sequence[SweepSpec], out: str, *, workers: int =
     python : str, optional
         Interpreter of the worker processes (default ``sys.executable``; they run :mod:`.worker`).
     extend : bool
-        Accept a folder holding a finished sweep of a subset or a superset of these runs (an experiment run in
-        stages into one folder): its complete runs are resumed by name and the table written holds this call's
-        runs.  False (default): such a folder is refused (:func:`~.resume.spec_conflict`).
+        Accept a folder holding a finished sweep of other runs (an experiment run in stages into one folder):
+        its complete runs are resumed by name (each checked against its run) and the table written holds this
+        call's runs.  False (default): such a folder is refused (:func:`~.resume.spec_conflict`).
     ensembles : bool
         Fit every group of runs that differ only in the seed jointly (default).  False: no ensemble fits (an
         experiment that reads only the per-run fits; each ensemble fit also refits its members one by one).
