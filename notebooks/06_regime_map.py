@@ -473,8 +473,10 @@ plt.show()
 #   tangential part of fixed size relative to the radial one (slope 0);
 # * **no intrinsic length** (the anomaly confined to the perturbation's scale, here the whole disk: Tarjus, Ozawa
 #   and Biroli): the fitted $\kappa r_\mathrm{out}^2$ stays put, so $\ell \propto r_\mathrm{out} \propto N^{1/2}$;
-#   and with no odd material response the tangential profile is the disorder's noise, which falls as
-#   $1/\sqrt{\text{grains per ring}}$ relative to the radial response, $\propto N^{-1/2}$.
+#   and with no odd material response the tangential profile is the disorder's noise, which falls relative to
+#   the radial response as $1/\sqrt{\text{grains per ring}}$, $\propto N^{-1/2}$, when the non-affine
+#   displacements are correlated over the disk, and faster when they are correlated over a few grains: $-1/2$ is
+#   the slowest decay disorder gives. These are scalings, not fits.
 
 # %%
 print("predicted slopes d log / d log N:", PREDICTED_SLOPES)
@@ -490,11 +492,12 @@ for t in doc["size_trends"]:
     z = ", ".join(f"{v:+.2g} s.e. from {k}" for k, v in t["z_from"].items())
     print(f"P = {t['pressure']:5g} {t['quantity']:16s}: slope {t['slope']:+.2f} +- {t['slope_stderr']:.2f} "
           f"({t['n']} runs, N = {t['sizes']}); {z}")
-# how much one fit beyond the searched range weighs in the P = 0.005 length slope
-keep = [e for e in doc["size"] if e["pressure"] == 0.005 and e["kappa_r_out2"] <= KAPPA_HAT_MAX]
-refit = stats.linregress(np.log([e["N"] for e in keep]), np.log([e["screening_length"] for e in keep]))
-print(f"P = 0.005 screening length without the fit beyond the searched range: slope {refit.slope:+.2f} +- "
-      f"{refit.stderr:.2f} ({len(keep)} runs)")
+# the map leaves fits beyond the searched kappa range out of the length slope; with them it would be:
+every = [e for e in doc["size"] if e["pressure"] == 0.005 and e["screening_length"] is not None
+         and math.isfinite(e["screening_length"])]
+refit = stats.linregress(np.log([e["N"] for e in every]), np.log([e["screening_length"] for e in every]))
+print(f"P = 0.005 screening length with the fit beyond the searched range kept: slope {refit.slope:+.2f} +- "
+      f"{refit.stderr:.2f} ({len(every)} runs)")
 largest = [e for e in doc["size"] if e["pressure"] == 2.0 and e["N"] == max(cfg["sizes"])]
 print(f"P = 2, N = {max(cfg['sizes'])}: container radius {np.mean([e['r_out'] / e['diameter'] for e in largest]):.0f} "
       f"grain diameters; each slope has {trends[(2.0, 'screening_length')]['n'] - 2} degrees of freedom")
@@ -526,7 +529,7 @@ plt.show()
 # screening length grows with the container: slope $0.58 \pm 0.13$, 4.6 standard errors from dipole screening's 0
 # and 0.67 from the 0.5 of no intrinsic length. The tangential ratio falls, slope $-0.66 \pm 0.17$: 3.9 standard
 # errors from an odd response's 0 and within one of disorder's $-0.5$. Both trends point the same way: no length
-# of the material, and a tangential response that is the noise of disorder.
+# of the material, and a tangential response that fades like the noise of disorder.
 #
 # What the quick mode can and cannot decide: two seeds per size and $N \le 2000$, a factor of 4 in $N$ (2 in
 # $r_\mathrm{out}$), and screening lengths of about 4 to 11 diameters in a container of 25 diameters' radius. The
@@ -534,8 +537,8 @@ plt.show()
 # is all the error there is; with 4 degrees of freedom the standard error is itself only roughly known. So the
 # quick map *favours* no intrinsic length at $P = 2$ and rules out a tangential response of fixed relative size
 # only as far as these six runs go; the full mode (sizes and seeds printed at the end) is the test. At $P = 0.005$ the
-# slopes ($2.34 \pm 1.55$ and $0.43 \pm 0.56$) decide nothing, the length slope rests on one fit beyond the searched
-# range (printed without it), and none of those runs is known to be linear.
+# slopes ($0.35 \pm 0.41$ for the length, one fit beyond the searched range left out, and $0.43 \pm 0.56$) decide
+# nothing, and none of those runs is known to be linear.
 #
 # ## 6.6 Is this response odd, and when?
 #
@@ -569,7 +572,8 @@ print(f"(quick mode: seeds {cfg['seeds']}, N <= {max(cfg['sizes'])}; the full mo
 
 # %% [markdown]
 # **Is it odd?** Not where the question can be asked. Far above jamming ($P = 2$), inside the linear range, the
-# response of these packings is screened but even: $\theta$ is consistent with 0 on every run and for every probe,
+# response of these packings is elastic or weakly and evenly screened: $\theta$ is consistent with 0 on every run
+# and for every probe,
 # and what tangential response there is shrinks with $N$ like the noise of disorder. Its screening length tracks
 # the container, not the grains.
 #
