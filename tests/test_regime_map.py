@@ -1,8 +1,8 @@
 """The regime map (issue 31): its criteria on constructed cases, and the quick mode end to end at CI size.
 
-The end-to-end map runs N = 200 (linear and probe studies) and N = 120, 200 (size study) at P = 2, one seed:
-6 simulations and fits.  Its tables are checked against the run files directly (an independent computation of
-the growth strengths and the collapse), and the command line must resume the library's folder and print the same
+The end-to-end map runs N = 200 at P = 2, one seed, through the command line: 5 simulations and fits (the size
+study at N = 200 is the scan's own run).  Its tables are checked against the run files directly (an independent
+computation of the growth strengths and the collapse), and the library must resume the folder to the same
 document.
 """
 
@@ -40,7 +40,7 @@ def run_cli(*args):
                           timeout=600)
 
 CI_SIZES = {"linear_N": (200,), "seeds": (1,), "pressures": (2.0,), "size_pressures": (2.0,),
-            "amplitudes": (0.01, 1.0), "R_ratios": (), "growth_exponents": (0.5,), "sizes": (120, 200)}
+            "amplitudes": (0.01, 1.0), "R_ratios": (), "growth_exponents": (0.5,), "sizes": (200,)}
 
 
 # --- the criteria on constructed cases ------------------------------------------------------------------------
@@ -190,7 +190,8 @@ def test_probe_and_size_specs_follow_the_chosen_strength():
     probes = [r.name for spec in probe_specs(cfg, {2.0: s}) for r in spec.runs()]
     assert probes[0] == "N200_P2_Rr6_A0.01_a0.5_s1"  # the scan's own run: resumed, not redone
     assert [n.split("_")[2] for n in probes[1:]] == ["gaussian", "gaussian", "inclusion"]
-    sizes = [r.name for spec in size_specs(cfg, {2.0: s}) for r in spec.runs()]
+    sizes = [r.name for spec in size_specs(config("quick", **{**CI_SIZES, "sizes": (120, 200)}), {2.0: s})
+             for r in spec.runs()]
     assert sizes == ["N120_P2_Rr6_A0.01_a0.5_s1", "N200_P2_Rr6_A0.01_a0.5_s1"]
 
 
@@ -209,28 +210,40 @@ def test_a_folder_of_other_runs_is_refused_unless_the_caller_extends_it(tmp_path
 
 # --- the map end to end at CI size --------------------------------------------------------------------------
 
+def _cli_argv(out: str) -> list[str]:
+    flags = {"linear_N": "--linear-N", "R_ratios": "--R-ratios"}
+    argv = ["regime-map", "--out", out, "--json", "--quiet", "--workers", "2"]
+    for k, v in CI_SIZES.items():
+        argv += [flags.get(k, f"--{k.replace('_', '-')}"), ",".join(f"{x:g}" for x in v) if v else "none"]
+    return argv
+
+
 @pytest.fixture(scope="module")
 def ci_map(tmp_path_factory):
+    """The CI-sized map made by the command line (its --json document), then resumed by the library without
+    figures (nothing simulated or fitted again): both documents, to compare."""
     out = str(tmp_path_factory.mktemp("regime") / "rm")
-    return out, regime_map(out, mode="quick", workers=2, **CI_SIZES)
+    cli = run_cli(*_cli_argv(out))
+    assert cli.returncode == 0, cli.stderr
+    library = regime_map(out, mode="quick", workers=2, figures=False, **CI_SIZES)
+    return out, json.loads(cli.stdout), library
 
 
 def test_the_map_writes_every_table_and_figure(ci_map):
-    out, result = ci_map
-    assert result.ok, result.result.failed
+    out, doc, library = ci_map
+    assert library.ok, library.result.failed
     for name in ("linear.csv", "linear_ranges.csv", "probes.csv", "moduli.csv", "size.csv", "regime_map.json",
                  "regime_map.md", "linear.png", "parameters.png", "probes.png", "size.png"):
         assert os.path.getsize(os.path.join(out, name)) > 200, name
-    doc = result.document
-    assert doc["runs"]["total"] == 6 and not doc["runs"]["failed"]
+    assert doc["runs"]["total"] == 5 and not doc["runs"]["failed"] and doc["runs"]["simulated"] == 5
     assert {e["probe"] for e in doc["probes"]} == {"sphere", "gaussian W=2.17", "gaussian W=4.33",
                                                   "inclusion r_in=1.73"}
-    assert sorted(e["N"] for e in doc["size"]) == [120, 200]
+    assert [e["N"] for e in doc["size"]] == [200]  # the scan's own run at the linear strength, not redone
 
 
 def test_the_map_tables_agree_with_the_run_files(ci_map):
-    out, result = ci_map
-    lin = {e["name"]: e for e in result.document["linear"] if e["series"] == "amplitude"}
+    out, doc, _ = ci_map
+    lin = {e["name"]: e for e in doc["linear"] if e["series"] == "amplitude"}
     small, paper = lin["N200_P2_Rr6_A0.01_a0.5_s1"], lin["N200_P2_Rr6_a0.5_s1"]
     assert small["reference"] == small["name"] and small["profile_deviation"] == 0.0
     # independent: the strength from the field's formula, the deviation of every disk from the run files
@@ -241,21 +254,13 @@ def test_the_map_tables_agree_with_the_run_files(ci_map):
     da = (a["positions_after"] - a["positions_before"]) / small["strength"]
     db = (b["positions_after"] - b["positions_before"]) / paper["strength"]
     assert paper["disk_deviation"] == pytest.approx(np.linalg.norm(db - da) / np.linalg.norm(da), rel=1e-9)
-    m, = result.document["moduli"]
+    m, = doc["moduli"]
     assert 0 < m["nu"] < 1 and m["B"] > m["G"] > 0
 
 
-def test_the_command_line_resumes_the_library_folder_and_prints_its_document(ci_map):
-    out, result = ci_map
-    args = [f"--{k.replace('_', '-')}" if k not in ("linear_N", "R_ratios") else
-            {"linear_N": "--linear-N", "R_ratios": "--R-ratios"}[k] for k in CI_SIZES]
-    argv = ["regime-map", "--out", out, "--json", "--quiet"]
-    for flag, v in zip(args, CI_SIZES.values(), strict=True):
-        argv += [flag, ",".join(f"{x:g}" for x in v) if v else "none"]
-    cli = run_cli(*argv)
-    assert cli.returncode == 0, cli.stderr
-    doc = json.loads(cli.stdout)
-    assert doc["runs"]["simulated"] == 0 and doc["runs"]["resumed"] == 6
-    library = json.loads(strict_dumps(result.document))
+def test_the_library_resumes_the_command_lines_folder_to_the_same_document(ci_map):
+    _, doc, library = ci_map
+    assert library.document["runs"]["simulated"] == 0 and library.document["runs"]["resumed"] == 5
+    again = json.loads(strict_dumps(library.document))
     for key in ("linear", "linear_ranges", "probes", "probe_consistency", "moduli", "size", "size_trends"):
-        assert json.dumps(doc[key], sort_keys=True) == json.dumps(library[key], sort_keys=True), key
+        assert json.dumps(doc[key], sort_keys=True) == json.dumps(again[key], sort_keys=True), key

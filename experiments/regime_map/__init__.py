@@ -179,6 +179,7 @@ def regime_map(out: str, *, mode: str = "quick", linear_N: Sequence[int] | None 
     say(f"regime-map: stage 2 of 2, probes and sizes ({len(_names(every) - _names(linear))} more runs)")
     result = run_sweep(every, out, **kw)
     rows = result.rows
+    simulated = set(first.simulated) | set(result.simulated)
     probe_names, size_names = _names(probes), _names(size)
     lin_table = linear_table([r for r in rows if r["name"] in _names(linear)], out)
     ranges = linear_ranges(lin_table)
@@ -190,7 +191,8 @@ def regime_map(out: str, *, mode: str = "quick", linear_N: Sequence[int] | None 
     doc = {"config": cfg.to_dict(), "out": out, "linear": lin_table, "linear_ranges": ranges,
            "probe_strengths": {f"{p:g}": s for p, s in strengths.items()}, "probes": pr_table,
            "probe_consistency": consistency, "moduli": mod_table, "size": sz_table, "size_trends": trends,
-           "runs": {"total": len(rows), "simulated": len(result.simulated), "resumed": len(result.skipped),
+           # both stages: a run the first stage simulated is "resumed" by the second, but this call made it
+           "runs": {"total": len(rows), "simulated": len(simulated), "resumed": len(set(result.skipped) - simulated),
                     "failed": result.failed}}
     for name, table in zip(TABLE_FILES, (lin_table, ranges, pr_table, mod_table, sz_table), strict=True):
         _write_csv(os.path.join(out, name), table)
