@@ -28,6 +28,16 @@ def mapped(nu: float, a: float) -> float:
     return 2.0 * a * (1.0 + nu) - 1.0
 
 
+def unmapped(nu_fit: float, a: float) -> float:
+    """The inverse of :func:`mapped`: the Poisson ratio ``nu = (nu_fit + 1)/(2a) - 1`` that data of growth
+    exponent ``a`` fitted to ``nu_fit`` by the printed PDE have.
+
+    >>> round(unmapped(mapped(0.8, 0.25), 0.25), 12), round(unmapped(-0.1, 0.25), 12)
+    (0.8, 0.8)
+    """
+    return (nu_fit + 1.0) / (2.0 * a) - 1.0
+
+
 def plot(path: str, half: Sequence[dict], quarter: Sequence[dict], *, R_ratio: float) -> str:
     """Write Fig. 6 (``half``: the a = 1/2 series, ``quarter``: a = 1/4, entries with ``x`` = P) to ``path``.
 

@@ -181,11 +181,16 @@ def regime_map(out: str, *, mode: str = "quick", linear_N: Sequence[int] | None 
     rows = result.rows
     simulated = set(first.simulated) | set(result.simulated)
     probe_names, size_names = _names(probes), _names(size)
-    lin_table = linear_table([r for r in rows if r["name"] in _names(linear)], out)
-    ranges = linear_ranges(lin_table)
+    # the linear table and ranges are stage 1's (stage 2 resumed those runs and fits), unless stage 2 redid a run
+    # that had failed in stage 1
+    linear_rows = [r for r in rows if r["name"] in _names(linear)]
+    if {r["name"]: r["status"] for r in linear_rows} != {r["name"]: r["status"] for r in first.rows
+                                                            if r["name"] in _names(linear)}:
+        lin_table = linear_table(linear_rows, out)
+        ranges = linear_ranges(lin_table)
     pr_table = probe_table([r for r in rows if r["name"] in probe_names], out)
     consistency = probe_consistency(pr_table)
-    mod_table = moduli_table([r for r in rows if r["name"] in _names(linear)], out, lin_table, strengths)
+    mod_table = moduli_table(linear_rows, out, lin_table, strengths)
     sz_table = size_table([r for r in rows if r["name"] in size_names], out)
     trends = size_trends(sz_table)
     doc = {"config": cfg.to_dict(), "out": out, "linear": lin_table, "linear_ranges": ranges,

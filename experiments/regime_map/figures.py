@@ -25,7 +25,6 @@ __all__ = ["draw"]
 
 def _collapse_curves(out: str, doc: dict):
     """Per pressure: ``[(strength, r/r_out, d_r/s)]`` of the first seed's amplitude series at exponent 1/2."""
-    from ...analysis.data.linearity import _center
     from ...analysis.data.profiles import radial_components, radial_profile
 
     curves: dict[float, list] = {}
@@ -39,7 +38,7 @@ def _collapse_curves(out: str, doc: dict):
             continue
         with np.load(path, allow_pickle=False) as z:
             r_out = float(z["r_out"])
-            p = radial_profile(radial_components(z["positions_before"], z["positions_after"], _center(z), r_out),
+            p = radial_profile(radial_components(z["positions_before"], z["positions_after"], z["center"], r_out),
                                r_out)
         curves.setdefault(e["pressure"], []).append((e["strength"], p.r / r_out, p.d_r / e["strength"]))
     return curves

@@ -22,7 +22,7 @@ from typing import Any
 
 from ...theory.growth import GaussianBump, Sphere
 from ..sweeps import SweepSpec
-from ..sweeps.spec import MAX_N, MIN_N
+from ..sweeps.spec import MAX_N, MIN_N, _float_list
 
 __all__ = ["MODES", "REFERENCE_R_RATIO", "Config", "config", "gaussian_amplitude", "inclusion_delta", "linear_specs",
            "nominal_r_out", "probe_specs", "size_specs", "sphere_amplitude"]
@@ -92,12 +92,9 @@ def _ints(name: str, values, bounds: tuple[int, int] | None = None) -> tuple[int
 
 
 def _floats(name: str, values, *, empty: bool = False) -> tuple[float, ...]:
-    out = tuple(float(v) for v in values)
-    if not out and not empty:
-        raise ValueError(f"{name}: the list is empty; give at least one value")
-    if not all(math.isfinite(v) and v > 0 for v in out):
-        raise ValueError(f"{name}: {','.join(f'{v:g}' for v in out)} must all be finite and > 0")
-    return out
+    """The sweep spec's own check of a list of positive numbers (an empty one allowed with ``empty``)."""
+    values = tuple(values)
+    return () if empty and not values else _float_list(name, values, lower=0.0)
 
 
 def config(mode: str = "quick", *, engine: str | None = None, relaxer: dict | None = None,

@@ -100,14 +100,27 @@ def linear_table(rows: list[dict], out: str) -> list[dict]:
             key = (*_packing(row), float(row["growth_exponent"]), series)
             groups[key].append(row)
     table = []
+    # the run files of one packing (its series and exponents share them), each read and counted once
     cache: dict[str, dict] = {}
+    changes: dict[str, float] = {}
+    packing = None
 
     def arrays(row):
         if row["name"] not in cache:
             cache[row["name"]] = _load(out, row)
         return cache[row["name"]]
 
+    def changed(row):
+        if row["name"] not in changes:
+            a = arrays(row)
+            changes[row["name"]] = contact_changes(a["positions_before"], a["radii_before"], a["positions_after"],
+                                                   a["radii_after"])["changed_fraction"]
+        return changes[row["name"]]
+
     for key in sorted(groups):
+        if key[:3] != packing:
+            packing = key[:3]
+            cache.clear()
         members = groups[key]
         strength = {r["name"]: growth_strength(run_field(arrays(r)), float(arrays(r)["r_out"])) for r in members}
         members.sort(key=lambda r: strength[r["name"]])
@@ -118,7 +131,6 @@ def linear_table(rows: list[dict], out: str) -> list[dict]:
                 dev = {"disk_deviation": 0.0, "profile_deviation": 0.0, "tangential_deviation": 0.0}
             else:
                 dev = response_collapse(arrays(ref), a)
-            change = contact_changes(a["positions_before"], a["radii_before"], a["positions_after"], a["radii_after"])
             entry = {"name": r["name"], "N": key[0], "pressure": key[1], "seed": key[2], "growth_exponent": key[3],
                      "series": key[4], "amplitude": float(_params(r).get("amplitude", 1.0)),
                      "R_ratio": _num(r, "R_ratio"), "strength": strength[r["name"]], "reference": ref["name"],
@@ -126,14 +138,13 @@ def linear_table(rows: list[dict], out: str) -> list[dict]:
                      "tangential_deviation": dev["tangential_deviation"],
                      "collapses": bool(dev["profile_deviation"] <= PROFILE_TOLERANCE),
                      "growth_to_overlap": _num(r, "growth_to_overlap"), "pressure_change": _num(r, "pressure_change"),
-                     "contacts_changed": change["changed_fraction"]}
+                     "contacts_changed": changed(r)}
             for k in ("odd_kappa", "odd_kappa_stderr", "odd_kappa_r_out2", "odd_theta", "odd_theta_stderr", "odd_nu",
                       "odd_nu_stderr", "elastic_nu", "elastic_nu_stderr", "tangential_magnitude_p", "r_out"):
                 entry[k] = _num(r, k)
             entry["odd_kappa_r_out2_stderr"] = entry["odd_kappa_stderr"] * entry["r_out"] ** 2
             entry["model"] = r.get("model") or ""  # the fit's preferred model (its rule: docs/fit.md)
             table.append(entry)
-        cache.clear()
     return table
 
 
@@ -300,6 +311,7 @@ def moduli_table(rows: list[dict], out: str, linear: list[dict], strengths: dict
     beside the fitted elastic ``nu`` at the probe strength and at the paper's (``E = 1``), per exponent; at
     ``a = 1/4`` also ``2 nu_fit + 1``."""
     from ...numerics.md.moduli import moduli
+    from ...paper_figs.convention import unmapped
 
     first: dict[tuple, dict] = {}
     for r in rows:
@@ -322,9 +334,9 @@ def moduli_table(rows: list[dict], out: str, linear: list[dict], strengths: dict
                 continue
             nu_fit, err = entry["elastic_nu"], entry["elastic_nu_stderr"]
             if entry["growth_exponent"] != 0.5:
-                # nu_fit = 2 a (1 + nu) - 1 (derivations: the growth-exponent map): nu = (nu_fit + 1)/(2 a) - 1
-                two_a = 2.0 * entry["growth_exponent"]
-                nu_fit, err = (nu_fit + 1.0) / two_a - 1.0, err / two_a
+                # the growth-exponent map nu_fit = 2a(1 + nu) - 1 (oddgrowth derive) inverted; its slope 1/(2a)
+                a = entry["growth_exponent"]
+                nu_fit, err = unmapped(nu_fit, a), err / (2.0 * a)
             e[f"elastic_nu_{which}_{tag}"] = nu_fit
             e[f"elastic_nu_{which}_{tag}_stderr"] = err
         table.append(e)
