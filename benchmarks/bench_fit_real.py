@@ -51,13 +51,6 @@ HERE = Path(__file__).resolve().parent.parent
 MISS_RTOL = 1e-6
 
 
-def mirror(d: DisplacementData) -> DisplacementData:
-    flip = np.array([1.0, -1.0])
-    return DisplacementData(f"{d.source} (mirror)", d.positions_before * flip, d.positions_after * flip,
-                            center=None if d.center is None else d.center * flip, r_out=d.r_out, R=d.R,
-                            meta=dict(d.meta))
-
-
 def drop_one_shift(fit) -> float:
     s, e = fit.samples[0].as_sample(), fit.joint.elastic
     worst = 0.0
@@ -128,7 +121,7 @@ def main(argv=None) -> int:
               for (engine, p), ds in sorted(by_pressure.items()) if len(ds) > 1]
     for engine in sorted({key[0] for key in datasets}):
         mine = [(key, d) for key, d in datasets.items() if key[0] == engine][:args.mirrors]
-        groups += [(f"{engine}: {label}/{name} + mirror", [d, mirror(d)]) for (_e, label, name), d in mine]
+        groups += [(f"{engine}: {label}/{name} + mirror", [d, d.mirrored()]) for (_e, label, name), d in mine]
     for label, ds in groups:
         fit = fit_datasets(ds, per_sample=False)
         ens, j = fit.ensemble, fit.joint

@@ -320,8 +320,8 @@ def _run(args: argparse.Namespace) -> int:
             ("max |F| before / after", f"{summary['max_force_before']:.3e} / {summary['max_force_after']:.3e} "
              "(force; Kn, mass in the NPZ)"),
             ("relax method", summary["relax_method"]),
-            ("engine", f"{summary['engine']} ({mpi_ranks_phrase(summary['mpi_ranks'])})" if caps.max_mpi_ranks > 1
-             else summary["engine"]),
+            ("engine compress / relax", f"{summary['engine_compress']} / {summary['engine_relax']}"
+             + (f" ({mpi_ranks_phrase(summary['mpi_ranks'])})" if caps.max_mpi_ranks > 1 else "")),
             ("iterations compress / after", f"{summary['iterations_compress']} / {summary['iterations_after']}"),
             ("area ratio", f"{summary['area_ratio']:.8f} (sum R_after^2 / sum R_before^2)"),
             ("wall time total [s]", f"{summary['wall_time_total']:.1f}"),

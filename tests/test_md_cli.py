@@ -251,6 +251,13 @@ def test_largest_seed_is_written(tmp_path, capsys):
     assert _files(tmp_path) == ["x.npz"]
 
 
+def test_summary_names_the_engine_of_each_phase(tmp_path, capsys):
+    """The summary table gives the engine that jammed the packing and the one that relaxed it after growth."""
+    assert main(["simulate", "--N", "12", "--pressure", "0.5", "--out", str(tmp_path / "x.npz"), "--quiet"]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("engine compress / relax")]
+    assert [row.split("  ")[-1] for row in rows] == ["numpy / numpy"]
+
+
 @pytest.mark.parametrize("n", ["2", "3"])
 def test_two_and_three_disks_are_simulated(tmp_path, capsys, n):
     """--N 2 and 3 are in the documented range; they failed in the barostat and left the checkpoint."""

@@ -399,7 +399,10 @@ def test_lammps_simulate_prints_progress_lines_with_its_ranks(small, tmp_path, c
     assert len(lines) >= 2, captured.err
     assert all(line.startswith("oddgrowth simulate: relax after growth: iteration ") for line in lines)
     assert all(line.endswith(", 1 MPI rank") and "ETA" in line for line in lines), lines
-    assert "lammps (1 MPI rank)" in captured.out and "MPI ranks" not in captured.out
+    # the packing was relaxed before growth in LAMMPS too (an initial file: relaxed by the engine itself)
+    assert [line.split("  ")[-1] for line in captured.out.splitlines()
+            if line.startswith("engine compress / relax")] == ["lammps / lammps (1 MPI rank)"], captured.out
+    assert "MPI ranks" not in captured.out
 
 
 def test_lammps_step_cap_is_not_converged_at_the_command_line(small, tmp_path, capsys):

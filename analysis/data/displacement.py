@@ -165,3 +165,25 @@ class DisplacementData:
     @property
     def n(self) -> int:
         return self.positions_before.shape[0]
+
+    def mirrored(self) -> DisplacementData:
+        """The mirror image: every position reflected through the horizontal line through ``center`` (``y -> 2 c_y
+        - y``; ``y -> -y`` without a centre), all else kept.  By mirror symmetry it is an equally valid packing of
+        the same material: its radial displacements are the same, its tangential ones change sign.
+
+        Examples
+        --------
+        >>> d = DisplacementData("run.npz", [[1.0, 3.0]], [[1.5, 2.0]], center=[0.0, 2.0])
+        >>> m = d.mirrored()
+        >>> m.positions_before.tolist(), m.positions_after.tolist(), m.source
+        ([[1.0, 1.0]], [[1.5, 2.0]], 'run.npz (mirror)')
+        """
+        from dataclasses import replace
+
+        cy = 0.0 if self.center is None else float(self.center[1])
+
+        def flip(xy: np.ndarray) -> np.ndarray:
+            return np.column_stack([xy[:, 0], 2.0 * cy - xy[:, 1]])
+
+        return replace(self, source=f"{self.source} (mirror)", positions_before=flip(self.positions_before),
+                       positions_after=flip(self.positions_after), meta=dict(self.meta))
