@@ -1,9 +1,9 @@
 """The regime map (issue 31): its criteria on constructed cases, and the quick mode end to end at CI size.
 
-The end-to-end map runs N = 200 at P = 2, one seed, through the command line: 5 simulations and fits (the size
-study at N = 200 is the scan's own run).  Its tables are checked against the run files directly (an independent
-computation of the growth strengths and the collapse), and the library must resume the folder to the same
-document.
+The end-to-end map runs N = 200 at P = 2, one seed, through the command line: 6 simulations and fits (the size
+study at N = 200 is the scan's own run), and the calibrated odd-versus-even test of the run at the linear
+strength.  Its tables are checked against the run files directly (an independent computation of the growth
+strengths and the collapse), and the library must resume the folder to the same document.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def run_cli(*args):
                           timeout=600)
 
 CI_SIZES = {"linear_N": (200,), "seeds": (1,), "pressures": (2.0,), "size_pressures": (2.0,),
-            "amplitudes": (0.01, 1.0), "R_ratios": (), "growth_exponents": (0.5,), "sizes": (200,)}
+            "amplitudes": (0.001, 0.01, 1.0), "R_ratios": (), "growth_exponents": (0.5,), "sizes": (200,)}
 
 
 # --- the criteria on constructed cases ------------------------------------------------------------------------
@@ -121,6 +121,28 @@ def test_the_linear_range_ends_where_any_seed_fails():
     table[2] = _entry(1, 1e-2, 0.04)
     r, = linear_ranges(table)
     assert r["linear_strength"] == 1e-2 and math.isnan(r["first_nonlinear_strength"])
+
+
+def test_the_linear_range_counts_the_calibrated_models_and_only_at_its_strength():
+    """The fits without null replicates never prefer odd; the linear range counts the calibrated verdicts of its
+    runs (.calibration), and only when every run there has one."""
+    from oddgrowth.experiments.regime_map import calibration
+
+    table = [_entry(s, x, 0.0 if x == 1e-4 else 0.01, name=f"s{s}_{x:g}", model="elastic")
+             for s in (1, 2) for x in (1e-4, 1e-3, 1e-2)]
+    table[2]["profile_deviation"], table[2]["collapses"] = 0.3, False  # seed 1 fails at 1e-2: linear up to 1e-3
+    r, = linear_ranges(table)
+    assert r["linear_models"] == {"elastic": 2} and r["models_calibrated"] is False
+    at = calibration.at_linear_strength(table, [r])
+    assert sorted(e["name"] for e in at) == ["s1_0.001", "s2_0.001"]
+    calibration.apply(table, {"s1_0.001": {"model": "odd", "odd_vs_even_p": 0.01}})
+    r, = linear_ranges(table)  # one of the two runs there calibrated: the fits' own rule still
+    assert r["linear_models"] == {"elastic": 2} and r["models_calibrated"] is False
+    calibration.apply(table, {"s1_0.001": {"model": "odd", "odd_vs_even_p": 0.01},
+                              "s2_0.001": {"model": "even", "odd_vs_even_p": 0.4}})
+    r, = linear_ranges(table)
+    assert r["linear_models"] == {"even": 1, "odd": 1} and r["models_calibrated"] is True
+    assert [e["calibrated_model"] for e in table if e["strength"] != 1e-3] == [""] * 4
 
 
 def _probe(seed, probe, kappa, err, theta=0.0, theta_err=math.nan):
@@ -235,7 +257,7 @@ def test_the_map_writes_every_table_and_figure(ci_map):
     for name in ("linear.csv", "linear_ranges.csv", "probes.csv", "moduli.csv", "size.csv", "regime_map.json",
                  "regime_map.md", "linear.png", "parameters.png", "probes.png", "size.png"):
         assert os.path.getsize(os.path.join(out, name)) > 200, name
-    assert doc["runs"]["total"] == 5 and not doc["runs"]["failed"] and doc["runs"]["simulated"] == 5
+    assert doc["runs"]["total"] == 6 and not doc["runs"]["failed"] and doc["runs"]["simulated"] == 6
     assert {e["probe"] for e in doc["probes"]} == {"sphere", "gaussian W=2.17", "gaussian W=4.33",
                                                   "inclusion r_in=1.73"}
     assert [e["N"] for e in doc["size"]] == [200]  # the scan's own run at the linear strength, not redone
@@ -244,23 +266,31 @@ def test_the_map_writes_every_table_and_figure(ci_map):
 def test_the_map_tables_agree_with_the_run_files(ci_map):
     out, doc, _ = ci_map
     lin = {e["name"]: e for e in doc["linear"] if e["series"] == "amplitude"}
-    small, paper = lin["N200_P2_Rr6_A0.01_a0.5_s1"], lin["N200_P2_Rr6_a0.5_s1"]
-    assert small["reference"] == small["name"] and small["profile_deviation"] == 0.0
+    smallest, small, paper = (lin[f"N200_P2_Rr6_{a}a0.5_s1"] for a in ("A0.001_", "A0.01_", ""))
+    assert smallest["reference"] == smallest["name"] and smallest["profile_deviation"] == 0.0
+    assert small["reference"] == paper["reference"] == smallest["name"]
     # independent: the strength from the field's formula, the deviation of every disk from the run files
     phi = Sphere(6.0 * paper["r_out"]).on_disk(paper["r_out"]).phi(np.linspace(0, paper["r_out"], 20001))
     assert paper["strength"] == pytest.approx(float(np.max(np.abs(phi - 1))), rel=1e-6)
     assert small["strength"] == pytest.approx(0.01 * paper["strength"], rel=1e-9)
-    a, b = (np.load(os.path.join(out, "runs", n + ".npz")) for n in (small["name"], paper["name"]))
-    da = (a["positions_after"] - a["positions_before"]) / small["strength"]
+    a, b = (np.load(os.path.join(out, "runs", n + ".npz")) for n in (smallest["name"], paper["name"]))
+    da = (a["positions_after"] - a["positions_before"]) / smallest["strength"]
     db = (b["positions_after"] - b["positions_before"]) / paper["strength"]
     assert paper["disk_deviation"] == pytest.approx(np.linalg.norm(db - da) / np.linalg.norm(da), rel=1e-9)
     m, = doc["moduli"]
     assert 0 < m["nu"] < 1 and m["B"] > m["G"] > 0
+    # the runs at the linear strength (here E = 0.01 collapses) have the calibrated odd-versus-even test, with 99
+    # null replicates (p >= 1/100), recorded beside the run's fit; the others have none
+    r, = doc["linear_ranges"]
+    assert r["linear_strength"] == small["strength"] and r["models_calibrated"] is True
+    record = json.load(open(os.path.join(out, "fits", small["name"] + ".calibrated.json")))
+    assert record["document"]["n_null"] == 99 and small["calibrated_model"] == record["document"]["model"]
+    assert 0.01 <= small["calibrated_odd_vs_even_p"] <= 1 and paper["calibrated_model"] == ""
 
 
 def test_the_library_resumes_the_command_lines_folder_to_the_same_document(ci_map):
     _, doc, library = ci_map
-    assert library.document["runs"]["simulated"] == 0 and library.document["runs"]["resumed"] == 5
+    assert library.document["runs"]["simulated"] == 0 and library.document["runs"]["resumed"] == 6
     again = json.loads(strict_dumps(library.document))
     for key in ("linear", "linear_ranges", "probes", "probe_consistency", "moduli", "size", "size_trends"):
         assert json.dumps(doc[key], sort_keys=True) == json.dumps(again[key], sort_keys=True), key

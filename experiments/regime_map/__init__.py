@@ -5,7 +5,8 @@ fits, and how does it scale with system size (issue 31).
 
 1. **Linear response**: the scaled sphere over amplitudes at R/r_out = 6 and the paper's sphere over R/r_out, on
    one jammed packing per pressure and seed; the response per unit growth strength ``d / max|phi - 1|`` collapses
-   while it is linear.  The linear range per pressure is the largest strength whose every seed collapses.
+   while it is linear.  The linear range per pressure is the largest strength whose every seed collapses; the
+   runs there get the calibrated odd-versus-even test (:mod:`.calibration`).
 2. **Probe independence**: the same packings grown by the sphere, a Gaussian bump (two widths) and an inflated
    inclusion at that strength: do the fitted ``(kappa, theta, nu)`` agree?
 3. **Independent moduli**: each packing's bulk and shear moduli and ``nu = (B - G)/(B + G)`` from its own
@@ -188,6 +189,19 @@ def regime_map(out: str, *, mode: str = "quick", linear_N: Sequence[int] | None 
                                                             if r["name"] in _names(linear)}:
         lin_table = linear_table(linear_rows, out)
         ranges = linear_ranges(lin_table)
+    # the calibrated odd-versus-even verdict of the linear-range runs (the map's own fits have no null replicates)
+    from . import calibration
+
+    entries = calibration.at_linear_strength(lin_table, ranges)
+    if options.null_replicates == 0:
+        say(f"regime-map: the calibrated odd-versus-even test of the {len(entries)} linear-range fits "
+            f"({calibration.CALIBRATED_REPLICATES} null replicates each)")
+        verdicts = calibration.calibrate(out, entries, calibration.calibrated_options(options, workers * mpi_ranks),
+                                         log=log)
+    else:  # the caller's fits are calibrated already
+        verdicts = {e["name"]: {"model": e["model"], "odd_vs_even_p": e["odd_vs_even_p"]} for e in entries}
+    calibration.apply(lin_table, verdicts)
+    ranges = linear_ranges(lin_table)
     pr_table = probe_table([r for r in rows if r["name"] in probe_names], out)
     consistency = probe_consistency(pr_table)
     mod_table = moduli_table(linear_rows, out, lin_table, strengths)

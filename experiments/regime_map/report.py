@@ -37,7 +37,9 @@ def linear_lines(doc: dict) -> list[str]:
         models = ", ".join(f"{n} {m}" for m, n in r.get("linear_models", {}).items())
         text = (f"- {where}: linear up to strength {_g(r['linear_strength'])} (E = {_g(r['linear_amplitude'])} of the "
                 f"paper's field; growth/overlap {_g(r['linear_growth_to_overlap'], 2)}, contacts changed "
-                f"{_g(100 * r['linear_contacts_changed'], 2)} %; preferred models there: {models})")
+                f"{_g(100 * r['linear_contacts_changed'], 2)} %; preferred models there"
+                + (" (calibrated odd-versus-even test)" if r.get("models_calibrated") else
+                   " (**uncalibrated**: odd cannot be preferred)") + f": {models})")
         if math.isnan(r["first_nonlinear_strength"]):
             text += "; every strength scanned collapses."
         else:
@@ -60,11 +62,14 @@ def markdown(doc: dict) -> str:
            "## 1. Linear range (response per unit growth strength against the smallest strength's)", "",
            *linear_lines(doc), ""]
     out += _table(["N", "P", "a", "series", "E", "R/r_out", "strength", "growth/overlap", "dP/P", "contacts changed",
-                   "profile dev.", "disk dev.", "kappa r_out^2", "theta", "nu (odd)", "nu (elastic)"],
+                   "profile dev.", "disk dev.", "kappa r_out^2", "theta", "nu (odd)", "nu (elastic)",
+                   "calibrated model (p odd vs even)"],
                   [[str(e["N"]), _g(e["pressure"]), _g(e["growth_exponent"]), e["series"], _g(e["amplitude"]),
                     _g(e["R_ratio"]), _g(e["strength"]), _g(e["growth_to_overlap"], 2), _g(e["pressure_change"], 2),
                     _g(e["contacts_changed"], 2), _g(e["profile_deviation"], 2), _g(e["disk_deviation"], 2),
-                    _g(e["odd_kappa_r_out2"]), _g(e["odd_theta"], 2), _g(e["odd_nu"]), _g(e["elastic_nu"])]
+                    _g(e["odd_kappa_r_out2"]), _g(e["odd_theta"], 2), _g(e["odd_nu"]), _g(e["elastic_nu"]),
+                    f"{e['calibrated_model']} ({_g(e['calibrated_odd_vs_even_p'], 2)})" if e.get("calibrated_model")
+                    else "-"]
                    for e in doc["linear"] if e["seed"] == min(cfg["seeds"])])
     out += ["", "(First seed shown; every seed is in linear.csv.)", "",
             "## 2. Probe independence (same packings, each probe at the pressure's linear strength)", ""]

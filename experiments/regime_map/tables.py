@@ -91,7 +91,9 @@ def linear_table(rows: list[dict], out: str) -> list[dict]:
     packing, series and exponent), ``disk_deviation``, ``profile_deviation``, ``tangential_deviation``,
     ``collapses`` (``profile_deviation <= PROFILE_TOLERANCE``; True for the reference), ``growth_to_overlap``,
     ``pressure_change``, ``contacts_changed`` (fraction), and the fitted ``odd_kappa_r_out2``, ``odd_theta``,
-    ``odd_nu``, ``elastic_nu`` (and their stderr), ``tangential_magnitude_p`` and the fit's preferred ``model``."""
+    ``odd_nu``, ``elastic_nu`` (and their stderr), ``tangential_magnitude_p``, ``odd_vs_even_p`` and the fit's
+    preferred ``model``; ``calibrated_model`` and ``calibrated_odd_vs_even_p`` are empty and NaN until
+    :func:`.calibration.apply` fills them in."""
     groups: dict[tuple, list[dict]] = defaultdict(list)
     for row in rows:
         if row.get("status") != "ok":
@@ -140,10 +142,13 @@ def linear_table(rows: list[dict], out: str) -> list[dict]:
                      "growth_to_overlap": _num(r, "growth_to_overlap"), "pressure_change": _num(r, "pressure_change"),
                      "contacts_changed": changed(r)}
             for k in ("odd_kappa", "odd_kappa_stderr", "odd_kappa_r_out2", "odd_theta", "odd_theta_stderr", "odd_nu",
-                      "odd_nu_stderr", "elastic_nu", "elastic_nu_stderr", "tangential_magnitude_p", "r_out"):
+                      "odd_nu_stderr", "elastic_nu", "elastic_nu_stderr", "tangential_magnitude_p", "odd_vs_even_p",
+                      "r_out"):
                 entry[k] = _num(r, k)
             entry["odd_kappa_r_out2_stderr"] = entry["odd_kappa_stderr"] * entry["r_out"] ** 2
             entry["model"] = r.get("model") or ""  # the fit's preferred model (its rule: docs/fit.md)
+            # the calibrated verdict (.calibration, at the linear strengths; none yet)
+            entry["calibrated_model"], entry["calibrated_odd_vs_even_p"] = "", math.nan
             table.append(entry)
     return table
 
@@ -153,7 +158,9 @@ def linear_ranges(table: list[dict]) -> list[dict]:
     seed's runs collapse (``linear_strength``; NaN when the second-smallest strength already fails: no linear range
     down to the smallest scanned), the smallest that fails (``first_nonlinear_strength``; NaN: none), and at the
     linear one the mean growth-to-overlap ratio, pressure change and contacts changed over seeds, and how many of its
-    fits prefer each model (``linear_models``)."""
+    fits prefer each model (``linear_models``: by the calibrated odd-versus-even test where every fit there has one,
+    :mod:`.calibration`, and ``models_calibrated`` True; otherwise by the fits' own rule, which without null
+    replicates never prefers odd)."""
     by: dict[tuple, list[dict]] = defaultdict(list)
     for e in table:
         if e["series"] == "amplitude":
@@ -177,6 +184,11 @@ def linear_ranges(table: list[dict]) -> list[dict]:
         at = [e for e in entries if not math.isnan(linear) and abs(e["strength"] - linear) <= 1e-9 * linear]
         fail = [e for e in entries if not math.isnan(failed) and abs(e["strength"] - failed) <= 1e-9 * failed]
 
+        calibrated = bool(at) and all(e.get("calibrated_model") for e in at)
+
+        def model(e, calibrated=calibrated):
+            return e["calibrated_model"] if calibrated else e.get("model", "")
+
         def mean(es, k):
             values = [e[k] for e in es if not math.isnan(e[k])]
             return float(np.mean(values)) if values else math.nan
@@ -188,8 +200,8 @@ def linear_ranges(table: list[dict]) -> list[dict]:
                     "linear_pressure_change": mean(at, "pressure_change"),
                     "linear_contacts_changed": mean(at, "contacts_changed"),
                     "linear_profile_deviation": max((e["profile_deviation"] for e in at), default=math.nan),
-                    "linear_models": {m: sum(e.get("model") == m for e in at)
-                                      for m in sorted({e.get("model", "") for e in at})},
+                    "linear_models": {m: sum(model(e) == m for e in at) for m in sorted({model(e) for e in at})},
+                    "models_calibrated": calibrated,
                     "first_nonlinear_strength": failed,
                     "nonlinear_growth_to_overlap": mean(fail, "growth_to_overlap"),
                     "nonlinear_profile_deviation": max((e["profile_deviation"] for e in fail), default=math.nan),
