@@ -283,7 +283,8 @@ def test_the_map_tables_agree_with_the_run_files(ci_map):
     # null replicates (p >= 1/100), recorded beside the run's fit; the others have none
     r, = doc["linear_ranges"]
     assert r["linear_strength"] == small["strength"] and r["models_calibrated"] is True
-    record = json.load(open(os.path.join(out, "fits", small["name"] + ".calibrated.json")))
+    with open(os.path.join(out, "fits", small["name"] + ".calibrated.json")) as fh:
+        record = json.load(fh)
     assert record["document"]["n_null"] == 99 and small["calibrated_model"] == record["document"]["model"]
     assert 0.01 <= small["calibrated_odd_vs_even_p"] <= 1 and paper["calibrated_model"] == ""
 
