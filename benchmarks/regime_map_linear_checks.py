@@ -1,12 +1,10 @@
-"""The regime map's linear-range fits checked two ways the map itself does not (issue 31).
+"""The regime map's linear-range fits: the calibrated odd-versus-even verdict and the mirror images (issue 31).
 
 For every run at the linear strength of a regime-map folder (``linear_ranges[i].linear_strength``: the largest
 growth at which every seed's response per unit growth collapsed):
 
-1. **Calibrated odd-versus-even test.**  The map fits with ``null_replicates = 0`` (its tables compare fitted
-   parameters), so its preferred model rests on the likelihood ratio against a chi2(1) reference.  Here the same
-   run is refitted with the fit's default calibration (99 sector-bootstrap replicates under the even null, each
-   refitted): the calibrated p-value of odd against even and the preferred model.
+1. **Calibrated odd-versus-even test**, as the map makes it (:mod:`oddgrowth.experiments.regime_map.calibration`,
+   read from its cache in ``fits/``), beside the map's own uncalibrated fit (chi2(1) reference).
 2. **Mirror image.**  The packing reflected through a line through its centre
    (:meth:`~oddgrowth.analysis.data.displacement.DisplacementData.mirrored`) is an equally valid packing of the
    same material.  A material handedness would show as a tangential response that keeps its sign from packing to
@@ -19,7 +17,7 @@ Usage::
         > docs/regime_map/linear_checks.md
 
 (the folders with their ``runs/``: the committed docs/regime_map/* hold the tables, the runs stay where the map
-ran).  About a minute per N = 15000 run on 2 cores (the 99 replicates).
+ran).  Seconds per run once the map has its calibrated fits.
 """
 
 from __future__ import annotations
@@ -34,26 +32,18 @@ import numpy as np
 
 from oddgrowth.analysis.data.readers import read_displacements
 from oddgrowth.analysis.fit.datasets import fit_datasets
-from oddgrowth.experiments.regime_map import FIT_DEFAULTS
+from oddgrowth.experiments.regime_map import FIT_DEFAULTS, calibration
 from oddgrowth.experiments.sweeps import FitOptions
 
-#: The calibration of the check: the fit's own default (FitOptions' null_replicates).
-CALIBRATED = FitOptions()
+#: The calibration of the check: the map's (the fit's default null replicates over the map's fit options).
+CALIBRATED = calibration.calibrated_options(FitOptions(**FIT_DEFAULTS), workers=2)
 
 
 def linear_runs(folder: str) -> list[dict]:
-    """The map's table entries at each linear range's strength (amplitude series), with the range's key."""
+    """The map's table entries at each linear range's strength (amplitude series)."""
     with open(os.path.join(folder, "regime_map.json")) as fh:
         doc = json.load(fh)
-    out = []
-    for rng in doc["linear_ranges"]:
-        s = rng["linear_strength"]
-        if s is None or (isinstance(s, float) and math.isnan(s)):
-            continue
-        out += [e for e in doc["linear"]
-                if e["series"] == "amplitude" and e["N"] == rng["N"] and e["pressure"] == rng["pressure"]
-                and e["growth_exponent"] == rng["growth_exponent"] and abs(e["strength"] - s) <= 1e-9 * s]
-    return out
+    return calibration.at_linear_strength(doc["linear"], doc["linear_ranges"])
 
 
 def _wrap(theta: float) -> float:
@@ -64,8 +54,8 @@ def _wrap(theta: float) -> float:
 def check(folder: str, entry: dict) -> dict:
     path = os.path.join(folder, "runs", entry["name"] + ".npz")
     data = read_displacements(path)
-    kwargs = CALIBRATED.fit_kwargs()
-    calibrated = fit_datasets([data], **kwargs).to_dict()
+    # the map's own calibrated fit (its cache in fits/, made here if the map had none)
+    calibrated = calibration.calibrate(folder, [entry], CALIBRATED)[entry["name"]]
     quick = FitOptions(**FIT_DEFAULTS).fit_kwargs()
     plain, mirror = (fit_datasets([d], **quick).to_dict() for d in (data, data.mirrored()))
 
@@ -79,8 +69,8 @@ def check(folder: str, entry: dict) -> dict:
         "name": entry["name"], "N": entry["N"], "pressure": entry["pressure"], "seed": entry["seed"],
         "growth_exponent": entry["growth_exponent"], "amplitude": entry["amplitude"],
         "map_model": entry.get("model", ""), "map_odd_vs_even_p": plain["chirality"]["p_value"],
-        "calibrated_model": calibrated["model"], "calibrated_odd_vs_even_p": calibrated["chirality"]["p_value"],
-        "calibrated_n_null": calibrated["chirality"]["n_null"],
+        "calibrated_model": calibrated["model"], "calibrated_odd_vs_even_p": calibrated["odd_vs_even_p"],
+        "calibrated_n_null": calibrated["n_null"],
         "odd_theta": th, "odd_theta_stderr": plain["odd"]["stderr"].get("theta"),
         "odd_kappa_r_out2": plain["odd"]["kappa_r_out2"],
         "tangential_amplitude": a, "tangential_stderr": sa, "tangential_magnitude": q,

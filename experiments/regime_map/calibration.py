@@ -32,11 +32,11 @@ CALIBRATED_REPLICATES = N_NULL
 
 def at_linear_strength(table: list[dict], ranges: list[dict]) -> list[dict]:
     """The amplitude-series entries of ``table`` at their range's ``linear_strength`` (none where a pressure has
-    no linear range)."""
+    no linear range: NaN, or None in ``regime_map.json``)."""
     out = []
     for rng in ranges:
         s = rng["linear_strength"]
-        if s != s:  # NaN: no linear range
+        if s is None or s != s:
             continue
         out += [e for e in table if e["series"] == "amplitude" and e["N"] == rng["N"]
                 and e["pressure"] == rng["pressure"] and e["growth_exponent"] == rng["growth_exponent"]
