@@ -13,6 +13,8 @@ from oddgrowth.analysis.data.linearity import (
     contact_overlaps,
     growth_to_overlap,
     growth_to_overlap_of_run,
+    rattlers,
+    response_collapse,
 )
 from oddgrowth.theory.growth import Sphere
 
@@ -107,3 +109,44 @@ def test_the_profile_measures_the_growth_to_overlap_from_the_files_radii_and_the
             fit = fit_datasets([data], bootstrap=0, null_replicates=0, refits=0)
             assert any("mean contact overlaps" in w and "linear theory" in w for w in fit.warnings)
             assert fit.to_dict()["samples"][0]["growth_to_overlap"]["ratio_max"] == pytest.approx(scale, rel=1e-9)
+
+
+def _hexagon_and_strays():
+    """A compressed hexagon of 7 disks (spacing 0.99, radii 0.5: the centre has 6 contacts, each ring disk 3), a
+    disk touching one ring disk only, a disk touching it (2 contacts, both with the first stray: removed after
+    it) and a free disk."""
+    ring = [[0.99 * math.cos(k * math.pi / 3), 0.99 * math.sin(k * math.pi / 3)] for k in range(6)]
+    x = np.array([[0.0, 0.0], *ring, [1.98, 0.0], [2.97, 0.0], [0.0, -2.6]])
+    return x, np.full(len(x), 0.5)
+
+
+def test_rattlers_are_the_disks_not_held_by_three_load_bearing_contacts():
+    x, r = _hexagon_and_strays()
+    assert rattlers(x, r, 20.0).tolist() == [False] * 7 + [True] * 3
+    # a disk touching the wall is never a rattler (the wall holds it): the chain's end at the container
+    assert rattlers(x, r, 3.47).tolist() == [False] * 7 + [True, False, True]
+    with pytest.raises(ValueError, match="must be"):
+        rattlers(x[:, :1], r, 20.0)
+
+
+def test_response_collapse_without_rattlers_ignores_a_coasting_rattler():
+    """Damped dynamics lets a rattler coast (the stop bounds forces, not speeds): a rattler moved far changes the
+    per-disk and profile deviations, not those without rattlers.  A compressed triangular lattice (spacing 0.99,
+    radii 0.5) whose centre disk is replaced by a small free one (radius 0.3)."""
+    i, j = np.meshgrid(np.arange(-8, 9), np.arange(-8, 9))
+    x = np.c_[0.99 * (i + j / 2).ravel(), 0.99 * (math.sqrt(3) / 2 * j).ravel()]
+    x = x[np.hypot(x[:, 0], x[:, 1]) < 6.0]
+    r = np.full(len(x), 0.5)
+    centre = int(np.argmin(np.hypot(x[:, 0], x[:, 1])))
+    r[centre] = 0.3
+    assert rattlers(x, r, 7.0)[centre]
+    field = '{"name": "sphere", "R": 60.0, "amplitude": 1.0}'
+    base = {"positions_before": x, "radii_before": r, "radii_after": r, "r_out": np.asarray(7.0),
+            "center": np.zeros(2), "growth_json": np.asarray(field)}
+    d = 1e-4 * x  # the same uniform dilation of every disk in both runs
+    coast = d.copy()
+    coast[centre] = [0.05, 0.0]  # the free disk coasted far (500x the response of its neighbours)
+    ref, other = {**base, "positions_after": x + d}, {**base, "positions_after": x + coast}
+    assert response_collapse(ref, other, bins=4)["disk_deviation"] > 1
+    held = response_collapse(ref, other, bins=4, without_rattlers=True)
+    assert held["disk_deviation"] == 0.0 and held["profile_deviation"] == 0.0

@@ -31,9 +31,8 @@ from scipy.spatial import cKDTree
 from ...theory import validate
 from ...theory.growth import GrowthField, field_from_json
 
-__all__ = ["LINEAR_GROWTH_TO_OVERLAP", "contact_changes", "contact_overlaps", "growth_strength",
-           "growth_to_overlap", "growth_to_overlap_of_run", "measured_growth_to_overlap", "response_collapse",
-           "run_field"]
+__all__ = ["LINEAR_GROWTH_TO_OVERLAP", "contact_changes", "contact_overlaps", "growth_strength", "growth_to_overlap",
+           "growth_to_overlap_of_run", "measured_growth_to_overlap", "rattlers", "response_collapse", "run_field"]
 
 #: The largest imposed radius change, in mean contact overlaps, at which a response was linear in the regime map
 #: (N = 2000, 3 seeds, P = 2, 0.2, 0.02, 0.005, a = 1/2 and 1/4: the response per unit growth strength within 5 %
@@ -212,11 +211,37 @@ def contact_changes(positions_before, radii_before, positions_after, radii_after
             "changed_fraction": (opened + formed) / len(before) if before else math.nan}
 
 
+def rattlers(positions, radii, container_radius: float, center=(0.0, 0.0), *, min_contacts: int = 3) -> np.ndarray:
+    """Boolean ``[n]``: the rattlers of a packing, the disks that carry no load: fewer than ``min_contacts``
+    disk-disk contacts among the load-bearing disks, removed repeatedly; a disk touching the wall is never one
+    (:func:`oddgrowth.numerics.md.moduli.remove_rattlers`).  In 2D a disk needs 3 contacts to be held.
+
+    A rattler is held by no force, so its displacement on growth is not the packing's response: energy
+    minimisation leaves it where it was, damped dynamics lets it coast in its cage until the stop (which bounds
+    forces, not speeds: :data:`oddgrowth.numerics.md.damped.STOPPING_RULE`).
+
+    Examples
+    --------
+    >>> x = [[-0.99, 0.0], [0.0, 0.0], [0.99, 0.0], [0.0, 2.5]]   # a chain of three and one free disk
+    >>> rattlers(x, [0.5] * 4, 10.0).tolist()
+    [True, True, True, True]
+    """
+    from ...numerics.md.moduli import contact_network, remove_rattlers
+
+    x = validate.real_array("positions", positions)
+    r = validate.real_array("radii", radii)
+    if x.ndim != 2 or x.shape[1:] != (2,) or r.shape != (x.shape[0],):
+        raise ValueError(f"positions {x.shape} and radii {r.shape} must be [n, 2] and [n]")
+    x = x - np.asarray(center, dtype=float)
+    at_wall = np.hypot(x[:, 0], x[:, 1]) + r >= float(container_radius)
+    return ~remove_rattlers(len(r), contact_network(x, r), at_wall, min_contacts)
+
+
 def _displacement(arrays) -> np.ndarray:
     return np.asarray(arrays["positions_after"], dtype=float) - np.asarray(arrays["positions_before"], dtype=float)
 
 
-def response_collapse(reference, other, *, bins: int | None = None) -> dict:
+def response_collapse(reference, other, *, bins: int | None = None, without_rattlers: bool = False) -> dict:
     """How far run ``other``'s response per unit growth strength is from run ``reference``'s (same packing).
 
     Both are run files' arrays (``np.load`` of simulate's NPZ) that grew one jammed packing (same
@@ -231,6 +256,8 @@ def response_collapse(reference, other, *, bins: int | None = None) -> dict:
       is the noise of disorder, so relative to itself it says little);
     - ``strength``, ``reference_strength``.
 
+    ``without_rattlers``: leave out the reference packing's :func:`rattlers` (before growth) from every deviation.
+
     Raises ``ValueError`` when the two runs did not start from one packing, or the reference did not move.
     """
     from .profiles import DEFAULT_BINS, radial_components, radial_profile
@@ -240,14 +267,17 @@ def response_collapse(reference, other, *, bins: int | None = None) -> dict:
         raise ValueError("other: the two runs did not grow one packing (their positions_before differ)")
     s_ref = growth_strength(run_field(reference), float(_scalar(reference, "r_out")))
     s_other = growth_strength(run_field(other), float(_scalar(other, "r_out")))
-    d_ref, d_other = _displacement(reference) / s_ref, _displacement(other) / s_other
+    keep = np.ones(xr.shape[0], dtype=bool)
+    if without_rattlers:
+        keep = ~rattlers(xr, reference["radii_before"], float(_scalar(reference, "r_out")), _center(reference))
+    d_ref, d_other = _displacement(reference)[keep] / s_ref, _displacement(other)[keep] / s_other
     size = float(np.linalg.norm(d_ref))
     if not size > 0:
         raise ValueError("reference: its disks did not move (no response to compare with)")
 
     def profile(arrays, s):
         r_out = float(_scalar(arrays, "r_out"))
-        p = radial_profile(radial_components(arrays["positions_before"], arrays["positions_after"],
+        p = radial_profile(radial_components(arrays["positions_before"][keep], arrays["positions_after"][keep],
                                              _center(arrays), r_out), r_out,
                            bins=DEFAULT_BINS if bins is None else bins)
         return p.d_r / s, p.d_theta / s
