@@ -297,10 +297,30 @@ fig.tight_layout()
 plt.show()
 
 # %% [markdown]
+# Which model do the linear-range runs prefer? The map's own fits are made without null replicates (cheap), and
+# without them the fit never prefers the odd model: an uncalibrated likelihood ratio claims nothing. So the map
+# refits the runs at the linear strength with the calibrated odd-versus-even test (99 sector-bootstrap
+# replicates under the even null, each refitted; the smallest possible $p$ is 0.01):
+
+# %%
+for e in doc["linear"]:
+    if e.get("calibrated_model"):
+        print(f"P = {e['pressure']:g}, a = {e['growth_exponent']:g}, seed {e['seed']}, E = {e['amplitude']:g}: "
+              f"calibrated model {e['calibrated_model']:7s} (odd vs even p = {e['calibrated_odd_vs_even_p']:.2g}), "
+              f"theta = {pm(e['odd_theta'], e['odd_theta_stderr'], 2)}, tangential magnitude p = "
+              f"{e['tangential_magnitude_p']:.2g}")
+
+# %% [markdown]
 # Inside the linear range at $P = 2$ the fit is stable: on seed 1, $\kappa r_\mathrm{out}^2 \approx 8$ with
-# $\theta$ within its error of 0 and elastic $\nu \approx 0.74$, the same at every strength. A screened but
-# **even** response, not an odd one. (Seed 2 gives $\kappa r_\mathrm{out}^2 \approx 4.6$ with errors nearly as
-# large as the value, again $\theta$ within its error of 0.) At the paper's amplitude seed 1 jumps: $\kappa
+# $\theta$ within its error of 0 and elastic $\nu \approx 0.74$, the same at every strength: a screened but
+# **even** response. Seed 2 is different: its tangential response is beyond what the sector-to-sector scatter
+# allows, so the calibrated test prefers the **odd** model at both exponents, yet its $\theta$ is within its
+# error of 0 ($\kappa r_\mathrm{out}^2 \approx 4.6$ with errors nearly as large). The odd model is needed
+# here for a tangential response, not for a phase the data resolve. Mirror symmetry makes the sign of such a
+# response random from packing to packing; whether it belongs to the material (the paper's spontaneous
+# chirality) or to disorder correlated over more than one sector is what the size study (6.5) asks.
+#
+# At the paper's amplitude seed 1 jumps: $\kappa
 # r_\mathrm{out}^2$ to several hundred and the odd model's $\nu$ to the bound 1 of the fitter. Nothing in the
 # material changed; the fit is describing a rearranged packing with a linear theory. At $P = 0.005$ the
 # parameters wander with the strength and between seeds, as expected of a response that is not linear anywhere
@@ -558,6 +578,11 @@ print(f"2. Inside it, theta is within {theta_z:.1f} standard errors of 0 on ever
       f"four probes agree on theta (p = {theta_test['p_value']:.2f}): screened (kappa r_out^2 "
       f"{min(e['odd_kappa_r_out2'] for e in inside):.2g}-{max(e['odd_kappa_r_out2'] for e in inside):.2g}) "
       f"but even, {'not odd' if theta_z < 2 else 'odd?'}.")
+calibrated = [e for e in doc["linear"] if e.get("calibrated_model") and e["pressure"] == 2.0]
+odd = [e for e in calibrated if e["calibrated_model"] == "odd"]
+print(f"   The calibrated odd-versus-even test prefers odd on {len(odd)} of {len(calibrated)} linear-range runs "
+      f"(seeds {sorted({e['seed'] for e in odd})}, both exponents): a tangential response beyond the sector "
+      "scatter, with theta within its error of 0.")
 print(f"3. The tangential response falls with N as N^{tang['slope']:.2f} ({tang['z_from']['disorder only']:+.1f} s.e. "
       f"from disorder alone, {tang['z_from']['odd response']:+.1f} from a fixed odd response), and the screening "
       f"length grows as N^{length['slope']:.2f} ({length['z_from']['no intrinsic length']:+.1f} s.e. from no "
@@ -571,11 +596,13 @@ print(f"(quick mode: seeds {cfg['seeds']}, N <= {max(cfg['sizes'])}; the full mo
       f"pressures {list(full['pressures'])}, sizes {list(full['sizes'])})")
 
 # %% [markdown]
-# **Is it odd?** Not where the question can be asked. Far above jamming ($P = 2$), inside the linear range, the
-# response of these packings is elastic or weakly and evenly screened: $\theta$ is consistent with 0 on every run
-# and for every probe,
-# and what tangential response there is shrinks with $N$ like the noise of disorder. Its screening length tracks
-# the container, not the grains.
+# **Is it odd?** Not in the paper's sense where the question can be asked. Far above jamming ($P = 2$), inside
+# the linear range, $\theta$ is consistent with 0 on every run and for every probe: no odd phase like the paper's
+# $\pi/6$. One of the two packings does have a tangential response beyond its own sector-to-sector scatter (the
+# calibrated test prefers the odd model there), of a sign that mirror symmetry makes random; what tangential
+# response there is shrinks with $N$ like the noise of disorder, and the screening length tracks the container,
+# not the grains. Telling a per-packing material handedness from disorder correlated over more than a sector
+# needs the full mode's sizes and seeds.
 #
 # **When?** Only at small pushes: at $P = 2$ up to a tenth of the paper's growth amplitude. The paper's own
 # amplitude already rearranges the packing there, and its fits then return a large $\kappa$ and a Poisson ratio

@@ -258,6 +258,15 @@ def test_summary_names_the_engine_of_each_phase(tmp_path, capsys):
     assert [row.split("  ")[-1] for row in rows] == ["numpy / numpy"]
 
 
+def test_a_run_from_an_initial_file_says_it_read_the_disks(tmp_path, capsys):
+    first, second = tmp_path / "a.npz", tmp_path / "b.npz"
+    assert main(["simulate", "--N", "12", "--pressure", "0.5", "--out", str(first), "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["simulate", "--initial", str(first), "--out", str(second)]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].startswith("oddgrowth simulate: read 12 disks in a container"), err[0]
+
+
 @pytest.mark.parametrize("n", ["2", "3"])
 def test_two_and_three_disks_are_simulated(tmp_path, capsys, n):
     """--N 2 and 3 are in the documented range; they failed in the barostat and left the checkpoint."""

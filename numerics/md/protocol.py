@@ -228,7 +228,8 @@ def _run(run: RunState, engine: Engine, out: str, checkpoint: str, initial, cloc
             run.current_phi = float(np.sum(run.radii**2) / run.container_radius**2)
             run.phase = "compress"
         times.stop()
-        logger.info("placed %d disks in a container of radius %.4g%s", p.N, run.container_radius, engine.describe())
+        logger.info("%s %d disks in a container of radius %.4g%s",
+                    "read" if run.initial_file else "placed", p.N, run.container_radius, engine.describe())
         save()
 
     if run.phase == "initial_relax":
