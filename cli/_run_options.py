@@ -242,7 +242,8 @@ def _fit_fields(args: argparse.Namespace) -> dict:
     return {**binning, "bootstrap": scene.bootstrap, "seed": args.seed, "R": scene.R, "r_out": scene.r_out,
             "center": None if scene.center is None else tuple(scene.center), "r_min": scene.r_min,
             "r_max": scene.r_max, "growth": scene.growth, "null_replicates": args.null_replicates,
-            "refits": args.refits, "wall": args.wall, "source": args.source, "workers": args.workers}
+            "refits": args.refits, "wall": args.wall, "source": args.source, "workers": args.workers,
+            "rattlers": args.rattlers}
 
 
 def _fit_workers(fit_options: tuple[str, ...]) -> int:

@@ -42,6 +42,10 @@ def add_parser(subparsers):
     p.add_argument("--source", choices=("leading", "exact"), default="leading",
                    help="growth source of the model: leading (-lam r/R^2, paper App. C) or exact (lam phi'(r) of "
                         "the flattened sphere)")
+    p.add_argument("--rattlers", choices=("keep", "drop"), default="keep",
+                   help="keep or drop the rattlers (disks with fewer than 3 load-bearing contacts before growth: "
+                        "damped dynamics lets them coast, energy minimisation leaves them; needs the grains' radii; "
+                        "default keep)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--csv", default=None, metavar="FILE",
                    help="write the fitted parameters as a flat table, one row per sample and model (cli/_fit_csv.py)")
@@ -128,7 +132,7 @@ def run(args) -> int:
         fit = fit_datasets(datasets, R=scene.R, r_out=scene.r_out, center=scene.center, bins=scene.bins,
                            bootstrap=scene.bootstrap, seed=args.seed, r_min=scene.r_min, r_max=scene.r_max,
                            refits=args.refits, null_replicates=args.null_replicates, wall=args.wall,
-                           source=args.source, workers=args.workers, growth=scene.growth)
+                           source=args.source, workers=args.workers, growth=scene.growth, rattlers=args.rattlers)
     doc = fit.to_dict()
     if args.plot is not None:
         from ..paper_figs.fit_plot import plot_fit

@@ -31,8 +31,12 @@ from scipy.spatial import cKDTree
 from ...theory import validate
 from ...theory.growth import GrowthField, field_from_json
 
-__all__ = ["LINEAR_GROWTH_TO_OVERLAP", "contact_changes", "contact_overlaps", "growth_strength", "growth_to_overlap",
-           "growth_to_overlap_of_run", "measured_growth_to_overlap", "rattlers", "response_collapse", "run_field"]
+__all__ = ["LINEAR_GROWTH_TO_OVERLAP", "RATTLER_CHOICES", "contact_changes", "contact_overlaps", "growth_strength",
+           "growth_to_overlap", "growth_to_overlap_of_run", "measured_growth_to_overlap", "rattlers",
+           "response_collapse", "run_field", "without_rattlers"]
+
+#: What a fit does with the rattlers (:func:`without_rattlers`): ``keep`` them (default) or ``drop`` them.
+RATTLER_CHOICES = ("keep", "drop")
 
 #: The largest imposed radius change, in mean contact overlaps, at which a response was linear in the regime map
 #: (N = 2000, 3 seeds, P = 2, 0.2, 0.02, 0.005, a = 1/2 and 1/4: the response per unit growth strength within 5 %
@@ -235,6 +239,27 @@ def rattlers(positions, radii, container_radius: float, center=(0.0, 0.0), *, mi
     x = x - np.asarray(center, dtype=float)
     at_wall = np.hypot(x[:, 0], x[:, 1]) + r >= float(container_radius)
     return ~remove_rattlers(len(r), contact_network(x, r), at_wall, min_contacts)
+
+
+def without_rattlers(data, r_out: float, center):
+    """``data`` (a :class:`~oddgrowth.analysis.data.displacement.DisplacementData`) without its :func:`rattlers`
+    before growth, found from the grains' radii the file gives (``meta["radii_before"]``), the container radius
+    ``r_out`` and the centre; a warning line says how many were left out.  ``ValueError`` when the file gives no
+    radii.  Their displacement is not the packing's response (damped dynamics lets them coast, energy
+    minimisation leaves them in place), so leaving them out makes the two relaxers' data comparable."""
+    from dataclasses import replace
+
+    radii = data.meta.get("radii_before")
+    if radii is None:
+        raise ValueError(f"{data.source}: rattlers=drop needs the grains' radii before growth, which this file does "
+                         "not give (NPZ radii_before, a LAMMPS dump's radius or diameter column, GSD diameters)")
+    drop = rattlers(data.positions_before, radii, r_out, center)
+    meta = {k: (np.asarray(v)[~drop] if k in ("radii_before", "radii_after") and v is not None else v)
+            for k, v in data.meta.items()}
+    note = (f"{data.source}: {int(drop.sum())} rattlers (disks with fewer than 3 load-bearing contacts before "
+            "growth) left out")
+    return replace(data, positions_before=data.positions_before[~drop], positions_after=data.positions_after[~drop],
+                   ids=None if data.ids is None else data.ids[~drop], meta=meta, warnings=(*data.warnings, note))
 
 
 def _displacement(arrays) -> np.ndarray:

@@ -486,7 +486,7 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
                  r_max=None, refits: int = N_REFITS, null_replicates: int = N_NULL, per_sample: bool = True,
                  wall: str = "clamped", source: str = "leading", null_search=NULL_SEARCH,
                  workers: int = 1, local_null_nfev: int = LOCAL_NULL_NFEV, growth=None,
-                 sparse: str = "merge") -> DataFit:
+                 sparse: str = "merge", rattlers: str = "keep") -> DataFit:
     """Fit the elastic, even and odd models to one or several datasets (each with its own scene).
 
     Parameters
@@ -505,7 +505,14 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
     growth : GrowthField or mapping, optional
         The growth field, or parameters overriding each file's (:func:`growth_of`, with ``R``); each dataset is
         fitted with its own field (:mod:`~oddgrowth.analysis.fit.fields`; :data:`NOT_FITTED` is refused).
+    rattlers : {"keep", "drop"}
+        ``drop``: leave out each dataset's rattlers before growth
+        (:func:`~oddgrowth.analysis.data.linearity.without_rattlers`; needs the grains' radii).
     """
+    from ..data.linearity import RATTLER_CHOICES, without_rattlers
+
+    if rattlers not in RATTLER_CHOICES:
+        raise ValueError(f"rattlers={rattlers!r} must be one of {', '.join(RATTLER_CHOICES)}")
     datasets = list(datasets)
     if not datasets:
         raise ValueError("no input data")
@@ -523,6 +530,8 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
             fittable(d, g)
         scenes = [scene_of(d, R=None if g is None else g.params().get("R"), r_out=r_out, center=center,
                            need_R=_needs_R(g)) for d, g in zip(datasets, fields)]
+    if rattlers == "drop":
+        datasets = [without_rattlers(d, ri, c) for d, (_Ri, ri, c) in zip(datasets, scenes)]
     refuse_repeated_packings(datasets, scenes)
     profiled = [profile_data(d, r_out=ri, center=c, bins=bins, bootstrap=bootstrap, n_sectors=n_sectors,
                              min_count=min_count, seed=seed + i, r_min=r_min, r_max=r_max, R=Ri, sparse=sparse,

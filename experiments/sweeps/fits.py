@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
+from ...analysis.data.linearity import RATTLER_CHOICES
 from ...analysis.defaults import (
     DEFAULT_BINS,
     DEFAULT_BOOTSTRAP,
@@ -83,7 +84,9 @@ class FitOptions:
     scene; ``r_min``, ``r_max``: the fitted radial range; ``growth``: override of the file's growth field
     (:func:`~oddgrowth.analysis.fit.datasets.growth_of`); ``null_replicates``, ``refits``: the chirality test's
     calibration and the refits of an optimum next to a resonance; ``wall``, ``source``: the model's wall and
-    growth source; ``workers``: processes refitting the null replicates (the result does not depend on it).
+    growth source; ``workers``: processes refitting the null replicates (the result does not depend on it);
+    ``rattlers``: ``keep`` or ``drop`` the rattlers before growth
+    (:func:`~oddgrowth.analysis.data.linearity.without_rattlers`).
     Checked once: ``ValueError`` naming the field.
 
     >>> FitOptions(null_replicates=39).changed()
@@ -109,6 +112,7 @@ class FitOptions:
     wall: str = "clamped"
     source: str = "leading"
     workers: int = 1
+    rattlers: str = "keep"
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -136,6 +140,8 @@ class FitOptions:
             raise ValueError(f"wall={self.wall!r} must be one of {', '.join(WALLS)}")
         if self.source not in SOURCES:
             raise ValueError(f"source={self.source!r} must be one of {', '.join(SOURCES)}")
+        if self.rattlers not in RATTLER_CHOICES:
+            raise ValueError(f"rattlers={self.rattlers!r} must be one of {', '.join(RATTLER_CHOICES)}")
         set_(self, "workers", _integer("workers", self.workers, 1, os.cpu_count() or 1))
 
     def changed(self) -> dict:
@@ -166,7 +172,8 @@ class FitOptions:
         return {"R": self.R, "r_out": self.r_out, "center": None if self.center is None else list(self.center),
                 "bins": bins, "bootstrap": self.bootstrap, "seed": self.seed, "r_min": self.r_min,
                 "r_max": self.r_max, "refits": self.refits, "null_replicates": self.null_replicates,
-                "wall": self.wall, "source": self.source, "workers": self.workers, "growth": self.growth}
+                "wall": self.wall, "source": self.source, "workers": self.workers, "growth": self.growth,
+                "rattlers": self.rattlers}
 
 
 def fit_document(inputs: Sequence[str], options: FitOptions | None = None) -> dict:
