@@ -50,19 +50,20 @@ def test_fit_npz_json_and_plot(odd_npz, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fit.png"]
 
 
-def test_fit_drops_the_rattlers_when_asked(odd_npz):
+def test_fit_drops_the_rattlers_when_asked(odd_npz, capsys):
     """--rattlers drop leaves out the disks with fewer than 3 load-bearing contacts before growth (the committed
     MD packing: 33 of 2000) and says so; a file without radii (the synthetic one) is refused, exit 2."""
+    from oddgrowth.cli import main
+
     md = str(HERE / "data" / "fits" / "md_P2_R6_s1.npz")
-    out = run_cli("fit", md, "--rattlers", "drop", "--json", "--null-replicates", "0", "--bootstrap", "20")
-    assert out.returncode == 0, out.stderr
-    doc = json.loads(out.stdout)
+    assert main(["fit", md, "--rattlers", "drop", "--json", "--null-replicates", "0", "--bootstrap", "20"]) == 0
+    doc = json.loads(capsys.readouterr().out)
     assert doc["n_particles"] == 1967
     assert any("33 rattlers (disks with fewer than 3 load-bearing contacts before growth) left out" in w
                for w in doc["warnings"])
-    bad = run_cli("fit", str(odd_npz[0]), "--rattlers", "drop", "--null-replicates", "0")
-    assert bad.returncode == 2 and bad.stdout == "" and "needs the grains' radii" in bad.stderr
-    assert bad.stderr.strip().count("\n") == 0
+    assert main(["fit", str(odd_npz[0]), "--rattlers", "drop", "--null-replicates", "0"]) == 2
+    bad = capsys.readouterr()
+    assert bad.out == "" and "needs the grains' radii" in bad.err and bad.err.strip().count("\n") == 0
 
 
 def test_fit_table_output(odd_npz):
