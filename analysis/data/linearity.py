@@ -7,8 +7,8 @@ packing of soft disks holds its contacts by overlaps ``delta_ij = R_i + R_j - |x
 and close in numbers, the pressure changes by a finite fraction and the packing rearranges and re-jams: the
 response is not the linear one.  :func:`growth_to_overlap` returns the ratio of the imposed change (its largest
 and its rms value over the disks) to the mean contact overlap of the packing before growth.  Below
-:data:`LINEAR_GROWTH_TO_OVERLAP` a run may be linear; above it, it was not in any packing the regime map measured.
-The ratio is necessary, not sufficient: the overlaps are broadly distributed, and the weakest contacts open long
+:data:`LINEAR_GROWTH_TO_OVERLAP` a run may be linear; above it, no run of the N = 2000 packings the regime map
+measured was (larger packings stay linear somewhat further).  The ratio is not sufficient: the overlaps are broadly distributed, and the weakest contacts open long
 before the mean one would.  Whether a response is linear is measured by :func:`response_collapse` (the same
 packing grown at several amplitudes) and :func:`contact_changes`, as ``oddgrowth regime-map`` does.
 
@@ -39,12 +39,13 @@ __all__ = ["LINEAR_GROWTH_TO_OVERLAP", "RATTLER_CHOICES", "contact_changes", "co
 RATTLER_CHOICES = ("keep", "drop")
 
 #: The largest imposed radius change, in mean contact overlaps, at which a response was linear in the regime map
-#: (N = 2000, 3 seeds, P = 2, 0.2, 0.02, 0.005, a = 1/2 and 1/4: the response per unit growth strength within 5 %
+#: at N = 2000 (3 seeds, P = 2, 0.2, 0.02, 0.005, a = 1/2 and 1/4: the response per unit growth strength within 5 %
 #: of the smallest amplitude's; docs/regime_map/README.md): linear up to 0.018 at P = 2 and 0.023 at P = 0.2, not
-#: linear from 0.053 and 0.076 there, and not linear even at 0.0034 (P = 0.02) and 0.0085 (P = 0.005).  A run
-#: above it is beyond the linear regime; one below it is not thereby linear (module docstring).  The paper's
-#: growth is 0.18 (P = 2) to 8.5 (P = 0.005) at R/r_out = 6, a = 1/2.  (Was 1.0, one mean overlap, before the
-#: regime map measured it.)
+#: linear from 0.053 and 0.076 there, and not linear even at 0.0034 (P = 0.02) and 0.0085 (P = 0.005).  Larger
+#: packings stay linear further (N = 15000, P = 0.2: up to 0.078; P = 2, a = 1/4: 0.027), so a run above it is
+#: beyond the linear range the map found at N = 2000, not shown nonlinear; one below it is not thereby linear
+#: (module docstring).  The paper's growth is 0.18 (P = 2) to 8.5 (P = 0.005) at R/r_out = 6, a = 1/2.  (Was 1.0,
+#: one mean overlap, before the regime map measured it.)
 LINEAR_GROWTH_TO_OVERLAP = 0.02
 
 
