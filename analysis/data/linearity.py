@@ -8,9 +8,10 @@ and close in numbers, the pressure changes by a finite fraction and the packing 
 response is not the linear one.  :func:`growth_to_overlap` returns the ratio of the imposed change (its largest
 and its rms value over the disks) to the mean contact overlap of the packing before growth.  Below
 :data:`LINEAR_GROWTH_TO_OVERLAP` a run may be linear; above it, no run of the N = 2000 packings the regime map
-measured was (larger packings stay linear somewhat further).  The ratio is not sufficient: the overlaps are broadly distributed, and the weakest contacts open long
-before the mean one would.  Whether a response is linear is measured by :func:`response_collapse` (the same
-packing grown at several amplitudes) and :func:`contact_changes`, as ``oddgrowth regime-map`` does.
+measured was (larger packings stay linear somewhat further).  The ratio is not sufficient: the overlaps are broadly
+distributed, and the weakest contacts open long before the mean one would.  Whether a response is linear is
+measured by :func:`response_collapse` (the same packing grown at several amplitudes) and :func:`contact_changes`,
+as ``oddgrowth regime-map`` does.
 
 Examples
 --------
