@@ -36,12 +36,12 @@ def _arrays(path: str) -> dict:
         return {k: z[k] for k in z.files}
 
 
-def damped_twin(newton_path: str, work: str) -> tuple[str, float]:
-    """The damped (drag 0) relaxation of ``newton_path``'s packing grown by its field: (path, seconds; 0 when
-    reused)."""
+def damped_twin(newton_path: str, work: str) -> tuple[str, float | None]:
+    """The damped (drag 0) relaxation of ``newton_path``'s packing grown by its field: (path, seconds; None when
+    reused: the run file's ``wall_time_relax`` has the time it took)."""
     out = os.path.join(work, os.path.basename(newton_path).replace(".npz", "_damped0.npz"))
     if os.path.exists(out):
-        return out, 0.0
+        return out, None
     a = _arrays(newton_path)
     growth = json.loads(str(a["growth_json"]))
     growth.pop("R", None)
@@ -53,7 +53,7 @@ def damped_twin(newton_path: str, work: str) -> tuple[str, float]:
     return out, time.perf_counter() - start
 
 
-def compare(newton_path: str, damped_path: str, seconds: float) -> dict:
+def compare(newton_path: str, damped_path: str, seconds: float | None) -> dict:
     n, d = _arrays(newton_path), _arrays(damped_path)
     keep = ~rattlers(n["positions_before"], n["radii_before"], float(n["r_out"]), n["center"])
     every, held = (response_collapse(n, d, without_rattlers=w) for w in (False, True))
@@ -66,6 +66,7 @@ def compare(newton_path: str, damped_path: str, seconds: float) -> dict:
             "N": int(n["N"]), "pressure": float(n["pressure_target"]), "seed": int(n["seed"]),
             "amplitude": float(json.loads(str(n["growth_json"])).get("amplitude", 1.0)),
             "damped_steps": int(d["iterations_after"]), "damped_seconds": seconds,
+            "damped_wall_time_relax": float(d["wall_time_relax"]),
             "rattlers": int((~keep).sum()),
             "disk_deviation": every["disk_deviation"], "profile_deviation": every["profile_deviation"],
             "tangential_deviation": every["tangential_deviation"],
@@ -121,7 +122,7 @@ def main(argv=None) -> int:
                 print(f"{os.path.basename(newton)}: {rows[-1]['damped_steps']} damped steps, profile deviation "
                       f"{rows[-1]['profile_deviation']:.3g} -> {rows[-1]['profile_deviation_without_rattlers']:.3g} "
                       "without rattlers", file=sys.stderr, flush=True)
-    rows += [compare(n, d, float("nan")) for n, d in args.pair]
+    rows += [compare(n, d, None) for n, d in args.pair]  # made elsewhere: no time of ours
     if args.out:
         with open(args.out, "w") as fh:
             json.dump({"rows": rows}, fh, indent=1)

@@ -28,8 +28,6 @@ import math
 import os
 import sys
 
-import numpy as np
-
 from oddgrowth.analysis.data.readers import read_displacements
 from oddgrowth.analysis.fit.datasets import fit_datasets
 from oddgrowth.experiments.regime_map import FIT_DEFAULTS, calibration
@@ -128,8 +126,10 @@ def main(argv=None) -> int:
         return 1
     if args.out:
         with open(args.out, "w") as fh:
-            json.dump({"folders": args.folders, "null_replicates": CALIBRATED.null_replicates, "rows": rows}, fh,
-                      indent=1, default=lambda v: None if isinstance(v, float) and not np.isfinite(v) else v)
+            clean = [{k: None if isinstance(v, float) and not math.isfinite(v) else v for k, v in r.items()}
+                     for r in rows]  # strict JSON: a missing error is null
+            json.dump({"folders": args.folders, "null_replicates": CALIBRATED.null_replicates, "rows": clean}, fh,
+                      indent=1)
             fh.write("\n")
     sys.stdout.write(markdown(rows))
     return 0

@@ -32,8 +32,10 @@ def main(argv=None) -> int:
     for folder in args.folders:
         with open(os.path.join(folder, "regime_map.json"), encoding="utf-8") as fh:
             doc = json.load(fh)
+        size_pressures = {f"{p:g}" for p in doc["config"]["size_pressures"]}
         for pressure, s in doc["probe_strengths"].items():
-            strengths.setdefault(pressure, set()).add(round(s["strength"], 12))
+            if pressure in size_pressures:  # the strengths of the size study (the probes' at other pressures too)
+                strengths.setdefault(pressure, set()).add(round(s["strength"], 12))
         for e in doc["size"]:
             rows.setdefault(e["name"], {k: (math.inf if v is None and k == "screening_length" else
                                             math.nan if v is None else v) for k, v in e.items()})
