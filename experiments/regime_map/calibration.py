@@ -57,7 +57,8 @@ def calibrate(out: str, entries: list[dict], options: FitOptions, *,
     ``{name: {"model", "odd_vs_even_p", "n_null", "min_possible_p"}}``, from the cache where it is current."""
     say = log or (lambda _line: None)
     fits_dir = os.path.join(out, "fits")
-    ident_options = options.changed()
+    # the worker count changes nothing in a fit (FitOptions): a map resumed with other workers keeps its fits
+    ident_options = {k: v for k, v in options.changed().items() if k != "workers"}
     verdicts = {}
     names = sorted({e["name"] for e in entries})
     for k, name in enumerate(names):
