@@ -9,7 +9,7 @@ amplitudes at R/r_out = 6 and the paper's sphere over R/r_out, per pressure, see
 study (sphere, Gaussian bump at two widths, inflated inclusion at the linear strength found), each packing's own
 moduli, and the size study (the sphere at that strength over N).  Writes ``linear.csv``, ``linear_ranges.csv``,
 ``probes.csv``, ``moduli.csv``, ``size.csv``, ``regime_map.json``, ``regime_map.md`` and four figures.
-``--quick`` (default): N = 2000, 2 seeds, P in {2, 0.005}, sizes 500-2000 (about 15 min on 2 cores);
+``--quick`` (default): N = 2000, 2 seeds, P in {2, 0.005}, sizes 500-2000 (3-4 min on 2 cores);
 ``--full``: N = 2000 and 15000, 3 seeds, 4 pressures, sizes 2000-60000 (hours).  ``--linear-N``, ``--seeds``,
 ``--pressures``, ``--amplitudes``, ``--R-ratios``, ``--growth-exponents``, ``--sizes`` and ``--size-pressures``
 override a mode's lists.  Exit status 0 when every run was simulated and fitted, 1 when some failed (the tables
@@ -38,7 +38,7 @@ def add_parser(subparsers) -> None:
                               description=__doc__.splitlines()[0])
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--quick", dest="mode", action="store_const", const="quick",
-                      help="N = 2000, 2 seeds, P in {2, 0.005}, sizes 500, 1000, 2000 (default; about 15 min)")
+                      help="N = 2000, 2 seeds, P in {2, 0.005}, sizes 500, 1000, 2000 (default; 3-4 min on 2 cores)")
     mode.add_argument("--full", dest="mode", action="store_const", const="full",
                       help="N = 2000 and 15000, 3 seeds, 4 pressures, sizes up to 60000 (hours)")
     p.set_defaults(mode="quick")

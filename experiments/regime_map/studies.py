@@ -39,7 +39,7 @@ AMPLITUDE_DIGITS = 3
 
 #: The sizes of each mode.  ``linear_N``: packing sizes of the linear and probe studies; ``amplitudes``: the
 #: scaled sphere's (at :data:`REFERENCE_R_RATIO`); ``R_ratios``: the paper's sphere's curvature series;
-#: ``sizes`` and ``size_pressures``: the system-size study.  Quick runs on a laptop in about 15 min
+#: ``sizes`` and ``size_pressures``: the system-size study.  Quick runs in 3-4 min on 2 cores
 #: (BENCHMARKS.md ``regime-map --quick``); full is the issue's sizes (hours: the N = 60000 packings).
 MODES: dict[str, dict[str, Any]] = {
     "quick": {"linear_N": (2000,), "seeds": (1, 2), "pressures": (2.0, 0.005),
