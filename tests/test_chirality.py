@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _mirror import mirror
 
 from oddgrowth.analysis.data.readers import read_displacements
 from oddgrowth.analysis.fit.chirality import NULL_SEARCH, check_null_search, check_workers
@@ -149,7 +148,7 @@ def test_mirror_image_gets_the_same_calibrated_test_with_the_opposite_theta():
     flips sign, the statistic, every replicate's statistic and the p-value are the same (mirror symmetry of the
     test; also checked ad hoc on N = 4000 and N = 15000 packings with 99 replicates)."""
     data = read_displacements(str(FITS / "md_P2_R6_s1.npz"))
-    a, b = (fit_datasets([d], null_replicates=19, refits=0).joint for d in (data, mirror(data)))
+    a, b = (fit_datasets([d], null_replicates=19, refits=0).joint for d in (data, data.mirrored()))
     assert b.odd.params["theta"] == pytest.approx(-a.odd.params["theta"], rel=1e-6)
     assert b.chirality["statistic"] == pytest.approx(a.chirality["statistic"], rel=1e-9)
     # 1e-5, not 1e-6: the profiles and replicates of the two are exactly mirror images (checked bit for bit), but

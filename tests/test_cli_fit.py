@@ -448,7 +448,6 @@ def test_fit_table_states_units_signs_p_and_dropped_grains_in_plain_words():
 def test_fit_plot_states_model_p_units_with_short_labels(monkeypatch, tmp_path):
     """Issue 32: the plot title had an unclosed parenthesis, labels were full paths, no units, no p; the legend was
     clipped (now saved with bbox_inches="tight")."""
-    from _mirror import mirror
     from matplotlib.figure import Figure
 
     from oddgrowth.analysis.data.readers import read_displacements
@@ -464,7 +463,7 @@ def test_fit_plot_states_model_p_units_with_short_labels(monkeypatch, tmp_path):
 
     monkeypatch.setattr(Figure, "savefig", capture)
     data = read_displacements(str(SMALL))
-    fit = fit_datasets([data, mirror(data)], bootstrap=20, null_replicates=0, refits=0, per_sample=False)
+    fit = fit_datasets([data, data.mirrored()], bootstrap=20, null_replicates=0, refits=0, per_sample=False)
     plot_fit(fit, str(tmp_path / "fit.png"))
     fig = seen["fig"]
     title = fig._suptitle.get_text()

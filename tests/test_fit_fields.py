@@ -8,7 +8,6 @@ import math
 
 import numpy as np
 import pytest
-from _mirror import mirror
 
 from oddgrowth import displacement
 from oddgrowth.analysis.data.displacement import DisplacementData
@@ -131,10 +130,10 @@ def _particles(field, n=300, seed=4, truth=TRUTH, r_out=R_OUT):
 
 @pytest.mark.parametrize("field", [BUMP, Sphere(R, amplitude=0.3)])
 def test_the_pipeline_fits_a_file_of_any_field_and_its_mirror_image(field):
-    """300 particles of a bump or scaled-sphere run (tests/_mirror.py): the file's field is fitted, the mirror image
+    """300 particles of a bump or scaled-sphere run: the file's field is fitted, the mirror image (.mirrored())
     has the opposite theta and tangential amplitude and the same p-value."""
     data = _particles(field)
-    a, b = (fit_datasets([d], bins=8, bootstrap=20, null_replicates=9, refits=0) for d in (data, mirror(data)))
+    a, b = (fit_datasets([d], bins=8, bootstrap=20, null_replicates=9, refits=0) for d in (data, data.mirrored()))
     assert a.joint.scene["growth"] == [field.to_dict()] and b.samples[0].growth == field
     assert b.joint.odd.params["theta"] == pytest.approx(-a.joint.odd.params["theta"], rel=1e-6)
     assert b.samples[0].tangential["amplitude"] == pytest.approx(-a.samples[0].tangential["amplitude"], rel=1e-9)

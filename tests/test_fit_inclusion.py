@@ -7,7 +7,6 @@ import math
 
 import numpy as np
 import pytest
-from _mirror import mirror
 
 from oddgrowth import displacement
 from oddgrowth.analysis.data.readers import read_npz
@@ -160,9 +159,9 @@ def md_inclusion(tmp_path_factory):
 
 def test_a_tiny_md_inclusion_run_is_fitted_and_its_mirror_flips_theta(md_inclusion):
     """Data the model does not describe exactly: the fit converges, delta is finite with an error, and the
-    mirror image (tests/_mirror.py) flips theta exactly."""
+    mirror image (DisplacementData.mirrored) flips theta exactly."""
     f = fit_datasets([md_inclusion], bins=10, bootstrap=40, null_replicates=9, refits=0)
-    g = fit_datasets([mirror(md_inclusion)], bins=10, bootstrap=40, null_replicates=9, refits=0)
+    g = fit_datasets([md_inclusion.mirrored()], bins=10, bootstrap=40, null_replicates=9, refits=0)
     a, b = f.joint, g.joint
     assert a.odd.converged and math.isfinite(a.odd.params["delta"]) and 0 < a.odd.stderr["delta"] < math.inf
     assert a.odd.params["delta_imposed"] == 0.06 and f.samples[0].r_min == pytest.approx(1.2)

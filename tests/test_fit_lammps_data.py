@@ -19,7 +19,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _mirror import mirror
 
 from oddgrowth.analysis.data.displacement import DisplacementData
 from oddgrowth.analysis.data.readers import read_displacements
@@ -77,12 +76,12 @@ def test_fitter_equals_the_oracle_on_a_lammps_packing(lammps_fit):
 def test_mirror_image_flips_handedness(lammps, lammps_fit):
     """The model-free tangential amplitude flips exactly (default profile); the fitted kappa_o flips exactly
     with naive errors, which are mirror-invariant."""
-    b = fit_datasets([mirror(lammps)], **KW)
+    b = fit_datasets([lammps.mirrored()], **KW)
     ta, tb = lammps_fit.samples[0].tangential, b.samples[0].tangential
     assert ta["amplitude"] != 0.0
     assert tb["amplitude"] == -ta["amplitude"] and tb["stderr"] == ta["stderr"]
     assert tb["handedness"] == -ta["handedness"]
-    naive_a, naive_b = (fit_datasets([d], bootstrap=0, **KW).joint.odd for d in (lammps, mirror(lammps)))
+    naive_a, naive_b = (fit_datasets([d], bootstrap=0, **KW).joint.odd for d in (lammps, lammps.mirrored()))
     assert naive_b.chi2 == pytest.approx(naive_a.chi2, rel=1e-9)
     assert naive_a.params["kappa_o"] != 0.0
     assert naive_b.params["kappa_o"] == pytest.approx(-naive_a.params["kappa_o"], rel=1e-6)
@@ -92,7 +91,7 @@ def test_mirror_image_flips_handedness(lammps, lammps_fit):
 def test_default_fit_of_a_mirror_image_has_the_same_chi2(lammps, lammps_fit):
     """The sector bootstrap draws its sectors in a mirror-invariant order, so the image's errors and fit are the
     data's (before that fix: 45.005 vs 47.861)."""
-    b = fit_datasets([mirror(lammps)], **KW)
+    b = fit_datasets([lammps.mirrored()], **KW)
     assert b.joint.odd.chi2 == pytest.approx(lammps_fit.joint.odd.chi2, rel=1e-6)
 
 

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _mirror import mirror
 
 from oddgrowth.analysis.data.displacement import DisplacementData
 from oddgrowth.analysis.data.readers import read_displacements
@@ -27,7 +26,8 @@ def test_mirror_flips_d_theta_and_handedness_exactly(md):
     chiral = synthetic_particles(kappa=0.026, theta=math.pi / 6, nu=0.35, n=6000, rng=np.random.default_rng(0))
     for data in (md, chiral):
         a = profile_data(data, r_out=data.r_out, center=data.center, bootstrap=0)
-        b = profile_data(mirror(data), r_out=data.r_out, center=-data.center * np.array([-1, 1]), bootstrap=0)
+        m = data.mirrored()
+        b = profile_data(m, r_out=data.r_out, center=m.center, bootstrap=0)
         np.testing.assert_array_equal(b.profile.d_theta, -a.profile.d_theta)
         np.testing.assert_array_equal(b.profile.d_r, a.profile.d_r)
         assert b.tangential["amplitude"] == -a.tangential["amplitude"]
@@ -86,7 +86,7 @@ def test_rotating_the_data_changes_no_chirality_test():
 def test_mirror_flips_the_fitted_tangential_response():
     data = synthetic_particles(kappa=0.026, theta=math.pi / 6, nu=0.35, n=6000, rng=np.random.default_rng(1))
     kw = dict(bootstrap=0, null_replicates=0, refits=0)
-    a, b = fit_datasets([data], **kw), fit_datasets([mirror(data)], **kw)
+    a, b = fit_datasets([data], **kw), fit_datasets([data.mirrored()], **kw)
     assert b.joint.odd.params["kappa_o"] == pytest.approx(-a.joint.odd.params["kappa_o"], rel=1e-6)
     ta, tb = model_curves(a)["odd"][1], model_curves(b)["odd"][1]
     np.testing.assert_allclose(tb, -ta, rtol=1e-5, atol=1e-9 * np.max(np.abs(ta)))
@@ -96,7 +96,7 @@ def test_mirror_flips_the_fitted_tangential_response():
 def test_sample_plus_mirror_is_never_chiral_or_odd(md, which):
     data = md if which == "md" else synthetic_particles(kappa=0.026, theta=math.pi / 6, nu=0.35, n=6000,
                                                          rng=np.random.default_rng(2))
-    fit = fit_datasets([data, mirror(data)], bootstrap=50, null_replicates=0, refits=0, per_sample=False)
+    fit = fit_datasets([data, data.mirrored()], bootstrap=50, null_replicates=0, refits=0, per_sample=False)
     ens = fit.ensemble
     assert ens["p_value"] == 1.0 and not ens["chiral"] and ens["mean_amplitude"] == 0.0
     assert not fit.joint.chirality["chiral"] and fit.joint.model != "odd"

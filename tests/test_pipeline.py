@@ -249,17 +249,16 @@ def test_the_same_packing_twice_is_refused(how):
 def test_mirror_images_and_other_growths_are_not_the_same_packing():
     """A mirror image is another packing (d_theta and the positions' chirality phase flip), even when its
     displacements have no tangential part at all; so is the same jammed packing grown by another field."""
-    from _mirror import mirror
 
     from oddgrowth.analysis.fit.datasets import packing_fingerprint
 
     data = _md()
     print_of = lambda d: packing_fingerprint(d, r_out=d.r_out, center=d.center)  # noqa: E731
-    assert not print_of(mirror(data)).same_packing(print_of(data))
+    assert not print_of(data.mirrored()).same_packing(print_of(data))
     rel = data.positions_before - data.center
     radial = DisplacementData("radial.npz", data.positions_before, data.positions_before + 1e-3 * rel,
                               center=data.center, r_out=data.r_out, R=data.R)  # d_theta = 0 exactly
-    flipped = print_of(mirror(radial))
+    flipped = print_of(radial.mirrored())
     # the sorted radii and displacement components cannot tell these two apart: the positions' phase does
     assert np.max(np.abs(flipped.sorted_columns - print_of(radial).sorted_columns)) < 1e-12
     assert not flipped.same_packing(print_of(radial))
@@ -267,7 +266,7 @@ def test_mirror_images_and_other_growths_are_not_the_same_packing():
                                data.positions_before + 1.01 * (data.positions_after - data.positions_before),
                                center=data.center, r_out=data.r_out, R=data.R)
     assert not print_of(regrown).same_packing(print_of(data))
-    fit = fit_datasets([data, mirror(data)], bootstrap=0, null_replicates=0, refits=0, per_sample=False)
+    fit = fit_datasets([data, data.mirrored()], bootstrap=0, null_replicates=0, refits=0, per_sample=False)
     assert fit.to_dict()["n_samples"] == 2
 
 
@@ -426,12 +425,11 @@ def test_per_sample_fits_of_an_ensemble_are_the_single_fits():
     """Issue 32: samples[i].fit.model was "odd" by an uncalibrated test while the single fit of that file said
     otherwise, and a flag of the single fit was missing from the pair's warnings.  Each sample's fit is now its
     single fit with the same options: the same model and parameters, and its warnings raised in the pair's."""
-    from _mirror import mirror
 
     data = _small()
     kw = dict(bootstrap=20, null_replicates=20, refits=0, null_search=(1, 30))
-    pair = fit_datasets([data, mirror(data)], **kw)
-    for k, d in enumerate((data, mirror(data))):
+    pair = fit_datasets([data, data.mirrored()], **kw)
+    for k, d in enumerate((data, data.mirrored())):
         alone = fit_datasets([d], **kw).joint
         info = pair.per_sample[k]
         assert info["model"] == alone.model and info["odd"]["flags"] == alone.odd.flags

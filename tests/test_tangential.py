@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _mirror import mirror
 
 from oddgrowth.analysis.data.displacement import DisplacementData
 from oddgrowth.analysis.data.profiles import radial_components, radial_profile
@@ -119,7 +118,7 @@ def test_random_sign_chiral_packings_are_chiral_by_magnitude_not_by_handedness()
 @pytest.mark.parametrize("name", ["md_P0.005_R10_s1", "md_P2_R6_s1", "lammps_P2_R6_s1"])
 def test_a_mirror_image_has_the_same_magnitude_and_the_opposite_sign(name):
     data = read_displacements(str(FITS / f"{name}.npz"))
-    image = mirror(data)
+    image = data.mirrored()
     a = profile_data(data, r_out=data.r_out, center=data.center, bootstrap=0)
     b = profile_data(image, r_out=data.r_out, center=image.center, bootstrap=0)
     ma, mb = a.tangential_magnitude, b.tangential_magnitude
