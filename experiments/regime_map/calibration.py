@@ -23,6 +23,7 @@ from ...analysis.fit.chirality import N_NULL
 from ..sweeps import FitOptions
 from ..sweeps.fits import fit_document
 from ..sweeps.resume import file_identity, read_cache
+from .tables import at_strength
 
 __all__ = ["CALIBRATED_REPLICATES", "apply", "at_linear_strength", "calibrate", "calibrated_options"]
 
@@ -33,15 +34,10 @@ CALIBRATED_REPLICATES = N_NULL
 def at_linear_strength(table: list[dict], ranges: list[dict]) -> list[dict]:
     """The amplitude-series entries of ``table`` at their range's ``linear_strength`` (none where a pressure has
     no linear range: NaN, or None in ``regime_map.json``)."""
-    out = []
-    for rng in ranges:
-        s = rng["linear_strength"]
-        if s is None or s != s:
-            continue
-        out += [e for e in table if e["series"] == "amplitude" and e["N"] == rng["N"]
-                and e["pressure"] == rng["pressure"] and e["growth_exponent"] == rng["growth_exponent"]
-                and abs(e["strength"] - s) <= 1e-9 * s]
-    return out
+    return [e for rng in ranges
+            for e in at_strength([e for e in table if e["series"] == "amplitude" and e["N"] == rng["N"]
+                                  and e["pressure"] == rng["pressure"]
+                                  and e["growth_exponent"] == rng["growth_exponent"]], rng["linear_strength"])]
 
 
 def calibrated_options(options: FitOptions, workers: int) -> FitOptions:

@@ -32,8 +32,8 @@ from scipy import stats
 from ...analysis.data.linearity import contact_changes, growth_strength, response_collapse, run_field
 from .studies import REFERENCE_R_RATIO
 
-__all__ = ["PROFILE_TOLERANCE", "linear_ranges", "linear_table", "moduli_table", "probe_consistency", "probe_table",
-           "size_table", "size_trends"]
+__all__ = ["PROFILE_TOLERANCE", "at_strength", "linear_ranges", "linear_table", "moduli_table", "probe_consistency",
+           "probe_table", "size_table", "size_trends"]
 
 #: Largest relative rms deviation of ``d_r(r)/s`` from the smallest strength's for a run to count as linear.
 #: Measured on N = 2000, P = 2 (seed 1): strengths 7e-5 and 7e-4 agree to 1.0 %, the paper's 7e-3 is 26 % off;
@@ -153,6 +153,14 @@ def linear_table(rows: list[dict], out: str) -> list[dict]:
     return table
 
 
+def at_strength(entries: list[dict], strength: float) -> list[dict]:
+    """The ``entries`` at growth strength ``strength`` (to 1e-9 relative: the strengths of one field shape are
+    computed from the same formula); none when ``strength`` is NaN or None (no such strength)."""
+    if strength is None or math.isnan(strength):
+        return []
+    return [e for e in entries if abs(e["strength"] - strength) <= 1e-9 * strength]
+
+
 def linear_ranges(table: list[dict]) -> list[dict]:
     """Per ``(N, pressure, growth_exponent)`` of the amplitude series: the largest strength up to which every
     seed's runs collapse (``linear_strength``; NaN when the second-smallest strength already fails: no linear range
@@ -173,7 +181,7 @@ def linear_ranges(table: list[dict]) -> list[dict]:
         # a strength is linear when every seed's run there and below collapses
         linear, failed = math.nan, math.nan
         for s in strengths:
-            at = [e for e in entries if abs(e["strength"] - s) <= 1e-9 * s]
+            at = at_strength(entries, s)
             if all(e["collapses"] for e in at) and len({e["seed"] for e in at}) == len(seeds):
                 linear = s
             else:
@@ -181,8 +189,7 @@ def linear_ranges(table: list[dict]) -> list[dict]:
                 break
         if linear == strengths[0]:  # only the reference itself: nothing was shown to collapse
             linear = math.nan
-        at = [e for e in entries if not math.isnan(linear) and abs(e["strength"] - linear) <= 1e-9 * linear]
-        fail = [e for e in entries if not math.isnan(failed) and abs(e["strength"] - failed) <= 1e-9 * failed]
+        at, fail = at_strength(entries, linear), at_strength(entries, failed)
 
         calibrated = bool(at) and all(e.get("calibrated_model") for e in at)
 
