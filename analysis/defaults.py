@@ -6,7 +6,7 @@ Each is used by the module named in its comment; that module documents it furthe
 from __future__ import annotations
 
 __all__ = ["DEFAULT_BINS", "DEFAULT_BOOTSTRAP", "MAX_BINS", "MAX_BOOTSTRAP", "MAX_REPLICATES", "MAX_SEED",
-           "MIN_BIN_COUNT", "N_NULL", "N_REFITS"]
+           "MIN_BIN_COUNT", "N_NULL", "N_REFITS", "RATTLER_CHOICES"]
 
 #: Equal-width radial bins on ``[r_min, r_max]`` (``profiles``): ~300 grains per bin at N = 15000.
 DEFAULT_BINS = 50
@@ -29,3 +29,5 @@ MAX_BOOTSTRAP = 10_000
 MAX_REPLICATES = 10_000
 #: Largest seed of the bootstrap (numpy's generators take any integer; the command line's bound).
 MAX_SEED = 2**63 - 1
+#: What a fit does with the rattlers (``linearity.without_rattlers``): ``keep`` them (default) or ``drop`` them.
+RATTLER_CHOICES = ("keep", "drop")

@@ -23,12 +23,19 @@ import json
 import os
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 
 from oddgrowth.analysis.data.linearity import contact_changes, rattlers, response_collapse
+from oddgrowth.experiments.regime_map import FIT_DEFAULTS, calibration
+from oddgrowth.experiments.sweeps import FitOptions
+from oddgrowth.experiments.sweeps.fits import fit_document
 from oddgrowth.numerics.md.parameters import SimulationParameters
 from oddgrowth.numerics.md.protocol import simulate
+
+#: The fit of each response: the regime map's calibrated one (99 null replicates), rattlers left out.
+CALIBRATED = replace(calibration.calibrated_options(FitOptions(**FIT_DEFAULTS), workers=2), rattlers="drop")
 
 
 def _arrays(path: str) -> dict:
@@ -60,6 +67,11 @@ def compare(newton_path: str, damped_path: str, seconds: float | None) -> dict:
     # how far the rattlers moved under each relaxer, against the largest displacement of a held disk
     move_n = np.hypot(*(n["positions_after"] - n["positions_before"]).T)
     move_d = np.hypot(*(d["positions_after"] - d["positions_before"]).T)
+    # the calibrated odd-versus-even verdict of each relaxer's response, rattlers left out (newton leaves them in
+    # place, damped dynamics lets them coast): does the map's verdict depend on the relaxer?
+    pair = (("newton", newton_path), ("damped", damped_path))
+    verdict = {k: fit_document([path], CALIBRATED) for k, path in pair}
+    kept = {k: fit_document([path], FitOptions(**FIT_DEFAULTS)) for k, path in pair}  # the map's fit, rattlers in
     changes = {k: contact_changes(a["positions_before"], a["radii_before"], a["positions_after"],
                                   a["radii_after"])["changed_fraction"] for k, a in (("newton", n), ("damped", d))}
     return {"newton": os.path.basename(newton_path), "damped": os.path.basename(damped_path),
@@ -77,7 +89,11 @@ def compare(newton_path: str, damped_path: str, seconds: float | None) -> dict:
             "rattler_move_damped": float(move_d[~keep].max()) if (~keep).any() else 0.0,
             "held_move_max": float(move_n[keep].max()),
             "contacts_changed_newton": changes["newton"], "contacts_changed_damped": changes["damped"],
-            "pressure_after_newton": float(n["pressure_after"]), "pressure_after_damped": float(d["pressure_after"])}
+            "pressure_after_newton": float(n["pressure_after"]), "pressure_after_damped": float(d["pressure_after"]),
+            **{f"calibrated_model_{k}": v["model"] for k, v in verdict.items()},
+            **{f"calibrated_odd_vs_even_p_{k}": v["chirality"]["p_value"] for k, v in verdict.items()},
+            **{f"elastic_nu_{k}": v["elastic"]["params"]["nu"] for k, v in verdict.items()},
+            **{f"elastic_nu_{k}_with_rattlers": v["elastic"]["params"]["nu"] for k, v in kept.items()}}
 
 
 def markdown(rows: list[dict]) -> str:
@@ -86,14 +102,19 @@ def markdown(rows: list[dict]) -> str:
              "the packing's rattlers; `E` is the amplitude of the paper's field.", "",
              "| N | P | seed | E | damped steps | rattlers | disk dev. | profile dev. | d_theta dev. | disk dev. "
              "w/o rattlers | profile dev. w/o | d_theta dev. w/o | largest rattler move (damped / newton) / "
-             "largest held move | contacts changed (newton / damped) |", "|" + "---|" * 14]
+             "largest held move | contacts changed (newton / damped) | calibrated model w/o rattlers, newton / damped "
+             "(p) | elastic nu w/o rattlers, newton / damped | elastic nu with them |", "|" + "---|" * 17]
     lines += [f"| {r['N']} | {r['pressure']:g} | {r['seed']} | {r['amplitude']:g} | {r['damped_steps']:,} | "
               f"{r['rattlers']} | {r['disk_deviation']:.3g} | {r['profile_deviation']:.3g} | "
               f"{r['tangential_deviation']:.3g} | {r['disk_deviation_without_rattlers']:.3g} | "
               f"{r['profile_deviation_without_rattlers']:.3g} | {r['tangential_deviation_without_rattlers']:.3g} | "
               f"{r['rattler_move_damped'] / r['held_move_max']:.3g} / "
               f"{r['rattler_move_newton'] / r['held_move_max']:.3g} | {100 * r['contacts_changed_newton']:.2g} % / "
-              f"{100 * r['contacts_changed_damped']:.2g} % |"
+              f"{100 * r['contacts_changed_damped']:.2g} % | {r['calibrated_model_newton']} "
+              f"({r['calibrated_odd_vs_even_p_newton']:.2g}) / {r['calibrated_model_damped']} "
+              f"({r['calibrated_odd_vs_even_p_damped']:.2g}) | {r['elastic_nu_newton']:.4f} / "
+              f"{r['elastic_nu_damped']:.4f} | {r['elastic_nu_newton_with_rattlers']:.4f} / "
+              f"{r['elastic_nu_damped_with_rattlers']:.4f} |"
               for r in rows]
     return "\n".join(lines) + "\n"
 
@@ -113,15 +134,21 @@ def main(argv=None) -> int:
     os.makedirs(args.work, exist_ok=True)
     rows = []
     if args.folder:
-        for seed in (int(s) for s in args.seeds.split(",")):
-            for amp in (float(a) for a in args.amplitudes.split(",")):
-                tag = "" if amp == 1.0 else f"A{amp:g}_"
-                newton = os.path.join(args.folder, "runs", f"N{args.N}_P{args.pressure:g}_Rr6_{tag}a0.5_s{seed}.npz")
-                damped, seconds = damped_twin(newton, args.work)
-                rows.append(compare(newton, damped, seconds))
-                print(f"{os.path.basename(newton)}: {rows[-1]['damped_steps']} damped steps, profile deviation "
-                      f"{rows[-1]['profile_deviation']:.3g} -> {rows[-1]['profile_deviation_without_rattlers']:.3g} "
-                      "without rattlers", file=sys.stderr, flush=True)
+        with open(os.path.join(args.folder, "regime_map.json"), encoding="utf-8") as fh:
+            table = json.load(fh)["linear"]  # the map's amplitude series names its runs
+        seeds = {int(s) for s in args.seeds.split(",")}
+        amplitudes = {float(a) for a in args.amplitudes.split(",")}
+        runs = {(e["seed"], e["amplitude"]): e["name"] for e in table if e["series"] == "amplitude"
+                and e["N"] == args.N and e["pressure"] == args.pressure and e["growth_exponent"] == 0.5
+                and e["seed"] in seeds and e["amplitude"] in amplitudes}
+        names = [runs[k] for k in sorted(runs)]
+        for name in names:
+            newton = os.path.join(args.folder, "runs", f"{name}.npz")
+            damped, seconds = damped_twin(newton, args.work)
+            rows.append(compare(newton, damped, seconds))
+            print(f"{os.path.basename(newton)}: {rows[-1]['damped_steps']} damped steps, profile deviation "
+                  f"{rows[-1]['profile_deviation']:.3g} -> {rows[-1]['profile_deviation_without_rattlers']:.3g} "
+                  "without rattlers", file=sys.stderr, flush=True)
     rows += [compare(n, d, None) for n, d in args.pair]  # made elsewhere: no time of ours
     if args.out:
         with open(args.out, "w") as fh:

@@ -27,11 +27,13 @@ import json
 import math
 import os
 import sys
+from dataclasses import replace
 
 from oddgrowth.analysis.data.readers import read_displacements
 from oddgrowth.analysis.fit.datasets import fit_datasets
 from oddgrowth.experiments.regime_map import FIT_DEFAULTS, calibration
 from oddgrowth.experiments.sweeps import FitOptions
+from oddgrowth.experiments.sweeps.fits import fit_document
 
 #: The calibration of the check: the map's (the fit's default null replicates over the map's fit options).
 CALIBRATED = calibration.calibrated_options(FitOptions(**FIT_DEFAULTS), workers=2)
@@ -54,6 +56,9 @@ def check(folder: str, entry: dict) -> dict:
     data = read_displacements(path)
     # the map's own calibrated fit (its cache in fits/, made here if the map had none)
     calibrated = calibration.calibrate(folder, [entry], CALIBRATED)[entry["name"]]
+    # the same calibrated test with the rattlers left out (newton leaves them in place: their zero displacement
+    # enters the profile); does the verdict depend on them?
+    dropped = fit_document([path], replace(CALIBRATED, rattlers="drop"))
     quick = FitOptions(**FIT_DEFAULTS).fit_kwargs()
     plain, mirror = (fit_datasets([d], **quick).to_dict() for d in (data, data.mirrored()))
 
@@ -69,6 +74,8 @@ def check(folder: str, entry: dict) -> dict:
         "map_model": entry.get("model", ""), "map_odd_vs_even_p": plain["chirality"]["p_value"],
         "calibrated_model": calibrated["model"], "calibrated_odd_vs_even_p": calibrated["odd_vs_even_p"],
         "calibrated_n_null": calibrated["n_null"],
+        "calibrated_model_without_rattlers": dropped["model"],
+        "calibrated_odd_vs_even_p_without_rattlers": dropped["chirality"]["p_value"],
         "odd_theta": th, "odd_theta_stderr": plain["odd"]["stderr"].get("theta"),
         "odd_kappa_r_out2": plain["odd"]["kappa_r_out2"],
         "tangential_amplitude": a, "tangential_stderr": sa, "tangential_magnitude": q,
@@ -91,7 +98,12 @@ def markdown(rows: list[dict]) -> str:
              + ", ".join(f"{m} {sum(r['calibrated_model'] == m for r in rows)}"
                          for m in ("elastic", "even", "odd")) + "; odd-versus-even p < 0.05 in "
              f"{sum(r['calibrated_odd_vs_even_p'] < 0.05 for r in rows)} of {len(rows)} "
-             f"(the map's chi2(1) reference: {sum(r['map_odd_vs_even_p'] < 0.05 for r in rows)}).", "",
+             f"(the map's chi2(1) reference: {sum(r['map_odd_vs_even_p'] < 0.05 for r in rows)}). With the rattlers "
+             "left out (`fit --rattlers drop`): " + ", ".join(
+                 f"{m} {sum(r['calibrated_model_without_rattlers'] == m for r in rows)}"
+                 for m in ("elastic", "even", "odd")) + "; the verdict changes in "
+             f"{sum(r['calibrated_model_without_rattlers'] != r['calibrated_model'] for r in rows)} of "
+             f"{len(rows)}.", "",
              "Mirror images: largest |A' + A| / max(|A|, s) = "
              f"{max(r['mirror_amplitude_error'] for r in rows):.2g}, largest relative change of the magnitude "
              f"statistic {max(r['mirror_magnitude_error'] for r in rows):.2g}, of elastic nu "
@@ -100,10 +112,11 @@ def markdown(rows: list[dict]) -> str:
              f"cut (2.365 s) per sign: "
              f"+{sum(r['tangential_amplitude'] > 2.365 * r['tangential_stderr'] for r in rows)} / "
              f"-{sum(r['tangential_amplitude'] < -2.365 * r['tangential_stderr'] for r in rows)}.", "",
-             "| run | map model (p, chi2(1)) | calibrated model (p) | odd theta | A / s | magnitude p | mirror A' / s "
-             "| elastic nu (mirror) |", "|---|---|---|---|---|---|---|---|"]
+             "| run | map model (p, chi2(1)) | calibrated model (p) | without rattlers (p) | odd theta | A / s | "
+             "magnitude p | mirror A' / s | elastic nu (mirror) |", "|---|---|---|---|---|---|---|---|---|"]
     lines += [f"| {r['name']} | {r['map_model']} ({r['map_odd_vs_even_p']:.3g}) | {r['calibrated_model']} "
-                     f"({r['calibrated_odd_vs_even_p']:.3g}) | {r['odd_theta']:.3f} | "
+                     f"({r['calibrated_odd_vs_even_p']:.3g}) | {r['calibrated_model_without_rattlers']} "
+                     f"({r['calibrated_odd_vs_even_p_without_rattlers']:.3g}) | {r['odd_theta']:.3f} | "
                      f"{r['tangential_amplitude'] / r['tangential_stderr']:.2f} | {r['tangential_magnitude_p']:.3g} | "
                      f"{r['mirror_tangential_amplitude'] / r['tangential_stderr']:.2f} | "
                      f"{r['elastic_nu']:.4f} ({r['mirror_elastic_nu']:.4f}) |" for r in rows]

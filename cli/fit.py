@@ -26,7 +26,7 @@ def add_parser(subparsers):
                                           "elastic (nu), even (kappa_e, nu), odd (kappa_e, kappa_o, nu); "
                                           "chirality only against even, with a calibrated test.")
     add_input_arguments(p)
-    from ..analysis.defaults import N_NULL, N_REFITS
+    from ..analysis.defaults import N_NULL, N_REFITS, RATTLER_CHOICES
 
     p.add_argument("--null-replicates", dest="null_replicates", type=str, default=N_NULL,
                    help=f"null replicates calibrating the chirality test; 0 = uncalibrated chi2(1), which claims no "
@@ -42,7 +42,7 @@ def add_parser(subparsers):
     p.add_argument("--source", choices=("leading", "exact"), default="leading",
                    help="growth source of the model: leading (-lam r/R^2, paper App. C) or exact (lam phi'(r) of "
                         "the flattened sphere)")
-    p.add_argument("--rattlers", choices=("keep", "drop"), default="keep",
+    p.add_argument("--rattlers", choices=RATTLER_CHOICES, default=RATTLER_CHOICES[0],
                    help="keep or drop the rattlers (disks with fewer than 3 load-bearing contacts before growth: "
                         "damped dynamics lets them coast, energy minimisation leaves them; needs the grains' radii; "
                         "default keep)")

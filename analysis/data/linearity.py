@@ -32,12 +32,9 @@ from scipy.spatial import cKDTree
 from ...theory import validate
 from ...theory.growth import GrowthField, field_from_json
 
-__all__ = ["LINEAR_GROWTH_TO_OVERLAP", "RATTLER_CHOICES", "contact_changes", "contact_overlaps", "growth_strength",
+__all__ = ["LINEAR_GROWTH_TO_OVERLAP", "contact_changes", "contact_overlaps", "growth_strength",
            "growth_to_overlap", "growth_to_overlap_of_run", "measured_growth_to_overlap", "rattlers",
            "response_collapse", "run_field", "without_rattlers"]
-
-#: What a fit does with the rattlers (:func:`without_rattlers`): ``keep`` them (default) or ``drop`` them.
-RATTLER_CHOICES = ("keep", "drop")
 
 #: The largest imposed radius change, in mean contact overlaps, at which a response was linear in the regime map
 #: at N = 2000 (3 seeds, P = 2, 0.2, 0.02, 0.005, a = 1/2 and 1/4: the response per unit growth strength within 5 %

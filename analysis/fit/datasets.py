@@ -509,7 +509,8 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
         ``drop``: leave out each dataset's rattlers before growth
         (:func:`~oddgrowth.analysis.data.linearity.without_rattlers`; needs the grains' radii).
     """
-    from ..data.linearity import RATTLER_CHOICES, without_rattlers
+    from ..data.linearity import without_rattlers
+    from ..defaults import RATTLER_CHOICES
 
     if rattlers not in RATTLER_CHOICES:
         raise ValueError(f"rattlers={rattlers!r} must be one of {', '.join(RATTLER_CHOICES)}")

@@ -17,7 +17,6 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
-from ...analysis.data.linearity import RATTLER_CHOICES
 from ...analysis.defaults import (
     DEFAULT_BINS,
     DEFAULT_BOOTSTRAP,
@@ -27,6 +26,7 @@ from ...analysis.defaults import (
     MAX_SEED,
     N_NULL,
     N_REFITS,
+    RATTLER_CHOICES,
 )
 
 __all__ = [
