@@ -322,6 +322,7 @@ def _run(args: argparse.Namespace) -> int:
             ("relax method", summary["relax_method"]),
             ("engine compress / relax", f"{summary['engine_compress']} / {summary['engine_relax']}"
              + (f" ({mpi_ranks_phrase(summary['mpi_ranks'])})" if caps.max_mpi_ranks > 1 else "")),
+            ("compression", summary["compression_method"]),
             ("iterations compress / after", f"{summary['iterations_compress']} / {summary['iterations_after']}"),
             ("area ratio", f"{summary['area_ratio']:.8f} (sum R_after^2 / sum R_before^2)"),
             ("wall time total [s]", f"{summary['wall_time_total']:.1f}"),

@@ -307,6 +307,7 @@ def test_a_run_writes_every_output_key_and_records_its_engine(name, kernel, mini
         assert set(run.files) == set(OUTPUT_KEYS)
         assert str(run["engine"]) == name and int(run["mpi_ranks"]) == 1
         assert str(run["engine_compress"]) == str(run["engine_relax"]) == name  # the initial packing: relaxed in it
+        assert str(run["compression_method"]) == "none"
         assert bool(run["converged_after"]) and int(run["iterations_after"]) > 0
         assert np.isnan(run["fire_dt_max"]) != caps.fire_step
         disks = _disks(engine, run["radii_after"], float(run["r_out"]), "lammps")

@@ -80,6 +80,7 @@ def test_lammps_jams_grows_and_relaxes_alone_and_passes_the_relaxation_check(lam
     relaxation from them takes 0 iterations); the pressure before growth is within pressure_rtol of the target."""
     run = lammps_run
     assert str(run["engine_compress"]) == str(run["engine_relax"]) == "lammps"
+    assert str(run["compression_method"]) == "lammps search"  # whatever parameters_json's compression (barostat) says
     assert bool(run["converged_before"]) and bool(run["converged_after"])
     assert abs(float(run["pressure_before"]) - PRESSURE) <= float(run["pressure_rtol"]) * PRESSURE
     assert run["compress_phis"].size >= 2 and bool(np.all(run["compress_tight"]))
@@ -100,6 +101,9 @@ def test_the_numpy_engine_records_itself_for_both_phases(tmp_path):
     simulate(SimulationParameters(N=30, pressure=0.5, seed=1), out, checkpoint_interval=None)
     with np.load(out) as run:
         assert str(run["engine_compress"]) == str(run["engine_relax"]) == "numpy"
+        # the barostat jammed it in one evaluation, or fell short and the root search went on from its packing
+        assert str(run["compression_method"]) == ("barostat" if run["compress_phis"].size == 1
+                                                  else "barostat, then search")
 
 
 def test_lammps_compression_prints_progress_lines_with_its_ranks_and_an_eta(tmp_path, capsys):

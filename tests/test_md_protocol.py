@@ -38,6 +38,7 @@ def test_output_keys_and_physics_record(small_run):
     assert abs(data["pressure_before"] - 0.5) <= 1e-2 * 0.5
     assert data["R"] == pytest.approx(6.0 * data["r_out"], rel=1e-15)
     assert str(data["wall_convention"]) == "concave" and str(data["relax_method"]) == "fire"
+    assert str(data["compression_method"]) in ("barostat", "barostat, then search")
     assert data["Kn"] == 2000.0 and data["gamma_n"] == 100.0 and data["growth_exponent"] == 0.5
     np.testing.assert_array_equal(data["center"], [0.0, 0.0])
     # Growth exactly as specified, and the area ratio recorded.

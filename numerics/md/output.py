@@ -22,7 +22,11 @@ Keys (:data:`OUTPUT_KEYS`; lengths in disk-radius units, ``Kn = 2000``):
 - Engine: ``engine`` (``numpy`` or ``lammps``), ``mpi_ranks`` (MPI ranks of the LAMMPS engine, 1 for numpy);
   the engine that ran each phase: ``engine_compress`` (the one that jammed the packing: the engine itself when it
   compresses, :attr:`~.engines.Capabilities.compresses`, or relaxed the initial file; ``numpy`` for an engine whose
-  compression runs in the numpy barostat), ``engine_relax`` (the relaxation after growth: the engine).
+  compression runs in the numpy barostat), ``engine_relax`` (the relaxation after growth: the engine);
+  ``compression_method``, the compression that jammed the packing (:func:`compression_method`: ``"barostat"``,
+  ``"barostat, then search"`` when the barostat ended outside ``pressure_rtol`` and the root search finished,
+  ``"search"``, ``"<engine> search"`` for an engine that compresses by itself, ``"none"`` for an initial file
+  relaxed as it is); ``parameters_json``'s ``compression`` is what was asked for.
 - Work: ``relax_method``, ``iterations_compress``, ``iterations_before``, ``iterations_after``,
   ``compression_evaluations``, ``compress_phis``, ``compress_pressures``, ``compress_iterations`` and
   ``compress_tight`` (the root search: packing fraction, relaxed pressure, relaxation iterations of
@@ -48,14 +52,14 @@ import numpy as np
 
 from ..._files import atomic_write
 from . import packing
-from .engines import engine_class
+from .engines import Engine, engine_class
 
 if TYPE_CHECKING:
     from .forces import Disks
     from .result import RelaxResult
     from .run_state import RunState
 
-__all__ = ["FORMAT_VERSION", "OUTPUT_KEYS", "output_arrays", "summary", "write_npz_atomic"]
+__all__ = ["FORMAT_VERSION", "OUTPUT_KEYS", "compression_method", "output_arrays", "summary", "write_npz_atomic"]
 
 FORMAT_VERSION = 1
 #: Keys of the output NPZ (documented in the module docstring).
@@ -71,6 +75,7 @@ OUTPUT_KEYS = (
     "seed", "N", "f_tol", "R_ratio", "dt", "fire_dt_max", "drag", "skin", "pressure_rtol", "initial_packing_fraction",
     "bracket_step", "first_packing_fraction", "radius_values", "max_iterations", "initial_file", "r_out_nominal",
     "parameters_json", "engine", "mpi_ranks", "growth", "growth_json", "engine_compress", "engine_relax",
+    "compression_method",
 )
 
 
@@ -168,7 +173,32 @@ def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float
         "engine_compress": np.str_(p.engine if engine_class(p.engine).capabilities.compresses or comp is None
                                    else "numpy"),
         "engine_relax": np.str_(p.engine),
+        "compression_method": np.str_(compression_method(p, comp)),
     }
+
+
+def compression_method(params, comp) -> str:
+    """The compression that ran (the output's ``compression_method``), from the parameters and the compression
+    history ``comp`` (None: an initial file relaxed as it is).
+
+    The barostat (:func:`.compression.barostat_compress`) records one evaluation; more mean the root search went on
+    from its packing.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> from oddgrowth.numerics.md.parameters import SimulationParameters
+    >>> p = SimulationParameters(N=100, pressure=0.5)
+    >>> [compression_method(p, c) for c in (None, SimpleNamespace(phis=[0.84]), SimpleNamespace(phis=[0.84, 0.85]))]
+    ['none', 'barostat', 'barostat, then search']
+    """
+    if comp is None:
+        return "none"
+    if engine_class(params.engine).compress is not Engine.compress:  # the engine jams by itself (LAMMPS)
+        return f"{params.engine} search"
+    if params.compression == "barostat":
+        return "barostat" if len(comp.phis) <= 1 else "barostat, then search"
+    return "search"
 
 
 def summary(arrays: dict) -> dict:
