@@ -18,7 +18,9 @@ Keys (:data:`OUTPUT_KEYS`; lengths in disk-radius units, ``Kn = 2000``):
 - State: ``pressure_target`` (NaN with an initial file and no pressure), ``pressure_before``, ``pressure_after``
   (contact virial), ``wall_pressure_before``, ``wall_pressure_after``,
   ``packing_fraction_before``, ``packing_fraction_after``, ``max_force_before``, ``max_force_after``
-  (``max_i |F_i|``), ``converged_before``, ``converged_after``.
+  (``max_i |F_i|``), ``converged_before``, ``converged_after``; ``unjammed_after`` (:func:`unjammed`: the pressure
+  after growth is below the lowest one ``f_tol`` resolves, :func:`.parameters.lowest_pressure` of the grown radii:
+  the packing lost its contacts on growth, and its displacements are a rearrangement, not an elastic response).
 - Engine: ``engine`` (``numpy`` or ``lammps``), ``mpi_ranks`` (MPI ranks of the LAMMPS engine, 1 for numpy);
   the engine that ran each phase: ``engine_compress`` (the one that jammed the packing: the engine itself when it
   compresses, :attr:`~.engines.Capabilities.compresses`, or relaxed the initial file; ``numpy`` for an engine whose
@@ -53,13 +55,15 @@ import numpy as np
 from ..._files import atomic_write
 from . import packing
 from .engines import Engine, engine_class
+from .parameters import lowest_pressure
 
 if TYPE_CHECKING:
     from .forces import Disks
     from .result import RelaxResult
     from .run_state import RunState
 
-__all__ = ["FORMAT_VERSION", "OUTPUT_KEYS", "compression_method", "output_arrays", "summary", "write_npz_atomic"]
+__all__ = ["FORMAT_VERSION", "OUTPUT_KEYS", "compression_method", "output_arrays", "summary", "unjammed",
+           "write_npz_atomic"]
 
 FORMAT_VERSION = 1
 #: Keys of the output NPZ (documented in the module docstring).
@@ -68,7 +72,7 @@ OUTPUT_KEYS = (
     "R", "c", "growth_exponent", "growth_factors", "area_ratio", "wall_convention", "Kn", "gamma_n", "mass",
     "pressure_target", "pressure_before", "pressure_after", "wall_pressure_before", "wall_pressure_after",
     "packing_fraction_before", "packing_fraction_after", "max_force_before", "max_force_after",
-    "converged_before", "converged_after", "relax_method", "iterations_compress", "iterations_before",
+    "converged_before", "converged_after", "unjammed_after", "relax_method", "iterations_compress", "iterations_before",
     "iterations_after", "compression_evaluations", "compress_phis", "compress_pressures",
     "compress_iterations", "compress_tight", "initial_compressed",
     "wall_time_place", "wall_time_compress", "wall_time_grow", "wall_time_relax", "wall_time_total",
@@ -132,6 +136,7 @@ def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float
         "max_force_after": np.float64(res.max_force),
         "converged_before": np.bool_(b["converged_before"]),
         "converged_after": np.bool_(res.converged),
+        "unjammed_after": np.bool_(unjammed(pressure, p.f_tol, b["radii_after"])),
         "relax_method": np.str_(p.relax),
         "iterations_compress": np.int64(run.iterations_compress),
         "iterations_before": np.int64(run.iterations_before),
@@ -175,6 +180,19 @@ def output_arrays(run: RunState, disks: Disks, res: RelaxResult, pressure: float
         "engine_relax": np.str_(p.engine),
         "compression_method": np.str_(compression_method(p, comp)),
     }
+
+
+def unjammed(pressure: float, f_tol: float, radii) -> bool:
+    """True when ``pressure`` is below the lowest pressure ``f_tol`` resolves for ``radii``
+    (:func:`.parameters.lowest_pressure`: a mean contact force under 100 ``f_tol``): a packing "relaxed" to
+    ``max|F| < f_tol`` at such a pressure has lost its contact network rather than balanced it.
+
+    Examples
+    --------
+    >>> unjammed(3e-9, 1e-6, [0.4, 0.5, 0.6, 0.7]), unjammed(0.004, 1e-6, [0.4, 0.5, 0.6, 0.7])
+    (True, False)
+    """
+    return bool(pressure < lowest_pressure(f_tol, np.asarray(radii, dtype=float)))
 
 
 def compression_method(params, comp) -> str:

@@ -302,6 +302,10 @@ def _run(run: RunState, engine: Engine, out: str, checkpoint: str, initial, cloc
         times.stop()
         pressure, p_wall = observables.pressures(res.positions, disks, res.state.nlist)
         arrays = output_arrays(run, disks, res, pressure, p_wall)
+        if bool(arrays["unjammed_after"]):
+            logger.warning("relax after growth: the pressure fell from %.4g to %.3g, below what f_tol = %.1e "
+                           "resolves: the packing unjammed on growth, and its displacements are a rearrangement, not "
+                           "an elastic response", float(arrays["pressure_before"]), pressure, p.f_tol)
         write_npz_atomic(out, arrays)
         for done in (checkpoint, lammps_progress_path(checkpoint)):
             if os.path.exists(done):
