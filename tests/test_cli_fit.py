@@ -66,6 +66,27 @@ def test_fit_drops_the_rattlers_when_asked(odd_npz, capsys):
     assert bad.out == "" and "needs the grains' radii" in bad.err and bad.err.strip().count("\n") == 0
 
 
+def test_fit_warns_when_the_packing_unjammed_on_growth(tmp_path, capsys):
+    """A packing that lost its contacts on growth (damped dynamics at P = 0.005 does this to some: docs/damped_scene.md)
+    is flagged from the data alone: here the committed MD packing (which stores the radii before growth only) given
+    radii after growth 10 % smaller than before (no contact left); with the radii before growth as those after it
+    (P = 2 grows radii by under 1 %, the overlaps are about 2 %) the packing keeps its contacts and is not."""
+    from oddgrowth.cli import main
+
+    with np.load(HERE / "data" / "fits" / "md_P2_R6_s1.npz", allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    kept, shrunk = tmp_path / "kept.npz", tmp_path / "shrunk.npz"
+    np.savez(kept, **arrays, radii_after=arrays["radii_before"])
+    np.savez(shrunk, **arrays, radii_after=0.9 * arrays["radii_before"])
+    flagged = []
+    for path in (kept, shrunk):
+        assert main(["fit", str(path), "--json", "--null-replicates", "0", "--bootstrap", "20"]) == 0
+        doc = json.loads(capsys.readouterr().out)
+        flagged.append([w for w in doc["warnings"] if "unjammed on growth" in w])
+    assert flagged[0] == []
+    assert len(flagged[1]) == 1 and flagged[1][0].startswith(f"{shrunk}: 100% of the grains are held by fewer than 3")
+
+
 def test_fit_table_output(odd_npz):
     out = run_cli("fit", str(odd_npz[0]), "--bootstrap", "0", "--null-replicates", "0")
     assert out.returncode == 0, out.stderr

@@ -58,6 +58,7 @@ from ...theory import validate
 from ...theory.growth import FIELDS, GrowthField, Sphere, field_from_dict
 from ..data.displacement import DisplacementData
 from ..data.linearity import measured_growth_to_overlap
+from ..data.linearity import rattlers as find_rattlers
 from ..data.profiles import (
     DEFAULT_BINS,
     DEFAULT_BOOTSTRAP,
@@ -540,6 +541,7 @@ def fit_datasets(datasets, *, R=None, r_out=None, center=None, bins=DEFAULT_BINS
                 for i, (d, g, (Ri, ri, c)) in enumerate(zip(datasets, fields, scenes))]
     warnings = [w for d in datasets for w in getattr(d, "warnings", ())]  # the readers' counted data loss
     warnings += _large_displacement_warnings(datasets, scenes)
+    warnings += _unjammed_warnings(datasets, scenes)
     for p in profiled:
         g = p.growth_to_overlap
         if g is not None and not g["linear"]:
@@ -689,6 +691,28 @@ def signal_test(profiled, joint: FitResult) -> dict:
     p_value = float(chi2_dist.sf(delta, 3))
     return {"delta_chi2": delta, "p_value": p_value, "detected": bool(p_value < SIGNAL_P_VALUE),
             "test": "chi2 of the best model against the zero field, chi2(3) reference"}
+
+
+#: Above this fraction of grains held by fewer than 3 contacts after growth (a jammed packing has a few per cent:
+#: 1-6 % in our MD), the packing lost its contact network on growth.
+UNJAMMED_RATTLER_FRACTION = 0.5
+
+
+def _unjammed_warnings(datasets, scenes) -> list:
+    """A line for each dataset whose packing after growth is no longer jammed (more than
+    :data:`UNJAMMED_RATTLER_FRACTION` of its grains are rattlers), found from the radii after growth the file gives;
+    nothing for a file without them."""
+    out = []
+    for d, (_R, r_out, c) in zip(datasets, scenes, strict=True):
+        after = d.meta.get("radii_after")
+        if after is None or np.shape(after) != (d.positions_after.shape[0],):
+            continue
+        fraction = float(np.mean(find_rattlers(d.positions_after, after, r_out, c)))
+        if fraction > UNJAMMED_RATTLER_FRACTION:
+            out.append(f"{d.source}: {fraction:.0%} of the grains are held by fewer than 3 contacts after growth (a "
+                       "jammed packing has a few per cent): the packing unjammed on growth, and its displacements "
+                       "are a rearrangement, not an elastic response")
+    return out
 
 
 def _large_displacement_warnings(datasets, scenes) -> list:
