@@ -15,16 +15,23 @@ after growth below what f_tol resolves, :func:`oddgrowth.numerics.md.output.unja
 before and after, the fraction of contacts changed, the relaxation's steps, and the fit without null replicates
 (elastic nu; the tangential magnitude test's p-value).
 
-Usage (the runs as made for docs/damped_scene.md)::
+How the runs of docs/paper_protocol were made (N = 2000; ``RM`` a regime-map folder of newton-relaxed runs,
+``oddgrowth regime-map`` at N = 2000, whose runs ``N2000_P{P}_Rr6_a{a}_s{s}.npz`` are the paper's scene)::
 
-    python benchmarks/paper_protocol.py --pressures 2,0.005 --exponents 0.5,0.25 --seeds 1,2,3 \\
-        --protocol "barostat + newton=/work/rm/medium/runs/N2000_P{P}_Rr6_a{a}_s{s}.npz" \\
-        --protocol "barostat + damped=/work/tmp/dstep/p*runs/N2000_P{P}_Rr6_a{a}_s{s}_damped0_dt{dt}.npz" \\
-        --protocol "damped search + damped=/work/tmp/paperproto_n2000/runs/N2000_P{P}_Rr6_a{a}_s{s}_damped_search.npz" \\
-        --dt 2=0.01,0.005=0.05 --out docs/damped_scene.json > docs/damped_scene.md
+    python benchmarks/bench_damped_step.py RM/runs/N2000_P2_Rr6_a{0.5,0.25}_s{1,2,3}.npz --dts 0.01 --work W
+    python benchmarks/bench_damped_step.py RM/runs/N2000_P0.005_Rr6_a{0.5,0.25}_s{1,2,3}.npz --dts 0.05 --work W
+    oddgrowth sweep --out S --N 2000 --pressures 2,0.005 --seeds 1,2,3 --growth-exponents 0.5,0.25 \\
+        --relax damped --drag 0 --compression search --workers 2
+    oddgrowth simulate --initial RM/runs/N2000_P0.005_Rr6_a0.5_s1.npz --engine lammps --relax damped --drag 0 \\
+        --dt 0.05 --out L/N2000_P0.005_Rr6_a0.5_s1_lammps_dt0.05.npz   (and --wall-convention lammps, numpy engine)
+    python benchmarks/paper_protocol.py --protocol "barostat + newton=RM/runs/N2000_P{P}_Rr6_a{a}_s{s}.npz" \\
+        --protocol "barostat + damped=W/N2000_P{P}_Rr6_a{a}_s{s}_damped0_dt{dt}.npz" \\
+        --protocol "barostat + damped, LAMMPS=L/N2000_P{P}_Rr6_a{a}_s{s}_lammps_dt{dt}.npz" \\
+        --protocol "damped search + damped=S/runs/N2000_P{P}_Rr6_a{a}_s{s}_damped_search.npz" \\
+        --dt 2=0.01,0.005=0.05 --out docs/paper_protocol/protocols.json > docs/paper_protocol/protocols.md
 
 ``{dt}`` is the damped time step of the pressure (``--dt``); a pattern may hold a glob, which must match one file.
-A missing file is a row marked missing, not an error.
+A missing file is a run not made (listed at the end), not an error.
 """
 
 from __future__ import annotations
@@ -85,14 +92,15 @@ def markdown(rows: list[dict]) -> str:
     lines = ["| P | a | seed | protocol | P after / before | unjammed | z before / after | contacts changed | "
              "steps after growth (dt) | elastic nu | magnitude p |", "|" + "---|" * 11]
     for r in rows:
-        head = f"| {r['pressure']:g} | {r['exponent']:g} | {r['seed']} | {r['protocol']} |"
         if r.get("missing"):
-            lines.append(head + " missing |" + " |" * 6)
             continue
+        head = f"| {r['pressure']:g} | {r['exponent']:g} | {r['seed']} | {r['protocol']} |"
         p = r["tangential_magnitude_p"]
-        lines.append(head + f" {r['pressure_after'] / r['pressure_before']:.3g} | {'**yes**' if r['unjammed'] else 'no'}"
-                     f" | {r['z_before']:.2f} / {r['z_after']:.2f} | {100 * r['contacts_changed']:.2g} % | "
-                     f"{r['steps_after']:,}{f' ({r["dt"]:g})' if r['relax'] == 'damped' else ''} | {r['elastic_nu']:.3f} +- {r['elastic_nu_stderr']:.3f} | "
+        step = f" ({r['dt']:g})" if r["relax"] == "damped" else ""
+        flag = "**yes**" if r["unjammed"] else "no"
+        lines.append(head + f" {r['pressure_after'] / r['pressure_before']:.3g} | {flag}"
+                     f" | {r['z_before']:.2f} / {r['z_after']:.2f} | {100 * r['contacts_changed']:.3g} % | "
+                     f"{r['steps_after']:,}{step} | {r['elastic_nu']:.3f} +- {r['elastic_nu_stderr']:.3f} | "
                      f"{'-' if p is None else f'{p:.2g}'} |")
     return "\n".join(lines) + "\n"
 
@@ -102,7 +110,8 @@ def summary(rows: list[dict]) -> str:
              "|" + "---|" * 7]
     keys = dict.fromkeys((r["pressure"], r["exponent"], r["protocol"]) for r in rows)
     for P, a, name in keys:
-        got = [r for r in rows if (r["pressure"], r["exponent"], r["protocol"]) == (P, a, name) and not r.get("missing")]
+        got = [r for r in rows
+               if (r["pressure"], r["exponent"], r["protocol"]) == (P, a, name) and not r.get("missing")]
         if not got:
             continue
         ratios = ", ".join(f"{r['pressure_after'] / r['pressure_before']:.2g}" for r in got)
@@ -140,8 +149,14 @@ def main(argv=None) -> int:
         with open(args.out, "w") as fh:
             json.dump({"rows": rows}, fh, indent=1)
             fh.write("\n")
-    sys.stdout.write("# The paper's protocol against ours: growth at P = 2 and P = 0.005, N = 2000\n\n"
-                     + summary(rows) + "\n" + markdown(rows))
+    partial = []
+    for name, _pattern in protocols:
+        made = [r for r in rows if r["protocol"] == name and not r.get("missing")]
+        if len(made) < sum(r["protocol"] == name for r in rows):
+            partial.append(f"{name}: only " + ", ".join(f"P = {r['pressure']:g}, a = {r['exponent']:g}, seed "
+                                                         f"{r['seed']}" for r in made))
+    sys.stdout.write("# The paper's protocol against ours, packing by packing\n\n" + summary(rows) + "\n"
+                     + markdown(rows) + ("\nRuns made in part: " + "; ".join(partial) + ".\n" if partial else ""))
     return 0
 
 

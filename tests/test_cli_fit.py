@@ -67,7 +67,7 @@ def test_fit_drops_the_rattlers_when_asked(odd_npz, capsys):
 
 
 def test_fit_warns_when_the_packing_unjammed_on_growth(tmp_path, capsys):
-    """A packing that lost its contacts on growth (damped dynamics at P = 0.005 does this to some: docs/damped_scene.md)
+    """A packing that lost its contacts on growth (damped dynamics at P = 0.005 does this to some: docs/paper_protocol)
     is flagged from the data alone: here the committed MD packing (which stores the radii before growth only) given
     radii after growth 10 % smaller than before (no contact left); with the radii before growth as those after it
     (P = 2 grows radii by under 1 %, the overlaps are about 2 %) the packing keeps its contacts and is not."""
