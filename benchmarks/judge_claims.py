@@ -19,7 +19,7 @@ from oddgrowth.experiments.claims import evaluate_claims_by_exponent
 
 #: Columns that stay text (every other non-empty cell is a number).
 TEXT_COLUMNS = {"name", "status", "error", "growth", "growth_params", "engine", "model", "initial_from",
-                "fit_warnings", "tangential_source", "relax_method", "relaxer"}
+                "fit_warnings", "tangential_source", "relax_method", "relaxer", "unjammed_after"}
 
 
 def read_rows(path: str) -> list[dict]:

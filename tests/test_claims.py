@@ -69,6 +69,17 @@ def test_claims_on_contrary_data_are_refuted():
     assert set(verdicts.values()) == {"refuted"}
 
 
+def test_the_pressure_claim_says_when_packings_unjammed():
+    """A run whose packing lost its contacts on growth (the row's ``unjammed_after``, as sweep.csv spells it) is named
+    in the pressure claim's evidence; with none, the evidence does not mention it."""
+    rows = _rows_from(PAPER_LIKE)
+    plain = {c.id: c for c in evaluate_claims(rows)}["pressure-invariance"]
+    assert "unjammed" not in plain.evidence
+    rows[3]["unjammed_after"] = "True"  # the first P = 0.005 row
+    lost = {c.id: c for c in evaluate_claims(rows)}["pressure-invariance"]
+    assert "1 of 6 packings unjammed on growth" in lost.evidence and "at P = 0.005" in lost.evidence
+
+
 def test_claims_without_runs_or_with_one_seed_are_inconclusive():
     assert set(_verdicts([]).values()) == {"inconclusive"}
     one_seed = {k: v[:1] for k, v in PAPER_LIKE.items()}

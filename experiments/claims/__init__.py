@@ -154,6 +154,11 @@ def nu_name(growth_exponent: float) -> str:
     return f"nu_fit = {2 * a:g} (1 + nu) - 1"
 
 
+def _unjammed(row: dict) -> bool:
+    """The row's ``unjammed_after`` (a bool, or its text in ``sweep.csv``; False when missing)."""
+    return row.get("unjammed_after") in (True, "True", "true", 1, "1")
+
+
 def _value(row: dict, key: str):
     v = row.get(key)
     if v is None or v == "":
@@ -393,9 +398,13 @@ def evaluate_claims(rows: Sequence[dict], groups: Sequence[dict] = (), *, high_p
         parts.append(judge_value([q["pressure_change"](r) for r in members], 0.0, PRESSURE_TOLERANCE,
                                  name=f"(P_after - P_before)/P_before at P = {p:g}"))
     area = ensemble_interval([q["area_ratio_minus_1"](r) for r in pressure_series])
-    claims.append(_claim("pressure-invariance", combine(parts),
-                         f"discrete area ratio - 1 = {area.text()}" if pressure_series else "",
-                         run_context(pressure_series, growth_exponent)))
+    note = f"discrete area ratio - 1 = {area.text()}" if pressure_series else ""
+    lost = [r for r in pressure_series if _unjammed(r)]
+    if lost:  # said only when it happened: the pressure change of such a packing is its loss of every contact
+        where = ", ".join(sorted({f"{r['pressure']:g}" for r in lost}))
+        note += (f"; {len(lost)} of {len(pressure_series)} packings unjammed on growth (pressure below what f_tol "
+                 f"resolves): at P = {where}")
+    claims.append(_claim("pressure-invariance", combine(parts), note, run_context(pressure_series, growth_exponent)))
 
     group = next((g for g in groups if _close(g.get("pressure"), low_pressure) and _close(g.get("R_ratio"), R_ratio)
                   and _close(g.get("growth_exponent"), growth_exponent) and g.get("ok")), None)

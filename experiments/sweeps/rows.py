@@ -12,7 +12,8 @@ the end (issue 30), the fit's magnitude test of the run's tangential profile (``
 growth-to-overlap ratio of the packing before growth (``growth_to_overlap``: the largest imposed radius change over
 the mean contact overlap, ``growth_to_overlap_rms`` the rms one;
 :func:`~oddgrowth.analysis.data.linearity.growth_to_overlap_of_run`; empty when the file cannot give it) and the
-relaxer the run file records (``relax_method``, ``drag``).
+relaxer the run file records (``relax_method``, ``drag``), and whether the packing unjammed on growth
+(``unjammed_after``, :func:`oddgrowth.numerics.md.output.unjammed`; empty for a file written before it existed).
 The rows of ``sweep.json`` also carry ``run_file``, ``fit_file``, ``profile_file`` (relative to the
 folder) and ``fit_seconds`` (the wall time of the run's fit, as the runner measured it).
 """
@@ -53,6 +54,8 @@ CSV_FIELDS = (
     # the growth-to-overlap ratio of the packing before growth, and the relaxer the run file records
     "tangential_magnitude_p", "tangential_magnitude_statistic", "growth_to_overlap", "growth_to_overlap_rms",
     "relax_method", "drag",
+    # whether the packing lost its contacts on growth (the run file's unjammed_after; empty for a file without it)
+    "unjammed_after",
 )
 
 
@@ -197,7 +200,7 @@ def run_values(path: str) -> dict:
                                             "packing_fraction_before", "packing_fraction_after", "area_ratio",
                                             "max_force_after", "wall_time_total", "initial_file", "engine",
                                             "mpi_ranks", "growth_json")}
-        v.update({k: npz_scalar(a, k) for k in ("relax_method", "drag")})
+        v.update({k: npz_scalar(a, k) for k in ("relax_method", "drag", "unjammed_after")})
         center = np.asarray(a["center"], dtype=float) if "center" in a.files else np.zeros(2)
         amplitude, stderr = tangential_amplitude(a["positions_before"], a["positions_after"], center,
                                                  float(v["r_out"]))
@@ -266,6 +269,8 @@ def make_row(run: RunSpec, status: str, error: str, initial_from: str, values: d
             row["relax_method"] = str(values["relax_method"])
         if values.get("drag") is not None:
             row["drag"] = float(values["drag"])
+        if values.get("unjammed_after") is not None:
+            row["unjammed_after"] = bool(values["unjammed_after"])
         row["tangential_amplitude"] = values["jackknife_amplitude"]
         row["tangential_stderr"] = values["jackknife_stderr"]
         row["tangential_source"] = "sweep: sector-jackknife projection on 4x(1-x)"

@@ -7,7 +7,9 @@ the reproduction, the library call and the command line. The outputs then change
 calibrated handedness cut, 2.365 s instead of 2 s, leaves two P = 0.005 packings unsigned and drops their
 one-packing chirality warning; the fit warns beyond the linear regime, at P = 0.005, since main 1a9ab51; the rows
 gained the columns ``tangential_magnitude_p``, ``_statistic``, ``growth_to_overlap``, ``_rms``, ``relax_method``,
-``drag``; ``claims.json`` gained ``by_exponent``), so the files are regenerated with the current code, and the test
+``drag``; ``claims.json`` gained ``by_exponent``; the rows gained ``unjammed_after`` and the pressure claim names
+the packings that unjammed on growth: one of the tiny reproduction's P = 0.005 packings does), so the files are
+regenerated with the current code, and the test
 now checks that the library call and the command line agree with each other and with the last regeneration. ``python
 tests/data/make_experiments_reference.py`` (about two minutes on 2 cores) writes
 ``tests/data/experiments/{sweep,reproduce}/`` from the commands of :data:`SWEEP_ARGS` and :data:`REPRODUCE_ARGS`;
