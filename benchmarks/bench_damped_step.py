@@ -48,19 +48,25 @@ def _arrays(path: str) -> dict:
         return {k: z[k] for k in z.files}
 
 
+def damped_parameters(arrays: dict, **relaxer) -> SimulationParameters:
+    """The parameters that grow a run file's packing (``arrays``) by its own field again, at its pressure, seed,
+    ``R / r_out``, exponent and wall convention, relaxed by damped dynamics without drag (``relaxer``: other
+    ``SimulationParameters`` fields, e.g. ``dt``).  Used with the file as ``initial``."""
+    growth = json.loads(str(arrays["growth_json"]))
+    growth.pop("R", None)
+    return SimulationParameters(N=int(arrays["N"]), pressure=float(arrays["pressure_target"]),
+                                seed=int(arrays["seed"]), R_ratio=float(arrays["R_ratio"]),
+                                growth_exponent=float(arrays["growth_exponent"]), growth=growth,
+                                wall_convention=str(arrays["wall_convention"]),
+                                **{"relax": "damped", "drag": 0.0, **relaxer})
+
+
 def damped_run(newton_path: str, dt: float, work: str) -> str:
     """``newton_path``'s packing grown by its field and relaxed by damped dynamics (drag 0) at step ``dt``."""
     out = os.path.join(work, os.path.basename(newton_path).replace(".npz", f"_damped0_dt{dt:g}.npz"))
     if os.path.exists(out):
         return out
-    a = _arrays(newton_path)
-    growth = json.loads(str(a["growth_json"]))
-    growth.pop("R", None)
-    params = SimulationParameters(N=int(a["N"]), pressure=float(a["pressure_target"]), seed=int(a["seed"]),
-                                  R_ratio=float(a["R_ratio"]), growth_exponent=float(a["growth_exponent"]),
-                                  growth=growth, wall_convention=str(a["wall_convention"]), relax="damped",
-                                  drag=0.0, dt=dt)
-    simulate(params, out, initial=newton_path, checkpoint_interval=None)
+    simulate(damped_parameters(_arrays(newton_path), dt=dt), out, initial=newton_path, checkpoint_interval=None)
     return out
 
 

@@ -31,8 +31,10 @@ from oddgrowth.analysis.data.linearity import contact_changes, rattlers, respons
 from oddgrowth.experiments.regime_map import FIT_DEFAULTS, calibration
 from oddgrowth.experiments.sweeps import FitOptions
 from oddgrowth.experiments.sweeps.fits import fit_document
-from oddgrowth.numerics.md.parameters import SimulationParameters
 from oddgrowth.numerics.md.protocol import simulate
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_damped_step import damped_parameters  # a sibling script
 
 #: The fit of each response: the regime map's calibrated one (99 null replicates), rattlers left out.
 CALIBRATED = replace(calibration.calibrated_options(FitOptions(**FIT_DEFAULTS), workers=2), rattlers="drop")
@@ -49,12 +51,7 @@ def damped_twin(newton_path: str, work: str) -> tuple[str, float | None]:
     out = os.path.join(work, os.path.basename(newton_path).replace(".npz", "_damped0.npz"))
     if os.path.exists(out):
         return out, None
-    a = _arrays(newton_path)
-    growth = json.loads(str(a["growth_json"]))
-    growth.pop("R", None)
-    params = SimulationParameters(N=int(a["N"]), pressure=float(a["pressure_target"]), seed=int(a["seed"]),
-                                  R_ratio=float(a["R_ratio"]), growth_exponent=float(a["growth_exponent"]),
-                                  growth=growth, relax="damped", drag=0.0)
+    params = damped_parameters(_arrays(newton_path))
     start = time.perf_counter()
     simulate(params, out, initial=newton_path, checkpoint_interval=None)
     return out, time.perf_counter() - start

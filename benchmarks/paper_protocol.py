@@ -61,7 +61,7 @@ def _contact_number(a: dict, when: str) -> float:
     """Mean contacts per disk (disk-disk counted at both disks, wall contacts at their disk)."""
     x, r = a[f"positions_{when}"], a[f"radii_{when}"]
     pairs = contact_overlaps(x, r, float(a["r_out"]), a["center"], include_wall=False).size
-    wall = contact_overlaps(x, r, float(a["r_out"]), a["center"], include_wall=True).size - pairs
+    wall = int(np.count_nonzero(np.hypot(*(x - a["center"]).T) + r > float(a["r_out"])))  # contact_overlaps' wall rule
     return (2 * pairs + wall) / r.size
 
 

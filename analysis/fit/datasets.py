@@ -693,9 +693,11 @@ def signal_test(profiled, joint: FitResult) -> dict:
             "test": "chi2 of the best model against the zero field, chi2(3) reference"}
 
 
-#: Above this fraction of grains held by fewer than 3 contacts after growth (a jammed packing has a few per cent:
-#: 1-6 % in our MD), the packing lost its contact network on growth.
-UNJAMMED_RATTLER_FRACTION = 0.5
+#: Above this fraction of grains held by fewer than 3 contacts after growth, the packing lost its contact network on
+#: growth.  On the 38 runs of docs/paper_protocol/protocols.md (N = 2000, P = 2 and 0.005, three protocols) the jammed
+#: ones have 0.6-6.3 %, the ones that lost every contact 99.7-100 %, and one energy-minimised packing left at 5e-4
+#: of its pressure (below what f_tol resolves) 19 %: 0.15 flags exactly the runs whose pressure says unjammed.
+UNJAMMED_RATTLER_FRACTION = 0.15
 
 
 def _unjammed_warnings(datasets, scenes) -> list:
