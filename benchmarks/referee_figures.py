@@ -1,5 +1,8 @@
 """The referee's figures of REPRODUCTION.md (Figs. 6-10) from a sweep's table and from run files.
 
+``oddgrowth reproduce`` draws Figs. 6, 7, 9 and 10 of its own folder (``fig6.png`` ...); this script draws them
+from any run files and sweep tables, and Fig. 8, which compares two relaxers (two reproductions or sweeps).
+
     python benchmarks/referee_figures.py --sweep docs/reproduce_full/sweep.csv \\
         --runs DIR/*.npz --relaxers NEWTON.npz DAMPED.npz [...] --exponents HALF.npz QUARTER.npz [...] \\
         --paper P2.npz P0.005.npz --out docs/figures

@@ -1,4 +1,4 @@
-"""``oddgrowth reproduce``: the paper's experiment and analysis: sweeps, Figs. 1-5, a verdict on every claim.
+"""``oddgrowth reproduce``: the paper's experiment and analysis: sweeps, figures, a verdict on every claim.
 
 The experiment is the library's (:func:`oddgrowth.experiments.reproduce`, :mod:`oddgrowth.experiments.reproduction`:
 its modes, sizes, fit options, figures and claims); this verb parses its flags into that call and prints the
@@ -6,8 +6,11 @@ claims.
 
 Runs three sweeps into ``OUT`` (resumable, see ``oddgrowth sweep``): a pressure series at
 R/r_out = 6, a curvature series at P = 0.005 and the pressure series again with growth exponent
-a = 1/4 (the paper leaves open whether radii grow by phi^(1/2) or phi^(1/4)); then writes
-``fig1.png`` ... ``fig5.png``, ``claims.json`` and ``claims.md``.  ``--quick`` (the default) is
+a = 1/4 (the printed PDE grows radii by phi^(1/2), the authors' public inflation script by phi^(1/4)); then
+writes the paper's ``fig1.png`` ... ``fig5.png``, the referee's ``fig6.png``, ``fig7.png``, ``fig9.png`` and
+``fig10.png`` (nu under both exponents, the pressure change against the growth-to-overlap ratio,
+``d(a = 1/2)`` against ``2 d(a = 1/4)``, the paper's curves over its scenes' data), ``claims.json`` and
+``claims.md``.  ``--quick`` (the default) is
 N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10}; ``--full`` is the paper's size, N = 15000,
 6 seeds, P in {2, 0.2, 0.02, 0.005}, R/r_out in {4, 6, 8, 10}; ``--N``, ``--seeds``, ``--pressures`` and
 ``--R-ratios`` override a mode's sizes (the pressures must keep the paper's scenes 2 and 0.005, the curvatures
@@ -50,7 +53,7 @@ _SCENES = {"high": 2.0, "low": 0.005, "R_ratio": 6.0}
 
 
 def add_parser(subparsers) -> None:
-    p = subparsers.add_parser("reproduce", help="run the paper's experiment: sweeps, Figs. 1-5, claims table",
+    p = subparsers.add_parser("reproduce", help="run the paper's experiment: sweeps, figures, claims table",
                               description=__doc__.splitlines()[0])
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--quick", dest="mode", action="store_const", const="quick",

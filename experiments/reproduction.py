@@ -1,17 +1,17 @@
-"""The paper's experiment and analysis as a library call: three sweeps, Figs. 1-5 and a verdict on every claim.
+"""The paper's experiment and analysis as a library call: three sweeps, figures and a verdict on every claim.
 
-:func:`reproduce` runs three sweeps into ``out`` (resumable, :func:`~oddgrowth.experiments.sweep`): a pressure
-series at R/r_out = 6, a curvature series at P = 0.005 and the pressure series again with growth exponent a = 1/4
-(the printed PDE grows radii by phi^(1/2), the authors' public inflation script by phi^(1/4)); then writes
-``fig1.png`` ... ``fig5.png``, ``claims.json`` and ``claims.md``.  The sizes are a mode's (:data:`MODES`: ``quick``,
-the default, and ``full``, the paper's), each overridable; the claims are judged at a = 1/2 (simulate's default) and
-the same rules at a = 1/4 are reported beside them (``claims``, ``other_growth_exponents``).  ``claims.json`` records
-the relaxer every run simulated with (:func:`relaxer_record`) and, under ``by_exponent`` (keyed ``"0.5"`` and
-``"0.25"``: :func:`~oddgrowth.experiments.claims.evaluate_claims_by_exponent`), each exponent's claims with their
-label ("printed PDE (a = 1/2)", "authors' script (a = 1/4)") and context: the relaxer, the growth-to-overlap ratio
-of the runs (``growth_to_overlap``), whether they are in the linear regime (``linear_regime``) and, for the
-chirality judged by magnitude, its combined p-value (``details``).
-``oddgrowth reproduce`` parses its flags into this call and prints the claims.
+:func:`reproduce` runs three sweeps into ``out`` (resumable, :func:`~oddgrowth.experiments.sweep`): a pressure series at
+R/r_out = 6, a curvature series at P = 0.005 and the pressure series again with growth exponent a = 1/4 (the printed PDE
+grows radii by phi^(1/2), the authors' public inflation script by phi^(1/4)); then writes the paper's Figs. 1-5, the
+referee's Figs. 6, 7, 9 and 10 (:data:`FIGURE_FILES`), ``claims.json`` and ``claims.md``. The sizes are a mode's
+(:data:`MODES`: ``quick``, the default, and ``full``, the paper's), each overridable; the claims are judged at a = 1/2
+(simulate's default) and the same rules at a = 1/4 are reported beside them (``claims``, ``other_growth_exponents``).
+``claims.json`` records the relaxer every run simulated with (:func:`relaxer_record`) and, under ``by_exponent`` (keyed
+``"0.5"`` and ``"0.25"``: :func:`~oddgrowth.experiments.claims.evaluate_claims_by_exponent`), each exponent's claims
+with their label ("printed PDE (a = 1/2)", "authors' script (a = 1/4)") and context: the relaxer, the growth-to-overlap
+ratio of the runs (``growth_to_overlap``), whether they are in the linear regime (``linear_regime``) and, for the
+chirality judged by magnitude, its combined p-value (``details``). ``oddgrowth reproduce`` parses its flags into this
+call and prints the claims.
 
 Everything that can be checked is checked before any folder is made, as in a sweep (every run's simulation
 parameters, the fits' options, ``out`` and the figures and claims files it will hold, and that ``out`` holds no
@@ -65,7 +65,11 @@ HIGH_PRESSURE, LOW_PRESSURE, REFERENCE_R_RATIO = 2.0, 0.005, 6.0
 #: Growth exponent of the claims (phi is an area factor: radii by phi^(1/2)) and the alternative reading.
 MAIN_GROWTH_EXPONENT, OTHER_GROWTH_EXPONENTS = 0.5, (0.25,)
 #: The files :func:`reproduce` writes at the top of its folder after the sweeps (checked before them).
-FIGURE_FILES = ("fig1.png", "fig2.png", "fig3.png", "fig4.png", "fig5.png")
+#: Figs. 1-5 are the paper's; Figs. 6, 7, 9 and 10 the referee's (:func:`figure_inputs`).  Fig. 8, one packing
+#: relaxed by newton and by damped dynamics, needs two relaxers, which one call does not run
+#: (``benchmarks/referee_figures.py --relaxers`` draws it from two folders).
+FIGURE_FILES = ("fig1.png", "fig2.png", "fig3.png", "fig4.png", "fig5.png", "fig6.png", "fig7.png", "fig9.png",
+                "fig10.png")
 CLAIMS_FILES = ("claims.json", "claims.md")
 #: Simulations at a time when not given (the cores of a laptop), at most cores / ``mpi_ranks``.
 DEFAULT_PARALLEL_WORKERS = 2
@@ -128,7 +132,7 @@ def fit_options(mode: str = "quick", given: dict | None = None) -> FitOptions:
     return FitOptions(**{**MODE_FIT_OPTIONS[mode], **(given or {})})
 
 
-def _profile_entry(row: dict, out: str, label: str) -> dict | None:
+def _profile_entry(row: dict, out: str, label: str, *, model: bool = True) -> dict | None:
     try:
         with open(os.path.join(out, row["profile_file"]), encoding="utf-8") as fh:
             doc = json.load(fh)
@@ -140,7 +144,7 @@ def _profile_entry(row: dict, out: str, label: str) -> dict | None:
                                                                      "sigma_theta")}}
     except (OSError, ValueError, KeyError, IndexError, TypeError):  # no usable profile: the figure leaves it out
         return None
-    if row.get("odd_kappa") is not None:
+    if model and row.get("odd_kappa") is not None:
         entry["model"] = {"kappa": row["odd_kappa"], "theta": row["odd_theta"], "nu": row["odd_nu"], "R": row["R"],
                           "r_out": row["r_out"]}
     entry["elastic_nu"] = row.get("elastic_nu")
@@ -148,7 +152,13 @@ def _profile_entry(row: dict, out: str, label: str) -> dict | None:
 
 
 def figure_inputs(rows: list[dict], out: str, seeds: tuple) -> dict:
-    """What Figs. 2-5 draw, chosen from the sweep's rows (one representative seed for profiles)."""
+    """What Figs. 2-7, 9 and 10 draw, chosen from the sweep's rows (one representative seed for profiles).
+
+    Figs. 2-5 are the paper's at a = 1/2.  The referee's: Fig. 6 the elastic nu against P under both exponents
+    (ensemble intervals at R/r_out = 6); Fig. 7 the pressure change on growth against the growth-to-overlap ratio of
+    every row; Fig. 9 the same packing (the first seed with both) grown with a = 1/2 and a = 1/4, the latter x 2, at
+    the paper's two scenes; Fig. 10 the paper's fitted curves (:data:`~oddgrowth.paper_figs.fig1.PAPER_SCENES`) over
+    the data of its two scenes (a = 1/2)."""
     from .claims import QUANTITIES, group_intervals, select
 
     a = MAIN_GROWTH_EXPONENT
@@ -184,7 +194,62 @@ def figure_inputs(rows: list[dict], out: str, seeds: tuple) -> dict:
 
     fig4 = series("R_ratio", lambda g, m: g["R_ratio"] * sum(r["r_out"] for r in m) / len(m), pressure=LOW_PRESSURE)
     fig5 = series("pressure", lambda g, m: g["pressure"], R_ratio=REFERENCE_R_RATIO)
-    return {"fig2": fig2, "fig3": (fig3_p, fig3_c), "fig4": fig4, "fig5": fig5}
+    fig6 = {str(e): [{**g, "x": g["pressure"]} for g in group_intervals(rows, "pressure", QUANTITIES,
+                                                                        growth_exponent=e, R_ratio=REFERENCE_R_RATIO)]
+            for e in (MAIN_GROWTH_EXPONENT, *OTHER_GROWTH_EXPONENTS)}
+    fig7 = [{k: r.get(k) for k in ("growth_to_overlap", "pressure_change", "pressure", "growth_exponent")}
+            for r in rows if r.get("growth_to_overlap") is not None and r.get("pressure_change") is not None]
+    return {"fig2": fig2, "fig3": (fig3_p, fig3_c), "fig4": fig4, "fig5": fig5, "fig6": fig6, "fig7": fig7,
+            "fig9": _exponent_panels(rows, out, seeds), "fig10": _paper_curve_panels(rows, out, seeds)}
+
+
+def _describe(row: dict) -> str:
+    relax = str(row.get("relax_method") or "")
+    drag = row.get("drag")
+    if relax == "damped" and drag is not None:
+        relax += f" drag {float(drag):g}"
+    return f"a = {float(row['growth_exponent']):g}" + (f", {relax}" if relax else "")
+
+
+def _exponent_panels(rows: list[dict], out: str, seeds: tuple) -> list[dict]:
+    """Fig. 9: per paper scene, the first seed's runs at a = 1/2 and a = 1/4 (x 2) of one packing."""
+    from .claims import select
+
+    panels = []
+    quarter = OTHER_GROWTH_EXPONENTS[0]
+    for pressure in (HIGH_PRESSURE, LOW_PRESSURE):
+        for seed in seeds:
+            where = {"seed": seed, "pressure": pressure, "R_ratio": REFERENCE_R_RATIO}
+            half_rows = select(rows, growth_exponent=MAIN_GROWTH_EXPONENT, **where)
+            quarter_rows = select(rows, growth_exponent=quarter, **where)
+            if not (half_rows and quarter_rows):
+                continue
+            half = _profile_entry(half_rows[0], out, _describe(half_rows[0]), model=False)
+            other = _profile_entry(quarter_rows[0], out, _describe(quarter_rows[0]), model=False)
+            if half and other:
+                panels.append({"title": f"one packing, P = {pressure:g}, seed {seed}",
+                               "curves": [half, {**other, "scale": 1.0 / quarter * MAIN_GROWTH_EXPONENT}]})
+                break
+    return panels
+
+
+def _paper_curve_panels(rows: list[dict], out: str, seeds: tuple) -> list[dict]:
+    """Fig. 10: the paper's fitted curves over the first seed's run of each of its two scenes (a = 1/2)."""
+    from ..paper_figs.fig1 import PAPER_SCENES
+    from .claims import select
+
+    panels = []
+    for pressure, (label, kappa, theta, nu) in zip((HIGH_PRESSURE, LOW_PRESSURE), PAPER_SCENES):
+        for seed in seeds:
+            found = select(rows, seed=seed, pressure=pressure, R_ratio=REFERENCE_R_RATIO,
+                           growth_exponent=MAIN_GROWTH_EXPONENT)
+            entry = _profile_entry(found[0], out, _describe(found[0]), model=False) if found else None
+            if entry:
+                entry["model"] = {"kappa": kappa, "theta": theta, "nu": nu, "R": found[0]["R"],
+                                  "r_out": found[0]["r_out"], "label": f"paper: {label}"}
+                panels.append({"title": f"P = {pressure:g}, seed {seed}", "curves": [entry]})
+                break
+    return panels
 
 
 def _cell(text) -> str:
@@ -268,15 +333,23 @@ class Reproduction:
 
 
 def write_figures(out: str, inputs: dict, R_ratios) -> list[str]:
-    """Figs. 1-5 into ``out`` (:data:`FIGURE_FILES`) from :func:`figure_inputs`; their paths."""
-    from ..paper_figs import fig1, fig2, fig3, fig4, fig5
+    """Figs. 1-7, 9 and 10 into ``out`` (:data:`FIGURE_FILES`) from :func:`figure_inputs`; their paths."""
+    from ..paper_figs import convention, fig1, fig2, fig3, fig4, fig5, linearity, overlays
 
-    path = [os.path.join(out, name) for name in FIGURE_FILES]
-    return [fig1.plot(path[0], R_ratios=R_ratios),
-            fig2.plot(path[1], inputs["fig2"]),
-            fig3.plot(path[2], *inputs["fig3"]),
-            fig4.plot(path[3], inputs["fig4"], pressure=LOW_PRESSURE),
-            fig5.plot(path[4], inputs["fig5"], R_ratio=REFERENCE_R_RATIO)]
+    path = dict(zip(FIGURE_FILES, (os.path.join(out, name) for name in FIGURE_FILES)))
+    quarter = OTHER_GROWTH_EXPONENTS[0]
+    return [fig1.plot(path["fig1.png"], R_ratios=R_ratios),
+            fig2.plot(path["fig2.png"], inputs["fig2"]),
+            fig3.plot(path["fig3.png"], *inputs["fig3"]),
+            fig4.plot(path["fig4.png"], inputs["fig4"], pressure=LOW_PRESSURE),
+            fig5.plot(path["fig5.png"], inputs["fig5"], R_ratio=REFERENCE_R_RATIO),
+            convention.plot(path["fig6.png"], inputs["fig6"][str(MAIN_GROWTH_EXPONENT)], inputs["fig6"][str(quarter)],
+                            R_ratio=REFERENCE_R_RATIO),
+            linearity.plot(path["fig7.png"], inputs["fig7"]),
+            overlays.plot(path["fig9.png"], inputs["fig9"],
+                          title="d(a = 1/2) against 2 d(a = 1/4) on the same packing (linear response: equal)"),
+            overlays.plot(path["fig10.png"], inputs["fig10"],
+                          title="the paper's fitted curves over the data of its scenes")]
 
 
 def reproduce(out: str, *, mode: str = "quick", N: int | None = None, seeds: Sequence[int] | None = None,
@@ -306,7 +379,7 @@ def reproduce(out: str, *, mode: str = "quick", N: int | None = None, seeds: Seq
         :class:`~oddgrowth.experiments.sweeps.fits.FitOptions` fields of every fit, over the mode's
         (:func:`fit_options`).
     figures : bool
-        Draw Figs. 1-5 into ``out`` (:func:`write_figures`); False: none (``figures`` is empty).
+        Draw Figs. 1-7, 9 and 10 into ``out`` (:func:`write_figures`); False: none (``figures`` is empty).
     before_sweeps : callable, optional
         Called once every argument and ``out`` are checked, just before the sweeps start (until then nothing was
         simulated or fitted: the command line's interrupt message changes there).

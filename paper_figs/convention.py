@@ -9,6 +9,7 @@ paper's ``nu = -0.1`` at ``P = 2`` is what ``nu = 0.8`` gives under ``phi^(1/4)`
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 from .fig1 import save
@@ -49,6 +50,8 @@ def plot(path: str, half: Sequence[dict], quarter: Sequence[dict], *, R_ratio: f
     >>> q = [{"x": p, "elastic_nu": iv(-0.1)} for p in (2.0, 0.005)]
     >>> os.path.getsize(plot(os.path.join(tempfile.mkdtemp(), "fig6.png"), h, q, R_ratio=6.0)) > 1000
     True
+    >>> os.path.getsize(plot(os.path.join(tempfile.mkdtemp(), "fig6.png"), [], [], R_ratio=6.0)) > 1000
+    True
     """
     from matplotlib.figure import Figure
 
@@ -63,7 +66,11 @@ def plot(path: str, half: Sequence[dict], quarter: Sequence[dict], *, R_ratio: f
         ax.plot(xs, ys, "x--", color="C3", alpha=0.7, label="(nu_{1/2} - 1)/2: the a = 1/2 means mapped")
     ax.axhline(0.0, color="0.6", lw=0.8)
     ax.axhline(PAPER_NU_HIGH_PRESSURE, color="0.3", lw=0.8, ls=":", label="paper's nu = -0.1 at P = 2")
-    ax.set_xscale("log")
+    if any(e.get("elastic_nu") and isinstance(e["elastic_nu"].get("mean"), (int, float))
+           and math.isfinite(e["elastic_nu"]["mean"]) for e in (*half, *quarter)):
+        ax.set_xscale("log")
+    else:  # no series (every fit failed): an empty figure, not an error
+        ax.text(0.5, 0.5, "no fitted nu", ha="center", transform=ax.transAxes)
     ax.set(xlabel="P", ylabel="nu of the elastic fit",
            title=f"fitted nu under both growth exponents (R/r_out = {R_ratio:g}; mean and 95 % interval)")
     ax.title.set_fontsize(9)

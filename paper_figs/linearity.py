@@ -27,6 +27,8 @@ def plot(path: str, points: Sequence[dict]) -> str:
     ...        for g, p in ((0.1, 2.0), (6.0, 0.005))]
     >>> os.path.getsize(plot(os.path.join(tempfile.mkdtemp(), "fig7.png"), pts)) > 1000
     True
+    >>> os.path.getsize(plot(os.path.join(tempfile.mkdtemp(), "fig7.png"), [])) > 1000  # no runs: empty axes
+    True
     """
     from matplotlib.figure import Figure
 
@@ -44,7 +46,10 @@ def plot(path: str, points: Sequence[dict]) -> str:
                         color=f"C{i}", alpha=0.75, ms=5, ls="none", label=f"P = {pressure:g}, a = {a:g}")
     ax.axvline(1.0, color="0.5", lw=0.8, ls=":")
     ax.axhline(0.0, color="0.6", lw=0.8)
-    ax.set_xscale("log")
+    if usable:
+        ax.set_xscale("log")
+    else:  # a sweep whose runs give no ratio (failed or without contacts): an empty figure, not an error
+        ax.text(0.5, 0.5, "no run with a growth-to-overlap ratio", ha="center", transform=ax.transAxes)
     ax.set(xlabel="growth-to-overlap ratio (imposed radius change / mean contact overlap)",
            ylabel="pressure change on growth (%)", title="linear response needs ratio << 1")
     if ax.get_legend_handles_labels()[0]:

@@ -1,7 +1,7 @@
 """``oddgrowth reproduce`` (cli/reproduce.py) end to end at a tiny size (N = 200, one seed), and its arguments.
 
 The verdict rules themselves are tested on constructed inputs in test_claims.py; here the command
-must run the three sweeps, judge every claim from the rows it wrote, and write five figures.
+must run the three sweeps, judge every claim from the rows it wrote, and write its nine figures.
 """
 
 import contextlib
@@ -14,7 +14,14 @@ import pytest
 
 from oddgrowth.cli import main
 from oddgrowth.experiments.claims import CLAIM_IDS, evaluate_claims
-from oddgrowth.experiments.reproduction import MODES, QUICK_NULL_REPLICATES, experiment, fit_options
+from oddgrowth.experiments.reproduction import (
+    FIGURE_FILES,
+    MODES,
+    QUICK_NULL_REPLICATES,
+    experiment,
+    figure_inputs,
+    fit_options,
+)
 from oddgrowth.numerics.md import lammps_engine
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -46,11 +53,40 @@ def test_claims_json_shape_and_files(reproduced):
     assert [o["growth_exponent"] for o in doc["other_growth_exponents"]] == [0.25]
     assert (doc["mode"], doc["N"], doc["seeds"]) == ("quick", 200, [1])
     assert doc["pressures"] == [2.0, 0.005] and doc["R_ratios"] == [4.0, 6.0, 10.0]  # the series judged
-    for k in range(1, 6):
-        path = out / f"fig{k}.png"
-        assert str(path) in doc["figures"] and path.read_bytes()[:8] == PNG
+    assert doc["figures"] == [str(out / name) for name in FIGURE_FILES]
+    assert all((out / name).read_bytes()[:8] == PNG for name in FIGURE_FILES)
     with open(out / "claims.json") as fh:
         assert json.load(fh) == doc
+
+
+def test_the_referee_figures_draw_what_the_rows_hold(reproduced):
+    """Issue 30: Figs. 6, 7, 9 and 10 come from the reproduction's own rows and profiles: nu under both exponents,
+    one point per run with its growth-to-overlap ratio, the same packing at a = 1/2 and a = 1/4 (the latter x 2) at
+    each paper scene, and the paper's own fitted parameters drawn over its scenes' data."""
+    from oddgrowth.paper_figs.fig1 import PAPER_SCENES
+
+    out, _, _ = reproduced
+    with open(out / "sweep.json") as fh:
+        rows = json.load(fh)["runs"]
+    inputs = figure_inputs(rows, str(out), (1,))
+    half, quarter = inputs["fig6"]["0.5"], inputs["fig6"]["0.25"]
+    assert sorted(g["x"] for g in half) == sorted(g["x"] for g in quarter) == [0.005, 2.0]
+    for groups, a in ((half, 0.5), (quarter, 0.25)):
+        for g in groups:
+            (row,) = [r for r in rows if r["name"] in g["runs"]]
+            assert row["growth_exponent"] == a and g["elastic_nu"]["mean"] == pytest.approx(row["elastic_nu"])
+    assert len(inputs["fig7"]) == len(rows) == 6
+    assert {(p["pressure"], p["growth_exponent"], p["growth_to_overlap"]) for p in inputs["fig7"]} == \
+        {(r["pressure"], r["growth_exponent"], r["growth_to_overlap"]) for r in rows}
+    assert [p["title"] for p in inputs["fig9"]] == ["one packing, P = 2, seed 1", "one packing, P = 0.005, seed 1"]
+    for panel in inputs["fig9"]:
+        half_curve, quarter_curve = panel["curves"]
+        assert (half_curve.get("scale", 1.0), quarter_curve["scale"]) == (1.0, 2.0)
+        assert half_curve["label"].startswith("a = 0.5") and quarter_curve["label"].startswith("a = 0.25")
+    for panel, (label, kappa, theta, nu) in zip(inputs["fig10"], PAPER_SCENES):
+        (curve,) = panel["curves"]
+        assert {k: curve["model"][k] for k in ("kappa", "theta", "nu")} == {"kappa": kappa, "theta": theta, "nu": nu}
+        assert curve["model"]["label"] == f"paper: {label}"
     table = (out / "claims.md").read_text()
     assert all(f"| {cid} |" in table for cid in CLAIM_IDS)
 
@@ -270,7 +306,7 @@ def test_an_interrupt_while_the_figures_are_drawn_says_the_sweeps_are_kept(tmp_p
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", real_savefig)
     main(["reproduce", *TINY, "--out", str(out), "--quiet"])  # (the empty fit documents are failed rows: exit 1)
     assert len(fake_runs("simulate")) == simulations
-    assert {f"fig{k}.png" for k in range(1, 6)} | {"claims.json", "claims.md"} <= {p.name for p in out.iterdir()}
+    assert {*FIGURE_FILES, "claims.json", "claims.md"} <= {p.name for p in out.iterdir()}
 
 
 def test_an_interrupt_before_the_sweeps_says_nothing_was_done(tmp_path, monkeypatch, capsys, fake_runs):
