@@ -1,13 +1,13 @@
 """The growth-field options: ``--growth NAME`` and the fields' parameters, for ``simulate``, ``fit`` and ``profile``.
 
 ``--growth`` names a registered field (:data:`oddgrowth.theory.growth.FIELDS`: ``sphere``, ``gaussian``,
-``inclusion``); each parameter of a field has one flag (:data:`PARAMETER_FLAGS`: ``--amplitude``, ``--width``,
-``--r-in``, ``--delta``, ``--inner``; the sphere's ``R`` is ``--R``, and ``--R-ratio`` in simulate).  No
-default is restated here: a parameter not given takes the field's own default (the sphere's amplitude: the
-paper's field), and one without a default must be given.  :func:`growth_options` reads them back as a document
-``{"name": ..., parameter: value}`` (only what was given), checked as far as it can be before any file is read;
-errors name the flags.  A new field with a new parameter adds its flag here (tests/test_cli_growth.py checks
-that every parameter of every registered field has one).
+``inclusion``, ``uniform``); each parameter of a field has one flag (:data:`PARAMETER_FLAGS`: ``--amplitude``,
+``--width``, ``--r-in``, ``--delta``, ``--inner``; the sphere's ``R`` is ``--R``, and ``--R-ratio`` in simulate). No
+default is restated here: a parameter not given takes the field's own default (the sphere's amplitude: the paper's
+field), and one without a default must be given. :func:`growth_options` reads them back as a document ``{"name": ...,
+parameter: value}`` (only what was given), checked as far as it can be before any file is read; errors name the flags.
+A new field with a new parameter adds its flag here (tests/test_cli_growth.py checks that every parameter of every
+registered field has one).
 """
 
 from __future__ import annotations
@@ -19,8 +19,9 @@ from . import parse_float
 #: parameter -> (flag, help); the flags of :func:`add_growth_arguments`.
 PARAMETER_FLAGS = {
     "amplitude": ("--amplitude", "the field's amplitude: the sphere's scale E (phi = 1 + E (phi_sphere - 1); default: "
-                                 "the field's own, the paper's E) or the Gaussian bump's A (required with "
-                                 "--growth gaussian)"),
+                                 "the field's own, the paper's E), the Gaussian bump's A (required with "
+                                 "--growth gaussian) or the uniform growth's A (phi = 1 + A; required with --growth "
+                                 "uniform)"),
     "width": ("--width", "width w of the Gaussian bump exp(-r^2 / (2 w^2)) (length; required with --growth gaussian)"),
     "r_in": ("--r-in", "radius of the inclusion (length; required with --growth inclusion): the disks whose centres "
                        "lie within it"),
@@ -43,8 +44,9 @@ def add_growth_arguments(p: argparse.ArgumentParser, *, inner: bool = True) -> N
     """Add ``--growth`` and one flag per field parameter; ``inner=False``: ``--inner`` is refused (simulate)."""
     p.add_argument("--growth", default=None, metavar="NAME",
                    help="growth field: sphere (the paper's flattened sphere, optionally scaled by --amplitude), "
-                        "gaussian (an area-preserving Gaussian bump: --amplitude, --width) or inclusion (an "
-                        "inflated central inclusion: --r-in, --delta); default: sphere")
+                        "gaussian (an area-preserving Gaussian bump: --amplitude, --width), inclusion (an "
+                        "inflated central inclusion: --r-in, --delta) or uniform (phi = 1 + --amplitude: no "
+                        "continuum response, the null probe; profile only, fit refuses it); default: sphere")
     for name, (flag, text) in PARAMETER_FLAGS.items():
         if name == "inner" and not inner:
             p.add_argument(flag, dest=name, default=None, help=argparse.SUPPRESS)

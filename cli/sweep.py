@@ -54,7 +54,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--growth-exponents", dest="growth_exponents", default="0.5",
                    help="growth exponents a (radii times phi**a), comma separated (default 0.5)")
     p.add_argument("--growth", dest="growths", default=None, metavar="NAMES",
-                   help="growth fields, comma separated: sphere, gaussian, inclusion (default: sphere, the paper's)")
+                   help="growth fields, comma separated: sphere, gaussian, inclusion, uniform (default: sphere, "
+                        "the paper's)")
     p.add_argument("--amplitudes", default=None,
                    help="amplitudes of the fields that have one (the sphere's scale E: default the paper's field; "
                         "the Gaussian bump's A: required with gaussian), comma separated")

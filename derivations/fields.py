@@ -30,6 +30,11 @@ sign of ``A`` inside ``r = sqrt(2) w`` and, where the disk reaches beyond it, a 
 ``A = w^2/R^2``) the bump is the sphere's leading-order field ``1 + (r_out^2/4 - r^2/2)/R^2``, and ``d_r``, ``B0``
 tend to the sphere's leading-order ones.
 
+Uniform growth ``phi = 1 + A`` (not area-preserving: the reference area is ``(1 + A) pi r_out^2``): ``K = 0`` (a
+scaled flat metric) and the source ``lam phi' = 0``, so ``d = 0`` solves the clamped problem for every ``kappa``,
+``theta``, ``nu`` (the unique solution wherever the clamped problem is solvable): no material responds
+coherently, which makes it the null probe of the grains' disorder.
+
 The scaled sphere ``phi = 1 + E (phi_s - 1)`` (``phi_s`` the paper's):
 ``K = E phi_s^2/(R^2 phi^2) - E (1 - E) phi_s'^2/(2 phi_s phi^3)`` (``1/R^2`` at ``E = 1``), of the sign of ``E``
 on the whole disk for ``0 < |E| <= 1`` and ``R >= r_out`` (to first order ``K = E/R^2``); the exact-source elastic
@@ -61,6 +66,7 @@ __all__ = [
     "generic_curvature",
     "phi_gaussian",
     "phi_scaled_sphere",
+    "phi_uniform",
     "rotation_limit",
     "scaled_sphere_curvature_closed",
     "sphere_exact_elastic_blocks",
@@ -83,6 +89,11 @@ def phi_gaussian() -> sp.Expr:
     """``1 + A [exp(-r^2/(2 w^2)) - g0]``, ``g0 = (2 w^2/r_out^2)(1 - exp(-r_out^2/(2 w^2)))``."""
     g0 = 2 * width**2 / r_out**2 * (1 - sp.exp(-(r_out**2) / (2 * width**2)))
     return 1 + A_amp * (sp.exp(-(r**2) / (2 * width**2)) - g0)
+
+
+def phi_uniform() -> sp.Expr:
+    """``1 + A``: uniform growth, the null probe (:class:`oddgrowth.theory.growth.Uniform`)."""
+    return 1 + A_amp + 0 * r
 
 
 def phi_scaled_sphere() -> sp.Expr:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from . import metric, sliding
+from . import metric, polar, sliding
 from .checks import Step, random_points, run_step
 from .fields import (
     bump_profile,
@@ -22,6 +22,7 @@ from .fields import (
     gaussian_elastic_closed,
     phi_gaussian,
     phi_scaled_sphere,
+    phi_uniform,
     rotation_limit,
     scaled_sphere_curvature_closed,
     source,
@@ -209,13 +210,26 @@ def _sphere(step: Step) -> None:
                                           K.subs(E_amp, 1) - 1 / R**2]))
 
 
+def _uniform(step: Step) -> None:
+    """Uniform growth: flat, sourceless, and ``d = 0`` the response of every material (the null probe)."""
+    phi = phi_uniform()
+    step.results["uniform_phi"] = phi
+    step.symbolic_zero("fields: K of the uniform growth's metric (1 + A)(dr^2 + r^2 dtheta^2) = 0 (Christoffel -> "
+                       "Riemann: a scaled flat metric)", lambda: curvature_of(phi))
+    step.symbolic_zero("fields: the uniform growth's source lam phi' = 0", lambda: source(phi))
+    step.symbolic_zero("fields: d = 0 solves D L1 d + kappa Rot(theta) d = lam phi' e_r for uniform growth, every "
+                       "kappa, theta, nu (no coherent response of any material)",
+                       lambda: polar.ode_residual(sp.zeros(2, 1), sp.diff(phi, r), lam_value=lam_of_nu))
+
+
 def _body(step: Step) -> None:
     _gaussian(step)
     _sphere(step)
+    _uniform(step)
 
 
 def derive() -> Step:
-    """Run the growth-field derivations (Gaussian bump, scaled sphere) and their checks."""
+    """Run the growth-field derivations (Gaussian bump, scaled sphere, uniform growth) and their checks."""
     return run_step("fields", _body)
 
 

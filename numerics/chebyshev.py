@@ -294,8 +294,11 @@ class SpectralSolution:
 
         The estimate is relative to ``max |w|`` (the largest coefficient), and ``|d| = r |w| <= r_out |w|``, so it
         is divided by ``max|d| / (r_out max|w|)`` (:attr:`d_size`, at most 1; small when ``w`` peaks near the
-        origin, as for a narrow bump).
+        origin, as for a narrow bump).  A source that is zero at every point (uniform growth: ``phi' = 0``) gives
+        the exact solution ``d = 0``, every coefficient zero: its bound is 0.
         """
+        if not np.any(self.coeffs):
+            return 0.0
         truncation = self.error_estimate - self.rounding_floor
         return (safety * truncation + self.rounding_floor) / self.d_size if self.d_size > 0 else math.inf
 

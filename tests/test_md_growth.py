@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from oddgrowth.numerics.md import growth
-from oddgrowth.theory.growth import GaussianBump, Inclusion, Sphere, phi_sphere, sphere_c
+from oddgrowth.theory.growth import GaussianBump, Inclusion, Sphere, Uniform, phi_sphere, sphere_c
 
 
 @settings(max_examples=30, deadline=None)
@@ -62,7 +62,7 @@ def _cloud(n, r_out, seed, center=(0.0, 0.0)):
 
 
 FIELDS = [Sphere(60.0), Sphere(60.0, amplitude=0.25), Sphere(60.0, amplitude=-2.0), GaussianBump(0.02, 3.0),
-          GaussianBump(-0.05, 6.0), Inclusion(2.5, 0.025), Inclusion(4.0, -0.1, inner="sliding")]
+          GaussianBump(-0.05, 6.0), Inclusion(2.5, 0.025), Inclusion(4.0, -0.1, inner="sliding"), Uniform(0.01)]
 
 
 @pytest.mark.parametrize("field", FIELDS, ids=[f.describe() for f in FIELDS])

@@ -94,9 +94,10 @@ def fit_elastic_params(problem: Problem):
     f = problem.elastic_base() * problem.w  # the model at (1 + nu) = 1
     y = problem.y * problem.w
     ff = float(f @ f)
-    if not ff > 0:  # the growth source underflows (R enormous against r_out): no shape to fit
-        raise ValueError("the elastic model's displacement is 0 in float64 at every bin (R too large against "
-                         "r_out?): nothing to fit")
+    if not ff > 0:  # no growth gradient (uniform growth), or its source underflows (R enormous against r_out)
+        raise ValueError("the elastic model's displacement is 0 in float64 at every bin (a growth field without a "
+                         "gradient, such as uniform growth, or R too large against r_out): nothing to fit; the "
+                         "profile and its tangential magnitude test need no model (oddgrowth profile)")
     return float(f @ y) / ff, ff, f, y
 
 

@@ -5,6 +5,7 @@
 :class:`SphereGrowth`      ``Sphere(R, r_out=r_out)``: the paper's field on its disk (the earlier name)
 :class:`GaussianBump`      an area-preserving Gaussian bump (no closed form)
 :class:`Inclusion`         an inflated central inclusion: the annulus ``[r_in, r_out]``, no body force
+:class:`Uniform`           ``phi = 1 + A``: no gradient, so no continuum response at all (the null probe)
 =========================  ==========================================================================
 
 A new field is one file here with one ``@register`` class (see :mod:`.base`) and its derivation.
@@ -22,6 +23,7 @@ from .sphere import (
     phi_sphere_leading,
     sphere_c,
 )
+from .uniform import Uniform
 
 __all__ = [
     "FIELDS",
@@ -31,6 +33,7 @@ __all__ = [
     "Inclusion",
     "Sphere",
     "SphereGrowth",
+    "Uniform",
     "dphi_dr",
     "field_from_dict",
     "field_from_json",
