@@ -38,13 +38,15 @@ from scipy import stats
 from oddgrowth.analysis.data.readers import read_displacements
 from oddgrowth.analysis.fit.datasets import profile_data
 from oddgrowth.analysis.fit.tangential import ALPHA, combine_magnitudes
+from oddgrowth.experiments.reproduction import UNIFORM_NULL_AMPLITUDE
 from oddgrowth.numerics.md.parameters import SimulationParameters
 from oddgrowth.numerics.md.protocol import simulate
 from oddgrowth.theory.growth import Sphere
 
 #: The reference field's R / r_out and the uniform amplitude: its largest |phi - 1| on the disk.
 R_RATIO = 6.0
-AMPLITUDE = float(max(abs(Sphere(R_RATIO, r_out=1.0).phi(np.array([0.0, 1.0])) - 1.0)))
+AMPLITUDE = UNIFORM_NULL_AMPLITUDE
+assert abs(AMPLITUDE - float(max(abs(Sphere(R_RATIO, r_out=1.0).phi(np.array([0.0, 1.0])) - 1.0)))) < 1e-6
 FIELDS = ("uniform", "sphere")
 
 
@@ -99,17 +101,27 @@ def measure(path: str) -> dict:
 
 
 def summary(rows: list[dict]) -> list[dict]:
+    """Per N, pressure and field: the sign-flip test's rejections and Fisher combination; for the sphere, its
+    statistics against the uniform null's of the same N and pressure (Mann-Whitney, one-sided: larger than the
+    null's) and the rejections of each packing against that empirical null (``(1 + #{T_null >= T}) / (1 + n)``)."""
     out = []
     for key in sorted({(r["N"], r["pressure"], r["field"]) for r in rows}, key=lambda k: (k[0], -k[1], k[2])):
         group = [r for r in rows if (r["N"], r["pressure"], r["field"]) == key]
         k = sum(r["p_value"] <= ALPHA for r in group)
         ci = stats.binomtest(k, len(group)).proportion_ci(0.95, method="exact")
         fisher = combine_magnitudes([{"p_value": r["p_value"]} for r in group])
-        out.append({"N": key[0], "pressure": key[1], "field": key[2], "packings": len(group), "significant": k,
-                    "rate": k / len(group), "rate_lo": ci.low, "rate_hi": ci.high,
-                    "mean_p": float(np.mean([r["p_value"] for r in group])),
-                    "fisher_p": float(fisher["p_value"]),
-                    "pressure_change": float(np.median([r["pressure_change"] for r in group]))})
+        entry = {"N": key[0], "pressure": key[1], "field": key[2], "packings": len(group), "significant": k,
+                 "rate": k / len(group), "rate_lo": ci.low, "rate_hi": ci.high,
+                 "mean_p": float(np.mean([r["p_value"] for r in group])), "fisher_p": float(fisher["p_value"]),
+                 "median_statistic": float(np.median([r["statistic"] for r in group])),
+                 "pressure_change": float(np.median([r["pressure_change"] for r in group]))}
+        null = np.array([r["statistic"] for r in rows if (r["N"], r["pressure"], r["field"]) == (*key[:2], "uniform")])
+        if key[2] != "uniform" and null.size:
+            T = np.array([r["statistic"] for r in group])
+            entry["vs_uniform_p"] = float(stats.mannwhitneyu(T, null, alternative="greater").pvalue)
+            empirical = (1 + (null[None, :] >= T[:, None]).sum(axis=1)) / (1 + null.size)
+            entry["calibrated_significant"] = int(np.sum(empirical <= ALPHA))
+        out.append(entry)
     return out
 
 
@@ -118,10 +130,13 @@ def markdown(table: list[dict]) -> str:
              f"{AMPLITUDE:.4g}` (no continuum response); sphere: the paper's field, R / r_out = {R_RATIO:g}, the "
              "same packings.", "",
              "| N | P | field | packings | significant at 5 % | rate [95 % interval] | mean p | Fisher p "
-             "(ensemble) | median dP/P |", "|---|---|---|---|---|---|---|---|---|"]
+             "(ensemble) | median T | T above the uniform null's: Mann-Whitney p | significant against the "
+             "uniform null | median dP/P |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     lines += [f"| {s['N']} | {s['pressure']:g} | {s['field']} | {s['packings']} | {s['significant']} | "
               f"{100 * s['rate']:.1f} % [{100 * s['rate_lo']:.1f}, {100 * s['rate_hi']:.1f}] | "
-              f"{s['mean_p']:.2f} | {s['fisher_p']:.2g} | {100 * s['pressure_change']:+.1f} % |" for s in table]
+              f"{s['mean_p']:.2f} | {s['fisher_p']:.2g} | {s['median_statistic']:.2f} | "
+              + (f"{s['vs_uniform_p']:.2g} | {s['calibrated_significant']} |" if "vs_uniform_p" in s else "- | - |")
+              + f" {100 * s['pressure_change']:+.1f} % |" for s in table]
     return "\n".join(lines) + "\n"
 
 

@@ -7,6 +7,7 @@ import os
 from .._files import same_file
 from .._json import dumps as strict_dumps
 from ..analysis.defaults import MAX_REPLICATES
+from ..analysis.fit.tangential import REAL_PACKING_NULL
 from . import parse_int
 from ._data import (
     add_input_arguments,
@@ -186,7 +187,7 @@ def run(args) -> int:
               f"handedness {t['handedness']:+d} (|A|/s > {t['cut']:.3g}, false-positive rate "
               f"{t['false_positive_rate']:.0%}); tangential magnitude T = {m['statistic']:.3g} (dof {m['dof']}, "
               f"null mean {m['null_mean']:.3g}), p = {m['p_value']:.3g} (smallest possible {m['min_possible_p']:.2g}; "
-              f"sector sign-flip null)")
+              f"sector sign-flip null, liberal on real packings)")
         g = s.growth_to_overlap
         if g is not None:
             print(f"sample {s.source}: growth / contact overlap: max {g['ratio_max']:.3g}, rms {g['ratio_rms']:.3g} "
@@ -202,8 +203,10 @@ def run(args) -> int:
               "mirror symmetry forbids)")
         m = ens["tangential_magnitude"]
         print(f"ensemble: tangential magnitude X = {m['statistic']:.3g} (dof {m['dof']}), p = {m['p_value']:.3g}; "
-              f"{m['n_significant']} of {m['n_samples']} packings significant alone; {m['method']}; coherent "
-              f"tangential response (spontaneous chirality): {m['significant']}")
+              f"{m['n_significant']} of {m['n_samples']} packings significant alone; {m['method']}; beyond the "
+              f"sector null: {m['significant']} (that null is liberal on real packings, {REAL_PACKING_NULL}: a "
+              "response beyond disorder needs packings of the scene grown uniformly, --growth uniform, to "
+              "compare with)")
     for w in fit.warnings:
         print(f"warning: {w}")
     if args.plot is not None:

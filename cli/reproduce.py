@@ -4,9 +4,10 @@ The experiment is the library's (:func:`oddgrowth.experiments.reproduce`, :mod:`
 its modes, sizes, fit options, figures and claims); this verb parses its flags into that call and prints the
 claims.
 
-Runs three sweeps into ``OUT`` (resumable, see ``oddgrowth sweep``): a pressure series at
-R/r_out = 6, a curvature series at P = 0.005 and the pressure series again with growth exponent
-a = 1/4 (the printed PDE grows radii by phi^(1/2), the authors' public inflation script by phi^(1/4)); then
+Runs four sweeps into ``OUT`` (resumable, see ``oddgrowth sweep``): a pressure series at
+R/r_out = 6, a curvature series at P = 0.005, the pressure series again with growth exponent
+a = 1/4 (the printed PDE grows radii by phi^(1/2), the authors' public inflation script by phi^(1/4)) and the
+P = 0.005 packings grown uniformly (the chirality claim's null: no material responds to it coherently); then
 writes the paper's ``fig1.png`` ... ``fig5.png``, the referee's ``fig6.png``, ``fig7.png``, ``fig9.png`` and
 ``fig10.png`` (nu under both exponents, the pressure change against the growth-to-overlap ratio,
 ``d(a = 1/2)`` against ``2 d(a = 1/4)``, the paper's curves over its scenes' data), ``claims.json`` and

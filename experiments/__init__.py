@@ -3,7 +3,7 @@ its claims.
 
 - :func:`sweep`: every combination of pressure, seed, growth field and exponent simulated, fitted and tabulated
   (resumable, parallel; :mod:`.sweeps`).
-- :func:`reproduce`: the paper's three sweeps, Figs. 1-7, 9 and 10 and a verdict on every claim (:mod:`.reproduction`).
+- :func:`reproduce`: the paper's four sweeps, Figs. 1-7, 9 and 10 and a verdict on every claim (:mod:`.reproduction`).
 - :mod:`.claims`: three-valued verdicts on the paper's claims from a sweep's rows (:mod:`.claims.rules`).
 
 Both calls run from Python with no command line involved; ``oddgrowth sweep`` and ``oddgrowth reproduce`` parse

@@ -1,17 +1,19 @@
-"""The paper's experiment and analysis as a library call: three sweeps, figures and a verdict on every claim.
+"""The paper's experiment and analysis as a library call: four sweeps, figures and a verdict on every claim.
 
-:func:`reproduce` runs three sweeps into ``out`` (resumable, :func:`~oddgrowth.experiments.sweep`): a pressure series at
-R/r_out = 6, a curvature series at P = 0.005 and the pressure series again with growth exponent a = 1/4 (the printed PDE
-grows radii by phi^(1/2), the authors' public inflation script by phi^(1/4)); then writes the paper's Figs. 1-5, the
-referee's Figs. 6, 7, 9 and 10 (:data:`FIGURE_FILES`), ``claims.json`` and ``claims.md``. The sizes are a mode's
-(:data:`MODES`: ``quick``, the default, and ``full``, the paper's), each overridable; the claims are judged at a = 1/2
-(simulate's default) and the same rules at a = 1/4 are reported beside them (``claims``, ``other_growth_exponents``).
-``claims.json`` records the relaxer every run simulated with (:func:`relaxer_record`) and, under ``by_exponent`` (keyed
-``"0.5"`` and ``"0.25"``: :func:`~oddgrowth.experiments.claims.evaluate_claims_by_exponent`), each exponent's claims
-with their label ("printed PDE (a = 1/2)", "authors' script (a = 1/4)") and context: the relaxer, the growth-to-overlap
-ratio of the runs (``growth_to_overlap``), whether they are in the linear regime (``linear_regime``) and, for the
-chirality judged by magnitude, its combined p-value (``details``). ``oddgrowth reproduce`` parses its flags into this
-call and prints the claims.
+:func:`reproduce` runs four sweeps into ``out`` (resumable, :func:`~oddgrowth.experiments.sweep`): a pressure series at
+R/r_out = 6, a curvature series at P = 0.005, the pressure series again with growth exponent a = 1/4 (the printed PDE
+grows radii by phi^(1/2), the authors' public inflation script by phi^(1/4)) and the P = 0.005 packings grown uniformly
+(the chirality's null: no material responds to uniform growth, so the packings' tangential responses there are their
+disorder's); then writes the paper's Figs. 1-5, the referee's Figs. 6, 7, 9 and 10 (:data:`FIGURE_FILES`),
+``claims.json`` and ``claims.md``. The sizes are a mode's (:data:`MODES`: ``quick``, the default, and ``full``, the
+paper's), each overridable; the claims are judged at a = 1/2 (simulate's default) and the same rules at a = 1/4 are
+reported beside them (``claims``, ``other_growth_exponents``). ``claims.json`` records the relaxer every run simulated
+with (:func:`relaxer_record`) and, under ``by_exponent`` (keyed ``"0.5"`` and ``"0.25"``:
+:func:`~oddgrowth.experiments.claims.evaluate_claims_by_exponent`), each exponent's claims with their label ("printed
+PDE (a = 1/2)", "authors' script (a = 1/4)") and context: the relaxer, the growth-to-overlap ratio of the runs
+(``growth_to_overlap``), whether they are in the linear regime (``linear_regime``) and, for the chirality judged by
+magnitude against the uniformly grown packings, its p-value (``details``). ``oddgrowth reproduce`` parses its flags into
+this call and prints the claims.
 
 Everything that can be checked is checked before any folder is made, as in a sweep (every run's simulation
 parameters, the fits' options, ``out`` and the figures and claims files it will hold, and that ``out`` holds no
@@ -20,7 +22,7 @@ finished sweep of other runs).
 Examples
 --------
 >>> [spec.pressures for spec in experiment("full", pressures=(2.0, 0.005))]
-[(2.0, 0.005), (0.005,), (2.0, 0.005)]
+[(2.0, 0.005), (0.005,), (2.0, 0.005), (0.005,)]
 """
 
 from __future__ import annotations
@@ -64,6 +66,10 @@ MODE_FIT_OPTIONS: dict[str, dict[str, Any]] = {"quick": {"null_replicates": QUIC
 HIGH_PRESSURE, LOW_PRESSURE, REFERENCE_R_RATIO = 2.0, 0.005, 6.0
 #: Growth exponent of the claims (phi is an area factor: radii by phi^(1/2)) and the alternative reading.
 MAIN_GROWTH_EXPONENT, OTHER_GROWTH_EXPONENTS = 0.5, (0.25,)
+#: The chirality claim's null of real packings: the low-pressure scene's packings grown uniformly
+#: (:class:`~oddgrowth.theory.growth.Uniform`, no material responds coherently) by the paper field's largest
+#: ``|phi - 1|`` at R/r_out = 6 (0.006993, at the wall), its own sweep (:func:`experiment`).
+UNIFORM_NULL_AMPLITUDE = 0.006993
 #: The files :func:`reproduce` writes at the top of its folder after the sweeps (checked before them).
 #: Figs. 1-5 are the paper's; Figs. 6, 7, 9 and 10 the referee's (:func:`figure_inputs`).  Fig. 8, one packing
 #: relaxed by newton and by damped dynamics, needs two relaxers, which one call does not run
@@ -84,7 +90,9 @@ def default_workers(mpi_ranks: int = 1, cores: int | None = None) -> int:
 def experiment(mode: str = "quick", *, N: int | None = None, seeds: tuple | None = None, engine: str | None = None,
                pressures: tuple | None = None, R_ratios: tuple | None = None,
                relaxer: dict | None = None) -> list[SweepSpec]:
-    """The three :class:`~oddgrowth.experiments.sweeps.SweepSpec` of a mode (pressure, curvature, growth exponent).
+    """The four :class:`~oddgrowth.experiments.sweeps.SweepSpec` of a mode: pressure, curvature, growth exponent
+    and the chirality's null (the low-pressure packings grown uniformly, :data:`UNIFORM_NULL_AMPLITUDE`, under both
+    exponents; they start from the same jammed packings as the other runs of their seeds).
 
     ``N``, ``seeds``, ``pressures`` and ``R_ratios`` override the mode's; the pressures must contain the
     paper's two scenes and the curvatures its R/r_out (Figs. 2-5 and the claims are about them).  ``relaxer``:
@@ -119,7 +127,9 @@ def experiment(mode: str = "quick", *, N: int | None = None, seeds: tuple | None
             SweepSpec(pressures=(LOW_PRESSURE,), R_ratios=cfg["R_ratios"], growth_exponents=(MAIN_GROWTH_EXPONENT,),
                       **common),
             SweepSpec(pressures=cfg["pressures"], R_ratios=(REFERENCE_R_RATIO,),
-                      growth_exponents=OTHER_GROWTH_EXPONENTS, **common)]
+                      growth_exponents=OTHER_GROWTH_EXPONENTS, **common),
+            SweepSpec(pressures=(LOW_PRESSURE,), growths=("uniform",), amplitudes=(UNIFORM_NULL_AMPLITUDE,),
+                      growth_exponents=(MAIN_GROWTH_EXPONENT, *OTHER_GROWTH_EXPONENTS), **common)]
 
 
 def fit_options(mode: str = "quick", given: dict | None = None) -> FitOptions:
@@ -159,9 +169,10 @@ def figure_inputs(rows: list[dict], out: str, seeds: tuple) -> dict:
     every row; Fig. 9 the same packing (the first seed with both) grown with a = 1/2 and a = 1/4, the latter x 2, at
     the paper's two scenes; Fig. 10 the paper's fitted curves (:data:`~oddgrowth.paper_figs.fig1.PAPER_SCENES`) over
     the data of its two scenes (a = 1/2)."""
-    from .claims import QUANTITIES, group_intervals, select
+    from .claims import QUANTITIES, group_intervals, paper_field_rows, select
 
     a = MAIN_GROWTH_EXPONENT
+    rows = paper_field_rows(rows)  # the figures are of the paper's field (not of the chirality's uniform null)
 
     def representative(**where):
         for seed in seeds:

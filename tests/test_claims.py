@@ -19,9 +19,9 @@ def test_the_rules_are_reexported():
 R_OUT = 27.0
 
 
-def _rows_from(scenes, *, magnitude_p=None):
+def _rows_from(scenes, *, magnitude_p=None, statistic=None):
     """Rows of a constructed sweep: ``scenes[(P, R_ratio)] = [(kappa, theta, nu, dP/P, handedness), ...]``
-    (``magnitude_p``: each row's ``tangential_magnitude_p``, absent by default)."""
+    (``magnitude_p``, ``statistic``: each row's ``tangential_magnitude_p`` and ``_statistic``, absent by default)."""
     rows = []
     for (p, q), runs in scenes.items():
         for seed, (kappa, theta, nu, change, hand) in enumerate(runs, start=1):
@@ -30,8 +30,16 @@ def _rows_from(scenes, *, magnitude_p=None):
                          "odd_kappa_r_out2": kappa * R_OUT**2, "r_out": R_OUT,
                          "elastic_nu": nu, "pressure_change": change, "handedness": hand,
                          "tangential_amplitude": 1e-3 * hand, "area_ratio": 1.0, "model": "odd",
-                         **({} if magnitude_p is None else {"tangential_magnitude_p": magnitude_p})})
+                         **({} if magnitude_p is None else {"tangential_magnitude_p": magnitude_p}),
+                         **({} if statistic is None else {"tangential_magnitude_statistic": statistic})})
     return rows
+
+
+def _uniform_rows(statistics, pressure=0.005):
+    """Rows grown uniformly (the chirality rule's null): no R_ratio, growth ``uniform``, no fit."""
+    return [{"status": "ok", "name": f"P{pressure}_uniform_s{s}", "pressure": pressure, "growth": "uniform",
+             "growth_exponent": 0.5, "seed": s, "R_ratio": "", "tangential_magnitude_statistic": t,
+             "tangential_magnitude_p": 0.03} for s, t in enumerate(statistics, start=101)]
 
 
 PAPER_LIKE = {
@@ -53,8 +61,16 @@ def test_claims_on_paper_like_data_are_reproduced():
     assert verdicts == {"elastic-high-pressure": "reproduced", "odd-low-pressure": "reproduced",
                         "theta-over-nu": "reproduced", "nu-sign-change": "reproduced",
                         "pressure-invariance": "reproduced", "chirality": "inconclusive"}  # no magnitude test
-    chiral = _verdicts(_rows_from(PAPER_LIKE, magnitude_p=0.0078125))
-    assert chiral["chirality"] == "reproduced"  # 3 packings each at the smallest p of 8 sectors: Fisher p = 2e-5
+    # 3 packings each at the smallest p of 8 sectors (Fisher p = 2e-5): the sign-flip null alone is liberal on real
+    # packings, so this decides nothing; above uniformly grown packings' statistics it reproduces
+    assert _verdicts(_rows_from(PAPER_LIKE, magnitude_p=0.0078125))["chirality"] == "inconclusive"
+    chiral = _rows_from(PAPER_LIKE, magnitude_p=0.0078125, statistic=7.9) + _uniform_rows([2.0, 3.1, 4.5, 2.7, 5.2])
+    assert _verdicts(chiral)["chirality"] == "reproduced"
+    chirality = {c.id: c for c in evaluate_claims(chiral)}["chirality"]
+    assert chirality.details["calibrated"] and chirality.details["n_null"] == 5
+    # the uniform rows are no part of any other claim
+    assert {k: v for k, v in _verdicts(chiral).items() if k != "chirality"} == \
+        {k: v for k, v in verdicts.items() if k != "chirality"}
 
 
 def test_claims_on_contrary_data_are_refuted():
@@ -139,15 +155,21 @@ def test_nu_intervals_respect_the_bound_one():
 
 def test_chirality_is_judged_by_magnitude_not_by_a_preferred_sign():
     """Issue 30: packings of both handednesses, each with a coherent response, are what spontaneous breaking predicts:
-    the old rule refuted them; by magnitude they reproduce the claim, whatever the signs."""
+    the old rule refuted them; by magnitude, against uniformly grown packings, they reproduce the claim, whatever
+    the signs."""
     scene = {(0.005, 6.0): [(0.026, 0.5, 0.35, 0.0, h) for h in (1, -1, 1, -1, 1, -1)]}
     rows = _rows_from(scene)
     for r, h in zip(rows, (1, -1, 1, -1, 1, -1)):
-        r.update(tangential_amplitude=4e-3 * h, tangential_stderr=1e-3)  # |A|/s = 4 each: p = 0.005 against t(7)
+        r.update(tangential_amplitude=4e-3 * h, tangential_stderr=1e-3,  # |A|/s = 4 each: p = 0.005 against t(7)
+                 tangential_magnitude_statistic=7.5 + 0.05 * h)
+    alone = {c.id: c for c in evaluate_claims(rows)}["chirality"]
+    assert alone.verdict == "inconclusive" and "combined sign-flip p" in alone.measured
+    rows += _uniform_rows([2.1, 3.5, 4.4, 1.9, 3.0, 2.6])
     claim = {c.id: c for c in evaluate_claims(rows)}["chirality"]
-    assert claim.verdict == "reproduced" and "combined p" in claim.measured
+    assert claim.verdict == "reproduced" and "grown uniformly" in claim.measured
     assert "|A|/s" in claim.evidence and "mirror symmetry forbids" in claim.evidence
-    mirrored = [dict(r, tangential_amplitude=-r["tangential_amplitude"], handedness=-r["handedness"]) for r in rows]
+    mirrored = [dict(r, tangential_amplitude=-r["tangential_amplitude"], handedness=-r["handedness"])
+                if "handedness" in r else r for r in rows]  # (a mirror image leaves T unchanged)
     again = {c.id: c for c in evaluate_claims(mirrored)}["chirality"]
     assert again.verdict == claim.verdict and again.measured == claim.measured
 

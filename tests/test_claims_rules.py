@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 from scipy import stats
 
@@ -135,9 +136,32 @@ def test_magnitude_p_is_the_jackknife_t_and_the_old_cut_is_8_6_percent():
 
 
 def test_chirality_magnitude_rule_ignores_signs_and_prefers_the_fitters_combination():
-    assert judge_chirality_magnitude([0.0078125] * 3).verdict == "reproduced"
+    """The sign-flip combination alone decides nothing (it is liberal on real packings): a small one is inconclusive
+    and says why; against uniformly grown packings of the scene the rule can reproduce."""
+    alone = judge_chirality_magnitude([0.0078125] * 3)
+    assert alone.verdict == "inconclusive" and "liberal on real packings" in alone.evidence
+    assert alone.details["calibrated"] is False and alone.details["p_value"] == alone.details["sign_flip_p"] < 0.05
     assert judge_chirality_magnitude([0.5, 0.9, 0.3]).verdict == "inconclusive"
     assert judge_chirality_magnitude([]).verdict == "inconclusive"
     fitter = {"p_value": 0.2, "method": "Fisher (fitter)", "n_samples": 3, "n_significant": 0}
     v = judge_chirality_magnitude([0.0078125] * 3, combined=fitter)
     assert v.verdict == "inconclusive" and "Fisher (fitter)" in v.evidence
+
+
+def test_chirality_against_the_uniform_null_decides_by_the_packings_own_statistics():
+    """Mann-Whitney of the packings' T against uniformly grown packings' T: above them -> reproduced; drawn from the
+    same distribution -> inconclusive at about the test's level (here the same values: p = 0.5 or more)."""
+    from scipy import stats
+
+    rng = np.random.default_rng(7)
+    null = list(rng.chisquare(3, size=20))
+    above = judge_chirality_magnitude([0.5] * 6, statistics=[x + 6.0 for x in null[:6]], null_statistics=null)
+    assert above.verdict == "reproduced" and above.details["calibrated"] and above.details["n_null"] == 20
+    assert above.details["p_value"] == pytest.approx(
+        stats.mannwhitneyu([x + 6.0 for x in null[:6]], null, alternative="greater").pvalue)
+    same = judge_chirality_magnitude([0.001] * 6, statistics=null[:6], null_statistics=null)
+    assert same.verdict == "inconclusive" and same.details["p_value"] > 0.05 and same.details["sign_flip_p"] < 0.05
+    rejections = sum(judge_chirality_magnitude([], statistics=list(rng.chisquare(3, size=6)),
+                                               null_statistics=list(rng.chisquare(3, size=20))).verdict == "reproduced"
+                     for _ in range(400))
+    assert rejections / 400 <= 0.05 + 3 * math.sqrt(0.05 * 0.95 / 400)  # the calibrated test keeps its level

@@ -155,7 +155,8 @@ def test_ensemble_fit(tmp_path):
     assert doc["ensemble"]["tangential_magnitude"]["significant"]
     text = run_cli("fit", *paths, "--bootstrap", "0", "--null-replicates", "0", "--refits", "0").stdout
     assert text.count("tangential magnitude T = ") == 3 and "false-positive rate 5%" in text
-    assert "ensemble: tangential magnitude X = " in text and "spontaneous chirality): True" in text
+    assert "ensemble: tangential magnitude X = " in text
+    assert "beyond the sector null: True" in text and "liberal on real packings" in text
 
 
 @pytest.mark.parametrize("args, message", [

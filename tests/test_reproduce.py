@@ -1,7 +1,7 @@
 """``oddgrowth reproduce`` (cli/reproduce.py) end to end at a tiny size (N = 200, one seed), and its arguments.
 
 The verdict rules themselves are tested on constructed inputs in test_claims.py; here the command
-must run the three sweeps, judge every claim from the rows it wrote, and write its nine figures.
+must run the four sweeps, judge every claim from the rows it wrote, and write its nine figures.
 """
 
 import contextlib
@@ -75,9 +75,10 @@ def test_the_referee_figures_draw_what_the_rows_hold(reproduced):
         for g in groups:
             (row,) = [r for r in rows if r["name"] in g["runs"]]
             assert row["growth_exponent"] == a and g["elastic_nu"]["mean"] == pytest.approx(row["elastic_nu"])
-    assert len(inputs["fig7"]) == len(rows) == 6
+    paper = [r for r in rows if r["growth"] == "sphere"]  # the uniform null's runs are no part of the figures
+    assert len(inputs["fig7"]) == len(paper) == 6 and len(rows) == 8
     assert {(p["pressure"], p["growth_exponent"], p["growth_to_overlap"]) for p in inputs["fig7"]} == \
-        {(r["pressure"], r["growth_exponent"], r["growth_to_overlap"]) for r in rows}
+        {(r["pressure"], r["growth_exponent"], r["growth_to_overlap"]) for r in paper}
     assert [p["title"] for p in inputs["fig9"]] == ["one packing, P = 2, seed 1", "one packing, P = 0.005, seed 1"]
     for panel in inputs["fig9"]:
         half_curve, quarter_curve = panel["curves"]
@@ -96,9 +97,13 @@ def test_claims_follow_from_the_written_rows(reproduced):
     with open(out / "sweep.json") as fh:
         sweep = json.load(fh)
     names = sorted(r["name"] for r in sweep["runs"])
-    # 2 pressures at R/r_out = 6, R/r_out = 4 and 10 at P = 0.005, 2 pressures at a = 1/4: 6 runs of one seed
-    assert len(names) == 6 and all(r["status"] == "ok" and r["error"] == "" for r in sweep["runs"])
-    assert sum(1 for r in sweep["runs"] if r["initial_from"]) == 4  # only 2 jammed packings were made
+    # 2 pressures at R/r_out = 6, R/r_out = 4 and 10 at P = 0.005, 2 pressures at a = 1/4, and P = 0.005 grown
+    # uniformly at a = 1/2 and 1/4 (the chirality's null): 8 runs of one seed
+    assert len(names) == 8 and all(r["status"] == "ok" and r["error"] == "" for r in sweep["runs"])
+    assert sum(1 for r in sweep["runs"] if r["initial_from"]) == 6  # only 2 jammed packings were made
+    uniform = [r for r in sweep["runs"] if r["growth"] == "uniform"]
+    assert [r["model"] for r in uniform] == ["none", "none"] and all(r["tangential_magnitude_statistic"] >= 0
+                                                                    for r in uniform)
     again = [c.to_dict() for c in evaluate_claims(sweep["runs"], sweep["groups"])]
     assert again == doc["claims"]
 
@@ -133,13 +138,15 @@ def test_rows_and_claims_record_the_magnitude_test_the_linear_regime_and_both_ex
         assert chirality["id"] == "chirality" and chirality["relaxer"] == ["newton"]
         assert chirality["growth_to_overlap"]["mean"] == pytest.approx(np.mean(ratios))
         assert chirality["linear_regime"] is bool(max(ratios) < 1.0)
-        # by magnitude, from the rows' sign-flip p-values (one packing: its own p)
+        # by magnitude: the packing's statistic against the uniformly grown one's (Mann-Whitney; one against one
+        # cannot reject), its own sign-flip p reported beside it
         row_p = [r["tangential_magnitude_p"] for r in sweep["runs"]
                  if r["growth_exponent"] == float(key) and r["pressure"] == 0.005 and r["R_ratio"] == 6.0]
-        assert chirality["details"]["test"] == "tangential magnitude"
-        assert chirality["details"]["p_value"] == pytest.approx(row_p[0])
-        assert "sector sign-flip test" in chirality["evidence"]
-        assert chirality["verdict"] == ("reproduced" if row_p[0] < 0.05 else "inconclusive")
+        details = chirality["details"]
+        assert details["test"] == "tangential magnitude" and details["calibrated"] and details["n_null"] == 1
+        assert details["sign_flip_p"] == pytest.approx(row_p[0]) and details["p_value"] >= 0.5
+        assert "sector sign-flip test" in chirality["evidence"] and "uniformly grown" in chirality["evidence"]
+        assert chirality["verdict"] == "inconclusive"
     # the main exponent's claims are those of ``claims``, with their context
     assert [{k: c[k] for k in doc["claims"][0]} for c in by_exponent["0.5"]["claims"]] == doc["claims"]
     assert by_exponent == json.loads(strict_dumps(evaluate_claims_by_exponent(
@@ -153,16 +160,18 @@ def test_second_run_resumes_everything(reproduced, capsys):
     out, _, first = reproduced
     code = main(["reproduce", *TINY, "--out", str(out), "--quiet"])
     text = capsys.readouterr().out
-    assert code == 0 and "runs: 6 (0 failed)" in text
+    assert code == 0 and "runs: 8 (0 failed)" in text
     with open(out / "claims.json") as fh:
         doc = json.load(fh)
-    assert doc["runs"]["simulated"] == 0 and doc["runs"]["resumed"] == 6 and doc["claims"] == first["claims"]
+    assert doc["runs"]["simulated"] == 0 and doc["runs"]["resumed"] == 8 and doc["claims"] == first["claims"]
 
 
 def test_modes_hold_the_papers_scenes():
     for mode in MODES:
-        pressure, curvature, exponent = experiment(mode)
+        pressure, curvature, exponent, null = experiment(mode)
         assert {2.0, 0.005} <= set(pressure.pressures) and pressure.R_ratios == (6.0,)
+        assert null.pressures == (0.005,) and null.growths == ("uniform",) and null.growth_exponents == (0.5, 0.25)
+        assert null.seeds == pressure.seeds and null.N == pressure.N
         assert curvature.pressures == (0.005,) and 6.0 in curvature.R_ratios and len(curvature.R_ratios) >= 3
         assert exponent.growth_exponents == (0.25,) and pressure.growth_exponents == (0.5,)
     assert experiment("quick")[0].N == 2000 and len(experiment("quick")[0].seeds) == 3
@@ -170,7 +179,7 @@ def test_modes_hold_the_papers_scenes():
 
 
 def test_pressure_and_curvature_overrides_reach_the_three_series():
-    pressure, curvature, exponent = experiment("full", pressures=(2.0, 0.005), R_ratios=(6.0, 10.0))
+    pressure, curvature, exponent, _ = experiment("full", pressures=(2.0, 0.005), R_ratios=(6.0, 10.0))
     assert pressure.pressures == exponent.pressures == (2.0, 0.005) and curvature.pressures == (0.005,)
     assert curvature.R_ratios == (6.0, 10.0) and pressure.R_ratios == exponent.R_ratios == (6.0,)
     assert pressure.N == 15000 and pressure.seeds == (1, 2, 3, 4, 5, 6)
@@ -217,8 +226,8 @@ def test_engine_and_np_reach_every_simulate_command(tmp_path, subprocess_recorde
                  str(tmp_path / "out"), "--json", "--quiet"])
     doc = json.loads(capsys.readouterr().out)
     calls = subprocess_recorder()
-    assert code == 1 and len(doc["runs"]["failed"]) == 6  # the stand-in runs nothing: every run fails
-    assert len(calls) == 6 and all(argv[:3] == ["-m", "oddgrowth", "simulate"] for argv in calls)
+    assert code == 1 and len(doc["runs"]["failed"]) == 8  # the stand-in runs nothing: every run fails
+    assert len(calls) == 8 and all(argv[:3] == ["-m", "oddgrowth", "simulate"] for argv in calls)
     assert all(argv[argv.index("--engine") + 1] == "lammps" and argv[argv.index("--np") + 1] == "2"
                for argv in calls)
     assert (doc["engine"], doc["mpi_ranks"]) == ("lammps", 2)
@@ -330,7 +339,7 @@ def test_reproduce_records_the_relaxer_in_claims_json(tmp_path, capsys, fake_run
     out = tmp_path / "out"
     main(["reproduce", *TINY, "--relax", "damped", "--drag", "0.1", "--out", str(out), "--quiet"])
     calls = fake_runs("simulate")
-    assert len(calls) == 6
+    assert len(calls) == 8
     assert all(a[a.index("--relax") + 1] == "damped" and a[a.index("--drag") + 1] == "0.1" for a in calls)
     with open(out / "claims.json") as fh:
         doc = json.load(fh)

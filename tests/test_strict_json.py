@@ -180,7 +180,7 @@ def test_reproduce_json_and_claims_json_are_strict(tmp_path, fake_runs):
                               "--workers", "1"])
     assert code == 0
     doc = strict_loads(printed)
-    assert doc["runs"]["failed"] == [] and len(fake_runs("fit")) == doc["runs"]["total"] == 6  # every run fitted
+    assert doc["runs"]["failed"] == [] and len(fake_runs("fit")) == doc["runs"]["total"] == 8  # every run fitted
     assert strict_loads((out / "claims.json").read_text()) == doc
     assert _every_json_file_is_strict(out) > 0
 

@@ -72,11 +72,18 @@ from scipy import stats
 
 from ..data.profiles import SECTOR_ROTATIONS, ParticleDisplacements, Profile, wedge_sums
 
-__all__ = ["ALPHA", "EXACT_MAX_SECTORS", "RANK_RTOL", "TANGENTIAL_BASIS", "combine_magnitudes", "grid_aggregation",
-           "sector_contributions", "sign_flip_null", "sign_flip_statistic", "tangential_magnitude"]
+__all__ = ["ALPHA", "EXACT_MAX_SECTORS", "RANK_RTOL", "REAL_PACKING_NULL", "TANGENTIAL_BASIS", "combine_magnitudes",
+           "grid_aggregation", "sector_contributions", "sign_flip_null", "sign_flip_statistic", "tangential_magnitude"]
 
 #: Significance level of the magnitude claim (per packing and for the ensemble).
 ALPHA = 0.05
+#: What the sign-flip null gives on real packings that cannot respond coherently (grown uniformly, phi = 1 + A:
+#: :class:`oddgrowth.theory.growth.Uniform`), measured by ``benchmarks/tangential_null_real.py``
+#: (docs/tangential_null/README.md): quoted by the chirality rule, which therefore needs uniformly grown packings
+#: of the scene to call a response chiral (:func:`oddgrowth.experiments.claims.judge_chirality_magnitude`).
+REAL_PACKING_NULL = ("grown uniformly, where no material responds coherently, 10 of 40 packings at N = 2000, "
+                     "P = 2 reject it at 5 % and Fisher's combination over them gives p = 3e-06; "
+                     "docs/tangential_null")
 #: Odd powers ``u, u^3, ..., u^(2p - 1)`` spanning the tangential profile: 3 describe up to two sign changes (the
 #: torque-free container forces one) with 8 - 3 = 5 sector degrees of freedom left for the covariance; the statistic
 #: is the same for any basis of the same span.

@@ -36,6 +36,7 @@ handedness, which mirror symmetry forbids, is reported beside it) and the **cons
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -92,8 +93,10 @@ __all__ = [
     "judge_value",
     "magnitude_p_from_amplitude",
     "nu_name",
+    "paper_field_rows",
     "select",
     "sign_test_p",
+    "uniform_null_rows",
 ]
 
 #: Resolution of a Poisson-ratio claim: the paper quotes nu = -0.1 and 0.35, one significant digit; a
@@ -182,7 +185,12 @@ def _theta_over_nu(row):
 
 
 def _close(a, b) -> bool:
-    return a is not None and b is not None and math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=0.0)
+    """Equal within 1e-9; False when either is missing (None, or the empty cell of a CSV row: a field without an
+    R/r_out)."""
+    try:
+        return math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=0.0)
+    except (TypeError, ValueError):
+        return False
 
 
 def select(rows: Iterable[dict], **where) -> list[dict]:
@@ -303,6 +311,34 @@ def _models(rows) -> str:
 #: Row key of a run's magnitude test of its tangential profile (the fitter's ``samples[0].tangential_magnitude``
 #: ``p_value``), used when present; else :func:`magnitude_p_from_amplitude` of ``tangential_amplitude``.
 MAGNITUDE_P_KEY = "tangential_magnitude_p"
+#: The row column of the magnitude statistic ``T`` and the growth field of the rows that are its null.
+MAGNITUDE_STATISTIC_KEY, NULL_GROWTH = "tangential_magnitude_statistic", "uniform"
+
+
+def paper_field_rows(rows) -> list[dict]:
+    """The rows grown by the paper's field (the sphere at its own amplitude): what every claim is about.  A sweep
+    that also ran other fields (``--growth gaussian,uniform``, a scaled sphere) keeps them out of the claims."""
+    out = []
+    for r in rows:
+        if str(r.get("growth") or "sphere") != "sphere":
+            continue
+        params = r.get("growth_params") or {}
+        if isinstance(params, str):
+            try:
+                params = json.loads(params) if params.strip() else {}
+            except ValueError:
+                params = {}
+        if float(params.get("amplitude", 1.0)) == 1.0:
+            out.append(r)
+    return out
+
+
+def uniform_null_rows(rows, pressure: float, growth_exponent: float) -> list[dict]:
+    """The rows grown uniformly (``growth`` ``uniform``: no material responds coherently) at ``pressure`` and
+    ``growth_exponent``, with a magnitude statistic: the chirality rule's null of real packings."""
+    return [r for r in rows if str(r.get("growth") or "") == NULL_GROWTH and r.get("status", "ok") == "ok"
+            and _close(r.get("pressure"), pressure) and _close(r.get("growth_exponent"), growth_exponent)
+            and _value(r, MAGNITUDE_STATISTIC_KEY) is not None]
 
 
 def _magnitude_p_values(rows) -> tuple[list[float], str]:
@@ -327,14 +363,15 @@ def evaluate_claims(rows: Sequence[dict], groups: Sequence[dict] = (), *, high_p
     ``growth_exponent``; the pressure series is every pressure at ``R_ratio``; the curvature series
     is every R/r_out at ``low_pressure``.  A claim whose runs are missing is ``inconclusive``.
 
-    Rules: *elastic-high-pressure*: no screening (:func:`judge_no_screening`, ``kappa r_out^2`` of the odd fit
-    below :data:`NO_SCREENING_KAPPA_R_OUT2`) and the **elastic** model's ``nu`` (kappa is about 0 there: the
-    odd fit's nu is then poorly determined, often at its bound) against -0.1; *odd-low-pressure*: the odd fit's
-    kappa, ``|theta|`` and nu; *nu-sign-change*: the elastic nu at the highest pressure against the odd nu at the
-    lowest (the paper's -0.1 and 0.35); *chirality*: by magnitude (:func:`judge_chirality_magnitude`), the
-    preferred-handedness test reported beside it.  Every nu interval respects :data:`NU_BOUNDS`; at ``a != 1/2``
-    the fitted nu is named ``nu_fit`` (:func:`nu_name`), not a Poisson ratio.  Each claim carries its
-    :func:`run_context`.
+    Rules: *elastic-high-pressure*: no screening (:func:`judge_no_screening`, ``kappa r_out^2`` of the odd fit below
+    :data:`NO_SCREENING_KAPPA_R_OUT2`) and the **elastic** model's ``nu`` (kappa is about 0 there: the odd fit's nu
+    is then poorly determined, often at its bound) against -0.1; *odd-low-pressure*: the odd fit's kappa,
+    ``|theta|`` and nu; *nu-sign-change*: the elastic nu at the highest pressure against the odd nu at the lowest
+    (the paper's -0.1 and 0.35); *chirality*: by magnitude (:func:`judge_chirality_magnitude`), against the rows
+    grown uniformly at the low pressure when there are any (:func:`uniform_null_rows`: the null real packings
+    provide; without them the claim cannot be reproduced), the preferred-handedness test reported beside it. Every
+    nu interval respects :data:`NU_BOUNDS`; at ``a != 1/2`` the fitted nu is named ``nu_fit`` (:func:`nu_name`), not
+    a Poisson ratio. Each claim carries its :func:`run_context`.
 
     Examples
     --------
@@ -343,6 +380,7 @@ def evaluate_claims(rows: Sequence[dict], groups: Sequence[dict] = (), *, high_p
     >>> [c.verdict for c in evaluate_claims(rows)][:2]
     ['reproduced', 'inconclusive']
     """
+    everything, rows = rows, paper_field_rows(rows)
     base = {"R_ratio": float(R_ratio), "growth_exponent": float(growth_exponent)}
     high = select(rows, pressure=float(high_pressure), **base)
     low = select(rows, pressure=float(low_pressure), **base)
@@ -411,8 +449,12 @@ def evaluate_claims(rows: Sequence[dict], groups: Sequence[dict] = (), *, high_p
     ensemble = group.get("ensemble") if group else None
     p_values, test = _magnitude_p_values(low)
     combined = ensemble.get("tangential_magnitude") if isinstance(ensemble, dict) else None
+    null = uniform_null_rows(everything, low_pressure, growth_exponent)
     if p_values or combined:
-        v = judge_chirality_magnitude(p_values, test=test, combined=combined)
+        v = judge_chirality_magnitude(
+            p_values, test=test, combined=combined,
+            statistics=[_value(r, MAGNITUDE_STATISTIC_KEY) for r in low] if null else None,
+            null_statistics=[_value(r, MAGNITUDE_STATISTIC_KEY) for r in null] if null else None)
         hands = [r.get("handedness") for r in low if r.get("handedness") not in (None, "")]
         preferred = judge_chirality([int(float(str(h))) for h in hands], ensemble=ensemble) if hands else None
         sources = sorted({str(r.get("tangential_source")) for r in low})

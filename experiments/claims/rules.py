@@ -351,7 +351,8 @@ def magnitude_p_from_amplitude(amplitude: float, stderr: float, n_sectors: int =
 
 
 def judge_chirality_magnitude(p_values: Sequence[float], *, alpha: float = SIGNIFICANCE, test: str = "",
-                              combined: dict | None = None) -> Verdict:
+                              combined: dict | None = None, statistics: Sequence[float] | None = None,
+                              null_statistics: Sequence[float] | None = None) -> Verdict:
     """Chiral symmetry broken spontaneously: each packing's own tangential response exceeds its disorder.
 
     ``p_values``: one per independent packing, each from a magnitude test of its tangential response (any sign;
@@ -360,35 +361,73 @@ def judge_chirality_magnitude(p_values: Sequence[float], *, alpha: float = SIGNI
     (:func:`oddgrowth.analysis.fit.tangential.combine_magnitudes`), or ``combined`` (the fitter's own combination
     over the same packings, ``p_value``, ``method``) is used when given.
 
-    ``reproduced`` when the combined p is below ``alpha``; otherwise ``inconclusive`` (a test that does not reject
-    shows no absence; "refuted" needs an upper bound on the response, which no rule here states).  ``details``:
-    ``test``, ``p_value`` (the combined one), ``alpha``, ``n_samples``, ``n_significant``, ``method``.
+    That combination is not a test against disorder on real packings: the sector sign-flip null assumes
+    independent sectors, and real packings' displacements are correlated across them.  Grown uniformly (no
+    gradient: no material responds coherently, :class:`oddgrowth.theory.growth.Uniform`), real packings reject it
+    far above its nominal rate (:data:`~oddgrowth.analysis.fit.tangential.REAL_PACKING_NULL`).  So the rule is:
+
+    * with ``statistics`` (the packings' magnitude statistics ``T``) and ``null_statistics`` (``T`` of packings of
+      the same scene grown uniformly, the null that the data provide): ``reproduced`` when the packings' ``T`` lie
+      above the null's (Mann-Whitney, one-sided, ``p < alpha``), else ``inconclusive``;
+    * without them: ``inconclusive`` whatever the combined p (a small one is reported with the reason it does not
+      show a response beyond disorder).
+
+    Never ``refuted``: a test that does not reject shows no absence.  ``details``: ``test``, ``p_value`` (the
+    calibrated one when there is a null, else the combined sign-flip p), ``sign_flip_p``, ``alpha``, ``n_samples``,
+    ``n_significant``, ``n_null``, ``calibrated``, ``method``.
 
     Examples
     --------
-    >>> judge_chirality_magnitude([0.01, 0.02, 0.008]).verdict
-    'reproduced'
-    >>> judge_chirality_magnitude([0.6, 0.3, 0.9]).verdict
+    >>> judge_chirality_magnitude([0.01, 0.02, 0.008]).verdict   # no null of real packings: not decidable
     'inconclusive'
+    >>> judge_chirality_magnitude([0.01] * 6, statistics=[7.5, 7.8, 7.2, 7.9, 7.6, 7.7],
+    ...                           null_statistics=[3.1, 4.2, 2.5, 5.0, 3.3, 4.4]).verdict
+    'reproduced'
     """
+    from scipy import stats
+
+    from ...analysis.fit.tangential import REAL_PACKING_NULL
+
     p = [float(x) for x in p_values if x is not None and math.isfinite(float(x))]
-    if not p and not combined:
+    T = [float(x) for x in (statistics or ()) if x is not None and math.isfinite(float(x))]
+    null = [float(x) for x in (null_statistics or ()) if x is not None and math.isfinite(float(x))]
+    if not p and not combined and not (T and null):
         return Verdict("inconclusive", "no packings with a magnitude test", "no runs with a tangential response")
     c: dict
     if combined and combined.get("p_value") is not None:
         c = {"p_value": float(combined["p_value"]), "method": str(combined.get("method", "fitter's combination")),
              "n_samples": int(combined.get("n_samples", len(p))),
              "n_significant": int(combined.get("n_significant", sum(x < alpha for x in p)))}
-    else:
+    elif p:
         c = combine_magnitudes([{"p_value": max(x, 1e-300)} for x in p], alpha=alpha)
-    measured = (f"tangential magnitude: combined p = {c['p_value']:.3g} over {c['n_samples']} packings "
+    else:
+        c = {"p_value": math.nan, "method": "", "n_samples": len(T), "n_significant": 0}
+    how = f"{test + '; ' if test else ''}{c['method']}".strip("; ")
+    details = {"test": "tangential magnitude", "p_value": c["p_value"], "sign_flip_p": c["p_value"], "alpha": alpha,
+               "n_samples": c["n_samples"], "n_significant": c["n_significant"], "n_null": len(null),
+               "calibrated": bool(T and null), "method": how}
+    if T and null:
+        calibrated = float(stats.mannwhitneyu(T, null, alternative="greater").pvalue)
+        details.update(p_value=calibrated, method=f"{how}; against {len(null)} uniformly grown packings of the "
+                                                  "scene (Mann-Whitney, one-sided)")
+        measured = (f"tangential magnitude: median T = {np.median(T):.3g} over {len(T)} packings against "
+                    f"{np.median(null):.3g} over {len(null)} grown uniformly: p = {calibrated:.3g}")
+        if calibrated < alpha:
+            return Verdict("reproduced", measured, f"{details['method']}: p = {calibrated:.3g} < {alpha}: the "
+                                                   "packings' tangential "
+                                                   "responses exceed what their disorder gives under a growth no "
+                                                   "material responds to", details)
+        return Verdict("inconclusive", measured, f"{details['method']}: p = {calibrated:.3g} >= {alpha}: no "
+                                                 "tangential response beyond "
+                                                 "that of uniformly grown packings (which does not show there is "
+                                                 "none)", details)
+    measured = (f"tangential magnitude: combined sign-flip p = {c['p_value']:.3g} over {c['n_samples']} packings "
                 f"({c['n_significant']} significant alone at {alpha})")
-    how = f"{test + '; ' if test else ''}{c['method']}"
-    details = {"test": "tangential magnitude", "p_value": c["p_value"], "alpha": alpha, "n_samples": c["n_samples"],
-               "n_significant": c["n_significant"], "method": how}
     if c["p_value"] < alpha:
-        return Verdict("reproduced", measured, f"{how}: p = {c['p_value']:.3g} < {alpha}: the packings' tangential "
-                                               "responses exceed what their disorder gives", details)
+        return Verdict("inconclusive", measured, f"{how}: p = {c['p_value']:.3g} < {alpha}, but the sector "
+                                                 f"sign-flip null is liberal on real packings ({REAL_PACKING_NULL}): "
+                                                 "without uniformly grown packings of the scene this is not a "
+                                                 "response beyond disorder", details)
     return Verdict("inconclusive", measured, f"{how}: p = {c['p_value']:.3g} >= {alpha}: no tangential response "
                                              "beyond the disorder detected (which does not show there is none)",
                    details)

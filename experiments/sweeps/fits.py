@@ -188,7 +188,33 @@ def fit_document(inputs: Sequence[str], options: FitOptions | None = None) -> di
     options = options or FitOptions()
     check_fittable_override(options.growth)
     datasets = [read_displacements(path) for path in inputs]
+    if datasets and options.growth is None and all(d.growth is not None and not d.growth.coherent_response
+                                                   for d in datasets):
+        return _profiles_only(datasets, options)
     return fit_datasets(datasets, **options.fit_kwargs()).to_dict()
+
+
+def _profiles_only(datasets, options: FitOptions) -> dict:
+    """The "fit" of runs grown by a field no material responds to (uniform growth): no model, the profiles with
+    their tangential magnitude tests and, for several runs, the tests' combination (the null of the chirality
+    rule, :func:`~oddgrowth.experiments.claims.uniform_null_rows`)."""
+    from ...analysis.fit.datasets import profile_data, scene_of
+    from ...analysis.fit.tangential import combine_magnitudes
+
+    kw = options.fit_kwargs()
+    samples = []
+    for data in datasets:
+        _, r_out, center = scene_of(data, r_out=options.r_out, center=options.center, need_R=False)
+        samples.append(profile_data(data, r_out=r_out, center=center, bins=kw["bins"], bootstrap=options.bootstrap,
+                                    seed=options.seed, r_min=options.r_min, r_max=options.r_max,
+                                    growth=data.growth).to_dict())
+    doc: dict[str, Any] = {"model": "none", "samples": samples,
+                           "warnings": [f"{datasets[0].growth.describe()}: no material responds to this growth "
+                                        "coherently (the model's displacement is 0): profiles and their tangential "
+                                        "magnitude tests only"]}
+    if len(samples) > 1:
+        doc["ensemble"] = {"tangential_magnitude": combine_magnitudes([s["tangential_magnitude"] for s in samples])}
+    return doc
 
 
 def profile_document(path: str, bins: int | None = None, bootstrap: int | None = None) -> dict:

@@ -61,6 +61,9 @@ class GrowthField(abc.ABC):
     #: True when the growth is the body force ``lam phi'(r)`` on the disk ``[0, r_out]``; False for a scene whose
     #: growth is a boundary condition on an inner wall (:class:`~.inclusion.Inclusion`: no body force)
     has_source: ClassVar[bool] = True
+    #: False for a field no material responds to coherently (:class:`~.uniform.Uniform`: no gradient, ``d = 0``):
+    #: its data have no model to fit, only a profile (a sweep's "fit" of such a run is its profile)
+    coherent_response: ClassVar[bool] = True
 
     def __post_init__(self):
         if self.r_out is not None:

@@ -45,6 +45,7 @@ class Uniform(GrowthField):
     """
 
     name = "uniform"
+    coherent_response = False
 
     amplitude: float
 
