@@ -58,7 +58,7 @@ def add_parser(subparsers) -> None:
                               description=__doc__.splitlines()[0])
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--quick", dest="mode", action="store_const", const="quick",
-                      help="N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10}; 18 runs from 6 jammed packings "
+                      help="N = 2000, 3 seeds, P in {2, 0.005}, R/r_out in {4, 6, 10}; 24 runs from 6 jammed packings "
                            "(default; its cost, mostly the 3 compressions at P = 0.005: see docs/simulate.md, 'Cost')")
     mode.add_argument("--full", dest="mode", action="store_const", const="full",
                       help="paper size: N = 15000, 6 seeds, 4 pressures, 4 curvatures (hours)")
@@ -74,6 +74,8 @@ def add_parser(subparsers) -> None:
                    help=f"override the mode's curvature series R/r_out, comma separated (must include "
                         f"{_SCENES['R_ratio']:g})")
     add_relaxer_options(p)
+    p.add_argument("--no-figures", dest="figures", action="store_false",
+                   help="judge the claims without drawing the figures (a second or two each)")
     p.add_argument("--json", action="store_true",
                    help='print {"claims": [{"id", "paper", "measured", "verdict", "evidence"}, ...], ...}')
     p.set_defaults(run=run, on_interrupt=before_the_sweep)
@@ -101,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         done = reproduce(options.out, mode=args.mode, N=N, seeds=seeds, pressures=pressures, R_ratios=R_ratios,
                          engine=args.engine, relaxer=relaxer, fit=options.fit, before_sweeps=before_sweeps,
-                         after_sweeps=after_sweeps, **options.run_kwargs())
+                         after_sweeps=after_sweeps, figures=args.figures, **options.run_kwargs())
     except (ValueError, TypeError) as exc:
         raise flagged(exc) from None
     doc = done.claims
@@ -112,7 +114,8 @@ def run(args: argparse.Namespace) -> int:
         width = max(len(c["id"]) for c in claims)
         for c in claims:
             print(f"{c['id']:<{width}}  {c['verdict']:<12s}  {c['measured']}")
-        print(f"figures: {', '.join(done.figures)}; claims: {os.path.join(args.out, 'claims.md')}; "
+        figures = ", ".join(done.figures) or "none (--no-figures)"
+        print(f"figures: {figures}; claims: {os.path.join(args.out, 'claims.md')}; "
               f"runs: {len(done.result.rows)} ({len(done.result.failed)} failed)")
     return 0 if done.ok else 1
 

@@ -158,12 +158,13 @@ def test_rows_and_claims_record_the_magnitude_test_the_linear_regime_and_both_ex
 
 def test_second_run_resumes_everything(reproduced, capsys):
     out, _, first = reproduced
-    code = main(["reproduce", *TINY, "--out", str(out), "--quiet"])
+    code = main(["reproduce", *TINY, "--out", str(out), "--quiet", "--no-figures"])
     text = capsys.readouterr().out
-    assert code == 0 and "runs: 8 (0 failed)" in text
+    assert code == 0 and "runs: 8 (0 failed)" in text and "figures: none (--no-figures)" in text
     with open(out / "claims.json") as fh:
         doc = json.load(fh)
     assert doc["runs"]["simulated"] == 0 and doc["runs"]["resumed"] == 8 and doc["claims"] == first["claims"]
+    assert doc["figures"] == [] and all((out / name).exists() for name in FIGURE_FILES)  # the first run's stay
 
 
 def test_modes_hold_the_papers_scenes():
@@ -223,7 +224,7 @@ def test_bad_arguments_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, matc
 
 def test_engine_and_np_reach_every_simulate_command(tmp_path, subprocess_recorder, capsys):
     code = main(["reproduce", "--N", "200", "--seeds", "1", "--engine", "lammps", "--np", "2", "--out",
-                 str(tmp_path / "out"), "--json", "--quiet"])
+                 str(tmp_path / "out"), "--json", "--quiet", "--no-figures"])
     doc = json.loads(capsys.readouterr().out)
     calls = subprocess_recorder()
     assert code == 1 and len(doc["runs"]["failed"]) == 8  # the stand-in runs nothing: every run fails
@@ -337,7 +338,7 @@ def test_reproduce_records_the_relaxer_in_claims_json(tmp_path, capsys, fake_run
     from oddgrowth.numerics.md.parameters import SimulationParameters
 
     out = tmp_path / "out"
-    main(["reproduce", *TINY, "--relax", "damped", "--drag", "0.1", "--out", str(out), "--quiet"])
+    main(["reproduce", *TINY, "--relax", "damped", "--drag", "0.1", "--out", str(out), "--quiet", "--no-figures"])
     calls = fake_runs("simulate")
     assert len(calls) == 8
     assert all(a[a.index("--relax") + 1] == "damped" and a[a.index("--drag") + 1] == "0.1" for a in calls)

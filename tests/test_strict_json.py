@@ -177,7 +177,7 @@ def test_reproduce_json_and_claims_json_are_strict(tmp_path, fake_runs):
     out = tmp_path / "out"
     code, printed = run_verb(["reproduce", "--N", "400", "--seeds", "1", "--bins", "5", "--bootstrap", "0",
                               "--fit-args=--null-replicates 0 --refits 0", "--out", str(out), "--json", "--quiet",
-                              "--workers", "1"])
+                              "--workers", "1", "--no-figures"])
     assert code == 0
     doc = strict_loads(printed)
     assert doc["runs"]["failed"] == [] and len(fake_runs("fit")) == doc["runs"]["total"] == 8  # every run fitted
