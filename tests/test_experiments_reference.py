@@ -89,12 +89,14 @@ def test_sweep_cli_and_library_give_the_reference_rows(tmp_path):
 def test_reproduce_library_and_cli_give_the_reference_claims(tmp_path):
     """The Python call from scratch, then the verb on the same folder: it resumes the finished sweeps (their runs and
     fits are the library's; the sweep case above runs the verb from scratch, then the library on its folder) and
-    writes the rows, claims and figures again, which must be the reference's byte for byte but for the count of
-    resumed runs (a fresh CLI run would repeat the library's simulations and fits at twice the suite's cost)."""
+    writes the rows and claims again (no figures: tests/test_reproduce.py draws them), which must be the reference's
+    byte for byte but for the count of resumed runs (a fresh CLI run would repeat the library's simulations and fits
+    at twice the suite's cost)."""
     from oddgrowth.experiments import reproduce
 
     out = str(tmp_path / "library")
-    done = reproduce(out, N=100, seeds=(1, 2), pressures=(2, 0.005), R_ratios=(6,), fit=FIT, workers=2)
+    done = reproduce(out, N=100, seeds=(1, 2), pressures=(2, 0.005), R_ratios=(6,), fit=FIT, workers=2,
+                     figures=False)
     assert done.ok and done.claims["relaxer"]["relax"] == "newton"
     assert_same(out, "reproduce", reference.REPRODUCE_FILES)
     for name in reference.REPRODUCE_FILES:  # the verb must write them anew, not leave the library's

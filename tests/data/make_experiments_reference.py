@@ -44,9 +44,10 @@ FIT_ARGS = "--null-replicates 3 --refits 2"
 #: a sweep of 4 runs (2 seeds x 2 curvatures at P = 2, N = 100) from 2 shared packings, and its 2 ensembles
 SWEEP_ARGS = ("sweep", "--pressures", "2", "--seeds", "1,2", "--N", "100", "--R-ratios", "4,6",
               f"--fit-args={FIT_ARGS}", "--workers", "2", "--quiet")
-#: the paper's experiment at N = 100, 2 seeds, its two scenes and R/r_out = 6: 8 runs from 4 packings
+#: the paper's experiment at N = 100, 2 seeds, its two scenes and R/r_out = 6: 12 runs from 4 packings (the last 4
+#: the P = 0.005 packings grown uniformly); no figures (tests/test_reproduce.py draws them)
 REPRODUCE_ARGS = ("reproduce", "--N", "100", "--seeds", "1,2", "--pressures", "2,0.005", "--R-ratios", "6",
-                  f"--fit-args={FIT_ARGS}", "--workers", "2", "--quiet")
+                  f"--fit-args={FIT_ARGS}", "--workers", "2", "--quiet", "--no-figures")
 #: the files compared, per command
 SWEEP_FILES = ("sweep.csv", "sweep.json")
 REPRODUCE_FILES = ("sweep.csv", "sweep.json", "claims.json", "claims.md")
