@@ -44,6 +44,7 @@ import sys
 import numpy as np
 
 from oddgrowth.analysis.data.linearity import contact_changes, contact_overlaps
+from oddgrowth.experiments.claims import NU_BOUNDS, ensemble_interval
 from oddgrowth.experiments.regime_map import FIT_DEFAULTS
 from oddgrowth.experiments.sweeps import FitOptions
 from oddgrowth.experiments.sweeps.fits import fit_document
@@ -69,6 +70,7 @@ def measure(path: str) -> dict:
     a = _arrays(path)
     fit = fit_document([path], FIT)
     magnitude = fit["samples"][0].get("tangential_magnitude") or {}
+    odd = (fit.get("odd") or {}).get("params") or {}
     p_before, p_after = float(a["pressure_before"]), float(a["pressure_after"])
     return {"file": path, "pressure_before": p_before, "pressure_after": p_after,
             "pressure_change": p_after / p_before - 1.0,
@@ -78,7 +80,8 @@ def measure(path: str) -> dict:
                                                 a["radii_after"])["changed_fraction"],
             "steps_after": int(a["iterations_after"]), "dt": float(a["dt"]), "relax": str(a["relax_method"]),
             "elastic_nu": fit["elastic"]["params"]["nu"], "elastic_nu_stderr": fit["elastic"]["stderr"]["nu"],
-            "tangential_magnitude_p": magnitude.get("p_value")}
+            "tangential_magnitude_p": magnitude.get("p_value"), "odd_kappa": odd.get("kappa"),
+            "odd_theta": odd.get("theta"), "odd_nu": odd.get("nu")}
 
 
 def _one(pattern: str) -> str | None:
@@ -102,6 +105,29 @@ def markdown(rows: list[dict]) -> str:
                      f" | {r['z_before']:.2f} / {r['z_after']:.2f} | {100 * r['contacts_changed']:.3g} % | "
                      f"{r['steps_after']:,}{step} | {r['elastic_nu']:.3f} +- {r['elastic_nu_stderr']:.3f} | "
                      f"{'-' if p is None else f'{p:.2g}'} |")
+    return "\n".join(lines) + "\n"
+
+
+def _interval(values, bounds=None) -> str:
+    values = [v for v in values if v is not None]
+    return ensemble_interval(values, bounds=bounds).text() if len(values) > 1 else "-"
+
+
+def ensembles(rows: list[dict]) -> str:
+    """Per pressure, exponent and protocol: the 95 % t-intervals over its packings (the claims' rule,
+    :func:`oddgrowth.experiments.claims.ensemble_interval`; nu within ``NU_BOUNDS``) of the pressure change and
+    the odd fit's kappa, abs(theta) and nu."""
+    lines = ["| P | a | protocol | packings | (P after - P before) / P before | odd kappa | odd abs(theta) | odd nu |",
+             "|" + "---|" * 8]
+    for P, a, name in dict.fromkeys((r["pressure"], r["exponent"], r["protocol"]) for r in rows):
+        got = [r for r in rows
+               if (r["pressure"], r["exponent"], r["protocol"]) == (P, a, name) and not r.get("missing")]
+        if len(got) < 2:
+            continue
+        lines.append(f"| {P:g} | {a:g} | {name} | {len(got)} | {_interval([r['pressure_change'] for r in got])} | "
+                     f"{_interval([r.get('odd_kappa') for r in got])} | "
+                     f"{_interval([abs(r['odd_theta']) for r in got if r.get('odd_theta') is not None])} | "
+                     f"{_interval([r.get('odd_nu') for r in got], bounds=NU_BOUNDS)} |")
     return "\n".join(lines) + "\n"
 
 
@@ -156,6 +182,7 @@ def main(argv=None) -> int:
             partial.append(f"{name}: only " + ", ".join(f"P = {r['pressure']:g}, a = {r['exponent']:g}, seed "
                                                          f"{r['seed']}" for r in made))
     sys.stdout.write("# The paper's protocol against ours, packing by packing\n\n" + summary(rows) + "\n"
+                     + ensembles(rows) + "\n"
                      + markdown(rows) + ("\nRuns made in part: " + "; ".join(partial) + ".\n" if partial else ""))
     return 0
 

@@ -94,10 +94,21 @@ def measure(path: str) -> dict:
     m = p.tangential_magnitude
     g = p.growth_to_overlap or {}
     pb, pa = float(a["pressure_before"]), float(a["pressure_after"])
+    # the rigid rotation (the frictionless wall's zero mode) against the rms tangential displacement
+    x, d = a["positions_before"] - a["center"], a["positions_after"] - a["positions_before"]
+    r2 = np.sum(x * x, axis=1)
+    tangential = (x[:, 0] * d[:, 1] - x[:, 1] * d[:, 0]) / np.sqrt(r2)
+    rotation = abs(float(np.sum(x[:, 0] * d[:, 1] - x[:, 1] * d[:, 0]) / np.sum(r2))) * float(np.sqrt(np.mean(r2)))
     return {"file": os.path.basename(path), "N": int(a["N"]), "pressure": float(f"{pb:.2g}"), "seed": int(a["seed"]),
             "field": "uniform" if "uniform" in str(a["growth_json"]) else "sphere",
             "p_value": float(m["p_value"]), "statistic": float(m["statistic"]),
-            "pressure_change": (pa - pb) / pb, "growth_to_overlap": g.get("ratio_max")}
+            "pressure_change": (pa - pb) / pb, "growth_to_overlap": g.get("ratio_max"),
+            "rotation_to_tangential": rotation / float(np.sqrt(np.mean(tangential**2)))}
+
+
+def _packing(row: dict) -> str:
+    """The packing a run grew (its file's name without the field)."""
+    return row["file"].rsplit("_", 1)[0]
 
 
 def summary(rows: list[dict]) -> list[dict]:
@@ -114,13 +125,22 @@ def summary(rows: list[dict]) -> list[dict]:
                  "rate": k / len(group), "rate_lo": ci.low, "rate_hi": ci.high,
                  "mean_p": float(np.mean([r["p_value"] for r in group])), "fisher_p": float(fisher["p_value"]),
                  "median_statistic": float(np.median([r["statistic"] for r in group])),
-                 "pressure_change": float(np.median([r["pressure_change"] for r in group]))}
+                 "pressure_change": float(np.median([r["pressure_change"] for r in group])),
+                 "rotation_to_tangential": float(np.max([r["rotation_to_tangential"] for r in group]))}
         null = np.array([r["statistic"] for r in rows if (r["N"], r["pressure"], r["field"]) == (*key[:2], "uniform")])
         if key[2] != "uniform" and null.size:
             T = np.array([r["statistic"] for r in group])
             entry["vs_uniform_p"] = float(stats.mannwhitneyu(T, null, alternative="greater").pvalue)
             empirical = (1 + (null[None, :] >= T[:, None]).sum(axis=1)) / (1 + null.size)
             entry["calibrated_significant"] = int(np.sum(empirical <= ALPHA))
+            # the same packings grown both ways: the paired difference (Wilcoxon, one-sided)
+            twin = {_packing(r): r["statistic"] for r in rows
+                    if (r["N"], r["pressure"], r["field"]) == (*key[:2], "uniform")}
+            pairs = [(r["statistic"], twin[_packing(r)]) for r in group if _packing(r) in twin]
+            if len(pairs) >= 2:
+                a, b = (np.array(x) for x in zip(*pairs))
+                entry["paired_p"] = float(stats.wilcoxon(a, b, alternative="greater").pvalue)
+                entry["paired_rank_correlation"] = float(stats.spearmanr(a, b).statistic)
         out.append(entry)
     return out
 
@@ -130,13 +150,15 @@ def markdown(table: list[dict]) -> str:
              f"{AMPLITUDE:.4g}` (no continuum response); sphere: the paper's field, R / r_out = {R_RATIO:g}, the "
              "same packings.", "",
              "| N | P | field | packings | significant at 5 % | rate [95 % interval] | mean p | Fisher p "
-             "(ensemble) | median T | T above the uniform null's: Mann-Whitney p | significant against the "
-             "uniform null | median dP/P |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "(ensemble) | median T | T above the uniform null's: Mann-Whitney p | same packings: paired "
+             "Wilcoxon p (rank correlation) | significant against the uniform null | median dP/P | largest rigid "
+             "rotation / rms tangential displacement |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     lines += [f"| {s['N']} | {s['pressure']:g} | {s['field']} | {s['packings']} | {s['significant']} | "
               f"{100 * s['rate']:.1f} % [{100 * s['rate_lo']:.1f}, {100 * s['rate_hi']:.1f}] | "
               f"{s['mean_p']:.2f} | {s['fisher_p']:.2g} | {s['median_statistic']:.2f} | "
-              + (f"{s['vs_uniform_p']:.2g} | {s['calibrated_significant']} |" if "vs_uniform_p" in s else "- | - |")
-              + f" {100 * s['pressure_change']:+.1f} % |" for s in table]
+              + (f"{s['vs_uniform_p']:.2g} | {s['paired_p']:.2g} ({s['paired_rank_correlation']:+.2f}) | "
+                 f"{s['calibrated_significant']} |" if "paired_p" in s else "- | - | - |")
+              + f" {100 * s['pressure_change']:+.1f} % | {s['rotation_to_tangential']:.1e} |" for s in table]
     return "\n".join(lines) + "\n"
 
 

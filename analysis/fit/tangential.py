@@ -44,8 +44,12 @@ within binomial error of 4.7 %.  The anchored grid is tied to the positions: a r
 
 What the null does not separate: disorder coherent over all sectors, e.g. a swirl centred within a swirl
 radius of the growth centre, counts as a coherent response (it is one, of that packing); and disorder
-correlated across sector boundaries (swirls straddling them) makes the test somewhat liberal, the more so the
-narrower the sectors are compared with a swirl, i.e. near the centre.
+correlated across sector boundaries (swirls straddling them) makes the test liberal, the more so the narrower
+the sectors are compared with a swirl, i.e. near the centre.  Measured on real packings grown uniformly, to which
+no material responds coherently (:data:`REAL_PACKING_NULL`): it rejects 4-5 times as often as its size.  The
+sign-flip p therefore says that a response exceeds the sector null, not the packing's disorder; the chirality
+claim compares ``T`` with uniformly grown packings of the same scene instead
+(:func:`oddgrowth.experiments.claims.judge_chirality_magnitude`).
 
 Ensemble (independent packings).  Fisher's combination ``X = -2 sum_i ln p_i``, referred to ``chi2(2 n)``
 (:func:`combine_magnitudes`): exact for independent uniform ``p_i`` and conservative for discrete ones, whose
@@ -82,8 +86,8 @@ ALPHA = 0.05
 #: (docs/tangential_null/README.md): quoted by the chirality rule, which therefore needs uniformly grown packings
 #: of the scene to call a response chiral (:func:`oddgrowth.experiments.claims.judge_chirality_magnitude`).
 REAL_PACKING_NULL = ("grown uniformly, where no material responds coherently, 10 of 40 packings at N = 2000, "
-                     "P = 2 reject it at 5 % and Fisher's combination over them gives p = 3e-06; "
-                     "docs/tangential_null")
+                     "P = 2 and 7 of 40 at P = 0.005 reject it at 5 % (its size: 4.7 %), and Fisher's combination "
+                     "over the 40 gives p = 3e-06 at P = 2; docs/tangential_null")
 #: Odd powers ``u, u^3, ..., u^(2p - 1)`` spanning the tangential profile: 3 describe up to two sign changes (the
 #: torque-free container forces one) with 8 - 3 = 5 sector degrees of freedom left for the covariance; the statistic
 #: is the same for any basis of the same span.
