@@ -39,6 +39,7 @@ from __future__ import annotations
 import argparse
 import glob
 import json
+import os
 import sys
 
 import numpy as np
@@ -173,7 +174,9 @@ def main(argv=None) -> int:
                           file=sys.stderr, flush=True)
     if args.out:
         with open(args.out, "w") as fh:
-            json.dump({"rows": rows}, fh, indent=1)
+            # file names without their folder: the document does not depend on where the runs were made
+            json.dump({"rows": [dict(r, file=os.path.basename(r["file"])) if "file" in r else r for r in rows]}, fh,
+                      indent=1)
             fh.write("\n")
     partial = []
     for name, _pattern in protocols:
