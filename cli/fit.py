@@ -7,7 +7,6 @@ import os
 from .._files import same_file
 from .._json import dumps as strict_dumps
 from ..analysis.defaults import MAX_REPLICATES
-from ..analysis.fit.tangential import REAL_PACKING_NULL
 from . import parse_int
 from ._data import (
     add_input_arguments,
@@ -201,6 +200,8 @@ def run(args) -> int:
               f"p = {ens['p_value']:.3g} (smallest possible with {ens['n_samples']} samples: "
               f"{ens['min_possible_p']:.2g}; {ens['test']}); chiral: {ens['chiral']} (a preferred handedness, which "
               "mirror symmetry forbids)")
+        from ..analysis.fit.tangential import REAL_PACKING_NULL  # here: `--help` loads no numpy
+
         m = ens["tangential_magnitude"]
         print(f"ensemble: tangential magnitude X = {m['statistic']:.3g} (dof {m['dof']}), p = {m['p_value']:.3g}; "
               f"{m['n_significant']} of {m['n_samples']} packings significant alone; {m['method']}; beyond the "

@@ -2,10 +2,13 @@
 
 A property failure is then reproducible by rerunning the test; to explore new examples locally, run
 ``pytest --hypothesis-profile=explore``.
+
+Every test runs as at a terminal, where Ctrl-C raises KeyboardInterrupt (:func:`_sigint_as_at_a_terminal`).
 """
 
 import json
 import os
+import signal
 import sys
 
 import pytest
@@ -15,6 +18,21 @@ from hypothesis import settings
 settings.register_profile("default", derandomize=True, database=None, print_blob=True)
 settings.register_profile("explore", derandomize=False, print_blob=True)
 settings.load_profile("default")
+
+
+@pytest.fixture(autouse=True)
+def _sigint_as_at_a_terminal():
+    """SIGINT as a user's terminal delivers it, whatever started pytest.  A command started in the background by a
+    shell without job control (``cmd &`` in a script, as CI harnesses do) inherits SIGINT ignored (POSIX), and
+    Python then installs no KeyboardInterrupt handler; the interrupt tests (and their subprocesses, which inherit
+    the disposition) would see nothing delivered and wait for a child that never stops.  A handler, unlike an
+    ignored signal, is reset to the default in a child at exec, so subprocesses start as at a terminal too."""
+    previous = signal.getsignal(signal.SIGINT)
+    if previous == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    if previous == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, previous)
 
 
 #: A stand-in for the interpreter of the worker processes: records each job as the ``-m oddgrowth VERB ...`` command

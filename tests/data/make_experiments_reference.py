@@ -12,8 +12,18 @@ the packings that unjammed on growth: one of the tiny reproduction's P = 0.005 p
 regenerated with the current code, and the test
 now checks that the library call and the command line agree with each other and with the last regeneration. ``python
 tests/data/make_experiments_reference.py`` (about two minutes on 2 cores) writes
-``tests/data/experiments/{sweep,reproduce}/`` from the commands of :data:`SWEEP_ARGS` and :data:`REPRODUCE_ARGS`;
-rerun it whenever the rows or claims change on purpose, and say why in the commit.
+``tests/data/experiments/{sweep,reproduce}/`` from the commands of :data:`SWEEP_ARGS` and :data:`REPRODUCE_ARGS`,
+and ``host.json``, the :func:`arithmetic_fingerprint` of the machine that made them; rerun it whenever the rows or
+claims change on purpose, and say why in the commit.
+
+**Another machine, other last digits.** The outputs are byte for byte the reference's only where floating point
+rounds as on the machine that made it: another CPU's BLAS kernels (OpenBLAS picks them by CPU) round dot products
+otherwise in the last place.  Measured between the two hosts of this workplace (an Intel and an AMD EPYC, 2026-12-25):
+the P = 2 rows of the tiny sweep agree to 8.3e-6 relative (a fitted nu of a flat likelihood; most cells to 1e-10),
+while jamming at P = 0.005 amplifies the round-off into another jammed packing (r_out 6.2657 against 6.2615 at
+N = 100) and so other fits and verdicts.  The test compares bytes where the fingerprint is the reference's and,
+elsewhere, what round-off cannot change (:data:`RTOL` for the runs at :data:`TOLERANT_PRESSURE`, the rows, columns
+and claims for the rest); the library call and the command line on one machine agree byte for byte everywhere.
 
 Normalised (:func:`normalise`), since they differ from run to run or from folder to folder:
 
@@ -30,9 +40,11 @@ command's.
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import os
+import platform
 import re
 import subprocess
 import sys
@@ -51,6 +63,56 @@ REPRODUCE_ARGS = ("reproduce", "--N", "100", "--seeds", "1,2", "--pressures", "2
 #: the files compared, per command
 SWEEP_FILES = ("sweep.csv", "sweep.json")
 REPRODUCE_FILES = ("sweep.csv", "sweep.json", "claims.json", "claims.md")
+#: the machine that made the reference (:func:`arithmetic_fingerprint`)
+HOST = os.path.join(HERE, "host.json")
+#: on another machine, the runs jammed at this pressure must match the reference to :data:`RTOL` (relative) in every
+#: number (they converge without rearranging: 8.3e-6 at most between two hosts); the others only in kind
+TOLERANT_PRESSURE = 2.0
+RTOL = 1e-4
+#: columns left out of that comparison: the largest force left where the relaxation stopped (below f_tol; its digits
+#: are those of the stopping step, 3e-4 relative apart between the two hosts)
+RESIDUAL_COLUMNS = ("max_force_after",)
+#: the BLAS threads of the fingerprint, as the MD verbs run (their products' rounding depends on the thread count)
+_ONE_THREAD = {name: "1" for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
+
+
+def arithmetic_fingerprint() -> str:
+    """A hash of how this machine rounds what the runs compute: matrix products and solves (BLAS and LAPACK, whose
+    kernels depend on the CPU), reductions and elementary functions (numpy's SIMD loops).  Independent of
+    oddgrowth's code, so a change of that code cannot change it.  Computed in an interpreter of its own with one BLAS
+    thread, as the runs are (the rounding of a product depends on the thread count too)."""
+    done = subprocess.run([sys.executable, os.path.abspath(__file__), "--fingerprint"], check=True,
+                          capture_output=True, text=True, env={**os.environ, **_ONE_THREAD})
+    return done.stdout.strip()
+
+
+def _fingerprint_here() -> str:
+    import numpy as np
+
+    rng = np.random.default_rng(20261225)
+    a, b = rng.standard_normal((97, 89)), rng.standard_normal((89, 83))
+    v = rng.standard_normal(10007)
+    square = a[:89] @ a[:89].T + 89 * np.eye(89)
+    parts = (a @ b, v @ v, np.sum(v), np.sqrt(np.abs(v)), np.exp(v / 4), np.hypot(v, v[::-1]),
+             np.linalg.solve(square, b[:, 0]), np.linalg.eigvalsh(square))
+    digest = hashlib.sha256()
+    for part in parts:
+        digest.update(np.ascontiguousarray(part, dtype=np.float64).tobytes())
+    return digest.hexdigest()
+
+
+def host_record() -> dict:
+    """What :data:`HOST` holds: the fingerprint, and for a reader the machine and the numpy that made it."""
+    import numpy as np
+
+    cpu = ""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            cpu = next((line.split(":", 1)[1].strip() for line in fh if line.startswith("model name")), "")
+    except OSError:
+        pass
+    return {"fingerprint": arithmetic_fingerprint(), "machine": platform.machine(), "cpu": cpu,
+            "numpy": np.__version__}
 
 
 #: ``"wall_time": <number>`` and ``"fit_seconds": <number>`` in a JSON document (any number, or null)
@@ -96,7 +158,13 @@ def main() -> None:
             for name, text in normalised_outputs(out, names).items():
                 with open(os.path.join(HERE, label, name), "w", encoding="utf-8") as fh:
                     fh.write(text)
+    with open(HOST, "w", encoding="utf-8") as fh:
+        json.dump(host_record(), fh, indent=1)
+        fh.write("\n")
 
 
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:] == ["--fingerprint"]:
+        print(_fingerprint_here())
+    else:
+        main()
