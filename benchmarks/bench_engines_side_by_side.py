@@ -64,23 +64,24 @@ tests/test_md_lammps.py). Near a minimum (N = 60, tests/test_engine_conformance.
 With drag 0 at N = 2000 both engines converge (the old LAMMPS test had not stopped after 600 s), in 126,704 and
 139,030 steps, to the same pressure (2.00369): after growth the trajectories part by round-off as above.
 
+**N = 60000** (the rows of `n60000_p2.npz`, measured on 2026-12-25 on a quiet machine, one row at a time; the
+N <= 15000 rows on an earlier date and host): both engines take the same 41,465 steps to the same pressure, and
+ours stays ahead: LAMMPS takes 6.2 times our time serially and 4.6 times with `--np 2` (23.0 and 16.9 ms per step
+against 3.7). FIRE reaches f_tol in 8,234 steps and 28 s, against damped dynamics' 154 s.
+
 **FIRE** runs in the numpy engine only (LAMMPS's minimisers see no force of fix wall/gran/region).
 
 **MPI.** `--np 2` on this 2-core machine shared with other jobs: 0.81 of the serial time at N = 15000, 4.4 times it
 at N = 2000 (two ranks spinning against the other jobs; a step is too short at N = 2000 to split). The drag-0 row
 with `--np 2` at N = 2000 was not measured (estimated 139,030 steps x 8 ms = 18 min under this load).
 
-**The paper's dynamics at paper size** (N = 15000, P = 0.005, drag 0) were not run to the end. Their step count
-is at least that of the N = 15000, P = 0.02, drag 0.3 relaxation after growth (1,140,657 steps and 642 s with
-numpy+numba, measured on this machine before), and at N = 2000, P = 0.005, drag 0 the relaxation after growth took
-968,797 steps (numpy+numba; converged, with the pressure fallen from 0.005 to 2.7e-8: the grown packing
-unjams; `oddgrowth simulate --N 2000 --pressure 0.005 --seed 1 --R-ratio 6 --wall-convention lammps`, then
-`--initial` with `--relax damped --drag 0`). At the ms per step above (this load)
-that is at least 45 min with numpy+numba, 4 h with LAMMPS serial and 3.4 h with `--np 2`; on a quiet machine
-(0.56 ms per step for numpy+numba at N = 15000, that measurement) at least 11 min. The cost is the step count; what
-would cut it most is a time step from the pressure (the Hertz contact stiffness grows as P^(1/3), the largest
-frequency as P^(1/6): at P = 0.005 about 2.7 times the default dt 0.01 keeps omega_max dt at its P = 2 value; not
-measured here)."""
+**The paper's dynamics at paper size** (N = 15000, P = 0.005, drag 0) are measured in the section "App. D's whole
+protocol and damped dynamics' time step" below: with the numpy engine and the compiled kernel, the relaxation
+after growth takes 1,016,111 steps (25.0 min) at the default dt 0.01 and 358,465 steps (5.1 min) at dt 0.027, 0.2
+of the stable step at that pressure as dt 0.01 is at P = 2. LAMMPS was not run on it: at 4.6-5.6 times our time per
+step at N = 15000 (the rows above) the dt 0.027 relaxation would take about 25 min there, beyond the 10-minute goal
+on 2 cores.
+"""
 #: Steps a row may take before it is reported as not converged (the drag-0 relaxation at N = 2000, P = 2 takes
 #: ~1.6e5; at N = 15000 far more: give ``--max-iterations`` to bound a row's time).
 DEFAULT_MAX_ITERATIONS = 5_000_000
@@ -165,6 +166,7 @@ def measure(paths, rows, repeats: int, max_iterations: int, save) -> list[dict]:
                 seconds = statistics.median(x["seconds"] for x in results)
                 lammps = ENGINES[engine_name][0] == "lammps"
                 row = {**label, "engine": engine_name, "relaxer": relaxer, "repeats": len(results),
+                       "max_iterations": max_iterations,
                        "seconds": seconds, "seconds_all": [x["seconds"] for x in results],
                        "startup_seconds": startup[ENGINES[engine_name][2]] if lammps else 0.0,
                        **{key: r[key] for key in ("steps", "converged", "max_force", "P_after")},
@@ -194,8 +196,9 @@ def divergence(path: str, steps: list[int]) -> None:
 
 
 def command(row) -> str:
+    cap = row.get("max_iterations", DEFAULT_MAX_ITERATIONS)
     return (f"`python benchmarks/bench_engines_side_by_side.py {row['source']} --rows {row['engine']}:"
-            f"{row['relaxer']}`")
+            f"{row['relaxer']}" + (f" --max-iterations {cap}" if cap != DEFAULT_MAX_ITERATIONS else "") + "`")
 
 
 def table(rows: list[dict]) -> str:
