@@ -399,6 +399,8 @@ def test_lammps_simulate_prints_progress_lines_with_its_ranks(small, tmp_path, c
     assert len(lines) >= 2, captured.err
     assert all(line.startswith("oddgrowth simulate: relax after growth: iteration ") for line in lines)
     assert all(line.endswith(", 1 MPI rank") and "ETA" in line for line in lines), lines
+    # LAMMPS's stop test bounds no speed: the line says so (it printed "target 1.8e+308")
+    assert all("max speed " in line and "(no bound)" in line for line in lines), lines
     # the packing was relaxed before growth in LAMMPS too (an initial file: relaxed by the engine itself)
     assert [line.split("  ")[-1] for line in captured.out.splitlines()
             if line.startswith("engine compress / relax")] == ["lammps / lammps (1 MPI rank)"], captured.out

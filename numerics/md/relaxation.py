@@ -11,7 +11,7 @@ import math
 import time
 
 from . import observables
-from .engines import Engine, mpi_ranks_phrase
+from .engines import Engine, mpi_ranks_phrase, speed_phrase
 from .forces import Disks, max_particle_force
 from .progress import ForceEnvelope, logger
 from .result import RelaxationError
@@ -74,9 +74,9 @@ def relax_phase(run: RunState, engine: Engine, disks, positions, label, clock, s
             etas = [0.0 if max_force < force_target else eta_force,  # a test already met needs no time
                     0.0 if max_speed < speed_target else eta_speed]
             eta = None if None in etas else max(e for e in etas if e is not None)
-            logger.info("%s: iteration %d, max|F| %.3e (%s total force, target %.1e), max speed %.3e (target %.1e), "
-                        "%s, %s, %s", label, iteration, max_force, engine.title, force_target, max_speed, speed_target,
-                        rate, "ETA unknown" if eta is None else f"ETA {eta:.0f} s", mpi_ranks_phrase(engine.mpi_ranks))
+            logger.info("%s: iteration %d, max|F| %.3e (%s total force, target %.1e), %s, %s, %s, %s", label,
+                        iteration, max_force, engine.title, force_target, speed_phrase(max_speed, speed_target), rate,
+                        "ETA unknown" if eta is None else f"ETA {eta:.0f} s", mpi_ranks_phrase(engine.mpi_ranks))
 
     caps = engine.capabilities
     # an engine with a progress file of its own (LAMMPS) saves it on the checkpoint interval and resumes from it

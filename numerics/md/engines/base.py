@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import abc
 import math
+import sys
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -216,6 +217,22 @@ class Engine(abc.ABC):
         Returns a :class:`~..result.RelaxResult` whose ``converged`` means ``max_i |F_i| < f_tol`` by
         :mod:`..forces` at the returned positions (and the engine's own stop test, if stricter).
         """
+
+
+def speed_phrase(max_speed: float, bound: float) -> str:
+    """The progress lines' largest speed with the stop test's bound on it, or ``no bound`` where the test bounds none
+    (LAMMPS's, :data:`~..lammps_engine.NO_SPEED_BOUND`: the largest float, or an infinite bound).
+
+    Examples
+    --------
+    >>> speed_phrase(2.5e-3, 1e-6)
+    'max speed 2.500e-03 (target 1.0e-06)'
+    >>> import sys; speed_phrase(2.5e-3, sys.float_info.max)
+    'max speed 2.500e-03 (no bound)'
+    """
+    if math.isfinite(bound) and bound < sys.float_info.max:
+        return f"max speed {max_speed:.3e} (target {bound:.1e})"
+    return f"max speed {max_speed:.3e} (no bound)"
 
 
 def mpi_ranks_phrase(mpi_ranks: int) -> str:
