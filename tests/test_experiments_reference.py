@@ -30,7 +30,8 @@ _spec = importlib.util.spec_from_file_location("make_experiments_reference",
                                                os.path.join(HERE, "data", "make_experiments_reference.py"))
 reference = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(reference)
-#: the outputs of the reference's commands made on another machine (an Intel host; the reference: an AMD EPYC)
+#: the outputs of the reference's commands made on another machine (this workplace's earlier host, its CPU not
+#: recorded; the reference's: an AMD EPYC, host.json)
 OTHER_HOST = os.path.join(reference.HERE, "other_host")
 
 

@@ -18,12 +18,13 @@ claims change on purpose, and say why in the commit.
 
 **Another machine, other last digits.** The outputs are byte for byte the reference's only where floating point
 rounds as on the machine that made it: another CPU's BLAS kernels (OpenBLAS picks them by CPU) round dot products
-otherwise in the last place.  Measured between the two hosts of this workplace (an Intel and an AMD EPYC, 2026-12-25):
-the P = 2 rows of the tiny sweep agree to 8.3e-6 relative (a fitted nu of a flat likelihood; most cells to 1e-10),
-while jamming at P = 0.005 amplifies the round-off into another jammed packing (r_out 6.2657 against 6.2615 at
-N = 100) and so other fits and verdicts.  The test compares bytes where the fingerprint is the reference's and,
-elsewhere, what round-off cannot change (:data:`RTOL` for the runs at :data:`TOLERANT_PRESSURE`, the rows, columns
-and claims for the rest); the library call and the command line on one machine agree byte for byte everywhere.
+otherwise in the last place.  Measured between two hosts of this workplace (an earlier one, its CPU not recorded,
+and an AMD EPYC, 2026-12-25): the P = 2 rows of the tiny sweep agree to 8.3e-6 relative (a fitted nu of a flat
+likelihood; most cells to 1e-10), while jamming at P = 0.005 amplifies the round-off into another jammed packing
+(r_out 6.2657 against 6.2615 at N = 100) and so other fits and verdicts.  The test compares bytes where the
+fingerprint is the reference's and, elsewhere, what round-off cannot change (:data:`RTOL` for the runs at
+:data:`TOLERANT_PRESSURE`, the rows, columns and claims for the rest); the library call and the command line on one
+machine agree byte for byte everywhere.
 
 Normalised (:func:`normalise`), since they differ from run to run or from folder to folder:
 
