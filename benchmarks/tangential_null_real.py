@@ -97,8 +97,9 @@ def measure(path: str) -> dict:
     # the rigid rotation (the frictionless wall's zero mode) against the rms tangential displacement
     x, d = a["positions_before"] - a["center"], a["positions_after"] - a["positions_before"]
     r2 = np.sum(x * x, axis=1)
-    tangential = (x[:, 0] * d[:, 1] - x[:, 1] * d[:, 0]) / np.sqrt(r2)
-    rotation = abs(float(np.sum(x[:, 0] * d[:, 1] - x[:, 1] * d[:, 0]) / np.sum(r2))) * float(np.sqrt(np.mean(r2)))
+    cross = x[:, 0] * d[:, 1] - x[:, 1] * d[:, 0]  # r d_theta per disk
+    tangential = cross / np.sqrt(r2)
+    rotation = abs(float(np.sum(cross) / np.sum(r2))) * float(np.sqrt(np.mean(r2)))
     return {"file": os.path.basename(path), "N": int(a["N"]), "pressure": float(f"{pb:.2g}"), "seed": int(a["seed"]),
             "field": "uniform" if "uniform" in str(a["growth_json"]) else "sphere",
             "p_value": float(m["p_value"]), "statistic": float(m["statistic"]),
