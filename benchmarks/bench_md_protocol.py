@@ -1,15 +1,14 @@
 """Benchmark of the whole ``oddgrowth simulate`` protocol (issue 11): wall time per phase.
 
 Run: ``python benchmarks/bench_md_protocol.py [--sizes 2000 4000 15000] [--pressures 2 0.02 0.005]
-[--jobs 2] [--timeout 3600] [--relax fire]
-[--kernels numpy numba]``.  Every (N, P) is one ``oddgrowth simulate --N N --pressure P
---R-ratio 6 --seed 1`` with default settings (or the given ``--relax``), run as a subprocess (at most
-``--jobs`` at a time, each single-threaded), stopped after ``--timeout`` seconds.  Reports the phases'
-wall times from the output NPZ (``wall_time_place``, ``..._compress``, ``..._grow``, ``..._relax``), the compression
-evaluations and iterations, the pressure reached and the run's own CPU time (``os.wait4``: the
-machine is shared, so wall times carry the load of other runs); a run that did not finish is reported with
-the last progress line.  Writes the ``bench_md_protocol`` section of BENCHMARKS.md (rows of
-earlier runs of this script with other sizes are kept: the section is rebuilt from
+[--jobs 2] [--timeout 3600] [--relax fire] [--kernels numpy numba] [--engine lammps --np 2]``.  Every (N, P) is
+one ``oddgrowth simulate --N N --pressure P --R-ratio 6 --seed 1`` with default settings (or the given
+``--relax``, ``--engine``, ``--np``), run as a subprocess (at most ``--jobs`` at a time, each single-threaded),
+stopped after ``--timeout`` seconds.  Reports the phases' wall times from the output NPZ (``wall_time_place``,
+``..._compress``, ``..._grow``, ``..._relax``), the compression evaluations and iterations, the pressure reached
+and the run's own CPU time (``os.wait4``: the machine is shared, so wall times carry the load of other runs); a
+run that did not finish is reported with the last progress line.  Writes the ``bench_md_protocol`` section of
+BENCHMARKS.md (rows of earlier runs of this script with other sizes are kept: the section is rebuilt from
 ``benchmarks/bench_md_protocol.json``).
 """
 
@@ -34,11 +33,12 @@ RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "bench_md_pro
 
 
 def _argv(n: int, pressure: float, out: str, relax: str | None, dt: float | None = None, seed: int = 1,
-          fire_dt_max: float | None = None) -> list[str]:
+          fire_dt_max: float | None = None, engine: str = "numpy", ranks: int = 1) -> list[str]:
     argv = [sys.executable, "-m", "oddgrowth", "simulate", "--N", str(n), "--pressure", repr(pressure),
             "--R-ratio", "6", "--seed", str(seed), "--out", out, "--progress-interval", "60"]
     return (argv + (["--relax", relax] if relax is not None else []) + (["--dt", repr(dt)] if dt is not None else [])
-            + (["--fire-dt-max", repr(fire_dt_max)] if fire_dt_max is not None else []))
+            + (["--fire-dt-max", repr(fire_dt_max)] if fire_dt_max is not None else [])
+            + ([] if engine == "numpy" else ["--engine", engine, "--np", str(ranks)]))
 
 
 def _read_output(row: dict, out: str) -> None:
@@ -48,6 +48,9 @@ def _read_output(row: dict, out: str) -> None:
                     "compression_evaluations", "iterations_compress", "iterations_after",
                     "packing_fraction_before", "relax_method"):
             row[key] = f[key].item()
+        for key in ("compression_method", "engine_compress", "engine_relax", "mpi_ranks", "drag"):
+            if key in f.files:  # outputs before the engines' seam have none of them
+                row[key] = f[key].item()
         if "fire_dt_max" in f.files:  # outputs before the step rule ran FIRE with dt_max = 10 dt
             row["fire_dt_max"] = f["fire_dt_max"].item()
         row["compression"] = json.loads(str(f["parameters_json"])).get("compression", "search")
@@ -60,26 +63,46 @@ def from_output(out: str) -> dict:
     """The row of an output written by this script's command (``--from-npz``; no CPU time: not measured)."""
     with np.load(out) as f:
         params = json.loads(str(f["parameters_json"]))
-    relax = None if params["relax"] == "newton" else params["relax"]
-    argv = _argv(params["N"], params["pressure"], os.path.basename(out), relax)
+    engine, ranks = params.get("engine", "numpy"), params.get("mpi_ranks", 1)
+    relax = None if params["relax"] == _default_relax(engine) else params["relax"]
+    argv = _argv(params["N"], params["pressure"], os.path.basename(out), relax, engine=engine, ranks=ranks)
     row = {"N": params["N"], "P": params["pressure"], "relax": relax or "default", "exit": 0,
            "command": " ".join(["oddgrowth", *argv[3:]]), "last_line": "", "elapsed": None}
+    if engine != "numpy":
+        row.update(engine=engine, np=ranks, kernel=engine)
     _read_output(row, out)
     return row
 
 
+def _default_relax(engine: str) -> str:
+    """The relaxer ``oddgrowth simulate --engine ENGINE`` takes without ``--relax``."""
+    from oddgrowth.numerics.md.engines import engine_class
+
+    return engine_class(engine).capabilities.default_relax
+
+
 def one_run(n: int, pressure: float, workdir: str, timeout: float, relax: str | None = None,
-            kernel: str = "numpy", dt: float | None = None, seed: int = 1, fire_dt_max: float | None = None) -> dict:
-    """One ``oddgrowth simulate`` run as a subprocess, its row (CPU time from ``os.wait4``; output keys read)."""
+            kernel: str = "numpy", dt: float | None = None, seed: int = 1, fire_dt_max: float | None = None,
+            engine: str = "numpy", ranks: int = 1) -> dict:
+    """One ``oddgrowth simulate`` run as a subprocess, its row (CPU time from ``os.wait4``: of the run's own
+    process, not of the MPI ranks an engine such as LAMMPS starts; output keys read).  ``kernel`` is the numpy
+    engine's pair-force kernel; another ``engine`` computes its forces itself, and its rows name it there."""
     label = ("" if dt is None else f"_dt{dt:g}") + ("" if seed == 1 else f"_seed{seed}") + (
         "" if fire_dt_max is None else f"_dtmax{fire_dt_max:.6g}")
-    out = os.path.join(workdir, f"run_N{n}_P{pressure:g}_{relax or 'default'}_{kernel}{label}.npz")
-    argv = _argv(n, pressure, out, relax, dt, seed, fire_dt_max)
-    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "ODDGROWTH_KERNEL": kernel}
+    kernel = kernel if engine == "numpy" else engine
+    out = os.path.join(workdir, f"run_N{n}_P{pressure:g}_{relax or 'default'}_{kernel}{label}"
+                                + ("" if engine == "numpy" else f"_np{ranks}") + ".npz")
+    argv = _argv(n, pressure, out, relax, dt, seed, fire_dt_max, engine, ranks)
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    if engine == "numpy":
+        env["ODDGROWTH_KERNEL"] = kernel
     t0 = time.perf_counter()
     row: dict = {"N": n, "P": pressure, "relax": relax or "default", "compression": "barostat", "kernel": kernel,
-                 "command": " ".join([f"ODDGROWTH_KERNEL={kernel}", "oddgrowth", *argv[3:]]),
+                 "command": " ".join(([f"ODDGROWTH_KERNEL={kernel}"] if engine == "numpy" else [])
+                                     + ["oddgrowth", *argv[3:]]),
                  "measured": time.strftime("%Y-%m-%d", time.gmtime())}
+    if engine != "numpy":
+        row.update(engine=engine, np=ranks)
     if dt is not None:
         row["dt"] = dt
     log = out + ".log"
@@ -155,7 +178,11 @@ def table(rows: list[dict]) -> str:
         if "same_as_numpy" in r:
             same = r["same_as_numpy"]
             kernel += " (output bitwise the numpy run's)" if same else " (output DIFFERS from the numpy run's)"
-        method = f"{r.get('compression', 'search')}, {method}, {kernel}"
+        if r.get("engine", "numpy") != "numpy":  # its compression is the engine's own (compression_method)
+            kernel = f"{r['engine']} --np {r['np']}"
+            if "drag" in r:
+                method += f" (drag {r['drag']:g})"
+        method = f"{r.get('compression_method', r.get('compression', 'search'))}, {method}, {kernel}"
         if "dt" in r:
             method += f", --dt {r['dt']:g}"
         if r.get("fire_dt_max") is not None:
@@ -192,6 +219,9 @@ def main(argv=None) -> None:
                         help="pair-force kernels (ODDGROWTH_KERNEL of each run; numba needs the extra fast); the runs "
                              "of one (N, P) with both kernels are bitwise the same trajectory, so their times compare "
                              "the kernels")
+    parser.add_argument("--engine", default="numpy",
+                        help="pass --engine to simulate (default numpy; another engine ignores --kernels)")
+    parser.add_argument("--np", type=int, default=1, help="pass --np to simulate with an --engine other than numpy")
     parser.add_argument("--from-npz", nargs="+", default=None, metavar="OUT",
                         help="no runs: add the rows of these outputs of this script's simulate command "
                              "(written by an interrupted benchmark or by hand; their CPU time is not known)")
@@ -223,7 +253,8 @@ def main(argv=None) -> None:
             workdir = tmp if args.workdir is None else args.workdir
             os.makedirs(workdir, exist_ok=True)
             rows = list(pool.map(lambda case: one_run(case[0], case[1], workdir, args.timeout, args.relax, case[2],
-                                                      args.dt, fire_dt_max=args.fire_dt_max),
+                                                      args.dt, fire_dt_max=args.fire_dt_max,
+                                                      engine=args.engine, ranks=args.np),
                                  cases))
             for row in rows:
                 if args.fire_dt_max is not None:
@@ -235,7 +266,8 @@ def main(argv=None) -> None:
     def key(r):
         # rows before the compiled kernel have no "kernel": they ran numpy's (with np.abs distances, see table())
         # rows before the step rule have no "fire_dt_max" (FIRE's largest step was 10 dt)
-        return (r["N"], r["P"], r.get("relax", "old compression"), r.get("compression", "search"), r.get("kernel", ""),
+        return (r["N"], r["P"], r.get("relax", "old compression"), r.get("compression", "search"),
+                r.get("kernel", ""), r.get("np", 1),
                 r.get("dt"), None if r.get("fire_dt_max") is None else round(r["fire_dt_max"], 6))
 
     # --keep-only-current: drop the rows measured with an older compression (rows without "relax")
@@ -263,7 +295,10 @@ def main(argv=None) -> None:
         "CPU), so runs of one command on two dates can follow different trajectories: compare rows of one date. "
         "FIRE dt_max: FIRE's largest step, by default from the target pressure (`(from P)`: 0.6 of the estimated "
         "stability limit, numerics/md/fire.py, bench_fire_step) or given by `--fire-dt-max`; `10 dt`: rows from "
-        "before that rule, when it was always 10 x `--dt` (0.1 by default).",
+        "before that rule, when it was always 10 x `--dt` (0.1 by default). Rows of another engine "
+        "(`--engine lammps --np 2`): the whole protocol in that engine (`lammps search`: the paper's stepwise "
+        "compression with a damped relaxation at each container radius, then growth and a damped relaxation, at the "
+        "engine's default drag, given in brackets); their CPU is the command's own process, not its MPI ranks'.",
         "",
         table(merged),
     ])
