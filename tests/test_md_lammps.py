@@ -363,8 +363,8 @@ def small(tmp_path_factory):
 
 
 def test_lammps_reports_progress_and_chunks_do_not_change_the_relaxation(small, monkeypatch):
-    """While LAMMPS runs, ``report`` gets (iteration, total max|F|, its stop bound f_tol, max speed, no bound on it)
-    after every
+    """While LAMMPS runs, ``report`` gets (iteration, total max|F|, its stop bound f_tol, max speed, no bound on it,
+    and ``elastic_force``: NaN while the total force is above f_tol, the elastic force once it is below) after every
     chunk; the chunk length (here 100 against the default) and the reporting leave the trajectory bitwise the
     same: same positions, same steps, as one LAMMPS ``run``."""
     _require_lammps()
@@ -373,7 +373,8 @@ def test_lammps_reports_progress_and_chunks_do_not_change_the_relaxation(small, 
     plain = lammps_engine.run(pos, disks, F_TOL, drag=0.3)
     assert plain.converged and plain.iterations > 10 * lammps_engine.CHECK_EVERY
     lines = []
-    reported = lammps_engine.run(pos, disks, F_TOL, drag=0.3, report=lambda *line: lines.append(line))
+    reported = lammps_engine.run(pos, disks, F_TOL, drag=0.3,
+                                 report=lambda *line, elastic_force: lines.append((*line, elastic_force)))
     monkeypatch.setattr(lammps_engine, "CHUNK", lammps_engine.CHECK_EVERY)
     short = lammps_engine.run(pos, disks, F_TOL, drag=0.3)
     for other in (reported, short):
@@ -384,6 +385,9 @@ def test_lammps_reports_progress_and_chunks_do_not_change_the_relaxation(small, 
     assert all(line[2] == F_TOL and line[4] == lammps_engine.NO_SPEED_BOUND for line in lines)  # the stop test's bounds
     assert lines[0][1] > lines[-1][1] and lines[-1][1] < F_TOL
     assert lines[0][3] > lines[-1][3]  # the speeds fall too
+    # the elastic force is known where the total force is below f_tol (the rule's second test), and not elsewhere
+    assert all(np.isnan(line[5]) == (line[1] >= F_TOL) for line in lines), lines
+    assert lines[-1][5] < F_TOL  # the stop: both tests hold
 
 
 def test_lammps_simulate_prints_progress_lines_with_its_ranks(small, tmp_path, capsys):

@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from . import barostat, neighbors, observables, packing
-from .engines import Engine, mpi_ranks_phrase, speed_phrase
+from .engines import Engine, force_phrase, force_waits, mpi_ranks_phrase, speed_phrase
 from .forces import max_particle_force
 from .observables import mean_contact_force
 from .parameters import SimulationParameters
@@ -134,16 +134,18 @@ def engine_compress(run: RunState, engine: Engine, clock: Clock, save, times: Ph
                         label, int(words[1]), float(words[2]), float(words[3]), comp.target, int(words[4]),
                         times.seconds("compress"), mpi_ranks_phrase(engine.mpi_ranks))
 
-    def report(iteration, max_force, force_target, max_speed, speed_target):
+    def report(iteration, max_force, force_target, max_speed, speed_target, elastic_force=math.nan):
         now = clock.tick(save)
         if now is None:
             return
-        eta_force = 0.0 if max_force < force_target else envelopes[0].eta(now, max_force, force_target)
+        eta_force = (None if force_waits(max_force, force_target, elastic_force)
+                     else 0.0 if max_force < force_target else envelopes[0].eta(now, max_force, force_target))
         eta_speed = 0.0 if max_speed < speed_target else envelopes[1].eta(now, max_speed, speed_target)
         eta = None if eta_force is None or eta_speed is None else max(eta_force, eta_speed)
-        logger.info("%s: evaluation %d at phi %.6f: iteration %d, max|F| %.3e (%s total force, target %.1e), "
-                    "%s, %s of this evaluation, %s", label, now_at["index"], now_at["phi"],
-                    iteration, max_force, engine.title, force_target, speed_phrase(max_speed, speed_target),
+        logger.info("%s: evaluation %d at phi %.6f: iteration %d, %s, %s, %s of this evaluation, %s", label,
+                    now_at["index"], now_at["phi"], iteration,
+                    force_phrase(max_force, force_target, engine.title, elastic_force),
+                    speed_phrase(max_speed, speed_target),
                     "ETA unknown" if eta is None else f"ETA {eta:.0f} s", mpi_ranks_phrase(engine.mpi_ranks))
 
     outcome = engine.compress(run.positions, disks, comp, run.anchors, run.current_phi, p.f_tol, limit, dt=p.dt,

@@ -146,7 +146,8 @@ def check_mpi_ranks(mpi_ranks) -> int:
 
 
 def _run_worker(command: list[str], cwd: str, out: str, report=None, steps_offset: int = 0, evaluation=None) -> None:
-    """Run the worker ``command``; pass each of its progress lines to ``report(iteration, max_force, max_speed)``
+    """Run the worker ``command``; pass each of its progress lines to ``report(iteration, max_force, max_speed,
+    elastic_force)``
     (iteration ``steps_offset`` + the worker's steps) and each line of a compression's evaluations to
     ``evaluation(words)`` (the words after :data:`.lammps_worker.EVALUATION_PREFIX`); raise :class:`LammpsError`
     with its last output lines if it fails or writes no ``out``."""
@@ -178,9 +179,9 @@ def _read_worker(stdout, tail, report, steps_offset: int, evaluation) -> None:
     """The worker's output lines: progress and evaluation lines to their callbacks, the others into ``tail``."""
     for line in stdout:
         words = line.split()
-        if len(words) == 4 and words[0] == PROGRESS_PREFIX:
+        if len(words) == 5 and words[0] == PROGRESS_PREFIX:
             if report is not None:
-                report(steps_offset + int(words[1]), float(words[2]), float(words[3]))
+                report(steps_offset + int(words[1]), float(words[2]), float(words[3]), float(words[4]))
         elif words and words[0] == EVALUATION_PREFIX:
             if evaluation is not None:
                 evaluation(words[1:])
@@ -291,10 +292,11 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
     ``callback`` is not called (LAMMPS runs in its own process).  A packing already
     within ``f_tol`` (our force law) is returned after 0 steps without starting LAMMPS.
     ``progress``: the file to save the relaxation's state to and resume it from (module docstring),
-    every ``save_interval`` seconds.  ``report(iteration, max_force, force_target, max_speed, speed_target)``:
-    called after every :data:`CHUNK` steps while LAMMPS runs, with the iterations so far, LAMMPS's largest total
-    force (elastic plus damping) and the stop test's bound on it (``f_tol``), the largest speed and its bound
-    (:data:`NO_SPEED_BOUND`: the stopping rule bounds no speed); it does not change the result.
+    every ``save_interval`` seconds.  ``report(iteration, max_force, force_target, max_speed, speed_target,
+    elastic_force=...)``: called after every :data:`CHUNK` steps while LAMMPS runs, with the iterations so far,
+    LAMMPS's largest total force (elastic plus damping) and the stop test's bound on it (``f_tol``), the largest
+    speed and its bound (:data:`NO_SPEED_BOUND`: the stopping rule bounds no speed), and the largest elastic force
+    where the total one is below ``f_tol`` (NaN elsewhere; the rule's second test); it does not change the result.
     ``converged`` is True if ``max_i |F_i| < f_tol`` by :mod:`.forces` at the returned positions, as the numpy
     engine's (:data:`.damped.STOPPING_RULE`).
 
@@ -337,7 +339,8 @@ def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX
             command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker",
                        cfg, out]
             lines = None if report is None else (
-                lambda iteration, force, speed: report(iteration, force, f_tol, speed, NO_SPEED_BOUND))
+                lambda iteration, force, speed, elastic: report(iteration, force, f_tol, speed, NO_SPEED_BOUND,
+                                                            elastic_force=elastic))
             _run_worker(command, tmp, out, lines, previous)
             with np.load(out) as res:
                 start = np.array(res["positions"], dtype=float)
@@ -458,7 +461,8 @@ def compress(positions, disks: Disks, target: float, f_tol: float, max_iteration
         np.savez(cfg, **arrays)
         command = [mpiexec, "-n", str(mpi_ranks), sys.executable, "-m", "oddgrowth.numerics.md.lammps_worker", cfg, out]
         lines = None if report is None else (
-            lambda iteration, force, speed: report(iteration, force, f_tol, speed, NO_SPEED_BOUND))
+            lambda iteration, force, speed, elastic: report(iteration, force, f_tol, speed, NO_SPEED_BOUND,
+                                                            elastic_force=elastic))
         _run_worker(command, tmp, out, lines, 0, evaluation)
         with np.load(out) as res:
             final = np.array(res["positions"], dtype=float)

@@ -21,7 +21,7 @@ tests/test_engine_conformance.py compares the trajectories).  It stops by the st
 :mod:`.damped` (:data:`.damped.STOPPING_RULE`): ``fix halt`` ends the run at the first checked step (every
 ``check_every``) where the largest per-disk total force (elastic, damping and drag: what LAMMPS integrates) is
 below ``f_tol``; the worker then computes the elastic forces at that step with oddgrowth's own force law
-(:func:`elastic_max_force`) and stops if their largest norm is below ``f_tol`` too, else the run continues
+(:class:`ElasticForce`) and stops if their largest norm is below ``f_tol`` too, else the run continues
 (the same trajectory); or after ``max_iterations`` steps.
 (``minimize`` is not used: ``fix wall/gran/region`` exerts no force during
 minimisation.)
@@ -32,8 +32,10 @@ chunk, at most every ``save_interval`` seconds (and always after the last chunk 
 the run), the state to resume from: ``positions``, ``velocities`` ``[n, 2]``, ``steps`` (this run's, plus
 ``steps_before``) and ``key`` (copied from ``IN.npz``: which relaxation it belongs to), atomically (a
 temporary file, then ``os.replace``).  The data file may carry a ``Velocities`` section (a resumed run).
-When ``report`` is set, rank 0 prints after each chunk one line ``PROGRESS_PREFIX STEPS MAX_FORCE MAX_SPEED``
-(:data:`PROGRESS_PREFIX`; steps counted as in the progress file, the largest total force and speed) on its
+When ``report`` is set, rank 0 prints after each chunk one line ``PROGRESS_PREFIX STEPS MAX_FORCE MAX_SPEED
+ELASTIC`` (:data:`PROGRESS_PREFIX`; steps counted as in the progress file, the largest total force and speed, and
+the largest elastic force where the total one is below ``f_tol``, ``nan`` elsewhere: disks creeping against the
+damping and the drag have a total force below ``f_tol`` and an elastic one above it, and the rule waits) on its
 standard output and flushes it: the driver's progress lines during the relaxation.  The chunks do not change
 the trajectory (``pre no``: no new set-up between them), so the result is bitwise that of one ``run``.
 
@@ -52,8 +54,8 @@ import time
 
 import numpy as np
 
-__all__ = ["COMPRESSION_STATUSES", "EVALUATION_PREFIX", "PROGRESS_PREFIX", "commands", "compress", "elastic_max_force",
-           "main", "preload_mpi", "relax"]
+__all__ = ["COMPRESSION_STATUSES", "EVALUATION_PREFIX", "PROGRESS_PREFIX", "ElasticForce", "commands", "compress",
+           "elastic_max_force", "main", "preload_mpi", "relax"]
 
 #: The first word of a progress line on the worker's standard output (what the driver parses; any other line is
 #: LAMMPS's or MPI's own output, kept for the error message).
@@ -137,17 +139,42 @@ def _save_progress(path: str, cfg, x, v, steps: int) -> None:
     os.replace(tmp, path)
 
 
-def elastic_max_force(x, cfg) -> float:
-    """``max_i |F_i|`` of the elastic forces (no damping, no drag) at positions ``x`` ``[n, 2]`` by oddgrowth's
-    force law (:func:`..forces.total_force`, numpy kernel, the ``lammps`` wall convention): the stopping rule's
-    force (:data:`.damped.STOPPING_RULE`), the one the driver recomputes at the end."""
-    from . import neighbors
-    from .forces import Disks, max_particle_force, total_force
+class ElasticForce:
+    """The stopping rule's second test in one relaxation (:data:`.damped.STOPPING_RULE`): ``max_i |F_i|`` of the
+    elastic forces (no damping, no drag) at positions ``x`` ``[n, 2]`` by oddgrowth's force law
+    (:func:`..forces.total_force`, numpy kernel, the ``lammps`` wall convention of ``cfg``'s container), the one
+    the driver recomputes at the end.
 
-    disks = Disks(np.asarray(cfg["radii"], dtype=float), float(cfg["container_radius"]), float(cfg["kn"]),
-                  float(cfg["gamma_n"]), float(cfg["mass"]), "lammps")
-    nlist = neighbors.build(x, disks.radii, float(cfg["skin"]))
-    return max_particle_force(total_force(x, disks, nlist, damped=False))
+    The disks are set up once and the neighbour list is kept while the exact criterion of :mod:`.neighbors` holds
+    (:func:`..neighbors.update`), as in the numpy engine's relaxers.  The test runs at every step where the total
+    force is below ``f_tol``; in a creeping relaxation (disks moving against the damping and the drag, their total
+    force below ``f_tol`` and their elastic one above it) that is every step for hundreds of thousands of steps,
+    where a fresh list each time (16 ms at N = 15000, against 0.7 ms for the force) slowed LAMMPS from about 400 to
+    about 50 steps per second on 2 ranks.
+    """
+
+    def __init__(self, cfg):
+        self.cfg = cfg  # read at the first test (a run that never tests needs no radii in it)
+        self.disks = self.nlist = None
+
+    def __call__(self, x) -> float:
+        from . import neighbors
+        from .forces import Disks, max_particle_force, total_force
+
+        if self.disks is None:
+            cfg = self.cfg
+            self.disks = Disks(np.asarray(cfg["radii"], dtype=float), float(cfg["container_radius"]),
+                               float(cfg["kn"]), float(cfg["gamma_n"]), float(cfg["mass"]), "lammps")
+            self.nlist = neighbors.build(x, self.disks.radii, float(cfg["skin"]))
+        else:
+            self.nlist = neighbors.update(self.nlist, x)
+        return max_particle_force(total_force(x, self.disks, self.nlist, damped=False))
+
+
+def elastic_max_force(x, cfg) -> float:
+    """``max_i |F_i|`` of the elastic forces at positions ``x`` of ``cfg``'s disks, from a fresh neighbour list
+    (:class:`ElasticForce` once)."""
+    return ElasticForce(cfg)(x)
 
 
 def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, int, bool]:
@@ -164,27 +191,34 @@ def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, int, bool]:
     f_tol = float(cfg["f_tol"])
     report = bool(cfg.get("report", False))
     last_save = time.monotonic()
+    elastic_force = ElasticForce(cfg)
     done, halted, sharp = 0, False, False
     while True:  # at least one run (``run 0`` computes the forces)
         # after fix halt stopped a run early, the next ends at the chunk's boundary again
         steps = min(chunk - done % chunk, total - done)
         lmp.command(f"run {steps} post no" if done == 0 else f"run {steps} pre no post no")
         now = int(lmp.extract_global("ntimestep"))
-        x, v, f = (_gather(lmp, name, n) for name in ("x", "v", "f"))
+        x, f = _gather(lmp, "x", n), _gather(lmp, "f", n)
         fmax = float(np.max(np.hypot(f[:, 0], f[:, 1]), initial=0.0))
         # fix halt stopped the run early, or this chunk's last step is one it checks: the stopping rule's total-force
         # test (the norm), then its elastic one
-        halted = (now < done + steps or now % check == 0) and fmax < f_tol and elastic_max_force(x, cfg) < f_tol
+        checked = now < done + steps or now % check == 0
+        elastic = elastic_force(x) if checked and fmax < f_tol else math.nan
+        halted = checked and fmax < f_tol and elastic < f_tol
         if now < done + steps and not sharp and not halted:  # the pre-test held, the rule not: test the norm from now
             lmp.command(f"variable stop equal {_norm_test(f_tol)}")  # the same variable, redefined: no new set-up
             sharp = True
         done = now
+        # the velocities at a chunk's end, the stop and the step limit only (the same steps on every rank: a
+        # collective gather), not at each step where a creeping relaxation stops fix halt and goes on
+        last = done % chunk == 0 or halted or done >= total
+        v = _gather(lmp, "v", n) if last else None
         due = time.monotonic() - last_save >= interval or done >= total
-        if report and rank == 0 and (done % chunk == 0 or halted or done >= total):
+        if report and rank == 0 and v is not None:
             before = int(cfg.get("steps_before", 0))
             vmax = float(np.max(np.hypot(v[:, 0], v[:, 1]), initial=0.0))
-            print(f"{PROGRESS_PREFIX} {before + done} {fmax!r} {vmax!r}", flush=True)
-        if progress and not halted and due and rank == 0:
+            print(f"{PROGRESS_PREFIX} {before + done} {fmax!r} {vmax!r} {elastic!r}", flush=True)
+        if progress and not halted and due and rank == 0 and v is not None:
             _save_progress(progress, cfg, x, v, done)
             last_save = time.monotonic()
         if halted or done >= total:

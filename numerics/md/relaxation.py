@@ -11,7 +11,7 @@ import math
 import time
 
 from . import observables
-from .engines import Engine, mpi_ranks_phrase, speed_phrase
+from .engines import Engine, force_phrase, force_waits, mpi_ranks_phrase, speed_phrase
 from .forces import Disks, max_particle_force
 from .progress import ForceEnvelope, logger
 from .result import RelaxationError
@@ -61,7 +61,7 @@ def relax_phase(run: RunState, engine: Engine, disks, positions, label, clock, s
     speeds = ForceEnvelope()  # the same estimate for the speed of an engine whose stop test bounds it too
     seen: list[tuple[int, float]] = []  # the first progress of a report (its iteration and time)
 
-    def report(iteration, max_force, force_target, max_speed, speed_target):
+    def report(iteration, max_force, force_target, max_speed, speed_target, elastic_force=math.nan):
         # an engine in another process (LAMMPS): its stop test's force and speed, no positions to take P from
         now = clock.tick(save)
         if not seen:
@@ -71,11 +71,14 @@ def relax_phase(run: RunState, engine: Engine, disks, positions, label, clock, s
             rate = "it/s unknown" if now <= since else f"{(iteration - first) / (now - since):.0f} it/s"
             eta_force = envelope.eta(now, max_force, force_target)
             eta_speed = speeds.eta(now, max_speed, speed_target)
-            etas = [0.0 if max_force < force_target else eta_force,  # a test already met needs no time
+            # a test already met needs no time; a total force below target whose elastic one is not: unknown
+            etas = [None if force_waits(max_force, force_target, elastic_force)
+                    else 0.0 if max_force < force_target else eta_force,
                     0.0 if max_speed < speed_target else eta_speed]
             eta = None if None in etas else max(e for e in etas if e is not None)
-            logger.info("%s: iteration %d, max|F| %.3e (%s total force, target %.1e), %s, %s, %s, %s", label,
-                        iteration, max_force, engine.title, force_target, speed_phrase(max_speed, speed_target), rate,
+            logger.info("%s: iteration %d, %s, %s, %s, %s, %s", label, iteration,
+                        force_phrase(max_force, force_target, engine.title, elastic_force),
+                        speed_phrase(max_speed, speed_target), rate,
                         "ETA unknown" if eta is None else f"ETA {eta:.0f} s", mpi_ranks_phrase(engine.mpi_ranks))
 
     caps = engine.capabilities

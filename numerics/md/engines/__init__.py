@@ -21,13 +21,14 @@ ValueError: engine='gromacs' is not one of ['numpy', 'lammps']
 from __future__ import annotations
 
 from ..kernel import NUMBA, NUMPY, Kernel, default_kernel, kernel_for, kernel_from_environment
-from .base import Capabilities, Engine, EngineError, mpi_ranks_phrase, speed_phrase
+from .base import Capabilities, Engine, EngineError, force_phrase, force_waits, mpi_ranks_phrase, speed_phrase
 from .lammps import LammpsEngine
 from .numpy import NumpyEngine
 
 __all__ = ["DEFAULT_ENGINE", "ENGINES", "NUMBA", "NUMPY", "Capabilities", "Engine", "EngineError", "Kernel",
-           "LammpsEngine", "NumpyEngine", "default_kernel", "engine_class", "engine_for", "kernel_for",
-           "kernel_from_environment", "mpi_ranks_phrase", "register_engine", "speed_phrase"]
+           "LammpsEngine", "NumpyEngine", "default_kernel", "engine_class", "engine_for", "force_phrase",
+           "force_waits", "kernel_for", "kernel_from_environment", "mpi_ranks_phrase", "register_engine",
+           "speed_phrase"]
 
 #: name -> engine class, in the order ``--engine`` lists them; the first is the default.
 ENGINES: dict[str, type[Engine]] = {}

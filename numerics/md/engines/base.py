@@ -211,9 +211,11 @@ class Engine(abc.ABC):
         ``state``: a previous result's ``state`` to continue (``max_iterations`` counts from the first step
         of the relaxation it continues); ``callback(state)`` after every step where the engine can call it;
         ``progress``/``save_interval``: the file and period of an engine with ``capabilities.progress_file``;
-        ``report(iteration, max_force, force_target, max_speed, speed_target)``: where the engine cannot call
-        ``callback`` (a relaxation in another process), its progress every so many steps (the force and the speed
-        of the engine's own stop test, which wants them below their targets).
+        ``report(iteration, max_force, force_target, max_speed, speed_target, elastic_force=nan)``: where the
+        engine cannot call ``callback`` (a relaxation in another process), its progress every so many steps (the
+        force and the speed of the engine's own stop test, which wants them below their targets; and, where its
+        force is the total one and already below target, the elastic force, which must be too:
+        :data:`..damped.STOPPING_RULE`).
         Returns a :class:`~..result.RelaxResult` whose ``converged`` means ``max_i |F_i| < f_tol`` by
         :mod:`..forces` at the returned positions (and the engine's own stop test, if stricter).
         """
@@ -233,6 +235,36 @@ def speed_phrase(max_speed: float, bound: float) -> str:
     if math.isfinite(bound) and bound < sys.float_info.max:
         return f"max speed {max_speed:.3e} (target {bound:.1e})"
     return f"max speed {max_speed:.3e} (no bound)"
+
+
+def force_phrase(max_force: float, target: float, title: str, elastic_force: float = math.nan) -> str:
+    """The progress lines' largest force against the stop test's target, and the elastic force where the engine's
+    total force is already below target (NaN: not known): the stopping rule waits for both
+    (:data:`..damped.STOPPING_RULE`), so a run whose total force is below target goes on while disks creep
+    against the damping and the drag.
+
+    Examples
+    --------
+    >>> force_phrase(1.6e-2, 1e-6, "LAMMPS")
+    'max|F| 1.600e-02 (LAMMPS total force, target 1.0e-06)'
+    >>> force_phrase(3.5e-8, 1e-6, "LAMMPS", 2.1e-6)
+    'max|F| 3.500e-08 (LAMMPS total force, target 1.0e-06), elastic 2.100e-06 (target 1.0e-06)'
+    """
+    phrase = f"max|F| {max_force:.3e} ({title} total force, target {target:.1e})"
+    return phrase if math.isnan(elastic_force) else phrase + f", elastic {elastic_force:.3e} (target {target:.1e})"
+
+
+def force_waits(max_force: float, target: float, elastic_force: float = math.nan) -> bool:
+    """Whether the stopping rule's force test still fails although the total force ``max_force`` is below
+    ``target``: the elastic force is known and not below it (the progress lines' ETA is then unknown: the total
+    force's decay says nothing about it).
+
+    Examples
+    --------
+    >>> force_waits(3.5e-8, 1e-6, 2.1e-6), force_waits(3.5e-8, 1e-6), force_waits(2e-6, 1e-6, 2.1e-6)
+    (True, False, False)
+    """
+    return max_force < target and elastic_force >= target
 
 
 def mpi_ranks_phrase(mpi_ranks: int) -> str:
