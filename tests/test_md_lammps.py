@@ -442,3 +442,28 @@ def test_lammps_a_slowly_damped_disk_no_longer_delays_the_stop(tmp_path):
             assert bool(run["converged_after"])
             steps[engine] = int(run["iterations_after"])
     assert steps["lammps"] == steps["numpy"] < 60000
+
+
+def test_the_workers_elastic_test_keeps_its_list_and_gives_a_fresh_lists_force(initial):
+    """The worker's elastic test (:class:`lammps_worker.ElasticForce`, the stopping rule's second test, run at
+    every step of a creeping relaxation) keeps its neighbour list while it is valid and rebuilds it when a disk moved
+    beyond half the skin: along a path of small and large displacements its force is a fresh list's (within
+    round-off of the pair order: 1e-12 relative), and the list is rebuilt only at the large ones."""
+    from oddgrowth.numerics.md import lammps_worker
+
+    a = np.load(initial)
+    radii = a["radii"]
+    cfg = dict(radii=radii, container_radius=float(a["container_radius"]), kn=2000.0, gamma_n=100.0, mass=1.0,
+               skin=0.3)
+    test = lammps_worker.ElasticForce(cfg)
+    rng = np.random.default_rng(3)
+    x = a["positions"] + rng.normal(0.0, 1e-3, a["positions"].shape)
+    builds = []
+    for scale in (0.0, 1e-3, 1e-3, 0.2, 1e-3):  # 0.2: beyond skin / 2 = 0.15 for some disk
+        x = x + rng.normal(0.0, scale, x.shape) if scale else x
+        ours = test(x)
+        builds.append(test.nlist.builds)
+        fresh = max_particle_force(total_force(x, Disks(radii, cfg["container_radius"], wall_convention="lammps"),
+                                               build(x, radii, 0.3), damped=False))
+        assert ours == pytest.approx(fresh, rel=1e-12) and fresh > 1e-3
+    assert builds == [1, 1, 1, 2, 2], builds
