@@ -152,7 +152,8 @@ def test_lammps_compression_resumes_mid_evaluation_from_its_progress_file(lammps
 def test_an_interrupted_lammps_compression_resumes_mid_evaluation(lammps_run, tmp_path, monkeypatch):
     """Ctrl-C during an evaluation (raised in the driver at the progress line of the second chunk of evaluation 1:
     an event, not a time) stops the worker and keeps the checkpoint and the progress file (saved after every
-    chunk with checkpoint_interval 0) with that evaluation's positions, velocities and steps; a resume continues
+    chunk with checkpoint_interval 0) with that evaluation's positions, velocities and steps (of the second chunk
+    or a later one: the worker runs on until the driver's SIGTERM reaches it); a resume continues
     it: its steps are the uninterrupted run's within 2 %, not more."""
     _require_lammps()
     real = lammps_engine._read_worker
@@ -180,7 +181,11 @@ def test_an_interrupted_lammps_compression_resumes_mid_evaluation(lammps_run, tm
     monkeypatch.setattr(lammps_engine, "_read_worker", real)
     assert os.path.exists(ckpt) and not out.exists()
     with np.load(progress) as saved:
-        assert bool(saved["in_evaluation"]) and int(saved["steps"]) in (lammps_engine.CHUNK, 2 * lammps_engine.CHUNK)
+        # saved after a chunk, before the evaluation's end: at the second chunk, or a chunk or more later when the
+        # worker ran on before the driver's SIGTERM reached it (a loaded machine)
+        saved_steps = int(saved["steps"])
+        assert bool(saved["in_evaluation"]) and saved_steps % lammps_engine.CHUNK == 0
+        assert lammps_engine.CHUNK <= saved_steps < int(lammps_run["compress_iterations"][1]), saved_steps
         assert saved["compress_phis"].tolist() == [0.35]
     simulate(_params(), out, resume=True, checkpoint_interval=None)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.npz"]

@@ -285,7 +285,7 @@ def _checked(disks: Disks, f_tol, max_iterations, mpi_ranks) -> tuple[float, int
 def run(positions, disks: Disks, f_tol: float, max_iterations: int = DEFAULT_MAX_ITERATIONS, *, state=None,
         callback=None, dt: float = 0.01, drag: float = 0.0, skin: float = neighbors.DEFAULT_SKIN,
         mpi_ranks: int = 1, progress: str | None = None, save_interval: float = 60.0,
-        report: Callable[[int, float, float, float, float], None] | None = None) -> RelaxResult:
+        report: Callable[..., None] | None = None) -> RelaxResult:
     """Relax ``positions`` of ``disks`` in LAMMPS on ``mpi_ranks`` ranks (see the module docstring).
 
     ``state`` (a previous :class:`State`) only supplies the starting positions;
@@ -418,8 +418,8 @@ def compress(positions, disks: Disks, target: float, f_tol: float, max_iteration
     the search's history so far (a warm start from a relaxed packing).  ``progress``: the file the compression
     is saved to every ``save_interval`` seconds, after every evaluation and at a step limit, and resumed from
     when its key (:func:`compression_key`) matches; removed when the compression converges.
-    ``report(iteration, max_force, force_target, max_speed, speed_target)`` as in :func:`run` (the iteration of
-    the evaluation in progress); ``evaluation(words)``: each start (``["start", index, phi]``) and end
+    ``report(iteration, max_force, force_target, max_speed, speed_target, elastic_force=...)`` as in :func:`run`
+    (the iteration of the evaluation in progress); ``evaluation(words)``: each start (``["start", index, phi]``) and end
     (``["done", index, phi, pressure, steps]``) of an evaluation.
 
     Raises
