@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import subprocess
 import sys
@@ -185,7 +186,9 @@ def table(rows: list[dict]) -> str:
         method = f"{r.get('compression_method', r.get('compression', 'search'))}, {method}, {kernel}"
         if "dt" in r:
             method += f", --dt {r['dt']:g}"
-        if r.get("fire_dt_max") is not None:
+        if r.get("engine", "numpy") != "numpy":
+            pass  # it runs no FIRE (its fire_dt_max is NaN)
+        elif r.get("fire_dt_max") is not None:
             method += f", FIRE dt_max {r['fire_dt_max']:.3g}" + (" (--fire-dt-max)" if "fire_dt_max_option" in r
                                                                   else " (from P)")
         elif r.get("compression") == "barostat":
@@ -268,7 +271,8 @@ def main(argv=None) -> None:
         # rows before the step rule have no "fire_dt_max" (FIRE's largest step was 10 dt)
         return (r["N"], r["P"], r.get("relax", "old compression"), r.get("compression", "search"),
                 r.get("kernel", ""), r.get("np", 1),
-                r.get("dt"), None if r.get("fire_dt_max") is None else round(r["fire_dt_max"], 6))
+                r.get("dt"), None if r.get("fire_dt_max") is None or math.isnan(r["fire_dt_max"])  # NaN: no FIRE
+                else round(r["fire_dt_max"], 6))
 
     # --keep-only-current: drop the rows measured with an older compression (rows without "relax")
     merged = merged_rows(RESULTS, rows, key, keep=(lambda r: "relax" in r) if args.keep_only_current else None)
