@@ -67,6 +67,12 @@ def from_output(out: str) -> dict:
     engine, ranks = params.get("engine", "numpy"), params.get("mpi_ranks", 1)
     relax = None if params["relax"] == _default_relax(engine) else params["relax"]
     argv = _argv(params["N"], params["pressure"], os.path.basename(out), relax, engine=engine, ranks=ranks)
+    from oddgrowth.numerics.md.engines import engine_class
+
+    if params.get("drag", 0.0) != engine_class(engine).capabilities.default_drag:  # options a run by hand may add
+        argv += ["--drag", repr(params["drag"])]
+    if (params.get("growth") or {}).get("amplitude", 1.0) != 1.0:
+        argv += ["--amplitude", repr(params["growth"]["amplitude"])]
     row = {"N": params["N"], "P": params["pressure"], "relax": relax or "default", "exit": 0,
            "command": " ".join(["oddgrowth", *argv[3:]]), "last_line": "", "elapsed": None}
     if engine != "numpy":
