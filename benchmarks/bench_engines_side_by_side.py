@@ -80,7 +80,8 @@ protocol and damped dynamics' time step" below: with the numpy engine and the co
 after growth takes 1,016,111 steps (25.0 min) at the default dt 0.01 and 358,465 steps (5.1 min) at dt 0.027, 0.2
 of the stable step at that pressure as dt 0.01 is at P = 2. At that scene LAMMPS `--np 2` takes about twice our time
 per step (measured over 150,000 steps of one packing, that section), not the 4.6-5.6 times of P = 2 above, so that
-relaxation would take about 10-11 min there (an estimate): at the 10-minute goal's edge on 2 cores.
+relaxation would take about 10-11 min there (an estimate); on a packing LAMMPS jammed by App. D's protocol itself it
+took 7.2 min (314,321 steps; that section), within the 10-minute goal on 2 cores.
 """
 #: Steps a row may take before it is reported as not converged (the drag-0 relaxation at N = 2000, P = 2 takes
 #: ~1.6e5; at N = 15000 far more: give ``--max-iterations`` to bound a row's time).
