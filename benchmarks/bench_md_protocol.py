@@ -30,6 +30,8 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _report import machine_line, merged_rows, write_rows, write_section
 
+from oddgrowth.numerics.md.engines import engine_class
+
 RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "bench_md_protocol.json")
 
 
@@ -67,8 +69,6 @@ def from_output(out: str) -> dict:
     engine, ranks = params.get("engine", "numpy"), params.get("mpi_ranks", 1)
     relax = None if params["relax"] == _default_relax(engine) else params["relax"]
     argv = _argv(params["N"], params["pressure"], os.path.basename(out), relax, engine=engine, ranks=ranks)
-    from oddgrowth.numerics.md.engines import engine_class
-
     if params.get("drag", 0.0) != engine_class(engine).capabilities.default_drag:  # options a run by hand may add
         argv += ["--drag", repr(params["drag"])]
     if (params.get("growth") or {}).get("amplitude", 1.0) != 1.0:
@@ -83,8 +83,6 @@ def from_output(out: str) -> dict:
 
 def _default_relax(engine: str) -> str:
     """The relaxer ``oddgrowth simulate --engine ENGINE`` takes without ``--relax``."""
-    from oddgrowth.numerics.md.engines import engine_class
-
     return engine_class(engine).capabilities.default_relax
 
 
@@ -308,7 +306,7 @@ def main(argv=None) -> None:
         "before that rule, when it was always 10 x `--dt` (0.1 by default). Rows of another engine "
         "(`--engine lammps --np 2`): the whole protocol in that engine (`lammps search`: the paper's stepwise "
         "compression with a damped relaxation at each container radius, then growth and a damped relaxation, at the "
-        "engine's default drag, given in brackets); their CPU is the command's own process, not its MPI ranks'.",
+        "drag given in brackets); their CPU is the command's own process, not its MPI ranks'.",
         "",
         table(merged),
     ])

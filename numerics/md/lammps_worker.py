@@ -55,7 +55,7 @@ import time
 import numpy as np
 
 __all__ = ["COMPRESSION_STATUSES", "EVALUATION_PREFIX", "PROGRESS_PREFIX", "ElasticForce", "commands", "compress",
-           "elastic_max_force", "main", "preload_mpi", "relax"]
+           "main", "preload_mpi", "relax"]
 
 #: The first word of a progress line on the worker's standard output (what the driver parses; any other line is
 #: LAMMPS's or MPI's own output, kept for the error message).
@@ -170,11 +170,6 @@ class ElasticForce:
             self.nlist = neighbors.update(self.nlist, x)
         return max_particle_force(total_force(x, self.disks, self.nlist, damped=False))
 
-
-def elastic_max_force(x, cfg) -> float:
-    """``max_i |F_i|`` of the elastic forces at positions ``x`` of ``cfg``'s disks, from a fresh neighbour list
-    (:class:`ElasticForce` once)."""
-    return ElasticForce(cfg)(x)
 
 
 def relax(lmp, cfg) -> tuple[np.ndarray, np.ndarray, int, bool]:
